@@ -1,0 +1,32 @@
+"""``ftpin design ...``: the design subcommands.
+
+Each design subcommand lives in its own module and defines ``register(subparsers)`` for the
+``design`` group; list it in :data:`DESIGN_COMMANDS`.
+"""
+
+from __future__ import annotations
+
+import argparse
+import importlib
+import importlib.util
+
+__all__ = ["DESIGN_COMMANDS", "register"]
+
+DESIGN_COMMANDS: tuple[str, ...] = (
+    "ftpin.cli.design_from_jacobian",
+    "ftpin.cli.design_equal_ft",
+    "ftpin.cli.design_wrist",
+    "ftpin.cli.design_optimize",
+    "ftpin.cli.design_family",
+)
+
+
+def register(sub: argparse._SubParsersAction) -> None:  # type: ignore[type-arg]
+    """Add ``ftpin design`` and its subcommands."""
+    p = sub.add_parser("design", help="design optimally fault-tolerant arms",
+                       description="Design optimally fault-tolerant arms and emit them as URDF.")
+    dsub = p.add_subparsers(dest="design_command", metavar="DESIGN_COMMAND")
+    dsub.required = True
+    for module in DESIGN_COMMANDS:
+        if importlib.util.find_spec(module) is not None:
+            importlib.import_module(module).register(dsub)

@@ -1,0 +1,77 @@
+"""Entry point of the ``ftpin`` command.
+
+Each subcommand lives in its own module of :mod:`ftpin.cli` and defines
+``register(subparsers)``, which adds its parser and sets ``func`` to a callable taking the
+parsed arguments and returning an exit status. To add a subcommand, write the module and list
+it in :data:`COMMANDS`.
+
+Errors: any :class:`ftpin.errors.FtpinError` (bad input) is printed as one line,
+``ftpin: error: ...``, and the exit status is 2, with no traceback.
+"""
+
+from __future__ import annotations
+
+import argparse
+import importlib
+import importlib.util
+import sys
+from collections.abc import Sequence
+
+from ftpin.errors import FtpinError
+
+__all__ = ["COMMANDS", "build_parser", "main"]
+
+COMMANDS: tuple[str, ...] = (
+    "ftpin.cli.analyze",
+    "ftpin.cli.robots",
+    "ftpin.cli.dh",
+    "ftpin.cli.design",
+    "ftpin.cli.view",
+    "ftpin.cli.map",
+)
+"""Modules that define a subcommand, in the order ``ftpin --help`` lists them."""
+
+
+def _available(module: str) -> bool:
+    # Subcommands of work in progress may not exist yet; a module that exists but fails to
+    # import is a bug and must raise, so only a missing module is skipped.
+    return importlib.util.find_spec(module) is not None
+
+
+def build_parser() -> argparse.ArgumentParser:
+    """The argument parser with every available subcommand registered."""
+    from ftpin import __version__
+
+    parser = argparse.ArgumentParser(
+        prog="ftpin",
+        description="Fault tolerance of robot arms to locked and free-swinging joint failures, "
+        "and design of optimally fault-tolerant arms.",
+    )
+    parser.add_argument("--version", action="version", version=f"ftpin {__version__}")
+    sub = parser.add_subparsers(dest="command", metavar="COMMAND")
+    sub.required = True
+    for module in COMMANDS:
+        if _available(module):
+            importlib.import_module(module).register(sub)
+    return parser
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    """Run the ``ftpin`` command; returns the exit status (0 ok, 2 bad input)."""
+    parser = build_parser()
+    args = parser.parse_args(argv)
+    try:
+        status = args.func(args)
+    except FtpinError as exc:
+        print(f"ftpin: error: {exc}", file=sys.stderr)
+        return 2
+    except KeyboardInterrupt:
+        print("ftpin: interrupted", file=sys.stderr)
+        return 130
+    except BrokenPipeError:
+        return 0
+    return int(status or 0)
+
+
+if __name__ == "__main__":  # pragma: no cover
+    sys.exit(main())

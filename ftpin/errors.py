@@ -1,0 +1,144 @@
+"""The exceptions ftpin raises.
+
+Every error ftpin raises on bad input derives from :class:`FtpinError`, so a caller can catch
+one type. Subclasses carry the context a person needs to fix the input: the name at fault and
+the names that would have been valid.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Iterable
+
+__all__ = [
+    "ConfigurationError",
+    "DesignError",
+    "DynamicsUnavailableError",
+    "FailureSetError",
+    "FtpinError",
+    "OutputExistsError",
+    "TaskError",
+    "UnknownFrameError",
+    "UnknownJointError",
+    "UnknownRobotError",
+    "UrdfError",
+]
+
+
+def _listing(names: Iterable[str], limit: int = 40) -> str:
+    names = list(names)
+    shown = ", ".join(names[:limit])
+    if len(names) > limit:
+        shown += f", ... ({len(names) - limit} more)"
+    return shown or "(none)"
+
+
+class FtpinError(Exception):
+    """Root of every error ftpin raises on bad input or an impossible request."""
+
+
+class UrdfError(FtpinError, ValueError):
+    """A URDF (or SRDF) document is unreadable or malformed.
+
+    Attributes:
+        source: The file path, or ``"<string>"`` for XML passed as a string.
+        element: The offending element, e.g. ``"joint 'elbow'"``; empty when it is the document.
+        line: The 1-based line of the element in the source, when known.
+        reason: What is wrong and what would be valid.
+    """
+
+    def __init__(self, reason: str, *, source: str = "<string>", element: str = "",
+                 line: int | None = None) -> None:
+        self.source = source
+        self.element = element
+        self.line = line
+        self.reason = reason
+        where = source
+        if line is not None:
+            where += f":{line}"
+        what = f"{element}: " if element else ""
+        super().__init__(f"{where}: {what}{reason}")
+
+
+class UnknownFrameError(FtpinError, KeyError):
+    """A frame name does not exist in the model.
+
+    Attributes:
+        name: The requested frame.
+        available: The frames that exist.
+    """
+
+    def __init__(self, name: str, available: Iterable[str]) -> None:
+        self.name = name
+        self.available = tuple(available)
+        super().__init__(f"unknown frame {name!r}; frames in this model: {_listing(self.available)}")
+
+    def __str__(self) -> str:  # KeyError would quote the whole message
+        return str(self.args[0])
+
+
+class UnknownJointError(FtpinError, KeyError):
+    """A joint name is not one of the arm's joints.
+
+    Attributes:
+        name: The requested joint.
+        available: The arm's joints.
+    """
+
+    def __init__(self, name: str, available: Iterable[str], what: str = "arm joint") -> None:
+        self.name = name
+        self.available = tuple(available)
+        super().__init__(f"unknown {what} {name!r}; the arm's joints are: {_listing(self.available)}")
+
+    def __str__(self) -> str:
+        return str(self.args[0])
+
+
+class UnknownRobotError(FtpinError, KeyError):
+    """A robot name is not among the shipped example-robot-data arms.
+
+    Attributes:
+        name: The requested robot.
+        available: The known robot names.
+    """
+
+    def __init__(self, name: str, available: Iterable[str]) -> None:
+        self.name = name
+        self.available = tuple(available)
+        super().__init__(
+            f"unknown robot {name!r}: not a URDF file and not an example-robot-data arm; "
+            f"known arms: {_listing(self.available)}"
+        )
+
+    def __str__(self) -> str:
+        return str(self.args[0])
+
+
+class ConfigurationError(FtpinError, ValueError):
+    """A joint configuration has the wrong shape or non-finite values."""
+
+
+class TaskError(FtpinError, ValueError):
+    """A task selection names rows that do not exist."""
+
+
+class FailureSetError(FtpinError, ValueError):
+    """A failure scenario is impossible (overlapping sets, f out of range, ...)."""
+
+
+class DynamicsUnavailableError(FtpinError, ValueError):
+    """Dynamic indices were asked for a model whose inertia is missing or not physical."""
+
+
+class DesignError(FtpinError, ValueError):
+    """A design request cannot be met (no such design, invalid Jacobian, ...)."""
+
+
+class OutputExistsError(FtpinError, FileExistsError):
+    """An output file exists and overwriting it was not asked for."""
+
+    def __init__(self, path: str) -> None:
+        self.path = path
+        super().__init__(f"{path} exists; pass force=True (CLI: --force) to overwrite it")
+
+    def __str__(self) -> str:
+        return str(self.args[0])

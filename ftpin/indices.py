@@ -1,0 +1,465 @@
+"""Kinematic and dynamic fault-tolerance indices, in pure numpy.
+
+Every function takes stacks of matrices: ``J`` has shape ``(..., m, n)`` (m task rows,
+n joints) and ``H`` shape ``(..., n, n)``; the leading axes broadcast and are kept in the
+result. Joints are 0-based column indices. Equation numbers refer to the seed dissertation
+and to ``SPEC.md`` of the project.
+
+Tolerances (both can be overridden per call):
+
+* :data:`SINGULAR_RTOL` -- a matrix of full row rank m is treated as *singular* when its
+  smallest singular value is at most ``SINGULAR_RTOL`` times its largest. Its manipulability
+  is then reported as exactly 0, its condition number as ``inf`` and its relative
+  manipulabilities as ``nan`` (undefined, SPEC §2), never as numbers made of round-off.
+* :data:`INTOLERANT_TOL` -- a relative manipulability at most ``INTOLERANT_TOL`` is reported
+  as exactly 0 (the failure is fault-intolerant). The relative manipulabilities are computed
+  from an orthonormal null-space basis (Householder QR), so their absolute round-off is about
+  ``1e-8`` at worst; ``1e-6`` leaves a wide margin.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Iterable, Sequence
+from dataclasses import dataclass
+from functools import lru_cache
+from itertools import combinations
+from math import comb, sqrt
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+from ftpin.errors import DynamicsUnavailableError, FailureSetError
+
+__all__ = [
+    "INTOLERANT_TOL",
+    "SINGULAR_RTOL",
+    "WorstCase",
+    "condition_number",
+    "dynamic_free",
+    "dynamic_locked",
+    "dynamic_locked_published",
+    "dynamic_manipulability",
+    "dynamic_mixed",
+    "dynamic_mixed_published",
+    "failure_sets",
+    "is_singular",
+    "manipulability",
+    "min_singular_value",
+    "null_projector",
+    "null_space",
+    "reduced_manipulability",
+    "relative_dynamic_index",
+    "relative_manipulabilities",
+    "relative_manipulability",
+    "singular_values",
+    "worst_case",
+    "worst_case_bound",
+]
+
+SINGULAR_RTOL: float = 1e-8
+"""Relative rank tolerance: singular when sigma_min <= SINGULAR_RTOL * sigma_max."""
+
+INTOLERANT_TOL: float = 1e-6
+"""Relative manipulabilities at or below this are reported as exactly 0 (fault-intolerant)."""
+
+FloatArray = NDArray[np.float64]
+
+
+# --------------------------------------------------------------------------- helpers
+def _as_stack(J: ArrayLike, name: str = "J") -> FloatArray:
+    A = np.asarray(J, dtype=float)
+    if A.ndim < 2:
+        raise ValueError(f"{name} must have shape (..., m, n); got shape {A.shape}")
+    if A.shape[-1] == 0 or A.shape[-2] == 0:
+        raise ValueError(f"{name} must have at least one row and one column; got {A.shape}")
+    if not np.all(np.isfinite(A)):
+        raise ValueError(f"{name} contains NaN or infinite entries")
+    return A
+
+
+def _as_inertia(H: ArrayLike, n: int) -> FloatArray:
+    A = np.asarray(H, dtype=float)
+    if A.ndim < 2 or A.shape[-2:] != (n, n):
+        raise ValueError(f"H must have shape (..., {n}, {n}) to match J; got {A.shape}")
+    if not np.all(np.isfinite(A)):
+        raise DynamicsUnavailableError("inertia matrix H contains NaN or infinite entries")
+    A = 0.5 * (A + np.swapaxes(A, -1, -2))
+    try:
+        np.linalg.cholesky(A)
+    except np.linalg.LinAlgError:
+        raise DynamicsUnavailableError(
+            "inertia matrix H is not positive definite: some link has zero or negative mass "
+            "or a non-physical inertia tensor; dynamic indices are undefined"
+        ) from None
+    return A
+
+
+def _joint_set(S: Iterable[int] | int, n: int, what: str = "failed") -> tuple[int, ...]:
+    if isinstance(S, (int, np.integer)):
+        S = (int(S),)
+    out: list[int] = []
+    for s in S:
+        if isinstance(s, bool) or not isinstance(s, (int, np.integer)):
+            raise FailureSetError(f"{what} joints must be integer column indices; got {s!r}")
+        if not 0 <= int(s) < n:
+            raise FailureSetError(f"{what} joint index {int(s)} out of range 0..{n - 1}")
+        out.append(int(s))
+    if len(set(out)) != len(out):
+        raise FailureSetError(f"{what} joints repeat an index: {out}")
+    return tuple(sorted(out))
+
+
+def _complement(n: int, *sets: Sequence[int]) -> tuple[int, ...]:
+    removed = set().union(*map(set, sets))
+    return tuple(i for i in range(n) if i not in removed)
+
+
+def _wedge(M: FloatArray, rtol: float) -> FloatArray:
+    """w(M) = sqrt(det(M M^T)) for (..., m, k); 0 if k < m or M is numerically rank deficient."""
+    m, k = M.shape[-2:]
+    if k < m:
+        return np.zeros(M.shape[:-2])
+    s = np.linalg.svd(M, compute_uv=False)
+    w = np.prod(s, axis=-1)
+    return np.where(s[..., -1] <= rtol * s[..., 0], 0.0, w)
+
+
+# --------------------------------------------------------------------------- kinematic
+def singular_values(J: ArrayLike) -> FloatArray:
+    """Singular values of J, descending, shape ``(..., min(m, n))``."""
+    return np.linalg.svd(_as_stack(J), compute_uv=False)
+
+
+def is_singular(J: ArrayLike, rtol: float = SINGULAR_RTOL) -> NDArray[np.bool_]:
+    """Whether J has numerically lost full row rank m.
+
+    True when n < m, or when sigma_min <= rtol * sigma_max.
+    """
+    A = _as_stack(J)
+    m, n = A.shape[-2:]
+    if n < m:
+        return np.ones(A.shape[:-2], dtype=bool)
+    s = np.linalg.svd(A, compute_uv=False)
+    return np.asarray(s[..., -1] <= rtol * s[..., 0])
+
+
+def manipulability(J: ArrayLike, rtol: float = SINGULAR_RTOL) -> FloatArray:
+    """Manipulability w = sqrt(det(J J^T)) = product of the singular values (4.1).
+
+    Args:
+        J: Jacobian(s), shape ``(..., m, n)``. Units are those of J (e.g. [m/rad], [1]).
+        rtol: Rank tolerance (:data:`SINGULAR_RTOL`); a singular J gives exactly 0.
+
+    Returns:
+        Shape ``(...)``.
+    """
+    return _wedge(_as_stack(J), rtol)
+
+
+def min_singular_value(J: ArrayLike, rtol: float = SINGULAR_RTOL) -> FloatArray:
+    """Smallest of the m singular values of J; exactly 0 where J is singular (SPEC §2)."""
+    A = _as_stack(J)
+    m, n = A.shape[-2:]
+    if n < m:
+        return np.zeros(A.shape[:-2])
+    s = np.linalg.svd(A, compute_uv=False)
+    return np.where(s[..., -1] <= rtol * s[..., 0], 0.0, s[..., -1])
+
+
+def condition_number(J: ArrayLike, rtol: float = SINGULAR_RTOL) -> FloatArray:
+    """Condition number sigma_max / sigma_min (6.7); ``inf`` where J is singular."""
+    A = _as_stack(J)
+    m, n = A.shape[-2:]
+    if n < m:
+        return np.full(A.shape[:-2], np.inf)
+    s = np.linalg.svd(A, compute_uv=False)
+    sing = s[..., -1] <= rtol * s[..., 0]
+    with np.errstate(divide="ignore", invalid="ignore"):
+        c = s[..., 0] / s[..., -1]
+    return np.where(sing, np.inf, c)
+
+
+def null_space(J: ArrayLike, rtol: float = SINGULAR_RTOL) -> FloatArray:
+    """Orthonormal basis N of null(J), shape ``(..., n, r)`` with r = n - m (SPEC §1).
+
+    Computed from a complete Householder QR of J^T, so N^T N = I to machine precision.
+    Where J is singular (rank < m) the basis is undefined and filled with ``nan``.
+    """
+    A = _as_stack(J)
+    m, n = A.shape[-2:]
+    if n < m:
+        return np.full((*A.shape[:-2], n, 0), np.nan)
+    Q, _ = np.linalg.qr(np.swapaxes(A, -1, -2), mode="complete")
+    N = Q[..., :, m:]
+    sing = is_singular(A, rtol)
+    if np.any(sing):
+        N = np.where(sing[..., None, None], np.nan, N)
+    return N
+
+
+def null_projector(J: ArrayLike, rtol: float = SINGULAR_RTOL) -> FloatArray:
+    """P_N = N N^T = I - J^+ J, shape ``(..., n, n)``; ``nan`` where J is singular."""
+    N = null_space(J, rtol)
+    return N @ np.swapaxes(N, -1, -2)
+
+
+@lru_cache(maxsize=256)
+def _failure_sets_cached(n: int, f: int) -> FloatArray:
+    arr = np.array(list(combinations(range(n), f)), dtype=np.intp).reshape(-1, f)
+    arr.setflags(write=False)
+    return arr
+
+
+def failure_sets(n: int, f: int) -> NDArray[np.intp]:
+    """All C(n, f) sets of f failed joints out of n, lexicographic, shape ``(C(n, f), f)``."""
+    if isinstance(n, bool) or not isinstance(n, (int, np.integer)) or n < 1:
+        raise FailureSetError(f"number of joints n must be a positive integer; got {n!r}")
+    if isinstance(f, bool) or not isinstance(f, (int, np.integer)) or not 1 <= f <= n:
+        raise FailureSetError(f"number of failures f must be an integer in 1..{n}; got {f!r}")
+    return _failure_sets_cached(int(n), int(f))  # type: ignore[return-value]
+
+
+def _rho_from_projector(P: FloatArray, sets: NDArray[np.intp], tol: float) -> FloatArray:
+    """rho_S = sqrt(det(P_N[S, S])) (4.34) for every row S of ``sets``; shape (..., C)."""
+    f = sets.shape[1]
+    if f == 1:
+        r2 = P[..., sets[:, 0], sets[:, 0]]
+    elif f == 2:
+        i, j = sets[:, 0], sets[:, 1]
+        r2 = P[..., i, i] * P[..., j, j] - P[..., i, j] ** 2
+    else:
+        sub = P[..., sets[:, :, None], sets[:, None, :]]
+        r2 = np.linalg.det(sub)
+    rho = np.sqrt(np.clip(r2, 0.0, 1.0))
+    return np.where(rho <= tol, 0.0, rho)
+
+
+def relative_manipulabilities(
+    J: ArrayLike, f: int, *, rtol: float = SINGULAR_RTOL, tol: float = INTOLERANT_TOL
+) -> FloatArray:
+    """Relative manipulability rho_S (4.4) for every set S of f locked joints.
+
+    rho_S = w(J with columns S removed) / w(J), computed as sqrt(det(P_N[S, S])) (4.34) from
+    the null-space projector, never as a ratio of determinants. rho_S = 0 for f > r.
+
+    Args:
+        J: Jacobian(s), shape ``(..., m, n)``.
+        f: Number of simultaneous failures, 1 <= f <= n.
+        rtol: Rank tolerance; rho is ``nan`` where J itself is singular.
+        tol: Values <= tol are reported as exactly 0 (fault-intolerant).
+
+    Returns:
+        Shape ``(..., C(n, f))``, ordered as :func:`failure_sets` ``(n, f)``. Unit-free.
+    """
+    A = _as_stack(J)
+    m, n = A.shape[-2:]
+    sets = failure_sets(n, f)
+    if f > n - m:
+        out = np.zeros((*A.shape[:-2], len(sets)))
+        return np.where(is_singular(A, rtol)[..., None], np.nan, out)
+    return _rho_from_projector(null_projector(A, rtol), sets, tol)
+
+
+def relative_manipulability(
+    J: ArrayLike,
+    failed: Iterable[int] | int,
+    *,
+    rtol: float = SINGULAR_RTOL,
+    tol: float = INTOLERANT_TOL,
+) -> FloatArray:
+    """Relative manipulability rho_S = w_S / w (4.4) for one set S of locked joints.
+
+    Computed as sqrt(det(P_N[S, S])) (4.34); for r = 1 this is |n_i| of the unit null vector
+    (4.30). Invariant under J -> A J for invertible A and under column sign flips.
+
+    Returns:
+        Shape ``(...)``, in [0, 1]; 0 when the failure is fault-intolerant, ``nan`` where J is
+        singular.
+    """
+    A = _as_stack(J)
+    m, n = A.shape[-2:]
+    S = _joint_set(failed, n)
+    if not S:
+        return np.where(is_singular(A, rtol), np.nan, 1.0)
+    if len(S) > n - m:
+        return np.where(is_singular(A, rtol), np.nan, 0.0)
+    sets = np.array([S], dtype=np.intp)
+    return _rho_from_projector(null_projector(A, rtol), sets, tol)[..., 0]
+
+
+def reduced_manipulability(
+    J: ArrayLike, failed: Iterable[int] | int, *, rtol: float = SINGULAR_RTOL
+) -> FloatArray:
+    """Reduced manipulability w_S = w(J with the columns S removed) (4.3).
+
+    Returns:
+        Shape ``(...)``, in the units of J; 0 when fewer than m columns remain or the
+        reduced Jacobian is singular relative to its own largest singular value.
+    """
+    A = _as_stack(J)
+    n = A.shape[-1]
+    keep = _complement(n, _joint_set(failed, n))
+    if not keep:
+        return np.zeros(A.shape[:-2])
+    return _wedge(A[..., :, list(keep)], rtol)
+
+
+def worst_case_bound(n: int, m: int, f: int) -> float:
+    """Upper bound on the worst-case relative manipulability, sqrt(C(r, f) / C(n, f)) (4.37).
+
+    It follows from the identity sum_S rho_S^2 = C(r, f) (4.36); it is 0 for f > r = n - m.
+    """
+    if n < 1 or m < 1 or not 1 <= f <= n:
+        raise FailureSetError(f"need n >= 1, m >= 1 and 1 <= f <= n; got n={n}, m={m}, f={f}")
+    r = n - m
+    if f > r:
+        return 0.0
+    return sqrt(comb(r, f) / comb(n, f))
+
+
+@dataclass(frozen=True)
+class WorstCase:
+    """The worst f-joint locked failure.
+
+    Attributes:
+        f: Number of failed joints.
+        value: Minimum relative manipulability over all C(n, f) sets, shape ``(...)``.
+        joints: Column indices of the set attaining it, shape ``(..., f)`` (the first in
+            lexicographic order when several tie; ``-1`` where J is singular).
+        bound: sqrt(C(r, f) / C(n, f)) (4.37); value <= bound always.
+        all_values: rho_S for every set, shape ``(..., C(n, f))``.
+        sets: The sets, shape ``(C(n, f), f)``, as :func:`failure_sets`.
+    """
+
+    f: int
+    value: FloatArray
+    joints: NDArray[np.intp]
+    bound: float
+    all_values: FloatArray
+    sets: NDArray[np.intp]
+
+    def attaining(self, atol: float = 1e-9) -> list[tuple[int, ...]]:
+        """Every set within ``atol`` of the worst value (single configuration only)."""
+        if np.ndim(self.value) != 0:
+            raise ValueError("attaining() is defined for a single configuration")
+        if np.isnan(self.value):
+            return []
+        hit = np.nonzero(self.all_values <= float(self.value) + atol)[0]
+        return [tuple(int(j) for j in self.sets[k]) for k in hit]
+
+
+def worst_case(
+    J: ArrayLike, f: int, *, rtol: float = SINGULAR_RTOL, tol: float = INTOLERANT_TOL
+) -> WorstCase:
+    """Worst-case relative manipulability over every set of f locked joints (SPEC §2)."""
+    A = _as_stack(J)
+    m, n = A.shape[-2:]
+    rho = relative_manipulabilities(A, f, rtol=rtol, tol=tol)
+    sets = failure_sets(n, f)
+    sing = np.isnan(rho[..., 0])
+    k = np.argmin(np.where(np.isnan(rho), np.inf, rho), axis=-1)
+    value = np.take_along_axis(rho, k[..., None], axis=-1)[..., 0]
+    joints = np.where(sing[..., None], -1, sets[k])
+    return WorstCase(f=f, value=value, joints=joints, bound=worst_case_bound(n, m, f),
+                     all_values=rho, sets=sets)
+
+
+# --------------------------------------------------------------------------- dynamic
+def _prepare(J: ArrayLike, H: ArrayLike) -> tuple[FloatArray, FloatArray]:
+    A = _as_stack(J)
+    return A, _as_inertia(H, A.shape[-1])
+
+
+def dynamic_manipulability(J: ArrayLike, H: ArrayLike, rtol: float = SINGULAR_RTOL) -> FloatArray:
+    """Dynamic manipulability d = w(J H^-1) (4.8) = w(J) w(N^T H) / det H (4.9).
+
+    Args:
+        J: Jacobian(s), ``(..., m, n)``.
+        H: Joint-space inertia, ``(..., n, n)``, symmetric positive definite [kg m^2, kg].
+
+    Raises:
+        DynamicsUnavailableError: H is not positive definite.
+    """
+    A, Hs = _prepare(J, H)
+    M = np.swapaxes(np.linalg.solve(Hs, np.swapaxes(A, -1, -2)), -1, -2)  # J H^-1
+    return _wedge(M, rtol)
+
+
+def _dyn(J: ArrayLike, H: ArrayLike, locked: Iterable[int], free: Iterable[int],
+         published: bool, rtol: float) -> FloatArray:
+    A, Hs = _prepare(J, H)
+    n = A.shape[-1]
+    L = _joint_set(locked, n, "locked")
+    F = _joint_set(free, n, "free")
+    both = set(L) & set(F)
+    if both:
+        raise FailureSetError(f"joints {sorted(both)} are both locked and free")
+    R = list(_complement(n, L))  # joints that move: active and free-swinging
+    act = [R.index(j) for j in _complement(n, L, F)]
+    if not act:
+        return np.zeros(A.shape[:-2])
+    JR = A[..., :, R]
+    if published:
+        Hinv = np.linalg.inv(Hs)
+        M = JR @ Hinv[..., R, :][..., :, [R[k] for k in act]]
+    else:
+        HRR = Hs[..., R, :][..., :, R]
+        M = np.swapaxes(np.linalg.solve(HRR, np.swapaxes(JR, -1, -2)), -1, -2)[..., :, act]
+    return _wedge(M, rtol)
+
+
+def dynamic_locked(J: ArrayLike, H: ArrayLike, locked: Iterable[int] | int,
+                   rtol: float = SINGULAR_RTOL) -> FloatArray:
+    """Dynamic index with the joints L locked, physical form d^l_L = w(J_A (H_AA)^-1).
+
+    H_AA is H with the locked rows and columns deleted: the inertia of the model with L
+    locked, which is what the equation of motion (4.7) H_AA qdd_A + b_A = tau_A gives
+    (SPEC §3 erratum). For the seed's formula use :func:`dynamic_locked_published`.
+    """
+    return _dyn(J, H, [locked] if isinstance(locked, (int, np.integer)) else locked, (), False,
+                rtol)
+
+
+def dynamic_locked_published(J: ArrayLike, H: ArrayLike, locked: Iterable[int] | int,
+                             rtol: float = SINGULAR_RTOL) -> FloatArray:
+    """The seed's locked-joint dynamic index w(J_A (H^-1)_AA) (4.10), (6.5), (6.20).
+
+    Kept to reproduce the seed's figures; it does not follow from (4.7): see
+    :func:`dynamic_locked` and SPEC §3.
+    """
+    return _dyn(J, H, [locked] if isinstance(locked, (int, np.integer)) else locked, (), True,
+                rtol)
+
+
+def dynamic_free(J: ArrayLike, H: ArrayLike, free: Iterable[int] | int,
+                 rtol: float = SINGULAR_RTOL) -> FloatArray:
+    """Dynamic index with the joints F free-swinging (zero torque), d^u_F = w((J H^-1)[:, A]) (4.19).
+
+    For r = 1 it equals w(J) |(H n_J)_i| / det H with the unit null vector (4.20).
+    """
+    return _dyn(J, H, (), [free] if isinstance(free, (int, np.integer)) else free, False, rtol)
+
+
+def dynamic_mixed(J: ArrayLike, H: ArrayLike, locked: Iterable[int], free: Iterable[int],
+                  rtol: float = SINGULAR_RTOL) -> FloatArray:
+    """Mixed failure, physical form: w(J_R (H_RR)^-1 [:, A]) with R = A u F (SPEC §3)."""
+    return _dyn(J, H, locked, free, False, rtol)
+
+
+def dynamic_mixed_published(J: ArrayLike, H: ArrayLike, locked: Iterable[int],
+                            free: Iterable[int], rtol: float = SINGULAR_RTOL) -> FloatArray:
+    """Mixed failure, the seed's form (4.23): w(J_R (H^-1)_{R,A}) with R = A u F."""
+    return _dyn(J, H, locked, free, True, rtol)
+
+
+def relative_dynamic_index(J: ArrayLike, H: ArrayLike, locked: Iterable[int] = (),
+                           free: Iterable[int] = (), *, published: bool = False,
+                           rtol: float = SINGULAR_RTOL) -> FloatArray:
+    """Relative dynamic index d_S / d: the failure's dynamic index over the intact one (SPEC §3).
+
+    Unit-free; ``nan`` where J is singular (d = 0).
+    """
+    d = dynamic_manipulability(J, H, rtol)
+    dS = _dyn(J, H, locked, free, published, rtol)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        return np.where(d > 0, dS / np.where(d > 0, d, 1.0), np.nan)

@@ -1,0 +1,1 @@
+"""URDF intake (strict checks) and emission (DH tables to URDF)."""

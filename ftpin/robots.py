@@ -1,0 +1,136 @@
+"""The example-robot-data arms ftpin can analyse by name.
+
+example-robot-data 6 ships its robot files (URDF, SRDF, meshes) but no importable Python
+module, and its separate loader package pins another data version. ftpin therefore locates
+the installed data folder itself (``.../share/example-robot-data/robots``) and keeps a small
+curated table of the fixed-base arms in it, each with its tool frame and reference posture.
+"""
+
+from __future__ import annotations
+
+import importlib.metadata
+import os
+import site
+import sys
+from dataclasses import dataclass
+from functools import lru_cache
+from pathlib import Path
+
+from ftpin.errors import FtpinError, UnknownRobotError
+
+__all__ = ["EXAMPLE_ROBOTS", "ExampleRobot", "example_robot", "example_robots_dir"]
+
+
+@dataclass(frozen=True)
+class ExampleRobot:
+    """An arm shipped by example-robot-data.
+
+    Attributes:
+        name: The name ftpin knows it by, e.g. ``"panda"``.
+        urdf: URDF path relative to the ``robots`` folder.
+        srdf: SRDF path relative to the ``robots`` folder, or ``None``.
+        tip: Tool frame analysed by default.
+        reference: SRDF ``group_state`` used as reference configuration, or ``None`` for the
+            middle of the joint limits.
+        description: One line for ``ftpin robots``.
+    """
+
+    name: str
+    urdf: str
+    srdf: str | None
+    tip: str
+    reference: str | None
+    description: str
+
+    @property
+    def urdf_path(self) -> Path:
+        """Absolute path of the installed URDF."""
+        return example_robots_dir() / self.urdf
+
+    @property
+    def srdf_path(self) -> Path | None:
+        """Absolute path of the installed SRDF, if the robot has one."""
+        return example_robots_dir() / self.srdf if self.srdf else None
+
+    @property
+    def package_dir(self) -> Path:
+        """Folder that ``package://example-robot-data/...`` mesh URIs resolve against."""
+        return example_robots_dir().parent.parent
+
+
+EXAMPLE_ROBOTS: dict[str, ExampleRobot] = {
+    r.name: r
+    for r in (
+        ExampleRobot("panda", "panda_description/urdf/panda.urdf",
+                     "panda_description/srdf/panda.srdf", "panda_hand_tcp", "default",
+                     "Franka Emika Panda, 7 revolute joints (fingers held)"),
+        ExampleRobot("ur3", "ur_description/urdf/ur3_robot.urdf", None, "tool0", None,
+                     "Universal Robots UR3, 6 revolute joints"),
+        ExampleRobot("ur5", "ur_description/urdf/ur5_robot.urdf", None, "tool0", None,
+                     "Universal Robots UR5, 6 revolute joints"),
+        ExampleRobot("ur10", "ur_description/urdf/ur10_robot.urdf", None, "tool0", None,
+                     "Universal Robots UR10, 6 revolute joints"),
+        ExampleRobot("xarm7", "xarm_description/urdf/xarm7.urdf",
+                     "xarm_description/srdf/xarm7.srdf", "link_eef", None,
+                     "UFactory xArm7, 7 revolute joints"),
+        ExampleRobot("z1", "z1_description/urdf/z1.urdf", "z1_description/srdf/z1.srdf",
+                     "gripperStator", None, "Unitree Z1, 6 revolute joints (gripper held)"),
+        ExampleRobot("kinova", "kinova_description/robots/kinova.urdf",
+                     "kinova_description/srdf/kinova.srdf", "j2s6s200_end_effector", "arm_up",
+                     "Kinova Jaco j2s6s200, 6 revolute joints (fingers held)"),
+        ExampleRobot("so100", "so_arm_description/urdf/so100.urdf", None, "gripper", None,
+                     "SO-100 arm, 5 revolute joints (jaw held)"),
+        ExampleRobot("so101", "so_arm_description/urdf/so101.urdf", None, "gripper_frame_link",
+                     None, "SO-101 arm, 5 revolute joints (jaw held)"),
+        ExampleRobot("baxter_left", "baxter_description/urdf/baxter.urdf", None, "left_hand",
+                     None, "Rethink Baxter, left arm, 7 revolute joints (rest held)"),
+        ExampleRobot("double_pendulum", "double_pendulum_description/urdf/double_pendulum.urdf",
+                     None, "link2", None, "planar double pendulum, 2 revolute joints"),
+    )
+}
+"""Arms known by name, in the order ``ftpin robots`` lists them."""
+
+
+def _candidates() -> list[Path]:
+    rel = Path("cmeel.prefix") / "share" / "example-robot-data" / "robots"
+    out: list[Path] = []
+    try:
+        dist = importlib.metadata.distribution("example-robot-data")
+        out.append(Path(str(dist.locate_file(rel))))
+    except importlib.metadata.PackageNotFoundError:
+        pass
+    roots = [*sys.path, *site.getsitepackages(), site.getusersitepackages()]
+    out += [Path(p) / rel for p in roots if p]
+    for var in ("CMAKE_PREFIX_PATH", "AMENT_PREFIX_PATH"):
+        for p in os.environ.get(var, "").split(os.pathsep):
+            if p:
+                out.append(Path(p) / "share" / "example-robot-data" / "robots")
+    return out
+
+
+@lru_cache(maxsize=1)
+def example_robots_dir() -> Path:
+    """The installed ``share/example-robot-data/robots`` folder.
+
+    Raises:
+        FtpinError: example-robot-data is not installed.
+    """
+    for p in _candidates():
+        if (p / "panda_description").is_dir():
+            return p.resolve()
+    raise FtpinError(
+        "example-robot-data is not installed (no share/example-robot-data/robots folder found "
+        "in site-packages or CMAKE_PREFIX_PATH); install it with `pip install example-robot-data`"
+    )
+
+
+def example_robot(name: str) -> ExampleRobot:
+    """The shipped arm called ``name``.
+
+    Raises:
+        UnknownRobotError: ``name`` is not in :data:`EXAMPLE_ROBOTS` (lists the known ones).
+    """
+    key = name.strip().lower()
+    if key not in EXAMPLE_ROBOTS:
+        raise UnknownRobotError(name, EXAMPLE_ROBOTS)
+    return EXAMPLE_ROBOTS[key]
