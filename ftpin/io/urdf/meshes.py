@@ -1,0 +1,248 @@
+"""Safe resolution of URDF mesh URIs to files.
+
+URDFs are untrusted: a mesh ``filename`` can point anywhere (``../../../etc/shadow``,
+``file:///home/me/.ssh/id_rsa``, ``http://attacker/x.stl``). ftpin resolves a mesh only when
+the file it names lies inside an allowed root, after following symlinks:
+
+* ``package://pkg/rel`` -> ``D/pkg/rel`` for each package dir ``D`` (or ``D/rel`` when ``D`` is
+  itself the folder named ``pkg``); the file must stay inside that package root ``D/pkg``;
+* ``file:///abs`` and ``/abs`` -> must lie inside the URDF's folder tree or a package dir;
+* a relative path -> ``urdf_dir/rel``, which must stay inside the URDF's folder tree;
+* any other scheme (``http``, ``https``, ``ftp``, ``data``, ...) is refused.
+
+:func:`check_mesh` returns a :class:`MeshResolution` (the path, or why it was refused) and never
+raises for a bad URI; :func:`resolve_mesh` raises :class:`ftpin.errors.UrdfError` instead.
+Viewers use :func:`check_mesh` to draw an arm without the refused meshes and warn.
+"""
+
+from __future__ import annotations
+
+import os
+from collections.abc import Iterable, Sequence
+from dataclasses import dataclass
+from pathlib import Path
+from urllib.parse import unquote, urlsplit
+
+from ftpin.errors import UrdfError
+
+__all__ = [
+    "MeshResolution",
+    "check_mesh",
+    "check_meshes",
+    "resolve_mesh",
+    "safe_package_dirs_for",
+]
+
+
+@dataclass(frozen=True)
+class MeshResolution:
+    """Where a mesh URI leads.
+
+    Attributes:
+        uri: The ``filename`` as written in the URDF.
+        path: The resolved file (symlinks followed) when ``status == "ok"``, else ``None``.
+        status: ``"ok"``; ``"missing"`` (would be allowed, but no such file);
+            ``"unsafe"`` (escapes the allowed roots); ``"unsupported"`` (a scheme other than
+            ``package://`` and ``file://``, or an unparsable URI).
+        refused_reason: Why it was refused (``None`` when ``status == "ok"``).
+    """
+
+    uri: str
+    path: Path | None
+    status: str
+    refused_reason: str | None = None
+
+    @property
+    def ok(self) -> bool:
+        """True when the mesh resolved to an allowed, existing file."""
+        return self.status == "ok"
+
+
+def _refuse(uri: str, status: str, reason: str) -> MeshResolution:
+    return MeshResolution(uri=uri, path=None, status=status, refused_reason=reason)
+
+
+def _real(path: Path) -> Path:
+    return Path(os.path.realpath(path))
+
+
+def _inside(path: Path, root: Path) -> bool:
+    return path == root or root in path.parents
+
+
+def _allowed_roots(urdf_dir: Path | None, package_dirs: Sequence[Path]) -> list[Path]:
+    roots = [_real(Path(p)) for p in package_dirs]
+    if urdf_dir is not None:
+        roots.insert(0, _real(Path(urdf_dir)))
+    return roots
+
+
+def _final(uri: str, candidate: Path, roots: Iterable[Path], what: str) -> MeshResolution:
+    """Follow symlinks in ``candidate``; accept if inside one of ``roots`` and a file."""
+    roots = list(roots)
+    real = _real(candidate)
+    if not any(_inside(real, root) for root in roots):
+        shown = ", ".join(str(r) for r in roots) or "(none)"
+        return _refuse(
+            uri,
+            "unsafe",
+            f"mesh {uri!r} resolves to {real}, outside {what} ({shown}); meshes must stay "
+            "inside their package or the URDF's folder",
+        )
+    if not real.is_file():
+        return _refuse(uri, "missing", f"mesh {uri!r}: no such file {real}")
+    return MeshResolution(uri=uri, path=real, status="ok")
+
+
+def check_mesh(
+    uri: str, *, urdf_dir: Path | None, package_dirs: Sequence[Path] = ()
+) -> MeshResolution:
+    """Resolve a mesh URI safely without raising.
+
+    Args:
+        uri: The ``<mesh filename>`` value.
+        urdf_dir: Folder of the URDF file (its tree is an allowed root; relative paths are
+            relative to it); ``None`` for a URDF given as a string.
+        package_dirs: Folders holding packages (``package://pkg/...`` is looked up as
+            ``D/pkg/...``); each is also an allowed root for absolute paths.
+
+    Returns:
+        The :class:`MeshResolution`.
+    """
+    if not isinstance(uri, str) or not uri.strip():
+        return _refuse(str(uri), "unsupported", "empty mesh filename")
+    if "\x00" in uri:
+        return _refuse(uri, "unsupported", f"mesh {uri!r} contains a NUL character")
+    text = uri.strip()
+    try:
+        parts = urlsplit(text)
+    except ValueError as exc:
+        return _refuse(uri, "unsupported", f"mesh {uri!r} is not a valid URI: {exc}")
+    scheme = parts.scheme.lower()
+    package_dirs = [Path(p) for p in package_dirs]
+
+    if scheme == "package":
+        package = unquote(parts.netloc)
+        rel = unquote(parts.path).lstrip("/")
+        if not package or package in (".", "..") or "/" in package or "\\" in package:
+            return _refuse(uri, "unsupported", f"mesh {uri!r} has no valid package name")
+        if not rel:
+            return _refuse(uri, "unsupported", f"mesh {uri!r} names no file in the package")
+        if not package_dirs:
+            return _refuse(
+                uri,
+                "missing",
+                f"mesh {uri!r}: no package dirs given to look up package {package!r}",
+            )
+        first: MeshResolution | None = None
+        for base in package_dirs:
+            package_roots = [base / package]
+            if base.name == package:  # D is the package folder itself (ROS share/pkg)
+                package_roots.append(base)
+            for package_root in package_roots:
+                if not package_root.is_dir():
+                    continue
+                result = _final(
+                    uri, package_root / rel, [_real(package_root)], f"package {package!r}"
+                )
+                if result.ok:
+                    return result
+                if first is None or (first.status == "missing" and result.status == "unsafe"):
+                    first = result
+        if first is not None:
+            return first
+        shown = ", ".join(str(p) for p in package_dirs)
+        return _refuse(uri, "missing", f"mesh {uri!r}: package {package!r} not found in {shown}")
+
+    roots = _allowed_roots(urdf_dir, package_dirs)
+    if scheme == "file":
+        if parts.netloc not in ("", "localhost"):
+            return _refuse(
+                uri, "unsupported", f"mesh {uri!r} is on host {parts.netloc!r}; only local files"
+            )
+        path = Path(unquote(parts.path))
+        if not path.is_absolute():
+            return _refuse(
+                uri, "unsupported", f"mesh {uri!r}: a file:// URI needs an absolute path"
+            )
+        return _final(uri, path, roots, "the URDF's folder and the package dirs")
+    if scheme:
+        return _refuse(
+            uri,
+            "unsupported",
+            f"mesh {uri!r} uses the {scheme}:// scheme; only package://, file:// and local "
+            "paths are allowed",
+        )
+    path = Path(text)
+    if path.is_absolute():
+        return _final(uri, path, roots, "the URDF's folder and the package dirs")
+    if urdf_dir is None:
+        return _refuse(
+            uri,
+            "missing",
+            f"mesh {uri!r} is a relative path but the URDF has no folder (it was given as a "
+            "string); use package:// or pass the URDF as a file",
+        )
+    return _final(uri, Path(urdf_dir) / path, [_real(Path(urdf_dir))], "the URDF's folder")
+
+
+def resolve_mesh(uri: str, *, urdf_dir: Path | None, package_dirs: Sequence[Path] = ()) -> Path:
+    """Resolve a mesh URI to an existing file inside the allowed roots.
+
+    Args:
+        uri: The ``<mesh filename>`` value.
+        urdf_dir: Folder of the URDF file, or ``None`` for a URDF given as a string.
+        package_dirs: Folders holding packages.
+
+    Returns:
+        The resolved file path (symlinks followed).
+
+    Raises:
+        UrdfError: The mesh is missing, escapes the allowed roots, or uses another scheme;
+            ``element`` is ``"mesh '<uri>'"``.
+    """
+    result = check_mesh(uri, urdf_dir=urdf_dir, package_dirs=package_dirs)
+    if result.path is None:
+        raise UrdfError(
+            result.refused_reason or "mesh refused",
+            source=str(urdf_dir) if urdf_dir is not None else "<string>",
+            element=f"mesh {uri!r}",
+        )
+    return result.path
+
+
+def check_meshes(
+    uris: Iterable[str], *, urdf_dir: Path | None, package_dirs: Sequence[Path] = ()
+) -> dict[str, MeshResolution]:
+    """:func:`check_mesh` for each distinct URI (e.g. every ``UrdfLink.meshes``), in order."""
+    out: dict[str, MeshResolution] = {}
+    for uri in uris:
+        if uri not in out:
+            out[uri] = check_mesh(uri, urdf_dir=urdf_dir, package_dirs=package_dirs)
+    return out
+
+
+def safe_package_dirs_for(
+    urdf_path: str | os.PathLike[str], max_levels: int = 8
+) -> tuple[Path, ...]:
+    """Package dirs implied by where a URDF file lives (ROS layout).
+
+    Walking up from the URDF's folder, every folder ``P`` holding a ``package.xml`` is a
+    package; its parent is returned so that ``package://<P.name>/...`` resolves inside ``P``
+    (example-robot-data: ``share/example-robot-data/package.xml`` gives ``share``).
+
+    Args:
+        urdf_path: Path of the URDF file.
+        max_levels: How many folders up to look.
+
+    Returns:
+        The package dirs, nearest first, without duplicates (possibly empty).
+    """
+    folder = _real(Path(urdf_path)).parent
+    found: list[Path] = []
+    for level, candidate in enumerate((folder, *folder.parents)):
+        if level >= max_levels:
+            break
+        if (candidate / "package.xml").is_file() and candidate.parent not in found:
+            found.append(candidate.parent)
+    return tuple(found)
