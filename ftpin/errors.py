@@ -84,10 +84,13 @@ class UnknownJointError(FtpinError, KeyError):
         available: The arm's joints.
     """
 
-    def __init__(self, name: str, available: Iterable[str], what: str = "arm joint") -> None:
+    def __init__(self, name: str, available: Iterable[str], what: str = "arm joint",
+                 note: str = "") -> None:
         self.name = name
         self.available = tuple(available)
-        super().__init__(f"unknown {what} {name!r}; the arm's joints are: {_listing(self.available)}")
+        extra = f" ({note})" if note else ""
+        super().__init__(f"unknown {what} {name!r}{extra}; the arm's joints are: "
+                         f"{_listing(self.available)}")
 
     def __str__(self) -> str:
         return str(self.args[0])

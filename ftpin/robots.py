@@ -30,9 +30,12 @@ class ExampleRobot:
         urdf: URDF path relative to the ``robots`` folder.
         srdf: SRDF path relative to the ``robots`` folder, or ``None``.
         tip: Tool frame analysed by default.
-        reference: SRDF ``group_state`` used as reference configuration, or ``None`` for the
-            middle of the joint limits.
+        reference: SRDF ``group_state`` used as reference configuration, or ``None``.
         description: One line for ``ftpin robots``.
+        q_ref_deg: Reference configuration [deg] when the robot has no usable SRDF posture
+            (its own is singular or outside its limits); ``None`` to use :attr:`reference`
+            or the middle of the joint limits.
+        task: The task analysed by default (arms with fewer than 6 joints get a smaller one).
     """
 
     name: str
@@ -41,6 +44,8 @@ class ExampleRobot:
     tip: str
     reference: str | None
     description: str
+    q_ref_deg: tuple[float, ...] | None = None
+    task: str = "spatial"
 
     @property
     def urdf_path(self) -> Path:
@@ -65,27 +70,25 @@ EXAMPLE_ROBOTS: dict[str, ExampleRobot] = {
                      "panda_description/srdf/panda.srdf", "panda_hand_tcp", "default",
                      "Franka Emika Panda, 7 revolute joints (fingers held)"),
         ExampleRobot("ur3", "ur_description/urdf/ur3_robot.urdf", None, "tool0", None,
-                     "Universal Robots UR3, 6 revolute joints"),
+                     "Universal Robots UR3, 6 revolute joints", (0, -60, 90, -120, -90, 0)),
         ExampleRobot("ur5", "ur_description/urdf/ur5_robot.urdf", None, "tool0", None,
-                     "Universal Robots UR5, 6 revolute joints"),
+                     "Universal Robots UR5, 6 revolute joints", (0, -60, 90, -120, -90, 0)),
         ExampleRobot("ur10", "ur_description/urdf/ur10_robot.urdf", None, "tool0", None,
-                     "Universal Robots UR10, 6 revolute joints"),
+                     "Universal Robots UR10, 6 revolute joints", (0, -60, 90, -120, -90, 0)),
         ExampleRobot("xarm7", "xarm_description/urdf/xarm7.urdf",
                      "xarm_description/srdf/xarm7.srdf", "link_eef", None,
-                     "UFactory xArm7, 7 revolute joints"),
+                     "UFactory xArm7, 7 revolute joints", (0, -30, 0, 60, 0, 90, 0)),
         ExampleRobot("z1", "z1_description/urdf/z1.urdf", "z1_description/srdf/z1.srdf",
                      "gripperStator", None, "Unitree Z1, 6 revolute joints (gripper held)"),
         ExampleRobot("kinova", "kinova_description/robots/kinova.urdf",
-                     "kinova_description/srdf/kinova.srdf", "j2s6s200_end_effector", "arm_up",
-                     "Kinova Jaco j2s6s200, 6 revolute joints (fingers held)"),
-        ExampleRobot("so100", "so_arm_description/urdf/so100.urdf", None, "gripper", None,
-                     "SO-100 arm, 5 revolute joints (jaw held)"),
+                     "kinova_description/srdf/kinova.srdf", "j2s6s200_end_effector", None,
+                     "Kinova Jaco j2s6s200, 6 revolute joints (fingers held)",
+                     (90, 150, 270, 180, 150, 0)),
         ExampleRobot("so101", "so_arm_description/urdf/so101.urdf", None, "gripper_frame_link",
-                     None, "SO-101 arm, 5 revolute joints (jaw held)"),
-        ExampleRobot("baxter_left", "baxter_description/urdf/baxter.urdf", None, "left_hand",
-                     None, "Rethink Baxter, left arm, 7 revolute joints (rest held)"),
-        ExampleRobot("double_pendulum", "double_pendulum_description/urdf/double_pendulum.urdf",
-                     None, "link2", None, "planar double pendulum, 2 revolute joints"),
+                     None, "SO-101 arm, 5 revolute joints (jaw held)", (0, -30, 60, 30, 0), "position"),
+        ExampleRobot("baxter_left", "baxter_description/urdf/baxter.urdf", None, "left_hand_link",
+                     None, "Rethink Baxter, left arm, 7 revolute joints (rest held)",
+                     (0, -30, 0, 60, 0, 30, 0)),
     )
 }
 """Arms known by name, in the order ``ftpin robots`` lists them."""

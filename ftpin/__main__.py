@@ -1,0 +1,7 @@
+"""``python -m ftpin`` runs the ``ftpin`` command."""
+
+import sys
+
+from ftpin.cli.main import main
+
+sys.exit(main())

@@ -1,0 +1,265 @@
+"""The result of an analysis: :class:`Report` and its parts, with JSON and text output."""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Mapping
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+from numpy.typing import NDArray
+
+__all__ = ["FailureResult", "Report", "WorstCaseResult", "jsonable"]
+
+
+def jsonable(x: Any) -> Any:
+    """Convert numpy values to JSON-ready Python; ``nan``/``inf`` become ``None``."""
+    if isinstance(x, np.ndarray):
+        return [jsonable(v) for v in x.tolist()] if x.ndim else jsonable(x.item())
+    if isinstance(x, (np.floating, float)):
+        v = float(x)
+        return v if math.isfinite(v) else None
+    if isinstance(x, (np.integer,)):
+        return int(x)
+    if isinstance(x, (np.bool_,)):
+        return bool(x)
+    if isinstance(x, Mapping):
+        return {str(k): jsonable(v) for k, v in x.items()}
+    if isinstance(x, (list, tuple)):
+        return [jsonable(v) for v in x]
+    return x
+
+
+@dataclass(frozen=True)
+class FailureResult:
+    """Indices of one failure scenario.
+
+    Fields that do not apply to the scenario are ``None`` (e.g. kinematic indices when some
+    joint swings free, dynamic indices when the arm has no inertia).
+
+    Attributes:
+        locked: Joints held at zero velocity (brake).
+        free: Joints that swing free (zero torque).
+        reduced_manipulability: w_S (4.3), units of J; locked-only scenarios.
+        relative_manipulability: rho_S = w_S / w (4.4); locked-only scenarios.
+        fault_intolerant: rho_S == 0 (within :data:`ftpin.indices.INTOLERANT_TOL`), or the
+            dynamic index is 0 for scenarios with free joints.
+        dynamic_locked: w(J_A (H_AA)^-1), physical (SPEC §3); locked-only.
+        dynamic_locked_published: w(J_A (H^-1)_AA), the seed's (4.10); locked-only.
+        dynamic_free: w((J H^-1)[:, A]) (4.19); free-only.
+        dynamic_mixed: w(J_R (H_RR)^-1 [:, A]); locked and free.
+        dynamic_mixed_published: w(J_R (H^-1)_{R,A}) (4.23); locked and free.
+        relative_dynamic: The scenario's (physical) dynamic index over d = w(J H^-1).
+    """
+
+    locked: tuple[str, ...]
+    free: tuple[str, ...] = ()
+    reduced_manipulability: float | None = None
+    relative_manipulability: float | None = None
+    fault_intolerant: bool | None = None
+    dynamic_locked: float | None = None
+    dynamic_locked_published: float | None = None
+    dynamic_free: float | None = None
+    dynamic_mixed: float | None = None
+    dynamic_mixed_published: float | None = None
+    relative_dynamic: float | None = None
+
+    def to_dict(self) -> dict[str, Any]:
+        """JSON-ready dict with only the fields that apply to the scenario."""
+        out: dict[str, Any] = {"locked": list(self.locked), "free": list(self.free)}
+        for k in ("reduced_manipulability", "relative_manipulability", "fault_intolerant",
+                  "dynamic_locked", "dynamic_locked_published", "dynamic_free", "dynamic_mixed",
+                  "dynamic_mixed_published", "relative_dynamic"):
+            v = getattr(self, k)
+            if v is not None:
+                out[k] = jsonable(v)
+        return out
+
+
+@dataclass(frozen=True)
+class WorstCaseResult:
+    """Worst f-joint locked failure.
+
+    Attributes:
+        f: Number of failed joints.
+        joints: The set attaining the minimum (first in joint order on ties).
+        relative_manipulability: min over all C(n, f) sets of rho_S.
+        bound: sqrt(C(r, f) / C(n, f)) (4.37).
+        attaining: Every set within 1e-9 of the minimum.
+    """
+
+    f: int
+    joints: tuple[str, ...]
+    relative_manipulability: float
+    bound: float
+    attaining: tuple[tuple[str, ...], ...] = ()
+
+    def to_dict(self) -> dict[str, Any]:
+        """JSON-ready dict."""
+        return {"joints": list(self.joints),
+                "relative_manipulability": jsonable(self.relative_manipulability),
+                "bound": jsonable(self.bound),
+                "attaining": [list(s) for s in self.attaining]}
+
+
+@dataclass(frozen=True)
+class Report:
+    """Fault-tolerance indices of an arm at one configuration.
+
+    Attributes:
+        robot: Robot name.
+        tip: Tool frame.
+        task: Task name (e.g. ``"spatial"``, ``"vx,vy"``).
+        task_rows: Row names of the task.
+        joints: Arm joint names (columns of J).
+        q: Configuration [rad | m].
+        m, n: Task dimension and number of joints.
+        jacobian: J, ``(m, n)``.
+        inertia: H, ``(n, n)``, or ``None`` without dynamics.
+        manipulability: w (4.1); 0 when singular.
+        min_singular_value: sigma_min; 0 when singular.
+        condition_number: sigma_max / sigma_min (6.7); ``inf`` when singular.
+        dynamic_manipulability: d = w(J H^-1) (4.8), or ``None`` without dynamics.
+        singular: Whether J has lost rank (sigma_min <= rtol sigma_max).
+        failures: Every locked set of size 1..f and every free-swinging set of size 1..f.
+        worst_case: Keyed by f.
+        scenario: The named ``locked``/``free`` scenario, if one was asked for.
+        dynamics_unavailable: Why dynamic indices are missing, or ``None``.
+        tolerances: The rank and fault-intolerance tolerances used.
+    """
+
+    robot: str
+    tip: str
+    task: str
+    task_rows: tuple[str, ...]
+    joints: tuple[str, ...]
+    q: NDArray[np.float64]
+    m: int
+    n: int
+    jacobian: NDArray[np.float64]
+    inertia: NDArray[np.float64] | None
+    manipulability: float
+    min_singular_value: float
+    condition_number: float
+    dynamic_manipulability: float | None
+    singular: bool
+    failures: tuple[FailureResult, ...]
+    worst_case: Mapping[int, WorstCaseResult]
+    scenario: FailureResult | None = None
+    dynamics_unavailable: str | None = None
+    tolerances: Mapping[str, float] = field(default_factory=dict)
+
+    @property
+    def redundancy(self) -> int:
+        """r = n - m."""
+        return self.n - self.m
+
+    def failure(self, locked: tuple[str, ...] | list[str] = (),
+                free: tuple[str, ...] | list[str] = ()) -> FailureResult:
+        """The result for a given scenario among :attr:`failures` (order-insensitive).
+
+        Raises:
+            KeyError: Scenario not analysed.
+        """
+        key = (frozenset(locked), frozenset(free))
+        for fr in self.failures:
+            if (frozenset(fr.locked), frozenset(fr.free)) == key:
+                return fr
+        if self.scenario is not None and \
+                (frozenset(self.scenario.locked), frozenset(self.scenario.free)) == key:
+            return self.scenario
+        raise KeyError(f"scenario locked={list(locked)} free={list(free)} was not analysed")
+
+    def to_dict(self) -> dict[str, Any]:
+        """JSON-ready dict; the keys documented in the README (``nan``/``inf`` -> ``null``)."""
+        out: dict[str, Any] = {
+            "robot": self.robot,
+            "tip": self.tip,
+            "task": self.task,
+            "task_rows": list(self.task_rows),
+            "joints": list(self.joints),
+            "q": jsonable(self.q),
+            "m": self.m,
+            "n": self.n,
+            "jacobian": jsonable(self.jacobian),
+            "inertia": jsonable(self.inertia) if self.inertia is not None else None,
+            "manipulability": jsonable(self.manipulability),
+            "min_singular_value": jsonable(self.min_singular_value),
+            "condition_number": jsonable(self.condition_number),
+            "dynamic_manipulability": jsonable(self.dynamic_manipulability),
+            "singular": bool(self.singular),
+            "failures": [fr.to_dict() for fr in self.failures],
+            "worst_case": {str(f): wc.to_dict() for f, wc in self.worst_case.items()},
+            "scenario": self.scenario.to_dict() if self.scenario is not None else None,
+            "dynamics_unavailable": self.dynamics_unavailable,
+            "tolerances": dict(self.tolerances),
+        }
+        return out
+
+    def to_text(self) -> str:
+        """A readable table (what ``ftpin analyze`` prints)."""
+        return _format(self)
+
+    def __str__(self) -> str:
+        return self.to_text()
+
+
+def _num(x: float | None, digits: int = 6) -> str:
+    if x is None:
+        return "-"
+    if isinstance(x, float) and math.isnan(x):
+        return "undefined"
+    if isinstance(x, float) and math.isinf(x):
+        return "inf"
+    return f"{x:.{digits}g}"
+
+
+def _format(r: Report) -> str:
+    lines = [
+        f"robot {r.robot}   tool frame {r.tip}   task {r.task} ({' '.join(r.task_rows)})",
+        f"{r.n} joints, task dimension m = {r.m}, redundancy r = {r.redundancy}",
+        "q [deg]: " + "  ".join(f"{j}={np.degrees(v):.4g}" for j, v in zip(r.joints, r.q)),
+        "",
+    ]
+    if r.singular:
+        lines.append("SINGULAR configuration: J has lost rank; relative manipulabilities are "
+                     "undefined.")
+    lines += [
+        f"manipulability w            {_num(r.manipulability)}",
+        f"min singular value          {_num(r.min_singular_value)}",
+        f"condition number            {_num(r.condition_number)}",
+        f"dynamic manipulability d    {_num(r.dynamic_manipulability)}",
+    ]
+    if r.dynamics_unavailable:
+        lines.append(f"(dynamic indices unavailable: {r.dynamics_unavailable})")
+    singles = [fr for fr in r.failures if len(fr.locked) == 1 and not fr.free]
+    frees = {fr.free[0]: fr for fr in r.failures if len(fr.free) == 1 and not fr.locked}
+    if singles:
+        lines += ["", "single joint failures (! = fault-intolerant: rho = 0)",
+                  f"  {'joint':<22} {'rho locked':>11} {'d locked':>11} {'d published':>11} "
+                  f"{'d free':>11}"]
+        for fr in singles:
+            j = fr.locked[0]
+            fz = frees.get(j)
+            mark = "!" if fr.fault_intolerant else " "
+            free_mark = "!" if fz is not None and fz.fault_intolerant else " "
+            lines.append(
+                f"{mark} {j:<22} {_num(fr.relative_manipulability):>11} "
+                f"{_num(fr.dynamic_locked):>11} {_num(fr.dynamic_locked_published):>11} "
+                f"{_num(fz.dynamic_free if fz else None):>11}{free_mark}"
+            )
+    if r.worst_case:
+        lines += ["", "worst case over all locked sets of size f",
+                  f"  {'f':>2} {'rho min':>10} {'bound':>10}  joints"]
+        for f, wc in r.worst_case.items():
+            mark = "!" if wc.relative_manipulability == 0 else " "
+            lines.append(f"{mark} {f:>2} {_num(wc.relative_manipulability):>10} "
+                         f"{_num(wc.bound):>10}  {', '.join(wc.joints)}")
+    if r.scenario is not None:
+        s = r.scenario
+        lines += ["", f"scenario: locked [{', '.join(s.locked)}]  free [{', '.join(s.free)}]"]
+        for k, v in s.to_dict().items():
+            if k not in ("locked", "free"):
+                lines.append(f"  {k:<26} {_num(v) if not isinstance(v, bool) else v}")
+    return "\n".join(lines)

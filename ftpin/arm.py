@@ -1,0 +1,645 @@
+"""The arm under analysis: one object owning the Pinocchio model, its data and the tool frame.
+
+An :class:`Arm` is built from a URDF (file or string) or an example-robot-data name. Its
+joints are the actuated, non-mimic joints on the path from the root to the tool frame; every
+other joint (fingers, other branches, mimic joints) is held at its reference value, so
+:attr:`Arm.model` is a Pinocchio model of the arm alone. A *configuration* in ftpin is one
+value per arm joint, in :attr:`Arm.joint_names` order: an angle [rad] for revolute and
+continuous joints, a displacement [m] for prismatic ones.
+"""
+
+from __future__ import annotations
+
+import copy
+import os
+import warnings
+from collections.abc import Iterable, Mapping, Sequence
+from pathlib import Path
+
+import numpy as np
+import pinocchio as pin
+from numpy.typing import ArrayLike, NDArray
+
+from ftpin.errors import (
+    ConfigurationError,
+    DynamicsUnavailableError,
+    FailureSetError,
+    FtpinError,
+    UnknownFrameError,
+    UnknownJointError,
+    UrdfError,
+)
+from ftpin.io.srdf import find_srdf_for, read_end_effectors, read_group_states
+from ftpin.io.urdf.check import UrdfInfo, check_dynamics, read_urdf
+from ftpin.tasks import Task
+
+__all__ = ["Arm", "FtpinWarning"]
+
+FloatArray = NDArray[np.float64]
+
+_ARM_JOINT_TYPES = ("revolute", "continuous", "prismatic")
+_REFERENCE_NAMES = ("nominal", "default", "home", "ready")
+
+
+class FtpinWarning(UserWarning):
+    """A questionable but usable input (e.g. a configuration outside the joint limits)."""
+
+
+def _frame_names(model: pin.Model) -> list[str]:
+    return list(dict.fromkeys(f.name for f in model.frames))
+
+
+_FRAME_PREFERENCE = (pin.FrameType.BODY, pin.FrameType.OP_FRAME, pin.FrameType.FIXED_JOINT,
+                     pin.FrameType.JOINT, pin.FrameType.SENSOR)
+
+
+def _frame_id(model: pin.Model, name: str) -> int:
+    """Index of the frame called ``name``; a body frame wins over a joint frame of that name.
+
+    ``Model.getFrameId`` raises when several frames share a name (a link and its joint) and
+    returns ``nframes`` for a missing one, which crashes Jacobian routines: never pass a name
+    through it unchecked.
+    """
+    matches = [(k, f.type) for k, f in enumerate(model.frames) if f.name == name]
+    if not matches:
+        raise UnknownFrameError(name, _frame_names(model))
+    matches.sort(key=lambda kt: _FRAME_PREFERENCE.index(kt[1]) if kt[1] in _FRAME_PREFERENCE
+                 else len(_FRAME_PREFERENCE))
+    return int(matches[0][0])
+
+
+class Arm:
+    """A serial arm: Pinocchio model and data of its joints, and the tool frame.
+
+    Build one with :meth:`from_urdf` or :meth:`from_example`; the constructor is internal.
+
+    Attributes:
+        name: Robot name (URDF ``<robot name>``, or the example name).
+        model: Pinocchio model of the arm joints only (others held at reference).
+        data: Pinocchio data for :attr:`model`.
+        full_model: Pinocchio model of the whole URDF.
+        joint_names: The arm's joints, root to tip.
+        tip: Name of the tool frame.
+        q_ref: Reference configuration, shape ``(n,)`` [rad | m].
+        lower, upper: Joint limits, shape ``(n,)`` (``-inf``/``inf`` where unlimited).
+        urdf_xml: The URDF text the arm was built from.
+        urdf_path: Its file, or ``None`` when built from a string.
+        package_dirs: Folders that ``package://`` mesh URIs resolve against.
+        info: The checked URDF structure.
+        reference_source: Where :attr:`q_ref` came from (e.g. ``"SRDF group_state 'default'"``).
+        default_task: The task analysed by default: the design's task recorded in an SRDF
+            written by ftpin, else ``"spatial"``.
+    """
+
+    def __init__(
+        self,
+        *,
+        name: str,
+        model: pin.Model,
+        full_model: pin.Model,
+        q_full_ref: FloatArray,
+        joint_names: Sequence[str],
+        tip: str,
+        q_ref: FloatArray,
+        urdf_xml: str,
+        urdf_path: Path | None,
+        package_dirs: Sequence[Path],
+        info: UrdfInfo,
+        reference_source: str,
+        dynamics_problem: str | None,
+        default_task: str = "spatial",
+    ) -> None:
+        self.name = name
+        self.model = model
+        self.data = model.createData()
+        self.full_model = full_model
+        self.q_full_ref = q_full_ref
+        self.joint_names: tuple[str, ...] = tuple(joint_names)
+        self.tip = tip
+        self.tip_id = _frame_id(model, tip)
+        self.urdf_xml = urdf_xml
+        self.urdf_path = urdf_path
+        self.package_dirs: tuple[Path, ...] = tuple(package_dirs)
+        self.info = info
+        self.reference_source = reference_source
+        self._dynamics_problem = dynamics_problem
+        jids = [int(model.getJointId(j)) for j in self.joint_names]
+        self._idx_q = np.array([model.joints[j].idx_q for j in jids], dtype=np.intp)
+        self._nq_joint = np.array([model.joints[j].nq for j in jids], dtype=np.intp)
+        self._idx_v = np.array([model.joints[j].idx_v for j in jids], dtype=np.intp)
+        kinds = [info.joints[j].type for j in self.joint_names]
+        self.joint_types: tuple[str, ...] = tuple(kinds)
+        lower = np.full(self.n, -np.inf)
+        upper = np.full(self.n, np.inf)
+        for k, j in enumerate(self.joint_names):
+            uj = info.joints[j]
+            if uj.type != "continuous":
+                if uj.lower is not None:
+                    lower[k] = uj.lower
+                if uj.upper is not None:
+                    upper[k] = uj.upper
+        self.lower: FloatArray = lower
+        self.upper: FloatArray = upper
+        self.q_ref: FloatArray = np.asarray(q_ref, dtype=float).copy()
+        self.q_ref.setflags(write=False)
+        self.default_task: str = default_task
+
+    # ------------------------------------------------------------------ construction
+    @classmethod
+    def from_urdf(
+        cls,
+        urdf: str | os.PathLike[str],
+        tip: str | None = None,
+        *,
+        srdf: str | os.PathLike[str] | None = None,
+        reference: str | None = None,
+        package_dirs: Sequence[str | os.PathLike[str]] | None = None,
+        name: str | None = None,
+    ) -> Arm:
+        """Build the arm from a URDF file or a URDF XML string.
+
+        Args:
+            urdf: Path to a ``.urdf`` file, or the XML text itself.
+            tip: Tool frame. Default: the SRDF ``end_effector`` when there is one, else the
+                last frame of the longest chain (most actuated joints from the root).
+            srdf: SRDF with ``group_state`` reference postures. Default: ``<stem>.srdf`` next
+                to the URDF or in ``../srdf/`` (example-robot-data layout).
+            reference: Name of the ``group_state`` to use as reference configuration.
+                Default: the first of ``nominal``, ``default``, ``home``, ``ready`` that exists,
+                else the middle of the joint limits.
+            package_dirs: Folders for ``package://`` mesh URIs (viewer only).
+            name: Robot name; default the URDF's ``<robot name>``.
+
+        Raises:
+            UrdfError: Unreadable or malformed URDF/SRDF (names the element and line).
+            UnknownFrameError: ``tip`` is not a frame of the model (lists the frames).
+        """
+        xml, info = read_urdf(urdf)
+        path: Path | None = None
+        if not _looks_like_xml(urdf):
+            path = Path(urdf).resolve()
+        try:
+            full = pin.buildModelFromXML(xml)
+        except Exception as exc:  # pinocchio's message is generic; ours ran first
+            raise UrdfError(f"Pinocchio could not build a model: {exc}",
+                            source=str(path or "<string>")) from None
+        srdf_path: Path | None = Path(srdf) if srdf is not None else None
+        if srdf_path is None and path is not None:
+            srdf_path = find_srdf_for(path)
+        states: dict[str, dict[str, float]] = {}
+        end_effectors: list[str] = []
+        if srdf_path is not None:
+            states = read_group_states(srdf_path)
+            end_effectors = _srdf_end_effectors(srdf_path)
+        if reference is not None and reference not in states:
+            raise FtpinError(
+                f"no group_state {reference!r} in "
+                f"{srdf_path if srdf_path else '(no SRDF)'}; available: "
+                f"{', '.join(states) or '(none)'}"
+            )
+        if tip is None:
+            tip = next((e for e in end_effectors if full.existFrame(e)), None)
+            if tip is None:
+                tip = _default_tip(full, info)
+        if not full.existFrame(tip):
+            raise UnknownFrameError(tip, _frame_names(full))
+        dirs = [Path(p) for p in package_dirs] if package_dirs else []
+        if path is not None and not dirs:
+            dirs = [path.parent]
+        return cls._build(
+            full, info, xml, path, tip, states, reference, dirs,
+            name or info.name or "robot",
+        )
+
+    @classmethod
+    def from_example(cls, name: str, tip: str | None = None, *,
+                     reference: str | None = None) -> Arm:
+        """Build one of the arms shipped by example-robot-data (see ``ftpin robots``).
+
+        Raises:
+            UnknownRobotError: Unknown name (lists the known ones).
+        """
+        from ftpin.robots import example_robot
+
+        robot = example_robot(name)
+        arm = cls.from_urdf(
+            robot.urdf_path,
+            tip=tip or robot.tip,
+            srdf=robot.srdf_path,
+            reference=reference or robot.reference,
+            package_dirs=[robot.package_dir],
+            name=robot.name,
+        )
+        if reference is None and robot.q_ref_deg is not None:
+            arm = arm.with_reference(np.radians(robot.q_ref_deg), "ftpin's reference posture")
+        arm.default_task = robot.task
+        return arm
+
+    def with_reference(self, q: ArrayLike, source: str = "given") -> Arm:
+        """The same arm with another reference configuration ``q`` (shape ``(n,)``)."""
+        Q = self.check_configuration(q)
+        if Q.ndim != 1:
+            raise ConfigurationError("a reference configuration has shape (n,)")
+        arm = copy.copy(self)
+        arm.data = self.model.createData()
+        arm.q_ref = Q.copy()
+        arm.q_ref.setflags(write=False)
+        arm.reference_source = source
+        return arm
+
+    @classmethod
+    def load(cls, robot: str | os.PathLike[str], tip: str | None = None, **kwargs: object) -> Arm:
+        """An example name, a URDF path or a URDF string, whichever ``robot`` is."""
+        from ftpin.robots import EXAMPLE_ROBOTS
+
+        if isinstance(robot, str) and robot.strip().lower() in EXAMPLE_ROBOTS \
+                and not Path(robot).exists():
+            return cls.from_example(robot, tip, **kwargs)  # type: ignore[arg-type]
+        if isinstance(robot, str) and not _looks_like_xml(robot) and not Path(robot).exists():
+            from ftpin.errors import UnknownRobotError
+
+            raise UnknownRobotError(robot, EXAMPLE_ROBOTS)
+        return cls.from_urdf(robot, tip, **kwargs)  # type: ignore[arg-type]
+
+    @classmethod
+    def _build(cls, full: pin.Model, info: UrdfInfo, xml: str, path: Path | None, tip: str,
+               states: Mapping[str, Mapping[str, float]], reference: str | None,
+               package_dirs: Sequence[Path], name: str) -> Arm:
+        fid = _frame_id(full, tip)
+        chain: list[int] = []
+        j = int(full.frames[fid].parentJoint)
+        while j > 0:
+            chain.append(j)
+            j = int(full.parents[j])
+        chain.reverse()
+        arm_joints: list[str] = []
+        for jid in chain:
+            jname = full.names[jid]
+            uj = info.joints.get(jname)
+            if uj is None:
+                raise UrdfError(f"joint {jname!r} of the Pinocchio model is not in the URDF",
+                                source=str(path or "<string>"))
+            if uj.mimic is not None:
+                continue
+            if uj.type not in _ARM_JOINT_TYPES:
+                raise FtpinError(
+                    f"joint {jname!r} on the chain to {tip!r} is of type {uj.type!r}; ftpin "
+                    f"analyses fixed-base arms whose joints are {', '.join(_ARM_JOINT_TYPES)}"
+                )
+            arm_joints.append(jname)
+        if not arm_joints:
+            raise FtpinError(f"no actuated joint between the root and frame {tip!r}; "
+                             f"choose another tool frame")
+
+        # Reference configuration of the full model.
+        q_full = _middle_configuration(full, info)
+        source = "middle of the joint limits"
+        state_name = reference or next((s for s in _REFERENCE_NAMES if s in states), None)
+        if state_name is not None:
+            values = states[state_name]
+            _apply_values(full, q_full, values)
+            missing = [j for j in arm_joints if j not in values]
+            source = f"SRDF group_state {state_name!r}"
+            if missing:
+                source += f" (joints {', '.join(missing)} at the middle of their limits)"
+
+        lock_ids = [jid for jid in range(1, full.njoints) if full.names[jid] not in arm_joints]
+        model = _reduce(full, lock_ids, q_full) if lock_ids else full.copy()
+        names_left = [model.names[i] for i in range(1, model.njoints)]
+        if names_left != arm_joints:  # pragma: no cover - defensive, pinocchio keeps order
+            raise FtpinError(f"internal: reduced model joints {names_left} != arm {arm_joints}")
+
+        # Dynamics: the links that move with the arm must have physical inertia.
+        problem = _dynamics_problem(model, info, arm_joints)
+        q_ref = _q_from_full(full, q_full, arm_joints)
+        return cls(name=name, model=model, full_model=full, q_full_ref=q_full,
+                   joint_names=arm_joints, tip=tip, q_ref=q_ref, urdf_xml=xml, urdf_path=path,
+                   package_dirs=package_dirs, info=info, reference_source=source,
+                   dynamics_problem=problem)
+
+    # ------------------------------------------------------------------ properties
+    @property
+    def n(self) -> int:
+        """Number of arm joints."""
+        return len(self.joint_names)
+
+    @property
+    def has_dynamics(self) -> bool:
+        """Whether the moving links carry physical mass and inertia (dynamic indices defined)."""
+        return self._dynamics_problem is None
+
+    @property
+    def dynamics_problem(self) -> str | None:
+        """Why dynamic indices are unavailable, or ``None``."""
+        return self._dynamics_problem
+
+    def __repr__(self) -> str:
+        return f"Arm({self.name!r}, n={self.n}, tip={self.tip!r})"
+
+    # ------------------------------------------------------------------ names
+    def joint_index(self, joint: str | int) -> int:
+        """Column index of an arm joint given by name (or an index, checked).
+
+        Raises:
+            UnknownJointError: Not an arm joint (lists the arm's joints; says when the name is a
+                joint of the URDF that is not on the arm's chain).
+        """
+        if isinstance(joint, (int, np.integer)) and not isinstance(joint, bool):
+            if not 0 <= int(joint) < self.n:
+                raise UnknownJointError(str(joint), self.joint_names, "arm joint index")
+            return int(joint)
+        if joint in self.joint_names:
+            return self.joint_names.index(str(joint))
+        note = ""
+        if joint in self.info.joints:
+            note = f"a URDF joint, but not an actuated joint on the chain to {self.tip!r}"
+        raise UnknownJointError(str(joint), self.joint_names, "arm joint", note)
+
+    def joint_indices(self, joints: Iterable[str | int]) -> tuple[int, ...]:
+        """Column indices of several arm joints (see :meth:`joint_index`); no repeats."""
+        idx = tuple(self.joint_index(j) for j in joints)
+        if len(set(idx)) != len(idx):
+            raise FailureSetError(f"a joint is named twice in {list(joints)}")
+        return idx
+
+    # ------------------------------------------------------------------ configurations
+    def check_configuration(self, q: ArrayLike, *, warn_limits: bool = True) -> FloatArray:
+        """Validate ftpin configuration(s): shape ``(n,)`` or ``(N, n)``, finite.
+
+        Raises:
+            ConfigurationError: Wrong length or non-finite values (names the row).
+
+        Warns:
+            FtpinWarning: Values outside the joint limits.
+        """
+        try:
+            Q = np.asarray(q, dtype=float)
+        except (TypeError, ValueError):
+            raise ConfigurationError(f"configuration must be numbers; got {q!r}") from None
+        if Q.ndim not in (1, 2) or Q.shape[-1] != self.n:
+            raise ConfigurationError(
+                f"configuration has shape {Q.shape}, but arm {self.name!r} has {self.n} joints "
+                f"({', '.join(self.joint_names)}): give {self.n} values (or an (N, {self.n}) batch)"
+            )
+        if not np.all(np.isfinite(Q)):
+            if Q.ndim == 1:
+                raise ConfigurationError(f"configuration contains NaN or infinite values: {Q}")
+            bad = int(np.nonzero(~np.all(np.isfinite(Q), axis=1))[0][0])
+            raise ConfigurationError(f"configuration row {bad} contains NaN or infinite values")
+        if warn_limits:
+            out = (Q < self.lower - 1e-12) | (Q > self.upper + 1e-12)
+            if np.any(out):
+                cols = sorted({int(c) for c in np.nonzero(out)[-1]})
+                names = ", ".join(
+                    f"{self.joint_names[c]} [{self.lower[c]:.4g}, {self.upper[c]:.4g}]"
+                    for c in cols
+                )
+                warnings.warn(f"configuration outside the joint limits of {names}",
+                              FtpinWarning, stacklevel=2)
+        return Q
+
+    def to_pinocchio(self, q: ArrayLike) -> FloatArray:
+        """Pinocchio configuration of :attr:`model` for an ftpin configuration.
+
+        Continuous joints become (cos, sin); others are copied. Shape ``(nq,)``.
+        """
+        Q = self.check_configuration(q, warn_limits=False)
+        if Q.ndim != 1:
+            raise ConfigurationError("to_pinocchio takes one configuration of shape (n,)")
+        out = np.zeros(self.model.nq)
+        for k in range(self.n):
+            i = self._idx_q[k]
+            if self._nq_joint[k] == 2:
+                out[i], out[i + 1] = np.cos(Q[k]), np.sin(Q[k])
+            else:
+                out[i] = Q[k]
+        return out
+
+    def from_pinocchio(self, qpin: ArrayLike) -> FloatArray:
+        """ftpin configuration for a Pinocchio configuration of :attr:`model`."""
+        qp = np.asarray(qpin, dtype=float)
+        if qp.shape != (self.model.nq,):
+            raise ConfigurationError(f"Pinocchio configuration must have shape "
+                                     f"({self.model.nq},); got {qp.shape}")
+        out = np.empty(self.n)
+        for k in range(self.n):
+            i = self._idx_q[k]
+            out[k] = np.arctan2(qp[i + 1], qp[i]) if self._nq_joint[k] == 2 else qp[i]
+        return out
+
+    def sample(self, count: int, *, seed: int | None = None,
+               unlimited_range: float = np.pi) -> FloatArray:
+        """Uniform random configurations within the joint limits, shape ``(count, n)``.
+
+        Unlimited (continuous) joints are sampled in ``[-unlimited_range, unlimited_range]``.
+        """
+        if isinstance(count, bool) or not isinstance(count, (int, np.integer)) or count <= 0:
+            raise ConfigurationError(f"number of samples must be a positive integer; got {count!r}")
+        rng = np.random.default_rng(seed)
+        lo = np.where(np.isfinite(self.lower), self.lower, -unlimited_range)
+        hi = np.where(np.isfinite(self.upper), self.upper, unlimited_range)
+        return rng.uniform(lo, hi, size=(int(count), self.n))
+
+    # ------------------------------------------------------------------ kinematics & dynamics
+    def _pin_batch(self, Q: FloatArray) -> FloatArray:
+        out = np.zeros((Q.shape[0], self.model.nq))
+        cont = self._nq_joint == 2
+        plain = ~cont
+        out[:, self._idx_q[plain]] = Q[:, plain]
+        out[:, self._idx_q[cont]] = np.cos(Q[:, cont])
+        out[:, self._idx_q[cont] + 1] = np.sin(Q[:, cont])
+        return out
+
+    def jacobian(self, q: ArrayLike, task: str | Sequence[str] | Task = "spatial") -> FloatArray:
+        """Task Jacobian at the tool frame, world-aligned (``LOCAL_WORLD_ALIGNED``).
+
+        Rows are the task's rows of ``vx vy vz wx wy wz`` ([m/s] and [rad/s] per unit joint
+        rate); columns follow :attr:`joint_names`.
+
+        Args:
+            q: Configuration ``(n,)`` or batch ``(N, n)``.
+            task: Task selection (see :class:`ftpin.tasks.Task`).
+
+        Returns:
+            ``(m, n)`` or ``(N, m, n)``.
+        """
+        rows = list(Task.parse(task).indices)
+        Q = self.check_configuration(q)
+        single = Q.ndim == 1
+        P = self._pin_batch(np.atleast_2d(Q))
+        out = np.empty((P.shape[0], len(rows), self.n))
+        ref = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
+        cols = self._idx_v
+        for k in range(P.shape[0]):
+            J6 = pin.computeFrameJacobian(self.model, self.data, P[k], self.tip_id, ref)
+            out[k] = J6[rows][:, cols]
+        return out[0] if single else out
+
+    def inertia(self, q: ArrayLike) -> FloatArray:
+        """Joint-space inertia matrix H(q) from CRBA, shape ``(n, n)`` or ``(N, n, n)``.
+
+        Units: [kg m^2] between revolute joints, [kg] between prismatic ones.
+
+        Raises:
+            DynamicsUnavailableError: The moving links have no physical mass/inertia.
+        """
+        self.require_dynamics()
+        Q = self.check_configuration(q)
+        single = Q.ndim == 1
+        P = self._pin_batch(np.atleast_2d(Q))
+        out = np.empty((P.shape[0], self.n, self.n))
+        cols = self._idx_v
+        for k in range(P.shape[0]):
+            M = pin.crba(self.model, self.data, P[k])
+            M = np.triu(M) + np.triu(M, 1).T
+            out[k] = M[np.ix_(cols, cols)]
+        return out[0] if single else out
+
+    def require_dynamics(self) -> None:
+        """Raise :class:`DynamicsUnavailableError` when the arm has no physical inertia."""
+        if self._dynamics_problem is not None:
+            raise DynamicsUnavailableError(
+                f"dynamic indices are unavailable for {self.name!r}: {self._dynamics_problem}"
+            )
+
+    def tip_placement(self, q: ArrayLike) -> pin.SE3:
+        """World placement of the tool frame at ``q``."""
+        qp = self.to_pinocchio(q)
+        pin.framesForwardKinematics(self.model, self.data, qp)
+        return self.data.oMf[self.tip_id].copy()
+
+    # ------------------------------------------------------------------ failures
+    def locked(self, joints: Iterable[str | int], q: ArrayLike | None = None) -> Arm:
+        """The arm with ``joints`` locked at their values in ``q`` (``pin.buildReducedModel``).
+
+        Args:
+            joints: Arm joints to lock (names or column indices).
+            q: Configuration the locked joints are held at; default :attr:`q_ref`.
+
+        Returns:
+            A new :class:`Arm` whose joints are the remaining ones, same tool frame.
+        """
+        idx = self.joint_indices(joints)
+        if len(idx) >= self.n:
+            raise FailureSetError(f"cannot lock all {self.n} joints of {self.name!r}")
+        Q = self.q_ref if q is None else self.check_configuration(q, warn_limits=False)
+        if Q.ndim != 1:
+            raise ConfigurationError("locked() takes one configuration of shape (n,)")
+        qp = self.to_pinocchio(Q)
+        ids = [int(self.model.getJointId(self.joint_names[i])) for i in idx]
+        model = _reduce(self.model, ids, qp)
+        keep = [self.joint_names[i] for i in range(self.n) if i not in idx]
+        q_ref = np.array([Q[i] for i in range(self.n) if i not in idx])
+        locked_names = ", ".join(self.joint_names[i] for i in idx)
+        arm = Arm(name=f"{self.name} ({locked_names} locked)", model=model,
+                  full_model=self.full_model, q_full_ref=self.q_full_ref, joint_names=keep,
+                  tip=self.tip, q_ref=q_ref, urdf_xml=self.urdf_xml, urdf_path=self.urdf_path,
+                  package_dirs=self.package_dirs, info=self.info,
+                  reference_source=self.reference_source,
+                  dynamics_problem=self._dynamics_problem)
+        return arm
+
+
+# ---------------------------------------------------------------------- helpers
+def _reduce(model: pin.Model, joint_ids: Sequence[int], q: FloatArray) -> pin.Model:
+    """``pin.buildReducedModel`` with plain-int ids (checked) and a readable error."""
+    ids = [int(i) for i in joint_ids]
+    bad = [i for i in ids if not 0 < i < model.njoints]
+    if bad:  # pinocchio would silently ignore them
+        raise FtpinError(f"internal: joint ids {bad} out of range 1..{model.njoints - 1}")
+    try:
+        return pin.buildReducedModel(model, ids, q)
+    except ValueError as exc:
+        clash = [model.names[i] for i in ids
+                 if sum(f.name == model.names[i] for f in model.frames) > 1]
+        if clash:
+            raise FtpinError(
+                f"cannot lock joint(s) {', '.join(clash)}: each shares its name with a link, "
+                "which Pinocchio's reduced models do not support; rename the joint in the URDF"
+            ) from None
+        raise FtpinError(f"Pinocchio could not lock joints {ids}: {exc}") from None
+
+
+def _looks_like_xml(urdf: object) -> bool:
+    return isinstance(urdf, (str, bytes)) and (
+        (urdf.lstrip()[:1] in ("<", b"<")) if urdf else False
+    )
+
+
+def _srdf_end_effectors(path: Path) -> list[str]:
+    return [e.parent_link for e in read_end_effectors(path)]
+
+
+def _default_tip(full: pin.Model, info: UrdfInfo) -> str:
+    """Last frame of the longest chain: the leaf body frame with most actuated joints above."""
+    best: tuple[int, int] | None = None
+    best_name = ""
+    for k, fr in enumerate(full.frames):
+        if fr.type != pin.FrameType.BODY:
+            continue
+        depth = 0
+        j = int(fr.parentJoint)
+        while j > 0:
+            uj = info.joints.get(full.names[j])
+            if uj is not None and uj.mimic is None:
+                depth += 1
+            j = int(full.parents[j])
+        key = (depth, k)
+        if best is None or key > best:
+            best, best_name = key, fr.name
+    if best is None:
+        raise FtpinError("the model has no link frames")
+    return best_name
+
+
+def _middle_configuration(full: pin.Model, info: UrdfInfo) -> FloatArray:
+    q = pin.neutral(full)
+    for jid in range(1, full.njoints):
+        jm = full.joints[jid]
+        uj = info.joints.get(full.names[jid])
+        if uj is None or jm.nq != 1 or uj.type == "continuous":
+            continue
+        lo, hi = uj.lower, uj.upper
+        if lo is not None and hi is not None and np.isfinite(lo) and np.isfinite(hi):
+            q[jm.idx_q] = 0.5 * (lo + hi)
+    return q
+
+
+def _apply_values(full: pin.Model, q: FloatArray, values: Mapping[str, float]) -> None:
+    for jname, val in values.items():
+        if not full.existJointName(jname):
+            continue
+        jm = full.joints[int(full.getJointId(jname))]
+        if jm.nq == 1:
+            q[jm.idx_q] = val
+        elif jm.nq == 2:
+            q[jm.idx_q], q[jm.idx_q + 1] = np.cos(val), np.sin(val)
+
+
+def _q_from_full(full: pin.Model, q_full: FloatArray, names: Sequence[str]) -> FloatArray:
+    out = np.empty(len(names))
+    for k, jname in enumerate(names):
+        jm = full.joints[int(full.getJointId(jname))]
+        i = jm.idx_q
+        out[k] = np.arctan2(q_full[i + 1], q_full[i]) if jm.nq == 2 else q_full[i]
+    return out
+
+
+def _dynamics_problem(model: pin.Model, info: UrdfInfo, joints: Sequence[str]) -> str | None:
+    """Why the arm's inertia is not physical, or None."""
+    moving: list[str] = []
+    for fr in model.frames:
+        if fr.type == pin.FrameType.BODY and fr.parentJoint > 0:
+            moving.append(fr.name)
+    try:
+        check_dynamics(info, [m for m in moving if m in info.links], joints=joints)
+    except DynamicsUnavailableError as exc:
+        return str(exc)
+    H = pin.crba(model, model.createData(), pin.neutral(model))
+    H = np.triu(H) + np.triu(H, 1).T
+    try:
+        np.linalg.cholesky(H)
+    except np.linalg.LinAlgError:
+        return ("the joint-space inertia matrix is singular: some joint moves no mass "
+                "(links without <inertial>)")
+    return None
