@@ -441,6 +441,17 @@ class Arm:
         return rng.uniform(lo, hi, size=(int(count), self.n))
 
     # ------------------------------------------------------------------ kinematics & dynamics
+    @property
+    def velocity_columns(self) -> NDArray[np.intp]:
+        """Columns of Pinocchio's ``(6, nv)`` Jacobians (and rows/columns of ``crba``) that
+        belong to :attr:`joint_names`, in order."""
+        return self._idx_v
+
+    def to_pinocchio_batch(self, Q: ArrayLike) -> FloatArray:
+        """:meth:`to_pinocchio` for a batch ``(N, n)`` of checked configurations -> ``(N, nq)``."""
+        A = self.check_configuration(Q, warn_limits=False)
+        return self._pin_batch(np.atleast_2d(A))
+
     def _pin_batch(self, Q: FloatArray) -> FloatArray:
         out = np.zeros((Q.shape[0], self.model.nq))
         cont = self._nq_joint == 2
