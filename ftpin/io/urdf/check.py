@@ -90,6 +90,7 @@ ACTUATED_JOINT_TYPES: frozenset[str] = frozenset(JOINT_TYPES) - {"fixed"}
 #: Relative tolerance on principal moments of inertia (negativity, triangle inequality).
 INERTIA_RTOL = 1e-9
 
+_URDF_VERSIONS = ("1.0", "1.1", "1.2")
 _INERTIA_KEYS = ("ixx", "ixy", "ixz", "iyy", "iyz", "izz")
 _DECIMAL = re.compile(r"[+-]?(?:\d+\.?\d*|\.\d+)(?:[eE][+-]?\d+)?")
 _NON_FINITE = re.compile(r"[+-]?(?:nan|inf|infinity)", re.IGNORECASE)
@@ -178,7 +179,9 @@ class UrdfInfo:
         links: Link name -> :class:`UrdfLink`, in document order (read-only mapping).
         joints: Joint name -> :class:`UrdfJoint`, in document order (read-only mapping).
         dynamics_problems: One message per link whose inertial is not physical, e.g.
-            ``"link 'l2' (line 7): mass 0 (must be > 0)"``; empty when all are physical.
+            ``"link 'l2' (line 7): mass -1 is negative (...)"``; empty when all are physical.
+        warnings: Things that are legal for Pinocchio but probably not meant, e.g. a revolute
+            joint with ``lower == upper`` or a visual that Pinocchio drops.
     """
 
     name: str
@@ -187,6 +190,7 @@ class UrdfInfo:
     links: Mapping[str, UrdfLink]
     joints: Mapping[str, UrdfJoint]
     dynamics_problems: tuple[str, ...] = ()
+    warnings: tuple[str, ...] = ()
     _problem_links: tuple[str, ...] = field(default=(), repr=False, compare=False)
 
     # --- tree navigation -------------------------------------------------------------------
@@ -398,6 +402,11 @@ class _Ctx:
 
     def __init__(self, source: str) -> None:
         self.source = source
+        self.warnings: list[str] = []
+
+    def warn(self, message: str, element: str, line: int | None) -> None:
+        where = f" (line {line})" if line is not None else ""
+        self.warnings.append(f"{element}{where}: {message}")
 
     def fail(self, reason: str, element: str = "", line: int | None = None) -> UrdfError:
         return UrdfError(reason, source=self.source, element=element, line=line)
@@ -405,9 +414,10 @@ class _Ctx:
 
 def _tag(el: _El) -> str:
     """Element name as urdfdom (TinyXML) sees it: ``prefix:local`` or ``local``."""
-    from lxml import etree
-
-    local = etree.QName(el).localname
+    tag = el.tag
+    if not tag.startswith("{"):
+        return str(tag)
+    local = tag.rsplit("}", 1)[1]
     return f"{el.prefix}:{local}" if el.prefix else local
 
 
@@ -423,13 +433,26 @@ def _first(el: _El, tag: str) -> _El | None:
 def _number(
     ctx: _Ctx, text: str, element: str, attr: str, line: int | None, what: str = "a number"
 ) -> float:
-    token = text.strip()
-    if _DECIMAL.fullmatch(token):
-        value = float(token)
+    if _DECIMAL.fullmatch(text):
+        value = float(text)
         if math.isfinite(value):
             return value
-    if _NON_FINITE.fullmatch(token) or _DECIMAL.fullmatch(token):
+    if _NON_FINITE.fullmatch(text.strip()) or _DECIMAL.fullmatch(text):
         raise ctx.fail(f"{attr}={text!r} is not finite; {attr} must be {what}", element, line)
+    if "${" in text or "$(" in text:
+        raise ctx.fail(
+            f"{attr}={text!r} is an unexpanded xacro expression; run xacro to produce a URDF "
+            f"({attr} must be {what})",
+            element,
+            line,
+        )
+    if _DECIMAL.fullmatch(text.strip()):
+        raise ctx.fail(
+            f"{attr}={text!r} has spaces around the number; write it without them "
+            f"({attr} must be {what})",
+            element,
+            line,
+        )
     raise ctx.fail(
         f"{attr}={text!r} is not a number; {attr} must be {what} (decimal, e.g. 0.5 or 1e-3)",
         element,
@@ -508,7 +531,6 @@ _SHAPES = {
     "cylinder": ("radius", "length"),
     "sphere": ("radius",),
     "mesh": ("filename",),
-    "capsule": ("radius", "length"),
 }
 
 
@@ -562,6 +584,28 @@ def _check_geometry(ctx: _Ctx, holder: _El, element: str) -> str | None:
         for attr in _SHAPES[shape_tag]:
             _attr_number(ctx, shape, attr, element, required=True)
     return None
+
+
+def _check_material(ctx: _Ctx, el: _El, element: str, *, need_name: bool) -> str:
+    """Check a ``<material>``; return its name."""
+    name = (el.get("name") or "").strip()
+    if need_name and not name:
+        raise ctx.fail('<material> without a name; it needs name="..."', element, el.sourceline)
+    for color in _kids(el, "color"):
+        raw = color.get("rgba")
+        if raw is None:
+            continue
+        parts = raw.split()
+        if len(parts) not in (3, 4):
+            raise ctx.fail(
+                f"<color> rgba={raw!r} has {len(parts)} components; it needs 4 numbers in "
+                '[0, 1], e.g. "1 0 0 1"',
+                element,
+                color.sourceline,
+            )
+        for part in parts:
+            _number(ctx, part, element, "<color> rgba", color.sourceline, "numbers in [0, 1]")
+    return name
 
 
 def _inertia_problem(mass: float, inertia: Mat3) -> str | None:
@@ -633,6 +677,14 @@ def _parse_link(ctx: _Ctx, el: _El) -> tuple[UrdfLink, str | None]:
                 _vec3(ctx, origin, "xyz", element, (0.0, 0.0, 0.0))
                 _vec3(ctx, origin, "rpy", element, (0.0, 0.0, 0.0))
             filename = _check_geometry(ctx, holder, element)
+            if kind == "visual":
+                for material in _kids(holder, "material"):
+                    if not _check_material(ctx, material, element, need_name=False):
+                        ctx.warn(
+                            "<visual> <material> has no name; Pinocchio drops this visual",
+                            element,
+                            material.sourceline,
+                        )
             if filename is not None:
                 meshes.append(filename)
                 if kind == "visual":
@@ -714,10 +766,25 @@ def _parse_joint(ctx: _Ctx, el: _El) -> UrdfJoint:
                     limit.sourceline,
                 )
             lower, upper = lo, hi
+            if lo == hi:
+                ctx.warn(
+                    f"{jtype} joint with lower == upper == {lo:g}: it cannot move",
+                    element,
+                    limit.sourceline,
+                )
     dynamics = _first(el, "dynamics")
     if dynamics is not None:
         for attr in ("damping", "friction"):
             _attr_number(ctx, dynamics, attr, element, default=0.0)
+    safety = _first(el, "safety_controller")
+    if safety is not None:
+        _required_number(ctx, safety, "k_velocity", element)
+        for attr in ("soft_lower_limit", "soft_upper_limit", "k_position"):
+            _attr_number(ctx, safety, attr, element, default=0.0)
+    calibration = _first(el, "calibration")
+    if calibration is not None:
+        for attr in ("rising", "falling", "reference_position"):
+            _attr_number(ctx, calibration, attr, element, default=0.0)
     mimic_el = _first(el, "mimic")
     mimic = None
     if mimic_el is not None:
@@ -777,6 +844,25 @@ def check_urdf(xml: str | bytes, source: str = "<string>") -> UrdfInfo:
     robot_name = root.get("name")
     if robot_name is None or not robot_name.strip():
         raise ctx.fail('<robot> has no name; it needs <robot name="...">', "robot", root.sourceline)
+    version = root.get("version")
+    if version is not None and version.strip() not in _URDF_VERSIONS:
+        raise ctx.fail(
+            f"<robot version={version!r}> is not supported; valid: {', '.join(_URDF_VERSIONS)} "
+            "(or no version attribute)",
+            "robot",
+            root.sourceline,
+        )
+    materials: dict[str, int | None] = {}
+    for material in _kids(root, "material"):
+        name = _check_material(ctx, material, "material", need_name=True)
+        if name in materials:
+            raise ctx.fail(
+                f"duplicate material name (first defined on line {materials[name]}); "
+                "material names must be unique",
+                f"material {name!r}",
+                material.sourceline,
+            )
+        materials[name] = material.sourceline
 
     links: dict[str, UrdfLink] = {}
     problems: list[str] = []
@@ -839,6 +925,7 @@ def check_urdf(xml: str | bytes, source: str = "<string>") -> UrdfInfo:
         links=MappingProxyType(links),
         joints=MappingProxyType(joints),
         dynamics_problems=tuple(problems),
+        warnings=tuple(ctx.warnings),
         _problem_links=tuple(problem_links),
     )
 
