@@ -87,6 +87,11 @@ def analyze(
         dynamics = arm.has_dynamics
     elif dynamics:
         arm.require_dynamics()
+    if F and not dynamics:
+        # a free-swinging failure only has dynamic indices: asking for one asks for dynamics
+        arm.require_dynamics()
+        raise FailureSetError("free-swinging joints have only dynamic indices; do not switch "
+                              "dynamics off for a scenario with free joints")
     if q is None:
         Q = np.array(arm.q_ref)
     else:
