@@ -49,8 +49,13 @@ def _frame_names(model: pin.Model) -> list[str]:
     return list(dict.fromkeys(f.name for f in model.frames))
 
 
-_FRAME_PREFERENCE = (pin.FrameType.BODY, pin.FrameType.OP_FRAME, pin.FrameType.FIXED_JOINT,
-                     pin.FrameType.JOINT, pin.FrameType.SENSOR)
+_FRAME_PREFERENCE = (
+    pin.FrameType.BODY,
+    pin.FrameType.OP_FRAME,
+    pin.FrameType.FIXED_JOINT,
+    pin.FrameType.JOINT,
+    pin.FrameType.SENSOR,
+)
 
 
 def _frame_id(model: pin.Model, name: str) -> int:
@@ -63,8 +68,11 @@ def _frame_id(model: pin.Model, name: str) -> int:
     matches = [(k, f.type) for k, f in enumerate(model.frames) if f.name == name]
     if not matches:
         raise UnknownFrameError(name, _frame_names(model))
-    matches.sort(key=lambda kt: _FRAME_PREFERENCE.index(kt[1]) if kt[1] in _FRAME_PREFERENCE
-                 else len(_FRAME_PREFERENCE))
+    matches.sort(
+        key=lambda kt: (
+            _FRAME_PREFERENCE.index(kt[1]) if kt[1] in _FRAME_PREFERENCE else len(_FRAME_PREFERENCE)
+        )
+    )
     return int(matches[0][0])
 
 
@@ -181,8 +189,9 @@ class Arm:
         try:
             full = pin.buildModelFromXML(xml)
         except Exception as exc:  # pinocchio's message is generic; ours ran first
-            raise UrdfError(f"Pinocchio could not build a model: {exc}",
-                            source=str(path or "<string>")) from None
+            raise UrdfError(
+                f"Pinocchio could not build a model: {exc}", source=str(path or "<string>")
+            ) from None
         srdf_path: Path | None = Path(srdf) if srdf is not None else None
         if srdf_path is None and path is not None:
             srdf_path = find_srdf_for(path)
@@ -207,13 +216,21 @@ class Arm:
         if path is not None and not dirs:
             dirs = [path.parent]
         return cls._build(
-            full, info, xml, path, tip, states, reference, dirs,
+            full,
+            info,
+            xml,
+            path,
+            tip,
+            states,
+            reference,
+            dirs,
             name or info.name or "robot",
         )
 
     @classmethod
-    def from_example(cls, name: str, tip: str | None = None, *,
-                     reference: str | None = None) -> Arm:
+    def from_example(
+        cls, name: str, tip: str | None = None, *, reference: str | None = None
+    ) -> Arm:
         """Build one of the arms shipped by example-robot-data (see ``ftpin robots``).
 
         Raises:
@@ -252,8 +269,11 @@ class Arm:
         """An example name, a URDF path or a URDF string, whichever ``robot`` is."""
         from ftpin.robots import EXAMPLE_ROBOTS
 
-        if isinstance(robot, str) and robot.strip().lower() in EXAMPLE_ROBOTS \
-                and not Path(robot).exists():
+        if (
+            isinstance(robot, str)
+            and robot.strip().lower() in EXAMPLE_ROBOTS
+            and not Path(robot).exists()
+        ):
             return cls.from_example(robot, tip, **kwargs)  # type: ignore[arg-type]
         if isinstance(robot, str) and not _looks_like_xml(robot) and not Path(robot).exists():
             from ftpin.errors import UnknownRobotError
@@ -262,9 +282,18 @@ class Arm:
         return cls.from_urdf(robot, tip, **kwargs)  # type: ignore[arg-type]
 
     @classmethod
-    def _build(cls, full: pin.Model, info: UrdfInfo, xml: str, path: Path | None, tip: str,
-               states: Mapping[str, Mapping[str, float]], reference: str | None,
-               package_dirs: Sequence[Path], name: str) -> Arm:
+    def _build(
+        cls,
+        full: pin.Model,
+        info: UrdfInfo,
+        xml: str,
+        path: Path | None,
+        tip: str,
+        states: Mapping[str, Mapping[str, float]],
+        reference: str | None,
+        package_dirs: Sequence[Path],
+        name: str,
+    ) -> Arm:
         fid = _frame_id(full, tip)
         chain: list[int] = []
         j = int(full.frames[fid].parentJoint)
@@ -277,8 +306,10 @@ class Arm:
             jname = full.names[jid]
             uj = info.joints.get(jname)
             if uj is None:
-                raise UrdfError(f"joint {jname!r} of the Pinocchio model is not in the URDF",
-                                source=str(path or "<string>"))
+                raise UrdfError(
+                    f"joint {jname!r} of the Pinocchio model is not in the URDF",
+                    source=str(path or "<string>"),
+                )
             if uj.mimic is not None:
                 continue
             if uj.type not in _ARM_JOINT_TYPES:
@@ -288,8 +319,9 @@ class Arm:
                 )
             arm_joints.append(jname)
         if not arm_joints:
-            raise FtpinError(f"no actuated joint between the root and frame {tip!r}; "
-                             f"choose another tool frame")
+            raise FtpinError(
+                f"no actuated joint between the root and frame {tip!r}; choose another tool frame"
+            )
 
         # Reference configuration of the full model.
         q_full = _middle_configuration(full, info)
@@ -312,10 +344,21 @@ class Arm:
         # Dynamics: the links that move with the arm must have physical inertia.
         problem = _dynamics_problem(model, info, arm_joints)
         q_ref = _q_from_full(full, q_full, arm_joints)
-        return cls(name=name, model=model, full_model=full, q_full_ref=q_full,
-                   joint_names=arm_joints, tip=tip, q_ref=q_ref, urdf_xml=xml, urdf_path=path,
-                   package_dirs=package_dirs, info=info, reference_source=source,
-                   dynamics_problem=problem)
+        return cls(
+            name=name,
+            model=model,
+            full_model=full,
+            q_full_ref=q_full,
+            joint_names=arm_joints,
+            tip=tip,
+            q_ref=q_ref,
+            urdf_xml=xml,
+            urdf_path=path,
+            package_dirs=package_dirs,
+            info=info,
+            reference_source=source,
+            dynamics_problem=problem,
+        )
 
     # ------------------------------------------------------------------ properties
     @property
@@ -394,8 +437,9 @@ class Arm:
                     f"{self.joint_names[c]} [{self.lower[c]:.4g}, {self.upper[c]:.4g}]"
                     for c in cols
                 )
-                warnings.warn(f"configuration outside the joint limits of {names}",
-                              FtpinWarning, stacklevel=2)
+                warnings.warn(
+                    f"configuration outside the joint limits of {names}", FtpinWarning, stacklevel=2
+                )
         return Q
 
     def to_pinocchio(self, q: ArrayLike) -> FloatArray:
@@ -419,16 +463,18 @@ class Arm:
         """ftpin configuration for a Pinocchio configuration of :attr:`model`."""
         qp = np.asarray(qpin, dtype=float)
         if qp.shape != (self.model.nq,):
-            raise ConfigurationError(f"Pinocchio configuration must have shape "
-                                     f"({self.model.nq},); got {qp.shape}")
+            raise ConfigurationError(
+                f"Pinocchio configuration must have shape ({self.model.nq},); got {qp.shape}"
+            )
         out = np.empty(self.n)
         for k in range(self.n):
             i = self._idx_q[k]
             out[k] = np.arctan2(qp[i + 1], qp[i]) if self._nq_joint[k] == 2 else qp[i]
         return out
 
-    def sample(self, count: int, *, seed: int | None = None,
-               unlimited_range: float = np.pi) -> FloatArray:
+    def sample(
+        self, count: int, *, seed: int | None = None, unlimited_range: float = np.pi
+    ) -> FloatArray:
         """Uniform random configurations within the joint limits, shape ``(count, n)``.
 
         Unlimited (continuous) joints are sampled in ``[-unlimited_range, unlimited_range]``.
@@ -542,12 +588,21 @@ class Arm:
         keep = [self.joint_names[i] for i in range(self.n) if i not in idx]
         q_ref = np.array([Q[i] for i in range(self.n) if i not in idx])
         locked_names = ", ".join(self.joint_names[i] for i in idx)
-        arm = Arm(name=f"{self.name} ({locked_names} locked)", model=model,
-                  full_model=self.full_model, q_full_ref=self.q_full_ref, joint_names=keep,
-                  tip=self.tip, q_ref=q_ref, urdf_xml=self.urdf_xml, urdf_path=self.urdf_path,
-                  package_dirs=self.package_dirs, info=self.info,
-                  reference_source=self.reference_source,
-                  dynamics_problem=self._dynamics_problem)
+        arm = Arm(
+            name=f"{self.name} ({locked_names} locked)",
+            model=model,
+            full_model=self.full_model,
+            q_full_ref=self.q_full_ref,
+            joint_names=keep,
+            tip=self.tip,
+            q_ref=q_ref,
+            urdf_xml=self.urdf_xml,
+            urdf_path=self.urdf_path,
+            package_dirs=self.package_dirs,
+            info=self.info,
+            reference_source=self.reference_source,
+            dynamics_problem=self._dynamics_problem,
+        )
         return arm
 
 
@@ -561,8 +616,9 @@ def _reduce(model: pin.Model, joint_ids: Sequence[int], q: FloatArray) -> pin.Mo
     try:
         return pin.buildReducedModel(model, ids, q)
     except ValueError as exc:
-        clash = [model.names[i] for i in ids
-                 if sum(f.name == model.names[i] for f in model.frames) > 1]
+        clash = [
+            model.names[i] for i in ids if sum(f.name == model.names[i] for f in model.frames) > 1
+        ]
         if clash:
             raise FtpinError(
                 f"cannot lock joint(s) {', '.join(clash)}: each shares its name with a link, "
@@ -651,6 +707,8 @@ def _dynamics_problem(model: pin.Model, info: UrdfInfo, joints: Sequence[str]) -
     try:
         np.linalg.cholesky(H)
     except np.linalg.LinAlgError:
-        return ("the joint-space inertia matrix is singular: some joint moves no mass "
-                "(links without <inertial>)")
+        return (
+            "the joint-space inertia matrix is singular: some joint moves no mass "
+            "(links without <inertial>)"
+        )
     return None

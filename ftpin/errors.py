@@ -46,8 +46,9 @@ class UrdfError(FtpinError, ValueError):
         reason: What is wrong and what would be valid.
     """
 
-    def __init__(self, reason: str, *, source: str = "<string>", element: str = "",
-                 line: int | None = None) -> None:
+    def __init__(
+        self, reason: str, *, source: str = "<string>", element: str = "", line: int | None = None
+    ) -> None:
         self.source = source
         self.element = element
         self.line = line
@@ -70,7 +71,9 @@ class UnknownFrameError(FtpinError, KeyError):
     def __init__(self, name: str, available: Iterable[str]) -> None:
         self.name = name
         self.available = tuple(available)
-        super().__init__(f"unknown frame {name!r}; frames in this model: {_listing(self.available)}")
+        super().__init__(
+            f"unknown frame {name!r}; frames in this model: {_listing(self.available)}"
+        )
 
     def __str__(self) -> str:  # KeyError would quote the whole message
         return str(self.args[0])
@@ -84,13 +87,15 @@ class UnknownJointError(FtpinError, KeyError):
         available: The arm's joints.
     """
 
-    def __init__(self, name: str, available: Iterable[str], what: str = "arm joint",
-                 note: str = "") -> None:
+    def __init__(
+        self, name: str, available: Iterable[str], what: str = "arm joint", note: str = ""
+    ) -> None:
         self.name = name
         self.available = tuple(available)
         extra = f" ({note})" if note else ""
-        super().__init__(f"unknown {what} {name!r}{extra}; the arm's joints are: "
-                         f"{_listing(self.available)}")
+        super().__init__(
+            f"unknown {what} {name!r}{extra}; the arm's joints are: {_listing(self.available)}"
+        )
 
     def __str__(self) -> str:
         return str(self.args[0])

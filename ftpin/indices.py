@@ -127,7 +127,7 @@ def _wedge(M: FloatArray, rtol: float) -> FloatArray:
 # --------------------------------------------------------------------------- kinematic
 def singular_values(J: ArrayLike) -> FloatArray:
     """Singular values of J, descending, shape ``(..., min(m, n))``."""
-    return np.linalg.svd(_as_stack(J), compute_uv=False)
+    return np.asarray(np.linalg.svd(_as_stack(J), compute_uv=False), dtype=float)
 
 
 def is_singular(J: ArrayLike, rtol: float = SINGULAR_RTOL) -> NDArray[np.bool_]:
@@ -204,7 +204,7 @@ def null_projector(J: ArrayLike, rtol: float = SINGULAR_RTOL) -> FloatArray:
 
 
 @lru_cache(maxsize=256)
-def _failure_sets_cached(n: int, f: int) -> FloatArray:
+def _failure_sets_cached(n: int, f: int) -> NDArray[np.intp]:
     arr = np.array(list(combinations(range(n), f)), dtype=np.intp).reshape(-1, f)
     arr.setflags(write=False)
     return arr
@@ -216,7 +216,7 @@ def failure_sets(n: int, f: int) -> NDArray[np.intp]:
         raise FailureSetError(f"number of joints n must be a positive integer; got {n!r}")
     if isinstance(f, bool) or not isinstance(f, (int, np.integer)) or not 1 <= f <= n:
         raise FailureSetError(f"number of failures f must be an integer in 1..{n}; got {f!r}")
-    return _failure_sets_cached(int(n), int(f))  # type: ignore[return-value]
+    return _failure_sets_cached(int(n), int(f))
 
 
 def _rho_from_projector(P: FloatArray, sets: NDArray[np.intp], tol: float) -> FloatArray:
@@ -360,8 +360,9 @@ def worst_case(
     k = np.argmin(np.where(np.isnan(rho), np.inf, rho), axis=-1)
     value = np.take_along_axis(rho, k[..., None], axis=-1)[..., 0]
     joints = np.where(sing[..., None], -1, sets[k])
-    return WorstCase(f=f, value=value, joints=joints, bound=worst_case_bound(n, m, f),
-                     all_values=rho, sets=sets)
+    return WorstCase(
+        f=f, value=value, joints=joints, bound=worst_case_bound(n, m, f), all_values=rho, sets=sets
+    )
 
 
 # --------------------------------------------------------------------------- dynamic
@@ -385,8 +386,14 @@ def dynamic_manipulability(J: ArrayLike, H: ArrayLike, rtol: float = SINGULAR_RT
     return _wedge(M, rtol)
 
 
-def _dyn(J: ArrayLike, H: ArrayLike, locked: Iterable[int], free: Iterable[int],
-         published: bool, rtol: float) -> FloatArray:
+def _dyn(
+    J: ArrayLike,
+    H: ArrayLike,
+    locked: Iterable[int],
+    free: Iterable[int],
+    published: bool,
+    rtol: float,
+) -> FloatArray:
     A, Hs = _prepare(J, H)
     n = A.shape[-1]
     L = _joint_set(locked, n, "locked")
@@ -408,53 +415,72 @@ def _dyn(J: ArrayLike, H: ArrayLike, locked: Iterable[int], free: Iterable[int],
     return _wedge(M, rtol)
 
 
-def dynamic_locked(J: ArrayLike, H: ArrayLike, locked: Iterable[int] | int,
-                   rtol: float = SINGULAR_RTOL) -> FloatArray:
+def dynamic_locked(
+    J: ArrayLike, H: ArrayLike, locked: Iterable[int] | int, rtol: float = SINGULAR_RTOL
+) -> FloatArray:
     """Dynamic index with the joints L locked, physical form d^l_L = w(J_A (H_AA)^-1).
 
     H_AA is H with the locked rows and columns deleted: the inertia of the model with L
     locked, which is what the equation of motion (4.7) H_AA qdd_A + b_A = tau_A gives
     (SPEC §3 erratum). For the seed's formula use :func:`dynamic_locked_published`.
     """
-    return _dyn(J, H, [locked] if isinstance(locked, (int, np.integer)) else locked, (), False,
-                rtol)
+    return _dyn(
+        J, H, [locked] if isinstance(locked, (int, np.integer)) else locked, (), False, rtol
+    )
 
 
-def dynamic_locked_published(J: ArrayLike, H: ArrayLike, locked: Iterable[int] | int,
-                             rtol: float = SINGULAR_RTOL) -> FloatArray:
+def dynamic_locked_published(
+    J: ArrayLike, H: ArrayLike, locked: Iterable[int] | int, rtol: float = SINGULAR_RTOL
+) -> FloatArray:
     """The seed's locked-joint dynamic index w(J_A (H^-1)_AA) (4.10), (6.5), (6.20).
 
     Kept to reproduce the seed's figures; it does not follow from (4.7): see
     :func:`dynamic_locked` and SPEC §3.
     """
-    return _dyn(J, H, [locked] if isinstance(locked, (int, np.integer)) else locked, (), True,
-                rtol)
+    return _dyn(J, H, [locked] if isinstance(locked, (int, np.integer)) else locked, (), True, rtol)
 
 
-def dynamic_free(J: ArrayLike, H: ArrayLike, free: Iterable[int] | int,
-                 rtol: float = SINGULAR_RTOL) -> FloatArray:
-    """Dynamic index with the joints F free-swinging (zero torque), d^u_F = w((J H^-1)[:, A]) (4.19).
+def dynamic_free(
+    J: ArrayLike, H: ArrayLike, free: Iterable[int] | int, rtol: float = SINGULAR_RTOL
+) -> FloatArray:
+    """Dynamic index with the joints F swinging free (zero torque): w((J H^-1)[:, A]) (4.19).
 
     For r = 1 it equals w(J) |(H n_J)_i| / det H with the unit null vector (4.20).
     """
     return _dyn(J, H, (), [free] if isinstance(free, (int, np.integer)) else free, False, rtol)
 
 
-def dynamic_mixed(J: ArrayLike, H: ArrayLike, locked: Iterable[int], free: Iterable[int],
-                  rtol: float = SINGULAR_RTOL) -> FloatArray:
+def dynamic_mixed(
+    J: ArrayLike,
+    H: ArrayLike,
+    locked: Iterable[int],
+    free: Iterable[int],
+    rtol: float = SINGULAR_RTOL,
+) -> FloatArray:
     """Mixed failure, physical form: w(J_R (H_RR)^-1 [:, A]) with R = A u F (SPEC §3)."""
     return _dyn(J, H, locked, free, False, rtol)
 
 
-def dynamic_mixed_published(J: ArrayLike, H: ArrayLike, locked: Iterable[int],
-                            free: Iterable[int], rtol: float = SINGULAR_RTOL) -> FloatArray:
+def dynamic_mixed_published(
+    J: ArrayLike,
+    H: ArrayLike,
+    locked: Iterable[int],
+    free: Iterable[int],
+    rtol: float = SINGULAR_RTOL,
+) -> FloatArray:
     """Mixed failure, the seed's form (4.23): w(J_R (H^-1)_{R,A}) with R = A u F."""
     return _dyn(J, H, locked, free, True, rtol)
 
 
-def relative_dynamic_index(J: ArrayLike, H: ArrayLike, locked: Iterable[int] = (),
-                           free: Iterable[int] = (), *, published: bool = False,
-                           rtol: float = SINGULAR_RTOL) -> FloatArray:
+def relative_dynamic_index(
+    J: ArrayLike,
+    H: ArrayLike,
+    locked: Iterable[int] = (),
+    free: Iterable[int] = (),
+    *,
+    published: bool = False,
+    rtol: float = SINGULAR_RTOL,
+) -> FloatArray:
     """Relative dynamic index d_S / d: the failure's dynamic index over the intact one (SPEC §3).
 
     Unit-free; ``nan`` where J is singular (d = 0).

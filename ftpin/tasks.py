@@ -69,8 +69,10 @@ class Task:
             if tuple(rows) in TASKS.values():
                 name = next(k for k, v in TASKS.items() if v == tuple(rows))
         if not rows:
-            raise TaskError(f"empty task {task!r}; use one of {', '.join(TASKS)} or rows "
-                            f"from {', '.join(ROW_NAMES)}")
+            raise TaskError(
+                f"empty task {task!r}; use one of {', '.join(TASKS)} or rows "
+                f"from {', '.join(ROW_NAMES)}"
+            )
         bad = [r for r in rows if r not in ROW_NAMES]
         if bad:
             raise TaskError(
@@ -78,7 +80,9 @@ class Task:
                 f"valid rows: {', '.join(ROW_NAMES)} (comma-separated, e.g. 'vx,vy,wz')"
             )
         if len(set(rows)) != len(rows):
-            raise TaskError(f"task {task!r} repeats a row; each of {', '.join(ROW_NAMES)} at most once")
+            raise TaskError(
+                f"task {task!r} repeats a row; each of {', '.join(ROW_NAMES)} at most once"
+            )
         return cls(name, tuple(rows))
 
 

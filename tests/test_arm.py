@@ -111,7 +111,8 @@ def test_dynamic_indices_agree_with_aba(which, panda, rand7):
     cols = [pin.aba(model, data, qp, v[: len(A)], np.eye(len(A))[k]) for k in range(len(A))]
     M = J[:, A] @ np.array(cols).T  # J_A (H_AA)^-1 by simulation
     assert float(ix.dynamic_locked(J, H, L)) == pytest.approx(
-        np.prod(np.linalg.svd(M, compute_uv=False)), rel=1e-8)
+        np.prod(np.linalg.svd(M, compute_uv=False)), rel=1e-8
+    )
     # free-swinging joints 2 and 6: ABA on the full arm with zero torque on them
     F = (2, 6)
     A = [i for i in range(arm.n) if i not in F]
@@ -125,7 +126,8 @@ def test_dynamic_indices_agree_with_aba(which, panda, rand7):
         cols.append(pin.aba(model, data, qp, v, tau))
     M = J @ np.array(cols).T  # (J H^-1)[:, A] by simulation
     assert float(ix.dynamic_free(J, H, F)) == pytest.approx(
-        np.prod(np.linalg.svd(M, compute_uv=False)), rel=1e-8)
+        np.prod(np.linalg.svd(M, compute_uv=False)), rel=1e-8
+    )
 
 
 def test_report_worst_case_is_brute_force_and_bound(rand7):
@@ -133,8 +135,10 @@ def test_report_worst_case_is_brute_force_and_bound(rand7):
     rep = ftpin.analyze(rand7, q, task="position", failures=3)
     J = rep.jacobian
     for f in (1, 2, 3):
-        vals = {S: float(ix.reduced_manipulability(J, S)) / rep.manipulability
-                for S in combinations(range(7), f)}
+        vals = {
+            S: float(ix.reduced_manipulability(J, S)) / rep.manipulability
+            for S in combinations(range(7), f)
+        }
         worst = min(vals, key=vals.get)
         assert rep.worst_case[f].relative_manipulability == pytest.approx(vals[worst], abs=1e-9)
         assert rep.worst_case[f].joints == tuple(rand7.joint_names[i] for i in worst)
@@ -143,17 +147,36 @@ def test_report_worst_case_is_brute_force_and_bound(rand7):
 
 def test_report_json_keys(panda):
     d = ftpin.analyze(panda, locked=["panda_joint4"], free=["panda_joint6"]).to_dict()
-    for key in ("robot", "tip", "task", "joints", "q", "m", "n", "jacobian", "inertia",
-                "manipulability", "min_singular_value", "condition_number",
-                "dynamic_manipulability", "singular", "failures", "worst_case"):
+    for key in (
+        "robot",
+        "tip",
+        "task",
+        "joints",
+        "q",
+        "m",
+        "n",
+        "jacobian",
+        "inertia",
+        "manipulability",
+        "min_singular_value",
+        "condition_number",
+        "dynamic_manipulability",
+        "singular",
+        "failures",
+        "worst_case",
+    ):
         assert key in d
     assert d["n"] == 7 and d["m"] == 6 and len(d["jacobian"]) == 6
     assert d["scenario"]["locked"] == ["panda_joint4"]
     assert d["scenario"]["free"] == ["panda_joint6"]
     assert "dynamic_mixed" in d["scenario"]
-    single = [f for f in d["failures"] if f["locked"] == ["panda_joint1"]][0]
-    assert {"reduced_manipulability", "relative_manipulability", "dynamic_locked",
-            "dynamic_locked_published"} <= set(single)
+    single = next(f for f in d["failures"] if f["locked"] == ["panda_joint1"])
+    assert {
+        "reduced_manipulability",
+        "relative_manipulability",
+        "dynamic_locked",
+        "dynamic_locked_published",
+    } <= set(single)
 
 
 def test_panda_has_seven_arm_joints_and_continuous_joints_take_angles(panda):
@@ -184,15 +207,16 @@ def test_singular_reference_warns(r3):
 def test_bad_robot_and_files(tmp_path):
     with pytest.raises(UnknownRobotError, match="panda"):
         ftpin.Arm.load("no_such_robot")
-    with pytest.raises(UrdfError, match="missing.urdf"):
+    with pytest.raises(UrdfError, match=r"missing\.urdf"):
         ftpin.Arm.from_urdf(tmp_path / "missing.urdf")
     bad = tmp_path / "bad.urdf"
     bad.write_text("this is not xml")
     with pytest.raises(UrdfError):
         ftpin.Arm.from_urdf(bad)
     with pytest.raises(UrdfError, match="link3"):
-        ftpin.Arm.from_urdf(planar_3r_urdf().replace('<child link="link3"/>',
-                                                     '<child link="nolink"/>'))
+        ftpin.Arm.from_urdf(
+            planar_3r_urdf().replace('<child link="link3"/>', '<child link="nolink"/>')
+        )
 
 
 def test_bad_tip_lists_frames():
@@ -216,9 +240,9 @@ def test_bad_joints_configurations_and_failures(r3, panda):
         r3.jacobian([[0.0, 0.0, 0.0], [np.inf, 0.0, 0.0]])
     with pytest.warns(ftpin.FtpinWarning, match="joint2"):
         r3.jacobian([0.0, 4.0, 0.0])
-    with pytest.raises(FailureSetError, match="1..3"):
+    with pytest.raises(FailureSetError, match=r"1\.\.3"):
         ftpin.analyze(r3, np.radians([0, 30, -60]), task="vx,vy", failures=4)
-    with pytest.raises(FailureSetError, match="1..3"):
+    with pytest.raises(FailureSetError, match=r"1\.\.3"):
         ftpin.analyze(r3, np.radians([0, 30, -60]), task="vx,vy", failures=0)
     with pytest.raises(TaskError, match="vq"):
         ftpin.analyze(r3, np.radians([0, 30, -60]), task="vx,vq")

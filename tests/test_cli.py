@@ -28,27 +28,43 @@ def run(capsys, *argv):
 
 
 def test_analyze_json_matches_api(capsys, r3_file, seed):
-    code, out, _ = run(capsys, "analyze", str(r3_file), "--tip", "tool", "--q-deg", "0", "30",
-                       "-60", "--task", "vx,vy", "--failures", "1", "--json")
+    code, out, _ = run(
+        capsys,
+        "analyze",
+        str(r3_file),
+        "--tip",
+        "tool",
+        "--q-deg",
+        "0",
+        "30",
+        "-60",
+        "--task",
+        "vx,vy",
+        "--failures",
+        "1",
+        "--json",
+    )
     assert code == 0
     d = json.loads(out)
     np.testing.assert_allclose(d["jacobian"], seed["planar3r"]["J_6_14"], atol=1e-12)
-    rho3 = [f for f in d["failures"] if f["locked"] == ["joint3"]][0]
+    rho3 = next(f for f in d["failures"] if f["locked"] == ["joint3"])
     assert rho3["relative_manipulability"] == 0.0 and rho3["fault_intolerant"] is True
     assert d["worst_case"]["1"]["joints"] == ["joint3"]
 
 
 def test_analyze_table_marks_fault_intolerant_joint(capsys, r3_file):
-    code, out, _ = run(capsys, "analyze", str(r3_file), "--q-deg", "0", "30", "-60",
-                       "--task", "vx,vy")
+    code, out, _ = run(
+        capsys, "analyze", str(r3_file), "--q-deg", "0", "30", "-60", "--task", "vx,vy"
+    )
     assert code == 0
     line = [ln for ln in out.splitlines() if " joint3 " in f" {ln} " and ln.startswith("!")]
     assert line, out
 
 
 def test_analyze_panda_scenario(capsys):
-    code, out, _ = run(capsys, "analyze", "panda", "--lock", "panda_joint4", "--free",
-                       "panda_joint6", "--json")
+    code, out, _ = run(
+        capsys, "analyze", "panda", "--lock", "panda_joint4", "--free", "panda_joint6", "--json"
+    )
     assert code == 0
     d = json.loads(out)
     arm = ftpin.Arm.from_example("panda")
@@ -65,19 +81,22 @@ def test_robots_lists_panda(capsys):
     assert "panda" in names and all(r["installed"] for r in json.loads(out))
 
 
-@pytest.mark.parametrize(("argv", "needle"), [
-    (["analyze", "nosuch_robot"], "known arms: panda"),
-    (["analyze", "missing_file.urdf"], "missing_file.urdf"),
-    (["analyze", "panda", "--tip", "nope"], "panda_hand_tcp"),
-    (["analyze", "panda", "--lock", "elbow"], "panda_joint1"),
-    (["analyze", "panda", "--lock", "panda_joint2", "--free", "panda_joint2"], "both"),
-    (["analyze", "panda", "--q", "0", "1"], "7 joints"),
-    (["analyze", "panda", "--q", "0", "1", "nan", "0", "0", "0", "0"], "NaN"),
-    (["analyze", "panda", "--q", "0", "x", "0", "0", "0", "0", "0"], "not a number"),
-    (["analyze", "panda", "--failures", "8"], "1..7"),
-    (["analyze", "panda", "--failures", "0"], "1..7"),
-    (["analyze", "panda", "--task", "vx,omega"], "omega"),
-])
+@pytest.mark.parametrize(
+    ("argv", "needle"),
+    [
+        (["analyze", "nosuch_robot"], "known arms: panda"),
+        (["analyze", "missing_file.urdf"], "missing_file.urdf"),
+        (["analyze", "panda", "--tip", "nope"], "panda_hand_tcp"),
+        (["analyze", "panda", "--lock", "elbow"], "panda_joint1"),
+        (["analyze", "panda", "--lock", "panda_joint2", "--free", "panda_joint2"], "both"),
+        (["analyze", "panda", "--q", "0", "1"], "7 joints"),
+        (["analyze", "panda", "--q", "0", "1", "nan", "0", "0", "0", "0"], "NaN"),
+        (["analyze", "panda", "--q", "0", "x", "0", "0", "0", "0", "0"], "not a number"),
+        (["analyze", "panda", "--failures", "8"], "1..7"),
+        (["analyze", "panda", "--failures", "0"], "1..7"),
+        (["analyze", "panda", "--task", "vx,omega"], "omega"),
+    ],
+)
 def test_bad_input_exits_2_with_message(capsys, argv, needle):
     code, out, err = run(capsys, *argv)
     assert code == 2
@@ -105,13 +124,18 @@ def test_massless_dynamic_request_exits_2(capsys, tmp_path):
 
 
 def test_outside_limits_warns_but_runs(capsys, r3_file):
-    code, _, err = run(capsys, "analyze", str(r3_file), "--q-deg", "0", "200", "0",
-                       "--task", "vx,vy")
+    code, _, err = run(
+        capsys, "analyze", str(r3_file), "--q-deg", "0", "200", "0", "--task", "vx,vy"
+    )
     assert code == 0 and "warning" in err and "joint2" in err
 
 
 def test_console_script_no_traceback():
-    proc = subprocess.run([sys.executable, "-m", "ftpin", "analyze", "nosuch"],
-                          capture_output=True, text=True, check=False)
+    proc = subprocess.run(
+        [sys.executable, "-m", "ftpin", "analyze", "nosuch"],
+        capture_output=True,
+        text=True,
+        check=False,
+    )
     assert proc.returncode == 2
     assert "Traceback" not in proc.stderr and "unknown robot" in proc.stderr

@@ -10,7 +10,8 @@ import pytest
 import ftpin
 
 MODULES = sorted(
-    m.name for m in pkgutil.walk_packages(ftpin.__path__, prefix="ftpin.")
+    m.name
+    for m in pkgutil.walk_packages(ftpin.__path__, prefix="ftpin.")
     if m.name != "ftpin.__main__"
 )
 

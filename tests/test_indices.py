@@ -71,8 +71,9 @@ def test_equally_fault_tolerant_null_space_5_8(seed):
 
 
 # ---------------------------------------------------------------- identities
-@pytest.mark.parametrize(("m", "n", "f"), [(2, 3, 1), (3, 6, 2), (3, 7, 3), (6, 7, 1),
-                                           (5, 9, 2), (6, 10, 4), (2, 5, 3)])
+@pytest.mark.parametrize(
+    ("m", "n", "f"), [(2, 3, 1), (3, 6, 2), (3, 7, 3), (6, 7, 1), (5, 9, 2), (6, 10, 4), (2, 5, 3)]
+)
 def test_identity_4_36_bound_4_37_and_brute_force(m, n, f):
     rng = np.random.default_rng(m * 100 + n * 10 + f)
     for _ in range(5):
@@ -136,17 +137,21 @@ def test_locked_physical_equals_reduced_inertia_and_mixed_reduces():
     JA, HAA = J[:, A], H[np.ix_(A, A)]
     M = JA @ np.linalg.inv(HAA)
     assert float(ix.dynamic_locked(J, H, L)) == pytest.approx(
-        sqrt(np.linalg.det(M @ M.T)), rel=1e-10)
+        sqrt(np.linalg.det(M @ M.T)), rel=1e-10
+    )
     Mp = JA @ np.linalg.inv(H)[np.ix_(A, A)]
     assert float(ix.dynamic_locked_published(J, H, L)) == pytest.approx(
-        sqrt(np.linalg.det(Mp @ Mp.T)), rel=1e-10)
+        sqrt(np.linalg.det(Mp @ Mp.T)), rel=1e-10
+    )
     # mixed with no free joints is the locked index; with no locked joints the free one
     assert float(ix.dynamic_mixed(J, H, L, [])) == pytest.approx(float(ix.dynamic_locked(J, H, L)))
     assert float(ix.dynamic_mixed(J, H, [], L)) == pytest.approx(float(ix.dynamic_free(J, H, L)))
     assert float(ix.dynamic_mixed_published(J, H, [], L)) == pytest.approx(
-        float(ix.dynamic_free(J, H, L)))
+        float(ix.dynamic_free(J, H, L))
+    )
     assert float(ix.relative_dynamic_index(J, H, L)) == pytest.approx(
-        float(ix.dynamic_locked(J, H, L)) / float(ix.dynamic_manipulability(J, H)))
+        float(ix.dynamic_locked(J, H, L)) / float(ix.dynamic_manipulability(J, H))
+    )
 
 
 # ---------------------------------------------------------------- batching and singularity
@@ -194,7 +199,7 @@ def test_bad_input():
         ix.relative_manipulability(np.eye(2, 3), [3])
     with pytest.raises(FailureSetError, match="repeat"):
         ix.relative_manipulability(np.eye(2, 3), [1, 1])
-    with pytest.raises(FailureSetError, match="1..3"):
+    with pytest.raises(FailureSetError, match=r"1\.\.3"):
         ix.failure_sets(3, 4)
     with pytest.raises(ValueError, match="NaN"):
         ix.manipulability(np.array([[np.nan, 1.0]]))

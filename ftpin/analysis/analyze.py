@@ -79,8 +79,8 @@ def analyze(
     both = sorted(set(L) & set(F))
     if both:
         raise FailureSetError(
-            f"joint(s) {', '.join(arm.joint_names[i] for i in both)} cannot be both locked and "
-            "free")
+            f"joint(s) {', '.join(arm.joint_names[i] for i in both)} cannot be both locked and free"
+        )
     if len(L) + len(F) >= n and (L or F):
         raise FailureSetError(f"the scenario fails all {n} joints; at least one must work")
     if dynamics is None:
@@ -90,8 +90,10 @@ def analyze(
     if F and not dynamics:
         # a free-swinging failure only has dynamic indices: asking for one asks for dynamics
         arm.require_dynamics()
-        raise FailureSetError("free-swinging joints have only dynamic indices; do not switch "
-                              "dynamics off for a scenario with free joints")
+        raise FailureSetError(
+            "free-swinging joints have only dynamic indices; do not switch "
+            "dynamics off for a scenario with free joints"
+        )
     if q is None:
         Q = np.array(arm.q_ref)
     else:
@@ -99,15 +101,27 @@ def analyze(
         if Q.ndim != 1:
             from ftpin.analysis import batch  # batched analysis lives beside this module
 
-            return batch.analyze_batch(arm, Q, task=t, failures=f, locked=L, free=F,
-                                       dynamics=bool(dynamics), rtol=rtol, tol=tol)  # type: ignore[return-value]
+            return batch.analyze_batch(
+                arm,
+                Q,
+                task=t,
+                failures=f,
+                locked=L,
+                free=F,
+                dynamics=bool(dynamics),
+                rtol=rtol,
+                tol=tol,
+            )  # type: ignore[return-value]
     J = arm.jacobian(Q, t)
     H = arm.inertia(Q) if dynamics else None
     singular = bool(ix.is_singular(J, rtol))
     if singular and q is None:
         warnings.warn(
             f"the reference configuration of {arm.name!r} ({arm.reference_source}) is singular "
-            f"for task {t.name}; pass another configuration", FtpinWarning, stacklevel=2)
+            f"for task {t.name}; pass another configuration",
+            FtpinWarning,
+            stacklevel=2,
+        )
     w = float(ix.manipulability(J, rtol))
     names = arm.joint_names
 
@@ -130,27 +144,35 @@ def analyze(
             S_t = tuple(int(i) for i in S)
             rho = float(rho_all[s_idx])
             dl = dyn(ix.dynamic_locked, S_t)
-            results.append(FailureResult(
-                locked=tuple(names[i] for i in S_t),
-                reduced_manipulability=float(ix.reduced_manipulability(J, S_t, rtol=rtol))
-                if not singular else 0.0,
-                relative_manipulability=rho,
-                fault_intolerant=(rho == 0.0) if not singular else None,
-                dynamic_locked=dl,
-                dynamic_locked_published=dyn(ix.dynamic_locked_published, S_t),
-                relative_dynamic=rel_dyn(dl),
-            ))
+            results.append(
+                FailureResult(
+                    locked=tuple(names[i] for i in S_t),
+                    reduced_manipulability=float(ix.reduced_manipulability(J, S_t, rtol=rtol))
+                    if not singular
+                    else 0.0,
+                    relative_manipulability=rho,
+                    fault_intolerant=(rho == 0.0) if not singular else None,
+                    dynamic_locked=dl,
+                    dynamic_locked_published=dyn(ix.dynamic_locked_published, S_t),
+                    relative_dynamic=rel_dyn(dl),
+                )
+            )
         if H is not None:
             for S in wc.sets:
                 S_t = tuple(int(i) for i in S)
                 du = dyn(ix.dynamic_free, S_t)
-                results.append(FailureResult(
-                    locked=(), free=tuple(names[i] for i in S_t), dynamic_free=du,
-                    fault_intolerant=(du == 0.0) if not singular else None,
-                    relative_dynamic=rel_dyn(du),
-                ))
-        attaining = tuple(tuple(names[i] for i in s) for s in wc.attaining()) \
-            if not singular else ()
+                results.append(
+                    FailureResult(
+                        locked=(),
+                        free=tuple(names[i] for i in S_t),
+                        dynamic_free=du,
+                        fault_intolerant=(du == 0.0) if not singular else None,
+                        relative_dynamic=rel_dyn(du),
+                    )
+                )
+        attaining = (
+            tuple(tuple(names[i] for i in s) for s in wc.attaining()) if not singular else ()
+        )
         worst[k] = WorstCaseResult(
             f=k,
             joints=tuple(names[int(i)] for i in np.atleast_1d(wc.joints)) if not singular else (),
@@ -164,12 +186,24 @@ def analyze(
         scenario = _scenario(J, H, L, F, names, singular, rtol, tol, rel_dyn)
 
     return Report(
-        robot=arm.name, tip=arm.tip, task=t.name, task_rows=t.rows, joints=names, q=Q,
-        m=m, n=n, jacobian=J, inertia=H, manipulability=w,
+        robot=arm.name,
+        tip=arm.tip,
+        task=t.name,
+        task_rows=t.rows,
+        joints=names,
+        q=Q,
+        m=m,
+        n=n,
+        jacobian=J,
+        inertia=H,
+        manipulability=w,
         min_singular_value=float(ix.min_singular_value(J, rtol)),
         condition_number=float(ix.condition_number(J, rtol)),
-        dynamic_manipulability=d, singular=singular, failures=tuple(results),
-        worst_case=worst, scenario=scenario,
+        dynamic_manipulability=d,
+        singular=singular,
+        failures=tuple(results),
+        worst_case=worst,
+        scenario=scenario,
         dynamics_unavailable=None if dynamics else (arm.dynamics_problem or "not requested"),
         tolerances={"singular_rtol": rtol, "intolerant_tol": tol},
     )
@@ -182,21 +216,33 @@ def _scenario(J, H, L, F, names, singular, rtol, tol, rel_dyn):  # type: ignore[
         rho = float(ix.relative_manipulability(J, L, rtol=rtol, tol=tol))
         dl = float(ix.dynamic_locked(J, H, L, rtol=rtol)) if H is not None else None
         return FailureResult(
-            locked=Ln, reduced_manipulability=float(ix.reduced_manipulability(J, L, rtol=rtol)),
-            relative_manipulability=rho, fault_intolerant=(rho == 0.0) if not singular else None,
+            locked=Ln,
+            reduced_manipulability=float(ix.reduced_manipulability(J, L, rtol=rtol)),
+            relative_manipulability=rho,
+            fault_intolerant=(rho == 0.0) if not singular else None,
             dynamic_locked=dl,
             dynamic_locked_published=float(ix.dynamic_locked_published(J, H, L, rtol=rtol))
-            if H is not None else None,
-            relative_dynamic=rel_dyn(dl))
+            if H is not None
+            else None,
+            relative_dynamic=rel_dyn(dl),
+        )
     if H is None:
         return FailureResult(locked=Ln, free=Fn)
     if not L:
         du = float(ix.dynamic_free(J, H, F, rtol=rtol))
-        return FailureResult(locked=(), free=Fn, dynamic_free=du,
-                             fault_intolerant=(du == 0.0) if not singular else None,
-                             relative_dynamic=rel_dyn(du))
+        return FailureResult(
+            locked=(),
+            free=Fn,
+            dynamic_free=du,
+            fault_intolerant=(du == 0.0) if not singular else None,
+            relative_dynamic=rel_dyn(du),
+        )
     dm = float(ix.dynamic_mixed(J, H, L, F, rtol=rtol))
     return FailureResult(
-        locked=Ln, free=Fn, dynamic_mixed=dm,
+        locked=Ln,
+        free=Fn,
+        dynamic_mixed=dm,
         dynamic_mixed_published=float(ix.dynamic_mixed_published(J, H, L, F, rtol=rtol)),
-        fault_intolerant=(dm == 0.0) if not singular else None, relative_dynamic=rel_dyn(dm))
+        fault_intolerant=(dm == 0.0) if not singular else None,
+        relative_dynamic=rel_dyn(dm),
+    )

@@ -68,9 +68,17 @@ class FailureResult:
     def to_dict(self) -> dict[str, Any]:
         """JSON-ready dict with only the fields that apply to the scenario."""
         out: dict[str, Any] = {"locked": list(self.locked), "free": list(self.free)}
-        for k in ("reduced_manipulability", "relative_manipulability", "fault_intolerant",
-                  "dynamic_locked", "dynamic_locked_published", "dynamic_free", "dynamic_mixed",
-                  "dynamic_mixed_published", "relative_dynamic"):
+        for k in (
+            "reduced_manipulability",
+            "relative_manipulability",
+            "fault_intolerant",
+            "dynamic_locked",
+            "dynamic_locked_published",
+            "dynamic_free",
+            "dynamic_mixed",
+            "dynamic_mixed_published",
+            "relative_dynamic",
+        ):
             v = getattr(self, k)
             if v is not None:
                 out[k] = jsonable(v)
@@ -97,10 +105,12 @@ class WorstCaseResult:
 
     def to_dict(self) -> dict[str, Any]:
         """JSON-ready dict."""
-        return {"joints": list(self.joints),
-                "relative_manipulability": jsonable(self.relative_manipulability),
-                "bound": jsonable(self.bound),
-                "attaining": [list(s) for s in self.attaining]}
+        return {
+            "joints": list(self.joints),
+            "relative_manipulability": jsonable(self.relative_manipulability),
+            "bound": jsonable(self.bound),
+            "attaining": [list(s) for s in self.attaining],
+        }
 
 
 @dataclass(frozen=True)
@@ -155,8 +165,9 @@ class Report:
         """r = n - m."""
         return self.n - self.m
 
-    def failure(self, locked: tuple[str, ...] | list[str] = (),
-                free: tuple[str, ...] | list[str] = ()) -> FailureResult:
+    def failure(
+        self, locked: tuple[str, ...] | list[str] = (), free: tuple[str, ...] | list[str] = ()
+    ) -> FailureResult:
         """The result for a given scenario among :attr:`failures` (order-insensitive).
 
         Raises:
@@ -166,8 +177,10 @@ class Report:
         for fr in self.failures:
             if (frozenset(fr.locked), frozenset(fr.free)) == key:
                 return fr
-        if self.scenario is not None and \
-                (frozenset(self.scenario.locked), frozenset(self.scenario.free)) == key:
+        if (
+            self.scenario is not None
+            and (frozenset(self.scenario.locked), frozenset(self.scenario.free)) == key
+        ):
             return self.scenario
         raise KeyError(f"scenario locked={list(locked)} free={list(free)} was not analysed")
 
@@ -219,12 +232,14 @@ def _format(r: Report) -> str:
     lines = [
         f"robot {r.robot}   tool frame {r.tip}   task {r.task} ({' '.join(r.task_rows)})",
         f"{r.n} joints, task dimension m = {r.m}, redundancy r = {r.redundancy}",
-        "q [deg]: " + "  ".join(f"{j}={np.degrees(v):.4g}" for j, v in zip(r.joints, r.q)),
+        "q [deg]: "
+        + "  ".join(f"{j}={v:.4g}" for j, v in zip(r.joints, np.degrees(r.q), strict=True)),
         "",
     ]
     if r.singular:
-        lines.append("SINGULAR configuration: J has lost rank; relative manipulabilities are "
-                     "undefined.")
+        lines.append(
+            "SINGULAR configuration: J has lost rank; relative manipulabilities are undefined."
+        )
     lines += [
         f"manipulability w            {_num(r.manipulability)}",
         f"min singular value          {_num(r.min_singular_value)}",
@@ -236,9 +251,12 @@ def _format(r: Report) -> str:
     singles = [fr for fr in r.failures if len(fr.locked) == 1 and not fr.free]
     frees = {fr.free[0]: fr for fr in r.failures if len(fr.free) == 1 and not fr.locked}
     if singles:
-        lines += ["", "single joint failures (! = fault-intolerant: rho = 0)",
-                  f"  {'joint':<22} {'rho locked':>11} {'d locked':>11} {'d published':>11} "
-                  f"{'d free':>11}"]
+        lines += [
+            "",
+            "single joint failures (! = fault-intolerant: rho = 0)",
+            f"  {'joint':<22} {'rho locked':>11} {'d locked':>11} {'d published':>11} "
+            f"{'d free':>11}",
+        ]
         for fr in singles:
             j = fr.locked[0]
             fz = frees.get(j)
@@ -250,12 +268,17 @@ def _format(r: Report) -> str:
                 f"{_num(fz.dynamic_free if fz else None):>11}{free_mark}"
             )
     if r.worst_case:
-        lines += ["", "worst case over all locked sets of size f",
-                  f"  {'f':>2} {'rho min':>10} {'bound':>10}  joints"]
+        lines += [
+            "",
+            "worst case over all locked sets of size f",
+            f"  {'f':>2} {'rho min':>10} {'bound':>10}  joints",
+        ]
         for f, wc in r.worst_case.items():
             mark = "!" if wc.relative_manipulability == 0 else " "
-            lines.append(f"{mark} {f:>2} {_num(wc.relative_manipulability):>10} "
-                         f"{_num(wc.bound):>10}  {', '.join(wc.joints)}")
+            lines.append(
+                f"{mark} {f:>2} {_num(wc.relative_manipulability):>10} "
+                f"{_num(wc.bound):>10}  {', '.join(wc.joints)}"
+            )
     if r.scenario is not None:
         s = r.scenario
         lines += ["", f"scenario: locked [{', '.join(s.locked)}]  free [{', '.join(s.free)}]"]

@@ -17,20 +17,42 @@ __all__ = ["add_robot_args", "configuration_from_args", "load_arm", "print_json"
 
 def add_robot_args(p: argparse.ArgumentParser) -> None:
     """ROBOT positional plus --tip, --srdf, --reference, --q / --q-deg, --task."""
-    p.add_argument("robot", metavar="ROBOT",
-                   help="a URDF file, or an example-robot-data arm (see `ftpin robots`)")
-    p.add_argument("--tip", help="tool frame (default: the SRDF end effector, else the last "
-                   "frame of the longest chain)")
+    p.add_argument(
+        "robot",
+        metavar="ROBOT",
+        help="a URDF file, or an example-robot-data arm (see `ftpin robots`)",
+    )
+    p.add_argument(
+        "--tip",
+        help="tool frame (default: the SRDF end effector, else the last "
+        "frame of the longest chain)",
+    )
     p.add_argument("--srdf", help="SRDF with reference postures (default: next to the URDF)")
-    p.add_argument("--reference", metavar="STATE",
-                   help="SRDF group_state to use as the reference configuration")
+    p.add_argument(
+        "--reference",
+        metavar="STATE",
+        help="SRDF group_state to use as the reference configuration",
+    )
     g = p.add_mutually_exclusive_group()
-    g.add_argument("--q", nargs="+", metavar="Q", help="configuration, one value per arm joint "
-                   "[rad | m] (default: the reference configuration)")
-    g.add_argument("--q-deg", nargs="+", metavar="Q", help="configuration in degrees "
-                   "(prismatic joints in metres)")
-    p.add_argument("--task", default=None, help="spatial, position, orientation, planar, or "
-                   "a comma list of vx,vy,vz,wx,wy,wz (default: the design's task, else spatial)")
+    g.add_argument(
+        "--q",
+        nargs="+",
+        metavar="Q",
+        help="configuration, one value per arm joint "
+        "[rad | m] (default: the reference configuration)",
+    )
+    g.add_argument(
+        "--q-deg",
+        nargs="+",
+        metavar="Q",
+        help="configuration in degrees (prismatic joints in metres)",
+    )
+    p.add_argument(
+        "--task",
+        default=None,
+        help="spatial, position, orientation, planar, or "
+        "a comma list of vx,vy,vz,wx,wy,wz (default: the design's task, else spatial)",
+    )
 
 
 def load_arm(args: argparse.Namespace) -> Arm:

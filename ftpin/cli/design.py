@@ -23,8 +23,11 @@ DESIGN_COMMANDS: tuple[str, ...] = (
 
 def register(sub: argparse._SubParsersAction) -> None:  # type: ignore[type-arg]
     """Add ``ftpin design`` and its subcommands."""
-    p = sub.add_parser("design", help="design optimally fault-tolerant arms",
-                       description="Design optimally fault-tolerant arms and emit them as URDF.")
+    p = sub.add_parser(
+        "design",
+        help="design optimally fault-tolerant arms",
+        description="Design optimally fault-tolerant arms and emit them as URDF.",
+    )
     dsub = p.add_subparsers(dest="design_command", metavar="DESIGN_COMMAND")
     dsub.required = True
     for module in DESIGN_COMMANDS:
