@@ -276,9 +276,16 @@ class Arm:
         ):
             return cls.from_example(robot, tip, **kwargs)  # type: ignore[arg-type]
         if isinstance(robot, str) and not _looks_like_xml(robot) and not Path(robot).exists():
-            from ftpin.errors import UnknownRobotError
+            looks_like_path = os.sep in robot or "." in Path(robot).name
+            if not looks_like_path:
+                from ftpin.errors import UnknownRobotError
 
-            raise UnknownRobotError(robot, EXAMPLE_ROBOTS)
+                raise UnknownRobotError(robot, EXAMPLE_ROBOTS)
+        if str(robot).endswith(".xacro"):
+            raise UrdfError(
+                "xacro files are not URDF; expand it first (`xacro file.urdf.xacro > file.urdf`)",
+                source=str(robot),
+            )
         return cls.from_urdf(robot, tip, **kwargs)  # type: ignore[arg-type]
 
     @classmethod
