@@ -1,0 +1,777 @@
+"""Denavit-Hartenberg tables: the two conventions, forward kinematics and Jacobian in numpy.
+
+A :class:`DHTable` describes a serial arm of revolute (``R``) and prismatic (``P``) joints
+with one row per joint, in one of two conventions that are kept as distinct, named kinds:
+
+* ``"standard"`` (Denavit-Hartenberg 1955; Spong; Robotics Toolbox ``DH``), the one the seed
+  uses (seed Tables 5.1-5.8, 7.1, 7.2; SPEC §5). Row i is the transform from frame i-1 to
+  frame i::
+
+      A_i = Rz(theta_i) Tz(d_i) Tx(a_i) Rx(alpha_i)
+
+  Joint i moves about / along z_{i-1}; alpha_i and a_i are the twist and the length of the
+  common normal of joint axes i and i+1; the last row's a is the distance from the last axis
+  to the tool point.
+* ``"modified"`` (Craig 1986; Robotics Toolbox ``MDH``). Row i holds alpha_{i-1}, a_{i-1},
+  theta_i, d_i and is the transform::
+
+      A_i = Rx(alpha_{i-1}) Tx(a_{i-1}) Rz(theta_i) Tz(d_i)
+
+  Joint i moves about / along z_i; the tool point is placed by the ``tool`` transform.
+
+In both, the tool pose is ``T = base · A_1 ··· A_n · tool``. The joint variable q_i enters
+as ``theta_i = q_i + offset_i`` (R) or ``d_i = q_i + offset_i`` (P). The ``theta`` (R) and
+``d`` (P) columns of a table hold the values at the *nominal* configuration (as in the seed's
+tables), so ``q_nominal = theta - offset`` (R) or ``d - offset`` (P). Angles are stored in
+radians, lengths in metres.
+
+The numpy :meth:`DHTable.forward_kinematics` and :meth:`DHTable.jacobian` are written from the
+formulas above and are the independent reference the emitted URDF is checked against.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+from collections.abc import Sequence
+from dataclasses import dataclass
+from typing import Any, Literal
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+from ftpin.errors import ConfigurationError, DesignError
+
+__all__ = [
+    "CONVENTIONS",
+    "DEFAULT_PRISMATIC_LIMIT",
+    "JOINT_TYPES",
+    "Convention",
+    "DHTable",
+    "rot_x",
+    "rot_z",
+    "trans_x",
+    "trans_z",
+]
+
+FloatArray = NDArray[np.float64]
+Convention = Literal["standard", "modified"]
+
+CONVENTIONS: tuple[str, ...] = ("standard", "modified")
+"""The DH conventions a :class:`DHTable` can be written in."""
+
+JOINT_TYPES: tuple[str, ...] = ("R", "P")
+"""Joint type letters: ``R`` revolute, ``P`` prismatic."""
+
+DEFAULT_PRISMATIC_LIMIT: float = 1.0
+"""Default prismatic travel [m]: limits are ±max(1, 2|q_nominal|) when none are given."""
+
+_ANGLE_TOL = 1e-12
+
+
+def rot_x(angle: float) -> FloatArray:
+    """Homogeneous rotation about x by ``angle`` [rad]."""
+    c, s = math.cos(angle), math.sin(angle)
+    return np.array([[1.0, 0, 0, 0], [0, c, -s, 0], [0, s, c, 0], [0, 0, 0, 1]])
+
+
+def rot_z(angle: float) -> FloatArray:
+    """Homogeneous rotation about z by ``angle`` [rad]."""
+    c, s = math.cos(angle), math.sin(angle)
+    return np.array([[c, -s, 0, 0], [s, c, 0, 0], [0, 0, 1.0, 0], [0, 0, 0, 1]])
+
+
+def trans_x(length: float) -> FloatArray:
+    """Homogeneous translation along x by ``length`` [m]."""
+    T = np.eye(4)
+    T[0, 3] = length
+    return T
+
+
+def trans_z(length: float) -> FloatArray:
+    """Homogeneous translation along z by ``length`` [m]."""
+    T = np.eye(4)
+    T[2, 3] = length
+    return T
+
+
+def _wrap(angle: float) -> float:
+    """Angle wrapped to [-pi, pi)."""
+    return (angle + math.pi) % (2.0 * math.pi) - math.pi
+
+
+def _floats(values: ArrayLike | None, n: int, what: str) -> tuple[float, ...]:
+    arr = np.asarray(values, dtype=float)
+    if arr.ndim == 0:
+        arr = np.full(n, float(arr))
+    if arr.shape != (n,):
+        raise DesignError(
+            f"DH column {what!r} has shape {arr.shape}; expected {n} values (one per joint)"
+        )
+    bad = np.flatnonzero(~np.isfinite(arr))
+    if bad.size:
+        raise DesignError(
+            f"DH column {what!r}: row {bad[0] + 1} is {arr[bad[0]]}; "
+            f"every value must be a finite number"
+        )
+    return tuple(float(x) for x in arr)
+
+
+def _transform(T: ArrayLike | None, what: str) -> tuple[tuple[float, ...], ...]:
+    if T is None:
+        M = np.eye(4)
+    else:
+        M = np.asarray(T, dtype=float)
+    if M.shape != (4, 4):
+        raise DesignError(
+            f"DH {what} transform has shape {M.shape}; expected a 4x4 homogeneous matrix"
+        )
+    if not np.all(np.isfinite(M)):
+        raise DesignError(f"DH {what} transform has non-finite entries")
+    R = M[:3, :3]
+    if (
+        np.abs(R.T @ R - np.eye(3)).max() > 1e-9
+        or abs(np.linalg.det(R) - 1.0) > 1e-9
+        or np.abs(M[3] - [0, 0, 0, 1]).max() > 1e-12
+    ):
+        raise DesignError(
+            f"DH {what} transform is not a rigid motion: its 3x3 block must be "
+            f"a rotation (orthonormal, det +1) and its last row 0 0 0 1"
+        )
+    return tuple(tuple(float(x) for x in row) for row in M)
+
+
+@dataclass(frozen=True)
+class DHTable:
+    """A Denavit-Hartenberg table of a serial arm (see the module docstring for formulas).
+
+    Build one with :meth:`standard` or :meth:`modified`; the constructor takes the same
+    fields already converted (tuples, radians).
+
+    Attributes:
+        convention: ``"standard"`` or ``"modified"``.
+        alpha: Link twists [rad] (modified: alpha_{i-1} in row i).
+        a: Link lengths [m], >= 0 (modified: a_{i-1} in row i).
+        theta: Joint angles [rad] at the nominal configuration (constant for P joints).
+        d: Joint offsets along the axis [m] at the nominal configuration (constant for R).
+        joint_types: One letter per joint, ``R`` or ``P``.
+        offset: q = theta - offset (R, [rad]) or q = d - offset (P, [m]).
+        mass: Link masses [kg] (link i moves with joint i), or None for "from geometry".
+        lower: Lower joint limits in q [rad or m].
+        upper: Upper joint limits in q [rad or m].
+        base: Pose of frame 0 in the world (design) frame, 4x4 row tuples.
+        tool: Pose of the tool frame in frame n, 4x4 row tuples.
+        name: Robot name used when the table is emitted.
+    """
+
+    convention: str
+    alpha: tuple[float, ...]
+    a: tuple[float, ...]
+    theta: tuple[float, ...]
+    d: tuple[float, ...]
+    joint_types: str
+    offset: tuple[float, ...] = ()
+    mass: tuple[float, ...] | None = None
+    lower: tuple[float, ...] = ()
+    upper: tuple[float, ...] = ()
+    base: tuple[tuple[float, ...], ...] = ()
+    tool: tuple[tuple[float, ...], ...] = ()
+    name: str = "ftpin_arm"
+
+    # ------------------------------------------------------------------ construction
+    def __post_init__(self) -> None:
+        conv = str(self.convention).strip().lower()
+        if conv not in CONVENTIONS:
+            raise DesignError(
+                f"unknown DH convention {self.convention!r}; valid: {', '.join(CONVENTIONS)}"
+            )
+        set_ = object.__setattr__
+        set_(self, "convention", conv)
+        types = str(self.joint_types).strip().upper()
+        n = len(types)
+        if n == 0:
+            raise DesignError("a DH table needs at least one joint (joint_types is empty)")
+        for i, t in enumerate(types):
+            if t not in JOINT_TYPES:
+                raise DesignError(
+                    f"joint {i + 1}: unknown joint type {t!r}; valid: R (revolute), P (prismatic)"
+                )
+        set_(self, "joint_types", types)
+        for col in ("alpha", "a", "theta", "d"):
+            set_(self, col, _floats(getattr(self, col), n, col))
+        set_(self, "offset", _floats(self.offset if len(self.offset) else 0.0, n, "offset"))
+        for i, a in enumerate(self.a):
+            if a < 0:
+                raise DesignError(
+                    f"row {i + 1}: link length a = {a} < 0; the {conv} DH convention measures "
+                    f"a as a distance along the common normal (a >= 0). Use "
+                    f"DHTable.{conv}(..., normalize_lengths=True) to rewrite it as the "
+                    f"equivalent table (a -> -a, alpha -> -alpha, theta_i += 180 deg, "
+                    f"theta_(i+1) -= 180 deg)"
+                )
+        if self.mass is not None:
+            masses = _floats(self.mass, n, "mass")
+            for i, m in enumerate(masses):
+                if m <= 0:
+                    raise DesignError(
+                        f"link{i + 1}: mass {m} kg is not positive; give a "
+                        f"positive mass or no mass column (masses from geometry)"
+                    )
+            set_(self, "mass", masses)
+        set_(self, "base", _transform(self.base if len(self.base) else None, "base"))
+        set_(self, "tool", _transform(self.tool if len(self.tool) else None, "tool"))
+        name = str(self.name)
+        if not name or any(c in name for c in "<>&\"'"):
+            raise DesignError(
+                f"robot name {name!r} must be non-empty and contain none of < > & \" '"
+            )
+        # limits and nominal configuration
+        qn = self._raw_nominal()
+        lower = list(self.lower) if len(self.lower) else [math.nan] * n
+        upper = list(self.upper) if len(self.upper) else [math.nan] * n
+        if len(lower) != n or len(upper) != n:
+            raise DesignError(
+                f"joint limits need {n} values each (lower: {len(lower)}, upper: {len(upper)})"
+            )
+        for i in range(n):
+            lo, hi = float(lower[i]), float(upper[i])
+            if types[i] == "R":
+                default = math.pi
+            else:
+                default = max(DEFAULT_PRISMATIC_LIMIT, 2.0 * abs(qn[i]))
+            lo = -default if math.isnan(lo) else lo
+            hi = default if math.isnan(hi) else hi
+            if not (math.isfinite(lo) and math.isfinite(hi)):
+                raise DesignError(f"joint{i + 1}: limits must be finite (got {lo}, {hi})")
+            if lo >= hi:
+                raise DesignError(
+                    f"joint{i + 1}: lower limit {lo} >= upper limit {hi}; need lower < upper"
+                )
+            lower[i], upper[i] = lo, hi
+        set_(self, "lower", tuple(lower))
+        set_(self, "upper", tuple(upper))
+        q = self.q_nominal  # validates that the nominal configuration is within the limits
+        del q
+
+    @classmethod
+    def _build(
+        cls,
+        convention: str,
+        *,
+        alpha: ArrayLike,
+        a: ArrayLike,
+        theta: ArrayLike,
+        d: ArrayLike,
+        joint_types: str | None,
+        offset: ArrayLike | None,
+        mass: ArrayLike | None,
+        lower: ArrayLike | None,
+        upper: ArrayLike | None,
+        base: ArrayLike | None,
+        tool: ArrayLike | None,
+        name: str,
+        degrees: bool,
+        normalize_lengths: bool,
+    ) -> DHTable:
+        al = np.atleast_1d(np.asarray(alpha, dtype=float))
+        n = al.shape[0] if al.ndim == 1 else 0
+        if al.ndim != 1:
+            raise DesignError(f"DH column 'alpha' must be 1-D, got shape {al.shape}")
+        types = "R" * n if joint_types is None else str(joint_types).upper()
+        if len(types) != n:
+            raise DesignError(
+                f"joint_types {joint_types!r} names {len(types)} joints but the table has {n} rows"
+            )
+        cols = {
+            k: np.array(_floats(v, n, k))
+            for k, v in (("alpha", al), ("a", a), ("theta", theta), ("d", d))
+        }
+        off = np.array(_floats(0.0 if offset is None else offset, n, "offset"))
+        lo = None if lower is None else np.array(_floats(lower, n, "lower"))
+        hi = None if upper is None else np.array(_floats(upper, n, "upper"))
+        if degrees:
+            k = math.pi / 180.0
+            cols["alpha"] = cols["alpha"] * k
+            cols["theta"] = cols["theta"] * k
+            rev = np.array([t == "R" for t in types])
+            off = np.where(rev, off * k, off)
+            lo = None if lo is None else np.where(rev, lo * k, lo)
+            hi = None if hi is None else np.where(rev, hi * k, hi)
+        tool_m = None if tool is None else np.asarray(tool, dtype=float)
+        if normalize_lengths:
+            cols, off, lo, hi, tool_m = _normalize_lengths(
+                convention, types, cols, off, lo, hi, tool_m
+            )
+        return cls(
+            convention=convention,
+            alpha=tuple(cols["alpha"]),
+            a=tuple(cols["a"]),
+            theta=tuple(cols["theta"]),
+            d=tuple(cols["d"]),
+            joint_types=types,
+            offset=tuple(off),
+            mass=None if mass is None else _floats(mass, n, "mass"),
+            lower=() if lo is None else tuple(lo),
+            upper=() if hi is None else tuple(hi),
+            base=_transform(base, "base"),
+            tool=_transform(tool_m, "tool"),
+            name=name,
+        )
+
+    @classmethod
+    def standard(
+        cls,
+        *,
+        alpha: ArrayLike,
+        a: ArrayLike,
+        theta: ArrayLike,
+        d: ArrayLike,
+        joint_types: str | None = None,
+        offset: ArrayLike | None = None,
+        mass: ArrayLike | None = None,
+        lower: ArrayLike | None = None,
+        upper: ArrayLike | None = None,
+        base: ArrayLike | None = None,
+        tool: ArrayLike | None = None,
+        name: str = "ftpin_arm",
+        degrees: bool = False,
+        normalize_lengths: bool = False,
+    ) -> DHTable:
+        """A table in the standard convention, A_i = Rz(theta_i) Tz(d_i) Tx(a_i) Rx(alpha_i).
+
+        Args:
+            alpha: Twists [rad, or deg with ``degrees=True``].
+            a: Lengths [m], >= 0 (see ``normalize_lengths``).
+            theta: Joint angles at the nominal configuration [rad or deg].
+            d: Offsets along the axes at the nominal configuration [m].
+            joint_types: e.g. ``"RRRRRR"`` (default all revolute).
+            offset: Joint zero offsets (q = theta - offset for R, d - offset for P).
+            mass: Optional link masses [kg], all positive.
+            lower: Optional lower limits in q [rad or deg for R, m for P]; default -pi.
+            upper: Optional upper limits; default +pi (prismatic: ±max(1, 2|q_nominal|) m).
+            base: 4x4 pose of frame 0 in the world; default identity.
+            tool: 4x4 pose of the tool in frame n; default identity.
+            name: Robot name.
+            degrees: Angles (alpha, theta, revolute offsets and limits) are in degrees.
+            normalize_lengths: Rewrite rows with a < 0 as the equivalent table with a >= 0
+                (a -> -a, alpha -> -alpha, theta_i += pi, theta_{i+1} -= pi or tool rotated).
+
+        Raises:
+            DesignError: On wrong lengths, non-finite values, unknown joint types, a < 0,
+                non-positive masses or lower >= upper.
+        """
+        return cls._build(
+            "standard",
+            alpha=alpha,
+            a=a,
+            theta=theta,
+            d=d,
+            joint_types=joint_types,
+            offset=offset,
+            mass=mass,
+            lower=lower,
+            upper=upper,
+            base=base,
+            tool=tool,
+            name=name,
+            degrees=degrees,
+            normalize_lengths=normalize_lengths,
+        )
+
+    @classmethod
+    def modified(
+        cls,
+        *,
+        alpha: ArrayLike,
+        a: ArrayLike,
+        theta: ArrayLike,
+        d: ArrayLike,
+        joint_types: str | None = None,
+        offset: ArrayLike | None = None,
+        mass: ArrayLike | None = None,
+        lower: ArrayLike | None = None,
+        upper: ArrayLike | None = None,
+        base: ArrayLike | None = None,
+        tool: ArrayLike | None = None,
+        name: str = "ftpin_arm",
+        degrees: bool = False,
+        normalize_lengths: bool = False,
+    ) -> DHTable:
+        """A table in the modified (Craig) convention, A_i = Rx(alpha_{i-1}) Tx(a_{i-1})
+        Rz(theta_i) Tz(d_i); row i holds alpha_{i-1} and a_{i-1}.
+
+        Arguments as for :meth:`standard`.
+        """
+        return cls._build(
+            "modified",
+            alpha=alpha,
+            a=a,
+            theta=theta,
+            d=d,
+            joint_types=joint_types,
+            offset=offset,
+            mass=mass,
+            lower=lower,
+            upper=upper,
+            base=base,
+            tool=tool,
+            name=name,
+            degrees=degrees,
+            normalize_lengths=normalize_lengths,
+        )
+
+    def replace(self, **changes: Any) -> DHTable:
+        """A copy with some fields changed (validated again)."""
+        return dataclasses.replace(self, **changes)
+
+    # ------------------------------------------------------------------ properties
+    @property
+    def n(self) -> int:
+        """Number of joints."""
+        return len(self.joint_types)
+
+    @property
+    def kind(self) -> str:
+        """The convention's name (alias of :attr:`convention`)."""
+        return self.convention
+
+    @property
+    def revolute(self) -> NDArray[np.bool_]:
+        """(n,) True where the joint is revolute."""
+        return np.array([t == "R" for t in self.joint_types])
+
+    @property
+    def base_matrix(self) -> FloatArray:
+        """(4, 4) pose of frame 0 in the world frame."""
+        return np.array(self.base, dtype=float)
+
+    @property
+    def tool_matrix(self) -> FloatArray:
+        """(4, 4) pose of the tool frame in frame n."""
+        return np.array(self.tool, dtype=float)
+
+    def _raw_nominal(self) -> FloatArray:
+        th, dd, off = np.array(self.theta), np.array(self.d), np.array(self.offset)
+        return np.where(self.revolute, th - off, dd - off)
+
+    @property
+    def q_nominal(self) -> FloatArray:
+        """(n,) nominal joint values q [rad or m], each within its limits.
+
+        For revolute joints q = theta - offset, shifted by a multiple of 2 pi into
+        [lower, upper] (the same pose).
+
+        Raises:
+            DesignError: A nominal value lies outside its joint's limits.
+        """
+        q = self._raw_nominal()
+        for i, t in enumerate(self.joint_types):
+            lo, hi = self.lower[i], self.upper[i]
+            if t == "R" and not lo - 1e-12 <= q[i] <= hi + 1e-12:
+                k = math.ceil((lo - 1e-12 - q[i]) / (2 * math.pi))
+                q[i] = q[i] + 2 * math.pi * k
+            if not lo - 1e-12 <= q[i] <= hi + 1e-12:
+                unit = "rad" if t == "R" else "m"
+                raise DesignError(
+                    f"joint{i + 1}: nominal value {self._raw_nominal()[i]:.6g} "
+                    f"{unit} is outside its limits [{lo:.6g}, {hi:.6g}]"
+                )
+            q[i] = min(max(q[i], lo), hi)
+        return q
+
+    def limits(self) -> tuple[FloatArray, FloatArray]:
+        """(lower, upper) joint limits, each (n,) [rad or m]."""
+        return np.array(self.lower), np.array(self.upper)
+
+    # ------------------------------------------------------------------ kinematics
+    def _q(self, q: ArrayLike | None) -> FloatArray:
+        if q is None:
+            return self.q_nominal
+        arr = np.asarray(q, dtype=float)
+        if arr.shape != (self.n,):
+            raise ConfigurationError(
+                f"joint configuration has shape {arr.shape}; this "
+                f"{self.n}-joint table needs ({self.n},)"
+            )
+        if not np.all(np.isfinite(arr)):
+            raise ConfigurationError("joint configuration has non-finite values")
+        return arr
+
+    def row_transforms(self, q: ArrayLike | None = None) -> FloatArray:
+        """(n, 4, 4) the row transforms A_i at configuration q (default nominal).
+
+        Standard: A_i = Rz(theta_i) Tz(d_i) Tx(a_i) Rx(alpha_i); modified:
+        A_i = Rx(alpha_{i-1}) Tx(a_{i-1}) Rz(theta_i) Tz(d_i), with theta_i = q_i + offset_i
+        (R) or d_i = q_i + offset_i (P).
+        """
+        qq = self._q(q)
+        out = np.empty((self.n, 4, 4))
+        for i, t in enumerate(self.joint_types):
+            th = qq[i] + self.offset[i] if t == "R" else self.theta[i]
+            dd = qq[i] + self.offset[i] if t == "P" else self.d[i]
+            if self.convention == "standard":
+                out[i] = rot_z(th) @ trans_z(dd) @ trans_x(self.a[i]) @ rot_x(self.alpha[i])
+            else:
+                out[i] = rot_x(self.alpha[i]) @ trans_x(self.a[i]) @ rot_z(th) @ trans_z(dd)
+        return out
+
+    def joint_frames(self, q: ArrayLike | None = None) -> FloatArray:
+        """(n, 4, 4) world poses of the frames whose z axis is joint i's axis.
+
+        Standard: frame i-1 (base · A_1 ··· A_{i-1}); modified: frame i (base · A_1 ··· A_i).
+        """
+        A = self.row_transforms(q)
+        T = self.base_matrix
+        out = np.empty((self.n, 4, 4))
+        for i in range(self.n):
+            if self.convention == "standard":
+                out[i] = T
+                T = T @ A[i]
+            else:
+                T = T @ A[i]
+                out[i] = T
+        return out
+
+    def forward_kinematics(self, q: ArrayLike | None = None) -> FloatArray:
+        """(4, 4) world pose of the tool: base · A_1 ··· A_n · tool."""
+        T = self.base_matrix
+        for A in self.row_transforms(q):
+            T = T @ A
+        return T @ self.tool_matrix
+
+    def jacobian(self, q: ArrayLike | None = None) -> FloatArray:
+        """(6, n) geometric Jacobian at the tool point, world axes (rows vx vy vz wx wy wz).
+
+        Column i is (z_i x (p_tool - o_i); z_i) for a revolute joint and (z_i; 0) for a
+        prismatic one (SPEC §5), z_i and o_i the axis direction and a point of joint i in the
+        world. This equals Pinocchio's ``LOCAL_WORLD_ALIGNED`` frame Jacobian of the tool.
+
+        Args:
+            q: (n,) joint values [rad, m], or (N, n) for a stack; default nominal.
+        """
+        if q is not None and np.ndim(q) == 2:
+            return np.stack([self.jacobian(row) for row in np.asarray(q, dtype=float)])
+        frames = self.joint_frames(q)
+        p = self.forward_kinematics(q)[:3, 3]
+        J = np.zeros((6, self.n))
+        for i, t in enumerate(self.joint_types):
+            z = frames[i, :3, 2]
+            if t == "R":
+                J[:3, i] = np.cross(z, p - frames[i, :3, 3])
+                J[3:, i] = z
+            else:
+                J[:3, i] = z
+        return J
+
+    # ------------------------------------------------------------------ conversion
+    def to_convention(self, convention: str) -> DHTable:
+        """The same arm written in the other convention (same joints, tool pose, Jacobian).
+
+        standard -> modified: row i keeps theta_i, d_i and takes alpha_{i-1}, a_{i-1} from
+        standard row i-1 (row 1: 0, 0); the last standard row's Tx(a_n) Rx(alpha_n) moves
+        into the tool. modified -> standard: the first row's Rx(alpha_0) Tx(a_0) moves into
+        the base, row i takes alpha, a of modified row i+1, row n has alpha = a = 0.
+        """
+        conv = str(convention).strip().lower()
+        if conv not in CONVENTIONS:
+            raise DesignError(
+                f"unknown DH convention {convention!r}; valid: {', '.join(CONVENTIONS)}"
+            )
+        if conv == self.convention:
+            return self
+        al, a = list(self.alpha), list(self.a)
+        if conv == "modified":
+            new_al, new_a = [0.0, *al[:-1]], [0.0, *a[:-1]]
+            base = self.base_matrix
+            tool = trans_x(a[-1]) @ rot_x(al[-1]) @ self.tool_matrix
+        else:
+            new_al, new_a = [*al[1:], 0.0], [*a[1:], 0.0]
+            base = self.base_matrix @ rot_x(al[0]) @ trans_x(a[0])
+            tool = self.tool_matrix
+        return dataclasses.replace(
+            self,
+            convention=conv,
+            alpha=tuple(new_al),
+            a=tuple(new_a),
+            base=_transform(base, "base"),
+            tool=_transform(tool, "tool"),
+        )
+
+    def rows(self, *, degrees: bool = False) -> list[dict[str, Any]]:
+        """One dict per joint: alpha, a, theta, d, type, offset, lower, upper (and mass).
+
+        Angles in radians, or degrees with ``degrees=True`` (revolute offsets and limits too).
+        """
+        k = 180.0 / math.pi if degrees else 1.0
+        out = []
+        for i, t in enumerate(self.joint_types):
+            kr = k if t == "R" else 1.0
+            row: dict[str, Any] = {
+                "alpha": self.alpha[i] * k,
+                "a": self.a[i],
+                "theta": self.theta[i] * k,
+                "d": self.d[i],
+                "type": t,
+                "offset": self.offset[i] * kr,
+                "lower": self.lower[i] * kr,
+                "upper": self.upper[i] * kr,
+            }
+            if self.mass is not None:
+                row["mass"] = self.mass[i]
+            out.append(row)
+        return out
+
+    def __str__(self) -> str:
+        if self.convention == "standard":
+            title = (
+                "standard DH (A_i = Rz(theta_i) Tz(d_i) Tx(a_i) Rx(alpha_i)), "
+                f"{self.n} joints {self.joint_types}"
+            )
+            heads = ["i", "type", "alpha_i[deg]", "a_i[m]", "theta_i[deg]", "d_i[m]"]
+        else:
+            title = (
+                "modified DH (A_i = Rx(alpha_i-1) Tx(a_i-1) Rz(theta_i) Tz(d_i)), "
+                f"{self.n} joints {self.joint_types}"
+            )
+            heads = ["i", "type", "alpha_i-1[deg]", "a_i-1[m]", "theta_i[deg]", "d_i[m]"]
+        heads += ["offset", "q_nominal", "lower", "upper"]
+        if self.mass is not None:
+            heads.append("mass[kg]")
+        qn = self.q_nominal
+        lines = []
+        for i, t in enumerate(self.joint_types):
+            kr = 180.0 / math.pi if t == "R" else 1.0
+            cells = [
+                str(i + 1),
+                t,
+                f"{math.degrees(self.alpha[i]):.4f}",
+                f"{self.a[i]:.4f}",
+                f"{math.degrees(self.theta[i]):.4f}",
+                f"{self.d[i]:.4f}",
+                f"{self.offset[i] * kr:.4f}",
+                f"{qn[i] * kr:.4f}",
+                f"{self.lower[i] * kr:.4f}",
+                f"{self.upper[i] * kr:.4f}",
+            ]
+            if self.mass is not None:
+                cells.append(f"{self.mass[i]:.4g}")
+            lines.append(cells)
+        widths = [max(len(h), *(len(r[j]) for r in lines)) for j, h in enumerate(heads)]
+        fmt = "  ".join(f"{{:>{w}}}" for w in widths)
+        out = [
+            f"{self.name}: {title}",
+            "(offset, q_nominal and limits: deg for R, m for P)",
+            fmt.format(*heads),
+        ]
+        out += [fmt.format(*r) for r in lines]
+        if not np.allclose(self.base_matrix, np.eye(4), atol=1e-12):
+            out.append(
+                "base = "
+                + np.array2string(self.base_matrix, precision=4, suppress_small=True).replace(
+                    "\n", ""
+                )
+            )
+        if not np.allclose(self.tool_matrix, np.eye(4), atol=1e-12):
+            out.append(
+                "tool = "
+                + np.array2string(self.tool_matrix, precision=4, suppress_small=True).replace(
+                    "\n", ""
+                )
+            )
+        return "\n".join(out)
+
+    @staticmethod
+    def concatenate(tables: Sequence[DHTable], *, name: str | None = None) -> DHTable:
+        """Join tables into one arm (each next table's base after the previous tool).
+
+        Only tables of one convention can be joined; the first table's base and the last
+        table's tool are kept and inner base/tool transforms must be identity.
+
+        Raises:
+            DesignError: Mixed conventions, no tables, or inner base/tool not identity.
+        """
+        if not tables:
+            raise DesignError("concatenate needs at least one DH table")
+        convs = {t.convention for t in tables}
+        if len(convs) > 1:
+            raise DesignError(
+                f"cannot join DH tables of mixed conventions ({', '.join(sorted(convs))}); "
+                f"convert them first with table.to_convention(...)"
+            )
+        for k, t in enumerate(tables):
+            if k > 0 and not np.allclose(t.base_matrix, np.eye(4)):
+                raise DesignError(f"table {k + 1} has a base transform; only the first may")
+            if k < len(tables) - 1 and not np.allclose(t.tool_matrix, np.eye(4)):
+                raise DesignError(f"table {k + 1} has a tool transform; only the last may")
+
+        def cat(attr: str) -> tuple[float, ...]:
+            return tuple(x for t in tables for x in getattr(t, attr))
+
+        masses = None
+        if all(t.mass is not None for t in tables):
+            masses = cat("mass")
+        return DHTable(
+            convention=tables[0].convention,
+            alpha=cat("alpha"),
+            a=cat("a"),
+            theta=cat("theta"),
+            d=cat("d"),
+            joint_types="".join(t.joint_types for t in tables),
+            offset=cat("offset"),
+            mass=masses,
+            lower=cat("lower"),
+            upper=cat("upper"),
+            base=tables[0].base,
+            tool=tables[-1].tool,
+            name=name or tables[0].name,
+        )
+
+
+def _normalize_lengths(
+    convention: str,
+    types: str,
+    cols: dict[str, FloatArray],
+    off: FloatArray,
+    lo: FloatArray | None,
+    hi: FloatArray | None,
+    tool: FloatArray | None,
+) -> tuple[
+    dict[str, FloatArray], FloatArray, FloatArray | None, FloatArray | None, FloatArray | None
+]:
+    """Rewrite rows with a < 0 into the equivalent rows with a >= 0.
+
+    Uses Tx(-a) Rx(alpha) = Rz(pi) Tx(a) Rx(-alpha) Rz(-pi): the leading Rz(pi) joins the
+    z rotation before it (theta_i of the same row, standard; of the previous row, modified)
+    and the trailing Rz(-pi) the z rotation after it (next row's theta, or the tool).
+    """
+    al, a, th = cols["alpha"].copy(), cols["a"].copy(), cols["theta"].copy()
+    off = off.copy()
+    tool_m = np.eye(4) if tool is None else np.asarray(tool, dtype=float).copy()
+    n = len(types)
+
+    def add_theta(i: int, angle: float) -> None:
+        # a constant rotation about joint i's z: theta for P, offset for R (q unchanged)
+        if types[i] == "R":
+            off[i] += angle
+        th[i] += angle
+
+    for i in range(n):
+        if a[i] >= 0:
+            continue
+        a[i], al[i] = -a[i], -al[i]
+        if convention == "standard":
+            add_theta(i, math.pi)
+            if i + 1 < n:
+                add_theta(i + 1, -math.pi)
+            else:
+                tool_m = rot_z(-math.pi) @ tool_m
+        else:
+            if i == 0:
+                raise DesignError(
+                    "row 1: modified DH a_0 < 0 cannot be normalised without a "
+                    "base rotation; give a_0 >= 0 or a base transform"
+                )
+            add_theta(i - 1, math.pi)
+            add_theta(i, -math.pi)
+    cols = {**cols, "alpha": al, "a": a, "theta": th}
+    return cols, off, lo, hi, tool_m

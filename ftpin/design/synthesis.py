@@ -1,0 +1,622 @@
+"""From a Jacobian to a manipulator: joint lines, their projection, and standard DH synthesis.
+
+A spatial Jacobian column (rows vx vy vz wx wy wz, tool point as origin, world axes) of a
+revolute joint is the Plücker line of the joint axis, (m_i; z_i) with |z_i| = 1 and
+m_i = p_i x z_i, so m_i . z_i = 0 (SPEC §5); a prismatic joint's column is (z_i; 0). A 3 x n
+positional or orientational design fixes one block and is completed column by column
+(SPEC §5, seed (5.10)/(5.11)). Consecutive axis lines then give the standard DH table
+(common normals, with the parallel and intersecting special cases), and the table's base
+transform places frame 0 so that the table's Jacobian at the nominal configuration *is* the
+given one, in the frame it was written in.
+
+Tolerances:
+
+* :data:`LINE_TOL` -- the largest Euclidean distance (in the 6-vector of a column) from an
+  input column to the nearest valid joint line that is accepted; such columns are replaced by
+  that nearest line (and :class:`LineProjectionWarning` says so). The seed's Jacobians are
+  rounded to 4 decimals, which puts their columns up to about 2e-4 off; 1e-3 accepts them
+  and refuses anything that is not a line.
+* :data:`EXACT_TOL` -- distances below this are round-off, projected silently.
+* :data:`GEOMETRY_TOL` -- axes closer than this to parallel (|sin| [-]) or to intersecting
+  (distance [m]) are treated as parallel or intersecting.
+"""
+
+from __future__ import annotations
+
+import math
+import warnings
+from dataclasses import dataclass
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+from ftpin.design.dh import DHTable
+from ftpin.errors import DesignError
+from ftpin.indices import SINGULAR_RTOL
+
+__all__ = [
+    "EXACT_TOL",
+    "GEOMETRY_TOL",
+    "KINDS",
+    "LINE_TOL",
+    "LineProjectionWarning",
+    "SingularDesignWarning",
+    "Synthesis",
+    "complete_jacobian",
+    "dh_from_jacobian",
+    "dh_from_lines",
+    "nearest_line",
+    "synthesize",
+]
+
+FloatArray = NDArray[np.float64]
+
+LINE_TOL: float = 1e-3
+"""Largest accepted distance of an input column from the nearest joint line."""
+
+EXACT_TOL: float = 1e-10
+"""Distances below this are round-off and projected without a warning."""
+
+GEOMETRY_TOL: float = 1e-9
+"""Parallel / intersecting decisions between consecutive axes."""
+
+KINDS: dict[str, tuple[int, ...]] = {
+    "spatial": (0, 1, 2, 3, 4, 5),
+    "position": (0, 1, 2),
+    "orientation": (3, 4, 5),
+}
+"""Design kinds and the rows of the spatial Jacobian the design fixes."""
+
+
+class LineProjectionWarning(UserWarning):
+    """Input columns were not exact joint lines and were replaced by the nearest lines."""
+
+
+class SingularDesignWarning(UserWarning):
+    """The design Jacobian is rank deficient (emitted anyway because it was asked)."""
+
+
+@dataclass(frozen=True)
+class Synthesis:
+    """Result of :func:`synthesize`.
+
+    Attributes:
+        table: The standard DH table (its base places frame 0 in the design frame).
+        q_nominal: (n,) nominal joint values [rad, m] at which the table has ``jacobian``.
+        jacobian: (6, n) the spatial Jacobian the table realises (completed, projected).
+        kind: ``"spatial"``, ``"position"`` or ``"orientation"``.
+        task_rows: The rows of ``jacobian`` that are the design (``KINDS[kind]``).
+        joint_types: ``R``/``P`` per joint.
+        projection: (n,) distance of each input column from the line that replaced it.
+        rank: Rank of the design rows (tolerance ``SINGULAR_RTOL`` relative to sigma_max).
+        singular: True when rank < number of design rows.
+    """
+
+    table: DHTable
+    q_nominal: FloatArray
+    jacobian: FloatArray
+    kind: str
+    task_rows: tuple[int, ...]
+    joint_types: str
+    projection: FloatArray
+    rank: int
+    singular: bool
+
+    @property
+    def max_projection(self) -> float:
+        """Largest column projection distance."""
+        return float(np.max(self.projection)) if self.projection.size else 0.0
+
+
+# ---------------------------------------------------------------------- lines
+def _unit(v: FloatArray) -> FloatArray:
+    return v / np.linalg.norm(v)
+
+
+def _perpendicular(v: FloatArray) -> FloatArray:
+    """A deterministic unit vector perpendicular to v: v x e_k, e_k least aligned with v."""
+    k = int(np.argmin(np.abs(v)))
+    e = np.zeros(3)
+    e[k] = 1.0
+    return _unit(np.cross(v, e))
+
+
+def nearest_line(moment: ArrayLike, axis: ArrayLike) -> tuple[FloatArray, FloatArray, float]:
+    """The Plücker line (m', z') nearest to (m, z): |z'| = 1, m' . z' = 0.
+
+    Minimises |m' - m|^2 + |z' - z|^2. For fixed z' the best m' is m - (m . z') z', leaving
+    min over unit z' of z'^T (m m^T) z' - 2 z . z'; its stationary points are
+    z' = (m m^T + mu I)^-1 z with mu >= 0 solving |z'| = 1 (the secular equation, solved
+    by bisection to machine precision).
+
+    Args:
+        moment: (3,) m [m].
+        axis: (3,) z [-].
+
+    Returns:
+        (m', z', distance).
+
+    Raises:
+        DesignError: z = 0 and m = 0 (no direction to project to).
+    """
+    m = np.asarray(moment, dtype=float)
+    z = np.asarray(axis, dtype=float)
+    if np.linalg.norm(z) == 0.0:
+        raise DesignError("a zero axis has no nearest joint line")
+    mm = float(m @ m)
+    if mm == 0.0:
+        zp = _unit(z)
+        return np.zeros(3), zp, float(np.linalg.norm(zp - z))
+    mh = m / math.sqrt(mm)
+    b_m = float(z @ mh)
+    b_perp = z - b_m * mh
+    bp = float(np.linalg.norm(b_perp))
+
+    def norm2(mu: float) -> float:
+        return (bp / mu) ** 2 + (b_m / (mm + mu)) ** 2 if mu > 0 else math.inf
+
+    if bp < 1e-300:
+        # z parallel to m: z' must leave the m direction; pick the perpendicular closest.
+        zp = _perpendicular(m)
+        mp = m - (m @ zp) * zp
+        return mp, zp, float(math.sqrt(np.sum((mp - m) ** 2) + np.sum((zp - z) ** 2)))
+    lo, hi = 0.0, max(1.0, bp + abs(b_m))
+    while norm2(hi) > 1.0:
+        hi *= 2.0
+    for _ in range(200):
+        mid = 0.5 * (lo + hi)
+        if mid in (lo, hi):
+            break
+        if norm2(mid) > 1.0:
+            lo = mid
+        else:
+            hi = mid
+    mu = hi
+    zp = b_perp / mu + (b_m / (mm + mu)) * mh
+    zp = _unit(zp)
+    mp = m - (m @ zp) * zp
+    dist = float(math.sqrt(np.sum((mp - m) ** 2) + np.sum((zp - z) ** 2)))
+    return mp, zp, dist
+
+
+def _classify(col: FloatArray, tol: float, j: int, forced: str | None) -> str:
+    v, w = col[:3], col[3:]
+    nw, nv = float(np.linalg.norm(w)), float(np.linalg.norm(v))
+    if forced is not None:
+        return forced
+    if nw > 0.5:  # an angular part: revolute (its size is checked by the projection)
+        return "R"
+    if nw <= tol and nv > 0.5:
+        return "P"
+    raise DesignError(
+        f"Jacobian column {j + 1} = {np.array2string(col, precision=4)} is not a joint line: "
+        f"a revolute column is (m; z) with |z| = 1 and m . z = 0, a prismatic one (z; 0) with "
+        f"|z| = 1 (|angular part| = {nw:.4g}, |linear part| = {nv:.4g})"
+    )
+
+
+def _project_columns(J: FloatArray, types: str, tol: float) -> tuple[FloatArray, FloatArray]:
+    out = np.empty_like(J)
+    dist = np.zeros(J.shape[1])
+    for j, t in enumerate(types):
+        col = J[:, j]
+        if t == "R":
+            if np.linalg.norm(col[3:]) == 0.0:
+                raise DesignError(
+                    f"Jacobian column {j + 1}: revolute joint with a zero axis "
+                    f"(angular part 0); a revolute column needs |z| = 1"
+                )
+            mp, zp, dd = nearest_line(col[:3], col[3:])
+            out[:3, j], out[3:, j] = mp, zp
+        else:
+            if np.linalg.norm(col[:3]) == 0.0:
+                raise DesignError(
+                    f"Jacobian column {j + 1}: prismatic joint with a zero "
+                    f"direction; a prismatic column is (z; 0) with |z| = 1"
+                )
+            zp = _unit(col[:3])
+            out[:3, j], out[3:, j] = zp, 0.0
+            dd = float(np.linalg.norm(out[:, j] - col))
+        dist[j] = dd
+        if dd > tol:
+            what = "|z| = 1 and m . z = 0" if t == "R" else "unit direction and zero angular part"
+            raise DesignError(
+                f"Jacobian column {j + 1} ({'revolute' if t == 'R' else 'prismatic'}) is "
+                f"{dd:.3g} away from the nearest joint line ({what}); at most tol = {tol:g} "
+                f"is accepted (|z| = {np.linalg.norm(col[3:] if t == 'R' else col[:3]):.6g}, "
+                f"m . z = {float(col[:3] @ col[3:]):.3g})"
+            )
+    return out, dist
+
+
+# ---------------------------------------------------------------------- completion
+def complete_jacobian(
+    J: ArrayLike,
+    kind: str,
+    *,
+    complement: ArrayLike | str | None = None,
+    joint_types: str | None = None,
+) -> FloatArray:
+    """Complete a 3 x n positional or orientational design to a 6 x n spatial Jacobian.
+
+    Any completion with valid lines keeps the design's fault tolerance (its rows are kept).
+
+    * ``kind="orientation"`` (design = axes z_i): the moments m_i complete it. Default
+      ``complement=None`` or ``"wrist"``: m_i = 0, every axis through the tool point (a
+      spherical wrist, as seed Tables 7.1/7.2); ``"unit"``: unit moments
+      m_i = z_i x e_k / |z_i x e_k|, e_k the coordinate axis least aligned with z_i (axes
+      at 1 m from the tool point).
+    * ``kind="position"`` (design = moments m_i = linear velocities): the axes complete it.
+      Default: z_i = m_i x e_k / |m_i x e_k| (unit, perpendicular to m_i), e_k least
+      aligned with m_i. Prismatic joints (``joint_types``) take z_i = m_i, angular part 0.
+    * ``complement`` as a (3, n) array gives the other block explicitly; it is checked
+      (columns must make valid lines) by the caller's projection.
+
+    Args:
+        J: (3, n) design rows.
+        kind: ``"position"`` or ``"orientation"`` (``"spatial"`` returns J unchanged).
+        complement: ``None``, ``"wrist"``, ``"unit"`` or a (3, n) array.
+        joint_types: Optional R/P letters (only positional designs can have P joints).
+
+    Returns:
+        (6, n) spatial Jacobian (rows vx vy vz wx wy wz).
+    """
+    A = np.asarray(J, dtype=float)
+    k = _kind(kind)
+    if k == "spatial":
+        return A.copy()
+    n = A.shape[1]
+    types = "R" * n if joint_types is None else joint_types
+    out = np.zeros((6, n))
+    if isinstance(complement, str):
+        mode = complement.strip().lower()
+        valid = ("wrist", "unit") if k == "orientation" else ("unit",)
+        if mode not in valid:
+            raise DesignError(
+                f"unknown complement {complement!r} for a {k} design; valid: "
+                f"{', '.join(valid)} or a 3 x n array"
+            )
+        complement = None
+    else:
+        mode = "wrist" if k == "orientation" else "unit"
+    C = None
+    if complement is not None:
+        C = np.asarray(complement, dtype=float)
+        if C.shape != (3, n):
+            raise DesignError(
+                f"complement has shape {C.shape}; a 3 x {n} design needs a (3, {n}) complement"
+            )
+        if not np.all(np.isfinite(C)):
+            raise DesignError("complement has non-finite values")
+    if k == "orientation":
+        if "P" in types:
+            raise DesignError(
+                "an orientational design has only revolute joints (a prismatic "
+                "joint does not rotate the tool); drop joint_types or use 'R'"
+            )
+        out[3:] = A
+        if C is not None:
+            out[:3] = C
+        elif mode == "unit":
+            for j in range(n):
+                z = A[:, j]
+                out[:3, j] = _perpendicular(z) if np.linalg.norm(z) > 0 else 0.0
+        return out
+    out[:3] = A
+    for j, t in enumerate(types):
+        if t == "P":
+            out[3:, j] = 0.0
+            continue
+        if C is not None:
+            out[3:, j] = C[:, j]
+            continue
+        v = A[:, j]
+        out[3:, j] = _perpendicular(v) if np.linalg.norm(v) > 1e-12 else [0.0, 0.0, 1.0]
+    return out
+
+
+def _kind(kind: str) -> str:
+    k = str(kind).strip().lower()
+    if k not in KINDS:
+        raise DesignError(f"unknown design kind {kind!r}; valid: {', '.join(KINDS)}")
+    return k
+
+
+# ---------------------------------------------------------------------- DH from lines
+def _foot_points(
+    p1: FloatArray, z1: FloatArray, p2: FloatArray, z2: FloatArray
+) -> tuple[FloatArray, FloatArray] | None:
+    """Feet of the common normal of two non-parallel lines, or None when parallel."""
+    c = np.cross(z1, z2)
+    s2 = float(c @ c)
+    if s2 <= GEOMETRY_TOL**2:
+        return None
+    r = p2 - p1
+    t1 = float(np.cross(r, z2) @ c) / s2
+    t2 = float(np.cross(r, z1) @ c) / s2
+    return p1 + t1 * z1, p2 + t2 * z2
+
+
+def _anchors(axes: FloatArray, moments: FloatArray, types: str) -> FloatArray:
+    """A point on every joint line; prismatic lines are free and are placed through a
+    point of the previous line (the first, through the next revolute line's point)."""
+    n = axes.shape[1]
+    pts = np.zeros((3, n))
+    for j, t in enumerate(types):
+        if t == "R":
+            pts[:, j] = np.cross(axes[:, j], moments[:, j])  # foot of the tool point
+    for j, t in enumerate(types):
+        if t == "P":
+            if j > 0:
+                pts[:, j] = pts[:, j - 1]
+            else:
+                nxt = [k for k in range(n) if types[k] == "R"]
+                pts[:, j] = pts[:, nxt[0]] if nxt else 0.0
+    return pts
+
+
+def dh_from_lines(
+    axes: ArrayLike,
+    points: ArrayLike,
+    joint_types: str,
+    *,
+    tool_point: ArrayLike = (0.0, 0.0, 0.0),
+    origin: str = "tool",
+    name: str = "ftpin_arm",
+) -> DHTable:
+    """Standard DH table of the joint lines (z_i through p_i) with the tool at tool_point.
+
+    Frames (standard DH): z_{i-1} = axis i; O_i (i < n) is the foot on axis i+1 of the
+    common normal of axes i and i+1 and x_i points from axis i to axis i+1 along it
+    (a_i >= 0). Special cases: intersecting axes, x_i = z_{i-1} x z_i / |.|; parallel axes,
+    the normal through O_{i-1} (d_i = 0); coincident axes, x_i = x_{i-1}. The last frame's
+    origin is the tool point with x_n from axis n to it (a_n its distance from axis n),
+    alpha_n = 0. Frame 0 sits on axis 1 at the foot of normal 1 with x_0 = x_1
+    (theta_1 = d_1 = 0 at the nominal configuration, as in the seed's tables). Then
+    theta_i = atan2((x_{i-1} x x_i) . z_{i-1}, x_{i-1} . x_i),
+    d_i = (O_i - O_{i-1}) . z_{i-1}, a_i = (O_i - O_{i-1}) . x_i,
+    alpha_i = atan2((z_{i-1} x z_i) . x_i, z_{i-1} . z_i).
+
+    Args:
+        axes: (3, n) unit joint directions (world).
+        points: (3, n) a point of each joint line [m].
+        joint_types: R/P letters.
+        tool_point: (3,) tool point [m] in the same frame.
+        origin: ``"tool"`` keeps the frame as given (the table's base is frame 0's pose in
+            it); ``"base"`` shifts the world so frame 0's origin is the world origin (the
+            same orientation, so the same LOCAL_WORLD_ALIGNED Jacobian).
+        name: Robot name.
+
+    Returns:
+        A standard :class:`DHTable`; its ``theta``/``d`` are the nominal joint values.
+    """
+    Z = np.asarray(axes, dtype=float)
+    P = np.asarray(points, dtype=float)
+    tp = np.asarray(tool_point, dtype=float)
+    n = Z.shape[1]
+    z = [_unit(Z[:, i]) for i in range(n)]
+    z.append(z[-1])  # z_n = z_{n-1} (alpha_n = 0)
+    origins: list[FloatArray] = [np.zeros(3)] * (n + 1)
+    xs: list[FloatArray | None] = [None] * (n + 1)
+    foot_on_prev: list[FloatArray | None] = [None] * (n + 1)
+    # normals i = 1..n-1 between axis i (z[i-1], P[:, i-1]) and axis i+1 (z[i], P[:, i])
+    prev_origin = P[:, 0]
+    for i in range(1, n):
+        p1, z1, p2, z2 = P[:, i - 1], z[i - 1], P[:, i], z[i]
+        feet = _foot_points(p1, z1, p2, z2)
+        if feet is not None:
+            f1, f2 = feet
+            r = f2 - f1
+            if np.linalg.norm(r) > GEOMETRY_TOL:
+                x = _unit(r - (r @ z1) * z1 - (r @ z2) * z2)
+            else:
+                x = _unit(np.cross(z1, z2))
+                f2 = f1 = 0.5 * (f1 + f2)
+        else:
+            # parallel: the normal through the previous origin (a point of axis i)
+            f1 = p1 + ((prev_origin - p1) @ z1) * z1
+            f2 = p2 + ((f1 - p2) @ z2) * z2
+            r = f2 - f1
+            r = r - (r @ z1) * z1
+            if np.linalg.norm(r) > GEOMETRY_TOL:
+                x = _unit(r)
+            else:  # coincident lines
+                prev_x = xs[i - 1]
+                x = prev_x if prev_x is not None else _perpendicular(z1)
+                f2 = f1
+        origins[i], xs[i], foot_on_prev[i] = f2, x, f1
+        prev_origin = f2
+    # tool frame
+    pl, zl = P[:, n - 1], z[n - 1]
+    foot = pl + ((tp - pl) @ zl) * zl
+    r = tp - foot
+    if np.linalg.norm(r) > GEOMETRY_TOL:
+        xs[n] = _unit(r - (r @ zl) * zl)
+    else:
+        xs[n] = xs[n - 1] if n > 1 and xs[n - 1] is not None else _perpendicular(zl)
+    origins[n], foot_on_prev[n] = tp, foot
+    # frame 0 on axis 1 at the foot of normal 1, x_0 = x_1
+    xs[0] = xs[1]
+    origins[0] = foot_on_prev[1] if foot_on_prev[1] is not None else P[:, 0]
+    X = [x for x in xs if x is not None]
+    alpha, a, theta, d = [], [], [], []
+    for i in range(1, n + 1):
+        zp, xp, op = z[i - 1], X[i - 1], origins[i - 1]
+        zi, xi, oi = z[i], X[i], origins[i]
+        theta.append(math.atan2(float(np.cross(xp, xi) @ zp), float(xp @ xi)))
+        d.append(float((oi - op) @ zp))
+        a.append(max(float((oi - op) @ xi), 0.0))
+        alpha.append(math.atan2(float(np.cross(zp, zi) @ xi), float(zp @ zi)))
+    base = np.eye(4)
+    base[:3, 0], base[:3, 2] = X[0], z[0]
+    base[:3, 1] = np.cross(z[0], X[0])
+    base[:3, 3] = origins[0]
+    if origin == "base":
+        base[:3, 3] = 0.0
+    elif origin != "tool":
+        raise DesignError(f"unknown origin {origin!r}; valid: tool, base")
+    # tool orientation: keep the design frame's axes for the tool frame
+    Tn = np.eye(4)
+    Tn[:3, 0], Tn[:3, 2] = X[n], z[n]
+    Tn[:3, 1] = np.cross(z[n], X[n])
+    tool = np.eye(4)
+    tool[:3, :3] = Tn[:3, :3].T
+    return DHTable.standard(
+        alpha=alpha, a=a, theta=theta, d=d, joint_types=joint_types, base=base, tool=tool, name=name
+    )
+
+
+# ---------------------------------------------------------------------- entry points
+def synthesize(
+    J: ArrayLike,
+    *,
+    kind: str = "spatial",
+    complement: ArrayLike | str | None = None,
+    joint_types: str | None = None,
+    tol: float = LINE_TOL,
+    allow_singular: bool = False,
+    origin: str = "tool",
+    name: str = "ftpin_arm",
+) -> Synthesis:
+    """Standard DH table realising a design Jacobian at its nominal configuration.
+
+    Columns of the completed 6 x n Jacobian are read as joint lines (SPEC §5): revolute
+    (m; z) with |z| = 1 and m . z = 0, prismatic (z; 0). Columns off a line by at most
+    ``tol`` (Euclidean, see :func:`nearest_line`) are replaced by the nearest line, with a
+    :class:`LineProjectionWarning` when the distance exceeds :data:`EXACT_TOL`. The DH table
+    follows from the lines (:func:`dh_from_lines`).
+
+    Args:
+        J: (6, n) spatial or (3, n) positional / orientational design Jacobian.
+        kind: ``"spatial"``, ``"position"`` or ``"orientation"``.
+        complement: Completion of a 3 x n design (see :func:`complete_jacobian`).
+        joint_types: R/P letters; default detected per column (spatial) or all R.
+        tol: Largest accepted distance of a column from a joint line.
+        allow_singular: Emit a rank-deficient design (with :class:`SingularDesignWarning`)
+            instead of refusing it.
+        origin: ``"tool"`` (world = design frame, tool point at the origin) or ``"base"``.
+        name: Robot name.
+
+    Raises:
+        DesignError: Wrong shape, non-finite values, n < task rows, a column that is not a
+            line within tol, a singular design (unless allowed), unknown kind/joint type.
+    """
+    k = _kind(kind)
+    rows = KINDS[k]
+    A = np.asarray(J, dtype=float) if not isinstance(J, np.ndarray) else J.astype(float)
+    if A.ndim != 2 or A.shape[0] != len(rows):
+        raise DesignError(
+            f"a {k} design Jacobian has {len(rows)} rows (one column per joint); "
+            f"got shape {A.shape}"
+            + (
+                "; for a 3 x n design pass kind='position' or kind='orientation'"
+                if A.ndim == 2 and A.shape[0] == 3
+                else ""
+            )
+        )
+    m, n = A.shape
+    if n == 0:
+        raise DesignError("the design Jacobian has no columns (joints)")
+    if not np.all(np.isfinite(A)):
+        i, j = np.argwhere(~np.isfinite(A))[0]
+        raise DesignError(
+            f"design Jacobian entry ({i + 1}, {j + 1}) is {A[i, j]}; all entries must be finite"
+        )
+    if n < m:
+        raise DesignError(
+            f"the design has {n} joints but the {k} task has {m} rows; a "
+            f"manipulator needs at least as many joints as task rows"
+        )
+    if not (tol >= 0 and math.isfinite(tol)):
+        raise DesignError(f"tol must be a finite number >= 0, got {tol}")
+    if joint_types is not None:
+        types_in = str(joint_types).strip().upper()
+        if len(types_in) != n:
+            raise DesignError(
+                f"joint_types {joint_types!r} has {len(types_in)} letters for {n} columns"
+            )
+        for i, t in enumerate(types_in):
+            if t not in "RP":
+                raise DesignError(f"joint {i + 1}: unknown joint type {t!r}; valid: R, P")
+    full = complete_jacobian(
+        A, k, complement=complement, joint_types=None if joint_types is None else types_in
+    )
+    if k == "spatial":
+        types = "".join(
+            _classify(full[:, j], tol, j, None if joint_types is None else types_in[j])
+            for j in range(n)
+        )
+    else:
+        types = "R" * n if joint_types is None else types_in
+    lines, dist = _project_columns(full, types, tol)
+    if k != "spatial":
+        # the design rows are kept exactly when the input is valid; report their change
+        lines[list(rows)] = np.where(dist[None, :] <= EXACT_TOL, A, lines[list(rows)])
+    s = np.linalg.svd(lines[list(rows)], compute_uv=False)
+    rank = int(np.sum(s > SINGULAR_RTOL * s[0])) if s.size and s[0] > 0 else 0
+    singular = rank < m
+    if singular and not allow_singular:
+        raise DesignError(
+            f"the {k} design Jacobian is singular (rank {rank} < {m}, tolerance "
+            f"{SINGULAR_RTOL:g} x sigma_max): it has no fault tolerance to "
+            f"offer; pass allow_singular=True (CLI: --allow-singular) to emit it"
+        )
+    if singular:
+        warnings.warn(
+            f"the {k} design Jacobian is singular (rank {rank} < {m})",
+            SingularDesignWarning,
+            stacklevel=2,
+        )
+    if np.max(dist) > EXACT_TOL:
+        worst = int(np.argmax(dist))
+        warnings.warn(
+            f"design Jacobian columns projected onto the nearest joint lines (largest "
+            f"distance {dist[worst]:.2e}, column {worst + 1}; tolerance {tol:g})",
+            LineProjectionWarning,
+            stacklevel=2,
+        )
+    axes = np.where(np.array([t == "R" for t in types])[None, :], lines[3:], lines[:3])
+    pts = _anchors(axes, lines[:3], types)
+    table = dh_from_lines(axes, pts, types, origin=origin, name=name)
+    return Synthesis(
+        table=table,
+        q_nominal=table.q_nominal,
+        jacobian=lines,
+        kind=k,
+        task_rows=rows,
+        joint_types=types,
+        projection=dist,
+        rank=rank,
+        singular=singular,
+    )
+
+
+def dh_from_jacobian(
+    J: ArrayLike,
+    *,
+    kind: str = "spatial",
+    complement: ArrayLike | str | None = None,
+    tol: float = LINE_TOL,
+    joint_types: str | None = None,
+    allow_singular: bool = False,
+    origin: str = "tool",
+    name: str = "ftpin_arm",
+) -> tuple[DHTable, FloatArray]:
+    """Standard DH table and nominal joint values of a design Jacobian.
+
+    ``table.jacobian(q_nominal)`` equals the (completed, projected) design Jacobian; emitted
+    with :func:`ftpin.io.urdf.emit.from_dh`, Pinocchio's ``LOCAL_WORLD_ALIGNED`` tool Jacobian
+    at ``q_nominal`` equals it too. See :func:`synthesize` for the arguments and the
+    checks; this returns ``(synthesis.table, synthesis.q_nominal)``.
+    """
+    s = synthesize(
+        J,
+        kind=kind,
+        complement=complement,
+        tol=tol,
+        joint_types=joint_types,
+        allow_singular=allow_singular,
+        origin=origin,
+        name=name,
+    )
+    return s.table, s.q_nominal

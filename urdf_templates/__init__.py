@@ -1,0 +1,4 @@
+"""URDF/SRDF templates of ftpin's DH emitter (package data, installed as ``ftpin.urdf_templates``).
+
+See README.md in this folder; :mod:`ftpin.io.urdf.emit` fills them.
+"""

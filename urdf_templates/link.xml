@@ -1,0 +1,2 @@
+  <link name="$name">
+$visuals$inertial  </link>

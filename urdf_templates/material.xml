@@ -1,0 +1,3 @@
+  <material name="$name">
+    <color rgba="$rgba"/>
+  </material>

@@ -1,0 +1,1 @@
+    <joint name="$name" value="$value"/>

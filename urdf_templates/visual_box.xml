@@ -1,0 +1,7 @@
+    <visual name="$name">
+      <origin xyz="$xyz" rpy="$rpy"/>
+      <geometry>
+        <box size="$size"/>
+      </geometry>
+      <material name="$material"/>
+    </visual>
