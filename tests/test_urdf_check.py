@@ -220,6 +220,7 @@ def test_billion_laughs_fails_fast() -> None:
         check_urdf(bomb)
     assert time.perf_counter() - start < 1.0
     assert "lol" * 100 not in str(info.value)
+    assert "DOCTYPE" in str(info.value) and info.value.line == 2
 
 
 def test_small_entity_is_refused_not_expanded() -> None:

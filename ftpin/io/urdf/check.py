@@ -93,6 +93,7 @@ INERTIA_RTOL = 1e-9
 _URDF_VERSIONS = ("1.0", "1.1", "1.2")
 _INERTIA_KEYS = ("ixx", "ixy", "ixz", "iyy", "iyz", "izz")
 _DECIMAL = re.compile(r"[+-]?(?:\d+\.?\d*|\.\d+)(?:[eE][+-]?\d+)?")
+_DTD_DECLARATION = re.compile(r"<!(?:DOCTYPE|ENTITY)", re.IGNORECASE)
 _NON_FINITE = re.compile(r"[+-]?(?:nan|inf|infinity)", re.IGNORECASE)
 
 _El = Any  # lxml.etree._Element (lxml ships no type stubs here)
@@ -338,6 +339,14 @@ def parse_xml_safely(text: str, source: str = "<string>", what: str = "URDF") ->
     data = text.encode("utf-8")
     if not data.strip():
         raise UrdfError(f"empty document; a {what} is an XML document", source=source)
+    declaration = _DTD_DECLARATION.search(text)
+    if declaration is not None:  # refused before libxml2 sees it: no entity is ever expanded
+        raise UrdfError(
+            f"{declaration.group(0)} declaration found; DTDs and entity declarations are not "
+            f"allowed in a {what} (remove the <!DOCTYPE ...> block)",
+            source=source,
+            line=text.count("\n", 0, declaration.start()) + 1,
+        )
     try:
         tree = etree.fromstring(data, parser=parser).getroottree()
     except etree.XMLSyntaxError as exc:

@@ -12,7 +12,10 @@ the file it names lies inside an allowed root, after following symlinks:
 
 :func:`check_mesh` returns a :class:`MeshResolution` (the path, or why it was refused) and never
 raises for a bad URI; :func:`resolve_mesh` raises :class:`ftpin.errors.UrdfError` instead.
-Viewers use :func:`check_mesh` to draw an arm without the refused meshes and warn.
+:func:`sanitize_mesh_paths` rewrites a URDF so that every mesh is an absolute path that passed
+these checks and every refused mesh's ``<visual>``/``<collision>`` is removed: hand *that* text
+to ``pinocchio.buildGeomFromUrdfString`` (Pinocchio's own ``package_dirs`` lookup does not
+check where a path leads) and warn with the refused list.
 """
 
 from __future__ import annotations
@@ -24,6 +27,7 @@ from pathlib import Path
 from urllib.parse import unquote, urlsplit
 
 from ftpin.errors import UrdfError
+from ftpin.io.urdf.check import _kids, parse_xml_safely
 
 __all__ = [
     "MeshResolution",
@@ -31,6 +35,7 @@ __all__ = [
     "check_meshes",
     "resolve_mesh",
     "safe_package_dirs_for",
+    "sanitize_mesh_paths",
 ]
 
 
@@ -246,3 +251,54 @@ def safe_package_dirs_for(
         if (candidate / "package.xml").is_file() and candidate.parent not in found:
             found.append(candidate.parent)
     return tuple(found)
+
+
+def sanitize_mesh_paths(
+    xml: str,
+    *,
+    urdf_dir: Path | None,
+    package_dirs: Sequence[Path] = (),
+    source: str = "<string>",
+) -> tuple[str, tuple[MeshResolution, ...]]:
+    """Rewrite a URDF's mesh filenames to checked absolute paths; drop refused meshes.
+
+    Every ``<link>/<visual|collision>/<geometry>/<mesh filename>`` is resolved with
+    :func:`check_mesh`. A resolved mesh's ``filename`` becomes its absolute path (so Pinocchio
+    needs no package dirs); a refused mesh's whole ``<visual>``/``<collision>`` element is
+    removed. Nothing else changes (kinematics and inertias are untouched).
+
+    Args:
+        xml: The URDF document (already checked with :func:`ftpin.io.urdf.check.check_urdf`).
+        urdf_dir: Folder of the URDF file, or ``None`` for a URDF given as a string.
+        package_dirs: Folders holding packages.
+        source: Name used in error messages.
+
+    Returns:
+        ``(new_xml, refused)``: the rewritten document and the refused meshes, in document
+        order (warn about them).
+
+    Raises:
+        UrdfError: ``xml`` is not well-formed (see :func:`parse_xml_safely`).
+    """
+    from lxml import etree
+
+    root = parse_xml_safely(xml, source, "URDF")
+    cache: dict[str, MeshResolution] = {}
+    refused: list[MeshResolution] = []
+    for link in _kids(root, "link"):
+        for kind in ("visual", "collision"):
+            for holder in _kids(link, kind):
+                meshes = [m for g in _kids(holder, "geometry") for m in _kids(g, "mesh")]
+                for mesh in meshes:
+                    uri = mesh.get("filename") or ""
+                    if uri not in cache:
+                        cache[uri] = check_mesh(uri, urdf_dir=urdf_dir, package_dirs=package_dirs)
+                    result = cache[uri]
+                    if result.path is not None:
+                        mesh.set("filename", str(result.path))
+                    else:
+                        refused.append(result)
+                        link.remove(holder)
+                        break
+    text = etree.tostring(root, encoding="unicode")
+    return text, tuple(refused)
