@@ -1,0 +1,140 @@
+"""MeshCat server process bound to 127.0.0.1 only (run as ``python -m ftpin.viz._meshcat_server``).
+
+MeshCat's own ``meshcat.servers.zmqserver`` binds its ZMQ socket to 127.0.0.1 but its web
+server to every interface (``app.listen(port)`` with no address, SPEC §7). This module runs
+the same bridge with the web server's ``listen`` pinned to ``127.0.0.1``, and adds a page
+``/ftpin/`` that shows the viewer together with a text panel (set over ZMQ with the
+``ftpin_panel`` command) describing the failure scenario.
+
+Prints ``zmq_url=...`` and ``web_url=...`` on stdout, then serves until terminated.
+"""
+
+from __future__ import annotations
+
+import json
+import signal
+import sys
+from typing import Any
+
+__all__ = ["HOST", "main"]
+
+HOST = "127.0.0.1"
+"""The only address this server listens on."""
+
+_PAGE = """<!DOCTYPE html>
+<html lang="en"><head><meta charset="utf-8"><title>ftpin view</title>
+<style>
+body { margin: 0; font-family: sans-serif; }
+#meshcat-pane { width: 100vw; height: 100vh; overflow: hidden; }
+#ftpin-panel { position: absolute; left: 6px; bottom: 6px; max-width: min(44em, 70vw);
+  max-height: 45vh; overflow: auto; z-index: 10; background: rgba(255,255,255,0.85);
+  color: #111; padding: 4px 8px; border-radius: 4px; font-size: 11px; line-height: 1.3; }
+#ftpin-panel:empty { display: none; }
+#ftpin-panel summary { font-weight: bold; font-size: 12px; cursor: pointer; }
+#ftpin-panel .sw { display: inline-block; width: 0.9em; height: 0.9em; vertical-align: -0.1em;
+  border: 1px solid #333; margin-right: 3px; }
+</style></head>
+<body><div id="meshcat-pane"></div><div id="ftpin-panel"></div>
+<script src="/static/main.min.js"></script>
+<script>
+var viewer = new MeshCat.Viewer(document.getElementById("meshcat-pane"));
+try { viewer.connect(); } catch (e) { console.info("not connected", e); }
+var ftpinPanel = null, ftpinTarget = null;
+function ftpinPoll() {
+  fetch("/ftpin/panel").then(r => r.json()).then(p => {
+    if (p.html !== ftpinPanel) {
+      ftpinPanel = p.html; document.getElementById("ftpin-panel").innerHTML = p.html;
+    }
+    var t = JSON.stringify(p.target);
+    if (p.target && t !== ftpinTarget) {
+      ftpinTarget = t;
+      viewer.controls.target.set(p.target[0], p.target[2], -p.target[1]);
+      viewer.controls.update(); viewer.set_dirty();
+    }
+  }).catch(() => {});
+}
+ftpinPoll(); setInterval(ftpinPoll, 1000);
+</script></body></html>
+"""
+
+
+def _bridge_class() -> Any:
+    import tornado.web
+    from meshcat.servers.zmqserver import ZMQWebSocketBridge
+
+    class PageHandler(tornado.web.RequestHandler):
+        def get(self) -> None:
+            self.set_header("Cache-Control", "no-store")
+            self.write(_PAGE)
+
+    class PanelHandler(tornado.web.RequestHandler):
+        def initialize(self, bridge: Any) -> None:
+            self.bridge = bridge
+
+        def get(self) -> None:
+            self.set_header("Cache-Control", "no-store")
+            self.set_header("Content-Type", "application/json")
+            self.write(
+                json.dumps({"html": self.bridge.ftpin_panel, "target": self.bridge.ftpin_target})
+            )
+
+    class LocalBridge(ZMQWebSocketBridge):  # type: ignore[misc]
+        ftpin_panel = ""
+        ftpin_target: list[float] | None = None
+
+        def make_app(self) -> Any:
+            app = super().make_app()
+            app.add_handlers(
+                r".*",
+                [
+                    (r"/ftpin/?", PageHandler),
+                    (r"/ftpin/panel", PanelHandler, {"bridge": self}),
+                ],
+            )
+            listen = app.listen
+
+            def listen_local(port: int, **kwargs: Any) -> Any:
+                kwargs["address"] = HOST
+                return listen(port, **kwargs)
+
+            app.listen = listen_local
+            return app
+
+        def handle_zmq(self, frames: list[bytes]) -> None:
+            if frames and frames[0] == b"ftpin_panel":
+                self.ftpin_panel = frames[1].decode("utf-8") if len(frames) > 1 else ""
+                if len(frames) > 2 and frames[2]:
+                    target = json.loads(frames[2].decode("utf-8"))
+                    self.ftpin_target = [float(v) for v in target][:3]
+                self.zmq_socket.send(b"ok")
+                return
+            super().handle_zmq(frames)
+
+    return LocalBridge
+
+
+def main(argv: list[str] | None = None) -> int:
+    """Start the bridge on 127.0.0.1, print its URLs, serve until SIGTERM/SIGINT."""
+    import argparse
+
+    parser = argparse.ArgumentParser(prog="ftpin.viz._meshcat_server")
+    parser.add_argument("--zmq-port", type=int, default=None)
+    parser.add_argument("--web-port", type=int, default=None)
+    args = parser.parse_args(argv)
+    bridge_cls = _bridge_class()
+    zmq_url = f"tcp://{HOST}:{args.zmq_port}" if args.zmq_port else None
+    bridge = bridge_cls(zmq_url=zmq_url, host=HOST, port=args.web_port)
+    print(f"zmq_url={bridge.zmq_url}", flush=True)
+    print(f"web_url=http://{HOST}:{bridge.fileserver_port}/ftpin/", flush=True)
+
+    def stop(*_: Any) -> None:
+        bridge.ioloop.add_callback_from_signal(bridge.ioloop.stop)
+
+    signal.signal(signal.SIGTERM, stop)
+    signal.signal(signal.SIGINT, stop)
+    bridge.run()
+    return 0
+
+
+if __name__ == "__main__":  # pragma: no cover
+    sys.exit(main())

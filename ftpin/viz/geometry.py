@@ -1,0 +1,333 @@
+"""Triangle meshes and frames for the failure overlays: rings, arrows, padlocks, ellipsoids.
+
+MeshCat has no arrow, torus or capsule primitive, and its cylinder points along +Y (SPEC §7);
+every overlay here is therefore built as an explicit triangle mesh in numpy, in its own frame
+with the symmetry axis along +Z, and placed with an ordinary homogeneous transform. Lengths
+are in metres.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+__all__ = [
+    "Palette",
+    "TriMesh",
+    "arrow",
+    "box",
+    "capsule",
+    "cone",
+    "cylinder",
+    "ellipsoid_axes",
+    "frame_from_z",
+    "merge",
+    "padlock",
+    "swing_arrow",
+    "torus",
+    "transform",
+]
+
+FloatArray = NDArray[np.float64]
+
+
+@dataclass(frozen=True)
+class Palette:
+    """Colours of a failure view, as ``0xRRGGBB`` integers.
+
+    The failure colours are saturated and far from the grey/white of robot meshes, the
+    blue-grey MeshCat background and each other, so they can be found in a screenshot.
+
+    Attributes:
+        locked: Locked (braked) joints: red.
+        free: Free-swinging (passive) joints: amber.
+        working: Working joints and recoloured healthy links: neutral grey.
+        velocity_before: Manipulability ellipsoid of the intact arm: blue.
+        velocity_after: Manipulability ellipsoid after the failure: purple.
+        acceleration_before: Dynamic (J H^-1) ellipsoid of the intact arm: teal.
+        acceleration_after: Dynamic ellipsoid after the failure: dark magenta.
+        tool: Tool-point marker: black.
+    """
+
+    locked: int = 0xD62020
+    free: int = 0xFFA000
+    working: int = 0x8C8C8C
+    velocity_before: int = 0x1F77FF
+    velocity_after: int = 0x8E44AD
+    acceleration_before: int = 0x138D75
+    acceleration_after: int = 0xA0306E
+    tool: int = 0x202020
+
+    @staticmethod
+    def rgb(colour: int) -> tuple[int, int, int]:
+        """``0xRRGGBB`` as an (r, g, b) tuple of 0..255."""
+        return (colour >> 16) & 0xFF, (colour >> 8) & 0xFF, colour & 0xFF
+
+    @staticmethod
+    def css(colour: int) -> str:
+        """``0xRRGGBB`` as a CSS colour ``#rrggbb``."""
+        return f"#{colour:06x}"
+
+
+@dataclass(frozen=True)
+class TriMesh:
+    """An indexed triangle mesh.
+
+    Attributes:
+        vertices: ``(V, 3)`` vertex positions [m].
+        faces: ``(F, 3)`` vertex indices, counter-clockwise seen from outside.
+    """
+
+    vertices: FloatArray
+    faces: NDArray[np.intp]
+
+
+def merge(*meshes: TriMesh) -> TriMesh:
+    """One mesh holding all the given meshes."""
+    verts: list[FloatArray] = []
+    faces: list[NDArray[np.intp]] = []
+    offset = 0
+    for m in meshes:
+        verts.append(m.vertices)
+        faces.append(m.faces + offset)
+        offset += len(m.vertices)
+    return TriMesh(np.vstack(verts), np.vstack(faces).astype(np.intp))
+
+
+def transform(mesh: TriMesh, T: ArrayLike) -> TriMesh:
+    """The mesh with its vertices moved by the 4x4 homogeneous transform ``T``."""
+    M = np.asarray(T, dtype=float)
+    v = mesh.vertices @ M[:3, :3].T + M[:3, 3]
+    return TriMesh(v, mesh.faces)
+
+
+def frame_from_z(axis: ArrayLike, origin: ArrayLike = (0.0, 0.0, 0.0)) -> FloatArray:
+    """A 4x4 transform whose +Z axis is the unit vector along ``axis``, at ``origin``.
+
+    Raises:
+        ValueError: ``axis`` is (numerically) zero.
+    """
+    z = np.asarray(axis, dtype=float)
+    norm = float(np.linalg.norm(z))
+    if not norm > 1e-12:
+        raise ValueError(f"axis {z} has no direction")
+    z = z / norm
+    helper = np.array([1.0, 0.0, 0.0]) if abs(z[0]) < 0.9 else np.array([0.0, 1.0, 0.0])
+    x = np.cross(helper, z)
+    x /= np.linalg.norm(x)
+    y = np.cross(z, x)
+    T = np.eye(4)
+    T[:3, 0], T[:3, 1], T[:3, 2] = x, y, z
+    T[:3, 3] = np.asarray(origin, dtype=float)
+    return T
+
+
+def torus(
+    major: float,
+    minor: float,
+    *,
+    arc: float = 2 * np.pi,
+    segments: int = 48,
+    tube_segments: int = 12,
+) -> TriMesh:
+    """A torus (or an arc of one) around +Z, centred at the origin.
+
+    Args:
+        major: Radius of the centre circle [m].
+        minor: Radius of the tube [m].
+        arc: Angle swept from +X towards +Y [rad]; ``2 pi`` closes the ring.
+    """
+    closed = arc >= 2 * np.pi - 1e-9
+    n_u = segments if closed else max(2, int(np.ceil(segments * arc / (2 * np.pi)))) + 1
+    u = np.linspace(0.0, arc, n_u, endpoint=not closed)
+    w = np.linspace(0.0, 2 * np.pi, tube_segments, endpoint=False)
+    U, W = np.meshgrid(u, w, indexing="ij")
+    r = major + minor * np.cos(W)
+    verts = np.stack([r * np.cos(U), r * np.sin(U), minor * np.sin(W)], axis=-1).reshape(-1, 3)
+    faces = []
+    last = n_u if closed else n_u - 1
+    for i in range(last):
+        i2 = (i + 1) % n_u
+        for j in range(tube_segments):
+            j2 = (j + 1) % tube_segments
+            a, b = i * tube_segments + j, i2 * tube_segments + j
+            c, d = i2 * tube_segments + j2, i * tube_segments + j2
+            faces += [[a, b, c], [a, c, d]]
+    mesh = TriMesh(verts, np.array(faces, dtype=np.intp))
+    if closed:
+        return mesh
+    # cap both ends of the tube with a fan so the arc looks solid
+    caps = []
+    for i, sign in ((0, -1), (n_u - 1, 1)):
+        centre = np.array([[major * np.cos(u[i]), major * np.sin(u[i]), 0.0]])
+        ring = verts[i * tube_segments : (i + 1) * tube_segments]
+        idx = np.arange(tube_segments)
+        f = np.stack([np.zeros_like(idx), 1 + idx, 1 + (idx + 1) % tube_segments], axis=1)
+        if sign < 0:
+            f = f[:, [0, 2, 1]]
+        caps.append(TriMesh(np.vstack([centre, ring]), f.astype(np.intp)))
+    return merge(mesh, *caps)
+
+
+def _disc(radius: float, z: float, segments: int, up: bool) -> TriMesh:
+    t = np.linspace(0.0, 2 * np.pi, segments, endpoint=False)
+    ring = np.stack([radius * np.cos(t), radius * np.sin(t), np.full_like(t, z)], axis=1)
+    verts = np.vstack([[0.0, 0.0, z], ring])
+    idx = np.arange(segments)
+    f = np.stack([np.zeros_like(idx), 1 + idx, 1 + (idx + 1) % segments], axis=1)
+    if not up:
+        f = f[:, [0, 2, 1]]
+    return TriMesh(verts, f.astype(np.intp))
+
+
+def cylinder(radius: float, length: float, *, segments: int = 32, centred: bool = True) -> TriMesh:
+    """A closed cylinder along +Z (centred on the origin, or from z = 0 to ``length``)."""
+    z0 = -length / 2 if centred else 0.0
+    z1 = z0 + length
+    t = np.linspace(0.0, 2 * np.pi, segments, endpoint=False)
+    c, s = radius * np.cos(t), radius * np.sin(t)
+    verts = np.vstack(
+        [np.stack([c, s, np.full_like(t, z0)], 1), np.stack([c, s, np.full_like(t, z1)], 1)]
+    )
+    idx = np.arange(segments)
+    nxt = (idx + 1) % segments
+    side = np.vstack(
+        [
+            np.stack([idx, nxt, segments + nxt], 1),
+            np.stack([idx, segments + nxt, segments + idx], 1),
+        ]
+    )
+    return merge(
+        TriMesh(verts, side.astype(np.intp)),
+        _disc(radius, z0, segments, False),
+        _disc(radius, z1, segments, True),
+    )
+
+
+def cone(radius: float, height: float, *, segments: int = 32) -> TriMesh:
+    """A solid cone along +Z: base disc at z = 0, apex at z = ``height``."""
+    t = np.linspace(0.0, 2 * np.pi, segments, endpoint=False)
+    ring = np.stack([radius * np.cos(t), radius * np.sin(t), np.zeros_like(t)], axis=1)
+    verts = np.vstack([[0.0, 0.0, height], ring])
+    idx = np.arange(segments)
+    f = np.stack([np.zeros_like(idx), 1 + idx, 1 + (idx + 1) % segments], axis=1)
+    return merge(TriMesh(verts, f.astype(np.intp)), _disc(radius, 0.0, segments, False))
+
+
+def box(lengths: ArrayLike) -> TriMesh:
+    """An axis-aligned box centred on the origin with edge lengths ``(lx, ly, lz)``."""
+    h = np.asarray(lengths, dtype=float) / 2
+    corners = np.array([[x, y, z] for x in (-1, 1) for y in (-1, 1) for z in (-1, 1)]) * h
+    faces = np.array(
+        [
+            [0, 1, 3],
+            [0, 3, 2],
+            [4, 6, 7],
+            [4, 7, 5],
+            [0, 4, 5],
+            [0, 5, 1],
+            [2, 3, 7],
+            [2, 7, 6],
+            [0, 2, 6],
+            [0, 6, 4],
+            [1, 5, 7],
+            [1, 7, 3],
+        ]
+    )
+    return TriMesh(corners, faces.astype(np.intp))
+
+
+def capsule(radius: float, length: float, *, segments: int = 24, rings: int = 8) -> TriMesh:
+    """A capsule along +Z: a cylinder of ``length`` capped by hemispheres of ``radius``."""
+    parts = [cylinder(radius, length, segments=segments)]
+    for sign in (-1.0, 1.0):
+        phi = np.linspace(0.0, np.pi / 2, rings)
+        t = np.linspace(0.0, 2 * np.pi, segments, endpoint=False)
+        P, Tt = np.meshgrid(phi, t, indexing="ij")
+        v = np.stack(
+            [
+                radius * np.cos(P) * np.cos(Tt),
+                radius * np.cos(P) * np.sin(Tt),
+                sign * (length / 2 + radius * np.sin(P)),
+            ],
+            -1,
+        ).reshape(-1, 3)
+        f = []
+        for i in range(rings - 1):
+            for j in range(segments):
+                j2 = (j + 1) % segments
+                a, b = i * segments + j, i * segments + j2
+                c, d = (i + 1) * segments + j2, (i + 1) * segments + j
+                f += [[a, b, c], [a, c, d]] if sign > 0 else [[a, c, b], [a, d, c]]
+        parts.append(TriMesh(v, np.array(f, dtype=np.intp)))
+    return merge(*parts)
+
+
+def arrow(length: float, radius: float) -> TriMesh:
+    """An arrow along +Z from the origin: a shaft and a cone head, total ``length``."""
+    head = min(0.35 * length, 4.0 * radius)
+    shaft = cylinder(radius, length - head, centred=False)
+    tip = cone(2.2 * radius, head)
+    return merge(shaft, transform(tip, _translation(0.0, 0.0, length - head)))
+
+
+def swing_arrow(radius: float, tube: float) -> TriMesh:
+    """A three-quarter ring around +Z with a cone head: rotation about the axis."""
+    arc = 1.5 * np.pi
+    ring = torus(radius, tube, arc=arc)
+    head_len = 5.0 * tube
+    T = frame_from_z(
+        [-np.sin(arc), np.cos(arc), 0.0], [radius * np.cos(arc), radius * np.sin(arc), 0.0]
+    )
+    return merge(ring, transform(cone(2.4 * tube, head_len), T))
+
+
+def padlock(size: float) -> TriMesh:
+    """A padlock of overall height about ``size``: a body box and a half-ring shackle (in XZ)."""
+    body = box([0.8 * size, 0.35 * size, 0.55 * size])
+    shackle = torus(0.25 * size, 0.06 * size, arc=np.pi)
+    # the arc lies in the XY plane from +X to -X; turn it into the XZ plane above the body
+    Rx = np.eye(4)
+    Rx[:3, :3] = [[1, 0, 0], [0, 0, -1], [0, 1, 0]]
+    Rx[2, 3] = 0.27 * size
+    legs = [
+        transform(
+            cylinder(0.06 * size, 0.12 * size, centred=False),
+            _translation(sx * 0.25 * size, 0.0, 0.15 * size),
+        )
+        for sx in (-1, 1)
+    ]
+    return merge(body, transform(shackle, Rx), *legs)
+
+
+def _translation(x: float, y: float, z: float) -> FloatArray:
+    T = np.eye(4)
+    T[:3, 3] = (x, y, z)
+    return T
+
+
+def ellipsoid_axes(M: ArrayLike, *, floor: float = 0.0) -> tuple[FloatArray, FloatArray]:
+    """Semi-axes and orientation of the ellipsoid {M x : |x| <= 1} for a 3 x k matrix M.
+
+    With the SVD M = U S V^T, the semi-axes are the singular values s_i along the columns of
+    U (SPEC §2; for M = J_v the translational manipulability ellipsoid, for M = J_v H^-1 the
+    acceleration ellipsoid). Missing directions (k < 3 or rank loss) get length 0, raised to
+    ``floor`` so that a flat ellipsoid still renders as a disc.
+
+    Returns:
+        ``(radii, R)``: radii ``(3,)`` in the units of M, R a rotation matrix (det +1) whose
+        columns are the axis directions.
+    """
+    A = np.asarray(M, dtype=float)
+    if A.ndim != 2 or A.shape[0] != 3:
+        raise ValueError(f"ellipsoid matrix must be 3 x k; got shape {A.shape}")
+    if A.shape[1] == 0:
+        return np.full(3, floor), np.eye(3)
+    U, s, _ = np.linalg.svd(A, full_matrices=True)
+    radii = np.zeros(3)
+    radii[: len(s)] = s
+    if np.linalg.det(U) < 0:
+        U[:, 2] = -U[:, 2]
+    return np.maximum(radii, floor), U

@@ -1,0 +1,250 @@
+"""Self-contained static HTML export of a MeshCat scene, with no server.
+
+:class:`RecordingWindow` stands in for MeshCat's ``ViewerWindow``: a
+``meshcat.Visualizer(window=RecordingWindow())`` records every command it is sent instead of
+talking to a server. :func:`static_html` packs the recorded commands (msgpack, base64) and
+MeshCat's viewer JavaScript (read from the installed ``meshcat`` package) into one HTML
+file. The page carries a Content-Security-Policy that forbids every network request, so it
+cannot load anything from outside even if a mesh referred to an external resource.
+"""
+
+from __future__ import annotations
+
+import base64
+import html as _html
+from collections.abc import Sequence
+from functools import lru_cache
+from pathlib import Path
+from typing import Any
+
+import umsgpack
+
+from ftpin.errors import FtpinError
+
+__all__ = [
+    "CONTENT_SECURITY_POLICY",
+    "RecordingWindow",
+    "camera_target_js",
+    "find_chromium",
+    "screenshot_html",
+    "static_html",
+    "viewer_javascript",
+]
+
+CONTENT_SECURITY_POLICY = (
+    "default-src 'none'; script-src 'unsafe-inline' 'unsafe-eval' blob:; "
+    "style-src 'unsafe-inline'; img-src data: blob:; worker-src blob:; "
+    "connect-src data: blob:; font-src data:"
+)
+"""The exported page's policy: inline code and ``data:``/``blob:`` URLs only, no network."""
+
+
+class RecordingWindow:
+    """A MeshCat window that records lowered commands instead of sending them.
+
+    Attributes:
+        commands: The commands in the order they were sent, as the dictionaries MeshCat
+            would send over ZMQ (``type``, ``path``, ...).
+    """
+
+    def __init__(self) -> None:
+        self.commands: list[dict[str, Any]] = []
+        self.web_url = ""
+
+    def send(self, command: Any) -> None:
+        """Record a MeshCat command object (anything with ``lower()``)."""
+        self.commands.append(command.lower())
+
+    def send_lowered(self, data: dict[str, Any]) -> None:
+        """Record an already-lowered command dictionary."""
+        self.commands.append(data)
+
+    def get_scene(self) -> str:
+        """The static HTML of everything recorded (what MeshCat's server would return)."""
+        return static_html(self.commands)
+
+    def close(self) -> None:
+        """Nothing to close."""
+
+
+@lru_cache(maxsize=1)
+def viewer_javascript() -> str:
+    """MeshCat's bundled viewer (``meshcat/viewer/dist/main.min.js``) as text.
+
+    Raises:
+        FtpinError: The installed meshcat package has no viewer bundle.
+    """
+    import meshcat
+
+    path = Path(meshcat.__file__).parent / "viewer" / "dist" / "main.min.js"
+    if not path.is_file():
+        raise FtpinError(f"meshcat's viewer bundle is missing ({path}); reinstall meshcat")
+    js = path.read_text(encoding="utf-8")
+    # a literal "</script" inside the bundle would end the inline <script> element early
+    return js.replace("</script", "<\\/script")
+
+
+def camera_target_js(target: Sequence[float] | None) -> str:
+    """JavaScript pointing the viewer's orbit controls at a world point [m] (Z up)."""
+    if target is None:
+        return ""
+    x, y, z = (float(v) for v in target)
+    # the camera lives under MeshCat's Y-up "rotated" node: world (x, y, z) -> (x, z, -y)
+    return (
+        f"viewer.controls.target.set({x!r}, {z!r}, {-y!r}); viewer.controls.update(); "
+        "viewer.set_dirty();"
+    )
+
+
+def static_html(
+    commands: list[dict[str, Any]],
+    *,
+    title: str = "ftpin view",
+    panel_html: str = "",
+    height: str = "100vh",
+    camera_target: Sequence[float] | None = None,
+) -> str:
+    """One self-contained HTML page replaying ``commands`` in MeshCat's viewer.
+
+    Args:
+        commands: Lowered MeshCat commands (see :class:`RecordingWindow`).
+        title: Page title (escaped).
+        panel_html: Trusted HTML of an overlay panel (top left); empty for none.
+        height: CSS height of the viewer pane.
+        camera_target: World point [m] the camera orbits around; default the origin.
+        camera_target: World point [m] the camera orbits around; default the origin.
+
+    Returns:
+        The page; it makes no network request (enforced by :data:`CONTENT_SECURITY_POLICY`).
+    """
+    blobs = ",\n".join(
+        '"' + base64.b64encode(umsgpack.packb(c)).decode("ascii") + '"' for c in commands
+    )
+    panel = f'<div id="ftpin-panel">{panel_html}</div>' if panel_html else ""
+    return f"""<!DOCTYPE html>
+<html lang="en">
+<head>
+<meta charset="utf-8">
+<meta http-equiv="Content-Security-Policy" content="{CONTENT_SECURITY_POLICY}">
+<meta name="generator" content="ftpin">
+<title>{_html.escape(title)}</title>
+<style>
+body {{ margin: 0; font-family: sans-serif; }}
+#meshcat-pane {{ width: 100vw; height: {height}; overflow: hidden; }}
+#ftpin-panel {{ position: absolute; left: 6px; bottom: 6px; max-width: min(44em, 70vw);
+  max-height: 45vh; overflow: auto; z-index: 10; background: rgba(255, 255, 255, 0.85);
+  color: #111; padding: 4px 8px; border-radius: 4px; font-size: 11px; line-height: 1.3; }}
+#ftpin-panel summary {{ font-weight: bold; font-size: 12px; cursor: pointer; }}
+#ftpin-panel .sw {{ display: inline-block; width: 0.9em; height: 0.9em;
+  vertical-align: -0.1em; border: 1px solid #333; margin-right: 3px; }}
+</style>
+</head>
+<body>
+<div id="meshcat-pane"></div>
+{panel}
+<script>
+{viewer_javascript()}
+</script>
+<script>
+var viewer = new MeshCat.Viewer(document.getElementById("meshcat-pane"));
+var ftpinCommands = [
+{blobs}
+];
+(function () {{
+  function decode(s) {{
+    var b = atob(s), a = new Uint8Array(b.length);
+    for (var i = 0; i < b.length; i++) a[i] = b.charCodeAt(i);
+    return a;
+  }}
+  for (var k = 0; k < ftpinCommands.length; k++) {{
+    viewer.handle_command_bytearray(decode(ftpinCommands[k]));
+  }}
+  {camera_target_js(camera_target)}
+  window.ftpinReady = true;
+}})();
+</script>
+</body>
+</html>
+"""
+
+
+def find_chromium() -> str | None:
+    """Path of a Chromium/Chrome executable on ``PATH``, or ``None``."""
+    import shutil
+
+    for name in ("chromium", "chromium-browser", "google-chrome", "google-chrome-stable"):
+        found = shutil.which(name)
+        if found:
+            return found
+    return None
+
+
+def screenshot_html(
+    html_path: str | Path,
+    png_path: str | Path,
+    *,
+    width: int = 800,
+    height: int = 600,
+    budget_ms: int = 4000,
+    chromium: str | None = None,
+    timeout: float = 120.0,
+) -> Path:
+    """Render an HTML file in headless Chromium (software WebGL) and save a PNG screenshot.
+
+    Chromium runs sandboxed from the network (QUIC, background networking, component
+    updates and sync disabled) with a throw-away profile.
+
+    Args:
+        html_path: The page (e.g. from :meth:`ftpin.viz.FailureScene.save_html`).
+        png_path: Where to write the screenshot (overwritten).
+        width, height: Window size [px].
+        budget_ms: Virtual time the page may run before the screenshot [ms].
+        chromium: Browser executable; default :func:`find_chromium`.
+        timeout: Wall-clock limit [s].
+
+    Raises:
+        FtpinError: No Chromium found, or it failed to write the screenshot.
+    """
+    import subprocess
+    import tempfile
+
+    exe = chromium or find_chromium()
+    if exe is None:
+        raise FtpinError(
+            "no Chromium found on PATH (Debian: apt-get install chromium); "
+            "open the HTML file in any web browser instead"
+        )
+    src = Path(html_path).resolve()
+    out = Path(png_path).resolve()
+    with tempfile.TemporaryDirectory(prefix="ftpin-chromium-") as profile:
+        cmd = [
+            exe,
+            "--headless",
+            "--no-sandbox",
+            "--disable-gpu",
+            "--disable-quic",
+            "--no-first-run",
+            "--disable-background-networking",
+            "--disable-component-update",
+            "--disable-sync",
+            "--disable-extensions",
+            "--use-gl=angle",
+            "--use-angle=swiftshader",
+            "--enable-unsafe-swiftshader",
+            "--hide-scrollbars",
+            f"--user-data-dir={profile}",
+            f"--window-size={int(width)},{int(height)}",
+            f"--virtual-time-budget={int(budget_ms)}",
+            f"--screenshot={out}",
+            src.as_uri(),
+        ]
+        try:
+            proc = subprocess.run(cmd, capture_output=True, timeout=timeout, check=False)
+        except subprocess.TimeoutExpired:
+            raise FtpinError(f"Chromium did not finish within {timeout:g} s") from None
+    if not out.is_file():
+        raise FtpinError(
+            f"Chromium wrote no screenshot (exit {proc.returncode}): "
+            f"{proc.stderr.decode('utf-8', 'replace')[-800:]}"
+        )
+    return out

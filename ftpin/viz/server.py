@@ -1,0 +1,273 @@
+"""A live MeshCat server on 127.0.0.1 only, stopped by its process handle.
+
+:class:`LocalMeshcatServer` starts ``python -m ftpin.viz._meshcat_server`` (MeshCat's bridge
+with the web server pinned to 127.0.0.1; SPEC §7: MeshCat's own server listens on every
+interface), reads the URLs it prints, talks ZMQ to it, and stops it with
+``terminate()``/``kill()`` on :meth:`~LocalMeshcatServer.stop`, on leaving a ``with`` block,
+and at interpreter exit. :func:`listening_addresses` lists the TCP sockets a process listens
+on (from ``/proc``), which is how the tests check the binding.
+"""
+
+from __future__ import annotations
+
+import atexit
+import os
+import subprocess
+import sys
+import threading
+import time
+from collections.abc import Iterable
+from pathlib import Path
+from typing import Any
+
+import umsgpack
+
+from ftpin.errors import FtpinError
+
+__all__ = ["LocalMeshcatServer", "ServerError", "listening_addresses"]
+
+
+class ServerError(FtpinError, RuntimeError):
+    """The live viewer's server could not be started or reached."""
+
+
+def _socket_inodes(pid: int) -> set[str]:
+    inodes: set[str] = set()
+    fd_dir = Path(f"/proc/{pid}/fd")
+    try:
+        entries = list(fd_dir.iterdir())
+    except OSError:
+        return inodes
+    for fd in entries:
+        try:
+            target = os.readlink(fd)
+        except OSError:
+            continue
+        if target.startswith("socket:["):
+            inodes.add(target[8:-1])
+    return inodes
+
+
+def _decode_address(hex_addr: str, v6: bool) -> str:
+    if not v6:
+        raw = bytes.fromhex(hex_addr)
+        return ".".join(str(b) for b in raw[::-1])
+    raw = bytes.fromhex(hex_addr)
+    # /proc stores IPv6 as four little-endian 32-bit words
+    words = [raw[i : i + 4][::-1] for i in range(0, 16, 4)]
+    import ipaddress
+
+    return str(ipaddress.IPv6Address(b"".join(words)))
+
+
+def listening_addresses(pid: int) -> list[tuple[str, int]]:
+    """The (address, port) of every TCP socket in LISTEN state owned by process ``pid``.
+
+    Reads ``/proc/<pid>/fd`` and ``/proc/net/tcp{,6}`` (Linux). Addresses are dotted IPv4
+    or IPv6 text, e.g. ``("127.0.0.1", 7000)`` or ``("0.0.0.0", 7000)`` for all interfaces.
+
+    Raises:
+        FtpinError: ``/proc`` is not available (not Linux).
+    """
+    if not Path("/proc/net/tcp").exists():
+        raise FtpinError("listening_addresses needs Linux /proc/net/tcp")
+    inodes = _socket_inodes(pid)
+    out: list[tuple[str, int]] = []
+    for table, v6 in (("/proc/net/tcp", False), ("/proc/net/tcp6", True)):
+        try:
+            lines = Path(table).read_text().splitlines()[1:]
+        except OSError:
+            continue
+        for line in lines:
+            parts = line.split()
+            if len(parts) < 10 or parts[3] != "0A":  # 0A = TCP_LISTEN
+                continue
+            if parts[9] not in inodes:
+                continue
+            addr, port = parts[1].rsplit(":", 1)
+            out.append((_decode_address(addr, v6), int(port, 16)))
+    return sorted(set(out))
+
+
+class LocalMeshcatServer:
+    """A MeshCat server subprocess listening on 127.0.0.1 only.
+
+    Use as a context manager, or call :meth:`stop` (also registered with ``atexit``)::
+
+        with LocalMeshcatServer() as server:
+            print(server.web_url)
+            server.send_commands(scene.commands)
+
+    Attributes:
+        process: The server's ``subprocess.Popen`` handle.
+        zmq_url: ``tcp://127.0.0.1:PORT`` for commands.
+        web_url: ``http://127.0.0.1:PORT/ftpin/``: the viewer page with the scenario panel.
+    """
+
+    HOST = "127.0.0.1"
+
+    def __init__(self, *, startup_timeout: float = 30.0, command_timeout: float = 30.0) -> None:
+        self.process: subprocess.Popen[bytes] | None = None
+        self.zmq_url = ""
+        self.web_url = ""
+        self._timeout_ms = int(command_timeout * 1000)
+        self._socket: Any = None
+        self._context: Any = None
+        self._start(startup_timeout)
+
+    # ------------------------------------------------------------------ lifecycle
+    def _start(self, timeout: float) -> None:
+        env = dict(os.environ)
+        root = str(Path(__file__).resolve().parents[2])
+        env["PYTHONPATH"] = root + (os.pathsep + env["PYTHONPATH"] if env.get("PYTHONPATH") else "")
+        try:
+            self.process = subprocess.Popen(
+                [sys.executable, "-u", "-m", "ftpin.viz._meshcat_server"],
+                stdout=subprocess.PIPE,
+                stderr=subprocess.PIPE,
+                env=env,
+                start_new_session=True,
+            )
+        except OSError as exc:
+            raise ServerError(f"could not start the MeshCat server: {exc}") from None
+        atexit.register(self.stop)
+        lines: list[str] = []
+        proc = self.process
+
+        def read() -> None:
+            assert proc.stdout is not None
+            while len(lines) < 2:
+                raw = proc.stdout.readline()
+                if not raw:
+                    return
+                text = raw.decode("utf-8", "replace").strip()
+                if text.startswith(("zmq_url=", "web_url=")):
+                    lines.append(text)
+
+        reader = threading.Thread(target=read, daemon=True)
+        reader.start()
+        reader.join(timeout)
+        if len(lines) < 2:
+            err = ""
+            self.stop()
+            if proc.stderr is not None:
+                try:
+                    err = proc.stderr.read().decode("utf-8", "replace")[-2000:]
+                except (OSError, ValueError):
+                    err = ""
+            raise ServerError(
+                f"the MeshCat server did not start within {timeout:g} s"
+                + (f":\n{err}" if err else "")
+            )
+        for text in lines:
+            key, value = text.split("=", 1)
+            if key == "zmq_url":
+                self.zmq_url = value
+            else:
+                self.web_url = value
+        import zmq
+
+        self._context = zmq.Context.instance()
+        self._connect()
+
+    def _connect(self) -> None:
+        import zmq
+
+        if self._socket is not None:
+            self._socket.close(linger=0)
+        sock = self._context.socket(zmq.REQ)
+        sock.setsockopt(zmq.RCVTIMEO, self._timeout_ms)
+        sock.setsockopt(zmq.SNDTIMEO, self._timeout_ms)
+        sock.setsockopt(zmq.LINGER, 0)
+        sock.connect(self.zmq_url)
+        self._socket = sock
+
+    @property
+    def pid(self) -> int:
+        """Process id of the server."""
+        if self.process is None:
+            raise ServerError("the server is not running")
+        return int(self.process.pid)
+
+    @property
+    def running(self) -> bool:
+        """Whether the server process is alive."""
+        return self.process is not None and self.process.poll() is None
+
+    def stop(self, timeout: float = 5.0) -> None:
+        """Stop the server process (SIGTERM, then SIGKILL after ``timeout`` s). Idempotent."""
+        if self._socket is not None:
+            self._socket.close(linger=0)
+            self._socket = None
+        proc = self.process
+        if proc is None:
+            return
+        if proc.poll() is None:
+            proc.terminate()
+            try:
+                proc.wait(timeout)
+            except subprocess.TimeoutExpired:
+                proc.kill()
+                proc.wait(timeout)
+        for stream in (proc.stdout, proc.stderr):
+            if stream is not None:
+                stream.close()
+        try:
+            atexit.unregister(self.stop)
+        except Exception:  # pragma: no cover
+            pass
+
+    def __enter__(self) -> LocalMeshcatServer:
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        self.stop()
+
+    # ------------------------------------------------------------------ commands
+    def _request(self, frames: list[bytes]) -> bytes:
+        import zmq
+
+        if not self.running or self._socket is None:
+            raise ServerError("the MeshCat server is not running")
+        try:
+            self._socket.send_multipart(frames)
+            return bytes(self._socket.recv())
+        except zmq.error.Again:
+            self._connect()  # a REQ socket is stuck after a timeout
+            raise ServerError("the MeshCat server did not answer") from None
+
+    def send_lowered(self, data: dict[str, Any]) -> None:
+        """Send one lowered MeshCat command dictionary."""
+        reply = self._request(
+            [data["type"].encode("utf-8"), data["path"].encode("utf-8"), umsgpack.packb(data)]
+        )
+        if reply.startswith(b"error"):
+            raise ServerError(f"MeshCat server refused a {data['type']} command: {reply!r}")
+
+    def send_commands(self, commands: Iterable[dict[str, Any]]) -> None:
+        """Send lowered commands in order (e.g. ``FailureScene.commands``)."""
+        for c in commands:
+            self.send_lowered(c)
+
+    def set_panel(self, html: str, camera_target: Iterable[float] | None = None) -> None:
+        """Set the scenario panel (HTML) and camera target [m] of the page at :attr:`web_url`."""
+        import json
+
+        target = (
+            b""
+            if camera_target is None
+            else json.dumps([float(v) for v in camera_target]).encode("utf-8")
+        )
+        self._request([b"ftpin_panel", html.encode("utf-8"), target])
+
+    def static_html(self) -> str:
+        """The server's own static snapshot of its scene (MeshCat ``get_scene``)."""
+        return self._request([b"get_scene"]).decode("utf-8")
+
+    def wait_until_stopped(self, poll: float = 0.5) -> None:
+        """Block until the server process ends or Ctrl-C (then stop it)."""
+        try:
+            while self.running:
+                time.sleep(poll)
+        finally:
+            self.stop()
