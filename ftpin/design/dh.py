@@ -100,7 +100,9 @@ def _wrap(angle: float) -> float:
     return (angle + math.pi) % (2.0 * math.pi) - math.pi
 
 
-def _floats(values: ArrayLike | None, n: int, what: str) -> tuple[float, ...]:
+def _floats(
+    values: ArrayLike | None, n: int, what: str, allow_nan: bool = False
+) -> tuple[float, ...]:
     arr = np.asarray(values, dtype=float)
     if arr.ndim == 0:
         arr = np.full(n, float(arr))
@@ -108,7 +110,7 @@ def _floats(values: ArrayLike | None, n: int, what: str) -> tuple[float, ...]:
         raise DesignError(
             f"DH column {what!r} has shape {arr.shape}; expected {n} values (one per joint)"
         )
-    bad = np.flatnonzero(~np.isfinite(arr))
+    bad = np.flatnonzero(~(np.isfinite(arr) | (allow_nan & np.isnan(arr))))
     if bad.size:
         raise DesignError(
             f"DH column {what!r}: row {bad[0] + 1} is {arr[bad[0]]}; "
@@ -287,8 +289,8 @@ class DHTable:
             for k, v in (("alpha", al), ("a", a), ("theta", theta), ("d", d))
         }
         off = np.array(_floats(0.0 if offset is None else offset, n, "offset"))
-        lo = None if lower is None else np.array(_floats(lower, n, "lower"))
-        hi = None if upper is None else np.array(_floats(upper, n, "upper"))
+        lo = None if lower is None else np.array(_floats(lower, n, "lower", allow_nan=True))
+        hi = None if upper is None else np.array(_floats(upper, n, "upper", allow_nan=True))
         if degrees:
             k = math.pi / 180.0
             cols["alpha"] = cols["alpha"] * k

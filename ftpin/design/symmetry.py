@@ -1,0 +1,174 @@
+"""Column symmetries of a design Jacobian and what they do to the DH table (seed sec. 5.4).
+
+Relative manipulabilities depend only on the null space of J, and negating or permuting
+columns maps null(J) to the null space of the new matrix by the same sign change or
+permutation (SPEC §5). So:
+
+* **Negating column j** (reversing joint j's axis) gives the *same* manipulator: in the
+  standard convention alpha_{j-1} and alpha_j shift by 180 deg, theta_j and d_j change sign
+  (seed: Table 5.6 -> Table 5.8 for column 4 of (5.15)), and the joint's offset and limits
+  change sign. For the first joint there is no alpha_0: the base turns 180 deg about x_0.
+  In the modified convention alpha_{j-1} (row j) and alpha_j (row j+1, or the tool for the
+  last joint) shift by 180 deg.
+* **Permuting columns** gives a different manipulator with the same fault tolerance (every
+  rho_S maps to rho of the permuted set). Standard DH row k depends on axes k-1, k, k+1 (and
+  the tool for the last row), so a row whose new neighbours are its old neighbours, in order,
+  is unchanged (seed: "a run j, j+1, ..., k kept in order keeps the link parameters of
+  j+1 .. k-1"; Tables 5.6 -> 5.7). :func:`preserved_rows` lists them.
+
+All joint indices are 0-based.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Iterable, Sequence
+from typing import Any
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+from ftpin.design.dh import DHTable, rot_x
+from ftpin.design.synthesis import dh_from_jacobian
+from ftpin.errors import DesignError
+
+__all__ = [
+    "flip_columns",
+    "flip_joint",
+    "flip_joints",
+    "permute_columns",
+    "permute_joints",
+    "preserved_rows",
+]
+
+FloatArray = NDArray[np.float64]
+
+
+def _wrap(angle: float) -> float:
+    """Angle wrapped to (-pi, pi]."""
+    w = math.remainder(angle, 2.0 * math.pi)
+    return math.pi if w == -math.pi else w
+
+
+def _order(order: Sequence[int], n: int) -> list[int]:
+    try:
+        out = [int(k) for k in order]
+    except (TypeError, ValueError):
+        raise DesignError(f"a permutation is a sequence of joint indices, got {order!r}") from None
+    if sorted(out) != list(range(n)):
+        raise DesignError(f"{out} is not a permutation of the {n} joints 0..{n - 1} (0-based)")
+    return out
+
+
+def _joint(j: int, n: int) -> int:
+    if not isinstance(j, (int, np.integer)) or isinstance(j, bool) or not 0 <= j < n:
+        raise DesignError(f"joint index {j!r} is not one of 0..{n - 1} (0-based)")
+    return int(j)
+
+
+def flip_columns(J: ArrayLike, columns: Iterable[int]) -> FloatArray:
+    """J with the given (0-based) columns negated."""
+    A = np.array(J, dtype=float)
+    if A.ndim != 2:
+        raise DesignError(f"a Jacobian is 2-D, got shape {A.shape}")
+    for j in columns:
+        A[:, _joint(j, A.shape[1])] *= -1.0
+    return A
+
+
+def permute_columns(J: ArrayLike, order: Sequence[int]) -> FloatArray:
+    """J with columns reordered: new column k is old column ``order[k]``."""
+    A = np.asarray(J, dtype=float)
+    if A.ndim != 2:
+        raise DesignError(f"a Jacobian is 2-D, got shape {A.shape}")
+    return A[:, _order(order, A.shape[1])].copy()
+
+
+def flip_joint(table: DHTable, joint: int) -> DHTable:
+    """The same manipulator with joint ``joint``'s axis reversed (its Jacobian column negated).
+
+    Standard: alpha_{j-1} += pi (j = 0: base <- base Rx(pi)), alpha_j += pi,
+    theta_j -> -theta_j, d_j -> -d_j. Modified: alpha of rows j and j+1 += pi (last joint:
+    tool <- Rx(pi) tool), theta_j, d_j negated. In both, offset_j -> -offset_j and the limits
+    become (-upper_j, -lower_j), so q_j -> -q_j. ``jacobian(q)`` of the result equals the
+    original's with column j negated, at q with q_j negated.
+    """
+    n = table.n
+    j = _joint(joint, n)
+    al = list(table.alpha)
+    base, tool = table.base_matrix, table.tool_matrix
+    if table.convention == "standard":
+        if j > 0:
+            al[j - 1] = _wrap(al[j - 1] + math.pi)
+        else:
+            base = base @ rot_x(math.pi)
+        al[j] = _wrap(al[j] + math.pi)
+    else:
+        al[j] = _wrap(al[j] + math.pi)
+        if j + 1 < n:
+            al[j + 1] = _wrap(al[j + 1] + math.pi)
+        else:
+            tool = rot_x(math.pi) @ tool
+    theta, d, off = list(table.theta), list(table.d), list(table.offset)
+    lower, upper = list(table.lower), list(table.upper)
+    theta[j], d[j], off[j] = -theta[j], -d[j], -off[j]
+    lower[j], upper[j] = -table.upper[j], -table.lower[j]
+    return table.replace(
+        alpha=tuple(al),
+        theta=tuple(theta),
+        d=tuple(d),
+        offset=tuple(off),
+        lower=tuple(lower),
+        upper=tuple(upper),
+        base=tuple(tuple(float(x) for x in r) for r in base),
+        tool=tuple(tuple(float(x) for x in r) for r in tool),
+    )
+
+
+def flip_joints(table: DHTable, joints: Iterable[int]) -> DHTable:
+    """:func:`flip_joint` for several joints."""
+    for j in joints:
+        table = flip_joint(table, j)
+    return table
+
+
+def permute_joints(table: DHTable, order: Sequence[int], **synthesis: Any) -> DHTable:
+    """The manipulator whose nominal Jacobian has the table's columns in ``order``.
+
+    New column k is the old column ``order[k]`` of ``table.jacobian()`` at the nominal
+    configuration; the DH table is synthesised again (standard convention) with
+    :func:`ftpin.design.synthesis.dh_from_jacobian` (``synthesis`` keywords are passed on).
+    Same fault tolerance (rho_S of the new arm = rho of the permuted set of the old one).
+    """
+    order_ = _order(order, table.n)
+    J = table.jacobian()[:, order_]
+    types = "".join(table.joint_types[k] for k in order_)
+    synthesis.setdefault("name", table.name)
+    new, _ = dh_from_jacobian(J, joint_types=types, **synthesis)
+    if table.mass is not None:
+        new = new.replace(mass=tuple(table.mass[k] for k in order_))
+    return new
+
+
+def preserved_rows(order: Sequence[int]) -> tuple[tuple[int, int], ...]:
+    """Standard DH rows a column permutation leaves unchanged (seed sec. 5.4).
+
+    Row k (0-based) of the synthesised table depends on axes k-1, k, k+1 (the base for
+    k = 0, where theta_1 = d_1 = 0 by construction, and the tool point for the last row). It
+    is unchanged when new column k is old column o and its neighbours are o-1 and o+1 in
+    order (or the base / tool at both ends). Exact for consecutive axes that are not parallel;
+    the parallel special case places a normal through the previous origin, which carries
+    the dependence further back.
+
+    Returns:
+        Pairs (new row, old row), 0-based.
+    """
+    n = len(order)
+    order_ = _order(order, n)
+    out = []
+    for k, o in enumerate(order_):
+        left = (k == 0 and o == 0) or (k > 0 and o > 0 and order_[k - 1] == o - 1)
+        right = (k == n - 1 and o == n - 1) or (k < n - 1 and o < n - 1 and order_[k + 1] == o + 1)
+        if left and right:
+            out.append((k, o))
+    return tuple(out)

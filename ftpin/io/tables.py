@@ -1,0 +1,521 @@
+"""Reading and writing DH tables (csv, json, yaml) and design Jacobians (json, npy, csv).
+
+DH table files
+--------------
+Columns ``alpha``, ``a``, ``theta``, ``d`` and optional ``type`` (``R``/``P``, default R),
+``offset``, ``mass`` [kg], ``lower``, ``upper`` (joint limits in q), ``convention``.
+
+* **csv**: one header row, one row per joint. Angles (``alpha``, ``theta`` and, for revolute
+  joints, ``offset``, ``lower``, ``upper``) are in **degrees** unless the header says
+  ``alpha_rad``/``theta_rad``/``offset_rad``/``lower_rad``/``upper_rad`` (``_deg`` suffixes
+  are accepted too). Lengths in metres. Comment lines start with ``#``; the comments
+  ``# convention: standard|modified``, ``# name: ...``, ``# base: <16 numbers>`` and
+  ``# tool: <16 numbers>`` (row-major 4x4) are read. Empty ``lower``/``upper``/``offset``
+  cells take the defaults.
+* **json** / **yaml**: a mapping with ``angle_unit`` (``"deg"`` or ``"rad"``, required),
+  ``rows`` (a list of mappings with the columns above), and optional ``convention``
+  (default ``standard``), ``name``, ``base``, ``tool`` (4x4 nested lists). The ``--json``
+  output of ``ftpin dh`` / ``ftpin design from-jacobian`` is such a file.
+
+The convention defaults to ``standard`` (the seed's). A file whose rows or header name
+different conventions is refused.
+
+Jacobian files
+--------------
+``.json`` (a nested list, or ``{"jacobian": [[...]]}``), ``.npy`` (a 2-D float array,
+no pickles), ``.csv`` (numbers, one matrix row per line, ``#`` comments).
+"""
+
+from __future__ import annotations
+
+import csv
+import io
+import json
+import math
+import os
+from collections.abc import Mapping, Sequence
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import yaml
+from numpy.typing import NDArray
+
+from ftpin.design.dh import CONVENTIONS, DHTable
+from ftpin.errors import DesignError, FtpinError
+from ftpin.io.files import write_text_atomic
+
+__all__ = [
+    "JACOBIAN_SUFFIXES",
+    "MAX_FILE_BYTES",
+    "TABLE_SUFFIXES",
+    "read_jacobian",
+    "read_table",
+    "table_from_dict",
+    "table_to_csv",
+    "table_to_dict",
+    "write_table",
+]
+
+FloatArray = NDArray[np.float64]
+
+TABLE_SUFFIXES: tuple[str, ...] = (".csv", ".json", ".yaml", ".yml")
+"""File suffixes :func:`read_table` understands."""
+
+JACOBIAN_SUFFIXES: tuple[str, ...] = (".json", ".npy", ".csv")
+"""File suffixes :func:`read_jacobian` understands."""
+
+MAX_FILE_BYTES: int = 16 * 1024 * 1024
+"""Larger table or Jacobian files are refused (they are a few kB)."""
+
+_COLUMNS = ("alpha", "a", "theta", "d", "type", "offset", "mass", "lower", "upper", "convention")
+_ANGLE_COLUMNS = ("alpha", "theta", "offset", "lower", "upper")
+
+
+def _read_text(path: Path, what: str) -> str:
+    if not path.exists():
+        raise FtpinError(f"{what} file {path} does not exist")
+    if not path.is_file():
+        raise FtpinError(f"{what} path {path} is not a file")
+    size = path.stat().st_size
+    if size > MAX_FILE_BYTES:
+        raise FtpinError(f"{what} file {path} is {size} bytes; at most {MAX_FILE_BYTES} are read")
+    try:
+        return path.read_text(encoding="utf-8")
+    except UnicodeDecodeError as exc:
+        raise FtpinError(
+            f"{what} file {path} is not UTF-8 text ({exc.reason} at byte {exc.start})"
+        ) from None
+    except OSError as exc:
+        raise FtpinError(f"cannot read {what} file {path}: {exc.strerror}") from None
+
+
+def _number(value: Any, where: str) -> float:
+    if isinstance(value, bool):
+        raise DesignError(f"{where}: {value!r} is not a number")
+    try:
+        x = float(value)
+    except (TypeError, ValueError):
+        raise DesignError(f"{where}: {value!r} is not a number") from None
+    if not math.isfinite(x):
+        raise DesignError(f"{where}: {value!r} is not finite; give a finite number")
+    return x
+
+
+def _matrix44(value: Any, where: str) -> FloatArray:
+    try:
+        M = np.array(value, dtype=float)
+    except (TypeError, ValueError):
+        raise DesignError(f"{where}: must be a 4x4 matrix of numbers") from None
+    if M.size == 16:
+        M = M.reshape(4, 4)
+    if M.shape != (4, 4):
+        raise DesignError(f"{where}: must be a 4x4 matrix (16 numbers), got shape {M.shape}")
+    return M
+
+
+def _convention(values: Sequence[str], source: str, default: str = "standard") -> str:
+    found = []
+    for v in values:
+        c = str(v).strip().lower()
+        if not c:
+            continue
+        if c not in CONVENTIONS:
+            raise DesignError(
+                f"{source}: unknown DH convention {v!r}; valid: {', '.join(CONVENTIONS)}"
+            )
+        found.append(c)
+    kinds = sorted(set(found))
+    if len(kinds) > 1:
+        raise DesignError(
+            f"{source}: mixed DH conventions ({', '.join(kinds)}); a table is "
+            f"written in one convention, convert the rows first"
+        )
+    return kinds[0] if kinds else default
+
+
+def _build(
+    rows: list[dict[str, Any]],
+    *,
+    degrees_for: dict[str, bool],
+    convention: str,
+    name: str | None,
+    base: FloatArray | None,
+    tool: FloatArray | None,
+    source: str,
+    normalize_lengths: bool,
+) -> DHTable:
+    if not rows:
+        raise DesignError(f"{source}: the DH table has no rows")
+    n = len(rows)
+    for col in ("alpha", "a", "theta", "d"):
+        missing = [i + 1 for i, r in enumerate(rows) if r.get(col) in (None, "")]
+        if missing:
+            raise DesignError(
+                f"{source}: row {missing[0]} has no {col!r}; every row needs alpha, a, theta, d"
+            )
+    types = ""
+    for i, r in enumerate(rows):
+        t = str(r.get("type") or "R").strip().upper()
+        if t in ("REVOLUTE",):
+            t = "R"
+        elif t in ("PRISMATIC",):
+            t = "P"
+        if t not in ("R", "P"):
+            raise DesignError(
+                f"{source}: row {i + 1}: unknown joint type {r.get('type')!r}; "
+                f"valid: R (revolute), P (prismatic)"
+            )
+        types += t
+    k = math.pi / 180.0
+
+    def col(name_: str, i: int, default: float | None = None) -> float | None:
+        v = rows[i].get(name_)
+        if v is None or (isinstance(v, str) and not v.strip()):
+            return default
+        x = _number(v, f"{source}: row {i + 1} {name_}")
+        if degrees_for.get(name_, False) and (name_ in ("alpha", "theta") or types[i] == "R"):
+            x *= k
+        return x
+
+    vals: dict[str, list[float]] = {c: [] for c in ("alpha", "a", "theta", "d", "offset")}
+    for i in range(n):
+        for c in vals:
+            vals[c].append(col(c, i, 0.0) or 0.0)
+    lower = [col("lower", i) for i in range(n)]
+    upper = [col("upper", i) for i in range(n)]
+    masses = [col("mass", i) for i in range(n)]
+    if any(m is not None for m in masses) and any(m is None for m in masses):
+        row = next(i + 1 for i, m in enumerate(masses) if m is None)
+        raise DesignError(
+            f"{source}: row {row} has no mass; give a mass for every link or "
+            f"for none (then masses come from the geometry)"
+        )
+    kwargs: dict[str, Any] = dict(
+        alpha=vals["alpha"],
+        a=vals["a"],
+        theta=vals["theta"],
+        d=vals["d"],
+        joint_types=types,
+        offset=vals["offset"],
+        mass=None if masses[0] is None else masses,
+        lower=[math.nan if x is None else x for x in lower],
+        upper=[math.nan if x is None else x for x in upper],
+        base=base,
+        tool=tool,
+        normalize_lengths=normalize_lengths,
+    )
+    if name:
+        kwargs["name"] = name
+    try:
+        if convention == "modified":
+            return DHTable.modified(**kwargs)
+        return DHTable.standard(**kwargs)
+    except DesignError as exc:
+        raise DesignError(f"{source}: {exc}") from None
+
+
+# ---------------------------------------------------------------------- dict form
+def table_from_dict(
+    data: Mapping[str, Any], *, source: str = "<dict>", normalize_lengths: bool = False
+) -> DHTable:
+    """Build a table from the json/yaml mapping (see the module docstring).
+
+    Raises:
+        DesignError: Missing ``angle_unit`` or ``rows``, bad values, mixed conventions.
+    """
+    if not isinstance(data, Mapping):
+        raise DesignError(
+            f"{source}: a DH table file holds a mapping with 'angle_unit' and "
+            f"'rows', got {type(data).__name__}"
+        )
+    unit = data.get("angle_unit")
+    if unit is None:
+        raise DesignError(f'{source}: missing \'angle_unit\'; say "deg" or "rad" explicitly')
+    unit_s = str(unit).strip().lower()
+    if unit_s not in ("deg", "rad", "degree", "degrees", "radian", "radians"):
+        raise DesignError(f'{source}: angle_unit {unit!r} is neither "deg" nor "rad"')
+    degrees = unit_s.startswith("deg")
+    rows = data.get("rows")
+    if not isinstance(rows, list) or not all(isinstance(r, Mapping) for r in rows):
+        raise DesignError(f"{source}: 'rows' must be a list of mappings with alpha, a, theta, d")
+    for i, r in enumerate(rows):
+        unknown = sorted(set(r) - set(_COLUMNS))
+        if unknown:
+            raise DesignError(
+                f"{source}: row {i + 1}: unknown column {unknown[0]!r}; valid: "
+                f"{', '.join(_COLUMNS)}"
+            )
+    conv = _convention(
+        [str(data.get("convention") or "")] + [str(r.get("convention") or "") for r in rows], source
+    )
+    base = _matrix44(data["base"], f"{source}: base") if data.get("base") is not None else None
+    tool = _matrix44(data["tool"], f"{source}: tool") if data.get("tool") is not None else None
+    return _build(
+        [dict(r) for r in rows],
+        degrees_for={c: degrees for c in _ANGLE_COLUMNS},
+        convention=conv,
+        name=data.get("name"),
+        base=base,
+        tool=tool,
+        source=source,
+        normalize_lengths=normalize_lengths,
+    )
+
+
+def table_to_dict(table: DHTable, *, angle_unit: str = "rad") -> dict[str, Any]:
+    """The json/yaml mapping of a table (``angle_unit`` ``"rad"`` or ``"deg"``)."""
+    if angle_unit not in ("rad", "deg"):
+        raise DesignError(f"angle_unit {angle_unit!r} is neither 'rad' nor 'deg'")
+    return {
+        "convention": table.convention,
+        "angle_unit": angle_unit,
+        "name": table.name,
+        "rows": table.rows(degrees=angle_unit == "deg"),
+        "base": [list(r) for r in table.base],
+        "tool": [list(r) for r in table.tool],
+    }
+
+
+# ---------------------------------------------------------------------- csv
+def _parse_csv(text: str, source: str, normalize_lengths: bool) -> DHTable:
+    meta: dict[str, str] = {}
+    body = []
+    for line in text.splitlines():
+        s = line.strip()
+        if s.startswith("#"):
+            key, sep, value = s[1:].partition(":")
+            if sep and key.strip().lower() in ("convention", "name", "base", "tool"):
+                meta[key.strip().lower()] = value.strip()
+            continue
+        if s:
+            body.append(line)
+    if not body:
+        raise DesignError(
+            f"{source}: no header row; a DH csv starts with the header "
+            f"alpha,a,theta,d[,type,offset,mass,lower,upper]"
+        )
+    reader = csv.reader(io.StringIO("\n".join(body)))
+    table_rows = list(reader)
+    header = [h.strip().lower() for h in table_rows[0]]
+    columns: list[str] = []
+    degrees_for: dict[str, bool] = {}
+    for h in header:
+        base_name, unit = h, None
+        for suffix in ("_rad", "_deg"):
+            if h.endswith(suffix):
+                base_name, unit = h[: -len(suffix)], suffix[1:]
+        if base_name not in _COLUMNS:
+            raise DesignError(
+                f"{source}: unknown column {h!r}; valid: {', '.join(_COLUMNS)} "
+                f"(angles in degrees, or with a _rad suffix in radians)"
+            )
+        if unit is not None and base_name not in _ANGLE_COLUMNS:
+            raise DesignError(
+                f"{source}: column {h!r}: only angle columns "
+                f"({', '.join(_ANGLE_COLUMNS)}) take a _rad/_deg suffix"
+            )
+        if base_name in columns:
+            raise DesignError(f"{source}: column {base_name!r} appears twice")
+        columns.append(base_name)
+        if base_name in _ANGLE_COLUMNS:
+            degrees_for[base_name] = unit != "rad"
+    rows = []
+    for k, values in enumerate(table_rows[1:]):
+        if not any(v.strip() for v in values):
+            continue
+        if len(values) != len(columns):
+            raise DesignError(
+                f"{source}: data row {k + 1} has {len(values)} cells, the header {len(columns)}"
+            )
+        rows.append({c: v.strip() for c, v in zip(columns, values, strict=True)})
+    conv = _convention(
+        [meta.get("convention", "")] + [r.get("convention", "") for r in rows], source
+    )
+    base = (
+        _matrix44(meta["base"].replace(",", " ").split(), f"{source}: # base")
+        if "base" in meta
+        else None
+    )
+    tool = (
+        _matrix44(meta["tool"].replace(",", " ").split(), f"{source}: # tool")
+        if "tool" in meta
+        else None
+    )
+    return _build(
+        rows,
+        degrees_for=degrees_for,
+        convention=conv,
+        name=meta.get("name"),
+        base=base,
+        tool=tool,
+        source=source,
+        normalize_lengths=normalize_lengths,
+    )
+
+
+def table_to_csv(table: DHTable) -> str:
+    """CSV text of a table (angles in degrees; convention, name, base and tool as comments)."""
+    out = io.StringIO()
+    out.write(f"# convention: {table.convention}\n# name: {table.name}\n")
+    for what, M in (("base", table.base_matrix), ("tool", table.tool_matrix)):
+        if not np.array_equal(M, np.eye(4)):
+            out.write(f"# {what}: " + " ".join(repr(float(x)) for x in M.ravel()) + "\n")
+    cols = ["alpha", "a", "theta", "d", "type", "offset", "lower", "upper"]
+    if table.mass is not None:
+        cols.append("mass")
+    w = csv.writer(out, lineterminator="\n")
+    w.writerow(cols)
+    for r in table.rows(degrees=True):
+        w.writerow([r[c] if c == "type" else repr(float(r[c])) for c in cols])
+    return out.getvalue()
+
+
+# ---------------------------------------------------------------------- entry points
+def read_table(path: str | os.PathLike[str], *, normalize_lengths: bool = False) -> DHTable:
+    """Read a DH table file (``.csv``, ``.json``, ``.yaml``/``.yml``).
+
+    Args:
+        path: The file.
+        normalize_lengths: Rewrite rows with a < 0 into the equivalent a >= 0 form.
+
+    Raises:
+        FtpinError: Missing/unreadable file or unknown suffix.
+        DesignError: Malformed content (names the row and column at fault).
+    """
+    p = Path(path)
+    suffix = p.suffix.lower()
+    if suffix not in TABLE_SUFFIXES:
+        raise FtpinError(
+            f"{p}: unknown DH table format {suffix or '(no suffix)'!r}; use "
+            f"{', '.join(TABLE_SUFFIXES)}"
+        )
+    text = _read_text(p, "DH table")
+    if suffix == ".csv":
+        return _parse_csv(text, str(p), normalize_lengths)
+    if suffix == ".json":
+        try:
+            data = json.loads(text)
+        except json.JSONDecodeError as exc:
+            raise DesignError(f"{p}:{exc.lineno}: not valid JSON ({exc.msg})") from None
+    else:
+        try:
+            data = yaml.safe_load(text)
+        except yaml.YAMLError as exc:
+            mark = getattr(exc, "problem_mark", None)
+            where = f":{mark.line + 1}" if mark is not None else ""
+            raise DesignError(
+                f"{p}{where}: not valid YAML ({getattr(exc, 'problem', exc)})"
+            ) from None
+    return table_from_dict(data, source=str(p), normalize_lengths=normalize_lengths)
+
+
+def write_table(
+    table: DHTable, path: str | os.PathLike[str], *, force: bool = False, angle_unit: str = "deg"
+) -> Path:
+    """Write a table as csv (degrees), json or yaml (``angle_unit``), atomically.
+
+    Raises:
+        OutputExistsError: ``path`` exists and ``force`` is false.
+        FtpinError: Unknown suffix, or the folder is missing / not writable.
+    """
+    p = Path(path)
+    suffix = p.suffix.lower()
+    if suffix == ".csv":
+        text = table_to_csv(table)
+    elif suffix == ".json":
+        text = json.dumps(table_to_dict(table, angle_unit=angle_unit), indent=1) + "\n"
+    elif suffix in (".yaml", ".yml"):
+        text = yaml.safe_dump(table_to_dict(table, angle_unit=angle_unit), sort_keys=False)
+    else:
+        raise FtpinError(
+            f"{p}: unknown DH table format {suffix or '(no suffix)'!r}; use "
+            f"{', '.join(TABLE_SUFFIXES)}"
+        )
+    return write_text_atomic(p, text, force=force)
+
+
+def read_jacobian(path: str | os.PathLike[str]) -> FloatArray:
+    """Read a design Jacobian: ``.json`` (nested list or ``{"jacobian": ...}``), ``.npy``,
+    ``.csv``.
+
+    Returns:
+        (m, n) float array (finiteness and shape vs. the task are checked by the designer).
+
+    Raises:
+        FtpinError: Missing/unreadable file or unknown suffix.
+        DesignError: Not a 2-D numeric matrix (ragged rows, text cells, ...).
+    """
+    p = Path(path)
+    suffix = p.suffix.lower()
+    if suffix not in JACOBIAN_SUFFIXES:
+        raise FtpinError(
+            f"{p}: unknown Jacobian format {suffix or '(no suffix)'!r}; use "
+            f"{', '.join(JACOBIAN_SUFFIXES)}"
+        )
+    if suffix == ".npy":
+        if not p.is_file():
+            raise FtpinError(
+                f"Jacobian file {p} does not exist"
+                if not p.exists()
+                else f"Jacobian path {p} is not a file"
+            )
+        if p.stat().st_size > MAX_FILE_BYTES:
+            raise FtpinError(f"Jacobian file {p} is larger than {MAX_FILE_BYTES} bytes")
+        try:
+            raw = np.load(p, allow_pickle=False)
+        except ValueError as exc:
+            raise DesignError(f"{p}: not a numeric .npy array ({exc})") from None
+        except OSError as exc:
+            raise DesignError(f"{p}: not a .npy file ({exc})") from None
+        if not np.issubdtype(raw.dtype, np.number) or np.iscomplexobj(raw):
+            raise DesignError(f"{p}: the array has dtype {raw.dtype}; a Jacobian is real")
+        J = np.asarray(raw, dtype=float)
+    elif suffix == ".json":
+        text = _read_text(p, "Jacobian")
+        try:
+            data = json.loads(text)
+        except json.JSONDecodeError as exc:
+            raise DesignError(f"{p}:{exc.lineno}: not valid JSON ({exc.msg})") from None
+        if isinstance(data, Mapping):
+            if "jacobian" not in data:
+                raise DesignError(
+                    f"{p}: a JSON object must hold the matrix under 'jacobian' "
+                    f"(found keys: {', '.join(map(str, data)) or 'none'})"
+                )
+            data = data["jacobian"]
+        J = _matrix(data, str(p))
+    else:
+        text = _read_text(p, "Jacobian")
+        rows = []
+        for k, line in enumerate(text.splitlines()):
+            s = line.strip()
+            if not s or s.startswith("#"):
+                continue
+            cells = next(csv.reader([s]))
+            try:
+                rows.append([float(c) for c in cells])
+            except ValueError:
+                raise DesignError(f"{p}:{k + 1}: {s!r} is not a row of numbers") from None
+        J = _matrix(rows, str(p))
+    if J.ndim != 2 or J.size == 0:
+        raise DesignError(f"{p}: a Jacobian is a non-empty 2-D matrix, got shape {J.shape}")
+    return J
+
+
+def _matrix(data: Any, source: str) -> FloatArray:
+    if not isinstance(data, list) or not data or not all(isinstance(r, list) for r in data):
+        raise DesignError(f"{source}: a Jacobian is a list of rows (lists of numbers)")
+    lengths = {len(r) for r in data}
+    if len(lengths) != 1:
+        raise DesignError(
+            f"{source}: rows have different lengths ({sorted(lengths)}); a "
+            f"Jacobian has one column per joint in every row"
+        )
+    out = np.empty((len(data), lengths.pop()))
+    for i, r in enumerate(data):
+        for j, v in enumerate(r):
+            if isinstance(v, bool) or not isinstance(v, (int, float)):
+                raise DesignError(f"{source}: entry ({i + 1}, {j + 1}) = {v!r} is not a number")
+            out[i, j] = float(v)
+    return out
