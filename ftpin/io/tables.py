@@ -148,11 +148,11 @@ def _build(
     if not rows:
         raise DesignError(f"{source}: the DH table has no rows")
     n = len(rows)
-    for col in ("alpha", "a", "theta", "d"):
-        missing = [i + 1 for i, r in enumerate(rows) if r.get(col) in (None, "")]
+    for needed in ("alpha", "a", "theta", "d"):
+        missing = [i + 1 for i, r in enumerate(rows) if r.get(needed) in (None, "")]
         if missing:
             raise DesignError(
-                f"{source}: row {missing[0]} has no {col!r}; every row needs alpha, a, theta, d"
+                f"{source}: row {missing[0]} has no {needed!r}; every row needs alpha, a, theta, d"
             )
     types = ""
     for i, r in enumerate(rows):
