@@ -7,6 +7,7 @@ import math
 import re
 import sysconfig
 import time
+import xml.etree.ElementTree as ET  # independent parser to build mutations
 from pathlib import Path
 
 import numpy as np
@@ -600,6 +601,9 @@ def test_safety_controller_and_calibration_numbers() -> None:
     text = doc(*chain3(j2=joint("j2", "l1", "l2", body=LIMIT + '<calibration rising="x"/>')))
     expect(text, "<calibration> rising='x' is not a number", element="joint 'j2'")
     assert pinocchio_rejects(text)
+    text = doc(*chain3(j2=joint("j2", "l1", "l2", body=LIMIT + "<dynamics/>")))
+    expect(text, "<dynamics> has neither damping nor friction", element="joint 'j2'")
+    assert pinocchio_rejects(text)
     text = doc(*chain3(j2=joint("j2", "l1", "l2", body=LIMIT + '<dynamics damping="x"/>')))
     expect(text, "<dynamics> damping='x' is not a number", element="joint 'j2'")
     assert pinocchio_rejects(text)
@@ -937,3 +941,56 @@ def test_every_valid_example_urdf_builds_in_pinocchio() -> None:
         assert set(model.names[1:]) == {n for n, j in info.joints.items() if j.type != "fixed"}
         accepted += 1
     assert accepted >= 40
+
+
+def _mutations(root: ET.Element) -> list[tuple[str, str]]:
+    """(description, URDF text) for single-point damage to ``root``: each attribute deleted
+    or set to junk, each element removed."""
+    out: list[tuple[str, str]] = []
+    count = len(list(root.iter()))
+    for index in range(count):
+        probe = list(root.iter())[index]
+        edits: list[tuple[str, str | None, str | None]] = [("remove", None, None)] if index else []
+        for attr in probe.attrib:
+            edits.append(("del", attr, None))
+            edits.extend(("set", attr, bad) for bad in ("x", "nan", "1 2", ""))
+        for kind, attr, value in edits:
+            copy = ET.fromstring(ET.tostring(root))
+            elements = list(copy.iter())
+            target = elements[index]
+            if kind == "remove":
+                parent = next(p for p in elements if target in list(p))
+                parent.remove(target)
+            elif kind == "del":
+                del target.attrib[str(attr)]
+            else:
+                target.set(str(attr), str(value))
+            out.append(
+                (
+                    f"{kind} <{target.tag}> #{index} {attr or ''}={value!r}",
+                    ET.tostring(copy, encoding="unicode"),
+                )
+            )
+    return out
+
+
+def test_whatever_pinocchio_rejects_we_reject_too() -> None:
+    """Damage the UR5 URDF in every single place: whenever Pinocchio (urdfdom) refuses the
+    result, check_urdf must refuse it too (it may refuse more: Pinocchio accepts many broken
+    inertials and visuals silently). Pinocchio is the independent judge here."""
+    path = robots_dir() / "ur_description/urdf/ur5_robot.urdf"
+    cases = _mutations(ET.parse(path).getroot())
+    assert len(cases) > 1000
+    missed = []
+    refused_by_pinocchio = 0
+    for description, text in cases:
+        if not pinocchio_rejects(text):
+            continue
+        refused_by_pinocchio += 1
+        try:
+            check_urdf(text)
+        except UrdfError:
+            continue
+        missed.append(description)
+    assert refused_by_pinocchio > 300
+    assert missed == []

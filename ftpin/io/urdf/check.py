@@ -783,6 +783,13 @@ def _parse_joint(ctx: _Ctx, el: _El) -> UrdfJoint:
                 )
     dynamics = _first(el, "dynamics")
     if dynamics is not None:
+        if dynamics.get("damping") is None and dynamics.get("friction") is None:
+            raise ctx.fail(
+                '<dynamics> has neither damping nor friction; give damping="..." and/or '
+                'friction="..." or remove it',
+                element,
+                dynamics.sourceline,
+            )
         for attr in ("damping", "friction"):
             _attr_number(ctx, dynamics, attr, element, default=0.0)
     safety = _first(el, "safety_controller")
