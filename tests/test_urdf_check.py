@@ -172,6 +172,13 @@ def test_utf8_bom_and_path_roundtrip(tmp_path: Path) -> None:
     assert xml2 == text and info2.root == "base"
 
 
+def test_declared_encoding_is_ignored_after_decoding() -> None:
+    text = doc(*chain3(l2='<link name="l\u00e9"/>', j2=joint("j2", "l1", "l\u00e9")))
+    text = text.replace('<?xml version="1.0"?>', '<?xml version="1.0" encoding="UTF-16"?>')
+    assert "l\u00e9" in check_urdf(text).links
+    expect("<robot name='r'>\n<link name='\udc80'/></robot>", "not valid Unicode")
+
+
 def test_empty_file(tmp_path: Path) -> None:
     path = tmp_path / "arm.urdf"
     path.write_text("  \n")
@@ -186,6 +193,10 @@ def test_xml_string_versus_path() -> None:
     assert not looks_like_xml("arms/my_arm.urdf")
     xml, info = read_urdf(text)
     assert xml == text and info.source == "<string>"
+    xml, info = read_urdf(text.encode())
+    assert xml == text and info.source == "<bytes>" and info.root == "base"
+    with pytest.raises(UrdfError, match="not UTF-8"):
+        read_urdf(text.replace("l2", "l\u00e9").encode("latin-1"))
 
 
 def test_wrong_argument_type() -> None:

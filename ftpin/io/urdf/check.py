@@ -335,8 +335,16 @@ def parse_xml_safely(text: str, source: str = "<string>", what: str = "URDF") ->
         remove_comments=True,
         remove_pis=True,
         recover=False,
+        encoding="utf-8",  # the text is decoded already: ignore a declared encoding
     )
-    data = text.encode("utf-8")
+    try:
+        data = text.encode("utf-8")
+    except UnicodeEncodeError as exc:
+        raise UrdfError(
+            f"the text holds a character that is not valid Unicode at offset {exc.start}",
+            source=source,
+            line=text.count("\n", 0, exc.start) + 1,
+        ) from exc
     if not data.strip():
         raise UrdfError(f"empty document; a {what} is an XML document", source=source)
     declaration = _DTD_DECLARATION.search(text)
@@ -371,11 +379,12 @@ def parse_xml_safely(text: str, source: str = "<string>", what: str = "URDF") ->
     return root
 
 
-def read_urdf(urdf: str | os.PathLike[str]) -> tuple[str, UrdfInfo]:
+def read_urdf(urdf: str | bytes | os.PathLike[str]) -> tuple[str, UrdfInfo]:
     """Read and check a URDF given as a path or as XML text.
 
     A ``str`` is XML when it starts with ``<`` after whitespace or contains ``<robot``
-    (:func:`looks_like_xml`); otherwise it is a path, like any ``os.PathLike``.
+    (:func:`looks_like_xml`); otherwise it is a path, like any ``os.PathLike``. ``bytes`` are
+    a UTF-8 document.
 
     Args:
         urdf: Path to a ``.urdf`` file, or the URDF document itself.
@@ -390,6 +399,9 @@ def read_urdf(urdf: str | os.PathLike[str]) -> tuple[str, UrdfInfo]:
     """
     if isinstance(urdf, str) and looks_like_xml(urdf):
         return urdf, check_urdf(urdf)
+    if isinstance(urdf, bytes):
+        text = _decode(urdf, "<bytes>")
+        return text, check_urdf(text, source="<bytes>")
     if not isinstance(urdf, (str, os.PathLike)):
         raise UrdfError(
             f"expected a URDF path or XML string, got {type(urdf).__name__}",
