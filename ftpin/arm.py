@@ -183,6 +183,8 @@ class Arm:
             UnknownFrameError: ``tip`` is not a frame of the model (lists the frames).
         """
         xml, info = read_urdf(urdf)
+        for message in info.warnings:
+            warnings.warn(message, FtpinWarning, stacklevel=2)
         path: Path | None = None
         if not _looks_like_xml(urdf):
             path = Path(urdf).resolve()

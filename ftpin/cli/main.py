@@ -15,8 +15,11 @@ import argparse
 import importlib
 import importlib.util
 import sys
+import warnings
 from collections.abc import Sequence
+from typing import TextIO
 
+from ftpin.arm import FtpinWarning
 from ftpin.errors import FtpinError
 
 __all__ = ["COMMANDS", "build_parser", "main"]
@@ -60,6 +63,24 @@ def main(argv: Sequence[str] | None = None) -> int:
     """Run the ``ftpin`` command; returns the exit status (0 ok, 2 bad input)."""
     parser = build_parser()
     args = parser.parse_args(argv)
+    with warnings.catch_warnings():
+        warnings.simplefilter("always", FtpinWarning)
+        warnings.showwarning = _show_warning
+        return _run(args)
+
+
+def _show_warning(
+    message: Warning | str,
+    category: type[Warning],
+    filename: str,
+    lineno: int,
+    file: TextIO | None = None,
+    line: str | None = None,
+) -> None:
+    print(f"ftpin: warning: {message}", file=sys.stderr)
+
+
+def _run(args: argparse.Namespace) -> int:
     try:
         status = args.func(args)
     except FtpinError as exc:
