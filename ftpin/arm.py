@@ -30,7 +30,7 @@ from ftpin.errors import (
     UrdfError,
 )
 from ftpin.io.srdf import find_srdf_for, read_end_effectors, read_group_states
-from ftpin.io.urdf.check import UrdfInfo, check_dynamics, read_urdf
+from ftpin.io.urdf.check import UrdfInfo, check_dynamics, looks_like_xml, read_urdf
 from ftpin.tasks import Task
 
 __all__ = ["Arm", "FtpinWarning"]
@@ -186,7 +186,8 @@ class Arm:
         for message in info.warnings:
             warnings.warn(message, FtpinWarning, stacklevel=2)
         path: Path | None = None
-        if not _looks_like_xml(urdf):
+        is_xml = isinstance(urdf, bytes) or (isinstance(urdf, str) and looks_like_xml(urdf))
+        if not is_xml:
             path = Path(urdf).resolve()
         try:
             full = pin.buildModelFromXML(xml)
@@ -277,7 +278,7 @@ class Arm:
             and not Path(robot).exists()
         ):
             return cls.from_example(robot, tip, **kwargs)  # type: ignore[arg-type]
-        if isinstance(robot, str) and not _looks_like_xml(robot) and not Path(robot).exists():
+        if isinstance(robot, str) and not looks_like_xml(robot) and not Path(robot).exists():
             looks_like_path = os.sep in robot or "." in Path(robot).name
             if not looks_like_path:
                 from ftpin.errors import UnknownRobotError
@@ -634,12 +635,6 @@ def _reduce(model: pin.Model, joint_ids: Sequence[int], q: FloatArray) -> pin.Mo
                 "which Pinocchio's reduced models do not support; rename the joint in the URDF"
             ) from None
         raise FtpinError(f"Pinocchio could not lock joints {ids}: {exc}") from None
-
-
-def _looks_like_xml(urdf: object) -> bool:
-    return isinstance(urdf, (str, bytes)) and (
-        (urdf.lstrip()[:1] in ("<", b"<")) if urdf else False
-    )
 
 
 def _srdf_end_effectors(path: Path) -> list[str]:
