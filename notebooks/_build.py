@@ -1,0 +1,972 @@
+"""Build the tutorial notebooks from the cell sources kept here.
+
+Usage (from the repository root)::
+
+    python notebooks/_build.py            # (re)write every notebook, outputs stripped
+    python notebooks/_build.py 01 02      # only those
+    python -m pytest --nbmake notebooks/01_measures.ipynb   # execute one
+
+The notebooks are generated, so edit the cells here, not in Jupyter. They are written with no
+outputs and no execution counts (``tests/test_notebooks_clean.py`` checks this).
+"""
+
+# Cell sources are notebook text (markdown formulas, plotting code) kept as string literals;
+# their lines follow the notebook, not the module, hence no line-length rule here.
+# ruff: noqa: E501
+
+from __future__ import annotations
+
+import sys
+import textwrap
+from pathlib import Path
+
+import nbformat
+from nbformat.v4 import new_code_cell, new_markdown_cell, new_notebook
+
+__all__ = ["NOTEBOOKS", "build", "main"]
+
+HERE = Path(__file__).resolve().parent
+Cell = tuple[str, str]
+
+
+def md(text: str) -> Cell:
+    """A markdown cell (dedented)."""
+    return ("md", textwrap.dedent(text).strip("\n"))
+
+
+def code(text: str) -> Cell:
+    """A code cell (dedented)."""
+    return ("code", textwrap.dedent(text).strip("\n"))
+
+
+# The seed's chapter-6 planar 3R (unit links, 10 kg uniform thin rods, joints about z),
+# built inline in every notebook that needs it: notebooks import nothing from tests/.
+PLANAR_URDF = code(
+    '''
+    def planar_urdf(lengths=(1.0, 1.0, 1.0), mass=10.0):
+        """URDF of a planar nR arm: links along x, joints about z, uniform thin rods."""
+        parts = ['<robot name="planar%dr">' % len(lengths), '<link name="base_link"/>']
+        parent, x = "base_link", 0.0
+        for k, length in enumerate(lengths, start=1):
+            rod = mass * length**2 / 12.0  # I = m l^2 / 12 about the rod's centre
+            parts.append(
+                f'<joint name="joint{k}" type="revolute"><parent link="{parent}"/>'
+                f'<child link="link{k}"/><origin xyz="{x} 0 0"/><axis xyz="0 0 1"/>'
+                '<limit lower="-3.1416" upper="3.1416" effort="100" velocity="2"/></joint>'
+            )
+            parts.append(
+                f'<link name="link{k}"><inertial><origin xyz="{length / 2} 0 0"/>'
+                f'<mass value="{mass}"/><inertia ixx="1e-9" iyy="{rod}" izz="{rod}" '
+                'ixy="0" ixz="0" iyz="0"/></inertial></link>'
+            )
+            parent, x = f"link{k}", length
+        parts.append(
+            f'<joint name="tool_joint" type="fixed"><parent link="{parent}"/>'
+            f'<child link="tool"/><origin xyz="{x} 0 0"/></joint><link name="tool"/></robot>'
+        )
+        return "\\n".join(parts)
+
+
+    arm = ftpin.Arm.from_urdf(planar_urdf(), tip="tool")
+    print(arm, arm.joint_names)
+    '''
+)
+
+DRAW_PLANAR = code(
+    '''
+    def joint_points(arm, q):
+        """World positions of the joints and of the tool (x, y), from Pinocchio."""
+        pin.framesForwardKinematics(arm.model, arm.data, arm.to_pinocchio(q))
+        pts = [arm.data.oMi[arm.model.getJointId(j)].translation[:2] for j in arm.joint_names]
+        pts.append(arm.data.oMf[arm.tip_id].translation[:2])
+        return np.array(pts)
+
+
+    def ellipse(M, centre, scale=1.0, n=200):
+        """Image of the unit circle under the 2 x k map M (k >= 2): the ellipse M M^T."""
+        U, s, _ = np.linalg.svd(M)
+        t = np.linspace(0, 2 * np.pi, n)
+        s = np.pad(s, (0, 2 - len(s)))
+        return centre + scale * (U @ (s[:, None] * np.vstack([np.cos(t), np.sin(t)]))).T
+
+
+    def draw_arm(ax, arm, q, failed=(), colour="k", label=None):
+        P = joint_points(arm, q)
+        ax.plot(P[:, 0], P[:, 1], "-", color=colour, lw=3, label=label)
+        for k, p in enumerate(P[:-1]):
+            bad = k in failed
+            ax.plot(*p, "o", ms=10, mfc="tab:red" if bad else "w", mec=colour, mew=2)
+        ax.plot(*P[-1], "s", color=colour, ms=6)
+        ax.set_aspect("equal")
+        return P
+    '''
+)
+
+
+# ---------------------------------------------------------------------------- 01
+NB01: list[Cell] = [
+    md(
+        """
+        # 1 · Measuring fault tolerance: manipulability, relative manipulability, worst case
+
+        A robot arm working where nobody can repair it (a reactor, orbit, the deep sea) must
+        keep doing its job when a joint fails. The most common failure is a **locked joint**:
+        the motor or its sensor fails and the brake holds the joint still. This notebook
+        teaches the *local* measures that say how much of the arm's dexterity survives such a
+        failure, on the example the source dissertation uses throughout its chapter 6: a planar
+        arm with three revolute joints and unit links, tracking the tool's position (vx, vy).
+
+        You will learn
+
+        1. the manipulability *w* (4.1) and why a locked joint deletes a Jacobian column (4.3);
+        2. the relative manipulability index ρ (4.4), its null-space form (4.30), (4.33), (4.34);
+        3. the identity (4.36) and the worst-case bound (4.37) that make *optimal* fault
+           tolerance a well-posed design target;
+        4. the configuration-space maps of the seed's Figures 6.3, 6.4 and 6.10–6.13;
+        5. why the condition number and *w* are poor fault-tolerance measures (§6.4.4) and
+           ρ is not (units and frames).
+
+        Equation numbers are those of the seed dissertation (chapters 4 and 6); `SPEC` is ftpin's
+        own technical reference. Everything below is computed by ftpin from Pinocchio, and
+        the last cell checks the numbers the text teaches against closed forms.
+        """
+    ),
+    code(
+        """
+        import math
+        from itertools import combinations
+
+        import matplotlib.pyplot as plt
+        import numpy as np
+        import pinocchio as pin
+
+        import ftpin
+        from ftpin import indices as ix
+
+        %matplotlib inline
+        np.set_printoptions(precision=4, suppress=True)
+        """
+    ),
+    md(
+        """
+        ## 1.1 The arm
+
+        Links of length l₁ = l₂ = l₃ = 1 m along x, joints about z. The tool position (6.8) is
+
+        x = l₁c₁ + l₂c₁₂ + l₃c₁₂₃,  y = l₁s₁ + l₂s₁₂ + l₃s₁₂₃  (c₁₂ = cos(θ₁+θ₂), …)
+
+        so the 2 × 3 Jacobian is (6.10)
+
+        J = [[−l₁s₁ − l₂s₁₂ − l₃s₁₂₃, −l₂s₁₂ − l₃s₁₂₃, −l₃s₁₂₃], [l₁c₁ + l₂c₁₂ + l₃c₁₂₃, l₂c₁₂ + l₃c₁₂₃, l₃c₁₂₃]].
+
+        ftpin reads any URDF; this one is written inline (the links are 10 kg uniform thin rods,
+        which notebook 2 needs). The task `"vx,vy"` selects the two rows of the tool's linear
+        velocity: m = 2 task dimensions, n = 3 joints, **r = n − m = 1 degree of redundancy**.
+        """
+    ),
+    PLANAR_URDF,
+    md(
+        """
+        At the seed's configuration (6.13), θ = (0°, 30°, −60°), (6.10) gives (6.14):
+        J = [[0, 0, ½], [1 + √3, √3, √3/2]]. Pinocchio agrees:
+        """
+    ),
+    code(
+        """
+        q613 = np.radians([0.0, 30.0, -60.0])
+        J = arm.jacobian(q613, task="vx,vy")
+        s3 = math.sqrt(3.0)
+        J614 = np.array([[0.0, 0.0, 0.5], [1 + s3, s3, s3 / 2]])
+        print(J)
+        print("max |J - (6.14)| =", np.abs(J - J614).max())
+        """
+    ),
+    DRAW_PLANAR,
+    md(
+        """
+        ## 1.2 Manipulability (4.1)
+
+        Yoshikawa's manipulability w(J) = √det(J Jᵀ) = σ₁σ₂⋯σₘ is the product of the singular
+        values of J: up to a constant it is the area (volume) of the **manipulability ellipse**
+        {J θ̇ : ‖θ̇‖ ≤ 1}, the tool velocities reachable with unit joint speed. It is 0 exactly at
+        a singular configuration. For r = 1 it also equals the length of the *canonical* null
+        vector whose components are signed maximal minors of J (4.25), (4.27): w(J) = ‖n_J‖.
+        For the planar 3R the cross product of the two rows gives it (6.11), (6.12):
+
+        n_J = (s₃, −s₃ − s₂₃, s₂ + s₂₃)  (unit links).
+        """
+    ),
+    code(
+        """
+        def n_closed_form(t2, t3):
+            # (6.12): canonical null vector of the unit-link planar 3R (theta1 plays no role)
+            return np.array([np.sin(t3), -np.sin(t3) - np.sin(t2 + t3), np.sin(t2) + np.sin(t2 + t3)])
+
+
+        nJ = n_closed_form(q613[1], q613[2])
+        print("n_J (6.15)           :", nJ, " J n_J =", J @ nJ)
+        print("w = sqrt(det J J^T)  :", ix.manipulability(J))
+        print("sigma_1 * sigma_2    :", np.prod(ix.singular_values(J)))
+        print("||n_J||  (4.27)      :", np.linalg.norm(nJ))
+        """
+    ),
+    md(
+        """
+        ## 1.3 A locked joint deletes a column: reduced and relative manipulability
+
+        When joint i locks, θ̇ᵢ = 0 and the tool moves with ⁱJ, the Jacobian with column i
+        removed. Its manipulability is the **reduced manipulability** wᵢ(J) = w(ⁱJ) (4.3); for f
+        simultaneous failures delete f columns. Since wᵢ depends on units and on how dexterous
+        the arm was to begin with, the seed uses the **relative manipulability index** (4.4)
+
+        ρᵢ = wᵢ(J) / w(J) ∈ [0, 1].
+
+        ρ = 0 means the failure is *fault-intolerant* at this configuration: the tool can no
+        longer move in every task direction. ρ = 1 means the joint only produced self-motion.
+        For r = 1 the reduced manipulabilities are the components of the canonical null vector,
+        wᵢ = |nᵢ| (4.26), hence (4.30)
+
+        ρᵢ = |n̂ᵢ|,  n̂ = n_J / ‖n_J‖.
+
+        At (6.13), n_J ∝ (−√3/2, (1+√3)/2, 0) (6.15): the third component is zero, so **locking
+        joint 3 there is fatal** (Figure 6.2). `ftpin.analyze` computes every index at once:
+        """
+    ),
+    code(
+        """
+        report = ftpin.analyze(arm, q613, task="vx,vy", failures=1)
+        print(report)
+        rho = np.array([report.failure(locked=[j]).relative_manipulability for j in arm.joint_names])
+        print("rho from the report :", rho)
+        print("|n_J| / ||n_J||     :", np.abs(nJ) / np.linalg.norm(nJ))
+        print("w(J without column i) / w(J):",
+              [ix.manipulability(np.delete(J, i, axis=1)) / ix.manipulability(J) for i in range(3)])
+        """
+    ),
+    md(
+        """
+        The picture: the arm at (6.13), its manipulability ellipse at the tool, and the
+        "ellipse" left after each locked failure (the image of the unit disc under ⁱJ).
+        Locking joint 3 collapses it to a segment: the tool can only move along one line.
+        """
+    ),
+    code(
+        """
+        fig, axes = plt.subplots(1, 4, figsize=(15, 4), sharex=True, sharey=True)
+        titles = ["no failure"] + [f"joint {i + 1} locked, rho = {rho[i]:.3f}" for i in range(3)]
+        for k, ax in enumerate(axes):
+            failed = () if k == 0 else (k - 1,)
+            P = draw_arm(ax, arm, q613, failed)
+            M = J if k == 0 else np.delete(J, k - 1, axis=1)
+            E = ellipse(M, P[-1], scale=0.3)
+            ax.fill(E[:, 0], E[:, 1], alpha=0.3, color="tab:blue" if k == 0 else "tab:orange")
+            E0 = ellipse(J, P[-1], scale=0.3)
+            ax.plot(E0[:, 0], E0[:, 1], "--", color="tab:blue", lw=1)
+            ax.set_title(titles[k], fontsize=10)
+            ax.grid(alpha=0.3)
+        fig.suptitle("Planar 3R at (6.13): velocity ellipses (scaled 0.3) before and after a lock")
+        plt.show()
+        """
+    ),
+    md(
+        """
+        ## 1.4 ρ depends only on the null space: identity (4.36) and bound (4.37)
+
+        Let N be an n × r matrix whose columns are an orthonormal basis of null(J). Then for any
+        set S of locked joints (4.33), (4.34)
+
+        ρ_S = w(N_S) = √det(P_N[S, S]),  P_N = N Nᵀ = I − J⁺J,
+
+        where N_S holds the rows S of N: **ρ is a property of the null space alone** (ftpin
+        computes it this way, from a QR null-space basis, never as a ratio of tiny
+        determinants). Summing principal minors of the projector P_N gives the identity (4.36)
+
+        Σ_{|S| = f} ρ_S² = C(r, f),
+
+        and since a minimum is at most the mean, the **worst case is bounded** (4.37):
+
+        min_{|S| = f} ρ_S ≤ √(C(r, f) / C(n, f)).
+
+        For the planar 3R (r = 1, f = 1) the bound is 1/√3 ≈ 0.5774, reached exactly when the
+        three null-vector components have equal magnitude, i.e. when θ₂ + θ₃ = kπ (§6.4.1).
+        An arm is **optimally (equally) fault tolerant** when every ρ_S attains the bound; this
+        is the design target of notebooks 4–6.
+        """
+    ),
+    code(
+        """
+        print("sum rho_i^2 at (6.13):", np.sum(rho**2), "  C(r, f) =", math.comb(1, 1))
+        print("bound (4.37) for n=3, m=2, f=1:", ix.worst_case_bound(3, 2, 1), "= 1/sqrt(3) =", 1 / s3)
+        q_opt = np.radians([0.0, 70.0, -70.0])          # theta2 + theta3 = 0
+        wc_opt = ix.worst_case(arm.jacobian(q_opt, "vx,vy"), 1)
+        print("at (0, 70, -70) deg: every rho_i =", wc_opt.all_values, " worst =", wc_opt.value)
+
+        # the projector form (4.34), by hand
+        N = ix.null_space(J)                               # (3, 1), orthonormal
+        P = np.eye(3) - np.linalg.pinv(J) @ J              # I - J^+ J
+        print("N N^T == I - J^+ J:", np.allclose(N @ N.T, P), "  diag P_N =", np.diag(P))
+        """
+    ),
+    md(
+        """
+        ## 1.5 Maps over the joint space (Figures 6.3, 6.4, 6.10–6.13)
+
+        By (6.12) none of these measures depends on θ₁ (rotating the whole arm about its base
+        rotates J but keeps its null space and singular values), so the seed draws them over
+        (θ₂, θ₃). We evaluate ftpin on a 121 × 121 grid: one batched Jacobian call, then the
+        batched index functions (every `ftpin.indices` function broadcasts over leading axes).
+        """
+    ),
+    code(
+        """
+        deg = np.linspace(-180.0, 180.0, 121)
+        T2, T3 = np.meshgrid(np.radians(deg), np.radians(deg), indexing="ij")
+        Q = np.stack([np.zeros(T2.size), T2.ravel(), T3.ravel()], axis=1)
+        Js = arm.jacobian(Q, task="vx,vy")                             # (14641, 2, 3)
+        shape = T2.shape
+
+        w_map = ix.manipulability(Js).reshape(shape)                   # Fig. 6.12 / 6.13
+        cond_map = ix.condition_number(Js).reshape(shape)              # Fig. 6.10 / 6.11
+        wc = ix.worst_case(Js, 1)
+        rho_min_map = wc.value.reshape(shape)                          # Fig. 6.4
+        w_red = np.stack([ix.reduced_manipulability(Js, i) for i in range(3)], axis=-1)
+        w_red_min_map = w_red.min(axis=-1).reshape(shape)              # Fig. 6.3
+        worst_joint = wc.joints[:, 0].reshape(shape)
+        print("grid", shape, "| singular points:", int(np.isnan(rho_min_map).sum()))
+        """
+    ),
+    code(
+        """
+        fig, axes = plt.subplots(2, 2, figsize=(12, 10))
+        ext = dict(levels=20, cmap="viridis")
+        panels = [
+            (w_red_min_map, "Fig. 6.3  min_i w_i (reduced manipulability)"),
+            (rho_min_map, "Fig. 6.4  min_i rho_i (relative manipulability)"),
+            (np.log10(np.clip(cond_map, 1, 1e3)), "Fig. 6.11  log10 condition number (clipped at 1e3)"),
+            (w_map, "Fig. 6.13  manipulability w"),
+        ]
+        for ax, (Z, title) in zip(axes.ravel(), panels):
+            cs = ax.contourf(deg, deg, Z.T, **ext)
+            fig.colorbar(cs, ax=ax)
+            ax.set_title(title, fontsize=10)
+            ax.set_xlabel("theta2 [deg]")
+            ax.set_ylabel("theta3 [deg]")
+        ax = axes[0, 1]
+        for k in (-1, 0, 1):                                         # theta2 + theta3 = k pi
+            ax.plot(deg, -deg + 180 * k, "w--", lw=1)
+        ax.set_xlim(-180, 180)
+        ax.set_ylim(-180, 180)
+        plt.tight_layout()
+        plt.show()
+        """
+    ),
+    md(
+        """
+        Read the maps:
+
+        * **Fig. 6.4** (min ρ) is brightest, 1/√3, on the dashed lines θ₂ + θ₃ = kπ: the optimally
+          fault-tolerant postures. It is zero on the lines where a component of (6.12) vanishes:
+          θ₃ = 0 or ±180° (joint 1 becomes useless), θ₃ + θ₂/2 = kπ (joint 2) and
+          θ₂ + θ₃/2 = kπ (joint 3). At θ₂ = θ₃ = 0 (arm stretched) J is singular and ρ undefined.
+        * **Fig. 6.3** (min wᵢ) has the same zero set but mixes in the overall dexterity w.
+        * **Figs. 6.11 / 6.13**: the condition number blows up and w vanishes at the
+          singularities θ₂ = 0 or θ₃ = 0 … they say nothing about *which* joint's failure hurts.
+
+        The surface view of the seed's mesh plots (Figs. 6.10 and 6.12):
+        """
+    ),
+    code(
+        """
+        fig = plt.figure(figsize=(12, 4.5))
+        for k, (Z, title) in enumerate([(np.clip(cond_map, 1, 30), "Fig. 6.10  condition number (clipped at 30)"),
+                                        (w_map, "Fig. 6.12  manipulability w")]):
+            ax = fig.add_subplot(1, 2, k + 1, projection="3d")
+            ax.plot_surface(np.degrees(T2), np.degrees(T3), Z, cmap="viridis", rstride=3, cstride=3, lw=0)
+            ax.set_title(title, fontsize=10)
+            ax.set_xlabel("theta2")
+            ax.set_ylabel("theta3")
+        plt.show()
+
+        fig, ax = plt.subplots(figsize=(5.5, 4.5))
+        cs = ax.contourf(deg, deg, np.where(np.isnan(rho_min_map), -1, worst_joint).T + 1,
+                         levels=[-0.5, 0.5, 1.5, 2.5, 3.5], colors=["w", "tab:blue", "tab:orange", "tab:green"])
+        cb = fig.colorbar(cs, ticks=[1, 2, 3])
+        cb.set_label("worst joint to lose")
+        ax.set_title("Which locked joint is the worst, over (theta2, theta3)", fontsize=10)
+        ax.set_xlabel("theta2 [deg]")
+        ax.set_ylabel("theta3 [deg]")
+        plt.show()
+        """
+    ),
+    md(
+        """
+        ## 1.6 Why not the condition number? Why not w? (§6.4.4, §6.5)
+
+        The condition number C(J) = σ_max/σ_min (6.7) is a fine *dexterity* measure (C = 1 is
+        isotropic), but it can **improve** after a failure. The seed's example:
+        J = [[1, 0, 1], [0, 1, 1]] has C = √3; lock joint 3 and ³J = I has C = 1, the best
+        possible, although the arm lost a joint and w dropped from √3 to 1 (ρ₃ = 1/√3).
+        """
+    ),
+    code(
+        """
+        Jc = np.array([[1.0, 0.0, 1.0], [0.0, 1.0, 1.0]])
+        print("C(J) =", ix.condition_number(Jc), "  C(J without column 3) =",
+              ix.condition_number(Jc[:, :2]))
+        print("w(J) =", ix.manipulability(Jc), "  w_3 =", ix.reduced_manipulability(Jc, 2),
+              "  rho_3 =", ix.relative_manipulability(Jc, 2))
+        """
+    ),
+    md(
+        """
+        w, σ_min and C also depend on **units**: write the link lengths in millimetres and the
+        linear rows of J grow by 1000 while an angular row would not. ρ is a ratio of two
+        manipulabilities of the *same* arm, a function of null(J) only, so it is unit- and
+        frame-free (§6.5): left-multiplying J by any invertible matrix (a change of units, of
+        task frame, or a mix of both) leaves null(J), hence every ρ, unchanged. A four-joint
+        planar arm tracking position *and* orientation (vx, vy, wz; r = 1) shows it:
+        """
+    ),
+    code(
+        """
+        q4 = np.radians([10.0, 40.0, -70.0, 50.0])
+        rows = []
+        for unit, scale in (("m", 1.0), ("mm", 1000.0)):
+            arm4 = ftpin.Arm.from_urdf(planar_urdf(lengths=(scale,) * 4), tip="tool")
+            J4 = arm4.jacobian(q4, task="vx,vy,wz")
+            rows.append((unit, ix.manipulability(J4), ix.condition_number(J4),
+                         ix.relative_manipulabilities(J4, 1)))
+            print(f"lengths in {unit:2}: w = {rows[-1][1]:12.4f}   C = {rows[-1][2]:10.2f}   rho_i = {rows[-1][3]}")
+        """
+    ),
+    md(
+        """
+        ## Summary
+
+        * A locked joint deletes a Jacobian column; ρ_S = w_S / w measures the dexterity that
+          survives, and ρ_S = 0 flags a fault-intolerant posture.
+        * ρ_S depends only on null(J): ρ_S² = det P_N[S, S]; for r = 1, ρᵢ = |n̂ᵢ|.
+        * Σ_S ρ_S² = C(r, f), so the worst case is at most √(C(r, f)/C(n, f)); the planar 3R
+          reaches 1/√3 exactly on θ₂ + θ₃ = kπ.
+        * The condition number can improve after a failure; w, σ_min and C depend on units; ρ
+          does not.
+
+        Next: notebook 2 asks what changes when the failed joint is not held by a brake but
+        swings free, and corrects a formula of the source along the way.
+
+        ### Checks
+        The last cell asserts the numbers taught above against closed forms: (6.14), (6.15),
+        (4.27), (4.30), (4.36), (4.37), the maps against (6.12) on the whole grid, and §6.4.4.
+        """
+    ),
+    code(
+        """
+        # --- (6.14) and (6.15): Pinocchio's Jacobian and the null vector at (6.13)
+        assert np.allclose(arm.jacobian(q613, "vx,vy"), J614, atol=1e-12)
+        n615 = np.array([-s3 / 2, (1 + s3) / 2, 0.0])
+        assert np.allclose(J614 @ n615, 0.0, atol=1e-12)
+        # --- (4.27) w = ||n_J|| = sqrt(7 + 2 sqrt 3) / 2 and (4.30) rho_i = |n_i| / ||n_J||
+        assert math.isclose(report.manipulability, math.sqrt(7 + 2 * s3) / 2, rel_tol=1e-12)
+        assert np.allclose(rho, [s3 / math.sqrt(7 + 2 * s3), (1 + s3) / math.sqrt(7 + 2 * s3), 0.0], atol=1e-12)
+        assert report.failure(locked=["joint3"]).fault_intolerant
+        assert report.worst_case[1].joints == ("joint3",)
+        # --- (4.36) identity on every nonsingular grid point, (4.37) bound and where it is attained
+        ok = ~np.isnan(wc.value)
+        assert np.allclose(np.sum(wc.all_values[ok] ** 2, axis=-1), 1.0, atol=1e-9)
+        assert math.isclose(wc.bound, 1 / s3)
+        assert np.nanmax(rho_min_map) <= 1 / s3 + 1e-12
+        assert math.isclose(np.nanmax(rho_min_map), 1 / s3, rel_tol=1e-9)
+        on_line = ok.reshape(shape) & np.isclose(np.cos(T2 + T3) ** 2, 1.0)
+        assert on_line.sum() > 100 and np.allclose(rho_min_map[on_line], 1 / s3, atol=1e-9)
+        assert np.allclose(wc_opt.all_values, 1 / s3, atol=1e-12)
+        # --- maps against the closed form (6.12): w = ||n_J|| (Fig. 6.12/6.13), min w_i (Fig. 6.3),
+        #     min rho (Fig. 6.4)
+        n_grid = n_closed_form(T2, T3)                                   # (3, 121, 121)
+        assert np.allclose(w_map, np.linalg.norm(n_grid, axis=0), atol=1e-9)
+        assert np.allclose(w_red_min_map, np.abs(n_grid).min(axis=0), atol=1e-9)
+        rho_cf = np.abs(n_grid).min(axis=0) / np.linalg.norm(n_grid, axis=0).clip(1e-300)
+        assert np.allclose(rho_min_map[ok.reshape(shape)], rho_cf[ok.reshape(shape)], atol=1e-6)
+        # --- theta1 plays no role (6.12)
+        Q1 = Q[::97].copy()
+        Q1[:, 0] = 1.234
+        assert np.allclose(ix.worst_case(arm.jacobian(Q1, "vx,vy"), 1).value, wc.value[::97], equal_nan=True, atol=1e-9)
+        # --- section 6.4.4: condition number sqrt(3) -> 1 after locking joint 3; rho_3 = 1/sqrt(3)
+        assert math.isclose(ix.condition_number(Jc), s3, rel_tol=1e-12)
+        assert math.isclose(ix.condition_number(Jc[:, :2]), 1.0, rel_tol=1e-12)
+        assert math.isclose(float(ix.relative_manipulability(Jc, 2)), 1 / s3, rel_tol=1e-12)
+        # --- units: w scales by 1000^2 (two linear rows), rho unchanged
+        assert math.isclose(rows[1][1] / rows[0][1], 1000.0**2, rel_tol=1e-9)
+        assert np.allclose(rows[0][3], rows[1][3], atol=1e-9)
+        assert rows[0][2] != rows[1][2]
+        print("notebook 1: all checks passed")
+        """
+    ),
+]
+
+
+# ---------------------------------------------------------------------------- 02
+NB02: list[Cell] = [
+    md(
+        """
+        # 2 · Locked versus free-swinging failures: dynamic indices
+
+        Notebook 1 assumed a failed joint is **locked** by its brake. Without a brake (or when
+        the brake fails too) the joint becomes **free-swinging**: it carries zero torque and
+        moves however the rest of the arm drives it. Kinematics cannot tell these apart, but
+        the dynamics can: the same configuration may be harmless with a locked joint and fatal
+        with a free one. This notebook teaches
+
+        1. the dynamic manipulability d = w(J H⁻¹) (4.8) and its meaning (tool accelerations per
+           unit torque);
+        2. the free-swinging index (4.19)–(4.20) and the seed's example (6.21)–(6.25) where a free
+           joint 3 is fatal and a locked one is not;
+        3. **the locked-joint index: the published formula (4.10) versus the physical one**
+           implied by the equation of motion (4.7) (SPEC §3), and a Pinocchio simulation that
+           decides which one the dynamics obey;
+        4. the maps of Figures 6.6–6.9.
+
+        Reading time about 15 minutes; equation numbers are those of the seed (chapters 4, 6).
+        """
+    ),
+    code(
+        """
+        import math
+
+        import matplotlib.pyplot as plt
+        import numpy as np
+        import pinocchio as pin
+
+        import ftpin
+        from ftpin import indices as ix
+
+        %matplotlib inline
+        np.set_printoptions(precision=4, suppress=True)
+        """
+    ),
+    md(
+        """
+        ## 2.1 Equations of motion with failed joints
+
+        The arm obeys H(θ) θ̈ + b(θ, θ̇) = τ (4.5), H the n × n joint-space inertia (symmetric
+        positive definite), b the Coriolis, centrifugal and gravity torques. Split the joints
+        into active ones A and passive ones P.
+
+        * **Free-swinging** P: their torque is zero, so (4.6)
+          [[H_AA, H_AP], [H_PA, H_PP]] [θ̈_A; θ̈_P] + [b_A; b_P] = [τ_A; 0]:
+          the passive joints accelerate too, θ̈ = H⁻¹(τ − b) with τ_P = 0.
+        * **Locked** P: θ̇_P = θ̈_P = 0, their rows become brake reactions, and what remains is
+          (4.7)  **H_AA θ̈_A + b_A = τ_A**: the arm *is* the smaller arm with inertia H_AA.
+
+        At rest (b = 0 here: zero velocity, and gravity along −z does no work on a horizontal
+        planar arm), unit joint torques produce tool accelerations ẍ = J H⁻¹ τ. Yoshikawa's
+        **dynamic manipulability** d = w(J H⁻¹) (4.8) measures that acceleration ellipse;
+        Theorem 2 writes it as d = w(J) w(Nᵀ H) / det H (4.9).
+        """
+    ),
+    PLANAR_URDF,
+    md(
+        """
+        ## 2.2 The inertia matrix: Pinocchio's CRBA against the seed's (6.16)
+
+        With uniform rods (rᵢ = lᵢ/2, Iᵢ = m l²/12, m = 10 kg) the seed derives (6.16)
+
+        H = [[40 + 30c₂ + 10c₃ + 10c₂₃, 50/3 + 15c₂ + 10c₃ + 5c₂₃, 10/3 + 5c₃ + 5c₂₃],
+             [·, 50/3 + 10c₃, 10/3 + 5c₃], [·, ·, 10/3]]
+
+        and det H (6.17) = 250 (112/27 − 3c₂² − 7/3 c₃² − 4/3 c₂₃² + 3 c₂c₃c₂₃). (The extracted
+        text of (6.16) is garbled: h₂₂ = a₂ + a₃ + 2b₃c₃ = 50/3 + 10c₃ by the seed's own
+        coefficients.) At (6.21), θ = (0°, 0°, 60°), it is (6.22): H = (5/6)[[96, 47, 10],
+        [47, 26, 7], [10, 7, 4]].
+        """
+    ),
+    code(
+        """
+        def H_closed_form(t2, t3):
+            c2, c3, c23 = np.cos(t2), np.cos(t3), np.cos(t2 + t3)
+            h11 = 40 + 30 * c2 + 10 * c3 + 10 * c23
+            h12 = 50 / 3 + 15 * c2 + 10 * c3 + 5 * c23
+            h13 = 10 / 3 + 5 * c3 + 5 * c23
+            h22 = 50 / 3 + 10 * c3
+            h23 = 10 / 3 + 5 * c3
+            h33 = 10 / 3 + 0 * c2
+            return np.array([[h11, h12, h13], [h12, h22, h23], [h13, h23, h33]])
+
+
+        def detH_closed_form(t2, t3):     # (6.17)
+            c2, c3, c23 = np.cos(t2), np.cos(t3), np.cos(t2 + t3)
+            return 250 * (112 / 27 - 3 * c2**2 - 7 / 3 * c3**2 - 4 / 3 * c23**2 + 3 * c2 * c3 * c23)
+
+
+        q621 = np.radians([0.0, 0.0, 60.0])
+        H = arm.inertia(q621)
+        H622 = 5 / 6 * np.array([[96.0, 47, 10], [47, 26, 7], [10, 7, 4]])
+        print(H)
+        print("max |H - (6.22)| =", np.abs(H - H622).max(), "   det H =", np.linalg.det(H),
+              "  (6.17):", detH_closed_form(q621[1], q621[2]))
+        """
+    ),
+    md(
+        """
+        ## 2.3 Free joint 3 is fatal, locked joint 3 is not (6.21)–(6.25)
+
+        At (6.21) the Jacobian is (6.23) J = ½[[−√3, −√3, −√3], [5, 3, 1]] and the canonical null
+        vector (6.24) n_J = (√3/2)(1, −2, 1). Kinematically every joint is redundant here:
+        ρ₃ = |n̂₃| = 1/√6 ≠ 0, so **locking** joint 3 leaves full control of the tool.
+
+        A **free** joint i is different. The tool acceleration is J H⁻¹ τ with τᵢ = 0, so the
+        reachable accelerations are spanned by the columns of J H⁻¹ other than i:
+        d^u_i = w((J H⁻¹) without column i) (4.19). The null space of J H⁻¹ is spanned by H n_J,
+        so for r = 1 (4.20)
+
+        d^u_i = |(H n_J)ᵢ| / det H.
+
+        Here (6.25) H n_J = 5√3 (1, 1/6, 0): its third component vanishes, so with joint 3
+        swinging free **the tool loses a direction of acceleration** (Figure 6.5): the torque
+        the two active joints must apply to move the tool along it would also swing joint 3.
+        """
+    ),
+    code(
+        """
+        s3 = math.sqrt(3.0)
+        J = arm.jacobian(q621, task="vx,vy")
+        n624 = s3 / 2 * np.array([1.0, -2.0, 1.0])
+        print("J (6.23):\\n", J)
+        print("J n_J =", J @ n624, "   H n_J =", H @ n624, " (6.25): 5 sqrt3 (1, 1/6, 0) =",
+              5 * s3 * np.array([1, 1 / 6, 0]))
+
+        report = ftpin.analyze(arm, q621, task="vx,vy", failures=1)
+        print(report)
+        """
+    ),
+    md(
+        """
+        The acceleration ellipses make it visible: unit-norm torques on the active joints,
+        pushed through the equations of motion. With joint 3 locked the ellipse keeps its two
+        dimensions; with joint 3 free it collapses to a segment.
+        """
+    ),
+    DRAW_PLANAR,
+    code(
+        """
+        Hinv = np.linalg.inv(H)
+        M_full = J @ Hinv                                    # all joints active
+        M_free3 = (J @ Hinv)[:, :2]                          # tau_3 = 0
+        M_lock3 = J[:, :2] @ np.linalg.inv(H[:2, :2])        # (4.7): H_AA qdd_A = tau_A
+
+        fig, axes = plt.subplots(1, 3, figsize=(14, 4.2), sharex=True, sharey=True)
+        cases = [(M_full, (), "intact: d = %.5f" % ix.dynamic_manipulability(J, H)),
+                 (M_lock3, (2,), "joint 3 locked: d = %.5f" % ix.dynamic_locked(J, H, 2)),
+                 (M_free3, (2,), "joint 3 free: d = %.2g" % ix.dynamic_free(J, H, 2))]
+        for ax, (M, failed, title) in zip(axes, cases):
+            P = draw_arm(ax, arm, q621, failed)
+            E = ellipse(M, P[-1], scale=20.0)
+            ax.fill(E[:, 0], E[:, 1], alpha=0.35, color="tab:purple")
+            ax.plot(E[:, 0], E[:, 1], color="tab:purple")
+            ax.set_title(title, fontsize=10)
+            ax.grid(alpha=0.3)
+        fig.suptitle("Planar 3R at (6.21): tool accelerations from unit torque (scaled x20)")
+        plt.show()
+        """
+    ),
+    md(
+        """
+        ## 2.4 The locked-joint index: the published formula and the physical one
+
+        The seed defines the locked-joint dynamic index by deleting the locked rows and columns
+        of the **inverse** inertia (4.10), (4.11), (6.5):
+
+        published:  d^l_L = w(J_A (H⁻¹)_AA),  for one joint and na = m: wᵢ(J) hᵢᵢ / det H (4.14).
+
+        But its own equation of motion for locked joints (4.7) is H_AA θ̈_A = τ_A − b_A, which
+        gives the tool accelerations ẍ = J_A (H_AA)⁻¹ τ_A, i.e.
+
+        physical:  d^l_L = w(J_A (H_AA)⁻¹),
+
+        with H_AA the inertia with the locked rows and columns deleted: exactly the inertia of
+        the Pinocchio model with L locked (`buildReducedModel` + `crba`). The two are not the
+        same matrix: (H⁻¹)_AA = (H_AA − H_AL H_LL⁻¹ H_LA)⁻¹ is the inverse of a Schur complement.
+        For one locked joint with na = m both are scalars times |det J_A|:
+
+        published = |det J_A| · h_LL / det H,  physical = |det J_A| / det H_AA,
+
+        so published / physical = h_LL (H⁻¹)_LL ≥ 1 (Cauchy–Schwarz for an SPD matrix): **the
+        published formula always overstates the locked arm's dynamic dexterity**. At (6.21) with
+        joint 3 locked: published 0.011765 (the seed's (6.20)), physical 0.004345. ftpin reports
+        the physical one as `dynamic_locked` and keeps the published one as
+        `dynamic_locked_published` so the seed's figures can still be reproduced.
+        """
+    ),
+    code(
+        """
+        f3 = report.failure(locked=["joint3"])
+        detJA = abs(np.linalg.det(J[:, :2]))
+        print("published  w(J_A (H^-1)_AA) =", f3.dynamic_locked_published,
+              "  closed form |det J_A| h33 / det H =", detJA * H[2, 2] / np.linalg.det(H))
+        print("physical   w(J_A (H_AA)^-1) =", f3.dynamic_locked,
+              "  closed form |det J_A| / det H_AA =", detJA / np.linalg.det(H[:2, :2]))
+        print("ratio =", f3.dynamic_locked_published / f3.dynamic_locked,
+              " = h33 (H^-1)_33 =", H[2, 2] * Hinv[2, 2])
+        """
+    ),
+    md(
+        """
+        ## 2.5 Which one do the dynamics obey? Ask the simulator
+
+        Two independent experiments, neither of which uses the index formulas:
+
+        **(a) The reduced model.** `arm.locked(["joint3"], q)` builds the arm with joint 3 fixed
+        by `pinocchio.buildReducedModel`. Pinocchio's articulated-body algorithm `aba` gives
+        its joint accelerations for any torque. Feeding unit torques around the circle
+        ‖τ_A‖ = 1 and mapping the accelerations to the tool traces the true acceleration
+        ellipse of the locked arm; its area is π · d.
+
+        **(b) A brake in the full model.** Keep all three joints and let a stiff, damped brake
+        hold joint 3: τ₃ = −K(θ₃ − θ₃⁰) − D θ̇₃. Integrate the full model with `aba` under a
+        constant torque on joints 1, 2. As K grows the brake holds better, and the tool's
+        acceleration converges to what a locked joint really gives.
+        """
+    ),
+    code(
+        """
+        locked_arm = arm.locked(["joint3"], q621)
+        mdl, dat = locked_arm.model, locked_arm.model.createData()
+        q_red = locked_arm.to_pinocchio(locked_arm.q_ref)
+        v0 = np.zeros(mdl.nv)
+        J_A = locked_arm.jacobian(locked_arm.q_ref, "vx,vy")            # = J[:, :2]
+
+        def tool_acc_locked(tau):
+            return J_A @ pin.aba(mdl, dat, q_red, v0, np.asarray(tau, float))
+
+        # (a) the acceleration map of the locked arm, column by column from aba
+        M_aba = np.column_stack([tool_acc_locked(e) for e in np.eye(2)])
+        d_aba = abs(np.linalg.det(M_aba))
+        print("aba on the reduced model: |det(J_A qdd/tau)| =", d_aba)
+        print("  physical index  :", f3.dynamic_locked)
+        print("  published index :", f3.dynamic_locked_published)
+
+        t = np.linspace(0, 2 * np.pi, 73)
+        taus = np.column_stack([np.cos(t), np.sin(t)])
+        acc = np.array([tool_acc_locked(tau) for tau in taus])
+        M_pub = J[:, :2] @ Hinv[:2, :2]
+        fig, ax = plt.subplots(figsize=(6, 5))
+        for M, style, label in [(M_lock3, "-", "physical  J_A (H_AA)^-1"), (M_pub, "--", "published J_A (H^-1)_AA")]:
+            E = ellipse(M, np.zeros(2))
+            ax.plot(E[:, 0], E[:, 1], style, lw=2, label=f"{label}: area/pi = {abs(np.linalg.det(M)):.6f}")
+        ax.plot(acc[:, 0], acc[:, 1], "k.", label="aba, reduced model (joint 3 locked)")
+        ax.set_aspect("equal")
+        ax.grid(alpha=0.3)
+        ax.legend(fontsize=8, loc="lower left")
+        ax.set_title("Tool accelerations [m/s^2] for unit torques on joints 1, 2", fontsize=10)
+        plt.show()
+        """
+    ),
+    code(
+        """
+        # (b) the full 3-joint model with a stiff brake on joint 3, integrated with aba
+        full, fdat = arm.model, arm.model.createData()
+        tau_A = np.array([1.0, -0.5])                                   # constant torque [N m]
+        acc_true = tool_acc_locked(tau_A)
+
+        def simulate_brake(K, T=0.05, dt=2e-5):
+            D = 2.0 * math.sqrt(K * H[2, 2])                             # critically damped
+            q, v = q621.copy(), np.zeros(3)
+            vt = []
+            for _ in range(int(round(T / dt))):
+                tau = np.array([tau_A[0], tau_A[1], -K * (q[2] - q621[2]) - D * v[2]])
+                a = pin.aba(full, fdat, arm.to_pinocchio(q), v, tau)
+                v = v + dt * a                                            # semi-implicit Euler
+                q = q + dt * v
+                vt.append(arm.jacobian(q, "vx,vy") @ v)
+            return np.array(vt), dt
+
+        brakes = {}
+        for K in (1e2, 1e4, 1e6):
+            vt, dt = simulate_brake(K)
+            brakes[K] = vt[-1] / (len(vt) * dt)                            # mean tool acceleration
+            print(f"brake K = {K:8.0e} N m/rad: mean tool acceleration over 50 ms = {brakes[K]}")
+        print("reduced model (locked) aba  :", acc_true)
+        print("published model J_A (H^-1)_AA tau_A:", M_pub @ tau_A)
+        print("joint 3 free (tau_3 = 0)    :", M_free3 @ tau_A)
+        """
+    ),
+    md(
+        """
+        Both experiments agree: the reduced model's accelerations fill the **physical** ellipse
+        exactly, and a brake of growing stiffness converges to them, not to the published
+        prediction. What does the published formula describe, then? (H⁻¹)_AA τ_A is the
+        active joints' acceleration when joint 3 has zero torque, i.e. swings free; pairing it
+        with J_A pretends at the same time that joint 3 does not move. It is a mixture of the
+        free and the locked arm that no physical arm realises.
+
+        ## 2.6 Maps over (θ₂, θ₃): Figures 6.6–6.9
+
+        The seed draws the joint-3 indices over (θ₂, θ₃) (θ₁ plays no role). With r = 1 and the
+        canonical null vector (6.12), (4.20) gives the free index (the seed's (6.19); its
+        preceding sentence says "locked", but the superscript u and the formula are the free
+        case)
+
+        d^u_3 = |s₂| / (50 (112/9 − 9c₂² − 7c₃² − 4c₂₃² + 9c₂c₃c₂₃)) = (5/3)|s₂| / det H,
+
+        and the published locked index (6.20) d^l_3 = |s₂ + s₂₃| / (25 (…)) = h₃₃ |n₃| / det H.
+        The physical one is |n₃| / det H_AA with H_AA the upper-left 2 × 2 block of (6.16).
+        """
+    ),
+    code(
+        """
+        deg = np.linspace(-180.0, 180.0, 121)
+        T2, T3 = np.meshgrid(np.radians(deg), np.radians(deg), indexing="ij")
+        Q = np.stack([np.zeros(T2.size), T2.ravel(), T3.ravel()], axis=1)
+        Js = arm.jacobian(Q, "vx,vy")
+        Hs = arm.inertia(Q)
+        shape = T2.shape
+        d_free = ix.dynamic_free(Js, Hs, 2).reshape(shape)                  # Fig. 6.6 / 6.7
+        d_pub = ix.dynamic_locked_published(Js, Hs, 2).reshape(shape)       # Fig. 6.8 / 6.9
+        d_phys = ix.dynamic_locked(Js, Hs, 2).reshape(shape)                # physical
+
+        fig = plt.figure(figsize=(15, 9))
+        panels = [(d_free, "Fig. 6.6/6.7  joint 3 free  d^u_3"),
+                  (d_pub, "Fig. 6.8/6.9  joint 3 locked, published (6.20)"),
+                  (d_phys, "joint 3 locked, physical  w(J_A (H_AA)^-1)")]
+        for k, (Z, title) in enumerate(panels):
+            ax = fig.add_subplot(2, 3, k + 1, projection="3d")
+            ax.plot_surface(np.degrees(T2), np.degrees(T3), Z, cmap="viridis", rstride=3, cstride=3, lw=0)
+            ax.set_title(title, fontsize=9)
+            ax2 = fig.add_subplot(2, 3, k + 4)
+            cs = ax2.contourf(deg, deg, Z.T, levels=20, cmap="viridis")
+            fig.colorbar(cs, ax=ax2)
+            ax2.set_xlabel("theta2 [deg]")
+            ax2.set_ylabel("theta3 [deg]")
+        plt.tight_layout()
+        plt.show()
+        """
+    ),
+    md(
+        """
+        * **Free joint 3** (Figs. 6.6/6.7): zero on the lines θ₂ = 0 and θ₂ = ±180°, for *every*
+          θ₃: a free-swinging joint 3 is fatal whenever links 1 and 2 are aligned.
+        * **Locked joint 3** (Figs. 6.8/6.9): zero where s₂ + s₂₃ = 2 sin(θ₂ + θ₃/2) cos(θ₃/2) = 0,
+          i.e. θ₃ = ±180° and θ₃ = 2kπ − 2θ₂: the kinematic zero set of ρ₃ (notebook 1).
+        * The physical and the published maps have the same zeros (det H_AA > 0) but different
+          heights; the ratio h₃₃ (H⁻¹)₃₃ ≥ 1 is plotted below.
+        """
+    ),
+    code(
+        """
+        ratio = d_pub / np.where(d_phys > 0, d_phys, np.nan)
+        fig, ax = plt.subplots(figsize=(6, 4.5))
+        cs = ax.contourf(deg, deg, ratio.T, levels=20, cmap="magma")
+        fig.colorbar(cs, ax=ax, label="published / physical")
+        ax.plot(0, 60, "c*", ms=14, label="(6.21)")
+        ax.legend()
+        ax.set_xlabel("theta2 [deg]")
+        ax.set_ylabel("theta3 [deg]")
+        ax.set_title("How much (4.10) overstates the locked-joint index", fontsize=10)
+        plt.show()
+        print("ratio range over the grid:", np.nanmin(ratio), "to", np.nanmax(ratio))
+        """
+    ),
+    md(
+        """
+        ## Summary
+
+        * A free-swinging joint removes a column of J H⁻¹, not of J: the null space that matters
+          is that of J H⁻¹, spanned by H n_J (4.20). At (6.21) a free joint 3 is fatal while a
+          locked joint 3 is harmless.
+        * The locked-joint dynamic index is w(J_A (H_AA)⁻¹), from (4.7); the seed's (4.10)
+          w(J_A (H⁻¹)_AA) overstates it by h_LL (H⁻¹)_LL ≥ 1 for one locked joint. Pinocchio's
+          `aba` on the reduced model, and a stiff brake in the full model, both follow the
+          physical formula.
+
+        ### Checks
+        The final cell asserts (6.22), (6.17), (6.25), the two locked-joint values 0.011765 and
+        0.004345, the simulations, and the maps against (6.19), (6.20) and (6.16) on the grid.
+        """
+    ),
+    code(
+        """
+        # --- (6.22), (6.17): CRBA against the seed's closed-form inertia
+        assert np.allclose(H, H622, atol=1e-9)
+        assert math.isclose(np.linalg.det(H), detH_closed_form(0.0, math.radians(60)), rel_tol=1e-9)
+        assert np.allclose(Hs, np.moveaxis(H_closed_form(T2, T3), (0, 1), (-2, -1)).reshape(-1, 3, 3), atol=1e-9)
+        # --- (6.23)-(6.25): free joint 3 fatal, locked joint 3 fine (rho_3 = 1/sqrt 6)
+        assert np.allclose(J, 0.5 * np.array([[-s3, -s3, -s3], [5, 3, 1]]), atol=1e-12)
+        assert np.allclose(H @ n624, 5 * s3 * np.array([1, 1 / 6, 0]), atol=1e-9)
+        assert report.failure(free=["joint3"]).dynamic_free == 0.0
+        assert report.failure(free=["joint3"]).fault_intolerant
+        assert math.isclose(report.failure(locked=["joint3"]).relative_manipulability, 1 / math.sqrt(6), rel_tol=1e-9)
+        # --- the two locked-joint formulas: published 0.011765 (6.20), physical 0.004345 (SPEC 3)
+        assert round(f3.dynamic_locked_published, 6) == 0.011765
+        assert round(f3.dynamic_locked, 6) == 0.004345
+        assert math.isclose(f3.dynamic_locked_published, (s3 / 2) * (10 / 3) / np.linalg.det(H622), rel_tol=1e-9)
+        assert math.isclose(f3.dynamic_locked, (s3 / 2) / np.linalg.det(H622[:2, :2]), rel_tol=1e-9)
+        # --- simulation (a): aba on the reduced model gives the physical index, not the published one
+        assert math.isclose(d_aba, f3.dynamic_locked, rel_tol=1e-9)
+        assert abs(d_aba - f3.dynamic_locked_published) > 1e-3
+        # --- simulation (b): a stiffer brake converges to the reduced model's acceleration
+        err = {K: np.linalg.norm(a - acc_true) / np.linalg.norm(acc_true) for K, a in brakes.items()}
+        assert err[1e6] < 0.02 and err[1e6] < err[1e4] < err[1e2]
+        assert np.linalg.norm(brakes[1e6] - M_pub @ tau_A) > 10 * np.linalg.norm(brakes[1e6] - acc_true)
+        # --- maps against the seed's closed forms (6.19), (6.20) and the physical closed form
+        c2, c3, c23 = np.cos(T2), np.cos(T3), np.cos(T2 + T3)
+        X = 112 / 9 - 9 * c2**2 - 7 * c3**2 - 4 * c23**2 + 9 * c2 * c3 * c23
+        assert np.allclose(d_free, np.abs(np.sin(T2)) / (50 * X), atol=1e-9)
+        assert np.allclose(d_pub, np.abs(np.sin(T2) + np.sin(T2 + T3)) / (25 * X), atol=1e-9)
+        Hcf = H_closed_form(T2, T3)
+        detHAA = Hcf[0, 0] * Hcf[1, 1] - Hcf[0, 1] ** 2
+        assert np.allclose(d_phys, np.abs(np.sin(T2) + np.sin(T2 + T3)) / detHAA, atol=1e-9)
+        assert np.nanmin(ratio) >= 1.0 - 1e-9
+        print("notebook 2: all checks passed")
+        """
+    ),
+]
+
+NOTEBOOKS: dict[str, list[Cell]] = {
+    "01_measures.ipynb": NB01,
+    "02_locked_vs_free.ipynb": NB02,
+}
+
+
+def build(names: list[str] | None = None, out_dir: Path | None = None) -> list[Path]:
+    """Write the notebooks (all, or those whose file name starts with one of ``names``).
+
+    Args:
+        names: File-name prefixes to build (e.g. ``["01", "02"]``); default all.
+        out_dir: Folder to write to; default this folder (``notebooks/``).
+
+    Returns:
+        The paths written.
+    """
+    written = []
+    for fname, cells in NOTEBOOKS.items():
+        if names and not any(fname.startswith(n) for n in names):
+            continue
+        nb = new_notebook(
+            cells=[
+                new_markdown_cell(src) if kind == "md" else new_code_cell(src)
+                for kind, src in cells
+            ]
+        )
+        nb.metadata["kernelspec"] = {
+            "name": "python3",
+            "display_name": "Python 3",
+            "language": "python",
+        }
+        nb.metadata["language_info"] = {"name": "python"}
+        for cell in nb.cells:
+            cell.pop("id", None)
+        nb.nbformat, nb.nbformat_minor = 4, 4
+        path = (HERE if out_dir is None else Path(out_dir)) / fname
+        nbformat.write(nb, path)
+        written.append(path)
+    return written
+
+
+def main(argv: list[str] | None = None) -> int:
+    """Command line: ``python notebooks/_build.py [prefix ...]``."""
+    for path in build(list(argv if argv is not None else sys.argv[1:])):
+        print("wrote", path.relative_to(HERE.parent))
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
