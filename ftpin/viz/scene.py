@@ -378,6 +378,10 @@ class FailureScene:
         fps: Animation frame rate [1/s].
         palette: Colours.
         title: Page title; default the scenario's name.
+        recolour: Recolour primitive/STL/OBJ link geometry: links moved by a failed joint in
+            its failure colour, all others neutral grey (DAE meshes keep their look).
+        autoplay: Start the animation when the page opens (else it waits for the
+            viewer's Animations controls).
 
     Raises:
         UnknownJointError: A joint that is not an arm joint (lists the arm's joints).
@@ -403,8 +407,12 @@ class FailureScene:
         fps: float = 30.0,
         palette: geo.Palette | None = None,
         title: str | None = None,
+        recolour: bool = True,
+        autoplay: bool = True,
     ) -> None:
         self.arm = arm
+        self.recolour = bool(recolour)
+        self.autoplay = bool(autoplay)
         self.palette = palette or geo.Palette()
         qq = arm.q_ref if q is None else q
         self.q: FloatArray = np.array(arm.check_configuration(qq), dtype=float)
@@ -567,9 +575,12 @@ class FailureScene:
         for k, vis in enumerate(visuals):
             node_path = ("arm", self._joint_node(vis.joint), f"visual{k:02d}_{_node(vis.name)}")
             colour = _rgb_int(vis.rgba)
-            if vis.joint in failed_joint and vis.recolourable:
-                i = failed_joint[vis.joint]
-                colour = self.palette.locked if i in self.locked_idx else self.palette.free
+            if vis.recolourable and self.recolour:
+                # failure colours must mean failure only: every other link goes neutral
+                colour = self.palette.working
+                if vis.joint in failed_joint:
+                    i = failed_joint[vis.joint]
+                    colour = self.palette.locked if i in self.locked_idx else self.palette.free
             opacity = vis.rgba[3]
             material = mg.MeshPhongMaterial(
                 color=colour, transparent=opacity < 1.0, opacity=opacity
@@ -710,7 +721,7 @@ class FailureScene:
             if sm.note:
                 sm_text += f" [{sm.note}]"
         else:
-            sm_text = f"no self-motion ({sm.note})"
+            sm_text = sm.note if sm.note.startswith("no ") else f"no self-motion ({sm.note})"
         swing_text = ""
         if self.free_idx:
             if not self.arm.has_dynamics:
@@ -735,7 +746,7 @@ class FailureScene:
                 with anim.at_frame(self.visualizer, k) as frame:
                     for jid in range(1, self.arm.model.njoints):
                         frame[ROOT]["arm"][self._joint_node(jid)].set_transform(oMi[jid])
-            self.visualizer.set_animation(anim, play=True, repetitions=10000)
+            self.visualizer.set_animation(anim, play=self.autoplay, repetitions=10000)
             self.animation_q: FloatArray = np.array(frames)
         else:
             self.animation_q = np.array([self.q])

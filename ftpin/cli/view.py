@@ -1,0 +1,145 @@
+"""``ftpin view``: a MeshCat view of a failure scenario, live on 127.0.0.1 or as one HTML file."""
+
+from __future__ import annotations
+
+import argparse
+import signal
+import sys
+import warnings
+from types import FrameType
+from typing import Any
+
+from ftpin.cli.common import add_robot_args, configuration_from_args, load_arm
+from ftpin.errors import FailureSetError
+from ftpin.io.files import check_writable
+
+__all__ = ["register", "run"]
+
+
+def register(sub: argparse._SubParsersAction) -> None:  # type: ignore[type-arg]
+    """Add ``ftpin view``."""
+    p = sub.add_parser(
+        "view",
+        help="show a failure scenario in MeshCat (live on 127.0.0.1, or --html FILE)",
+        description="Draw the arm at a configuration with its locked joints (red, padlock) "
+        "and free-swinging joints (amber, arrow) marked, the manipulability ellipsoid at the "
+        "tool before (blue) and after (purple) the failure, an animation of the self-motion "
+        "that remains and of the free-swinging joints falling under gravity, and a panel "
+        "with the indices. Without --html a live viewer is served on 127.0.0.1 until Ctrl-C; "
+        "with --html one self-contained file is written that opens in any browser, with no "
+        "server and no network.",
+    )
+    add_robot_args(p)
+    p.add_argument(
+        "--lock", nargs="+", default=[], metavar="JOINT", help="joints locked by a brake"
+    )
+    p.add_argument("--free", nargs="+", default=[], metavar="JOINT", help="joints swinging freely")
+    p.add_argument(
+        "--worst",
+        type=int,
+        default=None,
+        metavar="F",
+        help="show the worst F-joint locked failure at the configuration (minimum relative "
+        "manipulability); not with --lock",
+    )
+    p.add_argument("--html", metavar="FILE", help="write a self-contained HTML file instead")
+    p.add_argument("--force", action="store_true", help="overwrite an existing --html file")
+    p.add_argument(
+        "--rotational",
+        action="store_true",
+        help="draw the rotational (angular velocity) ellipsoid instead of the translational",
+    )
+    p.add_argument(
+        "--dynamic",
+        action="store_true",
+        help="also draw the acceleration ellipsoid J H^-1 (needs inertia in the URDF)",
+    )
+    p.add_argument(
+        "--no-animation", action="store_true", help="no self-motion / free-swinging animation"
+    )
+    p.add_argument(
+        "--swing-time",
+        type=float,
+        default=2.0,
+        metavar="S",
+        help="simulated time of the free-swinging joints [s] (default 2)",
+    )
+    p.add_argument(
+        "--panel",
+        choices=("open", "collapsed", "none"),
+        default="open",
+        help="scenario panel of the HTML page (default open)",
+    )
+    p.add_argument(
+        "--open", action="store_true", help="open the page in a web browser when there is one"
+    )
+    p.set_defaults(func=run)
+
+
+def _raise_interrupt(signum: int, frame: FrameType | None) -> None:
+    raise KeyboardInterrupt
+
+
+def run(args: argparse.Namespace) -> int:
+    """Run ``ftpin view``."""
+    from ftpin.viz.scene import FailureScene, has_display, open_url
+
+    if args.worst is not None and (args.lock or args.free):
+        raise FailureSetError(
+            "--worst picks the locked joints itself; do not combine it with --lock or --free"
+        )
+    if args.html:
+        check_writable(args.html, force=args.force)  # fail before any expensive work
+    arm = load_arm(args)
+    q = configuration_from_args(arm, args)
+    task = args.task or getattr(arm, "default_task", None) or "spatial"
+    options: dict[str, Any] = {
+        "task": task,
+        "rotational": args.rotational,
+        "dynamic": args.dynamic,
+        "animate": not args.no_animation,
+        "swing_duration": args.swing_time,
+    }
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        if args.worst is not None:
+            scene = FailureScene.worst_failure(arm, q, args.worst, **options)
+        else:
+            scene = FailureScene(arm, q, locked=args.lock, free=args.free, **options)
+    for w in caught:
+        print(f"ftpin: warning: {w.message}", file=sys.stderr)
+    print(scene.summary.to_text())
+    if args.html:
+        path = scene.save_html(args.html, force=args.force, panel=args.panel)
+        size = path.stat().st_size / 1e6
+        print(f"ftpin: wrote {path} ({size:.1f} MB, self-contained: no server or network needed)")
+        if args.open and has_display():
+            open_url(path.resolve().as_uri())
+        else:
+            print(
+                f"ftpin: open it in any web browser (e.g. `xdg-open {path}`, or copy it to a "
+                f"machine with a browser)"
+            )
+        return 0
+
+    previous = signal.signal(signal.SIGTERM, _raise_interrupt)
+    server = scene.show(mode="live")
+    try:
+        if args.open:
+            open_url(server.web_url)
+        elif not has_display():
+            port = server.web_url.rsplit(":", 1)[1].split("/")[0]
+            print(
+                f"ftpin: no display here: open {server.web_url} in a browser on this "
+                f"machine, forward the port (ssh -L {port}:127.0.0.1:{port} HOST), or use "
+                f"--html FILE for a file that needs no server"
+            )
+        print("ftpin: serving until Ctrl-C", flush=True)
+        server.wait_until_stopped()
+    except KeyboardInterrupt:
+        pass
+    finally:
+        server.stop()
+        signal.signal(signal.SIGTERM, previous)
+    print("ftpin: viewer stopped")
+    return 0

@@ -1,0 +1,76 @@
+"""Shared fixtures of the viz tests: a small primitive-geometry arm written as a URDF."""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from pathlib import Path
+
+import numpy as np
+
+__all__ = ["chain_urdf", "write_chain"]
+
+_AXES = {"z": "0 0 1", "y": "0 1 0", "x": "1 0 0"}
+
+
+def chain_urdf(
+    axes: Sequence[str] = ("z", "y", "y", "z", "y", "z", "y", "z"),
+    length: float = 0.25,
+    *,
+    mesh: str | None = None,
+    name: str = "chain",
+) -> str:
+    """A serial arm: revolute joints about the given local axes, links ``length`` [m] along z.
+
+    Each link is a cylinder (visual) with the inertia of a solid cylinder of 1 kg; the tool
+    frame ``tool`` sits ``length`` above the last joint. ``mesh`` (a filename) adds a mesh
+    visual to the first link, to test mesh resolution.
+    """
+    r = 0.04
+    m = 1.0
+    ixx = m * (3 * r * r + length * length) / 12
+    izz = m * r * r / 2
+    parts = [
+        f'<robot name="{name}">',
+        '<link name="base"><visual><geometry><box size="0.2 0.2 0.05"/></geometry></visual></link>',
+    ]
+    parent = "base"
+    for k, ax in enumerate(axes, start=1):
+        z0 = 0.025 if k == 1 else length
+        mesh_xml = (
+            f'<visual><geometry><mesh filename="{mesh}"/></geometry></visual>'
+            if mesh and k == 1
+            else ""
+        )
+        parts.append(
+            f'<link name="link{k}">'
+            f'<visual><origin xyz="0 0 {length / 2}"/><geometry>'
+            f'<cylinder radius="{r}" length="{length}"/></geometry>'
+            f'<material name="m{k}"><color rgba="0.9 0.5 0.1 1"/></material></visual>{mesh_xml}'
+            f'<inertial><origin xyz="0 0 {length / 2}"/><mass value="{m}"/>'
+            f'<inertia ixx="{ixx}" iyy="{ixx}" izz="{izz}" ixy="0" ixz="0" iyz="0"/></inertial>'
+            f"</link>"
+            f'<joint name="joint{k}" type="revolute"><parent link="{parent}"/>'
+            f'<child link="link{k}"/><origin xyz="0 0 {z0}"/><axis xyz="{_AXES[ax]}"/>'
+            f'<limit lower="-3.1" upper="3.1" effort="100" velocity="2"/></joint>'
+        )
+        parent = f"link{k}"
+    parts.append('<link name="tool"/>')
+    parts.append(
+        f'<joint name="tool_joint" type="fixed"><parent link="{parent}"/>'
+        f'<child link="tool"/><origin xyz="0 0 {length}"/></joint>'
+    )
+    parts.append("</robot>")
+    return "\n".join(parts)
+
+
+def write_chain(folder: Path, **kwargs: object) -> Path:
+    """Write :func:`chain_urdf` to ``folder/chain.urdf``."""
+    path = folder / "chain.urdf"
+    path.write_text(chain_urdf(**kwargs))  # type: ignore[arg-type]
+    return path
+
+
+def generic_q(n: int, seed: int = 3) -> np.ndarray:
+    """A reproducible configuration away from singularities."""
+    rng = np.random.default_rng(seed)
+    return rng.uniform(-1.2, 1.2, n)

@@ -1,0 +1,423 @@
+"""Tests of ftpin.viz: scene contents, motions, static export, bad input, CLI ``ftpin view``.
+
+Every number is checked against an independent source: Pinocchio forward kinematics of a
+model built separately from the URDF, SciPy integration of H_FF qdd = -b_F from CRBA and
+RNEA of the full model, energy conservation, or the SVD identity of the ellipsoid matrix.
+"""
+
+from __future__ import annotations
+
+import re
+import sys
+import warnings
+from pathlib import Path
+
+import numpy as np
+import pinocchio as pin
+import pytest
+
+sys.path.insert(0, str(Path(__file__).parent))
+from conftest_viz import chain_urdf, generic_q, write_chain
+
+from ftpin.arm import Arm
+from ftpin.errors import (
+    DynamicsUnavailableError,
+    FailureSetError,
+    FtpinError,
+    OutputExistsError,
+    UnknownJointError,
+)
+from ftpin.viz import FailureScene, VizWarning, free_swing, self_motion
+from ftpin.viz import geometry as geo
+
+
+@pytest.fixture(scope="module")
+def chain() -> Arm:
+    return Arm.from_urdf(chain_urdf(), tip="tool")
+
+
+@pytest.fixture(scope="module")
+def panda() -> Arm:
+    return Arm.from_example("panda")
+
+
+def _independent_tool(arm: Arm, frame: str = "tool") -> tuple[pin.Model, pin.Data, int]:
+    model = pin.buildModelFromXML(arm.urdf_xml)  # not arm.model: built anew from the text
+    return model, model.createData(), int(model.getFrameId(frame))
+
+
+def _full_q(model: pin.Model, arm: Arm, q: np.ndarray) -> np.ndarray:
+    out = pin.neutral(model)
+    for k, name in enumerate(arm.joint_names):
+        out[model.joints[model.getJointId(name)].idx_q] = q[k]
+    return out
+
+
+# ------------------------------------------------------------------------ scene tree
+def test_scene_tree_holds_arm_markers_ellipsoids_and_animation(chain: Arm) -> None:
+    q = generic_q(8)
+    scene = FailureScene(chain, q, locked=["joint2"], free=["joint4"], dynamic=True)
+    paths = scene.object_paths()
+    visuals = [p for p in paths if "/visual" in p]
+    assert len(visuals) == 9  # base box + 8 link cylinders, from the URDF
+    assert any(p.endswith("j02_joint2/marker/locked_ring") for p in paths)
+    assert any(p.endswith("j02_joint2/marker/locked_padlock") for p in paths)
+    assert any(p.endswith("j04_joint4/marker/free_arrow") for p in paths)
+    assert sum(p.endswith("working_ring") for p in paths) == 6
+    for name in ("velocity_before", "velocity_after", "acceleration_before", "acceleration_after"):
+        assert f"/meshcat/ftpin/ellipsoids/{name}" in paths
+    anim = scene.animation()
+    assert anim is not None
+    clips = {a["path"]: a["clip"] for a in anim["animations"]}
+    assert len(clips) == 8  # one per moving joint node
+    n_frames = len(scene.animation_q)
+    for clip in clips.values():
+        for track in clip["tracks"]:
+            assert len(track["keys"]) == n_frames
+    # the failed links are recoloured (primitive geometry), the others neutral
+    colours = {
+        c["path"]: c["object"]["materials"][0]["color"]
+        for c in scene.commands
+        if c["type"] == "set_object" and "/visual" in c["path"]
+    }
+    pal = geo.Palette()
+    assert colours["/meshcat/ftpin/arm/j02_joint2/visual02_link2_0"] == pal.locked
+    assert colours["/meshcat/ftpin/arm/j04_joint4/visual04_link4_0"] == pal.free
+    assert colours["/meshcat/ftpin/arm/j03_joint3/visual03_link3_0"] == pal.working
+
+
+def test_panda_dae_meshes_get_overlays(panda: Arm) -> None:
+    scene = FailureScene(panda, locked=["panda_joint4"], animate=False)
+    dae = [
+        c
+        for c in scene.commands
+        if c["type"] == "set_object" and c["object"]["object"].get("type") == "_meshfile_object"
+    ]
+    assert len(dae) == 11  # link0..7, hand, two fingers: DAE keeps its own look
+    paths = scene.object_paths()
+    assert "/meshcat/ftpin/arm/j04_panda_joint4/marker/locked_ring" in paths
+
+
+def _ellipsoid(scene: FailureScene, name: str) -> tuple[np.ndarray, np.ndarray]:
+    path = f"/meshcat/ftpin/ellipsoids/{name}"
+    obj = next(c for c in scene.commands if c["type"] == "set_object" and c["path"] == path)
+    tr = next(c for c in scene.commands if c["type"] == "set_transform" and c["path"] == path)
+    radii = np.diag(np.array(obj["object"]["object"]["matrix"]).reshape(4, 4))[:3]
+    T = np.array(tr["matrix"]).reshape(4, 4).T  # MeshCat sends column-major
+    return radii, T
+
+
+def test_ellipsoids_match_jacobian(chain: Arm) -> None:
+    q = generic_q(8)
+    scene = FailureScene(chain, q, locked=["joint3"], animate=False)
+    model, data, fid = _independent_tool(chain)
+    qf = _full_q(model, chain, q)
+    J = pin.computeFrameJacobian(model, data, qf, fid, pin.LOCAL_WORLD_ALIGNED)
+    Jv = J[:3, [chain.joint_index(j) for j in chain.joint_names]]
+    s = scene.summary.velocity_scale
+    for name, M in (("velocity_before", Jv), ("velocity_after", np.delete(Jv, 2, axis=1))):
+        radii, T = _ellipsoid(scene, name)
+        R = T[:3, :3]
+        # identity: R diag(r^2) R^T = s^2 M M^T (SPEC §2 ellipsoid of J J^T)
+        np.testing.assert_allclose(R @ np.diag(radii**2) @ R.T, s * s * M @ M.T, atol=1e-9)
+        np.testing.assert_allclose(T[:3, 3], data.oMf[fid].translation, atol=1e-12)
+    # the failure ellipsoid lies inside the intact one: J J^T - J_A J_A^T = J_S J_S^T >= 0
+    rb, _ = _ellipsoid(scene, "velocity_before")
+    ra, _ = _ellipsoid(scene, "velocity_after")
+    assert np.prod(ra) < np.prod(rb)
+
+
+def test_rotational_ellipsoid_uses_angular_rows(chain: Arm) -> None:
+    q = generic_q(8)
+    scene = FailureScene(chain, q, rotational=True, animate=False)
+    Jw = chain.jacobian(q, "orientation")
+    radii, T = _ellipsoid(scene, "velocity_before")
+    s = scene.summary.velocity_scale
+    R = T[:3, :3]
+    np.testing.assert_allclose(R @ np.diag(radii**2) @ R.T, s * s * Jw @ Jw.T, atol=1e-9)
+
+
+# ------------------------------------------------------------------------ self-motion
+def test_self_motion_holds_tool_and_locked_joints(chain: Arm) -> None:
+    q = generic_q(8)
+    scene = FailureScene(chain, q, locked=["joint6"])  # 7 working joints, r = 1
+    sm = scene.self_motion
+    assert sm is not None and sm.possible and sm.redundancy == 1
+    assert len(sm.q) > 60
+    model, data, fid = _independent_tool(chain)
+    pin.framesForwardKinematics(model, data, _full_q(model, chain, q))
+    T0 = data.oMf[fid].copy()
+    moved = 0.0
+    for qk in sm.q:
+        pin.framesForwardKinematics(model, data, _full_q(model, chain, qk))
+        T = data.oMf[fid]
+        assert np.linalg.norm(T.translation - T0.translation) < 1e-6
+        assert np.linalg.norm(pin.log3(T.rotation @ T0.rotation.T)) < 1e-6
+        assert qk[5] == q[5]  # the locked joint never moves, bit for bit
+        moved = max(moved, float(np.linalg.norm(qk - q)))
+    assert moved > 0.3  # and the others really move
+
+    # what the page animates: the keyframes of the tool's parent joint node
+    anim = scene.animation()
+    assert anim is not None
+    clip = next(a["clip"] for a in anim["animations"] if a["path"].endswith("j08_joint8"))
+    tracks = {t["name"]: t["keys"] for t in clip["tracks"]}
+    tip_in_joint = model.frames[fid].placement
+    for kp, kq in zip(tracks[".position"], tracks[".quaternion"], strict=True):
+        x, y, z, w = kq["value"]
+        oMi = pin.SE3(pin.Quaternion(w, x, y, z).toRotationMatrix(), np.array(kp["value"]))
+        T = oMi * tip_in_joint
+        assert np.linalg.norm(T.translation - T0.translation) < 1e-6
+        assert np.linalg.norm(pin.log3(T.rotation @ T0.rotation.T)) < 1e-6
+
+
+def test_self_motion_position_task_panda(panda: Arm) -> None:
+    q = np.array([0.1, -0.4, 0.2, -2.0, 0.1, 1.6, 0.6])
+    sm = self_motion(panda, q, ["panda_joint4"], task="position")
+    assert sm.redundancy == 3
+    model, data, fid = _independent_tool(panda, panda.tip)
+    p0 = None
+    for qk in sm.q:
+        pin.framesForwardKinematics(model, data, _full_q(model, panda, qk))
+        p = data.oMf[fid].translation.copy()
+        p0 = p if p0 is None else p0
+        assert np.linalg.norm(p - p0) < 1e-6
+        assert qk[3] == q[3]
+
+
+def test_no_self_motion_without_redundancy(panda: Arm) -> None:
+    q = np.array([0.1, -0.4, 0.2, -2.0, 0.1, 1.6, 0.6])
+    sm = self_motion(panda, q, ["panda_joint4"])  # 6 joints, 6 rows: r = 0
+    assert not sm.possible and sm.redundancy == 0 and len(sm.q) == 1
+    assert "no self-motion" in sm.note
+
+
+# ------------------------------------------------------------------------ free swing
+def test_free_swing_matches_independent_integration(chain: Arm) -> None:
+    from scipy.integrate import solve_ivp
+
+    q = generic_q(8)
+    F = [chain.joint_index("joint2")]
+    fs = free_swing(chain, q, ["joint2"], duration=0.6, fps=50)
+    assert not fs.stops
+    model = pin.buildModelFromXML(chain.urdf_xml)
+    data = model.createData()
+    cols = [model.joints[model.getJointId(j)].idx_v for j in chain.joint_names]
+    f = cols[F[0]]
+
+    def rhs(t: float, x: np.ndarray) -> np.ndarray:
+        qq = q.copy()
+        qq[F[0]] = x[0]
+        qf = _full_q(model, chain, qq)
+        v = np.zeros(model.nv)
+        v[f] = x[1]
+        H = pin.crba(model, data, qf)
+        H = np.triu(H) + np.triu(H, 1).T
+        b = pin.nonLinearEffects(model, data, qf, v)
+        return np.array([x[1], -b[f] / H[f, f]])  # H_FF qdd_F + b_F = 0, others held
+
+    sol = solve_ivp(rhs, (0, fs.times[-1]), [q[F[0]], 0.0], t_eval=fs.times, rtol=1e-11, atol=1e-12)
+    np.testing.assert_allclose(fs.q[:, F[0]], sol.y[0], atol=1e-7)
+    np.testing.assert_allclose(fs.v[:, 0], sol.y[1], atol=1e-6)
+    held = [i for i in range(8) if i not in F]
+    assert np.all(fs.q[:, held] == q[held])
+    assert abs(fs.q[-1, F[0]] - q[F[0]]) > 0.05  # it really falls
+    # energy is conserved (no damping, no stop)
+    assert np.ptp(fs.energy) < 1e-7 * max(1.0, abs(fs.energy[0]))
+
+
+def test_free_swing_two_joints_conserves_energy(panda: Arm) -> None:
+    q = np.array([0.1, -0.4, 0.2, -2.0, 0.1, 1.6, 0.6])
+    fs = free_swing(panda, q, ["panda_joint6", "panda_joint7"], duration=0.5)
+    if not fs.stops:
+        assert np.ptp(fs.energy) < 1e-6 * max(1.0, abs(fs.energy[0]))
+    assert np.all(fs.q[:, :5] == q[:5])
+
+
+def test_free_swing_needs_dynamics() -> None:
+    xml = re.sub(r"<inertial>.*?</inertial>", "", chain_urdf(), flags=re.S)
+    arm = Arm.from_urdf(xml, tip="tool")
+    assert not arm.has_dynamics
+    with pytest.raises(DynamicsUnavailableError):
+        free_swing(arm, generic_q(8), ["joint2"])
+    scene = FailureScene(arm, generic_q(8), free=["joint2"])  # still drawn, without the fall
+    assert scene.free_swing is None
+    assert "no free-swinging simulation" in scene.summary.swing
+
+
+# ------------------------------------------------------------------------ static export
+def test_static_html_is_self_contained(chain: Arm, tmp_path: Path) -> None:
+    scene = FailureScene(chain, generic_q(8), locked=["joint2"], free=["joint5"])
+    out = scene.save_html(tmp_path / "f.html")
+    text = out.read_text()
+    assert "Content-Security-Policy" in text and "default-src 'none'" in text
+    loads = re.findall(r"""(?:src|href)\s*=\s*["']?\s*(?:https?:)?//""", text, re.I)
+    assert loads == []
+    assert not re.search(r"""url\(\s*["']?https?:""", text, re.I)
+    assert not re.search(r"@import", text)
+    assert "chain: locked joint2; free-swinging joint5" in text
+    assert "MeshCat.Viewer" in text
+
+
+def test_save_html_refuses_overwrite_and_bad_folders(chain: Arm, tmp_path: Path) -> None:
+    scene = FailureScene(chain, generic_q(8), locked=["joint2"], animate=False)
+    target = tmp_path / "f.html"
+    target.write_text("mine")
+    with pytest.raises(OutputExistsError, match="--force"):
+        scene.save_html(target)
+    assert target.read_text() == "mine"
+    scene.save_html(target, force=True)
+    assert "MeshCat" in target.read_text()
+    with pytest.raises(FtpinError, match="does not exist"):
+        scene.save_html(tmp_path / "missing" / "f.html")
+    with pytest.raises(FtpinError, match="directory"):
+        scene.save_html(tmp_path)
+
+
+# ------------------------------------------------------------------------ bad input
+def test_unknown_joint_lists_valid_ones(chain: Arm) -> None:
+    with pytest.raises(UnknownJointError, match="joint1, joint2"):
+        FailureScene(chain, locked=["elbow"])
+    with pytest.raises(FailureSetError, match="both locked and free"):
+        FailureScene(chain, locked=["joint2"], free=["joint2"])
+    with pytest.raises(FailureSetError, match=r"1\.\.8"):
+        FailureScene.worst_failure(chain, f=9)
+
+
+def test_unknown_tip_frame_lists_frames() -> None:
+    from ftpin.errors import UnknownFrameError
+
+    with pytest.raises(UnknownFrameError, match="tool"):
+        Arm.from_urdf(chain_urdf(), tip="gripper")
+
+
+def test_worst_failure_is_the_minimum(chain: Arm) -> None:
+    from ftpin.indices import relative_manipulability
+
+    q = generic_q(8)
+    scene = FailureScene.worst_failure(chain, q, 2, animate=False)
+    J = chain.jacobian(q)
+    brute = min(
+        (float(relative_manipulability(J, [i, j])), (i, j))
+        for i in range(8)
+        for j in range(i + 1, 8)
+    )
+    assert scene.summary.worst is not None
+    assert scene.summary.worst[2] == pytest.approx(brute[0], abs=1e-12)
+    assert scene.locked_idx == brute[1]
+
+
+def test_escaping_mesh_is_left_out_with_warning(tmp_path: Path) -> None:
+    (tmp_path / "secret.stl").write_bytes(b"solid x\nendsolid x\n")
+    robot = tmp_path / "robot"
+    robot.mkdir()
+    path = write_chain(robot, mesh="../secret.stl")
+    arm = Arm.from_urdf(path, tip="tool")
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        scene = FailureScene(arm, generic_q(8), animate=False)
+    assert any(
+        issubclass(w.category, VizWarning) and "secret.stl" in str(w.message) for w in caught
+    )
+    assert not any("secret" in str(c.get("object", "")) for c in scene.commands)
+    assert len([p for p in scene.object_paths() if "/visual" in p]) == 9  # the rest is drawn
+
+
+def test_mesh_inside_folder_is_drawn(tmp_path: Path) -> None:
+    import struct
+
+    tri = struct.pack("<12fH", 0, 0, 1, 0, 0, 0, 0.1, 0, 0, 0, 0.1, 0, 0)
+    (tmp_path / "part.stl").write_bytes(b"\0" * 80 + struct.pack("<I", 1) + tri)
+    path = write_chain(tmp_path, mesh="part.stl")
+    scene = FailureScene(Arm.from_urdf(path, tip="tool"), generic_q(8), animate=False)
+    assert len([p for p in scene.object_paths() if "/visual" in p]) == 10
+
+
+# ------------------------------------------------------------------------ CLI
+def test_cli_html(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str], monkeypatch: pytest.MonkeyPatch
+) -> None:
+    from ftpin.cli.main import main
+
+    monkeypatch.delenv("DISPLAY", raising=False)
+    monkeypatch.delenv("WAYLAND_DISPLAY", raising=False)
+    urdf = write_chain(tmp_path)
+    out = tmp_path / "v.html"
+    args = [
+        "view",
+        str(urdf),
+        "--tip",
+        "tool",
+        "--lock",
+        "joint2",
+        "--free",
+        "joint3",
+        "--html",
+        str(out),
+        "--open",
+    ]
+    assert main(args) == 0
+    text = capsys.readouterr().out
+    assert out.is_file() and "open it in any web browser" in text
+    assert main(args) == 2  # exists
+    assert "--force" in capsys.readouterr().err
+    assert main([*args, "--force"]) == 0
+    capsys.readouterr()
+    assert (
+        main(
+            [
+                "view",
+                str(urdf),
+                "--tip",
+                "tool",
+                "--lock",
+                "nope",
+                "--html",
+                str(tmp_path / "x.html"),
+            ]
+        )
+        == 2
+    )
+    err = capsys.readouterr().err
+    assert "nope" in err and "joint1" in err and "Traceback" not in err
+    assert (
+        main(
+            [
+                "view",
+                str(urdf),
+                "--tip",
+                "tool",
+                "--worst",
+                "1",
+                "--lock",
+                "joint1",
+                "--html",
+                str(tmp_path / "y.html"),
+            ]
+        )
+        == 2
+    )
+    assert (
+        main(["view", str(urdf), "--tip", "tool", "--html", str(tmp_path / "no" / "z.html")]) == 2
+    )
+    assert "does not exist" in capsys.readouterr().err
+    assert (
+        main(
+            [
+                "view",
+                str(urdf),
+                "--tip",
+                "tool",
+                "--worst",
+                "2",
+                "--q-deg",
+                *["20"] * 8,
+                "--html",
+                str(tmp_path / "w.html"),
+                "--panel",
+                "none",
+            ]
+        )
+        == 0
+    )
+    assert "worst 2-joint failure" in capsys.readouterr().out
