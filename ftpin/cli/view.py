@@ -122,9 +122,17 @@ def run(args: argparse.Namespace) -> int:
             )
         return 0
 
+    from ftpin.viz.server import LocalMeshcatServer
+
     previous = signal.signal(signal.SIGTERM, _raise_interrupt)
-    server = scene.show(mode="live")
+    server: LocalMeshcatServer | None = None
     try:
+        server = LocalMeshcatServer()
+        scene.send_to(server)
+        print(
+            f"ftpin: live view of {scene.title} at {server.web_url} (listening on 127.0.0.1 only)",
+            flush=True,
+        )
         if args.open:
             open_url(server.web_url)
         elif not has_display():
@@ -139,7 +147,8 @@ def run(args: argparse.Namespace) -> int:
     except KeyboardInterrupt:
         pass
     finally:
-        server.stop()
+        if server is not None:
+            server.stop()
         signal.signal(signal.SIGTERM, previous)
     print("ftpin: viewer stopped")
     return 0

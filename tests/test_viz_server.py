@@ -1,0 +1,126 @@
+"""The live viewer: every socket it listens on is on 127.0.0.1, and it stops cleanly."""
+
+from __future__ import annotations
+
+import json
+import os
+import signal
+import subprocess
+import sys
+import time
+import urllib.request
+from pathlib import Path
+
+import pytest
+from conftest_viz import chain_urdf, generic_q, write_chain
+
+from ftpin.arm import Arm
+from ftpin.viz import FailureScene, LocalMeshcatServer, listening_addresses
+
+pytestmark = pytest.mark.skipif(not Path("/proc/net/tcp").exists(), reason="needs Linux /proc")
+
+
+def _wait_gone(pid: int, timeout: float = 10.0) -> bool:
+    end = time.time() + timeout
+    while time.time() < end:
+        try:
+            with open(f"/proc/{pid}/stat") as fh:
+                if fh.read().split(") ")[-1].startswith("Z"):
+                    return True  # exited, not yet reaped by its parent
+        except OSError:
+            return True
+        time.sleep(0.05)
+    return False
+
+
+def test_listening_addresses_sees_all_interfaces_binding() -> None:
+    # control for the check itself: a socket bound to 0.0.0.0 is reported as such
+    import socket
+
+    s = socket.socket()
+    s.bind(("0.0.0.0", 0))
+    s.listen()
+    try:
+        port = s.getsockname()[1]
+        assert ("0.0.0.0", port) in listening_addresses(os.getpid())
+    finally:
+        s.close()
+
+
+def test_live_server_binds_localhost_only_and_stops() -> None:
+    arm = Arm.from_urdf(chain_urdf(), tip="tool")
+    scene = FailureScene(arm, generic_q(8), locked=["joint2"], animate=False)
+    server = LocalMeshcatServer()
+    try:
+        socks = listening_addresses(server.pid)
+        assert len(socks) >= 2  # ZMQ and web
+        assert all(addr == "127.0.0.1" for addr, _ in socks), socks
+        web_port = int(server.web_url.rsplit(":", 1)[1].split("/")[0])
+        assert ("127.0.0.1", web_port) in socks
+        assert server.web_url.startswith("http://127.0.0.1:")
+        scene.send_to(server)
+        panel = json.loads(urllib.request.urlopen(server.web_url + "panel", timeout=10).read())
+        assert "chain: locked joint2" in panel["html"]
+        page = urllib.request.urlopen(server.web_url, timeout=10).read().decode()
+        assert "MeshCat.Viewer" in page
+        # the server holds the scene: its own snapshot replays at least every object we set
+        snapshot = server.static_html()
+        assert snapshot.count("data:application/octet-binary;base64,") >= len(scene.object_paths())
+        proc = server.process
+    finally:
+        server.stop()
+    assert proc is not None and proc.poll() is not None
+    assert not server.running
+    server.stop()  # idempotent
+
+
+def test_cli_live_viewer_stops_its_server_on_interrupt(tmp_path: Path) -> None:
+    urdf = write_chain(tmp_path)
+    env = dict(os.environ)
+    env["PYTHONPATH"] = str(Path(__file__).resolve().parents[1])
+    env.pop("DISPLAY", None)
+    cli = subprocess.Popen(
+        [
+            sys.executable,
+            "-m",
+            "ftpin",
+            "view",
+            str(urdf),
+            "--tip",
+            "tool",
+            "--lock",
+            "joint2",
+            "--no-animation",
+        ],
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        env=env,
+        text=True,
+    )
+    try:
+        url = ""
+        end = time.time() + 60
+        assert cli.stdout is not None
+        while time.time() < end:
+            line = cli.stdout.readline()
+            if not line:
+                break
+            if "live view" in line:
+                url = line.split(" at ")[1].split()[0]
+            if "serving until Ctrl-C" in line:
+                break
+        assert url.startswith("http://127.0.0.1:"), "no URL printed"
+        children = Path(f"/proc/{cli.pid}/task/{cli.pid}/children").read_text().split()
+        assert children, "the CLI started no server process"
+        server_pid = int(children[0])
+        socks = listening_addresses(server_pid)
+        assert socks and all(addr == "127.0.0.1" for addr, _ in socks), socks
+        cli.send_signal(signal.SIGINT)  # Ctrl-C
+        out, err = cli.communicate(timeout=30)
+        assert cli.returncode == 0, err
+        assert "viewer stopped" in out
+        assert _wait_gone(server_pid)
+    finally:
+        if cli.poll() is None:
+            cli.kill()
+            cli.wait()
