@@ -920,9 +920,361 @@ NB02: list[Cell] = [
     ),
 ]
 
+
+# ---------------------------------------------------------------------------- 03
+NB03: list[Cell] = [
+    md(
+        """
+        # 3 · Any URDF: which joints are critical, where, and how often
+
+        Notebooks 1 and 2 used a textbook arm. Here the same questions are asked of real arms
+        shipped by `example-robot-data`: the 7-joint Franka **Panda** and the 6-joint **UR5**.
+        You will learn to
+
+        1. load an arm from a URDF and check that the Jacobian ftpin uses is the right one;
+        2. read a fault-tolerance report: which locked or free-swinging joint is fatal at a
+           posture, and *why* (the null space, again);
+        3. see that fault tolerance depends on the **task** (a UR5 is not redundant for the full
+           pose, but has r = 3 for positioning);
+        4. collect **statistics over the joint range**: how often is each joint the worst to lose,
+           how far the arm is from the optimum (4.37);
+        5. look at the worst failure in a **MeshCat** view embedded in the page.
+
+        Reading time about 15 minutes. Every index is the one of notebooks 1 and 2: ρ_S (4.4),
+        (4.34); the worst case and its bound (4.37); the physical locked-joint index
+        w(J_A (H_AA)⁻¹) (SPEC §3) and the free-swinging index (4.19).
+        """
+    ),
+    code(
+        """
+        import math
+        import warnings
+
+        import matplotlib.pyplot as plt
+        import numpy as np
+        import pinocchio as pin
+
+        import ftpin
+        from ftpin import indices as ix
+        from ftpin.viz import FailureScene
+
+        %matplotlib inline
+        np.set_printoptions(precision=4, suppress=True)
+        print("example-robot-data arms known to ftpin:", ", ".join(ftpin.EXAMPLE_ROBOTS))
+        """
+    ),
+    md(
+        """
+        ## 3.1 The Panda and its Jacobian
+
+        `Arm.from_example("panda")` reads the URDF and SRDF of example-robot-data. The arm is the
+        chain from the root to the tool frame (the SRDF end effector, `panda_hand_tcp`); the two
+        finger joints are held at their reference values, so n = 7. The reference posture is
+        the SRDF's `default` group state. For any URDF file use
+        `ftpin.Arm.from_urdf(path, tip="my_tool_frame")`.
+
+        The spatial Jacobian has rows (vx, vy, vz, wx, wy, wz) in world axes with the tool point
+        as origin (Pinocchio `LOCAL_WORLD_ALIGNED`, SPEC §1). Never trust a Jacobian you have not
+        checked: its linear rows must be the derivative of the tool position, which central
+        differences of Pinocchio's forward kinematics give independently.
+        """
+    ),
+    code(
+        """
+        panda = ftpin.Arm.from_example("panda")
+        print(panda, "| tool:", panda.tip, "| reference:", panda.reference_source)
+        print("joints:", panda.joint_names)
+        q0 = np.array(panda.q_ref)
+        J0 = panda.jacobian(q0, "spatial")
+
+        h = 1e-6
+        fd = np.column_stack([
+            (panda.tip_placement(q0 + h * e).translation - panda.tip_placement(q0 - h * e).translation) / (2 * h)
+            for e in np.eye(panda.n)
+        ])
+        print("max |J_linear - finite differences| =", np.abs(J0[:3] - fd).max())
+        """
+    ),
+    md(
+        """
+        ## 3.2 Reading the report
+
+        `ftpin.analyze(arm, q, task=..., failures=f)` evaluates every locked set of size 1..f and
+        every free-swinging set of size 1..f. A 7-joint arm doing a 6-dimensional task has
+        r = 1: any *two* locked joints leave 5 columns for 6 task directions, so every ρ_S with
+        |S| = 2 is 0 (f > r). The interesting column is f = 1.
+        """
+    ),
+    code(
+        """
+        rep = ftpin.analyze(panda, q0, task="spatial", failures=2)
+        print(rep)
+        nhat = ix.null_space(J0)[:, 0]
+        print("unit null vector n^ =", nhat, "  -> rho_i = |n^_i| (4.30)")
+        """
+    ),
+    md(
+        """
+        At the reference posture joints 2, 4 and 6 are **fault-intolerant** when locked: the
+        unit null vector (the direction of self-motion) has zero components there. The arm's
+        only self-motion at this posture turns joints 1, 3, 5, 7, whose axes are coplanar; so
+        each of joints 2, 4, 6 contributes a task direction that no other joint can replace.
+        A rank test of the reduced Jacobian (a different algorithm, SVD) agrees.
+
+        The dynamic columns tell a second story: with **joint 7 free-swinging**, d = 0. No
+        other joint can exert a torque on the last body about the last axis, so the tool's
+        angular acceleration about that axis is fixed by the passive joint, at every posture.
+        A free joint 6 is nearly as bad. `report.failure(...)` picks one scenario:
+        """
+    ),
+    code(
+        """
+        for i in range(panda.n):
+            print(f"{panda.joint_names[i]:13s} rank(J without column) = {np.linalg.matrix_rank(np.delete(J0, i, 1), tol=1e-9)}"
+                  f"   rho = {rep.failure(locked=[panda.joint_names[i]]).relative_manipulability:.4f}")
+        print(rep.failure(free=["panda_joint7"]))
+        """
+    ),
+    md(
+        """
+        The locked-arm model is a second, independent route to the same numbers: `arm.locked`
+        builds the arm with the joint removed by `pinocchio.buildReducedModel`, whose
+        Jacobian and inertia are computed by Pinocchio from scratch. Its Jacobian is J with one
+        column removed, and its CRBA inertia is H_AA, the matrix of the physical locked-joint
+        index w(J_A (H_AA)⁻¹) (SPEC §3).
+        """
+    ),
+    code(
+        """
+        H0 = panda.inertia(q0)
+        lock = panda.locked(["panda_joint5"], q0)
+        J_red, H_red = lock.jacobian(lock.q_ref, "spatial"), lock.inertia(lock.q_ref)
+        keep = [i for i in range(7) if i != 4]
+        print("reduced Jacobian == J without column 5:", np.allclose(J_red, J0[:, keep], atol=1e-12))
+        print("reduced CRBA == H_AA:", np.allclose(H_red, H0[np.ix_(keep, keep)], atol=1e-9))
+        d_red = ix.dynamic_manipulability(J_red, H_red)
+        print("w(J_A H_red^-1) =", d_red, " report:", rep.failure(locked=["panda_joint5"]).dynamic_locked)
+        """
+    ),
+    md(
+        """
+        ## 3.3 Over the joint range: statistics
+
+        One posture proves little; a designer wants to know how the arm behaves over its
+        whole joint range. We draw 20 000 configurations uniformly within the joint limits,
+        compute the Jacobians and inertias in one batched call, and every index in batched
+        numpy (all `ftpin.indices` functions broadcast over leading axes).
+        """
+    ),
+    code(
+        """
+        Q = panda.sample(20_000, seed=0)
+        Js = panda.jacobian(Q, "spatial")                     # (20000, 6, 7)
+        Hs = panda.inertia(Q)                                 # (20000, 7, 7)
+        wc = ix.worst_case(Js, 1)
+        rho = wc.all_values                                   # (20000, 7)
+        ok = ~np.isnan(wc.value)
+        d_free = np.stack([ix.dynamic_free(Js, Hs, i) for i in range(7)], axis=-1)
+        d_lock = np.stack([ix.dynamic_locked(Js, Hs, i) for i in range(7)], axis=-1)
+        worst_counts = np.bincount(wc.joints[ok, 0], minlength=7)
+        print("singular samples:", int((~ok).sum()))
+        print("worst joint to lose, share of samples:", np.round(worst_counts / ok.sum(), 3))
+        print("worst-case rho quantiles (5, 50, 95 %):", np.percentile(wc.value[ok], [5, 50, 95]),
+              " bound 1/sqrt(7) =", wc.bound)
+        """
+    ),
+    code(
+        """
+        labels = [f"j{i + 1}" for i in range(7)]
+        fig, axes = plt.subplots(1, 3, figsize=(16, 4.2))
+        axes[0].boxplot([rho[ok, i] for i in range(7)], showfliers=False)
+        axes[0].set_xticks(range(1, 8), labels)
+        axes[0].axhline(wc.bound, color="tab:red", ls="--", label="optimum 1/sqrt(7) (4.37)")
+        axes[0].set_title("rho_i when joint i locks, over the joint range", fontsize=10)
+        axes[0].legend(fontsize=8)
+        axes[1].bar(labels, worst_counts / ok.sum(), color="tab:orange")
+        axes[1].set_title("how often joint i is the worst one to lose", fontsize=10)
+        axes[2].hist(wc.value[ok], bins=60, color="tab:blue")
+        axes[2].axvline(wc.bound, color="tab:red", ls="--")
+        axes[2].set_yscale("log")
+        axes[2].set_title("worst single-failure rho over the samples", fontsize=10)
+        plt.tight_layout()
+        plt.show()
+
+        fig, ax = plt.subplots(figsize=(8, 3.8))
+        pos = np.arange(7)
+        ax.bar(pos - 0.2, np.median(d_lock, 0), 0.4, label="locked (physical)")
+        ax.bar(pos + 0.2, np.median(d_free, 0) + 1e-3, 0.4, label="free-swinging")
+        ax.set_yscale("log")
+        ax.set_xticks(pos, labels)
+        ax.set_ylabel("median dynamic index")
+        ax.legend()
+        ax.set_title("Panda: locked vs free-swinging single failures (median over the samples)", fontsize=10)
+        plt.show()
+        """
+    ),
+    md(
+        """
+        The Panda is far from optimally fault tolerant: the median of its worst single-failure
+        ρ is a few percent of the bound 1/√7 ≈ 0.378, and joint 4 (the elbow) is the worst one
+        to lose in most of the workspace. The geometry says why: the axes of joints 1–3 nearly
+        meet at the shoulder and those of 5–7 nearly at the wrist, so the elbow is almost the
+        only joint that changes the shoulder–wrist distance; the small link offsets of the
+        Panda are all that keep ρ₄ above zero. A free-swinging failure is much worse than a locked
+        one for the wrist joints, and a free joint 7 is always fatal.
+
+        ## 3.4 A map over two joints
+
+        The seed's Figures 6.3/6.4 are maps over two joints with the others fixed; the same
+        view of the Panda, over joints 4 and 6. Not at the reference posture: there joints 3 and
+        5 are at zero, which keeps joint 2 fault-intolerant whatever joints 4 and 6 do (try it:
+        the map is identically 0). We fix the other joints at a *typical* sampled posture, the
+        one whose worst case is the median of the samples (the white star).
+        """
+    ),
+    code(
+        """
+        g4 = np.linspace(panda.lower[3], panda.upper[3], 81)
+        g6 = np.linspace(panda.lower[5], panda.upper[5], 81)
+        A4, A6 = np.meshgrid(g4, g6, indexing="ij")
+        q_view = Q[np.argsort(wc.value)[len(Q) // 2]]         # a typical posture: median worst case
+        Qg = np.repeat(q_view[None, :], A4.size, axis=0)
+        Qg[:, 3], Qg[:, 5] = A4.ravel(), A6.ravel()
+        wc_grid = ix.worst_case(panda.jacobian(Qg, "spatial"), 1)
+        Z = wc_grid.value.reshape(A4.shape)
+        worst_grid = wc_grid.joints[:, 0].reshape(A4.shape)
+
+        fig, axes = plt.subplots(1, 2, figsize=(13, 4.5))
+        cs = axes[0].contourf(np.degrees(g4), np.degrees(g6), Z.T, levels=20, cmap="viridis")
+        fig.colorbar(cs, ax=axes[0], label="min_i rho_i")
+        cs = axes[1].contourf(np.degrees(g4), np.degrees(g6), worst_grid.T + 1, levels=np.arange(0.5, 8.5), cmap="tab10")
+        fig.colorbar(cs, ax=axes[1], ticks=range(1, 8), label="worst joint")
+        for ax in axes:
+            ax.plot(np.degrees(q_view[3]), np.degrees(q_view[5]), "w*", ms=14)
+            ax.set_xlabel("panda_joint4 [deg]")
+            ax.set_ylabel("panda_joint6 [deg]")
+        axes[0].set_title("Panda: worst single-failure rho (others at q_view)", fontsize=10)
+        axes[1].set_title("which locked joint is the worst", fontsize=10)
+        plt.show()
+        """
+    ),
+    md(
+        """
+        ## 3.5 The task decides: a UR5 positioning a point
+
+        A 6-joint UR5 has r = 0 for the full pose: every locked joint is fatal. Asked only to
+        *position* its tool point (task `position`, m = 3), it has r = 3 and can survive up to
+        three locked joints. Two things to notice in its report:
+
+        * `wrist_3_joint` has ρ = 1: the tool frame `tool0` lies on its axis, so that joint
+          never moved the task point; losing it costs nothing;
+        * the identity (4.36) fixes the sum Σ_{|S| = 2} ρ_S² = C(3, 2) = 3, and the bound for
+          two failures is √(C(3, 2)/C(6, 2)) = 1/√5 ≈ 0.447 (compare notebook 4, where an arm
+          reaching it everywhere is designed).
+        """
+    ),
+    code(
+        """
+        ur5 = ftpin.Arm.from_example("ur5")
+        rep5 = ftpin.analyze(ur5, task="position", failures=3)
+        print(rep5)
+        Q5 = ur5.sample(20_000, seed=1)
+        J5 = ur5.jacobian(Q5, "position")
+        wc5 = {f: ix.worst_case(J5, f) for f in (1, 2, 3)}
+        fig, ax = plt.subplots(figsize=(8, 3.8))
+        for f, w in wc5.items():
+            v = w.value[~np.isnan(w.value)]
+            ax.hist(v, bins=60, histtype="step", lw=2, label=f"f = {f}: bound {w.bound:.3f}")
+        ax.set_yscale("log")
+        ax.set_xlabel("worst-case rho over the samples")
+        ax.legend()
+        ax.set_title("UR5, position task: worst f-joint locked failure", fontsize=10)
+        plt.show()
+        """
+    ),
+    md(
+        """
+        ## 3.6 Look at it: the worst failure in MeshCat
+
+        `ftpin.viz.FailureScene` draws the arm at q from its URDF meshes, marks locked joints
+        (red, with a padlock) and free-swinging ones (amber), overlays the manipulability
+        ellipsoid at the tool before (blue) and after (purple) the failure, and animates the
+        self-motion that is still possible with the tool held still. `worst_failure` picks the
+        set with the smallest ρ; we show it at the typical posture `q_view` of §3.4. The view below is a self-contained static HTML page (no server
+        needed: drag to rotate, scroll to zoom, the animation plays in the viewer's controls);
+        `scene.save_html("panda.html")` writes the same page to a file and `scene.show()` outside
+        Jupyter serves it live on 127.0.0.1.
+        """
+    ),
+    code(
+        """
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore")                   # DAE meshes cannot be recoloured
+            scene = FailureScene.worst_failure(panda, q_view, 1, task="spatial")
+        print(scene.summary.to_text())
+        html = scene.to_html()
+        scene.show(mode="inline")
+        """
+    ),
+    md(
+        """
+        ## Summary
+
+        * A report per posture says which locked or free joint is fatal; the null space says
+          why. At the Panda's reference posture joints 2, 4, 6 cannot be lost; a free joint 7 is
+          fatal everywhere.
+        * The reduced Pinocchio model (`arm.locked`) reproduces the reduced Jacobian and H_AA.
+        * Statistics over the joint range show how far an arm is from the optimum of (4.37);
+          the Panda's median worst case is a few percent of it.
+        * The task matters: a UR5 is redundant (r = 3) for positioning.
+
+        ### Checks
+        """
+    ),
+    code(
+        """
+        # --- the Jacobian is the derivative of the tool position (finite differences)
+        assert np.abs(J0[:3] - fd).max() < 1e-6
+        # --- reference posture: joints 2, 4, 6 fault-intolerant, confirmed by an SVD rank test
+        intolerant = [j for j in panda.joint_names if rep.failure(locked=[j]).fault_intolerant]
+        assert intolerant == ["panda_joint2", "panda_joint4", "panda_joint6"]
+        ranks = [np.linalg.matrix_rank(np.delete(J0, i, 1), tol=1e-9) for i in range(7)]
+        assert ranks == [6, 5, 6, 5, 6, 5, 6]
+        # --- rho = w(J_S) / w(J) by determinants (4.4) on random samples agrees with the projector form
+        k = np.arange(0, len(Q), 997)
+        wJ = np.sqrt(np.linalg.det(Js[k] @ np.swapaxes(Js[k], -1, -2)))
+        for i in range(7):
+            Ji = np.delete(Js[k], i, axis=2)
+            assert np.allclose(np.sqrt(np.abs(np.linalg.det(Ji @ np.swapaxes(Ji, -1, -2)))) / wJ, rho[k, i], atol=1e-6)
+        # --- identity (4.36) and bound (4.37) on every sample
+        assert np.allclose(np.sum(rho[ok] ** 2, axis=-1), 1.0, atol=1e-9)
+        assert math.isclose(wc.bound, 1 / math.sqrt(7)) and np.all(wc.value[ok] <= wc.bound + 1e-12)
+        assert np.all(rep.worst_case[2].relative_manipulability == 0.0) and rep.worst_case[2].bound == 0.0
+        # --- reduced Pinocchio model == J without the column, and H_AA; the physical locked index
+        assert np.allclose(J_red, J0[:, keep], atol=1e-12) and np.allclose(H_red, H0[np.ix_(keep, keep)], atol=1e-9)
+        assert math.isclose(d_red, rep.failure(locked=["panda_joint5"]).dynamic_locked, rel_tol=1e-9)
+        # --- a free last joint is fatal for the spatial task at every sample
+        assert np.all(d_free[:, 6] == 0.0) and np.all(d_lock[ok, 6] > 0.0)
+        # --- UR5, position task: rho = 1 for the joint whose axis holds the tool point; (4.36), (4.37)
+        assert math.isclose(rep5.failure(locked=["wrist_3_joint"]).relative_manipulability, 1.0, rel_tol=1e-9)
+        ok5 = ~np.isnan(wc5[2].value)
+        assert np.allclose(np.sum(wc5[2].all_values[ok5] ** 2, -1), math.comb(3, 2), atol=1e-8)
+        assert math.isclose(wc5[2].bound, 1 / math.sqrt(5)) and math.isclose(wc5[3].bound, math.sqrt(1 / 20))
+        for f in (1, 2, 3):
+            assert np.all(wc5[f].value[ok5] <= wc5[f].bound + 1e-12)
+        # --- the view: self-contained HTML of the worst failure at q_view
+        worst_name = panda.joint_names[int(wc.joints[np.argsort(wc.value)[len(Q) // 2], 0])]
+        assert scene.locked == (worst_name,)
+        assert "<script src=" not in html and len(html) > 10_000
+        print("notebook 3: all checks passed")
+        """
+    ),
+]
+
 NOTEBOOKS: dict[str, list[Cell]] = {
     "01_measures.ipynb": NB01,
     "02_locked_vs_free.ipynb": NB02,
+    "03_any_urdf.ipynb": NB03,
 }
 
 
