@@ -1,0 +1,1190 @@
+"""Batched analysis: every fault-tolerance index of an arm at many configurations at once.
+
+:func:`analyze_batch` (reached through ``ftpin.analyze(arm, Q)`` with ``Q`` of shape
+``(N, n)``) returns a :class:`BatchReport`: the fields of :class:`ftpin.analysis.Report` with a
+leading batch axis, e.g. ``batch.worst_case[2].relative_manipulability`` has shape ``(N,)``.
+
+How it is computed (SPEC §2, §3, §7):
+
+* Jacobians and inertias are filled from Pinocchio in one tight loop into preallocated arrays
+  (``crba`` in the WORLD convention also leaves the joint Jacobians in ``data``, so
+  ``getFrameJacobian`` gives J without a second kinematic pass; checked against
+  ``computeFrameJacobian`` once per arm), in chunks of :data:`DEFAULT_CHUNK` configurations.
+* Every index is then computed batched, with no per-configuration SVD:
+
+  - the extreme singular values from ``eigvalsh`` of the m x m Gram matrix G = J J^T
+    (absolute error about eps * sigma_max^2 in sigma^2, i.e. a relative error of
+    sigma_min of about eps * cond(J)^2 / 2);
+  - w = sqrt(det G) (4.1) from the Cholesky factor of G, prod(diag L);
+  - the null-space projector P_N = I - J^T G^-1 J (SPEC §1) from the same Cholesky factor,
+    polished once by P <- 3 P^2 - 2 P^3 (which squares its error in the row space of J);
+  - rho_S^2 = det(P_N[S, S]) (4.34), in closed form for f = 1 (P_ii) and f = 2
+    (P_ii P_jj - P_ij^2);
+  - the dynamic indices from the Cholesky factor of H: d = w(J) w(N^T H) / det H (4.9),
+    the free-swinging indices d^u_F = d rho_F(J H^-1) with null(J H^-1) = H null(J)
+    (4.19, 4.20), and, where the locked set leaves a square reduced Jacobian,
+    d^l_L = w_L / det(H_AA) with det(H_AA) = det H det((H^-1)_LL) (physical, SPEC §3) and
+    the seed's published w_L det(H_LL) / det H (Jacobi's identity for minors of H^-1);
+    other locked sets use w(J_A X) with X = (H_AA)^-1 from a Schur downdate of H^-1 and the
+    Cholesky factor of the m x m Gram matrix.
+
+* Rows whose Jacobian has condition number above :data:`HARD_CONDITION` (or above
+  ``0.5 / rtol``, whichever is smaller), and rows whose inertia is badly conditioned
+  (> 1e8), are recomputed with the single-configuration functions of :mod:`ftpin.indices`
+  (SVD / Householder QR), so near-singular configurations get exactly the reference numbers
+  and the singularity decision sigma_min <= rtol sigma_max (:data:`ftpin.indices.SINGULAR_RTOL`)
+  is taken from singular values computed by SVD. Elsewhere the batched numbers agree with
+  :mod:`ftpin.indices` to about 1e-10 relative (tested).
+
+Documented differences from the single-configuration functions: a relative manipulability at
+or below ``tol`` (:data:`ftpin.indices.INTOLERANT_TOL`) is 0, and so are the reduced
+manipulability and the locked-joint dynamic indices of that set; a free-swinging dynamic index
+is 0 where rho_F(J H^-1) <= tol. (The single-configuration functions decide those zeros by the
+rank tolerance of the reduced matrix; the two rules differ only for values within ~1e-6 of
+fault intolerance.)
+"""
+
+from __future__ import annotations
+
+import sys
+from collections.abc import Iterable, Iterator, Mapping, Sequence
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+import pinocchio as pin
+from numpy.typing import ArrayLike, NDArray
+
+from ftpin import indices as ix
+from ftpin.analysis.report import FailureResult, Report, WorstCaseResult, jsonable
+from ftpin.arm import Arm
+from ftpin.errors import ConfigurationError, DynamicsUnavailableError, FailureSetError
+from ftpin.tasks import Task
+
+__all__ = [
+    "DEFAULT_CHUNK",
+    "HARD_CONDITION",
+    "BatchFailureResult",
+    "BatchIndices",
+    "BatchReport",
+    "BatchWorstCase",
+    "analyze_batch",
+    "fill_matrices",
+    "iter_analyze",
+    "progress_bar",
+]
+
+FloatArray = NDArray[np.float64]
+
+DEFAULT_CHUNK: int = 4096
+"""Configurations per chunk: the working memory of the batched math is O(chunk n^2)."""
+
+HARD_CONDITION: float = 1e3
+"""Rows with cond(J) above this are recomputed with :mod:`ftpin.indices` (SVD/QR)."""
+
+_H_HARD_CONDITION = 1e8
+_GREY_HI = 1e-4  # rho at or below this (and above the floor) -> reference functions
+_GREY_LO = 1e-7  # round-off floor of sqrt(det P_N[S, S]) from the projector
+_GREY_LO_EXACT = 1e-12  # floor of |n_i| and |(H n)_i| / |H n| (no cancellation)
+
+
+# --------------------------------------------------------------------------- progress
+def progress_bar(
+    total: int, *, desc: str, progress: bool | None = None, unit: str = "config"
+) -> Any:
+    """A tqdm bar on stderr that appears only after 1 s and only on a terminal.
+
+    Args:
+        total: Number of items.
+        desc: Label.
+        progress: ``False`` disables it; ``None`` (default) shows it when stderr is a tty;
+            ``True`` shows it even when stderr is not a tty.
+    """
+    from tqdm import tqdm
+
+    disable = (not sys.stderr.isatty()) if progress is None else not progress
+    return tqdm(
+        total=total,
+        desc=desc,
+        unit=unit,
+        unit_scale=True,
+        delay=1.0,
+        disable=disable,
+        file=sys.stderr,
+        leave=False,
+    )
+
+
+# --------------------------------------------------------------------------- filling
+_FAST_FILL_OK: dict[int, bool] = {}
+
+
+def _fast_fill_ok(arm: Arm) -> bool:
+    """Whether crba(WORLD) + getFrameJacobian reproduces computeFrameJacobian for this arm,
+    with a symmetric inertia matrix (checked at two random configurations, once per model)."""
+    key = id(arm.model)
+    if key not in _FAST_FILL_OK:
+        data = arm.model.createData()
+        ref = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
+        ok = True
+        for seed in (1, 2):
+            q = arm._pin_batch(arm.sample(1, seed=seed))[0]
+            J1 = np.array(pin.computeFrameJacobian(arm.model, data, q, arm.tip_id, ref))
+            H1 = np.array(pin.crba(arm.model, data, q))
+            H2 = np.array(pin.crba(arm.model, data, q, pin.Convention.WORLD))
+            J2 = np.array(pin.getFrameJacobian(arm.model, data, arm.tip_id, ref))
+            scale = 1e-12 * (1.0 + abs(J1).max() + abs(H1).max())
+            ok = ok and bool(
+                np.allclose(J1, J2, rtol=0, atol=scale)
+                and np.allclose(np.triu(H1), np.triu(H2), rtol=0, atol=scale)
+                and np.array_equal(H2, H2.T)
+            )
+        _FAST_FILL_OK[key] = ok
+    return _FAST_FILL_OK[key]
+
+
+def fill_matrices(
+    arm: Arm, Q: ArrayLike, task: str | Sequence[str] | Task = "spatial", *, dynamics: bool = False
+) -> tuple[FloatArray, FloatArray | None]:
+    """Task Jacobians and joint-space inertias of a batch, filled in one loop.
+
+    Same values as :meth:`Arm.jacobian` and :meth:`Arm.inertia` (H symmetrised from its
+    upper triangle), LOCAL_WORLD_ALIGNED at the tool frame.
+
+    Args:
+        arm: The arm.
+        Q: Configurations ``(N, n)`` [rad | m], already checked.
+        task: Task rows.
+        dynamics: Also fill H (requires physical inertia).
+
+    Returns:
+        ``J`` of shape ``(N, m, n)`` and ``H`` of shape ``(N, n, n)`` (or ``None``).
+    """
+    rows = np.asarray(Task.parse(task).indices, dtype=np.intp)
+    A = np.atleast_2d(np.asarray(Q, dtype=float))
+    P = arm._pin_batch(A)
+    N = P.shape[0]
+    model, data = arm.model, arm.model.createData()
+    fid = arm.tip_id
+    ref = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
+    nv = model.nv
+    J6 = np.empty((N, 6, nv))
+    cols = arm.velocity_columns
+    full_cols = cols.size == nv and bool(np.all(cols == np.arange(nv)))
+    if dynamics:
+        arm.require_dynamics()
+        H6 = np.empty((N, nv, nv))
+        crba, gfj = pin.crba, pin.getFrameJacobian
+        if _fast_fill_ok(arm):  # one pass: WORLD crba leaves the joint Jacobians in data
+            world = pin.Convention.WORLD
+            for k in range(N):
+                H6[k] = crba(model, data, P[k], world)
+                J6[k] = gfj(model, data, fid, ref)
+        else:  # pragma: no cover - Pinocchio versions where WORLD crba differs
+            cfj = pin.computeFrameJacobian
+            for k in range(N):
+                J6[k] = cfj(model, data, P[k], fid, ref)
+                H6[k] = crba(model, data, P[k])
+            H6 = np.triu(H6) + np.swapaxes(np.triu(H6, 1), 1, 2)
+        H = H6 if full_cols else H6[:, cols[:, None], cols[None, :]]
+    else:
+        cfj = pin.computeFrameJacobian
+        for k in range(N):
+            J6[k] = cfj(model, data, P[k], fid, ref)
+        H = None
+    if full_cols and rows.size == 6 and bool(np.all(rows == np.arange(6))):
+        return J6, H
+    J = J6[:, rows][:, :, cols] if not full_cols else J6[:, rows]
+    return J, H
+
+
+# --------------------------------------------------------------------------- batched math
+def _forward_solve(L: NDArray[Any], B: NDArray[Any]) -> FloatArray:
+    """L^-1 B for lower-triangular L ``(N, m, m)`` and B ``(N, m, k)`` (forward substitution)."""
+    m = L.shape[-1]
+    X = np.empty(np.broadcast_shapes(L.shape[:-2], B.shape[:-2]) + B.shape[-2:])
+    for i in range(m):
+        acc = B[..., i, :]
+        if i:
+            acc = acc - np.einsum("...k,...kj->...j", L[..., i, :i], X[..., :i, :])
+        X[..., i, :] = acc / L[..., i, i, None]
+    return X
+
+
+def _gram_wedge(M: FloatArray, rtol: float) -> FloatArray:
+    """w(M) = sqrt(det(M M^T)) = prod diag chol(M M^T), ``(N, m, k)`` -> ``(N,)``.
+
+    0 where k < m, where the Cholesky factorisation fails, or where the ratio of the smallest
+    to the largest Cholesky pivot is at most ``rtol`` (numerically rank deficient).
+    """
+    N, m, k = M.shape
+    if k < m or N == 0:
+        return np.zeros(N)
+    G = M @ np.swapaxes(M, 1, 2)
+    out = np.zeros(N)
+    scale = np.trace(G, axis1=1, axis2=2)
+    ok = scale > 0
+    Gs = G[ok] / scale[ok, None, None]
+    try:
+        L = np.linalg.cholesky(Gs)
+        diag = np.diagonal(L, axis1=1, axis2=2)
+        good = np.all(np.isfinite(diag), axis=1)
+    except np.linalg.LinAlgError:
+        diag = np.zeros((Gs.shape[0], m))
+        good = np.zeros(Gs.shape[0], dtype=bool)
+        for t in range(Gs.shape[0]):
+            try:
+                diag[t] = np.diagonal(np.linalg.cholesky(Gs[t]))
+                good[t] = True
+            except np.linalg.LinAlgError:
+                pass
+    with np.errstate(invalid="ignore", divide="ignore"):
+        dmin, dmax = diag.min(axis=1), diag.max(axis=1)
+        good &= dmin > rtol * dmax
+    val = np.where(good, np.prod(diag, axis=1) * scale[ok] ** (m / 2), 0.0)
+    out[ok] = val
+    return out
+
+
+def _sets_array(sets: Iterable[Sequence[int]] | NDArray[np.intp]) -> NDArray[np.intp]:
+    arr = np.asarray([tuple(s) for s in sets], dtype=np.intp)
+    return arr.reshape(len(arr), -1)
+
+
+class BatchIndices:
+    """Batched index math for a stack of Jacobians and (optionally) inertias.
+
+    The intermediate quantities (singular values, projector, Cholesky factor of H, ...) are
+    computed once and shared by every index asked for; see the module docstring for the
+    formulas and their precision.
+
+    Args:
+        J: Jacobians ``(N, m, n)``.
+        H: Inertias ``(N, n, n)``, symmetric positive definite, or ``None``.
+        rtol: Rank tolerance (:data:`ftpin.indices.SINGULAR_RTOL`).
+        tol: Fault-intolerance tolerance (:data:`ftpin.indices.INTOLERANT_TOL`).
+
+    Raises:
+        DynamicsUnavailableError: Some H is not positive definite (names the row).
+    """
+
+    def __init__(
+        self,
+        J: ArrayLike,
+        H: ArrayLike | None = None,
+        *,
+        rtol: float = ix.SINGULAR_RTOL,
+        tol: float = ix.INTOLERANT_TOL,
+    ) -> None:
+        self.J = np.asarray(J, dtype=float)
+        if self.J.ndim != 3:
+            raise ConfigurationError(f"J must have shape (N, m, n); got {self.J.shape}")
+        self.N, self.m, self.n = self.J.shape
+        self.r = self.n - self.m
+        self.rtol = float(rtol)
+        self.tol = float(tol)
+        self.H: FloatArray | None = None if H is None else np.asarray(H, dtype=float)
+        self._kinematics()
+        if self.H is not None:
+            self._dynamics()
+
+    # ------------------------------------------------------------------ kinematics
+    def _kinematics(self) -> None:
+        J, N, m, n = self.J, self.N, self.m, self.n
+        self.hard = np.zeros(N, dtype=bool)
+        self.null_vector: FloatArray | None = None
+        if n < m or N == 0:
+            self.singular = np.ones(N, dtype=bool)
+            self.manipulability = np.zeros(N)
+            self.min_singular_value = np.zeros(N)
+            self.condition_number = np.full(N, np.inf)
+            self.projector = np.full((N, n, n), np.nan)
+            return
+        G = J @ np.swapaxes(J, 1, 2)
+        lam = np.linalg.eigvalsh(G)
+        lmin, lmax = lam[:, 0], lam[:, -1]
+        kappa = min(HARD_CONDITION, 0.5 / self.rtol)
+        with np.errstate(invalid="ignore"):
+            hard = ~(lmin * kappa**2 > lmax) | ~(lmax > 0)
+        any_hard = bool(np.any(hard))
+        if any_hard:
+            G[hard] = np.eye(m)  # placeholder rows, overwritten below
+            lmin = np.where(hard, 1.0, lmin)
+            lmax = np.where(hard, 1.0, lmax)
+        L = np.linalg.cholesky(G)
+        smin = np.sqrt(lmin)
+        self.min_singular_value = smin
+        self.condition_number = np.sqrt(lmax) / smin
+        self.manipulability = np.prod(np.diagonal(L, axis1=1, axis2=2), axis=1)
+        self.singular = np.zeros(N, dtype=bool)
+        if self.r > 0:
+            Z = _forward_solve(L, J)
+            P = np.eye(n) - np.swapaxes(Z, 1, 2) @ Z
+            P2 = P @ P
+            P = 3.0 * P2 - 2.0 * (P2 @ P)  # squares the error in the row space of J
+        else:
+            P = np.zeros((N, n, n))
+        if any_hard:
+            Jh = J[hard]
+            s = np.linalg.svd(Jh, compute_uv=False)
+            sing = s[:, -1] <= self.rtol * s[:, 0]
+            with np.errstate(divide="ignore", invalid="ignore"):
+                self.min_singular_value[hard] = np.where(sing, 0.0, s[:, -1])
+                self.condition_number[hard] = np.where(sing, np.inf, s[:, 0] / s[:, -1])
+            self.manipulability[hard] = np.where(sing, 0.0, np.prod(s, axis=1))
+            self.singular[hard] = sing
+            P[hard] = ix.null_projector(Jh, self.rtol)
+        self.projector = P
+        self.hard = hard
+        if self.r == 1:
+            self.null_vector = self._unit_null_vector(P)
+
+    @staticmethod
+    def _unit_null_vector(P: FloatArray) -> FloatArray:
+        """Unit null vector (r = 1) from the strongest column of P_N = n n^T, ``(N, n)``.
+
+        Its entries n_i = P_ij / sqrt(P_jj) carry no cancellation, so |n_i| is accurate to
+        round-off even where it is 0 (unlike sqrt(P_ii)); ``nan`` where P is.
+        """
+        diag = np.diagonal(P, axis1=1, axis2=2)
+        jstar = np.argmax(np.nan_to_num(diag, nan=-1.0), axis=1)
+        col = np.take_along_axis(P, jstar[:, None, None], axis=2)[:, :, 0]
+        pj = np.take_along_axis(diag, jstar[:, None], axis=1)
+        with np.errstate(invalid="ignore", divide="ignore"):
+            return col / np.sqrt(pj)
+
+    def _raw_relative(self, S: NDArray[np.intp]) -> FloatArray:
+        """rho_S before the fault-intolerance cut, ``(N, len(S))``; ``nan`` on singular rows."""
+        f = S.shape[1]
+        if f == 1 and self.null_vector is not None:
+            raw = np.abs(self.null_vector[:, S[:, 0]])  # (4.30)
+            if np.any(self.hard):  # the reference formula on the reference projector
+                Ph = self.projector[self.hard]
+                with np.errstate(invalid="ignore"):
+                    raw[self.hard] = np.sqrt(np.clip(Ph[:, S[:, 0], S[:, 0]], 0.0, 1.0))
+            return raw
+        if f == 1:
+            r2 = self.projector[:, S[:, 0], S[:, 0]]
+        elif f == 2:
+            i, j = S[:, 0], S[:, 1]
+            P = self.projector
+            r2 = P[:, i, i] * P[:, j, j] - P[:, i, j] ** 2
+        else:
+            r2 = np.linalg.det(self.projector[:, S[:, :, None], S[:, None, :]])
+        with np.errstate(invalid="ignore"):
+            return np.sqrt(np.clip(r2, 0.0, 1.0))
+
+    def _grey(self, raw: FloatArray, f: int) -> NDArray[np.bool_]:
+        """Entries close to fault intolerance, recomputed by the reference functions."""
+        lo = _GREY_LO_EXACT if (f == 1 and self.r == 1) else _GREY_LO
+        with np.errstate(invalid="ignore"):
+            return (raw > lo) & (raw <= _GREY_HI)
+
+    def relative(self, sets: Iterable[Sequence[int]] | NDArray[np.intp]) -> FloatArray:
+        """rho_S (4.4, 4.34) for every set of locked joints, ``(N, len(sets))``.
+
+        0 for |S| > r, ``nan`` on singular rows, 0 where rho_S <= tol.
+        """
+        S = _sets_array(sets)
+        if S.shape[1] == 0:
+            return np.where(self.singular[:, None], np.nan, np.ones((self.N, len(S))))
+        if S.shape[1] > self.r:
+            return np.where(self.singular[:, None], np.nan, np.zeros((self.N, len(S))))
+        rho = self._raw_relative(S)
+        with np.errstate(invalid="ignore"):
+            return np.where(rho <= self.tol, 0.0, rho)
+
+    def reduced(
+        self, sets: Iterable[Sequence[int]] | NDArray[np.intp], rho: FloatArray | None = None
+    ) -> FloatArray:
+        """Reduced manipulability w_S = rho_S w (4.3, 4.4), ``(N, len(sets))``; 0 if singular.
+
+        Entries with rho_S within ~1e-4 of fault intolerance (and rows with ill-conditioned J)
+        come from :func:`ftpin.indices.reduced_manipulability`.
+        """
+        S = _sets_array(sets)
+        if S.shape[1] > self.r:
+            return np.zeros((self.N, len(S)))
+        if rho is None:
+            rho = self.relative(S)
+        out = np.nan_to_num(rho) * self.manipulability[:, None]
+        grey = (
+            self._grey(self._raw_relative(S), S.shape[1])
+            if S.shape[1]
+            else np.zeros(out.shape, dtype=bool)
+        )
+        self._patch(
+            out,
+            S,
+            grey,
+            self.hard,
+            lambda Jh, Hh, s: ix.reduced_manipulability(Jh, s, rtol=self.rtol),
+        )
+        return out
+
+    def _patch(
+        self,
+        out: FloatArray,
+        S: NDArray[np.intp],
+        grey: NDArray[np.bool_],
+        hard: NDArray[np.bool_],
+        fn: Any,
+    ) -> None:
+        """Recompute entries on ``hard`` rows and ``grey`` entries with a reference function."""
+        redo = grey | hard[:, None]
+        if not np.any(redo):
+            return
+        for c, s in enumerate(S):
+            rows = redo[:, c]
+            if np.any(rows):
+                Hh = None if self.H is None else self.H[rows]
+                out[rows, c] = fn(self.J[rows], Hh, tuple(int(j) for j in s))
+
+    # ------------------------------------------------------------------ dynamics
+    def _dynamics(self) -> None:
+        H = self.H
+        if H is None:  # pragma: no cover - called only with H
+            return
+        N, n = self.N, self.n
+        if H.shape != (N, n, n):
+            raise ConfigurationError(f"H must have shape ({N}, {n}, {n}); got {H.shape}")
+        try:
+            Lh = np.linalg.cholesky(H)
+        except np.linalg.LinAlgError:
+            bad = next(k for k in range(N) if not _is_pd(H[k]))
+            raise DynamicsUnavailableError(
+                f"inertia matrix of configuration row {bad} is not positive definite: some "
+                "link has zero or negative mass or a non-physical inertia tensor"
+            ) from None
+        dg = np.diagonal(Lh, axis1=1, axis2=2)
+        self.det_inertia = np.prod(dg, axis=1) ** 2
+        Linv = _forward_solve(Lh, np.broadcast_to(np.eye(n), (N, n, n)))
+        self.inertia_inverse = np.swapaxes(Linv, 1, 2) @ Linv
+        self.hard_dyn = self.hard | ((dg.max(axis=1) / dg.min(axis=1)) ** 2 > _H_HARD_CONDITION)
+        r = self.r
+        ok = ~self.singular
+        # K = H N spans null(J H^-1); d = w(J) w(N^T H) / det H (4.9).
+        if r == 1 and self.null_vector is not None:
+            nv = np.where(ok[:, None], self.null_vector, 0.0)
+            K = np.einsum("nij,nj->ni", H, nv)
+            knorm = np.sqrt(np.einsum("ni,ni->n", K, K))
+            d = self.manipulability * knorm / self.det_inertia
+            with np.errstate(invalid="ignore", divide="ignore"):
+                self._free_unit = K / knorm[:, None]  # unit null vector of J H^-1
+            self._dyn_projector: FloatArray | None = None
+        elif r > 0:
+            d = np.zeros(N)
+            self._dyn_projector = np.full((N, n, n), np.nan)
+            if np.any(ok):
+                _, V = np.linalg.eigh(self.projector[ok])
+                K = H[ok] @ V[:, :, n - r :]
+                KtK = np.swapaxes(K, 1, 2) @ K
+                Lk = np.linalg.cholesky(KtK)
+                wk = np.prod(np.diagonal(Lk, axis1=1, axis2=2), axis=1)
+                Y = _forward_solve(Lk, np.swapaxes(K, 1, 2))  # Lk^-1 K^T
+                self._dyn_projector[ok] = np.swapaxes(Y, 1, 2) @ Y
+                d[ok] = self.manipulability[ok] * wk / self.det_inertia[ok]
+        else:
+            d = self.manipulability / self.det_inertia
+            self._dyn_projector = np.zeros((N, n, n))
+        d = np.where(ok, d, 0.0)
+        if np.any(self.hard_dyn):
+            h = self.hard_dyn
+            d[h] = ix.dynamic_manipulability(self.J[h], H[h], self.rtol)
+        self.dynamic_manipulability = d
+
+    def _require_h(self) -> FloatArray:
+        if self.H is None:
+            raise DynamicsUnavailableError("dynamic indices need the inertia matrices H")
+        return self.H
+
+    def dynamic_free(self, sets: Iterable[Sequence[int]] | NDArray[np.intp]) -> FloatArray:
+        """Free-swinging index d^u_F = w((J H^-1)[:, A]) (4.19), ``(N, len(sets))``.
+
+        Computed as d rho_F(J H^-1) from null(J H^-1) = H null(J) (4.20); 0 where that
+        relative index is <= tol, for |F| > r and on singular rows. Entries within ~1e-4 of
+        0 come from :func:`ftpin.indices.dynamic_free`.
+        """
+        self._require_h()
+        S = _sets_array(sets)
+        f = S.shape[1]
+        out = np.zeros((self.N, len(S)))
+        grey = np.zeros(out.shape, dtype=bool)
+        if 0 < f <= self.r:
+            if f == 1 and self._dyn_projector is None:
+                raw = np.abs(self._free_unit[:, S[:, 0]])
+            else:
+                P = self._dyn_projector
+                if P is None:  # r == 1, f == 1 handled above; f > r excluded
+                    raise AssertionError("internal: no projector")  # pragma: no cover
+                if f == 1:
+                    r2 = P[:, S[:, 0], S[:, 0]]
+                elif f == 2:
+                    i, j = S[:, 0], S[:, 1]
+                    r2 = P[:, i, i] * P[:, j, j] - P[:, i, j] ** 2
+                else:
+                    r2 = np.linalg.det(P[:, S[:, :, None], S[:, None, :]])
+                with np.errstate(invalid="ignore"):
+                    raw = np.sqrt(np.clip(r2, 0.0, 1.0))
+            raw = np.nan_to_num(raw)
+            with np.errstate(invalid="ignore"):
+                out = np.where(raw <= self.tol, 0.0, raw) * self.dynamic_manipulability[:, None]
+            grey = self._grey(raw, f) & ~self.singular[:, None]
+        elif f == 0:
+            out = np.repeat(self.dynamic_manipulability[:, None], len(S), axis=1)
+        out[self.singular] = 0.0
+        self._patch(
+            out,
+            S,
+            grey,
+            self.hard_dyn,
+            lambda Jh, Hh, s: ix.dynamic_free(Jh, Hh, s, rtol=self.rtol),
+        )
+        return out
+
+    def dynamic_locked(
+        self,
+        sets: Iterable[Sequence[int]] | NDArray[np.intp],
+        *,
+        published: bool = False,
+        rho: FloatArray | None = None,
+    ) -> FloatArray:
+        """Locked-joint dynamic index per set, ``(N, len(sets))``.
+
+        Physical (default): d^l_L = w(J_A (H_AA)^-1) (SPEC §3 erratum); ``published=True``:
+        the seed's w(J_A (H^-1)_AA) (4.10). 0 where rho_L <= tol and on singular rows;
+        entries within ~1e-4 of fault intolerance come from :mod:`ftpin.indices`.
+        """
+        H = self._require_h()
+        S = _sets_array(sets)
+        N, n, m = self.N, self.n, self.m
+        out = np.zeros((N, len(S)))
+        f = S.shape[1]
+        grey = np.zeros(out.shape, dtype=bool)
+        if f > 0 and n - f >= m:
+            if rho is None:
+                rho = self.relative(S)
+            wS = np.nan_to_num(rho) * self.manipulability[:, None]
+            grey = self._grey(self._raw_relative(S), f) & ~self.singular[:, None]
+            Hinv = self.inertia_inverse
+            for c, s in enumerate(S):
+                s_l = [int(j) for j in s]
+                if n - f == m:  # square reduced Jacobian: Jacobi's identity for minors
+                    if published:
+                        out[:, c] = wS[:, c] * _det_small(H[:, s_l][:, :, s_l]) / self.det_inertia
+                    else:
+                        out[:, c] = wS[:, c] / (
+                            self.det_inertia * _det_small(Hinv[:, s_l][:, :, s_l])
+                        )
+                else:
+                    A = [j for j in range(n) if j not in s_l]
+                    X = Hinv[:, A][:, :, A]
+                    if not published:  # (H_AA)^-1 by a Schur downdate of H^-1
+                        X = X - Hinv[:, A][:, :, s_l] @ np.linalg.solve(
+                            Hinv[:, s_l][:, :, s_l], Hinv[:, s_l][:, :, A]
+                        )
+                    val = _gram_wedge(self.J[:, :, A] @ X, self.rtol)
+                    out[:, c] = np.where(wS[:, c] > 0, val, 0.0)
+        elif f == 0:
+            out[:] = self.dynamic_manipulability[:, None]
+        out[self.singular] = 0.0
+        fn = ix.dynamic_locked_published if published else ix.dynamic_locked
+        self._patch(out, S, grey, self.hard_dyn, lambda Jh, Hh, s: fn(Jh, Hh, s, rtol=self.rtol))
+        return out
+
+    def dynamic_mixed(
+        self, locked: Sequence[int], free: Sequence[int], *, published: bool = False
+    ) -> FloatArray:
+        """Mixed failure, physical w(J_R (H_RR)^-1 [:, A]) or published (4.23), ``(N,)``.
+
+        Computed with :mod:`ftpin.indices` (batched over the rows).
+        """
+        H = self._require_h()
+        fn = ix.dynamic_mixed_published if published else ix.dynamic_mixed
+        out = np.asarray(fn(self.J, H, list(locked), list(free), rtol=self.rtol), dtype=float)
+        return np.where(self.singular, 0.0, out)
+
+    def relative_dynamic(self, values: FloatArray) -> FloatArray:
+        """values / d, ``nan`` where d = 0 (SPEC §3); ``values`` is ``(N,)`` or ``(N, k)``."""
+        d = self.dynamic_manipulability
+        dd = d if values.ndim == 1 else d[:, None]
+        with np.errstate(divide="ignore", invalid="ignore"):
+            return np.where(dd > 0, values / np.where(dd > 0, dd, 1.0), np.nan)
+
+
+def _det_small(A: FloatArray) -> FloatArray:
+    k = A.shape[-1]
+    if k == 1:
+        return A[:, 0, 0]
+    if k == 2:
+        return A[:, 0, 0] * A[:, 1, 1] - A[:, 0, 1] * A[:, 1, 0]
+    return np.linalg.det(A)
+
+
+def _is_pd(A: FloatArray) -> bool:
+    try:
+        np.linalg.cholesky(A)
+    except np.linalg.LinAlgError:
+        return False
+    return bool(np.all(np.isfinite(A)))
+
+
+# --------------------------------------------------------------------------- report types
+@dataclass(frozen=True)
+class BatchFailureResult:
+    """Indices of one failure scenario at every configuration of a batch.
+
+    The fields of :class:`ftpin.analysis.FailureResult` with a leading batch axis: each
+    numeric field is an ``(N,)`` array, or ``None`` where it does not apply to the scenario.
+    ``fault_intolerant`` is False on singular rows (see :attr:`BatchReport.singular`).
+    """
+
+    locked: tuple[str, ...]
+    free: tuple[str, ...] = ()
+    reduced_manipulability: FloatArray | None = None
+    relative_manipulability: FloatArray | None = None
+    fault_intolerant: NDArray[np.bool_] | None = None
+    dynamic_locked: FloatArray | None = None
+    dynamic_locked_published: FloatArray | None = None
+    dynamic_free: FloatArray | None = None
+    dynamic_mixed: FloatArray | None = None
+    dynamic_mixed_published: FloatArray | None = None
+    relative_dynamic: FloatArray | None = None
+
+    _FIELDS = (
+        "reduced_manipulability",
+        "relative_manipulability",
+        "fault_intolerant",
+        "dynamic_locked",
+        "dynamic_locked_published",
+        "dynamic_free",
+        "dynamic_mixed",
+        "dynamic_mixed_published",
+        "relative_dynamic",
+    )
+
+    def row(self, k: int, singular: bool = False) -> FailureResult:
+        """The :class:`FailureResult` of configuration ``k``."""
+        kw: dict[str, Any] = {}
+        for name in self._FIELDS:
+            v = getattr(self, name)
+            if v is None:
+                kw[name] = None
+            elif name == "fault_intolerant":
+                kw[name] = None if singular else bool(v[k])
+            else:
+                kw[name] = float(v[k])
+        return FailureResult(locked=self.locked, free=self.free, **kw)
+
+    def to_dict(self) -> dict[str, Any]:
+        """JSON-ready dict of the fields that apply (arrays become lists)."""
+        out: dict[str, Any] = {"locked": list(self.locked), "free": list(self.free)}
+        for name in self._FIELDS:
+            v = getattr(self, name)
+            if v is not None:
+                out[name] = jsonable(v)
+        return out
+
+
+@dataclass(frozen=True)
+class BatchWorstCase:
+    """Worst f-joint locked failure at every configuration.
+
+    Attributes:
+        f: Number of failed joints.
+        relative_manipulability: min over all C(n, f) sets of rho_S, ``(N,)`` (``nan`` where
+            J is singular).
+        joint_indices: Columns of the set attaining it, ``(N, f)`` (first in lexicographic
+            order on ties; ``-1`` where J is singular).
+        bound: sqrt(C(r, f) / C(n, f)) (4.37).
+        joint_names: The arm's joints, to name :attr:`joint_indices`.
+        all_values: rho_S for every set, ``(N, C(n, f))``, ordered as :attr:`sets`.
+        sets: The sets, ``(C(n, f), f)``.
+    """
+
+    f: int
+    relative_manipulability: FloatArray
+    joint_indices: NDArray[np.intp]
+    bound: float
+    joint_names: tuple[str, ...]
+    all_values: FloatArray
+    sets: NDArray[np.intp]
+
+    def joints(self, k: int) -> tuple[str, ...]:
+        """Names of the worst set at configuration ``k`` (empty where J is singular)."""
+        idx = self.joint_indices[k]
+        return () if np.any(idx < 0) else tuple(self.joint_names[int(i)] for i in idx)
+
+    def row(self, k: int) -> WorstCaseResult:
+        """The :class:`WorstCaseResult` of configuration ``k``."""
+        v = float(self.relative_manipulability[k])
+        att: tuple[tuple[str, ...], ...] = ()
+        if not np.isnan(v):
+            hit = np.nonzero(self.all_values[k] <= v + 1e-9)[0]
+            att = tuple(tuple(self.joint_names[int(j)] for j in self.sets[c]) for c in hit)
+        return WorstCaseResult(
+            f=self.f,
+            joints=self.joints(k),
+            relative_manipulability=v,
+            bound=self.bound,
+            attaining=att,
+        )
+
+    def to_dict(self) -> dict[str, Any]:
+        """JSON-ready dict (per-configuration lists)."""
+        return {
+            "joint_indices": jsonable(self.joint_indices),
+            "relative_manipulability": jsonable(self.relative_manipulability),
+            "bound": jsonable(self.bound),
+        }
+
+
+@dataclass(frozen=True)
+class BatchReport:
+    """Fault-tolerance indices of an arm at N configurations (see :class:`Report`).
+
+    Every per-configuration field of :class:`Report` is here with a leading axis of length N;
+    ``batch[k]`` is the :class:`Report` of configuration ``k`` and :meth:`statistics` the
+    sample statistics (:mod:`ftpin.analysis.stats`).
+
+    Attributes:
+        robot, tip, task, task_rows, joints, m, n: As in :class:`Report`.
+        q: Configurations ``(N, n)`` [rad | m].
+        jacobian: ``(N, m, n)``.
+        inertia: ``(N, n, n)`` or ``None``.
+        manipulability, min_singular_value, condition_number: ``(N,)``.
+        dynamic_manipulability: ``(N,)`` or ``None``.
+        singular: ``(N,)`` bool.
+        failures: Every locked set of size 1..f, then every free set of size 1..f (with
+            dynamics), as in :class:`Report`, each a :class:`BatchFailureResult`.
+        worst_case: :class:`BatchWorstCase` keyed by f.
+        scenario: The named scenario, if any.
+        dynamics_unavailable: Why dynamic indices are missing, or ``None``.
+        tolerances: The tolerances used.
+    """
+
+    robot: str
+    tip: str
+    task: str
+    task_rows: tuple[str, ...]
+    joints: tuple[str, ...]
+    q: FloatArray
+    m: int
+    n: int
+    jacobian: FloatArray
+    inertia: FloatArray | None
+    manipulability: FloatArray
+    min_singular_value: FloatArray
+    condition_number: FloatArray
+    dynamic_manipulability: FloatArray | None
+    singular: NDArray[np.bool_]
+    failures: tuple[BatchFailureResult, ...]
+    worst_case: Mapping[int, BatchWorstCase]
+    scenario: BatchFailureResult | None = None
+    dynamics_unavailable: str | None = None
+    tolerances: Mapping[str, float] = field(default_factory=dict)
+
+    def __len__(self) -> int:
+        return int(self.q.shape[0])
+
+    @property
+    def redundancy(self) -> int:
+        """r = n - m."""
+        return self.n - self.m
+
+    def failure(self, locked: Sequence[str] = (), free: Sequence[str] = ()) -> BatchFailureResult:
+        """The result for a scenario among :attr:`failures` (order-insensitive).
+
+        Raises:
+            KeyError: Scenario not analysed.
+        """
+        key = (frozenset(locked), frozenset(free))
+        for fr in (*self.failures, *((self.scenario,) if self.scenario else ())):
+            if (frozenset(fr.locked), frozenset(fr.free)) == key:
+                return fr
+        raise KeyError(f"scenario locked={list(locked)} free={list(free)} was not analysed")
+
+    def __getitem__(self, k: int) -> Report:
+        """The single-configuration :class:`Report` of row ``k``."""
+        N = len(self)
+        if isinstance(k, bool) or not isinstance(k, (int, np.integer)) or not -N <= k < N:
+            raise IndexError(f"configuration index {k!r} out of range for a batch of {N}")
+        k = int(k) % N
+        sing = bool(self.singular[k])
+        return Report(
+            robot=self.robot,
+            tip=self.tip,
+            task=self.task,
+            task_rows=self.task_rows,
+            joints=self.joints,
+            q=self.q[k].copy(),
+            m=self.m,
+            n=self.n,
+            jacobian=self.jacobian[k].copy(),
+            inertia=None if self.inertia is None else self.inertia[k].copy(),
+            manipulability=float(self.manipulability[k]),
+            min_singular_value=float(self.min_singular_value[k]),
+            condition_number=float(self.condition_number[k]),
+            dynamic_manipulability=None
+            if self.dynamic_manipulability is None
+            else float(self.dynamic_manipulability[k]),
+            singular=sing,
+            failures=tuple(fr.row(k, sing) for fr in self.failures),
+            worst_case={f: wc.row(k) for f, wc in self.worst_case.items()},
+            scenario=None if self.scenario is None else self.scenario.row(k, sing),
+            dynamics_unavailable=self.dynamics_unavailable,
+            tolerances=self.tolerances,
+        )
+
+    def statistics(self) -> Any:
+        """Sample statistics of this batch (:func:`ftpin.analysis.stats.batch_statistics`)."""
+        from ftpin.analysis.stats import batch_statistics
+
+        return batch_statistics(self)
+
+    def to_dict(self) -> dict[str, Any]:
+        """JSON-ready dict with the keys of :meth:`Report.to_dict`, values per configuration."""
+        return {
+            "robot": self.robot,
+            "tip": self.tip,
+            "task": self.task,
+            "task_rows": list(self.task_rows),
+            "joints": list(self.joints),
+            "count": len(self),
+            "q": jsonable(self.q),
+            "m": self.m,
+            "n": self.n,
+            "manipulability": jsonable(self.manipulability),
+            "min_singular_value": jsonable(self.min_singular_value),
+            "condition_number": jsonable(self.condition_number),
+            "dynamic_manipulability": jsonable(self.dynamic_manipulability),
+            "singular": jsonable(self.singular),
+            "failures": [fr.to_dict() for fr in self.failures],
+            "worst_case": {str(f): wc.to_dict() for f, wc in self.worst_case.items()},
+            "scenario": self.scenario.to_dict() if self.scenario is not None else None,
+            "dynamics_unavailable": self.dynamics_unavailable,
+            "tolerances": dict(self.tolerances),
+        }
+
+    def summary(self) -> str:
+        """A readable summary: the sample statistics table."""
+        return str(self.statistics().to_text())
+
+    def to_text(self) -> str:
+        """Same as :meth:`summary`."""
+        return self.summary()
+
+    def __str__(self) -> str:
+        return self.summary()
+
+
+# --------------------------------------------------------------------------- driver
+Blocks = dict[str, np.ndarray]
+
+
+def _chunk_blocks(
+    arm: Arm,
+    Q: FloatArray,
+    t: Task,
+    f: int,
+    L: tuple[int, ...],
+    F: tuple[int, ...],
+    dynamics: bool,
+    rtol: float,
+    tol: float,
+) -> Blocks:
+    """Every index of one chunk, as arrays with a leading chunk axis."""
+    J, H = fill_matrices(arm, Q, t, dynamics=dynamics)
+    bi = BatchIndices(J, H, rtol=rtol, tol=tol)
+    n = arm.n
+    out: Blocks = {
+        "q": Q,
+        "J": J,
+        "w": bi.manipulability,
+        "smin": bi.min_singular_value,
+        "cond": bi.condition_number,
+        "singular": bi.singular,
+    }
+    if dynamics and H is not None:
+        out["H"] = H
+        out["d"] = bi.dynamic_manipulability
+    for k in range(1, f + 1):
+        sets = ix.failure_sets(n, k)
+        rho = bi.relative(sets)
+        out[f"rho{k}"] = rho
+        out[f"red{k}"] = bi.reduced(sets, rho)
+        if dynamics:
+            dl = bi.dynamic_locked(sets, rho=rho)
+            out[f"dl{k}"] = dl
+            out[f"dp{k}"] = bi.dynamic_locked(sets, published=True, rho=rho)
+            out[f"rdl{k}"] = bi.relative_dynamic(dl)
+            du = bi.dynamic_free(sets)
+            out[f"du{k}"] = du
+            out[f"rdu{k}"] = bi.relative_dynamic(du)
+        arg = np.argmin(np.where(np.isnan(rho), np.inf, rho), axis=1)
+        out[f"worst{k}"] = np.take_along_axis(rho, arg[:, None], axis=1)[:, 0]
+        out[f"wj{k}"] = np.where(bi.singular[:, None], -1, sets[arg])
+    if L or F:
+        Ls, Fs = sorted(L), sorted(F)
+        if not F:
+            rho = bi.relative([Ls])
+            out["sc_rho"] = rho[:, 0]
+            out["sc_red"] = bi.reduced([Ls], rho)[:, 0]
+            if dynamics:
+                out["sc_dl"] = bi.dynamic_locked([Ls], rho=rho)[:, 0]
+                out["sc_dp"] = bi.dynamic_locked([Ls], published=True, rho=rho)[:, 0]
+                out["sc_rd"] = bi.relative_dynamic(out["sc_dl"])
+        elif dynamics and not L:
+            out["sc_du"] = bi.dynamic_free([Fs])[:, 0]
+            out["sc_rd"] = bi.relative_dynamic(out["sc_du"])
+        elif dynamics:
+            out["sc_dm"] = bi.dynamic_mixed(Ls, Fs)
+            out["sc_dmp"] = bi.dynamic_mixed(Ls, Fs, published=True)
+            out["sc_rd"] = bi.relative_dynamic(out["sc_dm"])
+    return out
+
+
+def _build_report(
+    arm: Arm,
+    t: Task,
+    f: int,
+    L: tuple[int, ...],
+    F: tuple[int, ...],
+    dynamics: bool,
+    b: Blocks,
+    rtol: float,
+    tol: float,
+) -> BatchReport:
+    names = arm.joint_names
+    n, m = arm.n, t.m
+    sing = b["singular"]
+    failures: list[BatchFailureResult] = []
+    worst: dict[int, BatchWorstCase] = {}
+    for k in range(1, f + 1):
+        sets = ix.failure_sets(n, k)
+        rho = b[f"rho{k}"]
+        fi = (rho == 0.0) & ~sing[:, None]
+        for c, S in enumerate(sets):
+            failures.append(
+                BatchFailureResult(
+                    locked=tuple(names[int(i)] for i in S),
+                    reduced_manipulability=b[f"red{k}"][:, c],
+                    relative_manipulability=rho[:, c],
+                    fault_intolerant=fi[:, c],
+                    dynamic_locked=b[f"dl{k}"][:, c] if dynamics else None,
+                    dynamic_locked_published=b[f"dp{k}"][:, c] if dynamics else None,
+                    relative_dynamic=b[f"rdl{k}"][:, c] if dynamics else None,
+                )
+            )
+        if dynamics:
+            du = b[f"du{k}"]
+            fu = (du == 0.0) & ~sing[:, None]
+            for c, S in enumerate(sets):
+                failures.append(
+                    BatchFailureResult(
+                        locked=(),
+                        free=tuple(names[int(i)] for i in S),
+                        dynamic_free=du[:, c],
+                        fault_intolerant=fu[:, c],
+                        relative_dynamic=b[f"rdu{k}"][:, c],
+                    )
+                )
+        worst[k] = BatchWorstCase(
+            f=k,
+            relative_manipulability=b[f"worst{k}"],
+            joint_indices=b[f"wj{k}"],
+            bound=ix.worst_case_bound(n, m, k),
+            joint_names=names,
+            all_values=rho,
+            sets=sets,
+        )
+    scenario = None
+    if L or F:
+        Ln = tuple(names[i] for i in L)
+        Fn = tuple(names[i] for i in F)
+        if "sc_rho" in b:
+            scenario = BatchFailureResult(
+                locked=Ln,
+                reduced_manipulability=b["sc_red"],
+                relative_manipulability=b["sc_rho"],
+                fault_intolerant=(b["sc_rho"] == 0.0) & ~sing,
+                dynamic_locked=b.get("sc_dl"),
+                dynamic_locked_published=b.get("sc_dp"),
+                relative_dynamic=b.get("sc_rd"),
+            )
+        elif "sc_du" in b:
+            scenario = BatchFailureResult(
+                locked=(),
+                free=Fn,
+                dynamic_free=b["sc_du"],
+                fault_intolerant=(b["sc_du"] == 0.0) & ~sing,
+                relative_dynamic=b["sc_rd"],
+            )
+        elif "sc_dm" in b:
+            scenario = BatchFailureResult(
+                locked=Ln,
+                free=Fn,
+                dynamic_mixed=b["sc_dm"],
+                dynamic_mixed_published=b["sc_dmp"],
+                fault_intolerant=(b["sc_dm"] == 0.0) & ~sing,
+                relative_dynamic=b["sc_rd"],
+            )
+        else:
+            scenario = BatchFailureResult(locked=Ln, free=Fn)
+    return BatchReport(
+        robot=arm.name,
+        tip=arm.tip,
+        task=t.name,
+        task_rows=t.rows,
+        joints=names,
+        q=b["q"],
+        m=m,
+        n=n,
+        jacobian=b["J"],
+        inertia=b.get("H"),
+        manipulability=b["w"],
+        min_singular_value=b["smin"],
+        condition_number=b["cond"],
+        dynamic_manipulability=b.get("d"),
+        singular=sing,
+        failures=tuple(failures),
+        worst_case=worst,
+        scenario=scenario,
+        dynamics_unavailable=None if dynamics else (arm.dynamics_problem or "not requested"),
+        tolerances={"singular_rtol": rtol, "intolerant_tol": tol},
+    )
+
+
+def _prepare(
+    arm: Arm,
+    Q: ArrayLike,
+    task: str | Sequence[str] | Task,
+    failures: int | None,
+    locked: Iterable[str | int],
+    free: Iterable[str | int],
+    dynamics: bool | None,
+) -> tuple[FloatArray, Task, int, tuple[int, ...], tuple[int, ...], bool]:
+    from ftpin.analysis.analyze import _check_failures, default_failures
+
+    t = Task.parse(task)
+    A = arm.check_configuration(Q)
+    if A.ndim != 2:
+        raise ConfigurationError(f"a batch of configurations has shape (N, {arm.n}); got {A.shape}")
+    if A.shape[0] == 0:
+        raise ConfigurationError(
+            "the batch of configurations is empty (N = 0); give N >= 1 "
+            f"rows of {arm.n} joint values"
+        )
+    f = default_failures(arm.n, t.m) if failures is None else _check_failures(failures, arm.n)
+    L = arm.joint_indices(locked)
+    F = arm.joint_indices(free)
+    both = sorted(set(L) & set(F))
+    if both:
+        raise FailureSetError(
+            f"joint(s) {', '.join(arm.joint_names[i] for i in both)} cannot be both locked and free"
+        )
+    if (L or F) and len(L) + len(F) >= arm.n:
+        raise FailureSetError(f"the scenario fails all {arm.n} joints; at least one must work")
+    if dynamics is None:
+        dynamics = arm.has_dynamics
+    elif dynamics:
+        arm.require_dynamics()
+    return A, t, f, L, F, bool(dynamics)
+
+
+def _check_chunk(chunk: int) -> int:
+    if isinstance(chunk, bool) or not isinstance(chunk, (int, np.integer)) or chunk < 1:
+        raise ConfigurationError(f"chunk must be a positive integer; got {chunk!r}")
+    return int(chunk)
+
+
+def iter_analyze(
+    arm: Arm,
+    Q: ArrayLike,
+    *,
+    task: str | Sequence[str] | Task = "spatial",
+    failures: int | None = None,
+    locked: Iterable[str | int] = (),
+    free: Iterable[str | int] = (),
+    dynamics: bool | None = None,
+    rtol: float = ix.SINGULAR_RTOL,
+    tol: float = ix.INTOLERANT_TOL,
+    chunk: int = DEFAULT_CHUNK,
+    progress: bool | None = None,
+) -> Iterator[BatchReport]:
+    """Analyse a batch chunk by chunk, yielding one :class:`BatchReport` per chunk.
+
+    Memory stays O(chunk) whatever N is (:func:`ftpin.analysis.stats.sample_statistics`
+    uses it for 10^6 configurations). Arguments as :func:`analyze_batch`.
+    """
+    A, t, f, L, F, dyn = _prepare(arm, Q, task, failures, locked, free, dynamics)
+    step = _check_chunk(chunk)
+    N = A.shape[0]
+    with progress_bar(N, desc=f"analyze {arm.name}", progress=progress) as bar:
+        for start in range(0, N, step):
+            part = A[start : start + step]
+            yield _build_report(
+                arm,
+                t,
+                f,
+                L,
+                F,
+                dyn,
+                _chunk_blocks(arm, part, t, f, L, F, dyn, rtol, tol),
+                rtol,
+                tol,
+            )
+            bar.update(part.shape[0])
+
+
+def analyze_batch(
+    arm: Arm,
+    Q: ArrayLike,
+    *,
+    task: str | Sequence[str] | Task = "spatial",
+    failures: int | None = None,
+    locked: Iterable[str | int] = (),
+    free: Iterable[str | int] = (),
+    dynamics: bool | None = None,
+    rtol: float = ix.SINGULAR_RTOL,
+    tol: float = ix.INTOLERANT_TOL,
+    chunk: int = DEFAULT_CHUNK,
+    progress: bool | None = None,
+) -> BatchReport:
+    """Analyse ``arm`` at every configuration of ``Q`` (what ``ftpin.analyze`` does for 2-D q).
+
+    Args:
+        arm: The arm.
+        Q: Configurations ``(N, n)`` [rad | m], N >= 1.
+        task, failures, locked, free, dynamics, rtol, tol: As :func:`ftpin.analyze`.
+        chunk: Configurations per chunk (working memory of the math).
+        progress: Progress bar: ``None`` on a terminal after 1 s, ``False`` never.
+
+    Returns:
+        A :class:`BatchReport` (all N rows are kept; for very large N iterate with
+        :func:`iter_analyze` or summarise with :func:`ftpin.analysis.stats.sample_statistics`).
+
+    Raises:
+        ConfigurationError: Q not ``(N, n)``, N = 0, or a row with NaN/inf (names the row).
+        FailureSetError, UnknownJointError, TaskError, DynamicsUnavailableError: As
+            :func:`ftpin.analyze`.
+    """
+    A, t, f, L, F, dyn = _prepare(arm, Q, task, failures, locked, free, dynamics)
+    step = _check_chunk(chunk)
+    N = A.shape[0]
+    acc: Blocks | None = None
+    with progress_bar(N, desc=f"analyze {arm.name}", progress=progress) as bar:
+        for start in range(0, N, step):
+            part = A[start : start + step]
+            blocks = _chunk_blocks(arm, part, t, f, L, F, dyn, rtol, tol)
+            if step >= N:
+                acc = blocks
+            else:
+                if acc is None:
+                    acc = {k: np.empty((N, *v.shape[1:]), dtype=v.dtype) for k, v in blocks.items()}
+                for k, v in blocks.items():
+                    acc[k][start : start + part.shape[0]] = v
+            bar.update(part.shape[0])
+    if acc is None:  # pragma: no cover - N >= 1 is checked
+        raise ConfigurationError("empty batch")
+    return _build_report(arm, t, f, L, F, dyn, acc, rtol, tol)

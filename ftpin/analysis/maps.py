@@ -1,0 +1,493 @@
+"""Configuration-space maps: any index over a grid of two joints, the others held fixed.
+
+:func:`configuration_map` evaluates an index (see :data:`MAP_INDICES`) on a grid over two arm
+joints of any index, with every other joint at a fixed configuration (default: the arm's
+reference). The result, a :class:`ConfigurationMap`, saves the raw grid as ``.npz`` and plots
+it as a contour plot or a 3-D mesh (PNG/SVG, matplotlib Agg). The seed's Figures 6.3, 6.4,
+6.6-6.13 are such maps of its planar 3R over (theta2, theta3).
+
+Index names (``J`` is an arm joint name, or several joined by ``+``; ``f`` defaults to 1):
+
+===================================== ===========================================================
+``manipulability``                     w = sqrt(det J J^T) (4.1)
+``min_singular_value``                 sigma_min of J (0 where singular)
+``condition_number``                   sigma_max / sigma_min (6.7) (inf where singular)
+``dynamic_manipulability``             d = w(J H^-1) (4.8)
+``min_relative[:f]``                   min over f-joint locked sets of rho_S (4.4); alias
+                                       ``worst_relative[:f]``; undefined (nan) where singular
+``min_reduced[:f]``                    min over f-joint locked sets of w_S (4.3) (Figure 6.3)
+``relative:J`` / ``reduced:J``         rho_S / w_S of the locked set J
+``dynamic_locked:J``                   w(J_A (H_AA)^-1), physical (SPEC §3)
+``dynamic_locked_published:J``         the seed's w(J_A (H^-1)_AA) (4.10), (6.20) (Figure 6.8)
+``dynamic_free:J``                     w((J H^-1)[:, A]) (4.19), (6.19) (Figure 6.6)
+``relative_dynamic_locked:J``          dynamic_locked / d (also ``_published``, ``_free``)
+``min_dynamic_locked[:f]``             min over f-joint sets of dynamic_locked (also ``_free``)
+===================================== ===========================================================
+"""
+
+from __future__ import annotations
+
+import io
+import math
+import os
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+from ftpin import indices as ix
+from ftpin.analysis.batch import DEFAULT_CHUNK, BatchIndices, fill_matrices, progress_bar
+from ftpin.arm import Arm
+from ftpin.errors import ConfigurationError, FtpinError, UnknownJointError
+from ftpin.io.files import check_writable, write_bytes_atomic
+from ftpin.tasks import Task
+
+__all__ = [
+    "MAP_INDICES",
+    "MAX_GRID_POINTS",
+    "ConfigurationMap",
+    "MapIndex",
+    "configuration_map",
+    "parse_map_index",
+]
+
+FloatArray = NDArray[np.float64]
+
+MAP_INDICES: tuple[str, ...] = (
+    "manipulability",
+    "min_singular_value",
+    "condition_number",
+    "dynamic_manipulability",
+    "min_relative[:f]",
+    "worst_relative[:f]",
+    "min_reduced[:f]",
+    "relative:JOINT[+JOINT...]",
+    "reduced:JOINT[+JOINT...]",
+    "dynamic_locked:JOINT[+...]",
+    "dynamic_locked_published:JOINT[+...]",
+    "dynamic_free:JOINT[+...]",
+    "relative_dynamic_locked:JOINT[+...]",
+    "relative_dynamic_locked_published:JOINT[+...]",
+    "relative_dynamic_free:JOINT[+...]",
+    "min_dynamic_locked[:f]",
+    "min_dynamic_free[:f]",
+)
+"""The index names :func:`configuration_map` understands."""
+
+MAX_GRID_POINTS: int = 4_000_000
+"""Largest number of grid points (configurations) of one map."""
+
+_US_PER_POINT = 8.0  # rough cost per configuration of the batched math [µs] (benchmarks/)
+
+_PLAIN = ("manipulability", "min_singular_value", "condition_number", "dynamic_manipulability")
+_WORST = ("min_relative", "worst_relative", "min_reduced", "min_dynamic_locked", "min_dynamic_free")
+_NAMED = (
+    "relative",
+    "reduced",
+    "dynamic_locked",
+    "dynamic_locked_published",
+    "dynamic_free",
+    "relative_dynamic_locked",
+    "relative_dynamic_locked_published",
+    "relative_dynamic_free",
+)
+
+_LABELS = {
+    "manipulability": "manipulability w",
+    "min_singular_value": "minimum singular value",
+    "condition_number": "condition number",
+    "dynamic_manipulability": "dynamic manipulability d",
+    "min_relative": "minimum relative manipulability",
+    "worst_relative": "minimum relative manipulability",
+    "min_reduced": "minimum reduced manipulability",
+    "min_dynamic_locked": "minimum locked dynamic index",
+    "min_dynamic_free": "minimum free-swinging dynamic index",
+    "relative": "relative manipulability",
+    "reduced": "reduced manipulability",
+    "dynamic_locked": "dynamic index, locked",
+    "dynamic_locked_published": "dynamic index, locked (seed's formula)",
+    "dynamic_free": "dynamic index, free-swinging",
+    "relative_dynamic_locked": "relative dynamic index, locked",
+    "relative_dynamic_locked_published": "relative dynamic index, locked (seed's formula)",
+    "relative_dynamic_free": "relative dynamic index, free-swinging",
+}
+
+
+def _unknown_index(name: str) -> FtpinError:
+    return FtpinError(
+        f"unknown index {name!r}; valid indices: {', '.join(MAP_INDICES)} "
+        "(JOINT is an arm joint name, f a number of failed joints)"
+    )
+
+
+@dataclass(frozen=True)
+class MapIndex:
+    """A parsed map index.
+
+    Attributes:
+        name: The name as given.
+        kind: Base name (e.g. ``"dynamic_free"``).
+        joints: Column indices of the named failure set (``relative:J`` kinds), else ``()``.
+        f: Failure-set size of the ``min_*`` kinds, else ``len(joints)``.
+        dynamic: Whether it needs the inertia matrix.
+        label: Human-readable label for plots.
+    """
+
+    name: str
+    kind: str
+    joints: tuple[int, ...]
+    f: int
+    dynamic: bool
+    label: str
+
+    def evaluate(self, bi: BatchIndices) -> FloatArray:
+        """The index for every row of a :class:`BatchIndices`, ``(N,)``."""
+        k = self.kind
+        if k == "manipulability":
+            return bi.manipulability
+        if k == "min_singular_value":
+            return bi.min_singular_value
+        if k == "condition_number":
+            return bi.condition_number
+        if k == "dynamic_manipulability":
+            return bi.dynamic_manipulability
+        if k in _WORST:
+            sets = ix.failure_sets(bi.n, self.f)
+            if k in ("min_relative", "worst_relative"):
+                vals = bi.relative(sets)
+            elif k == "min_reduced":
+                vals = bi.reduced(sets)
+            elif k == "min_dynamic_locked":
+                vals = bi.dynamic_locked(sets)
+            else:
+                vals = bi.dynamic_free(sets)
+            return np.min(vals, axis=1)  # nan stays nan (singular rows)
+        S = [list(self.joints)]
+        if k == "relative":
+            return bi.relative(S)[:, 0]
+        if k == "reduced":
+            return bi.reduced(S)[:, 0]
+        fn: Callable[[], FloatArray]
+        if k.endswith("dynamic_locked"):
+            fn = lambda: bi.dynamic_locked(S)[:, 0]  # noqa: E731
+        elif k.endswith("dynamic_locked_published"):
+            fn = lambda: bi.dynamic_locked(S, published=True)[:, 0]  # noqa: E731
+        else:
+            fn = lambda: bi.dynamic_free(S)[:, 0]  # noqa: E731
+        v = fn()
+        return bi.relative_dynamic(v) if k.startswith("relative_") else v
+
+
+def parse_map_index(name: str, arm: Arm) -> MapIndex:
+    """Parse an index name (see :data:`MAP_INDICES`) for ``arm``.
+
+    Raises:
+        FtpinError: Unknown index name (lists the valid ones) or a bad ``:f``.
+        UnknownJointError: A joint of ``name:JOINT`` is not an arm joint (lists them).
+    """
+    if not isinstance(name, str) or not name.strip():
+        raise _unknown_index(str(name))
+    text = name.strip()
+    base, _, arg = text.partition(":")
+    base = base.strip().lower()
+    if base in _PLAIN:
+        if arg:
+            raise FtpinError(f"index {base!r} takes no ':' argument; got {name!r}")
+        return MapIndex(text, base, (), 0, base == "dynamic_manipulability", _LABELS[base])
+    if base in _WORST:
+        f = 1
+        if arg:
+            try:
+                f = int(arg)
+            except ValueError:
+                raise FtpinError(
+                    f"index {name!r}: the number of failures after ':' must be an "
+                    f"integer in 1..{arm.n}"
+                ) from None
+        if not 1 <= f <= arm.n - 1:
+            raise FtpinError(
+                f"index {name!r}: the number of failures must be in "
+                f"1..{arm.n - 1} for an arm of {arm.n} joints"
+            )
+        label = f"{_LABELS[base]}, {f} failure{'s' if f > 1 else ''}"
+        return MapIndex(text, base, (), f, base.startswith("min_dynamic"), label)
+    if base in _NAMED:
+        if not arg.strip():
+            raise FtpinError(
+                f"index {base!r} needs the failed joint(s): {base}:JOINT "
+                f"(JOINT one of {', '.join(arm.joint_names)}; several joined by +)"
+            )
+        names = [j.strip() for j in arg.split("+")]
+        for j in names:
+            if j not in arm.joint_names:
+                arm.joint_index(j)  # raises UnknownJointError with the list
+        cols = arm.joint_indices(names)
+        if len(cols) >= arm.n:
+            raise FtpinError(f"index {name!r} fails all {arm.n} joints; at least one must work")
+        label = f"{_LABELS[base]}, {'+'.join(names)}"
+        return MapIndex(text, base, tuple(sorted(cols)), len(cols), "dynamic" in base, label)
+    raise _unknown_index(name)
+
+
+@dataclass(frozen=True)
+class ConfigurationMap:
+    """An index on a grid over two joints.
+
+    Attributes:
+        robot, task: The arm and task.
+        index: The index name; ``label`` its readable form.
+        joints: Names of the two grid joints (x, then y).
+        columns: Their column indices.
+        x, y: Grid values of the two joints [rad | m], shapes ``(gx,)`` and ``(gy,)``.
+        values: The index, shape ``(gy, gx)``: ``values[i, j]`` is at ``(x[j], y[i])``;
+            ``nan`` where undefined (e.g. relative indices at singular configurations).
+        q_fixed: The configuration of the other joints (and the grid joints' reference).
+        angular: Whether each grid joint is angular (plots use degrees then).
+    """
+
+    robot: str
+    task: str
+    index: str
+    label: str
+    joints: tuple[str, str]
+    columns: tuple[int, int]
+    x: FloatArray
+    y: FloatArray
+    values: FloatArray
+    q_fixed: FloatArray
+    angular: tuple[bool, bool]
+
+    def value_at(self, x: float, y: float) -> float:
+        """The value at the grid point nearest to ``(x, y)`` [rad | m]."""
+        j = int(np.argmin(np.abs(self.x - x)))
+        i = int(np.argmin(np.abs(self.y - y)))
+        return float(self.values[i, j])
+
+    def save_npz(self, path: str | os.PathLike[str], *, force: bool = False) -> None:
+        """Save the raw grid (x, y, values, joints, index, ...) as ``.npz``, atomically."""
+        if os.path.splitext(os.fspath(path))[1].lower() != ".npz":
+            raise FtpinError(f"raw-grid file {os.fspath(path)!r} must end in .npz")
+        check_writable(path, force=force)
+        buf = io.BytesIO()
+        np.savez(
+            buf,
+            x=self.x,
+            y=self.y,
+            values=self.values,
+            q_fixed=self.q_fixed,
+            joints=np.array(self.joints),
+            columns=np.array(self.columns),
+            index=np.array(self.index),
+            robot=np.array(self.robot),
+            task=np.array(self.task),
+        )
+        write_bytes_atomic(path, buf.getvalue(), force=force)
+
+    def figure(self, *, surface: bool = False) -> Any:
+        """A matplotlib figure (contour plot, or a 3-D mesh with ``surface=True``)."""
+        import matplotlib
+
+        matplotlib.use("Agg")
+        import matplotlib.pyplot as plt
+
+        xs = np.degrees(self.x) if self.angular[0] else self.x
+        ys = np.degrees(self.y) if self.angular[1] else self.y
+        X, Y = np.meshgrid(xs, ys)
+        V = np.where(np.isfinite(self.values), self.values, np.nan)
+        finite = V[np.isfinite(V)]
+        vmax = None
+        if finite.size and self.index.startswith("condition_number"):
+            vmax = float(np.quantile(finite, 0.95))  # cond -> inf near singularities
+            V = np.where(V > vmax, vmax, V)
+        xl = f"{self.joints[0]} [{'deg' if self.angular[0] else 'm'}]"
+        yl = f"{self.joints[1]} [{'deg' if self.angular[1] else 'm'}]"
+        if surface:
+            fig = plt.figure(figsize=(7.0, 5.5))
+            ax = fig.add_subplot(projection="3d")
+            ax.plot_surface(
+                X,
+                Y,
+                np.ma.masked_invalid(V),
+                cmap="viridis",
+                linewidth=0,
+                antialiased=True,
+                rstride=max(1, len(ys) // 60),
+                cstride=max(1, len(xs) // 60),
+            )
+            ax.set_zlabel(self.label)
+        else:
+            fig, ax = plt.subplots(figsize=(6.4, 5.2))
+            Vm = np.ma.masked_invalid(V)
+            if finite.size and float(np.nanmax(V)) > float(np.nanmin(V)):
+                cs = ax.contourf(X, Y, Vm, levels=20, cmap="viridis")
+                ax.contour(X, Y, Vm, levels=cs.levels, colors="k", linewidths=0.3)
+                fig.colorbar(cs, ax=ax, label=self.label)
+            else:
+                ax.pcolormesh(X, Y, Vm, cmap="viridis", shading="auto")
+            ax.set_aspect("auto")
+        ax.set_xlabel(xl)
+        ax.set_ylabel(yl)
+        ax.set_title(f"{self.robot}: {self.label}\n(task {self.task})", fontsize=10)
+        return fig
+
+    def plot(
+        self, path: str | os.PathLike[str], *, surface: bool = False, force: bool = False
+    ) -> None:
+        """Save the contour plot (or 3-D mesh) as PNG or SVG, by the file extension.
+
+        Written atomically; never overwrites a file unless ``force``.
+        """
+        ext = os.path.splitext(os.fspath(path))[1].lower()
+        if ext not in (".png", ".svg"):
+            raise FtpinError(f"image file {os.fspath(path)!r} must end in .png or .svg")
+        check_writable(path, force=force)
+        import matplotlib.pyplot as plt
+
+        fig = self.figure(surface=surface)
+        try:
+            buf = io.BytesIO()
+            fig.savefig(buf, format=ext[1:], dpi=120, bbox_inches="tight")
+        finally:
+            plt.close(fig)
+        write_bytes_atomic(path, buf.getvalue(), force=force)
+
+
+def _grid_sizes(grid: int | Sequence[int]) -> tuple[int, int]:
+    if isinstance(grid, (int, np.integer)) and not isinstance(grid, bool):
+        g = (int(grid), int(grid))
+    else:
+        try:
+            vals = [int(v) for v in grid]  # type: ignore[union-attr]
+        except (TypeError, ValueError):
+            raise FtpinError(f"grid must be an integer or two integers; got {grid!r}") from None
+        if len(vals) not in (1, 2):
+            raise FtpinError(f"grid must be one or two integers; got {grid!r}")
+        g = (vals[0], vals[-1])
+    if min(g) < 2:
+        raise FtpinError(f"grid must have at least 2 points per joint; got {g[0]} x {g[1]}")
+    pts = g[0] * g[1]
+    if pts > MAX_GRID_POINTS:
+        secs = pts * _US_PER_POINT * 1e-6
+        mb = pts * 8 * 3 / 1e6
+        raise FtpinError(
+            f"grid {g[0]} x {g[1]} = {pts:,} configurations is too large: it would take about "
+            f"{secs:,.0f} s of computation (dynamic indices more) and {mb:,.0f} MB for the grid "
+            f"alone; the limit is {MAX_GRID_POINTS:,} points (e.g. --grid "
+            f"{math.isqrt(MAX_GRID_POINTS)})"
+        )
+    return g
+
+
+def configuration_map(
+    arm: Arm,
+    index: str,
+    joints: Sequence[str | int],
+    *,
+    grid: int | Sequence[int] = 181,
+    x_range: tuple[float, float] | None = None,
+    y_range: tuple[float, float] | None = None,
+    q: ArrayLike | None = None,
+    task: str | Sequence[str] | Task | None = None,
+    rtol: float = ix.SINGULAR_RTOL,
+    tol: float = ix.INTOLERANT_TOL,
+    chunk: int = DEFAULT_CHUNK,
+    progress: bool | None = None,
+) -> ConfigurationMap:
+    """Evaluate ``index`` on a grid over two joints, the others fixed.
+
+    Args:
+        arm: The arm.
+        index: Index name, see :data:`MAP_INDICES`.
+        joints: The two grid joints (names or column indices), any of the arm's joints.
+        grid: Points per joint (one number for both, or ``(gx, gy)``), at least 2.
+        x_range, y_range: Ranges [rad | m] of the two joints; default their limits
+            (``[-pi, pi]`` for unlimited joints). Both ends are grid points.
+        q: Configuration of the other joints (n values); default ``arm.q_ref``.
+        task: Task rows; default ``arm.default_task``.
+        rtol, tol: Tolerances (:data:`ftpin.indices.SINGULAR_RTOL`, ``INTOLERANT_TOL``).
+        chunk: Configurations per chunk.
+        progress: Progress bar (``None``: on a terminal, after 1 s).
+
+    Raises:
+        FtpinError: Unknown index (lists the valid ones), grid below 2 or above
+            :data:`MAX_GRID_POINTS` (says what it would cost), bad ranges.
+        UnknownJointError: A grid joint is not an arm joint (lists them).
+        DynamicsUnavailableError: A dynamic index on an arm without physical inertia.
+    """
+    spec = parse_map_index(index, arm)
+    js = list(joints)
+    if len(js) != 2:
+        raise FtpinError(f"a map needs exactly two joints; got {len(js)}: {js!r}")
+    for j in js:
+        if isinstance(j, str) and j not in arm.joint_names:
+            raise UnknownJointError(
+                j,
+                arm.joint_names,
+                "arm joint",
+                "a URDF joint, but not an actuated joint of the arm"
+                if j in arm.info.joints
+                else "",
+            )
+    cx, cy = arm.joint_indices(js)
+    gx, gy = _grid_sizes(grid)
+    t = Task.parse(task if task is not None else arm.default_task)
+    if spec.dynamic:
+        arm.require_dynamics()
+    q0 = np.array(
+        arm.q_ref if q is None else arm.check_configuration(q, warn_limits=False), dtype=float
+    )
+    if q0.ndim != 1:
+        raise ConfigurationError("the fixed configuration q must have shape (n,)")
+
+    def rng_of(c: int, given: tuple[float, float] | None, which: str) -> tuple[float, float]:
+        if given is None:
+            lo, hi = arm.lower[c], arm.upper[c]
+            lo = -np.pi if not np.isfinite(lo) else lo
+            hi = np.pi if not np.isfinite(hi) else hi
+        else:
+            try:
+                lo, hi = float(given[0]), float(given[1])
+            except (TypeError, ValueError, IndexError):
+                raise FtpinError(
+                    f"{which} must be two numbers (low, high); got {given!r}"
+                ) from None
+        if not (np.isfinite(lo) and np.isfinite(hi) and hi > lo):
+            raise FtpinError(
+                f"{which} of joint {arm.joint_names[c]!r} must be finite with "
+                f"low < high; got ({lo}, {hi})"
+            )
+        return float(lo), float(hi)
+
+    xr = rng_of(cx, x_range, "x_range")
+    yr = rng_of(cy, y_range, "y_range")
+    xs = np.linspace(xr[0], xr[1], gx)
+    ys = np.linspace(yr[0], yr[1], gy)
+    X, Y = np.meshgrid(xs, ys)
+    Q = np.repeat(q0[None, :], X.size, axis=0)
+    Q[:, cx] = X.ravel()
+    Q[:, cy] = Y.ravel()
+    out = np.empty(X.size)
+    step = max(1, int(chunk))
+    with progress_bar(X.size, desc=f"map {spec.name}", progress=progress) as bar:
+        for s in range(0, X.size, step):
+            part = Q[s : s + step]
+            J, H = fill_matrices(arm, part, t, dynamics=spec.dynamic)
+            bi = BatchIndices(J, H, rtol=rtol, tol=tol)
+            out[s : s + part.shape[0]] = spec.evaluate(bi)
+            bar.update(part.shape[0])
+    angular = tuple(arm.joint_types[c] != "prismatic" for c in (cx, cy))
+    return ConfigurationMap(
+        robot=arm.name,
+        task=t.name,
+        index=spec.name,
+        label=spec.label,
+        joints=(arm.joint_names[cx], arm.joint_names[cy]),
+        columns=(cx, cy),
+        x=xs,
+        y=ys,
+        values=out.reshape(gy, gx),
+        q_fixed=q0,
+        angular=(bool(angular[0]), bool(angular[1])),
+    )
