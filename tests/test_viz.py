@@ -69,7 +69,7 @@ def test_scene_tree_holds_arm_markers_ellipsoids_and_animation(chain: Arm) -> No
     anim = scene.animation()
     assert anim is not None
     clips = {a["path"]: a["clip"] for a in anim["animations"]}
-    assert len(clips) == 8  # one per moving joint node
+    assert len(clips) == 9  # one per moving joint node, and the tool marker
     n_frames = len(scene.animation_q)
     for clip in clips.values():
         for track in clip["tracks"]:
@@ -421,3 +421,58 @@ def test_cli_html(
         == 0
     )
     assert "worst 2-joint failure" in capsys.readouterr().out
+
+
+def test_acceleration_ellipsoids_match_aba(chain: Arm) -> None:
+    """J_R (H_RR)^-1 [:, A] (SPEC §3) against ABA on the model with the locked joint locked."""
+    q = generic_q(8)
+    L, F = ["joint3"], ["joint6"]
+    scene = FailureScene(chain, q, locked=L, free=F, dynamic=True, animate=False)
+    full = pin.buildModelFromXML(chain.urdf_xml)
+    full.gravity = pin.Motion.Zero()  # unit torques only: no gravity, no velocity terms
+    qf = _full_q(full, chain, q)
+    red = pin.buildReducedModel(full, [int(full.getJointId(j)) for j in L], qf)
+    rdata = red.createData()
+    qr = pin.neutral(red)
+    for j in range(1, red.njoints):
+        qr[red.joints[j].idx_q] = qf[full.joints[full.getJointId(red.names[j])].idx_q]
+    fid = int(red.getFrameId("tool"))
+    Jr = pin.computeFrameJacobian(red, rdata, qr, fid, pin.LOCAL_WORLD_ALIGNED)[:3]
+    cols = []
+    for j in range(1, red.njoints):
+        if red.names[j] in F:
+            continue  # free-swinging: zero torque
+        tau = np.zeros(red.nv)
+        tau[red.joints[j].idx_v] = 1.0
+        cols.append(Jr @ pin.aba(red, rdata, qr, np.zeros(red.nv), tau))
+    M = np.array(cols).T  # tool acceleration per unit torque of each working joint
+    radii, T = _ellipsoid(scene, "acceleration_after")
+    s = scene.summary.acceleration_scale
+    assert s is not None
+    R = T[:3, :3]
+    np.testing.assert_allclose(R @ np.diag(radii**2) @ R.T, s * s * M @ M.T, rtol=1e-8,
+                               atol=1e-12)
+    # the panel's dynamic index is the same physical formula, d = w(J_R H_RR^-1 [:, A])
+    J6 = chain.jacobian(q)
+    Jrows = np.delete(J6, [chain.joint_index(j) for j in L], axis=1)
+    red6 = pin.computeFrameJacobian(red, rdata, qr, fid, pin.LOCAL_WORLD_ALIGNED)
+    np.testing.assert_allclose(red6, Jrows, atol=1e-12)
+
+
+def test_show_inline_and_bad_mode(chain: Arm) -> None:
+    scene = FailureScene(chain, generic_q(8), locked=["joint2"], animate=False)
+    shown = scene.show(mode="inline")
+    assert "<iframe srcdoc=" in shown.data and "MeshCat.Viewer" in shown.data
+    assert scene._repr_html_().startswith("<div")
+    with pytest.raises(FtpinError, match="inline"):
+        scene.show(mode="window")
+    with pytest.raises(FtpinError, match="panel"):
+        scene.to_html(panel="side")
+    assert "locked joint2" in repr(scene)
+
+
+def test_public_names() -> None:
+    import ftpin.viz as viz
+
+    for name in viz.__all__:
+        assert hasattr(viz, name), name

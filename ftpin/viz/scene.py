@@ -308,12 +308,12 @@ class SceneSummary:
             )
         out.append(
             f"{self.ellipsoid} velocity ellipsoid: blue intact, purple after failure "
-            f"(1 unit = {self.velocity_scale:.3g} m)"
+            f"(drawn at {self.velocity_scale:.3g} m per unit)"
         )
         if self.acceleration_scale is not None:
             out.append(
                 f"acceleration ellipsoid J H^-1: teal intact, magenta after failure "
-                f"(1 unit = {self.acceleration_scale:.3g} m)"
+                f"(drawn at {self.acceleration_scale:.3g} m per unit)"
             )
         out.append("animation: " + self.self_motion)
         if self.swing:
@@ -382,6 +382,11 @@ class FailureScene:
             its failure colour, all others neutral grey (DAE meshes keep their look).
         autoplay: Start the animation when the page opens (else it waits for the
             viewer's Animations controls).
+        arm_opacity: Opacity of the recolourable link geometry, (0, 1]; below 1 the
+            ellipsoids and markers inside the links show through.
+        marker_scale: Size of the joint rings relative to the default (7 % of the arm size).
+        camera_direction: World direction from the arm towards the camera; default a side
+            view normal to the plane the joints lie in (front-right, above otherwise).
 
     Raises:
         UnknownJointError: A joint that is not an arm joint (lists the arm's joints).
@@ -409,10 +414,25 @@ class FailureScene:
         title: str | None = None,
         recolour: bool = True,
         autoplay: bool = True,
+        arm_opacity: float = 1.0,
+        marker_scale: float = 1.0,
+        camera_direction: ArrayLike | None = None,
     ) -> None:
         self.arm = arm
         self.recolour = bool(recolour)
         self.autoplay = bool(autoplay)
+        if not (0.0 < float(arm_opacity) <= 1.0):
+            raise FtpinError(f"arm_opacity must be in (0, 1]; got {arm_opacity!r}")
+        if not (np.isfinite(marker_scale) and marker_scale > 0):
+            raise FtpinError(f"marker_scale must be positive; got {marker_scale!r}")
+        self.arm_opacity = float(arm_opacity)
+        self._marker_scale = float(marker_scale)
+        self._camera_direction: FloatArray | None = None
+        if camera_direction is not None:
+            cd = np.asarray(camera_direction, dtype=float)
+            if cd.shape != (3,) or not np.all(np.isfinite(cd)) or np.linalg.norm(cd) < 1e-9:
+                raise FtpinError(f"camera_direction must be a non-zero 3-vector; got {cd}")
+            self._camera_direction = cd / np.linalg.norm(cd)
         self.palette = palette or geo.Palette()
         qq = arm.q_ref if q is None else q
         self.q: FloatArray = np.array(arm.check_configuration(qq), dtype=float)
@@ -441,6 +461,8 @@ class FailureScene:
         self.free_swing: FreeSwing | None = None
         self.swing_start: float = 0.0
         self._data = arm.model.createData()
+        self.visuals, problems = load_visuals(arm)
+        self.problems.extend(problems)
         self._reach = self._characteristic_length()
         self._joint_nodes: dict[int, str] = {}
         self._draw_arm()
@@ -533,10 +555,51 @@ class FailureScene:
         return _matrix(self.arm.tip_placement(q).homogeneous)
 
     def _characteristic_length(self) -> float:
+        """Size of the arm [m]: its joint-to-tool path length or its visual extent."""
         oMi = self._joint_placements(self.q)
         pts = [T[:3, 3] for T in oMi[1:]] + [self._tool(self.q)[:3, 3]]
         length = float(sum(np.linalg.norm(pts[k + 1] - pts[k]) for k in range(len(pts) - 1)))
-        return float(np.clip(length, 0.2, 20.0))
+        extent = [oMi[0][:3, 3]]
+        for vis in self.visuals:
+            T = oMi[vis.joint] @ vis.placement
+            half = 0.5 * max(vis.params) if vis.params else 0.0
+            extent += [T[:3, 3] - half, T[:3, 3] + half]
+        span = float(np.max(np.ptp(np.array(extent + pts), axis=0)))
+        self._span = float(np.clip(span, 0.15, 20.0))
+        # a folded arm's path length overstates its size: cap it by the visible extent
+        return float(np.clip(max(min(length, 1.5 * span), span), 0.2, 20.0))
+
+    @property
+    def marker_radius(self) -> float:
+        """Radius of the joint rings [m]."""
+        return 0.07 * self._reach * self._marker_scale
+
+    def camera_direction(self) -> FloatArray:
+        """Unit vector from the camera target towards the camera (world axes)."""
+        if self._camera_direction is not None:
+            return self._camera_direction
+        default = np.array([1.0, 0.75, 0.55]) / np.linalg.norm([1.0, 0.75, 0.55])
+        pts = np.array(
+            [T[:3, 3] for T in self._joint_placements(self.q)[1:]] + [self._tool(self.q)[:3, 3]]
+        )
+        centred = pts - pts.mean(axis=0)
+        _, sv, Vt = np.linalg.svd(centred)
+        if len(sv) < 2 or sv[0] < 1e-6 or sv[1] < 0.05 * sv[0]:
+            return default  # joints (nearly) on a line or a point: no plane to face
+        normal = Vt[-1]
+        horizontal = normal - normal[2] * np.array([0.0, 0.0, 1.0])
+        if np.linalg.norm(horizontal) < 0.3:
+            return default  # the arm lies flat: look from the front-right, above
+        horizontal /= np.linalg.norm(horizontal)
+        if horizontal @ np.array([1.0, -0.5, 0.0]) < 0:
+            horizontal = -horizontal
+        # turn 30 deg about z for some depth, and look down 25 deg
+        c, s_ = np.cos(np.radians(30)), np.sin(np.radians(30))
+        h = np.array(
+            [c * horizontal[0] - s_ * horizontal[1], s_ * horizontal[0] + c * horizontal[1], 0.0]
+        )
+        d = np.cos(np.radians(25)) * h + np.array([0.0, 0.0, np.sin(np.radians(25))])
+        return np.asarray(d / np.linalg.norm(d), dtype=float)
 
     def _joint_node(self, jid: int) -> str:
         if jid not in self._joint_nodes:
@@ -560,9 +623,7 @@ class FailureScene:
 
     # ------------------------------------------------------------------ 1. the arm
     def _draw_arm(self) -> None:
-        visuals, problems = load_visuals(self.arm)
-        self.problems.extend(problems)
-        self.visuals = visuals
+        visuals = self.visuals
         failed_joint = {
             self.arm.model.getJointId(self.arm.joint_names[i]): i for i in self.failed_idx
         }
@@ -581,7 +642,7 @@ class FailureScene:
                 if vis.joint in failed_joint:
                     i = failed_joint[vis.joint]
                     colour = self.palette.locked if i in self.locked_idx else self.palette.free
-            opacity = vis.rgba[3]
+            opacity = vis.rgba[3] * self.arm_opacity
             material = mg.MeshPhongMaterial(
                 color=colour, transparent=opacity < 1.0, opacity=opacity
             )
@@ -639,11 +700,20 @@ class FailureScene:
         return ang if np.linalg.norm(ang) > 1e-9 else lin
 
     def _draw_markers(self) -> None:
-        R = 0.07 * self._reach
-        tube = 0.12 * R
         p = self.palette
         for i, name in enumerate(self.arm.joint_names):
             jid = int(self.arm.model.getJointId(name))
+            # a ring must clear the link drawn around the joint (primitive radii are known)
+            link_r = max(
+                (
+                    v.params[0]
+                    for v in self.visuals
+                    if v.joint == jid and v.kind in ("cylinder", "capsule", "sphere")
+                ),
+                default=0.0,
+            )
+            R = max(self.marker_radius, 1.5 * link_r * self._marker_scale)
+            tube = 0.12 * R
             frame = geo.frame_from_z(self._joint_axis_local(jid))
             base = ("arm", self._joint_node(jid), "marker")
             if i in self.locked_idx:
@@ -746,6 +816,7 @@ class FailureScene:
                 with anim.at_frame(self.visualizer, k) as frame:
                     for jid in range(1, self.arm.model.njoints):
                         frame[ROOT]["arm"][self._joint_node(jid)].set_transform(oMi[jid])
+                    frame[ROOT]["tool"].set_transform(self._tool(qk))
             self.visualizer.set_animation(anim, play=self.autoplay, repetitions=10000)
             self.animation_q: FloatArray = np.array(frames)
         else:
@@ -810,9 +881,7 @@ class FailureScene:
     def _camera_commands(self) -> list[dict[str, Any]]:
         """Camera from the front-right, above (MeshCat's camera node is Y-up inside)."""
         target = self.camera_target()
-        eye = target + np.array([1.0, 0.75, 0.55]) / np.linalg.norm([1.0, 0.75, 0.55]) * (
-            1.15 * self._reach
-        )
+        eye = target + self.camera_direction() * (1.5 * self._span + 0.1)
         return [
             {
                 "type": "set_property",
