@@ -450,8 +450,7 @@ def test_acceleration_ellipsoids_match_aba(chain: Arm) -> None:
     s = scene.summary.acceleration_scale
     assert s is not None
     R = T[:3, :3]
-    np.testing.assert_allclose(R @ np.diag(radii**2) @ R.T, s * s * M @ M.T, rtol=1e-8,
-                               atol=1e-12)
+    np.testing.assert_allclose(R @ np.diag(radii**2) @ R.T, s * s * M @ M.T, rtol=1e-8, atol=1e-12)
     # the panel's dynamic index is the same physical formula, d = w(J_R H_RR^-1 [:, A])
     J6 = chain.jacobian(q)
     Jrows = np.delete(J6, [chain.joint_index(j) for j in L], axis=1)
