@@ -1,0 +1,159 @@
+"""``ftpin map``: an index over a grid of two joints, as a contour/mesh plot and a raw grid."""
+
+from __future__ import annotations
+
+import argparse
+import math
+import os
+import sys
+import warnings
+
+import numpy as np
+
+from ftpin.analysis.maps import MAP_INDICES, configuration_map, parse_map_index
+from ftpin.cli.common import add_robot_args, configuration_from_args, load_arm
+from ftpin.errors import FtpinError
+from ftpin.io.files import check_writable
+
+__all__ = ["register", "run"]
+
+
+def register(sub: argparse._SubParsersAction) -> None:  # type: ignore[type-arg]
+    """Add ``ftpin map``."""
+    p = sub.add_parser(
+        "map",
+        help="an index over a grid of two joints (contour/mesh plot, raw .npz grid)",
+        description="Evaluate a fault-tolerance index on a grid over two joints, the other "
+        "joints fixed (at --q/--q-deg, default the reference configuration), and save a "
+        "contour plot (--png/--svg), a 3-D mesh (--surface) and the raw grid (--npz). "
+        f"Indices: {', '.join(MAP_INDICES)}.",
+    )
+    add_robot_args(p)
+    p.add_argument(
+        "--joints",
+        nargs=2,
+        required=True,
+        metavar=("X", "Y"),
+        help="the two grid joints (arm joint names)",
+    )
+    p.add_argument(
+        "--index",
+        required=True,
+        help="index to map, e.g. worst_relative, "
+        "condition_number, dynamic_free:joint3 (see the description)",
+    )
+    p.add_argument(
+        "--grid",
+        nargs="+",
+        type=int,
+        default=[181],
+        metavar="G",
+        help="grid points per joint (one number, or two for X and Y; default 181)",
+    )
+    p.add_argument(
+        "--x-range",
+        nargs=2,
+        type=float,
+        metavar=("LO", "HI"),
+        help="range of X in degrees (metres for prismatic); default its limits",
+    )
+    p.add_argument(
+        "--y-range",
+        nargs=2,
+        type=float,
+        metavar=("LO", "HI"),
+        help="range of Y in degrees (metres for prismatic); default its limits",
+    )
+    p.add_argument("--png", metavar="FILE", help="write the plot as PNG")
+    p.add_argument(
+        "--svg",
+        nargs="?",
+        const="",
+        metavar="FILE",
+        help="write the plot as SVG (without FILE: next to --png, same stem)",
+    )
+    p.add_argument("--npz", metavar="FILE", help="write the raw grid (x, y, values) as .npz")
+    p.add_argument("--surface", action="store_true", help="3-D mesh plot instead of contours")
+    p.add_argument("--force", action="store_true", help="overwrite existing output files")
+    p.add_argument("--no-progress", action="store_true", help="no progress bar")
+    p.set_defaults(func=run)
+
+
+def _range(arm, col: int, given: list[float] | None):  # type: ignore[no-untyped-def]
+    if given is None:
+        return None
+    if arm.joint_types[col] == "prismatic":
+        return (given[0], given[1])
+    return (math.radians(given[0]), math.radians(given[1]))
+
+
+def run(args: argparse.Namespace) -> int:
+    """Run ``ftpin map``."""
+    svg = args.svg
+    if svg == "":
+        if not args.png:
+            raise FtpinError("--svg without a file name needs --png to name it after")
+        svg = os.path.splitext(args.png)[0] + ".svg"
+    outputs = [p for p in (args.png, svg, args.npz) if p]
+    if not outputs:
+        raise FtpinError("nothing to write: give --png FILE, --svg FILE and/or --npz FILE")
+    if len(set(outputs)) != len(outputs):
+        raise FtpinError(f"output files must differ; got {outputs}")
+    if len(args.grid) > 2:
+        raise FtpinError(f"--grid takes one or two numbers; got {len(args.grid)}")
+    for path, ext in ((args.png, ".png"), (svg, ".svg"), (args.npz, ".npz")):
+        if path and os.path.splitext(path)[1].lower() != ext:
+            raise FtpinError(f"{path!r} must end in {ext}")
+        if path:
+            check_writable(path, force=args.force)  # before any computation
+    arm = load_arm(args)
+    q = configuration_from_args(arm, args)
+    parse_map_index(args.index, arm)  # bad names fail before the joints are looked at
+    cols = arm.joint_indices(args.joints)
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        cmap = configuration_map(
+            arm,
+            args.index,
+            args.joints,
+            grid=args.grid,
+            q=q,
+            x_range=_range(arm, cols[0], args.x_range),
+            y_range=_range(arm, cols[1], args.y_range),
+            task=args.task or arm.default_task,
+            progress=False if args.no_progress else None,
+        )
+    for w in caught:
+        print(f"ftpin: warning: {w.message}", file=sys.stderr)
+    if args.npz:
+        cmap.save_npz(args.npz, force=args.force)
+    if args.png:
+        cmap.plot(args.png, surface=args.surface, force=args.force)
+    if svg:
+        cmap.plot(svg, surface=args.surface, force=args.force)
+    v = cmap.values
+    finite = np.isfinite(v)
+    gy, gx = v.shape
+    print(
+        f"{cmap.robot}: {cmap.label} over {cmap.joints[0]} x {cmap.joints[1]} "
+        f"({gx} x {gy} grid, task {cmap.task})"
+    )
+    if finite.any():
+        i, j = np.unravel_index(np.nanargmin(np.where(finite, v, np.nan)), v.shape)
+        k, l_ = np.unravel_index(np.nanargmax(np.where(finite, v, np.nan)), v.shape)
+
+        def at(a: int, b: int) -> str:
+            xs = [cmap.x[b], cmap.y[a]]
+            return ", ".join(
+                f"{n}={np.degrees(x) if ang else x:.4g}"
+                for n, x, ang in zip(cmap.joints, xs, cmap.angular, strict=True)
+            )
+
+        print(f"min {v[i, j]:.6g} at {at(int(i), int(j))}")
+        print(f"max {v[k, l_]:.6g} at {at(int(k), int(l_))}")
+    undefined = int((~finite).sum())
+    if undefined:
+        print(f"{undefined} grid point(s) undefined or infinite (singular configurations)")
+    for path in outputs:
+        print(f"wrote {path}")
+    return 0
