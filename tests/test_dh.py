@@ -256,3 +256,24 @@ def test_unknown_convention_and_bad_configuration() -> None:
         t.forward_kinematics(np.array([np.nan]))
     with pytest.raises(DesignError, match="unknown DH convention"):
         t.to_convention("dh")
+
+
+@pytest.mark.parametrize("convention", ["standard", "modified"])
+def test_normalize_all_negative_lengths_against_textbook_product(convention: str) -> None:
+    rng = np.random.default_rng(21)
+    al, th, d = rng.uniform(-3, 3, 5), rng.uniform(-3, 3, 5), rng.uniform(-1, 1, 5)
+    a = -rng.uniform(0.1, 1, 5)  # every row negative, including modified a_0
+    types = "RPRPR"
+    build = DHTable.standard if convention == "standard" else DHTable.modified
+    t = build(alpha=al, a=a, theta=th, d=d, joint_types=types, normalize_lengths=True)
+    assert min(t.a) >= 0
+    for q in rng.uniform(-1, 1, (3, 5)):
+        T = np.eye(4)
+        for i in range(5):
+            ti = q[i] if types[i] == "R" else th[i]
+            di = q[i] if types[i] == "P" else d[i]
+            if convention == "standard":
+                T = T @ rot_z(ti) @ trans_z(di) @ trans_x(a[i]) @ rot_x(al[i])
+            else:
+                T = T @ rot_x(al[i]) @ trans_x(a[i]) @ rot_z(ti) @ trans_z(di)
+        np.testing.assert_allclose(t.forward_kinematics(q), T, atol=1e-12)

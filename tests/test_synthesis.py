@@ -496,3 +496,41 @@ def test_dh_table_constructed_by_hand_equals_synthesis() -> None:
     np.testing.assert_allclose(s.table.d[1:], t.d[1:], atol=1e-12)
     assert s.table.theta[0] == 0 and s.table.d[0] == 0
     np.testing.assert_allclose(s.table.jacobian(), t.jacobian(), atol=1e-12)
+
+
+def test_modified_convention_output(seed: dict) -> None:
+    J = np.array(seed["jacobian_5_15"]["J"])
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", LineProjectionWarning)
+        t, q = dh_from_jacobian(J, convention="modified")
+        s = synthesize(J)
+    assert t.convention == "modified"
+    np.testing.assert_allclose(t.jacobian(q), s.jacobian, atol=1e-12)
+    np.testing.assert_allclose(pin_jacobian(from_dh(t), q), s.jacobian, atol=1e-9)
+    # Craig's alpha_{i-1}, a_{i-1} are the standard alpha_i, a_i shifted down one row
+    np.testing.assert_allclose(t.a[1:], s.table.a[:-1], atol=1e-12)
+    with pytest.raises(DesignError, match="unknown DH convention 'dh'"):
+        dh_from_jacobian(J, convention="dh")
+    with pytest.raises(DesignError, match="unknown origin 'world'"):
+        dh_from_jacobian(J, origin="world")
+
+
+def test_completion_keeps_design_rows_exactly() -> None:
+    # a slightly inconsistent complement is fixed in the complement, never in the design
+    rng = np.random.default_rng(8)
+    Z = rng.normal(size=(3, 6))
+    Z /= np.linalg.norm(Z, axis=0)
+    M = np.cross(rng.normal(size=(6, 3)), Z.T).T + 1e-5 * Z  # moments nearly perpendicular
+    with pytest.warns(LineProjectionWarning):
+        s = synthesize(Z, kind="orientation", complement=M)
+    np.testing.assert_array_equal(s.jacobian[3:], Z)
+    np.testing.assert_allclose(np.sum(s.jacobian[:3] * Z, axis=0), 0, atol=1e-15)
+    V = rng.normal(size=(3, 6))
+    A = np.cross(rng.normal(size=(6, 3)), V.T).T
+    A = A / np.linalg.norm(A, axis=0) + 1e-5 * V
+    with pytest.warns(LineProjectionWarning):
+        s = synthesize(V, kind="position", complement=A)
+    np.testing.assert_array_equal(s.jacobian[:3], V)
+    np.testing.assert_allclose(pin_jacobian(from_dh(s.table), s.q_nominal)[:3], V, atol=1e-9)
+    with pytest.raises(DesignError, match="completing axis is parallel"):
+        synthesize(V, kind="position", complement=V)

@@ -300,9 +300,10 @@ class DHTable:
             lo = None if lo is None else np.where(rev, lo * k, lo)
             hi = None if hi is None else np.where(rev, hi * k, hi)
         tool_m = None if tool is None else np.asarray(tool, dtype=float)
+        base_m = None if base is None else np.asarray(base, dtype=float)
         if normalize_lengths:
-            cols, off, lo, hi, tool_m = _normalize_lengths(
-                convention, types, cols, off, lo, hi, tool_m
+            cols, off, base_m, tool_m = _normalize_lengths(
+                convention, types, cols, off, base_m, tool_m
             )
         return cls(
             convention=convention,
@@ -315,7 +316,7 @@ class DHTable:
             mass=None if mass is None else _floats(mass, n, "mass"),
             lower=() if lo is None else tuple(lo),
             upper=() if hi is None else tuple(hi),
-            base=_transform(base, "base"),
+            base=_transform(base_m, "base"),
             tool=_transform(tool_m, "tool"),
             name=name,
         )
@@ -734,25 +735,24 @@ def _normalize_lengths(
     types: str,
     cols: dict[str, FloatArray],
     off: FloatArray,
-    lo: FloatArray | None,
-    hi: FloatArray | None,
+    base: FloatArray | None,
     tool: FloatArray | None,
-) -> tuple[
-    dict[str, FloatArray], FloatArray, FloatArray | None, FloatArray | None, FloatArray | None
-]:
+) -> tuple[dict[str, FloatArray], FloatArray, FloatArray, FloatArray]:
     """Rewrite rows with a < 0 into the equivalent rows with a >= 0.
 
-    Uses Tx(-a) Rx(alpha) = Rz(pi) Tx(a) Rx(-alpha) Rz(-pi): the leading Rz(pi) joins the
-    z rotation before it (theta_i of the same row, standard; of the previous row, modified)
-    and the trailing Rz(-pi) the z rotation after it (next row's theta, or the tool).
+    Uses Tx(-a) Rx(alpha) = Rz(pi) Tx(a) Rx(-alpha) Rz(-pi) (and Rx, Tx commute): the leading
+    Rz(pi) joins the z rotation before it (standard: theta_i of the same row; modified: theta
+    of the previous row, or the base for row 1) and the trailing Rz(-pi) the z rotation after
+    it (standard: the next row's theta, or the tool; modified: theta_i of the same row). A z
+    rotation is added to theta and, for a revolute joint, to its offset, so q is unchanged.
     """
     al, a, th = cols["alpha"].copy(), cols["a"].copy(), cols["theta"].copy()
     off = off.copy()
+    base_m = np.eye(4) if base is None else np.asarray(base, dtype=float).copy()
     tool_m = np.eye(4) if tool is None else np.asarray(tool, dtype=float).copy()
     n = len(types)
 
     def add_theta(i: int, angle: float) -> None:
-        # a constant rotation about joint i's z: theta for P, offset for R (q unchanged)
         if types[i] == "R":
             off[i] += angle
         th[i] += angle
@@ -769,11 +769,9 @@ def _normalize_lengths(
                 tool_m = rot_z(-math.pi) @ tool_m
         else:
             if i == 0:
-                raise DesignError(
-                    "row 1: modified DH a_0 < 0 cannot be normalised without a "
-                    "base rotation; give a_0 >= 0 or a base transform"
-                )
-            add_theta(i - 1, math.pi)
+                base_m = base_m @ rot_z(math.pi)
+            else:
+                add_theta(i - 1, math.pi)
             add_theta(i, -math.pi)
     cols = {**cols, "alpha": al, "a": a, "theta": th}
-    return cols, off, lo, hi, tool_m
+    return cols, off, base_m, tool_m

@@ -195,7 +195,17 @@ def _classify(col: FloatArray, tol: float, j: int, forced: str | None) -> str:
     )
 
 
-def _project_columns(J: FloatArray, types: str, tol: float) -> tuple[FloatArray, FloatArray]:
+def _project_columns(
+    J: FloatArray, types: str, tol: float, kind: str = "spatial"
+) -> tuple[FloatArray, FloatArray]:
+    """Replace every column by a valid joint line; returns (lines, distances).
+
+    ``kind="spatial"``: the nearest line (:func:`nearest_line`). For a completed 3 x n design
+    the design block is changed as little as the line condition needs and the completion
+    absorbs the rest: ``"orientation"`` normalises the axis z and removes the axis component
+    from the moment; ``"position"`` keeps the moment and makes the axis a unit vector
+    perpendicular to it.
+    """
     out = np.empty_like(J)
     dist = np.zeros(J.shape[1])
     for j, t in enumerate(types):
@@ -206,7 +216,23 @@ def _project_columns(J: FloatArray, types: str, tol: float) -> tuple[FloatArray,
                     f"Jacobian column {j + 1}: revolute joint with a zero axis "
                     f"(angular part 0); a revolute column needs |z| = 1"
                 )
-            mp, zp, dd = nearest_line(col[:3], col[3:])
+            m, z = col[:3], col[3:]
+            if kind == "orientation":
+                nz = float(np.linalg.norm(z))
+                zp = z.copy() if abs(nz - 1.0) <= 4e-16 else z / nz  # the design, kept
+                mp = m - (m @ zp) * zp
+            elif kind == "position":
+                mp = m.copy()
+                mm = float(m @ m)
+                zr = z - (z @ m) / mm * m if mm > 0 else z
+                if np.linalg.norm(zr) <= 1e-12 * max(1.0, float(np.linalg.norm(z))):
+                    raise DesignError(
+                        f"column {j + 1}: the completing axis is parallel to the design's "
+                        f"linear velocity; a revolute axis must be perpendicular to it"
+                    )
+                zp = _unit(zr)
+            else:
+                mp, zp, _ = nearest_line(m, z)
             out[:3, j], out[3:, j] = mp, zp
         else:
             if np.linalg.norm(col[:3]) == 0.0:
@@ -216,7 +242,7 @@ def _project_columns(J: FloatArray, types: str, tol: float) -> tuple[FloatArray,
                 )
             zp = _unit(col[:3])
             out[:3, j], out[3:, j] = zp, 0.0
-            dd = float(np.linalg.norm(out[:, j] - col))
+        dd = float(np.linalg.norm(out[:, j] - col))
         dist[j] = dd
         if dd > tol:
             what = "|z| = 1 and m . z = 0" if t == "R" else "unit direction and zero angular part"
@@ -477,6 +503,7 @@ def synthesize(
     allow_singular: bool = False,
     origin: str = "tool",
     name: str = "ftpin_arm",
+    convention: str = "standard",
 ) -> Synthesis:
     """Standard DH table realising a design Jacobian at its nominal configuration.
 
@@ -496,13 +523,20 @@ def synthesize(
             instead of refusing it.
         origin: ``"tool"`` (world = design frame, tool point at the origin) or ``"base"``.
         name: Robot name.
+        convention: ``"standard"`` (default, the synthesis) or ``"modified"`` (the same arm
+            rewritten with :meth:`DHTable.to_convention`).
 
     Raises:
         DesignError: Wrong shape, non-finite values, n < task rows, a column that is not a
-            line within tol, a singular design (unless allowed), unknown kind/joint type.
+            line within tol, a singular design (unless allowed), unknown kind/joint type or
+            convention.
     """
     k = _kind(kind)
     rows = KINDS[k]
+    if convention not in ("standard", "modified"):
+        raise DesignError(f"unknown DH convention {convention!r}; valid: standard, modified")
+    if origin not in ("tool", "base"):
+        raise DesignError(f"unknown origin {origin!r}; valid: tool, base")
     A = np.asarray(J, dtype=float) if not isinstance(J, np.ndarray) else J.astype(float)
     if A.ndim != 2 or A.shape[0] != len(rows):
         raise DesignError(
@@ -548,18 +582,15 @@ def synthesize(
         )
     else:
         types = "R" * n if joint_types is None else types_in
-    lines, dist = _project_columns(full, types, tol)
-    if k != "spatial":
-        # the design rows are kept exactly when the input is valid; report their change
-        lines[list(rows)] = np.where(dist[None, :] <= EXACT_TOL, A, lines[list(rows)])
+    lines, dist = _project_columns(full, types, tol, k)
     s = np.linalg.svd(lines[list(rows)], compute_uv=False)
     rank = int(np.sum(s > SINGULAR_RTOL * s[0])) if s.size and s[0] > 0 else 0
     singular = rank < m
     if singular and not allow_singular:
         raise DesignError(
             f"the {k} design Jacobian is singular (rank {rank} < {m}, tolerance "
-            f"{SINGULAR_RTOL:g} x sigma_max): it has no fault tolerance to "
-            f"offer; pass allow_singular=True (CLI: --allow-singular) to emit it"
+            f"{SINGULAR_RTOL:g} x sigma_max), so the arm would be singular at its nominal "
+            f"configuration; pass allow_singular=True (CLI: --allow-singular) to emit it anyway"
         )
     if singular:
         warnings.warn(
@@ -578,6 +609,8 @@ def synthesize(
     axes = np.where(np.array([t == "R" for t in types])[None, :], lines[3:], lines[:3])
     pts = _anchors(axes, lines[:3], types)
     table = dh_from_lines(axes, pts, types, origin=origin, name=name)
+    if convention != "standard":
+        table = table.to_convention(convention)
     return Synthesis(
         table=table,
         q_nominal=table.q_nominal,
@@ -601,6 +634,7 @@ def dh_from_jacobian(
     allow_singular: bool = False,
     origin: str = "tool",
     name: str = "ftpin_arm",
+    convention: str = "standard",
 ) -> tuple[DHTable, FloatArray]:
     """Standard DH table and nominal joint values of a design Jacobian.
 
@@ -618,5 +652,6 @@ def dh_from_jacobian(
         allow_singular=allow_singular,
         origin=origin,
         name=name,
+        convention=convention,
     )
     return s.table, s.q_nominal
