@@ -1,0 +1,316 @@
+"""Worst-case optimal fault tolerance where no equal design exists (seed sec. 8.2).
+
+Maximise the worst-case relative manipulability min_S rho_S over all m x n Jacobians. It
+depends only on the null space (SPEC §2), so the search runs on the Grassmannian of
+r-dimensional subspaces of R^n, parametrised by a full-rank n x r matrix X with projector
+P = X (X^T X)^-1 X^T and rho_S^2 = det(P[S, S]) (4.34). Steps, from each seeded random start:
+
+1. smooth surrogate: minimise the soft-min (1/beta) log sum_S exp(-beta rho_S^2) with
+   L-BFGS and the exact gradient dF/dX = 2 (I - P) D X (X^T X)^-1, D = sum_S dF/dg_S adj(P_SS)
+   embedded, for an increasing beta;
+2. polish: maximise t subject to rho_S^2 >= t for every S (SLSQP, exact constraint gradients).
+
+The best start is kept. The value never exceeds the bound sqrt(C(r, f)/C(n, f)) (4.37), and
+equals it exactly when an equally fault-tolerant design exists (e.g. (3, 6, 2): 1/sqrt 5).
+Deterministic given ``seed``.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+from numpy.typing import NDArray
+
+from ftpin.design import constructions as _con
+from ftpin.design.existence import _check_mnf
+from ftpin.design.realize import Design, _task_for, design_arm
+from ftpin.errors import DesignError
+from ftpin.indices import failure_sets, worst_case, worst_case_bound
+from ftpin.tasks import Task
+
+__all__ = ["OptimizeResult", "optimize_design", "optimize_null_space", "softmin_objective"]
+
+FloatArray = NDArray[np.float64]
+
+
+def _minors_and_adj(P: FloatArray, sets: NDArray[np.intp]) -> tuple[FloatArray, FloatArray]:
+    """det(P_SS) and adj(P_SS) for every set (K, f) -> (K,), (K, f, f)."""
+    f = sets.shape[1]
+    sub = P[sets[:, :, None], sets[:, None, :]]
+    if f == 1:
+        return sub[:, 0, 0], np.ones_like(sub)
+    if f == 2:
+        a, b, c = sub[:, 0, 0], sub[:, 0, 1], sub[:, 1, 1]
+        adj = np.stack([np.stack([c, -b], -1), np.stack([-b, a], -1)], -2)
+        return a * c - b * b, adj
+    det = np.linalg.det(sub)
+    adj = np.empty_like(sub)
+    for i in range(f):
+        for j in range(f):
+            minor = np.delete(np.delete(sub, i, axis=1), j, axis=2)
+            adj[:, j, i] = (-1) ** (i + j) * np.linalg.det(minor)
+    return det, adj
+
+
+def _projector(X: FloatArray) -> tuple[FloatArray, FloatArray]:
+    G = X.T @ X
+    Ginv = np.linalg.inv(G)
+    return X @ Ginv @ X.T, Ginv
+
+
+def _grad_from_D(X: FloatArray, P: FloatArray, Ginv: FloatArray, D: FloatArray) -> FloatArray:
+    D = 0.5 * (D + D.T)
+    n = X.shape[0]
+    return 2.0 * (np.eye(n) - P) @ D @ X @ Ginv
+
+
+def softmin_objective(
+    X: FloatArray, sets: NDArray[np.intp], beta: float
+) -> tuple[float, FloatArray]:
+    """Soft-min surrogate F = (1/beta) log sum_S exp(-beta g_S), g_S = det(P[S,S]), and dF/dX."""
+    n = X.shape[0]
+    P, Ginv = _projector(X)
+    g, adj = _minors_and_adj(P, sets)
+    z = -beta * g
+    zmax = float(np.max(z))
+    e = np.exp(z - zmax)
+    F = (zmax + float(np.log(np.sum(e)))) / beta
+    w = e / np.sum(e)  # dF/dg_S = -w_S
+    D = np.zeros((n, n))
+    np.add.at(D, (sets[:, :, None], sets[:, None, :]), -w[:, None, None] * adj)
+    return F, _grad_from_D(X, P, Ginv, D)
+
+
+@dataclass(frozen=True)
+class OptimizeResult:
+    """Result of :func:`optimize_null_space`.
+
+    Attributes:
+        m: Task dimension.
+        n: Joints.
+        f: Failures.
+        value: Best worst-case relative manipulability found.
+        bound: sqrt(C(r, f)/C(n, f)) (4.37).
+        null_space: (n, r) orthonormal basis of the best null space.
+        jacobian: (m, n) a Jacobian with that null space (sqrt(n/m) U^T).
+        start_values: Worst case reached from each start.
+        seed: The seed used.
+        gap: bound - value (0 when an equal design was found).
+    """
+
+    m: int
+    n: int
+    f: int
+    value: float
+    bound: float
+    null_space: FloatArray
+    jacobian: FloatArray
+    start_values: tuple[float, ...]
+    seed: int
+
+    @property
+    def gap(self) -> float:
+        """bound - value."""
+        return self.bound - self.value
+
+    def to_dict(self) -> dict[str, Any]:
+        """JSON-ready dictionary."""
+        return {
+            "m": self.m,
+            "n": self.n,
+            "f": self.f,
+            "value": self.value,
+            "bound": self.bound,
+            "gap": self.gap,
+            "null_space": self.null_space.tolist(),
+            "jacobian": self.jacobian.tolist(),
+            "start_values": list(self.start_values),
+            "seed": self.seed,
+        }
+
+
+def _polish(X: FloatArray, sets: NDArray[np.intp], maxiter: int) -> FloatArray:
+    from scipy.optimize import minimize
+
+    n, r = X.shape
+    Q, _ = np.linalg.qr(X)
+    P0 = Q @ Q.T
+    t0 = float(np.min(_minors_and_adj(P0, sets)[0]))
+    x0 = np.concatenate([Q.ravel(), [t0]])
+
+    def cons(x: FloatArray) -> FloatArray:
+        P, _ = _projector(x[:-1].reshape(n, r))
+        return _minors_and_adj(P, sets)[0] - x[-1]
+
+    def cons_jac(x: FloatArray) -> FloatArray:
+        Xc = x[:-1].reshape(n, r)
+        P, Ginv = _projector(Xc)
+        _, adj = _minors_and_adj(P, sets)
+        rows = np.empty((len(sets), n * r + 1))
+        for k, S in enumerate(sets):
+            D = np.zeros((n, n))
+            D[np.ix_(S, S)] = adj[k]
+            rows[k, :-1] = _grad_from_D(Xc, P, Ginv, D).ravel()
+        rows[:, -1] = -1.0
+        return rows
+
+    def norm_con(x: FloatArray) -> FloatArray:
+        Xc = x[:-1].reshape(n, r)
+        return (Xc.T @ Xc - np.eye(r))[np.triu_indices(r)]
+
+    def norm_jac(x: FloatArray) -> FloatArray:
+        Xc = x[:-1].reshape(n, r)
+        iu = np.triu_indices(r)
+        out = np.zeros((len(iu[0]), n * r + 1))
+        for k, (a, b) in enumerate(zip(*iu, strict=True)):
+            d = np.zeros((n, r))
+            d[:, a] += Xc[:, b]
+            d[:, b] += Xc[:, a]
+            out[k, :-1] = d.ravel()
+        return out
+
+    res = minimize(
+        lambda x: -x[-1],
+        x0,
+        jac=lambda x: np.concatenate([np.zeros(n * r), [-1.0]]),
+        method="SLSQP",
+        constraints=[
+            {"type": "ineq", "fun": cons, "jac": cons_jac},
+            {"type": "eq", "fun": norm_con, "jac": norm_jac},
+        ],
+        options={"maxiter": maxiter, "ftol": 1e-15},
+    )
+    Xp = res.x[:-1].reshape(n, r)
+    Qp, _ = np.linalg.qr(Xp)
+    return Qp
+
+
+def _worst(N: FloatArray, sets: NDArray[np.intp]) -> float:
+    g, _ = _minors_and_adj(N @ N.T, sets)
+    return float(np.sqrt(max(float(np.min(g)), 0.0)))
+
+
+def optimize_null_space(
+    m: int, n: int, f: int = 2, *, seed: int = 0, restarts: int = 8, polish_iter: int = 300
+) -> OptimizeResult:
+    """Maximise min_S rho_S over null spaces of m x n Jacobians (see the module docstring).
+
+    Args:
+        m: Task dimension, >= 1.
+        n: Joints, > m.
+        f: Failures, 1 <= f <= n - m.
+        seed: Seed of the random starts (the result is deterministic given it).
+        restarts: Number of random starts, >= 1.
+        polish_iter: SLSQP iterations of the polish step.
+
+    Raises:
+        DesignError: Bad m, n, f (f > n - m: fewer joints than task dimensions remain), or
+            restarts < 1.
+    """
+    from scipy.optimize import minimize
+
+    m, n, f = _check_mnf(m, n, f)
+    if isinstance(restarts, bool) or not isinstance(restarts, (int, np.integer)) or restarts < 1:
+        raise DesignError(f"restarts must be an integer >= 1; got {restarts!r}")
+    r = n - m
+    sets = failure_sets(n, f)
+    bound = worst_case_bound(n, m, f)
+    rng = np.random.default_rng(seed)
+    best_val, best_N = -1.0, None
+    values = []
+    for _ in range(int(restarts)):
+        X = rng.standard_normal((n, r))
+        for beta_scale in (10.0, 100.0, 1000.0):
+            beta = beta_scale / max(bound**2, 1e-12)
+
+            def fun(x: FloatArray, beta: float = beta) -> tuple[float, FloatArray]:
+                F, G = softmin_objective(x.reshape(n, r), sets, beta)
+                return F, G.ravel()
+
+            res = minimize(
+                fun, X.ravel(), jac=True, method="L-BFGS-B", options={"maxiter": 500, "gtol": 1e-12}
+            )
+            X, _ = np.linalg.qr(res.x.reshape(n, r))
+        N = X
+        try:
+            Np = _polish(N, sets, polish_iter)
+            if _worst(Np, sets) >= _worst(N, sets):
+                N = Np
+        except (np.linalg.LinAlgError, ValueError):  # pragma: no cover - keep the surrogate
+            pass
+        val = _worst(N, sets)
+        values.append(val)
+        if val > best_val:
+            best_val, best_N = val, N
+    assert best_N is not None
+    J = _con.task_jacobian_from_null_space(best_N)
+    value = float(worst_case(J, f).value)
+    return OptimizeResult(
+        m=m,
+        n=n,
+        f=f,
+        value=value,
+        bound=bound,
+        null_space=best_N,
+        jacobian=J,
+        start_values=tuple(values),
+        seed=int(seed),
+    )
+
+
+def optimize_design(
+    m: int,
+    n: int,
+    f: int = 2,
+    *,
+    task: str | Task | None = None,
+    kind: str | None = None,
+    seed: int = 0,
+    restarts: int = 8,
+    realise: bool = True,
+    realise_restarts: int = 20,
+) -> Design:
+    """Worst-case optimal m x n design for f failures, realised as an arm where possible.
+
+    Args:
+        m, n, f: As :func:`optimize_null_space` (m <= 6 for an arm).
+        task: Task rows (default :data:`ftpin.design.realize.DEFAULT_TASKS`), or ``kind``.
+        seed: Seed of the optimisation and of the realisation search.
+        restarts: Optimisation starts.
+        realise: Build the arm (DH table).
+        realise_restarts: Starts of the realisation search.
+    """
+    res = optimize_null_space(m, n, f, seed=seed, restarts=restarts)
+    T = _task_for(res.m, task, kind)
+    reason = (
+        f"worst-case optimisation over the Grassmannian ({restarts} start(s), seed {seed}): "
+        f"min rho = {res.value:.6f}, bound sqrt(C({n - m},{f})/C({n},{f})) = {res.bound:.6f}"
+        + (" (attained: equally fault tolerant)" if res.gap <= 1e-6 else f", gap {res.gap:.3g}")
+    )
+    if not realise:
+        return Design(
+            name="optimize",
+            m=res.m,
+            n=res.n,
+            f=res.f,
+            task=T,
+            task_jacobian=res.jacobian,
+            jacobian=None,
+            value=res.value,
+            bound=res.bound,
+            table=None,
+            q_nominal=None,
+            reason=reason,
+        )
+    return design_arm(
+        res.jacobian,
+        T,
+        f,
+        name="optimize",
+        reason=reason,
+        seed=seed,
+        restarts=realise_restarts,
+        robot_name=f"ftpin_optimal_{m}x{n}_f{f}",
+    )
