@@ -475,3 +475,32 @@ def test_public_names() -> None:
 
     for name in viz.__all__:
         assert hasattr(viz, name), name
+
+
+def test_non_writable_folder_is_refused(
+    chain: Arm, tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    import os
+
+    scene = FailureScene(chain, generic_q(8), animate=False)
+    real_access = os.access
+
+    def no_write(path: object, mode: int, *args: object, **kwargs: object) -> bool:
+        if mode & os.W_OK and Path(str(path)) == tmp_path:
+            return False  # as root every folder is writable: pretend this one is not
+        return real_access(path, mode)  # type: ignore[arg-type]
+
+    monkeypatch.setattr(os, "access", no_write)
+    with pytest.raises(FtpinError, match="not writable"):
+        scene.save_html(tmp_path / "f.html")
+    assert not (tmp_path / "f.html").exists()
+
+
+def test_dynamic_view_needs_inertia() -> None:
+    xml = re.sub(r"<inertial>.*?</inertial>", "", chain_urdf(), flags=re.S)
+    arm = Arm.from_urdf(xml, tip="tool")
+    with pytest.raises(DynamicsUnavailableError):
+        FailureScene(arm, generic_q(8), dynamic=True)
+    scene = FailureScene(arm, generic_q(8), locked=["joint1"], animate=False)
+    assert scene.summary.dynamic is None
+    assert any("dynamic indices unavailable" in n for n in scene.summary.notes)

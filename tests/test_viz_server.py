@@ -101,8 +101,10 @@ def test_cli_live_viewer_stops_its_server_on_interrupt(tmp_path: Path) -> None:
         url = ""
         end = time.time() + 60
         assert cli.stdout is not None
+        seen: list[str] = []
         while time.time() < end:
             line = cli.stdout.readline()
+            seen.append(line)
             if not line:
                 break
             if "live view" in line:
@@ -119,6 +121,7 @@ def test_cli_live_viewer_stops_its_server_on_interrupt(tmp_path: Path) -> None:
         out, err = cli.communicate(timeout=30)
         assert cli.returncode == 0, err
         assert "viewer stopped" in out
+        assert any("no display here" in line for line in seen)  # says how to open it
         assert _wait_gone(server_pid)
     finally:
         if cli.poll() is None:

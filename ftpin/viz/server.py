@@ -102,6 +102,7 @@ class LocalMeshcatServer:
         process: The server's ``subprocess.Popen`` handle.
         zmq_url: ``tcp://127.0.0.1:PORT`` for commands.
         web_url: ``http://127.0.0.1:PORT/ftpin/``: the viewer page with the scenario panel.
+        log: The server's last 50 lines of output.
     """
 
     HOST = "127.0.0.1"
@@ -113,6 +114,7 @@ class LocalMeshcatServer:
         self._timeout_ms = int(command_timeout * 1000)
         self._socket: Any = None
         self._context: Any = None
+        self.log: list[str] = []
         self._start(startup_timeout)
 
     # ------------------------------------------------------------------ lifecycle
@@ -165,10 +167,22 @@ class LocalMeshcatServer:
                 self.zmq_url = value
             else:
                 self.web_url = value
+        # keep reading the server's output so a full pipe can never block it; the last
+        # lines of stderr are kept for error messages
+        for stream in (proc.stdout, proc.stderr):
+            threading.Thread(target=self._drain, args=(stream,), daemon=True).start()
         import zmq
 
         self._context = zmq.Context.instance()
         self._connect()
+
+    def _drain(self, stream: Any) -> None:
+        try:
+            for raw in iter(stream.readline, b""):
+                self.log.append(raw.decode("utf-8", "replace").rstrip())
+                del self.log[:-50]
+        except (OSError, ValueError):
+            return
 
     def _connect(self) -> None:
         import zmq
