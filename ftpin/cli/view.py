@@ -122,13 +122,16 @@ def run(args: argparse.Namespace) -> int:
             )
         return 0
 
-    from ftpin.viz.server import LocalMeshcatServer
+    from ftpin.viz.server import LocalMeshcatServer, ServerError
 
     previous = signal.signal(signal.SIGTERM, _raise_interrupt)
     server: LocalMeshcatServer | None = None
     try:
-        server = LocalMeshcatServer()
-        scene.send_to(server)
+        try:
+            server = LocalMeshcatServer()
+            scene.send_to(server)
+        except ServerError as exc:
+            raise ServerError(f"{exc}; use --html FILE for a view that needs no server") from None
         print(
             f"ftpin: live view of {scene.title} at {server.web_url} (listening on 127.0.0.1 only)",
             flush=True,

@@ -13,6 +13,8 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from ftpin.errors import FtpinError
+
 __all__ = [
     "Palette",
     "TriMesh",
@@ -107,12 +109,12 @@ def frame_from_z(axis: ArrayLike, origin: ArrayLike = (0.0, 0.0, 0.0)) -> FloatA
     """A 4x4 transform whose +Z axis is the unit vector along ``axis``, at ``origin``.
 
     Raises:
-        ValueError: ``axis`` is (numerically) zero.
+        FtpinError: ``axis`` is (numerically) zero or not finite.
     """
     z = np.asarray(axis, dtype=float)
     norm = float(np.linalg.norm(z))
-    if not norm > 1e-12:
-        raise ValueError(f"axis {z} has no direction")
+    if not norm > 1e-12 or not np.isfinite(norm) or z.shape != (3,):
+        raise FtpinError(f"axis {z} has no direction; give a non-zero 3-vector")
     z = z / norm
     helper = np.array([1.0, 0.0, 0.0]) if abs(z[0]) < 0.9 else np.array([0.0, 1.0, 0.0])
     x = np.cross(helper, z)
@@ -319,10 +321,15 @@ def ellipsoid_axes(M: ArrayLike, *, floor: float = 0.0) -> tuple[FloatArray, Flo
     Returns:
         ``(radii, R)``: radii ``(3,)`` in the units of M, R a rotation matrix (det +1) whose
         columns are the axis directions.
+
+    Raises:
+        FtpinError: M is not 3 x k or not finite.
     """
     A = np.asarray(M, dtype=float)
     if A.ndim != 2 or A.shape[0] != 3:
-        raise ValueError(f"ellipsoid matrix must be 3 x k; got shape {A.shape}")
+        raise FtpinError(f"ellipsoid matrix must be 3 x k; got shape {A.shape}")
+    if not np.all(np.isfinite(A)):
+        raise FtpinError("ellipsoid matrix contains NaN or infinite entries")
     if A.shape[1] == 0:
         return np.full(3, floor), np.eye(3)
     U, s, _ = np.linalg.svd(A, full_matrices=True)
