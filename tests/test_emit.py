@@ -261,3 +261,25 @@ def test_cli_dh(seed: dict, tmp_path: Path) -> None:
     assert not (tmp_path / "bad.urdf").exists()
     r = _cli("dh", str(bad), "--normalize-lengths")
     assert r.returncode == 0 and "nothing written" in r.stdout
+
+
+def test_published_ur5_dh_matches_example_robot_data_urdf() -> None:
+    """Universal Robots' published standard DH of the UR5 (negative a, normalised) against
+    the independent UR5 URDF of example-robot-data: same Jacobian at random configurations
+    up to one fixed rotation of the base (UR's base_link is turned 180 deg about z)."""
+    ur5 = DHTable.standard(
+        alpha=[math.pi / 2, 0, 0, math.pi / 2, -math.pi / 2, 0],
+        a=[0, -0.425, -0.39225, 0, 0, 0],
+        theta=[0] * 6,
+        d=[0.089159, 0, 0, 0.10915, 0.09465, 0.0823],
+        normalize_lengths=True,
+    )
+    arm = Arm.from_example("ur5")
+    model = pin_model(from_dh(ur5))
+    rng = np.random.default_rng(12)
+    Rz180 = np.diag([-1.0, -1.0, 1.0])
+    for q in rng.uniform(-math.pi, math.pi, (5, 6)):
+        Ja = arm.jacobian(q)
+        for J in (ur5.jacobian(q), pin_jacobian(model, q)):
+            np.testing.assert_allclose(Rz180 @ J[:3], Ja[:3], atol=1e-9)
+            np.testing.assert_allclose(Rz180 @ J[3:], Ja[3:], atol=1e-9)

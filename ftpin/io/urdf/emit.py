@@ -92,6 +92,7 @@ _MATERIALS = {
     "ftpin_link": "0.6 0.62 0.66 1",
     "ftpin_base": "0.25 0.27 0.3 1",
     "ftpin_tool": "0.85 0.1 0.1 1",
+    "ftpin_axis": "0.45 0.25 0.05 1",
 }
 
 
@@ -220,6 +221,7 @@ class Primitive:
         pose: 4x4 pose in the link frame, as row tuples.
         material: Material name.
         name: Visual name.
+        solid: Part of the link's mass (False: a visual-only indicator, e.g. the axis line).
     """
 
     shape: str
@@ -227,6 +229,7 @@ class Primitive:
     pose: tuple[tuple[float, ...], ...]
     material: str
     name: str
+    solid: bool = True
 
     @property
     def volume(self) -> float:
@@ -280,11 +283,13 @@ def link_primitives(
 ) -> tuple[list[Primitive], list[list[Primitive]], list[Primitive]]:
     """Visual (and inertial) primitives of base_link, link1..n and tool.
 
-    Link i: a joint cylinder along z at the link origin (radius 1.5 r, length 4 r), a rod
-    along the axis offset from z = -d_i to 0 (a box slider of length max(|d_i|, 4 r) for a
-    prismatic joint) and a rod from the origin to the next joint (the common normal, or the
-    tool point for the last link). r = ``link_radius``, default 4 % of the largest length in
-    the table (0.02 m when all are zero).
+    Link i: a joint cylinder along z at the link origin (radius 1.5 r, length 4 r), a thin
+    visual-only line along the joint axis (radius r/4, length 8 r, so intersecting axes of a
+    wrist stay distinguishable), a rod along the axis offset from z = -d_i to 0 (a box slider
+    of length max(|d_i|, 4 r) for a prismatic joint) and a rod from the origin to the next
+    joint (the common normal, or the tool point for the last link). The base has a pedestal
+    under joint 1. r = ``link_radius``, default 4 % of the largest length in the table
+    (0.02 m when all are zero).
 
     Returns:
         (base primitives, per-link primitives, tool primitives).
@@ -299,7 +304,7 @@ def link_primitives(
         Primitive(
             "cylinder",
             (3 * r, r),
-            _pose(T0[:3, :3], T0[:3, 3] - T0[:3, 2] * (r / 2)),
+            _pose(T0[:3, :3], T0[:3, 3] - T0[:3, 2] * (2.5 * r)),
             "ftpin_base",
             "pedestal",
         )
@@ -325,8 +330,16 @@ def link_primitives(
                 (1.5 * r, 4 * r),
                 _pose(eye, np.zeros(3)),
                 "ftpin_joint",
+                f"joint{i + 1}_motor",
+            ),
+            Primitive(
+                "cylinder",
+                (0.25 * r, 8 * r),
+                _pose(eye, np.zeros(3)),
+                "ftpin_axis",
                 f"joint{i + 1}_axis",
-            )
+                solid=False,
+            ),
         ]
         d = table.d[i]
         if t == "R":
@@ -371,6 +384,7 @@ def _mass_properties(
     prims: list[Primitive], density: float, mass: float | None
 ) -> tuple[float, FloatArray, FloatArray]:
     """Mass [kg], centre of mass [m] and inertia about it [kg m^2] of solid primitives."""
+    prims = [p for p in prims if p.solid]
     masses = np.array([density * p.volume for p in prims])
     total = float(masses.sum())
     centres = np.array([np.array(p.pose)[:3, 3] for p in prims])
