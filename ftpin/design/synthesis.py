@@ -76,7 +76,7 @@ class SingularDesignWarning(UserWarning):
     """The design Jacobian is rank deficient (emitted anyway because it was asked)."""
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, eq=False)
 class Synthesis:
     """Result of :func:`synthesize`.
 
@@ -611,9 +611,12 @@ def synthesize(
     table = dh_from_lines(axes, pts, types, origin=origin, name=name)
     if convention != "standard":
         table = table.to_convention(convention)
+    q_nominal = table.q_nominal
+    for arr in (q_nominal, lines, dist):
+        arr.flags.writeable = False
     return Synthesis(
         table=table,
-        q_nominal=table.q_nominal,
+        q_nominal=q_nominal,
         jacobian=lines,
         kind=k,
         task_rows=rows,
@@ -654,4 +657,4 @@ def dh_from_jacobian(
         name=name,
         convention=convention,
     )
-    return s.table, s.q_nominal
+    return s.table, s.q_nominal.copy()
