@@ -85,3 +85,15 @@ def test_panda_screenshot_marks_locked_joint_on_dae_meshes(tmp_path: Path) -> No
     assert len(np.unique(img.reshape(-1, 3), axis=0)) > 500
     # the DAE meshes are white/grey; only the overlay ring and padlock are red
     assert _count_hue(img, -12, 12) > 100
+
+
+def test_page_policy_blocks_external_loads(tmp_path: Path) -> None:
+    """Control: the exported page's policy refuses a network load and says so."""
+    arm = Arm.from_urdf(chain_urdf(), tip="tool")
+    html = FailureScene(arm, generic_q(8), animate=False).to_html()
+    html = html.replace("<body>", '<body><img src="https://example.invalid/x.png">', 1)
+    page = tmp_path / "bad.html"
+    page.write_text(html)
+    console: list[str] = []
+    screenshot_html(page, tmp_path / "bad.png", width=320, height=240, console=console)
+    assert any("Content Security Policy" in c for c in console), console

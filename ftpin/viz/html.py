@@ -188,6 +188,7 @@ def screenshot_html(
     budget_ms: int = 4000,
     chromium: str | None = None,
     timeout: float = 120.0,
+    console: list[str] | None = None,
 ) -> Path:
     """Render an HTML file in headless Chromium (software WebGL) and save a PNG screenshot.
 
@@ -201,6 +202,7 @@ def screenshot_html(
         budget_ms: Virtual time the page may run before the screenshot [ms].
         chromium: Browser executable; default :func:`find_chromium`.
         timeout: Wall-clock limit [s].
+        console: If given, the page's console messages (errors, CSP refusals) are appended.
 
     Raises:
         FtpinError: No Chromium found, or it failed to write the screenshot.
@@ -232,6 +234,8 @@ def screenshot_html(
             "--use-angle=swiftshader",
             "--enable-unsafe-swiftshader",
             "--hide-scrollbars",
+            "--enable-logging=stderr",
+            "--v=0",
             f"--user-data-dir={profile}",
             f"--window-size={int(width)},{int(height)}",
             f"--virtual-time-budget={int(budget_ms)}",
@@ -242,6 +246,10 @@ def screenshot_html(
             proc = subprocess.run(cmd, capture_output=True, timeout=timeout, check=False)
         except subprocess.TimeoutExpired:
             raise FtpinError(f"Chromium did not finish within {timeout:g} s") from None
+    if console is not None:
+        for line in proc.stderr.decode("utf-8", "replace").splitlines():
+            if ":CONSOLE" in line or "Content Security Policy" in line:
+                console.append(line)
     if not out.is_file():
         raise FtpinError(
             f"Chromium wrote no screenshot (exit {proc.returncode}): "
