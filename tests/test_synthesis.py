@@ -534,3 +534,72 @@ def test_completion_keeps_design_rows_exactly() -> None:
     np.testing.assert_allclose(pin_jacobian(from_dh(s.table), s.q_nominal)[:3], V, atol=1e-9)
     with pytest.raises(DesignError, match="completing axis is parallel"):
         synthesize(V, kind="position", complement=V)
+
+
+def _rcol(p: list[float], z: list[float]) -> np.ndarray:
+    u = np.array(z, dtype=float) / np.linalg.norm(z)
+    return np.r_[np.cross(p, u), u]
+
+
+def _pcol(z: list[float]) -> np.ndarray:
+    return np.r_[np.array(z, dtype=float) / np.linalg.norm(z), 0, 0, 0]
+
+
+_GENERIC = [
+    _rcol([0, 1, 0], [1, 0, 0]),
+    _rcol([0, 0, 1], [0, 1, 0]),
+    _rcol([0.3, 0.2, 0], [1, 1, 0]),
+]
+EDGE_CASES = {
+    "coincident axes 1, 2 (opposite)": [
+        _rcol([1, 0, 0], [0, 0, 1]),
+        _rcol([1, 0, 0], [0, 0, -1]),
+        *_GENERIC,
+        _rcol([0, 0, 0.5], [0, 1, 1]),
+    ],
+    "last axis through the tool point": [
+        _rcol([1, 0, 0], [0, 0, 1]),
+        *_GENERIC,
+        _rcol([0, 0, 0.5], [0, 1, 1]),
+        _rcol([0, 0, 0], [1, 0, 1]),
+    ],
+    "first axis through the tool point": [
+        _rcol([0, 0, 0], [0, 0, 1]),
+        *_GENERIC,
+        _rcol([0, 0, 0.5], [0, 1, 1]),
+        _rcol([0.2, 0, 0], [1, 0, 1]),
+    ],
+    "prismatic first, parallel prismatic pair, prismatic last": [
+        _pcol([0, 0, 1]),
+        _pcol([0, 0, 1]),
+        *_GENERIC,
+        _rcol([0, 0, 0.5], [0, 1, 1]),
+        _pcol([1, 0, 0]),
+    ],
+    "three parallel axes": [
+        _rcol([1, 0, 0], [0, 0, 1]),
+        _rcol([2, 0, 0], [0, 0, 1]),
+        _rcol([3, 1, 0], [0, 0, -1]),
+        *_GENERIC,
+    ],
+    "Cartesian base and a wrist at the tool point": [
+        _pcol([1, 0, 0]),
+        _pcol([0, 1, 0]),
+        _pcol([0, 0, 1]),
+        _rcol([0, 0, 0], [0, 0, 1]),
+        _rcol([0, 0, 0], [0, 1, 0]),
+        _rcol([0, 0, 0], [1, 0, 0]),
+    ],
+}
+
+
+@pytest.mark.parametrize("case", list(EDGE_CASES))
+def test_edge_case_structures_round_trip(case: str) -> None:
+    J = np.array(EDGE_CASES[case]).T
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", SingularDesignWarning)
+        s = synthesize(J, allow_singular=True)
+    assert s.joint_types == "".join("R" if np.linalg.norm(c[3:]) > 0 else "P" for c in J.T)
+    np.testing.assert_allclose(s.table.jacobian(), J, atol=1e-12)
+    np.testing.assert_allclose(pin_jacobian(from_dh(s.table), s.q_nominal), J, atol=1e-12)
+    assert min(s.table.a) >= 0
