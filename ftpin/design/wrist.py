@@ -27,12 +27,16 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 from math import atan, cos, pi, radians, sin, sqrt
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 from numpy.typing import NDArray
 
 from ftpin.design.dh import DHTable
 from ftpin.errors import DesignError
+
+if TYPE_CHECKING:
+    from ftpin.design.realize import Design
 
 __all__ = [
     "SINGULAR_ANGLE_TOL",
@@ -41,6 +45,7 @@ __all__ = [
     "isotropic_wrist_angles",
     "six_joint_wrist",
     "spherical_dh",
+    "wrist_design",
     "wrist_dh",
     "wrist_jacobian",
     "wrist_manipulability",
@@ -234,3 +239,88 @@ def wrist_dh(alpha: float, beta: float, *, degrees: bool = False) -> DHTable:
         DesignError: alpha or beta singular.
     """
     return spherical_dh(wrist_jacobian(alpha, beta, degrees=degrees), name="ftpin_wrist4")
+
+
+def wrist_design(
+    alpha: float = 120.0,
+    beta: float = 120.0,
+    *,
+    degrees: bool = True,
+    joints: int = 4,
+    isotropic: bool = False,
+) -> tuple[Design, dict[str, Any]]:
+    """The wrist as a :class:`ftpin.design.realize.Design` plus its closed-form figures.
+
+    Args:
+        alpha, beta: Wrist angles (degrees by default) for ``joints=4``.
+        degrees: Angles are in degrees.
+        joints: 4 ((7.11)) or 6 ((7.19), :func:`six_joint_wrist`).
+        isotropic: Use :func:`isotropic_wrist_angles` instead of alpha, beta.
+
+    Returns:
+        (design, extra) with extra = singular values, manipulability, the maximum 8 sqrt(3)/9
+        and the angles used [deg].
+
+    Raises:
+        DesignError: Singular angles or joints not 4 or 6.
+    """
+    from ftpin.design.realize import Design
+    from ftpin.indices import singular_values, worst_case, worst_case_bound
+    from ftpin.tasks import Task
+
+    if joints not in (4, 6):
+        raise DesignError(f"a wrist has 4 or 6 joints here; got {joints}")
+    if joints == 6:
+        Z = six_joint_wrist()
+        table = spherical_dh(Z, name="ftpin_wrist6")
+        f = 2
+        extra: dict[str, Any] = {"wrist": "(7.19)"}
+        reason = (
+            "6-joint orientational Jacobian (7.19): the icosahedron's six diagonals, "
+            "isotropic and equally fault tolerant to two failures"
+        )
+    else:
+        if isotropic:
+            a, b = isotropic_wrist_angles()
+            deg = False
+        else:
+            a, b, deg = alpha, beta, degrees
+        Z = wrist_jacobian(a, b, degrees=deg)
+        svd = wrist_svd(a, b, degrees=deg)
+        table = wrist_dh(a, b, degrees=deg)
+        ad, bd = (a, b) if deg else (np.degrees(a), np.degrees(b))
+        f = 1
+        extra = {
+            "alpha_deg": float(ad),
+            "beta_deg": float(bd),
+            "closed_form_singular_values": svd.singular_values.tolist(),
+            "closed_form_manipulability": svd.manipulability,
+        }
+        reason = (
+            f"4-joint wrist (7.11), alpha = {float(ad):.4g} deg, beta = {float(bd):.4g} deg:"
+            f" unit axes summing to zero, every rho_i = 1/2; w = {svd.manipulability:.6f} "
+            f"(max 8 sqrt(3)/9 = {WRIST_MAX_MANIPULABILITY:.6f} at isotropy)"
+        )
+    n = Z.shape[1]
+    full = np.vstack([np.zeros((3, n)), Z])
+    extra |= {
+        "singular_values": singular_values(Z).tolist(),
+        "manipulability": float(np.prod(singular_values(Z))),
+        "max_manipulability_3x4": WRIST_MAX_MANIPULABILITY,
+    }
+    design = Design(
+        name="wrist",
+        m=3,
+        n=n,
+        f=f,
+        task=Task.parse("orientation"),
+        task_jacobian=Z,
+        jacobian=full,
+        value=float(worst_case(Z, f).value),
+        bound=worst_case_bound(n, 3, f),
+        table=table,
+        q_nominal=table.q_nominal,
+        reason=reason,
+        realized=True,
+    )
+    return design, extra

@@ -1,0 +1,158 @@
+"""``ftpin design equal-ft``: equally fault-tolerant arms where they exist, and why not elsewhere.
+
+Also holds the output helpers shared by the other design subcommands (``--json`` keys
+``exists reason m n f task jacobian value bound q_nominal urdf srdf``).
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+from pathlib import Path
+from typing import Any
+
+from ftpin.design.existence import equal_ft_existence, equal_ft_summary
+from ftpin.design.realize import Design, equal_ft_design
+from ftpin.errors import DesignError
+from ftpin.io.files import check_writable
+
+__all__ = ["add_output_args", "emit_design", "register", "run"]
+
+
+def add_output_args(p: argparse.ArgumentParser) -> None:
+    """``-o/--output``, ``--force``, ``--json``."""
+    p.add_argument(
+        "-o",
+        "--output",
+        default=None,
+        metavar="ARM.urdf",
+        help="write the arm as URDF (and <stem>.srdf with the nominal configuration)",
+    )
+    p.add_argument("--force", action="store_true", help="overwrite existing output files")
+    p.add_argument("--json", action="store_true", help="print the result as JSON")
+
+
+def check_output(args: argparse.Namespace) -> None:
+    """Refuse an existing output file before any work is done."""
+    if args.output is not None:
+        out = Path(args.output)
+        check_writable(out, force=args.force)
+        check_writable(out.with_suffix(".srdf"), force=args.force)
+
+
+def emit_design(
+    design: Design, args: argparse.Namespace, extra: dict[str, Any] | None = None
+) -> int:
+    """Write the URDF/SRDF when asked and print the design (text or JSON)."""
+    urdf = srdf = None
+    if args.output is not None:
+        urdf, srdf = design.write(args.output, force=args.force)
+    if args.json:
+        d = design.to_dict()
+        d["urdf"] = None if urdf is None else str(urdf)
+        d["srdf"] = None if srdf is None else str(srdf)
+        if extra:
+            d.update(extra)
+        json.dump(d, sys.stdout, indent=1)
+        sys.stdout.write("\n")
+    else:
+        print(design.text())
+        if urdf is not None:
+            print(f"wrote {urdf} and {srdf}")
+    return 0
+
+
+def register(dsub: argparse._SubParsersAction) -> None:  # type: ignore[type-arg]
+    """Add ``ftpin design equal-ft``."""
+    p = dsub.add_parser(
+        "equal-ft",
+        help="equally fault-tolerant arm for a task dimension, or why none exists",
+        description="Design an m-dimensional task arm whose every relative manipulability "
+        "for f failures equals the bound sqrt(C(r,f)/C(n,f)) (seed ch. 5), or explain why no "
+        "such Jacobian exists. Known designs: m=3 n=6 (the seed's pentagon), m=5 n=10 "
+        "(Paley conference matrix, task vx,vy,vz,wx,wy), m=6 n=16 (Clebsch graph, abstract "
+        "Jacobian; no arm realisation found).",
+    )
+    p.add_argument("--m", type=int, required=True, help="task dimension (1..6)")
+    p.add_argument(
+        "--n", type=int, default=None, help="number of joints (default: the smallest n that works)"
+    )
+    p.add_argument("--failures", "-f", type=int, default=2, help="number of failures (default 2)")
+    p.add_argument(
+        "--kind", default=None, help="position, orientation, spatial or planar (sets the task)"
+    )
+    p.add_argument("--task", default=None, help="task rows, e.g. vx,vy,vz,wx,wy")
+    p.add_argument(
+        "--moments",
+        choices=("unit", "zero"),
+        default="unit",
+        help="orientation designs: axes 1 m from the tool point (unit) or through "
+        "it (zero, a spherical wrist)",
+    )
+    p.add_argument("--seed", type=int, default=0, help="seed of the realisation search")
+    p.add_argument(
+        "--restarts", type=int, default=40, help="starts of the realisation search (default 40)"
+    )
+    add_output_args(p)
+    p.set_defaults(func=run)
+
+
+def run(args: argparse.Namespace) -> int:
+    """Run ``ftpin design equal-ft``."""
+    check_output(args)
+    m, n, f = args.m, args.n, args.failures
+    if n is None:
+        summary = equal_ft_summary(m, f)
+        if not summary.exists:
+            if args.output is not None:
+                raise DesignError(
+                    summary.reason + " Nothing to write; use 'ftpin design "
+                    "optimize' for the best worst case."
+                )
+            return _answer(
+                summary.to_dict() | {"n": None, "reason": summary.reason}, args, summary.text()
+            )
+    else:
+        ex = equal_ft_existence(m, n, f)
+        if not ex.exists:
+            if args.output is not None:
+                raise DesignError(
+                    ex.reason + " Nothing to write; use 'ftpin design optimize' "
+                    "for the best worst case."
+                )
+            return _answer(ex.to_dict(), args, ex.text())
+    design = equal_ft_design(
+        m,
+        n,
+        f,
+        task=args.task,
+        kind=args.kind,
+        moments=args.moments,
+        seed=args.seed,
+        restarts=args.restarts,
+    )
+    return emit_design(design, args)
+
+
+def _answer(data: dict[str, Any], args: argparse.Namespace, text: str) -> int:
+    base = {
+        "exists": data.get("exists"),
+        "reason": data.get("reason"),
+        "m": args.m,
+        "n": data.get("n"),
+        "f": args.failures,
+        "task": None,
+        "jacobian": None,
+        "value": None,
+        "bound": data.get("bound"),
+        "q_nominal": None,
+        "urdf": None,
+        "srdf": None,
+    }
+    if args.json:
+        json.dump(base | {"existence": data}, sys.stdout, indent=1)
+        sys.stdout.write("\n")
+    else:
+        print(text)
+    return 0

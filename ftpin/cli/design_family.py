@@ -1,0 +1,67 @@
+"""``ftpin design family``: distinct structures among a design's column permutations/flips."""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+from pathlib import Path
+
+import numpy as np
+
+from ftpin.design.family import structure_family
+from ftpin.errors import DesignError
+from ftpin.io.tables import read_jacobian
+
+__all__ = ["register", "run"]
+
+
+def register(dsub: argparse._SubParsersAction) -> None:  # type: ignore[type-arg]
+    """Add ``ftpin design family``."""
+    p = dsub.add_parser(
+        "family",
+        help="group column permutations and sign flips of a design into manipulator structures",
+        description='Read a design Jacobian (.json nested list or {"jacobian": ...} such as '
+        "the --json output of the design commands, .npy, .csv): 6 x n joint lines, or 3 x n "
+        "with --kind. Every column permutation and sign flip is grouped by its DH link "
+        "parameters (|alpha|, a) up to the sign-flip rule (seed sec. 5.4).",
+    )
+    p.add_argument("jacobian", help="design Jacobian file (.json, .npy, .csv)")
+    p.add_argument(
+        "--kind",
+        choices=("spatial", "position", "orientation"),
+        default=None,
+        help="what the rows of a 3 x n design are (completed with the default "
+        "complement of 'ftpin design from-jacobian')",
+    )
+    p.add_argument(
+        "--decimals",
+        type=int,
+        default=6,
+        help="compare parameters rounded to this many decimals (default 6)",
+    )
+    p.add_argument("--limit", type=int, default=10, help="structures to print (default 10)")
+    p.add_argument("--json", action="store_true", help="print the result as JSON")
+    p.set_defaults(func=run)
+
+
+def run(args: argparse.Namespace) -> int:
+    """Run ``ftpin design family``."""
+    J = read_jacobian(Path(args.jacobian))
+    if args.kind in ("position", "orientation"):
+        from ftpin.design.synthesis import complete_jacobian
+
+        if J.shape[0] != 3:
+            raise DesignError(f"--kind {args.kind} needs a 3 x n design; got {J.shape}")
+        J = complete_jacobian(J, args.kind, complement="unit")
+    elif J.shape[0] == 3:
+        raise DesignError("a 3 x n design needs --kind position or --kind orientation")
+    if args.decimals < 0 or args.decimals > 12:
+        raise DesignError(f"--decimals must be 0..12; got {args.decimals}")
+    result = structure_family(np.asarray(J, dtype=float), decimals=args.decimals)
+    if args.json:
+        json.dump(result.to_dict(), sys.stdout, indent=1)
+        sys.stdout.write("\n")
+    else:
+        print(result.text(limit=max(args.limit, 0)))
+    return 0

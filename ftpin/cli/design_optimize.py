@@ -1,0 +1,46 @@
+"""``ftpin design optimize``: best worst-case fault tolerance where no equal design exists."""
+
+from __future__ import annotations
+
+import argparse
+
+from ftpin.cli.design_equal_ft import add_output_args, check_output, emit_design
+from ftpin.design.optimize import optimize_design
+
+__all__ = ["register", "run"]
+
+
+def register(dsub: argparse._SubParsersAction) -> None:  # type: ignore[type-arg]
+    """Add ``ftpin design optimize``."""
+    p = dsub.add_parser(
+        "optimize",
+        help="maximise the worst-case relative manipulability (Grassmannian search)",
+        description="Maximise min over all f-joint failure sets of the relative "
+        "manipulability, over the null spaces of m x n Jacobians (seeded restarts, smooth "
+        "soft-min then a minimax polish), report it next to the bound sqrt(C(r,f)/C(n,f)) and "
+        "realise the result as an arm.",
+    )
+    p.add_argument("--m", type=int, required=True, help="task dimension (1..6)")
+    p.add_argument("--n", type=int, required=True, help="number of joints")
+    p.add_argument("--failures", "-f", type=int, default=2, help="number of failures (default 2)")
+    p.add_argument("--kind", default=None, help="position, orientation, spatial or planar")
+    p.add_argument("--task", default=None, help="task rows, e.g. vx,vy,wz")
+    p.add_argument("--seed", type=int, default=0, help="random seed (default 0)")
+    p.add_argument("--restarts", type=int, default=8, help="optimisation starts (default 8)")
+    add_output_args(p)
+    p.set_defaults(func=run)
+
+
+def run(args: argparse.Namespace) -> int:
+    """Run ``ftpin design optimize``."""
+    check_output(args)
+    design = optimize_design(
+        args.m,
+        args.n,
+        args.failures,
+        task=args.task,
+        kind=args.kind,
+        seed=args.seed,
+        restarts=args.restarts,
+    )
+    return emit_design(design, args)

@@ -1,0 +1,46 @@
+"""``ftpin design wrist``: the optimally fault-tolerant spherical wrist (seed ch. 7)."""
+
+from __future__ import annotations
+
+import argparse
+
+from ftpin.cli.design_equal_ft import add_output_args, check_output, emit_design
+from ftpin.design.wrist import wrist_design
+
+__all__ = ["register", "run"]
+
+
+def register(dsub: argparse._SubParsersAction) -> None:  # type: ignore[type-arg]
+    """Add ``ftpin design wrist``."""
+    p = dsub.add_parser(
+        "wrist",
+        help="optimally fault-tolerant 4-joint (or 6-joint) spherical wrist",
+        description="The 3 x 4 orientational wrist Jacobian (7.11) with twist alpha and "
+        "rotation beta: every single-failure relative manipulability 1/2. alpha or beta a "
+        "multiple of 180 deg is singular and refused. --joints 6 gives (7.19).",
+    )
+    p.add_argument("--alpha", type=float, default=120.0, help="twist alpha [deg] (default 120)")
+    p.add_argument("--beta", type=float, default=120.0, help="rotation beta [deg] (default 120)")
+    p.add_argument(
+        "--isotropic",
+        action="store_true",
+        help="use the isotropic wrist (alpha = 109.47, beta = 90 deg; max w)",
+    )
+    p.add_argument(
+        "--joints",
+        type=int,
+        choices=(4, 6),
+        default=4,
+        help="4 (7.11) or 6 ((7.19), equally fault tolerant to two failures)",
+    )
+    add_output_args(p)
+    p.set_defaults(func=run)
+
+
+def run(args: argparse.Namespace) -> int:
+    """Run ``ftpin design wrist``."""
+    check_output(args)
+    design, extra = wrist_design(
+        args.alpha, args.beta, degrees=True, joints=args.joints, isotropic=args.isotropic
+    )
+    return emit_design(design, args, extra)
