@@ -33,6 +33,21 @@ def _wait_gone(pid: int, timeout: float = 10.0) -> bool:
     return False
 
 
+def _children(pid: int) -> list[str]:
+    path = Path(f"/proc/{pid}/task/{pid}/children")
+    if path.exists():
+        return path.read_text().split()
+    out = []  # kernels without CONFIG_PROC_CHILDREN: scan the parent pids
+    for stat in Path("/proc").glob("[0-9]*/stat"):
+        try:
+            fields = stat.read_text().rsplit(")", 1)[1].split()
+        except OSError:
+            continue
+        if int(fields[1]) == pid:
+            out.append(stat.parent.name)
+    return out
+
+
 def test_listening_addresses_sees_all_interfaces_binding() -> None:
     # control for the check itself: a socket bound to 0.0.0.0 is reported as such
     import socket
@@ -112,7 +127,7 @@ def test_cli_live_viewer_stops_its_server_on_interrupt(tmp_path: Path) -> None:
             if "serving until Ctrl-C" in line:
                 break
         assert url.startswith("http://127.0.0.1:"), "no URL printed"
-        children = Path(f"/proc/{cli.pid}/task/{cli.pid}/children").read_text().split()
+        children = _children(cli.pid)
         assert children, "the CLI started no server process"
         server_pid = int(children[0])
         socks = listening_addresses(server_pid)
