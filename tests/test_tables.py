@@ -233,3 +233,13 @@ def test_bad_jacobian_npy_and_paths(tmp_path: Path) -> None:
         read_jacobian(tmp_path / "missing.json")
     with pytest.raises(FtpinError, match=r"unknown Jacobian format '.mat'; use .json, .npy, .csv"):
         read_jacobian(_w(tmp_path / "j.mat", "x"))
+
+
+def test_dhtable_file_methods(tmp_path: Path) -> None:
+    t = DHTable.modified(alpha=[0, 90], a=[0, 0.3], theta=[15, -40], d=[0.2, 0], degrees=True)
+    p = t.save(tmp_path / "t.yaml")
+    back = DHTable.from_file(p)
+    assert back.convention == "modified"
+    np.testing.assert_allclose(back.jacobian(), t.jacobian(), atol=1e-12)
+    with pytest.raises(OutputExistsError):
+        t.save(p)

@@ -33,8 +33,10 @@ from __future__ import annotations
 
 import dataclasses
 import math
+import os
 from collections.abc import Sequence
 from dataclasses import dataclass
+from pathlib import Path
 from typing import Any, Literal
 
 import numpy as np
@@ -426,6 +428,22 @@ class DHTable:
     def replace(self, **changes: Any) -> DHTable:
         """A copy with some fields changed (validated again)."""
         return dataclasses.replace(self, **changes)
+
+    @classmethod
+    def from_file(cls, path: str | os.PathLike[str], *, normalize_lengths: bool = False) -> DHTable:
+        """Read a table file (.csv, .json, .yaml); see :func:`ftpin.io.tables.read_table`."""
+        from ftpin.io.tables import read_table
+
+        return read_table(path, normalize_lengths=normalize_lengths)
+
+    def save(
+        self, path: str | os.PathLike[str], *, force: bool = False, angle_unit: str = "deg"
+    ) -> Path:
+        """Write the table (.csv, .json, .yaml) atomically; see
+        :func:`ftpin.io.tables.write_table`."""
+        from ftpin.io.tables import write_table
+
+        return write_table(self, path, force=force, angle_unit=angle_unit)
 
     # ------------------------------------------------------------------ properties
     @property
