@@ -72,8 +72,9 @@ def test_seed_tables_from_jacobians(
     t = s.table
     alpha = np.degrees(t.alpha)
     np.testing.assert_allclose(np.abs(alpha), np.abs(ref[:, 0]), atol=atol_alpha)
-    # a to 0.001 (Table 5.6 prints a_1 = 1.4600, its own sign-flipped copy Table 5.8 1.4609)
-    np.testing.assert_allclose(t.a, ref[:, 1], atol=1.001e-3)
+    # a to 0.001 (Table 5.6 prints a_1 = 1.4600, its sign-flipped twin Table 5.8 1.4609; the
+    # synthesis gives 1.46096, so 5.6 has a typo in the last digits)
+    np.testing.assert_allclose(t.a, ref[:, 1], atol=1e-3)
     # the synthesis uses the seed's frame choices, so signs, theta and d agree as well
     assert np.all(_deg_diff(alpha, ref[:, 0]) <= atol_alpha)
     assert np.all(_deg_diff(np.degrees(t.theta), ref[:, 2]) <= atol_theta)
