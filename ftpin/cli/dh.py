@@ -77,6 +77,7 @@ def emit_and_report(
             "base": [list(r) for r in table.base],
             "tool": [list(r) for r in table.tool],
             "task": task,
+            "jacobian": table.jacobian().tolist(),
             "urdf": urdf_xml,
             "srdf": srdf_xml,
             "urdf_path": str(paths[0]) if paths else None,
