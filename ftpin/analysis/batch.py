@@ -83,8 +83,9 @@ HARD_CONDITION: float = 1e3
 """Rows with cond(J) above this are recomputed with :mod:`ftpin.indices` (SVD/QR)."""
 
 _H_HARD_CONDITION = 1e8
-_GREY_HI = 1e-4  # rho at or below this (and above the floor) -> reference functions
-_GREY_LO = 1e-7  # round-off floor of sqrt(det P_N[S, S]) from the projector
+_GREY_HI = 1e-4  # locked sets: rho in (floor, this] -> reference functions (rank rule)
+_GREY_HI_FREE = 1e-5  # free sets: rho_F(J H^-1) in (floor, this] -> reference functions
+_GREY_LO = 1e-7  # round-off floor of sqrt(det P[S, S]) when P = I - Z^T Z (cancellation)
 _GREY_LO_EXACT = 1e-12  # floor of |n_i| and |(H n)_i| / |H n| (no cancellation)
 
 
@@ -374,11 +375,23 @@ class BatchIndices:
         with np.errstate(invalid="ignore"):
             return np.sqrt(np.clip(r2, 0.0, 1.0))
 
-    def _grey(self, raw: FloatArray, f: int) -> NDArray[np.bool_]:
-        """Entries close to fault intolerance, recomputed by the reference functions."""
-        lo = _GREY_LO_EXACT if (f == 1 and self.r == 1) else _GREY_LO
+    def _floor(self, f: int) -> float:
+        """Round-off floor of the raw relative index of f-sets: below it, exactly 0."""
+        return _GREY_LO_EXACT if (f == 1 and self.r == 1) else _GREY_LO
+
+    def _grey(self, raw: FloatArray, f: int, hi: float = _GREY_HI) -> NDArray[np.bool_]:
+        """Entries close to fault intolerance, recomputed by the reference functions.
+
+        There the single-configuration functions decide 0 by the rank of the reduced matrix
+        (sigma_min <= rtol sigma_max), which the batched formulas do not see.
+        """
         with np.errstate(invalid="ignore"):
-            return (raw > lo) & (raw <= _GREY_HI)
+            return (raw > self._floor(f)) & (raw <= hi) & ~self.singular[:, None]
+
+    def _cut(self, raw: FloatArray, f: int) -> FloatArray:
+        """The raw relative index with round-off (below the floor) and nan set to 0."""
+        with np.errstate(invalid="ignore"):
+            return np.where(raw > self._floor(f), raw, 0.0)
 
     def relative(self, sets: Iterable[Sequence[int]] | NDArray[np.intp]) -> FloatArray:
         """rho_S (4.4, 4.34) for every set of locked joints, ``(N, len(sets))``.
@@ -394,29 +407,25 @@ class BatchIndices:
         with np.errstate(invalid="ignore"):
             return np.where(rho <= self.tol, 0.0, rho)
 
-    def reduced(
-        self, sets: Iterable[Sequence[int]] | NDArray[np.intp], rho: FloatArray | None = None
-    ) -> FloatArray:
+    def reduced(self, sets: Iterable[Sequence[int]] | NDArray[np.intp]) -> FloatArray:
         """Reduced manipulability w_S = rho_S w (4.3, 4.4), ``(N, len(sets))``; 0 if singular.
 
         Entries with rho_S within ~1e-4 of fault intolerance (and rows with ill-conditioned J)
         come from :func:`ftpin.indices.reduced_manipulability`.
         """
         S = _sets_array(sets)
-        if S.shape[1] > self.r:
+        f = S.shape[1]
+        if f > self.r:
             return np.zeros((self.N, len(S)))
-        if rho is None:
-            rho = self.relative(S)
-        out = np.nan_to_num(rho) * self.manipulability[:, None]
-        grey = (
-            self._grey(self._raw_relative(S), S.shape[1])
-            if S.shape[1]
-            else np.zeros(out.shape, dtype=bool)
-        )
+        if f == 0:
+            return np.repeat(self.manipulability[:, None], len(S), axis=1)
+        raw = self._raw_relative(S)
+        out = self._cut(raw, f) * self.manipulability[:, None]
+        out[self.singular] = 0.0
         self._patch(
             out,
             S,
-            grey,
+            self._grey(raw, f),
             self.hard,
             lambda Jh, Hh, s: ix.reduced_manipulability(Jh, s, rtol=self.rtol),
         )
@@ -501,38 +510,38 @@ class BatchIndices:
     def dynamic_free(self, sets: Iterable[Sequence[int]] | NDArray[np.intp]) -> FloatArray:
         """Free-swinging index d^u_F = w((J H^-1)[:, A]) (4.19), ``(N, len(sets))``.
 
-        Computed as d rho_F(J H^-1) from null(J H^-1) = H null(J) (4.20); 0 where that
-        relative index is <= tol, for |F| > r and on singular rows. Entries within ~1e-4 of
-        0 come from :func:`ftpin.indices.dynamic_free`.
+        Computed as d rho_F(J H^-1) from null(J H^-1) = H null(J) (4.20); 0 for |F| > r, on
+        singular rows and below round-off. Entries with rho_F(J H^-1) <= 1e-5 come from
+        :func:`ftpin.indices.dynamic_free` (its rank rule decides which are 0).
         """
         self._require_h()
         S = _sets_array(sets)
         f = S.shape[1]
-        out = np.zeros((self.N, len(S)))
-        grey = np.zeros(out.shape, dtype=bool)
-        if 0 < f <= self.r:
-            if f == 1 and self._dyn_projector is None:
-                raw = np.abs(self._free_unit[:, S[:, 0]])
+        if f == 0:
+            return np.repeat(self.dynamic_manipulability[:, None], len(S), axis=1)
+        if f > self.r:
+            return np.zeros((self.N, len(S)))
+        if f == 1 and self._dyn_projector is None:
+            raw = np.abs(self._free_unit[:, S[:, 0]])
+            floor = _GREY_LO_EXACT
+        else:
+            P = self._dyn_projector
+            if P is None:  # pragma: no cover - r == 1 has f == 1 only
+                raise AssertionError("internal: no projector")
+            if f == 1:
+                r2 = P[:, S[:, 0], S[:, 0]]
+            elif f == 2:
+                i, j = S[:, 0], S[:, 1]
+                r2 = P[:, i, i] * P[:, j, j] - P[:, i, j] ** 2
             else:
-                P = self._dyn_projector
-                if P is None:  # r == 1, f == 1 handled above; f > r excluded
-                    raise AssertionError("internal: no projector")  # pragma: no cover
-                if f == 1:
-                    r2 = P[:, S[:, 0], S[:, 0]]
-                elif f == 2:
-                    i, j = S[:, 0], S[:, 1]
-                    r2 = P[:, i, i] * P[:, j, j] - P[:, i, j] ** 2
-                else:
-                    r2 = np.linalg.det(P[:, S[:, :, None], S[:, None, :]])
-                with np.errstate(invalid="ignore"):
-                    raw = np.sqrt(np.clip(r2, 0.0, 1.0))
-            raw = np.nan_to_num(raw)
+                r2 = np.linalg.det(P[:, S[:, :, None], S[:, None, :]])
             with np.errstate(invalid="ignore"):
-                out = np.where(raw <= self.tol, 0.0, raw) * self.dynamic_manipulability[:, None]
-            grey = self._grey(raw, f) & ~self.singular[:, None]
-        elif f == 0:
-            out = np.repeat(self.dynamic_manipulability[:, None], len(S), axis=1)
+                raw = np.sqrt(np.clip(r2, 0.0, 1.0))
+            floor = _GREY_LO_EXACT if f == 1 else _GREY_LO
+        raw = np.nan_to_num(raw)
+        out = np.where(raw > floor, raw, 0.0) * self.dynamic_manipulability[:, None]
         out[self.singular] = 0.0
+        grey = (raw > floor) & (raw <= _GREY_HI_FREE) & ~self.singular[:, None]
         self._patch(
             out,
             S,
@@ -543,53 +552,51 @@ class BatchIndices:
         return out
 
     def dynamic_locked(
-        self,
-        sets: Iterable[Sequence[int]] | NDArray[np.intp],
-        *,
-        published: bool = False,
-        rho: FloatArray | None = None,
+        self, sets: Iterable[Sequence[int]] | NDArray[np.intp], *, published: bool = False
     ) -> FloatArray:
         """Locked-joint dynamic index per set, ``(N, len(sets))``.
 
         Physical (default): d^l_L = w(J_A (H_AA)^-1) (SPEC §3 erratum); ``published=True``:
-        the seed's w(J_A (H^-1)_AA) (4.10). 0 where rho_L <= tol and on singular rows;
-        entries within ~1e-4 of fault intolerance come from :mod:`ftpin.indices`.
+        the seed's w(J_A (H^-1)_AA) (4.10). 0 where J_A has fewer than m columns, on singular
+        rows and below round-off; entries with rho_L <= 1e-4 come from :mod:`ftpin.indices`.
         """
         H = self._require_h()
         S = _sets_array(sets)
         N, n, m = self.N, self.n, self.m
-        out = np.zeros((N, len(S)))
         f = S.shape[1]
-        grey = np.zeros(out.shape, dtype=bool)
-        if f > 0 and n - f >= m:
-            if rho is None:
-                rho = self.relative(S)
-            wS = np.nan_to_num(rho) * self.manipulability[:, None]
-            grey = self._grey(self._raw_relative(S), f) & ~self.singular[:, None]
-            Hinv = self.inertia_inverse
-            for c, s in enumerate(S):
-                s_l = [int(j) for j in s]
-                if n - f == m:  # square reduced Jacobian: Jacobi's identity for minors
-                    if published:
-                        out[:, c] = wS[:, c] * _det_small(H[:, s_l][:, :, s_l]) / self.det_inertia
-                    else:
-                        out[:, c] = wS[:, c] / (
-                            self.det_inertia * _det_small(Hinv[:, s_l][:, :, s_l])
-                        )
+        if f == 0:
+            return np.repeat(self.dynamic_manipulability[:, None], len(S), axis=1)
+        if n - f < m:
+            return np.zeros((N, len(S)))
+        out = np.zeros((N, len(S)))
+        raw = self._raw_relative(S)
+        wS = self._cut(raw, f) * self.manipulability[:, None]
+        Hinv = self.inertia_inverse
+        for c, s in enumerate(S):
+            s_l = [int(j) for j in s]
+            if n - f == m:  # square reduced Jacobian: Jacobi's identity for minors
+                if published:
+                    out[:, c] = wS[:, c] * _det_small(H[:, s_l][:, :, s_l]) / self.det_inertia
                 else:
-                    A = [j for j in range(n) if j not in s_l]
-                    X = Hinv[:, A][:, :, A]
-                    if not published:  # (H_AA)^-1 by a Schur downdate of H^-1
-                        X = X - Hinv[:, A][:, :, s_l] @ np.linalg.solve(
-                            Hinv[:, s_l][:, :, s_l], Hinv[:, s_l][:, :, A]
-                        )
-                    val = _gram_wedge(self.J[:, :, A] @ X, self.rtol)
-                    out[:, c] = np.where(wS[:, c] > 0, val, 0.0)
-        elif f == 0:
-            out[:] = self.dynamic_manipulability[:, None]
+                    out[:, c] = wS[:, c] / (self.det_inertia * _det_small(Hinv[:, s_l][:, :, s_l]))
+            else:
+                A = [j for j in range(n) if j not in s_l]
+                X = Hinv[:, A][:, :, A]
+                if not published:  # (H_AA)^-1 by a Schur downdate of H^-1
+                    X = X - Hinv[:, A][:, :, s_l] @ np.linalg.solve(
+                        Hinv[:, s_l][:, :, s_l], Hinv[:, s_l][:, :, A]
+                    )
+                val = _gram_wedge(self.J[:, :, A] @ X, self.rtol)
+                out[:, c] = np.where(wS[:, c] > 0, val, 0.0)
         out[self.singular] = 0.0
         fn = ix.dynamic_locked_published if published else ix.dynamic_locked
-        self._patch(out, S, grey, self.hard_dyn, lambda Jh, Hh, s: fn(Jh, Hh, s, rtol=self.rtol))
+        self._patch(
+            out,
+            S,
+            self._grey(raw, f),
+            self.hard_dyn,
+            lambda Jh, Hh, s: fn(Jh, Hh, s, rtol=self.rtol),
+        )
         return out
 
     def dynamic_mixed(
@@ -912,11 +919,11 @@ def _chunk_blocks(
         sets = ix.failure_sets(n, k)
         rho = bi.relative(sets)
         out[f"rho{k}"] = rho
-        out[f"red{k}"] = bi.reduced(sets, rho)
+        out[f"red{k}"] = bi.reduced(sets)
         if dynamics:
-            dl = bi.dynamic_locked(sets, rho=rho)
+            dl = bi.dynamic_locked(sets)
             out[f"dl{k}"] = dl
-            out[f"dp{k}"] = bi.dynamic_locked(sets, published=True, rho=rho)
+            out[f"dp{k}"] = bi.dynamic_locked(sets, published=True)
             out[f"rdl{k}"] = bi.relative_dynamic(dl)
             du = bi.dynamic_free(sets)
             out[f"du{k}"] = du
@@ -929,10 +936,10 @@ def _chunk_blocks(
         if not F:
             rho = bi.relative([Ls])
             out["sc_rho"] = rho[:, 0]
-            out["sc_red"] = bi.reduced([Ls], rho)[:, 0]
+            out["sc_red"] = bi.reduced([Ls])[:, 0]
             if dynamics:
-                out["sc_dl"] = bi.dynamic_locked([Ls], rho=rho)[:, 0]
-                out["sc_dp"] = bi.dynamic_locked([Ls], published=True, rho=rho)[:, 0]
+                out["sc_dl"] = bi.dynamic_locked([Ls])[:, 0]
+                out["sc_dp"] = bi.dynamic_locked([Ls], published=True)[:, 0]
                 out["sc_rd"] = bi.relative_dynamic(out["sc_dl"])
         elif dynamics and not L:
             out["sc_du"] = bi.dynamic_free([Fs])[:, 0]

@@ -1,0 +1,280 @@
+"""Benchmark of ftpin's batched analysis (issue 6).
+
+On the same random configurations of an arm (default: Panda, 7 joints, spatial task), in one
+run:
+
+(a) a bare loop calling Pinocchio for J (computeFrameJacobian, LOCAL_WORLD_ALIGNED) and H
+    (crba) only, storing them into preallocated arrays -- the floor any Python tool pays;
+(b) ftpin's batched analysis, ``ftpin.analyze(arm, Q, failures=2)``: every locked set of size
+    1 and 2 (relative and reduced manipulability, worst case and bound), sigma_min, condition
+    number, dynamic manipulability, the locked (physical and published) and free-swinging
+    dynamic indices of every set of size 1 and 2; and the kinematic indices alone
+    (``dynamics=False``);
+(c) the obvious user code: per configuration, per failure set, ``np.linalg.svd``/``det`` of
+    the reduced Jacobian (and of J H^-1 for the dynamic indices), on a subset;
+
+prints per-configuration times and the ratios, checks that (b) and (c) give the same numbers,
+and measures time and peak memory of streaming 10^6 configurations through
+``ftpin.analysis.stats.sample_statistics`` in chunks (in a child process, so that its peak
+RSS is its own).
+
+Run:  python3 benchmarks/bench_batch.py            (N = 20000, 10^6 streamed; ~1-2 min)
+      python3 benchmarks/bench_batch.py --quick    (a few seconds)
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import resource
+import subprocess
+import sys
+import time
+from itertools import combinations
+
+import numpy as np
+
+import ftpin
+from ftpin.analysis.batch import DEFAULT_CHUNK, BatchReport
+from ftpin.arm import Arm
+
+
+def best_of(repeat: int, fn):  # type: ignore[no-untyped-def]
+    best = float("inf")
+    out = None
+    for _ in range(repeat):
+        t0 = time.perf_counter()
+        out = fn()
+        best = min(best, time.perf_counter() - t0)
+    return best, out
+
+
+def bare_loop(arm: Arm, P: np.ndarray, with_h: bool = True) -> tuple[np.ndarray, np.ndarray]:
+    import pinocchio as pin
+
+    model, data, fid = arm.model, arm.model.createData(), arm.tip_id
+    ref = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
+    N = P.shape[0]
+    J = np.empty((N, 6, model.nv))
+    H = np.empty((N, model.nv, model.nv))
+    cfj, crba = pin.computeFrameJacobian, pin.crba
+    if with_h:
+        for k in range(N):
+            J[k] = cfj(model, data, P[k], fid, ref)
+            H[k] = crba(model, data, P[k])
+    else:
+        for k in range(N):
+            J[k] = cfj(model, data, P[k], fid, ref)
+    return J, H
+
+
+def obvious(arm: Arm, P: np.ndarray, rows: list[int]) -> dict[str, np.ndarray]:
+    """What a user would write: Pinocchio, then SVD/det per configuration and failure set."""
+    import pinocchio as pin
+
+    model, data, fid = arm.model, arm.model.createData(), arm.tip_id
+    ref = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
+    n = arm.n
+    sets1 = list(combinations(range(n), 1))
+    sets2 = list(combinations(range(n), 2))
+    out: dict[str, list] = {
+        k: []
+        for k in ("w", "smin", "cond", "rho1", "rho2", "worst1", "worst2", "d", "dl1", "dp1", "du1")
+    }
+    for q in P:
+        J6 = pin.computeFrameJacobian(model, data, q, fid, ref)
+        H = pin.crba(model, data, q)
+        H = np.triu(H) + np.triu(H, 1).T
+        J = J6[rows]
+        s = np.linalg.svd(J, compute_uv=False)
+        w = np.prod(s)
+        out["w"].append(w)
+        out["smin"].append(s[-1])
+        out["cond"].append(s[0] / s[-1])
+        for key, sets in (("1", sets1), ("2", sets2)):
+            rho = []
+            for S in sets:
+                Jr = np.delete(J, S, axis=1)
+                rho.append(np.sqrt(max(np.linalg.det(Jr @ Jr.T), 0.0)) / w)
+            out["rho" + key].append(rho)
+            out["worst" + key].append(min(rho))
+        Hinv = np.linalg.inv(H)
+        M = J @ Hinv
+        out["d"].append(np.prod(np.linalg.svd(M, compute_uv=False)))
+        dl, dp, du = [], [], []
+        for (i,) in sets1:
+            A = [j for j in range(n) if j != i]
+            JA = J[:, A]
+            dl.append(np.prod(np.linalg.svd(JA @ np.linalg.inv(H[np.ix_(A, A)]), compute_uv=False)))
+            dp.append(np.prod(np.linalg.svd(JA @ Hinv[np.ix_(A, A)], compute_uv=False)))
+            du.append(np.prod(np.linalg.svd(M[:, A], compute_uv=False)))
+        out["dl1"].append(dl)
+        out["dp1"].append(dp)
+        out["du1"].append(du)
+    return {k: np.array(v) for k, v in out.items()}
+
+
+def from_batch(b: BatchReport, k: int) -> dict[str, np.ndarray]:
+    n = b.n
+    get = {}
+    get["w"] = b.manipulability[:k]
+    get["smin"] = b.min_singular_value[:k]
+    get["cond"] = b.condition_number[:k]
+    for f in (1, 2):
+        get[f"rho{f}"] = b.worst_case[f].all_values[:k]
+        get[f"worst{f}"] = b.worst_case[f].relative_manipulability[:k]
+    get["d"] = b.dynamic_manipulability[:k]
+    names = b.joints
+    get["dl1"] = np.stack(
+        [b.failure(locked=[names[i]]).dynamic_locked[:k] for i in range(n)], axis=1
+    )
+    get["dp1"] = np.stack(
+        [b.failure(locked=[names[i]]).dynamic_locked_published[:k] for i in range(n)], axis=1
+    )
+    get["du1"] = np.stack([b.failure(free=[names[i]]).dynamic_free[:k] for i in range(n)], axis=1)
+    return get
+
+
+def compare(ours: dict[str, np.ndarray], theirs: dict[str, np.ndarray]) -> dict[str, float]:
+    """Max difference per index: relative for magnitudes, absolute for rho (unit-free, <= 1).
+
+    The obvious code never reports an exact 0 (round-off of a vanishing determinant), so
+    values below 1e-6 of their scale are compared as absolute differences.
+    """
+    res = {}
+    for key in ours:
+        a, c = np.asarray(ours[key], float), np.asarray(theirs[key], float)
+        if key.startswith(("rho", "worst")):
+            res[key] = float(np.max(np.abs(a - c)))
+            continue
+        scale = np.max(np.abs(c[np.isfinite(c)]))
+        big = np.abs(c) > 1e-6 * scale
+        rel = np.abs(a[big] - c[big]) / np.abs(c[big])
+        small = float(np.max(np.abs(a[~big] - c[~big]))) / scale if np.any(~big) else 0.0
+        res[key] = max(float(np.max(rel)) if rel.size else 0.0, small)
+    return res
+
+
+def stream(robot: str, count: int, chunk: int) -> dict[str, float]:
+    arm = Arm.load(robot)
+    from ftpin.analysis.stats import sample_statistics
+
+    sample_statistics(arm, 1000, seed=1, failures=2, chunk=chunk, progress=False)  # warm-up
+    rss0 = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024
+    t0 = time.perf_counter()
+    st = sample_statistics(arm, count, seed=0, failures=2, chunk=chunk, progress=False)
+    dt = time.perf_counter() - t0
+    rss1 = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024
+    return {
+        "count": count,
+        "seconds": dt,
+        "us_per_config": dt / count * 1e6,
+        "peak_rss_mb": rss1,
+        "rss_before_mb": rss0,
+        "kept_mb": sum(v.nbytes for v in st.values.values()) / 1e6,
+        "worst1_median": st.indices["worst_relative:1"].quantiles[0.5],
+    }
+
+
+def main() -> int:
+    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    ap.add_argument("--robot", default="panda")
+    ap.add_argument("--n", type=int, default=20000, help="configurations for (a), (b)")
+    ap.add_argument("--obvious", type=int, default=500, help="configurations for (c)")
+    ap.add_argument("--stream", type=int, default=1_000_000, help="configurations streamed")
+    ap.add_argument("--chunk", type=int, default=DEFAULT_CHUNK)
+    ap.add_argument("--repeat", type=int, default=3)
+    ap.add_argument("--quick", action="store_true", help="small sizes, a few seconds")
+    ap.add_argument("--json", action="store_true", help="print the figures as JSON")
+    ap.add_argument("--stream-only", type=int, default=None, help=argparse.SUPPRESS)
+    args = ap.parse_args()
+    if args.stream_only is not None:
+        print(json.dumps(stream(args.robot, args.stream_only, args.chunk)))
+        return 0
+    if args.quick:
+        args.n, args.obvious, args.stream, args.repeat = 4000, 60, 50_000, 2
+
+    arm = Arm.load(args.robot)
+    Q = arm.sample(args.n, seed=0)
+    P = arm.to_pinocchio_batch(Q)
+    rows = list(range(6))
+    N = args.n
+    ta, _ = best_of(args.repeat, lambda: bare_loop(arm, P))
+    ta_j, _ = best_of(args.repeat, lambda: bare_loop(arm, P, with_h=False))
+    tb, batch = best_of(args.repeat, lambda: ftpin.analyze(arm, Q, failures=2))
+    tk, _ = best_of(args.repeat, lambda: ftpin.analyze(arm, Q, failures=2, dynamics=False))
+    k = min(args.obvious, N)
+    tc, obv = best_of(1, lambda: obvious(arm, P[:k], rows))
+    us = lambda t, m: t / m * 1e6  # noqa: E731
+    diffs = compare(from_batch(batch, k), obv)
+    figures = {
+        "robot": arm.name,
+        "n_joints": arm.n,
+        "N": N,
+        "N_obvious": k,
+        "bare_JH_us": us(ta, N),
+        "bare_J_us": us(ta_j, N),
+        "ftpin_full_us": us(tb, N),
+        "ftpin_kinematic_us": us(tk, N),
+        "obvious_us": us(tc, k),
+        "ratio_full_over_bare": tb / ta,
+        "ratio_kinematic_over_bare": tk / ta,
+        "ratio_kinematic_over_bare_J": tk / ta_j,
+        "speedup_over_obvious": us(tc, k) / us(tb, N),
+        "max_difference": diffs,
+    }
+    ok = all(v <= 1e-8 for v in diffs.values())
+    figures["identical_numbers"] = ok
+    if args.stream > 0:
+        cmd = [
+            sys.executable,
+            os.path.abspath(__file__),
+            "--robot",
+            args.robot,
+            "--stream-only",
+            str(args.stream),
+            "--chunk",
+            str(args.chunk),
+        ]
+        res = subprocess.run(cmd, capture_output=True, text=True, check=True)
+        figures["stream"] = json.loads(res.stdout.strip().splitlines()[-1])
+    if args.json:
+        print(json.dumps(figures, indent=2))
+        return 0 if ok else 1
+    print(
+        f"{arm.name}: {arm.n} joints, spatial task, N = {N} random configurations "
+        f"({k} for the obvious code)"
+    )
+    print(f"(a) bare Pinocchio loop, J + H         {us(ta, N):8.2f} us/config")
+    print(f"    bare Pinocchio loop, J only        {us(ta_j, N):8.2f} us/config")
+    print(
+        f"(b) ftpin full analysis (f <= 2, dyn)  {us(tb, N):8.2f} us/config   "
+        f"= {tb / ta:.2f} x (a)   [target <= 3]"
+    )
+    print(
+        f"    ftpin kinematic indices alone      {us(tk, N):8.2f} us/config   "
+        f"= {tk / ta:.2f} x (a)   [target <= 1.5]"
+    )
+    print(
+        f"(c) obvious per-configuration code     {us(tc, k):8.2f} us/config   "
+        f"= {us(tc, k) / us(tb, N):.0f} x slower than (b)   [target >= 50]"
+    )
+    print(
+        "max difference (b) vs (c): "
+        + ", ".join(f"{key} {v:.1e}" for key, v in diffs.items())
+        + ("   -> identical to 1e-8" if ok else "   -> DIFFERENT")
+    )
+    if "stream" in figures:
+        s = figures["stream"]
+        print(
+            f"streaming {s['count']:,} configurations in chunks of {args.chunk}: "
+            f"{s['seconds']:.1f} s ({s['us_per_config']:.2f} us/config), peak RSS "
+            f"{s['peak_rss_mb']:.0f} MB (before: {s['rss_before_mb']:.0f} MB; summary values "
+            f"kept: {s['kept_mb']:.0f} MB)"
+        )
+    return 0 if ok else 1
+
+
+if __name__ == "__main__":
+    sys.exit(main())
