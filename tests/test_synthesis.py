@@ -17,12 +17,14 @@ from scipy.optimize import minimize
 
 from ftpin.design.dh import DHTable
 from ftpin.design.symmetry import (
+    apply_symmetry,
     flip_columns,
     flip_joint,
     flip_joints,
     permute_columns,
     permute_joints,
     preserved_rows,
+    structure_signature,
 )
 from ftpin.design.synthesis import (
     LineProjectionWarning,
@@ -604,3 +606,48 @@ def test_edge_case_structures_round_trip(case: str) -> None:
     np.testing.assert_allclose(s.table.jacobian(), J, atol=1e-12)
     np.testing.assert_allclose(pin_jacobian(from_dh(s.table), s.q_nominal), J, atol=1e-12)
     assert min(s.table.a) >= 0
+
+
+@pytest.mark.parametrize(
+    ("jac", "tab", "atol"),
+    [("jacobian_7_16", "table_7_1", 0.01), ("jacobian_7_19", "table_7_2", 0.06)],
+)
+def test_wrist_tables_from_orientational_jacobians(
+    seed: dict, jac: str, tab: str, atol: float
+) -> None:
+    W = np.array(seed[jac]["J"], dtype=float)
+    s = _synth(W, kind="orientation")
+    ref = np.array(seed[tab]["rows"], dtype=float)
+    np.testing.assert_allclose(np.abs(np.degrees(s.table.alpha)), np.abs(ref[:, 0]), atol=atol)
+    np.testing.assert_allclose(s.table.a, 0, atol=1e-12)
+    np.testing.assert_allclose(s.table.d, 0, atol=1e-12)
+    np.testing.assert_allclose(pin_jacobian(from_dh(s.table), s.q_nominal)[3:], W, atol=2e-4)
+
+
+def test_structure_signature_groups_sign_flips(seed: dict) -> None:
+    t15 = _synth(np.array(seed["jacobian_5_15"]["J"])).table
+    t17 = _synth(np.array(seed["jacobian_5_17"]["J"])).table
+    t16 = _synth(np.array(seed["jacobian_5_16"]["J"])).table
+    assert structure_signature(t15, decimals=6) == structure_signature(t17, decimals=6)
+    assert structure_signature(t15, decimals=6) != structure_signature(t16, decimals=6)
+    rng = np.random.default_rng(33)
+    for conv in ("standard", "modified"):
+        t = random_table(rng, 6, conv)
+        for flips in ([0], [5], [1, 2, 4], list(range(6))):
+            f = flip_joints(t, flips)
+            assert structure_signature(f) == structure_signature(t)
+            np.testing.assert_allclose(
+                f.jacobian() @ np.diag([-1.0 if j in flips else 1.0 for j in range(6)]),
+                t.jacobian(),
+                atol=1e-12,
+            )
+
+
+def test_apply_symmetry(seed: dict) -> None:
+    t = _synth(np.array(seed["jacobian_5_15"]["J"])).table
+    order = [1, 0, 2, 3, 4, 5, 6, 7]
+    new = apply_symmetry(t, order, flips=[3])
+    J = t.jacobian()[:, order]
+    J[:, 3] *= -1
+    np.testing.assert_allclose(pin_jacobian(from_dh(new), new.q_nominal), J, atol=1e-9)
+    assert apply_symmetry(t) == t

@@ -33,12 +33,14 @@ from ftpin.design.synthesis import dh_from_jacobian
 from ftpin.errors import DesignError
 
 __all__ = [
+    "apply_symmetry",
     "flip_columns",
     "flip_joint",
     "flip_joints",
     "permute_columns",
     "permute_joints",
     "preserved_rows",
+    "structure_signature",
 ]
 
 FloatArray = NDArray[np.float64]
@@ -172,3 +174,45 @@ def preserved_rows(order: Sequence[int]) -> tuple[tuple[int, int], ...]:
         if left and right:
             out.append((k, o))
     return tuple(out)
+
+
+def apply_symmetry(
+    table: DHTable, order: Sequence[int] | None = None, flips: Iterable[int] = (), **synthesis: Any
+) -> DHTable:
+    """The arm whose nominal Jacobian is ``table``'s with columns reordered, then negated.
+
+    New column k is old column ``order[k]`` (default: the same order), then the new columns
+    in ``flips`` are negated (:func:`flip_joint`, the same structure). Same fault tolerance
+    as ``table`` for the correspondingly permuted failure sets.
+    """
+    out = table if order is None else permute_joints(table, order, **synthesis)
+    return flip_joints(out, flips)
+
+
+def structure_signature(
+    table: DHTable, *, decimals: int = 9
+) -> tuple[str, str, tuple[tuple[float, ...], ...]]:
+    """A key of the table that is unchanged by :func:`flip_joint` on any joint.
+
+    ``(convention, joint_types, rows)`` with, per row, a_i, alpha_i mod pi (a flip of joint i
+    or i+1 shifts alpha_i by pi) and (theta_i, d_i) up to a common sign (a flip of joint i
+    negates both), rounded to ``decimals``. Base and tool are not part of it. Tables with
+    equal signatures describe the same links up to reversed joint axes; use it to group the
+    members of a column-symmetry family (e.g. the seed's Tables 5.6 and 5.8).
+    """
+    eps = 10.0**-decimals
+    rows = []
+    for i in range(table.n):
+        al = math.remainder(table.alpha[i], math.pi)
+        if math.isclose(abs(al), math.pi / 2, abs_tol=eps):
+            al = math.pi / 2
+        th, d = _wrap(table.theta[i]), table.d[i]
+        th_is_own_negative = abs(th) <= eps or abs(abs(th) - math.pi) <= eps
+        if not th_is_own_negative:
+            sign = 1.0 if th > 0 else -1.0
+        else:
+            sign = -1.0 if d < -eps else 1.0
+            th = 0.0 if abs(th) <= eps else math.pi
+        key = (table.a[i], al, sign * th, sign * d)
+        rows.append(tuple(round(float(x), decimals) + 0.0 for x in key))
+    return table.convention, table.joint_types, tuple(rows)
