@@ -89,26 +89,28 @@ def run(args: argparse.Namespace) -> int:
         complement = read_jacobian(complement)
     with warnings.catch_warnings(record=True) as caught:
         warnings.simplefilter("always")
-        s = synthesize(
-            J,
-            kind=args.kind,
-            complement=complement,
-            joint_types=args.joint_types,
-            tol=args.tol,
-            allow_singular=args.allow_singular,
-            origin=args.origin,
-            name=args.name or "ftpin_arm",
-        )
-        if args.save_table:
-            write_table(s.table, args.save_table, force=args.force)
-        extra = {
-            "projection": s.max_projection,
-            "rank": s.rank,
-            "singular": s.singular,
-            "jacobian": s.jacobian.tolist(),
-            "task_rows": list(s.task_rows),
-        }
-        status = emit_and_report(s.table, args, task=s.kind, extra=extra)
-    for w in caught:
-        print(f"ftpin: warning: {w.message}", file=sys.stderr)
-    return status
+        try:
+            s = synthesize(
+                J,
+                kind=args.kind,
+                complement=complement,
+                joint_types=args.joint_types,
+                tol=args.tol,
+                allow_singular=args.allow_singular,
+                origin=args.origin,
+                name=args.name or "ftpin_arm",
+            )
+            extra = {
+                "projection": s.max_projection,
+                "rank": s.rank,
+                "singular": s.singular,
+                "jacobian": s.jacobian.tolist(),
+                "task_rows": list(s.task_rows),
+            }
+            status = emit_and_report(s.table, args, task=s.kind, extra=extra)
+            if args.save_table:
+                write_table(s.table, args.save_table, force=args.force)
+            return status
+        finally:
+            for w in caught:
+                print(f"ftpin: warning: {w.message}", file=sys.stderr)

@@ -118,8 +118,9 @@ def run(args: argparse.Namespace) -> int:
     """Run ``ftpin dh``."""
     with warnings.catch_warnings(record=True) as caught:
         warnings.simplefilter("always")
-        table = read_table(args.table, normalize_lengths=args.normalize_lengths)
-        status = emit_and_report(table, args)
-    for w in caught:
-        print(f"ftpin: warning: {w.message}", file=sys.stderr)
-    return status
+        try:
+            table = read_table(args.table, normalize_lengths=args.normalize_lengths)
+            return emit_and_report(table, args)
+        finally:
+            for w in caught:
+                print(f"ftpin: warning: {w.message}", file=sys.stderr)
