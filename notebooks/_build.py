@@ -142,6 +142,7 @@ NB01: list[Cell] = [
 
         import ftpin
         from ftpin import indices as ix
+        from ftpin.analysis.maps import configuration_map
 
         %matplotlib inline
         np.set_printoptions(precision=4, suppress=True)
@@ -313,26 +314,32 @@ NB01: list[Cell] = [
 
         By (6.12) none of these measures depends on θ₁ (rotating the whole arm about its base
         rotates J but keeps its null space and singular values), so the seed draws them over
-        (θ₂, θ₃). We evaluate ftpin on a 121 × 121 grid: one batched Jacobian call, then the
-        batched index functions (every `ftpin.indices` function broadcasts over leading axes).
+        (θ₂, θ₃). `ftpin.analysis.maps.configuration_map(arm, index, joints, ...)` evaluates any
+        index on a grid over two joints with the others fixed (batched Pinocchio calls and
+        batched index math); `ftpin map` does the same from the command line and saves the
+        plot and the raw grid. A 121 × 121 grid over (θ₂, θ₃), θ₁ = 0:
         """
     ),
     code(
         """
-        deg = np.linspace(-180.0, 180.0, 121)
-        T2, T3 = np.meshgrid(np.radians(deg), np.radians(deg), indexing="ij")
-        Q = np.stack([np.zeros(T2.size), T2.ravel(), T3.ravel()], axis=1)
-        Js = arm.jacobian(Q, task="vx,vy")                             # (14641, 2, 3)
-        shape = T2.shape
+        def planar_map(index, q_fixed=(0.0, 0.0, 0.0)):
+            return configuration_map(arm, index, ["joint2", "joint3"], grid=121, x_range=(-math.pi, math.pi),
+                                     y_range=(-math.pi, math.pi), q=np.array(q_fixed), task="vx,vy", progress=False)
 
-        w_map = ix.manipulability(Js).reshape(shape)                   # Fig. 6.12 / 6.13
-        cond_map = ix.condition_number(Js).reshape(shape)              # Fig. 6.10 / 6.11
-        wc = ix.worst_case(Js, 1)
-        rho_min_map = wc.value.reshape(shape)                          # Fig. 6.4
-        w_red = np.stack([ix.reduced_manipulability(Js, i) for i in range(3)], axis=-1)
-        w_red_min_map = w_red.min(axis=-1).reshape(shape)              # Fig. 6.3
-        worst_joint = wc.joints[:, 0].reshape(shape)
-        print("grid", shape, "| singular points:", int(np.isnan(rho_min_map).sum()))
+
+        maps = {name: planar_map(name) for name in
+                ("min_reduced", "min_relative", "condition_number", "manipulability",
+                 "relative:joint1", "relative:joint2", "relative:joint3")}
+        deg = np.degrees(maps["min_relative"].x)                      # grid of theta2 (= grid of theta3)
+        T2, T3 = np.meshgrid(maps["min_relative"].x, maps["min_relative"].y)   # values[i, j] at (x[j], y[i])
+        w_map = maps["manipulability"].values                          # Fig. 6.12 / 6.13
+        cond_map = maps["condition_number"].values                     # Fig. 6.10 / 6.11
+        rho_min_map = maps["min_relative"].values                      # Fig. 6.4
+        w_red_min_map = maps["min_reduced"].values                     # Fig. 6.3
+        rho_each = np.stack([maps[f"relative:joint{k}"].values for k in (1, 2, 3)])   # (3, 121, 121)
+        ok = ~np.isnan(rho_min_map)
+        worst_joint = np.where(ok, np.nanargmin(np.where(ok, rho_each, 1.0), axis=0), -1)
+        print("grid", rho_min_map.shape, "| singular points:", int((~ok).sum()), "|", maps["min_relative"].label)
         """
     ),
     code(
@@ -346,7 +353,7 @@ NB01: list[Cell] = [
             (w_map, "Fig. 6.13  manipulability w"),
         ]
         for ax, (Z, title) in zip(axes.ravel(), panels):
-            cs = ax.contourf(deg, deg, Z.T, **ext)
+            cs = ax.contourf(deg, deg, Z, **ext)
             fig.colorbar(cs, ax=ax)
             ax.set_title(title, fontsize=10)
             ax.set_xlabel("theta2 [deg]")
@@ -369,8 +376,9 @@ NB01: list[Cell] = [
           θ₃ = 0 or ±180° (joint 1 becomes useless), θ₃ + θ₂/2 = kπ (joint 2) and
           θ₂ + θ₃/2 = kπ (joint 3). At θ₂ = θ₃ = 0 (arm stretched) J is singular and ρ undefined.
         * **Fig. 6.3** (min wᵢ) has the same zero set but mixes in the overall dexterity w.
-        * **Figs. 6.11 / 6.13**: the condition number blows up and w vanishes at the
-          singularities θ₂ = 0 or θ₃ = 0 … they say nothing about *which* joint's failure hurts.
+        * **Figs. 6.11 / 6.13**: the condition number blows up and w vanishes only at the nine
+          singular postures with θ₂, θ₃ ∈ {0, ±180°} (links stretched or folded); neither says
+          anything about *which* joint's failure hurts.
 
         The surface view of the seed's mesh plots (Figs. 6.10 and 6.12):
         """
@@ -388,7 +396,7 @@ NB01: list[Cell] = [
         plt.show()
 
         fig, ax = plt.subplots(figsize=(5.5, 4.5))
-        cs = ax.contourf(deg, deg, np.where(np.isnan(rho_min_map), -1, worst_joint).T + 1,
+        cs = ax.contourf(deg, deg, worst_joint + 1,
                          levels=[-0.5, 0.5, 1.5, 2.5, 3.5], colors=["w", "tab:blue", "tab:orange", "tab:green"])
         cb = fig.colorbar(cs, ticks=[1, 2, 3])
         cb.set_label("worst joint to lose")
@@ -471,12 +479,12 @@ NB01: list[Cell] = [
         assert report.failure(locked=["joint3"]).fault_intolerant
         assert report.worst_case[1].joints == ("joint3",)
         # --- (4.36) identity on every nonsingular grid point, (4.37) bound and where it is attained
-        ok = ~np.isnan(wc.value)
-        assert np.allclose(np.sum(wc.all_values[ok] ** 2, axis=-1), 1.0, atol=1e-9)
-        assert math.isclose(wc.bound, 1 / s3)
+        assert np.allclose(np.sum(rho_each[:, ok] ** 2, axis=0), 1.0, atol=1e-9)
+        assert np.allclose(rho_each.min(axis=0)[ok], rho_min_map[ok], atol=1e-12)
+        assert math.isclose(ix.worst_case_bound(3, 2, 1), 1 / s3)
         assert np.nanmax(rho_min_map) <= 1 / s3 + 1e-12
         assert math.isclose(np.nanmax(rho_min_map), 1 / s3, rel_tol=1e-9)
-        on_line = ok.reshape(shape) & np.isclose(np.cos(T2 + T3) ** 2, 1.0)
+        on_line = ok & np.isclose(np.cos(T2 + T3) ** 2, 1.0)
         assert on_line.sum() > 100 and np.allclose(rho_min_map[on_line], 1 / s3, atol=1e-9)
         assert np.allclose(wc_opt.all_values, 1 / s3, atol=1e-12)
         # --- maps against the closed form (6.12): w = ||n_J|| (Fig. 6.12/6.13), min w_i (Fig. 6.3),
@@ -485,11 +493,12 @@ NB01: list[Cell] = [
         assert np.allclose(w_map, np.linalg.norm(n_grid, axis=0), atol=1e-9)
         assert np.allclose(w_red_min_map, np.abs(n_grid).min(axis=0), atol=1e-9)
         rho_cf = np.abs(n_grid).min(axis=0) / np.linalg.norm(n_grid, axis=0).clip(1e-300)
-        assert np.allclose(rho_min_map[ok.reshape(shape)], rho_cf[ok.reshape(shape)], atol=1e-6)
+        assert np.allclose(rho_min_map[ok], rho_cf[ok], atol=1e-6)
+        n_sorted = np.sort(np.abs(n_grid), axis=0)
+        tie = n_sorted[1] - n_sorted[0] < 1e-9                          # two joints equally bad
+        assert np.all(((worst_joint == np.argmin(np.abs(n_grid), axis=0)) | tie)[ok])
         # --- theta1 plays no role (6.12)
-        Q1 = Q[::97].copy()
-        Q1[:, 0] = 1.234
-        assert np.allclose(ix.worst_case(arm.jacobian(Q1, "vx,vy"), 1).value, wc.value[::97], equal_nan=True, atol=1e-9)
+        assert np.allclose(planar_map("min_relative", (1.234, 0.0, 0.0)).values, rho_min_map, equal_nan=True, atol=1e-9)
         # --- section 6.4.4: condition number sqrt(3) -> 1 after locking joint 3; rho_3 = 1/sqrt(3)
         assert math.isclose(ix.condition_number(Jc), s3, rel_tol=1e-12)
         assert math.isclose(ix.condition_number(Jc[:, :2]), 1.0, rel_tol=1e-12)
@@ -538,6 +547,8 @@ NB02: list[Cell] = [
 
         import ftpin
         from ftpin import indices as ix
+
+        from ftpin.analysis.maps import configuration_map
 
         %matplotlib inline
         np.set_printoptions(precision=4, suppress=True)
@@ -813,15 +824,16 @@ NB02: list[Cell] = [
     ),
     code(
         """
-        deg = np.linspace(-180.0, 180.0, 121)
-        T2, T3 = np.meshgrid(np.radians(deg), np.radians(deg), indexing="ij")
-        Q = np.stack([np.zeros(T2.size), T2.ravel(), T3.ravel()], axis=1)
-        Js = arm.jacobian(Q, "vx,vy")
-        Hs = arm.inertia(Q)
-        shape = T2.shape
-        d_free = ix.dynamic_free(Js, Hs, 2).reshape(shape)                  # Fig. 6.6 / 6.7
-        d_pub = ix.dynamic_locked_published(Js, Hs, 2).reshape(shape)       # Fig. 6.8 / 6.9
-        d_phys = ix.dynamic_locked(Js, Hs, 2).reshape(shape)                # physical
+        def planar_map(index):
+            return configuration_map(arm, index, ["joint2", "joint3"], grid=121, x_range=(-math.pi, math.pi),
+                                     y_range=(-math.pi, math.pi), q=np.zeros(3), task="vx,vy", progress=False)
+
+
+        m_free = planar_map("dynamic_free:joint3")                          # Fig. 6.6 / 6.7
+        d_free, d_pub, d_phys = (m_free.values, planar_map("dynamic_locked_published:joint3").values,
+                                 planar_map("dynamic_locked:joint3").values)   # Fig. 6.8 / 6.9, physical
+        deg = np.degrees(m_free.x)
+        T2, T3 = np.meshgrid(m_free.x, m_free.y)                            # values[i, j] at (x[j], y[i])
 
         fig = plt.figure(figsize=(15, 9))
         panels = [(d_free, "Fig. 6.6/6.7  joint 3 free  d^u_3"),
@@ -832,7 +844,7 @@ NB02: list[Cell] = [
             ax.plot_surface(np.degrees(T2), np.degrees(T3), Z, cmap="viridis", rstride=3, cstride=3, lw=0)
             ax.set_title(title, fontsize=9)
             ax2 = fig.add_subplot(2, 3, k + 4)
-            cs = ax2.contourf(deg, deg, Z.T, levels=20, cmap="viridis")
+            cs = ax2.contourf(deg, deg, Z, levels=20, cmap="viridis")
             fig.colorbar(cs, ax=ax2)
             ax2.set_xlabel("theta2 [deg]")
             ax2.set_ylabel("theta3 [deg]")
@@ -854,7 +866,7 @@ NB02: list[Cell] = [
         """
         ratio = d_pub / np.where(d_phys > 0, d_phys, np.nan)
         fig, ax = plt.subplots(figsize=(6, 4.5))
-        cs = ax.contourf(deg, deg, ratio.T, levels=20, cmap="magma")
+        cs = ax.contourf(deg, deg, ratio, levels=20, cmap="magma")
         fig.colorbar(cs, ax=ax, label="published / physical")
         ax.plot(0, 60, "c*", ms=14, label="(6.21)")
         ax.legend()
@@ -887,7 +899,8 @@ NB02: list[Cell] = [
         # --- (6.22), (6.17): CRBA against the seed's closed-form inertia
         assert np.allclose(H, H622, atol=1e-9)
         assert math.isclose(np.linalg.det(H), detH_closed_form(0.0, math.radians(60)), rel_tol=1e-9)
-        assert np.allclose(Hs, np.moveaxis(H_closed_form(T2, T3), (0, 1), (-2, -1)).reshape(-1, 3, 3), atol=1e-9)
+        Qc = np.stack([np.zeros(T2.size), T2.ravel(), T3.ravel()], axis=1)[::37]     # CRBA vs (6.16)
+        assert np.allclose(arm.inertia(Qc), np.moveaxis(H_closed_form(Qc[:, 1], Qc[:, 2]), (0, 1), (-2, -1)), atol=1e-9)
         # --- (6.23)-(6.25): free joint 3 fatal, locked joint 3 fine (rho_3 = 1/sqrt 6)
         assert np.allclose(J, 0.5 * np.array([[-s3, -s3, -s3], [5, 3, 1]]), atol=1e-12)
         assert np.allclose(H @ n624, 5 * s3 * np.array([1, 1 / 6, 0]), atol=1e-9)
@@ -956,6 +969,7 @@ NB03: list[Cell] = [
 
         import ftpin
         from ftpin import indices as ix
+        from ftpin.analysis.maps import configuration_map
         from ftpin.viz import FailureScene
 
         %matplotlib inline
@@ -1061,26 +1075,25 @@ NB03: list[Cell] = [
         ## 3.3 Over the joint range: statistics
 
         One posture proves little; a designer wants to know how the arm behaves over its
-        whole joint range. We draw 20 000 configurations uniformly within the joint limits,
-        compute the Jacobians and inertias in one batched call, and every index in batched
-        numpy (all `ftpin.indices` functions broadcast over leading axes).
+        whole joint range. We draw 20 000 configurations uniformly within the joint limits and
+        hand the whole batch to the same `ftpin.analyze`: it fills the Jacobians and inertias
+        from Pinocchio in one loop and computes every index batched, returning a report whose
+        fields have a leading axis of length N. `batch.statistics()` summarises it (the CLI's
+        `ftpin analyze panda --samples 20000` prints the same table).
         """
     ),
     code(
         """
         Q = panda.sample(20_000, seed=0)
-        Js = panda.jacobian(Q, "spatial")                     # (20000, 6, 7)
-        Hs = panda.inertia(Q)                                 # (20000, 7, 7)
-        wc = ix.worst_case(Js, 1)
-        rho = wc.all_values                                   # (20000, 7)
-        ok = ~np.isnan(wc.value)
-        d_free = np.stack([ix.dynamic_free(Js, Hs, i) for i in range(7)], axis=-1)
-        d_lock = np.stack([ix.dynamic_locked(Js, Hs, i) for i in range(7)], axis=-1)
-        worst_counts = np.bincount(wc.joints[ok, 0], minlength=7)
-        print("singular samples:", int((~ok).sum()))
+        batch = ftpin.analyze(panda, Q, task="spatial", failures=1)
+        print(batch.statistics().to_text())
+        wc = batch.worst_case[1]
+        rho = wc.all_values                                   # (20000, 7): rho_i per sample
+        ok = ~np.isnan(wc.relative_manipulability)
+        d_free = np.stack([batch.failure(free=[j]).dynamic_free for j in panda.joint_names], axis=-1)
+        d_lock = np.stack([batch.failure(locked=[j]).dynamic_locked for j in panda.joint_names], axis=-1)
+        worst_counts = np.bincount(wc.joint_indices[ok, 0], minlength=7)
         print("worst joint to lose, share of samples:", np.round(worst_counts / ok.sum(), 3))
-        print("worst-case rho quantiles (5, 50, 95 %):", np.percentile(wc.value[ok], [5, 50, 95]),
-              " bound 1/sqrt(7) =", wc.bound)
         """
     ),
     code(
@@ -1094,7 +1107,7 @@ NB03: list[Cell] = [
         axes[0].legend(fontsize=8)
         axes[1].bar(labels, worst_counts / ok.sum(), color="tab:orange")
         axes[1].set_title("how often joint i is the worst one to lose", fontsize=10)
-        axes[2].hist(wc.value[ok], bins=60, color="tab:blue")
+        axes[2].hist(wc.relative_manipulability[ok], bins=60, color="tab:blue")
         axes[2].axvline(wc.bound, color="tab:red", ls="--")
         axes[2].set_yscale("log")
         axes[2].set_title("worst single-failure rho over the samples", fontsize=10)
@@ -1134,20 +1147,20 @@ NB03: list[Cell] = [
     ),
     code(
         """
-        g4 = np.linspace(panda.lower[3], panda.upper[3], 81)
-        g6 = np.linspace(panda.lower[5], panda.upper[5], 81)
-        A4, A6 = np.meshgrid(g4, g6, indexing="ij")
-        q_view = Q[np.argsort(wc.value)[len(Q) // 2]]         # a typical posture: median worst case
-        Qg = np.repeat(q_view[None, :], A4.size, axis=0)
-        Qg[:, 3], Qg[:, 5] = A4.ravel(), A6.ravel()
-        wc_grid = ix.worst_case(panda.jacobian(Qg, "spatial"), 1)
-        Z = wc_grid.value.reshape(A4.shape)
-        worst_grid = wc_grid.joints[:, 0].reshape(A4.shape)
+        k_view = int(np.argsort(wc.relative_manipulability)[len(Q) // 2])
+        q_view = Q[k_view]                                    # a typical posture: median worst case
+        pmaps = {idx: configuration_map(panda, idx, ["panda_joint4", "panda_joint6"], grid=81, q=q_view,
+                                        task="spatial", progress=False)
+                 for idx in ["min_relative"] + [f"relative:{j}" for j in panda.joint_names]}
+        g4, g6 = pmaps["min_relative"].x, pmaps["min_relative"].y
+        Z = pmaps["min_relative"].values
+        rho_grid = np.stack([pmaps[f"relative:{j}"].values for j in panda.joint_names])
+        worst_grid = np.argmin(rho_grid, axis=0)
 
         fig, axes = plt.subplots(1, 2, figsize=(13, 4.5))
-        cs = axes[0].contourf(np.degrees(g4), np.degrees(g6), Z.T, levels=20, cmap="viridis")
+        cs = axes[0].contourf(np.degrees(g4), np.degrees(g6), Z, levels=20, cmap="viridis")
         fig.colorbar(cs, ax=axes[0], label="min_i rho_i")
-        cs = axes[1].contourf(np.degrees(g4), np.degrees(g6), worst_grid.T + 1, levels=np.arange(0.5, 8.5), cmap="tab10")
+        cs = axes[1].contourf(np.degrees(g4), np.degrees(g6), worst_grid + 1, levels=np.arange(0.5, 8.5), cmap="tab10")
         fig.colorbar(cs, ax=axes[1], ticks=range(1, 8), label="worst joint")
         for ax in axes:
             ax.plot(np.degrees(q_view[3]), np.degrees(q_view[5]), "w*", ms=14)
@@ -1178,12 +1191,11 @@ NB03: list[Cell] = [
         ur5 = ftpin.Arm.from_example("ur5")
         rep5 = ftpin.analyze(ur5, task="position", failures=3)
         print(rep5)
-        Q5 = ur5.sample(20_000, seed=1)
-        J5 = ur5.jacobian(Q5, "position")
-        wc5 = {f: ix.worst_case(J5, f) for f in (1, 2, 3)}
+        batch5 = ftpin.analyze(ur5, ur5.sample(20_000, seed=1), task="position", failures=3, dynamics=False)
+        wc5 = batch5.worst_case
         fig, ax = plt.subplots(figsize=(8, 3.8))
         for f, w in wc5.items():
-            v = w.value[~np.isnan(w.value)]
+            v = w.relative_manipulability[~np.isnan(w.relative_manipulability)]
             ax.hist(v, bins=60, histtype="step", lw=2, label=f"f = {f}: bound {w.bound:.3f}")
         ax.set_yscale("log")
         ax.set_xlabel("worst-case rho over the samples")
@@ -1240,15 +1252,22 @@ NB03: list[Cell] = [
         assert intolerant == ["panda_joint2", "panda_joint4", "panda_joint6"]
         ranks = [np.linalg.matrix_rank(np.delete(J0, i, 1), tol=1e-9) for i in range(7)]
         assert ranks == [6, 5, 6, 5, 6, 5, 6]
-        # --- rho = w(J_S) / w(J) by determinants (4.4) on random samples agrees with the projector form
+        # --- rho = w(J_S) / w(J) by determinants (4.4), from fresh Pinocchio Jacobians, agrees with the batch
         k = np.arange(0, len(Q), 997)
-        wJ = np.sqrt(np.linalg.det(Js[k] @ np.swapaxes(Js[k], -1, -2)))
+        Jk = panda.jacobian(Q[k], "spatial")
+        assert np.allclose(Jk, batch.jacobian[k], atol=1e-12)
+        wJ = np.sqrt(np.linalg.det(Jk @ np.swapaxes(Jk, -1, -2)))
         for i in range(7):
-            Ji = np.delete(Js[k], i, axis=2)
+            Ji = np.delete(Jk, i, axis=2)
             assert np.allclose(np.sqrt(np.abs(np.linalg.det(Ji @ np.swapaxes(Ji, -1, -2)))) / wJ, rho[k, i], atol=1e-6)
         # --- identity (4.36) and bound (4.37) on every sample
         assert np.allclose(np.sum(rho[ok] ** 2, axis=-1), 1.0, atol=1e-9)
-        assert math.isclose(wc.bound, 1 / math.sqrt(7)) and np.all(wc.value[ok] <= wc.bound + 1e-12)
+        assert math.isclose(wc.bound, 1 / math.sqrt(7))
+        assert np.all(wc.relative_manipulability[ok] <= wc.bound + 1e-12)
+        # --- the map: min over the per-joint maps, and the map's value at q_view is the sample's
+        assert np.allclose(rho_grid.min(axis=0), Z, atol=1e-12)
+        assert math.isclose(pmaps["min_relative"].value_at(q_view[3], q_view[5]), wc.relative_manipulability[k_view],
+                            abs_tol=0.05)
         assert np.all(rep.worst_case[2].relative_manipulability == 0.0) and rep.worst_case[2].bound == 0.0
         # --- reduced Pinocchio model == J without the column, and H_AA; the physical locked index
         assert np.allclose(J_red, J0[:, keep], atol=1e-12) and np.allclose(H_red, H0[np.ix_(keep, keep)], atol=1e-9)
@@ -1257,13 +1276,13 @@ NB03: list[Cell] = [
         assert np.all(d_free[:, 6] == 0.0) and np.all(d_lock[ok, 6] > 0.0)
         # --- UR5, position task: rho = 1 for the joint whose axis holds the tool point; (4.36), (4.37)
         assert math.isclose(rep5.failure(locked=["wrist_3_joint"]).relative_manipulability, 1.0, rel_tol=1e-9)
-        ok5 = ~np.isnan(wc5[2].value)
-        assert np.allclose(np.sum(wc5[2].all_values[ok5] ** 2, -1), math.comb(3, 2), atol=1e-8)
+        ok5 = ~batch5.singular
+        for f in (1, 2, 3):                                         # (4.36): sum = C(3, f)
+            assert np.allclose(np.sum(wc5[f].all_values[ok5] ** 2, -1), math.comb(3, f), atol=1e-8)
+            assert np.all(wc5[f].relative_manipulability[ok5] <= wc5[f].bound + 1e-12)
         assert math.isclose(wc5[2].bound, 1 / math.sqrt(5)) and math.isclose(wc5[3].bound, math.sqrt(1 / 20))
-        for f in (1, 2, 3):
-            assert np.all(wc5[f].value[ok5] <= wc5[f].bound + 1e-12)
         # --- the view: self-contained HTML of the worst failure at q_view
-        worst_name = panda.joint_names[int(wc.joints[np.argsort(wc.value)[len(Q) // 2], 0])]
+        worst_name = panda.joint_names[int(wc.joint_indices[k_view, 0])]
         assert scene.locked == (worst_name,)
         assert "<script src=" not in html and len(html) > 10_000
         print("notebook 3: all checks passed")
@@ -2019,12 +2038,312 @@ NB05: list[Cell] = [
     ),
 ]
 
+
+# ---------------------------------------------------------------------------- 06
+NB06: list[Cell] = [
+    md(
+        """
+        # 6 · Design your own: worst-case optimisation, the structure family, a second criterion
+
+        Equal fault tolerance is rare (notebook 4). For most (m, n, f) the designer's question is
+        still well posed: *which arm has the best worst case?* This notebook designs an arm for
+        a task the seed's method cannot serve and walks through the choices a designer makes:
+
+        1. the problem: maximise min_S ρ_S, a function of null(J) only (4.33)–(4.34), so a search
+           over subspaces (the Grassmannian), with the bound (4.37) as a yardstick;
+        2. the optimiser's answer, checked against random search, against a known equal design,
+           and against a closed form it turns out to have;
+        3. the answer realised as an arm: DH table → URDF → Pinocchio;
+        4. the **family** of arms with the same fault tolerance: column permutations give
+           different manipulators, sign flips the same one (§5.4);
+        5. picking one member by a **second criterion**: compactness, and how well the fault
+           tolerance survives moving away from the design posture.
+
+        The running example: **position a tool point (m = 3) with n = 5 revolute joints, any two
+        of which may fail** (f = 2 = r). Reading time about 15 minutes.
+        """
+    ),
+    code(
+        """
+        import itertools
+        import math
+        import tempfile
+        import warnings
+        from pathlib import Path
+
+        import matplotlib.pyplot as plt
+        import numpy as np
+
+        import ftpin
+        from ftpin import indices as ix
+        from ftpin.design import existence, optimize, symmetry
+        from ftpin.design.synthesis import synthesize
+        from ftpin.io.urdf.emit import write
+        from ftpin.viz import FailureScene
+
+        %matplotlib inline
+        np.set_printoptions(precision=4, suppress=True)
+        workdir = Path(tempfile.mkdtemp(prefix="ftpin_nb06_"))
+        m, n, f = 3, 5, 2
+        print(existence.equal_ft_existence(m, n, f).reason)
+        print("bound (4.37): sqrt(C(2,2)/C(5,2)) =", ix.worst_case_bound(n, m, f))
+        """
+    ),
+    md(
+        """
+        ## 6.1 The search space
+
+        ρ_S depends on J only through its null space (4.33), so the design variable is an
+        r-dimensional subspace of ℝⁿ, a point of the Grassmannian Gr(r, n). ftpin parametrises it
+        by any full-rank n × r matrix X, with projector P = X(XᵀX)⁻¹Xᵀ and ρ_S² = det P[S, S]
+        (4.34). The worst case min_S ρ_S is not smooth (the minimising set switches), so
+        `optimize_null_space` first maximises a smooth soft-min with exact gradients from several
+        seeded random starts, then polishes with a constrained solve (max t subject to
+        ρ_S² ≥ t for every S). It is deterministic given the seed.
+        """
+    ),
+    code(
+        """
+        res = optimize.optimize_null_space(m, n, f, seed=0, restarts=8)
+        print(f"optimum found: {res.value:.10f}   bound: {res.bound:.10f}   gap: {res.gap:.4f}")
+        print("worst case reached from each start:", np.round(res.start_values, 10))
+        rho_opt = ix.relative_manipulabilities(res.jacobian, 2)
+        print("its ten two-failure indices:", np.round(np.sort(rho_opt), 6))
+
+        # the obvious alternative: random search over null spaces
+        rng = np.random.default_rng(1)
+        X = rng.standard_normal((50_000, n, n - m))
+        Jr = np.swapaxes(np.linalg.qr(X, mode="complete")[0][..., n - m:], -1, -2)   # rows span null(X)^perp
+        random_worst = ix.worst_case(Jr, 2).value
+        print(f"best of 50 000 random designs: {np.nanmax(random_worst):.6f}")
+
+        fig, ax = plt.subplots(figsize=(8, 3.6))
+        ax.hist(random_worst, bins=100, color="tab:gray", label="random null spaces")
+        ax.axvline(res.value, color="tab:green", lw=2, label=f"optimiser {res.value:.4f}")
+        ax.axvline(res.bound, color="tab:red", ls="--", label=f"bound (4.37) {res.bound:.4f}")
+        ax.set_yscale("log")
+        ax.set_xlabel("worst two-failure relative manipulability")
+        ax.legend()
+        plt.show()
+        """
+    ),
+    md(
+        """
+        The optimiser beats 50 000 random designs by a wide margin and stays below the bound:
+        no equal design exists, and the bound is not attained. Two checks of the optimiser itself:
+
+        * where an equal design *does* exist it must find it: for (3, 6, 2) the answer is 1/√5
+          (notebook 4);
+        * for r = 2 the answer has a recognisable form. The rows of N are n vectors in the plane
+          and ρᵢⱼ = |det[nᵢ; nⱼ]| = |nᵢ||nⱼ| |sin(φᵢ − φⱼ)| is the area they span. Equal norms
+          √(r/n) and the n lines spread evenly, π/n apart, give min ρᵢⱼ = (2/n) sin(π/n): for
+          n = 5, (2/5) sin 36° = 0.23511. (Among n lines two are at most π/n apart, which makes
+          this plausible; we do not prove it here, but the optimiser reproduces it for n = 4 … 7.)
+        """
+    ),
+    code(
+        """
+        eq = optimize.optimize_null_space(3, 6, 2, seed=0, restarts=4)
+        print(f"(3, 6, 2): {eq.value:.10f}   1/sqrt5 = {1 / math.sqrt(5):.10f}")
+        closed = {}
+        for nn in (4, 5, 6, 7):
+            closed[nn] = optimize.optimize_null_space(nn - 2, nn, 2, seed=0, restarts=4).value
+            print(f"r = 2, n = {nn}: optimiser {closed[nn]:.10f}   (2/n) sin(pi/n) = {2 / nn * math.sin(math.pi / nn):.10f}")
+
+        Nopt = ix.null_space(res.jacobian)                      # (5, 2): the rows are points in the plane
+        ang = np.degrees(np.arctan2(Nopt[:, 1], Nopt[:, 0])) % 180
+        print("row norms of N:", np.linalg.norm(Nopt, axis=1), " sqrt(2/5) =", math.sqrt(2 / 5))
+        print("directions of the rows (mod 180 deg), sorted:", np.sort(ang), " gaps:", np.diff(np.sort(ang)))
+        """
+    ),
+    md(
+        """
+        ## 6.2 From the optimal null space to an arm
+
+        Any J with the optimal null space has the same fault tolerance; `optimize_design` picks
+        one whose columns are valid joint lines for the position task (unit axes, moments
+        orthogonal, SPEC §5), synthesises the DH table and packages the design. We emit it as URDF
+        and measure it in Pinocchio.
+        """
+    ),
+    code(
+        """
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore")
+            design = optimize.optimize_design(m, n, f, kind="position", seed=0)
+        print(design.text())
+        urdf, srdf = design.write(workdir / "optimal_3x5.urdf")
+        arm = ftpin.Arm.from_urdf(urdf)
+        J_arm = arm.jacobian(arm.q_ref, "position")
+        rho_arm = ix.relative_manipulabilities(J_arm, 2)
+        print(f"measured on the URDF in Pinocchio: worst two-failure rho = {rho_arm.min():.8f}")
+        """
+    ),
+    md(
+        """
+        ## 6.3 The family: permutations make new arms, sign flips do not
+
+        Permuting the columns of J permutes the rows of N, so every ρ_S is carried to the
+        permuted set: **the same fault tolerance**. But the joints are then connected in a
+        different order along the chain, so the DH table, the links and the arm are different
+        (§5.4). Negating a column only reverses a joint axis: the same arm, with α_{j−1}, α_j
+        shifted by 180° and θ_j, d_j negated. A 5-joint design has 5! = 120 orderings (and 2⁵
+        sign patterns each, all equivalent): 120 candidate structures.
+
+        For each ordering we reorder the nominal spatial Jacobian's columns (the same five lines
+        in space, joined in another order) and synthesise its DH table.
+        """
+    ),
+    code(
+        """
+        J6 = design.table.jacobian()                           # (6, 5) lines of the nominal design
+        family = []
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore")
+            for perm in itertools.permutations(range(n)):
+                p = list(perm)
+                syn = synthesize(J6[:3, p], kind="position", complement=J6[3:, p], name="member")
+                family.append((perm, syn.table))
+        length = np.array([sum(t.a) + sum(abs(x) for x in t.d) for _, t in family])
+        print(len(family), "structures; total link length sum(a + |d|) from", length.min().round(3), "to", length.max().round(3), "m")
+
+        # the section 5.4 rules, on one member each
+        perm = (0, 1, 2, 4, 3)                                  # swap the last two joints
+        t_swap = dict(family)[perm]
+        kept = symmetry.preserved_rows(perm)
+        print("swap joints 4 and 5 -> unchanged DH rows (new, old):", kept)
+        t_flip = symmetry.flip_joint(design.table, 2)           # reverse the axis of joint 3
+        print("flip joint 3: alpha_2, alpha_3 change by",
+              np.round(np.degrees(np.subtract(t_flip.alpha, design.table.alpha))[1:3] % 360, 6),
+              "deg; theta_3, d_3 ->", np.round([t_flip.theta[2], t_flip.d[2]], 4), "from",
+              np.round([design.table.theta[2], design.table.d[2]], 4))
+        """
+    ),
+    md(
+        """
+        ## 6.4 A second criterion
+
+        All 120 structures have the same worst case at the design posture, so fault tolerance
+        alone cannot choose. Two criteria a designer cares about:
+
+        * **compactness**: the total link length Σ(aᵢ + |dᵢ|) of the DH table;
+        * **robustness of the fault tolerance**: the design is optimal at one posture; how much
+          of it is left when the joints move away? We average the worst two-failure ρ over 60
+          random postures within about ±15° of the nominal one. This *does* depend on the order
+          of the joints, because the order decides how the lines move with q.
+        """
+    ),
+    code(
+        """
+        rng = np.random.default_rng(7)
+        dQ = np.radians(15.0) * rng.standard_normal((60, n))
+        robust = np.empty(len(family))
+        for k, (perm, t) in enumerate(family):
+            Js = np.stack([t.jacobian(t.q_nominal + dq)[:3] for dq in dQ])
+            robust[k] = np.nanmean(ix.worst_case(Js, 2).value)
+        best = int(np.argmax(robust))
+        compact = int(np.argmin(length))
+        pareto = [k for k in range(len(family)) if not np.any((length < length[k]) & (robust > robust[k]))]
+        print(f"most robust: order {family[best][0]}, mean worst rho {robust[best]:.4f}, length {length[best]:.3f} m")
+        print(f"most compact: order {family[compact][0]}, mean worst rho {robust[compact]:.4f}, length {length[compact]:.3f} m")
+
+        fig, ax = plt.subplots(figsize=(7, 4.5))
+        ax.scatter(length, robust, s=18, color="tab:gray", label="the 120 orderings")
+        ax.scatter(length[pareto], robust[pareto], s=40, color="tab:orange", label="Pareto front")
+        ax.scatter([length[best]], [robust[best]], s=120, marker="*", color="tab:green", label="most robust", zorder=3)
+        ax.axhline(res.value, color="tab:red", ls="--", lw=1, label="worst case at the design posture")
+        ax.set_xlabel("total link length sum(a + |d|) [m]")
+        ax.set_ylabel("mean worst two-failure rho, +-15 deg")
+        ax.legend(fontsize=8)
+        plt.show()
+        """
+    ),
+    md(
+        """
+        The chosen arm, emitted and shown with its worst pair of locked joints at the design
+        posture. Only in an equal design are all pairs equally bad; here five of the ten pairs
+        attain (2/5) sin 36° and the other five (2/5) sin 72° ≈ 0.380 (the rows of N are 36° or
+        72° apart). The single failures, by contrast, are all equal: every ρᵢ = √(2/5), the
+        bound for f = 1, so the optimum is equally fault tolerant to one failure. With two joints
+        locked, r − f = 0: no self-motion is left, and the report says so.
+        """
+    ),
+    code(
+        """
+        chosen = family[best][1].replace(name="ftpin_chosen_3x5")
+        urdf_c, _ = write(chosen, workdir / "chosen_3x5.urdf")
+        arm_c = ftpin.Arm.from_urdf(urdf_c)
+        J_c = arm_c.jacobian(arm_c.q_ref, "position")
+        rep_c = ftpin.analyze(arm_c, task="position", failures=2)
+        print(rep_c)
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore")
+            scene = FailureScene.worst_failure(arm_c, arm_c.q_ref, 2, task="position")
+        print(scene.summary.to_text())
+        scene.show(mode="inline")
+        """
+    ),
+    md(
+        """
+        ## Summary
+
+        * Where no equal design exists, maximise the worst case over null spaces; report it next
+          to the bound (4.37). For 5 joints positioning a point against any two failures:
+          (2/5) sin 36° ≈ 0.2351 against a bound of 0.3162.
+        * Check an optimiser where the answer is known (1/√5 for (3, 6, 2)) and against random
+          search.
+        * Column permutations of a design give a family of different arms with the same local
+          fault tolerance; sign flips give the same arm. Choose among them by what fault
+          tolerance alone does not see: size, and how the tolerance holds up away from the
+          design posture.
+
+        ### Checks
+        """
+    ),
+    code(
+        """
+        s36 = 2 / 5 * math.sin(math.pi / 5)
+        # --- the optimum: below the bound, equal to the closed form (2/n) sin(pi/n) for r = 2
+        assert res.value <= res.bound + 1e-12 and res.gap > 0.05
+        assert math.isclose(res.value, s36, abs_tol=1e-6) and math.isclose(s36, 0.2351141, abs_tol=1e-7)
+        assert all(math.isclose(closed[nn], 2 / nn * math.sin(math.pi / nn), abs_tol=1e-6) for nn in closed)
+        assert np.allclose(np.linalg.norm(Nopt, axis=1), math.sqrt(2 / 5), atol=1e-5)
+        assert np.allclose(np.diff(np.sort(ang)), 36.0, atol=1e-3)
+        # --- the optimiser finds the equal design where it exists, and beats random search
+        assert math.isclose(eq.value, 1 / math.sqrt(5), abs_tol=1e-6)
+        assert np.nanmax(random_worst) < res.value
+        # --- the emitted URDF, measured in Pinocchio, has the designed worst case
+        assert math.isclose(rho_arm.min(), res.value, abs_tol=1e-6)
+        # --- every member of the family keeps the fault tolerance at its nominal posture
+        ref = np.sort(ix.relative_manipulabilities(J6[:3], 2))
+        for perm, t in family[::7]:
+            assert np.allclose(np.sort(ix.relative_manipulabilities(t.jacobian()[:3], 2)), ref, atol=1e-8)
+        # --- section 5.4: a sign flip is the same arm (rule on alpha, theta, d; same rho),
+        #     kept-in-order rows are unchanged by a permutation
+        assert np.allclose(np.degrees(np.subtract(t_flip.alpha, design.table.alpha))[1:3] % 360, 180.0, atol=1e-6)
+        assert math.isclose(t_flip.theta[2], -design.table.theta[2], abs_tol=1e-9)
+        assert math.isclose(t_flip.d[2], -design.table.d[2], abs_tol=1e-9)
+        assert np.allclose(np.sort(ix.relative_manipulabilities(t_flip.jacobian()[:3], 2)), ref, atol=1e-8)
+        for new, old in kept:
+            assert np.allclose([t_swap.alpha[new], t_swap.a[new], t_swap.d[new]],
+                               [design.table.alpha[old], design.table.a[old], design.table.d[old]], atol=1e-6)
+        # --- the chosen arm: the most robust member, emitted; Pinocchio agrees with its DH table
+        assert robust[best] == robust.max() and best in pareto
+        assert np.allclose(J_c, chosen.jacobian()[:3], atol=1e-9)
+        assert math.isclose(rep_c.worst_case[2].relative_manipulability, res.value, abs_tol=1e-6)
+        assert len(scene.locked) == 2 and "<script src=" not in scene.to_html()
+        print("notebook 6: all checks passed")
+        """
+    ),
+]
+
 NOTEBOOKS: dict[str, list[Cell]] = {
     "01_measures.ipynb": NB01,
     "02_locked_vs_free.ipynb": NB02,
     "03_any_urdf.ipynb": NB03,
     "04_equally_fault_tolerant.ipynb": NB04,
     "05_wrist.ipynb": NB05,
+    "06_design_your_own.ipynb": NB06,
 }
 
 
