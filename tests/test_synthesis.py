@@ -475,6 +475,21 @@ def test_cli_design_orientation_and_bad_input(seed: dict, tmp_path) -> None:  # 
     r = subprocess.run([*base, str(jf)], capture_output=True, text=True, check=False)
     assert r.returncode == 2 and "kind='position' or kind='orientation'" in r.stderr
     assert "Traceback" not in r.stderr
+    sing = tmp_path / "sing.json"  # six parallel axes: rank 3
+    cols = [[0, -0.1 * i, 0, 0, 0, 1.0] for i in range(6)]  # axes z through (0.1 i, 0, 0)
+    sing.write_text(json.dumps(np.array(cols).T.tolist()))
+    r = subprocess.run(
+        [*base, str(sing), "--joint-types", "RRRRRR"], capture_output=True, text=True, check=False
+    )
+    assert r.returncode == 2 and "singular (rank" in r.stderr and "--allow-singular" in r.stderr
+    r = subprocess.run(
+        [*base, str(sing), "--allow-singular", "-o", str(tmp_path / "s.urdf")],
+        capture_output=True,
+        text=True,
+        check=False,
+    )
+    assert r.returncode == 0 and "warning: the spatial design Jacobian is singular" in r.stderr
+    assert (tmp_path / "s.urdf").exists()
     bad = tmp_path / "bad.json"
     bad.write_text("[[1, 2], [3]]")
     r = subprocess.run([*base, str(bad)], capture_output=True, text=True, check=False)
