@@ -1,0 +1,110 @@
+"""Structure family of column permutations and sign flips (seed sec. 5.4)."""
+
+from __future__ import annotations
+
+import json
+import warnings
+from math import factorial
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from ftpin.design.family import jacobian_variant, line_tables, structure_family, structure_of
+from ftpin.design.realize import equal_ft_design
+from ftpin.design.synthesis import synthesize
+from ftpin.design.wrist import six_joint_wrist
+from ftpin.errors import DesignError
+
+FIG = json.loads((Path(__file__).parent / "data" / "seed_figures.json").read_text())
+
+
+def _lines(J):
+    J = np.asarray(J, float)
+    z = J[3:] / np.linalg.norm(J[3:], axis=0)
+    m = J[:3] - z * np.sum(J[:3] * z, axis=0)
+    return np.vstack([m, z])
+
+
+def _dh_alpha_a(J):
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        t = synthesize(J[:3], kind="position", complement=J[3:]).table
+    al = np.degrees(np.abs(np.array(t.alpha)))
+    return np.minimum(al, 180 - al), np.array(t.a)
+
+
+def test_structure_equals_dh_synthesis_for_random_variants():
+    J = equal_ft_design(3, kind="orientation").jacobian
+    rng = np.random.default_rng(0)
+    for _ in range(5):
+        p, s = rng.permutation(6), rng.choice([-1, 1], 6)
+        al, a = _dh_alpha_a(jacobian_variant(J, p, s))
+        st = structure_of(J, p)
+        assert np.allclose(al[:-1], st[:-1, 0], atol=1e-8)
+        assert np.allclose(a, st[:, 1], atol=1e-9)
+
+
+def test_seed_table_5_6_from_5_15():
+    st = structure_of(_lines(FIG["jacobian_5_15"]["J"]))
+    seed = np.array(FIG["table_5_6"]["rows"])
+    al = np.abs(seed[:, 0])
+    assert np.allclose(st[:-1, 0], np.minimum(al, 180 - al)[:-1], atol=0.02)
+    assert np.allclose(st[:, 1], seed[:, 1], atol=2e-3)
+
+
+def test_seed_run_rule_swap_2_3():
+    # (5.12) -> (5.13): swapping columns 2 and 3 keeps links 5 and 6 (Table 5.3 vs 5.4)
+    J = _lines(FIG["jacobian_5_11"]["J"])
+    a = structure_of(J)
+    b = structure_of(J, [0, 2, 1, 3, 4, 5])
+    assert np.allclose(a[4:], b[4:], atol=1e-12)
+    assert not np.allclose(a[:3], b[:3], atol=1e-3)
+    seed = np.array(FIG["table_5_4"]["rows"])
+    al = np.abs(seed[:, 0])
+    assert np.allclose(b[:-1, 0], np.minimum(al, 180 - al)[:-1], atol=0.02)
+    assert np.allclose(b[:, 1], seed[:, 1], atol=2e-3)
+
+
+def test_counts_and_symmetric_wrist():
+    J = equal_ft_design(3, kind="position").jacobian
+    fam = structure_family(J)
+    assert fam.variants == factorial(6) * 2**6 == 46080
+    assert sum(g.permutations for g in fam.groups) == 720
+    assert 1 <= fam.structures <= 720
+    # the 6-joint wrist: all axes through one point, pairwise at arccos(1/sqrt 5): one structure
+    W = np.vstack([np.zeros((3, 6)), six_joint_wrist()])
+    fw = structure_family(W)
+    assert fw.structures == 1
+    _twist, dist, tool = line_tables(W)
+    assert np.allclose(dist, 0) and np.allclose(tool, 0)
+    json.dumps(fam.to_dict())
+    assert "distinct structures" in fam.text()
+
+
+def test_n8_is_fast():
+    import time
+
+    rng = np.random.default_rng(1)
+    z = rng.standard_normal((3, 8))
+    z /= np.linalg.norm(z, axis=0)
+    p = rng.standard_normal((3, 8))
+    J = np.vstack([np.cross(p.T, z.T).T, z])
+    t = time.perf_counter()
+    fam = structure_family(J)
+    assert time.perf_counter() - t < 5.0
+    assert fam.permutations == 40320 and fam.structures == 40320  # generic lines: all distinct
+
+
+def test_bad_input():
+    with pytest.raises(DesignError, match="6 x n"):
+        structure_family(np.ones((3, 4)))
+    J = np.vstack([np.zeros((3, 4)), np.eye(3, 4)])
+    J[:, 3] = [1, 0, 0, 0, 0, 0]
+    with pytest.raises(DesignError, match="prismatic"):
+        structure_family(J)
+    J[:, 3] = [0, 0, 0, 0, 0, 2]
+    with pytest.raises(DesignError, match="not a revolute joint line"):
+        structure_family(J)
+    with pytest.raises(DesignError, match="too many"):
+        structure_family(np.vstack([np.zeros((3, 10)), np.tile([[0], [0], [1.0]], 10)]))

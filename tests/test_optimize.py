@@ -1,0 +1,89 @@
+"""Worst-case optimisation over null spaces: the bound, known optima, determinism, the arm."""
+
+from __future__ import annotations
+
+import json
+from math import pi, sin, sqrt
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from ftpin.design import constructions as con
+from ftpin.design.optimize import optimize_design, optimize_null_space, softmin_objective
+from ftpin.design.realize import measure_urdf
+from ftpin.errors import DesignError
+from ftpin.indices import failure_sets, worst_case, worst_case_bound
+
+FIG = json.loads((Path(__file__).parent / "data" / "seed_figures.json").read_text())
+
+
+def test_rediscovers_the_seed_design():
+    res = optimize_null_space(3, 6, 2, seed=0, restarts=2)
+    assert res.value == pytest.approx(1 / sqrt(5), abs=1e-6)
+    assert res.value <= res.bound + 1e-12
+    assert res.bound == pytest.approx(worst_case_bound(6, 3, 2))
+
+
+def test_6_8_value_next_to_bound():
+    res = optimize_null_space(6, 8, 2, seed=0, restarts=2)
+    assert res.bound == pytest.approx(sqrt(1 / 28))
+    assert res.value <= res.bound
+    # r = 2: n equal-norm rows at angles pi k / n give (2/n) sin(pi/n); the optimum is no worse
+    assert res.value >= (2 / 8) * sin(pi / 8) - 1e-9
+    # and no worse than the seed's 6 x 8 Jacobian (5.15)
+    seed_val = float(worst_case(np.array(FIG["jacobian_5_15"]["J"]), 2).value)
+    assert res.value >= seed_val
+    assert float(worst_case(res.jacobian, 2).value) == pytest.approx(res.value, abs=1e-12)
+
+
+def test_2_5_value_next_to_bound():
+    res = optimize_null_space(2, 5, 2, seed=1, restarts=2)
+    assert res.value <= res.bound == pytest.approx(sqrt(3 / 10))
+    harmonic = con.task_jacobian_from_null_space(con.harmonic_null_space(5, 3))
+    assert res.value >= float(worst_case(harmonic, 2).value) - 1e-9
+
+
+def test_deterministic_given_seed():
+    a = optimize_null_space(4, 7, 2, seed=5, restarts=1)
+    b = optimize_null_space(4, 7, 2, seed=5, restarts=1)
+    assert a.value == b.value and np.array_equal(a.null_space, b.null_space)
+
+
+def test_gradient_matches_finite_differences():
+    rng = np.random.default_rng(0)
+    for n, r, f in [(6, 3, 2), (7, 3, 3), (5, 2, 1)]:
+        X = rng.standard_normal((n, r))
+        sets = failure_sets(n, f)
+        _, G = softmin_objective(X, sets, 20.0)
+        h = 1e-6
+        num = np.zeros_like(X)
+        for idx in np.ndindex(*X.shape):
+            E = np.zeros_like(X)
+            E[idx] = h
+            num[idx] = (
+                softmin_objective(X + E, sets, 20.0)[0] - softmin_objective(X - E, sets, 20.0)[0]
+            ) / (2 * h)
+        assert np.allclose(G, num, atol=1e-7)
+
+
+def test_design_emitted_and_measured(tmp_path):
+    d = optimize_design(6, 8, 2, seed=0, restarts=1)
+    assert d.realized
+    urdf, _ = d.write(tmp_path / "arm8.urdf")
+    rho = measure_urdf(urdf, "spatial", 2)
+    assert float(np.min(rho)) == pytest.approx(d.value, abs=1e-6)
+    assert d.value <= d.bound
+
+
+@pytest.mark.parametrize(
+    ("m", "n", "f", "kw", "needle"),
+    [
+        (3, 5, 3, {}, "fewer joints"),
+        (3, 3, 1, {}, "exceed"),
+        (3, 6, 2, {"restarts": 0}, "restarts"),
+    ],
+)
+def test_bad_input(m, n, f, kw, needle):
+    with pytest.raises(DesignError, match=needle):
+        optimize_null_space(m, n, f, **kw)

@@ -1,0 +1,90 @@
+"""Realising equally fault-tolerant designs as arms, measured in Pinocchio on the emitted URDF."""
+
+from __future__ import annotations
+
+from math import sqrt
+
+import numpy as np
+import pytest
+
+from ftpin.design import constructions as con
+from ftpin.design.realize import equal_ft_design, line_residuals, measure_urdf, realize
+from ftpin.errors import DesignError, OutputExistsError
+from ftpin.indices import null_projector, relative_manipulabilities
+
+
+@pytest.mark.parametrize("kind", ["position", "orientation"])
+def test_m3_on_emitted_urdf(tmp_path, kind):
+    d = equal_ft_design(3, kind=kind)
+    assert d.realized and d.n == 6
+    urdf, _srdf = d.write(tmp_path / f"{kind}.urdf")
+    rho1 = measure_urdf(urdf, kind, 1)
+    rho2 = measure_urdf(urdf, kind, 2)
+    assert rho1.shape == (6,) and rho2.shape == (15,)
+    assert np.allclose(rho1, 1 / sqrt(2), atol=1e-6)
+    assert np.allclose(rho2, 1 / sqrt(5), atol=1e-6)
+    with pytest.raises(OutputExistsError):
+        d.write(tmp_path / f"{kind}.urdf")
+    d.write(tmp_path / f"{kind}.urdf", force=True)
+
+
+def test_m5_n10_on_emitted_urdf(tmp_path):
+    from ftpin.arm import Arm
+
+    d = equal_ft_design(5)
+    assert d.task.rows == ("vx", "vy", "vz", "wx", "wy")
+    assert d.realized and d.n == 10
+    urdf, _ = d.write(tmp_path / "arm10.urdf")
+    rho2 = measure_urdf(urdf, "vx,vy,vz,wx,wy", 2)
+    assert rho2.shape == (45,)
+    assert np.allclose(rho2, sqrt(10 / 45), atol=1e-6)
+    assert sqrt(10 / 45) == pytest.approx(0.4714, abs=1e-4)
+    arm = Arm.from_urdf(urdf)
+    J6 = arm.jacobian(arm.q_ref)
+    assert np.max(line_residuals(J6)) < 1e-9  # Pinocchio's columns are joint lines
+    assert np.allclose(J6, d.jacobian, atol=1e-9)
+
+
+def test_realize_keeps_null_space_and_makes_lines():
+    J0 = con.task_jacobian_from_null_space(con.etf_null_space(5, 10))
+    r = realize(J0, "vx,vy,vz,wx,wy", seed=3, restarts=10)
+    assert r.found
+    assert np.max(line_residuals(r.jacobian)) <= 1e-10
+    assert np.allclose(null_projector(r.task_jacobian), null_projector(J0), atol=1e-9)
+    assert np.allclose(r.task_jacobian, r.left_factor @ J0, atol=1e-12)
+    # deterministic given the seed
+    r2 = realize(J0, "vx,vy,vz,wx,wy", seed=3, restarts=10)
+    assert np.array_equal(r.jacobian, r2.jacobian)
+
+
+def test_clebsch_abstract_and_honest_realisation():
+    J0 = con.task_jacobian_from_null_space(con.etf_null_space(6, 16))
+    assert np.allclose(relative_manipulabilities(J0, 2), sqrt(45 / 120), atol=1e-12)
+    d = equal_ft_design(6, restarts=2)
+    assert d.exists is not None and d.exists.exists
+    assert d.value == pytest.approx(sqrt(45 / 120), abs=1e-12)
+    assert not d.realized and d.table is None
+    assert "no realisation found" in d.notes[-1]
+    with pytest.raises(DesignError, match="not realised"):
+        d.write("never_written.urdf")
+
+
+def test_no_design_and_bad_input():
+    with pytest.raises(DesignError, match="optimize"):
+        equal_ft_design(4)
+    with pytest.raises(DesignError, match="optimize"):
+        equal_ft_design(2, 4)
+    with pytest.raises(DesignError, match="unknown kind"):
+        equal_ft_design(3, kind="elbow")
+    with pytest.raises(DesignError, match="m must"):
+        equal_ft_design(0)
+    with pytest.raises(DesignError, match="fewer joints"):
+        equal_ft_design(3, 6, 4)
+    with pytest.raises(DesignError, match="rows"):
+        realize(np.ones((3, 5)), "vx,vy")
+    with pytest.raises(DesignError, match="singular"):
+        realize(np.ones((2, 5)), "vx,vy")
+    with pytest.raises(DesignError, match="joint_types"):
+        realize(np.eye(2, 4), "vx,vy", joint_types="RRX")
+    with pytest.raises(DesignError, match="moments"):
+        realize(np.eye(3, 4) + 0.1, "orientation", moments="huge")
