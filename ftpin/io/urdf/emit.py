@@ -35,9 +35,9 @@ import math
 import os
 from collections.abc import Iterator
 from dataclasses import dataclass
-from importlib.resources.abc import Traversable
 from pathlib import Path
 from string import Template
+from typing import TYPE_CHECKING
 
 import numpy as np
 from numpy.typing import NDArray
@@ -45,6 +45,9 @@ from numpy.typing import NDArray
 from ftpin.design.dh import DHTable, rot_x, rot_z, trans_x, trans_z
 from ftpin.errors import DesignError, FtpinError
 from ftpin.io.files import check_writable, write_text_atomic
+
+if TYPE_CHECKING:  # importlib.resources.abc is Python >= 3.11; annotations only
+    from importlib.abc import Traversable
 
 __all__ = [
     "DEFAULT_DENSITY",
