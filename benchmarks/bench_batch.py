@@ -96,7 +96,10 @@ def obvious(arm: Arm, P: np.ndarray, rows: list[int]) -> dict[str, np.ndarray]:
             rho = []
             for S in sets:
                 Jr = np.delete(J, S, axis=1)
-                rho.append(np.sqrt(max(np.linalg.det(Jr @ Jr.T), 0.0)) / w)
+                if Jr.shape[1] < Jr.shape[0]:  # fewer joints than task dimensions
+                    rho.append(0.0)
+                else:
+                    rho.append(np.sqrt(max(np.linalg.det(Jr @ Jr.T), 0.0)) / w)
             out["rho" + key].append(rho)
             out["worst" + key].append(min(rho))
         Hinv = np.linalg.inv(H)

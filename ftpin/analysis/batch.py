@@ -299,7 +299,8 @@ class BatchIndices:
             self.manipulability = np.zeros(N)
             self.min_singular_value = np.zeros(N)
             self.condition_number = np.full(N, np.inf)
-            self.projector = np.full((N, n, n), np.nan)
+            self._P = np.full((N, n, n), np.nan)
+            self._P_hard = np.zeros((0, n, n))
             return
         G = J @ np.swapaxes(J, 1, 2)
         lam = np.linalg.eigvalsh(G)
@@ -318,13 +319,24 @@ class BatchIndices:
         self.condition_number = np.sqrt(lmax) / smin
         self.manipulability = np.prod(np.diagonal(L, axis1=1, axis2=2), axis=1)
         self.singular = np.zeros(N, dtype=bool)
-        if self.r > 0:
+        P: FloatArray | None = None
+        if self.r == 1:  # the unit null vector (4.30) is all that is needed
+            Z = _forward_solve(L, J)  # rows orthonormal to about eps cond(J)^2
+            zz = np.einsum("nij,nij->nj", Z, Z)  # 1 - P_jj
+            j = np.argmin(zz, axis=1)  # the column with the largest P_jj >= 1/n
+            zj = np.take_along_axis(Z, j[:, None, None], axis=2)[:, :, 0]
+            v = -np.einsum("nij,ni->nj", Z, zj)
+            v[np.arange(N), j] += 1.0  # P e_j
+            v -= np.einsum("nij,ni->nj", Z, np.einsum("nij,nj->ni", Z, v))  # project again
+            self.null_vector = v / np.sqrt(np.einsum("ni,ni->n", v, v))[:, None]
+        elif self.r > 1:
             Z = _forward_solve(L, J)
             P = np.eye(n) - np.swapaxes(Z, 1, 2) @ Z
             P2 = P @ P
             P = 3.0 * P2 - 2.0 * (P2 @ P)  # squares the error in the row space of J
         else:
             P = np.zeros((N, n, n))
+        self._P_hard = np.zeros((0, n, n))
         if any_hard:
             Jh = J[hard]
             s = np.linalg.svd(Jh, compute_uv=False)
@@ -334,11 +346,24 @@ class BatchIndices:
                 self.condition_number[hard] = np.where(sing, np.inf, s[:, 0] / s[:, -1])
             self.manipulability[hard] = np.where(sing, 0.0, np.prod(s, axis=1))
             self.singular[hard] = sing
-            P[hard] = ix.null_projector(Jh, self.rtol)
-        self.projector = P
+            Ph = ix.null_projector(Jh, self.rtol)
+            self._P_hard = Ph
+            if P is not None:
+                P[hard] = Ph
+            if self.null_vector is not None:
+                self.null_vector[hard] = self._unit_null_vector(Ph)
+        self._P = P
         self.hard = hard
-        if self.r == 1:
-            self.null_vector = self._unit_null_vector(P)
+
+    @property
+    def projector(self) -> FloatArray:
+        """Null-space projector P_N = N N^T, ``(N, n, n)``; ``nan`` on singular rows."""
+        if self._P is None:
+            nv = self.null_vector
+            if nv is None:  # pragma: no cover - set whenever P is not
+                raise AssertionError("internal: no null space")
+            self._P = nv[:, :, None] * nv[:, None, :]
+        return self._P
 
     @staticmethod
     def _unit_null_vector(P: FloatArray) -> FloatArray:
@@ -360,7 +385,7 @@ class BatchIndices:
         if f == 1 and self.null_vector is not None:
             raw = np.abs(self.null_vector[:, S[:, 0]])  # (4.30)
             if np.any(self.hard):  # the reference formula on the reference projector
-                Ph = self.projector[self.hard]
+                Ph = self._P_hard
                 with np.errstate(invalid="ignore"):
                     raw[self.hard] = np.sqrt(np.clip(Ph[:, S[:, 0], S[:, 0]], 0.0, 1.0))
             return raw
@@ -426,7 +451,7 @@ class BatchIndices:
             out,
             S,
             self._grey(raw, f),
-            self.hard,
+            None,
             lambda Jh, Hh, s: ix.reduced_manipulability(Jh, s, rtol=self.rtol),
         )
         return out
@@ -436,18 +461,58 @@ class BatchIndices:
         out: FloatArray,
         S: NDArray[np.intp],
         grey: NDArray[np.bool_],
-        hard: NDArray[np.bool_],
+        hard: NDArray[np.bool_] | None,
         fn: Any,
+        kind: str = "",
     ) -> None:
-        """Recompute entries on ``hard`` rows and ``grey`` entries with a reference function."""
-        redo = grey | hard[:, None]
-        if not np.any(redo):
+        """Recompute ``grey`` entries with a reference function of :mod:`ftpin.indices`, and
+        every entry of the ``hard`` rows with the same computation stacked over the sets."""
+        if hard is not None and np.any(hard):
+            out[hard] = self._reference_stacked(kind, hard, S)
+            grey = grey & ~hard[:, None]
+        if not np.any(grey):
             return
         for c, s in enumerate(S):
-            rows = redo[:, c]
+            rows = grey[:, c]
             if np.any(rows):
                 Hh = None if self.H is None else self.H[rows]
                 out[rows, c] = fn(self.J[rows], Hh, tuple(int(j) for j in s))
+
+    def _reference_stacked(
+        self, kind: str, rows: NDArray[np.bool_], S: NDArray[np.intp]
+    ) -> FloatArray:
+        """What :func:`ftpin.indices.dynamic_locked` (``kind="locked"``),
+        ``dynamic_locked_published`` (``"published"``) or ``dynamic_free`` (``"free"``)
+        compute -- solve, SVD, the rank rule -- for every set at once on ``rows``."""
+        if self.H is None:  # pragma: no cover - dynamic kinds only
+            raise AssertionError("internal: no inertia")
+        J = self.J[rows]
+        H = self.H[rows]
+        H = 0.5 * (H + np.swapaxes(H, -1, -2))
+        k, m, n = J.shape
+        mats = []
+        for s in S:
+            gone = {int(j) for j in s}
+            keep = [j for j in range(n) if j not in gone]
+            if kind == "free":
+                R, act = list(range(n)), keep
+            else:
+                R, act = keep, list(range(len(keep)))
+            JR = J[:, :, R]
+            if kind == "published":
+                Hinv = np.linalg.inv(H)
+                M = JR @ Hinv[:, R, :][:, :, [R[a] for a in act]]
+            else:
+                HRR = H[:, R, :][:, :, R]
+                M = np.swapaxes(np.linalg.solve(HRR, np.swapaxes(JR, -1, -2)), -1, -2)
+                M = M[:, :, act]
+            mats.append(M)
+        stack = np.stack(mats, axis=1)  # (k, C, m, |A|)
+        if stack.shape[-1] < m:
+            return np.zeros((k, len(S)))
+        sv = np.linalg.svd(stack, compute_uv=False)
+        w = np.prod(sv, axis=-1)
+        return np.where(sv[..., -1] <= self.rtol * sv[..., 0], 0.0, w)
 
     # ------------------------------------------------------------------ dynamics
     def _dynamics(self) -> None:
@@ -468,7 +533,9 @@ class BatchIndices:
         dg = np.diagonal(Lh, axis1=1, axis2=2)
         self.det_inertia = np.prod(dg, axis=1) ** 2
         Linv = _forward_solve(Lh, np.broadcast_to(np.eye(n), (N, n, n)))
-        self.inertia_inverse = np.swapaxes(Linv, 1, 2) @ Linv
+        self._Linv = Linv
+        self._Hinv: FloatArray | None = None
+        self.inertia_inverse_diagonal = np.einsum("nki,nki->ni", Linv, Linv)
         self.hard_dyn = self.hard | ((dg.max(axis=1) / dg.min(axis=1)) ** 2 > _H_HARD_CONDITION)
         r = self.r
         ok = ~self.singular
@@ -501,6 +568,13 @@ class BatchIndices:
             h = self.hard_dyn
             d[h] = ix.dynamic_manipulability(self.J[h], H[h], self.rtol)
         self.dynamic_manipulability = d
+
+    @property
+    def inertia_inverse(self) -> FloatArray:
+        """H^-1 = L^-T L^-1 from the Cholesky factor of H, ``(N, n, n)``."""
+        if self._Hinv is None:
+            self._Hinv = np.swapaxes(self._Linv, 1, 2) @ self._Linv
+        return self._Hinv
 
     def _require_h(self) -> FloatArray:
         if self.H is None:
@@ -548,6 +622,7 @@ class BatchIndices:
             grey,
             self.hard_dyn,
             lambda Jh, Hh, s: ix.dynamic_free(Jh, Hh, s, rtol=self.rtol),
+            "free",
         )
         return out
 
@@ -571,16 +646,21 @@ class BatchIndices:
         out = np.zeros((N, len(S)))
         raw = self._raw_relative(S)
         wS = self._cut(raw, f) * self.manipulability[:, None]
-        Hinv = self.inertia_inverse
         for c, s in enumerate(S):
             s_l = [int(j) for j in s]
             if n - f == m:  # square reduced Jacobian: Jacobi's identity for minors
                 if published:
                     out[:, c] = wS[:, c] * _det_small(H[:, s_l][:, :, s_l]) / self.det_inertia
                 else:
-                    out[:, c] = wS[:, c] / (self.det_inertia * _det_small(Hinv[:, s_l][:, :, s_l]))
+                    dI = (
+                        self.inertia_inverse_diagonal[:, s_l[0]]
+                        if f == 1
+                        else _det_small(self.inertia_inverse[:, s_l][:, :, s_l])
+                    )
+                    out[:, c] = wS[:, c] / (self.det_inertia * dI)
             else:
                 A = [j for j in range(n) if j not in s_l]
+                Hinv = self.inertia_inverse
                 X = Hinv[:, A][:, :, A]
                 if not published:  # (H_AA)^-1 by a Schur downdate of H^-1
                     X = X - Hinv[:, A][:, :, s_l] @ np.linalg.solve(
@@ -596,6 +676,7 @@ class BatchIndices:
             self._grey(raw, f),
             self.hard_dyn,
             lambda Jh, Hh, s: fn(Jh, Hh, s, rtol=self.rtol),
+            "published" if published else "locked",
         )
         return out
 
