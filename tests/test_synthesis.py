@@ -475,6 +475,26 @@ def test_cli_design_orientation_and_bad_input(seed: dict, tmp_path) -> None:  # 
     r = subprocess.run([*base, str(jf)], capture_output=True, text=True, check=False)
     assert r.returncode == 2 and "kind='position' or kind='orientation'" in r.stderr
     assert "Traceback" not in r.stderr
+    # the seed's own completion (5.11) of the same orientation rows, given as a file
+    J511 = np.array(seed["jacobian_5_11"]["J"])
+    np.save(tmp_path / "rows.npy", J511[3:])
+    np.save(tmp_path / "moments.npy", J511[:3])
+    r = subprocess.run(
+        [
+            *base,
+            str(tmp_path / "rows.npy"),
+            "--kind",
+            "orientation",
+            "--complement",
+            str(tmp_path / "moments.npy"),
+            "--json",
+        ],
+        capture_output=True,
+        text=True,
+        check=False,
+    )
+    assert r.returncode == 0, r.stderr
+    np.testing.assert_allclose(json.loads(r.stdout)["jacobian"], J511, atol=2e-4)
     sing = tmp_path / "sing.json"  # six parallel axes: rank 3
     cols = [[0, -0.1 * i, 0, 0, 0, 1.0] for i in range(6)]  # axes z through (0.1 i, 0, 0)
     sing.write_text(json.dumps(np.array(cols).T.tolist()))
