@@ -187,7 +187,7 @@ def main() -> int:
     ap.add_argument("--obvious", type=int, default=500, help="configurations for (c)")
     ap.add_argument("--stream", type=int, default=1_000_000, help="configurations streamed")
     ap.add_argument("--chunk", type=int, default=DEFAULT_CHUNK)
-    ap.add_argument("--repeat", type=int, default=3)
+    ap.add_argument("--repeat", type=int, default=7)
     ap.add_argument("--quick", action="store_true", help="small sizes, a few seconds")
     ap.add_argument("--json", action="store_true", help="print the figures as JSON")
     ap.add_argument("--stream-only", type=int, default=None, help=argparse.SUPPRESS)
@@ -196,17 +196,29 @@ def main() -> int:
         print(json.dumps(stream(args.robot, args.stream_only, args.chunk)))
         return 0
     if args.quick:
-        args.n, args.obvious, args.stream, args.repeat = 4000, 60, 50_000, 2
+        args.n, args.obvious, args.stream, args.repeat = 4000, 60, 50_000, 5
 
     arm = Arm.load(args.robot)
     Q = arm.sample(args.n, seed=0)
     P = arm.to_pinocchio_batch(Q)
     rows = list(range(6))
     N = args.n
-    ta, _ = best_of(args.repeat, lambda: bare_loop(arm, P))
-    ta_j, _ = best_of(args.repeat, lambda: bare_loop(arm, P, with_h=False))
-    tb, batch = best_of(args.repeat, lambda: ftpin.analyze(arm, Q, failures=2))
-    tk, _ = best_of(args.repeat, lambda: ftpin.analyze(arm, Q, failures=2, dynamics=False))
+    # interleaved, best of `repeat`: the machine's load hits every variant alike
+    runs = {
+        "a": lambda: bare_loop(arm, P),
+        "aj": lambda: bare_loop(arm, P, with_h=False),
+        "b": lambda: ftpin.analyze(arm, Q, failures=2),
+        "k": lambda: ftpin.analyze(arm, Q, failures=2, dynamics=False),
+    }
+    best = dict.fromkeys(runs, float("inf"))
+    batch = None
+    for _ in range(args.repeat):
+        for key, fn in runs.items():
+            t, out = best_of(1, fn)
+            best[key] = min(best[key], t)
+            if key == "b":
+                batch = out
+    ta, ta_j, tb, tk = best["a"], best["aj"], best["b"], best["k"]
     k = min(args.obvious, N)
     tc, obv = best_of(1, lambda: obvious(arm, P[:k], rows))
     us = lambda t, m: t / m * 1e6  # noqa: E731

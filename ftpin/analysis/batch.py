@@ -466,51 +466,63 @@ class BatchIndices:
         kind: str = "",
     ) -> None:
         """Recompute ``grey`` entries with a reference function of :mod:`ftpin.indices`, and
-        every entry of the ``hard`` rows with the same computation stacked over the sets."""
-        if hard is not None and np.any(hard):
-            out[hard] = self._reference_stacked(kind, hard, S)
-            grey = grey & ~hard[:, None]
-        if not np.any(grey):
+        every entry of the ``hard`` rows; for the dynamic kinds both with the same computation
+        stacked over the sets (:meth:`_reference_stacked`)."""
+        if kind:
+            take = grey if hard is None else grey | hard[:, None]
+            if np.any(take):
+                out[take] = self._reference_stacked(kind, take, S)
             return
         for c, s in enumerate(S):
-            rows = grey[:, c]
-            if np.any(rows):
-                Hh = None if self.H is None else self.H[rows]
-                out[rows, c] = fn(self.J[rows], Hh, tuple(int(j) for j in s))
+            sel = grey[:, c]
+            if np.any(sel):
+                Hh = None if self.H is None else self.H[sel]
+                out[sel, c] = fn(self.J[sel], Hh, tuple(int(j) for j in s))
 
     def _reference_stacked(
-        self, kind: str, rows: NDArray[np.bool_], S: NDArray[np.intp]
+        self, kind: str, take: NDArray[np.bool_], S: NDArray[np.intp]
     ) -> FloatArray:
         """What :func:`ftpin.indices.dynamic_locked` (``kind="locked"``),
         ``dynamic_locked_published`` (``"published"``) or ``dynamic_free`` (``"free"``)
-        compute -- solve, SVD, the rank rule -- for every set at once on ``rows``."""
+        compute -- solve, SVD, the rank rule -- for the entries ``take`` ``(N, C)``, in one
+        stacked SVD; returns the values in the order of ``out[take]``."""
         if self.H is None:  # pragma: no cover - dynamic kinds only
             raise AssertionError("internal: no inertia")
-        J = self.J[rows]
-        H = self.H[rows]
+        n, m = self.n, self.m
+        rows_any = take.any(axis=1)
+        J = self.J[rows_any]
+        H = self.H[rows_any]
         H = 0.5 * (H + np.swapaxes(H, -1, -2))
-        k, m, n = J.shape
-        mats = []
-        for s in S:
+        sub = take[rows_any]  # (k, C)
+        Hinv = np.linalg.inv(H) if kind == "published" else None
+        Mfree = None
+        if kind == "free":
+            Mfree = np.swapaxes(np.linalg.solve(H, np.swapaxes(J, -1, -2)), -1, -2)
+        mats = np.empty((int(sub.sum()), m, n - S.shape[1]))
+        where = np.nonzero(sub)  # row-major: the order of out[take]
+        for c, s in enumerate(S):
+            sel = sub[:, c]
+            if not np.any(sel):
+                continue
             gone = {int(j) for j in s}
             keep = [j for j in range(n) if j not in gone]
-            if kind == "free":
-                R, act = list(range(n)), keep
+            if kind == "free" and Mfree is not None:
+                M = Mfree[sel][:, :, keep]
+            elif kind == "published" and Hinv is not None:
+                M = J[sel][:, :, keep] @ Hinv[sel][:, keep, :][:, :, keep]
             else:
-                R, act = keep, list(range(len(keep)))
-            JR = J[:, :, R]
-            if kind == "published":
-                Hinv = np.linalg.inv(H)
-                M = JR @ Hinv[:, R, :][:, :, [R[a] for a in act]]
-            else:
-                HRR = H[:, R, :][:, :, R]
-                M = np.swapaxes(np.linalg.solve(HRR, np.swapaxes(JR, -1, -2)), -1, -2)
-                M = M[:, :, act]
-            mats.append(M)
-        stack = np.stack(mats, axis=1)  # (k, C, m, |A|)
-        if stack.shape[-1] < m:
-            return np.zeros((k, len(S)))
-        sv = np.linalg.svd(stack, compute_uv=False)
+                Hs = H[sel]
+                M = np.swapaxes(
+                    np.linalg.solve(
+                        Hs[:, keep, :][:, :, keep], np.swapaxes(J[sel][:, :, keep], -1, -2)
+                    ),
+                    -1,
+                    -2,
+                )
+            mats[where[1] == c] = M
+        if mats.shape[-1] < m:
+            return np.zeros(mats.shape[0])
+        sv = np.linalg.svd(mats, compute_uv=False)
         w = np.prod(sv, axis=-1)
         return np.where(sv[..., -1] <= self.rtol * sv[..., 0], 0.0, w)
 
@@ -1000,15 +1012,21 @@ def _chunk_blocks(
         sets = ix.failure_sets(n, k)
         rho = bi.relative(sets)
         out[f"rho{k}"] = rho
-        out[f"red{k}"] = bi.reduced(sets)
+        trivial = k > bi.r  # fewer joints left than task rows: every index is 0
+        zero = np.broadcast_to(np.float64(0.0), (Q.shape[0], len(sets)))
+        out[f"red{k}"] = zero if trivial else bi.reduced(sets)
         if dynamics:
-            dl = bi.dynamic_locked(sets)
-            out[f"dl{k}"] = dl
-            out[f"dp{k}"] = bi.dynamic_locked(sets, published=True)
-            out[f"rdl{k}"] = bi.relative_dynamic(dl)
-            du = bi.dynamic_free(sets)
-            out[f"du{k}"] = du
-            out[f"rdu{k}"] = bi.relative_dynamic(du)
+            if trivial:
+                for key in ("dl", "dp", "rdl", "du", "rdu"):
+                    out[f"{key}{k}"] = zero
+            else:
+                dl = bi.dynamic_locked(sets)
+                out[f"dl{k}"] = dl
+                out[f"dp{k}"] = bi.dynamic_locked(sets, published=True)
+                out[f"rdl{k}"] = bi.relative_dynamic(dl)
+                du = bi.dynamic_free(sets)
+                out[f"du{k}"] = du
+                out[f"rdu{k}"] = bi.relative_dynamic(du)
         arg = np.argmin(np.where(np.isnan(rho), np.inf, rho), axis=1)
         out[f"worst{k}"] = np.take_along_axis(rho, arg[:, None], axis=1)[:, 0]
         out[f"wj{k}"] = np.where(bi.singular[:, None], -1, sets[arg])
@@ -1269,9 +1287,15 @@ def analyze_batch(
                 acc = blocks
             else:
                 if acc is None:
-                    acc = {k: np.empty((N, *v.shape[1:]), dtype=v.dtype) for k, v in blocks.items()}
+                    acc = {
+                        k: np.broadcast_to(v.flat[0], (N, *v.shape[1:]))
+                        if v.size and not any(v.strides)
+                        else np.empty((N, *v.shape[1:]), dtype=v.dtype)
+                        for k, v in blocks.items()
+                    }
                 for k, v in blocks.items():
-                    acc[k][start : start + part.shape[0]] = v
+                    if acc[k].flags.writeable:
+                        acc[k][start : start + part.shape[0]] = v
             bar.update(part.shape[0])
     if acc is None:  # pragma: no cover - N >= 1 is checked
         raise ConfigurationError("empty batch")
