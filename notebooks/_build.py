@@ -2205,7 +2205,9 @@ NB06: list[Cell] = [
                 syn = synthesize(J6[:3, p], kind="position", complement=J6[3:, p], name="member")
                 family.append((perm, syn.table))
         length = np.array([sum(t.a) + sum(abs(x) for x in t.d) for _, t in family])
-        print(len(family), "structures; total link length sum(a + |d|) from", length.min().round(3), "to", length.max().round(3), "m")
+        signatures = {symmetry.structure_signature(t, decimals=6) for _, t in family}
+        print(len(family), "orderings,", len(signatures), "distinct structures (DH signatures up to axis reversals)")
+        print("total link length sum(a + |d|) from", length.min().round(3), "to", length.max().round(3), "m")
 
         # the section 5.4 rules, on one member each
         perm = (0, 1, 2, 4, 3)                                  # swap the last two joints
@@ -2324,6 +2326,8 @@ NB06: list[Cell] = [
         assert math.isclose(t_flip.theta[2], -design.table.theta[2], abs_tol=1e-9)
         assert math.isclose(t_flip.d[2], -design.table.d[2], abs_tol=1e-9)
         assert np.allclose(np.sort(ix.relative_manipulabilities(t_flip.jacobian()[:3], 2)), ref, atol=1e-8)
+        assert symmetry.structure_signature(t_flip, decimals=6) == symmetry.structure_signature(design.table, decimals=6)
+        assert len(signatures) == 120
         for new, old in kept:
             assert np.allclose([t_swap.alpha[new], t_swap.a[new], t_swap.d[new]],
                                [design.table.alpha[old], design.table.a[old], design.table.d[old]], atol=1e-6)
