@@ -88,3 +88,13 @@ def test_no_design_and_bad_input():
         realize(np.eye(2, 4), "vx,vy", joint_types="RRX")
     with pytest.raises(DesignError, match="moments"):
         realize(np.eye(3, 4) + 0.1, "orientation", moments="huge")
+
+
+@pytest.mark.parametrize("m", [1, 2, 4, 6])
+def test_single_failure_designs_every_m(tmp_path, m):
+    # f = 1: harmonic frames exist for every n > m; realised, emitted and measured
+    d = equal_ft_design(m, f=1, restarts=10)
+    assert d.realized and d.n == m + 1
+    urdf, _ = d.write(tmp_path / "a.urdf")
+    rho = measure_urdf(urdf, d.task, 1)
+    assert np.allclose(rho, 1 / sqrt(m + 1), atol=1e-6)  # r = 1: every |n_i| = 1/sqrt(n)

@@ -542,7 +542,7 @@ def equal_ft_summary(m: int, f: int = 2) -> EqualFTSummary:
                 f"m = {m}, f = {f}: an equal design exists for every n >= m + f "
                 + ("(harmonic frames)." if f == 1 else "(the row of ones).")
             ),
-            entries=(equal_ft_existence(m, m + f),),
+            entries=(equal_ft_existence(m, m + f, f),),
         )
     if f >= 3:
         e = equal_ft_existence(m, m + f, f, verify=False)

@@ -32,7 +32,6 @@ Pinocchio.
 from __future__ import annotations
 
 import os
-import warnings
 from dataclasses import dataclass, field
 from math import sqrt
 from pathlib import Path
@@ -464,6 +463,26 @@ def _value(J: FloatArray, f: int) -> float:
     return float(worst_case(J, f).value)
 
 
+def _table_from_lines(L: FloatArray, types: str, name: str) -> DHTable:
+    """Standard DH table of exact joint lines (tool point at the origin), any n >= 1."""
+    from ftpin.design.synthesis import dh_from_lines
+
+    n = L.shape[1]
+    axes = np.empty((3, n))
+    pts = np.zeros((3, n))
+    for j, t in enumerate(types):
+        if t == "R":
+            axes[:, j] = L[3:, j]
+            pts[:, j] = np.cross(L[3:, j], L[:3, j])  # foot of the tool point on the axis
+        else:
+            axes[:, j] = L[:3, j]
+    rev = [k for k in range(n) if types[k] == "R"]
+    for j, t in enumerate(types):  # a prismatic line is free: put it through a neighbour's point
+        if t == "P":
+            pts[:, j] = pts[:, j - 1] if j > 0 else (pts[:, rev[0]] if rev else 0.0)
+    return dh_from_lines(axes, pts, types, name=name)
+
+
 def design_arm(
     J: ArrayLike,
     task: str | Task,
@@ -483,8 +502,6 @@ def design_arm(
     The task rows of the realised spatial Jacobian have the null space of J (checked to
     1e-9); when no realisation is found the Design has ``table=None`` and says why.
     """
-    from ftpin.design.synthesis import synthesize
-
     T = Task.parse(task)
     J0 = _check_design(J, T)
     m, n = J0.shape
@@ -514,17 +531,10 @@ def design_arm(
     P1 = null_projector(real.task_jacobian)
     if float(np.max(np.abs(P0 - P1))) > 1e-9:  # pragma: no cover - guarded by construction
         raise DesignError("internal: the realised task rows lost the design's null space")
-    with warnings.catch_warnings():
-        warnings.simplefilter("ignore")
-        # the positional block with the angular block as its complement is the same set of
-        # lines, and unlike kind="spatial" it is accepted for fewer than 6 joints
-        syn = synthesize(
-            real.jacobian[:3],
-            kind="position",
-            complement=real.jacobian[3:],
-            joint_types=real.joint_types,
-            name=robot_name,
-        )
+    table = _table_from_lines(real.jacobian, real.joint_types, robot_name)
+    q_nom = table.q_nominal
+    if float(np.max(np.abs(table.jacobian(q_nom) - real.jacobian))) > 1e-9:  # pragma: no cover
+        raise DesignError("internal: the DH table does not reproduce the realised lines")
     return Design(
         name=name,
         m=m,
@@ -532,11 +542,11 @@ def design_arm(
         f=f,
         task=T,
         task_jacobian=real.task_jacobian,
-        jacobian=syn.jacobian,
-        value=_value(syn.jacobian[list(T.indices)], f),
+        jacobian=real.jacobian,
+        value=_value(real.task_jacobian, f),
         bound=bound,
-        table=syn.table,
-        q_nominal=syn.q_nominal,
+        table=table,
+        q_nominal=q_nom,
         exists=exists,
         reason=reason,
         realized=True,
