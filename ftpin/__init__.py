@@ -10,15 +10,20 @@ Quick start::
 
 from __future__ import annotations
 
+import importlib
+from typing import Any
+
 from ftpin import indices
 from ftpin.analysis import FailureResult, Report, WorstCaseResult, analyze
-from ftpin.arm import Arm, FtpinWarning
+from ftpin.arm import Arm
+from ftpin.design.dh import DHTable
 from ftpin.errors import (
     ConfigurationError,
     DesignError,
     DynamicsUnavailableError,
     FailureSetError,
     FtpinError,
+    FtpinWarning,
     OutputExistsError,
     TaskError,
     UnknownFrameError,
@@ -35,6 +40,7 @@ __all__ = [
     "EXAMPLE_ROBOTS",
     "Arm",
     "ConfigurationError",
+    "DHTable",
     "DesignError",
     "DynamicsUnavailableError",
     "FailureResult",
@@ -52,5 +58,24 @@ __all__ = [
     "WorstCaseResult",
     "__version__",
     "analyze",
+    "design",
     "indices",
+    "urdf",
+    "viz",
 ]
+
+# Subpackages loaded on first use: ``ftpin.viz`` pulls in MeshCat, ZMQ and IPython (~0.5 s),
+# which analysis alone does not need.
+_LAZY = {"design": "ftpin.design", "urdf": "ftpin.io.urdf", "viz": "ftpin.viz"}
+
+
+def __getattr__(name: str) -> Any:
+    if name in _LAZY:
+        module = importlib.import_module(_LAZY[name])
+        globals()[name] = module
+        return module
+    raise AttributeError(f"module 'ftpin' has no attribute {name!r}")
+
+
+def __dir__() -> list[str]:
+    return sorted(set(globals()) | set(__all__))

@@ -25,6 +25,7 @@ from ftpin.errors import (
     DynamicsUnavailableError,
     FailureSetError,
     FtpinError,
+    FtpinWarning,
     UnknownFrameError,
     UnknownJointError,
     UrdfError,
@@ -33,16 +34,12 @@ from ftpin.io.srdf import find_srdf_for, read_end_effectors, read_group_states
 from ftpin.io.urdf.check import UrdfInfo, check_dynamics, looks_like_xml, read_urdf
 from ftpin.tasks import Task
 
-__all__ = ["Arm", "FtpinWarning"]
+__all__ = ["Arm"]
 
 FloatArray = NDArray[np.float64]
 
 _ARM_JOINT_TYPES = ("revolute", "continuous", "prismatic")
 _REFERENCE_NAMES = ("nominal", "default", "home", "ready")
-
-
-class FtpinWarning(UserWarning):
-    """A questionable but usable input (e.g. a configuration outside the joint limits)."""
 
 
 def _frame_names(model: pin.Model) -> list[str]:

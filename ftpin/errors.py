@@ -15,6 +15,7 @@ __all__ = [
     "DynamicsUnavailableError",
     "FailureSetError",
     "FtpinError",
+    "FtpinWarning",
     "OutputExistsError",
     "TaskError",
     "UnknownFrameError",
@@ -34,6 +35,11 @@ def _listing(names: Iterable[str], limit: int = 40) -> str:
 
 class FtpinError(Exception):
     """Root of every error ftpin raises on bad input or an impossible request."""
+
+
+class FtpinWarning(UserWarning):
+    """Root of ftpin's warnings: a questionable but usable input (e.g. a configuration outside
+    the joint limits, a rounded design projected onto valid joint lines)."""
 
 
 class UrdfError(FtpinError, ValueError):

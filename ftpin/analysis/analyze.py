@@ -10,7 +10,8 @@ from numpy.typing import ArrayLike
 
 from ftpin import indices as ix
 from ftpin.analysis.report import FailureResult, Report, WorstCaseResult
-from ftpin.arm import Arm, FtpinWarning
+from ftpin.arm import Arm
+from ftpin.errors import FtpinWarning
 from ftpin.errors import FailureSetError
 from ftpin.tasks import Task
 

@@ -19,8 +19,7 @@ import warnings
 from collections.abc import Sequence
 from typing import TextIO
 
-from ftpin.arm import FtpinWarning
-from ftpin.errors import FtpinError
+from ftpin.errors import FtpinError, FtpinWarning
 
 __all__ = ["COMMANDS", "build_parser", "main"]
 

@@ -1,0 +1,87 @@
+"""Designing fault-tolerant arms: DH tables, Jacobian -> DH synthesis, equally fault-tolerant
+and worst-case-optimal designs, spherical wrists, structure families.
+
+The emitter that turns a :class:`DHTable` into URDF is :mod:`ftpin.io.urdf` (``ftpin.urdf``).
+"""
+
+from ftpin.design.dh import DHTable
+from ftpin.design.existence import (
+    EqualFTExistence,
+    equal_ft_existence,
+    equal_ft_summary,
+    existence_table,
+)
+from ftpin.design.family import FamilyResult, StructureGroup, structure_family
+from ftpin.design.optimize import OptimizeResult, optimize_design, optimize_null_space
+from ftpin.design.realize import Design, Realization, design_arm, equal_ft_design, realize
+from ftpin.design.symmetry import (
+    apply_symmetry,
+    flip_columns,
+    flip_joint,
+    flip_joints,
+    permute_columns,
+    permute_joints,
+    preserved_rows,
+    structure_signature,
+)
+from ftpin.design.synthesis import (
+    LineProjectionWarning,
+    SingularDesignWarning,
+    Synthesis,
+    complete_jacobian,
+    dh_from_jacobian,
+    dh_from_lines,
+    nearest_line,
+    synthesize,
+)
+from ftpin.design.wrist import (
+    WristSVD,
+    six_joint_wrist,
+    wrist_design,
+    wrist_dh,
+    wrist_jacobian,
+    wrist_manipulability,
+    wrist_svd,
+)
+
+__all__ = [
+    "DHTable",
+    "Design",
+    "EqualFTExistence",
+    "FamilyResult",
+    "LineProjectionWarning",
+    "OptimizeResult",
+    "Realization",
+    "SingularDesignWarning",
+    "StructureGroup",
+    "Synthesis",
+    "WristSVD",
+    "apply_symmetry",
+    "complete_jacobian",
+    "design_arm",
+    "dh_from_jacobian",
+    "dh_from_lines",
+    "equal_ft_design",
+    "equal_ft_existence",
+    "equal_ft_summary",
+    "existence_table",
+    "flip_columns",
+    "flip_joint",
+    "flip_joints",
+    "nearest_line",
+    "optimize_design",
+    "optimize_null_space",
+    "permute_columns",
+    "permute_joints",
+    "preserved_rows",
+    "realize",
+    "six_joint_wrist",
+    "structure_family",
+    "structure_signature",
+    "synthesize",
+    "wrist_design",
+    "wrist_dh",
+    "wrist_jacobian",
+    "wrist_manipulability",
+    "wrist_svd",
+]

@@ -31,7 +31,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from ftpin.design.dh import DHTable
-from ftpin.errors import DesignError
+from ftpin.errors import DesignError, FtpinWarning
 from ftpin.indices import SINGULAR_RTOL
 
 __all__ = [
@@ -68,11 +68,11 @@ KINDS: dict[str, tuple[int, ...]] = {
 """Design kinds and the rows of the spatial Jacobian the design fixes."""
 
 
-class LineProjectionWarning(UserWarning):
+class LineProjectionWarning(FtpinWarning):
     """Input columns were not exact joint lines and were replaced by the nearest lines."""
 
 
-class SingularDesignWarning(UserWarning):
+class SingularDesignWarning(FtpinWarning):
     """The design Jacobian is rank deficient (emitted anyway because it was asked)."""
 
 

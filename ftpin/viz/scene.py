@@ -41,7 +41,7 @@ from meshcat.animation import Animation
 from numpy.typing import ArrayLike, NDArray
 
 from ftpin import indices
-from ftpin.errors import FailureSetError, FtpinError
+from ftpin.errors import FailureSetError, FtpinError, FtpinWarning
 from ftpin.io.files import check_writable, write_text_atomic
 from ftpin.tasks import Task
 from ftpin.viz import geometry as geo
@@ -70,7 +70,7 @@ ROOT = "ftpin"
 _SAFE = re.compile(r"[^A-Za-z0-9_.-]+")
 
 
-class VizWarning(UserWarning):
+class VizWarning(FtpinWarning):
     """Something of the arm could not be drawn (a refused or unreadable mesh)."""
 
 

@@ -1,5 +1,30 @@
-"""URDF intake (strict checks) and emission (DH tables to URDF)."""
+"""URDF intake (strict checks, safe mesh paths) and emission (DH tables to URDF + SRDF).
 
-from ftpin.io.urdf.check import UrdfInfo, UrdfJoint, UrdfLink, check_urdf, read_urdf
+Also reachable as ``ftpin.urdf``: ``ftpin.urdf.from_dh(table)``, ``ftpin.urdf.write(table, path)``.
+"""
 
-__all__ = ["UrdfInfo", "UrdfJoint", "UrdfLink", "check_urdf", "read_urdf"]
+from ftpin.io.urdf.check import (
+    UrdfInfo,
+    UrdfJoint,
+    UrdfLink,
+    check_dynamics,
+    check_urdf,
+    read_urdf,
+)
+from ftpin.io.urdf.emit import from_dh, srdf_from_dh, write
+from ftpin.io.urdf.meshes import MeshResolution, check_mesh, resolve_mesh
+
+__all__ = [
+    "MeshResolution",
+    "UrdfInfo",
+    "UrdfJoint",
+    "UrdfLink",
+    "check_dynamics",
+    "check_mesh",
+    "check_urdf",
+    "from_dh",
+    "read_urdf",
+    "resolve_mesh",
+    "srdf_from_dh",
+    "write",
+]
