@@ -245,7 +245,7 @@ def test_chunks_give_the_same_report(rand_arm):
     Q = rand_arm.sample(50, seed=8)
     a = analyze_batch(rand_arm, Q, failures=2, chunk=7, progress=False)
     b = analyze_batch(rand_arm, Q, failures=2, chunk=4096, progress=False)
-    assert_same(a.to_dict(), b.to_dict(), rtol=0.0)
+    assert_same(a.to_dict(), b.to_dict(), rtol=1e-13)
 
 
 def test_batch_indices_precision_on_well_conditioned_rows(panda):

@@ -201,15 +201,18 @@ def fill_matrices(
 
 # --------------------------------------------------------------------------- batched math
 def _forward_solve(L: NDArray[Any], B: NDArray[Any]) -> FloatArray:
-    """L^-1 B for lower-triangular L ``(N, m, m)`` and B ``(N, m, k)`` (forward substitution)."""
-    m = L.shape[-1]
-    X = np.empty(np.broadcast_shapes(L.shape[:-2], B.shape[:-2]) + B.shape[-2:])
+    """L^-1 B for lower-triangular L ``(N, m, m)`` and B ``(N, m, k)`` (forward substitution,
+    vectorised over the batch with the batch axis last for contiguous row operations)."""
+    N, m, _ = L.shape
+    Lt = np.ascontiguousarray(np.moveaxis(L, 0, -1))  # (m, m, N)
+    Bt = np.ascontiguousarray(np.moveaxis(np.broadcast_to(B, (N, *B.shape[-2:])), 0, -1))
+    X = np.empty_like(Bt)  # (m, k, N)
     for i in range(m):
-        acc = B[..., i, :]
-        if i:
-            acc = acc - np.einsum("...k,...kj->...j", L[..., i, :i], X[..., :i, :])
-        X[..., i, :] = acc / L[..., i, i, None]
-    return X
+        acc = Bt[i].copy()
+        for k in range(i):
+            acc -= Lt[i, k] * X[k]
+        X[i] = acc / Lt[i, i]
+    return np.moveaxis(X, -1, 0)
 
 
 def _gram_wedge(M: FloatArray, rtol: float) -> FloatArray:
