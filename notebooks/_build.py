@@ -110,8 +110,8 @@ NB01: list[Cell] = [
         # 1 · Measuring fault tolerance: manipulability, relative manipulability, worst case
 
         A robot arm working where nobody can repair it (a reactor, orbit, the deep sea) must
-        keep doing its job when a joint fails. The most common failure is a **locked joint**:
-        the motor or its sensor fails and the brake holds the joint still. This notebook
+        keep doing its job when a joint fails. A common failure is a **locked joint**: the
+        motor or its sensor fails and the brake holds the joint still. This notebook
         teaches the *local* measures that say how much of the arm's dexterity survives such a
         failure, on the example the source dissertation uses throughout its chapter 6: a planar
         arm with three revolute joints and unit links, tracking the tool's position (vx, vy).
@@ -223,7 +223,8 @@ NB01: list[Cell] = [
         ρᵢ = wᵢ(J) / w(J) ∈ [0, 1].
 
         ρ = 0 means the failure is *fault-intolerant* at this configuration: the tool can no
-        longer move in every task direction. ρ = 1 means the joint only produced self-motion.
+        longer move in every task direction. ρ = 1 means losing the joint costs nothing: the
+        others span every task direction as well as before (the joint only added self-motion).
         For r = 1 the reduced manipulabilities are the components of the canonical null vector,
         wᵢ = |nᵢ| (4.26), hence (4.30)
 
@@ -584,10 +585,10 @@ NB02: list[Cell] = [
         H = [[40 + 30c₂ + 10c₃ + 10c₂₃, 50/3 + 15c₂ + 10c₃ + 5c₂₃, 10/3 + 5c₃ + 5c₂₃],
              [·, 50/3 + 10c₃, 10/3 + 5c₃], [·, ·, 10/3]]
 
-        and det H (6.17) = 250 (112/27 − 3c₂² − 7/3 c₃² − 4/3 c₂₃² + 3 c₂c₃c₂₃). (The extracted
-        text of (6.16) is garbled: h₂₂ = a₂ + a₃ + 2b₃c₃ = 50/3 + 10c₃ by the seed's own
-        coefficients.) At (6.21), θ = (0°, 0°, 60°), it is (6.22): H = (5/6)[[96, 47, 10],
-        [47, 26, 7], [10, 7, 4]].
+        and det H (6.17) = 250 (112/27 − 3c₂² − 7/3 c₃² − 4/3 c₂₃² + 3 c₂c₃c₂₃). (The printed
+        h₂₂ of (6.16) reads 50/3 + 15c₃; the seed's own coefficients give a₂ + a₃ + 2b₃c₃ =
+        50/3 + 10c₃, which is also what its (6.22) and Pinocchio's CRBA give.) At (6.21),
+        θ = (0°, 0°, 60°), it is (6.22): H = (5/6)[[96, 47, 10], [47, 26, 7], [10, 7, 4]].
         """
     ),
     code(
@@ -700,8 +701,9 @@ NB02: list[Cell] = [
 
         published = |det J_A| · h_LL / det H,  physical = |det J_A| / det H_AA,
 
-        so published / physical = h_LL (H⁻¹)_LL ≥ 1 (Cauchy–Schwarz for an SPD matrix): **the
-        published formula always overstates the locked arm's dynamic dexterity**. At (6.21) with
+        so published / physical = h_LL (H⁻¹)_LL ≥ 1 (Cauchy–Schwarz in the inner product of the
+        SPD matrix H): **for a single locked joint the published formula always overstates the
+        locked arm's dynamic dexterity**. At (6.21) with
         joint 3 locked: published 0.011765 (the seed's (6.20)), physical 0.004345. ftpin reports
         the physical one as `dynamic_locked` and keeps the published one as
         `dynamic_locked_published` so the seed's figures can still be reproduced.
@@ -779,7 +781,7 @@ NB02: list[Cell] = [
         acc_true = tool_acc_locked(tau_A)
 
         def simulate_brake(K, T=0.05, dt=2e-5):
-            D = 2.0 * math.sqrt(K * H[2, 2])                             # critically damped
+            D = 2.0 * math.sqrt(K * H[2, 2])                             # about critically damped
             q, v = q621.copy(), np.zeros(3)
             vt = []
             for _ in range(int(round(T / dt))):
@@ -1030,15 +1032,19 @@ NB03: list[Cell] = [
     md(
         """
         At the reference posture joints 2, 4 and 6 are **fault-intolerant** when locked: the
-        unit null vector (the direction of self-motion) has zero components there. The arm's
-        only self-motion at this posture turns joints 1, 3, 5, 7, whose axes are coplanar; so
-        each of joints 2, 4, 6 contributes a task direction that no other joint can replace.
-        A rank test of the reduced Jacobian (a different algorithm, SVD) agrees.
+        unit null vector (the direction of self-motion) has zero components there. With joints
+        1, 3 and 5 at zero the arm lies in a vertical plane; the odd joints' axes lie in that
+        plane and the even joints' axes are perpendicular to it, and the only self-motion turns
+        joints 1, 3, 5, 7. So none of joints 2, 4, 6 takes part in it, and losing any of them
+        loses a task direction. A rank test of the reduced Jacobian (a different algorithm,
+        SVD) agrees.
 
-        The dynamic columns tell a second story: with **joint 7 free-swinging**, d = 0. No
-        other joint can exert a torque on the last body about the last axis, so the tool's
-        angular acceleration about that axis is fixed by the passive joint, at every posture.
-        A free joint 6 is nearly as bad. `report.failure(...)` picks one scenario:
+        The dynamic columns tell a second story: with **joint 7 free-swinging**, d = 0. A
+        passive joint transmits every force and moment except the moment about its own axis,
+        so the last body's inertial moment about that axis must vanish: a linear constraint on
+        the last body's acceleration that no torque of the other joints can lift. One task
+        direction of acceleration is lost, at every posture. A free joint 6 is nearly as bad.
+        `report.failure(...)` picks one scenario:
         """
     ),
     code(
@@ -1183,7 +1189,7 @@ NB03: list[Cell] = [
           never moved the task point; losing it costs nothing;
         * the identity (4.36) fixes the sum Σ_{|S| = 2} ρ_S² = C(3, 2) = 3, and the bound for
           two failures is √(C(3, 2)/C(6, 2)) = 1/√5 ≈ 0.447 (compare notebook 4, where an arm
-          reaching it everywhere is designed).
+          reaching it at its design posture is built).
         """
     ),
     code(
@@ -1210,12 +1216,13 @@ NB03: list[Cell] = [
 
         `ftpin.viz.FailureScene` draws the arm at q from its URDF meshes, marks locked joints
         (red, with a padlock) and free-swinging ones (amber), overlays the manipulability
-        ellipsoid at the tool before (blue) and after (purple) the failure, and animates the
-        self-motion that is still possible with the tool held still. `worst_failure` picks the
-        set with the smallest ρ; we show it at the typical posture `q_view` of §3.4. The view below is a self-contained static HTML page (no server
-        needed: drag to rotate, scroll to zoom, the animation plays in the viewer's controls);
-        `scene.save_html("panda.html")` writes the same page to a file and `scene.show()` outside
-        Jupyter serves it live on 127.0.0.1.
+        ellipsoid at the tool before (blue) and after (purple) the failure, and, when some
+        redundancy is left after the failure, animates the self-motion still possible with the
+        tool held still (the Panda has none left: r − f = 0). `worst_failure` picks the set with
+        the smallest ρ; we show it at the typical posture `q_view` of §3.4. The view is a
+        self-contained static HTML page (no server needed: drag to rotate, scroll to zoom);
+        `scene.save_html("panda.html")` writes the same page to a file, and `scene.show()`
+        outside Jupyter serves it live on 127.0.0.1.
         """
     ),
     code(
@@ -1391,9 +1398,9 @@ NB04: list[Cell] = [
         * otherwise the two eigenvalues of S must be odd integers (Lemmens–Seidel), and there are
           at most m(m + 1)/2 equiangular lines in ℝᵐ (Gerzon).
 
-        The seed kept only the integer test plus an ad hoc search, and concluded that no design
-        exists for m = 4, 5 or 6. For m = 4 that is right; for m = 5 it is wrong (n = 10 exists,
-        §4.5 below) and for m = 6 an abstract 6 × 16 Jacobian exists (the Clebsch graph), whose
+        The seed combined the integer test with attempts to construct N, and concluded that no
+        design exists for m = 4, 5 or 6. For m = 4 that is right; for m = 5 it is wrong (n = 10
+        exists, §4.4 below) and for m = 6 an abstract 6 × 16 Jacobian exists (the Clebsch graph), whose
         realisation as a revolute chain is an open question. The smallest case can be settled
         by brute force: no Seidel matrix of order 4 squares to 3I, so no 2 × 4 Jacobian is
         equally fault tolerant to two failures (the seed's m = 2 result).
@@ -1558,10 +1565,10 @@ NB04: list[Cell] = [
     ),
     md(
         """
-        The positional arm with joints 2 and 5 locked. Red rings mark the locked joints; the
-        blue ellipsoid is the tool's velocity ellipsoid before the failure, the purple one after;
-        the animation (viewer's *Animations* controls) is the self-motion still available with
-        the tool held still: r − f = 1 degree of redundancy is left.
+        The positional arm with joints 2 and 5 locked. Red rings and padlocks mark the locked
+        joints; the blue ellipsoid is the tool's velocity ellipsoid before the failure, the
+        purple one after; the animation is the self-motion still available with the tool held
+        still: r − f = 1 degree of redundancy is left.
         """
     ),
     code(
@@ -1585,8 +1592,9 @@ NB04: list[Cell] = [
 
         the bound (4.37): **any two of the ten joints may fail** and the arm keeps the same,
         optimal dexterity. We check the matrix's defining properties independently, then realise
-        it for the task (vx, vy, vz, wx, wy) (a tool that must be positioned and pointed, with
-        the roll about the pointing axis free), emit it and measure it in Pinocchio.
+        it for the task (vx, vy, vz, wx, wy) (a tool that is positioned and tilted but free to
+        spin about the world z axis, like a drill or a nozzle pointing along z), emit it and
+        measure it in Pinocchio.
         """
     ),
     code(
@@ -1799,8 +1807,8 @@ NB05: list[Cell] = [
         w(J) = σ₁σ₂σ₃ = 2 sin(α/2) sin α sin β,
 
         and every locked joint leaves wᵢ = sin(α/2) sin α sin β = w/2. The wrist is singular
-        exactly when α or β is 0 or 180° (for α = 0, J₁ = J₂; for β = 0 or 180°, J₃, J₄ = −J₁, −J₂
-        or −J₂, −J₁). At α = β = 120° the singular values are 3/2, 1, √3/2 and w = 3√3/4 (7.16).
+        exactly when α or β is 0 or 180° (for α = 0, J₁ = J₂; for α = 180°, J₂ = −J₁; for β = 0
+        or 180°, (J₃, J₄) = (−J₁, −J₂) or (−J₂, −J₁)). At α = β = 120° the singular values are 3/2, 1, √3/2 and w = 3√3/4 (7.16).
         """
     ),
     code(
@@ -1827,8 +1835,8 @@ NB05: list[Cell] = [
         (arithmetic–geometric mean) gives σ₁ = σ₂ = σ₃ = 2/√3: **w ≤ 8√3/9 ≈ 1.5396, with equality
         exactly at isotropy**. In the family that is tan(α/2) = √2 and β = 90°, i.e. α ≈ 109.47°.
         Conversely every isotropic 3 × 4 orientational Jacobian J = (2/√3) V₁ᵀ is optimally fault
-        tolerant: its unit columns force the rows of the orthogonal V = [V₁ V₂] to split their
-        unit norm equally, so |n̂ᵢ| = |V₂ᵢ| = 1/2. (7.16) has w = 1.299, 84 % of the maximum.
+        tolerant: its unit columns force every row of V₁ to have norm √3/2; the rows of the
+        orthogonal V = [V₁ V₂] have unit norm, so |n̂ᵢ| = |V₂ᵢ| = 1/2. (7.16) has w = 1.299, 84 % of the maximum.
         """
     ),
     code(
