@@ -30,7 +30,7 @@ from ftpin.errors import (
     UnknownJointError,
     UrdfError,
 )
-from ftpin.io.srdf import find_srdf_for, read_end_effectors, read_group_states
+from ftpin.io.srdf import find_srdf_for, read_design_task, read_end_effectors, read_group_states
 from ftpin.io.urdf.check import UrdfInfo, check_dynamics, looks_like_xml, read_urdf
 from ftpin.tasks import Task
 
@@ -197,9 +197,11 @@ class Arm:
             srdf_path = find_srdf_for(path)
         states: dict[str, dict[str, float]] = {}
         end_effectors: list[str] = []
+        design_task: str | None = None
         if srdf_path is not None:
             states = read_group_states(srdf_path)
             end_effectors = _srdf_end_effectors(srdf_path)
+            design_task = read_design_task(srdf_path)
         if reference is not None and reference not in states:
             raise FtpinError(
                 f"no group_state {reference!r} in "
@@ -215,7 +217,7 @@ class Arm:
         dirs = [Path(p) for p in package_dirs] if package_dirs else []
         if path is not None and not dirs:
             dirs = [path.parent]
-        return cls._build(
+        arm = cls._build(
             full,
             info,
             xml,
@@ -226,6 +228,9 @@ class Arm:
             dirs,
             name or info.name or "robot",
         )
+        if design_task is not None:
+            arm.default_task = design_task
+        return arm
 
     @classmethod
     def from_example(

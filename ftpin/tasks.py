@@ -62,12 +62,11 @@ class Task:
             if key in TASKS:
                 return cls(key, TASKS[key])
             rows = [r.strip().lower() for r in key.split(",") if r.strip()]
-            name = ",".join(rows)
         else:
             rows = [str(r).strip().lower() for r in task]
-            name = ",".join(rows)
-            if tuple(rows) in TASKS.values():
-                name = next(k for k, v in TASKS.items() if v == tuple(rows))
+        name = ",".join(rows)
+        if tuple(rows) in TASKS.values():  # "vx,vy,vz" is the task "position"
+            name = next(k for k, v in TASKS.items() if v == tuple(rows))
         if not rows:
             raise TaskError(
                 f"empty task {task!r}; use one of {', '.join(TASKS)} or rows "

@@ -139,3 +139,25 @@ def test_console_script_no_traceback():
     )
     assert proc.returncode == 2
     assert "Traceback" not in proc.stderr and "unknown robot" in proc.stderr
+
+
+def test_designed_arm_is_analysed_for_its_task_at_its_nominal_configuration(capsys, tmp_path):
+    # the seed's optimal 4-DOF wrist (7.16): every single-failure index 1/2 (SPEC §6)
+    J = np.array(
+        [
+            [0, 0, 0.75, -0.75],
+            [0, -np.sqrt(3) / 2, 0.649519052838329, 0.21650635094610965],
+            [1, -0.5, 0.125, -0.625],
+        ]
+    )
+    table, q_nominal = ftpin.design.dh_from_jacobian(J, kind="orientation")
+    urdf, _ = ftpin.urdf.write(table, tmp_path / "wrist.urdf", task="orientation")
+    arm = ftpin.Arm.from_urdf(urdf)
+    assert arm.default_task == "orientation"
+    np.testing.assert_allclose(arm.q_ref, q_nominal, atol=1e-12)
+    code, out, _ = run(capsys, "analyze", str(urdf), "--json")
+    d = json.loads(out)
+    assert code == 0 and d["task"] == "orientation"
+    np.testing.assert_allclose(d["jacobian"], J, atol=1e-9)
+    singles = [f["relative_manipulability"] for f in d["failures"] if len(f["locked"]) == 1]
+    np.testing.assert_allclose(singles, 0.5, atol=1e-9)

@@ -30,6 +30,7 @@ from ftpin.io.urdf.check import (
 __all__ = [
     "SrdfEndEffector",
     "find_srdf_for",
+    "read_design_task",
     "read_end_effectors",
     "read_group_state_values",
     "read_group_states",
@@ -177,6 +178,27 @@ def read_group_states(srdf: str | os.PathLike[str]) -> dict[str, dict[str, float
         name: {joint: values[0] for joint, values in joints.items() if len(values) == 1}
         for name, joints in read_group_state_values(srdf).items()
     }
+
+
+def read_design_task(srdf: str | os.PathLike[str]) -> str | None:
+    """The task an ftpin design was made for (``<ftpin task="vx,vy,..."/>``), or ``None``.
+
+    Raises:
+        UrdfError: Unreadable/malformed document, or a task naming unknown rows.
+    """
+    from ftpin.errors import TaskError
+    from ftpin.tasks import Task
+
+    root, source = read_srdf_root(srdf)
+    for el in (c for c in root if isinstance(c.tag, str) and _tag(c) == "ftpin"):
+        task = (el.get("task") or "").strip()
+        if not task:
+            continue
+        try:
+            return Task.parse(task).name
+        except TaskError as exc:
+            raise UrdfError(str(exc), source=source, element="ftpin", line=el.sourceline) from None
+    return None
 
 
 def read_end_effectors(srdf: str | os.PathLike[str]) -> tuple[SrdfEndEffector, ...]:
