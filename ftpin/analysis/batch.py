@@ -302,7 +302,7 @@ class BatchIndices:
             self.manipulability = np.zeros(N)
             self.min_singular_value = np.zeros(N)
             self.condition_number = np.full(N, np.inf)
-            self._P = np.full((N, n, n), np.nan)
+            self._P: FloatArray | None = np.full((N, n, n), np.nan)
             self._P_hard = np.zeros((0, n, n))
             return
         G = J @ np.swapaxes(J, 1, 2)
@@ -661,7 +661,14 @@ class BatchIndices:
         out = np.zeros((N, len(S)))
         raw = self._raw_relative(S)
         wS = self._cut(raw, f) * self.manipulability[:, None]
-        for c, s in enumerate(S):
+        single = f == 1 and n - f == m
+        if single:  # one locked joint, square J_A: (H_AA)^-1 minors from diag H, diag H^-1
+            j = S[:, 0]
+            if published:
+                out = wS * np.diagonal(H, axis1=1, axis2=2)[:, j] / self.det_inertia[:, None]
+            else:
+                out = wS / (self.det_inertia[:, None] * self.inertia_inverse_diagonal[:, j])
+        for c, s in enumerate(S if not single else ()):
             s_l = [int(j) for j in s]
             if n - f == m:  # square reduced Jacobian: Jacobi's identity for minors
                 if published:
