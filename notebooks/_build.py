@@ -1335,8 +1335,9 @@ NB04: list[Cell] = [
 
         import ftpin
         from ftpin import indices as ix
-        from ftpin.design import constructions, existence, realize
-        from ftpin.design.synthesis import synthesize
+        from ftpin.design import (equal_ft_design, equal_ft_existence, equal_ft_summary, existence_table,
+                                  synthesize)
+        from ftpin.design.constructions import paley_conference_matrix
         from ftpin.viz import FailureScene
 
         %matplotlib inline
@@ -1417,7 +1418,7 @@ NB04: list[Cell] = [
             squares += np.allclose(S @ S, 3 * np.eye(4))
         print("Seidel matrices of order 4 with S^2 = 3 I:", squares)
 
-        table = existence.existence_table(ms=range(2, 7), n_max=20, fs=(2,))
+        table = existence_table(ms=range(2, 7), n_max=20, fs=(2,))
         status = {(e.m, e.n): e.status for e in table}
         for m in range(2, 7):
             found = [n for n in range(m + 2, 21) if status.get((m, n)) == "exists"]
@@ -1425,7 +1426,7 @@ NB04: list[Cell] = [
             print(f"m = {m}: equally fault tolerant to 2 failures for n in {found or 'none'}"
                   + (f", open: {opened}" if opened else ""))
         print()
-        print(existence.equal_ft_existence(5, 10, 2))
+        print(equal_ft_existence(5, 10, 2))
         """
     ),
     code(
@@ -1535,7 +1536,7 @@ NB04: list[Cell] = [
 
         ## 4.3 ftpin's designs, emitted and measured in Pinocchio
 
-        `realize.equal_ft_design(3, kind="position")` builds the positional arm from the same
+        `ftpin.design.equal_ft_design(3, kind="position")` builds the positional arm from the same
         null space, synthesises its DH table, and `design.write` emits a URDF (with an SRDF whose
         group state `nominal` is the design configuration). Loading that file back with
         `ftpin.Arm.from_urdf` and computing Pinocchio's Jacobian closes the loop: the numbers
@@ -1553,7 +1554,7 @@ NB04: list[Cell] = [
 
         designs, arms, jacs = {}, {}, {}
         for kind in ("position", "orientation"):
-            designs[kind] = realize.equal_ft_design(3, kind=kind)
+            designs[kind] = equal_ft_design(3, kind=kind)
             arms[kind], jacs[kind] = emit_and_measure(designs[kind], f"equal_ft_3x6_{kind}.urdf")
             rho_1 = ix.relative_manipulabilities(jacs[kind], 1)
             rho_2 = ix.relative_manipulabilities(jacs[kind], 2)
@@ -1599,7 +1600,7 @@ NB04: list[Cell] = [
     ),
     code(
         """
-        S10 = constructions.paley_conference_matrix(9).astype(float)
+        S10 = paley_conference_matrix(9).astype(float)
         print("S symmetric, zero diagonal, +-1 elsewhere:", np.allclose(S10, S10.T), np.all(np.diag(S10) == 0),
               np.all(np.abs(S10[~np.eye(10, dtype=bool)]) == 1))
         print("S^2 = 9 I:", np.allclose(S10 @ S10, 9 * np.eye(10)))
@@ -1607,7 +1608,7 @@ NB04: list[Cell] = [
             P10 = np.eye(10) / 2 + sign * S10 / 6
             print(f"P = I/2 {'+' if sign > 0 else '-'} S/6: idempotent {np.allclose(P10 @ P10, P10)}, rank {np.linalg.matrix_rank(P10)}")
 
-        d10 = realize.equal_ft_design(5)
+        d10 = equal_ft_design(5)
         print(d10.text().split("\\n")[0], "|", d10.notes[0])
         arm10, J10 = emit_and_measure(d10, "equal_ft_5x10.urdf")
         rho10 = ix.relative_manipulabilities(J10, 2)
@@ -1663,7 +1664,7 @@ NB04: list[Cell] = [
         # --- the seed's integer test (5.6)-(5.7), computed here, agrees with ftpin's reasoning
         for m in range(2, 7):
             cands, ints, _ = seed_integer_test(m)
-            summ = existence.equal_ft_summary(m, 2)
+            summ = equal_ft_summary(m, 2)
             assert tuple(cands) == summ.candidates and tuple(ints) == summ.integer_candidates, m
         a24, b24 = 4 / 6, -(1 / 6) * math.sqrt(4 * 2 / 5)                 # m = 2, r = 4 in (5.3)
         assert math.isclose(seed_integer_test(2)[2][4], (1 - 2 * a24) / b24)  # (5.6) == (5.5)
@@ -1740,8 +1741,8 @@ NB05: list[Cell] = [
 
         import ftpin
         from ftpin import indices as ix
-        from ftpin.design import wrist
-        from ftpin.design.dh import DHTable
+        from ftpin.design import DHTable, six_joint_wrist, wrist_dh, wrist_jacobian, wrist_svd
+        from ftpin.design.wrist import isotropic_wrist_angles
         from ftpin.io.urdf.emit import write
         from ftpin.viz import FailureScene
 
@@ -1787,7 +1788,7 @@ NB05: list[Cell] = [
 
         a120 = math.radians(120.0)
         J_c = wrist_by_construction(a120, a120)
-        J_f = wrist.wrist_jacobian(120.0, 120.0, degrees=True)
+        J_f = wrist_jacobian(120.0, 120.0, degrees=True)
         s3 = math.sqrt(3.0)
         J716 = np.array([[0, 0, 3 / 4, -3 / 4], [0, -s3 / 2, 3 * s3 / 8, s3 / 8], [1, -1 / 2, 1 / 8, -5 / 8]])
         print("construction:\\n", J_c)
@@ -1813,7 +1814,7 @@ NB05: list[Cell] = [
     ),
     code(
         """
-        svd = wrist.wrist_svd(120.0, 120.0, degrees=True)
+        svd = wrist_svd(120.0, 120.0, degrees=True)
         print("U Sigma V1^T == J:", np.allclose(svd.U @ np.diag(svd.sigma) @ svd.V[:, :3].T, J_c))
         print("singular values: closed form", svd.singular_values, "  numpy", ix.singular_values(J_c))
         print("w =", ix.manipulability(J_c), "  2 sin(a/2) sin a sin b =", 2 * math.sin(a120 / 2) * math.sin(a120) ** 2,
@@ -1841,7 +1842,7 @@ NB05: list[Cell] = [
     ),
     code(
         """
-        a_iso, b_iso = wrist.isotropic_wrist_angles()
+        a_iso, b_iso = isotropic_wrist_angles()
         J_iso = wrist_by_construction(a_iso, b_iso)
         print(f"isotropic wrist: alpha = {math.degrees(a_iso):.2f} deg, beta = {math.degrees(b_iso):.1f} deg, "
               f"J J^T = \\n{J_iso @ J_iso.T}\\n w = {ix.manipulability(J_iso):.6f}, 8 sqrt3/9 = {8 * s3 / 9:.6f}")
@@ -1936,7 +1937,7 @@ NB05: list[Cell] = [
     ),
     code(
         """
-        table = wrist.wrist_dh(120.0, 120.0, degrees=True)
+        table = wrist_dh(120.0, 120.0, degrees=True)
         print(table)
         urdf4, srdf4 = write(table, workdir / "wrist4.urdf")
         w4 = ftpin.Arm.from_urdf(urdf4)
@@ -1982,7 +1983,7 @@ NB05: list[Cell] = [
         J719 = np.array([[0, -0.8910, 0.7671, -0.3502, -0.2005, 0.6746],
                          [0, 0.0788, 0.4600, -0.8231, 0.8717, -0.5873],
                          [1, -0.4472, -0.4472, -0.4472, -0.4472, -0.4472]])
-        J6 = wrist.six_joint_wrist(math.atan2(0.0788, -0.8910))
+        J6 = six_joint_wrist(math.atan2(0.0788, -0.8910))
         for name, M in (("(7.19)", J719), ("exact", J6)):
             print(f"{name:7s} J J^T = {np.round(M @ M.T, 4).tolist()}   rho_i in {np.round([ix.relative_manipulabilities(M, 1).min(), ix.relative_manipulabilities(M, 1).max()], 4)}"
                   f"   rho_ij in {np.round([ix.relative_manipulabilities(M, 2).min(), ix.relative_manipulabilities(M, 2).max()], 4)}")
@@ -2007,7 +2008,7 @@ NB05: list[Cell] = [
         # --- (7.11) == the geometric construction (7.6)-(7.10) == (7.16) at alpha = beta = 120 deg
         assert np.allclose(J_c, J716, atol=1e-12) and np.allclose(J_f, J_c, atol=1e-12)
         for a_deg, b_deg in ((35.0, 70.0), (150.0, 20.0), (100.0, 160.0)):
-            assert np.allclose(wrist.wrist_jacobian(a_deg, b_deg, degrees=True),
+            assert np.allclose(wrist_jacobian(a_deg, b_deg, degrees=True),
                                wrist_by_construction(math.radians(a_deg), math.radians(b_deg)), atol=1e-12)
         # --- every rho_i = 1/2 over the family (nonsingular), singular on alpha, beta in {0, 180}
         inner = (A > 0.05) & (A < math.pi - 0.05) & (B > 0.05) & (B < math.pi - 0.05)
@@ -2084,8 +2085,8 @@ NB06: list[Cell] = [
 
         import ftpin
         from ftpin import indices as ix
-        from ftpin.design import existence, optimize, symmetry
-        from ftpin.design.synthesis import synthesize
+        from ftpin.design import (equal_ft_existence, flip_joint, optimize_design, optimize_null_space,
+                                  preserved_rows, structure_family, structure_signature, synthesize)
         from ftpin.io.urdf.emit import write
         from ftpin.viz import FailureScene
 
@@ -2093,7 +2094,7 @@ NB06: list[Cell] = [
         np.set_printoptions(precision=4, suppress=True)
         workdir = Path(tempfile.mkdtemp(prefix="ftpin_nb06_"))
         m, n, f = 3, 5, 2
-        print(existence.equal_ft_existence(m, n, f).reason)
+        print(equal_ft_existence(m, n, f).reason)
         print("bound (4.37): sqrt(C(2,2)/C(5,2)) =", ix.worst_case_bound(n, m, f))
         """
     ),
@@ -2112,7 +2113,7 @@ NB06: list[Cell] = [
     ),
     code(
         """
-        res = optimize.optimize_null_space(m, n, f, seed=0, restarts=8)
+        res = optimize_null_space(m, n, f, seed=0, restarts=8)
         print(f"optimum found: {res.value:.10f}   bound: {res.bound:.10f}   gap: {res.gap:.4f}")
         print("worst case reached from each start:", np.round(res.start_values, 10))
         rho_opt = ix.relative_manipulabilities(res.jacobian, 2)
@@ -2151,11 +2152,11 @@ NB06: list[Cell] = [
     ),
     code(
         """
-        eq = optimize.optimize_null_space(3, 6, 2, seed=0, restarts=4)
+        eq = optimize_null_space(3, 6, 2, seed=0, restarts=4)
         print(f"(3, 6, 2): {eq.value:.10f}   1/sqrt5 = {1 / math.sqrt(5):.10f}")
         closed = {}
         for nn in (4, 5, 6, 7):
-            closed[nn] = optimize.optimize_null_space(nn - 2, nn, 2, seed=0, restarts=4).value
+            closed[nn] = optimize_null_space(nn - 2, nn, 2, seed=0, restarts=4).value
             print(f"r = 2, n = {nn}: optimiser {closed[nn]:.10f}   (2/n) sin(pi/n) = {2 / nn * math.sin(math.pi / nn):.10f}")
 
         Nopt = ix.null_space(res.jacobian)                      # (5, 2): the rows are points in the plane
@@ -2178,7 +2179,7 @@ NB06: list[Cell] = [
         """
         with warnings.catch_warnings():
             warnings.simplefilter("ignore")
-            design = optimize.optimize_design(m, n, f, kind="position", seed=0)
+            design = optimize_design(m, n, f, kind="position", seed=0)
         print(design.text())
         urdf, srdf = design.write(workdir / "optimal_3x5.urdf")
         arm = ftpin.Arm.from_urdf(urdf)
@@ -2196,15 +2197,17 @@ NB06: list[Cell] = [
         different order along the chain, so the DH table, the links and the arm are different
         (§5.4). Negating a column only reverses a joint axis: the same arm, with α_{j−1}, α_j
         shifted by 180° and θ_j, d_j negated. A 5-joint design has 5! = 120 orderings (and 2⁵
-        sign patterns each, all equivalent): 120 candidate structures.
-
-        For each ordering we reorder the nominal spatial Jacobian's columns (the same five lines
-        in space, joined in another order) and synthesise its DH table.
+        sign patterns each, all equivalent). `ftpin.design.structure_family` enumerates them all
+        from the lines of the nominal spatial Jacobian and groups them by their link parameters
+        (|α|, a); to compare the members by more than that, we also synthesise each ordering's
+        full DH table (the same five lines in space, joined in another order).
         """
     ),
     code(
         """
         J6 = design.table.jacobian()                           # (6, 5) lines of the nominal design
+        fam = structure_family(J6)
+        print(fam.text(limit=2))
         family = []
         with warnings.catch_warnings():
             warnings.simplefilter("ignore")
@@ -2213,16 +2216,16 @@ NB06: list[Cell] = [
                 syn = synthesize(J6[:3, p], kind="position", complement=J6[3:, p], name="member")
                 family.append((perm, syn.table))
         length = np.array([sum(t.a) + sum(abs(x) for x in t.d) for _, t in family])
-        signatures = {symmetry.structure_signature(t, decimals=6) for _, t in family}
-        print(len(family), "orderings,", len(signatures), "distinct structures (DH signatures up to axis reversals)")
+        signatures = {structure_signature(t, decimals=6) for _, t in family}
+        print(len(family), "orderings,", len(signatures), "distinct DH tables up to axis reversals")
         print("total link length sum(a + |d|) from", length.min().round(3), "to", length.max().round(3), "m")
 
         # the section 5.4 rules, on one member each
         perm = (0, 1, 2, 4, 3)                                  # swap the last two joints
         t_swap = dict(family)[perm]
-        kept = symmetry.preserved_rows(perm)
+        kept = preserved_rows(perm)
         print("swap joints 4 and 5 -> unchanged DH rows (new, old):", kept)
-        t_flip = symmetry.flip_joint(design.table, 2)           # reverse the axis of joint 3
+        t_flip = flip_joint(design.table, 2)           # reverse the axis of joint 3
         print("flip joint 3: alpha_2, alpha_3 change by",
               np.round(np.degrees(np.subtract(t_flip.alpha, design.table.alpha))[1:3] % 360, 6),
               "deg; theta_3, d_3 ->", np.round([t_flip.theta[2], t_flip.d[2]], 4), "from",
@@ -2334,8 +2337,8 @@ NB06: list[Cell] = [
         assert math.isclose(t_flip.theta[2], -design.table.theta[2], abs_tol=1e-9)
         assert math.isclose(t_flip.d[2], -design.table.d[2], abs_tol=1e-9)
         assert np.allclose(np.sort(ix.relative_manipulabilities(t_flip.jacobian()[:3], 2)), ref, atol=1e-8)
-        assert symmetry.structure_signature(t_flip, decimals=6) == symmetry.structure_signature(design.table, decimals=6)
-        assert len(signatures) == 120
+        assert structure_signature(t_flip, decimals=6) == structure_signature(design.table, decimals=6)
+        assert len(signatures) == 120 and fam.structures == 120 and fam.variants == 120 * 2**5
         for new, old in kept:
             assert np.allclose([t_swap.alpha[new], t_swap.a[new], t_swap.d[new]],
                                [design.table.alpha[old], design.table.a[old], design.table.d[old]], atol=1e-6)
