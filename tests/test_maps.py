@@ -1,0 +1,233 @@
+"""Configuration maps, checked against the planar 3R's closed forms (seed sec. 6.4).
+
+Independent sources: the closed-form Jacobian (6.10) and null vector (6.12), whose
+components are the reduced manipulabilities and whose norm is w; the seed's (6.19) and
+(6.20); the figures in tests/data/seed_figures.json (planar3r); ftpin.analyze at the same
+configurations; and the fact that theta1 plays no role (sec. 6.4.1).
+"""
+
+from __future__ import annotations
+
+import sys
+import warnings
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+import ftpin
+from ftpin.analysis.maps import MAP_INDICES, configuration_map, parse_map_index
+from ftpin.arm import Arm, FtpinWarning
+from ftpin.errors import DynamicsUnavailableError, FtpinError, OutputExistsError, UnknownJointError
+
+sys.path.insert(0, str(Path(__file__).parent))
+from _planar3r import planar3r_urdf  # noqa: E402
+
+
+@pytest.fixture(scope="module")
+def r3() -> Arm:
+    return Arm.from_urdf(planar3r_urdf(), tip="tool")
+
+
+def closed_form(t2: np.ndarray, t3: np.ndarray, t1: float = 0.0) -> dict[str, np.ndarray]:
+    s2, s3, s23 = np.sin(t2), np.sin(t3), np.sin(t2 + t3)
+    c2, c3, c23 = np.cos(t2), np.cos(t3), np.cos(t2 + t3)
+    nJ = np.stack([s3, -s3 - s23, s2 + s23], axis=-1)  # (6.12), unit links
+    w = np.linalg.norm(nJ, axis=-1)
+    den = 112 / 9 - 9 * c2**2 - 7 * c3**2 - 4 * c23**2 + 9 * c2 * c3 * c23
+    a1, a12, a123 = t1, t1 + t2, t1 + t2 + t3
+    J = np.stack(
+        [  # (6.10)
+            np.stack(
+                [
+                    -np.sin(a1) - np.sin(a12) - np.sin(a123),
+                    -np.sin(a12) - np.sin(a123),
+                    -np.sin(a123),
+                ],
+                axis=-1,
+            ),
+            np.stack(
+                [np.cos(a1) + np.cos(a12) + np.cos(a123), np.cos(a12) + np.cos(a123), np.cos(a123)],
+                axis=-1,
+            ),
+        ],
+        axis=-2,
+    )
+    return {
+        "nJ": nJ,
+        "w": w,
+        "J": J,
+        "du3": np.abs(s2) / (50 * den),
+        "dl3_published": np.abs(s2 + s23) / (25 * den),
+    }
+
+
+GRID = 13  # every 30 degrees from -180 to 180
+
+
+def test_kinematic_maps_match_closed_forms(r3):
+    x = np.linspace(-np.pi, np.pi, GRID)
+    T2, T3 = np.meshgrid(x, x)
+    cf = closed_form(T2, T3)
+    nJ, w = cf["nJ"], cf["w"]
+    singular = w < 1e-9
+    assert singular.sum() >= 4  # (0, 0), (+-180, +-180) ... are singular
+    ok = ~singular
+
+    def grid(index: str) -> np.ndarray:
+        m = configuration_map(r3, index, ["joint2", "joint3"], grid=GRID, task="vx,vy")
+        np.testing.assert_allclose(m.x, x)
+        np.testing.assert_allclose(m.y, x)
+        return m.values
+
+    np.testing.assert_allclose(grid("manipulability"), w, atol=1e-12)
+    rho = np.abs(nJ) / np.where(ok, w, 1.0)[..., None]
+    mr = grid("min_relative")
+    assert np.isnan(mr[singular]).all()  # undefined, never a number made of round-off
+    np.testing.assert_allclose(mr[ok], rho.min(axis=-1)[ok], atol=1e-10)
+    np.testing.assert_allclose(grid("worst_relative:1")[ok], rho.min(axis=-1)[ok], atol=1e-10)
+    np.testing.assert_allclose(grid("relative:joint2")[ok], rho[..., 1][ok], atol=1e-10)
+    np.testing.assert_allclose(
+        grid("min_reduced")[ok], np.abs(nJ).min(axis=-1)[ok], atol=1e-10
+    )  # Figure 6.3
+    sv = np.linalg.svd(cf["J"], compute_uv=False)
+    cond = grid("condition_number")
+    with np.errstate(divide="ignore"):
+        cf_cond = sv[..., 0] / sv[..., 1]
+    np.testing.assert_allclose(cond[ok], cf_cond[ok], rtol=1e-9)
+    assert np.isinf(cond[singular]).all()
+    np.testing.assert_allclose(grid("min_singular_value")[ok], sv[..., 1][ok], rtol=1e-9)
+    # f = 2 > r = 1: every two-joint failure is fault intolerant
+    assert (grid("worst_relative:2")[ok] == 0).all()
+
+
+def test_dynamic_maps_match_6_19_and_6_20(r3):
+    x = np.linspace(-np.pi, np.pi, GRID)
+    T2, T3 = np.meshgrid(x, x)
+    cf = closed_form(T2, T3)
+    ok = cf["w"] > 1e-9
+    du = configuration_map(
+        r3, "dynamic_free:joint3", ["joint2", "joint3"], grid=GRID, task="vx,vy"
+    ).values
+    np.testing.assert_allclose(du[ok], cf["du3"][ok], rtol=1e-9, atol=1e-15)  # Figure 6.6
+    dp = configuration_map(
+        r3, "dynamic_locked_published:joint3", ["joint2", "joint3"], grid=GRID, task="vx,vy"
+    ).values
+    np.testing.assert_allclose(dp[ok], cf["dl3_published"][ok], rtol=1e-9, atol=1e-15)
+
+
+def test_maps_agree_with_analyze_at_grid_points(r3, seed):
+    fig = seed["planar3r"]
+    m = configuration_map(
+        r3,
+        "relative:joint3",
+        ["joint2", "joint3"],
+        grid=(7, 5),
+        x_range=(np.radians(-90), np.radians(90)),
+        y_range=(np.radians(-120), np.radians(120)),
+        task="vx,vy",
+    )
+    dl = configuration_map(
+        r3,
+        "dynamic_locked:joint3",
+        ["joint2", "joint3"],
+        grid=(7, 5),
+        x_range=(np.radians(-90), np.radians(90)),
+        y_range=(np.radians(-120), np.radians(120)),
+        task="vx,vy",
+    )
+    assert m.values.shape == (5, 7)
+    for i in range(5):
+        for j in range(7):
+            q = np.array([0.0, m.x[j], m.y[i]])
+            rep = ftpin.analyze(r3, q, task="vx,vy", failures=1)
+            fr = rep.failure(locked=["joint3"])
+            if rep.singular:  # (0, 0): rho undefined in both
+                assert np.isnan(m.values[i, j]) and np.isnan(fr.relative_manipulability)
+                continue
+            assert m.values[i, j] == pytest.approx(fr.relative_manipulability, abs=1e-10)
+            assert dl.values[i, j] == pytest.approx(fr.dynamic_locked, rel=1e-9, abs=1e-15)
+    # Figure 6.2 / (6.15): (0, 30, -60) is fault intolerant to joint 3 locked
+    q6 = np.radians(fig["config_6_13_deg"])
+    at = configuration_map(
+        r3,
+        "relative:joint3",
+        ["joint2", "joint3"],
+        grid=3,
+        x_range=(q6[1] - 0.1, q6[1] + 0.1),
+        y_range=(q6[2] - 0.1, q6[2] + 0.1),
+        task="vx,vy",
+    )
+    assert at.value_at(q6[1], q6[2]) == 0.0
+    nJ = np.array(fig["nJ_6_15"])
+    assert at.values[0, 0] > 0 and nJ[2] == 0
+
+
+def test_any_two_joints_theta1_plays_no_role(r3):
+    m = configuration_map(
+        r3, "min_relative", ["joint1", "joint3"], grid=9, task="vx,vy", q=np.radians([0, 40, 0])
+    )
+    np.testing.assert_allclose(m.values, m.values[:, :1].repeat(9, axis=1), atol=1e-12)
+    assert m.joints == ("joint1", "joint3") and m.columns == (0, 2)
+
+
+def test_panda_map_against_analyze():
+    panda = Arm.from_example("panda")
+    m = configuration_map(
+        panda, "relative_dynamic_free:panda_joint2", ["panda_joint4", "panda_joint2"], grid=4
+    )
+    q = panda.q_ref.copy()
+    q[3], q[1] = m.x[2], m.y[1]
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", FtpinWarning)
+        fr = ftpin.analyze(panda, q, failures=1).failure(free=["panda_joint2"])
+    assert m.values[1, 2] == pytest.approx(fr.relative_dynamic, rel=1e-8)
+
+
+def test_outputs(r3, tmp_path):
+    m = configuration_map(r3, "condition_number", ["joint2", "joint3"], grid=15, task="vx,vy")
+    npz = tmp_path / "m.npz"
+    m.save_npz(npz)
+    with np.load(npz) as z:
+        np.testing.assert_array_equal(z["values"], m.values)
+        assert list(z["joints"]) == ["joint2", "joint3"] and str(z["index"]) == "condition_number"
+    with pytest.raises(OutputExistsError):
+        m.save_npz(npz)
+    png, svg = tmp_path / "m.png", tmp_path / "m.svg"
+    m.plot(png)
+    m.plot(svg, surface=True)
+    assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    assert b"<svg" in svg.read_bytes()[:500]
+    with pytest.raises(OutputExistsError):
+        m.plot(png)
+    with pytest.raises(FtpinError, match=".png or .svg"):
+        m.plot(tmp_path / "m.jpg")
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["m.npz", "m.png", "m.svg"]
+
+
+def test_bad_input(r3):
+    with pytest.raises(FtpinError, match="at least 2"):
+        configuration_map(r3, "manipulability", ["joint2", "joint3"], grid=1)
+    with pytest.raises(FtpinError, match="would take about .* s"):
+        configuration_map(r3, "manipulability", ["joint2", "joint3"], grid=5000)
+    with pytest.raises(FtpinError, match="valid indices: manipulability"):
+        configuration_map(r3, "manipulabilty", ["joint2", "joint3"])
+    with pytest.raises(UnknownJointError, match="joint1, joint2, joint3"):
+        configuration_map(r3, "manipulability", ["joint2", "elbow"])
+    with pytest.raises(UnknownJointError, match="not an actuated joint"):
+        configuration_map(r3, "manipulability", ["joint2", "tool_joint"])
+    with pytest.raises(UnknownJointError):
+        parse_map_index("dynamic_free:joint9", r3)
+    with pytest.raises(FtpinError, match="needs the failed joint"):
+        parse_map_index("relative", r3)
+    with pytest.raises(FtpinError, match="1..2"):
+        parse_map_index("min_relative:3", r3)
+    with pytest.raises(FtpinError, match="two joints"):
+        configuration_map(r3, "manipulability", ["joint2"])
+    with pytest.raises(FtpinError, match="low < high"):
+        configuration_map(r3, "manipulability", ["joint2", "joint3"], x_range=(1.0, 0.0))
+    massless = planar3r_urdf(mass=0.0)
+    arm = Arm.from_urdf(massless, tip="tool")
+    with pytest.raises(DynamicsUnavailableError):
+        configuration_map(arm, "dynamic_free:joint3", ["joint2", "joint3"], grid=3)
+    assert "dynamic_free:JOINT[+...]" in MAP_INDICES

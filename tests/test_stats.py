@@ -1,0 +1,108 @@
+"""Sample statistics: streaming in chunks gives the in-memory numbers; the fractions of
+fault-intolerant configurations match the seed's planar 3R facts (6.15), (6.19), (6.25)."""
+
+from __future__ import annotations
+
+import json
+import math
+import sys
+import warnings
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+import ftpin
+from ftpin.analysis.stats import (
+    DEFAULT_QUANTILES,
+    batch_statistics,
+    plot_histogram,
+    sample_statistics,
+    statistics_of,
+)
+from ftpin.arm import Arm, FtpinWarning
+from ftpin.errors import ConfigurationError, FtpinError, OutputExistsError
+
+sys.path.insert(0, str(Path(__file__).parent))
+from _planar3r import planar3r_urdf  # noqa: E402
+
+
+@pytest.fixture(scope="module")
+def r3() -> Arm:
+    return Arm.from_urdf(planar3r_urdf(), tip="tool")
+
+
+def test_fractions_from_seed_facts(r3):
+    Q = np.radians(
+        [
+            [0, 30, -60],  # (6.15): locked joint 3 fault intolerant; (6.18): s2 != 0, free ok
+            [0, 0, 60],  # (6.25): free joint 3 fault intolerant, locked ok (6.24)
+            [0, 45, 20],  # neither
+            [10, 0, 100],  # theta2 = 0: free joint 3 intolerant (6.19)
+            [0, 0, 0],  # singular (stretched)
+        ]
+    )
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", FtpinWarning)
+        st = statistics_of(r3, Q, task="vx,vy", failures=1)
+    assert st.count == 5
+    assert st.fraction_singular == pytest.approx(1 / 5)
+    assert st.fraction_intolerant[1] == pytest.approx(1 / 4)
+    assert st.fraction_free_intolerant[1] == pytest.approx(2 / 4)
+    wr = st.indices["worst_relative:1"]
+    assert wr.count == 4  # undefined at the singular configuration
+    assert wr.min == 0.0
+    assert wr.max <= st.bounds[1] + 1e-12
+    assert st.bounds[1] == pytest.approx(1 / math.sqrt(3))  # (4.37), n = 3, r = 1
+
+
+def test_streamed_equals_in_memory(r3):
+    st = sample_statistics(r3, 300, seed=4, task="vx,vy", failures=2, chunk=37, progress=False)
+    batch = ftpin.analyze(r3, r3.sample(300, seed=4), task="vx,vy", failures=2)
+    mem = batch_statistics(batch)
+    assert st.to_dict() | {"seed": None} == mem.to_dict()
+    # the distribution against numpy on the raw per-configuration values
+    w = batch.manipulability
+    s = st.indices["manipulability"]
+    assert s.min == w.min() and s.max == w.max() and s.mean == pytest.approx(w.mean())
+    for p in DEFAULT_QUANTILES:
+        assert s.quantiles[p] == pytest.approx(np.quantile(w, p))
+    json.dumps(st.to_dict(), allow_nan=False)
+    assert "worst_relative:1" in st.to_text()
+
+
+def test_panda_worst_case_distribution_below_the_bound():
+    panda = Arm.from_example("panda")
+    st = sample_statistics(panda, 400, seed=0, failures=2, progress=False)
+    assert st.indices["worst_relative:1"].max <= st.bounds[1]
+    assert st.bounds[2] == 0.0 and st.fraction_intolerant[2] == 1.0  # f = 2 > r = 1
+    assert len(st.values["condition_number"]) == 400
+
+
+def test_histogram(r3, tmp_path):
+    st = sample_statistics(r3, 200, seed=1, task="vx,vy", failures=1, progress=False)
+    png = tmp_path / "h.png"
+    plot_histogram(st, "worst_relative:1", png)
+    assert png.read_bytes()[:4] == b"\x89PNG"
+    with pytest.raises(OutputExistsError):
+        st.histogram("worst_relative:1", png)
+    st.histogram("manipulability", tmp_path / "h.svg", bins=10)
+    with pytest.raises(FtpinError, match="available: manipulability"):
+        plot_histogram(st, "nope", tmp_path / "x.png")
+    with pytest.raises(FtpinError, match="bins"):
+        plot_histogram(st, "manipulability", tmp_path / "x.png", bins=0)
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["h.png", "h.svg"]
+
+
+def test_bad_input(r3):
+    for bad in (0, -5, 2.5, True):
+        with pytest.raises(ConfigurationError, match="positive integer"):
+            sample_statistics(r3, bad, task="vx,vy")  # type: ignore[arg-type]
+    with pytest.raises(FtpinError, match=r"\[0, 1\]"):
+        sample_statistics(r3, 10, task="vx,vy", quantiles=(0.5, 1.5))
+    Q = r3.sample(5, seed=0)
+    Q[3, 1] = np.inf
+    with pytest.raises(ConfigurationError, match="row 3"):
+        statistics_of(r3, Q, task="vx,vy")
+    with pytest.raises(ConfigurationError, match="N = 0"):
+        statistics_of(r3, np.zeros((0, 3)), task="vx,vy")
