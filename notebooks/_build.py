@@ -1743,7 +1743,6 @@ NB05: list[Cell] = [
         from ftpin import indices as ix
         from ftpin.design import DHTable, six_joint_wrist, wrist_dh, wrist_jacobian, wrist_svd
         from ftpin.design.wrist import isotropic_wrist_angles
-        from ftpin.io.urdf.emit import write
         from ftpin.viz import FailureScene
 
         %matplotlib inline
@@ -1875,8 +1874,9 @@ NB05: list[Cell] = [
         ## 5.5 A wrist that can never be equally fault tolerant (7.17)–(7.18)
 
         Not every 4-joint wrist with |α₁| = |α₃| has an optimal configuration. Take the common
-        design with all three twists 90°. We write it as a DH table, emit a URDF and let Pinocchio
-        compute its Jacobian; the seed's closed form (7.17) and its canonical null vector
+        design with all three twists 90°. We write it as a DH table (`ftpin.DHTable.standard`),
+        emit a URDF (`ftpin.urdf.write`, which also writes an SRDF with the nominal posture) and
+        let Pinocchio compute its Jacobian; the seed's closed form (7.17) and its canonical null vector
         (7.18) n_J = (s₃, −s₂c₃, c₂s₃, −s₂) must agree. Equal magnitudes of the four components
         would need c₂ = ±1 (from components 1 and 3) and then s₂ = 0 kills components 2 and 4:
         impossible. The map of min ρᵢ over (θ₂, θ₃) stays below 1/2 everywhere. It *approaches*
@@ -1890,7 +1890,7 @@ NB05: list[Cell] = [
         """
         t90 = DHTable.standard(alpha=[90, 90, 90, 0], a=[0] * 4, theta=[0] * 4, d=[0] * 4, degrees=True,
                                name="wrist_90_90_90")
-        urdf90, _ = write(t90, workdir / "wrist_90_90_90.urdf")
+        urdf90, _ = ftpin.urdf.write(t90, workdir / "wrist_90_90_90.urdf")
         w90 = ftpin.Arm.from_urdf(urdf90)
 
         g = np.radians(np.linspace(-180.0, 180.0, 91))
@@ -1939,7 +1939,7 @@ NB05: list[Cell] = [
         """
         table = wrist_dh(120.0, 120.0, degrees=True)
         print(table)
-        urdf4, srdf4 = write(table, workdir / "wrist4.urdf")
+        urdf4, srdf4 = ftpin.urdf.write(table, workdir / "wrist4.urdf")
         w4 = ftpin.Arm.from_urdf(urdf4)
         J4 = w4.jacobian(w4.q_ref, "orientation")
         print("Pinocchio at q_nominal:\\n", J4)
@@ -2087,7 +2087,6 @@ NB06: list[Cell] = [
         from ftpin import indices as ix
         from ftpin.design import (equal_ft_existence, flip_joint, optimize_design, optimize_null_space,
                                   preserved_rows, structure_family, structure_signature, synthesize)
-        from ftpin.io.urdf.emit import write
         from ftpin.viz import FailureScene
 
         %matplotlib inline
@@ -2284,7 +2283,7 @@ NB06: list[Cell] = [
     code(
         """
         chosen = family[best][1].replace(name="ftpin_chosen_3x5")
-        urdf_c, _ = write(chosen, workdir / "chosen_3x5.urdf")
+        urdf_c, _ = ftpin.urdf.write(chosen, workdir / "chosen_3x5.urdf")
         arm_c = ftpin.Arm.from_urdf(urdf_c)
         J_c = arm_c.jacobian(arm_c.q_ref, "position")
         rep_c = ftpin.analyze(arm_c, task="position", failures=2)
