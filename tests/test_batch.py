@@ -22,7 +22,7 @@ from ftpin.arm import Arm, FtpinWarning
 from ftpin.errors import ConfigurationError, FailureSetError, FtpinError, UnknownJointError
 
 sys.path.insert(0, str(Path(__file__).parent))
-from _planar3r import planar3r_urdf  # noqa: E402
+from _planar3r import planar3r_urdf
 
 
 # --------------------------------------------------------------------------- fixtures

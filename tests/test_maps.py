@@ -21,7 +21,7 @@ from ftpin.arm import Arm, FtpinWarning
 from ftpin.errors import DynamicsUnavailableError, FtpinError, OutputExistsError, UnknownJointError
 
 sys.path.insert(0, str(Path(__file__).parent))
-from _planar3r import planar3r_urdf  # noqa: E402
+from _planar3r import planar3r_urdf
 
 
 @pytest.fixture(scope="module")
@@ -200,7 +200,7 @@ def test_outputs(r3, tmp_path):
     assert b"<svg" in svg.read_bytes()[:500]
     with pytest.raises(OutputExistsError):
         m.plot(png)
-    with pytest.raises(FtpinError, match=".png or .svg"):
+    with pytest.raises(FtpinError, match=r"\.png or \.svg"):
         m.plot(tmp_path / "m.jpg")
     assert sorted(p.name for p in tmp_path.iterdir()) == ["m.npz", "m.png", "m.svg"]
 
@@ -208,7 +208,7 @@ def test_outputs(r3, tmp_path):
 def test_bad_input(r3):
     with pytest.raises(FtpinError, match="at least 2"):
         configuration_map(r3, "manipulability", ["joint2", "joint3"], grid=1)
-    with pytest.raises(FtpinError, match="would take about .* s"):
+    with pytest.raises(FtpinError, match=r"would take about .* s"):
         configuration_map(r3, "manipulability", ["joint2", "joint3"], grid=5000)
     with pytest.raises(FtpinError, match="valid indices: manipulability"):
         configuration_map(r3, "manipulabilty", ["joint2", "joint3"])
@@ -220,7 +220,7 @@ def test_bad_input(r3):
         parse_map_index("dynamic_free:joint9", r3)
     with pytest.raises(FtpinError, match="needs the failed joint"):
         parse_map_index("relative", r3)
-    with pytest.raises(FtpinError, match="1..2"):
+    with pytest.raises(FtpinError, match=r"1\.\.2"):
         parse_map_index("min_relative:3", r3)
     with pytest.raises(FtpinError, match="two joints"):
         configuration_map(r3, "manipulability", ["joint2"])
