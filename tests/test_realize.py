@@ -57,16 +57,35 @@ def test_realize_keeps_null_space_and_makes_lines():
     assert np.array_equal(r.jacobian, r2.jacobian)
 
 
-def test_clebsch_abstract_and_honest_realisation():
+def test_clebsch_revolute_search_finds_only_degenerate_solutions():
     J0 = con.task_jacobian_from_null_space(con.etf_null_space(6, 16))
     assert np.allclose(relative_manipulabilities(J0, 2), sqrt(45 / 120), atol=1e-12)
-    d = equal_ft_design(6, restarts=2)
+    r = realize(J0, "spatial", restarts=2)
+    assert not r.found and "degenerate" in r.message
+    d = equal_ft_design(6, joint_types="revolute", restarts=2)
     assert d.exists is not None and d.exists.exists
     assert d.value == pytest.approx(sqrt(45 / 120), abs=1e-12)
     assert not d.realized and d.table is None
     assert "no realisation found" in d.notes[-1]
     with pytest.raises(DesignError, match="not realised"):
         d.write("never_written.urdf")
+
+
+def test_clebsch_mixed_arm_on_emitted_urdf(tmp_path):
+    from ftpin.arm import Arm
+
+    d = equal_ft_design(6, restarts=2)  # auto: revolute fails, 4 P + 12 R succeeds
+    assert d.realized and d.table is not None
+    assert d.table.joint_types == "PPPP" + "R" * 12
+    urdf, _ = d.write(tmp_path / "clebsch.urdf")
+    rho2 = measure_urdf(urdf, "spatial", 2)
+    assert rho2.shape == (120,)
+    assert np.allclose(rho2, sqrt(45 / 120), atol=1e-6)
+    assert np.allclose(measure_urdf(urdf, "spatial", 1), sqrt(10 / 16), atol=1e-6)
+    arm = Arm.from_urdf(urdf)
+    J = arm.jacobian(arm.q_ref)
+    assert np.max(line_residuals(J, "PPPP" + "R" * 12)) < 1e-9
+    assert np.linalg.matrix_rank(J[:3, :4]) == 3 and np.allclose(J[3:, :4], 0, atol=1e-12)
 
 
 def test_no_design_and_bad_input():

@@ -31,6 +31,7 @@ Pinocchio.
 
 from __future__ import annotations
 
+import dataclasses
 import os
 from dataclasses import dataclass, field
 from math import sqrt
@@ -56,6 +57,7 @@ __all__ = [
     "equal_ft_design",
     "line_residuals",
     "measure_urdf",
+    "realization_tradeoff",
     "realize",
 ]
 
@@ -250,15 +252,20 @@ def realize(
         res = float(np.max(line_residuals(L, types)))
         cond = float(np.linalg.cond(A))
         ok = res <= LINE_RESIDUAL_TOL and cond <= COND_LIMIT
-        msg = (
-            note
-            if ok
-            else (
-                f"no realisation found: best line residual {res:.3g} (tolerance "
-                f"{LINE_RESIDUAL_TOL:g}), condition of A {cond:.3g}, after {attempts} start(s); "
-                + note
+        if ok:
+            msg = note
+        elif res <= LINE_RESIDUAL_TOL:
+            msg = (
+                f"no realisation found: the only exact solutions reached are degenerate (left "
+                f"factor A singular, condition {cond:.3g} > {COND_LIMIT:g}: the task rows lose "
+                f"rank), after {attempts} start(s); " + note
             )
-        )
+        else:
+            msg = (
+                f"no realisation found: best line residual {res:.3g} (tolerance "
+                f"{LINE_RESIDUAL_TOL:g}), condition of A {cond:.3g}, after {attempts} "
+                "start(s); " + note
+            )
         return Realization(
             found=ok,
             jacobian=L,
@@ -357,6 +364,66 @@ def realize(
         attempts,
         f"least squares on A ({m} x {m}) and {len(free_idx)} free row(s), seed {seed}",
     )
+
+
+def realization_tradeoff(
+    J0: ArrayLike,
+    task: str | Task = "spatial",
+    *,
+    joint_types: str | None = None,
+    weights: tuple[float, ...] = (1e-1, 1e-2, 1e-3, 1e-4),
+    seed: int = 0,
+    restarts: int = 3,
+) -> tuple[tuple[float, float, float], ...]:
+    """How close valid joint lines can come while the left factor stays well conditioned.
+
+    Minimises the line residuals of :func:`realize` plus ``weight * log(sigma_k(A) /
+    geometric mean)`` (a penalty on the spread of A's singular values), continuing from
+    large to small weights, from ``restarts`` seeded starts. For a realisable design the
+    residual falls to round-off at a moderate condition number; for the Clebsch design
+    (6, 16) it does not: the best residual times cond(A) stays near 1 (residual 4.7e-4 at
+    cond 2.2e3, 5.4e-5 at cond 1.9e4), i.e. exact lines are reached only as A becomes
+    singular.
+
+    Returns:
+        One (weight, best line residual, condition number of A) per weight, best over the
+        starts (smallest residual).
+    """
+    from scipy.optimize import least_squares
+
+    T = Task.parse(task)
+    A0 = _check_design(J0, T)
+    m, n = A0.shape
+    types = "R" * n if joint_types is None else str(joint_types).strip().upper()
+    if len(types) != n or any(t not in "RP" for t in types):
+        raise DesignError(f"joint_types must be {n} letters R or P; got {joint_types!r}")
+    task_idx = list(T.indices)
+    free_idx = [i for i in range(6) if i not in task_idx]
+    k = m * m
+
+    def fun(x: FloatArray, w: float) -> FloatArray:
+        base = _residual_vector(x, A0, task_idx, free_idx, types, 0.0, x)
+        s = np.linalg.svd(x[:k].reshape(m, m), compute_uv=False)
+        return np.concatenate([base, w * np.log(s / np.exp(np.mean(np.log(s))))])
+
+    rng = np.random.default_rng(seed)
+    rms = sqrt(float(np.mean((A0**2).sum(axis=0))))
+    best: dict[float, tuple[float, float]] = {}
+    for _ in range(restarts):
+        Q, _r = np.linalg.qr(rng.standard_normal((m, m)))
+        x = np.concatenate([(Q / rms).ravel(), 0.5 * rng.standard_normal(len(free_idx) * n)])
+        for w in weights:
+            x = least_squares(
+                fun, x, args=(w,), method="trf", xtol=1e-15, ftol=1e-15, gtol=1e-15, max_nfev=3000
+            ).x
+            L = np.empty((6, n))
+            L[task_idx] = x[:k].reshape(m, m) @ A0
+            L[free_idx] = x[k:].reshape(len(free_idx), n)
+            res = float(np.max(line_residuals(L, types)))
+            cond = float(np.linalg.cond(x[:k].reshape(m, m)))
+            if w not in best or res < best[w][0]:
+                best[w] = (res, cond)
+    return tuple((w, *best[w]) for w in weights)
 
 
 # --------------------------------------------------------------------------- designs
@@ -585,8 +652,9 @@ def equal_ft_design(
     task: str | Task | None = None,
     kind: str | None = None,
     moments: str = "unit",
+    joint_types: str = "auto",
     seed: int = 0,
-    restarts: int = 40,
+    restarts: int = 10,
     realise: bool = True,
 ) -> Design:
     """The equally fault-tolerant design for (m, n, f), realised as an arm where possible.
@@ -598,9 +666,16 @@ def equal_ft_design(
         task: Task rows (default :data:`DEFAULT_TASKS`); or ``kind`` (``position``,
             ``orientation``, ``spatial``, ``planar``).
         moments: Orientation designs: ``"unit"`` or ``"zero"`` (see :func:`realize`).
+        joint_types: ``"auto"`` (default): all revolute, and if no revolute realisation is
+            found, revolute plus prismatic joints along a linearly dependent quadruple of the
+            frame vectors (four columns spanning 3 dimensions), moved to the base; or
+            ``"revolute"``; or explicit R/P letters (one per joint).
         seed: Seed of the realisation search.
-        restarts: Starts of the realisation search.
+        restarts: Starts of the realisation search (per joint-type pattern).
         realise: Also build the arm (DH table); False gives the matrix design only.
+
+    A mixed revolute/prismatic arm's relative manipulabilities depend on the length unit
+    (prismatic rates [m/s] against revolute rates [rad/s]); the design holds in metres.
 
     Raises:
         DesignError: Bad m, n or f, an unknown kind, or no equal design exists (the message
@@ -648,7 +723,10 @@ def equal_ft_design(
             exists=ex,
             reason=ex.reason,
         )
-    return design_arm(
+    jt = str(joint_types).strip()
+    explicit = None if jt.lower() in ("auto", "revolute") else jt.upper()
+    name = f"ftpin_equal_ft_{m}x{n}"
+    d = design_arm(
         J0,
         T,
         f,
@@ -656,10 +734,63 @@ def equal_ft_design(
         reason=ex.reason,
         exists=ex,
         moments=moments,
+        joint_types=explicit,
         seed=seed,
         restarts=restarts,
-        robot_name=f"ftpin_equal_ft_{m}x{n}",
+        robot_name=name,
     )
+    if d.realized or jt.lower() != "auto":
+        return d
+    notes = [f"all-revolute {d.notes[-1]}"]
+    U = _con.orthonormal_complement(N)
+    for quad in _dependent_quadruples(U, limit=3):
+        order = list(quad) + [i for i in range(n) if i not in quad]
+        types = "P" * 4 + "R" * (n - 4)
+        Jp = J0[:, order]
+        dm = design_arm(
+            Jp,
+            T,
+            f,
+            name="equal-ft",
+            reason=ex.reason,
+            exists=ex,
+            moments=moments,
+            joint_types=types,
+            seed=seed,
+            restarts=restarts,
+            robot_name=name,
+        )
+        note = (
+            f"mixed: prismatic joints along frame vectors {[q + 1 for q in quad]} (linearly "
+            f"dependent, spanning 3 dimensions), moved to the base (columns reordered "
+            f"{[k + 1 for k in order]}), {types}: {dm.notes[-1]}"
+        )
+        notes.append(note)
+        if dm.realized:
+            return dataclasses.replace(
+                dm,
+                notes=(
+                    *notes,
+                    "relative manipulabilities of this mixed arm hold with prismatic rates in m/s",
+                ),
+            )
+    return dataclasses.replace(d, notes=tuple(notes))
+
+
+def _dependent_quadruples(U: FloatArray, limit: int) -> list[tuple[int, ...]]:
+    """Up to ``limit`` sets of 4 rows of U (n x 6) spanning only 3 dimensions."""
+    from itertools import combinations
+
+    if U.shape[1] != 6 or U.shape[0] > 20:
+        return []
+    out: list[tuple[int, ...]] = []
+    for quad in combinations(range(U.shape[0]), 4):
+        s = np.linalg.svd(U[list(quad)], compute_uv=False)
+        if s[3] <= 1e-9 * s[0]:
+            out.append(quad)
+            if len(out) >= limit:
+                break
+    return out
 
 
 def measure_urdf(path: str | os.PathLike[str], task: str | Task, f: int) -> FloatArray:
