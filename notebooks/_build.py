@@ -1271,10 +1271,12 @@ NB03: list[Cell] = [
         assert np.allclose(np.sum(rho[ok] ** 2, axis=-1), 1.0, atol=1e-9)
         assert math.isclose(wc.bound, 1 / math.sqrt(7))
         assert np.all(wc.relative_manipulability[ok] <= wc.bound + 1e-12)
-        # --- the map: min over the per-joint maps, and the map's value at q_view is the sample's
+        # --- the map: min over the per-joint maps; a 3 x 3 map centred on q_view agrees with the batch there
         assert np.allclose(rho_grid.min(axis=0), Z, atol=1e-12)
-        assert math.isclose(pmaps["min_relative"].value_at(q_view[3], q_view[5]), wc.relative_manipulability[k_view],
-                            abs_tol=0.05)
+        tiny = configuration_map(panda, "min_relative", ["panda_joint4", "panda_joint6"], grid=3, q=q_view,
+                                 x_range=(q_view[3] - 0.1, q_view[3] + 0.1), y_range=(q_view[5] - 0.1, q_view[5] + 0.1),
+                                 task="spatial", progress=False)
+        assert math.isclose(tiny.values[1, 1], wc.relative_manipulability[k_view], rel_tol=1e-9, abs_tol=1e-12)
         assert np.all(rep.worst_case[2].relative_manipulability == 0.0) and rep.worst_case[2].bound == 0.0
         # --- reduced Pinocchio model == J without the column, and H_AA; the physical locked index
         assert np.allclose(J_red, J0[:, keep], atol=1e-12) and np.allclose(H_red, H0[np.ix_(keep, keep)], atol=1e-9)
