@@ -71,8 +71,8 @@ def register(dsub: argparse._SubParsersAction) -> None:  # type: ignore[type-arg
         description="Design an m-dimensional task arm whose every relative manipulability "
         "for f failures equals the bound sqrt(C(r,f)/C(n,f)) (seed ch. 5), or explain why no "
         "such Jacobian exists. Known designs: m=3 n=6 (the seed's pentagon), m=5 n=10 "
-        "(Paley conference matrix, task vx,vy,vz,wx,wy), m=6 n=16 (Clebsch graph, abstract "
-        "Jacobian; no arm realisation found).",
+        "(Paley conference matrix, task vx,vy,vz,wx,wy), m=6 n=16 (Clebsch graph: no "
+        "all-revolute arm found; realised with 4 prismatic + 12 revolute joints).",
     )
     p.add_argument("--m", type=int, required=True, help="task dimension (1..6)")
     p.add_argument(
@@ -90,9 +90,19 @@ def register(dsub: argparse._SubParsersAction) -> None:  # type: ignore[type-arg
         help="orientation designs: axes 1 m from the tool point (unit) or through "
         "it (zero, a spherical wrist)",
     )
+    p.add_argument(
+        "--joint-types",
+        default="auto",
+        metavar="auto|revolute|RP..",
+        help="auto (default: revolute, else revolute + prismatic), revolute, or one letter "
+        "R/P per joint",
+    )
     p.add_argument("--seed", type=int, default=0, help="seed of the realisation search")
     p.add_argument(
-        "--restarts", type=int, default=40, help="starts of the realisation search (default 40)"
+        "--restarts",
+        type=int,
+        default=10,
+        help="starts of the realisation search per joint-type pattern (default 10)",
     )
     add_output_args(p)
     p.set_defaults(func=run)
@@ -129,6 +139,7 @@ def run(args: argparse.Namespace) -> int:
         task=args.task,
         kind=args.kind,
         moments=args.moments,
+        joint_types=args.joint_types,
         seed=args.seed,
         restarts=args.restarts,
     )

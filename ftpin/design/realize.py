@@ -20,8 +20,15 @@ rows of a spatial Jacobian whose columns are joint lines (SPEC §5): a revolute 
 
 Counting (m = 6, all revolute): A has 36 entries, rigid motions and a length scale leave
 lines valid (7 dimensions), and each column adds 2 equations, so a generic 6 x n null space
-is realisable only for 2n <= 29 (n <= 14); the Clebsch design (6, 16) needs 32 > 29
-equations to hold and is searched for honestly, not assumed.
+is realisable only for 2n <= 29 (n <= 14). The Clebsch design (6, 16) needs 32 > 29: the
+all-revolute search reaches exact lines only with a singular A (degenerate), and with A's
+conditioning penalised the best line residual times cond(A) stays near 1
+(:func:`realization_tradeoff`) -- no revolute realisation was found. With prismatic joints
+along four frame vectors that are linearly dependent (they span a 3-dimensional space, as
+the prismatic directions must, having no angular part), 12 revolute + 4 prismatic joints
+realise it exactly with a well-conditioned A (:func:`equal_ft_design`, ``joint_types="auto"``).
+A mixed arm's relative manipulabilities hold with prismatic rates in [m/s] (they depend on
+the length unit).
 
 :func:`design_arm` turns the spatial lines into a standard DH table
 (:func:`ftpin.design.synthesis.synthesize`), :func:`equal_ft_design` builds the equally
