@@ -267,6 +267,7 @@ NB01: list[Cell] = [
             ax.set_title(titles[k], fontsize=10)
             ax.grid(alpha=0.3)
         fig.suptitle("Planar 3R at (6.13): velocity ellipses (scaled 0.3) before and after a lock")
+        fig.tight_layout()
         plt.show()
         """
     ),
@@ -677,6 +678,7 @@ NB02: list[Cell] = [
             ax.set_title(title, fontsize=10)
             ax.grid(alpha=0.3)
         fig.suptitle("Planar 3R at (6.21): tool accelerations from unit torque (scaled x20)")
+        fig.tight_layout()
         plt.show()
         """
     ),
@@ -2260,6 +2262,8 @@ NB06: list[Cell] = [
         pareto = [k for k in range(len(family)) if not np.any((length < length[k]) & (robust > robust[k]))]
         print(f"most robust: order {family[best][0]}, mean worst rho {robust[best]:.4f}, length {length[best]:.3f} m")
         print(f"most compact: order {family[compact][0]}, mean worst rho {robust[compact]:.4f}, length {length[compact]:.3f} m")
+        for k in sorted(pareto, key=lambda k: length[k]):
+            print(f"  Pareto member: order {family[k][0]}, length {length[k]:.3f} m, mean worst rho {robust[k]:.4f}")
 
         fig, ax = plt.subplots(figsize=(7, 4.5))
         ax.scatter(length, robust, s=18, color="tab:gray", label="the 120 orderings")
@@ -2274,8 +2278,12 @@ NB06: list[Cell] = [
     ),
     md(
         """
-        The chosen arm, emitted and shown with its worst pair of locked joints at the design
-        posture. Only in an equal design are all pairs equally bad; here five of the ten pairs
+        No member keeps the design-posture optimum once the joints move (all points lie well
+        below the dashed line: a local optimum is local), but the orderings differ widely in how
+        much they keep: the best about 1.7 times as much as the worst. The few Pareto-optimal members are the real candidates; which
+        one to build is a judgement (here a member almost as robust as the best is about half as
+        long). We take the most robust one. The chosen arm, emitted and shown with its worst pair
+        of locked joints at the design posture. Only in an equal design are all pairs equally bad; here five of the ten pairs
         attain (2/5) sin 36° and the other five (2/5) sin 72° ≈ 0.380 (the rows of N are 36° or
         72° apart). The single failures, by contrast, are all equal: every ρᵢ = √(2/5), the
         bound for f = 1, so the optimum is equally fault tolerant to one failure. With two joints
@@ -2344,7 +2352,7 @@ NB06: list[Cell] = [
             assert np.allclose([t_swap.alpha[new], t_swap.a[new], t_swap.d[new]],
                                [design.table.alpha[old], design.table.a[old], design.table.d[old]], atol=1e-6)
         # --- the chosen arm: the most robust member, emitted; Pinocchio agrees with its DH table
-        assert robust[best] == robust.max() and best in pareto
+        assert robust[best] == robust.max() and best in pareto and robust.max() > 1.5 * robust.min()
         assert np.allclose(J_c, chosen.jacobian()[:3], atol=1e-9)
         assert math.isclose(rep_c.worst_case[2].relative_manipulability, res.value, abs_tol=1e-6)
         assert len(scene.locked) == 2 and "<script src=" not in scene.to_html()
