@@ -136,3 +136,45 @@ def test_bad_input_exit_2(argv, capsys):
     assert main(argv) == 2
     err = capsys.readouterr().err
     assert err.startswith("ftpin: error:") and "Traceback" not in err
+
+
+def test_equal_ft_m6_clebsch_mixed_arm(tmp_path, capsys):
+    out = tmp_path / "c16.urdf"
+    d = _json(
+        capsys, ["design", "equal-ft", "--m", "6", "--restarts", "2", "-o", str(out), "--json"]
+    )
+    assert d["exists"] is True and d["n"] == 16 and d["realized"] is True
+    assert np.allclose(measure_urdf(out, "spatial", 2), sqrt(45 / 120), atol=1e-6)
+    d = _json(
+        capsys,
+        [
+            "design",
+            "equal-ft",
+            "--m",
+            "6",
+            "--restarts",
+            "1",
+            "--joint-types",
+            "revolute",
+            "--json",
+        ],
+    )
+    assert d["exists"] is True and d["realized"] is False and d["urdf"] is None
+    assert (
+        main(
+            [
+                "design",
+                "equal-ft",
+                "--m",
+                "6",
+                "--restarts",
+                "1",
+                "--joint-types",
+                "revolute",
+                "-o",
+                str(tmp_path / "r.urdf"),
+            ]
+        )
+        == 2
+    )
+    assert "not realised" in capsys.readouterr().err

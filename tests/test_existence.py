@@ -152,3 +152,22 @@ def test_bad_input(m, n, f, needle):
     with pytest.raises(DesignError, match=needle) as info:
         equal_ft_existence(m, n, f)
     assert isinstance(info.value, FtpinError)
+
+
+def test_planar_arm_with_orientation_impossible_for_pentagon():
+    # seed after (5.9): no sign pattern s with N^T s = 0 for the pentagon null space
+    assert con.pentagon_null_space().shape == (6, 3)
+    from ftpin.design.existence import planar_sign_vectors
+
+    assert planar_sign_vectors(con.pentagon_null_space()) == ()
+    # control: a null space orthogonal to (1, -1, 1, -1) by construction does admit it
+    N = np.array([[1.0, 1, 0, 0], [0, 0, 1, 1]]).T / sqrt(2)
+    assert (1, -1, 1, -1) in planar_sign_vectors(N) or (1, 1, -1, -1) in planar_sign_vectors(N)
+    with pytest.raises(DesignError):
+        planar_sign_vectors(np.ones((30, 2)))
+
+
+def test_seed_m2_q_values():
+    # the seed prints q in {0, sqrt(5)/2} for m = 2, r in {2, 4}; (5.6) gives 0 and sqrt(10)/2
+    assert seed_q(2, 2) == 0.0
+    assert seed_q(2, 4) == pytest.approx(sqrt(10) / 2)

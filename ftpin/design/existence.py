@@ -50,6 +50,7 @@ __all__ = [
     "equal_ft_existence",
     "equal_ft_summary",
     "existence_table",
+    "planar_sign_vectors",
     "seed_q",
     "seidel_search",
 ]
@@ -677,3 +678,28 @@ def seidel_search(n: int, q: int, *, max_nodes: int = 2_000_000) -> IntArray | N
 
     found = dfs(1)
     return S.copy() if found else None
+
+
+def planar_sign_vectors(
+    N: NDArray[np.float64], *, tol: float = 1e-9
+) -> tuple[tuple[int, ...], ...]:
+    """Sign vectors s in {+-1}^n with N^T s = 0: the planar arms a null space allows.
+
+    A planar nR arm whose task includes the orientation has the row (1, ..., 1) in its
+    Jacobian (every axis along +-z, i.e. the row s after column sign flips), so s must be
+    orthogonal to the null space. Exhaustive over the 2^(n-1) sign vectors up to a global
+    sign (n <= 20). For the seed's (5.8) none exists: no planar arm is equally fault tolerant
+    to two failures with orientation in the task (the irrationality argument after (5.9)).
+
+    Raises:
+        DesignError: N is not an n x r matrix with n <= 20.
+    """
+    A = np.asarray(N, dtype=float)
+    if A.ndim != 2 or not 2 <= A.shape[0] <= 20:
+        raise DesignError(f"N must be an n x r matrix with 2 <= n <= 20; got shape {A.shape}")
+    n = A.shape[0]
+    k = np.arange(2 ** (n - 1))
+    signs = 1 - 2 * ((k[:, None] >> np.arange(n - 1)) & 1)
+    S = np.concatenate([np.ones((len(k), 1), dtype=np.int64), signs], axis=1)
+    ok = np.max(np.abs(S @ A), axis=1) <= tol * sqrt(n)
+    return tuple(tuple(int(x) for x in row) for row in S[ok])
