@@ -759,6 +759,13 @@ NB02: list[Cell] = [
         print("  physical index  :", f3.dynamic_locked)
         print("  published index :", f3.dynamic_locked_published)
 
+        # and what (H^-1)_AA is: aba on the FULL model with tau_3 = 0 (joint 3 free), active rows
+        full_dat = arm.model.createData()
+        q_full, v_full = arm.to_pinocchio(q621), np.zeros(arm.model.nv)
+        qdd_free = np.column_stack([pin.aba(arm.model, full_dat, q_full, v_full, np.r_[e, 0.0]) for e in np.eye(2)])
+        print("aba, full model, tau_3 = 0: qdd_A per unit tau_A =\\n", qdd_free[:2], "\\n(H^-1)_AA =\\n", Hinv[:2, :2])
+        print("  ... and joint 3 does move: qdd_3 per unit tau_A =", qdd_free[2])
+
         t = np.linspace(0, 2 * np.pi, 73)
         taus = np.column_stack([np.cos(t), np.sin(t)])
         acc = np.array([tool_acc_locked(tau) for tau in taus])
@@ -809,8 +816,9 @@ NB02: list[Cell] = [
         Both experiments agree: the reduced model's accelerations fill the **physical** ellipse
         exactly, and a brake of growing stiffness converges to them, not to the published
         prediction. What does the published formula describe, then? (H⁻¹)_AA τ_A is the
-        active joints' acceleration when joint 3 has zero torque, i.e. swings free; pairing it
-        with J_A pretends at the same time that joint 3 does not move. It is a mixture of the
+        active joints' acceleration when joint 3 has zero torque, i.e. swings free (`aba` on the
+        full model with τ₃ = 0 returns exactly that, and a non-zero θ̈₃); pairing it with J_A
+        pretends at the same time that joint 3 does not move. It is a mixture of the
         free and the locked arm that no physical arm realises.
 
         ## 2.6 Maps over (θ₂, θ₃): Figures 6.6–6.9
@@ -919,6 +927,7 @@ NB02: list[Cell] = [
         # --- simulation (a): aba on the reduced model gives the physical index, not the published one
         assert math.isclose(d_aba, f3.dynamic_locked, rel_tol=1e-9)
         assert abs(d_aba - f3.dynamic_locked_published) > 1e-3
+        assert np.allclose(qdd_free[:2], Hinv[:2, :2], atol=1e-9) and np.abs(qdd_free[2]).max() > 1e-3
         # --- simulation (b): a stiffer brake converges to the reduced model's acceleration
         err = {K: np.linalg.norm(a - acc_true) / np.linalg.norm(acc_true) for K, a in brakes.items()}
         assert err[1e6] < 0.02 and err[1e6] < err[1e4] < err[1e2]
