@@ -117,3 +117,15 @@ def test_single_failure_designs_every_m(tmp_path, m):
     urdf, _ = d.write(tmp_path / "a.urdf")
     rho = measure_urdf(urdf, d.task, 1)
     assert np.allclose(rho, 1 / sqrt(m + 1), atol=1e-6)  # r = 1: every |n_i| = 1/sqrt(n)
+
+
+def test_emitted_design_carries_task_and_nominal(tmp_path):
+    from ftpin.arm import Arm
+
+    d = equal_ft_design(5)
+    urdf, _ = d.write(tmp_path / "a.urdf")
+    arm = Arm.from_urdf(urdf)
+    assert tuple(arm.default_task.split(",")) == d.task.rows or arm.default_task == d.task.name
+    assert np.allclose(arm.q_ref, d.q_nominal, atol=1e-12)
+    J = arm.jacobian(arm.q_ref, task=arm.default_task)
+    assert np.allclose(relative_manipulabilities(J, 2), sqrt(10 / 45), atol=1e-6)

@@ -474,7 +474,10 @@ class Design:
     notes: tuple[str, ...] = field(default=())
 
     def write(self, path: str | os.PathLike[str], *, force: bool = False) -> tuple[Path, Path]:
-        """Write the URDF and its SRDF (``<stem>.srdf``, group_state ``nominal``).
+        """Write the URDF and its SRDF (``<stem>.srdf``, group_state ``nominal``, the task).
+
+        :class:`ftpin.Arm` (and ``ftpin analyze``) load the nominal configuration and the
+        design's task from the SRDF by default.
 
         Raises:
             DesignError: The design was not realised as an arm.
@@ -487,7 +490,7 @@ class Design:
             )
         from ftpin.io.urdf.emit import write
 
-        urdf, srdf = write(self.table, path, force=force)
+        urdf, srdf = write(self.table, path, force=force, task=self.task)
         if srdf is None:  # pragma: no cover - write(srdf=True) always returns one
             raise DesignError("the SRDF was not written")
         return urdf, srdf
