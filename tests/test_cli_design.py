@@ -178,3 +178,12 @@ def test_equal_ft_m6_clebsch_mixed_arm(tmp_path, capsys):
         == 2
     )
     assert "not realised" in capsys.readouterr().err
+
+
+def test_family_from_urdf_and_isotropic_wrist(tmp_path, capsys):
+    out = tmp_path / "w.urdf"
+    d = _json(capsys, ["design", "wrist", "--isotropic", "-o", str(out), "--json"])
+    assert d["manipulability"] == pytest.approx(8 * sqrt(3) / 9, abs=1e-12)
+    assert d["singular_values"] == pytest.approx([2 / sqrt(3)] * 3)
+    fam = _json(capsys, ["design", "family", str(out), "--json"])
+    assert fam["n"] == 4 and fam["variants"] == 24 * 16

@@ -22,11 +22,12 @@ def register(dsub: argparse._SubParsersAction) -> None:  # type: ignore[type-arg
         "family",
         help="group column permutations and sign flips of a design into manipulator structures",
         description='Read a design Jacobian (.json nested list or {"jacobian": ...} such as '
-        "the --json output of the design commands, .npy, .csv): 6 x n joint lines, or 3 x n "
-        "with --kind. Every column permutation and sign flip is grouped by its DH link "
-        "parameters (|alpha|, a) up to the sign-flip rule (seed sec. 5.4).",
+        "the --json output of the design commands, .npy, .csv) or a URDF (its spatial Jacobian "
+        "at the nominal configuration): 6 x n joint lines, or 3 x n with --kind. Every column "
+        "permutation and sign flip is grouped by its DH link parameters (|alpha|, a) up to "
+        "the sign-flip rule (seed sec. 5.4).",
     )
-    p.add_argument("jacobian", help="design Jacobian file (.json, .npy, .csv)")
+    p.add_argument("jacobian", help="design Jacobian file (.json, .npy, .csv) or a .urdf")
     p.add_argument(
         "--kind",
         choices=("spatial", "position", "orientation"),
@@ -47,7 +48,14 @@ def register(dsub: argparse._SubParsersAction) -> None:  # type: ignore[type-arg
 
 def run(args: argparse.Namespace) -> int:
     """Run ``ftpin design family``."""
-    J = read_jacobian(Path(args.jacobian))
+    path = Path(args.jacobian)
+    if path.suffix.lower() == ".urdf":
+        from ftpin.arm import Arm
+
+        arm = Arm.from_urdf(path)
+        J = arm.jacobian(arm.q_ref)  # the arm's joint lines at its nominal configuration
+    else:
+        J = read_jacobian(path)
     if args.kind in ("position", "orientation"):
         from ftpin.design.synthesis import complete_jacobian
 
