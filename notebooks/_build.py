@@ -45,7 +45,7 @@ PLANAR_URDF = code(
     '''
     def planar_urdf(lengths=(1.0, 1.0, 1.0), mass=10.0):
         """URDF of a planar nR arm: links along x, joints about z, uniform thin rods."""
-        parts = ['<robot name="planar%dr">' % len(lengths), '<link name="base_link"/>']
+        parts = [f'<robot name="planar{len(lengths)}r">', '<link name="base_link"/>']
         parent, x = "base_link", 0.0
         for k, length in enumerate(lengths, start=1):
             rod = mass * length**2 / 12.0  # I = m l^2 / 12 about the rod's centre
@@ -134,7 +134,6 @@ NB01: list[Cell] = [
     code(
         """
         import math
-        from itertools import combinations
 
         import matplotlib.pyplot as plt
         import numpy as np
@@ -354,7 +353,7 @@ NB01: list[Cell] = [
             (np.log10(np.clip(cond_map, 1, 1e3)), "Fig. 6.11  log10 condition number (clipped at 1e3)"),
             (w_map, "Fig. 6.13  manipulability w"),
         ]
-        for ax, (Z, title) in zip(axes.ravel(), panels):
+        for ax, (Z, title) in zip(axes.ravel(), panels, strict=True):
             cs = ax.contourf(deg, deg, Z, **ext)
             fig.colorbar(cs, ax=ax)
             ax.set_title(title, fontsize=10)
@@ -549,7 +548,6 @@ NB02: list[Cell] = [
 
         import ftpin
         from ftpin import indices as ix
-
         from ftpin.analysis.maps import configuration_map
 
         %matplotlib inline
@@ -667,10 +665,10 @@ NB02: list[Cell] = [
         M_lock3 = J[:, :2] @ np.linalg.inv(H[:2, :2])        # (4.7): H_AA qdd_A = tau_A
 
         fig, axes = plt.subplots(1, 3, figsize=(14, 4.2), sharex=True, sharey=True)
-        cases = [(M_full, (), "intact: d = %.5f" % ix.dynamic_manipulability(J, H)),
-                 (M_lock3, (2,), "joint 3 locked: d = %.5f" % ix.dynamic_locked(J, H, 2)),
-                 (M_free3, (2,), "joint 3 free: d = %.2g" % ix.dynamic_free(J, H, 2))]
-        for ax, (M, failed, title) in zip(axes, cases):
+        cases = [(M_full, (), f"intact: d = {ix.dynamic_manipulability(J, H):.5f}"),
+                 (M_lock3, (2,), f"joint 3 locked: d = {ix.dynamic_locked(J, H, 2):.5f}"),
+                 (M_free3, (2,), f"joint 3 free: d = {ix.dynamic_free(J, H, 2):.2g}")]
+        for ax, (M, failed, title) in zip(axes, cases, strict=True):
             P = draw_arm(ax, arm, q621, failed)
             E = ellipse(M, P[-1], scale=20.0)
             ax.fill(E[:, 0], E[:, 1], alpha=0.35, color="tab:purple")
@@ -793,7 +791,7 @@ NB02: list[Cell] = [
             D = 2.0 * math.sqrt(K * H[2, 2])                             # about critically damped
             q, v = q621.copy(), np.zeros(3)
             vt = []
-            for _ in range(int(round(T / dt))):
+            for _ in range(round(T / dt)):
                 tau = np.array([tau_A[0], tau_A[1], -K * (q[2] - q621[2]) - D * v[2]])
                 a = pin.aba(full, fdat, arm.to_pinocchio(q), v, tau)
                 v = v + dt * a                                            # semi-implicit Euler
@@ -978,7 +976,6 @@ NB03: list[Cell] = [
 
         import matplotlib.pyplot as plt
         import numpy as np
-        import pinocchio as pin
 
         import ftpin
         from ftpin import indices as ix
@@ -1348,8 +1345,13 @@ NB04: list[Cell] = [
 
         import ftpin
         from ftpin import indices as ix
-        from ftpin.design import (equal_ft_design, equal_ft_existence, equal_ft_summary, existence_table,
-                                  synthesize)
+        from ftpin.design import (
+            equal_ft_design,
+            equal_ft_existence,
+            equal_ft_summary,
+            existence_table,
+            synthesize,
+        )
         from ftpin.design.constructions import paley_conference_matrix
         from ftpin.viz import FailureScene
 
@@ -1426,7 +1428,7 @@ NB04: list[Cell] = [
         squares = 0
         for signs in product((-1, 1), repeat=len(pairs)):       # all 64 Seidel matrices of order 4
             S = np.zeros((4, 4))
-            for (i, j), s in zip(pairs, signs):
+            for (i, j), s in zip(pairs, signs, strict=True):
                 S[i, j] = S[j, i] = s
             squares += np.allclose(S @ S, 3 * np.eye(4))
         print("Seidel matrices of order 4 with S^2 = 3 I:", squares)
@@ -1559,7 +1561,7 @@ NB04: list[Cell] = [
     code(
         """
         def emit_and_measure(design, filename):
-            urdf, srdf = design.write(workdir / filename)
+            urdf, _srdf = design.write(workdir / filename)
             arm = ftpin.Arm.from_urdf(urdf)                 # picks up <stem>.srdf: q_ref = nominal
             J = arm.jacobian(arm.q_ref, task=design.task)
             return arm, J
@@ -1635,7 +1637,7 @@ NB04: list[Cell] = [
         """
         fig, ax = plt.subplots(figsize=(6, 5))
         M = np.full((10, 10), np.nan)
-        for (i, j), val in zip(ix.failure_sets(10, 2), rho10):
+        for (i, j), val in zip(ix.failure_sets(10, 2), rho10, strict=True):
             M[i, j] = M[j, i] = val
         im = ax.imshow(M, vmin=0.40, vmax=0.50, cmap="viridis")
         fig.colorbar(im, label="rho_ij measured on the URDF")
@@ -1745,7 +1747,6 @@ NB05: list[Cell] = [
         import math
         import tempfile
         import warnings
-        from itertools import combinations
         from pathlib import Path
 
         import matplotlib.pyplot as plt
@@ -2098,8 +2099,16 @@ NB06: list[Cell] = [
 
         import ftpin
         from ftpin import indices as ix
-        from ftpin.design import (equal_ft_existence, flip_joint, optimize_design, optimize_null_space,
-                                  preserved_rows, structure_family, structure_signature, synthesize)
+        from ftpin.design import (
+            equal_ft_existence,
+            flip_joint,
+            optimize_design,
+            optimize_null_space,
+            preserved_rows,
+            structure_family,
+            structure_signature,
+            synthesize,
+        )
         from ftpin.viz import FailureScene
 
         %matplotlib inline
@@ -2263,7 +2272,7 @@ NB06: list[Cell] = [
         rng = np.random.default_rng(7)
         dQ = np.radians(15.0) * rng.standard_normal((60, n))
         robust = np.empty(len(family))
-        for k, (perm, t) in enumerate(family):
+        for k, (_, t) in enumerate(family):
             Js = np.stack([t.jacobian(t.q_nominal + dq)[:3] for dq in dQ])
             robust[k] = np.nanmean(ix.worst_case(Js, 2).value)
         best = int(np.argmax(robust))
@@ -2347,7 +2356,7 @@ NB06: list[Cell] = [
         assert math.isclose(rho_arm.min(), res.value, abs_tol=1e-6)
         # --- every member of the family keeps the fault tolerance at its nominal posture
         ref = np.sort(ix.relative_manipulabilities(J6[:3], 2))
-        for perm, t in family[::7]:
+        for _, t in family[::7]:
             assert np.allclose(np.sort(ix.relative_manipulabilities(t.jacobian()[:3], 2)), ref, atol=1e-8)
         # --- section 5.4: a sign flip is the same arm (rule on alpha, theta, d; same rho),
         #     kept-in-order rows are unchanged by a permutation
