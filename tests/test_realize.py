@@ -129,3 +129,15 @@ def test_emitted_design_carries_task_and_nominal(tmp_path):
     assert np.allclose(arm.q_ref, d.q_nominal, atol=1e-12)
     J = arm.jacobian(arm.q_ref, task=arm.default_task)
     assert np.allclose(relative_manipulabilities(J, 2), sqrt(10 / 45), atol=1e-6)
+
+
+def test_planar_task_is_realised_by_a_spatial_arm(tmp_path):
+    from ftpin.arm import Arm
+
+    d = equal_ft_design(3, kind="planar")
+    assert any("no planar nR arm" in note for note in d.notes)
+    urdf, _ = d.write(tmp_path / "p.urdf")
+    assert np.allclose(measure_urdf(urdf, "planar", 2), 1 / sqrt(5), atol=1e-6)
+    arm = Arm.from_urdf(urdf)
+    axes = arm.jacobian(arm.q_ref, task="orientation")
+    assert not np.allclose(np.abs(axes[2]), 1.0)  # not all axes along z

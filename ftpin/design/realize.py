@@ -27,6 +27,9 @@ conditioning penalised the best line residual times cond(A) stays near 1
 along four frame vectors that are linearly dependent (they span a 3-dimensional space, as
 the prismatic directions must, having no angular part), 12 revolute + 4 prismatic joints
 realise it exactly with a well-conditioned A (:func:`equal_ft_design`, ``joint_types="auto"``).
+(Searched: 1, 2 or 3 prismatic joints leave line residuals of 0.1-0.6; 4 along linearly
+independent frame vectors are impossible, since prismatic directions have no angular part;
+at most 4 of the 16 equiangular lines fit in a 3-dimensional subspace, 60 such quadruples.)
 A mixed arm's relative manipulabilities hold with prismatic rates in [m/s] (they depend on
 the length unit).
 
@@ -733,6 +736,16 @@ def equal_ft_design(
             exists=ex,
             reason=ex.reason,
         )
+    pre: list[str] = []
+    if T.name == "planar" and n <= 20:
+        from ftpin.design.existence import planar_sign_vectors
+
+        if not planar_sign_vectors(N):
+            pre.append(
+                "task planar (vx, vy, wz): the arm is spatial -- no planar nR arm (all axes "
+                "along z, so the wz row is +-1) has this null space (no sign vector s with "
+                "N^T s = 0; seed after (5.9))"
+            )
     jt = str(joint_types).strip()
     explicit = None if jt.lower() in ("auto", "revolute") else jt.upper()
     name = f"ftpin_equal_ft_{m}x{n}"
@@ -750,8 +763,8 @@ def equal_ft_design(
         robot_name=name,
     )
     if d.realized or jt.lower() != "auto":
-        return d
-    notes = [f"all-revolute {d.notes[-1]}"]
+        return dataclasses.replace(d, notes=(*d.notes, *pre))
+    notes = [*pre, f"all-revolute {d.notes[-1]}"]
     U = _con.orthonormal_complement(N)
     for quad in _dependent_quadruples(U, limit=3):
         order = list(quad) + [i for i in range(n) if i not in quad]
