@@ -2169,6 +2169,10 @@ NB06: list[Cell] = [
           √(r/n) and the n lines spread evenly, π/n apart, give min ρᵢⱼ = (2/n) sin(π/n): for
           n = 5, (2/5) sin 36° = 0.23511. (Among n lines two are at most π/n apart, which makes
           this plausible; we do not prove it here, but the optimiser reproduces it for n = 4 … 7.)
+
+        The same cell also shows how close other tasks without an equal design get to their
+        bound: planar positioning with 5 joints and a 4-D task with 7 joints come within a few
+        percent, a fully spatial 8-joint arm reaches only about half of it.
         """
     ),
     code(
@@ -2179,6 +2183,11 @@ NB06: list[Cell] = [
         for nn in (4, 5, 6, 7):
             closed[nn] = optimize_null_space(nn - 2, nn, 2, seed=0, restarts=4).value
             print(f"r = 2, n = {nn}: optimiser {closed[nn]:.10f}   (2/n) sin(pi/n) = {2 / nn * math.sin(math.pi / nn):.10f}")
+
+        # how far from the bound other tasks without an equal design end up (two failures)
+        others = {(mm, nn): optimize_null_space(mm, nn, 2, seed=0, restarts=3) for mm, nn in ((2, 5), (4, 7), (6, 8))}
+        for (mm, nn), o in others.items():
+            print(f"(m, n) = ({mm}, {nn}): best worst case {o.value:.4f}, bound {o.bound:.4f} ({o.value / o.bound:.0%} of it)")
 
         Nopt = ix.null_space(res.jacobian)                      # (5, 2): the rows are points in the plane
         ang = np.degrees(np.arctan2(Nopt[:, 1], Nopt[:, 0])) % 180
@@ -2352,6 +2361,7 @@ NB06: list[Cell] = [
         # --- the optimiser finds the equal design where it exists, and beats random search
         assert math.isclose(eq.value, 1 / math.sqrt(5), abs_tol=1e-6)
         assert np.nanmax(random_worst) < res.value
+        assert all(0 < o.value < o.bound - 1e-3 for o in others.values())   # none of them is equal
         # --- the emitted URDF, measured in Pinocchio, has the designed worst case
         assert math.isclose(rho_arm.min(), res.value, abs_tol=1e-6)
         # --- every member of the family keeps the fault tolerance at its nominal posture
