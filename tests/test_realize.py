@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 from ftpin.design import constructions as con
-from ftpin.design.realize import equal_ft_design, line_residuals, measure_urdf, realize
+from ftpin.design.realize import equal_ft_design, line_residuals, measure_urdf, realize_jacobian
 from ftpin.errors import DesignError, OutputExistsError
 from ftpin.indices import null_projector, relative_manipulabilities
 
@@ -47,20 +47,20 @@ def test_m5_n10_on_emitted_urdf(tmp_path):
 
 def test_realize_keeps_null_space_and_makes_lines():
     J0 = con.task_jacobian_from_null_space(con.etf_null_space(5, 10))
-    r = realize(J0, "vx,vy,vz,wx,wy", seed=3, restarts=10)
+    r = realize_jacobian(J0, "vx,vy,vz,wx,wy", seed=3, restarts=10)
     assert r.found
     assert np.max(line_residuals(r.jacobian)) <= 1e-10
     assert np.allclose(null_projector(r.task_jacobian), null_projector(J0), atol=1e-9)
     assert np.allclose(r.task_jacobian, r.left_factor @ J0, atol=1e-12)
     # deterministic given the seed
-    r2 = realize(J0, "vx,vy,vz,wx,wy", seed=3, restarts=10)
+    r2 = realize_jacobian(J0, "vx,vy,vz,wx,wy", seed=3, restarts=10)
     assert np.array_equal(r.jacobian, r2.jacobian)
 
 
 def test_clebsch_revolute_search_finds_only_degenerate_solutions():
     J0 = con.task_jacobian_from_null_space(con.etf_null_space(6, 16))
     assert np.allclose(relative_manipulabilities(J0, 2), sqrt(45 / 120), atol=1e-12)
-    r = realize(J0, "spatial", restarts=2)
+    r = realize_jacobian(J0, "spatial", restarts=2)
     assert not r.found and "degenerate" in r.message
     d = equal_ft_design(6, joint_types="revolute", restarts=2)
     assert d.exists is not None and d.exists.exists
@@ -100,13 +100,13 @@ def test_no_design_and_bad_input():
     with pytest.raises(DesignError, match="fewer joints"):
         equal_ft_design(3, 6, 4)
     with pytest.raises(DesignError, match="rows"):
-        realize(np.ones((3, 5)), "vx,vy")
+        realize_jacobian(np.ones((3, 5)), "vx,vy")
     with pytest.raises(DesignError, match="singular"):
-        realize(np.ones((2, 5)), "vx,vy")
+        realize_jacobian(np.ones((2, 5)), "vx,vy")
     with pytest.raises(DesignError, match="joint_types"):
-        realize(np.eye(2, 4), "vx,vy", joint_types="RRX")
+        realize_jacobian(np.eye(2, 4), "vx,vy", joint_types="RRX")
     with pytest.raises(DesignError, match="moments"):
-        realize(np.eye(3, 4) + 0.1, "orientation", moments="huge")
+        realize_jacobian(np.eye(3, 4) + 0.1, "orientation", moments="huge")
 
 
 @pytest.mark.parametrize("m", [1, 2, 4, 6])

@@ -4,7 +4,7 @@ Fault tolerance depends only on null(J) (SPEC §2), so an abstract m x n design 
 replaced by A J0 for any invertible m x m A. To be a manipulator, the task rows must be
 rows of a spatial Jacobian whose columns are joint lines (SPEC §5): a revolute column
 (m_i; z_i) has |z_i| = 1 and m_i . z_i = 0; a prismatic one is (z_i; 0) with |z_i| = 1.
-:func:`realize` solves for the left factor A and the 6 - m free rows:
+:func:`realize_jacobian` solves for the left factor A and the 6 - m free rows:
 
 * position task: any A works (the axes are completed perpendicular to the moments); A is
   scaled so the moments have rms norm 1 [m];
@@ -69,6 +69,7 @@ __all__ = [
     "measure_urdf",
     "realization_tradeoff",
     "realize",
+    "realize_jacobian",
 ]
 
 FloatArray = NDArray[np.float64]
@@ -219,7 +220,7 @@ def _residual_vector(
     return np.concatenate(res)
 
 
-def realize(
+def realize_jacobian(
     J0: ArrayLike,
     task: str | Task = "spatial",
     *,
@@ -387,7 +388,7 @@ def realization_tradeoff(
 ) -> tuple[tuple[float, float, float], ...]:
     """How close valid joint lines can come while the left factor stays well conditioned.
 
-    Minimises the line residuals of :func:`realize` plus ``weight * log(sigma_k(A) /
+    Minimises the line residuals of :func:`realize_jacobian` plus ``weight * log(sigma_k(A) /
     geometric mean)`` (a penalty on the spread of A's singular values), continuing from
     large to small weights, from ``restarts`` seeded starts. For a realisable design the
     residual falls to round-off at a moderate condition number; for the Clebsch design
@@ -434,6 +435,11 @@ def realization_tradeoff(
             if w not in best or res < best[w][0]:
                 best[w] = (res, cond)
     return tuple((w, *best[w]) for w in weights)
+
+
+realize = realize_jacobian
+"""Alias of :func:`realize_jacobian` (prefer that name: a package-level ``realize`` would
+shadow the module ``ftpin.design.realize``)."""
 
 
 # --------------------------------------------------------------------------- designs
@@ -587,7 +593,9 @@ def design_arm(
     m, n = J0.shape
     value = _value(J0, f)
     bound = worst_case_bound(n, m, f)
-    real = realize(J0, T, joint_types=joint_types, moments=moments, seed=seed, restarts=restarts)
+    real = realize_jacobian(
+        J0, T, joint_types=joint_types, moments=moments, seed=seed, restarts=restarts
+    )
     notes = [f"realisation: {real.message}"]
     if not real.found:
         return Design(
@@ -678,7 +686,7 @@ def equal_ft_design(
         f: Failures (1 or 2; only m = 1 is equally fault tolerant to 3 or more).
         task: Task rows (default :data:`DEFAULT_TASKS`); or ``kind`` (``position``,
             ``orientation``, ``spatial``, ``planar``).
-        moments: Orientation designs: ``"unit"`` or ``"zero"`` (see :func:`realize`).
+        moments: Orientation designs: ``"unit"`` or ``"zero"`` (see :func:`realize_jacobian`).
         joint_types: ``"auto"`` (default): all revolute, and if no revolute realisation is
             found, revolute plus prismatic joints along a linearly dependent quadruple of the
             frame vectors (four columns spanning 3 dimensions), moved to the base; or
