@@ -4,6 +4,13 @@ and worst-case-optimal designs, spherical wrists, structure families.
 The emitter that turns a :class:`DHTable` into URDF is :mod:`ftpin.io.urdf` (``ftpin.urdf``).
 """
 
+from ftpin.design.constructions import (
+    clebsch_graph,
+    etf_null_space,
+    paley_conference_matrix,
+    pentagon_null_space,
+    seidel_matrix,
+)
 from ftpin.design.dh import DHTable
 from ftpin.design.existence import (
     EqualFTExistence,
@@ -13,7 +20,15 @@ from ftpin.design.existence import (
 )
 from ftpin.design.family import FamilyResult, StructureGroup, structure_family
 from ftpin.design.optimize import OptimizeResult, optimize_design, optimize_null_space
-from ftpin.design.realize import Design, Realization, design_arm, equal_ft_design, realize
+from ftpin.design.realize import (
+    Design,
+    Realization,
+    design_arm,
+    equal_ft_design,
+    line_residuals,
+    measure_urdf,
+    realize_jacobian,
+)
 from ftpin.design.symmetry import (
     apply_symmetry,
     flip_columns,
@@ -35,7 +50,9 @@ from ftpin.design.synthesis import (
     synthesize,
 )
 from ftpin.design.wrist import (
+    WRIST_MAX_MANIPULABILITY,
     WristSVD,
+    isotropic_wrist_angles,
     six_joint_wrist,
     wrist_design,
     wrist_dh,
@@ -45,6 +62,7 @@ from ftpin.design.wrist import (
 )
 
 __all__ = [
+    "WRIST_MAX_MANIPULABILITY",
     "DHTable",
     "Design",
     "EqualFTExistence",
@@ -57,6 +75,7 @@ __all__ = [
     "Synthesis",
     "WristSVD",
     "apply_symmetry",
+    "clebsch_graph",
     "complete_jacobian",
     "design_arm",
     "dh_from_jacobian",
@@ -64,17 +83,24 @@ __all__ = [
     "equal_ft_design",
     "equal_ft_existence",
     "equal_ft_summary",
+    "etf_null_space",
     "existence_table",
     "flip_columns",
     "flip_joint",
     "flip_joints",
+    "isotropic_wrist_angles",
+    "line_residuals",
+    "measure_urdf",
     "nearest_line",
     "optimize_design",
     "optimize_null_space",
+    "paley_conference_matrix",
+    "pentagon_null_space",
     "permute_columns",
     "permute_joints",
     "preserved_rows",
-    "realize",
+    "realize_jacobian",
+    "seidel_matrix",
     "six_joint_wrist",
     "structure_family",
     "structure_signature",
