@@ -13,35 +13,40 @@ How it is computed (SPEC §2, §3, §7):
 * Every index is then computed batched, with no per-configuration SVD:
 
   - the extreme singular values from ``eigvalsh`` of the m x m Gram matrix G = J J^T
-    (absolute error about eps * sigma_max^2 in sigma^2, i.e. a relative error of
-    sigma_min of about eps * cond(J)^2 / 2);
-  - w = sqrt(det G) (4.1) from the Cholesky factor of G, prod(diag L);
-  - the null-space projector P_N = I - J^T G^-1 J (SPEC §1) from the same Cholesky factor,
-    polished once by P <- 3 P^2 - 2 P^3 (which squares its error in the row space of J);
-  - rho_S^2 = det(P_N[S, S]) (4.34), in closed form for f = 1 (P_ii) and f = 2
+    (absolute error about eps sigma_max^2 in sigma^2, i.e. a relative error of sigma_min of
+    about eps cond(J)^2 / 2 <= 6e-11 on the rows it is used for, cond(J) <= 1e3);
+  - w = sqrt(det G) (4.1) = prod diag L from the Cholesky factor L of G;
+  - for r = 1 the unit null vector n (4.30) as P_N e_j = e_j - Z^T Z e_j with Z = L^-1 J,
+    projected twice (which squares the error of the Cholesky-QR), j the column with the
+    largest P_jj; rho_i = |n_i| (4.30), rho_S = 0 for |S| >= 2 > r;
+  - for r > 1 the projector P_N = I - Z^T Z, polished by P <- 3 P^2 - 2 P^3, and
+    rho_S^2 = det(P_N[S, S]) (4.34) in closed form for f = 1 (P_ii), f = 2
     (P_ii P_jj - P_ij^2);
-  - the dynamic indices from the Cholesky factor of H: d = w(J) w(N^T H) / det H (4.9),
-    the free-swinging indices d^u_F = d rho_F(J H^-1) with null(J H^-1) = H null(J)
-    (4.19, 4.20), and, where the locked set leaves a square reduced Jacobian,
-    d^l_L = w_L / det(H_AA) with det(H_AA) = det H det((H^-1)_LL) (physical, SPEC §3) and
+  - the dynamic indices from the Cholesky factor of H: d = w(J) w(N^T H) / det H (4.9)
+    (for r = 1: w |H n| / det H); free-swinging d^u_F = d rho_F(J H^-1) with
+    null(J H^-1) = H null(J) (4.19, 4.20); locked with a square reduced Jacobian
+    d^l_L = w_L / det(H_AA), det(H_AA) = det H det((H^-1)_LL) (physical, SPEC §3), and
     the seed's published w_L det(H_LL) / det H (Jacobi's identity for minors of H^-1);
-    other locked sets use w(J_A X) with X = (H_AA)^-1 from a Schur downdate of H^-1 and the
+    other locked sets w(J_A X), X = (H_AA)^-1 by a Schur downdate of H^-1, from the
     Cholesky factor of the m x m Gram matrix.
 
-* Rows whose Jacobian has condition number above :data:`HARD_CONDITION` (or above
-  ``0.5 / rtol``, whichever is smaller), and rows whose inertia is badly conditioned
-  (> 1e8), are recomputed with the single-configuration functions of :mod:`ftpin.indices`
-  (SVD / Householder QR), so near-singular configurations get exactly the reference numbers
-  and the singularity decision sigma_min <= rtol sigma_max (:data:`ftpin.indices.SINGULAR_RTOL`)
-  is taken from singular values computed by SVD. Elsewhere the batched numbers agree with
-  :mod:`ftpin.indices` to about 1e-10 relative (tested).
+* Reference computations where the batched formulas cannot decide. Rows with cond(J) above
+  :data:`HARD_CONDITION` (or ``0.5 / rtol``), or with an inertia of condition above 1e8,
+  take singular values (and the singularity decision sigma_min <= rtol sigma_max,
+  :data:`ftpin.indices.SINGULAR_RTOL`), the null space (Householder QR) and their dynamic
+  indices from the same computations as :mod:`ftpin.indices`, stacked over the rows and
+  failure sets. The single-configuration functions report a reduced manipulability or a
+  dynamic index as 0 when the reduced matrix is numerically rank deficient
+  (sigma_min <= rtol sigma_max); to reproduce that rule, entries close to fault
+  intolerance -- rho_S <= 1e-4 for locked sets, rho_F(J H^-1) <= 1e-5 for free-swinging
+  ones -- are recomputed the same way. Below round-off (|n_i| <= 1e-12, projector minors
+  <= 1e-7) an entry is exactly 0. Relative manipulabilities at or below ``tol``
+  (:data:`ftpin.indices.INTOLERANT_TOL`) are 0, as in :mod:`ftpin.indices`.
 
-Documented differences from the single-configuration functions: a relative manipulability at
-or below ``tol`` (:data:`ftpin.indices.INTOLERANT_TOL`) is 0, and so are the reduced
-manipulability and the locked-joint dynamic indices of that set; a free-swinging dynamic index
-is 0 where rho_F(J H^-1) <= tol. (The single-configuration functions decide those zeros by the
-rank tolerance of the reduced matrix; the two rules differ only for values within ~1e-6 of
-fault intolerance.)
+Everything agrees with :func:`ftpin.analyze` at each configuration to about 1e-10 relative
+(tested on Panda and random URDFs, including near-singular configurations). Memory: the
+math works on chunks of :data:`DEFAULT_CHUNK` configurations; :func:`iter_analyze` yields
+one report per chunk for unbounded N.
 """
 
 from __future__ import annotations
@@ -83,6 +88,7 @@ HARD_CONDITION: float = 1e3
 """Rows with cond(J) above this are recomputed with :mod:`ftpin.indices` (SVD/QR)."""
 
 _H_HARD_CONDITION = 1e8
+_DYN_HARD_CONDITION = 1e4  # cond(J) above which dynamic indices use the reference
 _GREY_HI = 1e-4  # locked sets: rho in (floor, this] -> reference functions (rank rule)
 _GREY_HI_FREE = 1e-5  # free sets: rho_F(J H^-1) in (floor, this] -> reference functions
 _GREY_LO = 1e-7  # round-off floor of sqrt(det P[S, S]) when P = I - Z^T Z (cancellation)
@@ -200,19 +206,50 @@ def fill_matrices(
 
 
 # --------------------------------------------------------------------------- batched math
-def _forward_solve(L: NDArray[Any], B: NDArray[Any]) -> FloatArray:
-    """L^-1 B for lower-triangular L ``(N, m, m)`` and B ``(N, m, k)`` (forward substitution,
-    vectorised over the batch with the batch axis last for contiguous row operations)."""
-    N, m, _ = L.shape
-    Lt = np.ascontiguousarray(np.moveaxis(L, 0, -1))  # (m, m, N)
-    Bt = np.ascontiguousarray(np.moveaxis(np.broadcast_to(B, (N, *B.shape[-2:])), 0, -1))
-    X = np.empty_like(Bt)  # (m, k, N)
+def _forward_solve_bl(Lt: NDArray[Any], Bt: NDArray[Any]) -> FloatArray:
+    """L^-1 B by forward substitution, batch axis last: L ``(m, m, N)``, B ``(m, k, N)``."""
+    m = Lt.shape[0]
+    X = np.empty(np.broadcast_shapes(Bt.shape, (m, 1, Lt.shape[-1])))
     for i in range(m):
-        acc = Bt[i].copy()
+        acc = np.array(np.broadcast_to(Bt[i], X.shape[1:]), dtype=float)
         for k in range(i):
             acc -= Lt[i, k] * X[k]
         X[i] = acc / Lt[i, i]
-    return np.moveaxis(X, -1, 0)
+    return X
+
+
+def _cholesky_bl(At: NDArray[Any]) -> FloatArray:
+    """Cholesky factor (lower) of SPD matrices, batch axis last: ``(m, m, N)``.
+
+    Column by column (Cholesky-Banachiewicz, numerically the same as LAPACK's potrf up to
+    the order of the sums); a non-positive pivot gives ``nan`` in that row's factor.
+    """
+    m = At.shape[0]
+    L = np.zeros(At.shape)
+    with np.errstate(invalid="ignore", divide="ignore"):
+        for j in range(m):
+            d2 = At[j, j] - np.einsum("kn,kn->n", L[j, :j], L[j, :j]) if j else At[j, j]
+            d = np.sqrt(np.where(d2 > 0, d2, np.nan))
+            L[j, j] = d
+            if j + 1 < m:
+                below = At[j + 1 :, j]
+                if j:
+                    below = below - np.einsum("ikn,kn->in", L[j + 1 :, :j], L[j, :j])
+                L[j + 1 :, j] = below / d
+    return L
+
+
+def _forward_solve(L: NDArray[Any], B: NDArray[Any], batch_last: bool = False) -> FloatArray:
+    """L^-1 B for lower-triangular L ``(N, m, m)`` and B ``(N, m, k)`` (forward substitution,
+    vectorised over the batch with the batch axis last for contiguous row operations).
+
+    Returns ``(N, m, k)``, or ``(m, k, N)`` with ``batch_last``.
+    """
+    N = L.shape[0]
+    Lt = np.ascontiguousarray(np.moveaxis(L, 0, -1))  # (m, m, N)
+    Bt = np.ascontiguousarray(np.moveaxis(np.broadcast_to(B, (N, *B.shape[-2:])), 0, -1))
+    X = _forward_solve_bl(Lt, Bt)
+    return X if batch_last else np.moveaxis(X, -1, 0)
 
 
 def _gram_wedge(M: FloatArray, rtol: float) -> FloatArray:
@@ -316,24 +353,27 @@ class BatchIndices:
             G[hard] = np.eye(m)  # placeholder rows, overwritten below
             lmin = np.where(hard, 1.0, lmin)
             lmax = np.where(hard, 1.0, lmax)
-        L = np.linalg.cholesky(G)
+        Jt = np.ascontiguousarray(np.moveaxis(J, 0, -1))  # (m, n, N): batch axis last
+        Lt = _cholesky_bl(np.ascontiguousarray(np.moveaxis(G, 0, -1)))
         smin = np.sqrt(lmin)
         self.min_singular_value = smin
         self.condition_number = np.sqrt(lmax) / smin
-        self.manipulability = np.prod(np.diagonal(L, axis1=1, axis2=2), axis=1)
+        self.manipulability = np.prod(np.diagonal(Lt, axis1=0, axis2=1), axis=-1)
         self.singular = np.zeros(N, dtype=bool)
         P: FloatArray | None = None
         if self.r == 1:  # the unit null vector (4.30) is all that is needed
-            Z = _forward_solve(L, J)  # rows orthonormal to about eps cond(J)^2
-            zz = np.einsum("nij,nij->nj", Z, Z)  # 1 - P_jj
-            j = np.argmin(zz, axis=1)  # the column with the largest P_jj >= 1/n
-            zj = np.take_along_axis(Z, j[:, None, None], axis=2)[:, :, 0]
-            v = -np.einsum("nij,ni->nj", Z, zj)
-            v[np.arange(N), j] += 1.0  # P e_j
-            v -= np.einsum("nij,ni->nj", Z, np.einsum("nij,nj->ni", Z, v))  # project again
-            self.null_vector = v / np.sqrt(np.einsum("ni,ni->n", v, v))[:, None]
+            Zt = _forward_solve_bl(Lt, Jt)  # (m, n, N): L^-1 J, rows orthonormal ~ eps cond^2
+            zz = np.einsum("ijn,ijn->jn", Zt, Zt)  # 1 - P_jj
+            j = np.argmin(zz, axis=0)  # the column with the largest P_jj >= 1/n
+            cols = np.arange(N)
+            zj = Zt[:, j, cols]  # (m, N)
+            v = -np.einsum("ijn,in->jn", Zt, zj)
+            v[j, cols] += 1.0  # P e_j
+            v -= np.einsum("ijn,in->jn", Zt, np.einsum("ijn,jn->in", Zt, v))  # project again
+            v /= np.sqrt(np.einsum("jn,jn->n", v, v))
+            self.null_vector = np.ascontiguousarray(v.T)
         elif self.r > 1:
-            Z = _forward_solve(L, J)
+            Z = np.moveaxis(_forward_solve_bl(Lt, Jt), -1, 0)
             P = np.eye(n) - np.swapaxes(Z, 1, 2) @ Z
             P2 = P @ P
             P = 3.0 * P2 - 2.0 * (P2 @ P)  # squares the error in the row space of J
@@ -456,6 +496,7 @@ class BatchIndices:
             self._grey(raw, f),
             None,
             lambda Jh, Hh, s: ix.reduced_manipulability(Jh, s, rtol=self.rtol),
+            "reduced",
         )
         return out
 
@@ -486,16 +527,20 @@ class BatchIndices:
         self, kind: str, take: NDArray[np.bool_], S: NDArray[np.intp]
     ) -> FloatArray:
         """What :func:`ftpin.indices.dynamic_locked` (``kind="locked"``),
-        ``dynamic_locked_published`` (``"published"``) or ``dynamic_free`` (``"free"``)
+        ``dynamic_locked_published`` (``"published"``), ``dynamic_free`` (``"free"``) or
+        ``reduced_manipulability`` (``"reduced"``)
         compute -- solve, SVD, the rank rule -- for the entries ``take`` ``(N, C)``, in one
         stacked SVD; returns the values in the order of ``out[take]``."""
-        if self.H is None:  # pragma: no cover - dynamic kinds only
-            raise AssertionError("internal: no inertia")
         n, m = self.n, self.m
         rows_any = take.any(axis=1)
         J = self.J[rows_any]
-        H = self.H[rows_any]
-        H = 0.5 * (H + np.swapaxes(H, -1, -2))
+        if kind == "reduced":
+            H = np.zeros((J.shape[0], n, n))
+        elif self.H is None:  # pragma: no cover - dynamic kinds only
+            raise AssertionError("internal: no inertia")
+        else:
+            H = self.H[rows_any]
+            H = 0.5 * (H + np.swapaxes(H, -1, -2))
         sub = take[rows_any]  # (k, C)
         Hinv = np.linalg.inv(H) if kind == "published" else None
         Mfree = None
@@ -509,7 +554,9 @@ class BatchIndices:
                 continue
             gone = {int(j) for j in s}
             keep = [j for j in range(n) if j not in gone]
-            if kind == "free" and Mfree is not None:
+            if kind == "reduced":
+                M = J[sel][:, :, keep]
+            elif kind == "free" and Mfree is not None:
                 M = Mfree[sel][:, :, keep]
             elif kind == "published" and Hinv is not None:
                 M = J[sel][:, :, keep] @ Hinv[sel][:, keep, :][:, :, keep]
@@ -525,6 +572,8 @@ class BatchIndices:
             mats[where[1] == c] = M
         if mats.shape[-1] < m:
             return np.zeros(mats.shape[0])
+        if not np.all(np.isfinite(mats)):  # pragma: no cover - singular rows are excluded
+            mats = np.nan_to_num(mats)
         sv = np.linalg.svd(mats, compute_uv=False)
         w = np.prod(sv, axis=-1)
         return np.where(sv[..., -1] <= self.rtol * sv[..., 0], 0.0, w)
@@ -537,21 +586,28 @@ class BatchIndices:
         N, n = self.N, self.n
         if H.shape != (N, n, n):
             raise ConfigurationError(f"H must have shape ({N}, {n}, {n}); got {H.shape}")
-        try:
-            Lh = np.linalg.cholesky(H)
-        except np.linalg.LinAlgError:
-            bad = next(k for k in range(N) if not _is_pd(H[k]))
+        Ht = np.ascontiguousarray(np.moveaxis(H, 0, -1))  # (n, n, N)
+        Lht = _cholesky_bl(Ht)
+        dgt = np.diagonal(Lht, axis1=0, axis2=1)  # (N, n)
+        pd = np.all(np.isfinite(dgt), axis=1) & np.all(np.isfinite(H), axis=(1, 2))
+        if not np.all(pd):
+            bad = int(np.nonzero(~pd)[0][0])
             raise DynamicsUnavailableError(
                 f"inertia matrix of configuration row {bad} is not positive definite: some "
                 "link has zero or negative mass or a non-physical inertia tensor"
-            ) from None
-        dg = np.diagonal(Lh, axis1=1, axis2=2)
+            )
+        dg = dgt
         self.det_inertia = np.prod(dg, axis=1) ** 2
-        Linv = _forward_solve(Lh, np.broadcast_to(np.eye(n), (N, n, n)))
-        self._Linv = Linv
+        Linv_t = _forward_solve_bl(Lht, np.eye(n)[:, :, None])  # (n, n, N)
+        self._Linv_t = Linv_t
         self._Hinv: FloatArray | None = None
-        self.inertia_inverse_diagonal = np.einsum("nki,nki->ni", Linv, Linv)
-        self.hard_dyn = self.hard | ((dg.max(axis=1) / dg.min(axis=1)) ** 2 > _H_HARD_CONDITION)
+        self.inertia_inverse_diagonal = np.einsum("kin,kin->ni", Linv_t, Linv_t)
+        # The kinematic quantities of every row are exact enough for the dynamic formulas
+        # (SVD/QR on the hard rows); the reference is needed where its rank rule could
+        # snap a reduced J_A H_AA^-1 of cond ~ cond(J) cond(H) to 0 (SPEC §2 tolerance).
+        self.hard_dyn = (self.condition_number > _DYN_HARD_CONDITION) | (
+            (dg.max(axis=1) / dg.min(axis=1)) ** 2 > _H_HARD_CONDITION
+        )
         r = self.r
         ok = ~self.singular
         # K = H N spans null(J H^-1); d = w(J) w(N^T H) / det H (4.9).
@@ -588,7 +644,9 @@ class BatchIndices:
     def inertia_inverse(self) -> FloatArray:
         """H^-1 = L^-T L^-1 from the Cholesky factor of H, ``(N, n, n)``."""
         if self._Hinv is None:
-            self._Hinv = np.swapaxes(self._Linv, 1, 2) @ self._Linv
+            self._Hinv = np.ascontiguousarray(
+                np.moveaxis(np.einsum("kin,kjn->ijn", self._Linv_t, self._Linv_t), -1, 0)
+            )
         return self._Hinv
 
     def _require_h(self) -> FloatArray:
