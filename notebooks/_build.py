@@ -1631,6 +1631,13 @@ NB04: list[Cell] = [
               f"[{rho10.min():.8f}, {rho10.max():.8f}];  sqrt(10/45) = {math.sqrt(10 / 45):.8f}")
         print("single failures:", np.unique(np.round(ix.relative_manipulabilities(J10, 1), 8)), " 1/sqrt2 =", 1 / math.sqrt(2))
         print(d10.table)
+
+        # the SRDF written next to the URDF records the design's task and nominal posture: the arm
+        # knows both (the CLI's `ftpin analyze equal_ft_5x10.urdf` uses them by default)
+        print("arm10.default_task =", arm10.default_task, "| q_ref from", arm10.reference_source)
+        rep10 = ftpin.analyze(arm10, task=arm10.default_task, failures=2)
+        print(f"analyze(arm10): task {rep10.task}, worst two-failure rho {rep10.worst_case[2].relative_manipulability:.6f}"
+              f" (bound {rep10.worst_case[2].bound:.6f})")
         """
     ),
     code(
@@ -1708,6 +1715,8 @@ NB04: list[Cell] = [
         assert rho10.shape == (45,) and np.allclose(rho10, math.sqrt(10 / 45), atol=1e-6)
         assert math.isclose(math.sqrt(10 / 45), 0.4714, abs_tol=5e-5)
         assert d10.task.rows == ("vx", "vy", "vz", "wx", "wy")
+        assert rep10.task_rows == d10.task.rows
+        assert math.isclose(rep10.worst_case[2].relative_manipulability, math.sqrt(10 / 45), abs_tol=1e-6)
         # --- the views are self-contained pages naming the locked joints
         for scene, locked in ((scene3, ("joint2", "joint5")), (scene10, ("joint3", "joint8"))):
             assert scene.locked == locked and "<script src=" not in scene.to_html()
