@@ -11,8 +11,7 @@ from numpy.typing import ArrayLike
 from ftpin import indices as ix
 from ftpin.analysis.report import FailureResult, Report, WorstCaseResult
 from ftpin.arm import Arm
-from ftpin.errors import FtpinWarning
-from ftpin.errors import FailureSetError
+from ftpin.errors import FailureSetError, FtpinWarning
 from ftpin.tasks import Task
 
 __all__ = ["analyze", "default_failures"]
