@@ -63,10 +63,10 @@ def emit_and_report(
     if args.name:
         kwargs["name"] = args.name
     urdf_xml = from_dh(table, **kwargs)
-    srdf_xml = srdf_from_dh(table, name=args.name)
+    srdf_xml = srdf_from_dh(table, name=args.name, task=task)
     paths: tuple[Path, Path | None] | None = None
     if args.output is not None:
-        paths = write(table, args.output, force=args.force, **kwargs)
+        paths = write(table, args.output, force=args.force, task=task, **kwargs)
     if args.json:
         out: dict[str, Any] = {
             "convention": table.convention,
