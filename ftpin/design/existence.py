@@ -403,7 +403,7 @@ def equal_ft_existence(
         )
         return result(
             "none",
-            f"None: no m >= 2 design is equally fault tolerant to {f} >= 3 "
+            f"no design: no m >= 2 design is equally fault tolerant to {f} >= 3 "
             "failures (only m = 1 is).",
             q=q,
             eig=eig,
@@ -424,7 +424,7 @@ def equal_ft_existence(
             + (f"r = {r} does not divide it." if mm1 % r else "q is not an integer.")
         )
         return result(
-            "none", f"None: the seed's integer test (5.5)-(5.7) fails (q = {q:.4g}).", q=q, eig=eig
+            "none", f"no design: the seed's integer test (5.5)-(5.7) fails (q = {q:.4g}).", q=q, eig=eig
         )
     qi = round(q)
     steps.append(f"Seed's integer test (5.5)-(5.7) passes: q = {qi}.")
@@ -435,7 +435,7 @@ def equal_ft_existence(
         )
         return result(
             "none",
-            f"None: q = {qi} has the wrong parity for n = {n} (S^2 = q S + "
+            f"no design: q = {qi} has the wrong parity for n = {n} (S^2 = q S + "
             "(n-1) I cannot hold for a +-1 matrix).",
             q=q,
             eig=eig,
@@ -452,7 +452,7 @@ def equal_ft_existence(
             )
             return result(
                 "none",
-                f"None: a symmetric conference matrix of order {n} = 0 (mod 4) does not exist.",
+                f"no design: a symmetric conference matrix of order {n} = 0 (mod 4) does not exist.",
                 q=q,
                 eig=eig,
             )
@@ -462,7 +462,7 @@ def equal_ft_existence(
                 "of order n (Belevitch 1950; van Lint & Seidel 1966)."
             )
             return result(
-                "none", f"None: no symmetric conference matrix of order {n}.", q=q, eig=eig
+                "none", f"no design: no symmetric conference matrix of order {n}.", q=q, eig=eig
             )
         steps.append(f"n = {n} = 2 (mod 4) and n - 1 = {n - 1} is a sum of two squares.")
     else:
@@ -474,7 +474,7 @@ def equal_ft_existence(
             )
             return result(
                 "none",
-                "None: the Seidel eigenvalues would have to be odd integers "
+                "no design: the Seidel eigenvalues would have to be odd integers "
                 f"and are {lam_m:.4g}, {lam_r:.4g}.",
                 q=q,
                 eig=eig,
@@ -491,7 +491,7 @@ def equal_ft_existence(
             f"{g} < n = {n}."
         )
         return result(
-            "none", f"None: {_GERZON} (n <= {g} for lines in R^{dim}) is violated.", q=q, eig=eig
+            "none", f"no design: {_GERZON} (n <= {g} for lines in R^{dim}) is violated.", q=q, eig=eig
         )
     steps.append(f"{_GERZON}: n = {n} <= m(m+1)/2 = {g_m} and <= r(r+1)/2 = {g_r}.")
     construction = _con.has_seidel_construction(m, n)
