@@ -424,7 +424,10 @@ def equal_ft_existence(
             + (f"r = {r} does not divide it." if mm1 % r else "q is not an integer.")
         )
         return result(
-            "none", f"no design: the seed's integer test (5.5)-(5.7) fails (q = {q:.4g}).", q=q, eig=eig
+            "none",
+            f"no design: the seed's integer test (5.5)-(5.7) fails (q = {q:.4g}).",
+            q=q,
+            eig=eig,
         )
     qi = round(q)
     steps.append(f"Seed's integer test (5.5)-(5.7) passes: q = {qi}.")
@@ -452,7 +455,7 @@ def equal_ft_existence(
             )
             return result(
                 "none",
-                f"no design: a symmetric conference matrix of order {n} = 0 (mod 4) does not exist.",
+                f"no design: no symmetric conference matrix of order {n} = 0 (mod 4) exists.",
                 q=q,
                 eig=eig,
             )
@@ -491,7 +494,10 @@ def equal_ft_existence(
             f"{g} < n = {n}."
         )
         return result(
-            "none", f"no design: {_GERZON} (n <= {g} for lines in R^{dim}) is violated.", q=q, eig=eig
+            "none",
+            f"no design: {_GERZON} (n <= {g} for lines in R^{dim}) is violated.",
+            q=q,
+            eig=eig,
         )
     steps.append(f"{_GERZON}: n = {n} <= m(m+1)/2 = {g_m} and <= r(r+1)/2 = {g_r}.")
     construction = _con.has_seidel_construction(m, n)
