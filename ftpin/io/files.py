@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import os
+import stat
 import tempfile
 from pathlib import Path
 
@@ -43,6 +44,9 @@ def write_bytes_atomic(path: str | os.PathLike[str], data: bytes, *, force: bool
     p = check_writable(path, force=force)
     fd, tmp = tempfile.mkstemp(prefix=f".{p.name}.", suffix=".tmp", dir=p.parent or ".")
     try:
+        # mkstemp creates 0600; give the file the mode a plain open() would (or keep the mode
+        # of the file it replaces)
+        os.chmod(tmp, _mode_for(p))
         with os.fdopen(fd, "wb") as fh:
             fh.write(data)
             fh.flush()
@@ -55,6 +59,15 @@ def write_bytes_atomic(path: str | os.PathLike[str], data: bytes, *, force: bool
             os.unlink(tmp)
         raise
     return p
+
+
+def _mode_for(p: Path) -> int:
+    try:
+        return stat.S_IMODE(p.stat().st_mode)
+    except OSError:
+        umask = os.umask(0)
+        os.umask(umask)
+        return 0o666 & ~umask
 
 
 def write_text_atomic(path: str | os.PathLike[str], text: str, *, force: bool = False) -> Path:
