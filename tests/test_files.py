@@ -14,7 +14,7 @@ from ftpin.io.files import write_bytes_atomic, write_text_atomic
 def test_refuses_existing_file_and_keeps_it(tmp_path):
     p = tmp_path / "out.txt"
     p.write_text("mine")
-    with pytest.raises(OutputExistsError, match="out.txt"):
+    with pytest.raises(OutputExistsError, match=r"out\.txt"):
         write_text_atomic(p, "theirs")
     assert p.read_text() == "mine"
     write_text_atomic(p, "theirs", force=True)
