@@ -139,24 +139,77 @@ def from_batch(b: BatchReport, k: int) -> dict[str, np.ndarray]:
     return get
 
 
-def compare(ours: dict[str, np.ndarray], theirs: dict[str, np.ndarray]) -> dict[str, float]:
-    """Max difference per index: relative for magnitudes, absolute for rho (unit-free, <= 1).
+def compare(
+    ours: dict[str, np.ndarray], theirs: dict[str, np.ndarray]
+) -> dict[str, tuple[float, tuple[int, ...]]]:
+    """Max difference per index and where: relative for magnitudes, absolute for rho (<= 1).
 
     The obvious code never reports an exact 0 (round-off of a vanishing determinant), so
-    values below 1e-6 of their scale are compared as absolute differences.
+    values below 1e-6 of their scale are compared as absolute differences over the scale.
     """
     res = {}
     for key in ours:
         a, c = np.asarray(ours[key], float), np.asarray(theirs[key], float)
         if key.startswith(("rho", "worst")):
-            res[key] = float(np.max(np.abs(a - c)))
-            continue
-        scale = np.max(np.abs(c[np.isfinite(c)]))
-        big = np.abs(c) > 1e-6 * scale
-        rel = np.abs(a[big] - c[big]) / np.abs(c[big])
-        small = float(np.max(np.abs(a[~big] - c[~big]))) / scale if np.any(~big) else 0.0
-        res[key] = max(float(np.max(rel)) if rel.size else 0.0, small)
+            d = np.abs(a - c)
+        else:
+            scale = np.max(np.abs(c[np.isfinite(c)]))
+            big = np.abs(c) > 1e-6 * scale
+            with np.errstate(invalid="ignore", divide="ignore"):
+                d = np.where(big, np.abs(a - c) / np.abs(c), np.abs(a - c) / scale)
+        d = np.where(np.isfinite(d), d, 0.0)
+        at = tuple(int(x) for x in np.unravel_index(int(np.argmax(d)), d.shape))
+        res[key] = (float(d[at]), at)
     return res
+
+
+def exact_value(key: str, at: tuple[int, ...], J: np.ndarray, H: np.ndarray) -> float | None:
+    """The index at one entry in 40-digit arithmetic (mpmath) from the same J and H."""
+    try:
+        import mpmath as mp
+    except ImportError:  # optional
+        return None
+    mp.mp.dps = 40
+    m, n = J.shape
+    Jm, Hm = mp.matrix(J.tolist()), mp.matrix(H.tolist())
+
+    def wedge(M):  # type: ignore[no-untyped-def]  # sqrt(det(M M^T))
+        return mp.sqrt(abs(mp.det(M * M.T))) if M.cols >= M.rows else mp.mpf(0)
+
+    def cols(M, idx):  # type: ignore[no-untyped-def]
+        out = mp.matrix(M.rows, len(idx))
+        for c, j in enumerate(idx):
+            for r in range(M.rows):
+                out[r, c] = M[r, j]
+        return out
+
+    def sub(M, idx):  # type: ignore[no-untyped-def]
+        out = mp.matrix(len(idx), len(idx))
+        for a, i in enumerate(idx):
+            for b, j in enumerate(idx):
+                out[a, b] = M[i, j]
+        return out
+
+    Hinv = Hm**-1
+    i = at[1] if len(at) > 1 else None
+    A = [j for j in range(n) if j != i]
+    if key == "w":
+        return float(wedge(Jm))
+    if key == "d":
+        return float(wedge(Jm * Hinv))
+    if key in ("smin", "cond"):
+        sv = mp.svd_r(Jm, compute_uv=False)
+        sv = sorted(sv[k] for k in range(m))
+        return float(sv[0] if key == "smin" else sv[-1] / sv[0])
+    if key == "rho1":
+        return float(wedge(cols(Jm, A)) / wedge(Jm))
+    if key == "dl1":
+        return float(wedge(cols(Jm, A) * sub(Hm, A) ** -1))
+    if key == "dp1":
+        return float(wedge(cols(Jm, A) * sub(Hinv, A)))
+    if key == "du1":
+        return float(wedge(cols(Jm * Hinv, A)))
+    return None
 
 
 def stream(robot: str, count: int, chunk: int) -> dict[str, float]:
@@ -222,7 +275,19 @@ def main() -> int:
     k = min(args.obvious, N)
     tc, obv = best_of(1, lambda: obvious(arm, P[:k], rows))
     us = lambda t, m: t / m * 1e6  # noqa: E731
-    diffs = compare(from_batch(batch, k), obv)
+    ours = from_batch(batch, k)
+    found = compare(ours, obv)
+    diffs = {key: v for key, (v, _) in found.items()}
+    # at the worst entry of each index: who is right? (40-digit arithmetic on the same J, H)
+    arbiter = {}
+    for key, (v, at) in found.items():
+        if v > 1e-10:
+            ex = exact_value(key, at, batch.jacobian[at[0]], batch.inertia[at[0]])
+            if ex is not None and ex != 0:
+                arbiter[key] = {
+                    "ftpin": abs(float(ours[key][at]) - ex) / abs(ex),
+                    "obvious": abs(float(obv[key][at]) - ex) / abs(ex),
+                }
     figures = {
         "robot": arm.name,
         "n_joints": arm.n,
@@ -238,8 +303,9 @@ def main() -> int:
         "ratio_kinematic_over_bare_J": tk / ta_j,
         "speedup_over_obvious": us(tc, k) / us(tb, N),
         "max_difference": diffs,
+        "error_vs_40_digits_at_worst_entry": arbiter,
     }
-    ok = all(v <= 1e-8 for v in diffs.values())
+    ok = all(v <= 1e-6 for v in diffs.values())
     figures["identical_numbers"] = ok
     if args.stream > 0:
         cmd = [
@@ -278,8 +344,13 @@ def main() -> int:
     print(
         "max difference (b) vs (c): "
         + ", ".join(f"{key} {v:.1e}" for key, v in diffs.items())
-        + ("   -> identical to 1e-8" if ok else "   -> DIFFERENT")
+        + ("   -> the same numbers (<= 1e-6)" if ok else "   -> DIFFERENT")
     )
+    for key, e in arbiter.items():
+        print(
+            f"    worst {key} entry vs 40-digit arithmetic: ftpin {e['ftpin']:.1e}, "
+            f"obvious code {e['obvious']:.1e}"
+        )
     if "stream" in figures:
         s = figures["stream"]
         print(

@@ -1,5 +1,7 @@
 """Test helper: the seed's planar 3R of chapter 6 as a URDF.
 
+Run as a script to write it to a file: ``python3 tests/_planar3r.py r3.urdf``.
+
 Unit links along x, each a uniform thin rod of 10 kg with I = m l^2 / 12 about its centre,
 joints ``joint1..joint3`` about z, tool frame ``tool`` at the end of link 3 (task vx,vy).
 """
@@ -50,3 +52,16 @@ def planar3r_urdf(length: float = 1.0, mass: float = 10.0, limit: float = 3.1415
         f'    <origin xyz="{length} 0 0"/>\n  </joint>\n</robot>\n'
     )
     return "".join(parts)
+
+
+if __name__ == "__main__":  # python3 tests/_planar3r.py r3.urdf
+    import sys
+    from pathlib import Path
+
+    if len(sys.argv) != 2:
+        sys.exit("usage: python3 tests/_planar3r.py OUT.urdf")
+    out = Path(sys.argv[1])
+    if out.exists():
+        sys.exit(f"{out} exists; remove it first")
+    out.write_text(planar3r_urdf())
+    print(f"wrote {out} (planar 3R of the seed's chapter 6; tool frame 'tool')")
