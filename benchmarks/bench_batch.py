@@ -287,6 +287,8 @@ def main() -> int:
                 arbiter[key] = {
                     "ftpin": abs(float(ours[key][at]) - ex) / abs(ex),
                     "obvious": abs(float(obv[key][at]) - ex) / abs(ex),
+                    "ftpin_value": float(ours[key][at]),
+                    "exact": ex,
                 }
     figures = {
         "robot": arm.name,
@@ -347,9 +349,15 @@ def main() -> int:
         + ("   -> the same numbers (<= 1e-6)" if ok else "   -> DIFFERENT")
     )
     for key, e in arbiter.items():
+        note = ""
+        if e["ftpin_value"] == 0.0:
+            note = (
+                f" (ftpin reports 0 where the value is {e['exact']:.3g}: the rank rule of "
+                "ftpin.indices, sigma_min <= rtol sigma_max of the reduced matrix)"
+            )
         print(
             f"    worst {key} entry vs 40-digit arithmetic: ftpin {e['ftpin']:.1e}, "
-            f"obvious code {e['obvious']:.1e}"
+            f"obvious code {e['obvious']:.1e}{note}"
         )
     if "stream" in figures:
         s = figures["stream"]

@@ -293,3 +293,12 @@ def test_bad_input(panda):
     with pytest.raises(KeyError):
         b.failure(locked=["panda_joint1", "panda_joint2"])
     assert issubclass(ConfigurationError, FtpinError)
+
+
+@pytest.mark.parametrize("task", ["spatial", "vx,vy,wz", "wz"])
+def test_redundancy_negative_zero_and_two(r3, task):
+    """n < m (always singular), r = 0 (no failure tolerated) and r = 2 (general projector)."""
+    Q = r3.sample(6, seed=1)
+    batch, singles = _reports(r3, Q, task, 2)
+    for k, rep in enumerate(singles):
+        assert_same(batch[k].to_dict(), rep.to_dict(), f"{task} row {k}")

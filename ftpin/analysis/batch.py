@@ -123,14 +123,14 @@ def progress_bar(
 
 
 # --------------------------------------------------------------------------- filling
-_FAST_FILL_OK: dict[int, bool] = {}
+_FAST_FILL_OK: dict[int, tuple[pin.Model, bool]] = {}
 
 
 def _fast_fill_ok(arm: Arm) -> bool:
     """Whether crba(WORLD) + getFrameJacobian reproduces computeFrameJacobian for this arm,
     with a symmetric inertia matrix (checked at two random configurations, once per model)."""
     key = id(arm.model)
-    if key not in _FAST_FILL_OK:
+    if key not in _FAST_FILL_OK or _FAST_FILL_OK[key][0] is not arm.model:
         data = arm.model.createData()
         ref = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
         ok = True
@@ -146,8 +146,8 @@ def _fast_fill_ok(arm: Arm) -> bool:
                 and np.allclose(np.triu(H1), np.triu(H2), rtol=0, atol=scale)
                 and np.array_equal(H2, H2.T)
             )
-        _FAST_FILL_OK[key] = ok
-    return _FAST_FILL_OK[key]
+        _FAST_FILL_OK[key] = (arm.model, ok)  # the model is kept: its id is not reused
+    return _FAST_FILL_OK[key][1]
 
 
 def fill_matrices(
@@ -1085,8 +1085,11 @@ def _chunk_blocks(
         out[f"red{k}"] = zero if trivial else bi.reduced(sets)
         if dynamics:
             if trivial:
-                for key in ("dl", "dp", "rdl", "du", "rdu"):
+                for key in ("dl", "dp", "du"):
                     out[f"{key}{k}"] = zero
+                # 0 / d: 0, or undefined (nan) where d = 0
+                rel0 = np.where(bi.dynamic_manipulability > 0, 0.0, np.nan)[:, None]
+                out[f"rdl{k}"] = out[f"rdu{k}"] = np.broadcast_to(rel0, zero.shape)
             else:
                 dl = bi.dynamic_locked(sets)
                 out[f"dl{k}"] = dl
