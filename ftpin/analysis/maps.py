@@ -320,9 +320,12 @@ class ConfigurationMap:
         else:
             fig, ax = plt.subplots(figsize=(6.4, 5.2))
             Vm = np.ma.masked_invalid(V)
-            if finite.size and float(np.nanmax(V)) > float(np.nanmin(V)):
-                cs = ax.contourf(X, Y, Vm, levels=20, cmap="viridis")
-                ax.contour(X, Y, Vm, levels=cs.levels, colors="k", linewidths=0.3)
+            lo, hi = (float(np.nanmin(V)), float(np.nanmax(V))) if finite.size else (0.0, 0.0)
+            if hi > lo:
+                pad = 1e-9 * (hi - lo)  # the extreme values belong to the outer levels
+                levels = np.linspace(lo - pad, hi + pad, 21)
+                cs = ax.contourf(X, Y, Vm, levels=levels, cmap="viridis")
+                ax.contour(X, Y, Vm, levels=levels[1:-1:2], colors="k", linewidths=0.3, alpha=0.6)
                 fig.colorbar(cs, ax=ax, label=self.label)
             else:
                 ax.pcolormesh(X, Y, Vm, cmap="viridis", shading="auto")
