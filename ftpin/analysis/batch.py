@@ -342,7 +342,9 @@ class BatchIndices:
             self._P: FloatArray | None = np.full((N, n, n), np.nan)
             self._P_hard = np.zeros((0, n, n))
             return
-        G = J @ np.swapaxes(J, 1, 2)
+        Jt = np.ascontiguousarray(np.moveaxis(J, 0, -1))  # (m, n, N): batch axis last
+        Gt = np.einsum("ikn,jkn->ijn", Jt, Jt)  # J J^T, (m, m, N)
+        G = np.moveaxis(Gt, -1, 0)
         lam = np.linalg.eigvalsh(G)
         lmin, lmax = lam[:, 0], lam[:, -1]
         kappa = min(HARD_CONDITION, 0.5 / self.rtol)
@@ -350,11 +352,10 @@ class BatchIndices:
             hard = ~(lmin * kappa**2 > lmax) | ~(lmax > 0)
         any_hard = bool(np.any(hard))
         if any_hard:
-            G[hard] = np.eye(m)  # placeholder rows, overwritten below
+            Gt[:, :, hard] = np.eye(m)[:, :, None]  # placeholder rows, overwritten below
             lmin = np.where(hard, 1.0, lmin)
             lmax = np.where(hard, 1.0, lmax)
-        Jt = np.ascontiguousarray(np.moveaxis(J, 0, -1))  # (m, n, N): batch axis last
-        Lt = _cholesky_bl(np.ascontiguousarray(np.moveaxis(G, 0, -1)))
+        Lt = _cholesky_bl(Gt)
         smin = np.sqrt(lmin)
         self.min_singular_value = smin
         self.condition_number = np.sqrt(lmax) / smin
@@ -371,7 +372,7 @@ class BatchIndices:
             v[j, cols] += 1.0  # P e_j
             v -= np.einsum("ijn,in->jn", Zt, np.einsum("ijn,jn->in", Zt, v))  # project again
             v /= np.sqrt(np.einsum("jn,jn->n", v, v))
-            self.null_vector = np.ascontiguousarray(v.T)
+            self.null_vector = v.T
         elif self.r > 1:
             Z = np.moveaxis(_forward_solve_bl(Lt, Jt), -1, 0)
             P = np.eye(n) - np.swapaxes(Z, 1, 2) @ Z
@@ -1098,9 +1099,13 @@ def _chunk_blocks(
                 du = bi.dynamic_free(sets)
                 out[f"du{k}"] = du
                 out[f"rdu{k}"] = bi.relative_dynamic(du)
-        arg = np.argmin(np.where(np.isnan(rho), np.inf, rho), axis=1)
-        out[f"worst{k}"] = np.take_along_axis(rho, arg[:, None], axis=1)[:, 0]
-        out[f"wj{k}"] = np.where(bi.singular[:, None], -1, sets[arg])
+        if trivial:  # every set is 0 (nan where singular): the first one attains it
+            out[f"worst{k}"] = rho[:, 0].copy()
+            out[f"wj{k}"] = np.where(bi.singular[:, None], -1, sets[0][None, :])
+        else:
+            arg = np.argmin(np.where(np.isnan(rho), np.inf, rho), axis=1)
+            out[f"worst{k}"] = np.take_along_axis(rho, arg[:, None], axis=1)[:, 0]
+            out[f"wj{k}"] = np.where(bi.singular[:, None], -1, sets[arg])
     if L or F:
         Ls, Fs = sorted(L), sorted(F)
         if not F:
