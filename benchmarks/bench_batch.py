@@ -238,7 +238,12 @@ def main() -> int:
     ap.add_argument("--robot", default="panda")
     ap.add_argument("--n", type=int, default=20000, help="configurations for (a), (b)")
     ap.add_argument("--obvious", type=int, default=500, help="configurations for (c)")
-    ap.add_argument("--stream", type=int, default=1_000_000, help="configurations streamed")
+    ap.add_argument(
+        "--stream",
+        type=int,
+        default=None,
+        help="configurations streamed (default 10^6, --quick 50000; 0: skip)",
+    )
     ap.add_argument("--chunk", type=int, default=DEFAULT_CHUNK)
     ap.add_argument("--repeat", type=int, default=7)
     ap.add_argument("--quick", action="store_true", help="small sizes, a few seconds")
@@ -249,7 +254,9 @@ def main() -> int:
         print(json.dumps(stream(args.robot, args.stream_only, args.chunk)))
         return 0
     if args.quick:
-        args.n, args.obvious, args.stream, args.repeat = 4000, 60, 50_000, 5
+        args.n, args.obvious, args.repeat = 4000, 60, 5
+    if args.stream is None:
+        args.stream = 50_000 if args.quick else 1_000_000
 
     arm = Arm.load(args.robot)
     Q = arm.sample(args.n, seed=0)
