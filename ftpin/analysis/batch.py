@@ -790,14 +790,6 @@ def _det_small(A: FloatArray) -> FloatArray:
     return np.linalg.det(A)
 
 
-def _is_pd(A: FloatArray) -> bool:
-    try:
-        np.linalg.cholesky(A)
-    except np.linalg.LinAlgError:
-        return False
-    return bool(np.all(np.isfinite(A)))
-
-
 # --------------------------------------------------------------------------- report types
 @dataclass(frozen=True)
 class BatchFailureResult:
