@@ -302,3 +302,19 @@ def test_redundancy_negative_zero_and_two(r3, task):
     batch, singles = _reports(r3, Q, task, 2)
     for k, rep in enumerate(singles):
         assert_same(batch[k].to_dict(), rep.to_dict(), f"{task} row {k}")
+
+
+def test_streaming_chunks_and_progress_bar(rand_arm):
+    from ftpin.analysis.batch import iter_analyze, progress_bar
+
+    Q = rand_arm.sample(20, seed=2)
+    parts = list(iter_analyze(rand_arm, Q, failures=1, chunk=6, progress=False))
+    assert [len(p) for p in parts] == [6, 6, 6, 2]
+    whole = analyze_batch(rand_arm, Q, failures=1)
+    np.testing.assert_allclose(
+        np.concatenate([p.manipulability for p in parts]), whole.manipulability, rtol=1e-13
+    )
+    with progress_bar(5, desc="x") as bar:  # stderr is not a terminal under pytest
+        assert bar.disable
+    with progress_bar(5, desc="x", progress=False) as bar:
+        assert bar.disable

@@ -264,3 +264,28 @@ def test_analyze_samples_bad(urdf, tmp_path, capsys):
         code, _, err = run(capsys, "analyze", urdf, "--tip", "tool", "--task", "vx,vy", *argv)
         assert code == 2, (argv, err)
         assert message in err and "Traceback" not in err
+
+
+def test_interrupted_sample_leaves_no_histogram(urdf, tmp_path, capsys, monkeypatch):
+    import ftpin.analysis.stats as stats
+
+    def boom(*a, **k):
+        raise KeyboardInterrupt
+
+    monkeypatch.setattr(stats, "iter_analyze", boom)
+    hist = tmp_path / "h.png"
+    code, _, _err = run(
+        capsys,
+        "analyze",
+        urdf,
+        "--tip",
+        "tool",
+        "--task",
+        "vx,vy",
+        "--samples",
+        "50",
+        "--histogram",
+        hist,
+    )
+    assert code == 130 and not hist.exists()
+    assert list(tmp_path.iterdir()) == [urdf]
