@@ -286,7 +286,12 @@ class ConfigurationMap:
         write_bytes_atomic(path, buf.getvalue(), force=force)
 
     def figure(self, *, surface: bool = False) -> Any:
-        """A matplotlib figure (contour plot, or a 3-D mesh with ``surface=True``)."""
+        """A matplotlib figure (contour plot, or a 3-D mesh with ``surface=True``).
+
+        Angular joints are shown in degrees. Undefined values (nan) are left blank; a
+        condition-number map is drawn with values above its 95th percentile clipped to it,
+        since cond -> inf near singularities (the raw grid keeps them).
+        """
         import matplotlib
 
         matplotlib.use("Agg")
