@@ -318,3 +318,13 @@ def test_streaming_chunks_and_progress_bar(rand_arm):
         assert bar.disable
     with progress_bar(5, desc="x", progress=False) as bar:
         assert bar.disable
+
+
+@pytest.mark.parametrize("task,failures", [("position", 3), ("orientation", 4)])
+def test_three_and_four_failures_general_paths(task, failures):
+    """r = 4: projector minors by det for f >= 3, Schur-downdated (H_AA)^-1 for locked sets
+    leaving a non-square J_A, K = H N projector for free sets."""
+    arm = Arm.from_urdf(random_urdf(5), tip="tool")
+    batch, singles = _reports(arm, arm.sample(4, seed=2), task, failures)
+    for k, rep in enumerate(singles):
+        assert_same(batch[k].to_dict(), rep.to_dict(), f"row {k}")
