@@ -14,7 +14,18 @@ import importlib
 from typing import Any
 
 from ftpin import indices
-from ftpin.analysis import FailureResult, Report, WorstCaseResult, analyze
+from ftpin.analysis import (
+    BatchReport,
+    ConfigurationMap,
+    FailureResult,
+    Report,
+    SampleStatistics,
+    WorstCaseResult,
+    analyze,
+    configuration_map,
+    iter_analyze,
+    sample_statistics,
+)
 from ftpin.arm import Arm
 from ftpin.design.dh import DHTable
 from ftpin.errors import (
@@ -31,15 +42,18 @@ from ftpin.errors import (
     UnknownRobotError,
     UrdfError,
 )
-from ftpin.robots import EXAMPLE_ROBOTS
+from ftpin.robots import BUILTIN_ROBOTS, EXAMPLE_ROBOTS
 from ftpin.tasks import Task
 
 __version__ = "0.1.0"
 
 __all__ = [
+    "BUILTIN_ROBOTS",
     "EXAMPLE_ROBOTS",
     "Arm",
+    "BatchReport",
     "ConfigurationError",
+    "ConfigurationMap",
     "DHTable",
     "DesignError",
     "DynamicsUnavailableError",
@@ -49,6 +63,7 @@ __all__ = [
     "FtpinWarning",
     "OutputExistsError",
     "Report",
+    "SampleStatistics",
     "Task",
     "TaskError",
     "UnknownFrameError",
@@ -58,8 +73,11 @@ __all__ = [
     "WorstCaseResult",
     "__version__",
     "analyze",
+    "configuration_map",
     "design",
     "indices",
+    "iter_analyze",
+    "sample_statistics",
     "urdf",
     "viz",
 ]

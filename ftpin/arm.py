@@ -236,14 +236,20 @@ class Arm:
     def from_example(
         cls, name: str, tip: str | None = None, *, reference: str | None = None
     ) -> Arm:
-        """Build one of the arms shipped by example-robot-data (see ``ftpin robots``).
+        """Build an arm known by name: one shipped by example-robot-data, or one ftpin builds
+        itself such as the seed's ``planar3r`` (see ``ftpin robots``).
 
         Raises:
             UnknownRobotError: Unknown name (lists the known ones).
         """
-        from ftpin.robots import example_robot
+        from ftpin.robots import BuiltinRobot, example_robot
 
         robot = example_robot(name)
+        if isinstance(robot, BuiltinRobot):
+            arm = cls.from_urdf(robot.build(), tip=tip or robot.tip, name=robot.name)
+            arm = arm.with_reference(np.radians(robot.q_ref_deg), "ftpin's reference posture")
+            arm.default_task = robot.task
+            return arm
         arm = cls.from_urdf(
             robot.urdf_path,
             tip=tip or robot.tip,
@@ -272,11 +278,11 @@ class Arm:
     @classmethod
     def load(cls, robot: str | os.PathLike[str], tip: str | None = None, **kwargs: object) -> Arm:
         """An example name, a URDF path or a URDF string, whichever ``robot`` is."""
-        from ftpin.robots import EXAMPLE_ROBOTS
+        from ftpin.robots import known_robots
 
         if (
             isinstance(robot, str)
-            and robot.strip().lower() in EXAMPLE_ROBOTS
+            and robot.strip().lower() in known_robots()
             and not Path(robot).exists()
         ):
             return cls.from_example(robot, tip, **kwargs)  # type: ignore[arg-type]
@@ -285,7 +291,7 @@ class Arm:
             if not looks_like_path:
                 from ftpin.errors import UnknownRobotError
 
-                raise UnknownRobotError(robot, EXAMPLE_ROBOTS)
+                raise UnknownRobotError(robot, known_robots())
         if str(robot).endswith(".xacro"):
             raise UrdfError(
                 "xacro files are not URDF; expand it first (`xacro file.urdf.xacro > file.urdf`)",

@@ -12,13 +12,23 @@ import importlib.metadata
 import os
 import site
 import sys
+from collections.abc import Callable
 from dataclasses import dataclass
 from functools import lru_cache
 from pathlib import Path
 
 from ftpin.errors import FtpinError, UnknownRobotError
 
-__all__ = ["EXAMPLE_ROBOTS", "ExampleRobot", "example_robot", "example_robots_dir"]
+__all__ = [
+    "BUILTIN_ROBOTS",
+    "EXAMPLE_ROBOTS",
+    "BuiltinRobot",
+    "ExampleRobot",
+    "example_robot",
+    "example_robots_dir",
+    "known_robots",
+    "planar_3r_urdf",
+]
 
 
 @dataclass(frozen=True)
@@ -151,6 +161,84 @@ EXAMPLE_ROBOTS: dict[str, ExampleRobot] = {
 """Arms known by name, in the order ``ftpin robots`` lists them."""
 
 
+def planar_3r_urdf(
+    lengths: tuple[float, float, float] = (1.0, 1.0, 1.0),
+    mass: float = 10.0,
+    *,
+    with_inertia: bool = True,
+    limit: float = 3.141592653589793,
+) -> str:
+    """URDF of the seed's chapter-6 planar 3R.
+
+    Links along x of the given lengths [m], joints ``joint1..3`` about z, each link a uniform
+    thin rod of ``mass`` [kg] with I = m l^2 / 12 about its centre (a 1e-9 kg m^2 moment
+    along the rod keeps the tensor positive definite and changes nothing about z), tool frame
+    ``tool`` at the end of link 3. Joint limits [-limit, limit] [rad]. The task is ``vx,vy``.
+    """
+    parts = ['<?xml version="1.0"?>', '<robot name="planar3r">', '<link name="base_link"/>']
+    parent, x = "base_link", 0.0
+    for k, length in enumerate(lengths, start=1):
+        parts.append(
+            f'<joint name="joint{k}" type="revolute"><parent link="{parent}"/>'
+            f'<child link="link{k}"/><origin xyz="{x} 0 0"/><axis xyz="0 0 1"/>'
+            f'<limit lower="{-limit}" upper="{limit}" effort="100" velocity="2"/></joint>'
+        )
+        inertial = ""
+        if with_inertia:
+            i = mass * length**2 / 12.0
+            inertial = (
+                f'<inertial><origin xyz="{length / 2} 0 0"/><mass value="{mass}"/>'
+                f'<inertia ixx="1e-09" iyy="{i}" izz="{i}" ixy="0" ixz="0" iyz="0"/></inertial>'
+            )
+        parts.append(f'<link name="link{k}">{inertial}</link>')
+        parent, x = f"link{k}", length
+    parts.append(
+        f'<joint name="tool_joint" type="fixed"><parent link="{parent}"/>'
+        f'<child link="tool"/><origin xyz="{x} 0 0"/></joint><link name="tool"/>'
+    )
+    parts.append("</robot>")
+    return "\n".join(parts)
+
+
+@dataclass(frozen=True)
+class BuiltinRobot:
+    """An arm ftpin builds itself (no files needed), e.g. the seed's planar 3R.
+
+    Attributes:
+        name: The name ftpin knows it by.
+        build: Returns the URDF text.
+        tip: Tool frame.
+        task: Task analysed by default.
+        q_ref_deg: Reference configuration [deg].
+        description: One line for ``ftpin robots``.
+    """
+
+    name: str
+    build: Callable[[], str]
+    tip: str
+    task: str
+    q_ref_deg: tuple[float, ...]
+    description: str
+
+
+BUILTIN_ROBOTS: dict[str, BuiltinRobot] = {
+    "planar3r": BuiltinRobot(
+        "planar3r",
+        planar_3r_urdf,
+        "tool",
+        "vx,vy",
+        (0.0, 30.0, -60.0),
+        "the seed's chapter-6 planar 3R: unit links, 10 kg thin rods, task vx,vy (built in)",
+    ),
+}
+"""Arms built by ftpin itself."""
+
+
+def known_robots() -> list[str]:
+    """Every robot name ``Arm.from_example`` and the CLI accept."""
+    return [*EXAMPLE_ROBOTS, *BUILTIN_ROBOTS]
+
+
 def _candidates() -> list[Path]:
     rel = Path("cmeel.prefix") / "share" / "example-robot-data" / "robots"
     out: list[Path] = []
@@ -184,13 +272,15 @@ def example_robots_dir() -> Path:
     )
 
 
-def example_robot(name: str) -> ExampleRobot:
-    """The shipped arm called ``name``.
+def example_robot(name: str) -> ExampleRobot | BuiltinRobot:
+    """The shipped arm called ``name`` (example-robot-data or built in).
 
     Raises:
-        UnknownRobotError: ``name`` is not in :data:`EXAMPLE_ROBOTS` (lists the known ones).
+        UnknownRobotError: ``name`` is not a known robot (lists the known ones).
     """
     key = name.strip().lower()
-    if key not in EXAMPLE_ROBOTS:
-        raise UnknownRobotError(name, EXAMPLE_ROBOTS)
-    return EXAMPLE_ROBOTS[key]
+    if key in EXAMPLE_ROBOTS:
+        return EXAMPLE_ROBOTS[key]
+    if key in BUILTIN_ROBOTS:
+        return BUILTIN_ROBOTS[key]
+    raise UnknownRobotError(name, known_robots())

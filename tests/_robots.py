@@ -1,47 +1,12 @@
-"""URDF builders for tests: the seed's planar 3R and random serial arms."""
+"""URDF builders for tests: random serial arms (the planar 3R is ftpin.robots.planar_3r_urdf)."""
 
 from __future__ import annotations
 
 import numpy as np
 
+from ftpin.robots import planar_3r_urdf
 
-def _rod_inertial(mass: float, length: float, axis: str = "x") -> str:
-    # uniform thin rod about its centre: I = m l^2 / 12 across it; a tiny moment along it keeps
-    # the tensor positive definite without changing rotations about the other axes
-    i_across = mass * length**2 / 12.0
-    i_along = 1e-9
-    ixx, iyy, izz = (i_along, i_across, i_across) if axis == "x" else (i_across, i_across, i_along)
-    return (
-        f'<inertial><origin xyz="{length / 2 if axis == "x" else 0} 0 '
-        f'{length / 2 if axis == "z" else 0}"/><mass value="{mass}"/>'
-        f'<inertia ixx="{ixx}" iyy="{iyy}" izz="{izz}" ixy="0" ixz="0" iyz="0"/></inertial>'
-    )
-
-
-def planar_3r_urdf(
-    mass: float = 10.0, lengths: tuple[float, ...] = (1.0, 1.0, 1.0), with_inertia: bool = True
-) -> str:
-    """The seed's chapter 6 planar 3R: unit links along x, joints about z, 10 kg thin rods."""
-    parts = ['<?xml version="1.0"?>', '<robot name="planar3r">', '<link name="base_link"/>']
-    parent = "base_link"
-    x = 0.0
-    for k, L in enumerate(lengths, start=1):
-        parts.append(
-            f'<joint name="joint{k}" type="revolute"><parent link="{parent}"/>'
-            f'<child link="link{k}"/><origin xyz="{x} 0 0"/><axis xyz="0 0 1"/>'
-            f'<limit lower="-3.14159" upper="3.14159" effort="100" velocity="2"/></joint>'
-        )
-        inertial = _rod_inertial(mass, L) if with_inertia else ""
-        parts.append(f'<link name="link{k}">{inertial}</link>')
-        parent = f"link{k}"
-        x = L
-    parts.append(
-        f'<joint name="tool_joint" type="fixed"><parent link="{parent}"/>'
-        f'<child link="tool"/><origin xyz="{lengths[-1]} 0 0"/></joint>'
-    )
-    parts.append('<link name="tool"/>')
-    parts.append("</robot>")
-    return "\n".join(parts)
+__all__ = ["planar_3r_urdf", "random_arm_urdf"]
 
 
 def random_arm_urdf(n: int, seed: int = 0, prismatic: tuple[int, ...] = ()) -> str:

@@ -22,7 +22,7 @@ from ftpin.arm import Arm, FtpinWarning
 from ftpin.errors import ConfigurationError, FailureSetError, FtpinError, UnknownJointError
 
 sys.path.insert(0, str(Path(__file__).parent))
-from _planar3r import planar3r_urdf
+from ftpin.robots import planar_3r_urdf
 
 
 # --------------------------------------------------------------------------- fixtures
@@ -79,7 +79,7 @@ def rand_arm() -> Arm:
 
 @pytest.fixture(scope="module")
 def r3() -> Arm:
-    return Arm.from_urdf(planar3r_urdf(), tip="tool")
+    return Arm.from_urdf(planar_3r_urdf(), tip="tool")
 
 
 def near_singular_rows(arm: Arm, task: str, count: int, seed: int = 0) -> np.ndarray:

@@ -15,13 +15,13 @@ import pytest
 from ftpin.cli.main import main
 
 sys.path.insert(0, str(Path(__file__).parent))
-from _planar3r import planar3r_urdf
+from ftpin.robots import planar_3r_urdf
 
 
 @pytest.fixture()
 def urdf(tmp_path: Path) -> Path:
     p = tmp_path / "r3.urdf"
-    p.write_text(planar3r_urdf())
+    p.write_text(planar_3r_urdf())
     return p
 
 

@@ -21,12 +21,12 @@ from ftpin.arm import Arm, FtpinWarning
 from ftpin.errors import DynamicsUnavailableError, FtpinError, OutputExistsError, UnknownJointError
 
 sys.path.insert(0, str(Path(__file__).parent))
-from _planar3r import planar3r_urdf
+from ftpin.robots import planar_3r_urdf
 
 
 @pytest.fixture(scope="module")
 def r3() -> Arm:
-    return Arm.from_urdf(planar3r_urdf(), tip="tool")
+    return Arm.from_urdf(planar_3r_urdf(), tip="tool")
 
 
 def closed_form(t2: np.ndarray, t3: np.ndarray, t1: float = 0.0) -> dict[str, np.ndarray]:
@@ -226,7 +226,7 @@ def test_bad_input(r3):
         configuration_map(r3, "manipulability", ["joint2"])
     with pytest.raises(FtpinError, match="low < high"):
         configuration_map(r3, "manipulability", ["joint2", "joint3"], x_range=(1.0, 0.0))
-    massless = planar3r_urdf(mass=0.0)
+    massless = planar_3r_urdf(mass=0.0)
     arm = Arm.from_urdf(massless, tip="tool")
     with pytest.raises(DynamicsUnavailableError):
         configuration_map(arm, "dynamic_free:joint3", ["joint2", "joint3"], grid=3)

@@ -24,12 +24,12 @@ from ftpin.arm import Arm, FtpinWarning
 from ftpin.errors import ConfigurationError, FtpinError, OutputExistsError
 
 sys.path.insert(0, str(Path(__file__).parent))
-from _planar3r import planar3r_urdf
+from ftpin.robots import planar_3r_urdf
 
 
 @pytest.fixture(scope="module")
 def r3() -> Arm:
-    return Arm.from_urdf(planar3r_urdf(), tip="tool")
+    return Arm.from_urdf(planar_3r_urdf(), tip="tool")
 
 
 def test_fractions_from_seed_facts(r3):

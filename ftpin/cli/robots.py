@@ -5,7 +5,7 @@ from __future__ import annotations
 import argparse
 
 from ftpin.cli.common import print_json
-from ftpin.robots import EXAMPLE_ROBOTS
+from ftpin.robots import BUILTIN_ROBOTS, EXAMPLE_ROBOTS
 
 __all__ = ["register", "run"]
 
@@ -14,7 +14,7 @@ def register(sub: argparse._SubParsersAction) -> None:  # type: ignore[type-arg]
     """Add ``ftpin robots``."""
     p = sub.add_parser(
         "robots",
-        help="list the example-robot-data arms known by name",
+        help="list the arms known by name (example-robot-data and built in)",
         description="List the example-robot-data arms ftpin can analyse by name.",
     )
     p.add_argument("--json", action="store_true", help="print as JSON")
@@ -32,6 +32,16 @@ def run(args: argparse.Namespace) -> int:
             "installed": r.urdf_path.is_file(),
         }
         for r in EXAMPLE_ROBOTS.values()
+    ]
+    rows += [
+        {
+            "name": b.name,
+            "tip": b.tip,
+            "description": b.description,
+            "urdf": "(built in)",
+            "installed": True,
+        }
+        for b in BUILTIN_ROBOTS.values()
     ]
     if args.json:
         print_json(rows)
