@@ -686,3 +686,20 @@ def test_apply_symmetry(seed: dict) -> None:
     J[:, 3] *= -1
     np.testing.assert_allclose(pin_jacobian(from_dh(new), new.q_nominal), J, atol=1e-9)
     assert apply_symmetry(t) == t
+
+
+def test_permute_joints_of_an_arm_with_fewer_than_six_joints() -> None:
+    # a 5-joint arm: its 6 x 5 Jacobian cannot be full rank, the permutation still is an arm
+    rng = np.random.default_rng(11)
+    t = DHTable.standard(
+        alpha=rng.uniform(-2, 2, 5),
+        a=rng.uniform(0.1, 1, 5),
+        theta=rng.uniform(-2, 2, 5),
+        d=rng.uniform(-0.5, 0.5, 5),
+        joint_types="RRPRR",
+    )
+    order = [4, 2, 0, 3, 1]
+    p = permute_joints(t, order)
+    np.testing.assert_allclose(
+        pin_jacobian(from_dh(p), p.q_nominal), t.jacobian()[:, order], atol=1e-9
+    )

@@ -34,7 +34,7 @@ def analyze(
     arm: Arm,
     q: ArrayLike | None = None,
     *,
-    task: str | Sequence[str] | Task = "spatial",
+    task: str | Sequence[str] | Task | None = None,
     failures: int | None = None,
     locked: Iterable[str | int] = (),
     free: Iterable[str | int] = (),
@@ -53,7 +53,9 @@ def analyze(
     Args:
         arm: The arm.
         q: Configuration ``(n,)`` [rad | m]; default ``arm.q_ref``.
-        task: Task rows (``spatial``, ``position``, ``orientation``, ``planar``, ``"vx,vy"``).
+        task: Task rows (``spatial``, ``position``, ``orientation``, ``planar``, ``"vx,vy"``);
+            default ``arm.default_task`` (the design's task for arms ftpin emitted, the
+            robot's own for built-in examples, else ``spatial``).
         failures: Largest failure-set size f; default min(2, r) (at least 1).
         locked: Joints of the named scenario that are locked.
         free: Joints of the named scenario that swing free.
@@ -71,7 +73,7 @@ def analyze(
         FailureSetError: f out of range, or a joint both locked and free.
         UnknownJointError: ``locked``/``free`` name a joint that is not an arm joint.
     """
-    t = Task.parse(task)
+    t = Task.parse(arm.default_task if task is None else task)
     n, m = arm.n, t.m
     f = default_failures(n, m) if failures is None else _check_failures(failures, n)
     L = arm.joint_indices(locked)
