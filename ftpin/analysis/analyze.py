@@ -14,7 +14,7 @@ from ftpin.arm import Arm
 from ftpin.errors import FailureSetError, FtpinWarning
 from ftpin.tasks import Task
 
-__all__ = ["analyze", "default_failures"]
+__all__ = ["analyze", "default_failures", "resolve_request"]
 
 
 def default_failures(n: int, m: int) -> int:
@@ -28,6 +28,49 @@ def _check_failures(f: int, n: int) -> int:
     if not 1 <= int(f) <= n:
         raise FailureSetError(f"failures must be in 1..{n} (the arm has {n} joints); got {f}")
     return int(f)
+
+
+def resolve_request(
+    arm: Arm,
+    task: str | Sequence[str] | Task | None,
+    failures: int | None,
+    locked: Iterable[str | int],
+    free: Iterable[str | int],
+    dynamics: bool | None,
+) -> tuple[Task, int, tuple[int, ...], tuple[int, ...], bool]:
+    """Check an analysis request; shared by :func:`analyze` and the batched analysis.
+
+    Returns:
+        (task, f, locked columns, free columns, whether to compute dynamic indices).
+
+    Raises:
+        TaskError, FailureSetError, UnknownJointError, DynamicsUnavailableError: As
+        :func:`analyze`.
+    """
+    t = Task.parse(arm.default_task if task is None else task)
+    n = arm.n
+    f = default_failures(n, t.m) if failures is None else _check_failures(failures, n)
+    L = arm.joint_indices(locked)
+    F = arm.joint_indices(free)
+    both = sorted(set(L) & set(F))
+    if both:
+        raise FailureSetError(
+            f"joint(s) {', '.join(arm.joint_names[i] for i in both)} cannot be both locked and free"
+        )
+    if len(L) + len(F) >= n and (L or F):
+        raise FailureSetError(f"the scenario fails all {n} joints; at least one must work")
+    if dynamics is None:
+        dynamics = arm.has_dynamics
+    elif dynamics:
+        arm.require_dynamics()
+    if F and not dynamics:
+        # a free-swinging failure only has dynamic indices: asking for one asks for dynamics
+        arm.require_dynamics()
+        raise FailureSetError(
+            "free-swinging joints have only dynamic indices; do not switch "
+            "dynamics off for a scenario with free joints"
+        )
+    return t, f, L, F, bool(dynamics)
 
 
 def analyze(
@@ -73,29 +116,8 @@ def analyze(
         FailureSetError: f out of range, or a joint both locked and free.
         UnknownJointError: ``locked``/``free`` name a joint that is not an arm joint.
     """
-    t = Task.parse(arm.default_task if task is None else task)
+    t, f, L, F, dynamics = resolve_request(arm, task, failures, locked, free, dynamics)
     n, m = arm.n, t.m
-    f = default_failures(n, m) if failures is None else _check_failures(failures, n)
-    L = arm.joint_indices(locked)
-    F = arm.joint_indices(free)
-    both = sorted(set(L) & set(F))
-    if both:
-        raise FailureSetError(
-            f"joint(s) {', '.join(arm.joint_names[i] for i in both)} cannot be both locked and free"
-        )
-    if len(L) + len(F) >= n and (L or F):
-        raise FailureSetError(f"the scenario fails all {n} joints; at least one must work")
-    if dynamics is None:
-        dynamics = arm.has_dynamics
-    elif dynamics:
-        arm.require_dynamics()
-    if F and not dynamics:
-        # a free-swinging failure only has dynamic indices: asking for one asks for dynamics
-        arm.require_dynamics()
-        raise FailureSetError(
-            "free-swinging joints have only dynamic indices; do not switch "
-            "dynamics off for a scenario with free joints"
-        )
     if q is None:
         Q = np.array(arm.q_ref)
     else:

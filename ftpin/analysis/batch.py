@@ -63,7 +63,7 @@ from numpy.typing import ArrayLike, NDArray
 from ftpin import indices as ix
 from ftpin.analysis.report import FailureResult, Report, WorstCaseResult, jsonable
 from ftpin.arm import Arm
-from ftpin.errors import ConfigurationError, DynamicsUnavailableError, FailureSetError
+from ftpin.errors import ConfigurationError, DynamicsUnavailableError
 from ftpin.tasks import Task
 
 __all__ = [
@@ -1232,15 +1232,15 @@ def _build_report(
 def _prepare(
     arm: Arm,
     Q: ArrayLike,
-    task: str | Sequence[str] | Task,
+    task: str | Sequence[str] | Task | None,
     failures: int | None,
     locked: Iterable[str | int],
     free: Iterable[str | int],
     dynamics: bool | None,
 ) -> tuple[FloatArray, Task, int, tuple[int, ...], tuple[int, ...], bool]:
-    from ftpin.analysis.analyze import _check_failures, default_failures
+    from ftpin.analysis.analyze import resolve_request
 
-    t = Task.parse(task)
+    t, f, L, F, dyn = resolve_request(arm, task, failures, locked, free, dynamics)
     A = arm.check_configuration(Q)
     if A.ndim != 2:
         raise ConfigurationError(f"a batch of configurations has shape (N, {arm.n}); got {A.shape}")
@@ -1249,21 +1249,7 @@ def _prepare(
             "the batch of configurations is empty (N = 0); give N >= 1 "
             f"rows of {arm.n} joint values"
         )
-    f = default_failures(arm.n, t.m) if failures is None else _check_failures(failures, arm.n)
-    L = arm.joint_indices(locked)
-    F = arm.joint_indices(free)
-    both = sorted(set(L) & set(F))
-    if both:
-        raise FailureSetError(
-            f"joint(s) {', '.join(arm.joint_names[i] for i in both)} cannot be both locked and free"
-        )
-    if (L or F) and len(L) + len(F) >= arm.n:
-        raise FailureSetError(f"the scenario fails all {arm.n} joints; at least one must work")
-    if dynamics is None:
-        dynamics = arm.has_dynamics
-    elif dynamics:
-        arm.require_dynamics()
-    return A, t, f, L, F, bool(dynamics)
+    return A, t, f, L, F, dyn
 
 
 def _check_chunk(chunk: int) -> int:
@@ -1276,7 +1262,7 @@ def iter_analyze(
     arm: Arm,
     Q: ArrayLike,
     *,
-    task: str | Sequence[str] | Task = "spatial",
+    task: str | Sequence[str] | Task | None = None,
     failures: int | None = None,
     locked: Iterable[str | int] = (),
     free: Iterable[str | int] = (),
@@ -1315,7 +1301,7 @@ def analyze_batch(
     arm: Arm,
     Q: ArrayLike,
     *,
-    task: str | Sequence[str] | Task = "spatial",
+    task: str | Sequence[str] | Task | None = None,
     failures: int | None = None,
     locked: Iterable[str | int] = (),
     free: Iterable[str | int] = (),
