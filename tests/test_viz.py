@@ -323,6 +323,25 @@ def test_escaping_mesh_is_left_out_with_warning(tmp_path: Path) -> None:
     assert len([p for p in scene.object_paths() if "/visual" in p]) == 9  # the rest is drawn
 
 
+def test_escaping_mesh_in_a_namespaced_urdf_is_left_out(tmp_path: Path) -> None:
+    # urdfdom ignores a default namespace; the mesh check must see the same elements
+    (tmp_path / "secret.stl").write_bytes(b"solid x\nendsolid x\n")
+    robot = tmp_path / "robot"
+    robot.mkdir()
+    xml = chain_urdf(mesh="../secret.stl").replace(
+        '<robot name="chain">', '<robot name="chain" xmlns="http://example.org/urdf">'
+    )
+    (robot / "chain.urdf").write_text(xml)
+    arm = Arm.from_urdf(robot / "chain.urdf", tip="tool")
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        scene = FailureScene(arm, generic_q(8), animate=False)
+    messages = [str(w.message) for w in caught if issubclass(w.category, VizWarning)]
+    assert any("secret.stl" in m for m in messages)
+    assert not any("secret" in str(c.get("object", "")) for c in scene.commands)
+    assert len([p for p in scene.object_paths() if "/visual" in p]) == 9
+
+
 def test_mesh_inside_folder_is_drawn(tmp_path: Path) -> None:
     import struct
 

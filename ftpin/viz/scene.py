@@ -3,8 +3,8 @@
 :class:`FailureScene` builds the whole scene once, as a list of MeshCat commands, from:
 
 1. the arm drawn at q from its URDF visuals (meshes resolved by
-   :func:`ftpin.io.urdf.meshes.check_mesh`: meshes that escape their package or the URDF's
-   folder are left out, with a warning);
+   :func:`ftpin.io.urdf.meshes.sanitize_mesh_paths`: meshes that escape their package or the
+   URDF's folder are left out, with a warning);
 2. markers on the failed joints -- locked joints red with a ring and a padlock, free-swinging
    joints amber with a rotation arrow, working joints a thin grey ring; primitive and STL
    link geometry of failed joints is recoloured too (DAE meshes cannot be, SPEC §7, so the
@@ -104,45 +104,26 @@ class _Visual:
         return self.kind != "dae"
 
 
-def _rewrite_meshes(arm: Arm) -> tuple[str, list[str]]:
-    """The URDF with every mesh filename made absolute and safe, refused visuals removed."""
-    import defusedxml.ElementTree as DET
-
-    from ftpin.io.urdf.meshes import check_mesh
-
-    root = DET.fromstring(arm.urdf_xml)
-    urdf_dir = Path(arm.urdf_path).parent if arm.urdf_path is not None else None
-    problems: list[str] = []
-    for link in root.iter("link"):
-        for tag in ("visual", "collision"):
-            for vis in list(link.findall(tag)):
-                mesh = vis.find("geometry/mesh")
-                if mesh is None:
-                    continue
-                uri = mesh.get("filename", "")
-                res = check_mesh(uri, urdf_dir=urdf_dir, package_dirs=list(arm.package_dirs))
-                if res.ok and res.path is not None:
-                    mesh.set("filename", str(res.path))
-                    continue
-                link.remove(vis)
-                if tag == "visual":
-                    problems.append(f"link {link.get('name')!r}: {res.refused_reason}")
-    import xml.etree.ElementTree as ET
-
-    return ET.tostring(root, encoding="unicode"), problems
-
-
 def load_visuals(arm: Arm) -> tuple[list[Any], list[str]]:
     """The arm's visual geometry, attached to the joints of ``arm.model``.
 
-    Mesh files are resolved safely (:func:`ftpin.io.urdf.meshes.check_mesh`); a visual whose
-    mesh is missing, refused (escapes its package or the URDF's folder) or unreadable is
-    left out and reported.
+    Mesh files are resolved safely (:func:`ftpin.io.urdf.meshes.sanitize_mesh_paths`): a
+    visual or collision whose mesh is missing, refused (escapes its package or the URDF's
+    folder) or unreadable is left out and reported.
 
     Returns:
         ``(visuals, problems)``: internal visual records, and one message per visual left out.
     """
-    xml, problems = _rewrite_meshes(arm)
+    from ftpin.io.urdf.meshes import sanitize_mesh_paths
+
+    urdf_dir = Path(arm.urdf_path).parent if arm.urdf_path is not None else None
+    xml, refused = sanitize_mesh_paths(
+        arm.urdf_xml,
+        urdf_dir=urdf_dir,
+        package_dirs=arm.package_dirs,
+        source=str(arm.urdf_path or "<string>"),
+    )
+    problems = list(dict.fromkeys(f"mesh left out: {r.refused_reason}" for r in refused))
     try:
         gm = pin.buildGeomFromUrdfString(arm.model, xml, pin.GeometryType.VISUAL)
     except Exception as exc:  # pinocchio reports mesh trouble as a generic error
