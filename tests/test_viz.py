@@ -342,6 +342,13 @@ def test_escaping_mesh_in_a_namespaced_urdf_is_left_out(tmp_path: Path) -> None:
     assert len([p for p in scene.object_paths() if "/visual" in p]) == 9
 
 
+def test_free_swing_of_an_arm_whose_joint_is_named_like_a_link_says_why() -> None:
+    xml = chain_urdf(axes=("z", "y", "y")).replace('joint name="joint2"', 'joint name="link2"')
+    arm = Arm.from_urdf(xml, tip="tool")
+    with pytest.raises(FtpinError, match=r"link2.*shares its name with a link"):
+        free_swing(arm, arm.q_ref, ["joint3"], duration=0.1)
+
+
 def test_mesh_inside_folder_is_drawn(tmp_path: Path) -> None:
     import struct
 

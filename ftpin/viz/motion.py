@@ -317,11 +317,19 @@ def _reduced_q(model: pin.Model, angles: FloatArray) -> FloatArray:
     return out
 
 
-def held_model(arm: Arm, q: ArrayLike, free: Sequence[int]) -> pin.Model:
-    """Pinocchio model of the free joints only, every other arm joint locked at ``q``."""
+def held_model(arm: Arm, q: ArrayLike, free: Iterable[str | int]) -> pin.Model:
+    """Pinocchio model of the free joints only, every other arm joint locked at ``q``.
+
+    Raises:
+        UnknownJointError, FailureSetError: Bad joint names.
+        FtpinError: Pinocchio cannot lock a held joint (e.g. it shares its name with a link).
+    """
+    from ftpin.arm import _reduce
+
+    F = joint_set(arm, free)
     qp = arm.to_pinocchio(np.asarray(q, dtype=float))
-    lock = [int(arm.model.getJointId(arm.joint_names[i])) for i in range(arm.n) if i not in free]
-    return pin.buildReducedModel(arm.model, lock, qp) if lock else arm.model.copy()
+    lock = [int(arm.model.getJointId(arm.joint_names[i])) for i in range(arm.n) if i not in F]
+    return _reduce(arm.model, lock, qp) if lock else arm.model.copy()
 
 
 def free_swing(
