@@ -9,7 +9,7 @@ from pathlib import Path
 
 import pytest
 
-from ftpin.errors import UrdfError
+from ftpin.errors import FtpinError, UrdfError
 from ftpin.io.urdf.check import read_urdf
 from ftpin.io.urdf.meshes import (
     MeshResolution,
@@ -262,3 +262,31 @@ def test_sanitize_drops_refused_meshes(layout: dict[str, Path]) -> None:
     visuals = pin.buildGeomFromUrdfString(model, clean, pin.GeometryType.VISUAL)
     collisions = pin.buildGeomFromUrdfString(model, clean, pin.GeometryType.COLLISION)
     assert (visuals.ngeoms, collisions.ngeoms) == (2, 0)
+
+
+def test_sanitize_keeps_only_the_kinds_asked_for(layout: dict[str, Path]) -> None:
+    import pinocchio as pin
+
+    xml = "\n".join(
+        [
+            '<robot name="r">',
+            '<link name="a"><visual><geometry><mesh filename="package://pkg/../../secret.stl"/>',
+            "</geometry></visual>",
+            '<collision><geometry><mesh filename="http://evil/x.stl"/></geometry></collision>',
+            '<collision><geometry><box size="1 1 1"/></geometry></collision>',
+            '<visual><geometry><box size="1 1 1"/></geometry></visual></link>',
+            "</robot>",
+        ]
+    )
+    clean, refused = sanitize_mesh_paths(
+        xml, urdf_dir=layout["urdf_dir"], package_dirs=[layout["share"]], kinds=("visual",)
+    )
+    assert [r.status for r in refused] == ["unsafe"]  # the collision is dropped unreported
+    assert "secret" not in clean and "http" not in clean and "<collision" not in clean
+    model = pin.buildModelFromXML(clean)
+    visuals = pin.buildGeomFromUrdfString(model, clean, pin.GeometryType.VISUAL)
+    collisions = pin.buildGeomFromUrdfString(model, clean, pin.GeometryType.COLLISION)
+    assert (visuals.ngeoms, collisions.ngeoms) == (1, 0)
+    for bad in ("visual", ("visual", "inertial")):
+        with pytest.raises(FtpinError, match="kinds"):
+            sanitize_mesh_paths(xml, urdf_dir=None, kinds=bad)

@@ -108,8 +108,8 @@ def load_visuals(arm: Arm) -> tuple[list[Any], list[str]]:
     """The arm's visual geometry, attached to the joints of ``arm.model``.
 
     Mesh files are resolved safely (:func:`ftpin.io.urdf.meshes.sanitize_mesh_paths`): a
-    visual or collision whose mesh is missing, refused (escapes its package or the URDF's
-    folder) or unreadable is left out and reported.
+    visual whose mesh is missing, refused (escapes its package or the URDF's folder) or
+    unreadable is left out and reported.
 
     Returns:
         ``(visuals, problems)``: internal visual records, and one message per visual left out.
@@ -122,6 +122,7 @@ def load_visuals(arm: Arm) -> tuple[list[Any], list[str]]:
         urdf_dir=urdf_dir,
         package_dirs=arm.package_dirs,
         source=str(arm.urdf_path or "<string>"),
+        kinds=("visual",),
     )
     problems = list(dict.fromkeys(f"mesh left out: {r.refused_reason}" for r in refused))
     try:

@@ -26,7 +26,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from urllib.parse import unquote, urlsplit
 
-from ftpin.errors import UrdfError
+from ftpin.errors import FtpinError, UrdfError
 from ftpin.io.urdf.check import _kids, parse_xml_safely
 
 __all__ = [
@@ -259,6 +259,7 @@ def sanitize_mesh_paths(
     urdf_dir: Path | None,
     package_dirs: Sequence[Path] = (),
     source: str = "<string>",
+    kinds: Sequence[str] = ("visual", "collision"),
 ) -> tuple[str, tuple[MeshResolution, ...]]:
     """Rewrite a URDF's mesh filenames to checked absolute paths; drop refused meshes.
 
@@ -272,6 +273,9 @@ def sanitize_mesh_paths(
         urdf_dir: Folder of the URDF file, or ``None`` for a URDF given as a string.
         package_dirs: Folders holding packages.
         source: Name used in error messages.
+        kinds: The elements to keep, ``"visual"`` and/or ``"collision"``; the others are
+            removed unchecked (a viewer passes ``("visual",)``: it loads no collision mesh
+            and has no refusal of one to report).
 
     Returns:
         ``(new_xml, refused)``: the rewritten document and the refused meshes, in document
@@ -279,15 +283,22 @@ def sanitize_mesh_paths(
 
     Raises:
         UrdfError: ``xml`` is not well-formed (see :func:`parse_xml_safely`).
+        FtpinError: ``kinds`` names something other than ``"visual"`` and ``"collision"``.
     """
     from lxml import etree
 
+    unknown = [k for k in kinds if k not in ("visual", "collision")]
+    if unknown or isinstance(kinds, str):
+        raise FtpinError(f"kinds must be a sequence of 'visual' and/or 'collision'; got {kinds!r}")
     root = parse_xml_safely(xml, source, "URDF")
     cache: dict[str, MeshResolution] = {}
     refused: list[MeshResolution] = []
     for link in _kids(root, "link"):
         for kind in ("visual", "collision"):
             for holder in _kids(link, kind):
+                if kind not in kinds:
+                    link.remove(holder)
+                    continue
                 meshes = [m for g in _kids(holder, "geometry") for m in _kids(g, "mesh")]
                 for mesh in meshes:
                     uri = mesh.get("filename") or ""
