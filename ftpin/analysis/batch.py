@@ -491,14 +491,7 @@ class BatchIndices:
         raw = self._raw_relative(S)
         out = self._cut(raw, f) * self.manipulability[:, None]
         out[self.singular] = 0.0
-        self._patch(
-            out,
-            S,
-            self._grey(raw, f),
-            None,
-            lambda Jh, Hh, s: ix.reduced_manipulability(Jh, s, rtol=self.rtol),
-            "reduced",
-        )
+        self._patch(out, S, self._grey(raw, f), None, "reduced")
         return out
 
     def _patch(
@@ -507,22 +500,14 @@ class BatchIndices:
         S: NDArray[np.intp],
         grey: NDArray[np.bool_],
         hard: NDArray[np.bool_] | None,
-        fn: Any,
-        kind: str = "",
+        kind: str,
     ) -> None:
-        """Recompute ``grey`` entries with a reference function of :mod:`ftpin.indices`, and
-        every entry of the ``hard`` rows; for the dynamic kinds both with the same computation
-        stacked over the sets (:meth:`_reference_stacked`)."""
-        if kind:
-            take = grey if hard is None else grey | hard[:, None]
-            if np.any(take):
-                out[take] = self._reference_stacked(kind, take, S)
-            return
-        for c, s in enumerate(S):
-            sel = grey[:, c]
-            if np.any(sel):
-                Hh = None if self.H is None else self.H[sel]
-                out[sel, c] = fn(self.J[sel], Hh, tuple(int(j) for j in s))
+        """Recompute ``grey`` entries, and every entry of the ``hard`` rows, as the reference
+        function of :mod:`ftpin.indices` named by ``kind`` does, stacked over the sets
+        (:meth:`_reference_stacked`)."""
+        take = grey if hard is None else grey | hard[:, None]
+        if np.any(take):
+            out[take] = self._reference_stacked(kind, take, S)
 
     def _reference_stacked(
         self, kind: str, take: NDArray[np.bool_], S: NDArray[np.intp]
@@ -690,14 +675,7 @@ class BatchIndices:
         out = np.where(raw > floor, raw, 0.0) * self.dynamic_manipulability[:, None]
         out[self.singular] = 0.0
         grey = (raw > floor) & (raw <= _GREY_HI_FREE) & ~self.singular[:, None]
-        self._patch(
-            out,
-            S,
-            grey,
-            self.hard_dyn,
-            lambda Jh, Hh, s: ix.dynamic_free(Jh, Hh, s, rtol=self.rtol),
-            "free",
-        )
+        self._patch(out, S, grey, self.hard_dyn, "free")
         return out
 
     def dynamic_locked(
@@ -750,15 +728,8 @@ class BatchIndices:
                 val = _gram_wedge(self.J[:, :, A] @ X, self.rtol)
                 out[:, c] = np.where(wS[:, c] > 0, val, 0.0)
         out[self.singular] = 0.0
-        fn = ix.dynamic_locked_published if published else ix.dynamic_locked
-        self._patch(
-            out,
-            S,
-            self._grey(raw, f),
-            self.hard_dyn,
-            lambda Jh, Hh, s: fn(Jh, Hh, s, rtol=self.rtol),
-            "published" if published else "locked",
-        )
+        kind = "published" if published else "locked"
+        self._patch(out, S, self._grey(raw, f), self.hard_dyn, kind)
         return out
 
     def dynamic_mixed(
