@@ -34,7 +34,8 @@ A mixed arm's relative manipulabilities hold with prismatic rates in [m/s] (they
 the length unit).
 
 :func:`design_arm` turns the spatial lines into a standard DH table
-(:func:`ftpin.design.synthesis.synthesize`), :func:`equal_ft_design` builds the equally
+(from the lines' common normals, :func:`ftpin.design.synthesis.dh_from_lines`), any n >= 1),
+:func:`equal_ft_design` builds the equally
 fault-tolerant designs end to end, and :func:`measure_urdf` re-measures an emitted URDF in
 Pinocchio.
 """
@@ -54,6 +55,7 @@ from numpy.typing import ArrayLike, NDArray
 from ftpin.design import constructions as _con
 from ftpin.design.dh import DHTable
 from ftpin.design.existence import EqualFTExistence, equal_ft_existence, equal_ft_summary
+from ftpin.design.synthesis import _table_from_lines
 from ftpin.errors import DesignError
 from ftpin.indices import null_projector, relative_manipulabilities, worst_case, worst_case_bound
 from ftpin.tasks import ROW_NAMES, Task
@@ -549,26 +551,6 @@ def _value(J: FloatArray, f: int) -> float:
     return float(worst_case(J, f).value)
 
 
-def _table_from_lines(L: FloatArray, types: str, name: str) -> DHTable:
-    """Standard DH table of exact joint lines (tool point at the origin), any n >= 1."""
-    from ftpin.design.synthesis import dh_from_lines
-
-    n = L.shape[1]
-    axes = np.empty((3, n))
-    pts = np.zeros((3, n))
-    for j, t in enumerate(types):
-        if t == "R":
-            axes[:, j] = L[3:, j]
-            pts[:, j] = np.cross(L[3:, j], L[:3, j])  # foot of the tool point on the axis
-        else:
-            axes[:, j] = L[:3, j]
-    rev = [k for k in range(n) if types[k] == "R"]
-    for j, t in enumerate(types):  # a prismatic line is free: put it through a neighbour's point
-        if t == "P":
-            pts[:, j] = pts[:, j - 1] if j > 0 else (pts[:, rev[0]] if rev else 0.0)
-    return dh_from_lines(axes, pts, types, name=name)
-
-
 def design_arm(
     J: ArrayLike,
     task: str | Task,
@@ -619,7 +601,7 @@ def design_arm(
     P1 = null_projector(real.task_jacobian)
     if float(np.max(np.abs(P0 - P1))) > 1e-9:  # pragma: no cover - guarded by construction
         raise DesignError("internal: the realised task rows lost the design's null space")
-    table = _table_from_lines(real.jacobian, real.joint_types, robot_name)
+    table = _table_from_lines(real.jacobian, real.joint_types, name=robot_name)
     q_nom = table.q_nominal
     if float(np.max(np.abs(table.jacobian(q_nom) - real.jacobian))) > 1e-9:  # pragma: no cover
         raise DesignError("internal: the DH table does not reproduce the realised lines")

@@ -381,6 +381,18 @@ def _anchors(axes: FloatArray, moments: FloatArray, types: str) -> FloatArray:
     return pts
 
 
+def _table_from_lines(
+    lines: FloatArray, types: str, *, origin: str = "tool", name: str = "ftpin_arm"
+) -> DHTable:
+    """Standard DH table of exact joint lines (6 x n, tool point at the origin), any n >= 1.
+
+    Revolute lines pass through the foot of the tool point z x m, prismatic ones through a
+    neighbour's point (:func:`_anchors`); the table follows from :func:`dh_from_lines`.
+    """
+    axes = np.where(np.array([t == "R" for t in types])[None, :], lines[3:], lines[:3])
+    return dh_from_lines(axes, _anchors(axes, lines[:3], types), types, origin=origin, name=name)
+
+
 def dh_from_lines(
     axes: ArrayLike,
     points: ArrayLike,
@@ -606,9 +618,7 @@ def synthesize(
             LineProjectionWarning,
             stacklevel=2,
         )
-    axes = np.where(np.array([t == "R" for t in types])[None, :], lines[3:], lines[:3])
-    pts = _anchors(axes, lines[:3], types)
-    table = dh_from_lines(axes, pts, types, origin=origin, name=name)
+    table = _table_from_lines(lines, types, origin=origin, name=name)
     if convention != "standard":
         table = table.to_convention(convention)
     q_nominal = table.q_nominal
