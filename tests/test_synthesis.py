@@ -703,3 +703,17 @@ def test_permute_joints_of_an_arm_with_fewer_than_six_joints() -> None:
     np.testing.assert_allclose(
         pin_jacobian(from_dh(p), p.q_nominal), t.jacobian()[:, order], atol=1e-9
     )
+
+
+def test_permute_joints_of_a_planar_arm_singular_in_space() -> None:
+    # a planar 7R arm: n >= 6 but its 6 x 7 Jacobian has rank 3, so there is no spatial
+    # design to synthesise from; the permutation is still built straight from the lines
+    t = DHTable.standard(alpha=[0.0] * 7, a=[1.0] * 7, theta=np.linspace(0.1, 0.7, 7), d=[0.0] * 7)
+    assert np.linalg.matrix_rank(t.jacobian()) == 3
+    order = [6, 5, 4, 3, 2, 1, 0]
+    for conv in ("standard", "modified"):
+        p = permute_joints(t, order, convention=conv)
+        assert p.convention == conv
+        np.testing.assert_allclose(
+            pin_jacobian(from_dh(p), p.q_nominal), t.jacobian()[:, order], atol=1e-9
+        )

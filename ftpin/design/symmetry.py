@@ -29,8 +29,9 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from ftpin.design.dh import DHTable, rot_x
-from ftpin.design.synthesis import dh_from_jacobian, dh_from_lines
+from ftpin.design.synthesis import _table_from_lines, dh_from_jacobian
 from ftpin.errors import DesignError
+from ftpin.indices import SINGULAR_RTOL
 
 __all__ = [
     "apply_symmetry",
@@ -140,21 +141,24 @@ def permute_joints(table: DHTable, order: Sequence[int], **synthesis: Any) -> DH
     New column k is the old column ``order[k]`` of ``table.jacobian()`` at the nominal
     configuration; the DH table is synthesised again (standard convention) from those joint
     lines: with :func:`ftpin.design.synthesis.dh_from_jacobian` when the 6 x n Jacobian has
-    full rank (``synthesis`` keywords are passed on), else -- arms with fewer than six joints
-    -- with :func:`ftpin.design.synthesis.dh_from_lines` (revolute line through z x v, the
-    tool point at the origin). Same fault tolerance (rho_S of the new arm = rho of the
-    permuted set of the old one).
+    full rank (``synthesis`` keywords are passed on), else -- arms with fewer than six joints,
+    or singular at the nominal configuration (a planar arm) -- straight from the lines
+    with :func:`ftpin.design.synthesis.dh_from_lines` (revolute line through z x v, the
+    tool point at the origin; ``name``, ``origin`` and ``convention`` are honoured). Same
+    fault tolerance (rho_S of the new arm = rho of the permuted set of the old one).
     """
     order_ = _order(order, table.n)
     J = table.jacobian()[:, order_]
     types = "".join(table.joint_types[k] for k in order_)
     synthesis.setdefault("name", table.name)
-    if table.n < 6:
-        axes = np.where([t == "P" for t in types], J[:3], J[3:])
-        points = np.where([t == "P" for t in types], 0.0, np.cross(J[3:].T, J[:3].T).T)
-        new = dh_from_lines(axes, points, types, name=str(synthesis["name"]))
-    else:
+    s = np.linalg.svd(J, compute_uv=False)
+    if table.n >= 6 and s[5] > SINGULAR_RTOL * s[0]:
         new, _ = dh_from_jacobian(J, joint_types=types, **synthesis)
+    else:  # rank < 6: exact lines, no design rows to check
+        new = _table_from_lines(
+            J, types, origin=str(synthesis.get("origin", "tool")), name=str(synthesis["name"])
+        )
+        new = new.to_convention(str(synthesis.get("convention", "standard")))
     if table.mass is not None:
         new = new.replace(mass=tuple(table.mass[k] for k in order_))
     return new
