@@ -710,12 +710,8 @@ class BatchIndices:
             if n - f == m:  # square reduced Jacobian: Jacobi's identity for minors
                 if published:
                     out[:, c] = wS[:, c] * _det_small(H[:, s_l][:, :, s_l]) / self.det_inertia
-                else:
-                    dI = (
-                        self.inertia_inverse_diagonal[:, s_l[0]]
-                        if f == 1
-                        else _det_small(self.inertia_inverse[:, s_l][:, :, s_l])
-                    )
+                else:  # f >= 2 here: f = 1 with a square J_A is the vectorised case above
+                    dI = _det_small(self.inertia_inverse[:, s_l][:, :, s_l])
                     out[:, c] = wS[:, c] / (self.det_inertia * dI)
             else:
                 A = [j for j in range(n) if j not in s_l]
