@@ -87,3 +87,18 @@ def test_design_emitted_and_measured(tmp_path):
 def test_bad_input(m, n, f, kw, needle):
     with pytest.raises(DesignError, match=needle):
         optimize_null_space(m, n, f, **kw)
+
+
+def test_design_refuses_a_bad_task_before_searching(monkeypatch: pytest.MonkeyPatch) -> None:
+    import ftpin.design.optimize as opt
+
+    def no_search(*args: object, **kwargs: object) -> None:
+        raise AssertionError("the search ran before the task was checked")
+
+    monkeypatch.setattr(opt, "optimize_null_space", no_search)
+    with pytest.raises(DesignError, match=r"task 'spatial' has 6 rows .* but m = 5"):
+        opt.optimize_design(5, 12, 2, kind="spatial")
+    with pytest.raises(DesignError, match=r"m = 7 must be 1\.\.6"):
+        opt.optimize_design(7, 9, 1)
+    with pytest.raises(DesignError, match="f must be at most r"):
+        opt.optimize_design(3, 5, 3)

@@ -282,8 +282,9 @@ def optimize_design(
         realise: Build the arm (DH table).
         realise_restarts: Starts of the realisation search.
     """
+    m, n, f = _check_mnf(m, n, f)
+    T = _task_for(m, task, kind)  # refuse a bad task before the search, not after it
     res = optimize_null_space(m, n, f, seed=seed, restarts=restarts)
-    T = _task_for(res.m, task, kind)
     reason = (
         f"worst-case optimisation over the Grassmannian ({restarts} start(s), seed {seed}): "
         f"min rho = {res.value:.6f}, bound sqrt(C({n - m},{f})/C({n},{f})) = {res.bound:.6f}"
