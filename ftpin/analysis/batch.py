@@ -520,18 +520,17 @@ class BatchIndices:
         n, m = self.n, self.m
         rows_any = take.any(axis=1)
         J = self.J[rows_any]
-        if kind == "reduced":
-            H = np.zeros((J.shape[0], n, n))
-        elif self.H is None:  # pragma: no cover - dynamic kinds only
-            raise AssertionError("internal: no inertia")
-        else:
+        H = Hinv = Mfree = None
+        if kind != "reduced":
+            if self.H is None:  # pragma: no cover - dynamic kinds only
+                raise AssertionError("internal: no inertia")
             H = self.H[rows_any]
             H = 0.5 * (H + np.swapaxes(H, -1, -2))
+            if kind == "published":
+                Hinv = np.linalg.inv(H)
+            elif kind == "free":
+                Mfree = np.swapaxes(np.linalg.solve(H, np.swapaxes(J, -1, -2)), -1, -2)
         sub = take[rows_any]  # (k, C)
-        Hinv = np.linalg.inv(H) if kind == "published" else None
-        Mfree = None
-        if kind == "free":
-            Mfree = np.swapaxes(np.linalg.solve(H, np.swapaxes(J, -1, -2)), -1, -2)
         mats = np.empty((int(sub.sum()), m, n - S.shape[1]))
         where = np.nonzero(sub)  # row-major: the order of out[take]
         for c, s in enumerate(S):
@@ -542,11 +541,11 @@ class BatchIndices:
             keep = [j for j in range(n) if j not in gone]
             if kind == "reduced":
                 M = J[sel][:, :, keep]
-            elif kind == "free" and Mfree is not None:
+            elif Mfree is not None:  # free
                 M = Mfree[sel][:, :, keep]
-            elif kind == "published" and Hinv is not None:
+            elif Hinv is not None:  # published
                 M = J[sel][:, :, keep] @ Hinv[sel][:, keep, :][:, :, keep]
-            else:
+            elif H is not None:  # locked (H is set for every dynamic kind)
                 Hs = H[sel]
                 M = np.swapaxes(
                     np.linalg.solve(
