@@ -40,7 +40,7 @@ from numpy.typing import ArrayLike, NDArray
 from ftpin import indices as ix
 from ftpin.analysis.batch import DEFAULT_CHUNK, BatchIndices, fill_matrices, progress_bar
 from ftpin.arm import Arm
-from ftpin.errors import ConfigurationError, FtpinError, UnknownJointError
+from ftpin.errors import ConfigurationError, FtpinError
 from ftpin.io.files import check_writable, write_bytes_atomic
 from ftpin.tasks import Task
 
@@ -220,10 +220,7 @@ def parse_map_index(name: str, arm: Arm) -> MapIndex:
                 f"(JOINT one of {', '.join(arm.joint_names)}; several joined by +)"
             )
         names = [j.strip() for j in arg.split("+")]
-        for j in names:
-            if j not in arm.joint_names:
-                arm.joint_index(j)  # raises UnknownJointError with the list
-        cols = arm.joint_indices(names)
+        cols = arm.joint_indices(names)  # UnknownJointError lists the arm's joints
         if len(cols) >= arm.n:
             raise FtpinError(f"index {name!r} fails all {arm.n} joints; at least one must work")
         label = f"{_LABELS[base]}, {'+'.join(names)}"
@@ -428,17 +425,7 @@ def configuration_map(
     js = list(joints)
     if len(js) != 2:
         raise FtpinError(f"a map needs exactly two joints; got {len(js)}: {js!r}")
-    for j in js:
-        if isinstance(j, str) and j not in arm.joint_names:
-            raise UnknownJointError(
-                j,
-                arm.joint_names,
-                "arm joint",
-                "a URDF joint, but not an actuated joint of the arm"
-                if j in arm.info.joints
-                else "",
-            )
-    cx, cy = arm.joint_indices(js)
+    cx, cy = arm.joint_indices(js)  # UnknownJointError lists the arm's joints
     gx, gy = _grid_sizes(grid)
     t = Task.parse(task if task is not None else arm.default_task)
     if spec.dynamic:
