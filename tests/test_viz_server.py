@@ -142,3 +142,21 @@ def test_cli_live_viewer_stops_its_server_on_interrupt(tmp_path: Path) -> None:
         if cli.poll() is None:
             cli.kill()
             cli.wait()
+
+
+def test_live_page_policy_blocks_external_loads(tmp_path: Path) -> None:
+    """The live page's Content-Security-Policy refuses a load from elsewhere (in Chromium)."""
+    from ftpin.viz import find_chromium, screenshot_html
+
+    if find_chromium() is None:
+        pytest.skip("Chromium is not installed (Debian: apt-get install chromium)")
+    with LocalMeshcatServer() as server:
+        head = urllib.request.urlopen(server.web_url, timeout=10)
+        assert "default-src 'none'" in head.headers["Content-Security-Policy"]
+        # an outside image in the panel, as a mesh texture naming a web address would be
+        server.set_panel('<img src="https://example.invalid/x.png">')
+        console: list[str] = []
+        page = tmp_path / "live.html"  # a redirect to the live page, for screenshot_html
+        page.write_text(f'<meta http-equiv="refresh" content="0; url={server.web_url}">')
+        screenshot_html(page, tmp_path / "live.png", width=320, height=240, console=console)
+    assert any("Content Security Policy" in c and "example.invalid" in c for c in console), console

@@ -6,7 +6,10 @@ the same bridge with the web server's ``listen`` pinned to ``127.0.0.1``, and ad
 ``/ftpin/`` that shows the viewer together with a text panel (set over ZMQ with the
 ``ftpin_panel`` command) describing the failure scenario.
 
-Prints ``zmq_url=...`` and ``web_url=...`` on stdout, then serves until terminated.
+The ``/ftpin/`` page carries a Content-Security-Policy header (:data:`LIVE_PAGE_POLICY`)
+that allows requests to this server only, so a mesh or texture that names an outside address
+is not fetched. Prints ``zmq_url=...`` and ``web_url=...`` on stdout, then serves until
+terminated.
 """
 
 from __future__ import annotations
@@ -16,10 +19,17 @@ import signal
 import sys
 from typing import Any
 
-__all__ = ["HOST", "main"]
+__all__ = ["HOST", "LIVE_PAGE_POLICY", "main"]
 
 HOST = "127.0.0.1"
 """The only address this server listens on."""
+
+LIVE_PAGE_POLICY = (
+    "default-src 'none'; script-src 'self' 'unsafe-inline' 'unsafe-eval' blob:; "
+    "style-src 'unsafe-inline'; img-src 'self' data: blob:; worker-src blob:; "
+    f"connect-src 'self' ws://{HOST}:* data: blob:; font-src data:"
+)
+"""Content-Security-Policy of the live page: this server, inline code and data/blob URLs."""
 
 _PAGE = """<!DOCTYPE html>
 <html lang="en"><head><meta charset="utf-8"><title>ftpin view</title>
@@ -65,6 +75,7 @@ def _bridge_class() -> Any:
     class PageHandler(tornado.web.RequestHandler):
         def get(self) -> None:
             self.set_header("Cache-Control", "no-store")
+            self.set_header("Content-Security-Policy", LIVE_PAGE_POLICY)
             self.write(_PAGE)
 
     class PanelHandler(tornado.web.RequestHandler):
