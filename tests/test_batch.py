@@ -8,9 +8,7 @@ identities (4.36), and the seed's planar 3R figures.
 from __future__ import annotations
 
 import math
-import sys
 import warnings
-from pathlib import Path
 
 import numpy as np
 import pytest
@@ -20,8 +18,6 @@ from ftpin import indices as ix
 from ftpin.analysis.batch import BatchIndices, BatchReport, analyze_batch, fill_matrices
 from ftpin.arm import Arm, FtpinWarning
 from ftpin.errors import ConfigurationError, FailureSetError, FtpinError, UnknownJointError
-
-sys.path.insert(0, str(Path(__file__).parent))
 from ftpin.robots import planar_3r_urdf
 
 

@@ -6,15 +6,12 @@ Numbers are checked against the planar 3R's closed-form null vector (6.12).
 from __future__ import annotations
 
 import json
-import sys
 from pathlib import Path
 
 import numpy as np
 import pytest
 
 from ftpin.cli.main import main
-
-sys.path.insert(0, str(Path(__file__).parent))
 from ftpin.robots import planar_3r_urdf
 
 

@@ -8,9 +8,7 @@ configurations; and the fact that theta1 plays no role (sec. 6.4.1).
 
 from __future__ import annotations
 
-import sys
 import warnings
-from pathlib import Path
 
 import numpy as np
 import pytest
@@ -19,8 +17,6 @@ import ftpin
 from ftpin.analysis.maps import MAP_INDICES, configuration_map, parse_map_index
 from ftpin.arm import Arm, FtpinWarning
 from ftpin.errors import DynamicsUnavailableError, FtpinError, OutputExistsError, UnknownJointError
-
-sys.path.insert(0, str(Path(__file__).parent))
 from ftpin.robots import planar_3r_urdf
 
 

@@ -5,9 +5,7 @@ from __future__ import annotations
 
 import json
 import math
-import sys
 import warnings
-from pathlib import Path
 
 import numpy as np
 import pytest
@@ -22,8 +20,6 @@ from ftpin.analysis.stats import (
 )
 from ftpin.arm import Arm, FtpinWarning
 from ftpin.errors import ConfigurationError, FtpinError, OutputExistsError
-
-sys.path.insert(0, str(Path(__file__).parent))
 from ftpin.robots import planar_3r_urdf
 
 
