@@ -228,6 +228,8 @@ def test_from_dh_bad_arguments() -> None:
         from_dh("alpha,a,theta,d")  # type: ignore[arg-type]
     with pytest.raises(DesignError, match="robot name"):
         from_dh(t, name='x"y')
+    with pytest.raises(DesignError, match="robot name"):  # the SRDF's name attribute too
+        srdf_from_dh(t, name="a<b")
 
 
 def _cli(*args: str) -> subprocess.CompletedProcess[str]:

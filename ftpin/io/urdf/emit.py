@@ -486,6 +486,14 @@ def _iter_links(
     )
 
 
+def _robot_name(table: DHTable, name: str | None) -> str:
+    """``name`` (default ``table.name``), checked to be usable as an XML attribute value."""
+    robot = table.name if name is None else str(name)
+    if not robot or any(c in robot for c in "<>&\"'"):
+        raise DesignError(f"robot name {robot!r} must be non-empty and contain none of < > & \" '")
+    return robot
+
+
 def from_dh(
     table: DHTable,
     *,
@@ -519,9 +527,7 @@ def from_dh(
     for what, value in (("density", density), ("effort", effort), ("velocity", velocity)):
         if not (math.isfinite(value) and value > 0):
             raise DesignError(f"{what} must be a positive finite number, got {value}")
-    robot = table.name if name is None else name
-    if not robot or any(c in robot for c in "<>&\"'"):
-        raise DesignError(f"robot name {robot!r} must be non-empty and contain none of < > & \" '")
+    robot = _robot_name(table, name)
     tpl = _Templates(templates_dir(templates))
     origins, tool_origin, _ = urdf_origins(table)
     lower, upper = table.limits()
@@ -589,7 +595,7 @@ def srdf_from_dh(
             so that :class:`ftpin.Arm` (and ``ftpin analyze``) analyse that task by default.
             SRDF readers ignore the element.
     """
-    robot = table.name if name is None else name
+    robot = _robot_name(table, name)
     tpl = _Templates(templates_dir(templates))
     task_element = ""
     if task is not None:
