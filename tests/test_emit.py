@@ -232,6 +232,39 @@ def test_from_dh_bad_arguments() -> None:
         srdf_from_dh(t, name="a<b")
 
 
+def test_write_documents_writes_the_given_text(tmp_path: Path) -> None:
+    t = DHTable.standard(alpha=[0, 0], a=[1, 1], theta=[0, 0.5], d=[0, 0])
+    urdf_xml, srdf_xml = from_dh(t), srdf_from_dh(t, task="planar")
+    urdf, srdf = emit.write_documents(tmp_path / "arm.urdf", urdf_xml, srdf_xml)
+    assert srdf == tmp_path / "arm.srdf"
+    assert urdf.read_text() == urdf_xml and srdf.read_text() == srdf_xml
+    with pytest.raises(OutputExistsError, match=r"arm\.urdf exists"):
+        emit.write_documents(urdf, urdf_xml)
+    assert emit.write_documents(tmp_path / "only.urdf", urdf_xml) == (tmp_path / "only.urdf", None)
+    assert not (tmp_path / "only.srdf").exists()
+    with pytest.raises(FtpinError, match=r"must not end in \.srdf"):
+        emit.write_documents(tmp_path / "x.srdf", urdf_xml, srdf_xml)
+
+
+def test_cli_dh_emits_the_table_once(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    import ftpin.cli.dh as cli_dh
+    from ftpin.cli.main import main
+
+    csv = tmp_path / "t.csv"
+    csv.write_text("alpha,a,theta,d\n90,0,0,0\n0,1,30,0\n")
+    calls: list[str] = []
+
+    def counted(table: DHTable, **kwargs: object) -> str:
+        calls.append(table.name)
+        return from_dh(table, **kwargs)  # type: ignore[arg-type]
+
+    monkeypatch.setattr(cli_dh, "from_dh", counted)
+    monkeypatch.setattr(emit, "from_dh", counted)
+    assert main(["dh", str(csv), "-o", str(tmp_path / "t.urdf"), "--json"]) == 0
+    assert len(calls) == 1
+    assert (tmp_path / "t.urdf").read_text() == from_dh(DHTable.from_file(csv))
+
+
 def _cli(*args: str) -> subprocess.CompletedProcess[str]:
     return subprocess.run(
         [sys.executable, "-m", "ftpin", *args], capture_output=True, text=True, check=False

@@ -11,7 +11,7 @@ from typing import Any
 from ftpin.cli.common import print_json
 from ftpin.design.dh import DHTable
 from ftpin.io.tables import read_table
-from ftpin.io.urdf.emit import DEFAULT_DENSITY, from_dh, srdf_from_dh, write
+from ftpin.io.urdf.emit import DEFAULT_DENSITY, from_dh, srdf_from_dh, write_documents
 
 __all__ = ["add_emit_args", "emit_and_report", "register", "run"]
 
@@ -63,10 +63,10 @@ def emit_and_report(
     if args.name:
         kwargs["name"] = args.name
     urdf_xml = from_dh(table, **kwargs)
-    srdf_xml = srdf_from_dh(table, name=args.name, task=task)
+    srdf_xml = srdf_from_dh(table, name=args.name or None, task=task)
     paths: tuple[Path, Path | None] | None = None
     if args.output is not None:
-        paths = write(table, args.output, force=args.force, task=task, **kwargs)
+        paths = write_documents(args.output, urdf_xml, srdf_xml, force=args.force)
     if args.json:
         out: dict[str, Any] = {
             "convention": table.convention,

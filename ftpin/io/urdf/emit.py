@@ -63,6 +63,7 @@ __all__ = [
     "templates_dir",
     "urdf_origins",
     "write",
+    "write_documents",
 ]
 
 FloatArray = NDArray[np.float64]
@@ -641,6 +642,22 @@ def write(
         OutputExistsError: A file exists and ``force`` is false.
         FtpinError: The folder is missing or not writable.
     """
+    urdf_path, srdf_path = _output_paths(path, srdf=srdf, force=force)
+    name = kwargs.get("name")
+    templates = kwargs.get("templates")
+    urdf_xml = from_dh(table, **kwargs)  # type: ignore[arg-type]
+    srdf_xml = (
+        srdf_from_dh(table, name=name, templates=templates, task=task)  # type: ignore[arg-type]
+        if srdf_path is not None
+        else None
+    )
+    return write_documents(urdf_path, urdf_xml, srdf_xml, force=force)
+
+
+def _output_paths(
+    path: str | os.PathLike[str], *, srdf: bool, force: bool
+) -> tuple[Path, Path | None]:
+    """The URDF path and ``<stem>.srdf`` (when ``srdf``), both checked for writability."""
     urdf_path = Path(path)
     if urdf_path.suffix.lower() == ".srdf":
         raise FtpinError(
@@ -651,14 +668,30 @@ def write(
     check_writable(urdf_path, force=force)
     if srdf_path is not None:
         check_writable(srdf_path, force=force)
-    name = kwargs.get("name")
-    templates = kwargs.get("templates")
-    urdf_xml = from_dh(table, **kwargs)  # type: ignore[arg-type]
-    srdf_xml = (
-        srdf_from_dh(table, name=name, templates=templates, task=task)  # type: ignore[arg-type]
-        if srdf_path is not None
-        else None
-    )
+    return urdf_path, srdf_path
+
+
+def write_documents(
+    path: str | os.PathLike[str],
+    urdf_xml: str,
+    srdf_xml: str | None = None,
+    *,
+    force: bool = False,
+) -> tuple[Path, Path | None]:
+    """Write an already emitted URDF to ``path`` and its SRDF (if given) as ``<stem>.srdf``.
+
+    For callers that need the documents' text as well as the files (e.g. ``ftpin dh
+    --json -o``), so the table is emitted once. Both paths are checked first and each
+    file is written atomically, as in :func:`write`.
+
+    Returns:
+        (URDF path, SRDF path or None).
+
+    Raises:
+        OutputExistsError: A file exists and ``force`` is false.
+        FtpinError: The folder is missing or not writable, or ``path`` ends in .srdf.
+    """
+    urdf_path, srdf_path = _output_paths(path, srdf=srdf_xml is not None, force=force)
     write_text_atomic(urdf_path, urdf_xml, force=force)
     if srdf_path is not None and srdf_xml is not None:
         write_text_atomic(srdf_path, srdf_xml, force=force)
