@@ -8,7 +8,13 @@ import numpy as np
 import pytest
 
 from ftpin.design import constructions as con
-from ftpin.design.realize import equal_ft_design, line_residuals, measure_urdf, realize_jacobian
+from ftpin.design.realize import (
+    design_arm,
+    equal_ft_design,
+    line_residuals,
+    measure_urdf,
+    realize_jacobian,
+)
 from ftpin.errors import DesignError, OutputExistsError
 from ftpin.indices import null_projector, relative_manipulabilities
 
@@ -107,6 +113,11 @@ def test_no_design_and_bad_input():
         realize_jacobian(np.eye(2, 4), "vx,vy", joint_types="RRX")
     with pytest.raises(DesignError, match="moments"):
         realize_jacobian(np.eye(3, 4) + 0.1, "orientation", moments="huge")
+    J = con.task_jacobian_from_null_space(con.pentagon_null_space())
+    with pytest.raises(DesignError, match="fewer joints than task dimensions"):
+        design_arm(J, "position", 4, name="x")  # r = 3: four failures leave 2 joints
+    with pytest.raises(DesignError, match="number of failures f must be an integer >= 1"):
+        design_arm(J, "position", 0, name="x")
 
 
 @pytest.mark.parametrize("m", [1, 2, 4, 6])

@@ -54,7 +54,12 @@ from numpy.typing import ArrayLike, NDArray
 
 from ftpin.design import constructions as _con
 from ftpin.design.dh import DHTable
-from ftpin.design.existence import EqualFTExistence, equal_ft_existence, equal_ft_summary
+from ftpin.design.existence import (
+    EqualFTExistence,
+    _check_mnf,
+    equal_ft_existence,
+    equal_ft_summary,
+)
 from ftpin.design.synthesis import _table_from_lines
 from ftpin.errors import DesignError
 from ftpin.indices import null_projector, relative_manipulabilities, worst_case, worst_case_bound
@@ -569,10 +574,14 @@ def design_arm(
 
     The task rows of the realised spatial Jacobian have the null space of J (checked to
     1e-9); when no realisation is found the Design has ``table=None`` and says why.
+
+    Raises:
+        DesignError: A bad or singular J, or f outside 1..n - m (f > n - m leaves fewer
+            joints than task dimensions).
     """
     T = Task.parse(task)
     J0 = _check_design(J, T)
-    m, n = J0.shape
+    m, n, f = _check_mnf(*J0.shape, f)
     value = _value(J0, f)
     bound = worst_case_bound(n, m, f)
     real = realize_jacobian(
