@@ -16,7 +16,13 @@ import pytest
 import ftpin
 from ftpin.analysis.maps import MAP_INDICES, configuration_map, parse_map_index
 from ftpin.arm import Arm, FtpinWarning
-from ftpin.errors import DynamicsUnavailableError, FtpinError, OutputExistsError, UnknownJointError
+from ftpin.errors import (
+    ConfigurationError,
+    DynamicsUnavailableError,
+    FtpinError,
+    OutputExistsError,
+    UnknownJointError,
+)
 from ftpin.robots import planar_3r_urdf
 
 
@@ -222,6 +228,9 @@ def test_bad_input(r3):
         configuration_map(r3, "manipulability", ["joint2"])
     with pytest.raises(FtpinError, match="low < high"):
         configuration_map(r3, "manipulability", ["joint2", "joint3"], x_range=(1.0, 0.0))
+    for chunk in (0, -3, 2.5, True):
+        with pytest.raises(ConfigurationError, match="chunk must be a positive integer"):
+            configuration_map(r3, "manipulability", ["joint2", "joint3"], grid=3, chunk=chunk)
     massless = planar_3r_urdf(mass=0.0)
     arm = Arm.from_urdf(massless, tip="tool")
     with pytest.raises(DynamicsUnavailableError):

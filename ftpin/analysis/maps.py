@@ -38,7 +38,13 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from ftpin import indices as ix
-from ftpin.analysis.batch import DEFAULT_CHUNK, BatchIndices, fill_matrices, progress_bar
+from ftpin.analysis.batch import (
+    DEFAULT_CHUNK,
+    BatchIndices,
+    _check_chunk,
+    fill_matrices,
+    progress_bar,
+)
 from ftpin.arm import Arm
 from ftpin.errors import ConfigurationError, FtpinError
 from ftpin.io.files import check_writable, write_bytes_atomic
@@ -418,6 +424,7 @@ def configuration_map(
     Raises:
         FtpinError: Unknown index (lists the valid ones), grid below 2 or above
             :data:`MAX_GRID_POINTS` (says what it would cost), bad ranges.
+        ConfigurationError: ``chunk`` is not a positive integer.
         UnknownJointError: A grid joint is not an arm joint (lists them).
         DynamicsUnavailableError: A dynamic index on an arm without physical inertia.
     """
@@ -427,6 +434,7 @@ def configuration_map(
         raise FtpinError(f"a map needs exactly two joints; got {len(js)}: {js!r}")
     cx, cy = arm.joint_indices(js)  # UnknownJointError lists the arm's joints
     gx, gy = _grid_sizes(grid)
+    step = _check_chunk(chunk)
     t = Task.parse(task if task is not None else arm.default_task)
     if spec.dynamic:
         arm.require_dynamics()
@@ -464,7 +472,6 @@ def configuration_map(
     Q[:, cx] = X.ravel()
     Q[:, cy] = Y.ravel()
     out = np.empty(X.size)
-    step = max(1, int(chunk))
     with progress_bar(X.size, desc=f"map {spec.name}", progress=progress) as bar:
         for s in range(0, X.size, step):
             part = Q[s : s + step]

@@ -34,7 +34,13 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from ftpin import indices as ix
-from ftpin.analysis.batch import DEFAULT_CHUNK, BatchReport, iter_analyze, progress_bar
+from ftpin.analysis.batch import (
+    DEFAULT_CHUNK,
+    BatchReport,
+    _check_chunk,
+    iter_analyze,
+    progress_bar,
+)
 from ftpin.analysis.report import jsonable
 from ftpin.arm import Arm
 from ftpin.errors import ConfigurationError, FtpinError
@@ -375,8 +381,7 @@ def sample_statistics(
     """
     if isinstance(count, bool) or not isinstance(count, (int, np.integer)) or count <= 0:
         raise ConfigurationError(f"number of samples must be a positive integer; got {count!r}")
-    if isinstance(chunk, bool) or not isinstance(chunk, (int, np.integer)) or chunk < 1:
-        raise ConfigurationError(f"chunk must be a positive integer; got {chunk!r}")
+    step = _check_chunk(chunk)
     qs = _check_quantiles(quantiles)
     rng = np.random.default_rng(seed)
     lo = np.where(np.isfinite(arm.lower), arm.lower, -np.pi)
@@ -385,7 +390,7 @@ def sample_statistics(
     done = 0
     with progress_bar(int(count), desc=f"sample {arm.name}", progress=progress) as bar:
         while done < count:
-            c = min(int(chunk), int(count) - done)
+            c = min(step, int(count) - done)
             Q = rng.uniform(lo, hi, size=(c, arm.n))
             for b in iter_analyze(
                 arm,
