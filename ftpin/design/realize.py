@@ -581,7 +581,7 @@ def design_arm(
     """
     T = Task.parse(task)
     J0 = _check_design(J, T)
-    m, n, f = _check_mnf(*J0.shape, f)
+    m, n, f = _check_mnf(J0.shape[0], J0.shape[1], f)
     value = _value(J0, f)
     bound = worst_case_bound(n, m, f)
     real = realize_jacobian(
