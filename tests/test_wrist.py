@@ -14,6 +14,7 @@ from ftpin.design.wrist import (
     WRIST_MAX_MANIPULABILITY,
     isotropic_wrist_angles,
     six_joint_wrist,
+    spherical_dh,
     wrist_design,
     wrist_dh,
     wrist_jacobian,
@@ -77,6 +78,17 @@ def test_bad_angle_type():
         wrist_jacobian("x", 1.0)
     with pytest.raises(DesignError, match="finite"):
         wrist_jacobian(np.nan, 1.0)
+
+
+def test_spherical_dh_bad_axes():
+    Z = wrist_jacobian(2.0, 2.0)
+    Z[0, 1] = np.nan  # NaN compares false: must not slip past the unit-vector check
+    with pytest.raises(DesignError, match="wrist axes have non-finite entries"):
+        spherical_dh(Z)
+    with pytest.raises(DesignError, match="unit vectors"):
+        spherical_dh(2 * wrist_jacobian(2.0, 2.0))
+    with pytest.raises(DesignError, match="first wrist axis must be e_z"):
+        spherical_dh(wrist_jacobian(2.0, 2.0)[:, ::-1])
 
 
 def test_isotropy_maximises_w():

@@ -204,6 +204,8 @@ def spherical_dh(axes: FloatArray, *, name: str = "ftpin_wrist") -> DHTable:
     Z = np.asarray(axes, dtype=float)
     if Z.ndim != 2 or Z.shape[0] != 3 or Z.shape[1] < 2:
         raise DesignError(f"wrist axes must have shape (3, n), n >= 2; got {Z.shape}")
+    if not np.all(np.isfinite(Z)):
+        raise DesignError("wrist axes have non-finite entries; they must be finite unit vectors")
     if np.max(np.abs(np.linalg.norm(Z, axis=0) - 1)) > 1e-9:
         raise DesignError("wrist axes must be unit vectors (the columns of an orientational J)")
     if np.linalg.norm(Z[:, 0] - [0, 0, 1]) > 1e-9:
