@@ -283,6 +283,10 @@ def test_bad_input(panda):
         ftpin.analyze(panda, Q, failures=9)
     with pytest.raises(ConfigurationError, match="chunk"):
         analyze_batch(panda, Q, chunk=0)
+    with pytest.raises(ConfigurationError, match="7 joints"):
+        fill_matrices(panda, np.zeros((3, 2)))
+    with pytest.raises(ConfigurationError, match="row 2"):
+        fill_matrices(panda, bad)
     b = ftpin.analyze(panda, Q, failures=1)
     with pytest.raises(IndexError):
         b[4]

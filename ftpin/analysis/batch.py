@@ -160,15 +160,20 @@ def fill_matrices(
 
     Args:
         arm: The arm.
-        Q: Configurations ``(N, n)`` [rad | m], already checked.
+        Q: Configurations ``(N, n)`` (or one, ``(n,)``) [rad | m].
         task: Task rows.
         dynamics: Also fill H (requires physical inertia).
 
     Returns:
         ``J`` of shape ``(N, m, n)`` and ``H`` of shape ``(N, n, n)`` (or ``None``).
+
+    Raises:
+        ConfigurationError: Q of the wrong shape, or a row with NaN/inf (names the row).
+        TaskError: Unknown task row.
+        DynamicsUnavailableError: ``dynamics`` on an arm without physical inertia.
     """
     rows = np.asarray(Task.parse(task).indices, dtype=np.intp)
-    A = np.atleast_2d(np.asarray(Q, dtype=float))
+    A = np.atleast_2d(arm.check_configuration(Q, warn_limits=False))
     P = arm._pin_batch(A)
     N = P.shape[0]
     model, data = arm.model, arm.model.createData()
