@@ -228,6 +228,8 @@ def test_bad_input(r3):
         configuration_map(r3, "manipulability", ["joint2"])
     with pytest.raises(FtpinError, match="low < high"):
         configuration_map(r3, "manipulability", ["joint2", "joint3"], x_range=(1.0, 0.0))
+    with pytest.raises(ConfigurationError, match=r"shape \(3,\); got shape \(2, 3\)"):
+        configuration_map(r3, "manipulability", ["joint2", "joint3"], q=np.zeros((2, 3)))
     for chunk in (0, -3, 2.5, True):
         with pytest.raises(ConfigurationError, match="chunk must be a positive integer"):
             configuration_map(r3, "manipulability", ["joint2", "joint3"], grid=3, chunk=chunk)

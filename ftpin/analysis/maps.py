@@ -442,7 +442,10 @@ def configuration_map(
         arm.q_ref if q is None else arm.check_configuration(q, warn_limits=False), dtype=float
     )
     if q0.ndim != 1:
-        raise ConfigurationError("the fixed configuration q must have shape (n,)")
+        raise ConfigurationError(
+            f"the fixed configuration q is one configuration of shape ({arm.n},); "
+            f"got shape {q0.shape}"
+        )
 
     def rng_of(c: int, given: tuple[float, float] | None, which: str) -> tuple[float, float]:
         if given is None:
