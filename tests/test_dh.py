@@ -234,6 +234,11 @@ def test_concatenate_and_mixed_conventions() -> None:
         ({"base": np.eye(3)}, r"base transform has shape \(3, 3\)"),
         ({"tool": np.diag([1.0, 1.0, -1.0, 1.0])}, "tool transform is not a rigid motion"),
         ({"name": "a<b"}, "robot name"),
+        ({"alpha": ["x", 0.0]}, "DH column 'alpha' must be numbers"),
+        ({"a": [[1.0, 2.0], [3.0]]}, "DH column 'a' must be numbers"),
+        ({"lower": ["low", -1.0]}, "DH column 'lower' must be numbers"),
+        ({"upper": [1.0, float("inf")]}, r"'upper': row 2 is inf"),
+        ({"tool": "identity"}, "DH tool transform must be numbers"),
     ],
 )
 def test_bad_input(kwargs: dict, match: str) -> None:

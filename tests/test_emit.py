@@ -224,6 +224,10 @@ def test_from_dh_bad_arguments() -> None:
         from_dh(t, density=0)
     with pytest.raises(DesignError, match="link_radius must be a positive"):
         from_dh(t, link_radius=-1)
+    with pytest.raises(DesignError, match="density must be a positive finite number, got '1'"):
+        from_dh(t, density="1")  # type: ignore[arg-type]
+    with pytest.raises(DesignError, match="link_radius must be a positive"):
+        from_dh(t, link_radius="thin")  # type: ignore[arg-type]
     with pytest.raises(DesignError, match="needs a DHTable"):
         from_dh("alpha,a,theta,d")  # type: ignore[arg-type]
     with pytest.raises(DesignError, match="robot name"):

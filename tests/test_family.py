@@ -108,3 +108,7 @@ def test_bad_input():
         structure_family(J)
     with pytest.raises(DesignError, match="too many"):
         structure_family(np.vstack([np.zeros((3, 10)), np.tile([[0], [0], [1.0]], 10)]))
+    with pytest.raises(DesignError, match="the Jacobian must be numbers"):
+        structure_family([["x"] * 4] * 6)
+    with pytest.raises(DesignError, match=r"2-D .*got shape \(3,\)"):
+        jacobian_variant(np.zeros(3), [0, 1, 2])

@@ -113,6 +113,12 @@ def test_no_design_and_bad_input():
         realize_jacobian(np.eye(2, 4), "vx,vy", joint_types="RRX")
     with pytest.raises(DesignError, match="moments"):
         realize_jacobian(np.eye(3, 4) + 0.1, "orientation", moments="huge")
+    with pytest.raises(DesignError, match="design Jacobian must be numbers"):
+        realize_jacobian([["a", "b"]], "vx")
+    with pytest.raises(DesignError, match="restarts must be an integer"):
+        realize_jacobian(np.eye(2, 4) + 0.1, "vx,vy", restarts="3")
+    with pytest.raises(DesignError, match="spatial Jacobian must be numbers"):
+        line_residuals("lines")
     J = con.task_jacobian_from_null_space(con.pentagon_null_space())
     with pytest.raises(DesignError, match="fewer joints than task dimensions"):
         design_arm(J, "position", 4, name="x")  # r = 3: four failures leave 2 joints

@@ -31,6 +31,7 @@ from ftpin.design.synthesis import (
     SingularDesignWarning,
     complete_jacobian,
     dh_from_jacobian,
+    dh_from_lines,
     nearest_line,
     synthesize,
 )
@@ -411,6 +412,27 @@ def test_bad_shapes() -> None:
         synthesize(np.eye(3), kind="position", complement="wrist")
     with pytest.raises(DesignError, match="no columns"):
         synthesize(np.zeros((6, 0)))
+
+
+def test_non_numeric_and_misshapen_input_names_the_argument() -> None:
+    # every design entry point turns numpy's conversion / shape errors into a DesignError
+    cases = [
+        (lambda: synthesize([["a"] * 6] * 6), "design Jacobian must be numbers"),
+        (lambda: synthesize([[1.0, 2.0], [3.0]]), "design Jacobian must be numbers"),
+        (lambda: synthesize(_good(), tol="0.1"), "tol must be a finite number"),
+        (lambda: complete_jacobian(np.zeros(3), "position"), r"3 rows .*got shape \(3,\)"),
+        (lambda: complete_jacobian(np.zeros((6, 4)), "position"), r"got shape \(6, 4\)"),
+        (lambda: nearest_line([1.0, 2.0], [0, 0, 1]), "moment and axis are 3-vectors"),
+        (lambda: nearest_line([np.nan, 0, 0], [0, 0, 1]), "must be finite"),
+        (lambda: dh_from_lines(np.eye(3), np.zeros((3, 2)), "RRR"), r"shape \(3, n\)"),
+        (lambda: dh_from_lines(np.zeros((3, 2)), np.zeros((3, 2)), "RR"), "joint 1 has a zero"),
+        (lambda: dh_from_lines(np.eye(3), np.zeros((3, 3)), "RRR", origin="x"), "origin 'x'"),
+        (lambda: flip_columns("ab", [0]), "the Jacobian must be numbers"),
+        (lambda: permute_columns([[1], [2, 3]], [0]), "the Jacobian must be numbers"),
+    ]
+    for call, match in cases:
+        with pytest.raises(DesignError, match=match):
+            call()
 
 
 def test_cli_design_from_jacobian(seed: dict, tmp_path) -> None:  # type: ignore[no-untyped-def]

@@ -102,10 +102,20 @@ def _wrap(angle: float) -> float:
     return (angle + math.pi) % (2.0 * math.pi) - math.pi
 
 
+def _float_array(value: object, what: str) -> FloatArray:
+    """``value`` as a float array; a DesignError naming ``what`` when it is not numbers."""
+    try:
+        return np.asarray(value, dtype=float)
+    except (TypeError, ValueError):
+        raise DesignError(
+            f"{what} must be numbers (a regular array of them); got {value!r:.120}"
+        ) from None
+
+
 def _floats(
     values: ArrayLike | None, n: int, what: str, allow_nan: bool = False
 ) -> tuple[float, ...]:
-    arr = np.asarray(values, dtype=float)
+    arr = _float_array(values, f"DH column {what!r}")
     if arr.ndim == 0:
         arr = np.full(n, float(arr))
     if arr.shape != (n,):
@@ -125,7 +135,7 @@ def _transform(T: ArrayLike | None, what: str) -> tuple[tuple[float, ...], ...]:
     if T is None:
         M = np.eye(4)
     else:
-        M = np.asarray(T, dtype=float)
+        M = _float_array(T, f"DH {what} transform")
     if M.shape != (4, 4):
         raise DesignError(
             f"DH {what} transform has shape {M.shape}; expected a 4x4 homogeneous matrix"
@@ -237,6 +247,8 @@ class DHTable:
             raise DesignError(
                 f"joint limits need {n} values each (lower: {len(lower)}, upper: {len(upper)})"
             )
+        lower = list(_floats(lower, n, "lower", allow_nan=True))
+        upper = list(_floats(upper, n, "upper", allow_nan=True))
         for i in range(n):
             lo, hi = float(lower[i]), float(upper[i])
             if types[i] == "R":
@@ -245,8 +257,6 @@ class DHTable:
                 default = max(DEFAULT_PRISMATIC_LIMIT, 2.0 * abs(qn[i]))
             lo = -default if math.isnan(lo) else lo
             hi = default if math.isnan(hi) else hi
-            if not (math.isfinite(lo) and math.isfinite(hi)):
-                raise DesignError(f"joint{i + 1}: limits must be finite (got {lo}, {hi})")
             if lo >= hi:
                 raise DesignError(
                     f"joint{i + 1}: lower limit {lo} >= upper limit {hi}; need lower < upper"
@@ -277,7 +287,7 @@ class DHTable:
         degrees: bool,
         normalize_lengths: bool,
     ) -> DHTable:
-        al = np.atleast_1d(np.asarray(alpha, dtype=float))
+        al = np.atleast_1d(_float_array(alpha, "DH column 'alpha'"))
         n = al.shape[0] if al.ndim == 1 else 0
         if al.ndim != 1:
             raise DesignError(f"DH column 'alpha' must be 1-D, got shape {al.shape}")
@@ -301,8 +311,8 @@ class DHTable:
             off = np.where(rev, off * k, off)
             lo = None if lo is None else np.where(rev, lo * k, lo)
             hi = None if hi is None else np.where(rev, hi * k, hi)
-        tool_m = None if tool is None else np.asarray(tool, dtype=float)
-        base_m = None if base is None else np.asarray(base, dtype=float)
+        tool_m = None if tool is None else _float_array(tool, "DH tool transform")
+        base_m = None if base is None else _float_array(base, "DH base transform")
         if normalize_lengths:
             cols, off, base_m, tool_m = _normalize_lengths(
                 convention, types, cols, off, base_m, tool_m

@@ -31,6 +31,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from ftpin.design.dh import _float_array
 from ftpin.errors import DesignError
 
 __all__ = [
@@ -53,7 +54,7 @@ PARALLEL_TOL: float = 1e-9
 
 
 def _lines(J: ArrayLike, tol: float = 1e-6) -> tuple[FloatArray, FloatArray]:
-    A = np.asarray(J, dtype=float)
+    A = _float_array(J, "the Jacobian")
     if A.ndim != 2 or A.shape[0] != 6:
         raise DesignError(
             f"the structure family needs the 6 x n spatial Jacobian of joint lines; got shape "
@@ -128,7 +129,9 @@ def jacobian_variant(
     J: ArrayLike, perm: Sequence[int], signs: Sequence[int] | None = None
 ) -> FloatArray:
     """J[:, perm] with column k multiplied by signs[k]: same fault tolerance, another arm."""
-    A = np.asarray(J, dtype=float)
+    A = _float_array(J, "the Jacobian")
+    if A.ndim != 2:
+        raise DesignError(f"a Jacobian is 2-D (rows x joints); got shape {A.shape}")
     n = A.shape[1]
     p = np.asarray(perm)
     if p.shape != (n,) or sorted(p.tolist()) != list(range(n)):

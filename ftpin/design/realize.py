@@ -53,7 +53,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from ftpin.design import constructions as _con
-from ftpin.design.dh import DHTable
+from ftpin.design.dh import DHTable, _float_array
 from ftpin.design.existence import (
     EqualFTExistence,
     _check_mnf,
@@ -103,7 +103,7 @@ def line_residuals(J: ArrayLike, joint_types: str | None = None) -> FloatArray:
 
     Revolute: max(| |z|^2 - 1 |, |m . z|); prismatic: max(|z_ang|, | |v|^2 - 1 |).
     """
-    A = np.asarray(J, dtype=float)
+    A = _float_array(J, "spatial Jacobian")
     if A.ndim != 2 or A.shape[0] != 6:
         raise DesignError(f"a spatial Jacobian has 6 rows; got shape {A.shape}")
     n = A.shape[1]
@@ -179,7 +179,7 @@ def _perp_unit(v: FloatArray) -> FloatArray:
 
 
 def _check_design(J0: ArrayLike, task: Task) -> FloatArray:
-    A = np.asarray(J0, dtype=float)
+    A = _float_array(J0, "the design Jacobian")
     if A.ndim != 2:
         raise DesignError(f"the design Jacobian must be a 2-D m x n matrix; got shape {A.shape}")
     m, n = A.shape
@@ -261,8 +261,8 @@ def realize_jacobian(
         raise DesignError(f"joint_types must be {n} letters R or P; got {joint_types!r}")
     if moments not in ("unit", "zero"):
         raise DesignError(f"unknown moments {moments!r}; valid: unit, zero")
-    if restarts < 1:
-        raise DesignError(f"restarts must be >= 1; got {restarts}")
+    if isinstance(restarts, bool) or not isinstance(restarts, (int, np.integer)) or restarts < 1:
+        raise DesignError(f"restarts must be an integer >= 1; got {restarts!r}")
     task_idx = list(T.indices)
     free_idx = [i for i in range(6) if i not in task_idx]
 

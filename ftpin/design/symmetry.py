@@ -28,7 +28,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from ftpin.design.dh import DHTable, rot_x
+from ftpin.design.dh import DHTable, _float_array, rot_x
 from ftpin.design.synthesis import _table_from_lines, dh_from_jacobian
 from ftpin.errors import DesignError
 from ftpin.indices import SINGULAR_RTOL
@@ -71,7 +71,7 @@ def _joint(j: int, n: int) -> int:
 
 def flip_columns(J: ArrayLike, columns: Iterable[int]) -> FloatArray:
     """J with the given (0-based) columns negated."""
-    A = np.array(J, dtype=float)
+    A = _float_array(J, "the Jacobian").copy()
     if A.ndim != 2:
         raise DesignError(f"a Jacobian is 2-D, got shape {A.shape}")
     for j in columns:
@@ -81,7 +81,7 @@ def flip_columns(J: ArrayLike, columns: Iterable[int]) -> FloatArray:
 
 def permute_columns(J: ArrayLike, order: Sequence[int]) -> FloatArray:
     """J with columns reordered: new column k is old column ``order[k]``."""
-    A = np.asarray(J, dtype=float)
+    A = _float_array(J, "the Jacobian")
     if A.ndim != 2:
         raise DesignError(f"a Jacobian is 2-D, got shape {A.shape}")
     return A[:, _order(order, A.shape[1])].copy()

@@ -30,7 +30,7 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from ftpin.design.dh import DHTable
+from ftpin.design.dh import DHTable, _float_array
 from ftpin.errors import DesignError, FtpinWarning
 from ftpin.indices import SINGULAR_RTOL
 
@@ -139,8 +139,12 @@ def nearest_line(moment: ArrayLike, axis: ArrayLike) -> tuple[FloatArray, FloatA
     Raises:
         DesignError: z = 0 and m = 0 (no direction to project to).
     """
-    m = np.asarray(moment, dtype=float)
-    z = np.asarray(axis, dtype=float)
+    m = _float_array(moment, "moment")
+    z = _float_array(axis, "axis")
+    if m.shape != (3,) or z.shape != (3,):
+        raise DesignError(f"a line's moment and axis are 3-vectors; got {m.shape}, {z.shape}")
+    if not (np.all(np.isfinite(m)) and np.all(np.isfinite(z))):
+        raise DesignError("a line's moment and axis must be finite")
     if np.linalg.norm(z) == 0.0:
         raise DesignError("a zero axis has no nearest joint line")
     mm = float(m @ m)
@@ -287,8 +291,13 @@ def complete_jacobian(
     Returns:
         (6, n) spatial Jacobian (rows vx vy vz wx wy wz).
     """
-    A = np.asarray(J, dtype=float)
+    A = _float_array(J, "design Jacobian")
     k = _kind(kind)
+    if A.ndim != 2 or A.shape[0] != len(KINDS[k]):
+        raise DesignError(
+            f"a {k} design Jacobian has {len(KINDS[k])} rows (one column per joint); "
+            f"got shape {A.shape}"
+        )
     if k == "spatial":
         return A.copy()
     n = A.shape[1]
@@ -307,7 +316,7 @@ def complete_jacobian(
         mode = "wrist" if k == "orientation" else "unit"
     C = None
     if complement is not None:
-        C = np.asarray(complement, dtype=float)
+        C = _float_array(complement, "complement")
         if C.shape != (3, n):
             raise DesignError(
                 f"complement has shape {C.shape}; a 3 x {n} design needs a (3, {n}) complement"
@@ -428,9 +437,22 @@ def dh_from_lines(
     Returns:
         A standard :class:`DHTable`; its ``theta``/``d`` are the nominal joint values.
     """
-    Z = np.asarray(axes, dtype=float)
-    P = np.asarray(points, dtype=float)
-    tp = np.asarray(tool_point, dtype=float)
+    Z = _float_array(axes, "axes")
+    P = _float_array(points, "points")
+    tp = _float_array(tool_point, "tool_point")
+    if Z.ndim != 2 or Z.shape[0] != 3 or Z.shape[1] == 0 or P.shape != Z.shape:
+        raise DesignError(
+            f"axes and points must both have shape (3, n), n >= 1; got {Z.shape}, {P.shape}"
+        )
+    if tp.shape != (3,):
+        raise DesignError(f"tool_point must be a 3-vector; got shape {tp.shape}")
+    if not (np.all(np.isfinite(Z)) and np.all(np.isfinite(P)) and np.all(np.isfinite(tp))):
+        raise DesignError("axes, points and tool_point must be finite")
+    zero = np.flatnonzero(np.linalg.norm(Z, axis=0) == 0.0)
+    if zero.size:
+        raise DesignError(f"joint {zero[0] + 1} has a zero axis; every axis needs a direction")
+    if origin not in ("tool", "base"):
+        raise DesignError(f"unknown origin {origin!r}; valid: tool, base")
     n = Z.shape[1]
     z = [_unit(Z[:, i]) for i in range(n)]
     z.append(z[-1])  # z_n = z_{n-1} (alpha_n = 0)
@@ -491,8 +513,6 @@ def dh_from_lines(
     base[:3, 3] = origins[0]
     if origin == "base":
         base[:3, 3] = 0.0
-    elif origin != "tool":
-        raise DesignError(f"unknown origin {origin!r}; valid: tool, base")
     # tool orientation: keep the design frame's axes for the tool frame
     Tn = np.eye(4)
     Tn[:3, 0], Tn[:3, 2] = X[n], z[n]
@@ -549,7 +569,7 @@ def synthesize(
         raise DesignError(f"unknown DH convention {convention!r}; valid: standard, modified")
     if origin not in ("tool", "base"):
         raise DesignError(f"unknown origin {origin!r}; valid: tool, base")
-    A = np.asarray(J, dtype=float) if not isinstance(J, np.ndarray) else J.astype(float)
+    A = _float_array(J, "design Jacobian").astype(float)  # a copy: J stays the caller's
     if A.ndim != 2 or A.shape[0] != len(rows):
         raise DesignError(
             f"a {k} design Jacobian has {len(rows)} rows (one column per joint); "
@@ -573,6 +593,8 @@ def synthesize(
             f"the design has {n} joints but the {k} task has {m} rows; a "
             f"manipulator needs at least as many joints as task rows"
         )
+    if isinstance(tol, bool) or not isinstance(tol, (int, float, np.number)):
+        raise DesignError(f"tol must be a finite number >= 0, got {tol!r}")
     if not (tol >= 0 and math.isfinite(tol)):
         raise DesignError(f"tol must be a finite number >= 0, got {tol}")
     if joint_types is not None:

@@ -32,7 +32,7 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 from numpy.typing import NDArray
 
-from ftpin.design.dh import DHTable
+from ftpin.design.dh import DHTable, _float_array
 from ftpin.errors import DesignError
 
 if TYPE_CHECKING:
@@ -201,7 +201,7 @@ def spherical_dh(axes: FloatArray, *, name: str = "ftpin_wrist") -> DHTable:
     Raises:
         DesignError: axes not unit, the first axis not e_z, or two consecutive axes parallel.
     """
-    Z = np.asarray(axes, dtype=float)
+    Z = _float_array(axes, "wrist axes")
     if Z.ndim != 2 or Z.shape[0] != 3 or Z.shape[1] < 2:
         raise DesignError(f"wrist axes must have shape (3, n), n >= 2; got {Z.shape}")
     if not np.all(np.isfinite(Z)):

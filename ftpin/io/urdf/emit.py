@@ -143,6 +143,11 @@ class _Templates:
 
 
 # ---------------------------------------------------------------------- numbers
+def _is_real(value: object) -> bool:
+    """A real number (bool excluded), i.e. something ``math.isfinite`` accepts."""
+    return isinstance(value, (int, float, np.integer, np.floating)) and not isinstance(value, bool)
+
+
 def _num(x: float) -> str:
     x = float(x)
     if abs(x) < 1e-15:
@@ -300,8 +305,8 @@ def link_primitives(
         (base primitives, per-link primitives, tool primitives).
     """
     r = link_radius if link_radius is not None else 0.04 * _scale(table)
-    if not (math.isfinite(r) and r > 0):
-        raise DesignError(f"link_radius must be a positive length [m], got {link_radius}")
+    if not (_is_real(r) and math.isfinite(r) and r > 0):
+        raise DesignError(f"link_radius must be a positive length [m], got {link_radius!r}")
     _, _, outgoing = urdf_origins(table)
     eye = np.eye(3)
     T0 = table.base_matrix
@@ -526,8 +531,8 @@ def from_dh(
     if not isinstance(table, DHTable):
         raise DesignError(f"from_dh needs a DHTable, got {type(table).__name__}")
     for what, value in (("density", density), ("effort", effort), ("velocity", velocity)):
-        if not (math.isfinite(value) and value > 0):
-            raise DesignError(f"{what} must be a positive finite number, got {value}")
+        if not (_is_real(value) and math.isfinite(value) and value > 0):
+            raise DesignError(f"{what} must be a positive finite number, got {value!r}")
     robot = _robot_name(table, name)
     tpl = _Templates(templates_dir(templates))
     origins, tool_origin, _ = urdf_origins(table)
