@@ -60,7 +60,7 @@ from ftpin.design.existence import (
     equal_ft_existence,
     equal_ft_summary,
 )
-from ftpin.design.synthesis import _table_from_lines
+from ftpin.design.synthesis import _perpendicular, _table_from_lines
 from ftpin.errors import DesignError
 from ftpin.indices import null_projector, relative_manipulabilities, worst_case, worst_case_bound
 from ftpin.tasks import ROW_NAMES, Task
@@ -165,17 +165,6 @@ class Realization:
             "attempts": self.attempts,
             "message": self.message,
         }
-
-
-def _perp_unit(v: FloatArray) -> FloatArray:
-    """A unit vector perpendicular to v: v x e_k normalised, e_k least aligned with v."""
-    nv = float(np.linalg.norm(v))
-    if nv < 1e-12:
-        return np.array([0.0, 0.0, 1.0])
-    e = np.zeros(3)
-    e[int(np.argmin(np.abs(v)))] = 1.0
-    c = np.cross(v, e)
-    return c / np.linalg.norm(c)
 
 
 def _check_design(J0: ArrayLike, task: Task) -> FloatArray:
@@ -304,7 +293,7 @@ def realize_jacobian(
         L = np.zeros((6, n))
         L[task_idx] = A @ A0
         for j in range(n):
-            L[3:, j] = _perp_unit(L[:3, j])
+            L[3:, j] = _perpendicular(L[:3, j])
         return done(
             L,
             A,
@@ -319,7 +308,7 @@ def realize_jacobian(
         L[task_idx] = A @ A0
         if moments == "unit":
             for j in range(n):
-                L[:3, j] = _perp_unit(L[3:, j])
+                L[:3, j] = _perpendicular(L[3:, j])
         return done(
             L,
             A,

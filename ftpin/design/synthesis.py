@@ -114,7 +114,10 @@ def _unit(v: FloatArray) -> FloatArray:
 
 
 def _perpendicular(v: FloatArray) -> FloatArray:
-    """A deterministic unit vector perpendicular to v: v x e_k, e_k least aligned with v."""
+    """A deterministic unit vector perpendicular to v: v x e_k, e_k least aligned with v
+    (e_z when |v| < 1e-12, where every direction is perpendicular)."""
+    if np.linalg.norm(v) < 1e-12:
+        return np.array([0.0, 0.0, 1.0])
     k = int(np.argmin(np.abs(v)))
     e = np.zeros(3)
     e[k] = 1.0
@@ -346,7 +349,7 @@ def complete_jacobian(
             out[3:, j] = C[:, j]
             continue
         v = A[:, j]
-        out[3:, j] = _perpendicular(v) if np.linalg.norm(v) > 1e-12 else [0.0, 0.0, 1.0]
+        out[3:, j] = _perpendicular(v)
     return out
 
 
