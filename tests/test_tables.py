@@ -209,6 +209,8 @@ def test_read_jacobian_formats(tmp_path: Path) -> None:
         ("text.csv", "1,2\n3,x\n", "d?text.csv:2: '3,x' is not a row of numbers"),
         ("ragged.csv", "1,2\n3\n", "rows have different lengths"),
         ("empty.csv", "# only a comment\n", "a list of rows"),
+        ("nan.json", "[[1, NaN], [0, 1]]", r"nan\.json: entry \(1, 2\) is nan; .* must be finite"),
+        ("inf.csv", "1,0\n0,-inf\n", r"inf\.csv: entry \(2, 2\) is -inf"),
     ],
 )
 def test_bad_jacobian_files(tmp_path: Path, name: str, content: str, match: str) -> None:
@@ -223,6 +225,9 @@ def test_bad_jacobian_npy_and_paths(tmp_path: Path) -> None:
     np.save(tmp_path / "s.npy", np.array(["a", "b"]))
     with pytest.raises(DesignError, match="dtype <U1; a Jacobian is real"):
         read_jacobian(tmp_path / "s.npy")
+    np.save(tmp_path / "nan.npy", np.array([[1.0, np.nan]]))
+    with pytest.raises(DesignError, match=r"nan\.npy: entry \(1, 2\) is nan"):
+        read_jacobian(tmp_path / "nan.npy")
     np.save(tmp_path / "three.npy", np.zeros((2, 2, 2)))
     with pytest.raises(DesignError, match=r"2-D matrix, got shape \(2, 2, 2\)"):
         read_jacobian(tmp_path / "three.npy")

@@ -440,11 +440,12 @@ def read_jacobian(path: str | os.PathLike[str]) -> FloatArray:
     ``.csv``.
 
     Returns:
-        (m, n) float array (finiteness and shape vs. the task are checked by the designer).
+        (m, n) finite float array (its shape vs. the task is checked by the designer).
 
     Raises:
         FtpinError: Missing/unreadable file or unknown suffix.
-        DesignError: Not a 2-D numeric matrix (ragged rows, text cells, ...).
+        DesignError: Not a 2-D numeric matrix (ragged rows, text cells, ...) or an entry
+            that is NaN or infinite (JSON ``NaN``/``Infinity``, csv ``nan``/``inf``).
     """
     p = Path(path)
     suffix = p.suffix.lower()
@@ -500,6 +501,12 @@ def read_jacobian(path: str | os.PathLike[str]) -> FloatArray:
         J = _matrix(rows, str(p))
     if J.ndim != 2 or J.size == 0:
         raise DesignError(f"{p}: a Jacobian is a non-empty 2-D matrix, got shape {J.shape}")
+    bad = np.argwhere(~np.isfinite(J))
+    if bad.size:
+        i, j = bad[0]
+        raise DesignError(
+            f"{p}: entry ({i + 1}, {j + 1}) is {J[i, j]}; a Jacobian's entries must be finite"
+        )
     return J
 
 
