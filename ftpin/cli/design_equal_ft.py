@@ -7,11 +7,10 @@ Also holds the output helpers shared by the other design subcommands (``--json``
 from __future__ import annotations
 
 import argparse
-import json
-import sys
 from pathlib import Path
 from typing import Any
 
+from ftpin.cli.common import print_json
 from ftpin.design.existence import equal_ft_existence, equal_ft_summary
 from ftpin.design.realize import Design, equal_ft_design
 from ftpin.errors import DesignError
@@ -54,8 +53,7 @@ def emit_design(
         d["srdf"] = None if srdf is None else str(srdf)
         if extra:
             d.update(extra)
-        json.dump(d, sys.stdout, indent=1)
-        sys.stdout.write("\n")
+        print_json(d)
     else:
         print(design.text())
         if urdf is not None:
@@ -162,8 +160,7 @@ def _answer(data: dict[str, Any], args: argparse.Namespace, text: str) -> int:
         "srdf": None,
     }
     if args.json:
-        json.dump(base | {"existence": data}, sys.stdout, indent=1)
-        sys.stdout.write("\n")
+        print_json(base | {"existence": data})
     else:
         print(text)
     return 0

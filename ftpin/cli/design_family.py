@@ -3,12 +3,9 @@
 from __future__ import annotations
 
 import argparse
-import json
-import sys
 from pathlib import Path
 
-import numpy as np
-
+from ftpin.cli.common import print_json
 from ftpin.design.family import structure_family
 from ftpin.errors import DesignError
 from ftpin.io.tables import read_jacobian
@@ -66,10 +63,9 @@ def run(args: argparse.Namespace) -> int:
         raise DesignError("a 3 x n design needs --kind position or --kind orientation")
     if args.decimals < 0 or args.decimals > 12:
         raise DesignError(f"--decimals must be 0..12; got {args.decimals}")
-    result = structure_family(np.asarray(J, dtype=float), decimals=args.decimals)
+    result = structure_family(J, decimals=args.decimals)
     if args.json:
-        json.dump(result.to_dict(), sys.stdout, indent=1)
-        sys.stdout.write("\n")
+        print_json(result.to_dict())
     else:
         print(result.text(limit=max(args.limit, 0)))
     return 0
