@@ -144,6 +144,36 @@ def test_cli_live_viewer_stops_its_server_on_interrupt(tmp_path: Path) -> None:
             cli.wait()
 
 
+def test_server_stops_when_its_parent_is_killed(tmp_path: Path) -> None:
+    # a parent killed with SIGKILL runs no atexit hook: the server must notice by itself
+    env = dict(os.environ)
+    env["PYTHONPATH"] = str(Path(__file__).resolve().parents[1])
+    code = (
+        "import time\n"
+        "from ftpin.viz import LocalMeshcatServer\n"
+        "server = LocalMeshcatServer()\n"
+        "print(server.pid, flush=True)\n"
+        "time.sleep(120)\n"
+    )
+    parent = subprocess.Popen(
+        [sys.executable, "-c", code], stdout=subprocess.PIPE, env=env, text=True
+    )
+    server_pid = 0
+    try:
+        assert parent.stdout is not None
+        server_pid = int(parent.stdout.readline())
+        assert listening_addresses(server_pid)
+        parent.kill()
+        parent.wait(timeout=10)
+        assert _wait_gone(server_pid, timeout=15), "the server outlived its parent"
+    finally:
+        if parent.poll() is None:
+            parent.kill()
+            parent.wait()
+        if server_pid and not _wait_gone(server_pid, timeout=0.1):
+            os.kill(server_pid, signal.SIGKILL)
+
+
 def test_live_page_policy_blocks_external_loads(tmp_path: Path) -> None:
     """The live page's Content-Security-Policy refuses a load from elsewhere (in Chromium)."""
     from ftpin.viz import find_chromium, screenshot_html

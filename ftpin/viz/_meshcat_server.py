@@ -9,12 +9,14 @@ the same bridge with the web server's ``listen`` pinned to ``127.0.0.1``, and ad
 The ``/ftpin/`` page carries a Content-Security-Policy header (:data:`LIVE_PAGE_POLICY`)
 that allows requests to this server only, so a mesh or texture that names an outside address
 is not fetched. Prints ``zmq_url=...`` and ``web_url=...`` on stdout, then serves until
-terminated.
+terminated, or until the process that started it is gone (checked every second), so that a
+parent killed without a chance to stop it leaves no orphaned server behind.
 """
 
 from __future__ import annotations
 
 import json
+import os
 import signal
 import sys
 from typing import Any
@@ -128,6 +130,8 @@ def main(argv: list[str] | None = None) -> int:
     """Start the bridge on 127.0.0.1, print its URLs, serve until SIGTERM/SIGINT."""
     import argparse
 
+    import tornado.ioloop
+
     parser = argparse.ArgumentParser(prog="ftpin.viz._meshcat_server")
     parser.add_argument("--zmq-port", type=int, default=None)
     parser.add_argument("--web-port", type=int, default=None)
@@ -143,6 +147,13 @@ def main(argv: list[str] | None = None) -> int:
 
     signal.signal(signal.SIGTERM, stop)
     signal.signal(signal.SIGINT, stop)
+    parent = os.getppid()
+
+    def stop_if_orphaned() -> None:
+        if os.getppid() != parent:  # re-parented: whoever started us is gone
+            bridge.ioloop.stop()
+
+    tornado.ioloop.PeriodicCallback(stop_if_orphaned, 1000).start()
     bridge.run()
     return 0
 
