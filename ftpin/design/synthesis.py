@@ -33,6 +33,7 @@ from numpy.typing import ArrayLike, NDArray
 from ftpin.design.dh import DHTable, _float_array
 from ftpin.errors import DesignError, FtpinWarning
 from ftpin.indices import SINGULAR_RTOL
+from ftpin.tasks import task_rows
 
 __all__ = [
     "EXACT_TOL",
@@ -61,11 +62,9 @@ GEOMETRY_TOL: float = 1e-9
 """Parallel / intersecting decisions between consecutive axes."""
 
 KINDS: dict[str, tuple[int, ...]] = {
-    "spatial": (0, 1, 2, 3, 4, 5),
-    "position": (0, 1, 2),
-    "orientation": (3, 4, 5),
+    kind: task_rows(kind) for kind in ("spatial", "position", "orientation")
 }
-"""Design kinds and the rows of the spatial Jacobian the design fixes."""
+"""Design kinds and the rows of the spatial Jacobian the design fixes (:mod:`ftpin.tasks`)."""
 
 
 class LineProjectionWarning(FtpinWarning):
