@@ -68,8 +68,6 @@ JOINT_TYPES: tuple[str, ...] = ("R", "P")
 DEFAULT_PRISMATIC_LIMIT: float = 1.0
 """Default prismatic travel [m]: limits are ±max(1, 2|q_nominal|) when none are given."""
 
-_ANGLE_TOL = 1e-12
-
 
 def rot_x(angle: float) -> FloatArray:
     """Homogeneous rotation about x by ``angle`` [rad]."""
@@ -95,11 +93,6 @@ def trans_z(length: float) -> FloatArray:
     T = np.eye(4)
     T[2, 3] = length
     return T
-
-
-def _wrap(angle: float) -> float:
-    """Angle wrapped to [-pi, pi)."""
-    return (angle + math.pi) % (2.0 * math.pi) - math.pi
 
 
 def _float_array(value: object, what: str) -> FloatArray:
@@ -264,8 +257,7 @@ class DHTable:
             lower[i], upper[i] = lo, hi
         set_(self, "lower", tuple(lower))
         set_(self, "upper", tuple(upper))
-        q = self.q_nominal  # validates that the nominal configuration is within the limits
-        del q
+        self.q_nominal  # noqa: B018 -- raises when the nominal configuration is off limits
 
     @classmethod
     def _build(
