@@ -7,6 +7,7 @@ import sys
 import warnings
 from typing import Any
 
+from ftpin.cli.design_equal_ft import check_output
 from ftpin.cli.dh import add_emit_args, emit_and_report
 from ftpin.design.synthesis import KINDS, LINE_TOL, synthesize
 from ftpin.io.files import check_writable
@@ -79,9 +80,7 @@ def run(args: argparse.Namespace) -> int:
     """Run ``ftpin design from-jacobian``."""
     J = read_jacobian(args.jacobian)
     # refuse existing outputs before any work, so a refused run writes nothing
-    if args.output is not None:
-        urdf = check_writable(args.output, force=args.force)
-        check_writable(urdf.with_suffix(".srdf"), force=args.force)
+    check_output(args)
     if args.save_table:
         check_writable(args.save_table, force=args.force)
     complement: Any = args.complement
