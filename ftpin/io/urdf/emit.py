@@ -281,8 +281,7 @@ def _frame_along(v: FloatArray) -> FloatArray:
     return np.column_stack([x, np.cross(z, x), z])
 
 
-def _scale(table: DHTable) -> float:
-    _, _, outgoing = urdf_origins(table)
+def _scale(table: DHTable, outgoing: list[FloatArray]) -> float:
     lengths = [abs(x) for x in table.d] + [float(np.linalg.norm(T[:3, 3])) for T in outgoing]
     s = max(lengths, default=0.0)
     return s if s > 1e-6 else 0.5
@@ -304,10 +303,10 @@ def link_primitives(
     Returns:
         (base primitives, per-link primitives, tool primitives).
     """
-    r = link_radius if link_radius is not None else 0.04 * _scale(table)
+    _, _, outgoing = urdf_origins(table)
+    r = link_radius if link_radius is not None else 0.04 * _scale(table, outgoing)
     if not (_is_real(r) and math.isfinite(r) and r > 0):
         raise DesignError(f"link_radius must be a positive length [m], got {link_radius!r}")
-    _, _, outgoing = urdf_origins(table)
     eye = np.eye(3)
     T0 = table.base_matrix
     base = [
