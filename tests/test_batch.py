@@ -15,7 +15,13 @@ import pytest
 
 import ftpin
 from ftpin import indices as ix
-from ftpin.analysis.batch import BatchIndices, BatchReport, analyze_batch, fill_matrices
+from ftpin.analysis.batch import (
+    BatchIndices,
+    BatchReport,
+    _extreme_eigenvalues_bl,
+    analyze_batch,
+    fill_matrices,
+)
 from ftpin.arm import Arm, FtpinWarning
 from ftpin.errors import ConfigurationError, FailureSetError, FtpinError, UnknownJointError
 from ftpin.robots import planar_3r_urdf
@@ -262,6 +268,34 @@ def test_batch_indices_precision_on_well_conditioned_rows(panda):
         rtol=1e-9,
         atol=1e-12,
     )
+
+
+@pytest.mark.parametrize("m", [1, 2, 3, 6])
+def test_extreme_eigenvalues_equal_lapack(m):
+    """Tridiagonalisation + Laguerre give LAPACK's (eigvalsh) extreme eigenvalues to round-off
+    on Gram matrices with spread, clustered, repeated, tiny and zero eigenvalues."""
+    rng = np.random.default_rng(m)
+    K = 200
+    U = np.linalg.qr(rng.normal(size=(5 * K, m, m)))[0]
+    ev = np.concatenate(
+        [
+            rng.uniform(0.1, 10.0, (K, m)),  # spread
+            10.0 ** rng.uniform(-6.0, 0.0, (K, m)),  # cond(G) up to 1e6
+            np.full((K, m), 2.0),  # isotropic: one m-fold eigenvalue
+            np.where(np.arange(m) == m - 1, 3.0, 0.0) * np.ones((K, 1)),  # rank 1
+            np.zeros((K, m)),
+        ]
+    )
+    G = (U * ev[:, None, :]) @ np.swapaxes(U, 1, 2)
+    G = 0.5 * (G + np.swapaxes(G, 1, 2))
+    lam = np.linalg.eigvalsh(G)
+    lmin, lmax, done = _extreme_eigenvalues_bl(np.ascontiguousarray(np.moveaxis(G, 0, -1)))
+    assert done.all()
+    scale = np.maximum(lam[:, -1], 1e-300)
+    assert np.max(np.abs(lmin - lam[:, 0]) / scale) < 1e-14
+    assert np.max(np.abs(lmax - lam[:, -1]) / scale) < 1e-14
+    nan = np.full((m, m, 2), np.nan)
+    assert not _extreme_eigenvalues_bl(nan)[2].any()  # left to eigvalsh
 
 
 # --------------------------------------------------------------------------- bad input

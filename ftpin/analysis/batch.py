@@ -12,7 +12,9 @@ How it is computed (SPEC §2, §3, §7):
   ``computeFrameJacobian`` once per arm), in chunks of :data:`DEFAULT_CHUNK` configurations.
 * Every index is then computed batched, with no per-configuration SVD:
 
-  - the extreme singular values from ``eigvalsh`` of the m x m Gram matrix G = J J^T
+  - the extreme singular values from the extreme eigenvalues of the m x m Gram matrix
+    G = J J^T (Householder tridiagonalisation and Laguerre's iteration from outside the
+    spectrum, ``eigvalsh`` where it does not settle)
     (absolute error about eps sigma_max^2 in sigma^2, i.e. a relative error of sigma_min of
     about eps cond(J)^2 / 2 <= 6e-11 on the rows it is used for, cond(J) <= 1e3);
   - w = sqrt(det G) (4.1) = prod diag L from the Cholesky factor L of G;
@@ -223,6 +225,115 @@ def _forward_solve_bl(Lt: NDArray[Any], Bt: NDArray[Any]) -> FloatArray:
     return X
 
 
+def _tridiagonal_bl(At: NDArray[Any]) -> tuple[FloatArray, FloatArray]:
+    """Householder tridiagonalisation of symmetric matrices, batch axis last.
+
+    Args:
+        At: ``(m, m, N)`` symmetric.
+
+    Returns:
+        The diagonal ``(m, N)`` and the off-diagonal ``(m - 1, N)`` of T = Q^T A Q (Q
+        orthogonal; backward stable, as LAPACK's sytrd).
+    """
+    A = np.array(At, dtype=float)
+    m, N = A.shape[0], A.shape[-1]
+    off = np.empty((max(m - 1, 0), N))
+    work = np.empty((2, max(m - 1, 0), max(m - 1, 0), N))  # no page faults per step
+    for k in range(m - 2):
+        x = A[k + 1 :, k]
+        alpha = -np.copysign(np.sqrt(np.einsum("in,in->n", x, x)), x[0])
+        v = x.copy()
+        v[0] -= alpha  # v = x - alpha e_1, no cancellation; reflector I - 2 v v^T / |v|^2
+        v2 = np.einsum("in,in->n", v, v)
+        two = np.divide(2.0, v2, out=np.zeros_like(v2), where=v2 > 0)  # x = 0: identity
+        off[k] = alpha
+        B = A[k + 1 :, k + 1 :]
+        y = np.einsum("ijn,jn->in", B, v)
+        w = (y - (0.5 * two * np.einsum("in,in->n", v, y)) * v) * two
+        p = m - k - 1
+        vw = np.multiply(v[:, None], w[None, :], out=work[0, :p, :p])
+        B -= np.add(vw, np.swapaxes(vw, 0, 1), out=work[1, :p, :p])  # stays symmetric
+    if m >= 2:
+        off[m - 2] = A[m - 1, m - 2]
+    return np.einsum("iin->in", A).copy(), off
+
+
+def _laguerre_step(a: FloatArray, e2: FloatArray, x: FloatArray) -> FloatArray:
+    """One step of Laguerre's method for det(T - x I) of tridiagonal T (diagonal ``a``,
+    squared off-diagonal ``e2``), from the pivots d_i of T - x I = L D L^T and their first
+    two derivatives in x (log-derivatives g = p'/p, h = (p'/p)'); returns the step to
+    subtract from x."""
+    m = a.shape[0]
+    d = a[0] - x
+    q = -1.0 / d  # d_i' / d_i
+    c: FloatArray | float = 0.0  # d_i'' / d_i
+    g = q.copy()
+    h = -q * q
+    for i in range(1, m):
+        r = e2[i - 1] / d
+        d = a[i] - x - r
+        qn = (r * q - 1.0) / d
+        c = r * (c - 2.0 * q * q) / d
+        q = qn
+        g += q
+        h += c - q * q
+    s = np.sqrt(np.maximum((m - 1) * (-m * h - g * g), 0.0))
+    return m / (g + np.copysign(s, g))
+
+
+def _extreme_eigenvalues_bl(
+    Gt: NDArray[Any], max_iter: int = 20
+) -> tuple[FloatArray, FloatArray, NDArray[np.bool_]]:
+    """Smallest and largest eigenvalue of symmetric positive semi-definite matrices, batch
+    axis last ``(m, m, N)``, without a full eigenvalue decomposition.
+
+    Householder tridiagonalisation, then Laguerre's method on the characteristic polynomial
+    of T: started below the smallest (at -1e-10 x the Gershgorin bound) and above the largest
+    eigenvalue (the Gershgorin bound of T), it converges monotonically to that eigenvalue,
+    as all roots are real, cubically near a simple root. Stopped when the step is at most
+    8 eps x the Gershgorin bound: an absolute error of the order of eps lambda_max, as
+    ``eigvalsh``.
+
+    A zero pivot means det(T - x I) = 0 or a leading minor of it is 0; either puts an
+    eigenvalue of T (or, interlacing, of a leading block) at x, which the monotone iteration
+    only reaches at the end of the spectrum it comes from: x is the result.
+
+    Returns:
+        ``(lmin, lmax, done)``, each ``(N,)``; ``done`` is False where the iteration did not
+        settle within ``max_iter`` steps or the input is not finite (use ``eigvalsh`` there).
+    """
+    m, N = Gt.shape[0], Gt.shape[-1]
+    a, e = _tridiagonal_bl(Gt)
+    radius = np.zeros((m, N))
+    radius[:-1] += np.abs(e)
+    radius[1:] += np.abs(e)
+    upper = np.max(a + radius, axis=0)  # >= lambda_max (Gershgorin)
+    scale = np.maximum(upper, 0.0)
+    A = np.concatenate([a, a], axis=1)  # both ends in one pass: (m, 2N)
+    E2 = np.concatenate([e * e, e * e], axis=1)
+    x = np.concatenate([-1e-10 * scale, upper + 1e-10 * scale])
+    tol = 8.0 * np.finfo(float).eps * np.concatenate([scale, scale])
+    done = np.zeros(2 * N, dtype=bool)
+    idx = np.arange(2 * N)  # entries still iterating; xi, Ai, Ei, ti: x, A, E2, tol there
+    xi, Ai, Ei, ti = x, A, E2, tol
+    with np.errstate(invalid="ignore", divide="ignore", over="ignore"):
+        for _ in range(max_iter):
+            step = _laguerre_step(Ai, Ei, xi)
+            finite = np.isfinite(step)  # not finite: a zero pivot, x is an eigenvalue
+            xi = xi - np.where(finite, step, 0.0)
+            settled = ~finite | (np.abs(step) <= ti)
+            if not np.any(settled):
+                continue
+            x[idx[settled]] = xi[settled]
+            done[idx[settled]] = True
+            keep = ~settled
+            if not np.any(keep):
+                break
+            idx, xi, Ai, Ei, ti = idx[keep], xi[keep], Ai[:, keep], Ei[:, keep], ti[keep]
+    done &= np.isfinite(x)
+    return x[:N], x[N:], done[:N] & done[N:]
+
+
 def _cholesky_bl(At: NDArray[Any]) -> FloatArray:
     """Cholesky factor (lower) of SPD matrices, batch axis last: ``(m, m, N)``.
 
@@ -349,9 +460,10 @@ class BatchIndices:
             return
         Jt = np.ascontiguousarray(np.moveaxis(J, 0, -1))  # (m, n, N): batch axis last
         Gt = np.einsum("ikn,jkn->ijn", Jt, Jt)  # J J^T, (m, m, N)
-        G = np.moveaxis(Gt, -1, 0)
-        lam = np.linalg.eigvalsh(G)
-        lmin, lmax = lam[:, 0], lam[:, -1]
+        lmin, lmax, done = _extreme_eigenvalues_bl(Gt)
+        if not np.all(done):  # Laguerre did not settle: LAPACK for those rows
+            lam = np.linalg.eigvalsh(np.moveaxis(Gt[:, :, ~done], -1, 0))
+            lmin[~done], lmax[~done] = lam[:, 0], lam[:, -1]
         kappa = min(HARD_CONDITION, 0.5 / self.rtol)
         with np.errstate(invalid="ignore"):
             hard = ~(lmin * kappa**2 > lmax) | ~(lmax > 0)
