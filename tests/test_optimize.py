@@ -102,3 +102,11 @@ def test_design_refuses_a_bad_task_before_searching(monkeypatch: pytest.MonkeyPa
         opt.optimize_design(7, 9, 1)
     with pytest.raises(DesignError, match="f must be at most r"):
         opt.optimize_design(3, 5, 3)
+
+
+def test_bad_seed_refused() -> None:
+    # numpy's default_rng would raise a bare ValueError for a negative seed
+    with pytest.raises(DesignError, match="seed must be an integer >= 0; got -1"):
+        optimize_null_space(2, 4, 2, seed=-1)
+    with pytest.raises(DesignError, match="seed must be an integer >= 0; got 'x'"):
+        optimize_null_space(2, 4, 2, seed="x")  # type: ignore[arg-type]

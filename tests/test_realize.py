@@ -119,6 +119,10 @@ def test_no_design_and_bad_input():
         realize_jacobian(np.eye(2, 4) + 0.1, "vx,vy", restarts="3")
     with pytest.raises(DesignError, match="spatial Jacobian must be numbers"):
         line_residuals("lines")
+    with pytest.raises(DesignError, match="seed must be an integer >= 0; got -1"):
+        realize_jacobian(np.eye(2, 4) + 0.1, "vx,vy", seed=-1)
+    with pytest.raises(DesignError, match="seed must be an integer >= 0; got -1"):
+        equal_ft_design(3, kind="position", seed=-1)
     J = con.task_jacobian_from_null_space(con.pentagon_null_space())
     with pytest.raises(DesignError, match="fewer joints than task dimensions"):
         design_arm(J, "position", 4, name="x")  # r = 3: four failures leave 2 joints

@@ -24,7 +24,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from ftpin.design import constructions as _con
-from ftpin.design.existence import _check_mnf
+from ftpin.design.existence import _check_int, _check_mnf
 from ftpin.design.realize import Design, _task_for, design_arm
 from ftpin.errors import DesignError
 from ftpin.indices import failure_sets, worst_case, worst_case_bound
@@ -206,14 +206,15 @@ def optimize_null_space(
         polish_iter: SLSQP iterations of the polish step.
 
     Raises:
-        DesignError: Bad m, n, f (f > n - m: fewer joints than task dimensions remain), or
-            restarts < 1.
+        DesignError: Bad m, n, f (f > n - m: fewer joints than task dimensions remain),
+            restarts < 1, or a seed that is not an integer >= 0.
     """
     from scipy.optimize import minimize
 
     m, n, f = _check_mnf(m, n, f)
     if isinstance(restarts, bool) or not isinstance(restarts, (int, np.integer)) or restarts < 1:
         raise DesignError(f"restarts must be an integer >= 1; got {restarts!r}")
+    seed = _check_int(seed, "seed", 0)
     r = n - m
     sets = failure_sets(n, f)
     bound = worst_case_bound(n, m, f)

@@ -56,6 +56,7 @@ from ftpin.design import constructions as _con
 from ftpin.design.dh import DHTable, _float_array
 from ftpin.design.existence import (
     EqualFTExistence,
+    _check_int,
     _check_mnf,
     equal_ft_existence,
     equal_ft_summary,
@@ -240,7 +241,8 @@ def realize_jacobian(
         The realisation; ``found`` is False (with the best residual) when none was found.
 
     Raises:
-        DesignError: Bad shapes, a singular J0, unknown moments or joint types.
+        DesignError: Bad shapes, a singular J0, unknown moments or joint types, restarts < 1
+            or a seed that is not an integer >= 0.
     """
     T = Task.parse(task)
     A0 = _check_design(J0, T)
@@ -252,6 +254,7 @@ def realize_jacobian(
         raise DesignError(f"unknown moments {moments!r}; valid: unit, zero")
     if isinstance(restarts, bool) or not isinstance(restarts, (int, np.integer)) or restarts < 1:
         raise DesignError(f"restarts must be an integer >= 1; got {restarts!r}")
+    seed = _check_int(seed, "seed", 0)
     task_idx = list(T.indices)
     free_idx = [i for i in range(6) if i not in task_idx]
 
@@ -413,7 +416,7 @@ def realization_tradeoff(
         s = np.linalg.svd(x[:k].reshape(m, m), compute_uv=False)
         return np.concatenate([base, w * np.log(s / np.exp(np.mean(np.log(s))))])
 
-    rng = np.random.default_rng(seed)
+    rng = np.random.default_rng(_check_int(seed, "seed", 0))
     rms = sqrt(float(np.mean((A0**2).sum(axis=0))))
     best: dict[float, tuple[float, float]] = {}
     for _ in range(restarts):
