@@ -349,6 +349,17 @@ def test_free_swing_of_an_arm_whose_joint_is_named_like_a_link_says_why() -> Non
         free_swing(arm, arm.q_ref, ["joint3"], duration=0.1)
 
 
+def test_unreadable_mesh_is_left_out_and_the_rest_drawn(tmp_path: Path) -> None:
+    (tmp_path / "broken.stl").write_bytes(b"not a mesh")
+    arm = Arm.from_urdf(write_chain(tmp_path, mesh="broken.stl"), tip="tool")
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        scene = FailureScene(arm, generic_q(8), animate=False)
+    messages = [str(w.message) for w in caught if issubclass(w.category, VizWarning)]
+    assert any("broken.stl" in m and "could not be read" in m for m in messages), messages
+    assert len([p for p in scene.object_paths() if "/visual" in p]) == 9  # base + 8 links
+
+
 def test_mesh_inside_folder_is_drawn(tmp_path: Path) -> None:
     import struct
 

@@ -104,6 +104,45 @@ class _Visual:
         return self.kind != "dae"
 
 
+def _loads_as_mesh(path: str) -> bool:
+    """Whether Pinocchio (assimp) can load the mesh file ``path`` on its own."""
+    from lxml import etree
+
+    robot = etree.Element("robot", name="probe")
+    link = etree.SubElement(robot, "link", name="probe")
+    geometry = etree.SubElement(etree.SubElement(link, "visual"), "geometry")
+    etree.SubElement(geometry, "mesh", filename=path)
+    xml = etree.tostring(robot, encoding="unicode")
+    try:
+        pin.buildGeomFromUrdfString(pin.buildModelFromXML(xml), xml, pin.GeometryType.VISUAL)
+    except Exception:
+        return False
+    return True
+
+
+def _drop_unreadable_meshes(xml: str) -> tuple[str, list[str]]:
+    """Remove the ``<visual>`` elements whose (checked, absolute) mesh file does not load."""
+    from lxml import etree
+
+    from ftpin.io.urdf.check import _kids, parse_xml_safely
+
+    root = parse_xml_safely(xml)
+    loads: dict[str, bool] = {}
+    problems: list[str] = []
+    for link in _kids(root, "link"):
+        for holder in _kids(link, "visual"):
+            for mesh in (m for g in _kids(holder, "geometry") for m in _kids(g, "mesh")):
+                path = mesh.get("filename") or ""
+                if path not in loads:
+                    loads[path] = _loads_as_mesh(path)
+                    if not loads[path]:
+                        problems.append(f"mesh left out: {path} could not be read as a mesh")
+                if not loads[path]:
+                    link.remove(holder)
+                    break
+    return etree.tostring(root, encoding="unicode"), problems
+
+
 def load_visuals(arm: Arm) -> tuple[list[Any], list[str]]:
     """The arm's visual geometry, attached to the joints of ``arm.model``.
 
@@ -127,8 +166,13 @@ def load_visuals(arm: Arm) -> tuple[list[Any], list[str]]:
     problems = list(dict.fromkeys(f"mesh left out: {r.refused_reason}" for r in refused))
     try:
         gm = pin.buildGeomFromUrdfString(arm.model, xml, pin.GeometryType.VISUAL)
-    except Exception as exc:  # pinocchio reports mesh trouble as a generic error
-        return [], [*problems, f"visual geometry could not be loaded: {exc}"]
+    except Exception:  # pinocchio reports mesh trouble as a generic error: find the culprits
+        xml, unreadable = _drop_unreadable_meshes(xml)
+        problems.extend(unreadable)
+        try:
+            gm = pin.buildGeomFromUrdfString(arm.model, xml, pin.GeometryType.VISUAL)
+        except Exception as exc:
+            return [], [*problems, f"visual geometry could not be loaded: {exc}"]
     out: list[_Visual] = []
     for obj in gm.geometryObjects:
         g = obj.geometry
