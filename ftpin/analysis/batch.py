@@ -217,11 +217,13 @@ def _forward_solve_bl(Lt: NDArray[Any], Bt: NDArray[Any]) -> FloatArray:
     """L^-1 B by forward substitution, batch axis last: L ``(m, m, N)``, B ``(m, k, N)``."""
     m = Lt.shape[0]
     X = np.empty(np.broadcast_shapes(Bt.shape, (m, 1, Lt.shape[-1])))
+    tmp = np.empty(X.shape[1:])
     for i in range(m):
-        acc = np.array(np.broadcast_to(Bt[i], X.shape[1:]), dtype=float)
+        acc = X[i]  # row i is built in place: no temporaries
+        acc[...] = Bt[i]
         for k in range(i):
-            acc -= Lt[i, k] * X[k]
-        X[i] = acc / Lt[i, i]
+            acc -= np.multiply(Lt[i, k], X[k], out=tmp)
+        acc /= Lt[i, i]
     return X
 
 
