@@ -89,6 +89,10 @@ def test_spherical_dh_bad_axes():
         spherical_dh(2 * wrist_jacobian(2.0, 2.0))
     with pytest.raises(DesignError, match="first wrist axis must be e_z"):
         spherical_dh(wrist_jacobian(2.0, 2.0)[:, ::-1])
+    with pytest.raises(DesignError, match="phase must be a number"):
+        six_joint_wrist("north")  # type: ignore[arg-type]
+    with pytest.raises(DesignError, match="phase must be finite"):
+        six_joint_wrist(np.inf)
 
 
 def test_isotropy_maximises_w():

@@ -181,10 +181,19 @@ def six_joint_wrist(phase: float = 0.0) -> FloatArray:
     Args:
         phase: Azimuth of column 2 [rad]; the seed's (7.19) is phase = atan2(0.0788, -0.891)
             up to its 4-decimal rounding.
+
+    Raises:
+        DesignError: phase is not a finite number.
     """
+    try:
+        phase = float(phase)
+    except (TypeError, ValueError):
+        raise DesignError(f"phase must be a number [rad]; got {phase!r}") from None
+    if not np.isfinite(phase):
+        raise DesignError(f"phase must be finite; got {phase}")
     cols = [np.array([0.0, 0.0, 1.0])]
     for k in range(5):
-        phi = float(phase) - 4.0 * pi * k / 5.0
+        phi = phase - 4.0 * pi * k / 5.0
         cols.append(np.array([2 / sqrt(5) * cos(phi), 2 / sqrt(5) * sin(phi), -1 / sqrt(5)]))
     return np.column_stack(cols)
 
