@@ -565,3 +565,27 @@ def test_geometry_helpers() -> None:
     assert ring.faces.max() < len(ring.vertices)
     a = geo.arrow(1.0, 0.02)
     assert a.vertices[:, 2].min() == pytest.approx(0.0) and a.vertices[:, 2].max() == 1.0
+
+
+def test_dae_textures_inside_the_allowed_folders_only(tmp_path: Path) -> None:
+    import base64
+
+    from ftpin.viz.scene import _BLANK_PNG, _dae_resources
+
+    root = tmp_path / "robot"
+    (root / "meshes").mkdir(parents=True)
+    (root / "meshes" / "tex.png").write_bytes(b"\x89PNG inside")
+    (tmp_path / "secret.png").write_bytes(b"\x89PNG secret")
+    (root / "meshes" / "link.png").symlink_to(tmp_path / "secret.png")
+    refs = ["tex.png", "../../secret.png", "link.png", str(tmp_path / "secret.png")]
+    refs += ["http://evil/x.png", "#image-id"]
+    text = "".join(f"<init_from> {r} </init_from>" for r in refs)
+    out = _dae_resources(root / "meshes" / "part.dae", text, [root.resolve()])
+    inside = "data:image/png;base64," + base64.b64encode(b"\x89PNG inside").decode()
+    assert out == {
+        "tex.png": inside,
+        "../../secret.png": _BLANK_PNG,
+        "link.png": _BLANK_PNG,
+        str(tmp_path / "secret.png"): _BLANK_PNG,
+        "http://evil/x.png": _BLANK_PNG,
+    }

@@ -43,6 +43,7 @@ from numpy.typing import ArrayLike, NDArray
 from ftpin import indices
 from ftpin.errors import FailureSetError, FtpinError, FtpinWarning
 from ftpin.io.files import check_writable, write_text_atomic
+from ftpin.io.urdf.meshes import _allowed_roots
 from ftpin.tasks import Task
 from ftpin.viz import geometry as geo
 from ftpin.viz.html import RecordingWindow, static_html
@@ -224,16 +225,17 @@ def _dae_resources(path: Path, text: str, roots: Sequence[Path]) -> dict[str, st
     import base64
     import mimetypes
 
+    from ftpin.io.urdf.meshes import _final
+
     out: dict[str, str] = {}
     for ref in re.findall(r"<init_from>\s*([^<\s]+)\s*</init_from>", text):
         if ref.startswith("#"):
             continue
-        img = (path.parent / ref).resolve() if not Path(ref).is_absolute() else Path(ref)
-        real = Path(os.path.realpath(img))
-        ok = real.is_file() and any(real == r or r in real.parents for r in roots)
-        if ok:
-            mime = mimetypes.guess_type(str(real))[0] or "image/png"
-            out[ref] = f"data:{mime};base64,{base64.b64encode(real.read_bytes()).decode()}"
+        image = Path(ref) if Path(ref).is_absolute() else path.parent / ref
+        found = _final(ref, image, roots, "the allowed folders").path  # symlinks followed
+        if found is not None:
+            mime = mimetypes.guess_type(str(found))[0] or "image/png"
+            out[ref] = f"data:{mime};base64,{base64.b64encode(found.read_bytes()).decode()}"
         else:
             out[ref] = _BLANK_PNG
     return out
@@ -653,9 +655,8 @@ class FailureScene:
         failed_joint = {
             self.arm.model.getJointId(self.arm.joint_names[i]): i for i in self.failed_idx
         }
-        roots = [Path(os.path.realpath(p)) for p in self.arm.package_dirs]
-        if self.arm.urdf_path is not None:
-            roots.append(Path(os.path.realpath(Path(self.arm.urdf_path).parent)))
+        urdf_dir = Path(self.arm.urdf_path).parent if self.arm.urdf_path is not None else None
+        roots = _allowed_roots(urdf_dir, self.arm.package_dirs)
         oMi = self._joint_placements(self.q)
         for jid in range(self.arm.model.njoints):
             self._v("arm", self._joint_node(jid)).set_transform(oMi[jid])
