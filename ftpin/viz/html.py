@@ -112,7 +112,6 @@ def static_html(
         panel_html: Trusted HTML of an overlay panel (top left); empty for none.
         height: CSS height of the viewer pane.
         camera_target: World point [m] the camera orbits around; default the origin.
-        camera_target: World point [m] the camera orbits around; default the origin.
 
     Returns:
         The page; it makes no network request (enforced by :data:`CONTENT_SECURITY_POLICY`).
