@@ -16,7 +16,7 @@ How it is computed (SPEC §2, §3, §7):
     G = J J^T (Householder tridiagonalisation and Laguerre's iteration from outside the
     spectrum, ``eigvalsh`` where it does not settle)
     (absolute error about eps sigma_max^2 in sigma^2, i.e. a relative error of sigma_min of
-    about eps cond(J)^2 / 2 <= 6e-11 on the rows it is used for, cond(J) <= 1e3);
+    about eps cond(J)^2 / 2 <= 1.1e-10 on the rows it is used for, cond(J) <= 1e3);
   - w = sqrt(det G) (4.1) = prod diag L from the Cholesky factor L of G;
   - for r = 1 the unit null vector n (4.30) as P_N e_j = e_j - Z^T Z e_j with Z = L^-1 J,
     projected twice (which squares the error of the Cholesky-QR), j the column with the
