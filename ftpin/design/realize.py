@@ -63,7 +63,13 @@ from ftpin.design.existence import (
 )
 from ftpin.design.synthesis import _perpendicular, _table_from_lines
 from ftpin.errors import DesignError
-from ftpin.indices import null_projector, relative_manipulabilities, worst_case, worst_case_bound
+from ftpin.indices import (
+    SINGULAR_RTOL,
+    null_projector,
+    relative_manipulabilities,
+    worst_case,
+    worst_case_bound,
+)
 from ftpin.tasks import ROW_NAMES, Task
 
 __all__ = [
@@ -182,8 +188,11 @@ def _check_design(J0: ArrayLike, task: Task) -> FloatArray:
     if not np.all(np.isfinite(A)):
         raise DesignError("the design Jacobian has non-finite entries")
     s = np.linalg.svd(A, compute_uv=False)
-    if s[-1] <= 1e-8 * s[0]:
-        raise DesignError("the design Jacobian is singular (rank < m): nothing to realise")
+    if s[-1] <= SINGULAR_RTOL * s[0]:
+        raise DesignError(
+            f"the design Jacobian is singular (rank < m, tolerance {SINGULAR_RTOL:g} x "
+            "sigma_max): nothing to realise"
+        )
     return A
 
 
