@@ -21,6 +21,8 @@ import signal
 import sys
 from typing import Any
 
+from ftpin.viz.html import PAGE_CSS
+
 __all__ = ["HOST", "LIVE_PAGE_POLICY", "main"]
 
 HOST = "127.0.0.1"
@@ -33,18 +35,14 @@ LIVE_PAGE_POLICY = (
 )
 """Content-Security-Policy of the live page: this server, inline code and data/blob URLs."""
 
-_PAGE = """<!DOCTYPE html>
+_PAGE = (
+    """<!DOCTYPE html>
 <html lang="en"><head><meta charset="utf-8"><title>ftpin view</title>
 <style>
-body { margin: 0; font-family: sans-serif; }
 #meshcat-pane { width: 100vw; height: 100vh; overflow: hidden; }
-#ftpin-panel { position: absolute; left: 6px; bottom: 6px; max-width: min(44em, 70vw);
-  max-height: 45vh; overflow: auto; z-index: 10; background: rgba(255,255,255,0.85);
-  color: #111; padding: 4px 8px; border-radius: 4px; font-size: 11px; line-height: 1.3; }
-#ftpin-panel:empty { display: none; }
-#ftpin-panel summary { font-weight: bold; font-size: 12px; cursor: pointer; }
-#ftpin-panel .sw { display: inline-block; width: 0.9em; height: 0.9em; vertical-align: -0.1em;
-  border: 1px solid #333; margin-right: 3px; }
+"""
+    + PAGE_CSS
+    + """
 </style></head>
 <body><div id="meshcat-pane"></div><div id="ftpin-panel"></div>
 <script src="/static/main.min.js"></script>
@@ -68,6 +66,7 @@ function ftpinPoll() {
 ftpinPoll(); setInterval(ftpinPoll, 1000);
 </script></body></html>
 """
+)
 
 
 def _bridge_class() -> Any:

@@ -23,6 +23,7 @@ from ftpin.errors import FtpinError
 
 __all__ = [
     "CONTENT_SECURITY_POLICY",
+    "PAGE_CSS",
     "RecordingWindow",
     "camera_target_js",
     "find_chromium",
@@ -37,6 +38,17 @@ CONTENT_SECURITY_POLICY = (
     "connect-src data: blob:; font-src data:"
 )
 """The exported page's policy: inline code and ``data:``/``blob:`` URLs only, no network."""
+
+
+PAGE_CSS = """body { margin: 0; font-family: sans-serif; }
+#ftpin-panel { position: absolute; left: 6px; bottom: 6px; max-width: min(44em, 70vw);
+  max-height: 45vh; overflow: auto; z-index: 10; background: rgba(255, 255, 255, 0.85);
+  color: #111; padding: 4px 8px; border-radius: 4px; font-size: 11px; line-height: 1.3; }
+#ftpin-panel:empty { display: none; }
+#ftpin-panel summary { font-weight: bold; font-size: 12px; cursor: pointer; }
+#ftpin-panel .sw { display: inline-block; width: 0.9em; height: 0.9em;
+  vertical-align: -0.1em; border: 1px solid #333; margin-right: 3px; }"""
+"""Style of the viewer page and its scenario panel (the static export and the live page)."""
 
 
 class RecordingWindow:
@@ -128,14 +140,8 @@ def static_html(
 <meta name="generator" content="ftpin">
 <title>{_html.escape(title)}</title>
 <style>
-body {{ margin: 0; font-family: sans-serif; }}
 #meshcat-pane {{ width: 100vw; height: {height}; overflow: hidden; }}
-#ftpin-panel {{ position: absolute; left: 6px; bottom: 6px; max-width: min(44em, 70vw);
-  max-height: 45vh; overflow: auto; z-index: 10; background: rgba(255, 255, 255, 0.85);
-  color: #111; padding: 4px 8px; border-radius: 4px; font-size: 11px; line-height: 1.3; }}
-#ftpin-panel summary {{ font-weight: bold; font-size: 12px; cursor: pointer; }}
-#ftpin-panel .sw {{ display: inline-block; width: 0.9em; height: 0.9em;
-  vertical-align: -0.1em; border: 1px solid #333; margin-right: 3px; }}
+{PAGE_CSS}
 </style>
 </head>
 <body>
