@@ -16,6 +16,7 @@ __all__ = [
     "FailureSetError",
     "FtpinError",
     "FtpinWarning",
+    "MatrixError",
     "OutputExistsError",
     "TaskError",
     "UnknownFrameError",
@@ -125,6 +126,10 @@ class UnknownRobotError(FtpinError, KeyError):
 
     def __str__(self) -> str:
         return str(self.args[0])
+
+
+class MatrixError(FtpinError, ValueError):
+    """A matrix argument (a Jacobian, an inertia) has the wrong shape or non-finite entries."""
 
 
 class ConfigurationError(FtpinError, ValueError):

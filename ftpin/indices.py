@@ -28,7 +28,7 @@ from math import comb, sqrt
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from ftpin.errors import DynamicsUnavailableError, FailureSetError
+from ftpin.errors import DynamicsUnavailableError, FailureSetError, MatrixError
 
 __all__ = [
     "INTOLERANT_TOL",
@@ -69,18 +69,18 @@ FloatArray = NDArray[np.float64]
 def _as_stack(J: ArrayLike, name: str = "J") -> FloatArray:
     A = np.asarray(J, dtype=float)
     if A.ndim < 2:
-        raise ValueError(f"{name} must have shape (..., m, n); got shape {A.shape}")
+        raise MatrixError(f"{name} must have shape (..., m, n); got shape {A.shape}")
     if A.shape[-1] == 0 or A.shape[-2] == 0:
-        raise ValueError(f"{name} must have at least one row and one column; got {A.shape}")
+        raise MatrixError(f"{name} must have at least one row and one column; got {A.shape}")
     if not np.all(np.isfinite(A)):
-        raise ValueError(f"{name} contains NaN or infinite entries")
+        raise MatrixError(f"{name} contains NaN or infinite entries")
     return A
 
 
 def _as_inertia(H: ArrayLike, n: int) -> FloatArray:
     A = np.asarray(H, dtype=float)
     if A.ndim < 2 or A.shape[-2:] != (n, n):
-        raise ValueError(f"H must have shape (..., {n}, {n}) to match J; got {A.shape}")
+        raise MatrixError(f"H must have shape (..., {n}, {n}) to match J; got {A.shape}")
     if not np.all(np.isfinite(A)):
         raise DynamicsUnavailableError("inertia matrix H contains NaN or infinite entries")
     A = 0.5 * (A + np.swapaxes(A, -1, -2))

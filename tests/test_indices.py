@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 
 from ftpin import indices as ix
-from ftpin.errors import DynamicsUnavailableError, FailureSetError
+from ftpin.errors import DynamicsUnavailableError, FailureSetError, MatrixError
 
 
 def brute_rho(J: np.ndarray, S: tuple[int, ...]) -> float:
@@ -201,13 +201,13 @@ def test_bad_input():
         ix.relative_manipulability(np.eye(2, 3), [1, 1])
     with pytest.raises(FailureSetError, match=r"1\.\.3"):
         ix.failure_sets(3, 4)
-    with pytest.raises(ValueError, match="NaN"):
+    with pytest.raises(MatrixError, match="NaN"):
         ix.manipulability(np.array([[np.nan, 1.0]]))
-    with pytest.raises(ValueError, match="shape"):
+    with pytest.raises(MatrixError, match="shape"):
         ix.manipulability(np.ones(3))
     with pytest.raises(DynamicsUnavailableError, match="positive definite"):
         ix.dynamic_manipulability(np.eye(2, 3), np.diag([1.0, 0.0, 1.0]))
-    with pytest.raises(ValueError, match="shape"):
+    with pytest.raises(MatrixError, match="shape"):
         ix.dynamic_manipulability(J, np.eye(2))
     with pytest.raises(FailureSetError, match="both locked and free"):
         ix.dynamic_mixed(np.eye(2, 4), np.eye(4), [1], [1])
