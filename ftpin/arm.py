@@ -416,11 +416,17 @@ class Arm:
             note = f"a URDF joint, but not an actuated joint on the chain to {self.tip!r}"
         raise UnknownJointError(str(joint), self.joint_names, "arm joint", note)
 
-    def joint_indices(self, joints: Iterable[str | int]) -> tuple[int, ...]:
-        """Column indices of several arm joints (see :meth:`joint_index`); no repeats."""
-        idx = tuple(self.joint_index(j) for j in joints)
+    def joint_indices(self, joints: Iterable[str | int] | str | int) -> tuple[int, ...]:
+        """Column indices of several arm joints (see :meth:`joint_index`); no repeats.
+
+        A single name or index counts as one joint (not as the characters of the name).
+        """
+        if isinstance(joints, (str, int, np.integer)):
+            joints = [joints]
+        names = list(joints)
+        idx = tuple(self.joint_index(j) for j in names)
         if len(set(idx)) != len(idx):
-            raise FailureSetError(f"a joint is named twice in {list(joints)}")
+            raise FailureSetError(f"a joint is named twice in {names}")
         return idx
 
     # ------------------------------------------------------------------ configurations

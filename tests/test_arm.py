@@ -266,3 +266,12 @@ def test_negative_mass_refused_naming_the_link():
     assert not arm.has_dynamics and "link1" in (arm.dynamics_problem or "")
     with pytest.raises(DynamicsUnavailableError, match="link1"):
         arm.inertia(np.zeros(3))
+
+
+def test_joint_sets_take_one_name_and_name_repeats(r3):
+    # one name is one joint, not its characters; the reduced model is Pinocchio's
+    one = r3.locked("joint2", np.radians([0, 30, -60]))
+    assert one.joint_names == ("joint1", "joint3")
+    assert r3.joint_indices("joint3") == (2,) and r3.joint_indices(1) == (1,)
+    with pytest.raises(FailureSetError, match=r"named twice in \['joint1', 'joint1'\]"):
+        r3.joint_indices(j for j in ("joint1", "joint1"))

@@ -44,22 +44,14 @@ NEWTON_TOL: float = 1e-12
 """Task error [m | rad] the self-motion projection drives each frame below."""
 
 
-def joint_set(arm: Arm, joints: Iterable[str | int] | None) -> tuple[int, ...]:
-    """Column indices of named arm joints, sorted, no repeats.
+def joint_set(arm: Arm, joints: Iterable[str | int] | str | int | None) -> tuple[int, ...]:
+    """Column indices of named arm joints, sorted, no repeats (:meth:`Arm.joint_indices`).
 
     Raises:
         UnknownJointError: A name that is not an arm joint (lists the arm's joints).
         FailureSetError: A joint named twice.
     """
-    if joints is None:
-        return ()
-    if isinstance(joints, (str, int)):
-        joints = [joints]
-    names = list(joints)
-    idx = [arm.joint_index(j) for j in names]
-    if len(set(idx)) != len(idx):
-        raise FailureSetError(f"a joint is named twice in {names}")
-    return tuple(sorted(idx))
+    return () if joints is None else tuple(sorted(arm.joint_indices(joints)))
 
 
 def task_error(placement: pin.SE3, target: pin.SE3, rows: Sequence[int]) -> FloatArray:
