@@ -28,7 +28,12 @@ from math import comb, sqrt
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from ftpin.errors import DynamicsUnavailableError, FailureSetError, MatrixError
+from ftpin.errors import (
+    ConfigurationError,
+    DynamicsUnavailableError,
+    FailureSetError,
+    MatrixError,
+)
 
 __all__ = [
     "INTOLERANT_TOL",
@@ -341,7 +346,7 @@ class WorstCase:
     def attaining(self, atol: float = 1e-9) -> list[tuple[int, ...]]:
         """Every set within ``atol`` of the worst value (single configuration only)."""
         if np.ndim(self.value) != 0:
-            raise ValueError("attaining() is defined for a single configuration")
+            raise ConfigurationError("attaining() is defined for a single configuration")
         if np.isnan(self.value):
             return []
         hit = np.nonzero(self.all_values <= float(self.value) + atol)[0]
