@@ -186,6 +186,31 @@ def test_panda_map_against_analyze():
     assert m.values[1, 2] == pytest.approx(fr.relative_dynamic, rel=1e-8)
 
 
+def test_plots_leave_the_backend_and_pyplot_alone(r3, tmp_path):
+    """Plotting a map (or a histogram) must not switch the caller's matplotlib backend (a
+    notebook's inline one) nor leave figures open in pyplot."""
+    import matplotlib
+    import matplotlib.pyplot as plt
+
+    from ftpin.analysis.stats import plot_histogram, sample_statistics
+
+    m = configuration_map(r3, "manipulability", ["joint2", "joint3"], grid=5, progress=False)
+    st = sample_statistics(r3, 20, seed=1, task="vx,vy", failures=1, progress=False)
+    before = matplotlib.get_backend()
+    plt.switch_backend("svg")  # stands for any backend other than Agg
+    try:
+        figs = plt.get_fignums()
+        fig = m.figure()
+        m.plot(tmp_path / "m.png")
+        m.plot(tmp_path / "s.svg", surface=True)
+        plot_histogram(st, "manipulability", tmp_path / "h.png")
+        assert matplotlib.get_backend() == "svg"
+        assert plt.get_fignums() == figs
+        assert fig.axes and fig.axes[0].get_xlabel() == "joint2 [deg]"
+    finally:
+        plt.switch_backend(before)
+
+
 def test_outputs(r3, tmp_path):
     m = configuration_map(r3, "condition_number", ["joint2", "joint3"], grid=15, task="vx,vy")
     npz = tmp_path / "m.npz"

@@ -3,7 +3,7 @@
 :func:`configuration_map` evaluates an index (see :data:`MAP_INDICES`) on a grid over two arm
 joints of any index, with every other joint at a fixed configuration (default: the arm's
 reference). The result, a :class:`ConfigurationMap`, saves the raw grid as ``.npz`` and plots
-it as a contour plot or a 3-D mesh (PNG/SVG, matplotlib Agg). The seed's Figures 6.3, 6.4,
+it as a contour plot or a 3-D mesh (PNG/SVG, matplotlib). The seed's Figures 6.3, 6.4,
 6.6-6.13 are such maps of its planar 3R over (theta2, theta3).
 
 Index names (``J`` is an arm joint name, or several joined by ``+``; ``f`` defaults to 1):
@@ -294,11 +294,12 @@ class ConfigurationMap:
         Angular joints are shown in degrees. Undefined values (nan) are left blank; a
         condition-number map is drawn with values above its 95th percentile clipped to it,
         since cond -> inf near singularities (the raw grid keeps them).
-        """
-        import matplotlib
 
-        matplotlib.use("Agg")
-        import matplotlib.pyplot as plt
+        The figure is a plain :class:`matplotlib.figure.Figure`, not managed by pyplot: the
+        caller's backend is left alone and nothing needs closing (a notebook shows it when it
+        is a cell's value; ``fig.savefig`` writes it).
+        """
+        from matplotlib.figure import Figure
 
         xs = np.degrees(self.x) if self.angular[0] else self.x
         ys = np.degrees(self.y) if self.angular[1] else self.y
@@ -312,7 +313,7 @@ class ConfigurationMap:
         xl = f"{self.joints[0]} [{'deg' if self.angular[0] else 'm'}]"
         yl = f"{self.joints[1]} [{'deg' if self.angular[1] else 'm'}]"
         if surface:
-            fig = plt.figure(figsize=(7.0, 5.5))
+            fig = Figure(figsize=(7.0, 5.5))
             ax = fig.add_subplot(projection="3d")
             ax.plot_surface(
                 X,
@@ -326,7 +327,8 @@ class ConfigurationMap:
             )
             ax.set_zlabel(self.label)
         else:
-            fig, ax = plt.subplots(figsize=(6.4, 5.2))
+            fig = Figure(figsize=(6.4, 5.2))
+            ax = fig.subplots()
             Vm = np.ma.masked_invalid(V)
             lo, hi = (float(np.nanmin(V)), float(np.nanmax(V))) if finite.size else (0.0, 0.0)
             if hi > lo:
@@ -354,14 +356,8 @@ class ConfigurationMap:
         if ext not in (".png", ".svg"):
             raise FtpinError(f"image file {os.fspath(path)!r} must end in .png or .svg")
         check_writable(path, force=force)
-        import matplotlib.pyplot as plt
-
-        fig = self.figure(surface=surface)
-        try:
-            buf = io.BytesIO()
-            fig.savefig(buf, format=ext[1:], dpi=120, bbox_inches="tight")
-        finally:
-            plt.close(fig)
+        buf = io.BytesIO()
+        self.figure(surface=surface).savefig(buf, format=ext[1:], dpi=120, bbox_inches="tight")
         write_bytes_atomic(path, buf.getvalue(), force=force)
 
 

@@ -436,28 +436,23 @@ def plot_histogram(
         raise FtpinError(f"bins must be an integer in 1..10000; got {bins!r}")
     fmt = _image_format(path)
     check_writable(path, force=force)
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
+    from matplotlib.figure import Figure  # not pyplot: the caller's backend is left alone
 
     v = stats.values[index]
     v = v[np.isfinite(v)]
-    fig, ax = plt.subplots(figsize=(6.4, 4.0))
-    try:
-        ax.hist(v, bins=int(bins), color="#4c72b0")
-        if index.startswith("worst_relative:"):
-            b = stats.bounds.get(int(index.split(":")[1]))
-            if b is not None:
-                ax.axvline(b, color="k", ls="--", lw=1, label=f"bound (4.37) = {b:.3g}")
-                ax.legend()
-        ax.set_xlabel(index)
-        ax.set_ylabel("configurations")
-        ax.set_title(f"{stats.robot}, task {stats.task}, N = {stats.count}")
-        buf = io.BytesIO()
-        fig.savefig(buf, format=fmt, dpi=120, bbox_inches="tight")
-    finally:
-        plt.close(fig)
+    fig = Figure(figsize=(6.4, 4.0))
+    ax = fig.subplots()
+    ax.hist(v, bins=int(bins), color="#4c72b0")
+    if index.startswith("worst_relative:"):
+        b = stats.bounds.get(int(index.split(":")[1]))
+        if b is not None:
+            ax.axvline(b, color="k", ls="--", lw=1, label=f"bound (4.37) = {b:.3g}")
+            ax.legend()
+    ax.set_xlabel(index)
+    ax.set_ylabel("configurations")
+    ax.set_title(f"{stats.robot}, task {stats.task}, N = {stats.count}")
+    buf = io.BytesIO()
+    fig.savefig(buf, format=fmt, dpi=120, bbox_inches="tight")
     write_bytes_atomic(path, buf.getvalue(), force=force)
 
 
