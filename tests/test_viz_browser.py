@@ -97,3 +97,17 @@ def test_page_policy_blocks_external_loads(tmp_path: Path) -> None:
     console: list[str] = []
     screenshot_html(page, tmp_path / "bad.png", width=320, height=240, console=console)
     assert any("Content Security Policy" in c for c in console), console
+
+
+def test_screenshot_never_overwrites_unasked(tmp_path: Path) -> None:
+    from ftpin.errors import OutputExistsError
+
+    arm = Arm.from_urdf(chain_urdf(), tip="tool")
+    html = FailureScene(arm, generic_q(8), animate=False).save_html(tmp_path / "s.html")
+    png = tmp_path / "s.png"
+    png.write_bytes(b"mine")
+    with pytest.raises(OutputExistsError, match=r"s\.png"):
+        screenshot_html(html, png, width=160, height=120)
+    assert png.read_bytes() == b"mine"
+    screenshot_html(html, png, width=160, height=120, force=True)
+    assert png.read_bytes().startswith(b"\x89PNG\r\n\x1a\n")

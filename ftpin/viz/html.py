@@ -20,6 +20,7 @@ from typing import Any
 import umsgpack
 
 from ftpin.errors import FtpinError
+from ftpin.io.files import check_writable, write_bytes_atomic
 
 __all__ = [
     "CONTENT_SECURITY_POLICY",
@@ -194,6 +195,7 @@ def screenshot_html(
     chromium: str | None = None,
     timeout: float = 120.0,
     console: list[str] | None = None,
+    force: bool = False,
 ) -> Path:
     """Render an HTML file in headless Chromium (software WebGL) and save a PNG screenshot.
 
@@ -202,14 +204,16 @@ def screenshot_html(
 
     Args:
         html_path: The page (e.g. from :meth:`ftpin.viz.FailureScene.save_html`).
-        png_path: Where to write the screenshot (overwritten).
+        png_path: Where to write the screenshot (atomically, once Chromium has taken it).
         width, height: Window size [px].
         budget_ms: Virtual time the page may run before the screenshot [ms].
         chromium: Browser executable; default :func:`find_chromium`.
         timeout: Wall-clock limit [s].
         console: If given, the page's console messages (errors, CSP refusals) are appended.
+        force: Replace an existing ``png_path``.
 
     Raises:
+        OutputExistsError: ``png_path`` exists and ``force`` is false.
         FtpinError: No Chromium found, or it failed to write the screenshot.
     """
     import subprocess
@@ -222,8 +226,9 @@ def screenshot_html(
             "open the HTML file in any web browser instead"
         )
     src = Path(html_path).resolve()
-    out = Path(png_path).resolve()
+    out = check_writable(Path(png_path).resolve(), force=force)  # before Chromium runs
     with tempfile.TemporaryDirectory(prefix="ftpin-chromium-") as profile:
+        shot = Path(profile) / "screenshot.png"
         cmd = [
             exe,
             "--headless",
@@ -244,20 +249,20 @@ def screenshot_html(
             f"--user-data-dir={profile}",
             f"--window-size={int(width)},{int(height)}",
             f"--virtual-time-budget={int(budget_ms)}",
-            f"--screenshot={out}",
+            f"--screenshot={shot}",
             src.as_uri(),
         ]
         try:
             proc = subprocess.run(cmd, capture_output=True, timeout=timeout, check=False)
         except subprocess.TimeoutExpired:
             raise FtpinError(f"Chromium did not finish within {timeout:g} s") from None
-    if console is not None:
-        for line in proc.stderr.decode("utf-8", "replace").splitlines():
-            if ":CONSOLE" in line or "Content Security Policy" in line:
-                console.append(line)
-    if not out.is_file():
-        raise FtpinError(
-            f"Chromium wrote no screenshot (exit {proc.returncode}): "
-            f"{proc.stderr.decode('utf-8', 'replace')[-800:]}"
-        )
-    return out
+        if console is not None:
+            for line in proc.stderr.decode("utf-8", "replace").splitlines():
+                if ":CONSOLE" in line or "Content Security Policy" in line:
+                    console.append(line)
+        if not shot.is_file():  # an old file at png_path is not mistaken for a new screenshot
+            raise FtpinError(
+                f"Chromium wrote no screenshot (exit {proc.returncode}): "
+                f"{proc.stderr.decode('utf-8', 'replace')[-800:]}"
+            )
+        return write_bytes_atomic(out, shot.read_bytes(), force=force)
