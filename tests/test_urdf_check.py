@@ -235,6 +235,19 @@ def test_billion_laughs_fails_fast() -> None:
     assert "DOCTYPE" in str(info.value) and info.value.line == 2
 
 
+def test_long_bogus_number_fails_fast() -> None:
+    # a number pattern with two ways to split a digit run backtracks quadratically
+    bogus = "1" * 200_000 + "x"
+    text = doc(
+        *chain3(
+            l2=f'<link name="l2"><inertial><mass value="{bogus}"/>{INERTIA_1}</inertial></link>'
+        )
+    )
+    start = time.perf_counter()
+    expect(text, "is not a number", element="link 'l2'", needle='<link name="l2"')
+    assert time.perf_counter() - start < 2.0
+
+
 def test_small_entity_is_refused_not_expanded() -> None:
     text = (
         '<?xml version="1.0"?>\n<!DOCTYPE robot [<!ENTITY nm "base">]>\n'
