@@ -228,9 +228,12 @@ def test_free_swing_matches_independent_integration(chain: Arm) -> None:
 
 def test_free_swing_two_joints_conserves_energy(panda: Arm) -> None:
     q = np.array([0.1, -0.4, 0.2, -2.0, 0.1, 1.6, 0.6])
-    fs = free_swing(panda, q, ["panda_joint6", "panda_joint7"], duration=0.5)
-    if not fs.stops:
-        assert np.ptp(fs.energy) < 1e-6 * max(1.0, abs(fs.energy[0]))
+    # 0.3 s: joint 6 swings 1.4 rad but stays short of its limit (at 0.5 s it hits the stop,
+    # which takes energy out, and the energy check would not apply)
+    fs = free_swing(panda, q, ["panda_joint6", "panda_joint7"], duration=0.3)
+    assert not fs.stops
+    assert np.ptp(fs.q[:, 5]) > 1.0  # it really falls
+    assert np.ptp(fs.energy) < 1e-6 * max(1.0, abs(fs.energy[0]))
     assert np.all(fs.q[:, :5] == q[:5])
 
 
