@@ -270,6 +270,28 @@ def test_batch_indices_precision_on_well_conditioned_rows(panda):
     )
 
 
+@pytest.mark.parametrize("task", ["orientation", "vx,vy,wz"])
+def test_locked_dynamic_index_with_a_non_square_reduced_jacobian(task):
+    """r = 3, f <= 2: J_A (H_AA)^-1 is wide and, with light links, of cond ~1e5; its wedge
+    must not come from a Cholesky of its Gram matrix (that lost 6e-7 here). Second method:
+    ftpin.indices (solve, SVD)."""
+    from _robots import random_arm_urdf
+
+    xml = random_arm_urdf(6, 4, prismatic=(2,)).replace(
+        '<joint name="j1" type="revolute">', '<joint name="j1" type="continuous">'
+    )
+    arm = Arm.from_urdf(xml, tip="tool")
+    Q = arm.sample(8, seed=6)
+    J, H = arm.jacobian(Q, task), arm.inertia(Q)
+    bi = BatchIndices(J, H)
+    for f in (1, 2):
+        sets = ix.failure_sets(6, f)
+        for published, fn in ((False, ix.dynamic_locked), (True, ix.dynamic_locked_published)):
+            got = bi.dynamic_locked(sets, published=published)
+            ref = np.stack([fn(J, H, tuple(int(j) for j in s)) for s in sets], axis=1)
+            np.testing.assert_allclose(got, ref, rtol=1e-9, atol=0)
+
+
 @pytest.mark.parametrize("m", [1, 2, 3, 6])
 def test_extreme_eigenvalues_equal_lapack(m):
     """Tridiagonalisation + Laguerre give LAPACK's (eigvalsh) extreme eigenvalues to round-off

@@ -29,8 +29,8 @@ How it is computed (SPEC §2, §3, §7):
     null(J H^-1) = H null(J) (4.19, 4.20); locked with a square reduced Jacobian
     d^l_L = w_L / det(H_AA), det(H_AA) = det H det((H^-1)_LL) (physical, SPEC §3), and
     the seed's published w_L det(H_LL) / det H (Jacobi's identity for minors of H^-1);
-    other locked sets w(J_A X), X = (H_AA)^-1 by a Schur downdate of H^-1, from the
-    Cholesky factor of the m x m Gram matrix.
+    other locked sets w(J_A X), X = (H_AA)^-1 by a Schur downdate of H^-1, from the QR
+    factorisation of (J_A X)^T (not its Gram matrix, whose Cholesky squares cond(J_A X)).
 
 * Reference computations where the batched formulas cannot decide. Rows with cond(J) above
   :data:`HARD_CONDITION` (or ``0.5 / rtol``), or with an inertia of condition above 1e8,
@@ -370,39 +370,23 @@ def _forward_solve(L: NDArray[Any], B: NDArray[Any], batch_last: bool = False) -
     return X if batch_last else np.moveaxis(X, -1, 0)
 
 
-def _gram_wedge(M: FloatArray, rtol: float) -> FloatArray:
-    """w(M) = sqrt(det(M M^T)) = prod diag chol(M M^T), ``(N, m, k)`` -> ``(N,)``.
+def _wedge(M: FloatArray, rtol: float) -> FloatArray:
+    """w(M) = sqrt(det(M M^T)) (4.1), ``(N, m, k)`` -> ``(N,)``, as prod |diag R| of the QR
+    factorisation M^T = Q R.
 
-    0 where k < m, where the Cholesky factorisation fails, or where the ratio of the smallest
-    to the largest Cholesky pivot is at most ``rtol`` (numerically rank deficient).
+    |R_ii| are the Cholesky pivots of M M^T without forming it: the relative error is about
+    eps cond(M), not eps cond(M)^2 (J_A (H_AA)^-1 can have cond(M) ~ cond(J) cond(H)).
+    0 where k < m or where the ratio of the smallest to the largest pivot is at most ``rtol``
+    (numerically rank deficient).
     """
     N, m, k = M.shape
     if k < m or N == 0:
         return np.zeros(N)
-    G = M @ np.swapaxes(M, 1, 2)
-    out = np.zeros(N)
-    scale = np.trace(G, axis1=1, axis2=2)
-    ok = scale > 0
-    Gs = G[ok] / scale[ok, None, None]
-    try:
-        L = np.linalg.cholesky(Gs)
-        diag = np.diagonal(L, axis1=1, axis2=2)
-        good = np.all(np.isfinite(diag), axis=1)
-    except np.linalg.LinAlgError:
-        diag = np.zeros((Gs.shape[0], m))
-        good = np.zeros(Gs.shape[0], dtype=bool)
-        for t in range(Gs.shape[0]):
-            try:
-                diag[t] = np.diagonal(np.linalg.cholesky(Gs[t]))
-                good[t] = True
-            except np.linalg.LinAlgError:
-                pass
-    with np.errstate(invalid="ignore", divide="ignore"):
-        dmin, dmax = diag.min(axis=1), diag.max(axis=1)
-        good &= dmin > rtol * dmax
-    val = np.where(good, np.prod(diag, axis=1) * scale[ok] ** (m / 2), 0.0)
-    out[ok] = val
-    return out
+    R = np.linalg.qr(np.swapaxes(M, 1, 2), mode="r")  # (N, m, m)
+    diag = np.abs(np.diagonal(R, axis1=1, axis2=2))
+    with np.errstate(invalid="ignore"):
+        good = diag.min(axis=1) > rtol * diag.max(axis=1)
+    return np.where(good, np.prod(diag, axis=1), 0.0)
 
 
 def _sets_array(sets: Iterable[Sequence[int]] | NDArray[np.intp]) -> NDArray[np.intp]:
@@ -839,7 +823,7 @@ class BatchIndices:
                     X = X - Hinv[:, A][:, :, s_l] @ np.linalg.solve(
                         Hinv[:, s_l][:, :, s_l], Hinv[:, s_l][:, :, A]
                     )
-                val = _gram_wedge(self.J[:, :, A] @ X, self.rtol)
+                val = _wedge(self.J[:, :, A] @ X, self.rtol)
                 out[:, c] = np.where(wS[:, c] > 0, val, 0.0)
         out[self.singular] = 0.0
         kind = "published" if published else "locked"
