@@ -237,6 +237,23 @@ def test_free_swing_two_joints_conserves_energy(panda: Arm) -> None:
     assert np.all(fs.q[:, :5] == q[:5])
 
 
+def test_free_swing_stops_inelastically_at_the_joint_limit(panda: Arm) -> None:
+    # joint 6 swings through the bottom and reaches its lower limit between two frames
+    q = np.array([0.1, -0.4, 0.2, -2.0, 0.1, 1.6, 0.6])
+    fs = free_swing(panda, q, ["panda_joint6", "panda_joint7"], duration=0.5)
+    assert fs.stops == ("panda_joint6",)
+    lower = float(
+        re.search(r'name="panda_joint6".*?lower="([^"]+)"', panda.urdf_xml, re.S).group(1)  # type: ignore[union-attr]
+    )
+    assert np.all(fs.q[:, 5] >= lower)
+    k = int(np.argmin(fs.q[:, 5]))  # first frame after the stop
+    assert 0 < k < len(fs.q) - 1 and fs.q[k, 5] - lower < 0.05
+    # energy is conserved before and after the stop; the stop takes some out (inelastic)
+    E, E0 = fs.energy, abs(fs.energy[0])
+    assert np.ptp(E[:k]) < 1e-6 * E0 and np.ptp(E[k:]) < 1e-6 * E0
+    assert E[k - 1] - E[k] > 1e-3 * E0
+
+
 def test_free_swing_needs_dynamics() -> None:
     xml = re.sub(r"<inertial>.*?</inertial>", "", chain_urdf(), flags=re.S)
     arm = Arm.from_urdf(xml, tip="tool")
