@@ -513,6 +513,14 @@ def test_acceleration_ellipsoids_match_aba(chain: Arm) -> None:
     Jrows = np.delete(J6, [chain.joint_index(j) for j in L], axis=1)
     red6 = pin.computeFrameJacobian(red, rdata, qr, fid, pin.LOCAL_WORLD_ALIGNED)
     np.testing.assert_allclose(red6, Jrows, atol=1e-12)
+    M6 = np.array(
+        [
+            red6 @ pin.aba(red, rdata, qr, np.zeros(red.nv), np.eye(red.nv)[red.joints[j].idx_v])
+            for j in range(1, red.njoints)
+            if red.names[j] not in F
+        ]
+    ).T  # 6 x 6: spatial tool acceleration per unit torque of the six working joints
+    assert scene.summary.dynamic_after == pytest.approx(abs(np.linalg.det(M6)), rel=1e-8)
 
 
 def test_show_inline_and_bad_mode(chain: Arm) -> None:
