@@ -298,15 +298,10 @@ class FreeSwing:
         return float(self.times[-1]) if len(self.times) else 0.0
 
 
-def _reduced_q(model: pin.Model, angles: FloatArray) -> FloatArray:
-    out = np.zeros(model.nq)
-    for k in range(1, model.njoints):
-        jm = model.joints[k]
-        if jm.nq == 2:
-            out[jm.idx_q], out[jm.idx_q + 1] = np.cos(angles[k - 1]), np.sin(angles[k - 1])
-        else:
-            out[jm.idx_q] = angles[k - 1]
-    return out
+def _held_arm(arm: Arm, q: FloatArray, free: Sequence[int]) -> Arm:
+    """The arm with every joint but ``free`` locked at ``q`` (:meth:`Arm.locked`)."""
+    held = [i for i in range(arm.n) if i not in free]
+    return arm.locked(held, q) if held else arm
 
 
 def held_model(arm: Arm, q: ArrayLike, free: Iterable[str | int]) -> pin.Model:
@@ -314,14 +309,10 @@ def held_model(arm: Arm, q: ArrayLike, free: Iterable[str | int]) -> pin.Model:
 
     Raises:
         UnknownJointError, FailureSetError: Bad joint names.
+        ConfigurationError: Bad ``q``.
         FtpinError: Pinocchio cannot lock a held joint (e.g. it shares its name with a link).
     """
-    from ftpin.arm import _reduce
-
-    F = joint_set(arm, free)
-    qp = arm.to_pinocchio(np.asarray(q, dtype=float))
-    lock = [int(arm.model.getJointId(arm.joint_names[i])) for i in range(arm.n) if i not in F]
-    return _reduce(arm.model, lock, qp) if lock else arm.model.copy()
+    return _held_arm(arm, np.asarray(q, dtype=float), joint_set(arm, free)).model.copy()
 
 
 def free_swing(
@@ -371,7 +362,8 @@ def free_swing(
         raise ConfigurationError(f"damping must be >= 0; got {damping}")
     if isinstance(substeps, bool) or int(substeps) != substeps or substeps < 1:
         raise ConfigurationError(f"substeps must be a positive integer; got {substeps}")
-    model = held_model(arm, q0, F)
+    held = _held_arm(arm, q0, F)  # its joints are F, in order
+    model = held.model
     data = model.createData()
     lo, hi = arm.lower[list(F)], arm.upper[list(F)]
     theta = q0[list(F)].copy()
@@ -382,10 +374,10 @@ def free_swing(
     frames = int(np.floor(duration * fps + 1e-9))
 
     def acc(th: FloatArray, v: FloatArray) -> FloatArray:
-        return np.asarray(pin.aba(model, data, _reduced_q(model, th), v, -damping * v))
+        return np.asarray(pin.aba(model, data, held.to_pinocchio(th), v, -damping * v))
 
     def energy(th: FloatArray, v: FloatArray) -> float:
-        qp = _reduced_q(model, th)
+        qp = held.to_pinocchio(th)
         return float(
             pin.computeKineticEnergy(model, data, qp, v)
             + pin.computePotentialEnergy(model, data, qp)
