@@ -67,6 +67,16 @@ def test_streamed_equals_in_memory(r3):
     assert "worst_relative:1" in st.to_text()
 
 
+def test_fresh_entropy_reports_its_seed(r3):
+    """seed=None draws a seed and reports it (the text said "given configurations")."""
+    st = sample_statistics(r3, 40, seed=None, task="vx,vy", failures=1, progress=False)
+    assert isinstance(st.seed, int) and "given configurations" not in st.to_text()
+    again = sample_statistics(r3, 40, seed=st.seed, task="vx,vy", failures=1, progress=False)
+    assert again.to_dict() == st.to_dict()
+    batch = ftpin.analyze(r3, r3.sample(40, seed=st.seed), task="vx,vy", failures=1)
+    assert batch_statistics(batch).to_dict() == st.to_dict() | {"seed": None}
+
+
 def test_panda_worst_case_distribution_below_the_bound():
     panda = Arm.from_example("panda")
     st = sample_statistics(panda, 400, seed=0, failures=2, progress=False)

@@ -370,7 +370,8 @@ def sample_statistics(
     Args:
         arm: The arm.
         count: N >= 1.
-        seed: Random seed (``None``: fresh entropy).
+        seed: Random seed (``None``: fresh entropy, whose seed is drawn and reported in
+            :attr:`SampleStatistics.seed`, so the sample can be redrawn).
         task, failures, dynamics, rtol, tol: As :func:`ftpin.analyze`.
         chunk: Configurations per chunk.
         progress: Progress bar (``None``: on a terminal, after 1 s).
@@ -383,6 +384,8 @@ def sample_statistics(
         raise ConfigurationError(f"number of samples must be a positive integer; got {count!r}")
     step = _check_chunk(chunk)
     qs = _check_quantiles(quantiles)
+    if seed is None:  # fresh entropy, but say which: "given configurations" would be wrong
+        seed = int(np.random.SeedSequence().entropy)  # type: ignore[arg-type]
     rng = np.random.default_rng(seed)
     lo = np.where(np.isfinite(arm.lower), arm.lower, -np.pi)
     hi = np.where(np.isfinite(arm.upper), arm.upper, np.pi)
