@@ -190,3 +190,16 @@ def test_live_page_policy_blocks_external_loads(tmp_path: Path) -> None:
         page.write_text(f'<meta http-equiv="refresh" content="0; url={server.web_url}">')
         screenshot_html(page, tmp_path / "live.png", width=320, height=240, console=console)
     assert any("Content Security Policy" in c and "example.invalid" in c for c in console), console
+
+
+def test_server_that_cannot_start_says_why(monkeypatch: pytest.MonkeyPatch) -> None:
+    import ftpin.viz.server as server_module
+    from ftpin.viz import ServerError
+
+    # an interpreter that cannot run the server module: it exits at once with a message
+    fake = type("FakeSys", (), {"executable": "/bin/sh"})()
+    monkeypatch.setattr(server_module, "sys", fake)
+    start = time.time()
+    with pytest.raises(ServerError, match=r"exited with code \d+.*\n.*ftpin\.viz\._meshcat_server"):
+        LocalMeshcatServer(startup_timeout=20)
+    assert time.time() - start < 10  # not the whole startup timeout

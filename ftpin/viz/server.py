@@ -150,17 +150,25 @@ class LocalMeshcatServer:
         reader.start()
         reader.join(timeout)
         if len(lines) < 2:
-            err = ""
-            self.stop()
+            try:  # stdout closed early: the process is ending, give it a moment
+                code: int | None = proc.wait(0.0 if reader.is_alive() else 2.0)
+            except subprocess.TimeoutExpired:
+                code = None
+                proc.kill()
+                proc.wait(5.0)
+            err = ""  # the process is gone: its stderr reads to the end without blocking
             if proc.stderr is not None:
                 try:
                     err = proc.stderr.read().decode("utf-8", "replace")[-2000:]
                 except (OSError, ValueError):
                     err = ""
-            raise ServerError(
-                f"the MeshCat server did not start within {timeout:g} s"
-                + (f":\n{err}" if err else "")
+            self.stop()
+            what = (
+                f"did not start within {timeout:g} s"
+                if code is None
+                else f"exited with code {code} before it was ready"
             )
+            raise ServerError(f"the MeshCat server {what}" + (f":\n{err}" if err else ""))
         for text in lines:
             key, value = text.split("=", 1)
             if key == "zmq_url":
