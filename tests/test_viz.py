@@ -617,3 +617,19 @@ def test_dae_textures_inside_the_allowed_folders_only(tmp_path: Path) -> None:
         str(tmp_path / "secret.png"): _BLANK_PNG,
         "http://evil/x.png": _BLANK_PNG,
     }
+
+
+def test_scene_analyses_the_arms_own_task_by_default() -> None:
+    from ftpin.indices import relative_manipulability
+
+    arm = Arm.from_example("planar3r")  # task vx,vy: the spatial Jacobian would be singular
+    q = np.radians([0.0, 30.0, -60.0])
+    scene = FailureScene(arm, q, locked=["joint2"], animate=False)
+    assert scene.summary.task == arm.default_task == "vx,vy"
+    J = arm.jacobian(q, "vx,vy")
+    assert scene.summary.relative_manipulability == pytest.approx(
+        float(relative_manipulability(J, [1])), rel=1e-12
+    )
+    worst = FailureScene.worst_failure(arm, q, 1, animate=False)
+    brute = min(range(3), key=lambda i: float(relative_manipulability(J, [i])))
+    assert worst.locked_idx == (brute,)

@@ -92,7 +92,7 @@ def run(args: argparse.Namespace) -> int:
         check_writable(args.html, force=args.force)  # fail before any expensive work
     arm = load_arm(args)
     q = configuration_from_args(arm, args)
-    task = args.task or getattr(arm, "default_task", None) or "spatial"
+    task = args.task or arm.default_task
     options: dict[str, Any] = {
         "task": task,
         "rotational": args.rotational,

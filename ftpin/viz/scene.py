@@ -394,7 +394,9 @@ class FailureScene:
         q: Configuration ``(n,)`` [rad | m]; default ``arm.q_ref``.
         locked: Joints locked by a brake (names or column indices).
         free: Joints free-swinging (passive, zero torque).
-        task: Task for the indices and the self-motion (SPEC §1); default ``"spatial"``.
+        task: Task for the indices and the self-motion (SPEC §1); default
+            ``arm.default_task`` (``"spatial"``, or the task a designed arm was made for),
+            as :func:`ftpin.analyze`.
         rotational: Draw the rotational (angular-velocity) ellipsoid instead of the
             translational one.
         dynamic: Also draw the acceleration ellipsoid J H^-1 (needs physical inertia).
@@ -430,7 +432,7 @@ class FailureScene:
         *,
         locked: Iterable[str | int] = (),
         free: Iterable[str | int] = (),
-        task: str | Sequence[str] | Task = "spatial",
+        task: str | Sequence[str] | Task | None = None,
         rotational: bool = False,
         dynamic: bool = False,
         animate: bool = True,
@@ -476,7 +478,7 @@ class FailureScene:
                 f"joints {', '.join(arm.joint_names[i] for i in sorted(both))} are both "
                 f"locked and free-swinging; a failed joint is one or the other"
             )
-        self.task = Task.parse(task)
+        self.task = Task.parse(arm.default_task if task is None else task)
         self.rotational = bool(rotational)
         self.dynamic = bool(dynamic)
         if self.dynamic:
@@ -514,10 +516,11 @@ class FailureScene:
         q: ArrayLike | None = None,
         f: int = 1,
         *,
-        task: str | Sequence[str] | Task = "spatial",
+        task: str | Sequence[str] | Task | None = None,
         **kwargs: Any,
     ) -> FailureScene:
-        """The scene of the worst f-joint locked failure at q (minimum rho_S, SPEC §2).
+        """The scene of the worst f-joint locked failure at q (minimum rho_S, SPEC §2) for the
+        task (default ``arm.default_task``).
 
         Raises:
             FailureSetError: f not in 1..n.
@@ -525,7 +528,7 @@ class FailureScene:
         if isinstance(f, bool) or not isinstance(f, (int, np.integer)) or not 1 <= f <= arm.n:
             raise FailureSetError(f"number of failed joints must be 1..{arm.n}; got {f!r}")
         qq = np.array(arm.check_configuration(arm.q_ref if q is None else q), dtype=float)
-        J = arm.jacobian(qq, task)
+        J = arm.jacobian(qq, arm.default_task if task is None else task)
         wc = indices.worst_case(J, int(f))
         if np.isnan(wc.value):
             raise FtpinError(
