@@ -535,6 +535,15 @@ def test_show_inline_and_bad_mode(chain: Arm) -> None:
     assert "locked joint2" in repr(scene)
 
 
+def test_show_inline_without_ipython_says_what_to_do(
+    chain: Arm, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    scene = FailureScene(chain, generic_q(8), animate=False)
+    monkeypatch.setitem(sys.modules, "IPython.display", None)  # import fails
+    with pytest.raises(FtpinError, match=r"needs IPython.*save_html"):
+        scene.show(mode="inline")
+
+
 def test_public_names() -> None:
     import ftpin.viz as viz
 

@@ -980,8 +980,13 @@ class FailureScene:
         if mode not in ("auto", "inline", "live"):
             raise FtpinError(f"show mode must be 'auto', 'inline' or 'live'; got {mode!r}")
         if mode == "inline" or (mode == "auto" and _in_jupyter()):
-            from IPython.display import HTML
-
+            try:
+                from IPython.display import HTML
+            except ImportError:
+                raise FtpinError(
+                    "show(mode='inline') needs IPython (pip install ipython); use "
+                    "save_html(path) for a file or show(mode='live') for a live viewer"
+                ) from None
             return HTML(self._iframe())
         from ftpin.viz.server import LocalMeshcatServer
 
