@@ -116,26 +116,24 @@ def analyze(
         FailureSetError: f out of range, or a joint both locked and free.
         UnknownJointError: ``locked``/``free`` name a joint that is not an arm joint.
     """
+    if q is not None and np.ndim(q) == 2:
+        from ftpin.analysis import batch  # batched analysis lives beside this module
+
+        # the batch checks the request and the configurations itself (once)
+        return batch.analyze_batch(  # type: ignore[return-value]
+            arm,
+            q,
+            task=task,
+            failures=failures,
+            locked=locked,
+            free=free,
+            dynamics=dynamics,
+            rtol=rtol,
+            tol=tol,
+        )
     t, f, L, F, dynamics = resolve_request(arm, task, failures, locked, free, dynamics)
     n, m = arm.n, t.m
-    if q is None:
-        Q = np.array(arm.q_ref)
-    else:
-        Q = arm.check_configuration(q)
-        if Q.ndim != 1:
-            from ftpin.analysis import batch  # batched analysis lives beside this module
-
-            return batch.analyze_batch(
-                arm,
-                Q,
-                task=t,
-                failures=f,
-                locked=L,
-                free=F,
-                dynamics=bool(dynamics),
-                rtol=rtol,
-                tol=tol,
-            )  # type: ignore[return-value]
+    Q = np.array(arm.q_ref) if q is None else arm.check_configuration(q)
     J = arm.jacobian(Q, t)
     H = arm.inertia(Q) if dynamics else None
     singular = bool(ix.is_singular(J, rtol))
