@@ -531,7 +531,13 @@ class Arm:
         out[:, self._idx_q[cont] + 1] = np.sin(Q[:, cont])
         return out
 
-    def jacobian(self, q: ArrayLike, task: str | Sequence[str] | Task = "spatial") -> FloatArray:
+    def jacobian(
+        self,
+        q: ArrayLike,
+        task: str | Sequence[str] | Task = "spatial",
+        *,
+        warn_limits: bool = True,
+    ) -> FloatArray:
         """Task Jacobian at the tool frame, world-aligned (``LOCAL_WORLD_ALIGNED``).
 
         Rows are the task's rows of ``vx vy vz wx wy wz`` ([m/s] and [rad/s] per unit joint
@@ -540,12 +546,14 @@ class Arm:
         Args:
             q: Configuration ``(n,)`` or batch ``(N, n)``.
             task: Task selection (see :class:`ftpin.tasks.Task`).
+            warn_limits: Warn about values outside the joint limits (callers that checked
+                ``q`` already pass False, so a warning is given once).
 
         Returns:
             ``(m, n)`` or ``(N, m, n)``.
         """
         rows = list(Task.parse(task).indices)
-        Q = self.check_configuration(q)
+        Q = self.check_configuration(q, warn_limits=warn_limits)
         single = Q.ndim == 1
         P = self._pin_batch(np.atleast_2d(Q))
         out = np.empty((P.shape[0], len(rows), self.n))
@@ -553,10 +561,10 @@ class Arm:
         cols = self._idx_v
         for k in range(P.shape[0]):
             J6 = pin.computeFrameJacobian(self.model, self.data, P[k], self.tip_id, ref)
-            out[k] = J6[rows][:, cols]
+            out[k] = np.reshape(J6, (6, -1))[rows][:, cols]  # (6,) for a 1-joint model
         return out[0] if single else out
 
-    def inertia(self, q: ArrayLike) -> FloatArray:
+    def inertia(self, q: ArrayLike, *, warn_limits: bool = True) -> FloatArray:
         """Joint-space inertia matrix H(q) from CRBA, shape ``(n, n)`` or ``(N, n, n)``.
 
         Units: [kg m^2] between revolute joints, [kg] between prismatic ones.
@@ -565,13 +573,13 @@ class Arm:
             DynamicsUnavailableError: The moving links have no physical mass/inertia.
         """
         self.require_dynamics()
-        Q = self.check_configuration(q)
+        Q = self.check_configuration(q, warn_limits=warn_limits)
         single = Q.ndim == 1
         P = self._pin_batch(np.atleast_2d(Q))
         out = np.empty((P.shape[0], self.n, self.n))
         cols = self._idx_v
         for k in range(P.shape[0]):
-            M = pin.crba(self.model, self.data, P[k])
+            M = np.reshape(pin.crba(self.model, self.data, P[k]), (self.model.nv,) * 2)
             M = np.triu(M) + np.triu(M, 1).T
             out[k] = M[np.ix_(cols, cols)]
         return out[0] if single else out

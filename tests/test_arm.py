@@ -10,6 +10,7 @@ import pytest
 from _robots import planar_3r_urdf, random_arm_urdf
 
 import ftpin
+import ftpin.robots
 from ftpin import indices as ix
 from ftpin.errors import (
     ConfigurationError,
@@ -275,3 +276,16 @@ def test_joint_sets_take_one_name_and_name_repeats(r3):
     assert r3.joint_indices("joint3") == (2,) and r3.joint_indices(1) == (1,)
     with pytest.raises(FailureSetError, match=r"named twice in \['joint1', 'joint1'\]"):
         r3.joint_indices(j for j in ("joint1", "joint1"))
+
+
+def test_one_joint_arm_and_a_single_limit_warning(capsys):
+    # one revolute joint about z, tool 1 m along x: J = [[0], [1]] for task vx,vy at q = 0
+    xml = ftpin.robots.planar_3r_urdf(lengths=(1.0,))
+    arm = ftpin.Arm.from_urdf(xml)
+    assert arm.n == 1
+    np.testing.assert_allclose(arm.jacobian([0.0], "vx,vy"), [[0.0], [1.0]], atol=1e-12)
+    assert arm.inertia([0.0]).shape == (1, 1)
+    assert arm.inertia([0.0])[0, 0] == pytest.approx(10.0 / 3.0)  # thin rod about its end
+    with pytest.warns(ftpin.FtpinWarning) as record:
+        ftpin.analyze(ftpin.Arm.from_urdf(planar_3r_urdf()), [0.0, 4.0, 0.0], task="vx,vy")
+    assert len([w for w in record if "limits" in str(w.message)]) == 1

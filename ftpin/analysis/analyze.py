@@ -134,8 +134,8 @@ def analyze(
     t, f, L, F, dynamics = resolve_request(arm, task, failures, locked, free, dynamics)
     n, m = arm.n, t.m
     Q = np.array(arm.q_ref) if q is None else arm.check_configuration(q)
-    J = arm.jacobian(Q, t)
-    H = arm.inertia(Q) if dynamics else None
+    J = arm.jacobian(Q, t, warn_limits=False)  # checked (and warned about) above
+    H = arm.inertia(Q, warn_limits=False) if dynamics else None
     singular = bool(ix.is_singular(J, rtol))
     if singular and q is None:
         warnings.warn(
