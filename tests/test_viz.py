@@ -611,16 +611,23 @@ def test_dae_textures_inside_the_allowed_folders_only(tmp_path: Path) -> None:
 
     root = tmp_path / "robot"
     (root / "meshes").mkdir(parents=True)
-    (root / "meshes" / "tex.png").write_bytes(b"\x89PNG inside")
-    (tmp_path / "secret.png").write_bytes(b"\x89PNG secret")
+    png = b"\x89PNG\r\n\x1a\n inside"
+    (root / "meshes" / "tex.png").write_bytes(png)
+    (root / "meshes" / "photo.jpg").write_bytes(b"\xff\xd8\xff\xe0 jpeg")
+    (root / "notes.txt").write_text("private notes")  # inside, but not an image
+    (root / "meshes" / "fake.png").write_text("private notes")  # named like one
+    (tmp_path / "secret.png").write_bytes(b"\x89PNG\r\n\x1a\n secret")
     (root / "meshes" / "link.png").symlink_to(tmp_path / "secret.png")
-    refs = ["tex.png", "../../secret.png", "link.png", str(tmp_path / "secret.png")]
-    refs += ["http://evil/x.png", "#image-id"]
+    refs = ["tex.png", "photo.jpg", "../notes.txt", "fake.png", "../../secret.png", "link.png"]
+    refs += [str(tmp_path / "secret.png"), "http://evil/x.png", "#image-id"]
     text = "".join(f"<init_from> {r} </init_from>" for r in refs)
     out = _dae_resources(root / "meshes" / "part.dae", text, [root.resolve()])
-    inside = "data:image/png;base64," + base64.b64encode(b"\x89PNG inside").decode()
     assert out == {
-        "tex.png": inside,
+        "tex.png": "data:image/png;base64," + base64.b64encode(png).decode(),
+        "photo.jpg": "data:image/jpeg;base64,"
+        + base64.b64encode(b"\xff\xd8\xff\xe0 jpeg").decode(),
+        "../notes.txt": _BLANK_PNG,
+        "fake.png": _BLANK_PNG,
         "../../secret.png": _BLANK_PNG,
         "link.png": _BLANK_PNG,
         str(tmp_path / "secret.png"): _BLANK_PNG,

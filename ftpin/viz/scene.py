@@ -221,7 +221,8 @@ _BLANK_PNG = (
 
 
 def _dae_resources(path: Path, text: str, roots: Sequence[Path]) -> dict[str, str]:
-    """Texture images of a Collada file as data URIs (only those inside the allowed roots)."""
+    """Texture images of a Collada file as data URIs: only image files (by name and content)
+    inside the allowed roots, every other reference a blank image."""
     import base64
     import mimetypes
 
@@ -233,12 +234,33 @@ def _dae_resources(path: Path, text: str, roots: Sequence[Path]) -> dict[str, st
             continue
         image = Path(ref) if Path(ref).is_absolute() else path.parent / ref
         found = _final(ref, image, roots, "the allowed folders").path  # symlinks followed
-        if found is not None:
-            mime = mimetypes.guess_type(str(found))[0] or "image/png"
+        mime = (mimetypes.guess_type(str(found))[0] or "") if found is not None else ""
+        if found is not None and mime.startswith("image/") and _is_image(found):
             out[ref] = f"data:{mime};base64,{base64.b64encode(found.read_bytes()).decode()}"
-        else:
+        else:  # only images are embedded: the page must not carry any other file away
             out[ref] = _BLANK_PNG
     return out
+
+
+_IMAGE_SIGNATURES = (
+    b"\x89PNG\r\n\x1a\n",
+    b"\xff\xd8\xff",  # JPEG
+    b"GIF87a",
+    b"GIF89a",
+    b"BM",
+    b"II*\x00",  # TIFF
+    b"MM\x00*",
+)
+
+
+def _is_image(path: Path) -> bool:
+    """Whether the file starts like a PNG, JPEG, GIF, BMP, TIFF or WebP image."""
+    try:
+        with path.open("rb") as fh:
+            head = fh.read(12)
+    except OSError:
+        return False
+    return head.startswith(_IMAGE_SIGNATURES) or (head[:4] == b"RIFF" and head[8:12] == b"WEBP")
 
 
 # ---------------------------------------------------------------------------- summary
