@@ -11,7 +11,6 @@ from __future__ import annotations
 import importlib.metadata
 import os
 import site
-import sys
 from collections.abc import Callable
 from dataclasses import dataclass
 from functools import lru_cache
@@ -247,7 +246,8 @@ def _candidates() -> list[Path]:
         out.append(Path(str(dist.locate_file(rel))))
     except importlib.metadata.PackageNotFoundError:
         pass
-    roots = [*sys.path, *site.getsitepackages(), site.getusersitepackages()]
+    # installed locations only: sys.path would include the current folder
+    roots = [*site.getsitepackages(), site.getusersitepackages()]
     out += [Path(p) / rel for p in roots if p]
     for var in ("CMAKE_PREFIX_PATH", "AMENT_PREFIX_PATH"):
         for p in os.environ.get(var, "").split(os.pathsep):

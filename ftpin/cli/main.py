@@ -88,6 +88,12 @@ def _run(args: argparse.Namespace) -> int:
     except KeyboardInterrupt:
         print("ftpin: interrupted", file=sys.stderr)
         return 130
+    except MemoryError:
+        print(
+            "ftpin: error: out of memory (is the robot or the batch unreasonably large?)",
+            file=sys.stderr,
+        )
+        return 2
     except BrokenPipeError:
         return 0
     return int(status or 0)
