@@ -111,6 +111,10 @@ def test_cli_live_viewer_stops_its_server_on_interrupt(tmp_path: Path) -> None:
         stderr=subprocess.PIPE,
         env=env,
         text=True,
+        # a test run started in the background (`pytest &`, CI runners) inherits SIGINT
+        # ignored, and Python then never raises KeyboardInterrupt: give the CLI the
+        # terminal's default so the Ctrl-C below is a real one
+        preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL),
     )
     try:
         url = ""
