@@ -32,6 +32,7 @@ from ftpin.errors import (
 )
 from ftpin.io.srdf import find_srdf_for, read_design_task, read_end_effectors, read_group_states
 from ftpin.io.urdf.check import UrdfInfo, check_dynamics, looks_like_xml, read_urdf
+from ftpin.io.urdf.meshes import safe_package_dirs_for
 from ftpin.tasks import Task
 
 __all__ = ["Arm"]
@@ -172,7 +173,9 @@ class Arm:
             reference: Name of the ``group_state`` to use as reference configuration.
                 Default: the first of ``nominal``, ``default``, ``home``, ``ready`` that exists,
                 else the middle of the joint limits.
-            package_dirs: Folders for ``package://`` mesh URIs (viewer only).
+            package_dirs: Folders for ``package://`` mesh URIs (viewer only). Default: the
+                parent of the ROS package (folder with a ``package.xml``) holding the URDF,
+                and the URDF's folder.
             name: Robot name; default the URDF's ``<robot name>``.
 
         Raises:
@@ -216,7 +219,9 @@ class Arm:
             raise UnknownFrameError(tip, _frame_names(full))
         dirs = [Path(p) for p in package_dirs] if package_dirs else []
         if path is not None and not dirs:
-            dirs = [path.parent]
+            # ROS layout: package://pkg/... resolves in the package (a folder with a
+            # package.xml) that holds the URDF; else next to the URDF
+            dirs = [*safe_package_dirs_for(path), path.parent]
         arm = cls._build(
             full,
             info,

@@ -289,3 +289,14 @@ def test_one_joint_arm_and_a_single_limit_warning(capsys):
     with pytest.warns(ftpin.FtpinWarning) as record:
         ftpin.analyze(ftpin.Arm.from_urdf(planar_3r_urdf()), [0.0, 4.0, 0.0], task="vx,vy")
     assert len([w for w in record if "limits" in str(w.message)]) == 1
+
+
+def test_urdf_by_path_finds_its_package_for_meshes():
+    # example-robot-data's share/example-robot-data/package.xml makes "share" the package dir
+    robot = ftpin.robots.example_robot("panda")
+    arm = ftpin.Arm.from_urdf(robot.urdf_path, tip="panda_hand_tcp")
+    assert robot.package_dir.resolve() in [p.resolve() for p in arm.package_dirs]
+    from ftpin.io.urdf.meshes import check_mesh
+
+    uri = "package://example-robot-data/robots/panda_description/meshes/visual/link0.dae"
+    assert check_mesh(uri, urdf_dir=arm.urdf_path.parent, package_dirs=arm.package_dirs).ok
