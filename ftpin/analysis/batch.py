@@ -266,19 +266,22 @@ def _laguerre_step(a: FloatArray, e2: FloatArray, x: FloatArray) -> FloatArray:
     two derivatives in x (log-derivatives g = p'/p, h = (p'/p)'); returns the step to
     subtract from x."""
     m = a.shape[0]
-    d = a[0] - x
+    ax = a - x  # diagonal of T - x I, (m, N)
+    d = ax[0]
     q = -1.0 / d  # d_i' / d_i
+    qq = q * q
     c: FloatArray | float = 0.0  # d_i'' / d_i
     g = q.copy()
-    h = -q * q
+    h = -qq
     for i in range(1, m):
         r = e2[i - 1] / d
-        d = a[i] - x - r
+        d = ax[i] - r
         qn = (r * q - 1.0) / d
-        c = r * (c - 2.0 * q * q) / d
+        c = r * (c - 2.0 * qq) / d
         q = qn
+        qq = q * q
         g += q
-        h += c - q * q
+        h += c - qq
     s = np.sqrt(np.maximum((m - 1) * (-m * h - g * g), 0.0))
     return m / (g + np.copysign(s, g))
 
@@ -311,27 +314,35 @@ def _extreme_eigenvalues_bl(
     radius[1:] += np.abs(e)
     upper = np.max(a + radius, axis=0)  # >= lambda_max (Gershgorin)
     scale = np.maximum(upper, 0.0)
-    A = np.concatenate([a, a], axis=1)  # both ends in one pass: (m, 2N)
-    E2 = np.concatenate([e * e, e * e], axis=1)
+    # both ends in one pass: diagonal and squared off-diagonal stacked, (2m - 1, 2N)
+    AE = np.concatenate([np.concatenate([a, a], axis=1), np.concatenate([e * e, e * e], axis=1)])
     x = np.concatenate([-1e-10 * scale, upper + 1e-10 * scale])
     tol = 8.0 * np.finfo(float).eps * np.concatenate([scale, scale])
     done = np.zeros(2 * N, dtype=bool)
-    idx = np.arange(2 * N)  # entries still iterating; xi, Ai, Ei, ti: x, A, E2, tol there
-    xi, Ai, Ei, ti = x, A, E2, tol
+    # Working set: entries idx of x with their iterate xi, AE and tol there; ``active`` marks
+    # the ones not settled yet. Settled entries are dropped only once they are at least half
+    # of the working set (a settled entry iterated on is ignored), so the gathers are few.
+    idx = np.arange(2 * N)
+    xi, AEi, ti = x, AE, tol
+    active = np.ones(2 * N, dtype=bool)
     with np.errstate(invalid="ignore", divide="ignore", over="ignore"):
         for _ in range(max_iter):
-            step = _laguerre_step(Ai, Ei, xi)
+            step = _laguerre_step(AEi[:m], AEi[m:], xi)
             finite = np.isfinite(step)  # not finite: a zero pivot, x is an eigenvalue
             xi = xi - np.where(finite, step, 0.0)
-            settled = ~finite | (np.abs(step) <= ti)
+            settled = active & (~finite | (np.abs(step) <= ti))
             if not np.any(settled):
                 continue
             x[idx[settled]] = xi[settled]
             done[idx[settled]] = True
-            keep = ~settled
-            if not np.any(keep):
+            active &= ~settled
+            left = int(np.count_nonzero(active))
+            if left == 0:
                 break
-            idx, xi, Ai, Ei, ti = idx[keep], xi[keep], Ai[:, keep], Ei[:, keep], ti[keep]
+            if 2 * left <= active.size:
+                keep = np.flatnonzero(active)
+                idx, xi, AEi, ti = idx[keep], xi[keep], AEi[:, keep], ti[keep]
+                active = np.ones(left, dtype=bool)
     done &= np.isfinite(x)
     return x[:N], x[N:], done[:N] & done[N:]
 
