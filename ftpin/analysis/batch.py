@@ -191,8 +191,8 @@ def fill_matrices(
         crba, gfj = pin.crba, pin.getFrameJacobian
         if _fast_fill_ok(arm):  # one pass: WORLD crba leaves the joint Jacobians in data
             world = pin.Convention.WORLD
-            for k in range(N):
-                H6[k] = crba(model, data, P[k], world)
+            for k, qk in enumerate(P):  # row views by iteration: cheaper than P[k]
+                H6[k] = crba(model, data, qk, world)
                 J6[k] = gfj(model, data, fid, ref)
         else:  # pragma: no cover - Pinocchio versions where WORLD crba differs
             cfj = pin.computeFrameJacobian
@@ -203,8 +203,8 @@ def fill_matrices(
         H = H6 if full_cols else H6[:, cols[:, None], cols[None, :]]
     else:
         cfj = pin.computeFrameJacobian
-        for k in range(N):
-            J6[k] = cfj(model, data, P[k], fid, ref)
+        for k, qk in enumerate(P):
+            J6[k] = cfj(model, data, qk, fid, ref)
         H = None
     if full_cols and rows.size == 6 and bool(np.all(rows == np.arange(6))):
         return J6, H
