@@ -174,6 +174,20 @@ def fill_matrices(
         TaskError: Unknown task row.
         DynamicsUnavailableError: ``dynamics`` on an arm without physical inertia.
     """
+    return _fill(arm, Q, task, dynamics)
+
+
+def _fill(
+    arm: Arm,
+    Q: ArrayLike,
+    task: str | Sequence[str] | Task,
+    dynamics: bool,
+    J_out: FloatArray | None = None,
+    H_out: FloatArray | None = None,
+) -> tuple[FloatArray, FloatArray | None]:
+    """:func:`fill_matrices`, writing J into ``J_out`` ``(N, m, n)`` and H into ``H_out``
+    ``(N, n, n)`` where given (Pinocchio's results go there directly when the task takes
+    every row and column), which are then returned."""
     rows = np.asarray(Task.parse(task).indices, dtype=np.intp)
     A = np.atleast_2d(arm.check_configuration(Q, warn_limits=False))
     P = arm._pin_batch(A)
@@ -182,12 +196,13 @@ def fill_matrices(
     fid = arm.tip_id
     ref = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
     nv = model.nv
-    J6 = np.empty((N, 6, nv))
     cols = arm.velocity_columns
     full_cols = cols.size == nv and bool(np.all(cols == np.arange(nv)))
+    all_rows = full_cols and rows.size == 6 and bool(np.all(rows == np.arange(6)))
+    J6 = J_out if (all_rows and J_out is not None) else np.empty((N, 6, nv))
     if dynamics:
         arm.require_dynamics()
-        H6 = np.empty((N, nv, nv))
+        H6 = H_out if (full_cols and H_out is not None) else np.empty((N, nv, nv))
         crba, gfj = pin.crba, pin.getFrameJacobian
         if _fast_fill_ok(arm):  # one pass: WORLD crba leaves the joint Jacobians in data
             world = pin.Convention.WORLD
@@ -201,14 +216,20 @@ def fill_matrices(
                 H6[k] = crba(model, data, P[k])
             H6 = np.triu(H6) + np.swapaxes(np.triu(H6, 1), 1, 2)
         H = H6 if full_cols else H6[:, cols[:, None], cols[None, :]]
+        if H_out is not None and H is not H_out:
+            H_out[...] = H
+            H = H_out
     else:
         cfj = pin.computeFrameJacobian
         for k, qk in enumerate(P):
             J6[k] = cfj(model, data, qk, fid, ref)
         H = None
-    if full_cols and rows.size == 6 and bool(np.all(rows == np.arange(6))):
+    if all_rows:
         return J6, H
     J = J6[:, rows][:, :, cols] if not full_cols else J6[:, rows]
+    if J_out is not None:
+        J_out[...] = J
+        J = J_out
     return J, H
 
 
@@ -1133,9 +1154,12 @@ def _chunk_blocks(
     dynamics: bool,
     rtol: float,
     tol: float,
+    J_out: FloatArray | None = None,
+    H_out: FloatArray | None = None,
 ) -> Blocks:
-    """Every index of one chunk, as arrays with a leading chunk axis."""
-    J, H = fill_matrices(arm, Q, t, dynamics=dynamics)
+    """Every index of one chunk, as arrays with a leading chunk axis (J and H written into
+    ``J_out`` and ``H_out`` where given)."""
+    J, H = _fill(arm, Q, t, dynamics, J_out, H_out)
     bi = BatchIndices(J, H, rtol=rtol, tol=tol)
     n = arm.n
     out: Blocks = {
@@ -1413,10 +1437,26 @@ def analyze_batch(
     step = _check_chunk(chunk)
     N = A.shape[0]
     acc: Blocks | None = None
+    # several chunks: J and H are filled straight into the batch's arrays, not copied there
+    J_all = np.empty((N, t.m, arm.n)) if step < N else None
+    H_all = np.empty((N, arm.n, arm.n)) if step < N and dyn else None
     with progress_bar(N, desc=f"analyze {arm.name}", progress=progress) as bar:
         for start in range(0, N, step):
             part = A[start : start + step]
-            blocks = _chunk_blocks(arm, part, t, f, L, F, dyn, rtol, tol)
+            stop = start + part.shape[0]
+            blocks = _chunk_blocks(
+                arm,
+                part,
+                t,
+                f,
+                L,
+                F,
+                dyn,
+                rtol,
+                tol,
+                None if J_all is None else J_all[start:stop],
+                None if H_all is None else H_all[start:stop],
+            )
             if step >= N:
                 acc = blocks
             else:
@@ -1426,10 +1466,15 @@ def analyze_batch(
                         if v.size and not any(v.strides)
                         else np.empty((N, *v.shape[1:]), dtype=v.dtype)
                         for k, v in blocks.items()
+                        if k not in ("J", "H")
                     }
+                    if J_all is not None:
+                        acc["J"] = J_all
+                    if H_all is not None:
+                        acc["H"] = H_all
                 for k, v in blocks.items():
-                    if acc[k].flags.writeable:
-                        acc[k][start : start + part.shape[0]] = v
+                    if k not in ("J", "H") and acc[k].flags.writeable:
+                        acc[k][start:stop] = v
             bar.update(part.shape[0])
     if acc is None:  # pragma: no cover - N >= 1 is checked
         raise ConfigurationError("empty batch")
