@@ -63,7 +63,14 @@ import pinocchio as pin
 from numpy.typing import ArrayLike, NDArray
 
 from ftpin import indices as ix
-from ftpin.analysis.report import FailureResult, Report, WorstCaseResult, jsonable
+from ftpin.analysis.report import (
+    FAILURE_FIELDS,
+    FailureResult,
+    Report,
+    WorstCaseResult,
+    failure_dict,
+    jsonable,
+)
 from ftpin.arm import Arm
 from ftpin.errors import ConfigurationError, DynamicsUnavailableError
 from ftpin.tasks import Task
@@ -913,17 +920,7 @@ class BatchFailureResult:
     dynamic_mixed_published: FloatArray | None = None
     relative_dynamic: FloatArray | None = None
 
-    _FIELDS = (
-        "reduced_manipulability",
-        "relative_manipulability",
-        "fault_intolerant",
-        "dynamic_locked",
-        "dynamic_locked_published",
-        "dynamic_free",
-        "dynamic_mixed",
-        "dynamic_mixed_published",
-        "relative_dynamic",
-    )
+    _FIELDS = FAILURE_FIELDS
 
     def row(self, k: int, singular: bool = False) -> FailureResult:
         """The :class:`FailureResult` of configuration ``k``."""
@@ -940,12 +937,7 @@ class BatchFailureResult:
 
     def to_dict(self) -> dict[str, Any]:
         """JSON-ready dict of the fields that apply (arrays become lists)."""
-        out: dict[str, Any] = {"locked": list(self.locked), "free": list(self.free)}
-        for name in self._FIELDS:
-            v = getattr(self, name)
-            if v is not None:
-                out[name] = jsonable(v)
-        return out
+        return failure_dict(self)
 
 
 @dataclass(frozen=True)

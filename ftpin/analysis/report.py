@@ -10,7 +10,14 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
-__all__ = ["FailureResult", "Report", "WorstCaseResult", "jsonable"]
+__all__ = [
+    "FAILURE_FIELDS",
+    "FailureResult",
+    "Report",
+    "WorstCaseResult",
+    "failure_dict",
+    "jsonable",
+]
 
 
 def jsonable(x: Any) -> Any:
@@ -67,22 +74,31 @@ class FailureResult:
 
     def to_dict(self) -> dict[str, Any]:
         """JSON-ready dict with only the fields that apply to the scenario."""
-        out: dict[str, Any] = {"locked": list(self.locked), "free": list(self.free)}
-        for k in (
-            "reduced_manipulability",
-            "relative_manipulability",
-            "fault_intolerant",
-            "dynamic_locked",
-            "dynamic_locked_published",
-            "dynamic_free",
-            "dynamic_mixed",
-            "dynamic_mixed_published",
-            "relative_dynamic",
-        ):
-            v = getattr(self, k)
-            if v is not None:
-                out[k] = jsonable(v)
-        return out
+        return failure_dict(self)
+
+
+FAILURE_FIELDS: tuple[str, ...] = (
+    "reduced_manipulability",
+    "relative_manipulability",
+    "fault_intolerant",
+    "dynamic_locked",
+    "dynamic_locked_published",
+    "dynamic_free",
+    "dynamic_mixed",
+    "dynamic_mixed_published",
+    "relative_dynamic",
+)
+"""The index fields of a failure scenario, in report order (:class:`FailureResult`)."""
+
+
+def failure_dict(result: Any) -> dict[str, Any]:
+    """JSON-ready ``{locked, free, <fields that apply>}`` of a (batched) failure result."""
+    out: dict[str, Any] = {"locked": list(result.locked), "free": list(result.free)}
+    for name in FAILURE_FIELDS:
+        v = getattr(result, name)
+        if v is not None:
+            out[name] = jsonable(v)
+    return out
 
 
 @dataclass(frozen=True)
