@@ -8,7 +8,6 @@ from __future__ import annotations
 
 import argparse
 import importlib
-import importlib.util
 
 __all__ = ["DESIGN_COMMANDS", "register"]
 
@@ -31,5 +30,4 @@ def register(sub: argparse._SubParsersAction) -> None:  # type: ignore[type-arg]
     dsub = p.add_subparsers(dest="design_command", metavar="DESIGN_COMMAND")
     dsub.required = True
     for module in DESIGN_COMMANDS:
-        if importlib.util.find_spec(module) is not None:
-            importlib.import_module(module).register(dsub)
+        importlib.import_module(module).register(dsub)

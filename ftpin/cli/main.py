@@ -13,7 +13,6 @@ from __future__ import annotations
 
 import argparse
 import importlib
-import importlib.util
 import sys
 import warnings
 from collections.abc import Sequence
@@ -34,12 +33,6 @@ COMMANDS: tuple[str, ...] = (
 """Modules that define a subcommand, in the order ``ftpin --help`` lists them."""
 
 
-def _available(module: str) -> bool:
-    # Subcommands of work in progress may not exist yet; a module that exists but fails to
-    # import is a bug and must raise, so only a missing module is skipped.
-    return importlib.util.find_spec(module) is not None
-
-
 def build_parser() -> argparse.ArgumentParser:
     """The argument parser with every available subcommand registered."""
     from ftpin import __version__
@@ -53,8 +46,7 @@ def build_parser() -> argparse.ArgumentParser:
     sub = parser.add_subparsers(dest="command", metavar="COMMAND")
     sub.required = True
     for module in COMMANDS:
-        if _available(module):
-            importlib.import_module(module).register(sub)
+        importlib.import_module(module).register(sub)
     return parser
 
 
