@@ -502,15 +502,27 @@ class Arm:
         return out
 
     def sample(
-        self, count: int, *, seed: int | None = None, unlimited_range: float = np.pi
+        self,
+        count: int,
+        *,
+        seed: int | None = None,
+        rng: np.random.Generator | None = None,
+        unlimited_range: float = np.pi,
     ) -> FloatArray:
         """Uniform random configurations within the joint limits, shape ``(count, n)``.
 
         Unlimited (continuous) joints are sampled in ``[-unlimited_range, unlimited_range]``.
+
+        Args:
+            count: N >= 1.
+            seed: Seed of a new generator (ignored when ``rng`` is given).
+            rng: A generator to draw from (e.g. to draw a large sample chunk by chunk).
+            unlimited_range: Half-range for joints without limits [rad].
         """
         if isinstance(count, bool) or not isinstance(count, (int, np.integer)) or count <= 0:
             raise ConfigurationError(f"number of samples must be a positive integer; got {count!r}")
-        rng = np.random.default_rng(seed)
+        if rng is None:
+            rng = np.random.default_rng(seed)
         lo = np.where(np.isfinite(self.lower), self.lower, -unlimited_range)
         hi = np.where(np.isfinite(self.upper), self.upper, unlimited_range)
         return rng.uniform(lo, hi, size=(int(count), self.n))

@@ -387,14 +387,12 @@ def sample_statistics(
     if seed is None:  # fresh entropy, but say which: "given configurations" would be wrong
         seed = int(np.random.SeedSequence().entropy)  # type: ignore[arg-type]
     rng = np.random.default_rng(seed)
-    lo = np.where(np.isfinite(arm.lower), arm.lower, -np.pi)
-    hi = np.where(np.isfinite(arm.upper), arm.upper, np.pi)
     acc = _Accumulator()
     done = 0
     with progress_bar(int(count), desc=f"sample {arm.name}", progress=progress) as bar:
         while done < count:
             c = min(step, int(count) - done)
-            Q = rng.uniform(lo, hi, size=(c, arm.n))
+            Q = arm.sample(c, rng=rng)
             for b in iter_analyze(
                 arm,
                 Q,
