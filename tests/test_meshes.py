@@ -4,7 +4,6 @@ escapes and foreign schemes refused."""
 from __future__ import annotations
 
 import os
-import sysconfig
 from pathlib import Path
 
 import pytest
@@ -19,16 +18,11 @@ from ftpin.io.urdf.meshes import (
     safe_package_dirs_for,
     sanitize_mesh_paths,
 )
+from ftpin.robots import example_robots_dir
 
 
 def robots_dir() -> Path:
-    for key in ("purelib", "platlib"):
-        candidate = (
-            Path(sysconfig.get_paths()[key]) / "cmeel.prefix/share/example-robot-data/robots"
-        )
-        if candidate.is_dir():
-            return candidate
-    pytest.skip("example-robot-data is not installed")
+    return example_robots_dir()
 
 
 TRIANGLE_STL = """solid a

@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import sysconfig
 import xml.etree.ElementTree as ET  # a second, independent parser for the real files
 from pathlib import Path
 
@@ -16,16 +15,11 @@ from ftpin.io.srdf import (
     read_group_state_values,
     read_group_states,
 )
+from ftpin.robots import example_robots_dir
 
 
 def robots_dir() -> Path:
-    for key in ("purelib", "platlib"):
-        candidate = (
-            Path(sysconfig.get_paths()[key]) / "cmeel.prefix/share/example-robot-data/robots"
-        )
-        if candidate.is_dir():
-            return candidate
-    pytest.skip("example-robot-data is not installed")
+    return example_robots_dir()
 
 
 def srdf(*lines: str) -> str:

@@ -5,7 +5,6 @@ from __future__ import annotations
 
 import math
 import re
-import sysconfig
 import time
 import xml.etree.ElementTree as ET  # independent parser to build mutations
 from pathlib import Path
@@ -28,6 +27,7 @@ from ftpin.io.urdf.check import (
     looks_like_xml,
     read_urdf,
 )
+from ftpin.robots import example_robots_dir
 
 # ------------------------------------------------------------------------------ helpers
 
@@ -36,14 +36,7 @@ INERTIA_1 = '<inertia ixx="1" ixy="0" ixz="0" iyy="1" iyz="0" izz="1"/>'
 
 
 def robots_dir() -> Path:
-    """The installed example-robot-data robots folder (located independently of ftpin)."""
-    for key in ("purelib", "platlib"):
-        candidate = (
-            Path(sysconfig.get_paths()[key]) / "cmeel.prefix/share/example-robot-data/robots"
-        )
-        if candidate.is_dir():
-            return candidate
-    pytest.skip("example-robot-data is not installed")
+    return example_robots_dir()
 
 
 def link(name: str, mass: float | None = None, inertia: str = INERTIA_1) -> str:
