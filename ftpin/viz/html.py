@@ -254,8 +254,12 @@ def screenshot_html(
         ]
         try:
             proc = subprocess.run(cmd, capture_output=True, timeout=timeout, check=False)
-        except subprocess.TimeoutExpired:
-            raise FtpinError(f"Chromium did not finish within {timeout:g} s") from None
+        except subprocess.TimeoutExpired as exc:
+            tail = (exc.stderr or b"").decode("utf-8", "replace").strip().splitlines()[-8:]
+            raise FtpinError(
+                f"Chromium did not finish within {timeout:g} s"
+                + ("; its last output:\n" + "\n".join(tail) if tail else "")
+            ) from None
         if console is not None:
             for line in proc.stderr.decode("utf-8", "replace").splitlines():
                 if ":CONSOLE" in line or "Content Security Policy" in line:
