@@ -15,6 +15,7 @@ import pytest
 from conftest_viz import chain_urdf, generic_q, write_chain
 
 from ftpin.arm import Arm
+from ftpin.errors import FtpinError
 from ftpin.viz import FailureScene, LocalMeshcatServer, listening_addresses
 
 pytestmark = pytest.mark.skipif(not Path("/proc/net/tcp").exists(), reason="needs Linux /proc")
@@ -192,7 +193,24 @@ def test_live_page_policy_blocks_external_loads(tmp_path: Path) -> None:
         console: list[str] = []
         page = tmp_path / "live.html"  # a redirect to the live page, for screenshot_html
         page.write_text(f'<meta http-equiv="refresh" content="0; url={server.web_url}">')
-        screenshot_html(page, tmp_path / "live.png", width=320, height=240, console=console)
+        # headless Chromium now and then stalls on this live page (seen about once in five
+        # loaded full-suite runs, never alone); one retry of the browser, same assertion
+        for attempt in (1, 2):
+            try:
+                screenshot_html(
+                    page,
+                    tmp_path / "live.png",
+                    width=320,
+                    height=240,
+                    console=console,
+                    timeout=45,
+                    force=True,
+                )
+                break
+            except FtpinError as exc:
+                if attempt == 2 or "did not finish" not in str(exc):
+                    raise
+                console.clear()
     assert any("Content Security Policy" in c and "example.invalid" in c for c in console), console
 
 
