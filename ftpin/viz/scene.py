@@ -43,7 +43,7 @@ from numpy.typing import ArrayLike, NDArray
 from ftpin import indices
 from ftpin.errors import FailureSetError, FtpinError, FtpinWarning
 from ftpin.io.files import check_writable, write_text_atomic
-from ftpin.io.urdf.meshes import _allowed_roots
+from ftpin.io.urdf.meshes import allowed_roots
 from ftpin.tasks import Task
 from ftpin.viz import geometry as geo
 from ftpin.viz.html import RecordingWindow, static_html
@@ -125,14 +125,16 @@ def _drop_unreadable_meshes(xml: str) -> tuple[str, list[str]]:
     """Remove the ``<visual>`` elements whose (checked, absolute) mesh file does not load."""
     from lxml import etree
 
-    from ftpin.io.urdf.check import _kids, parse_xml_safely
+    from ftpin.io.urdf.check import parse_xml_safely, xml_children
 
     root = parse_xml_safely(xml)
     loads: dict[str, bool] = {}
     problems: list[str] = []
-    for link in _kids(root, "link"):
-        for holder in _kids(link, "visual"):
-            for mesh in (m for g in _kids(holder, "geometry") for m in _kids(g, "mesh")):
+    for link in xml_children(root, "link"):
+        for holder in xml_children(link, "visual"):
+            for mesh in (
+                m for g in xml_children(holder, "geometry") for m in xml_children(g, "mesh")
+            ):
                 path = mesh.get("filename") or ""
                 if path not in loads:
                     loads[path] = _loads_as_mesh(path)
@@ -226,14 +228,14 @@ def _dae_resources(path: Path, text: str, roots: Sequence[Path]) -> dict[str, st
     import base64
     import mimetypes
 
-    from ftpin.io.urdf.meshes import _final
+    from ftpin.io.urdf.meshes import resolve_inside
 
     out: dict[str, str] = {}
     for ref in re.findall(r"<init_from>\s*([^<\s]+)\s*</init_from>", text):
         if ref.startswith("#"):
             continue
         image = Path(ref) if Path(ref).is_absolute() else path.parent / ref
-        found = _final(ref, image, roots, "the allowed folders").path  # symlinks followed
+        found = resolve_inside(ref, image, roots, "the allowed folders").path  # symlinks followed
         mime = (mimetypes.guess_type(str(found))[0] or "") if found is not None else ""
         if found is not None and mime.startswith("image/") and _is_image(found):
             out[ref] = f"data:{mime};base64,{base64.b64encode(found.read_bytes()).decode()}"
@@ -681,7 +683,7 @@ class FailureScene:
             self.arm.model.getJointId(self.arm.joint_names[i]): i for i in self.failed_idx
         }
         urdf_dir = Path(self.arm.urdf_path).parent if self.arm.urdf_path is not None else None
-        roots = _allowed_roots(urdf_dir, self.arm.package_dirs)
+        roots = allowed_roots(urdf_dir, self.arm.package_dirs)
         oMi = self._joint_placements(self.q)
         for jid in range(self.arm.model.njoints):
             self._v("arm", self._joint_node(jid)).set_transform(oMi[jid])

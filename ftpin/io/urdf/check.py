@@ -70,6 +70,7 @@ __all__ = [
     "looks_like_xml",
     "parse_xml_safely",
     "read_urdf",
+    "xml_children",
 ]
 
 #: Joint types of the URDF specification, in the order the spec lists them.
@@ -443,12 +444,13 @@ def _tag(el: _El) -> str:
     return f"{el.prefix}:{local}" if el.prefix else local
 
 
-def _kids(el: _El, tag: str) -> list[_El]:
+def xml_children(el: _El, tag: str) -> list[_El]:
+    """The child elements of ``el`` named ``tag``, in document order."""
     return [c for c in el if isinstance(c.tag, str) and _tag(c) == tag]
 
 
 def _first(el: _El, tag: str) -> _El | None:
-    kids = _kids(el, tag)
+    kids = xml_children(el, tag)
     return kids[0] if kids else None
 
 
@@ -545,7 +547,7 @@ def _index_of(el: _El, kind: str) -> int:
     parent = el.getparent()
     if parent is None:
         return 1
-    return _kids(parent, kind).index(el) + 1
+    return xml_children(parent, kind).index(el) + 1
 
 
 _SHAPES = {
@@ -613,7 +615,7 @@ def _check_material(ctx: _Ctx, el: _El, element: str, *, need_name: bool) -> str
     name = (el.get("name") or "").strip()
     if need_name and not name:
         raise ctx.fail('<material> without a name; it needs name="..."', element, el.sourceline)
-    for color in _kids(el, "color"):
+    for color in xml_children(el, "color"):
         raw = color.get("rgba")
         if raw is None:
             continue
@@ -694,13 +696,13 @@ def _parse_link(ctx: _Ctx, el: _El) -> tuple[UrdfLink, str | None]:
     meshes: list[str] = []
     visual_meshes: list[str] = []
     for kind in ("visual", "collision"):
-        for holder in _kids(el, kind):
-            for origin in _kids(holder, "origin"):
+        for holder in xml_children(el, kind):
+            for origin in xml_children(holder, "origin"):
                 _vec3(ctx, origin, "xyz", element, (0.0, 0.0, 0.0))
                 _vec3(ctx, origin, "rpy", element, (0.0, 0.0, 0.0))
             filename = _check_geometry(ctx, holder, element)
             if kind == "visual":
-                for material in _kids(holder, "material"):
+                for material in xml_children(holder, "material"):
                     if not _check_material(ctx, material, element, need_name=False):
                         ctx.warn(
                             "<visual> <material> has no name; Pinocchio drops this visual",
@@ -882,7 +884,7 @@ def check_urdf(xml: str | bytes, source: str = "<string>") -> UrdfInfo:
             root.sourceline,
         )
     materials: dict[str, int | None] = {}
-    for material in _kids(root, "material"):
+    for material in xml_children(root, "material"):
         name = _check_material(ctx, material, "material", need_name=True)
         if name in materials:
             raise ctx.fail(
@@ -896,7 +898,7 @@ def check_urdf(xml: str | bytes, source: str = "<string>") -> UrdfInfo:
     links: dict[str, UrdfLink] = {}
     problems: list[str] = []
     problem_links: list[str] = []
-    for el in _kids(root, "link"):
+    for el in xml_children(root, "link"):
         link, problem = _parse_link(ctx, el)
         if link.name in links:
             first = links[link.name].line
@@ -915,7 +917,7 @@ def check_urdf(xml: str | bytes, source: str = "<string>") -> UrdfInfo:
         )
 
     joints: dict[str, UrdfJoint] = {}
-    for el in _kids(root, "joint"):
+    for el in xml_children(root, "joint"):
         joint = _parse_joint(ctx, el)
         if joint.name in joints:
             first = joints[joint.name].line

@@ -27,12 +27,14 @@ from pathlib import Path
 from urllib.parse import unquote, urlsplit
 
 from ftpin.errors import FtpinError, UrdfError
-from ftpin.io.urdf.check import _kids, parse_xml_safely
+from ftpin.io.urdf.check import parse_xml_safely, xml_children
 
 __all__ = [
     "MeshResolution",
+    "allowed_roots",
     "check_mesh",
     "check_meshes",
+    "resolve_inside",
     "resolve_mesh",
     "safe_package_dirs_for",
     "sanitize_mesh_paths",
@@ -75,14 +77,16 @@ def _inside(path: Path, root: Path) -> bool:
     return path == root or root in path.parents
 
 
-def _allowed_roots(urdf_dir: Path | None, package_dirs: Sequence[Path]) -> list[Path]:
+def allowed_roots(urdf_dir: Path | None, package_dirs: Sequence[Path]) -> list[Path]:
+    """The folders a mesh may lie in: the URDF's folder (first) and the package folders,
+    symlinks resolved."""
     roots = [_real(Path(p)) for p in package_dirs]
     if urdf_dir is not None:
         roots.insert(0, _real(Path(urdf_dir)))
     return roots
 
 
-def _final(uri: str, candidate: Path, roots: Iterable[Path], what: str) -> MeshResolution:
+def resolve_inside(uri: str, candidate: Path, roots: Iterable[Path], what: str) -> MeshResolution:
     """Follow symlinks in ``candidate``; accept if inside one of ``roots`` and a file."""
     roots = list(roots)
     real = _real(candidate)
@@ -147,7 +151,7 @@ def check_mesh(
             for package_root in package_roots:
                 if not package_root.is_dir():
                     continue
-                result = _final(
+                result = resolve_inside(
                     uri, package_root / rel, [_real(package_root)], f"package {package!r}"
                 )
                 if result.ok:
@@ -159,7 +163,7 @@ def check_mesh(
         shown = ", ".join(str(p) for p in package_dirs)
         return _refuse(uri, "missing", f"mesh {uri!r}: package {package!r} not found in {shown}")
 
-    roots = _allowed_roots(urdf_dir, package_dirs)
+    roots = allowed_roots(urdf_dir, package_dirs)
     if scheme == "file":
         if parts.netloc not in ("", "localhost"):
             return _refuse(
@@ -170,7 +174,7 @@ def check_mesh(
             return _refuse(
                 uri, "unsupported", f"mesh {uri!r}: a file:// URI needs an absolute path"
             )
-        return _final(uri, path, roots, "the URDF's folder and the package dirs")
+        return resolve_inside(uri, path, roots, "the URDF's folder and the package dirs")
     if scheme:
         return _refuse(
             uri,
@@ -180,7 +184,7 @@ def check_mesh(
         )
     path = Path(text)
     if path.is_absolute():
-        return _final(uri, path, roots, "the URDF's folder and the package dirs")
+        return resolve_inside(uri, path, roots, "the URDF's folder and the package dirs")
     if urdf_dir is None:
         return _refuse(
             uri,
@@ -188,7 +192,7 @@ def check_mesh(
             f"mesh {uri!r} is a relative path but the URDF has no folder (it was given as a "
             "string); use package:// or pass the URDF as a file",
         )
-    return _final(uri, Path(urdf_dir) / path, [_real(Path(urdf_dir))], "the URDF's folder")
+    return resolve_inside(uri, Path(urdf_dir) / path, [_real(Path(urdf_dir))], "the URDF's folder")
 
 
 def resolve_mesh(uri: str, *, urdf_dir: Path | None, package_dirs: Sequence[Path] = ()) -> Path:
@@ -293,13 +297,15 @@ def sanitize_mesh_paths(
     root = parse_xml_safely(xml, source, "URDF")
     cache: dict[str, MeshResolution] = {}
     refused: list[MeshResolution] = []
-    for link in _kids(root, "link"):
+    for link in xml_children(root, "link"):
         for kind in ("visual", "collision"):
-            for holder in _kids(link, kind):
+            for holder in xml_children(link, kind):
                 if kind not in kinds:
                     link.remove(holder)
                     continue
-                meshes = [m for g in _kids(holder, "geometry") for m in _kids(g, "mesh")]
+                meshes = [
+                    m for g in xml_children(holder, "geometry") for m in xml_children(g, "mesh")
+                ]
                 for mesh in meshes:
                     uri = mesh.get("filename") or ""
                     if uri not in cache:
