@@ -27,7 +27,7 @@ from ftpin.analysis import (
     sample_statistics,
 )
 from ftpin.arm import Arm
-from ftpin.design.dh import DHTable
+from ftpin.dh import DHTable
 from ftpin.errors import (
     ConfigurationError,
     DesignError,

@@ -9,7 +9,18 @@ from __future__ import annotations
 
 from ftpin.errors import FtpinError
 
-__all__ = ["LimitError", "limit_error"]
+__all__ = [
+    "MAX_DESIGN_FAILURE_SETS",
+    "MAX_DESIGN_JOINTS",
+    "MAX_DH_ROWS",
+    "MAX_FAMILY_JOINTS",
+    "MAX_FAMILY_PERMUTATIONS",
+    "MAX_FAMILY_SAMPLES",
+    "MAX_POLISH_ITERATIONS",
+    "MAX_RESTARTS",
+    "LimitError",
+    "limit_error",
+]
 
 
 class LimitError(FtpinError, ValueError):
@@ -47,6 +58,30 @@ def limit_error(
 # --- analysis: configurations, failure sets, samples -----------------------------------------
 
 # --- design: optimiser restarts, sizes, families ---------------------------------------------
+
+MAX_DH_ROWS: int = 100
+"""Rows (joints) of a DH table [rows]; its URDF must stay well inside what Pinocchio loads."""
+
+MAX_DESIGN_JOINTS: int = 32
+"""Joints n of a designed (optimised or equally fault-tolerant) m x n Jacobian [joints]."""
+
+MAX_DESIGN_FAILURE_SETS: int = 20_000
+"""Failure sets C(n, f) the worst-case optimiser evaluates at every step [sets]."""
+
+MAX_RESTARTS: int = 1_000
+"""Random starts of the optimiser and of the realisation search [starts]."""
+
+MAX_POLISH_ITERATIONS: int = 10_000
+"""SLSQP iterations of the optimiser's polish step [iterations]."""
+
+MAX_FAMILY_JOINTS: int = MAX_DH_ROWS
+"""Joints of a structure family's design [joints] (larger ones are sampled, not enumerated)."""
+
+MAX_FAMILY_PERMUTATIONS: int = 3_628_800
+"""Column permutations a structure family enumerates exhaustively (10!) [permutations]."""
+
+MAX_FAMILY_SAMPLES: int = 1_000_000
+"""Column permutations a structure family samples when it does not enumerate [samples]."""
 
 # --- viewer: swing time, animation frames, HTML size ------------------------------------------
 

@@ -1,4 +1,4 @@
-"""Shared fixtures: the seed's figures (copied into tests/data) and small URDF builders."""
+"""Shared fixtures: the dissertation's figures (copied into tests/data)."""
 
 from __future__ import annotations
 
@@ -11,7 +11,13 @@ DATA = Path(__file__).parent / "data"
 
 
 @pytest.fixture(scope="session")
-def seed() -> dict:
-    """Figures transcribed from the seed dissertation (tests/data/seed_figures.json)."""
-    with open(DATA / "seed_figures.json") as fh:
+def dissertation() -> dict:
+    """Figures transcribed from the dissertation (tests/data/dissertation_figures.json)."""
+    with open(DATA / "dissertation_figures.json") as fh:
         return json.load(fh)
+
+
+@pytest.fixture(scope="session")
+def seed(dissertation: dict) -> dict:
+    """The old name of the ``dissertation`` fixture, until every test module uses that name."""
+    return dissertation

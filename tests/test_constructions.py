@@ -1,4 +1,4 @@
-"""Constructions: finite fields, conference matrices, graphs, the seed's pentagon (5.8)."""
+"""Constructions: finite fields, conference matrices, graphs, the dissertation's pentagon (5.8)."""
 
 from __future__ import annotations
 
@@ -14,7 +14,7 @@ from ftpin.design import constructions as con
 from ftpin.errors import DesignError
 from ftpin.indices import null_projector, relative_manipulabilities
 
-FIG = json.loads((Path(__file__).parent / "data" / "seed_figures.json").read_text())
+FIG = json.loads((Path(__file__).parent / "data" / "dissertation_figures.json").read_text())
 
 
 @pytest.mark.parametrize("q", [5, 9, 13, 17, 25, 29])
@@ -57,7 +57,7 @@ def test_graphs_are_strongly_regular():
     assert spec == {5: 6, -3: 10}
 
 
-def test_pentagon_matches_seed_5_8():
+def test_pentagon_matches_dissertation_5_8():
     N = con.pentagon_null_space()
     assert np.allclose(N, np.array(FIG["null_space_5_8"]["N"]), atol=1e-12)
     assert np.allclose(N.T @ N, np.eye(3), atol=1e-14)
@@ -66,7 +66,7 @@ def test_pentagon_matches_seed_5_8():
     assert np.allclose(relative_manipulabilities(J, 2), 1 / sqrt(5), atol=1e-12)
 
 
-def test_seed_5_9_has_the_pentagon_structure():
+def test_dissertation_5_9_has_the_pentagon_structure():
     J = np.array(FIG["jacobian_5_9"]["J"])  # rounded to 4 decimals
     P = null_projector(J)
     assert np.allclose(np.diag(P), 0.5, atol=2e-4)

@@ -8,9 +8,9 @@ import math
 
 import numpy as np
 import pytest
-from conftest_dh import random_table
+from dh_tables import random_table
 
-from ftpin.design.dh import DHTable, rot_x, rot_z, trans_x, trans_z
+from ftpin.dh import DHTable, rot_x, rot_z, trans_x, trans_z
 from ftpin.errors import ConfigurationError, DesignError, FtpinError
 
 

@@ -15,14 +15,15 @@ import numpy as np
 import pinocchio as pin
 import pytest
 import yourdfpy
-from conftest_dh import pin_jacobian, pin_model, random_lines, random_table
+from dh_tables import pin_jacobian, pin_model, random_lines, random_table
 
 import ftpin.io.urdf.emit as emit
 from ftpin.arm import Arm
-from ftpin.design.dh import DHTable
 from ftpin.design.synthesis import LineProjectionWarning, synthesize
+from ftpin.dh import DHTable
 from ftpin.errors import DesignError, FtpinError, OutputExistsError
 from ftpin.indices import relative_manipulabilities
+from ftpin.io.tables import read_table
 from ftpin.io.urdf.check import check_dynamics, check_urdf
 from ftpin.io.urdf.emit import from_dh, matrix_to_rpy, srdf_from_dh, write
 
@@ -75,10 +76,11 @@ def test_every_emitted_urdf_passes_checks_and_loads(tmp_path: Path) -> None:
 
 
 def test_inertials_physical_and_from_density_closed_form() -> None:
-    # one revolute link of length L, no offset: a joint cylinder (1.5 r, 4 r) plus a rod (r, L)
+    # one revolute link of length L, no offset: a joint cylinder (1.5 r, 4 r) plus a rod (r, L),
+    # both solid (a wall as thick as the radius)
     L, r, rho = 0.8, 0.05, 2700.0
     t = DHTable.standard(alpha=[0.0], a=[L], theta=[0.0], d=[0.0])
-    model = pin_model(from_dh(t, density=rho, link_radius=r))
+    model = pin_model(from_dh(t, density=rho, link_radius=r, wall=r))
     inertia = model.inertias[1]
     m_joint = rho * math.pi * (1.5 * r) ** 2 * 4 * r
     m_rod = rho * math.pi * r * r * L
@@ -133,8 +135,8 @@ def test_limits_and_nominal_group_state() -> None:
     np.testing.assert_allclose(model.referenceConfigurations["nominal"], t.q_nominal, atol=1e-15)
 
 
-def test_design_frame_preserved_exactly(seed: dict) -> None:
-    J = np.array(seed["jacobian_5_15"]["J"])
+def test_design_frame_preserved_exactly(dissertation: dict) -> None:
+    J = np.array(dissertation["jacobian_5_15"]["J"])
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", LineProjectionWarning)
         s = synthesize(J)
@@ -188,8 +190,8 @@ def test_write_refuses_existing_and_is_atomic(tmp_path: Path, monkeypatch) -> No
         write(t, tmp_path / "missing" / "x.urdf")
 
 
-def test_arm_loads_design_with_nominal_reference(seed: dict, tmp_path: Path) -> None:
-    J = np.array(seed["jacobian_5_11"]["J"])
+def test_arm_loads_design_with_nominal_reference(dissertation: dict, tmp_path: Path) -> None:
+    J = np.array(dissertation["jacobian_5_11"]["J"])
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", LineProjectionWarning)
         s = synthesize(J)
@@ -266,7 +268,7 @@ def test_cli_dh_emits_the_table_once(tmp_path: Path, monkeypatch: pytest.MonkeyP
     monkeypatch.setattr(emit, "from_dh", counted)
     assert main(["dh", str(csv), "-o", str(tmp_path / "t.urdf"), "--json"]) == 0
     assert len(calls) == 1
-    assert (tmp_path / "t.urdf").read_text() == from_dh(DHTable.from_file(csv))
+    assert (tmp_path / "t.urdf").read_text() == from_dh(read_table(csv))
 
 
 def _cli(*args: str) -> subprocess.CompletedProcess[str]:
@@ -275,8 +277,8 @@ def _cli(*args: str) -> subprocess.CompletedProcess[str]:
     )
 
 
-def test_cli_dh(seed: dict, tmp_path: Path) -> None:
-    rows = seed["table_5_3"]["rows"]
+def test_cli_dh(dissertation: dict, tmp_path: Path) -> None:
+    rows = dissertation["table_5_3"]["rows"]
     csv = tmp_path / "t53.csv"
     csv.write_text("alpha,a,theta,d\n" + "\n".join(",".join(map(str, r)) for r in rows) + "\n")
     out = tmp_path / "t53.urdf"

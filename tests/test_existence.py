@@ -15,7 +15,7 @@ from ftpin.design.existence import (
     equal_ft_existence,
     equal_ft_summary,
     existence_table,
-    seed_q,
+    seidel_eigenvalue_sum,
     seidel_search,
 )
 from ftpin.errors import DesignError, FtpinError
@@ -29,7 +29,7 @@ def _rho_all(J, f):
 def test_table_m2_to_6_agrees_with_constructions():
     table = existence_table(range(2, 7), 20, (1, 2, 3))
     ex2 = {(e.m, e.n) for e in table if e.f == 2 and e.exists}
-    # the seed's (3, 6), the Paley (5, 10) and the Clebsch (6, 16): nothing else for n <= 20
+    # the dissertation's (3, 6), the Paley (5, 10) and the Clebsch (6, 16): nothing else for n <= 20
     assert ex2 == {(3, 6), (5, 10), (6, 16)}
     assert all(e.status != "open" for e in table)
     for e in table:
@@ -49,7 +49,7 @@ def test_table_m2_to_6_agrees_with_constructions():
 
 def test_exhaustive_search_agrees_with_every_f2_claim():
     for e in existence_table(range(2, 7), 20, (2,)):
-        q = seed_q(e.m, e.r)
+        q = seidel_eigenvalue_sum(e.m, e.r)
         if abs(q - round(q)) < 1e-9:
             assert e.search == ("found" if e.exists else "none"), (e.m, e.n)
             S = seidel_search(e.n, round(q))
@@ -77,8 +77,8 @@ def test_seidel_search_against_brute_force_small_orders():
             assert (seidel_search(n, q) is not None) == brute, (n, q)
 
 
-def test_seed_candidates_and_integer_test():
-    # seed ch. 5: m = 3 candidates 2, 3, 6, 9, 18 (and 1), integer q for r = 3, 6
+def test_dissertation_candidates_and_integer_test():
+    # dissertation ch. 5: m = 3 candidates 2, 3, 6, 9, 18 (and 1), integer q for r = 3, 6
     assert candidate_redundancies(3) == (1, 2, 3, 6, 9, 18)
     assert equal_ft_summary(3).integer_candidates == (1, 3, 6)
     # m = 4: ten candidates, only r = 4 (besides r = 1) passes (5.6)
@@ -88,8 +88,8 @@ def test_seed_candidates_and_integer_test():
     assert len(candidate_redundancies(5)) == 9
     assert equal_ft_summary(5).integer_candidates == (1, 5)
     # q = 0 for r = m, the closed form (5.6)
-    assert seed_q(5, 5) == 0.0
-    assert seed_q(6, 10) == pytest.approx(2.0)
+    assert seidel_eigenvalue_sum(5, 5) == 0.0
+    assert seidel_eigenvalue_sum(6, 10) == pytest.approx(2.0)
 
 
 def test_summary_per_m():
@@ -155,7 +155,7 @@ def test_bad_input(m, n, f, needle):
 
 
 def test_planar_arm_with_orientation_impossible_for_pentagon():
-    # seed after (5.9): no sign pattern s with N^T s = 0 for the pentagon null space
+    # dissertation after (5.9): no sign pattern s with N^T s = 0 for the pentagon null space
     assert con.pentagon_null_space().shape == (6, 3)
     from ftpin.design.existence import planar_sign_vectors
 
@@ -167,7 +167,8 @@ def test_planar_arm_with_orientation_impossible_for_pentagon():
         planar_sign_vectors(np.ones((30, 2)))
 
 
-def test_seed_m2_q_values():
-    # the seed prints q in {0, sqrt(5)/2} for m = 2, r in {2, 4}; (5.6) gives 0 and sqrt(10)/2
-    assert seed_q(2, 2) == 0.0
-    assert seed_q(2, 4) == pytest.approx(sqrt(10) / 2)
+def test_dissertation_m2_q_values():
+    # the dissertation prints q in {0, sqrt(5)/2} for m = 2, r in {2, 4};
+    # (5.6) gives 0 and sqrt(10)/2
+    assert seidel_eigenvalue_sum(2, 2) == 0.0
+    assert seidel_eigenvalue_sum(2, 4) == pytest.approx(sqrt(10) / 2)

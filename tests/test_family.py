@@ -1,4 +1,4 @@
-"""Structure family of column permutations and sign flips (seed sec. 5.4)."""
+"""Structure family of column permutations and sign flips (dissertation sec. 5.4)."""
 
 from __future__ import annotations
 
@@ -16,7 +16,7 @@ from ftpin.design.synthesis import synthesize
 from ftpin.design.wrist import six_joint_wrist
 from ftpin.errors import DesignError
 
-FIG = json.loads((Path(__file__).parent / "data" / "seed_figures.json").read_text())
+FIG = json.loads((Path(__file__).parent / "data" / "dissertation_figures.json").read_text())
 
 
 def _lines(J):
@@ -45,25 +45,25 @@ def test_structure_equals_dh_synthesis_for_random_variants():
         assert np.allclose(a, st[:, 1], atol=1e-9)
 
 
-def test_seed_table_5_6_from_5_15():
+def test_dissertation_table_5_6_from_5_15():
     st = structure_of(_lines(FIG["jacobian_5_15"]["J"]))
-    seed = np.array(FIG["table_5_6"]["rows"])
-    al = np.abs(seed[:, 0])
+    ref = np.array(FIG["table_5_6"]["rows"])
+    al = np.abs(ref[:, 0])
     assert np.allclose(st[:-1, 0], np.minimum(al, 180 - al)[:-1], atol=0.02)
-    assert np.allclose(st[:, 1], seed[:, 1], atol=2e-3)
+    assert np.allclose(st[:, 1], ref[:, 1], atol=2e-3)
 
 
-def test_seed_run_rule_swap_2_3():
+def test_dissertation_run_rule_swap_2_3():
     # (5.12) -> (5.13): swapping columns 2 and 3 keeps links 5 and 6 (Table 5.3 vs 5.4)
     J = _lines(FIG["jacobian_5_11"]["J"])
     a = structure_of(J)
     b = structure_of(J, [0, 2, 1, 3, 4, 5])
     assert np.allclose(a[4:], b[4:], atol=1e-12)
     assert not np.allclose(a[:3], b[:3], atol=1e-3)
-    seed = np.array(FIG["table_5_4"]["rows"])
-    al = np.abs(seed[:, 0])
+    ref = np.array(FIG["table_5_4"]["rows"])
+    al = np.abs(ref[:, 0])
     assert np.allclose(b[:-1, 0], np.minimum(al, 180 - al)[:-1], atol=0.02)
-    assert np.allclose(b[:, 1], seed[:, 1], atol=2e-3)
+    assert np.allclose(b[:, 1], ref[:, 1], atol=2e-3)
 
 
 def test_counts_and_symmetric_wrist():

@@ -2,7 +2,7 @@
 
 Independent sources: the closed-form Jacobian (6.10) and null vector (6.12), whose
 components are the reduced manipulabilities and whose norm is w; the seed's (6.19) and
-(6.20); the figures in tests/data/seed_figures.json (planar3r); ftpin.analyze at the same
+(6.20); the figures in tests/data/dissertation_figures.json (planar3r); ftpin.analyze at the same
 configurations; and the fact that theta1 plays no role (sec. 6.4.1).
 """
 

@@ -42,7 +42,7 @@ def test_final_cell_asserts_and_no_shared_reads(path: Path) -> None:
     assert code, f"{path.name} has no code"
     assert code[-1].count("assert ") >= 3, f"{path.name}: the last code cell must assert"
     text = "\n".join(code)
-    for forbidden in ("../shared", "/work/shared", "tests/data", "seed_figures.json"):
+    for forbidden in ("../shared", "/work/shared", "tests/data", "dissertation_figures.json"):
         assert forbidden not in text, f"{path.name} reads {forbidden!r}"
 
 

@@ -15,10 +15,10 @@ from ftpin.design.realize import measure_urdf
 from ftpin.errors import DesignError
 from ftpin.indices import failure_sets, worst_case, worst_case_bound
 
-FIG = json.loads((Path(__file__).parent / "data" / "seed_figures.json").read_text())
+FIG = json.loads((Path(__file__).parent / "data" / "dissertation_figures.json").read_text())
 
 
-def test_rediscovers_the_seed_design():
+def test_rediscovers_the_dissertation_design():
     res = optimize_null_space(3, 6, 2, seed=0, restarts=2)
     assert res.value == pytest.approx(1 / sqrt(5), abs=1e-6)
     assert res.value <= res.bound + 1e-12
@@ -31,7 +31,7 @@ def test_6_8_value_next_to_bound():
     assert res.value <= res.bound
     # r = 2: n equal-norm rows at angles pi k / n give (2/n) sin(pi/n); the optimum is no worse
     assert res.value >= (2 / 8) * sin(pi / 8) - 1e-9
-    # and no worse than the seed's 6 x 8 Jacobian (5.15)
+    # and no worse than the dissertation's 6 x 8 Jacobian (5.15)
     seed_val = float(worst_case(np.array(FIG["jacobian_5_15"]["J"]), 2).value)
     assert res.value >= seed_val
     assert float(worst_case(res.jacobian, 2).value) == pytest.approx(res.value, abs=1e-12)

@@ -8,15 +8,14 @@ import numpy as np
 import pytest
 
 from ftpin.design import constructions as con
+from ftpin.design.realization import line_residuals, realize_jacobian
 from ftpin.design.realize import (
     design_arm,
     equal_ft_design,
-    line_residuals,
     measure_urdf,
-    realize_jacobian,
 )
 from ftpin.errors import DesignError, OutputExistsError
-from ftpin.indices import null_projector, relative_manipulabilities
+from ftpin.indices import relative_manipulabilities
 
 
 @pytest.mark.parametrize("kind", ["position", "orientation"])
@@ -49,18 +48,6 @@ def test_m5_n10_on_emitted_urdf(tmp_path):
     J6 = arm.jacobian(arm.q_ref)
     assert np.max(line_residuals(J6)) < 1e-9  # Pinocchio's columns are joint lines
     assert np.allclose(J6, d.jacobian, atol=1e-9)
-
-
-def test_realize_keeps_null_space_and_makes_lines():
-    J0 = con.task_jacobian_from_null_space(con.etf_null_space(5, 10))
-    r = realize_jacobian(J0, "vx,vy,vz,wx,wy", seed=3, restarts=10)
-    assert r.found
-    assert np.max(line_residuals(r.jacobian)) <= 1e-10
-    assert np.allclose(null_projector(r.task_jacobian), null_projector(J0), atol=1e-9)
-    assert np.allclose(r.task_jacobian, r.left_factor @ J0, atol=1e-12)
-    # deterministic given the seed
-    r2 = realize_jacobian(J0, "vx,vy,vz,wx,wy", seed=3, restarts=10)
-    assert np.array_equal(r.jacobian, r2.jacobian)
 
 
 def test_clebsch_revolute_search_finds_only_degenerate_solutions():
@@ -105,22 +92,6 @@ def test_no_design_and_bad_input():
         equal_ft_design(0)
     with pytest.raises(DesignError, match="fewer joints"):
         equal_ft_design(3, 6, 4)
-    with pytest.raises(DesignError, match="rows"):
-        realize_jacobian(np.ones((3, 5)), "vx,vy")
-    with pytest.raises(DesignError, match="singular"):
-        realize_jacobian(np.ones((2, 5)), "vx,vy")
-    with pytest.raises(DesignError, match="joint_types"):
-        realize_jacobian(np.eye(2, 4), "vx,vy", joint_types="RRX")
-    with pytest.raises(DesignError, match="moments"):
-        realize_jacobian(np.eye(3, 4) + 0.1, "orientation", moments="huge")
-    with pytest.raises(DesignError, match="design Jacobian must be numbers"):
-        realize_jacobian([["a", "b"]], "vx")
-    with pytest.raises(DesignError, match="restarts must be an integer"):
-        realize_jacobian(np.eye(2, 4) + 0.1, "vx,vy", restarts="3")
-    with pytest.raises(DesignError, match="spatial Jacobian must be numbers"):
-        line_residuals("lines")
-    with pytest.raises(DesignError, match="seed must be an integer >= 0; got -1"):
-        realize_jacobian(np.eye(2, 4) + 0.1, "vx,vy", seed=-1)
     with pytest.raises(DesignError, match="seed must be an integer >= 0; got -1"):
         equal_ft_design(3, kind="position", seed=-1)
     J = con.task_jacobian_from_null_space(con.pentagon_null_space())

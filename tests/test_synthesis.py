@@ -1,5 +1,5 @@
-"""Jacobian -> DH synthesis: the seed's tables (ch. 5, 7), exact round trips through URDF and
-Pinocchio, column symmetries, fault tolerance preserved, and bad input."""
+"""Jacobian -> DH synthesis: the dissertation's tables (ch. 5, 7), exact round trips through
+URDF and Pinocchio, fault tolerance preserved, and bad input."""
 
 from __future__ import annotations
 
@@ -8,23 +8,22 @@ import math
 import subprocess
 import sys
 import warnings
-from itertools import combinations
 
 import numpy as np
 import pytest
-from conftest_dh import kabsch, pin_jacobian, random_lines, random_table, seed_table
+from dh_tables import (
+    deg_diff,
+    dissertation_table,
+    kabsch,
+    pin_jacobian,
+    quiet_synthesis,
+    random_lines,
+)
 from scipy.optimize import minimize
 
-from ftpin.design.dh import DHTable
 from ftpin.design.symmetry import (
-    apply_symmetry,
     flip_columns,
-    flip_joint,
-    flip_joints,
     permute_columns,
-    permute_joints,
-    preserved_rows,
-    structure_signature,
 )
 from ftpin.design.synthesis import (
     LineProjectionWarning,
@@ -35,24 +34,14 @@ from ftpin.design.synthesis import (
     nearest_line,
     synthesize,
 )
+from ftpin.dh import DHTable
 from ftpin.errors import DesignError
 from ftpin.indices import relative_manipulabilities
 from ftpin.io.urdf.emit import from_dh
 
-
-def _synth(J: np.ndarray, **kw: object):  # type: ignore[no-untyped-def]
-    with warnings.catch_warnings():
-        warnings.simplefilter("ignore", LineProjectionWarning)
-        return synthesize(J, **kw)  # type: ignore[arg-type]
-
-
-def _deg_diff(a: np.ndarray, b: np.ndarray) -> np.ndarray:
-    return np.abs((np.asarray(a) - np.asarray(b) + 180.0) % 360.0 - 180.0)
-
-
 # (Jacobian, table, |alpha| tolerance [deg], theta tolerance [deg]) -- tolerances are half a
-# unit of the last digit the seed prints (Tables 5.1, 5.2: 0.1 deg; others 0.01 deg) plus the
-# effect of the seed's rounding of its Jacobians to 4 decimals.
+# unit of the last digit the dissertation prints (Tables 5.1, 5.2: 0.1 deg; others 0.01 deg)
+# plus the effect of the dissertation's rounding of its Jacobians to 4 decimals.
 SEED_CASES = [
     ("jacobian_5_10", "table_5_1", 0.06, 0.06),
     ("jacobian_5_11", "table_5_2", 0.06, 0.06),
@@ -65,11 +54,11 @@ SEED_CASES = [
 
 
 @pytest.mark.parametrize(("jac", "tab", "atol_alpha", "atol_theta"), SEED_CASES)
-def test_seed_tables_from_jacobians(
-    seed: dict, jac: str, tab: str, atol_alpha: float, atol_theta: float
+def test_dissertation_tables_from_jacobians(
+    dissertation: dict, jac: str, tab: str, atol_alpha: float, atol_theta: float
 ) -> None:
-    J = np.array(seed[jac]["J"], dtype=float)
-    ref = np.array(seed[tab]["rows"], dtype=float)
+    J = np.array(dissertation[jac]["J"], dtype=float)
+    ref = np.array(dissertation[tab]["rows"], dtype=float)
     with pytest.warns(LineProjectionWarning, match="projected onto the nearest joint lines"):
         s = synthesize(J)
     t = s.table
@@ -78,20 +67,20 @@ def test_seed_tables_from_jacobians(
     # a to 0.001 (Table 5.6 prints a_1 = 1.4600, its sign-flipped twin Table 5.8 1.4609; the
     # synthesis gives 1.46096, so 5.6 has a typo in the last digits)
     np.testing.assert_allclose(t.a, ref[:, 1], atol=1e-3)
-    # the synthesis uses the seed's frame choices, so signs, theta and d agree as well
-    assert np.all(_deg_diff(alpha, ref[:, 0]) <= atol_alpha)
-    assert np.all(_deg_diff(np.degrees(t.theta), ref[:, 2]) <= atol_theta)
+    # the synthesis uses the dissertation's frame choices, so signs, theta and d agree as well
+    assert np.all(deg_diff(alpha, ref[:, 0]) <= atol_alpha)
+    assert np.all(deg_diff(np.degrees(t.theta), ref[:, 2]) <= atol_theta)
     np.testing.assert_allclose(t.d, ref[:, 3], atol=3e-4)
     # the rounded input is accepted within the stated tolerance and projected
     assert 1e-5 < s.max_projection < 2e-4
 
 
 @pytest.mark.parametrize(("jac", "tab", "atol_alpha", "atol_theta"), SEED_CASES)
-def test_seed_round_trip_through_pinocchio(
-    seed: dict, jac: str, tab: str, atol_alpha: float, atol_theta: float
+def test_dissertation_round_trip_through_pinocchio(
+    dissertation: dict, jac: str, tab: str, atol_alpha: float, atol_theta: float
 ) -> None:
-    J = np.array(seed[jac]["J"], dtype=float)
-    s = _synth(J)
+    J = np.array(dissertation[jac]["J"], dtype=float)
+    s = quiet_synthesis(J)
     Jp = pin_jacobian(from_dh(s.table), s.q_nominal)
     # exactly the projected lines, and the rounded input to the size of the projection
     np.testing.assert_allclose(Jp, s.jacobian, atol=1e-9)
@@ -119,14 +108,14 @@ def test_seed_round_trip_through_pinocchio(
         ("table_7_1", "jacobian_7_16", [0.0, 73.90, 106.10, 0.0], 1e-4),
     ],
 )
-def test_seed_tables_reproduce_seed_jacobians(
-    seed: dict, tab: str, jac: str, theta: list | None, atol: float
+def test_dissertation_tables_reproduce_its_jacobians(
+    dissertation: dict, tab: str, jac: str, theta: list | None, atol: float
 ) -> None:
-    """The seed's tables, emitted as standard DH with the base at the world origin, give the
-    seed's Jacobians up to a rotation of the base: R carries the base z axis onto the design's
-    first axis (for (5.10)-(5.13), (7.16), (7.19) that axis is z, so R is about z)."""
-    t = seed_table(seed[tab]["rows"], theta)
-    B = np.array(seed[jac]["J"], dtype=float)
+    """The dissertation's tables, emitted as standard DH with the base at the world origin,
+    give its Jacobians up to a rotation of the base: R carries the base z axis onto the
+    design's first axis (for (5.10)-(5.13), (7.16), (7.19) that axis is z, so R is about z)."""
+    t = dissertation_table(dissertation[tab]["rows"], theta)
+    B = np.array(dissertation[jac]["J"], dtype=float)
     Jp = pin_jacobian(from_dh(t), t.q_nominal)
     if B.shape[0] == 6:
         A, Bs = np.hstack([Jp[:3], Jp[3:]]), np.hstack([B[:3], B[3:]])
@@ -141,89 +130,13 @@ def test_seed_tables_reproduce_seed_jacobians(
         np.testing.assert_allclose(R[2], [0, 0, 1], atol=2e-3)
 
 
-def test_table_7_1_published_theta_does_not_reproduce(seed: dict) -> None:
-    # SPEC §5: the printed theta column (0, -106.10, -73.90) is not (7.16) under standard DH
-    t = seed_table(seed["table_7_1"]["rows"])
+def test_table_7_1_published_theta_does_not_reproduce(dissertation: dict) -> None:
+    # docs/theory.md §5: the printed theta column (0, -106.10, -73.90) is not (7.16) under
+    # standard DH
+    t = dissertation_table(dissertation["table_7_1"]["rows"])
     A = pin_jacobian(from_dh(t), t.q_nominal)[3:]
-    B = np.array(seed["jacobian_7_16"]["J"])
+    B = np.array(dissertation["jacobian_7_16"]["J"])
     assert np.abs(kabsch(A, B) @ A - B).max() > 0.1
-
-
-def test_sign_flip_rule_between_tables_5_6_and_5_8(seed: dict) -> None:
-    # the seed's rule (sec. 5.4) applied to the seed's own Table 5.6 gives its Table 5.8
-    t56 = np.array(seed["table_5_6"]["rows"], dtype=float)
-    t58 = np.array(seed["table_5_8"]["rows"], dtype=float)
-    j = 3  # column 4, 0-based
-    expect = t56.copy()
-    expect[j - 1, 0] += 180
-    expect[j, 0] += 180
-    expect[j, 2] *= -1
-    expect[j, 3] *= -1
-    assert np.all(_deg_diff(expect[:, 0], t58[:, 0]) < 0.011)
-    np.testing.assert_allclose(expect[:, 2], t58[:, 2], atol=0.011)
-    np.testing.assert_allclose(expect[:, 3], t58[:, 3], atol=1.5e-4)
-    # and ftpin's flip_joint applied to the synthesis of (5.15) is the synthesis of (5.17)
-    J15 = np.array(seed["jacobian_5_15"]["J"])
-    J17 = np.array(seed["jacobian_5_17"]["J"])
-    np.testing.assert_allclose(flip_columns(J15, [j]), J17, atol=0)
-    a, b = _synth(J15).table, _synth(J17).table
-    f = flip_joint(a, j)
-    assert np.all(_deg_diff(np.degrees(f.alpha), np.degrees(b.alpha)) < 1e-9)
-    np.testing.assert_allclose(f.theta, b.theta, atol=1e-9)
-    np.testing.assert_allclose(f.d, b.d, atol=1e-9)
-    np.testing.assert_allclose(f.a, b.a, atol=1e-9)
-
-
-def test_permutation_rule_tables_5_6_and_5_7(seed: dict) -> None:
-    order = [0, 2, 3, 4, 5, 6, 7, 1]  # (5.16): column 2 moved to the end
-    J15 = np.array(seed["jacobian_5_15"]["J"])
-    np.testing.assert_allclose(permute_columns(J15, order), seed["jacobian_5_16"]["J"], atol=0)
-    pairs = preserved_rows(order)
-    assert pairs == ((2, 3), (3, 4), (4, 5), (5, 6))  # seed: rows 3-6 of 5.7 = rows 4-7 of 5.6
-    t56 = np.array(seed["table_5_6"]["rows"])
-    t57 = np.array(seed["table_5_7"]["rows"])
-    for k, o in pairs:
-        np.testing.assert_allclose(t57[k], t56[o], atol=1e-3)
-    t = _synth(J15).table
-    p = permute_joints(t, order)
-    for k, o in pairs:
-        for col in ("alpha", "a", "theta", "d"):
-            assert abs(getattr(p, col)[k] - getattr(t, col)[o]) < 1e-9
-    np.testing.assert_allclose(
-        pin_jacobian(from_dh(p), p.q_nominal), t.jacobian()[:, order], atol=1e-9
-    )
-    # (5.13): columns 2, 3 swapped keeps rows 5 and 6 (seed sec. 5.4)
-    assert preserved_rows([0, 2, 1, 3, 4, 5]) == ((4, 4), (5, 5))
-
-
-def test_permutation_keeps_fault_tolerance(seed: dict) -> None:
-    t = _synth(np.array(seed["jacobian_5_15"]["J"])).table
-    order = [3, 1, 7, 0, 6, 2, 5, 4]
-    p = permute_joints(t, order)
-    Jp = pin_jacobian(from_dh(p), p.q_nominal)
-    J = t.jacobian()
-    for f in (1, 2):
-        sets = list(combinations(range(8), f))
-        rho_new = relative_manipulabilities(Jp, f)
-        rho_old = relative_manipulabilities(J, f)
-        for k, S in enumerate(sets):
-            old = tuple(sorted(order[i] for i in S))
-            assert math.isclose(rho_new[k], rho_old[sets.index(old)], abs_tol=1e-9)
-
-
-def test_flip_joint_rule_random_tables() -> None:
-    rng = np.random.default_rng(5)
-    for conv in ("standard", "modified"):
-        for _ in range(3):
-            t = random_table(rng, 6, conv)
-            for j in (0, 2, 5):
-                f = flip_joint(t, j)
-                J = t.jacobian()
-                J[:, j] *= -1
-                np.testing.assert_allclose(f.jacobian(), J, atol=1e-12)
-                np.testing.assert_allclose(pin_jacobian(from_dh(f), f.q_nominal), J, atol=1e-9)
-            both = flip_joints(t, [1, 4])
-            np.testing.assert_allclose(np.abs(both.jacobian()), np.abs(t.jacobian()), atol=1e-12)
 
 
 @pytest.mark.parametrize("seed_value", range(12))
@@ -274,17 +187,18 @@ def test_prismatic_columns() -> None:
     np.testing.assert_allclose(pin_jacobian(from_dh(s.table), s.q_nominal), J, atol=1e-12)
 
 
-def test_orientation_design_wrist_and_unit_completion(seed: dict) -> None:
-    W = np.array(seed["jacobian_7_19"]["J"], dtype=float)  # 3 x 6, equally fault tolerant
+def test_orientation_design_wrist_and_unit_completion(dissertation: dict) -> None:
+    W = np.array(dissertation["jacobian_7_19"]["J"], dtype=float)  # 3 x 6, equally fault tolerant
     for comp in (None, "wrist", "unit"):
-        s = _synth(W, kind="orientation", complement=comp)
+        s = quiet_synthesis(W, kind="orientation", complement=comp)
         Jp = pin_jacobian(from_dh(s.table), s.q_nominal)
         np.testing.assert_allclose(Jp, s.jacobian, atol=1e-9)
         np.testing.assert_allclose(Jp[3:], W, atol=2e-4)  # the design rows, to rounding
         if comp != "unit":
             np.testing.assert_allclose(Jp[:3], 0, atol=1e-12)  # spherical wrist
             np.testing.assert_allclose(s.table.a, 0, atol=1e-12)
-        # equally fault tolerant to two failures (seed (5.8)): rho_i = 1/sqrt2, rho_ij = 1/sqrt5
+        # equally fault tolerant to two failures (dissertation (5.8)):
+        # rho_i = 1/sqrt2, rho_ij = 1/sqrt5
         np.testing.assert_allclose(
             relative_manipulabilities(Jp[3:], 1), 1 / math.sqrt(2), atol=2e-4
         )
@@ -298,9 +212,9 @@ def test_orientation_design_wrist_and_unit_completion(seed: dict) -> None:
         )
 
 
-def test_position_design_completion(seed: dict) -> None:
-    P = np.array(seed["jacobian_5_9"]["J"], dtype=float)  # 3 x 6 positional (5.9)
-    s = _synth(P, kind="position")
+def test_position_design_completion(dissertation: dict) -> None:
+    P = np.array(dissertation["jacobian_5_9"]["J"], dtype=float)  # 3 x 6 positional (5.9)
+    s = quiet_synthesis(P, kind="position")
     Jp = pin_jacobian(from_dh(s.table), s.q_nominal)
     np.testing.assert_allclose(Jp[:3], P, atol=1e-12)  # positional rows kept exactly
     np.testing.assert_allclose(np.linalg.norm(Jp[3:], axis=0), 1.0, atol=1e-12)
@@ -310,9 +224,9 @@ def test_position_design_completion(seed: dict) -> None:
             relative_manipulabilities(Jp[:3], f), relative_manipulabilities(P, f), atol=1e-9
         )
     np.testing.assert_allclose(relative_manipulabilities(Jp[:3], 2), 1 / math.sqrt(5), atol=2e-4)
-    # the seed's own completion (5.10) passes as a complement
-    J510 = np.array(seed["jacobian_5_10"]["J"])
-    s2 = _synth(J510[:3], kind="position", complement=J510[3:])
+    # the dissertation's own completion (5.10) passes as a complement
+    J510 = np.array(dissertation["jacobian_5_10"]["J"])
+    s2 = quiet_synthesis(J510[:3], kind="position", complement=J510[3:])
     np.testing.assert_allclose(s2.jacobian, J510, atol=2e-4)
     np.testing.assert_allclose(
         complete_jacobian(J510[:3], "position", complement=J510[3:])[3:], J510[3:]
@@ -435,9 +349,9 @@ def test_non_numeric_and_misshapen_input_names_the_argument() -> None:
             call()
 
 
-def test_cli_design_from_jacobian(seed: dict, tmp_path) -> None:  # type: ignore[no-untyped-def]
+def test_cli_design_from_jacobian(dissertation: dict, tmp_path) -> None:  # type: ignore[no-untyped-def]
     jf = tmp_path / "J.json"
-    jf.write_text(json.dumps({"jacobian": seed["jacobian_5_11"]["J"]}))
+    jf.write_text(json.dumps({"jacobian": dissertation["jacobian_5_11"]["J"]}))
     out = tmp_path / "arm.urdf"
     cmd = [
         sys.executable,
@@ -461,7 +375,7 @@ def test_cli_design_from_jacobian(seed: dict, tmp_path) -> None:  # type: ignore
     assert set(doc["rows"][0]) >= {"alpha", "a", "theta", "d", "type"}
     np.testing.assert_allclose(
         np.abs(np.degrees([r_["alpha"] for r_ in doc["rows"]])),
-        np.abs(np.array(seed["table_5_3"]["rows"])[:, 0]),
+        np.abs(np.array(dissertation["table_5_3"]["rows"])[:, 0]),
         atol=0.01,
     )
     assert out.read_text() == doc["urdf"] and out.with_suffix(".srdf").read_text() == doc["srdf"]
@@ -480,9 +394,9 @@ def test_cli_design_from_jacobian(seed: dict, tmp_path) -> None:  # type: ignore
     assert out.stat().st_mtime_ns == before
 
 
-def test_cli_design_orientation_and_bad_input(seed: dict, tmp_path) -> None:  # type: ignore[no-untyped-def]
+def test_cli_design_orientation_and_bad_input(dissertation: dict, tmp_path) -> None:  # type: ignore[no-untyped-def]
     jf = tmp_path / "W.json"
-    jf.write_text(json.dumps(seed["jacobian_7_19"]["J"]))
+    jf.write_text(json.dumps(dissertation["jacobian_7_19"]["J"]))
     base = [sys.executable, "-m", "ftpin", "design", "from-jacobian"]
     r = subprocess.run(
         [*base, str(jf), "--kind", "orientation", "--json"],
@@ -497,8 +411,8 @@ def test_cli_design_orientation_and_bad_input(seed: dict, tmp_path) -> None:  # 
     r = subprocess.run([*base, str(jf)], capture_output=True, text=True, check=False)
     assert r.returncode == 2 and "kind='position' or kind='orientation'" in r.stderr
     assert "Traceback" not in r.stderr
-    # the seed's own completion (5.11) of the same orientation rows, given as a file
-    J511 = np.array(seed["jacobian_5_11"]["J"])
+    # the dissertation's own completion (5.11) of the same orientation rows, given as a file
+    J511 = np.array(dissertation["jacobian_5_11"]["J"])
     np.save(tmp_path / "rows.npy", J511[3:])
     np.save(tmp_path / "moments.npy", J511[:3])
     r = subprocess.run(
@@ -558,8 +472,8 @@ def test_dh_table_constructed_by_hand_equals_synthesis() -> None:
     np.testing.assert_allclose(s.table.jacobian(), t.jacobian(), atol=1e-12)
 
 
-def test_modified_convention_output(seed: dict) -> None:
-    J = np.array(seed["jacobian_5_15"]["J"])
+def test_modified_convention_output(dissertation: dict) -> None:
+    J = np.array(dissertation["jacobian_5_15"]["J"])
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", LineProjectionWarning)
         t, q = dh_from_jacobian(J, convention="modified")
@@ -670,72 +584,12 @@ def test_edge_case_structures_round_trip(case: str) -> None:
     [("jacobian_7_16", "table_7_1", 0.01), ("jacobian_7_19", "table_7_2", 0.06)],
 )
 def test_wrist_tables_from_orientational_jacobians(
-    seed: dict, jac: str, tab: str, atol: float
+    dissertation: dict, jac: str, tab: str, atol: float
 ) -> None:
-    W = np.array(seed[jac]["J"], dtype=float)
-    s = _synth(W, kind="orientation")
-    ref = np.array(seed[tab]["rows"], dtype=float)
+    W = np.array(dissertation[jac]["J"], dtype=float)
+    s = quiet_synthesis(W, kind="orientation")
+    ref = np.array(dissertation[tab]["rows"], dtype=float)
     np.testing.assert_allclose(np.abs(np.degrees(s.table.alpha)), np.abs(ref[:, 0]), atol=atol)
     np.testing.assert_allclose(s.table.a, 0, atol=1e-12)
     np.testing.assert_allclose(s.table.d, 0, atol=1e-12)
     np.testing.assert_allclose(pin_jacobian(from_dh(s.table), s.q_nominal)[3:], W, atol=2e-4)
-
-
-def test_structure_signature_groups_sign_flips(seed: dict) -> None:
-    t15 = _synth(np.array(seed["jacobian_5_15"]["J"])).table
-    t17 = _synth(np.array(seed["jacobian_5_17"]["J"])).table
-    t16 = _synth(np.array(seed["jacobian_5_16"]["J"])).table
-    assert structure_signature(t15, decimals=6) == structure_signature(t17, decimals=6)
-    assert structure_signature(t15, decimals=6) != structure_signature(t16, decimals=6)
-    rng = np.random.default_rng(33)
-    for conv in ("standard", "modified"):
-        t = random_table(rng, 6, conv)
-        for flips in ([0], [5], [1, 2, 4], list(range(6))):
-            f = flip_joints(t, flips)
-            assert structure_signature(f) == structure_signature(t)
-            np.testing.assert_allclose(
-                f.jacobian() @ np.diag([-1.0 if j in flips else 1.0 for j in range(6)]),
-                t.jacobian(),
-                atol=1e-12,
-            )
-
-
-def test_apply_symmetry(seed: dict) -> None:
-    t = _synth(np.array(seed["jacobian_5_15"]["J"])).table
-    order = [1, 0, 2, 3, 4, 5, 6, 7]
-    new = apply_symmetry(t, order, flips=[3])
-    J = t.jacobian()[:, order]
-    J[:, 3] *= -1
-    np.testing.assert_allclose(pin_jacobian(from_dh(new), new.q_nominal), J, atol=1e-9)
-    assert apply_symmetry(t) == t
-
-
-def test_permute_joints_of_an_arm_with_fewer_than_six_joints() -> None:
-    # a 5-joint arm: its 6 x 5 Jacobian cannot be full rank, the permutation still is an arm
-    rng = np.random.default_rng(11)
-    t = DHTable.standard(
-        alpha=rng.uniform(-2, 2, 5),
-        a=rng.uniform(0.1, 1, 5),
-        theta=rng.uniform(-2, 2, 5),
-        d=rng.uniform(-0.5, 0.5, 5),
-        joint_types="RRPRR",
-    )
-    order = [4, 2, 0, 3, 1]
-    p = permute_joints(t, order)
-    np.testing.assert_allclose(
-        pin_jacobian(from_dh(p), p.q_nominal), t.jacobian()[:, order], atol=1e-9
-    )
-
-
-def test_permute_joints_of_a_planar_arm_singular_in_space() -> None:
-    # a planar 7R arm: n >= 6 but its 6 x 7 Jacobian has rank 3, so there is no spatial
-    # design to synthesise from; the permutation is still built straight from the lines
-    t = DHTable.standard(alpha=[0.0] * 7, a=[1.0] * 7, theta=np.linspace(0.1, 0.7, 7), d=[0.0] * 7)
-    assert np.linalg.matrix_rank(t.jacobian()) == 3
-    order = [6, 5, 4, 3, 2, 1, 0]
-    for conv in ("standard", "modified"):
-        p = permute_joints(t, order, convention=conv)
-        assert p.convention == conv
-        np.testing.assert_allclose(
-            pin_jacobian(from_dh(p), p.q_nominal), t.jacobian()[:, order], atol=1e-9
-        )

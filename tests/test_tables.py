@@ -9,9 +9,9 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from conftest_dh import random_table
+from dh_tables import random_table
 
-from ftpin.design.dh import DHTable
+from ftpin.dh import DHTable
 from ftpin.errors import DesignError, FtpinError, OutputExistsError
 from ftpin.io.tables import read_jacobian, read_table, table_from_dict, write_table
 
@@ -240,11 +240,12 @@ def test_bad_jacobian_npy_and_paths(tmp_path: Path) -> None:
         read_jacobian(_w(tmp_path / "j.mat", "x"))
 
 
-def test_dhtable_file_methods(tmp_path: Path) -> None:
+def test_table_file_round_trip(tmp_path: Path) -> None:
+    # DHTable sits below io, so its files are read and written by ftpin.io (no DHTable methods)
     t = DHTable.modified(alpha=[0, 90], a=[0, 0.3], theta=[15, -40], d=[0.2, 0], degrees=True)
-    p = t.save(tmp_path / "t.yaml")
-    back = DHTable.from_file(p)
+    p = write_table(t, tmp_path / "t.yaml")
+    back = read_table(p)
     assert back.convention == "modified"
     np.testing.assert_allclose(back.jacobian(), t.jacobian(), atol=1e-12)
     with pytest.raises(OutputExistsError):
-        t.save(p)
+        write_table(t, p)

@@ -24,7 +24,7 @@ ROOT = Path(__file__).resolve().parents[1]
 _PROBE = r"""
 import sys, ftpin, ftpin.io.urdf.emit as emit
 import pinocchio as pin
-from ftpin.design.dh import DHTable
+from ftpin.dh import DHTable
 folder = emit.templates_dir()
 t = DHTable.standard(alpha=[90, 0], a=[0, 1], theta=[0, 30], d=[0.5, 0], degrees=True)
 model = pin.buildModelFromXML(emit.from_dh(t))

@@ -1,4 +1,5 @@
-"""The fault-tolerant wrist of seed ch. 7: closed forms against numpy, the seed, and Pinocchio."""
+"""The fault-tolerant wrist of dissertation ch. 7: closed forms against numpy, the
+dissertation, and Pinocchio."""
 
 from __future__ import annotations
 
@@ -9,7 +10,6 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from ftpin.design.dh import DHTable
 from ftpin.design.wrist import (
     WRIST_MAX_MANIPULABILITY,
     isotropic_wrist_angles,
@@ -21,10 +21,11 @@ from ftpin.design.wrist import (
     wrist_manipulability,
     wrist_svd,
 )
+from ftpin.dh import DHTable
 from ftpin.errors import DesignError
 from ftpin.indices import manipulability, relative_manipulabilities, singular_values
 
-FIG = json.loads((Path(__file__).parent / "data" / "seed_figures.json").read_text())
+FIG = json.loads((Path(__file__).parent / "data" / "dissertation_figures.json").read_text())
 J716 = np.array(FIG["jacobian_7_16"]["J"])
 
 
@@ -116,11 +117,11 @@ def test_dh_reproduces_7_16_and_table_7_1():
     Jt = t.jacobian(t.q_nominal)
     assert np.allclose(Jt[3:], J716, atol=1e-12)
     assert np.allclose(Jt[:3], 0, atol=1e-12)
-    seed = np.array(FIG["table_7_1"]["rows"])
-    assert np.allclose(np.degrees(np.abs(t.alpha)), np.abs(seed[:, 0]), atol=0.01)
-    # SPEC §5: Table 7.1's alphas with theta = (0, 73.90, 106.10) reproduce (7.16)
+    ref = np.array(FIG["table_7_1"]["rows"])
+    assert np.allclose(np.degrees(np.abs(t.alpha)), np.abs(ref[:, 0]), atol=0.01)
+    # docs/theory.md §5: Table 7.1's alphas with theta = (0, 73.90, 106.10) reproduce (7.16)
     tb = DHTable.standard(
-        alpha=seed[:, 0], a=[0] * 4, theta=[0, 73.90, 106.10, 0], d=[0] * 4, degrees=True
+        alpha=ref[:, 0], a=[0] * 4, theta=[0, 73.90, 106.10, 0], d=[0] * 4, degrees=True
     )
     assert np.allclose(tb.jacobian(tb.q_nominal)[3:], J716, atol=2e-3)
 
@@ -145,9 +146,9 @@ def test_six_joint_wrist_7_19():
     assert np.allclose(J @ J.T, 2 * np.eye(3), atol=1e-12)
     assert np.allclose(relative_manipulabilities(J, 1), 1 / sqrt(2), atol=1e-12)
     assert np.allclose(relative_manipulabilities(J, 2), 1 / sqrt(5), atol=1e-12)
-    seed = np.array(FIG["jacobian_7_19"]["J"])
-    phase = np.arctan2(seed[1, 1], seed[0, 1])
-    assert np.allclose(six_joint_wrist(phase), seed, atol=2e-4)
+    ref = np.array(FIG["jacobian_7_19"]["J"])
+    phase = np.arctan2(ref[1, 1], ref[0, 1])
+    assert np.allclose(six_joint_wrist(phase), ref, atol=2e-4)
     design, _ = wrist_design(joints=6)
     t = design.table
     assert np.allclose(t.jacobian(t.q_nominal)[3:], J, atol=1e-12)

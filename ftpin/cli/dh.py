@@ -9,7 +9,7 @@ from pathlib import Path
 from typing import Any
 
 from ftpin.cli.common import print_json
-from ftpin.design.dh import DHTable
+from ftpin.dh import DHTable
 from ftpin.io.tables import read_table
 from ftpin.io.urdf.emit import DEFAULT_DENSITY, from_dh, srdf_from_dh, write_documents
 

@@ -11,7 +11,6 @@ from ftpin.design.constructions import (
     pentagon_null_space,
     seidel_matrix,
 )
-from ftpin.design.dh import DHTable
 from ftpin.design.existence import (
     EqualFTExistence,
     equal_ft_existence,
@@ -20,15 +19,8 @@ from ftpin.design.existence import (
 )
 from ftpin.design.family import FamilyResult, StructureGroup, structure_family
 from ftpin.design.optimize import OptimizeResult, optimize_design, optimize_null_space
-from ftpin.design.realize import (
-    Design,
-    Realization,
-    design_arm,
-    equal_ft_design,
-    line_residuals,
-    measure_urdf,
-    realize_jacobian,
-)
+from ftpin.design.realization import Realization, line_residuals, realize_jacobian
+from ftpin.design.realize import Design, design_arm, equal_ft_design, measure_urdf
 from ftpin.design.symmetry import (
     apply_symmetry,
     flip_columns,
@@ -60,6 +52,7 @@ from ftpin.design.wrist import (
     wrist_manipulability,
     wrist_svd,
 )
+from ftpin.dh import DHTable
 
 __all__ = [
     "WRIST_MAX_MANIPULABILITY",

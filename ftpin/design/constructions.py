@@ -3,12 +3,12 @@
 An m x n Jacobian J (r = n - m) is equally fault tolerant to two failures exactly when its
 null-space projector is P_N = a I + b S with a = r/n, |b| = sqrt(r m / (n - 1)) / n and S a
 *Seidel matrix* (symmetric, zero diagonal, +-1 elsewhere) with exactly two eigenvalues
-(SPEC §4, seed (5.3)). Equivalently the rows of an orthonormal null-space basis N form an
-equiangular tight frame (ETF) of n vectors in R^r, and the columns of J, after orthonormalising
-its rows, an ETF of n vectors in R^m. This module builds such Seidel matrices and their null
-spaces:
+(docs/theory.md §4, dissertation (5.3)). Equivalently the rows of an orthonormal null-space
+basis N form an equiangular tight frame (ETF) of n vectors in R^r, and the columns of J,
+after orthonormalising its rows, an ETF of n vectors in R^m. This module builds such Seidel
+matrices and their null spaces:
 
-* the seed's pentagon null space (5.8) for (m, n) = (3, 6);
+* the dissertation's pentagon null space (5.8) for (m, n) = (3, 6);
 * symmetric (Paley) conference matrices of order q + 1 from GF(q), q = 1 (mod 4) a prime
   power: S^2 = q I, an ETF of n = q + 1 vectors in R^(n/2) (e.g. (5, 10) from GF(9));
 * Seidel matrices of strongly regular graphs: the Clebsch graph (ETF (6, 16) and (10, 16)),
@@ -18,7 +18,7 @@ spaces:
   equally fault tolerant to one failure (constant diagonal r/n of P_N).
 
 Row permutations and sign flips of N generate the family of Jacobians with the same fault
-tolerance (seed sec. 5.3): :func:`family_member`.
+tolerance (dissertation sec. 5.3): :func:`family_member`.
 """
 
 from __future__ import annotations
@@ -239,7 +239,7 @@ def null_space_from_seidel(S: ArrayLike, r: int) -> FloatArray:
 
     P_N is the spectral projector of S onto its eigenvalue of multiplicity r; when both
     eigenvalues have multiplicity r (conference matrices) the negative one is used.
-    Then P_N = a I + b S with a = r/n and b = (1 - a)/lambda_r (seed (5.3)).
+    Then P_N = a I + b S with a = r/n and b = (1 - a)/lambda_r (dissertation (5.3)).
 
     Raises:
         DesignError: S is not a Seidel matrix with exactly two eigenvalues, or no eigenvalue
@@ -270,7 +270,7 @@ def has_seidel_construction(m: int, n: int) -> str | None:
     """Name of the construction ftpin uses for an ETF of n vectors in R^m, or ``None``.
 
     Names: ``"row-of-ones"`` (m = 1), ``"simplex"`` (m = n - 1), ``"pentagon"`` ((3, 6),
-    the seed's (5.8)), ``"paley"`` (n = 2m, n - 1 a prime power = 1 mod 4), ``"clebsch"``
+    the dissertation's (5.8)), ``"paley"`` (n = 2m, n - 1 a prime power = 1 mod 4), ``"clebsch"``
     ((6, 16), (10, 16)), ``"triangular-T8"`` ((7, 28), (21, 28)).
     """
     if m < 1 or n <= m:
@@ -328,11 +328,12 @@ def seidel_matrix(m: int, n: int) -> IntArray:
 
 # --------------------------------------------------------------------------- null spaces
 def pentagon_null_space() -> FloatArray:
-    """The seed's null space (5.8): the north pole and a pentagon on a sphere of radius 1/sqrt 2.
+    """The dissertation's null space (5.8): the north pole and a pentagon on a sphere of radius
+    1/sqrt 2.
 
     Row 1 is (0, 0, 1/sqrt 2); rows 2..6 are (sqrt(2/5) sin phi_k, sqrt(2/5) cos phi_k,
     1/sqrt 10) at azimuths phi_k = -72 deg (k - 2) (latitude 90 - arccos(1/sqrt 5)). Every
-    rho_i = 1/sqrt 2 and every rho_ij = 1/sqrt 5 (SPEC §4).
+    rho_i = 1/sqrt 2 and every rho_ij = 1/sqrt 5 (docs/theory.md §4).
 
     Returns:
         N, shape (6, 3), orthonormal columns.
@@ -391,8 +392,8 @@ def harmonic_null_space(n: int, r: int) -> FloatArray:
 def etf_null_space(m: int, n: int) -> FloatArray:
     """Null space N (n x r) of an m x n Jacobian equally fault tolerant to two failures.
 
-    P_N = N N^T = a I + b S (seed (5.3)) with the Seidel matrix of :func:`seidel_matrix`;
-    the seed's pentagon (5.8) for (3, 6).
+    P_N = N N^T = a I + b S (dissertation (5.3)) with the Seidel matrix of :func:`seidel_matrix`;
+    the dissertation's pentagon (5.8) for (3, 6).
 
     Raises:
         DesignError: no construction for (m, n) (see :func:`has_seidel_construction`).
@@ -422,7 +423,7 @@ def task_jacobian_from_null_space(N: ArrayLike, *, unit_columns: bool = True) ->
 
     With ``unit_columns`` (default) c = sqrt(n/m), so that the columns of J have unit norm
     when the rows of N have equal norms (every equally fault-tolerant design): they are then
-    directly the unit axes of an orientational design (seed (5.9) -> (5.10)/(5.11)).
+    directly the unit axes of an orientational design (dissertation (5.9) -> (5.10)/(5.11)).
     """
     U = orthonormal_complement(N)
     n, m = U.shape
@@ -436,7 +437,7 @@ def family_member(
     """The null space D P N: rows of N permuted (row k of the result is row perm[k]) and negated.
 
     The corresponding Jacobians are J[:, perm] * signs: the same fault tolerance, in general
-    a different manipulator (seed sec. 5.3).
+    a different manipulator (dissertation sec. 5.3).
 
     Raises:
         DesignError: perm is not a permutation of 0..n-1, or signs are not +-1 of length n.

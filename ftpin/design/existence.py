@@ -1,14 +1,14 @@
 """Does an equally fault-tolerant m x n Jacobian exist? The answer with its reasoning.
 
-Equal fault tolerance to f failures (seed (5.1)): every relative manipulability rho_S with
+Equal fault tolerance to f failures (dissertation (5.1)): every relative manipulability rho_S with
 |S| = f equals the bound sqrt(C(r, f) / C(n, f)) (4.37), r = n - m.
 
 * f = 1: P_N needs only the constant diagonal r/n -- an equal-norm tight frame. It exists
   for every n > m (harmonic frames, :func:`ftpin.design.constructions.harmonic_null_space`).
 * f = 2 (needs r >= 2): P_N = a I + b S with S a Seidel matrix with exactly two eigenvalues
-  (seed (5.3)); the columns of J, after orthonormalising its rows, form a real *equiangular
+  (dissertation (5.3)); the columns of J, after orthonormalising its rows, form a real *equiangular
   tight frame* (ETF) of n vectors in R^m, and the rows of N one of n vectors in R^r, so the
-  question is symmetric in m and r. The seed's integer test: q = (1 - 2a)/b (5.5) =
+  question is symmetric in m and r. The dissertation's integer test: q = (1 - 2a)/b (5.5) =
   (r - m) sqrt((r + m - 1)/(m r)) (5.6) is an integer, so r divides m^2 (m - 1) (5.7). It is
   necessary, not sufficient. Further necessary conditions: q = n1 - n2 - 1 with
   n1 + n2 = n - 1 has the parity of n; if n = 2m, S is a symmetric conference matrix
@@ -18,7 +18,7 @@ Equal fault tolerance to f failures (seed (5.1)): every relative manipulability 
   Sustik, Tropp, Dhillon & Heath 2007); Gerzon's bound n <= m (m + 1)/2 and
   n <= r (r + 1)/2 (at most that many equiangular lines in R^m). Where all pass, ftpin
   either has a construction (and runs it to confirm) or says the case is open.
-* f >= 3: by the seed's Theorem 4 the design is also equally fault tolerant to 2 and 3
+* f >= 3: by the dissertation's Theorem 4 the design is also equally fault tolerant to 2 and 3
   failures, so P_N = a I + b S with every 3 x 3 principal minor
   a^3 - 3 a b^2 + 2 b^3 s_ij s_jk s_ki equal: every triangle of S has the same sign, S is
   switching equivalent to +-(J - I), whose eigenvalues have multiplicities 1 and n - 1, so
@@ -38,6 +38,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
+from ftpin.checks import check_int
 from ftpin.design import constructions as _con
 from ftpin.errors import DesignError
 from ftpin.indices import relative_manipulabilities, worst_case_bound
@@ -47,11 +48,12 @@ __all__ = [
     "EqualFTExistence",
     "EqualFTSummary",
     "candidate_redundancies",
+    "check_mnf",
     "equal_ft_existence",
     "equal_ft_summary",
     "existence_table",
     "planar_sign_vectors",
-    "seed_q",
+    "seidel_eigenvalue_sum",
     "seidel_search",
 ]
 
@@ -60,23 +62,21 @@ IntArray = NDArray[np.int64]
 _GERZON = "Gerzon's bound"
 
 
-def _check_int(value: object, name: str, minimum: int) -> int:
-    if isinstance(value, bool) or not isinstance(value, (int, np.integer)):
-        raise DesignError(f"{name} must be an integer >= {minimum}; got {value!r}")
-    if int(value) < minimum:
-        raise DesignError(f"{name} must be an integer >= {minimum}; got {value}")
-    return int(value)
+def check_mnf(m: object, n: object, f: object) -> tuple[int, int, int]:
+    """(m, n, f) as ints: task dimension m >= 1, joints n > m, failures 1 <= f <= n - m.
 
-
-def _check_mnf(m: object, n: object, f: object) -> tuple[int, int, int]:
-    mi = _check_int(m, "task dimension m", 1)
-    ni = _check_int(n, "number of joints n", 1)
+    Raises:
+        DesignError: A value is not an integer, n <= m (no redundancy), or f > n - m (fewer
+            joints than task dimensions would remain).
+    """
+    mi = check_int(m, "task dimension m", 1)
+    ni = check_int(n, "number of joints n", 1)
     if ni <= mi:
         raise DesignError(
             f"number of joints n = {ni} must exceed the task dimension m = {mi}: a failure "
             "tolerant design needs redundancy r = n - m >= 1"
         )
-    fi = _check_int(f, "number of failures f", 1)
+    fi = check_int(f, "number of failures f", 1)
     if fi > ni - mi:
         raise DesignError(
             f"f = {fi} failures leave {ni - fi} joints for a task of dimension m = {mi}: fewer "
@@ -86,20 +86,22 @@ def _check_mnf(m: object, n: object, f: object) -> tuple[int, int, int]:
     return mi, ni, fi
 
 
-def seed_q(m: int, r: int) -> float:
-    """The seed's q = (r - m) sqrt((r + m - 1) / (m r)) (5.6), = (1 - 2a)/b (5.5).
+def seidel_eigenvalue_sum(m: int, r: int) -> float:
+    """The dissertation's q = (r - m) sqrt((r + m - 1) / (m r)) (5.6), = (1 - 2a)/b (5.5).
 
-    It is also the sum of the two eigenvalues of the Seidel matrix S (S^2 = q S + (n-1) I).
+    It is the sum of the two eigenvalues of the Seidel matrix S of an equally fault-tolerant
+    m x (m + r) design (S^2 = q S + (n-1) I); an equal design for f = 2 needs it to be an
+    integer (docs/theory.md §4).
     """
     return (r - m) * sqrt((r + m - 1) / (m * r))
 
 
 def candidate_redundancies(m: int) -> tuple[int, ...]:
-    """Redundancies r allowed by the seed's divisibility test: r divides m^2 (m - 1) (5.7).
+    """Redundancies r allowed by the dissertation's divisibility test: r divides m^2 (m - 1) (5.7).
 
     For m = 1 the test is void (every r divides 0); returns ``()`` then.
     """
-    m = _check_int(m, "task dimension m", 1)
+    m = check_int(m, "task dimension m", 1)
     k = m * m * (m - 1)
     if k == 0:
         return ()
@@ -132,9 +134,9 @@ class EqualFTExistence:
         status: ``"exists"``, ``"none"`` or ``"open"``.
         reason: One-paragraph answer a person can follow.
         steps: The reasoning, one statement per step, in order.
-        candidates: r values passing the seed's divisibility test (5.7) (``()`` for m = 1).
+        candidates: r values passing the dissertation's divisibility test (5.7) (``()`` for m = 1).
         integer_candidates: Those of them for which q (5.6) is an integer.
-        q: The seed's q (5.6) for this r (None when f = 1).
+        q: The dissertation's q (5.6) for this r (None when f = 1).
         construction: Name of the construction that realises it (see
             :func:`ftpin.design.constructions.has_seidel_construction`; ``"harmonic"`` for
             f = 1), or None.
@@ -287,7 +289,8 @@ SEARCH_MAX_N: int = 20
 def equal_ft_existence(
     m: int, n: int, f: int = 2, *, verify: bool = True, search_max_n: int = SEARCH_MAX_N
 ) -> EqualFTExistence:
-    """Decide whether an m x n Jacobian equally fault tolerant to f failures exists (SPEC §4).
+    """Decide whether an m x n Jacobian equally fault tolerant to f failures exists
+    (docs/theory.md §4).
 
     Args:
         m: Task dimension, >= 1.
@@ -306,11 +309,11 @@ def equal_ft_existence(
         DesignError: m < 1, n <= m, or f outside 1..n - m (fewer joints than task
             dimensions would remain).
     """
-    m, n, f = _check_mnf(m, n, f)
+    m, n, f = check_mnf(m, n, f)
     r = n - m
     bound = worst_case_bound(n, m, f)
     cands = candidate_redundancies(m)
-    ints = tuple(c for c in cands if _is_int(seed_q(m, c)))
+    ints = tuple(c for c in cands if _is_int(seidel_eigenvalue_sum(m, c)))
     steps: list[str] = []
 
     def result(
@@ -379,19 +382,19 @@ def equal_ft_existence(
             "Exists: the row of ones (m = 1) is equally fault tolerant to "
             "every number of failures.",
             "row-of-ones",
-            q=seed_q(1, r),
+            q=seidel_eigenvalue_sum(1, r),
             eig=(float(n - 1), -1.0),
         )
 
     lam_m = sqrt(r * (n - 1) / m)
     lam_r = -sqrt(m * (n - 1) / r)
     eig = (lam_m, lam_r)
-    q = seed_q(m, r)
+    q = seidel_eigenvalue_sum(m, r)
 
     if f >= 3:
         steps.append(
-            f"By Theorem 4 (seed ch. 5) equal tolerance to f = {f} implies equal tolerance to 2 "
-            "and 3 failures, so P_N = a I + b S (5.3)."
+            f"By Theorem 4 (dissertation ch. 5) equal tolerance to f = {f} implies equal "
+            "tolerance to 2 and 3 failures, so P_N = a I + b S (5.3)."
         )
         steps.append(
             "Equal 3 x 3 principal minors a^3 - 3ab^2 + 2b^3 s_ij s_jk s_ki force every "
@@ -425,7 +428,7 @@ def equal_ft_existence(
         )
         return result(
             "none",
-            f"no design: the seed's integer test (5.5)-(5.7) fails (q = {q:.4g}).",
+            f"no design: the dissertation's integer test (5.5)-(5.7) fails (q = {q:.4g}).",
             q=q,
             eig=eig,
         )
@@ -503,8 +506,8 @@ def equal_ft_existence(
     construction = _con.has_seidel_construction(m, n)
     if construction is not None:
         what = {
-            "pentagon": "the seed's pentagon null space (5.8) (equivalently a Paley conference "
-            "matrix of order 6 from GF(5))",
+            "pentagon": "the dissertation's pentagon null space (5.8) (equivalently a Paley "
+            "conference matrix of order 6 from GF(5))",
             "paley": f"a symmetric Paley conference matrix of order {n} from GF({n - 1}) "
             "(P_N = I/2 +- S/(2 sqrt(n-1)))",
             "clebsch": "the Seidel matrix of the Clebsch graph (eigenvalues 5 x6, -3 x10)",
@@ -533,10 +536,10 @@ def equal_ft_summary(m: int, f: int = 2) -> EqualFTSummary:
     Raises:
         DesignError: m < 1 or f < 1.
     """
-    m = _check_int(m, "task dimension m", 1)
-    f = _check_int(f, "number of failures f", 1)
+    m = check_int(m, "task dimension m", 1)
+    f = check_int(f, "number of failures f", 1)
     cands = candidate_redundancies(m)
-    ints = tuple(c for c in cands if _is_int(seed_q(m, c)))
+    ints = tuple(c for c in cands if _is_int(seidel_eigenvalue_sum(m, c)))
     if f == 1 or m == 1:
         return EqualFTSummary(
             m=m,
@@ -625,7 +628,7 @@ def seidel_search(n: int, q: int, *, max_nodes: int = 2_000_000) -> IntArray | N
     Raises:
         DesignError: n < 2, or the search exceeded ``max_nodes``.
     """
-    n = _check_int(n, "order n", 2)
+    n = check_int(n, "order n", 2)
     S = np.zeros((n, n), dtype=np.int64)
     S[0, 1:] = 1
     S[1:, 0] = 1
@@ -694,8 +697,8 @@ def planar_sign_vectors(
     A planar nR arm whose task includes the orientation has the row (1, ..., 1) in its
     Jacobian (every axis along +-z, i.e. the row s after column sign flips), so s must be
     orthogonal to the null space. Exhaustive over the 2^(n-1) sign vectors up to a global
-    sign (n <= 20). For the seed's (5.8) none exists: no planar arm is equally fault tolerant
-    to two failures with orientation in the task (the irrationality argument after (5.9)).
+    sign (n <= 20). For the dissertation's (5.8) none exists: no planar arm is equally fault
+    tolerant to two failures with orientation in the task (the irrationality argument after (5.9)).
 
     Raises:
         DesignError: N is not an n x r matrix with n <= 20.

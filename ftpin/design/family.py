@@ -1,12 +1,12 @@
-"""The structure family of a design: column permutations and sign flips (seed sec. 5.4).
+"""The structure family of a design: column permutations and sign flips (dissertation sec. 5.4).
 
 Permuting the columns of a Jacobian J (equivalently the rows of its null space N) and
 negating columns keeps every relative manipulability (up to the relabelling of joints), but
 in general gives a different manipulator. A serial arm's *structure* here is its sequence of
 standard-DH link parameters (|alpha_i|, a_i) -- the angle and the distance between the
 consecutive joint axes i and i+1 -- up to the sign-flip rule (negating column i shifts
-alpha_{i-1} and alpha_i by 180 deg and negates theta_i and d_i, seed Table 5.6 -> 5.8;
-SPEC §5), so the twist is taken as the angle between the axes as undirected lines,
+alpha_{i-1} and alpha_i by 180 deg and negates theta_i and d_i, dissertation Table 5.6 -> 5.8;
+docs/theory.md §5), so the twist is taken as the angle between the axes as undirected lines,
 min(|alpha|, 180 - |alpha|) in [0, 90] deg. The last link's a is the distance from the last
 axis to the tool point.
 
@@ -16,7 +16,7 @@ distance |(p_j - p_i) . (z_i x z_j)| / |z_i x z_j| (parallel axes: |(p_j - p_i) 
 the tool distance is |m_i|. A permutation's structure is then read from two n x n tables,
 so every one of the n! permutations is handled in one vectorised pass (n <= 9); sign flips
 never change the structure, so the n! 2^n variants fall into the classes of the
-permutations. The seed's observation that a run j, j+1, ..., k kept in order keeps the link
+permutations. The dissertation's observation that a run j, j+1, ..., k kept in order keeps the link
 parameters j+1..k-1 is immediate from this.
 """
 
@@ -31,7 +31,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from ftpin.design.dh import _float_array
+from ftpin.checks import float_array
 from ftpin.errors import DesignError
 
 __all__ = [
@@ -54,7 +54,7 @@ PARALLEL_TOL: float = 1e-9
 
 
 def _lines(J: ArrayLike, tol: float = 1e-6) -> tuple[FloatArray, FloatArray]:
-    A = _float_array(J, "the Jacobian")
+    A = float_array(J, "the Jacobian")
     if A.ndim != 2 or A.shape[0] != 6:
         raise DesignError(
             f"the structure family needs the 6 x n spatial Jacobian of joint lines; got shape "
@@ -129,7 +129,7 @@ def jacobian_variant(
     J: ArrayLike, perm: Sequence[int], signs: Sequence[int] | None = None
 ) -> FloatArray:
     """J[:, perm] with column k multiplied by signs[k]: same fault tolerance, another arm."""
-    A = _float_array(J, "the Jacobian")
+    A = float_array(J, "the Jacobian")
     if A.ndim != 2:
         raise DesignError(f"a Jacobian is 2-D (rows x joints); got shape {A.shape}")
     n = A.shape[1]

@@ -1,7 +1,7 @@
-"""Worst-case optimal fault tolerance where no equal design exists (seed sec. 8.2).
+"""Worst-case optimal fault tolerance where no equal design exists (dissertation sec. 8.2).
 
 Maximise the worst-case relative manipulability min_S rho_S over all m x n Jacobians. It
-depends only on the null space (SPEC §2), so the search runs on the Grassmannian of
+depends only on the null space (docs/theory.md §2), so the search runs on the Grassmannian of
 r-dimensional subspaces of R^n, parametrised by a full-rank n x r matrix X with projector
 P = X (X^T X)^-1 X^T and rho_S^2 = det(P[S, S]) (4.34). Steps, from each seeded random start:
 
@@ -18,19 +18,29 @@ Deterministic given ``seed``.
 from __future__ import annotations
 
 from dataclasses import dataclass
+from math import comb
 from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
 
+from ftpin.checks import check_int
 from ftpin.design import constructions as _con
-from ftpin.design.existence import _check_int, _check_mnf
-from ftpin.design.realize import Design, _task_for, design_arm
+from ftpin.design.existence import check_mnf
+from ftpin.design.realize import Design, design_arm, task_for
 from ftpin.errors import DesignError
 from ftpin.indices import failure_sets, worst_case, worst_case_bound
+from ftpin.io.urdf.links import LinkTubes
+from ftpin.limits import MAX_DESIGN_FAILURE_SETS, limit_error
 from ftpin.tasks import Task
 
-__all__ = ["OptimizeResult", "optimize_design", "optimize_null_space", "softmin_objective"]
+__all__ = [
+    "OptimizeResult",
+    "check_design_size",
+    "optimize_design",
+    "optimize_null_space",
+    "softmin_objective",
+]
 
 FloatArray = NDArray[np.float64]
 
@@ -132,7 +142,7 @@ class OptimizeResult:
 
 
 def _polish(X: FloatArray, sets: NDArray[np.intp], maxiter: int) -> FloatArray:
-    from scipy.optimize import minimize
+    from scipy.optimize import minimize  # scipy loads slowly; only the optimiser needs it
 
     n, r = X.shape
     Q, _ = np.linalg.qr(X)
@@ -192,6 +202,28 @@ def _worst(N: FloatArray, sets: NDArray[np.intp]) -> float:
     return float(np.sqrt(max(float(np.min(g)), 0.0)))
 
 
+def check_design_size(m: object, n: object, f: object) -> tuple[int, int, int]:
+    """(m, n, f) as :func:`ftpin.design.existence.check_mnf`, within the design limits.
+
+    Raises:
+        DesignError: As :func:`~ftpin.design.existence.check_mnf`.
+        ftpin.limits.LimitError: n over :data:`ftpin.limits.MAX_DESIGN_JOINTS`, or more than
+            :data:`ftpin.limits.MAX_DESIGN_FAILURE_SETS` failure sets C(n, f).
+    """
+    m, n, f = check_mnf(m, n, f)
+    check_int(n, "number of joints n", 1, limit="MAX_DESIGN_JOINTS", unit="joints")
+    sets = comb(n, f)
+    if sets > MAX_DESIGN_FAILURE_SETS:
+        raise limit_error(
+            f"the number of failure sets C({n}, {f})",
+            sets,
+            "MAX_DESIGN_FAILURE_SETS",
+            unit="sets",
+            hint="use fewer joints or failures",
+        )
+    return m, n, f
+
+
 def optimize_null_space(
     m: int, n: int, f: int = 2, *, seed: int = 0, restarts: int = 8, polish_iter: int = 300
 ) -> OptimizeResult:
@@ -202,19 +234,24 @@ def optimize_null_space(
         n: Joints, > m.
         f: Failures, 1 <= f <= n - m.
         seed: Seed of the random starts (the result is deterministic given it).
-        restarts: Number of random starts, >= 1.
-        polish_iter: SLSQP iterations of the polish step.
+        restarts: Number of random starts, 1..:data:`ftpin.limits.MAX_RESTARTS`.
+        polish_iter: SLSQP iterations of the polish step, at most
+            :data:`ftpin.limits.MAX_POLISH_ITERATIONS`.
 
     Raises:
         DesignError: Bad m, n, f (f > n - m: fewer joints than task dimensions remain),
             restarts < 1, or a seed that is not an integer >= 0.
+        ftpin.limits.LimitError: n, C(n, f), restarts or polish_iter over their limits in
+            :mod:`ftpin.limits` (checked before any work).
     """
-    from scipy.optimize import minimize
+    from scipy.optimize import minimize  # scipy loads slowly; only the optimiser needs it
 
-    m, n, f = _check_mnf(m, n, f)
-    if isinstance(restarts, bool) or not isinstance(restarts, (int, np.integer)) or restarts < 1:
-        raise DesignError(f"restarts must be an integer >= 1; got {restarts!r}")
-    seed = _check_int(seed, "seed", 0)
+    m, n, f = check_design_size(m, n, f)
+    restarts = check_int(restarts, "restarts", 1, limit="MAX_RESTARTS", unit="starts")
+    polish_iter = check_int(
+        polish_iter, "polish_iter", 1, limit="MAX_POLISH_ITERATIONS", unit="iterations"
+    )
+    seed = check_int(seed, "seed", 0)
     r = n - m
     sets = failure_sets(n, f)
     bound = worst_case_bound(n, m, f)
@@ -245,7 +282,8 @@ def optimize_null_space(
         values.append(val)
         if val > best_val:
             best_val, best_N = val, N
-    assert best_N is not None
+    if best_N is None:  # pragma: no cover - restarts >= 1 is checked above
+        raise DesignError("the optimiser needs at least one start")
     J = _con.task_jacobian_from_null_space(best_N)
     value = float(worst_case(J, f).value)
     return OptimizeResult(
@@ -272,6 +310,7 @@ def optimize_design(
     restarts: int = 8,
     realise: bool = True,
     realise_restarts: int = 20,
+    tubes: LinkTubes | None = None,
 ) -> Design:
     """Worst-case optimal m x n design for f failures, realised as an arm where possible.
 
@@ -281,10 +320,20 @@ def optimize_design(
         seed: Seed of the optimisation and of the realisation search.
         restarts: Optimisation starts.
         realise: Build the arm (DH table).
-        realise_restarts: Starts of the realisation search.
+        realise_restarts: Starts of the realisation search, at most
+            :data:`ftpin.limits.MAX_RESTARTS`.
+        tubes: What the emitted links are made of (default
+            :class:`~ftpin.io.urdf.links.LinkTubes`).
+
+    Raises:
+        DesignError: As :func:`optimize_null_space`, or a bad task.
+        ftpin.limits.LimitError: n, C(n, f) or the restarts over their limits (checked
+            before any work).
     """
-    m, n, f = _check_mnf(m, n, f)
-    T = _task_for(m, task, kind)  # refuse a bad task before the search, not after it
+    m, n, f = check_design_size(m, n, f)
+    restarts = check_int(restarts, "restarts", 1, limit="MAX_RESTARTS", unit="starts")
+    check_int(realise_restarts, "realise_restarts", 1, limit="MAX_RESTARTS", unit="starts")
+    T = task_for(m, task, kind)  # refuse a bad task before the search, not after it
     res = optimize_null_space(m, n, f, seed=seed, restarts=restarts)
     reason = (
         f"worst-case optimisation over the Grassmannian ({restarts} start(s), seed {seed}): "
@@ -315,4 +364,5 @@ def optimize_design(
         seed=seed,
         restarts=realise_restarts,
         robot_name=f"ftpin_optimal_{m}x{n}_f{f}",
+        tubes=tubes,
     )

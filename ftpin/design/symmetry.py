@@ -1,19 +1,19 @@
-"""Column symmetries of a design Jacobian and what they do to the DH table (seed sec. 5.4).
+"""Column symmetries of a design Jacobian and what they do to the DH table (dissertation sec. 5.4).
 
 Relative manipulabilities depend only on the null space of J, and negating or permuting
 columns maps null(J) to the null space of the new matrix by the same sign change or
-permutation (SPEC §5). So:
+permutation (docs/theory.md §5). So:
 
 * **Negating column j** (reversing joint j's axis) gives the *same* manipulator: in the
   standard convention alpha_{j-1} and alpha_j shift by 180 deg, theta_j and d_j change sign
-  (seed: Table 5.6 -> Table 5.8 for column 4 of (5.15)), and the joint's offset and limits
+  (dissertation: Table 5.6 -> Table 5.8 for column 4 of (5.15)), and the joint's offset and limits
   change sign. For the first joint there is no alpha_0: the base turns 180 deg about x_0.
   In the modified convention alpha_{j-1} (row j) and alpha_j (row j+1, or the tool for the
   last joint) shift by 180 deg.
 * **Permuting columns** gives a different manipulator with the same fault tolerance (every
   rho_S maps to rho of the permuted set). Standard DH row k depends on axes k-1, k, k+1 (and
   the tool for the last row), so a row whose new neighbours are its old neighbours, in order,
-  is unchanged (seed: "a run j, j+1, ..., k kept in order keeps the link parameters of
+  is unchanged (dissertation: "a run j, j+1, ..., k kept in order keeps the link parameters of
   j+1 .. k-1"; Tables 5.6 -> 5.7). :func:`preserved_rows` lists them.
 
 All joint indices are 0-based.
@@ -28,8 +28,9 @@ from typing import Any
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from ftpin.design.dh import DHTable, _float_array, rot_x
-from ftpin.design.synthesis import _table_from_lines, dh_from_jacobian
+from ftpin.checks import float_array
+from ftpin.design.synthesis import dh_from_jacobian, table_from_lines
+from ftpin.dh import DHTable, rot_x
 from ftpin.errors import DesignError
 from ftpin.indices import SINGULAR_RTOL
 
@@ -71,7 +72,7 @@ def _joint(j: int, n: int) -> int:
 
 def flip_columns(J: ArrayLike, columns: Iterable[int]) -> FloatArray:
     """J with the given (0-based) columns negated."""
-    A = _float_array(J, "the Jacobian").copy()
+    A = float_array(J, "the Jacobian").copy()
     if A.ndim != 2:
         raise DesignError(f"a Jacobian is 2-D, got shape {A.shape}")
     for j in columns:
@@ -81,7 +82,7 @@ def flip_columns(J: ArrayLike, columns: Iterable[int]) -> FloatArray:
 
 def permute_columns(J: ArrayLike, order: Sequence[int]) -> FloatArray:
     """J with columns reordered: new column k is old column ``order[k]``."""
-    A = _float_array(J, "the Jacobian")
+    A = float_array(J, "the Jacobian")
     if A.ndim != 2:
         raise DesignError(f"a Jacobian is 2-D, got shape {A.shape}")
     return A[:, _order(order, A.shape[1])].copy()
@@ -155,7 +156,7 @@ def permute_joints(table: DHTable, order: Sequence[int], **synthesis: Any) -> DH
     if table.n >= 6 and s[5] > SINGULAR_RTOL * s[0]:
         new, _ = dh_from_jacobian(J, joint_types=types, **synthesis)
     else:  # rank < 6: exact lines, no design rows to check
-        new = _table_from_lines(
+        new = table_from_lines(
             J, types, origin=str(synthesis.get("origin", "tool")), name=str(synthesis["name"])
         )
         new = new.to_convention(str(synthesis.get("convention", "standard")))
@@ -165,7 +166,7 @@ def permute_joints(table: DHTable, order: Sequence[int], **synthesis: Any) -> DH
 
 
 def preserved_rows(order: Sequence[int]) -> tuple[tuple[int, int], ...]:
-    """Standard DH rows a column permutation leaves unchanged (seed sec. 5.4).
+    """Standard DH rows a column permutation leaves unchanged (dissertation sec. 5.4).
 
     Row k (0-based) of the synthesised table depends on axes k-1, k, k+1 (the base for
     k = 0, where theta_1 = d_1 = 0 by construction, and the tool point for the last row). It
@@ -210,7 +211,7 @@ def structure_signature(
     or i+1 shifts alpha_i by pi) and (theta_i, d_i) up to a common sign (a flip of joint i
     negates both), rounded to ``decimals``. Base and tool are not part of it. Tables with
     equal signatures describe the same links up to reversed joint axes; use it to group the
-    members of a column-symmetry family (e.g. the seed's Tables 5.6 and 5.8).
+    members of a column-symmetry family (e.g. the dissertation's Tables 5.6 and 5.8).
     """
     eps = 10.0**-decimals
     rows = []

@@ -2,18 +2,18 @@
 
 A spatial Jacobian column (rows vx vy vz wx wy wz, tool point as origin, world axes) of a
 revolute joint is the Plücker line of the joint axis, (m_i; z_i) with |z_i| = 1 and
-m_i = p_i x z_i, so m_i . z_i = 0 (SPEC §5); a prismatic joint's column is (z_i; 0). A 3 x n
-positional or orientational design fixes one block and is completed column by column
-(SPEC §5, seed (5.10)/(5.11)). Consecutive axis lines then give the standard DH table
-(common normals, with the parallel and intersecting special cases), and the table's base
-transform places frame 0 so that the table's Jacobian at the nominal configuration *is* the
-given one, in the frame it was written in.
+m_i = p_i x z_i, so m_i . z_i = 0 (docs/theory.md §5); a prismatic joint's column is
+(z_i; 0). A 3 x n positional or orientational design fixes one block and is completed column
+by column (docs/theory.md §5, dissertation (5.10)/(5.11)). Consecutive axis lines then give
+the standard DH table (common normals, with the parallel and intersecting special cases),
+and the table's base transform places frame 0 so that the table's Jacobian at the nominal
+configuration *is* the given one, in the frame it was written in.
 
 Tolerances:
 
 * :data:`LINE_TOL` -- the largest Euclidean distance (in the 6-vector of a column) from an
   input column to the nearest valid joint line that is accepted; such columns are replaced by
-  that nearest line (and :class:`LineProjectionWarning` says so). The seed's Jacobians are
+  that nearest line (and :class:`LineProjectionWarning` says so). The dissertation's Jacobians are
   rounded to 4 decimals, which puts their columns up to about 2e-4 off; 1e-3 accepts them
   and refuses anything that is not a line.
 * :data:`EXACT_TOL` -- distances below this are round-off, projected silently.
@@ -30,7 +30,8 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from ftpin.design.dh import DHTable, _float_array
+from ftpin.checks import float_array
+from ftpin.dh import DHTable
 from ftpin.errors import DesignError, FtpinWarning
 from ftpin.indices import SINGULAR_RTOL
 from ftpin.tasks import task_rows
@@ -47,7 +48,9 @@ __all__ = [
     "dh_from_jacobian",
     "dh_from_lines",
     "nearest_line",
+    "perpendicular",
     "synthesize",
+    "table_from_lines",
 ]
 
 FloatArray = NDArray[np.float64]
@@ -112,9 +115,13 @@ def _unit(v: FloatArray) -> FloatArray:
     return v / np.linalg.norm(v)
 
 
-def _perpendicular(v: FloatArray) -> FloatArray:
+def perpendicular(v: FloatArray) -> FloatArray:
     """A deterministic unit vector perpendicular to v: v x e_k, e_k least aligned with v
-    (e_z when |v| < 1e-12, where every direction is perpendicular)."""
+    (e_z when |v| < 1e-12, where every direction is perpendicular).
+
+    Args:
+        v: (3,) any vector.
+    """
     if np.linalg.norm(v) < 1e-12:
         return np.array([0.0, 0.0, 1.0])
     k = int(np.argmin(np.abs(v)))
@@ -141,8 +148,8 @@ def nearest_line(moment: ArrayLike, axis: ArrayLike) -> tuple[FloatArray, FloatA
     Raises:
         DesignError: z = 0 and m = 0 (no direction to project to).
     """
-    m = _float_array(moment, "moment")
-    z = _float_array(axis, "axis")
+    m = float_array(moment, "moment")
+    z = float_array(axis, "axis")
     if m.shape != (3,) or z.shape != (3,):
         raise DesignError(f"a line's moment and axis are 3-vectors; got {m.shape}, {z.shape}")
     if not (np.all(np.isfinite(m)) and np.all(np.isfinite(z))):
@@ -163,7 +170,7 @@ def nearest_line(moment: ArrayLike, axis: ArrayLike) -> tuple[FloatArray, FloatA
 
     if bp < 1e-300:
         # z parallel to m: z' must leave the m direction; pick the perpendicular closest.
-        zp = _perpendicular(m)
+        zp = perpendicular(m)
         mp = m - (m @ zp) * zp
         return mp, zp, float(math.sqrt(np.sum((mp - m) ** 2) + np.sum((zp - z) ** 2)))
     lo, hi = 0.0, max(1.0, bp + abs(b_m))
@@ -275,7 +282,7 @@ def complete_jacobian(
 
     * ``kind="orientation"`` (design = axes z_i): the moments m_i complete it. Default
       ``complement=None`` or ``"wrist"``: m_i = 0, every axis through the tool point (a
-      spherical wrist, as seed Tables 7.1/7.2); ``"unit"``: unit moments
+      spherical wrist, as dissertation Tables 7.1/7.2); ``"unit"``: unit moments
       m_i = z_i x e_k / |z_i x e_k|, e_k the coordinate axis least aligned with z_i (axes
       at 1 m from the tool point).
     * ``kind="position"`` (design = moments m_i = linear velocities): the axes complete it.
@@ -293,7 +300,7 @@ def complete_jacobian(
     Returns:
         (6, n) spatial Jacobian (rows vx vy vz wx wy wz).
     """
-    A = _float_array(J, "design Jacobian")
+    A = float_array(J, "design Jacobian")
     k = _kind(kind)
     if A.ndim != 2 or A.shape[0] != len(KINDS[k]):
         raise DesignError(
@@ -318,7 +325,7 @@ def complete_jacobian(
         mode = "wrist" if k == "orientation" else "unit"
     C = None
     if complement is not None:
-        C = _float_array(complement, "complement")
+        C = float_array(complement, "complement")
         if C.shape != (3, n):
             raise DesignError(
                 f"complement has shape {C.shape}; a 3 x {n} design needs a (3, {n}) complement"
@@ -337,7 +344,7 @@ def complete_jacobian(
         elif mode == "unit":
             for j in range(n):
                 z = A[:, j]
-                out[:3, j] = _perpendicular(z) if np.linalg.norm(z) > 0 else 0.0
+                out[:3, j] = perpendicular(z) if np.linalg.norm(z) > 0 else 0.0
         return out
     out[:3] = A
     for j, t in enumerate(types):
@@ -348,7 +355,7 @@ def complete_jacobian(
             out[3:, j] = C[:, j]
             continue
         v = A[:, j]
-        out[3:, j] = _perpendicular(v)
+        out[3:, j] = perpendicular(v)
     return out
 
 
@@ -392,10 +399,16 @@ def _anchors(axes: FloatArray, moments: FloatArray, types: str) -> FloatArray:
     return pts
 
 
-def _table_from_lines(
+def table_from_lines(
     lines: FloatArray, types: str, *, origin: str = "tool", name: str = "ftpin_arm"
 ) -> DHTable:
     """Standard DH table of exact joint lines (6 x n, tool point at the origin), any n >= 1.
+
+    Args:
+        lines: (6, n) exact joint lines (revolute (m; z), prismatic (z; 0)), rows vx..wz.
+        types: R/P letters, one per column.
+        origin: As :func:`dh_from_lines`.
+        name: Robot name of the table.
 
     Revolute lines pass through the foot of the tool point z x m, prismatic ones through a
     neighbour's point (:func:`_anchors`); the table follows from :func:`dh_from_lines`.
@@ -421,7 +434,7 @@ def dh_from_lines(
     the normal through O_{i-1} (d_i = 0); coincident axes, x_i = x_{i-1}. The last frame's
     origin is the tool point with x_n from axis n to it (a_n its distance from axis n),
     alpha_n = 0. Frame 0 sits on axis 1 at the foot of normal 1 with x_0 = x_1
-    (theta_1 = d_1 = 0 at the nominal configuration, as in the seed's tables). Then
+    (theta_1 = d_1 = 0 at the nominal configuration, as in the dissertation's tables). Then
     theta_i = atan2((x_{i-1} x x_i) . z_{i-1}, x_{i-1} . x_i),
     d_i = (O_i - O_{i-1}) . z_{i-1}, a_i = (O_i - O_{i-1}) . x_i,
     alpha_i = atan2((z_{i-1} x z_i) . x_i, z_{i-1} . z_i).
@@ -439,9 +452,9 @@ def dh_from_lines(
     Returns:
         A standard :class:`DHTable`; its ``theta``/``d`` are the nominal joint values.
     """
-    Z = _float_array(axes, "axes")
-    P = _float_array(points, "points")
-    tp = _float_array(tool_point, "tool_point")
+    Z = float_array(axes, "axes")
+    P = float_array(points, "points")
+    tp = float_array(tool_point, "tool_point")
     if Z.ndim != 2 or Z.shape[0] != 3 or Z.shape[1] == 0 or P.shape != Z.shape:
         raise DesignError(
             f"axes and points must both have shape (3, n), n >= 1; got {Z.shape}, {P.shape}"
@@ -484,7 +497,7 @@ def dh_from_lines(
                 x = _unit(r)
             else:  # coincident lines
                 prev_x = xs[i - 1]
-                x = prev_x if prev_x is not None else _perpendicular(z1)
+                x = prev_x if prev_x is not None else perpendicular(z1)
                 f2 = f1
         origins[i], xs[i], foot_on_prev[i] = f2, x, f1
         prev_origin = f2
@@ -495,7 +508,7 @@ def dh_from_lines(
     if np.linalg.norm(r) > GEOMETRY_TOL:
         xs[n] = _unit(r - (r @ zl) * zl)
     else:
-        xs[n] = xs[n - 1] if n > 1 and xs[n - 1] is not None else _perpendicular(zl)
+        xs[n] = xs[n - 1] if n > 1 and xs[n - 1] is not None else perpendicular(zl)
     origins[n], foot_on_prev[n] = tp, foot
     # frame 0 on axis 1 at the foot of normal 1, x_0 = x_1
     xs[0] = xs[1]
@@ -541,7 +554,7 @@ def synthesize(
 ) -> Synthesis:
     """Standard DH table realising a design Jacobian at its nominal configuration.
 
-    Columns of the completed 6 x n Jacobian are read as joint lines (SPEC §5): revolute
+    Columns of the completed 6 x n Jacobian are read as joint lines (docs/theory.md §5): revolute
     (m; z) with |z| = 1 and m . z = 0, prismatic (z; 0). Columns off a line by at most
     ``tol`` (Euclidean, see :func:`nearest_line`) are replaced by the nearest line, with a
     :class:`LineProjectionWarning` when the distance exceeds :data:`EXACT_TOL`. The DH table
@@ -571,7 +584,7 @@ def synthesize(
         raise DesignError(f"unknown DH convention {convention!r}; valid: standard, modified")
     if origin not in ("tool", "base"):
         raise DesignError(f"unknown origin {origin!r}; valid: tool, base")
-    A = _float_array(J, "design Jacobian").astype(float)  # a copy: J stays the caller's
+    A = float_array(J, "design Jacobian").astype(float)  # a copy: J stays the caller's
     if A.ndim != 2 or A.shape[0] != len(rows):
         raise DesignError(
             f"a {k} design Jacobian has {len(rows)} rows (one column per joint); "
@@ -642,7 +655,7 @@ def synthesize(
             LineProjectionWarning,
             stacklevel=2,
         )
-    table = _table_from_lines(lines, types, origin=origin, name=name)
+    table = table_from_lines(lines, types, origin=origin, name=name)
     if convention != "standard":
         table = table.to_convention(convention)
     q_nominal = table.q_nominal

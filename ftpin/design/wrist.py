@@ -1,4 +1,4 @@
-"""Optimally fault-tolerant spherical wrists (seed ch. 7).
+"""Optimally fault-tolerant spherical wrists (dissertation ch. 7).
 
 A 3 x 4 orientational Jacobian has unit columns (the joint axes, all through the wrist
 centre). With r = 1 every rho_i = |n_i| of the unit null vector (7.1), so the best worst case
@@ -16,7 +16,7 @@ Sigma = diag(2 sin(a/2) sin(b/2), 2 sin(a/2) cos(b/2), 2 cos(a/2)) (7.14) and th
 V (7.15); w = 2 sin(a/2) sin a sin b. It is singular exactly when alpha or beta is a multiple
 of 180 deg. The largest w of any 3 x 4 orientational Jacobian is 8 sqrt(3)/9 (||J||_F^2 = 4),
 attained exactly at isotropy (alpha = 2 atan(sqrt 2) = 109.47 deg, beta = 90 deg), and every
-isotropic one is optimally fault tolerant (seed sec. 7.4).
+isotropic one is optimally fault tolerant (dissertation sec. 7.4).
 
 alpha = beta = 120 deg gives (7.16): singular values 3/2, 1, sqrt(3)/2, w = 3 sqrt(3)/4.
 (7.19) is a 6-joint orientational Jacobian, isotropic and equally fault tolerant to two
@@ -27,16 +27,18 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 from math import atan, cos, pi, radians, sin, sqrt
-from typing import TYPE_CHECKING, Any
+from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
 
-from ftpin.design.dh import DHTable, _float_array
+from ftpin.checks import float_array
+from ftpin.design.realize import Design
+from ftpin.dh import DHTable
 from ftpin.errors import DesignError
-
-if TYPE_CHECKING:
-    from ftpin.design.realize import Design
+from ftpin.indices import singular_values, worst_case, worst_case_bound
+from ftpin.io.urdf.links import LinkTubes
+from ftpin.tasks import Task
 
 __all__ = [
     "SINGULAR_ANGLE_TOL",
@@ -118,7 +120,7 @@ class WristSVD:
 
     Attributes:
         U: (3, 3) Rx(alpha/2) Rz(beta/2) (7.13).
-        sigma: (3,) (7.14) in the seed's order and signs (may be unordered / negative).
+        sigma: (3,) (7.14) in the dissertation's order and signs (may be unordered / negative).
         V: (4, 4) the orthogonal Hadamard matrix (7.15); its last column (1,1,1,1)/2 spans
             the null space.
         singular_values: (3,) |sigma| sorted descending (a regular SVD's values).
@@ -179,7 +181,7 @@ def six_joint_wrist(phase: float = 0.0) -> FloatArray:
     |cos| = 1/sqrt 5. J J^T = 2 I, every rho_i = 1/sqrt 2, every rho_ij = 1/sqrt 5.
 
     Args:
-        phase: Azimuth of column 2 [rad]; the seed's (7.19) is phase = atan2(0.0788, -0.891)
+        phase: Azimuth of column 2 [rad]; the dissertation's (7.19) is phase = atan2(0.0788, -0.891)
             up to its 4-decimal rounding.
 
     Raises:
@@ -210,7 +212,7 @@ def spherical_dh(axes: FloatArray, *, name: str = "ftpin_wrist") -> DHTable:
     Raises:
         DesignError: axes not unit, the first axis not e_z, or two consecutive axes parallel.
     """
-    Z = _float_array(axes, "wrist axes")
+    Z = float_array(axes, "wrist axes")
     if Z.ndim != 2 or Z.shape[0] != 3 or Z.shape[1] < 2:
         raise DesignError(f"wrist axes must have shape (3, n), n >= 2; got {Z.shape}")
     if not np.all(np.isfinite(Z)):
@@ -218,7 +220,7 @@ def spherical_dh(axes: FloatArray, *, name: str = "ftpin_wrist") -> DHTable:
     if np.max(np.abs(np.linalg.norm(Z, axis=0) - 1)) > 1e-9:
         raise DesignError("wrist axes must be unit vectors (the columns of an orientational J)")
     if np.linalg.norm(Z[:, 0] - [0, 0, 1]) > 1e-9:
-        raise DesignError("the first wrist axis must be e_z = (0, 0, 1) (seed (7.6))")
+        raise DesignError("the first wrist axis must be e_z = (0, 0, 1) (dissertation (7.6))")
     n = Z.shape[1]
     alpha, theta = [], []
     x_prev = np.array([1.0, 0.0, 0.0])
@@ -240,7 +242,7 @@ def spherical_dh(axes: FloatArray, *, name: str = "ftpin_wrist") -> DHTable:
 
 
 def wrist_dh(alpha: float, beta: float, *, degrees: bool = False) -> DHTable:
-    """Standard DH table (a = d = 0) of the 4-joint wrist (7.11), cf. seed Table 7.1.
+    """Standard DH table (a = d = 0) of the 4-joint wrist (7.11), cf. dissertation Table 7.1.
 
     Its Jacobian at the nominal configuration is exactly (7.11) (angular rows; the linear
     rows are 0, every axis passes through the tool point). For alpha = beta = 120 deg,
@@ -259,6 +261,7 @@ def wrist_design(
     degrees: bool = True,
     joints: int = 4,
     isotropic: bool = False,
+    tubes: LinkTubes | None = None,
 ) -> tuple[Design, dict[str, Any]]:
     """The wrist as a :class:`ftpin.design.realize.Design` plus its closed-form figures.
 
@@ -267,6 +270,8 @@ def wrist_design(
         degrees: Angles are in degrees.
         joints: 4 ((7.11)) or 6 ((7.19), :func:`six_joint_wrist`).
         isotropic: Use :func:`isotropic_wrist_angles` instead of alpha, beta.
+        tubes: What the emitted links are made of (default
+            :class:`~ftpin.io.urdf.links.LinkTubes`).
 
     Returns:
         (design, extra) with extra = singular values, manipulability, the maximum 8 sqrt(3)/9
@@ -275,10 +280,6 @@ def wrist_design(
     Raises:
         DesignError: Singular angles or joints not 4 or 6.
     """
-    from ftpin.design.realize import Design
-    from ftpin.indices import singular_values, worst_case, worst_case_bound
-    from ftpin.tasks import Task
-
     if joints not in (4, 6):
         raise DesignError(f"a wrist has 4 or 6 joints here; got {joints}")
     if joints == 6:
@@ -333,5 +334,6 @@ def wrist_design(
         q_nominal=table.q_nominal,
         reason=reason,
         realized=True,
+        tubes=LinkTubes() if tubes is None else tubes,
     )
     return design, extra

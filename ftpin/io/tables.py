@@ -41,7 +41,7 @@ import numpy as np
 import yaml
 from numpy.typing import NDArray
 
-from ftpin.design.dh import CONVENTIONS, DHTable
+from ftpin.dh import CONVENTIONS, DHTable
 from ftpin.errors import DesignError, FtpinError
 from ftpin.io.files import write_text_atomic
 

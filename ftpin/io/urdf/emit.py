@@ -14,13 +14,14 @@ Structure of the emitted robot (n joints):
   the last: identity), the joint origins are ``B · P_1``, ``N_{i-1} · P_i`` and the tool
   origin ``N_n · tool``, where P_i = Rz(offset_i) Tz(d_i) (revolute) or
   Rz(theta_i) Tz(offset_i) (prismatic). The chain is then exactly the DH product
-  base · A_1(q) ··· A_n(q) · tool of :mod:`ftpin.design.dh`;
+  base · A_1(q) ··· A_n(q) · tool of :mod:`ftpin.dh`;
 * visuals a person can read: a cylinder along every joint axis (orange), rods along the axis
   offset d and along the common normal (grey), a box slider for prismatic joints, a pedestal
   at frame 0 and a sphere marker at the tool point (red);
-* inertials from the same primitives as solid bodies of a stated density (default
-  :data:`DEFAULT_DENSITY`), or scaled to the table's link masses: sums of solid primitives,
-  so always positive definite and satisfying the triangle inequality; ``tool`` is massless;
+* inertials from the same primitives, made of tubes of a stated material, radius and wall
+  (:class:`ftpin.io.urdf.links.LinkTubes`, default aluminium tubes sized to the arm, stated
+  in the URDF's comment), or scaled to the table's link masses: sums of solids, so always
+  positive definite and satisfying the triangle inequality; ``tool`` is massless;
 * joint limits from the table (default ±pi, prismatic ±max(1, 2|q_nominal|) m);
 * the SRDF has group ``arm`` (chain base_link -> tool), end effector ``tool`` and the
   ``group_state`` ``nominal`` holding the table's nominal joint values.
@@ -34,7 +35,6 @@ import importlib.resources
 import math
 import os
 from collections.abc import Iterator, Sequence
-from dataclasses import dataclass
 from pathlib import Path
 from string import Template
 from typing import TYPE_CHECKING
@@ -42,9 +42,19 @@ from typing import TYPE_CHECKING
 import numpy as np
 from numpy.typing import NDArray
 
-from ftpin.design.dh import DHTable, rot_x, rot_z, trans_x, trans_z
+from ftpin.checks import positive_float
+from ftpin.dh import DHTable
 from ftpin.errors import DesignError, FtpinError
 from ftpin.io.files import check_writable, write_text_atomic
+from ftpin.io.urdf.links import (
+    DEFAULT_DENSITY,
+    DEFAULT_MOTOR_MASS,
+    LinkTubes,
+    Primitive,
+    link_primitives,
+    mass_properties,
+    urdf_origins,
+)
 from ftpin.tasks import Task
 
 if TYPE_CHECKING:  # importlib.resources.abc is Python >= 3.11; annotations only
@@ -55,21 +65,15 @@ __all__ = [
     "DEFAULT_EFFORT",
     "DEFAULT_VELOCITY",
     "TEMPLATE_FILES",
-    "Primitive",
     "from_dh",
-    "link_primitives",
     "matrix_to_rpy",
     "srdf_from_dh",
     "templates_dir",
-    "urdf_origins",
     "write",
     "write_documents",
 ]
 
 FloatArray = NDArray[np.float64]
-
-DEFAULT_DENSITY: float = 1000.0
-"""Density [kg/m^3] of the link primitives when the table has no masses (water)."""
 
 DEFAULT_EFFORT: float = 100.0
 """Joint effort limit written to the URDF [N m or N]."""
@@ -143,11 +147,6 @@ class _Templates:
 
 
 # ---------------------------------------------------------------------- numbers
-def _is_real(value: object) -> bool:
-    """A real number (bool excluded), i.e. something ``math.isfinite`` accepts."""
-    return isinstance(value, (int, float, np.integer, np.floating)) and not isinstance(value, bool)
-
-
 def _num(x: float) -> str:
     x = float(x)
     if abs(x) < 1e-15:
@@ -188,225 +187,6 @@ def matrix_to_rpy(R: FloatArray) -> FloatArray:
 
 def _origin(T: FloatArray) -> tuple[str, str]:
     return _vec(T[:3, 3]), _vec(matrix_to_rpy(T[:3, :3]))
-
-
-# ---------------------------------------------------------------------- kinematic split
-def urdf_origins(table: DHTable) -> tuple[list[FloatArray], FloatArray, list[FloatArray]]:
-    """The fixed transforms of the emitted chain (see the module docstring).
-
-    Returns:
-        ``(joint_origins, tool_origin, normals)``: n 4x4 joint origins (parent link frame ->
-        joint frame at q = 0), the tool joint origin (link n -> tool), and the n outgoing
-        transforms N_i (link i frame -> start of the next joint's P, the last including
-        the tool).
-    """
-    n = table.n
-    al, a = table.alpha, table.a
-    base = table.base_matrix
-    if table.convention == "modified":
-        base = base @ rot_x(al[0]) @ trans_x(a[0])
-        normals = [rot_x(al[i + 1]) @ trans_x(a[i + 1]) for i in range(n - 1)] + [np.eye(4)]
-    else:
-        normals = [trans_x(a[i]) @ rot_x(al[i]) for i in range(n)]
-    pre = []
-    for i, t in enumerate(table.joint_types):
-        if t == "R":
-            pre.append(rot_z(table.offset[i]) @ trans_z(table.d[i]))
-        else:
-            pre.append(rot_z(table.theta[i]) @ trans_z(table.offset[i]))
-    origins = [base @ pre[0]] + [normals[i - 1] @ pre[i] for i in range(1, n)]
-    tool = normals[-1] @ table.tool_matrix
-    outgoing = [*normals[:-1], tool]
-    return origins, tool, outgoing
-
-
-# ---------------------------------------------------------------------- geometry
-@dataclass(frozen=True)
-class Primitive:
-    """A solid primitive of a link, in the link frame.
-
-    Attributes:
-        shape: ``"cylinder"`` (along its local z), ``"box"`` or ``"sphere"``.
-        size: cylinder (radius, length); box (x, y, z); sphere (radius,) [m].
-        pose: 4x4 pose in the link frame, as row tuples.
-        material: Material name.
-        name: Visual name.
-        solid: Part of the link's mass (False: a visual-only indicator, e.g. the axis line).
-    """
-
-    shape: str
-    size: tuple[float, ...]
-    pose: tuple[tuple[float, ...], ...]
-    material: str
-    name: str
-    solid: bool = True
-
-    @property
-    def volume(self) -> float:
-        """Volume [m^3]."""
-        if self.shape == "cylinder":
-            return math.pi * self.size[0] ** 2 * self.size[1]
-        if self.shape == "box":
-            return self.size[0] * self.size[1] * self.size[2]
-        return 4.0 / 3.0 * math.pi * self.size[0] ** 3
-
-    def inertia_per_mass(self) -> FloatArray:
-        """(3, 3) rotational inertia per unit mass about the centre, link axes [m^2]."""
-        if self.shape == "cylinder":
-            r, h = self.size
-            local = np.diag([(3 * r * r + h * h) / 12, (3 * r * r + h * h) / 12, r * r / 2])
-        elif self.shape == "box":
-            x, y, z = self.size
-            local = np.diag([y * y + z * z, x * x + z * z, x * x + y * y]) / 12
-        else:
-            local = np.eye(3) * 0.4 * self.size[0] ** 2
-        R = np.array(self.pose)[:3, :3]
-        return R @ local @ R.T
-
-
-def _pose(R: FloatArray, p: FloatArray) -> tuple[tuple[float, ...], ...]:
-    T = np.eye(4)
-    T[:3, :3], T[:3, 3] = R, p
-    return tuple(tuple(float(x) for x in row) for row in T)
-
-
-def _frame_along(v: FloatArray) -> FloatArray:
-    """A rotation whose z axis is along v (unit)."""
-    z = v / np.linalg.norm(v)
-    k = int(np.argmin(np.abs(z)))
-    e = np.zeros(3)
-    e[k] = 1.0
-    x = np.cross(e, z)
-    x /= np.linalg.norm(x)
-    return np.column_stack([x, np.cross(z, x), z])
-
-
-def _scale(table: DHTable, outgoing: list[FloatArray]) -> float:
-    lengths = [abs(x) for x in table.d] + [float(np.linalg.norm(T[:3, 3])) for T in outgoing]
-    s = max(lengths, default=0.0)
-    return s if s > 1e-6 else 0.5
-
-
-def link_primitives(
-    table: DHTable, *, link_radius: float | None = None
-) -> tuple[list[Primitive], list[list[Primitive]], list[Primitive]]:
-    """Visual (and inertial) primitives of base_link, link1..n and tool.
-
-    Link i: a joint cylinder along z at the link origin (radius 1.5 r, length 4 r), a thin
-    visual-only line along the joint axis (radius r/4, length 8 r, so intersecting axes of a
-    wrist stay distinguishable), a rod along the axis offset from z = -d_i to 0 (a box slider
-    of length max(|d_i|, 4 r) for a prismatic joint) and a rod from the origin to the next
-    joint (the common normal, or the tool point for the last link). The base has a pedestal
-    under joint 1. r = ``link_radius``, default 4 % of the largest length in the table
-    (0.02 m when all are zero).
-
-    Returns:
-        (base primitives, per-link primitives, tool primitives).
-    """
-    _, _, outgoing = urdf_origins(table)
-    r = link_radius if link_radius is not None else 0.04 * _scale(table, outgoing)
-    if not (_is_real(r) and math.isfinite(r) and r > 0):
-        raise DesignError(f"link_radius must be a positive length [m], got {link_radius!r}")
-    eye = np.eye(3)
-    T0 = table.base_matrix
-    base = [
-        Primitive(
-            "cylinder",
-            (3 * r, r),
-            _pose(T0[:3, :3], T0[:3, 3] - T0[:3, 2] * (2.5 * r)),
-            "ftpin_base",
-            "pedestal",
-        )
-    ]
-    if table.convention == "modified":
-        start = T0[:3, 3]
-        seg = (T0 @ rot_x(table.alpha[0]) @ trans_x(table.a[0]))[:3, 3] - start
-        if np.linalg.norm(seg) > 1e-9:
-            base.append(
-                Primitive(
-                    "cylinder",
-                    (r, float(np.linalg.norm(seg))),
-                    _pose(_frame_along(seg), start + seg / 2),
-                    "ftpin_link",
-                    "normal0",
-                )
-            )
-    links: list[list[Primitive]] = []
-    for i, t in enumerate(table.joint_types):
-        prims = [
-            Primitive(
-                "cylinder",
-                (1.5 * r, 4 * r),
-                _pose(eye, np.zeros(3)),
-                "ftpin_joint",
-                f"joint{i + 1}_motor",
-            ),
-            Primitive(
-                "cylinder",
-                (0.25 * r, 8 * r),
-                _pose(eye, np.zeros(3)),
-                "ftpin_axis",
-                f"joint{i + 1}_axis",
-                solid=False,
-            ),
-        ]
-        d = table.d[i]
-        if t == "R":
-            if abs(d) > 1e-9:
-                prims.append(
-                    Primitive(
-                        "cylinder",
-                        (r, abs(d)),
-                        _pose(eye, np.array([0, 0, -d / 2])),
-                        "ftpin_link",
-                        f"link{i + 1}_offset",
-                    )
-                )
-        else:
-            length = max(abs(d), 4 * r)
-            prims.append(
-                Primitive(
-                    "box",
-                    (1.6 * r, 1.6 * r, length),
-                    _pose(eye, np.array([0, 0, -math.copysign(length, d or 1.0) / 2])),
-                    "ftpin_link",
-                    f"link{i + 1}_slider",
-                )
-            )
-        seg = outgoing[i][:3, 3]
-        if np.linalg.norm(seg) > 1e-9:
-            prims.append(
-                Primitive(
-                    "cylinder",
-                    (r, float(np.linalg.norm(seg))),
-                    _pose(_frame_along(seg), seg / 2),
-                    "ftpin_link",
-                    f"link{i + 1}_normal",
-                )
-            )
-        links.append(prims)
-    tool = [Primitive("sphere", (1.5 * r,), _pose(eye, np.zeros(3)), "ftpin_tool", "tool_marker")]
-    return base, links, tool
-
-
-def _mass_properties(
-    prims: list[Primitive], density: float, mass: float | None
-) -> tuple[float, FloatArray, FloatArray]:
-    """Mass [kg], centre of mass [m] and inertia about it [kg m^2] of solid primitives."""
-    prims = [p for p in prims if p.solid]
-    masses = np.array([density * p.volume for p in prims])
-    total = float(masses.sum())
-    centres = np.array([np.array(p.pose)[:3, 3] for p in prims])
-    com = (masses[:, None] * centres).sum(axis=0) / total
-    inertia = np.zeros((3, 3))
-    for mk, p, c in zip(masses, prims, centres, strict=True):
-        r = c - com
-        inertia += mk * (p.inertia_per_mass() + (r @ r) * np.eye(3) - np.outer(r, r))
-    if mass is not None:
-        inertia *= mass / total
-        total = mass
-    inertia = 0.5 * (inertia + inertia.T)
-    return total, com, inertia
 
 
 def _check_inertia(name: str, mass: float, inertia: FloatArray) -> None:
@@ -453,7 +233,7 @@ def _visual_xml(tpl: _Templates, p: Primitive) -> str:
 def _inertial_xml(
     tpl: _Templates, name: str, prims: list[Primitive], density: float, mass: float | None
 ) -> str:
-    m, com, inertia = _mass_properties(prims, density, mass)
+    m, com, inertia = mass_properties(prims, density, mass)
     _check_inertia(name, m, inertia)
     return tpl.fill(
         "inertial.xml",
@@ -468,14 +248,17 @@ def _inertial_xml(
     )
 
 
-def _iter_links(
-    tpl: _Templates, table: DHTable, density: float, link_radius: float | None
-) -> Iterator[str]:
-    base, links, tool = link_primitives(table, link_radius=link_radius)
+def _visuals(tpl: _Templates, prims: list[Primitive]) -> str:
+    return "".join(_visual_xml(tpl, p) for p in prims if p.visual)
+
+
+def _iter_links(tpl: _Templates, table: DHTable, tubes: LinkTubes) -> Iterator[str]:
+    base, links, tool = link_primitives(table, tubes=tubes)
+    density = tubes.density
     yield tpl.fill(
         "link.xml",
         name="base_link",
-        visuals="".join(_visual_xml(tpl, p) for p in base),
+        visuals=_visuals(tpl, base),
         inertial=_inertial_xml(tpl, "base_link", base, density, None),
     )
     for i, prims in enumerate(links):
@@ -483,12 +266,10 @@ def _iter_links(
         yield tpl.fill(
             "link.xml",
             name=f"link{i + 1}",
-            visuals="".join(_visual_xml(tpl, p) for p in prims),
+            visuals=_visuals(tpl, prims),
             inertial=_inertial_xml(tpl, f"link{i + 1}", prims, density, mass),
         )
-    yield tpl.fill(
-        "link.xml", name="tool", visuals="".join(_visual_xml(tpl, p) for p in tool), inertial=""
-    )
+    yield tpl.fill("link.xml", name="tool", visuals=_visuals(tpl, tool), inertial="")
 
 
 def _robot_name(table: DHTable, name: str | None) -> str:
@@ -505,6 +286,8 @@ def from_dh(
     name: str | None = None,
     density: float = DEFAULT_DENSITY,
     link_radius: float | None = None,
+    wall: float | None = None,
+    motor_mass: float = DEFAULT_MOTOR_MASS,
     effort: float = DEFAULT_EFFORT,
     velocity: float = DEFAULT_VELOCITY,
     templates: str | os.PathLike[str] | None = None,
@@ -514,8 +297,13 @@ def from_dh(
     Args:
         table: The arm.
         name: Robot name; default ``table.name``.
-        density: Density of the link primitives [kg/m^3] (ignored where the table has masses).
-        link_radius: Radius of the link rods [m]; default 4 % of the table's largest length.
+        density: Density of the link tubes [kg/m^3] (default aluminium; where the table has
+            masses, each link is scaled to its mass).
+        link_radius: Outer radius of the link tubes [m]; default
+            :data:`~ftpin.io.urdf.links.DEFAULT_RADIUS_FRACTION` of the table's largest length.
+        wall: Wall thickness of the tubes [m], 0 < wall <= link_radius (= link_radius: solid
+            rods); default :data:`~ftpin.io.urdf.links.DEFAULT_WALL_FRACTION` of the radius.
+        motor_mass: Mass of a motor in every joint housing [kg] (default none).
         effort: Joint effort limit [N m or N].
         velocity: Joint velocity limit [rad/s or m/s].
         templates: A folder with the template files instead of the shipped ones.
@@ -524,14 +312,15 @@ def from_dh(
         The URDF XML text.
 
     Raises:
-        DesignError: Non-positive density, radius, effort or velocity; a bad robot name.
+        DesignError: Non-positive density, radius, wall, effort or velocity; a negative motor
+            mass; a wall thicker than the radius; a bad robot name.
         FtpinError: The template folder is incomplete.
     """
     if not isinstance(table, DHTable):
         raise DesignError(f"from_dh needs a DHTable, got {type(table).__name__}")
-    for what, value in (("density", density), ("effort", effort), ("velocity", velocity)):
-        if not (_is_real(value) and math.isfinite(value) and value > 0):
-            raise DesignError(f"{what} must be a positive finite number, got {value!r}")
+    positive_float(effort, "effort")
+    positive_float(velocity, "velocity")
+    tubes = LinkTubes(density, link_radius, wall, motor_mass)
     robot = _robot_name(table, name)
     tpl = _Templates(templates_dir(templates))
     origins, tool_origin, _ = urdf_origins(table)
@@ -566,18 +355,20 @@ def from_dh(
         )
     )
     materials = "".join(tpl.fill("material.xml", name=k, rgba=v) for k, v in _MATERIALS.items())
-    mass_note = "table masses" if table.mass is not None else f"density {density:g} kg/m^3"
+    mass_note = tubes.describe(table)
+    if table.mass is not None:
+        mass_note += "; each link scaled to the table's mass"
     comment = (
         f"Generated by ftpin from a {table.convention} DH table ({table.n} joints "
-        f"{table.joint_types}); inertials from {mass_note}; nominal configuration in "
-        f"the SRDF group_state 'nominal'.\n" + _comment_safe(str(table))
+        f"{table.joint_types}); inertials from the link geometry, {mass_note}; nominal "
+        f"configuration in the SRDF group_state 'nominal'.\n" + _comment_safe(str(table))
     )
     return tpl.fill(
         "robot.urdf",
         name=robot,
         comment=comment,
         materials=materials.rstrip("\n"),
-        links="".join(_iter_links(tpl, table, density, link_radius)).rstrip("\n"),
+        links="".join(_iter_links(tpl, table, tubes)).rstrip("\n"),
         joints="".join(joints).rstrip("\n"),
     )
 

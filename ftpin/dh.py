@@ -3,9 +3,9 @@
 A :class:`DHTable` describes a serial arm of revolute (``R``) and prismatic (``P``) joints
 with one row per joint, in one of two conventions that are kept as distinct, named kinds:
 
-* ``"standard"`` (Denavit-Hartenberg 1955; Spong; Robotics Toolbox ``DH``), the one the seed
-  uses (seed Tables 5.1-5.8, 7.1, 7.2; SPEC §5). Row i is the transform from frame i-1 to
-  frame i::
+* ``"standard"`` (Denavit-Hartenberg 1955; Spong; Robotics Toolbox ``DH``), the one the
+  dissertation uses (its Tables 5.1-5.8, 7.1, 7.2; docs/theory.md §5). Row i is the
+  transform from frame i-1 to frame i::
 
       A_i = Rz(theta_i) Tz(d_i) Tx(a_i) Rx(alpha_i)
 
@@ -21,9 +21,10 @@ with one row per joint, in one of two conventions that are kept as distinct, nam
 
 In both, the tool pose is ``T = base · A_1 ··· A_n · tool``. The joint variable q_i enters
 as ``theta_i = q_i + offset_i`` (R) or ``d_i = q_i + offset_i`` (P). The ``theta`` (R) and
-``d`` (P) columns of a table hold the values at the *nominal* configuration (as in the seed's
-tables), so ``q_nominal = theta - offset`` (R) or ``d - offset`` (P). Angles are stored in
-radians, lengths in metres.
+``d`` (P) columns of a table hold the values at the *nominal* configuration (as in the
+dissertation's tables), so ``q_nominal = theta - offset`` (R) or ``d - offset`` (P). Angles
+are stored in radians, lengths in metres. A table has at most
+:data:`ftpin.limits.MAX_DH_ROWS` rows.
 
 The numpy :meth:`DHTable.forward_kinematics` and :meth:`DHTable.jacobian` are written from the
 formulas above and are the independent reference the emitted URDF is checked against.
@@ -33,16 +34,16 @@ from __future__ import annotations
 
 import dataclasses
 import math
-import os
 from collections.abc import Sequence
 from dataclasses import dataclass
-from pathlib import Path
 from typing import Any, Literal
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from ftpin.checks import float_array
 from ftpin.errors import ConfigurationError, DesignError
+from ftpin.limits import MAX_DH_ROWS, limit_error
 
 __all__ = [
     "CONVENTIONS",
@@ -95,20 +96,21 @@ def trans_z(length: float) -> FloatArray:
     return T
 
 
-def _float_array(value: object, what: str) -> FloatArray:
-    """``value`` as a float array; a DesignError naming ``what`` when it is not numbers."""
-    try:
-        return np.asarray(value, dtype=float)
-    except (TypeError, ValueError):
-        raise DesignError(
-            f"{what} must be numbers (a regular array of them); got {value!r:.120}"
-        ) from None
+def _check_rows(n: int) -> None:
+    """Refuse a table of more than :data:`ftpin.limits.MAX_DH_ROWS` rows (joints)."""
+    if n > MAX_DH_ROWS:
+        raise limit_error(
+            "the DH table's number of rows (joints)",
+            n,
+            "MAX_DH_ROWS",
+            hint="Pinocchio's model of an arm grows with the cube of its joint count",
+        )
 
 
 def _floats(
     values: ArrayLike | None, n: int, what: str, allow_nan: bool = False
 ) -> tuple[float, ...]:
-    arr = _float_array(values, f"DH column {what!r}")
+    arr = float_array(values, f"DH column {what!r}")
     if arr.ndim == 0:
         arr = np.full(n, float(arr))
     if arr.shape != (n,):
@@ -128,7 +130,7 @@ def _transform(T: ArrayLike | None, what: str) -> tuple[tuple[float, ...], ...]:
     if T is None:
         M = np.eye(4)
     else:
-        M = _float_array(T, f"DH {what} transform")
+        M = float_array(T, f"DH {what} transform")
     if M.shape != (4, 4):
         raise DesignError(
             f"DH {what} transform has shape {M.shape}; expected a 4x4 homogeneous matrix"
@@ -198,6 +200,7 @@ class DHTable:
         n = len(types)
         if n == 0:
             raise DesignError("a DH table needs at least one joint (joint_types is empty)")
+        _check_rows(n)
         for i, t in enumerate(types):
             if t not in JOINT_TYPES:
                 raise DesignError(
@@ -279,10 +282,11 @@ class DHTable:
         degrees: bool,
         normalize_lengths: bool,
     ) -> DHTable:
-        al = np.atleast_1d(_float_array(alpha, "DH column 'alpha'"))
+        al = np.atleast_1d(float_array(alpha, "DH column 'alpha'"))
         n = al.shape[0] if al.ndim == 1 else 0
         if al.ndim != 1:
             raise DesignError(f"DH column 'alpha' must be 1-D, got shape {al.shape}")
+        _check_rows(n)
         types = "R" * n if joint_types is None else str(joint_types).upper()
         if len(types) != n:
             raise DesignError(
@@ -303,8 +307,8 @@ class DHTable:
             off = np.where(rev, off * k, off)
             lo = None if lo is None else np.where(rev, lo * k, lo)
             hi = None if hi is None else np.where(rev, hi * k, hi)
-        tool_m = None if tool is None else _float_array(tool, "DH tool transform")
-        base_m = None if base is None else _float_array(base, "DH base transform")
+        tool_m = None if tool is None else float_array(tool, "DH tool transform")
+        base_m = None if base is None else float_array(base, "DH base transform")
         if normalize_lengths:
             cols, off, base_m, tool_m = _normalize_lengths(
                 convention, types, cols, off, base_m, tool_m
@@ -431,22 +435,6 @@ class DHTable:
         """A copy with some fields changed (validated again)."""
         return dataclasses.replace(self, **changes)
 
-    @classmethod
-    def from_file(cls, path: str | os.PathLike[str], *, normalize_lengths: bool = False) -> DHTable:
-        """Read a table file (.csv, .json, .yaml); see :func:`ftpin.io.tables.read_table`."""
-        from ftpin.io.tables import read_table
-
-        return read_table(path, normalize_lengths=normalize_lengths)
-
-    def save(
-        self, path: str | os.PathLike[str], *, force: bool = False, angle_unit: str = "deg"
-    ) -> Path:
-        """Write the table (.csv, .json, .yaml) atomically; see
-        :func:`ftpin.io.tables.write_table`."""
-        from ftpin.io.tables import write_table
-
-        return write_table(self, path, force=force, angle_unit=angle_unit)
-
     # ------------------------------------------------------------------ properties
     @property
     def n(self) -> int:
@@ -566,8 +554,8 @@ class DHTable:
         """(6, n) geometric Jacobian at the tool point, world axes (rows vx vy vz wx wy wz).
 
         Column i is (z_i x (p_tool - o_i); z_i) for a revolute joint and (z_i; 0) for a
-        prismatic one (SPEC §5), z_i and o_i the axis direction and a point of joint i in the
-        world. This equals Pinocchio's ``LOCAL_WORLD_ALIGNED`` frame Jacobian of the tool.
+        prismatic one (docs/theory.md §5), z_i and o_i the axis direction and a point of joint i
+        in the world. This equals Pinocchio's ``LOCAL_WORLD_ALIGNED`` frame Jacobian of the tool.
 
         Args:
             q: (n,) joint values [rad, m], or (N, n) for a stack; default nominal.

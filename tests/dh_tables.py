@@ -8,19 +8,23 @@ ftpin's emitter and of ftpin.Arm: build the model from XML, check that the frame
 from __future__ import annotations
 
 import math
+import warnings
 
 import numpy as np
 import pinocchio as pin
 
-from ftpin.design.dh import DHTable
+from ftpin.design.synthesis import LineProjectionWarning, Synthesis, synthesize
+from ftpin.dh import DHTable
 
 __all__ = [
+    "deg_diff",
+    "dissertation_table",
     "kabsch",
     "pin_jacobian",
     "pin_model",
+    "quiet_synthesis",
     "random_lines",
     "random_table",
-    "seed_table",
 ]
 
 
@@ -120,8 +124,21 @@ def random_table(
     )
 
 
-def seed_table(rows: list[list[float]], theta: list[float] | None = None) -> DHTable:
-    """Standard DH table of seed rows [alpha_deg, a, theta_deg, d]."""
+def dissertation_table(rows: list[list[float]], theta: list[float] | None = None) -> DHTable:
+    """Standard DH table of the dissertation's rows [alpha_deg, a, theta_deg, d]."""
     T = np.array(rows, dtype=float)
     th = T[:, 2] if theta is None else np.array(theta, dtype=float)
     return DHTable.standard(alpha=T[:, 0], a=T[:, 1], theta=th, d=T[:, 3], degrees=True)
+
+
+def quiet_synthesis(J: np.ndarray, **kw: object) -> Synthesis:
+    """:func:`ftpin.design.synthesis.synthesize` with its LineProjectionWarning silenced (the
+    dissertation's Jacobians are rounded to 4 decimals, so their columns are projected)."""
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", LineProjectionWarning)
+        return synthesize(J, **kw)  # type: ignore[arg-type]
+
+
+def deg_diff(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """|a - b| [deg] wrapped into [0, 180]."""
+    return np.abs((np.asarray(a) - np.asarray(b) + 180.0) % 360.0 - 180.0)
