@@ -9,7 +9,21 @@ from __future__ import annotations
 
 from ftpin.errors import FtpinError
 
-__all__ = ["LimitError", "limit_error"]
+__all__ = [
+    "MAX_CONFIGURATIONS_FILE_BYTES",
+    "MAX_CSV_LINE_CHARS",
+    "MAX_JACOBIAN_FILE_BYTES",
+    "MAX_NESTING_DEPTH",
+    "MAX_NPY_HEADER_BYTES",
+    "MAX_NUMBER_CHARS",
+    "MAX_SRDF_BYTES",
+    "MAX_TABLE_FILE_BYTES",
+    "MAX_URDF_BYTES",
+    "MAX_URDF_JOINTS",
+    "MAX_URDF_LINKS",
+    "LimitError",
+    "limit_error",
+]
 
 
 class LimitError(FtpinError, ValueError):
@@ -41,8 +55,51 @@ def limit_error(
 
 
 # --- files and parsers (io) ------------------------------------------------------------------
+# Every input file must be a regular file (no FIFO, device or directory); it is stat-ed before
+# it is opened and at most its limit + 1 bytes are ever read.
+
+MAX_URDF_BYTES: int = 16 * 1024 * 1024
+"""Bytes per URDF file [B]. The largest URDF in example-robot-data is under 100 kB; a URDF at
+the joint and link limits below is about 1 MB."""
+
+MAX_SRDF_BYTES: int = 16 * 1024 * 1024
+"""Bytes per SRDF file [B] (example-robot-data's are a few kB)."""
+
+MAX_TABLE_FILE_BYTES: int = 16 * 1024 * 1024
+"""Bytes per DH table file (.csv, .json, .yaml) [B]; a table is a few hundred bytes a row."""
+
+MAX_JACOBIAN_FILE_BYTES: int = 16 * 1024 * 1024
+"""Bytes per design-Jacobian file (.json, .csv, .npy) [B]; a 6 x 7 Jacobian is under 2 kB."""
+
+MAX_CONFIGURATIONS_FILE_BYTES: int = 256 * 1024 * 1024
+"""Bytes per configurations file (.npy, .csv, .txt, .json) [B]: 4.4 million 7-joint
+configurations as float64 ``.npy``."""
+
+MAX_NPY_HEADER_BYTES: int = 10_000
+"""Bytes of a ``.npy`` header [B] (numpy's own default ``max_header_size``); a real header is
+about 128 bytes."""
+
+MAX_NESTING_DEPTH: int = 32
+"""Nesting depth of lists and mappings in a JSON or YAML input file; a DH table or a Jacobian
+nests 3 deep. (Python's parsers raise ``RecursionError`` at about 1 000.)"""
+
+MAX_NUMBER_CHARS: int = 100
+"""Characters of one number in any input file (JSON, YAML, CSV, text, URDF/SRDF attributes):
+a float64 needs at most 24 (``-2.2250738585072014e-308``). Python refuses integers of over
+4 300 digits with a ``ValueError``."""
+
+MAX_CSV_LINE_CHARS: int = 65_536
+"""Characters of one line of a CSV or text input file (a table row, a Jacobian row, a
+configuration); a row of 200 float64 values is under 5 000. Kept below the csv module's field
+limit of 131 072, past which it raises ``_csv.Error``."""
 
 # --- arms and URDF size (io, arm) ------------------------------------------------------------
+
+MAX_URDF_JOINTS: int = 200
+"""Moving (non-fixed) joints per URDF, checked before Pinocchio sees the URDF. MEASURED."""
+
+MAX_URDF_LINKS: int = 2_000
+"""Links per URDF, checked before Pinocchio sees the URDF. MEASURED."""
 
 # --- analysis: configurations, failure sets, samples -----------------------------------------
 

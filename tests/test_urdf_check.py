@@ -133,10 +133,10 @@ def test_unreadable_file(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> Non
     path = tmp_path / "arm.urdf"
     path.write_text(doc(*chain3()))
 
-    def deny(self: Path) -> bytes:
+    def deny(self: Path, *args: object, **kwargs: object) -> bytes:
         raise PermissionError(13, "Permission denied", str(self))
 
-    monkeypatch.setattr(Path, "read_bytes", deny)  # root ignores chmod, so simulate it
+    monkeypatch.setattr(Path, "open", deny)  # root ignores chmod, so simulate it
     with pytest.raises(UrdfError, match="cannot read URDF file") as info:
         read_urdf(path)
     assert str(path) in str(info.value)

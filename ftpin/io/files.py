@@ -1,15 +1,125 @@
-"""Safe file output: never overwrite unasked, never leave half a file."""
+"""Files: bounded input (regular files only, never more than a limit read) and safe output
+(never overwrite unasked, never leave half a file)."""
 
 from __future__ import annotations
 
 import os
 import stat
 import tempfile
+from collections.abc import Callable
 from pathlib import Path
 
+import ftpin.limits as limits
 from ftpin.errors import FtpinError, OutputExistsError
+from ftpin.limits import limit_error
 
-__all__ = ["check_writable", "write_bytes_atomic", "write_text_atomic"]
+__all__ = [
+    "check_writable",
+    "one_line",
+    "read_bytes",
+    "read_text",
+    "write_bytes_atomic",
+    "write_text_atomic",
+]
+
+_FILE_KINDS = (
+    (stat.S_ISDIR, "a directory"),
+    (stat.S_ISFIFO, "a FIFO (named pipe)"),
+    (stat.S_ISCHR, "a character device"),
+    (stat.S_ISBLK, "a block device"),
+    (stat.S_ISSOCK, "a socket"),
+)
+
+
+def one_line(text: str, max_chars: int = 300) -> str:
+    """``text`` on one line (runs of whitespace become one space), shortened to ``max_chars``.
+
+    A shortened text ends in ``"... (N characters)"`` giving the original length.
+    """
+    flat = " ".join(str(text).split())
+    if len(flat) <= max_chars:
+        return flat
+    return f"{flat[: max(max_chars - 30, 10)]}... ({len(flat)} characters)"
+
+
+def read_bytes(
+    path: str | os.PathLike[str],
+    what: str,
+    limit: str,
+    *,
+    error: Callable[[str], FtpinError] = FtpinError,
+) -> bytes:
+    """The bytes of a regular file of at most ``ftpin.limits.<limit>`` bytes.
+
+    The path is stat-ed before it is opened: a FIFO, device, socket or directory is refused
+    without being opened (a FIFO would block, ``/dev/zero`` never ends), and at most the limit
+    plus one byte is read, so a file that grows after the stat is refused too.
+
+    Args:
+        path: The file.
+        what: What the file is, for messages (``"URDF"``, ``"DH table"``).
+        limit: Name of the byte limit in :mod:`ftpin.limits`, e.g. ``"MAX_URDF_BYTES"``.
+        error: Builds the error for a missing, non-regular or unreadable file from its
+            message (e.g. a :class:`ftpin.errors.UrdfError` carrying the source).
+
+    Raises:
+        FtpinError: (from ``error``) the file does not exist, is not a regular file, or
+            cannot be read.
+        LimitError: the file is larger than the limit.
+    """
+    p = Path(path)
+    bound = int(getattr(limits, limit))
+    try:
+        st = p.stat()
+    except FileNotFoundError:
+        raise error(f"{what} file not found: {p} does not exist (no such file)") from None
+    except OSError as exc:
+        raise error(f"cannot read {what} file {p}: {exc.strerror or exc}") from None
+    if not stat.S_ISREG(st.st_mode):
+        kind = next((name for test, name in _FILE_KINDS if test(st.st_mode)), "not regular")
+        raise error(f"{what} path {p} is not a file: it is {kind}; give a regular file")
+    if st.st_size > bound:
+        raise _too_big(p, what, st.st_size, limit)
+    try:
+        with p.open("rb") as fh:
+            data = fh.read(bound + 1)
+    except OSError as exc:
+        raise error(f"cannot read {what} file {p}: {exc.strerror or exc}") from None
+    if len(data) > bound:
+        raise _too_big(p, what, len(data), limit)
+    return data
+
+
+def _too_big(p: Path, what: str, size: int, limit: str) -> FtpinError:
+    return limit_error(
+        f"{what} file {p}",
+        size,
+        limit,
+        unit="bytes",
+        hint=f"raise ftpin.limits.{limit} to read larger files",
+    )
+
+
+def read_text(
+    path: str | os.PathLike[str],
+    what: str,
+    limit: str,
+    *,
+    error: Callable[[str], FtpinError] = FtpinError,
+) -> str:
+    """The UTF-8 text of a regular file of at most ``ftpin.limits.<limit>`` bytes.
+
+    Raises:
+        FtpinError: As :func:`read_bytes`, or (from ``error``) the file is not UTF-8.
+        LimitError: As :func:`read_bytes`.
+    """
+    data = read_bytes(path, what, limit, error=error)
+    try:
+        return data.decode("utf-8-sig")
+    except UnicodeDecodeError as exc:
+        raise error(
+            f"{what} file {path} is not UTF-8 text ({exc.reason} at byte {exc.start})"
+        ) from None
 
 
 def check_writable(path: str | os.PathLike[str], *, force: bool = False) -> Path:

@@ -5,7 +5,7 @@ configurations (``<group_state name="home" group="arm"><joint name="j1" value="0
 end effectors (``<end_effector parent_link="tool"/>``). ftpin takes the reference
 configuration from a ``group_state`` and designed arms ship one named ``"nominal"``.
 
-The XML is parsed like a URDF (:func:`ftpin.io.urdf.check.parse_xml_safely`: no entities, no
+The XML is parsed like a URDF (:func:`ftpin.io.xml.parse_xml_safely`: no entities, no
 DTD, no network); errors are :class:`ftpin.errors.UrdfError` with ``source`` = the SRDF path.
 """
 
@@ -15,17 +15,19 @@ import os
 from dataclasses import dataclass
 from pathlib import Path
 
-from ftpin.errors import UrdfError
-from ftpin.io.urdf.check import (
-    _Ctx,
-    _decode,
-    _El,
-    _number,
-    _read_bytes,
-    _tag,
+from ftpin.errors import TaskError, UrdfError
+from ftpin.io.files import read_bytes
+from ftpin.io.xml import (
+    Element,
+    XmlContext,
+    decode_utf8,
     looks_like_xml,
+    parse_number,
     parse_xml_safely,
+    tag_name,
+    xml_children,
 )
+from ftpin.tasks import Task
 
 __all__ = [
     "SrdfEndEffector",
@@ -57,7 +59,7 @@ class SrdfEndEffector:
     line: int | None = None
 
 
-def read_srdf_root(srdf: str | os.PathLike[str]) -> tuple[_El, str]:
+def read_srdf_root(srdf: str | os.PathLike[str]) -> tuple[Element, str]:
     """Parse an SRDF given as a path or XML text; return ``(root element, source)``.
 
     Raises:
@@ -69,18 +71,21 @@ def read_srdf_root(srdf: str | os.PathLike[str]) -> tuple[_El, str]:
     elif isinstance(srdf, (str, os.PathLike)):
         path = Path(srdf)
         source = str(path)
-        text = _decode(_read_bytes(path, "SRDF"), source)
+        data = read_bytes(
+            path, "SRDF", "MAX_SRDF_BYTES", error=lambda m: UrdfError(m, source=source)
+        )
+        text = decode_utf8(data, source)
     else:
         raise UrdfError(
             f"expected an SRDF path or XML string, got {type(srdf).__name__}",
             source=repr(srdf)[:80],
         )
     root = parse_xml_safely(text, source, "SRDF")
-    if _tag(root) != "robot":
+    if tag_name(root) != "robot":
         raise UrdfError(
-            f"root element is <{_tag(root)}>; an SRDF's root element must be <robot>",
+            f"root element is <{tag_name(root)}>; an SRDF's root element must be <robot>",
             source=source,
-            element=f"<{_tag(root)}>",
+            element=f"<{tag_name(root)}>",
             line=root.sourceline,
         )
     return root, source
@@ -106,9 +111,9 @@ def read_group_state_values(
             conflicting duplicate.
     """
     root, source = read_srdf_root(srdf)
-    ctx = _Ctx(source)
+    ctx = XmlContext(source)
     states: dict[str, dict[str, tuple[float, ...]]] = {}
-    for state in (c for c in root if isinstance(c.tag, str) and _tag(c) == "group_state"):
+    for state in xml_children(root, "group_state"):
         name = (state.get("name") or "").strip()
         if not name:
             raise ctx.fail(
@@ -118,7 +123,7 @@ def read_group_state_values(
             )
         element = f"group_state {name!r}"
         values = states.setdefault(name, {})
-        for joint in (c for c in state if isinstance(c.tag, str) and _tag(c) == "joint"):
+        for joint in xml_children(state, "joint"):
             joint_name = (joint.get("name") or "").strip()
             if not joint_name:
                 raise ctx.fail(
@@ -135,7 +140,7 @@ def read_group_state_values(
                     joint.sourceline,
                 )
             value = tuple(
-                _number(
+                parse_number(
                     ctx,
                     part,
                     element,
@@ -186,11 +191,8 @@ def read_design_task(srdf: str | os.PathLike[str]) -> str | None:
     Raises:
         UrdfError: Unreadable/malformed document, or a task naming unknown rows.
     """
-    from ftpin.errors import TaskError
-    from ftpin.tasks import Task
-
     root, source = read_srdf_root(srdf)
-    for el in (c for c in root if isinstance(c.tag, str) and _tag(c) == "ftpin"):
+    for el in xml_children(root, "ftpin"):
         task = (el.get("task") or "").strip()
         if not task:
             continue
@@ -209,9 +211,9 @@ def read_end_effectors(srdf: str | os.PathLike[str]) -> tuple[SrdfEndEffector, .
             ``parent_link``.
     """
     root, source = read_srdf_root(srdf)
-    ctx = _Ctx(source)
+    ctx = XmlContext(source)
     out: list[SrdfEndEffector] = []
-    for el in (c for c in root if isinstance(c.tag, str) and _tag(c) == "end_effector"):
+    for el in xml_children(root, "end_effector"):
         name = (el.get("name") or "").strip()
         parent_link = (el.get("parent_link") or "").strip()
         if not name or not parent_link:

@@ -17,7 +17,7 @@ Columns ``alpha``, ``a``, ``theta``, ``d`` and optional ``type`` (``R``/``P``, d
   (default ``standard``), ``name``, ``base``, ``tool`` (4x4 nested lists). The ``--json``
   output of ``ftpin dh`` / ``ftpin design from-jacobian`` is such a file.
 
-The convention defaults to ``standard`` (the seed's). A file whose rows or header name
+The convention defaults to ``standard`` (the dissertation's). A file whose rows or header name
 different conventions is refused.
 
 Jacobian files
@@ -33,7 +33,7 @@ import io
 import json
 import math
 import os
-from collections.abc import Mapping, Sequence
+from collections.abc import Callable, Mapping, Sequence
 from pathlib import Path
 from typing import Any
 
@@ -41,9 +41,12 @@ import numpy as np
 import yaml
 from numpy.typing import NDArray
 
+import ftpin.limits as limits
 from ftpin.design.dh import CONVENTIONS, DHTable
 from ftpin.errors import DesignError, FtpinError
-from ftpin.io.files import write_text_atomic
+from ftpin.io.files import read_bytes, read_text, write_text_atomic
+from ftpin.io.parsers import check_lines, csv_rows, load_json, load_npy, load_yaml, number_cell
+from ftpin.limits import limit_error
 
 __all__ = [
     "JACOBIAN_SUFFIXES",
@@ -65,34 +68,19 @@ TABLE_SUFFIXES: tuple[str, ...] = (".csv", ".json", ".yaml", ".yml")
 JACOBIAN_SUFFIXES: tuple[str, ...] = (".json", ".npy", ".csv")
 """File suffixes :func:`read_jacobian` understands."""
 
-MAX_FILE_BYTES: int = 16 * 1024 * 1024
-"""Larger table or Jacobian files are refused (they are a few kB)."""
+MAX_FILE_BYTES: int = limits.MAX_TABLE_FILE_BYTES
+"""The default of :data:`ftpin.limits.MAX_TABLE_FILE_BYTES` (kept for existing callers; the
+limits in :mod:`ftpin.limits` are the ones enforced)."""
 
 _COLUMNS = ("alpha", "a", "theta", "d", "type", "offset", "mass", "lower", "upper", "convention")
 _ANGLE_COLUMNS = ("alpha", "theta", "offset", "lower", "upper")
 
 
-def _read_text(path: Path, what: str) -> str:
-    if not path.exists():
-        raise FtpinError(f"{what} file {path} does not exist")
-    if not path.is_file():
-        raise FtpinError(f"{what} path {path} is not a file")
-    size = path.stat().st_size
-    if size > MAX_FILE_BYTES:
-        raise FtpinError(f"{what} file {path} is {size} bytes; at most {MAX_FILE_BYTES} are read")
-    try:
-        return path.read_text(encoding="utf-8")
-    except UnicodeDecodeError as exc:
-        raise FtpinError(
-            f"{what} file {path} is not UTF-8 text ({exc.reason} at byte {exc.start})"
-        ) from None
-    except OSError as exc:
-        raise FtpinError(f"cannot read {what} file {path}: {exc.strerror}") from None
-
-
 def _number(value: Any, where: str) -> float:
     if isinstance(value, bool):
         raise DesignError(f"{where}: {value!r} is not a number")
+    if isinstance(value, str) and len(value) > limits.MAX_NUMBER_CHARS:
+        raise limit_error(f"a number in {where}", len(value), "MAX_NUMBER_CHARS", unit="characters")
     try:
         x = float(value)
     except (TypeError, ValueError):
@@ -281,7 +269,7 @@ def table_to_dict(table: DHTable, *, angle_unit: str = "rad") -> dict[str, Any]:
 def _parse_csv(text: str, source: str, normalize_lengths: bool) -> DHTable:
     meta: dict[str, str] = {}
     body = []
-    for line in text.splitlines():
+    for line in check_lines(text, source):
         s = line.strip()
         if s.startswith("#"):
             key, sep, value = s[1:].partition(":")
@@ -295,8 +283,10 @@ def _parse_csv(text: str, source: str, normalize_lengths: bool) -> DHTable:
             f"{source}: no header row; a DH csv starts with the header "
             f"alpha,a,theta,d[,type,offset,mass,lower,upper]"
         )
-    reader = csv.reader(io.StringIO("\n".join(body)))
-    table_rows = list(reader)
+    try:
+        table_rows = list(csv.reader(io.StringIO("\n".join(body))))
+    except csv.Error as exc:
+        raise DesignError(f"{source}: not a valid CSV table ({exc})") from None
     header = [h.strip().lower() for h in table_rows[0]]
     columns: list[str] = []
     degrees_for: dict[str, bool] = {}
@@ -390,23 +380,13 @@ def read_table(path: str | os.PathLike[str], *, normalize_lengths: bool = False)
             f"{p}: unknown DH table format {suffix or '(no suffix)'!r}; use "
             f"{', '.join(TABLE_SUFFIXES)}"
         )
-    text = _read_text(p, "DH table")
+    text = read_text(p, "DH table", "MAX_TABLE_FILE_BYTES")
     if suffix == ".csv":
         return _parse_csv(text, str(p), normalize_lengths)
     if suffix == ".json":
-        try:
-            data = json.loads(text)
-        except json.JSONDecodeError as exc:
-            raise DesignError(f"{p}:{exc.lineno}: not valid JSON ({exc.msg})") from None
+        data = load_json(text, str(p), DesignError)
     else:
-        try:
-            data = yaml.safe_load(text)
-        except yaml.YAMLError as exc:
-            mark = getattr(exc, "problem_mark", None)
-            where = f":{mark.line + 1}" if mark is not None else ""
-            raise DesignError(
-                f"{p}{where}: not valid YAML ({getattr(exc, 'problem', exc)})"
-            ) from None
+        data = load_yaml(text, str(p), DesignError)
     return table_from_dict(data, source=str(p), normalize_lengths=normalize_lengths)
 
 
@@ -454,30 +434,13 @@ def read_jacobian(path: str | os.PathLike[str]) -> FloatArray:
             f"{p}: unknown Jacobian format {suffix or '(no suffix)'!r}; use "
             f"{', '.join(JACOBIAN_SUFFIXES)}"
         )
+    source = str(p)
     if suffix == ".npy":
-        if not p.is_file():
-            raise FtpinError(
-                f"Jacobian file {p} does not exist"
-                if not p.exists()
-                else f"Jacobian path {p} is not a file"
-            )
-        if p.stat().st_size > MAX_FILE_BYTES:
-            raise FtpinError(f"Jacobian file {p} is larger than {MAX_FILE_BYTES} bytes")
-        try:
-            raw = np.load(p, allow_pickle=False)
-        except ValueError as exc:
-            raise DesignError(f"{p}: not a numeric .npy array ({exc})") from None
-        except OSError as exc:
-            raise DesignError(f"{p}: not a .npy file ({exc})") from None
-        if not np.issubdtype(raw.dtype, np.number) or np.iscomplexobj(raw):
-            raise DesignError(f"{p}: the array has dtype {raw.dtype}; a Jacobian is real")
-        J = np.asarray(raw, dtype=float)
+        J = load_npy(
+            read_bytes(p, "Jacobian", "MAX_JACOBIAN_FILE_BYTES"), source, DesignError, "a Jacobian"
+        )
     elif suffix == ".json":
-        text = _read_text(p, "Jacobian")
-        try:
-            data = json.loads(text)
-        except json.JSONDecodeError as exc:
-            raise DesignError(f"{p}:{exc.lineno}: not valid JSON ({exc.msg})") from None
+        data = load_json(read_text(p, "Jacobian", "MAX_JACOBIAN_FILE_BYTES"), source, DesignError)
         if isinstance(data, Mapping):
             if "jacobian" not in data:
                 raise DesignError(
@@ -485,20 +448,14 @@ def read_jacobian(path: str | os.PathLike[str]) -> FloatArray:
                     f"(found keys: {', '.join(map(str, data)) or 'none'})"
                 )
             data = data["jacobian"]
-        J = _matrix(data, str(p))
+        J = _matrix(data, source)
     else:
-        text = _read_text(p, "Jacobian")
-        rows = []
-        for k, line in enumerate(text.splitlines()):
-            s = line.strip()
-            if not s or s.startswith("#"):
-                continue
-            cells = next(csv.reader([s]))
-            try:
-                rows.append([float(c) for c in cells])
-            except ValueError:
-                raise DesignError(f"{p}:{k + 1}: {s!r} is not a row of numbers") from None
-        J = _matrix(rows, str(p))
+        text = read_text(p, "Jacobian", "MAX_JACOBIAN_FILE_BYTES")
+        rows = [
+            [number_cell(c, f"{p}:{k}", _row_error(p, k, cells)) for c in cells]
+            for k, cells in csv_rows(text, source, DesignError)
+        ]
+        J = _matrix(rows, source)
     if J.ndim != 2 or J.size == 0:
         raise DesignError(f"{p}: a Jacobian is a non-empty 2-D matrix, got shape {J.shape}")
     bad = np.argwhere(~np.isfinite(J))
@@ -508,6 +465,12 @@ def read_jacobian(path: str | os.PathLike[str]) -> FloatArray:
             f"{p}: entry ({i + 1}, {j + 1}) is {J[i, j]}; a Jacobian's entries must be finite"
         )
     return J
+
+
+def _row_error(p: Path, k: int, cells: list[str]) -> Callable[[str], DesignError]:
+    """The error for a csv row with a cell that is not a number (names the whole row)."""
+    row = ",".join(cells)
+    return lambda _message: DesignError(f"{p}:{k}: {row[:80]!r} is not a row of numbers")
 
 
 def _matrix(data: Any, source: str) -> FloatArray:

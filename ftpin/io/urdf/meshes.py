@@ -27,7 +27,7 @@ from pathlib import Path
 from urllib.parse import unquote, urlsplit
 
 from ftpin.errors import FtpinError, UrdfError
-from ftpin.io.urdf.check import parse_xml_safely, xml_children
+from ftpin.io.xml import parse_xml_safely, xml_children
 
 __all__ = [
     "MeshResolution",

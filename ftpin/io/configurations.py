@@ -1,0 +1,138 @@
+"""Reading a file of joint configurations: one row of ``n`` joint values [rad | m] each.
+
+Formats, by suffix:
+
+* ``.npy``: a 2-D real array ``(N, n)`` (no pickles, no strings, no complex numbers);
+* ``.json``: a list of ``N`` rows of ``n`` numbers, or ``{"configurations": [...]}``;
+* anything else (``.csv``, ``.txt``, ...): text, one configuration per line, the values
+  separated by commas, semicolons or spaces; ``#`` starts a comment.
+
+The file is a regular file of at most :data:`ftpin.limits.MAX_CONFIGURATIONS_FILE_BYTES`;
+lines, numbers and JSON nesting are bounded as in :mod:`ftpin.io.parsers`.
+"""
+
+from __future__ import annotations
+
+import os
+from collections.abc import Mapping
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+from numpy.typing import NDArray
+
+from ftpin.errors import ConfigurationError
+from ftpin.io.files import one_line, read_bytes, read_text
+from ftpin.io.parsers import check_lines, load_json, load_npy, number_cell
+
+__all__ = ["CONFIGURATION_SUFFIXES", "read_configurations"]
+
+CONFIGURATION_SUFFIXES: tuple[str, ...] = (".npy", ".json", ".csv", ".txt")
+"""The suffixes named in messages; any suffix but ``.npy``/``.json`` is read as text."""
+
+_LIMIT = "MAX_CONFIGURATIONS_FILE_BYTES"
+
+
+def read_configurations(path: str | os.PathLike[str], n: int) -> NDArray[np.float64]:
+    """Configurations ``(N, n)`` [rad | m] from a ``.npy``, ``.json`` or text/CSV file.
+
+    Args:
+        path: The file.
+        n: The number of joint values per configuration (the arm's joint count).
+
+    Returns:
+        A float array of shape ``(N, n)``, ``N >= 1``, all finite.
+
+    Raises:
+        ConfigurationError: Missing, non-regular or unreadable file, a line that is not a list
+            of numbers, the wrong number of values, no rows, or a row with NaN/inf (named by
+            its 0-based row and, for text, its line).
+        LimitError: The file, a line, a number or the JSON nesting is over its limit.
+    """
+    p = Path(path)
+    source = str(p)
+    if isinstance(n, bool) or not isinstance(n, (int, np.integer)) or n < 1:
+        raise ConfigurationError(f"{source}: the joint count n must be an integer >= 1, got {n!r}")
+    n = int(n)
+    suffix = p.suffix.lower()
+    lines: list[int] = []
+    if suffix == ".npy":
+        Q = load_npy(
+            read_bytes(p, "configurations", _LIMIT, error=ConfigurationError),
+            source,
+            ConfigurationError,
+            "a configuration array",
+        )
+    elif suffix == ".json":
+        text = read_text(p, "configurations", _LIMIT, error=ConfigurationError)
+        Q = _from_json(load_json(text, source, ConfigurationError), source, n)
+    else:
+        text = read_text(p, "configurations", _LIMIT, error=ConfigurationError)
+        Q, lines = _from_text(text, source, n)
+    if Q.ndim != 2 or Q.shape[1] != n:
+        raise ConfigurationError(f"{source}: array of shape {Q.shape}; need (N, {n})")
+    if Q.shape[0] == 0:
+        raise ConfigurationError(f"{source}: no configurations (N = 0)")
+    bad = np.nonzero(~np.all(np.isfinite(Q), axis=1))[0]
+    if bad.size:
+        k = int(bad[0])
+        where = f", line {lines[k]}" if k < len(lines) else ""
+        raise ConfigurationError(
+            f"{source}: configuration row {k} (0-based){where} contains NaN or "
+            f"infinite values; every row must be {n} finite joint values"
+        )
+    return Q
+
+
+def _from_text(text: str, source: str, n: int) -> tuple[NDArray[np.float64], list[int]]:
+    """Rows of a text/CSV file and the 1-based line of each row."""
+    rows: list[list[float]] = []
+    lines: list[int] = []
+    for lineno, raw in enumerate(check_lines(text, source), start=1):
+        content = raw.split("#", 1)[0].strip()
+        if not content:
+            continue
+        cells = content.replace(",", " ").replace(";", " ").split()
+
+        def bad(_message: str, lineno: int = lineno, content: str = content) -> ConfigurationError:
+            return ConfigurationError(
+                f"{source}, line {lineno}: not a list of numbers: {one_line(content, 60)!r}"
+            )
+
+        row = [number_cell(c, f"{source}, line {lineno}", bad) for c in cells]
+        if len(row) != n:
+            raise ConfigurationError(
+                f"{source}, line {lineno}: {len(row)} values, but the arm has {n} joints"
+            )
+        rows.append(row)
+        lines.append(lineno)
+    return np.array(rows, dtype=float).reshape(-1, n), lines
+
+
+def _from_json(data: Any, source: str, n: int) -> NDArray[np.float64]:
+    """The ``(N, n)`` array of a JSON list of rows (or ``{"configurations": rows}``)."""
+    if isinstance(data, Mapping):
+        if "configurations" not in data:
+            raise ConfigurationError(
+                f"{source}: a JSON object must hold the rows under 'configurations' "
+                f"(found keys: {one_line(', '.join(map(str, data)), 80) or 'none'})"
+            )
+        data = data["configurations"]
+    if not isinstance(data, list) or not all(isinstance(r, list) for r in data):
+        raise ConfigurationError(
+            f"{source}: the configurations are a list of rows, each a list of {n} numbers"
+        )
+    out = np.empty((len(data), n))
+    for k, row in enumerate(data):
+        if len(row) != n:
+            raise ConfigurationError(
+                f"{source}: row {k} (0-based) has {len(row)} values, but the arm has {n} joints"
+            )
+        for j, v in enumerate(row):
+            if isinstance(v, bool) or not isinstance(v, (int, float)):
+                raise ConfigurationError(
+                    f"{source}: row {k} (0-based), value {j}: {one_line(repr(v), 40)} is not "
+                    "a number"
+                )
+            out[k, j] = float(v)
+    return out

@@ -1,0 +1,94 @@
+"""Mass properties of a checked URDF: which inertials are physical, and
+:func:`check_dynamics` for the links and joints an arm needs.
+
+A mass/inertia pair is physical when the mass is > 0 and the rotational inertia is positive
+semi-definite with principal moments obeying the triangle inequality (each <= the sum of the
+other two), both to the relative tolerance :data:`INERTIA_RTOL`; mass 0 with an all-zero
+inertia is an explicitly massless link (docs/theory.md §3).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Iterable
+
+import numpy as np
+
+from ftpin.errors import DynamicsUnavailableError, UnknownFrameError, UnknownJointError
+from ftpin.io.urdf.model import Mat3, UrdfInfo
+
+__all__ = ["INERTIA_RTOL", "check_dynamics", "inertia_problem"]
+
+#: Relative tolerance on principal moments of inertia (negativity, triangle inequality).
+INERTIA_RTOL = 1e-9
+
+
+def inertia_problem(mass: float, inertia: Mat3) -> str | None:
+    """Why a mass/inertia pair is not physical, or ``None`` when it is."""
+    if mass < 0.0:
+        return (
+            f"mass {mass:g} is negative (must be > 0, or 0 with a zero inertia for a massless link)"
+        )
+    if mass == 0.0:
+        if any(value != 0.0 for row in inertia for value in row):
+            return "mass 0 with a non-zero inertia (must be > 0, or 0 with a zero inertia)"
+        return None  # an explicitly massless link, like one without <inertial>
+    moments = np.linalg.eigvalsh(np.array(inertia, dtype=float))
+    scale = max(float(np.max(np.abs(moments))), 1e-300)
+    tol = INERTIA_RTOL * scale
+    shown = ", ".join(f"{m:.6g}" for m in moments)
+    if moments[0] < -tol:
+        return f"inertia has a negative principal moment ({shown}; all must be >= 0)"
+    a, b, c = moments
+    if c > a + b + tol:
+        return (
+            f"principal moments of inertia ({shown}) violate the triangle inequality "
+            "(each must be <= the sum of the other two)"
+        )
+    return None
+
+
+def check_dynamics(
+    info: UrdfInfo, links: Iterable[str] | None = None, *, joints: Iterable[str] | None = None
+) -> None:
+    """Raise if the mass properties needed for dynamic indices are not physical.
+
+    Args:
+        info: A checked URDF.
+        links: Link names whose inertials must be physical (e.g. the arm's links); default:
+            every link. Links without ``<inertial>``, or with mass 0 and a zero inertia, are
+            massless and not problems by themselves.
+        joints: Optional joint names (e.g. the arm's joints): each must move some mass, i.e.
+            the links below it must not all be massless, else the joint-space inertia matrix
+            has a zero row and column.
+
+    Raises:
+        DynamicsUnavailableError: Naming the first bad link in document order and why
+            (negative mass, mass 0 with non-zero inertia, negative principal moment, triangle
+            inequality violated), or the first joint that moves no mass.
+        UnknownFrameError: A name in ``links`` is not a link of ``info``.
+        UnknownJointError: A name in ``joints`` is not a joint of ``info``.
+    """
+    if links is None:
+        wanted = set(info.links)
+    else:
+        wanted = set()
+        for name in links:
+            if name not in info.links:
+                raise UnknownFrameError(name, info.links)
+            wanted.add(name)
+    for name, problem in zip(info.problem_links, info.dynamics_problems, strict=True):
+        if name in wanted:
+            raise DynamicsUnavailableError(
+                f"{info.source}: dynamic indices are unavailable: {problem}"
+            )
+    for joint_name in joints or ():
+        if joint_name not in info.joints:
+            raise UnknownJointError(joint_name, info.joints, what="joint")
+        joint = info.joints[joint_name]
+        below = info.subtree_links(joint.child)
+        if not any((info.links[n].mass or 0.0) > 0.0 for n in below):
+            raise DynamicsUnavailableError(
+                f"{info.source}: dynamic indices are unavailable: joint {joint_name!r}"
+                f"{f' (line {joint.line})' if joint.line is not None else ''} moves no mass "
+                f"(links {', '.join(below)} are massless); give them <inertial> with mass > 0"
+            )

@@ -1,0 +1,370 @@
+"""Parsing one URDF element at a time: ``<link>`` and ``<joint>`` into :class:`UrdfLink` and
+:class:`UrdfJoint`, with their origins, axes, limits, geometry, materials and inertials.
+
+Every number is a strict finite decimal (:func:`ftpin.io.xml.parse_number`); every error is a
+:class:`ftpin.errors.UrdfError` naming the element, its line and what would be valid.
+"""
+
+from __future__ import annotations
+
+from ftpin.io.urdf.dynamics import inertia_problem
+from ftpin.io.urdf.model import (
+    AXIS_JOINT_TYPES,
+    JOINT_TYPES,
+    LIMITED_JOINT_TYPES,
+    UrdfJoint,
+    UrdfLink,
+    Vec3,
+)
+from ftpin.io.xml import Element, XmlContext, first_child, parse_number, tag_name, xml_children
+
+__all__ = [
+    "INERTIA_KEYS",
+    "attr_number",
+    "check_geometry",
+    "check_material",
+    "element_name",
+    "parse_joint",
+    "parse_link",
+    "required_number",
+    "vec3",
+]
+
+#: The attributes of ``<inertia>``, all required by urdfdom.
+INERTIA_KEYS = ("ixx", "ixy", "ixz", "iyy", "iyz", "izz")
+
+
+def attr_number(
+    ctx: XmlContext,
+    el: Element,
+    attr: str,
+    element: str,
+    default: float | None = None,
+    required: bool = False,
+) -> float | None:
+    raw = el.get(attr)
+    tag = tag_name(el)
+    if raw is None:
+        if required:
+            raise ctx.fail(
+                f'<{tag}> has no {attr} attribute; it needs {attr}="<finite number>"',
+                element,
+                el.sourceline,
+            )
+        return default
+    return parse_number(ctx, raw, element, f"<{tag}> {attr}", el.sourceline, "a finite number")
+
+
+def required_number(ctx: XmlContext, el: Element, attr: str, element: str) -> float:
+    value = attr_number(ctx, el, attr, element, required=True)
+    return 0.0 if value is None else value
+
+
+def vec3(ctx: XmlContext, el: Element | None, attr: str, element: str, default: Vec3) -> Vec3:
+    if el is None:
+        return default
+    raw = el.get(attr)
+    if raw is None:
+        return default
+    tag = tag_name(el)
+    parts = raw.split()
+    if len(parts) != 3:
+        raise ctx.fail(
+            f"<{tag}> {attr}={raw!r} has {len(parts)} components; it needs 3 finite numbers "
+            'separated by spaces, e.g. "0 0 1"',
+            element,
+            el.sourceline,
+        )
+    x, y, z = (
+        parse_number(ctx, p, element, f"<{tag}> {attr}", el.sourceline, "3 finite numbers")
+        for p in parts
+    )
+    return (x, y, z)
+
+
+def element_name(ctx: XmlContext, el: Element, kind: str) -> str:
+    name = el.get("name")
+    if name is None or not name.strip():
+        raise ctx.fail(
+            f'<{kind}> without a name; every {kind} needs name="..."',
+            f"{kind} #{_index_of(el, kind)}",
+            el.sourceline,
+        )
+    return name
+
+
+def _index_of(el: Element, kind: str) -> int:
+    parent = el.getparent()
+    if parent is None:
+        return 1
+    return xml_children(parent, kind).index(el) + 1
+
+
+_SHAPES = {
+    "box": ("size",),
+    "cylinder": ("radius", "length"),
+    "sphere": ("radius",),
+    "mesh": ("filename",),
+}
+
+
+def check_geometry(ctx: XmlContext, holder: Element, element: str) -> str | None:
+    """Check a ``<visual>``/``<collision>``; return its mesh filename, if any."""
+    kind = tag_name(holder)
+    geometry = first_child(holder, "geometry")
+    if geometry is None:
+        raise ctx.fail(
+            f"<{kind}> has no <geometry>; it needs <geometry> with one of <{'>, <'.join(_SHAPES)}>",
+            element,
+            holder.sourceline,
+        )
+    shapes = [c for c in geometry if isinstance(c.tag, str)]
+    if not shapes:
+        raise ctx.fail(
+            f"<geometry> of <{kind}> is empty; it needs one of <{'>, <'.join(_SHAPES)}>",
+            element,
+            geometry.sourceline,
+        )
+    shape = shapes[0]
+    shape_tag = tag_name(shape)
+    if shape_tag not in _SHAPES:
+        raise ctx.fail(
+            f"unknown geometry <{shape_tag}>; valid: <{'>, <'.join(_SHAPES)}>",
+            element,
+            shape.sourceline,
+        )
+    for attr in _SHAPES[shape_tag]:
+        if shape.get(attr) is None:
+            raise ctx.fail(
+                f"<{shape_tag}> has no {attr} attribute; <{shape_tag}> needs "
+                + ", ".join(f'{a}="..."' for a in _SHAPES[shape_tag]),
+                element,
+                shape.sourceline,
+            )
+    if shape_tag == "box":
+        vec3(ctx, shape, "size", element, (0.0, 0.0, 0.0))
+    elif shape_tag == "mesh":
+        if shape.get("scale") is not None:
+            vec3(ctx, shape, "scale", element, (1.0, 1.0, 1.0))
+        filename = shape.get("filename", "")
+        if not filename.strip():
+            raise ctx.fail(
+                "<mesh> filename is empty; it needs a path or package:// URI",
+                element,
+                shape.sourceline,
+            )
+        return filename
+    else:
+        for attr in _SHAPES[shape_tag]:
+            attr_number(ctx, shape, attr, element, required=True)
+    return None
+
+
+def check_material(ctx: XmlContext, el: Element, element: str, *, need_name: bool) -> str:
+    """Check a ``<material>``; return its name."""
+    name = (el.get("name") or "").strip()
+    if need_name and not name:
+        raise ctx.fail('<material> without a name; it needs name="..."', element, el.sourceline)
+    for color in xml_children(el, "color"):
+        raw = color.get("rgba")
+        if raw is None:
+            continue
+        parts = raw.split()
+        if len(parts) not in (3, 4):
+            raise ctx.fail(
+                f"<color> rgba={raw!r} has {len(parts)} components; it needs 4 numbers in "
+                '[0, 1], e.g. "1 0 0 1"',
+                element,
+                color.sourceline,
+            )
+        for part in parts:
+            parse_number(ctx, part, element, "<color> rgba", color.sourceline, "numbers in [0, 1]")
+    return name
+
+
+def parse_link(ctx: XmlContext, el: Element) -> tuple[UrdfLink, str | None]:
+    name = element_name(ctx, el, "link")
+    element = f"link {name!r}"
+    line = el.sourceline
+    mass = inertia = com = None
+    problem: str | None = None
+    inertial = first_child(el, "inertial")
+    if inertial is not None:
+        origin = first_child(inertial, "origin")
+        com = vec3(ctx, origin, "xyz", element, (0.0, 0.0, 0.0))
+        vec3(ctx, origin, "rpy", element, (0.0, 0.0, 0.0))
+        mass_el = first_child(inertial, "mass")
+        if mass_el is None:
+            raise ctx.fail(
+                '<inertial> has no <mass>; it needs <mass value="..."> [kg]',
+                element,
+                inertial.sourceline,
+            )
+        mass = required_number(ctx, mass_el, "value", element)
+        inertia_el = first_child(inertial, "inertia")
+        if inertia_el is None:
+            raise ctx.fail(
+                "<inertial> has no <inertia>; it needs <inertia "
+                + " ".join(f'{k}="..."' for k in INERTIA_KEYS)
+                + "/> [kg m^2]",
+                element,
+                inertial.sourceline,
+            )
+        ixx, ixy, ixz, iyy, iyz, izz = (
+            required_number(ctx, inertia_el, k, element) for k in INERTIA_KEYS
+        )
+        inertia = ((ixx, ixy, ixz), (ixy, iyy, iyz), (ixz, iyz, izz))
+        reason = inertia_problem(mass, inertia)
+        if reason is not None:
+            where = f" (line {line})" if line is not None else ""
+            problem = f"{element}{where}: {reason}"
+    meshes: list[str] = []
+    visual_meshes: list[str] = []
+    for kind in ("visual", "collision"):
+        for holder in xml_children(el, kind):
+            for origin in xml_children(holder, "origin"):
+                vec3(ctx, origin, "xyz", element, (0.0, 0.0, 0.0))
+                vec3(ctx, origin, "rpy", element, (0.0, 0.0, 0.0))
+            filename = check_geometry(ctx, holder, element)
+            if kind == "visual":
+                for material in xml_children(holder, "material"):
+                    if not check_material(ctx, material, element, need_name=False):
+                        ctx.warn(
+                            "<visual> <material> has no name; Pinocchio drops this visual",
+                            element,
+                            material.sourceline,
+                        )
+            if filename is not None:
+                meshes.append(filename)
+                if kind == "visual":
+                    visual_meshes.append(filename)
+    link = UrdfLink(
+        name=name,
+        mass=mass,
+        inertia=inertia,
+        com=com,
+        line=line,
+        meshes=tuple(meshes),
+        visual_meshes=tuple(visual_meshes),
+    )
+    return link, problem
+
+
+def _link_ref(ctx: XmlContext, el: Element, which: str, element: str) -> str:
+    ref = first_child(el, which)
+    if ref is None or not (ref.get("link") or "").strip():
+        raise ctx.fail(
+            f'no <{which} link="..."/>; every joint needs a {which} link',
+            element,
+            (ref if ref is not None else el).sourceline,
+        )
+    return str(ref.get("link"))
+
+
+def parse_joint(ctx: XmlContext, el: Element) -> UrdfJoint:
+    name = element_name(ctx, el, "joint")
+    element = f"joint {name!r}"
+    line = el.sourceline
+    jtype = el.get("type")
+    if jtype is None:
+        raise ctx.fail(f"no type attribute; valid types: {', '.join(JOINT_TYPES)}", element, line)
+    if jtype not in JOINT_TYPES:
+        raise ctx.fail(
+            f"unknown joint type {jtype!r}; valid types: {', '.join(JOINT_TYPES)}", element, line
+        )
+    parent = _link_ref(ctx, el, "parent", element)
+    child = _link_ref(ctx, el, "child", element)
+    origin = first_child(el, "origin")
+    xyz = vec3(ctx, origin, "xyz", element, (0.0, 0.0, 0.0))
+    rpy = vec3(ctx, origin, "rpy", element, (0.0, 0.0, 0.0))
+    axis_el = first_child(el, "axis")
+    axis = vec3(ctx, axis_el, "xyz", element, (1.0, 0.0, 0.0))
+    if jtype in AXIS_JOINT_TYPES and not any(axis):
+        raise ctx.fail(
+            f'<axis xyz="0 0 0"> is zero; a {jtype} joint needs a non-zero axis, e.g. "0 0 1"',
+            element,
+            axis_el.sourceline if axis_el is not None else line,
+        )
+    lower = upper = effort = velocity = None
+    limit = first_child(el, "limit")
+    if limit is None and jtype in LIMITED_JOINT_TYPES:
+        raise ctx.fail(
+            f'a {jtype} joint needs <limit lower="..." upper="..." effort="..." '
+            'velocity="..."/> (URDF spec; use type="continuous" for an unlimited '
+            "revolute joint)",
+            element,
+            line,
+        )
+    if limit is not None:
+        effort = required_number(ctx, limit, "effort", element)
+        velocity = required_number(ctx, limit, "velocity", element)
+        for attr, value in (("effort", effort), ("velocity", velocity)):
+            if value < 0:
+                raise ctx.fail(
+                    f"<limit> {attr}={value:g} is negative; it must be >= 0",
+                    element,
+                    limit.sourceline,
+                )
+        lo = attr_number(ctx, limit, "lower", element, default=0.0) or 0.0
+        hi = attr_number(ctx, limit, "upper", element, default=0.0) or 0.0
+        if jtype in LIMITED_JOINT_TYPES:
+            if lo > hi:
+                raise ctx.fail(
+                    f"<limit> lower={lo:g} > upper={hi:g}; it needs lower <= upper",
+                    element,
+                    limit.sourceline,
+                )
+            lower, upper = lo, hi
+            if lo == hi:
+                ctx.warn(
+                    f"{jtype} joint with lower == upper == {lo:g}: it cannot move",
+                    element,
+                    limit.sourceline,
+                )
+    dynamics = first_child(el, "dynamics")
+    if dynamics is not None:
+        if dynamics.get("damping") is None and dynamics.get("friction") is None:
+            raise ctx.fail(
+                '<dynamics> has neither damping nor friction; give damping="..." and/or '
+                'friction="..." or remove it',
+                element,
+                dynamics.sourceline,
+            )
+        for attr in ("damping", "friction"):
+            attr_number(ctx, dynamics, attr, element, default=0.0)
+    safety = first_child(el, "safety_controller")
+    if safety is not None:
+        required_number(ctx, safety, "k_velocity", element)
+        for attr in ("soft_lower_limit", "soft_upper_limit", "k_position"):
+            attr_number(ctx, safety, attr, element, default=0.0)
+    calibration = first_child(el, "calibration")
+    if calibration is not None:
+        for attr in ("rising", "falling", "reference_position"):
+            attr_number(ctx, calibration, attr, element, default=0.0)
+    mimic_el = first_child(el, "mimic")
+    mimic = None
+    if mimic_el is not None:
+        mimic = (mimic_el.get("joint") or "").strip() or None
+        if mimic is None:
+            raise ctx.fail(
+                '<mimic> has no joint attribute; it needs <mimic joint="<joint name>"/>',
+                element,
+                mimic_el.sourceline,
+            )
+        for attr in ("multiplier", "offset"):
+            attr_number(ctx, mimic_el, attr, element, default=0.0)
+    return UrdfJoint(
+        name=name,
+        type=jtype,
+        parent=parent,
+        child=child,
+        axis=axis,
+        origin_xyz=xyz,
+        origin_rpy=rpy,
+        lower=lower,
+        upper=upper,
+        effort=effort,
+        velocity=velocity,
+        mimic=mimic,
+        line=line,
+    )

@@ -1,0 +1,234 @@
+"""Safe XML reading shared by the URDF and SRDF readers.
+
+Documents are parsed with lxml with entity resolution, DTD loading and network access
+disabled, and any document carrying a DOCTYPE or an entity declaration (the only way to
+declare entities) is refused before libxml2 sees it, so entity bombs ("billion laughs") and
+external entities (XXE) are rejected up front. Every error is a :class:`ftpin.errors.UrdfError`
+naming the source, the element and the line, on one line.
+
+Element names are read the way urdfdom (TinyXML) sees them (:func:`tag_name`), and numbers
+are strict decimals (:func:`parse_number`): no ``nan``/``inf``, no xacro expressions, no
+surrounding spaces, at most :data:`ftpin.limits.MAX_NUMBER_CHARS` characters.
+"""
+
+from __future__ import annotations
+
+import math
+import re
+from typing import Any
+
+import ftpin.limits as limits
+from ftpin.errors import UrdfError
+from ftpin.io.files import one_line
+
+__all__ = [
+    "Element",
+    "XmlContext",
+    "decode_utf8",
+    "first_child",
+    "looks_like_xml",
+    "parse_number",
+    "parse_xml_safely",
+    "tag_name",
+    "xml_children",
+]
+
+Element = Any
+"""An ``lxml.etree._Element`` (lxml ships no type stubs here); it has ``sourceline``."""
+
+# linear time: a digit run has one way to match (no \d+\.?\d* split to backtrack over)
+_DECIMAL = re.compile(r"[+-]?(?:\d+(?:\.\d*)?|\.\d+)(?:[eE][+-]?\d+)?")
+_DTD_DECLARATION = re.compile(r"<!(?:DOCTYPE|ENTITY)", re.IGNORECASE)
+_NON_FINITE = re.compile(r"[+-]?(?:nan|inf|infinity)", re.IGNORECASE)
+
+
+class XmlContext:
+    """Error and warning helper bound to one source document.
+
+    Attributes:
+        source: The file path, or ``"<string>"``.
+        warnings: Warnings collected so far, each ``"<element> (line N): <message>"``.
+    """
+
+    def __init__(self, source: str) -> None:
+        self.source = source
+        self.warnings: list[str] = []
+
+    def warn(self, message: str, element: str, line: int | None) -> None:
+        """Record a warning about ``element`` (at ``line``, when known)."""
+        where = f" (line {line})" if line is not None else ""
+        self.warnings.append(f"{element}{where}: {message}")
+
+    def fail(self, reason: str, element: str = "", line: int | None = None) -> UrdfError:
+        """The :class:`UrdfError` for ``reason`` at ``element``/``line`` (to be raised)."""
+        return UrdfError(reason, source=self.source, element=element, line=line)
+
+
+def looks_like_xml(text: str) -> bool:
+    """True when ``text`` is XML rather than a path: starts with ``<`` or contains ``<robot``."""
+    return text.lstrip().startswith("<") or "<robot" in text
+
+
+def decode_utf8(data: bytes, source: str) -> str:
+    """Decode a document's bytes (UTF-8, optional BOM).
+
+    Raises:
+        UrdfError: The bytes are not UTF-8 (names the offset and line of the first bad byte).
+    """
+    try:
+        return data.decode("utf-8-sig")
+    except UnicodeDecodeError as exc:
+        line = data[: exc.start].count(b"\n") + 1
+        raise UrdfError(
+            f"not UTF-8 text (invalid byte 0x{data[exc.start]:02x} at offset {exc.start}); "
+            "save the file as UTF-8",
+            source=source,
+            line=line,
+        ) from exc
+
+
+def parse_xml_safely(text: str, source: str = "<string>", what: str = "URDF") -> Element:
+    """Parse XML text with no entity expansion, no DTD, no network; return the root element.
+
+    Args:
+        text: The document.
+        source: Name used in error messages.
+        what: Kind of document in error messages (``"URDF"``, ``"SRDF"``).
+
+    Returns:
+        The root ``lxml.etree._Element`` (with ``sourceline``).
+
+    Raises:
+        UrdfError: The text is not well-formed XML (libxml2's message, on one line and
+            shortened), or declares a DOCTYPE/entities.
+    """
+    from lxml import etree  # lxml is imported on first use: it is slow to import
+
+    parser = etree.XMLParser(
+        resolve_entities=False,
+        no_network=True,
+        load_dtd=False,
+        dtd_validation=False,
+        huge_tree=False,
+        remove_comments=True,
+        remove_pis=True,
+        recover=False,
+        encoding="utf-8",  # the text is decoded already: ignore a declared encoding
+    )
+    if not isinstance(text, str):
+        raise UrdfError(f"expected {what} text (str), got {type(text).__name__}", source=source)
+    try:
+        data = text.encode("utf-8")
+    except UnicodeEncodeError as exc:
+        raise UrdfError(
+            f"the text holds a character that is not valid Unicode at offset {exc.start}",
+            source=source,
+            line=text.count("\n", 0, exc.start) + 1,
+        ) from exc
+    if not data.strip():
+        raise UrdfError(f"empty document; a {what} is an XML document", source=source)
+    declaration = _DTD_DECLARATION.search(text)
+    if declaration is not None:  # refused before libxml2 sees it: no entity is ever expanded
+        raise UrdfError(
+            f"{declaration.group(0)} declaration found; DTDs and entity declarations are not "
+            f"allowed in a {what} (remove the <!DOCTYPE ...> block)",
+            source=source,
+            line=text.count("\n", 0, declaration.start()) + 1,
+        )
+    try:
+        tree = etree.fromstring(data, parser=parser).getroottree()
+    except etree.XMLSyntaxError as exc:
+        line = exc.lineno if isinstance(exc.lineno, int) and exc.lineno > 0 else None
+        msg = one_line(exc.msg or str(exc))
+        raise UrdfError(f"not well-formed XML: {msg}", source=source, line=line) from None
+    if tree.docinfo.doctype or tree.docinfo.internalDTD is not None:
+        raise UrdfError(
+            f"the document has a DOCTYPE declaration; DTDs and entity declarations are not "
+            f"allowed in a {what} (remove the <!DOCTYPE ...> block)",
+            source=source,
+            line=1,
+        )
+    root = tree.getroot()
+    for el in root.iter():
+        if not isinstance(el.tag, str):  # an entity reference left unexpanded
+            raise UrdfError(
+                f"entity reference {one_line(str(el))} is not allowed in a {what}",
+                source=source,
+                line=el.sourceline,
+            )
+    return root
+
+
+def tag_name(el: Element) -> str:
+    """Element name as urdfdom (TinyXML) sees it: ``prefix:local`` or ``local``."""
+    tag = el.tag
+    if not tag.startswith("{"):
+        return str(tag)
+    local = tag.rsplit("}", 1)[1]
+    return f"{el.prefix}:{local}" if el.prefix else local
+
+
+def xml_children(el: Element, tag: str) -> list[Element]:
+    """The child elements of ``el`` named ``tag`` (see :func:`tag_name`), in document order."""
+    return [c for c in el if isinstance(c.tag, str) and tag_name(c) == tag]
+
+
+def first_child(el: Element, tag: str) -> Element | None:
+    """The first child element of ``el`` named ``tag``, or ``None``."""
+    for c in el:
+        if isinstance(c.tag, str) and tag_name(c) == tag:
+            return c
+    return None
+
+
+def parse_number(
+    ctx: XmlContext, text: str, element: str, attr: str, line: int | None, what: str = "a number"
+) -> float:
+    """A finite decimal number from attribute text.
+
+    Args:
+        ctx: The document's error context.
+        text: The attribute's text (one number).
+        element: The element at fault in messages, e.g. ``"joint 'j1'"``.
+        attr: The attribute in messages, e.g. ``"<origin> xyz"``.
+        line: The element's line, when known.
+        what: What would be valid, e.g. ``"a finite number"``.
+
+    Raises:
+        UrdfError: Not a decimal number (names xacro leftovers and surrounding spaces), not
+            finite, or longer than :data:`ftpin.limits.MAX_NUMBER_CHARS` characters.
+    """
+    if len(text) > limits.MAX_NUMBER_CHARS:
+        raise ctx.fail(
+            f"{attr}={one_line(text, 40)!r} is not a number of at most "
+            f"{limits.MAX_NUMBER_CHARS} characters (ftpin.limits.MAX_NUMBER_CHARS): it has "
+            f"{len(text)}; {attr} must be {what}",
+            element,
+            line,
+        )
+    if _DECIMAL.fullmatch(text):
+        value = float(text)
+        if math.isfinite(value):
+            return value
+    if _NON_FINITE.fullmatch(text.strip()) or _DECIMAL.fullmatch(text):
+        raise ctx.fail(f"{attr}={text!r} is not finite; {attr} must be {what}", element, line)
+    if "${" in text or "$(" in text:
+        raise ctx.fail(
+            f"{attr}={text!r} is an unexpanded xacro expression; run xacro to produce a URDF "
+            f"({attr} must be {what})",
+            element,
+            line,
+        )
+    if _DECIMAL.fullmatch(text.strip()):
+        raise ctx.fail(
+            f"{attr}={text!r} has spaces around the number; write it without them "
+            f"({attr} must be {what})",
+            element,
+            line,
+        )
+    raise ctx.fail(
+        f"{attr}={one_line(text, 60)!r} is not a number; {attr} must be {what} "
+        "(decimal, e.g. 0.5 or 1e-3)",
+        element,
+        line,
+    )
