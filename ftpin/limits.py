@@ -95,11 +95,22 @@ limit of 131 072, past which it raises ``_csv.Error``."""
 
 # --- arms and URDF size (io, arm) ------------------------------------------------------------
 
-MAX_URDF_JOINTS: int = 200
-"""Moving (non-fixed) joints per URDF, checked before Pinocchio sees the URDF. MEASURED."""
+MAX_URDF_JOINTS: int = 100
+"""Moving (non-fixed) joints per URDF, hence per arm; checked before Pinocchio sees the URDF.
+
+Measured on the 2-core, 23 GB development machine (a serial chain of revolute joints, peak
+memory of the process): ``pinocchio.buildModelFromXML`` + ``createData`` takes 1.0 s and
+150 MB at 100 joints, 1.9 s and 605 MB at 200, 7.6 s and 1.8 GB at 300 (about the cube of the
+joint count; 4.2 GB at 400, a segfault from about 4 000); ``ftpin.Arm.from_urdf`` takes 1.8 s
+and 160 MB at 100 joints, 4.3 s and 620 MB at 200. Real arms have 6 to 50 joints."""
 
 MAX_URDF_LINKS: int = 2_000
-"""Links per URDF, checked before Pinocchio sees the URDF. MEASURED."""
+"""Links per URDF (fixed links included); checked before Pinocchio sees the URDF.
+
+Measured as above with a star of fixed links: Pinocchio builds 1 000 links in 0.9 s, 5 000 in
+1.6 s and 20 000 in 10 s (about quadratic; over a minute at 100 000); ftpin's checks and
+``Arm.from_urdf`` take 0.7 s and 0.3 s at 2 000. The largest URDFs in example-robot-data have
+under 100 links."""
 
 # --- analysis: configurations, failure sets, samples -----------------------------------------
 
