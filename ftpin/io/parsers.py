@@ -178,7 +178,7 @@ def csv_rows(text: str, source: str, error: ErrorFactory) -> Iterator[tuple[int,
         if not s or s.startswith("#"):
             continue
         try:
-            cells = next(csv.reader([s]))
+            cells = next(csv.reader([s], strict=True))
         except csv.Error as exc:
             raise error(f"{source}:{lineno}: not a CSV row ({one_line(str(exc))})") from None
         yield lineno, cells
