@@ -4,6 +4,7 @@ with the structure Pinocchio builds."""
 from __future__ import annotations
 
 import math
+import os
 import re
 import time
 import xml.etree.ElementTree as ET  # independent parser to build mutations
@@ -13,6 +14,8 @@ import numpy as np
 import pinocchio as pin
 import pytest
 
+import ftpin
+import ftpin.limits as limits
 from ftpin.errors import (
     DynamicsUnavailableError,
     UnknownFrameError,
@@ -27,6 +30,7 @@ from ftpin.io.urdf.check import (
     looks_like_xml,
     read_urdf,
 )
+from ftpin.limits import MAX_NUMBER_CHARS, MAX_URDF_JOINTS, MAX_URDF_LINKS, LimitError
 from ftpin.robots import example_robots_dir
 
 # ------------------------------------------------------------------------------ helpers
@@ -531,6 +535,51 @@ def test_mimic_of_itself_and_without_joint() -> None:
     assert pinocchio_rejects(text)
 
 
+def _mimic(name: str, parent: str, child: str, of: str) -> str:
+    return joint(name, parent, child, body=LIMIT + f'<mimic joint="{of}" multiplier="1"/>')
+
+
+def test_two_joints_mimicking_each_other_are_refused() -> None:
+    text = doc(*chain3(j1=_mimic("j1", "base", "l1", "j2"), j2=_mimic("j2", "l1", "l2", "j1")))
+    err = expect(
+        text,
+        "the <mimic> elements form a cycle (j1 -> j2 -> j1)",
+        element="joint 'j1'",
+        needle='<joint name="j1"',
+    )
+    assert "must follow a joint that is not itself mimicking it" in err.reason
+    assert not pinocchio_rejects(text)  # Pinocchio would take it silently
+
+
+def test_longer_mimic_cycle_names_every_joint_first_in_document_order() -> None:
+    lines = [
+        link("base"),
+        *(link(f"l{i}", 1.0) for i in range(1, 5)),
+        joint("j1", "base", "l1"),
+        _mimic("j2", "l1", "l2", "j4"),
+        _mimic("j3", "l2", "l3", "j2"),
+        _mimic("j4", "l3", "l4", "j3"),
+    ]
+    expect(
+        doc(*lines),
+        "form a cycle (j2 -> j4 -> j3 -> j2)",
+        element="joint 'j2'",
+        needle='<joint name="j2"',
+    )
+
+
+def test_mimic_chain_without_cycle_is_accepted() -> None:
+    lines = [
+        link("base"),
+        *(link(f"l{i}", 1.0) for i in range(1, 4)),
+        joint("j1", "base", "l1"),
+        _mimic("j2", "l1", "l2", "j1"),
+        _mimic("j3", "l2", "l3", "j2"),  # mimics a mimic: a chain, not a cycle
+    ]
+    info = check_urdf(doc(*lines))
+    assert info.actuated_joints("l3") == ("j1",)
+
+
 def test_mimic_is_recorded_and_not_actuated() -> None:
     body = LIMIT + '<mimic joint="j1" multiplier="-1" offset="0"/>'
     info = check_urdf(doc(*chain3(j2=joint("j2", "l1", "l2", body=body))))
@@ -1011,3 +1060,115 @@ def test_whatever_pinocchio_rejects_we_reject_too() -> None:
         missed.append(description)
     assert refused_by_pinocchio > 300
     assert missed == []
+
+
+# ------------------------------------------------------------------------------ size limits
+
+
+def _chain(n: int, jtype: str = "revolute") -> str:
+    lines = [link("l0")]
+    for i in range(1, n + 1):
+        lines += [link(f"l{i}", 1.0), joint(f"j{i}", f"l{i - 1}", f"l{i}", jtype)]
+    return doc(*lines)
+
+
+def _star(n: int) -> str:
+    lines = [link("l0")]
+    for i in range(1, n):
+        lines += [link(f"l{i}"), joint(f"f{i}", "l0", f"l{i}", "fixed", body="")]
+    return doc(*lines)
+
+
+@pytest.mark.parametrize("n", [MAX_URDF_JOINTS + 1, 5_000])
+def test_too_many_joints_refused_before_pinocchio(n: int, monkeypatch: pytest.MonkeyPatch) -> None:
+    text = _chain(n)
+
+    def no_pinocchio(*args: object) -> None:
+        raise AssertionError("Pinocchio saw a URDF over the joint limit")
+
+    monkeypatch.setattr(pin, "buildModelFromXML", no_pinocchio)
+    start = time.perf_counter()
+    with pytest.raises(LimitError) as info:
+        ftpin.Arm.from_urdf(text)
+    assert time.perf_counter() - start < 5.0
+    message = str(info.value)
+    assert f"the number of moving joints in URDF <string> is {n}" in message
+    assert f"over the limit of {MAX_URDF_JOINTS} (ftpin.limits.MAX_URDF_JOINTS)" in message
+    assert "raise ftpin.limits.MAX_URDF_JOINTS" in message
+    assert info.value.value == n and info.value.bound == MAX_URDF_JOINTS
+
+
+def test_joint_limit_counts_moving_joints_only() -> None:
+    info = check_urdf(_chain(MAX_URDF_JOINTS))  # exactly at the limit
+    assert len(info.joints) == MAX_URDF_JOINTS
+    # fixed joints do not count against the joint limit (only the link limit)
+    assert len(check_urdf(_chain(MAX_URDF_JOINTS + 5, "fixed")).joints) == MAX_URDF_JOINTS + 5
+
+
+@pytest.mark.parametrize("n", [MAX_URDF_LINKS + 1, 100_000])
+def test_too_many_links_refused_quickly(n: int) -> None:
+    text = _star(n)
+    start = time.perf_counter()
+    with pytest.raises(LimitError) as info:
+        check_urdf(text, source="star.urdf")
+    assert time.perf_counter() - start < 15.0  # 1.7 s unloaded; Pinocchio takes over a minute
+    message = str(info.value)
+    assert f"the number of links in URDF star.urdf is {n}" in message
+    assert "ftpin.limits.MAX_URDF_LINKS" in message
+
+
+def test_raised_limit_is_honoured(monkeypatch: pytest.MonkeyPatch) -> None:
+    monkeypatch.setattr(limits, "MAX_URDF_JOINTS", 2)
+    with pytest.raises(LimitError, match="is 3, over the limit of 2"):
+        check_urdf(_chain(3))
+    monkeypatch.setattr(limits, "MAX_URDF_JOINTS", 3)
+    assert len(check_urdf(_chain(3)).joints) == 3
+
+
+def test_urdf_file_size_limit(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    path = tmp_path / "arm.urdf"
+    path.write_text(doc(*chain3()))
+    size = path.stat().st_size
+    monkeypatch.setattr(limits, "MAX_URDF_BYTES", size - 1)
+    with pytest.raises(LimitError) as info:
+        read_urdf(path)
+    assert f"URDF file {path} is {size} bytes" in str(info.value)
+    assert "MAX_URDF_BYTES" in str(info.value)
+    with pytest.raises(LimitError, match="URDF <string> is"):
+        check_urdf(doc(*chain3()))
+
+
+def test_fifo_and_device_urdf_paths_are_refused(tmp_path: Path) -> None:
+    fifo = tmp_path / "arm.urdf"
+    os.mkfifo(fifo)
+    with pytest.raises(UrdfError, match="it is a FIFO") as info:
+        read_urdf(fifo)  # would block forever if it were opened
+    assert info.value.source == str(fifo)
+    with pytest.raises(UrdfError, match="/dev/zero is not a file: it is a character device"):
+        ftpin.Arm.from_urdf("/dev/zero")
+
+
+@pytest.mark.parametrize(
+    "text,fragment",
+    [
+        ('<robot name="r"><link name="' + "a" * 11_000_000 + '"/></robot>', "limit exceeded"),
+        ('<robot name="r"><link name="a"/>' + "t" * 11_000_000 + "</robot>", "too long"),
+        ('<robot name="r">\n<link name="a" x="1" x="2"/>\n</robot>', "redefined"),
+    ],
+)
+def test_libxml2_errors_are_one_short_line(text: str, fragment: str) -> None:
+    err = expect(text, "not well-formed XML", fragment)
+    assert "\n" not in str(err) and len(str(err)) < 400
+
+
+@pytest.mark.parametrize("value", ["1" * 4_300, "0." + "5" * 200, "1" * 101])
+def test_overlong_numbers_are_refused_by_name(value: str) -> None:
+    text = doc(
+        *chain3(
+            l2=f'<link name="l2"><inertial><mass value="{value}"/>{INERTIA_1}</inertial></link>'
+        )
+    )
+    err = expect(
+        text, f"not a number of at most {MAX_NUMBER_CHARS} characters", element="link 'l2'"
+    )
+    assert f"it has {len(value)}" in str(err) and len(str(err)) < 400

@@ -211,15 +211,6 @@ def _check_robot(ctx: XmlContext, root: Element) -> str:
 
 def _check_size(source: str, root: Element) -> None:
     """Refuse more links or moving joints than the limits, before any element is checked."""
-    n_links = len(xml_children(root, "link"))
-    if n_links > limits.MAX_URDF_LINKS:
-        raise limit_error(
-            f"the number of links in URDF {source}",
-            n_links,
-            "MAX_URDF_LINKS",
-            hint="Pinocchio's time and memory grow quickly with the model size; raise "
-            "ftpin.limits.MAX_URDF_LINKS only for a model known to build",
-        )
     moving = sum(
         1 for el in xml_children(root, "joint") if (el.get("type") or "") in ACTUATED_JOINT_TYPES
     )
@@ -230,6 +221,15 @@ def _check_size(source: str, root: Element) -> None:
             "MAX_URDF_JOINTS",
             hint="Pinocchio's memory grows about with the cube of the joint count; raise "
             "ftpin.limits.MAX_URDF_JOINTS only for a model known to build",
+        )
+    n_links = len(xml_children(root, "link"))
+    if n_links > limits.MAX_URDF_LINKS:
+        raise limit_error(
+            f"the number of links in URDF {source}",
+            n_links,
+            "MAX_URDF_LINKS",
+            hint="Pinocchio's time and memory grow quickly with the model size; raise "
+            "ftpin.limits.MAX_URDF_LINKS only for a model known to build",
         )
 
 
