@@ -2,11 +2,13 @@
 
 from __future__ import annotations
 
+import os
 import xml.etree.ElementTree as ET  # a second, independent parser for the real files
 from pathlib import Path
 
 import pytest
 
+import ftpin.limits as limits
 from ftpin.errors import UrdfError
 from ftpin.io.srdf import (
     SrdfEndEffector,
@@ -15,6 +17,7 @@ from ftpin.io.srdf import (
     read_group_state_values,
     read_group_states,
 )
+from ftpin.limits import LimitError
 from ftpin.robots import example_robots_dir
 
 
@@ -199,3 +202,25 @@ def test_find_srdf_for_real_robots() -> None:
         root / "panda_description/srdf/panda.srdf"
     )
     assert find_srdf_for(root / "ur_description/urdf/ur10_robot.urdf") is None
+
+
+def test_srdf_fifo_size_and_long_numbers(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    fifo = tmp_path / "arm.srdf"
+    os.mkfifo(fifo)
+    with pytest.raises(UrdfError, match=r"SRDF path .* is not a file: it is a FIFO") as err:
+        read_group_states(fifo)  # refused from the stat: opening it would block
+    assert err.value.source == str(fifo)
+    big = tmp_path / "big.srdf"
+    big.write_text(srdf('<group_state name="home" group="arm"><joint name="j1" value="1"/>'))
+    monkeypatch.setattr(limits, "MAX_SRDF_BYTES", 10)
+    with pytest.raises(LimitError, match=r"SRDF file .*big\.srdf is \d+ bytes, over the limit"):
+        read_group_states(big)
+    monkeypatch.undo()
+    text = srdf(
+        '<group_state name="home" group="arm">',
+        f'<joint name="j1" value="{"1" * 4_300}"/>',
+        "</group_state>",
+    )
+    with pytest.raises(UrdfError, match="is not a number of at most") as err:
+        read_group_states(text)
+    assert err.value.element == "group_state 'home'" and err.value.line == 4

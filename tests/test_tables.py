@@ -11,9 +11,11 @@ import numpy as np
 import pytest
 from conftest_dh import random_table
 
+import ftpin.limits as limits
 from ftpin.design.dh import DHTable
 from ftpin.errors import DesignError, FtpinError, OutputExistsError
 from ftpin.io.tables import read_jacobian, read_table, table_from_dict, write_table
+from ftpin.limits import LimitError
 
 
 def _w(path: Path, text: str) -> Path:
@@ -248,3 +250,80 @@ def test_dhtable_file_methods(tmp_path: Path) -> None:
     np.testing.assert_allclose(back.jacobian(), t.jacobian(), atol=1e-12)
     with pytest.raises(OutputExistsError):
         t.save(p)
+
+
+# ------------------------------------------------------------------------------ limits
+
+
+@pytest.mark.parametrize(
+    "name,text,limit",
+    [
+        ("deep.json", "[" * 100_000 + "]" * 100_000, "MAX_NESTING_DEPTH"),
+        ("deep.yaml", "[" * 100_000 + "]" * 100_000, "MAX_NESTING_DEPTH"),
+        (
+            "int.json",
+            '{"angle_unit": "deg", "rows": [{"alpha": ' + "1" * 5_000 + "}]}",
+            "MAX_NUMBER_CHARS",
+        ),
+        (
+            "int.yaml",
+            "angle_unit: deg\nrows:\n- {alpha: " + "9" * 5_000 + "}\n",
+            "MAX_NUMBER_CHARS",
+        ),
+        ("field.csv", "alpha,a,theta,d\n" + "1" * 200_000 + ",0,0,0\n", "MAX_CSV_LINE_CHARS"),
+        (
+            "name.csv",
+            "# name: " + "n" * 200_000 + "\nalpha,a,theta,d\n0,0,0,0\n",
+            "MAX_CSV_LINE_CHARS",
+        ),
+        ("cell.csv", "alpha,a,theta,d\n" + "1" * 4_400 + ",0,0,0\n", "MAX_NUMBER_CHARS"),
+    ],
+)
+def test_table_limits(tmp_path: Path, name: str, text: str, limit: str) -> None:
+    path = _w(tmp_path / name, text)
+    with pytest.raises(LimitError) as info:
+        read_table(path)
+    assert f"ftpin.limits.{limit}" in str(info.value) and "\n" not in str(info.value)
+    assert isinstance(info.value, FtpinError)
+
+
+@pytest.mark.parametrize(
+    "name,text,limit",
+    [
+        ("deep.json", '{"jacobian": ' + "[" * 50_000 + "]" * 50_000 + "}", "MAX_NESTING_DEPTH"),
+        ("big.json", "[[1, " + "2" * 4_300 + "]]", "MAX_NUMBER_CHARS"),
+        ("field.csv", "1," + "2" * 200_000 + "\n", "MAX_CSV_LINE_CHARS"),
+        ("cell.csv", "1," + "2" * 4_300 + "\n", "MAX_NUMBER_CHARS"),
+    ],
+)
+def test_jacobian_limits(tmp_path: Path, name: str, text: str, limit: str) -> None:
+    path = _w(tmp_path / name, text)
+    with pytest.raises(LimitError) as info:
+        read_jacobian(path)
+    assert f"ftpin.limits.{limit}" in str(info.value) and name in str(info.value)
+
+
+def test_jacobian_npy_complex_and_header(tmp_path: Path) -> None:
+    np.save(tmp_path / "c.npy", np.array([[1.0, 2.0 + 1e-3j]]))
+    with pytest.raises(DesignError, match="dtype complex128; a Jacobian is real") as info:
+        read_jacobian(tmp_path / "c.npy")
+    assert "imaginary part" in str(info.value)
+    header = "{'descr': '<f8', 'fortran_order': False, 'shape': (1, 1), }" + " " * 100_000
+    header += " " * (-(len(header) + 13) % 64) + "\n"
+    data = b"\x93NUMPY\x02\x00" + len(header).to_bytes(4, "little") + header.encode()
+    (tmp_path / "h.npy").write_bytes(data + np.zeros(1).tobytes())
+    with pytest.raises(LimitError, match=r"the \.npy header of .*h\.npy is \d+ bytes"):
+        read_jacobian(tmp_path / "h.npy")
+
+
+def test_table_and_jacobian_file_size(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    path = _w(tmp_path / "t.csv", "alpha,a,theta,d\n0,0.5,0,0\n")
+    monkeypatch.setattr(limits, "MAX_TABLE_FILE_BYTES", 8)
+    with pytest.raises(
+        LimitError, match=r"DH table file .*t\.csv is \d+ bytes, over the limit of 8"
+    ):
+        read_table(path)
+    np.save(tmp_path / "j.npy", np.eye(6))
+    monkeypatch.setattr(limits, "MAX_JACOBIAN_FILE_BYTES", 100)
+    with pytest.raises(LimitError, match="MAX_JACOBIAN_FILE_BYTES"):
+        read_jacobian(tmp_path / "j.npy")
