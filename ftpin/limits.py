@@ -13,6 +13,8 @@ __all__ = [
     "MAX_CONFIGURATIONS_FILE_BYTES",
     "MAX_CSV_LINE_CHARS",
     "MAX_JACOBIAN_FILE_BYTES",
+    "MAX_LINK_INERTIA",
+    "MAX_LINK_MASS",
     "MAX_NESTING_DEPTH",
     "MAX_NPY_HEADER_BYTES",
     "MAX_NUMBER_CHARS",
@@ -111,6 +113,16 @@ Measured as above with a star of fixed links: Pinocchio builds 1 000 links in 0.
 1.6 s and 20 000 in 10 s (about quadratic; over a minute at 100 000); ftpin's checks and
 ``Arm.from_urdf`` take 0.7 s and 0.3 s at 2 000. The largest URDFs in example-robot-data have
 under 100 links."""
+
+MAX_LINK_MASS: float = 1e6
+"""Mass of one link [kg] for dynamic indices; a heavier link is listed in
+``UrdfInfo.dynamics_problems`` (dynamic indices unavailable, kinematics unaffected). A mass of
+1e308 is finite but overflows float64 in the joint-space inertia matrix (its SVD fails)."""
+
+MAX_LINK_INERTIA: float = 1e6
+"""Largest entry of one link's rotational inertia [kg m^2] for dynamic indices; as
+:data:`MAX_LINK_MASS`."""
+
 
 # --- analysis: configurations, failure sets, samples -----------------------------------------
 

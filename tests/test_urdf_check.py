@@ -794,6 +794,10 @@ def rotated_inertia(moments: tuple[float, float, float]) -> str:
         (0.0, INERTIA_1, "mass 0 with a non-zero inertia"),
         (1.0, rotated_inertia((-0.1, 1.0, 1.0)), "negative principal moment"),
         (1.0, rotated_inertia((1.0, 1.0, 3.0)), "triangle inequality"),
+        (1e308, INERTIA_1, "mass 1e+308 kg is over the limit of 1e+06 kg"),
+        (2e6, INERTIA_1, "(ftpin.limits.MAX_LINK_MASS;"),
+        (1.0, rotated_inertia((1e307, 1e307, 1e307)), "(ftpin.limits.MAX_LINK_INERTIA;"),
+        (1.0, rotated_inertia((2e6, 2e6, 3e6)), "kg m^2 is over the limit of 1e+06 kg m^2"),
     ],
 )
 def test_non_physical_inertials_are_dynamics_problems(
@@ -825,6 +829,18 @@ def test_physical_inertials_pass(moments: tuple[float, float, float]) -> None:
     # The tensor read back has the moments we built it from (eigenvalues, closed form).
     read = np.linalg.eigvalsh(np.array(info.links["l2"].inertia))
     np.testing.assert_allclose(read, sorted(moments), atol=1e-12)
+
+
+def test_huge_mass_analyze_raises_ftpin_error_not_linalg_error() -> None:
+    """A finite mass of 1e308 made the inertia matrix's SVD fail (LinAlgError); now the arm's
+    dynamics are unavailable by name, and the kinematic indices still come out."""
+    text = doc(*chain3(l2=link("l2", 1e308, INERTIA_1)))
+    arm = ftpin.Arm.from_urdf(text, tip="l2")
+    with pytest.warns(ftpin.FtpinWarning):
+        report = ftpin.analyze(arm, task="vx,vy")
+    assert np.isfinite(report.min_singular_value) and report.dynamics_unavailable
+    with pytest.raises(DynamicsUnavailableError, match="MAX_LINK_MASS"):
+        ftpin.analyze(arm, task="vx,vy", dynamics=True)
 
 
 def test_massless_links_are_not_problems() -> None:

@@ -13,6 +13,7 @@ from collections.abc import Iterable
 
 import numpy as np
 
+import ftpin.limits as limits
 from ftpin.errors import DynamicsUnavailableError, UnknownFrameError, UnknownJointError
 from ftpin.io.urdf.model import Mat3, UrdfInfo
 
@@ -23,10 +24,32 @@ INERTIA_RTOL = 1e-9
 
 
 def inertia_problem(mass: float, inertia: Mat3) -> str | None:
-    """Why a mass/inertia pair is not physical, or ``None`` when it is."""
+    """Why a mass/inertia pair is not physical (or not usable), or ``None`` when it is.
+
+    Args:
+        mass: The link's mass [kg].
+        inertia: Its rotational inertia about the centre of mass [kg m^2].
+
+    Returns:
+        ``None``, or the reason: negative mass, mass 0 with a non-zero inertia, a mass or an
+        inertia entry over :data:`ftpin.limits.MAX_LINK_MASS` /
+        :data:`ftpin.limits.MAX_LINK_INERTIA`, a negative principal moment, or principal
+        moments violating the triangle inequality.
+    """
     if mass < 0.0:
         return (
             f"mass {mass:g} is negative (must be > 0, or 0 with a zero inertia for a massless link)"
+        )
+    if mass > limits.MAX_LINK_MASS:
+        return (
+            f"mass {mass:g} kg is over the limit of {limits.MAX_LINK_MASS:g} kg "
+            "(ftpin.limits.MAX_LINK_MASS; such values overflow the dynamic indices)"
+        )
+    largest = max(abs(value) for row in inertia for value in row)
+    if largest > limits.MAX_LINK_INERTIA:
+        return (
+            f"inertia entry {largest:g} kg m^2 is over the limit of {limits.MAX_LINK_INERTIA:g} "
+            "kg m^2 (ftpin.limits.MAX_LINK_INERTIA; such values overflow the dynamic indices)"
         )
     if mass == 0.0:
         if any(value != 0.0 for row in inertia for value in row):
