@@ -9,12 +9,8 @@ from pathlib import Path
 import pinocchio as pin
 import pytest
 
-from ftpin.errors import (
-    UrdfError,
-)
-from ftpin.io.urdf.check import (
-    check_urdf,
-)
+from ftpin.errors import UrdfError
+from ftpin.io.urdf.check import check_urdf
 from ftpin.robots import example_robots_dir
 
 LIMIT = '<limit lower="-1" upper="1" effort="10" velocity="2"/>'

@@ -6,25 +6,11 @@ from __future__ import annotations
 import numpy as np
 import pinocchio as pin
 import pytest
-from helpers_urdf import (
-    INERTIA_1,
-    chain3,
-    doc,
-    joint,
-    line_of,
-    link,
-)
+from helpers_urdf import INERTIA_1, chain3, doc, joint, line_of, link
 
 import ftpin
-from ftpin.errors import (
-    DynamicsUnavailableError,
-    UnknownFrameError,
-    UnknownJointError,
-)
-from ftpin.io.urdf.check import (
-    check_dynamics,
-    check_urdf,
-)
+from ftpin.errors import DynamicsUnavailableError, UnknownFrameError, UnknownJointError
+from ftpin.io.urdf.check import check_dynamics, check_urdf
 
 # ------------------------------------------------------------------------------ dynamics
 

@@ -5,21 +5,9 @@ from __future__ import annotations
 
 import pinocchio as pin
 import pytest
-from helpers_urdf import (
-    INERTIA_1,
-    LIMIT,
-    chain3,
-    doc,
-    expect,
-    joint,
-    line_of,
-    pinocchio_rejects,
-)
+from helpers_urdf import INERTIA_1, LIMIT, chain3, doc, expect, joint, line_of, pinocchio_rejects
 
-from ftpin.io.urdf.check import (
-    JOINT_TYPES,
-    check_urdf,
-)
+from ftpin.io.urdf.check import JOINT_TYPES, check_urdf
 
 # ------------------------------------------------------------------------------ joints
 

@@ -3,21 +3,10 @@
 from __future__ import annotations
 
 import pytest
-from helpers_urdf import (
-    LIMIT,
-    chain3,
-    doc,
-    joint,
-    link,
-)
+from helpers_urdf import LIMIT, chain3, doc, joint, link
 
-from ftpin.errors import (
-    UnknownFrameError,
-)
-from ftpin.io.urdf.check import (
-    UrdfInfo,
-    check_urdf,
-)
+from ftpin.errors import UnknownFrameError
+from ftpin.io.urdf.check import UrdfInfo, check_urdf
 
 # ------------------------------------------------------------------------------ structure
 

@@ -3,20 +3,9 @@ mimics that name other joints and form no cycle."""
 
 from __future__ import annotations
 
-from helpers_urdf import (
-    LIMIT,
-    chain3,
-    doc,
-    expect,
-    joint,
-    line_of,
-    link,
-    pinocchio_rejects,
-)
+from helpers_urdf import LIMIT, chain3, doc, expect, joint, line_of, link, pinocchio_rejects
 
-from ftpin.io.urdf.check import (
-    check_urdf,
-)
+from ftpin.io.urdf.check import check_urdf
 
 # ------------------------------------------------------------------------------ tree
 
