@@ -10,14 +10,27 @@ from __future__ import annotations
 from ftpin.errors import FtpinError
 
 __all__ = [
+    "MAX_CONFIGURATIONS_FILE_BYTES",
+    "MAX_CSV_LINE_CHARS",
     "MAX_DESIGN_FAILURE_SETS",
     "MAX_DESIGN_JOINTS",
     "MAX_DH_ROWS",
     "MAX_FAMILY_JOINTS",
     "MAX_FAMILY_PERMUTATIONS",
     "MAX_FAMILY_SAMPLES",
+    "MAX_JACOBIAN_FILE_BYTES",
+    "MAX_LINK_INERTIA",
+    "MAX_LINK_MASS",
+    "MAX_NESTING_DEPTH",
+    "MAX_NPY_HEADER_BYTES",
+    "MAX_NUMBER_CHARS",
     "MAX_POLISH_ITERATIONS",
     "MAX_RESTARTS",
+    "MAX_SRDF_BYTES",
+    "MAX_TABLE_FILE_BYTES",
+    "MAX_URDF_BYTES",
+    "MAX_URDF_JOINTS",
+    "MAX_URDF_LINKS",
     "LimitError",
     "limit_error",
 ]
@@ -52,8 +65,72 @@ def limit_error(
 
 
 # --- files and parsers (io) ------------------------------------------------------------------
+# Every input file must be a regular file (no FIFO, device or directory); it is stat-ed before
+# it is opened and at most its limit + 1 bytes are ever read.
+
+MAX_URDF_BYTES: int = 16 * 1024 * 1024
+"""Bytes per URDF file [B]. The largest URDF in example-robot-data is under 100 kB; a URDF at
+the joint and link limits below is about 1 MB."""
+
+MAX_SRDF_BYTES: int = 16 * 1024 * 1024
+"""Bytes per SRDF file [B] (example-robot-data's are a few kB)."""
+
+MAX_TABLE_FILE_BYTES: int = 16 * 1024 * 1024
+"""Bytes per DH table file (.csv, .json, .yaml) [B]; a table is a few hundred bytes a row."""
+
+MAX_JACOBIAN_FILE_BYTES: int = 16 * 1024 * 1024
+"""Bytes per design-Jacobian file (.json, .csv, .npy) [B]; a 6 x 7 Jacobian is under 2 kB."""
+
+MAX_CONFIGURATIONS_FILE_BYTES: int = 256 * 1024 * 1024
+"""Bytes per configurations file (.npy, .csv, .txt, .json) [B]: 4.4 million 7-joint
+configurations as float64 ``.npy``."""
+
+MAX_NPY_HEADER_BYTES: int = 10_000
+"""Bytes of a ``.npy`` header [B] (numpy's own default ``max_header_size``); a real header is
+about 128 bytes."""
+
+MAX_NESTING_DEPTH: int = 32
+"""Nesting depth of lists and mappings in a JSON or YAML input file; a DH table or a Jacobian
+nests 3 deep. (Python's parsers raise ``RecursionError`` at about 1 000.)"""
+
+MAX_NUMBER_CHARS: int = 100
+"""Characters of one number in any input file (JSON, YAML, CSV, text, URDF/SRDF attributes):
+a float64 needs at most 24 (``-2.2250738585072014e-308``). Python refuses integers of over
+4 300 digits with a ``ValueError``."""
+
+MAX_CSV_LINE_CHARS: int = 65_536
+"""Characters of one line of a CSV or text input file (a table row, a Jacobian row, a
+configuration); a row of 200 float64 values is under 5 000. Kept below the csv module's field
+limit of 131 072, past which it raises ``_csv.Error``."""
 
 # --- arms and URDF size (io, arm) ------------------------------------------------------------
+
+MAX_URDF_JOINTS: int = 100
+"""Moving (non-fixed) joints per URDF, hence per arm; checked before Pinocchio sees the URDF.
+
+Measured on the 2-core, 23 GB development machine (a serial chain of revolute joints, peak
+memory of the process): ``pinocchio.buildModelFromXML`` + ``createData`` takes 1.0 s and
+150 MB at 100 joints, 1.9 s and 605 MB at 200, 7.6 s and 1.8 GB at 300 (about the cube of the
+joint count; 4.2 GB at 400, a segfault from about 4 000); ``ftpin.Arm.from_urdf`` takes 1.8 s
+and 160 MB at 100 joints, 4.3 s and 620 MB at 200. Real arms have 6 to 50 joints."""
+
+MAX_URDF_LINKS: int = 2_000
+"""Links per URDF (fixed links included); checked before Pinocchio sees the URDF.
+
+Measured as above with a star of fixed links: Pinocchio builds 1 000 links in 0.9 s, 5 000 in
+1.6 s and 20 000 in 10 s (about quadratic; over a minute at 100 000); ftpin's checks and
+``Arm.from_urdf`` take 0.7 s and 0.3 s at 2 000. The largest URDFs in example-robot-data have
+under 100 links."""
+
+MAX_LINK_MASS: float = 1e6
+"""Mass of one link [kg] for dynamic indices; a heavier link is listed in
+``UrdfInfo.dynamics_problems`` (dynamic indices unavailable, kinematics unaffected). A mass of
+1e308 is finite but overflows float64 in the joint-space inertia matrix (its SVD fails)."""
+
+MAX_LINK_INERTIA: float = 1e6
+"""Largest entry of one link's rotational inertia [kg m^2] for dynamic indices; as
+:data:`MAX_LINK_MASS`."""
+
 
 # --- analysis: configurations, failure sets, samples -----------------------------------------
 
