@@ -28,14 +28,17 @@ from ftpin.errors import (
     FtpinWarning,
     UnknownFrameError,
     UnknownJointError,
+    UnknownRobotError,
     UrdfError,
 )
+from ftpin.indices import check_joint_set
 from ftpin.io.srdf import find_srdf_for, read_design_task, read_end_effectors, read_group_states
 from ftpin.io.urdf.check import UrdfInfo, check_dynamics, looks_like_xml, read_urdf
 from ftpin.io.urdf.meshes import safe_package_dirs_for
+from ftpin.robots import BuiltinRobot, example_robot, known_robots
 from ftpin.tasks import Task
 
-__all__ = ["Arm"]
+__all__ = ["Arm", "check_seed"]
 
 FloatArray = NDArray[np.float64]
 
@@ -247,8 +250,6 @@ class Arm:
         Raises:
             UnknownRobotError: Unknown name (lists the known ones).
         """
-        from ftpin.robots import BuiltinRobot, example_robot
-
         robot = example_robot(name)
         if isinstance(robot, BuiltinRobot):
             arm = cls.from_urdf(robot.build(), tip=tip or robot.tip, name=robot.name)
@@ -283,8 +284,6 @@ class Arm:
     @classmethod
     def load(cls, robot: str | os.PathLike[str], tip: str | None = None, **kwargs: object) -> Arm:
         """An example name, a URDF path or a URDF string, whichever ``robot`` is."""
-        from ftpin.robots import known_robots
-
         if (
             isinstance(robot, str)
             and robot.strip().lower() in known_robots()
@@ -294,8 +293,6 @@ class Arm:
         if isinstance(robot, str) and not looks_like_xml(robot) and not Path(robot).exists():
             looks_like_path = os.sep in robot or "." in Path(robot).name
             if not looks_like_path:
-                from ftpin.errors import UnknownRobotError
-
                 raise UnknownRobotError(robot, known_robots())
         if str(robot).endswith(".xacro"):
             raise UrdfError(
@@ -428,11 +425,8 @@ class Arm:
         """
         if isinstance(joints, (str, int, np.integer)):
             joints = [joints]
-        names = list(joints)
-        idx = tuple(self.joint_index(j) for j in names)
-        if len(set(idx)) != len(idx):
-            raise FailureSetError(f"a joint is named twice in {names}")
-        return idx
+        idx = tuple(self.joint_index(j) for j in joints)
+        return check_joint_set(idx, self.n, "named", self.joint_names)
 
     # ------------------------------------------------------------------ configurations
     def check_configuration(self, q: ArrayLike, *, warn_limits: bool = True) -> FloatArray:
@@ -522,7 +516,9 @@ class Arm:
         if isinstance(count, bool) or not isinstance(count, (int, np.integer)) or count <= 0:
             raise ConfigurationError(f"number of samples must be a positive integer; got {count!r}")
         if rng is None:
-            rng = np.random.default_rng(seed)
+            rng = np.random.default_rng(None if seed is None else check_seed(seed))
+        elif not isinstance(rng, np.random.Generator):
+            raise ConfigurationError(f"rng must be a numpy.random.Generator; got {rng!r}")
         lo = np.where(np.isfinite(self.lower), self.lower, -unlimited_range)
         hi = np.where(np.isfinite(self.upper), self.upper, unlimited_range)
         return rng.uniform(lo, hi, size=(int(count), self.n))
@@ -656,6 +652,19 @@ class Arm:
 
 
 # ---------------------------------------------------------------------- helpers
+def check_seed(seed: object) -> int:
+    """A random seed, checked to be a non-negative integer (what numpy accepts).
+
+    Raises:
+        ConfigurationError: Not an integer (``bool`` is not one), or negative.
+    """
+    if isinstance(seed, bool) or not isinstance(seed, (int, np.integer)):
+        raise ConfigurationError(f"a random seed must be a non-negative integer; got {seed!r}")
+    if int(seed) < 0:
+        raise ConfigurationError(f"a random seed must be a non-negative integer; got {int(seed)}")
+    return int(seed)
+
+
 def _reduce(model: pin.Model, joint_ids: Sequence[int], q: FloatArray) -> pin.Model:
     """``pin.buildReducedModel`` with plain-int ids (checked) and a readable error."""
     ids = [int(i) for i in joint_ids]

@@ -39,6 +39,9 @@ __all__ = [
     "INTOLERANT_TOL",
     "SINGULAR_RTOL",
     "WorstCase",
+    "check_disjoint",
+    "check_failure_count",
+    "check_joint_set",
     "condition_number",
     "dynamic_free",
     "dynamic_locked",
@@ -99,7 +102,46 @@ def _as_inertia(H: ArrayLike, n: int) -> FloatArray:
     return A
 
 
-def _joint_set(S: Iterable[int] | int, n: int, what: str = "failed") -> tuple[int, ...]:
+def _label(j: int, names: Sequence[str] | None) -> str:
+    return names[j] if names is not None and 0 <= j < len(names) else str(j)
+
+
+def check_failure_count(f: object, n: int) -> int:
+    """The number of simultaneous failures ``f``, checked to be an integer in 1..n.
+
+    The one check of a failure count: :func:`failure_sets`, the analysis request and the
+    viewer call it, so the rule and its message are the same everywhere.
+
+    Raises:
+        FailureSetError: ``f`` is not an integer (``bool`` is not one) or not in 1..n.
+    """
+    if isinstance(f, bool) or not isinstance(f, (int, np.integer)):
+        raise FailureSetError(f"failures must be an integer in 1..{n}; got {f!r}")
+    if not 1 <= int(f) <= n:
+        raise FailureSetError(f"failures must be in 1..{n} (the arm has {n} joints); got {f}")
+    return int(f)
+
+
+def check_joint_set(
+    S: Iterable[int] | int,
+    n: int,
+    what: str = "failed",
+    names: Sequence[str] | None = None,
+) -> tuple[int, ...]:
+    """Column indices of a set of joints, checked: integers in 0..n-1, none twice.
+
+    Args:
+        S: Column indices (or one index).
+        n: Number of joints.
+        what: What the joints are, for the message (``"locked"``, ``"free"``, ...).
+        names: Joint names, to name a repeated joint in the message (default: its index).
+
+    Returns:
+        The indices, in the order given.
+
+    Raises:
+        FailureSetError: A non-integer, an index out of range, or a joint named twice.
+    """
     if isinstance(S, (int, np.integer)):
         S = (int(S),)
     out: list[int] = []
@@ -109,9 +151,40 @@ def _joint_set(S: Iterable[int] | int, n: int, what: str = "failed") -> tuple[in
         if not 0 <= int(s) < n:
             raise FailureSetError(f"{what} joint index {int(s)} out of range 0..{n - 1}")
         out.append(int(s))
-    if len(set(out)) != len(out):
-        raise FailureSetError(f"{what} joints repeat an index: {out}")
-    return tuple(sorted(out))
+    seen: set[int] = set()
+    for j in out:
+        if j in seen:
+            listed = [_label(i, names) for i in out] if names is not None else out
+            raise FailureSetError(
+                f"the {what} joints repeat a joint: {_label(j, names)} is named twice in {listed}"
+            )
+        seen.add(j)
+    return tuple(out)
+
+
+def check_disjoint(
+    locked: Iterable[int], free: Iterable[int], names: Sequence[str] | None = None
+) -> None:
+    """Check that no joint is both locked and free-swinging (the one check of that rule).
+
+    Args:
+        locked: Column indices of the locked joints.
+        free: Column indices of the free-swinging joints.
+        names: Joint names, to name the joints at fault (default: their indices).
+
+    Raises:
+        FailureSetError: Some joint is in both sets (names them).
+    """
+    both = sorted(set(int(j) for j in locked) & set(int(j) for j in free))
+    if both:
+        raise FailureSetError(
+            f"joint(s) {', '.join(_label(j, names) for j in both)} are both locked and free; "
+            "a failed joint is one or the other"
+        )
+
+
+def _joint_set(S: Iterable[int] | int, n: int, what: str = "failed") -> tuple[int, ...]:
+    return tuple(sorted(check_joint_set(S, n, what)))
 
 
 def _complement(n: int, *sets: Sequence[int]) -> tuple[int, ...]:
@@ -219,9 +292,7 @@ def failure_sets(n: int, f: int) -> NDArray[np.intp]:
     """All C(n, f) sets of f failed joints out of n, lexicographic, shape ``(C(n, f), f)``."""
     if isinstance(n, bool) or not isinstance(n, (int, np.integer)) or n < 1:
         raise FailureSetError(f"number of joints n must be a positive integer; got {n!r}")
-    if isinstance(f, bool) or not isinstance(f, (int, np.integer)) or not 1 <= f <= n:
-        raise FailureSetError(f"number of failures f must be an integer in 1..{n}; got {f!r}")
-    return _failure_sets_cached(int(n), int(f))
+    return _failure_sets_cached(int(n), check_failure_count(f, int(n)))
 
 
 def _rho_from_projector(P: FloatArray, sets: NDArray[np.intp], tol: float) -> FloatArray:
@@ -403,9 +474,7 @@ def _dyn(
     n = A.shape[-1]
     L = _joint_set(locked, n, "locked")
     F = _joint_set(free, n, "free")
-    both = set(L) & set(F)
-    if both:
-        raise FailureSetError(f"joints {sorted(both)} are both locked and free")
+    check_disjoint(L, F)
     R = list(_complement(n, L))  # joints that move: active and free-swinging
     act = [R.index(j) for j in _complement(n, L, F)]
     if not act:

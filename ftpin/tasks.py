@@ -1,7 +1,7 @@
 """Task selection: which rows of the spatial Jacobian a task uses.
 
 Rows of the spatial Jacobian are ``vx vy vz wx wy wz``: linear velocity of the tool point,
-then angular velocity, both in world axes (Pinocchio ``LOCAL_WORLD_ALIGNED``, SPEC §1).
+then angular velocity, both in world axes (Pinocchio ``LOCAL_WORLD_ALIGNED``, docs/theory.md §1).
 """
 
 from __future__ import annotations
@@ -53,10 +53,19 @@ class Task:
         """Build a task from a name, a comma list of rows, or a sequence of row names.
 
         Raises:
-            TaskError: When a row name does not exist or a row is repeated.
+            TaskError: When a row name does not exist, a row is repeated, or ``task`` is not
+                a string, a sequence of strings or a :class:`Task` (e.g. ``123``, ``None``).
         """
         if isinstance(task, Task):
             return task
+        if not isinstance(task, str) and not (
+            isinstance(task, Sequence) and all(isinstance(r, str) for r in task)
+        ):
+            raise TaskError(
+                "a task is a name, a comma list of rows or a sequence of row names "
+                f"({', '.join(TASKS)}; rows {', '.join(ROW_NAMES)}); got {task!r} "
+                f"of type {type(task).__name__}"
+            )
         if isinstance(task, str):
             key = task.strip().lower()
             if key in TASKS:

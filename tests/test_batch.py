@@ -15,13 +15,8 @@ import pytest
 
 import ftpin
 from ftpin import indices as ix
-from ftpin.analysis.batch import (
-    BatchIndices,
-    BatchReport,
-    _extreme_eigenvalues_bl,
-    analyze_batch,
-    fill_matrices,
-)
+from ftpin.analysis import BatchIndices, BatchReport, analyze_batch, fill_matrices
+from ftpin.analysis.batch_linalg import extreme_eigenvalues_bl
 from ftpin.arm import Arm, FtpinWarning
 from ftpin.errors import ConfigurationError, FailureSetError, FtpinError, UnknownJointError
 from ftpin.robots import planar_3r_urdf
@@ -311,13 +306,13 @@ def test_extreme_eigenvalues_equal_lapack(m):
     G = (U * ev[:, None, :]) @ np.swapaxes(U, 1, 2)
     G = 0.5 * (G + np.swapaxes(G, 1, 2))
     lam = np.linalg.eigvalsh(G)
-    lmin, lmax, done = _extreme_eigenvalues_bl(np.ascontiguousarray(np.moveaxis(G, 0, -1)))
+    lmin, lmax, done = extreme_eigenvalues_bl(np.ascontiguousarray(np.moveaxis(G, 0, -1)))
     assert done.all()
     scale = np.maximum(lam[:, -1], 1e-300)
     assert np.max(np.abs(lmin - lam[:, 0]) / scale) < 1e-14
     assert np.max(np.abs(lmax - lam[:, -1]) / scale) < 1e-14
     nan = np.full((m, m, 2), np.nan)
-    assert not _extreme_eigenvalues_bl(nan)[2].any()  # left to eigvalsh
+    assert not extreme_eigenvalues_bl(nan)[2].any()  # left to eigvalsh
 
 
 # --------------------------------------------------------------------------- bad input
@@ -361,7 +356,8 @@ def test_redundancy_negative_zero_and_two(r3, task):
 
 
 def test_streaming_chunks_and_progress_bar(rand_arm):
-    from ftpin.analysis.batch import iter_analyze, progress_bar
+    from ftpin.analysis import iter_analyze
+    from ftpin.analysis.progress import progress_bar
 
     Q = rand_arm.sample(20, seed=2)
     parts = list(iter_analyze(rand_arm, Q, failures=1, chunk=6, progress=False))

@@ -269,7 +269,7 @@ def test_interrupted_sample_leaves_no_histogram(urdf, tmp_path, capsys, monkeypa
     def boom(*a, **k):
         raise KeyboardInterrupt
 
-    monkeypatch.setattr(stats, "iter_analyze", boom)
+    monkeypatch.setattr(stats, "iter_batch", boom)
     hist = tmp_path / "h.png"
     code, _, _err = run(
         capsys,

@@ -1,16 +1,10 @@
 """Analysis of an arm: :func:`analyze` and its :class:`Report` (one configuration) or
 :class:`BatchReport` (many), configuration maps and sample statistics."""
 
-from ftpin.analysis.analyze import analyze, default_failures
-from ftpin.analysis.batch import (
-    BatchFailureResult,
-    BatchIndices,
-    BatchReport,
-    BatchWorstCase,
-    analyze_batch,
-    fill_matrices,
-    iter_analyze,
-)
+from ftpin.analysis.analyze import SingularReferenceWarning, analyze
+from ftpin.analysis.batch import analyze_batch, iter_analyze
+from ftpin.analysis.batch_indices import BatchIndices
+from ftpin.analysis.batch_report import BatchFailureResult, BatchReport, BatchWorstCase
 from ftpin.analysis.maps import (
     MAP_INDICES,
     ConfigurationMap,
@@ -18,7 +12,9 @@ from ftpin.analysis.maps import (
     configuration_map,
     parse_map_index,
 )
+from ftpin.analysis.matrices import fill_matrices
 from ftpin.analysis.report import FailureResult, Report, WorstCaseResult
+from ftpin.analysis.request import AnalysisRequest, default_failures
 from ftpin.analysis.stats import (
     IndexStatistics,
     SampleStatistics,
@@ -30,6 +26,7 @@ from ftpin.analysis.stats import (
 
 __all__ = [
     "MAP_INDICES",
+    "AnalysisRequest",
     "BatchFailureResult",
     "BatchIndices",
     "BatchReport",
@@ -40,6 +37,7 @@ __all__ = [
     "MapIndex",
     "Report",
     "SampleStatistics",
+    "SingularReferenceWarning",
     "WorstCaseResult",
     "analyze",
     "analyze_batch",

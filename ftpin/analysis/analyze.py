@@ -3,74 +3,42 @@
 from __future__ import annotations
 
 import warnings
-from collections.abc import Iterable, Sequence
+from collections.abc import Callable, Iterable, Sequence
 
 import numpy as np
-from numpy.typing import ArrayLike
+from numpy.typing import ArrayLike, NDArray
 
 from ftpin import indices as ix
+from ftpin.analysis.batch import run_batch
 from ftpin.analysis.report import FailureResult, Report, WorstCaseResult
+from ftpin.analysis.request import AnalysisRequest
 from ftpin.arm import Arm
-from ftpin.errors import FailureSetError, FtpinWarning
+from ftpin.errors import FtpinWarning
 from ftpin.tasks import Task
 
-__all__ = ["analyze", "default_failures", "resolve_request"]
+__all__ = ["SingularReferenceWarning", "analyze"]
+
+FloatArray = NDArray[np.float64]
 
 
-def default_failures(n: int, m: int) -> int:
-    """Default number of simultaneous failures analysed: min(2, r), at least 1."""
-    return max(1, min(2, n - m))
+class SingularReferenceWarning(FtpinWarning):
+    """The arm's reference configuration (used because no configuration was given) is
+    singular for the task: the relative indices there are undefined.
 
-
-def _check_failures(f: int, n: int) -> int:
-    if isinstance(f, bool) or not isinstance(f, (int, np.integer)):
-        raise FailureSetError(f"failures must be an integer in 1..{n}; got {f!r}")
-    if not 1 <= int(f) <= n:
-        raise FailureSetError(f"failures must be in 1..{n} (the arm has {n} joints); got {f}")
-    return int(f)
-
-
-def resolve_request(
-    arm: Arm,
-    task: str | Sequence[str] | Task | None,
-    failures: int | None,
-    locked: Iterable[str | int],
-    free: Iterable[str | int],
-    dynamics: bool | None,
-) -> tuple[Task, int, tuple[int, ...], tuple[int, ...], bool]:
-    """Check an analysis request; shared by :func:`analyze` and the batched analysis.
-
-    Returns:
-        (task, f, locked columns, free columns, whether to compute dynamic indices).
-
-    Raises:
-        TaskError, FailureSetError, UnknownJointError, DynamicsUnavailableError: As
-        :func:`analyze`.
+    Attributes:
+        robot: The arm's name.
+        task: The task's name.
+        reference_source: Where the reference configuration came from.
     """
-    t = Task.parse(arm.default_task if task is None else task)
-    n = arm.n
-    f = default_failures(n, t.m) if failures is None else _check_failures(failures, n)
-    L = arm.joint_indices(locked)
-    F = arm.joint_indices(free)
-    both = sorted(set(L) & set(F))
-    if both:
-        raise FailureSetError(
-            f"joint(s) {', '.join(arm.joint_names[i] for i in both)} cannot be both locked and free"
+
+    def __init__(self, robot: str, task: str, reference_source: str) -> None:
+        self.robot = robot
+        self.task = task
+        self.reference_source = reference_source
+        super().__init__(
+            f"the reference configuration of {robot!r} ({reference_source}) is singular "
+            f"for task {task}; pass another configuration"
         )
-    if len(L) + len(F) >= n and (L or F):
-        raise FailureSetError(f"the scenario fails all {n} joints; at least one must work")
-    if dynamics is None:
-        dynamics = arm.has_dynamics
-    elif dynamics:
-        arm.require_dynamics()
-    if F and not dynamics:
-        # a free-swinging failure only has dynamic indices: asking for one asks for dynamics
-        arm.require_dynamics()
-        raise FailureSetError(
-            "free-swinging joints have only dynamic indices; do not switch "
-            "dynamics off for a scenario with free joints"
-        )
-    return t, f, L, F, bool(dynamics)
 
 
 def analyze(
@@ -116,22 +84,20 @@ def analyze(
         FailureSetError: f out of range, or a joint both locked and free.
         UnknownJointError: ``locked``/``free`` name a joint that is not an arm joint.
     """
+    req = AnalysisRequest.of(
+        arm,
+        task=task,
+        failures=failures,
+        locked=locked,
+        free=free,
+        dynamics=dynamics,
+        rtol=rtol,
+        tol=tol,
+    )
     if q is not None and np.ndim(q) == 2:
-        from ftpin.analysis import batch  # batched analysis lives beside this module
-
-        # the batch checks the request and the configurations itself (once)
-        return batch.analyze_batch(  # type: ignore[return-value]
-            arm,
-            q,
-            task=task,
-            failures=failures,
-            locked=locked,
-            free=free,
-            dynamics=dynamics,
-            rtol=rtol,
-            tol=tol,
-        )
-    t, f, L, F, dynamics = resolve_request(arm, task, failures, locked, free, dynamics)
+        return run_batch(arm, q, req)  # type: ignore[return-value]
+    t, f, L, F = req.task, req.failures, req.locked, req.free
+    rtol, tol, dynamics = req.rtol, req.tol, req.dynamics
     n, m = arm.n, t.m
     Q = np.array(arm.q_ref) if q is None else arm.check_configuration(q)
     J = arm.jacobian(Q, t, warn_limits=False)  # checked (and warned about) above
@@ -139,132 +105,136 @@ def analyze(
     singular = bool(ix.is_singular(J, rtol))
     if singular and q is None:
         warnings.warn(
-            f"the reference configuration of {arm.name!r} ({arm.reference_source}) is singular "
-            f"for task {t.name}; pass another configuration",
-            FtpinWarning,
-            stacklevel=2,
+            SingularReferenceWarning(arm.name, t.name, arm.reference_source), stacklevel=2
         )
-    w = float(ix.manipulability(J, rtol))
-    names = arm.joint_names
-
-    def dyn(fn, *a):  # type: ignore[no-untyped-def]
-        return float(fn(J, H, *a, rtol=rtol)) if H is not None else None
-
-    d = dyn(ix.dynamic_manipulability)
-
-    def rel_dyn(value: float | None) -> float | None:
-        if value is None or d is None or d == 0.0:
-            return None if value is None or d is None else float("nan")
-        return value / d
-
+    at = _Point(J, H, arm.joint_names, singular, req)
     results: list[FailureResult] = []
     worst: dict[int, WorstCaseResult] = {}
     for k in range(1, f + 1):
         wc = ix.worst_case(J, k, rtol=rtol, tol=tol)
-        rho_all = wc.all_values
-        for s_idx, S in enumerate(wc.sets):
-            S_t = tuple(int(i) for i in S)
-            rho = float(rho_all[s_idx])
-            dl = dyn(ix.dynamic_locked, S_t)
-            results.append(
-                FailureResult(
-                    locked=tuple(names[i] for i in S_t),
-                    reduced_manipulability=float(ix.reduced_manipulability(J, S_t, rtol=rtol))
-                    if not singular
-                    else 0.0,
-                    relative_manipulability=rho,
-                    fault_intolerant=(rho == 0.0) if not singular else None,
-                    dynamic_locked=dl,
-                    dynamic_locked_published=dyn(ix.dynamic_locked_published, S_t),
-                    relative_dynamic=rel_dyn(dl),
-                )
-            )
+        sets = [tuple(int(i) for i in S) for S in wc.sets]
+        results += [at.locked(S, float(rho)) for S, rho in zip(sets, wc.all_values, strict=True)]
         if H is not None:
-            for S in wc.sets:
-                S_t = tuple(int(i) for i in S)
-                du = dyn(ix.dynamic_free, S_t)
-                results.append(
-                    FailureResult(
-                        locked=(),
-                        free=tuple(names[i] for i in S_t),
-                        dynamic_free=du,
-                        fault_intolerant=(du == 0.0) if not singular else None,
-                        relative_dynamic=rel_dyn(du),
-                    )
-                )
-        attaining = (
-            tuple(tuple(names[i] for i in s) for s in wc.attaining()) if not singular else ()
-        )
-        worst[k] = WorstCaseResult(
-            f=k,
-            joints=tuple(names[int(i)] for i in np.atleast_1d(wc.joints)) if not singular else (),
-            relative_manipulability=float(wc.value),
-            bound=wc.bound,
-            attaining=attaining,
-        )
-
-    scenario = None
-    if L or F:
-        scenario = _scenario(J, H, L, F, names, singular, rtol, tol, rel_dyn)
-
+            results += [at.free(S) for S in sets]
+        worst[k] = at.worst(wc)
     return Report(
         robot=arm.name,
         tip=arm.tip,
         task=t.name,
         task_rows=t.rows,
-        joints=names,
+        joints=arm.joint_names,
         q=Q,
         m=m,
         n=n,
         jacobian=J,
         inertia=H,
-        manipulability=w,
+        manipulability=float(ix.manipulability(J, rtol)),
         min_singular_value=float(ix.min_singular_value(J, rtol)),
         condition_number=float(ix.condition_number(J, rtol)),
-        dynamic_manipulability=d,
+        dynamic_manipulability=at.d,
         singular=singular,
         failures=tuple(results),
         worst_case=worst,
-        scenario=scenario,
+        scenario=at.scenario(L, F) if req.has_scenario else None,
         dynamics_unavailable=None if dynamics else (arm.dynamics_problem or "not requested"),
-        tolerances={"singular_rtol": rtol, "intolerant_tol": tol},
+        tolerances=req.tolerances,
     )
 
 
-def _scenario(J, H, L, F, names, singular, rtol, tol, rel_dyn):  # type: ignore[no-untyped-def]
-    Ln = tuple(names[i] for i in L)
-    Fn = tuple(names[i] for i in F)
-    if not F:
-        rho = float(ix.relative_manipulability(J, L, rtol=rtol, tol=tol))
-        dl = float(ix.dynamic_locked(J, H, L, rtol=rtol)) if H is not None else None
+class _Point:
+    """The indices of one configuration: J, H and the request, one failure set at a time."""
+
+    def __init__(
+        self,
+        J: FloatArray,
+        H: FloatArray | None,
+        names: tuple[str, ...],
+        singular: bool,
+        req: AnalysisRequest,
+    ) -> None:
+        self.J, self.H, self.names, self.singular = J, H, names, singular
+        self.rtol, self.tol = req.rtol, req.tol
+        self.d = self.dyn(ix.dynamic_manipulability)
+
+    def dyn(self, fn: Callable[..., object], *a: object) -> float | None:
+        """A dynamic index ``fn(J, H, *a)``, or ``None`` without H."""
+        if self.H is None:
+            return None
+        return float(fn(self.J, self.H, *a, rtol=self.rtol))  # type: ignore[arg-type]
+
+    def rel_dyn(self, value: float | None) -> float | None:
+        """value / d (``nan`` where d = 0, ``None`` without dynamics)."""
+        if value is None or self.d is None:
+            return None
+        return float("nan") if self.d == 0.0 else value / self.d
+
+    def _intolerant(self, value: float | None) -> bool | None:
+        return None if self.singular else value == 0.0
+
+    def _names(self, S: Sequence[int]) -> tuple[str, ...]:
+        return tuple(self.names[i] for i in S)
+
+    def locked(self, S: tuple[int, ...], rho: float) -> FailureResult:
+        """The result of locking the joints ``S`` (rho_S given)."""
+        dl = self.dyn(ix.dynamic_locked, S)
+        red = 0.0 if self.singular else float(ix.reduced_manipulability(self.J, S, rtol=self.rtol))
         return FailureResult(
-            locked=Ln,
-            reduced_manipulability=float(ix.reduced_manipulability(J, L, rtol=rtol)),
+            locked=self._names(S),
+            reduced_manipulability=red,
             relative_manipulability=rho,
-            fault_intolerant=(rho == 0.0) if not singular else None,
+            fault_intolerant=self._intolerant(rho),
             dynamic_locked=dl,
-            dynamic_locked_published=float(ix.dynamic_locked_published(J, H, L, rtol=rtol))
-            if H is not None
-            else None,
-            relative_dynamic=rel_dyn(dl),
+            dynamic_locked_published=self.dyn(ix.dynamic_locked_published, S),
+            relative_dynamic=self.rel_dyn(dl),
         )
-    if H is None:
-        return FailureResult(locked=Ln, free=Fn)
-    if not L:
-        du = float(ix.dynamic_free(J, H, F, rtol=rtol))
+
+    def free(self, S: tuple[int, ...]) -> FailureResult:
+        """The result of the joints ``S`` swinging free (needs H)."""
+        du = self.dyn(ix.dynamic_free, S)
         return FailureResult(
             locked=(),
-            free=Fn,
+            free=self._names(S),
             dynamic_free=du,
-            fault_intolerant=(du == 0.0) if not singular else None,
-            relative_dynamic=rel_dyn(du),
+            fault_intolerant=self._intolerant(du),
+            relative_dynamic=self.rel_dyn(du),
         )
-    dm = float(ix.dynamic_mixed(J, H, L, F, rtol=rtol))
-    return FailureResult(
-        locked=Ln,
-        free=Fn,
-        dynamic_mixed=dm,
-        dynamic_mixed_published=float(ix.dynamic_mixed_published(J, H, L, F, rtol=rtol)),
-        fault_intolerant=(dm == 0.0) if not singular else None,
-        relative_dynamic=rel_dyn(dm),
-    )
+
+    def worst(self, wc: ix.WorstCase) -> WorstCaseResult:
+        """The worst case of one failure-set size."""
+        sing = self.singular
+        return WorstCaseResult(
+            f=wc.f,
+            joints=() if sing else self._names([int(i) for i in np.atleast_1d(wc.joints)]),
+            relative_manipulability=float(wc.value),
+            bound=wc.bound,
+            attaining=() if sing else tuple(self._names(s) for s in wc.attaining()),
+        )
+
+    def scenario(self, L: tuple[int, ...], F: tuple[int, ...]) -> FailureResult:
+        """The named scenario: ``L`` locked, ``F`` free-swinging."""
+        J, H, rtol = self.J, self.H, self.rtol
+        if not F:
+            rho = float(ix.relative_manipulability(J, L, rtol=rtol, tol=self.tol))
+            dl = self.dyn(ix.dynamic_locked, L)
+            return FailureResult(
+                locked=self._names(L),
+                reduced_manipulability=float(ix.reduced_manipulability(J, L, rtol=rtol)),
+                relative_manipulability=rho,
+                fault_intolerant=self._intolerant(rho),
+                dynamic_locked=dl,
+                dynamic_locked_published=self.dyn(ix.dynamic_locked_published, L),
+                relative_dynamic=self.rel_dyn(dl),
+            )
+        if H is None:
+            return FailureResult(locked=self._names(L), free=self._names(F))
+        if not L:
+            return self.free(F)
+        dm = self.dyn(ix.dynamic_mixed, L, F)
+        return FailureResult(
+            locked=self._names(L),
+            free=self._names(F),
+            dynamic_mixed=dm,
+            dynamic_mixed_published=self.dyn(ix.dynamic_mixed_published, L, F),
+            fault_intolerant=self._intolerant(dm),
+            relative_dynamic=self.rel_dyn(dm),
+        )

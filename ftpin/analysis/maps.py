@@ -38,13 +38,10 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from ftpin import indices as ix
-from ftpin.analysis.batch import (
-    DEFAULT_CHUNK,
-    BatchIndices,
-    _check_chunk,
-    fill_matrices,
-    progress_bar,
-)
+from ftpin.analysis.batch_indices import BatchIndices
+from ftpin.analysis.matrices import fill_matrices
+from ftpin.analysis.progress import progress_bar
+from ftpin.analysis.request import DEFAULT_CHUNK, check_chunk
 from ftpin.arm import Arm
 from ftpin.errors import ConfigurationError, FtpinError
 from ftpin.io.files import check_writable, write_bytes_atomic
@@ -430,7 +427,7 @@ def configuration_map(
         raise FtpinError(f"a map needs exactly two joints; got {len(js)}: {js!r}")
     cx, cy = arm.joint_indices(js)  # UnknownJointError lists the arm's joints
     gx, gy = _grid_sizes(grid)
-    step = _check_chunk(chunk)
+    step = check_chunk(chunk)
     t = Task.parse(task if task is not None else arm.default_task)
     if spec.dynamic:
         arm.require_dynamics()

@@ -3,21 +3,91 @@
 from __future__ import annotations
 
 import math
-from collections.abc import Mapping
+from collections.abc import Iterable, Iterator, Mapping
 from dataclasses import dataclass, field
-from typing import Any
+from typing import Any, TypeVar
 
 import numpy as np
 from numpy.typing import NDArray
 
+from ftpin.errors import FtpinError
+
 __all__ = [
     "FAILURE_FIELDS",
     "FailureResult",
+    "NotAnalysedError",
     "Report",
+    "ScenarioNotAnalysedError",
+    "WorstCaseMap",
     "WorstCaseResult",
     "failure_dict",
     "jsonable",
 ]
+
+
+V = TypeVar("V")
+
+
+class NotAnalysedError(FtpinError, KeyError):
+    """A result was asked for that the analysis did not compute (e.g. ``worst_case[99]``).
+
+    A ``KeyError`` too, so ``except KeyError`` keeps working.
+    """
+
+    def __str__(self) -> str:  # KeyError would quote the message
+        return str(self.args[0]) if self.args else ""
+
+
+class ScenarioNotAnalysedError(NotAnalysedError):
+    """:meth:`Report.failure` was asked for a scenario that is not among its results.
+
+    Attributes:
+        locked, free: The scenario asked for.
+    """
+
+    def __init__(
+        self,
+        locked: Iterable[str],
+        free: Iterable[str],
+        failures: Iterable[Any],
+        scenario: Any | None,
+    ) -> None:
+        self.locked = tuple(locked)
+        self.free = tuple(free)
+        sizes = sorted({len(fr.locked) + len(fr.free) for fr in failures})
+        known = f"failure sets of size {', '.join(map(str, sizes))}" if sizes else "no failures"
+        if scenario is not None:
+            known += f" and the scenario locked={list(scenario.locked)} free={list(scenario.free)}"
+        super().__init__(
+            f"scenario locked={list(self.locked)} free={list(self.free)} was not analysed; "
+            f"the report holds {known} (joint names must be the arm's; raise failures= or "
+            "name the scenario with locked=/free= in the analysis)"
+        )
+
+
+class WorstCaseMap(Mapping[int, V]):
+    """Read-only mapping f -> worst case whose missing keys raise :class:`NotAnalysedError`."""
+
+    def __init__(self, items: Mapping[int, V]) -> None:
+        self._items = dict(items)
+
+    def __getitem__(self, f: int) -> V:
+        try:
+            return self._items[f]
+        except (KeyError, TypeError):
+            raise NotAnalysedError(
+                f"no worst case for f = {f!r}: the analysis computed f in "
+                f"{sorted(self._items) or '(none)'}; pass failures= to analyse larger sets"
+            ) from None
+
+    def __iter__(self) -> Iterator[int]:
+        return iter(self._items)
+
+    def __len__(self) -> int:
+        return len(self._items)
+
+    def __repr__(self) -> str:
+        return repr(self._items)
 
 
 def jsonable(x: Any) -> Any:
@@ -52,8 +122,8 @@ class FailureResult:
         relative_manipulability: rho_S = w_S / w (4.4); locked-only scenarios.
         fault_intolerant: rho_S == 0 (within :data:`ftpin.indices.INTOLERANT_TOL`), or the
             dynamic index is 0 for scenarios with free joints.
-        dynamic_locked: w(J_A (H_AA)^-1), physical (SPEC §3); locked-only.
-        dynamic_locked_published: w(J_A (H^-1)_AA), the seed's (4.10); locked-only.
+        dynamic_locked: w(J_A (H_AA)^-1), physical (docs/theory.md §3 and §8); locked-only.
+        dynamic_locked_published: w(J_A (H^-1)_AA), the dissertation's (4.10); locked-only.
         dynamic_free: w((J H^-1)[:, A]) (4.19); free-only.
         dynamic_mixed: w(J_R (H_RR)^-1 [:, A]); locked and free.
         dynamic_mixed_published: w(J_R (H^-1)_{R,A}) (4.23); locked and free.
@@ -176,6 +246,10 @@ class Report:
     dynamics_unavailable: str | None = None
     tolerances: Mapping[str, float] = field(default_factory=dict)
 
+    def __post_init__(self) -> None:
+        if not isinstance(self.worst_case, WorstCaseMap):
+            object.__setattr__(self, "worst_case", WorstCaseMap(self.worst_case))
+
     @property
     def redundancy(self) -> int:
         """r = n - m."""
@@ -187,7 +261,7 @@ class Report:
         """The result for a given scenario among :attr:`failures` (order-insensitive).
 
         Raises:
-            KeyError: Scenario not analysed.
+            ScenarioNotAnalysedError: Scenario not analysed (a ``KeyError`` too).
         """
         key = (frozenset(locked), frozenset(free))
         for fr in self.failures:
@@ -198,7 +272,7 @@ class Report:
             and (frozenset(self.scenario.locked), frozenset(self.scenario.free)) == key
         ):
             return self.scenario
-        raise KeyError(f"scenario locked={list(locked)} free={list(free)} was not analysed")
+        raise ScenarioNotAnalysedError(locked, free, self.failures, self.scenario)
 
     def to_dict(self) -> dict[str, Any]:
         """JSON-ready dict; the keys documented in the README (``nan``/``inf`` -> ``null``)."""

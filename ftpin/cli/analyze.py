@@ -178,9 +178,9 @@ def _run_many(args: argparse.Namespace) -> int:
             f"--samples must be a positive number of configurations; got {args.samples}"
         )
     if args.histogram:
-        from ftpin.analysis.stats import _image_format
+        from ftpin.analysis.stats import image_format
 
-        _image_format(args.histogram)
+        image_format(args.histogram)
         check_writable(args.histogram, force=args.force)
     arm = load_arm(args)
     progress = False if args.no_progress else None

@@ -1,0 +1,539 @@
+"""Batched index math: every fault-tolerance index of a stack of Jacobians and inertias.
+
+:class:`BatchIndices` computes the intermediate quantities (extreme singular values,
+null-space projector, Cholesky factor of H, ...) once for N configurations and shares them
+among every index asked for (docs/theory.md §2, §3):
+
+* Every index is computed batched, with no per-configuration SVD:
+
+  - the extreme singular values from the extreme eigenvalues of the m x m Gram matrix
+    G = J J^T (Householder tridiagonalisation and Laguerre's iteration from outside the
+    spectrum, ``eigvalsh`` where it does not settle)
+    (absolute error about eps sigma_max^2 in sigma^2, i.e. a relative error of sigma_min of
+    about eps cond(J)^2 / 2 <= 1.1e-10 on the rows it is used for, cond(J) <= 1e3);
+  - w = sqrt(det G) (4.1) = prod diag L from the Cholesky factor L of G;
+  - for r = 1 the unit null vector n (4.30) as P_N e_j = e_j - Z^T Z e_j with Z = L^-1 J,
+    projected twice (which squares the error of the Cholesky-QR), j the column with the
+    largest P_jj; rho_i = |n_i| (4.30), rho_S = 0 for |S| >= 2 > r;
+  - for r > 1 the projector P_N = I - Z^T Z, polished by P <- 3 P^2 - 2 P^3, and
+    rho_S^2 = det(P_N[S, S]) (4.34) in closed form for f = 1 (P_ii), f = 2
+    (P_ii P_jj - P_ij^2);
+  - the dynamic indices from the Cholesky factor of H: d = w(J) w(N^T H) / det H (4.9)
+    (for r = 1: w |H n| / det H); free-swinging d^u_F = d rho_F(J H^-1) with
+    null(J H^-1) = H null(J) (4.19, 4.20); locked with a square reduced Jacobian
+    d^l_L = w_L / det(H_AA), det(H_AA) = det H det((H^-1)_LL) (physical, docs/theory.md
+    §3 and §8), and the dissertation's published w_L det(H_LL) / det H (Jacobi's identity
+    for minors of H^-1);
+    other locked sets w(J_A X), X = (H_AA)^-1 by a Schur downdate of H^-1, from the QR
+    factorisation of (J_A X)^T (not its Gram matrix, whose Cholesky squares cond(J_A X)).
+
+* Reference computations where the batched formulas cannot decide. Rows with cond(J) above
+  :data:`HARD_CONDITION` (or ``0.5 / rtol``), or with an inertia of condition above 1e8,
+  take singular values (and the singularity decision sigma_min <= rtol sigma_max,
+  :data:`ftpin.indices.SINGULAR_RTOL`), the null space (Householder QR) and their dynamic
+  indices from the same computations as :mod:`ftpin.indices`, stacked over the rows and
+  failure sets. The single-configuration functions report a reduced manipulability or a
+  dynamic index as 0 when the reduced matrix is numerically rank deficient
+  (sigma_min <= rtol sigma_max); to reproduce that rule, entries close to fault
+  intolerance -- rho_S <= 1e-4 for locked sets, rho_F(J H^-1) <= 1e-5 for free-swinging
+  ones -- are recomputed the same way. Below round-off (|n_i| <= 1e-12, projector minors
+  <= 1e-7) an entry is exactly 0. Relative manipulabilities at or below ``tol``
+  (:data:`ftpin.indices.INTOLERANT_TOL`) are 0, as in :mod:`ftpin.indices`.
+
+Everything agrees with :mod:`ftpin.indices` at each configuration to about 1e-10 relative
+(tested on Panda and random URDFs, including near-singular configurations).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Iterable, Sequence
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+from ftpin import indices as ix
+from ftpin.analysis.batch_linalg import (
+    cholesky_bl,
+    det_small,
+    extreme_eigenvalues_bl,
+    forward_solve,
+    forward_solve_bl,
+    wedge,
+)
+from ftpin.errors import ConfigurationError, DynamicsUnavailableError
+
+__all__ = ["HARD_CONDITION", "BatchIndices"]
+
+FloatArray = NDArray[np.float64]
+
+HARD_CONDITION: float = 1e3
+"""Rows with cond(J) above this are recomputed with :mod:`ftpin.indices` (SVD/QR)."""
+
+_H_HARD_CONDITION = 1e8
+_DYN_HARD_CONDITION = 1e4  # cond(J) above which dynamic indices use the reference
+_GREY_HI = 1e-4  # locked sets: rho in (floor, this] -> reference functions (rank rule)
+_GREY_HI_FREE = 1e-5  # free sets: rho_F(J H^-1) in (floor, this] -> reference functions
+_GREY_LO = 1e-7  # round-off floor of sqrt(det P[S, S]) when P = I - Z^T Z (cancellation)
+_GREY_LO_EXACT = 1e-12  # floor of |n_i| and |(H n)_i| / |H n| (no cancellation)
+
+
+def _sets_array(sets: Iterable[Sequence[int]] | NDArray[np.intp]) -> NDArray[np.intp]:
+    arr = np.asarray([tuple(s) for s in sets], dtype=np.intp)
+    return arr.reshape(len(arr), -1)
+
+
+class BatchIndices:
+    """Batched index math for a stack of Jacobians and (optionally) inertias.
+
+    The intermediate quantities (singular values, projector, Cholesky factor of H, ...) are
+    computed once and shared by every index asked for; see the module docstring for the
+    formulas and their precision.
+
+    Args:
+        J: Jacobians ``(N, m, n)``.
+        H: Inertias ``(N, n, n)``, symmetric positive definite, or ``None``.
+        rtol: Rank tolerance (:data:`ftpin.indices.SINGULAR_RTOL`).
+        tol: Fault-intolerance tolerance (:data:`ftpin.indices.INTOLERANT_TOL`).
+
+    Raises:
+        DynamicsUnavailableError: Some H is not positive definite (names the row).
+    """
+
+    def __init__(
+        self,
+        J: ArrayLike,
+        H: ArrayLike | None = None,
+        *,
+        rtol: float = ix.SINGULAR_RTOL,
+        tol: float = ix.INTOLERANT_TOL,
+    ) -> None:
+        self.J = np.asarray(J, dtype=float)
+        if self.J.ndim != 3:
+            raise ConfigurationError(f"J must have shape (N, m, n); got {self.J.shape}")
+        self.N, self.m, self.n = self.J.shape
+        self.r = self.n - self.m
+        self.rtol = float(rtol)
+        self.tol = float(tol)
+        self.H: FloatArray | None = None if H is None else np.asarray(H, dtype=float)
+        self._kinematics()
+        if self.H is not None:
+            self._dynamics()
+
+    # ------------------------------------------------------------------ kinematics
+    def _kinematics(self) -> None:
+        J, N, m, n = self.J, self.N, self.m, self.n
+        self.hard = np.zeros(N, dtype=bool)
+        self.null_vector: FloatArray | None = None
+        if n < m or N == 0:
+            self.singular = np.ones(N, dtype=bool)
+            self.manipulability = np.zeros(N)
+            self.min_singular_value = np.zeros(N)
+            self.condition_number = np.full(N, np.inf)
+            self._P: FloatArray | None = np.full((N, n, n), np.nan)
+            self._P_hard = np.zeros((0, n, n))
+            return
+        Jt = np.ascontiguousarray(np.moveaxis(J, 0, -1))  # (m, n, N): batch axis last
+        Gt = np.einsum("ikn,jkn->ijn", Jt, Jt)  # J J^T, (m, m, N)
+        lmin, lmax, done = extreme_eigenvalues_bl(Gt)
+        if not np.all(done):  # Laguerre did not settle: LAPACK for those rows
+            lam = np.linalg.eigvalsh(np.moveaxis(Gt[:, :, ~done], -1, 0))
+            lmin[~done], lmax[~done] = lam[:, 0], lam[:, -1]
+        kappa = min(HARD_CONDITION, 0.5 / self.rtol)
+        with np.errstate(invalid="ignore"):
+            hard = ~(lmin * kappa**2 > lmax) | ~(lmax > 0)
+        any_hard = bool(np.any(hard))
+        if any_hard:
+            Gt[:, :, hard] = np.eye(m)[:, :, None]  # placeholder rows, overwritten below
+            lmin = np.where(hard, 1.0, lmin)
+            lmax = np.where(hard, 1.0, lmax)
+        Lt = cholesky_bl(Gt)
+        smin = np.sqrt(lmin)
+        self.min_singular_value = smin
+        self.condition_number = np.sqrt(lmax) / smin
+        self.manipulability = np.prod(np.diagonal(Lt, axis1=0, axis2=1), axis=-1)
+        self.singular = np.zeros(N, dtype=bool)
+        P: FloatArray | None = None
+        if self.r == 1:  # the unit null vector (4.30) is all that is needed
+            Zt = forward_solve_bl(Lt, Jt)  # (m, n, N): L^-1 J, rows orthonormal ~ eps cond^2
+            zz = np.einsum("ijn,ijn->jn", Zt, Zt)  # 1 - P_jj
+            j = np.argmin(zz, axis=0)  # the column with the largest P_jj >= 1/n
+            cols = np.arange(N)
+            zj = Zt[:, j, cols]  # (m, N)
+            v = -np.einsum("ijn,in->jn", Zt, zj)
+            v[j, cols] += 1.0  # P e_j
+            v -= np.einsum("ijn,in->jn", Zt, np.einsum("ijn,jn->in", Zt, v))  # project again
+            v /= np.sqrt(np.einsum("jn,jn->n", v, v))
+            self.null_vector = v.T
+        elif self.r > 1:
+            Z = np.moveaxis(forward_solve_bl(Lt, Jt), -1, 0)
+            P = np.eye(n) - np.swapaxes(Z, 1, 2) @ Z
+            P2 = P @ P
+            P = 3.0 * P2 - 2.0 * (P2 @ P)  # squares the error in the row space of J
+        else:
+            P = np.zeros((N, n, n))
+        self._P_hard = np.zeros((0, n, n))
+        if any_hard:
+            Jh = J[hard]
+            s = np.linalg.svd(Jh, compute_uv=False)
+            sing = s[:, -1] <= self.rtol * s[:, 0]
+            with np.errstate(divide="ignore", invalid="ignore"):
+                self.min_singular_value[hard] = np.where(sing, 0.0, s[:, -1])
+                self.condition_number[hard] = np.where(sing, np.inf, s[:, 0] / s[:, -1])
+            self.manipulability[hard] = np.where(sing, 0.0, np.prod(s, axis=1))
+            self.singular[hard] = sing
+            Ph = ix.null_projector(Jh, self.rtol)
+            self._P_hard = Ph
+            if P is not None:
+                P[hard] = Ph
+            if self.null_vector is not None:
+                self.null_vector[hard] = self._unit_null_vector(Ph)
+        self._P = P
+        self.hard = hard
+
+    @property
+    def projector(self) -> FloatArray:
+        """Null-space projector P_N = N N^T, ``(N, n, n)``; ``nan`` on singular rows."""
+        if self._P is None:
+            nv = self.null_vector
+            if nv is None:  # pragma: no cover - set whenever P is not
+                raise AssertionError("internal: no null space")
+            self._P = nv[:, :, None] * nv[:, None, :]
+        return self._P
+
+    @staticmethod
+    def _unit_null_vector(P: FloatArray) -> FloatArray:
+        """Unit null vector (r = 1) from the strongest column of P_N = n n^T, ``(N, n)``.
+
+        Its entries n_i = P_ij / sqrt(P_jj) carry no cancellation, so |n_i| is accurate to
+        round-off even where it is 0 (unlike sqrt(P_ii)); ``nan`` where P is.
+        """
+        diag = np.diagonal(P, axis1=1, axis2=2)
+        jstar = np.argmax(np.nan_to_num(diag, nan=-1.0), axis=1)
+        col = np.take_along_axis(P, jstar[:, None, None], axis=2)[:, :, 0]
+        pj = np.take_along_axis(diag, jstar[:, None], axis=1)
+        with np.errstate(invalid="ignore", divide="ignore"):
+            return col / np.sqrt(pj)
+
+    def _raw_relative(self, S: NDArray[np.intp]) -> FloatArray:
+        """rho_S before the fault-intolerance cut, ``(N, len(S))``; ``nan`` on singular rows."""
+        f = S.shape[1]
+        if f == 1 and self.null_vector is not None:
+            raw = np.abs(self.null_vector[:, S[:, 0]])  # (4.30)
+            if np.any(self.hard):  # the reference formula on the reference projector
+                Ph = self._P_hard
+                with np.errstate(invalid="ignore"):
+                    raw[self.hard] = np.sqrt(np.clip(Ph[:, S[:, 0], S[:, 0]], 0.0, 1.0))
+            return raw
+        if f == 1:
+            r2 = self.projector[:, S[:, 0], S[:, 0]]
+        elif f == 2:
+            i, j = S[:, 0], S[:, 1]
+            P = self.projector
+            r2 = P[:, i, i] * P[:, j, j] - P[:, i, j] ** 2
+        else:
+            r2 = np.linalg.det(self.projector[:, S[:, :, None], S[:, None, :]])
+        with np.errstate(invalid="ignore"):
+            return np.sqrt(np.clip(r2, 0.0, 1.0))
+
+    def _floor(self, f: int) -> float:
+        """Round-off floor of the raw relative index of f-sets: below it, exactly 0."""
+        return _GREY_LO_EXACT if (f == 1 and self.r == 1) else _GREY_LO
+
+    def _grey(self, raw: FloatArray, f: int, hi: float = _GREY_HI) -> NDArray[np.bool_]:
+        """Entries close to fault intolerance, recomputed by the reference functions.
+
+        There the single-configuration functions decide 0 by the rank of the reduced matrix
+        (sigma_min <= rtol sigma_max), which the batched formulas do not see.
+        """
+        with np.errstate(invalid="ignore"):
+            return (raw > self._floor(f)) & (raw <= hi) & ~self.singular[:, None]
+
+    def _cut(self, raw: FloatArray, f: int) -> FloatArray:
+        """The raw relative index with round-off (below the floor) and nan set to 0."""
+        with np.errstate(invalid="ignore"):
+            return np.where(raw > self._floor(f), raw, 0.0)
+
+    def relative(self, sets: Iterable[Sequence[int]] | NDArray[np.intp]) -> FloatArray:
+        """rho_S (4.4, 4.34) for every set of locked joints, ``(N, len(sets))``.
+
+        0 for |S| > r, ``nan`` on singular rows, 0 where rho_S <= tol.
+        """
+        S = _sets_array(sets)
+        if S.shape[1] == 0:
+            return np.where(self.singular[:, None], np.nan, np.ones((self.N, len(S))))
+        if S.shape[1] > self.r:
+            return np.where(self.singular[:, None], np.nan, np.zeros((self.N, len(S))))
+        rho = self._raw_relative(S)
+        with np.errstate(invalid="ignore"):
+            return np.where(rho <= self.tol, 0.0, rho)
+
+    def reduced(self, sets: Iterable[Sequence[int]] | NDArray[np.intp]) -> FloatArray:
+        """Reduced manipulability w_S = rho_S w (4.3, 4.4), ``(N, len(sets))``; 0 if singular.
+
+        Entries with rho_S within ~1e-4 of fault intolerance (and rows with ill-conditioned J)
+        come from :func:`ftpin.indices.reduced_manipulability`.
+        """
+        S = _sets_array(sets)
+        f = S.shape[1]
+        if f > self.r:
+            return np.zeros((self.N, len(S)))
+        if f == 0:
+            return np.repeat(self.manipulability[:, None], len(S), axis=1)
+        raw = self._raw_relative(S)
+        out = self._cut(raw, f) * self.manipulability[:, None]
+        out[self.singular] = 0.0
+        self._patch(out, S, self._grey(raw, f), None, "reduced")
+        return out
+
+    def _patch(
+        self,
+        out: FloatArray,
+        S: NDArray[np.intp],
+        grey: NDArray[np.bool_],
+        hard: NDArray[np.bool_] | None,
+        kind: str,
+    ) -> None:
+        """Recompute ``grey`` entries, and every entry of the ``hard`` rows, as the reference
+        function of :mod:`ftpin.indices` named by ``kind`` does, stacked over the sets
+        (:meth:`_reference_stacked`)."""
+        take = grey if hard is None else grey | hard[:, None]
+        if np.any(take):
+            out[take] = self._reference_stacked(kind, take, S)
+
+    def _reference_stacked(
+        self, kind: str, take: NDArray[np.bool_], S: NDArray[np.intp]
+    ) -> FloatArray:
+        """What :func:`ftpin.indices.dynamic_locked` (``kind="locked"``),
+        ``dynamic_locked_published`` (``"published"``), ``dynamic_free`` (``"free"``) or
+        ``reduced_manipulability`` (``"reduced"``)
+        compute -- solve, SVD, the rank rule -- for the entries ``take`` ``(N, C)``, in one
+        stacked SVD; returns the values in the order of ``out[take]``."""
+        n, m = self.n, self.m
+        rows_any = take.any(axis=1)
+        J = self.J[rows_any]
+        H = Hinv = Mfree = None
+        if kind != "reduced":
+            if self.H is None:  # pragma: no cover - dynamic kinds only
+                raise AssertionError("internal: no inertia")
+            H = self.H[rows_any]
+            H = 0.5 * (H + np.swapaxes(H, -1, -2))
+            if kind == "published":
+                Hinv = np.linalg.inv(H)
+            elif kind == "free":
+                Mfree = np.swapaxes(np.linalg.solve(H, np.swapaxes(J, -1, -2)), -1, -2)
+        sub = take[rows_any]  # (k, C)
+        mats = np.empty((int(sub.sum()), m, n - S.shape[1]))
+        where = np.nonzero(sub)  # row-major: the order of out[take]
+        for c, s in enumerate(S):
+            sel = sub[:, c]
+            if not np.any(sel):
+                continue
+            gone = {int(j) for j in s}
+            keep = [j for j in range(n) if j not in gone]
+            if kind == "reduced":
+                M = J[sel][:, :, keep]
+            elif Mfree is not None:  # free
+                M = Mfree[sel][:, :, keep]
+            elif Hinv is not None:  # published
+                M = J[sel][:, :, keep] @ Hinv[sel][:, keep, :][:, :, keep]
+            elif H is not None:  # locked (H is set for every dynamic kind)
+                Hs = H[sel]
+                M = np.swapaxes(
+                    np.linalg.solve(
+                        Hs[:, keep, :][:, :, keep], np.swapaxes(J[sel][:, :, keep], -1, -2)
+                    ),
+                    -1,
+                    -2,
+                )
+            mats[where[1] == c] = M
+        if mats.shape[-1] < m:
+            return np.zeros(mats.shape[0])
+        if not np.all(np.isfinite(mats)):  # pragma: no cover - singular rows are excluded
+            mats = np.nan_to_num(mats)
+        sv = np.linalg.svd(mats, compute_uv=False)
+        w = np.prod(sv, axis=-1)
+        return np.where(sv[..., -1] <= self.rtol * sv[..., 0], 0.0, w)
+
+    # ------------------------------------------------------------------ dynamics
+    def _dynamics(self) -> None:
+        H = self.H
+        if H is None:  # pragma: no cover - called only with H
+            return
+        N, n = self.N, self.n
+        if H.shape != (N, n, n):
+            raise ConfigurationError(f"H must have shape ({N}, {n}, {n}); got {H.shape}")
+        Ht = np.ascontiguousarray(np.moveaxis(H, 0, -1))  # (n, n, N)
+        Lht = cholesky_bl(Ht)
+        dgt = np.diagonal(Lht, axis1=0, axis2=1)  # (N, n)
+        pd = np.all(np.isfinite(dgt), axis=1) & np.all(np.isfinite(H), axis=(1, 2))
+        if not np.all(pd):
+            bad = int(np.nonzero(~pd)[0][0])
+            raise DynamicsUnavailableError(
+                f"inertia matrix of configuration row {bad} is not positive definite: some "
+                "link has zero or negative mass or a non-physical inertia tensor"
+            )
+        dg = dgt
+        self.det_inertia = np.prod(dg, axis=1) ** 2
+        Linv_t = forward_solve_bl(Lht, np.eye(n)[:, :, None])  # (n, n, N)
+        self._Linv_t = Linv_t
+        self._Hinv: FloatArray | None = None
+        self.inertia_inverse_diagonal = np.einsum("kin,kin->ni", Linv_t, Linv_t)
+        # The kinematic quantities of every row are exact enough for the dynamic formulas
+        # (SVD/QR on the hard rows); the reference is needed where its rank rule could
+        # snap a reduced J_A H_AA^-1 of cond ~ cond(J) cond(H) to 0 (docs/theory.md §2 tolerance).
+        self.hard_dyn = (self.condition_number > _DYN_HARD_CONDITION) | (
+            (dg.max(axis=1) / dg.min(axis=1)) ** 2 > _H_HARD_CONDITION
+        )
+        r = self.r
+        ok = ~self.singular
+        # K = H N spans null(J H^-1); d = w(J) w(N^T H) / det H (4.9).
+        if r == 1 and self.null_vector is not None:
+            nv = np.where(ok[:, None], self.null_vector, 0.0)
+            K = np.einsum("nij,nj->ni", H, nv)
+            knorm = np.sqrt(np.einsum("ni,ni->n", K, K))
+            d = self.manipulability * knorm / self.det_inertia
+            with np.errstate(invalid="ignore", divide="ignore"):
+                self._free_unit = K / knorm[:, None]  # unit null vector of J H^-1
+            self._dyn_projector: FloatArray | None = None
+        elif r > 0:
+            d = np.zeros(N)
+            self._dyn_projector = np.full((N, n, n), np.nan)
+            if np.any(ok):
+                _, V = np.linalg.eigh(self.projector[ok])
+                K = H[ok] @ V[:, :, n - r :]
+                KtK = np.swapaxes(K, 1, 2) @ K
+                Lk = np.linalg.cholesky(KtK)
+                wk = np.prod(np.diagonal(Lk, axis1=1, axis2=2), axis=1)
+                Y = forward_solve(Lk, np.swapaxes(K, 1, 2))  # Lk^-1 K^T
+                self._dyn_projector[ok] = np.swapaxes(Y, 1, 2) @ Y
+                d[ok] = self.manipulability[ok] * wk / self.det_inertia[ok]
+        else:
+            d = self.manipulability / self.det_inertia
+            self._dyn_projector = np.zeros((N, n, n))
+        d = np.where(ok, d, 0.0)
+        if np.any(self.hard_dyn):
+            h = self.hard_dyn
+            d[h] = ix.dynamic_manipulability(self.J[h], H[h], self.rtol)
+        self.dynamic_manipulability = d
+
+    @property
+    def inertia_inverse(self) -> FloatArray:
+        """H^-1 = L^-T L^-1 from the Cholesky factor of H, ``(N, n, n)``."""
+        if self._Hinv is None:
+            self._Hinv = np.ascontiguousarray(
+                np.moveaxis(np.einsum("kin,kjn->ijn", self._Linv_t, self._Linv_t), -1, 0)
+            )
+        return self._Hinv
+
+    def _require_h(self) -> FloatArray:
+        if self.H is None:
+            raise DynamicsUnavailableError("dynamic indices need the inertia matrices H")
+        return self.H
+
+    def dynamic_free(self, sets: Iterable[Sequence[int]] | NDArray[np.intp]) -> FloatArray:
+        """Free-swinging index d^u_F = w((J H^-1)[:, A]) (4.19), ``(N, len(sets))``.
+
+        Computed as d rho_F(J H^-1) from null(J H^-1) = H null(J) (4.20); 0 for |F| > r, on
+        singular rows and below round-off. Entries with rho_F(J H^-1) <= 1e-5 come from
+        :func:`ftpin.indices.dynamic_free` (its rank rule decides which are 0).
+        """
+        self._require_h()
+        S = _sets_array(sets)
+        f = S.shape[1]
+        if f == 0:
+            return np.repeat(self.dynamic_manipulability[:, None], len(S), axis=1)
+        if f > self.r:
+            return np.zeros((self.N, len(S)))
+        if f == 1 and self._dyn_projector is None:
+            raw = np.abs(self._free_unit[:, S[:, 0]])
+            floor = _GREY_LO_EXACT
+        else:
+            P = self._dyn_projector
+            if P is None:  # pragma: no cover - r == 1 has f == 1 only
+                raise AssertionError("internal: no projector")
+            if f == 1:
+                r2 = P[:, S[:, 0], S[:, 0]]
+            elif f == 2:
+                i, j = S[:, 0], S[:, 1]
+                r2 = P[:, i, i] * P[:, j, j] - P[:, i, j] ** 2
+            else:
+                r2 = np.linalg.det(P[:, S[:, :, None], S[:, None, :]])
+            with np.errstate(invalid="ignore"):
+                raw = np.sqrt(np.clip(r2, 0.0, 1.0))
+            floor = _GREY_LO_EXACT if f == 1 else _GREY_LO
+        raw = np.nan_to_num(raw)
+        out = np.where(raw > floor, raw, 0.0) * self.dynamic_manipulability[:, None]
+        out[self.singular] = 0.0
+        grey = (raw > floor) & (raw <= _GREY_HI_FREE) & ~self.singular[:, None]
+        self._patch(out, S, grey, self.hard_dyn, "free")
+        return out
+
+    def dynamic_locked(
+        self, sets: Iterable[Sequence[int]] | NDArray[np.intp], *, published: bool = False
+    ) -> FloatArray:
+        """Locked-joint dynamic index per set, ``(N, len(sets))``.
+
+        Physical (default): d^l_L = w(J_A (H_AA)^-1) (docs/theory.md §3 and §8);
+        ``published=True``: the dissertation's w(J_A (H^-1)_AA) (4.10). 0 where J_A has fewer
+        than m columns, on singular rows and below round-off; entries with rho_L <= 1e-4 come
+        from :mod:`ftpin.indices`.
+        """
+        H = self._require_h()
+        S = _sets_array(sets)
+        N, n, m = self.N, self.n, self.m
+        f = S.shape[1]
+        if f == 0:
+            return np.repeat(self.dynamic_manipulability[:, None], len(S), axis=1)
+        if n - f < m:
+            return np.zeros((N, len(S)))
+        out = np.zeros((N, len(S)))
+        raw = self._raw_relative(S)
+        wS = self._cut(raw, f) * self.manipulability[:, None]
+        single = f == 1 and n - f == m
+        if single:  # one locked joint, square J_A: (H_AA)^-1 minors from diag H, diag H^-1
+            j = S[:, 0]
+            if published:
+                out = wS * np.diagonal(H, axis1=1, axis2=2)[:, j] / self.det_inertia[:, None]
+            else:
+                out = wS / (self.det_inertia[:, None] * self.inertia_inverse_diagonal[:, j])
+        for c, s in enumerate(S if not single else ()):
+            s_l = [int(j) for j in s]
+            if n - f == m:  # square reduced Jacobian: Jacobi's identity for minors
+                if published:
+                    out[:, c] = wS[:, c] * det_small(H[:, s_l][:, :, s_l]) / self.det_inertia
+                else:  # f >= 2 here: f = 1 with a square J_A is the vectorised case above
+                    dI = det_small(self.inertia_inverse[:, s_l][:, :, s_l])
+                    out[:, c] = wS[:, c] / (self.det_inertia * dI)
+            else:
+                A = [j for j in range(n) if j not in s_l]
+                Hinv = self.inertia_inverse
+                X = Hinv[:, A][:, :, A]
+                if not published:  # (H_AA)^-1 by a Schur downdate of H^-1
+                    X = X - Hinv[:, A][:, :, s_l] @ np.linalg.solve(
+                        Hinv[:, s_l][:, :, s_l], Hinv[:, s_l][:, :, A]
+                    )
+                val = wedge(self.J[:, :, A] @ X, self.rtol)
+                out[:, c] = np.where(wS[:, c] > 0, val, 0.0)
+        out[self.singular] = 0.0
+        kind = "published" if published else "locked"
+        self._patch(out, S, self._grey(raw, f), self.hard_dyn, kind)
+        return out
+
+    def dynamic_mixed(
+        self, locked: Sequence[int], free: Sequence[int], *, published: bool = False
+    ) -> FloatArray:
+        """Mixed failure, physical w(J_R (H_RR)^-1 [:, A]) or published (4.23), ``(N,)``.
+
+        Computed with :mod:`ftpin.indices` (batched over the rows).
+        """
+        H = self._require_h()
+        fn = ix.dynamic_mixed_published if published else ix.dynamic_mixed
+        out = np.asarray(fn(self.J, H, list(locked), list(free), rtol=self.rtol), dtype=float)
+        return np.where(self.singular, 0.0, out)
+
+    def relative_dynamic(self, values: FloatArray) -> FloatArray:
+        """values / d, ``nan`` where d = 0 (docs/theory.md §3); ``values``: ``(N,)``, ``(N, k)``."""
+        d = self.dynamic_manipulability
+        dd = d if values.ndim == 1 else d[:, None]
+        with np.errstate(divide="ignore", invalid="ignore"):
+            return np.where(dd > 0, values / np.where(dd > 0, dd, 1.0), np.nan)

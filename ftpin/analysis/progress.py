@@ -1,0 +1,34 @@
+"""Progress bars of long analyses: on a terminal only, and only after a second."""
+
+from __future__ import annotations
+
+import sys
+from typing import Any
+
+from tqdm import tqdm
+
+__all__ = ["progress_bar"]
+
+
+def progress_bar(
+    total: int, *, desc: str, progress: bool | None = None, unit: str = "config"
+) -> Any:
+    """A tqdm bar on stderr that appears only after 1 s and only on a terminal.
+
+    Args:
+        total: Number of items.
+        desc: Label.
+        progress: ``False`` disables it; ``None`` (default) shows it when stderr is a tty;
+            ``True`` shows it even when stderr is not a tty.
+    """
+    disable = (not sys.stderr.isatty()) if progress is None else not progress
+    return tqdm(
+        total=total,
+        desc=desc,
+        unit=unit,
+        unit_scale=True,
+        delay=1.0,
+        disable=disable,
+        file=sys.stderr,
+        leave=False,
+    )
