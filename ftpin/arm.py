@@ -245,7 +245,7 @@ class Arm:
         cls, name: str, tip: str | None = None, *, reference: str | None = None
     ) -> Arm:
         """Build an arm known by name: one shipped by example-robot-data, or one ftpin builds
-        itself such as the seed's ``planar3r`` (see ``ftpin robots``).
+        itself such as the dissertation's ``planar3r`` (see ``ftpin robots``).
 
         Raises:
             UnknownRobotError: Unknown name (lists the known ones).

@@ -2,15 +2,15 @@
 
 Every function takes stacks of matrices: ``J`` has shape ``(..., m, n)`` (m task rows,
 n joints) and ``H`` shape ``(..., n, n)``; the leading axes broadcast and are kept in the
-result. Joints are 0-based column indices. Equation numbers refer to the seed dissertation
-and to ``SPEC.md`` of the project.
+result. Joints are 0-based column indices. Equation numbers refer to the dissertation
+and to ``docs/theory.md``.
 
 Tolerances (both can be overridden per call):
 
 * :data:`SINGULAR_RTOL` -- a matrix of full row rank m is treated as *singular* when its
   smallest singular value is at most ``SINGULAR_RTOL`` times its largest. Its manipulability
   is then reported as exactly 0, its condition number as ``inf`` and its relative
-  manipulabilities as ``nan`` (undefined, SPEC §2), never as numbers made of round-off.
+  manipulabilities as ``nan`` (undefined, docs/theory.md §2), never as numbers made of round-off.
 * :data:`INTOLERANT_TOL` -- a relative manipulability at most ``INTOLERANT_TOL`` is reported
   as exactly 0 (the failure is fault-intolerant). The relative manipulabilities are computed
   from an orthonormal null-space basis (Householder QR), so their absolute round-off is about
@@ -235,7 +235,7 @@ def manipulability(J: ArrayLike, rtol: float = SINGULAR_RTOL) -> FloatArray:
 
 
 def min_singular_value(J: ArrayLike, rtol: float = SINGULAR_RTOL) -> FloatArray:
-    """Smallest of the m singular values of J; exactly 0 where J is singular (SPEC §2)."""
+    """Smallest of the m singular values of J; exactly 0 where J is singular (docs/theory.md §2)."""
     A = _as_stack(J)
     m, n = A.shape[-2:]
     if n < m:
@@ -258,7 +258,7 @@ def condition_number(J: ArrayLike, rtol: float = SINGULAR_RTOL) -> FloatArray:
 
 
 def null_space(J: ArrayLike, rtol: float = SINGULAR_RTOL) -> FloatArray:
-    """Orthonormal basis N of null(J), shape ``(..., n, r)`` with r = n - m (SPEC §1).
+    """Orthonormal basis N of null(J), shape ``(..., n, r)`` with r = n - m (docs/theory.md §1).
 
     Computed from a complete Householder QR of J^T, so N^T N = I to machine precision.
     Where J is singular (rank < m) the basis is undefined and filled with ``nan``.
@@ -427,7 +427,7 @@ class WorstCase:
 def worst_case(
     J: ArrayLike, f: int, *, rtol: float = SINGULAR_RTOL, tol: float = INTOLERANT_TOL
 ) -> WorstCase:
-    """Worst-case relative manipulability over every set of f locked joints (SPEC §2)."""
+    """Worst-case relative manipulability over every set of f locked joints (docs/theory.md §2)."""
     A = _as_stack(J)
     m, n = A.shape[-2:]
     rho = relative_manipulabilities(A, f, rtol=rtol, tol=tol)
@@ -496,7 +496,7 @@ def dynamic_locked(
 
     H_AA is H with the locked rows and columns deleted: the inertia of the model with L
     locked, which is what the equation of motion (4.7) H_AA qdd_A + b_A = tau_A gives
-    (SPEC §3 erratum). For the seed's formula use :func:`dynamic_locked_published`.
+    (docs/theory.md §3 and §8). For the dissertation's formula use :func:`dynamic_locked_published`.
     """
     return _dyn(
         J, H, [locked] if isinstance(locked, (int, np.integer)) else locked, (), False, rtol
@@ -506,10 +506,10 @@ def dynamic_locked(
 def dynamic_locked_published(
     J: ArrayLike, H: ArrayLike, locked: Iterable[int] | int, rtol: float = SINGULAR_RTOL
 ) -> FloatArray:
-    """The seed's locked-joint dynamic index w(J_A (H^-1)_AA) (4.10), (6.5), (6.20).
+    """the dissertation's locked-joint dynamic index w(J_A (H^-1)_AA) (4.10), (6.5), (6.20).
 
-    Kept to reproduce the seed's figures; it does not follow from (4.7): see
-    :func:`dynamic_locked` and SPEC §3.
+    Kept to reproduce the dissertation's figures; it does not follow from (4.7): see
+    :func:`dynamic_locked` and docs/theory.md §3.
     """
     return _dyn(J, H, [locked] if isinstance(locked, (int, np.integer)) else locked, (), True, rtol)
 
@@ -531,7 +531,7 @@ def dynamic_mixed(
     free: Iterable[int],
     rtol: float = SINGULAR_RTOL,
 ) -> FloatArray:
-    """Mixed failure, physical form: w(J_R (H_RR)^-1 [:, A]) with R = A u F (SPEC §3)."""
+    """Mixed failure, physical form: w(J_R (H_RR)^-1 [:, A]) with R = A u F (docs/theory.md §3)."""
     return _dyn(J, H, locked, free, False, rtol)
 
 
@@ -542,7 +542,7 @@ def dynamic_mixed_published(
     free: Iterable[int],
     rtol: float = SINGULAR_RTOL,
 ) -> FloatArray:
-    """Mixed failure, the seed's form (4.23): w(J_R (H^-1)_{R,A}) with R = A u F."""
+    """Mixed failure, the dissertation's form (4.23): w(J_R (H^-1)_{R,A}) with R = A u F."""
     return _dyn(J, H, locked, free, True, rtol)
 
 
@@ -555,7 +555,8 @@ def relative_dynamic_index(
     published: bool = False,
     rtol: float = SINGULAR_RTOL,
 ) -> FloatArray:
-    """Relative dynamic index d_S / d: the failure's dynamic index over the intact one (SPEC §3).
+    """Relative dynamic index d_S / d: the failure's dynamic index over the intact one
+    (docs/theory.md §3).
 
     Unit-free; ``nan`` where J is singular (d = 0).
     """

@@ -167,7 +167,7 @@ def planar_3r_urdf(
     with_inertia: bool = True,
     limit: float = 3.141592653589793,
 ) -> str:
-    """URDF of the seed's chapter-6 planar 3R.
+    """URDF of the dissertation's chapter-6 planar 3R.
 
     Links along x of the given lengths [m], joints ``joint1..3`` about z, each link a uniform
     thin rod of ``mass`` [kg] with I = m l^2 / 12 about its centre (a 1e-9 kg m^2 moment
@@ -201,7 +201,7 @@ def planar_3r_urdf(
 
 @dataclass(frozen=True)
 class BuiltinRobot:
-    """An arm ftpin builds itself (no files needed), e.g. the seed's planar 3R.
+    """An arm ftpin builds itself (no files needed), e.g. the dissertation's planar 3R.
 
     Attributes:
         name: The name ftpin knows it by.
@@ -227,7 +227,8 @@ BUILTIN_ROBOTS: dict[str, BuiltinRobot] = {
         "tool",
         "vx,vy",
         (0.0, 30.0, -60.0),
-        "the seed's chapter-6 planar 3R: unit links, 10 kg thin rods, task vx,vy (built in)",
+        "the dissertation's chapter-6 planar 3R: unit links, 10 kg thin rods, task vx,vy "
+        "(built in)",
     ),
 }
 """Arms built by ftpin itself."""

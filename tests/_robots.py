@@ -6,7 +6,7 @@ import numpy as np
 
 from ftpin.robots import planar_3r_urdf
 
-__all__ = ["planar_3r_urdf", "random_arm_urdf"]
+__all__ = ["planar_3r_urdf", "random_arm_urdf", "random_mixed_urdf"]
 
 
 def random_arm_urdf(n: int, seed: int = 0, prismatic: tuple[int, ...] = ()) -> str:
@@ -44,3 +44,44 @@ def random_arm_urdf(n: int, seed: int = 0, prismatic: tuple[int, ...] = ()) -> s
     )
     parts.append("</robot>")
     return "\n".join(parts)
+
+
+def random_mixed_urdf(seed: int, n: int = 7) -> str:
+    """A random serial arm: random axes and offsets, one continuous and one prismatic joint,
+    physical box inertias."""
+    rng = np.random.default_rng(seed)
+    parts = ['<?xml version="1.0"?>\n<robot name="rand">\n<link name="base"/>\n']
+    for k in range(n):
+        m = rng.uniform(0.5, 5.0)
+        a, b, c = rng.uniform(0.05, 0.4, 3)
+        ixx, iyy, izz = m * (b * b + c * c) / 12, m * (a * a + c * c) / 12, m * (a * a + b * b) / 12
+        com = rng.uniform(-0.1, 0.1, 3)
+        parts.append(
+            f'<link name="l{k}"><inertial><origin xyz="{com[0]} {com[1]} {com[2]}"/>'
+            f'<mass value="{m}"/><inertia ixx="{ixx}" ixy="0" ixz="0" iyy="{iyy}" iyz="0" '
+            f'izz="{izz}"/></inertial></link>\n'
+        )
+        axis = rng.standard_normal(3)
+        axis /= np.linalg.norm(axis)
+        xyz = rng.uniform(-0.3, 0.3, 3) if k else np.zeros(3)
+        kind = "continuous" if k == 2 else "prismatic" if k == 4 else "revolute"
+        limit = (
+            ""
+            if kind == "continuous"
+            else (
+                '<limit lower="-0.3" upper="0.3" effort="1" velocity="1"/>'
+                if kind == "prismatic"
+                else '<limit lower="-2.8" upper="2.8" effort="1" velocity="1"/>'
+            )
+        )
+        parent = "base" if k == 0 else f"l{k - 1}"
+        parts.append(
+            f'<joint name="j{k}" type="{kind}"><parent link="{parent}"/><child link="l{k}"/>'
+            f'<origin xyz="{xyz[0]} {xyz[1]} {xyz[2]}" rpy="{rng.uniform(-1, 1)} 0 0"/>'
+            f'<axis xyz="{axis[0]} {axis[1]} {axis[2]}"/>{limit}</joint>\n'
+        )
+    parts.append(
+        f'<link name="tool"/><joint name="tj" type="fixed"><parent link="l{n - 1}"/>'
+        '<child link="tool"/><origin xyz="0.1 0.05 0.2"/></joint>\n</robot>\n'
+    )
+    return "".join(parts)

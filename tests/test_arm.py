@@ -1,4 +1,5 @@
-"""ftpin.Arm and ftpin.analyze against the seed's planar 3R, Pinocchio's reduced models and ABA."""
+"""ftpin.Arm and ftpin.analyze against the dissertation's planar 3R, Pinocchio's reduced models
+and ABA."""
 
 from __future__ import annotations
 
@@ -67,7 +68,8 @@ def test_planar3r_dynamics_at_6_21(r3, seed):
     free3 = report.failure(free=["joint3"])
     locked3 = report.failure(locked=["joint3"])
     assert free3.dynamic_free == 0.0 and free3.fault_intolerant is True
-    assert locked3.dynamic_locked == pytest.approx(0.004345, abs=5e-7)  # physical (SPEC §3)
+    # physical (docs/theory.md §3 and §8)
+    assert locked3.dynamic_locked == pytest.approx(0.004345, abs=5e-7)
     assert locked3.dynamic_locked_published == pytest.approx(0.011765, abs=5e-7)  # (6.20)
 
 

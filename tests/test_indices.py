@@ -1,4 +1,4 @@
-"""ftpin.indices against the seed's figures, closed forms, identities and brute force."""
+"""ftpin.indices against the dissertation's figures, closed forms, identities and brute force."""
 
 from __future__ import annotations
 
@@ -26,7 +26,7 @@ def random_spd(rng: np.random.Generator, n: int) -> np.ndarray:
     return A @ A.T + n * np.eye(n)
 
 
-# ---------------------------------------------------------------- seed figures
+# ---------------------------------------------------------------- dissertation figures
 def test_planar3r_jacobian_null_vector_and_fault_intolerant_joint3(seed):
     fig = seed["planar3r"]
     J = np.array(fig["J_6_14"])
@@ -47,7 +47,7 @@ def test_planar3r_dynamic_indices_locked_vs_free(seed):
     # free-swinging joint 3: (H n_J)_3 = 0 (6.25) so the index is exactly 0
     assert float(ix.dynamic_free(J, H, 2)) == 0.0
     np.testing.assert_allclose(H @ np.array(fig["nJ_6_24"]), fig["HnJ_6_25"], atol=1e-12)
-    # locked joint 3: published (6.20) and physical (SPEC §3 erratum)
+    # locked joint 3: published (6.20) and physical (docs/theory.md §3 and §8)
     assert float(ix.dynamic_locked_published(J, H, 2)) == pytest.approx(0.011765, abs=5e-7)
     assert float(ix.dynamic_locked(J, H, 2)) == pytest.approx(0.004345, abs=5e-7)
 

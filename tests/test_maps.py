@@ -1,7 +1,7 @@
 """Configuration maps, checked against the planar 3R's closed forms (seed sec. 6.4).
 
 Independent sources: the closed-form Jacobian (6.10) and null vector (6.12), whose
-components are the reduced manipulabilities and whose norm is w; the seed's (6.19) and
+components are the reduced manipulabilities and whose norm is w; the dissertation's (6.19) and
 (6.20); the figures in tests/data/seed_figures.json (planar3r); ftpin.analyze at the same
 configurations; and the fact that theta1 plays no role (sec. 6.4.1).
 """

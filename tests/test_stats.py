@@ -1,5 +1,5 @@
 """Sample statistics: streaming in chunks gives the in-memory numbers; the fractions of
-fault-intolerant configurations match the seed's planar 3R facts (6.15), (6.19), (6.25)."""
+fault-intolerant configurations match the dissertation's planar 3R facts (6.15), (6.19), (6.25)."""
 
 from __future__ import annotations
 

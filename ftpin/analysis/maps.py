@@ -3,7 +3,7 @@
 :func:`configuration_map` evaluates an index (see :data:`MAP_INDICES`) on a grid over two arm
 joints of any index, with every other joint at a fixed configuration (default: the arm's
 reference). The result, a :class:`ConfigurationMap`, saves the raw grid as ``.npz`` and plots
-it as a contour plot or a 3-D mesh (PNG/SVG, matplotlib). The seed's Figures 6.3, 6.4,
+it as a contour plot or a 3-D mesh (PNG/SVG, matplotlib). The dissertation's Figures 6.3, 6.4,
 6.6-6.13 are such maps of its planar 3R over (theta2, theta3).
 
 Index names (``J`` is an arm joint name, or several joined by ``+``; ``f`` defaults to 1):
@@ -17,8 +17,9 @@ Index names (``J`` is an arm joint name, or several joined by ``+``; ``f`` defau
                                        ``worst_relative[:f]``; undefined (nan) where singular
 ``min_reduced[:f]``                    min over f-joint locked sets of w_S (4.3) (Figure 6.3)
 ``relative:J`` / ``reduced:J``         rho_S / w_S of the locked set J
-``dynamic_locked:J``                   w(J_A (H_AA)^-1), physical (SPEC §3)
-``dynamic_locked_published:J``         the seed's w(J_A (H^-1)_AA) (4.10), (6.20) (Figure 6.8)
+``dynamic_locked:J``                   w(J_A (H_AA)^-1), physical (docs/theory.md §3 and §8)
+``dynamic_locked_published:J``         the dissertation's w(J_A (H^-1)_AA) (4.10), (6.20)
+                                       (Figure 6.8)
 ``dynamic_free:J``                     w((J H^-1)[:, A]) (4.19), (6.19) (Figure 6.6)
 ``relative_dynamic_locked:J``          dynamic_locked / d (also ``_published``, ``_free``)
 ``min_dynamic_locked[:f]``             min over f-joint sets of dynamic_locked (also ``_free``)
@@ -110,10 +111,12 @@ _LABELS = {
     "relative": "relative manipulability",
     "reduced": "reduced manipulability",
     "dynamic_locked": "dynamic index, locked",
-    "dynamic_locked_published": "dynamic index, locked (seed's formula)",
+    "dynamic_locked_published": "dynamic index, locked (the dissertation's formula)",
     "dynamic_free": "dynamic index, free-swinging",
     "relative_dynamic_locked": "relative dynamic index, locked",
-    "relative_dynamic_locked_published": "relative dynamic index, locked (seed's formula)",
+    "relative_dynamic_locked_published": (
+        "relative dynamic index, locked (the dissertation's formula)"
+    ),
     "relative_dynamic_free": "relative dynamic index, free-swinging",
 }
 

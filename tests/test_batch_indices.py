@@ -1,0 +1,117 @@
+"""Batched index math (ftpin.analysis.batch_indices) against the single-matrix functions of
+ftpin.indices (SVD / Householder QR), closed forms and identities."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from _robots import random_arm_urdf
+
+from ftpin import indices as ix
+from ftpin.analysis import BatchIndices
+from ftpin.arm import Arm
+from ftpin.errors import ConfigurationError, DynamicsUnavailableError
+
+
+@pytest.fixture(scope="module")
+def panda() -> Arm:
+    return Arm.from_example("panda")
+
+
+def test_batch_indices_precision_on_well_conditioned_rows(panda):
+    """Away from singularities the batched formulas agree with SVD/QR to ~1e-10."""
+    Q = panda.sample(300, seed=11)
+    J, H = panda.jacobian(Q), panda.inertia(Q)
+    bi = BatchIndices(J, H)
+    easy = ~bi.hard
+    assert easy.mean() > 0.9
+    np.testing.assert_allclose(bi.manipulability, ix.manipulability(J), rtol=1e-9)
+    np.testing.assert_allclose(bi.min_singular_value, ix.min_singular_value(J), rtol=1e-9)
+    np.testing.assert_allclose(
+        bi.dynamic_manipulability, ix.dynamic_manipulability(J, H), rtol=1e-9
+    )
+    np.testing.assert_allclose(
+        bi.relative(ix.failure_sets(7, 1)),
+        ix.relative_manipulabilities(J, 1),
+        rtol=1e-9,
+        atol=1e-12,
+    )
+
+
+@pytest.mark.parametrize("task", ["orientation", "vx,vy,wz"])
+def test_locked_dynamic_index_with_a_non_square_reduced_jacobian(task):
+    """r = 3, f <= 2: J_A (H_AA)^-1 is wide and, with light links, of cond ~1e5; its wedge
+    must not come from a Cholesky of its Gram matrix (that lost 6e-7 here). Second method:
+    ftpin.indices (solve, SVD)."""
+    from _robots import random_arm_urdf
+
+    xml = random_arm_urdf(6, 4, prismatic=(2,)).replace(
+        '<joint name="j1" type="revolute">', '<joint name="j1" type="continuous">'
+    )
+    arm = Arm.from_urdf(xml, tip="tool")
+    Q = arm.sample(8, seed=6)
+    J, H = arm.jacobian(Q, task), arm.inertia(Q)
+    bi = BatchIndices(J, H)
+    for f in (1, 2):
+        sets = ix.failure_sets(6, f)
+        for published, fn in ((False, ix.dynamic_locked), (True, ix.dynamic_locked_published)):
+            got = bi.dynamic_locked(sets, published=published)
+            ref = np.stack([fn(J, H, tuple(int(j) for j in s)) for s in sets], axis=1)
+            np.testing.assert_allclose(got, ref, rtol=1e-9, atol=0)
+
+
+def test_free_swinging_and_relative_dynamic_against_indices(panda):
+    Q = panda.sample(40, seed=5)
+    J, H = panda.jacobian(Q), panda.inertia(Q)
+    bi = BatchIndices(J, H)
+    for f in (1, 2):
+        sets = ix.failure_sets(7, f)
+        ref = np.stack([ix.dynamic_free(J, H, tuple(int(j) for j in s)) for s in sets], axis=1)
+        got = bi.dynamic_free(sets)
+        np.testing.assert_allclose(got, ref, rtol=1e-9, atol=1e-14)
+    d = bi.dynamic_manipulability
+    vals = bi.dynamic_free(ix.failure_sets(7, 1))
+    np.testing.assert_allclose(bi.relative_dynamic(vals), vals / d[:, None], rtol=1e-14)
+    np.testing.assert_allclose(
+        bi.inertia_inverse, np.linalg.inv(H), rtol=1e-9, atol=1e-9 * np.abs(np.linalg.inv(H)).max()
+    )
+
+
+def test_sets_of_size_zero_and_above_the_redundancy(panda):
+    """rho of the empty set is 1 and w_S is w; sets larger than r = 1 are fault-intolerant."""
+    Q = panda.sample(6, seed=1)
+    bi = BatchIndices(panda.jacobian(Q), panda.inertia(Q))
+    np.testing.assert_array_equal(bi.relative([()]), np.ones((6, 1)))
+    np.testing.assert_array_equal(bi.reduced([()])[:, 0], bi.manipulability)
+    assert (bi.relative([(0, 1)]) == 0).all() and (bi.reduced([(0, 1)]) == 0).all()
+    assert (bi.dynamic_free([(0, 1)]) == 0).all()
+    # identity (4.36): sum_i rho_i^2 = r for r = 1
+    np.testing.assert_allclose((bi.relative(ix.failure_sets(7, 1)) ** 2).sum(axis=1), 1.0)
+
+
+def test_random_3r_two_rows_against_det_and_svd():
+    """A random 3-joint arm, task vx,vy (r = 1): w = sqrt(det J J^T) (4.1), cond from SVD."""
+    xml = random_arm_urdf(3, 0)
+    arm = Arm.from_urdf(xml, tip="tool")
+    Q = arm.sample(30, seed=0)
+    J = arm.jacobian(Q, "vx,vy")
+    bi = BatchIndices(J)
+    np.testing.assert_allclose(
+        bi.manipulability, np.sqrt(np.linalg.det(J @ np.swapaxes(J, 1, 2))), rtol=1e-10
+    )
+    s = np.linalg.svd(J, compute_uv=False)
+    np.testing.assert_allclose(bi.condition_number, s[:, 0] / s[:, -1], rtol=1e-9)
+
+
+def test_bad_input():
+    with pytest.raises(ConfigurationError, match=r"\(N, m, n\)"):
+        BatchIndices(np.zeros((3, 4)))
+    J = np.random.default_rng(0).normal(size=(4, 2, 3))
+    with pytest.raises(ConfigurationError, match=r"\(4, 3, 3\)"):
+        BatchIndices(J, np.zeros((4, 2, 2)))
+    H = np.stack([np.eye(3)] * 4)
+    H[2] = -np.eye(3)
+    with pytest.raises(DynamicsUnavailableError, match="row 2"):
+        BatchIndices(J, H)
+    with pytest.raises(DynamicsUnavailableError, match="inertia"):
+        BatchIndices(J).dynamic_free([(0,)])
