@@ -14,12 +14,11 @@ import ftpin
 from ftpin.analysis.stats import (
     DEFAULT_QUANTILES,
     batch_statistics,
-    plot_histogram,
     sample_statistics,
     statistics_of,
 )
 from ftpin.arm import Arm, FtpinWarning
-from ftpin.errors import ConfigurationError, FtpinError, OutputExistsError
+from ftpin.errors import ConfigurationError, FtpinError
 from ftpin.robots import planar_3r_urdf
 
 
@@ -83,21 +82,6 @@ def test_panda_worst_case_distribution_below_the_bound():
     assert st.indices["worst_relative:1"].max <= st.bounds[1]
     assert st.bounds[2] == 0.0 and st.fraction_intolerant[2] == 1.0  # f = 2 > r = 1
     assert len(st.values["condition_number"]) == 400
-
-
-def test_histogram(r3, tmp_path):
-    st = sample_statistics(r3, 200, seed=1, task="vx,vy", failures=1, progress=False)
-    png = tmp_path / "h.png"
-    plot_histogram(st, "worst_relative:1", png)
-    assert png.read_bytes()[:4] == b"\x89PNG"
-    with pytest.raises(OutputExistsError):
-        st.histogram("worst_relative:1", png)
-    st.histogram("manipulability", tmp_path / "h.svg", bins=10)
-    with pytest.raises(FtpinError, match="available: manipulability"):
-        plot_histogram(st, "nope", tmp_path / "x.png")
-    with pytest.raises(FtpinError, match="bins"):
-        plot_histogram(st, "manipulability", tmp_path / "x.png", bins=0)
-    assert sorted(p.name for p in tmp_path.iterdir()) == ["h.png", "h.svg"]
 
 
 def test_bad_input(r3):

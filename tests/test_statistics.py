@@ -1,0 +1,85 @@
+"""Statistics values, accumulation and plots (ftpin.analysis.statistics) against numpy."""
+
+from __future__ import annotations
+
+import json
+
+import numpy as np
+import pytest
+
+import ftpin
+from ftpin.analysis.statistics import (
+    DEFAULT_QUANTILES,
+    IndexStatistics,
+    StatisticsAccumulator,
+    check_quantiles,
+    image_format,
+    plot_histogram,
+)
+from ftpin.analysis.stats import sample_statistics
+from ftpin.arm import Arm
+from ftpin.errors import FtpinError, OutputExistsError
+from ftpin.robots import planar_3r_urdf
+
+
+@pytest.fixture(scope="module")
+def r3() -> Arm:
+    return Arm.from_urdf(planar_3r_urdf(), tip="tool")
+
+
+def test_index_statistics_equal_numpy_on_the_finite_values():
+    rng = np.random.default_rng(0)
+    v = rng.normal(size=1000)
+    w = np.concatenate([v, [np.nan, np.inf, -np.inf]])
+    s = IndexStatistics.of("x", w)
+    assert s.count == 1000
+    assert (s.min, s.max) == (v.min(), v.max())
+    assert s.mean == pytest.approx(v.mean(), rel=1e-12) and s.std == pytest.approx(v.std())
+    for p in DEFAULT_QUANTILES:
+        assert s.quantiles[p] == pytest.approx(np.quantile(v, p), rel=1e-12)
+    empty = IndexStatistics.of("y", np.array([np.nan]))
+    assert empty.count == 0 and np.isnan(empty.min)
+    assert empty.to_dict()["min"] is None and json.dumps(empty.to_dict(), allow_nan=False)
+
+
+def test_accumulating_chunks_equals_one_batch(r3):
+    Q = r3.sample(300, seed=5)
+    whole = ftpin.analyze(r3, Q, task="vx,vy", failures=1)
+    acc = StatisticsAccumulator()
+    for part in (Q[:100], Q[100:250], Q[250:]):
+        acc.add(ftpin.analyze(r3, part, task="vx,vy", failures=1))
+    a, b = acc.result(DEFAULT_QUANTILES, None).to_dict(), whole.statistics().to_dict()
+    assert a.keys() == b.keys() and a["count"] == 300
+    for name, st in a["indices"].items():
+        for key in ("min", "max", "count"):
+            assert st[key] == b["indices"][name][key]
+        assert st["mean"] == pytest.approx(b["indices"][name]["mean"], rel=1e-12)
+    # the fraction of intolerant configurations from the values themselves
+    rho = whole.worst_case[1].relative_manipulability
+    ok = ~whole.singular
+    assert a["fraction_intolerant"]["1"] == pytest.approx(np.mean(rho[ok] == 0.0))
+
+
+def test_histogram(r3, tmp_path):
+    st = sample_statistics(r3, 200, seed=1, task="vx,vy", failures=1, progress=False)
+    png = tmp_path / "h.png"
+    plot_histogram(st, "worst_relative:1", png)
+    assert png.read_bytes()[:4] == b"\x89PNG"
+    with pytest.raises(OutputExistsError):
+        st.histogram("worst_relative:1", png)
+    st.histogram("manipulability", tmp_path / "h.svg", bins=10)
+    with pytest.raises(FtpinError, match="available: manipulability"):
+        plot_histogram(st, "nope", tmp_path / "x.png")
+    with pytest.raises(FtpinError, match="bins"):
+        plot_histogram(st, "manipulability", tmp_path / "x.png", bins=0)
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["h.png", "h.svg"]
+
+
+def test_checks():
+    assert check_quantiles([0, 0.5, 1]) == (0.0, 0.5, 1.0)
+    with pytest.raises(FtpinError, match=r"\[0, 1\]"):
+        check_quantiles([-0.1])
+    assert image_format("a/b.PNG") == "png" and image_format("x.svg") == "svg"
+    for bad in ("x.jpg", "x", "x.png.txt"):
+        with pytest.raises(FtpinError, match=r"\.png or \.svg"):
+            image_format(bad)
