@@ -6,7 +6,7 @@ import numpy as np
 
 from ftpin.robots import planar_3r_urdf
 
-__all__ = ["planar_3r_urdf", "random_arm_urdf", "random_mixed_urdf"]
+__all__ = ["planar_3r_closed_form", "planar_3r_urdf", "random_arm_urdf", "random_mixed_urdf"]
 
 
 def random_arm_urdf(n: int, seed: int = 0, prismatic: tuple[int, ...] = ()) -> str:
@@ -85,3 +85,36 @@ def random_mixed_urdf(seed: int, n: int = 7) -> str:
         '<child link="tool"/><origin xyz="0.1 0.05 0.2"/></joint>\n</robot>\n'
     )
     return "".join(parts)
+
+
+def planar_3r_closed_form(
+    q: np.ndarray, lengths: tuple[float, ...] = (1.0, 1.0, 1.0), mass: float = 10.0
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Tool position (2,), Jacobian of rows vx, vy (2, n) and joint-space inertia (n, n) of a
+    planar arm of thin rods (links along x, joints about z), by hand: no Pinocchio.
+
+    Link k is a uniform rod of ``mass`` [kg] and length l_k [m], I_zz = m l_k^2 / 12 about its
+    centre; H = sum_k m Jv_k^T Jv_k + I_k Jw_k^T Jw_k with Jv_k the Jacobian of the centre
+    (column j = z x (c_k - o_j)) and Jw_k = [1 .. 1 0 .. 0].
+    """
+    n = len(lengths)
+    angles = np.cumsum(q)
+    u = np.stack([np.cos(angles), np.sin(angles)], axis=1)  # link directions
+    joints = np.vstack([np.zeros(2), np.cumsum(np.asarray(lengths)[:, None] * u, axis=0)])
+    tip = joints[-1]
+
+    def jv(p: np.ndarray, upto: int) -> np.ndarray:
+        out = np.zeros((2, n))
+        for j in range(upto + 1):
+            d = p - joints[j]
+            out[:, j] = (-d[1], d[0])  # z x d
+        return out
+
+    J = jv(tip, n - 1)
+    H = np.zeros((n, n))
+    for k, length in enumerate(lengths):
+        c = joints[k] + 0.5 * length * u[k]
+        Jv = jv(c, k)
+        Jw = np.array([1.0 if j <= k else 0.0 for j in range(n)])
+        H += mass * Jv.T @ Jv + mass * length**2 / 12.0 * np.outer(Jw, Jw)
+    return tip, J, H

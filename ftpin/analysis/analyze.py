@@ -138,6 +138,7 @@ def analyze(
         scenario=at.scenario(L, F) if req.has_scenario else None,
         dynamics_unavailable=None if dynamics else (arm.dynamics_problem or "not requested"),
         tolerances=req.tolerances,
+        joint_types=arm.joint_types,
     )
 
 

@@ -216,6 +216,7 @@ def _build_report(arm: Arm, req: AnalysisRequest, b: Blocks) -> BatchReport:
         scenario=scenario,
         dynamics_unavailable=None if dynamics else (arm.dynamics_problem or "not requested"),
         tolerances=req.tolerances,
+        joint_types=arm.joint_types,
     )
 
 

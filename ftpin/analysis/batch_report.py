@@ -20,6 +20,7 @@ from ftpin.analysis.report import (
     jsonable,
 )
 from ftpin.analysis.statistics import SampleStatistics, batch_statistics
+from ftpin.analysis.units import IndexUnits
 
 __all__ = ["BatchFailureResult", "BatchReport", "BatchWorstCase"]
 
@@ -142,6 +143,7 @@ class BatchReport:
         scenario: The named scenario, if any.
         dynamics_unavailable: Why dynamic indices are missing, or ``None``.
         tolerances: The tolerances used.
+        joint_types: As in :class:`Report` (the units, :attr:`units`).
     """
 
     robot: str
@@ -164,6 +166,7 @@ class BatchReport:
     scenario: BatchFailureResult | None = None
     dynamics_unavailable: str | None = None
     tolerances: Mapping[str, float] = field(default_factory=dict)
+    joint_types: tuple[str, ...] = ()
 
     def __post_init__(self) -> None:
         if not isinstance(self.worst_case, WorstCaseMap):
@@ -176,6 +179,11 @@ class BatchReport:
     def redundancy(self) -> int:
         """r = n - m."""
         return self.n - self.m
+
+    @property
+    def units(self) -> IndexUnits:
+        """The unit of every quantity (as :attr:`Report.units`)."""
+        return IndexUnits.of(self.task_rows, self.joint_types or ("revolute",) * self.n)
 
     def failure(self, locked: Sequence[str] = (), free: Sequence[str] = ()) -> BatchFailureResult:
         """The result for a scenario among :attr:`failures` (order-insensitive).
@@ -219,6 +227,7 @@ class BatchReport:
             scenario=None if self.scenario is None else self.scenario.row(k, sing),
             dynamics_unavailable=self.dynamics_unavailable,
             tolerances=self.tolerances,
+            joint_types=self.joint_types,
         )
 
     def statistics(self) -> SampleStatistics:
@@ -247,6 +256,8 @@ class BatchReport:
             "scenario": self.scenario.to_dict() if self.scenario is not None else None,
             "dynamics_unavailable": self.dynamics_unavailable,
             "tolerances": dict(self.tolerances),
+            "joint_types": list(self.joint_types or ("revolute",) * self.n),
+            "units": self.units.to_dict(),
         }
 
     def summary(self) -> str:

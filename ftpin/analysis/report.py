@@ -10,6 +10,7 @@ from typing import Any, TypeVar
 import numpy as np
 from numpy.typing import NDArray
 
+from ftpin.analysis.units import IndexUnits
 from ftpin.errors import FtpinError
 
 __all__ = [
@@ -223,6 +224,8 @@ class Report:
         scenario: The named ``locked``/``free`` scenario, if one was asked for.
         dynamics_unavailable: Why dynamic indices are missing, or ``None``.
         tolerances: The rank and fault-intolerance tolerances used.
+        joint_types: Type of each joint (``revolute``, ``continuous``, ``prismatic``);
+            empty means all revolute. Gives the units (:attr:`units`).
     """
 
     robot: str
@@ -245,6 +248,7 @@ class Report:
     scenario: FailureResult | None = None
     dynamics_unavailable: str | None = None
     tolerances: Mapping[str, float] = field(default_factory=dict)
+    joint_types: tuple[str, ...] = ()
 
     def __post_init__(self) -> None:
         if not isinstance(self.worst_case, WorstCaseMap):
@@ -254,6 +258,11 @@ class Report:
     def redundancy(self) -> int:
         """r = n - m."""
         return self.n - self.m
+
+    @property
+    def units(self) -> IndexUnits:
+        """The unit of every quantity, from the task rows and joint types (ftpin.analysis.units)."""
+        return IndexUnits.of(self.task_rows, self.joint_types or ("revolute",) * self.n)
 
     def failure(
         self, locked: tuple[str, ...] | list[str] = (), free: tuple[str, ...] | list[str] = ()
@@ -297,6 +306,8 @@ class Report:
             "scenario": self.scenario.to_dict() if self.scenario is not None else None,
             "dynamics_unavailable": self.dynamics_unavailable,
             "tolerances": dict(self.tolerances),
+            "joint_types": list(self.joint_types or ("revolute",) * self.n),
+            "units": self.units.to_dict(),
         }
         return out
 
@@ -318,23 +329,62 @@ def _num(x: float | None, digits: int = 6) -> str:
     return f"{x:.{digits}g}"
 
 
+def _unit(u: str) -> str:
+    return f"[{u}]"
+
+
+def _q_line(r: Report, units: IndexUnits) -> str:
+    """The configuration: revolute joints in degrees, prismatic ones in metres."""
+    linear = [u == "m" for u in units.q]
+    values = [
+        f"{j}={v:.4g} m" if lin else f"{j}={np.degrees(v):.4g}"
+        for j, v, lin in zip(r.joints, r.q, linear, strict=True)
+    ]
+    label = "q [deg; m for prismatic]" if any(linear) else "q [deg]"
+    return f"{label}: " + "  ".join(values)
+
+
+_SCENARIO_UNITS = {
+    "reduced_manipulability": "manipulability",
+    "relative_manipulability": "relative",
+    "relative_dynamic": "relative",
+}
+
+
+def _scenario_lines(r: Report, units: IndexUnits) -> list[str]:
+    s = r.scenario
+    if s is None:
+        return []
+    lines = ["", f"scenario: locked [{', '.join(s.locked)}]  free [{', '.join(s.free)}]"]
+    for k, v in s.to_dict().items():
+        if k in ("locked", "free"):
+            continue
+        if isinstance(v, bool):
+            lines.append(f"  {k:<26} {v}")
+            continue
+        u = getattr(units, _SCENARIO_UNITS.get(k, "dynamic"))
+        lines.append(f"  {k:<26} {_num(v)} {_unit(u)}")
+    return lines
+
+
 def _format(r: Report) -> str:
+    u = r.units
     lines = [
         f"robot {r.robot}   tool frame {r.tip}   task {r.task} ({' '.join(r.task_rows)})",
         f"{r.n} joints, task dimension m = {r.m}, redundancy r = {r.redundancy}",
-        "q [deg]: "
-        + "  ".join(f"{j}={v:.4g}" for j, v in zip(r.joints, np.degrees(r.q), strict=True)),
+        _q_line(r, u),
         "",
     ]
     if r.singular:
         lines.append(
             "SINGULAR configuration: J has lost rank; relative manipulabilities are undefined."
         )
+    d_unit = _unit(u.dynamic) if r.dynamic_manipulability is not None else ""
     lines += [
-        f"manipulability w            {_num(r.manipulability)}",
-        f"min singular value          {_num(r.min_singular_value)}",
-        f"condition number            {_num(r.condition_number)}",
-        f"dynamic manipulability d    {_num(r.dynamic_manipulability)}",
+        f"manipulability w            {_num(r.manipulability)} {_unit(u.manipulability)}",
+        f"min singular value          {_num(r.min_singular_value)} {_unit(u.min_singular_value)}",
+        f"condition number            {_num(r.condition_number)} {_unit(u.condition_number)}",
+        f"dynamic manipulability d    {_num(r.dynamic_manipulability)} {d_unit}".rstrip(),
     ]
     if r.dynamics_unavailable:
         lines.append(f"(dynamic indices unavailable: {r.dynamics_unavailable})")
@@ -346,6 +396,11 @@ def _format(r: Report) -> str:
             "single joint failures (! = fault-intolerant: rho = 0)",
             f"  {'joint':<22} {'rho locked':>11} {'d locked':>11} {'d published':>11} "
             f"{'d free':>11}",
+            f"  {'':<22} {_unit(u.relative):>11} "
+            + " ".join(
+                f"{_unit(u.dynamic) if r.dynamic_manipulability is not None else '':>11}"
+                for _ in range(3)
+            ),
         ]
         for fr in singles:
             j = fr.locked[0]
@@ -361,7 +416,7 @@ def _format(r: Report) -> str:
         lines += [
             "",
             "worst case over all locked sets of size f",
-            f"  {'f':>2} {'rho min':>10} {'bound':>10}  joints",
+            f"  {'f':>2} {'rho min':>10} {'bound':>10}  joints   (rho, bound {_unit(u.relative)})",
         ]
         for f, wc in r.worst_case.items():
             mark = "!" if wc.relative_manipulability == 0 else " "
@@ -369,10 +424,5 @@ def _format(r: Report) -> str:
                 f"{mark} {f:>2} {_num(wc.relative_manipulability):>10} "
                 f"{_num(wc.bound):>10}  {', '.join(wc.joints)}"
             )
-    if r.scenario is not None:
-        s = r.scenario
-        lines += ["", f"scenario: locked [{', '.join(s.locked)}]  free [{', '.join(s.free)}]"]
-        for k, v in s.to_dict().items():
-            if k not in ("locked", "free"):
-                lines.append(f"  {k:<26} {_num(v) if not isinstance(v, bool) else v}")
+    lines += _scenario_lines(r, u)
     return "\n".join(lines)

@@ -1,0 +1,113 @@
+"""Units of the joint values and of every index, derived from the task rows and joint types.
+
+ftpin works in SI units with angles in radians. A task row is a linear velocity (``vx vy
+vz``, [m/s]) or an angular one (``wx wy wz``, [rad/s]); a joint rate is [rad/s] (revolute,
+continuous) or [m/s] (prismatic). Radians are dimensionless, so with p linear task rows out of
+m, and L = metre:
+
+* J[i, j] has unit L^(a_i - b_j), a_i = 1 for a linear row, b_j = 1 for a prismatic column
+  (m, 1, 1 or 1/m).
+* A minor det J[:, S] over m columns S is a sum of products of one entry per row and column:
+  L^(p - k_S), k_S the number of prismatic joints in S. The manipulability w = sqrt(det J J^T)
+  (4.1) = sqrt(sum_S det J[:, S]^2) (Cauchy-Binet) and the reduced manipulability w_S (4.3)
+  therefore have the unit L^(p - k) when every m-column minor has the same k: all joints of
+  one type (k = 0 revolute, k = m prismatic) or no redundancy (n = m, one minor). Else,
+  with both joint types, they add terms of different units and the value depends on the
+  length unit (reported as ``mixed``).
+* The singular values (sigma_min) have one unit only when every entry of J has the same one:
+  all task rows of one kind and all joints of one type; the condition number (6.7) is then
+  dimensionless. Otherwise both depend on the length unit (``mixed``).
+* H is the kinetic-energy metric: H[j, k] in [kg m^2], [kg m] or [kg] (two, one or no revolute
+  joints). J H^-1 maps joint torques [N m] / forces [N] to task accelerations [m/s^2] /
+  [rad/s^2]: its entry (i, k) has unit kg^-1 L^(a_i - 2 + b_k), and an m-column minor of it
+  kg^-m L^(p - 2m + k_S). So d = w(J H^-1) (4.8) and every dynamic index of a failure (locked
+  (4.10) and its physical form, free-swinging (4.19), mixed (4.23)) -- each a w of m columns
+  of such a matrix -- has the unit kg^-m m^(p - 2m + k) under the same condition on k.
+* Relative indices (rho_S (4.4), d_S / d) are ratios of like quantities: dimensionless.
+
+Unit strings: ``"1"`` for dimensionless, else products such as ``"m^3"``, ``"kg^-2 m^-2"``.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from dataclasses import dataclass
+from typing import Any
+
+__all__ = ["MIXED", "IndexUnits", "joint_unit", "power_unit"]
+
+MIXED = "mixed"
+"""The unit of a quantity whose value depends on the length unit (joints of both types)."""
+
+_LINEAR_ROWS = ("vx", "vy", "vz")
+
+
+def joint_unit(joint_type: str) -> str:
+    """The unit of a joint value: ``"m"`` for prismatic joints, else ``"rad"``."""
+    return "m" if joint_type == "prismatic" else "rad"
+
+
+def power_unit(kg: int, m: int) -> str:
+    """``kg^kg m^m`` as a unit string (``"1"`` when both are 0; exponent 1 is not written)."""
+    parts = [base if e == 1 else f"{base}^{e}" for base, e in (("kg", kg), ("m", m)) if e != 0]
+    return " ".join(parts) or "1"
+
+
+@dataclass(frozen=True)
+class IndexUnits:
+    """The unit of each quantity of a report, for one task and one arm (see module docstring).
+
+    Attributes:
+        q: Unit of each joint value, ``"rad"`` or ``"m"``.
+        manipulability: Of w (4.1) and the reduced manipulabilities w_S (4.3).
+        min_singular_value: Of sigma_min.
+        condition_number: Of sigma_max / sigma_min (6.7).
+        dynamic: Of d (4.8) and every dynamic index of a failure.
+        relative: Of rho_S (4.4) and d_S / d: ``"1"``.
+    """
+
+    q: tuple[str, ...]
+    manipulability: str
+    min_singular_value: str
+    condition_number: str
+    dynamic: str
+    relative: str = "1"
+
+    @classmethod
+    def of(cls, task_rows: Sequence[str], joint_types: Sequence[str]) -> IndexUnits:
+        """Units for a task's rows and the arm's joint types (``revolute``, ``continuous``,
+        ``prismatic``)."""
+        m = len(task_rows)
+        p = sum(r in _LINEAR_ROWS for r in task_rows)
+        prismatic = sum(t == "prismatic" for t in joint_types)
+        n = len(joint_types)
+        if prismatic == 0 or prismatic == n or n == m:  # every m-column minor has k alike
+            k = prismatic if n == m else (0 if prismatic == 0 else min(m, n))
+            w = power_unit(0, p - k)
+            d = power_unit(-m, p - 2 * m + k)
+        else:
+            w = d = MIXED
+        rows_alike = p in (0, m)
+        if rows_alike and (prismatic == 0 or prismatic == n):
+            entry = (1 if p == m else 0) - (1 if prismatic == n else 0)
+            smin, cond = power_unit(0, entry), "1"
+        else:
+            smin = cond = MIXED
+        return cls(
+            q=tuple(joint_unit(t) for t in joint_types),
+            manipulability=w,
+            min_singular_value=smin,
+            condition_number=cond,
+            dynamic=d,
+        )
+
+    def to_dict(self) -> dict[str, Any]:
+        """JSON-ready dict: ``{"q": [...], "manipulability": "m^3", ...}``."""
+        return {
+            "q": list(self.q),
+            "manipulability": self.manipulability,
+            "min_singular_value": self.min_singular_value,
+            "condition_number": self.condition_number,
+            "dynamic": self.dynamic,
+            "relative": self.relative,
+        }
