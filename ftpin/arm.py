@@ -2,7 +2,8 @@
 
 An :class:`Arm` is built from a URDF (file or string) or an example-robot-data name. Its
 joints are the actuated, non-mimic joints on the path from the root to the tool frame; every
-other joint (fingers, other branches, mimic joints) is held at its reference value, so
+other joint (fingers, other branches, mimic joints) is held at its reference value -- a mimic
+joint at multiplier * leader + offset of its leader's (URDF ``<mimic>``) -- so
 :attr:`Arm.model` is a Pinocchio model of the arm alone. A *configuration* in ftpin is one
 value per arm joint, in :attr:`Arm.joint_names` order: an angle [rad] for revolute and
 continuous joints, a displacement [m] for prismatic ones.
@@ -33,7 +34,14 @@ from ftpin.errors import (
 )
 from ftpin.indices import check_joint_set
 from ftpin.io.srdf import find_srdf_for, read_design_task, read_end_effectors, read_group_states
-from ftpin.io.urdf.check import UrdfInfo, check_dynamics, looks_like_xml, read_urdf
+from ftpin.io.urdf.check import (
+    UrdfInfo,
+    check_dynamics,
+    looks_like_xml,
+    parse_xml_safely,
+    read_urdf,
+    xml_children,
+)
 from ftpin.io.urdf.meshes import safe_package_dirs_for
 from ftpin.robots import BuiltinRobot, example_robot, known_robots
 from ftpin.tasks import Task
@@ -349,11 +357,14 @@ class Arm:
         state_name = reference or next((s for s in _REFERENCE_NAMES if s in states), None)
         if state_name is not None:
             values = states[state_name]
+            _warn_outside_limits(info, values, f"SRDF group_state {state_name!r}")
             _apply_values(full, q_full, values)
             missing = [j for j in arm_joints if j not in values]
             source = f"SRDF group_state {state_name!r}"
             if missing:
                 source += f" (joints {', '.join(missing)} at the middle of their limits)"
+        if any(j.mimic is not None for j in info.joints.values()):
+            _apply_mimic(full, q_full, info, _mimic_rules(xml), arm_joints)
 
         lock_ids = [jid for jid in range(1, full.njoints) if full.names[jid] not in arm_joints]
         model = _reduce(full, lock_ids, q_full) if lock_ids else full.copy()
@@ -733,6 +744,97 @@ def _apply_values(full: pin.Model, q: FloatArray, values: Mapping[str, float]) -
             q[jm.idx_q] = val
         elif jm.nq == 2:
             q[jm.idx_q], q[jm.idx_q + 1] = np.cos(val), np.sin(val)
+
+
+def _warn_outside_limits(info: UrdfInfo, values: Mapping[str, float], where: str) -> None:
+    """Warn about reference values outside the URDF limits of their joints."""
+    out = []
+    for jname, val in values.items():
+        uj = info.joints.get(jname)
+        if uj is None or uj.type == "continuous" or uj.lower is None or uj.upper is None:
+            continue
+        if not uj.lower - 1e-9 <= val <= uj.upper + 1e-9:
+            unit = "m" if uj.type == "prismatic" else "rad"
+            out.append(f"{jname}={val:g} {unit} (limits {uj.lower:g}..{uj.upper:g} {unit})")
+    if out:
+        warnings.warn(
+            f"{where} puts joints outside their URDF limits: {'; '.join(out)}",
+            FtpinWarning,
+            stacklevel=4,
+        )
+
+
+def _mimic_rules(xml: str) -> dict[str, tuple[str, float, float]]:
+    """Mimic joint -> (leader, multiplier, offset) from the URDF's ``<mimic>`` elements.
+
+    The URDF was checked already (numbers are finite decimals); the URDF defaults are
+    multiplier 1 and offset 0.
+    """
+    rules: dict[str, tuple[str, float, float]] = {}
+    for joint in xml_children(parse_xml_safely(xml), "joint"):
+        for mimic in xml_children(joint, "mimic"):
+            rules[str(joint.get("name", "")).strip()] = (
+                str(mimic.get("joint", "")).strip(),
+                float(mimic.get("multiplier", "1")),
+                float(mimic.get("offset", "0")),
+            )
+    return rules
+
+
+def _joint_value(full: pin.Model, q: FloatArray, jname: str) -> float:
+    jm = full.joints[int(full.getJointId(jname))]
+    i = jm.idx_q
+    return float(np.arctan2(q[i + 1], q[i])) if jm.nq == 2 else float(q[i])
+
+
+def _apply_mimic(
+    full: pin.Model,
+    q: FloatArray,
+    info: UrdfInfo,
+    rules: Mapping[str, tuple[str, float, float]],
+    arm_joints: Sequence[str],
+) -> None:
+    """Set each held mimic joint to multiplier * leader + offset (URDF ``<mimic>``), leaders
+    first (a mimic of a mimic follows the resolved value).
+
+    Raises:
+        UrdfError: The mimic joints form a cycle (names it).
+
+    Warns:
+        FtpinWarning: A mimic joint whose leader is an arm joint: it is held at the value for
+            the reference configuration (the coupling is not modelled as the arm moves).
+    """
+    done: set[str] = set()
+    coupled: list[str] = []
+
+    def resolve(jname: str, path: tuple[str, ...]) -> None:
+        if jname in done or jname not in rules:
+            return
+        if jname in path:
+            cycle = " -> ".join((*path[path.index(jname) :], jname))
+            raise UrdfError(
+                f"mimic joints form a cycle: {cycle}; a mimic must follow a joint "
+                "that does not (in the end) follow it"
+            )
+        leader, mult, offset = rules[jname]
+        resolve(leader, (*path, jname))
+        done.add(jname)
+        if not (full.existJointName(jname) and full.existJointName(leader)):
+            return
+        value = mult * _joint_value(full, q, leader) + offset
+        _apply_values(full, q, {jname: value})
+        if leader in arm_joints:
+            coupled.append(f"{jname} (mimics {leader})")
+
+    for jname in rules:
+        resolve(jname, ())
+    if coupled:
+        warnings.warn(
+            f"mimic joint(s) {', '.join(coupled)} follow an arm joint; ftpin holds them at "
+            "their value for the reference configuration (the coupling is not modelled)",
+            FtpinWarning,
+            stacklevel=4,
+        )
 
 
 def _q_from_full(full: pin.Model, q_full: FloatArray, names: Sequence[str]) -> FloatArray:
