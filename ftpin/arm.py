@@ -2,7 +2,8 @@
 
 An :class:`Arm` is built from a URDF (file or string) or an example-robot-data name. Its
 joints are the actuated, non-mimic joints on the path from the root to the tool frame; every
-other joint (fingers, other branches, mimic joints) is held at its reference value, so
+other joint (fingers, other branches, mimic joints) is held at its reference value -- a mimic
+joint at multiplier * leader + offset of its leader's (URDF ``<mimic>``) -- so
 :attr:`Arm.model` is a Pinocchio model of the arm alone. A *configuration* in ftpin is one
 value per arm joint, in :attr:`Arm.joint_names` order: an angle [rad] for revolute and
 continuous joints, a displacement [m] for prismatic ones.
@@ -28,14 +29,24 @@ from ftpin.errors import (
     FtpinWarning,
     UnknownFrameError,
     UnknownJointError,
+    UnknownRobotError,
     UrdfError,
 )
+from ftpin.indices import check_joint_set
 from ftpin.io.srdf import find_srdf_for, read_design_task, read_end_effectors, read_group_states
-from ftpin.io.urdf.check import UrdfInfo, check_dynamics, looks_like_xml, read_urdf
+from ftpin.io.urdf.check import (
+    UrdfInfo,
+    check_dynamics,
+    looks_like_xml,
+    parse_xml_safely,
+    read_urdf,
+    xml_children,
+)
 from ftpin.io.urdf.meshes import safe_package_dirs_for
+from ftpin.robots import BuiltinRobot, example_robot, known_robots
 from ftpin.tasks import Task
 
-__all__ = ["Arm"]
+__all__ = ["Arm", "check_seed"]
 
 FloatArray = NDArray[np.float64]
 
@@ -242,13 +253,11 @@ class Arm:
         cls, name: str, tip: str | None = None, *, reference: str | None = None
     ) -> Arm:
         """Build an arm known by name: one shipped by example-robot-data, or one ftpin builds
-        itself such as the seed's ``planar3r`` (see ``ftpin robots``).
+        itself such as the dissertation's ``planar3r`` (see ``ftpin robots``).
 
         Raises:
             UnknownRobotError: Unknown name (lists the known ones).
         """
-        from ftpin.robots import BuiltinRobot, example_robot
-
         robot = example_robot(name)
         if isinstance(robot, BuiltinRobot):
             arm = cls.from_urdf(robot.build(), tip=tip or robot.tip, name=robot.name)
@@ -283,8 +292,6 @@ class Arm:
     @classmethod
     def load(cls, robot: str | os.PathLike[str], tip: str | None = None, **kwargs: object) -> Arm:
         """An example name, a URDF path or a URDF string, whichever ``robot`` is."""
-        from ftpin.robots import known_robots
-
         if (
             isinstance(robot, str)
             and robot.strip().lower() in known_robots()
@@ -294,8 +301,6 @@ class Arm:
         if isinstance(robot, str) and not looks_like_xml(robot) and not Path(robot).exists():
             looks_like_path = os.sep in robot or "." in Path(robot).name
             if not looks_like_path:
-                from ftpin.errors import UnknownRobotError
-
                 raise UnknownRobotError(robot, known_robots())
         if str(robot).endswith(".xacro"):
             raise UrdfError(
@@ -352,11 +357,14 @@ class Arm:
         state_name = reference or next((s for s in _REFERENCE_NAMES if s in states), None)
         if state_name is not None:
             values = states[state_name]
+            _warn_outside_limits(info, values, f"SRDF group_state {state_name!r}")
             _apply_values(full, q_full, values)
             missing = [j for j in arm_joints if j not in values]
             source = f"SRDF group_state {state_name!r}"
             if missing:
                 source += f" (joints {', '.join(missing)} at the middle of their limits)"
+        if any(j.mimic is not None for j in info.joints.values()):
+            _apply_mimic(full, q_full, info, _mimic_rules(xml), arm_joints)
 
         lock_ids = [jid for jid in range(1, full.njoints) if full.names[jid] not in arm_joints]
         model = _reduce(full, lock_ids, q_full) if lock_ids else full.copy()
@@ -428,11 +436,8 @@ class Arm:
         """
         if isinstance(joints, (str, int, np.integer)):
             joints = [joints]
-        names = list(joints)
-        idx = tuple(self.joint_index(j) for j in names)
-        if len(set(idx)) != len(idx):
-            raise FailureSetError(f"a joint is named twice in {names}")
-        return idx
+        idx = tuple(self.joint_index(j) for j in joints)
+        return check_joint_set(idx, self.n, "named", self.joint_names)
 
     # ------------------------------------------------------------------ configurations
     def check_configuration(self, q: ArrayLike, *, warn_limits: bool = True) -> FloatArray:
@@ -522,7 +527,9 @@ class Arm:
         if isinstance(count, bool) or not isinstance(count, (int, np.integer)) or count <= 0:
             raise ConfigurationError(f"number of samples must be a positive integer; got {count!r}")
         if rng is None:
-            rng = np.random.default_rng(seed)
+            rng = np.random.default_rng(None if seed is None else check_seed(seed))
+        elif not isinstance(rng, np.random.Generator):
+            raise ConfigurationError(f"rng must be a numpy.random.Generator; got {rng!r}")
         lo = np.where(np.isfinite(self.lower), self.lower, -unlimited_range)
         hi = np.where(np.isfinite(self.upper), self.upper, unlimited_range)
         return rng.uniform(lo, hi, size=(int(count), self.n))
@@ -656,6 +663,19 @@ class Arm:
 
 
 # ---------------------------------------------------------------------- helpers
+def check_seed(seed: object) -> int:
+    """A random seed, checked to be a non-negative integer (what numpy accepts).
+
+    Raises:
+        ConfigurationError: Not an integer (``bool`` is not one), or negative.
+    """
+    if isinstance(seed, bool) or not isinstance(seed, (int, np.integer)):
+        raise ConfigurationError(f"a random seed must be a non-negative integer; got {seed!r}")
+    if int(seed) < 0:
+        raise ConfigurationError(f"a random seed must be a non-negative integer; got {int(seed)}")
+    return int(seed)
+
+
 def _reduce(model: pin.Model, joint_ids: Sequence[int], q: FloatArray) -> pin.Model:
     """``pin.buildReducedModel`` with plain-int ids (checked) and a readable error."""
     ids = [int(i) for i in joint_ids]
@@ -724,6 +744,97 @@ def _apply_values(full: pin.Model, q: FloatArray, values: Mapping[str, float]) -
             q[jm.idx_q] = val
         elif jm.nq == 2:
             q[jm.idx_q], q[jm.idx_q + 1] = np.cos(val), np.sin(val)
+
+
+def _warn_outside_limits(info: UrdfInfo, values: Mapping[str, float], where: str) -> None:
+    """Warn about reference values outside the URDF limits of their joints."""
+    out = []
+    for jname, val in values.items():
+        uj = info.joints.get(jname)
+        if uj is None or uj.type == "continuous" or uj.lower is None or uj.upper is None:
+            continue
+        if not uj.lower - 1e-9 <= val <= uj.upper + 1e-9:
+            unit = "m" if uj.type == "prismatic" else "rad"
+            out.append(f"{jname}={val:g} {unit} (limits {uj.lower:g}..{uj.upper:g} {unit})")
+    if out:
+        warnings.warn(
+            f"{where} puts joints outside their URDF limits: {'; '.join(out)}",
+            FtpinWarning,
+            stacklevel=4,
+        )
+
+
+def _mimic_rules(xml: str) -> dict[str, tuple[str, float, float]]:
+    """Mimic joint -> (leader, multiplier, offset) from the URDF's ``<mimic>`` elements.
+
+    The URDF was checked already (numbers are finite decimals); the URDF defaults are
+    multiplier 1 and offset 0.
+    """
+    rules: dict[str, tuple[str, float, float]] = {}
+    for joint in xml_children(parse_xml_safely(xml), "joint"):
+        for mimic in xml_children(joint, "mimic"):
+            rules[str(joint.get("name", "")).strip()] = (
+                str(mimic.get("joint", "")).strip(),
+                float(mimic.get("multiplier", "1")),
+                float(mimic.get("offset", "0")),
+            )
+    return rules
+
+
+def _joint_value(full: pin.Model, q: FloatArray, jname: str) -> float:
+    jm = full.joints[int(full.getJointId(jname))]
+    i = jm.idx_q
+    return float(np.arctan2(q[i + 1], q[i])) if jm.nq == 2 else float(q[i])
+
+
+def _apply_mimic(
+    full: pin.Model,
+    q: FloatArray,
+    info: UrdfInfo,
+    rules: Mapping[str, tuple[str, float, float]],
+    arm_joints: Sequence[str],
+) -> None:
+    """Set each held mimic joint to multiplier * leader + offset (URDF ``<mimic>``), leaders
+    first (a mimic of a mimic follows the resolved value).
+
+    Raises:
+        UrdfError: The mimic joints form a cycle (names it).
+
+    Warns:
+        FtpinWarning: A mimic joint whose leader is an arm joint: it is held at the value for
+            the reference configuration (the coupling is not modelled as the arm moves).
+    """
+    done: set[str] = set()
+    coupled: list[str] = []
+
+    def resolve(jname: str, path: tuple[str, ...]) -> None:
+        if jname in done or jname not in rules:
+            return
+        if jname in path:
+            cycle = " -> ".join((*path[path.index(jname) :], jname))
+            raise UrdfError(
+                f"mimic joints form a cycle: {cycle}; a mimic must follow a joint "
+                "that does not (in the end) follow it"
+            )
+        leader, mult, offset = rules[jname]
+        resolve(leader, (*path, jname))
+        done.add(jname)
+        if not (full.existJointName(jname) and full.existJointName(leader)):
+            return
+        value = mult * _joint_value(full, q, leader) + offset
+        _apply_values(full, q, {jname: value})
+        if leader in arm_joints:
+            coupled.append(f"{jname} (mimics {leader})")
+
+    for jname in rules:
+        resolve(jname, ())
+    if coupled:
+        warnings.warn(
+            f"mimic joint(s) {', '.join(coupled)} follow an arm joint; ftpin holds them at "
+            "their value for the reference configuration (the coupling is not modelled)",
+            FtpinWarning,
+            stacklevel=4,
+        )
 
 
 def _q_from_full(full: pin.Model, q_full: FloatArray, names: Sequence[str]) -> FloatArray:

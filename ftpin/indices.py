@@ -2,15 +2,15 @@
 
 Every function takes stacks of matrices: ``J`` has shape ``(..., m, n)`` (m task rows,
 n joints) and ``H`` shape ``(..., n, n)``; the leading axes broadcast and are kept in the
-result. Joints are 0-based column indices. Equation numbers refer to the seed dissertation
-and to ``SPEC.md`` of the project.
+result. Joints are 0-based column indices. Equation numbers refer to the dissertation
+and to ``docs/theory.md``.
 
 Tolerances (both can be overridden per call):
 
 * :data:`SINGULAR_RTOL` -- a matrix of full row rank m is treated as *singular* when its
   smallest singular value is at most ``SINGULAR_RTOL`` times its largest. Its manipulability
   is then reported as exactly 0, its condition number as ``inf`` and its relative
-  manipulabilities as ``nan`` (undefined, SPEC §2), never as numbers made of round-off.
+  manipulabilities as ``nan`` (undefined, docs/theory.md §2), never as numbers made of round-off.
 * :data:`INTOLERANT_TOL` -- a relative manipulability at most ``INTOLERANT_TOL`` is reported
   as exactly 0 (the failure is fault-intolerant). The relative manipulabilities are computed
   from an orthonormal null-space basis (Householder QR), so their absolute round-off is about
@@ -39,6 +39,9 @@ __all__ = [
     "INTOLERANT_TOL",
     "SINGULAR_RTOL",
     "WorstCase",
+    "check_disjoint",
+    "check_failure_count",
+    "check_joint_set",
     "condition_number",
     "dynamic_free",
     "dynamic_locked",
@@ -99,7 +102,46 @@ def _as_inertia(H: ArrayLike, n: int) -> FloatArray:
     return A
 
 
-def _joint_set(S: Iterable[int] | int, n: int, what: str = "failed") -> tuple[int, ...]:
+def _label(j: int, names: Sequence[str] | None) -> str:
+    return names[j] if names is not None and 0 <= j < len(names) else str(j)
+
+
+def check_failure_count(f: object, n: int) -> int:
+    """The number of simultaneous failures ``f``, checked to be an integer in 1..n.
+
+    The one check of a failure count: :func:`failure_sets`, the analysis request and the
+    viewer call it, so the rule and its message are the same everywhere.
+
+    Raises:
+        FailureSetError: ``f`` is not an integer (``bool`` is not one) or not in 1..n.
+    """
+    if isinstance(f, bool) or not isinstance(f, (int, np.integer)):
+        raise FailureSetError(f"failures must be an integer in 1..{n}; got {f!r}")
+    if not 1 <= int(f) <= n:
+        raise FailureSetError(f"failures must be in 1..{n} (the arm has {n} joints); got {f}")
+    return int(f)
+
+
+def check_joint_set(
+    S: Iterable[int] | int,
+    n: int,
+    what: str = "failed",
+    names: Sequence[str] | None = None,
+) -> tuple[int, ...]:
+    """Column indices of a set of joints, checked: integers in 0..n-1, none twice.
+
+    Args:
+        S: Column indices (or one index).
+        n: Number of joints.
+        what: What the joints are, for the message (``"locked"``, ``"free"``, ...).
+        names: Joint names, to name a repeated joint in the message (default: its index).
+
+    Returns:
+        The indices, in the order given.
+
+    Raises:
+        FailureSetError: A non-integer, an index out of range, or a joint named twice.
+    """
     if isinstance(S, (int, np.integer)):
         S = (int(S),)
     out: list[int] = []
@@ -109,9 +151,40 @@ def _joint_set(S: Iterable[int] | int, n: int, what: str = "failed") -> tuple[in
         if not 0 <= int(s) < n:
             raise FailureSetError(f"{what} joint index {int(s)} out of range 0..{n - 1}")
         out.append(int(s))
-    if len(set(out)) != len(out):
-        raise FailureSetError(f"{what} joints repeat an index: {out}")
-    return tuple(sorted(out))
+    seen: set[int] = set()
+    for j in out:
+        if j in seen:
+            listed = [_label(i, names) for i in out] if names is not None else out
+            raise FailureSetError(
+                f"the {what} joints repeat a joint: {_label(j, names)} is named twice in {listed}"
+            )
+        seen.add(j)
+    return tuple(out)
+
+
+def check_disjoint(
+    locked: Iterable[int], free: Iterable[int], names: Sequence[str] | None = None
+) -> None:
+    """Check that no joint is both locked and free-swinging (the one check of that rule).
+
+    Args:
+        locked: Column indices of the locked joints.
+        free: Column indices of the free-swinging joints.
+        names: Joint names, to name the joints at fault (default: their indices).
+
+    Raises:
+        FailureSetError: Some joint is in both sets (names them).
+    """
+    both = sorted(set(int(j) for j in locked) & set(int(j) for j in free))
+    if both:
+        raise FailureSetError(
+            f"joint(s) {', '.join(_label(j, names) for j in both)} are both locked and free; "
+            "a failed joint is one or the other"
+        )
+
+
+def _joint_set(S: Iterable[int] | int, n: int, what: str = "failed") -> tuple[int, ...]:
+    return tuple(sorted(check_joint_set(S, n, what)))
 
 
 def _complement(n: int, *sets: Sequence[int]) -> tuple[int, ...]:
@@ -162,7 +235,7 @@ def manipulability(J: ArrayLike, rtol: float = SINGULAR_RTOL) -> FloatArray:
 
 
 def min_singular_value(J: ArrayLike, rtol: float = SINGULAR_RTOL) -> FloatArray:
-    """Smallest of the m singular values of J; exactly 0 where J is singular (SPEC §2)."""
+    """Smallest of the m singular values of J; exactly 0 where J is singular (docs/theory.md §2)."""
     A = _as_stack(J)
     m, n = A.shape[-2:]
     if n < m:
@@ -185,7 +258,7 @@ def condition_number(J: ArrayLike, rtol: float = SINGULAR_RTOL) -> FloatArray:
 
 
 def null_space(J: ArrayLike, rtol: float = SINGULAR_RTOL) -> FloatArray:
-    """Orthonormal basis N of null(J), shape ``(..., n, r)`` with r = n - m (SPEC §1).
+    """Orthonormal basis N of null(J), shape ``(..., n, r)`` with r = n - m (docs/theory.md §1).
 
     Computed from a complete Householder QR of J^T, so N^T N = I to machine precision.
     Where J is singular (rank < m) the basis is undefined and filled with ``nan``.
@@ -219,9 +292,7 @@ def failure_sets(n: int, f: int) -> NDArray[np.intp]:
     """All C(n, f) sets of f failed joints out of n, lexicographic, shape ``(C(n, f), f)``."""
     if isinstance(n, bool) or not isinstance(n, (int, np.integer)) or n < 1:
         raise FailureSetError(f"number of joints n must be a positive integer; got {n!r}")
-    if isinstance(f, bool) or not isinstance(f, (int, np.integer)) or not 1 <= f <= n:
-        raise FailureSetError(f"number of failures f must be an integer in 1..{n}; got {f!r}")
-    return _failure_sets_cached(int(n), int(f))
+    return _failure_sets_cached(int(n), check_failure_count(f, int(n)))
 
 
 def _rho_from_projector(P: FloatArray, sets: NDArray[np.intp], tol: float) -> FloatArray:
@@ -356,7 +427,7 @@ class WorstCase:
 def worst_case(
     J: ArrayLike, f: int, *, rtol: float = SINGULAR_RTOL, tol: float = INTOLERANT_TOL
 ) -> WorstCase:
-    """Worst-case relative manipulability over every set of f locked joints (SPEC §2)."""
+    """Worst-case relative manipulability over every set of f locked joints (docs/theory.md §2)."""
     A = _as_stack(J)
     m, n = A.shape[-2:]
     rho = relative_manipulabilities(A, f, rtol=rtol, tol=tol)
@@ -403,9 +474,7 @@ def _dyn(
     n = A.shape[-1]
     L = _joint_set(locked, n, "locked")
     F = _joint_set(free, n, "free")
-    both = set(L) & set(F)
-    if both:
-        raise FailureSetError(f"joints {sorted(both)} are both locked and free")
+    check_disjoint(L, F)
     R = list(_complement(n, L))  # joints that move: active and free-swinging
     act = [R.index(j) for j in _complement(n, L, F)]
     if not act:
@@ -427,7 +496,7 @@ def dynamic_locked(
 
     H_AA is H with the locked rows and columns deleted: the inertia of the model with L
     locked, which is what the equation of motion (4.7) H_AA qdd_A + b_A = tau_A gives
-    (SPEC §3 erratum). For the seed's formula use :func:`dynamic_locked_published`.
+    (docs/theory.md §3 and §8). For the dissertation's formula use :func:`dynamic_locked_published`.
     """
     return _dyn(
         J, H, [locked] if isinstance(locked, (int, np.integer)) else locked, (), False, rtol
@@ -437,10 +506,10 @@ def dynamic_locked(
 def dynamic_locked_published(
     J: ArrayLike, H: ArrayLike, locked: Iterable[int] | int, rtol: float = SINGULAR_RTOL
 ) -> FloatArray:
-    """The seed's locked-joint dynamic index w(J_A (H^-1)_AA) (4.10), (6.5), (6.20).
+    """the dissertation's locked-joint dynamic index w(J_A (H^-1)_AA) (4.10), (6.5), (6.20).
 
-    Kept to reproduce the seed's figures; it does not follow from (4.7): see
-    :func:`dynamic_locked` and SPEC §3.
+    Kept to reproduce the dissertation's figures; it does not follow from (4.7): see
+    :func:`dynamic_locked` and docs/theory.md §3.
     """
     return _dyn(J, H, [locked] if isinstance(locked, (int, np.integer)) else locked, (), True, rtol)
 
@@ -462,7 +531,7 @@ def dynamic_mixed(
     free: Iterable[int],
     rtol: float = SINGULAR_RTOL,
 ) -> FloatArray:
-    """Mixed failure, physical form: w(J_R (H_RR)^-1 [:, A]) with R = A u F (SPEC §3)."""
+    """Mixed failure, physical form: w(J_R (H_RR)^-1 [:, A]) with R = A u F (docs/theory.md §3)."""
     return _dyn(J, H, locked, free, False, rtol)
 
 
@@ -473,7 +542,7 @@ def dynamic_mixed_published(
     free: Iterable[int],
     rtol: float = SINGULAR_RTOL,
 ) -> FloatArray:
-    """Mixed failure, the seed's form (4.23): w(J_R (H^-1)_{R,A}) with R = A u F."""
+    """Mixed failure, the dissertation's form (4.23): w(J_R (H^-1)_{R,A}) with R = A u F."""
     return _dyn(J, H, locked, free, True, rtol)
 
 
@@ -486,7 +555,8 @@ def relative_dynamic_index(
     published: bool = False,
     rtol: float = SINGULAR_RTOL,
 ) -> FloatArray:
-    """Relative dynamic index d_S / d: the failure's dynamic index over the intact one (SPEC §3).
+    """Relative dynamic index d_S / d: the failure's dynamic index over the intact one
+    (docs/theory.md §3).
 
     Unit-free; ``nan`` where J is singular (d = 0).
     """

@@ -3,21 +3,92 @@
 from __future__ import annotations
 
 import math
-from collections.abc import Mapping
+from collections.abc import Iterable, Iterator, Mapping
 from dataclasses import dataclass, field
-from typing import Any
+from typing import Any, TypeVar
 
 import numpy as np
 from numpy.typing import NDArray
 
+from ftpin.analysis.units import IndexUnits
+from ftpin.errors import FtpinError
+
 __all__ = [
     "FAILURE_FIELDS",
     "FailureResult",
+    "NotAnalysedError",
     "Report",
+    "ScenarioNotAnalysedError",
+    "WorstCaseMap",
     "WorstCaseResult",
     "failure_dict",
     "jsonable",
 ]
+
+
+V = TypeVar("V")
+
+
+class NotAnalysedError(FtpinError, KeyError):
+    """A result was asked for that the analysis did not compute (e.g. ``worst_case[99]``).
+
+    A ``KeyError`` too, so ``except KeyError`` keeps working.
+    """
+
+    def __str__(self) -> str:  # KeyError would quote the message
+        return str(self.args[0]) if self.args else ""
+
+
+class ScenarioNotAnalysedError(NotAnalysedError):
+    """:meth:`Report.failure` was asked for a scenario that is not among its results.
+
+    Attributes:
+        locked, free: The scenario asked for.
+    """
+
+    def __init__(
+        self,
+        locked: Iterable[str],
+        free: Iterable[str],
+        failures: Iterable[Any],
+        scenario: Any | None,
+    ) -> None:
+        self.locked = tuple(locked)
+        self.free = tuple(free)
+        sizes = sorted({len(fr.locked) + len(fr.free) for fr in failures})
+        known = f"failure sets of size {', '.join(map(str, sizes))}" if sizes else "no failures"
+        if scenario is not None:
+            known += f" and the scenario locked={list(scenario.locked)} free={list(scenario.free)}"
+        super().__init__(
+            f"scenario locked={list(self.locked)} free={list(self.free)} was not analysed; "
+            f"the report holds {known} (joint names must be the arm's; raise failures= or "
+            "name the scenario with locked=/free= in the analysis)"
+        )
+
+
+class WorstCaseMap(Mapping[int, V]):
+    """Read-only mapping f -> worst case whose missing keys raise :class:`NotAnalysedError`."""
+
+    def __init__(self, items: Mapping[int, V]) -> None:
+        self._items = dict(items)
+
+    def __getitem__(self, f: int) -> V:
+        try:
+            return self._items[f]
+        except (KeyError, TypeError):
+            raise NotAnalysedError(
+                f"no worst case for f = {f!r}: the analysis computed f in "
+                f"{sorted(self._items) or '(none)'}; pass failures= to analyse larger sets"
+            ) from None
+
+    def __iter__(self) -> Iterator[int]:
+        return iter(self._items)
+
+    def __len__(self) -> int:
+        return len(self._items)
+
+    def __repr__(self) -> str:
+        return repr(self._items)
 
 
 def jsonable(x: Any) -> Any:
@@ -52,8 +123,8 @@ class FailureResult:
         relative_manipulability: rho_S = w_S / w (4.4); locked-only scenarios.
         fault_intolerant: rho_S == 0 (within :data:`ftpin.indices.INTOLERANT_TOL`), or the
             dynamic index is 0 for scenarios with free joints.
-        dynamic_locked: w(J_A (H_AA)^-1), physical (SPEC §3); locked-only.
-        dynamic_locked_published: w(J_A (H^-1)_AA), the seed's (4.10); locked-only.
+        dynamic_locked: w(J_A (H_AA)^-1), physical (docs/theory.md §3 and §8); locked-only.
+        dynamic_locked_published: w(J_A (H^-1)_AA), the dissertation's (4.10); locked-only.
         dynamic_free: w((J H^-1)[:, A]) (4.19); free-only.
         dynamic_mixed: w(J_R (H_RR)^-1 [:, A]); locked and free.
         dynamic_mixed_published: w(J_R (H^-1)_{R,A}) (4.23); locked and free.
@@ -153,6 +224,8 @@ class Report:
         scenario: The named ``locked``/``free`` scenario, if one was asked for.
         dynamics_unavailable: Why dynamic indices are missing, or ``None``.
         tolerances: The rank and fault-intolerance tolerances used.
+        joint_types: Type of each joint (``revolute``, ``continuous``, ``prismatic``);
+            empty means all revolute. Gives the units (:attr:`units`).
     """
 
     robot: str
@@ -175,11 +248,21 @@ class Report:
     scenario: FailureResult | None = None
     dynamics_unavailable: str | None = None
     tolerances: Mapping[str, float] = field(default_factory=dict)
+    joint_types: tuple[str, ...] = ()
+
+    def __post_init__(self) -> None:
+        if not isinstance(self.worst_case, WorstCaseMap):
+            object.__setattr__(self, "worst_case", WorstCaseMap(self.worst_case))
 
     @property
     def redundancy(self) -> int:
         """r = n - m."""
         return self.n - self.m
+
+    @property
+    def units(self) -> IndexUnits:
+        """The unit of every quantity, from the task rows and joint types (ftpin.analysis.units)."""
+        return IndexUnits.of(self.task_rows, self.joint_types or ("revolute",) * self.n)
 
     def failure(
         self, locked: tuple[str, ...] | list[str] = (), free: tuple[str, ...] | list[str] = ()
@@ -187,7 +270,7 @@ class Report:
         """The result for a given scenario among :attr:`failures` (order-insensitive).
 
         Raises:
-            KeyError: Scenario not analysed.
+            ScenarioNotAnalysedError: Scenario not analysed (a ``KeyError`` too).
         """
         key = (frozenset(locked), frozenset(free))
         for fr in self.failures:
@@ -198,7 +281,7 @@ class Report:
             and (frozenset(self.scenario.locked), frozenset(self.scenario.free)) == key
         ):
             return self.scenario
-        raise KeyError(f"scenario locked={list(locked)} free={list(free)} was not analysed")
+        raise ScenarioNotAnalysedError(locked, free, self.failures, self.scenario)
 
     def to_dict(self) -> dict[str, Any]:
         """JSON-ready dict; the keys documented in the README (``nan``/``inf`` -> ``null``)."""
@@ -223,6 +306,8 @@ class Report:
             "scenario": self.scenario.to_dict() if self.scenario is not None else None,
             "dynamics_unavailable": self.dynamics_unavailable,
             "tolerances": dict(self.tolerances),
+            "joint_types": list(self.joint_types or ("revolute",) * self.n),
+            "units": self.units.to_dict(),
         }
         return out
 
@@ -244,23 +329,62 @@ def _num(x: float | None, digits: int = 6) -> str:
     return f"{x:.{digits}g}"
 
 
+def _unit(u: str) -> str:
+    return f"[{u}]"
+
+
+def _q_line(r: Report, units: IndexUnits) -> str:
+    """The configuration: revolute joints in degrees, prismatic ones in metres."""
+    linear = [u == "m" for u in units.q]
+    values = [
+        f"{j}={v:.4g} m" if lin else f"{j}={np.degrees(v):.4g}"
+        for j, v, lin in zip(r.joints, r.q, linear, strict=True)
+    ]
+    label = "q [deg; m for prismatic]" if any(linear) else "q [deg]"
+    return f"{label}: " + "  ".join(values)
+
+
+_SCENARIO_UNITS = {
+    "reduced_manipulability": "manipulability",
+    "relative_manipulability": "relative",
+    "relative_dynamic": "relative",
+}
+
+
+def _scenario_lines(r: Report, units: IndexUnits) -> list[str]:
+    s = r.scenario
+    if s is None:
+        return []
+    lines = ["", f"scenario: locked [{', '.join(s.locked)}]  free [{', '.join(s.free)}]"]
+    for k, v in s.to_dict().items():
+        if k in ("locked", "free"):
+            continue
+        if isinstance(v, bool):
+            lines.append(f"  {k:<26} {v}")
+            continue
+        u = getattr(units, _SCENARIO_UNITS.get(k, "dynamic"))
+        lines.append(f"  {k:<26} {_num(v)} {_unit(u)}")
+    return lines
+
+
 def _format(r: Report) -> str:
+    u = r.units
     lines = [
         f"robot {r.robot}   tool frame {r.tip}   task {r.task} ({' '.join(r.task_rows)})",
         f"{r.n} joints, task dimension m = {r.m}, redundancy r = {r.redundancy}",
-        "q [deg]: "
-        + "  ".join(f"{j}={v:.4g}" for j, v in zip(r.joints, np.degrees(r.q), strict=True)),
+        _q_line(r, u),
         "",
     ]
     if r.singular:
         lines.append(
             "SINGULAR configuration: J has lost rank; relative manipulabilities are undefined."
         )
+    d_unit = _unit(u.dynamic) if r.dynamic_manipulability is not None else ""
     lines += [
-        f"manipulability w            {_num(r.manipulability)}",
-        f"min singular value          {_num(r.min_singular_value)}",
-        f"condition number            {_num(r.condition_number)}",
-        f"dynamic manipulability d    {_num(r.dynamic_manipulability)}",
+        f"manipulability w            {_num(r.manipulability)} {_unit(u.manipulability)}",
+        f"min singular value          {_num(r.min_singular_value)} {_unit(u.min_singular_value)}",
+        f"condition number            {_num(r.condition_number)} {_unit(u.condition_number)}",
+        f"dynamic manipulability d    {_num(r.dynamic_manipulability)} {d_unit}".rstrip(),
     ]
     if r.dynamics_unavailable:
         lines.append(f"(dynamic indices unavailable: {r.dynamics_unavailable})")
@@ -272,6 +396,11 @@ def _format(r: Report) -> str:
             "single joint failures (! = fault-intolerant: rho = 0)",
             f"  {'joint':<22} {'rho locked':>11} {'d locked':>11} {'d published':>11} "
             f"{'d free':>11}",
+            f"  {'':<22} {_unit(u.relative):>11} "
+            + " ".join(
+                f"{_unit(u.dynamic) if r.dynamic_manipulability is not None else '':>11}"
+                for _ in range(3)
+            ),
         ]
         for fr in singles:
             j = fr.locked[0]
@@ -287,7 +416,7 @@ def _format(r: Report) -> str:
         lines += [
             "",
             "worst case over all locked sets of size f",
-            f"  {'f':>2} {'rho min':>10} {'bound':>10}  joints",
+            f"  {'f':>2} {'rho min':>10} {'bound':>10}  joints   (rho, bound {_unit(u.relative)})",
         ]
         for f, wc in r.worst_case.items():
             mark = "!" if wc.relative_manipulability == 0 else " "
@@ -295,10 +424,5 @@ def _format(r: Report) -> str:
                 f"{mark} {f:>2} {_num(wc.relative_manipulability):>10} "
                 f"{_num(wc.bound):>10}  {', '.join(wc.joints)}"
             )
-    if r.scenario is not None:
-        s = r.scenario
-        lines += ["", f"scenario: locked [{', '.join(s.locked)}]  free [{', '.join(s.free)}]"]
-        for k, v in s.to_dict().items():
-            if k not in ("locked", "free"):
-                lines.append(f"  {k:<26} {_num(v) if not isinstance(v, bool) else v}")
+    lines += _scenario_lines(r, u)
     return "\n".join(lines)
