@@ -5,6 +5,7 @@ from __future__ import annotations
 from math import sqrt
 
 import numpy as np
+import pinocchio as pin
 import pytest
 
 from ftpin.design import constructions as con
@@ -16,6 +17,8 @@ from ftpin.design.realize import (
 )
 from ftpin.errors import DesignError, OutputExistsError
 from ftpin.indices import relative_manipulabilities
+from ftpin.io.urdf.emit import from_dh
+from ftpin.io.urdf.links import LinkTubes
 
 
 @pytest.mark.parametrize("kind", ["position", "orientation"])
@@ -133,3 +136,31 @@ def test_planar_task_is_realised_by_a_spatial_arm(tmp_path):
     arm = Arm.from_urdf(urdf)
     axes = arm.jacobian(arm.q_ref, task="orientation")
     assert not np.allclose(np.abs(axes[2]), 1.0)  # not all axes along z
+
+
+def test_design_states_and_emits_the_tubes_of_its_links(tmp_path):
+    steel = LinkTubes(density=7850.0, radius=0.02, wall=0.002, motor_mass=0.3)
+    d = equal_ft_design(3, kind="position", tubes=steel)
+    assert d.tubes == steel
+    assert d.to_dict()["links"] == {
+        "density": 7850.0,
+        "radius": 0.02,
+        "wall": 0.002,
+        "motor_mass": 0.3,
+    }
+    assert "links: tubes of density 7850 kg/m^3, outer radius 0.02 m, wall 0.002 m" in d.text()
+    urdf, _ = d.write(tmp_path / "steel.urdf")
+    text = urdf.read_text()
+    assert "density 7850 kg/m^3" in text
+    # the emitted masses are those of the same table emitted with the same tubes directly
+    ref = pin.buildModelFromXML(
+        from_dh(d.table, density=7850.0, link_radius=0.02, wall=0.002, motor_mass=0.3)
+    )
+    got = pin.buildModelFromUrdf(str(urdf))
+    assert [got.inertias[j].mass for j in range(1, 7)] == pytest.approx(
+        [ref.inertias[j].mass for j in range(1, 7)], rel=1e-12
+    )
+    # write(tubes=...) overrides the design's own; default tubes are the aluminium default
+    alu, _ = d.write(tmp_path / "alu.urdf", tubes=LinkTubes())
+    assert "density 2700 kg/m^3" in alu.read_text()
+    assert equal_ft_design(3, kind="position").to_dict()["links"]["density"] == 2700.0

@@ -12,10 +12,14 @@ from ftpin.io.urdf.check import (
     read_urdf,
 )
 from ftpin.io.urdf.emit import from_dh, srdf_from_dh, write
+from ftpin.io.urdf.inertia import PlaceholderBody, placeholder_inertia
+from ftpin.io.urdf.links import LinkTubes
 from ftpin.io.urdf.meshes import MeshResolution, check_mesh, resolve_mesh
 
 __all__ = [
+    "LinkTubes",
     "MeshResolution",
+    "PlaceholderBody",
     "UrdfInfo",
     "UrdfJoint",
     "UrdfLink",
@@ -23,6 +27,7 @@ __all__ = [
     "check_mesh",
     "check_urdf",
     "from_dh",
+    "placeholder_inertia",
     "read_urdf",
     "resolve_mesh",
     "srdf_from_dh",
