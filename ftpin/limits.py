@@ -13,6 +13,7 @@ __all__ = [
     "MAX_DESIGN_FAILURE_SETS",
     "MAX_DESIGN_JOINTS",
     "MAX_DH_ROWS",
+    "MAX_FAMILY_GROUPS",
     "MAX_FAMILY_JOINTS",
     "MAX_FAMILY_PERMUTATIONS",
     "MAX_FAMILY_SAMPLES",
@@ -75,13 +76,16 @@ MAX_POLISH_ITERATIONS: int = 10_000
 """SLSQP iterations of the optimiser's polish step [iterations]."""
 
 MAX_FAMILY_JOINTS: int = MAX_DH_ROWS
-"""Joints of a structure family's design [joints] (larger ones are sampled, not enumerated)."""
+"""Joints of a structure family's design [joints]."""
 
-MAX_FAMILY_PERMUTATIONS: int = 3_628_800
-"""Column permutations a structure family enumerates exhaustively (10!) [permutations]."""
+MAX_FAMILY_PERMUTATIONS: int = 362_880
+"""Column permutations a structure family enumerates (9!; more are sampled) [permutations]."""
 
 MAX_FAMILY_SAMPLES: int = 1_000_000
 """Column permutations a structure family samples when it does not enumerate [samples]."""
+
+MAX_FAMILY_GROUPS: int = 1_000_000
+"""Structures a structure family returns (its ``limit``) [structures]."""
 
 # --- viewer: swing time, animation frames, HTML size ------------------------------------------
 

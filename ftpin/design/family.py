@@ -1,4 +1,5 @@
-"""The structure family of a design: column permutations and sign flips (dissertation sec. 5.4).
+"""The structure family of a design: column permutations and sign flips (dissertation
+sec. 5.4).
 
 Permuting the columns of a Jacobian J (equivalently the rows of its null space N) and
 negating columns keeps every relative manipulability (up to the relabelling of joints), but
@@ -14,28 +15,32 @@ These follow from the lines alone: with unit axis z_i and moment m_i (the column
 at the origin), the foot point p_i = z_i x m_i; the twist is arccos|z_i . z_j| and the
 distance |(p_j - p_i) . (z_i x z_j)| / |z_i x z_j| (parallel axes: |(p_j - p_i) x z_i|);
 the tool distance is |m_i|. A permutation's structure is then read from two n x n tables,
-so every one of the n! permutations is handled in one vectorised pass (n <= 9); sign flips
+so permutations are handled in vectorised chunks: all n! of them up to 9! (n <= 9), else a
+reproducible uniform sample (:func:`structure_family`; the result says which). Sign flips
 never change the structure, so the n! 2^n variants fall into the classes of the
-permutations. The dissertation's observation that a run j, j+1, ..., k kept in order keeps the link
-parameters j+1..k-1 is immediate from this.
+permutations. The dissertation's observation that a run j, j+1, ..., k kept in order keeps
+the link parameters j+1..k-1 is immediate from this.
 """
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+from collections.abc import Iterator, Sequence
 from dataclasses import dataclass
-from itertools import permutations
+from itertools import islice, permutations
 from math import factorial
 from typing import Any
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from ftpin.checks import float_array
+from ftpin.checks import check_int, float_array
 from ftpin.errors import DesignError
+from ftpin.limits import MAX_FAMILY_PERMUTATIONS
 
 __all__ = [
-    "MAX_FAMILY_JOINTS",
+    "CHUNK",
+    "DEFAULT_FAMILY_LIMIT",
+    "DEFAULT_FAMILY_SAMPLES",
     "FamilyResult",
     "StructureGroup",
     "jacobian_variant",
@@ -45,9 +50,6 @@ __all__ = [
 ]
 
 FloatArray = NDArray[np.float64]
-
-MAX_FAMILY_JOINTS: int = 9
-"""Largest n whose n! permutations are enumerated (9! = 362880)."""
 
 PARALLEL_TOL: float = 1e-9
 """|z_i x z_j| below this: the axes are treated as parallel."""
@@ -171,15 +173,20 @@ class StructureGroup:
 
 @dataclass(frozen=True)
 class FamilyResult:
-    """All column permutations and sign flips of a design, grouped into structures.
+    """Column permutations and sign flips of a design, grouped into structures.
 
     Attributes:
         n: Joints.
         variants: n! 2^n column permutations with sign flips.
         permutations: n!.
-        structures: Number of distinct structures.
-        groups: The structures, most frequent first.
+        structures: Number of distinct structures among the examined permutations.
+        groups: The structures, most frequent first, at most ``limit`` of them.
         decimals: Rounding used to compare parameters (degrees and metres).
+        method: ``"enumerated"`` (every permutation) or ``"sampled"`` (``examined`` distinct
+            permutations drawn uniformly with ``seed``; counts are among those).
+        examined: Distinct permutations examined (n! when enumerated).
+        seed: The random seed of a sampled family (None when enumerated).
+        limit: The bound on ``groups`` (None: every structure found).
     """
 
     n: int
@@ -188,6 +195,10 @@ class FamilyResult:
     structures: int
     groups: tuple[StructureGroup, ...]
     decimals: int
+    method: str = "enumerated"
+    examined: int = 0
+    seed: int | None = None
+    limit: int | None = None
 
     def to_dict(self) -> dict[str, Any]:
         """JSON-ready dictionary."""
@@ -197,77 +208,198 @@ class FamilyResult:
             "permutations": self.permutations,
             "structures": self.structures,
             "decimals": self.decimals,
+            "method": self.method,
+            "examined": self.examined,
+            "seed": self.seed,
+            "limit": self.limit,
             "groups": [g.to_dict() for g in self.groups],
         }
 
+    def _summary(self) -> str:
+        if self.method == "enumerated":
+            return (
+                f"{self.variants} variants ({self.permutations} column permutations x "
+                f"2^{self.n} sign flips) form {self.structures} distinct structures (|alpha|, "
+                "a per link; sign flips never change the structure)."
+            )
+        return (
+            f"sampled {self.examined} of the {self.n}! = {self.permutations} column "
+            f"permutations (seed {self.seed}; x 2^{self.n} sign flips, which never change the "
+            f"structure): {self.structures} distinct structures among them; counts are "
+            "within the sample."
+        )
+
     def text(self, limit: int = 10) -> str:
         """Readable summary (the ``limit`` most frequent structures)."""
-        lines = [
-            f"{self.variants} variants ({self.permutations} column permutations x 2^{self.n} "
-            f"sign flips) form {self.structures} distinct structures (|alpha|, a per link; "
-            "sign flips never change the structure)."
-        ]
+        lines = [self._summary()]
         for g in self.groups[:limit]:
             al = " ".join(f"{x:7.2f}" for x in g.links[:-1, 0])
             aa = " ".join(f"{x:7.4f}" for x in g.links[:, 1])
             lines.append(f"  x{g.permutations:<6d} e.g. perm {list(g.representative)}")
             lines.append(f"           |alpha| [deg] {al}")
             lines.append(f"           a [m]         {aa}")
-        if len(self.groups) > limit:
-            lines.append(f"  ... {len(self.groups) - limit} more")
+        more = self.structures - min(limit, len(self.groups))
+        if more > 0:
+            lines.append(f"  ... {more} more")
         return "\n".join(lines)
 
     def __str__(self) -> str:
         return self.text()
 
 
-def structure_family(J: ArrayLike, *, decimals: int = 6) -> FamilyResult:
-    """Group every column permutation and sign flip of a 6 x n design into structures.
+CHUNK: int = 65_536
+"""Permutations whose structures are computed in one vectorised pass."""
+
+DEFAULT_FAMILY_SAMPLES: int = 100_000
+"""Permutations sampled when a design has too many to enumerate."""
+
+DEFAULT_FAMILY_LIMIT: int = 1_000
+"""Structures a family returns unless asked for another number (or None: all)."""
+
+
+def _rows_as_void(A: NDArray[Any]) -> NDArray[Any]:
+    """Each row of a C-contiguous 2-D array as one opaque item (for 1-D unique/sort)."""
+    A = np.ascontiguousarray(A)
+    return A.view(np.dtype((np.void, A.dtype.itemsize * A.shape[1]))).ravel()
+
+
+def _enumerated_chunks(n: int) -> Iterator[NDArray[np.intp]]:
+    """All n! permutations in lexicographic order, :data:`CHUNK` at a time."""
+    it = permutations(range(n))
+    while True:
+        block = np.array(list(islice(it, CHUNK)), dtype=np.intp)
+        if not len(block):
+            return
+        yield block
+
+
+def _sampled(n: int, samples: int, seed: int) -> NDArray[np.intp]:
+    """``samples`` distinct permutations drawn uniformly (deterministic given ``seed``), in
+    lexicographic order."""
+    rng = np.random.default_rng(seed)
+    P = np.empty((0, n), dtype=np.intp)
+    while len(P) < samples:
+        k = samples - len(P)
+        draw = rng.permuted(np.tile(np.arange(n, dtype=np.intp), (k, 1)), axis=1)
+        P = np.concatenate([P, draw])
+        _, keep = np.unique(_rows_as_void(P), return_index=True)
+        P = P[np.sort(keep)]  # drop repeats, keep the order of drawing
+    return P[np.lexsort(P.T[::-1])]
+
+
+def _family_method(
+    n: int, method: str, samples: int | None, seed: int
+) -> tuple[str, Iterator[NDArray[np.intp]]]:
+    """(method, chunks of permutations) for a family of n joints."""
+    if method not in ("auto", "enumerate", "sample"):
+        raise DesignError(f"unknown family method {method!r}; valid: auto, enumerate, sample")
+    total = factorial(n)
+    if samples is not None:
+        samples = check_int(samples, "samples", 1, limit="MAX_FAMILY_SAMPLES", unit="permutations")
+    if method == "enumerate" and total > MAX_FAMILY_PERMUTATIONS:
+        raise DesignError(
+            f"{n}! = {total} permutations are too many to enumerate (over "
+            f"ftpin.limits.MAX_FAMILY_PERMUTATIONS = {MAX_FAMILY_PERMUTATIONS}); sample them "
+            "instead (method='sample', with samples and seed)"
+        )
+    if method == "sample" or (method == "auto" and total > MAX_FAMILY_PERMUTATIONS):
+        k = DEFAULT_FAMILY_SAMPLES if samples is None else samples
+        if k < total:
+            P = _sampled(n, k, seed)
+            return "sampled", (P[i : i + CHUNK] for i in range(0, len(P), CHUNK))
+    return "enumerated", _enumerated_chunks(n)
+
+
+def structure_family(
+    J: ArrayLike,
+    *,
+    decimals: int = 6,
+    limit: int | None = DEFAULT_FAMILY_LIMIT,
+    method: str = "auto",
+    samples: int | None = None,
+    seed: int = 0,
+) -> FamilyResult:
+    """Group the column permutations and sign flips of a 6 x n design into structures.
+
+    Up to :data:`ftpin.limits.MAX_FAMILY_PERMUTATIONS` (9!) permutations are enumerated;
+    a larger family is sampled: ``samples`` distinct permutations drawn uniformly with the
+    random ``seed`` (reproducible; the result says which). Work and memory are bounded by
+    the number of permutations examined (computed in chunks of :data:`CHUNK`); ``limit``
+    bounds the structures returned (the most frequent).
 
     Args:
-        J: (6, n) spatial Jacobian of revolute joint lines, n <= :data:`MAX_FAMILY_JOINTS`.
-        decimals: Parameters are compared after rounding to this many decimals (deg, m).
+        J: (6, n) spatial Jacobian of revolute joint lines, n <=
+            :data:`ftpin.limits.MAX_FAMILY_JOINTS`.
+        decimals: Parameters are compared after rounding to this many decimals (deg, m),
+            0..12.
+        limit: Return at most this many structures, the most frequent (1 ..
+            :data:`ftpin.limits.MAX_FAMILY_GROUPS`; default :data:`DEFAULT_FAMILY_LIMIT`;
+            None: all found).
+        method: ``"auto"`` (enumerate when n! <= MAX_FAMILY_PERMUTATIONS, else sample),
+            ``"enumerate"`` or ``"sample"``.
+        samples: Permutations to sample (default :data:`DEFAULT_FAMILY_SAMPLES`, at most
+            :data:`ftpin.limits.MAX_FAMILY_SAMPLES`); as many as n! means all.
+        seed: Random seed of the sample (integer >= 0).
 
     Raises:
-        DesignError: Not 6 x n revolute lines, or n too large to enumerate.
+        DesignError: Not 6 x n revolute lines, a bad decimals, limit, method or seed, or
+            ``method="enumerate"`` with more than MAX_FAMILY_PERMUTATIONS permutations.
+        ftpin.limits.LimitError: n, samples or limit over their bounds in
+            :mod:`ftpin.limits` (checked before any work).
     """
+    decimals = check_int(decimals, "decimals", 0, maximum=12)
+    if limit is not None:
+        limit = check_int(limit, "limit", 1, limit="MAX_FAMILY_GROUPS", unit="structures")
+    seed = check_int(seed, "seed", 0)
     twist, dist, tool = line_tables(J)
     n = twist.shape[0]
-    if n > MAX_FAMILY_JOINTS:
-        raise DesignError(
-            f"{n}! = {factorial(n)} permutations are too many to enumerate; the structure "
-            f"family handles n <= {MAX_FAMILY_JOINTS}"
-        )
-    P = np.array(list(permutations(range(n))), dtype=np.intp)
-    a, b = P[:, :-1], P[:, 1:]
-    keys = np.concatenate([twist[a, b], dist[a, b], tool[P[:, -1]][:, None]], axis=1)
-    keys = np.round(keys, decimals) + 0.0  # + 0.0 turns -0.0 into 0.0
-    uniq, first, inverse, counts = np.unique(
-        keys, axis=0, return_index=True, return_inverse=True, return_counts=True
-    )
-    order = np.lexsort((first, -counts))
+    check_int(n, "the structure family's number of joints", 2, limit="MAX_FAMILY_JOINTS")
+    kind, chunks = _family_method(n, method, samples, seed)
+    perms, keys = [], []
+    for P in chunks:  # permutations in lexicographic order
+        a, b = P[:, :-1], P[:, 1:]
+        k = np.concatenate([twist[a, b], dist[a, b], tool[P[:, -1]][:, None]], axis=1)
+        perms.append(P)
+        keys.append(np.round(k, decimals) + 0.0)  # + 0.0 turns -0.0 into 0.0
+    allp, allk = np.concatenate(perms), np.concatenate(keys)
+    _, first, counts = np.unique(_rows_as_void(allk), return_index=True, return_counts=True)
+    order = np.lexsort((first, -counts))  # most frequent first, then the first seen
+    return _result(n, allp, allk, first, counts, order, decimals, kind, seed, limit)
+
+
+def _result(
+    n: int,
+    perms: NDArray[np.intp],
+    keys: FloatArray,
+    first: NDArray[np.intp],
+    counts: NDArray[np.intp],
+    order: NDArray[np.intp],
+    decimals: int,
+    method: str,
+    seed: int,
+    limit: int | None,
+) -> FamilyResult:
+    shown = order if limit is None else order[:limit]
     flips = 2**n
-    groups = []
-    for k in order:
-        row = uniq[k]
-        links = np.zeros((n, 2))
-        links[:-1, 0] = row[: n - 1]
-        links[:-1, 1] = row[n - 1 : 2 * (n - 1)]
-        links[-1, 1] = row[-1]
-        groups.append(
-            StructureGroup(
-                links=links,
-                permutations=int(counts[k]),
-                variants=int(counts[k]) * flips,
-                representative=tuple(int(x) for x in P[first[k]]),
-            )
-        )
-    del inverse
+    rows = keys[first[shown]]
+    links = np.zeros((len(shown), n, 2))
+    links[:, :-1, 0] = rows[:, : n - 1]
+    links[:, :-1, 1] = rows[:, n - 1 : 2 * (n - 1)]
+    links[:, -1, 1] = rows[:, -1]
+    reps = perms[first[shown]].tolist()
+    groups = [
+        StructureGroup(links=L, permutations=c, variants=c * flips, representative=tuple(r))
+        for L, c, r in zip(links, counts[shown].tolist(), reps, strict=True)
+    ]
     return FamilyResult(
         n=n,
-        variants=len(P) * flips,
-        permutations=len(P),
-        structures=len(uniq),
+        variants=factorial(n) * flips,
+        permutations=factorial(n),
+        structures=len(counts),
         groups=tuple(groups),
         decimals=decimals,
+        method=method,
+        examined=len(perms),
+        seed=seed if method == "sampled" else None,
+        limit=limit,
     )
