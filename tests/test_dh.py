@@ -282,3 +282,22 @@ def test_normalize_all_negative_lengths_against_textbook_product(convention: str
             else:
                 T = T @ rot_x(al[i]) @ trans_x(a[i]) @ rot_z(ti) @ trans_z(di)
         np.testing.assert_allclose(t.forward_kinematics(q), T, atol=1e-12)
+
+
+def test_row_limit_refused_before_work(tmp_path) -> None:  # type: ignore[no-untyped-def]
+    from ftpin.io.tables import read_table
+    from ftpin.limits import MAX_DH_ROWS, LimitError
+
+    n = MAX_DH_ROWS + 1
+    with pytest.raises(LimitError, match=rf"number of rows \(joints\) is {n}, over the limit"):
+        DHTable.standard(alpha=[0] * n, a=[0.1] * n, theta=[0] * n, d=[0] * n)
+    with pytest.raises(LimitError, match="MAX_DH_ROWS"):
+        DHTable(convention="standard", alpha=(), a=(), theta=(), d=(), joint_types="R" * 5000)
+    # the 5000-row table that once made `ftpin dh` write a URDF that crashes Pinocchio
+    csv = tmp_path / "long.csv"
+    csv.write_text("alpha,a,theta,d\n" + "0,0.1,0,0\n" * 5000)
+    with pytest.raises(LimitError, match="5000, over the limit of 100"):
+        read_table(csv)
+    # at the limit a table is fine
+    t = DHTable.standard(alpha=[0] * MAX_DH_ROWS, a=[0.01] * MAX_DH_ROWS, theta=0, d=0)
+    assert t.n == MAX_DH_ROWS

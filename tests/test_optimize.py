@@ -14,6 +14,7 @@ from ftpin.design.optimize import optimize_design, optimize_null_space, softmin_
 from ftpin.design.realize import measure_urdf
 from ftpin.errors import DesignError
 from ftpin.indices import failure_sets, worst_case, worst_case_bound
+from ftpin.limits import LimitError
 
 FIG = json.loads((Path(__file__).parent / "data" / "dissertation_figures.json").read_text())
 
@@ -110,3 +111,35 @@ def test_bad_seed_refused() -> None:
         optimize_null_space(2, 4, 2, seed=-1)
     with pytest.raises(DesignError, match="seed must be an integer >= 0; got 'x'"):
         optimize_null_space(2, 4, 2, seed="x")  # type: ignore[arg-type]
+
+
+@pytest.mark.parametrize(
+    ("args", "kwargs", "match"),
+    [
+        ((3, 100_000, 2), {}, r"number of joints n is 100000 joints, over the limit of 32"),
+        ((3, 33, 2), {}, "MAX_DESIGN_JOINTS"),
+        ((3, 30, 4), {}, r"failure sets C\(30, 4\) is 27405 sets, over the limit of 20000"),
+        ((2, 4, 1), {"restarts": 10**9}, "restarts is 1000000000 starts, over the limit"),
+        ((2, 4, 1), {"restarts": 1001}, "MAX_RESTARTS"),
+        ((2, 4, 1), {"polish_iter": 10**6}, "MAX_POLISH_ITERATIONS"),
+    ],
+)
+def test_limits_refused_before_any_work(
+    monkeypatch: pytest.MonkeyPatch, args: tuple, kwargs: dict, match: str
+) -> None:
+    import scipy.optimize
+
+    def never(*a: object, **k: object) -> None:
+        raise AssertionError("the optimiser started")
+
+    monkeypatch.setattr(scipy.optimize, "minimize", never)
+    with pytest.raises(LimitError, match=match):
+        optimize_null_space(*args, **kwargs)
+    if "polish_iter" not in kwargs:
+        with pytest.raises(LimitError, match=match):
+            optimize_design(*args, **kwargs)
+    with pytest.raises(LimitError, match="realise_restarts"):
+        optimize_design(2, 4, 1, realise_restarts=10**6)
+    # within the limits the optimiser does start
+    with pytest.raises(AssertionError, match="the optimiser started"):
+        optimize_null_space(2, 4, 1, restarts=1)

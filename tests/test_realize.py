@@ -164,3 +164,12 @@ def test_design_states_and_emits_the_tubes_of_its_links(tmp_path):
     alu, _ = d.write(tmp_path / "alu.urdf", tubes=LinkTubes())
     assert "density 2700 kg/m^3" in alu.read_text()
     assert equal_ft_design(3, kind="position").to_dict()["links"]["density"] == 2700.0
+
+
+def test_equal_ft_limits_refused_before_any_work():
+    from ftpin.limits import LimitError
+
+    with pytest.raises(LimitError, match="number of joints n is 100000 joints, over the limit"):
+        equal_ft_design(3, 100_000, 1)
+    with pytest.raises(LimitError, match="MAX_RESTARTS"):
+        equal_ft_design(3, kind="position", restarts=10**9)

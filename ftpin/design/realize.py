@@ -326,11 +326,13 @@ def equal_ft_design(
     Raises:
         DesignError: Bad m, n or f, an unknown kind, or no equal design exists (the message
             carries the reason and points to ``ftpin design optimize``).
+        ftpin.limits.LimitError: n or restarts over their bounds in :mod:`ftpin.limits`.
     """
     if isinstance(m, bool) or not isinstance(m, (int, np.integer)) or not 1 <= m <= 6:
         raise DesignError(f"task dimension m must be an integer 1..6; got {m!r}")
     m = int(m)
     T = task_for(m, task, kind)
+    check_int(restarts, "restarts", 1, limit="MAX_RESTARTS", unit="starts")
     ex, N = _equal_null_space(m, n, f)
     n, f = ex.n, ex.f
     J0 = _con.task_jacobian_from_null_space(N)
