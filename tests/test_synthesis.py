@@ -593,3 +593,13 @@ def test_wrist_tables_from_orientational_jacobians(
     np.testing.assert_allclose(s.table.a, 0, atol=1e-12)
     np.testing.assert_allclose(s.table.d, 0, atol=1e-12)
     np.testing.assert_allclose(pin_jacobian(from_dh(s.table), s.q_nominal)[3:], W, atol=2e-4)
+
+
+def test_joint_limit_refused_before_synthesis() -> None:
+    from ftpin.limits import MAX_DH_ROWS, LimitError
+
+    n = MAX_DH_ROWS + 1
+    z = np.tile([[0.0], [0.0], [1.0]], n)
+    J = np.vstack([np.cross(np.random.default_rng(0).standard_normal((n, 3)), z.T).T, z])
+    with pytest.raises(LimitError, match=rf"number of columns \(joints\) is {n}, over the limit"):
+        synthesize(J)

@@ -286,6 +286,17 @@ SEARCH_MAX_N: int = 20
 """Largest order for which :func:`equal_ft_existence` runs the exhaustive Seidel search."""
 
 
+@dataclass(frozen=True)
+class _Verdict:
+    """What the reasoning concluded, before verification and the exhaustive search."""
+
+    status: str  # "exists", "none" or "open"
+    reason: str
+    construction: str | None = None
+    q: float | None = None
+    eig: tuple[float, float] | None = None
+
+
 def equal_ft_existence(
     m: int, n: int, f: int = 2, *, verify: bool = True, search_max_n: int = SEARCH_MAX_N
 ) -> EqualFTExistence:
@@ -310,74 +321,72 @@ def equal_ft_existence(
             dimensions would remain).
     """
     m, n, f = check_mnf(m, n, f)
-    r = n - m
-    bound = worst_case_bound(n, m, f)
-    cands = candidate_redundancies(m)
-    ints = tuple(c for c in cands if _is_int(seidel_eigenvalue_sum(m, c)))
     steps: list[str] = []
-
-    def result(
-        status: str,
-        reason: str,
-        construction: str | None = None,
-        q: float | None = None,
-        eig: tuple[float, float] | None = None,
-    ) -> EqualFTExistence:
-        exists = {"exists": True, "none": False, "open": None}[status]
-        err = _verify(m, n, f, construction) if (exists and verify and construction) else None
-        searched: str | None = None
-        if f == 2 and m >= 2 and q is not None and _is_int(q) and n <= search_max_n:
-            found = seidel_search(n, round(q)) is not None
-            searched = "found" if found else "none"
-            if exists is not None and found != exists:  # pragma: no cover - would be a bug
-                raise DesignError(
-                    f"internal inconsistency for (m, n) = ({m}, {n}): theory says "
-                    f"{status}, exhaustive search says {searched}"
-                )
-            steps.append(
-                "Check: exhaustive search over Seidel matrices of order "
-                f"{n} with S^2 = {round(q)} S + {n - 1} I "
-                + ("finds one." if found else "finds none.")
+    if f == 1 or m == 1 or f >= 3:
+        verdict = _decide_simple(m, n, f, steps)
+    else:
+        verdict = _decide_two(m, n, steps)
+    exists = {"exists": True, "none": False, "open": None}[verdict.status]
+    construction = verdict.construction
+    err = _verify(m, n, f, construction) if (exists and verify and construction) else None
+    searched: str | None = None
+    q = verdict.q
+    if f == 2 and m >= 2 and q is not None and _is_int(q) and n <= search_max_n:
+        found = seidel_search(n, round(q)) is not None
+        searched = "found" if found else "none"
+        if exists is not None and found != exists:  # pragma: no cover - would be a bug
+            raise DesignError(
+                f"internal inconsistency for (m, n) = ({m}, {n}): theory says "
+                f"{verdict.status}, exhaustive search says {searched}"
             )
-        return EqualFTExistence(
-            m=m,
-            n=n,
-            f=f,
-            r=r,
-            exists=exists,
-            status=status,
-            reason=reason,
-            steps=tuple(steps),
-            candidates=cands,
-            integer_candidates=ints,
-            q=q,
-            construction=construction,
-            bound=bound,
-            seidel_eigenvalues=eig,
-            check_error=err,
-            search=searched,
+        steps.append(
+            "Check: exhaustive search over Seidel matrices of order "
+            f"{n} with S^2 = {round(q)} S + {n - 1} I " + ("finds one." if found else "finds none.")
         )
+    cands = candidate_redundancies(m)
+    return EqualFTExistence(
+        m=m,
+        n=n,
+        f=f,
+        r=n - m,
+        exists=exists,
+        status=verdict.status,
+        reason=verdict.reason,
+        steps=tuple(steps),
+        candidates=cands,
+        integer_candidates=tuple(c for c in cands if _is_int(seidel_eigenvalue_sum(m, c))),
+        q=q,
+        construction=construction,
+        bound=worst_case_bound(n, m, f),
+        seidel_eigenvalues=verdict.eig,
+        check_error=err,
+        search=searched,
+    )
 
+
+def _decide_simple(m: int, n: int, f: int, steps: list[str]) -> _Verdict:
+    """f = 1 (harmonic frames), m = 1 (the row of ones) and f >= 3 (Theorem 4)."""
+    r = n - m
     if f == 1:
         steps.append(
             f"Equal tolerance to one failure needs only diag(P_N) = r/n = {r}/{n} "
             "(an equal-norm tight frame)."
         )
         steps.append("A real harmonic frame (cosine/sine columns) has it for every n > m.")
-        return result(
+        bound = worst_case_bound(n, m, f)
+        return _Verdict(
             "exists",
             f"Exists for every n > m: a harmonic-frame null space gives "
             f"every rho_i = sqrt(r/n) = {bound:.6f}.",
             "harmonic",
         )
-
     if m == 1:
         steps.append("m = 1: J = (1, ..., 1); P_N = I - (1/n) 1 1^T.")
         steps.append(
             "Every f x f principal minor is det(I - (1/n) 1 1^T) = 1 - f/n = "
             "C(n-1, f)/C(n, f): equal tolerance to every f <= n - 1."
         )
-        return result(
+        return _Verdict(
             "exists",
             "Exists: the row of ones (m = 1) is equally fault tolerant to "
             "every number of failures.",
@@ -385,34 +394,34 @@ def equal_ft_existence(
             q=seidel_eigenvalue_sum(1, r),
             eig=(float(n - 1), -1.0),
         )
+    steps.append(
+        f"By Theorem 4 (dissertation ch. 5) equal tolerance to f = {f} implies equal "
+        "tolerance to 2 and 3 failures, so P_N = a I + b S (5.3)."
+    )
+    steps.append(
+        "Equal 3 x 3 principal minors a^3 - 3ab^2 + 2b^3 s_ij s_jk s_ki force every "
+        "triangle of S to have the same sign: S is switching equivalent to +-(J - I)."
+    )
+    steps.append(
+        "+-(J - I) has eigenvalue multiplicities 1 and n - 1, so r = 1 (< f) or m = 1; "
+        f"here m = {m}."
+    )
+    return _Verdict(
+        "none",
+        f"no design: no m >= 2 design is equally fault tolerant to {f} >= 3 "
+        "failures (only m = 1 is).",
+        q=seidel_eigenvalue_sum(m, r),
+        eig=(sqrt(r * (n - 1) / m), -sqrt(m * (n - 1) / r)),
+    )
 
-    lam_m = sqrt(r * (n - 1) / m)
-    lam_r = -sqrt(m * (n - 1) / r)
+
+def _decide_two(m: int, n: int, steps: list[str]) -> _Verdict:
+    """f = 2, m >= 2, r >= 2: the integer test, parity, conference matrices or odd
+    eigenvalues, Gerzon's bound, and the constructions ftpin has."""
+    r = n - m
+    lam_m, lam_r = sqrt(r * (n - 1) / m), -sqrt(m * (n - 1) / r)
     eig = (lam_m, lam_r)
     q = seidel_eigenvalue_sum(m, r)
-
-    if f >= 3:
-        steps.append(
-            f"By Theorem 4 (dissertation ch. 5) equal tolerance to f = {f} implies equal "
-            "tolerance to 2 and 3 failures, so P_N = a I + b S (5.3)."
-        )
-        steps.append(
-            "Equal 3 x 3 principal minors a^3 - 3ab^2 + 2b^3 s_ij s_jk s_ki force every "
-            "triangle of S to have the same sign: S is switching equivalent to +-(J - I)."
-        )
-        steps.append(
-            "+-(J - I) has eigenvalue multiplicities 1 and n - 1, so r = 1 (< f) or m = 1; "
-            f"here m = {m}."
-        )
-        return result(
-            "none",
-            f"no design: no m >= 2 design is equally fault tolerant to {f} >= 3 "
-            "failures (only m = 1 is).",
-            q=q,
-            eig=eig,
-        )
-
-    # f == 2, m >= 2, r >= 2
     steps.append(
         "Equal tolerance to two failures <=> P_N = a I + b S (5.3), a = r/n, "
         "|b| = sqrt(r m/(n-1))/n, S a Seidel matrix with eigenvalues "
@@ -422,31 +431,66 @@ def equal_ft_existence(
     mm1 = m * m * (m - 1)
     if mm1 % r != 0 or not _is_int(q):
         steps.append(
-            f"Seed's integer test: q = (r - m) sqrt((r+m-1)/(m r)) (5.6) = {q:.6g} must be an "
-            f"integer (5.5), so r must divide m^2 (m-1) = {mm1} (5.7); "
+            f"The dissertation's integer test: q = (r - m) sqrt((r+m-1)/(m r)) (5.6) = {q:.6g} "
+            f"must be an integer (5.5), so r must divide m^2 (m-1) = {mm1} (5.7); "
             + (f"r = {r} does not divide it." if mm1 % r else "q is not an integer.")
         )
-        return result(
-            "none",
-            f"no design: the dissertation's integer test (5.5)-(5.7) fails (q = {q:.4g}).",
-            q=q,
-            eig=eig,
-        )
+        reason = f"no design: the dissertation's integer test (5.5)-(5.7) fails (q = {q:.4g})."
+        return _Verdict("none", reason, q=q, eig=eig)
     qi = round(q)
-    steps.append(f"Seed's integer test (5.5)-(5.7) passes: q = {qi}.")
+    steps.append(f"The dissertation's integer test (5.5)-(5.7) passes: q = {qi}.")
     if (qi - n) % 2 != 0:
         steps.append(
             f"Parity: q = n1 - n2 - 1 with n1 + n2 = n - 1 has the parity of n = {n}; q = {qi} "
             "does not."
         )
-        return result(
-            "none",
+        reason = (
             f"no design: q = {qi} has the wrong parity for n = {n} (S^2 = q S + "
-            "(n-1) I cannot hold for a +-1 matrix).",
-            q=q,
-            eig=eig,
+            "(n-1) I cannot hold for a +-1 matrix)."
         )
+        return _Verdict("none", reason, q=q, eig=eig)
     steps.append(f"Parity: q = {qi} has the parity of n = {n}.")
+    refused = _spectrum_refusal(m, n, lam_m, lam_r, steps)
+    if refused is not None:
+        return _Verdict("none", refused, q=q, eig=eig)
+    g_m, g_r = m * (m + 1) // 2, r * (r + 1) // 2
+    if n > g_m or n > g_r:
+        dim, g = (m, g_m) if n > g_m else (r, g_r)
+        steps.append(
+            f"{_GERZON}: at most d(d+1)/2 equiangular lines exist in R^d; R^{dim} holds at most "
+            f"{g} < n = {n}."
+        )
+        reason = f"no design: {_GERZON} (n <= {g} for lines in R^{dim}) is violated."
+        return _Verdict("none", reason, q=q, eig=eig)
+    steps.append(f"{_GERZON}: n = {n} <= m(m+1)/2 = {g_m} and <= r(r+1)/2 = {g_r}.")
+    construction = _con.has_seidel_construction(m, n)
+    if construction is not None:
+        what = _CONSTRUCTIONS.get(construction, construction).format(n=n, p=n - 1)
+        steps.append(f"Construction: {what}; ftpin builds it and checks every rho_S.")
+        return _Verdict("exists", f"Exists: {what}.", construction, q=q, eig=eig)
+    steps.append("All necessary conditions pass and ftpin has no construction for this case.")
+    reason = (
+        "Open: the necessary conditions pass; ftpin neither constructs nor "
+        "excludes an equiangular tight frame here."
+    )
+    return _Verdict("open", reason, q=q, eig=eig)
+
+
+_CONSTRUCTIONS = {
+    "pentagon": "the dissertation's pentagon null space (5.8) (equivalently a Paley "
+    "conference matrix of order 6 from GF(5))",
+    "paley": "a symmetric Paley conference matrix of order {n} from GF({p}) "
+    "(P_N = I/2 +- S/(2 sqrt(n-1)))",
+    "clebsch": "the Seidel matrix of the Clebsch graph (eigenvalues 5 x6, -3 x10)",
+    "triangular-T8": "the Seidel matrix of the triangular graph T(8) (eigenvalues 9 x7, -3 x21)",
+    "simplex": "the simplex",
+}
+
+
+def _spectrum_refusal(m: int, n: int, lam_m: float, lam_r: float, steps: list[str]) -> str | None:
+    """n = 2m: a symmetric conference matrix must exist; n != 2m: the Seidel eigenvalues
+    must be odd integers. The reason there is no design, or None when these pass."""
+    r = n - m
     if n == 2 * m:
         steps.append("n = 2m: q = 0, S^2 = (n - 1) I, S is a symmetric conference matrix.")
         if n % 4 != 2:
@@ -456,75 +500,30 @@ def equal_ft_existence(
                 "equal row sums force an even number of disagreements -- no such S "
                 "(symmetric conference matrices need n = 2 mod 4)."
             )
-            return result(
-                "none",
-                f"no design: no symmetric conference matrix of order {n} = 0 (mod 4) exists.",
-                q=q,
-                eig=eig,
-            )
+            return f"no design: no symmetric conference matrix of order {n} = 0 (mod 4) exists."
         if not _sum_two_squares(n - 1):
             steps.append(
                 f"n - 1 = {n - 1} is not a sum of two squares: no symmetric conference matrix "
                 "of order n (Belevitch 1950; van Lint & Seidel 1966)."
             )
-            return result(
-                "none", f"no design: no symmetric conference matrix of order {n}.", q=q, eig=eig
-            )
+            return f"no design: no symmetric conference matrix of order {n}."
         steps.append(f"n = {n} = 2 (mod 4) and n - 1 = {n - 1} is a sum of two squares.")
-    else:
-        if not (_odd_int(lam_m) and _odd_int(-lam_r)):
-            steps.append(
-                f"n != 2m: the eigenvalues {lam_m:.4g} (x{m}) and {lam_r:.4g} (x{r}) of S have "
-                "different multiplicities, so they are rational, hence odd integers (Lemmens & "
-                "Seidel 1973; Sustik, Tropp, Dhillon & Heath 2007) -- they are not."
-            )
-            return result(
-                "none",
-                "no design: the Seidel eigenvalues would have to be odd integers "
-                f"and are {lam_m:.4g}, {lam_r:.4g}.",
-                q=q,
-                eig=eig,
-            )
+        return None
+    if not (_odd_int(lam_m) and _odd_int(-lam_r)):
         steps.append(
-            f"n != 2m: the Seidel eigenvalues {round(lam_m)} and {round(lam_r)} are odd "
-            "integers, as required."
+            f"n != 2m: the eigenvalues {lam_m:.4g} (x{m}) and {lam_r:.4g} (x{r}) of S have "
+            "different multiplicities, so they are rational, hence odd integers (Lemmens & "
+            "Seidel 1973; Sustik, Tropp, Dhillon & Heath 2007) -- they are not."
         )
-    g_m, g_r = m * (m + 1) // 2, r * (r + 1) // 2
-    if n > g_m or n > g_r:
-        dim, g = (m, g_m) if n > g_m else (r, g_r)
-        steps.append(
-            f"{_GERZON}: at most d(d+1)/2 equiangular lines exist in R^d; R^{dim} holds at most "
-            f"{g} < n = {n}."
+        return (
+            "no design: the Seidel eigenvalues would have to be odd integers "
+            f"and are {lam_m:.4g}, {lam_r:.4g}."
         )
-        return result(
-            "none",
-            f"no design: {_GERZON} (n <= {g} for lines in R^{dim}) is violated.",
-            q=q,
-            eig=eig,
-        )
-    steps.append(f"{_GERZON}: n = {n} <= m(m+1)/2 = {g_m} and <= r(r+1)/2 = {g_r}.")
-    construction = _con.has_seidel_construction(m, n)
-    if construction is not None:
-        what = {
-            "pentagon": "the dissertation's pentagon null space (5.8) (equivalently a Paley "
-            "conference matrix of order 6 from GF(5))",
-            "paley": f"a symmetric Paley conference matrix of order {n} from GF({n - 1}) "
-            "(P_N = I/2 +- S/(2 sqrt(n-1)))",
-            "clebsch": "the Seidel matrix of the Clebsch graph (eigenvalues 5 x6, -3 x10)",
-            "triangular-T8": "the Seidel matrix of the triangular graph T(8) (eigenvalues "
-            "9 x7, -3 x21)",
-            "simplex": "the simplex",
-        }.get(construction, construction)
-        steps.append(f"Construction: {what}; ftpin builds it and checks every rho_S.")
-        return result("exists", f"Exists: {what}.", construction, q=q, eig=eig)
-    steps.append("All necessary conditions pass and ftpin has no construction for this case.")
-    return result(
-        "open",
-        "Open: the necessary conditions pass; ftpin neither constructs nor "
-        "excludes an equiangular tight frame here.",
-        q=q,
-        eig=eig,
+    steps.append(
+        f"n != 2m: the Seidel eigenvalues {round(lam_m)} and {round(lam_r)} are odd "
+        "integers, as required."
     )
+    return None
 
 
 def equal_ft_summary(m: int, f: int = 2) -> EqualFTSummary:

@@ -30,7 +30,7 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from ftpin.checks import float_array
+from ftpin.checks import check_int, float_array
 from ftpin.dh import DHTable
 from ftpin.errors import DesignError, FtpinWarning
 from ftpin.indices import SINGULAR_RTOL
@@ -540,6 +540,54 @@ def dh_from_lines(
 
 
 # ---------------------------------------------------------------------- entry points
+def _design_input(
+    J: ArrayLike, k: str, tol: float, joint_types: str | None
+) -> tuple[FloatArray, str | None]:
+    """The design as an (m, n) float copy and the joint-type letters, checked for
+    :func:`synthesize`."""
+    rows = KINDS[k]
+    A = float_array(J, "design Jacobian").astype(float)  # a copy: J stays the caller's
+    if A.ndim != 2 or A.shape[0] != len(rows):
+        raise DesignError(
+            f"a {k} design Jacobian has {len(rows)} rows (one column per joint); "
+            f"got shape {A.shape}"
+            + (
+                "; for a 3 x n design pass kind='position' or kind='orientation'"
+                if A.ndim == 2 and A.shape[0] == 3
+                else ""
+            )
+        )
+    m, n = A.shape
+    if n == 0:
+        raise DesignError("the design Jacobian has no columns (joints)")
+    check_int(n, "the design Jacobian's number of columns (joints)", 1, limit="MAX_DH_ROWS")
+    if not np.all(np.isfinite(A)):
+        i, j = np.argwhere(~np.isfinite(A))[0]
+        raise DesignError(
+            f"design Jacobian entry ({i + 1}, {j + 1}) is {A[i, j]}; all entries must be finite"
+        )
+    if n < m:
+        raise DesignError(
+            f"the design has {n} joints but the {k} task has {m} rows; a "
+            f"manipulator needs at least as many joints as task rows"
+        )
+    if isinstance(tol, bool) or not isinstance(tol, (int, float, np.number)):
+        raise DesignError(f"tol must be a finite number >= 0, got {tol!r}")
+    if not (tol >= 0 and math.isfinite(tol)):
+        raise DesignError(f"tol must be a finite number >= 0, got {tol}")
+    types_in = None
+    if joint_types is not None:
+        types_in = str(joint_types).strip().upper()
+        if len(types_in) != n:
+            raise DesignError(
+                f"joint_types {joint_types!r} has {len(types_in)} letters for {n} columns"
+            )
+        for i, t in enumerate(types_in):
+            if t not in "RP":
+                raise DesignError(f"joint {i + 1}: unknown joint type {t!r}; valid: R, P")
+    return A, types_in
+
+
 def synthesize(
     J: ArrayLike,
     *,
@@ -584,53 +632,16 @@ def synthesize(
         raise DesignError(f"unknown DH convention {convention!r}; valid: standard, modified")
     if origin not in ("tool", "base"):
         raise DesignError(f"unknown origin {origin!r}; valid: tool, base")
-    A = float_array(J, "design Jacobian").astype(float)  # a copy: J stays the caller's
-    if A.ndim != 2 or A.shape[0] != len(rows):
-        raise DesignError(
-            f"a {k} design Jacobian has {len(rows)} rows (one column per joint); "
-            f"got shape {A.shape}"
-            + (
-                "; for a 3 x n design pass kind='position' or kind='orientation'"
-                if A.ndim == 2 and A.shape[0] == 3
-                else ""
-            )
-        )
+    A, types_in = _design_input(J, k, tol, joint_types)
     m, n = A.shape
-    if n == 0:
-        raise DesignError("the design Jacobian has no columns (joints)")
-    if not np.all(np.isfinite(A)):
-        i, j = np.argwhere(~np.isfinite(A))[0]
-        raise DesignError(
-            f"design Jacobian entry ({i + 1}, {j + 1}) is {A[i, j]}; all entries must be finite"
-        )
-    if n < m:
-        raise DesignError(
-            f"the design has {n} joints but the {k} task has {m} rows; a "
-            f"manipulator needs at least as many joints as task rows"
-        )
-    if isinstance(tol, bool) or not isinstance(tol, (int, float, np.number)):
-        raise DesignError(f"tol must be a finite number >= 0, got {tol!r}")
-    if not (tol >= 0 and math.isfinite(tol)):
-        raise DesignError(f"tol must be a finite number >= 0, got {tol}")
-    if joint_types is not None:
-        types_in = str(joint_types).strip().upper()
-        if len(types_in) != n:
-            raise DesignError(
-                f"joint_types {joint_types!r} has {len(types_in)} letters for {n} columns"
-            )
-        for i, t in enumerate(types_in):
-            if t not in "RP":
-                raise DesignError(f"joint {i + 1}: unknown joint type {t!r}; valid: R, P")
-    full = complete_jacobian(
-        A, k, complement=complement, joint_types=None if joint_types is None else types_in
-    )
+    full = complete_jacobian(A, k, complement=complement, joint_types=types_in)
     if k == "spatial":
         types = "".join(
-            _classify(full[:, j], tol, j, None if joint_types is None else types_in[j])
+            _classify(full[:, j], tol, j, None if types_in is None else types_in[j])
             for j in range(n)
         )
     else:
-        types = "R" * n if joint_types is None else types_in
+        types = "R" * n if types_in is None else types_in
     lines, dist = _project_columns(full, types, tol, k)
     s = np.linalg.svd(lines[list(rows)], compute_uv=False)
     rank = int(np.sum(s > SINGULAR_RTOL * s[0])) if s.size and s[0] > 0 else 0
