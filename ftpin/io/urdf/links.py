@@ -51,7 +51,11 @@ DEFAULT_DENSITY: float = 2700.0
 """Density of the link tubes [kg/m^3]: aluminium."""
 
 DEFAULT_RADIUS_FRACTION: float = 0.11
-"""Default outer radius of the link tubes as a fraction of the arm's largest length [-]."""
+"""Default outer radius of the link tubes as a fraction of the arm's largest length [-].
+
+With :data:`DEFAULT_WALL_FRACTION` and aluminium, a design with the Panda's kinematics weighs
+11 kg (the Panda: 17 kg with its hand) and its dynamic manipulability at the Panda's reference
+posture is 0.92 times the Panda's (tests/test_links.py)."""
 
 DEFAULT_WALL_FRACTION: float = 0.1
 """Default wall thickness of the link tubes as a fraction of their outer radius [-]."""
