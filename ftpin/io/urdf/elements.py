@@ -42,6 +42,19 @@ def attr_number(
     default: float | None = None,
     required: bool = False,
 ) -> float | None:
+    """The number in attribute ``attr`` of ``el``, or ``default`` when it is absent.
+
+    Args:
+        ctx: The document's error context.
+        el: The element holding the attribute.
+        attr: The attribute name.
+        element: The URDF element at fault in messages, e.g. ``"joint 'j1'"``.
+        default: The value of an absent attribute.
+        required: Raise when the attribute is absent.
+
+    Raises:
+        UrdfError: Absent and required, or not a finite decimal number.
+    """
     raw = el.get(attr)
     tag = tag_name(el)
     if raw is None:
@@ -56,11 +69,17 @@ def attr_number(
 
 
 def required_number(ctx: XmlContext, el: Element, attr: str, element: str) -> float:
+    """The number in the required attribute ``attr`` of ``el`` (see :func:`attr_number`)."""
     value = attr_number(ctx, el, attr, element, required=True)
     return 0.0 if value is None else value
 
 
 def vec3(ctx: XmlContext, el: Element | None, attr: str, element: str, default: Vec3) -> Vec3:
+    """The 3-vector in attribute ``attr`` of ``el`` (``default`` when ``el`` or it is absent).
+
+    Raises:
+        UrdfError: Not exactly 3 finite decimal numbers separated by spaces.
+    """
     if el is None:
         return default
     raw = el.get(attr)
@@ -83,6 +102,11 @@ def vec3(ctx: XmlContext, el: Element | None, attr: str, element: str, default: 
 
 
 def element_name(ctx: XmlContext, el: Element, kind: str) -> str:
+    """The ``name`` of a ``<link>``/``<joint>`` (``kind``).
+
+    Raises:
+        UrdfError: The name is missing or blank (the element is named by its position).
+    """
     name = el.get("name")
     if name is None or not name.strip():
         raise ctx.fail(
@@ -183,6 +207,11 @@ def check_material(ctx: XmlContext, el: Element, element: str, *, need_name: boo
 
 
 def parse_link(ctx: XmlContext, el: Element) -> tuple[UrdfLink, str | None]:
+    """Check one ``<link>``; return it and its dynamics problem (``None`` when physical).
+
+    Raises:
+        UrdfError: A malformed inertial, origin, geometry or material.
+    """
     name = element_name(ctx, el, "link")
     element = f"link {name!r}"
     line = el.sourceline
@@ -261,31 +290,13 @@ def _link_ref(ctx: XmlContext, el: Element, which: str, element: str) -> str:
     return str(ref.get("link"))
 
 
-def parse_joint(ctx: XmlContext, el: Element) -> UrdfJoint:
-    name = element_name(ctx, el, "joint")
-    element = f"joint {name!r}"
-    line = el.sourceline
-    jtype = el.get("type")
-    if jtype is None:
-        raise ctx.fail(f"no type attribute; valid types: {', '.join(JOINT_TYPES)}", element, line)
-    if jtype not in JOINT_TYPES:
-        raise ctx.fail(
-            f"unknown joint type {jtype!r}; valid types: {', '.join(JOINT_TYPES)}", element, line
-        )
-    parent = _link_ref(ctx, el, "parent", element)
-    child = _link_ref(ctx, el, "child", element)
-    origin = first_child(el, "origin")
-    xyz = vec3(ctx, origin, "xyz", element, (0.0, 0.0, 0.0))
-    rpy = vec3(ctx, origin, "rpy", element, (0.0, 0.0, 0.0))
-    axis_el = first_child(el, "axis")
-    axis = vec3(ctx, axis_el, "xyz", element, (1.0, 0.0, 0.0))
-    if jtype in AXIS_JOINT_TYPES and not any(axis):
-        raise ctx.fail(
-            f'<axis xyz="0 0 0"> is zero; a {jtype} joint needs a non-zero axis, e.g. "0 0 1"',
-            element,
-            axis_el.sourceline if axis_el is not None else line,
-        )
+def _parse_limit(
+    ctx: XmlContext, el: Element, jtype: str, element: str
+) -> tuple[float | None, float | None, float | None, float | None]:
+    """``(lower, upper, effort, velocity)`` of a joint's ``<limit>`` [rad or m, N m or N,
+    rad/s or m/s]; the position limits are ``None`` unless the joint is revolute/prismatic."""
     lower = upper = effort = velocity = None
+    line = el.sourceline
     limit = first_child(el, "limit")
     if limit is None and jtype in LIMITED_JOINT_TYPES:
         raise ctx.fail(
@@ -321,6 +332,41 @@ def parse_joint(ctx: XmlContext, el: Element) -> UrdfJoint:
                     element,
                     limit.sourceline,
                 )
+    return lower, upper, effort, velocity
+
+
+def parse_joint(ctx: XmlContext, el: Element) -> UrdfJoint:
+    """Check one ``<joint>`` (type, links, origin, axis, limit, dynamics, mimic); return it.
+
+    Mimic targets and the tree are checked later (:mod:`ftpin.io.urdf.tree`).
+
+    Raises:
+        UrdfError: The first problem, naming the joint, the line and what would be valid.
+    """
+    name = element_name(ctx, el, "joint")
+    element = f"joint {name!r}"
+    line = el.sourceline
+    jtype = el.get("type")
+    if jtype is None:
+        raise ctx.fail(f"no type attribute; valid types: {', '.join(JOINT_TYPES)}", element, line)
+    if jtype not in JOINT_TYPES:
+        raise ctx.fail(
+            f"unknown joint type {jtype!r}; valid types: {', '.join(JOINT_TYPES)}", element, line
+        )
+    parent = _link_ref(ctx, el, "parent", element)
+    child = _link_ref(ctx, el, "child", element)
+    origin = first_child(el, "origin")
+    xyz = vec3(ctx, origin, "xyz", element, (0.0, 0.0, 0.0))
+    rpy = vec3(ctx, origin, "rpy", element, (0.0, 0.0, 0.0))
+    axis_el = first_child(el, "axis")
+    axis = vec3(ctx, axis_el, "xyz", element, (1.0, 0.0, 0.0))
+    if jtype in AXIS_JOINT_TYPES and not any(axis):
+        raise ctx.fail(
+            f'<axis xyz="0 0 0"> is zero; a {jtype} joint needs a non-zero axis, e.g. "0 0 1"',
+            element,
+            axis_el.sourceline if axis_el is not None else line,
+        )
+    lower, upper, effort, velocity = _parse_limit(ctx, el, jtype, element)
     dynamics = first_child(el, "dynamics")
     if dynamics is not None:
         if dynamics.get("damping") is None and dynamics.get("friction") is None:
