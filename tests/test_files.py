@@ -12,7 +12,14 @@ import pytest
 
 import ftpin.limits as limits
 from ftpin.errors import FtpinError, OutputExistsError, UrdfError
-from ftpin.io.files import one_line, read_bytes, read_text, write_bytes_atomic, write_text_atomic
+from ftpin.io.files import (
+    one_line,
+    read_bytes,
+    read_text,
+    shown_path,
+    write_bytes_atomic,
+    write_text_atomic,
+)
 from ftpin.limits import LimitError
 
 
@@ -170,3 +177,17 @@ def test_read_text_not_utf8_names_the_file(tmp_path):
 def test_one_line(text, limit, expected):
     out = one_line(text, limit)
     assert out == expected and "\n" not in out and len(out) <= limit
+
+
+@pytest.mark.parametrize(
+    "path,expected",
+    [
+        ("arm.urdf", "arm.urdf"),
+        (Path("/a b/c.csv"), "/a b/c.csv"),
+        ("a\nb", "a\\nb"),
+        ("x\x00y", "x\\x00y"),
+        ("p" * 500, "p" * 170 + "... (500 characters)"),
+    ],
+)
+def test_shown_path(path, expected):
+    assert shown_path(path) == expected

@@ -506,3 +506,18 @@ def test_overlong_numbers_are_refused_by_name(value: str) -> None:
         text, f"not a number of at most {MAX_NUMBER_CHARS} characters", element="link 'l2'"
     )
     assert f"it has {len(value)}" in str(err) and len(str(err)) < 400
+
+
+@pytest.mark.parametrize(
+    "text,fragment",
+    [
+        ("a" * 100_000, "... (100000 characters): cannot read URDF file"),
+        ("robot\n" * 1_000, "robot\\nrobot"),
+        ("x\x00y", "cannot read URDF file x\\x00y: embedded null byte"),
+    ],
+)
+def test_text_taken_for_a_path_gives_a_short_line(text: str, fragment: str) -> None:
+    with pytest.raises(UrdfError) as info:
+        ftpin.Arm.from_urdf(text)
+    message = str(info.value)
+    assert fragment in message and "\n" not in message and len(message) < 600

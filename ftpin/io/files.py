@@ -18,6 +18,7 @@ __all__ = [
     "one_line",
     "read_bytes",
     "read_text",
+    "shown_path",
     "write_bytes_atomic",
     "write_text_atomic",
 ]
@@ -40,6 +41,17 @@ def one_line(text: str, max_chars: int = 300) -> str:
     if len(flat) <= max_chars:
         return flat
     return f"{flat[: max(max_chars - 30, 10)]}... ({len(flat)} characters)"
+
+
+def shown_path(path: str | os.PathLike[str], max_chars: int = 200) -> str:
+    """``path`` as messages show it: as is when short and printable, else escaped (``\\n``,
+    ``\\x00``) and shortened to ``max_chars`` (a long non-XML string taken for a path)."""
+    text = os.fspath(path)
+    if isinstance(text, bytes):
+        text = text.decode("utf-8", "replace")
+    if len(text) <= max_chars and text.isprintable():
+        return text
+    return one_line(repr(text)[1:-1], max_chars)
 
 
 def read_bytes(
@@ -68,31 +80,33 @@ def read_bytes(
         LimitError: the file is larger than the limit.
     """
     p = Path(path)
+    shown = shown_path(p)
     bound = int(getattr(limits, limit))
     try:
         st = p.stat()
     except FileNotFoundError:
-        raise error(f"{what} file not found: {p} does not exist (no such file)") from None
-    except OSError as exc:
-        raise error(f"cannot read {what} file {p}: {exc.strerror or exc}") from None
+        raise error(f"{what} file not found: {shown} does not exist (no such file)") from None
+    except (OSError, ValueError) as exc:  # ValueError: an embedded null byte
+        reason = exc.strerror if isinstance(exc, OSError) and exc.strerror else exc
+        raise error(f"cannot read {what} file {shown}: {reason}") from None
     if not stat.S_ISREG(st.st_mode):
         kind = next((name for test, name in _FILE_KINDS if test(st.st_mode)), "not regular")
-        raise error(f"{what} path {p} is not a file: it is {kind}; give a regular file")
+        raise error(f"{what} path {shown} is not a file: it is {kind}; give a regular file")
     if st.st_size > bound:
-        raise _too_big(p, what, st.st_size, limit)
+        raise _too_big(shown, what, st.st_size, limit)
     try:
         with p.open("rb") as fh:
             data = fh.read(bound + 1)
     except OSError as exc:
-        raise error(f"cannot read {what} file {p}: {exc.strerror or exc}") from None
+        raise error(f"cannot read {what} file {shown}: {exc.strerror or exc}") from None
     if len(data) > bound:
-        raise _too_big(p, what, len(data), limit)
+        raise _too_big(shown, what, len(data), limit)
     return data
 
 
-def _too_big(p: Path, what: str, size: int, limit: str) -> FtpinError:
+def _too_big(shown: str, what: str, size: int, limit: str) -> FtpinError:
     return limit_error(
-        f"{what} file {p}",
+        f"{what} file {shown}",
         size,
         limit,
         unit="bytes",
@@ -118,7 +132,7 @@ def read_text(
         return data.decode("utf-8-sig")
     except UnicodeDecodeError as exc:
         raise error(
-            f"{what} file {path} is not UTF-8 text ({exc.reason} at byte {exc.start})"
+            f"{what} file {shown_path(path)} is not UTF-8 text ({exc.reason} at byte {exc.start})"
         ) from None
 
 

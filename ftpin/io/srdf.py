@@ -16,7 +16,7 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from ftpin.errors import TaskError, UrdfError
-from ftpin.io.files import read_bytes
+from ftpin.io.files import read_bytes, shown_path
 from ftpin.io.xml import (
     Element,
     XmlContext,
@@ -70,7 +70,7 @@ def read_srdf_root(srdf: str | os.PathLike[str]) -> tuple[Element, str]:
         text, source = srdf, "<string>"
     elif isinstance(srdf, (str, os.PathLike)):
         path = Path(srdf)
-        source = str(path)
+        source = shown_path(path)
         data = read_bytes(
             path, "SRDF", "MAX_SRDF_BYTES", error=lambda m: UrdfError(m, source=source)
         )

@@ -52,7 +52,7 @@ from types import MappingProxyType
 
 import ftpin.limits as limits
 from ftpin.errors import UrdfError
-from ftpin.io.files import read_bytes
+from ftpin.io.files import read_bytes, shown_path
 from ftpin.io.urdf.dynamics import INERTIA_RTOL, check_dynamics
 from ftpin.io.urdf.elements import check_material, parse_joint, parse_link
 from ftpin.io.urdf.model import (
@@ -131,7 +131,7 @@ def read_urdf(urdf: str | bytes | os.PathLike[str]) -> tuple[str, UrdfInfo]:
             source=repr(urdf)[:80],
         )
     path = Path(urdf)
-    source = str(path)
+    source = shown_path(path)
     data = read_bytes(path, "URDF", "MAX_URDF_BYTES", error=lambda m: UrdfError(m, source=source))
     text = decode_utf8(data, source)
     return text, check_urdf(text, source=source)
