@@ -51,7 +51,7 @@ def test_zero_axis(jtype: str) -> None:
         element="joint 'j2'",
         needle='<joint name="j2"',
     )
-    assert not pinocchio_rejects(text)  # Pinocchio accepts it silently (SPEC §7)
+    assert not pinocchio_rejects(text)  # Pinocchio 4.1 accepts it silently
 
 
 def test_zero_axis_on_fixed_joint_is_irrelevant() -> None:
@@ -110,7 +110,7 @@ def test_lower_above_upper() -> None:
         element="joint 'j2'",
         needle='<joint name="j2"',
     )
-    assert not pinocchio_rejects(text)  # Pinocchio accepts it silently (SPEC §7)
+    assert not pinocchio_rejects(text)  # Pinocchio 4.1 accepts it silently
 
 
 def test_limit_defaults_follow_the_urdf_spec() -> None:
