@@ -184,6 +184,18 @@ def test_malformed_uris(layout: dict[str, Path]) -> None:
         resolve_mesh("", urdf_dir=None)
 
 
+@pytest.mark.parametrize(
+    "uri", ["package://pkg/" + "m" * 9_000_000 + ".stl", "/" + "a/" * 3_000 + "x.stl"]
+)
+def test_overlong_mesh_filename_gives_a_short_reason(uri: str, layout: dict[str, Path]) -> None:
+    result = check(uri, layout)
+    assert result.status == "unsupported" and result.path is None
+    reason = result.refused_reason or ""
+    assert f"is {len(uri)} characters long" in reason and len(reason) < 300
+    with pytest.raises(UrdfError, match="at most 4096 characters"):
+        resolve_mesh(uri, urdf_dir=None)
+
+
 def test_safe_package_dirs_for(layout: dict[str, Path], tmp_path: Path) -> None:
     urdf = layout["urdf_dir"] / "arm.urdf"
     assert safe_package_dirs_for(urdf) == (layout["share"].resolve(),)

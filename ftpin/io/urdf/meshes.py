@@ -27,6 +27,7 @@ from pathlib import Path
 from urllib.parse import unquote, urlsplit
 
 from ftpin.errors import FtpinError, UrdfError
+from ftpin.io.files import one_line
 from ftpin.io.xml import parse_xml_safely, xml_children
 
 __all__ = [
@@ -63,6 +64,9 @@ class MeshResolution:
     def ok(self) -> bool:
         """True when the mesh resolved to an allowed, existing file."""
         return self.status == "ok"
+
+
+_MAX_URI_CHARS = 4096
 
 
 def _refuse(uri: str, status: str, reason: str) -> MeshResolution:
@@ -120,6 +124,13 @@ def check_mesh(
     """
     if not isinstance(uri, str) or not uri.strip():
         return _refuse(str(uri), "unsupported", "empty mesh filename")
+    if len(uri) > _MAX_URI_CHARS:
+        return _refuse(
+            uri,
+            "unsupported",
+            f"mesh {one_line(uri, 60)!r} is {len(uri)} characters long; a mesh filename is a "
+            f"path or URI of at most {_MAX_URI_CHARS} characters (the system's PATH_MAX)",
+        )
     if "\x00" in uri:
         return _refuse(uri, "unsupported", f"mesh {uri!r} contains a NUL character")
     text = uri.strip()
