@@ -12,9 +12,11 @@ from ftpin.errors import FtpinError
 __all__ = [
     "MAX_CONFIGURATIONS_FILE_BYTES",
     "MAX_CSV_LINE_CHARS",
+    "MAX_DOCUMENT_VALUES",
     "MAX_JACOBIAN_FILE_BYTES",
     "MAX_LINK_INERTIA",
     "MAX_LINK_MASS",
+    "MAX_NAME_CHARS",
     "MAX_NESTING_DEPTH",
     "MAX_NPY_HEADER_BYTES",
     "MAX_NUMBER_CHARS",
@@ -84,6 +86,15 @@ about 128 bytes."""
 MAX_NESTING_DEPTH: int = 32
 """Nesting depth of lists and mappings in a JSON or YAML input file; a DH table or a Jacobian
 nests 3 deep. (Python's parsers raise ``RecursionError`` at about 1 000.)"""
+
+MAX_DOCUMENT_VALUES: int = 1_000_000
+"""Values (scalars, lists, mappings) in one YAML document once its aliases are expanded. A
+426-byte YAML of nested aliases ("billion laughs") expands to 10^9 values and hung
+``read_table``; a DH table has about 20 values a row."""
+
+MAX_NAME_CHARS: int = 1_000
+"""Characters of one name in a URDF or SRDF (robot, link, joint, material, group state); a
+longer name is refused (it would be repeated in every message and frame name)."""
 
 MAX_NUMBER_CHARS: int = 100
 """Characters of one number in any input file (JSON, YAML, CSV, text, URDF/SRDF attributes):

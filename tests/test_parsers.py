@@ -6,13 +6,16 @@ from __future__ import annotations
 
 import io
 import json
+import time
 
 import numpy as np
 import pytest
 import yaml
 
+import ftpin.limits as limits
 from ftpin.errors import DesignError
 from ftpin.io.parsers import check_lines, csv_rows, load_json, load_npy, load_yaml, number_cell
+from ftpin.io.tables import read_table
 from ftpin.limits import MAX_NESTING_DEPTH, MAX_NUMBER_CHARS, LimitError
 
 
@@ -206,3 +209,34 @@ def test_npy_object_array_is_not_unpickled():
     np.save(buf, np.array([{"a": 1}], dtype=object), allow_pickle=True)
     with pytest.raises(DesignError, match=r"o\.npy: not a numeric \.npy array"):
         load_npy(buf.getvalue(), "o.npy", DesignError)
+
+
+def _alias_bomb(levels: int, tail: str = "") -> str:
+    text = "a0: &a0 [x, x, x, x, x, x, x, x, x]\n"
+    for i in range(1, levels + 1):
+        text += f"a{i}: &a{i} [" + ", ".join([f"*a{i - 1}"] * 9) + "]\n"
+    return text + tail
+
+
+@pytest.mark.parametrize("key", ["convention", "name", "rows"])
+def test_yaml_alias_bomb_is_refused_quickly(tmp_path, key):
+    """About 500 bytes standing for 10^9 values: read_table hung in str() or the row loop."""
+    text = _alias_bomb(8, f"angle_unit: deg\n{key}: *a8\n")
+    assert len(text) < 600
+    start = time.perf_counter()
+    with pytest.raises(LimitError) as e:
+        load_yaml(text, "bomb.yaml", DesignError)
+    assert time.perf_counter() - start < 20.0
+    assert "bomb.yaml holds more than" in str(e.value) and "MAX_DOCUMENT_VALUES" in str(e.value)
+    path = tmp_path / "bomb.yaml"
+    path.write_text(text)
+    with pytest.raises(LimitError, match="YAML aliases"):
+        read_table(path)
+
+
+def test_yaml_small_aliases_are_fine(monkeypatch):
+    data = load_yaml(_alias_bomb(2), "ok.yaml", DesignError)  # 9^3 = 729 values
+    assert len(data["a2"]) == 9 and data["a2"][0] is data["a1"]
+    monkeypatch.setattr(limits, "MAX_DOCUMENT_VALUES", 500)
+    with pytest.raises(LimitError, match="more than 500 values"):
+        load_yaml(_alias_bomb(2), "ok.yaml", DesignError)

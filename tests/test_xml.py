@@ -16,7 +16,7 @@ from ftpin.io.xml import (
     tag_name,
     xml_children,
 )
-from ftpin.limits import MAX_NUMBER_CHARS
+from ftpin.limits import MAX_NAME_CHARS, MAX_NUMBER_CHARS
 
 BOMB = (
     '<?xml version="1.0"?>\n<!DOCTYPE lolz [<!ENTITY lol "lol">'
@@ -114,3 +114,26 @@ def test_context_collects_warnings():
     assert ctx.warnings == ["joint 'j' (line 4): odd", "robot: odder"]
     err = ctx.fail("bad", "link 'l'", 2)
     assert isinstance(err, UrdfError) and str(err) == "w.urdf:2: link 'l': bad"
+
+
+@pytest.mark.parametrize(
+    "element,attr",
+    [
+        ('<link name="{v}"/>', "name"),
+        ('<joint name="j" type="fixed"><parent link="{v}"/></joint>', "link"),
+        ('<joint name="j"><mimic joint="{v}"/></joint>', "joint"),
+        ('<end_effector name="e" parent_link="{v}"/>', "parent_link"),
+        ('<group_state name="s" group="{v}"/>', "group"),
+    ],
+)
+def test_overlong_names_are_refused(element, attr):
+    value = "n" * (MAX_NAME_CHARS + 1)
+    text = '<robot name="r">\n' + element.format(v=value) + "\n</robot>"
+    with pytest.raises(UrdfError) as e:
+        parse_xml_safely(text, "long.urdf")
+    message = str(e.value)
+    assert f"{attr}='nnnn" in message and f"is {MAX_NAME_CHARS + 1} characters long" in message
+    assert "ftpin.limits.MAX_NAME_CHARS" in message and e.value.line == 2
+    assert len(message) < 300
+    ok = '<robot name="r">\n' + element.format(v="n" * MAX_NAME_CHARS) + "\n</robot>"
+    assert tag_name(parse_xml_safely(ok)) == "robot"

@@ -9,7 +9,9 @@ limit guards starts, with a :class:`ftpin.limits.LimitError`:
   integers of over 4 300 digits with a ``ValueError``);
 * a CSV or text line of more than :data:`~ftpin.limits.MAX_CSV_LINE_CHARS` characters (the csv
   module raises ``_csv.Error`` on a field of over 131 072);
-* a ``.npy`` header of more than :data:`~ftpin.limits.MAX_NPY_HEADER_BYTES`.
+* a ``.npy`` header of more than :data:`~ftpin.limits.MAX_NPY_HEADER_BYTES`;
+* a YAML document standing for more than :data:`~ftpin.limits.MAX_DOCUMENT_VALUES` values once
+  its aliases are expanded ("billion laughs").
 
 Other malformed input raises the caller's error class (``error``), with the source and, where
 known, the line, on one line.
@@ -31,7 +33,7 @@ from numpy.typing import NDArray
 import ftpin.limits as limits
 from ftpin.errors import FtpinError
 from ftpin.io.files import one_line
-from ftpin.limits import limit_error
+from ftpin.limits import LimitError, limit_error
 
 __all__ = ["check_lines", "csv_rows", "load_json", "load_npy", "load_yaml", "number_cell"]
 
@@ -137,7 +139,7 @@ def load_yaml(text: str, source: str, error: ErrorFactory) -> Any:
             ):
                 mark = event.start_mark
                 raise _number_error(source, event.value, mark.line + 1 if mark else None)
-        return yaml.safe_load(text)
+        data = yaml.safe_load(text)
     except yaml.YAMLError as exc:
         mark = getattr(exc, "problem_mark", None)
         where = f":{mark.line + 1}" if mark is not None else ""
@@ -145,6 +147,37 @@ def load_yaml(text: str, source: str, error: ErrorFactory) -> Any:
         raise error(f"{source}{where}: not valid YAML ({problem})") from None
     except RecursionError:  # the event scan makes this unreachable; kept as a guard
         raise _depth_error(source, limits.MAX_NESTING_DEPTH + 1) from None
+    _check_expanded_size(data, source)
+    return data
+
+
+def _check_expanded_size(data: Any, source: str) -> None:
+    """Refuse a document whose values, aliases expanded, exceed ``MAX_DOCUMENT_VALUES``.
+
+    PyYAML shares an aliased node instead of copying it, so a small document can stand for
+    10^9 values that any later walk (``str()``, a row loop) would visit; the walk here stops
+    at the limit, so it is bounded too.
+    """
+    budget = limits.MAX_DOCUMENT_VALUES
+    stack = [data]
+    count = 0
+    while stack:
+        value = stack.pop()
+        count += 1
+        if count > budget:
+            raise LimitError(
+                f"{source} holds more than {budget} values once its YAML aliases are expanded, "
+                "over the limit of ftpin.limits.MAX_DOCUMENT_VALUES; remove the nested YAML "
+                "anchors and aliases (&name / *name)",
+                limit="MAX_DOCUMENT_VALUES",
+                value=count,
+                bound=budget,
+            )
+        if isinstance(value, dict):
+            stack.extend(value.keys())
+            stack.extend(value.values())
+        elif isinstance(value, (list, tuple)):
+            stack.extend(value)
 
 
 def check_lines(text: str, source: str) -> list[str]:

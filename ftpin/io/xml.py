@@ -22,6 +22,7 @@ from ftpin.errors import UrdfError
 from ftpin.io.files import one_line
 
 __all__ = [
+    "NAME_ATTRIBUTES",
     "Element",
     "XmlContext",
     "decode_utf8",
@@ -35,6 +36,10 @@ __all__ = [
 
 Element = Any
 """An ``lxml.etree._Element`` (lxml ships no type stubs here); it has ``sourceline``."""
+
+#: Attributes that hold names (of the robot, links, joints, materials, groups), bounded by
+#: :data:`ftpin.limits.MAX_NAME_CHARS` in every document :func:`parse_xml_safely` reads.
+NAME_ATTRIBUTES: tuple[str, ...] = ("name", "link", "joint", "parent_link", "group", "parent_group")
 
 # linear time: a digit run has one way to match (no \d+\.?\d* split to backtrack over)
 _DECIMAL = re.compile(r"[+-]?(?:\d+(?:\.\d*)?|\.\d+)(?:[eE][+-]?\d+)?")
@@ -100,7 +105,8 @@ def parse_xml_safely(text: str, source: str = "<string>", what: str = "URDF") ->
 
     Raises:
         UrdfError: The text is not well-formed XML (libxml2's message, on one line and
-            shortened), or declares a DOCTYPE/entities.
+            shortened), declares a DOCTYPE/entities, or holds a name (:data:`NAME_ATTRIBUTES`)
+            longer than :data:`ftpin.limits.MAX_NAME_CHARS`.
     """
     from lxml import etree  # lxml is imported on first use: it is slow to import
 
@@ -149,6 +155,7 @@ def parse_xml_safely(text: str, source: str = "<string>", what: str = "URDF") ->
             line=1,
         )
     root = tree.getroot()
+    max_name = limits.MAX_NAME_CHARS
     for el in root.iter():
         if not isinstance(el.tag, str):  # an entity reference left unexpanded
             raise UrdfError(
@@ -156,6 +163,15 @@ def parse_xml_safely(text: str, source: str = "<string>", what: str = "URDF") ->
                 source=source,
                 line=el.sourceline,
             )
+        for attr in NAME_ATTRIBUTES:
+            value = el.get(attr)
+            if value is not None and len(value) > max_name:
+                raise UrdfError(
+                    f"<{tag_name(el)}> {attr}={one_line(value, 40)!r} is {len(value)} characters "
+                    f"long, over the limit of {max_name} (ftpin.limits.MAX_NAME_CHARS)",
+                    source=source,
+                    line=el.sourceline,
+                )
     return root
 
 
