@@ -215,6 +215,8 @@ def test_srdf_fifo_size_and_long_numbers(tmp_path: Path, monkeypatch: pytest.Mon
     monkeypatch.setattr(limits, "MAX_SRDF_BYTES", 10)
     with pytest.raises(LimitError, match=r"SRDF file .*big\.srdf is \d+ bytes, over the limit"):
         read_group_states(big)
+    with pytest.raises(LimitError, match=r"SRDF <string> is \d+ characters, over the limit of 10"):
+        read_group_states(big.read_text())
     monkeypatch.undo()
     text = srdf(
         '<group_state name="home" group="arm">',

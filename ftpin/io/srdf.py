@@ -15,6 +15,7 @@ import os
 from dataclasses import dataclass
 from pathlib import Path
 
+import ftpin.limits as limits
 from ftpin.errors import TaskError, UrdfError
 from ftpin.io.files import read_bytes, shown_path
 from ftpin.io.xml import (
@@ -27,6 +28,7 @@ from ftpin.io.xml import (
     tag_name,
     xml_children,
 )
+from ftpin.limits import limit_error
 from ftpin.tasks import Task
 
 __all__ = [
@@ -63,11 +65,20 @@ def read_srdf_root(srdf: str | os.PathLike[str]) -> tuple[Element, str]:
     """Parse an SRDF given as a path or XML text; return ``(root element, source)``.
 
     Raises:
-        UrdfError: Missing/unreadable file, not UTF-8, not well-formed XML, a DOCTYPE, or a
-            root element other than ``<robot>``.
+        UrdfError: Missing/unreadable/non-regular file, not UTF-8, not well-formed XML, a
+            DOCTYPE, or a root element other than ``<robot>``.
+        LimitError: The document is over :data:`ftpin.limits.MAX_SRDF_BYTES`.
     """
     if isinstance(srdf, str) and looks_like_xml(srdf):
         text, source = srdf, "<string>"
+        if len(text) > limits.MAX_SRDF_BYTES:
+            raise limit_error(
+                "SRDF <string>",
+                len(text),
+                "MAX_SRDF_BYTES",
+                unit="characters",
+                hint="raise ftpin.limits.MAX_SRDF_BYTES to read larger SRDFs",
+            )
     elif isinstance(srdf, (str, os.PathLike)):
         path = Path(srdf)
         source = shown_path(path)
