@@ -63,11 +63,11 @@ def limit_error(
 # it is opened and at most its limit + 1 bytes are ever read.
 
 MAX_URDF_BYTES: int = 16 * 1024 * 1024
-"""Bytes per URDF file [B]. The largest URDF in example-robot-data is under 100 kB; a URDF at
-the joint and link limits below is about 1 MB."""
+"""Bytes per URDF file [B]. The largest URDF in example-robot-data (TIAGo dual) is 211 kB; a
+star of 2 000 fixed links (the link limit below) is about 400 kB."""
 
 MAX_SRDF_BYTES: int = 16 * 1024 * 1024
-"""Bytes per SRDF file [B] (example-robot-data's are a few kB)."""
+"""Bytes per SRDF file [B] (example-robot-data's largest is 121 kB)."""
 
 MAX_TABLE_FILE_BYTES: int = 16 * 1024 * 1024
 """Bytes per DH table file (.csv, .json, .yaml) [B]; a table is a few hundred bytes a row."""
@@ -89,7 +89,7 @@ nests 3 deep. (Python's parsers raise ``RecursionError`` at about 1 000.)"""
 
 MAX_DOCUMENT_VALUES: int = 1_000_000
 """Values (scalars, lists, mappings) in one YAML document once its aliases are expanded. A
-426-byte YAML of nested aliases ("billion laughs") expands to 10^9 values and hung
+YAML of about 500 bytes of nested aliases ("billion laughs") stands for 10^9 values and hung
 ``read_table``; a DH table has about 20 values a row."""
 
 MAX_NAME_CHARS: int = 1_000
@@ -122,8 +122,8 @@ MAX_URDF_LINKS: int = 2_000
 
 Measured as above with a star of fixed links: Pinocchio builds 1 000 links in 0.9 s, 5 000 in
 1.6 s and 20 000 in 10 s (about quadratic; over a minute at 100 000); ftpin's checks and
-``Arm.from_urdf`` take 0.7 s and 0.3 s at 2 000. The largest URDFs in example-robot-data have
-under 100 links."""
+``Arm.from_urdf`` take 0.7 s and 0.3 s at 2 000. The largest URDF in example-robot-data
+(TIAGo dual) has 130 links."""
 
 MAX_LINK_MASS: float = 1e6
 """Mass of one link [kg] for dynamic indices; a heavier link is listed in
