@@ -327,3 +327,19 @@ def test_table_and_jacobian_file_size(tmp_path: Path, monkeypatch: pytest.Monkey
     monkeypatch.setattr(limits, "MAX_JACOBIAN_FILE_BYTES", 100)
     with pytest.raises(LimitError, match="MAX_JACOBIAN_FILE_BYTES"):
         read_jacobian(tmp_path / "j.npy")
+
+
+def test_table_with_more_rows_than_joints_allowed(tmp_path: Path) -> None:
+    """A 5 000-row table made `ftpin dh` write a URDF that crashed Pinocchio: refused on reading."""
+    rows = "\n".join("0,0.1,0,0" for _ in range(limits.MAX_URDF_JOINTS + 1))
+    path = _w(tmp_path / "long.csv", "alpha,a,theta,d\n" + rows + "\n")
+    with pytest.raises(LimitError) as info:
+        read_table(path)
+    message = str(info.value)
+    assert f"DH table {path} is {limits.MAX_URDF_JOINTS + 1}" in message
+    assert "ftpin.limits.MAX_URDF_JOINTS" in message
+    data = {"angle_unit": "deg", "rows": [{"alpha": 0, "a": 1, "theta": 0, "d": 0}] * 5_000}
+    with pytest.raises(LimitError, match="is 5000, over the limit"):
+        table_from_dict(data)
+    ok = _w(tmp_path / "ok.csv", "alpha,a,theta,d\n" + "\n".join(rows.split("\n")[:-1]) + "\n")
+    assert read_table(ok).n == limits.MAX_URDF_JOINTS

@@ -136,6 +136,13 @@ def _build(
     if not rows:
         raise DesignError(f"{source}: the DH table has no rows")
     n = len(rows)
+    if n > limits.MAX_URDF_JOINTS:
+        raise limit_error(
+            f"the number of rows (joints) of the DH table {source}",
+            n,
+            "MAX_URDF_JOINTS",
+            hint="an arm of more joints cannot be built (its URDF would be refused)",
+        )
     for needed in ("alpha", "a", "theta", "d"):
         missing = [i + 1 for i, r in enumerate(rows) if r.get(needed) in (None, "")]
         if missing:
