@@ -343,3 +343,15 @@ def test_table_with_more_rows_than_joints_allowed(tmp_path: Path) -> None:
         table_from_dict(data)
     ok = _w(tmp_path / "ok.csv", "alpha,a,theta,d\n" + "\n".join(rows.split("\n")[:-1]) + "\n")
     assert read_table(ok).n == limits.MAX_URDF_JOINTS
+
+
+def test_jacobian_with_more_columns_than_joints_allowed(tmp_path: Path) -> None:
+    n = limits.MAX_URDF_JOINTS + 1
+    np.save(tmp_path / "wide.npy", np.ones((3, n)))
+    _w(tmp_path / "wide.csv", ",".join(["1"] * n) + "\n")
+    for name in ("wide.npy", "wide.csv"):
+        with pytest.raises(LimitError) as info:
+            read_jacobian(tmp_path / name)
+        assert f"columns (joints) of the Jacobian {tmp_path / name} is {n}" in str(info.value)
+    np.save(tmp_path / "ok.npy", np.ones((3, n - 1)))
+    assert read_jacobian(tmp_path / "ok.npy").shape == (3, n - 1)

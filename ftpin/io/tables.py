@@ -465,6 +465,13 @@ def read_jacobian(path: str | os.PathLike[str]) -> FloatArray:
         J = _matrix(rows, source)
     if J.ndim != 2 or J.size == 0:
         raise DesignError(f"{p}: a Jacobian is a non-empty 2-D matrix, got shape {J.shape}")
+    if J.shape[1] > limits.MAX_URDF_JOINTS:
+        raise limit_error(
+            f"the number of columns (joints) of the Jacobian {p}",
+            J.shape[1],
+            "MAX_URDF_JOINTS",
+            hint="an arm of more joints cannot be built (its URDF would be refused)",
+        )
     bad = np.argwhere(~np.isfinite(J))
     if bad.size:
         i, j = bad[0]
