@@ -136,6 +136,13 @@ def _build(
     if not rows:
         raise DesignError(f"{source}: the DH table has no rows")
     n = len(rows)
+    if n > limits.MAX_URDF_JOINTS:
+        raise limit_error(
+            f"the number of rows (joints) of the DH table {source}",
+            n,
+            "MAX_URDF_JOINTS",
+            hint="an arm of more joints cannot be built (its URDF would be refused)",
+        )
     for needed in ("alpha", "a", "theta", "d"):
         missing = [i + 1 for i, r in enumerate(rows) if r.get(needed) in (None, "")]
         if missing:
@@ -458,6 +465,13 @@ def read_jacobian(path: str | os.PathLike[str]) -> FloatArray:
         J = _matrix(rows, source)
     if J.ndim != 2 or J.size == 0:
         raise DesignError(f"{p}: a Jacobian is a non-empty 2-D matrix, got shape {J.shape}")
+    if J.shape[1] > limits.MAX_URDF_JOINTS:
+        raise limit_error(
+            f"the number of columns (joints) of the Jacobian {p}",
+            J.shape[1],
+            "MAX_URDF_JOINTS",
+            hint="an arm of more joints cannot be built (its URDF would be refused)",
+        )
     bad = np.argwhere(~np.isfinite(J))
     if bad.size:
         i, j = bad[0]
