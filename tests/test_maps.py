@@ -263,3 +263,66 @@ def test_bad_input(r3):
     with pytest.raises(DynamicsUnavailableError):
         configuration_map(arm, "dynamic_free:joint3", ["joint2", "joint3"], grid=3)
     assert "dynamic_free:JOINT[+...]" in MAP_INDICES
+
+
+# ------------------------------------------------------------------ maps without variation
+def _texts(fig) -> str:
+    return " ".join(t.get_text() for ax in fig.axes for t in ax.texts)
+
+
+def test_identically_zero_map_says_so(tmp_path):
+    """Panda, spatial task, min_relative over joints 2 and 4 at the reference: 0 everywhere.
+    Second method: ftpin.analyze at grid points (worst single failure 0, not singular)."""
+    panda = ftpin.Arm.from_example("panda")
+    m = configuration_map(
+        panda, "min_relative", ["panda_joint2", "panda_joint4"], grid=7, progress=False
+    )
+    for i, j in ((0, 0), (3, 5), (6, 6)):
+        q = m.q_fixed.copy()
+        q[m.columns[0]], q[m.columns[1]] = m.x[j], m.y[i]
+        rep = ftpin.analyze(panda, q, failures=1)
+        assert not rep.singular and rep.worst_case[1].relative_manipulability == 0.0
+    assert m.degenerate is not None and "identically 0" in m.degenerate
+    for surface in (False, True):
+        fig = m.figure(surface=surface)
+        assert "identically 0" in _texts(fig)
+        bars = [ax for ax in fig.axes if ax.get_ylabel() == m.label]
+        assert len(bars) == 1, "a colorbar labelled with the index"
+    m.save_npz(tmp_path / "m.npz")
+    with np.load(tmp_path / "m.npz") as z:
+        assert "identically 0" in str(z["note"])
+
+
+def test_undefined_and_constant_maps_say_so(r3):
+    undefined = configuration_map(
+        r3, "min_relative", ["joint2", "joint3"], grid=4, task="spatial", progress=False
+    )
+    assert np.isnan(undefined.values).all()  # n = 3 < m = 6: singular everywhere
+    assert "undefined at every grid point" in (undefined.degenerate or "")
+    assert "undefined" in _texts(undefined.figure())
+    const = configuration_map(r3, "manipulability", ["joint2", "joint3"], grid=4, task="wz")
+    np.testing.assert_allclose(const.values, np.sqrt(3.0))  # J = [1 1 1]: w = sqrt(3)
+    assert const.degenerate is not None and "constant (1.73205)" in const.degenerate
+    varied = configuration_map(r3, "manipulability", ["joint2", "joint3"], grid=4, task="vx,vy")
+    assert varied.degenerate is None and _texts(varied.figure()) == ""
+
+
+def test_surface_plot_names_the_index_on_its_colorbar_not_on_a_crowded_z_axis(r3):
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+
+    m = configuration_map(
+        r3, "relative_dynamic_locked_published:joint3", ["joint2", "joint3"], grid=9
+    )
+    fig = m.figure(surface=True)
+    renderer = FigureCanvasAgg(fig).get_renderer()
+    fig.canvas.draw()
+    ax3d = next(ax for ax in fig.axes if hasattr(ax, "zaxis"))
+    assert ax3d.get_zlabel() == ""
+    bar = next(ax for ax in fig.axes if ax is not ax3d)
+    label = bar.yaxis.label.get_window_extent(renderer)
+    assert bar.get_ylabel() == m.label
+    for tick in bar.yaxis.get_ticklabels():
+        if tick.get_text():
+            assert not tick.get_window_extent(renderer).overlaps(label)
+    assert fig.bbox.contains(*label.p0) and fig.bbox.contains(*label.p1)  # not cut off
+    assert not ax3d.get_window_extent(renderer).overlaps(bar.get_window_extent(renderer))

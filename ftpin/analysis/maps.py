@@ -31,6 +31,7 @@ from __future__ import annotations
 import io
 import math
 import os
+import textwrap
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from typing import Any
@@ -269,7 +270,8 @@ class ConfigurationMap:
         return float(self.values[i, j])
 
     def save_npz(self, path: str | os.PathLike[str], *, force: bool = False) -> None:
-        """Save the raw grid (x, y, values, joints, index, ...) as ``.npz``, atomically."""
+        """Save the raw grid (x, y, values, joints, index, ..., and ``note``: :attr:`degenerate`
+        or ``""``) as ``.npz``, atomically."""
         if os.path.splitext(os.fspath(path))[1].lower() != ".npz":
             raise FtpinError(f"raw-grid file {os.fspath(path)!r} must end in .npz")
         check_writable(path, force=force)
@@ -285,20 +287,46 @@ class ConfigurationMap:
             index=np.array(self.index),
             robot=np.array(self.robot),
             task=np.array(self.task),
+            note=np.array(self.degenerate or ""),
         )
         write_bytes_atomic(path, buf.getvalue(), force=force)
 
+    @property
+    def degenerate(self) -> str | None:
+        """Why the map shows no variation, or ``None``: a sentence saying that it is undefined
+        at every grid point, identically 0, or constant on the grid.
+
+        ``ftpin map`` prints it; :meth:`figure` writes it on the plot.
+        """
+        finite = self.values[np.isfinite(self.values)]
+        if finite.size == 0:
+            return (
+                f"{self.label} is undefined at every grid point (J is singular, or the index "
+                "infinite, everywhere on the grid)"
+            )
+        lo, hi = float(finite.min()), float(finite.max())
+        if hi - lo > 1e-12 * max(abs(lo), abs(hi)):
+            return None
+        where = "" if finite.size == self.values.size else " where defined"
+        if hi == 0.0:
+            return f"{self.label} is identically 0 on this grid{where}"
+        return f"{self.label} is constant ({hi:.6g}) on this grid{where}"
+
     def figure(self, *, surface: bool = False) -> Any:
-        """A matplotlib figure (contour plot, or a 3-D mesh with ``surface=True``).
+        """A matplotlib figure (contour plot, or a 3-D mesh with ``surface=True``), with a
+        colorbar.
 
         Angular joints are shown in degrees. Undefined values (nan) are left blank; a
         condition-number map is drawn with values above its 95th percentile clipped to it,
-        since cond -> inf near singularities (the raw grid keeps them).
+        since cond -> inf near singularities (the raw grid keeps them). A map without
+        variation (:attr:`degenerate`) says so in a text on the figure.
 
         The figure is a plain :class:`matplotlib.figure.Figure`, not managed by pyplot: the
         caller's backend is left alone and nothing needs closing (a notebook shows it when it
         is a cell's value; ``fig.savefig`` writes it).
         """
+        from matplotlib.cm import ScalarMappable
+        from matplotlib.colors import Normalize
         from matplotlib.figure import Figure
 
         xs = np.degrees(self.x) if self.angular[0] else self.x
@@ -306,40 +334,63 @@ class ConfigurationMap:
         X, Y = np.meshgrid(xs, ys)
         V = np.where(np.isfinite(self.values), self.values, np.nan)
         finite = V[np.isfinite(V)]
-        vmax = None
         if finite.size and self.index.startswith("condition_number"):
             vmax = float(np.quantile(finite, 0.95))  # cond -> inf near singularities
             V = np.where(V > vmax, vmax, V)
         xl = f"{self.joints[0]} [{'deg' if self.angular[0] else 'm'}]"
         yl = f"{self.joints[1]} [{'deg' if self.angular[1] else 'm'}]"
+        lo, hi = (float(np.nanmin(V)), float(np.nanmax(V))) if finite.size else (0.0, 1.0)
+        flat = self.degenerate is not None
+        if flat and finite.size:  # one value: 0 at the bottom of [0, 1], else centred
+            lo, hi = (0.0, 1.0) if hi == 0.0 else (lo - 0.5 * abs(lo), hi + 0.5 * abs(hi))
+        norm = Normalize(vmin=lo, vmax=hi)
+        Vm = np.ma.masked_invalid(V)
         if surface:
-            fig = Figure(figsize=(7.0, 5.5))
+            fig = Figure(figsize=(7.6, 5.6))
             ax = fig.add_subplot(projection="3d")
             ax.plot_surface(
                 X,
                 Y,
-                np.ma.masked_invalid(V),
+                Vm,
                 cmap="viridis",
+                norm=norm,
                 linewidth=0,
                 antialiased=True,
                 rstride=max(1, len(ys) // 60),
                 cstride=max(1, len(xs) // 60),
             )
-            ax.set_zlabel(self.label)
+            # the index is named on the colorbar: a z-label would crowd the z tick labels
+            ax.set_box_aspect(None, zoom=0.9)
         else:
             fig = Figure(figsize=(6.4, 5.2))
             ax = fig.subplots()
-            Vm = np.ma.masked_invalid(V)
-            lo, hi = (float(np.nanmin(V)), float(np.nanmax(V))) if finite.size else (0.0, 0.0)
-            if hi > lo:
+            if hi > lo and not flat:
                 pad = 1e-9 * (hi - lo)  # the extreme values belong to the outer levels
                 levels = np.linspace(lo - pad, hi + pad, 21)
-                cs = ax.contourf(X, Y, Vm, levels=levels, cmap="viridis")
+                ax.contourf(X, Y, Vm, levels=levels, cmap="viridis", norm=norm)
                 ax.contour(X, Y, Vm, levels=levels[1:-1:2], colors="k", linewidths=0.3, alpha=0.6)
-                fig.colorbar(cs, ax=ax, label=self.label)
             else:
-                ax.pcolormesh(X, Y, Vm, cmap="viridis", shading="auto")
+                ax.pcolormesh(X, Y, Vm, cmap="viridis", norm=norm, shading="auto")
             ax.set_aspect("auto")
+        fig.colorbar(
+            ScalarMappable(norm=norm, cmap="viridis"),
+            ax=ax,
+            label=self.label,
+            shrink=0.7 if surface else 1.0,
+            pad=0.1 if surface else 0.05,
+        )
+        if flat:
+            put = ax.text2D if surface else ax.text
+            put(
+                0.5,
+                0.5,
+                _wrap(str(self.degenerate), 36),
+                transform=ax.transAxes,
+                ha="center",
+                va="center",
+                fontsize=11,
+                bbox={"boxstyle": "round", "facecolor": "white", "alpha": 0.9},
+            )
         ax.set_xlabel(xl)
         ax.set_ylabel(yl)
         ax.set_title(f"{self.robot}: {self.label}\n(task {self.task})", fontsize=10)
@@ -359,6 +410,10 @@ class ConfigurationMap:
         buf = io.BytesIO()
         self.figure(surface=surface).savefig(buf, format=ext[1:], dpi=120, bbox_inches="tight")
         write_bytes_atomic(path, buf.getvalue(), force=force)
+
+
+def _wrap(text: str, width: int) -> str:
+    return "\n".join(textwrap.wrap(text, width))
 
 
 def _grid_sizes(grid: int | Sequence[int]) -> tuple[int, int]:
