@@ -197,8 +197,19 @@ def _wedge(M: FloatArray, rtol: float) -> FloatArray:
     m, k = M.shape[-2:]
     if k < m:
         return np.zeros(M.shape[:-2])
+    if not np.all(np.isfinite(M)):
+        raise DynamicsUnavailableError(
+            "J H^-1 overflows float64 (NaN or infinite entries): the arm's masses or inertias "
+            "are too small or too large for its dynamic indices; check the URDF's <inertial>"
+        )
     s = np.linalg.svd(M, compute_uv=False)
-    w = np.prod(s, axis=-1)
+    with np.errstate(over="ignore"):
+        w = np.prod(s, axis=-1)
+    if np.any(np.isinf(w)):
+        raise DynamicsUnavailableError(
+            "an index overflows float64 (its value is above 1.8e308): the arm's masses, "
+            "inertias or lengths are out of range for it; check the URDF"
+        )
     return np.where(s[..., -1] <= rtol * s[..., 0], 0.0, w)
 
 

@@ -6,7 +6,13 @@ import numpy as np
 
 from ftpin.robots import planar_3r_urdf
 
-__all__ = ["planar_3r_closed_form", "planar_3r_urdf", "random_arm_urdf", "random_mixed_urdf"]
+__all__ = [
+    "planar_3r_closed_form",
+    "planar_3r_urdf",
+    "random_arm_urdf",
+    "random_mixed_urdf",
+    "scale_inertia",
+]
 
 
 def random_arm_urdf(n: int, seed: int = 0, prismatic: tuple[int, ...] = ()) -> str:
@@ -118,3 +124,17 @@ def planar_3r_closed_form(
         Jw = np.array([1.0 if j <= k else 0.0 for j in range(n)])
         H += mass * Jv.T @ Jv + mass * length**2 / 12.0 * np.outer(Jw, Jw)
     return tip, J, H
+
+
+def scale_inertia(xml: str, c: float) -> str:
+    """Every mass and inertia tensor of a URDF times ``c`` (d then scales by c^-m)."""
+    import re
+
+    out = re.sub(
+        r'<mass value="([^"]+)"', lambda mt: f'<mass value="{float(mt.group(1)) * c!r}"', xml
+    )
+    for key in ("ixx", "iyy", "izz", "ixy", "ixz", "iyz"):
+        out = re.sub(
+            rf'\b{key}="([^"]+)"', lambda mt, k=key: f'{k}="{float(mt.group(1)) * c!r}"', out
+        )
+    return out

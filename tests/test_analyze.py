@@ -101,3 +101,22 @@ def test_singular_reference_warns(r3):
     with warnings.catch_warnings():
         warnings.simplefilter("error")  # a given singular configuration: no warning
         assert ftpin.analyze(straight, np.zeros(3)).singular
+
+
+@pytest.mark.parametrize(
+    "c,message",
+    [(1e307, "NaN or infinite"), (1e-200, "overflows float64"), (1e300, "NaN or infinite")],
+)
+def test_out_of_range_inertia_is_a_clear_error_not_a_linalg_traceback(c, message):
+    """Masses x c: H overflows (mass 1e308, 1e301) or d = d0 c^-2 overflows (1e-200)."""
+    from _robots import scale_inertia
+
+    from ftpin.errors import DynamicsUnavailableError
+
+    arm = Arm.from_urdf(scale_inertia(ftpin.robots.planar_3r_urdf(), c), tip="tool")
+    q = np.radians([0, 30, -60])
+    for qq in (q, np.stack([q, q + 0.1])):
+        with pytest.raises(DynamicsUnavailableError, match=message):
+            ftpin.analyze(arm, qq, task="vx,vy")
+    kin = ftpin.analyze(arm, q, task="vx,vy", dynamics=False)  # kinematics still fine
+    assert kin.manipulability > 0

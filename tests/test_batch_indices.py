@@ -5,12 +5,12 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-from _robots import random_arm_urdf
+from _robots import random_arm_urdf, scale_inertia
 
 from ftpin import indices as ix
 from ftpin.analysis import BatchIndices
 from ftpin.arm import Arm
-from ftpin.errors import ConfigurationError, DynamicsUnavailableError
+from ftpin.errors import ConfigurationError, DynamicsUnavailableError, MatrixError
 
 
 @pytest.fixture(scope="module")
@@ -115,3 +115,39 @@ def test_bad_input():
         BatchIndices(J, H)
     with pytest.raises(DynamicsUnavailableError, match="inertia"):
         BatchIndices(J).dynamic_free([(0,)])
+
+
+@pytest.mark.parametrize("c", [1e80, 1e100])
+def test_det_h_out_of_range_takes_the_reference_path(c):
+    """Masses x c: det H overflows float64 (the batched formulas divide by it), but d scales
+    exactly as c^-m (docs/theory.md §3: d = w(J H^-1)); the rows go to the reference."""
+    xml = random_arm_urdf(4, 1)
+    base = Arm.from_urdf(xml, tip="tool")
+    heavy = Arm.from_urdf(scale_inertia(xml, c), tip="tool")
+    Q = base.sample(6, seed=3)
+    J = base.jacobian(Q, "vx,vy,vz")
+    b0 = BatchIndices(J, base.inertia(Q))
+    b1 = BatchIndices(J, heavy.inertia(Q))
+    with np.errstate(over="ignore"):
+        assert not np.isfinite(np.prod(np.linalg.eigvalsh(heavy.inertia(Q)), axis=1)).all()
+    assert b1.hard_dyn.all()
+    np.testing.assert_allclose(
+        b1.dynamic_manipulability, b0.dynamic_manipulability / c**3, rtol=1e-9
+    )
+    sets = ix.failure_sets(4, 1)
+    np.testing.assert_allclose(b1.dynamic_free(sets), b0.dynamic_free(sets) / c**3, rtol=1e-9)
+    np.testing.assert_allclose(
+        b1.dynamic_locked(sets), b0.dynamic_locked(sets) / c**3, rtol=1e-9, atol=0
+    )
+
+
+def test_non_finite_matrices_are_refused_naming_the_row():
+    J = np.random.default_rng(0).normal(size=(3, 2, 3))
+    bad = J.copy()
+    bad[1, 0, 2] = np.inf
+    with pytest.raises(MatrixError, match="row 1"):
+        BatchIndices(bad)
+    H = np.stack([np.eye(3)] * 3)
+    H[2, 0, 0] = np.inf
+    with pytest.raises(DynamicsUnavailableError, match="row 2 has NaN or infinite"):
+        BatchIndices(J, H)

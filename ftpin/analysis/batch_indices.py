@@ -60,7 +60,7 @@ from ftpin.analysis.batch_linalg import (
     forward_solve_bl,
     wedge,
 )
-from ftpin.errors import ConfigurationError, DynamicsUnavailableError
+from ftpin.errors import ConfigurationError, DynamicsUnavailableError, MatrixError
 
 __all__ = ["HARD_CONDITION", "BatchIndices"]
 
@@ -96,7 +96,9 @@ class BatchIndices:
         tol: Fault-intolerance tolerance (:data:`ftpin.indices.INTOLERANT_TOL`).
 
     Raises:
-        DynamicsUnavailableError: Some H is not positive definite (names the row).
+        MatrixError: Some J has NaN or infinite entries (names the row).
+        DynamicsUnavailableError: Some H is not finite or not positive definite (names the
+            row), or a dynamic index overflows float64.
     """
 
     def __init__(
@@ -111,6 +113,12 @@ class BatchIndices:
         if self.J.ndim != 3:
             raise ConfigurationError(f"J must have shape (N, m, n); got {self.J.shape}")
         self.N, self.m, self.n = self.J.shape
+        rows = np.all(np.isfinite(self.J), axis=(1, 2))
+        if not np.all(rows):
+            raise MatrixError(
+                f"Jacobian of configuration row {int(np.nonzero(~rows)[0][0])} has NaN or "
+                "infinite entries: a length of the URDF is too large for float64 arithmetic"
+            )
         self.r = self.n - self.m
         self.rtol = float(rtol)
         self.tol = float(tol)
@@ -365,7 +373,14 @@ class BatchIndices:
         Ht = np.ascontiguousarray(np.moveaxis(H, 0, -1))  # (n, n, N)
         Lht = cholesky_bl(Ht)
         dgt = np.diagonal(Lht, axis1=0, axis2=1)  # (N, n)
-        pd = np.all(np.isfinite(dgt), axis=1) & np.all(np.isfinite(H), axis=(1, 2))
+        finite = np.all(np.isfinite(H), axis=(1, 2))
+        if not np.all(finite):
+            bad = int(np.nonzero(~finite)[0][0])
+            raise DynamicsUnavailableError(
+                f"inertia matrix of configuration row {bad} has NaN or infinite entries: a "
+                "mass or inertia of the URDF is too large for float64 arithmetic"
+            )
+        pd = np.all(np.isfinite(dgt), axis=1)
         if not np.all(pd):
             bad = int(np.nonzero(~pd)[0][0])
             raise DynamicsUnavailableError(
@@ -373,16 +388,22 @@ class BatchIndices:
                 "link has zero or negative mass or a non-physical inertia tensor"
             )
         dg = dgt
-        self.det_inertia = np.prod(dg, axis=1) ** 2
+        with np.errstate(over="ignore", under="ignore"):
+            self.det_inertia = np.prod(dg, axis=1) ** 2
+        # det H out of float64's range (huge or tiny masses, many joints): those rows take
+        # the reference functions, which solve with H instead of dividing by det H
+        scale_bad = ~(np.isfinite(self.det_inertia) & (self.det_inertia > 0))
         Linv_t = forward_solve_bl(Lht, np.eye(n)[:, :, None])  # (n, n, N)
         self._Linv_t = Linv_t
         self._Hinv: FloatArray | None = None
         self.inertia_inverse_diagonal = np.einsum("kin,kin->ni", Linv_t, Linv_t)
         # The kinematic quantities of every row are exact enough for the dynamic formulas
         # (SVD/QR on the hard rows); the reference is needed where its rank rule could
-        # snap a reduced J_A H_AA^-1 of cond ~ cond(J) cond(H) to 0 (docs/theory.md §2 tolerance).
-        self.hard_dyn = (self.condition_number > _DYN_HARD_CONDITION) | (
-            (dg.max(axis=1) / dg.min(axis=1)) ** 2 > _H_HARD_CONDITION
+        # snap a reduced J_A H_AA^-1 of cond ~ cond(J) cond(H) to 0 (docs/theory.md §2).
+        self.hard_dyn = (
+            (self.condition_number > _DYN_HARD_CONDITION)
+            | ((dg.max(axis=1) / dg.min(axis=1)) ** 2 > _H_HARD_CONDITION)
+            | scale_bad
         )
         r = self.r
         ok = ~self.singular
@@ -390,25 +411,30 @@ class BatchIndices:
         if r == 1 and self.null_vector is not None:
             nv = np.where(ok[:, None], self.null_vector, 0.0)
             K = np.einsum("nij,nj->ni", H, nv)
-            knorm = np.sqrt(np.einsum("ni,ni->n", K, K))
-            d = self.manipulability * knorm / self.det_inertia
-            with np.errstate(invalid="ignore", divide="ignore"):
+            with np.errstate(over="ignore", invalid="ignore", divide="ignore"):
+                knorm = np.sqrt(np.einsum("ni,ni->n", K, K))
+                d = self.manipulability * knorm / self.det_inertia
                 self._free_unit = K / knorm[:, None]  # unit null vector of J H^-1
             self._dyn_projector: FloatArray | None = None
         elif r > 0:
             d = np.zeros(N)
             self._dyn_projector = np.full((N, n, n), np.nan)
             if np.any(ok):
-                _, V = np.linalg.eigh(self.projector[ok])
-                K = H[ok] @ V[:, :, n - r :]
-                KtK = np.swapaxes(K, 1, 2) @ K
-                Lk = np.linalg.cholesky(KtK)
-                wk = np.prod(np.diagonal(Lk, axis1=1, axis2=2), axis=1)
-                Y = forward_solve(Lk, np.swapaxes(K, 1, 2))  # Lk^-1 K^T
-                self._dyn_projector[ok] = np.swapaxes(Y, 1, 2) @ Y
-                d[ok] = self.manipulability[ok] * wk / self.det_inertia[ok]
+                try:
+                    with np.errstate(over="ignore", invalid="ignore", divide="ignore"):
+                        _, V = np.linalg.eigh(self.projector[ok])
+                        K = H[ok] @ V[:, :, n - r :]
+                        KtK = np.swapaxes(K, 1, 2) @ K
+                        Lk = np.linalg.cholesky(KtK)
+                        wk = np.prod(np.diagonal(Lk, axis1=1, axis2=2), axis=1)
+                        Y = forward_solve(Lk, np.swapaxes(K, 1, 2))  # Lk^-1 K^T
+                        self._dyn_projector[ok] = np.swapaxes(Y, 1, 2) @ Y
+                        d[ok] = self.manipulability[ok] * wk / self.det_inertia[ok]
+                except np.linalg.LinAlgError:  # K^T K overflowed: the reference for these
+                    self.hard_dyn = self.hard_dyn | ok
         else:
-            d = self.manipulability / self.det_inertia
+            with np.errstate(over="ignore", invalid="ignore", divide="ignore"):
+                d = self.manipulability / self.det_inertia
             self._dyn_projector = np.zeros((N, n, n))
         d = np.where(ok, d, 0.0)
         if np.any(self.hard_dyn):

@@ -32,6 +32,9 @@ def _fast_fill_ok(arm: Arm) -> bool:
             H1 = np.array(pin.crba(arm.model, data, q))
             H2 = np.array(pin.crba(arm.model, data, q, pin.Convention.WORLD))
             J2 = np.array(pin.getFrameJacobian(arm.model, data, arm.tip_id, ref))
+            if not (np.all(np.isfinite(H1)) and np.all(np.isfinite(J1))):
+                ok = False  # out of float64's range: the plain loop (its values are refused)
+                break
             scale = 1e-12 * (1.0 + abs(J1).max() + abs(H1).max())
             ok = ok and bool(
                 np.allclose(J1, J2, rtol=0, atol=scale)
