@@ -192,7 +192,11 @@ class Arm:
         Raises:
             UrdfError: Unreadable or malformed URDF/SRDF (names the element and line).
             UnknownFrameError: ``tip`` is not a frame of the model (lists the frames).
+            FtpinError: An argument of the wrong type (e.g. ``tip=5``).
         """
+        _check_optional_str(tip, "tip (a frame name)")
+        _check_optional_str(reference, "reference (an SRDF group_state name)")
+        _check_optional_str(name, "name")
         xml, info = read_urdf(urdf)
         for message in info.warnings:
             warnings.warn(message, FtpinWarning, stacklevel=2)
@@ -257,9 +261,21 @@ class Arm:
 
         Raises:
             UnknownRobotError: Unknown name (lists the known ones).
+            FtpinError: A ``reference`` the robot does not have (lists the valid ones), or an
+                argument of the wrong type (e.g. ``from_example(5)``).
         """
+        if not isinstance(name, str):
+            raise UnknownRobotError(str(name), known_robots())
+        _check_optional_str(tip, "tip (a frame name)")
+        _check_optional_str(reference, "reference (an SRDF group_state name)")
         robot = example_robot(name)
         if isinstance(robot, BuiltinRobot):
+            if reference is not None:
+                raise FtpinError(
+                    f"no reference {reference!r} for {robot.name!r}: it is built by ftpin, "
+                    "without an SRDF; its one reference posture is ftpin's "
+                    f"{tuple(robot.q_ref_deg)} deg (pass a configuration instead)"
+                )
             arm = cls.from_urdf(robot.build(), tip=tip or robot.tip, name=robot.name)
             arm = arm.with_reference(np.radians(robot.q_ref_deg), "ftpin's reference posture")
             arm.default_task = robot.task
@@ -436,7 +452,13 @@ class Arm:
         """
         if isinstance(joints, (str, int, np.integer)):
             joints = [joints]
-        idx = tuple(self.joint_index(j) for j in joints)
+        try:
+            given = list(joints)
+        except TypeError:
+            raise FailureSetError(
+                f"joints are names or column indices, or a list of them; got {joints!r}"
+            ) from None
+        idx = tuple(self.joint_index(j) for j in given)
         return check_joint_set(idx, self.n, "named", self.joint_names)
 
     # ------------------------------------------------------------------ configurations
@@ -663,6 +685,11 @@ class Arm:
 
 
 # ---------------------------------------------------------------------- helpers
+def _check_optional_str(value: object, what: str) -> None:
+    if value is not None and not isinstance(value, str):
+        raise FtpinError(f"{what} must be a string; got {value!r} of type {type(value).__name__}")
+
+
 def check_seed(seed: object) -> int:
     """A random seed, checked to be a non-negative integer (what numpy accepts).
 

@@ -400,3 +400,33 @@ def test_srdf_state_outside_the_limits_warns(tmp_path):
     with pytest.warns(ftpin.FtpinWarning, match=r"joint1=99 rad \(limits -3.14159..3.14159"):
         arm = ftpin.Arm.from_urdf(urdf)
     assert arm.q_ref[0] == 99.0  # kept as given, but said
+
+
+def test_wrong_types_raise_ftpin_errors(r3):
+    """Wrong argument types give an FtpinError naming the argument, never a Boost.Python
+    ArgumentError, an AttributeError or a TypeError."""
+    cases = [
+        (lambda: ftpin.Arm.from_urdf(planar_3r_urdf(), tip=5), "tip .* must be a string"),
+        (lambda: ftpin.Arm.from_urdf(planar_3r_urdf(), reference=3), "reference .* string"),
+        (lambda: ftpin.Arm.from_example(5), "unknown robot '5'"),
+        (lambda: ftpin.Arm.from_example(None), "unknown robot 'None'"),
+        (lambda: ftpin.Arm.from_example("planar3r", tip=1.5), "tip .* must be a string"),
+        (lambda: r3.joint_indices(None), "names or column indices"),
+        (lambda: r3.joint_indices(["joint1", 1.5]), "1.5"),
+        (lambda: r3.sample(3, rng=5), "numpy.random.Generator"),
+        (lambda: r3.sample(3, seed=-1), "non-negative integer; got -1"),
+        (lambda: r3.sample(3, seed=2.5), "non-negative integer; got 2.5"),
+        (lambda: ftpin.analyze(r3, task=123), "got 123 of type int"),
+    ]
+    for call, message in cases:
+        with pytest.raises(ftpin.FtpinError, match=message):
+            call()
+
+
+def test_a_reference_the_robot_does_not_have_is_refused():
+    with pytest.raises(ftpin.FtpinError, match=r"no reference 'nope' for 'planar3r'.*0.0, 30.0"):
+        ftpin.Arm.from_example("planar3r", reference="nope")
+    with pytest.raises(ftpin.FtpinError, match=r"no group_state 'nope' .* available: default"):
+        ftpin.Arm.from_example("panda", reference="nope")
+    with pytest.raises(ftpin.FtpinError, match=r"no group_state 'nope' in \(no SRDF\)"):
+        ftpin.Arm.from_example("ur5", reference="nope")
