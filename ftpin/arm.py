@@ -43,6 +43,7 @@ from ftpin.io.urdf.check import (
     xml_children,
 )
 from ftpin.io.urdf.meshes import safe_package_dirs_for
+from ftpin.limits import MAX_SAMPLE_VALUES, limit_error
 from ftpin.robots import BuiltinRobot, example_robot, known_robots
 from ftpin.tasks import Task
 
@@ -541,13 +542,20 @@ class Arm:
         Unlimited (continuous) joints are sampled in ``[-unlimited_range, unlimited_range]``.
 
         Args:
-            count: N >= 1.
+            count: N >= 1, at most :data:`ftpin.limits.MAX_SAMPLE_VALUES` / n.
             seed: Seed of a new generator (ignored when ``rng`` is given).
             rng: A generator to draw from (e.g. to draw a large sample chunk by chunk).
             unlimited_range: Half-range for joints without limits [rad].
         """
         if isinstance(count, bool) or not isinstance(count, (int, np.integer)) or count <= 0:
             raise ConfigurationError(f"number of samples must be a positive integer; got {count!r}")
+        if int(count) * self.n > MAX_SAMPLE_VALUES:
+            raise limit_error(
+                f"a sample of {int(count):,} configurations of {self.n} joints",
+                f"{int(count) * self.n:,} values ({int(count) * self.n * 8 / 1e6:,.0f} MB)",
+                "MAX_SAMPLE_VALUES",
+                hint="draw it in chunks with rng= (sample_statistics does), or fewer",
+            )
         if rng is None:
             rng = np.random.default_rng(None if seed is None else check_seed(seed))
         elif not isinstance(rng, np.random.Generator):

@@ -34,6 +34,7 @@ from ftpin.errors import (
     FailureSetError,
     MatrixError,
 )
+from ftpin.limits import MAX_FAILURE_SETS, limit_error
 
 __all__ = [
     "INTOLERANT_TOL",
@@ -303,7 +304,16 @@ def failure_sets(n: int, f: int) -> NDArray[np.intp]:
     """All C(n, f) sets of f failed joints out of n, lexicographic, shape ``(C(n, f), f)``."""
     if isinstance(n, bool) or not isinstance(n, (int, np.integer)) or n < 1:
         raise FailureSetError(f"number of joints n must be a positive integer; got {n!r}")
-    return _failure_sets_cached(int(n), check_failure_count(f, int(n)))
+    k = check_failure_count(f, int(n))
+    count = comb(int(n), k)
+    if count > MAX_FAILURE_SETS:
+        raise limit_error(
+            f"C({int(n)}, {k}), the number of sets of {k} failed joints out of {int(n)},",
+            f"{count:,}",
+            "MAX_FAILURE_SETS",
+            hint=f"that many sets would take {count * k * 8 / 1e6:,.0f} MB to list alone",
+        )
+    return _failure_sets_cached(int(n), k)
 
 
 def _rho_from_projector(P: FloatArray, sets: NDArray[np.intp], tol: float) -> FloatArray:

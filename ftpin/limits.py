@@ -9,7 +9,15 @@ from __future__ import annotations
 
 from ftpin.errors import FtpinError
 
-__all__ = ["LimitError", "limit_error"]
+__all__ = [
+    "MAX_BATCH_MB",
+    "MAX_FAILURE_SETS",
+    "MAX_MAP_GRID_POINTS",
+    "MAX_SAMPLE_VALUES",
+    "MAX_STATISTICS_MB",
+    "LimitError",
+    "limit_error",
+]
 
 
 class LimitError(FtpinError, ValueError):
@@ -45,6 +53,25 @@ def limit_error(
 # --- arms and URDF size (io, arm) ------------------------------------------------------------
 
 # --- analysis: configurations, failure sets, samples -----------------------------------------
+MAX_SAMPLE_VALUES: int = 50_000_000
+"""Joint values one ``Arm.sample`` call returns (count x n; 8 bytes each: 400 MB) [values]."""
+
+MAX_FAILURE_SETS: int = 200_000
+"""Failure sets of one analysis: sum over k = 1..f of C(n, k) (each set is analysed locked
+and free-swinging at every configuration; a single-configuration report holds two result
+objects per set) [sets]."""
+
+MAX_BATCH_MB: int = 2_000
+"""Memory a :class:`~ftpin.analysis.BatchReport` may keep, estimated before work starts from
+its arrays per configuration (q, J, H and about seven numbers per failure set) [MB]; larger
+batches stream with ``iter_analyze`` or ``sample_statistics``."""
+
+MAX_STATISTICS_MB: int = 2_000
+"""Memory the sample statistics keep: one float64 per configuration and summary index (for
+exact quantiles) [MB]."""
+
+MAX_MAP_GRID_POINTS: int = 4_000_000
+"""Grid points of one configuration map (gx x gy) [configurations]."""
 
 # --- design: optimiser restarts, sizes, families ---------------------------------------------
 

@@ -28,6 +28,7 @@ from ftpin.analysis.progress import progress_bar
 from ftpin.analysis.request import DEFAULT_CHUNK, AnalysisRequest, check_chunk
 from ftpin.arm import Arm
 from ftpin.errors import ConfigurationError
+from ftpin.limits import MAX_BATCH_MB, limit_error
 from ftpin.tasks import Task
 
 __all__ = [
@@ -263,6 +264,16 @@ def run_batch(
     A = _checked_batch(arm, Q)
     step = check_chunk(chunk)
     N = A.shape[0]
+    mb = N * request.bytes_per_configuration(arm.n) / 1e6
+    if mb > MAX_BATCH_MB:
+        raise limit_error(
+            f"the batch report of {N:,} configurations",
+            f"about {mb:,.0f}",
+            "MAX_BATCH_MB",
+            unit="MB",
+            hint="stream it with iter_analyze, summarise it with sample_statistics or "
+            "statistics_of (bounded memory), or analyse fewer configurations",
+        )
     acc: Blocks | None = None
     # several chunks: J and H are filled straight into the batch's arrays, not copied there
     J_all = np.empty((N, request.task.m, arm.n)) if step < N else None
@@ -371,6 +382,7 @@ def analyze_batch(
         ConfigurationError: Q not ``(N, n)``, N = 0, or a row with NaN/inf (names the row).
         FailureSetError, UnknownJointError, TaskError, DynamicsUnavailableError: As
             :func:`ftpin.analyze`.
+        LimitError: The report would keep more than :data:`ftpin.limits.MAX_BATCH_MB`.
     """
     req = AnalysisRequest.of(
         arm,

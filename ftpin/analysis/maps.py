@@ -47,6 +47,7 @@ from ftpin.analysis.request import DEFAULT_CHUNK, check_chunk
 from ftpin.arm import Arm
 from ftpin.errors import ConfigurationError, FtpinError
 from ftpin.io.files import check_writable, write_bytes_atomic
+from ftpin.limits import MAX_MAP_GRID_POINTS, limit_error
 from ftpin.tasks import Task
 
 __all__ = [
@@ -81,8 +82,9 @@ MAP_INDICES: tuple[str, ...] = (
 )
 """The index names :func:`configuration_map` understands."""
 
-MAX_GRID_POINTS: int = 4_000_000
-"""Largest number of grid points (configurations) of one map."""
+MAX_GRID_POINTS: int = MAX_MAP_GRID_POINTS
+"""Largest number of grid points (configurations) of one map
+(:data:`ftpin.limits.MAX_MAP_GRID_POINTS`)."""
 
 _US_PER_POINT = 8.0  # rough cost per configuration of the batched math [µs] (benchmarks/)
 
@@ -433,11 +435,14 @@ def _grid_sizes(grid: int | Sequence[int]) -> tuple[int, int]:
     if pts > MAX_GRID_POINTS:
         secs = pts * _US_PER_POINT * 1e-6
         mb = pts * 8 * 3 / 1e6
-        raise FtpinError(
-            f"grid {g[0]} x {g[1]} = {pts:,} configurations is too large: it would take about "
-            f"{secs:,.0f} s of computation (dynamic indices more) and {mb:,.0f} MB for the grid "
-            f"alone; the limit is {MAX_GRID_POINTS:,} points (e.g. --grid "
-            f"{math.isqrt(MAX_GRID_POINTS)})"
+        raise limit_error(
+            f"grid {g[0]} x {g[1]}",
+            f"{pts:,}",
+            "MAX_MAP_GRID_POINTS",
+            unit="points",
+            hint=f"it would take about {secs:,.0f} s of computation (dynamic indices more) "
+            f"and {mb:,.0f} MB for the grid alone; use at most "
+            f"{math.isqrt(MAX_GRID_POINTS)} x {math.isqrt(MAX_GRID_POINTS)} points",
         )
     return g
 

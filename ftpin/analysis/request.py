@@ -17,6 +17,7 @@ import numpy as np
 from ftpin import indices as ix
 from ftpin.arm import Arm
 from ftpin.errors import ConfigurationError, FailureSetError, FtpinError
+from ftpin.limits import MAX_FAILURE_SETS, limit_error
 from ftpin.tasks import Task
 
 __all__ = [
@@ -119,10 +120,19 @@ class AnalysisRequest:
             DynamicsUnavailableError: Dynamic indices asked for (``dynamics=True`` or free
                 joints) on an arm without physical inertia.
             FtpinError: A tolerance that is not a real number in [0, 1).
+            LimitError: More failure sets than :data:`ftpin.limits.MAX_FAILURE_SETS`.
         """
         t = Task.parse(arm.default_task if task is None else task)
         n = arm.n
         f = default_failures(n, t.m) if failures is None else ix.check_failure_count(failures, n)
+        sets = sum(math.comb(n, k) for k in range(1, f + 1))
+        if sets > MAX_FAILURE_SETS:
+            raise limit_error(
+                f"the number of failure sets of size 1..{f} of {n} joints",
+                f"{sets:,}",
+                "MAX_FAILURE_SETS",
+                hint=f"analyse fewer simultaneous failures (failures={f} now)",
+            )
         L = arm.joint_indices(locked)
         F = arm.joint_indices(free)
         ix.check_disjoint(L, F, arm.joint_names)
@@ -151,6 +161,20 @@ class AnalysisRequest:
             dynamics=bool(dyn),
             rtol=check_tolerance(rtol, "rtol"),
             tol=check_tolerance(tol, "tol"),
+        )
+
+    def failure_sets(self, n: int) -> int:
+        """Failure sets analysed per configuration of an n-joint arm: sum of C(n, k), k <= f."""
+        return sum(math.comb(n, k) for k in range(1, self.failures + 1))
+
+    def bytes_per_configuration(self, n: int) -> int:
+        """Estimated memory a batch report keeps per configuration [bytes]: q, J, H, the
+        summary indices, and about seven numbers per failure set (rho, w_S, three locked
+        and two free-swinging dynamic values), eight bytes each."""
+        per_set = 7 if self.dynamics else 2
+        m = self.task.m
+        return 8 * (
+            n + m * n + (n * n if self.dynamics else 0) + 6 + per_set * self.failure_sets(n)
         )
 
     @property

@@ -29,6 +29,7 @@ from ftpin.analysis.statistics import (
 )
 from ftpin.arm import Arm, check_seed
 from ftpin.errors import ConfigurationError
+from ftpin.limits import MAX_STATISTICS_MB, limit_error
 from ftpin.tasks import Task
 
 __all__ = [
@@ -41,6 +42,21 @@ __all__ = [
     "sample_statistics",
     "statistics_of",
 ]
+
+
+def _check_memory(count: int, req: AnalysisRequest) -> None:
+    """The summary values kept for ``count`` configurations fit :data:`MAX_STATISTICS_MB`."""
+    f = req.failures
+    per = 3 + f + ((1 + 2 * f) if req.dynamics else 0)  # summary indices per configuration
+    mb = count * per * 8 / 1e6
+    if mb > MAX_STATISTICS_MB:
+        raise limit_error(
+            f"the statistics of {count:,} configurations ({per} summary values each)",
+            f"about {mb:,.0f}",
+            "MAX_STATISTICS_MB",
+            unit="MB",
+            hint="the quantiles are exact, so every value is kept: use fewer samples",
+        )
 
 
 def statistics_of(
@@ -65,6 +81,7 @@ def statistics_of(
     req = AnalysisRequest.of(
         arm, task=task, failures=failures, dynamics=dynamics, rtol=rtol, tol=tol
     )
+    _check_memory(int(np.shape(Q)[0]) if np.ndim(Q) == 2 else 1, req)
     acc = StatisticsAccumulator()
     for b in iter_batch(arm, Q, req, chunk=chunk, progress=progress):
         acc.add(b)
@@ -103,6 +120,7 @@ def sample_statistics(
     Raises:
         ConfigurationError: ``count`` is not a positive integer, or ``seed`` not a
             non-negative integer.
+        LimitError: The kept values would exceed :data:`ftpin.limits.MAX_STATISTICS_MB`.
     """
     if isinstance(count, bool) or not isinstance(count, (int, np.integer)) or count <= 0:
         raise ConfigurationError(f"number of samples must be a positive integer; got {count!r}")
@@ -111,6 +129,7 @@ def sample_statistics(
     req = AnalysisRequest.of(
         arm, task=task, failures=failures, dynamics=dynamics, rtol=rtol, tol=tol
     )
+    _check_memory(int(count), req)
     if seed is None:  # fresh entropy, but say which: "given configurations" would be wrong
         seed = int(np.random.SeedSequence().entropy)  # type: ignore[arg-type]
     rng = np.random.default_rng(check_seed(seed))
