@@ -10,12 +10,14 @@ from __future__ import annotations
 from ftpin.errors import FtpinError
 
 __all__ = [
+    "MAX_BATCH_MB",
     "MAX_CONFIGURATIONS_FILE_BYTES",
     "MAX_CSV_LINE_CHARS",
     "MAX_DESIGN_FAILURE_SETS",
     "MAX_DESIGN_JOINTS",
     "MAX_DH_ROWS",
     "MAX_DOCUMENT_VALUES",
+    "MAX_FAILURE_SETS",
     "MAX_FAMILY_GROUPS",
     "MAX_FAMILY_JOINTS",
     "MAX_FAMILY_PERMUTATIONS",
@@ -23,13 +25,16 @@ __all__ = [
     "MAX_JACOBIAN_FILE_BYTES",
     "MAX_LINK_INERTIA",
     "MAX_LINK_MASS",
+    "MAX_MAP_GRID_POINTS",
     "MAX_NAME_CHARS",
     "MAX_NESTING_DEPTH",
     "MAX_NPY_HEADER_BYTES",
     "MAX_NUMBER_CHARS",
     "MAX_POLISH_ITERATIONS",
     "MAX_RESTARTS",
+    "MAX_SAMPLE_VALUES",
     "MAX_SRDF_BYTES",
+    "MAX_STATISTICS_MB",
     "MAX_TABLE_FILE_BYTES",
     "MAX_URDF_BYTES",
     "MAX_URDF_JOINTS",
@@ -145,6 +150,25 @@ MAX_LINK_INERTIA: float = 1e6
 
 
 # --- analysis: configurations, failure sets, samples -----------------------------------------
+MAX_SAMPLE_VALUES: int = 50_000_000
+"""Joint values one ``Arm.sample`` call returns (count x n; 8 bytes each: 400 MB) [values]."""
+
+MAX_FAILURE_SETS: int = 200_000
+"""Failure sets of one analysis: sum over k = 1..f of C(n, k) (each set is analysed locked
+and free-swinging at every configuration; a single-configuration report holds two result
+objects per set) [sets]."""
+
+MAX_BATCH_MB: int = 2_000
+"""Memory a :class:`~ftpin.analysis.BatchReport` may keep, estimated before work starts from
+its arrays per configuration (q, J, H and about seven numbers per failure set) [MB]; larger
+batches stream with ``iter_analyze`` or ``sample_statistics``."""
+
+MAX_STATISTICS_MB: int = 2_000
+"""Memory the sample statistics keep: one float64 per configuration and summary index (for
+exact quantiles) [MB]."""
+
+MAX_MAP_GRID_POINTS: int = 4_000_000
+"""Grid points of one configuration map (gx x gy) [configurations]."""
 
 # --- design: optimiser restarts, sizes, families ---------------------------------------------
 
