@@ -105,10 +105,11 @@ def test_singular_reference_warns(r3):
 
 @pytest.mark.parametrize(
     "c,message",
-    [(1e307, "NaN or infinite"), (1e-200, "overflows float64"), (1e300, "NaN or infinite")],
+    [(1e307, "MAX_LINK_MASS"), (1e-200, "overflows float64"), (1e300, "MAX_LINK_MASS")],
 )
 def test_out_of_range_inertia_is_a_clear_error_not_a_linalg_traceback(c, message):
-    """Masses x c: H overflows (mass 1e308, 1e301) or d = d0 c^-2 overflows (1e-200)."""
+    """Masses x c: a link over MAX_LINK_MASS is refused at load (1e308, 1e301: H would
+    overflow) or d = d0 c^-2 overflows (1e-200)."""
     from _robots import scale_inertia
 
     from ftpin.errors import DynamicsUnavailableError
@@ -117,6 +118,6 @@ def test_out_of_range_inertia_is_a_clear_error_not_a_linalg_traceback(c, message
     q = np.radians([0, 30, -60])
     for qq in (q, np.stack([q, q + 0.1])):
         with pytest.raises(DynamicsUnavailableError, match=message):
-            ftpin.analyze(arm, qq, task="vx,vy")
+            ftpin.analyze(arm, qq, task="vx,vy", dynamics=True)
     kin = ftpin.analyze(arm, q, task="vx,vy", dynamics=False)  # kinematics still fine
     assert kin.manipulability > 0
