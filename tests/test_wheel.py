@@ -1,14 +1,24 @@
 """The URDF templates ship inside the wheel (and an editable install finds them).
 
 Builds the wheel from a snapshot of the source tree, installs it with ``--no-deps`` into a
-fresh venv that sees the system site-packages (for numpy, Pinocchio, ...), and emits a URDF
-from the installed package, run from a folder where the source tree is not importable.
-About 10-20 s; deselect with ``-k "not wheel"`` when iterating.
+fresh venv, and emits a URDF from the installed package, run from a folder where the source
+tree is not importable and with ``PYTHONPATH`` removed.
+
+The nested venv must see the packages of the environment running the tests (numpy,
+Pinocchio, ...) -- a venv, a conda-style environment or the base interpreter alike. A venv's
+``system_site_packages`` would show the *base* interpreter's packages instead (a venv built
+from inside a venv is based on the base interpreter), so the nested venv gets a ``.pth``
+hook that adds the outer environment's site directories with :func:`site.addsitedir` (which
+also runs their ``.pth`` files, as Pinocchio's cmeel layout needs) and then drops any outer
+path entry that holds an ``ftpin`` package, so only the freshly installed ftpin is found.
+About 20-40 s; deselect with ``-k "not wheel"`` when iterating.
 """
 
 from __future__ import annotations
 
+import os
 import shutil
+import site
 import subprocess
 import sys
 import venv
@@ -45,13 +55,54 @@ def _snapshot(dst: Path) -> Path:
     return src
 
 
+# the child processes must not see the source tree through PYTHONPATH (the way the tests are
+# run from a worktree), nor another interpreter's home
+_ENV = {k: v for k, v in os.environ.items() if k not in ("PYTHONPATH", "PYTHONHOME")}
+
+
+_HOOK = """\"\"\"tests/test_wheel.py: the outer environment's packages, not its ftpin.\"\"\"
+import os
+import site
+import sys
+
+_before = set(sys.path)
+for _d in {dirs!r}:
+    site.addsitedir(_d)
+sys.path[:] = [
+    p for p in sys.path
+    if p in _before or not os.path.isfile(os.path.join(p, "ftpin", "__init__.py"))
+]
+"""
+
+
+def _outer_site_dirs() -> list[str]:
+    """The site directories of the interpreter running the tests (venv, conda or base)."""
+    dirs = list(site.getsitepackages())
+    if site.ENABLE_USER_SITE:
+        dirs.append(site.getusersitepackages())
+    dirs += [p for p in sys.path if Path(p).name in ("site-packages", "dist-packages")]
+    return [d for d in dict.fromkeys(dirs) if Path(d).is_dir()]
+
+
 def _venv(path: Path) -> Path:
-    venv.EnvBuilder(system_site_packages=True, with_pip=True).create(path)
-    return path / "bin" / "python"
+    venv.EnvBuilder(system_site_packages=False, with_pip=True).create(path)
+    py = path / "bin" / "python"
+    purelib = subprocess.run(
+        [str(py), "-c", "import sysconfig; print(sysconfig.get_paths()['purelib'])"],
+        capture_output=True,
+        text=True,
+        check=True,
+        env=_ENV,
+    ).stdout.strip()
+    (Path(purelib) / "_ftpin_test_outer_env.py").write_text(_HOOK.format(dirs=_outer_site_dirs()))
+    (Path(purelib) / "_ftpin_test_outer_env.pth").write_text("import _ftpin_test_outer_env\n")
+    return py
 
 
 def _run(cmd: list[str], cwd: Path) -> subprocess.CompletedProcess[str]:
-    r = subprocess.run(cmd, cwd=cwd, capture_output=True, text=True, check=False, timeout=300)
+    r = subprocess.run(
+        cmd, cwd=cwd, capture_output=True, text=True, check=False, timeout=300, env=_ENV
+    )
     assert r.returncode == 0, f"{cmd} failed:\n{r.stdout}\n{r.stderr}"
     return r
 
