@@ -39,7 +39,7 @@ def code(text: str) -> Cell:
     return ("code", textwrap.dedent(text).strip("\n"))
 
 
-# The seed's chapter-6 planar 3R (unit links, 10 kg uniform thin rods, joints about z),
+# The dissertation's chapter-6 planar 3R (unit links, 10 kg uniform thin rods, joints about z),
 # built inline in every notebook that needs it: notebooks import nothing from tests/.
 PLANAR_URDF = code(
     '''
@@ -113,7 +113,7 @@ NB01: list[Cell] = [
         keep doing its job when a joint fails. A common failure is a **locked joint**: the
         motor or its sensor fails and the brake holds the joint still. This notebook
         teaches the *local* measures that say how much of the arm's dexterity survives such a
-        failure, on the example the source dissertation uses throughout its chapter 6: a planar
+        failure, on the example the dissertation uses throughout its chapter 6: a planar
         arm with three revolute joints and unit links, tracking the tool's position (vx, vy).
 
         You will learn
@@ -122,12 +122,12 @@ NB01: list[Cell] = [
         2. the relative manipulability index ρ (4.4), its null-space form (4.30), (4.33), (4.34);
         3. the identity (4.36) and the worst-case bound (4.37) that make *optimal* fault
            tolerance a well-posed design target;
-        4. the configuration-space maps of the seed's Figures 6.3, 6.4 and 6.10–6.13;
+        4. the configuration-space maps of the dissertation's Figures 6.3, 6.4 and 6.10–6.13;
         5. why the condition number and *w* are poor fault-tolerance measures (§6.4.4) and
            ρ is not (units and frames).
 
-        Equation numbers are those of the seed dissertation (chapters 4 and 6); `SPEC` is ftpin's
-        own technical reference. Everything below is computed by ftpin from Pinocchio, and
+        Equation numbers are those of the dissertation (chapters 4 and 6); `docs/theory.md` in
+        the repository summarises the math, with ftpin's corrections to the dissertation. Everything below is computed by ftpin from Pinocchio, and
         the last cell checks the numbers the text teaches against closed forms.
         """
     ),
@@ -167,7 +167,7 @@ NB01: list[Cell] = [
     PLANAR_URDF,
     md(
         """
-        At the seed's configuration (6.13), θ = (0°, 30°, −60°), (6.10) gives (6.14):
+        At the dissertation's configuration (6.13), θ = (0°, 30°, −60°), (6.10) gives (6.14):
         J = [[0, 0, ½], [1 + √3, √3, √3/2]]. Pinocchio agrees:
         """
     ),
@@ -217,7 +217,7 @@ NB01: list[Cell] = [
         When joint i locks, θ̇ᵢ = 0 and the tool moves with ⁱJ, the Jacobian with column i
         removed. Its manipulability is the **reduced manipulability** wᵢ(J) = w(ⁱJ) (4.3); for f
         simultaneous failures delete f columns. Since wᵢ depends on units and on how dexterous
-        the arm was to begin with, the seed uses the **relative manipulability index** (4.4)
+        the arm was to begin with, the dissertation uses the **relative manipulability index** (4.4)
 
         ρᵢ = wᵢ(J) / w(J) ∈ [0, 1].
 
@@ -314,7 +314,7 @@ NB01: list[Cell] = [
         ## 1.5 Maps over the joint space (Figures 6.3, 6.4, 6.10–6.13)
 
         By (6.12) none of these measures depends on θ₁ (rotating the whole arm about its base
-        rotates J but keeps its null space and singular values), so the seed draws them over
+        rotates J but keeps its null space and singular values), so the dissertation draws them over
         (θ₂, θ₃). `ftpin.analysis.maps.configuration_map(arm, index, joints, ...)` evaluates any
         index on a grid over two joints with the others fixed (batched Pinocchio calls and
         batched index math); `ftpin map` does the same from the command line and saves the
@@ -381,7 +381,7 @@ NB01: list[Cell] = [
           singular postures with θ₂, θ₃ ∈ {0, ±180°} (links stretched or folded); neither says
           anything about *which* joint's failure hurts.
 
-        The surface view of the seed's mesh plots (Figs. 6.10 and 6.12):
+        The surface view of the dissertation's mesh plots (Figs. 6.10 and 6.12):
         """
     ),
     code(
@@ -412,7 +412,7 @@ NB01: list[Cell] = [
         ## 1.6 Why not the condition number? Why not w? (§6.4.4, §6.5)
 
         The condition number C(J) = σ_max/σ_min (6.7) is a fine *dexterity* measure (C = 1 is
-        isotropic), but it can **improve** after a failure. The seed's example:
+        isotropic), but it can **improve** after a failure. The dissertation's example:
         J = [[1, 0, 1], [0, 1, 1]] has C = √3; lock joint 3 and ³J = I has C = 1, the best
         possible, although the arm lost a joint and w dropped from √3 to 1 (ρ₃ = 1/√3).
         """
@@ -528,14 +528,14 @@ NB02: list[Cell] = [
 
         1. the dynamic manipulability d = w(J H⁻¹) (4.8) and its meaning (tool accelerations per
            unit torque);
-        2. the free-swinging index (4.19)–(4.20) and the seed's example (6.21)–(6.25) where a free
+        2. the free-swinging index (4.19)–(4.20) and the dissertation's example (6.21)–(6.25) where a free
            joint 3 is fatal and a locked one is not;
         3. **the locked-joint index: the published formula (4.10) versus the physical one**
-           implied by the equation of motion (4.7) (SPEC §3), and a Pinocchio simulation that
+           implied by the equation of motion (4.7) (docs/theory.md §3), and a Pinocchio simulation that
            decides which one the dynamics obey;
         4. the maps of Figures 6.6–6.9.
 
-        Reading time about 15 minutes; equation numbers are those of the seed (chapters 4, 6).
+        Reading time about 15 minutes; equation numbers are those of the dissertation (chapters 4, 6).
         """
     ),
     code(
@@ -577,15 +577,15 @@ NB02: list[Cell] = [
     PLANAR_URDF,
     md(
         """
-        ## 2.2 The inertia matrix: Pinocchio's CRBA against the seed's (6.16)
+        ## 2.2 The inertia matrix: Pinocchio's CRBA against the dissertation's (6.16)
 
-        With uniform rods (rᵢ = lᵢ/2, Iᵢ = m l²/12, m = 10 kg) the seed derives (6.16)
+        With uniform rods (rᵢ = lᵢ/2, Iᵢ = m l²/12, m = 10 kg) the dissertation derives (6.16)
 
         H = [[40 + 30c₂ + 10c₃ + 10c₂₃, 50/3 + 15c₂ + 10c₃ + 5c₂₃, 10/3 + 5c₃ + 5c₂₃],
              [·, 50/3 + 10c₃, 10/3 + 5c₃], [·, ·, 10/3]]
 
         and det H (6.17) = 250 (112/27 − 3c₂² − 7/3 c₃² − 4/3 c₂₃² + 3 c₂c₃c₂₃). (The printed
-        h₂₂ of (6.16) reads 50/3 + 15c₃; the seed's own coefficients give a₂ + a₃ + 2b₃c₃ =
+        h₂₂ of (6.16) reads 50/3 + 15c₃; the dissertation's own coefficients give a₂ + a₃ + 2b₃c₃ =
         50/3 + 10c₃, which is also what its (6.22) and Pinocchio's CRBA give.) At (6.21),
         θ = (0°, 0°, 60°), it is (6.22): H = (5/6)[[96, 47, 10], [47, 26, 7], [10, 7, 4]].
         """
@@ -684,7 +684,7 @@ NB02: list[Cell] = [
         """
         ## 2.4 The locked-joint index: the published formula and the physical one
 
-        The seed defines the locked-joint dynamic index by deleting the locked rows and columns
+        The dissertation defines the locked-joint dynamic index by deleting the locked rows and columns
         of the **inverse** inertia (4.10), (4.11), (6.5):
 
         published:  d^l_L = w(J_A (H⁻¹)_AA),  for one joint and na = m: wᵢ(J) hᵢᵢ / det H (4.14).
@@ -704,9 +704,9 @@ NB02: list[Cell] = [
         so published / physical = h_LL (H⁻¹)_LL ≥ 1 (Cauchy–Schwarz in the inner product of the
         SPD matrix H): **for a single locked joint the published formula always overstates the
         locked arm's dynamic dexterity**. At (6.21) with
-        joint 3 locked: published 0.011765 (the seed's (6.20)), physical 0.004345. ftpin reports
+        joint 3 locked: published 0.011765 (the dissertation's (6.20)), physical 0.004345. ftpin reports
         the physical one as `dynamic_locked` and keeps the published one as
-        `dynamic_locked_published` so the seed's figures can still be reproduced.
+        `dynamic_locked_published` so the dissertation's figures can still be reproduced.
         """
     ),
     code(
@@ -821,8 +821,8 @@ NB02: list[Cell] = [
 
         ## 2.6 Maps over (θ₂, θ₃): Figures 6.6–6.9
 
-        The seed draws the joint-3 indices over (θ₂, θ₃) (θ₁ plays no role). With r = 1 and the
-        canonical null vector (6.12), (4.20) gives the free index (the seed's (6.19); its
+        The dissertation draws the joint-3 indices over (θ₂, θ₃) (θ₁ plays no role). With r = 1 and the
+        canonical null vector (6.12), (4.20) gives the free index (the dissertation's (6.19); its
         preceding sentence says "locked", but the superscript u and the formula are the free
         case)
 
@@ -894,7 +894,7 @@ NB02: list[Cell] = [
         * A free-swinging joint removes a column of J H⁻¹, not of J: the null space that matters
           is that of J H⁻¹, spanned by H n_J (4.20). At (6.21) a free joint 3 is fatal while a
           locked joint 3 is harmless.
-        * The locked-joint dynamic index is w(J_A (H_AA)⁻¹), from (4.7); the seed's (4.10)
+        * The locked-joint dynamic index is w(J_A (H_AA)⁻¹), from (4.7); the dissertation's (4.10)
           w(J_A (H⁻¹)_AA) overstates it by h_LL (H⁻¹)_LL ≥ 1 for one locked joint. Pinocchio's
           `aba` on the reduced model, and a stiff brake in the full model, both follow the
           physical formula.
@@ -906,7 +906,7 @@ NB02: list[Cell] = [
     ),
     code(
         """
-        # --- (6.22), (6.17): CRBA against the seed's closed-form inertia
+        # --- (6.22), (6.17): CRBA against the dissertation's closed-form inertia
         assert np.allclose(H, H622, atol=1e-9)
         assert math.isclose(np.linalg.det(H), detH_closed_form(0.0, math.radians(60)), rel_tol=1e-9)
         Qc = np.stack([np.zeros(T2.size), T2.ravel(), T3.ravel()], axis=1)[::37]     # CRBA vs (6.16)
@@ -917,7 +917,7 @@ NB02: list[Cell] = [
         assert report.failure(free=["joint3"]).dynamic_free == 0.0
         assert report.failure(free=["joint3"]).fault_intolerant
         assert math.isclose(report.failure(locked=["joint3"]).relative_manipulability, 1 / math.sqrt(6), rel_tol=1e-9)
-        # --- the two locked-joint formulas: published 0.011765 (6.20), physical 0.004345 (SPEC 3)
+        # --- the two locked-joint formulas: published 0.011765 (6.20), physical 0.004345 (docs/theory.md §3)
         assert round(f3.dynamic_locked_published, 6) == 0.011765
         assert round(f3.dynamic_locked, 6) == 0.004345
         assert math.isclose(f3.dynamic_locked_published, (s3 / 2) * (10 / 3) / np.linalg.det(H622), rel_tol=1e-9)
@@ -930,7 +930,7 @@ NB02: list[Cell] = [
         err = {K: np.linalg.norm(a - acc_true) / np.linalg.norm(acc_true) for K, a in brakes.items()}
         assert err[1e6] < 0.02 and err[1e6] < err[1e4] < err[1e2]
         assert np.linalg.norm(brakes[1e6] - M_pub @ tau_A) > 10 * np.linalg.norm(brakes[1e6] - acc_true)
-        # --- maps against the seed's closed forms (6.19), (6.20) and the physical closed form
+        # --- maps against the dissertation's closed forms (6.19), (6.20) and the physical closed form
         c2, c3, c23 = np.cos(T2), np.cos(T3), np.cos(T2 + T3)
         X = 112 / 9 - 9 * c2**2 - 7 * c3**2 - 4 * c23**2 + 9 * c2 * c3 * c23
         assert np.allclose(d_free, np.abs(np.sin(T2)) / (50 * X), atol=1e-9)
@@ -966,7 +966,7 @@ NB03: list[Cell] = [
 
         Reading time about 15 minutes. Every index is the one of notebooks 1 and 2: ρ_S (4.4),
         (4.34); the worst case and its bound (4.37); the physical locked-joint index
-        w(J_A (H_AA)⁻¹) (SPEC §3) and the free-swinging index (4.19).
+        w(J_A (H_AA)⁻¹) (docs/theory.md §3) and the free-swinging index (4.19).
         """
     ),
     code(
@@ -998,7 +998,7 @@ NB03: list[Cell] = [
         `ftpin.Arm.from_urdf(path, tip="my_tool_frame")`.
 
         The spatial Jacobian has rows (vx, vy, vz, wx, wy, wz) in world axes with the tool point
-        as origin (Pinocchio `LOCAL_WORLD_ALIGNED`, SPEC §1). Never trust a Jacobian you have not
+        as origin (Pinocchio `LOCAL_WORLD_ALIGNED`, docs/theory.md §1). Never trust a Jacobian you have not
         checked: its linear rows must be the derivative of the tool position, which central
         differences of Pinocchio's forward kinematics give independently.
         """
@@ -1069,7 +1069,7 @@ NB03: list[Cell] = [
         builds the arm with the joint removed by `pinocchio.buildReducedModel`, whose
         Jacobian and inertia are computed by Pinocchio from scratch. Its Jacobian is J with one
         column removed, and its CRBA inertia is H_AA, the matrix of the physical locked-joint
-        index w(J_A (H_AA)⁻¹) (SPEC §3).
+        index w(J_A (H_AA)⁻¹) (docs/theory.md §3).
         """
     ),
     code(
@@ -1152,7 +1152,7 @@ NB03: list[Cell] = [
 
         ## 3.4 A map over two joints
 
-        The seed's Figures 6.3/6.4 are maps over two joints with the others fixed; the same
+        The dissertation's Figures 6.3/6.4 are maps over two joints with the others fixed; the same
         view of the Panda, over joints 4 and 6. Not at the reference posture: there joints 3 and
         5 are at zero, which keeps joint 2 fault-intolerant whatever joints 4 and 6 do (try it:
         the map is identically 0). We fix the other joints at a *typical* sampled posture, the
@@ -1312,19 +1312,19 @@ NB03: list[Cell] = [
 NB04: list[Cell] = [
     md(
         """
-        # 4 · Equally fault-tolerant arms (seed chapter 5)
+        # 4 · Equally fault-tolerant arms (dissertation chapter 5)
 
         Notebook 1 ended with a design target: the worst-case relative manipulability can never
         exceed √(C(r, f)/C(n, f)) (4.37), and an arm reaches it exactly when **every** ρ_S with
-        |S| = f is equal (5.1). The seed calls such an arm *equally fault tolerant* to f
+        |S| = f is equal (5.1). The dissertation calls such an arm *equally fault tolerant* to f
         failures. This notebook teaches
 
         1. why equal fault tolerance to two failures is rare: the structure of the null-space
-           projector (5.2)–(5.5), the seed's integer test (5.6)–(5.7), and what it misses;
+           projector (5.2)–(5.5), the dissertation's integer test (5.6)–(5.7), and what it misses;
         2. the existence table for task dimensions m = 2 … 6;
-        3. the seed's 6-joint designs for 3-dimensional tasks, (5.8)–(5.11), with DH tables, and
+        3. the dissertation's 6-joint designs for 3-dimensional tasks, (5.8)–(5.11), with DH tables, and
            why a planar arm with orientation cannot be one;
-        4. a design the seed missed: a **10-joint arm for a 5-dimensional task** in which any two
+        4. a design the dissertation missed: a **10-joint arm for a 5-dimensional task** in which any two
            joints may fail;
         5. the whole pipeline: design Jacobian → DH table → URDF → Pinocchio, where the numbers
            are measured again, with MeshCat views.
@@ -1365,7 +1365,7 @@ NB04: list[Cell] = [
         ## 4.1 What equal fault tolerance forces on the null space
 
         Recall ρ_S² = det P_N[S, S] with P_N = N Nᵀ (4.34). Equal fault tolerance to one failure
-        fixes the diagonal: pᵢᵢ = ρᵢ² = r/n. By the seed's Theorem 4, equal fault tolerance to
+        fixes the diagonal: pᵢᵢ = ρᵢ² = r/n. By the dissertation's Theorem 4, equal fault tolerance to
         f ≥ 2 failures implies it for 1, …, f, so every 2 × 2 principal minor is also fixed
         (5.2): (r/n)² − pᵢⱼ² = r(r − 1)/(n(n − 1)). Hence every off-diagonal entry has the same
         magnitude, and after flipping signs of columns of J (which changes nothing) (5.3)
@@ -1381,13 +1381,13 @@ NB04: list[Cell] = [
 
         and since m q² = r² − (m + 1) r − m(m − 2) + m²(m − 1)/r, **r must divide m²(m − 1)** (5.7).
         A handful of redundancies survive, computed here from (5.6)–(5.7) directly. (For m = 2,
-        r = 4 the seed prints q = √5/2; (5.5) and (5.6) both give √10/2 ≈ 1.58. Either way it is
+        r = 4 the dissertation prints q = √5/2; (5.5) and (5.6) both give √10/2 ≈ 1.58. Either way it is
         not an integer, so the conclusion stands.)
         """
     ),
     code(
         """
-        def seed_integer_test(m):
+        def integer_test_5_7(m):
             # (5.7): r | m^2 (m - 1); (5.6): q integer; r = 1 cannot tolerate two failures
             cands = [r for r in range(1, m * m * (m - 1) + 1) if (m * m * (m - 1)) % r == 0]
             q = {r: (r - m) * math.sqrt((r + m - 1) / (m * r)) for r in cands}
@@ -1395,7 +1395,7 @@ NB04: list[Cell] = [
 
 
         for m in range(2, 7):
-            cands, ints, q = seed_integer_test(m)
+            cands, ints, q = integer_test_5_7(m)
             print(f"m = {m}: r | {m * m * (m - 1):3d} -> r in {cands};  integer q for r in {ints} "
                   f"(q = {[round(q[r], 3) for r in ints]})")
         """
@@ -1414,12 +1414,12 @@ NB04: list[Cell] = [
         * otherwise the two eigenvalues of S must be odd integers (Lemmens–Seidel), and there are
           at most m(m + 1)/2 equiangular lines in ℝᵐ (Gerzon).
 
-        The seed combined the integer test with attempts to construct N, and concluded that no
+        The dissertation combined the integer test with attempts to construct N, and concluded that no
         design exists for m = 4, 5 or 6. For m = 4 that is right; for m = 5 it is wrong (n = 10
         exists, §4.4 below) and for m = 6 an abstract 6 × 16 Jacobian exists (the Clebsch graph), whose
         realisation as a revolute chain is an open question. The smallest case can be settled
         by brute force: no Seidel matrix of order 4 squares to 3I, so no 2 × 4 Jacobian is
-        equally fault tolerant to two failures (the seed's m = 2 result).
+        equally fault tolerant to two failures (the dissertation's m = 2 result).
         """
     ),
     code(
@@ -1467,7 +1467,7 @@ NB04: list[Cell] = [
     ),
     md(
         """
-        ## 4.2 The seed's design for 3-dimensional tasks: (5.8)
+        ## 4.2 The dissertation's design for 3-dimensional tasks: (5.8)
 
         For m = 3, r = 3 (n = 6), a = 1/2 and |b| = 1/(2√5): the six rows of N have norm
         ρᵢ = 1/√2 and make angles with cos = |b|/a = 1/√5 with each other. Geometrically
@@ -1475,7 +1475,7 @@ NB04: list[Cell] = [
         90° − arccos(1/√5) on a sphere of radius 1/√2: the six **diagonals of an icosahedron**,
         the largest set of equiangular lines in ℝ³. Every single failure leaves ρᵢ = 1/√2 and
         every double failure ρᵢⱼ = √(a² − b²) = 1/√5, the bound √(C(3,2)/C(6,2)) = √(3/15).
-        The seed's (5.8), written out:
+        The dissertation's (5.8), written out:
         """
     ),
     code(
@@ -1512,10 +1512,10 @@ NB04: list[Cell] = [
         Any J with this null space has the same fault tolerance, e.g. (5.9); permuting rows of N
         or negating them gives the rest of the family. To be an *arm*, each column of the full
         6 × n spatial Jacobian must be the Plücker line of a joint axis, (mᵢ; zᵢ) with unit zᵢ and
-        mᵢ ⊥ zᵢ (SPEC §5). A positional design fixes the moments and leaves the axes to be
+        mᵢ ⊥ zᵢ (docs/theory.md §5). A positional design fixes the moments and leaves the axes to be
         completed (5.10); an orientational one fixes the unit axes (5.11). From consecutive
         lines the DH parameters follow (common normals). ftpin's `synthesize` does that; on the
-        seed's own (5.10), rounded to 4 decimals and therefore projected onto the nearest valid
+        dissertation's own (5.10), rounded to 4 decimals and therefore projected onto the nearest valid
         lines (by < 10⁻⁴), it reproduces the |α| and a columns of **Table 5.1**:
         """
     ),
@@ -1528,15 +1528,15 @@ NB04: list[Cell] = [
             [0, 0.1735, 0.7171, 0.8787, 0.8898, 0.7956],
             [0, 0.9848, 0.6970, -0.4774, 0.4564, -0.6058],
             [1, 0, 0, 0, 0, 0]])
-        table51 = {"alpha": [90, -35.8, 72.7, 55.7, 64.4, 0],          # seed Table 5.1
+        table51 = {"alpha": [90, -35.8, 72.7, 55.7, 64.4, 0],          # the dissertation's Table 5.1
                    "a": [0.7175, 0.1875, 1.5783, 1.9165, 1.7179, 1.0000]}
         with warnings.catch_warnings():
             warnings.simplefilter("ignore")                            # "projected onto lines"
             syn510 = synthesize(J510, kind="spatial")
         print(syn510.table)
         print("largest projection of a rounded column onto a line:", syn510.max_projection)
-        print("|alpha| ftpin:", np.round(np.abs(np.degrees(syn510.table.alpha)), 2), " seed:", np.abs(table51["alpha"]))
-        print("a      ftpin:", np.round(syn510.table.a, 4), " seed:", table51["a"])
+        print("|alpha| ftpin:", np.round(np.abs(np.degrees(syn510.table.alpha)), 2), " dissertation:", np.abs(table51["alpha"]))
+        print("a      ftpin:", np.round(syn510.table.a, 4), " dissertation:", table51["a"])
         print("rho_ij of the positional rows of (5.10):", np.unique(np.round(ix.relative_manipulabilities(J510[:3], 2), 4)))
         """
     ),
@@ -1600,7 +1600,7 @@ NB04: list[Cell] = [
         """
         ## 4.4 New: a 10-joint arm for 5-dimensional tasks
 
-        For m = 5 the seed's test leaves r = 5 (n = 10, q = 0), which it rejected. But a
+        For m = 5 the dissertation's test leaves r = 5 (n = 10, q = 0), which it rejected. But a
         symmetric conference matrix of order 10 exists: Paley's, from the field GF(9). With it
         P_N = I/2 + S/6 (a = 1/2, b = ±1/6) is a rank-5 projector, and every two-failure index is
 
@@ -1671,7 +1671,7 @@ NB04: list[Cell] = [
         ## Summary
 
         * Equal fault tolerance to two failures forces P_N = aI + bS with a two-eigenvalue
-          Seidel matrix S: an equiangular tight frame. The seed's integer test (5.6)–(5.7) is a
+          Seidel matrix S: an equiangular tight frame. The dissertation's integer test (5.6)–(5.7) is a
           necessary condition only.
         * m = 3, n = 6 (the icosahedron's diagonals) and m = 5, n = 10 (Paley's conference
           matrix) exist and are realised as arms; m = 2 and m = 4 have none; no arm is equally
@@ -1683,14 +1683,14 @@ NB04: list[Cell] = [
     ),
     code(
         """
-        # --- the seed's integer test (5.6)-(5.7), computed here, agrees with ftpin's reasoning
+        # --- the dissertation's integer test (5.6)-(5.7), computed here, agrees with ftpin's reasoning
         for m in range(2, 7):
-            cands, ints, _ = seed_integer_test(m)
+            cands, ints, _ = integer_test_5_7(m)
             summ = equal_ft_summary(m, 2)
             assert tuple(cands) == summ.candidates and tuple(ints) == summ.integer_candidates, m
         a24, b24 = 4 / 6, -(1 / 6) * math.sqrt(4 * 2 / 5)                 # m = 2, r = 4 in (5.3)
-        assert math.isclose(seed_integer_test(2)[2][4], (1 - 2 * a24) / b24)  # (5.6) == (5.5)
-        assert math.isclose(seed_integer_test(2)[2][4], math.sqrt(10) / 2)    # not the printed sqrt(5)/2
+        assert math.isclose(integer_test_5_7(2)[2][4], (1 - 2 * a24) / b24)  # (5.6) == (5.5)
+        assert math.isclose(integer_test_5_7(2)[2][4], math.sqrt(10) / 2)    # not the printed sqrt(5)/2
         assert squares == 0                                            # no conference matrix of order 4
         assert [n for n in range(4, 21) if status.get((2, n)) == "exists"] == []
         assert [n for n in range(6, 21) if status.get((4, n)) == "exists"] == []
@@ -1700,7 +1700,7 @@ NB04: list[Cell] = [
         assert math.isclose(ix.worst_case_bound(6, 3, 2), 1 / r5)
         G = N58 @ N58.T / 0.5
         assert np.allclose(np.abs(G[~np.eye(6, dtype=bool)]), 1 / r5)
-        # --- Table 5.1 from (5.10): |alpha| to 0.1 deg (the seed prints 1 decimal), a to 1e-3
+        # --- Table 5.1 from (5.10): |alpha| to 0.1 deg (the dissertation prints 1 decimal), a to 1e-3
         assert np.allclose(np.abs(np.degrees(syn510.table.alpha)), np.abs(table51["alpha"]), atol=0.06)
         assert np.allclose(syn510.table.a, table51["a"], atol=1e-3)
         assert syn510.max_projection < 1e-4
@@ -1730,7 +1730,7 @@ NB04: list[Cell] = [
 NB05: list[Cell] = [
     md(
         """
-        # 5 · The optimally fault-tolerant wrist (seed chapter 7)
+        # 5 · The optimally fault-tolerant wrist (dissertation chapter 7)
 
         A spherical wrist orients a tool: its joint axes all pass through one point, so the
         linear rows of its Jacobian vanish and only the 3 × n **orientational** Jacobian matters,
@@ -1899,13 +1899,13 @@ NB05: list[Cell] = [
         Not every 4-joint wrist with |α₁| = |α₃| has an optimal configuration. Take the common
         design with all three twists 90°. We write it as a DH table (`ftpin.DHTable.standard`),
         emit a URDF (`ftpin.urdf.write`, which also writes an SRDF with the nominal posture) and
-        let Pinocchio compute its Jacobian; the seed's closed form (7.17) and its canonical null vector
+        let Pinocchio compute its Jacobian; the dissertation's closed form (7.17) and its canonical null vector
         (7.18) n_J = (s₃, −s₂c₃, c₂s₃, −s₂) must agree. Equal magnitudes of the four components
         would need c₂ = ±1 (from components 1 and 3) and then s₂ = 0 kills components 2 and 4:
         impossible. The map of min ρᵢ over (θ₂, θ₃) stays below 1/2 everywhere. It *approaches*
         1/2 only on the way into the singular postures θ₂ = 180°, θ₃ ∈ {0°, 180°} (there n_J → 0
         with its four components shrinking at the same rate): the closer ρ gets to 1/2, the
-        smaller w, so the seed's remark that J(1, 1, 1, 1)ᵀ = 0 at θ₂ = 180°, θ₃ = 0 describes a
+        smaller w, so the dissertation's remark that J(1, 1, 1, 1)ᵀ = 0 at θ₂ = 180°, θ₃ = 0 describes a
         singularity, not a fault-tolerant posture.
         """
     ),
@@ -1951,8 +1951,8 @@ NB05: list[Cell] = [
 
         For a spherical wrist a = d = 0 and the table holds only the twists and the joint angles
         of the design configuration. The twists follow from consecutive axes: 120°, 128.68°, 120°
-        for (7.16), as in the seed's Table 7.1 (which prints α₃ = −120° with a different choice
-        of the x axes; its θ column does not reproduce (7.16) under standard DH, SPEC §5: ftpin's
+        for (7.16), as in the dissertation's Table 7.1 (which prints α₃ = −120° with a different choice
+        of the x axes; its θ column does not reproduce (7.16) under standard DH, docs/theory.md §5: ftpin's
         θ does, as Pinocchio confirms). The URDF is checked like every design: its Jacobian at the
         nominal configuration (from the SRDF) is (7.16), its position rows vanish (all axes meet
         at the tool point), and every ρᵢ is 1/2.
@@ -1997,7 +1997,7 @@ NB05: list[Cell] = [
 
         The 3 × 6 orientational Jacobian of chapter 5 (the six diagonals of an icosahedron as joint
         axes) is isotropic (J Jᵀ = 2I, the largest w for unit columns) *and* equally fault
-        tolerant to any two failures: ρᵢ = 1/√2, ρᵢⱼ = 1/√5. The seed's (7.19), rounded to four
+        tolerant to any two failures: ρᵢ = 1/√2, ρᵢⱼ = 1/√5. The dissertation's (7.19), rounded to four
         decimals, and ftpin's exact `six_joint_wrist`:
         """
     ),
@@ -2046,7 +2046,7 @@ NB05: list[Cell] = [
         assert math.isclose(ix.manipulability(J_iso), 8 * s3 / 9, rel_tol=1e-12)
         assert w_map.max() <= 8 * s3 / 9 + 1e-12 and w_map.max() > 8 * s3 / 9 - 5e-3
         assert w_random.max() <= 8 * s3 / 9 + 1e-12
-        # --- 90-90-90 wrist: Pinocchio's J has the seed's null vector (7.18); never rho = 1/2
+        # --- 90-90-90 wrist: Pinocchio's J has the dissertation's null vector (7.18); never rho = 1/2
         assert np.abs(np.einsum("kij,kj->ki", J90, n718)).max() < 1e-9
         assert np.nanmax(rho90) < 0.5
         assert w90_map[rho90 > 0.499].max() < 0.15
@@ -2060,7 +2060,7 @@ NB05: list[Cell] = [
         assert all(math.isclose(rep4.failure(locked=[j]).reduced_manipulability, 3 * s3 / 8, rel_tol=1e-9)
                    for j in w4.joint_names)
         assert [sc.locked for sc in scenes] == [(j,) for j in w4.joint_names]
-        # --- (7.19): isotropic, rho_i = 1/sqrt2, rho_ij = 1/sqrt5 (exact; the seed's rounded to 1e-3)
+        # --- (7.19): isotropic, rho_i = 1/sqrt2, rho_ij = 1/sqrt5 (exact; the dissertation's rounded to 1e-3)
         assert np.allclose(J6 @ J6.T, 2 * np.eye(3), atol=1e-12)
         assert np.allclose(ix.relative_manipulabilities(J6, 1), 1 / math.sqrt(2), atol=1e-12)
         assert np.allclose(ix.relative_manipulabilities(J6, 2), 1 / math.sqrt(5), atol=1e-12)
@@ -2079,7 +2079,7 @@ NB06: list[Cell] = [
 
         Equal fault tolerance is rare (notebook 4). For most (m, n, f) the designer's question is
         still well posed: *which arm has the best worst case?* This notebook designs an arm for
-        a task the seed's method cannot serve and walks through the choices a designer makes:
+        a task the dissertation's method cannot serve and walks through the choices a designer makes:
 
         1. the problem: maximise min_S ρ_S, a function of null(J) only (4.33)–(4.34), so a search
            over subspaces (the Grassmannian), with the bound (4.37) as a yardstick;
@@ -2138,7 +2138,7 @@ NB06: list[Cell] = [
         (4.34). The worst case min_S ρ_S is not smooth (the minimising set switches), so
         `optimize_null_space` first maximises a smooth soft-min with exact gradients from several
         seeded random starts, then polishes with a constrained solve (max t subject to
-        ρ_S² ≥ t for every S). It is deterministic given the seed.
+        ρ_S² ≥ t for every S). It is deterministic given the random seed.
         """
     ),
     code(
@@ -2210,7 +2210,7 @@ NB06: list[Cell] = [
 
         Any J with the optimal null space has the same fault tolerance; `optimize_design` picks
         one whose columns are valid joint lines for the position task (unit axes, moments
-        orthogonal, SPEC §5), synthesises the DH table and packages the design. We emit it as URDF
+        orthogonal, docs/theory.md §5), synthesises the DH table and packages the design. We emit it as URDF
         and measure it in Pinocchio.
         """
     ),
