@@ -10,10 +10,10 @@ from __future__ import annotations
 
 import importlib.util
 import json
-import re
 from pathlib import Path
 
 import pytest
+from _references import PRIVATE_REFERENCE, private_references
 
 NOTEBOOKS = Path(__file__).resolve().parent.parent / "notebooks"
 PATHS = sorted(NOTEBOOKS.glob("[0-9][0-9]_*.ipynb"))
@@ -59,15 +59,6 @@ def test_notebooks_match_builder(tmp_path: Path) -> None:
         assert _load(p) == _load(NOTEBOOKS / p.name), f"{p.name} differs from _build.py"
 
 
-# "SPEC" was a private note users never see; "seed" means only a random seed (the source is
-# "the dissertation", summarised in docs/theory.md)
-PRIVATE_REFERENCE = re.compile(
-    r"\bSPEC\b|\bseed(?:'s|\s+(?:dissertation|chapter|ch\.|tables?|figures?|figs?\.))"
-    r"|\bthe seed\b(?!\s*[=)])",
-    re.IGNORECASE,
-)
-
-
 def test_private_reference_pattern() -> None:
     for bad in ("SPEC §3", "the seed's (4.10)", "seed Table 5.1", "The seed says"):
         assert PRIVATE_REFERENCE.search(bad), bad
@@ -79,9 +70,5 @@ def test_private_reference_pattern() -> None:
     "path", [*PATHS, NOTEBOOKS / "README.md", NOTEBOOKS / "_build.py"], ids=lambda p: p.name
 )
 def test_no_private_references(path: Path) -> None:
-    hits = [
-        f"{path.name}:{k}: {line.strip()}"
-        for k, line in enumerate(path.read_text(encoding="utf-8").splitlines(), 1)
-        if PRIVATE_REFERENCE.search(line)
-    ]
+    hits = private_references(path)
     assert hits == [], "cite docs/theory.md or the dissertation:\n" + "\n".join(hits)
