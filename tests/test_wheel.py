@@ -47,7 +47,7 @@ print(folder)
 def _snapshot(dst: Path) -> Path:
     src = dst / "src"
     src.mkdir()
-    for name in ("pyproject.toml", "README.md"):
+    for name in ("pyproject.toml", "README.md", "LICENSE"):
         shutil.copy2(ROOT / name, src / name)
     ignore = shutil.ignore_patterns("__pycache__", "*.pyc")
     shutil.copytree(ROOT / "ftpin", src / "ftpin", ignore=ignore)
@@ -129,6 +129,8 @@ def test_wheel_ships_templates(tmp_path: Path) -> None:
     assert len(wheels) == 1
     names = set(zipfile.ZipFile(wheels[0]).namelist())
     assert {f"ftpin/urdf_templates/{f}" for f in TEMPLATE_FILES} <= names
+    # the license travels in the wheel's metadata (setuptools' default license-file globs)
+    assert any(n.split("/")[0].endswith(".dist-info") and n.endswith("LICENSE") for n in names)
     py = _venv(tmp_path / "venv")
     _run(
         [str(py), "-m", "pip", "install", "-q", "--no-deps", "--no-index", str(wheels[0])], tmp_path
