@@ -227,3 +227,11 @@ def test_readme_examples_run_in_order_in_an_empty_folder(tmp_path: Path) -> None
                 )
                 owner[name] = b.line
     assert owner, "the README's examples wrote no files"
+
+
+def test_ci_runs_the_readme_test_command_verbatim() -> None:
+    quick = _section(README.read_text(encoding="utf-8"), "Quick start")
+    commands = [b.text.strip() for b in parse_blocks(quick)]
+    assert len(commands) == 2 and all(b.skip for b in parse_blocks(quick))
+    ci = (ROOT / ".ci" / "run").read_text(encoding="utf-8").splitlines()
+    assert commands[1] in ci, ".ci/run must run the README's second quick-start command as is"
