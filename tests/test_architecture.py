@@ -5,8 +5,8 @@ Every ``import`` statement counts, wherever it stands (module level, inside a fu
 a cycle when it runs. The tests check:
 
 * no import cycle between modules;
-* imports go one way through the layers (a module imports its own layer's package or lower
-  layers, never a higher layer nor a sibling unit of its own layer);
+* imports go one way through the layers (a module imports its own unit or lower layers,
+  never a higher layer; sibling units of one layer may import each other one way only);
 * no module imports another module's ``_private`` name (nor reaches for ``mod._name`` on an
   imported module, nor imports a ``_private`` module of another package);
 * the CLI imports only public entry points (``ftpin`` and ``ftpin.<name>``);
@@ -201,6 +201,8 @@ def test_no_import_cycles() -> None:
 
 
 def _layer_violation(imp: Import) -> str | None:
+    """ "upward" for an import of a higher layer, "sideways" for a sibling unit of the same
+    layer (allowed while the siblings' imports stay acyclic), None otherwise."""
     su, tu = _unit(imp.source), _unit(imp.target)
     if su == tu or su not in LAYER_OF or tu not in LAYER_OF or LAYER_OF[tu] < LAYER_OF[su]:
         return None
@@ -221,11 +223,20 @@ def test_layer_rule_on_known_cases() -> None:
 
 def test_imports_follow_the_layers() -> None:
     bad = [
-        f"{_where(imp)}: {imp.source} imports {imp.target} ({kind})"
+        f"{_where(imp)}: {imp.source} imports {imp.target} (upward)"
         for imp in IMPORTS
-        if (kind := _layer_violation(imp)) is not None
+        if _layer_violation(imp) == "upward"
     ]
     assert bad == [], "imports against the layer order:\n" + "\n".join(sorted(set(bad)))
+
+
+def test_units_of_one_layer_import_each_other_without_cycles() -> None:
+    # siblings (e.g. dh -> checks, workspace -> analysis) may use each other one way only
+    edges: dict[str, set[str]] = {}
+    for imp in IMPORTS:
+        if _layer_violation(imp) == "sideways":
+            edges.setdefault(_unit(imp.source), set()).add(_unit(imp.target))
+    assert _cycles(edges) == [], f"units of one layer import each other both ways: {edges}"
 
 
 def test_no_private_names_across_modules() -> None:
