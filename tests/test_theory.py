@@ -27,10 +27,14 @@ def _says(text: str) -> None:
     assert text in THEORY, f"docs/theory.md no longer says {text!r}"
 
 
-def test_locked_joint_numbers_of_section_8_1(seed: dict) -> None:
-    # H (6.22) and J (6.23) of the dissertation's planar 3R at q = (0, 0, 60 deg), joint 3 locked
-    J = np.array(seed["planar3r"]["J_6_23"])
-    H = np.array(seed["planar3r"]["H_6_22"])
+# The dissertation's planar 3R (unit links, 10 kg uniform rods) at q = (0, 0, 60 deg), task
+# vx, vy: its inertia matrix (6.22) and Jacobian (6.23), exact.
+H_6_22 = np.array([[80, 235 / 6, 25 / 3], [235 / 6, 65 / 3, 35 / 6], [25 / 3, 35 / 6, 10 / 3]])
+J_6_23 = np.array([[-sqrt(3) / 2] * 3, [2.5, 1.5, 0.5]])
+
+
+def test_locked_joint_numbers_of_section_8_1() -> None:
+    J, H = J_6_23, H_6_22  # joint 3 locked
     A = [0, 1]
     w = lambda M: sqrt(np.linalg.det(M @ M.T))  # noqa: E731  (4.1), written out
     published = w(J[:, A] @ np.linalg.inv(H)[np.ix_(A, A)])
