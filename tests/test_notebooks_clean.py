@@ -13,6 +13,7 @@ import json
 from pathlib import Path
 
 import pytest
+from _references import PRIVATE_REFERENCE, private_references
 
 NOTEBOOKS = Path(__file__).resolve().parent.parent / "notebooks"
 PATHS = sorted(NOTEBOOKS.glob("[0-9][0-9]_*.ipynb"))
@@ -56,3 +57,18 @@ def test_notebooks_match_builder(tmp_path: Path) -> None:
     assert sorted(p.name for p in written) == sorted(p.name for p in PATHS)
     for p in written:
         assert _load(p) == _load(NOTEBOOKS / p.name), f"{p.name} differs from _build.py"
+
+
+def test_private_reference_pattern() -> None:
+    for bad in ("SPEC §3", "the seed's (4.10)", "seed Table 5.1", "The seed says"):
+        assert PRIVATE_REFERENCE.search(bad), bad
+    for ok in ("seed=0", "the random seed", "--seed 3", "seeded starts", "docs/theory.md §3"):
+        assert not PRIVATE_REFERENCE.search(ok), ok
+
+
+@pytest.mark.parametrize(
+    "path", [*PATHS, NOTEBOOKS / "README.md", NOTEBOOKS / "_build.py"], ids=lambda p: p.name
+)
+def test_no_private_references(path: Path) -> None:
+    hits = private_references(path)
+    assert hits == [], "cite docs/theory.md or the dissertation:\n" + "\n".join(hits)
