@@ -8,8 +8,8 @@ import warnings
 from pathlib import Path
 from typing import Any
 
+from ftpin import DHTable
 from ftpin.cli.common import print_json
-from ftpin.dh import DHTable
 from ftpin.io.tables import read_table
 from ftpin.io.urdf.emit import DEFAULT_DENSITY, from_dh, srdf_from_dh, write_documents
 
