@@ -13,6 +13,7 @@ __all__ = [
     "MAX_DESIGN_FAILURE_SETS",
     "MAX_DESIGN_JOINTS",
     "MAX_DH_ROWS",
+    "MAX_FAMILY_ENTRIES",
     "MAX_FAMILY_GROUPS",
     "MAX_FAMILY_JOINTS",
     "MAX_FAMILY_PERMUTATIONS",
@@ -83,6 +84,10 @@ MAX_FAMILY_PERMUTATIONS: int = 362_880
 
 MAX_FAMILY_SAMPLES: int = 1_000_000
 """Column permutations a structure family samples when it does not enumerate [samples]."""
+
+MAX_FAMILY_ENTRIES: int = 20_000_000
+"""Sampled permutations times joints a structure family holds in memory (about 0.5 GB)
+[entries]."""
 
 MAX_FAMILY_GROUPS: int = 1_000_000
 """Structures a structure family returns (its ``limit``) [structures]."""

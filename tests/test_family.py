@@ -199,3 +199,6 @@ def test_joint_count_bound():
 
     with pytest.raises(LimitError, match="MAX_FAMILY_JOINTS"):
         structure_family(_generic_lines(MAX_FAMILY_JOINTS + 1, 0))
+    # memory: samples x joints is bounded too (1e6 samples of 100 joints would need ~2 GB)
+    with pytest.raises(LimitError, match=r"MAX_FAMILY_ENTRIES.*sample at most 200000"):
+        structure_family(_generic_lines(100, 0), samples=MAX_FAMILY_SAMPLES)

@@ -35,7 +35,7 @@ from numpy.typing import ArrayLike, NDArray
 
 from ftpin.checks import check_int, float_array
 from ftpin.errors import DesignError
-from ftpin.limits import MAX_FAMILY_PERMUTATIONS
+from ftpin.limits import MAX_FAMILY_ENTRIES, MAX_FAMILY_PERMUTATIONS, limit_error
 
 __all__ = [
     "CHUNK",
@@ -304,6 +304,14 @@ def _family_method(
         )
     if method == "sample" or (method == "auto" and total > MAX_FAMILY_PERMUTATIONS):
         k = DEFAULT_FAMILY_SAMPLES if samples is None else samples
+        if k * n > MAX_FAMILY_ENTRIES:
+            raise limit_error(
+                f"{k} sampled permutations of {n} joints",
+                k * n,
+                "MAX_FAMILY_ENTRIES",
+                unit="entries",
+                hint=f"sample at most {MAX_FAMILY_ENTRIES // n} permutations",
+            )
         if k < total:
             P = _sampled(n, k, seed)
             return "sampled", (P[i : i + CHUNK] for i in range(0, len(P), CHUNK))
@@ -344,7 +352,7 @@ def structure_family(
     Raises:
         DesignError: Not 6 x n revolute lines, a bad decimals, limit, method or seed, or
             ``method="enumerate"`` with more than MAX_FAMILY_PERMUTATIONS permutations.
-        ftpin.limits.LimitError: n, samples or limit over their bounds in
+        ftpin.limits.LimitError: n, samples (or samples x n) or limit over their bounds in
             :mod:`ftpin.limits` (checked before any work).
     """
     decimals = check_int(decimals, "decimals", 0, maximum=12)
