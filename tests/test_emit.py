@@ -251,7 +251,7 @@ def test_write_documents_writes_the_given_text(tmp_path: Path) -> None:
 
 
 def test_cli_dh_emits_the_table_once(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
-    import ftpin.cli.dh as cli_dh
+    import ftpin.cli.common as cli_common
     from ftpin.cli.main import main
 
     csv = tmp_path / "t.csv"
@@ -262,7 +262,7 @@ def test_cli_dh_emits_the_table_once(tmp_path: Path, monkeypatch: pytest.MonkeyP
         calls.append(table.name)
         return from_dh(table, **kwargs)  # type: ignore[arg-type]
 
-    monkeypatch.setattr(cli_dh, "from_dh", counted)
+    monkeypatch.setattr(cli_common, "from_dh", counted)
     monkeypatch.setattr(emit, "from_dh", counted)
     assert main(["dh", str(csv), "-o", str(tmp_path / "t.urdf"), "--json"]) == 0
     assert len(calls) == 1

@@ -52,6 +52,7 @@ __all__ = [
     "IndexStatistics",
     "SampleStatistics",
     "batch_statistics",
+    "image_format",
     "plot_histogram",
     "sample_statistics",
     "statistics_of",
@@ -435,7 +436,7 @@ def plot_histogram(
         )
     if isinstance(bins, bool) or not isinstance(bins, (int, np.integer)) or not 1 <= bins <= 10000:
         raise FtpinError(f"bins must be an integer in 1..10000; got {bins!r}")
-    fmt = _image_format(path)
+    fmt = image_format(path)
     check_writable(path, force=force)
     from matplotlib.figure import Figure  # not pyplot: the caller's backend is left alone
 
@@ -457,7 +458,12 @@ def plot_histogram(
     write_bytes_atomic(path, buf.getvalue(), force=force)
 
 
-def _image_format(path: str | os.PathLike[str]) -> str:
+def image_format(path: str | os.PathLike[str]) -> str:
+    """The image format of ``path``: ``"png"`` or ``"svg"`` from its suffix.
+
+    Raises:
+        FtpinError: The path ends in neither .png nor .svg.
+    """
     ext = os.path.splitext(os.fspath(path))[1].lower()
     if ext not in (".png", ".svg"):
         raise FtpinError(f"image file {os.fspath(path)!r} must end in .png or .svg")

@@ -3,17 +3,20 @@
 from __future__ import annotations
 
 import argparse
-import sys
-import warnings
-from pathlib import Path
 
-import numpy as np
+from ftpin import ConfigurationError, FtpinError, analyze, sample_statistics
+from ftpin.analysis import plot_histogram, statistics_of
+from ftpin.analysis.stats import image_format
+from ftpin.cli.common import (
+    add_robot_args,
+    check_outputs,
+    configuration_from_args,
+    load_arm,
+    print_result,
+)
+from ftpin.io import read_configurations
 
-from ftpin.analysis.analyze import analyze
-from ftpin.cli.common import add_robot_args, configuration_from_args, load_arm, print_json
-from ftpin.errors import ConfigurationError, FtpinError
-
-__all__ = ["read_configurations", "register", "run"]
+__all__ = ["register", "run"]
 
 
 def register(sub: argparse._SubParsersAction) -> None:  # type: ignore[type-arg]
@@ -88,84 +91,19 @@ def run(args: argparse.Namespace) -> int:
         raise FtpinError("--histogram needs --samples N or --q-file FILE")
     arm = load_arm(args)
     q = configuration_from_args(arm, args)
-    with warnings.catch_warnings(record=True) as caught:
-        warnings.simplefilter("always")
-        report = analyze(
-            arm,
-            q,
-            task=args.task or arm.default_task,
-            failures=args.failures,
-            locked=args.lock,
-            free=args.free,
-            dynamics=False if args.no_dynamics else None,
-        )
-    for w in caught:
-        print(f"ftpin: warning: {w.message}", file=sys.stderr)
-    if args.json:
-        print_json(report.to_dict())
-    else:
-        print(report.to_text())
-    return 0
-
-
-def read_configurations(path: str, n: int) -> np.ndarray:
-    """Configurations ``(N, n)`` from a .npy file or a text/CSV file (one per line).
-
-    Raises:
-        ConfigurationError: Missing or unreadable file, wrong number of columns, no rows, or
-            a row with NaN/inf (named by its row and line).
-    """
-    p = Path(path)
-    if not p.is_file():
-        raise ConfigurationError(f"--q-file {path}: no such file")
-    lines: list[int] = []
-    try:
-        if p.suffix.lower() == ".npy":
-            Q = np.load(p, allow_pickle=False)
-            lines = list(range(1, len(Q) + 1)) if np.ndim(Q) == 2 else []
-        else:
-            rows: list[list[float]] = []
-            with open(p, encoding="utf-8") as fh:
-                for lineno, raw in enumerate(fh, start=1):
-                    text = raw.split("#", 1)[0].strip()
-                    if not text:
-                        continue
-                    cells = [c for c in text.replace(",", " ").replace(";", " ").split() if c]
-                    try:
-                        rows.append([float(c) for c in cells])
-                    except ValueError:
-                        raise ConfigurationError(
-                            f"--q-file {path}, line {lineno}: not a list of numbers: {text[:60]!r}"
-                        ) from None
-                    if len(rows[-1]) != n:
-                        raise ConfigurationError(
-                            f"--q-file {path}, line {lineno}: {len(rows[-1])} values, but the "
-                            f"arm has {n} joints"
-                        )
-                    lines.append(lineno)
-            Q = np.array(rows, dtype=float).reshape(-1, n)
-    except (OSError, ValueError, UnicodeDecodeError) as exc:
-        raise ConfigurationError(f"--q-file {path}: cannot read it: {exc}") from None
-    Q = np.asarray(Q, dtype=float)
-    if Q.ndim != 2 or Q.shape[1] != n:
-        raise ConfigurationError(f"--q-file {path}: array of shape {Q.shape}; need (N, {n})")
-    if Q.shape[0] == 0:
-        raise ConfigurationError(f"--q-file {path}: no configurations (N = 0)")
-    bad = np.nonzero(~np.all(np.isfinite(Q), axis=1))[0]
-    if bad.size:
-        k = int(bad[0])
-        where = f", line {lines[k]}" if k < len(lines) else ""
-        raise ConfigurationError(
-            f"--q-file {path}: configuration row {k} (0-based){where} contains NaN or "
-            f"infinite values; every row must be {n} finite joint values"
-        )
-    return Q
+    report = analyze(
+        arm,
+        q,
+        task=args.task or arm.default_task,
+        failures=args.failures,
+        locked=args.lock,
+        free=args.free,
+        dynamics=False if args.no_dynamics else None,
+    )
+    return print_result(args, report.to_dict(), report.to_text())
 
 
 def _run_many(args: argparse.Namespace) -> int:
-    from ftpin.analysis.stats import plot_histogram, sample_statistics, statistics_of
-    from ftpin.io.files import check_writable
-
     if args.samples is not None and args.q_file:
         raise FtpinError("give either --samples N or --q-file FILE, not both")
     if args.q or args.q_deg or args.lock or args.free:
@@ -178,10 +116,8 @@ def _run_many(args: argparse.Namespace) -> int:
             f"--samples must be a positive number of configurations; got {args.samples}"
         )
     if args.histogram:
-        from ftpin.analysis.stats import _image_format
-
-        _image_format(args.histogram)
-        check_writable(args.histogram, force=args.force)
+        image_format(args.histogram)
+        check_outputs(args, args.histogram)
     arm = load_arm(args)
     progress = False if args.no_progress else None
     kw = dict(
@@ -190,21 +126,16 @@ def _run_many(args: argparse.Namespace) -> int:
         dynamics=False if args.no_dynamics else None,
         progress=progress,
     )
-    with warnings.catch_warnings(record=True) as caught:
-        warnings.simplefilter("always")
-        if args.q_file:
-            stats = statistics_of(arm, read_configurations(args.q_file, arm.n), **kw)  # type: ignore[arg-type]
-        else:
-            stats = sample_statistics(arm, args.samples, seed=args.seed, **kw)  # type: ignore[arg-type]
-    for w in {str(w.message): w for w in caught}.values():
-        print(f"ftpin: warning: {w.message}", file=sys.stderr)
+    if args.q_file:
+        try:
+            Q = read_configurations(args.q_file, arm.n)
+        except ConfigurationError as exc:
+            raise ConfigurationError(f"--q-file {exc}") from None
+        stats = statistics_of(arm, Q, **kw)  # type: ignore[arg-type]
+    else:
+        stats = sample_statistics(arm, args.samples, seed=args.seed, **kw)  # type: ignore[arg-type]
     if args.histogram:
         index = args.hist_index or f"worst_relative:{stats.failures}"
         plot_histogram(stats, index, args.histogram, force=args.force)
-    if args.json:
-        print_json(stats.to_dict())
-    else:
-        print(stats.to_text())
-        if args.histogram:
-            print(f"wrote {args.histogram}")
-    return 0
+    text = stats.to_text() + (f"\nwrote {args.histogram}" if args.histogram else "")
+    return print_result(args, stats.to_dict(), text)

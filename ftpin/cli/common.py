@@ -1,18 +1,52 @@
-"""Argument helpers shared by the ftpin subcommands."""
+"""Argument and output helpers shared by the ftpin subcommands.
+
+Input: :func:`add_robot_args` / :func:`load_arm` / :func:`configuration_from_args` (the arm
+and its configuration). Output: :func:`add_output_args` (``-o/--output``, ``--force``,
+``--json``, the one set of output options of every command that writes an arm),
+:func:`check_outputs` (refuse existing files before any work), :func:`emit_design` and
+:func:`emit_table` (write and print), :func:`print_result` and :func:`print_json`.
+
+Every command that writes an arm prints, with ``--json``, the paths it wrote under
+``urdf_path`` and ``srdf_path`` (``null`` when nothing was written).
+"""
 
 from __future__ import annotations
 
 import argparse
 import json
 import sys
+from collections.abc import Iterable, Mapping
+from pathlib import Path
 from typing import Any
 
 import numpy as np
 
-from ftpin.arm import Arm
-from ftpin.errors import ConfigurationError
+from ftpin import Arm, ConfigurationError, DHTable
+from ftpin.design import Design
+from ftpin.io import check_writable, configuration_from_degrees
+from ftpin.io.urdf import from_dh, srdf_from_dh
+from ftpin.io.urdf.emit import DEFAULT_DENSITY, write_documents
 
-__all__ = ["add_robot_args", "configuration_from_args", "load_arm", "print_json"]
+__all__ = [
+    "DESIGN_JSON_KEYS",
+    "TABLE_JSON_KEYS",
+    "add_output_args",
+    "add_robot_args",
+    "add_table_args",
+    "check_outputs",
+    "configuration_from_args",
+    "emit_design",
+    "emit_table",
+    "load_arm",
+    "print_json",
+    "print_result",
+]
+
+DESIGN_JSON_KEYS = "exists, reason, m, n, f, task, jacobian, value, bound, q_nominal, urdf, srdf"
+"""The ``--json`` keys of the design commands (``urdf``/``srdf``: the paths written)."""
+
+TABLE_JSON_KEYS = "convention, angle_unit, rows (rad, m), q_nominal, urdf, srdf, task"
+"""The ``--json`` keys of the commands that emit a DH table (``urdf``/``srdf``: the text)."""
 
 
 def add_robot_args(p: argparse.ArgumentParser) -> None:
@@ -45,7 +79,7 @@ def add_robot_args(p: argparse.ArgumentParser) -> None:
         "--q-deg",
         nargs="+",
         metavar="Q",
-        help="configuration in degrees (prismatic joints in metres)",
+        help="configuration in degrees for revolute joints; prismatic joints stay in metres",
     )
     p.add_argument(
         "--task",
@@ -76,15 +110,14 @@ def _floats(values: list[str], flag: str) -> np.ndarray:
 
 
 def configuration_from_args(arm: Arm, args: argparse.Namespace) -> np.ndarray | None:
-    """The configuration from --q or --q-deg (degrees apply to angular joints only)."""
+    """The configuration [rad | m] from --q, or from --q-deg (degrees for angular joints only)."""
     if getattr(args, "q", None):
         return _floats(args.q, "--q")
     if getattr(args, "q_deg", None):
         q = _floats(args.q_deg, "--q-deg")
         if q.shape[0] != arm.n:
             return q  # the arm reports the length mismatch with its joint names
-        angular = np.array([t != "prismatic" for t in arm.joint_types])
-        return np.where(angular, np.radians(q), q)
+        return configuration_from_degrees(q, arm.joint_types)
     return None
 
 
@@ -92,3 +125,137 @@ def print_json(obj: Any) -> None:
     """Print ``obj`` as indented JSON (strict: no NaN)."""
     json.dump(obj, sys.stdout, indent=2, allow_nan=False)
     sys.stdout.write("\n")
+
+
+def print_result(args: argparse.Namespace, data: Mapping[str, Any], text: str) -> int:
+    """Print ``data`` as JSON with ``--json``, else ``text``; returns exit status 0."""
+    if getattr(args, "json", False):
+        print_json(dict(data))
+    else:
+        print(text)
+    return 0
+
+
+def add_output_args(p: argparse.ArgumentParser, *, json_keys: str) -> None:
+    """``-o/--output``, ``--force`` and ``--json`` (whose help lists ``json_keys``)."""
+    p.add_argument(
+        "-o",
+        "--output",
+        default=None,
+        metavar="ARM.urdf",
+        help="write the arm as URDF here and the SRDF (group_state 'nominal', the task) next "
+        "to it as <stem>.srdf; without it nothing is written",
+    )
+    p.add_argument("--force", action="store_true", help="overwrite existing output files")
+    p.add_argument(
+        "--json",
+        action="store_true",
+        help=f"print the result as JSON: {{{json_keys}, urdf_path, srdf_path, ...}}",
+    )
+
+
+def add_table_args(p: argparse.ArgumentParser) -> None:
+    """Options of the commands that emit a DH table as URDF: --name, --density, --link-radius."""
+    p.add_argument("--name", default=None, help="robot name (default: the table's)")
+    p.add_argument(
+        "--density",
+        type=float,
+        default=DEFAULT_DENSITY,
+        metavar="KG_M3",
+        help=f"density of the link primitives when the table has no masses "
+        f"(default {DEFAULT_DENSITY:g} kg/m^3)",
+    )
+    p.add_argument(
+        "--link-radius",
+        type=float,
+        default=None,
+        metavar="M",
+        help="radius of the link rods [m] (default 4%% of the largest length)",
+    )
+
+
+def check_outputs(args: argparse.Namespace, *more: str | None) -> None:
+    """Refuse existing output files (``-o`` and its ``.srdf``, and ``more``) before any work."""
+    paths: list[Path] = []
+    if getattr(args, "output", None) is not None:
+        out = Path(args.output)
+        paths += [out, out.with_suffix(".srdf")]
+    paths += [Path(m) for m in more if m]
+    for path in paths:
+        check_writable(path, force=args.force)
+
+
+def _written(urdf: Path | None, srdf: Path | None) -> dict[str, str | None]:
+    return {
+        "urdf_path": None if urdf is None else str(urdf),
+        "srdf_path": None if srdf is None else str(srdf),
+    }
+
+
+def _wrote(paths: Iterable[Path | None]) -> str:
+    names = [str(p) for p in paths if p is not None]
+    return "wrote " + " and ".join(names)
+
+
+def emit_design(
+    design: Design, args: argparse.Namespace, extra: Mapping[str, Any] | None = None
+) -> int:
+    """Write the design's URDF/SRDF when ``-o`` asks and print it (text or JSON).
+
+    JSON: ``Design.to_dict()`` with ``urdf``/``srdf`` (the paths written, or ``null``), the
+    same paths as ``urdf_path``/``srdf_path``, and ``extra``.
+    """
+    urdf = srdf = None
+    if args.output is not None:
+        urdf, srdf = design.write(args.output, force=args.force)
+    data = design.to_dict()
+    data["urdf"] = None if urdf is None else str(urdf)
+    data["srdf"] = None if srdf is None else str(srdf)
+    data |= _written(urdf, srdf)
+    data |= dict(extra or {})
+    text = design.text() + (f"\n{_wrote((urdf, srdf))}" if urdf is not None else "")
+    return print_result(args, data, text)
+
+
+def emit_table(
+    table: DHTable,
+    args: argparse.Namespace,
+    *,
+    task: str = "spatial",
+    extra: Mapping[str, Any] | None = None,
+) -> int:
+    """Emit ``table`` as URDF + SRDF, write them when ``-o`` asks, and print (text or JSON).
+
+    JSON: the table (``convention``, ``angle_unit``, ``name``, ``rows`` [rad, m],
+    ``q_nominal``, ``base``, ``tool``), ``task``, ``jacobian``, the documents' text as
+    ``urdf``/``srdf``, the paths written as ``urdf_path``/``srdf_path``, and ``extra``.
+    """
+    kwargs: dict[str, Any] = {"density": args.density, "link_radius": args.link_radius}
+    if args.name:
+        kwargs["name"] = args.name
+    urdf_xml = from_dh(table, **kwargs)
+    srdf_xml = srdf_from_dh(table, name=args.name or None, task=task)
+    urdf = srdf = None
+    if args.output is not None:
+        urdf, srdf = write_documents(args.output, urdf_xml, srdf_xml, force=args.force)
+    data: dict[str, Any] = {
+        "convention": table.convention,
+        "angle_unit": "rad",
+        "name": args.name or table.name,
+        "rows": table.rows(),
+        "q_nominal": [float(x) for x in table.q_nominal],
+        "base": [list(r) for r in table.base],
+        "tool": [list(r) for r in table.tool],
+        "task": task,
+        "jacobian": table.jacobian().tolist(),
+        "urdf": urdf_xml,
+        "srdf": srdf_xml,
+        **_written(urdf, srdf),
+        **dict(extra or {}),
+    }
+    tail = (
+        _wrote((urdf, srdf))
+        if urdf is not None
+        else "(nothing written; pass -o ARM.urdf to write the URDF and SRDF)"
+    )
+    return print_result(args, data, f"{table}\n{tail}")

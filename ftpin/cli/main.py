@@ -6,7 +6,12 @@ parsed arguments and returning an exit status. To add a subcommand, write the mo
 it in :data:`COMMANDS`.
 
 Errors: any :class:`ftpin.errors.FtpinError` (bad input) is printed as one line,
-``ftpin: error: ...``, and the exit status is 2, with no traceback.
+``ftpin: error: ...``, and the exit status is 2, with no traceback. ``ftpin`` with no command
+prints the help on stderr and exits 2 (argparse's status for a missing required subcommand).
+
+Warnings: ftpin's warnings (:class:`ftpin.errors.FtpinWarning`) are printed here, and only
+here, as ``ftpin: warning: ...`` on stderr, each distinct message once per run; the
+subcommands do not catch warnings themselves.
 """
 
 from __future__ import annotations
@@ -18,7 +23,7 @@ import warnings
 from collections.abc import Sequence
 from typing import TextIO
 
-from ftpin.errors import FtpinError, FtpinWarning
+from ftpin import FtpinError, FtpinWarning, __version__
 
 __all__ = ["COMMANDS", "build_parser", "main"]
 
@@ -26,7 +31,7 @@ COMMANDS: tuple[str, ...] = (
     "ftpin.cli.analyze",
     "ftpin.cli.robots",
     "ftpin.cli.dh",
-    "ftpin.cli.design",
+    "ftpin.cli.design",  # the design group: ftpin/cli/design/
     "ftpin.cli.view",
     "ftpin.cli.map",
 )
@@ -35,8 +40,6 @@ COMMANDS: tuple[str, ...] = (
 
 def build_parser() -> argparse.ArgumentParser:
     """The argument parser with every available subcommand registered."""
-    from ftpin import __version__
-
     parser = argparse.ArgumentParser(
         prog="ftpin",
         description="Fault tolerance of robot arms to locked and free-swinging joint failures, "
@@ -53,22 +56,30 @@ def build_parser() -> argparse.ArgumentParser:
 def main(argv: Sequence[str] | None = None) -> int:
     """Run the ``ftpin`` command; returns the exit status (0 ok, 2 bad input)."""
     parser = build_parser()
-    args = parser.parse_args(argv)
+    args_list = list(sys.argv[1:] if argv is None else argv)
+    if not args_list:
+        parser.print_help(sys.stderr)
+        return 2
+    args = parser.parse_args(args_list)
+    shown: set[str] = set()
+
+    def show_warning(
+        message: Warning | str,
+        category: type[Warning],
+        filename: str,
+        lineno: int,
+        file: TextIO | None = None,
+        line: str | None = None,
+    ) -> None:
+        text = " ".join(str(message).split())
+        if text not in shown:
+            shown.add(text)
+            print(f"ftpin: warning: {text}", file=sys.stderr)
+
     with warnings.catch_warnings():
         warnings.simplefilter("always", FtpinWarning)
-        warnings.showwarning = _show_warning
+        warnings.showwarning = show_warning
         return _run(args)
-
-
-def _show_warning(
-    message: Warning | str,
-    category: type[Warning],
-    filename: str,
-    lineno: int,
-    file: TextIO | None = None,
-    line: str | None = None,
-) -> None:
-    print(f"ftpin: warning: {message}", file=sys.stderr)
 
 
 def _run(args: argparse.Namespace) -> int:

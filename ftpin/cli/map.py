@@ -5,15 +5,13 @@ from __future__ import annotations
 import argparse
 import math
 import os
-import sys
-import warnings
 
 import numpy as np
 
-from ftpin.analysis.maps import MAP_INDICES, configuration_map, parse_map_index
+from ftpin import FtpinError, configuration_map
+from ftpin.analysis import MAP_INDICES, parse_map_index
 from ftpin.cli.common import add_robot_args, configuration_from_args, load_arm
-from ftpin.errors import FtpinError
-from ftpin.io.files import check_writable
+from ftpin.io import check_writable
 
 __all__ = ["register", "run"]
 
@@ -110,21 +108,17 @@ def run(args: argparse.Namespace) -> int:
     q = configuration_from_args(arm, args)
     parse_map_index(args.index, arm)  # bad names fail before the joints are looked at
     cols = arm.joint_indices(args.joints)
-    with warnings.catch_warnings(record=True) as caught:
-        warnings.simplefilter("always")
-        cmap = configuration_map(
-            arm,
-            args.index,
-            args.joints,
-            grid=args.grid,
-            q=q,
-            x_range=_range(arm, cols[0], args.x_range),
-            y_range=_range(arm, cols[1], args.y_range),
-            task=args.task or arm.default_task,
-            progress=False if args.no_progress else None,
-        )
-    for w in caught:
-        print(f"ftpin: warning: {w.message}", file=sys.stderr)
+    cmap = configuration_map(
+        arm,
+        args.index,
+        args.joints,
+        grid=args.grid,
+        q=q,
+        x_range=_range(arm, cols[0], args.x_range),
+        y_range=_range(arm, cols[1], args.y_range),
+        task=args.task or arm.default_task,
+        progress=False if args.no_progress else None,
+    )
     if args.npz:
         cmap.save_npz(args.npz, force=args.force)
     if args.png:

@@ -4,8 +4,8 @@ from __future__ import annotations
 
 import argparse
 
+from ftpin import BUILTIN_ROBOTS, EXAMPLE_ROBOTS
 from ftpin.cli.common import print_json
-from ftpin.robots import BUILTIN_ROBOTS, EXAMPLE_ROBOTS
 
 __all__ = ["register", "run"]
 

@@ -4,14 +4,12 @@ from __future__ import annotations
 
 import argparse
 import signal
-import sys
-import warnings
 from types import FrameType
 from typing import Any
 
+from ftpin import FailureSetError
 from ftpin.cli.common import add_robot_args, configuration_from_args, load_arm
-from ftpin.errors import FailureSetError
-from ftpin.io.files import check_writable
+from ftpin.io import check_writable
 
 __all__ = ["register", "run"]
 
@@ -82,7 +80,9 @@ def _raise_interrupt(signum: int, frame: FrameType | None) -> None:
 
 def run(args: argparse.Namespace) -> int:
     """Run ``ftpin view``."""
-    from ftpin.viz.scene import FailureScene, has_display, open_url
+    # imported here, not at the top: MeshCat and its server add about a second to the start
+    # of every other ftpin command (the same reason ``ftpin.viz`` loads lazily in ``ftpin``)
+    from ftpin.viz import FailureScene, LocalMeshcatServer, ServerError, has_display, open_url
 
     if args.worst is not None and (args.lock or args.free):
         raise FailureSetError(
@@ -100,14 +100,10 @@ def run(args: argparse.Namespace) -> int:
         "animate": not args.no_animation,
         "swing_duration": args.swing_time,
     }
-    with warnings.catch_warnings(record=True) as caught:
-        warnings.simplefilter("always")
-        if args.worst is not None:
-            scene = FailureScene.worst_failure(arm, q, args.worst, **options)
-        else:
-            scene = FailureScene(arm, q, locked=args.lock, free=args.free, **options)
-    for w in caught:
-        print(f"ftpin: warning: {w.message}", file=sys.stderr)
+    if args.worst is not None:
+        scene = FailureScene.worst_failure(arm, q, args.worst, **options)
+    else:
+        scene = FailureScene(arm, q, locked=args.lock, free=args.free, **options)
     print(scene.summary.to_text())
     if args.html:
         path = scene.save_html(args.html, force=args.force, panel=args.panel)
@@ -121,8 +117,6 @@ def run(args: argparse.Namespace) -> int:
                 f"machine with a browser)"
             )
         return 0
-
-    from ftpin.viz.server import LocalMeshcatServer, ServerError
 
     previous = signal.signal(signal.SIGTERM, _raise_interrupt)
     server: LocalMeshcatServer | None = None

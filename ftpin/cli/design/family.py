@@ -5,10 +5,10 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
+from ftpin import Arm, DesignError
 from ftpin.cli.common import print_json
-from ftpin.design.family import structure_family
-from ftpin.errors import DesignError
-from ftpin.io.tables import read_jacobian
+from ftpin.design import complete_jacobian, structure_family
+from ftpin.io import read_jacobian
 
 __all__ = ["register", "run"]
 
@@ -22,7 +22,7 @@ def register(dsub: argparse._SubParsersAction) -> None:  # type: ignore[type-arg
         "the --json output of the design commands, .npy, .csv) or a URDF (its spatial Jacobian "
         "at the nominal configuration): 6 x n joint lines, or 3 x n with --kind. Every column "
         "permutation and sign flip is grouped by its DH link parameters (|alpha|, a) up to "
-        "the sign-flip rule (seed sec. 5.4).",
+        "the sign-flip rule (the dissertation, sec. 5.4; docs/theory.md §5).",
     )
     p.add_argument("jacobian", help="design Jacobian file (.json, .npy, .csv) or a .urdf")
     p.add_argument(
@@ -47,15 +47,11 @@ def run(args: argparse.Namespace) -> int:
     """Run ``ftpin design family``."""
     path = Path(args.jacobian)
     if path.suffix.lower() == ".urdf":
-        from ftpin.arm import Arm
-
         arm = Arm.from_urdf(path)
         J = arm.jacobian(arm.q_ref)  # the arm's joint lines at its nominal configuration
     else:
         J = read_jacobian(path)
     if args.kind in ("position", "orientation"):
-        from ftpin.design.synthesis import complete_jacobian
-
         if J.shape[0] != 3:
             raise DesignError(f"--kind {args.kind} needs a 3 x n design; got {J.shape}")
         J = complete_jacobian(J, args.kind, complement="unit")

@@ -1,7 +1,7 @@
 """``ftpin design ...``: the design subcommands.
 
-Each design subcommand lives in its own module and defines ``register(subparsers)`` for the
-``design`` group; list it in :data:`DESIGN_COMMANDS`.
+Each design subcommand lives in its own module of this package and defines
+``register(subparsers)`` for the ``design`` group; list it in :data:`DESIGN_COMMANDS`.
 """
 
 from __future__ import annotations
@@ -12,11 +12,11 @@ import importlib
 __all__ = ["DESIGN_COMMANDS", "register"]
 
 DESIGN_COMMANDS: tuple[str, ...] = (
-    "ftpin.cli.design_from_jacobian",
-    "ftpin.cli.design_equal_ft",
-    "ftpin.cli.design_wrist",
-    "ftpin.cli.design_optimize",
-    "ftpin.cli.design_family",
+    "ftpin.cli.design.from_jacobian",
+    "ftpin.cli.design.equal_ft",
+    "ftpin.cli.design.wrist",
+    "ftpin.cli.design.optimize",
+    "ftpin.cli.design.family",
 )
 
 

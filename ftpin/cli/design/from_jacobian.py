@@ -3,15 +3,18 @@
 from __future__ import annotations
 
 import argparse
-import sys
-import warnings
 from typing import Any
 
-from ftpin.cli.design_equal_ft import check_output
-from ftpin.cli.dh import add_emit_args, emit_and_report
-from ftpin.design.synthesis import KINDS, LINE_TOL, synthesize
-from ftpin.io.files import check_writable
-from ftpin.io.tables import read_jacobian, write_table
+from ftpin.cli.common import (
+    TABLE_JSON_KEYS,
+    add_output_args,
+    add_table_args,
+    check_outputs,
+    emit_table,
+)
+from ftpin.design import synthesize
+from ftpin.design.synthesis import KINDS, LINE_TOL
+from ftpin.io import read_jacobian, write_table
 
 __all__ = ["register", "run"]
 
@@ -72,7 +75,8 @@ def register(dsub: argparse._SubParsersAction) -> None:  # type: ignore[type-arg
         metavar="FILE",
         help="also write the DH table (.csv, .json, .yaml)",
     )
-    add_emit_args(p)
+    add_output_args(p, json_keys=TABLE_JSON_KEYS)
+    add_table_args(p)
     p.set_defaults(func=run)
 
 
@@ -80,36 +84,28 @@ def run(args: argparse.Namespace) -> int:
     """Run ``ftpin design from-jacobian``."""
     J = read_jacobian(args.jacobian)
     # refuse existing outputs before any work, so a refused run writes nothing
-    check_output(args)
-    if args.save_table:
-        check_writable(args.save_table, force=args.force)
+    check_outputs(args, args.save_table)
     complement: Any = args.complement
     if complement is not None and complement.strip().lower() not in ("wrist", "unit"):
         complement = read_jacobian(complement)
-    with warnings.catch_warnings(record=True) as caught:
-        warnings.simplefilter("always")
-        try:
-            s = synthesize(
-                J,
-                kind=args.kind,
-                complement=complement,
-                joint_types=args.joint_types,
-                tol=args.tol,
-                allow_singular=args.allow_singular,
-                origin=args.origin,
-                name=args.name or "ftpin_arm",
-            )
-            extra = {
-                "projection": s.max_projection,
-                "rank": s.rank,
-                "singular": s.singular,
-                "jacobian": s.jacobian.tolist(),
-                "task_rows": list(s.task_rows),
-            }
-            status = emit_and_report(s.table, args, task=s.kind, extra=extra)
-            if args.save_table:
-                write_table(s.table, args.save_table, force=args.force)
-            return status
-        finally:
-            for w in caught:
-                print(f"ftpin: warning: {w.message}", file=sys.stderr)
+    s = synthesize(
+        J,
+        kind=args.kind,
+        complement=complement,
+        joint_types=args.joint_types,
+        tol=args.tol,
+        allow_singular=args.allow_singular,
+        origin=args.origin,
+        name=args.name or "ftpin_arm",
+    )
+    extra = {
+        "projection": s.max_projection,
+        "rank": s.rank,
+        "singular": s.singular,
+        "jacobian": s.jacobian.tolist(),
+        "task_rows": list(s.task_rows),
+    }
+    status = emit_table(s.table, args, task=s.kind, extra=extra)
+    if args.save_table:
+        write_table(s.table, args.save_table, force=args.force)
+    return status

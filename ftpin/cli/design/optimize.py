@@ -4,8 +4,8 @@ from __future__ import annotations
 
 import argparse
 
-from ftpin.cli.design_equal_ft import add_output_args, check_output, emit_design
-from ftpin.design.optimize import optimize_design
+from ftpin.cli.common import DESIGN_JSON_KEYS, add_output_args, check_outputs, emit_design
+from ftpin.design import optimize_design
 
 __all__ = ["register", "run"]
 
@@ -27,13 +27,13 @@ def register(dsub: argparse._SubParsersAction) -> None:  # type: ignore[type-arg
     p.add_argument("--task", default=None, help="task rows, e.g. vx,vy,wz")
     p.add_argument("--seed", type=int, default=0, help="random seed (default 0)")
     p.add_argument("--restarts", type=int, default=8, help="optimisation starts (default 8)")
-    add_output_args(p)
+    add_output_args(p, json_keys=DESIGN_JSON_KEYS)
     p.set_defaults(func=run)
 
 
 def run(args: argparse.Namespace) -> int:
     """Run ``ftpin design optimize``."""
-    check_output(args)
+    check_outputs(args)
     design = optimize_design(
         args.m,
         args.n,

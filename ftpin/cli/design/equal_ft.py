@@ -1,64 +1,21 @@
-"""``ftpin design equal-ft``: equally fault-tolerant arms where they exist, and why not elsewhere.
-
-Also holds the output helpers shared by the other design subcommands (``--json`` keys
-``exists reason m n f task jacobian value bound q_nominal urdf srdf``).
-"""
+"""``ftpin design equal-ft``: equally fault-tolerant arms where they exist, else why not."""
 
 from __future__ import annotations
 
 import argparse
-from pathlib import Path
 from typing import Any
 
-from ftpin.cli.common import print_json
-from ftpin.design.existence import equal_ft_existence, equal_ft_summary
-from ftpin.design.realize import Design, equal_ft_design
-from ftpin.errors import DesignError
-from ftpin.io.files import check_writable
+from ftpin import DesignError
+from ftpin.cli.common import (
+    DESIGN_JSON_KEYS,
+    add_output_args,
+    check_outputs,
+    emit_design,
+    print_result,
+)
+from ftpin.design import equal_ft_design, equal_ft_existence, equal_ft_summary
 
-__all__ = ["add_output_args", "emit_design", "register", "run"]
-
-
-def add_output_args(p: argparse.ArgumentParser) -> None:
-    """``-o/--output``, ``--force``, ``--json``."""
-    p.add_argument(
-        "-o",
-        "--output",
-        default=None,
-        metavar="ARM.urdf",
-        help="write the arm as URDF (and <stem>.srdf with the nominal configuration)",
-    )
-    p.add_argument("--force", action="store_true", help="overwrite existing output files")
-    p.add_argument("--json", action="store_true", help="print the result as JSON")
-
-
-def check_output(args: argparse.Namespace) -> None:
-    """Refuse an existing output file before any work is done."""
-    if args.output is not None:
-        out = Path(args.output)
-        check_writable(out, force=args.force)
-        check_writable(out.with_suffix(".srdf"), force=args.force)
-
-
-def emit_design(
-    design: Design, args: argparse.Namespace, extra: dict[str, Any] | None = None
-) -> int:
-    """Write the URDF/SRDF when asked and print the design (text or JSON)."""
-    urdf = srdf = None
-    if args.output is not None:
-        urdf, srdf = design.write(args.output, force=args.force)
-    if args.json:
-        d = design.to_dict()
-        d["urdf"] = None if urdf is None else str(urdf)
-        d["srdf"] = None if srdf is None else str(srdf)
-        if extra:
-            d.update(extra)
-        print_json(d)
-    else:
-        print(design.text())
-        if urdf is not None:
-            print(f"wrote {urdf} and {srdf}")
-    return 0
+__all__ = ["register", "run"]
 
 
 def register(dsub: argparse._SubParsersAction) -> None:  # type: ignore[type-arg]
@@ -67,8 +24,9 @@ def register(dsub: argparse._SubParsersAction) -> None:  # type: ignore[type-arg
         "equal-ft",
         help="equally fault-tolerant arm for a task dimension, or why none exists",
         description="Design an m-dimensional task arm whose every relative manipulability "
-        "for f failures equals the bound sqrt(C(r,f)/C(n,f)) (seed ch. 5), or explain why no "
-        "such Jacobian exists. Known designs: m=3 n=6 (the seed's pentagon), m=5 n=10 "
+        "for f failures equals the bound sqrt(C(r,f)/C(n,f)) (the dissertation, ch. 5; "
+        "docs/theory.md §4), or explain why no such Jacobian exists. Known designs: m=3 n=6 "
+        "(the dissertation's pentagon), m=5 n=10 "
         "(Paley conference matrix, task vx,vy,vz,wx,wy), m=6 n=16 (Clebsch graph: no "
         "all-revolute arm found; realised with 4 prismatic + 12 revolute joints).",
     )
@@ -95,20 +53,22 @@ def register(dsub: argparse._SubParsersAction) -> None:  # type: ignore[type-arg
         help="auto (default: revolute, else revolute + prismatic), revolute, or one letter "
         "R/P per joint",
     )
-    p.add_argument("--seed", type=int, default=0, help="seed of the realisation search")
+    p.add_argument(
+        "--seed", type=int, default=0, help="random seed of the realisation search (default 0)"
+    )
     p.add_argument(
         "--restarts",
         type=int,
         default=10,
         help="starts of the realisation search per joint-type pattern (default 10)",
     )
-    add_output_args(p)
+    add_output_args(p, json_keys=DESIGN_JSON_KEYS)
     p.set_defaults(func=run)
 
 
 def run(args: argparse.Namespace) -> int:
     """Run ``ftpin design equal-ft``."""
-    check_output(args)
+    check_outputs(args)
     m, n, f = args.m, args.n, args.failures
     if n is None:
         summary = equal_ft_summary(m, f)
@@ -159,8 +119,4 @@ def _answer(data: dict[str, Any], args: argparse.Namespace, text: str) -> int:
         "urdf": None,
         "srdf": None,
     }
-    if args.json:
-        print_json(base | {"existence": data})
-    else:
-        print(text)
-    return 0
+    return print_result(args, base | {"existence": data}, text)

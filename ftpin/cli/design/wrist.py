@@ -1,11 +1,14 @@
-"""``ftpin design wrist``: the optimally fault-tolerant spherical wrist (seed ch. 7)."""
+"""``ftpin design wrist``: the optimally fault-tolerant spherical wrist.
+
+The dissertation, ch. 7; docs/theory.md §6.
+"""
 
 from __future__ import annotations
 
 import argparse
 
-from ftpin.cli.design_equal_ft import add_output_args, check_output, emit_design
-from ftpin.design.wrist import wrist_design
+from ftpin.cli.common import DESIGN_JSON_KEYS, add_output_args, check_outputs, emit_design
+from ftpin.design import wrist_design
 
 __all__ = ["register", "run"]
 
@@ -33,13 +36,13 @@ def register(dsub: argparse._SubParsersAction) -> None:  # type: ignore[type-arg
         default=4,
         help="4 (7.11) or 6 ((7.19), equally fault tolerant to two failures)",
     )
-    add_output_args(p)
+    add_output_args(p, json_keys=DESIGN_JSON_KEYS)
     p.set_defaults(func=run)
 
 
 def run(args: argparse.Namespace) -> int:
     """Run ``ftpin design wrist``."""
-    check_output(args)
+    check_outputs(args)
     design, extra = wrist_design(
         args.alpha, args.beta, degrees=True, joints=args.joints, isotropic=args.isotropic
     )
