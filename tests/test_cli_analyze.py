@@ -1,37 +1,32 @@
-"""The ``ftpin analyze`` and ``ftpin robots`` commands: output and bad input (exit 2)."""
+"""``ftpin analyze`` (ftpin/cli/analyze.py): one configuration, --samples/--q-file, bad input.
+
+Numbers are checked against the dissertation's planar 3R figures, the planar 3R's closed-form
+null vector (6.12) and the API.
+"""
 
 from __future__ import annotations
 
 import json
-import subprocess
-import sys
+from pathlib import Path
 
 import numpy as np
 import pytest
-from _robots import planar_3r_urdf
+from cli_helpers import run, write_planar_3r
 
 import ftpin
-from ftpin.cli.main import main
+from ftpin.robots import planar_3r_urdf
 
 
 @pytest.fixture()
-def r3_file(tmp_path):
-    p = tmp_path / "r3.urdf"
-    p.write_text(planar_3r_urdf())
-    return p
+def urdf(tmp_path: Path) -> Path:
+    return write_planar_3r(tmp_path)
 
 
-def run(capsys, *argv):
-    code = main(list(argv))
-    out = capsys.readouterr()
-    return code, out.out, out.err
-
-
-def test_analyze_json_matches_api(capsys, r3_file, seed):
+def test_analyze_json_matches_api(capsys, urdf, seed):
     code, out, _ = run(
         capsys,
         "analyze",
-        str(r3_file),
+        str(urdf),
         "--tip",
         "tool",
         "--q-deg",
@@ -52,10 +47,8 @@ def test_analyze_json_matches_api(capsys, r3_file, seed):
     assert d["worst_case"]["1"]["joints"] == ["joint3"]
 
 
-def test_analyze_table_marks_fault_intolerant_joint(capsys, r3_file):
-    code, out, _ = run(
-        capsys, "analyze", str(r3_file), "--q-deg", "0", "30", "-60", "--task", "vx,vy"
-    )
+def test_analyze_table_marks_fault_intolerant_joint(capsys, urdf):
+    code, out, _ = run(capsys, "analyze", str(urdf), "--q-deg", "0", "30", "-60", "--task", "vx,vy")
     assert code == 0
     line = [ln for ln in out.splitlines() if " joint3 " in f" {ln} " and ln.startswith("!")]
     assert line, out
@@ -72,13 +65,6 @@ def test_analyze_panda_scenario(capsys):
     expect = float(ftpin.indices.dynamic_mixed(J, H, [3], [5]))
     assert d["scenario"]["dynamic_mixed"] == pytest.approx(expect)
     assert d["robot"] == "panda" and d["n"] == 7
-
-
-def test_robots_lists_panda(capsys):
-    code, out, _ = run(capsys, "robots", "--json")
-    assert code == 0
-    names = [r["name"] for r in json.loads(out)]
-    assert "panda" in names and all(r["installed"] for r in json.loads(out))
 
 
 @pytest.mark.parametrize(
@@ -123,22 +109,9 @@ def test_massless_dynamic_request_exits_2(capsys, tmp_path):
     assert code == 2 and "dynamic indices are unavailable" in err and "planar3r" in err
 
 
-def test_outside_limits_warns_but_runs(capsys, r3_file):
-    code, _, err = run(
-        capsys, "analyze", str(r3_file), "--q-deg", "0", "200", "0", "--task", "vx,vy"
-    )
+def test_outside_limits_warns_but_runs(capsys, urdf):
+    code, _, err = run(capsys, "analyze", str(urdf), "--q-deg", "0", "200", "0", "--task", "vx,vy")
     assert code == 0 and "warning" in err and "joint2" in err
-
-
-def test_console_script_no_traceback():
-    proc = subprocess.run(
-        [sys.executable, "-m", "ftpin", "analyze", "nosuch"],
-        capture_output=True,
-        text=True,
-        check=False,
-    )
-    assert proc.returncode == 2
-    assert "Traceback" not in proc.stderr and "unknown robot" in proc.stderr
 
 
 def test_designed_arm_is_analysed_for_its_task_at_its_nominal_configuration(capsys, tmp_path):
@@ -161,3 +134,124 @@ def test_designed_arm_is_analysed_for_its_task_at_its_nominal_configuration(caps
     np.testing.assert_allclose(d["jacobian"], J, atol=1e-9)
     singles = [f["relative_manipulability"] for f in d["failures"] if len(f["locked"]) == 1]
     np.testing.assert_allclose(singles, 0.5, atol=1e-9)
+
+
+def test_analyze_samples_json(urdf, capsys):
+    code, out, err = run(
+        capsys,
+        "analyze",
+        urdf,
+        "--tip",
+        "tool",
+        "--task",
+        "vx,vy",
+        "--samples",
+        "300",
+        "--failures",
+        "1",
+        "--json",
+        "--no-progress",
+    )
+    assert code == 0, err
+    d = json.loads(out)
+    assert d["count"] == 300 and d["seed"] == 0
+    assert d["indices"]["worst_relative:1"]["max"] <= d["bounds"]["1"] + 1e-12
+    assert set(d["fraction_intolerant"]) == {"1"}
+
+
+def test_analyze_q_file_and_histogram(urdf, tmp_path, capsys):
+    qf = tmp_path / "q.csv"
+    qf.write_text(
+        "# theta1, theta2, theta3 [rad]\n0, 0.5235987755982988, -1.0471975511965976\n"
+        "0.1 0.7 0.3\n\n0.2,1.1,-0.4\n"
+    )
+    hist = tmp_path / "h.png"
+    code, out, err = run(
+        capsys,
+        "analyze",
+        urdf,
+        "--tip",
+        "tool",
+        "--task",
+        "vx,vy",
+        "--q-file",
+        qf,
+        "--failures",
+        "1",
+        "--histogram",
+        hist,
+    )
+    assert code == 0, err
+    assert "3 configurations" in out and hist.read_bytes()[:4] == b"\x89PNG"
+    # (0, 30, -60) is the one fault-intolerant configuration of the three (6.15)
+    assert "fault-intolerant: 33.3 %" in out
+    np.save(tmp_path / "q.npy", np.array([[0.0, 0.3, 0.2], [0.1, 0.2, 0.3]]))
+    code, out, _ = run(
+        capsys,
+        "analyze",
+        urdf,
+        "--tip",
+        "tool",
+        "--task",
+        "vx,vy",
+        "--q-file",
+        tmp_path / "q.npy",
+        "--json",
+    )
+    assert code == 0 and json.loads(out)["count"] == 2
+
+
+@pytest.mark.parametrize(
+    "content,message",
+    [
+        ("0 0 0\n0 nan 1\n", "row 1 (0-based), line 2"),
+        ("0 0\n", "2 values, but the arm has 3 joints"),
+        ("# nothing\n", "no configurations"),
+        ("0 a 1\n", "line 1: not a list of numbers"),
+    ],
+)
+def test_analyze_q_file_bad(urdf, tmp_path, capsys, content, message):
+    qf = tmp_path / "q.txt"
+    qf.write_text(content)
+    code, _, err = run(capsys, "analyze", urdf, "--tip", "tool", "--task", "vx,vy", "--q-file", qf)
+    assert code == 2 and message in err and "Traceback" not in err
+
+
+def test_analyze_samples_bad(urdf, tmp_path, capsys):
+    for argv, message in (
+        (("--samples", "0"), "positive"),
+        (("--samples", "-3"), "positive"),
+        (("--samples", "10", "--q-file", tmp_path / "q.txt"), "not both"),
+        (("--samples", "10", "--q", "0", "0", "0"), "cannot be combined"),
+        (("--histogram", tmp_path / "h.png"), "needs --samples"),
+        (("--q-file", tmp_path / "missing.txt"), "no such file"),
+        (("--samples", "10", "--histogram", tmp_path / "h.jpg"), ".png or .svg"),
+    ):
+        code, _, err = run(capsys, "analyze", urdf, "--tip", "tool", "--task", "vx,vy", *argv)
+        assert code == 2, (argv, err)
+        assert message in err and "Traceback" not in err
+
+
+def test_interrupted_sample_leaves_no_histogram(urdf, tmp_path, capsys, monkeypatch):
+    import ftpin.analysis.stats as stats
+
+    def boom(*a, **k):
+        raise KeyboardInterrupt
+
+    monkeypatch.setattr(stats, "iter_analyze", boom)
+    hist = tmp_path / "h.png"
+    code, _, _err = run(
+        capsys,
+        "analyze",
+        urdf,
+        "--tip",
+        "tool",
+        "--task",
+        "vx,vy",
+        "--samples",
+        "50",
+        "--histogram",
+        hist,
+    )
+    assert code == 130 and not hist.exists()
+    assert list(tmp_path.iterdir()) == [urdf]
