@@ -46,9 +46,33 @@ def limit_error(
 
 # --- analysis: configurations, failure sets, samples -----------------------------------------
 
+MAX_CONFIGURATIONS: int = 100_000_000
+"""Configurations of one statistics run (``ftpin analyze --samples N``) [configurations]: about
+10 minutes on one core for the Panda at f = 2 (1e6 take 6.3 s); run larger studies as several
+runs with different seeds."""
+
+MAX_FAILURE_SETS: int = 100_000
+"""Locked-joint failure sets evaluated per configuration, sum over k = 1..f of C(n, k) [sets]:
+30 joints allow f <= 4 (31 930 sets); f = 15 on 30 joints would be 1.55e8."""
+
+MAX_SEED: int = 2**64 - 1
+"""Largest random seed [1]; a seed is an integer 0..2**64 - 1 (numpy's generators take
+non-negative integers only)."""
+
 # --- design: optimiser restarts, sizes, families ---------------------------------------------
 
+MAX_RESTARTS: int = 1_000
+"""Random starts of the optimiser and of the realisation search [starts]."""
+
+MAX_DESIGN_JOINTS: int = 32
+"""Joints n of a designed (optimised or equally fault-tolerant) m x n Jacobian [joints]."""
+
+MAX_FAMILY_LIMIT: int = 1_000_000
+"""Structures ``ftpin design family --limit`` prints [structures]."""
+
 # --- viewer: swing time, animation frames, HTML size ------------------------------------------
+
+MAX_SWING_TIME = 60.0  # [s] simulated time of a free-swinging animation
 
 # --- workspace: grid cells, lock angles, samples ---------------------------------------------
 

@@ -7,8 +7,10 @@ import argparse
 from ftpin import ConfigurationError, FtpinError, analyze, sample_statistics
 from ftpin.analysis import plot_histogram, statistics_of
 from ftpin.analysis.stats import image_format
+from ftpin.cli import options
 from ftpin.cli.common import (
     add_robot_args,
+    check_failure_sets,
     check_outputs,
     configuration_from_args,
     load_arm,
@@ -32,7 +34,7 @@ def register(sub: argparse._SubParsersAction) -> None:  # type: ignore[type-arg]
     p.add_argument(
         "--failures",
         "-f",
-        type=int,
+        type=options.integer(),
         default=None,
         metavar="F",
         help="largest number of simultaneous failures (default min(2, n - m))",
@@ -56,11 +58,17 @@ def register(sub: argparse._SubParsersAction) -> None:  # type: ignore[type-arg]
     b = p.add_argument_group("many configurations (sample statistics)")
     b.add_argument(
         "--samples",
-        type=int,
+        type=options.count(
+            "MAX_CONFIGURATIONS",
+            unit="configurations",
+            hint="run several smaller runs with different --seed values",
+        ),
         metavar="N",
         help="statistics over N uniform random configurations within the limits",
     )
-    b.add_argument("--seed", type=int, default=0, help="random seed for --samples (default 0)")
+    b.add_argument(
+        "--seed", type=options.seed(), default=0, help="random seed for --samples (default 0)"
+    )
     b.add_argument(
         "--q-file",
         metavar="FILE",
@@ -90,6 +98,7 @@ def run(args: argparse.Namespace) -> int:
     if getattr(args, "histogram", None):
         raise FtpinError("--histogram needs --samples N or --q-file FILE")
     arm = load_arm(args)
+    check_failure_sets(arm, args.failures)
     q = configuration_from_args(arm, args)
     report = analyze(
         arm,
@@ -119,6 +128,7 @@ def _run_many(args: argparse.Namespace) -> int:
         image_format(args.histogram)
         check_outputs(args, args.histogram)
     arm = load_arm(args)
+    check_failure_sets(arm, args.failures)
     progress = False if args.no_progress else None
     kw = dict(
         task=args.task or arm.default_task,

@@ -14,6 +14,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import math
 import sys
 from collections.abc import Iterable, Mapping
 from pathlib import Path
@@ -21,7 +22,8 @@ from typing import Any
 
 import numpy as np
 
-from ftpin import Arm, ConfigurationError, DHTable
+from ftpin import BUILTIN_ROBOTS, EXAMPLE_ROBOTS, Arm, ConfigurationError, DHTable, limits
+from ftpin.cli import options
 from ftpin.design import Design
 from ftpin.io import check_writable, configuration_from_degrees
 from ftpin.io.urdf import from_dh, srdf_from_dh
@@ -30,9 +32,11 @@ from ftpin.io.urdf.emit import DEFAULT_DENSITY, write_documents
 __all__ = [
     "DESIGN_JSON_KEYS",
     "TABLE_JSON_KEYS",
+    "TASK_CHOICES",
     "add_output_args",
     "add_robot_args",
     "add_table_args",
+    "check_failure_sets",
     "check_outputs",
     "configuration_from_args",
     "emit_design",
@@ -41,6 +45,9 @@ __all__ = [
     "print_json",
     "print_result",
 ]
+
+TASK_CHOICES = "spatial, position, orientation, planar, or task rows such as vx,vy,wz"
+"""What ``--task`` accepts."""
 
 DESIGN_JSON_KEYS = "exists, reason, m, n, f, task, jacobian, value, bound, q_nominal, urdf, srdf"
 """The ``--json`` keys of the design commands (``urdf``/``srdf``: the paths written)."""
@@ -84,13 +91,35 @@ def add_robot_args(p: argparse.ArgumentParser) -> None:
     p.add_argument(
         "--task",
         default=None,
+        type=options.nonempty(TASK_CHOICES),
         help="spatial, position, orientation, planar, or "
         "a comma list of vx,vy,vz,wx,wy,wz (default: the design's task, else spatial)",
     )
 
 
 def load_arm(args: argparse.Namespace) -> Arm:
-    """The arm named by ``args.robot`` with the --tip/--srdf/--reference options."""
+    """The arm named by ``args.robot`` with the --tip/--srdf/--reference options.
+
+    Raises:
+        CommandLineError: --srdf with a named arm (it has its own SRDF), or --reference with
+            an arm built into ftpin (it has no SRDF).
+    """
+    name = str(args.robot).strip().lower()
+    named = not Path(args.robot).exists()
+    if named and name in BUILTIN_ROBOTS and getattr(args, "reference", None):
+        raise options.CommandLineError(
+            f"--reference {args.reference}: {name} is built into ftpin and has no SRDF "
+            f"group_states; --reference applies to URDF files with an SRDF and to the "
+            f"example-robot-data arms",
+            prog="ftpin",
+        )
+    if named and name in (*BUILTIN_ROBOTS, *EXAMPLE_ROBOTS) and getattr(args, "srdf", None):
+        own = "has no SRDF" if name in BUILTIN_ROBOTS else "comes with its own SRDF"
+        raise options.CommandLineError(
+            f"--srdf {args.srdf}: {name} is a named arm and {own}; --srdf applies to a URDF "
+            f"file (pass the URDF's path instead of the name)",
+            prog="ftpin",
+        )
     kwargs: dict[str, Any] = {}
     if getattr(args, "srdf", None):
         kwargs["srdf"] = args.srdf
@@ -119,6 +148,28 @@ def configuration_from_args(arm: Arm, args: argparse.Namespace) -> np.ndarray | 
             return q  # the arm reports the length mismatch with its joint names
         return configuration_from_degrees(q, arm.joint_types)
     return None
+
+
+def check_failure_sets(arm: Arm, failures: int | None) -> None:
+    """Refuse, before any work, an f whose failure sets sum_{k=1..f} C(n, k) exceed the limit.
+
+    ``failures`` outside ``1..n`` and ``None`` (the default, at most 2) are left to the
+    analysis, which names the valid range.
+
+    Raises:
+        LimitError: Over :data:`ftpin.limits.MAX_FAILURE_SETS`.
+    """
+    if failures is None or not 1 <= failures <= arm.n:
+        return
+    sets = sum(math.comb(arm.n, k) for k in range(1, failures + 1))
+    if sets > limits.MAX_FAILURE_SETS:
+        raise limits.limit_error(
+            f"--failures {failures} on {arm.n} joints: the number of failure sets",
+            sets,
+            "MAX_FAILURE_SETS",
+            unit="sets",
+            hint="ask for fewer simultaneous failures, or name one scenario with --lock/--free",
+        )
 
 
 def print_json(obj: Any) -> None:
@@ -159,7 +210,7 @@ def add_table_args(p: argparse.ArgumentParser) -> None:
     p.add_argument("--name", default=None, help="robot name (default: the table's)")
     p.add_argument(
         "--density",
-        type=float,
+        type=options.positive_float(),
         default=DEFAULT_DENSITY,
         metavar="KG_M3",
         help=f"density of the link primitives when the table has no masses "
@@ -167,7 +218,7 @@ def add_table_args(p: argparse.ArgumentParser) -> None:
     )
     p.add_argument(
         "--link-radius",
-        type=float,
+        type=options.positive_float(),
         default=None,
         metavar="M",
         help="radius of the link rods [m] (default 4%% of the largest length)",

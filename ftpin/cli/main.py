@@ -9,9 +9,10 @@ Errors: any :class:`ftpin.errors.FtpinError` (bad input) is printed as one line,
 ``ftpin: error: ...``, and the exit status is 2, with no traceback. ``ftpin`` with no command
 prints the help on stderr and exits 2 (argparse's status for a missing required subcommand).
 
-Warnings: ftpin's warnings (:class:`ftpin.errors.FtpinWarning`) are printed here, and only
-here, as ``ftpin: warning: ...`` on stderr, each distinct message once per run; the
-subcommands do not catch warnings themselves.
+Warnings: ftpin's warnings (:class:`ftpin.errors.FtpinWarning`, and any other warning meant
+for the user, e.g. numpy's ``RuntimeWarning``) are printed here, and only here, as
+``ftpin: warning: ...`` on stderr, each distinct message once per run; the subcommands do not
+catch warnings themselves. Warnings for developers (deprecations) keep Python's handling.
 """
 
 from __future__ import annotations
@@ -24,6 +25,7 @@ from collections.abc import Sequence
 from typing import TextIO
 
 from ftpin import FtpinError, FtpinWarning, __version__
+from ftpin.cli.options import Parser
 
 __all__ = ["COMMANDS", "build_parser", "main"]
 
@@ -38,9 +40,13 @@ COMMANDS: tuple[str, ...] = (
 """Modules that define a subcommand, in the order ``ftpin --help`` lists them."""
 
 
+_FOR_DEVELOPERS = (DeprecationWarning, PendingDeprecationWarning, ImportWarning, ResourceWarning)
+"""Warning categories shown the Python way (by default they are not shown at all)."""
+
+
 def build_parser() -> argparse.ArgumentParser:
     """The argument parser with every available subcommand registered."""
-    parser = argparse.ArgumentParser(
+    parser = Parser(
         prog="ftpin",
         description="Fault tolerance of robot arms to locked and free-swinging joint failures, "
         "and design of optimally fault-tolerant arms.",
@@ -60,8 +66,12 @@ def main(argv: Sequence[str] | None = None) -> int:
     if not args_list:
         parser.print_help(sys.stderr)
         return 2
-    args = parser.parse_args(args_list)
+    try:
+        args = parser.parse_args(args_list)
+    except FtpinError as exc:
+        return _fail(exc)
     shown: set[str] = set()
+    python_show = warnings.showwarning
 
     def show_warning(
         message: Warning | str,
@@ -71,6 +81,9 @@ def main(argv: Sequence[str] | None = None) -> int:
         file: TextIO | None = None,
         line: str | None = None,
     ) -> None:
+        if issubclass(category, _FOR_DEVELOPERS):
+            python_show(message, category, filename, lineno, file, line)
+            return
         text = " ".join(str(message).split())
         if text not in shown:
             shown.add(text)
@@ -82,12 +95,19 @@ def main(argv: Sequence[str] | None = None) -> int:
         return _run(args)
 
 
+def _fail(exc: FtpinError) -> int:
+    text = " ".join(str(exc).split())  # one line, whatever the message holds
+    if len(text) > 1000:
+        text = text[:997] + "..."
+    print(f"ftpin: error: {text}", file=sys.stderr)
+    return 2
+
+
 def _run(args: argparse.Namespace) -> int:
     try:
         status = args.func(args)
     except FtpinError as exc:
-        print(f"ftpin: error: {exc}", file=sys.stderr)
-        return 2
+        return _fail(exc)
     except KeyboardInterrupt:
         print("ftpin: interrupted", file=sys.stderr)
         return 130

@@ -10,6 +10,7 @@ import numpy as np
 
 from ftpin import FtpinError, configuration_map
 from ftpin.analysis import MAP_INDICES, parse_map_index
+from ftpin.cli import options
 from ftpin.cli.common import add_robot_args, configuration_from_args, load_arm
 from ftpin.io import check_writable
 
@@ -43,7 +44,7 @@ def register(sub: argparse._SubParsersAction) -> None:  # type: ignore[type-arg]
     p.add_argument(
         "--grid",
         nargs="+",
-        type=int,
+        type=options.integer(),
         default=[181],
         metavar="G",
         help="grid points per joint (one number, or two for X and Y; default 181)",
@@ -51,14 +52,14 @@ def register(sub: argparse._SubParsersAction) -> None:  # type: ignore[type-arg]
     p.add_argument(
         "--x-range",
         nargs=2,
-        type=float,
+        type=options.finite_float(),
         metavar=("LO", "HI"),
         help="range of X in degrees (metres for prismatic); default its limits",
     )
     p.add_argument(
         "--y-range",
         nargs=2,
-        type=float,
+        type=options.finite_float(),
         metavar=("LO", "HI"),
         help="range of Y in degrees (metres for prismatic); default its limits",
     )

@@ -8,7 +8,8 @@ from types import FrameType
 from typing import Any
 
 from ftpin import FailureSetError
-from ftpin.cli.common import add_robot_args, configuration_from_args, load_arm
+from ftpin.cli import options
+from ftpin.cli.common import add_robot_args, check_failure_sets, configuration_from_args, load_arm
 from ftpin.io import check_writable
 
 __all__ = ["register", "run"]
@@ -34,7 +35,7 @@ def register(sub: argparse._SubParsersAction) -> None:  # type: ignore[type-arg]
     p.add_argument("--free", nargs="+", default=[], metavar="JOINT", help="joints swinging freely")
     p.add_argument(
         "--worst",
-        type=int,
+        type=options.integer(),
         default=None,
         metavar="F",
         help="show the worst F-joint locked failure at the configuration (minimum relative "
@@ -57,7 +58,7 @@ def register(sub: argparse._SubParsersAction) -> None:  # type: ignore[type-arg]
     )
     p.add_argument(
         "--swing-time",
-        type=float,
+        type=options.positive_float("MAX_SWING_TIME", unit="s"),
         default=2.0,
         metavar="S",
         help="simulated time of the free-swinging joints [s] (default 2)",
@@ -91,6 +92,7 @@ def run(args: argparse.Namespace) -> int:
     if args.html:
         check_writable(args.html, force=args.force)  # fail before any expensive work
     arm = load_arm(args)
+    check_failure_sets(arm, args.worst)
     q = configuration_from_args(arm, args)
     task = args.task or arm.default_task
     options: dict[str, Any] = {

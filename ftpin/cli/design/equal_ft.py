@@ -6,6 +6,7 @@ import argparse
 from typing import Any
 
 from ftpin import DesignError
+from ftpin.cli import options
 from ftpin.cli.common import (
     DESIGN_JSON_KEYS,
     add_output_args,
@@ -30,15 +31,28 @@ def register(dsub: argparse._SubParsersAction) -> None:  # type: ignore[type-arg
         "(Paley conference matrix, task vx,vy,vz,wx,wy), m=6 n=16 (Clebsch graph: no "
         "all-revolute arm found; realised with 4 prismatic + 12 revolute joints).",
     )
-    p.add_argument("--m", type=int, required=True, help="task dimension (1..6)")
+    p.add_argument("--m", type=options.integer(), required=True, help="task dimension (1..6)")
     p.add_argument(
-        "--n", type=int, default=None, help="number of joints (default: the smallest n that works)"
+        "--n",
+        type=options.count("MAX_DESIGN_JOINTS", unit="joints"),
+        default=None,
+        help="number of joints (default: the smallest n that works)",
     )
-    p.add_argument("--failures", "-f", type=int, default=2, help="number of failures (default 2)")
     p.add_argument(
-        "--kind", default=None, help="position, orientation, spatial or planar (sets the task)"
+        "--failures", "-f", type=options.integer(), default=2, help="number of failures (default 2)"
     )
-    p.add_argument("--task", default=None, help="task rows, e.g. vx,vy,vz,wx,wy")
+    p.add_argument(
+        "--kind",
+        default=None,
+        type=options.nonempty("position, orientation, spatial or planar"),
+        help="position, orientation, spatial or planar (sets the task)",
+    )
+    p.add_argument(
+        "--task",
+        default=None,
+        type=options.nonempty("task rows such as vx,vy,wz"),
+        help="task rows, e.g. vx,vy,vz,wx,wy",
+    )
     p.add_argument(
         "--moments",
         choices=("unit", "zero"),
@@ -54,11 +68,14 @@ def register(dsub: argparse._SubParsersAction) -> None:  # type: ignore[type-arg
         "R/P per joint",
     )
     p.add_argument(
-        "--seed", type=int, default=0, help="random seed of the realisation search (default 0)"
+        "--seed",
+        type=options.seed(),
+        default=0,
+        help="random seed of the realisation search (default 0)",
     )
     p.add_argument(
         "--restarts",
-        type=int,
+        type=options.count("MAX_RESTARTS", unit="starts"),
         default=10,
         help="starts of the realisation search per joint-type pattern (default 10)",
     )

@@ -6,6 +6,7 @@ import argparse
 from pathlib import Path
 
 from ftpin import Arm, DesignError
+from ftpin.cli import options
 from ftpin.cli.common import print_json
 from ftpin.design import complete_jacobian, structure_family
 from ftpin.io import read_jacobian
@@ -34,11 +35,16 @@ def register(dsub: argparse._SubParsersAction) -> None:  # type: ignore[type-arg
     )
     p.add_argument(
         "--decimals",
-        type=int,
+        type=options.integer(),
         default=6,
         help="compare parameters rounded to this many decimals (default 6)",
     )
-    p.add_argument("--limit", type=int, default=10, help="structures to print (default 10)")
+    p.add_argument(
+        "--limit",
+        type=options.count("MAX_FAMILY_LIMIT", minimum=0, unit="structures"),
+        default=10,
+        help="structures to print (default 10)",
+    )
     p.add_argument("--json", action="store_true", help="print the result as JSON")
     p.set_defaults(func=run)
 

@@ -5,6 +5,7 @@ from __future__ import annotations
 import argparse
 from typing import Any
 
+from ftpin.cli import options
 from ftpin.cli.common import (
     TABLE_JSON_KEYS,
     add_output_args,
@@ -53,7 +54,7 @@ def register(dsub: argparse._SubParsersAction) -> None:  # type: ignore[type-arg
     )
     p.add_argument(
         "--tol",
-        type=float,
+        type=options.positive_float(),
         default=LINE_TOL,
         help=f"largest accepted distance of a column from a joint line (default {LINE_TOL:g})",
     )

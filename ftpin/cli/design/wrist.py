@@ -7,6 +7,7 @@ from __future__ import annotations
 
 import argparse
 
+from ftpin.cli import options
 from ftpin.cli.common import DESIGN_JSON_KEYS, add_output_args, check_outputs, emit_design
 from ftpin.design import wrist_design
 
@@ -22,8 +23,18 @@ def register(dsub: argparse._SubParsersAction) -> None:  # type: ignore[type-arg
         "rotation beta: every single-failure relative manipulability 1/2. alpha or beta a "
         "multiple of 180 deg is singular and refused. --joints 6 gives (7.19).",
     )
-    p.add_argument("--alpha", type=float, default=120.0, help="twist alpha [deg] (default 120)")
-    p.add_argument("--beta", type=float, default=120.0, help="rotation beta [deg] (default 120)")
+    p.add_argument(
+        "--alpha",
+        type=options.finite_float(),
+        default=120.0,
+        help="twist alpha [deg] (default 120)",
+    )
+    p.add_argument(
+        "--beta",
+        type=options.finite_float(),
+        default=120.0,
+        help="rotation beta [deg] (default 120)",
+    )
     p.add_argument(
         "--isotropic",
         action="store_true",
