@@ -219,9 +219,74 @@ def test_server_that_cannot_start_says_why(monkeypatch: pytest.MonkeyPatch) -> N
     from ftpin.viz import ServerError
 
     # an interpreter that cannot run the server module: it exits at once with a message
-    fake = type("FakeSys", (), {"executable": "/bin/sh"})()
+    fake = type("FakeSys", (), {"executable": "/bin/sh", "path": sys.path})()
     monkeypatch.setattr(server_module, "sys", fake)
     start = time.time()
     with pytest.raises(ServerError, match=r"exited with code \d+.*\n.*ftpin\.viz\._meshcat_server"):
         LocalMeshcatServer(startup_timeout=20)
     assert time.time() - start < 10  # not the whole startup timeout
+
+
+def test_server_imports_nothing_from_the_working_directory(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    # a json.py (imported by the server module) and a tornado.py in the working directory
+    # would run in the server if the working directory were on its import path
+    marker = tmp_path / "imported.txt"
+    for name in ("json", "tornado", "runpy"):
+        (tmp_path / f"{name}.py").write_text(
+            f"open({str(marker)!r}, 'a').write({name!r} + '\\n')\n"
+        )
+    monkeypatch.chdir(tmp_path)
+    with LocalMeshcatServer() as server:
+        page = urllib.request.urlopen(server.web_url, timeout=10).read().decode()
+        assert "MeshCat.Viewer" in page
+    assert not marker.exists(), marker.read_text()
+
+
+def _http(port: int, host: str, path: str = "/ftpin/", *, websocket: bool = False) -> str:
+    import socket
+
+    head = [f"GET {path} HTTP/1.1", f"Host: {host}", "Connection: close"]
+    if websocket:
+        head += [
+            "Upgrade: websocket",
+            "Connection: Upgrade",
+            "Sec-WebSocket-Key: dGhlIHNhbXBsZSBub25jZQ==",
+            "Sec-WebSocket-Version: 13",
+            f"Origin: http://{host}",
+        ]
+    with socket.create_connection(("127.0.0.1", port), timeout=10) as s:
+        s.sendall(("\r\n".join(head) + "\r\n\r\n").encode())
+        data = b""
+        while b"\r\n" not in data:
+            chunk = s.recv(4096)
+            if not chunk:
+                break
+            data += chunk
+    return data.split(b"\r\n", 1)[0].decode()
+
+
+def test_server_answers_only_to_its_own_host_names() -> None:
+    from ftpin.viz._meshcat_server import host_allowed
+
+    assert host_allowed("localhost:80", 80) and host_allowed("[::1]:80", 80)
+    assert not host_allowed("localhost", 80) and not host_allowed("127.0.0.1:81", 80)
+    with LocalMeshcatServer() as server:
+        port = int(server.web_url.rsplit(":", 1)[1].split("/")[0])
+        for good in (f"127.0.0.1:{port}", f"localhost:{port}", f"[::1]:{port}"):
+            assert " 200 " in _http(port, good), good
+            assert " 200 " in _http(port, good, "/ftpin/panel"), good
+            assert " 101 " in _http(port, good, "/", websocket=True), good
+        # DNS rebinding: the attacker's name (or another port) arrives as Host
+        for bad in (
+            f"evil.example:{port}",
+            "evil.example",
+            f"127.0.0.1:{port + 1}",
+            "127.0.0.1",
+            f"localhost.evil.example:{port}",
+            "",
+        ):
+            for path in ("/ftpin/", "/ftpin/panel", "/static/main.min.js"):
+                assert " 403 " in _http(port, bad, path), (bad, path)
+            assert " 403 " in _http(port, bad, "/", websocket=True), bad

@@ -1,10 +1,16 @@
 """MeshCat server process bound to 127.0.0.1 only (run as ``python -m ftpin.viz._meshcat_server``).
 
 MeshCat's own ``meshcat.servers.zmqserver`` binds its ZMQ socket to 127.0.0.1 but its web
-server to every interface (``app.listen(port)`` with no address, SPEC §7). This module runs
-the same bridge with the web server's ``listen`` pinned to ``127.0.0.1``, and adds a page
-``/ftpin/`` that shows the viewer together with a text panel (set over ZMQ with the
-``ftpin_panel`` command) describing the failure scenario.
+server to every interface (``app.listen(port)`` with no address). This module runs the same
+bridge with the web server's ``listen`` pinned to ``127.0.0.1``, and adds a page ``/ftpin/``
+that shows the viewer together with a text panel (set over ZMQ with the ``ftpin_panel``
+command) describing the failure scenario.
+
+Every HTTP request and WebSocket upgrade must carry a ``Host`` header naming this server:
+``127.0.0.1:PORT``, ``localhost:PORT`` or ``[::1]:PORT`` with the server's own port
+(:func:`host_allowed`); any other is answered ``403 Forbidden``. A page on another site that
+points its own name at 127.0.0.1 (DNS rebinding) sends its own name as ``Host`` and so cannot
+read the scene.
 
 The ``/ftpin/`` page carries a Content-Security-Policy header (:data:`LIVE_PAGE_POLICY`)
 that allows requests to this server only, so a mesh or texture that names an outside address
@@ -23,10 +29,25 @@ from typing import Any
 
 from ftpin.viz.html import PAGE_CSS
 
-__all__ = ["HOST", "LIVE_PAGE_POLICY", "main"]
+__all__ = ["ALLOWED_HOST_NAMES", "HOST", "LIVE_PAGE_POLICY", "host_allowed", "main"]
 
 HOST = "127.0.0.1"
 """The only address this server listens on."""
+
+ALLOWED_HOST_NAMES = ("127.0.0.1", "localhost", "[::1]")
+"""The names a request's ``Host`` header may give this server (each with its port)."""
+
+
+def host_allowed(host: str, port: int) -> bool:
+    """Whether a ``Host`` header value names this server: an allowed name and ``port``.
+
+    Args:
+        host: The header's value, e.g. ``"127.0.0.1:7000"``.
+        port: The port the web server listens on.
+    """
+    name, sep, tail = host.strip().lower().rpartition(":")
+    return bool(sep) and tail == str(port) and name in ALLOWED_HOST_NAMES
+
 
 LIVE_PAGE_POLICY = (
     "default-src 'none'; script-src 'self' 'unsafe-inline' 'unsafe-eval' blob:; "
@@ -90,6 +111,14 @@ def _bridge_class() -> Any:
                 json.dumps({"html": self.bridge.ftpin_panel, "target": self.bridge.ftpin_target})
             )
 
+    class RefusedHost(tornado.web.RequestHandler):
+        def prepare(self) -> None:
+            self.set_status(403)
+            self.set_header("Content-Type", "text/plain; charset=utf-8")
+            self.finish(
+                "403 Forbidden: this server answers only to 127.0.0.1, localhost or [::1]\n"
+            )
+
     class LocalBridge(ZMQWebSocketBridge):  # type: ignore[misc]
         ftpin_panel = ""
         ftpin_target: list[float] | None = None
@@ -104,12 +133,21 @@ def _bridge_class() -> Any:
                 ],
             )
             listen = app.listen
+            find_handler = app.find_handler
+            bridge = self
 
             def listen_local(port: int, **kwargs: Any) -> Any:
                 kwargs["address"] = HOST
                 return listen(port, **kwargs)
 
+            def find_handler_checked(request: Any, **kwargs: Any) -> Any:
+                port = getattr(bridge, "fileserver_port", None)
+                if port is None or not host_allowed(request.headers.get("Host", ""), port):
+                    return app.get_handler_delegate(request, RefusedHost)
+                return find_handler(request, **kwargs)
+
             app.listen = listen_local
+            app.find_handler = find_handler_checked
             return app
 
         def handle_zmq(self, frames: list[bytes]) -> None:

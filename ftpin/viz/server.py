@@ -1,11 +1,17 @@
 """A live MeshCat server on 127.0.0.1 only, stopped by its process handle.
 
-:class:`LocalMeshcatServer` starts ``python -m ftpin.viz._meshcat_server`` (MeshCat's bridge
-with the web server pinned to 127.0.0.1; SPEC §7: MeshCat's own server listens on every
-interface), reads the URLs it prints, talks ZMQ to it, and stops it with
+:class:`LocalMeshcatServer` starts ``ftpin.viz._meshcat_server`` (MeshCat's bridge
+with the web server pinned to 127.0.0.1, as MeshCat's own server listens on every interface,
+and answering only requests whose ``Host`` is this server), reads the URLs it prints, talks
+ZMQ to it, and stops it with
 ``terminate()``/``kill()`` on :meth:`~LocalMeshcatServer.stop`, on leaving a ``with`` block,
 and at interpreter exit. :func:`listening_addresses` lists the TCP sockets a process listens
 on (from ``/proc``), which is how the tests check the binding.
+
+The subprocess runs isolated (``python -I``) with its import path set, before any import,
+to the folder holding ftpin and the absolute folders of this interpreter's own path, minus
+the working directory: nothing in the working directory (a stray ``json.py``, say) is ever
+imported by the server.
 """
 
 from __future__ import annotations
@@ -24,7 +30,13 @@ import umsgpack
 
 from ftpin.errors import FtpinError
 
-__all__ = ["LocalMeshcatServer", "ServerError", "listening_addresses"]
+__all__ = [
+    "SERVER_MODULE",
+    "LocalMeshcatServer",
+    "ServerError",
+    "listening_addresses",
+    "server_command",
+]
 
 
 class ServerError(FtpinError, RuntimeError):
@@ -89,6 +101,40 @@ def listening_addresses(pid: int) -> list[tuple[str, int]]:
     return sorted(set(out))
 
 
+SERVER_MODULE = "ftpin.viz._meshcat_server"
+"""The module the server subprocess runs as ``__main__``."""
+
+
+def server_command() -> list[str]:
+    """The command line that starts the server subprocess, safe from the working directory.
+
+    ``python -I -u -c CODE``: isolated mode ignores ``PYTHON*`` variables and the user's site
+    folder and does not put the working directory on the import path; ``CODE`` sets
+    ``sys.path`` (``sys`` is built in, so nothing is imported from a path before that) to the
+    folder holding ftpin, then the absolute entries of this interpreter's ``sys.path`` that
+    are not the working directory, and runs ``ftpin.viz._meshcat_server`` as ``__main__``.
+    """
+    root = Path(__file__).resolve().parents[2]
+    cwd = Path.cwd().resolve()
+    path = [str(root)]
+    for entry in sys.path:
+        if not entry or not os.path.isabs(entry):
+            continue
+        try:
+            resolved = Path(entry).resolve()
+        except OSError:
+            continue
+        if resolved == cwd and resolved != root:
+            continue
+        if entry not in path:
+            path.append(entry)
+    code = (  # the first line names the module, for process listings and error output
+        f"{SERVER_MODULE!r}\nimport sys\nsys.path[:] = {path!r}\nimport runpy\n"
+        f"runpy.run_module({SERVER_MODULE!r}, run_name='__main__', alter_sys=True)\n"
+    )
+    return [sys.executable, "-I", "-u", "-c", code]
+
+
 class LocalMeshcatServer:
     """A MeshCat server subprocess listening on 127.0.0.1 only.
 
@@ -119,15 +165,11 @@ class LocalMeshcatServer:
 
     # ------------------------------------------------------------------ lifecycle
     def _start(self, timeout: float) -> None:
-        env = dict(os.environ)
-        root = str(Path(__file__).resolve().parents[2])
-        env["PYTHONPATH"] = root + (os.pathsep + env["PYTHONPATH"] if env.get("PYTHONPATH") else "")
         try:
             self.process = subprocess.Popen(
-                [sys.executable, "-u", "-m", "ftpin.viz._meshcat_server"],
+                server_command(),
                 stdout=subprocess.PIPE,
                 stderr=subprocess.PIPE,
-                env=env,
                 start_new_session=True,
             )
         except OSError as exc:
