@@ -255,3 +255,34 @@ def test_interrupted_sample_leaves_no_histogram(urdf, tmp_path, capsys, monkeypa
     )
     assert code == 130 and not hist.exists()
     assert list(tmp_path.iterdir()) == [urdf]
+
+
+def test_no_redundancy_hints_at_a_smaller_task(capsys):
+    # UR5, spatial task: n = m = 6, r = 0, every joint '!' (4.37: the bound is 0)
+    code, out, err = run(capsys, "analyze", "ur5")
+    assert code == 0
+    marked = [ln for ln in out.splitlines() if ln.startswith("! ") and "_joint" in ln]
+    assert len(marked) >= 6
+    hint = [ln for ln in err.splitlines() if ln.startswith("ftpin: hint:")]
+    assert len(hint) == 1 and "r = n - m = 0" in hint[0] and "--task position" in hint[0]
+    # the suggested task leaves redundancy r = 3: no hint, no joint marked
+    code, out, err = run(capsys, "analyze", "ur5", "--task", "position")
+    assert code == 0 and "hint" not in err
+
+
+def test_singular_reference_names_the_configuration_options(capsys, tmp_path):
+    urdf = write_planar_3r(tmp_path)
+    (tmp_path / "r3.srdf").write_text(
+        '<robot name="planar3r"><group name="arm"><chain base_link="base_link" '
+        'tip_link="tool"/></group><group_state name="stretched" group="arm">'
+        '<joint name="joint1" value="0"/><joint name="joint2" value="0"/>'
+        '<joint name="joint3" value="0"/></group_state></robot>'
+    )
+    # stretched out, the planar 3R's J (6.10) has rank 1 for (vx, vy): singular
+    code, out, err = run(capsys, "analyze", urdf, "--tip", "tool", "--task", "vx,vy", "--json")
+    assert code == 0 and json.loads(out)["singular"] is True
+    assert "singular" in err and "--q " in err and "--q-deg" in err
+    code, _, err = run(
+        capsys, "analyze", urdf, "--tip", "tool", "--task", "vx,vy", "--q-deg", "0", "30", "-60"
+    )
+    assert code == 0 and "hint" not in err

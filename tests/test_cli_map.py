@@ -154,3 +154,37 @@ def test_interrupt_leaves_no_partial_file(urdf, tmp_path, capsys, monkeypatch):
     )
     assert code == 130 and "interrupted" in err
     assert list(tmp_path.iterdir()) == [urdf]
+
+
+def test_map_prints_prismatic_joints_in_metres(tmp_path, capsys):
+    from _robots import random_arm_urdf
+
+    p = tmp_path / "rpr.urdf"
+    p.write_text(random_arm_urdf(3, seed=5, prismatic=(1,)))
+    npz = tmp_path / "m.npz"
+    code, out, err = run(
+        capsys,
+        "map",
+        p,
+        "--tip",
+        "tool",
+        "--task",
+        "vx,vy",
+        "--joints",
+        "j1",
+        "j2",
+        "--index",
+        "manipulability",
+        "--grid",
+        "7",
+        "--npz",
+        npz,
+    )
+    assert code == 0, err
+    with np.load(npz) as z:
+        x, y, v = z["x"], z["y"], z["values"]
+    i, j = np.unravel_index(np.argmax(v), v.shape)
+    line = next(ln for ln in out.splitlines() if ln.startswith("max "))
+    # j1 revolute: degrees; j2 prismatic: metres, as the grid holds them
+    assert f"j1={np.degrees(x[j]):.4g} deg" in line and f"j2={y[i]:.4g} m" in line
+    assert -0.5 <= y[i] <= 0.5  # within the prismatic limits [m], not degrees

@@ -3,8 +3,9 @@
 from __future__ import annotations
 
 import argparse
+import sys
 
-from ftpin import ConfigurationError, FtpinError, analyze, sample_statistics
+from ftpin import ConfigurationError, FtpinError, Report, analyze, sample_statistics
 from ftpin.analysis import plot_histogram, statistics_of
 from ftpin.analysis.stats import image_format
 from ftpin.cli import options
@@ -109,7 +110,36 @@ def run(args: argparse.Namespace) -> int:
         free=args.free,
         dynamics=False if args.no_dynamics else None,
     )
-    return print_result(args, report.to_dict(), report.to_text())
+    status = print_result(args, report.to_dict(), report.to_text())
+    for hint in _hints(report, given_q=q is not None):
+        print(f"ftpin: hint: {hint}", file=sys.stderr)
+    return status
+
+
+def _hints(report: Report, *, given_q: bool) -> list[str]:
+    """Advice on the command line for a report that is hard to read as it is."""
+    hints = []
+    if report.singular and not given_q:
+        hints.append(
+            "to analyse another configuration than the singular reference, give it with "
+            "--q Q1 Q2 ... [rad; m for prismatic joints] or --q-deg Q1 Q2 ... [deg; m for "
+            "prismatic joints]"
+        )
+    if report.m >= report.n:
+        smaller = " or ".join(
+            [f"--task {name} (m = {m})" for name, m in _SMALLER_TASKS if m < report.n][:2]
+        )
+        hints.append(
+            f"with n = {report.n} joints and a task of m = {report.m} rows the redundancy is "
+            f"r = n - m = {report.n - report.m}: every single failure loses a task direction, "
+            f"so every joint is marked '!'"
+            + (f"; a task with fewer rows leaves redundancy, e.g. {smaller}" if smaller else "")
+        )
+    return hints
+
+
+_SMALLER_TASKS = (("position", 3), ("orientation", 3), ("vx,vy", 2), ("vx", 1))
+"""Tasks the r = 0 hint suggests, with their dimension m."""
 
 
 def _run_many(args: argparse.Namespace) -> int:

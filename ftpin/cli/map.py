@@ -140,7 +140,7 @@ def run(args: argparse.Namespace) -> int:
         def at(a: int, b: int) -> str:
             xs = [cmap.x[b], cmap.y[a]]
             return ", ".join(
-                f"{n}={np.degrees(x) if ang else x:.4g}"
+                f"{n}={np.degrees(x):.4g} deg" if ang else f"{n}={x:.4g} m"
                 for n, x, ang in zip(cmap.joints, xs, cmap.angular, strict=True)
             )
 

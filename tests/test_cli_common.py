@@ -1,0 +1,107 @@
+"""Helpers shared by the subcommands (ftpin/cli/common.py): configurations, named arms, outputs.
+
+The degree conversion is checked against radians typed by hand and the arm's own joint types;
+the output shapes against the files actually written.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+from pathlib import Path
+
+import numpy as np
+import pytest
+from _robots import random_arm_urdf
+from cli_helpers import run
+
+from ftpin import Arm
+from ftpin.io import configuration_from_degrees
+
+
+@pytest.fixture()
+def rpr(tmp_path: Path) -> Path:
+    p = tmp_path / "rpr.urdf"
+    p.write_text(random_arm_urdf(3, seed=5, prismatic=(1,)))
+    return p
+
+
+def test_q_deg_converts_revolute_joints_only(capsys, rpr):
+    arm = Arm.from_urdf(rpr, tip="tool")
+    assert tuple(arm.joint_types) == ("revolute", "prismatic", "revolute")
+    code, out, err = run(
+        capsys,
+        "analyze",
+        rpr,
+        "--tip",
+        "tool",
+        "--task",
+        "vx,vy",
+        "--q-deg",
+        "30",
+        "0.2",
+        "-45",
+        "--json",
+    )
+    assert code == 0, err
+    q = json.loads(out)["q"]
+    np.testing.assert_allclose(q, [math.pi / 6, 0.2, -math.pi / 4], rtol=0, atol=1e-15)
+    # the same configuration typed in radians and metres gives the same Jacobian
+    code, out2, _ = run(
+        capsys,
+        "analyze",
+        rpr,
+        "--tip",
+        "tool",
+        "--task",
+        "vx,vy",
+        "--q",
+        str(math.pi / 6),
+        "0.2",
+        str(-math.pi / 4),
+        "--json",
+    )
+    np.testing.assert_allclose(json.loads(out2)["jacobian"], json.loads(out)["jacobian"])
+    np.testing.assert_allclose(
+        configuration_from_degrees([180, 0.5, 90], arm.joint_types), [math.pi, 0.5, math.pi / 2]
+    )
+
+
+def test_q_deg_length_mismatch_names_the_joints(capsys, rpr):
+    code, _, err = run(capsys, "analyze", rpr, "--tip", "tool", "--q-deg", "1", "2")
+    assert code == 2 and "3 joints" in err
+    with pytest.raises(ValueError, match="3 joints"):
+        configuration_from_degrees([1.0, 2.0], ["revolute"] * 3)
+
+
+def test_every_arm_writer_reports_its_paths_the_same_way(capsys, tmp_path):
+    csv = tmp_path / "t.csv"
+    csv.write_text("alpha,a,theta,d\n90,0,0,0\n0,1,30,0\n")
+    written = {}
+    for name, argv in {
+        "dh": ["dh", csv],
+        "wrist": ["design", "wrist"],
+    }.items():
+        out = tmp_path / f"{name}.urdf"
+        code, text, err = run(capsys, *argv, "-o", out, "--json")
+        assert code == 0, err
+        d = json.loads(text)
+        assert d["urdf_path"] == str(out) and d["srdf_path"] == str(out.with_suffix(".srdf"))
+        assert out.is_file() and out.with_suffix(".srdf").is_file()
+        written[name] = d
+    # the design commands' urdf/srdf are the paths; dh's are the documents' text
+    assert written["wrist"]["urdf"] == written["wrist"]["urdf_path"]
+    assert written["dh"]["urdf"] == (tmp_path / "dh.urdf").read_text()
+    code, text, _ = run(capsys, "design", "wrist", "--json")
+    assert code == 0 and json.loads(text)["urdf_path"] is None
+
+
+def test_existing_output_is_refused_before_any_work(capsys, tmp_path):
+    csv = tmp_path / "t.csv"
+    csv.write_text("alpha,a,theta,d\n90,0,0,0\n0,1,30,0\n")
+    out = tmp_path / "a.urdf"
+    (tmp_path / "a.srdf").write_text("keep")
+    for argv in (["dh", csv], ["design", "wrist"], ["dh", tmp_path / "missing.csv"]):
+        code, stdout, err = run(capsys, *argv, "-o", out)
+        assert code == 2 and "a.srdf exists" in err and stdout == "", argv
+        assert not out.exists() and (tmp_path / "a.srdf").read_text() == "keep"
