@@ -115,7 +115,8 @@ def test_outside_limits_warns_but_runs(capsys, urdf):
 
 
 def test_designed_arm_is_analysed_for_its_task_at_its_nominal_configuration(capsys, tmp_path):
-    # the seed's optimal 4-DOF wrist (7.16): every single-failure index 1/2 (SPEC §6)
+    # the dissertation's optimal 4-DOF wrist (7.16): every single-failure index 1/2
+    # (docs/theory.md §6)
     J = np.array(
         [
             [0, 0, 0.75, -0.75],

@@ -42,6 +42,7 @@ def register(sub: argparse._SubParsersAction) -> None:  # type: ignore[type-arg]
     )
     p.add_argument(
         "--lock",
+        type=options.nonempty("a joint name"),
         nargs="+",
         default=[],
         metavar="JOINT",
@@ -49,6 +50,7 @@ def register(sub: argparse._SubParsersAction) -> None:  # type: ignore[type-arg]
     )
     p.add_argument(
         "--free",
+        type=options.nonempty("a joint name"),
         nargs="+",
         default=[],
         metavar="JOINT",
@@ -72,17 +74,20 @@ def register(sub: argparse._SubParsersAction) -> None:  # type: ignore[type-arg]
     )
     b.add_argument(
         "--q-file",
+        type=options.nonempty("a file name"),
         metavar="FILE",
         help="statistics over the configurations in FILE: .npy, or text/.csv with "
         "one configuration per line (n values [rad | m]); '#' starts a comment",
     )
     b.add_argument(
         "--histogram",
+        type=options.nonempty("a file name"),
         metavar="FILE",
         help="with --samples/--q-file: write a histogram (.png/.svg) of --hist-index",
     )
     b.add_argument(
         "--hist-index",
+        type=options.nonempty("a summary index such as worst_relative:2"),
         default=None,
         metavar="INDEX",
         help="summary index of the histogram (default worst_relative:F)",

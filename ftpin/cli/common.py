@@ -61,16 +61,23 @@ def add_robot_args(p: argparse.ArgumentParser) -> None:
     p.add_argument(
         "robot",
         metavar="ROBOT",
+        type=options.nonempty("a URDF file or a robot name (see `ftpin robots`)"),
         help="a URDF file, or an example-robot-data arm (see `ftpin robots`)",
     )
     p.add_argument(
         "--tip",
+        type=options.nonempty("a frame name"),
         help="tool frame (default: the SRDF end effector, else the last "
         "frame of the longest chain)",
     )
-    p.add_argument("--srdf", help="SRDF with reference postures (default: next to the URDF)")
+    p.add_argument(
+        "--srdf",
+        type=options.nonempty("an SRDF file"),
+        help="SRDF with reference postures (default: next to the URDF)",
+    )
     p.add_argument(
         "--reference",
+        type=options.nonempty("an SRDF group_state name"),
         metavar="STATE",
         help="SRDF group_state to use as the reference configuration",
     )
@@ -192,6 +199,7 @@ def add_output_args(p: argparse.ArgumentParser, *, json_keys: str) -> None:
     p.add_argument(
         "-o",
         "--output",
+        type=options.nonempty("a file name"),
         default=None,
         metavar="ARM.urdf",
         help="write the arm as URDF here and the SRDF (group_state 'nominal', the task) next "
@@ -207,7 +215,12 @@ def add_output_args(p: argparse.ArgumentParser, *, json_keys: str) -> None:
 
 def add_table_args(p: argparse.ArgumentParser) -> None:
     """Options of the commands that emit a DH table as URDF: --name, --density, --link-radius."""
-    p.add_argument("--name", default=None, help="robot name (default: the table's)")
+    p.add_argument(
+        "--name",
+        type=options.nonempty("a robot name"),
+        default=None,
+        help="robot name (default: the table's)",
+    )
     p.add_argument(
         "--density",
         type=options.positive_float(),

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import argparse
 
+from ftpin.cli import options
 from ftpin.cli.common import (
     TABLE_JSON_KEYS,
     add_output_args,
@@ -26,7 +27,9 @@ def register(sub: argparse._SubParsersAction) -> None:  # type: ignore[type-arg]
         "{angle_unit, rows, convention}) and emit it as URDF with an SRDF holding the nominal "
         "configuration (group_state 'nominal').",
     )
-    p.add_argument("table", help="DH table file (.csv, .json, .yaml)")
+    p.add_argument(
+        "table", type=options.nonempty("a DH table file"), help="DH table file (.csv, .json, .yaml)"
+    )
     add_output_args(p, json_keys=TABLE_JSON_KEYS)
     add_table_args(p)
     p.add_argument(

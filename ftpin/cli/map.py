@@ -30,6 +30,7 @@ def register(sub: argparse._SubParsersAction) -> None:  # type: ignore[type-arg]
     add_robot_args(p)
     p.add_argument(
         "--joints",
+        type=options.nonempty("a joint name"),
         nargs=2,
         required=True,
         metavar=("X", "Y"),
@@ -37,6 +38,7 @@ def register(sub: argparse._SubParsersAction) -> None:  # type: ignore[type-arg]
     )
     p.add_argument(
         "--index",
+        type=options.nonempty("an index name such as worst_relative"),
         required=True,
         help="index to map, e.g. worst_relative, "
         "condition_number, dynamic_free:joint3 (see the description)",
@@ -63,7 +65,9 @@ def register(sub: argparse._SubParsersAction) -> None:  # type: ignore[type-arg]
         metavar=("LO", "HI"),
         help="range of Y in degrees (metres for prismatic); default its limits",
     )
-    p.add_argument("--png", metavar="FILE", help="write the plot as PNG")
+    p.add_argument(
+        "--png", type=options.nonempty("a file name"), metavar="FILE", help="write the plot as PNG"
+    )
     p.add_argument(
         "--svg",
         nargs="?",
@@ -71,7 +75,12 @@ def register(sub: argparse._SubParsersAction) -> None:  # type: ignore[type-arg]
         metavar="FILE",
         help="write the plot as SVG (without FILE: next to --png, same stem)",
     )
-    p.add_argument("--npz", metavar="FILE", help="write the raw grid (x, y, values) as .npz")
+    p.add_argument(
+        "--npz",
+        type=options.nonempty("a file name"),
+        metavar="FILE",
+        help="write the raw grid (x, y, values) as .npz",
+    )
     p.add_argument("--surface", action="store_true", help="3-D mesh plot instead of contours")
     p.add_argument("--force", action="store_true", help="overwrite existing output files")
     p.add_argument("--no-progress", action="store_true", help="no progress bar")

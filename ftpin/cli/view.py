@@ -30,9 +30,21 @@ def register(sub: argparse._SubParsersAction) -> None:  # type: ignore[type-arg]
     )
     add_robot_args(p)
     p.add_argument(
-        "--lock", nargs="+", default=[], metavar="JOINT", help="joints locked by a brake"
+        "--lock",
+        type=options.nonempty("a joint name"),
+        nargs="+",
+        default=[],
+        metavar="JOINT",
+        help="joints locked by a brake",
     )
-    p.add_argument("--free", nargs="+", default=[], metavar="JOINT", help="joints swinging freely")
+    p.add_argument(
+        "--free",
+        type=options.nonempty("a joint name"),
+        nargs="+",
+        default=[],
+        metavar="JOINT",
+        help="joints swinging freely",
+    )
     p.add_argument(
         "--worst",
         type=options.integer(),
@@ -41,7 +53,12 @@ def register(sub: argparse._SubParsersAction) -> None:  # type: ignore[type-arg]
         help="show the worst F-joint locked failure at the configuration (minimum relative "
         "manipulability); not with --lock",
     )
-    p.add_argument("--html", metavar="FILE", help="write a self-contained HTML file instead")
+    p.add_argument(
+        "--html",
+        type=options.nonempty("a file name"),
+        metavar="FILE",
+        help="write a self-contained HTML file instead",
+    )
     p.add_argument("--force", action="store_true", help="overwrite an existing --html file")
     p.add_argument(
         "--rotational",

@@ -62,6 +62,7 @@ def register(dsub: argparse._SubParsersAction) -> None:  # type: ignore[type-arg
     )
     p.add_argument(
         "--joint-types",
+        type=options.nonempty("auto, revolute, or one letter R/P per joint"),
         default="auto",
         metavar="auto|revolute|RP..",
         help="auto (default: revolute, else revolute + prismatic), revolute, or one letter "

@@ -25,7 +25,11 @@ def register(dsub: argparse._SubParsersAction) -> None:  # type: ignore[type-arg
         "permutation and sign flip is grouped by its DH link parameters (|alpha|, a) up to "
         "the sign-flip rule (the dissertation, sec. 5.4; docs/theory.md §5).",
     )
-    p.add_argument("jacobian", help="design Jacobian file (.json, .npy, .csv) or a .urdf")
+    p.add_argument(
+        "jacobian",
+        type=options.nonempty("a Jacobian file or a URDF"),
+        help="design Jacobian file (.json, .npy, .csv) or a .urdf",
+    )
     p.add_argument(
         "--kind",
         choices=("spatial", "position", "orientation"),

@@ -31,7 +31,11 @@ def register(dsub: argparse._SubParsersAction) -> None:  # type: ignore[type-arg
         "rounded input within --tol is projected onto the nearest lines. Emits a URDF whose "
         "tool Jacobian (LOCAL_WORLD_ALIGNED) at the nominal configuration is the design.",
     )
-    p.add_argument("jacobian", help="design Jacobian file (.json, .npy, .csv)")
+    p.add_argument(
+        "jacobian",
+        type=options.nonempty("a Jacobian file"),
+        help="design Jacobian file (.json, .npy, .csv)",
+    )
     p.add_argument(
         "--kind",
         choices=tuple(KINDS),
@@ -40,6 +44,7 @@ def register(dsub: argparse._SubParsersAction) -> None:  # type: ignore[type-arg
     )
     p.add_argument(
         "--complement",
+        type=options.nonempty("wrist, unit or a Jacobian file"),
         default=None,
         metavar="MODE|FILE",
         help="completion of a 3 x n design: 'wrist' (orientation default: axes "
@@ -48,6 +53,7 @@ def register(dsub: argparse._SubParsersAction) -> None:  # type: ignore[type-arg
     )
     p.add_argument(
         "--joint-types",
+        type=options.nonempty("joint types, one letter R/P per joint"),
         default=None,
         metavar="RP..",
         help="joint types, one letter per column (default: detected)",
@@ -72,6 +78,7 @@ def register(dsub: argparse._SubParsersAction) -> None:  # type: ignore[type-arg
     )
     p.add_argument(
         "--save-table",
+        type=options.nonempty("a file name"),
         default=None,
         metavar="FILE",
         help="also write the DH table (.csv, .json, .yaml)",
