@@ -66,3 +66,29 @@ def test_a_repeated_warning_is_printed_once(capsys, tmp_path, monkeypatch):
         "ftpin: warning: the same thing twice",
         "ftpin: warning: another thing",
     ]
+
+
+def test_a_multi_line_error_is_printed_on_one_shortened_line(capsys, monkeypatch):
+    from cli_helpers import run
+
+    import ftpin.cli.robots as cli_robots
+    from ftpin import FtpinError
+
+    def fails(args):
+        raise FtpinError("first line\n  second line\n" + "x" * 5000)
+
+    monkeypatch.setattr(cli_robots, "run", fails)
+    monkeypatch.setattr(cli_robots, "register", _register_with(fails, cli_robots.register))
+    code, out, err = run(capsys, "robots")
+    assert code == 2 and out == ""
+    lines = err.splitlines()
+    assert len(lines) == 1 and lines[0].startswith("ftpin: error: first line second line x")
+    assert len(lines[0]) <= 1100 and lines[0].endswith("...")
+
+
+def _register_with(func, register):
+    def reg(sub):
+        register(sub)
+        sub.choices["robots"].set_defaults(func=func)
+
+    return reg

@@ -104,6 +104,9 @@ def test_failure_sets_over_the_limit(capsys, tmp_path, arm30):
         (["nosuchcommand"], "invalid choice"),
         ([""], "invalid choice"),
         (["analyze", ""], "ROBOT"),
+        (["view", "planar3r", "--worst=--", "--html", "v.html"], "--worst"),
+        (["analyze", "planar3r", "--samples=--"], "--samples"),
+        (["view", "planar3r", "--lock=--", "--html", "v.html"], "--lock"),
         (["analyze", "planar3r", "--tip", ""], "--tip"),
         (["analyze", "planar3r", "--srdf", ""], "--srdf"),
         (["analyze", "planar3r", "--reference", ""], "--reference"),
@@ -195,3 +198,55 @@ def test_console_script_one_line_for_a_bound():
     )
     assert proc.returncode == 2 and proc.stdout == ""
     assert len(proc.stderr.splitlines()) == 1 and "MAX_SWING_TIME" in proc.stderr
+
+
+def test_seeded_random_bad_command_lines(capsys, tmp_path, monkeypatch):
+    # 300 command lines from a fixed seed: a command, its good arguments, then one to three
+    # bad values drawn from a pool that no option accepts, in random order
+    import numpy as np
+
+    monkeypatch.chdir(tmp_path)
+    rng = np.random.default_rng(20261217)
+    commands = [
+        ["analyze", "planar3r"],
+        ["analyze", "planar3r", "--samples", "5"],
+        ["view", "planar3r", "--html", "v.html"],
+        ["map", "planar3r", "--joints", "joint1", "joint2", "--index", "w", "--npz", "m.npz"],
+        ["design", "optimize", "--m", "3", "--n", "5", "-o", "o.urdf"],
+        ["design", "equal-ft", "--m", "3", "-o", "e.urdf"],
+        ["design", "wrist", "-o", "w.urdf"],
+        ["design", "family", "f.json"],
+        ["dh", "t.csv", "-o", "t.urdf"],
+        ["design", "from-jacobian", "J.json", "-o", "j.urdf"],
+    ]
+    bad_values = ["", " ", "nan", "inf", "-inf", "1e999", "-1", "1e12", "0x", "9" * 4400, "--"]
+    flags = {
+        "analyze": ["--samples", "--seed", "--failures", "--task", "--tip", "--q-file"],
+        "view": ["--swing-time", "--worst", "--task", "--lock"],
+        "map": ["--grid", "--x-range", "--task", "--index"],
+        "design": ["--restarts", "--n", "--limit", "--alpha", "--task", "--tol"],
+        "dh": ["--density", "--link-radius", "--name"],
+    }
+    refused = 0
+    for _ in range(300):
+        base = list(commands[rng.integers(len(commands))])
+        pool = flags[base[0]]
+        extra = []
+        for _k in range(int(rng.integers(1, 4))):
+            flag = str(pool[rng.integers(len(pool))])
+            value = str(bad_values[rng.integers(len(bad_values))])
+            if flag == "--x-range":
+                extra.append(f"{flag}={value}")  # takes two values: one bad one is enough
+                continue
+            extra.append(f"{flag}={value}")
+        argv = [*base, *extra]
+        before = sorted(tmp_path.rglob("*"))
+        code, out, err = run(capsys, *argv)
+        if code == 2 and not out:
+            lines = err.splitlines()
+            assert len(lines) == 1 and lines[0].startswith("ftpin: error: "), (argv, err)
+            assert sorted(tmp_path.rglob("*")) == before, argv  # nothing written
+            refused += 1
+        else:  # a value that some option accepts (e.g. -1 for --alpha): it must still work
+            assert code == 0 and "Traceback" not in err, (argv, err)
+    assert refused >= 250

@@ -13,7 +13,7 @@ from __future__ import annotations
 
 import argparse
 import math
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 from typing import NoReturn
 
 from ftpin import limits
@@ -45,6 +45,25 @@ class CommandLineError(FtpinError, ValueError):
 
 class Parser(argparse.ArgumentParser):
     """An ``ArgumentParser`` whose usage errors raise :class:`CommandLineError` (one line)."""
+
+    def parse_known_args(  # type: ignore[override]
+        self, args: Sequence[str] | None = None, namespace: argparse.Namespace | None = None
+    ) -> tuple[argparse.Namespace, list[str]]:
+        """Parse as argparse does, then refuse values argparse lets through malformed.
+
+        ``--option=--`` gives an option an empty list (argparse drops the ``--``), which
+        would silently mean "no joints" for ``--lock``; it is refused like any other bad
+        value.
+        """
+        for arg in args or ():
+            if isinstance(arg, str) and arg.startswith("-") and arg.endswith("=--"):
+                self.error(f"argument {arg[:-3]}: '--' is not a value")
+        ns, rest = super().parse_known_args(args, namespace)
+        for action in self._actions:
+            if action.nargs is None and action.type is not None and action.option_strings:
+                if isinstance(getattr(ns, action.dest, None), list):
+                    self.error(f"argument {action.option_strings[-1]}: expected one value")
+        return ns, rest
 
     def error(self, message: str) -> NoReturn:
         """Raise :class:`CommandLineError` naming the command and pointing at its ``--help``."""
