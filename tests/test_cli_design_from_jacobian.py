@@ -1,0 +1,49 @@
+"""``ftpin design from-jacobian`` (ftpin/cli/design/from_jacobian.py): file in, arm out.
+
+The dissertation's optimal 4-joint wrist Jacobian (7.16) goes in as a JSON file; the emitted
+URDF, loaded back in Pinocchio, must have that Jacobian at its nominal configuration and every
+single-failure relative manipulability 1/2 (docs/theory.md §6).
+"""
+
+from __future__ import annotations
+
+import json
+
+import numpy as np
+from cli_helpers import run
+
+from ftpin.design import measure_urdf
+
+J_WRIST = [
+    [0, 0, 0.75, -0.75],
+    [0, -np.sqrt(3) / 2, 0.649519052838329, 0.21650635094610965],
+    [1, -0.5, 0.125, -0.625],
+]
+
+
+def test_wrist_jacobian_file_to_urdf(capsys, tmp_path):
+    jf = tmp_path / "J.json"
+    jf.write_text(json.dumps({"jacobian": J_WRIST}))
+    out, table = tmp_path / "w.urdf", tmp_path / "w.csv"
+    code, text, err = run(
+        capsys,
+        "design",
+        "from-jacobian",
+        jf,
+        "--kind",
+        "orientation",
+        "-o",
+        out,
+        "--save-table",
+        table,
+        "--json",
+    )
+    assert code == 0, err
+    d = json.loads(text)
+    assert d["urdf_path"] == str(out) and d["task"] == "orientation" and d["rank"] == 3
+    assert out.is_file() and table.is_file()
+    np.testing.assert_allclose(measure_urdf(out, "orientation", 1), 0.5, atol=1e-9)
+    # an existing output is refused before any work: the table is not rewritten either
+    before = table.read_text()
+    code, _, err = run(capsys, "design", "from-jacobian", jf, "--kind", "orientation", "-o", out)
+    assert code == 2 and "exists" in err and table.read_text() == before
