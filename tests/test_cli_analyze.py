@@ -287,3 +287,15 @@ def test_singular_reference_names_the_configuration_options(capsys, tmp_path):
         capsys, "analyze", urdf, "--tip", "tool", "--task", "vx,vy", "--q-deg", "0", "30", "-60"
     )
     assert code == 0 and "hint" not in err
+
+
+def test_q_file_must_be_a_regular_file(urdf, tmp_path, capsys):
+    import os
+
+    fifo = tmp_path / "q.fifo"
+    os.mkfifo(fifo)  # reading it would block forever
+    for path in (fifo, "/dev/zero", tmp_path):
+        code, out, err = run(
+            capsys, "analyze", urdf, "--tip", "tool", "--task", "vx,vy", "--q-file", path
+        )
+        assert code == 2 and out == "" and "not a regular file" in err, (path, err)

@@ -33,12 +33,15 @@ def read_configurations(path: str | os.PathLike[str], n: int) -> np.ndarray:
         The configurations, float, shape ``(N, n)`` with ``N >= 1``.
 
     Raises:
-        ConfigurationError: Missing or unreadable file, wrong number of columns, no rows, or
-            a row with NaN/inf (named by its row and line).
+        ConfigurationError: Missing, unreadable or not a regular file (a FIFO, a device, a
+            folder), wrong number of columns, no rows, or a row with NaN/inf (named by its
+            row and line).
     """
     p = Path(path)
-    if not p.is_file():
+    if not p.exists():
         raise ConfigurationError(f"{path}: no such file")
+    if not p.is_file():  # a FIFO would block, a device (/dev/zero) would never end
+        raise ConfigurationError(f"{path}: not a regular file; give a .npy, .csv or text file")
     lines: list[int] = []
     try:
         if p.suffix.lower() == ".npy":
