@@ -24,7 +24,7 @@ as ``theta_i = q_i + offset_i`` (R) or ``d_i = q_i + offset_i`` (P). The ``theta
 ``d`` (P) columns of a table hold the values at the *nominal* configuration (as in the
 dissertation's tables), so ``q_nominal = theta - offset`` (R) or ``d - offset`` (P). Angles
 are stored in radians, lengths in metres. A table has at most
-:data:`ftpin.limits.MAX_DH_ROWS` rows.
+:data:`ftpin.limits.MAX_URDF_JOINTS` rows.
 
 The numpy :meth:`DHTable.forward_kinematics` and :meth:`DHTable.jacobian` are written from the
 formulas above and are the independent reference the emitted URDF is checked against.
@@ -43,7 +43,7 @@ from numpy.typing import ArrayLike, NDArray
 
 from ftpin.checks import float_array
 from ftpin.errors import ConfigurationError, DesignError
-from ftpin.limits import MAX_DH_ROWS, limit_error
+from ftpin.limits import MAX_URDF_JOINTS, limit_error
 
 __all__ = [
     "CONVENTIONS",
@@ -97,12 +97,12 @@ def trans_z(length: float) -> FloatArray:
 
 
 def _check_rows(n: int) -> None:
-    """Refuse a table of more than :data:`ftpin.limits.MAX_DH_ROWS` rows (joints)."""
-    if n > MAX_DH_ROWS:
+    """Refuse a table of more than :data:`ftpin.limits.MAX_URDF_JOINTS` rows (joints)."""
+    if n > MAX_URDF_JOINTS:
         raise limit_error(
             "the DH table's number of rows (joints)",
             n,
-            "MAX_DH_ROWS",
+            "MAX_URDF_JOINTS",
             hint="Pinocchio's model of an arm grows with the cube of its joint count",
         )
 

@@ -15,7 +15,6 @@ __all__ = [
     "MAX_CSV_LINE_CHARS",
     "MAX_DESIGN_FAILURE_SETS",
     "MAX_DESIGN_JOINTS",
-    "MAX_DH_ROWS",
     "MAX_DOCUMENT_VALUES",
     "MAX_FAILURE_SETS",
     "MAX_FAMILY_ENTRIES",
@@ -171,10 +170,19 @@ exact quantiles) [MB]."""
 MAX_MAP_GRID_POINTS: int = 4_000_000
 """Grid points of one configuration map (gx x gy) [configurations]."""
 
+MAX_CONFIGURATIONS: int = 100_000_000
+"""Configurations of one statistics run (``ftpin analyze --samples N``) [configurations]: about
+10 minutes on one core for the Panda at f = 2 (1e6 take 6.3 s); run larger studies as several
+runs with different seeds."""
+
+MAX_SEED: int = 2**64 - 1
+"""Largest random seed [1]; a seed is an integer 0..2**64 - 1 (numpy's generators take
+non-negative integers only)."""
+
 # --- design: optimiser restarts, sizes, families ---------------------------------------------
 
-MAX_DH_ROWS: int = 100
-"""Rows (joints) of a DH table [rows]; its URDF must stay well inside what Pinocchio loads."""
+MAX_RESTARTS: int = 1_000
+"""Random starts of the optimiser and of the realisation search [starts]."""
 
 MAX_DESIGN_JOINTS: int = 32
 """Joints n of a designed (optimised or equally fault-tolerant) m x n Jacobian [joints]."""
@@ -182,13 +190,10 @@ MAX_DESIGN_JOINTS: int = 32
 MAX_DESIGN_FAILURE_SETS: int = 20_000
 """Failure sets C(n, f) the worst-case optimiser evaluates at every step [sets]."""
 
-MAX_RESTARTS: int = 1_000
-"""Random starts of the optimiser and of the realisation search [starts]."""
-
 MAX_POLISH_ITERATIONS: int = 10_000
 """SLSQP iterations of the optimiser's polish step [iterations]."""
 
-MAX_FAMILY_JOINTS: int = MAX_DH_ROWS
+MAX_FAMILY_JOINTS: int = MAX_URDF_JOINTS
 """Joints of a structure family's design [joints]."""
 
 MAX_FAMILY_PERMUTATIONS: int = 362_880
@@ -203,8 +208,12 @@ MAX_FAMILY_ENTRIES: int = 20_000_000
 
 MAX_FAMILY_GROUPS: int = 1_000_000
 """Structures a structure family returns (its ``limit``) [structures]."""
+MAX_FAMILY_LIMIT: int = 1_000_000
+"""Structures ``ftpin design family --limit`` prints [structures]."""
 
 # --- viewer: swing time, animation frames, HTML size ------------------------------------------
+
+MAX_SWING_TIME = 60.0  # [s] simulated time of a free-swinging animation
 
 # --- workspace: grid cells, lock angles, samples ---------------------------------------------
 

@@ -253,7 +253,7 @@ def test_write_documents_writes_the_given_text(tmp_path: Path) -> None:
 
 
 def test_cli_dh_emits_the_table_once(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
-    import ftpin.cli.dh as cli_dh
+    import ftpin.cli.common as cli_common
     from ftpin.cli.main import main
 
     csv = tmp_path / "t.csv"
@@ -264,7 +264,7 @@ def test_cli_dh_emits_the_table_once(tmp_path: Path, monkeypatch: pytest.MonkeyP
         calls.append(table.name)
         return from_dh(table, **kwargs)  # type: ignore[arg-type]
 
-    monkeypatch.setattr(cli_dh, "from_dh", counted)
+    monkeypatch.setattr(cli_common, "from_dh", counted)
     monkeypatch.setattr(emit, "from_dh", counted)
     assert main(["dh", str(csv), "-o", str(tmp_path / "t.urdf"), "--json"]) == 0
     assert len(calls) == 1
@@ -334,5 +334,5 @@ def test_cli_dh_refuses_a_table_over_the_row_limit(tmp_path: Path, capsys) -> No
     out = tmp_path / "long.urdf"
     assert main(["dh", str(csv), "-o", str(out)]) == 2
     err = capsys.readouterr().err.strip().splitlines()
-    assert len(err) == 1 and "5000, over the limit of 100" in err[0] and "MAX_DH_ROWS" in err[0]
+    assert len(err) == 1 and "5000, over the limit of 100" in err[0] and "MAX_URDF_JOINTS" in err[0]
     assert not out.exists() and not out.with_suffix(".srdf").exists()

@@ -596,9 +596,9 @@ def test_wrist_tables_from_orientational_jacobians(
 
 
 def test_joint_limit_refused_before_synthesis() -> None:
-    from ftpin.limits import MAX_DH_ROWS, LimitError
+    from ftpin.limits import MAX_URDF_JOINTS, LimitError
 
-    n = MAX_DH_ROWS + 1
+    n = MAX_URDF_JOINTS + 1
     z = np.tile([[0.0], [0.0], [1.0]], n)
     J = np.vstack([np.cross(np.random.default_rng(0).standard_normal((n, 3)), z.T).T, z])
     with pytest.raises(LimitError, match=rf"number of columns \(joints\) is {n}, over the limit"):

@@ -4,16 +4,21 @@ from __future__ import annotations
 
 import argparse
 import sys
-import warnings
-from pathlib import Path
 
-import numpy as np
+from ftpin import ConfigurationError, FtpinError, Report, analyze, sample_statistics
+from ftpin.analysis import image_format, plot_histogram, statistics_of
+from ftpin.cli import options
+from ftpin.cli.common import (
+    add_robot_args,
+    check_failure_sets,
+    check_outputs,
+    configuration_from_args,
+    load_arm,
+    print_result,
+)
+from ftpin.io import read_configurations
 
-from ftpin.analysis.analyze import analyze
-from ftpin.cli.common import add_robot_args, configuration_from_args, load_arm, print_json
-from ftpin.errors import ConfigurationError, FtpinError
-
-__all__ = ["read_configurations", "register", "run"]
+__all__ = ["register", "run"]
 
 
 def register(sub: argparse._SubParsersAction) -> None:  # type: ignore[type-arg]
@@ -29,13 +34,14 @@ def register(sub: argparse._SubParsersAction) -> None:  # type: ignore[type-arg]
     p.add_argument(
         "--failures",
         "-f",
-        type=int,
+        type=options.integer(),
         default=None,
         metavar="F",
         help="largest number of simultaneous failures (default min(2, n - m))",
     )
     p.add_argument(
         "--lock",
+        type=options.nonempty("a joint name"),
         nargs="+",
         default=[],
         metavar="JOINT",
@@ -43,6 +49,7 @@ def register(sub: argparse._SubParsersAction) -> None:  # type: ignore[type-arg]
     )
     p.add_argument(
         "--free",
+        type=options.nonempty("a joint name"),
         nargs="+",
         default=[],
         metavar="JOINT",
@@ -53,24 +60,33 @@ def register(sub: argparse._SubParsersAction) -> None:  # type: ignore[type-arg]
     b = p.add_argument_group("many configurations (sample statistics)")
     b.add_argument(
         "--samples",
-        type=int,
+        type=options.count(
+            "MAX_CONFIGURATIONS",
+            unit="configurations",
+            hint="run several smaller runs with different --seed values",
+        ),
         metavar="N",
         help="statistics over N uniform random configurations within the limits",
     )
-    b.add_argument("--seed", type=int, default=0, help="random seed for --samples (default 0)")
+    b.add_argument(
+        "--seed", type=options.seed(), default=0, help="random seed for --samples (default 0)"
+    )
     b.add_argument(
         "--q-file",
+        type=options.nonempty("a file name"),
         metavar="FILE",
         help="statistics over the configurations in FILE: .npy, or text/.csv with "
         "one configuration per line (n values [rad | m]); '#' starts a comment",
     )
     b.add_argument(
         "--histogram",
+        type=options.nonempty("a file name"),
         metavar="FILE",
         help="with --samples/--q-file: write a histogram (.png/.svg) of --hist-index",
     )
     b.add_argument(
         "--hist-index",
+        type=options.nonempty("a summary index such as worst_relative:2"),
         default=None,
         metavar="INDEX",
         help="summary index of the histogram (default worst_relative:F)",
@@ -87,85 +103,50 @@ def run(args: argparse.Namespace) -> int:
     if getattr(args, "histogram", None):
         raise FtpinError("--histogram needs --samples N or --q-file FILE")
     arm = load_arm(args)
+    check_failure_sets(arm, args.failures)
     q = configuration_from_args(arm, args)
-    with warnings.catch_warnings(record=True) as caught:
-        warnings.simplefilter("always")
-        report = analyze(
-            arm,
-            q,
-            task=args.task or arm.default_task,
-            failures=args.failures,
-            locked=args.lock,
-            free=args.free,
-            dynamics=False if args.no_dynamics else None,
+    report = analyze(
+        arm,
+        q,
+        task=args.task or arm.default_task,
+        failures=args.failures,
+        locked=args.lock,
+        free=args.free,
+        dynamics=False if args.no_dynamics else None,
+    )
+    status = print_result(args, report.to_dict(), report.to_text())
+    for hint in _hints(report, given_q=q is not None):
+        print(f"ftpin: hint: {hint}", file=sys.stderr)
+    return status
+
+
+def _hints(report: Report, *, given_q: bool) -> list[str]:
+    """Advice on the command line for a report that is hard to read as it is."""
+    hints = []
+    if report.singular and not given_q:
+        hints.append(
+            "to analyse another configuration than the singular reference, give it with "
+            "--q Q1 Q2 ... [rad; m for prismatic joints] or --q-deg Q1 Q2 ... [deg; m for "
+            "prismatic joints]"
         )
-    for w in caught:
-        print(f"ftpin: warning: {w.message}", file=sys.stderr)
-    if args.json:
-        print_json(report.to_dict())
-    else:
-        print(report.to_text())
-    return 0
-
-
-def read_configurations(path: str, n: int) -> np.ndarray:
-    """Configurations ``(N, n)`` from a .npy file or a text/CSV file (one per line).
-
-    Raises:
-        ConfigurationError: Missing or unreadable file, wrong number of columns, no rows, or
-            a row with NaN/inf (named by its row and line).
-    """
-    p = Path(path)
-    if not p.is_file():
-        raise ConfigurationError(f"--q-file {path}: no such file")
-    lines: list[int] = []
-    try:
-        if p.suffix.lower() == ".npy":
-            Q = np.load(p, allow_pickle=False)
-            lines = list(range(1, len(Q) + 1)) if np.ndim(Q) == 2 else []
-        else:
-            rows: list[list[float]] = []
-            with open(p, encoding="utf-8") as fh:
-                for lineno, raw in enumerate(fh, start=1):
-                    text = raw.split("#", 1)[0].strip()
-                    if not text:
-                        continue
-                    cells = [c for c in text.replace(",", " ").replace(";", " ").split() if c]
-                    try:
-                        rows.append([float(c) for c in cells])
-                    except ValueError:
-                        raise ConfigurationError(
-                            f"--q-file {path}, line {lineno}: not a list of numbers: {text[:60]!r}"
-                        ) from None
-                    if len(rows[-1]) != n:
-                        raise ConfigurationError(
-                            f"--q-file {path}, line {lineno}: {len(rows[-1])} values, but the "
-                            f"arm has {n} joints"
-                        )
-                    lines.append(lineno)
-            Q = np.array(rows, dtype=float).reshape(-1, n)
-    except (OSError, ValueError, UnicodeDecodeError) as exc:
-        raise ConfigurationError(f"--q-file {path}: cannot read it: {exc}") from None
-    Q = np.asarray(Q, dtype=float)
-    if Q.ndim != 2 or Q.shape[1] != n:
-        raise ConfigurationError(f"--q-file {path}: array of shape {Q.shape}; need (N, {n})")
-    if Q.shape[0] == 0:
-        raise ConfigurationError(f"--q-file {path}: no configurations (N = 0)")
-    bad = np.nonzero(~np.all(np.isfinite(Q), axis=1))[0]
-    if bad.size:
-        k = int(bad[0])
-        where = f", line {lines[k]}" if k < len(lines) else ""
-        raise ConfigurationError(
-            f"--q-file {path}: configuration row {k} (0-based){where} contains NaN or "
-            f"infinite values; every row must be {n} finite joint values"
+    if report.m >= report.n:
+        smaller = " or ".join(
+            [f"--task {name} (m = {m})" for name, m in _SMALLER_TASKS if m < report.n][:2]
         )
-    return Q
+        hints.append(
+            f"with n = {report.n} joints and a task of m = {report.m} rows the redundancy is "
+            f"r = n - m = {report.n - report.m}: every single failure loses a task direction, "
+            f"so every joint is marked '!'"
+            + (f"; a task with fewer rows leaves redundancy, e.g. {smaller}" if smaller else "")
+        )
+    return hints
+
+
+_SMALLER_TASKS = (("position", 3), ("orientation", 3), ("vx,vy", 2), ("vx", 1))
+"""Tasks the r = 0 hint suggests, with their dimension m."""
 
 
 def _run_many(args: argparse.Namespace) -> int:
-    from ftpin.analysis.stats import plot_histogram, sample_statistics, statistics_of
-    from ftpin.io.files import check_writable
-
     if args.samples is not None and args.q_file:
         raise FtpinError("give either --samples N or --q-file FILE, not both")
     if args.q or args.q_deg or args.lock or args.free:
@@ -178,11 +159,10 @@ def _run_many(args: argparse.Namespace) -> int:
             f"--samples must be a positive number of configurations; got {args.samples}"
         )
     if args.histogram:
-        from ftpin.analysis.stats import image_format
-
         image_format(args.histogram)
-        check_writable(args.histogram, force=args.force)
+        check_outputs(args, args.histogram)
     arm = load_arm(args)
+    check_failure_sets(arm, args.failures)
     progress = False if args.no_progress else None
     kw = dict(
         task=args.task or arm.default_task,
@@ -190,21 +170,16 @@ def _run_many(args: argparse.Namespace) -> int:
         dynamics=False if args.no_dynamics else None,
         progress=progress,
     )
-    with warnings.catch_warnings(record=True) as caught:
-        warnings.simplefilter("always")
-        if args.q_file:
-            stats = statistics_of(arm, read_configurations(args.q_file, arm.n), **kw)  # type: ignore[arg-type]
-        else:
-            stats = sample_statistics(arm, args.samples, seed=args.seed, **kw)  # type: ignore[arg-type]
-    for w in {str(w.message): w for w in caught}.values():
-        print(f"ftpin: warning: {w.message}", file=sys.stderr)
+    if args.q_file:
+        try:
+            Q = read_configurations(args.q_file, arm.n)
+        except ConfigurationError as exc:
+            raise ConfigurationError(f"--q-file {exc}") from None
+        stats = statistics_of(arm, Q, **kw)  # type: ignore[arg-type]
+    else:
+        stats = sample_statistics(arm, args.samples, seed=args.seed, **kw)  # type: ignore[arg-type]
     if args.histogram:
         index = args.hist_index or f"worst_relative:{stats.failures}"
         plot_histogram(stats, index, args.histogram, force=args.force)
-    if args.json:
-        print_json(stats.to_dict())
-    else:
-        print(stats.to_text())
-        if args.histogram:
-            print(f"wrote {args.histogram}")
-    return 0
+    text = stats.to_text() + (f"\nwrote {args.histogram}" if args.histogram else "")
+    return print_result(args, stats.to_dict(), text)

@@ -5,15 +5,14 @@ from __future__ import annotations
 import argparse
 import math
 import os
-import sys
-import warnings
 
 import numpy as np
 
-from ftpin.analysis.maps import MAP_INDICES, configuration_map, parse_map_index
+from ftpin import FtpinError, configuration_map
+from ftpin.analysis import MAP_INDICES, parse_map_index
+from ftpin.cli import options
 from ftpin.cli.common import add_robot_args, configuration_from_args, load_arm
-from ftpin.errors import FtpinError
-from ftpin.io.files import check_writable
+from ftpin.io import check_writable
 
 __all__ = ["register", "run"]
 
@@ -31,6 +30,7 @@ def register(sub: argparse._SubParsersAction) -> None:  # type: ignore[type-arg]
     add_robot_args(p)
     p.add_argument(
         "--joints",
+        type=options.nonempty("a joint name"),
         nargs=2,
         required=True,
         metavar=("X", "Y"),
@@ -38,6 +38,7 @@ def register(sub: argparse._SubParsersAction) -> None:  # type: ignore[type-arg]
     )
     p.add_argument(
         "--index",
+        type=options.nonempty("an index name such as worst_relative"),
         required=True,
         help="index to map, e.g. worst_relative, "
         "condition_number, dynamic_free:joint3 (see the description)",
@@ -45,7 +46,7 @@ def register(sub: argparse._SubParsersAction) -> None:  # type: ignore[type-arg]
     p.add_argument(
         "--grid",
         nargs="+",
-        type=int,
+        type=options.integer(),
         default=[181],
         metavar="G",
         help="grid points per joint (one number, or two for X and Y; default 181)",
@@ -53,18 +54,20 @@ def register(sub: argparse._SubParsersAction) -> None:  # type: ignore[type-arg]
     p.add_argument(
         "--x-range",
         nargs=2,
-        type=float,
+        type=options.finite_float(),
         metavar=("LO", "HI"),
         help="range of X in degrees (metres for prismatic); default its limits",
     )
     p.add_argument(
         "--y-range",
         nargs=2,
-        type=float,
+        type=options.finite_float(),
         metavar=("LO", "HI"),
         help="range of Y in degrees (metres for prismatic); default its limits",
     )
-    p.add_argument("--png", metavar="FILE", help="write the plot as PNG")
+    p.add_argument(
+        "--png", type=options.nonempty("a file name"), metavar="FILE", help="write the plot as PNG"
+    )
     p.add_argument(
         "--svg",
         nargs="?",
@@ -72,7 +75,12 @@ def register(sub: argparse._SubParsersAction) -> None:  # type: ignore[type-arg]
         metavar="FILE",
         help="write the plot as SVG (without FILE: next to --png, same stem)",
     )
-    p.add_argument("--npz", metavar="FILE", help="write the raw grid (x, y, values) as .npz")
+    p.add_argument(
+        "--npz",
+        type=options.nonempty("a file name"),
+        metavar="FILE",
+        help="write the raw grid (x, y, values) as .npz",
+    )
     p.add_argument("--surface", action="store_true", help="3-D mesh plot instead of contours")
     p.add_argument("--force", action="store_true", help="overwrite existing output files")
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
@@ -110,21 +118,17 @@ def run(args: argparse.Namespace) -> int:
     q = configuration_from_args(arm, args)
     parse_map_index(args.index, arm)  # bad names fail before the joints are looked at
     cols = arm.joint_indices(args.joints)
-    with warnings.catch_warnings(record=True) as caught:
-        warnings.simplefilter("always")
-        cmap = configuration_map(
-            arm,
-            args.index,
-            args.joints,
-            grid=args.grid,
-            q=q,
-            x_range=_range(arm, cols[0], args.x_range),
-            y_range=_range(arm, cols[1], args.y_range),
-            task=args.task or arm.default_task,
-            progress=False if args.no_progress else None,
-        )
-    for w in caught:
-        print(f"ftpin: warning: {w.message}", file=sys.stderr)
+    cmap = configuration_map(
+        arm,
+        args.index,
+        args.joints,
+        grid=args.grid,
+        q=q,
+        x_range=_range(arm, cols[0], args.x_range),
+        y_range=_range(arm, cols[1], args.y_range),
+        task=args.task or arm.default_task,
+        progress=False if args.no_progress else None,
+    )
     if args.npz:
         cmap.save_npz(args.npz, force=args.force)
     if args.png:
@@ -145,7 +149,7 @@ def run(args: argparse.Namespace) -> int:
         def at(a: int, b: int) -> str:
             xs = [cmap.x[b], cmap.y[a]]
             return ", ".join(
-                f"{n}={np.degrees(x) if ang else x:.4g}"
+                f"{n}={np.degrees(x):.4g} deg" if ang else f"{n}={x:.4g} m"
                 for n, x, ang in zip(cmap.joints, xs, cmap.angular, strict=True)
             )
 

@@ -4,14 +4,13 @@ from __future__ import annotations
 
 import argparse
 import signal
-import sys
-import warnings
 from types import FrameType
 from typing import Any
 
-from ftpin.cli.common import add_robot_args, configuration_from_args, load_arm
-from ftpin.errors import FailureSetError
-from ftpin.io.files import check_writable
+from ftpin import FailureSetError
+from ftpin.cli import options
+from ftpin.cli.common import add_robot_args, check_failure_sets, configuration_from_args, load_arm
+from ftpin.io import check_writable
 
 __all__ = ["register", "run"]
 
@@ -31,18 +30,35 @@ def register(sub: argparse._SubParsersAction) -> None:  # type: ignore[type-arg]
     )
     add_robot_args(p)
     p.add_argument(
-        "--lock", nargs="+", default=[], metavar="JOINT", help="joints locked by a brake"
+        "--lock",
+        type=options.nonempty("a joint name"),
+        nargs="+",
+        default=[],
+        metavar="JOINT",
+        help="joints locked by a brake",
     )
-    p.add_argument("--free", nargs="+", default=[], metavar="JOINT", help="joints swinging freely")
+    p.add_argument(
+        "--free",
+        type=options.nonempty("a joint name"),
+        nargs="+",
+        default=[],
+        metavar="JOINT",
+        help="joints swinging freely",
+    )
     p.add_argument(
         "--worst",
-        type=int,
+        type=options.integer(),
         default=None,
         metavar="F",
         help="show the worst F-joint locked failure at the configuration (minimum relative "
         "manipulability); not with --lock",
     )
-    p.add_argument("--html", metavar="FILE", help="write a self-contained HTML file instead")
+    p.add_argument(
+        "--html",
+        type=options.nonempty("a file name"),
+        metavar="FILE",
+        help="write a self-contained HTML file instead",
+    )
     p.add_argument("--force", action="store_true", help="overwrite an existing --html file")
     p.add_argument(
         "--rotational",
@@ -59,7 +75,7 @@ def register(sub: argparse._SubParsersAction) -> None:  # type: ignore[type-arg]
     )
     p.add_argument(
         "--swing-time",
-        type=float,
+        type=options.positive_float("MAX_SWING_TIME", unit="s"),
         default=2.0,
         metavar="S",
         help="simulated time of the free-swinging joints [s] (default 2)",
@@ -82,7 +98,9 @@ def _raise_interrupt(signum: int, frame: FrameType | None) -> None:
 
 def run(args: argparse.Namespace) -> int:
     """Run ``ftpin view``."""
-    from ftpin.viz.scene import FailureScene, has_display, open_url
+    # imported here, not at the top: MeshCat and its server add about a second to the start
+    # of every other ftpin command (the same reason ``ftpin.viz`` loads lazily in ``ftpin``)
+    from ftpin.viz import FailureScene, LocalMeshcatServer, ServerError, has_display, open_url
 
     if args.worst is not None and (args.lock or args.free):
         raise FailureSetError(
@@ -91,6 +109,7 @@ def run(args: argparse.Namespace) -> int:
     if args.html:
         check_writable(args.html, force=args.force)  # fail before any expensive work
     arm = load_arm(args)
+    check_failure_sets(arm, args.worst)
     q = configuration_from_args(arm, args)
     task = args.task or arm.default_task
     options: dict[str, Any] = {
@@ -100,14 +119,10 @@ def run(args: argparse.Namespace) -> int:
         "animate": not args.no_animation,
         "swing_duration": args.swing_time,
     }
-    with warnings.catch_warnings(record=True) as caught:
-        warnings.simplefilter("always")
-        if args.worst is not None:
-            scene = FailureScene.worst_failure(arm, q, args.worst, **options)
-        else:
-            scene = FailureScene(arm, q, locked=args.lock, free=args.free, **options)
-    for w in caught:
-        print(f"ftpin: warning: {w.message}", file=sys.stderr)
+    if args.worst is not None:
+        scene = FailureScene.worst_failure(arm, q, args.worst, **options)
+    else:
+        scene = FailureScene(arm, q, locked=args.lock, free=args.free, **options)
     print(scene.summary.to_text())
     if args.html:
         path = scene.save_html(args.html, force=args.force, panel=args.panel)
@@ -121,8 +136,6 @@ def run(args: argparse.Namespace) -> int:
                 f"machine with a browser)"
             )
         return 0
-
-    from ftpin.viz.server import LocalMeshcatServer, ServerError
 
     previous = signal.signal(signal.SIGTERM, _raise_interrupt)
     server: LocalMeshcatServer | None = None

@@ -560,7 +560,7 @@ def _design_input(
     m, n = A.shape
     if n == 0:
         raise DesignError("the design Jacobian has no columns (joints)")
-    check_int(n, "the design Jacobian's number of columns (joints)", 1, limit="MAX_DH_ROWS")
+    check_int(n, "the design Jacobian's number of columns (joints)", 1, limit="MAX_URDF_JOINTS")
     if not np.all(np.isfinite(A)):
         i, j = np.argwhere(~np.isfinite(A))[0]
         raise DesignError(

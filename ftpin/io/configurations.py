@@ -1,4 +1,6 @@
-"""Reading a file of joint configurations: one row of ``n`` joint values [rad | m] each.
+"""Joint configurations as users write them: configuration files (one row of ``n`` joint
+values [rad | m] each, :func:`read_configurations`) and configurations typed in degrees
+(:func:`configuration_from_degrees`).
 
 Formats, by suffix:
 
@@ -14,7 +16,7 @@ lines, numbers and JSON nesting are bounded as in :mod:`ftpin.io.parsers`.
 from __future__ import annotations
 
 import os
-from collections.abc import Mapping
+from collections.abc import Mapping, Sequence
 from pathlib import Path
 from typing import Any
 
@@ -25,7 +27,7 @@ from ftpin.errors import ConfigurationError
 from ftpin.io.files import one_line, read_bytes, read_text
 from ftpin.io.parsers import check_lines, load_json, load_npy, number_cell
 
-__all__ = ["CONFIGURATION_SUFFIXES", "read_configurations"]
+__all__ = ["CONFIGURATION_SUFFIXES", "configuration_from_degrees", "read_configurations"]
 
 CONFIGURATION_SUFFIXES: tuple[str, ...] = (".npy", ".json", ".csv", ".txt")
 """The suffixes named in messages; any suffix but ``.npy``/``.json`` is read as text."""
@@ -136,3 +138,30 @@ def _from_json(data: Any, source: str, n: int) -> NDArray[np.float64]:
                 )
             out[k, j] = float(v)
     return out
+
+
+def configuration_from_degrees(
+    q_deg: Sequence[float] | np.ndarray, joint_types: Sequence[str]
+) -> np.ndarray:
+    """A configuration typed in degrees, in the units ftpin computes in [rad | m].
+
+    Angular joints (every type but ``"prismatic"``) are converted from degrees to radians,
+    ``q = q_deg * pi / 180``; prismatic joints are lengths and stay in metres.
+
+    Args:
+        q_deg: One value per joint [deg for angular joints, m for prismatic joints].
+        joint_types: The joints' types (``Arm.joint_types``), same length as ``q_deg``.
+
+    Returns:
+        The configuration [rad | m], float, shape ``(n,)``.
+
+    Raises:
+        ConfigurationError: ``q_deg`` and ``joint_types`` differ in length.
+    """
+    q = np.asarray(q_deg, dtype=float).reshape(-1)
+    if q.shape[0] != len(joint_types):
+        raise ConfigurationError(
+            f"the configuration has {q.shape[0]} values, but the arm has {len(joint_types)} joints"
+        )
+    angular = np.array([t != "prismatic" for t in joint_types], dtype=bool)
+    return np.where(angular, np.radians(q), q)

@@ -5,10 +5,11 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
+from ftpin import Arm, DesignError
+from ftpin.cli import options
 from ftpin.cli.common import print_json
-from ftpin.design.family import structure_family
-from ftpin.errors import DesignError
-from ftpin.io.tables import read_jacobian
+from ftpin.design import complete_jacobian, structure_family
+from ftpin.io import read_jacobian
 
 __all__ = ["register", "run"]
 
@@ -22,9 +23,13 @@ def register(dsub: argparse._SubParsersAction) -> None:  # type: ignore[type-arg
         "the --json output of the design commands, .npy, .csv) or a URDF (its spatial Jacobian "
         "at the nominal configuration): 6 x n joint lines, or 3 x n with --kind. Every column "
         "permutation and sign flip is grouped by its DH link parameters (|alpha|, a) up to "
-        "the sign-flip rule (seed sec. 5.4).",
+        "the sign-flip rule (the dissertation, sec. 5.4; docs/theory.md §5).",
     )
-    p.add_argument("jacobian", help="design Jacobian file (.json, .npy, .csv) or a .urdf")
+    p.add_argument(
+        "jacobian",
+        type=options.nonempty("a Jacobian file or a URDF"),
+        help="design Jacobian file (.json, .npy, .csv) or a .urdf",
+    )
     p.add_argument(
         "--kind",
         choices=("spatial", "position", "orientation"),
@@ -34,11 +39,16 @@ def register(dsub: argparse._SubParsersAction) -> None:  # type: ignore[type-arg
     )
     p.add_argument(
         "--decimals",
-        type=int,
+        type=options.integer(),
         default=6,
         help="compare parameters rounded to this many decimals (default 6)",
     )
-    p.add_argument("--limit", type=int, default=10, help="structures to print (default 10)")
+    p.add_argument(
+        "--limit",
+        type=options.count("MAX_FAMILY_LIMIT", minimum=0, unit="structures"),
+        default=10,
+        help="structures to print (default 10)",
+    )
     p.add_argument("--json", action="store_true", help="print the result as JSON")
     p.set_defaults(func=run)
 
@@ -47,15 +57,11 @@ def run(args: argparse.Namespace) -> int:
     """Run ``ftpin design family``."""
     path = Path(args.jacobian)
     if path.suffix.lower() == ".urdf":
-        from ftpin.arm import Arm
-
         arm = Arm.from_urdf(path)
         J = arm.jacobian(arm.q_ref)  # the arm's joint lines at its nominal configuration
     else:
         J = read_jacobian(path)
     if args.kind in ("position", "orientation"):
-        from ftpin.design.synthesis import complete_jacobian
-
         if J.shape[0] != 3:
             raise DesignError(f"--kind {args.kind} needs a 3 x n design; got {J.shape}")
         J = complete_jacobian(J, args.kind, complement="unit")

@@ -1,0 +1,69 @@
+"""``ftpin design optimize``: best worst-case fault tolerance where no equal design exists."""
+
+from __future__ import annotations
+
+import argparse
+
+from ftpin.cli import options
+from ftpin.cli.common import DESIGN_JSON_KEYS, add_output_args, check_outputs, emit_design
+from ftpin.design import optimize_design
+
+__all__ = ["register", "run"]
+
+
+def register(dsub: argparse._SubParsersAction) -> None:  # type: ignore[type-arg]
+    """Add ``ftpin design optimize``."""
+    p = dsub.add_parser(
+        "optimize",
+        help="maximise the worst-case relative manipulability (Grassmannian search)",
+        description="Maximise min over all f-joint failure sets of the relative "
+        "manipulability, over the null spaces of m x n Jacobians (seeded restarts, smooth "
+        "soft-min then a minimax polish), report it next to the bound sqrt(C(r,f)/C(n,f)) and "
+        "realise the result as an arm.",
+    )
+    p.add_argument("--m", type=options.integer(), required=True, help="task dimension (1..6)")
+    p.add_argument(
+        "--n",
+        type=options.count("MAX_DESIGN_JOINTS", unit="joints"),
+        required=True,
+        help="number of joints",
+    )
+    p.add_argument(
+        "--failures", "-f", type=options.integer(), default=2, help="number of failures (default 2)"
+    )
+    p.add_argument(
+        "--kind",
+        default=None,
+        type=options.nonempty("position, orientation, spatial or planar"),
+        help="position, orientation, spatial or planar",
+    )
+    p.add_argument(
+        "--task",
+        default=None,
+        type=options.nonempty("task rows such as vx,vy,wz"),
+        help="task rows, e.g. vx,vy,wz",
+    )
+    p.add_argument("--seed", type=options.seed(), default=0, help="random seed (default 0)")
+    p.add_argument(
+        "--restarts",
+        type=options.count("MAX_RESTARTS", unit="starts"),
+        default=8,
+        help="optimisation starts (default 8)",
+    )
+    add_output_args(p, json_keys=DESIGN_JSON_KEYS)
+    p.set_defaults(func=run)
+
+
+def run(args: argparse.Namespace) -> int:
+    """Run ``ftpin design optimize``."""
+    check_outputs(args)
+    design = optimize_design(
+        args.m,
+        args.n,
+        args.failures,
+        task=args.task,
+        kind=args.kind,
+        seed=args.seed,
+        restarts=args.restarts,
+    )
+    return emit_design(design, args)
