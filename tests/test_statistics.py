@@ -83,3 +83,12 @@ def test_checks():
     for bad in ("x.jpg", "x", "x.png.txt"):
         with pytest.raises(FtpinError, match=r"\.png or \.svg"):
             image_format(bad)
+
+
+def test_summary_indices_carry_their_units(r3):
+    st = sample_statistics(r3, 50, seed=2, task="vx,vy", failures=1, progress=False)
+    u = ftpin.analyze(r3, r3.q_ref, task="vx,vy").units  # derived in ftpin.analysis.units
+    assert st.units["manipulability"] == u.manipulability == "m^2"
+    assert st.units["dynamic_manipulability"] == st.units["min_dynamic_free:1"] == u.dynamic
+    assert st.units["worst_relative:1"] == "1" and set(st.units) == set(st.values)
+    assert "[kg^-2 m^-2]" in st.to_text() and st.to_dict()["units"] == dict(st.units)

@@ -27,13 +27,14 @@ from __future__ import annotations
 import io
 import os
 from collections.abc import Iterable, Mapping, Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from typing import Any, Protocol
 
 import numpy as np
 from numpy.typing import NDArray
 
 from ftpin.analysis.report import jsonable
+from ftpin.analysis.units import IndexUnits
 from ftpin.errors import ConfigurationError, FtpinError
 from ftpin.io.files import check_writable, write_bytes_atomic
 
@@ -96,6 +97,8 @@ class BatchLike(Protocol):
     def failures(self) -> Sequence[_FailureLike]: ...
     @property
     def worst_case(self) -> Mapping[int, _WorstLike]: ...
+    @property
+    def units(self) -> IndexUnits: ...
     def __len__(self) -> int: ...
 
 
@@ -169,6 +172,7 @@ class SampleStatistics:
         indices: Summary index name -> :class:`IndexStatistics`.
         values: Summary index name -> the per-configuration values ``(N,)`` (for plots).
         bounds: f -> the bound sqrt(C(r, f) / C(n, f)) (4.37) of ``worst_relative:f``.
+        units: Summary index name -> its unit (:mod:`ftpin.analysis.units`).
     """
 
     robot: str
@@ -183,6 +187,7 @@ class SampleStatistics:
     indices: Mapping[str, IndexStatistics]
     values: Mapping[str, FloatArray]
     bounds: Mapping[int, float]
+    units: Mapping[str, str] = field(default_factory=dict)
 
     def to_dict(self) -> dict[str, Any]:
         """JSON-ready dict (without the per-configuration values)."""
@@ -202,6 +207,7 @@ class SampleStatistics:
             else {str(k): jsonable(v) for k, v in self.fraction_free_intolerant.items()},
             "bounds": {str(k): jsonable(v) for k, v in self.bounds.items()},
             "indices": {k: s.to_dict() for k, s in self.indices.items()},
+            "units": dict(self.units),
         }
 
     def to_text(self) -> str:
@@ -220,7 +226,7 @@ class SampleStatistics:
         head = (
             f"{'index':<26} {'min':>10} "
             + " ".join(f"{'q' + format(p, 'g'):>10}" for p in qs)
-            + f" {'max':>10} {'mean':>10}"
+            + f" {'max':>10} {'mean':>10}  unit"
         )
         lines += ["", head]
         for name, s in self.indices.items():
@@ -229,7 +235,8 @@ class SampleStatistics:
                 + [_fmt(v) for v in s.quantiles.values()]
                 + [_fmt(s.max), _fmt(s.mean)]
             )
-            lines.append(f"{name:<26} " + " ".join(f"{c:>10}" for c in cells))
+            unit = f"  [{self.units[name]}]" if name in self.units else ""
+            lines.append(f"{name:<26} " + " ".join(f"{c:>10}" for c in cells) + unit)
         for f, b in self.bounds.items():
             lines.append(f"(bound (4.37) on worst_relative:{f}: {b:.6g})")
         return "\n".join(lines)
@@ -336,7 +343,17 @@ class StatisticsAccumulator:
             indices={k: IndexStatistics.of(k, v, quantiles) for k, v in values.items()},
             values=values,
             bounds={f: wc.bound for f, wc in b.worst_case.items()},
+            units={k: _summary_unit(k, b.units) for k in values},
         )
+
+
+def _summary_unit(name: str, u: IndexUnits) -> str:
+    base = name.split(":")[0]
+    if base == "worst_relative":
+        return u.relative
+    if base in ("dynamic_manipulability", "min_dynamic_locked", "min_dynamic_free"):
+        return u.dynamic
+    return str(getattr(u, base))
 
 
 def check_quantiles(quantiles: Iterable[float]) -> tuple[float, ...]:
