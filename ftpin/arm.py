@@ -32,16 +32,18 @@ from ftpin.errors import (
     UnknownRobotError,
     UrdfError,
 )
+from ftpin.held_joints import (
+    apply_mimic,
+    apply_values,
+    arm_values,
+    middle_configuration,
+    mimic_rules,
+    reduce_model,
+    warn_outside_limits,
+)
 from ftpin.indices import check_joint_set
 from ftpin.io.srdf import find_srdf_for, read_design_task, read_end_effectors, read_group_states
-from ftpin.io.urdf.check import (
-    UrdfInfo,
-    check_dynamics,
-    looks_like_xml,
-    parse_xml_safely,
-    read_urdf,
-    xml_children,
-)
+from ftpin.io.urdf.check import UrdfInfo, check_dynamics, looks_like_xml, read_urdf
 from ftpin.io.urdf.meshes import safe_package_dirs_for
 from ftpin.limits import MAX_SAMPLE_VALUES, limit_error
 from ftpin.robots import BuiltinRobot, example_robot, known_robots
@@ -369,29 +371,29 @@ class Arm:
             )
 
         # Reference configuration of the full model.
-        q_full = _middle_configuration(full, info)
+        q_full = middle_configuration(full, info)
         source = "middle of the joint limits"
         state_name = reference or next((s for s in _REFERENCE_NAMES if s in states), None)
         if state_name is not None:
             values = states[state_name]
-            _warn_outside_limits(info, values, f"SRDF group_state {state_name!r}")
-            _apply_values(full, q_full, values)
+            warn_outside_limits(info, values, f"SRDF group_state {state_name!r}")
+            apply_values(full, q_full, values)
             missing = [j for j in arm_joints if j not in values]
             source = f"SRDF group_state {state_name!r}"
             if missing:
                 source += f" (joints {', '.join(missing)} at the middle of their limits)"
         if any(j.mimic is not None for j in info.joints.values()):
-            _apply_mimic(full, q_full, info, _mimic_rules(xml), arm_joints)
+            apply_mimic(full, q_full, info, mimic_rules(xml), arm_joints)
 
         lock_ids = [jid for jid in range(1, full.njoints) if full.names[jid] not in arm_joints]
-        model = _reduce(full, lock_ids, q_full) if lock_ids else full.copy()
+        model = reduce_model(full, lock_ids, q_full) if lock_ids else full.copy()
         names_left = [model.names[i] for i in range(1, model.njoints)]
         if names_left != arm_joints:  # pragma: no cover - defensive, pinocchio keeps order
             raise FtpinError(f"internal: reduced model joints {names_left} != arm {arm_joints}")
 
         # Dynamics: the links that move with the arm must have physical inertia.
         problem = _dynamics_problem(model, info, arm_joints)
-        q_ref = _q_from_full(full, q_full, arm_joints)
+        q_ref = arm_values(full, q_full, arm_joints)
         return cls(
             name=name,
             model=model,
@@ -670,7 +672,7 @@ class Arm:
             raise ConfigurationError("locked() takes one configuration of shape (n,)")
         qp = self.to_pinocchio(Q)
         ids = [int(self.model.getJointId(self.joint_names[i])) for i in idx]
-        model = _reduce(self.model, ids, qp)
+        model = reduce_model(self.model, ids, qp)
         keep = [self.joint_names[i] for i in range(self.n) if i not in idx]
         q_ref = np.array([Q[i] for i in range(self.n) if i not in idx])
         locked_names = ", ".join(self.joint_names[i] for i in idx)
@@ -711,26 +713,6 @@ def check_seed(seed: object) -> int:
     return int(seed)
 
 
-def _reduce(model: pin.Model, joint_ids: Sequence[int], q: FloatArray) -> pin.Model:
-    """``pin.buildReducedModel`` with plain-int ids (checked) and a readable error."""
-    ids = [int(i) for i in joint_ids]
-    bad = [i for i in ids if not 0 < i < model.njoints]
-    if bad:  # pinocchio would silently ignore them
-        raise FtpinError(f"internal: joint ids {bad} out of range 1..{model.njoints - 1}")
-    try:
-        return pin.buildReducedModel(model, ids, q)
-    except ValueError as exc:
-        clash = [
-            model.names[i] for i in ids if sum(f.name == model.names[i] for f in model.frames) > 1
-        ]
-        if clash:
-            raise FtpinError(
-                f"cannot lock joint(s) {', '.join(clash)}: each shares its name with a link, "
-                "which Pinocchio's reduced models do not support; rename the joint in the URDF"
-            ) from None
-        raise FtpinError(f"Pinocchio could not lock joints {ids}: {exc}") from None
-
-
 def _srdf_end_effectors(path: Path) -> list[str]:
     return [e.parent_link for e in read_end_effectors(path)]
 
@@ -755,130 +737,6 @@ def _default_tip(full: pin.Model, info: UrdfInfo) -> str:
     if best is None:
         raise FtpinError("the model has no link frames")
     return best_name
-
-
-def _middle_configuration(full: pin.Model, info: UrdfInfo) -> FloatArray:
-    q = pin.neutral(full)
-    for jid in range(1, full.njoints):
-        jm = full.joints[jid]
-        uj = info.joints.get(full.names[jid])
-        if uj is None or jm.nq != 1 or uj.type == "continuous":
-            continue
-        lo, hi = uj.lower, uj.upper
-        if lo is not None and hi is not None and np.isfinite(lo) and np.isfinite(hi):
-            q[jm.idx_q] = 0.5 * (lo + hi)
-    return q
-
-
-def _apply_values(full: pin.Model, q: FloatArray, values: Mapping[str, float]) -> None:
-    for jname, val in values.items():
-        if not full.existJointName(jname):
-            continue
-        jm = full.joints[int(full.getJointId(jname))]
-        if jm.nq == 1:
-            q[jm.idx_q] = val
-        elif jm.nq == 2:
-            q[jm.idx_q], q[jm.idx_q + 1] = np.cos(val), np.sin(val)
-
-
-def _warn_outside_limits(info: UrdfInfo, values: Mapping[str, float], where: str) -> None:
-    """Warn about reference values outside the URDF limits of their joints."""
-    out = []
-    for jname, val in values.items():
-        uj = info.joints.get(jname)
-        if uj is None or uj.type == "continuous" or uj.lower is None or uj.upper is None:
-            continue
-        if not uj.lower - 1e-9 <= val <= uj.upper + 1e-9:
-            unit = "m" if uj.type == "prismatic" else "rad"
-            out.append(f"{jname}={val:g} {unit} (limits {uj.lower:g}..{uj.upper:g} {unit})")
-    if out:
-        warnings.warn(
-            f"{where} puts joints outside their URDF limits: {'; '.join(out)}",
-            FtpinWarning,
-            stacklevel=4,
-        )
-
-
-def _mimic_rules(xml: str) -> dict[str, tuple[str, float, float]]:
-    """Mimic joint -> (leader, multiplier, offset) from the URDF's ``<mimic>`` elements.
-
-    The URDF was checked already (numbers are finite decimals); the URDF defaults are
-    multiplier 1 and offset 0.
-    """
-    rules: dict[str, tuple[str, float, float]] = {}
-    for joint in xml_children(parse_xml_safely(xml), "joint"):
-        for mimic in xml_children(joint, "mimic"):
-            rules[str(joint.get("name", "")).strip()] = (
-                str(mimic.get("joint", "")).strip(),
-                float(mimic.get("multiplier", "1")),
-                float(mimic.get("offset", "0")),
-            )
-    return rules
-
-
-def _joint_value(full: pin.Model, q: FloatArray, jname: str) -> float:
-    jm = full.joints[int(full.getJointId(jname))]
-    i = jm.idx_q
-    return float(np.arctan2(q[i + 1], q[i])) if jm.nq == 2 else float(q[i])
-
-
-def _apply_mimic(
-    full: pin.Model,
-    q: FloatArray,
-    info: UrdfInfo,
-    rules: Mapping[str, tuple[str, float, float]],
-    arm_joints: Sequence[str],
-) -> None:
-    """Set each held mimic joint to multiplier * leader + offset (URDF ``<mimic>``), leaders
-    first (a mimic of a mimic follows the resolved value).
-
-    Raises:
-        UrdfError: The mimic joints form a cycle (names it).
-
-    Warns:
-        FtpinWarning: A mimic joint whose leader is an arm joint: it is held at the value for
-            the reference configuration (the coupling is not modelled as the arm moves).
-    """
-    done: set[str] = set()
-    coupled: list[str] = []
-
-    def resolve(jname: str, path: tuple[str, ...]) -> None:
-        if jname in done or jname not in rules:
-            return
-        if jname in path:
-            cycle = " -> ".join((*path[path.index(jname) :], jname))
-            raise UrdfError(
-                f"mimic joints form a cycle: {cycle}; a mimic must follow a joint "
-                "that does not (in the end) follow it"
-            )
-        leader, mult, offset = rules[jname]
-        resolve(leader, (*path, jname))
-        done.add(jname)
-        if not (full.existJointName(jname) and full.existJointName(leader)):
-            return
-        value = mult * _joint_value(full, q, leader) + offset
-        _apply_values(full, q, {jname: value})
-        if leader in arm_joints:
-            coupled.append(f"{jname} (mimics {leader})")
-
-    for jname in rules:
-        resolve(jname, ())
-    if coupled:
-        warnings.warn(
-            f"mimic joint(s) {', '.join(coupled)} follow an arm joint; ftpin holds them at "
-            "their value for the reference configuration (the coupling is not modelled)",
-            FtpinWarning,
-            stacklevel=4,
-        )
-
-
-def _q_from_full(full: pin.Model, q_full: FloatArray, names: Sequence[str]) -> FloatArray:
-    out = np.empty(len(names))
-    for k, jname in enumerate(names):
-        jm = full.joints[int(full.getJointId(jname))]
-        i = jm.idx_q
-        out[k] = np.arctan2(q_full[i + 1], q_full[i]) if jm.nq == 2 else q_full[i]
-    return out
 
 
 def _dynamics_problem(model: pin.Model, info: UrdfInfo, joints: Sequence[str]) -> str | None:
