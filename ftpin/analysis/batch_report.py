@@ -18,6 +18,7 @@ from ftpin.analysis.report import (
     WorstCaseResult,
     failure_dict,
     jsonable,
+    report_dict,
 )
 from ftpin.analysis.statistics import SampleStatistics, batch_statistics
 from ftpin.analysis.units import IndexUnits
@@ -235,30 +236,9 @@ class BatchReport:
         return batch_statistics(self)
 
     def to_dict(self) -> dict[str, Any]:
-        """JSON-ready dict with the keys of :meth:`Report.to_dict`, values per configuration."""
-        return {
-            "robot": self.robot,
-            "tip": self.tip,
-            "task": self.task,
-            "task_rows": list(self.task_rows),
-            "joints": list(self.joints),
-            "count": len(self),
-            "q": jsonable(self.q),
-            "m": self.m,
-            "n": self.n,
-            "manipulability": jsonable(self.manipulability),
-            "min_singular_value": jsonable(self.min_singular_value),
-            "condition_number": jsonable(self.condition_number),
-            "dynamic_manipulability": jsonable(self.dynamic_manipulability),
-            "singular": jsonable(self.singular),
-            "failures": [fr.to_dict() for fr in self.failures],
-            "worst_case": {str(f): wc.to_dict() for f, wc in self.worst_case.items()},
-            "scenario": self.scenario.to_dict() if self.scenario is not None else None,
-            "dynamics_unavailable": self.dynamics_unavailable,
-            "tolerances": dict(self.tolerances),
-            "joint_types": list(self.joint_types or ("revolute",) * self.n),
-            "units": self.units.to_dict(),
-        }
+        """JSON-ready dict with the keys of :meth:`Report.to_dict` (without ``jacobian`` and
+        ``inertia``; with ``count``), values per configuration."""
+        return report_dict(self, {}, {"count": len(self)})
 
     def summary(self) -> str:
         """A readable summary: the sample statistics table."""

@@ -23,6 +23,7 @@ __all__ = [
     "WorstCaseResult",
     "failure_dict",
     "jsonable",
+    "report_dict",
 ]
 
 
@@ -285,31 +286,13 @@ class Report:
 
     def to_dict(self) -> dict[str, Any]:
         """JSON-ready dict; the keys documented in the README (``nan``/``inf`` -> ``null``)."""
-        out: dict[str, Any] = {
-            "robot": self.robot,
-            "tip": self.tip,
-            "task": self.task,
-            "task_rows": list(self.task_rows),
-            "joints": list(self.joints),
-            "q": jsonable(self.q),
-            "m": self.m,
-            "n": self.n,
-            "jacobian": jsonable(self.jacobian),
-            "inertia": jsonable(self.inertia) if self.inertia is not None else None,
-            "manipulability": jsonable(self.manipulability),
-            "min_singular_value": jsonable(self.min_singular_value),
-            "condition_number": jsonable(self.condition_number),
-            "dynamic_manipulability": jsonable(self.dynamic_manipulability),
-            "singular": bool(self.singular),
-            "failures": [fr.to_dict() for fr in self.failures],
-            "worst_case": {str(f): wc.to_dict() for f, wc in self.worst_case.items()},
-            "scenario": self.scenario.to_dict() if self.scenario is not None else None,
-            "dynamics_unavailable": self.dynamics_unavailable,
-            "tolerances": dict(self.tolerances),
-            "joint_types": list(self.joint_types or ("revolute",) * self.n),
-            "units": self.units.to_dict(),
-        }
-        return out
+        return report_dict(
+            self,
+            {
+                "jacobian": jsonable(self.jacobian),
+                "inertia": jsonable(self.inertia) if self.inertia is not None else None,
+            },
+        )
 
     def to_text(self) -> str:
         """A readable table (what ``ftpin analyze`` prints)."""
@@ -327,6 +310,37 @@ def _num(x: float | None, digits: int = 6) -> str:
     if isinstance(x, float) and math.isinf(x):
         return "inf"
     return f"{x:.{digits}g}"
+
+
+def report_dict(
+    r: Any, extra: Mapping[str, Any], before: Mapping[str, Any] | None = None
+) -> dict[str, Any]:
+    """The JSON dict of a :class:`Report` or :class:`~ftpin.analysis.BatchReport` (values per
+    configuration for a batch): ``before`` goes after the joints, ``extra`` after ``n``."""
+    return {
+        "robot": r.robot,
+        "tip": r.tip,
+        "task": r.task,
+        "task_rows": list(r.task_rows),
+        "joints": list(r.joints),
+        **(before or {}),
+        "q": jsonable(r.q),
+        "m": r.m,
+        "n": r.n,
+        **extra,
+        "manipulability": jsonable(r.manipulability),
+        "min_singular_value": jsonable(r.min_singular_value),
+        "condition_number": jsonable(r.condition_number),
+        "dynamic_manipulability": jsonable(r.dynamic_manipulability),
+        "singular": jsonable(r.singular),
+        "failures": [fr.to_dict() for fr in r.failures],
+        "worst_case": {str(f): wc.to_dict() for f, wc in r.worst_case.items()},
+        "scenario": r.scenario.to_dict() if r.scenario is not None else None,
+        "dynamics_unavailable": r.dynamics_unavailable,
+        "tolerances": dict(r.tolerances),
+        "joint_types": list(r.joint_types or ("revolute",) * r.n),
+        "units": r.units.to_dict(),
+    }
 
 
 def _unit(u: str) -> str:
