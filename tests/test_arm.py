@@ -40,7 +40,7 @@ def rand7() -> ftpin.Arm:
     return ftpin.Arm.from_urdf(random_arm_urdf(7, seed=3, prismatic=(2,)))
 
 
-# ------------------------------------------------------------------ seed chapter 6
+# ------------------------------------------------------------------ dissertation chapter 6
 def test_planar3r_at_6_13(r3, seed):
     fig = seed["planar3r"]
     q = np.radians(fig["config_6_13_deg"])

@@ -27,7 +27,7 @@ def r3() -> Arm:
     return Arm.from_urdf(planar_3r_urdf(), tip="tool")
 
 
-def test_fractions_from_seed_facts(r3):
+def test_fractions_from_the_dissertations_facts(r3):
     Q = np.radians(
         [
             [0, 30, -60],  # (6.15): locked joint 3 fault intolerant; (6.18): s2 != 0, free ok
