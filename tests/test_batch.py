@@ -232,3 +232,16 @@ def test_three_and_four_failures_general_paths(task, failures):
     batch, singles = _reports(arm, arm.sample(4, seed=2), task, failures)
     for k, rep in enumerate(singles):
         assert_same(batch[k].to_dict(), rep.to_dict(), f"row {k}")
+
+
+def test_streaming_checks_its_input_before_the_first_chunk(rand_arm):
+    from ftpin.analysis import iter_analyze
+
+    Q = rand_arm.sample(4, seed=0)
+    Q[2, 1] = np.nan
+    with pytest.raises(ConfigurationError, match="row 2"):
+        iter_analyze(rand_arm, Q)  # not only when iterated
+    with pytest.raises(ConfigurationError, match="chunk"):
+        iter_analyze(rand_arm, rand_arm.sample(4, seed=0), chunk=0)
+    with pytest.raises(FailureSetError):
+        iter_analyze(rand_arm, rand_arm.sample(4, seed=0), failures=99)

@@ -241,9 +241,17 @@ def iter_batch(
     chunk: int = DEFAULT_CHUNK,
     progress: bool | None = None,
 ) -> Iterator[BatchReport]:
-    """:func:`iter_analyze` for a request checked already (see :class:`AnalysisRequest`)."""
+    """:func:`iter_analyze` for a request checked already (see :class:`AnalysisRequest`).
+
+    The configurations and ``chunk`` are checked here, before the first report is asked for.
+    """
     A = _checked_batch(arm, Q)
-    step = check_chunk(chunk)
+    return _iterate(arm, A, request, check_chunk(chunk), progress)
+
+
+def _iterate(
+    arm: Arm, A: FloatArray, request: AnalysisRequest, step: int, progress: bool | None
+) -> Iterator[BatchReport]:
     N = A.shape[0]
     with progress_bar(N, desc=f"analyze {arm.name}", progress=progress) as bar:
         for start in range(0, N, step):
