@@ -326,3 +326,9 @@ def test_surface_plot_names_the_index_on_its_colorbar_not_on_a_crowded_z_axis(r3
             assert not tick.get_window_extent(renderer).overlaps(label)
     assert fig.bbox.contains(*label.p0) and fig.bbox.contains(*label.p1)  # not cut off
     assert not ax3d.get_window_extent(renderer).overlaps(bar.get_window_extent(renderer))
+
+
+def test_tolerances_are_checked_as_in_analyze(r3):
+    for bad in (-1.0, 1.0, float("nan"), "x"):
+        with pytest.raises(FtpinError, match=r"rtol must be a real number in \[0, 1\)"):
+            configuration_map(r3, "manipulability", ["joint2", "joint3"], grid=3, rtol=bad)

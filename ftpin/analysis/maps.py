@@ -43,7 +43,7 @@ from ftpin import indices as ix
 from ftpin.analysis.batch_indices import BatchIndices
 from ftpin.analysis.matrices import fill_matrices
 from ftpin.analysis.progress import progress_bar
-from ftpin.analysis.request import DEFAULT_CHUNK, check_chunk
+from ftpin.analysis.request import DEFAULT_CHUNK, check_chunk, check_tolerance
 from ftpin.arm import Arm
 from ftpin.errors import ConfigurationError, FtpinError
 from ftpin.io.files import check_writable, write_bytes_atomic
@@ -491,6 +491,7 @@ def configuration_map(
     cx, cy = arm.joint_indices(js)  # UnknownJointError lists the arm's joints
     gx, gy = _grid_sizes(grid)
     step = check_chunk(chunk)
+    rtol, tol = check_tolerance(rtol, "rtol"), check_tolerance(tol, "tol")
     t = Task.parse(task if task is not None else arm.default_task)
     if spec.dynamic:
         arm.require_dynamics()
