@@ -332,3 +332,11 @@ def test_tolerances_are_checked_as_in_analyze(r3):
     for bad in (-1.0, 1.0, float("nan"), "x"):
         with pytest.raises(FtpinError, match=r"rtol must be a real number in \[0, 1\)"):
             configuration_map(r3, "manipulability", ["joint2", "joint3"], grid=3, rtol=bad)
+
+
+def test_joints_of_the_wrong_type(r3):
+    for bad in (5, "joint2", None):
+        with pytest.raises(FtpinError, match="list of two joints"):
+            configuration_map(r3, "manipulability", bad, grid=3)  # type: ignore[arg-type]
+    m = configuration_map(r3, "manipulability", np.array([1, 2]), grid=3, task="vx,vy")
+    assert m.joints == ("joint2", "joint3")

@@ -112,3 +112,16 @@ def test_chunk():
     for bad in (0, -3, 2.0, True, None):
         with pytest.raises(ConfigurationError, match="chunk must be a positive integer"):
             check_chunk(bad)
+
+
+def test_the_arm_must_be_an_arm():
+    from ftpin.analysis.stats import sample_statistics
+
+    for call in (
+        lambda: ftpin.analyze("panda"),
+        lambda: ftpin.analyze(None),
+        lambda: sample_statistics("panda", 10),
+        lambda: ftpin.analysis.configuration_map("panda", "manipulability", [0, 1]),
+    ):
+        with pytest.raises(FtpinError, match=r"must be an ftpin\.Arm; got .*Arm\.load"):
+            call()

@@ -92,3 +92,9 @@ def test_summary_indices_carry_their_units(r3):
     assert st.units["dynamic_manipulability"] == st.units["min_dynamic_free:1"] == u.dynamic
     assert st.units["worst_relative:1"] == "1" and set(st.units) == set(st.values)
     assert "[kg^-2 m^-2]" in st.to_text() and st.to_dict()["units"] == dict(st.units)
+
+
+def test_quantile_levels_of_the_wrong_type(r3):
+    for bad in (5, ["a"], [0.5, float("nan")], None):
+        with pytest.raises(FtpinError, match="quantile levels"):
+            sample_statistics(r3, 10, task="vx,vy", quantiles=bad)  # type: ignore[arg-type]

@@ -43,7 +43,7 @@ from ftpin import indices as ix
 from ftpin.analysis.batch_indices import BatchIndices
 from ftpin.analysis.matrices import fill_matrices
 from ftpin.analysis.progress import progress_bar
-from ftpin.analysis.request import DEFAULT_CHUNK, check_chunk, check_tolerance
+from ftpin.analysis.request import DEFAULT_CHUNK, check_arm, check_chunk, check_tolerance
 from ftpin.arm import Arm
 from ftpin.errors import ConfigurationError, FtpinError
 from ftpin.io.files import check_writable, write_bytes_atomic
@@ -484,7 +484,10 @@ def configuration_map(
         UnknownJointError: A grid joint is not an arm joint (lists them).
         DynamicsUnavailableError: A dynamic index on an arm without physical inertia.
     """
+    check_arm(arm)
     spec = parse_map_index(index, arm)
+    if isinstance(joints, (str, bytes)) or not isinstance(joints, (Sequence, np.ndarray)):
+        raise FtpinError(f"a map needs a list of two joints (names or columns); got {joints!r}")
     js = list(joints)
     if len(js) != 2:
         raise FtpinError(f"a map needs exactly two joints; got {len(js)}: {js!r}")

@@ -23,6 +23,7 @@ from ftpin.tasks import Task
 __all__ = [
     "DEFAULT_CHUNK",
     "AnalysisRequest",
+    "check_arm",
     "check_chunk",
     "check_tolerance",
     "default_failures",
@@ -30,6 +31,20 @@ __all__ = [
 
 DEFAULT_CHUNK: int = 4096
 """Configurations per chunk: the working memory of the batched math is O(chunk n^2)."""
+
+
+def check_arm(arm: object) -> Arm:
+    """The arm of an analysis, checked to be an :class:`~ftpin.arm.Arm`.
+
+    Raises:
+        FtpinError: Anything else (a robot name, a path, ``None``): says how to build one.
+    """
+    if not isinstance(arm, Arm):
+        raise FtpinError(
+            f"the arm must be an ftpin.Arm; got {arm!r} of type {type(arm).__name__} (build "
+            "one with ftpin.Arm.load(name_or_urdf), Arm.from_example or Arm.from_urdf)"
+        )
+    return arm
 
 
 def default_failures(n: int, m: int) -> int:
@@ -121,7 +136,9 @@ class AnalysisRequest:
                 joints) on an arm without physical inertia.
             FtpinError: A tolerance that is not a real number in [0, 1).
             LimitError: More failure sets than :data:`ftpin.limits.MAX_FAILURE_SETS`.
+            FtpinError: ``arm`` is not an :class:`~ftpin.arm.Arm`.
         """
+        check_arm(arm)
         t = Task.parse(arm.default_task if task is None else task)
         n = arm.n
         f = default_failures(n, t.m) if failures is None else ix.check_failure_count(failures, n)

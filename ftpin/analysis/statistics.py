@@ -362,7 +362,12 @@ def check_quantiles(quantiles: Iterable[float]) -> tuple[float, ...]:
     Raises:
         FtpinError: A level outside [0, 1].
     """
-    qs = tuple(float(q) for q in quantiles)
+    try:
+        qs = tuple(float(q) for q in quantiles)
+    except (TypeError, ValueError):
+        raise FtpinError(
+            f"quantile levels must be a list of numbers in [0, 1]; got {quantiles!r}"
+        ) from None
     bad = [q for q in qs if not 0.0 <= q <= 1.0]
     if bad:
         raise FtpinError(f"quantile levels must be in [0, 1]; got {bad}")
