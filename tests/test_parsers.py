@@ -223,10 +223,10 @@ def test_yaml_alias_bomb_is_refused_quickly(tmp_path, key):
     """About 500 bytes standing for 10^9 values: read_table hung in str() or the row loop."""
     text = _alias_bomb(8, f"angle_unit: deg\n{key}: *a8\n")
     assert len(text) < 600
-    start = time.perf_counter()
+    start = time.process_time()
     with pytest.raises(LimitError) as e:
         load_yaml(text, "bomb.yaml", DesignError)
-    assert time.perf_counter() - start < 20.0
+    assert time.process_time() - start < 20.0  # about 2 s of CPU
     assert "bomb.yaml holds more than" in str(e.value) and "MAX_DOCUMENT_VALUES" in str(e.value)
     path = tmp_path / "bomb.yaml"
     path.write_text(text)

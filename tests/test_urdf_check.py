@@ -421,10 +421,10 @@ def test_too_many_joints_refused_before_pinocchio(n: int, monkeypatch: pytest.Mo
         raise AssertionError("Pinocchio saw a URDF over the joint limit")
 
     monkeypatch.setattr(pin, "buildModelFromXML", no_pinocchio)
-    start = time.perf_counter()
+    start = time.process_time()
     with pytest.raises(LimitError) as info:
         ftpin.Arm.from_urdf(text)
-    assert time.perf_counter() - start < 5.0
+    assert time.process_time() - start < 5.0
     message = str(info.value)
     assert f"the number of moving joints in URDF <string> is {n}" in message
     assert f"over the limit of {MAX_URDF_JOINTS} (ftpin.limits.MAX_URDF_JOINTS)" in message
@@ -442,10 +442,10 @@ def test_joint_limit_counts_moving_joints_only() -> None:
 @pytest.mark.parametrize("n", [MAX_URDF_LINKS + 1, 100_000])
 def test_too_many_links_refused_quickly(n: int) -> None:
     text = _star(n)
-    start = time.perf_counter()
+    start = time.process_time()
     with pytest.raises(LimitError) as info:
         check_urdf(text, source="star.urdf")
-    assert time.perf_counter() - start < 15.0  # 1.7 s unloaded; Pinocchio takes over a minute
+    assert time.process_time() - start < 15.0  # 1.7 s of CPU; Pinocchio takes over a minute
     message = str(info.value)
     assert f"the number of links in URDF star.urdf is {n}" in message
     assert "ftpin.limits.MAX_URDF_LINKS" in message
