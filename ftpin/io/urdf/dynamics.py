@@ -3,8 +3,9 @@
 
 A mass/inertia pair is physical when the mass is > 0 and the rotational inertia is positive
 semi-definite with principal moments obeying the triangle inequality (each <= the sum of the
-other two), both to the relative tolerance :data:`INERTIA_RTOL`; mass 0 with an all-zero
-inertia is an explicitly massless link (docs/theory.md §3).
+other two, as for every rigid body), both to the relative tolerance :data:`INERTIA_RTOL`;
+mass 0 with an all-zero inertia is an explicitly massless link. The dynamic indices that need
+these mass properties are those of docs/theory.md §3.
 """
 
 from __future__ import annotations
