@@ -188,7 +188,7 @@ def test_fuzz_urdf_checker_never_crashes() -> None:
             pytest.fail(f"check_urdf raised {type(exc).__name__}: {exc}\n{xml[:2000]}")
         passed.append(xml)
     assert 0 < len(passed) < len(cases)  # both outcomes are exercised
-    ctx = multiprocessing.get_context("fork")
+    ctx = multiprocessing.get_context("spawn")  # no fork of a threaded pytest worker
     with concurrent.futures.ProcessPoolExecutor(max_workers=2, mp_context=ctx) as pool:
         futures = {pool.submit(_load, xml): xml for xml in passed}
         bad: list[str] = []
