@@ -204,5 +204,5 @@ def test_fuzz_urdf_checker_never_crashes() -> None:
     assert not bad, f"{len(bad)} cases raised a non-FtpinError; first:\n{bad[0]}"
     assert loaded > CASES // 10  # many mutants are still valid arms and are really built
     # this process's CPU time (the checks; the loads run in the pool): about 3 s of the test's
-    # 18 s on the development machine, whatever else the machine is running
+    # 20 s on the development machine, whatever else the machine is running
     assert time.process_time() - start < 60.0
