@@ -13,6 +13,7 @@ import pytest
 import ftpin.limits as limits
 from ftpin.errors import FtpinError, OutputExistsError, UrdfError
 from ftpin.io.files import (
+    as_path,
     one_line,
     read_bytes,
     read_text,
@@ -191,3 +192,33 @@ def test_one_line(text, limit, expected):
 )
 def test_shown_path(path, expected):
     assert shown_path(path) == expected
+
+
+@pytest.mark.parametrize("bad", [5, None, b"arm.csv", 2.5, ["a.csv"]])
+def test_wrong_path_types_are_ftpin_errors(bad):
+    """Path(5) raised a bare TypeError from every reader."""
+    from ftpin.errors import ConfigurationError
+    from ftpin.io import read_configurations, read_jacobian, read_table
+    from ftpin.io.files import check_writable
+    from ftpin.io.srdf import find_srdf_for
+
+    kind = type(bad).__name__
+    for call, error, what in (
+        (lambda: read_table(bad), FtpinError, "DH table"),
+        (lambda: read_jacobian(bad), FtpinError, "Jacobian"),
+        (lambda: read_configurations(bad, 3), ConfigurationError, "configurations"),
+        (lambda: check_writable(bad), FtpinError, "output"),
+        (lambda: find_srdf_for(bad), UrdfError, "URDF"),
+        (lambda: read_bytes(bad, "URDF", "MAX_URDF_BYTES"), FtpinError, "URDF"),
+    ):
+        with pytest.raises(error) as e:
+            call()
+        assert f"{what} path must be a str or os.PathLike, got {kind}" in str(e.value)
+
+
+def test_as_path():
+    assert as_path("a/b.csv", "DH table") == Path("a/b.csv")
+    assert as_path(Path("x"), "DH table") == Path("x")
+    for empty in ("", "   "):
+        with pytest.raises(FtpinError, match="DH table path is empty"):
+            as_path(empty, "DH table")

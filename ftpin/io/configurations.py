@@ -15,14 +15,13 @@ from __future__ import annotations
 
 import os
 from collections.abc import Mapping
-from pathlib import Path
 from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
 
 from ftpin.errors import ConfigurationError
-from ftpin.io.files import one_line, read_bytes, read_text
+from ftpin.io.files import as_path, one_line, read_bytes, read_text
 from ftpin.io.parsers import check_lines, load_json, load_npy, number_cell
 
 __all__ = ["CONFIGURATION_SUFFIXES", "read_configurations"]
@@ -49,7 +48,7 @@ def read_configurations(path: str | os.PathLike[str], n: int) -> NDArray[np.floa
             its 0-based row and, for text, its line).
         LimitError: The file, a line, a number or the JSON nesting is over its limit.
     """
-    p = Path(path)
+    p = as_path(path, "configurations", error=ConfigurationError)
     source = str(p)
     if isinstance(n, bool) or not isinstance(n, (int, np.integer)) or n < 1:
         raise ConfigurationError(f"{source}: the joint count n must be an integer >= 1, got {n!r}")

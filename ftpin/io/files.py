@@ -14,6 +14,7 @@ from ftpin.errors import FtpinError, OutputExistsError
 from ftpin.limits import limit_error
 
 __all__ = [
+    "as_path",
     "check_writable",
     "one_line",
     "read_bytes",
@@ -30,6 +31,26 @@ _FILE_KINDS = (
     (stat.S_ISBLK, "a block device"),
     (stat.S_ISSOCK, "a socket"),
 )
+
+
+def as_path(path: object, what: str, *, error: Callable[[str], FtpinError] = FtpinError) -> Path:
+    """``path`` as a :class:`~pathlib.Path`, refusing what is not a ``str`` or ``os.PathLike``.
+
+    Args:
+        path: The path given by the caller.
+        what: What the path is for, in the message (``"DH table"``, ``"output"``).
+        error: Builds the error from its message.
+
+    Raises:
+        FtpinError: (from ``error``) ``path`` is not a ``str`` or ``os.PathLike`` (e.g. an
+            int, ``None`` or ``bytes``), or is empty.
+    """
+    if isinstance(path, (str, os.PathLike)) and not isinstance(path, bytes):
+        text = os.fspath(path)
+        if isinstance(text, str) and text.strip():
+            return Path(text)
+        raise error(f"{what} path is empty; give a file name")
+    raise error(f"{what} path must be a str or os.PathLike, got {type(path).__name__}")
 
 
 def one_line(text: str, max_chars: int = 300) -> str:
@@ -79,7 +100,7 @@ def read_bytes(
             cannot be read.
         LimitError: the file is larger than the limit.
     """
-    p = Path(path)
+    p = as_path(path, what, error=error)
     shown = shown_path(p)
     bound = int(getattr(limits, limit))
     try:
@@ -141,9 +162,10 @@ def check_writable(path: str | os.PathLike[str], *, force: bool = False) -> Path
 
     Raises:
         OutputExistsError: ``path`` exists and ``force`` is false.
-        FtpinError: ``path`` is a directory, or its folder is missing or not writable.
+        FtpinError: ``path`` is not a path, is a directory, or its folder is missing or not
+            writable.
     """
-    p = Path(path)
+    p = as_path(path, "output")
     if p.is_dir():
         raise FtpinError(f"output path {p} is a directory; give a file name")
     if p.exists() and not force:

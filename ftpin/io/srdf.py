@@ -17,7 +17,7 @@ from pathlib import Path
 
 import ftpin.limits as limits
 from ftpin.errors import TaskError, UrdfError
-from ftpin.io.files import read_bytes, shown_path
+from ftpin.io.files import as_path, read_bytes, shown_path
 from ftpin.io.xml import (
     Element,
     XmlContext,
@@ -258,7 +258,7 @@ def find_srdf_for(urdf_path: str | os.PathLike[str]) -> Path | None:
     Returns:
         The SRDF path, or ``None`` when neither file exists.
     """
-    path = Path(urdf_path)
+    path = as_path(urdf_path, "URDF", error=lambda m: UrdfError(m, source=repr(urdf_path)[:80]))
     stem = path.stem
     for candidate in (path.with_suffix(".srdf"), path.parent.parent / "srdf" / f"{stem}.srdf"):
         if candidate.is_file():

@@ -44,7 +44,7 @@ from numpy.typing import NDArray
 import ftpin.limits as limits
 from ftpin.design.dh import CONVENTIONS, DHTable
 from ftpin.errors import DesignError, FtpinError
-from ftpin.io.files import read_bytes, read_text, write_text_atomic
+from ftpin.io.files import as_path, read_bytes, read_text, write_text_atomic
 from ftpin.io.parsers import check_lines, csv_rows, load_json, load_npy, load_yaml, number_cell
 from ftpin.limits import limit_error
 
@@ -380,7 +380,7 @@ def read_table(path: str | os.PathLike[str], *, normalize_lengths: bool = False)
         FtpinError: Missing/unreadable file or unknown suffix.
         DesignError: Malformed content (names the row and column at fault).
     """
-    p = Path(path)
+    p = as_path(path, "DH table")
     suffix = p.suffix.lower()
     if suffix not in TABLE_SUFFIXES:
         raise FtpinError(
@@ -406,7 +406,7 @@ def write_table(
         OutputExistsError: ``path`` exists and ``force`` is false.
         FtpinError: Unknown suffix, or the folder is missing / not writable.
     """
-    p = Path(path)
+    p = as_path(path, "DH table")
     suffix = p.suffix.lower()
     if suffix == ".csv":
         text = table_to_csv(table)
@@ -434,7 +434,7 @@ def read_jacobian(path: str | os.PathLike[str]) -> FloatArray:
         DesignError: Not a 2-D numeric matrix (ragged rows, text cells, ...) or an entry
             that is NaN or infinite (JSON ``NaN``/``Infinity``, csv ``nan``/``inf``).
     """
-    p = Path(path)
+    p = as_path(path, "Jacobian")
     suffix = p.suffix.lower()
     if suffix not in JACOBIAN_SUFFIXES:
         raise FtpinError(
