@@ -355,3 +355,18 @@ def test_jacobian_with_more_columns_than_joints_allowed(tmp_path: Path) -> None:
         assert f"columns (joints) of the Jacobian {tmp_path / name} is {n}" in str(info.value)
     np.save(tmp_path / "ok.npy", np.ones((3, n - 1)))
     assert read_jacobian(tmp_path / "ok.npy").shape == (3, n - 1)
+
+
+@pytest.mark.parametrize("bad", [5, None, {"rows": []}, "alpha,a,theta,d"])
+def test_writers_refuse_what_is_not_a_table(tmp_path: Path, bad: object) -> None:
+    from ftpin.io.tables import table_to_csv, table_to_dict
+
+    kind = type(bad).__name__
+    for call in (
+        lambda: write_table(bad, tmp_path / "t.csv"),  # type: ignore[arg-type]
+        lambda: table_to_csv(bad),  # type: ignore[arg-type]
+        lambda: table_to_dict(bad),  # type: ignore[arg-type]
+    ):
+        with pytest.raises(DesignError, match=f"expected a DHTable, got {kind}"):
+            call()
+    assert not (tmp_path / "t.csv").exists()

@@ -258,8 +258,14 @@ def table_from_dict(
     )
 
 
+def _check_table(table: object) -> None:
+    if not isinstance(table, DHTable):
+        raise DesignError(f"expected a DHTable, got {type(table).__name__}")
+
+
 def table_to_dict(table: DHTable, *, angle_unit: str = "rad") -> dict[str, Any]:
     """The json/yaml mapping of a table (``angle_unit`` ``"rad"`` or ``"deg"``)."""
+    _check_table(table)
     if angle_unit not in ("rad", "deg"):
         raise DesignError(f"angle_unit {angle_unit!r} is neither 'rad' nor 'deg'")
     return {
@@ -353,6 +359,7 @@ def _parse_csv(text: str, source: str, normalize_lengths: bool) -> DHTable:
 
 def table_to_csv(table: DHTable) -> str:
     """CSV text of a table (angles in degrees; convention, name, base and tool as comments)."""
+    _check_table(table)
     out = io.StringIO()
     out.write(f"# convention: {table.convention}\n# name: {table.name}\n")
     for what, M in (("base", table.base_matrix), ("tool", table.tool_matrix)):
@@ -405,7 +412,9 @@ def write_table(
     Raises:
         OutputExistsError: ``path`` exists and ``force`` is false.
         FtpinError: Unknown suffix, or the folder is missing / not writable.
+        DesignError: ``table`` is not a :class:`DHTable`.
     """
+    _check_table(table)
     p = as_path(path, "DH table")
     suffix = p.suffix.lower()
     if suffix == ".csv":
