@@ -9,7 +9,12 @@ import pytest
 from helpers_urdf import INERTIA_1, chain3, doc, joint, line_of, link
 
 import ftpin
-from ftpin.errors import DynamicsUnavailableError, UnknownFrameError, UnknownJointError
+from ftpin.errors import (
+    DynamicsUnavailableError,
+    UnknownFrameError,
+    UnknownJointError,
+    UrdfError,
+)
 from ftpin.io.urdf.check import check_dynamics, check_urdf
 
 # ------------------------------------------------------------------------------ dynamics
@@ -117,3 +122,17 @@ def test_joint_that_moves_no_mass() -> None:
         check_dynamics(info, joints=["j9"])
     with pytest.raises(UnknownFrameError, match="l9"):
         check_dynamics(info, ["l9"])
+
+
+def test_check_dynamics_wrong_arguments() -> None:
+    info = check_urdf(doc(*chain3()))
+    for bad in (5, None, "robot"):
+        with pytest.raises(
+            UrdfError, match=f"expected the UrdfInfo of check_urdf, got {type(bad).__name__}"
+        ):
+            check_dynamics(bad)  # type: ignore[arg-type]
+    with pytest.raises(UrdfError, match="links must be a list of names, not the string 'l1'"):
+        check_dynamics(info, "l1")
+    with pytest.raises(UrdfError, match="joints must be a list of names"):
+        check_dynamics(info, joints="j1")
+    check_dynamics(info, ["l1"], joints=["j1"])

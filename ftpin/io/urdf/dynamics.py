@@ -15,7 +15,12 @@ from collections.abc import Iterable
 import numpy as np
 
 import ftpin.limits as limits
-from ftpin.errors import DynamicsUnavailableError, UnknownFrameError, UnknownJointError
+from ftpin.errors import (
+    DynamicsUnavailableError,
+    UnknownFrameError,
+    UnknownJointError,
+    UrdfError,
+)
 from ftpin.io.urdf.model import Mat3, UrdfInfo
 
 __all__ = ["INERTIA_RTOL", "check_dynamics", "inertia_problem"]
@@ -91,7 +96,13 @@ def check_dynamics(
             inequality violated), or the first joint that moves no mass.
         UnknownFrameError: A name in ``links`` is not a link of ``info``.
         UnknownJointError: A name in ``joints`` is not a joint of ``info``.
+        UrdfError: ``info`` is not a :class:`UrdfInfo`, or ``links``/``joints`` is one string.
     """
+    if not isinstance(info, UrdfInfo):
+        raise UrdfError(f"expected the UrdfInfo of check_urdf, got {type(info).__name__}")
+    for name, given in (("links", links), ("joints", joints)):
+        if isinstance(given, str):
+            raise UrdfError(f"{name} must be a list of names, not the string {given[:80]!r}")
     if links is None:
         wanted = set(info.links)
     else:
