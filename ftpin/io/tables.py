@@ -44,7 +44,7 @@ from numpy.typing import NDArray
 import ftpin.limits as limits
 from ftpin.dh import CONVENTIONS, DHTable
 from ftpin.errors import DesignError, FtpinError
-from ftpin.io.files import read_bytes, read_text, write_text_atomic
+from ftpin.io.files import as_path, read_bytes, read_text, write_text_atomic
 from ftpin.io.parsers import check_lines, csv_rows, load_json, load_npy, load_yaml, number_cell
 from ftpin.limits import limit_error
 
@@ -258,8 +258,14 @@ def table_from_dict(
     )
 
 
+def _check_table(table: object) -> None:
+    if not isinstance(table, DHTable):
+        raise DesignError(f"expected a DHTable, got {type(table).__name__}")
+
+
 def table_to_dict(table: DHTable, *, angle_unit: str = "rad") -> dict[str, Any]:
     """The json/yaml mapping of a table (``angle_unit`` ``"rad"`` or ``"deg"``)."""
+    _check_table(table)
     if angle_unit not in ("rad", "deg"):
         raise DesignError(f"angle_unit {angle_unit!r} is neither 'rad' nor 'deg'")
     return {
@@ -353,6 +359,7 @@ def _parse_csv(text: str, source: str, normalize_lengths: bool) -> DHTable:
 
 def table_to_csv(table: DHTable) -> str:
     """CSV text of a table (angles in degrees; convention, name, base and tool as comments)."""
+    _check_table(table)
     out = io.StringIO()
     out.write(f"# convention: {table.convention}\n# name: {table.name}\n")
     for what, M in (("base", table.base_matrix), ("tool", table.tool_matrix)):
@@ -380,7 +387,7 @@ def read_table(path: str | os.PathLike[str], *, normalize_lengths: bool = False)
         FtpinError: Missing/unreadable file or unknown suffix.
         DesignError: Malformed content (names the row and column at fault).
     """
-    p = Path(path)
+    p = as_path(path, "DH table")
     suffix = p.suffix.lower()
     if suffix not in TABLE_SUFFIXES:
         raise FtpinError(
@@ -405,8 +412,10 @@ def write_table(
     Raises:
         OutputExistsError: ``path`` exists and ``force`` is false.
         FtpinError: Unknown suffix, or the folder is missing / not writable.
+        DesignError: ``table`` is not a :class:`DHTable`.
     """
-    p = Path(path)
+    _check_table(table)
+    p = as_path(path, "DH table")
     suffix = p.suffix.lower()
     if suffix == ".csv":
         text = table_to_csv(table)
@@ -434,7 +443,7 @@ def read_jacobian(path: str | os.PathLike[str]) -> FloatArray:
         DesignError: Not a 2-D numeric matrix (ragged rows, text cells, ...) or an entry
             that is NaN or infinite (JSON ``NaN``/``Infinity``, csv ``nan``/``inf``).
     """
-    p = Path(path)
+    p = as_path(path, "Jacobian")
     suffix = p.suffix.lower()
     if suffix not in JACOBIAN_SUFFIXES:
         raise FtpinError(
