@@ -50,6 +50,12 @@ def limit_error(
 
 # --- viewer: swing time, animation frames, HTML size ------------------------------------------
 
+MAX_SWING_TIME = 60.0  # [s] simulated time of a free-swinging animation
+MAX_FRAME_RATE = 240.0  # [1/s] animation frame rate
+MAX_ANIMATION_FRAMES = 7200  # frames of one animation part (swing time x frame rate)
+MAX_SWING_STEPS = 1_000_000  # RK4 steps of one free swing (frames x substeps)
+MAX_SELF_MOTION_STEPS = 10_000  # integration steps (= frames) of a self-motion, each way
+
 # --- workspace: grid cells, lock angles, samples ---------------------------------------------
 
 # --- execution: workers, chunks -------------------------------------------------------------

@@ -17,7 +17,7 @@ import pinocchio as pin
 import pytest
 
 sys.path.insert(0, str(Path(__file__).parent))
-from conftest_viz import chain_urdf, generic_q, write_chain
+from viz_helpers import chain_urdf, generic_q, write_chain
 
 from ftpin.arm import Arm
 from ftpin.errors import (
@@ -607,7 +607,8 @@ def test_geometry_helpers() -> None:
 def test_dae_textures_inside_the_allowed_folders_only(tmp_path: Path) -> None:
     import base64
 
-    from ftpin.viz.scene import _BLANK_PNG, _dae_resources
+    from ftpin.io.urdf.mesh_data import BLANK_PNG as _BLANK_PNG
+    from ftpin.io.urdf.mesh_data import dae_resources as _dae_resources
 
     root = tmp_path / "robot"
     (root / "meshes").mkdir(parents=True)

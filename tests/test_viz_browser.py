@@ -11,7 +11,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from conftest_viz import chain_urdf, generic_q
+from viz_helpers import chain_urdf, generic_q
 
 from ftpin.arm import Arm
 from ftpin.viz import FailureScene, find_chromium, screenshot_html

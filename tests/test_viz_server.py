@@ -12,7 +12,7 @@ import urllib.request
 from pathlib import Path
 
 import pytest
-from conftest_viz import chain_urdf, generic_q, write_chain
+from viz_helpers import chain_urdf, generic_q, write_chain
 
 from ftpin.arm import Arm
 from ftpin.errors import FtpinError

@@ -2,7 +2,8 @@
 
 * :class:`FailureScene` -- the arm at q with its locked (red) and free-swinging (amber)
   joints marked, the manipulability ellipsoids before/after the failure, the self-motion and
-  free-swinging animations and a panel with the indices; ``save_html`` / ``show``.
+  free-swinging animations and a panel with the indices; ``save_html`` / ``show``;
+  :meth:`FailureScene.from_report` draws a scenario of a :func:`ftpin.analyze` report.
 * :class:`LocalMeshcatServer` -- a MeshCat server that listens on 127.0.0.1 only and is
   stopped by its process handle; :func:`listening_addresses` checks a process's sockets.
 * :func:`self_motion`, :func:`free_swing` -- the motions, usable without any viewer.
@@ -12,11 +13,14 @@
 
 from __future__ import annotations
 
+from ftpin.viz.browser import has_display, open_url
 from ftpin.viz.geometry import Palette
 from ftpin.viz.html import RecordingWindow, find_chromium, screenshot_html, static_html
 from ftpin.viz.motion import FreeSwing, SelfMotion, free_swing, held_model, self_motion
-from ftpin.viz.scene import FailureScene, SceneSummary, VizWarning, has_display, open_url
+from ftpin.viz.scene import FailureScene
 from ftpin.viz.server import LocalMeshcatServer, ServerError, listening_addresses
+from ftpin.viz.summary import SceneSummary
+from ftpin.viz.visuals import VizWarning
 
 __all__ = [
     "FailureScene",

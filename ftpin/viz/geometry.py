@@ -1,9 +1,9 @@
 """Triangle meshes and frames for the failure overlays: rings, arrows, padlocks, ellipsoids.
 
-MeshCat has no arrow, torus or capsule primitive, and its cylinder points along +Y (SPEC §7);
-every overlay here is therefore built as an explicit triangle mesh in numpy, in its own frame
-with the symmetry axis along +Z, and placed with an ordinary homogeneous transform. Lengths
-are in metres.
+MeshCat has no arrow, torus or capsule primitive, and its cylinder points along +Y (a
+MeshCat limitation); every overlay here is therefore built as an explicit triangle mesh in
+numpy, in its own frame with the symmetry axis along +Z, and placed with an ordinary
+homogeneous transform. Lengths are in metres.
 """
 
 from __future__ import annotations
@@ -51,6 +51,7 @@ class Palette:
         acceleration_before: Dynamic (J H^-1) ellipsoid of the intact arm: teal.
         acceleration_after: Dynamic ellipsoid after the failure: dark magenta.
         tool: Tool-point marker: black.
+        floor: Floor grid lines: dark grey-green.
     """
 
     locked: int = 0xD62020
@@ -61,6 +62,7 @@ class Palette:
     acceleration_before: int = 0x138D75
     acceleration_after: int = 0xA0306E
     tool: int = 0x202020
+    floor: int = 0x55704B
 
     @staticmethod
     def rgb(colour: int) -> tuple[int, int, int]:
@@ -314,9 +316,9 @@ def ellipsoid_axes(M: ArrayLike, *, floor: float = 0.0) -> tuple[FloatArray, Flo
     """Semi-axes and orientation of the ellipsoid {M x : |x| <= 1} for a 3 x k matrix M.
 
     With the SVD M = U S V^T, the semi-axes are the singular values s_i along the columns of
-    U (SPEC §2; for M = J_v the translational manipulability ellipsoid, for M = J_v H^-1 the
-    acceleration ellipsoid). Missing directions (k < 3 or rank loss) get length 0, raised to
-    ``floor`` so that a flat ellipsoid still renders as a disc.
+    U (docs/theory.md §2; for M = J_v the translational manipulability ellipsoid, for
+    M = J_v H^-1 the acceleration ellipsoid). Missing directions (k < 3 or rank loss) get
+    length 0, raised to ``floor`` so that a flat ellipsoid still renders as a disc.
 
     Returns:
         ``(radii, R)``: radii ``(3,)`` in the units of M, R a rotation matrix (det +1) whose

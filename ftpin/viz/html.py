@@ -2,10 +2,11 @@
 
 :class:`RecordingWindow` stands in for MeshCat's ``ViewerWindow``: a
 ``meshcat.Visualizer(window=RecordingWindow())`` records every command it is sent instead of
-talking to a server. :func:`static_html` packs the recorded commands (msgpack, base64) and
-MeshCat's viewer JavaScript (read from the installed ``meshcat`` package) into one HTML
-file. The page carries a Content-Security-Policy that forbids every network request, so it
-cannot load anything from outside even if a mesh referred to an external resource.
+talking to a server. :func:`static_html` packs the recorded commands (msgpack, gzip, base64)
+and MeshCat's viewer JavaScript (read from the installed ``meshcat`` package, also
+compressed) into one HTML file; the browser unpacks them itself. The page carries a
+Content-Security-Policy that forbids every network request, so it cannot load anything from
+outside even if a mesh referred to an external resource.
 """
 
 from __future__ import annotations
@@ -17,7 +18,9 @@ from functools import lru_cache
 from pathlib import Path
 from typing import Any
 
+import numpy as np
 import umsgpack
+from numpy.typing import ArrayLike
 
 from ftpin.errors import FtpinError
 from ftpin.io.files import check_writable, write_bytes_atomic
@@ -28,6 +31,9 @@ __all__ = [
     "RecordingWindow",
     "camera_target_js",
     "find_chromium",
+    "framing_js",
+    "pack_commands",
+    "packed_viewer_javascript",
     "screenshot_html",
     "static_html",
     "viewer_javascript",
@@ -97,6 +103,15 @@ def viewer_javascript() -> str:
     return js.replace("</script", "<\\/script")
 
 
+@lru_cache(maxsize=1)
+def packed_viewer_javascript() -> str:
+    """:func:`viewer_javascript`, gzip-compressed and base64-encoded (about a third)."""
+    import gzip
+
+    packed = gzip.compress(viewer_javascript().encode("utf-8"), compresslevel=9, mtime=0)
+    return base64.b64encode(packed).decode("ascii")
+
+
 def camera_target_js(target: Sequence[float] | None) -> str:
     """JavaScript pointing the viewer's orbit controls at a world point [m] (Z up)."""
     if target is None:
@@ -109,6 +124,97 @@ def camera_target_js(target: Sequence[float] | None) -> str:
     )
 
 
+_FRAME_JS = """
+function ftpinFrame(box, dir) {
+  var cam = viewer.camera, pane = document.getElementById("meshcat-pane");
+  var W = pane.clientWidth, H = pane.clientHeight;
+  if (!(W > 0 && H > 0)) return;
+  if (cam.ftpinFov === undefined) cam.ftpinFov = cam.fov;
+  var free = [0, 0, W, H], panel = document.getElementById("ftpin-panel");
+  if (panel && panel.offsetHeight > 0 && panel.offsetWidth > 0) {
+    var r = panel.getBoundingClientRect();
+    free = (W * r.top >= (W - r.right) * H) ? [0, 0, W, r.top] : [r.right, 0, W, H];
+    if (free[2] - free[0] < 0.3 * W || free[3] - free[1] < 0.3 * H) free = [0, 0, W, H];
+  }
+  var fw = free[2] - free[0], fh = free[3] - free[1];
+  var cx = 0.5 * (free[0] + free[2]), cy = 0.5 * (free[1] + free[3]);
+  var t0 = Math.tan(cam.ftpinFov * Math.PI / 360), f = 0.5 * H / t0;
+  var c = [0, 0, 0];
+  for (var k = 0; k < box.length; k++) for (var i = 0; i < 3; i++) c[i] += box[k][i] / box.length;
+  var fwd = [-dir[0], -dir[1], -dir[2]];
+  var rt = [fwd[1], -fwd[0], 0], n = Math.hypot(rt[0], rt[1]);
+  rt = n > 1e-9 ? [rt[0] / n, rt[1] / n, 0] : [1, 0, 0];
+  var up = [rt[1] * fwd[2], -rt[0] * fwd[2], rt[0] * fwd[1] - rt[1] * fwd[0]];
+  var rad = 0;
+  for (var k = 0; k < box.length; k++)
+    rad = Math.max(rad, Math.hypot(box[k][0] - c[0], box[k][1] - c[1], box[k][2] - c[2]));
+  function fits(D) {
+    for (var k = 0; k < box.length; k++) {
+      var p = [box[k][0] - c[0] - D * dir[0], box[k][1] - c[1] - D * dir[1],
+               box[k][2] - c[2] - D * dir[2]];
+      var z = p[0] * fwd[0] + p[1] * fwd[1] + p[2] * fwd[2];
+      if (z <= 0.05 * rad) return false;
+      var x = f * (p[0] * rt[0] + p[1] * rt[1] + p[2] * rt[2]) / z;
+      var y = f * (p[0] * up[0] + p[1] * up[1] + p[2] * up[2]) / z;
+      if (Math.abs(x) > 0.44 * fw || Math.abs(y) > 0.44 * fh) return false;
+    }
+    return true;
+  }
+  var lo = 0, hi = 50 * (rad || 1);
+  for (var it = 0; it < 50; it++) {
+    var mid = 0.5 * (lo + hi);
+    if (fits(mid)) hi = mid; else lo = mid;
+  }
+  var e = [c[0] + hi * dir[0], c[1] + hi * dir[1], c[2] + hi * dir[2]];
+  cam.position.set(e[0], e[2], -e[1]);
+  viewer.controls.target.set(c[0], c[2], -c[1]);
+  var dx = cx - 0.5 * W, dy = cy - 0.5 * H;
+  var fullW = W + 2 * Math.abs(dx), fullH = H + 2 * Math.abs(dy);
+  cam.fov = 2 * Math.atan(t0 * fullH / H) * 180 / Math.PI;
+  cam.aspect = fullW / fullH;
+  cam.setViewOffset(fullW, fullH, 0.5 * fullW - cx, 0.5 * fullH - cy, W, H);
+  cam.updateProjectionMatrix();
+  viewer.controls.update();
+  viewer.set_dirty();
+}
+"""
+
+
+def framing_js(corners: ArrayLike, direction: ArrayLike) -> str:
+    """JavaScript framing the box ``corners`` [m] in the part of the page the panel leaves free.
+
+    The camera looks along ``-direction`` (world axes) at the box centre, from the smallest
+    distance at which every corner lies inside 88 % of the free part (the page above the
+    panel, or right of it, whichever is larger); the projection centre is moved to the
+    middle of that part (``setViewOffset``), so orbiting keeps the arm there. Runs again
+    when the window is resized.
+    """
+    box = [[float(v) for v in c] for c in np.asarray(corners, dtype=float).reshape(-1, 3)]
+    d = [float(v) for v in np.asarray(direction, dtype=float).reshape(3)]
+    return (
+        f"var ftpinBox = {box!r}, ftpinDir = {d!r};\n"
+        "ftpinFrame(ftpinBox, ftpinDir);\n"
+        'window.addEventListener("resize", function () { ftpinFrame(ftpinBox, ftpinDir); });'
+    )
+
+
+def pack_commands(commands: Sequence[dict[str, Any]]) -> str:
+    """The commands as one base64 string of gzip-compressed, length-prefixed msgpack records.
+
+    Each record is a 4-byte big-endian length and one msgpack-encoded command. Mesh files
+    (Collada is verbose XML) compress about five-fold, which keeps a Panda page under 5 MB.
+    """
+    import gzip
+    import struct
+
+    parts = []
+    for c in commands:
+        blob = umsgpack.packb(c)
+        parts += [struct.pack(">I", len(blob)), blob]
+    packed = gzip.compress(b"".join(parts), compresslevel=9, mtime=0)
+    return base64.b64encode(packed).decode("ascii")
+
+
 def static_html(
     commands: list[dict[str, Any]],
     *,
@@ -116,23 +222,28 @@ def static_html(
     panel_html: str = "",
     height: str = "100vh",
     camera_target: Sequence[float] | None = None,
+    frame_box: tuple[ArrayLike, ArrayLike] | None = None,
 ) -> str:
     """One self-contained HTML page replaying ``commands`` in MeshCat's viewer.
+
+    The commands travel gzip-compressed (:func:`pack_commands`) and are unpacked by the
+    browser's own ``DecompressionStream`` (Chrome/Edge 80, Firefox 113, Safari 16.4 and
+    later); nothing is fetched.
 
     Args:
         commands: Lowered MeshCat commands (see :class:`RecordingWindow`).
         title: Page title (escaped).
-        panel_html: Trusted HTML of an overlay panel (top left); empty for none.
+        panel_html: Trusted HTML of an overlay panel (bottom left); empty for none.
         height: CSS height of the viewer pane.
         camera_target: World point [m] the camera orbits around; default the origin.
+        frame_box: ``(corners, direction)``: frame these world points [m] in the part of the
+            page the panel leaves free, looking along ``-direction`` (:func:`framing_js`).
 
     Returns:
         The page; it makes no network request (enforced by :data:`CONTENT_SECURITY_POLICY`).
     """
-    blobs = ",\n".join(
-        '"' + base64.b64encode(umsgpack.packb(c)).decode("ascii") + '"' for c in commands
-    )
     panel = f'<div id="ftpin-panel">{panel_html}</div>' if panel_html else ""
+    framing = "" if frame_box is None else framing_js(*frame_box)
     return f"""<!DOCTYPE html>
 <html lang="en">
 <head>
@@ -149,23 +260,27 @@ def static_html(
 <div id="meshcat-pane"></div>
 {panel}
 <script>
-{viewer_javascript()}
-</script>
-<script>
-var viewer = new MeshCat.Viewer(document.getElementById("meshcat-pane"));
-var ftpinCommands = [
-{blobs}
-];
-(function () {{
-  function decode(s) {{
+var viewer = null;
+var ftpinViewer = "{packed_viewer_javascript()}";
+var ftpinPacked = "{pack_commands(commands)}";
+{_FRAME_JS}
+(async function () {{
+  async function unpack(s) {{
     var b = atob(s), a = new Uint8Array(b.length);
     for (var i = 0; i < b.length; i++) a[i] = b.charCodeAt(i);
-    return a;
+    var stream = new Response(a).body.pipeThrough(new DecompressionStream("gzip"));
+    return new Uint8Array(await new Response(stream).arrayBuffer());
   }}
-  for (var k = 0; k < ftpinCommands.length; k++) {{
-    viewer.handle_command_bytearray(decode(ftpinCommands[k]));
+  (0, eval)(new TextDecoder().decode(await unpack(ftpinViewer)));
+  viewer = new MeshCat.Viewer(document.getElementById("meshcat-pane"));
+  var buf = await unpack(ftpinPacked);
+  for (var k = 0; k + 4 <= buf.length;) {{
+    var n = ((buf[k] << 24) | (buf[k + 1] << 16) | (buf[k + 2] << 8) | buf[k + 3]) >>> 0;
+    viewer.handle_command_bytearray(buf.slice(k + 4, k + 4 + n));
+    k += 4 + n;
   }}
   {camera_target_js(camera_target)}
+  {framing}
   window.ftpinReady = true;
 }})();
 </script>

@@ -1,10 +1,10 @@
 """Motion that is still possible after a failure: self-motion and free-swinging joints.
 
 * :func:`self_motion` -- the null-space motion of the working joints with the tool held still
-  (SPEC §1: columns of N span null(J_A)). Each step moves along the unit null-space direction
-  that continues the previous one, then Newton-projects back onto the task so the tool does
-  not drift: the task error stays at the Newton tolerance (1e-12), not at the accumulated
-  integration error.
+  (docs/theory.md §1: columns of N span null(J_A)). Each step moves along the unit
+  null-space direction that continues the previous one, then Newton-projects back onto the
+  task so the tool does not drift: the task error stays at the Newton tolerance (1e-12), not
+  at the accumulated integration error.
 * :func:`free_swing` -- the passive (free-swinging, zero-torque) joints falling under gravity,
   every other joint held, from Pinocchio's forward dynamics (``aba``) on the model with the
   held joints locked (``buildReducedModel``), integrated with classical RK4.
@@ -12,6 +12,7 @@
 
 from __future__ import annotations
 
+import math
 from collections.abc import Iterable, Sequence
 from dataclasses import dataclass
 from typing import TYPE_CHECKING
@@ -22,6 +23,14 @@ from numpy.typing import ArrayLike, NDArray
 
 from ftpin.errors import ConfigurationError, FailureSetError
 from ftpin.indices import SINGULAR_RTOL
+from ftpin.limits import (
+    MAX_ANIMATION_FRAMES,
+    MAX_FRAME_RATE,
+    MAX_SELF_MOTION_STEPS,
+    MAX_SWING_STEPS,
+    MAX_SWING_TIME,
+    limit_error,
+)
 from ftpin.tasks import Task
 
 if TYPE_CHECKING:  # pragma: no cover
@@ -31,6 +40,7 @@ __all__ = [
     "NEWTON_TOL",
     "FreeSwing",
     "SelfMotion",
+    "check_frames",
     "free_swing",
     "held_model",
     "joint_set",
@@ -42,6 +52,42 @@ FloatArray = NDArray[np.float64]
 
 NEWTON_TOL: float = 1e-12
 """Task error [m | rad] the self-motion projection drives each frame below."""
+
+
+def check_frames(duration: float | None, fps: float, *, what: str = "swing time") -> int:
+    """Check an animation's length against :mod:`ftpin.limits` before any work.
+
+    Args:
+        duration: Animation time [s] (``None``: only the frame rate is checked).
+        fps: Frame rate [1/s].
+        what: The option's name in the message (e.g. ``"swing time"``).
+
+    Returns:
+        The number of frames, floor(duration x fps) (0 without a duration).
+
+    Raises:
+        LimitError: ``duration`` over :data:`ftpin.limits.MAX_SWING_TIME`, ``fps`` over
+            :data:`ftpin.limits.MAX_FRAME_RATE`, or more frames than
+            :data:`ftpin.limits.MAX_ANIMATION_FRAMES`.
+    """
+    if fps > MAX_FRAME_RATE:
+        raise limit_error("the animation frame rate", f"{fps:g}", "MAX_FRAME_RATE", unit="1/s")
+    if duration is None:
+        return 0
+    if duration > MAX_SWING_TIME:
+        raise limit_error(
+            f"the {what}", f"{duration:g}", "MAX_SWING_TIME", unit="s", hint="give a shorter one"
+        )
+    frames = math.floor(duration * fps + 1e-9)
+    if frames > MAX_ANIMATION_FRAMES:
+        raise limit_error(
+            f"the animation ({what} x frame rate)",
+            frames,
+            "MAX_ANIMATION_FRAMES",
+            unit="frames",
+            hint="lower the frame rate or the time",
+        )
+    return frames
 
 
 def joint_set(arm: Arm, joints: Iterable[str | int] | str | int | None) -> tuple[int, ...]:
@@ -58,7 +104,7 @@ def task_error(placement: pin.SE3, target: pin.SE3, rows: Sequence[int]) -> Floa
     """Task-space error of ``placement`` from ``target``: rows of [p - p0; log3(R R0^T)].
 
     Position error in world axes [m], orientation error as the world-frame rotation vector
-    [rad], matching the ``LOCAL_WORLD_ALIGNED`` Jacobian rows (SPEC §1).
+    [rad], matching the ``LOCAL_WORLD_ALIGNED`` Jacobian rows (docs/theory.md §1).
     """
     e = np.empty(6)
     e[:3] = placement.translation - target.translation
@@ -185,7 +231,7 @@ def self_motion(
         arm: The arm.
         q: Start configuration ``(n,)``.
         fixed: Joints that do not move (names or indices): the failed ones.
-        task: Task rows held fixed (SPEC §1); default the full tool pose.
+        task: Task rows held fixed (docs/theory.md §1); default the full tool pose.
         length: Joint-space path length per direction [rad | m].
         steps: Integration steps (= animation frames) per direction.
         fps: Animation frame rate [1/s].
@@ -211,8 +257,11 @@ def self_motion(
         raise ConfigurationError(f"self-motion length must be positive; got {length}")
     if isinstance(steps, bool) or int(steps) != steps or steps < 1:
         raise ConfigurationError(f"self-motion steps must be a positive integer; got {steps}")
+    if steps > MAX_SELF_MOTION_STEPS:
+        raise limit_error("self-motion steps", steps, "MAX_SELF_MOTION_STEPS")
     if not (np.isfinite(fps) and fps > 0):
         raise ConfigurationError(f"frame rate must be positive; got {fps}")
+    check_frames(None, fps)
 
     def empty(note: str, r: int) -> SelfMotion:
         return SelfMotion(
@@ -330,7 +379,8 @@ def free_swing(
 
     Equation of motion of the passive joints (others locked, zero torque at the passive
     ones): H_FF(q) qdd_F + b_F(q, qd_F) = -c qd_F, solved by ``pin.aba`` on the model with the
-    held joints locked (SPEC §3: the reduced model's inertia is H_FF) and integrated with RK4.
+    held joints locked (docs/theory.md §3: the reduced model's inertia is H_FF) and integrated
+    with RK4.
     A joint that reaches a limit stops there (inelastic stop).
 
     Args:
@@ -358,10 +408,19 @@ def free_swing(
     for name, val in (("duration", duration), ("fps", fps)):
         if not (np.isfinite(val) and val > 0):
             raise ConfigurationError(f"{name} must be positive; got {val}")
+    check_frames(duration, fps, what="swing time")
     if not (np.isfinite(damping) and damping >= 0):
         raise ConfigurationError(f"damping must be >= 0; got {damping}")
     if isinstance(substeps, bool) or int(substeps) != substeps or substeps < 1:
         raise ConfigurationError(f"substeps must be a positive integer; got {substeps}")
+    steps = math.floor(duration * fps + 1e-9) * int(substeps)
+    if steps > MAX_SWING_STEPS:
+        raise limit_error(
+            "the free swing's integration steps (frames x substeps)",
+            steps,
+            "MAX_SWING_STEPS",
+            hint="give fewer substeps or a shorter swing time",
+        )
     held = _held_arm(arm, q0, F)  # its joints are F, in order
     model = held.model
     data = model.createData()

@@ -1,20 +1,22 @@
 """A MeshCat view of one failure scenario: the arm, its failed joints, ellipsoids, motions.
 
-:class:`FailureScene` builds the whole scene once, as a list of MeshCat commands, from:
+:class:`FailureScene` draws one analysed scenario (a :class:`ftpin.analysis.Report` from
+:func:`ftpin.analyze`), as a list of MeshCat commands:
 
-1. the arm drawn at q from its URDF visuals (meshes resolved by
-   :func:`ftpin.io.urdf.meshes.sanitize_mesh_paths`: meshes that escape their package or the
-   URDF's folder are left out, with a warning);
+1. the arm drawn at q from its URDF visuals (:mod:`ftpin.viz.visuals`: meshes outside their
+   package or the URDF's folder are left out, with a warning);
 2. markers on the failed joints -- locked joints red with a ring and a padlock, free-swinging
    joints amber with a rotation arrow, working joints a thin grey ring; primitive and STL
-   link geometry of failed joints is recoloured too (DAE meshes cannot be, SPEC §7, so the
-   rings are what marks them);
+   link geometry of failed joints is recoloured too (DAE meshes cannot be, so the rings are
+   what marks them);
 3. the manipulability ellipsoid {J_v qd : |qd| <= 1} at the tool before and after the failure
    (rotational on request), and optionally the acceleration ellipsoid {J H^-1 tau : |tau| <= 1}
-   (after the failure: J_R (H_RR)^-1 restricted to the working joints, SPEC §3);
+   (:mod:`ftpin.viz.ellipsoids`), translucent;
 4. an animation of the self-motion that is still possible (tool held still) followed by the
    free-swinging joints falling under gravity (:mod:`ftpin.viz.motion`);
-5. a panel naming the scenario and its indices.
+5. a floor under the arm and a camera framing the arm over the whole animation
+   (:mod:`ftpin.viz.framing`), and a panel naming the scenario and its indices
+   (:mod:`ftpin.viz.summary`).
 
 The commands can be replayed into a live viewer on 127.0.0.1 (:meth:`FailureScene.show`) or
 packed into one self-contained HTML file (:meth:`FailureScene.save_html`).
@@ -22,14 +24,10 @@ packed into one self-contained HTML file (:meth:`FailureScene.save_html`).
 
 from __future__ import annotations
 
-import html as _html
 import os
 import re
-import sys
-import uuid
 import warnings
 from collections.abc import Iterable, Sequence
-from dataclasses import dataclass, field
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
@@ -41,25 +39,32 @@ from meshcat.animation import Animation
 from numpy.typing import ArrayLike, NDArray
 
 from ftpin import indices
-from ftpin.errors import FailureSetError, FtpinError, FtpinWarning
+from ftpin.analysis import FailureResult, Report, analyze
+from ftpin.design.dh import trans_x
+from ftpin.errors import ConfigurationError, DynamicsUnavailableError, FtpinError
 from ftpin.io.files import check_writable, write_text_atomic
-from ftpin.io.urdf.meshes import allowed_roots
 from ftpin.tasks import Task
 from ftpin.viz import geometry as geo
+from ftpin.viz.browser import has_display, in_jupyter, open_url
+from ftpin.viz.ellipsoids import ELLIPSOID_SIZE, EllipsoidPair, acceleration_pair, velocity_pair
+from ftpin.viz.framing import Framing, camera_commands, default_direction, floor_grid, frame_points
 from ftpin.viz.html import RecordingWindow, static_html
-from ftpin.viz.motion import FreeSwing, SelfMotion, free_swing, joint_set, self_motion
+from ftpin.viz.motion import FreeSwing, SelfMotion, free_swing, self_motion
+from ftpin.viz.request import analyse_scenario, camera_direction_option, check_scene_options
+from ftpin.viz.summary import SceneSummary
+from ftpin.viz.visuals import VizWarning, dae_object, load_visuals, rgb_int, visual_object
 
 if TYPE_CHECKING:  # pragma: no cover
     from ftpin.arm import Arm
     from ftpin.viz.server import LocalMeshcatServer
 
 __all__ = [
+    "PARTS",
     "ROOT",
     "FailureScene",
     "SceneSummary",
     "VizWarning",
     "has_display",
-    "load_visuals",
     "open_url",
 ]
 
@@ -68,11 +73,10 @@ FloatArray = NDArray[np.float64]
 ROOT = "ftpin"
 """Top node of every object the scene draws (MeshCat path ``/meshcat/ftpin``)."""
 
+PARTS: tuple[str, ...] = ("arm", "tool", "ellipsoids", "floor")
+"""The scene's top-level parts (``/meshcat/ftpin/<part>``), each of which can be hidden."""
+
 _SAFE = re.compile(r"[^A-Za-z0-9_.-]+")
-
-
-class VizWarning(FtpinWarning):
-    """Something of the arm could not be drawn (a refused or unreadable mesh)."""
 
 
 def _node(name: str) -> str:
@@ -83,327 +87,6 @@ def _floats(values: Iterable[Any]) -> list[float]:
     return [float(v) for v in values]
 
 
-def _matrix(T: ArrayLike) -> FloatArray:
-    return np.asarray(T, dtype=float)
-
-
-# ---------------------------------------------------------------------------- visuals
-@dataclass(frozen=True)
-class _Visual:
-    name: str
-    joint: int  # parent joint id in arm.model
-    placement: FloatArray  # 4x4, relative to the joint frame
-    kind: str  # box sphere cylinder capsule cone stl obj dae
-    params: tuple[float, ...]
-    path: Path | None
-    scale: tuple[float, float, float]
-    rgba: tuple[float, float, float, float]
-    has_material: bool
-
-    @property
-    def recolourable(self) -> bool:
-        return self.kind != "dae"
-
-
-def _loads_as_mesh(path: str) -> bool:
-    """Whether Pinocchio (assimp) can load the mesh file ``path`` on its own."""
-    from lxml import etree
-
-    robot = etree.Element("robot", name="probe")
-    link = etree.SubElement(robot, "link", name="probe")
-    geometry = etree.SubElement(etree.SubElement(link, "visual"), "geometry")
-    etree.SubElement(geometry, "mesh", filename=path)
-    xml = etree.tostring(robot, encoding="unicode")
-    try:
-        pin.buildGeomFromUrdfString(pin.buildModelFromXML(xml), xml, pin.GeometryType.VISUAL)
-    except Exception:
-        return False
-    return True
-
-
-def _drop_unreadable_meshes(xml: str) -> tuple[str, list[str]]:
-    """Remove the ``<visual>`` elements whose (checked, absolute) mesh file does not load."""
-    from lxml import etree
-
-    from ftpin.io.urdf.check import parse_xml_safely, xml_children
-
-    root = parse_xml_safely(xml)
-    loads: dict[str, bool] = {}
-    problems: list[str] = []
-    for link in xml_children(root, "link"):
-        for holder in xml_children(link, "visual"):
-            for mesh in (
-                m for g in xml_children(holder, "geometry") for m in xml_children(g, "mesh")
-            ):
-                path = mesh.get("filename") or ""
-                if path not in loads:
-                    loads[path] = _loads_as_mesh(path)
-                    if not loads[path]:
-                        problems.append(f"mesh left out: {path} could not be read as a mesh")
-                if not loads[path]:
-                    link.remove(holder)
-                    break
-    return etree.tostring(root, encoding="unicode"), problems
-
-
-def load_visuals(arm: Arm) -> tuple[list[Any], list[str]]:
-    """The arm's visual geometry, attached to the joints of ``arm.model``.
-
-    Mesh files are resolved safely (:func:`ftpin.io.urdf.meshes.sanitize_mesh_paths`): a
-    visual whose mesh is missing, refused (escapes its package or the URDF's folder) or
-    unreadable is left out and reported.
-
-    Returns:
-        ``(visuals, problems)``: internal visual records, and one message per visual left out.
-    """
-    from ftpin.io.urdf.meshes import sanitize_mesh_paths
-
-    urdf_dir = Path(arm.urdf_path).parent if arm.urdf_path is not None else None
-    xml, refused = sanitize_mesh_paths(
-        arm.urdf_xml,
-        urdf_dir=urdf_dir,
-        package_dirs=arm.package_dirs,
-        source=str(arm.urdf_path or "<string>"),
-        kinds=("visual",),
-    )
-    problems = list(dict.fromkeys(f"mesh left out: {r.refused_reason}" for r in refused))
-    try:
-        gm = pin.buildGeomFromUrdfString(arm.model, xml, pin.GeometryType.VISUAL)
-    except Exception:  # pinocchio reports mesh trouble as a generic error: find the culprits
-        xml, unreadable = _drop_unreadable_meshes(xml)
-        problems.extend(unreadable)
-        try:
-            gm = pin.buildGeomFromUrdfString(arm.model, xml, pin.GeometryType.VISUAL)
-        except Exception as exc:
-            return [], [*problems, f"visual geometry could not be loaded: {exc}"]
-    out: list[_Visual] = []
-    for obj in gm.geometryObjects:
-        g = obj.geometry
-        kind = type(g).__name__
-        params: tuple[float, ...] = ()
-        path: Path | None = None
-        if kind == "Box":
-            params = tuple(_floats(2.0 * np.asarray(g.halfSide)))
-            kind = "box"
-        elif kind == "Sphere":
-            params, kind = (float(g.radius),), "sphere"
-        elif kind in ("Cylinder", "Capsule", "Cone"):
-            params, kind = (float(g.radius), 2.0 * float(g.halfLength)), kind.lower()
-        elif obj.meshPath:
-            path = Path(obj.meshPath)
-            kind = path.suffix.lower().lstrip(".")
-            if kind not in ("stl", "obj", "dae"):
-                problems.append(
-                    f"{obj.name}: mesh format {path.suffix!r} is not supported (STL, OBJ, DAE)"
-                )
-                continue
-        else:
-            problems.append(f"{obj.name}: geometry type {kind} is not supported")
-            continue
-        out.append(
-            _Visual(
-                name=obj.name,
-                joint=int(obj.parentJoint),
-                placement=obj.placement.homogeneous,
-                kind=kind,
-                params=params,
-                path=path,
-                scale=tuple(_floats(obj.meshScale)),  # type: ignore[arg-type]
-                rgba=tuple(_floats(obj.meshColor)),  # type: ignore[arg-type]
-                has_material=bool(obj.overrideMaterial),
-            )
-        )
-    return out, problems
-
-
-_BLANK_PNG = (
-    "data:image/png;base64,iVBORw0KGgoAAAANSUhEUgAAAAEAAAABCAYAAAAfFcSJAAAADUlEQVR42"
-    "mP8/5+hHgAHggJ/PchI7wAAAABJRU5ErkJggg=="
-)
-
-
-def _dae_resources(path: Path, text: str, roots: Sequence[Path]) -> dict[str, str]:
-    """Texture images of a Collada file as data URIs: only image files (by name and content)
-    inside the allowed roots, every other reference a blank image."""
-    import base64
-    import mimetypes
-
-    from ftpin.io.urdf.meshes import resolve_inside
-
-    out: dict[str, str] = {}
-    for ref in re.findall(r"<init_from>\s*([^<\s]+)\s*</init_from>", text):
-        if ref.startswith("#"):
-            continue
-        image = Path(ref) if Path(ref).is_absolute() else path.parent / ref
-        found = resolve_inside(ref, image, roots, "the allowed folders").path  # symlinks followed
-        mime = (mimetypes.guess_type(str(found))[0] or "") if found is not None else ""
-        if found is not None and mime.startswith("image/") and _is_image(found):
-            out[ref] = f"data:{mime};base64,{base64.b64encode(found.read_bytes()).decode()}"
-        else:  # only images are embedded: the page must not carry any other file away
-            out[ref] = _BLANK_PNG
-    return out
-
-
-_IMAGE_SIGNATURES = (
-    b"\x89PNG\r\n\x1a\n",
-    b"\xff\xd8\xff",  # JPEG
-    b"GIF87a",
-    b"GIF89a",
-    b"BM",
-    b"II*\x00",  # TIFF
-    b"MM\x00*",
-)
-
-
-def _is_image(path: Path) -> bool:
-    """Whether the file starts like a PNG, JPEG, GIF, BMP, TIFF or WebP image."""
-    try:
-        with path.open("rb") as fh:
-            head = fh.read(12)
-    except OSError:
-        return False
-    return head.startswith(_IMAGE_SIGNATURES) or (head[:4] == b"RIFF" and head[8:12] == b"WEBP")
-
-
-# ---------------------------------------------------------------------------- summary
-@dataclass(frozen=True)
-class SceneSummary:
-    """What the scene shows, in numbers (all computed at the scene's configuration).
-
-    Attributes:
-        robot: Robot name.
-        tip: Tool frame.
-        task: Task name.
-        m: Task rows.
-        n: Arm joints.
-        joint_names: The arm's joints.
-        q: Configuration [rad | m].
-        locked: Locked joint names.
-        free: Free-swinging joint names.
-        manipulability: w(J) of the intact arm (SPEC §2, 4.1) in task units.
-        manipulability_after: w of the working columns (4.3), 0 when fewer than m remain.
-        relative_manipulability: rho_S over the failed set S = L u F (4.4); 1 without failures;
-            ``nan`` when J is singular.
-        worst: ``(f, joint names, value, bound)`` of the worst f-joint failure if asked.
-        dynamic: d = w(J H^-1) (4.8), or ``None`` without dynamics.
-        dynamic_after: Physical failed-joint dynamic index (SPEC §3 erratum), or ``None``.
-        relative_dynamic: dynamic_after / dynamic, or ``None``.
-        velocity_scale: Display length per unit of the velocity ellipsoid [m per m/s or
-            m per rad/s].
-        acceleration_scale: Display length per unit of the acceleration ellipsoid, or ``None``.
-        ellipsoid: ``"translational"`` or ``"rotational"``.
-        self_motion: Description of the self-motion animation.
-        swing: Description of the free-swinging animation.
-        notes: Other remarks (meshes left out, dynamics unavailable, ...).
-    """
-
-    robot: str
-    tip: str
-    task: str
-    m: int
-    n: int
-    joint_names: tuple[str, ...]
-    q: tuple[float, ...]
-    locked: tuple[str, ...]
-    free: tuple[str, ...]
-    manipulability: float
-    manipulability_after: float
-    relative_manipulability: float
-    worst: tuple[int, tuple[str, ...], float, float] | None
-    dynamic: float | None
-    dynamic_after: float | None
-    relative_dynamic: float | None
-    velocity_scale: float
-    acceleration_scale: float | None
-    ellipsoid: str
-    self_motion: str
-    swing: str
-    notes: tuple[str, ...] = field(default_factory=tuple)
-
-    @property
-    def title(self) -> str:
-        """One line naming the scenario."""
-        parts = []
-        if self.locked:
-            parts.append("locked " + ", ".join(self.locked))
-        if self.free:
-            parts.append("free-swinging " + ", ".join(self.free))
-        return f"{self.robot}: " + ("; ".join(parts) if parts else "no failure")
-
-    def lines(self) -> list[str]:
-        """The panel as plain text lines."""
-
-        def num(x: float | None) -> str:
-            if x is None:
-                return "n/a"
-            return "singular" if np.isnan(x) else f"{x:.6g}"
-
-        out = [
-            self.title,
-            f"tool {self.tip}, task {self.task} (m={self.m}, n={self.n})",
-            "q [deg] = " + ", ".join(f"{np.degrees(v):.1f}" for v in self.q),
-            f"manipulability w = {num(self.manipulability)}, after failure "
-            f"{num(self.manipulability_after)}, relative manipulability rho = "
-            f"{num(self.relative_manipulability)}",
-        ]
-        if self.worst is not None:
-            f, names, value, bound = self.worst
-            out.append(
-                f"worst {f}-joint failure: {', '.join(names)} with rho = {num(value)} "
-                f"(bound sqrt(C(r,f)/C(n,f)) = {bound:.6g})"
-            )
-        if self.dynamic is not None:
-            out.append(
-                f"dynamic manipulability d = w(J H^-1) = {num(self.dynamic)}, after "
-                f"failure {num(self.dynamic_after)}, relative "
-                f"{num(self.relative_dynamic)}"
-            )
-        out.append(
-            f"{self.ellipsoid} velocity ellipsoid: blue intact, purple after failure "
-            f"(drawn at {self.velocity_scale:.3g} m per unit)"
-        )
-        if self.acceleration_scale is not None:
-            out.append(
-                f"acceleration ellipsoid J H^-1: teal intact, magenta after failure "
-                f"(drawn at {self.acceleration_scale:.3g} m per unit)"
-            )
-        out.append("animation: " + self.self_motion)
-        if self.swing:
-            out.append("then: " + self.swing)
-        out.extend(self.notes)
-        return out
-
-    def to_text(self) -> str:
-        """The panel as plain text."""
-        return "\n".join(self.lines())
-
-    def to_html(self, palette: geo.Palette | None = None, *, collapsed: bool = False) -> str:
-        """The panel as an HTML fragment with colour swatches (a ``<details>`` element)."""
-        p = palette or geo.Palette()
-
-        def sw(colour: int) -> str:
-            return f'<span class="sw" style="background:{p.css(colour)}"></span>'
-
-        e = _html.escape
-        lines = self.lines()
-        legend = (
-            f"{sw(p.locked)}locked {sw(p.free)}free-swinging {sw(p.working)}working "
-            f"&nbsp; ellipsoids {sw(p.velocity_before)}intact "
-            f"{sw(p.velocity_after)}after failure"
-        )
-        if self.acceleration_scale is not None:
-            legend += (
-                f" &nbsp; acceleration {sw(p.acceleration_before)}intact "
-                f"{sw(p.acceleration_after)}after"
-            )
-        state = "" if collapsed else " open"
-        rows = [f"<details{state}><summary>{e(lines[0])}</summary>", f"<div>{legend}</div>"]
-        rows.extend(f"<div>{e(line)}</div>" for line in lines[1:])
-        rows.append("</details>")
-        return "\n".join(rows)
-
-
-# ---------------------------------------------------------------------------- the scene
 class FailureScene:
     """MeshCat scene of an arm with failed joints (see the module docstring).
 
@@ -418,35 +101,18 @@ class FailureScene:
         q: Configuration ``(n,)`` [rad | m]; default ``arm.q_ref``.
         locked: Joints locked by a brake (names or column indices).
         free: Joints free-swinging (passive, zero torque).
-        task: Task for the indices and the self-motion (SPEC §1); default
-            ``arm.default_task`` (``"spatial"``, or the task a designed arm was made for),
-            as :func:`ftpin.analyze`.
-        rotational: Draw the rotational (angular-velocity) ellipsoid instead of the
-            translational one.
-        dynamic: Also draw the acceleration ellipsoid J H^-1 (needs physical inertia).
-        animate: Compute and add the self-motion / free-swinging animation.
+        task: Task for the indices and the self-motion (docs/theory.md §1); default
+            ``arm.default_task``, as :func:`ftpin.analyze`.
         worst: Record the worst f-joint failure ``(f, joints, value, bound)`` in the panel
             (set by :meth:`worst_failure`).
-        self_motion_length: Joint-space path length of the self-motion each way [rad | m].
-        swing_duration: Simulated time of the free-swinging joints [s].
-        fps: Animation frame rate [1/s].
-        palette: Colours.
-        title: Page title; default the scenario's name.
-        recolour: Recolour primitive/STL/OBJ link geometry: links moved by a failed joint in
-            its failure colour, all others neutral grey (DAE meshes keep their look).
-        autoplay: Start the animation when the page opens (else it waits for the
-            viewer's Animations controls).
-        arm_opacity: Opacity of the recolourable link geometry, (0, 1]; below 1 the
-            ellipsoids and markers inside the links show through.
-        marker_scale: Size of the joint rings relative to the default (7 % of the arm size).
-        camera_direction: World direction from the arm towards the camera; default a side
-            view normal to the plane the joints lie in (front-right, above otherwise).
+        **options: Drawing options, see :meth:`from_report`.
 
     Raises:
         UnknownJointError: A joint that is not an arm joint (lists the arm's joints).
         FailureSetError: A joint both locked and free, or named twice.
         ConfigurationError: A bad configuration.
         DynamicsUnavailableError: ``dynamic=True`` for an arm without physical inertia.
+        LimitError: A swing time or frame rate over :mod:`ftpin.limits`.
     """
 
     def __init__(
@@ -457,10 +123,128 @@ class FailureScene:
         locked: Iterable[str | int] = (),
         free: Iterable[str | int] = (),
         task: str | Sequence[str] | Task | None = None,
+        worst: tuple[int, tuple[str, ...], float, float] | None = None,
+        **options: Any,
+    ) -> None:
+        locked, free = list(locked), list(free)
+        check_scene_options(**options)
+        report = analyse_scenario(arm, q, locked, free, task, bool(options.get("dynamic", False)))
+        self._build(
+            arm,
+            report,
+            report.scenario,
+            _sorted(arm.joint_indices(locked)),
+            _sorted(arm.joint_indices(free)),
+            worst,
+            **options,
+        )
+
+    # ------------------------------------------------------------------ construction
+    @classmethod
+    def from_report(
+        cls,
+        report: Report,
+        arm: Arm,
+        *,
+        scenario: FailureResult | None = None,
+        worst: int | None = None,
+        **options: Any,
+    ) -> FailureScene:
+        """The scene of an analysed scenario.
+
+        Args:
+            report: :func:`ftpin.analyze` of ``arm`` (its configuration and task are drawn).
+            arm: The arm the report is of.
+            scenario: The failure to draw, one of ``report.failures`` or
+                ``report.scenario``; default ``report.scenario`` (no failure when ``None``).
+            worst: Record ``report.worst_case[worst]`` in the panel.
+            **options: Drawing options:
+
+                * ``rotational`` -- draw the rotational ellipsoid instead of the translational.
+                * ``dynamic`` -- also draw the acceleration ellipsoid J H^-1 (the report must
+                  hold the inertia).
+                * ``animate`` -- add the self-motion / free-swinging animation (default on).
+                * ``self_motion_length`` -- joint-space path length each way [rad | m] (0.8).
+                * ``swing_duration`` -- simulated time of the free-swinging joints [s] (2).
+                * ``fps`` -- animation frame rate [1/s] (30).
+                * ``palette`` -- colours (:class:`ftpin.viz.Palette`).
+                * ``title`` -- page title; default the scenario's name.
+                * ``recolour`` -- recolour primitive/STL/OBJ links: failed ones in their
+                  failure colour, others neutral grey (default on).
+                * ``autoplay`` -- start the animation when the page opens (default on).
+                * ``arm_opacity`` -- opacity of the recolourable links, (0, 1].
+                * ``marker_scale`` -- size of the joint rings relative to the default.
+                * ``camera_direction`` -- world direction from the arm towards the camera;
+                  default a side view normal to the plane the joints lie in.
+
+        Raises:
+            FtpinError: The report is of another arm, or ``worst`` was not analysed.
+        """
+        if tuple(report.joints) != tuple(arm.joint_names):
+            raise FtpinError(
+                f"the report is of joints {', '.join(report.joints)}, not of arm "
+                f"{arm.name!r} ({', '.join(arm.joint_names)})"
+            )
+        check_scene_options(**options)
+        chosen = report.scenario if scenario is None else scenario
+        wc: tuple[int, tuple[str, ...], float, float] | None = None
+        if worst is not None:
+            if worst not in report.worst_case:
+                raise FtpinError(
+                    f"the report has no worst {worst}-joint failure; analysed sizes: "
+                    f"{', '.join(str(k) for k in report.worst_case) or '(none)'}"
+                )
+            w = report.worst_case[worst]
+            wc = (worst, tuple(w.joints), float(w.relative_manipulability), float(w.bound))
+        self = cls.__new__(cls)
+        L = _sorted(arm.joint_indices(chosen.locked)) if chosen is not None else ()
+        F = _sorted(arm.joint_indices(chosen.free)) if chosen is not None else ()
+        self._build(arm, report, chosen, L, F, wc, **options)
+        return self
+
+    @classmethod
+    def worst_failure(
+        cls,
+        arm: Arm,
+        q: ArrayLike | None = None,
+        f: int = 1,
+        *,
+        task: str | Sequence[str] | Task | None = None,
+        **options: Any,
+    ) -> FailureScene:
+        """The scene of the worst f-joint locked failure at q (minimum rho_S,
+        docs/theory.md §2) for the task (default ``arm.default_task``).
+
+        Raises:
+            FailureSetError: f not in 1..n.
+            FtpinError: The Jacobian is singular at q (no ranking).
+        """
+        if q is not None and np.ndim(q) != 1:
+            raise ConfigurationError("FailureScene takes one configuration of shape (n,)")
+        check_scene_options(**options)
+        dyn = True if options.get("dynamic") else None
+        report = analyze(arm, q, task=task, failures=f, dynamics=dyn)
+        wc = report.worst_case[int(f)]
+        if report.singular or np.isnan(wc.relative_manipulability):
+            raise FtpinError(
+                "the Jacobian is singular at this configuration: no failure "
+                "ranking (relative manipulability undefined, docs/theory.md §2)"
+            )
+        scenario = report.failure(locked=tuple(wc.joints))
+        return cls.from_report(report, arm, scenario=scenario, worst=int(f), **options)
+
+    def _build(
+        self,
+        arm: Arm,
+        report: Report,
+        scenario: FailureResult | None,
+        locked_idx: tuple[int, ...],
+        free_idx: tuple[int, ...],
+        worst: tuple[int, tuple[str, ...], float, float] | None,
+        *,
         rotational: bool = False,
         dynamic: bool = False,
         animate: bool = True,
-        worst: tuple[int, tuple[str, ...], float, float] | None = None,
         self_motion_length: float = 0.8,
         swing_duration: float = 2.0,
         fps: float = 30.0,
@@ -473,101 +257,54 @@ class FailureScene:
         camera_direction: ArrayLike | None = None,
     ) -> None:
         self.arm = arm
+        self.report = report
+        self.scenario = scenario
         self.recolour = bool(recolour)
         self.autoplay = bool(autoplay)
-        if not (0.0 < float(arm_opacity) <= 1.0):
-            raise FtpinError(f"arm_opacity must be in (0, 1]; got {arm_opacity!r}")
-        if not (np.isfinite(marker_scale) and marker_scale > 0):
-            raise FtpinError(f"marker_scale must be positive; got {marker_scale!r}")
         self.arm_opacity = float(arm_opacity)
         self._marker_scale = float(marker_scale)
-        self._camera_direction: FloatArray | None = None
-        if camera_direction is not None:
-            cd = np.asarray(camera_direction, dtype=float)
-            if cd.shape != (3,) or not np.all(np.isfinite(cd)) or np.linalg.norm(cd) < 1e-9:
-                raise FtpinError(f"camera_direction must be a non-zero 3-vector; got {cd}")
-            self._camera_direction = cd / np.linalg.norm(cd)
+        self._camera_direction = camera_direction_option(camera_direction)
         self.palette = palette or geo.Palette()
-        qq = arm.q_ref if q is None else q
-        self.q: FloatArray = np.array(arm.check_configuration(qq), dtype=float)
-        if self.q.ndim != 1:
-            from ftpin.errors import ConfigurationError
-
-            raise ConfigurationError("FailureScene takes one configuration of shape (n,)")
-        self.locked_idx = joint_set(arm, locked)
-        self.free_idx = joint_set(arm, free)
-        both = set(self.locked_idx) & set(self.free_idx)
-        if both:
-            raise FailureSetError(
-                f"joints {', '.join(arm.joint_names[i] for i in sorted(both))} are both "
-                f"locked and free-swinging; a failed joint is one or the other"
-            )
-        self.task = Task.parse(arm.default_task if task is None else task)
+        self.q: FloatArray = np.array(report.q, dtype=float)
+        self.locked_idx = locked_idx
+        self.free_idx = free_idx
+        self.task = Task.parse(report.task)
         self.rotational = bool(rotational)
         self.dynamic = bool(dynamic)
         if self.dynamic:
             arm.require_dynamics()
+            if report.inertia is None:
+                raise DynamicsUnavailableError(
+                    "the report holds no inertia: analyse with dynamics=True to draw the "
+                    "acceleration ellipsoid"
+                )
         self.fps = float(fps)
         self.window = RecordingWindow()
         self.visualizer = meshcat.Visualizer(window=self.window)
-        self.problems: list[str] = []
         self.self_motion: SelfMotion | None = None
         self.free_swing: FreeSwing | None = None
         self.swing_start: float = 0.0
         self._data = arm.model.createData()
-        self.visuals, problems = load_visuals(arm)
-        self.problems.extend(problems)
-        self._reach = self._characteristic_length()
+        loaded = load_visuals(arm)
+        self.visuals = list(loaded.visuals)
+        self._visual_roots = (loaded.roots, loaded.limit)
+        self.problems: list[str] = list(loaded.problems)
         self._joint_nodes: dict[int, str] = {}
+        self.animation_q: FloatArray = np.array([self.q])
+        sm_text, swing_text = "none (animate=False)", ""
+        if animate:
+            sm_text, swing_text = self._motions(self_motion_length, swing_duration)
+        self.framing = self._frame()
+        self._reach = self._characteristic_length()
         self._draw_arm()
         self._draw_markers()
         scales = self._draw_ellipsoids()
-        sm_text, swing_text = "", ""
-        if animate:
-            sm_text, swing_text = self._animate(self_motion_length, swing_duration)
-        else:
-            sm_text = "none (animate=False)"
+        self._draw_floor()
+        self._animate()
         self.summary = self._summarise(worst, scales, sm_text, swing_text)
         self.title = title or self.summary.title
         for msg in self.problems:
-            warnings.warn(msg, VizWarning, stacklevel=2)
-
-    # ------------------------------------------------------------------ construction
-    @classmethod
-    def worst_failure(
-        cls,
-        arm: Arm,
-        q: ArrayLike | None = None,
-        f: int = 1,
-        *,
-        task: str | Sequence[str] | Task | None = None,
-        **kwargs: Any,
-    ) -> FailureScene:
-        """The scene of the worst f-joint locked failure at q (minimum rho_S, SPEC §2) for the
-        task (default ``arm.default_task``).
-
-        Raises:
-            FailureSetError: f not in 1..n.
-        """
-        if isinstance(f, bool) or not isinstance(f, (int, np.integer)) or not 1 <= f <= arm.n:
-            raise FailureSetError(f"number of failed joints must be 1..{arm.n}; got {f!r}")
-        qq = np.array(arm.check_configuration(arm.q_ref if q is None else q), dtype=float)
-        J = arm.jacobian(qq, arm.default_task if task is None else task)
-        wc = indices.worst_case(J, int(f))
-        if np.isnan(wc.value):
-            raise FtpinError(
-                "the Jacobian is singular at this configuration: no failure "
-                "ranking (relative manipulability undefined, SPEC §2)"
-            )
-        names = tuple(arm.joint_names[int(j)] for j in np.atleast_1d(wc.joints))
-        return cls(
-            arm,
-            qq,
-            locked=names,
-            task=task,
-            worst=(int(f), names, float(wc.value), float(wc.bound)),
-            **kwargs,
-        )
+            warnings.warn(msg, VizWarning, stacklevel=3)
 
     @property
     def locked(self) -> tuple[str, ...]:
@@ -607,22 +344,27 @@ class FailureScene:
         return [self._data.oMi[j].homogeneous.copy() for j in range(self.arm.model.njoints)]
 
     def _tool(self, q: FloatArray) -> FloatArray:
-        return _matrix(self.arm.tip_placement(q).homogeneous)
+        return np.asarray(self.arm.tip_placement(q).homogeneous, dtype=float)
 
-    def _characteristic_length(self) -> float:
-        """Size of the arm [m]: its joint-to-tool path length or its visual extent."""
-        oMi = self._joint_placements(self.q)
-        pts = [T[:3, 3] for T in oMi[1:]] + [self._tool(self.q)[:3, 3]]
-        length = float(sum(np.linalg.norm(pts[k + 1] - pts[k]) for k in range(len(pts) - 1)))
-        extent = [oMi[0][:3, 3]]
+    def _points(self, q: FloatArray) -> FloatArray:
+        """Joint origins, tool and the corners of every link's bounding box at q [m]."""
+        oMi = self._joint_placements(q)
+        pts = [T[:3, 3] for T in oMi] + [self._tool(q)[:3, 3]]
         for vis in self.visuals:
             T = oMi[vis.joint] @ vis.placement
-            half = 0.5 * max(vis.params) if vis.params else 0.0
-            extent += [T[:3, 3] - half, T[:3, 3] + half]
-        span = float(np.max(np.ptp(np.array(extent + pts), axis=0)))
-        self._span = float(np.clip(span, 0.15, 20.0))
-        # a folded arm's path length overstates its size: cap it by the visible extent
-        return float(np.clip(max(min(length, 1.5 * span), span), 0.2, 20.0))
+            pts.extend(T[:3, :3] @ c + T[:3, 3] for c in vis.corners())
+        return np.array(pts)
+
+    def _frame(self) -> Framing:
+        frames = self.animation_q
+        step = max(1, len(frames) // 60)  # the box over the animation, from <= 60 poses
+        pts = np.concatenate([self._points(qk) for qk in [*frames[::step], frames[-1]]])
+        return frame_points(pts, self.camera_direction())
+
+    def _characteristic_length(self) -> float:
+        """Size of the arm [m]: the largest side of its bounding box at q."""
+        pts = self._points(self.q)
+        return float(np.clip(np.max(np.ptp(pts, axis=0)), 0.2, 20.0))
 
     @property
     def marker_radius(self) -> float:
@@ -633,28 +375,8 @@ class FailureScene:
         """Unit vector from the camera target towards the camera (world axes)."""
         if self._camera_direction is not None:
             return self._camera_direction
-        default = np.array([1.0, 0.75, 0.55]) / np.linalg.norm([1.0, 0.75, 0.55])
-        pts = np.array(
-            [T[:3, 3] for T in self._joint_placements(self.q)[1:]] + [self._tool(self.q)[:3, 3]]
-        )
-        centred = pts - pts.mean(axis=0)
-        _, sv, Vt = np.linalg.svd(centred)
-        if len(sv) < 2 or sv[0] < 1e-6 or sv[1] < 0.05 * sv[0]:
-            return default  # joints (nearly) on a line or a point: no plane to face
-        normal = Vt[-1]
-        horizontal = normal - normal[2] * np.array([0.0, 0.0, 1.0])
-        if np.linalg.norm(horizontal) < 0.3:
-            return default  # the arm lies flat: look from the front-right, above
-        horizontal /= np.linalg.norm(horizontal)
-        if horizontal @ np.array([1.0, -0.5, 0.0]) < 0:
-            horizontal = -horizontal
-        # turn 30 deg about z for some depth, and look down 25 deg
-        c, s_ = np.cos(np.radians(30)), np.sin(np.radians(30))
-        h = np.array(
-            [c * horizontal[0] - s_ * horizontal[1], s_ * horizontal[0] + c * horizontal[1], 0.0]
-        )
-        d = np.cos(np.radians(25)) * h + np.array([0.0, 0.0, np.sin(np.radians(25))])
-        return np.asarray(d / np.linalg.norm(d), dtype=float)
+        oMi = self._joint_placements(self.q)
+        return default_direction([T[:3, 3] for T in oMi[1:]] + [self._tool(self.q)[:3, 3]])
 
     def _joint_node(self, jid: int) -> str:
         if jid not in self._joint_nodes:
@@ -674,24 +396,28 @@ class FailureScene:
         node = self._v(*path)
         node.set_object(mg.TriangularMeshGeometry(mesh.vertices, mesh.faces), mat)
         if T is not None:
-            node.set_transform(_matrix(T))
+            node.set_transform(np.asarray(T, dtype=float))
 
     # ------------------------------------------------------------------ 1. the arm
     def _draw_arm(self) -> None:
-        visuals = self.visuals
         failed_joint = {
             self.arm.model.getJointId(self.arm.joint_names[i]): i for i in self.failed_idx
         }
-        urdf_dir = Path(self.arm.urdf_path).parent if self.arm.urdf_path is not None else None
-        roots = allowed_roots(urdf_dir, self.arm.package_dirs)
+        roots, limit = self._visual_roots
         oMi = self._joint_placements(self.q)
         for jid in range(self.arm.model.njoints):
             self._v("arm", self._joint_node(jid)).set_transform(oMi[jid])
-        for k, vis in enumerate(visuals):
-            node_path = ("arm", self._joint_node(vis.joint), f"visual{k:02d}_{_node(vis.name)}")
-            colour = _rgb_int(vis.rgba)
-            if vis.recolourable and self.recolour:
-                # failure colours must mean failure only: every other link goes neutral
+        for k, vis in enumerate(self.visuals):
+            node = self._v("arm", self._joint_node(vis.joint), f"visual{k:02d}_{_node(vis.name)}")
+            if vis.kind == "dae":
+                obj = dae_object(vis, roots, limit)
+                self.window.send_lowered(
+                    {"type": "set_object", "path": node.path.lower(), "object": obj}
+                )
+                node.set_transform(vis.placement)
+                continue
+            colour = rgb_int(vis.rgba)
+            if self.recolour:  # failure colours must mean failure only: others go neutral
                 colour = self.palette.working
                 if vis.joint in failed_joint:
                     i = failed_joint[vis.joint]
@@ -700,51 +426,8 @@ class FailureScene:
             material = mg.MeshPhongMaterial(
                 color=colour, transparent=opacity < 1.0, opacity=opacity
             )
-            node = self._v(*node_path)
-            T = vis.placement
-            if vis.kind == "dae":
-                assert vis.path is not None
-                text = vis.path.read_text(encoding="utf-8", errors="replace")
-                obj = {
-                    "metadata": {"version": 4.5, "type": "Object"},
-                    "geometries": [],
-                    "materials": [],
-                    "object": {
-                        "uuid": str(uuid.uuid1()),
-                        "type": "_meshfile_object",
-                        "format": "dae",
-                        "data": text,
-                        "resources": _dae_resources(vis.path, text, roots),
-                        "matrix": _floats(np.diag([*vis.scale, 1.0]).flatten()),
-                    },
-                }
-                self.window.send_lowered(
-                    {"type": "set_object", "path": node.path.lower(), "object": obj}
-                )
-                node.set_transform(_matrix(T))
-                continue
-            geom: Any
-            if vis.kind == "box":
-                geom = mg.Box(list(vis.params))
-            elif vis.kind == "sphere":
-                geom = mg.Sphere(vis.params[0])
-            elif vis.kind in ("cylinder", "capsule", "cone"):
-                r, length = vis.params
-                if vis.kind == "cylinder":
-                    mesh = geo.cylinder(r, length)
-                elif vis.kind == "capsule":
-                    mesh = geo.capsule(r, length)
-                else:
-                    mesh = geo.transform(geo.cone(r, length), _tz(-length / 2))
-                geom = mg.TriangularMeshGeometry(mesh.vertices, mesh.faces)
-            elif vis.kind == "stl":
-                assert vis.path is not None
-                geom = _Scaled(mg.StlMeshGeometry.from_file(str(vis.path)), vis.scale)
-            else:
-                assert vis.path is not None
-                geom = _Scaled(mg.ObjMeshGeometry.from_file(str(vis.path)), vis.scale)
-            node.set_object(geom, material)
-            node.set_transform(_matrix(T))
+            node.set_object(visual_object(vis), material)
+            node.set_transform(vis.placement)
 
     # ------------------------------------------------------------------ 2. markers
     def _joint_axis_local(self, jid: int) -> FloatArray:
@@ -772,23 +455,19 @@ class FailureScene:
             base = ("arm", self._joint_node(jid), "marker")
             if i in self.locked_idx:
                 self._set_mesh((*base, "locked_ring"), geo.torus(R, tube), p.locked, T=frame)
-                lock = geo.padlock(0.9 * R)
-                T = frame @ _tx(1.9 * R)
-                self._set_mesh((*base, "locked_padlock"), lock, p.locked, T=T)
+                T = frame @ trans_x(1.9 * R)
+                self._set_mesh((*base, "locked_padlock"), geo.padlock(0.9 * R), p.locked, T=T)
             elif i in self.free_idx:
                 self._set_mesh((*base, "free_ring"), geo.torus(R, 0.5 * tube), p.free, T=frame)
-                self._set_mesh(
-                    (*base, "free_arrow"), geo.swing_arrow(1.35 * R, tube), p.free, T=frame
-                )
+                arrow = geo.swing_arrow(1.35 * R, tube)
+                self._set_mesh((*base, "free_arrow"), arrow, p.free, T=frame)
             else:
-                self._set_mesh(
-                    (*base, "working_ring"), geo.torus(0.9 * R, 0.35 * tube), p.working, T=frame
-                )
-        tool = self._tool(self.q)
+                ring = geo.torus(0.9 * R, 0.35 * tube)
+                self._set_mesh((*base, "working_ring"), ring, p.working, T=frame)
         self._v("tool").set_object(
             mg.Sphere(0.012 * self._reach), mg.MeshPhongMaterial(color=p.tool)
         )
-        self._v("tool").set_transform(tool)
+        self._v("tool").set_transform(self._tool(self.q))
 
     # ------------------------------------------------------------------ 3. ellipsoids
     def _draw_ellipsoids(self) -> tuple[float, float | None]:
@@ -796,40 +475,45 @@ class FailureScene:
         J = self.arm.jacobian(self.q, "spatial")
         active = [i for i in range(self.arm.n) if i not in self.failed_idx]
         tool = self._tool(self.q)[:3, 3]
-        size = 0.25 * self._reach
+        size = ELLIPSOID_SIZE * self._reach
         floor = 0.004 * self._reach
         p = self.palette
 
-        def draw(name: str, M: FloatArray, colour: int, opacity: float, scale: float) -> None:
-            radii, U = geo.ellipsoid_axes(M)
-            T = np.eye(4)
-            T[:3, :3], T[:3, 3] = U, tool
-            mat = mg.MeshPhongMaterial(color=colour, transparent=True, opacity=opacity)
-            node = self._v("ellipsoids", name)
-            node.set_object(mg.Ellipsoid(_floats(np.maximum(radii * scale, floor))), mat)
-            node.set_transform(T)
+        def draw(pair: EllipsoidPair, names: tuple[str, str], colours: tuple[int, int]) -> None:
+            for name, M, colour, opacity in (
+                (names[0], pair.before, colours[0], 0.16),
+                (names[1], pair.after, colours[1], 0.32),
+            ):
+                radii, U = geo.ellipsoid_axes(M)
+                T = np.eye(4)
+                T[:3, :3], T[:3, 3] = U, tool
+                mat = mg.MeshLambertMaterial(
+                    color=colour, transparent=True, opacity=opacity, depthWrite=False
+                )
+                node = self._v("ellipsoids", name)
+                node.set_object(mg.Ellipsoid(_floats(np.maximum(radii * pair.scale, floor))), mat)
+                node.set_transform(T)
 
-        before = J[rows]
-        smax = float(np.linalg.svd(before, compute_uv=False)[0])
-        vscale = size / smax if smax > 0 else 1.0
-        draw("velocity_before", before, p.velocity_before, 0.25, vscale)
-        draw("velocity_after", before[:, active], p.velocity_after, 0.6, vscale)
-        ascale: float | None = None
-        if self.dynamic:
-            H = self.arm.inertia(self.q)
-            Ab = np.linalg.solve(H, J.T).T[rows]  # J H^-1
-            R = [i for i in range(self.arm.n) if i not in self.locked_idx]
-            act = [R.index(i) for i in active]
-            HRR = H[np.ix_(R, R)]
-            Aa = np.linalg.solve(HRR, J[:, R].T).T[rows][:, act]  # J_R (H_RR)^-1 [:, A]
-            amax = float(np.linalg.svd(Ab, compute_uv=False)[0])
-            ascale = 0.8 * size / amax if amax > 0 else 1.0
-            draw("acceleration_before", Ab, p.acceleration_before, 0.2, ascale)
-            draw("acceleration_after", Aa, p.acceleration_after, 0.55, ascale)
-        return vscale, ascale
+        vel = velocity_pair(J, rows, active, size)
+        draw(vel, ("velocity_before", "velocity_after"), (p.velocity_before, p.velocity_after))
+        if not self.dynamic or self.report.inertia is None:
+            return vel.scale, None
+        H = np.asarray(self.report.inertia, dtype=float)
+        acc = acceleration_pair(J, H, rows, self.locked_idx, active, 0.8 * size)
+        names = ("acceleration_before", "acceleration_after")
+        draw(acc, names, (p.acceleration_before, p.acceleration_after))
+        return vel.scale, acc.scale
 
-    # ------------------------------------------------------------------ 4. animation
-    def _animate(self, length: float, duration: float) -> tuple[str, str]:
+    # ------------------------------------------------------------------ 4. floor
+    def _draw_floor(self) -> None:
+        vertices, _ = floor_grid(self.framing)
+        geometry = mg.LineSegments(
+            mg.PointsGeometry(vertices), mg.LineBasicMaterial(color=self.palette.floor)
+        )
+        self._v("floor").set_object(geometry)
+
+    # ------------------------------------------------------------------ 5. animation
+    def _motions(self, length: float, duration: float) -> tuple[str, str]:
         frames: list[FloatArray] = []
         sm = self_motion(
             self.arm, self.q, self.failed_idx, task=self.task, length=length, fps=self.fps
@@ -864,20 +548,22 @@ class FailureScene:
                 if fs.stops:
                     swing_text += f"; stopped at a joint limit: {', '.join(fs.stops)}"
         if len(frames) > 1:
-            anim = Animation(default_framerate=self.fps)
-            for k, qk in enumerate(frames):
-                oMi = self._joint_placements(qk)
-                with anim.at_frame(self.visualizer, k) as frame:
-                    for jid in range(1, self.arm.model.njoints):
-                        frame[ROOT]["arm"][self._joint_node(jid)].set_transform(oMi[jid])
-                    frame[ROOT]["tool"].set_transform(self._tool(qk))
-            self.visualizer.set_animation(anim, play=self.autoplay, repetitions=10000)
-            self.animation_q: FloatArray = np.array(frames)
-        else:
-            self.animation_q = np.array([self.q])
+            self.animation_q = np.array(frames)
         return sm_text, swing_text
 
-    # ------------------------------------------------------------------ 5. summary
+    def _animate(self) -> None:
+        if len(self.animation_q) < 2:
+            return
+        anim = Animation(default_framerate=self.fps)
+        for k, qk in enumerate(self.animation_q):
+            oMi = self._joint_placements(qk)
+            with anim.at_frame(self.visualizer, k) as frame:
+                for jid in range(1, self.arm.model.njoints):
+                    frame[ROOT]["arm"][self._joint_node(jid)].set_transform(oMi[jid])
+                frame[ROOT]["tool"].set_transform(self._tool(qk))
+        self.visualizer.set_animation(anim, play=self.autoplay, repetitions=10000)
+
+    # ------------------------------------------------------------------ 6. summary
     def _summarise(
         self,
         worst: tuple[int, tuple[str, ...], float, float] | None,
@@ -885,29 +571,35 @@ class FailureScene:
         sm_text: str,
         swing_text: str,
     ) -> SceneSummary:
-        J = self.arm.jacobian(self.q, self.task)
+        rep, sc = self.report, self.scenario
         S = list(self.failed_idx)
-        w = float(indices.manipulability(J))
-        w_after = float(indices.reduced_manipulability(J, S)) if S else w
-        rho = float(indices.relative_manipulability(J, S))
-        d = d_after = d_rel = None
-        notes = list(self.problems)
-        if self.arm.has_dynamics:
-            H = self.arm.inertia(self.q)
-            d = float(indices.dynamic_manipulability(J, H))
-            d_after = float(indices.dynamic_mixed(J, H, list(self.locked_idx), list(self.free_idx)))
-            d_rel = float(
-                indices.relative_dynamic_index(J, H, list(self.locked_idx), list(self.free_idx))
-            )
+        w = float(rep.manipulability)
+        if sc is not None and sc.relative_manipulability is not None:
+            w_after = float(sc.reduced_manipulability or 0.0)
+            rho = float(sc.relative_manipulability)
+        elif S:  # free joints: the kinematic indices of the lost columns L u F (4.3, 4.4)
+            w_after = float(indices.reduced_manipulability(rep.jacobian, S))
+            rho = float(indices.relative_manipulability(rep.jacobian, S))
         else:
+            w_after, rho = w, (float("nan") if rep.singular else 1.0)
+        d = rep.dynamic_manipulability
+        d_after: float | None = d
+        d_rel: float | None = None if d is None else (1.0 if d else float("nan"))
+        if sc is not None and d is not None:
+            values = (sc.dynamic_locked, sc.dynamic_free, sc.dynamic_mixed)
+            d_after = next((float(v) for v in values if v is not None), None)
+            d_rel = None if sc.relative_dynamic is None else float(sc.relative_dynamic)
+        notes = list(self.problems)
+        if d is None:
             notes.append(f"dynamic indices unavailable: {self.arm.dynamics_problem}")
+        kinds = tuple(t == "prismatic" for t in self.arm.joint_types)
         return SceneSummary(
-            robot=str(getattr(self.arm, "name", "robot")),
-            tip=self.arm.tip,
-            task=self.task.name,
-            m=self.task.m,
-            n=self.arm.n,
-            joint_names=tuple(self.arm.joint_names),
+            robot=str(rep.robot),
+            tip=rep.tip,
+            task=rep.task,
+            m=rep.m,
+            n=rep.n,
+            joint_names=tuple(rep.joints),
             q=tuple(_floats(self.q)),
             locked=self.locked,
             free=self.free,
@@ -915,7 +607,7 @@ class FailureScene:
             manipulability_after=w_after,
             relative_manipulability=rho,
             worst=worst,
-            dynamic=d,
+            dynamic=None if d is None else float(d),
             dynamic_after=d_after,
             relative_dynamic=d_rel,
             velocity_scale=scales[0],
@@ -924,37 +616,41 @@ class FailureScene:
             self_motion=sm_text,
             swing=swing_text,
             notes=tuple(notes),
+            prismatic=kinds,
+            floor=self.framing.floor,
         )
 
     # ------------------------------------------------------------------ output
     def camera_target(self) -> FloatArray:
-        """World point the camera looks at: the middle of the arm's joints and tool [m]."""
-        pts = [T[:3, 3] for T in self._joint_placements(self.q)] + [self._tool(self.q)[:3, 3]]
-        return np.asarray(0.5 * (np.min(pts, axis=0) + np.max(pts, axis=0)), dtype=float)
+        """World point the camera looks at and orbits: the centre of the arm's bounding box
+        over the animation [m]."""
+        return self.framing.center
 
-    def _camera_commands(self) -> list[dict[str, Any]]:
-        """Camera from the front-right, above (MeshCat's camera node is Y-up inside)."""
-        target = self.camera_target()
-        eye = target + self.camera_direction() * (1.5 * self._span + 0.1)
-        return [
-            {
-                "type": "set_property",
-                "path": "/Cameras/default/rotated/<object>",
-                "property": "position",
-                "value": [float(eye[0]), float(eye[2]), float(-eye[1])],
-            },
-            {"type": "set_property", "path": "/Axes", "property": "visible", "value": False},
-        ]
+    def all_commands(self, *, hidden: Sequence[str] = ()) -> list[dict[str, Any]]:
+        """The scene's commands plus the camera placement.
 
-    def all_commands(self) -> list[dict[str, Any]]:
-        """The scene's commands plus the camera placement."""
-        return [*self.commands, *self._camera_commands()]
+        Args:
+            hidden: Parts (:data:`PARTS`) to leave hidden.
 
-    def to_html(self, *, panel: str = "open") -> str:
+        Raises:
+            FtpinError: An unknown part.
+        """
+        bad = [h for h in hidden if h not in PARTS]
+        if bad or isinstance(hidden, str):
+            raise FtpinError(f"hidden must name parts among {', '.join(PARTS)}; got {hidden!r}")
+        hide = [
+            {"type": "set_property", "path": f"/meshcat/{ROOT}/{h}", "property": "visible",
+             "value": False}
+            for h in hidden
+        ]  # fmt: skip
+        return [*self.commands, *camera_commands(self.framing), *hide]
+
+    def to_html(self, *, panel: str = "open", hidden: Sequence[str] = ()) -> str:
         """The scene as one self-contained HTML page (no server, no network requests).
 
         Args:
             panel: ``"open"``, ``"collapsed"`` (title only, click to expand) or ``"none"``.
+            hidden: Parts (:data:`PARTS`) to leave hidden.
         """
         if panel not in ("open", "collapsed", "none"):
             raise FtpinError(f"panel must be 'open', 'collapsed' or 'none'; got {panel!r}")
@@ -964,14 +660,20 @@ class FailureScene:
             else self.summary.to_html(self.palette, collapsed=panel == "collapsed")
         )
         return static_html(
-            self.all_commands(),
+            self.all_commands(hidden=hidden),
             title=self.title,
             panel_html=html,
             camera_target=_floats(self.camera_target()),
+            frame_box=(self.framing.corners(), self.framing.direction),
         )
 
     def save_html(
-        self, path: str | os.PathLike[str], *, force: bool = False, panel: str = "open"
+        self,
+        path: str | os.PathLike[str],
+        *,
+        force: bool = False,
+        panel: str = "open",
+        hidden: Sequence[str] = (),
     ) -> Path:
         """Write :meth:`to_html` to ``path`` atomically.
 
@@ -980,7 +682,7 @@ class FailureScene:
             FtpinError: The folder is missing or not writable, or ``path`` is a folder.
         """
         check_writable(path, force=force)
-        return write_text_atomic(path, self.to_html(panel=panel), force=force)
+        return write_text_atomic(path, self.to_html(panel=panel, hidden=hidden), force=force)
 
     def send_to(self, server: LocalMeshcatServer) -> None:
         """Replay the scene into a running live server (replacing its ``/meshcat/ftpin``)."""
@@ -1003,7 +705,7 @@ class FailureScene:
         """
         if mode not in ("auto", "inline", "live"):
             raise FtpinError(f"show mode must be 'auto', 'inline' or 'live'; got {mode!r}")
-        if mode == "inline" or (mode == "auto" and _in_jupyter()):
+        if mode == "inline" or (mode == "auto" and in_jupyter()):
             try:
                 from IPython.display import HTML
             except ImportError:
@@ -1040,69 +742,5 @@ class FailureScene:
         return f"FailureScene({self.title!r}, {len(self.commands)} commands)"
 
 
-class _Scaled(mg.Geometry):  # type: ignore[misc]
-    """A mesh-file geometry with a (symmetric, diagonal) scale as intrinsic transform."""
-
-    def __init__(self, inner: Any, scale: Sequence[float]) -> None:
-        super().__init__()
-        self.inner = inner
-        self.uuid = inner.uuid
-        self.scale = _floats(scale)
-
-    def intrinsic_transform(self) -> FloatArray:
-        return np.diag([*self.scale, 1.0])
-
-    def lower(self, object_data: Any) -> Any:
-        return self.inner.lower(object_data)
-
-
-def _rgb_int(rgba: Sequence[float]) -> int:
-    r, g, b = (int(np.clip(round(c * 255), 0, 255)) for c in rgba[:3])
-    return r << 16 | g << 8 | b
-
-
-def _tx(x: float) -> FloatArray:
-    T = np.eye(4)
-    T[0, 3] = x
-    return T
-
-
-def _tz(z: float) -> FloatArray:
-    T = np.eye(4)
-    T[2, 3] = z
-    return T
-
-
-def _in_jupyter() -> bool:
-    ip = sys.modules.get("IPython")
-    if ip is None:
-        return False
-    try:
-        shell = ip.get_ipython()  # type: ignore[attr-defined]
-    except Exception:
-        return False
-    return shell is not None and "IPKernelApp" in getattr(shell, "config", {})
-
-
-def has_display() -> bool:
-    """Whether a graphical browser can plausibly be opened (macOS/Windows or X/Wayland)."""
-    if sys.platform in ("darwin", "win32"):
-        return True
-    return bool(os.environ.get("DISPLAY") or os.environ.get("WAYLAND_DISPLAY"))
-
-
-def open_url(url: str) -> bool:
-    """Try to open ``url`` in a browser; False (and a hint on stderr) when there is none."""
-    import webbrowser
-
-    if has_display():
-        try:
-            if webbrowser.open(url, new=2):
-                return True
-        except webbrowser.Error:
-            pass
-    print(
-        f"ftpin: no display or browser found; open {url} in a browser on this machine",
-        file=sys.stderr,
-    )
-    return False
+def _sorted(idx: Iterable[int]) -> tuple[int, ...]:
+    return tuple(sorted(int(i) for i in idx))

@@ -1,0 +1,367 @@
+"""Mesh intake for a viewer: which URDF visuals may be read, and their files' contents.
+
+A viewer that exports a self-contained page carries every mesh file it draws away with it,
+so it reads only files that stay where the URDF says its robot lives:
+
+* meshes are first resolved with :func:`ftpin.io.urdf.meshes.sanitize_mesh_paths`
+  (``package://`` inside the named package, relative paths inside the URDF's folder, other
+  schemes refused);
+* an absolute path or ``file://`` URI must in addition lie inside the URDF's own package (the
+  nearest folder above the URDF holding a ``package.xml``), inside a package folder given as
+  such, or inside the URDF's folder -- not merely somewhere below a package's parent folder
+  (:func:`own_package_roots`, :func:`confine_absolute_meshes`);
+* a mesh file Pinocchio (assimp) cannot read is left out (:func:`drop_unreadable_meshes`);
+* a Collada file's texture references are embedded only when they are image files inside
+  the allowed folders (:func:`dae_resources`); every other reference becomes a blank image.
+
+Every visual left out is reported in one message naming the mesh; nothing here raises for a
+bad mesh.
+"""
+
+from __future__ import annotations
+
+import base64
+import mimetypes
+import os
+import re
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+from urllib.parse import unquote, urlsplit
+
+import pinocchio as pin
+
+from ftpin.io.urdf.check import parse_xml_safely, xml_children
+from ftpin.io.urdf.meshes import allowed_roots, resolve_inside, sanitize_mesh_paths
+
+__all__ = [
+    "BLANK_PNG",
+    "COLLADA_DIGITS",
+    "MESH_KINDS",
+    "MeshFile",
+    "VisualGeometry",
+    "compact_collada",
+    "confine_absolute_meshes",
+    "dae_resources",
+    "drop_unreadable_meshes",
+    "is_image",
+    "load_visual_geometry",
+    "loads_as_mesh",
+    "own_package_roots",
+    "read_mesh_file",
+]
+
+BLANK_PNG = (
+    "data:image/png;base64,iVBORw0KGgoAAAANSUhEUgAAAAEAAAABCAYAAAAfFcSJAAAADUlEQVR42"
+    "mP8/5+hHgAHggJ/PchI7wAAAABJRU5ErkJggg=="
+)
+"""A 1 x 1 PNG as a data URI: what a refused texture reference is replaced by."""
+
+_IMAGE_SIGNATURES = (
+    b"\x89PNG\r\n\x1a\n",
+    b"\xff\xd8\xff",  # JPEG
+    b"GIF87a",
+    b"GIF89a",
+    b"BM",
+    b"II*\x00",  # TIFF
+    b"MM\x00*",
+)
+
+
+def is_image(path: Path) -> bool:
+    """Whether the file starts like a PNG, JPEG, GIF, BMP, TIFF or WebP image."""
+    try:
+        with path.open("rb") as fh:
+            head = fh.read(12)
+    except OSError:
+        return False
+    return head.startswith(_IMAGE_SIGNATURES) or (head[:4] == b"RIFF" and head[8:12] == b"WEBP")
+
+
+def dae_resources(path: Path, text: str, roots: Sequence[Path]) -> dict[str, str]:
+    """Texture images of a Collada file as data URIs.
+
+    Only image files (by name and by content) inside ``roots`` are embedded, symlinks
+    followed; every other ``<init_from>`` reference maps to :data:`BLANK_PNG`, so the page
+    cannot carry any other file away.
+
+    Args:
+        path: The ``.dae`` file (relative references are relative to its folder).
+        text: Its contents.
+        roots: The allowed folders (e.g. :func:`ftpin.io.urdf.meshes.allowed_roots`).
+
+    Returns:
+        ``{reference as written: data URI}``; fragment references (``#id``) are skipped.
+    """
+    out: dict[str, str] = {}
+    for ref in re.findall(r"<init_from>\s*([^<\s]+)\s*</init_from>", text):
+        if ref.startswith("#"):
+            continue
+        image = Path(ref) if Path(ref).is_absolute() else path.parent / ref
+        found = resolve_inside(ref, image, roots, "the allowed folders").path
+        mime = (mimetypes.guess_type(str(found))[0] or "") if found is not None else ""
+        if found is not None and mime.startswith("image/") and is_image(found):
+            out[ref] = f"data:{mime};base64,{base64.b64encode(found.read_bytes()).decode()}"
+        else:
+            out[ref] = BLANK_PNG
+    return out
+
+
+COLLADA_DIGITS = 5
+"""Significant digits :func:`compact_collada` keeps (3 um on a 0.3 m link)."""
+
+_FLOAT_LIST = re.compile(r"(<float_array\b[^>]*>)([^<]*)(</float_array>)")
+
+
+def compact_collada(text: str, digits: int = COLLADA_DIGITS) -> str:
+    """A Collada document with the numbers of its ``<float_array>`` elements written with
+    ``digits`` significant digits (positions, normals, texture coordinates): the same
+    shape to the eye, about a fifth smaller after compression. Nothing else changes."""
+
+    def short(match: re.Match[str]) -> str:
+        try:
+            values = " ".join(f"{float(v):.{digits}g}" for v in match.group(2).split())
+        except ValueError:  # not a list of numbers: keep it as written
+            return match.group(0)
+        return match.group(1) + values + match.group(3)
+
+    return _FLOAT_LIST.sub(short, text)
+
+
+def loads_as_mesh(path: str) -> bool:
+    """Whether Pinocchio (assimp) can load the mesh file ``path`` on its own."""
+    from lxml import etree
+
+    robot = etree.Element("robot", name="probe")
+    link = etree.SubElement(robot, "link", name="probe")
+    geometry = etree.SubElement(etree.SubElement(link, "visual"), "geometry")
+    etree.SubElement(geometry, "mesh", filename=path)
+    xml = etree.tostring(robot, encoding="unicode")
+    try:
+        pin.buildGeomFromUrdfString(pin.buildModelFromXML(xml), xml, pin.GeometryType.VISUAL)
+    except Exception:  # assimp's failures come as generic errors
+        return False
+    return True
+
+
+def drop_unreadable_meshes(xml: str) -> tuple[str, list[str]]:
+    """Remove the ``<visual>`` elements whose (checked, absolute) mesh file does not load.
+
+    Returns:
+        ``(new_xml, problems)``: one message per unreadable mesh file.
+    """
+    from lxml import etree
+
+    root = parse_xml_safely(xml)
+    loads: dict[str, bool] = {}
+    problems: list[str] = []
+    for link in xml_children(root, "link"):
+        for holder in xml_children(link, "visual"):
+            for mesh in _meshes(holder):
+                path = mesh.get("filename") or ""
+                if path not in loads:
+                    loads[path] = loads_as_mesh(path)
+                    if not loads[path]:
+                        problems.append(f"mesh left out: {path} could not be read as a mesh")
+                if not loads[path]:
+                    link.remove(holder)
+                    break
+    return etree.tostring(root, encoding="unicode"), problems
+
+
+def _meshes(holder: Any) -> list[Any]:
+    return [m for g in xml_children(holder, "geometry") for m in xml_children(g, "mesh")]
+
+
+def _real(path: Path) -> Path:
+    return Path(os.path.realpath(path))
+
+
+def own_package_roots(urdf_dir: Path | None, package_dirs: Sequence[Path]) -> list[Path]:
+    """The folders an absolute or ``file://`` mesh path may lie in, symlinks resolved.
+
+    These are: the URDF's folder; the URDF's own package, the nearest folder at or above
+    the URDF's folder holding a ``package.xml``; and every package dir that is itself a
+    package (holds a ``package.xml``). A package dir that merely holds packages (a ROS
+    ``share`` folder) is not one: its other packages are not the URDF's.
+    """
+    roots: list[Path] = []
+    if urdf_dir is not None:
+        here = _real(Path(urdf_dir))
+        roots.append(here)
+        package = next((p for p in (here, *here.parents) if (p / "package.xml").is_file()), None)
+        if package is not None:
+            roots.append(package)
+    for d in package_dirs:
+        real = _real(Path(d))
+        if (real / "package.xml").is_file() and real not in roots:
+            roots.append(real)
+    return roots
+
+
+def _absolute_target(uri: str) -> Path | None:
+    """The local path an absolute or ``file://`` URI names, else ``None``."""
+    text = uri.strip()
+    try:
+        parts = urlsplit(text)
+    except ValueError:
+        return None
+    if parts.scheme.lower() == "file" and parts.netloc in ("", "localhost"):
+        path = Path(unquote(parts.path))
+        return path if path.is_absolute() else None
+    if not parts.scheme and Path(text).is_absolute():
+        return Path(text)
+    return None
+
+
+def _inside(path: Path, root: Path) -> bool:
+    return path == root or root in path.parents
+
+
+def confine_absolute_meshes(
+    xml: str, *, urdf_dir: Path | None, package_dirs: Sequence[Path] = ()
+) -> tuple[str, list[str]]:
+    """Remove the ``<visual>`` elements whose absolute / ``file://`` mesh leaves its package.
+
+    Args:
+        xml: The URDF document.
+        urdf_dir: Folder of the URDF file, or ``None`` for a URDF given as a string.
+        package_dirs: Folders holding packages.
+
+    Returns:
+        ``(new_xml, problems)``: one message per refused mesh, naming it and the folders it
+        may lie in (:func:`own_package_roots`).
+    """
+    from lxml import etree
+
+    roots = own_package_roots(urdf_dir, package_dirs)
+    root = parse_xml_safely(xml)
+    problems: list[str] = []
+    for link in xml_children(root, "link"):
+        for holder in xml_children(link, "visual"):
+            for mesh in _meshes(holder):
+                uri = mesh.get("filename") or ""
+                target = _absolute_target(uri)
+                if target is None or any(_inside(_real(target), r) for r in roots):
+                    continue
+                shown = ", ".join(str(r) for r in roots) or "(none: the URDF has no folder)"
+                problems.append(
+                    f"mesh left out: {uri!r} lies outside the URDF's own package and folder "
+                    f"({shown}); a mesh must lie inside its own package or the URDF's folder"
+                )
+                link.remove(holder)
+                break
+    return etree.tostring(root, encoding="unicode"), list(dict.fromkeys(problems))
+
+
+@dataclass(frozen=True)
+class VisualGeometry:
+    """The visual geometry of a URDF, with the problems met while reading it.
+
+    Attributes:
+        model: Pinocchio's visual geometry model, or ``None`` when nothing could be loaded.
+        problems: One message per visual left out (refused, missing or unreadable mesh).
+        roots: The URDF's own folders (:func:`own_package_roots`): texture files may be
+            embedded from these and from the package a Collada file lies in.
+        limit: Every folder a mesh may be resolved in
+            (:func:`ftpin.io.urdf.meshes.allowed_roots`).
+    """
+
+    model: pin.GeometryModel | None
+    problems: tuple[str, ...]
+    roots: tuple[Path, ...]
+    limit: tuple[Path, ...]
+
+
+def load_visual_geometry(
+    model: pin.Model,
+    xml: str,
+    *,
+    urdf_dir: Path | None,
+    package_dirs: Sequence[Path] = (),
+    source: str = "<string>",
+) -> VisualGeometry:
+    """Load a URDF's ``<visual>`` geometry for ``model`` from checked mesh files only.
+
+    Args:
+        model: The kinematic model the geometry attaches to (built from ``xml``).
+        xml: The URDF document (already checked).
+        urdf_dir: Folder of the URDF file, or ``None`` for a URDF given as a string.
+        package_dirs: Folders holding packages.
+        source: Name of the URDF in messages.
+
+    Returns:
+        The :class:`VisualGeometry`; a mesh that is refused, missing or unreadable is left
+        out and named in ``problems``.
+    """
+    xml, problems = confine_absolute_meshes(xml, urdf_dir=urdf_dir, package_dirs=package_dirs)
+    xml, refused = sanitize_mesh_paths(
+        xml, urdf_dir=urdf_dir, package_dirs=package_dirs, source=source, kinds=("visual",)
+    )
+    problems += list(dict.fromkeys(f"mesh left out: {r.refused_reason}" for r in refused))
+    roots = tuple(own_package_roots(urdf_dir, package_dirs))
+    limit = tuple(allowed_roots(urdf_dir, package_dirs))
+    try:
+        gm = pin.buildGeomFromUrdfString(model, xml, pin.GeometryType.VISUAL)
+    except Exception:  # pinocchio reports mesh trouble as a generic error: find the culprits
+        xml, unreadable = drop_unreadable_meshes(xml)
+        problems.extend(unreadable)
+        try:
+            gm = pin.buildGeomFromUrdfString(model, xml, pin.GeometryType.VISUAL)
+        except Exception as exc:
+            return VisualGeometry(
+                None, (*problems, f"visual geometry could not be loaded: {exc}"), roots, limit
+            )
+    return VisualGeometry(gm, tuple(problems), roots, limit)
+
+
+MESH_KINDS: tuple[str, ...] = ("stl", "obj", "dae")
+
+
+@dataclass(frozen=True)
+class MeshFile:
+    """The contents of one mesh file, ready to embed.
+
+    Attributes:
+        path: The file (checked, symlinks followed).
+        kind: ``"stl"``, ``"obj"`` or ``"dae"`` (by suffix).
+        data: The file's bytes.
+        resources: For Collada: its texture references as data URIs (:func:`dae_resources`).
+    """
+
+    path: Path
+    kind: str
+    data: bytes
+    resources: Mapping[str, str] = field(default_factory=dict)
+
+    @property
+    def text(self) -> str:
+        """The contents as text (OBJ and DAE are text formats)."""
+        return self.data.decode("utf-8", errors="replace")
+
+
+def read_mesh_file(path: Path, roots: Sequence[Path], limit: Sequence[Path] = ()) -> MeshFile:
+    """Read a mesh file that :func:`load_visual_geometry` accepted.
+
+    A Collada file's textures are embedded from ``roots`` and from the package the file
+    itself lies in (the nearest folder above it holding a ``package.xml``, when that lies
+    inside one of ``limit``).
+
+    Raises:
+        FtpinError: The file's suffix is not ``.stl``, ``.obj`` or ``.dae``.
+    """
+    from ftpin.errors import FtpinError
+
+    kind = path.suffix.lower().lstrip(".")
+    if kind not in MESH_KINDS:
+        raise FtpinError(f"mesh {path}: format {path.suffix!r} is not supported (STL, OBJ, DAE)")
+    data = path.read_bytes()
+    if kind != "dae":
+        return MeshFile(path, kind, data)
+    real = _real(path)
+    own = next((p for p in real.parents if (p / "package.xml").is_file()), None)
+    trusted = own is not None and any(_inside(own, r) for r in limit)
+    tex_roots = [*roots, *([own] if trusted and own is not None else [])]
+    text = data.decode("utf-8", errors="replace")
+    return MeshFile(path, kind, data, dae_resources(path, text, tex_roots))
