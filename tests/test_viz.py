@@ -118,7 +118,7 @@ def test_ellipsoids_match_jacobian(chain: Arm) -> None:
     for name, M in (("velocity_before", Jv), ("velocity_after", np.delete(Jv, 2, axis=1))):
         radii, T = _ellipsoid(scene, name)
         R = T[:3, :3]
-        # identity: R diag(r^2) R^T = s^2 M M^T (SPEC §2 ellipsoid of J J^T)
+        # identity: R diag(r^2) R^T = s^2 M M^T (docs/theory.md §2, ellipsoid of J J^T)
         np.testing.assert_allclose(R @ np.diag(radii**2) @ R.T, s * s * M @ M.T, atol=1e-9)
         np.testing.assert_allclose(T[:3, 3], data.oMf[fid].translation, atol=1e-12)
     # the failure ellipsoid lies inside the intact one: J J^T - J_A J_A^T = J_S J_S^T >= 0
@@ -481,7 +481,7 @@ def test_cli_html(
 
 
 def test_acceleration_ellipsoids_match_aba(chain: Arm) -> None:
-    """J_R (H_RR)^-1 [:, A] (SPEC §3) against ABA on the model with the locked joint locked."""
+    """J_R (H_RR)^-1 [:, A] (docs/theory.md §3) against ABA on the model with the locked joint locked."""
     q = generic_q(8)
     L, F = ["joint3"], ["joint6"]
     scene = FailureScene(chain, q, locked=L, free=F, dynamic=True, animate=False)
@@ -650,3 +650,144 @@ def test_scene_analyses_the_arms_own_task_by_default() -> None:
     worst = FailureScene.worst_failure(arm, q, 1, animate=False)
     brute = min(range(3), key=lambda i: float(relative_manipulability(J, [i])))
     assert worst.locked_idx == (brute,)
+
+
+# ------------------------------------------------------------------------ from a Report
+def test_scene_from_report_draws_the_reports_numbers(chain: Arm) -> None:
+    import ftpin
+
+    q = generic_q(8)
+    report = ftpin.analyze(chain, q, locked=["joint3"], task="position")
+    scene = FailureScene.from_report(report, chain, animate=False)
+    J = chain.jacobian(q, "position")
+    w = np.sqrt(np.linalg.det(J @ J.T))  # (4.1) by determinant, not by SVD
+    Jr = np.delete(J, 2, axis=1)
+    w_after = np.sqrt(np.linalg.det(Jr @ Jr.T))
+    s = scene.summary
+    assert s.locked == ("joint3",) and s.task == "position"
+    assert s.manipulability == pytest.approx(w, rel=1e-10)
+    assert s.manipulability_after == pytest.approx(w_after, rel=1e-10)
+    assert s.relative_manipulability == pytest.approx(w_after / w, rel=1e-10)
+    # the same scene through the constructor, which analyses once itself
+    direct = FailureScene(chain, q, locked=["joint3"], task="position", animate=False)
+    assert direct.summary == s
+    # another scenario of the same report, and the worst case recorded in the panel
+    other = report.failure(locked=["joint5"])
+    scene5 = FailureScene.from_report(report, chain, scenario=other, worst=1, animate=False)
+    assert scene5.locked == ("joint5",)
+    assert scene5.summary.relative_manipulability == pytest.approx(
+        np.sqrt(np.linalg.det(np.delete(J, 4, 1) @ np.delete(J, 4, 1).T)) / w, rel=1e-10
+    )
+    wc = report.worst_case[1]
+    assert scene5.summary.worst == (1, wc.joints, wc.relative_manipulability, wc.bound)
+
+
+def test_scene_from_report_of_another_arm_or_size_is_refused(chain: Arm) -> None:
+    import ftpin
+
+    report = ftpin.analyze(chain, generic_q(8), failures=1)
+    short = Arm.from_urdf(chain_urdf(axes=("z", "y", "y")), tip="tool")
+    with pytest.raises(FtpinError, match="joint1, joint2, joint3"):
+        FailureScene.from_report(report, short)
+    with pytest.raises(FtpinError, match=r"no worst 2-joint failure.*analysed sizes: 1"):
+        FailureScene.from_report(report, chain, worst=2)
+    with pytest.raises(FtpinError, match="unknown FailureScene option.*colour"):
+        FailureScene.from_report(report, chain, colour=3)
+
+
+# ------------------------------------------------------------------------ limits
+@pytest.mark.parametrize("seconds", [1e6, 1e308])
+def test_swing_time_over_the_limit_is_refused_before_work(chain: Arm, seconds: float) -> None:
+    from ftpin.limits import MAX_SWING_TIME, LimitError
+
+    with pytest.raises(LimitError, match=r"swing time .*MAX_SWING_TIME") as err:
+        FailureScene(chain, generic_q(8), free=["joint2"], swing_duration=seconds)
+    assert err.value.bound == MAX_SWING_TIME and isinstance(err.value, FtpinError)
+    with pytest.raises(LimitError, match="MAX_SWING_TIME"):
+        free_swing(chain, generic_q(8), ["joint2"], duration=seconds)
+
+
+def test_animation_frames_and_frame_rate_have_limits(chain: Arm) -> None:
+    from ftpin.limits import MAX_ANIMATION_FRAMES, MAX_FRAME_RATE, LimitError
+
+    with pytest.raises(LimitError, match="MAX_FRAME_RATE"):
+        FailureScene(chain, generic_q(8), fps=10 * MAX_FRAME_RATE)
+    seconds = 59.0
+    fps = 1.01 * MAX_ANIMATION_FRAMES / seconds  # under both other limits, too many frames
+    assert fps < MAX_FRAME_RATE
+    with pytest.raises(LimitError, match="MAX_ANIMATION_FRAMES"):
+        free_swing(chain, generic_q(8), ["joint2"], duration=seconds, fps=fps)
+    with pytest.raises(LimitError, match="MAX_SWING_STEPS"):
+        free_swing(chain, generic_q(8), ["joint2"], duration=50.0, fps=100.0, substeps=1000)
+    with pytest.raises(LimitError, match="MAX_SELF_MOTION_STEPS"):
+        self_motion(chain, generic_q(8), ["joint2"], steps=10**9)
+
+
+@pytest.mark.parametrize("seconds", ["1e6", "1e308"])
+def test_cli_swing_time_over_the_limit_is_one_line(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str], seconds: str
+) -> None:
+    from ftpin.cli.main import main
+
+    urdf = write_chain(tmp_path)
+    out = tmp_path / "v.html"
+    args = ["view", str(urdf), "--tip", "tool", "--free", "joint3", "--swing-time", seconds]
+    assert main([*args, "--html", str(out)]) == 2
+    err = capsys.readouterr().err.strip()
+    assert "MAX_SWING_TIME" in err and "Traceback" not in err and len(err.splitlines()) == 1
+    assert not out.exists()
+
+
+# ------------------------------------------------------------------------ units, size
+def test_prismatic_joint_is_shown_in_metres(tmp_path: Path) -> None:
+    xml = chain_urdf(axes=("z", "y", "y", "z")).replace(
+        '<joint name="joint3" type="revolute">', '<joint name="joint3" type="prismatic">'
+    )
+    arm = Arm.from_urdf(xml, tip="tool")
+    q = np.array([0.5, -0.3, 0.2, 1.0])
+    line = FailureScene(arm, q, animate=False).summary.lines()[2]
+    assert line == "q [deg; prismatic joints in m] = 28.6, -17.2, 0.200 m, 57.3"
+    plain = FailureScene(Arm.from_urdf(chain_urdf(), tip="tool"), generic_q(8), animate=False)
+    assert plain.summary.lines()[2].startswith("q [deg] = ")
+
+
+def _unpack_page(text: str) -> list[dict]:
+    """The commands a page carries, decoded as the page's own script does."""
+    import base64
+    import gzip
+
+    import umsgpack
+
+    packed = re.search(r'var ftpinPacked = "([A-Za-z0-9+/=]*)";', text)
+    assert packed is not None
+    buf = gzip.decompress(base64.b64decode(packed.group(1)))
+    out, k = [], 0
+    while k < len(buf):
+        n = int.from_bytes(buf[k : k + 4], "big")
+        out.append(umsgpack.unpackb(buf[k + 4 : k + 4 + n]))
+        k += 4 + n
+    return out
+
+
+def test_panda_page_is_at_most_5_mb_and_carries_every_mesh(panda: Arm, tmp_path: Path) -> None:
+    scene = FailureScene(panda, locked=["panda_joint4"], free=["panda_joint6"])
+    page = scene.save_html(tmp_path / "panda.html")
+    assert page.stat().st_size <= 5_000_000, page.stat().st_size
+    carried = _unpack_page(page.read_text())
+    assert len(carried) == len(scene.all_commands())
+    dae = [c for c in carried if c["type"] == "set_object" and "format" in c["object"]["object"]]
+    assert len(dae) == 11
+    # each mesh's numbers are the file's to 5 significant digits (the same look)
+    for cmd in dae:
+        name = cmd["path"].rsplit("/", 1)[-1]
+        source = next(
+            v.path for k, v in enumerate(scene.visuals) if name.startswith(f"visual{k:02d}_")
+        )
+        assert source is not None
+        ours = re.findall(r"<float_array[^>]*>([^<]*)<", cmd["object"]["object"]["data"])
+        theirs = re.findall(r"<float_array[^>]*>([^<]*)<", source.read_text())
+        assert len(ours) == len(theirs) > 0
+        for a, b in zip(ours, theirs, strict=True):
+            np.testing.assert_allclose(
+                np.array(a.split(), float), np.array(b.split(), float), rtol=5e-5, atol=1e-12
+            )

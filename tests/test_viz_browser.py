@@ -111,3 +111,115 @@ def test_screenshot_never_overwrites_unasked(tmp_path: Path) -> None:
     assert png.read_bytes() == b"mine"
     screenshot_html(html, png, width=160, height=120, force=True)
     assert png.read_bytes().startswith(b"\x89PNG\r\n\x1a\n")
+
+
+# ------------------------------------------------------------------------ issue 15: the look
+def _layers(scene: FailureScene, tmp_path: Path, size: tuple[int, int], name: str) -> dict:
+    """The same view rendered with parts hidden, to find each part's pixels by difference:
+    ``bg`` (nothing), ``floor`` (floor only), ``arm`` (floor, arm and tool), ``full``."""
+    from PIL import Image
+
+    from ftpin.viz.scene import PARTS
+
+    hide = {
+        "bg": PARTS,
+        "floor": ("arm", "tool", "ellipsoids"),
+        "arm": ("ellipsoids",),
+        "full": (),
+    }
+    out = {}
+    for key, hidden in hide.items():
+        html = scene.save_html(tmp_path / f"{name}_{key}.html", panel="none", hidden=hidden)
+        png = screenshot_html(
+            html, tmp_path / f"{name}_{key}.png", width=size[0], height=size[1], timeout=240
+        )
+        out[key] = np.asarray(Image.open(png).convert("RGB")).astype(int)
+    return out
+
+
+def _differs(a: np.ndarray, b: np.ndarray, threshold: int = 24) -> np.ndarray:
+    return np.abs(a - b).max(axis=-1) > threshold
+
+
+def _check_look(img: dict, name: str) -> None:
+    H = img["full"].shape[0]
+    grid = _differs(img["floor"], img["bg"])
+    arm = _differs(img["arm"], img["floor"])
+    rows_arm = np.nonzero(arm.any(axis=1))[0]
+    rows_grid = np.nonzero(grid)[0]
+    assert rows_arm.size and rows_grid.size > 500, f"{name}: arm or floor not drawn"
+    top, low = int(rows_arm.min()), int(rows_arm.max())
+    # the floor lies under the arm: grid below the arm's lowest row, none above its top row
+    below = int(np.sum(rows_grid > low))
+    assert below > 200, f"{name}: only {below} floor pixels below the arm's lowest row {low}"
+    assert int(rows_grid.max()) > low
+    above = int(np.sum(rows_grid < top))
+    assert above == 0, f"{name}: {above} floor pixels above the arm's top row {top}"
+    # framing: the arm fills 25-70 % of the picture height
+    fill = (low - top + 1) / H
+    assert 0.25 <= fill <= 0.70, f"{name}: the arm fills {fill:.0%} of the height"
+    # translucent ellipsoids: where they overlap the arm, the arm's colours show through
+    ellipsoid = _differs(img["full"], img["arm"], 8)
+    overlap = arm & ellipsoid
+    assert overlap.sum() > 50, f"{name}: the ellipsoids do not overlap the arm (nothing tested)"
+    change = np.abs(img["full"] - img["arm"]).max(axis=-1)[overlap]
+    assert np.median(change) < 90, f"{name}: the ellipsoid covers the arm ({np.median(change)})"
+    # and they do not dwarf it: their pixels are fewer than the arm's
+    assert (ellipsoid & ~arm).sum() < arm.sum()
+
+
+def test_panda_view_has_floor_under_framed_arm_and_see_through_ellipsoids(
+    tmp_path: Path,
+) -> None:
+    arm = Arm.from_example("panda")
+    scene = FailureScene(arm, locked=["panda_joint4"], free=["panda_joint6"], autoplay=False)
+    _check_look(_layers(scene, tmp_path, (900, 600), "panda"), "panda")
+
+
+def test_panda_seen_from_above_shows_the_floor(tmp_path: Path) -> None:
+    from PIL import Image
+
+    arm = Arm.from_example("panda")
+    scene = FailureScene(
+        arm, locked=["panda_joint4"], animate=False, camera_direction=[0.4, 0.3, 1.0]
+    )
+    shots = {}
+    for key, hidden in (("bg", ("arm", "tool", "ellipsoids", "floor")), ("floor", ())):
+        html = scene.save_html(tmp_path / f"{key}.html", panel="none", hidden=hidden)
+        png = screenshot_html(html, tmp_path / f"{key}.png", width=600, height=400, timeout=240)
+        shots[key] = np.asarray(Image.open(png).convert("RGB")).astype(int)
+    # the floor grid and the arm both show; the grid fills the picture around the arm
+    changed = _differs(shots["floor"], shots["bg"])
+    assert changed.sum() > 5000
+
+
+def test_designed_arm_stands_on_the_floor_at_its_lowest_point(tmp_path: Path) -> None:
+    from ftpin.design.realize import equal_ft_design
+    from ftpin.io.urdf.emit import write
+
+    design = equal_ft_design(5)  # ftpin design equal-ft --m 5: 10 joints
+    assert design.table is not None and design.table.n == 10
+    write(design.table, tmp_path / "arm10.urdf")
+    arm = Arm.from_urdf(tmp_path / "arm10.urdf")
+    scene = FailureScene.worst_failure(arm, None, 2, autoplay=False)
+    # the floor is at the lowest point of the arm over its animation, the design not moved:
+    # the link boxes placed by Pinocchio's own geometry placement, frame by frame
+    import pinocchio as pin
+
+    model = pin.buildModelFromUrdf(str(tmp_path / "arm10.urdf"))
+    geom = pin.buildGeomFromUrdf(model, str(tmp_path / "arm10.urdf"), pin.GeometryType.VISUAL)
+    data, gdata = model.createData(), pin.GeometryData(geom)
+    lowest = np.inf
+    for qk in scene.animation_q:
+        pin.updateGeometryPlacements(model, data, geom, gdata, arm.to_pinocchio(qk))
+        for k, obj in enumerate(geom.geometryObjects):
+            obj.geometry.computeLocalAABB()
+            lo, hi = obj.geometry.aabb_local.min_, obj.geometry.aabb_local.max_
+            box = np.array([[(lo, hi)[(c >> i) & 1][i] for i in range(3)] for c in range(8)])
+            M = gdata.oMg[k]
+            lowest = min(lowest, float((box @ M.rotation.T + M.translation)[:, 2].min()))
+        lowest = min(lowest, float(arm.tip_placement(qk).translation[2]))
+    assert scene.summary.floor == pytest.approx(lowest, abs=1e-9)
+    assert lowest < -0.1
+    assert any("floor drawn at the arm's lowest point" in line for line in scene.summary.lines())
+    _check_look(_layers(scene, tmp_path, (900, 600), "arm10"), "arm10")

@@ -362,9 +362,13 @@ class FailureScene:
         return frame_points(pts, self.camera_direction())
 
     def _characteristic_length(self) -> float:
-        """Size of the arm [m]: the largest side of its bounding box at q."""
-        pts = self._points(self.q)
-        return float(np.clip(np.max(np.ptp(pts, axis=0)), 0.2, 20.0))
+        """Size of the arm [m]: its joint-to-tool path length, capped by 1.5 times the largest
+        side of its bounding box at q (a folded arm's path overstates its size)."""
+        oMi = self._joint_placements(self.q)
+        path = [T[:3, 3] for T in oMi[1:]] + [self._tool(self.q)[:3, 3]]
+        length = float(sum(np.linalg.norm(b - a) for a, b in zip(path, path[1:], strict=False)))
+        span = float(np.max(np.ptp(self._points(self.q), axis=0)))
+        return float(np.clip(max(min(length, 1.5 * span), span), 0.2, 20.0))
 
     @property
     def marker_radius(self) -> float:

@@ -1,12 +1,14 @@
-"""Regenerate the README screenshots: ``python -m ftpin.viz._gallery docs/img``.
+"""Regenerate the README screenshots: ``python docs/img/make_images.py [OUT_DIR]``.
 
-Three views, exported as HTML and photographed in headless Chromium (needs ``chromium``):
+Three views, exported as HTML with :meth:`ftpin.viz.FailureScene.save_html` (the same scene
+code the live viewer replays) and photographed in headless Chromium (needs ``chromium``):
 
 * ``panda_locked_j4.png`` -- Franka Panda (example-robot-data), joint 4 locked, position task;
 * ``equal_ft_6dof.png`` -- the designed 6-joint positional arm that is equally fault tolerant
-  to two failures (SPEC §4, ``ftpin design equal-ft 3``): the worst two-joint failure;
+  to two failures (docs/theory.md §4, ``ftpin design equal-ft --m 3``): the worst two-joint
+  failure, standing on the floor at its lowest point;
 * ``wrist_4dof.png`` -- the 4-joint fault-tolerant wrist with alpha = beta = 120 deg
-  (SPEC §6), joint 2 free-swinging, rotational ellipsoid.
+  (docs/theory.md §6), joint 2 free-swinging, rotational ellipsoid.
 
 PNGs are quantised to a 256-colour palette to keep them small.
 """
@@ -20,23 +22,22 @@ from pathlib import Path
 __all__ = ["main", "render"]
 
 
-def render(out_dir: Path, *, width: int = 720, height: int = 480) -> list[Path]:
+def render(out_dir: Path, *, width: int = 960, height: int = 640) -> list[Path]:
     """Write the three screenshots into ``out_dir``; returns their paths."""
     from PIL import Image
 
-    from ftpin.arm import Arm
-    from ftpin.design.realize import equal_ft_design
-    from ftpin.design.wrist import wrist_dh
-    from ftpin.io.urdf.emit import write
-    from ftpin.viz.html import screenshot_html
-    from ftpin.viz.scene import FailureScene
+    from ftpin import Arm
+    from ftpin.design import equal_ft_design, wrist_dh
+    from ftpin.io.urdf import write
+    from ftpin.viz import FailureScene, screenshot_html
 
     out_dir.mkdir(parents=True, exist_ok=True)
     written: list[Path] = []
     with tempfile.TemporaryDirectory(prefix="ftpin-gallery-") as tmp:
         t = Path(tmp)
         design = equal_ft_design(3)
-        assert design.table is not None
+        if design.table is None:
+            raise SystemExit("the 6-joint design has no DH table")
         write(design.table, t / "equal_ft.urdf")
         write(wrist_dh(120.0, 120.0, degrees=True), t / "wrist.urdf")
         scenes = {
@@ -56,7 +57,9 @@ def render(out_dir: Path, *, width: int = 720, height: int = 480) -> list[Path]:
         }
         for name, scene in scenes.items():
             html = scene.save_html(t / f"{name}.html", panel="open")
-            png = screenshot_html(html, t / f"{name}.png", width=width, height=height)
+            png = screenshot_html(
+                html, t / f"{name}.png", width=width, height=height, timeout=300
+            )
             img = (
                 Image.open(png)
                 .convert("RGB")
@@ -69,9 +72,9 @@ def render(out_dir: Path, *, width: int = 720, height: int = 480) -> list[Path]:
 
 
 def main(argv: list[str] | None = None) -> int:
-    """Command line: ``python -m ftpin.viz._gallery OUT_DIR``."""
+    """Command line: ``python docs/img/make_images.py [OUT_DIR]`` (default: this folder)."""
     args = sys.argv[1:] if argv is None else argv
-    out = Path(args[0]) if args else Path("docs/img")
+    out = Path(args[0]) if args else Path(__file__).resolve().parent
     for path in render(out):
         print(f"{path} ({path.stat().st_size / 1024:.0f} KiB)")
     return 0

@@ -1,0 +1,119 @@
+"""Tests of ftpin.io.urdf.mesh_data: which mesh files a viewer may read and embed.
+
+The refusals are checked against the folder layout itself (which file lies in which
+package), the compaction of Collada numbers against the numbers as written.
+"""
+
+from __future__ import annotations
+
+import re
+import struct
+import sys
+import warnings
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+sys.path.insert(0, str(Path(__file__).parent))
+from viz_helpers import chain_urdf, generic_q
+
+from ftpin.arm import Arm
+from ftpin.io.urdf.mesh_data import (
+    compact_collada,
+    confine_absolute_meshes,
+    own_package_roots,
+    read_mesh_file,
+)
+from ftpin.viz import FailureScene, VizWarning
+
+_TRI = struct.pack("<12fH", 0, 0, 1, 0, 0, 0, 0.1, 0, 0, 0, 0.1, 0, 0)
+
+
+def _stl(path: Path) -> Path:
+    path.parent.mkdir(parents=True, exist_ok=True)
+    path.write_bytes(b"\0" * 80 + struct.pack("<I", 1) + _TRI)
+    return path
+
+
+def _workspace(tmp_path: Path) -> tuple[Path, Path, Path]:
+    """ws/mypkg (a ROS package holding the URDF and its mesh), ws/other (another folder)."""
+    ws = tmp_path / "ws"
+    pkg = ws / "mypkg"
+    (pkg / "urdf").mkdir(parents=True)
+    (pkg / "package.xml").write_text("<package><name>mypkg</name></package>")
+    inside = _stl(pkg / "meshes" / "part.stl")
+    outside = _stl(ws / "other" / "secret.stl")
+    return pkg, inside, outside
+
+
+@pytest.mark.parametrize("form", ["absolute", "file"])
+def test_absolute_mesh_beside_the_package_is_left_out_with_a_warning(
+    tmp_path: Path, form: str
+) -> None:
+    pkg, inside, outside = _workspace(tmp_path)
+    uri = str(outside) if form == "absolute" else outside.as_uri()
+    urdf = pkg / "urdf" / "chain.urdf"
+    urdf.write_text(chain_urdf(mesh=uri))
+    arm = Arm.from_urdf(urdf, tip="tool")
+    assert pkg.parent.resolve() in [p.resolve() for p in arm.package_dirs]  # ws is a root
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        scene = FailureScene(arm, generic_q(8), animate=False)
+    messages = [str(w.message) for w in caught if issubclass(w.category, VizWarning)]
+    assert any("secret.stl" in m and "own package" in m for m in messages), messages
+    assert len([p for p in scene.object_paths() if "/visual" in p]) == 9  # base + 8 links
+
+    # control: the same URDF naming a mesh inside its own package draws it
+    urdf.write_text(chain_urdf(mesh=str(inside) if form == "absolute" else inside.as_uri()))
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        scene = FailureScene(Arm.from_urdf(urdf, tip="tool"), generic_q(8), animate=False)
+    assert not [w for w in caught if issubclass(w.category, VizWarning)]
+    assert len([p for p in scene.object_paths() if "/visual" in p]) == 10
+
+
+def test_own_package_roots_are_the_urdf_folder_and_its_package(tmp_path: Path) -> None:
+    pkg, _, _ = _workspace(tmp_path)
+    roots = own_package_roots(pkg / "urdf", [pkg.parent, pkg / "urdf"])
+    assert roots == [(pkg / "urdf").resolve(), pkg.resolve()]  # not ws, which holds others
+    assert own_package_roots(None, [pkg]) == [pkg.resolve()]  # a package given as such
+    assert own_package_roots(None, [pkg.parent]) == []
+
+
+def test_confine_keeps_relative_and_package_meshes(tmp_path: Path) -> None:
+    pkg, _, outside = _workspace(tmp_path)
+    xml = chain_urdf(mesh="package://other/secret.stl")  # package:// is checked elsewhere
+    out, problems = confine_absolute_meshes(xml, urdf_dir=pkg / "urdf", package_dirs=[pkg])
+    assert problems == [] and "package://other/secret.stl" in out
+    xml = chain_urdf(mesh=str(outside))
+    out, problems = confine_absolute_meshes(xml, urdf_dir=None, package_dirs=[])
+    assert len(problems) == 1 and str(outside) in problems[0]
+    assert "secret.stl" not in out and out.count("<cylinder") == 8
+
+
+def test_compact_collada_keeps_five_significant_digits() -> None:
+    rng = np.random.default_rng(0)
+    values = rng.normal(scale=0.2, size=300)
+    body = " ".join(repr(float(v)) for v in values)
+    text = (
+        '<COLLADA><float_array id="p" count="300">' + body + "</float_array>"
+        "<p>1 2 3</p><float_array id='bad'>not numbers</float_array></COLLADA>"
+    )
+    short = compact_collada(text)
+    found = re.search(r'<float_array id="p" count="300">([^<]*)</float_array>', short)
+    assert found is not None
+    back = np.array([float(v) for v in found.group(1).split()])
+    np.testing.assert_allclose(back, values, rtol=5e-5)  # 5 significant digits
+    assert "<p>1 2 3</p>" in short and "not numbers" in short  # the rest as written
+    assert len(short) < 0.75 * len(text)
+
+
+def test_read_mesh_file_refuses_other_formats(tmp_path: Path) -> None:
+    from ftpin.errors import FtpinError
+
+    (tmp_path / "x.ply").write_text("ply")
+    with pytest.raises(FtpinError, match=r"x\.ply.*STL, OBJ, DAE"):
+        read_mesh_file(tmp_path / "x.ply", [tmp_path])
+    stl = _stl(tmp_path / "y.stl")
+    assert read_mesh_file(stl, [tmp_path]).data == stl.read_bytes()
