@@ -481,7 +481,8 @@ def test_cli_html(
 
 
 def test_acceleration_ellipsoids_match_aba(chain: Arm) -> None:
-    """J_R (H_RR)^-1 [:, A] (docs/theory.md §3) against ABA on the model with the locked joint locked."""
+    """J_R (H_RR)^-1 [:, A] (docs/theory.md §3) against ABA on the model with the locked
+    joint locked."""
     q = generic_q(8)
     L, F = ["joint3"], ["joint6"]
     scene = FailureScene(chain, q, locked=L, free=F, dynamic=True, animate=False)
@@ -691,7 +692,7 @@ def test_scene_from_report_of_another_arm_or_size_is_refused(chain: Arm) -> None
         FailureScene.from_report(report, short)
     with pytest.raises(FtpinError, match=r"no worst 2-joint failure.*analysed sizes: 1"):
         FailureScene.from_report(report, chain, worst=2)
-    with pytest.raises(FtpinError, match="unknown FailureScene option.*colour"):
+    with pytest.raises(FtpinError, match=r"unknown FailureScene option.*colour"):
         FailureScene.from_report(report, chain, colour=3)
 
 

@@ -57,9 +57,7 @@ def render(out_dir: Path, *, width: int = 960, height: int = 640) -> list[Path]:
         }
         for name, scene in scenes.items():
             html = scene.save_html(t / f"{name}.html", panel="open")
-            png = screenshot_html(
-                html, t / f"{name}.png", width=width, height=height, timeout=300
-            )
+            png = screenshot_html(html, t / f"{name}.png", width=width, height=height, timeout=300)
             img = (
                 Image.open(png)
                 .convert("RGB")

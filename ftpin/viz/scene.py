@@ -24,6 +24,7 @@ packed into one self-contained HTML file (:meth:`FailureScene.save_html`).
 
 from __future__ import annotations
 
+import itertools
 import os
 import re
 import warnings
@@ -366,7 +367,7 @@ class FailureScene:
         side of its bounding box at q (a folded arm's path overstates its size)."""
         oMi = self._joint_placements(self.q)
         path = [T[:3, 3] for T in oMi[1:]] + [self._tool(self.q)[:3, 3]]
-        length = float(sum(np.linalg.norm(b - a) for a, b in zip(path, path[1:], strict=False)))
+        length = float(sum(np.linalg.norm(b - a) for a, b in itertools.pairwise(path)))
         span = float(np.max(np.ptp(self._points(self.q), axis=0)))
         return float(np.clip(max(min(length, 1.5 * span), span), 0.2, 20.0))
 
