@@ -17,7 +17,7 @@ import pinocchio as pin
 import pytest
 
 sys.path.insert(0, str(Path(__file__).parent))
-from viz_helpers import chain_urdf, generic_q, write_chain
+from viz_helpers import chain_urdf, full_q, generic_q, independent_tool, write_chain
 
 from ftpin.arm import Arm
 from ftpin.errors import (
@@ -27,7 +27,7 @@ from ftpin.errors import (
     OutputExistsError,
     UnknownJointError,
 )
-from ftpin.viz import FailureScene, VizWarning, free_swing, self_motion
+from ftpin.viz import FailureScene, VizWarning, free_swing
 from ftpin.viz import geometry as geo
 
 
@@ -39,18 +39,6 @@ def chain() -> Arm:
 @pytest.fixture(scope="module")
 def panda() -> Arm:
     return Arm.from_example("panda")
-
-
-def _independent_tool(arm: Arm, frame: str = "tool") -> tuple[pin.Model, pin.Data, int]:
-    model = pin.buildModelFromXML(arm.urdf_xml)  # not arm.model: built anew from the text
-    return model, model.createData(), int(model.getFrameId(frame))
-
-
-def _full_q(model: pin.Model, arm: Arm, q: np.ndarray) -> np.ndarray:
-    out = pin.neutral(model)
-    for k, name in enumerate(arm.joint_names):
-        out[model.joints[model.getJointId(name)].idx_q] = q[k]
-    return out
 
 
 # ------------------------------------------------------------------------ scene tree
@@ -110,8 +98,8 @@ def _ellipsoid(scene: FailureScene, name: str) -> tuple[np.ndarray, np.ndarray]:
 def test_ellipsoids_match_jacobian(chain: Arm) -> None:
     q = generic_q(8)
     scene = FailureScene(chain, q, locked=["joint3"], animate=False)
-    model, data, fid = _independent_tool(chain)
-    qf = _full_q(model, chain, q)
+    model, data, fid = independent_tool(chain)
+    qf = full_q(model, chain, q)
     J = pin.computeFrameJacobian(model, data, qf, fid, pin.LOCAL_WORLD_ALIGNED)
     Jv = J[:3, [chain.joint_index(j) for j in chain.joint_names]]
     s = scene.summary.velocity_scale
@@ -138,131 +126,9 @@ def test_rotational_ellipsoid_uses_angular_rows(chain: Arm) -> None:
 
 
 # ------------------------------------------------------------------------ self-motion
-def test_self_motion_holds_tool_and_locked_joints(chain: Arm) -> None:
-    q = generic_q(8)
-    scene = FailureScene(chain, q, locked=["joint6"])  # 7 working joints, r = 1
-    sm = scene.self_motion
-    assert sm is not None and sm.possible and sm.redundancy == 1
-    assert len(sm.q) > 60
-    model, data, fid = _independent_tool(chain)
-    pin.framesForwardKinematics(model, data, _full_q(model, chain, q))
-    T0 = data.oMf[fid].copy()
-    moved = 0.0
-    for qk in sm.q:
-        pin.framesForwardKinematics(model, data, _full_q(model, chain, qk))
-        T = data.oMf[fid]
-        assert np.linalg.norm(T.translation - T0.translation) < 1e-6
-        assert np.linalg.norm(pin.log3(T.rotation @ T0.rotation.T)) < 1e-6
-        assert qk[5] == q[5]  # the locked joint never moves, bit for bit
-        moved = max(moved, float(np.linalg.norm(qk - q)))
-    assert moved > 0.3  # and the others really move
-
-    # what the page animates: the keyframes of the tool's parent joint node
-    anim = scene.animation()
-    assert anim is not None
-    clip = next(a["clip"] for a in anim["animations"] if a["path"].endswith("j08_joint8"))
-    tracks = {t["name"]: t["keys"] for t in clip["tracks"]}
-    tip_in_joint = model.frames[fid].placement
-    for kp, kq in zip(tracks[".position"], tracks[".quaternion"], strict=True):
-        x, y, z, w = kq["value"]
-        oMi = pin.SE3(pin.Quaternion(w, x, y, z).toRotationMatrix(), np.array(kp["value"]))
-        T = oMi * tip_in_joint
-        assert np.linalg.norm(T.translation - T0.translation) < 1e-6
-        assert np.linalg.norm(pin.log3(T.rotation @ T0.rotation.T)) < 1e-6
-
-
-def test_self_motion_position_task_panda(panda: Arm) -> None:
-    q = np.array([0.1, -0.4, 0.2, -2.0, 0.1, 1.6, 0.6])
-    sm = self_motion(panda, q, ["panda_joint4"], task="position")
-    assert sm.redundancy == 3
-    model, data, fid = _independent_tool(panda, panda.tip)
-    p0 = None
-    for qk in sm.q:
-        pin.framesForwardKinematics(model, data, _full_q(model, panda, qk))
-        p = data.oMf[fid].translation.copy()
-        p0 = p if p0 is None else p0
-        assert np.linalg.norm(p - p0) < 1e-6
-        assert qk[3] == q[3]
-
-
-def test_no_self_motion_without_redundancy(panda: Arm) -> None:
-    q = np.array([0.1, -0.4, 0.2, -2.0, 0.1, 1.6, 0.6])
-    sm = self_motion(panda, q, ["panda_joint4"])  # 6 joints, 6 rows: r = 0
-    assert not sm.possible and sm.redundancy == 0 and len(sm.q) == 1
-    assert "no self-motion" in sm.note
 
 
 # ------------------------------------------------------------------------ free swing
-def test_free_swing_matches_independent_integration(chain: Arm) -> None:
-    from scipy.integrate import solve_ivp
-
-    q = generic_q(8)
-    F = [chain.joint_index("joint2")]
-    fs = free_swing(chain, q, ["joint2"], duration=0.6, fps=50)
-    assert not fs.stops
-    model = pin.buildModelFromXML(chain.urdf_xml)
-    data = model.createData()
-    cols = [model.joints[model.getJointId(j)].idx_v for j in chain.joint_names]
-    f = cols[F[0]]
-
-    def rhs(t: float, x: np.ndarray) -> np.ndarray:
-        qq = q.copy()
-        qq[F[0]] = x[0]
-        qf = _full_q(model, chain, qq)
-        v = np.zeros(model.nv)
-        v[f] = x[1]
-        H = pin.crba(model, data, qf)
-        H = np.triu(H) + np.triu(H, 1).T
-        b = pin.nonLinearEffects(model, data, qf, v)
-        return np.array([x[1], -b[f] / H[f, f]])  # H_FF qdd_F + b_F = 0, others held
-
-    sol = solve_ivp(rhs, (0, fs.times[-1]), [q[F[0]], 0.0], t_eval=fs.times, rtol=1e-11, atol=1e-12)
-    np.testing.assert_allclose(fs.q[:, F[0]], sol.y[0], atol=1e-7)
-    np.testing.assert_allclose(fs.v[:, 0], sol.y[1], atol=1e-6)
-    held = [i for i in range(8) if i not in F]
-    assert np.all(fs.q[:, held] == q[held])
-    assert abs(fs.q[-1, F[0]] - q[F[0]]) > 0.05  # it really falls
-    # energy is conserved (no damping, no stop)
-    assert np.ptp(fs.energy) < 1e-7 * max(1.0, abs(fs.energy[0]))
-
-
-def test_free_swing_two_joints_conserves_energy(panda: Arm) -> None:
-    q = np.array([0.1, -0.4, 0.2, -2.0, 0.1, 1.6, 0.6])
-    # 0.3 s: joint 6 swings 1.4 rad but stays short of its limit (at 0.5 s it hits the stop,
-    # which takes energy out, and the energy check would not apply)
-    fs = free_swing(panda, q, ["panda_joint6", "panda_joint7"], duration=0.3)
-    assert not fs.stops
-    assert np.ptp(fs.q[:, 5]) > 1.0  # it really falls
-    assert np.ptp(fs.energy) < 1e-6 * max(1.0, abs(fs.energy[0]))
-    assert np.all(fs.q[:, :5] == q[:5])
-
-
-def test_free_swing_stops_inelastically_at_the_joint_limit(panda: Arm) -> None:
-    # joint 6 swings through the bottom and reaches its lower limit between two frames
-    q = np.array([0.1, -0.4, 0.2, -2.0, 0.1, 1.6, 0.6])
-    fs = free_swing(panda, q, ["panda_joint6", "panda_joint7"], duration=0.5)
-    assert fs.stops == ("panda_joint6",)
-    lower = float(
-        re.search(r'name="panda_joint6".*?lower="([^"]+)"', panda.urdf_xml, re.S).group(1)  # type: ignore[union-attr]
-    )
-    assert np.all(fs.q[:, 5] >= lower)
-    k = int(np.argmin(fs.q[:, 5]))  # first frame after the stop
-    assert 0 < k < len(fs.q) - 1 and fs.q[k, 5] - lower < 0.05
-    # energy is conserved before and after the stop; the stop takes some out (inelastic)
-    E, E0 = fs.energy, abs(fs.energy[0])
-    assert np.ptp(E[:k]) < 1e-6 * E0 and np.ptp(E[k:]) < 1e-6 * E0
-    assert E[k - 1] - E[k] > 1e-3 * E0
-
-
-def test_free_swing_needs_dynamics() -> None:
-    xml = re.sub(r"<inertial>.*?</inertial>", "", chain_urdf(), flags=re.S)
-    arm = Arm.from_urdf(xml, tip="tool")
-    assert not arm.has_dynamics
-    with pytest.raises(DynamicsUnavailableError):
-        free_swing(arm, generic_q(8), ["joint2"])
-    scene = FailureScene(arm, generic_q(8), free=["joint2"])  # still drawn, without the fall
-    assert scene.free_swing is None
-    assert "no free-swinging simulation" in scene.summary.swing
 
 
 # ------------------------------------------------------------------------ static export
@@ -360,13 +226,6 @@ def test_escaping_mesh_in_a_namespaced_urdf_is_left_out(tmp_path: Path) -> None:
     assert any("secret.stl" in m for m in messages)
     assert not any("secret" in str(c.get("object", "")) for c in scene.commands)
     assert len([p for p in scene.object_paths() if "/visual" in p]) == 9
-
-
-def test_free_swing_of_an_arm_whose_joint_is_named_like_a_link_says_why() -> None:
-    xml = chain_urdf(axes=("z", "y", "y")).replace('joint name="joint2"', 'joint name="link2"')
-    arm = Arm.from_urdf(xml, tip="tool")
-    with pytest.raises(FtpinError, match=r"link2.*shares its name with a link"):
-        free_swing(arm, arm.q_ref, ["joint3"], duration=0.1)
 
 
 def test_unreadable_mesh_is_left_out_and_the_rest_drawn(tmp_path: Path) -> None:
@@ -488,7 +347,7 @@ def test_acceleration_ellipsoids_match_aba(chain: Arm) -> None:
     scene = FailureScene(chain, q, locked=L, free=F, dynamic=True, animate=False)
     full = pin.buildModelFromXML(chain.urdf_xml)
     full.gravity = pin.Motion.Zero()  # unit torques only: no gravity, no velocity terms
-    qf = _full_q(full, chain, q)
+    qf = full_q(full, chain, q)
     red = pin.buildReducedModel(full, [int(full.getJointId(j)) for j in L], qf)
     rdata = red.createData()
     qr = pin.neutral(red)
@@ -581,62 +440,6 @@ def test_dynamic_view_needs_inertia() -> None:
     assert any("dynamic indices unavailable" in n for n in scene.summary.notes)
 
 
-def test_geometry_helpers() -> None:
-    rng = np.random.default_rng(7)
-    M = rng.normal(size=(3, 5))
-    radii, R = geo.ellipsoid_axes(M)
-    np.testing.assert_allclose(R @ np.diag(radii**2) @ R.T, M @ M.T, atol=1e-12)
-    assert np.linalg.det(R) == pytest.approx(1.0)
-    flat, _ = geo.ellipsoid_axes(M[:, :2], floor=0.01)  # rank 2: third axis raised to floor
-    assert flat[2] == 0.01 and np.all(flat[:2] > 0.01)
-    axis = np.array([0.3, -0.2, 0.9])
-    T = geo.frame_from_z(axis, [1, 2, 3])
-    np.testing.assert_allclose(T[:3, :3].T @ T[:3, :3], np.eye(3), atol=1e-12)
-    np.testing.assert_allclose(T[:3, 2], axis / np.linalg.norm(axis), atol=1e-12)
-    with pytest.raises(FtpinError, match="direction"):
-        geo.frame_from_z([0, 0, 0])
-    with pytest.raises(FtpinError, match="3 x k"):
-        geo.ellipsoid_axes(np.ones((2, 2)))
-    ring = geo.torus(1.0, 0.1)
-    dist = np.hypot(np.hypot(ring.vertices[:, 0], ring.vertices[:, 1]) - 1.0, ring.vertices[:, 2])
-    np.testing.assert_allclose(dist, 0.1, atol=1e-12)  # every vertex on the tube surface
-    assert ring.faces.max() < len(ring.vertices)
-    a = geo.arrow(1.0, 0.02)
-    assert a.vertices[:, 2].min() == pytest.approx(0.0) and a.vertices[:, 2].max() == 1.0
-
-
-def test_dae_textures_inside_the_allowed_folders_only(tmp_path: Path) -> None:
-    import base64
-
-    from ftpin.io.urdf.mesh_data import BLANK_PNG as _BLANK_PNG
-    from ftpin.io.urdf.mesh_data import dae_resources as _dae_resources
-
-    root = tmp_path / "robot"
-    (root / "meshes").mkdir(parents=True)
-    png = b"\x89PNG\r\n\x1a\n inside"
-    (root / "meshes" / "tex.png").write_bytes(png)
-    (root / "meshes" / "photo.jpg").write_bytes(b"\xff\xd8\xff\xe0 jpeg")
-    (root / "notes.txt").write_text("private notes")  # inside, but not an image
-    (root / "meshes" / "fake.png").write_text("private notes")  # named like one
-    (tmp_path / "secret.png").write_bytes(b"\x89PNG\r\n\x1a\n secret")
-    (root / "meshes" / "link.png").symlink_to(tmp_path / "secret.png")
-    refs = ["tex.png", "photo.jpg", "../notes.txt", "fake.png", "../../secret.png", "link.png"]
-    refs += [str(tmp_path / "secret.png"), "http://evil/x.png", "#image-id"]
-    text = "".join(f"<init_from> {r} </init_from>" for r in refs)
-    out = _dae_resources(root / "meshes" / "part.dae", text, [root.resolve()])
-    assert out == {
-        "tex.png": "data:image/png;base64," + base64.b64encode(png).decode(),
-        "photo.jpg": "data:image/jpeg;base64,"
-        + base64.b64encode(b"\xff\xd8\xff\xe0 jpeg").decode(),
-        "../notes.txt": _BLANK_PNG,
-        "fake.png": _BLANK_PNG,
-        "../../secret.png": _BLANK_PNG,
-        "link.png": _BLANK_PNG,
-        str(tmp_path / "secret.png"): _BLANK_PNG,
-        "http://evil/x.png": _BLANK_PNG,
-    }
-
-
 def test_scene_analyses_the_arms_own_task_by_default() -> None:
     from ftpin.indices import relative_manipulability
 
@@ -708,22 +511,6 @@ def test_swing_time_over_the_limit_is_refused_before_work(chain: Arm, seconds: f
         free_swing(chain, generic_q(8), ["joint2"], duration=seconds)
 
 
-def test_animation_frames_and_frame_rate_have_limits(chain: Arm) -> None:
-    from ftpin.limits import MAX_ANIMATION_FRAMES, MAX_FRAME_RATE, LimitError
-
-    with pytest.raises(LimitError, match="MAX_FRAME_RATE"):
-        FailureScene(chain, generic_q(8), fps=10 * MAX_FRAME_RATE)
-    seconds = 59.0
-    fps = 1.01 * MAX_ANIMATION_FRAMES / seconds  # under both other limits, too many frames
-    assert fps < MAX_FRAME_RATE
-    with pytest.raises(LimitError, match="MAX_ANIMATION_FRAMES"):
-        free_swing(chain, generic_q(8), ["joint2"], duration=seconds, fps=fps)
-    with pytest.raises(LimitError, match="MAX_SWING_STEPS"):
-        free_swing(chain, generic_q(8), ["joint2"], duration=50.0, fps=100.0, substeps=1000)
-    with pytest.raises(LimitError, match="MAX_SELF_MOTION_STEPS"):
-        self_motion(chain, generic_q(8), ["joint2"], steps=10**9)
-
-
 @pytest.mark.parametrize("seconds", ["1e6", "1e308"])
 def test_cli_swing_time_over_the_limit_is_one_line(
     tmp_path: Path, capsys: pytest.CaptureFixture[str], seconds: str
@@ -740,16 +527,6 @@ def test_cli_swing_time_over_the_limit_is_one_line(
 
 
 # ------------------------------------------------------------------------ units, size
-def test_prismatic_joint_is_shown_in_metres(tmp_path: Path) -> None:
-    xml = chain_urdf(axes=("z", "y", "y", "z")).replace(
-        '<joint name="joint3" type="revolute">', '<joint name="joint3" type="prismatic">'
-    )
-    arm = Arm.from_urdf(xml, tip="tool")
-    q = np.array([0.5, -0.3, 0.2, 1.0])
-    line = FailureScene(arm, q, animate=False).summary.lines()[2]
-    assert line == "q [deg; prismatic joints in m] = 28.6, -17.2, 0.200 m, 57.3"
-    plain = FailureScene(Arm.from_urdf(chain_urdf(), tip="tool"), generic_q(8), animate=False)
-    assert plain.summary.lines()[2].startswith("q [deg] = ")
 
 
 def _unpack_page(text: str) -> list[dict]:

@@ -1,13 +1,19 @@
-"""Shared fixtures of the viz tests: a small primitive-geometry arm written as a URDF."""
+"""Helpers of the viz tests (imported by hand): a small primitive-geometry arm written as a
+URDF, a generic configuration, and an independent Pinocchio model of an arm."""
 
 from __future__ import annotations
 
 from collections.abc import Sequence
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import numpy as np
+import pinocchio as pin
 
-__all__ = ["chain_urdf", "write_chain"]
+if TYPE_CHECKING:  # pragma: no cover
+    from ftpin.arm import Arm
+
+__all__ = ["chain_urdf", "full_q", "generic_q", "independent_tool", "write_chain"]
 
 _AXES = {"z": "0 0 1", "y": "0 1 0", "x": "1 0 0"}
 
@@ -74,3 +80,17 @@ def generic_q(n: int, seed: int = 3) -> np.ndarray:
     """A reproducible configuration away from singularities."""
     rng = np.random.default_rng(seed)
     return rng.uniform(-1.2, 1.2, n)
+
+
+def independent_tool(arm: Arm, frame: str = "tool") -> tuple[pin.Model, pin.Data, int]:
+    """A Pinocchio model of the arm built anew from its URDF text, its data and ``frame``'s id."""
+    model = pin.buildModelFromXML(arm.urdf_xml)  # not arm.model: built anew from the text
+    return model, model.createData(), int(model.getFrameId(frame))
+
+
+def full_q(model: pin.Model, arm: Arm, q: np.ndarray) -> np.ndarray:
+    """The arm's configuration ``q`` as a configuration of the full ``model`` (others neutral)."""
+    out = pin.neutral(model)
+    for k, name in enumerate(arm.joint_names):
+        out[model.joints[model.getJointId(name)].idx_q] = q[k]
+    return out
