@@ -223,3 +223,36 @@ def test_designed_arm_stands_on_the_floor_at_its_lowest_point(tmp_path: Path) ->
     assert lowest < -0.1
     assert any("floor drawn at the arm's lowest point" in line for line in scene.summary.lines())
     _check_look(_layers(scene, tmp_path, (900, 600), "arm10"), "arm10")
+
+
+def test_arm_is_framed_in_the_part_the_panel_leaves_free(tmp_path: Path) -> None:
+    from PIL import Image
+
+    from ftpin.viz.scene import PARTS
+
+    arm = Arm.from_urdf(chain_urdf(), tip="tool")
+    scene = FailureScene(arm, generic_q(8), locked=["joint2"], free=["joint5"], autoplay=False)
+    shots = {}
+    for key, panel, hidden in (
+        ("bare", "none", PARTS),
+        ("panel", "open", PARTS),
+        ("full", "open", ("floor",)),
+    ):
+        html = scene.save_html(tmp_path / f"{key}.html", panel=panel, hidden=hidden)
+        png = screenshot_html(html, tmp_path / f"{key}.png", width=800, height=600)
+        shots[key] = np.asarray(Image.open(png).convert("RGB")).astype(int)
+    panel = _differs(shots["panel"], shots["bare"])
+    rows, cols = np.nonzero(panel)
+    assert rows.size > 1000, "the panel is not drawn"
+    box = np.zeros_like(panel)
+    box[rows.min() : rows.max() + 1, cols.min() : cols.max() + 1] = True
+    drawn = _differs(shots["full"], shots["panel"]) & ~box  # arm, tool, ellipsoids
+    arm_rows = np.nonzero(drawn.any(axis=1))[0]
+    assert arm_rows.size
+    # (almost) nothing of the scene lies behind the (translucent) panel: the picture above
+    # it holds the scene
+    behind = _differs(shots["full"], shots["panel"]) & box
+    assert behind.sum() < 0.01 * drawn.sum(), (int(behind.sum()), int(drawn.sum()))
+    free_height = rows.min()
+    fill = (arm_rows.max() - arm_rows.min() + 1) / free_height
+    assert 0.5 <= fill <= 1.0, f"the arm fills {fill:.0%} of the free part's height"
