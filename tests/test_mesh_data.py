@@ -16,7 +16,7 @@ import numpy as np
 import pytest
 
 sys.path.insert(0, str(Path(__file__).parent))
-from viz_helpers import chain_urdf, generic_q
+from viz_helpers import chain_urdf, generic_q, write_chain
 
 from ftpin.arm import Arm
 from ftpin.io.urdf.mesh_data import (
@@ -149,3 +149,26 @@ def test_dae_textures_inside_the_allowed_folders_only(tmp_path: Path) -> None:
         str(tmp_path / "secret.png"): _BLANK_PNG,
         "http://evil/x.png": _BLANK_PNG,
     }
+
+
+def test_oversized_mesh_is_left_out_before_it_is_read(tmp_path: Path) -> None:
+    from ftpin.limits import MAX_MESH_BYTES
+
+    big = tmp_path / "big.stl"
+    with big.open("wb") as fh:  # sparse: costs no disk
+        fh.truncate(MAX_MESH_BYTES + 1)
+    arm = Arm.from_urdf(write_chain(tmp_path, mesh="big.stl"), tip="tool")
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        scene = FailureScene(arm, generic_q(8), animate=False)
+    messages = [str(w.message) for w in caught if issubclass(w.category, VizWarning)]
+    assert any("big.stl" in m and "MAX_MESH_BYTES" in m for m in messages), messages
+    assert len([p for p in scene.object_paths() if "/visual" in p]) == 9
+    # control: one byte under the limit it reaches the reader (which finds no triangles)
+    with big.open("r+b") as fh:
+        fh.truncate(MAX_MESH_BYTES)
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        FailureScene(arm, generic_q(8), animate=False)
+    messages = [str(w.message) for w in caught if issubclass(w.category, VizWarning)]
+    assert not any("MAX_MESH_BYTES" in m for m in messages)

@@ -10,7 +10,9 @@ so it reads only files that stay where the URDF says its robot lives:
   nearest folder above the URDF holding a ``package.xml``), inside a package folder given as
   such, or inside the URDF's folder -- not merely somewhere below a package's parent folder
   (:func:`own_package_roots`, :func:`confine_absolute_meshes`);
-* a mesh file Pinocchio (assimp) cannot read is left out (:func:`drop_unreadable_meshes`);
+* a mesh file over :data:`ftpin.limits.MAX_MESH_BYTES` is left out before any reader sees it
+  (:func:`drop_oversized_meshes`), and one Pinocchio (assimp) cannot read is left out too
+  (:func:`drop_unreadable_meshes`);
 * a Collada file's texture references are embedded only when they are image files inside
   the allowed folders (:func:`dae_resources`); every other reference becomes a blank image.
 
@@ -34,6 +36,7 @@ import pinocchio as pin
 
 from ftpin.io.urdf.check import parse_xml_safely, xml_children
 from ftpin.io.urdf.meshes import allowed_roots, resolve_inside, sanitize_mesh_paths
+from ftpin.limits import MAX_MESH_BYTES, limit_error
 
 __all__ = [
     "BLANK_PNG",
@@ -44,6 +47,7 @@ __all__ = [
     "compact_collada",
     "confine_absolute_meshes",
     "dae_resources",
+    "drop_oversized_meshes",
     "drop_unreadable_meshes",
     "is_image",
     "load_visual_geometry",
@@ -168,6 +172,33 @@ def drop_unreadable_meshes(xml: str) -> tuple[str, list[str]]:
                     link.remove(holder)
                     break
     return etree.tostring(root, encoding="unicode"), problems
+
+
+def drop_oversized_meshes(xml: str) -> tuple[str, list[str]]:
+    """Remove the ``<visual>`` elements whose (checked, absolute) mesh file is larger than
+    :data:`ftpin.limits.MAX_MESH_BYTES`, before any mesh reader sees it.
+
+    Returns:
+        ``(new_xml, problems)``: one message per oversized mesh file, naming the limit.
+    """
+    from lxml import etree
+
+    root = parse_xml_safely(xml)
+    problems: list[str] = []
+    for link in xml_children(root, "link"):
+        for holder in xml_children(link, "visual"):
+            for mesh in _meshes(holder):
+                path = mesh.get("filename") or ""
+                try:
+                    size = os.stat(path).st_size
+                except OSError:
+                    continue  # missing files are reported by the reader
+                if size > MAX_MESH_BYTES:
+                    err = limit_error(f"mesh file {path}", size, "MAX_MESH_BYTES", unit="bytes")
+                    problems.append(f"mesh left out: {err}")
+                    link.remove(holder)
+                    break
+    return etree.tostring(root, encoding="unicode"), list(dict.fromkeys(problems))
 
 
 def _meshes(holder: Any) -> list[Any]:
@@ -300,6 +331,8 @@ def load_visual_geometry(
         xml, urdf_dir=urdf_dir, package_dirs=package_dirs, source=source, kinds=("visual",)
     )
     problems += list(dict.fromkeys(f"mesh left out: {r.refused_reason}" for r in refused))
+    xml, oversized = drop_oversized_meshes(xml)
+    problems += oversized
     roots = tuple(own_package_roots(urdf_dir, package_dirs))
     limit = tuple(allowed_roots(urdf_dir, package_dirs))
     try:
