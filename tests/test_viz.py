@@ -569,3 +569,24 @@ def test_panda_page_is_at_most_5_mb_and_carries_every_mesh(panda: Arm, tmp_path:
             np.testing.assert_allclose(
                 np.array(a.split(), float), np.array(b.split(), float), rtol=5e-5, atol=1e-12
             )
+
+
+def test_one_joint_name_counts_as_one_joint(chain: Arm) -> None:
+    from ftpin.indices import relative_manipulability
+
+    q = generic_q(8)
+    scene = FailureScene(chain, q, locked="joint2", animate=False)
+    assert scene.locked == ("joint2",)
+    J = chain.jacobian(q)
+    assert scene.summary.relative_manipulability == pytest.approx(
+        float(relative_manipulability(J, [1])), rel=1e-12
+    )
+    xml = re.sub(r"<inertial>.*?</inertial>", "", chain_urdf(), flags=re.S)
+    bare = Arm.from_urdf(xml, tip="tool")  # no inertia: a free joint counts as a lost column
+    free = FailureScene(bare, q, locked=[0], free="joint2", animate=False)
+    assert free.locked == ("joint1",) and free.free == ("joint2",)
+    assert free.summary.relative_manipulability == pytest.approx(
+        float(relative_manipulability(J, [0, 1])), rel=1e-12
+    )
+    with pytest.raises(FailureSetError):
+        FailureScene(bare, q, locked=["joint2"], free="joint2", animate=False)

@@ -10,14 +10,20 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from ftpin.analysis import Report, analyze
-from ftpin.errors import ConfigurationError, FtpinError
+from ftpin.errors import ConfigurationError, DynamicsUnavailableError, FtpinError
 from ftpin.tasks import Task
 from ftpin.viz.motion import check_frames
 
 if TYPE_CHECKING:  # pragma: no cover
     from ftpin.arm import Arm
 
-__all__ = ["SCENE_OPTIONS", "analyse_scenario", "camera_direction_option", "check_scene_options"]
+__all__ = [
+    "SCENE_OPTIONS",
+    "analyse_scenario",
+    "camera_direction_option",
+    "check_scene_options",
+    "joint_list",
+]
 
 FloatArray = NDArray[np.float64]
 
@@ -37,12 +43,23 @@ def analyse_scenario(
     """
     if q is not None and np.ndim(q) != 1:
         raise ConfigurationError("FailureScene takes one configuration of shape (n,)")
-    locked, free = list(locked), list(free)
-    if free and not arm.has_dynamics and not dynamic:
-        return analyze(arm, q, task=task, failures=1, locked=[*locked, *free], dynamics=False)
-    return analyze(
-        arm, q, task=task, failures=1, locked=locked, free=free, dynamics=True if dynamic else None
-    )
+    locked, free = joint_list(locked), joint_list(free)
+    try:
+        return analyze(
+            arm, q, task=task, failures=1, locked=locked, free=free, dynamics=dynamic or None
+        )
+    except DynamicsUnavailableError:
+        if not free or dynamic:
+            raise
+    # the analysis has checked the joints; without inertia a free joint is a lost column
+    return analyze(arm, q, task=task, failures=1, locked=[*locked, *free], dynamics=False)
+
+
+def joint_list(joints: Iterable[str | int] | str | int) -> list[str | int]:
+    """Joint names or indices as a list; one name or index counts as one joint."""
+    if isinstance(joints, (str, int, np.integer)):
+        return [joints]
+    return list(joints)
 
 
 def camera_direction_option(value: ArrayLike | None) -> FloatArray | None:

@@ -51,7 +51,12 @@ from ftpin.viz.ellipsoids import ELLIPSOID_SIZE, EllipsoidPair, acceleration_pai
 from ftpin.viz.framing import Framing, camera_commands, default_direction, floor_grid, frame_points
 from ftpin.viz.html import RecordingWindow, static_html
 from ftpin.viz.motion import FreeSwing, SelfMotion, free_swing, self_motion
-from ftpin.viz.request import analyse_scenario, camera_direction_option, check_scene_options
+from ftpin.viz.request import (
+    analyse_scenario,
+    camera_direction_option,
+    check_scene_options,
+    joint_list,
+)
 from ftpin.viz.summary import SceneSummary
 from ftpin.viz.visuals import VizWarning, dae_object, load_visuals, rgb_int, visual_object
 
@@ -121,13 +126,13 @@ class FailureScene:
         arm: Arm,
         q: ArrayLike | None = None,
         *,
-        locked: Iterable[str | int] = (),
-        free: Iterable[str | int] = (),
+        locked: Iterable[str | int] | str | int = (),
+        free: Iterable[str | int] | str | int = (),
         task: str | Sequence[str] | Task | None = None,
         worst: tuple[int, tuple[str, ...], float, float] | None = None,
         **options: Any,
     ) -> None:
-        locked, free = list(locked), list(free)
+        locked, free = joint_list(locked), joint_list(free)
         check_scene_options(**options)
         report = analyse_scenario(arm, q, locked, free, task, bool(options.get("dynamic", False)))
         self._build(
