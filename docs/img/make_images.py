@@ -10,7 +10,8 @@ code the live viewer replays) and photographed in headless Chromium (needs ``chr
 * ``wrist_4dof.png`` -- the 4-joint fault-tolerant wrist with alpha = beta = 120 deg
   (docs/theory.md §6), joint 2 free-swinging, rotational ellipsoid.
 
-PNGs are quantised to a 256-colour palette to keep them small.
+PNGs are written in full colour (a 256-colour palette bands the sky and shifts the failure
+colours), about 100-150 KiB each.
 """
 
 from __future__ import annotations
@@ -58,11 +59,7 @@ def render(out_dir: Path, *, width: int = 960, height: int = 640) -> list[Path]:
         for name, scene in scenes.items():
             html = scene.save_html(t / f"{name}.html", panel="open")
             png = screenshot_html(html, t / f"{name}.png", width=width, height=height, timeout=300)
-            img = (
-                Image.open(png)
-                .convert("RGB")
-                .quantize(colors=256, method=Image.Quantize.FASTOCTREE)
-            )
+            img = Image.open(png).convert("RGB")  # full colour: a palette bands the sky
             target = out_dir / f"{name}.png"
             img.save(target, optimize=True)
             written.append(target)

@@ -265,6 +265,11 @@ var ftpinViewer = "{packed_viewer_javascript()}";
 var ftpinPacked = "{pack_commands(commands)}";
 {_FRAME_JS}
 (async function () {{
+  if (typeof DecompressionStream === "undefined") {{
+    document.getElementById("meshcat-pane").textContent = "This browser cannot unpack the " +
+      "view (it needs DecompressionStream: Chrome or Edge 80, Firefox 113, Safari 16.4 or later).";
+    return;
+  }}
   async function unpack(s) {{
     var b = atob(s), a = new Uint8Array(b.length);
     for (var i = 0; i < b.length; i++) a[i] = b.charCodeAt(i);
