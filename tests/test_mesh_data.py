@@ -172,3 +172,30 @@ def test_oversized_mesh_is_left_out_before_it_is_read(tmp_path: Path) -> None:
         FailureScene(arm, generic_q(8), animate=False)
     messages = [str(w.message) for w in caught if issubclass(w.category, VizWarning)]
     assert not any("MAX_MESH_BYTES" in m for m in messages)
+
+
+def test_collada_textures_come_from_its_own_package_only(tmp_path: Path) -> None:
+    import base64
+
+    from ftpin.io.urdf.mesh_data import BLANK_PNG
+
+    share = tmp_path / "share"
+    png = b"\x89PNG\r\n\x1a\n own"
+    for name in ("pkg_a", "pkg_b", "pkg_c"):
+        (share / name / "meshes").mkdir(parents=True)
+        (share / name / "package.xml").write_text(f"<package><name>{name}</name></package>")
+    (share / "pkg_a" / "meshes" / "tex.png").write_bytes(png)
+    (share / "pkg_b" / "meshes" / "tex.png").write_bytes(b"\x89PNG\r\n\x1a\n other")
+    dae = share / "pkg_a" / "meshes" / "part.dae"
+    dae.write_text(
+        "<COLLADA><init_from>tex.png</init_from>"
+        "<init_from>../../pkg_b/meshes/tex.png</init_from></COLLADA>"
+    )
+    urdf_roots = own_package_roots(share / "pkg_c" / "urdf", [share])  # the URDF is in pkg_c
+    mesh = read_mesh_file(dae, urdf_roots, [share])
+    assert mesh.resources == {
+        "tex.png": "data:image/png;base64," + base64.b64encode(png).decode(),
+        "../../pkg_b/meshes/tex.png": BLANK_PNG,  # beside the package: not carried away
+    }
+    # without a trusted limit the Collada file's package is not added either
+    assert read_mesh_file(dae, urdf_roots, []).resources["tex.png"] == BLANK_PNG
