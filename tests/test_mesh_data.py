@@ -122,8 +122,7 @@ def test_read_mesh_file_refuses_other_formats(tmp_path: Path) -> None:
 def test_dae_textures_inside_the_allowed_folders_only(tmp_path: Path) -> None:
     import base64
 
-    from ftpin.io.urdf.mesh_data import BLANK_PNG as _BLANK_PNG
-    from ftpin.io.urdf.mesh_data import dae_resources as _dae_resources
+    from ftpin.io.urdf.mesh_data import BLANK_PNG, dae_resources
 
     root = tmp_path / "robot"
     (root / "meshes").mkdir(parents=True)
@@ -137,17 +136,17 @@ def test_dae_textures_inside_the_allowed_folders_only(tmp_path: Path) -> None:
     refs = ["tex.png", "photo.jpg", "../notes.txt", "fake.png", "../../secret.png", "link.png"]
     refs += [str(tmp_path / "secret.png"), "http://evil/x.png", "#image-id"]
     text = "".join(f"<init_from> {r} </init_from>" for r in refs)
-    out = _dae_resources(root / "meshes" / "part.dae", text, [root.resolve()])
+    out = dae_resources(root / "meshes" / "part.dae", text, [root.resolve()])
     assert out == {
         "tex.png": "data:image/png;base64," + base64.b64encode(png).decode(),
         "photo.jpg": "data:image/jpeg;base64,"
         + base64.b64encode(b"\xff\xd8\xff\xe0 jpeg").decode(),
-        "../notes.txt": _BLANK_PNG,
-        "fake.png": _BLANK_PNG,
-        "../../secret.png": _BLANK_PNG,
-        "link.png": _BLANK_PNG,
-        str(tmp_path / "secret.png"): _BLANK_PNG,
-        "http://evil/x.png": _BLANK_PNG,
+        "../notes.txt": BLANK_PNG,
+        "fake.png": BLANK_PNG,
+        "../../secret.png": BLANK_PNG,
+        "link.png": BLANK_PNG,
+        str(tmp_path / "secret.png"): BLANK_PNG,
+        "http://evil/x.png": BLANK_PNG,
     }
 
 
