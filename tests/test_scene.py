@@ -1,4 +1,4 @@
-"""Tests of ftpin.viz: scene contents, motions, static export, bad input, CLI ``ftpin view``.
+"""Tests of ftpin.viz.scene: scene contents, static export, bad input, CLI ``ftpin view``.
 
 Every number is checked against an independent source: Pinocchio forward kinematics of a
 model built separately from the URDF, SciPy integration of H_FF qdd = -b_F from CRBA and
