@@ -9,7 +9,8 @@ a cycle when it runs. The tests check:
   never a higher layer; sibling units of one layer may import each other one way only);
 * no module imports another module's ``_private`` name (nor reaches for ``mod._name`` on an
   imported module, nor imports a ``_private`` module of another package);
-* the CLI imports only public entry points (``ftpin`` and ``ftpin.<name>``);
+* the CLI imports only public entry points (packages: ``ftpin``, ``ftpin.<name>``, their public
+  subpackages), never the modules inside them;
 * no source file over 800 lines, no function over 120 lines;
 * every module has an explicit ``__all__`` and every name in it resolves.
 """
@@ -37,7 +38,7 @@ LAYERS: tuple[tuple[str, ...], ...] = (
     ("errors",),
     ("indices", "tasks", "robots", "dh", "checks", "execution", "limits"),
     ("io",),
-    ("arm",),
+    ("arm", "held_joints"),
     ("design", "analysis", "workspace"),
     ("viz",),
     ("ftpin",),
@@ -288,15 +289,15 @@ def test_private_name_check_sees_a_violation() -> None:
     tree = ast.parse(
         "from ftpin.indices import _x, __all__\n"
         "import ftpin.indices as ix\n"
-        "from ftpin.design import dh\n"
-        "ix._y, ix.__doc__, dh._float_array, dh.DHTable\n"
+        "from ftpin.design import synthesis\n"
+        "ix._y, ix.__doc__, synthesis._float_array, synthesis.synthesize\n"
     )
     names = [imp.name for imp in _imports("ftpin.arm", tree)]
     assert [n for n in names if n and _is_private(n)] == ["_x"]
     uses = [u.split(": ")[1] for u in _private_attribute_uses("ftpin.arm", tree)]
     assert uses == [
         "ftpin.arm uses ftpin.indices._y",
-        "ftpin.arm uses ftpin.design.dh._float_array",
+        "ftpin.arm uses ftpin.design.synthesis._float_array",
     ]
     assert not _is_private("__all__") and _is_private("_pin_batch")
 
@@ -307,7 +308,10 @@ def test_cli_imports_only_public_entry_points() -> None:
         for imp in IMPORTS
         if _unit(imp.source) == "cli"
         and _unit(imp.target) != "cli"
-        and (len(imp.target.split(".")) > 2 or _is_private(imp.target.split(".")[-1]))
+        and (
+            not (_is_package(imp.target) or len(imp.target.split(".")) == 2)
+            or _is_private(imp.target.split(".")[-1])
+        )
     ]
     assert bad == [], "the CLI imports deep modules:\n" + "\n".join(sorted(set(bad)))
 

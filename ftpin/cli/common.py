@@ -26,8 +26,7 @@ from ftpin import BUILTIN_ROBOTS, EXAMPLE_ROBOTS, Arm, ConfigurationError, DHTab
 from ftpin.cli import options
 from ftpin.design import Design
 from ftpin.io import check_writable, configuration_from_degrees
-from ftpin.io.urdf import from_dh, srdf_from_dh
-from ftpin.io.urdf.emit import DEFAULT_DENSITY, write_documents
+from ftpin.io.urdf import DEFAULT_DENSITY, from_dh, srdf_from_dh, write_documents
 
 __all__ = [
     "DESIGN_JSON_KEYS",

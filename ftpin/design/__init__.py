@@ -32,6 +32,8 @@ from ftpin.design.symmetry import (
     structure_signature,
 )
 from ftpin.design.synthesis import (
+    KINDS,
+    LINE_TOL,
     LineProjectionWarning,
     SingularDesignWarning,
     Synthesis,
@@ -55,6 +57,8 @@ from ftpin.design.wrist import (
 from ftpin.dh import DHTable
 
 __all__ = [
+    "KINDS",
+    "LINE_TOL",
     "WRIST_MAX_MANIPULABILITY",
     "DHTable",
     "Design",

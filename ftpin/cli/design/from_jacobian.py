@@ -13,8 +13,7 @@ from ftpin.cli.common import (
     check_outputs,
     emit_table,
 )
-from ftpin.design import synthesize
-from ftpin.design.synthesis import KINDS, LINE_TOL
+from ftpin.design import KINDS, LINE_TOL, synthesize
 from ftpin.io import read_jacobian, write_table
 
 __all__ = ["register", "run"]

@@ -11,12 +11,13 @@ from ftpin.io.urdf.check import (
     check_urdf,
     read_urdf,
 )
-from ftpin.io.urdf.emit import from_dh, srdf_from_dh, write
+from ftpin.io.urdf.emit import DEFAULT_DENSITY, from_dh, srdf_from_dh, write, write_documents
 from ftpin.io.urdf.inertia import PlaceholderBody, placeholder_inertia
 from ftpin.io.urdf.links import LinkTubes
 from ftpin.io.urdf.meshes import MeshResolution, check_mesh, resolve_mesh
 
 __all__ = [
+    "DEFAULT_DENSITY",
     "LinkTubes",
     "MeshResolution",
     "PlaceholderBody",
@@ -32,4 +33,5 @@ __all__ = [
     "resolve_mesh",
     "srdf_from_dh",
     "write",
+    "write_documents",
 ]
