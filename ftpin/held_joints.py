@@ -15,7 +15,7 @@ import numpy as np
 import pinocchio as pin
 from numpy.typing import NDArray
 
-from ftpin.errors import FtpinError, FtpinWarning, UrdfError
+from ftpin.errors import FtpinError, FtpinWarning
 from ftpin.io.urdf.check import UrdfInfo, parse_xml_safely, xml_children
 
 __all__ = [
@@ -133,8 +133,8 @@ def apply_mimic(
     """Set each held mimic joint to multiplier * leader + offset (URDF ``<mimic>``), leaders
     first (a mimic of a mimic follows the resolved value).
 
-    Raises:
-        UrdfError: The mimic joints form a cycle (names it).
+    ``info`` comes from the URDF checker, which refuses mimic cycles with the one message for
+    that rule.
 
     Warns:
         FtpinWarning: A mimic joint whose leader is an arm joint: it is held at the value for
@@ -146,12 +146,8 @@ def apply_mimic(
     def resolve(jname: str, path: tuple[str, ...]) -> None:
         if jname in done or jname not in rules:
             return
-        if jname in path:
-            cycle = " -> ".join((*path[path.index(jname) :], jname))
-            raise UrdfError(
-                f"mimic joints form a cycle: {cycle}; a mimic must follow a joint "
-                "that does not (in the end) follow it"
-            )
+        if jname in path:  # a cycle: the URDF checker (io.urdf.tree.check_mimics) refuses it
+            return
         leader, mult, offset = rules[jname]
         resolve(leader, (*path, jname))
         done.add(jname)

@@ -121,15 +121,16 @@ def test_bad_input():
 def test_det_h_out_of_range_takes_the_reference_path(c):
     """Masses x c: det H overflows float64 (the batched formulas divide by it), but d scales
     exactly as c^-m (docs/theory.md §3: d = w(J H^-1)); the rows go to the reference."""
-    xml = random_arm_urdf(4, 1)
-    base = Arm.from_urdf(xml, tip="tool")
-    heavy = Arm.from_urdf(scale_inertia(xml, c), tip="tool")
+    # H is linear in the masses and inertias, so scaling them by c scales H by c (such a
+    # URDF is refused at load: its links exceed ftpin.limits.MAX_LINK_MASS)
+    base = Arm.from_urdf(random_arm_urdf(4, 1), tip="tool")
     Q = base.sample(6, seed=3)
     J = base.jacobian(Q, "vx,vy,vz")
-    b0 = BatchIndices(J, base.inertia(Q))
-    b1 = BatchIndices(J, heavy.inertia(Q))
+    H = base.inertia(Q)
+    b0 = BatchIndices(J, H)
+    b1 = BatchIndices(J, c * H)
     with np.errstate(over="ignore"):
-        assert not np.isfinite(np.prod(np.linalg.eigvalsh(heavy.inertia(Q)), axis=1)).all()
+        assert not np.isfinite(np.prod(np.linalg.eigvalsh(c * H), axis=1)).all()
     assert b1.hard_dyn.all()
     np.testing.assert_allclose(
         b1.dynamic_manipulability, b0.dynamic_manipulability / c**3, rtol=1e-9

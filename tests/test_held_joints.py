@@ -99,7 +99,7 @@ def test_mimic_cycles_and_coupled_mimics():
         '<joint name="finger1" type="prismatic"><parent link="link3"/><child link="f1"/>'
         '<origin xyz="0.5 0 0"/><axis xyz="0 1 0"/><mimic joint="finger2"/>',
     )
-    with pytest.raises(UrdfError, match="cycle: finger1 -> finger2 -> finger1"):
+    with pytest.raises(UrdfError, match=r"cycle \(finger1 -> finger2 -> finger1\)"):
         ftpin.Arm.from_urdf(cyc, tip="tool")
     coupled = _fingers_urdf('<mimic joint="joint3" multiplier="0.5"/>')
     with pytest.warns(ftpin.FtpinWarning, match=r"finger2 \(mimics joint3\)"):
