@@ -207,9 +207,8 @@ MAX_FAMILY_ENTRIES: int = 20_000_000
 [entries]."""
 
 MAX_FAMILY_GROUPS: int = 1_000_000
-"""Structures a structure family returns (its ``limit``) [structures]."""
-MAX_FAMILY_LIMIT: int = 1_000_000
-"""Structures ``ftpin design family --limit`` prints [structures]."""
+"""Structures a structure family returns (its ``limit``, also ``ftpin design family
+--limit``) [structures]."""
 
 # --- viewer: swing time, animation frames, HTML size ------------------------------------------
 

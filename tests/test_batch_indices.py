@@ -5,7 +5,7 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-from _robots import random_arm_urdf, scale_inertia
+from _robots import random_arm_urdf
 
 from ftpin import indices as ix
 from ftpin.analysis import BatchIndices

@@ -93,7 +93,7 @@ def test_failure_sets_over_the_limit(capsys, tmp_path, arm30):
         (["analyze", "planar3r", "--srdf", "x.srdf"], "--srdf"),
         (["analyze", "panda", "--srdf", "x.srdf"], "--srdf"),
         (["design", "family", "x.json", "--limit", "-1"], "--limit"),
-        (["design", "family", "x.json", "--limit", "1e12"], "MAX_FAMILY_LIMIT"),
+        (["design", "family", "x.json", "--limit", "1e12"], "MAX_FAMILY_GROUPS"),
         (["design", "wrist", "--alpha", "inf"], "finite"),
         (["analyze", "planar3r", "--samples", "1.5"], "not an integer"),
         (["analyze", "planar3r", "--samples", "9" * 5000], "not an integer"),

@@ -45,9 +45,28 @@ def register(dsub: argparse._SubParsersAction) -> None:  # type: ignore[type-arg
     )
     p.add_argument(
         "--limit",
-        type=options.count("MAX_FAMILY_LIMIT", minimum=0, unit="structures"),
+        type=options.count("MAX_FAMILY_GROUPS", unit="structures"),
         default=10,
-        help="structures to print (default 10)",
+        help="return (and print) at most this many structures, the most frequent (default 10)",
+    )
+    p.add_argument(
+        "--method",
+        choices=("auto", "enumerate", "sample"),
+        default="auto",
+        help="enumerate every permutation (up to 9! of them) or sample them; auto (default): "
+        "enumerate when n! <= 9!, else sample",
+    )
+    p.add_argument(
+        "--samples",
+        type=options.count("MAX_FAMILY_SAMPLES", unit="permutations"),
+        default=None,
+        help="permutations to sample when sampling (default: the API's default)",
+    )
+    p.add_argument(
+        "--seed",
+        type=options.seed(),
+        default=0,
+        help="random seed of the sample (default 0; the same seed gives the same structures)",
     )
     p.add_argument("--json", action="store_true", help="print the result as JSON")
     p.set_defaults(func=run)
@@ -69,9 +88,16 @@ def run(args: argparse.Namespace) -> int:
         raise DesignError("a 3 x n design needs --kind position or --kind orientation")
     if args.decimals < 0 or args.decimals > 12:
         raise DesignError(f"--decimals must be 0..12; got {args.decimals}")
-    result = structure_family(J, decimals=args.decimals)
+    result = structure_family(
+        J,
+        decimals=args.decimals,
+        limit=args.limit,
+        method=args.method,
+        samples=args.samples,
+        seed=args.seed,
+    )
     if args.json:
         print_json(result.to_dict())
     else:
-        print(result.text(limit=max(args.limit, 0)))
+        print(result.text(limit=args.limit))
     return 0
