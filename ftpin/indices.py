@@ -44,6 +44,7 @@ __all__ = [
     "check_failure_count",
     "check_joint_set",
     "condition_number",
+    "count_failure_sets",
     "dynamic_free",
     "dynamic_locked",
     "dynamic_locked_published",
@@ -300,20 +301,40 @@ def _failure_sets_cached(n: int, f: int) -> NDArray[np.intp]:
     return arr
 
 
-def failure_sets(n: int, f: int) -> NDArray[np.intp]:
-    """All C(n, f) sets of f failed joints out of n, lexicographic, shape ``(C(n, f), f)``."""
+def count_failure_sets(n: int, f: int) -> int:
+    """The number of failure sets of sizes 1..f of n joints, sum_k C(n, k), checked against
+    :data:`ftpin.limits.MAX_FAILURE_SETS` before any of them is listed or analysed.
+
+    The one check of that bound: :func:`failure_sets`, the analysis request and the CLI call it.
+
+    Raises:
+        FailureSetError: ``n`` is not a positive integer, or ``f`` not an integer in 1..n.
+        ftpin.limits.LimitError: More sets than :data:`ftpin.limits.MAX_FAILURE_SETS`.
+    """
     if isinstance(n, bool) or not isinstance(n, (int, np.integer)) or n < 1:
         raise FailureSetError(f"number of joints n must be a positive integer; got {n!r}")
     k = check_failure_count(f, int(n))
-    count = comb(int(n), k)
+    count = sum(comb(int(n), j) for j in range(1, k + 1))
     if count > MAX_FAILURE_SETS:
         raise limit_error(
-            f"C({int(n)}, {k}), the number of sets of {k} failed joints out of {int(n)},",
+            f"the number of failure sets of size 1..{k} of {int(n)} joints",
             f"{count:,}",
             "MAX_FAILURE_SETS",
-            hint=f"that many sets would take {count * k * 8 / 1e6:,.0f} MB to list alone",
+            hint=f"analyse fewer simultaneous failures (failures={k} now)",
         )
-    return _failure_sets_cached(int(n), k)
+    return count
+
+
+def failure_sets(n: int, f: int) -> NDArray[np.intp]:
+    """All C(n, f) sets of f failed joints out of n, lexicographic, shape ``(C(n, f), f)``.
+
+    Raises:
+        FailureSetError: Bad ``n`` or ``f`` (:func:`count_failure_sets`).
+        ftpin.limits.LimitError: The sets of sizes 1..f exceed
+            :data:`ftpin.limits.MAX_FAILURE_SETS` (:func:`count_failure_sets`).
+    """
+    count_failure_sets(n, f)
+    return _failure_sets_cached(int(n), int(f))
 
 
 def _rho_from_projector(P: FloatArray, sets: NDArray[np.intp], tol: float) -> FloatArray:

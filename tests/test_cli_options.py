@@ -55,7 +55,7 @@ def test_failure_sets_over_the_limit(capsys, tmp_path, arm30):
     sets = sum(math.comb(30, k) for k in range(1, 16))
     assert sets > 1.5e8
     line = assert_refused(capsys, tmp_path, ["analyze", arm30, "--failures", "15"])
-    assert "MAX_FAILURE_SETS" in line and str(sets) in line
+    assert "MAX_FAILURE_SETS" in line and f"{sets:,}" in line
     # the largest f the limit allows runs (kinematics only, to keep it short)
     f_ok = max(
         f

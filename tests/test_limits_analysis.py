@@ -50,8 +50,8 @@ def test_failure_sets(arm30):
     assert f"{total:,}" in str(e) and "failures=15" in str(e)
     assert AnalysisRequest.of(arm30, failures=5).failure_sets(30) == 174_436  # allowed
     quick(lambda: AnalysisRequest.of(arm30, failures=6, task="position"))  # 768,211 sets
-    e = quick(lambda: ix.failure_sets(30, 15))
-    assert f"{math.comb(30, 15):,}" in str(e) and "MB" in str(e)
+    e2 = quick(lambda: ix.failure_sets(30, 15))  # the same check, the same message
+    assert str(e2) == str(e) and e2.limit == "MAX_FAILURE_SETS"
     assert ix.failure_sets(30, 2).shape == (435, 2)  # below the bound: fine
     assert AnalysisRequest.of(arm30, failures=3).failure_sets(30) == 30 + 435 + 4060
 

@@ -17,7 +17,6 @@ import numpy as np
 from ftpin import indices as ix
 from ftpin.arm import Arm
 from ftpin.errors import ConfigurationError, FailureSetError, FtpinError
-from ftpin.limits import MAX_FAILURE_SETS, limit_error
 from ftpin.tasks import Task
 
 __all__ = [
@@ -142,14 +141,7 @@ class AnalysisRequest:
         t = Task.parse(arm.default_task if task is None else task)
         n = arm.n
         f = default_failures(n, t.m) if failures is None else ix.check_failure_count(failures, n)
-        sets = sum(math.comb(n, k) for k in range(1, f + 1))
-        if sets > MAX_FAILURE_SETS:
-            raise limit_error(
-                f"the number of failure sets of size 1..{f} of {n} joints",
-                f"{sets:,}",
-                "MAX_FAILURE_SETS",
-                hint=f"analyse fewer simultaneous failures (failures={f} now)",
-            )
+        ix.count_failure_sets(n, f)
         L = arm.joint_indices(locked)
         F = arm.joint_indices(free)
         ix.check_disjoint(L, F, arm.joint_names)

@@ -14,7 +14,6 @@ from __future__ import annotations
 
 import argparse
 import json
-import math
 import sys
 from collections.abc import Iterable, Mapping
 from pathlib import Path
@@ -22,7 +21,7 @@ from typing import Any
 
 import numpy as np
 
-from ftpin import BUILTIN_ROBOTS, EXAMPLE_ROBOTS, Arm, ConfigurationError, DHTable, limits
+from ftpin import BUILTIN_ROBOTS, EXAMPLE_ROBOTS, Arm, ConfigurationError, DHTable, indices
 from ftpin.cli import options
 from ftpin.design import Design
 from ftpin.io import check_writable, configuration_from_degrees
@@ -157,7 +156,8 @@ def configuration_from_args(arm: Arm, args: argparse.Namespace) -> np.ndarray | 
 
 
 def check_failure_sets(arm: Arm, failures: int | None) -> None:
-    """Refuse, before any work, an f whose failure sets sum_{k=1..f} C(n, k) exceed the limit.
+    """Refuse, before any work, an f whose failure sets sum_{k=1..f} C(n, k) exceed the limit
+    (:func:`ftpin.indices.count_failure_sets`, the one check of that bound).
 
     ``failures`` outside ``1..n`` and ``None`` (the default, at most 2) are left to the
     analysis, which names the valid range.
@@ -167,15 +167,7 @@ def check_failure_sets(arm: Arm, failures: int | None) -> None:
     """
     if failures is None or not 1 <= failures <= arm.n:
         return
-    sets = sum(math.comb(arm.n, k) for k in range(1, failures + 1))
-    if sets > limits.MAX_FAILURE_SETS:
-        raise limits.limit_error(
-            f"--failures {failures} on {arm.n} joints: the number of failure sets",
-            sets,
-            "MAX_FAILURE_SETS",
-            unit="sets",
-            hint="ask for fewer simultaneous failures, or name one scenario with --lock/--free",
-        )
+    indices.count_failure_sets(arm.n, failures)
 
 
 def print_json(obj: Any) -> None:
