@@ -299,3 +299,25 @@ def test_q_file_must_be_a_regular_file(urdf, tmp_path, capsys):
             capsys, "analyze", urdf, "--tip", "tool", "--task", "vx,vy", "--q-file", path
         )
         assert code == 2 and out == "" and "give a regular file" in err, (path, err)
+
+
+def test_placeholder_inertia_is_said(tmp_path, capsys):
+    """Masses 1000 x below the planar 3R's (10 kg rods) are placeholders; the real ones, the
+    Panda's and an emitted design's tube links are not (ftpin.io.urdf.placeholder_inertia)."""
+    from _robots import scale_inertia
+
+    from ftpin.cli.main import main
+
+    light = tmp_path / "light.urdf"
+    light.write_text(scale_inertia(ftpin.robots.planar_3r_urdf(), 1e-3))
+    designed = tmp_path / "arm6.urdf"
+    assert main(["design", "equal-ft", "--m", "3", "--kind", "position", "-o", str(designed)]) == 0
+    capsys.readouterr()
+    argv = ["analyze", str(light), "--tip", "tool", "--task", "vx,vy", "--q-deg", "0", "30", "-60"]
+    code, _, err = run(capsys, *argv)
+    assert code == 0 and "look like placeholders" in err and "joint1" in err
+    code, _, err = run(capsys, *argv, "--no-dynamics")
+    assert code == 0 and "placeholder" not in err
+    for robot in ("panda", "planar3r", str(designed)):
+        code, _, err = run(capsys, "analyze", robot)
+        assert code == 0 and "placeholder" not in err, (robot, err)

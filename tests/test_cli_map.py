@@ -188,3 +188,33 @@ def test_map_prints_prismatic_joints_in_metres(tmp_path, capsys):
     # j1 revolute: degrees; j2 prismatic: metres, as the grid holds them
     assert f"j1={np.degrees(x[j]):.4g} deg" in line and f"j2={y[i]:.4g} m" in line
     assert -0.5 <= y[i] <= 0.5  # within the prismatic limits [m], not degrees
+
+
+def test_map_says_when_it_is_identically_zero(tmp_path, capsys):
+    """With joint 1 locked, the planar 3R's reduced manipulability is w(J without column 1) =
+    l2 l3 |sin theta3| (from (6.10)): 0 on a grid whose theta3 values are 0 and 180 deg only.
+    The map says it is identically 0."""
+    npz = tmp_path / "g.npz"
+    code, out, err = run(
+        capsys,
+        "map",
+        "planar3r",
+        "--joints",
+        "joint2",
+        "joint3",
+        "--index",
+        "reduced:joint1",
+        "--grid",
+        "5",
+        "2",
+        "--y-range",
+        "0",
+        "180",
+        "--npz",
+        npz,
+    )
+    assert code == 0, err
+    with np.load(npz) as z:
+        assert np.allclose(z["values"], 0.0, atol=1e-12)
+        note = str(z["note"])
+    assert note and f"note: {note}" in out and "identically 0" in note

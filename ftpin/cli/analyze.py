@@ -4,8 +4,17 @@ from __future__ import annotations
 
 import argparse
 import sys
+import warnings
 
-from ftpin import ConfigurationError, FtpinError, Report, analyze, sample_statistics
+from ftpin import (
+    Arm,
+    ConfigurationError,
+    FtpinError,
+    FtpinWarning,
+    Report,
+    analyze,
+    sample_statistics,
+)
 from ftpin.analysis import image_format, plot_histogram, statistics_of
 from ftpin.cli import options
 from ftpin.cli.common import (
@@ -17,6 +26,7 @@ from ftpin.cli.common import (
     print_result,
 )
 from ftpin.io import read_configurations
+from ftpin.io.urdf import placeholder_inertia
 
 __all__ = ["register", "run"]
 
@@ -105,6 +115,8 @@ def run(args: argparse.Namespace) -> int:
     arm = load_arm(args)
     check_failure_sets(arm, args.failures)
     q = configuration_from_args(arm, args)
+    if arm.has_dynamics and not args.no_dynamics:
+        _warn_placeholder_inertia(arm)
     report = analyze(
         arm,
         q,
@@ -118,6 +130,21 @@ def run(args: argparse.Namespace) -> int:
     for hint in _hints(report, given_q=q is not None):
         print(f"ftpin: hint: {hint}", file=sys.stderr)
     return status
+
+
+def _warn_placeholder_inertia(arm: Arm) -> None:
+    """Warn when the URDF's masses or inertias look like placeholders (far below what its link
+    geometry implies, :func:`ftpin.io.urdf.placeholder_inertia`): its dynamic indices would be
+    numbers about placeholders, not about the arm."""
+    bodies = placeholder_inertia(arm.model)
+    if bodies:
+        more = f" (and {len(bodies) - 1} more)" if len(bodies) > 1 else ""
+        warnings.warn(
+            f"the inertias of {arm.name!r} look like placeholders: {bodies[0].message}{more} "
+            "(--no-dynamics leaves the dynamic indices out)",
+            FtpinWarning,
+            stacklevel=2,
+        )
 
 
 def _hints(report: Report, *, given_q: bool) -> list[str]:

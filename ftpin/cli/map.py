@@ -158,6 +158,8 @@ def run(args: argparse.Namespace) -> int:
     undefined = int((~finite).sum())
     if undefined:
         print(f"{undefined} grid point(s) undefined or infinite (singular configurations)")
+    if cmap.degenerate:
+        print(f"note: {cmap.degenerate}")
     for path in outputs:
         print(f"wrote {path}")
     return 0
