@@ -15,9 +15,3 @@ def dissertation() -> dict:
     """Figures transcribed from the dissertation (tests/data/dissertation_figures.json)."""
     with open(DATA / "dissertation_figures.json") as fh:
         return json.load(fh)
-
-
-@pytest.fixture(scope="session")
-def seed(dissertation: dict) -> dict:
-    """The old name of the ``dissertation`` fixture, until every test module uses that name."""
-    return dissertation

@@ -41,8 +41,8 @@ def rand7() -> ftpin.Arm:
 
 
 # ------------------------------------------------------------------ dissertation chapter 6
-def test_planar3r_at_6_13(r3, seed):
-    fig = seed["planar3r"]
+def test_planar3r_at_6_13(r3, dissertation):
+    fig = dissertation["planar3r"]
     q = np.radians(fig["config_6_13_deg"])
     J = r3.jacobian(q, task="vx,vy")
     np.testing.assert_allclose(J, fig["J_6_14"], atol=1e-12)  # (6.14)
@@ -56,8 +56,8 @@ def test_planar3r_at_6_13(r3, seed):
     assert report.worst_case[1].relative_manipulability == 0.0
 
 
-def test_planar3r_dynamics_at_6_21(r3, seed):
-    fig = seed["planar3r"]
+def test_planar3r_dynamics_at_6_21(r3, dissertation):
+    fig = dissertation["planar3r"]
     q = np.radians(fig["config_6_21_deg"])
     H = r3.inertia(q)
     np.testing.assert_allclose(H, fig["H_6_22"], atol=1e-6)  # (6.22), thin-rod inertias

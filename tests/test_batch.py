@@ -117,7 +117,7 @@ def test_identity_4_36_and_bound_on_the_batch(rand_arm):
         assert np.all(b.worst_case[f].relative_manipulability <= b.worst_case[f].bound + 1e-12)
 
 
-def test_dynamic_indices_against_reduced_model_and_formula(r3, seed):
+def test_dynamic_indices_against_reduced_model_and_formula(r3, dissertation):
     """Physical locked index = w(J_A H_AA^-1) with H_AA from Pinocchio's reduced model
     (buildReducedModel + crba), and the dissertation's free (6.19) and published locked (6.20)."""
     rng = np.random.default_rng(2)

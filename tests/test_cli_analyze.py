@@ -22,7 +22,7 @@ def urdf(tmp_path: Path) -> Path:
     return write_planar_3r(tmp_path)
 
 
-def test_analyze_json_matches_api(capsys, urdf, seed):
+def test_analyze_json_matches_api(capsys, urdf, dissertation):
     code, out, _ = run(
         capsys,
         "analyze",
@@ -41,7 +41,7 @@ def test_analyze_json_matches_api(capsys, urdf, seed):
     )
     assert code == 0
     d = json.loads(out)
-    np.testing.assert_allclose(d["jacobian"], seed["planar3r"]["J_6_14"], atol=1e-12)
+    np.testing.assert_allclose(d["jacobian"], dissertation["planar3r"]["J_6_14"], atol=1e-12)
     rho3 = next(f for f in d["failures"] if f["locked"] == ["joint3"])
     assert rho3["relative_manipulability"] == 0.0 and rho3["fault_intolerant"] is True
     assert d["worst_case"]["1"]["joints"] == ["joint3"]

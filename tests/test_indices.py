@@ -27,8 +27,8 @@ def random_spd(rng: np.random.Generator, n: int) -> np.ndarray:
 
 
 # ---------------------------------------------------------------- dissertation figures
-def test_planar3r_jacobian_null_vector_and_fault_intolerant_joint3(seed):
-    fig = seed["planar3r"]
+def test_planar3r_jacobian_null_vector_and_fault_intolerant_joint3(dissertation):
+    fig = dissertation["planar3r"]
     J = np.array(fig["J_6_14"])
     nJ = np.array(fig["nJ_6_15"])
     N = ix.null_space(J)[:, 0]
@@ -40,8 +40,8 @@ def test_planar3r_jacobian_null_vector_and_fault_intolerant_joint3(seed):
     assert rho[2] == 0.0  # joint 3 is fault-intolerant, reported as exactly 0
 
 
-def test_planar3r_dynamic_indices_locked_vs_free(seed):
-    fig = seed["planar3r"]
+def test_planar3r_dynamic_indices_locked_vs_free(dissertation):
+    fig = dissertation["planar3r"]
     J = np.array(fig["J_6_23"])
     H = np.array(fig["H_6_22"])
     # free-swinging joint 3: (H n_J)_3 = 0 (6.25) so the index is exactly 0
@@ -52,19 +52,19 @@ def test_planar3r_dynamic_indices_locked_vs_free(seed):
     assert float(ix.dynamic_locked(J, H, 2)) == pytest.approx(0.004345, abs=5e-7)
 
 
-def test_condition_number_can_improve_after_failure(seed):
-    ex = seed["condition_number_example"]
+def test_condition_number_can_improve_after_failure(dissertation):
+    ex = dissertation["condition_number_example"]
     J = np.array(ex["J"], dtype=float)
     assert float(ix.condition_number(J)) == pytest.approx(ex["cond"], rel=1e-12)
     assert float(ix.condition_number(J[:, :2])) == pytest.approx(ex["cond_without_joint_3"])
 
 
-def test_equally_fault_tolerant_null_space_5_8(seed):
-    N = np.array(seed["null_space_5_8"]["N"])
+def test_equally_fault_tolerant_null_space_5_8(dissertation):
+    N = np.array(dissertation["null_space_5_8"]["N"])
     # any J with this null space: its orthogonal complement
     Q, _ = np.linalg.qr(np.hstack([N, np.eye(6)]))
     J = Q[:, 3:6].T
-    exp = seed["null_space_5_8"]["expect"]
+    exp = dissertation["null_space_5_8"]["expect"]
     np.testing.assert_allclose(ix.relative_manipulabilities(J, 1), exp["rho_single"], atol=1e-12)
     np.testing.assert_allclose(ix.relative_manipulabilities(J, 2), exp["rho_double"], atol=1e-12)
     assert ix.worst_case(J, 2).value == pytest.approx(ix.worst_case_bound(6, 3, 2), abs=1e-12)

@@ -118,8 +118,8 @@ def test_dynamic_maps_match_6_19_and_6_20(r3):
     np.testing.assert_allclose(dp[ok], cf["dl3_published"][ok], rtol=1e-9, atol=1e-15)
 
 
-def test_maps_agree_with_analyze_at_grid_points(r3, seed):
-    fig = seed["planar3r"]
+def test_maps_agree_with_analyze_at_grid_points(r3, dissertation):
+    fig = dissertation["planar3r"]
     m = configuration_map(
         r3,
         "relative:joint3",
