@@ -11,10 +11,12 @@ continuous joints, a displacement [m] for prismatic ones.
 from __future__ import annotations
 
 import copy
+import dataclasses
 import os
 import warnings
 from collections.abc import Iterable, Mapping, Sequence
 from pathlib import Path
+from types import MappingProxyType
 
 import numpy as np
 import pinocchio as pin
@@ -653,6 +655,33 @@ class Arm:
             dynamics_problem=self._dynamics_problem,
         )
         return arm
+
+    # ------------------------------------------------------------------ pickling
+    def __getstate__(self) -> dict[str, object]:
+        """Pickled state, so an arm ships to Dask workers: the attributes without
+        :attr:`data` (rebuilt from the model), with the read-only mappings of :attr:`info` as
+        plain dicts (a ``mappingproxy`` does not pickle). Pinocchio models pickle exactly."""
+        state = dict(self.__dict__)
+        del state["data"]
+        info = self.info
+        proxies: dict[str, object] = {
+            f.name: dict(getattr(info, f.name))
+            for f in dataclasses.fields(info)
+            if isinstance(getattr(info, f.name), MappingProxyType)
+        }
+        state["info"] = dataclasses.replace(info, **proxies)  # type: ignore[arg-type]
+        state["_info_proxies"] = tuple(proxies)
+        return state
+
+    def __setstate__(self, state: dict[str, object]) -> None:
+        """Restore :meth:`__getstate__`'s state: read-only mappings back, fresh data."""
+        state = dict(state)
+        names: tuple[str, ...] = state.pop("_info_proxies")  # type: ignore[assignment]
+        info: UrdfInfo = state["info"]  # type: ignore[assignment]
+        back: dict[str, object] = {k: MappingProxyType(getattr(info, k)) for k in names}
+        state["info"] = dataclasses.replace(info, **back)  # type: ignore[arg-type]
+        self.__dict__.update(state)
+        self.data = self.model.createData()
 
 
 # ---------------------------------------------------------------------- helpers

@@ -53,3 +53,5 @@ def limit_error(
 # --- workspace: grid cells, lock angles, samples ---------------------------------------------
 
 # --- execution: workers, chunks -------------------------------------------------------------
+MAX_WORKERS_PER_CORE = 4  # [workers per core] of the machine, for a local cluster (--workers)
+MAX_TASKS = 100_000  # [chunks] per map: the Dask scheduler spends about 1 ms on each

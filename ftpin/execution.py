@@ -1,0 +1,452 @@
+"""Where the chunks of a heavy computation run: in this process, or on Dask workers.
+
+Every heavy sweep of ftpin (sample statistics, configuration maps, workspaces, optimiser
+starts) is cut into small chunk descriptions and evaluated by a module-level function
+``func(shared, task)``; :meth:`Execution.map` runs those calls and returns their results in
+task order. The caller reduces them in that order, so a result never depends on where (or in
+which order) the chunks ran: the same seed gives the same numbers, bit for bit, in-process,
+on one worker and on two.
+
+* :func:`resolve_execution` picks the place: in-process (the default, no Dask imported),
+  a :class:`distributed.LocalCluster` of ``workers`` processes on 127.0.0.1, an existing
+  scheduler at ``scheduler`` (``tcp://HOST:PORT``), or the caller's ``client``.
+* ``shared`` (e.g. the :class:`ftpin.Arm`) is shipped once per worker
+  (``Client.scatter(..., broadcast=True)``) and each task refers to it, so a worker
+  deserialises it once, not once per task; chunk results should be small reductions (counts,
+  sums, per-configuration summary values), never raw Jacobians.
+* Random streams come from the caller's seed, never from the worker: :func:`spawn_seeds`
+  gives one :class:`numpy.random.SeedSequence` child per chunk.
+* A lost worker loses nothing: Dask reruns its tasks elsewhere, and a task's result depends
+  only on ``(shared, task)``. Ctrl-C cancels the outstanding futures and re-raises
+  :class:`KeyboardInterrupt`, so the caller writes nothing partial.
+"""
+
+from __future__ import annotations
+
+import importlib
+import logging
+import os
+import re
+import sys
+import weakref
+from collections.abc import Callable, Sequence
+from typing import Any, TypeVar
+
+import numpy as np
+
+from ftpin.errors import FtpinError
+from ftpin.limits import MAX_TASKS, MAX_WORKERS_PER_CORE, LimitError, limit_error
+
+__all__ = [
+    "CONNECT_TIMEOUT",
+    "Execution",
+    "ExecutionError",
+    "draw_seed",
+    "max_workers",
+    "progress_bar",
+    "resolve_execution",
+    "spawn_seeds",
+]
+
+S = TypeVar("S")
+T = TypeVar("T")
+R = TypeVar("R")
+
+CONNECT_TIMEOUT: float = 5.0
+"""Seconds to wait for a Dask scheduler before reporting it unreachable [s]."""
+
+_INSTALL_HINT = "install Dask with `pip install 'ftpin[distributed]'` (or 'dask[distributed]')"
+_ADDRESS = re.compile(r"^(?:(?:tcp|tls|ws|wss)://)?(?:\[[0-9A-Fa-f:.]+\]|[^\s/:\[\]]+):\d{1,5}$")
+
+
+class ExecutionError(FtpinError, RuntimeError):
+    """The execution place is unusable: bad arguments, no Dask, an unreachable scheduler,
+    a worker that cannot import ftpin, a worker lost too often.
+
+    Attributes:
+        address: The scheduler address concerned, or ``None``.
+        worker: The worker concerned, or ``None``.
+    """
+
+    def __init__(self, message: str, *, address: str | None = None, worker: str | None = None):
+        super().__init__(message)
+        self.address = address
+        self.worker = worker
+
+
+# --------------------------------------------------------------------------- seeds
+def draw_seed(seed: int | None) -> int:
+    """``seed`` checked, or fresh entropy when it is ``None`` (returned, so it can be reported
+    and the run repeated).
+
+    Raises:
+        ExecutionError: ``seed`` is not a non-negative integer or ``None``.
+    """
+    if seed is None:
+        return int(np.random.SeedSequence().entropy)  # type: ignore[arg-type]
+    if isinstance(seed, bool) or not isinstance(seed, (int, np.integer)) or seed < 0:
+        raise ExecutionError(f"seed must be a non-negative integer or None; got {seed!r}")
+    return int(seed)
+
+
+def spawn_seeds(seed: int | None, n: int) -> list[np.random.SeedSequence]:
+    """``n`` independent random streams for ``n`` chunks: ``SeedSequence(seed).spawn(n)``.
+
+    Chunk ``i`` draws from ``numpy.random.default_rng(children[i])``, wherever it runs. With
+    ``seed=None`` one seed is drawn; every child carries it as ``child.entropy`` (report it
+    to repeat the run).
+
+    Raises:
+        ExecutionError: A bad ``seed`` or ``n`` (a negative or non-integer count).
+        LimitError: ``n`` over :data:`ftpin.limits.MAX_TASKS`.
+    """
+    if isinstance(n, bool) or not isinstance(n, (int, np.integer)) or n < 0:
+        raise ExecutionError(f"number of random streams must be an integer >= 0; got {n!r}")
+    if n > MAX_TASKS:
+        raise limit_error("number of chunks", int(n), "MAX_TASKS", hint="use larger chunks")
+    return np.random.SeedSequence(draw_seed(seed)).spawn(int(n))
+
+
+# --------------------------------------------------------------------------- progress
+def progress_bar(
+    total: int, *, desc: str, progress: bool | None = None, unit: str = "chunk"
+) -> Any:
+    """A tqdm bar on stderr that appears only after 1 s and only on a terminal.
+
+    Args:
+        total: Number of items.
+        desc: Label.
+        progress: ``False`` disables it; ``None`` (default) shows it when stderr is a tty;
+            ``True`` shows it even when stderr is not a tty.
+        unit: What an item is.
+    """
+    from tqdm import tqdm
+
+    disable = (not sys.stderr.isatty()) if progress is None else not progress
+    return tqdm(
+        total=total,
+        desc=desc,
+        unit=unit,
+        unit_scale=True,
+        delay=1.0,
+        disable=disable,
+        file=sys.stderr,
+        leave=False,
+    )
+
+
+# --------------------------------------------------------------------------- limits
+def max_workers() -> int:
+    """The largest ``workers`` accepted: the machine's cores x
+    :data:`ftpin.limits.MAX_WORKERS_PER_CORE`."""
+    return (os.cpu_count() or 1) * MAX_WORKERS_PER_CORE
+
+
+def _check_workers(workers: object) -> int:
+    if isinstance(workers, bool) or not isinstance(workers, (int, np.integer)):
+        raise ExecutionError(f"workers must be a positive integer; got {workers!r}")
+    if workers < 1:
+        raise ExecutionError(
+            f"workers must be at least 1 (or left out to run in this process); got {workers}"
+        )
+    bound = max_workers()
+    if workers > bound:
+        raise LimitError(
+            f"workers is {int(workers)}, over the limit of {bound} for this machine "
+            f"({os.cpu_count() or 1} cores x ftpin.limits.MAX_WORKERS_PER_CORE = "
+            f"{MAX_WORKERS_PER_CORE}); for more, start a Dask cluster and pass its scheduler",
+            limit="MAX_WORKERS_PER_CORE",
+            value=int(workers),
+            bound=bound,
+        )
+    return int(workers)
+
+
+def _check_address(scheduler: object) -> str:
+    if not isinstance(scheduler, str) or not _ADDRESS.match(scheduler.strip()):
+        raise ExecutionError(
+            f"scheduler address must look like tcp://HOST:PORT (e.g. tcp://127.0.0.1:8786); "
+            f"got {scheduler!r}",
+            address=str(scheduler),
+        )
+    return scheduler.strip()
+
+
+# --------------------------------------------------------------------------- Dask glue
+def _distributed() -> Any:
+    try:
+        return importlib.import_module("distributed")
+    except ImportError as exc:
+        raise ExecutionError(
+            f"running on Dask workers needs Dask ({exc}); {_INSTALL_HINT}"
+        ) from None
+
+
+def _probe_function() -> Callable[[], str]:
+    """A function that imports ftpin on a worker and returns its version. It is built as a
+    closure so that it is pickled by value: a worker without ftpin can still run it and
+    report its ImportError."""
+
+    def probe() -> str:
+        import importlib as _il
+
+        return str(getattr(_il.import_module("ftpin"), "__version__", "?"))
+
+    return probe
+
+
+def _close_quietly(client: Any, cluster: Any) -> None:
+    for thing in (client, cluster):
+        if thing is not None:
+            try:
+                thing.close()
+            except Exception:  # pragma: no cover - best effort at shutdown
+                pass
+
+
+class Execution:
+    """Where :meth:`map` runs chunk functions; make one with :func:`resolve_execution`.
+
+    A context manager: leaving it closes a local cluster it started (or a client it
+    opened); a caller's client is left open. Without a ``with``, the cluster is closed when
+    the object is garbage-collected or at exit.
+
+    Attributes:
+        kind: ``"in-process"``, ``"local-cluster"``, ``"scheduler"`` or ``"client"``.
+        client: The :class:`distributed.Client`, or ``None`` in-process.
+        address: The scheduler address, or ``None`` in-process.
+    """
+
+    def __init__(
+        self, kind: str, client: Any = None, cluster: Any = None, *, owns: bool = False
+    ) -> None:
+        self.kind = kind
+        self.client = client
+        self._cluster = cluster
+        self._owns = owns
+        self.address: str | None = None if client is None else str(client.scheduler.address)
+        self._finalizer = weakref.finalize(self, _close_quietly, client, cluster) if owns else None
+
+    # ------------------------------------------------------------------ lifetime
+    def __enter__(self) -> Execution:
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        self.close()
+
+    def close(self) -> None:
+        """Close the cluster or client this object started (a caller's client stays open)."""
+        if self._finalizer is not None:
+            self._finalizer()
+
+    def borrowed(self) -> Execution:
+        """The same place, without ownership: closing the result closes nothing (for a
+        caller that passes its :class:`Execution` on as ``client``)."""
+        view = Execution(self.kind, self.client, self._cluster, owns=False)
+        view.address = self.address
+        return view
+
+    def __repr__(self) -> str:
+        where = f" at {self.address}" if self.address else ""
+        return f"Execution({self.kind}{where}, workers={self.n_workers})"
+
+    @property
+    def n_workers(self) -> int:
+        """Workers connected now (1 in-process)."""
+        if self.client is None:
+            return 1
+        return len(self.client.scheduler_info(n_workers=-1)["workers"])
+
+    # ------------------------------------------------------------------ running
+    def map(
+        self,
+        func: Callable[[S, T], R],
+        tasks: Sequence[T],
+        *,
+        shared: S = None,  # type: ignore[assignment]
+        progress: str | None = None,
+        show_progress: bool | None = None,
+        weights: Sequence[int] | None = None,
+        unit: str = "chunk",
+    ) -> list[R]:
+        """``[func(shared, t) for t in tasks]``, here or on the workers, in task order.
+
+        Args:
+            func: A module-level (picklable) function of ``(shared, task)``; its result
+                should be small (a reduction of the chunk).
+            tasks: Small picklable chunk descriptions.
+            shared: The object every call needs (e.g. the arm); shipped once per worker.
+            progress: Label of the progress bar over the chunks; ``None``: no bar.
+            show_progress: ``None`` (default) shows the bar on a terminal only (after 1 s),
+                ``True`` always, ``False`` never.
+            weights: What each task counts on the bar (default 1 per chunk).
+            unit: The bar's unit (e.g. ``"config"`` with weights = chunk sizes).
+
+        Returns:
+            The results, ``results[i] = func(shared, tasks[i])``.
+
+        Raises:
+            KeyboardInterrupt: Ctrl-C; the outstanding futures are cancelled first.
+            ExecutionError: A task lost its worker too often (Dask's ``KilledWorker``).
+            LimitError: More than :data:`ftpin.limits.MAX_TASKS` tasks.
+            Exception: Whatever ``func`` raised (with its type), on the first failed task.
+        """
+        tasks = list(tasks)
+        if len(tasks) > MAX_TASKS:
+            raise limit_error("number of chunks", len(tasks), "MAX_TASKS", hint="use larger chunks")
+        w = [1] * len(tasks) if weights is None else [int(x) for x in weights]
+        if len(w) != len(tasks):
+            raise ExecutionError(f"{len(w)} weights for {len(tasks)} tasks")
+        show = False if progress is None else show_progress
+        with progress_bar(sum(w), desc=progress or "", progress=show, unit=unit) as bar:
+            if self.client is None:
+                out: list[R] = []
+                for t, wt in zip(tasks, w, strict=True):
+                    out.append(func(shared, t))
+                    bar.update(wt)
+                return out
+            return self._map_dask(func, tasks, shared, w, bar)
+
+    def _map_dask(
+        self, func: Callable[[S, T], R], tasks: list[T], shared: S, w: list[int], bar: Any
+    ) -> list[R]:
+        dd = _distributed()
+        client = self.client
+        if not tasks:
+            return []
+        futures: list[Any] = []
+        try:
+            ref = client.scatter(shared, broadcast=True, hash=False)
+            futures = client.map(func, [ref] * len(tasks), tasks, pure=False)
+            where = {f.key: i for i, f in enumerate(futures)}
+            out: list[Any] = [None] * len(tasks)
+            for fut, value in dd.as_completed(futures, loop=client.loop, with_results=True):
+                i = where[fut.key]
+                out[i] = value
+                fut.release()
+                bar.update(w[i])
+            return out
+        except KeyboardInterrupt:
+            client.cancel(futures)
+            raise
+        except dd.KilledWorker as exc:
+            client.cancel(futures)
+            raise ExecutionError(
+                f"a chunk was on Dask workers that died too often "
+                f"(distributed.scheduler.allowed-failures): {exc}",
+                address=self.address,
+            ) from None
+        except BaseException:
+            client.cancel(futures)
+            raise
+
+
+# --------------------------------------------------------------------------- resolving
+def resolve_execution(
+    client: Any = None, workers: int | None = None, scheduler: str | None = None
+) -> Execution:
+    """Where to run: in-process, a local cluster, an existing scheduler or a client.
+
+    Args:
+        client: A :class:`distributed.Client` (or an :class:`Execution`) to use; it is not
+            closed when the returned :class:`Execution` closes.
+        workers: Start a :class:`distributed.LocalCluster` of this many worker processes
+            (one thread each) on 127.0.0.1 (dashboard on a free 127.0.0.1 port); 1 ..
+            cores x :data:`ftpin.limits.MAX_WORKERS_PER_CORE`.
+        scheduler: Connect to the Dask scheduler at this address (``tcp://HOST:PORT``).
+
+    With none of them, the chunks run in this process and Dask is not imported.
+
+    Raises:
+        ExecutionError: More than one of the three, ``workers`` below 1, a bad address, an
+            unreachable scheduler (after :data:`CONNECT_TIMEOUT` seconds), a scheduler
+            without workers, a worker that cannot import ftpin (with the worker's error), or
+            no Dask installed.
+        LimitError: ``workers`` over the machine's cores x 4.
+    """
+    given = [
+        name
+        for name, v in (("client", client), ("workers", workers), ("scheduler", scheduler))
+        if v is not None
+    ]
+    if len(given) > 1:
+        raise ExecutionError(
+            f"give at most one of client, workers (--workers) and scheduler (--scheduler); "
+            f"got {' and '.join(given)}"
+        )
+    if client is not None:
+        if isinstance(client, Execution):
+            return client.borrowed()
+        dd = _distributed()
+        if not isinstance(client, dd.Client):
+            raise ExecutionError(
+                f"client must be a dask.distributed.Client; got {type(client).__name__}"
+            )
+        ex = Execution("client", client)
+        _check_workers_import(ex)
+        return ex
+    if workers is not None:
+        n = _check_workers(workers)
+        dd = _distributed()
+        try:
+            cluster = dd.LocalCluster(
+                n_workers=n,
+                threads_per_worker=1,
+                processes=True,
+                host="127.0.0.1",
+                dashboard_address="127.0.0.1:0",  # the dashboard, on loopback only
+                silence_logs=logging.ERROR,
+            )
+        except Exception as exc:  # e.g. a worker process that fails to start
+            cause = exc.__cause__ or exc
+            raise ExecutionError(
+                f"could not start a local Dask cluster of {n} worker processes: "
+                f"{type(cause).__name__}: {cause} (a script that starts one needs an "
+                f"`if __name__ == '__main__':` guard)"
+            ) from None
+        c = dd.Client(cluster, set_as_default=False)
+        ex = Execution("local-cluster", c, cluster, owns=True)
+        _check_workers_import(ex)
+        return ex
+    if scheduler is not None:
+        address = _check_address(scheduler)
+        dd = _distributed()
+        try:
+            c = dd.Client(address, timeout=CONNECT_TIMEOUT, set_as_default=False)
+        except (OSError, TimeoutError) as exc:
+            raise ExecutionError(
+                f"cannot reach the Dask scheduler at {address} within {CONNECT_TIMEOUT:g} s "
+                f"({type(exc).__name__}: {exc}); check the address and that a scheduler runs "
+                f"there (`dask scheduler`)",
+                address=address,
+            ) from None
+        ex = Execution("scheduler", c, owns=True)
+        _check_workers_import(ex)
+        return ex
+    return Execution("in-process")
+
+
+def _check_workers_import(ex: Execution) -> None:
+    """Every connected worker imports ftpin; else close what we opened and say which worker
+    failed and how. A scheduler without workers is an error too (tasks would wait forever)."""
+    try:
+        replies = ex.client.run(_probe_function(), on_error="return")
+    except BaseException:
+        ex.close()
+        raise
+    if not replies:
+        ex.close()
+        raise ExecutionError(
+            f"the Dask scheduler at {ex.address} has no workers; start some "
+            f"(`dask worker {ex.address}`)",
+            address=ex.address,
+        )
+    for worker, reply in sorted(replies.items()):
+        if isinstance(reply, BaseException):
+            ex.close()
+            raise ExecutionError(
+                f"Dask worker {worker} cannot import ftpin: {type(reply).__name__}: {reply}; "
+                f"install ftpin (the same version) in the workers' environment",
+                address=ex.address,
+                worker=str(worker),
+            )

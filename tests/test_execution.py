@@ -1,0 +1,285 @@
+"""The execution layer (ftpin.execution): in-process and Dask runs give the same numbers.
+
+Independent references: the in-process run (plain Python loop over the chunks), numpy's
+own ``SeedSequence.spawn``, Pinocchio on the original (unpickled) model. The cluster tests
+share one module-scoped LocalCluster on 127.0.0.1 (1 worker, then scaled to 2).
+"""
+
+from __future__ import annotations
+
+import os
+import pickle
+import signal
+import socket
+import sys
+import threading
+import time
+
+import numpy as np
+import pytest
+from _robots import random_arm_urdf
+
+import ftpin
+from ftpin.errors import FtpinError
+from ftpin.execution import (
+    CONNECT_TIMEOUT,
+    Execution,
+    ExecutionError,
+    max_workers,
+    resolve_execution,
+    spawn_seeds,
+)
+from ftpin.limits import LimitError
+
+# --------------------------------------------------------------------------- chunk functions
+# Module level, so Dask pickles them by reference; the workers import this module (a spawned
+# worker gets the parent's sys.path, which holds tests/).
+
+_UNPICKLED: dict[str, int] = {}  # token -> times a _Counted was unpickled in this process
+
+
+class _Counted:
+    """Holds an arm and counts, per process, how often it was unpickled."""
+
+    def __init__(self, arm: ftpin.Arm, token: str) -> None:
+        self.arm = arm
+        self.token = token
+
+    def __setstate__(self, state: dict) -> None:
+        self.__dict__.update(state)
+        _UNPICKLED[self.token] = _UNPICKLED.get(self.token, 0) + 1
+
+
+def _jacobian_chunk(shared: _Counted, task: tuple[int, np.random.SeedSequence, float]):
+    """Sums of Jacobian entries and the smallest singular value over a random chunk, plus
+    where it ran and how often this process unpickled the shared object."""
+    count, ss, pause = task
+    arm = shared.arm
+    Q = arm.sample(count, rng=np.random.default_rng(ss))
+    J = arm.jacobian(Q, warn_limits=False)
+    sv = np.linalg.svd(J, compute_uv=False)
+    if pause:
+        time.sleep(pause)
+    return float(J.sum()), float(sv[:, -1].min()), os.getpid(), _UNPICKLED.get(shared.token, 0)
+
+
+def _sleepy(shared: None, task: tuple[int, float]) -> int:
+    i, pause = task
+    time.sleep(pause)
+    return i
+
+
+def _raises(shared: None, task: int) -> int:
+    if task == 3:
+        raise FtpinError(f"chunk {task} is bad")
+    return task
+
+
+def _poison_ftpin() -> None:
+    """On a worker: make ``import ftpin`` fail as on a machine without it."""
+    sys.modules["_ftpin_saved"] = sys.modules["ftpin"]
+    sys.modules["ftpin"] = None  # type: ignore[assignment]
+
+
+def _heal_ftpin() -> None:
+    sys.modules["ftpin"] = sys.modules.pop("_ftpin_saved")
+
+
+# --------------------------------------------------------------------------- fixtures
+@pytest.fixture(scope="module")
+def panda() -> ftpin.Arm:
+    return ftpin.Arm.from_example("panda")
+
+
+@pytest.fixture(scope="module")
+def cluster():
+    """One LocalCluster (1 worker process) and a client, shared by the cluster tests."""
+    distributed = pytest.importorskip("distributed")
+    lc = distributed.LocalCluster(
+        n_workers=1,
+        threads_per_worker=1,
+        processes=True,
+        host="127.0.0.1",
+        dashboard_address="127.0.0.1:0",
+        silence_logs=50,
+    )
+    client = distributed.Client(lc, set_as_default=False)
+    yield lc, client
+    client.close()
+    lc.close()
+
+
+def _closed_port() -> int:
+    with socket.socket(socket.AF_INET, socket.SOCK_STREAM) as s:
+        s.bind(("127.0.0.1", 0))
+        return int(s.getsockname()[1])
+
+
+# --------------------------------------------------------------------------- pickling
+@pytest.mark.parametrize("which", ["panda", "random"])
+def test_arm_pickles_with_identical_jacobians_and_inertia(which: str, panda: ftpin.Arm) -> None:
+    arm = panda if which == "panda" else ftpin.Arm.from_urdf(random_arm_urdf(5, seed=4))
+    back = pickle.loads(pickle.dumps(arm))
+    Q = arm.sample(64, seed=2)
+    np.testing.assert_array_equal(back.jacobian(Q), arm.jacobian(Q))
+    np.testing.assert_array_equal(back.inertia(Q), arm.inertia(Q))
+    assert back.data is not arm.data
+    assert back.joint_names == arm.joint_names and back.tip == arm.tip
+    np.testing.assert_array_equal(back.q_ref, arm.q_ref)
+    assert back.info == arm.info and type(back.info.joints) is type(arm.info.joints)
+    with pytest.raises(TypeError):  # still read-only after the round trip
+        back.info.joints["x"] = None  # type: ignore[index]
+    np.testing.assert_array_equal(
+        back.locked([1]).jacobian(Q[:, [0, *range(2, arm.n)]]),
+        arm.locked([1]).jacobian(Q[:, [0, *range(2, arm.n)]]),
+    )
+
+
+# --------------------------------------------------------------------------- seeds
+def test_spawn_seeds_are_numpy_spawn_children() -> None:
+    kids = spawn_seeds(7, 5)
+    ref = np.random.SeedSequence(7).spawn(5)
+    assert len(kids) == 5
+    for a, b in zip(kids, ref, strict=True):
+        np.testing.assert_array_equal(a.generate_state(4), b.generate_state(4))
+    drawn = spawn_seeds(None, 3)
+    again = spawn_seeds(int(drawn[0].entropy), 3)  # the reported seed repeats the streams
+    for a, b in zip(drawn, again, strict=True):
+        np.testing.assert_array_equal(a.generate_state(4), b.generate_state(4))
+    assert spawn_seeds(1, 0) == []
+
+
+@pytest.mark.parametrize("seed, n", [(-1, 3), (1.5, 3), (True, 3), (1, -1), (1, 2.0)])
+def test_spawn_seeds_bad_arguments(seed: object, n: object) -> None:
+    with pytest.raises(ExecutionError, match=r"seed|streams"):
+        spawn_seeds(seed, n)  # type: ignore[arg-type]
+
+
+# --------------------------------------------------------------------------- bad arguments
+@pytest.mark.parametrize("workers", [0, -2, True, 2.5, "2"])
+def test_bad_workers(workers: object) -> None:
+    with pytest.raises(ExecutionError, match="workers"):
+        resolve_execution(workers=workers)  # type: ignore[arg-type]
+
+
+def test_too_many_workers() -> None:
+    with pytest.raises(LimitError, match="MAX_WORKERS_PER_CORE") as info:
+        resolve_execution(workers=max_workers() + 1)
+    assert info.value.bound == (os.cpu_count() or 1) * 4
+    assert isinstance(info.value, FtpinError)
+
+
+def test_workers_and_scheduler_together() -> None:
+    with pytest.raises(ExecutionError, match=r"workers .*and scheduler"):
+        resolve_execution(workers=2, scheduler="tcp://127.0.0.1:8786")
+
+
+@pytest.mark.parametrize("address", ["", "127.0.0.1", "http://127.0.0.1:80/x", "tcp://a b:1", 5])
+def test_bad_scheduler_address(address: object) -> None:
+    with pytest.raises(ExecutionError, match="tcp://HOST:PORT"):
+        resolve_execution(scheduler=address)  # type: ignore[arg-type]
+
+
+def test_client_of_the_wrong_type() -> None:
+    pytest.importorskip("distributed")
+    with pytest.raises(ExecutionError, match="Client; got str"):
+        resolve_execution(client="tcp://127.0.0.1:1")
+
+
+def test_unreachable_scheduler_fails_fast() -> None:
+    pytest.importorskip("distributed")
+    address = f"tcp://127.0.0.1:{_closed_port()}"
+    t0 = time.monotonic()
+    with pytest.raises(ExecutionError, match="cannot reach the Dask scheduler") as info:
+        resolve_execution(scheduler=address)
+    assert time.monotonic() - t0 < CONNECT_TIMEOUT + 5
+    assert info.value.address == address
+
+
+# --------------------------------------------------------------------------- in-process
+def test_in_process_map_is_a_loop(panda: ftpin.Arm) -> None:
+    ex = resolve_execution()
+    assert ex.kind == "in-process" and ex.client is None and ex.n_workers == 1
+    tasks = [(50, s, 0.0) for s in spawn_seeds(3, 4)]
+    shared = _Counted(panda, "loop")
+    got = ex.map(_jacobian_chunk, tasks, shared=shared, progress="test")
+    assert got == [_jacobian_chunk(shared, t) for t in tasks]
+    with pytest.raises(FtpinError, match="chunk 3 is bad"):
+        ex.map(_raises, range(5))
+    with pytest.raises(ExecutionError, match="2 weights for 3 tasks"):
+        ex.map(_sleepy, [(0, 0), (1, 0), (2, 0)], weights=[1, 2])
+
+
+# --------------------------------------------------------------------------- on a cluster
+def test_same_numbers_in_process_and_on_1_and_2_workers(cluster, panda: ftpin.Arm) -> None:
+    lc, client = cluster
+    tasks = [(400, s, 0.0) for s in spawn_seeds(2026, 12)]
+    reference = resolve_execution().map(_jacobian_chunk, tasks, shared=_Counted(panda, "ref"))
+
+    ex = resolve_execution(client=client)
+    assert ex.kind == "client" and ex.n_workers == 1
+    one = ex.map(_jacobian_chunk, tasks, shared=_Counted(panda, "one"))
+    assert [r[:2] for r in one] == [r[:2] for r in reference]  # bit for bit
+    assert {r[3] for r in one} == {1}  # unpickled once on the worker, not once per task
+
+    lc.scale(2)
+    client.wait_for_workers(2, timeout=60)
+    assert ex.n_workers == 2
+    two = ex.map(_jacobian_chunk, tasks, shared=_Counted(panda, "two"))
+    assert [r[:2] for r in two] == [r[:2] for r in reference]
+    assert {r[3] for r in two} == {1}
+    assert len({r[2] for r in one} | {r[2] for r in two}) >= 2  # both workers were used
+
+    # task order whatever the completion order: the first tasks finish last
+    assert ex.map(_sleepy, [(i, 0.05 * (6 - i)) for i in range(6)]) == list(range(6))
+    with pytest.raises(FtpinError, match="chunk 3 is bad"):  # the worker's error, same type
+        ex.map(_raises, range(6))
+    ex.close()  # the caller's client stays open
+    assert client.status == "running"
+
+
+def test_lost_worker_changes_nothing(cluster, panda: ftpin.Arm) -> None:
+    lc, client = cluster
+    lc.scale(2)
+    client.wait_for_workers(2, timeout=60)
+    tasks = [(300, s, 0.15) for s in spawn_seeds(11, 16)]
+    undisturbed = resolve_execution().map(_jacobian_chunk, tasks, shared=_Counted(panda, "u"))
+    ex = resolve_execution(client=client)
+    pids = client.run(os.getpid)
+    got: list = []
+    errors: list = []
+
+    def run() -> None:
+        try:
+            got.extend(ex.map(_jacobian_chunk, tasks, shared=_Counted(panda, "k")))
+        except BaseException as exc:  # pragma: no cover - reported below
+            errors.append(exc)
+
+    th = threading.Thread(target=run)
+    th.start()
+    deadline = time.monotonic() + 60
+    while time.monotonic() < deadline:  # wait until both workers are busy with chunks
+        busy = client.processing()
+        if len(busy) == 2 and all(busy.values()):
+            break
+        time.sleep(0.05)
+    victim = sorted(pids.values())[0]
+    assert th.is_alive()  # mid-run
+    os.kill(victim, signal.SIGKILL)
+    th.join(120)
+    assert not th.is_alive() and not errors, errors
+    assert [r[:2] for r in got] == [r[:2] for r in undisturbed]
+    client.wait_for_workers(1, timeout=60)
+    assert victim not in client.run(os.getpid).values()  # that process is gone
+
+
+def test_worker_that_cannot_import_ftpin_is_reported(cluster) -> None:
+    _, client = cluster
+    client.run(_poison_ftpin)
+    try:
+        with pytest.raises(ExecutionError, match=r"cannot import ftpin: .*Error") as info:
+            resolve_execution(client=client)
+        assert info.value.worker in client.scheduler_info()["workers"]
+    finally:
+        client.run(_heal_ftpin)
+    assert isinstance(resolve_execution(client=client), Execution)
