@@ -27,6 +27,7 @@ import importlib
 import logging
 import os
 import re
+import socket
 import sys
 import weakref
 from collections.abc import Callable, Sequence
@@ -315,6 +316,8 @@ class Execution:
         if not tasks:
             return []
         futures: list[Any] = []
+        ref: Any = None
+        complete = False
         try:
             ref = client.scatter(shared, broadcast=True, hash=False)
             futures = client.map(func, [ref] * len(tasks), tasks, pure=False)
@@ -325,20 +328,20 @@ class Execution:
                 out[i] = value
                 fut.release()
                 bar.update(w[i])
+            complete = True
             return out
-        except KeyboardInterrupt:
-            client.cancel(futures)
-            raise
         except dd.KilledWorker as exc:
-            client.cancel(futures)
             raise ExecutionError(
                 f"a chunk was on Dask workers that died too often "
                 f"(distributed.scheduler.allowed-failures): {exc}",
                 address=self.address,
             ) from None
-        except BaseException:
-            client.cancel(futures)
-            raise
+        finally:  # on success a no-op; on Ctrl-C or an error, nothing is left queued
+            if futures and not complete:
+                client.cancel(futures)
+            for f in [*futures, ref]:
+                if f is not None:
+                    f.release()
 
 
 # --------------------------------------------------------------------------- resolving
@@ -411,6 +414,7 @@ def resolve_execution(
     if scheduler is not None:
         address = _check_address(scheduler)
         dd = _distributed()
+        _check_reachable(address)
         try:
             c = dd.Client(address, timeout=CONNECT_TIMEOUT, set_as_default=False)
         except (OSError, TimeoutError) as exc:
@@ -424,6 +428,24 @@ def resolve_execution(
         _check_workers_import(ex)
         return ex
     return Execution("in-process")
+
+
+def _check_reachable(address: str) -> None:
+    """A plain TCP connection to the scheduler's port first: a refused connection is reported
+    at once, not after Dask's retries for :data:`CONNECT_TIMEOUT` seconds."""
+    hostport = address.split("://", 1)[-1]
+    host, _, port = hostport.rpartition(":")
+    host = host.strip("[]")
+    try:
+        with socket.create_connection((host, int(port)), timeout=CONNECT_TIMEOUT):
+            pass
+    except OSError as exc:
+        raise ExecutionError(
+            f"cannot reach the Dask scheduler at {address} "
+            f"({type(exc).__name__}: {exc or 'timed out'}); check the address and that a "
+            f"scheduler runs there (`dask scheduler`)",
+            address=address,
+        ) from None
 
 
 def _check_workers_import(ex: Execution) -> None:

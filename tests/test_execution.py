@@ -283,3 +283,26 @@ def test_worker_that_cannot_import_ftpin_is_reported(cluster) -> None:
     finally:
         client.run(_heal_ftpin)
     assert isinstance(resolve_execution(client=client), Execution)
+
+
+def _scheduler_tasks(dask_scheduler) -> int:  # Dask passes its Scheduler by this name
+    return len(dask_scheduler.tasks)
+
+
+def test_ctrl_c_cancels_the_futures(cluster) -> None:
+    _, client = cluster
+    ex = resolve_execution(client=client)
+    before = client.run_on_scheduler(_scheduler_tasks)
+    timer = threading.Timer(0.8, os.kill, (os.getpid(), signal.SIGINT))
+    timer.start()
+    t0 = time.monotonic()
+    try:
+        with pytest.raises(KeyboardInterrupt):
+            ex.map(_sleepy, [(i, 0.25) for i in range(40)])  # 5 s of work on 2 workers
+    finally:
+        timer.cancel()
+    assert time.monotonic() - t0 < 3.0
+    deadline = time.monotonic() + 5
+    while client.run_on_scheduler(_scheduler_tasks) > before and time.monotonic() < deadline:
+        time.sleep(0.05)
+    assert client.run_on_scheduler(_scheduler_tasks) <= before  # nothing left queued
