@@ -7,6 +7,7 @@ share one module-scoped LocalCluster on 127.0.0.1 (1 worker, then scaled to 2).
 
 from __future__ import annotations
 
+import json
 import os
 import pickle
 import signal
@@ -306,3 +307,112 @@ def test_ctrl_c_cancels_the_futures(cluster) -> None:
     while client.run_on_scheduler(_scheduler_tasks) > before and time.monotonic() < deadline:
         time.sleep(0.05)
     assert client.run_on_scheduler(_scheduler_tasks) <= before  # nothing left queued
+
+
+# --------------------------------------------------------------------------- the sweeps
+def _same_statistics(a, b) -> None:
+    assert a.to_dict() == b.to_dict()
+    assert a.values.keys() == b.values.keys()
+    for k in a.values:
+        np.testing.assert_array_equal(a.values[k], b.values[k])  # bit for bit (nan == nan)
+
+
+def test_sample_statistics_same_on_workers_and_any_chunking(cluster, panda: ftpin.Arm) -> None:
+    from ftpin.analysis import sample_statistics, statistics_of
+
+    _, client = cluster
+    kw = dict(seed=5, failures=2, progress=False)
+    here = sample_statistics(panda, 1500, chunk=400, **kw)
+    # the independent reference: the same rows drawn in one piece, analysed as given
+    given = statistics_of(panda, panda.sample(1500, seed=5), failures=2, progress=False)
+    assert given.to_dict() | {"seed": 5} == here.to_dict()
+    for k in given.values:
+        np.testing.assert_array_equal(given.values[k], here.values[k])
+    _same_statistics(sample_statistics(panda, 1500, chunk=400, client=client, **kw), here)
+    _same_statistics(sample_statistics(panda, 1500, chunk=1024, client=client, **kw), here)
+
+
+def test_configuration_map_same_on_workers(cluster, panda: ftpin.Arm) -> None:
+    from ftpin.analysis import configuration_map
+
+    _, client = cluster
+    args = (panda, "min_dynamic_free:1", ["panda_joint2", "panda_joint4"])
+    kw = dict(grid=(19, 13), chunk=50, progress=False)
+    here = configuration_map(*args, **kw)
+    there = configuration_map(*args, client=client, **kw)
+    np.testing.assert_array_equal(there.values, here.values)
+    # the independent reference: the index at each grid point, one configuration at a time
+    i, j = 7, 11
+    q = panda.q_ref.copy()
+    q[1], q[3] = here.x[j], here.y[i]
+    report = ftpin.analyze(panda, q, failures=1)
+    ref = min(f.dynamic_free for f in report.failures if len(f.free) == 1 and not f.locked)
+    np.testing.assert_allclose(here.values[i, j], ref, rtol=1e-9, atol=1e-14)
+
+
+def test_in_process_sweeps_import_no_dask() -> None:
+    import subprocess
+
+    code = (
+        "import sys, ftpin\n"
+        "from ftpin.analysis import sample_statistics, configuration_map\n"
+        "arm = ftpin.Arm.from_example('planar3r')\n"
+        "sample_statistics(arm, 50, task='vx,vy', failures=1, progress=False)\n"
+        "configuration_map(arm, 'manipulability', [0, 1], grid=5, task='vx,vy', progress=False)\n"
+        "from ftpin.cli.main import build_parser\n"
+        "build_parser()\n"
+        "bad = sorted(m for m in sys.modules if m.split('.')[0] in ('dask', 'distributed'))\n"
+        "print(bad)\n"
+    )
+    env = dict(os.environ, PYTHONPATH=os.pathsep.join(sys.path))
+    out = subprocess.run(
+        [sys.executable, "-c", code], capture_output=True, text=True, env=env, check=True
+    )
+    assert out.stdout.strip() == "[]", out.stdout + out.stderr
+
+
+# --------------------------------------------------------------------------- the CLI
+def _cli(capsys, *argv: str) -> tuple[int, str, str]:
+    from ftpin.cli.main import main
+
+    code = main([str(a) for a in argv])
+    out, err = capsys.readouterr()
+    return code, out, err
+
+
+@pytest.mark.parametrize(
+    "extra, message",
+    [
+        (("--workers", "0"), "workers must be at least 1"),
+        (("--workers", str(max_workers() + 1)), "MAX_WORKERS_PER_CORE"),
+        (("--workers", "2", "--scheduler", "tcp://127.0.0.1:1"), "not both"),
+        (("--scheduler", "nowhere"), "tcp://HOST:PORT"),
+        (("--scheduler", "CLOSED"), "cannot reach the Dask scheduler"),
+    ],
+)
+def test_cli_bad_execution_options_exit_2(capsys, extra: tuple[str, ...], message: str) -> None:
+    pytest.importorskip("distributed")
+    extra = tuple(f"tcp://127.0.0.1:{_closed_port()}" if a == "CLOSED" else a for a in extra)
+    t0 = time.monotonic()
+    code, out, err = _cli(capsys, "analyze", "planar3r", "--samples", "50", *extra)
+    assert code == 2 and out == ""
+    assert err.count("\n") == 1 and err.startswith("ftpin: error:") and message in err, err
+    assert time.monotonic() - t0 < CONNECT_TIMEOUT + 2
+
+
+def test_cli_execution_options_need_samples(capsys) -> None:
+    code, _, err = _cli(capsys, "analyze", "planar3r", "--workers", "2")
+    assert code == 2 and "need --samples" in err
+
+
+def test_cli_samples_on_workers_and_scheduler_match_in_process(cluster, capsys) -> None:
+    lc, _ = cluster
+    base = ("analyze", "panda", "--samples", "3000", "--seed", "8", "--json", "--no-progress")
+    code, here, _ = _cli(capsys, *base)
+    assert code == 0
+    code, local, err = _cli(capsys, *base, "--workers", "2")
+    assert code == 0, err
+    assert json.loads(local) == json.loads(here)
+    code, remote, err = _cli(capsys, *base, "--scheduler", lc.scheduler_address)
+    assert code == 0, err
+    assert json.loads(remote) == json.loads(here)

@@ -43,10 +43,10 @@ from ftpin.analysis.batch import (
     BatchIndices,
     _check_chunk,
     fill_matrices,
-    progress_bar,
 )
 from ftpin.arm import Arm
 from ftpin.errors import ConfigurationError, FtpinError
+from ftpin.execution import resolve_execution
 from ftpin.io.files import check_writable, write_bytes_atomic
 from ftpin.tasks import Task
 
@@ -401,6 +401,9 @@ def configuration_map(
     tol: float = ix.INTOLERANT_TOL,
     chunk: int = DEFAULT_CHUNK,
     progress: bool | None = None,
+    client: Any = None,
+    workers: int | None = None,
+    scheduler: str | None = None,
 ) -> ConfigurationMap:
     """Evaluate ``index`` on a grid over two joints, the others fixed.
 
@@ -416,8 +419,13 @@ def configuration_map(
         rtol, tol: Tolerances (:data:`ftpin.indices.SINGULAR_RTOL`, ``INTOLERANT_TOL``).
         chunk: Configurations per chunk.
         progress: Progress bar (``None``: on a terminal, after 1 s).
+        client, workers, scheduler: Where the chunks of grid points run: a Dask client, a
+            local cluster of this many worker processes, or a scheduler address
+            (``tcp://HOST:PORT``); default this process (see
+            :func:`ftpin.execution.resolve_execution`). The values are the same, bit for bit.
 
     Raises:
+        ExecutionError: Bad ``workers``/``scheduler``, an unreachable scheduler.
         FtpinError: Unknown index (lists the valid ones), grid below 2 or above
             :data:`MAX_GRID_POINTS` (says what it would cost), bad ranges.
         ConfigurationError: ``chunk`` is not a positive integer.
@@ -466,18 +474,19 @@ def configuration_map(
     yr = rng_of(cy, y_range, "y_range")
     xs = np.linspace(xr[0], xr[1], gx)
     ys = np.linspace(yr[0], yr[1], gy)
-    X, Y = np.meshgrid(xs, ys)
-    Q = np.repeat(q0[None, :], X.size, axis=0)
-    Q[:, cx] = X.ravel()
-    Q[:, cy] = Y.ravel()
-    out = np.empty(X.size)
-    with progress_bar(X.size, desc=f"map {spec.name}", progress=progress) as bar:
-        for s in range(0, X.size, step):
-            part = Q[s : s + step]
-            J, H = fill_matrices(arm, part, t, dynamics=spec.dynamic)
-            bi = BatchIndices(J, H, rtol=rtol, tol=tol)
-            out[s : s + part.shape[0]] = spec.evaluate(bi)
-            bar.update(part.shape[0])
+    job = _MapJob(arm, spec, t, q0, cx, cy, xs, ys, rtol, tol)
+    spans = [(s, min(s + step, gx * gy)) for s in range(0, gx * gy, step)]
+    with resolve_execution(client, workers, scheduler) as ex:
+        parts = ex.map(
+            _map_chunk,
+            spans,
+            shared=job,
+            progress=f"map {spec.name}",
+            show_progress=progress,
+            weights=[e - s for s, e in spans],
+            unit="config",
+        )
+    out = np.concatenate(parts)
     angular = tuple(arm.joint_types[c] != "prismatic" for c in (cx, cy))
     return ConfigurationMap(
         robot=arm.name,
@@ -492,3 +501,32 @@ def configuration_map(
         q_fixed=q0,
         angular=(bool(angular[0]), bool(angular[1])),
     )
+
+
+@dataclass(frozen=True)
+class _MapJob:
+    """What every chunk of :func:`configuration_map` shares (shipped once per worker)."""
+
+    arm: Arm
+    spec: MapIndex
+    task: Task
+    q0: FloatArray
+    cx: int
+    cy: int
+    xs: FloatArray
+    ys: FloatArray
+    rtol: float
+    tol: float
+
+
+def _map_chunk(job: _MapJob, span: tuple[int, int]) -> FloatArray:
+    """The index at grid points ``start .. stop`` in row-major order (point ``k`` is at
+    ``(xs[k % gx], ys[k // gx])``, the others at ``q0``)."""
+    start, stop = span
+    k = np.arange(start, stop)
+    Q = np.repeat(job.q0[None, :], k.size, axis=0)
+    Q[:, job.cx] = job.xs[k % job.xs.size]
+    Q[:, job.cy] = job.ys[k // job.xs.size]
+    J, H = fill_matrices(job.arm, Q, job.task, dynamics=job.spec.dynamic)
+    bi = BatchIndices(J, H, rtol=job.rtol, tol=job.tol)
+    return np.asarray(job.spec.evaluate(bi), dtype=float)

@@ -39,11 +39,11 @@ from ftpin.analysis.batch import (
     BatchReport,
     _check_chunk,
     iter_analyze,
-    progress_bar,
 )
 from ftpin.analysis.report import jsonable
 from ftpin.arm import Arm
 from ftpin.errors import ConfigurationError, FtpinError
+from ftpin.execution import resolve_execution
 from ftpin.io.files import check_writable, write_bytes_atomic
 from ftpin.tasks import Task
 
@@ -224,11 +224,11 @@ class _Accumulator:
         self.free_intolerant: dict[int, int] = {}
         self.count = 0
         self.singular = 0
-        self.meta: BatchReport | None = None
+        self.meta: _Meta | None = None
 
     def add(self, b: BatchReport) -> None:
         if self.meta is None:
-            self.meta = b
+            self.meta = _meta_of(b)
         sing = b.singular
         ok = ~sing
         self.count += len(b)
@@ -267,6 +267,21 @@ class _Accumulator:
     def _put(self, name: str, v: FloatArray) -> None:
         self.parts.setdefault(name, []).append(np.asarray(v, dtype=float).copy())
 
+    def merge(self, other: _Accumulator) -> None:
+        """Append another accumulator's configurations after this one's (chunk order)."""
+        if self.meta is None:
+            self.meta = other.meta
+        for k, v in other.parts.items():
+            self.parts.setdefault(k, []).extend(v)
+        for mine, theirs in (
+            (self.intolerant, other.intolerant),
+            (self.free_intolerant, other.free_intolerant),
+        ):
+            for f, c in theirs.items():
+                mine[f] = mine.get(f, 0) + c
+        self.count += other.count
+        self.singular += other.singular
+
     def result(self, quantiles: Sequence[float], seed: int | None) -> SampleStatistics:
         b = self.meta
         if b is None:  # pragma: no cover - callers check N >= 1
@@ -285,15 +300,32 @@ class _Accumulator:
             task=b.task,
             joints=b.joints,
             count=self.count,
-            failures=max(b.worst_case) if b.worst_case else 0,
+            failures=max(b.bounds) if b.bounds else 0,
             seed=seed,
             fraction_singular=self.singular / self.count,
             fraction_intolerant=frac,
             fraction_free_intolerant=ffrac,
             indices={k: IndexStatistics.of(k, v, quantiles) for k, v in values.items()},
             values=values,
-            bounds={f: wc.bound for f, wc in b.worst_case.items()},
+            bounds=dict(b.bounds),
         )
+
+
+@dataclass(frozen=True)
+class _Meta:
+    """What a :class:`SampleStatistics` needs of the batch reports besides their values."""
+
+    robot: str
+    task: str
+    joints: tuple[str, ...]
+    dynamic_manipulability: object  # not None when the dynamic indices were computed
+    bounds: Mapping[int, float]  # f -> bound (4.37), for f = 1..F
+
+
+def _meta_of(b: BatchReport) -> _Meta:
+    dyn = None if b.dynamic_manipulability is None else True
+    bounds = {f: wc.bound for f, wc in b.worst_case.items()}
+    return _Meta(b.robot, b.task, b.joints, dyn, bounds)
 
 
 def _check_quantiles(quantiles: Iterable[float]) -> tuple[float, ...]:
@@ -361,11 +393,17 @@ def sample_statistics(
     chunk: int = DEFAULT_CHUNK,
     progress: bool | None = None,
     quantiles: Sequence[float] = DEFAULT_QUANTILES,
+    client: Any = None,
+    workers: int | None = None,
+    scheduler: str | None = None,
 ) -> SampleStatistics:
     """Sample statistics over ``count`` uniform random configurations within the limits.
 
     The configurations are the rows of ``arm.sample(count, seed=seed)`` (same random stream),
-    drawn chunk by chunk, so memory does not grow with the configurations themselves.
+    drawn chunk by chunk, so memory does not grow with the configurations themselves. Chunk
+    ``k`` draws its rows itself, from the generator of ``seed`` advanced past the rows before
+    it (``PCG64.advance``), so the chunks can run anywhere (see :mod:`ftpin.execution`) and
+    the numbers are the same, bit for bit, in this process or on any number of Dask workers.
 
     Args:
         arm: The arm.
@@ -376,9 +414,13 @@ def sample_statistics(
         chunk: Configurations per chunk.
         progress: Progress bar (``None``: on a terminal, after 1 s).
         quantiles: Quantile levels in [0, 1].
+        client, workers, scheduler: Where the chunks run: a Dask client, a local cluster of
+            this many worker processes, or a scheduler address (``tcp://HOST:PORT``); default
+            this process (see :func:`ftpin.execution.resolve_execution`).
 
     Raises:
         ConfigurationError: ``count`` is not a positive integer.
+        ExecutionError: Bad ``workers``/``scheduler``, an unreachable scheduler.
     """
     if isinstance(count, bool) or not isinstance(count, (int, np.integer)) or count <= 0:
         raise ConfigurationError(f"number of samples must be a positive integer; got {count!r}")
@@ -386,28 +428,61 @@ def sample_statistics(
     qs = _check_quantiles(quantiles)
     if seed is None:  # fresh entropy, but say which: "given configurations" would be wrong
         seed = int(np.random.SeedSequence().entropy)  # type: ignore[arg-type]
-    rng = np.random.default_rng(seed)
+    job = _SampleJob(arm, seed, task, failures, dynamics, rtol, tol)
+    spans = [(s, min(step, int(count) - s)) for s in range(0, int(count), step)]
+    with resolve_execution(client, workers, scheduler) as ex:
+        parts = ex.map(
+            _sample_chunk,
+            spans,
+            shared=job,
+            progress=f"sample {arm.name}",
+            show_progress=progress,
+            weights=[c for _, c in spans],
+            unit="config",
+        )
     acc = _Accumulator()
-    done = 0
-    with progress_bar(int(count), desc=f"sample {arm.name}", progress=progress) as bar:
-        while done < count:
-            c = min(step, int(count) - done)
-            Q = arm.sample(c, rng=rng)
-            for b in iter_analyze(
-                arm,
-                Q,
-                task=task,
-                failures=failures,
-                dynamics=dynamics,
-                rtol=rtol,
-                tol=tol,
-                chunk=c,
-                progress=False,
-            ):
-                acc.add(b)
-            done += c
-            bar.update(c)
+    for part in parts:  # chunk order: the same concatenation wherever the chunks ran
+        acc.merge(part)
     return acc.result(qs, seed)
+
+
+@dataclass(frozen=True)
+class _SampleJob:
+    """What every chunk of :func:`sample_statistics` shares (shipped once per worker)."""
+
+    arm: Arm
+    seed: Any
+    task: str | Sequence[str] | Task | None
+    failures: int | None
+    dynamics: bool | None
+    rtol: float
+    tol: float
+
+
+def _sample_chunk(job: _SampleJob, span: tuple[int, int]) -> _Accumulator:
+    """The summary values of rows ``start .. start + count`` of ``arm.sample(N, seed)``.
+
+    ``arm.sample`` draws one double (one PCG64 step) per entry, row by row, so advancing the
+    generator by ``start * n`` steps gives the same rows as drawing them in sequence.
+    """
+    start, count = span
+    bits = np.random.PCG64(job.seed)  # what np.random.default_rng(seed) wraps
+    bits.advance(start * job.arm.n)
+    Q = job.arm.sample(count, rng=np.random.Generator(bits))
+    acc = _Accumulator()
+    for b in iter_analyze(
+        job.arm,
+        Q,
+        task=job.task,
+        failures=job.failures,
+        dynamics=job.dynamics,
+        rtol=job.rtol,
+        tol=job.tol,
+        chunk=count,
+        progress=False,
+    ):
+        acc.add(b)
+    return acc
 
 
 # --------------------------------------------------------------------------- plot

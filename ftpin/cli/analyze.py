@@ -11,6 +11,7 @@ import numpy as np
 
 from ftpin.analysis.analyze import analyze
 from ftpin.cli.common import add_robot_args, configuration_from_args, load_arm, print_json
+from ftpin.cli.execution_args import add_execution_args, execution_from_args, uses_dask
 from ftpin.errors import ConfigurationError, FtpinError
 
 __all__ = ["read_configurations", "register", "run"]
@@ -77,6 +78,7 @@ def register(sub: argparse._SubParsersAction) -> None:  # type: ignore[type-arg]
     )
     b.add_argument("--force", action="store_true", help="overwrite an existing --histogram")
     b.add_argument("--no-progress", action="store_true", help="no progress bar")
+    add_execution_args(b)
     p.set_defaults(func=run)
 
 
@@ -86,6 +88,8 @@ def run(args: argparse.Namespace) -> int:
         return _run_many(args)
     if getattr(args, "histogram", None):
         raise FtpinError("--histogram needs --samples N or --q-file FILE")
+    if uses_dask(args):
+        raise FtpinError("--workers/--scheduler need --samples N")
     arm = load_arm(args)
     q = configuration_from_args(arm, args)
     with warnings.catch_warnings(record=True) as caught:
@@ -177,6 +181,9 @@ def _run_many(args: argparse.Namespace) -> int:
         raise ConfigurationError(
             f"--samples must be a positive number of configurations; got {args.samples}"
         )
+    where = execution_from_args(args)
+    if args.q_file and uses_dask(args):
+        raise FtpinError("--workers/--scheduler run --samples N on Dask, not --q-file")
     if args.histogram:
         from ftpin.analysis.stats import _image_format
 
@@ -195,7 +202,7 @@ def _run_many(args: argparse.Namespace) -> int:
         if args.q_file:
             stats = statistics_of(arm, read_configurations(args.q_file, arm.n), **kw)  # type: ignore[arg-type]
         else:
-            stats = sample_statistics(arm, args.samples, seed=args.seed, **kw)  # type: ignore[arg-type]
+            stats = sample_statistics(arm, args.samples, seed=args.seed, **kw, **where)  # type: ignore[arg-type]
     for w in {str(w.message): w for w in caught}.values():
         print(f"ftpin: warning: {w.message}", file=sys.stderr)
     if args.histogram:

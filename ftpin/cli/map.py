@@ -12,6 +12,7 @@ import numpy as np
 
 from ftpin.analysis.maps import MAP_INDICES, configuration_map, parse_map_index
 from ftpin.cli.common import add_robot_args, configuration_from_args, load_arm
+from ftpin.cli.execution_args import add_execution_args, execution_from_args
 from ftpin.errors import FtpinError
 from ftpin.io.files import check_writable
 
@@ -76,6 +77,7 @@ def register(sub: argparse._SubParsersAction) -> None:  # type: ignore[type-arg]
     p.add_argument("--surface", action="store_true", help="3-D mesh plot instead of contours")
     p.add_argument("--force", action="store_true", help="overwrite existing output files")
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
+    add_execution_args(p)
     p.set_defaults(func=run)
 
 
@@ -94,6 +96,7 @@ def run(args: argparse.Namespace) -> int:
         if not args.png:
             raise FtpinError("--svg without a file name needs --png to name it after")
         svg = os.path.splitext(args.png)[0] + ".svg"
+    where = execution_from_args(args)
     outputs = [p for p in (args.png, svg, args.npz) if p]
     if not outputs:
         raise FtpinError("nothing to write: give --png FILE, --svg FILE and/or --npz FILE")
@@ -122,6 +125,7 @@ def run(args: argparse.Namespace) -> int:
             y_range=_range(arm, cols[1], args.y_range),
             task=args.task or arm.default_task,
             progress=False if args.no_progress else None,
+            **where,
         )
     for w in caught:
         print(f"ftpin: warning: {w.message}", file=sys.stderr)
