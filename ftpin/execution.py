@@ -392,14 +392,7 @@ def resolve_execution(
         n = _check_workers(workers)
         dd = _distributed()
         try:
-            cluster = dd.LocalCluster(
-                n_workers=n,
-                threads_per_worker=1,
-                processes=True,
-                host="127.0.0.1",
-                dashboard_address="127.0.0.1:0",  # the dashboard, on loopback only
-                silence_logs=logging.ERROR,
-            )
+            cluster = _local_cluster(dd, n)
         except Exception as exc:  # e.g. a worker process that fails to start
             cause = exc.__cause__ or exc
             raise ExecutionError(
@@ -428,6 +421,37 @@ def resolve_execution(
         _check_workers_import(ex)
         return ex
     return Execution("in-process")
+
+
+def _local_cluster(dd: Any, n: int) -> Any:
+    """A LocalCluster of ``n`` single-threaded worker processes on 127.0.0.1.
+
+    Dask's nanny sets ``MALLOC_TRIM_THRESHOLD_=65536`` in the workers (and in this process's
+    ``os.environ``): glibc then maps and unmaps every large numpy temporary, which made the
+    batched analysis about 1.5x slower per chunk here. It is left out (one BLAS thread per
+    worker is kept), and this process's environment is restored after the start.
+    """
+    import dask
+
+    key = "distributed.nanny.pre-spawn-environ"
+    names = [*dask.config.get(key), "PYTHONHASHSEED"]
+    saved = {k: os.environ.get(k) for k in names}
+    try:
+        with dask.config.set({f"{key}.MALLOC_TRIM_THRESHOLD_": None}):
+            return dd.LocalCluster(
+                n_workers=n,
+                threads_per_worker=1,
+                processes=True,
+                host="127.0.0.1",
+                dashboard_address="127.0.0.1:0",  # the dashboard, on loopback only
+                silence_logs=logging.ERROR,
+            )
+    finally:
+        for k, v in saved.items():
+            if v is None:
+                os.environ.pop(k, None)
+            else:
+                os.environ[k] = v
 
 
 def _check_reachable(address: str) -> None:

@@ -410,9 +410,11 @@ def test_cli_samples_on_workers_and_scheduler_match_in_process(cluster, capsys) 
     base = ("analyze", "panda", "--samples", "3000", "--seed", "8", "--json", "--no-progress")
     code, here, _ = _cli(capsys, *base)
     assert code == 0
+    environ = dict(os.environ)
     code, local, err = _cli(capsys, *base, "--workers", "2")
     assert code == 0, err
     assert json.loads(local) == json.loads(here)
+    assert dict(os.environ) == environ  # the nanny's pre-spawn variables were undone
     code, remote, err = _cli(capsys, *base, "--scheduler", lc.scheduler_address)
     assert code == 0, err
     assert json.loads(remote) == json.loads(here)

@@ -1,0 +1,151 @@
+"""Benchmark of the execution layer (issue 13): in-process vs a Dask LocalCluster.
+
+In one run, on the Panda (7 joints, spatial task, every locked and free-swinging set of 1 and
+2 joints, dynamics on): ``ftpin.analysis.sample_statistics`` over N configurations
+
+(a) in this process;
+(b) on a LocalCluster (127.0.0.1) of 1 worker process;
+(c) on one of 2 worker processes;
+
+checks that the three give the same statistics bit for bit, and prints the wall times, the
+overhead of (b) over (a), the speed-up of (c) over (b), the workers' CPU time (so that a
+machine shared with other jobs shows up as CPU time < wall time), and the numbers the
+scaling model of ``docs/scaling.md`` needs: the cost of one chunk, the scheduler's cost per
+task (a map of no-op tasks), the start of a cluster, and the serial reduction on the
+driver (the quantiles over N values).
+
+Run:  python3 benchmarks/bench_execution.py                  (N = 10^6; a few minutes)
+      python3 benchmarks/bench_execution.py --samples 10000000
+      python3 benchmarks/bench_execution.py --quick            (N = 50 000, seconds)
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import time
+
+import numpy as np
+
+import ftpin
+from ftpin.analysis import sample_statistics
+from ftpin.analysis.batch import DEFAULT_CHUNK
+from ftpin.analysis.stats import IndexStatistics
+from ftpin.execution import resolve_execution
+
+
+def _noop(shared: object, task: int) -> int:
+    """A task that does nothing: its time is the scheduler's and the transport's."""
+    return task
+
+
+def _cpu_seconds() -> float:
+    import psutil
+
+    t = psutil.Process().cpu_times()
+    return float(t.user + t.system)
+
+
+def _workers_cpu(ex) -> float:  # type: ignore[no-untyped-def]
+    return float(sum(ex.client.run(_cpu_seconds).values()))
+
+
+def _same(a, b) -> bool:  # type: ignore[no-untyped-def]
+    return a.to_dict() == b.to_dict() and all(
+        np.array_equal(a.values[k], b.values[k], equal_nan=True) for k in a.values
+    )
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    ap.add_argument("--samples", type=int, default=1_000_000)
+    ap.add_argument("--chunk", type=int, default=DEFAULT_CHUNK)
+    ap.add_argument("--quick", action="store_true", help="N = 50 000")
+    ap.add_argument("--json", metavar="FILE", help="also write the numbers as JSON")
+    args = ap.parse_args()
+    n = 50_000 if args.quick else args.samples
+    chunk = args.chunk
+    chunks = -(-n // chunk)
+    arm = ftpin.Arm.from_example("panda")
+    kw = dict(seed=0, failures=2, chunk=chunk, progress=False)
+    sample_statistics(arm, 2 * chunk, **kw)  # warm-up (imports, caches)
+    load0 = os.getloadavg()
+    print(f"Panda, N = {n:,} configurations in {chunks} chunks of {chunk}, failures 1 and 2,")
+    print(f"dynamics on; {os.cpu_count()} cores, load average {load0[0]:.2f} at the start")
+
+    # one chunk alone, in-process: the unit of work
+    t0 = time.perf_counter()
+    for _ in range(3):
+        sample_statistics(arm, chunk, **kw)
+    per_chunk = (time.perf_counter() - t0) / 3
+
+    t0, c0 = time.perf_counter(), _cpu_seconds()
+    ref = sample_statistics(arm, n, **kw)
+    t_in, cpu_in = time.perf_counter() - t0, _cpu_seconds() - c0
+
+    t0 = time.perf_counter()
+    for k, v in ref.values.items():
+        IndexStatistics.of(k, v)
+    t_reduce = time.perf_counter() - t0
+
+    rows = {}
+    for w in (1, 2):
+        t0 = time.perf_counter()
+        with resolve_execution(workers=w) as ex:
+            t_start = time.perf_counter() - t0
+            sample_statistics(arm, 2 * chunk, client=ex, **kw)  # warm the workers
+            c0 = _workers_cpu(ex)
+            t0 = time.perf_counter()
+            st = sample_statistics(arm, n, client=ex, **kw)
+            wall = time.perf_counter() - t0
+            cpu = _workers_cpu(ex) - c0
+            same = _same(st, ref)
+            overhead = None
+            if w == 1:
+                tasks = list(range(2000))
+                ex.map(_noop, tasks[:200], shared=arm)
+                t0 = time.perf_counter()
+                ex.map(_noop, tasks, shared=arm)
+                overhead = (time.perf_counter() - t0) / len(tasks)
+        rows[w] = dict(start=t_start, wall=wall, cpu=cpu, same=same, task_overhead=overhead)
+
+    one, two = rows[1], rows[2]
+    print()
+    print(f"{'':26} {'wall [s]':>10} {'CPU [s]':>10} {'same numbers':>13}")
+    print(f"{'in-process':26} {t_in:10.2f} {cpu_in:10.2f} {'(reference)':>13}")
+    for w in (1, 2):
+        r = rows[w]
+        label = f"LocalCluster, {w} worker{'s' if w > 1 else ''}"
+        print(f"{label:26} {r['wall']:10.2f} {r['cpu']:10.2f} {r['same']!s:>13}")
+    print()
+    print(f"overhead of 1 worker over in-process: {100 * (one['wall'] / t_in - 1):+.1f} %")
+    print(f"speed-up of 2 workers over 1: {one['wall'] / two['wall']:.2f}x")
+    print(
+        f"  (CPU time / wall time with 2 workers: {two['cpu'] / two['wall']:.2f} of 2 cores; "
+        f"load average now {os.getloadavg()[0]:.2f})"
+    )
+    print()
+    print("scaling model inputs (docs/scaling.md):")
+    print(f"  one chunk of {chunk} configurations in-process: {per_chunk * 1e3:.1f} ms")
+    print(f"  scheduler + transport per task (no-op map): {one['task_overhead'] * 1e3:.2f} ms")
+    print(f"  cluster start: 1 worker {one['start']:.2f} s, 2 workers {two['start']:.2f} s")
+    print(f"  driver reduction (quantiles of {len(ref.values)} indices): {t_reduce:.2f} s")
+    if args.json:
+        out = dict(
+            samples=n,
+            chunk=chunk,
+            chunks=chunks,
+            cores=os.cpu_count(),
+            load_start=load0[0],
+            in_process=dict(wall=t_in, cpu=cpu_in),
+            workers=rows,
+            per_chunk=per_chunk,
+            reduce=t_reduce,
+        )
+        with open(args.json, "w", encoding="utf-8") as fh:
+            json.dump(out, fh, indent=1)
+
+
+if __name__ == "__main__":
+    main()
