@@ -5,9 +5,10 @@ In one run, on the Panda (7 joints, spatial task, every locked and free-swinging
 
 (a) in this process;
 (b) on a LocalCluster (127.0.0.1) of 1 worker process;
-(c) on one of 2 worker processes;
+(c) on a LocalCluster of 2 worker processes;
 
-checks that the three give the same statistics bit for bit, and prints the wall times, the
+interleaved over ``--repeat`` rounds (best kept), checks that the three give the same
+statistics bit for bit, and prints the wall times, the
 overhead of (b) over (a), the speed-up of (c) over (b), the workers' CPU time (so that a
 machine shared with other jobs shows up as CPU time < wall time), and the numbers the
 scaling model of ``docs/scaling.md`` needs: the cost of one chunk, the scheduler's cost per
@@ -61,6 +62,7 @@ def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--samples", type=int, default=1_000_000)
     ap.add_argument("--chunk", type=int, default=DEFAULT_CHUNK)
+    ap.add_argument("--repeat", type=int, default=3, help="rounds of the three runs (best kept)")
     ap.add_argument("--quick", action="store_true", help="N = 50 000")
     ap.add_argument("--json", metavar="FILE", help="also write the numbers as JSON")
     args = ap.parse_args()
@@ -74,44 +76,57 @@ def main() -> None:
     print(f"Panda, N = {n:,} configurations in {chunks} chunks of {chunk}, failures 1 and 2,")
     print(f"dynamics on; {os.cpu_count()} cores, load average {load0[0]:.2f} at the start")
 
-    # one chunk alone, in-process: the unit of work
-    t0 = time.perf_counter()
-    for _ in range(3):
+    # one chunk alone, in-process: the unit of work (best of 5)
+    per_chunk = float("inf")
+    for _ in range(5):
+        t0 = time.perf_counter()
         sample_statistics(arm, chunk, **kw)
-    per_chunk = (time.perf_counter() - t0) / 3
+        per_chunk = min(per_chunk, time.perf_counter() - t0)
 
-    t0, c0 = time.perf_counter(), _cpu_seconds()
     ref = sample_statistics(arm, n, **kw)
-    t_in, cpu_in = time.perf_counter() - t0, _cpu_seconds() - c0
-
     t0 = time.perf_counter()
     for k, v in ref.values.items():
         IndexStatistics.of(k, v)
     t_reduce = time.perf_counter() - t0
 
-    rows = {}
+    # both clusters up front, then the three runs interleaved, `repeat` times: the load of a
+    # shared machine drifts, and each round sees about the same load for the three
+    starts, places = {}, {}
     for w in (1, 2):
         t0 = time.perf_counter()
-        with resolve_execution(workers=w) as ex:
-            t_start = time.perf_counter() - t0
-            sample_statistics(arm, 2 * chunk, client=ex, **kw)  # warm the workers
-            c0 = _workers_cpu(ex)
+        places[w] = resolve_execution(workers=w)
+        starts[w] = time.perf_counter() - t0
+        sample_statistics(arm, 2 * chunk, client=places[w], **kw)  # warm the workers
+    tasks = list(range(2000))
+    places[1].map(_noop, tasks[:200], shared=arm)
+    t0 = time.perf_counter()
+    places[1].map(_noop, tasks, shared=arm)
+    task_overhead = (time.perf_counter() - t0) / len(tasks)
+
+    runs: dict[str, list[tuple[float, float]]] = {"in": [], "1": [], "2": []}
+    same = True
+    for _ in range(args.repeat):
+        t0, c0 = time.perf_counter(), _cpu_seconds()
+        sample_statistics(arm, n, **kw)
+        runs["in"].append((time.perf_counter() - t0, _cpu_seconds() - c0))
+        for w in (1, 2):
+            c0 = _workers_cpu(places[w])
             t0 = time.perf_counter()
-            st = sample_statistics(arm, n, client=ex, **kw)
-            wall = time.perf_counter() - t0
-            cpu = _workers_cpu(ex) - c0
-            same = _same(st, ref)
-            overhead = None
-            if w == 1:
-                tasks = list(range(2000))
-                ex.map(_noop, tasks[:200], shared=arm)
-                t0 = time.perf_counter()
-                ex.map(_noop, tasks, shared=arm)
-                overhead = (time.perf_counter() - t0) / len(tasks)
-        rows[w] = dict(start=t_start, wall=wall, cpu=cpu, same=same, task_overhead=overhead)
+            st = sample_statistics(arm, n, client=places[w], **kw)
+            runs[str(w)].append((time.perf_counter() - t0, _workers_cpu(places[w]) - c0))
+            same = same and _same(st, ref)
+    for w in (2, 1):  # last started, first closed: each restores the log level it found
+        places[w].close()
+    t_in, cpu_in = min(runs["in"])
+    rows = {}
+    for w in (1, 2):
+        wall, cpu = min(runs[str(w)])
+        rows[w] = dict(start=starts[w], wall=wall, cpu=cpu, same=same, runs=runs[str(w)])
+    rows[1]["task_overhead"] = task_overhead
 
     one, two = rows[1], rows[2]
     print()
+    print(f"best of {args.repeat} interleaved rounds:")
     print(f"{'':26} {'wall [s]':>10} {'CPU [s]':>10} {'same numbers':>13}")
     print(f"{'in-process':26} {t_in:10.2f} {cpu_in:10.2f} {'(reference)':>13}")
     for w in (1, 2):
@@ -138,7 +153,8 @@ def main() -> None:
             chunks=chunks,
             cores=os.cpu_count(),
             load_start=load0[0],
-            in_process=dict(wall=t_in, cpu=cpu_in),
+            in_process=dict(wall=t_in, cpu=cpu_in, runs=runs["in"]),
+            load_end=os.getloadavg()[0],
             workers=rows,
             per_chunk=per_chunk,
             reduce=t_reduce,
