@@ -418,3 +418,15 @@ def test_cli_samples_on_workers_and_scheduler_match_in_process(cluster, capsys) 
     code, remote, err = _cli(capsys, *base, "--scheduler", lc.scheduler_address)
     assert code == 0, err
     assert json.loads(remote) == json.loads(here)
+
+
+def test_optimize_starts_same_on_workers(cluster) -> None:
+    from ftpin.design.optimize import optimize_null_space
+
+    _, client = cluster
+    here = optimize_null_space(3, 5, 1, seed=2, restarts=3)
+    there = optimize_null_space(3, 5, 1, seed=2, restarts=3, client=client)
+    assert there.start_values == here.start_values and there.value == here.value
+    np.testing.assert_array_equal(there.null_space, here.null_space)
+    # the independent reference: the closed-form bound sqrt(C(r,f)/C(n,f)) (4.37) is attained
+    assert here.value == pytest.approx(np.sqrt(2 / 5), abs=1e-6)

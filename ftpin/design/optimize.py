@@ -27,6 +27,7 @@ from ftpin.design import constructions as _con
 from ftpin.design.existence import _check_int, _check_mnf
 from ftpin.design.realize import Design, _task_for, design_arm
 from ftpin.errors import DesignError
+from ftpin.execution import resolve_execution
 from ftpin.indices import failure_sets, worst_case, worst_case_bound
 from ftpin.tasks import Task
 
@@ -192,8 +193,55 @@ def _worst(N: FloatArray, sets: NDArray[np.intp]) -> float:
     return float(np.sqrt(max(float(np.min(g)), 0.0)))
 
 
+@dataclass(frozen=True)
+class _StartJob:
+    """What every start of :func:`optimize_null_space` shares."""
+
+    n: int
+    r: int
+    sets: NDArray[np.intp]
+    bound: float
+    polish_iter: int
+
+
+def _optimize_start(job: _StartJob, X: FloatArray) -> tuple[float, FloatArray]:
+    """One start: the soft-min continuation from ``X`` (n x r), then the SLSQP polish;
+    returns the worst-case value and the null-space basis."""
+    from scipy.optimize import minimize
+
+    n, r, sets, bound = job.n, job.r, job.sets, job.bound
+    for beta_scale in (10.0, 100.0, 1000.0):
+        beta = beta_scale / max(bound**2, 1e-12)
+
+        def fun(x: FloatArray, beta: float = beta) -> tuple[float, FloatArray]:
+            F, G = softmin_objective(x.reshape(n, r), sets, beta)
+            return F, G.ravel()
+
+        res = minimize(
+            fun, X.ravel(), jac=True, method="L-BFGS-B", options={"maxiter": 500, "gtol": 1e-12}
+        )
+        X, _ = np.linalg.qr(res.x.reshape(n, r))
+    N = X
+    try:
+        Np = _polish(N, sets, job.polish_iter)
+        if _worst(Np, sets) >= _worst(N, sets):
+            N = Np
+    except (np.linalg.LinAlgError, ValueError):  # pragma: no cover - keep the surrogate
+        pass
+    return _worst(N, sets), N
+
+
 def optimize_null_space(
-    m: int, n: int, f: int = 2, *, seed: int = 0, restarts: int = 8, polish_iter: int = 300
+    m: int,
+    n: int,
+    f: int = 2,
+    *,
+    seed: int = 0,
+    restarts: int = 8,
+    polish_iter: int = 300,
+    client: Any = None,
+    workers: int | None = None,
+    scheduler: str | None = None,
 ) -> OptimizeResult:
     """Maximise min_S rho_S over null spaces of m x n Jacobians (see the module docstring).
 
@@ -204,13 +252,15 @@ def optimize_null_space(
         seed: Seed of the random starts (the result is deterministic given it).
         restarts: Number of random starts, >= 1.
         polish_iter: SLSQP iterations of the polish step.
+        client, workers, scheduler: Where the starts run: a Dask client, a local cluster of
+            this many worker processes, or a scheduler address; default this process (see
+            :func:`ftpin.execution.resolve_execution`). The result is the same.
 
     Raises:
         DesignError: Bad m, n, f (f > n - m: fewer joints than task dimensions remain),
             restarts < 1, or a seed that is not an integer >= 0.
+        ExecutionError: Bad ``workers``/``scheduler``, an unreachable scheduler.
     """
-    from scipy.optimize import minimize
-
     m, n, f = _check_mnf(m, n, f)
     if isinstance(restarts, bool) or not isinstance(restarts, (int, np.integer)) or restarts < 1:
         raise DesignError(f"restarts must be an integer >= 1; got {restarts!r}")
@@ -219,29 +269,15 @@ def optimize_null_space(
     sets = failure_sets(n, f)
     bound = worst_case_bound(n, m, f)
     rng = np.random.default_rng(seed)
+    starts = [rng.standard_normal((n, r)) for _ in range(int(restarts))]  # the same draws
+    job = _StartJob(n, r, sets, bound, polish_iter)
+    with resolve_execution(client, workers, scheduler) as ex:
+        found = ex.map(
+            _optimize_start, starts, shared=job, progress=f"optimize {m}x{n}", unit="start"
+        )
     best_val, best_N = -1.0, None
     values = []
-    for _ in range(int(restarts)):
-        X = rng.standard_normal((n, r))
-        for beta_scale in (10.0, 100.0, 1000.0):
-            beta = beta_scale / max(bound**2, 1e-12)
-
-            def fun(x: FloatArray, beta: float = beta) -> tuple[float, FloatArray]:
-                F, G = softmin_objective(x.reshape(n, r), sets, beta)
-                return F, G.ravel()
-
-            res = minimize(
-                fun, X.ravel(), jac=True, method="L-BFGS-B", options={"maxiter": 500, "gtol": 1e-12}
-            )
-            X, _ = np.linalg.qr(res.x.reshape(n, r))
-        N = X
-        try:
-            Np = _polish(N, sets, polish_iter)
-            if _worst(Np, sets) >= _worst(N, sets):
-                N = Np
-        except (np.linalg.LinAlgError, ValueError):  # pragma: no cover - keep the surrogate
-            pass
-        val = _worst(N, sets)
+    for val, N in found:  # start order: the first of equal values wins, wherever they ran
         values.append(val)
         if val > best_val:
             best_val, best_N = val, N
@@ -272,6 +308,9 @@ def optimize_design(
     restarts: int = 8,
     realise: bool = True,
     realise_restarts: int = 20,
+    client: Any = None,
+    workers: int | None = None,
+    scheduler: str | None = None,
 ) -> Design:
     """Worst-case optimal m x n design for f failures, realised as an arm where possible.
 
@@ -282,10 +321,14 @@ def optimize_design(
         restarts: Optimisation starts.
         realise: Build the arm (DH table).
         realise_restarts: Starts of the realisation search.
+        client, workers, scheduler: Where the optimisation starts run (see
+            :func:`optimize_null_space`).
     """
     m, n, f = _check_mnf(m, n, f)
     T = _task_for(m, task, kind)  # refuse a bad task before the search, not after it
-    res = optimize_null_space(m, n, f, seed=seed, restarts=restarts)
+    res = optimize_null_space(
+        m, n, f, seed=seed, restarts=restarts, client=client, workers=workers, scheduler=scheduler
+    )
     reason = (
         f"worst-case optimisation over the Grassmannian ({restarts} start(s), seed {seed}): "
         f"min rho = {res.value:.6f}, bound sqrt(C({n - m},{f})/C({n},{f})) = {res.bound:.6f}"
