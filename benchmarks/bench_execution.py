@@ -99,9 +99,12 @@ def main() -> None:
         sample_statistics(arm, 2 * chunk, client=places[w], **kw)  # warm the workers
     tasks = list(range(2000))
     places[1].map(_noop, tasks[:200], shared=arm)
-    t0 = time.perf_counter()
+    t0, c0, w0 = time.perf_counter(), _cpu_seconds(), _workers_cpu(places[1])
     places[1].map(_noop, tasks, shared=arm)
     task_overhead = (time.perf_counter() - t0) / len(tasks)
+    # CPU per task of this process (client and the LocalCluster's scheduler) and the worker
+    task_cpu_driver = (_cpu_seconds() - c0) / len(tasks)
+    task_cpu_worker = (_workers_cpu(places[1]) - w0) / len(tasks)
 
     runs: dict[str, list[tuple[float, float]]] = {"in": [], "1": [], "2": []}
     same = True
@@ -123,6 +126,8 @@ def main() -> None:
         wall, cpu = min(runs[str(w)])
         rows[w] = dict(start=starts[w], wall=wall, cpu=cpu, same=same, runs=runs[str(w)])
     rows[1]["task_overhead"] = task_overhead
+    rows[1]["task_cpu_driver"] = task_cpu_driver
+    rows[1]["task_cpu_worker"] = task_cpu_worker
 
     one, two = rows[1], rows[2]
     print()
@@ -143,7 +148,12 @@ def main() -> None:
     print()
     print("scaling model inputs (docs/scaling.md):")
     print(f"  one chunk of {chunk} configurations in-process: {per_chunk * 1e3:.1f} ms")
-    print(f"  scheduler + transport per task (no-op map): {one['task_overhead'] * 1e3:.2f} ms")
+    print(
+        f"  scheduler + transport per task (no-op map): {one['task_overhead'] * 1e3:.2f} ms wall,"
+        f" CPU {task_cpu_driver * 1e3:.2f} ms here (client + scheduler) and"
+        f" {task_cpu_worker * 1e3:.2f} ms on the worker"
+    )
+    print(f"  one chunk in-process, CPU (best round / chunks): {cpu_in / chunks * 1e3:.1f} ms")
     print(f"  cluster start: 1 worker {one['start']:.2f} s, 2 workers {two['start']:.2f} s")
     print(f"  driver reduction (quantiles of {len(ref.values)} indices): {t_reduce:.2f} s")
     if args.json:
