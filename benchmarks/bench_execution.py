@@ -58,6 +58,55 @@ def _same(a, b) -> bool:  # type: ignore[no-untyped-def]
     )
 
 
+def project(m: dict, n_samples: int, workers: int) -> dict:
+    """Amdahl projection (docs/scaling.md) of one ``sample_statistics`` run on ``workers``.
+
+    T(p) = S + ceil(K / p) (c + o_w), S = T0 + K o_d + R + V / B, with K chunks, c the CPU
+    of one chunk, o_w and o_d the worker's and the driver's (client + scheduler) CPU per
+    task, R the driver's reduction (scaled from the measured N as N log N), V the bytes of
+    the chunk results (8 bytes per configuration and summary index) at B = 1 GB/s, T0 the
+    connection to a running cluster (0.5 s). Scheduler-bound beyond p = (c + o_w) / o_d.
+    """
+    chunk = m["chunk"]
+    k = -(-n_samples // chunk)
+    c = m["in_process"]["cpu"] / m["chunks"]
+    o_w = m["workers"]["1"]["task_cpu_worker"]
+    o_d = m["workers"]["1"]["task_cpu_driver"]
+    scale = n_samples / m["samples"] * np.log(n_samples) / np.log(m["samples"])
+    reduce = m["reduce"] * scale
+    volume = n_samples * m["indices"] * 8 / 1e9  # [s] at 1 GB/s
+    serial = 0.5 + k * o_d + reduce + volume
+    parallel = -(-k // workers) * (c + o_w)
+    total = serial + parallel
+    one = serial + k * (c + o_w)
+    return dict(
+        workers=workers,
+        chunks=k,
+        serial=serial,
+        parallel=parallel,
+        total=total,
+        speedup=one / total,
+        efficiency=one / total / workers,
+        scheduler_bound=(c + o_w) / o_d,
+    )
+
+
+def print_projection(m: dict, n_samples: int) -> None:
+    print(f"projection for N = {n_samples:,} (docs/scaling.md):")
+    print(
+        f"{'workers':>8} {'serial [s]':>11} {'parallel [s]':>13} {'total [s]':>10} "
+        f"{'speed-up':>9} {'efficiency':>11}"
+    )
+    for p in (1, 2, 16, 64, 256):
+        r = project(m, n_samples, p)
+        print(
+            f"{p:8d} {r['serial']:11.1f} {r['parallel']:13.1f} {r['total']:10.1f} "
+            f"{r['speedup']:8.1f}x {100 * r['efficiency']:10.0f}%"
+        )
+    r = project(m, n_samples, 1)
+    print(f"the scheduler saturates at about {r['scheduler_bound']:.0f} workers")
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--samples", type=int, default=1_000_000)
@@ -65,7 +114,13 @@ def main() -> None:
     ap.add_argument("--repeat", type=int, default=3, help="rounds of the three runs (best kept)")
     ap.add_argument("--quick", action="store_true", help="N = 50 000")
     ap.add_argument("--json", metavar="FILE", help="also write the numbers as JSON")
+    ap.add_argument("--project", metavar="FILE", help="only print the projection of a --json")
+    ap.add_argument("--project-samples", type=int, default=10_000_000)
     args = ap.parse_args()
+    if args.project:
+        with open(args.project, encoding="utf-8") as fh:
+            print_projection(json.load(fh), args.project_samples)
+        return
     n = 50_000 if args.quick else args.samples
     chunk = args.chunk
     chunks = -(-n // chunk)
@@ -156,19 +211,22 @@ def main() -> None:
     print(f"  one chunk in-process, CPU (best round / chunks): {cpu_in / chunks * 1e3:.1f} ms")
     print(f"  cluster start: 1 worker {one['start']:.2f} s, 2 workers {two['start']:.2f} s")
     print(f"  driver reduction (quantiles of {len(ref.values)} indices): {t_reduce:.2f} s")
+    out = dict(
+        samples=n,
+        chunk=chunk,
+        chunks=chunks,
+        cores=os.cpu_count(),
+        load_start=load0[0],
+        load_end=os.getloadavg()[0],
+        in_process=dict(wall=t_in, cpu=cpu_in, runs=runs["in"]),
+        workers=rows,
+        per_chunk=per_chunk,
+        reduce=t_reduce,
+        indices=len(ref.values),
+    )
+    print()
+    print_projection(out, 10_000_000)
     if args.json:
-        out = dict(
-            samples=n,
-            chunk=chunk,
-            chunks=chunks,
-            cores=os.cpu_count(),
-            load_start=load0[0],
-            in_process=dict(wall=t_in, cpu=cpu_in, runs=runs["in"]),
-            load_end=os.getloadavg()[0],
-            workers=rows,
-            per_chunk=per_chunk,
-            reduce=t_reduce,
-        )
         with open(args.json, "w", encoding="utf-8") as fh:
             json.dump(out, fh, indent=1)
 
