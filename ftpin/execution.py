@@ -256,7 +256,7 @@ class Execution:
         """Workers connected now (1 in-process)."""
         if self.client is None:
             return 1
-        return len(self.client.scheduler_info(n_workers=-1)["workers"])
+        return len(self.client.nthreads())
 
     # ------------------------------------------------------------------ running
     def map(
@@ -289,11 +289,11 @@ class Execution:
         Raises:
             KeyboardInterrupt: Ctrl-C; the outstanding futures are cancelled first.
             ExecutionError: A task lost its worker too often (Dask's ``KilledWorker``).
-            LimitError: More than :data:`ftpin.limits.MAX_TASKS` tasks.
+            LimitError: More than :data:`ftpin.limits.MAX_TASKS` tasks on Dask.
             Exception: Whatever ``func`` raised (with its type), on the first failed task.
         """
         tasks = list(tasks)
-        if len(tasks) > MAX_TASKS:
+        if self.client is not None and len(tasks) > MAX_TASKS:
             raise limit_error("number of chunks", len(tasks), "MAX_TASKS", hint="use larger chunks")
         w = [1] * len(tasks) if weights is None else [int(x) for x in weights]
         if len(w) != len(tasks):

@@ -54,4 +54,4 @@ def limit_error(
 
 # --- execution: workers, chunks -------------------------------------------------------------
 MAX_WORKERS_PER_CORE = 4  # [workers per core] of the machine, for a local cluster (--workers)
-MAX_TASKS = 100_000  # [chunks] per map: the Dask scheduler spends about 1 ms on each
+MAX_TASKS = 100_000  # [chunks] per map on Dask (the scheduler spends about 1 ms on each)

@@ -70,6 +70,10 @@ def _sleepy(shared: None, task: tuple[int, float]) -> int:
     return i
 
 
+def _identity(shared: None, task: int) -> int:
+    return task
+
+
 def _raises(shared: None, task: int) -> int:
     if task == 3:
         raise FtpinError(f"chunk {task} is bad")
@@ -430,3 +434,15 @@ def test_optimize_starts_same_on_workers(cluster) -> None:
     np.testing.assert_array_equal(there.null_space, here.null_space)
     # the independent reference: the closed-form bound sqrt(C(r,f)/C(n,f)) (4.37) is attained
     assert here.value == pytest.approx(np.sqrt(2 / 5), abs=1e-6)
+
+
+def test_task_limit_applies_on_dask_only(cluster) -> None:
+    from ftpin.limits import MAX_TASKS
+
+    _, client = cluster
+    many = range(MAX_TASKS + 1)
+    with pytest.raises(LimitError, match="MAX_TASKS"):
+        resolve_execution(client=client).map(_raises, many)  # refused before submitting
+    assert resolve_execution().map(_identity, many) == list(many)  # in-process: no limit
+    with pytest.raises(LimitError, match="MAX_TASKS"):
+        spawn_seeds(0, MAX_TASKS + 1)
