@@ -254,7 +254,9 @@ def optimize_null_space(
         polish_iter: SLSQP iterations of the polish step.
         client, workers, scheduler: Where the starts run: a Dask client, a local cluster of
             this many worker processes, or a scheduler address; default this process (see
-            :func:`ftpin.execution.resolve_execution`). The result is the same.
+            :func:`ftpin.execution.resolve_execution`). The starts are the same draws, but
+            an optimiser's BLAS calls may round the last bit differently in another process,
+            so the values agree to rounding (about 1e-16), not bit for bit.
 
     Raises:
         DesignError: Bad m, n, f (f > n - m: fewer joints than task dimensions remain),
