@@ -429,7 +429,9 @@ def _local_cluster(dd: Any, n: int) -> Any:
     Dask's nanny sets ``MALLOC_TRIM_THRESHOLD_=65536`` in the workers (and in this process's
     ``os.environ``): glibc then maps and unmaps every large numpy temporary, which made the
     batched analysis about 1.5x slower per chunk here. It is left out (one BLAS thread per
-    worker is kept), and this process's environment is restored after the start.
+    worker is kept), and this process's environment is restored after the start. The
+    workers' statistical profiler (the dashboard's "Profile" page) is off: it interrupts the
+    chunk every 10 ms, which cost about 5 % of a 1-worker run here.
     """
     import dask
 
@@ -437,7 +439,12 @@ def _local_cluster(dd: Any, n: int) -> Any:
     names = [*dask.config.get(key), "PYTHONHASHSEED"]
     saved = {k: os.environ.get(k) for k in names}
     try:
-        with dask.config.set({f"{key}.MALLOC_TRIM_THRESHOLD_": None}):
+        quiet = {
+            f"{key}.MALLOC_TRIM_THRESHOLD_": None,
+            # the statistical profiler takes the GIL from the chunk every 10 ms
+            "distributed.worker.profile.enabled": False,
+        }
+        with dask.config.set(quiet):
             return dd.LocalCluster(
                 n_workers=n,
                 threads_per_worker=1,
