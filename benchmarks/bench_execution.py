@@ -224,11 +224,12 @@ def main() -> None:
         reduce=t_reduce,
         indices=len(ref.values),
     )
-    print()
-    print_projection(out, 10_000_000)
+    out = json.loads(json.dumps(out))  # worker counts as keys "1", "2", as in a saved file
     if args.json:
         with open(args.json, "w", encoding="utf-8") as fh:
             json.dump(out, fh, indent=1)
+    print()
+    print_projection(out, 10_000_000)
 
 
 if __name__ == "__main__":
