@@ -24,11 +24,11 @@ from ftpin import indices as ix
 from ftpin.analysis.batch_indices import HARD_CONDITION, BatchIndices
 from ftpin.analysis.batch_report import BatchFailureResult, BatchReport, BatchWorstCase
 from ftpin.analysis.matrices import fill_matrices
-from ftpin.analysis.progress import progress_bar
 from ftpin.analysis.request import DEFAULT_CHUNK, AnalysisRequest, check_chunk
 from ftpin.arm import Arm
 from ftpin.errors import ConfigurationError
 from ftpin.limits import MAX_BATCH_MB, limit_error
+from ftpin.progress import progress_bar
 from ftpin.tasks import Task
 
 __all__ = [

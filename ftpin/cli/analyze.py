@@ -25,6 +25,7 @@ from ftpin.cli.common import (
     load_arm,
     print_result,
 )
+from ftpin.cli.execution_args import add_execution_args, execution_from_args, uses_dask
 from ftpin.io import read_configurations
 from ftpin.io.urdf import placeholder_inertia
 
@@ -103,6 +104,7 @@ def register(sub: argparse._SubParsersAction) -> None:  # type: ignore[type-arg]
     )
     b.add_argument("--force", action="store_true", help="overwrite an existing --histogram")
     b.add_argument("--no-progress", action="store_true", help="no progress bar")
+    add_execution_args(b)
     p.set_defaults(func=run)
 
 
@@ -112,6 +114,8 @@ def run(args: argparse.Namespace) -> int:
         return _run_many(args)
     if getattr(args, "histogram", None):
         raise FtpinError("--histogram needs --samples N or --q-file FILE")
+    if uses_dask(args):
+        raise FtpinError("--workers/--scheduler need --samples N")
     arm = load_arm(args)
     check_failure_sets(arm, args.failures)
     q = configuration_from_args(arm, args)
@@ -185,6 +189,9 @@ def _run_many(args: argparse.Namespace) -> int:
         raise ConfigurationError(
             f"--samples must be a positive number of configurations; got {args.samples}"
         )
+    where = execution_from_args(args)
+    if args.q_file and uses_dask(args):
+        raise FtpinError("--workers/--scheduler run --samples N on Dask, not --q-file")
     if args.histogram:
         image_format(args.histogram)
         check_outputs(args, args.histogram)
@@ -204,7 +211,7 @@ def _run_many(args: argparse.Namespace) -> int:
             raise ConfigurationError(f"--q-file {exc}") from None
         stats = statistics_of(arm, Q, **kw)  # type: ignore[arg-type]
     else:
-        stats = sample_statistics(arm, args.samples, seed=args.seed, **kw)  # type: ignore[arg-type]
+        stats = sample_statistics(arm, args.samples, seed=args.seed, **kw, **where)  # type: ignore[arg-type]
     if args.histogram:
         index = args.hist_index or f"worst_relative:{stats.failures}"
         plot_histogram(stats, index, args.histogram, force=args.force)

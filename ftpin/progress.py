@@ -1,4 +1,9 @@
-"""Progress bars of long analyses: on a terminal only, and only after a second."""
+"""Progress bars of long computations: on a terminal only, and only after a second.
+
+One bar for everything ftpin runs in chunks: the batched analysis, the sample statistics and
+maps, and :meth:`ftpin.execution.Execution.map` over chunks in this process or on Dask
+workers.
+"""
 
 from __future__ import annotations
 
@@ -20,6 +25,7 @@ def progress_bar(
         desc: Label.
         progress: ``False`` disables it; ``None`` (default) shows it when stderr is a tty;
             ``True`` shows it even when stderr is not a tty.
+        unit: What an item is (e.g. ``"config"``, ``"chunk"``).
     """
     disable = (not sys.stderr.isatty()) if progress is None else not progress
     return tqdm(
