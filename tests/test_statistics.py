@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+import pickle
 
 import numpy as np
 import pytest
@@ -58,6 +59,32 @@ def test_accumulating_chunks_equals_one_batch(r3):
     rho = whole.worst_case[1].relative_manipulability
     ok = ~whole.singular
     assert a["fraction_intolerant"]["1"] == pytest.approx(np.mean(rho[ok] == 0.0))
+
+
+def test_merging_chunk_accumulators_equals_adding_every_batch(r3):
+    # what a Dask worker returns per chunk: an accumulator, pickled; merged in chunk order it
+    # must give the numbers of one accumulator fed every batch, bit for bit
+    Q = r3.sample(400, seed=9)
+    kw = dict(task="vx,vy", failures=2, dynamics=True)
+    batches = [ftpin.analyze(r3, Q[s : s + 150], **kw) for s in range(0, 400, 150)]
+    one = StatisticsAccumulator()
+    for b in batches:
+        one.add(b)
+    merged = StatisticsAccumulator()
+    for b in batches:
+        part = StatisticsAccumulator()
+        part.add(b)
+        shipped = pickle.dumps(part)
+        # small: the summary values (one float64 per configuration and index), never the
+        # Jacobians and inertias of the batch report
+        assert len(shipped) < len(pickle.dumps(b)) / 2
+        merged.merge(pickle.loads(shipped))
+    a, b = merged.result(DEFAULT_QUANTILES, 9), one.result(DEFAULT_QUANTILES, 9)
+    assert json.dumps(a.to_dict()) == json.dumps(b.to_dict())
+    assert a.values.keys() == b.values.keys() and a.fraction_free_intolerant is not None
+    for k, v in a.values.items():
+        np.testing.assert_array_equal(v, b.values[k])
+    assert a.count == 400 and a.bounds == b.bounds and a.units == b.units
 
 
 def test_histogram(r3, tmp_path):

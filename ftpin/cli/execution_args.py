@@ -11,6 +11,7 @@ from __future__ import annotations
 import argparse
 from typing import Any
 
+from ftpin.cli import options
 from ftpin.execution import ExecutionError
 
 __all__ = ["add_execution_args", "execution_from_args", "uses_dask"]
@@ -20,7 +21,7 @@ def add_execution_args(p: argparse.ArgumentParser | Any) -> None:
     """Add ``--workers N`` and ``--scheduler ADDRESS`` to a parser (or an argument group)."""
     p.add_argument(
         "--workers",
-        type=int,
+        type=options.integer(),  # its range (1..cores x 4) is checked by resolve_execution
         default=None,
         metavar="N",
         help="run the chunks on a local Dask cluster of N worker processes "
@@ -28,6 +29,7 @@ def add_execution_args(p: argparse.ArgumentParser | Any) -> None:
     )
     p.add_argument(
         "--scheduler",
+        type=options.nonempty("a scheduler address such as tcp://HOST:8786"),
         default=None,
         metavar="ADDRESS",
         help="run the chunks on the Dask cluster whose scheduler is at ADDRESS "
