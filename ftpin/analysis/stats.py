@@ -1,9 +1,11 @@
 """Sample statistics over many configurations: given ones, or random within the limits.
 
-The configurations are streamed in chunks through :func:`ftpin.analysis.batch.iter_analyze`,
+The configurations are streamed in chunks through :func:`ftpin.analysis.batch.iter_batch`,
 so the working memory is O(chunk); the statistics themselves (:class:`SampleStatistics`,
 its summary indices, histograms) are defined in :mod:`ftpin.analysis.statistics`, whose
-public names this module also offers.
+public names this module also offers. The chunks of :func:`sample_statistics` run through
+:meth:`ftpin.execution.Execution.map`, in this process or on Dask workers; each returns a
+small :class:`~ftpin.analysis.statistics.StatisticsAccumulator`, merged in chunk order.
 """
 
 from __future__ import annotations
