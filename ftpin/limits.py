@@ -36,9 +36,11 @@ __all__ = [
     "MAX_SRDF_BYTES",
     "MAX_STATISTICS_MB",
     "MAX_TABLE_FILE_BYTES",
+    "MAX_TASKS",
     "MAX_URDF_BYTES",
     "MAX_URDF_JOINTS",
     "MAX_URDF_LINKS",
+    "MAX_WORKERS_PER_CORE",
     "LimitError",
     "limit_error",
 ]
@@ -222,3 +224,10 @@ MAX_MESH_BYTES = 50_000_000  # [B] one mesh file a view reads and embeds (Panda'
 # --- workspace: grid cells, lock angles, samples ---------------------------------------------
 
 # --- execution: workers, chunks -------------------------------------------------------------
+
+MAX_WORKERS_PER_CORE: int = 4
+"""Worker processes of a local Dask cluster (``workers=``, ``--workers``) per core of the
+machine [workers per core]; for more, start a cluster and pass its scheduler."""
+
+MAX_TASKS: int = 100_000
+"""Chunks of one map on Dask (the scheduler spends about 1 ms on each) [chunks]."""

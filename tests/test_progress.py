@@ -1,10 +1,10 @@
-"""Progress bars (ftpin.analysis.progress): shown only on a terminal unless asked for."""
+"""Progress bars (ftpin.progress): shown only on a terminal unless asked for."""
 
 from __future__ import annotations
 
 import io
 
-from ftpin.analysis.progress import progress_bar
+from ftpin.progress import progress_bar
 
 
 def test_progress_bar_is_off_without_a_terminal():

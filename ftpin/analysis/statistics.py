@@ -44,6 +44,7 @@ __all__ = [
     "IndexStatistics",
     "SampleStatistics",
     "StatisticsAccumulator",
+    "StatisticsMeta",
     "batch_statistics",
     "check_quantiles",
     "image_format",
@@ -261,9 +262,11 @@ def _fmt(x: float) -> str:
 class StatisticsAccumulator:
     """Per-configuration summary values of a stream of batch reports.
 
-    :meth:`add` each :class:`~ftpin.analysis.BatchReport` (or chunk of one), then
-    :meth:`result`. Only the summary values are kept: one float64 per configuration and
-    summary index.
+    :meth:`add` each :class:`~ftpin.analysis.BatchReport` (or chunk of one), or
+    :meth:`merge` another accumulator, then :meth:`result`. Only the summary values are kept
+    (one float64 per configuration and summary index) and a small :class:`StatisticsMeta`
+    of the first batch, so an accumulator is small and picklable: a Dask worker returns one
+    per chunk (:mod:`ftpin.execution`), never a whole batch report.
     """
 
     def __init__(self) -> None:
@@ -272,12 +275,12 @@ class StatisticsAccumulator:
         self.free_intolerant: dict[int, int] = {}
         self.count = 0
         self.singular = 0
-        self.meta: BatchLike | None = None
+        self.meta: StatisticsMeta | None = None
 
     def add(self, b: BatchLike) -> None:
         """Accumulate the summary values of one batch."""
         if self.meta is None:
-            self.meta = b
+            self.meta = StatisticsMeta.of(b)
         sing = b.singular
         ok = ~sing
         self.count += len(b)
@@ -316,6 +319,25 @@ class StatisticsAccumulator:
     def _put(self, name: str, v: FloatArray) -> None:
         self.parts.setdefault(name, []).append(np.asarray(v, dtype=float).copy())
 
+    def merge(self, other: StatisticsAccumulator) -> None:
+        """Append another accumulator's configurations after this one's (chunk order).
+
+        Merging the accumulators of consecutive chunks in their order gives the same values,
+        bit for bit, as adding all their batches to one accumulator.
+        """
+        if self.meta is None:
+            self.meta = other.meta
+        for k, v in other.parts.items():
+            self.parts.setdefault(k, []).extend(v)
+        for mine, theirs in (
+            (self.intolerant, other.intolerant),
+            (self.free_intolerant, other.free_intolerant),
+        ):
+            for f, c in theirs.items():
+                mine[f] = mine.get(f, 0) + c
+        self.count += other.count
+        self.singular += other.singular
+
     def result(self, quantiles: Sequence[float], seed: int | None) -> SampleStatistics:
         """The statistics of everything added (``seed``: of the sample, or ``None``)."""
         b = self.meta
@@ -325,7 +347,7 @@ class StatisticsAccumulator:
         nonsing = self.count - self.singular
         frac = {f: (c / nonsing if nonsing else float("nan")) for f, c in self.intolerant.items()}
         ffrac = None
-        if b.dynamic_manipulability is not None:
+        if b.dynamic:
             ffrac = {
                 f: (c / nonsing if nonsing else float("nan"))
                 for f, c in self.free_intolerant.items()
@@ -335,15 +357,46 @@ class StatisticsAccumulator:
             task=b.task,
             joints=b.joints,
             count=self.count,
-            failures=max(b.worst_case) if b.worst_case else 0,
+            failures=max(b.bounds) if b.bounds else 0,
             seed=seed,
             fraction_singular=self.singular / self.count,
             fraction_intolerant=frac,
             fraction_free_intolerant=ffrac,
             indices={k: IndexStatistics.of(k, v, quantiles) for k, v in values.items()},
             values=values,
-            bounds={f: wc.bound for f, wc in b.worst_case.items()},
+            bounds=dict(b.bounds),
             units={k: _summary_unit(k, b.units) for k in values},
+        )
+
+
+@dataclass(frozen=True)
+class StatisticsMeta:
+    """What a :class:`SampleStatistics` needs of the batch reports besides their values.
+
+    Attributes:
+        robot, task, joints: The arm, its task and joints.
+        dynamic: Whether the dynamic indices were computed.
+        bounds: f -> the bound sqrt(C(r, f) / C(n, f)) (4.37), for f = 1..F.
+        units: The units of the indices.
+    """
+
+    robot: str
+    task: str
+    joints: tuple[str, ...]
+    dynamic: bool
+    bounds: Mapping[int, float]
+    units: IndexUnits
+
+    @classmethod
+    def of(cls, b: BatchLike) -> StatisticsMeta:
+        """The meta data of one batch report."""
+        return cls(
+            robot=b.robot,
+            task=b.task,
+            joints=tuple(b.joints),
+            dynamic=b.dynamic_manipulability is not None,
+            bounds={f: float(wc.bound) for f, wc in b.worst_case.items()},
+            units=b.units,
         )
 
 

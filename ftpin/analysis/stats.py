@@ -1,21 +1,24 @@
 """Sample statistics over many configurations: given ones, or random within the limits.
 
-The configurations are streamed in chunks through :func:`ftpin.analysis.batch.iter_analyze`,
+The configurations are streamed in chunks through :func:`ftpin.analysis.batch.iter_batch`,
 so the working memory is O(chunk); the statistics themselves (:class:`SampleStatistics`,
 its summary indices, histograms) are defined in :mod:`ftpin.analysis.statistics`, whose
-public names this module also offers.
+public names this module also offers. The chunks of :func:`sample_statistics` run through
+:meth:`ftpin.execution.Execution.map`, in this process or on Dask workers; each returns a
+small :class:`~ftpin.analysis.statistics.StatisticsAccumulator`, merged in chunk order.
 """
 
 from __future__ import annotations
 
 from collections.abc import Sequence
+from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 from numpy.typing import ArrayLike
 
 from ftpin import indices as ix
 from ftpin.analysis.batch import iter_batch
-from ftpin.analysis.progress import progress_bar
 from ftpin.analysis.request import DEFAULT_CHUNK, AnalysisRequest, check_chunk
 from ftpin.analysis.statistics import (
     DEFAULT_QUANTILES,
@@ -29,6 +32,7 @@ from ftpin.analysis.statistics import (
 )
 from ftpin.arm import Arm, check_seed
 from ftpin.errors import ConfigurationError
+from ftpin.execution import resolve_execution
 from ftpin.limits import MAX_STATISTICS_MB, limit_error
 from ftpin.tasks import Task
 
@@ -101,11 +105,17 @@ def sample_statistics(
     chunk: int = DEFAULT_CHUNK,
     progress: bool | None = None,
     quantiles: Sequence[float] = DEFAULT_QUANTILES,
+    client: Any = None,
+    workers: int | None = None,
+    scheduler: str | None = None,
 ) -> SampleStatistics:
     """Sample statistics over ``count`` uniform random configurations within the limits.
 
     The configurations are the rows of ``arm.sample(count, seed=seed)`` (same random stream),
-    drawn chunk by chunk, so memory does not grow with the configurations themselves.
+    drawn chunk by chunk, so memory does not grow with the configurations themselves. Chunk
+    ``k`` draws its rows itself, from the generator of ``seed`` advanced past the rows before
+    it (``PCG64.advance``), so the chunks can run anywhere (see :mod:`ftpin.execution`) and
+    the numbers are the same, bit for bit, in this process or on any number of Dask workers.
 
     Args:
         arm: The arm.
@@ -116,11 +126,16 @@ def sample_statistics(
         chunk: Configurations per chunk.
         progress: Progress bar (``None``: on a terminal, after 1 s).
         quantiles: Quantile levels in [0, 1].
+        client, workers, scheduler: Where the chunks run: a Dask client, a local cluster of
+            this many worker processes, or a scheduler address (``tcp://HOST:PORT``); default
+            this process (see :func:`ftpin.execution.resolve_execution`).
 
     Raises:
         ConfigurationError: ``count`` is not a positive integer, or ``seed`` not a
             non-negative integer.
-        LimitError: The kept values would exceed :data:`ftpin.limits.MAX_STATISTICS_MB`.
+        LimitError: The kept values would exceed :data:`ftpin.limits.MAX_STATISTICS_MB`, or
+            ``workers`` the machine's bound.
+        ExecutionError: Bad ``workers``/``scheduler``, an unreachable scheduler.
     """
     if isinstance(count, bool) or not isinstance(count, (int, np.integer)) or count <= 0:
         raise ConfigurationError(f"number of samples must be a positive integer; got {count!r}")
@@ -132,15 +147,44 @@ def sample_statistics(
     _check_memory(int(count), req)
     if seed is None:  # fresh entropy, but say which: "given configurations" would be wrong
         seed = int(np.random.SeedSequence().entropy)  # type: ignore[arg-type]
-    rng = np.random.default_rng(check_seed(seed))
+    job = _SampleJob(arm, check_seed(seed), req)
+    spans = [(s, min(step, int(count) - s)) for s in range(0, int(count), step)]
+    with resolve_execution(client, workers, scheduler) as ex:
+        parts = ex.map(
+            _sample_chunk,
+            spans,
+            shared=job,
+            progress=f"sample {arm.name}",
+            show_progress=progress,
+            weights=[c for _, c in spans],
+            unit="config",
+        )
     acc = StatisticsAccumulator()
-    done = 0
-    with progress_bar(int(count), desc=f"sample {arm.name}", progress=progress) as bar:
-        while done < count:
-            c = min(step, int(count) - done)
-            Q = arm.sample(c, rng=rng)
-            for b in iter_batch(arm, Q, req, chunk=c, progress=False):
-                acc.add(b)
-            done += c
-            bar.update(c)
+    for part in parts:  # chunk order: the same concatenation wherever the chunks ran
+        acc.merge(part)
     return acc.result(qs, seed)
+
+
+@dataclass(frozen=True)
+class _SampleJob:
+    """What every chunk of :func:`sample_statistics` shares (shipped once per worker)."""
+
+    arm: Arm
+    seed: int
+    request: AnalysisRequest
+
+
+def _sample_chunk(job: _SampleJob, span: tuple[int, int]) -> StatisticsAccumulator:
+    """The summary values of rows ``start .. start + count`` of ``arm.sample(N, seed)``.
+
+    ``arm.sample`` draws one double (one PCG64 step) per entry, row by row, so advancing the
+    generator by ``start * n`` steps gives the same rows as drawing them in sequence.
+    """
+    start, count = span
+    bits = np.random.PCG64(job.seed)  # what np.random.default_rng(seed) wraps
+    bits.advance(start * job.arm.n)
+    Q = job.arm.sample(count, rng=np.random.Generator(bits))
+    acc = StatisticsAccumulator()
+    for b in iter_batch(job.arm, Q, job.request, chunk=count, progress=False):
+        acc.add(b)
+    return acc

@@ -29,6 +29,7 @@ from ftpin.design import constructions as _con
 from ftpin.design.existence import check_mnf
 from ftpin.design.realize import Design, design_arm, task_for
 from ftpin.errors import DesignError
+from ftpin.execution import resolve_execution
 from ftpin.indices import failure_sets, worst_case, worst_case_bound
 from ftpin.io.urdf.links import LinkTubes
 from ftpin.limits import MAX_DESIGN_FAILURE_SETS, limit_error
@@ -224,8 +225,55 @@ def check_design_size(m: object, n: object, f: object) -> tuple[int, int, int]:
     return m, n, f
 
 
+@dataclass(frozen=True)
+class _StartJob:
+    """What every start of :func:`optimize_null_space` shares."""
+
+    n: int
+    r: int
+    sets: NDArray[np.intp]
+    bound: float
+    polish_iter: int
+
+
+def _optimize_start(job: _StartJob, X: FloatArray) -> tuple[float, FloatArray]:
+    """One start: the soft-min continuation from ``X`` (n x r), then the SLSQP polish;
+    returns the worst-case value and the null-space basis."""
+    from scipy.optimize import minimize  # scipy loads slowly; only the optimiser needs it
+
+    n, r, sets, bound = job.n, job.r, job.sets, job.bound
+    for beta_scale in (10.0, 100.0, 1000.0):
+        beta = beta_scale / max(bound**2, 1e-12)
+
+        def fun(x: FloatArray, beta: float = beta) -> tuple[float, FloatArray]:
+            F, G = softmin_objective(x.reshape(n, r), sets, beta)
+            return F, G.ravel()
+
+        res = minimize(
+            fun, X.ravel(), jac=True, method="L-BFGS-B", options={"maxiter": 500, "gtol": 1e-12}
+        )
+        X, _ = np.linalg.qr(res.x.reshape(n, r))
+    N = X
+    try:
+        Np = _polish(N, sets, job.polish_iter)
+        if _worst(Np, sets) >= _worst(N, sets):
+            N = Np
+    except (np.linalg.LinAlgError, ValueError):  # pragma: no cover - keep the surrogate
+        pass
+    return _worst(N, sets), N
+
+
 def optimize_null_space(
-    m: int, n: int, f: int = 2, *, seed: int = 0, restarts: int = 8, polish_iter: int = 300
+    m: int,
+    n: int,
+    f: int = 2,
+    *,
+    seed: int = 0,
+    restarts: int = 8,
+    polish_iter: int = 300,
+    client: Any = None,
+    workers: int | None = None,
+    scheduler: str | None = None,
 ) -> OptimizeResult:
     """Maximise min_S rho_S over null spaces of m x n Jacobians (see the module docstring).
 
@@ -237,15 +285,20 @@ def optimize_null_space(
         restarts: Number of random starts, 1..:data:`ftpin.limits.MAX_RESTARTS`.
         polish_iter: SLSQP iterations of the polish step, at most
             :data:`ftpin.limits.MAX_POLISH_ITERATIONS`.
+        client, workers, scheduler: Where the starts run: a Dask client, a local cluster of
+            this many worker processes, or a scheduler address; default this process (see
+            :func:`ftpin.execution.resolve_execution`). The starts are the same draws, but
+            an optimiser's BLAS calls may round the last bit differently in another process,
+            so the values agree to rounding (about 1e-16), not bit for bit.
 
     Raises:
         DesignError: Bad m, n, f (f > n - m: fewer joints than task dimensions remain),
             restarts < 1, or a seed that is not an integer >= 0.
         ftpin.limits.LimitError: n, C(n, f), restarts or polish_iter over their limits in
-            :mod:`ftpin.limits` (checked before any work).
+            :mod:`ftpin.limits` (checked before any work), or ``workers`` over the
+            machine's bound.
+        ExecutionError: Bad ``workers``/``scheduler``, an unreachable scheduler.
     """
-    from scipy.optimize import minimize  # scipy loads slowly; only the optimiser needs it
-
     m, n, f = check_design_size(m, n, f)
     restarts = check_int(restarts, "restarts", 1, limit="MAX_RESTARTS", unit="starts")
     polish_iter = check_int(
@@ -256,29 +309,15 @@ def optimize_null_space(
     sets = failure_sets(n, f)
     bound = worst_case_bound(n, m, f)
     rng = np.random.default_rng(seed)
+    starts = [rng.standard_normal((n, r)) for _ in range(int(restarts))]  # the same draws
+    job = _StartJob(n, r, sets, bound, polish_iter)
+    with resolve_execution(client, workers, scheduler) as ex:
+        found = ex.map(
+            _optimize_start, starts, shared=job, progress=f"optimize {m}x{n}", unit="start"
+        )
     best_val, best_N = -1.0, None
     values = []
-    for _ in range(int(restarts)):
-        X = rng.standard_normal((n, r))
-        for beta_scale in (10.0, 100.0, 1000.0):
-            beta = beta_scale / max(bound**2, 1e-12)
-
-            def fun(x: FloatArray, beta: float = beta) -> tuple[float, FloatArray]:
-                F, G = softmin_objective(x.reshape(n, r), sets, beta)
-                return F, G.ravel()
-
-            res = minimize(
-                fun, X.ravel(), jac=True, method="L-BFGS-B", options={"maxiter": 500, "gtol": 1e-12}
-            )
-            X, _ = np.linalg.qr(res.x.reshape(n, r))
-        N = X
-        try:
-            Np = _polish(N, sets, polish_iter)
-            if _worst(Np, sets) >= _worst(N, sets):
-                N = Np
-        except (np.linalg.LinAlgError, ValueError):  # pragma: no cover - keep the surrogate
-            pass
-        val = _worst(N, sets)
+    for val, N in found:  # start order: the first of equal values wins, wherever they ran
         values.append(val)
         if val > best_val:
             best_val, best_N = val, N
@@ -311,6 +350,9 @@ def optimize_design(
     realise: bool = True,
     realise_restarts: int = 20,
     tubes: LinkTubes | None = None,
+    client: Any = None,
+    workers: int | None = None,
+    scheduler: str | None = None,
 ) -> Design:
     """Worst-case optimal m x n design for f failures, realised as an arm where possible.
 
@@ -324,9 +366,12 @@ def optimize_design(
             :data:`ftpin.limits.MAX_RESTARTS`.
         tubes: What the emitted links are made of (default
             :class:`~ftpin.io.urdf.links.LinkTubes`).
+        client, workers, scheduler: Where the optimisation starts run (see
+            :func:`optimize_null_space`).
 
     Raises:
         DesignError: As :func:`optimize_null_space`, or a bad task.
+        ExecutionError: As :func:`optimize_null_space`.
         ftpin.limits.LimitError: n, C(n, f) or the restarts over their limits (checked
             before any work).
     """
@@ -334,7 +379,9 @@ def optimize_design(
     restarts = check_int(restarts, "restarts", 1, limit="MAX_RESTARTS", unit="starts")
     check_int(realise_restarts, "realise_restarts", 1, limit="MAX_RESTARTS", unit="starts")
     T = task_for(m, task, kind)  # refuse a bad task before the search, not after it
-    res = optimize_null_space(m, n, f, seed=seed, restarts=restarts)
+    res = optimize_null_space(
+        m, n, f, seed=seed, restarts=restarts, client=client, workers=workers, scheduler=scheduler
+    )
     reason = (
         f"worst-case optimisation over the Grassmannian ({restarts} start(s), seed {seed}): "
         f"min rho = {res.value:.6f}, bound sqrt(C({n - m},{f})/C({n},{f})) = {res.bound:.6f}"
