@@ -9,42 +9,6 @@ from __future__ import annotations
 
 from ftpin.errors import FtpinError
 
-__all__ = [
-    "MAX_BATCH_MB",
-    "MAX_CONFIGURATIONS_FILE_BYTES",
-    "MAX_CSV_LINE_CHARS",
-    "MAX_DESIGN_FAILURE_SETS",
-    "MAX_DESIGN_JOINTS",
-    "MAX_DOCUMENT_VALUES",
-    "MAX_FAILURE_SETS",
-    "MAX_FAMILY_ENTRIES",
-    "MAX_FAMILY_GROUPS",
-    "MAX_FAMILY_JOINTS",
-    "MAX_FAMILY_PERMUTATIONS",
-    "MAX_FAMILY_SAMPLES",
-    "MAX_JACOBIAN_FILE_BYTES",
-    "MAX_LINK_INERTIA",
-    "MAX_LINK_MASS",
-    "MAX_MAP_GRID_POINTS",
-    "MAX_NAME_CHARS",
-    "MAX_NESTING_DEPTH",
-    "MAX_NPY_HEADER_BYTES",
-    "MAX_NUMBER_CHARS",
-    "MAX_POLISH_ITERATIONS",
-    "MAX_RESTARTS",
-    "MAX_SAMPLE_VALUES",
-    "MAX_SRDF_BYTES",
-    "MAX_STATISTICS_MB",
-    "MAX_TABLE_FILE_BYTES",
-    "MAX_TASKS",
-    "MAX_URDF_BYTES",
-    "MAX_URDF_JOINTS",
-    "MAX_URDF_LINKS",
-    "MAX_WORKERS_PER_CORE",
-    "LimitError",
-    "limit_error",
-]
-
 
 class LimitError(FtpinError, ValueError):
     """An input exceeds one of the documented bounds in :mod:`ftpin.limits`.
@@ -231,3 +195,10 @@ machine [workers per core]; for more, start a cluster and pass its scheduler."""
 
 MAX_TASKS: int = 100_000
 """Chunks of one map on Dask (the scheduler spends about 1 ms on each) [chunks]."""
+
+#: Every limit above, and the error: computed, so that a new constant cannot be left out.
+__all__ = [
+    "LimitError",
+    "limit_error",
+    *sorted(name for name in tuple(globals()) if name.startswith("MAX_")),
+]

@@ -1,0 +1,63 @@
+"""ftpin.errors: one root, subclasses that carry what was wrong and what would be valid."""
+
+from __future__ import annotations
+
+import inspect
+
+import pinocchio as pin
+import pytest
+
+import ftpin
+import ftpin.errors as errors
+
+
+def test_every_error_has_the_one_root_and_a_builtin_type():
+    classes = [
+        c for _, c in inspect.getmembers(errors, inspect.isclass) if c.__module__ == errors.__name__
+    ]
+    raised = [c for c in classes if issubclass(c, Exception) and not issubclass(c, Warning)]
+    assert errors.FtpinError in raised and len(raised) >= 10
+    for c in raised:
+        assert issubclass(c, errors.FtpinError), c
+        if c is not errors.FtpinError:  # callers may also catch the built-in kind
+            assert any(b in c.__mro__ for b in (ValueError, KeyError, FileExistsError)), c
+    assert issubclass(errors.FtpinWarning, UserWarning)
+
+
+def test_unknown_frame_lists_the_frames_of_the_model():
+    arm = ftpin.Arm.from_example("planar3r")
+    with pytest.raises(errors.UnknownFrameError) as info:
+        ftpin.Arm.from_urdf(ftpin.robots.planar_3r_urdf(), tip="no_such_frame")
+    e = info.value
+    full = pin.buildModelFromXML(ftpin.robots.planar_3r_urdf())  # an independent listing
+    assert e.name == "no_such_frame" and set(e.available) >= {f.name for f in full.frames} - {
+        "universe"
+    }
+    assert "tool" in e.available and "tool" in str(e) and not str(e).startswith("'")
+    assert isinstance(e, KeyError) and arm.n == 3
+
+
+def test_unknown_joint_lists_the_arm_joints():
+    arm = ftpin.Arm.from_example("planar3r")
+    with pytest.raises(errors.UnknownJointError) as info:
+        arm.joint_index("elbow")
+    assert info.value.available == arm.joint_names == ("joint1", "joint2", "joint3")
+    assert "'elbow'" in str(info.value) and "joint1, joint2, joint3" in str(info.value)
+
+
+def test_long_listings_are_shortened():
+    e = errors.UnknownRobotError("x", [f"r{i}" for i in range(45)])
+    assert "r39" in str(e) and "r40" not in str(e) and "(5 more)" in str(e)
+    assert len(e.available) == 45
+
+
+def test_urdf_error_names_source_element_and_line():
+    e = errors.UrdfError("mass must be > 0", source="arm.urdf", element="link 'l1'", line=7)
+    assert str(e) == "arm.urdf:7: link 'l1': mass must be > 0"
+    assert (e.source, e.element, e.line, e.reason) == (
+        "arm.urdf",
+        "link 'l1'",
+        7,
+        "mass must be > 0",
+    )
+    assert str(errors.UrdfError("empty")) == "<string>: empty"
