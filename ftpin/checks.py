@@ -16,7 +16,7 @@ from numpy.typing import NDArray
 from ftpin import limits
 from ftpin.errors import DesignError, FtpinError
 
-__all__ = ["check_int", "float_array", "is_real", "positive_float"]
+__all__ = ["check_int", "float_array", "is_real", "permutation_and_signs", "positive_float"]
 
 
 def float_array(
@@ -104,6 +104,32 @@ def check_int(
     if limit is not None and v > getattr(limits, limit):
         raise limits.limit_error(what, _shown(v), limit, unit=unit)
     return v
+
+
+def permutation_and_signs(
+    perm: object, signs: object, n: int, *, error: type[FtpinError] = DesignError
+) -> tuple[NDArray[np.int_], NDArray[np.float64]]:
+    """``perm`` and ``signs`` of a column permutation with sign flips of n joints, as arrays.
+
+    Args:
+        perm: A permutation of 0..n-1.
+        signs: n values, each +1 or -1; ``None`` means all +1.
+        n: Number of joints (columns of a Jacobian, rows of its null space).
+        error: The :class:`~ftpin.errors.FtpinError` subclass to raise.
+
+    Returns:
+        ``(p, s)``: the permutation as an integer array and the signs as a float array.
+
+    Raises:
+        error: ``perm`` is not a permutation of 0..n-1, or ``signs`` not n values of +-1.
+    """
+    p = np.asarray(perm)
+    if p.shape != (n,) or sorted(p.tolist()) != list(range(n)):
+        raise error(f"perm must be a permutation of 0..{n - 1}; got {list(perm)}")  # type: ignore[call-overload]
+    s = np.ones(n) if signs is None else np.asarray(signs, dtype=float)
+    if s.shape != (n,) or not np.all(np.abs(s) == 1):
+        raise error(f"signs must be {n} values, each +1 or -1; got {signs}")
+    return p, s
 
 
 def _shown(v: int) -> str:

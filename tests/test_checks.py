@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from ftpin.checks import check_int, float_array, is_real, positive_float
+from ftpin.checks import check_int, float_array, is_real, permutation_and_signs, positive_float
 from ftpin.errors import ConfigurationError, DesignError, FtpinError
 from ftpin.limits import MAX_RESTARTS, LimitError
 
@@ -45,3 +45,18 @@ def test_positive_float_and_is_real():
         with pytest.raises(DesignError, match="x must be a positive finite number"):
             positive_float(bad, "x")
     assert is_real(np.int8(1)) and is_real(1.5) and not is_real(True) and not is_real("1")
+
+
+def test_permutation_and_signs_accepts_a_permutation_and_names_what_is_wrong():
+    p, s = permutation_and_signs([2, 0, 1], None, 3)
+    np.testing.assert_array_equal(p, [2, 0, 1])
+    np.testing.assert_array_equal(s, [1.0, 1.0, 1.0])  # None: no flips
+    np.testing.assert_array_equal(permutation_and_signs([0, 1], [-1, 1], 2)[1], [-1.0, 1.0])
+    for perm in ([0, 0, 1], [0, 1], [1, 2, 3], [[0, 1, 2]]):
+        with pytest.raises(DesignError, match=r"perm must be a permutation of 0\.\.2"):
+            permutation_and_signs(perm, None, 3)
+    for signs in ([1, 1], [1, 2, 1], [1, 0, -1]):
+        with pytest.raises(DesignError, match="signs must be 3 values, each"):
+            permutation_and_signs([0, 1, 2], signs, 3)
+    with pytest.raises(ConfigurationError, match="perm must be"):
+        permutation_and_signs([0], None, 2, error=ConfigurationError)

@@ -31,6 +31,7 @@ from math import sqrt
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from ftpin.checks import permutation_and_signs
 from ftpin.errors import DesignError
 
 __all__ = [
@@ -444,10 +445,5 @@ def family_member(
     """
     A = np.asarray(N, dtype=float)
     n = A.shape[0]
-    p = np.asarray(perm)
-    if p.shape != (n,) or sorted(p.tolist()) != list(range(n)):
-        raise DesignError(f"perm must be a permutation of 0..{n - 1}; got {list(perm)}")
-    s = np.ones(n) if signs is None else np.asarray(signs, dtype=float)
-    if s.shape != (n,) or not np.all(np.abs(s) == 1):
-        raise DesignError(f"signs must be {n} values, each +1 or -1; got {signs}")
+    p, s = permutation_and_signs(perm, signs, n)
     return s[:, None] * A[p]

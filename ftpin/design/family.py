@@ -33,7 +33,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from ftpin.checks import check_int, float_array
+from ftpin.checks import check_int, float_array, permutation_and_signs
 from ftpin.errors import DesignError
 from ftpin.limits import MAX_FAMILY_ENTRIES, MAX_FAMILY_PERMUTATIONS, limit_error
 
@@ -135,12 +135,7 @@ def jacobian_variant(
     if A.ndim != 2:
         raise DesignError(f"a Jacobian is 2-D (rows x joints); got shape {A.shape}")
     n = A.shape[1]
-    p = np.asarray(perm)
-    if p.shape != (n,) or sorted(p.tolist()) != list(range(n)):
-        raise DesignError(f"perm must be a permutation of 0..{n - 1}; got {list(perm)}")
-    s = np.ones(n) if signs is None else np.asarray(signs, dtype=float)
-    if s.shape != (n,) or not np.all(np.abs(s) == 1):
-        raise DesignError(f"signs must be {n} values, each +1 or -1; got {signs}")
+    p, s = permutation_and_signs(perm, signs, n)
     return A[:, p] * s[None, :]
 
 
