@@ -20,6 +20,7 @@ from ftpin.analysis.report import (
     ScenarioNotAnalysedError,
     WorstCaseMap,
     WorstCaseResult,
+    find_failure,
     jsonable,
 )
 from ftpin.errors import FtpinError
@@ -66,6 +67,16 @@ def test_lookups():
         with pytest.raises(NotAnalysedError, match=r"computed f in \[1\]"):
             r.worst_case[bad]  # type: ignore[index]
     assert r.worst_case.get(99) is None  # Mapping.get still works
+
+
+def test_find_failure_order_insensitive_then_the_scenario():
+    ab = FailureResult(locked=("a", "b"), free=("c",), relative_manipulability=0.25)
+    named = FailureResult(locked=("c",), free=("a",), relative_manipulability=0.75)
+    assert find_failure([ab], named, ["b", "a"], ["c"]) is ab
+    assert find_failure((x for x in [ab]), named, iter(["c"]), ("a",)) is named
+    with pytest.raises(ScenarioNotAnalysedError, match=r"locked=\['a'\] free=\[\]") as e:
+        find_failure([ab], None, iter(["a"]), ())
+    assert "holds failure sets of size 3 (" in str(e.value)  # no scenario to name
 
 
 def test_json():

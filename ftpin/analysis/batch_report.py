@@ -13,10 +13,10 @@ from ftpin.analysis.report import (
     FAILURE_FIELDS,
     FailureResult,
     Report,
-    ScenarioNotAnalysedError,
     WorstCaseMap,
     WorstCaseResult,
     failure_dict,
+    find_failure,
     jsonable,
     report_dict,
 )
@@ -192,11 +192,7 @@ class BatchReport:
         Raises:
             ScenarioNotAnalysedError: Scenario not analysed (a ``KeyError`` too).
         """
-        key = (frozenset(locked), frozenset(free))
-        for fr in (*self.failures, *((self.scenario,) if self.scenario else ())):
-            if (frozenset(fr.locked), frozenset(fr.free)) == key:
-                return fr
-        raise ScenarioNotAnalysedError(locked, free, self.failures, self.scenario)
+        return find_failure(self.failures, self.scenario, locked, free)
 
     def __getitem__(self, k: int) -> Report:
         """The single-configuration :class:`Report` of row ``k``."""

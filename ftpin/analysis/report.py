@@ -5,7 +5,7 @@ from __future__ import annotations
 import math
 from collections.abc import Iterable, Iterator, Mapping
 from dataclasses import dataclass, field
-from typing import Any, TypeVar
+from typing import Any, Protocol, TypeVar
 
 import numpy as np
 from numpy.typing import NDArray
@@ -22,6 +22,7 @@ __all__ = [
     "WorstCaseMap",
     "WorstCaseResult",
     "failure_dict",
+    "find_failure",
     "jsonable",
     "report_dict",
 ]
@@ -65,6 +66,43 @@ class ScenarioNotAnalysedError(NotAnalysedError):
             f"the report holds {known} (joint names must be the arm's; raise failures= or "
             "name the scenario with locked=/free= in the analysis)"
         )
+
+
+class _Scenario(Protocol):
+    """A result that names its locked and free joints."""
+
+    @property
+    def locked(self) -> tuple[str, ...]: ...
+    @property
+    def free(self) -> tuple[str, ...]: ...
+
+
+R = TypeVar("R", bound=_Scenario)
+
+
+def find_failure(
+    failures: Iterable[R], scenario: R | None, locked: Iterable[str], free: Iterable[str]
+) -> R:
+    """The result among ``failures`` (then ``scenario``) whose joints are ``locked``/``free``.
+
+    The order of the names does not matter. What :meth:`Report.failure` and
+    :meth:`~ftpin.analysis.batch_report.BatchReport.failure` look up.
+
+    Args:
+        failures: Results with ``locked`` and ``free`` joint names.
+        scenario: The named scenario's result, or ``None``.
+        locked, free: The scenario asked for (joint names).
+
+    Raises:
+        ScenarioNotAnalysedError: No result has these joints (a ``KeyError`` too).
+    """
+    failures = tuple(failures)
+    locked, free = tuple(locked), tuple(free)
+    key = (frozenset(locked), frozenset(free))
+    for fr in (*failures, *(() if scenario is None else (scenario,))):
+        if (frozenset(fr.locked), frozenset(fr.free)) == key:
+            return fr
+    raise ScenarioNotAnalysedError(locked, free, failures, scenario)
 
 
 class WorstCaseMap(Mapping[int, V]):
@@ -273,16 +311,7 @@ class Report:
         Raises:
             ScenarioNotAnalysedError: Scenario not analysed (a ``KeyError`` too).
         """
-        key = (frozenset(locked), frozenset(free))
-        for fr in self.failures:
-            if (frozenset(fr.locked), frozenset(fr.free)) == key:
-                return fr
-        if (
-            self.scenario is not None
-            and (frozenset(self.scenario.locked), frozenset(self.scenario.free)) == key
-        ):
-            return self.scenario
-        raise ScenarioNotAnalysedError(locked, free, self.failures, self.scenario)
+        return find_failure(self.failures, self.scenario, locked, free)
 
     def to_dict(self) -> dict[str, Any]:
         """JSON-ready dict; the keys documented in the README (``nan``/``inf`` -> ``null``)."""
