@@ -57,7 +57,8 @@ __all__ = [
 FloatArray = NDArray[np.float64]
 
 WRIST_MAX_MANIPULABILITY: float = 8.0 * sqrt(3.0) / 9.0
-"""Largest manipulability of a 3 x 4 orientational Jacobian, 8 sqrt(3)/9 = 1.5396 (the dissertation, sec. 7.4)."""
+"""Largest manipulability of a 3 x 4 orientational Jacobian, 8 sqrt(3)/9 = 1.5396
+(the dissertation, sec. 7.4)."""
 
 SINGULAR_ANGLE_TOL: float = 1e-9
 """alpha or beta within this [rad] of a multiple of pi is refused as singular."""
@@ -161,7 +162,10 @@ def wrist_svd(alpha: float, beta: float, *, degrees: bool = False) -> WristSVD:
 
 
 def wrist_manipulability(alpha: float, beta: float, *, degrees: bool = False) -> float:
-    """w = |2 sin(alpha/2) sin(alpha) sin(beta)| of :func:`wrist_jacobian` (the dissertation, sec. 7.2)."""
+    """w = |2 sin(alpha/2) sin(alpha) sin(beta)| of :func:`wrist_jacobian`.
+
+    The dissertation, sec. 7.2.
+    """
     return wrist_svd(alpha, beta, degrees=degrees).manipulability
 
 
