@@ -15,6 +15,7 @@ __all__ = [
     "DynamicsUnavailableError",
     "FailureSetError",
     "FtpinError",
+    "FtpinKeyError",
     "FtpinWarning",
     "MatrixError",
     "OutputExistsError",
@@ -67,7 +68,17 @@ class UrdfError(FtpinError, ValueError):
         super().__init__(f"{where}: {what}{reason}")
 
 
-class UnknownFrameError(FtpinError, KeyError):
+class FtpinKeyError(FtpinError, KeyError):
+    """A name or key that is not there; a ``KeyError`` too, so ``except KeyError`` keeps working.
+
+    Its message prints as written (a plain ``KeyError`` would quote it).
+    """
+
+    def __str__(self) -> str:
+        return str(self.args[0]) if self.args else ""
+
+
+class UnknownFrameError(FtpinKeyError):
     """A frame name does not exist in the model.
 
     Attributes:
@@ -82,11 +93,8 @@ class UnknownFrameError(FtpinError, KeyError):
             f"unknown frame {name!r}; frames in this model: {_listing(self.available)}"
         )
 
-    def __str__(self) -> str:  # KeyError would quote the whole message
-        return str(self.args[0])
 
-
-class UnknownJointError(FtpinError, KeyError):
+class UnknownJointError(FtpinKeyError):
     """A joint name is not one of the arm's joints.
 
     Attributes:
@@ -104,11 +112,8 @@ class UnknownJointError(FtpinError, KeyError):
             f"unknown {what} {name!r}{extra}; the arm's joints are: {_listing(self.available)}"
         )
 
-    def __str__(self) -> str:
-        return str(self.args[0])
 
-
-class UnknownRobotError(FtpinError, KeyError):
+class UnknownRobotError(FtpinKeyError):
     """A robot name is not among the shipped example-robot-data arms.
 
     Attributes:
@@ -123,9 +128,6 @@ class UnknownRobotError(FtpinError, KeyError):
             f"unknown robot {name!r}: not a URDF file and not an example-robot-data arm; "
             f"known arms: {_listing(self.available)}"
         )
-
-    def __str__(self) -> str:
-        return str(self.args[0])
 
 
 class MatrixError(FtpinError, ValueError):

@@ -11,7 +11,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from ftpin.analysis.units import IndexUnits
-from ftpin.errors import FtpinError
+from ftpin.errors import FtpinKeyError
 
 __all__ = [
     "FAILURE_FIELDS",
@@ -31,14 +31,11 @@ __all__ = [
 V = TypeVar("V")
 
 
-class NotAnalysedError(FtpinError, KeyError):
+class NotAnalysedError(FtpinKeyError):
     """A result was asked for that the analysis did not compute (e.g. ``worst_case[99]``).
 
     A ``KeyError`` too, so ``except KeyError`` keeps working.
     """
-
-    def __str__(self) -> str:  # KeyError would quote the message
-        return str(self.args[0]) if self.args else ""
 
 
 class ScenarioNotAnalysedError(NotAnalysedError):
