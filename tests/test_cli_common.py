@@ -16,7 +16,10 @@ from _robots import random_arm_urdf
 from cli_helpers import run
 
 from ftpin import Arm
+from ftpin.cli.common import add_design_args
+from ftpin.cli.options import CommandLineError, Parser
 from ftpin.io import configuration_from_degrees
+from ftpin.limits import MAX_DESIGN_JOINTS
 
 
 @pytest.fixture()
@@ -105,3 +108,21 @@ def test_existing_output_is_refused_before_any_work(capsys, tmp_path):
         code, stdout, err = run(capsys, *argv, "-o", out)
         assert code == 2 and "a.srdf exists" in err and stdout == "", argv
         assert not out.exists() and (tmp_path / "a.srdf").read_text() == "keep"
+
+
+@pytest.mark.parametrize("n_required", [True, False])
+def test_design_args_are_one_set_of_options(n_required):
+    p = Parser(prog="ftpin design x")
+    add_design_args(p, n_required=n_required, n_help="N", kind_help="K", task_help="T")
+    a = p.parse_args(["--m", "3", "--n", "6", "--task", "vx,vy,vz"])
+    assert (a.m, a.n, a.failures, a.kind, a.task) == (3, 6, 2, None, "vx,vy,vz")
+    assert p.parse_args(["--m", "2", "--n", "4", "-f", "1"]).failures == 1
+    if n_required:
+        with pytest.raises(CommandLineError, match="required: --n"):
+            p.parse_args(["--m", "3"])
+    else:
+        assert p.parse_args(["--m", "3"]).n is None
+    with pytest.raises(CommandLineError, match="MAX_DESIGN_JOINTS"):
+        p.parse_args(["--m", "3", "--n", str(MAX_DESIGN_JOINTS + 1)])
+    with pytest.raises(CommandLineError, match="--kind"):
+        p.parse_args(["--m", "3", "--n", "6", "--kind", " "])

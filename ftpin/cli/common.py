@@ -31,6 +31,7 @@ __all__ = [
     "DESIGN_JSON_KEYS",
     "TABLE_JSON_KEYS",
     "TASK_CHOICES",
+    "add_design_args",
     "add_output_args",
     "add_robot_args",
     "add_table_args",
@@ -183,6 +184,40 @@ def print_result(args: argparse.Namespace, data: Mapping[str, Any], text: str) -
     else:
         print(text)
     return 0
+
+
+def add_design_args(
+    p: argparse.ArgumentParser, *, n_required: bool, n_help: str, kind_help: str, task_help: str
+) -> None:
+    """``--m``, ``--n``, ``--failures/-f``, ``--kind`` and ``--task`` of a design request.
+
+    Args:
+        p: The design command's parser.
+        n_required: Whether ``--n`` must be given (else it defaults to ``None``).
+        n_help, kind_help, task_help: The command's help for ``--n``, ``--kind`` and ``--task``.
+    """
+    p.add_argument("--m", type=options.integer(), required=True, help="task dimension (1..6)")
+    p.add_argument(
+        "--n",
+        type=options.count("MAX_DESIGN_JOINTS", unit="joints"),
+        **({"required": True} if n_required else {"default": None}),
+        help=n_help,
+    )
+    p.add_argument(
+        "--failures", "-f", type=options.integer(), default=2, help="number of failures (default 2)"
+    )
+    p.add_argument(
+        "--kind",
+        default=None,
+        type=options.nonempty("position, orientation, spatial or planar"),
+        help=kind_help,
+    )
+    p.add_argument(
+        "--task",
+        default=None,
+        type=options.nonempty("task rows such as vx,vy,wz"),
+        help=task_help,
+    )
 
 
 def add_output_args(p: argparse.ArgumentParser, *, json_keys: str) -> None:

@@ -9,6 +9,7 @@ from ftpin import DesignError
 from ftpin.cli import options
 from ftpin.cli.common import (
     DESIGN_JSON_KEYS,
+    add_design_args,
     add_output_args,
     check_outputs,
     emit_design,
@@ -31,27 +32,12 @@ def register(dsub: argparse._SubParsersAction) -> None:  # type: ignore[type-arg
         "(Paley conference matrix, task vx,vy,vz,wx,wy), m=6 n=16 (Clebsch graph: no "
         "all-revolute arm found; realised with 4 prismatic + 12 revolute joints).",
     )
-    p.add_argument("--m", type=options.integer(), required=True, help="task dimension (1..6)")
-    p.add_argument(
-        "--n",
-        type=options.count("MAX_DESIGN_JOINTS", unit="joints"),
-        default=None,
-        help="number of joints (default: the smallest n that works)",
-    )
-    p.add_argument(
-        "--failures", "-f", type=options.integer(), default=2, help="number of failures (default 2)"
-    )
-    p.add_argument(
-        "--kind",
-        default=None,
-        type=options.nonempty("position, orientation, spatial or planar"),
-        help="position, orientation, spatial or planar (sets the task)",
-    )
-    p.add_argument(
-        "--task",
-        default=None,
-        type=options.nonempty("task rows such as vx,vy,wz"),
-        help="task rows, e.g. vx,vy,vz,wx,wy",
+    add_design_args(
+        p,
+        n_required=False,
+        n_help="number of joints (default: the smallest n that works)",
+        kind_help="position, orientation, spatial or planar (sets the task)",
+        task_help="task rows, e.g. vx,vy,vz,wx,wy",
     )
     p.add_argument(
         "--moments",

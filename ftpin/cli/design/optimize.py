@@ -5,7 +5,13 @@ from __future__ import annotations
 import argparse
 
 from ftpin.cli import options
-from ftpin.cli.common import DESIGN_JSON_KEYS, add_output_args, check_outputs, emit_design
+from ftpin.cli.common import (
+    DESIGN_JSON_KEYS,
+    add_design_args,
+    add_output_args,
+    check_outputs,
+    emit_design,
+)
 from ftpin.design import optimize_design
 
 __all__ = ["register", "run"]
@@ -21,27 +27,12 @@ def register(dsub: argparse._SubParsersAction) -> None:  # type: ignore[type-arg
         "soft-min then a minimax polish), report it next to the bound sqrt(C(r,f)/C(n,f)) and "
         "realise the result as an arm.",
     )
-    p.add_argument("--m", type=options.integer(), required=True, help="task dimension (1..6)")
-    p.add_argument(
-        "--n",
-        type=options.count("MAX_DESIGN_JOINTS", unit="joints"),
-        required=True,
-        help="number of joints",
-    )
-    p.add_argument(
-        "--failures", "-f", type=options.integer(), default=2, help="number of failures (default 2)"
-    )
-    p.add_argument(
-        "--kind",
-        default=None,
-        type=options.nonempty("position, orientation, spatial or planar"),
-        help="position, orientation, spatial or planar",
-    )
-    p.add_argument(
-        "--task",
-        default=None,
-        type=options.nonempty("task rows such as vx,vy,wz"),
-        help="task rows, e.g. vx,vy,wz",
+    add_design_args(
+        p,
+        n_required=True,
+        n_help="number of joints",
+        kind_help="position, orientation, spatial or planar",
+        task_help="task rows, e.g. vx,vy,wz",
     )
     p.add_argument("--seed", type=options.seed(), default=0, help="random seed (default 0)")
     p.add_argument(
