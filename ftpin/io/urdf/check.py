@@ -49,6 +49,7 @@ from __future__ import annotations
 import os
 from pathlib import Path
 from types import MappingProxyType
+from typing import TypeVar
 
 import ftpin.limits as limits
 from ftpin.errors import UrdfError
@@ -98,6 +99,9 @@ __all__ = [
 ]
 
 _URDF_VERSIONS = ("1.0", "1.1", "1.2")
+
+_Named = TypeVar("_Named", UrdfLink, UrdfJoint)
+"""A link or a joint: what :func:`_add_unique` files under its name."""
 
 
 def read_urdf(urdf: str | bytes | os.PathLike[str]) -> tuple[str, UrdfInfo]:
@@ -257,14 +261,7 @@ def _parse_links(
     problem_links: list[str] = []
     for el in xml_children(root, "link"):
         link, problem = parse_link(ctx, el)
-        if link.name in links:
-            first = links[link.name].line
-            raise ctx.fail(
-                f"duplicate link name (first defined on line {first}); link names must be unique",
-                f"link {link.name!r}",
-                link.line,
-            )
-        links[link.name] = link
+        _add_unique(ctx, links, link, "link")
         if problem is not None:
             problems.append(problem)
             problem_links.append(link.name)
@@ -275,17 +272,22 @@ def _parse_links(
     return links, problems, problem_links
 
 
+def _add_unique(ctx: XmlContext, known: dict[str, _Named], item: _Named, kind: str) -> None:
+    """Add ``item`` (a link or joint) under its name, refusing a name defined before."""
+    if item.name in known:
+        first = known[item.name].line
+        raise ctx.fail(
+            f"duplicate {kind} name (first defined on line {first}); {kind} names must be unique",
+            f"{kind} {item.name!r}",
+            item.line,
+        )
+    known[item.name] = item
+
+
 def _parse_joints(ctx: XmlContext, root: Element) -> dict[str, UrdfJoint]:
     """The joints by name (names unique)."""
     joints: dict[str, UrdfJoint] = {}
     for el in xml_children(root, "joint"):
         joint = parse_joint(ctx, el)
-        if joint.name in joints:
-            first = joints[joint.name].line
-            raise ctx.fail(
-                f"duplicate joint name (first defined on line {first}); joint names must be unique",
-                f"joint {joint.name!r}",
-                joint.line,
-            )
-        joints[joint.name] = joint
+        _add_unique(ctx, joints, joint, "joint")
     return joints
