@@ -211,25 +211,26 @@ def design_arm(
         J0, T, joint_types=joint_types, moments=moments, seed=seed, restarts=restarts
     )
     notes = [f"realisation: {real.message}"]
+    unrealised = Design(
+        name=name,
+        m=m,
+        n=n,
+        f=f,
+        task=T,
+        task_jacobian=J0,
+        jacobian=None,
+        value=value,
+        bound=bound,
+        table=None,
+        q_nominal=None,
+        exists=exists,
+        reason=reason,
+        realized=False,
+        notes=tuple(notes),
+        tubes=made_of,
+    )
     if not real.found:
-        return Design(
-            name=name,
-            m=m,
-            n=n,
-            f=f,
-            task=T,
-            task_jacobian=J0,
-            jacobian=None,
-            value=value,
-            bound=bound,
-            table=None,
-            q_nominal=None,
-            exists=exists,
-            reason=reason,
-            realized=False,
-            notes=tuple(notes),
-            tubes=made_of,
-        )
+        return unrealised
     P0 = null_projector(J0)
     P1 = null_projector(real.task_jacobian)
     if float(np.max(np.abs(P0 - P1))) > 1e-9:  # pragma: no cover - guarded by construction
@@ -238,23 +239,14 @@ def design_arm(
     q_nom = table.q_nominal
     if float(np.max(np.abs(table.jacobian(q_nom) - real.jacobian))) > 1e-9:  # pragma: no cover
         raise DesignError("internal: the DH table does not reproduce the realised lines")
-    return Design(
-        name=name,
-        m=m,
-        n=n,
-        f=f,
-        task=T,
+    return dataclasses.replace(
+        unrealised,
         task_jacobian=real.task_jacobian,
         jacobian=real.jacobian,
         value=_value(real.task_jacobian, f),
-        bound=bound,
         table=table,
         q_nominal=q_nom,
-        exists=exists,
-        reason=reason,
         realized=True,
-        notes=tuple(notes),
-        tubes=made_of,
     )
 
 
