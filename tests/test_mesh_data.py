@@ -22,6 +22,8 @@ from ftpin.arm import Arm
 from ftpin.io.urdf.mesh_data import (
     compact_collada,
     confine_absolute_meshes,
+    drop_oversized_meshes,
+    drop_unreadable_meshes,
     own_package_roots,
     read_mesh_file,
 )
@@ -90,6 +92,28 @@ def test_confine_keeps_relative_and_package_meshes(tmp_path: Path) -> None:
     out, problems = confine_absolute_meshes(xml, urdf_dir=None, package_dirs=[])
     assert len(problems) == 1 and str(outside) in problems[0]
     assert "secret.stl" not in out and out.count("<cylinder") == 8
+
+
+def test_unreadable_and_oversized_meshes_are_dropped_with_one_message_each(
+    tmp_path: Path,
+) -> None:
+    good = _stl(tmp_path / "good.stl")
+    bad = tmp_path / "bad.stl"
+    bad.write_bytes(b"not a mesh")
+    for path, kept in ((good, True), (bad, False)):
+        xml = chain_urdf(mesh=str(path))
+        twice = xml.replace(
+            "</robot>",
+            f'<link name="again"><visual><geometry><mesh filename="{path}"/></geometry>'
+            "</visual></link></robot>",
+        )
+        out, problems = drop_unreadable_meshes(twice)
+        assert (str(path) in out) is kept and out.count("<cylinder") == 8
+        assert problems == ([] if kept else [f"mesh left out: {bad} could not be read as a mesh"])
+        out, problems = drop_oversized_meshes(twice)  # both files are small
+        assert problems == [] and out.count(str(path)) == 2
+    missing = chain_urdf(mesh=str(tmp_path / "missing.stl"))
+    assert drop_oversized_meshes(missing)[1] == []  # left to the reader
 
 
 def test_compact_collada_keeps_five_significant_digits() -> None:

@@ -26,7 +26,7 @@ import base64
 import mimetypes
 import os
 import re
-from collections.abc import Mapping, Sequence
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -155,23 +155,14 @@ def drop_unreadable_meshes(xml: str) -> tuple[str, list[str]]:
     Returns:
         ``(new_xml, problems)``: one message per unreadable mesh file.
     """
-    from lxml import etree
-
-    root = parse_xml_safely(xml)
     loads: dict[str, bool] = {}
-    problems: list[str] = []
-    for link in xml_children(root, "link"):
-        for holder in xml_children(link, "visual"):
-            for mesh in _meshes(holder):
-                path = mesh.get("filename") or ""
-                if path not in loads:
-                    loads[path] = loads_as_mesh(path)
-                    if not loads[path]:
-                        problems.append(f"mesh left out: {path} could not be read as a mesh")
-                if not loads[path]:
-                    link.remove(holder)
-                    break
-    return etree.tostring(root, encoding="unicode"), problems
+
+    def unreadable(path: str) -> str | None:
+        if path not in loads:
+            loads[path] = loads_as_mesh(path)
+        return None if loads[path] else f"mesh left out: {path} could not be read as a mesh"
+
+    return _drop_visuals(xml, unreadable)
 
 
 def drop_oversized_meshes(xml: str) -> tuple[str, list[str]]:
@@ -181,6 +172,30 @@ def drop_oversized_meshes(xml: str) -> tuple[str, list[str]]:
     Returns:
         ``(new_xml, problems)``: one message per oversized mesh file, naming the limit.
     """
+
+    def oversized(path: str) -> str | None:
+        try:
+            size = os.stat(path).st_size
+        except OSError:
+            return None  # missing files are reported by the reader
+        if size <= MAX_MESH_BYTES:
+            return None
+        err = limit_error(f"mesh file {path}", size, "MAX_MESH_BYTES", unit="bytes")
+        return f"mesh left out: {err}"
+
+    return _drop_visuals(xml, oversized)
+
+
+def _drop_visuals(xml: str, problem: Callable[[str], str | None]) -> tuple[str, list[str]]:
+    """Remove each ``<visual>`` with a mesh whose ``filename`` has a problem.
+
+    Args:
+        xml: URDF text.
+        problem: The message for a mesh ``filename`` that must be left out, else ``None``.
+
+    Returns:
+        ``(new_xml, problems)``: the messages, each once, in the order met.
+    """
     from lxml import etree
 
     root = parse_xml_safely(xml)
@@ -188,14 +203,9 @@ def drop_oversized_meshes(xml: str) -> tuple[str, list[str]]:
     for link in xml_children(root, "link"):
         for holder in xml_children(link, "visual"):
             for mesh in _meshes(holder):
-                path = mesh.get("filename") or ""
-                try:
-                    size = os.stat(path).st_size
-                except OSError:
-                    continue  # missing files are reported by the reader
-                if size > MAX_MESH_BYTES:
-                    err = limit_error(f"mesh file {path}", size, "MAX_MESH_BYTES", unit="bytes")
-                    problems.append(f"mesh left out: {err}")
+                message = problem(mesh.get("filename") or "")
+                if message is not None:
+                    problems.append(message)
                     link.remove(holder)
                     break
     return etree.tostring(root, encoding="unicode"), list(dict.fromkeys(problems))
@@ -264,26 +274,19 @@ def confine_absolute_meshes(
         ``(new_xml, problems)``: one message per refused mesh, naming it and the folders it
         may lie in (:func:`own_package_roots`).
     """
-    from lxml import etree
-
     roots = own_package_roots(urdf_dir, package_dirs)
-    root = parse_xml_safely(xml)
-    problems: list[str] = []
-    for link in xml_children(root, "link"):
-        for holder in xml_children(link, "visual"):
-            for mesh in _meshes(holder):
-                uri = mesh.get("filename") or ""
-                target = _absolute_target(uri)
-                if target is None or any(_inside(_real(target), r) for r in roots):
-                    continue
-                shown = ", ".join(str(r) for r in roots) or "(none: the URDF has no folder)"
-                problems.append(
-                    f"mesh left out: {uri!r} lies outside the URDF's own package and folder "
-                    f"({shown}); a mesh must lie inside its own package or the URDF's folder"
-                )
-                link.remove(holder)
-                break
-    return etree.tostring(root, encoding="unicode"), list(dict.fromkeys(problems))
+
+    def outside(uri: str) -> str | None:
+        target = _absolute_target(uri)
+        if target is None or any(_inside(_real(target), r) for r in roots):
+            return None
+        shown = ", ".join(str(r) for r in roots) or "(none: the URDF has no folder)"
+        return (
+            f"mesh left out: {uri!r} lies outside the URDF's own package and folder "
+            f"({shown}); a mesh must lie inside its own package or the URDF's folder"
+        )
+
+    return _drop_visuals(xml, outside)
 
 
 @dataclass(frozen=True)
