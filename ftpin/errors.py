@@ -24,15 +24,24 @@ __all__ = [
     "UnknownJointError",
     "UnknownRobotError",
     "UrdfError",
+    "short_list",
 ]
 
 
-def _listing(names: Iterable[str], limit: int = 40) -> str:
+def short_list(names: Iterable[str], limit: int = 20) -> str:
+    """The first ``limit`` names, comma-separated, then how many more there are.
+
+    What the messages that name the valid choices show (``""`` for no names).
+    """
     names = list(names)
-    shown = ", ".join(names[:limit])
+    text = ", ".join(names[:limit])
     if len(names) > limit:
-        shown += f", ... ({len(names) - limit} more)"
-    return shown or "(none)"
+        text += f", ... ({len(names) - limit} more)"
+    return text
+
+
+def _listing(names: Iterable[str]) -> str:
+    return short_list(names, 40) or "(none)"
 
 
 class FtpinError(Exception):

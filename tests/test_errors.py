@@ -14,6 +14,7 @@ from ftpin.errors import (
     UnknownFrameError,
     UnknownJointError,
     UnknownRobotError,
+    short_list,
 )
 
 
@@ -41,3 +42,11 @@ def test_available_names_are_listed_and_a_long_list_is_cut():
     assert str(e).endswith("j39, ... (10 more)")
     assert str(UnknownFrameError("x", [])).endswith("frames in this model: (none)")
     assert str(FtpinKeyError()) == ""
+
+
+def test_short_list_names_the_first_and_counts_the_rest():
+    names = [f"l{i}" for i in range(25)]
+    assert short_list(names) == ", ".join(names[:20]) + ", ... (5 more)"
+    assert short_list(names, 25) == ", ".join(names)
+    assert short_list(iter(["a", "b"]), 1) == "a, ... (1 more)"
+    assert short_list([]) == ""

@@ -6,21 +6,13 @@ Each check raises :class:`ftpin.errors.UrdfError` naming the joint at fault and 
 
 from __future__ import annotations
 
-from collections.abc import Iterable, Mapping
+from collections.abc import Mapping
 
+from ftpin.errors import short_list
 from ftpin.io.urdf.model import UrdfJoint, UrdfLink
 from ftpin.io.xml import XmlContext
 
-__all__ = ["check_mimics", "check_tree", "find_cycle", "root_link", "short_list"]
-
-
-def short_list(names: Iterable[str], limit: int = 20) -> str:
-    """The first ``limit`` names, comma-separated, then how many more there are."""
-    names = list(names)
-    text = ", ".join(names[:limit])
-    if len(names) > limit:
-        text += f", ... ({len(names) - limit} more)"
-    return text
+__all__ = ["check_mimics", "check_tree", "find_cycle", "root_link"]
 
 
 def check_tree(
