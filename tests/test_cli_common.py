@@ -16,10 +16,10 @@ from _robots import random_arm_urdf
 from cli_helpers import run
 
 from ftpin import Arm
-from ftpin.cli.common import add_design_args
+from ftpin.cli.common import add_design_args, add_restarts_arg, add_seed_arg
 from ftpin.cli.options import CommandLineError, Parser
 from ftpin.io import configuration_from_degrees
-from ftpin.limits import MAX_DESIGN_JOINTS
+from ftpin.limits import MAX_DESIGN_JOINTS, MAX_RESTARTS
 
 
 @pytest.fixture()
@@ -126,3 +126,16 @@ def test_design_args_are_one_set_of_options(n_required):
         p.parse_args(["--m", "3", "--n", str(MAX_DESIGN_JOINTS + 1)])
     with pytest.raises(CommandLineError, match="--kind"):
         p.parse_args(["--m", "3", "--n", "6", "--kind", " "])
+
+
+def test_seed_and_restarts_options():
+    p = Parser(prog="ftpin design x")
+    add_seed_arg(p, help="S")
+    add_restarts_arg(p, default=7, help="R")
+    a = p.parse_args([])
+    assert (a.seed, a.restarts) == (0, 7)
+    assert p.parse_args(["--seed", "12", "--restarts", "1"]).seed == 12
+    with pytest.raises(CommandLineError, match="--seed"):
+        p.parse_args(["--seed", "x"])
+    with pytest.raises(CommandLineError, match="MAX_RESTARTS"):
+        p.parse_args(["--restarts", str(MAX_RESTARTS + 1)])

@@ -33,7 +33,9 @@ __all__ = [
     "TASK_CHOICES",
     "add_design_args",
     "add_output_args",
+    "add_restarts_arg",
     "add_robot_args",
+    "add_seed_arg",
     "add_table_args",
     "check_failure_sets",
     "check_outputs",
@@ -217,6 +219,21 @@ def add_design_args(
         default=None,
         type=options.nonempty("task rows such as vx,vy,wz"),
         help=task_help,
+    )
+
+
+def add_seed_arg(p: argparse.ArgumentParser, *, help: str) -> None:
+    """``--seed``: a random seed (default 0), with the command's ``help``."""
+    p.add_argument("--seed", type=options.seed(), default=0, help=help)
+
+
+def add_restarts_arg(p: argparse.ArgumentParser, *, default: int, help: str) -> None:
+    """``--restarts``: starts of a search, at most :data:`ftpin.limits.MAX_RESTARTS`."""
+    p.add_argument(
+        "--restarts",
+        type=options.count("MAX_RESTARTS", unit="starts"),
+        default=default,
+        help=help,
     )
 
 

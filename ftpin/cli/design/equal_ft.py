@@ -11,6 +11,8 @@ from ftpin.cli.common import (
     DESIGN_JSON_KEYS,
     add_design_args,
     add_output_args,
+    add_restarts_arg,
+    add_seed_arg,
     check_outputs,
     emit_design,
     print_result,
@@ -54,17 +56,9 @@ def register(dsub: argparse._SubParsersAction) -> None:  # type: ignore[type-arg
         help="auto (default: revolute, else revolute + prismatic), revolute, or one letter "
         "R/P per joint",
     )
-    p.add_argument(
-        "--seed",
-        type=options.seed(),
-        default=0,
-        help="random seed of the realisation search (default 0)",
-    )
-    p.add_argument(
-        "--restarts",
-        type=options.count("MAX_RESTARTS", unit="starts"),
-        default=10,
-        help="starts of the realisation search per joint-type pattern (default 10)",
+    add_seed_arg(p, help="random seed of the realisation search (default 0)")
+    add_restarts_arg(
+        p, default=10, help="starts of the realisation search per joint-type pattern (default 10)"
     )
     add_output_args(p, json_keys=DESIGN_JSON_KEYS)
     p.set_defaults(func=run)

@@ -7,7 +7,7 @@ from pathlib import Path
 
 from ftpin import Arm, DesignError
 from ftpin.cli import options
-from ftpin.cli.common import print_json
+from ftpin.cli.common import add_seed_arg, print_json
 from ftpin.design import complete_jacobian, structure_family
 from ftpin.io import read_jacobian
 
@@ -62,11 +62,8 @@ def register(dsub: argparse._SubParsersAction) -> None:  # type: ignore[type-arg
         default=None,
         help="permutations to sample when sampling (default: the API's default)",
     )
-    p.add_argument(
-        "--seed",
-        type=options.seed(),
-        default=0,
-        help="random seed of the sample (default 0; the same seed gives the same structures)",
+    add_seed_arg(
+        p, help="random seed of the sample (default 0; the same seed gives the same structures)"
     )
     p.add_argument("--json", action="store_true", help="print the result as JSON")
     p.set_defaults(func=run)

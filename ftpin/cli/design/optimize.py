@@ -4,11 +4,12 @@ from __future__ import annotations
 
 import argparse
 
-from ftpin.cli import options
 from ftpin.cli.common import (
     DESIGN_JSON_KEYS,
     add_design_args,
     add_output_args,
+    add_restarts_arg,
+    add_seed_arg,
     check_outputs,
     emit_design,
 )
@@ -34,13 +35,8 @@ def register(dsub: argparse._SubParsersAction) -> None:  # type: ignore[type-arg
         kind_help="position, orientation, spatial or planar",
         task_help="task rows, e.g. vx,vy,wz",
     )
-    p.add_argument("--seed", type=options.seed(), default=0, help="random seed (default 0)")
-    p.add_argument(
-        "--restarts",
-        type=options.count("MAX_RESTARTS", unit="starts"),
-        default=8,
-        help="optimisation starts (default 8)",
-    )
+    add_seed_arg(p, help="random seed (default 0)")
+    add_restarts_arg(p, default=8, help="optimisation starts (default 8)")
     add_output_args(p, json_keys=DESIGN_JSON_KEYS)
     p.set_defaults(func=run)
 
