@@ -1,0 +1,434 @@
+"""The failure-tolerant workspace of an arm: W, the post-failure sets and their intersection.
+
+docs/theory_workspace.md §7.1: W = x(A_1 × … × A_n); joint k locked at θ ∈ A_k leaves
+W_k(θ) = x({θ} × Π_{j≠k} Φ_j); FTW = W ∩ ⋂_k ⋂_{θ ∈ A_k} W_k(θ), and for up to f failures
+the intersection runs over every set of at most f joints and every combination of their lock
+angles. :func:`failure_tolerant_workspace` computes it with the exact planar method
+(:mod:`ftpin.workspace.planar`) or the general sampled method (:mod:`ftpin.workspace.sampled`).
+"""
+
+from __future__ import annotations
+
+import io
+import os
+import time
+from collections.abc import Mapping
+from dataclasses import dataclass, field
+from itertools import combinations
+from typing import Any
+
+import numpy as np
+from numpy.typing import NDArray
+
+from ftpin.arm import Arm
+from ftpin.errors import FailureSetError, FtpinError
+from ftpin.io.files import check_writable, write_bytes_atomic
+from ftpin.tasks import Task
+from ftpin.workspace.chain import KinematicChain
+from ftpin.workspace.grid import POSITION_ROWS, TaskGrid, check_resolution, position_axes
+from ftpin.workspace.limits import JointLimits, artificial_limits, physical_limits
+from ftpin.workspace.planar import Planar3R, PlanarArmError
+from ftpin.workspace.sampled import reach_bound, sample_sets
+
+__all__ = [
+    "METHODS",
+    "FailureTolerantWorkspace",
+    "default_resolution",
+    "default_task",
+    "failure_tolerant_workspace",
+]
+
+BoolArray = NDArray[np.bool_]
+
+METHODS = ("auto", "exact", "sampled")
+"""``exact``: planar 3R closed forms; ``sampled``: any arm; ``auto``: exact when it applies."""
+
+
+@dataclass(frozen=True)
+class FailureTolerantWorkspace:
+    """W, the cells tolerant to each failure set, and the FTW, on a task-space grid.
+
+    Attributes:
+        robot: The arm's name.
+        task: Task rows (e.g. ``("vx", "vy")``).
+        grid: The task-space grid.
+        method: ``"exact"`` or ``"sampled"``.
+        failures: f, the number of simultaneous locked joints tolerated.
+        artificial: Artificial limits A [rad | m].
+        physical: Physical limits Φ [rad | m].
+        w: (size,) cells of W.
+        tolerant: For every set F of at most f arm joints (by name), the (size,) cells of W
+            in ⋂_{θ ∈ A_F} W_F(θ).
+        ftw: (size,) cells of the FTW.
+        ftw_half: Cells of the FTW with half the samples (sampled method), else ``None``.
+        seconds: Wall time [s].
+        fk_seconds: Time in forward kinematics [s] (sampled method).
+        samples: Effective joint-space samples per pass (sampled method).
+        note: Why the FTW is empty by dimension, or ``""``.
+        symmetry: Kinematic structure the sampled method exploited.
+    """
+
+    robot: str
+    task: tuple[str, ...]
+    grid: TaskGrid
+    method: str
+    failures: int
+    artificial: JointLimits
+    physical: JointLimits
+    w: BoolArray
+    tolerant: dict[tuple[str, ...], BoolArray]
+    ftw: BoolArray
+    ftw_half: BoolArray | None = None
+    seconds: float = 0.0
+    fk_seconds: float = 0.0
+    samples: dict[str, int] = field(default_factory=dict)
+    note: str = ""
+    symmetry: tuple[str, ...] = ()
+
+    @property
+    def measure_name(self) -> str:
+        """``"area"`` (2-D task) or ``"volume"`` (3-D)."""
+        return "area" if self.grid.dim == 2 else "volume"
+
+    @property
+    def unit(self) -> str:
+        """``"m^2"`` or ``"m^3"``."""
+        return f"m^{self.grid.dim}"
+
+    @property
+    def w_measure(self) -> float:
+        """Area [m^2] or volume [m^3] of W."""
+        return float(np.count_nonzero(self.w)) * self.grid.cell_measure
+
+    @property
+    def ftw_measure(self) -> float:
+        """Area [m^2] or volume [m^3] of the FTW (cells counted whole)."""
+        return float(np.count_nonzero(self.ftw)) * self.grid.cell_measure
+
+    @property
+    def share(self) -> float:
+        """FTW / W (0 when W is empty)."""
+        w = self.w_measure
+        return self.ftw_measure / w if w > 0 else 0.0
+
+    @property
+    def band(self) -> float:
+        """Measure of the FTW's boundary cells: the size of the resolution error.
+
+        The sampled method counts every cell that meets the sets (an over-approximation by
+        part of this band); the exact method counts cells by their centres (an error of
+        either sign, well inside this band).
+        """
+        return float(np.count_nonzero(self.grid.boundary(self.ftw))) * self.grid.cell_measure
+
+    def tolerant_measure(self, joints: tuple[str, ...]) -> float:
+        """Measure of W ∩ ⋂_θ W_F(θ) for the failure set ``joints``."""
+        return float(np.count_nonzero(self.tolerant[joints])) * self.grid.cell_measure
+
+    @property
+    def worst_failure(self) -> tuple[str, ...]:
+        """The single-joint failure whose tolerant set is smallest."""
+        singles = [k for k in self.tolerant if len(k) == 1]
+        return min(singles, key=lambda k: (self.tolerant_measure(k), k))
+
+    def to_dict(self) -> dict[str, Any]:
+        """JSON description (angles in rad, measures in m^2 or m^3, times in s)."""
+        out: dict[str, Any] = {
+            "robot": self.robot,
+            "task": list(self.task),
+            "method": self.method,
+            "failures": self.failures,
+            "resolution": self.grid.resolution,
+            "measure": self.measure_name,
+            "unit": self.unit,
+            "w": self.w_measure,
+            "ftw": self.ftw_measure,
+            "share_of_w": self.share,
+            "boundary_band": self.band,
+            "tolerant": {
+                ",".join(k): self.tolerant_measure(k) for k in sorted(self.tolerant, key=len)
+            },
+            "worst_failure": list(self.worst_failure),
+            "artificial_limits": self.artificial.to_dict(),
+            "physical_limits": self.physical.to_dict(),
+            "grid": self.grid.to_dict(),
+            "seconds": self.seconds,
+        }
+        if self.ftw_half is not None:
+            out["ftw_half_samples"] = (
+                float(np.count_nonzero(self.ftw_half)) * self.grid.cell_measure
+            )
+            out["samples"] = dict(self.samples)
+            out["fk_seconds"] = self.fk_seconds
+            out["symmetry"] = list(self.symmetry)
+        if self.note:
+            out["note"] = self.note
+        return out
+
+    def summary(self) -> str:
+        """A few lines for the terminal."""
+        u = self.unit
+        lines = [
+            f"{self.robot}: failure-tolerant workspace, task {','.join(self.task)}, "
+            f"f = {self.failures}, {self.method} method, {self.grid.resolution:g} m cells",
+            f"artificial limits: {self.artificial.describe()}",
+            f"W {self.measure_name} {self.w_measure:.4g} {u}; FTW {self.ftw_measure:.4g} {u} "
+            f"({100 * self.share:.1f} % of W; boundary band {self.band:.3g} {u})",
+        ]
+        for k in sorted(self.tolerant, key=lambda k: (len(k), k)):
+            if len(k) == 1:
+                lines.append(f"  tolerant to {k[0]} locked: {self.tolerant_measure(k):.4g} {u}")
+        if self.note:
+            lines.append(self.note)
+        lines.append(f"time {self.seconds:.2f} s")
+        return "\n".join(lines)
+
+    def save_npz(self, path: str | os.PathLike[str], *, force: bool = False) -> None:
+        """Write the grids (``w``, ``ftw``, ``tolerant__<joints>``) and the grid's geometry."""
+        check_writable(path, force=force)
+        arrays: dict[str, Any] = {
+            "w": self.w.reshape(self.grid.shape),
+            "ftw": self.ftw.reshape(self.grid.shape),
+            "origin": np.array(self.grid.origin),
+            "resolution": np.array(self.grid.resolution),
+            "axes": np.array([POSITION_ROWS[a] for a in self.grid.axes]),
+            "joint_names": np.array(self.artificial.joint_names),
+            "artificial_lower": self.artificial.lo,
+            "artificial_upper": self.artificial.hi,
+        }
+        for k, v in self.tolerant.items():
+            arrays["tolerant__" + "__".join(k)] = v.reshape(self.grid.shape)
+        buf = io.BytesIO()
+        np.savez_compressed(buf, **arrays)
+        write_bytes_atomic(path, buf.getvalue(), force=force)
+
+    def plot(self, path: str | os.PathLike[str], *, force: bool = False) -> None:
+        """PNG: 2-D, W, the FTW and the boundary of the worst single failure's tolerant set;
+        3-D, three horizontal slices of the same."""
+        check_writable(path, force=force)
+        import matplotlib
+
+        matplotlib.use("Agg")
+        import matplotlib.pyplot as plt
+
+        worst = self.worst_failure
+        g = self.grid
+        if g.dim == 2:
+            fig, ax = plt.subplots(figsize=(6.4, 6.0))
+            _panel(
+                ax,
+                g,
+                self.w.reshape(g.shape),
+                self.ftw.reshape(g.shape),
+                self.tolerant[worst].reshape(g.shape),
+                worst[0],
+            )
+            ax.set_title(
+                f"{self.robot}: FTW {self.ftw_measure:.3g} {self.unit} "
+                f"({100 * self.share:.0f} % of W)"
+            )
+        else:
+            w3, f3, t3 = (a.reshape(g.shape) for a in (self.w, self.ftw, self.tolerant[worst]))
+            zs = np.flatnonzero(w3.any(axis=(0, 1)))
+            levels = [zs[0], zs[len(zs) // 2], zs[-1] - (zs[-1] - zs[0]) // 4] if zs.size else [0]
+            fig, axes = plt.subplots(1, len(levels), figsize=(5 * len(levels), 5))
+            for ax, iz in zip(np.atleast_1d(axes), levels, strict=True):
+                _panel(ax, g, w3[:, :, iz], f3[:, :, iz], t3[:, :, iz], worst[0])
+                ax.set_title(f"z = {g.coordinates(2)[iz]:.2f} m")
+            fig.suptitle(
+                f"{self.robot}: FTW {self.ftw_measure:.3g} {self.unit} "
+                f"({100 * self.share:.0f} % of W)"
+            )
+        buf = io.BytesIO()
+        fig.savefig(buf, format="png", dpi=110, bbox_inches="tight")
+        plt.close(fig)
+        write_bytes_atomic(path, buf.getvalue(), force=force)
+
+
+def _panel(ax: Any, g: TaskGrid, w: BoolArray, ftw: BoolArray, tol: BoolArray, worst: str) -> None:
+    x, y = g.coordinates(0), g.coordinates(1)
+    img = np.zeros(w.shape)
+    img[w] = 1
+    img[ftw] = 2
+    from matplotlib.colors import ListedColormap
+
+    cmap = ListedColormap(["white", "#c8d7e6", "#2e8b57"])
+    ext = (
+        x[0] - g.resolution / 2,
+        x[-1] + g.resolution / 2,
+        y[0] - g.resolution / 2,
+        y[-1] + g.resolution / 2,
+    )
+    ax.imshow(img.T, origin="lower", extent=ext, cmap=cmap, vmin=0, vmax=2, interpolation="nearest")
+    if tol.any() and not tol.all():
+        ax.contour(x, y, tol.T.astype(float), levels=[0.5], colors="crimson", linewidths=1.0)
+    ax.plot([], [], color="#c8d7e6", lw=6, label="W")
+    ax.plot([], [], color="#2e8b57", lw=6, label="FTW")
+    ax.plot([], [], color="crimson", lw=1, label=f"tolerant to {worst} locked")
+    ax.set_aspect("equal")
+    ax.set_xlabel(f"{POSITION_ROWS[g.axes[0]][1]} [m]")
+    ax.set_ylabel(f"{POSITION_ROWS[g.axes[1]][1]} [m]")
+    ax.legend(loc="upper right", fontsize=8)
+
+
+def default_task(arm: Arm) -> Task:
+    """The arm's default task when it is positional, else ``position`` (x, y, z)."""
+    t = Task.parse(arm.default_task)
+    if len(t.rows) >= 2 and all(r in POSITION_ROWS for r in t.rows):
+        return t
+    if all(r in POSITION_ROWS for r in ("vx", "vy")) and t.name == "planar":
+        return Task.parse("vx,vy")
+    return Task.parse("position")
+
+
+def default_resolution(arm: Arm, task: Task | str | None = None) -> float:
+    """Reach / 60 for a 2-D task, reach / 30 for a 3-D one [m] (e.g. 5 cm for a Panda)."""
+    t = default_task(arm) if task is None else Task.parse(task)
+    chain = KinematicChain.from_arm(arm)
+    r = reach_bound(chain, physical_limits(arm))
+    return float(f"{r / (60 if len(t.rows) == 2 else 30):.2g}")
+
+
+def failure_tolerant_workspace(
+    arm: Arm,
+    limits: JointLimits | Mapping[str, tuple[float, float]] | None = None,
+    *,
+    task: str | Task | None = None,
+    failures: int = 1,
+    resolution: float | None = None,
+    method: str = "auto",
+    hits: float = 20.0,
+    seed: int | None = 0,
+    client: Any = None,
+    progress: bool | None = None,
+) -> FailureTolerantWorkspace:
+    """The failure-tolerant workspace of ``arm`` (docs/theory_workspace.md §7.1).
+
+    Args:
+        arm: Any arm (revolute, continuous and prismatic joints).
+        limits: Artificial limits ``{joint: (lower, upper)}`` [rad | m] (others: physical),
+            or a :class:`JointLimits`; ``None``: the physical limits.
+        task: Positional rows, e.g. ``"vx,vy"`` (area) or ``"position"`` (volume); default
+            :func:`default_task`.
+        failures: f = 1 or 2 locked joints.
+        resolution: Cell edge h [m]; default :func:`default_resolution`.
+        method: ``"exact"`` (planar 3R with full-circle joints), ``"sampled"`` or ``"auto"``.
+        hits: Mean samples per cell and lock bin of the sampled method's first round.
+        seed: Random seed of the sampled method.
+        client: A Dask client for parallel runs (not available in this version: pass None).
+        progress: Progress bar (None: on a terminal).
+
+    Raises:
+        TaskError: A task that is not positional.
+        LimitsError: Bad artificial limits.
+        ResolutionError: resolution <= 0.
+        LimitError: A grid or table over the bounds of :mod:`ftpin.limits`.
+        FailureSetError: f not 1 or 2.
+        PlanarArmError: ``method="exact"`` on an arm it does not cover.
+    """
+    t_start = time.perf_counter()
+    t = default_task(arm) if task is None else Task.parse(task)
+    axes = position_axes(t)
+    if (
+        isinstance(failures, bool)
+        or not isinstance(failures, (int, np.integer))
+        or failures not in (1, 2)
+    ):
+        raise FailureSetError(f"failures must be 1 or 2 locked joints; got {failures!r}")
+    if method not in METHODS:
+        raise FtpinError(f"unknown workspace method {method!r}; use one of {', '.join(METHODS)}")
+    if client is not None:
+        raise FtpinError(
+            "parallel workspace runs need ftpin.execution, which this version does not have; "
+            "pass client=None"
+        )
+    phys = physical_limits(arm)
+    art = artificial_limits(arm, limits)
+    h = check_resolution(resolution) if resolution is not None else default_resolution(arm, t)
+    chain = KinematicChain.from_arm(arm)
+    grid = TaskGrid.around(axes, chain.base_point, reach_bound(chain, phys) + h, h)
+    planar: Planar3R | None = None
+    if method in ("auto", "exact"):
+        try:
+            planar = Planar3R.from_arm(arm, axes, phys)
+        except PlanarArmError:
+            if method == "exact":
+                raise
+    active = int(np.count_nonzero(~chain.inert))
+    note = ""
+    if active - failures < len(axes):
+        what = ("area", "volume")[len(axes) - 2]
+        note = (
+            f"with {failures} of the {active} joints that move the tool locked, fewer than "
+            f"{len(axes)} remain: every post-failure workspace has zero {what}, "
+            "so the FTW is empty"
+        )
+    names = arm.joint_names
+    ftw_half: BoolArray | None = None
+    samples: dict[str, int] = {}
+    fk_s = 0.0
+    symmetry: tuple[str, ...] = ()
+    if planar is not None:
+        w, tol_idx = planar.sets(grid, art, failures)
+        used = "exact"
+        tol_idx = {k: v & w for k, v in tol_idx.items()}
+    else:
+        res = sample_sets(
+            chain,
+            grid,
+            art,
+            phys,
+            failures=failures if not note else 1,
+            hits=hits,
+            seed=seed,
+            progress=progress,
+        )
+        w, tol_idx, used = res.w, dict(res.tolerant), "sampled"
+        half = dict(res.tolerant_half)
+        samples, fk_s, symmetry = res.samples, res.fk_seconds, res.symmetry
+        ftw_half = _intersect(w, half, chain, failures, names)[1]
+    tolerant, ftw = _intersect(w, tol_idx, chain, failures, names)
+    if note:
+        ftw = np.zeros_like(w)
+        ftw_half = None if ftw_half is None else np.zeros_like(w)
+        for k in tolerant:
+            if len(k) == failures:
+                tolerant[k] = np.zeros_like(w)
+    return FailureTolerantWorkspace(
+        arm.name,
+        t.rows,
+        grid,
+        used,
+        failures,
+        art,
+        phys,
+        w,
+        tolerant,
+        ftw,
+        ftw_half,
+        time.perf_counter() - t_start,
+        fk_s,
+        samples,
+        note,
+        symmetry,
+    )
+
+
+def _intersect(
+    w: BoolArray,
+    tol_idx: Mapping[tuple[int, ...], BoolArray],
+    chain: KinematicChain,
+    failures: int,
+    names: tuple[str, ...],
+) -> tuple[dict[tuple[str, ...], BoolArray], BoolArray]:
+    """Tolerant sets of every set of at most f joints (a joint that cannot move the tool
+    adds no constraint) and their intersection with W."""
+    tolerant: dict[tuple[str, ...], BoolArray] = {}
+    ftw = w.copy()
+    for f in range(1, failures + 1):
+        for s in combinations(range(chain.n), f):
+            act = tuple(k for k in s if not chain.inert[k])
+            v = w.copy() if not act else (tol_idx.get(act, np.zeros_like(w)) & w)
+            tolerant[tuple(names[k] for k in s)] = v
+            ftw &= v
+    return tolerant, ftw

@@ -1,0 +1,171 @@
+"""The task-space grid: square (2-D) or cubic (3-D) cells of a stated resolution.
+
+Task-space positions are the arm's positional task rows (``vx``, ``vy``, ``vz``: the tool
+point's world coordinates x, y, z). A set in task space is represented on the grid by a
+boolean per cell; its area (2-D) or volume (3-D) is the number of cells times the cell
+measure h^d (docs/theory_workspace.md §7.3).
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+from dataclasses import dataclass
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+from ftpin import limits as ftpin_limits
+from ftpin.errors import FtpinError, TaskError
+from ftpin.tasks import Task
+
+__all__ = ["POSITION_ROWS", "ResolutionError", "TaskGrid", "check_resolution", "position_axes"]
+
+FloatArray = NDArray[np.float64]
+
+POSITION_ROWS = ("vx", "vy", "vz")
+"""The task rows a workspace can be computed for (the tool point's x, y, z)."""
+
+
+class ResolutionError(FtpinError, ValueError):
+    """A grid resolution is not a positive number."""
+
+
+def position_axes(task: str | Sequence[str] | Task) -> tuple[int, ...]:
+    """World axes (0 = x, 1 = y, 2 = z) of a positional task.
+
+    Raises:
+        TaskError: The task has an orientation row (names it and the rows that are allowed).
+    """
+    t = Task.parse(task)
+    bad = [r for r in t.rows if r not in POSITION_ROWS]
+    if bad:
+        raise TaskError(
+            f"task {t.name!r} is not positional (row {bad[0]!r}); a workspace is a set of tool "
+            f"positions: use the rows {', '.join(POSITION_ROWS)} (e.g. 'position' or 'vx,vy')"
+        )
+    if len(t.rows) < 2:
+        raise TaskError(
+            f"task {t.name!r} has one row; a workspace needs two (area) or three (volume) "
+            f"of {', '.join(POSITION_ROWS)}"
+        )
+    return tuple(POSITION_ROWS.index(r) for r in t.rows)
+
+
+@dataclass(frozen=True)
+class TaskGrid:
+    """A regular grid of cells in task space.
+
+    Cell i along axis a covers [origin[a] + i h, origin[a] + (i + 1) h).
+
+    Attributes:
+        axes: World axes of the task coordinates (e.g. (0, 1) for ``vx,vy``).
+        origin: Corner of cell (0, ..., 0) [m], one per task axis.
+        resolution: Cell edge h [m].
+        shape: Cells per axis.
+    """
+
+    axes: tuple[int, ...]
+    origin: tuple[float, ...]
+    resolution: float
+    shape: tuple[int, ...]
+
+    @classmethod
+    def around(
+        cls, axes: Sequence[int], centre: ArrayLike, radius: float, resolution: float
+    ) -> TaskGrid:
+        """The grid covering the ball of ``radius`` [m] about ``centre`` (world, (3,)).
+
+        Raises:
+            ResolutionError: ``resolution`` is not a positive finite number.
+            LimitError: The grid would have more than ``ftpin.limits.MAX_WORKSPACE_CELLS``.
+        """
+        h = check_resolution(resolution)
+        c = np.asarray(centre, dtype=float)[list(axes)]
+        cells = math.ceil(2 * radius / h) + 2
+        total = cells ** len(axes)
+        if total > ftpin_limits.MAX_WORKSPACE_CELLS:
+            mem = total * ftpin_limits.WORKSPACE_BYTES_PER_CELL / 2**30
+            raise ftpin_limits.limit_error(
+                f"a {h:g} m grid over the arm's reach (radius {radius:.3g} m) has {total} cells "
+                f"(about {mem:.1f} GiB); the cell count",
+                total,
+                "MAX_WORKSPACE_CELLS",
+                hint="use a coarser --resolution",
+            )
+        origin = tuple(float(v) for v in c - 0.5 * cells * h)
+        return cls(tuple(int(a) for a in axes), origin, h, (cells,) * len(axes))
+
+    @property
+    def dim(self) -> int:
+        """2 (area) or 3 (volume)."""
+        return len(self.axes)
+
+    @property
+    def size(self) -> int:
+        """Number of cells."""
+        return int(np.prod(self.shape))
+
+    @property
+    def cell_measure(self) -> float:
+        """h^d: area [m^2] or volume [m^3] of one cell."""
+        return float(self.resolution**self.dim)
+
+    def index(self, points: FloatArray) -> NDArray[np.int64]:
+        """Flat cell index of world points (N, 3); -1 for points outside the grid."""
+        P = points[:, list(self.axes)]
+        ijk = np.floor((P - np.array(self.origin)) / self.resolution).astype(np.int64)
+        shape = np.array(self.shape)
+        inside = np.all((ijk >= 0) & (ijk < shape), axis=1)
+        flat = np.ravel_multi_index(tuple(np.where(inside, ijk.T, 0)), self.shape)
+        return np.where(inside, flat, -1)
+
+    def centres(self, flat: ArrayLike | None = None) -> FloatArray:
+        """Task coordinates (M, d) [m] of cell centres (all cells, or the given flat ids)."""
+        ids = np.arange(self.size) if flat is None else np.asarray(flat, dtype=np.int64)
+        ijk = np.stack(np.unravel_index(ids, self.shape), axis=1)
+        return np.array(self.origin) + (ijk + 0.5) * self.resolution
+
+    def coordinates(self, axis: int) -> FloatArray:
+        """Cell-centre coordinates along task axis ``axis`` (0-based among :attr:`axes`)."""
+        return np.asarray(
+            self.origin[axis] + (np.arange(self.shape[axis]) + 0.5) * self.resolution, dtype=float
+        )
+
+    def boundary(self, mask: NDArray[np.bool_]) -> NDArray[np.bool_]:
+        """Cells of ``mask`` (flat, (size,)) with a face neighbour outside it."""
+        m = mask.reshape(self.shape)
+        inner = m.copy()
+        for a in range(self.dim):
+            for shift in (1, -1):
+                inner &= np.roll(m, shift, axis=a)
+                edge: list[slice | int] = [slice(None)] * self.dim
+                edge[a] = 0 if shift == 1 else -1
+                inner[tuple(edge)] = False
+        return (m & ~inner).reshape(-1)
+
+    def to_dict(self) -> dict[str, object]:
+        """JSON description."""
+        return {
+            "axes": [POSITION_ROWS[a] for a in self.axes],
+            "origin": list(self.origin),
+            "resolution": self.resolution,
+            "shape": list(self.shape),
+        }
+
+
+def check_resolution(resolution: float) -> float:
+    """``resolution`` as a positive finite float [m].
+
+    Raises:
+        ResolutionError: Not a number, not finite, or <= 0.
+    """
+    try:
+        h = float(resolution)
+    except (TypeError, ValueError):
+        raise ResolutionError(
+            f"resolution must be a number of metres; got {resolution!r}"
+        ) from None
+    if not math.isfinite(h) or h <= 0:
+        raise ResolutionError(f"resolution must be a positive length [m]; got {resolution!r}")
+    return h

@@ -1,0 +1,663 @@
+"""The general workspace method: task-space cells hit by joint-space samples.
+
+Works for any arm (revolute, continuous and prismatic joints, any n, any positional task).
+docs/theory_workspace.md §7.3 states the method and its error:
+
+* Pass 1 (W): uniform samples of the artificial box A = A_1 × … × A_n; a cell belongs to W
+  when a sample's tool point falls in it.
+* Pass 2 (post-failure sets): uniform samples of the physical box Φ. For a failure set F
+  (|F| = 1 or 2 locked joints) the lock angles θ_F ∈ A_F are cut into bins of width
+  Δθ_k ≤ h / L_k (L_k bounds the distance from joint k's axis to the tool point, so a lock
+  angle moving within a bin moves W_F(θ) by at most about one cell). A sample q with
+  q_F ∈ A_F marks the pair (cell of x(q), bin of q_F): x(q) ∈ W_F(θ) for θ = q_F. A cell of W
+  is *tolerant* to F when every bin of A_F is marked, i.e. the cell meets W_F(θ) for lock
+  angles in every bin; the FTW is W ∩ the cells tolerant to every set.
+
+Each sample belongs to every set F at once (it carries a value of every joint), so one pass
+serves all failure sets. The marks only accumulate, so the estimate grows monotonically with
+the number of samples towards its limit at this resolution; that limit over-approximates
+the true FTW by a boundary band of about one cell. Both are reported.
+
+Structure exploited: joints that never move the tool point are not sampled and impose no
+constraint (a locked joint that cannot move the tool cannot take a point away); when the
+first joint is revolute and its axis is normal to the task plane (or the task is 3-D), each
+forward-kinematics sample is reused for :data:`BASE_ROTATIONS` random base angles, since a
+base joint only rotates the rest of the arm's workspace about its axis.
+
+Heavy loops are chunks ``(shared, task) -> small result`` reduced in task order, with one
+``numpy.random.SeedSequence`` per chunk, so the result depends only on the seed and the chunk
+size, whether chunks run in-process or on Dask workers.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass, field
+from itertools import combinations
+from typing import Any
+
+import numpy as np
+from numpy.typing import NDArray
+
+from ftpin import limits as ftpin_limits
+from ftpin.workspace.chain import KinematicChain
+from ftpin.workspace.grid import TaskGrid
+from ftpin.workspace.limits import JointLimits
+
+__all__ = [
+    "BASE_ROTATIONS",
+    "CONVERGED",
+    "DEFAULT_CHUNK",
+    "MAX_DOUBLINGS",
+    "PAIR_BINS",
+    "RADIAL_REFINE",
+    "SampledSets",
+    "SamplingProblem",
+    "failure_sets",
+    "lock_bins",
+    "reach_bound",
+    "sample_sets",
+]
+
+FloatArray = NDArray[np.float64]
+BoolArray = NDArray[np.bool_]
+
+DEFAULT_CHUNK = 200_000
+"""Joint-space samples per chunk (bounds the memory of one chunk to ~100 MB)."""
+
+BASE_ROTATIONS = 4
+"""Random base-joint angles applied to each forward-kinematics sample (see the module doc)."""
+
+RADIAL_REFINE = {2: 1, 3: 1}
+"""Radial cells (and lock bins) of sets symmetric about the base axis are this many times
+finer than the grid, 2-D and 3-D tasks (the tables are small: one or two dimensions)."""
+
+PAIR_BINS = 48
+"""At most this many lock-angle bins per joint for a pair of locked joints (f = 2)."""
+
+
+def reach_bound(chain: KinematicChain, phys: JointLimits, start: int = 0) -> float:
+    """A bound [m] on the distance from joint ``start``'s origin to the tool point.
+
+    Sum of the lengths of the placements after it, the tool offset and the largest travel of
+    the prismatic joints from ``start`` on.
+    """
+    r = float(np.sum(np.linalg.norm(chain.translations[start + 1 :], axis=1)))
+    r += float(np.linalg.norm(chain.tip))
+    for k in range(start, chain.n):
+        if chain.prismatic[k]:
+            r += max(abs(phys.lower[k]), abs(phys.upper[k]))
+    return r
+
+
+def lock_bins(
+    chain: KinematicChain, phys: JointLimits, art: JointLimits, resolution: float, cap: int
+) -> tuple[int, ...]:
+    """Lock-angle bins per joint: span(A_k) L_k / h, at least 1, at most ``cap``.
+
+    L_k is :func:`reach_bound` from joint k (for a prismatic joint the bin width is h itself).
+    """
+    out = []
+    for k in range(chain.n):
+        span = art.upper[k] - art.lower[k]
+        lever = 1.0 if chain.prismatic[k] else max(reach_bound(chain, phys, k), resolution)
+        out.append(int(min(cap, max(1, math.ceil(span * lever / resolution)))))
+    return tuple(out)
+
+
+def failure_sets(chain: KinematicChain, failures: int) -> list[tuple[int, ...]]:
+    """Failure sets of 1..``failures`` joints among those that move the tool point."""
+    active = [k for k in range(chain.n) if not chain.inert[k]]
+    out: list[tuple[int, ...]] = []
+    for f in range(1, failures + 1):
+        out += list(combinations(active, f))
+    return out
+
+
+@dataclass(frozen=True)
+class SamplingProblem:
+    """Everything a chunk needs (picklable, shipped once per worker).
+
+    Attributes:
+        chain: The arm's kinematics.
+        grid: The task-space grid.
+        art: Artificial limits A.
+        phys: Physical limits Φ.
+        sets: Failure sets marked by (cell, lock bins) ("reach" chunks).
+        bins: Lock-angle bins of each of :attr:`sets`, per joint of the set.
+        frame_sets: Failure sets containing the base joint, found by rotation ("frame").
+        frame_bins: Lock-angle bins of the joints of each frame set after the base joint.
+        rows: Flat grid id -> row in the W table (-1 outside W).
+        radial_shape: Cells of (distance from the base axis[, height]) when the reach sets
+            are symmetric about the base axis; empty otherwise.
+        radial_step: Edge of those cells [m] (a fraction of the grid's resolution).
+        base_rotations: Base angles per FK sample (1: no reuse).
+    """
+
+    chain: KinematicChain
+    grid: TaskGrid
+    art: JointLimits
+    phys: JointLimits
+    sets: tuple[tuple[int, ...], ...] = ()
+    bins: tuple[tuple[int, ...], ...] = ()
+    frame_sets: tuple[tuple[int, ...], ...] = ()
+    frame_bins: tuple[tuple[int, ...], ...] = ()
+    rows: NDArray[np.int64] = field(default_factory=lambda: np.empty(0, dtype=np.int64))
+    radial_shape: tuple[int, ...] = ()
+    radial_step: float = 0.0
+    base_rotations: int = 1
+
+    def table_sizes(self) -> tuple[list[int], list[int]]:
+        """Entries of the mark tables of the frame sets and of the reach sets."""
+        cells = int(np.prod(self.radial_shape)) if self.radial_shape else int(self.rows.max()) + 1
+        frame = [self.grid.size * int(np.prod(np.add(b, 2))) for b in self.frame_bins]
+        reach = [cells * int(np.prod(np.add(b, 2))) for b in self.bins]
+        return frame, reach
+
+
+@dataclass(frozen=True)
+class SampledSets:
+    """Result of :func:`sample_sets`.
+
+    Attributes:
+        w: (size,) cells of W.
+        tolerant: Per failure set F, (size,) cells of W that meet W_F(θ) for every lock
+            angle θ ∈ A_F (at the lock-angle resolution).
+        tolerant_half: The same with the first half of the samples of each pass.
+        samples: Effective joint-space samples per pass (``w``, ``frame``, ``reach``).
+        lock_bins: Lock-angle bins (or rotation look-ups) per failing joint.
+        fk_seconds: Time in forward kinematics [s].
+        other_seconds: Time in cell look-up, marking and reductions [s].
+        symmetry: What the base joint gave: ``"rotation"`` (a locked base joint rotates its
+            set), ``"radial"`` (the others are symmetric about its axis), both, or none.
+    """
+
+    w: BoolArray
+    tolerant: dict[tuple[int, ...], BoolArray]
+    tolerant_half: dict[tuple[int, ...], BoolArray]
+    samples: dict[str, int]
+    lock_bins: tuple[int, ...]
+    fk_seconds: float
+    other_seconds: float
+    symmetry: tuple[str, ...]
+
+
+@dataclass(frozen=True)
+class _Symmetry:
+    """How the base joint is exploited: lookups by rotation, radial keys."""
+
+    rotate: bool  # a locked base joint only rotates its post-failure set
+    radial: bool  # base joint healthy on the full circle: the other sets are symmetric
+
+
+def _symmetry(chain: KinematicChain, grid: TaskGrid, phys: JointLimits) -> _Symmetry:
+    axis = chain.base_axis
+    if axis is None or chain.inert[0]:
+        return _Symmetry(False, False)
+    normal_ok = grid.dim == 3 or all(abs(axis[a]) < 1e-12 for a in grid.axes)
+    return _Symmetry(normal_ok, normal_ok and bool(phys.full_circle[0]))
+
+
+def _rotate(chain: KinematicChain, P: FloatArray, angle: FloatArray) -> FloatArray:
+    """Rotate world points P (..., 3) about the base axis by ``angle`` (broadcast) [rad]."""
+    axis = chain.base_axis
+    if axis is None:  # pragma: no cover - callers check
+        raise ValueError("no base axis")
+    ax, ay, az = axis
+    v = P - chain.base_point
+    x, y, z = v[..., 0], v[..., 1], v[..., 2]
+    d = (ax * x + ay * y + az * z) * (1 - np.cos(angle))
+    c, s = np.cos(angle), np.sin(angle)
+    out = np.empty((*np.broadcast_shapes(x.shape, np.shape(angle)), 3))
+    out[..., 0] = x * c + (ay * z - az * y) * s + ax * d
+    out[..., 1] = y * c + (az * x - ax * z) * s + ay * d
+    out[..., 2] = z * c + (ax * y - ay * x) * s + az * d
+    return out + chain.base_point
+
+
+def _radial_key(p: SamplingProblem, P: FloatArray) -> NDArray[np.int64]:
+    """Cells of (distance from the base axis[, height along it]) of world points P (N, 3)."""
+    chain = p.chain
+    axis = chain.base_axis
+    if axis is None:  # pragma: no cover - callers check
+        raise ValueError("no base axis")
+    v = P - chain.base_point
+    along = v @ axis
+    rho = np.linalg.norm(v - along[:, None] * axis, axis=1)
+    h = p.radial_step
+    ir = np.minimum((rho / h).astype(np.int64), p.radial_shape[0] - 1)
+    if len(p.radial_shape) == 1:
+        return ir
+    iz = np.clip(
+        np.floor(along / h).astype(np.int64) + p.radial_shape[1] // 2, 0, p.radial_shape[1] - 1
+    )
+    return ir * p.radial_shape[1] + iz
+
+
+def _sample(
+    p: SamplingProblem, lim: JointLimits, rng: np.random.Generator, count: int, rotations: int
+) -> tuple[FloatArray, FloatArray, float]:
+    """Points (count R, 3) and configurations; FK once, then R random base angles each."""
+    Q = rng.uniform(lim.lo, lim.hi, size=(count, p.chain.n))
+    t0 = time.perf_counter()
+    if rotations == 1:
+        return p.chain.positions(Q), Q, time.perf_counter() - t0
+    P0 = p.chain.positions(Q, skip_base=True)
+    fk = time.perf_counter() - t0
+    q0 = rng.uniform(lim.lower[0], lim.upper[0], size=(rotations, count, 1))
+    pts = _rotate(p.chain, P0[None], q0[..., 0])
+    QQ = np.broadcast_to(Q, (rotations, *Q.shape)).copy()
+    QQ[..., 0] = q0[..., 0]
+    return pts.reshape(-1, 3), QQ.reshape(-1, Q.shape[1]), fk
+
+
+def _keys(
+    p: SamplingProblem,
+    joints: tuple[int, ...],
+    bins: tuple[int, ...],
+    base: NDArray[np.int64],
+    Q: FloatArray,
+) -> tuple[NDArray[np.int64], BoolArray]:
+    """Table keys (cell, lock bins) of samples, and which samples count.
+
+    Joint k's B bins of width Δ = span(A_k) / B cover A_k, and one more bin on each side,
+    [a - Δ, a] and [b, b + Δ] (cut at the physical limits): a cell meets W_k(θ) for θ in
+    both [a - Δ, a] and [a, a + Δ] only if the set of its lock angles reaches a itself (when
+    that set is an interval), so the ends of A_k are tested exactly rather than within a bin.
+    """
+    lo, hi = p.art.lo, p.art.hi
+    ok = base >= 0
+    key = base.copy()
+    for k, b in zip(joints, bins, strict=True):
+        q = Q[:, k]
+        d = (hi[k] - lo[k]) / b
+        ok &= (q >= lo[k] - d) & (q <= hi[k] + d)
+        kb = np.clip(np.floor((q - (lo[k] - d)) / d).astype(np.int64), 0, b + 1)
+        key = key * (b + 2) + kb
+    return key, ok
+
+
+def _required(p: SamplingProblem, joints: tuple[int, ...], bins: tuple[int, ...]) -> BoolArray:
+    """Table bins that must be marked: all but the outer bins that lie beyond Φ."""
+    req = np.ones(1, dtype=bool)
+    for k, b in zip(joints, bins, strict=True):
+        r = np.ones(b + 2, dtype=bool)
+        tol = 1e-9 * max(1.0, abs(p.phys.upper[k] - p.phys.lower[k]))
+        r[0] = p.art.lower[k] - p.phys.lower[k] > tol
+        r[-1] = p.phys.upper[k] - p.art.upper[k] > tol
+        req = np.logical_and.outer(req, r).reshape(-1)
+    return req
+
+
+def chunk_marks(
+    p: SamplingProblem, task: tuple[str, np.random.SeedSequence, int]
+) -> tuple[list[Any], float, float]:
+    """One chunk: packed marks of ``count`` samples.
+
+    Kinds: ``"w"`` (samples of A, hit grid of W); ``"frame"`` (samples of Φ with the base
+    joint at 0, per set containing the base joint: marks of (grid cell, bins of the other
+    joints)); ``"reach"`` (samples of Φ, per other set: marks of (cell of W or radial cell,
+    lock bin)).
+    """
+    kind, seq, count = task
+    rng = np.random.default_rng(seq)
+    out: list[Any] = []
+    if kind == "w":
+        pts, _, fk = _sample(p, p.art, rng, count, p.base_rotations)
+        t0 = time.perf_counter()
+        idx = p.grid.index(pts)
+        hit = np.zeros(p.grid.size, dtype=bool)
+        hit[idx[idx >= 0]] = True
+        return [np.packbits(hit)], fk, time.perf_counter() - t0
+    if kind == "frame":
+        Q = rng.uniform(p.phys.lo, p.phys.hi, size=(count, p.chain.n))
+        Q[:, 0] = 0.0
+        t0 = time.perf_counter()
+        pts = p.chain.positions(Q, skip_base=True)
+        fk = time.perf_counter() - t0
+        t0 = time.perf_counter()
+        idx = p.grid.index(pts)
+        for joints, bins in zip(p.frame_sets, p.frame_bins, strict=True):
+            key, ok = _keys(p, joints[1:], bins, idx, Q)
+            marks = np.zeros(p.grid.size * int(np.prod(np.add(bins, 2))), dtype=bool)
+            marks[key[ok]] = True
+            out.append(np.packbits(marks))
+        return out, fk, time.perf_counter() - t0
+    pts, QQ, fk = _sample(p, p.phys, rng, count, p.base_rotations)
+    t0 = time.perf_counter()
+    if p.radial_shape:
+        base = _radial_key(p, pts)
+        cells = int(np.prod(p.radial_shape))
+    else:
+        idx = p.grid.index(pts)
+        base = np.where(idx >= 0, p.rows[np.maximum(idx, 0)], -1)
+        cells = int(p.rows.max()) + 1 if p.rows.size else 0
+    for joints, bins in zip(p.sets, p.bins, strict=True):
+        key, ok = _keys(p, joints, bins, base, QQ)
+        marks = np.zeros(cells * int(np.prod(np.add(bins, 2))), dtype=bool)
+        marks[key[ok]] = True
+        out.append(np.packbits(marks))
+    return out, fk, time.perf_counter() - t0
+
+
+def _run(
+    func: Callable[[SamplingProblem, Any], Any],
+    shared: SamplingProblem,
+    tasks: Sequence[Any],
+    reduce: Callable[[int, Any], None],
+    *,
+    progress: bool | None,
+    desc: str,
+) -> None:
+    """Run ``func(shared, task)`` for every task, in order, and hand each result to ``reduce``.
+
+    The in-process stand-in for ``ftpin.execution`` (same contract: picklable module-level
+    function, small results reduced in task order).
+    """
+    import sys
+
+    from tqdm import tqdm
+
+    disable = (not sys.stderr.isatty()) if progress is None else not progress
+    total = sum(int(t[-1]) for t in tasks)
+    with tqdm(
+        total=total,
+        desc=desc,
+        unit="sample",
+        unit_scale=True,
+        delay=1.0,
+        disable=disable,
+        file=sys.stderr,
+        leave=False,
+    ) as bar:
+        for i, task in enumerate(tasks):
+            reduce(i, func(shared, task))
+            bar.update(int(task[-1]))
+
+
+def _chunks(
+    kind: str, seed: np.random.SeedSequence, total: int, chunk: int
+) -> list[tuple[str, Any, int]]:
+    n = max(1, math.ceil(total / chunk))
+    seqs = seed.spawn(n)
+    sizes = [chunk] * (n - 1) + [total - chunk * (n - 1)]
+    return [(kind, q, c) for q, c in zip(seqs, sizes, strict=True)]
+
+
+class _Accumulator:
+    """OR-reduction of packed marks, with a snapshot after the first half of the chunks."""
+
+    def __init__(self, sizes: Sequence[int], chunks: int) -> None:
+        self.packed = [np.zeros((s + 7) // 8, dtype=np.uint8) for s in sizes]
+        self.sizes = list(sizes)
+        self.half_at = (chunks - 1) // 2
+        self.half: list[BoolArray] = []
+        self.fk = 0.0
+        self.other = 0.0
+
+    def __call__(self, i: int, res: tuple[list[Any], float, float]) -> None:
+        t0 = time.perf_counter()
+        for acc, part in zip(self.packed, res[0], strict=True):
+            acc |= part
+        if i == self.half_at:
+            self.half = self.unpacked()
+        self.fk += res[1]
+        self.other += res[2] + time.perf_counter() - t0
+
+    def unpacked(self) -> list[BoolArray]:
+        return [
+            np.unpackbits(a, count=s).astype(bool)
+            for a, s in zip(self.packed, self.sizes, strict=True)
+        ]
+
+
+def _lookup_angles(p: SamplingProblem, cells: NDArray[np.int64]) -> FloatArray:
+    """Base lock angles to test: A_0 at steps moving the farthest cell by at most h / 2."""
+    h = p.grid.resolution
+    span = p.art.upper[0] - p.art.lower[0]
+    rho = reach_bound(p.chain, p.phys, 0)
+    m = int(min(ftpin_limits.MAX_LOCK_BINS * 4, max(2, math.ceil(span * rho / (0.5 * h)) + 1)))
+    return np.linspace(p.art.lower[0], p.art.upper[0], m)
+
+
+def _world(p: SamplingProblem, cells: NDArray[np.int64]) -> FloatArray:
+    """World points of cell centres (the task's missing axis at the base point's value)."""
+    out = np.tile(p.chain.base_point, (cells.size, 1))
+    out[:, list(p.grid.axes)] = p.grid.centres(cells)
+    return out
+
+
+def _frame_tolerant(
+    p: SamplingProblem, marks: BoolArray, required: BoolArray, cells: NDArray[np.int64]
+) -> BoolArray:
+    """Cells (of ``cells``) in Rot(θ0) S_F(θ_rest) for every test angle θ0 and every bin."""
+    table: BoolArray = np.all(marks.reshape(p.grid.size, -1) | ~required, axis=1)
+    centres = _world(p, cells)
+    ok = np.ones(cells.size, dtype=bool)
+    for th in _lookup_angles(p, cells):
+        idx = p.grid.index(_rotate(p.chain, centres, -th))
+        ok &= (idx >= 0) & table[np.maximum(idx, 0)]
+    return ok
+
+
+def _reach_tolerant(
+    p: SamplingProblem, marks: BoolArray, required: BoolArray, cells: NDArray[np.int64]
+) -> BoolArray:
+    """Cells (of ``cells``, the cells of W) whose lock bins are all marked."""
+    if p.radial_shape:
+        table: BoolArray = np.all(
+            marks.reshape(int(np.prod(p.radial_shape)), -1) | ~required, axis=1
+        )
+        return np.asarray(table[_radial_key(p, _world(p, cells))], dtype=bool)
+    return np.asarray(np.all(marks.reshape(cells.size, -1) | ~required, axis=1), dtype=bool)
+
+
+def sample_sets(
+    chain: KinematicChain,
+    grid: TaskGrid,
+    art: JointLimits,
+    phys: JointLimits,
+    *,
+    failures: int,
+    hits: float = 20.0,
+    seed: int | None = 0,
+    chunk: int = DEFAULT_CHUNK,
+    progress: bool | None = None,
+) -> SampledSets:
+    """Run the general method (see the module docstring).
+
+    Args:
+        chain: The arm's kinematics.
+        grid: Task-space grid (its resolution fixes the lock-angle bins).
+        art, phys: Artificial and physical limits.
+        failures: 1 or 2.
+        hits: Mean samples per cell (and per lock bin) each pass draws.
+        seed: Random seed.
+        chunk: Samples per chunk.
+        progress: Progress bar (None: on a terminal).
+
+    Raises:
+        LimitError: The mark tables would need more than ftpin.limits.MAX_WORKSPACE_BYTES,
+            or the samples more than ftpin.limits.MAX_WORKSPACE_SAMPLES.
+    """
+    sym = _symmetry(chain, grid, phys)
+    rot = BASE_ROTATIONS if sym.rotate else 1
+    all_sets = failure_sets(chain, failures)
+    fine = grid.resolution / (RADIAL_REFINE[grid.dim] if sym.radial else 1)
+    single = lock_bins(chain, phys, art, fine, ftpin_limits.MAX_LOCK_BINS)
+    pair = lock_bins(chain, phys, art, fine, PAIR_BINS)
+
+    def bins_of(joints: tuple[int, ...]) -> tuple[int, ...]:
+        return tuple((single if len(joints) == 1 else pair)[k] for k in joints)
+
+    frame_sets = tuple(s for s in all_sets if sym.rotate and s[0] == 0)
+    reach_sets = tuple(s for s in all_sets if s not in frame_sets)
+    s_w, s_frame, s_reach = np.random.SeedSequence(seed).spawn(3)
+    ball = reach_bound(chain, phys) + grid.resolution
+    ball_cells = (
+        math.pi * ball**2 if grid.dim == 2 else 4 / 3 * math.pi * ball**3
+    ) / grid.cell_measure
+    n_w = _count(hits * ball_cells)
+    problem = SamplingProblem(chain, grid, art, phys, base_rotations=rot)
+    acc = _Accumulator([grid.size], math.ceil(n_w / rot / chunk))
+    _run(
+        chunk_marks,
+        problem,
+        _chunks("w", s_w, math.ceil(n_w / rot), chunk),
+        acc,
+        progress=progress,
+        desc="W",
+    )
+    w = acc.unpacked()[0]
+    fk, other = acc.fk, acc.other
+    w_cells = np.flatnonzero(w)
+    rows = np.full(grid.size, -1, dtype=np.int64)
+    rows[w_cells] = np.arange(w_cells.size)
+    radial: tuple[int, ...] = ()
+    if sym.radial:
+        nr = math.ceil(ball / fine) + 1
+        radial = (nr,) if grid.dim == 2 else (nr, 2 * nr)
+    problem = SamplingProblem(
+        chain,
+        grid,
+        art,
+        phys,
+        reach_sets,
+        tuple(bins_of(s) for s in reach_sets),
+        frame_sets,
+        tuple(bins_of(s[1:]) for s in frame_sets),
+        rows,
+        radial,
+        fine,
+        rot,
+    )
+    frame_sizes, reach_sizes = problem.table_sizes()
+    need = sum(frame_sizes + reach_sizes) // 8
+    if need > ftpin_limits.MAX_WORKSPACE_BYTES:
+        raise ftpin_limits.limit_error(
+            f"the lock-angle tables at {grid.resolution:g} m ({w_cells.size} cells of W, "
+            f"{len(all_sets)} failure sets) need {need / 2**30:.2f} GiB; their size",
+            need,
+            "MAX_WORKSPACE_BYTES",
+            unit="B",
+            hint="use a coarser resolution or fewer failures",
+        )
+    tolerant: dict[tuple[int, ...], BoolArray] = {}
+    half: dict[tuple[int, ...], BoolArray] = {}
+    counts = {"w": n_w, "frame": 0, "reach": 0}
+    passes: list[
+        tuple[str, np.random.SeedSequence, tuple[tuple[int, ...], ...], list[int], int, float]
+    ] = []
+    if frame_sets:
+        worst = max(
+            int(np.prod(np.add(b, 2))) / _share(art, phys, s[1:])
+            for s, b in zip(frame_sets, problem.frame_bins, strict=True)
+        )
+        passes.append(("frame", s_frame, frame_sets, frame_sizes, 1, hits * w_cells.size * worst))
+    if reach_sets:
+        cells = int(np.prod(radial)) if radial else w_cells.size
+        worst = max(
+            int(np.prod(np.add(b, 2))) / _share(art, phys, s)
+            for s, b in zip(reach_sets, problem.bins, strict=True)
+        )
+        passes.append(("reach", s_reach, reach_sets, reach_sizes, rot, hits * cells * worst))
+    for kind, seq, sets, sizes, r, n0 in passes:
+
+        def finish(
+            marks: list[BoolArray], sets: tuple[tuple[int, ...], ...] = sets, kind: str = kind
+        ) -> dict[tuple[int, ...], BoolArray]:
+            out = {}
+            for s, m in zip(sets, marks, strict=True):
+                full = np.zeros(grid.size, dtype=bool)
+                if kind == "frame":
+                    req = _required(problem, s[1:], bins_of(s[1:]))
+                    full[w_cells] = _frame_tolerant(problem, m, req, w_cells)
+                else:
+                    req = _required(problem, s, bins_of(s))
+                    full[w_cells] = _reach_tolerant(problem, m, req, w_cells)
+                out[s] = full
+            return out
+
+        res = _converge(problem, kind, seq, sizes, r, n0, chunk, finish, progress)
+        tolerant.update(res[0])
+        half.update(res[1])
+        counts[kind] = res[2]
+        fk, other = fk + res[3], other + res[4]
+    names = tuple(n for n, on in (("rotation", sym.rotate), ("radial", sym.radial)) if on)
+    return SampledSets(w, tolerant, half, counts, single, fk, other, names)
+
+
+def _share(art: JointLimits, phys: JointLimits, joints: tuple[int, ...]) -> float:
+    """Probability that a sample of Φ has q_F ∈ A_F."""
+    out = 1.0
+    for k in joints:
+        out *= (art.upper[k] - art.lower[k]) / (phys.upper[k] - phys.lower[k])
+    return out
+
+
+def _count(n: float) -> int:
+    c = math.ceil(n)
+    if c > ftpin_limits.MAX_WORKSPACE_SAMPLES:
+        raise ftpin_limits.limit_error(
+            "the samples this resolution needs",
+            c,
+            "MAX_WORKSPACE_SAMPLES",
+            hint="use a coarser resolution or fewer failures",
+        )
+    return max(c, 1)
+
+
+CONVERGED = 0.002
+"""The sampling of a pass stops when doubling its samples changes the cells tolerant to all its
+failure sets by at most this share of them (or after :data:`MAX_DOUBLINGS`)."""
+
+MAX_DOUBLINGS = 6
+"""At most this many doublings of a pass's first sample count."""
+
+
+def _converge(
+    problem: SamplingProblem,
+    kind: str,
+    seq: np.random.SeedSequence,
+    sizes: list[int],
+    rotations: int,
+    first: float,
+    chunk: int,
+    finish: Callable[[list[BoolArray]], dict[tuple[int, ...], BoolArray]],
+    progress: bool | None,
+) -> tuple[dict[tuple[int, ...], BoolArray], dict[tuple[int, ...], BoolArray], int, float, float]:
+    """Draw samples for one pass in rounds that double the total until the result settles.
+
+    Returns the tolerant cells per set at the end and at half the samples, the effective
+    samples, and the FK and other times.
+    """
+    acc = _Accumulator(sizes, 0)
+    total = 0
+    n = math.ceil(_count(first) / rotations)
+    prev: dict[tuple[int, ...], BoolArray] | None = None
+    seqs = iter(seq.spawn(MAX_DOUBLINGS + 1))
+    t_other = 0.0
+    for _ in range(MAX_DOUBLINGS + 1):
+        _count(rotations * (total + n))
+        _run(
+            chunk_marks,
+            problem,
+            _chunks(kind, next(seqs), n, chunk),
+            acc,
+            progress=progress,
+            desc=kind,
+        )
+        total += n
+        t0 = time.perf_counter()
+        cur = finish(acc.unpacked())
+        t_other += time.perf_counter() - t0
+        if prev is not None:
+            a = np.logical_and.reduce(list(cur.values()))
+            b = np.logical_and.reduce(list(prev.values()))
+            if np.count_nonzero(a & ~b) <= CONVERGED * max(int(np.count_nonzero(a)), 1):
+                return cur, prev, total * rotations, acc.fk, acc.other + t_other
+        prev = cur
+        n = total
+    return cur, prev if prev is not None else cur, total * rotations, acc.fk, acc.other + t_other
