@@ -82,11 +82,17 @@ __all__ = [
     "sample_statistics",
     "urdf",
     "viz",
+    "workspace",
 ]
 
 # Subpackages loaded on first use: ``ftpin.viz`` pulls in MeshCat, ZMQ and IPython (~0.5 s),
 # which analysis alone does not need.
-_LAZY = {"design": "ftpin.design", "urdf": "ftpin.io.urdf", "viz": "ftpin.viz"}
+_LAZY = {
+    "design": "ftpin.design",
+    "urdf": "ftpin.io.urdf",
+    "viz": "ftpin.viz",
+    "workspace": "ftpin.workspace",
+}
 
 
 def __getattr__(name: str) -> Any:

@@ -29,6 +29,7 @@ COMMANDS: tuple[str, ...] = (
     "ftpin.cli.design",
     "ftpin.cli.view",
     "ftpin.cli.map",
+    "ftpin.cli.workspace",
 )
 """Modules that define a subcommand, in the order ``ftpin --help`` lists them."""
 

@@ -301,6 +301,7 @@ def failure_tolerant_workspace(
     seed: int | None = 0,
     client: Any = None,
     progress: bool | None = None,
+    w_area: bool = True,
 ) -> FailureTolerantWorkspace:
     """The failure-tolerant workspace of ``arm`` (docs/theory_workspace.md §7.1).
 
@@ -317,6 +318,8 @@ def failure_tolerant_workspace(
         seed: Random seed of the sampled method.
         client: A Dask client for parallel runs (not available in this version: pass None).
         progress: Progress bar (None: on a terminal).
+        w_area: ``False``: the exact method tests W only where the FTW can be (for
+            optimisers; W's measure is then not W's).
 
     Raises:
         TaskError: A task that is not positional.
@@ -369,7 +372,7 @@ def failure_tolerant_workspace(
     fk_s = 0.0
     symmetry: tuple[str, ...] = ()
     if planar is not None:
-        w, tol_idx = planar.sets(grid, art, failures)
+        w, tol_idx = planar.sets(grid, art, failures, full_w=w_area)
         used = "exact"
         tol_idx = {k: v & w for k, v in tol_idx.items()}
     else:

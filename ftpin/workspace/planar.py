@@ -208,9 +208,12 @@ class Planar3R:
         return out
 
     def sets(
-        self, grid: TaskGrid, art: JointLimits, failures: int
+        self, grid: TaskGrid, art: JointLimits, failures: int, *, full_w: bool = True
     ) -> tuple[BoolArray, dict[tuple[int, ...], BoolArray]]:
         """W and the tolerant cells of each single failure on the grid's centres.
+
+        ``full_w=False`` tests W only where every single failure is tolerated (enough for
+        the FTW, and much faster); W then holds only those cells.
 
         With two failures one joint is left for a 2-D task: every W_kl(θ) is a curve and
         the FTW has zero area, so the tolerant sets of pairs are empty.
@@ -223,6 +226,8 @@ class Planar3R:
         l1, l2, l3 = self.lengths
         r = np.hypot(pts[:, 0] - self.origin[0], pts[:, 1] - self.origin[1])
         inside = r <= l1 + l2 + l3
+        if not full_w:
+            inside &= cand
         w = np.zeros(grid.size, dtype=bool)
         ids = np.flatnonzero(inside)
         w[ids] = self.in_workspace(pts[ids], art, grid.resolution)

@@ -1,0 +1,198 @@
+"""``ftpin workspace``: the failure-tolerant workspace, optimal artificial limits, and the
+probability of task completion (docs/theory_workspace.md §7)."""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import os
+import sys
+import time
+from typing import Any
+
+from ftpin.arm import Arm
+from ftpin.errors import FtpinError
+from ftpin.io.files import check_writable, write_text_atomic
+from ftpin.tasks import Task
+from ftpin.workspace import (
+    METHODS,
+    completion_probability,
+    default_task,
+    failure_probabilities,
+    failure_tolerant_workspace,
+    parse_limits,
+)
+from ftpin.workspace.optimize import optimal_limits
+
+__all__ = ["register", "run"]
+
+
+def register(sub: argparse._SubParsersAction) -> None:  # type: ignore[type-arg]
+    """Add ``ftpin workspace``."""
+    p = sub.add_parser(
+        "workspace",
+        help="failure-tolerant workspace, optimal artificial limits, task-completion map",
+        description="Compute the failure-tolerant workspace (FTW) of an arm: the task points "
+        "it reaches before any failure (within the artificial limits) and after any f joints "
+        "lock anywhere in their artificial ranges. `ftpin workspace optimize ROBOT` searches "
+        "the artificial limits that maximise it. Angles on the command line are in degrees; "
+        "the JSON is in rad, m^2 or m^3 and s.",
+    )
+    p.add_argument("robot", metavar="ROBOT", help="a URDF file or a known arm, or 'optimize'")
+    p.add_argument("robot2", nargs="?", metavar="ROBOT", help="the arm, after 'optimize'")
+    p.add_argument("--tip", help="tool frame (default: the arm's)")
+    p.add_argument("--srdf", help="SRDF with reference postures (default: next to the URDF)")
+    p.add_argument(
+        "--task",
+        help="positional rows: vx,vy (area) or position (volume); default the arm's task "
+        "when positional, else position",
+    )
+    p.add_argument(
+        "--limits",
+        metavar="SPEC",
+        help="artificial limits in degrees (metres for prismatic joints), "
+        '"joint1=-90:90,joint2=20:100"; other joints keep their physical limits',
+    )
+    p.add_argument("--failures", type=int, default=1, choices=(1, 2), help="f (default 1)")
+    p.add_argument("--resolution", type=float, metavar="M", help="cell edge [m]")
+    p.add_argument("--method", choices=METHODS, default="auto", help="workspace method")
+    p.add_argument("--seed", type=int, default=0, help="random seed (default 0)")
+    p.add_argument(
+        "--failure-probability",
+        metavar="P",
+        help="per-joint failure probability: one number, or joint=p,... (others 0); maps "
+        "the probability of task completion (the PNG shows it)",
+    )
+    p.add_argument("--starts", type=int, default=200, help="optimize: random starts")
+    p.add_argument("--polish", type=int, default=3, help="optimize: starts polished")
+    p.add_argument("--png", metavar="FILE", help="write the plot as PNG")
+    p.add_argument("--npz", metavar="FILE", help="write the grids as .npz")
+    p.add_argument("-o", "--output", metavar="FILE", help="write the JSON to FILE")
+    p.add_argument("--json", action="store_true", help="print JSON instead of text")
+    p.add_argument("--force", action="store_true", help="overwrite existing output files")
+    p.add_argument("--no-progress", action="store_true", help="no progress bar")
+    p.set_defaults(func=run)
+
+
+def _outputs(args: argparse.Namespace) -> None:
+    outs = [p for p in (args.png, args.npz, args.output) if p]
+    if len(set(outs)) != len(outs):
+        raise FtpinError(f"output files must differ; got {outs}")
+    for path, ext in ((args.png, ".png"), (args.npz, ".npz"), (args.output, ".json")):
+        if path and os.path.splitext(path)[1].lower() != ext:
+            raise FtpinError(f"{path!r} must end in {ext}")
+        if path:
+            check_writable(path, force=args.force)  # before any computation
+
+
+def _probability(text: str) -> Any:
+    if "=" not in text:
+        try:
+            return float(text)
+        except ValueError:
+            raise FtpinError(
+                f"--failure-probability {text!r}: give a number in [0, 1] or joint=p,..."
+            ) from None
+    out: dict[str, Any] = {}
+    for item in (s.strip() for s in text.split(",") if s.strip()):
+        name, _, value = item.partition("=")
+        out[name.strip()] = value.strip()
+    return out
+
+
+def run(args: argparse.Namespace) -> int:
+    """Run ``ftpin workspace``."""
+    optimize = args.robot == "optimize" and args.robot2 is not None
+    if args.robot2 is not None and not optimize:
+        raise FtpinError(f"unexpected argument {args.robot2!r} (did you mean 'optimize ROBOT'?)")
+    if args.resolution is not None and not (math.isfinite(args.resolution) and args.resolution > 0):
+        raise FtpinError(f"--resolution must be a positive length in metres; got {args.resolution}")
+    _outputs(args)
+    kwargs: dict[str, Any] = {}
+    if args.srdf:
+        kwargs["srdf"] = args.srdf
+    arm = Arm.load(args.robot2 if optimize else args.robot, args.tip, **kwargs)
+    if optimize:
+        return _optimize(arm, args)
+    limits = parse_limits(args.limits, arm) if args.limits else None
+    prob = _probability(args.failure_probability) if args.failure_probability else None
+    if prob is not None:
+        failure_probabilities(arm.joint_names, prob)  # bad values fail before the work
+    t0 = time.perf_counter()
+    ftw = failure_tolerant_workspace(
+        arm,
+        limits,
+        task=args.task,
+        failures=args.failures,
+        resolution=args.resolution,
+        method=args.method,
+        seed=args.seed,
+        progress=False if args.no_progress else None,
+    )
+    data = ftw.to_dict()
+    completion = None
+    if prob is not None:
+        completion = completion_probability(ftw, prob)
+        data["completion"] = completion.to_dict()
+    data["seconds"] = time.perf_counter() - t0
+    if args.npz:
+        if completion is not None:
+            completion.save_npz(args.npz, force=args.force)
+        else:
+            ftw.save_npz(args.npz, force=args.force)
+    if args.png:
+        if completion is not None:
+            completion.plot(args.png, force=args.force)
+        else:
+            ftw.plot(args.png, force=args.force)
+    text = json.dumps(data, indent=2, allow_nan=False)
+    if args.output:
+        write_text_atomic(args.output, text + "\n", force=args.force)
+    if args.json:
+        sys.stdout.write(text + "\n")
+    else:
+        print(ftw.summary())
+        if completion is not None:
+            print(
+                f"probability of task completion over W: mean {completion.mean:.4g}, "
+                f"min {completion.minimum:.4g}"
+            )
+        for path in (args.png, args.npz, args.output):
+            if path:
+                print(f"wrote {path}")
+    return 0
+
+
+def _optimize(arm: Arm, args: argparse.Namespace) -> int:
+    if args.limits or args.failure_probability or args.png or args.npz:
+        raise FtpinError("optimize takes no --limits, --failure-probability, --png or --npz")
+    res = optimal_limits(
+        arm,
+        task=args.task,
+        failures=args.failures,
+        resolution=args.resolution if args.resolution is not None else 0.02,
+        starts=args.starts,
+        polish=args.polish,
+        seed=args.seed,
+        method=args.method,
+    )
+    data = res.to_dict()
+    data["robot"] = arm.name
+    text = json.dumps(data, indent=2, allow_nan=False)
+    if args.output:
+        write_text_atomic(args.output, text + "\n", force=args.force)
+    if args.json:
+        sys.stdout.write(text + "\n")
+    else:
+        task = Task.parse(args.task) if args.task else default_task(arm)
+        u = f"m^{len(task.rows)}"
+        print(f"{arm.name}: optimal artificial limits {res.limits.describe()}")
+        print(
+            f"FTW {res.measure:.4g} {u} ({100 * data['share_of_w']:.1f} % of W) at "
+            f"{res.resolution:g} m; best random start {data['random_starts_best']:.4g}, "
+            f"full-circle limits {res.full_circle_measure:.4g}"
+        )
+        if args.output:
+            print(f"wrote {args.output}")
+    return 0

@@ -1,0 +1,69 @@
+"""Batched forward kinematics of ftpin.workspace against Pinocchio, and the grid."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+import ftpin
+from ftpin.workspace.chain import KinematicChain, rotation_about
+from ftpin.workspace.grid import TaskGrid
+from tests._robots import random_arm_urdf
+
+
+@pytest.mark.parametrize("name", ["panda", "planar3r", "ur5"])
+def test_positions_match_pinocchio(name: str) -> None:
+    arm = ftpin.Arm.from_example(name)
+    chain = KinematicChain.from_arm(arm)
+    Q = arm.sample(40, seed=3)
+    ref = np.array([arm.tip_placement(q).translation for q in Q])
+    np.testing.assert_allclose(chain.positions(Q), ref, atol=1e-12)
+
+
+def test_positions_with_prismatic_and_unaligned_axes() -> None:
+    arm = ftpin.Arm.from_urdf(random_arm_urdf(5, seed=2, prismatic=(1, 3)))
+    chain = KinematicChain.from_arm(arm)
+    assert chain.prismatic.tolist() == [False, True, False, True, False]
+    Q = arm.sample(30, seed=1)
+    ref = np.array([arm.tip_placement(q).translation for q in Q])
+    np.testing.assert_allclose(chain.positions(Q), ref, atol=1e-12)
+
+
+def test_base_rotation_reproduces_the_base_joint() -> None:
+    # x(q) = c + Rot(axis, q0) (x(0, q_rest) - c): a base joint only rotates the rest
+    arm = ftpin.Arm.from_example("panda")
+    chain = KinematicChain.from_arm(arm)
+    assert chain.base_axis is not None
+    Q = arm.sample(25, seed=4)
+    P0 = chain.positions(Q, skip_base=True) - chain.base_point
+    R = rotation_about(chain.base_axis, Q[:, 0])
+    rotated = chain.base_point + np.einsum("nij,nj->ni", R, P0)
+    np.testing.assert_allclose(rotated, chain.positions(Q), atol=1e-12)
+
+
+def test_inert_joint_is_the_one_through_the_tool_point() -> None:
+    # the Panda's joint 7 turns about the flange axis, which passes through panda_hand_tcp
+    arm = ftpin.Arm.from_example("panda")
+    chain = KinematicChain.from_arm(arm)
+    assert chain.inert.tolist() == [False] * 6 + [True]
+    Q = arm.sample(10, seed=0)
+    Q2 = Q.copy()
+    Q2[:, 6] += 1.0
+    np.testing.assert_allclose(chain.positions(Q), chain.positions(Q2), atol=1e-12)
+
+
+def test_grid_index_and_centres_round_trip() -> None:
+    grid = TaskGrid.around((0, 1), np.zeros(3), 1.0, 0.1)
+    pts = np.random.default_rng(0).uniform(-1, 1, (100, 3))
+    idx = grid.index(pts)
+    assert np.all(idx >= 0)
+    c = grid.centres(idx)
+    assert np.all(np.abs(c - pts[:, :2]) <= 0.05 + 1e-12)
+    assert grid.index(np.array([[5.0, 0.0, 0.0]]))[0] == -1
+
+
+def test_grid_boundary_of_a_square() -> None:
+    grid = TaskGrid((0, 1), (0.0, 0.0), 1.0, (10, 10))
+    m = np.zeros((10, 10), dtype=bool)
+    m[2:7, 3:8] = True  # 5 x 5 block: 16 boundary cells
+    assert grid.boundary(m.reshape(-1)).sum() == 16
