@@ -21,9 +21,9 @@ from ftpin.workspace import (
     default_task,
     failure_probabilities,
     failure_tolerant_workspace,
+    optimal_limits,
     parse_limits,
 )
-from ftpin.workspace.optimize import optimal_limits
 
 __all__ = ["register", "run"]
 

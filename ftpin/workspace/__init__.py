@@ -37,7 +37,9 @@ from ftpin.workspace.limits import (
     parse_limits,
     physical_limits,
 )
+from ftpin.workspace.optimize import OptimalLimits, optimal_limits
 from ftpin.workspace.planar import Planar3R, PlanarArmError
+from ftpin.workspace.rank import RankedArm, rank_by_workspace
 
 __all__ = [
     "METHODS",
@@ -47,9 +49,11 @@ __all__ = [
     "JointLimits",
     "KinematicChain",
     "LimitsError",
+    "OptimalLimits",
     "Planar3R",
     "PlanarArmError",
     "ProbabilityError",
+    "RankedArm",
     "ResolutionError",
     "TaskGrid",
     "artificial_limits",
@@ -58,7 +62,9 @@ __all__ = [
     "default_task",
     "failure_probabilities",
     "failure_tolerant_workspace",
+    "optimal_limits",
     "parse_limits",
     "physical_limits",
     "position_axes",
+    "rank_by_workspace",
 ]

@@ -1,0 +1,104 @@
+"""The general (sampled) method against the exact planar method and closed-form areas."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+import ftpin
+from ftpin.workspace import failure_tolerant_workspace
+
+# artificial limits of the unit planar 3R with a large FTW (a multi-start search's best)
+LIMITS = {
+    "joint1": (-0.3816, 0.3816),
+    "joint2": (-1.7977, 1.3504),
+    "joint3": (-1.8329, -1.1588),
+}
+
+
+def _prr_urdf(travel: float) -> str:
+    """Planar PRR: a slide along x of ``travel`` m, then two unit links about z."""
+    return f"""<?xml version="1.0"?>
+<robot name="prr"><link name="base"/>
+<joint name="slide" type="prismatic"><parent link="base"/><child link="l1"/>
+<axis xyz="1 0 0"/><limit lower="0" upper="{travel}" effort="1" velocity="1"/></joint>
+<link name="l1"/>
+<joint name="j2" type="revolute"><parent link="l1"/><child link="l2"/><axis xyz="0 0 1"/>
+<limit lower="-3.14159265" upper="3.14159265" effort="1" velocity="1"/></joint><link name="l2"/>
+<joint name="j3" type="revolute"><parent link="l2"/><child link="l3"/><origin xyz="1 0 0"/>
+<axis xyz="0 0 1"/><limit lower="-3.14159265" upper="3.14159265" effort="1" velocity="1"/></joint>
+<link name="l3"/><joint name="t" type="fixed"><parent link="l3"/><child link="tool"/>
+<origin xyz="1 0 0"/></joint><link name="tool"/></robot>"""
+
+
+@pytest.fixture(scope="module")
+def planar() -> ftpin.Arm:
+    return ftpin.Arm.from_example("planar3r")
+
+
+@pytest.fixture(scope="module")
+def runs(planar: ftpin.Arm) -> dict[str, object]:
+    out = {}
+    for h in (0.04, 0.02):
+        out[f"exact{h}"] = failure_tolerant_workspace(planar, LIMITS, resolution=h, progress=False)
+        out[f"sampled{h}"] = failure_tolerant_workspace(
+            planar, LIMITS, resolution=h, method="sampled", progress=False
+        )
+    return out
+
+
+def test_sampled_brackets_the_exact_area(runs: dict) -> None:
+    # the sampled method counts every cell meeting the sets: an over-approximation by part
+    # of the boundary band, at each resolution
+    for h in (0.04, 0.02):
+        ex, sa = runs[f"exact{h}"], runs[f"sampled{h}"]
+        assert sa.method == "sampled" and ex.method == "exact"
+        assert sa.ftw_measure - sa.band <= ex.ftw_measure <= sa.ftw_measure
+        assert sa.w_measure - sa.grid.cell_measure * sa.grid.boundary(sa.w).sum() <= ex.w_measure
+        assert ex.w_measure <= sa.w_measure
+
+
+def test_sampled_error_is_first_order_and_extrapolates_to_the_exact_area(runs: dict) -> None:
+    ex = runs["exact0.02"]
+    a, b = runs["sampled0.04"], runs["sampled0.02"]
+    # the excess halves with h (first order in the cell size) ...
+    e1, e2 = a.ftw_measure - ex.ftw_measure, b.ftw_measure - ex.ftw_measure
+    assert 0 < e2 < 0.75 * e1
+    # ... so Richardson's 2 A(h/2) - A(h) agrees with the exact method to 1 %
+    assert 2 * b.ftw_measure - a.ftw_measure == pytest.approx(ex.ftw_measure, rel=0.01)
+    assert 2 * b.w_measure - a.w_measure == pytest.approx(ex.w_measure, rel=0.01)
+
+
+def test_sampling_has_converged_in_the_number_of_samples(runs: dict) -> None:
+    sa = runs["sampled0.02"]
+    half = float(np.count_nonzero(sa.ftw_half)) * sa.grid.cell_measure
+    assert half <= sa.ftw_measure  # marks only accumulate
+    assert half >= 0.99 * sa.ftw_measure
+    assert "rotation" in sa.symmetry and "radial" in sa.symmetry
+
+
+def test_prismatic_arm_against_closed_form_areas() -> None:
+    # PRR with a slide of travel d: W is a stadium of area 4 d + 4 pi; locking the slide
+    # anywhere in [0, d] leaves a disk of radius 2 about (s, 0): tolerant set = the lens of
+    # the disks about (0, 0) and (d, 0)
+    d = 1.0
+    arm = ftpin.Arm.from_urdf(_prr_urdf(d), tip="tool")
+    res = failure_tolerant_workspace(arm, task="vx,vy", resolution=0.04, progress=False)
+    assert res.method == "sampled"
+    stadium = 4 * d + 4 * math.pi
+    lens = 2 * 4 * math.acos(d / 4) - 0.5 * d * math.sqrt(16 - d * d)
+    band_w = res.grid.cell_measure * res.grid.boundary(res.w).sum()
+    assert res.w_measure - band_w <= stadium <= res.w_measure
+    got = res.tolerant_measure(("slide",))
+    tol = res.tolerant[("slide",)]
+    band = res.grid.cell_measure * res.grid.boundary(tol).sum()
+    assert got - band <= lens <= got
+
+
+def test_f2_sampled_matches_dimension_rule(planar: ftpin.Arm) -> None:
+    res = failure_tolerant_workspace(
+        planar, LIMITS, failures=2, method="sampled", resolution=0.08, progress=False
+    )
+    assert res.ftw_measure == 0.0 and "zero area" in res.note
