@@ -1,0 +1,114 @@
+"""Benchmark of the failure-tolerant workspace (issue 12).
+
+For the Panda (7 joints, task ``position``, f = 1, artificial = physical limits) at 5 cm and
+2.5 cm cells, each in a child process (so its peak RSS is its own):
+
+* wall time of ``ftpin.workspace.failure_tolerant_workspace``, split into forward kinematics
+  (the numpy batched chain), membership and set operations (cell look-up, marking,
+  reductions, tolerant sets), and the rest;
+* peak memory;
+* the bare Pinocchio forward-kinematics loop (``framesForwardKinematics`` + copying the tool
+  position, per sample, from Python) timed on a subset and scaled to the same number of
+  forward-kinematics evaluations: the ratio "everything beyond FK / bare FK loop";
+
+and how the cost grows with n (planar 3R, UR5, Panda at the same cell count per reach).
+
+Targets (issue 12, 2-core machine): Panda f = 1 at 5 cm <= 60 s and <= 2 GB; 2.5 cm <= 8 x
+the 5 cm time; beyond FK <= 2 x the bare loop over the same samples.
+
+Run:  python3 benchmarks/bench_workspace.py            (5 cm and 2.5 cm; minutes)
+      python3 benchmarks/bench_workspace.py --quick    (10 cm and 5 cm)
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import subprocess
+import sys
+import time
+
+import numpy as np
+
+CHILD = r"""
+import json, resource, sys, time
+import ftpin
+from ftpin.workspace import failure_tolerant_workspace
+arm = ftpin.Arm.from_example(sys.argv[1])
+t0 = time.perf_counter()
+r = failure_tolerant_workspace(arm, resolution=float(sys.argv[2]), progress=False)
+wall = time.perf_counter() - t0
+fk_evals = r.samples.get("w", 0) + r.samples.get("frame", 0) + r.samples.get("reach", 0)
+rot = 4 if "rotation" in r.symmetry else 1
+s = r.samples
+fk_calls = s.get("w", 0) // rot + s.get("frame", 0) + s.get("reach", 0) // rot
+print(json.dumps({
+    "robot": sys.argv[1], "resolution": r.grid.resolution, "method": r.method,
+    "wall_s": wall, "fk_s": r.fk_seconds, "ftw": r.ftw_measure, "w": r.w_measure,
+    "share": r.share, "samples": r.samples, "fk_calls": fk_calls, "effective_samples": fk_evals,
+    "symmetry": list(r.symmetry),
+    "peak_rss_mb": resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024,
+}))
+"""
+
+
+def child(robot: str, h: float) -> dict:
+    out = subprocess.run(
+        [sys.executable, "-c", CHILD, robot, str(h)], capture_output=True, text=True, check=True
+    )
+    return json.loads(out.stdout.strip().splitlines()[-1])
+
+
+def bare_fk_per_sample(robot: str, count: int = 20000) -> float:
+    """Seconds per sample of the bare Pinocchio FK loop (tool position into an array)."""
+    import pinocchio as pin
+
+    import ftpin
+
+    arm = ftpin.Arm.from_example(robot)
+    P = arm.to_pinocchio_batch(arm.sample(count, seed=0))
+    model, data, fid = arm.model, arm.model.createData(), arm.tip_id
+    out = np.empty((count, 3))
+    t0 = time.perf_counter()
+    for i in range(count):
+        pin.framesForwardKinematics(model, data, P[i])
+        out[i] = data.oMf[fid].translation
+    return (time.perf_counter() - t0) / count
+
+
+def main() -> int:
+    ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    ap.add_argument("--quick", action="store_true")
+    ap.add_argument("--json", action="store_true")
+    args = ap.parse_args()
+    sizes = (0.10, 0.05) if args.quick else (0.05, 0.025)
+    bare = bare_fk_per_sample("panda")
+    rows = []
+    for h in sizes:
+        r = child("panda", h)
+        r["bare_fk_loop_s"] = bare * r["fk_calls"]
+        r["beyond_fk_s"] = r["wall_s"] - r["fk_s"]
+        r["beyond_fk_over_bare"] = r["beyond_fk_s"] / r["bare_fk_loop_s"]
+        rows.append(r)
+        print(
+            f"panda f=1 at {h:g} m: {r['wall_s']:.1f} s (FK {r['fk_s']:.1f} s, beyond FK "
+            f"{r['beyond_fk_s']:.1f} s = {r['beyond_fk_over_bare']:.2f} x the bare Pinocchio "
+            f"loop's {r['bare_fk_loop_s']:.1f} s over the same {r['fk_calls']:.3g} FK samples), "
+            f"peak {r['peak_rss_mb']:.0f} MB; FTW {r['ftw']:.3f} m^3 = "
+            f"{100 * r['share']:.1f} % of W {r['w']:.3f} m^3",
+            flush=True,
+        )
+    ratio = rows[1]["wall_s"] / rows[0]["wall_s"]
+    print(f"time ratio {sizes[1]:g} m / {sizes[0]:g} m: {ratio:.1f} (target <= 8)")
+    growth = []
+    for robot, h in (("planar3r", 0.05), ("ur5", 0.1), ("panda", 0.1)):
+        r = child(robot, h)
+        growth.append(r)
+        print(f"n growth: {robot} at {h:g} m: {r['wall_s']:.1f} s, {r['fk_calls']:.3g} FK samples")
+    if args.json:
+        print(json.dumps({"runs": rows, "growth": growth, "ratio": ratio}, indent=2))
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
