@@ -2475,17 +2475,17 @@ NB07: list[Cell] = [
 
         The planar 3R has closed forms (each W_k(theta) is an annulus); any other arm uses
         the general method: task-space cells hit by joint-space samples, lock angles cut into
-        bins. It counts every cell that *meets* a set, so it over-estimates by part of the
-        boundary band, an error of first order in the cell size.
+        bins. Its lock-angle tables count every cell that *meets* a set, an over-estimate by
+        part of the boundary band that shrinks with the cell size.
         """
     ),
     code(
         """
         coarse = failure_tolerant_workspace(arm, best, resolution=0.08, method="sampled")
         fine = failure_tolerant_workspace(arm, best, resolution=0.04, method="sampled")
-        exact = failure_tolerant_workspace(arm, best, resolution=0.04)
-        print("exact %.3f, sampled 8 cm %.3f, 4 cm %.3f, extrapolated %.3f m^2" % (
-            exact.ftw_measure, coarse.ftw_measure, fine.ftw_measure, 2 * fine.ftw_measure - coarse.ftw_measure))
+        exact = opt
+        print("exact %.3f, sampled 8 cm %.3f, 4 cm %.3f m^2" % (
+            exact.ftw_measure, coarse.ftw_measure, fine.ftw_measure))
         """
     ),
     md(
@@ -2529,8 +2529,8 @@ NB07: list[Cell] = [
         assert full.ftw_measure == 0.0 and full.w_measure > 27
         assert opt.ftw_measure > 3.3 and 0.3 < opt.share < 0.4
         assert opt.ftw_measure > 3 * max(random_areas)
-        assert exact.ftw_measure <= fine.ftw_measure <= coarse.ftw_measure
-        assert abs(2 * fine.ftw_measure - coarse.ftw_measure - exact.ftw_measure) < 0.05 * exact.ftw_measure
+        assert abs(fine.ftw_measure - exact.ftw_measure) <= abs(coarse.ftw_measure - exact.ftw_measure)
+        assert abs(fine.ftw_measure - exact.ftw_measure) < 0.03 * exact.ftw_measure
         assert pw.method == "sampled" and 0 < pw.share < 1
         assert abs(cm.minimum - 0.95**3) < 1e-12
         assert abs(cm.probability[opt.ftw].min() - (0.95**3 + 3 * 0.05 * 0.95**2)) < 1e-12

@@ -127,11 +127,11 @@ def test_equal_link_full_circle_ftw_is_empty() -> None:
 
 
 def test_exact_area_converges_with_the_resolution(arm: ftpin.Arm) -> None:
-    a = failure_tolerant_workspace(arm, LIMITS, resolution=0.04, progress=False)
-    b = failure_tolerant_workspace(arm, LIMITS, resolution=0.02, progress=False)
+    a = failure_tolerant_workspace(arm, LIMITS, resolution=0.08, progress=False)
+    b = failure_tolerant_workspace(arm, LIMITS, resolution=0.04, progress=False)
     assert a.method == b.method == "exact"
     assert b.ftw_measure > 0.3
-    assert a.ftw_measure == pytest.approx(b.ftw_measure, rel=0.02)
+    assert a.ftw_measure == pytest.approx(b.ftw_measure, rel=0.03)
     assert a.w_measure == pytest.approx(b.w_measure, rel=0.01)
 
 

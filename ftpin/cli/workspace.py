@@ -11,10 +11,8 @@ import sys
 import time
 from typing import Any
 
-from ftpin.arm import Arm
-from ftpin.errors import FtpinError
+from ftpin import Arm, FtpinError, Task
 from ftpin.io.files import check_writable, write_text_atomic
-from ftpin.tasks import Task
 from ftpin.workspace import (
     METHODS,
     completion_probability,

@@ -12,9 +12,10 @@ full circle each post-failure workspace is an annulus (or a disk):
 Their intersections over θ ∈ A_k follow from the extremes of |p − l1 e^{iθ}|, |c| and L over
 an interval, in closed form. Membership of W = x(A) is decided per point: for each θ2, θ1
 and θ3 follow from a circle intersection (two branches), and p ∈ W when one branch has
-θ1 ∈ A_1 and θ3 ∈ A_3 for some θ2 ∈ A_2 (a scan of θ2 at a step of at most 2h / (l1 + l2)
-plus the interval's ends). Membership is evaluated at cell centres, so areas are midpoint
-sums whose error shrinks with the resolution (the tests compare two resolutions).
+θ1 ∈ A_1 and θ3 ∈ A_3 for some θ2 ∈ A_2 (a scan of the θ2 that can reach the point's
+distance, :data:`SCAN` angles per mirror interval, plus the ends of A_2). Membership is
+evaluated at cell centres, so areas are midpoint sums whose error shrinks with the
+resolution (the tests compare two resolutions).
 """
 
 from __future__ import annotations
@@ -41,6 +42,9 @@ FloatArray = NDArray[np.float64]
 BoolArray = NDArray[np.bool_]
 
 _AXIS_TOL = 1e-9
+
+SCAN = 640
+"""Elbow angles scanned per point and per mirror interval in the test of W."""
 _TWO_PI = 2.0 * math.pi
 
 
@@ -178,30 +182,41 @@ class Planar3R:
         return (r >= inner) & (r <= l1 + L_min)
 
     def in_workspace(
-        self, points: FloatArray, lim: JointLimits, resolution: float, chunk: int = 20_000
+        self, points: FloatArray, lim: JointLimits, resolution: float, chunk: int = 4_000
     ) -> BoolArray:
-        """Points (M, 2) in W = x(A) (see the module docstring for the θ2 scan)."""
+        """Points (M, 2) in W = x(A) (see the module docstring).
+
+        For a point at distance r from joint 1, only elbow angles with
+        | |c(θ2)| − l3 | ≤ r ≤ |c(θ2)| + l3 can reach it: cos θ2 lies in an interval, so θ2 in
+        two mirror intervals, each scanned at :data:`SCAN` angles (plus the ends of A_2).
+        ``resolution`` is unused (the scan adapts to each point).
+        """
         (a1, b1), (a2, b2), (a3, b3) = self.angle_ranges(lim)
         l1, l2, l3 = self.lengths
-        step = 2.0 * resolution / (l1 + l2)
-        m = max(2, math.ceil((b2 - a2) / step) + 1)
-        t2 = np.linspace(a2, b2, m)
-        c = l1 + l2 * np.exp(1j * t2)  # (m,)
-        rho, arg_c = np.abs(c), np.angle(c)
+        u = np.linspace(0.0, 1.0, SCAN)
         out = np.zeros(points.shape[0], dtype=bool)
         for s in range(0, points.shape[0], chunk):
             P = points[s : s + chunk]
             p = (P[:, 0] - self.origin[0]) + 1j * (P[:, 1] - self.origin[1])
-            r = np.maximum(np.abs(p), 1e-12)[:, None]
-            cos_al = (r**2 + rho**2 - l3**2) / (2 * r * rho)
-            ok = np.abs(cos_al) <= 1.0
+            r = np.maximum(np.abs(p), 1e-12)
+            # |c|^2 = l1^2 + l2^2 + 2 l1 l2 cos θ2 within [(r - l3)^2, (r + l3)^2]
+            k = 2 * l1 * l2
+            lo = np.clip(((r - l3) ** 2 - l1**2 - l2**2) / k, -1.0, 1.0)
+            hi = np.clip(((r + l3) ** 2 - l1**2 - l2**2) / k, -1.0, 1.0)
+            alpha, beta = np.arccos(hi), np.arccos(lo)  # 0 <= alpha <= beta <= pi
+            t = alpha[:, None] + (beta - alpha)[:, None] * u[None, :]
+            ends = np.broadcast_to(np.array([a2, b2]), (P.shape[0], 2))
+            t2 = np.concatenate([t, -t, ends], axis=1)  # (M, 2 SCAN + 2)
+            c = l1 + l2 * np.exp(1j * t2)
+            rho = np.abs(c)
+            cos_al = (r[:, None] ** 2 + rho**2 - l3**2) / (2 * r[:, None] * rho)
+            ok = (np.abs(cos_al) <= 1.0 + 1e-12) & _in_interval(t2, a2, b2)
             al = np.arccos(np.clip(cos_al, -1.0, 1.0))
             hit = np.zeros(P.shape[0], dtype=bool)
             for sign in (1.0, -1.0):
                 u_arg = np.angle(p)[:, None] + sign * al
-                t1 = u_arg - arg_c
-                u = np.abs(c) * np.exp(1j * u_arg)
-                t3 = np.angle(p[:, None] - u) - t1 - t2
+                t1 = u_arg - np.angle(c)
+                t3 = np.angle(p[:, None] - rho * np.exp(1j * u_arg)) - t1 - t2
                 good = ok & _in_interval(t1, a1, b1) & _in_interval(t3, a3, b3)
                 hit |= good.any(axis=1)
             out[s : s + chunk] = hit

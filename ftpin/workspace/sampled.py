@@ -53,6 +53,7 @@ __all__ = [
     "MAX_DOUBLINGS",
     "PAIR_BINS",
     "RADIAL_REFINE",
+    "SUBCELLS",
     "SampledSets",
     "SamplingProblem",
     "failure_sets",
@@ -70,9 +71,13 @@ DEFAULT_CHUNK = 200_000
 BASE_ROTATIONS = 4
 """Random base-joint angles applied to each forward-kinematics sample (see the module doc)."""
 
-RADIAL_REFINE = {2: 1, 3: 1}
-"""Radial cells (and lock bins) of sets symmetric about the base axis are this many times
-finer than the grid, 2-D and 3-D tasks (the tables are small: one or two dimensions)."""
+RADIAL_REFINE = {2: 8, 3: 2}
+"""Radial cells of sets symmetric about the base axis are this many times finer than the
+grid, for 2-D and 3-D tasks (the tables are small: one or two dimensions)."""
+
+SUBCELLS = {2: 4, 3: 2}
+"""Hit tables of W and of the sets found by rotation have this many cells per grid-cell
+edge, for 2-D and 3-D tasks (a grid cell belongs to them when its centre's fine cell does)."""
 
 PAIR_BINS = 48
 """At most this many lock-angle bins per joint for a pair of locked joints (f = 2)."""
@@ -133,6 +138,9 @@ class SamplingProblem:
         radial_shape: Cells of (distance from the base axis[, height]) when the reach sets
             are symmetric about the base axis; empty otherwise.
         radial_step: Edge of those cells [m] (a fraction of the grid's resolution).
+        fine: Grid of the hit tables of W and of the sets found by rotation, nested in
+            :attr:`grid` (:data:`SUBCELLS` cells per cell edge); a cell of :attr:`grid`
+            belongs to a set when the fine cell of its centre does.
         base_rotations: Base angles per FK sample (1: no reuse).
     """
 
@@ -148,11 +156,17 @@ class SamplingProblem:
     radial_shape: tuple[int, ...] = ()
     radial_step: float = 0.0
     base_rotations: int = 1
+    fine: TaskGrid | None = None
+
+    @property
+    def hits_grid(self) -> TaskGrid:
+        """The grid W and the rotated sets are sampled on (finer than :attr:`grid`)."""
+        return self.fine if self.fine is not None else self.grid
 
     def table_sizes(self) -> tuple[list[int], list[int]]:
         """Entries of the mark tables of the frame sets and of the reach sets."""
         cells = int(np.prod(self.radial_shape)) if self.radial_shape else int(self.rows.max()) + 1
-        frame = [self.grid.size * int(np.prod(np.add(b, 2))) for b in self.frame_bins]
+        frame = [self.hits_grid.size * int(np.prod(np.add(b, 2))) for b in self.frame_bins]
         reach = [cells * int(np.prod(np.add(b, 2))) for b in self.bins]
         return frame, reach
 
@@ -307,8 +321,8 @@ def chunk_marks(
     if kind == "w":
         pts, _, fk = _sample(p, p.art, rng, count, p.base_rotations)
         t0 = time.perf_counter()
-        idx = p.grid.index(pts)
-        hit = np.zeros(p.grid.size, dtype=bool)
+        idx = p.hits_grid.index(pts)
+        hit = np.zeros(p.hits_grid.size, dtype=bool)
         hit[idx[idx >= 0]] = True
         return [np.packbits(hit)], fk, time.perf_counter() - t0
     if kind == "frame":
@@ -318,10 +332,10 @@ def chunk_marks(
         pts = p.chain.positions(Q, skip_base=True)
         fk = time.perf_counter() - t0
         t0 = time.perf_counter()
-        idx = p.grid.index(pts)
+        idx = p.hits_grid.index(pts)
         for joints, bins in zip(p.frame_sets, p.frame_bins, strict=True):
             key, ok = _keys(p, joints[1:], bins, idx, Q)
-            marks = np.zeros(p.grid.size * int(np.prod(np.add(bins, 2))), dtype=bool)
+            marks = np.zeros(p.hits_grid.size * int(np.prod(np.add(bins, 2))), dtype=bool)
             marks[key[ok]] = True
             out.append(np.packbits(marks))
         return out, fk, time.perf_counter() - t0
@@ -433,11 +447,11 @@ def _frame_tolerant(
     p: SamplingProblem, marks: BoolArray, required: BoolArray, cells: NDArray[np.int64]
 ) -> BoolArray:
     """Cells (of ``cells``) in Rot(θ0) S_F(θ_rest) for every test angle θ0 and every bin."""
-    table: BoolArray = np.all(marks.reshape(p.grid.size, -1) | ~required, axis=1)
+    table: BoolArray = np.all(marks.reshape(p.hits_grid.size, -1) | ~required, axis=1)
     centres = _world(p, cells)
     ok = np.ones(cells.size, dtype=bool)
     for th in _lookup_angles(p, cells):
-        idx = p.grid.index(_rotate(p.chain, centres, -th))
+        idx = p.hits_grid.index(_rotate(p.chain, centres, -th))
         ok &= (idx >= 0) & table[np.maximum(idx, 0)]
     return ok
 
@@ -485,9 +499,15 @@ def sample_sets(
     sym = _symmetry(chain, grid, phys)
     rot = BASE_ROTATIONS if sym.rotate else 1
     all_sets = failure_sets(chain, failures)
-    fine = grid.resolution / (RADIAL_REFINE[grid.dim] if sym.radial else 1)
-    single = lock_bins(chain, phys, art, fine, ftpin_limits.MAX_LOCK_BINS)
-    pair = lock_bins(chain, phys, art, fine, PAIR_BINS)
+    fine = grid.resolution / RADIAL_REFINE[grid.dim]
+    single = lock_bins(chain, phys, art, grid.resolution, ftpin_limits.MAX_LOCK_BINS)
+    pair = lock_bins(chain, phys, art, grid.resolution, PAIR_BINS)
+    sub = SUBCELLS[grid.dim]
+    if grid.size * sub**grid.dim > ftpin_limits.MAX_WORKSPACE_CELLS:
+        sub = 1
+    hits_grid = TaskGrid(
+        grid.axes, grid.origin, grid.resolution / sub, tuple(n * sub for n in grid.shape)
+    )
 
     def bins_of(joints: tuple[int, ...]) -> tuple[int, ...]:
         return tuple((single if len(joints) == 1 else pair)[k] for k in joints)
@@ -498,10 +518,10 @@ def sample_sets(
     ball = reach_bound(chain, phys) + grid.resolution
     ball_cells = (
         math.pi * ball**2 if grid.dim == 2 else 4 / 3 * math.pi * ball**3
-    ) / grid.cell_measure
+    ) / hits_grid.cell_measure
     n_w = _count(hits * ball_cells)
-    problem = SamplingProblem(chain, grid, art, phys, base_rotations=rot)
-    acc = _Accumulator([grid.size], math.ceil(n_w / rot / chunk))
+    problem = SamplingProblem(chain, grid, art, phys, base_rotations=rot, fine=hits_grid)
+    acc = _Accumulator([hits_grid.size], math.ceil(n_w / rot / chunk))
     _run(
         chunk_marks,
         problem,
@@ -510,7 +530,9 @@ def sample_sets(
         progress=progress,
         desc="W",
     )
-    w = acc.unpacked()[0]
+    w_fine = acc.unpacked()[0]
+    idx = hits_grid.index(_world(problem, np.arange(grid.size)))
+    w = (idx >= 0) & w_fine[np.maximum(idx, 0)]
     fk, other = acc.fk, acc.other
     w_cells = np.flatnonzero(w)
     rows = np.full(grid.size, -1, dtype=np.int64)
@@ -532,6 +554,7 @@ def sample_sets(
         radial,
         fine,
         rot,
+        hits_grid,
     )
     frame_sizes, reach_sizes = problem.table_sizes()
     need = sum(frame_sizes + reach_sizes) // 8
@@ -555,7 +578,8 @@ def sample_sets(
             int(np.prod(np.add(b, 2))) / _share(art, phys, s[1:])
             for s, b in zip(frame_sets, problem.frame_bins, strict=True)
         )
-        passes.append(("frame", s_frame, frame_sets, frame_sizes, 1, hits * w_cells.size * worst))
+        fine_w = w_cells.size * sub**grid.dim
+        passes.append(("frame", s_frame, frame_sets, frame_sizes, 1, hits * fine_w * worst))
     if reach_sets:
         cells = int(np.prod(radial)) if radial else w_cells.size
         worst = max(
