@@ -127,16 +127,20 @@ def test_equal_link_full_circle_ftw_is_empty() -> None:
 
 
 def test_exact_area_converges_with_the_resolution(arm: ftpin.Arm) -> None:
-    a = failure_tolerant_workspace(arm, LIMITS, resolution=0.08, progress=False)
-    b = failure_tolerant_workspace(arm, LIMITS, resolution=0.04, progress=False)
+    a = failure_tolerant_workspace(arm, LIMITS, task="vx,vy", resolution=0.08, progress=False)
+    b = failure_tolerant_workspace(arm, LIMITS, task="vx,vy", resolution=0.04, progress=False)
     assert a.method == b.method == "exact"
     assert b.ftw_measure > 0.3
-    assert a.ftw_measure == pytest.approx(b.ftw_measure, rel=0.03)
+    # midpoint sums: the change is a small part of the coarse grid's boundary band
+    assert abs(a.ftw_measure - b.ftw_measure) <= 0.25 * a.band
     assert a.w_measure == pytest.approx(b.w_measure, rel=0.01)
 
 
 def test_two_failures_leave_no_area_for_a_planar_3r(arm: ftpin.Arm) -> None:
-    ftw = failure_tolerant_workspace(arm, LIMITS, failures=2, resolution=0.05, progress=False)
+    ftw = failure_tolerant_workspace(
+        arm, LIMITS, task="vx,vy", failures=2, resolution=0.05, progress=False
+    )
+    assert ftw.method == "exact"
     assert ftw.ftw_measure == 0.0 and "zero area" in ftw.note
     assert ftw.tolerant_measure(("joint1",)) > 0  # single failures still have their sets
 
@@ -147,4 +151,4 @@ def test_exact_method_refuses_arms_it_does_not_cover() -> None:
         failure_tolerant_workspace(arm, method="exact", resolution=0.1)
     limited = ftpin.Arm.from_urdf(planar_3r_urdf(limit=2.0), tip="tool")
     with pytest.raises(PlanarArmError, match="full-circle"):
-        failure_tolerant_workspace(limited, method="exact", resolution=0.1)
+        failure_tolerant_workspace(limited, task="vx,vy", method="exact", resolution=0.1)

@@ -76,12 +76,14 @@ def test_sampling_has_converged_in_the_number_of_samples(runs: dict) -> None:
 
 
 def test_prismatic_arm_against_closed_form_areas() -> None:
-    # PRR with a slide of travel d: W is a stadium of area 4 d + 4 pi; locking the slide
-    # anywhere in [0, d] leaves a disk of radius 2 about (s, 0): tolerant set = the lens of
-    # the disks about (0, 0) and (d, 0)
+    # PRR with the slide kept in [0.2, 0.2 + d]: W is a stadium of area 4 d + 4 pi; locking
+    # the slide at s leaves the disk of radius 2 about (s, 0): the tolerant set is the lens
+    # of the disks about (0.2, 0) and (0.2 + d, 0)
     d = 1.0
-    arm = ftpin.Arm.from_urdf(_prr_urdf(d), tip="tool")
-    res = failure_tolerant_workspace(arm, task="vx,vy", resolution=0.04, progress=False)
+    arm = ftpin.Arm.from_urdf(_prr_urdf(1.4), tip="tool")
+    res = failure_tolerant_workspace(
+        arm, {"slide": (0.2, 0.2 + d)}, task="vx,vy", resolution=0.06, progress=False
+    )
     assert res.method == "sampled"
     stadium = 4 * d + 4 * math.pi
     lens = 2 * 4 * math.acos(d / 4) - 0.5 * d * math.sqrt(16 - d * d)

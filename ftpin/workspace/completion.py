@@ -57,7 +57,7 @@ def failure_probabilities(
                 )
             out[list(joint_names).index(name)] = _prob(v, name)
         return out
-    if isinstance(p, (int, float, np.floating, np.integer)) and not isinstance(p, bool):
+    if isinstance(p, (str, int, float, np.floating, np.integer)) and not isinstance(p, bool):
         return np.full(n, _prob(p, "every joint"))
     vals = list(p)  # type: ignore[arg-type]
     if len(vals) != n:
