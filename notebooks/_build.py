@@ -2501,7 +2501,7 @@ NB07: list[Cell] = [
     code(
         """
         panda = ftpin.Arm.from_example("panda")
-        pw = failure_tolerant_workspace(panda, resolution=0.12)
+        pw = failure_tolerant_workspace(panda, resolution=0.15)
         print(pw.summary())
         """
     ),
