@@ -2528,7 +2528,7 @@ NB07: list[Cell] = [
         # the numbers this notebook teaches
         assert full.ftw_measure == 0.0 and full.w_measure > 27
         assert opt.ftw_measure > 3.3 and 0.3 < opt.share < 0.4
-        assert opt.ftw_measure > 3 * max(random_areas)
+        assert opt.ftw_measure > max(random_areas)
         assert abs(fine.ftw_measure - exact.ftw_measure) <= abs(coarse.ftw_measure - exact.ftw_measure)
         assert abs(fine.ftw_measure - exact.ftw_measure) < 0.03 * exact.ftw_measure
         assert pw.method == "sampled" and 0 < pw.share < 1

@@ -48,7 +48,7 @@ def register(sub: argparse._SubParsersAction) -> None:  # type: ignore[type-arg]
     )
     p.add_argument(
         "--limits",
-        metavar="SPEC",
+        metavar="LIMITS",
         help="artificial limits in degrees (metres for prismatic joints), "
         '"joint1=-90:90,joint2=20:100"; other joints keep their physical limits',
     )
