@@ -1,0 +1,101 @@
+"""The general (sampled) method against the exact planar method and closed-form areas."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+import ftpin
+from ftpin.workspace import failure_tolerant_workspace
+
+# artificial limits of the unit planar 3R with a large FTW (a multi-start search's best)
+LIMITS = {
+    "joint1": (-0.3816, 0.3816),
+    "joint2": (-1.7977, 1.3504),
+    "joint3": (-1.8329, -1.1588),
+}
+
+
+def _prr_urdf(travel: float) -> str:
+    """Planar PRR: a slide along x of ``travel`` m, then two unit links about z."""
+    return f"""<?xml version="1.0"?>
+<robot name="prr"><link name="base"/>
+<joint name="slide" type="prismatic"><parent link="base"/><child link="l1"/>
+<axis xyz="1 0 0"/><limit lower="0" upper="{travel}" effort="1" velocity="1"/></joint>
+<link name="l1"/>
+<joint name="j2" type="revolute"><parent link="l1"/><child link="l2"/><axis xyz="0 0 1"/>
+<limit lower="-3.14159265" upper="3.14159265" effort="1" velocity="1"/></joint><link name="l2"/>
+<joint name="j3" type="revolute"><parent link="l2"/><child link="l3"/><origin xyz="1 0 0"/>
+<axis xyz="0 0 1"/><limit lower="-3.14159265" upper="3.14159265" effort="1" velocity="1"/></joint>
+<link name="l3"/><joint name="t" type="fixed"><parent link="l3"/><child link="tool"/>
+<origin xyz="1 0 0"/></joint><link name="tool"/></robot>"""
+
+
+@pytest.fixture(scope="module")
+def planar() -> ftpin.Arm:
+    return ftpin.Arm.from_example("planar3r")
+
+
+@pytest.fixture(scope="module")
+def runs(planar: ftpin.Arm) -> dict[str, object]:
+    out = {}
+    for h in (0.04, 0.02):
+        out[f"sampled{h}"] = failure_tolerant_workspace(
+            planar, LIMITS, resolution=h, method="sampled", progress=False
+        )
+    # the exact areas change by < 0.3 % from 4 cm to 2 cm cells (midpoint sums)
+    out["exact"] = failure_tolerant_workspace(planar, LIMITS, resolution=0.04, progress=False)
+    return out
+
+
+def test_sampled_agrees_with_exact_to_one_percent(runs: dict) -> None:
+    ex, sa = runs["exact"], runs["sampled0.02"]
+    assert sa.method == "sampled" and ex.method == "exact"
+    assert sa.ftw_measure == pytest.approx(ex.ftw_measure, rel=0.01)
+    assert sa.w_measure == pytest.approx(ex.w_measure, rel=0.01)
+    for k in ex.tolerant:
+        assert sa.tolerant_measure(k) == pytest.approx(ex.tolerant_measure(k), rel=0.025)
+
+
+def test_sampled_error_shrinks_with_the_cell_and_stays_in_the_band(runs: dict) -> None:
+    ex = runs["exact"]
+    a, b = runs["sampled0.04"], runs["sampled0.02"]
+    assert abs(b.ftw_measure - ex.ftw_measure) < abs(a.ftw_measure - ex.ftw_measure)
+    for sa in (a, b):
+        assert abs(sa.ftw_measure - ex.ftw_measure) <= sa.band
+
+
+def test_sampling_has_converged_in_the_number_of_samples(runs: dict) -> None:
+    sa = runs["sampled0.02"]
+    half = float(np.count_nonzero(sa.ftw_half)) * sa.grid.cell_measure
+    assert half <= sa.ftw_measure  # marks only accumulate
+    assert half >= 0.99 * sa.ftw_measure
+    assert "rotation" in sa.symmetry and "radial" in sa.symmetry
+
+
+def test_prismatic_arm_against_closed_form_areas() -> None:
+    # PRR with the slide kept in [0.2, 0.2 + d]: W is a stadium of area 4 d + 4 pi; locking
+    # the slide at s leaves the disk of radius 2 about (s, 0): the tolerant set is the lens
+    # of the disks about (0.2, 0) and (0.2 + d, 0)
+    d = 1.0
+    arm = ftpin.Arm.from_urdf(_prr_urdf(1.4), tip="tool")
+    res = failure_tolerant_workspace(
+        arm, {"slide": (0.2, 0.2 + d)}, task="vx,vy", resolution=0.06, progress=False
+    )
+    assert res.method == "sampled"
+    stadium = 4 * d + 4 * math.pi
+    lens = 2 * 4 * math.acos(d / 4) - 0.5 * d * math.sqrt(16 - d * d)
+    assert res.w_measure == pytest.approx(stadium, rel=0.01)
+    got = res.tolerant_measure(("slide",))
+    tol = res.tolerant[("slide",)]
+    band = res.grid.cell_measure * res.grid.boundary(tol).sum()
+    assert got - band <= lens <= got  # cells meeting the lens: an over-approximation
+
+
+def test_f2_sampled_matches_dimension_rule(planar: ftpin.Arm) -> None:
+    res = failure_tolerant_workspace(
+        planar, LIMITS, failures=2, method="sampled", resolution=0.08, progress=False
+    )
+    assert res.ftw_measure == 0.0 and "zero area" in res.note
