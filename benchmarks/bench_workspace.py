@@ -54,8 +54,10 @@ print(json.dumps({
 
 def child(robot: str, h: float) -> dict:
     out = subprocess.run(
-        [sys.executable, "-c", CHILD, robot, str(h)], capture_output=True, text=True, check=True
+        [sys.executable, "-c", CHILD, robot, str(h)], capture_output=True, text=True
     )
+    if out.returncode != 0:
+        raise RuntimeError(f"{robot} at {h} m failed:\n{out.stderr[-2000:]}")
     return json.loads(out.stdout.strip().splitlines()[-1])
 
 

@@ -664,6 +664,8 @@ def _converge(
     seqs = iter(seq.spawn(MAX_DOUBLINGS + 1))
     t_other = 0.0
     for _ in range(MAX_DOUBLINGS + 1):
+        if prev is not None and rotations * (total + n) > ftpin_limits.MAX_WORKSPACE_SAMPLES:
+            break  # over the sample bound: keep what we have (ftw_half shows the convergence)
         _count(rotations * (total + n))
         _run(
             chunk_marks,
