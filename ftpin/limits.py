@@ -191,10 +191,6 @@ MAX_WORKSPACE_CELLS = 40_000_000
 """Cells of a task-space grid (``ftpin.workspace``): the grid over the arm's reach at the
 requested resolution [cells]. A 3-D grid of 2.5 cm cells over a 1.5 m reach has ~1.8e6."""
 
-WORKSPACE_BYTES_PER_CELL = 13
-"""Bytes the dense per-cell arrays of a workspace computation take [B/cell] (hit grids,
-index map, centres); used to say what a refused grid would cost."""
-
 MAX_WORKSPACE_BYTES = 2 * 2**30
 """Memory of the per-cell lock-angle tables of the general workspace method [B]: cells of
 W times lock-angle bins of every failure set (one byte each)."""

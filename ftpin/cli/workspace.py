@@ -1,5 +1,5 @@
 """``ftpin workspace``: the failure-tolerant workspace, optimal artificial limits, and the
-probability of task completion (docs/theory_workspace.md §7)."""
+probability of task completion (docs/theory.md §7)."""
 
 from __future__ import annotations
 
@@ -12,7 +12,7 @@ import time
 from typing import Any
 
 from ftpin import Arm, FtpinError, Task
-from ftpin.io.files import check_writable, write_text_atomic
+from ftpin.io import check_writable, write_text_atomic
 from ftpin.workspace import (
     METHODS,
     completion_probability,

@@ -1,6 +1,6 @@
 """Global fault tolerance: the failure-tolerant workspace (FTW) of any arm.
 
-docs/theory_workspace.md §7. The pre-failure workspace W = x(A) under artificial joint
+docs/theory.md §7. The pre-failure workspace W = x(A) under artificial joint
 limits A ⊆ Φ, the post-failure workspaces W_k(θ) with joint k locked at θ, their
 intersection (the FTW) for one or two failures, optimal artificial limits, the probability
 of task completion, and a ranking of arms by FTW size::

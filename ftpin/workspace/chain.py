@@ -7,7 +7,7 @@ joint motions, which numpy evaluates for a whole batch at once. :class:`Kinemati
 those constants from :attr:`ftpin.Arm.model` (joint placements, motion subspaces, the tool
 frame's placement), so it is exactly Pinocchio's kinematics; the tests compare the two.
 
-It also records the structure the workspace methods exploit (docs/theory_workspace.md, §7.4):
+It also records the structure the workspace methods exploit (docs/theory.md §7.4):
 joints that never move the tool point (their axis passes through it) and a first joint whose
 axis is fixed in the world (a locked base joint only rotates the post-failure workspace).
 """

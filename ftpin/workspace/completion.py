@@ -1,6 +1,6 @@
 """Probability of task completion: how likely a task point stays reachable as joints fail.
 
-docs/theory_workspace.md §7.5 (after Xie & Maciejewski, IEEE T-RO 38(1):616, 2022). Joints
+docs/theory.md §7.5 (after Xie & Maciejewski, IEEE T-RO 38(1):616, 2022). Joints
 fail independently, joint i with probability p_i over the task's duration, and a failed
 joint locks at an angle of A_i nobody chooses. A point x of W is *completed* under a failure
 set F when it stays reachable for every lock angle, x ∈ ⋂_{θ ∈ A_F} W_F(θ) (the tolerant set

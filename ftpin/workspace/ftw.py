@@ -1,6 +1,6 @@
 """The failure-tolerant workspace of an arm: W, the post-failure sets and their intersection.
 
-docs/theory_workspace.md §7.1: W = x(A_1 × … × A_n); joint k locked at θ ∈ A_k leaves
+docs/theory.md §7.1: W = x(A_1 × … × A_n); joint k locked at θ ∈ A_k leaves
 W_k(θ) = x({θ} × Π_{j≠k} Φ_j); FTW = W ∩ ⋂_k ⋂_{θ ∈ A_k} W_k(θ), and for up to f failures
 the intersection runs over every set of at most f joints and every combination of their lock
 angles. :func:`failure_tolerant_workspace` computes it with the exact planar method
@@ -303,7 +303,7 @@ def failure_tolerant_workspace(
     progress: bool | None = None,
     w_area: bool = True,
 ) -> FailureTolerantWorkspace:
-    """The failure-tolerant workspace of ``arm`` (docs/theory_workspace.md §7.1).
+    """The failure-tolerant workspace of ``arm`` (docs/theory.md §7.1).
 
     Args:
         arm: Any arm (revolute, continuous and prismatic joints).
@@ -316,7 +316,7 @@ def failure_tolerant_workspace(
         method: ``"exact"`` (planar 3R with full-circle joints), ``"sampled"`` or ``"auto"``.
         hits: Mean samples per cell and lock bin of the sampled method's first round.
         seed: Random seed of the sampled method.
-        client: A Dask client for parallel runs (not available in this version: pass None).
+        client: Reserved for Dask runs (not used by the workspace yet: pass None).
         progress: Progress bar (None: on a terminal).
         w_area: ``False``: the exact method tests W only where the FTW can be (for
             optimisers; W's measure is then not W's).
@@ -332,40 +332,14 @@ def failure_tolerant_workspace(
     t_start = time.perf_counter()
     t = default_task(arm) if task is None else Task.parse(task)
     axes = position_axes(t)
-    if (
-        isinstance(failures, bool)
-        or not isinstance(failures, (int, np.integer))
-        or failures not in (1, 2)
-    ):
-        raise FailureSetError(f"failures must be 1 or 2 locked joints; got {failures!r}")
-    if method not in METHODS:
-        raise FtpinError(f"unknown workspace method {method!r}; use one of {', '.join(METHODS)}")
-    if client is not None:
-        raise FtpinError(
-            "parallel workspace runs need ftpin.execution, which this version does not have; "
-            "pass client=None"
-        )
+    _check_options(failures, method, client)
     phys = physical_limits(arm)
     art = artificial_limits(arm, limits)
     h = check_resolution(resolution) if resolution is not None else default_resolution(arm, t)
     chain = KinematicChain.from_arm(arm)
     grid = TaskGrid.around(axes, chain.base_point, reach_bound(chain, phys) + h, h)
-    planar: Planar3R | None = None
-    if method in ("auto", "exact"):
-        try:
-            planar = Planar3R.from_arm(arm, axes, phys)
-        except PlanarArmError:
-            if method == "exact":
-                raise
-    active = int(np.count_nonzero(~chain.inert))
-    note = ""
-    if active - failures < len(axes):
-        what = ("area", "volume")[len(axes) - 2]
-        note = (
-            f"with {failures} of the {active} joints that move the tool locked, fewer than "
-            f"{len(axes)} remain: every post-failure workspace has zero {what}, "
-            "so the FTW is empty"
-        )
+    planar = _planar_method(arm, axes, phys, method)
+    note = _degenerate_note(int(np.count_nonzero(~chain.inert)), failures, len(axes))
     names = arm.joint_names
     ftw_half: BoolArray | None = None
     samples: dict[str, int] = {}
@@ -414,6 +388,43 @@ def failure_tolerant_workspace(
         samples,
         note,
         symmetry,
+    )
+
+
+def _check_options(failures: object, method: object, client: object) -> None:
+    """Refuse a failure count other than 1 or 2, an unknown method, or a Dask client."""
+    if (
+        isinstance(failures, bool)
+        or not isinstance(failures, (int, np.integer))
+        or failures not in (1, 2)
+    ):
+        raise FailureSetError(f"failures must be 1 or 2 locked joints; got {failures!r}")
+    if method not in METHODS:
+        raise FtpinError(f"unknown workspace method {method!r}; use one of {', '.join(METHODS)}")
+    if client is not None:
+        raise FtpinError("workspace runs do not use ftpin.execution (Dask) yet; pass client=None")
+
+
+def _planar_method(arm: Arm, axes: Any, phys: JointLimits, method: str) -> Planar3R | None:
+    """The exact planar-3R model when ``method`` allows it and the arm is one, else None."""
+    if method not in ("auto", "exact"):
+        return None
+    try:
+        return Planar3R.from_arm(arm, axes, phys)
+    except PlanarArmError:
+        if method == "exact":
+            raise
+        return None
+
+
+def _degenerate_note(active: int, failures: int, dims: int) -> str:
+    """Why the FTW is empty when fewer tool-moving joints than task dimensions remain."""
+    if active - failures >= dims:
+        return ""
+    what = ("area", "volume")[dims - 2]
+    return (
+        f"with {failures} of the {active} joints that move the tool locked, fewer than "
+        f"{dims} remain: every post-failure workspace has zero {what}, so the FTW is empty"
     )
 
 

@@ -3,7 +3,7 @@
 Task-space positions are the arm's positional task rows (``vx``, ``vy``, ``vz``: the tool
 point's world coordinates x, y, z). A set in task space is represented on the grid by a
 boolean per cell; its area (2-D) or volume (3-D) is the number of cells times the cell
-measure h^d (docs/theory_workspace.md §7.3).
+measure h^d (docs/theory.md §7.3).
 """
 
 from __future__ import annotations
@@ -20,6 +20,10 @@ from ftpin.errors import FtpinError, TaskError
 from ftpin.tasks import Task
 
 __all__ = ["POSITION_ROWS", "ResolutionError", "TaskGrid", "check_resolution", "position_axes"]
+
+BYTES_PER_CELL = 13
+"""Bytes the dense per-cell arrays of a workspace computation take [B/cell] (hit grids,
+index map, centres); used to say what a refused grid would cost."""
 
 FloatArray = NDArray[np.float64]
 
@@ -85,7 +89,7 @@ class TaskGrid:
         cells = math.ceil(2 * radius / h) + 2
         total = cells ** len(axes)
         if total > ftpin_limits.MAX_WORKSPACE_CELLS:
-            mem = total * ftpin_limits.WORKSPACE_BYTES_PER_CELL / 2**30
+            mem = total * BYTES_PER_CELL / 2**30
             raise ftpin_limits.limit_error(
                 f"a {h:g} m grid over the arm's reach (radius {radius:.3g} m) has {total} cells "
                 f"(about {mem:.1f} GiB); the cell count",

@@ -1,6 +1,6 @@
 """Joint ranges of the workspace definitions: physical limits Φ_i and artificial limits A_i.
 
-docs/theory_workspace.md §7.1: each joint i has physical limits Φ_i (the URDF's; continuous
+docs/theory.md §7.1: each joint i has physical limits Φ_i (the URDF's; continuous
 joints and revolute joints spanning 2π: the full circle) and artificial limits A_i ⊆ Φ_i that
 the controller keeps before any failure.
 """

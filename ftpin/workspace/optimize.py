@@ -1,6 +1,6 @@
 """Optimal artificial joint limits: the A ⊆ Φ that maximise the FTW's area or volume.
 
-docs/theory_workspace.md §7.6. Each joint's artificial range is parametrised by its centre and
+docs/theory.md §7.6. Each joint's artificial range is parametrised by its centre and
 width inside the physical range (a base joint on the full circle about the task's normal only
 rotates every set, so its centre is fixed at 0). The FTW measure is piecewise constant on a
 grid and its gradient jumps where the FTW's boundary changes (Bader & Maciejewski 2020), so

@@ -1,6 +1,6 @@
 """The exact method for planar 3R arms whose physical joints are full circles.
 
-docs/theory_workspace.md §7.2. With joint angles measured as absolute link directions
+docs/theory.md §7.2. With joint angles measured as absolute link directions
 (θ_1 of link 1, θ_2 and θ_3 relative), the tool point relative to joint 1 is
 p = l1 e^{iθ1} + l2 e^{i(θ1+θ2)} + l3 e^{i(θ1+θ2+θ3)}, and with the other joints free on the
 full circle each post-failure workspace is an annulus (or a disk):

@@ -1,6 +1,6 @@
 """Ranking arms by global fault tolerance: the size of their failure-tolerant workspace.
 
-docs/theory_workspace.md §7.7: structures from the same optimal Jacobian (column permutations
+docs/theory.md §7.7: structures from the same optimal Jacobian (column permutations
 and sign flips, ``ftpin design family``) are locally identical but globally different
 (Ben-Gharbia, Maciejewski & Roberts, IEEE T-RO 30(2):516, 2014).
 """

@@ -1,7 +1,7 @@
 """The general workspace method: task-space cells hit by joint-space samples.
 
 Works for any arm (revolute, continuous and prismatic joints, any n, any positional task).
-docs/theory_workspace.md §7.3 states the method and its error:
+docs/theory.md §7.3 states the method and its error:
 
 * Pass 1 (W): uniform samples of the artificial box A = A_1 × … × A_n; a cell belongs to W
   when a sample's tool point falls in it.
@@ -556,17 +556,7 @@ def sample_sets(
         rot,
         hits_grid,
     )
-    frame_sizes, reach_sizes = problem.table_sizes()
-    need = sum(frame_sizes + reach_sizes) // 8
-    if need > ftpin_limits.MAX_WORKSPACE_BYTES:
-        raise ftpin_limits.limit_error(
-            f"the lock-angle tables at {grid.resolution:g} m ({w_cells.size} cells of W, "
-            f"{len(all_sets)} failure sets) need {need / 2**30:.2f} GiB; their size",
-            need,
-            "MAX_WORKSPACE_BYTES",
-            unit="B",
-            hint="use a coarser resolution or fewer failures",
-        )
+    frame_sizes, reach_sizes = _checked_table_sizes(problem, w_cells.size, len(all_sets))
     tolerant: dict[tuple[int, ...], BoolArray] = {}
     half: dict[tuple[int, ...], BoolArray] = {}
     counts = {"w": n_w, "frame": 0, "reach": 0}
@@ -574,36 +564,15 @@ def sample_sets(
         tuple[str, np.random.SeedSequence, tuple[tuple[int, ...], ...], list[int], int, float]
     ] = []
     if frame_sets:
-        worst = max(
-            int(np.prod(np.add(b, 2))) / _share(art, phys, s[1:])
-            for s, b in zip(frame_sets, problem.frame_bins, strict=True)
-        )
         fine_w = w_cells.size * sub**grid.dim
+        worst = _worst_bins(art, phys, [s[1:] for s in frame_sets], problem.frame_bins)
         passes.append(("frame", s_frame, frame_sets, frame_sizes, 1, hits * fine_w * worst))
     if reach_sets:
         cells = int(np.prod(radial)) if radial else w_cells.size
-        worst = max(
-            int(np.prod(np.add(b, 2))) / _share(art, phys, s)
-            for s, b in zip(reach_sets, problem.bins, strict=True)
-        )
+        worst = _worst_bins(art, phys, list(reach_sets), problem.bins)
         passes.append(("reach", s_reach, reach_sets, reach_sizes, rot, hits * cells * worst))
     for kind, seq, sets, sizes, r, n0 in passes:
-
-        def finish(
-            marks: list[BoolArray], sets: tuple[tuple[int, ...], ...] = sets, kind: str = kind
-        ) -> dict[tuple[int, ...], BoolArray]:
-            out = {}
-            for s, m in zip(sets, marks, strict=True):
-                full = np.zeros(grid.size, dtype=bool)
-                if kind == "frame":
-                    req = _required(problem, s[1:], bins_of(s[1:]))
-                    full[w_cells] = _frame_tolerant(problem, m, req, w_cells)
-                else:
-                    req = _required(problem, s, bins_of(s))
-                    full[w_cells] = _reach_tolerant(problem, m, req, w_cells)
-                out[s] = full
-            return out
-
+        finish = _finisher(problem, kind, sets, w_cells, bins_of)
         res = _converge(problem, kind, seq, sizes, r, n0, chunk, finish, progress)
         tolerant.update(res[0])
         half.update(res[1])
@@ -611,6 +580,64 @@ def sample_sets(
         fk, other = fk + res[3], other + res[4]
     names = tuple(n for n, on in (("rotation", sym.rotate), ("radial", sym.radial)) if on)
     return SampledSets(w, tolerant, half, counts, single, fk, other, names)
+
+
+def _finisher(
+    problem: SamplingProblem,
+    kind: str,
+    sets: tuple[tuple[int, ...], ...],
+    w_cells: NDArray[np.intp],
+    bins_of: Callable[[tuple[int, ...]], tuple[int, ...]],
+) -> Callable[[list[BoolArray]], dict[tuple[int, ...], BoolArray]]:
+    """Turn one pass's mark tables into the tolerant cells of each failure set."""
+    size = problem.grid.size
+
+    def finish(marks: list[BoolArray]) -> dict[tuple[int, ...], BoolArray]:
+        out = {}
+        for s, m in zip(sets, marks, strict=True):
+            full = np.zeros(size, dtype=bool)
+            if kind == "frame":
+                req = _required(problem, s[1:], bins_of(s[1:]))
+                full[w_cells] = _frame_tolerant(problem, m, req, w_cells)
+            else:
+                req = _required(problem, s, bins_of(s))
+                full[w_cells] = _reach_tolerant(problem, m, req, w_cells)
+            out[s] = full
+        return out
+
+    return finish
+
+
+def _checked_table_sizes(
+    problem: SamplingProblem, w_cells: int, n_sets: int
+) -> tuple[list[int], list[int]]:
+    """The mark-table sizes [bits] of ``problem``, refused over ``MAX_WORKSPACE_BYTES``."""
+    frame_sizes, reach_sizes = problem.table_sizes()
+    need = sum(frame_sizes + reach_sizes) // 8
+    if need > ftpin_limits.MAX_WORKSPACE_BYTES:
+        h = problem.grid.resolution
+        raise ftpin_limits.limit_error(
+            f"the lock-angle tables at {h:g} m ({w_cells} cells of W, "
+            f"{n_sets} failure sets) need {need / 2**30:.2f} GiB; their size",
+            need,
+            "MAX_WORKSPACE_BYTES",
+            unit="B",
+            hint="use a coarser resolution or fewer failures",
+        )
+    return list(frame_sizes), list(reach_sizes)
+
+
+def _worst_bins(
+    art: JointLimits,
+    phys: JointLimits,
+    joint_sets: Sequence[tuple[int, ...]],
+    bins: Sequence[tuple[int, ...]],
+) -> float:
+    """The largest lock-bin count per unit of sampling share over ``joint_sets``."""
+    return max(
+        int(np.prod(np.add(b, 2))) / _share(art, phys, js)
+        for js, b in zip(joint_sets, bins, strict=True)
+    )
 
 
 def _share(art: JointLimits, phys: JointLimits, joints: tuple[int, ...]) -> float:
