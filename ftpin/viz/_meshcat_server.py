@@ -27,7 +27,7 @@ import signal
 import sys
 from typing import Any
 
-from ftpin.viz.html import PAGE_CSS
+from ftpin.viz.html import FRAME_FUNCTION_JS, LIVE_FRAMING_JS, PAGE_CSS
 
 __all__ = ["ALLOWED_HOST_NAMES", "HOST", "LIVE_PAGE_POLICY", "host_allowed", "main"]
 
@@ -68,19 +68,26 @@ _PAGE = (
 <body><div id="meshcat-pane"></div><div id="ftpin-panel"></div>
 <script src="/static/main.min.js"></script>
 <script>
+"""
+    + FRAME_FUNCTION_JS
+    + """
 var viewer = new MeshCat.Viewer(document.getElementById("meshcat-pane"));
+"""
+    + LIVE_FRAMING_JS
+    + """
 try { viewer.connect(); } catch (e) { console.info("not connected", e); }
 var ftpinPanel = null, ftpinTarget = null;
 function ftpinPoll() {
   fetch("/ftpin/panel").then(r => r.json()).then(p => {
     if (p.html !== ftpinPanel) {
       ftpinPanel = p.html; document.getElementById("ftpin-panel").innerHTML = p.html;
+      window.ftpinReframe();
     }
     var t = JSON.stringify(p.target);
     if (p.target && t !== ftpinTarget) {
       ftpinTarget = t;
       viewer.controls.target.set(p.target[0], p.target[2], -p.target[1]);
-      viewer.controls.update(); viewer.set_dirty();
+      viewer.controls.update(); viewer.set_dirty(); window.ftpinReframe();
     }
   }).catch(() => {});
 }

@@ -26,6 +26,7 @@ from numpy.typing import ArrayLike, NDArray
 
 __all__ = [
     "FIELD_OF_VIEW",
+    "FRAME_PROPERTY",
     "Framing",
     "camera_commands",
     "default_direction",
@@ -37,6 +38,10 @@ FloatArray = NDArray[np.float64]
 
 FIELD_OF_VIEW = 75.0
 """Vertical field of view of MeshCat's default camera [deg]."""
+
+FRAME_PROPERTY = "ftpin_frame"
+"""Camera property carrying the framing data (``{"box": corners, "dir": direction}``) to a page:
+the live page frames the arm with it (:data:`ftpin.viz.html.LIVE_FRAMING_JS`)."""
 
 _ASPECT = 1.5  # width / height assumed for the camera distance before the page measures itself
 
@@ -185,7 +190,12 @@ def floor_grid(framing: Framing) -> tuple[FloatArray, float]:
 
 
 def camera_commands(framing: Framing) -> list[dict[str, Any]]:
-    """MeshCat commands: the camera at :attr:`Framing.eye`, MeshCat's own grid and axes off."""
+    """MeshCat commands: the camera at :attr:`Framing.eye`, MeshCat's own grid and axes off.
+
+    The camera also gets the box corners and direction as property :data:`FRAME_PROPERTY`;
+    the live page (which keeps no other copy of the framing) re-frames the arm in the part
+    of the window its panel leaves free when that property arrives.
+    """
     eye = framing.eye
     return [
         {
@@ -193,6 +203,15 @@ def camera_commands(framing: Framing) -> list[dict[str, Any]]:
             "path": "/Cameras/default/rotated/<object>",
             "property": "position",
             "value": [float(eye[0]), float(eye[2]), float(-eye[1])],
+        },
+        {
+            "type": "set_property",
+            "path": "/Cameras/default/rotated/<object>",
+            "property": FRAME_PROPERTY,
+            "value": {
+                "box": [[float(v) for v in c] for c in framing.corners()],
+                "dir": [float(v) for v in framing.direction],
+            },
         },
         {"type": "set_property", "path": "/Axes", "property": "visible", "value": False},
         {"type": "set_property", "path": "/Grid", "property": "visible", "value": False},

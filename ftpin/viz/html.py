@@ -24,9 +24,12 @@ from numpy.typing import ArrayLike
 
 from ftpin.errors import FtpinError
 from ftpin.io.files import check_writable, write_bytes_atomic
+from ftpin.viz.framing import FRAME_PROPERTY
 
 __all__ = [
     "CONTENT_SECURITY_POLICY",
+    "FRAME_FUNCTION_JS",
+    "LIVE_FRAMING_JS",
     "PAGE_CSS",
     "RecordingWindow",
     "camera_target_js",
@@ -124,7 +127,7 @@ def camera_target_js(target: Sequence[float] | None) -> str:
     )
 
 
-_FRAME_JS = """
+FRAME_FUNCTION_JS = """
 function ftpinFrame(box, dir) {
   var cam = viewer.camera, pane = document.getElementById("meshcat-pane");
   var W = pane.clientWidth, H = pane.clientHeight;
@@ -178,6 +181,30 @@ function ftpinFrame(box, dir) {
   viewer.set_dirty();
 }
 """
+FRAME_FUNCTION_JS += """
+function ftpinFollowFraming() {
+  var handle = viewer.handle_command.bind(viewer), frame = null;
+  viewer.handle_command = function (cmd) {
+    handle(cmd);
+    if (cmd.type !== "set_property" || String(cmd.path).indexOf("/Cameras") !== 0) return;
+    if (cmd.property === "FRAME_PROPERTY") frame = cmd.value;
+    if (frame) ftpinFrame(frame.box, frame.dir);
+  };
+  window.ftpinReframe = function () { if (frame) ftpinFrame(frame.box, frame.dir); };
+  window.addEventListener("resize", window.ftpinReframe);
+}
+""".replace("FRAME_PROPERTY", FRAME_PROPERTY)
+"""JavaScript defining ``ftpinFrame(box, dir)``, which frames the world points ``box`` [m] in
+the part of the page the panel ``#ftpin-panel`` leaves free, looking along ``-dir``
+(:func:`framing_js` calls it), and ``ftpinFollowFraming()``, which makes the page's
+``viewer`` frame the arm whenever a camera command arrives once the framing data has
+(:data:`LIVE_FRAMING_JS`)."""
+
+LIVE_FRAMING_JS = "ftpinFollowFraming();"
+"""JavaScript run once after the live page creates its ``viewer``: the camera property
+:data:`ftpin.viz.framing.FRAME_PROPERTY` sent by :func:`ftpin.viz.framing.camera_commands`
+(box corners and direction) frames the arm with the same ``ftpinFrame`` as the export, and
+``window.ftpinReframe()`` frames it again (the page calls it when its panel changes)."""
 
 
 def framing_js(corners: ArrayLike, direction: ArrayLike) -> str:
@@ -263,7 +290,7 @@ def static_html(
 var viewer = null;
 var ftpinViewer = "{packed_viewer_javascript()}";
 var ftpinPacked = "{pack_commands(commands)}";
-{_FRAME_JS}
+{FRAME_FUNCTION_JS}
 (async function () {{
   if (typeof DecompressionStream === "undefined") {{
     document.getElementById("meshcat-pane").textContent = "This browser cannot unpack the " +
