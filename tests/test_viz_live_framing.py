@@ -44,7 +44,7 @@ def _live_shot(
     page.write_text(f'<meta http-equiv="refresh" content="0; url={server.web_url}">')
     png = tmp_path / f"{name}.png"
     # headless Chromium now and then stalls on the live page on a loaded machine (see the
-    # live page's policy test): one retry of the browser
+    # live page's policy test), or exits without a screenshot: one retry of the browser
     for attempt in (1, 2):
         try:
             screenshot_html(
@@ -52,7 +52,7 @@ def _live_shot(
             )
             break
         except FtpinError as exc:
-            if attempt == 2 or "did not finish" not in str(exc):
+            if attempt == 2 or not ("did not finish" in str(exc) or "no screenshot" in str(exc)):
                 raise
     return np.asarray(Image.open(png).convert("RGB")).astype(int)
 
