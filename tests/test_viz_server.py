@@ -290,3 +290,8 @@ def test_server_answers_only_to_its_own_host_names() -> None:
             for path in ("/ftpin/", "/ftpin/panel", "/static/main.min.js"):
                 assert " 403 " in _http(port, bad, path), (bad, path)
             assert " 403 " in _http(port, bad, "/", websocket=True), bad
+        # the live page frames the arm with the exported page's own script (one framing)
+        from ftpin.viz.html import FRAME_FUNCTION_JS, LIVE_FRAMING_JS
+
+        page = urllib.request.urlopen(server.web_url, timeout=10).read().decode("utf-8")
+        assert FRAME_FUNCTION_JS in page and LIVE_FRAMING_JS in page

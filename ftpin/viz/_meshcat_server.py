@@ -4,7 +4,10 @@ MeshCat's own ``meshcat.servers.zmqserver`` binds its ZMQ socket to 127.0.0.1 bu
 server to every interface (``app.listen(port)`` with no address). This module runs the same
 bridge with the web server's ``listen`` pinned to ``127.0.0.1``, and adds a page ``/ftpin/``
 that shows the viewer together with a text panel (set over ZMQ with the ``ftpin_panel``
-command) describing the failure scenario.
+command) describing the failure scenario. The page frames the arm as the exported page does
+(:data:`ftpin.viz.html.FRAME_FUNCTION_JS`, the same ``ftpinFrame``): in the part of the window
+the panel leaves free, from the box corners and direction the scene's camera commands carry
+(:data:`ftpin.viz.framing.FRAME_PROPERTY`), again whenever the panel or the window changes.
 
 Every HTTP request and WebSocket upgrade must carry a ``Host`` header naming this server:
 ``127.0.0.1:PORT``, ``localhost:PORT`` or ``[::1]:PORT`` with the server's own port
