@@ -4,7 +4,10 @@ MeshCat's own ``meshcat.servers.zmqserver`` binds its ZMQ socket to 127.0.0.1 bu
 server to every interface (``app.listen(port)`` with no address). This module runs the same
 bridge with the web server's ``listen`` pinned to ``127.0.0.1``, and adds a page ``/ftpin/``
 that shows the viewer together with a text panel (set over ZMQ with the ``ftpin_panel``
-command) describing the failure scenario.
+command) describing the failure scenario. The page frames the arm as the exported page does
+(:data:`ftpin.viz.html.FRAME_FUNCTION_JS`, the same ``ftpinFrame``): in the part of the window
+the panel leaves free, from the box corners and direction the scene's camera commands carry
+(:data:`ftpin.viz.framing.FRAME_PROPERTY`), again whenever the panel or the window changes.
 
 Every HTTP request and WebSocket upgrade must carry a ``Host`` header naming this server:
 ``127.0.0.1:PORT``, ``localhost:PORT`` or ``[::1]:PORT`` with the server's own port
@@ -27,7 +30,7 @@ import signal
 import sys
 from typing import Any
 
-from ftpin.viz.html import PAGE_CSS
+from ftpin.viz.html import FRAME_FUNCTION_JS, LIVE_FRAMING_JS, PAGE_CSS
 
 __all__ = ["ALLOWED_HOST_NAMES", "HOST", "LIVE_PAGE_POLICY", "host_allowed", "main"]
 
@@ -68,19 +71,26 @@ _PAGE = (
 <body><div id="meshcat-pane"></div><div id="ftpin-panel"></div>
 <script src="/static/main.min.js"></script>
 <script>
+"""
+    + FRAME_FUNCTION_JS
+    + """
 var viewer = new MeshCat.Viewer(document.getElementById("meshcat-pane"));
+"""
+    + LIVE_FRAMING_JS
+    + """
 try { viewer.connect(); } catch (e) { console.info("not connected", e); }
 var ftpinPanel = null, ftpinTarget = null;
 function ftpinPoll() {
   fetch("/ftpin/panel").then(r => r.json()).then(p => {
     if (p.html !== ftpinPanel) {
       ftpinPanel = p.html; document.getElementById("ftpin-panel").innerHTML = p.html;
+      window.ftpinReframe();
     }
     var t = JSON.stringify(p.target);
     if (p.target && t !== ftpinTarget) {
       ftpinTarget = t;
       viewer.controls.target.set(p.target[0], p.target[2], -p.target[1]);
-      viewer.controls.update(); viewer.set_dirty();
+      viewer.controls.update(); viewer.set_dirty(); window.ftpinReframe();
     }
   }).catch(() => {});
 }
