@@ -69,3 +69,31 @@ def test_workspace_optimize_writes_limits(
     assert data["ftw"] >= data["random_starts_best"] - 0.1**2 * 4  # polish at a finer grid
     assert data["full_circle_ftw"] == 0.0
     assert set(data["artificial_limits"]) == {"joint1", "joint2", "joint3"}
+
+
+def test_workspace_on_two_local_workers_gives_the_same_json(tmp_path, capsys):
+    """--workers 2 runs the sampled method's chunks on a local Dask cluster: the same numbers
+    as in this process (only the timings differ); --workers 0 is refused before any work."""
+    argv = [
+        "workspace",
+        "planar3r",
+        "--task",
+        "vx,vy",
+        "--limits",
+        "joint1=-90:90,joint2=20:100,joint3=20:100",
+        "--method",
+        "sampled",
+        "--resolution",
+        "0.2",
+        "--json",
+    ]
+    assert main(argv) == 0
+    here = json.loads(capsys.readouterr().out)
+    assert main([*argv, "--workers", "2"]) == 0
+    there = json.loads(capsys.readouterr().out)
+    for d in (here, there):
+        d.pop("seconds"), d.pop("fk_seconds", None)
+    assert here == there and here["method"] == "sampled" and here["ftw"] > 0
+    assert main([*argv[:2], "--workers", "0"]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "workers" in err and "Traceback" not in err

@@ -449,3 +449,22 @@ def test_task_limit_applies_on_dask_only(cluster) -> None:
     assert resolve_execution().map(_identity, many) == list(many)  # in-process: no limit
     with pytest.raises(LimitError, match="MAX_TASKS"):
         spawn_seeds(0, MAX_TASKS + 1)
+
+
+def test_workspace_same_on_workers(cluster) -> None:
+    """The sampled FTW (every chunk its own SeedSequence child, marks OR-reduced in chunk
+    order) is the same on a worker as here, and near the exact planar-3R closed form."""
+    _, client = cluster
+    arm = ftpin.Arm.from_example("planar3r")
+    limits = {"joint1": (-1.5, 1.5), "joint2": (0.35, 1.75), "joint3": (0.35, 1.75)}
+    kw = dict(task="vx,vy", resolution=0.2, progress=False)
+    here = ftpin.workspace.failure_tolerant_workspace(arm, limits, method="sampled", **kw)
+    there = ftpin.workspace.failure_tolerant_workspace(
+        arm, limits, method="sampled", client=client, **kw
+    )
+    np.testing.assert_array_equal(there.w, here.w)
+    np.testing.assert_array_equal(there.ftw, here.ftw)
+    exact = ftpin.workspace.failure_tolerant_workspace(arm, limits, method="exact", **kw)
+    a, b = here.to_dict(), exact.to_dict()
+    assert a["method"] == "sampled" and b["method"] == "exact"
+    assert abs(a["ftw"] - b["ftw"]) <= 0.1 * b["ftw"] and b["ftw"] > 0

@@ -12,6 +12,7 @@ import time
 from typing import Any
 
 from ftpin import Arm, FtpinError, Task
+from ftpin.cli.execution_args import add_execution_args, execution_from_args
 from ftpin.io import check_writable, write_text_atomic
 from ftpin.workspace import (
     METHODS,
@@ -70,6 +71,7 @@ def register(sub: argparse._SubParsersAction) -> None:  # type: ignore[type-arg]
     p.add_argument("--json", action="store_true", help="print JSON instead of text")
     p.add_argument("--force", action="store_true", help="overwrite existing output files")
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
+    add_execution_args(p)
     p.set_defaults(func=run)
 
 
@@ -127,6 +129,7 @@ def run(args: argparse.Namespace) -> int:
         method=args.method,
         seed=args.seed,
         progress=False if args.no_progress else None,
+        **execution_from_args(args),
     )
     data = ftw.to_dict()
     completion = None

@@ -22,6 +22,7 @@ from numpy.typing import NDArray
 
 from ftpin.arm import Arm
 from ftpin.errors import FailureSetError, FtpinError
+from ftpin.execution import resolve_execution
 from ftpin.io.files import check_writable, write_bytes_atomic
 from ftpin.tasks import Task
 from ftpin.workspace.chain import KinematicChain
@@ -300,6 +301,8 @@ def failure_tolerant_workspace(
     hits: float = 20.0,
     seed: int | None = 0,
     client: Any = None,
+    workers: int | None = None,
+    scheduler: str | None = None,
     progress: bool | None = None,
     w_area: bool = True,
 ) -> FailureTolerantWorkspace:
@@ -316,7 +319,10 @@ def failure_tolerant_workspace(
         method: ``"exact"`` (planar 3R with full-circle joints), ``"sampled"`` or ``"auto"``.
         hits: Mean samples per cell and lock bin of the sampled method's first round.
         seed: Random seed of the sampled method.
-        client: Reserved for Dask runs (not used by the workspace yet: pass None).
+        client, workers, scheduler: Where the sampled method's chunks run: a Dask client, a
+            local cluster of this many worker processes, or a scheduler address
+            (``tcp://HOST:PORT``); default this process (:func:`ftpin.execution.resolve_execution`).
+            The result is the same wherever they run.
         progress: Progress bar (None: on a terminal).
         w_area: ``False``: the exact method tests W only where the FTW can be (for
             optimisers; W's measure is then not W's).
@@ -332,67 +338,69 @@ def failure_tolerant_workspace(
     t_start = time.perf_counter()
     t = default_task(arm) if task is None else Task.parse(task)
     axes = position_axes(t)
-    _check_options(failures, method, client)
-    phys = physical_limits(arm)
-    art = artificial_limits(arm, limits)
-    h = check_resolution(resolution) if resolution is not None else default_resolution(arm, t)
-    chain = KinematicChain.from_arm(arm)
-    grid = TaskGrid.around(axes, chain.base_point, reach_bound(chain, phys) + h, h)
-    planar = _planar_method(arm, axes, phys, method)
-    note = _degenerate_note(int(np.count_nonzero(~chain.inert)), failures, len(axes))
-    names = arm.joint_names
-    ftw_half: BoolArray | None = None
-    samples: dict[str, int] = {}
-    fk_s = 0.0
-    symmetry: tuple[str, ...] = ()
-    if planar is not None:
-        w, tol_idx = planar.sets(grid, art, failures, full_w=w_area)
-        used = "exact"
-        tol_idx = {k: v & w for k, v in tol_idx.items()}
-    else:
-        res = sample_sets(
-            chain,
+    _check_options(failures, method)
+    with resolve_execution(client, workers, scheduler) as ex:  # bad options fail here
+        phys = physical_limits(arm)
+        art = artificial_limits(arm, limits)
+        h = check_resolution(resolution) if resolution is not None else default_resolution(arm, t)
+        chain = KinematicChain.from_arm(arm)
+        grid = TaskGrid.around(axes, chain.base_point, reach_bound(chain, phys) + h, h)
+        planar = _planar_method(arm, axes, phys, method)
+        note = _degenerate_note(int(np.count_nonzero(~chain.inert)), failures, len(axes))
+        names = arm.joint_names
+        ftw_half: BoolArray | None = None
+        samples: dict[str, int] = {}
+        fk_s = 0.0
+        symmetry: tuple[str, ...] = ()
+        if planar is not None:
+            w, tol_idx = planar.sets(grid, art, failures, full_w=w_area)
+            used = "exact"
+            tol_idx = {k: v & w for k, v in tol_idx.items()}
+        else:
+            res = sample_sets(
+                chain,
+                grid,
+                art,
+                phys,
+                failures=failures if not note else 1,
+                hits=hits,
+                seed=seed,
+                progress=progress,
+                execution=ex,
+            )
+            w, tol_idx, used = res.w, dict(res.tolerant), "sampled"
+            half = dict(res.tolerant_half)
+            samples, fk_s, symmetry = res.samples, res.fk_seconds, res.symmetry
+            ftw_half = _intersect(w, half, chain, failures, names)[1]
+        tolerant, ftw = _intersect(w, tol_idx, chain, failures, names)
+        if note:
+            ftw = np.zeros_like(w)
+            ftw_half = None if ftw_half is None else np.zeros_like(w)
+            for k in tolerant:
+                if len(k) == failures:
+                    tolerant[k] = np.zeros_like(w)
+        return FailureTolerantWorkspace(
+            arm.name,
+            t.rows,
             grid,
+            used,
+            failures,
             art,
             phys,
-            failures=failures if not note else 1,
-            hits=hits,
-            seed=seed,
-            progress=progress,
+            w,
+            tolerant,
+            ftw,
+            ftw_half,
+            time.perf_counter() - t_start,
+            fk_s,
+            samples,
+            note,
+            symmetry,
         )
-        w, tol_idx, used = res.w, dict(res.tolerant), "sampled"
-        half = dict(res.tolerant_half)
-        samples, fk_s, symmetry = res.samples, res.fk_seconds, res.symmetry
-        ftw_half = _intersect(w, half, chain, failures, names)[1]
-    tolerant, ftw = _intersect(w, tol_idx, chain, failures, names)
-    if note:
-        ftw = np.zeros_like(w)
-        ftw_half = None if ftw_half is None else np.zeros_like(w)
-        for k in tolerant:
-            if len(k) == failures:
-                tolerant[k] = np.zeros_like(w)
-    return FailureTolerantWorkspace(
-        arm.name,
-        t.rows,
-        grid,
-        used,
-        failures,
-        art,
-        phys,
-        w,
-        tolerant,
-        ftw,
-        ftw_half,
-        time.perf_counter() - t_start,
-        fk_s,
-        samples,
-        note,
-        symmetry,
-    )
 
 
-def _check_options(failures: object, method: object, client: object) -> None:
-    """Refuse a failure count other than 1 or 2, an unknown method, or a Dask client."""
+def _check_options(failures: object, method: object) -> None:
+    """Refuse a failure count other than 1 or 2, or an unknown method."""
     if (
         isinstance(failures, bool)
         or not isinstance(failures, (int, np.integer))
@@ -401,8 +409,6 @@ def _check_options(failures: object, method: object, client: object) -> None:
         raise FailureSetError(f"failures must be 1 or 2 locked joints; got {failures!r}")
     if method not in METHODS:
         raise FtpinError(f"unknown workspace method {method!r}; use one of {', '.join(METHODS)}")
-    if client is not None:
-        raise FtpinError("workspace runs do not use ftpin.execution (Dask) yet; pass client=None")
 
 
 def _planar_method(arm: Arm, axes: Any, phys: JointLimits, method: str) -> Planar3R | None:

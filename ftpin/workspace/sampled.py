@@ -42,6 +42,8 @@ import numpy as np
 from numpy.typing import NDArray
 
 from ftpin import limits as ftpin_limits
+from ftpin.execution import Execution, resolve_execution
+from ftpin.progress import progress_bar
 from ftpin.workspace.chain import KinematicChain
 from ftpin.workspace.grid import TaskGrid
 from ftpin.workspace.limits import JointLimits
@@ -364,31 +366,23 @@ def _run(
     *,
     progress: bool | None,
     desc: str,
+    execution: Execution | None = None,
 ) -> None:
-    """Run ``func(shared, task)`` for every task, in order, and hand each result to ``reduce``.
+    """Run ``func(shared, task)`` for every task and hand each result to ``reduce``, in task
+    order, here or on Dask workers (:mod:`ftpin.execution`).
 
-    The in-process stand-in for ``ftpin.execution`` (same contract: picklable module-level
-    function, small results reduced in task order).
+    The tasks go out in groups of two per worker (one at a time in-process) and each group is
+    reduced before the next is sent, so no more than a group's mark tables are held at once.
     """
-    import sys
-
-    from tqdm import tqdm
-
-    disable = (not sys.stderr.isatty()) if progress is None else not progress
+    ex = execution if execution is not None else resolve_execution()
+    group = 1 if ex.client is None else 2 * max(ex.n_workers, 1)
     total = sum(int(t[-1]) for t in tasks)
-    with tqdm(
-        total=total,
-        desc=desc,
-        unit="sample",
-        unit_scale=True,
-        delay=1.0,
-        disable=disable,
-        file=sys.stderr,
-        leave=False,
-    ) as bar:
-        for i, task in enumerate(tasks):
-            reduce(i, func(shared, task))
-            bar.update(int(task[-1]))
+    with progress_bar(total, desc=desc, progress=progress, unit="sample") as bar:
+        for start in range(0, len(tasks), group):
+            part = list(tasks[start : start + group])
+            for k, res in enumerate(ex.map(func, part, shared=shared)):
+                reduce(start + k, res)
+                bar.update(int(part[k][-1]))
 
 
 def _chunks(
@@ -479,6 +473,7 @@ def sample_sets(
     seed: int | None = 0,
     chunk: int = DEFAULT_CHUNK,
     progress: bool | None = None,
+    execution: Execution | None = None,
 ) -> SampledSets:
     """Run the general method (see the module docstring).
 
@@ -491,6 +486,9 @@ def sample_sets(
         seed: Random seed.
         chunk: Samples per chunk.
         progress: Progress bar (None: on a terminal).
+        execution: Where the chunks run (:func:`ftpin.execution.resolve_execution`); default
+            this process. The result does not depend on it: every chunk draws from its own
+            ``SeedSequence`` child and the marks are OR-reduced in chunk order.
 
     Raises:
         LimitError: The mark tables would need more than ftpin.limits.MAX_WORKSPACE_BYTES,
@@ -529,6 +527,7 @@ def sample_sets(
         acc,
         progress=progress,
         desc="W",
+        execution=execution,
     )
     w_fine = acc.unpacked()[0]
     idx = hits_grid.index(_world(problem, np.arange(grid.size)))
@@ -573,7 +572,7 @@ def sample_sets(
         passes.append(("reach", s_reach, reach_sets, reach_sizes, rot, hits * cells * worst))
     for kind, seq, sets, sizes, r, n0 in passes:
         finish = _finisher(problem, kind, sets, w_cells, bins_of)
-        res = _converge(problem, kind, seq, sizes, r, n0, chunk, finish, progress)
+        res = _converge(problem, kind, seq, sizes, r, n0, chunk, finish, progress, execution)
         tolerant.update(res[0])
         half.update(res[1])
         counts[kind] = res[2]
@@ -678,6 +677,7 @@ def _converge(
     chunk: int,
     finish: Callable[[list[BoolArray]], dict[tuple[int, ...], BoolArray]],
     progress: bool | None,
+    execution: Execution | None = None,
 ) -> tuple[dict[tuple[int, ...], BoolArray], dict[tuple[int, ...], BoolArray], int, float, float]:
     """Draw samples for one pass in rounds that double the total until the result settles.
 
@@ -701,6 +701,7 @@ def _converge(
             acc,
             progress=progress,
             desc=kind,
+            execution=execution,
         )
         total += n
         t0 = time.perf_counter()
