@@ -19,6 +19,7 @@ from ftpin.analysis import image_format, plot_histogram, statistics_of
 from ftpin.cli import options
 from ftpin.cli.common import (
     add_robot_args,
+    add_scenario_args,
     check_failure_sets,
     check_outputs,
     configuration_from_args,
@@ -50,21 +51,10 @@ def register(sub: argparse._SubParsersAction) -> None:  # type: ignore[type-arg]
         metavar="F",
         help="largest number of simultaneous failures (default min(2, n - m))",
     )
-    p.add_argument(
-        "--lock",
-        type=options.nonempty("a joint name"),
-        nargs="+",
-        default=[],
-        metavar="JOINT",
-        help="joints of a named scenario that are locked",
-    )
-    p.add_argument(
-        "--free",
-        type=options.nonempty("a joint name"),
-        nargs="+",
-        default=[],
-        metavar="JOINT",
-        help="joints of a named scenario that swing free",
+    add_scenario_args(
+        p,
+        locked_help="joints of a named scenario that are locked",
+        free_help="joints of a named scenario that swing free",
     )
     p.add_argument("--no-dynamics", action="store_true", help="skip the dynamic indices")
     p.add_argument("--json", action="store_true", help="print the report as JSON")

@@ -35,6 +35,7 @@ __all__ = [
     "add_output_args",
     "add_restarts_arg",
     "add_robot_args",
+    "add_scenario_args",
     "add_seed_arg",
     "add_table_args",
     "check_failure_sets",
@@ -156,6 +157,20 @@ def configuration_from_args(arm: Arm, args: argparse.Namespace) -> np.ndarray | 
             return q  # the arm reports the length mismatch with its joint names
         return configuration_from_degrees(q, arm.joint_types)
     return None
+
+
+def add_scenario_args(p: argparse.ArgumentParser, *, locked_help: str, free_help: str) -> None:
+    """Add ``--lock JOINT...`` and ``--free JOINT...``: the joints of a failure scenario that are
+    locked by a brake and that swing free (joint names; checked by the analysis)."""
+    for flag, text in (("--lock", locked_help), ("--free", free_help)):
+        p.add_argument(
+            flag,
+            type=options.nonempty("a joint name"),
+            nargs="+",
+            default=[],
+            metavar="JOINT",
+            help=text,
+        )
 
 
 def check_failure_sets(arm: Arm, failures: int | None) -> None:

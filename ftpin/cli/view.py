@@ -9,7 +9,13 @@ from typing import Any
 
 from ftpin import FailureSetError
 from ftpin.cli import options
-from ftpin.cli.common import add_robot_args, check_failure_sets, configuration_from_args, load_arm
+from ftpin.cli.common import (
+    add_robot_args,
+    add_scenario_args,
+    check_failure_sets,
+    configuration_from_args,
+    load_arm,
+)
 from ftpin.io import check_writable
 
 __all__ = ["register", "run"]
@@ -29,21 +35,10 @@ def register(sub: argparse._SubParsersAction) -> None:  # type: ignore[type-arg]
         "server and no network.",
     )
     add_robot_args(p)
-    p.add_argument(
-        "--lock",
-        type=options.nonempty("a joint name"),
-        nargs="+",
-        default=[],
-        metavar="JOINT",
-        help="joints locked by a brake",
-    )
-    p.add_argument(
-        "--free",
-        type=options.nonempty("a joint name"),
-        nargs="+",
-        default=[],
-        metavar="JOINT",
-        help="joints swinging freely",
+    add_scenario_args(
+        p,
+        locked_help="joints locked by a brake",
+        free_help="joints swinging freely",
     )
     p.add_argument(
         "--worst",
