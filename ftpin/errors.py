@@ -81,61 +81,59 @@ class FtpinKeyError(FtpinError, KeyError):
     """A name or key that is not there; a ``KeyError`` too, so ``except KeyError`` keeps working.
 
     Its message prints as written (a plain ``KeyError`` would quote it).
+
+    Attributes:
+        name: The requested name (empty when the error is not about one name).
+        available: The names that would have been valid.
     """
+
+    def __init__(self, message: str = "", *, name: str = "", available: Iterable[str] = ()) -> None:
+        self.name = name
+        self.available = tuple(available)
+        super().__init__(*((message,) if message else ()))
 
     def __str__(self) -> str:
         return str(self.args[0]) if self.args else ""
 
 
 class UnknownFrameError(FtpinKeyError):
-    """A frame name does not exist in the model.
-
-    Attributes:
-        name: The requested frame.
-        available: The frames that exist.
-    """
+    """A frame name does not exist in the model (:attr:`available`: the frames that exist)."""
 
     def __init__(self, name: str, available: Iterable[str]) -> None:
-        self.name = name
-        self.available = tuple(available)
+        names = tuple(available)
         super().__init__(
-            f"unknown frame {name!r}; frames in this model: {_listing(self.available)}"
+            f"unknown frame {name!r}; frames in this model: {_listing(names)}",
+            name=name,
+            available=names,
         )
 
 
 class UnknownJointError(FtpinKeyError):
-    """A joint name is not one of the arm's joints.
-
-    Attributes:
-        name: The requested joint.
-        available: The arm's joints.
-    """
+    """A joint name is not one of the arm's joints (:attr:`available`: the arm's joints)."""
 
     def __init__(
         self, name: str, available: Iterable[str], what: str = "arm joint", note: str = ""
     ) -> None:
-        self.name = name
-        self.available = tuple(available)
+        names = tuple(available)
         extra = f" ({note})" if note else ""
         super().__init__(
-            f"unknown {what} {name!r}{extra}; the arm's joints are: {_listing(self.available)}"
+            f"unknown {what} {name!r}{extra}; the arm's joints are: {_listing(names)}",
+            name=name,
+            available=names,
         )
 
 
 class UnknownRobotError(FtpinKeyError):
-    """A robot name is not among the shipped example-robot-data arms.
-
-    Attributes:
-        name: The requested robot.
-        available: The known robot names.
-    """
+    """A robot name is not among the shipped example-robot-data arms (:attr:`available`: the
+    known robot names)."""
 
     def __init__(self, name: str, available: Iterable[str]) -> None:
-        self.name = name
-        self.available = tuple(available)
+        names = tuple(available)
         super().__init__(
             f"unknown robot {name!r}: not a URDF file and not an example-robot-data arm; "
-            f"known arms: {_listing(self.available)}"
+            f"known arms: {_listing(names)}",
+            name=name,
+            available=names,
         )
 
 
