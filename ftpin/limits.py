@@ -201,6 +201,11 @@ MAX_LOCK_BINS = 720
 MAX_WORKSPACE_SAMPLES = 2_000_000_000
 """Joint-space samples of one workspace computation [samples]."""
 
+MAX_RANKED_ARMS = 10_000
+"""Arms (structures of a family) one ranking by workspace computes the FTW of [arms]: each
+is a full workspace computation (about 0.5 s for a planar 3R at 10 cm cells), so 10,000 are
+hours of work in one process."""
+
 # --- execution: workers, chunks -------------------------------------------------------------
 
 MAX_WORKERS_PER_CORE: int = 4

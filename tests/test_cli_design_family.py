@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+import math
 from math import sqrt
 
 import pytest
@@ -58,3 +59,75 @@ def test_family_of_the_10_joint_arm_is_sampled_reproducibly_and_bounded(tmp_path
         assert main(["design", "family", str(urdf), "--limit", bad]) == 2
         err = capsys.readouterr().err
         assert err.count("\n") == 1 and "--limit" in err and "Traceback" not in err
+
+
+def _planar_design_file(tmp_path):
+    """A planar 3R design (joint lines about z through three points, tool at the origin)."""
+    import numpy as np
+
+    feet = np.array([[-1.0, 0.15, 0.0], [-0.6, -0.2, 0.0], [-0.25, 0.1, 0.0]])
+    J = np.zeros((6, 3))
+    for i, p in enumerate(feet):
+        J[:3, i] = np.cross(p, [0.0, 0.0, 1.0])
+        J[3:, i] = [0.0, 0.0, 1.0]
+    path = tmp_path / "planar.json"
+    path.write_text(json.dumps(J.tolist()))
+    return path, J
+
+
+def test_family_rank_workspace_lists_structures_largest_ftw_first(tmp_path, capsys):
+    """--rank workspace: one arm per structure (its representative's DH table), ranked by
+    FTW; each entry's numbers are those of ftpin.workspace on that structure's own URDF."""
+    import numpy as np
+
+    import ftpin
+    from ftpin.workspace import failure_tolerant_workspace
+
+    path, J = _planar_design_file(tmp_path)
+    argv = ["design", "family", str(path), "--rank", "workspace", "--task", "vx,vy"]
+    argv += ["--resolution", "0.1", "--limits", "joint1=-60:60,joint2=-60:60,joint3=-60:60"]
+    d = run_json(capsys, [*argv, "--json"])
+    ranking = d["ranking"]
+    assert [r["rank"] for r in ranking] == list(range(1, 7)) and d["structures"] == 6
+    ftws = [r["ftw"] for r in ranking]
+    assert ftws == sorted(ftws, reverse=True) and ftws[0] > 0
+    lim = math.radians(60)
+    for r in ranking[:2]:
+        assert r["artificial_limits"]["joint2"] == pytest.approx([-lim, lim])
+        rows = r["dh"]
+        table = ftpin.DHTable.standard(
+            a=[x["a"] for x in rows],
+            alpha=[x["alpha"] for x in rows],
+            d=[x["d"] for x in rows],
+            theta=[x["theta"] for x in rows],
+            offset=[x["offset"] for x in rows],
+            base=r["base"],
+            tool=r["tool"],
+        )
+        assert np.abs(table.a) == pytest.approx(r["a"], abs=1e-6)
+        np.testing.assert_allclose(  # the table realises the representative permutation
+            table.jacobian(table.theta), J[:, r["representative"]], atol=1e-6
+        )
+        arm = ftpin.Arm.from_urdf(ftpin.urdf.from_dh(table))
+        limits = {f"joint{k}": (-lim, lim) for k in (1, 2, 3)}
+        own = failure_tolerant_workspace(arm, limits, task="vx,vy", resolution=0.1)
+        assert r["ftw"] == pytest.approx(own.ftw_measure, abs=1e-12)
+        assert r["share_of_w"] == pytest.approx(own.share, abs=1e-12)
+    assert main(argv) == 0
+    out = capsys.readouterr().out
+    assert "ranked 6 of the 6 structures" in out and "m^2" in out
+
+
+def test_family_rank_bad_options_exit_2(tmp_path, capsys):
+    path, _ = _planar_design_file(tmp_path)
+    base = ["design", "family", str(path)]
+    for argv, word in (
+        ([*base, "--resolution", "0.1"], "--rank workspace"),
+        ([*base, "--rank", "workspace", "--task", "vx,wz"], "not positional"),
+        ([*base, "--rank", "workspace", "--limits", "joint9=0:1"], "joint9"),
+        ([*base, "--rank", "workspace", "--workers", "0"], "workers"),
+        ([*base, "--rank", "workspace", "--resolution", "0"], "--resolution"),
+    ):
+        assert main(argv) == 2, argv
+        err = capsys.readouterr().err
+        assert err.count("\n") == 1 and word in err and "Traceback" not in err, err

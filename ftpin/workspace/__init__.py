@@ -39,13 +39,14 @@ from ftpin.workspace.limits import (
 )
 from ftpin.workspace.optimize import OptimalLimits, optimal_limits
 from ftpin.workspace.planar import Planar3R, PlanarArmError
-from ftpin.workspace.rank import RankedArm, rank_by_workspace
+from ftpin.workspace.rank import FamilyArm, RankedArm, family_arms, rank_by_workspace
 
 __all__ = [
     "METHODS",
     "POSITION_ROWS",
     "CompletionMap",
     "FailureTolerantWorkspace",
+    "FamilyArm",
     "JointLimits",
     "KinematicChain",
     "LimitsError",
@@ -62,6 +63,7 @@ __all__ = [
     "default_task",
     "failure_probabilities",
     "failure_tolerant_workspace",
+    "family_arms",
     "optimal_limits",
     "parse_limits",
     "physical_limits",
