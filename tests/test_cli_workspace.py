@@ -53,9 +53,39 @@ def test_workspace_completion_map(tmp_path: Path, capsys: pytest.CaptureFixture[
     assert png.exists()
 
 
+class _Bar:
+    """A progress bar that records its steps (and can raise Ctrl-C after some)."""
+
+    def __init__(self, total: int, interrupt_after: int | None = None, **kwargs: object):
+        self.total, self.steps, self.closed, self.kwargs = total, 0, False, kwargs
+        self.interrupt_after = interrupt_after
+
+    def __enter__(self) -> _Bar:
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        self.closed = True
+
+    def update(self, n: int = 1) -> None:
+        self.steps += n
+        if self.interrupt_after is not None and self.steps >= self.interrupt_after:
+            raise KeyboardInterrupt
+
+    def set_postfix_str(self, text: str, refresh: bool = True) -> None:
+        self.postfix = text
+
+
 def test_workspace_optimize_writes_limits(
-    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+    tmp_path: Path, capsys: pytest.CaptureFixture[str], monkeypatch: pytest.MonkeyPatch
 ) -> None:
+    """Also: one progress bar over the random starts, a step each (the polish shows as the
+    count of evaluations)."""
+    import ftpin.cli.workspace as cli_workspace
+
+    bars: list[_Bar] = []
+    monkeypatch.setattr(
+        cli_workspace, "progress_bar", lambda total, **kw: bars.append(_Bar(total)) or bars[-1]
+    )
     out = tmp_path / "limits.json"
     status = main(
         [
@@ -69,6 +99,8 @@ def test_workspace_optimize_writes_limits(
     assert data["ftw"] >= data["random_starts_best"] - 0.1**2 * 4  # polish at a finer grid
     assert data["full_circle_ftw"] == 0.0
     assert set(data["artificial_limits"]) == {"joint1", "joint2", "joint3"}
+    assert len(bars) == 1 and bars[0].total == 6 and bars[0].steps == 6 and bars[0].closed
+    assert f"{data['evaluations'] - 2} evaluations" in bars[0].postfix  # starts + polish
 
 
 def test_workspace_on_two_local_workers_gives_the_same_json(tmp_path, capsys):
@@ -97,3 +129,21 @@ def test_workspace_on_two_local_workers_gives_the_same_json(tmp_path, capsys):
     assert main([*argv[:2], "--workers", "0"]) == 2
     err = capsys.readouterr().err
     assert err.count("\n") == 1 and "workers" in err and "Traceback" not in err
+
+
+def test_optimize_ctrl_c_closes_the_bar_and_writes_nothing(tmp_path, capsys, monkeypatch):
+    """Ctrl-C during the random starts closes the bar, exits 130 and writes nothing."""
+    import ftpin.cli.workspace as cli_workspace
+
+    bars: list[_Bar] = []
+    monkeypatch.setattr(
+        cli_workspace,
+        "progress_bar",
+        lambda total, **kw: bars.append(_Bar(total, 3, **kw)) or bars[-1],
+    )
+    out = tmp_path / "limits.json"
+    argv = ["workspace", "optimize", "planar3r", "--resolution", "0.1", "--starts", "50"]
+    assert main([*argv, "-o", str(out)]) == 130
+    assert len(bars) == 1 and bars[0].total == 50 and bars[0].kwargs["unit"] == "start"
+    assert bars[0].steps == 3 and bars[0].closed and not out.exists()
+    assert "interrupted" in capsys.readouterr().err

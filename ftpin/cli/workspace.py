@@ -14,6 +14,7 @@ from typing import Any
 from ftpin import Arm, FtpinError, Task
 from ftpin.cli.execution_args import add_execution_args, execution_from_args
 from ftpin.io import check_writable, write_text_atomic
+from ftpin.progress import progress_bar
 from ftpin.workspace import (
     METHODS,
     completion_probability,
@@ -168,16 +169,27 @@ def run(args: argparse.Namespace) -> int:
 def _optimize(arm: Arm, args: argparse.Namespace) -> int:
     if args.limits or args.failure_probability or args.png or args.npz:
         raise FtpinError("optimize takes no --limits, --failure-probability, --png or --npz")
-    res = optimal_limits(
-        arm,
-        task=args.task,
-        failures=args.failures,
-        resolution=args.resolution if args.resolution is not None else 0.02,
-        starts=args.starts,
-        polish=args.polish,
-        seed=args.seed,
-        method=args.method,
-    )
+    show = False if args.no_progress else None
+    with progress_bar(args.starts, desc="random starts", progress=show, unit="start") as bar:
+
+        def report(evaluations: int, best: float) -> None:
+            """One step per random start; the polish shows as evaluations and best FTW."""
+            if evaluations <= args.starts:
+                bar.update(1)
+            bar.set_postfix_str(f"best FTW {best:.4g}, {evaluations} evaluations", refresh=False)
+
+        # Ctrl-C leaves through this block: the bar closes and nothing is written
+        res = optimal_limits(
+            arm,
+            task=args.task,
+            failures=args.failures,
+            resolution=args.resolution if args.resolution is not None else 0.02,
+            starts=args.starts,
+            polish=args.polish,
+            seed=args.seed,
+            method=args.method,
+            progress=report,
+        )
     data = res.to_dict()
     data["robot"] = arm.name
     text = json.dumps(data, indent=2, allow_nan=False)
