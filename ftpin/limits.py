@@ -201,6 +201,14 @@ MAX_LOCK_BINS = 720
 MAX_WORKSPACE_SAMPLES = 2_000_000_000
 """Joint-space samples of one workspace computation [samples]."""
 
+MAX_WORKSPACE_FILE_BYTES = 256 * 1024 * 1024
+"""A workspace ``.npz`` file read back (``ftpin view --workspace``) [B]: compressed boolean
+grids; the Panda's f = 2 grids at 2.5 cm take a few MB."""
+
+MAX_VIEW_CELLS = 300_000
+"""Workspace cells one view draws (W as points, the FTW as cubes) [cells]: each cube is 8
+vertices and 12 triangles in the page (about 250 B), so 300,000 make a page of ~75 MB."""
+
 MAX_RANKED_ARMS = 10_000
 """Arms (structures of a family) one ranking by workspace computes the FTW of [arms]: each
 is a full workspace computation (about 0.5 s for a planar 3R at 10 cm cells), so 10,000 are

@@ -7,7 +7,7 @@ import signal
 from types import FrameType
 from typing import Any
 
-from ftpin import FailureSetError
+from ftpin import FailureSetError, FtpinError
 from ftpin.cli import options
 from ftpin.cli.common import (
     add_robot_args,
@@ -17,6 +17,7 @@ from ftpin.cli.common import (
     load_arm,
 )
 from ftpin.io import check_writable
+from ftpin.workspace import load_workspace
 
 __all__ = ["register", "run"]
 
@@ -84,6 +85,20 @@ def register(sub: argparse._SubParsersAction) -> None:  # type: ignore[type-arg]
     p.add_argument(
         "--open", action="store_true", help="open the page in a web browser when there is one"
     )
+    p.add_argument(
+        "--workspace",
+        type=options.nonempty("a .npz file"),
+        default=None,
+        metavar="FTW.npz",
+        help="draw a failure-tolerant workspace written by `ftpin workspace ROBOT --npz "
+        "FILE` for this arm: W as faint points, the FTW as solid cubes, and the artificial "
+        "limits as wedges on the joints (docs/theory.md §7)",
+    )
+    p.add_argument(
+        "--workspace-tolerant",
+        action="store_true",
+        help="with --workspace, also the cells tolerant to the worst single failure (red)",
+    )
     p.set_defaults(func=run)
 
 
@@ -95,7 +110,14 @@ def run(args: argparse.Namespace) -> int:
     """Run ``ftpin view``."""
     # imported here, not at the top: MeshCat and its server add about a second to the start
     # of every other ftpin command (the same reason ``ftpin.viz`` loads lazily in ``ftpin``)
-    from ftpin.viz import FailureScene, LocalMeshcatServer, ServerError, has_display, open_url
+    from ftpin.viz import (
+        FailureScene,
+        LocalMeshcatServer,
+        ServerError,
+        draw_workspace,
+        has_display,
+        open_url,
+    )
 
     if args.worst is not None and (args.lock or args.free):
         raise FailureSetError(
@@ -103,7 +125,13 @@ def run(args: argparse.Namespace) -> int:
         )
     if args.html:
         check_writable(args.html, force=args.force)  # fail before any expensive work
+    if args.workspace_tolerant and not args.workspace:
+        raise FtpinError("--workspace-tolerant needs --workspace FTW.npz")
     arm = load_arm(args)
+    stored = None
+    if args.workspace:  # a bad file or another arm's fails before the scene is built
+        stored = load_workspace(args.workspace)
+        stored.check_arm(arm, args.workspace)
     check_failure_sets(arm, args.worst)
     q = configuration_from_args(arm, args)
     task = args.task or arm.default_task
@@ -119,6 +147,15 @@ def run(args: argparse.Namespace) -> int:
     else:
         scene = FailureScene(arm, q, locked=args.lock, free=args.free, **options)
     print(scene.summary.to_text())
+    if stored is not None:
+        cells = draw_workspace(scene, stored, tolerant=args.workspace_tolerant)
+        unit = f"m^{stored.grid.dim}"
+        cell = stored.grid.cell_measure
+        print(
+            f"workspace {args.workspace}: W {cells['w'] * cell:.4g} {unit} ({cells['w']} cells, "
+            f"points), FTW {cells['ftw'] * cell:.4g} {unit} ({cells['ftw']} cubes), "
+            f"{stored.grid.resolution:g} m cells; artificial limits as wedges on the joints"
+        )
     if args.html:
         path = scene.save_html(args.html, force=args.force, panel=args.panel)
         size = path.stat().st_size / 1e6

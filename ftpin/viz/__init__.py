@@ -7,6 +7,8 @@
 * :class:`LocalMeshcatServer` -- a MeshCat server that listens on 127.0.0.1 only and is
   stopped by its process handle; :func:`listening_addresses` checks a process's sockets.
 * :func:`self_motion`, :func:`free_swing` -- the motions, usable without any viewer.
+* :func:`draw_workspace` -- a failure-tolerant workspace file drawn around the arm (W,
+  the FTW as cubes, the artificial limits as wedges on the joints).
 * :func:`static_html`, :func:`screenshot_html` -- HTML export and headless-Chromium
   screenshots.
 """
@@ -21,6 +23,7 @@ from ftpin.viz.scene import FailureScene
 from ftpin.viz.server import LocalMeshcatServer, ServerError, listening_addresses
 from ftpin.viz.summary import SceneSummary
 from ftpin.viz.visuals import VizWarning
+from ftpin.viz.workspace import WorkspaceColours, draw_workspace
 
 __all__ = [
     "FailureScene",
@@ -32,6 +35,8 @@ __all__ = [
     "SelfMotion",
     "ServerError",
     "VizWarning",
+    "WorkspaceColours",
+    "draw_workspace",
     "find_chromium",
     "free_swing",
     "has_display",

@@ -388,6 +388,11 @@ class FailureScene:
         oMi = self._joint_placements(self.q)
         return default_direction([T[:3, 3] for T in oMi[1:]] + [self._tool(self.q)[:3, 3]])
 
+    def joint_path(self, joint_id: int) -> str:
+        """MeshCat path of the node that carries Pinocchio joint ``joint_id``'s frame (0: the
+        base); it moves with the arm in the animation."""
+        return f"{ROOT}/arm/{self._joint_node(int(joint_id))}"
+
     def _joint_node(self, jid: int) -> str:
         if jid not in self._joint_nodes:
             name = "base" if jid == 0 else f"j{jid:02d}_{_node(self.arm.model.names[jid])}"

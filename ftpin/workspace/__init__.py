@@ -40,6 +40,7 @@ from ftpin.workspace.limits import (
 from ftpin.workspace.optimize import OptimalLimits, optimal_limits
 from ftpin.workspace.planar import Planar3R, PlanarArmError
 from ftpin.workspace.rank import FamilyArm, RankedArm, family_arms, rank_by_workspace
+from ftpin.workspace.stored import StoredWorkspace, WorkspaceFileError, load_workspace
 
 __all__ = [
     "METHODS",
@@ -56,7 +57,9 @@ __all__ = [
     "ProbabilityError",
     "RankedArm",
     "ResolutionError",
+    "StoredWorkspace",
     "TaskGrid",
+    "WorkspaceFileError",
     "artificial_limits",
     "completion_probability",
     "default_resolution",
@@ -64,6 +67,7 @@ __all__ = [
     "failure_probabilities",
     "failure_tolerant_workspace",
     "family_arms",
+    "load_workspace",
     "optimal_limits",
     "parse_limits",
     "physical_limits",

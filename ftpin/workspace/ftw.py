@@ -67,6 +67,8 @@ class FailureTolerantWorkspace:
         samples: Effective joint-space samples per pass (sampled method).
         note: Why the FTW is empty by dimension, or ``""``.
         symmetry: Kinematic structure the sampled method exploited.
+        plane_point: The tool point at the arm's reference configuration (world) [m]: a
+            2-D grid's plane passes through it.
     """
 
     robot: str
@@ -85,6 +87,7 @@ class FailureTolerantWorkspace:
     samples: dict[str, int] = field(default_factory=dict)
     note: str = ""
     symmetry: tuple[str, ...] = ()
+    plane_point: tuple[float, float, float] = (0.0, 0.0, 0.0)
 
     @property
     def measure_name(self) -> str:
@@ -185,9 +188,16 @@ class FailureTolerantWorkspace:
         return "\n".join(lines)
 
     def save_npz(self, path: str | os.PathLike[str], *, force: bool = False) -> None:
-        """Write the grids (``w``, ``ftw``, ``tolerant__<joints>``) and the grid's geometry."""
+        """Write the grids (``w``, ``ftw``, ``tolerant__<joints>``), the grid's geometry
+        (``origin``, ``resolution``, ``axes``, and ``plane_point``: a world point of a 2-D
+        grid's plane [m]), the joints and their artificial and physical limits [rad | m].
+        :func:`ftpin.workspace.load_workspace` reads it back."""
         check_writable(path, force=force)
         arrays: dict[str, Any] = {
+            "plane_point": np.array(self.plane_point, dtype=float),
+            "physical_lower": self.physical.lo,
+            "physical_upper": self.physical.hi,
+            "robot": np.array(self.robot),
             "w": self.w.reshape(self.grid.shape),
             "ftw": self.ftw.reshape(self.grid.shape),
             "origin": np.array(self.grid.origin),
@@ -396,6 +406,7 @@ def failure_tolerant_workspace(
             samples,
             note,
             symmetry,
+            tuple(float(v) for v in arm.tip_placement(arm.q_ref).translation),  # type: ignore[arg-type]
         )
 
 
