@@ -147,3 +147,35 @@ def test_optimize_ctrl_c_closes_the_bar_and_writes_nothing(tmp_path, capsys, mon
     assert len(bars) == 1 and bars[0].total == 50 and bars[0].kwargs["unit"] == "start"
     assert bars[0].steps == 3 and bars[0].closed and not out.exists()
     assert "interrupted" in capsys.readouterr().err
+
+
+# bad input (moved from tests/test_workspace_errors.py)
+@pytest.mark.parametrize(
+    ("argv", "match"),
+    [
+        (["--limits", "joint1=-200:0"], "outside its physical limits"),
+        (["--limits", "joint2=50:10"], "reversed"),
+        (["--limits", "elbow=0:10"], "the arm's joints"),
+        (["--task", "planar"], "not positional"),
+        (["--resolution", "0"], "positive"),
+        (["--failure-probability", "1.5"], r"\[0, 1\]"),
+    ],
+)
+def test_cli_bad_input_exits_2_with_one_line(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str], argv: list[str], match: str
+) -> None:
+    png = tmp_path / "ftw.png"
+    status = main(["workspace", "planar3r", "--png", str(png), "--no-progress", *argv])
+    err = capsys.readouterr().err.strip().splitlines()
+    assert status == 2
+    assert len(err) == 1 and err[0].startswith("ftpin: error:")
+    assert __import__("re").search(match, err[0])
+    assert not png.exists()
+
+
+def test_cli_refuses_to_overwrite(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    out = tmp_path / "ftw.npz"
+    out.write_bytes(b"keep")
+    status = main(["workspace", "planar3r", "--npz", str(out), "--resolution", "0.1"])
+    assert status == 2 and "--force" in capsys.readouterr().err
+    assert out.read_bytes() == b"keep"

@@ -1,4 +1,5 @@
-"""Batched forward kinematics of ftpin.workspace against Pinocchio, and the grid."""
+"""Batched forward kinematics of ftpin.workspace against Pinocchio (the grid's tests are in
+tests/test_workspace_grid.py)."""
 
 from __future__ import annotations
 
@@ -7,7 +8,6 @@ import pytest
 
 import ftpin
 from ftpin.workspace.chain import KinematicChain, rotation_about
-from ftpin.workspace.grid import TaskGrid
 from tests._robots import random_arm_urdf
 
 
@@ -51,19 +51,3 @@ def test_inert_joint_is_the_one_through_the_tool_point() -> None:
     Q2[:, 6] += 1.0
     np.testing.assert_allclose(chain.positions(Q), chain.positions(Q2), atol=1e-12)
 
-
-def test_grid_index_and_centres_round_trip() -> None:
-    grid = TaskGrid.around((0, 1), np.zeros(3), 1.0, 0.1)
-    pts = np.random.default_rng(0).uniform(-1, 1, (100, 3))
-    idx = grid.index(pts)
-    assert np.all(idx >= 0)
-    c = grid.centres(idx)
-    assert np.all(np.abs(c - pts[:, :2]) <= 0.05 + 1e-12)
-    assert grid.index(np.array([[5.0, 0.0, 0.0]]))[0] == -1
-
-
-def test_grid_boundary_of_a_square() -> None:
-    grid = TaskGrid((0, 1), (0.0, 0.0), 1.0, (10, 10))
-    m = np.zeros((10, 10), dtype=bool)
-    m[2:7, 3:8] = True  # 5 x 5 block: 16 boundary cells
-    assert grid.boundary(m.reshape(-1)).sum() == 16
