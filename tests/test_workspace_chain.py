@@ -50,4 +50,3 @@ def test_inert_joint_is_the_one_through_the_tool_point() -> None:
     Q2 = Q.copy()
     Q2[:, 6] += 1.0
     np.testing.assert_allclose(chain.positions(Q), chain.positions(Q2), atol=1e-12)
-
