@@ -130,5 +130,12 @@ def test_bad_input_fails_before_any_work():
         rank_by_workspace([])
     with pytest.raises(ftpin.FtpinError, match="'optimal', 'physical'"):
         rank_by_workspace(["planar3r"], "best")
+    for kwargs, match in (
+        ({"task": "vx,wz"}, "not positional"),
+        ({"failures": 3}, "1 or 2"),
+        ({"resolution": 0.0}, "positive"),
+    ):
+        with pytest.raises(ftpin.FtpinError, match=match):
+            rank_by_workspace(["not-a-robot"], **kwargs)  # refused before loading
     with pytest.raises(ftpin.FtpinError, match="6 x 3"):
         family_arms(np.zeros((6, 4)), structure_family(_planar_design()))

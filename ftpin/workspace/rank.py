@@ -21,12 +21,13 @@ from numpy.typing import ArrayLike
 from ftpin.arm import Arm
 from ftpin.design import FamilyResult, dh_from_lines, permute_columns
 from ftpin.dh import DHTable
-from ftpin.errors import DesignError, FtpinError
+from ftpin.errors import DesignError, FailureSetError, FtpinError
 from ftpin.execution import resolve_execution
 from ftpin.io.urdf import from_dh
 from ftpin.limits import MAX_RANKED_ARMS, limit_error
 from ftpin.tasks import Task
 from ftpin.workspace.ftw import failure_tolerant_workspace
+from ftpin.workspace.grid import check_resolution, position_axes
 from ftpin.workspace.limits import JointLimits
 from ftpin.workspace.optimize import optimal_limits
 
@@ -216,6 +217,8 @@ def rank_by_workspace(
 
     Raises:
         FtpinError: No arms, or ``limits`` is a string other than ``"optimal"``/``"physical"``.
+        TaskError, FailureSetError, ResolutionError: A task that is not positional, f not 1
+            or 2, a resolution <= 0 (before any work).
         LimitError: More than :data:`ftpin.limits.MAX_RANKED_ARMS` arms (before any work).
         ExecutionError: Bad ``client``/``workers``/``scheduler``.
     """
@@ -229,7 +232,12 @@ def rank_by_workspace(
             )
         limits = None if limits == "physical" else limits
     t = None if task is None else ",".join(Task.parse(task).rows)
-    settings = _Settings(limits, t, failures, float(resolution), int(starts), seed)
+    if t is not None:
+        position_axes(t)  # a task that is not positional fails before any work
+    if isinstance(failures, bool) or failures not in (1, 2):
+        raise FailureSetError(f"failures must be 1 or 2 locked joints; got {failures!r}")
+    h = check_resolution(resolution)
+    settings = _Settings(limits, t, int(failures), h, int(starts), seed)
     items = [(i, a) for i, a in enumerate(arms)]
     with resolve_execution(client, workers, scheduler) as ex:
         rows = ex.map(
