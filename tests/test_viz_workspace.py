@@ -208,3 +208,28 @@ def test_screenshot_shows_the_ftw_green(planar, npz, tmp_path):
     draw_workspace(with_ftw, load_workspace(npz), limits=False)
     assert green(with_ftw, "ftw") > 500
     assert green(FailureScene(planar, animate=False), "plain") < 50
+
+
+def test_the_live_viewer_receives_the_workspace(planar, npz):
+    """The live path replays all_commands into the server: the workspace layer is in it."""
+
+    class Recorder:
+        def __init__(self) -> None:
+            self.sent: list[dict] = []
+
+        def send_lowered(self, command: dict) -> None:
+            self.sent.append(command)
+
+        def send_commands(self, commands: list[dict]) -> None:
+            self.sent.extend(commands)
+
+        def set_panel(self, html: str, target: object) -> None:
+            self.panel = html
+
+    scene = FailureScene(planar, animate=False)
+    draw_workspace(scene, load_workspace(npz))
+    server = Recorder()
+    scene.send_to(server)  # type: ignore[arg-type]
+    paths = [c["path"] for c in server.sent if c["type"] == "set_object"]
+    assert "/meshcat/ftpin/workspace/ftw" in paths and "/meshcat/ftpin/workspace/w" in paths
+    assert sum("/limits_" in p for p in paths) == 3
