@@ -139,3 +139,21 @@ def test_bad_input_fails_before_any_work():
             rank_by_workspace(["not-a-robot"], **kwargs)  # refused before loading
     with pytest.raises(ftpin.FtpinError, match="6 x 3"):
         family_arms(np.zeros((6, 4)), structure_family(_planar_design()))
+
+
+def test_optimal_limits_are_each_structures_own_search(arms):
+    """limits="optimal": every structure gets the limits of its own search (the same
+    optimal_limits call made here), and its FTW is the FTW of those limits."""
+    from ftpin.workspace import optimal_limits
+
+    urdfs = [arms[3].urdf, arms[0].urdf]
+    got = rank_by_workspace(urdfs, "optimal", task="vx,vy", resolution=0.2, starts=3)
+    for r in got:
+        arm = ftpin.Arm.from_urdf(urdfs[r.index])
+        own = optimal_limits(arm, task="vx,vy", resolution=0.2, starts=3, polish=1, seed=0)
+        assert r.limits == own.limits
+        direct = failure_tolerant_workspace(
+            arm, own.limits, task="vx,vy", resolution=0.2, progress=False
+        )
+        assert r.measure == direct.ftw_measure == own.measure
+    assert got[0].measure > 0 and got[0].measure >= got[1].measure
