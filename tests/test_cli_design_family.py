@@ -131,3 +131,24 @@ def test_family_rank_bad_options_exit_2(tmp_path, capsys):
         assert main(argv) == 2, argv
         err = capsys.readouterr().err
         assert err.count("\n") == 1 and word in err and "Traceback" not in err, err
+
+
+def test_family_rank_on_two_local_workers_gives_the_same_json(tmp_path, capsys):
+    """--workers 2: the structures' FTWs run on a local Dask cluster, with the same ranking
+    as in this process; a closed scheduler port is refused (exit 2) before any work."""
+    import socket
+
+    pytest.importorskip("distributed")
+    path, _ = _planar_design_file(tmp_path)
+    argv = ["design", "family", str(path), "--rank", "workspace", "--task", "vx,vy"]
+    argv += ["--resolution", "0.1", "--limits", "joint1=-60:60,joint2=-60:60,joint3=-60:60"]
+    argv += ["--limit", "3", "--json", "--no-progress"]
+    here = run_json(capsys, argv)
+    there = run_json(capsys, [*argv, "--workers", "2"])
+    assert there == here and len(here["ranking"]) == 3
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        port = s.getsockname()[1]
+    assert main([*argv, "--scheduler", f"tcp://127.0.0.1:{port}"]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "127.0.0.1" in err and "Traceback" not in err
