@@ -29,7 +29,7 @@ import os
 import re
 import socket
 import weakref
-from collections.abc import Callable, Sequence
+from collections.abc import Callable, Iterator, Sequence
 from typing import Any, TypeVar
 
 import numpy as np
@@ -230,6 +230,134 @@ class Execution:
         return len(self.client.nthreads())
 
     # ------------------------------------------------------------------ running
+    def default_window(self) -> int:
+        """The default number of tasks :meth:`imap` keeps outstanding: 2 x workers + 1 on Dask
+        (every worker has its next task queued while a result travels), 1 in-process."""
+        return 1 if self.client is None else 2 * max(self.n_workers, 1) + 1
+
+    def imap(
+        self,
+        func: Callable[[S, T], R],
+        tasks: Sequence[T],
+        *,
+        shared: S = None,  # type: ignore[assignment]
+        window: int | None = None,
+        progress: str | None = None,
+        show_progress: bool | None = None,
+        weights: Sequence[int] | None = None,
+        unit: str = "chunk",
+    ) -> Iterator[R]:
+        """Yield ``func(shared, t)`` for ``t`` in ``tasks``, in task order, as they finish.
+
+        A streaming :meth:`map`: ``shared`` is scattered once (on Dask, to every worker), and
+        no more than ``window`` results exist at a time -- tasks outstanding on the workers
+        plus finished results waiting for an earlier one (the reorder buffer) -- so the
+        caller can reduce each result as it arrives and the memory stays O(window), whatever
+        the number of tasks. A lost worker's tasks rerun elsewhere, as in :meth:`map`.
+        Leaving the loop early (``break``, an error, Ctrl-C) cancels what is outstanding.
+
+        Args:
+            func, tasks, shared, progress, show_progress, weights, unit: As :meth:`map`.
+            window: Results held at most (>= 1); default :meth:`default_window`. In-process
+                the tasks run one at a time, when the caller asks for the next result.
+
+        Yields:
+            ``func(shared, tasks[0])``, ``func(shared, tasks[1])``, ...
+
+        Raises:
+            KeyboardInterrupt: Ctrl-C; the outstanding futures are cancelled first.
+            ExecutionError: A bad ``window`` or ``weights``; a task lost its worker too often.
+            LimitError: More than :data:`ftpin.limits.MAX_TASKS` tasks on Dask.
+            Exception: Whatever ``func`` raised (with its type), on the first failed task.
+        """
+        tasks = list(tasks)
+        if self.client is not None and len(tasks) > MAX_TASKS:
+            raise limit_error("number of chunks", len(tasks), "MAX_TASKS", hint="use larger chunks")
+        w = [1] * len(tasks) if weights is None else [int(x) for x in weights]
+        if len(w) != len(tasks):
+            raise ExecutionError(f"{len(w)} weights for {len(tasks)} tasks")
+        if window is None:
+            window = self.default_window()
+        if isinstance(window, bool) or not isinstance(window, (int, np.integer)) or window < 1:
+            raise ExecutionError(f"window must be an integer >= 1; got {window!r}")
+        return self._imap(func, tasks, shared, int(window), w, progress, show_progress, unit)
+
+    def _imap(
+        self,
+        func: Callable[[S, T], R],
+        tasks: list[T],
+        shared: S,
+        window: int,
+        w: list[int],
+        progress: str | None,
+        show_progress: bool | None,
+        unit: str,
+    ) -> Iterator[R]:
+        show = False if progress is None else show_progress
+        with progress_bar(sum(w), desc=progress or "", progress=show, unit=unit) as bar:
+            if self.client is None:
+                for t, wt in zip(tasks, w, strict=True):
+                    yield func(shared, t)
+                    bar.update(wt)
+            elif tasks:
+                yield from self._imap_dask(func, tasks, shared, window, w, bar)
+
+    def _imap_dask(
+        self,
+        func: Callable[[S, T], R],
+        tasks: list[T],
+        shared: S,
+        window: int,
+        w: list[int],
+        bar: Any,
+    ) -> Iterator[R]:
+        dd = _distributed()
+        client = self.client
+        pending: dict[str, tuple[int, Any]] = {}  # key -> (task index, future)
+        ready: dict[int, Any] = {}  # the reorder buffer: finished, waiting for an earlier one
+        ref: Any = None
+        sent = 0
+        try:
+            ref = client.scatter(shared, broadcast=True, hash=False)
+            done = dd.as_completed(loop=client.loop, with_results=True)
+
+            def refill() -> None:
+                nonlocal sent
+                k = min(window - len(pending) - len(ready), len(tasks) - sent)
+                if k > 0:
+                    futs = client.map(func, [ref] * k, tasks[sent : sent + k], pure=False)
+                    for j, f in enumerate(futs):
+                        pending[f.key] = (sent + j, f)
+                        done.add(f)
+                    sent += k
+
+            refill()
+            nxt = 0
+            for fut, value in done:
+                i, _ = pending.pop(fut.key)
+                fut.release()
+                ready[i] = value
+                while nxt in ready:
+                    out = ready.pop(nxt)
+                    bar.update(w[nxt])
+                    nxt += 1
+                    refill()
+                    yield out
+                refill()
+        except dd.KilledWorker as exc:
+            raise ExecutionError(
+                f"a chunk was on Dask workers that died too often "
+                f"(distributed.scheduler.allowed-failures): {exc}",
+                address=self.address,
+            ) from None
+        finally:  # on success a no-op; on Ctrl-C, an error or an early exit: nothing queued
+            left = [f for _, f in pending.values()]
+            if left:
+                client.cancel(left)
+            for f in [*left, ref]:
+                if f is not None:
+                    f.release()
+
     def map(
         self,
         func: Callable[[S, T], R],
@@ -264,55 +392,17 @@ class Execution:
             Exception: Whatever ``func`` raised (with its type), on the first failed task.
         """
         tasks = list(tasks)
-        if self.client is not None and len(tasks) > MAX_TASKS:
-            raise limit_error("number of chunks", len(tasks), "MAX_TASKS", hint="use larger chunks")
-        w = [1] * len(tasks) if weights is None else [int(x) for x in weights]
-        if len(w) != len(tasks):
-            raise ExecutionError(f"{len(w)} weights for {len(tasks)} tasks")
-        show = False if progress is None else show_progress
-        with progress_bar(sum(w), desc=progress or "", progress=show, unit=unit) as bar:
-            if self.client is None:
-                out: list[R] = []
-                for t, wt in zip(tasks, w, strict=True):
-                    out.append(func(shared, t))
-                    bar.update(wt)
-                return out
-            return self._map_dask(func, tasks, shared, w, bar)
-
-    def _map_dask(
-        self, func: Callable[[S, T], R], tasks: list[T], shared: S, w: list[int], bar: Any
-    ) -> list[R]:
-        dd = _distributed()
-        client = self.client
-        if not tasks:
-            return []
-        futures: list[Any] = []
-        ref: Any = None
-        complete = False
-        try:
-            ref = client.scatter(shared, broadcast=True, hash=False)
-            futures = client.map(func, [ref] * len(tasks), tasks, pure=False)
-            where = {f.key: i for i, f in enumerate(futures)}
-            out: list[Any] = [None] * len(tasks)
-            for fut, value in dd.as_completed(futures, loop=client.loop, with_results=True):
-                i = where[fut.key]
-                out[i] = value
-                fut.release()
-                bar.update(w[i])
-            complete = True
-            return out
-        except dd.KilledWorker as exc:
-            raise ExecutionError(
-                f"a chunk was on Dask workers that died too often "
-                f"(distributed.scheduler.allowed-failures): {exc}",
-                address=self.address,
-            ) from None
-        finally:  # on success a no-op; on Ctrl-C or an error, nothing is left queued
-            if futures and not complete:
-                client.cancel(futures)
-            for f in [*futures, ref]:
-                if f is not None:
-                    f.release()
+        items = self.imap(
+            func,
+            tasks,
+            shared=shared,
+            window=max(len(tasks), 1),  # everything submitted at once
+            progress=progress,
+            show_progress=show_progress,
+            weights=weights,
+            unit=unit,
+        )
+        return list(items)
 
 
 # --------------------------------------------------------------------------- resolving

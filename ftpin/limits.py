@@ -130,8 +130,9 @@ its arrays per configuration (q, J, H and about seven numbers per failure set) [
 batches stream with ``iter_analyze`` or ``sample_statistics``."""
 
 MAX_STATISTICS_MB: int = 2_000
-"""Memory the sample statistics keep: one float64 per configuration and summary index (for
-exact quantiles) [MB]."""
+"""Memory the exact quantiles of the sample statistics keep: one float64 per configuration and
+summary index [MB]. Above it, ``sample_statistics`` keeps quantile sketches instead (relative
+error 0.001, memory independent of N); asking for exact quantiles there is refused."""
 
 MAX_MAP_GRID_POINTS: int = 4_000_000
 """Grid points of one configuration map (gx x gy) [configurations]."""

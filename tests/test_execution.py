@@ -74,6 +74,14 @@ def _identity(shared: None, task: int) -> int:
     return task
 
 
+def _timed(shared: None, task: tuple[int, float]) -> tuple[int, float, float]:
+    """Task ``i`` sleeps ``pause`` and says when it started and ended (wall clock [s])."""
+    i, pause = task
+    t0 = time.time()
+    time.sleep(pause)
+    return i, t0, time.time()
+
+
 def _raises(shared: None, task: int) -> int:
     if task == 3:
         raise FtpinError(f"chunk {task} is bad")
@@ -468,3 +476,165 @@ def test_workspace_same_on_workers(cluster) -> None:
     a, b = here.to_dict(), exact.to_dict()
     assert a["method"] == "sampled" and b["method"] == "exact"
     assert abs(a["ftw"] - b["ftw"]) <= 0.1 * b["ftw"] and b["ftw"] > 0
+
+
+# --------------------------------------------------------------------------- streaming map
+def test_imap_in_process_is_a_lazy_loop() -> None:
+    ex = resolve_execution()
+    assert ex.default_window() == 1
+    seen: list[int] = []
+
+    def record(shared: None, t: int) -> int:
+        seen.append(t)
+        return 10 * t
+
+    it = ex.imap(record, range(5))
+    assert seen == []  # nothing runs before the first result is asked for
+    assert next(it) == 0 and seen == [0]
+    assert list(it) == [10, 20, 30, 40] and seen == [0, 1, 2, 3, 4]
+    for bad in (0, -1, 1.5, True):
+        with pytest.raises(ExecutionError, match="window must be an integer >= 1"):
+            ex.imap(_identity, range(3), window=bad)  # type: ignore[arg-type]
+
+
+def test_imap_scatters_once_and_keeps_order(cluster, panda: ftpin.Arm, monkeypatch) -> None:
+    lc, client = cluster
+    lc.scale(2)
+    client.wait_for_workers(2, timeout=60)
+    ex = resolve_execution(client=client)
+    assert ex.default_window() == 5
+    calls: list[int] = []
+    scatter = client.scatter
+
+    def counted(*a, **k):  # type: ignore[no-untyped-def]
+        calls.append(1)
+        return scatter(*a, **k)
+
+    monkeypatch.setattr(client, "scatter", counted)
+    tasks = [(300, s, 0.0) for s in spawn_seeds(77, 14)]
+    reference = resolve_execution().map(_jacobian_chunk, tasks, shared=_Counted(panda, "r"))
+    got = list(ex.imap(_jacobian_chunk, tasks, shared=_Counted(panda, "imap"), window=3))
+    assert len(calls) == 1  # one scatter for 14 tasks, not one per group
+    assert [r[:2] for r in got] == [r[:2] for r in reference]  # bit for bit, task order
+    assert {r[3] for r in got} == {1}  # each worker unpickled the shared object once
+    # completion out of order (the first tasks sleep longest): still yielded in task order
+    pauses = [0.6, 0.0, 0.2, 0.0, 0.1, 0.0, 0.0, 0.0]
+    out = list(ex.imap(_timed, list(enumerate(pauses)), window=4))
+    assert [r[0] for r in out] == list(range(len(pauses)))
+    assert sum(r[2] < out[0][2] for r in out[1:]) >= 2  # later tasks did finish first
+
+
+def test_imap_holds_at_most_window_results(cluster) -> None:
+    """Task 0 is slow and the rest instant: with window 3, tasks 1 and 2 finish and wait in
+    the reorder buffer, so no task from 3 on may start before task 0 has ended."""
+    lc, client = cluster
+    lc.scale(2)
+    client.wait_for_workers(2, timeout=60)
+    ex = resolve_execution(client=client)
+    tasks = [(0, 1.0)] + [(i, 0.0) for i in range(1, 10)]
+    out = list(ex.imap(_timed, tasks, window=3))
+    assert [r[0] for r in out] == list(range(10))
+    end0 = out[0][2]
+    assert all(r[1] >= end0 - 0.01 for r in out[3:]), [(r[0], r[1] - end0) for r in out]
+    # and without the bound (map: everything submitted) they do not wait
+    free = ex.map(_timed, tasks)
+    assert sum(r[1] < free[0][2] for r in free[1:]) > 2
+
+
+def test_imap_cancels_on_error_and_early_exit(cluster) -> None:
+    _, client = cluster
+    ex = resolve_execution(client=client)
+    before = client.run_on_scheduler(_scheduler_tasks)
+    with pytest.raises(FtpinError, match="chunk 3 is bad"):
+        list(ex.imap(_raises, range(20), window=4))
+    it = ex.imap(_sleepy, [(i, 0.3) for i in range(20)], window=4)
+    assert next(it) == 0
+    it.close()  # the caller stops early: what is outstanding is cancelled
+    deadline = time.monotonic() + 5
+    while client.run_on_scheduler(_scheduler_tasks) > before and time.monotonic() < deadline:
+        time.sleep(0.05)
+    assert client.run_on_scheduler(_scheduler_tasks) <= before  # nothing left queued
+
+
+def test_imap_survives_a_lost_worker(cluster, panda: ftpin.Arm) -> None:
+    lc, client = cluster
+    lc.scale(2)
+    client.wait_for_workers(2, timeout=60)
+    tasks = [(300, s, 0.15) for s in spawn_seeds(12, 16)]
+    undisturbed = resolve_execution().map(_jacobian_chunk, tasks, shared=_Counted(panda, "u2"))
+    ex = resolve_execution(client=client)
+    pids = client.run(os.getpid)
+    got: list = []
+    errors: list = []
+
+    def run() -> None:
+        try:
+            got.extend(ex.imap(_jacobian_chunk, tasks, shared=_Counted(panda, "k2"), window=3))
+        except BaseException as exc:  # pragma: no cover - reported below
+            errors.append(exc)
+
+    th = threading.Thread(target=run)
+    th.start()
+    deadline = time.monotonic() + 60
+    while time.monotonic() < deadline:  # wait until both workers are busy with chunks
+        busy = client.processing()
+        if len(busy) == 2 and all(busy.values()):
+            break
+        time.sleep(0.05)
+    victim = sorted(pids.values())[0]
+    assert th.is_alive()  # mid-run
+    os.kill(victim, signal.SIGKILL)
+    th.join(120)
+    assert not th.is_alive() and not errors, errors
+    assert [r[:2] for r in got] == [r[:2] for r in undisturbed]
+    client.wait_for_workers(2, timeout=60)
+
+
+# --------------------------------------------------------------------------- sketched statistics
+def test_sketched_statistics_same_on_1_and_2_workers(cluster, panda: ftpin.Arm) -> None:
+    from ftpin.analysis import sample_statistics
+
+    lc, client = cluster
+    kw = dict(seed=21, failures=2, progress=False, chunk=500, exact_quantiles=False)
+    here = sample_statistics(panda, 4000, **kw)
+    assert here.relative_error == 1e-3
+    lc.scale(1)
+    deadline = time.monotonic() + 30
+    while len(client.nthreads()) != 1 and time.monotonic() < deadline:
+        time.sleep(0.05)
+    one = sample_statistics(panda, 4000, client=client, **kw)
+    lc.scale(2)
+    client.wait_for_workers(2, timeout=60)
+    two = sample_statistics(panda, 4000, client=client, **kw)
+    for other in (one, two):
+        assert other.to_dict() == here.to_dict()  # bit for bit: quantiles, means, std
+        assert other.sketches == here.sketches  # every bucket
+
+
+def test_cli_samples_forced_to_sketches(cluster, capsys, monkeypatch) -> None:
+    from ftpin import limits
+
+    lc, _ = cluster
+    base = ("analyze", "panda", "--samples", "3000", "--seed", "8", "--json", "--no-progress")
+    code, exact, _ = _cli(capsys, *base)
+    assert code == 0 and json.loads(exact)["quantiles"] == "exact"
+    values = ftpin.sample_statistics(ftpin.Arm.from_example("panda"), 3000, seed=8).values
+    # 3000 configurations x 10 summary values x 8 B = 0.24 MB: over a bound of 0.1 MB
+    monkeypatch.setattr(limits, "MAX_STATISTICS_MB", 0.1)
+    code, here, err = _cli(capsys, *base)
+    assert code == 0, err
+    code, remote, err = _cli(capsys, *base, "--scheduler", lc.scheduler_address)
+    assert code == 0, err
+    d = json.loads(here)
+    assert d["quantiles"] == {"sketch": {"relative_error": 0.001}}
+    assert json.loads(remote) == d
+    e = json.loads(exact)
+    for name, st in d["indices"].items():
+        ref = e["indices"][name]
+        assert (st["count"], st["min"], st["max"]) == (ref["count"], ref["min"], ref["max"])
+        v = values[name][np.isfinite(values[name])]
+        for p, x in st["quantiles"].items():  # within 0.1 % of the value of rank floor(q(N-1))
+            lower = float(np.quantile(v, float(p), method="lower"))
+            assert abs(x - lower) <= 1e-3 * abs(lower) * (1 + 1e-12), (name, p, x, lower)
+    code, text, _ = _cli(capsys, *base[:-2], "--no-progress")
+    assert code == 0 and "quantiles from a sketch" in text

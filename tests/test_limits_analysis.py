@@ -61,8 +61,11 @@ def test_configurations(panda):
     e = quick(lambda: panda.sample(count))
     assert e.limit == "MAX_SAMPLE_VALUES" and f"{count * 7:,}" in str(e)
     assert panda.sample(MAX_SAMPLE_VALUES // 7 // 1000).shape[1] == 7
-    e = quick(lambda: sample_statistics(panda, 10**12))
+    e = quick(lambda: sample_statistics(panda, 10**12, exact_quantiles=True))
     assert e.limit == "MAX_STATISTICS_MB" and "1,000,000,000,000 configurations" in str(e)
+    # without asking for exact quantiles the values are sketched; the count is still bounded
+    e = quick(lambda: sample_statistics(panda, 10**12))
+    assert e.limit == "MAX_CONFIGURATIONS" and "1000000000000 configurations" in str(e)
     # a batch report that would keep more than MAX_BATCH_MB: refused before any filling
     req = AnalysisRequest.of(panda, failures=2)
     rows = int(MAX_BATCH_MB * 1e6 / req.bytes_per_configuration(7)) + 1

@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import json
 import math
+import time
 import warnings
 
 import numpy as np
@@ -96,3 +97,83 @@ def test_bad_input(r3):
         statistics_of(r3, Q, task="vx,vy")
     with pytest.raises(ConfigurationError, match="N = 0"):
         statistics_of(r3, np.zeros((0, 3)), task="vx,vy")
+
+
+# --------------------------------------------------------------------------- quantile sketches
+def test_sketched_statistics_against_the_exact_values():
+    """Above MAX_STATISTICS_MB the chunks return sketches: counts, min, max, fractions exact;
+    every quantile within relative 0.001 of numpy's order statistic of the same values; mean
+    and std equal to rounding (per-chunk moments merged in order)."""
+    panda = Arm.from_example("panda")
+    kw = dict(seed=3, failures=2, chunk=700, progress=False)
+    exact = sample_statistics(panda, 3000, **kw)
+    sk = sample_statistics(panda, 3000, exact_quantiles=False, **kw)
+    assert exact.relative_error is None and exact.to_dict()["quantiles"] == "exact"
+    assert sk.relative_error == 1e-3 and sk.to_dict()["quantiles"] == {
+        "sketch": {"relative_error": 1e-3}
+    }
+    assert sk.values == {} and sk.sketches.keys() == exact.values.keys()
+    assert (sk.fraction_singular, sk.fraction_intolerant) == (
+        exact.fraction_singular,
+        exact.fraction_intolerant,
+    )
+    assert sk.fraction_free_intolerant == exact.fraction_free_intolerant
+    assert sk.indices.keys() == exact.indices.keys() and sk.units == exact.units
+    for name, e in exact.indices.items():
+        s = sk.indices[name]
+        v = exact.values[name]
+        v = v[np.isfinite(v)]
+        assert (s.count, s.min, s.max) == (e.count, e.min, e.max), name
+        assert s.mean == pytest.approx(e.mean, rel=1e-12, abs=1e-300), name
+        assert s.std == pytest.approx(e.std, rel=1e-9, abs=1e-300), name
+        for p, x in s.quantiles.items():
+            ref = float(np.quantile(v, p, method="lower"))
+            assert abs(x - ref) <= 1e-3 * abs(ref) * (1 + 1e-12), (name, p, x, ref)
+    assert "quantiles from a sketch" in sk.to_text()
+    assert "quantiles from a sketch" not in exact.to_text()
+    json.dumps(sk.to_dict(), allow_nan=False)
+    # a sketched index plots from its buckets
+    import tempfile
+    from pathlib import Path
+
+    with tempfile.TemporaryDirectory() as d:
+        sk.histogram("manipulability", Path(d) / "h.png")
+        assert (Path(d) / "h.png").read_bytes()[:4] == b"\x89PNG"
+
+
+def test_sketch_is_chosen_above_the_memory_bound(r3, monkeypatch):
+    from ftpin import limits
+
+    kw = dict(seed=1, task="vx,vy", failures=1, progress=False)
+    assert sample_statistics(r3, 2000, **kw).relative_error is None  # fits: exact
+    # 2000 configurations x 7 summary values x 8 B = 0.112 MB
+    monkeypatch.setattr(limits, "MAX_STATISTICS_MB", 0.1)
+    auto = sample_statistics(r3, 2000, **kw)
+    assert auto.relative_error == 1e-3 and auto.values == {}
+    assert auto.to_dict() == sample_statistics(r3, 2000, exact_quantiles=False, **kw).to_dict()
+    with pytest.raises(limits.LimitError, match="MAX_STATISTICS_MB") as e:
+        sample_statistics(r3, 2000, exact_quantiles=True, **kw)
+    assert "exact_quantiles" in str(e.value)
+    assert sample_statistics(r3, 1000, **kw).relative_error is None  # 0.056 MB: exact
+    with pytest.raises(ConfigurationError, match="exact_quantiles must be"):
+        sample_statistics(r3, 10, exact_quantiles="yes", **kw)  # type: ignore[arg-type]
+
+
+def test_sketched_numbers_do_not_depend_on_the_chunking_but_the_moments_rounding(r3):
+    kw = dict(seed=6, task="vx,vy", failures=1, progress=False, exact_quantiles=False)
+    a = sample_statistics(r3, 5000, chunk=333, **kw)
+    b = sample_statistics(r3, 5000, chunk=4096, **kw)
+    for name, s in a.indices.items():
+        t = b.indices[name]
+        assert (s.count, s.min, s.max, s.quantiles) == (t.count, t.min, t.max, t.quantiles)
+        assert a.sketches[name] == b.sketches[name]  # the same integer counts
+        assert s.mean == pytest.approx(t.mean, rel=1e-13)
+
+
+def test_more_than_max_configurations_is_refused(r3):
+    from ftpin.limits import MAX_CONFIGURATIONS, LimitError
+
+    t0 = time.perf_counter()
+    with pytest.raises(LimitError, match="MAX_CONFIGURATIONS"):
+        sample_statistics(r3, MAX_CONFIGURATIONS + 1, task="vx,vy")
+    assert time.perf_counter() - t0 < 2

@@ -4,9 +4,19 @@ Over N configurations (random within the joint limits, or given), the distributi
 summary index -- minimum, quantiles, mean -- and the fraction of configurations where some
 single (double, ...) locked or free-swinging failure is fault-intolerant, plus a histogram
 plot. :mod:`ftpin.analysis.stats` streams the configurations in chunks through
-:func:`ftpin.analysis.batch.iter_analyze`, so the working memory is O(chunk); what is kept
-is one float64 per configuration and summary index (about 10 values, 80 MB for 10^6
-configurations), so that the quantiles are exact.
+:func:`ftpin.analysis.batch.iter_analyze`, so the working memory is O(chunk). What is kept
+per summary index is either
+
+* every value (one float64 per configuration and summary index: about 10 values, 80 MB for
+  10^6 configurations), so that the quantiles are exact (numpy's linear interpolation) and
+  the mean and standard deviation are numpy's over all values; or
+* (``relative_error`` alpha given, the default of :func:`~ftpin.analysis.stats.sample_statistics`
+  above :data:`ftpin.limits.MAX_STATISTICS_MB`) a :class:`~ftpin.analysis.sketch.QuantileSketch`
+  and the :class:`Moments` of each chunk: every reported quantile is then within relative
+  alpha of the value whose rank is the requested one (``floor(q (N - 1))``, numpy's
+  ``method="lower"``), min, max and the counts are exact, and the mean and standard deviation
+  come from per-chunk sums merged in chunk order (Chan, Golub & LeVeque 1979), so they equal
+  the exact ones to rounding. The memory is then bounded by the range of the values, not N.
 
 Summary indices (one value per configuration):
 
@@ -34,6 +44,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from ftpin.analysis.report import jsonable
+from ftpin.analysis.sketch import QuantileSketch
 from ftpin.analysis.units import IndexUnits
 from ftpin.errors import ConfigurationError, FtpinError
 from ftpin.io.files import check_writable, write_bytes_atomic
@@ -42,6 +53,7 @@ __all__ = [
     "DEFAULT_QUANTILES",
     "BatchLike",
     "IndexStatistics",
+    "Moments",
     "SampleStatistics",
     "StatisticsAccumulator",
     "StatisticsMeta",
@@ -110,8 +122,11 @@ class IndexStatistics:
     Attributes:
         name: Summary index name (see the module docstring).
         count: Number of configurations where it is defined (finite).
-        min, max, mean, std: Of those values (``nan`` when count is 0).
-        quantiles: Quantile level -> value (linear interpolation, numpy's default).
+        min, max, mean, std: Of those values (``nan`` when count is 0); std is the
+            population standard deviation (numpy's ``ddof=0``).
+        quantiles: Quantile level -> value: exact (linear interpolation, numpy's default),
+            or from a sketch (:meth:`from_sketch`: within relative alpha of the value of rank
+            ``floor(q (count - 1))``).
     """
 
     name: str
@@ -143,6 +158,29 @@ class IndexStatistics:
             quantiles={float(p): float(x) for p, x in zip(quantiles, qs, strict=True)},
         )
 
+    @classmethod
+    def from_sketch(
+        cls,
+        name: str,
+        sketch: QuantileSketch,
+        moments: Moments,
+        quantiles: Sequence[float] = DEFAULT_QUANTILES,
+    ) -> IndexStatistics:
+        """Statistics from a quantile sketch (exact count, min, max; quantiles within its
+        relative error) and the merged moments of the finite values (mean, std)."""
+        nan = float("nan")
+        if sketch.count == 0:
+            return cls(name, 0, nan, nan, nan, nan, {float(p): nan for p in quantiles})
+        return cls(
+            name=name,
+            count=sketch.count,
+            min=sketch.min,
+            max=sketch.max,
+            mean=moments.mean,
+            std=moments.std,
+            quantiles={float(p): sketch.quantile(float(p)) for p in quantiles},
+        )
+
     def to_dict(self) -> dict[str, Any]:
         """JSON-ready dict (``nan`` -> ``null``)."""
         return {
@@ -153,6 +191,55 @@ class IndexStatistics:
             "std": jsonable(self.std),
             "quantiles": {f"{p:g}": jsonable(v) for p, v in self.quantiles.items()},
         }
+
+
+@dataclass(frozen=True)
+class Moments:
+    """Count, mean and sum of squared deviations of a set of values, mergeable.
+
+    :meth:`merged` combines two sets by the pairwise formula of Chan, Golub & LeVeque (1979):
+    with d = mean_b - mean_a and n = n_a + n_b, mean = mean_a + d n_b / n and
+    m2 = m2_a + m2_b + d^2 n_a n_b / n. Merging the chunks' moments in chunk order gives the
+    same numbers wherever the chunks ran.
+
+    Attributes:
+        count: Number of values.
+        mean: Their mean (0 when count is 0).
+        m2: Sum of squared deviations from the mean.
+    """
+
+    count: int = 0
+    mean: float = 0.0
+    m2: float = 0.0
+
+    @classmethod
+    def of(cls, values: FloatArray) -> Moments:
+        """The moments of the finite entries of ``values``."""
+        v = np.asarray(values, dtype=float)
+        v = v[np.isfinite(v)]
+        if v.size == 0:
+            return cls()
+        mean = float(v.mean())
+        return cls(int(v.size), mean, float(np.sum((v - mean) ** 2)))
+
+    def merged(self, other: Moments) -> Moments:
+        """The moments of both sets of values (this one's first)."""
+        if other.count == 0:
+            return self
+        if self.count == 0:
+            return other
+        n = self.count + other.count
+        d = other.mean - self.mean
+        return Moments(
+            n,
+            self.mean + d * other.count / n,
+            self.m2 + other.m2 + d * d * self.count * other.count / n,
+        )
+
+    @property
+    def std(self) -> float:
+        """Population standard deviation sqrt(m2 / count) (``nan`` when empty)."""
+        return float(np.sqrt(self.m2 / self.count)) if self.count else float("nan")
 
 
 @dataclass(frozen=True)
@@ -171,9 +258,14 @@ class SampleStatistics:
         fraction_free_intolerant: f -> the same for free-swinging failures (d^u_F = 0), or
             ``None`` without dynamics.
         indices: Summary index name -> :class:`IndexStatistics`.
-        values: Summary index name -> the per-configuration values ``(N,)`` (for plots).
+        values: Summary index name -> the per-configuration values ``(N,)`` (for plots);
+            empty when the quantiles come from sketches.
         bounds: f -> the bound sqrt(C(r, f) / C(n, f)) (4.37) of ``worst_relative:f``.
         units: Summary index name -> its unit (:mod:`ftpin.analysis.units`).
+        relative_error: ``None`` when the quantiles are exact (every value kept), else the
+            relative error alpha of the quantile sketches they come from.
+        sketches: Summary index name -> its :class:`~ftpin.analysis.sketch.QuantileSketch`
+            (for plots), when the quantiles come from sketches.
     """
 
     robot: str
@@ -189,6 +281,15 @@ class SampleStatistics:
     values: Mapping[str, FloatArray]
     bounds: Mapping[int, float]
     units: Mapping[str, str] = field(default_factory=dict)
+    relative_error: float | None = None
+    sketches: Mapping[str, QuantileSketch] = field(default_factory=dict)
+
+    @property
+    def quantile_method(self) -> str:
+        """``"exact"``, or ``"sketch (relative error ALPHA)"``."""
+        if self.relative_error is None:
+            return "exact"
+        return f"sketch (relative error {self.relative_error:g})"
 
     def to_dict(self) -> dict[str, Any]:
         """JSON-ready dict (without the per-configuration values)."""
@@ -209,6 +310,9 @@ class SampleStatistics:
             "bounds": {str(k): jsonable(v) for k, v in self.bounds.items()},
             "indices": {k: s.to_dict() for k, s in self.indices.items()},
             "units": dict(self.units),
+            "quantiles": "exact"
+            if self.relative_error is None
+            else {"sketch": {"relative_error": self.relative_error}},
         }
 
     def to_text(self) -> str:
@@ -240,6 +344,11 @@ class SampleStatistics:
             lines.append(f"{name:<26} " + " ".join(f"{c:>10}" for c in cells) + unit)
         for f, b in self.bounds.items():
             lines.append(f"(bound (4.37) on worst_relative:{f}: {b:.6g})")
+        if self.relative_error is not None:
+            lines.append(
+                f"(quantiles from a sketch: each within relative {self.relative_error:g} of "
+                f"the value of its rank; min, max and counts exact)"
+            )
         return "\n".join(lines)
 
     def __str__(self) -> str:
@@ -264,13 +373,25 @@ class StatisticsAccumulator:
 
     :meth:`add` each :class:`~ftpin.analysis.BatchReport` (or chunk of one), or
     :meth:`merge` another accumulator, then :meth:`result`. Only the summary values are kept
-    (one float64 per configuration and summary index) and a small :class:`StatisticsMeta`
-    of the first batch, so an accumulator is small and picklable: a Dask worker returns one
-    per chunk (:mod:`ftpin.execution`), never a whole batch report.
+    (one float64 per configuration and summary index) -- or, with ``relative_error``, one
+    :class:`~ftpin.analysis.sketch.QuantileSketch` and one :class:`Moments` per summary
+    index -- and a small :class:`StatisticsMeta` of the first batch, so an accumulator is
+    small and picklable: a Dask worker returns one per chunk (:mod:`ftpin.execution`), never
+    a whole batch report.
+
+    Args:
+        relative_error: ``None`` (default): keep every value, exact quantiles. A number
+            alpha: keep quantile sketches of that relative error instead (memory bounded by
+            the range of the values, not their number).
     """
 
-    def __init__(self) -> None:
+    def __init__(self, relative_error: float | None = None) -> None:
+        if relative_error is not None:
+            QuantileSketch(relative_error)  # checks it
+        self.relative_error = relative_error
         self.parts: dict[str, list[FloatArray]] = {}
+        self.sketches: dict[str, QuantileSketch] = {}
+        self.moments: dict[str, Moments] = {}
         self.intolerant: dict[int, int] = {}
         self.free_intolerant: dict[int, int] = {}
         self.count = 0
@@ -317,18 +438,41 @@ class StatisticsAccumulator:
                     )
 
     def _put(self, name: str, v: FloatArray) -> None:
-        self.parts.setdefault(name, []).append(np.asarray(v, dtype=float).copy())
+        a = np.asarray(v, dtype=float)
+        if self.relative_error is None:
+            self.parts.setdefault(name, []).append(a.copy())
+            return
+        if name not in self.sketches:
+            self.sketches[name] = QuantileSketch(self.relative_error)
+        self.sketches[name].add(a)
+        self.moments[name] = self.moments.get(name, Moments()).merged(Moments.of(a))
 
     def merge(self, other: StatisticsAccumulator) -> None:
         """Append another accumulator's configurations after this one's (chunk order).
 
         Merging the accumulators of consecutive chunks in their order gives the same values,
-        bit for bit, as adding all their batches to one accumulator.
+        bit for bit, as adding all their batches to one accumulator (exact values); with
+        sketches, the same sketches (integer counts) and the same moments wherever the
+        chunks ran.
+
+        Raises:
+            FtpinError: The two accumulators keep different things (exact values and
+                sketches, or sketches of different relative errors).
         """
+        if other.relative_error != self.relative_error:
+            raise FtpinError(
+                f"cannot merge statistics with quantiles {_method(other.relative_error)} into "
+                f"statistics with quantiles {_method(self.relative_error)}"
+            )
         if self.meta is None:
             self.meta = other.meta
         for k, v in other.parts.items():
             self.parts.setdefault(k, []).extend(v)
+        for k, sk in other.sketches.items():
+            if k not in self.sketches:
+                self.sketches[k] = QuantileSketch(sk.relative_error)
+            self.sketches[k].merge(sk)
+            self.moments[k] = self.moments.get(k, Moments()).merged(other.moments[k])
         for mine, theirs in (
             (self.intolerant, other.intolerant),
             (self.free_intolerant, other.free_intolerant),
@@ -344,6 +488,13 @@ class StatisticsAccumulator:
         if b is None:  # pragma: no cover - callers check N >= 1
             raise ConfigurationError("no configurations")
         values = {k: np.concatenate(v) for k, v in self.parts.items()}
+        if self.relative_error is None:
+            indices = {k: IndexStatistics.of(k, v, quantiles) for k, v in values.items()}
+        else:
+            indices = {
+                k: IndexStatistics.from_sketch(k, sk, self.moments[k], quantiles)
+                for k, sk in self.sketches.items()
+            }
         nonsing = self.count - self.singular
         frac = {f: (c / nonsing if nonsing else float("nan")) for f, c in self.intolerant.items()}
         ffrac = None
@@ -362,11 +513,19 @@ class StatisticsAccumulator:
             fraction_singular=self.singular / self.count,
             fraction_intolerant=frac,
             fraction_free_intolerant=ffrac,
-            indices={k: IndexStatistics.of(k, v, quantiles) for k, v in values.items()},
+            indices=indices,
             values=values,
             bounds=dict(b.bounds),
-            units={k: _summary_unit(k, b.units) for k in values},
+            units={k: _summary_unit(k, b.units) for k in indices},
+            relative_error=self.relative_error,
+            sketches=dict(self.sketches),
         )
+
+
+def _method(relative_error: float | None) -> str:
+    return (
+        "exact" if relative_error is None else f"from sketches of relative error {relative_error:g}"
+    )
 
 
 @dataclass(frozen=True)
@@ -455,9 +614,9 @@ def plot_histogram(
             is not .png/.svg.
         OutputExistsError: The file exists and ``force`` is false.
     """
-    if index not in stats.values:
+    if index not in stats.indices:
         raise FtpinError(
-            f"no summary index {index!r} in these statistics; available: {', '.join(stats.values)}"
+            f"no summary index {index!r} in these statistics; available: {', '.join(stats.indices)}"
         )
     if isinstance(bins, bool) or not isinstance(bins, (int, np.integer)) or not 1 <= bins <= 10000:
         raise FtpinError(f"bins must be an integer in 1..10000; got {bins!r}")
@@ -465,11 +624,16 @@ def plot_histogram(
     check_writable(path, force=force)
     from matplotlib.figure import Figure  # lazy (import time); not pyplot: backend left alone
 
-    v = stats.values[index]
-    v = v[np.isfinite(v)]
+    if index in stats.values:
+        v = stats.values[index]
+        v = v[np.isfinite(v)]
+        w = None
+    else:  # sketched: each bucket's value, weighted by its count (bins wider than alpha)
+        v, counts = stats.sketches[index].histogram()
+        w = counts.astype(float)
     fig = Figure(figsize=(6.4, 4.0))
     ax = fig.subplots()
-    ax.hist(v, bins=int(bins), color="#4c72b0")
+    ax.hist(v, bins=int(bins), weights=w, color="#4c72b0")
     if index.startswith("worst_relative:"):
         b = stats.bounds.get(int(index.split(":")[1]))
         if b is not None:

@@ -4,8 +4,17 @@ The configurations are streamed in chunks through :func:`ftpin.analysis.batch.it
 so the working memory is O(chunk); the statistics themselves (:class:`SampleStatistics`,
 its summary indices, histograms) are defined in :mod:`ftpin.analysis.statistics`, whose
 public names this module also offers. The chunks of :func:`sample_statistics` run through
-:meth:`ftpin.execution.Execution.map`, in this process or on Dask workers; each returns a
-small :class:`~ftpin.analysis.statistics.StatisticsAccumulator`, merged in chunk order.
+:meth:`ftpin.execution.Execution.imap`, in this process or on Dask workers; each returns a
+small :class:`~ftpin.analysis.statistics.StatisticsAccumulator`, merged in chunk order as it
+arrives (a bounded number of chunk results exist at a time).
+
+Quantiles are exact (every value kept) while the kept values fit
+:data:`ftpin.limits.MAX_STATISTICS_MB`; above that, :func:`sample_statistics` reduces each
+chunk on its worker to quantile sketches (:mod:`ftpin.analysis.sketch`, relative error
+:data:`~ftpin.analysis.sketch.DEFAULT_RELATIVE_ERROR`): every reported quantile is then within
+that relative error of the value whose rank is the requested one, and the memory does not
+grow with N. The result says which (:attr:`SampleStatistics.relative_error`, the JSON key
+``"quantiles"``).
 """
 
 from __future__ import annotations
@@ -18,8 +27,10 @@ import numpy as np
 from numpy.typing import ArrayLike
 
 from ftpin import indices as ix
+from ftpin import limits
 from ftpin.analysis.batch import iter_batch
 from ftpin.analysis.request import DEFAULT_CHUNK, AnalysisRequest, check_chunk
+from ftpin.analysis.sketch import DEFAULT_RELATIVE_ERROR, QuantileSketch
 from ftpin.analysis.statistics import (
     DEFAULT_QUANTILES,
     IndexStatistics,
@@ -33,12 +44,13 @@ from ftpin.analysis.statistics import (
 from ftpin.arm import Arm, check_seed
 from ftpin.errors import ConfigurationError
 from ftpin.execution import resolve_execution
-from ftpin.limits import MAX_STATISTICS_MB, limit_error
+from ftpin.limits import limit_error
 from ftpin.tasks import Task
 
 __all__ = [
     "DEFAULT_QUANTILES",
     "IndexStatistics",
+    "QuantileSketch",
     "SampleStatistics",
     "batch_statistics",
     "image_format",
@@ -48,19 +60,49 @@ __all__ = [
 ]
 
 
-def _check_memory(count: int, req: AnalysisRequest) -> None:
-    """The summary values kept for ``count`` configurations fit :data:`MAX_STATISTICS_MB`."""
+def _values_mb(count: int, req: AnalysisRequest) -> tuple[int, float]:
+    """Summary values per configuration, and the MB that keeping them all for ``count``
+    configurations takes."""
     f = req.failures
     per = 3 + f + ((1 + 2 * f) if req.dynamics else 0)  # summary indices per configuration
-    mb = count * per * 8 / 1e6
-    if mb > MAX_STATISTICS_MB:
+    return per, count * per * 8 / 1e6
+
+
+def _check_memory(count: int, req: AnalysisRequest, *, hint: str) -> None:
+    """The summary values kept for ``count`` configurations fit :data:`MAX_STATISTICS_MB`."""
+    per, mb = _values_mb(count, req)
+    if mb > limits.MAX_STATISTICS_MB:
         raise limit_error(
             f"the statistics of {count:,} configurations ({per} summary values each)",
             f"about {mb:,.0f}",
             "MAX_STATISTICS_MB",
             unit="MB",
-            hint="the quantiles are exact, so every value is kept: use fewer samples",
+            hint=hint,
         )
+
+
+def _relative_error(count: int, req: AnalysisRequest, exact: bool | None) -> float | None:
+    """``None`` (exact quantiles) or the sketches' relative error, for ``exact_quantiles``."""
+    if exact is not None and not isinstance(exact, bool):
+        raise ConfigurationError(f"exact_quantiles must be True, False or None; got {exact!r}")
+    if exact:
+        _check_memory(
+            count,
+            req,
+            hint="exact quantiles keep every value: use fewer samples, or leave "
+            "exact_quantiles unset for quantile sketches",
+        )
+    if count > limits.MAX_CONFIGURATIONS:
+        raise limit_error(
+            "the number of samples",
+            count,
+            "MAX_CONFIGURATIONS",
+            unit="configurations",
+            hint="run several smaller runs with different seeds",
+        )
+    if exact is None:
+        exact = _values_mb(count, req)[1] <= limits.MAX_STATISTICS_MB
+    return None if exact else DEFAULT_RELATIVE_ERROR
 
 
 def statistics_of(
@@ -85,7 +127,8 @@ def statistics_of(
     req = AnalysisRequest.of(
         arm, task=task, failures=failures, dynamics=dynamics, rtol=rtol, tol=tol
     )
-    _check_memory(int(np.shape(Q)[0]) if np.ndim(Q) == 2 else 1, req)
+    rows = int(np.shape(Q)[0]) if np.ndim(Q) == 2 else 1
+    _check_memory(rows, req, hint="the quantiles are exact, so every value is kept: use fewer")
     acc = StatisticsAccumulator()
     for b in iter_batch(arm, Q, req, chunk=chunk, progress=progress):
         acc.add(b)
@@ -108,6 +151,7 @@ def sample_statistics(
     client: Any = None,
     workers: int | None = None,
     scheduler: str | None = None,
+    exact_quantiles: bool | None = None,
 ) -> SampleStatistics:
     """Sample statistics over ``count`` uniform random configurations within the limits.
 
@@ -129,12 +173,21 @@ def sample_statistics(
         client, workers, scheduler: Where the chunks run: a Dask client, a local cluster of
             this many worker processes, or a scheduler address (``tcp://HOST:PORT``); default
             this process (see :func:`ftpin.execution.resolve_execution`).
+        exact_quantiles: ``None`` (default): exact quantiles while every value fits
+            :data:`ftpin.limits.MAX_STATISTICS_MB` (one float64 per configuration and summary
+            index), quantile sketches above; ``True``: exact (refused above that bound);
+            ``False``: sketches. A sketch's quantile is within relative
+            :data:`~ftpin.analysis.sketch.DEFAULT_RELATIVE_ERROR` (0.001) of the value of
+            rank ``floor(q (N - 1))``; min, max, counts and fractions stay exact, and mean
+            and std come from per-chunk moments merged in chunk order (equal to the exact
+            ones to rounding). Either way the numbers do not depend on where the chunks run.
 
     Raises:
         ConfigurationError: ``count`` is not a positive integer, or ``seed`` not a
             non-negative integer.
-        LimitError: The kept values would exceed :data:`ftpin.limits.MAX_STATISTICS_MB`, or
-            ``workers`` the machine's bound.
+        LimitError: ``count`` over :data:`ftpin.limits.MAX_CONFIGURATIONS`, exact quantiles
+            asked for over :data:`ftpin.limits.MAX_STATISTICS_MB`, or ``workers`` over the
+            machine's bound.
         ExecutionError: Bad ``workers``/``scheduler``, an unreachable scheduler.
     """
     if isinstance(count, bool) or not isinstance(count, (int, np.integer)) or count <= 0:
@@ -144,13 +197,14 @@ def sample_statistics(
     req = AnalysisRequest.of(
         arm, task=task, failures=failures, dynamics=dynamics, rtol=rtol, tol=tol
     )
-    _check_memory(int(count), req)
+    alpha = _relative_error(int(count), req, exact_quantiles)
     if seed is None:  # fresh entropy, but say which: "given configurations" would be wrong
         seed = int(np.random.SeedSequence().entropy)  # type: ignore[arg-type]
-    job = _SampleJob(arm, check_seed(seed), req)
+    job = _SampleJob(arm, check_seed(seed), req, alpha)
     spans = [(s, min(step, int(count) - s)) for s in range(0, int(count), step)]
+    acc = StatisticsAccumulator(alpha)
     with resolve_execution(client, workers, scheduler) as ex:
-        parts = ex.map(
+        parts = ex.imap(
             _sample_chunk,
             spans,
             shared=job,
@@ -159,9 +213,8 @@ def sample_statistics(
             weights=[c for _, c in spans],
             unit="config",
         )
-    acc = StatisticsAccumulator()
-    for part in parts:  # chunk order: the same concatenation wherever the chunks ran
-        acc.merge(part)
+        for part in parts:  # chunk order: the same reduction wherever the chunks ran
+            acc.merge(part)
     return acc.result(qs, seed)
 
 
@@ -172,6 +225,7 @@ class _SampleJob:
     arm: Arm
     seed: int
     request: AnalysisRequest
+    relative_error: float | None = None  # None: keep the values (exact quantiles)
 
 
 def _sample_chunk(job: _SampleJob, span: tuple[int, int]) -> StatisticsAccumulator:
@@ -184,7 +238,7 @@ def _sample_chunk(job: _SampleJob, span: tuple[int, int]) -> StatisticsAccumulat
     bits = np.random.PCG64(job.seed)  # what np.random.default_rng(seed) wraps
     bits.advance(start * job.arm.n)
     Q = job.arm.sample(count, rng=np.random.Generator(bits))
-    acc = StatisticsAccumulator()
+    acc = StatisticsAccumulator(job.relative_error)
     for b in iter_batch(job.arm, Q, job.request, chunk=count, progress=False):
         acc.add(b)
     return acc
