@@ -181,23 +181,60 @@ class Execution:
 
     A context manager: leaving it closes a local cluster it started (or a client it
     opened); a caller's client is left open. Without a ``with``, the cluster is closed when
-    the object is garbage-collected or at exit.
+    the object is garbage-collected or at exit. Made with ``lazy=True``, it starts its
+    cluster (or connects) only when first used.
 
     Attributes:
         kind: ``"in-process"``, ``"local-cluster"``, ``"scheduler"`` or ``"client"``.
-        client: The :class:`distributed.Client`, or ``None`` in-process.
+        client: The :class:`distributed.Client`, or ``None`` in-process (reading it starts a
+            lazy cluster).
         address: The scheduler address, or ``None`` in-process.
+        started: Whether the cluster or connection exists (always, unless lazy and unused).
     """
 
     def __init__(
-        self, kind: str, client: Any = None, cluster: Any = None, *, owns: bool = False
+        self,
+        kind: str,
+        client: Any = None,
+        cluster: Any = None,
+        *,
+        owns: bool = False,
+        start: Callable[[], tuple[Any, Any]] | None = None,
     ) -> None:
         self.kind = kind
-        self.client = client
-        self._cluster = cluster
+        self._client: Any = None
+        self._cluster: Any = None
         self._owns = owns
-        self.address: str | None = None if client is None else str(client.scheduler.address)
-        self._finalizer = weakref.finalize(self, _close_quietly, client, cluster) if owns else None
+        self._start = start  # deferred: () -> (client, cluster), then the workers are probed
+        self._finalizer: Any = None
+        if client is not None:
+            self._adopt(client, cluster)
+
+    def _adopt(self, client: Any, cluster: Any) -> None:
+        self._client, self._cluster = client, cluster
+        if self._owns:
+            self._finalizer = weakref.finalize(self, _close_quietly, client, cluster)
+
+    @property
+    def client(self) -> Any:
+        """The Dask client (``None`` in-process); a lazy execution starts here."""
+        if self._start is not None:
+            client, cluster = self._start()  # on an error: not started, the next use retries
+            self._start = None
+            self._adopt(client, cluster)
+            _check_workers_import(self)
+        return self._client
+
+    @property
+    def started(self) -> bool:
+        """Whether the cluster or connection exists (``False`` only while lazy and unused)."""
+        return self._start is None
+
+    @property
+    def address(self) -> str | None:
+        """The scheduler address, or ``None`` in-process."""
+        c = self.client
+        return None if c is None else str(c.scheduler.address)
 
     # ------------------------------------------------------------------ lifetime
     def __enter__(self) -> Execution:
@@ -207,18 +244,20 @@ class Execution:
         self.close()
 
     def close(self) -> None:
-        """Close the cluster or client this object started (a caller's client stays open)."""
+        """Close the cluster or client this object started (a caller's client stays open);
+        a lazy execution never used starts nothing and has nothing to close."""
+        self._start = None
         if self._finalizer is not None:
             self._finalizer()
 
     def borrowed(self) -> Execution:
         """The same place, without ownership: closing the result closes nothing (for a
         caller that passes its :class:`Execution` on as ``client``)."""
-        view = Execution(self.kind, self.client, self._cluster, owns=False)
-        view.address = self.address
-        return view
+        return Execution(self.kind, self.client, self._cluster, owns=False)
 
     def __repr__(self) -> str:
+        if not self.started:
+            return f"Execution({self.kind}, not started)"
         where = f" at {self.address}" if self.address else ""
         return f"Execution({self.kind}{where}, workers={self.n_workers})"
 
@@ -407,7 +446,11 @@ class Execution:
 
 # --------------------------------------------------------------------------- resolving
 def resolve_execution(
-    client: Any = None, workers: int | None = None, scheduler: str | None = None
+    client: Any = None,
+    workers: int | None = None,
+    scheduler: str | None = None,
+    *,
+    lazy: bool = False,
 ) -> Execution:
     """Where to run: in-process, a local cluster, an existing scheduler or a client.
 
@@ -418,6 +461,8 @@ def resolve_execution(
             (one thread each) on 127.0.0.1 (dashboard on a free 127.0.0.1 port); 1 ..
             cores x :data:`ftpin.limits.MAX_WORKERS_PER_CORE`.
         scheduler: Connect to the Dask scheduler at this address (``tcp://HOST:PORT``).
+        lazy: Check the arguments now, but start the cluster (or connect, or probe the
+            workers) only when the result is first used (for a caller that may not need it).
 
     With none of them, the chunks run in this process and Dask is not imported.
 
@@ -425,7 +470,8 @@ def resolve_execution(
         ExecutionError: More than one of the three, ``workers`` below 1, a bad address, an
             unreachable scheduler (after :data:`CONNECT_TIMEOUT` seconds), a scheduler
             without workers, a worker that cannot import ftpin (with the worker's error), or
-            no Dask installed.
+            no Dask installed. With ``lazy``, the errors that need the cluster come at the
+            first use.
         LimitError: ``workers`` over the machine's cores x 4.
     """
     given = [
@@ -446,42 +492,47 @@ def resolve_execution(
             raise ExecutionError(
                 f"client must be a dask.distributed.Client; got {type(client).__name__}"
             )
-        ex = Execution("client", client)
-        _check_workers_import(ex)
-        return ex
-    if workers is not None:
+        ex = Execution("client", start=lambda: (client, None))
+    elif workers is not None:
         n = _check_workers(workers)
         dd = _distributed()
-        try:
-            cluster = _local_cluster(dd, n)
-        except Exception as exc:  # e.g. a worker process that fails to start
-            cause = exc.__cause__ or exc
-            raise ExecutionError(
-                f"could not start a local Dask cluster of {n} worker processes: "
-                f"{type(cause).__name__}: {cause} (a script that starts one needs an "
-                f"`if __name__ == '__main__':` guard)"
-            ) from None
-        c = dd.Client(cluster, set_as_default=False)
-        ex = Execution("local-cluster", c, cluster, owns=True)
-        _check_workers_import(ex)
-        return ex
-    if scheduler is not None:
+        ex = Execution("local-cluster", owns=True, start=lambda: _start_local_cluster(dd, n))
+    elif scheduler is not None:
         address = _check_address(scheduler)
         dd = _distributed()
-        _check_reachable(address)
-        try:
-            c = dd.Client(address, timeout=CONNECT_TIMEOUT, set_as_default=False)
-        except (OSError, TimeoutError) as exc:
-            raise ExecutionError(
-                f"cannot reach the Dask scheduler at {address} within {CONNECT_TIMEOUT:g} s "
-                f"({type(exc).__name__}: {exc}); check the address and that a scheduler runs "
-                f"there (`dask scheduler`)",
-                address=address,
-            ) from None
-        ex = Execution("scheduler", c, owns=True)
-        _check_workers_import(ex)
-        return ex
-    return Execution("in-process")
+        ex = Execution("scheduler", owns=True, start=lambda: _connect(dd, address))
+    else:
+        return Execution("in-process")
+    if not lazy:
+        ex.client  # noqa: B018 - starts (or connects) and probes the workers now
+    return ex
+
+
+def _start_local_cluster(dd: Any, n: int) -> tuple[Any, Any]:
+    try:
+        cluster = _local_cluster(dd, n)
+    except Exception as exc:  # e.g. a worker process that fails to start
+        cause = exc.__cause__ or exc
+        raise ExecutionError(
+            f"could not start a local Dask cluster of {n} worker processes: "
+            f"{type(cause).__name__}: {cause} (a script that starts one needs an "
+            f"`if __name__ == '__main__':` guard)"
+        ) from None
+    return dd.Client(cluster, set_as_default=False), cluster
+
+
+def _connect(dd: Any, address: str) -> tuple[Any, Any]:
+    _check_reachable(address)
+    try:
+        c = dd.Client(address, timeout=CONNECT_TIMEOUT, set_as_default=False)
+    except (OSError, TimeoutError) as exc:
+        raise ExecutionError(
+            f"cannot reach the Dask scheduler at {address} within {CONNECT_TIMEOUT:g} s "
+            f"({type(exc).__name__}: {exc}); check the address and that a scheduler runs "
+            f"there (`dask scheduler`)",
+            address=address,
+        ) from None
+    return c, None
 
 
 def _local_cluster(dd: Any, n: int) -> Any:

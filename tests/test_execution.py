@@ -638,3 +638,87 @@ def test_cli_samples_forced_to_sketches(cluster, capsys, monkeypatch) -> None:
             assert abs(x - lower) <= 1e-3 * abs(lower) * (1 + 1e-12), (name, p, x, lower)
     code, text, _ = _cli(capsys, *base[:-2], "--no-progress")
     assert code == 0 and "quantiles from a sketch" in text
+
+
+def test_workspace_ships_its_problem_once_per_pass(cluster, monkeypatch) -> None:
+    """The sampled workspace streams its chunks through Execution.imap: one scatter of the
+    sampling problem per pass over the chunks (not one per group of 2 x workers chunks), and
+    the same marks as in-process."""
+    lc, client = cluster
+    lc.scale(2)
+    client.wait_for_workers(2, timeout=60)
+    arm = ftpin.Arm.from_example("planar3r")
+    limits = {"joint1": (-1.5, 1.5), "joint2": (0.35, 1.75), "joint3": (0.35, 1.75)}
+    kw = dict(task="vx,vy", resolution=0.1, hits=100.0, progress=False, method="sampled")
+    here = ftpin.workspace.failure_tolerant_workspace(arm, limits, **kw)
+    scatters: list[int] = []
+    passes: list[int] = []  # tasks per imap call
+    scatter, imap = client.scatter, Execution.imap
+
+    def counted_scatter(*a, **k):  # type: ignore[no-untyped-def]
+        scatters.append(1)
+        return scatter(*a, **k)
+
+    def counted_imap(self, func, tasks, **k):  # type: ignore[no-untyped-def]
+        passes.append(len(tasks))
+        return imap(self, func, tasks, **k)
+
+    monkeypatch.setattr(client, "scatter", counted_scatter)
+    monkeypatch.setattr(Execution, "imap", counted_imap)
+    there = ftpin.workspace.failure_tolerant_workspace(arm, limits, client=client, **kw)
+    np.testing.assert_array_equal(there.ftw, here.ftw)
+    assert passes and len(scatters) == len(passes)
+    assert max(passes) > 2 * 2 + 1  # more chunks than a window: several groups before
+
+
+def test_lazy_execution_checks_now_and_starts_on_first_use(monkeypatch) -> None:
+    distributed = pytest.importorskip("distributed")
+    with pytest.raises(ExecutionError, match="workers must be at least 1"):
+        resolve_execution(workers=0, lazy=True)  # bad options: still at once
+    with pytest.raises(ExecutionError, match="tcp://HOST:PORT"):
+        resolve_execution(scheduler="nowhere", lazy=True)
+    started: list[int] = []
+
+    def no_cluster(*a, **k):  # type: ignore[no-untyped-def]
+        started.append(1)
+        raise OSError("no cluster in this test")
+
+    monkeypatch.setattr(distributed, "LocalCluster", no_cluster)
+    ex = resolve_execution(workers=2, lazy=True)
+    assert not ex.started and started == [] and "not started" in repr(ex)
+    ex.close()  # nothing to close
+    ex = resolve_execution(workers=2, lazy=True)
+    with pytest.raises(ExecutionError, match="could not start a local Dask cluster"):
+        ex.imap(_identity, range(3))  # the first use starts it
+    assert started == [1] and not ex.started  # not silently in-process afterwards
+    with pytest.raises(ExecutionError, match="could not start"):
+        ex.map(_identity, range(3))
+    # an unreachable scheduler, lazily: reported at the first use, not before
+    lazy = resolve_execution(scheduler=f"tcp://127.0.0.1:{_closed_port()}", lazy=True)
+    with pytest.raises(ExecutionError, match="cannot reach the Dask scheduler"):
+        _ = lazy.n_workers
+
+
+def test_exact_workspace_with_workers_starts_no_cluster(monkeypatch) -> None:
+    """The exact planar method never uses the workers: workers=2 starts no cluster (a
+    LocalCluster that cannot start proves it), while the sampled method does start one."""
+    distributed = pytest.importorskip("distributed")
+    started: list[int] = []
+
+    def no_cluster(*a, **k):  # type: ignore[no-untyped-def]
+        started.append(1)
+        raise OSError("no cluster in this test")
+
+    monkeypatch.setattr(distributed, "LocalCluster", no_cluster)
+    arm = ftpin.Arm.from_example("planar3r")
+    kw = dict(task="vx,vy", resolution=0.2, progress=False)
+    here = ftpin.workspace.failure_tolerant_workspace(arm, method="exact", **kw)
+    t0 = time.monotonic()
+    there = ftpin.workspace.failure_tolerant_workspace(arm, method="exact", workers=2, **kw)
+    assert started == [] and time.monotonic() - t0 < 5
+    np.testing.assert_array_equal(there.ftw, here.ftw)
+    with pytest.raises(ExecutionError, match="workers must be at least 1"):  # still checked
+        ftpin.workspace.failure_tolerant_workspace(arm, method="exact", workers=0, **kw)
+    with pytest.raises(ExecutionError, match="could not start a local Dask cluster"):
+        ftpin.workspace.failure_tolerant_workspace(arm, method="sampled", workers=2, **kw)
+    assert started == [1]

@@ -339,7 +339,8 @@ def failure_tolerant_workspace(
     t = default_task(arm) if task is None else Task.parse(task)
     axes = position_axes(t)
     _check_options(failures, method)
-    with resolve_execution(client, workers, scheduler) as ex:  # bad options fail here
+    # bad options fail here; the cluster starts only if the sampled method uses it
+    with resolve_execution(client, workers, scheduler, lazy=True) as ex:
         phys = physical_limits(arm)
         art = artificial_limits(arm, limits)
         h = check_resolution(resolution) if resolution is not None else default_resolution(arm, t)

@@ -371,18 +371,16 @@ def _run(
     """Run ``func(shared, task)`` for every task and hand each result to ``reduce``, in task
     order, here or on Dask workers (:mod:`ftpin.execution`).
 
-    The tasks go out in groups of two per worker (one at a time in-process) and each group is
-    reduced before the next is sent, so no more than a group's mark tables are held at once.
+    The tasks stream through :meth:`~ftpin.execution.Execution.imap`: ``shared`` is shipped
+    once per run, and no more than its window of mark tables (2 x workers + 1; one at a time
+    in-process) exist at once, each reduced as soon as the ones before it are.
     """
     ex = execution if execution is not None else resolve_execution()
-    group = 1 if ex.client is None else 2 * max(ex.n_workers, 1)
     total = sum(int(t[-1]) for t in tasks)
     with progress_bar(total, desc=desc, progress=progress, unit="sample") as bar:
-        for start in range(0, len(tasks), group):
-            part = list(tasks[start : start + group])
-            for k, res in enumerate(ex.map(func, part, shared=shared)):
-                reduce(start + k, res)
-                bar.update(int(part[k][-1]))
+        for k, res in enumerate(ex.imap(func, tasks, shared=shared)):
+            reduce(k, res)
+            bar.update(int(tasks[k][-1]))
 
 
 def _chunks(
