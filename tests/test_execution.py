@@ -445,6 +445,34 @@ def test_optimize_starts_same_on_workers(cluster) -> None:
     assert there.value == pytest.approx(here.value, abs=1e-12)
     # the independent reference: the closed-form bound sqrt(C(r,f)/C(n,f)) (4.37) is attained
     assert here.value == pytest.approx(np.sqrt(2 / 5), abs=1e-6)
+    # every start attains it, so they tie up to rounding: the winner is the first start
+    # within START_TIE_RTOL of the best, the same start here and on 2 workers
+    assert max(here.start_values) - min(here.start_values) < 1e-9
+    assert here.best_start == there.best_start == 0
+    np.testing.assert_allclose(there.null_space, here.null_space, atol=1e-9)
+
+
+def test_optimize_winner_same_on_2_workers_when_starts_tie_to_rounding(cluster) -> None:
+    from ftpin.design.optimize import START_TIE_RTOL, best_start, optimize_null_space
+
+    lc, client = cluster
+    lc.scale(2)
+    client.wait_for_workers(2, timeout=60)
+    # (3, 7, 2): no equally fault-tolerant design; the four starts reach the same optimum,
+    # 0.52095640527862..., differing in the last digits (a plain argmax picks whichever start
+    # rounded highest in its process)
+    here = optimize_null_space(3, 7, 2, seed=4, restarts=4, polish_iter=60)
+    there = optimize_null_space(3, 7, 2, seed=4, restarts=4, polish_iter=60, client=client)
+    assert there.best_start == here.best_start
+    assert here.best_start == best_start(here.start_values)
+    top = max(here.start_values)
+    assert here.value == pytest.approx(top, rel=1e-9)
+    assert max(there.start_values) - min(there.start_values) < START_TIE_RTOL * top
+    # the rule itself, on constructed values (rounding-size differences do not win)
+    assert best_start([0.5, 0.7, 0.7 + 1e-16, 0.7 - 1e-13]) == 1
+    assert best_start([0.5, 0.7 * (1 - START_TIE_RTOL / 2), 0.7]) == 1
+    assert best_start([0.5, 0.7 * (1 - 10 * START_TIE_RTOL), 0.7]) == 2
+    assert best_start([0.0, 0.0]) == 0 and best_start([0.1, 0.2]) == 1
 
 
 def test_task_limit_applies_on_dask_only(cluster) -> None:

@@ -10,13 +10,16 @@ P = X (X^T X)^-1 X^T and rho_S^2 = det(P[S, S]) (4.34). Steps, from each seeded 
    embedded, for an increasing beta;
 2. polish: maximise t subject to rho_S^2 >= t for every S (SLSQP, exact constraint gradients).
 
-The best start is kept. The value never exceeds the bound sqrt(C(r, f)/C(n, f)) (4.37), and
+The best start is kept: the first start, in start order, within :data:`START_TIE_RTOL`
+(relative) of the best value (:func:`best_start`), so starts that tie up to rounding give the
+same winner in any process. The value never exceeds the bound sqrt(C(r, f)/C(n, f)) (4.37), and
 equals it exactly when an equally fault-tolerant design exists (e.g. (3, 6, 2): 1/sqrt 5).
 Deterministic given ``seed``.
 """
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from dataclasses import dataclass
 from math import comb
 from typing import Any
@@ -36,7 +39,9 @@ from ftpin.limits import MAX_DESIGN_FAILURE_SETS, limit_error
 from ftpin.tasks import Task
 
 __all__ = [
+    "START_TIE_RTOL",
     "OptimizeResult",
+    "best_start",
     "check_design_size",
     "optimize_design",
     "optimize_null_space",
@@ -94,6 +99,27 @@ def softmin_objective(
     return F, _grad_from_D(X, P, Ginv, D)
 
 
+START_TIE_RTOL: float = 1e-12
+"""Relative tolerance within which two starts' worst-case values tie [1]. The same start,
+optimised in another process, can round its last bits differently (about 1e-16 here); ties
+within this tolerance go to the earlier start, so the winner does not depend on where the
+starts ran."""
+
+
+def best_start(values: Sequence[float], rtol: float = START_TIE_RTOL) -> int:
+    """The index of the winning start: the first, in start order, whose value is at least
+    max(values) (1 - rtol) (for a non-negative maximum; max - rtol |max| in general).
+
+    Raises:
+        DesignError: No values.
+    """
+    if not values:
+        raise DesignError("the optimiser needs at least one start")
+    top = max(values)
+    floor = top - rtol * abs(top)
+    return next(i for i, v in enumerate(values) if v >= floor)
+
+
 @dataclass(frozen=True)
 class OptimizeResult:
     """Result of :func:`optimize_null_space`.
@@ -108,6 +134,7 @@ class OptimizeResult:
         jacobian: (m, n) a Jacobian with that null space (sqrt(n/m) U^T).
         start_values: Worst case reached from each start.
         seed: The seed used.
+        best_start: Index of the winning start (:func:`best_start`).
         gap: bound - value (0 when an equal design was found).
     """
 
@@ -120,6 +147,7 @@ class OptimizeResult:
     jacobian: FloatArray
     start_values: tuple[float, ...]
     seed: int
+    best_start: int = 0
 
     @property
     def gap(self) -> float:
@@ -138,6 +166,7 @@ class OptimizeResult:
             "null_space": self.null_space.tolist(),
             "jacobian": self.jacobian.tolist(),
             "start_values": list(self.start_values),
+            "best_start": self.best_start,
             "seed": self.seed,
         }
 
@@ -289,7 +318,9 @@ def optimize_null_space(
             this many worker processes, or a scheduler address; default this process (see
             :func:`ftpin.execution.resolve_execution`). The starts are the same draws, but
             an optimiser's BLAS calls may round the last bit differently in another process,
-            so the values agree to rounding (about 1e-16), not bit for bit.
+            so the values agree to rounding (about 1e-16), not bit for bit; the winner is
+            the first start within :data:`START_TIE_RTOL` of the best, the same start in
+            any process.
 
     Raises:
         DesignError: Bad m, n, f (f > n - m: fewer joints than task dimensions remain),
@@ -315,14 +346,9 @@ def optimize_null_space(
         found = ex.map(
             _optimize_start, starts, shared=job, progress=f"optimize {m}x{n}", unit="start"
         )
-    best_val, best_N = -1.0, None
-    values = []
-    for val, N in found:  # start order: the first of equal values wins, wherever they ran
-        values.append(val)
-        if val > best_val:
-            best_val, best_N = val, N
-    if best_N is None:  # pragma: no cover - restarts >= 1 is checked above
-        raise DesignError("the optimiser needs at least one start")
+    values = [float(val) for val, _ in found]
+    win = best_start(values)  # ties within rounding: the earliest start, wherever they ran
+    best_N = found[win][1]
     J = _con.task_jacobian_from_null_space(best_N)
     value = float(worst_case(J, f).value)
     return OptimizeResult(
@@ -335,6 +361,7 @@ def optimize_null_space(
         jacobian=J,
         start_values=tuple(values),
         seed=int(seed),
+        best_start=win,
     )
 
 
