@@ -543,7 +543,11 @@ def _local_cluster(dd: Any, n: int) -> Any:
     batched analysis about 1.5x slower per chunk here. It is left out (one BLAS thread per
     worker is kept), and this process's environment is restored after the start. The
     workers' statistical profiler (the dashboard's "Profile" page) is off: it interrupts the
-    chunk every 10 ms, which cost about 5 % of a 1-worker run here.
+    chunk every 10 ms, which cost about 5 % of a 1-worker run here. The event loops' periodic
+    checks run less often (the tick monitor every 1 s instead of 20 ms, the memory monitor
+    every 1 s instead of 100 ms, the system monitor every 5 s instead of 0.5 s): idle, a
+    worker then takes 5 ms of CPU per second instead of 25, and the scheduler 7 instead of
+    50. A worker over its memory limit is still stopped, within a second.
     """
     import dask
 
@@ -555,6 +559,11 @@ def _local_cluster(dd: Any, n: int) -> Any:
             f"{key}.MALLOC_TRIM_THRESHOLD_": None,
             # the statistical profiler takes the GIL from the chunk every 10 ms
             "distributed.worker.profile.enabled": False,
+            # event-loop callbacks that wake every 20 / 100 / 500 ms in the workers and the
+            # scheduler: idle, they cost 25 ms/s per worker and 50 ms/s in this process
+            "distributed.admin.tick.interval": "1s",
+            "distributed.worker.memory.monitor-interval": "1s",
+            "distributed.admin.system-monitor.interval": "5s",
         }
         with dask.config.set(quiet):
             return dd.LocalCluster(

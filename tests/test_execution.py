@@ -750,3 +750,34 @@ def test_exact_workspace_with_workers_starts_no_cluster(monkeypatch) -> None:
     with pytest.raises(ExecutionError, match="could not start a local Dask cluster"):
         ftpin.workspace.failure_tolerant_workspace(arm, method="sampled", workers=2, **kw)
     assert started == [1]
+
+
+def test_sample_statistics_group_chunks_into_tasks_on_dask(cluster, monkeypatch) -> None:
+    """On Dask, consecutive chunks form one task (fewer tasks for the scheduler); each chunk
+    is still reduced on its own, so the numbers (exact and sketched) are in-process's."""
+    from ftpin.analysis import sample_statistics
+
+    lc, client = cluster
+    lc.scale(1)
+    deadline = time.monotonic() + 30
+    while len(client.nthreads()) != 1 and time.monotonic() < deadline:
+        time.sleep(0.05)
+    r3 = ftpin.Arm.from_example("planar3r")
+    tasks: list[int] = []
+    imap = Execution.imap
+
+    def counted(self, func, ts, **k):  # type: ignore[no-untyped-def]
+        tasks.append(len(ts))
+        return imap(self, func, ts, **k)
+
+    monkeypatch.setattr(Execution, "imap", counted)
+    kw = dict(seed=2, task="vx,vy", failures=1, chunk=64, progress=False)
+    for exact in (True, False):
+        here = sample_statistics(r3, 64 * 64 + 5, exact_quantiles=exact, **kw)
+        there = sample_statistics(r3, 64 * 64 + 5, exact_quantiles=exact, client=client, **kw)
+        assert there.to_dict() == here.to_dict()
+        assert there.sketches == here.sketches and there.values.keys() == here.values.keys()
+        for k in here.values:
+            np.testing.assert_array_equal(there.values[k], here.values[k])
+    # 65 chunks: one task each here; on 1 worker ceil(65 / 4) = 17 chunks per task, 4 tasks
+    assert tasks == [65, 4, 65, 4]

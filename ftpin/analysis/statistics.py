@@ -12,10 +12,10 @@ per summary index is either
   the mean and standard deviation are numpy's over all values; or
 * (``relative_error`` alpha given, the default of :func:`~ftpin.analysis.stats.sample_statistics`
   above :data:`ftpin.limits.MAX_STATISTICS_MB`) a :class:`~ftpin.analysis.sketch.QuantileSketch`
-  and the :class:`Moments` of each chunk: every reported quantile is then within relative
+  and the :class:`Moments` of each batch: every reported quantile is then within relative
   alpha of the value whose rank is the requested one (``floor(q (N - 1))``, numpy's
   ``method="lower"``), min, max and the counts are exact, and the mean and standard deviation
-  come from per-chunk sums merged in chunk order (Chan, Golub & LeVeque 1979), so they equal
+  come from per-batch sums merged in batch order (Chan, Golub & LeVeque 1979), so they equal
   the exact ones to rounding. The memory is then bounded by the range of the values, not N.
 
 Summary indices (one value per configuration):
@@ -374,8 +374,10 @@ class StatisticsAccumulator:
     :meth:`add` each :class:`~ftpin.analysis.BatchReport` (or chunk of one), or
     :meth:`merge` another accumulator, then :meth:`result`. Only the summary values are kept
     (one float64 per configuration and summary index) -- or, with ``relative_error``, one
-    :class:`~ftpin.analysis.sketch.QuantileSketch` and one :class:`Moments` per summary
-    index -- and a small :class:`StatisticsMeta` of the first batch, so an accumulator is
+    :class:`~ftpin.analysis.sketch.QuantileSketch` per summary index and the
+    :class:`Moments` of each batch (folded in batch order by :meth:`result`, so the mean and
+    std depend on the batches, not on how batches were grouped into accumulators and merged)
+    -- and a small :class:`StatisticsMeta` of the first batch, so an accumulator is
     small and picklable: a Dask worker returns one per chunk (:mod:`ftpin.execution`), never
     a whole batch report.
 
@@ -391,7 +393,7 @@ class StatisticsAccumulator:
         self.relative_error = relative_error
         self.parts: dict[str, list[FloatArray]] = {}
         self.sketches: dict[str, QuantileSketch] = {}
-        self.moments: dict[str, Moments] = {}
+        self.moments: dict[str, list[Moments]] = {}  # per batch, in batch order
         self.intolerant: dict[int, int] = {}
         self.free_intolerant: dict[int, int] = {}
         self.count = 0
@@ -445,7 +447,7 @@ class StatisticsAccumulator:
         if name not in self.sketches:
             self.sketches[name] = QuantileSketch(self.relative_error)
         self.sketches[name].add(a)
-        self.moments[name] = self.moments.get(name, Moments()).merged(Moments.of(a))
+        self.moments.setdefault(name, []).append(Moments.of(a))
 
     def merge(self, other: StatisticsAccumulator) -> None:
         """Append another accumulator's configurations after this one's (chunk order).
@@ -472,7 +474,7 @@ class StatisticsAccumulator:
             if k not in self.sketches:
                 self.sketches[k] = QuantileSketch(sk.relative_error)
             self.sketches[k].merge(sk)
-            self.moments[k] = self.moments.get(k, Moments()).merged(other.moments[k])
+            self.moments.setdefault(k, []).extend(other.moments[k])
         for mine, theirs in (
             (self.intolerant, other.intolerant),
             (self.free_intolerant, other.free_intolerant),
@@ -492,7 +494,7 @@ class StatisticsAccumulator:
             indices = {k: IndexStatistics.of(k, v, quantiles) for k, v in values.items()}
         else:
             indices = {
-                k: IndexStatistics.from_sketch(k, sk, self.moments[k], quantiles)
+                k: IndexStatistics.from_sketch(k, sk, _fold(self.moments[k]), quantiles)
                 for k, sk in self.sketches.items()
             }
         nonsing = self.count - self.singular
@@ -520,6 +522,14 @@ class StatisticsAccumulator:
             relative_error=self.relative_error,
             sketches=dict(self.sketches),
         )
+
+
+def _fold(parts: Sequence[Moments]) -> Moments:
+    """The batches' moments merged one after the other, in batch order."""
+    m = Moments()
+    for p in parts:
+        m = m.merged(p)
+    return m
 
 
 def _method(relative_error: float | None) -> str:

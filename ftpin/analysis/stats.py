@@ -49,6 +49,7 @@ from ftpin.tasks import Task
 
 __all__ = [
     "DEFAULT_QUANTILES",
+    "TASK_CONFIGURATIONS",
     "IndexStatistics",
     "QuantileSketch",
     "SampleStatistics",
@@ -161,6 +162,11 @@ def sample_statistics(
     it (``PCG64.advance``), so the chunks can run anywhere (see :mod:`ftpin.execution`) and
     the numbers are the same, bit for bit, in this process or on any number of Dask workers.
 
+    In this process every chunk is one task. On Dask, up to :data:`TASK_CONFIGURATIONS`
+    consecutive chunks form one task (fewer when that leaves under four tasks per worker),
+    so the scheduler's cost per task is paid less often; each chunk is still analysed and
+    reduced on its own, so the grouping changes no number.
+
     Args:
         arm: The arm.
         count: N >= 1.
@@ -180,7 +186,8 @@ def sample_statistics(
             :data:`~ftpin.analysis.sketch.DEFAULT_RELATIVE_ERROR` (0.001) of the value of
             rank ``floor(q (N - 1))``; min, max, counts and fractions stay exact, and mean
             and std come from per-chunk moments merged in chunk order (equal to the exact
-            ones to rounding). Either way the numbers do not depend on where the chunks run.
+            ones to rounding; they depend on ``chunk``, the quantiles do not). Either way the
+            numbers do not depend on where the chunks run.
 
     Raises:
         ConfigurationError: ``count`` is not a positive integer, or ``seed`` not a
@@ -200,10 +207,11 @@ def sample_statistics(
     alpha = _relative_error(int(count), req, exact_quantiles)
     if seed is None:  # fresh entropy, but say which: "given configurations" would be wrong
         seed = int(np.random.SeedSequence().entropy)  # type: ignore[arg-type]
-    job = _SampleJob(arm, check_seed(seed), req, alpha)
-    spans = [(s, min(step, int(count) - s)) for s in range(0, int(count), step)]
+    job = _SampleJob(arm, check_seed(seed), req, alpha, step)
     acc = StatisticsAccumulator(alpha)
     with resolve_execution(client, workers, scheduler) as ex:
+        per_task = step * _chunks_per_task(int(count), step, ex.client is not None, ex.n_workers)
+        spans = [(s, min(per_task, int(count) - s)) for s in range(0, int(count), per_task)]
         parts = ex.imap(
             _sample_chunk,
             spans,
@@ -218,6 +226,21 @@ def sample_statistics(
     return acc.result(qs, seed)
 
 
+TASK_CONFIGURATIONS: int = 65_536
+"""Configurations per Dask task of :func:`sample_statistics` at most (whole chunks): about
+0.6 s of work for the Panda at f = 2, against a scheduler cost of a few ms per task
+(docs/scaling.md) [configurations]."""
+
+
+def _chunks_per_task(count: int, chunk: int, dask: bool, workers: int) -> int:
+    """Chunks per task: 1 in-process; on Dask up to TASK_CONFIGURATIONS, but at least four
+    tasks per worker when there are enough chunks."""
+    if not dask:
+        return 1
+    chunks = -(-count // chunk)
+    return max(1, min(TASK_CONFIGURATIONS // chunk, -(-chunks // (4 * max(workers, 1)))))
+
+
 @dataclass(frozen=True)
 class _SampleJob:
     """What every chunk of :func:`sample_statistics` shares (shipped once per worker)."""
@@ -226,10 +249,12 @@ class _SampleJob:
     seed: int
     request: AnalysisRequest
     relative_error: float | None = None  # None: keep the values (exact quantiles)
+    chunk: int = DEFAULT_CHUNK  # configurations analysed and reduced at a time
 
 
 def _sample_chunk(job: _SampleJob, span: tuple[int, int]) -> StatisticsAccumulator:
-    """The summary values of rows ``start .. start + count`` of ``arm.sample(N, seed)``.
+    """The summary values of rows ``start .. start + count`` of ``arm.sample(N, seed)``, in
+    chunks of ``job.chunk`` rows (``start`` is a multiple of it).
 
     ``arm.sample`` draws one double (one PCG64 step) per entry, row by row, so advancing the
     generator by ``start * n`` steps gives the same rows as drawing them in sequence.
@@ -239,6 +264,6 @@ def _sample_chunk(job: _SampleJob, span: tuple[int, int]) -> StatisticsAccumulat
     bits.advance(start * job.arm.n)
     Q = job.arm.sample(count, rng=np.random.Generator(bits))
     acc = StatisticsAccumulator(job.relative_error)
-    for b in iter_batch(job.arm, Q, job.request, chunk=count, progress=False):
+    for b in iter_batch(job.arm, Q, job.request, chunk=job.chunk, progress=False):
         acc.add(b)
     return acc
