@@ -13,11 +13,15 @@ overhead of (b) over (a), the speed-up of (c) over (b), the workers' CPU time (s
 machine shared with other jobs shows up as CPU time < wall time), and the numbers the
 scaling model of ``docs/scaling.md`` needs: the cost of one chunk, the scheduler's cost per
 task (a map of no-op tasks), the start of a cluster, and the serial reduction on the
-driver (the quantiles over N values).
+driver (exact quantiles: the quantiles over N values; sketches: merging one task's result).
+
+The first in-process run of a round is also the reference of the bit-for-bit check, so
+N = 10^7 (the issue's N) takes one in-process run, one on 1 worker and one on 2 per round.
 
 Run:  python3 benchmarks/bench_execution.py                  (N = 10^6; a few minutes)
-      python3 benchmarks/bench_execution.py --samples 10000000
+      python3 benchmarks/bench_execution.py --samples 10000000 --repeat 1   (about 5 min idle)
       python3 benchmarks/bench_execution.py --quick            (N = 50 000, seconds)
+      --quantiles exact|sketch   force exact quantiles or sketches (default: ftpin's choice)
 """
 
 from __future__ import annotations
@@ -25,6 +29,7 @@ from __future__ import annotations
 import argparse
 import json
 import os
+import pickle
 import time
 
 import numpy as np
@@ -32,7 +37,8 @@ import numpy as np
 import ftpin
 from ftpin.analysis import sample_statistics
 from ftpin.analysis.batch import DEFAULT_CHUNK
-from ftpin.analysis.stats import IndexStatistics
+from ftpin.analysis.statistics import StatisticsAccumulator
+from ftpin.analysis.stats import TASK_CONFIGURATIONS, IndexStatistics
 from ftpin.execution import resolve_execution
 
 
@@ -53,46 +59,79 @@ def _workers_cpu(ex) -> float:  # type: ignore[no-untyped-def]
 
 
 def _same(a, b) -> bool:  # type: ignore[no-untyped-def]
-    return a.to_dict() == b.to_dict() and all(
-        np.array_equal(a.values[k], b.values[k], equal_nan=True) for k in a.values
+    return (
+        a.to_dict() == b.to_dict()
+        and a.values.keys() == b.values.keys()
+        and all(np.array_equal(a.values[k], b.values[k], equal_nan=True) for k in a.values)
+        and a.sketches == b.sketches
+    )
+
+
+def _merge_cost(arm, chunk: int, exact: bool, per_task: int) -> float:  # type: ignore[no-untyped-def]
+    """Driver time [s] to merge one task's result (``per_task`` configurations, pickled
+    and unpickled as a worker's result would be) into the run's accumulator."""
+    alpha = None if exact else 1e-3
+    Q = arm.sample(chunk, seed=1)
+    b = ftpin.analyze(arm, Q, failures=2)
+    part = StatisticsAccumulator(alpha)
+    for _ in range(max(1, per_task // chunk)):
+        part.add(b)
+    blob = pickle.dumps(part)
+    acc = StatisticsAccumulator(alpha)
+    t0 = time.perf_counter()
+    for _ in range(20):
+        acc.merge(pickle.loads(blob))
+    return (time.perf_counter() - t0) / 20
+
+
+def _parts(m: dict, n_samples: int, workers: int) -> dict:
+    chunk = m["chunk"]
+    chunks = -(-n_samples // chunk)
+    per = max(1, min(TASK_CONFIGURATIONS // chunk, -(-chunks // (4 * workers))))
+    k = -(-chunks // per)
+    c = m["in_process"]["cpu"] / m["chunks"] * per
+    o_w = m["workers"]["1"]["task_cpu_worker"]
+    o_d = m["workers"]["1"]["task_cpu_driver"]
+    exact = m["quantiles"] == "exact" and n_samples * m["indices"] * 8 <= 2e9
+    g = m["merge_exact" if exact else "merge_sketch"] * per / m["merge_per_task_chunks"]
+    scale = n_samples / m["samples"] * np.log(n_samples) / np.log(m["samples"])
+    reduce = m["reduce"] * scale if exact else 0.0
+    volume = n_samples * m["indices"] * 8 / 1e9 if exact else 0.0  # [s] at 1 GB/s
+    serial = 0.5 + k * (o_d + g) + reduce + volume
+    parallel = -(-k // workers) * (c + o_w)
+    return dict(
+        workers=workers,
+        chunks=k,
+        serial=serial,
+        parallel=parallel,
+        total=serial + parallel,
+        scheduler_bound=(c + o_w) / (o_d + g),
+        quantiles="exact" if exact else "sketch",
     )
 
 
 def project(m: dict, n_samples: int, workers: int) -> dict:
     """Amdahl projection (docs/scaling.md) of one ``sample_statistics`` run on ``workers``.
 
-    T(p) = S + ceil(K / p) (c + o_w), S = T0 + K o_d + R + V / B, with K chunks, c the CPU
-    of one chunk, o_w and o_d the worker's and the driver's (client + scheduler) CPU per
-    task, R the driver's reduction (scaled from the measured N as N log N), V the bytes of
-    the chunk results (8 bytes per configuration and summary index) at B = 1 GB/s, T0 the
-    connection to a running cluster (0.5 s). Scheduler-bound beyond p = (c + o_w) / o_d.
+    T(p) = S + ceil(K / p) (c_t + o_w), S = T0 + K (o_d + g) + R + V / B, with K tasks of
+    up to TASK_CONFIGURATIONS configurations (fewer when that leaves under four per worker),
+    c_t the CPU of one task (its chunks' CPU in-process), o_w and o_d the worker's and the
+    driver's (client + scheduler) CPU per task, g the driver's merge of one task's result,
+    R the exact quantiles' sort over N values (scaled as N log N; 0 with sketches), V the
+    bytes of the results (8 per configuration and summary index when exact, else small) at
+    B = 1 GB/s, T0 the connection to a running cluster (0.5 s). Scheduler-bound beyond
+    p = (c_t + o_w) / (o_d + g). ``chunks`` in the result is K, the number of tasks.
     """
-    chunk = m["chunk"]
-    k = -(-n_samples // chunk)
-    c = m["in_process"]["cpu"] / m["chunks"]
-    o_w = m["workers"]["1"]["task_cpu_worker"]
-    o_d = m["workers"]["1"]["task_cpu_driver"]
-    scale = n_samples / m["samples"] * np.log(n_samples) / np.log(m["samples"])
-    reduce = m["reduce"] * scale
-    volume = n_samples * m["indices"] * 8 / 1e9  # [s] at 1 GB/s
-    serial = 0.5 + k * o_d + reduce + volume
-    parallel = -(-k // workers) * (c + o_w)
-    total = serial + parallel
-    one = serial + k * (c + o_w)
-    return dict(
-        workers=workers,
-        chunks=k,
-        serial=serial,
-        parallel=parallel,
-        total=total,
-        speedup=one / total,
-        efficiency=one / total / workers,
-        scheduler_bound=(c + o_w) / o_d,
-    )
+    r = _parts(m, n_samples, workers)
+    one = _parts(m, n_samples, 1)["total"]
+    r["speedup"] = one / r["total"]
+    r["efficiency"] = r["speedup"] / workers
+    return r
 
 
 def print_projection(m: dict, n_samples: int) -> None:
-    print(f"projection for N = {n_samples:,} (docs/scaling.md):")
+    q = project(m, n_samples, 1)["quantiles"]
+    print(f"projection for N = {n_samples:,} ({q} quantiles; docs/scaling.md):")
     print(
         f"{'workers':>8} {'serial [s]':>11} {'parallel [s]':>13} {'total [s]':>10} "
         f"{'speed-up':>9} {'efficiency':>11}"
@@ -105,6 +144,7 @@ def print_projection(m: dict, n_samples: int) -> None:
         )
     r = project(m, n_samples, 1)
     print(f"the scheduler saturates at about {r['scheduler_bound']:.0f} workers")
+    print(f"(tasks: {r['chunks']} on 1 worker, {project(m, n_samples, 256)['chunks']} on 256)")
 
 
 def main() -> None:
@@ -113,6 +153,7 @@ def main() -> None:
     ap.add_argument("--chunk", type=int, default=DEFAULT_CHUNK)
     ap.add_argument("--repeat", type=int, default=3, help="rounds of the three runs (best kept)")
     ap.add_argument("--quick", action="store_true", help="N = 50 000")
+    ap.add_argument("--quantiles", choices=("auto", "exact", "sketch"), default="auto")
     ap.add_argument("--json", metavar="FILE", help="also write the numbers as JSON")
     ap.add_argument("--project", metavar="FILE", help="only print the projection of a --json")
     ap.add_argument("--project-samples", type=int, default=10_000_000)
@@ -125,7 +166,8 @@ def main() -> None:
     chunk = args.chunk
     chunks = -(-n // chunk)
     arm = ftpin.Arm.from_example("panda")
-    kw = dict(seed=0, failures=2, chunk=chunk, progress=False)
+    exact = {"auto": None, "exact": True, "sketch": False}[args.quantiles]
+    kw = dict(seed=0, failures=2, chunk=chunk, progress=False, exact_quantiles=exact)
     sample_statistics(arm, 2 * chunk, **kw)  # warm-up (imports, caches)
     load0 = os.getloadavg()
     print(f"Panda, N = {n:,} configurations in {chunks} chunks of {chunk}, failures 1 and 2,")
@@ -137,12 +179,9 @@ def main() -> None:
         t0 = time.perf_counter()
         sample_statistics(arm, chunk, **kw)
         per_chunk = min(per_chunk, time.perf_counter() - t0)
-
-    ref = sample_statistics(arm, n, **kw)
-    t0 = time.perf_counter()
-    for k, v in ref.values.items():
-        IndexStatistics.of(k, v)
-    t_reduce = time.perf_counter() - t0
+    merge_chunks = max(1, TASK_CONFIGURATIONS // chunk)
+    merge_exact = _merge_cost(arm, chunk, True, merge_chunks * chunk)
+    merge_sketch = _merge_cost(arm, chunk, False, merge_chunks * chunk)
 
     # both clusters up front, then the three runs interleaved, `repeat` times: the load of a
     # shared machine drifts, and each round sees about the same load for the three
@@ -163,18 +202,33 @@ def main() -> None:
 
     runs: dict[str, list[tuple[float, float]]] = {"in": [], "1": [], "2": []}
     same = True
-    for _ in range(args.repeat):
+    ref = None
+    for r in range(args.repeat):
         t0, c0 = time.perf_counter(), _cpu_seconds()
-        sample_statistics(arm, n, **kw)
+        st = sample_statistics(arm, n, **kw)
         runs["in"].append((time.perf_counter() - t0, _cpu_seconds() - c0))
+        print(f"round {r + 1}: in-process {runs['in'][-1][0]:.2f} s", end="", flush=True)
+        if ref is None:
+            ref = st
+        same = same and _same(st, ref)
+        del st
         for w in (1, 2):
             c0 = _workers_cpu(places[w])
             t0 = time.perf_counter()
             st = sample_statistics(arm, n, client=places[w], **kw)
             runs[str(w)].append((time.perf_counter() - t0, _workers_cpu(places[w]) - c0))
+            print(f", {w} worker(s) {runs[str(w)][-1][0]:.2f} s", end="", flush=True)
             same = same and _same(st, ref)
+            del st
+        print(f" (load {os.getloadavg()[0]:.2f})")
     for w in (2, 1):  # last started, first closed: each restores the log level it found
         places[w].close()
+    assert ref is not None
+    quantiles = "exact" if ref.relative_error is None else "sketch"
+    t0 = time.perf_counter()
+    for k, v in ref.values.items():  # exact quantiles: the driver's sort over N values
+        IndexStatistics.of(k, v)
+    t_reduce = time.perf_counter() - t0
     t_in, cpu_in = min(runs["in"])
     rows = {}
     for w in (1, 2):
@@ -186,7 +240,7 @@ def main() -> None:
 
     one, two = rows[1], rows[2]
     print()
-    print(f"best of {args.repeat} interleaved rounds:")
+    print(f"best of {args.repeat} interleaved rounds ({quantiles} quantiles):")
     print(f"{'':26} {'wall [s]':>10} {'CPU [s]':>10} {'same numbers':>13}")
     print(f"{'in-process':26} {t_in:10.2f} {cpu_in:10.2f} {'(reference)':>13}")
     for w in (1, 2):
@@ -196,6 +250,7 @@ def main() -> None:
     print()
     print(f"overhead of 1 worker over in-process: {100 * (one['wall'] / t_in - 1):+.1f} %")
     print(f"speed-up of 2 workers over 1: {one['wall'] / two['wall']:.2f}x")
+    print(f"speed-up of 2 workers over in-process: {t_in / two['wall']:.2f}x")
     print(
         f"  (CPU time / wall time with 2 workers: {two['cpu'] / two['wall']:.2f} of 2 cores; "
         f"load average now {os.getloadavg()[0]:.2f})"
@@ -210,11 +265,16 @@ def main() -> None:
     )
     print(f"  one chunk in-process, CPU (best round / chunks): {cpu_in / chunks * 1e3:.1f} ms")
     print(f"  cluster start: 1 worker {one['start']:.2f} s, 2 workers {two['start']:.2f} s")
-    print(f"  driver reduction (quantiles of {len(ref.values)} indices): {t_reduce:.2f} s")
+    print(
+        f"  driver merge of one task's result ({merge_chunks} chunks): exact"
+        f" {merge_exact * 1e3:.2f} ms, sketch {merge_sketch * 1e3:.2f} ms"
+    )
+    print(f"  driver reduction (exact quantiles of {len(ref.values)} indices): {t_reduce:.2f} s")
     out = dict(
         samples=n,
         chunk=chunk,
         chunks=chunks,
+        quantiles=quantiles,
         cores=os.cpu_count(),
         load_start=load0[0],
         load_end=os.getloadavg()[0],
@@ -222,7 +282,10 @@ def main() -> None:
         workers=rows,
         per_chunk=per_chunk,
         reduce=t_reduce,
-        indices=len(ref.values),
+        merge_exact=merge_exact,
+        merge_sketch=merge_sketch,
+        merge_per_task_chunks=merge_chunks,
+        indices=len(ref.indices),
     )
     out = json.loads(json.dumps(out))  # worker counts as keys "1", "2", as in a saved file
     if args.json:
