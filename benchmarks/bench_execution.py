@@ -36,6 +36,7 @@ import numpy as np
 
 import ftpin
 from ftpin.analysis import sample_statistics
+from ftpin.analysis import stats as stats_module
 from ftpin.analysis.batch import DEFAULT_CHUNK
 from ftpin.analysis.statistics import StatisticsAccumulator
 from ftpin.analysis.stats import TASK_CONFIGURATIONS, IndexStatistics
@@ -154,6 +155,12 @@ def main() -> None:
     ap.add_argument("--repeat", type=int, default=3, help="rounds of the three runs (best kept)")
     ap.add_argument("--quick", action="store_true", help="N = 50 000")
     ap.add_argument("--quantiles", choices=("auto", "exact", "sketch"), default="auto")
+    ap.add_argument(
+        "--ungrouped",
+        action="store_true",
+        help="each round also runs 1 worker with one chunk per task (as before tasks grouped "
+        "whole chunks)",
+    )
     ap.add_argument("--json", metavar="FILE", help="also write the numbers as JSON")
     ap.add_argument("--project", metavar="FILE", help="only print the projection of a --json")
     ap.add_argument("--project-samples", type=int, default=10_000_000)
@@ -220,6 +227,20 @@ def main() -> None:
             print(f", {w} worker(s) {runs[str(w)][-1][0]:.2f} s", end="", flush=True)
             same = same and _same(st, ref)
             del st
+        if args.ungrouped:
+            grouped, stats_module.TASK_CONFIGURATIONS = stats_module.TASK_CONFIGURATIONS, chunk
+            try:
+                c0 = _workers_cpu(places[1])
+                t0 = time.perf_counter()
+                st = sample_statistics(arm, n, client=places[1], **kw)
+                runs.setdefault("1u", []).append(
+                    (time.perf_counter() - t0, _workers_cpu(places[1]) - c0)
+                )
+            finally:
+                stats_module.TASK_CONFIGURATIONS = grouped
+            print(f", 1 worker ungrouped {runs['1u'][-1][0]:.2f} s", end="", flush=True)
+            same = same and _same(st, ref)
+            del st
         print(f" (load {os.getloadavg()[0]:.2f})")
     for w in (2, 1):  # last started, first closed: each restores the log level it found
         places[w].close()
@@ -247,6 +268,10 @@ def main() -> None:
         r = rows[w]
         label = f"LocalCluster, {w} worker{'s' if w > 1 else ''}"
         print(f"{label:26} {r['wall']:10.2f} {r['cpu']:10.2f} {r['same']!s:>13}")
+    if "1u" in runs:
+        wall, cpu = min(runs["1u"])
+        print(f"{'1 worker, 1 chunk per task':26} {wall:10.2f} {cpu:10.2f} {same!s:>13}")
+        print(f"  overhead ungrouped: {100 * (wall / t_in - 1):+.1f} %")
     print()
     print(f"overhead of 1 worker over in-process: {100 * (one['wall'] / t_in - 1):+.1f} %")
     print(f"speed-up of 2 workers over 1: {one['wall'] / two['wall']:.2f}x")
@@ -279,6 +304,7 @@ def main() -> None:
         load_start=load0[0],
         load_end=os.getloadavg()[0],
         in_process=dict(wall=t_in, cpu=cpu_in, runs=runs["in"]),
+        ungrouped=runs.get("1u"),
         workers=rows,
         per_chunk=per_chunk,
         reduce=t_reduce,
