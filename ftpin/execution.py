@@ -29,7 +29,7 @@ import os
 import re
 import socket
 import weakref
-from collections.abc import Callable, Sequence
+from collections.abc import Callable, Iterator, Sequence
 from typing import Any, TypeVar
 
 import numpy as np
@@ -181,23 +181,60 @@ class Execution:
 
     A context manager: leaving it closes a local cluster it started (or a client it
     opened); a caller's client is left open. Without a ``with``, the cluster is closed when
-    the object is garbage-collected or at exit.
+    the object is garbage-collected or at exit. Made with ``lazy=True``, it starts its
+    cluster (or connects) only when first used.
 
     Attributes:
         kind: ``"in-process"``, ``"local-cluster"``, ``"scheduler"`` or ``"client"``.
-        client: The :class:`distributed.Client`, or ``None`` in-process.
+        client: The :class:`distributed.Client`, or ``None`` in-process (reading it starts a
+            lazy cluster).
         address: The scheduler address, or ``None`` in-process.
+        started: Whether the cluster or connection exists (always, unless lazy and unused).
     """
 
     def __init__(
-        self, kind: str, client: Any = None, cluster: Any = None, *, owns: bool = False
+        self,
+        kind: str,
+        client: Any = None,
+        cluster: Any = None,
+        *,
+        owns: bool = False,
+        start: Callable[[], tuple[Any, Any]] | None = None,
     ) -> None:
         self.kind = kind
-        self.client = client
-        self._cluster = cluster
+        self._client: Any = None
+        self._cluster: Any = None
         self._owns = owns
-        self.address: str | None = None if client is None else str(client.scheduler.address)
-        self._finalizer = weakref.finalize(self, _close_quietly, client, cluster) if owns else None
+        self._start = start  # deferred: () -> (client, cluster), then the workers are probed
+        self._finalizer: Any = None
+        if client is not None:
+            self._adopt(client, cluster)
+
+    def _adopt(self, client: Any, cluster: Any) -> None:
+        self._client, self._cluster = client, cluster
+        if self._owns:
+            self._finalizer = weakref.finalize(self, _close_quietly, client, cluster)
+
+    @property
+    def client(self) -> Any:
+        """The Dask client (``None`` in-process); a lazy execution starts here."""
+        if self._start is not None:
+            client, cluster = self._start()  # on an error: not started, the next use retries
+            self._start = None
+            self._adopt(client, cluster)
+            _check_workers_import(self)
+        return self._client
+
+    @property
+    def started(self) -> bool:
+        """Whether the cluster or connection exists (``False`` only while lazy and unused)."""
+        return self._start is None
+
+    @property
+    def address(self) -> str | None:
+        """The scheduler address, or ``None`` in-process."""
+        c = self.client
+        return None if c is None else str(c.scheduler.address)
 
     # ------------------------------------------------------------------ lifetime
     def __enter__(self) -> Execution:
@@ -207,18 +244,20 @@ class Execution:
         self.close()
 
     def close(self) -> None:
-        """Close the cluster or client this object started (a caller's client stays open)."""
+        """Close the cluster or client this object started (a caller's client stays open);
+        a lazy execution never used starts nothing and has nothing to close."""
+        self._start = None
         if self._finalizer is not None:
             self._finalizer()
 
     def borrowed(self) -> Execution:
         """The same place, without ownership: closing the result closes nothing (for a
         caller that passes its :class:`Execution` on as ``client``)."""
-        view = Execution(self.kind, self.client, self._cluster, owns=False)
-        view.address = self.address
-        return view
+        return Execution(self.kind, self.client, self._cluster, owns=False)
 
     def __repr__(self) -> str:
+        if not self.started:
+            return f"Execution({self.kind}, not started)"
         where = f" at {self.address}" if self.address else ""
         return f"Execution({self.kind}{where}, workers={self.n_workers})"
 
@@ -230,6 +269,134 @@ class Execution:
         return len(self.client.nthreads())
 
     # ------------------------------------------------------------------ running
+    def default_window(self) -> int:
+        """The default number of tasks :meth:`imap` keeps outstanding: 2 x workers + 1 on Dask
+        (every worker has its next task queued while a result travels), 1 in-process."""
+        return 1 if self.client is None else 2 * max(self.n_workers, 1) + 1
+
+    def imap(
+        self,
+        func: Callable[[S, T], R],
+        tasks: Sequence[T],
+        *,
+        shared: S = None,  # type: ignore[assignment]
+        window: int | None = None,
+        progress: str | None = None,
+        show_progress: bool | None = None,
+        weights: Sequence[int] | None = None,
+        unit: str = "chunk",
+    ) -> Iterator[R]:
+        """Yield ``func(shared, t)`` for ``t`` in ``tasks``, in task order, as they finish.
+
+        A streaming :meth:`map`: ``shared`` is scattered once (on Dask, to every worker), and
+        no more than ``window`` results exist at a time -- tasks outstanding on the workers
+        plus finished results waiting for an earlier one (the reorder buffer) -- so the
+        caller can reduce each result as it arrives and the memory stays O(window), whatever
+        the number of tasks. A lost worker's tasks rerun elsewhere, as in :meth:`map`.
+        Leaving the loop early (``break``, an error, Ctrl-C) cancels what is outstanding.
+
+        Args:
+            func, tasks, shared, progress, show_progress, weights, unit: As :meth:`map`.
+            window: Results held at most (>= 1); default :meth:`default_window`. In-process
+                the tasks run one at a time, when the caller asks for the next result.
+
+        Yields:
+            ``func(shared, tasks[0])``, ``func(shared, tasks[1])``, ...
+
+        Raises:
+            KeyboardInterrupt: Ctrl-C; the outstanding futures are cancelled first.
+            ExecutionError: A bad ``window`` or ``weights``; a task lost its worker too often.
+            LimitError: More than :data:`ftpin.limits.MAX_TASKS` tasks on Dask.
+            Exception: Whatever ``func`` raised (with its type), on the first failed task.
+        """
+        tasks = list(tasks)
+        if self.client is not None and len(tasks) > MAX_TASKS:
+            raise limit_error("number of chunks", len(tasks), "MAX_TASKS", hint="use larger chunks")
+        w = [1] * len(tasks) if weights is None else [int(x) for x in weights]
+        if len(w) != len(tasks):
+            raise ExecutionError(f"{len(w)} weights for {len(tasks)} tasks")
+        if window is None:
+            window = self.default_window()
+        if isinstance(window, bool) or not isinstance(window, (int, np.integer)) or window < 1:
+            raise ExecutionError(f"window must be an integer >= 1; got {window!r}")
+        return self._imap(func, tasks, shared, int(window), w, progress, show_progress, unit)
+
+    def _imap(
+        self,
+        func: Callable[[S, T], R],
+        tasks: list[T],
+        shared: S,
+        window: int,
+        w: list[int],
+        progress: str | None,
+        show_progress: bool | None,
+        unit: str,
+    ) -> Iterator[R]:
+        show = False if progress is None else show_progress
+        with progress_bar(sum(w), desc=progress or "", progress=show, unit=unit) as bar:
+            if self.client is None:
+                for t, wt in zip(tasks, w, strict=True):
+                    yield func(shared, t)
+                    bar.update(wt)
+            elif tasks:
+                yield from self._imap_dask(func, tasks, shared, window, w, bar)
+
+    def _imap_dask(
+        self,
+        func: Callable[[S, T], R],
+        tasks: list[T],
+        shared: S,
+        window: int,
+        w: list[int],
+        bar: Any,
+    ) -> Iterator[R]:
+        dd = _distributed()
+        client = self.client
+        pending: dict[str, tuple[int, Any]] = {}  # key -> (task index, future)
+        ready: dict[int, Any] = {}  # the reorder buffer: finished, waiting for an earlier one
+        ref: Any = None
+        sent = 0
+        try:
+            ref = client.scatter(shared, broadcast=True, hash=False)
+            done = dd.as_completed(loop=client.loop, with_results=True)
+
+            def refill() -> None:
+                nonlocal sent
+                k = min(window - len(pending) - len(ready), len(tasks) - sent)
+                if k > 0:
+                    futs = client.map(func, [ref] * k, tasks[sent : sent + k], pure=False)
+                    for j, f in enumerate(futs):
+                        pending[f.key] = (sent + j, f)
+                        done.add(f)
+                    sent += k
+
+            refill()
+            nxt = 0
+            for fut, value in done:
+                i, _ = pending.pop(fut.key)
+                fut.release()
+                ready[i] = value
+                while nxt in ready:
+                    out = ready.pop(nxt)
+                    bar.update(w[nxt])
+                    nxt += 1
+                    refill()
+                    yield out
+                refill()
+        except dd.KilledWorker as exc:
+            raise ExecutionError(
+                f"a chunk was on Dask workers that died too often "
+                f"(distributed.scheduler.allowed-failures): {exc}",
+                address=self.address,
+            ) from None
+        finally:  # on success a no-op; on Ctrl-C, an error or an early exit: nothing queued
+            left = [f for _, f in pending.values()]
+            if left:
+                client.cancel(left)
+            for f in [*left, ref]:
+                if f is not None:
+                    f.release()
+
     def map(
         self,
         func: Callable[[S, T], R],
@@ -264,60 +431,26 @@ class Execution:
             Exception: Whatever ``func`` raised (with its type), on the first failed task.
         """
         tasks = list(tasks)
-        if self.client is not None and len(tasks) > MAX_TASKS:
-            raise limit_error("number of chunks", len(tasks), "MAX_TASKS", hint="use larger chunks")
-        w = [1] * len(tasks) if weights is None else [int(x) for x in weights]
-        if len(w) != len(tasks):
-            raise ExecutionError(f"{len(w)} weights for {len(tasks)} tasks")
-        show = False if progress is None else show_progress
-        with progress_bar(sum(w), desc=progress or "", progress=show, unit=unit) as bar:
-            if self.client is None:
-                out: list[R] = []
-                for t, wt in zip(tasks, w, strict=True):
-                    out.append(func(shared, t))
-                    bar.update(wt)
-                return out
-            return self._map_dask(func, tasks, shared, w, bar)
-
-    def _map_dask(
-        self, func: Callable[[S, T], R], tasks: list[T], shared: S, w: list[int], bar: Any
-    ) -> list[R]:
-        dd = _distributed()
-        client = self.client
-        if not tasks:
-            return []
-        futures: list[Any] = []
-        ref: Any = None
-        complete = False
-        try:
-            ref = client.scatter(shared, broadcast=True, hash=False)
-            futures = client.map(func, [ref] * len(tasks), tasks, pure=False)
-            where = {f.key: i for i, f in enumerate(futures)}
-            out: list[Any] = [None] * len(tasks)
-            for fut, value in dd.as_completed(futures, loop=client.loop, with_results=True):
-                i = where[fut.key]
-                out[i] = value
-                fut.release()
-                bar.update(w[i])
-            complete = True
-            return out
-        except dd.KilledWorker as exc:
-            raise ExecutionError(
-                f"a chunk was on Dask workers that died too often "
-                f"(distributed.scheduler.allowed-failures): {exc}",
-                address=self.address,
-            ) from None
-        finally:  # on success a no-op; on Ctrl-C or an error, nothing is left queued
-            if futures and not complete:
-                client.cancel(futures)
-            for f in [*futures, ref]:
-                if f is not None:
-                    f.release()
+        items = self.imap(
+            func,
+            tasks,
+            shared=shared,
+            window=max(len(tasks), 1),  # everything submitted at once
+            progress=progress,
+            show_progress=show_progress,
+            weights=weights,
+            unit=unit,
+        )
+        return list(items)
 
 
 # --------------------------------------------------------------------------- resolving
 def resolve_execution(
-    client: Any = None, workers: int | None = None, scheduler: str | None = None
+    client: Any = None,
+    workers: int | None = None,
+    scheduler: str | None = None,
+    *,
+    lazy: bool = False,
 ) -> Execution:
     """Where to run: in-process, a local cluster, an existing scheduler or a client.
 
@@ -328,6 +461,8 @@ def resolve_execution(
             (one thread each) on 127.0.0.1 (dashboard on a free 127.0.0.1 port); 1 ..
             cores x :data:`ftpin.limits.MAX_WORKERS_PER_CORE`.
         scheduler: Connect to the Dask scheduler at this address (``tcp://HOST:PORT``).
+        lazy: Check the arguments now, but start the cluster (or connect, or probe the
+            workers) only when the result is first used (for a caller that may not need it).
 
     With none of them, the chunks run in this process and Dask is not imported.
 
@@ -335,7 +470,8 @@ def resolve_execution(
         ExecutionError: More than one of the three, ``workers`` below 1, a bad address, an
             unreachable scheduler (after :data:`CONNECT_TIMEOUT` seconds), a scheduler
             without workers, a worker that cannot import ftpin (with the worker's error), or
-            no Dask installed.
+            no Dask installed. With ``lazy``, the errors that need the cluster come at the
+            first use.
         LimitError: ``workers`` over the machine's cores x 4.
     """
     given = [
@@ -356,42 +492,47 @@ def resolve_execution(
             raise ExecutionError(
                 f"client must be a dask.distributed.Client; got {type(client).__name__}"
             )
-        ex = Execution("client", client)
-        _check_workers_import(ex)
-        return ex
-    if workers is not None:
+        ex = Execution("client", start=lambda: (client, None))
+    elif workers is not None:
         n = _check_workers(workers)
         dd = _distributed()
-        try:
-            cluster = _local_cluster(dd, n)
-        except Exception as exc:  # e.g. a worker process that fails to start
-            cause = exc.__cause__ or exc
-            raise ExecutionError(
-                f"could not start a local Dask cluster of {n} worker processes: "
-                f"{type(cause).__name__}: {cause} (a script that starts one needs an "
-                f"`if __name__ == '__main__':` guard)"
-            ) from None
-        c = dd.Client(cluster, set_as_default=False)
-        ex = Execution("local-cluster", c, cluster, owns=True)
-        _check_workers_import(ex)
-        return ex
-    if scheduler is not None:
+        ex = Execution("local-cluster", owns=True, start=lambda: _start_local_cluster(dd, n))
+    elif scheduler is not None:
         address = _check_address(scheduler)
         dd = _distributed()
-        _check_reachable(address)
-        try:
-            c = dd.Client(address, timeout=CONNECT_TIMEOUT, set_as_default=False)
-        except (OSError, TimeoutError) as exc:
-            raise ExecutionError(
-                f"cannot reach the Dask scheduler at {address} within {CONNECT_TIMEOUT:g} s "
-                f"({type(exc).__name__}: {exc}); check the address and that a scheduler runs "
-                f"there (`dask scheduler`)",
-                address=address,
-            ) from None
-        ex = Execution("scheduler", c, owns=True)
-        _check_workers_import(ex)
-        return ex
-    return Execution("in-process")
+        ex = Execution("scheduler", owns=True, start=lambda: _connect(dd, address))
+    else:
+        return Execution("in-process")
+    if not lazy:
+        ex.client  # noqa: B018 - starts (or connects) and probes the workers now
+    return ex
+
+
+def _start_local_cluster(dd: Any, n: int) -> tuple[Any, Any]:
+    try:
+        cluster = _local_cluster(dd, n)
+    except Exception as exc:  # e.g. a worker process that fails to start
+        cause = exc.__cause__ or exc
+        raise ExecutionError(
+            f"could not start a local Dask cluster of {n} worker processes: "
+            f"{type(cause).__name__}: {cause} (a script that starts one needs an "
+            f"`if __name__ == '__main__':` guard)"
+        ) from None
+    return dd.Client(cluster, set_as_default=False), cluster
+
+
+def _connect(dd: Any, address: str) -> tuple[Any, Any]:
+    _check_reachable(address)
+    try:
+        c = dd.Client(address, timeout=CONNECT_TIMEOUT, set_as_default=False)
+    except (OSError, TimeoutError) as exc:
+        raise ExecutionError(
+            f"cannot reach the Dask scheduler at {address} within {CONNECT_TIMEOUT:g} s "
+            f"({type(exc).__name__}: {exc}); check the address and that a scheduler runs "
+            f"there (`dask scheduler`)",
+            address=address,
+        ) from None
+    return c, None
 
 
 def _local_cluster(dd: Any, n: int) -> Any:
@@ -402,7 +543,11 @@ def _local_cluster(dd: Any, n: int) -> Any:
     batched analysis about 1.5x slower per chunk here. It is left out (one BLAS thread per
     worker is kept), and this process's environment is restored after the start. The
     workers' statistical profiler (the dashboard's "Profile" page) is off: it interrupts the
-    chunk every 10 ms, which cost about 5 % of a 1-worker run here.
+    chunk every 10 ms, which cost about 5 % of a 1-worker run here. The event loops' periodic
+    checks run less often (the tick monitor every 1 s instead of 20 ms, the memory monitor
+    every 1 s instead of 100 ms, the system monitor every 5 s instead of 0.5 s): idle, a
+    worker then takes 5 ms of CPU per second instead of 25, and the scheduler 7 instead of
+    50. A worker over its memory limit is still stopped, within a second.
     """
     import dask
 
@@ -414,6 +559,11 @@ def _local_cluster(dd: Any, n: int) -> Any:
             f"{key}.MALLOC_TRIM_THRESHOLD_": None,
             # the statistical profiler takes the GIL from the chunk every 10 ms
             "distributed.worker.profile.enabled": False,
+            # event-loop callbacks that wake every 20 / 100 / 500 ms in the workers and the
+            # scheduler: idle, they cost 25 ms/s per worker and 50 ms/s in this process
+            "distributed.admin.tick.interval": "1s",
+            "distributed.worker.memory.monitor-interval": "1s",
+            "distributed.admin.system-monitor.interval": "5s",
         }
         with dask.config.set(quiet):
             return dd.LocalCluster(

@@ -74,6 +74,14 @@ def _identity(shared: None, task: int) -> int:
     return task
 
 
+def _timed(shared: None, task: tuple[int, float]) -> tuple[int, float, float]:
+    """Task ``i`` sleeps ``pause`` and says when it started and ended (wall clock [s])."""
+    i, pause = task
+    t0 = time.time()
+    time.sleep(pause)
+    return i, t0, time.time()
+
+
 def _raises(shared: None, task: int) -> int:
     if task == 3:
         raise FtpinError(f"chunk {task} is bad")
@@ -437,6 +445,34 @@ def test_optimize_starts_same_on_workers(cluster) -> None:
     assert there.value == pytest.approx(here.value, abs=1e-12)
     # the independent reference: the closed-form bound sqrt(C(r,f)/C(n,f)) (4.37) is attained
     assert here.value == pytest.approx(np.sqrt(2 / 5), abs=1e-6)
+    # every start attains it, so they tie up to rounding: the winner is the first start
+    # within START_TIE_RTOL of the best, the same start here and on 2 workers
+    assert max(here.start_values) - min(here.start_values) < 1e-9
+    assert here.best_start == there.best_start == 0
+    np.testing.assert_allclose(there.null_space, here.null_space, atol=1e-9)
+
+
+def test_optimize_winner_same_on_2_workers_when_starts_tie_to_rounding(cluster) -> None:
+    from ftpin.design.optimize import START_TIE_RTOL, best_start, optimize_null_space
+
+    lc, client = cluster
+    lc.scale(2)
+    client.wait_for_workers(2, timeout=60)
+    # (3, 7, 2): no equally fault-tolerant design; the four starts reach the same optimum,
+    # 0.52095640527862..., differing in the last digits (a plain argmax picks whichever start
+    # rounded highest in its process)
+    here = optimize_null_space(3, 7, 2, seed=4, restarts=4, polish_iter=60)
+    there = optimize_null_space(3, 7, 2, seed=4, restarts=4, polish_iter=60, client=client)
+    assert there.best_start == here.best_start
+    assert here.best_start == best_start(here.start_values)
+    top = max(here.start_values)
+    assert here.value == pytest.approx(top, rel=1e-9)
+    assert max(there.start_values) - min(there.start_values) < START_TIE_RTOL * top
+    # the rule itself, on constructed values (rounding-size differences do not win)
+    assert best_start([0.5, 0.7, 0.7 + 1e-16, 0.7 - 1e-13]) == 1
+    assert best_start([0.5, 0.7 * (1 - START_TIE_RTOL / 2), 0.7]) == 1
+    assert best_start([0.5, 0.7 * (1 - 10 * START_TIE_RTOL), 0.7]) == 2
+    assert best_start([0.0, 0.0]) == 0 and best_start([0.1, 0.2]) == 1
 
 
 def test_task_limit_applies_on_dask_only(cluster) -> None:
@@ -468,3 +504,280 @@ def test_workspace_same_on_workers(cluster) -> None:
     a, b = here.to_dict(), exact.to_dict()
     assert a["method"] == "sampled" and b["method"] == "exact"
     assert abs(a["ftw"] - b["ftw"]) <= 0.1 * b["ftw"] and b["ftw"] > 0
+
+
+# --------------------------------------------------------------------------- streaming map
+def test_imap_in_process_is_a_lazy_loop() -> None:
+    ex = resolve_execution()
+    assert ex.default_window() == 1
+    seen: list[int] = []
+
+    def record(shared: None, t: int) -> int:
+        seen.append(t)
+        return 10 * t
+
+    it = ex.imap(record, range(5))
+    assert seen == []  # nothing runs before the first result is asked for
+    assert next(it) == 0 and seen == [0]
+    assert list(it) == [10, 20, 30, 40] and seen == [0, 1, 2, 3, 4]
+    for bad in (0, -1, 1.5, True):
+        with pytest.raises(ExecutionError, match="window must be an integer >= 1"):
+            ex.imap(_identity, range(3), window=bad)  # type: ignore[arg-type]
+
+
+def test_imap_scatters_once_and_keeps_order(cluster, panda: ftpin.Arm, monkeypatch) -> None:
+    lc, client = cluster
+    lc.scale(2)
+    client.wait_for_workers(2, timeout=60)
+    ex = resolve_execution(client=client)
+    assert ex.default_window() == 5
+    calls: list[int] = []
+    scatter = client.scatter
+
+    def counted(*a, **k):  # type: ignore[no-untyped-def]
+        calls.append(1)
+        return scatter(*a, **k)
+
+    monkeypatch.setattr(client, "scatter", counted)
+    tasks = [(300, s, 0.0) for s in spawn_seeds(77, 14)]
+    reference = resolve_execution().map(_jacobian_chunk, tasks, shared=_Counted(panda, "r"))
+    got = list(ex.imap(_jacobian_chunk, tasks, shared=_Counted(panda, "imap"), window=3))
+    assert len(calls) == 1  # one scatter for 14 tasks, not one per group
+    assert [r[:2] for r in got] == [r[:2] for r in reference]  # bit for bit, task order
+    assert {r[3] for r in got} == {1}  # each worker unpickled the shared object once
+    # completion out of order (the first tasks sleep longest): still yielded in task order
+    pauses = [0.6, 0.0, 0.2, 0.0, 0.1, 0.0, 0.0, 0.0]
+    out = list(ex.imap(_timed, list(enumerate(pauses)), window=4))
+    assert [r[0] for r in out] == list(range(len(pauses)))
+    assert sum(r[2] < out[0][2] for r in out[1:]) >= 2  # later tasks did finish first
+
+
+def test_imap_holds_at_most_window_results(cluster) -> None:
+    """Task 0 is slow and the rest instant: with window 3, tasks 1 and 2 finish and wait in
+    the reorder buffer, so no task from 3 on may start before task 0 has ended."""
+    lc, client = cluster
+    lc.scale(2)
+    client.wait_for_workers(2, timeout=60)
+    ex = resolve_execution(client=client)
+    tasks = [(0, 1.0)] + [(i, 0.0) for i in range(1, 10)]
+    out = list(ex.imap(_timed, tasks, window=3))
+    assert [r[0] for r in out] == list(range(10))
+    end0 = out[0][2]
+    assert all(r[1] >= end0 - 0.01 for r in out[3:]), [(r[0], r[1] - end0) for r in out]
+    # and without the bound (map: everything submitted) they do not wait
+    free = ex.map(_timed, tasks)
+    assert sum(r[1] < free[0][2] for r in free[1:]) > 2
+
+
+def test_imap_cancels_on_error_and_early_exit(cluster) -> None:
+    _, client = cluster
+    ex = resolve_execution(client=client)
+    before = client.run_on_scheduler(_scheduler_tasks)
+    with pytest.raises(FtpinError, match="chunk 3 is bad"):
+        list(ex.imap(_raises, range(20), window=4))
+    it = ex.imap(_sleepy, [(i, 0.3) for i in range(20)], window=4)
+    assert next(it) == 0
+    it.close()  # the caller stops early: what is outstanding is cancelled
+    deadline = time.monotonic() + 5
+    while client.run_on_scheduler(_scheduler_tasks) > before and time.monotonic() < deadline:
+        time.sleep(0.05)
+    assert client.run_on_scheduler(_scheduler_tasks) <= before  # nothing left queued
+
+
+def test_imap_survives_a_lost_worker(cluster, panda: ftpin.Arm) -> None:
+    lc, client = cluster
+    lc.scale(2)
+    client.wait_for_workers(2, timeout=60)
+    tasks = [(300, s, 0.15) for s in spawn_seeds(12, 16)]
+    undisturbed = resolve_execution().map(_jacobian_chunk, tasks, shared=_Counted(panda, "u2"))
+    ex = resolve_execution(client=client)
+    pids = client.run(os.getpid)
+    got: list = []
+    errors: list = []
+
+    def run() -> None:
+        try:
+            got.extend(ex.imap(_jacobian_chunk, tasks, shared=_Counted(panda, "k2"), window=3))
+        except BaseException as exc:  # pragma: no cover - reported below
+            errors.append(exc)
+
+    th = threading.Thread(target=run)
+    th.start()
+    deadline = time.monotonic() + 60
+    while time.monotonic() < deadline:  # wait until both workers are busy with chunks
+        busy = client.processing()
+        if len(busy) == 2 and all(busy.values()):
+            break
+        time.sleep(0.05)
+    victim = sorted(pids.values())[0]
+    assert th.is_alive()  # mid-run
+    os.kill(victim, signal.SIGKILL)
+    th.join(120)
+    assert not th.is_alive() and not errors, errors
+    assert [r[:2] for r in got] == [r[:2] for r in undisturbed]
+    client.wait_for_workers(2, timeout=60)
+
+
+# --------------------------------------------------------------------------- sketched statistics
+def test_sketched_statistics_same_on_1_and_2_workers(cluster, panda: ftpin.Arm) -> None:
+    from ftpin.analysis import sample_statistics
+
+    lc, client = cluster
+    kw = dict(seed=21, failures=2, progress=False, chunk=500, exact_quantiles=False)
+    here = sample_statistics(panda, 4000, **kw)
+    assert here.relative_error == 1e-3
+    lc.scale(1)
+    deadline = time.monotonic() + 30
+    while len(client.nthreads()) != 1 and time.monotonic() < deadline:
+        time.sleep(0.05)
+    one = sample_statistics(panda, 4000, client=client, **kw)
+    lc.scale(2)
+    client.wait_for_workers(2, timeout=60)
+    two = sample_statistics(panda, 4000, client=client, **kw)
+    for other in (one, two):
+        assert other.to_dict() == here.to_dict()  # bit for bit: quantiles, means, std
+        assert other.sketches == here.sketches  # every bucket
+
+
+def test_cli_samples_forced_to_sketches(cluster, capsys, monkeypatch) -> None:
+    from ftpin import limits
+
+    lc, _ = cluster
+    base = ("analyze", "panda", "--samples", "3000", "--seed", "8", "--json", "--no-progress")
+    code, exact, _ = _cli(capsys, *base)
+    assert code == 0 and json.loads(exact)["quantiles"] == "exact"
+    values = ftpin.sample_statistics(ftpin.Arm.from_example("panda"), 3000, seed=8).values
+    # 3000 configurations x 10 summary values x 8 B = 0.24 MB: over a bound of 0.1 MB
+    monkeypatch.setattr(limits, "MAX_STATISTICS_MB", 0.1)
+    code, here, err = _cli(capsys, *base)
+    assert code == 0, err
+    code, remote, err = _cli(capsys, *base, "--scheduler", lc.scheduler_address)
+    assert code == 0, err
+    d = json.loads(here)
+    assert d["quantiles"] == {"sketch": {"relative_error": 0.001}}
+    assert json.loads(remote) == d
+    e = json.loads(exact)
+    for name, st in d["indices"].items():
+        ref = e["indices"][name]
+        assert (st["count"], st["min"], st["max"]) == (ref["count"], ref["min"], ref["max"])
+        v = values[name][np.isfinite(values[name])]
+        for p, x in st["quantiles"].items():  # within 0.1 % of the value of rank floor(q(N-1))
+            lower = float(np.quantile(v, float(p), method="lower"))
+            assert abs(x - lower) <= 1e-3 * abs(lower) * (1 + 1e-12), (name, p, x, lower)
+    code, text, _ = _cli(capsys, *base[:-2], "--no-progress")
+    assert code == 0 and "quantiles from a sketch" in text
+
+
+def test_workspace_ships_its_problem_once_per_pass(cluster, monkeypatch) -> None:
+    """The sampled workspace streams its chunks through Execution.imap: one scatter of the
+    sampling problem per pass over the chunks (not one per group of 2 x workers chunks), and
+    the same marks as in-process."""
+    lc, client = cluster
+    lc.scale(2)
+    client.wait_for_workers(2, timeout=60)
+    arm = ftpin.Arm.from_example("planar3r")
+    limits = {"joint1": (-1.5, 1.5), "joint2": (0.35, 1.75), "joint3": (0.35, 1.75)}
+    kw = dict(task="vx,vy", resolution=0.1, hits=100.0, progress=False, method="sampled")
+    here = ftpin.workspace.failure_tolerant_workspace(arm, limits, **kw)
+    scatters: list[int] = []
+    passes: list[int] = []  # tasks per imap call
+    scatter, imap = client.scatter, Execution.imap
+
+    def counted_scatter(*a, **k):  # type: ignore[no-untyped-def]
+        scatters.append(1)
+        return scatter(*a, **k)
+
+    def counted_imap(self, func, tasks, **k):  # type: ignore[no-untyped-def]
+        passes.append(len(tasks))
+        return imap(self, func, tasks, **k)
+
+    monkeypatch.setattr(client, "scatter", counted_scatter)
+    monkeypatch.setattr(Execution, "imap", counted_imap)
+    there = ftpin.workspace.failure_tolerant_workspace(arm, limits, client=client, **kw)
+    np.testing.assert_array_equal(there.ftw, here.ftw)
+    assert passes and len(scatters) == len(passes)
+    assert max(passes) > 2 * 2 + 1  # more chunks than a window: several groups before
+
+
+def test_lazy_execution_checks_now_and_starts_on_first_use(monkeypatch) -> None:
+    distributed = pytest.importorskip("distributed")
+    with pytest.raises(ExecutionError, match="workers must be at least 1"):
+        resolve_execution(workers=0, lazy=True)  # bad options: still at once
+    with pytest.raises(ExecutionError, match="tcp://HOST:PORT"):
+        resolve_execution(scheduler="nowhere", lazy=True)
+    started: list[int] = []
+
+    def no_cluster(*a, **k):  # type: ignore[no-untyped-def]
+        started.append(1)
+        raise OSError("no cluster in this test")
+
+    monkeypatch.setattr(distributed, "LocalCluster", no_cluster)
+    ex = resolve_execution(workers=2, lazy=True)
+    assert not ex.started and started == [] and "not started" in repr(ex)
+    ex.close()  # nothing to close
+    ex = resolve_execution(workers=2, lazy=True)
+    with pytest.raises(ExecutionError, match="could not start a local Dask cluster"):
+        ex.imap(_identity, range(3))  # the first use starts it
+    assert started == [1] and not ex.started  # not silently in-process afterwards
+    with pytest.raises(ExecutionError, match="could not start"):
+        ex.map(_identity, range(3))
+    # an unreachable scheduler, lazily: reported at the first use, not before
+    lazy = resolve_execution(scheduler=f"tcp://127.0.0.1:{_closed_port()}", lazy=True)
+    with pytest.raises(ExecutionError, match="cannot reach the Dask scheduler"):
+        _ = lazy.n_workers
+
+
+def test_exact_workspace_with_workers_starts_no_cluster(monkeypatch) -> None:
+    """The exact planar method never uses the workers: workers=2 starts no cluster (a
+    LocalCluster that cannot start proves it), while the sampled method does start one."""
+    distributed = pytest.importorskip("distributed")
+    started: list[int] = []
+
+    def no_cluster(*a, **k):  # type: ignore[no-untyped-def]
+        started.append(1)
+        raise OSError("no cluster in this test")
+
+    monkeypatch.setattr(distributed, "LocalCluster", no_cluster)
+    arm = ftpin.Arm.from_example("planar3r")
+    kw = dict(task="vx,vy", resolution=0.2, progress=False)
+    here = ftpin.workspace.failure_tolerant_workspace(arm, method="exact", **kw)
+    t0 = time.monotonic()
+    there = ftpin.workspace.failure_tolerant_workspace(arm, method="exact", workers=2, **kw)
+    assert started == [] and time.monotonic() - t0 < 5
+    np.testing.assert_array_equal(there.ftw, here.ftw)
+    with pytest.raises(ExecutionError, match="workers must be at least 1"):  # still checked
+        ftpin.workspace.failure_tolerant_workspace(arm, method="exact", workers=0, **kw)
+    with pytest.raises(ExecutionError, match="could not start a local Dask cluster"):
+        ftpin.workspace.failure_tolerant_workspace(arm, method="sampled", workers=2, **kw)
+    assert started == [1]
+
+
+def test_sample_statistics_group_chunks_into_tasks_on_dask(cluster, monkeypatch) -> None:
+    """On Dask, consecutive chunks form one task (fewer tasks for the scheduler); each chunk
+    is still reduced on its own, so the numbers (exact and sketched) are in-process's."""
+    from ftpin.analysis import sample_statistics
+
+    lc, client = cluster
+    lc.scale(1)
+    deadline = time.monotonic() + 30
+    while len(client.nthreads()) != 1 and time.monotonic() < deadline:
+        time.sleep(0.05)
+    r3 = ftpin.Arm.from_example("planar3r")
+    tasks: list[int] = []
+    imap = Execution.imap
+
+    def counted(self, func, ts, **k):  # type: ignore[no-untyped-def]
+        tasks.append(len(ts))
+        return imap(self, func, ts, **k)
+
+    monkeypatch.setattr(Execution, "imap", counted)
+    kw = dict(seed=2, task="vx,vy", failures=1, chunk=64, progress=False)
+    for exact in (True, False):
+        here = sample_statistics(r3, 64 * 64 + 5, exact_quantiles=exact, **kw)
+        there = sample_statistics(r3, 64 * 64 + 5, exact_quantiles=exact, client=client, **kw)
+        assert there.to_dict() == here.to_dict()
+        assert there.sketches == here.sketches and there.values.keys() == here.values.keys()
+        for k in here.values:
+            np.testing.assert_array_equal(there.values[k], here.values[k])
+    # 65 chunks: one task each here; on 1 worker ceil(65 / 4) = 17 chunks per task, 4 tasks
+    assert tasks == [65, 4, 65, 4]
