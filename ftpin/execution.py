@@ -27,7 +27,9 @@ import importlib
 import logging
 import os
 import re
+import signal
 import socket
+import threading
 import weakref
 from collections.abc import Callable, Iterator, Sequence
 from typing import Any, TypeVar
@@ -548,6 +550,13 @@ def _local_cluster(dd: Any, n: int) -> Any:
     every 1 s instead of 100 ms, the system monitor every 5 s instead of 0.5 s): idle, a
     worker then takes 5 ms of CPU per second instead of 25, and the scheduler 7 instead of
     50. A worker over its memory limit is still stopped, within a second.
+
+    Ctrl-C: a terminal sends SIGINT to its whole foreground process group, the workers too.
+    Only this process should act on it (cancel the futures, close the cluster); a worker
+    interrupted mid-task prints a traceback. So SIGINT is ignored while the cluster starts:
+    the worker processes inherit that and never see a terminal's Ctrl-C. The price: a Ctrl-C
+    pressed during those one or two seconds is lost (press it again once the run has
+    started). A worker that Dask restarts later (after a lost worker) does not inherit it.
     """
     import dask
 
@@ -565,7 +574,7 @@ def _local_cluster(dd: Any, n: int) -> Any:
             "distributed.worker.memory.monitor-interval": "1s",
             "distributed.admin.system-monitor.interval": "5s",
         }
-        with dask.config.set(quiet):
+        with dask.config.set(quiet), _SigintIgnored():
             return dd.LocalCluster(
                 n_workers=n,
                 threads_per_worker=1,
@@ -580,6 +589,24 @@ def _local_cluster(dd: Any, n: int) -> Any:
                 os.environ.pop(k, None)
             else:
                 os.environ[k] = v
+
+
+class _SigintIgnored:
+    """Ignore SIGINT in this process while local workers start; see :func:`_local_cluster`.
+
+    The worker processes spawned meanwhile inherit the ignored signal (Python leaves a SIGINT
+    that is ignored at start-up ignored), so a terminal's Ctrl-C never interrupts them. Off the
+    main thread signal handlers cannot change, and nothing is done.
+    """
+
+    def __enter__(self) -> None:
+        self._saved: Any = None
+        if threading.current_thread() is threading.main_thread():
+            self._saved = signal.signal(signal.SIGINT, signal.SIG_IGN)
+
+    def __exit__(self, *exc: object) -> None:
+        if self._saved is not None:
+            signal.signal(signal.SIGINT, self._saved)
 
 
 def _check_reachable(address: str) -> None:

@@ -1,0 +1,64 @@
+"""Ctrl-C in a terminal during a run on a local Dask cluster (ftpin/execution.py).
+
+A terminal sends SIGINT to the whole foreground process group: the ftpin process and the
+worker processes of the local cluster it started. Only ftpin should act on it (cancel the
+futures, close the cluster, exit 130 with one line), and nothing partial is written.
+"""
+
+from __future__ import annotations
+
+import os
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import psutil
+import pytest
+
+pytestmark = pytest.mark.skipif(sys.platform == "win32", reason="POSIX process groups")
+
+
+def _workers_started(pid: int, n: int, timeout: float) -> bool:
+    """True once ``pid`` has ``n`` worker processes (multiprocessing spawns) past their start
+    (4 s of CPU each: more than their imports), so the cluster has started."""
+    deadline = time.monotonic() + timeout
+    while time.monotonic() < deadline:
+        kids = [
+            p
+            for p in psutil.Process(pid).children(recursive=True)
+            if "spawn_main" in " ".join(p.cmdline())
+        ]
+        if len(kids) >= n and all(p.cpu_times().user > 4.0 for p in kids):
+            return True
+        time.sleep(0.2)
+    return False
+
+
+def test_ctrl_c_on_the_process_group_stops_cleanly(tmp_path: Path) -> None:
+    png = tmp_path / "h.png"
+    argv = [sys.executable, "-m", "ftpin", "analyze", "planar3r", "--samples", "50000000"]
+    argv += ["--workers", "2", "--no-progress", "--histogram", str(png)]
+    env = dict(os.environ, PYTHONPATH=str(Path(__file__).resolve().parents[1]))
+    proc = subprocess.Popen(
+        argv,
+        cwd=tmp_path,
+        env=env,
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+        start_new_session=True,  # its own process group, as a terminal's foreground job
+        preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL),
+    )
+    try:
+        assert _workers_started(proc.pid, 2, timeout=60), "the workers did not start working"
+        os.killpg(proc.pid, signal.SIGINT)  # what Ctrl-C in a terminal does
+        out, err = proc.communicate(timeout=60)
+    finally:
+        if proc.poll() is None:
+            os.killpg(proc.pid, signal.SIGKILL)
+    assert proc.returncode == 130, err
+    assert "Traceback" not in err and "KeyboardInterrupt" not in err, err
+    assert err.strip().splitlines() == ["ftpin: interrupted"], err
+    assert out == "" and not png.exists()
