@@ -1,5 +1,6 @@
 """Optimal artificial limits (ftpin/workspace/optimize.py): the parametrisation in closed
-form, and a short search whose result is re-evaluated on its own."""
+form, a short search whose result is re-evaluated on its own, per-start random streams, the
+tie rule, and the same result on a 2-worker local Dask cluster."""
 
 from __future__ import annotations
 
@@ -12,7 +13,7 @@ import ftpin
 from ftpin.errors import FtpinError
 from ftpin.robots import planar_3r_urdf
 from ftpin.workspace import failure_tolerant_workspace, optimal_limits, physical_limits
-from ftpin.workspace.optimize import limits_from_parameters
+from ftpin.workspace.optimize import START_TIE_RTOL, best_starts, limits_from_parameters
 
 
 @pytest.fixture(scope="module")
@@ -71,3 +72,80 @@ def test_bad_search_options(planar: ftpin.Arm) -> None:
         optimal_limits(planar, starts=0)
     with pytest.raises(FtpinError, match="starts and polish"):
         optimal_limits(planar, polish=0)
+
+
+def test_each_start_draws_from_its_own_seed_sequence_child(planar: ftpin.Arm) -> None:
+    """Start i's limits come from default_rng(SeedSequence(seed).spawn(starts)[i]): its
+    coarse FTW, recomputed here on its own, is the reported start measure, and a search with
+    fewer starts has the same first starts (spawn's children do not depend on their count)."""
+    res = optimal_limits(planar, resolution=0.2, coarse=0.3, starts=5, polish=1, seed=3)
+    phys = physical_limits(planar)
+    free = [False, True, True]  # the full-circle base joint's centre is fixed
+    children = np.random.SeedSequence(3).spawn(5)
+    for i, child in enumerate(children):
+        x = np.random.default_rng(child).uniform(0.0, 1.0, 3 + 2)
+        lim = limits_from_parameters(phys, x, free)
+        alone = failure_tolerant_workspace(
+            planar, lim, resolution=0.3, progress=False, w_area=False
+        )
+        assert res.start_measures[i] == alone.ftw_measure
+    fewer = optimal_limits(planar, resolution=0.2, coarse=0.3, starts=2, polish=1, seed=3)
+    assert fewer.start_measures == res.start_measures[:2]
+
+
+def test_best_starts_take_the_first_start_within_the_tie_tolerance() -> None:
+    """Picks in order of value; among values within rtol of the best, the first position."""
+    assert best_starts([1.0, 3.0, 2.0, 3.0], 3) == [1, 3, 2]
+    near = [1.0, 3.0 * (1 - START_TIE_RTOL / 2), 3.0, 0.5]  # a tie by rounding
+    assert best_starts(near, 1) == [1]
+    apart = [1.0, 3.0 * (1 - 10 * START_TIE_RTOL), 3.0]
+    assert best_starts(apart, 2) == [2, 1]
+    assert best_starts([0.0, 0.0, 0.0], 5) == [0, 1, 2]  # at most as many as there are
+
+
+def test_same_limits_and_ftw_on_a_two_worker_local_cluster(planar: ftpin.Arm) -> None:
+    """The starts, the polishes and the final evaluations on 2 Dask worker processes on
+    127.0.0.1 give the same starts, limits and FTW as in this process, and the progress
+    callback sees the same evaluations."""
+    pytest.importorskip("distributed")
+    kw = {"resolution": 0.2, "coarse": 0.3, "starts": 6, "polish": 2, "seed": 1}
+    calls: dict[str, list[tuple[int, float]]] = {"here": [], "there": []}
+    here = optimal_limits(planar, progress=lambda n, b: calls["here"].append((n, b)), **kw)
+    there = optimal_limits(
+        planar, progress=lambda n, b: calls["there"].append((n, b)), workers=2, **kw
+    )
+    assert there.limits == here.limits and there.measure == here.measure > 0
+    assert there.start_measures == here.start_measures
+    assert (there.w_measure, there.full_circle_measure) == (here.w_measure, 0.0)
+    assert there.evaluations == here.evaluations and calls["there"] == calls["here"]
+
+
+def test_bad_input_fails_before_any_work(planar: ftpin.Arm) -> None:
+    """Bad options are refused before a start runs or a cluster starts (a closed port on
+    127.0.0.1: within a few seconds)."""
+    import socket
+    import time
+
+    from ftpin.execution import CONNECT_TIMEOUT, ExecutionError
+
+    for kwargs, match in (
+        ({"task": "vx,wz"}, "not positional"),
+        ({"failures": 3}, "1 or 2"),
+        ({"resolution": 0.0}, "positive"),
+        ({"coarse": -1.0}, "positive"),
+        ({"method": "grid"}, "auto, exact, sampled"),
+        ({"starts": 2.5}, "integer"),
+        ({"seed": -1}, "seed"),
+        ({"workers": 0}, "at least 1"),
+        ({"workers": 2, "scheduler": "tcp://127.0.0.1:1"}, "at most one"),
+    ):
+        with pytest.raises(FtpinError, match=match):
+            optimal_limits(planar, progress=lambda n, b: pytest.fail("work started"), **kwargs)
+    pytest.importorskip("distributed")
+    with socket.socket(socket.AF_INET, socket.SOCK_STREAM) as s:
+        s.bind(("127.0.0.1", 0))
+        port = s.getsockname()[1]
+    t0 = time.monotonic()
+    with pytest.raises(ExecutionError, match="cannot reach"):
+        optimal_limits(planar, scheduler=f"tcp://127.0.0.1:{port}")
+    assert time.monotonic() - t0 < CONNECT_TIMEOUT + 5

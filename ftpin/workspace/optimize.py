@@ -5,14 +5,16 @@ width inside the physical range (a base joint on the full circle about the task'
 rotates every set, so its centre is fixed at 0). The FTW measure is piecewise constant on a
 grid and its gradient jumps where the FTW's boundary changes (Bader & Maciejewski 2020), so
 the search is derivative-free: random multi-start at a coarse resolution, then a Nelder-Mead
-polish of the best starts at the requested resolution.
+polish of the best starts at the requested resolution. The starts, the polishes and the
+final evaluations are tasks of :mod:`ftpin.execution` (in this process or on Dask workers),
+with one random stream per start, so the result does not depend on where they run.
 """
 
 from __future__ import annotations
 
 import time
-from collections.abc import Callable
-from dataclasses import dataclass
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass, replace
 from typing import Any
 
 import numpy as np
@@ -20,16 +22,29 @@ from numpy.typing import NDArray
 from scipy.optimize import minimize
 
 from ftpin.arm import Arm
-from ftpin.errors import FtpinError
+from ftpin.errors import FailureSetError, FtpinError
+from ftpin.execution import resolve_execution, spawn_seeds
 from ftpin.tasks import Task
-from ftpin.workspace.ftw import default_task, failure_tolerant_workspace
+from ftpin.workspace.ftw import METHODS, default_task, failure_tolerant_workspace
+from ftpin.workspace.grid import check_resolution, position_axes
 from ftpin.workspace.limits import JointLimits, physical_limits
 
-__all__ = ["OptimalLimits", "limits_from_parameters", "optimal_limits"]
+__all__ = [
+    "START_TIE_RTOL",
+    "OptimalLimits",
+    "best_starts",
+    "limits_from_parameters",
+    "optimal_limits",
+]
 
 FloatArray = NDArray[np.float64]
 
 _MIN_WIDTH = 1e-3  # narrowest artificial range the search considers [rad | m]
+
+START_TIE_RTOL: float = 1e-9
+"""Relative tolerance within which two starts' FTW measures tie [1]: the first start, in
+start order, within it of the best wins (:func:`best_starts`), so rounding in another
+process never changes the winner."""
 
 
 @dataclass(frozen=True)
@@ -112,6 +127,141 @@ def limits_from_parameters(phys: JointLimits, x: FloatArray, free: list[bool]) -
     return JointLimits(phys.joint_names, tuple(lo), tuple(hi), phys.angular)
 
 
+@dataclass(frozen=True)
+class _Search:
+    """What every start and polish task needs (shipped once per worker).
+
+    ``report`` is set only in this process (a callback does not travel to a worker).
+    """
+
+    arm: Arm
+    phys: JointLimits
+    free: tuple[bool, ...]
+    task: Task
+    failures: int
+    method: str
+    seed: int
+    coarse: float
+    resolution: float
+    report: Callable[[float], None] | None = None
+
+
+def _measure(s: _Search, x: FloatArray, h: float) -> float:
+    """FTW measure of the limits of parameters ``x`` at cell edge ``h``, in this process."""
+    r = failure_tolerant_workspace(
+        s.arm,
+        limits_from_parameters(s.phys, x, list(s.free)),
+        task=s.task,
+        failures=s.failures,
+        resolution=h,
+        method=s.method,
+        seed=s.seed,
+        progress=False,
+        w_area=False,
+    )
+    return r.ftw_measure
+
+
+def _start_task(s: _Search, x: FloatArray) -> float:
+    """One random start: the FTW measure of its limits at the coarse resolution."""
+    value = _measure(s, x, s.coarse)
+    if s.report is not None:
+        s.report(value)
+    return value
+
+
+def _polish_task(s: _Search, x0: FloatArray) -> tuple[float, FloatArray, tuple[float, ...]]:
+    """Nelder-Mead from ``x0`` at the final resolution: (best FTW, its parameters, the FTW of
+    every evaluation in order)."""
+    trace: list[float] = []
+
+    def objective(x: FloatArray) -> float:
+        value = _measure(s, np.clip(x, 0.0, 1.0), s.resolution)
+        trace.append(value)
+        if s.report is not None:
+            s.report(value)
+        return -value
+
+    dim = x0.size
+    res = minimize(
+        objective,
+        x0,
+        method="Nelder-Mead",
+        options={
+            "maxfev": 60 * dim,
+            "xatol": 1e-3,
+            "fatol": 1e-4,
+            "initial_simplex": _simplex(x0),
+        },
+    )
+    return -float(res.fun), np.clip(res.x, 0.0, 1.0), tuple(trace)
+
+
+def _final_task(s: _Search, x: FloatArray | None) -> tuple[float, float, str]:
+    """(FTW, W, method) at the final resolution: of the limits of ``x``, or of A = Φ (None)."""
+    r = failure_tolerant_workspace(
+        s.arm,
+        None if x is None else limits_from_parameters(s.phys, x, list(s.free)),
+        task=s.task,
+        failures=s.failures,
+        resolution=s.resolution,
+        method=s.method,
+        seed=s.seed,
+        progress=False,
+        w_area=x is not None,
+    )
+    return r.ftw_measure, r.w_measure, r.method
+
+
+def best_starts(values: Sequence[float], k: int, rtol: float = START_TIE_RTOL) -> list[int]:
+    """The ``k`` best of ``values``, best first, ties resolved by position.
+
+    Each pick is the first remaining index whose value is within ``rtol`` of the best
+    remaining one, ``v >= best - rtol * |best|``, so values that differ only by rounding
+    (another process, another BLAS) pick the same index.
+
+    Args:
+        values: One measure per start, in start order.
+        k: How many to pick (at most ``len(values)``).
+        rtol: Relative tolerance of a tie.
+    """
+    left = list(range(len(values)))
+    out: list[int] = []
+    while left and len(out) < k:
+        top = max(values[i] for i in left)
+        pick = next(i for i in left if values[i] >= top - rtol * abs(top))
+        out.append(pick)
+        left.remove(pick)
+    return out
+
+
+def _check_search(
+    arm: Arm,
+    task: str | Task | None,
+    failures: int,
+    resolution: float,
+    coarse: float | None,
+    starts: int,
+    polish: int,
+    method: str,
+) -> tuple[Task, float, float]:
+    """The options checked before any work: (task, resolution, coarse resolution)."""
+    for name, v in (("starts", starts), ("polish", polish)):
+        if isinstance(v, bool) or not isinstance(v, (int, np.integer)):
+            raise FtpinError(f"{name} must be an integer >= 1; got {v!r}")
+    if starts < 1 or polish < 1:
+        raise FtpinError(f"starts and polish must be >= 1; got {starts}, {polish}")
+    if isinstance(failures, bool) or failures not in (1, 2):
+        raise FailureSetError(f"failures must be 1 or 2 locked joints; got {failures!r}")
+    if method not in METHODS:
+        raise FtpinError(f"method must be one of {', '.join(METHODS)}; got {method!r}")
+    t = default_task(arm) if task is None else Task.parse(task)
+    position_axes(t)  # a task that is not positional fails before any work
+    h = check_resolution(resolution)
+    h_coarse = check_resolution(coarse) if coarse is not None else 2.0 * h
+    return t, h, h_coarse
+
+
 def optimal_limits(
     arm: Arm,
     *,
@@ -124,8 +274,19 @@ def optimal_limits(
     seed: int | None = 0,
     method: str = "auto",
     progress: Callable[[int, float], None] | None = None,
+    client: Any = None,
+    workers: int | None = None,
+    scheduler: str | None = None,
+    show_progress: bool | None = False,
 ) -> OptimalLimits:
     """Artificial limits maximising the FTW (see the module docstring).
+
+    The random starts, the polish of the best few and the two final evaluations run as
+    tasks through :func:`ftpin.execution.resolve_execution` (in this process, or on Dask
+    workers that receive the arm once); start ``i`` draws its parameters from
+    ``numpy.random.default_rng(spawn_seeds(seed, starts)[i])``, and the polished starts and
+    the winner are picked with :func:`best_starts` (the first start, in start order, within
+    :data:`START_TIE_RTOL` of the best), so the result is the same wherever the tasks run.
 
     Args:
         arm: The arm.
@@ -133,95 +294,83 @@ def optimal_limits(
         failures: f = 1 or 2.
         resolution: Cell edge of the polish and the final evaluation [m].
         coarse: Cell edge of the random starts [m]; default 2 * resolution.
-        starts: Random starts (>= 1).
+        starts: Random starts (>= 1, at most :data:`ftpin.limits.MAX_TASKS`).
         polish: Best starts polished with Nelder-Mead (>= 1).
-        seed: Random seed of the starts (and the sampled method).
+        seed: Random seed of the starts (and the sampled method); ``None``: one drawn.
         method: Workspace method (see :func:`ftpin.workspace.failure_tolerant_workspace`).
-        progress: Called as ``progress(evaluations, best)`` after each evaluation.
+        progress: Called as ``progress(evaluations, best)`` after each start and polish
+            evaluation, in start order (in this process as they run; with Dask when each
+            stage's results arrive).
+        client, workers, scheduler: Where the tasks run (a Dask client, a local cluster of
+            this many worker processes, a scheduler address; default this process), as in
+            :func:`ftpin.execution.resolve_execution`.
+        show_progress: Progress bars over the starts and the polished starts (None: on a
+            terminal; default none).
 
     Raises:
-        FtpinError: starts or polish < 1.
+        FtpinError: starts or polish < 1, an unknown method.
+        TaskError, FailureSetError, ResolutionError: A task that is not positional, f not 1
+            or 2, a resolution <= 0 (before any work).
+        LimitError: More starts than :data:`ftpin.limits.MAX_TASKS`.
+        ExecutionError: A bad seed or bad ``client``/``workers``/``scheduler``.
     """
-    if starts < 1 or polish < 1:
-        raise FtpinError(f"starts and polish must be >= 1; got {starts}, {polish}")
+    t, h, h_coarse = _check_search(arm, task, failures, resolution, coarse, starts, polish, method)
     t0 = time.perf_counter()
-    t = default_task(arm) if task is None else Task.parse(task)
+    children = spawn_seeds(seed, int(starts))
+    drawn = int(children[0].entropy)  # type: ignore[arg-type]
     phys = physical_limits(arm)
     free = _free_centres(arm, phys, t)
     dim = arm.n + sum(free)
-    h_coarse = coarse if coarse is not None else 2.0 * resolution
+    X = np.array([np.random.default_rng(c).uniform(0.0, 1.0, dim) for c in children])
     count = [0]
     best = [0.0]
 
-    def measure(x: FloatArray, h: float) -> float:
-        lim = limits_from_parameters(phys, x, free)
-        r = failure_tolerant_workspace(
-            arm,
-            lim,
-            task=t,
-            failures=failures,
-            resolution=h,
-            method=method,
-            seed=seed,
-            progress=False,
-            w_area=False,
-        )
+    def report(value: float) -> None:
         count[0] += 1
-        best[0] = max(best[0], r.ftw_measure)
+        best[0] = max(best[0], value)
         if progress is not None:
             progress(count[0], best[0])
-        return r.ftw_measure
 
-    rng = np.random.default_rng(seed)
-    X = rng.uniform(0.0, 1.0, (starts, dim))
-    start_values = [measure(x, h_coarse) for x in X]
-    order = np.argsort(start_values)[::-1][:polish]
-    results = []
-    for i in order:
-        res = minimize(
-            lambda x: -measure(np.clip(x, 0.0, 1.0), resolution),
-            X[i],
-            method="Nelder-Mead",
-            options={
-                "maxfev": 60 * dim,
-                "xatol": 1e-3,
-                "fatol": 1e-4,
-                "initial_simplex": _simplex(X[i]),
-            },
+    search = _Search(arm, phys, tuple(free), t, int(failures), method, drawn, h_coarse, h)
+    with resolve_execution(client, workers, scheduler) as ex:
+        here = ex.client is None
+        shared = replace(search, report=report) if here else search
+        start_values = ex.map(
+            _start_task,
+            list(X),
+            shared=shared,
+            progress="random starts",
+            show_progress=show_progress,
+            unit="start",
         )
-        results.append((-float(res.fun), np.clip(res.x, 0.0, 1.0)))
-    _value, x_best = max(results, key=lambda r: r[0])
-    lim = limits_from_parameters(phys, x_best, free)
-    final = failure_tolerant_workspace(
-        arm,
-        lim,
-        task=t,
-        failures=failures,
-        resolution=resolution,
-        method=method,
-        seed=seed,
-        progress=False,
-    )
-    full = failure_tolerant_workspace(
-        arm,
-        None,
-        task=t,
-        failures=failures,
-        resolution=resolution,
-        method=method,
-        seed=seed,
-        progress=False,
-        w_area=False,
-    )
+        if not here:
+            for v in start_values:
+                report(v)
+        chosen = sorted(best_starts(start_values, int(polish)))  # polished in start order
+        polished = ex.map(
+            _polish_task,
+            [X[i] for i in chosen],
+            shared=shared,
+            progress="polish",
+            show_progress=show_progress,
+            unit="start",
+        )
+        if not here:
+            for _v, _x, trace in polished:
+                for v in trace:
+                    report(v)
+        win = best_starts([p[0] for p in polished], 1)[0]
+        x_best = polished[win][1]
+        (ftw, w, used), (full, _w, _m) = ex.map(_final_task, [x_best, None], shared=search)
     return OptimalLimits(
-        lim,
-        final.ftw_measure,
-        final.w_measure,
-        resolution,
-        final.method,
-        starts,
+        limits_from_parameters(phys, x_best, free),
+        ftw,
+        w,
+        h,
+        used,
+        int(starts),
         tuple(start_values),
-        full.ftw_measure,
+        full,
         count[0] + 2,
         time.perf_counter() - t0,
     )
