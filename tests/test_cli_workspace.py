@@ -179,3 +179,52 @@ def test_cli_refuses_to_overwrite(tmp_path: Path, capsys: pytest.CaptureFixture[
     status = main(["workspace", "planar3r", "--npz", str(out), "--resolution", "0.1"])
     assert status == 2 and "--force" in capsys.readouterr().err
     assert out.read_bytes() == b"keep"
+
+
+def test_optimize_on_two_local_workers_gives_the_same_json(tmp_path, capsys):
+    """ftpin workspace optimize --workers 2: the starts and polishes run on a local Dask
+    cluster (127.0.0.1) and give the JSON of the in-process search (only the time differs)."""
+    pytest.importorskip("distributed")
+    argv = [
+        "workspace", "optimize", "planar3r", "--resolution", "0.15", "--starts", "4",
+        "--polish", "1", "--seed", "0", "--json",
+    ]  # fmt: skip
+    assert main(argv) == 0
+    here = json.loads(capsys.readouterr().out)
+    assert main([*argv, "--workers", "2"]) == 0
+    there = json.loads(capsys.readouterr().out)
+    for d in (here, there):
+        d.pop("seconds")
+    assert there == here and here["ftw"] > 0
+
+
+@pytest.mark.parametrize(
+    ("extra", "match"),
+    [
+        (["--workers", "0"], "at least 1"),
+        (["--workers", "2", "--scheduler", "tcp://127.0.0.1:1"], "not both"),
+        (["--scheduler", "CLOSED"], "cannot reach the Dask scheduler"),
+        (["--scheduler", "nowhere"], "tcp://HOST:PORT"),
+    ],
+)
+def test_optimize_bad_execution_exits_2_before_any_work(tmp_path, capsys, extra, match):
+    """Bad --workers/--scheduler: one line, exit 2, no output file, and a closed port on
+    127.0.0.1 is reported within a few seconds."""
+    import socket
+    import time
+
+    from ftpin.execution import CONNECT_TIMEOUT
+
+    if "CLOSED" in extra:
+        pytest.importorskip("distributed")
+        with socket.socket(socket.AF_INET, socket.SOCK_STREAM) as s:
+            s.bind(("127.0.0.1", 0))
+            extra = ["--scheduler", f"tcp://127.0.0.1:{s.getsockname()[1]}"]
+    out = tmp_path / "limits.json"
+    t0 = time.monotonic()
+    argv = ["workspace", "optimize", "planar3r", "--starts", "500", "-o", str(out), *extra]
+    assert main(argv) == 2
+    assert time.monotonic() - t0 < CONNECT_TIMEOUT + 5  # 500 starts would take minutes
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and match in err and "Traceback" not in err
+    assert not out.exists()

@@ -12,7 +12,7 @@ import time
 from typing import Any
 
 from ftpin import Arm, FtpinError, Task
-from ftpin.cli.execution_args import add_execution_args, execution_from_args
+from ftpin.cli.execution_args import add_execution_args, execution_from_args, uses_dask
 from ftpin.io import check_writable, write_text_atomic
 from ftpin.progress import progress_bar
 from ftpin.workspace import (
@@ -169,27 +169,33 @@ def run(args: argparse.Namespace) -> int:
 def _optimize(arm: Arm, args: argparse.Namespace) -> int:
     if args.limits or args.failure_probability or args.png or args.npz:
         raise FtpinError("optimize takes no --limits, --failure-probability, --png or --npz")
+    where = execution_from_args(args)
+    search: dict[str, Any] = {
+        "task": args.task,
+        "failures": args.failures,
+        "resolution": args.resolution if args.resolution is not None else 0.02,
+        "starts": args.starts,
+        "polish": args.polish,
+        "seed": args.seed,
+        "method": args.method,
+        **where,
+    }
     show = False if args.no_progress else None
-    with progress_bar(args.starts, desc="random starts", progress=show, unit="start") as bar:
+    if uses_dask(args):  # the execution layer's bars over the starts and the polishes
+        res = optimal_limits(arm, show_progress=show, **search)
+    else:
+        with progress_bar(args.starts, desc="random starts", progress=show, unit="start") as bar:
 
-        def report(evaluations: int, best: float) -> None:
-            """One step per random start; the polish shows as evaluations and best FTW."""
-            if evaluations <= args.starts:
-                bar.update(1)
-            bar.set_postfix_str(f"best FTW {best:.4g}, {evaluations} evaluations", refresh=False)
+            def report(evaluations: int, best: float) -> None:
+                """One step per random start; the polish shows as evaluations and best FTW."""
+                if evaluations <= args.starts:
+                    bar.update(1)
+                bar.set_postfix_str(
+                    f"best FTW {best:.4g}, {evaluations} evaluations", refresh=False
+                )
 
-        # Ctrl-C leaves through this block: the bar closes and nothing is written
-        res = optimal_limits(
-            arm,
-            task=args.task,
-            failures=args.failures,
-            resolution=args.resolution if args.resolution is not None else 0.02,
-            starts=args.starts,
-            polish=args.polish,
-            seed=args.seed,
-            method=args.method,
-            progress=report,
-        )
+            # Ctrl-C leaves through this block: the bar closes and nothing is written
+            res = optimal_limits(arm, progress=report, **search)
     data = res.to_dict()
     data["robot"] = arm.name
     text = json.dumps(data, indent=2, allow_nan=False)
