@@ -147,13 +147,24 @@ def test_optimal_limits_are_each_structures_own_search(arms):
     from ftpin.workspace import optimal_limits
 
     urdfs = [arms[3].urdf, arms[0].urdf]
-    got = rank_by_workspace(urdfs, "optimal", task="vx,vy", resolution=0.2, starts=3)
+    got = rank_by_workspace(urdfs, "optimal", task="vx,vy", resolution=0.2, starts=8)
     for r in got:
         arm = ftpin.Arm.from_urdf(urdfs[r.index])
-        own = optimal_limits(arm, task="vx,vy", resolution=0.2, starts=3, polish=1, seed=0)
+        own = optimal_limits(arm, task="vx,vy", resolution=0.2, starts=8, polish=1, seed=0)
         assert r.limits == own.limits
         direct = failure_tolerant_workspace(
             arm, own.limits, task="vx,vy", resolution=0.2, progress=False
         )
         assert r.measure == direct.ftw_measure == own.measure
     assert got[0].measure > 0 and got[0].measure >= got[1].measure
+
+
+def test_optimal_limits_ranking_on_two_workers_searches_in_process_there(arms):
+    """limits="optimal" on a 2-worker local cluster: each worker runs its structure's search
+    in-process (no cluster inside a worker) and the ranking equals the in-process one."""
+    pytest.importorskip("distributed")
+    urdfs = [arms[3].urdf, arms[0].urdf]
+    kw = {"task": "vx,vy", "resolution": 0.2, "starts": 8}
+    here = rank_by_workspace(urdfs, "optimal", **kw)
+    there = rank_by_workspace(urdfs, "optimal", workers=2, progress=False, **kw)
+    assert there == here and here[0].measure > 0

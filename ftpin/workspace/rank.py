@@ -22,7 +22,7 @@ from ftpin.arm import Arm
 from ftpin.design import FamilyResult, dh_from_lines, permute_columns
 from ftpin.dh import DHTable
 from ftpin.errors import DesignError, FailureSetError, FtpinError
-from ftpin.execution import resolve_execution
+from ftpin.execution import draw_seed, resolve_execution
 from ftpin.io.urdf import from_dh
 from ftpin.limits import MAX_RANKED_ARMS, limit_error
 from ftpin.tasks import Task
@@ -156,7 +156,7 @@ def _rank_one(
     index, robot = item
     arm = robot if isinstance(robot, Arm) else Arm.load(robot)
     lim: LimitsSpec = s.limits
-    if lim == "optimal":
+    if lim == "optimal":  # in-process on this worker: never a cluster inside a worker
         lim = optimal_limits(
             arm,
             task=s.task,
@@ -195,9 +195,9 @@ def rank_by_workspace(
     """Arms sorted by FTW measure, largest first (ties: by name, then input order).
 
     One task per arm runs :func:`~ftpin.workspace.failure_tolerant_workspace` (and, with
-    ``limits="optimal"``, :func:`~ftpin.workspace.optimal_limits` first) in-process on its
-    worker; a task carries the arm's URDF text (or the pickled :class:`Arm`). The result is
-    the same wherever the tasks run.
+    ``limits="optimal"``, :func:`~ftpin.workspace.optimal_limits` first, its starts too)
+    in-process on its worker; a task carries the arm's URDF text (or the pickled
+    :class:`Arm`). The result is the same wherever the tasks run.
 
     Args:
         arms: Arms, or URDF texts / paths / known names (loaded with :meth:`Arm.load`), at
@@ -209,7 +209,7 @@ def rank_by_workspace(
         failures: f = 1 or 2.
         resolution: Cell edge [m].
         starts: Random starts of the optimiser (``limits="optimal"``).
-        seed: Random seed.
+        seed: Random seed (``None``: one drawn here, used for every arm).
         client, workers, scheduler: Where the tasks run (a Dask client, a local cluster of
             this many workers, a scheduler address; default this process), as in
             :func:`ftpin.execution.resolve_execution`.
@@ -220,7 +220,7 @@ def rank_by_workspace(
         TaskError, FailureSetError, ResolutionError: A task that is not positional, f not 1
             or 2, a resolution <= 0 (before any work).
         LimitError: More than :data:`ftpin.limits.MAX_RANKED_ARMS` arms (before any work).
-        ExecutionError: Bad ``client``/``workers``/``scheduler``.
+        ExecutionError: Bad ``client``/``workers``/``scheduler`` or ``seed``.
     """
     if not arms:
         raise FtpinError("rank_by_workspace needs at least one arm")
@@ -237,7 +237,8 @@ def rank_by_workspace(
     if isinstance(failures, bool) or failures not in (1, 2):
         raise FailureSetError(f"failures must be 1 or 2 locked joints; got {failures!r}")
     h = check_resolution(resolution)
-    settings = _Settings(limits, t, int(failures), h, int(starts), seed)
+    # one seed for every arm, drawn here (seed=None), so no worker draws its own
+    settings = _Settings(limits, t, int(failures), h, int(starts), draw_seed(seed))
     items = [(i, a) for i, a in enumerate(arms)]
     with resolve_execution(client, workers, scheduler) as ex:
         rows = ex.map(
