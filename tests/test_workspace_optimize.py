@@ -11,6 +11,7 @@ import pytest
 
 import ftpin
 from ftpin.errors import FtpinError
+from ftpin.limits import MAX_TASKS
 from ftpin.robots import planar_3r_urdf
 from ftpin.workspace import failure_tolerant_workspace, optimal_limits, physical_limits
 from ftpin.workspace.optimize import START_TIE_RTOL, best_starts, limits_from_parameters
@@ -135,6 +136,7 @@ def test_bad_input_fails_before_any_work(planar: ftpin.Arm) -> None:
         ({"coarse": -1.0}, "positive"),
         ({"method": "grid"}, "auto, exact, sampled"),
         ({"starts": 2.5}, "integer"),
+        ({"starts": MAX_TASKS + 1}, "MAX_TASKS"),
         ({"seed": -1}, "seed"),
         ({"workers": 0}, "at least 1"),
         ({"workers": 2, "scheduler": "tcp://127.0.0.1:1"}, "at most one"),

@@ -24,6 +24,7 @@ from scipy.optimize import minimize
 from ftpin.arm import Arm
 from ftpin.errors import FailureSetError, FtpinError
 from ftpin.execution import resolve_execution, spawn_seeds
+from ftpin.limits import MAX_TASKS, limit_error
 from ftpin.tasks import Task
 from ftpin.workspace.ftw import METHODS, default_task, failure_tolerant_workspace
 from ftpin.workspace.grid import check_resolution, position_axes
@@ -251,6 +252,8 @@ def _check_search(
             raise FtpinError(f"{name} must be an integer >= 1; got {v!r}")
     if starts < 1 or polish < 1:
         raise FtpinError(f"starts and polish must be >= 1; got {starts}, {polish}")
+    if starts > MAX_TASKS:
+        raise limit_error("random starts", int(starts), "MAX_TASKS", hint="use fewer starts")
     if isinstance(failures, bool) or failures not in (1, 2):
         raise FailureSetError(f"failures must be 1 or 2 locked joints; got {failures!r}")
     if method not in METHODS:
