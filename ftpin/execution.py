@@ -44,6 +44,7 @@ __all__ = [
     "CONNECT_TIMEOUT",
     "Execution",
     "ExecutionError",
+    "best_starts",
     "draw_seed",
     "max_workers",
     "resolve_execution",
@@ -110,6 +111,31 @@ def spawn_seeds(seed: int | None, n: int) -> list[np.random.SeedSequence]:
 
 
 # --------------------------------------------------------------------------- limits
+def best_starts(values: Sequence[float], k: int = 1, *, rtol: float) -> list[int]:
+    """The ``k`` best of ``values`` (one per start, in start order), best first, with ties
+    resolved by position: the one rule by which a multi-start search picks its winner.
+
+    Each pick is the first remaining index whose value is within ``rtol`` of the best
+    remaining one, ``v >= best - rtol * |best|``. The same start evaluated in another process
+    can round its last bits differently (another BLAS, another thread layout), so a plain
+    argmax could pick a different winner on Dask than in-process; with the tolerance it
+    cannot.
+
+    Args:
+        values: One measure per start, in start order (larger is better).
+        k: How many to pick (at most ``len(values)``).
+        rtol: Relative tolerance of a tie [1].
+    """
+    left = list(range(len(values)))
+    out: list[int] = []
+    while left and len(out) < k:
+        top = max(values[i] for i in left)
+        pick = next(i for i in left if values[i] >= top - rtol * abs(top))
+        out.append(pick)
+        left.remove(pick)
+    return out
+
+
 def max_workers() -> int:
     """The largest ``workers`` accepted: the machine's cores x
     :data:`ftpin.limits.MAX_WORKERS_PER_CORE`."""

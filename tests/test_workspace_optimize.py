@@ -11,10 +11,11 @@ import pytest
 
 import ftpin
 from ftpin.errors import FtpinError
+from ftpin.execution import best_starts
 from ftpin.limits import MAX_TASKS
 from ftpin.robots import planar_3r_urdf
 from ftpin.workspace import failure_tolerant_workspace, optimal_limits, physical_limits
-from ftpin.workspace.optimize import START_TIE_RTOL, best_starts, limits_from_parameters
+from ftpin.workspace.optimize import START_TIE_RTOL, limits_from_parameters
 
 
 @pytest.fixture(scope="module")
@@ -95,13 +96,18 @@ def test_each_start_draws_from_its_own_seed_sequence_child(planar: ftpin.Arm) ->
 
 
 def test_best_starts_take_the_first_start_within_the_tie_tolerance() -> None:
-    """Picks in order of value; among values within rtol of the best, the first position."""
-    assert best_starts([1.0, 3.0, 2.0, 3.0], 3) == [1, 3, 2]
+    """The one tie rule (ftpin.execution.best_starts) with the workspace search's tolerance:
+    picks in order of value; among values within rtol of the best, the first position."""
+    assert best_starts([1.0, 3.0, 2.0, 3.0], 3, rtol=START_TIE_RTOL) == [1, 3, 2]
     near = [1.0, 3.0 * (1 - START_TIE_RTOL / 2), 3.0, 0.5]  # a tie by rounding
-    assert best_starts(near, 1) == [1]
+    assert best_starts(near, 1, rtol=START_TIE_RTOL) == [1]
     apart = [1.0, 3.0 * (1 - 10 * START_TIE_RTOL), 3.0]
-    assert best_starts(apart, 2) == [2, 1]
-    assert best_starts([0.0, 0.0, 0.0], 5) == [0, 1, 2]  # at most as many as there are
+    assert best_starts(apart, 2, rtol=START_TIE_RTOL) == [2, 1]
+    assert best_starts([0.0, 0.0, 0.0], 5, rtol=START_TIE_RTOL) == [
+        0,
+        1,
+        2,
+    ]  # at most as many as there are
 
 
 def test_same_limits_and_ftw_on_a_two_worker_local_cluster(planar: ftpin.Arm) -> None:

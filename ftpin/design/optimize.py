@@ -32,7 +32,7 @@ from ftpin.design import constructions as _con
 from ftpin.design.existence import check_mnf
 from ftpin.design.realize import Design, design_arm, task_for
 from ftpin.errors import DesignError
-from ftpin.execution import resolve_execution
+from ftpin.execution import best_starts, resolve_execution
 from ftpin.indices import failure_sets, worst_case, worst_case_bound
 from ftpin.io.urdf.links import LinkTubes
 from ftpin.limits import MAX_DESIGN_FAILURE_SETS, limit_error
@@ -108,16 +108,14 @@ starts ran."""
 
 def best_start(values: Sequence[float], rtol: float = START_TIE_RTOL) -> int:
     """The index of the winning start: the first, in start order, whose value is at least
-    max(values) (1 - rtol) (for a non-negative maximum; max - rtol |max| in general).
+    max(values) - rtol |max(values)| (:func:`ftpin.execution.best_starts`).
 
     Raises:
         DesignError: No values.
     """
     if not values:
         raise DesignError("the optimiser needs at least one start")
-    top = max(values)
-    floor = top - rtol * abs(top)
-    return next(i for i, v in enumerate(values) if v >= floor)
+    return best_starts(values, 1, rtol=rtol)[0]
 
 
 @dataclass(frozen=True)

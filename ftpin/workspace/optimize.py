@@ -13,7 +13,7 @@ with one random stream per start, so the result does not depend on where they ru
 from __future__ import annotations
 
 import time
-from collections.abc import Callable, Sequence
+from collections.abc import Callable
 from dataclasses import dataclass, replace
 from typing import Any
 
@@ -23,7 +23,7 @@ from scipy.optimize import minimize
 
 from ftpin.arm import Arm
 from ftpin.errors import FailureSetError, FtpinError
-from ftpin.execution import resolve_execution, spawn_seeds
+from ftpin.execution import best_starts, resolve_execution, spawn_seeds
 from ftpin.limits import MAX_TASKS, limit_error
 from ftpin.tasks import Task
 from ftpin.workspace.ftw import METHODS, default_task, failure_tolerant_workspace
@@ -33,7 +33,6 @@ from ftpin.workspace.limits import JointLimits, physical_limits
 __all__ = [
     "START_TIE_RTOL",
     "OptimalLimits",
-    "best_starts",
     "limits_from_parameters",
     "optimal_limits",
 ]
@@ -44,8 +43,8 @@ _MIN_WIDTH = 1e-3  # narrowest artificial range the search considers [rad | m]
 
 START_TIE_RTOL: float = 1e-9
 """Relative tolerance within which two starts' FTW measures tie [1]: the first start, in
-start order, within it of the best wins (:func:`best_starts`), so rounding in another
-process never changes the winner."""
+start order, within it of the best wins (:func:`ftpin.execution.best_starts`), so rounding
+in another process never changes the winner."""
 
 
 @dataclass(frozen=True)
@@ -214,28 +213,6 @@ def _final_task(s: _Search, x: FloatArray | None) -> tuple[float, float, str]:
     return r.ftw_measure, r.w_measure, r.method
 
 
-def best_starts(values: Sequence[float], k: int, rtol: float = START_TIE_RTOL) -> list[int]:
-    """The ``k`` best of ``values``, best first, ties resolved by position.
-
-    Each pick is the first remaining index whose value is within ``rtol`` of the best
-    remaining one, ``v >= best - rtol * |best|``, so values that differ only by rounding
-    (another process, another BLAS) pick the same index.
-
-    Args:
-        values: One measure per start, in start order.
-        k: How many to pick (at most ``len(values)``).
-        rtol: Relative tolerance of a tie.
-    """
-    left = list(range(len(values)))
-    out: list[int] = []
-    while left and len(out) < k:
-        top = max(values[i] for i in left)
-        pick = next(i for i in left if values[i] >= top - rtol * abs(top))
-        out.append(pick)
-        left.remove(pick)
-    return out
-
-
 def _check_search(
     arm: Arm,
     task: str | Task | None,
@@ -288,8 +265,9 @@ def optimal_limits(
     tasks through :func:`ftpin.execution.resolve_execution` (in this process, or on Dask
     workers that receive the arm once); start ``i`` draws its parameters from
     ``numpy.random.default_rng(spawn_seeds(seed, starts)[i])``, and the polished starts and
-    the winner are picked with :func:`best_starts` (the first start, in start order, within
-    :data:`START_TIE_RTOL` of the best), so the result is the same wherever the tasks run.
+    the winner are picked with :func:`ftpin.execution.best_starts` (the first start, in
+    start order, within :data:`START_TIE_RTOL` of the best), so the result is the same
+    wherever the tasks run.
 
     Args:
         arm: The arm.
@@ -349,7 +327,9 @@ def optimal_limits(
         if not here:
             for v in start_values:
                 report(v)
-        chosen = sorted(best_starts(start_values, int(polish)))  # polished in start order
+        chosen = sorted(
+            best_starts(start_values, int(polish), rtol=START_TIE_RTOL)
+        )  # polished in start order
         polished = ex.map(
             _polish_task,
             [X[i] for i in chosen],
@@ -362,7 +342,7 @@ def optimal_limits(
             for _v, _x, trace in polished:
                 for v in trace:
                     report(v)
-        win = best_starts([p[0] for p in polished], 1)[0]
+        win = best_starts([p[0] for p in polished], 1, rtol=START_TIE_RTOL)[0]
         x_best = polished[win][1]
         (ftw, w, used), (full, _w, _m) = ex.map(_final_task, [x_best, None], shared=search)
     return OptimalLimits(
