@@ -67,3 +67,20 @@ def test_grid_boundary_of_a_square() -> None:
     m = np.zeros((10, 10), dtype=bool)
     m[2:7, 3:8] = True  # 5 x 5 block: 16 boundary cells
     assert grid.boundary(m.reshape(-1)).sum() == 16
+
+
+@pytest.mark.parametrize("name", ["panda", "ur5"])
+def test_single_precision_trig_stays_within_its_stated_error(name: str) -> None:
+    from ftpin.workspace.chain import SINGLE_TRIG_ERROR
+    from ftpin.workspace.limits import physical_limits
+    from ftpin.workspace.sampled import reach_bound
+
+    arm = ftpin.Arm.from_example(name)
+    chain = KinematicChain.from_arm(arm)
+    Q = arm.sample(200, seed=5)
+    ref = np.array([arm.tip_placement(q).translation for q in Q])
+    got = chain.positions(Q, single_trig=True)
+    err = np.abs(got - ref).max()
+    assert got.dtype == np.float64
+    assert err <= SINGLE_TRIG_ERROR * reach_bound(chain, physical_limits(arm))
+    assert err > 1e-12  # float32 really was used (the float64 path agrees to 1e-12)

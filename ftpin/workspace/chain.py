@@ -15,6 +15,7 @@ axis is fixed in the world (a locked base joint only rotates the post-failure wo
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 import pinocchio as pin
@@ -23,9 +24,13 @@ from numpy.typing import NDArray
 from ftpin.arm import Arm
 from ftpin.errors import FtpinError
 
-__all__ = ["INERT_TOL", "KinematicChain", "rotation_about"]
+__all__ = ["INERT_TOL", "SINGLE_TRIG_ERROR", "KinematicChain", "rotation_about"]
 
 FloatArray = NDArray[np.float64]
+
+SINGLE_TRIG_ERROR = 1e-6
+"""Bound on the tool-point error of ``positions(..., single_trig=True)`` [m per m of reach]
+(float32 cos and sin: a relative error of about 6e-8 each, over at most a few tens of joints)."""
 
 INERT_TOL = 1e-9
 """A joint is *inert* for the tool position when its position-Jacobian column is below this
@@ -135,39 +140,117 @@ class KinematicChain:
         J = arm.jacobian(Q, task="position", warn_limits=False)
         return np.all(np.linalg.norm(J, axis=1) < INERT_TOL, axis=0)
 
-    def positions(self, Q: FloatArray, *, skip_base: bool = False) -> FloatArray:
+    def positions(
+        self, Q: FloatArray, *, skip_base: bool = False, single_trig: bool = False
+    ) -> FloatArray:
         """Tool positions (N, 3) [m] in the world frame for configurations Q (N, n).
 
         Args:
             Q: Configurations [rad | m], one column per joint.
             skip_base: Treat the first joint as held at 0 (its motion is applied afterwards
                 by rotating the points about :attr:`base_axis`).
+            single_trig: Evaluate cos and sin in float32 (about 7 times faster than float64;
+                a relative error below 1e-7 per joint, so the points move by less than
+                :data:`SINGLE_TRIG_ERROR` per metre of reach). The workspace methods use
+                it: their cells are millimetres or more.
         """
         Q = np.asarray(Q, dtype=float)
         N = Q.shape[0]
         # from the tool back to the root: v <- t_k + R_k motion_k(q_k) v, on the three
-        # coordinate arrays (elementwise numpy is several times faster than stacked matmul)
-        x, y, z = (np.full(N, c) for c in self.tip)
+        # coordinate arrays (elementwise numpy is several times faster than stacked matmul);
+        # terms with zero coefficients are skipped, and v stays three scalars while no
+        # sampled joint has moved it (e.g. a tool point on the last joint's axis)
+        v: list[Any] = [float(c) for c in self.tip]
         for k in range(self.n - 1, -1, -1):
-            ax, ay, az = self.axes[k]
             q = Q[:, k]
             if skip_base and k == 0:
                 pass
             elif self.prismatic[k]:
-                x, y, z = x + ax * q, y + ay * q, z + az * q
-            else:  # Rodrigues on vectors: v c + (a x v) s + a (a . v)(1 - c)
-                c, s = np.cos(q), np.sin(q)
-                d = (ax * x + ay * y + az * z) * (1.0 - c)
-                x, y, z = (
-                    x * c + (ay * z - az * y) * s + ax * d,
-                    y * c + (az * x - ax * z) * s + ay * d,
-                    z * c + (ax * y - ay * x) * s + az * d,
-                )
-            (r00, r01, r02), (r10, r11, r12), (r20, r21, r22) = self.rotations[k]
-            tx, ty, tz = self.translations[k]
-            x, y, z = (
-                r00 * x + r01 * y + r02 * z + tx,
-                r10 * x + r11 * y + r12 * z + ty,
-                r20 * x + r21 * y + r22 * z + tz,
-            )
-        return np.stack([x, y, z], axis=1)
+                v = [_add(v[i], _scaled(float(self.axes[k][i]), q)) for i in range(3)]
+            else:
+                v = _rotated(self.axes[k], v, q.astype(np.float32) if single_trig else q)
+            v = _placed(self.rotations[k], self.translations[k], v)
+        return np.stack([np.broadcast_to(np.asarray(c, dtype=float), (N,)) for c in v], axis=1)
+
+
+def _snap(c: float) -> float:
+    """0, 1 or -1 when ``c`` is within 1e-15 of them (placements from URDF rpy), else c."""
+    for r in (0.0, 1.0, -1.0):
+        if abs(c - r) <= 1e-15:
+            return r
+    return c
+
+
+def _scaled(c: float, x: Any) -> Any:
+    """c x, without a multiplication for c in {0, 1, -1} (None for 0)."""
+    c = _snap(c)
+    if c == 0.0:
+        return None
+    return x if c == 1.0 else (-x if c == -1.0 else c * x)
+
+
+def _add(a: Any, b: Any) -> Any:
+    """a + b where None stands for an exact zero."""
+    if a is None:
+        return b
+    return a if b is None else a + b
+
+
+def _lin(coefs: Any, v: list[Any], const: float = 0.0) -> Any:
+    """sum_i coefs[i] v[i] + const, skipping zero terms (0.0 when nothing is left)."""
+    out = None
+    for c, x in zip(coefs, v, strict=True):
+        out = _add(out, _scaled(float(c), x))
+    if _snap(const) != 0.0:
+        out = _add(out, float(const))
+    return 0.0 if out is None else out
+
+
+def _placed(R: FloatArray, t: FloatArray, v: list[Any]) -> list[Any]:
+    """R v + t on coordinate arrays (or scalars)."""
+    return [_lin(R[i], v, float(t[i])) for i in range(3)]
+
+
+def _rotated(a: FloatArray, v: list[Any], q: Any) -> list[Any]:
+    """Rodrigues on vectors: v c + (a x v) s + a (a . v)(1 - c), for angles q (N,) [rad].
+
+    A coordinate axis leaves its own component alone and turns the other two in the plane;
+    a constant v on the axis (e.g. a tool point on the last joint's axis) is not moved.
+    """
+    scalar = all(np.ndim(x) == 0 for x in v)
+    if scalar and np.linalg.norm(np.cross(a, np.array(v, dtype=float))) <= 1e-15:
+        return v
+    c = np.cos(q).astype(np.float64, copy=False)
+    s = np.sin(q).astype(np.float64, copy=False)
+    axis = [_snap(float(x)) for x in a]
+    nz = [i for i in range(3) if axis[i] != 0.0]
+    if len(nz) == 1:
+        k = nz[0]
+        i, j = (k + 1) % 3, (k + 2) % 3
+        sign = axis[k]  # rotation about -e_k is rotation about e_k by -q
+        vi, vj = v[i], v[j]
+        out = list(v)
+        out[i] = _add(_mul(vi, c), _neg(_mul(vj, s), sign > 0))
+        out[j] = _add(_mul(vj, c), _neg(_mul(vi, s), sign < 0))
+        return out
+    ax, ay, az = (float(x) for x in a)
+    x, y, z = (np.asarray(t, dtype=float) for t in v)
+    d = (ax * x + ay * y + az * z) * (1.0 - c)
+    return [
+        x * c + (ay * z - az * y) * s + ax * d,
+        y * c + (az * x - ax * z) * s + ay * d,
+        z * c + (ax * y - ay * x) * s + az * d,
+    ]
+
+
+def _mul(x: Any, c: Any) -> Any:
+    """x c, None when x is an exact scalar zero."""
+    if np.ndim(x) == 0 and float(x) == 0.0:
+        return None
+    return x * c
+
+
+def _neg(x: Any, negate: bool) -> Any:
+    if x is None:
+        return None
+    return -x if negate else x
