@@ -45,8 +45,10 @@ from ftpin import limits as ftpin_limits
 from ftpin.execution import Execution, resolve_execution
 from ftpin.progress import progress_bar
 from ftpin.workspace.chain import KinematicChain
+from ftpin.workspace.cylinder import Cylinder, pack_bits
 from ftpin.workspace.grid import TaskGrid
 from ftpin.workspace.limits import JointLimits
+from ftpin.workspace.marks import PackedMarks, WordMarks, lock_keys, required_bins
 
 __all__ = [
     "BASE_ROTATIONS",
@@ -144,6 +146,12 @@ class SamplingProblem:
             :attr:`grid` (:data:`SUBCELLS` cells per cell edge); a cell of :attr:`grid`
             belongs to a set when the fine cell of its centre does.
         base_rotations: Base angles per FK sample (1: no reuse).
+        cylinder: Rings and azimuth bins about the base axis of the ``"cylinder"`` chunks
+            (a limited base joint), else ``None``.
+        cyl_sets: Failure sets marked by (ring, lock bins, azimuth) ("cylinder" chunks).
+        cyl_bins: Lock-angle bins of each of :attr:`cyl_sets`, per joint of the set.
+        ring_rows: Ring id -> row of the cylinder tables (-1: no cell of W has its centre
+            in that ring).
     """
 
     chain: KinematicChain
@@ -159,6 +167,10 @@ class SamplingProblem:
     radial_step: float = 0.0
     base_rotations: int = 1
     fine: TaskGrid | None = None
+    cylinder: Cylinder | None = None
+    cyl_sets: tuple[tuple[int, ...], ...] = ()
+    cyl_bins: tuple[tuple[int, ...], ...] = ()
+    ring_rows: NDArray[np.int64] = field(default_factory=lambda: np.empty(0, dtype=np.int64))
 
     @property
     def hits_grid(self) -> TaskGrid:
@@ -171,6 +183,13 @@ class SamplingProblem:
         frame = [self.hits_grid.size * int(np.prod(np.add(b, 2))) for b in self.frame_bins]
         reach = [cells * int(np.prod(np.add(b, 2))) for b in self.bins]
         return frame, reach
+
+    def cylinder_words(self) -> list[int]:
+        """``uint64`` words of the cylinder tables, per set of :attr:`cyl_sets`."""
+        if self.cylinder is None:
+            return []
+        rows = int(self.ring_rows.max()) + 1 if self.ring_rows.size else 0
+        return [rows * int(np.prod(np.add(b, 2))) * self.cylinder.words for b in self.cyl_bins]
 
 
 @dataclass(frozen=True)
@@ -206,14 +225,16 @@ class _Symmetry:
 
     rotate: bool  # a locked base joint only rotates its post-failure set
     radial: bool  # base joint healthy on the full circle: the other sets are symmetric
+    cylinder: bool  # base joint healthy on a limited range: the other sets are swept by it
 
 
 def _symmetry(chain: KinematicChain, grid: TaskGrid, phys: JointLimits) -> _Symmetry:
     axis = chain.base_axis
     if axis is None or chain.inert[0]:
-        return _Symmetry(False, False)
+        return _Symmetry(False, False, False)
     normal_ok = grid.dim == 3 or all(abs(axis[a]) < 1e-12 for a in grid.axes)
-    return _Symmetry(normal_ok, normal_ok and bool(phys.full_circle[0]))
+    full = bool(phys.full_circle[0])
+    return _Symmetry(normal_ok, normal_ok and full, normal_ok and not full)
 
 
 def _rotate(chain: KinematicChain, P: FloatArray, angle: FloatArray) -> FloatArray:
@@ -259,52 +280,14 @@ def _sample(
     Q = rng.uniform(lim.lo, lim.hi, size=(count, p.chain.n))
     t0 = time.perf_counter()
     if rotations == 1:
-        return p.chain.positions(Q), Q, time.perf_counter() - t0
-    P0 = p.chain.positions(Q, skip_base=True)
+        return p.chain.positions(Q, single_trig=True), Q, time.perf_counter() - t0
+    P0 = p.chain.positions(Q, skip_base=True, single_trig=True)
     fk = time.perf_counter() - t0
     q0 = rng.uniform(lim.lower[0], lim.upper[0], size=(rotations, count, 1))
     pts = _rotate(p.chain, P0[None], q0[..., 0])
     QQ = np.broadcast_to(Q, (rotations, *Q.shape)).copy()
     QQ[..., 0] = q0[..., 0]
     return pts.reshape(-1, 3), QQ.reshape(-1, Q.shape[1]), fk
-
-
-def _keys(
-    p: SamplingProblem,
-    joints: tuple[int, ...],
-    bins: tuple[int, ...],
-    base: NDArray[np.int64],
-    Q: FloatArray,
-) -> tuple[NDArray[np.int64], BoolArray]:
-    """Table keys (cell, lock bins) of samples, and which samples count.
-
-    Joint k's B bins of width Δ = span(A_k) / B cover A_k, and one more bin on each side,
-    [a - Δ, a] and [b, b + Δ] (cut at the physical limits): a cell meets W_k(θ) for θ in
-    both [a - Δ, a] and [a, a + Δ] only if the set of its lock angles reaches a itself (when
-    that set is an interval), so the ends of A_k are tested exactly rather than within a bin.
-    """
-    lo, hi = p.art.lo, p.art.hi
-    ok = base >= 0
-    key = base.copy()
-    for k, b in zip(joints, bins, strict=True):
-        q = Q[:, k]
-        d = (hi[k] - lo[k]) / b
-        ok &= (q >= lo[k] - d) & (q <= hi[k] + d)
-        kb = np.clip(np.floor((q - (lo[k] - d)) / d).astype(np.int64), 0, b + 1)
-        key = key * (b + 2) + kb
-    return key, ok
-
-
-def _required(p: SamplingProblem, joints: tuple[int, ...], bins: tuple[int, ...]) -> BoolArray:
-    """Table bins that must be marked: all but the outer bins that lie beyond Φ."""
-    req = np.ones(1, dtype=bool)
-    for k, b in zip(joints, bins, strict=True):
-        r = np.ones(b + 2, dtype=bool)
-        tol = 1e-9 * max(1.0, abs(p.phys.upper[k] - p.phys.lower[k]))
-        r[0] = p.art.lower[k] - p.phys.lower[k] > tol
-        r[-1] = p.phys.upper[k] - p.art.upper[k] > tol
-        req = np.logical_and.outer(req, r).reshape(-1)
-    return req
 
 
 def chunk_marks(
@@ -331,16 +314,18 @@ def chunk_marks(
         Q = rng.uniform(p.phys.lo, p.phys.hi, size=(count, p.chain.n))
         Q[:, 0] = 0.0
         t0 = time.perf_counter()
-        pts = p.chain.positions(Q, skip_base=True)
+        pts = p.chain.positions(Q, skip_base=True, single_trig=True)
         fk = time.perf_counter() - t0
         t0 = time.perf_counter()
         idx = p.hits_grid.index(pts)
         for joints, bins in zip(p.frame_sets, p.frame_bins, strict=True):
-            key, ok = _keys(p, joints[1:], bins, idx, Q)
+            key, ok = lock_keys(p.art, joints[1:], bins, idx, Q)
             marks = np.zeros(p.hits_grid.size * int(np.prod(np.add(bins, 2))), dtype=bool)
             marks[key[ok]] = True
             out.append(np.packbits(marks))
         return out, fk, time.perf_counter() - t0
+    if kind == "cylinder":
+        return _cylinder_marks(p, rng, count)
     pts, QQ, fk = _sample(p, p.phys, rng, count, p.base_rotations)
     t0 = time.perf_counter()
     if p.radial_shape:
@@ -351,10 +336,33 @@ def chunk_marks(
         base = np.where(idx >= 0, p.rows[np.maximum(idx, 0)], -1)
         cells = int(p.rows.max()) + 1 if p.rows.size else 0
     for joints, bins in zip(p.sets, p.bins, strict=True):
-        key, ok = _keys(p, joints, bins, base, QQ)
+        key, ok = lock_keys(p.art, joints, bins, base, QQ)
         marks = np.zeros(cells * int(np.prod(np.add(bins, 2))), dtype=bool)
         marks[key[ok]] = True
         out.append(np.packbits(marks))
+    return out, fk, time.perf_counter() - t0
+
+
+def _cylinder_marks(
+    p: SamplingProblem, rng: np.random.Generator, count: int
+) -> tuple[list[Any], float, float]:
+    """A ``"cylinder"`` chunk: samples of Φ with the base joint at 0; per set, the words and
+    bits of (ring row, lock bins, azimuth bin) (:func:`ftpin.workspace.cylinder.pack_bits`)."""
+    cyl = p.cylinder
+    if cyl is None:  # pragma: no cover - callers check
+        raise ValueError("no cylinder")
+    Q = rng.uniform(p.phys.lo, p.phys.hi, size=(count, p.chain.n))
+    Q[:, 0] = 0.0
+    t0 = time.perf_counter()
+    pts = p.chain.positions(Q, skip_base=True, single_trig=True)
+    fk = time.perf_counter() - t0
+    t0 = time.perf_counter()
+    ring, az = cyl.keys(pts)
+    row = np.where(ring >= 0, p.ring_rows[np.maximum(ring, 0)], -1)
+    out: list[Any] = []
+    for joints, bins in zip(p.cyl_sets, p.cyl_bins, strict=True):
+        key, ok = lock_keys(p.art, joints, bins, row, Q)
+        out.append(pack_bits(key[ok] * cyl.azimuths + az[ok]))
     return out, fk, time.perf_counter() - t0
 
 
@@ -394,31 +402,36 @@ def _chunks(
     return [(kind, q, c) for q, c in zip(seqs, sizes, strict=True)]
 
 
-class _Accumulator:
-    """OR-reduction of packed marks, with a snapshot after the first half of the chunks."""
+CYLINDER_BLOCK = 1 << 22
+"""``uint64`` words of the cylinder tables swept at once (32 MB of temporaries)."""
 
-    def __init__(self, sizes: Sequence[int], chunks: int) -> None:
-        self.packed = [np.zeros((s + 7) // 8, dtype=np.uint8) for s in sizes]
-        self.sizes = list(sizes)
-        self.half_at = (chunks - 1) // 2
-        self.half: list[BoolArray] = []
-        self.fk = 0.0
-        self.other = 0.0
 
-    def __call__(self, i: int, res: tuple[list[Any], float, float]) -> None:
-        t0 = time.perf_counter()
-        for acc, part in zip(self.packed, res[0], strict=True):
-            acc |= part
-        if i == self.half_at:
-            self.half = self.unpacked()
-        self.fk += res[1]
-        self.other += res[2] + time.perf_counter() - t0
+def _cylinder_tolerant(
+    p: SamplingProblem,
+    table: NDArray[np.uint64],
+    joints: tuple[int, ...],
+    bins: tuple[int, ...],
+    cells: NDArray[np.int64],
+) -> BoolArray:
+    """Cells (of ``cells``) that every required lock bin reaches by a base angle in Φ_0.
 
-    def unpacked(self) -> list[BoolArray]:
-        return [
-            np.unpackbits(a, count=s).astype(bool)
-            for a, s in zip(self.packed, self.sizes, strict=True)
-        ]
+    Per ring: AND over the required bins of the azimuths swept from the marked ones
+    (:meth:`Cylinder.sweep`), then each cell's centre bit.
+    """
+    cyl = p.cylinder
+    if cyl is None:  # pragma: no cover - callers check
+        raise ValueError("no cylinder")
+    req = required_bins(p.art, p.phys, joints, bins)
+    n_rows = int(p.ring_rows.max()) + 1 if p.ring_rows.size else 0
+    T = table.reshape(n_rows, req.size, cyl.words)
+    ok_rows = np.zeros((n_rows, cyl.words), dtype=np.uint64)
+    block = max(1, CYLINDER_BLOCK // (req.size * cyl.words))
+    for a in range(0, n_rows, block):
+        swept = cyl.sweep(T[a : a + block][:, req], p.phys.lower[0], p.phys.upper[0])
+        ok_rows[a : a + block] = np.bitwise_and.reduce(swept, axis=1)
+    ring, az = cyl.keys(_world(p, cells))
+    row = np.where(ring >= 0, p.ring_rows[np.maximum(ring, 0)], -1)
+    return (row >= 0) & Cylinder.bit(ok_rows, np.maximum(row, 0), az)
 
 
 def _lookup_angles(p: SamplingProblem, cells: NDArray[np.int64]) -> FloatArray:
@@ -511,28 +524,12 @@ def sample_sets(
         return tuple((single if len(joints) == 1 else pair)[k] for k in joints)
 
     frame_sets = tuple(s for s in all_sets if sym.rotate and s[0] == 0)
-    reach_sets = tuple(s for s in all_sets if s not in frame_sets)
-    s_w, s_frame, s_reach = np.random.SeedSequence(seed).spawn(3)
+    cyl_sets = tuple(s for s in all_sets if sym.cylinder and len(s) == 1 and s[0] != 0)
+    reach_sets = tuple(s for s in all_sets if s not in frame_sets and s not in cyl_sets)
+    s_w, s_frame, s_reach, s_cyl = np.random.SeedSequence(seed).spawn(4)
     ball = reach_bound(chain, phys) + grid.resolution
-    ball_cells = (
-        math.pi * ball**2 if grid.dim == 2 else 4 / 3 * math.pi * ball**3
-    ) / hits_grid.cell_measure
-    n_w = _count(hits * ball_cells)
     problem = SamplingProblem(chain, grid, art, phys, base_rotations=rot, fine=hits_grid)
-    acc = _Accumulator([hits_grid.size], math.ceil(n_w / rot / chunk))
-    _run(
-        chunk_marks,
-        problem,
-        _chunks("w", s_w, math.ceil(n_w / rot), chunk),
-        acc,
-        progress=progress,
-        desc="W",
-        execution=execution,
-    )
-    w_fine = acc.unpacked()[0]
-    idx = hits_grid.index(_world(problem, np.arange(grid.size)))
-    w = (idx >= 0) & w_fine[np.maximum(idx, 0)]
-    fk, other = acc.fk, acc.other
+    w, n_w, fk, other = _sample_w(problem, ball, hits, s_w, chunk, progress, execution)
     w_cells = np.flatnonzero(w)
     rows = np.full(grid.size, -1, dtype=np.int64)
     rows[w_cells] = np.arange(w_cells.size)
@@ -540,6 +537,7 @@ def sample_sets(
     if sym.radial:
         nr = math.ceil(ball / fine) + 1
         radial = (nr,) if grid.dim == 2 else (nr, 2 * nr)
+    cyl, ring_rows = _cylinder_rows(chain, grid, w_cells, ball, fine, bool(cyl_sets))
     problem = SamplingProblem(
         chain,
         grid,
@@ -554,11 +552,15 @@ def sample_sets(
         fine,
         rot,
         hits_grid,
+        cyl,
+        cyl_sets,
+        tuple(bins_of(s) for s in cyl_sets),
+        ring_rows,
     )
     frame_sizes, reach_sizes = _checked_table_sizes(problem, w_cells.size, len(all_sets))
     tolerant: dict[tuple[int, ...], BoolArray] = {}
     half: dict[tuple[int, ...], BoolArray] = {}
-    counts = {"w": n_w, "frame": 0, "reach": 0}
+    counts = {"w": n_w, "frame": 0, "reach": 0, "cylinder": 0}
     passes: list[
         tuple[str, np.random.SeedSequence, tuple[tuple[int, ...], ...], list[int], int, float]
     ] = []
@@ -570,6 +572,11 @@ def sample_sets(
         cells = int(np.prod(radial)) if radial else w_cells.size
         worst = _worst_bins(art, phys, list(reach_sets), problem.bins)
         passes.append(("reach", s_reach, reach_sets, reach_sizes, rot, hits * cells * worst))
+    if cyl_sets:
+        worst = _worst_bins(art, phys, list(cyl_sets), problem.cyl_bins)
+        n_rings = int(ring_rows.max()) + 1
+        sizes = problem.cylinder_words()
+        passes.append(("cylinder", s_cyl, cyl_sets, sizes, 1, hits * n_rings * worst))
     for kind, seq, sets, sizes, r, n0 in passes:
         finish = _finisher(problem, kind, sets, w_cells, bins_of)
         res = _converge(problem, kind, seq, sizes, r, n0, chunk, finish, progress, execution)
@@ -577,8 +584,67 @@ def sample_sets(
         half.update(res[1])
         counts[kind] = res[2]
         fk, other = fk + res[3], other + res[4]
-    names = tuple(n for n, on in (("rotation", sym.rotate), ("radial", sym.radial)) if on)
+    names = tuple(
+        n
+        for n, on in (("rotation", sym.rotate), ("radial", sym.radial), ("cylinder", sym.cylinder))
+        if on
+    )
     return SampledSets(w, tolerant, half, counts, single, fk, other, names)
+
+
+def _sample_w(
+    problem: SamplingProblem,
+    ball: float,
+    hits: float,
+    seq: np.random.SeedSequence,
+    chunk: int,
+    progress: bool | None,
+    execution: Execution | None,
+) -> tuple[BoolArray, int, float, float]:
+    """Pass 1: W on the fine hit grid (``hits`` samples of A per fine cell of the reach ball).
+
+    Returns the cells of W, the effective samples and the FK and other times [s].
+    """
+    grid, hits_grid, rot = problem.grid, problem.hits_grid, problem.base_rotations
+    ball_cells = (
+        math.pi * ball**2 if grid.dim == 2 else 4 / 3 * math.pi * ball**3
+    ) / hits_grid.cell_measure
+    n_w = _count(hits * ball_cells)
+    acc = PackedMarks([hits_grid.size], math.ceil(n_w / rot / chunk))
+    _run(
+        chunk_marks,
+        problem,
+        _chunks("w", seq, math.ceil(n_w / rot), chunk),
+        acc,
+        progress=progress,
+        desc="W",
+        execution=execution,
+    )
+    w_fine = acc.unpacked()[0]
+    idx = hits_grid.index(_world(problem, np.arange(grid.size)))
+    w = (idx >= 0) & w_fine[np.maximum(idx, 0)]
+    return w, n_w, acc.fk, acc.other
+
+
+def _cylinder_rows(
+    chain: KinematicChain,
+    grid: TaskGrid,
+    w_cells: NDArray[np.intp],
+    ball: float,
+    step: float,
+    used: bool,
+) -> tuple[Cylinder | None, NDArray[np.int64]]:
+    """The cylinder about the base axis and ring id -> table row (rings of W's centres)."""
+    if not used or chain.base_axis is None:
+        return None, np.empty(0, dtype=np.int64)
+    cyl = Cylinder.around(chain.base_point, chain.base_axis, ball + grid.resolution, step, grid.dim)
+    centres = np.tile(chain.base_point, (w_cells.size, 1))
+    centres[:, list(grid.axes)] = grid.centres(w_cells)
+    ring = cyl.keys(centres)[0]
+    used_rings = np.unique(ring[ring >= 0])
+    rows = np.full(cyl.rings, -1, dtype=np.int64)
+    rows[used_rings] = np.arange(used_rings.size)
+    return cyl, rows
 
 
 def _finisher(
@@ -587,19 +653,21 @@ def _finisher(
     sets: tuple[tuple[int, ...], ...],
     w_cells: NDArray[np.intp],
     bins_of: Callable[[tuple[int, ...]], tuple[int, ...]],
-) -> Callable[[list[BoolArray]], dict[tuple[int, ...], BoolArray]]:
+) -> Callable[[list[Any]], dict[tuple[int, ...], BoolArray]]:
     """Turn one pass's mark tables into the tolerant cells of each failure set."""
     size = problem.grid.size
 
-    def finish(marks: list[BoolArray]) -> dict[tuple[int, ...], BoolArray]:
+    def finish(marks: list[Any]) -> dict[tuple[int, ...], BoolArray]:
         out = {}
         for s, m in zip(sets, marks, strict=True):
             full = np.zeros(size, dtype=bool)
             if kind == "frame":
-                req = _required(problem, s[1:], bins_of(s[1:]))
+                req = required_bins(problem.art, problem.phys, s[1:], bins_of(s[1:]))
                 full[w_cells] = _frame_tolerant(problem, m, req, w_cells)
+            elif kind == "cylinder":
+                full[w_cells] = _cylinder_tolerant(problem, m, s, bins_of(s), w_cells)
             else:
-                req = _required(problem, s, bins_of(s))
+                req = required_bins(problem.art, problem.phys, s, bins_of(s))
                 full[w_cells] = _reach_tolerant(problem, m, req, w_cells)
             out[s] = full
         return out
@@ -612,7 +680,7 @@ def _checked_table_sizes(
 ) -> tuple[list[int], list[int]]:
     """The mark-table sizes [bits] of ``problem``, refused over ``MAX_WORKSPACE_BYTES``."""
     frame_sizes, reach_sizes = problem.table_sizes()
-    need = sum(frame_sizes + reach_sizes) // 8
+    need = sum(frame_sizes + reach_sizes) // 8 + 8 * sum(problem.cylinder_words())
     if need > ftpin_limits.MAX_WORKSPACE_BYTES:
         h = problem.grid.resolution
         raise ftpin_limits.limit_error(
@@ -659,12 +727,25 @@ def _count(n: float) -> int:
     return max(c, 1)
 
 
-CONVERGED = 0.002
-"""The sampling of a pass stops when doubling its samples changes the cells tolerant to all its
-failure sets by at most this share of them (or after :data:`MAX_DOUBLINGS`)."""
+CONVERGED = 0.01
+"""The sampling of a pass stops when doubling its samples adds at most this share to the
+cells tolerant to each of its failure sets (or after :data:`MAX_DOUBLINGS`). Near the
+boundaries the sets keep growing by about 0.5 % per doubling (pairs of a rarely hit cell and
+lock bin), far inside the resolution error (docs/theory.md §7.3)."""
 
 MAX_DOUBLINGS = 6
 """At most this many doublings of a pass's first sample count."""
+
+
+def _settled(
+    cur: dict[tuple[int, ...], BoolArray],
+    prev: dict[tuple[int, ...], BoolArray],
+) -> bool:
+    """Whether the last doubling added few enough cells to every set (:data:`CONVERGED`)."""
+    for k, a in cur.items():
+        if np.count_nonzero(a & ~prev[k]) > CONVERGED * np.count_nonzero(a):
+            return False
+    return True
 
 
 def _converge(
@@ -675,7 +756,7 @@ def _converge(
     rotations: int,
     first: float,
     chunk: int,
-    finish: Callable[[list[BoolArray]], dict[tuple[int, ...], BoolArray]],
+    finish: Callable[[list[Any]], dict[tuple[int, ...], BoolArray]],
     progress: bool | None,
     execution: Execution | None = None,
 ) -> tuple[dict[tuple[int, ...], BoolArray], dict[tuple[int, ...], BoolArray], int, float, float]:
@@ -684,7 +765,8 @@ def _converge(
     Returns the tolerant cells per set at the end and at half the samples, the effective
     samples, and the FK and other times.
     """
-    acc = _Accumulator(sizes, 0)
+    acc: PackedMarks | WordMarks
+    acc = WordMarks(sizes) if kind == "cylinder" else PackedMarks(sizes, 0)
     total = 0
     n = math.ceil(_count(first) / rotations)
     prev: dict[tuple[int, ...], BoolArray] | None = None
@@ -707,11 +789,8 @@ def _converge(
         t0 = time.perf_counter()
         cur = finish(acc.unpacked())
         t_other += time.perf_counter() - t0
-        if prev is not None:
-            a = np.logical_and.reduce(list(cur.values()))
-            b = np.logical_and.reduce(list(prev.values()))
-            if np.count_nonzero(a & ~b) <= CONVERGED * max(int(np.count_nonzero(a)), 1):
-                return cur, prev, total * rotations, acc.fk, acc.other + t_other
+        if prev is not None and _settled(cur, prev):
+            return cur, prev, total * rotations, acc.fk, acc.other + t_other
         prev = cur
         n = total
     return cur, prev if prev is not None else cur, total * rotations, acc.fk, acc.other + t_other
