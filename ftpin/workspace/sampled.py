@@ -487,6 +487,7 @@ def sample_sets(
     chunk: int = DEFAULT_CHUNK,
     progress: bool | None = None,
     execution: Execution | None = None,
+    cylinder: bool = True,
 ) -> SampledSets:
     """Run the general method (see the module docstring).
 
@@ -502,12 +503,17 @@ def sample_sets(
         execution: Where the chunks run (:func:`ftpin.execution.resolve_execution`); default
             this process. The result does not depend on it: every chunk draws from its own
             ``SeedSequence`` child and the marks are OR-reduced in chunk order.
+        cylinder: Use the cylindrical tables when the base joint allows them (limited
+            range, axis normal to the task); ``False``: the grid-cell tables (the two check
+            each other in the tests).
 
     Raises:
         LimitError: The mark tables would need more than ftpin.limits.MAX_WORKSPACE_BYTES,
             or the samples more than ftpin.limits.MAX_WORKSPACE_SAMPLES.
     """
     sym = _symmetry(chain, grid, phys)
+    if not cylinder:
+        sym = _Symmetry(sym.rotate, sym.radial, False)
     rot = BASE_ROTATIONS if sym.rotate else 1
     all_sets = failure_sets(chain, failures)
     fine = grid.resolution / RADIAL_REFINE[grid.dim]
