@@ -1,29 +1,32 @@
 """Benchmark of the failure-tolerant workspace (issue 12).
 
-For the Panda (7 joints, task ``position``, f = 1, artificial = physical limits) at 5 cm and
-2.5 cm cells, each in a child process (so its peak RSS is its own):
+For the Panda (7 joints, task ``position``, f = 1, artificial = physical limits, in-process)
+at 5 cm and 2.5 cm cells, each in a child process (so its peak RSS is its own):
 
 * wall time of ``ftpin.workspace.failure_tolerant_workspace``, split into forward kinematics
-  (the numpy batched chain), membership and set operations (cell look-up, marking,
-  reductions, tolerant sets), and the rest;
-* peak memory;
+  (the numpy batched chain, ``fk_seconds``), membership and set operations (cell and ring
+  look-up, marking, reductions, tolerant sets: ``set_seconds``), and the rest;
+* peak memory (RSS of the child);
 * the bare Pinocchio forward-kinematics loop (``framesForwardKinematics`` + copying the tool
   position, per sample, from Python) timed on a subset and scaled to the same number of
-  forward-kinematics evaluations: the ratio "everything beyond FK / bare FK loop";
+  forward-kinematics evaluations, and the ratio "everything beyond FK / bare FK loop";
 
-and how the cost grows with n (planar 3R, UR5, Panda at the same cell count per reach).
+then the 2.5 cm / 5 cm time ratio, and how the cost grows with the resolution (Panda at
+10, 5, 2.5 cm) and with n (planar 3R, UR5, Panda).
 
 Targets (issue 12, 2-core machine): Panda f = 1 at 5 cm <= 60 s and <= 2 GB; 2.5 cm <= 8 x
 the 5 cm time; beyond FK <= 2 x the bare loop over the same samples.
 
-Run:  python3 benchmarks/bench_workspace.py            (5 cm and 2.5 cm; minutes)
+Run:  python3 benchmarks/bench_workspace.py            (5 cm and 2.5 cm; several minutes)
       python3 benchmarks/bench_workspace.py --quick    (10 cm and 5 cm)
+      python3 benchmarks/bench_workspace.py --json     (also the rows as JSON)
 """
 
 from __future__ import annotations
 
 import argparse
 import json
+import os
 import subprocess
 import sys
 import time
@@ -38,23 +41,27 @@ arm = ftpin.Arm.from_example(sys.argv[1])
 t0 = time.perf_counter()
 r = failure_tolerant_workspace(arm, resolution=float(sys.argv[2]), progress=False)
 wall = time.perf_counter() - t0
-fk_evals = r.samples.get("w", 0) + r.samples.get("frame", 0) + r.samples.get("reach", 0)
-rot = 4 if "rotation" in r.symmetry else 1
 s = r.samples
-fk_calls = s.get("w", 0) // rot + s.get("frame", 0) + s.get("reach", 0) // rot
+rot = 4 if "rotation" in r.symmetry else 1
+fk_calls = (s.get("w", 0) + s.get("reach", 0)) // rot + s.get("frame", 0) + s.get("cylinder", 0)
 print(json.dumps({
     "robot": sys.argv[1], "resolution": r.grid.resolution, "method": r.method,
-    "wall_s": wall, "fk_s": r.fk_seconds, "ftw": r.ftw_measure, "w": r.w_measure,
-    "share": r.share, "samples": r.samples, "fk_calls": fk_calls, "effective_samples": fk_evals,
-    "symmetry": list(r.symmetry),
+    "wall_s": wall, "fk_s": r.fk_seconds, "set_s": r.set_seconds,
+    "ftw": r.ftw_measure, "w": r.w_measure, "share": r.share, "band": r.band,
+    "samples": s, "fk_calls": fk_calls, "symmetry": list(r.symmetry),
+    "tolerant": {",".join(k): r.tolerant_measure(k) for k in r.tolerant},
     "peak_rss_mb": resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024,
 }))
 """
 
 
 def child(robot: str, h: float) -> dict:
+    """One run in a fresh interpreter (this worktree first on the path)."""
+    env = dict(os.environ)
+    root = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+    env["PYTHONPATH"] = root + os.pathsep + env.get("PYTHONPATH", "")
     out = subprocess.run(
-        [sys.executable, "-c", CHILD, robot, str(h)], capture_output=True, text=True
+        [sys.executable, "-c", CHILD, robot, str(h)], capture_output=True, text=True, env=env
     )
     if out.returncode != 0:
         raise RuntimeError(f"{robot} at {h} m failed:\n{out.stderr[-2000:]}")
@@ -78,35 +85,50 @@ def bare_fk_per_sample(robot: str, count: int = 20000) -> float:
     return (time.perf_counter() - t0) / count
 
 
+def load() -> str:
+    """The load averages (``uptime``): the machine is shared."""
+    return " ".join(f"{x:.2f}" for x in os.getloadavg())
+
+
 def main() -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("--quick", action="store_true")
     ap.add_argument("--json", action="store_true")
     args = ap.parse_args()
     sizes = (0.10, 0.05) if args.quick else (0.05, 0.025)
+    print(f"load average at start: {load()} ({os.cpu_count()} cores)", flush=True)
     bare = bare_fk_per_sample("panda")
+    print(f"bare Pinocchio FK loop: {1e6 * bare:.2f} us per sample", flush=True)
     rows = []
     for h in sizes:
         r = child("panda", h)
         r["bare_fk_loop_s"] = bare * r["fk_calls"]
+        r["rest_s"] = r["wall_s"] - r["fk_s"] - r["set_s"]
         r["beyond_fk_s"] = r["wall_s"] - r["fk_s"]
         r["beyond_fk_over_bare"] = r["beyond_fk_s"] / r["bare_fk_loop_s"]
+        r["load"] = load()
         rows.append(r)
         print(
-            f"panda f=1 at {h:g} m: {r['wall_s']:.1f} s (FK {r['fk_s']:.1f} s, beyond FK "
-            f"{r['beyond_fk_s']:.1f} s = {r['beyond_fk_over_bare']:.2f} x the bare Pinocchio "
-            f"loop's {r['bare_fk_loop_s']:.1f} s over the same {r['fk_calls']:.3g} FK samples), "
-            f"peak {r['peak_rss_mb']:.0f} MB; FTW {r['ftw']:.3f} m^3 = "
-            f"{100 * r['share']:.1f} % of W {r['w']:.3f} m^3",
+            f"panda f=1 at {h:g} m: {r['wall_s']:.1f} s = FK {r['fk_s']:.1f} s + sets "
+            f"{r['set_s']:.1f} s + rest {r['rest_s']:.1f} s; beyond FK {r['beyond_fk_s']:.1f} s "
+            f"= {r['beyond_fk_over_bare']:.2f} x the bare Pinocchio loop's "
+            f"{r['bare_fk_loop_s']:.1f} s over the same {r['fk_calls']:.3g} FK samples; "
+            f"peak {r['peak_rss_mb']:.0f} MB; W {r['w']:.3f} m^3, FTW {r['ftw']:.3f} m^3 "
+            f"(band {r['band']:.3f}); samples {r['samples']}; load {r['load']}",
             flush=True,
         )
     ratio = rows[1]["wall_s"] / rows[0]["wall_s"]
-    print(f"time ratio {sizes[1]:g} m / {sizes[0]:g} m: {ratio:.1f} (target <= 8)")
+    print(f"time ratio {sizes[1]:g} m / {sizes[0]:g} m: {ratio:.1f} (target <= 8)", flush=True)
     growth = []
     for robot, h in (("planar3r", 0.05), ("ur5", 0.1), ("panda", 0.1)):
-        r = child(robot, h)
+        r = rows[0] if (robot, h) == ("panda", sizes[0]) else child(robot, h)
         growth.append(r)
-        print(f"n growth: {robot} at {h:g} m: {r['wall_s']:.1f} s, {r['fk_calls']:.3g} FK samples")
+        print(
+            f"growth: {robot} at {h:g} m: {r['wall_s']:.1f} s (FK {r['fk_s']:.1f} s), "
+            f"{r['fk_calls']:.3g} FK samples, peak {r['peak_rss_mb']:.0f} MB",
+            flush=True,
+        )
+    print(f"load average at end: {load()}")
     if args.json:
         print(json.dumps({"runs": rows, "growth": growth, "ratio": ratio}, indent=2))
     return 0

@@ -64,6 +64,8 @@ class FailureTolerantWorkspace:
         ftw_half: Cells of the FTW with half the samples (sampled method), else ``None``.
         seconds: Wall time [s].
         fk_seconds: Time in forward kinematics [s] (sampled method).
+        set_seconds: Time in membership and set operations [s] (sampled method: cell and
+            ring look-up, marking, reductions, tolerant sets).
         samples: Effective joint-space samples per pass (sampled method).
         note: Why the FTW is empty by dimension, or ``""``.
         symmetry: Kinematic structure the sampled method exploited.
@@ -85,6 +87,7 @@ class FailureTolerantWorkspace:
     samples: dict[str, int] = field(default_factory=dict)
     note: str = ""
     symmetry: tuple[str, ...] = ()
+    set_seconds: float = 0.0
 
     @property
     def measure_name(self) -> str:
@@ -161,6 +164,7 @@ class FailureTolerantWorkspace:
             )
             out["samples"] = dict(self.samples)
             out["fk_seconds"] = self.fk_seconds
+            out["set_seconds"] = self.set_seconds
             out["symmetry"] = list(self.symmetry)
         if self.note:
             out["note"] = self.note
@@ -350,7 +354,7 @@ def failure_tolerant_workspace(
         names = arm.joint_names
         ftw_half: BoolArray | None = None
         samples: dict[str, int] = {}
-        fk_s = 0.0
+        fk_s = set_s = 0.0
         symmetry: tuple[str, ...] = ()
         if planar is not None:
             w, tol_idx = planar.sets(grid, art, failures, full_w=w_area)
@@ -371,6 +375,7 @@ def failure_tolerant_workspace(
             w, tol_idx, used = res.w, dict(res.tolerant), "sampled"
             half = dict(res.tolerant_half)
             samples, fk_s, symmetry = res.samples, res.fk_seconds, res.symmetry
+            set_s = res.other_seconds
             ftw_half = _intersect(w, half, chain, failures, names)[1]
         tolerant, ftw = _intersect(w, tol_idx, chain, failures, names)
         if note:
@@ -396,6 +401,7 @@ def failure_tolerant_workspace(
             samples,
             note,
             symmetry,
+            set_s,
         )
 
 
