@@ -18,7 +18,14 @@ from numpy.typing import NDArray
 
 from ftpin.workspace.limits import JointLimits
 
-__all__ = ["PackedMarks", "WordMarks", "lock_keys", "required_bins"]
+__all__ = [
+    "PackedMarks",
+    "WordMarks",
+    "lock_keys",
+    "required_bins",
+    "sample_share",
+    "worst_bins",
+]
 
 FloatArray = NDArray[np.float64]
 BoolArray = NDArray[np.bool_]
@@ -112,3 +119,24 @@ class WordMarks:
     def unpacked(self) -> list[Any]:
         """The tables (words)."""
         return self.tables
+
+
+def worst_bins(
+    art: JointLimits,
+    phys: JointLimits,
+    joint_sets: Sequence[tuple[int, ...]],
+    bins: Sequence[tuple[int, ...]],
+) -> float:
+    """The largest lock-bin count per unit of sampling share over ``joint_sets``."""
+    return max(
+        int(np.prod(np.add(b, 2))) / sample_share(art, phys, js)
+        for js, b in zip(joint_sets, bins, strict=True)
+    )
+
+
+def sample_share(art: JointLimits, phys: JointLimits, joints: tuple[int, ...]) -> float:
+    """Probability that a sample of Φ has q_F ∈ A_F."""
+    out = 1.0
+    for k in joints:
+        out *= (art.upper[k] - art.lower[k]) / (phys.upper[k] - phys.lower[k])
+    return out

@@ -18,11 +18,15 @@ serves all failure sets. The marks only accumulate, so the estimate grows monoto
 the number of samples towards its limit at this resolution; that limit over-approximates
 the true FTW by a boundary band of about one cell. Both are reported.
 
-Structure exploited: joints that never move the tool point are not sampled and impose no
-constraint (a locked joint that cannot move the tool cannot take a point away); when the
-first joint is revolute and its axis is normal to the task plane (or the task is 3-D), each
-forward-kinematics sample is reused for :data:`BASE_ROTATIONS` random base angles, since a
-base joint only rotates the rest of the arm's workspace about its axis.
+Structure exploited (the base joint: revolute, first, axis fixed in the world and normal to
+the task plane or a 3-D task): a locked base joint only rotates the rest of the arm's
+workspace ("frame" pass: the set with the base at 0, then rotated look-ups); with the base
+healthy on the full circle the other sets are symmetric about its axis ("radial" tables of
+distance[, height]); with the base healthy on a limited range they are swept by it
+("cylinder" tables, :mod:`ftpin.workspace.cylinder`: samples with the base at 0, keyed by
+ring, lock bins and azimuth bin, swept over Φ_0). Forward-kinematics samples of the W pass
+are reused for :data:`BASE_ROTATIONS` random base angles. Joints that never move the tool
+point are not sampled and impose no constraint.
 
 Heavy loops are chunks ``(shared, task) -> small result`` reduced in task order, with one
 ``numpy.random.SeedSequence`` per chunk, so the result depends only on the seed and the chunk
@@ -48,7 +52,13 @@ from ftpin.workspace.chain import KinematicChain
 from ftpin.workspace.cylinder import Cylinder, pack_bits
 from ftpin.workspace.grid import TaskGrid
 from ftpin.workspace.limits import JointLimits
-from ftpin.workspace.marks import PackedMarks, WordMarks, lock_keys, required_bins
+from ftpin.workspace.marks import (
+    PackedMarks,
+    WordMarks,
+    lock_keys,
+    required_bins,
+    worst_bins,
+)
 
 __all__ = [
     "BASE_ROTATIONS",
@@ -226,6 +236,10 @@ class _Symmetry:
     rotate: bool  # a locked base joint only rotates its post-failure set
     radial: bool  # base joint healthy on the full circle: the other sets are symmetric
     cylinder: bool  # base joint healthy on a limited range: the other sets are swept by it
+
+    def names(self) -> tuple[str, ...]:
+        on = (("rotation", self.rotate), ("radial", self.radial), ("cylinder", self.cylinder))
+        return tuple(n for n, used in on if used)
 
 
 def _symmetry(chain: KinematicChain, grid: TaskGrid, phys: JointLimits) -> _Symmetry:
@@ -572,14 +586,14 @@ def sample_sets(
     ] = []
     if frame_sets:
         fine_w = w_cells.size * sub**grid.dim
-        worst = _worst_bins(art, phys, [s[1:] for s in frame_sets], problem.frame_bins)
+        worst = worst_bins(art, phys, [s[1:] for s in frame_sets], problem.frame_bins)
         passes.append(("frame", s_frame, frame_sets, frame_sizes, 1, hits * fine_w * worst))
     if reach_sets:
         cells = int(np.prod(radial)) if radial else w_cells.size
-        worst = _worst_bins(art, phys, list(reach_sets), problem.bins)
+        worst = worst_bins(art, phys, list(reach_sets), problem.bins)
         passes.append(("reach", s_reach, reach_sets, reach_sizes, rot, hits * cells * worst))
     if cyl_sets:
-        worst = _worst_bins(art, phys, list(cyl_sets), problem.cyl_bins)
+        worst = worst_bins(art, phys, list(cyl_sets), problem.cyl_bins)
         n_rings = int(ring_rows.max()) + 1
         sizes = problem.cylinder_words()
         passes.append(("cylinder", s_cyl, cyl_sets, sizes, 1, hits * n_rings * worst))
@@ -590,12 +604,7 @@ def sample_sets(
         half.update(res[1])
         counts[kind] = res[2]
         fk, other = fk + res[3], other + res[4]
-    names = tuple(
-        n
-        for n, on in (("rotation", sym.rotate), ("radial", sym.radial), ("cylinder", sym.cylinder))
-        if on
-    )
-    return SampledSets(w, tolerant, half, counts, single, fk, other, names)
+    return SampledSets(w, tolerant, half, counts, single, fk, other, sym.names())
 
 
 def _sample_w(
@@ -698,27 +707,6 @@ def _checked_table_sizes(
             hint="use a coarser resolution or fewer failures",
         )
     return list(frame_sizes), list(reach_sizes)
-
-
-def _worst_bins(
-    art: JointLimits,
-    phys: JointLimits,
-    joint_sets: Sequence[tuple[int, ...]],
-    bins: Sequence[tuple[int, ...]],
-) -> float:
-    """The largest lock-bin count per unit of sampling share over ``joint_sets``."""
-    return max(
-        int(np.prod(np.add(b, 2))) / _share(art, phys, js)
-        for js, b in zip(joint_sets, bins, strict=True)
-    )
-
-
-def _share(art: JointLimits, phys: JointLimits, joints: tuple[int, ...]) -> float:
-    """Probability that a sample of Φ has q_F ∈ A_F."""
-    out = 1.0
-    for k in joints:
-        out *= (art.upper[k] - art.lower[k]) / (phys.upper[k] - phys.lower[k])
-    return out
 
 
 def _count(n: float) -> int:
