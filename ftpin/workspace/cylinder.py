@@ -43,7 +43,11 @@ def pack_bits(keys: IntArray) -> tuple[IntArray, WordArray]:
 
     The pairs are unique by word and sorted, so ``table[words] |= bits`` sets them all.
     """
-    k = np.sort(np.asarray(keys, dtype=np.int64))
+    k = np.asarray(keys, dtype=np.int64)
+    if k.size and int(k.max()) < 2**32:  # sorting 32-bit keys is about 3 times faster
+        k = np.sort(k.astype(np.uint32)).astype(np.int64)
+    else:
+        k = np.sort(k)
     words = k >> 6
     bits = np.left_shift(np.uint64(1), (k & 63).astype(np.uint64))
     if k.size == 0:
@@ -105,21 +109,29 @@ class Cylinder:
 
     def keys(self, P: FloatArray) -> tuple[IntArray, IntArray]:
         """Ring ids (-1 outside the table) and azimuth bins of world points P (N, 3)."""
-        v = P - self.point
-        z = v @ self.axis
-        x = v @ self.u
-        y = v @ np.cross(self.axis, self.u)
-        rho = np.sqrt(np.maximum(np.einsum("ij,ij->i", v, v) - z * z, 0.0))
-        ir = np.floor(rho / self.step).astype(np.int64)
+        v = [P[:, i] - self.point[i] for i in range(3)]
+        z, x, y = (_dot(e, v) for e in (self.axis, self.u, np.cross(self.axis, self.u)))
+        rho = np.sqrt(x * x + y * y)  # u, axis x u and the axis are orthonormal
+        ir = (rho * (1.0 / self.step)).astype(np.int64)  # rho >= 0: truncation is floor
         ok = ir < self.shape[0]
         ring = ir
         if len(self.shape) == 2:
-            iz = np.floor(z / self.step).astype(np.int64) + self.shape[1] // 2
+            iz = np.floor(z * (1.0 / self.step)).astype(np.int64) + self.shape[1] // 2
             ok &= (iz >= 0) & (iz < self.shape[1])
             ring = ir * self.shape[1] + iz
-        phi = np.arctan2(y, x)
-        az = np.floor(phi / self.bin_width).astype(np.int64) % self.azimuths
+        # float32 atan2 (several times faster than float64; error ~1e-7 rad << a bin)
+        phi = np.arctan2(y.astype(np.float32), x.astype(np.float32)).astype(np.float64)
+        az = np.floor(phi * (1.0 / self.bin_width)).astype(np.int64) % self.azimuths
         return np.where(ok, ring, -1), az
+
+    def rows(self, points: FloatArray) -> IntArray:
+        """Ring id -> table row, numbering the rings of world ``points`` (N, 3); -1 for the
+        other rings."""
+        ring = self.keys(points)[0]
+        used = np.unique(ring[ring >= 0])
+        rows = np.full(self.rings, -1, dtype=np.int64)
+        rows[used] = np.arange(used.size)
+        return rows
 
     def sweep(self, masks: WordArray, lower: float, upper: float) -> WordArray:
         """Azimuths reached from the marked ones by base angles in [lower, upper] [rad].
@@ -160,3 +172,14 @@ class Cylinder:
         """Bit ``az`` of row ``rows`` of ``masks`` (R, words), per point."""
         w = masks[rows, az >> 6]
         return ((w >> (az & 63).astype(np.uint64)) & np.uint64(1)).astype(bool)
+
+
+def _dot(e: FloatArray, v: list[FloatArray]) -> FloatArray:
+    """sum_i e[i] v[i], skipping zero coefficients (coordinate axes cost nothing)."""
+    out: FloatArray | None = None
+    for c, x in zip(e, v, strict=True):
+        if abs(c) <= 1e-15:
+            continue
+        term = x if c == 1.0 else (-x if c == -1.0 else c * x)
+        out = term if out is None else out + term
+    return out if out is not None else np.zeros_like(v[0])

@@ -325,8 +325,7 @@ def chunk_marks(
         hit[idx[idx >= 0]] = True
         return [np.packbits(hit)], fk, time.perf_counter() - t0
     if kind == "frame":
-        Q = rng.uniform(p.phys.lo, p.phys.hi, size=(count, p.chain.n))
-        Q[:, 0] = 0.0
+        Q = _base_at_zero(p, rng, count)
         t0 = time.perf_counter()
         pts = p.chain.positions(Q, skip_base=True, single_trig=True)
         fk = time.perf_counter() - t0
@@ -357,23 +356,31 @@ def chunk_marks(
     return out, fk, time.perf_counter() - t0
 
 
+def _base_at_zero(p: SamplingProblem, rng: np.random.Generator, count: int) -> FloatArray:
+    """Samples of Φ with the base joint and the joints that cannot move the tool at 0."""
+    cols = [k for k in range(1, p.chain.n) if not p.chain.inert[k]]
+    Q = np.zeros((count, p.chain.n), order="F")  # columns contiguous: FK and keys read them
+    Q[:, cols] = rng.uniform(p.phys.lo[cols], p.phys.hi[cols], size=(count, len(cols)))
+    return Q
+
+
 def _cylinder_marks(
     p: SamplingProblem, rng: np.random.Generator, count: int
 ) -> tuple[list[Any], float, float]:
-    """A ``"cylinder"`` chunk: samples of Φ with the base joint at 0; per set, the words and
-    bits of (ring row, lock bins, azimuth bin) (:func:`ftpin.workspace.cylinder.pack_bits`)."""
+    """A ``"cylinder"`` chunk: samples of Φ with the base joint at 0 (and the joints that
+    cannot move the tool at 0); per set, the words and bits of (ring row, lock bins, azimuth
+    bin) (:func:`ftpin.workspace.cylinder.pack_bits`)."""
     cyl = p.cylinder
     if cyl is None:  # pragma: no cover - callers check
         raise ValueError("no cylinder")
-    Q = rng.uniform(p.phys.lo, p.phys.hi, size=(count, p.chain.n))
-    Q[:, 0] = 0.0
+    Q = _base_at_zero(p, rng, count)
     t0 = time.perf_counter()
     pts = p.chain.positions(Q, skip_base=True, single_trig=True)
     fk = time.perf_counter() - t0
     t0 = time.perf_counter()
+    out: list[Any] = []
     ring, az = cyl.keys(pts)
     row = np.where(ring >= 0, p.ring_rows[np.maximum(ring, 0)], -1)
-    out: list[Any] = []
     for joints, bins in zip(p.cyl_sets, p.cyl_bins, strict=True):
         key, ok = lock_keys(p.art, joints, bins, row, Q)
         out.append(pack_bits(key[ok] * cyl.azimuths + az[ok]))
@@ -557,7 +564,11 @@ def sample_sets(
     if sym.radial:
         nr = math.ceil(ball / fine) + 1
         radial = (nr,) if grid.dim == 2 else (nr, 2 * nr)
-    cyl, ring_rows = _cylinder_rows(chain, grid, w_cells, ball, fine, bool(cyl_sets))
+    cyl, ring_rows = None, np.empty(0, dtype=np.int64)
+    if cyl_sets and chain.base_axis is not None:
+        radius = ball + grid.resolution
+        cyl = Cylinder.around(chain.base_point, chain.base_axis, radius, fine, grid.dim)
+        ring_rows = cyl.rows(_world(problem, w_cells))
     problem = SamplingProblem(
         chain,
         grid,
@@ -594,9 +605,8 @@ def sample_sets(
         passes.append(("reach", s_reach, reach_sets, reach_sizes, rot, hits * cells * worst))
     if cyl_sets:
         worst = worst_bins(art, phys, list(cyl_sets), problem.cyl_bins)
-        n_rings = int(ring_rows.max()) + 1
-        sizes = problem.cylinder_words()
-        passes.append(("cylinder", s_cyl, cyl_sets, sizes, 1, hits * n_rings * worst))
+        n0 = hits * (int(ring_rows.max()) + 1) * worst
+        passes.append(("cylinder", s_cyl, cyl_sets, problem.cylinder_words(), 1, n0))
     for kind, seq, sets, sizes, r, n0 in passes:
         finish = _finisher(problem, kind, sets, w_cells, bins_of)
         res = _converge(problem, kind, seq, sizes, r, n0, chunk, finish, progress, execution)
@@ -639,27 +649,6 @@ def _sample_w(
     idx = hits_grid.index(_world(problem, np.arange(grid.size)))
     w = (idx >= 0) & w_fine[np.maximum(idx, 0)]
     return w, n_w, acc.fk, acc.other
-
-
-def _cylinder_rows(
-    chain: KinematicChain,
-    grid: TaskGrid,
-    w_cells: NDArray[np.intp],
-    ball: float,
-    step: float,
-    used: bool,
-) -> tuple[Cylinder | None, NDArray[np.int64]]:
-    """The cylinder about the base axis and ring id -> table row (rings of W's centres)."""
-    if not used or chain.base_axis is None:
-        return None, np.empty(0, dtype=np.int64)
-    cyl = Cylinder.around(chain.base_point, chain.base_axis, ball + grid.resolution, step, grid.dim)
-    centres = np.tile(chain.base_point, (w_cells.size, 1))
-    centres[:, list(grid.axes)] = grid.centres(w_cells)
-    ring = cyl.keys(centres)[0]
-    used_rings = np.unique(ring[ring >= 0])
-    rows = np.full(cyl.rings, -1, dtype=np.int64)
-    rows[used_rings] = np.arange(used_rings.size)
-    return cyl, rows
 
 
 def _finisher(
@@ -724,17 +713,14 @@ def _count(n: float) -> int:
 CONVERGED = 0.01
 """The sampling of a pass stops when doubling its samples adds at most this share to the
 cells tolerant to each of its failure sets (or after :data:`MAX_DOUBLINGS`). Near the
-boundaries the sets keep growing by about 0.5 % per doubling (pairs of a rarely hit cell and
+boundaries the sets keep growing by about 0.5 % per doubling (pairs of a rarely hit key and
 lock bin), far inside the resolution error (docs/theory.md §7.3)."""
 
 MAX_DOUBLINGS = 6
 """At most this many doublings of a pass's first sample count."""
 
 
-def _settled(
-    cur: dict[tuple[int, ...], BoolArray],
-    prev: dict[tuple[int, ...], BoolArray],
-) -> bool:
+def _settled(cur: dict[tuple[int, ...], BoolArray], prev: dict[tuple[int, ...], BoolArray]) -> bool:
     """Whether the last doubling added few enough cells to every set (:data:`CONVERGED`)."""
     for k, a in cur.items():
         if np.count_nonzero(a & ~prev[k]) > CONVERGED * np.count_nonzero(a):
