@@ -164,7 +164,6 @@ class FailureTolerantWorkspace:
             )
             out["samples"] = dict(self.samples)
             out["fk_seconds"] = self.fk_seconds
-            out["set_seconds"] = self.set_seconds
             out["symmetry"] = list(self.symmetry)
         if self.note:
             out["note"] = self.note
