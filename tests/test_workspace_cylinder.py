@@ -26,7 +26,7 @@ URDF = f"""<?xml version="1.0"?>
 <robot name="spatial4r"><link name="base"/>
 <joint name="yaw" type="revolute"><parent link="base"/><child link="l1"/>
 <origin xyz="0 0 {BASE_Z}"/><axis xyz="0 0 1"/>
-<limit lower="-2.0" upper="2.0" effort="1" velocity="1"/></joint><link name="l1"/>
+<limit lower="-1.2" upper="2.4" effort="1" velocity="1"/></joint><link name="l1"/>
 <joint name="shoulder" type="revolute"><parent link="l1"/><child link="l2"/>
 <axis xyz="0 1 0"/><limit lower="-1.5" upper="1.5" effort="1" velocity="1"/></joint>
 <link name="l2"/>
@@ -38,7 +38,7 @@ URDF = f"""<?xml version="1.0"?>
 <limit lower="-2.0" upper="2.0" effort="1" velocity="1"/></joint><link name="l4"/>
 <joint name="t" type="fixed"><parent link="l4"/><child link="tool"/>
 <origin xyz="0 0 {LINKS[2]}"/></joint><link name="tool"/></robot>"""
-LIMITS = {"yaw": (-1.0, 1.0), "shoulder": (-0.8, 0.8), "elbow": (0.3, 1.5), "wrist": (-1.0, 1.0)}
+LIMITS = {"yaw": (-0.8, 1.5), "shoulder": (-0.8, 0.8), "elbow": (0.3, 1.5), "wrist": (-1.0, 1.0)}
 
 
 def test_sweep_matches_its_definition_on_random_masks() -> None:
