@@ -713,11 +713,13 @@ def _count(n: float) -> int:
 CONVERGED = 0.01
 """The sampling of a pass stops when doubling its samples adds at most this share to the
 cells tolerant to each of its failure sets (or after :data:`MAX_DOUBLINGS`). Near the
-boundaries the sets keep growing by about 0.5 % per doubling (pairs of a rarely hit key and
-lock bin), far inside the resolution error (docs/theory.md §7.3)."""
+boundaries the sets keep growing by about 0.5-1.5 % per doubling (pairs of a rarely hit key
+and lock bin), far inside the resolution error (docs/theory.md §7.3)."""
 
 MAX_DOUBLINGS = 6
-"""At most this many doublings of a pass's first sample count."""
+"""At most this many doublings of a pass's first sample count (a budget: the result reports
+the FTW at half the samples, so an unsettled pass shows; 5 leaves 17 % of a thin tolerant
+set of the spatial 4R of tests/test_workspace_cylinder.py unhit at 15 cm)."""
 
 
 def _settled(cur: dict[tuple[int, ...], BoolArray], prev: dict[tuple[int, ...], BoolArray]) -> bool:
