@@ -218,3 +218,18 @@ def test_panda_elbow_lock_leaves_nothing() -> None:
     h = res.grid.resolution
     assert np.all((d > folded_max - h) & (d < stretched_min + h))
     assert res.ftw_measure <= res.band
+
+
+def test_cylinder_tables_same_on_a_local_cluster() -> None:
+    # chunks send (word, bits) pairs; OR-reduced in chunk order they give the same sets
+    pytest.importorskip("distributed")
+    arm = ftpin.Arm.from_urdf(URDF, tip="tool")
+    kw = dict(task="position", resolution=0.25, method="sampled", progress=False)
+    here = failure_tolerant_workspace(arm, LIMITS, **kw)
+    there = failure_tolerant_workspace(arm, LIMITS, workers=1, **kw)
+    assert "cylinder" in here.symmetry and here.samples["cylinder"] > 0
+    assert here.samples == there.samples
+    np.testing.assert_array_equal(here.w, there.w)
+    for k in here.tolerant:
+        np.testing.assert_array_equal(here.tolerant[k], there.tolerant[k])
+    assert any(v.any() for v in here.tolerant.values())
