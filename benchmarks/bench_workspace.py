@@ -39,7 +39,8 @@ import ftpin
 from ftpin.workspace import failure_tolerant_workspace
 arm = ftpin.Arm.from_example(sys.argv[1])
 t0 = time.perf_counter()
-r = failure_tolerant_workspace(arm, resolution=float(sys.argv[2]), progress=False)
+method = sys.argv[3] if len(sys.argv) > 3 else "auto"
+r = failure_tolerant_workspace(arm, resolution=float(sys.argv[2]), method=method, progress=False)
 wall = time.perf_counter() - t0
 s = r.samples
 rot = 4 if "rotation" in r.symmetry else 1
@@ -55,13 +56,16 @@ print(json.dumps({
 """
 
 
-def child(robot: str, h: float) -> dict:
+def child(robot: str, h: float, method: str = "auto") -> dict:
     """One run in a fresh interpreter (this worktree first on the path)."""
     env = dict(os.environ)
     root = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
     env["PYTHONPATH"] = root + os.pathsep + env.get("PYTHONPATH", "")
     out = subprocess.run(
-        [sys.executable, "-c", CHILD, robot, str(h)], capture_output=True, text=True, env=env
+        [sys.executable, "-c", CHILD, robot, str(h), method],
+        capture_output=True,
+        text=True,
+        env=env,
     )
     if out.returncode != 0:
         raise RuntimeError(f"{robot} at {h} m failed:\n{out.stderr[-2000:]}")
@@ -121,7 +125,7 @@ def main() -> int:
     print(f"time ratio {sizes[1]:g} m / {sizes[0]:g} m: {ratio:.1f} (target <= 8)", flush=True)
     growth = []
     for robot, h in (("planar3r", 0.05), ("ur5", 0.1), ("panda", 0.1)):
-        r = rows[0] if (robot, h) == ("panda", sizes[0]) else child(robot, h)
+        r = rows[0] if (robot, h) == ("panda", sizes[0]) else child(robot, h, "sampled")
         growth.append(r)
         print(
             f"growth: {robot} at {h:g} m: {r['wall_s']:.1f} s (FK {r['fk_s']:.1f} s), "
