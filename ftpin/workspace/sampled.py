@@ -216,7 +216,8 @@ class SampledSets:
         fk_seconds: Time in forward kinematics [s].
         other_seconds: Time in cell look-up, marking and reductions [s].
         symmetry: What the base joint gave: ``"rotation"`` (a locked base joint rotates its
-            set), ``"radial"`` (the others are symmetric about its axis), both, or none.
+            set), ``"radial"`` (the others are symmetric about its axis) or ``"cylinder"``
+            (they are swept by its limited range), or none.
     """
 
     w: BoolArray
