@@ -50,3 +50,20 @@ def test_inert_joint_is_the_one_through_the_tool_point() -> None:
     Q2 = Q.copy()
     Q2[:, 6] += 1.0
     np.testing.assert_allclose(chain.positions(Q), chain.positions(Q2), atol=1e-12)
+
+
+@pytest.mark.parametrize("name", ["panda", "ur5"])
+def test_single_precision_trig_stays_within_its_stated_error(name: str) -> None:
+    from ftpin.workspace.chain import SINGLE_TRIG_ERROR
+    from ftpin.workspace.limits import physical_limits
+    from ftpin.workspace.sampled import reach_bound
+
+    arm = ftpin.Arm.from_example(name)
+    chain = KinematicChain.from_arm(arm)
+    Q = arm.sample(200, seed=5)
+    ref = np.array([arm.tip_placement(q).translation for q in Q])
+    got = chain.positions(Q, single_trig=True)
+    err = np.abs(got - ref).max()
+    assert got.dtype == np.float64
+    assert err <= SINGLE_TRIG_ERROR * reach_bound(chain, physical_limits(arm))
+    assert err > 1e-12  # float32 really was used (the float64 path agrees to 1e-12)

@@ -64,6 +64,8 @@ class FailureTolerantWorkspace:
         ftw_half: Cells of the FTW with half the samples (sampled method), else ``None``.
         seconds: Wall time [s].
         fk_seconds: Time in forward kinematics [s] (sampled method).
+        set_seconds: Time in membership and set operations [s] (sampled method: cell and
+            ring look-up, marking, reductions, tolerant sets).
         samples: Effective joint-space samples per pass (sampled method).
         note: Why the FTW is empty by dimension, or ``""``.
         symmetry: Kinematic structure the sampled method exploited.
@@ -88,6 +90,7 @@ class FailureTolerantWorkspace:
     note: str = ""
     symmetry: tuple[str, ...] = ()
     plane_point: tuple[float, float, float] = (0.0, 0.0, 0.0)
+    set_seconds: float = 0.0
 
     @property
     def measure_name(self) -> str:
@@ -361,7 +364,7 @@ def failure_tolerant_workspace(
         names = arm.joint_names
         ftw_half: BoolArray | None = None
         samples: dict[str, int] = {}
-        fk_s = 0.0
+        fk_s = set_s = 0.0
         symmetry: tuple[str, ...] = ()
         if planar is not None:
             w, tol_idx = planar.sets(grid, art, failures, full_w=w_area)
@@ -382,6 +385,7 @@ def failure_tolerant_workspace(
             w, tol_idx, used = res.w, dict(res.tolerant), "sampled"
             half = dict(res.tolerant_half)
             samples, fk_s, symmetry = res.samples, res.fk_seconds, res.symmetry
+            set_s = res.other_seconds
             ftw_half = _intersect(w, half, chain, failures, names)[1]
         tolerant, ftw = _intersect(w, tol_idx, chain, failures, names)
         if note:
@@ -408,6 +412,7 @@ def failure_tolerant_workspace(
             note,
             symmetry,
             tuple(float(v) for v in arm.tip_placement(arm.q_ref).translation),  # type: ignore[arg-type]
+            set_s,
         )
 
 
