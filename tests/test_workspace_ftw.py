@@ -3,6 +3,7 @@ failures on a spatial arm, and bad options."""
 
 from __future__ import annotations
 
+import itertools
 import math
 
 import numpy as np
@@ -13,6 +14,7 @@ from ftpin.dh import DHTable
 from ftpin.errors import FailureSetError, FtpinError
 from ftpin.io.urdf import from_dh
 from ftpin.workspace import failure_tolerant_workspace, load_workspace
+from ftpin.workspace.sampled import SUBCELLS
 
 PLANAR_LIMITS = {"joint1": (-0.38, 0.38), "joint2": (-1.8, 1.35), "joint3": (-1.83, -1.16)}
 SPATIAL_LIMITS = {f"joint{k}": (-1.0, 1.0) for k in (1, 2, 3, 4)}
@@ -70,27 +72,15 @@ def test_two_failures_on_a_spatial_arm(spatial: ftpin.Arm) -> None:
     assert one.tolerant_measure(("joint3",)) > 0.1  # W is not empty of tolerant cells
 
 
-@pytest.mark.parametrize(
-    "which",
-    [
-        "planar",
-        pytest.param(
-            "spatial",
-            marks=pytest.mark.xfail(
-                strict=True,
-                reason="the sampled method (ftpin/workspace/sampled.py, symmetry 'rotation', "
-                "'radial') leaves out of W cells that about 10 % of uniform samples of A "
-                "reach on this 4R at 10 cm; reported for the rewrite of sampled.py",
-            ),
-        ),
-    ],
-)
-def test_w_holds_the_cell_of_every_configuration_in_the_artificial_box(
+@pytest.mark.parametrize("which", ["planar", "spatial"])
+def test_w_is_the_cells_whose_centre_the_artificial_box_reaches(
     which: str, planar: ftpin.Arm, spatial: ftpin.Arm
 ) -> None:
-    """Brute force: W = x(A), so the tool point of any q in A (Pinocchio's forward
-    kinematics, not ftpin's chain) lies in a cell of W, up to boundary cells that the
-    method's samples missed."""
+    """Brute force with Pinocchio's forward kinematics (not ftpin's chain): a cell belongs to
+    W when the fine cell about its centre (edge h / SUBCELLS) is reached (docs/theory.md
+    §7.3). So a cell that a configuration of A reaches but W leaves out is a boundary cell,
+    touching W, whose central fine cell no configuration reaches; and every cell of W has its
+    central fine cell reached by a dense brute-force sample, up to the few it misses."""
     arm, limits, task = (
         (planar, PLANAR_LIMITS, "vx,vy")
         if which == "planar"
@@ -101,18 +91,27 @@ def test_w_holds_the_cell_of_every_configuration_in_the_artificial_box(
     )
     lo = np.array([limits[j][0] for j in arm.joint_names])
     hi = np.array([limits[j][1] for j in arm.joint_names])
-    Q = np.random.default_rng(5).uniform(lo, hi, (4000, len(lo)))
+    Q = np.random.default_rng(5).uniform(lo, hi, (400_000, len(lo)))
     P = np.array([arm.tip_placement(q).translation for q in Q])
-    idx = r.grid.index(P)
+    g = r.grid
+    idx = g.index(P)
     assert np.all(idx >= 0)
-    missed = idx[~r.w[idx]]
-    # finite samples can miss cells the set barely touches: a few, each next to W
-    assert missed.size <= 0.01 * len(Q), f"{missed.size} of {len(Q)} land outside W"
-    grown = r.w.reshape(r.grid.shape).copy()
-    for a in range(r.grid.dim):
-        for shift in (1, -1):
-            grown |= np.roll(r.w.reshape(r.grid.shape), shift, axis=a)
-    assert np.all(grown.reshape(-1)[missed])
+    # the fine cell (edge h / sub) about each cell centre, hit by the brute force
+    sub = SUBCELLS[g.dim]
+    offset = (P[:, list(g.axes)] - np.array(g.origin)) / g.resolution
+    ijk = np.floor(offset).astype(np.int64)
+    central = np.all(np.abs(offset - ijk - 0.5) < 0.5 / sub, axis=1)
+    centre_hit = np.zeros(g.size, dtype=bool)
+    centre_hit[idx[central]] = True
+    missed = np.unique(idx[~r.w[idx]])
+    grown = np.zeros(g.shape, dtype=bool)  # W and the cells that touch it (faces, corners)
+    for shift in itertools.product((-1, 0, 1), repeat=g.dim):
+        grown |= np.roll(r.w.reshape(g.shape), shift, axis=tuple(range(g.dim)))
+    assert np.all(grown.reshape(-1)[missed]), "a missed cell does not touch W"
+    # left out of W, yet its centre is reached: an under-sampled cell (a few at most)
+    assert np.count_nonzero(centre_hit[missed]) <= 0.02 * np.count_nonzero(r.w)
+    # in W, yet the brute force never reached its centre's fine cell: finite-sample misses
+    assert np.count_nonzero(r.w & ~centre_hit) <= 0.05 * np.count_nonzero(r.w)
 
 
 def test_save_npz_keeps_the_grids_and_reads_back(planar: ftpin.Arm, tmp_path) -> None:

@@ -73,6 +73,7 @@ __all__ = [
     "failure_sets",
     "lock_bins",
     "reach_bound",
+    "centred_subgrid",
     "sample_sets",
 ]
 
@@ -124,6 +125,22 @@ def lock_bins(
         lever = 1.0 if chain.prismatic[k] else max(reach_bound(chain, phys, k), resolution)
         out.append(int(min(cap, max(1, math.ceil(span * lever / resolution)))))
     return tuple(out)
+
+
+def centred_subgrid(grid: TaskGrid, sub: int) -> TaskGrid:
+    """The grid ``sub`` times finer than ``grid`` with a fine cell centred on every cell centre
+    of ``grid``: a cell of ``grid`` then belongs to a set sampled on it when the fine cell about
+    its centre does (docs/theory.md §7.3).
+
+    For an even ``sub`` the fine grid is shifted by half a fine cell (one more fine cell per
+    axis); without the shift a coarse centre would lie on a corner of fine cells and the fine
+    cell taken for it would sit off-centre, shifting every set by h / (2 sub) per axis.
+    """
+    h = grid.resolution / sub
+    if sub % 2 == 1:
+        return TaskGrid(grid.axes, grid.origin, h, tuple(n * sub for n in grid.shape))
+    origin = tuple(o - 0.5 * h for o in grid.origin)
+    return TaskGrid(grid.axes, origin, h, tuple(n * sub + 1 for n in grid.shape))
 
 
 def failure_sets(chain: KinematicChain, failures: int) -> list[tuple[int, ...]]:
@@ -542,9 +559,7 @@ def sample_sets(
     sub = SUBCELLS[grid.dim]
     if grid.size * sub**grid.dim > ftpin_limits.MAX_WORKSPACE_CELLS:
         sub = 1
-    hits_grid = TaskGrid(
-        grid.axes, grid.origin, grid.resolution / sub, tuple(n * sub for n in grid.shape)
-    )
+    hits_grid = centred_subgrid(grid, sub)
 
     def bins_of(joints: tuple[int, ...]) -> tuple[int, ...]:
         return tuple((single if len(joints) == 1 else pair)[k] for k in joints)
