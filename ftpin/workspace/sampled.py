@@ -70,10 +70,10 @@ __all__ = [
     "SUBCELLS",
     "SampledSets",
     "SamplingProblem",
+    "centred_subgrid",
     "failure_sets",
     "lock_bins",
     "reach_bound",
-    "centred_subgrid",
     "sample_sets",
 ]
 
