@@ -176,9 +176,14 @@ def test_cylinder_tables_agree_with_closed_form_within_the_band(spatial4r: dict)
         got = cyl.tolerant[(k,)]
         assert exact.sum() > 0
         # an over-approximation by part of its boundary band (rings, lock bins and azimuth
-        # bins each widen the sets by up to about a cell), with few cells missed by sampling
+        # bins each widen the sets by up to about a cell), with cells missed by sampling only
+        # on the exact set's boundary (docs/theory.md §7.3: under-sampling near boundaries).
+        # Joint 2's set here is thin (every cell a boundary cell): a few of them go unhit, a
+        # number that depends on the random seed (2, 4, 6 of its 37 for seeds 0, 1, 2)
         assert not np.any(got & ~exact & ~grid.boundary(got))
-        assert np.count_nonzero(exact & ~got) <= 0.02 * np.count_nonzero(exact)
+        missed = exact & ~got
+        assert not np.any(missed & ~grid.boundary(exact))
+        assert np.count_nonzero(missed) <= 0.2 * np.count_nonzero(grid.boundary(exact))
 
 
 def test_cylinder_tables_agree_with_grid_cell_tables(spatial4r: dict) -> None:
