@@ -251,24 +251,27 @@ def test_same_numbers_in_process_and_on_1_and_2_workers(cluster, panda: ftpin.Ar
     assert client.status == "running"
 
 
-def test_lost_worker_changes_nothing(cluster, panda: ftpin.Arm) -> None:
+def _kill_a_worker_mid_run(cluster, panda: ftpin.Arm, seed: int, run) -> tuple[list, int]:
+    """Start ``run(ex, tasks, shared) -> results`` on 2 workers in a thread, kill one worker
+    by its PID once both are busy with chunks, and check that the results equal the
+    undisturbed in-process ones. Returns the results and the killed PID."""
     lc, client = cluster
     lc.scale(2)
     client.wait_for_workers(2, timeout=60)
-    tasks = [(300, s, 0.15) for s in spawn_seeds(11, 16)]
+    tasks = [(300, s, 0.15) for s in spawn_seeds(seed, 16)]
     undisturbed = resolve_execution().map(_jacobian_chunk, tasks, shared=_Counted(panda, "u"))
     ex = resolve_execution(client=client)
     pids = client.run(os.getpid)
     got: list = []
     errors: list = []
 
-    def run() -> None:
+    def work() -> None:
         try:
-            got.extend(ex.map(_jacobian_chunk, tasks, shared=_Counted(panda, "k")))
+            got.extend(run(ex, tasks, _Counted(panda, f"k{seed}")))
         except BaseException as exc:  # pragma: no cover - reported below
             errors.append(exc)
 
-    th = threading.Thread(target=run)
+    th = threading.Thread(target=work)
     th.start()
     deadline = time.monotonic() + 60
     while time.monotonic() < deadline:  # wait until both workers are busy with chunks
@@ -282,6 +285,14 @@ def test_lost_worker_changes_nothing(cluster, panda: ftpin.Arm) -> None:
     th.join(120)
     assert not th.is_alive() and not errors, errors
     assert [r[:2] for r in got] == [r[:2] for r in undisturbed]
+    return got, victim
+
+
+def test_lost_worker_changes_nothing(cluster, panda: ftpin.Arm) -> None:
+    _, client = cluster
+    _, victim = _kill_a_worker_mid_run(
+        cluster, panda, 11, lambda ex, tasks, shared: ex.map(_jacobian_chunk, tasks, shared=shared)
+    )
     client.wait_for_workers(1, timeout=60)
     assert victim not in client.run(os.getpid).values()  # that process is gone
 
@@ -585,36 +596,13 @@ def test_imap_cancels_on_error_and_early_exit(cluster) -> None:
 
 
 def test_imap_survives_a_lost_worker(cluster, panda: ftpin.Arm) -> None:
-    lc, client = cluster
-    lc.scale(2)
-    client.wait_for_workers(2, timeout=60)
-    tasks = [(300, s, 0.15) for s in spawn_seeds(12, 16)]
-    undisturbed = resolve_execution().map(_jacobian_chunk, tasks, shared=_Counted(panda, "u2"))
-    ex = resolve_execution(client=client)
-    pids = client.run(os.getpid)
-    got: list = []
-    errors: list = []
-
-    def run() -> None:
-        try:
-            got.extend(ex.imap(_jacobian_chunk, tasks, shared=_Counted(panda, "k2"), window=3))
-        except BaseException as exc:  # pragma: no cover - reported below
-            errors.append(exc)
-
-    th = threading.Thread(target=run)
-    th.start()
-    deadline = time.monotonic() + 60
-    while time.monotonic() < deadline:  # wait until both workers are busy with chunks
-        busy = client.processing()
-        if len(busy) == 2 and all(busy.values()):
-            break
-        time.sleep(0.05)
-    victim = sorted(pids.values())[0]
-    assert th.is_alive()  # mid-run
-    os.kill(victim, signal.SIGKILL)
-    th.join(120)
-    assert not th.is_alive() and not errors, errors
-    assert [r[:2] for r in got] == [r[:2] for r in undisturbed]
+    _, client = cluster
+    _kill_a_worker_mid_run(
+        cluster,
+        panda,
+        12,
+        lambda ex, tasks, shared: ex.imap(_jacobian_chunk, tasks, shared=shared, window=3),
+    )
     client.wait_for_workers(2, timeout=60)
 
 
