@@ -20,6 +20,7 @@ the 5 cm time; beyond FK <= 2 x the bare loop over the same samples.
 Run:  python3 benchmarks/bench_workspace.py            (5 cm and 2.5 cm; several minutes)
       python3 benchmarks/bench_workspace.py --quick    (10 cm and 5 cm)
       python3 benchmarks/bench_workspace.py --json     (also the rows as JSON)
+      python3 benchmarks/bench_workspace.py --dask 0.05  (in-process vs 1 and 2 Dask workers)
 """
 
 from __future__ import annotations
@@ -40,7 +41,10 @@ from ftpin.workspace import failure_tolerant_workspace
 arm = ftpin.Arm.from_example(sys.argv[1])
 t0 = time.perf_counter()
 method = sys.argv[3] if len(sys.argv) > 3 else "auto"
-r = failure_tolerant_workspace(arm, resolution=float(sys.argv[2]), method=method, progress=False)
+workers = int(sys.argv[4]) if len(sys.argv) > 4 and int(sys.argv[4]) > 0 else None
+r = failure_tolerant_workspace(
+    arm, resolution=float(sys.argv[2]), method=method, progress=False, workers=workers
+)
 wall = time.perf_counter() - t0
 s = r.samples
 rot = 4 if "rotation" in r.symmetry else 1
@@ -51,18 +55,21 @@ print(json.dumps({
     "ftw": r.ftw_measure, "w": r.w_measure, "share": r.share, "band": r.band,
     "samples": s, "fk_calls": fk_calls, "symmetry": list(r.symmetry),
     "tolerant": {",".join(k): r.tolerant_measure(k) for k in r.tolerant},
+    "digest": __import__("hashlib").sha256(
+        r.w.tobytes() + b"".join(r.tolerant[k].tobytes() for k in sorted(r.tolerant))
+    ).hexdigest(),
     "peak_rss_mb": resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024,
 }))
 """
 
 
-def child(robot: str, h: float, method: str = "auto") -> dict:
+def child(robot: str, h: float, method: str = "auto", workers: int = 0) -> dict:
     """One run in a fresh interpreter (this worktree first on the path)."""
     env = dict(os.environ)
     root = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
     env["PYTHONPATH"] = root + os.pathsep + env.get("PYTHONPATH", "")
     out = subprocess.run(
-        [sys.executable, "-c", CHILD, robot, str(h), method],
+        [sys.executable, "-c", CHILD, robot, str(h), method, str(workers)],
         capture_output=True,
         text=True,
         env=env,
@@ -94,11 +101,43 @@ def load() -> str:
     return " ".join(f"{x:.2f}" for x in os.getloadavg())
 
 
+def dask_comparison(h: float, as_json: bool) -> int:
+    """In-process vs LocalCluster(1) vs LocalCluster(2), interleaved in that order."""
+    print(f"load average at start: {load()} ({os.cpu_count()} cores)", flush=True)
+    runs = {w: child("panda", h, "auto", w) for w in (0, 1, 2)}
+    base, one, two = runs[0], runs[1], runs[2]
+    for w, r in runs.items():
+        where = "in-process" if w == 0 else f"LocalCluster, {w} worker(s)"
+        same = r["digest"] == base["digest"]
+        print(
+            f"{where:28s} {r['wall_s']:8.1f} s  FTW {r['ftw']:.4f} m^3  W {r['w']:.4f} m^3  "
+            f"same sets: {same}",
+            flush=True,
+        )
+    print(
+        f"overhead of 1 worker over in-process: {100 * (one['wall_s'] / base['wall_s'] - 1):+.1f} %"
+    )
+    print(f"speed-up of 2 workers over 1: {one['wall_s'] / two['wall_s']:.2f}x")
+    print(f"load average at end: {load()}")
+    if as_json:
+        print(json.dumps({str(w): r for w, r in runs.items()}, indent=2))
+    return 0
+
+
 def main() -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("--quick", action="store_true")
     ap.add_argument("--json", action="store_true")
+    ap.add_argument(
+        "--dask",
+        type=float,
+        metavar="H",
+        help="only compare the Panda at cells of H m in-process, on a LocalCluster of 1 and "
+        "of 2 workers (wall time including the cluster's start; same sets?)",
+    )
     args = ap.parse_args()
+    if args.dask:
+        return dask_comparison(args.dask, args.json)
     sizes = (0.10, 0.05) if args.quick else (0.05, 0.025)
     print(f"load average at start: {load()} ({os.cpu_count()} cores)", flush=True)
     bare = bare_fk_per_sample("panda")
