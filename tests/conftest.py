@@ -1,4 +1,4 @@
-"""Shared fixtures: the dissertation's figures (copied into tests/data)."""
+"""Shared fixtures: the dissertation's figures (copied into tests/data) and the Panda."""
 
 from __future__ import annotations
 
@@ -6,6 +6,8 @@ import json
 from pathlib import Path
 
 import pytest
+
+import ftpin
 
 DATA = Path(__file__).parent / "data"
 
@@ -15,3 +17,9 @@ def dissertation() -> dict:
     """Figures transcribed from the dissertation (tests/data/dissertation_figures.json)."""
     with open(DATA / "dissertation_figures.json") as fh:
         return json.load(fh)
+
+
+@pytest.fixture(scope="module")
+def panda() -> ftpin.Arm:
+    """The Franka Panda from example-robot-data, one per test module."""
+    return ftpin.Arm.from_example("panda")

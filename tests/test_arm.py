@@ -31,11 +31,6 @@ def r3() -> ftpin.Arm:
 
 
 @pytest.fixture(scope="module")
-def panda() -> ftpin.Arm:
-    return ftpin.Arm.from_example("panda")
-
-
-@pytest.fixture(scope="module")
 def rand7() -> ftpin.Arm:
     return ftpin.Arm.from_urdf(random_arm_urdf(7, seed=3, prismatic=(2,)))
 

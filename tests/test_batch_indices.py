@@ -13,11 +13,6 @@ from ftpin.arm import Arm
 from ftpin.errors import ConfigurationError, DynamicsUnavailableError, MatrixError
 
 
-@pytest.fixture(scope="module")
-def panda() -> Arm:
-    return Arm.from_example("panda")
-
-
 def test_batch_indices_precision_on_well_conditioned_rows(panda):
     """Away from singularities the batched formulas agree with SVD/QR to ~1e-10."""
     Q = panda.sample(300, seed=11)

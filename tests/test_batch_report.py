@@ -14,13 +14,7 @@ import pytest
 import ftpin
 from ftpin.analysis import BatchReport, batch_statistics
 from ftpin.analysis.report import NotAnalysedError, ScenarioNotAnalysedError
-from ftpin.arm import Arm
 from ftpin.errors import FtpinError
-
-
-@pytest.fixture(scope="module")
-def panda() -> Arm:
-    return Arm.from_example("panda")
 
 
 @pytest.fixture(scope="module")

@@ -100,11 +100,6 @@ def _heal_ftpin() -> None:
 
 # --------------------------------------------------------------------------- fixtures
 @pytest.fixture(scope="module")
-def panda() -> ftpin.Arm:
-    return ftpin.Arm.from_example("panda")
-
-
-@pytest.fixture(scope="module")
 def cluster():
     """One LocalCluster (1 worker process) and a client, shared by the cluster tests."""
     distributed = pytest.importorskip("distributed")

@@ -25,11 +25,6 @@ from ftpin.limits import (
 
 
 @pytest.fixture(scope="module")
-def panda() -> Arm:
-    return Arm.from_example("panda")
-
-
-@pytest.fixture(scope="module")
 def arm30() -> Arm:
     return Arm.from_urdf(random_arm_urdf(30, 1), tip="tool")
 

@@ -17,11 +17,6 @@ from ftpin.robots import planar_3r_urdf
 
 
 @pytest.fixture(scope="module")
-def panda() -> Arm:
-    return Arm.from_example("panda")
-
-
-@pytest.fixture(scope="module")
 def rand_arm() -> Arm:
     return Arm.from_urdf(random_mixed_urdf(3), tip="tool")
 

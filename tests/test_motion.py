@@ -25,11 +25,6 @@ def chain() -> Arm:
     return Arm.from_urdf(chain_urdf(), tip="tool")
 
 
-@pytest.fixture(scope="module")
-def panda() -> Arm:
-    return Arm.from_example("panda")
-
-
 def test_self_motion_holds_tool_and_locked_joints(chain: Arm) -> None:
     q = generic_q(8)
     scene = FailureScene(chain, q, locked=["joint6"])  # 7 working joints, r = 1

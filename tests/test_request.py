@@ -27,11 +27,6 @@ from ftpin.robots import planar_3r_urdf
 
 
 @pytest.fixture(scope="module")
-def panda() -> Arm:
-    return Arm.from_example("panda")
-
-
-@pytest.fixture(scope="module")
 def r3() -> Arm:
     return Arm.from_example("planar3r")
 

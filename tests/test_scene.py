@@ -36,11 +36,6 @@ def chain() -> Arm:
     return Arm.from_urdf(chain_urdf(), tip="tool")
 
 
-@pytest.fixture(scope="module")
-def panda() -> Arm:
-    return Arm.from_example("panda")
-
-
 # ------------------------------------------------------------------------ scene tree
 def test_scene_tree_holds_arm_markers_ellipsoids_and_animation(chain: Arm) -> None:
     q = generic_q(8)
