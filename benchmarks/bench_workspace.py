@@ -35,7 +35,7 @@ import time
 import numpy as np
 
 CHILD = r"""
-import json, resource, sys, time
+import hashlib, json, resource, sys, time
 import ftpin
 from ftpin.workspace import failure_tolerant_workspace
 arm = ftpin.Arm.from_example(sys.argv[1])
@@ -55,7 +55,7 @@ print(json.dumps({
     "ftw": r.ftw_measure, "w": r.w_measure, "share": r.share, "band": r.band,
     "samples": s, "fk_calls": fk_calls, "symmetry": list(r.symmetry),
     "tolerant": {",".join(k): r.tolerant_measure(k) for k in r.tolerant},
-    "digest": __import__("hashlib").sha256(
+    "digest": hashlib.sha256(
         r.w.tobytes() + b"".join(r.tolerant[k].tobytes() for k in sorted(r.tolerant))
     ).hexdigest(),
     "peak_rss_mb": resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024,
