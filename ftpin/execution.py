@@ -546,7 +546,17 @@ def _start_local_cluster(dd: Any, n: int) -> tuple[Any, Any]:
             f"{type(cause).__name__}: {cause} (a script that starts one needs an "
             f"`if __name__ == '__main__':` guard)"
         ) from None
-    return dd.Client(cluster, set_as_default=False), cluster
+    client = dd.Client(cluster, set_as_default=False)
+    from ftpin.dask_worker import IgnoreInterrupts  # imports Dask: only with a local cluster
+
+    try:
+        client.register_plugin(IgnoreInterrupts(), name=IgnoreInterrupts.name)
+    except Exception as exc:
+        _close_quietly(client, cluster)
+        raise ExecutionError(
+            f"could not set up the local Dask workers: {type(exc).__name__}: {exc}"
+        ) from None
+    return client, cluster
 
 
 def _connect(dd: Any, address: str) -> tuple[Any, Any]:
@@ -582,7 +592,8 @@ def _local_cluster(dd: Any, n: int) -> Any:
     interrupted mid-task prints a traceback. So SIGINT is ignored while the cluster starts:
     the worker processes inherit that and never see a terminal's Ctrl-C. The price: a Ctrl-C
     pressed during those one or two seconds is lost (press it again once the run has
-    started). A worker that Dask restarts later (after a lost worker) does not inherit it.
+    started). A worker that Dask restarts later (after a lost worker) ignores it too: the
+    :class:`ftpin.dask_worker.IgnoreInterrupts` plugin is set up in every worker that joins.
     """
     import dask
 

@@ -36,7 +36,17 @@ MAX_FUNCTION_LINES = 120
 # subpackage with everything in it; "ftpin" is the package's own __init__.
 LAYERS: tuple[tuple[str, ...], ...] = (
     ("errors",),
-    ("indices", "tasks", "robots", "dh", "checks", "execution", "limits", "progress"),
+    (
+        "indices",
+        "tasks",
+        "robots",
+        "dh",
+        "checks",
+        "dask_worker",
+        "execution",
+        "limits",
+        "progress",
+    ),
     ("io",),
     ("arm", "held_joints"),
     ("design", "analysis", "workspace"),

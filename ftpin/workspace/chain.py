@@ -172,6 +172,28 @@ class KinematicChain:
             v = _placed(self.rotations[k], self.translations[k], v)
         return np.stack([np.broadcast_to(np.asarray(c, dtype=float), (N,)) for c in v], axis=1)
 
+    def rotate_about_base(self, P: FloatArray, angle: FloatArray | float) -> FloatArray:
+        """World points P (..., 3) [m] rotated about :attr:`base_axis` by ``angle`` [rad]
+        (broadcast against P's leading shape): Rodrigues' formula about the axis through
+        :attr:`base_point`.
+
+        Raises:
+            FtpinError: The first joint is not revolute (no base axis).
+        """
+        axis = self.base_axis
+        if axis is None:
+            raise FtpinError("the first joint is prismatic: there is no base axis to rotate about")
+        ax, ay, az = axis
+        v = np.asarray(P, dtype=float) - self.base_point
+        x, y, z = v[..., 0], v[..., 1], v[..., 2]
+        d = (ax * x + ay * y + az * z) * (1 - np.cos(angle))
+        c, s = np.cos(angle), np.sin(angle)
+        out = np.empty((*np.broadcast_shapes(x.shape, np.shape(angle)), 3))
+        out[..., 0] = x * c + (ay * z - az * y) * s + ax * d
+        out[..., 1] = y * c + (az * x - ax * z) * s + ay * d
+        out[..., 2] = z * c + (ax * y - ay * x) * s + az * d
+        return out + self.base_point
+
 
 def _snap(c: float) -> float:
     """0, 1 or -1 when ``c`` is within 1e-15 of them (placements from URDF rpy), else c."""

@@ -2,9 +2,10 @@
 
 docs/theory.md §7.3. A sample q marks the pair (cell of x(q), bins of its lock angles q_F)
 in the table of failure set F; :func:`lock_keys` turns cells and angles into table keys,
-:func:`required_bins` says which bins must be marked, and :class:`PackedMarks` /
-:class:`WordMarks` OR the chunks' marks together (packed bits, or ``uint64`` words of
-azimuth bitmasks for the cylinder tables of :mod:`ftpin.workspace.cylinder`).
+:func:`required_bins` says which bins must be marked, and :func:`or_packed` /
+:func:`or_words` (with :class:`PackedMarks` / :class:`WordMarks` accumulating a run) OR
+marks together (packed bits, or ``uint64`` words of azimuth bitmasks for the cylinder tables
+of :mod:`ftpin.workspace.cylinder`).
 """
 
 from __future__ import annotations
@@ -21,7 +22,11 @@ from ftpin.workspace.limits import JointLimits
 __all__ = [
     "PackedMarks",
     "WordMarks",
+    "WordMarksPart",
+    "compact_words",
     "lock_keys",
+    "or_packed",
+    "or_words",
     "required_bins",
     "sample_share",
     "worst_bins",
@@ -29,6 +34,9 @@ __all__ = [
 
 FloatArray = NDArray[np.float64]
 BoolArray = NDArray[np.bool_]
+WordArray = NDArray[np.uint64]
+WordMarksPart = WordArray | tuple[NDArray[np.int64], WordArray]
+"""One table's word marks: (word ids, bits) pairs or a dense ``uint64`` table."""
 
 
 def lock_keys(
@@ -71,24 +79,45 @@ def required_bins(
     return req
 
 
-class PackedMarks:
-    """OR-reduction of packed marks, with a snapshot after the first half of the chunks."""
+def or_packed(acc: list[NDArray[np.uint8]], part: Sequence[NDArray[np.uint8]]) -> None:
+    """OR packed mark tables ``part`` into ``acc`` (table by table, in place)."""
+    for a, b in zip(acc, part, strict=True):
+        a |= b
 
-    def __init__(self, sizes: Sequence[int], chunks: int) -> None:
+
+def or_words(tables: list[WordArray], part: Sequence[WordMarksPart]) -> None:
+    """OR word marks ``part`` into the ``uint64`` ``tables`` (in place): each item is a
+    (word ids, bits) pair with unique word ids, or a dense table of the same size."""
+    for table, item in zip(tables, part, strict=True):
+        if isinstance(item, np.ndarray):
+            table |= item
+        else:
+            words, bits = item
+            table[words] |= bits  # unique word ids: no update is lost
+
+
+def compact_words(table: WordArray) -> WordMarksPart:
+    """A ``uint64`` table as the smaller of (its nonzero word ids, their bits) [16 B a word]
+    and the dense table itself [8 B a word]; :func:`or_words` takes either."""
+    words = np.flatnonzero(table)
+    if 2 * words.size < table.size:
+        return words.astype(np.int64), table[words]
+    return table
+
+
+class PackedMarks:
+    """OR-reduction of packed mark tables (of chunks or of groups of chunks)."""
+
+    def __init__(self, sizes: Sequence[int]) -> None:
         self.packed = [np.zeros((s + 7) // 8, dtype=np.uint8) for s in sizes]
         self.sizes = list(sizes)
-        self.half_at = (chunks - 1) // 2
-        self.half: list[BoolArray] = []
         self.fk = 0.0
         self.other = 0.0
 
-    def __call__(self, i: int, res: tuple[list[Any], float, float]) -> None:
-        """Reduce the result ``res`` of chunk ``i``: (marks per table, FK [s], other [s])."""
+    def __call__(self, res: tuple[list[Any], float, float]) -> None:
+        """Reduce a result ``res``: (packed marks per table, FK [s], other [s])."""
         t0 = time.perf_counter()
-        for acc, part in zip(self.packed, res[0], strict=True):
-            acc |= part
-        if i == self.half_at:
-            self.half = self.unpacked()
+        or_packed(self.packed, res[0])
         self.fk += res[1]
         self.other += res[2] + time.perf_counter() - t0
 
@@ -101,18 +130,17 @@ class PackedMarks:
 
 
 class WordMarks:
-    """OR-reduction of (word ids, bits) marks into ``uint64`` tables (cylinder chunks)."""
+    """OR-reduction of word marks into ``uint64`` tables (cylinder chunks or groups)."""
 
     def __init__(self, sizes: Sequence[int]) -> None:
         self.tables = [np.zeros(s, dtype=np.uint64) for s in sizes]
         self.fk = 0.0
         self.other = 0.0
 
-    def __call__(self, i: int, res: tuple[list[Any], float, float]) -> None:
-        """Reduce the result ``res`` of chunk ``i``: (marks per table, FK [s], other [s])."""
+    def __call__(self, res: tuple[list[Any], float, float]) -> None:
+        """Reduce a result ``res``: (word marks per table (:func:`or_words`), FK [s], other [s])."""
         t0 = time.perf_counter()
-        for table, (words, bits) in zip(self.tables, res[0], strict=True):
-            table[words] |= bits  # the word ids of one chunk are unique
+        or_words(self.tables, res[0])
         self.fk += res[1]
         self.other += res[2] + time.perf_counter() - t0
 

@@ -19,7 +19,6 @@ from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
-from scipy.optimize import minimize
 
 from ftpin.arm import Arm
 from ftpin.errors import FailureSetError, FtpinError
@@ -181,6 +180,8 @@ def _polish_task(s: _Search, x0: FloatArray) -> tuple[float, FloatArray, tuple[f
         if s.report is not None:
             s.report(value)
         return -value
+
+    from scipy.optimize import minimize  # scipy loads slowly (0.5 s); only the search needs it
 
     dim = x0.size
     res = minimize(

@@ -37,8 +37,8 @@ from __future__ import annotations
 
 import math
 import time
-from collections.abc import Callable, Sequence
-from dataclasses import dataclass, field
+from collections.abc import Callable, Iterator, Sequence
+from dataclasses import dataclass
 from itertools import combinations
 from typing import Any
 
@@ -46,30 +46,33 @@ import numpy as np
 from numpy.typing import NDArray
 
 from ftpin import limits as ftpin_limits
+from ftpin.errors import FtpinError
 from ftpin.execution import Execution, resolve_execution
 from ftpin.progress import progress_bar
 from ftpin.workspace.chain import KinematicChain
-from ftpin.workspace.cylinder import Cylinder, pack_bits
+from ftpin.workspace.cylinder import Cylinder
 from ftpin.workspace.grid import TaskGrid
 from ftpin.workspace.limits import JointLimits
-from ftpin.workspace.marks import (
-    PackedMarks,
-    WordMarks,
-    lock_keys,
-    required_bins,
-    worst_bins,
+from ftpin.workspace.marks import PackedMarks, WordMarks, required_bins, worst_bins
+from ftpin.workspace.sampling import (
+    ChunkTask,
+    GroupTask,
+    SamplingProblem,
+    group_marks,
+    group_tasks,
 )
 
 __all__ = [
     "BASE_ROTATIONS",
     "CONVERGED",
     "DEFAULT_CHUNK",
+    "GROUP_CHUNKS",
     "MAX_DOUBLINGS",
     "PAIR_BINS",
     "RADIAL_REFINE",
     "SUBCELLS",
+    "TASKS_PER_WORKER",
     "SampledSets",
-    "SamplingProblem",
     "centred_subgrid",
     "failure_sets",
     "lock_bins",
@@ -79,6 +82,8 @@ __all__ = [
 
 FloatArray = NDArray[np.float64]
 BoolArray = NDArray[np.bool_]
+CellSets = dict[tuple[int, ...], BoolArray]
+"""Per failure set (joint indices), a (size,) boolean mask of grid cells."""
 
 DEFAULT_CHUNK = 200_000
 """Joint-space samples per chunk (bounds the memory of one chunk to ~100 MB)."""
@@ -153,73 +158,6 @@ def failure_sets(chain: KinematicChain, failures: int) -> list[tuple[int, ...]]:
 
 
 @dataclass(frozen=True)
-class SamplingProblem:
-    """Everything a chunk needs (picklable, shipped once per worker).
-
-    Attributes:
-        chain: The arm's kinematics.
-        grid: The task-space grid.
-        art: Artificial limits A.
-        phys: Physical limits Φ.
-        sets: Failure sets marked by (cell, lock bins) ("reach" chunks).
-        bins: Lock-angle bins of each of :attr:`sets`, per joint of the set.
-        frame_sets: Failure sets containing the base joint, found by rotation ("frame").
-        frame_bins: Lock-angle bins of the joints of each frame set after the base joint.
-        rows: Flat grid id -> row in the W table (-1 outside W).
-        radial_shape: Cells of (distance from the base axis[, height]) when the reach sets
-            are symmetric about the base axis; empty otherwise.
-        radial_step: Edge of those cells [m] (a fraction of the grid's resolution).
-        fine: Grid of the hit tables of W and of the sets found by rotation, nested in
-            :attr:`grid` (:data:`SUBCELLS` cells per cell edge); a cell of :attr:`grid`
-            belongs to a set when the fine cell of its centre does.
-        base_rotations: Base angles per FK sample (1: no reuse).
-        cylinder: Rings and azimuth bins about the base axis of the ``"cylinder"`` chunks
-            (a limited base joint), else ``None``.
-        cyl_sets: Failure sets marked by (ring, lock bins, azimuth) ("cylinder" chunks).
-        cyl_bins: Lock-angle bins of each of :attr:`cyl_sets`, per joint of the set.
-        ring_rows: Ring id -> row of the cylinder tables (-1: no cell of W has its centre
-            in that ring).
-    """
-
-    chain: KinematicChain
-    grid: TaskGrid
-    art: JointLimits
-    phys: JointLimits
-    sets: tuple[tuple[int, ...], ...] = ()
-    bins: tuple[tuple[int, ...], ...] = ()
-    frame_sets: tuple[tuple[int, ...], ...] = ()
-    frame_bins: tuple[tuple[int, ...], ...] = ()
-    rows: NDArray[np.int64] = field(default_factory=lambda: np.empty(0, dtype=np.int64))
-    radial_shape: tuple[int, ...] = ()
-    radial_step: float = 0.0
-    base_rotations: int = 1
-    fine: TaskGrid | None = None
-    cylinder: Cylinder | None = None
-    cyl_sets: tuple[tuple[int, ...], ...] = ()
-    cyl_bins: tuple[tuple[int, ...], ...] = ()
-    ring_rows: NDArray[np.int64] = field(default_factory=lambda: np.empty(0, dtype=np.int64))
-
-    @property
-    def hits_grid(self) -> TaskGrid:
-        """The grid W and the rotated sets are sampled on (finer than :attr:`grid`)."""
-        return self.fine if self.fine is not None else self.grid
-
-    def table_sizes(self) -> tuple[list[int], list[int]]:
-        """Entries of the mark tables of the frame sets and of the reach sets."""
-        cells = int(np.prod(self.radial_shape)) if self.radial_shape else int(self.rows.max()) + 1
-        frame = [self.hits_grid.size * int(np.prod(np.add(b, 2))) for b in self.frame_bins]
-        reach = [cells * int(np.prod(np.add(b, 2))) for b in self.bins]
-        return frame, reach
-
-    def cylinder_words(self) -> list[int]:
-        """``uint64`` words of the cylinder tables, per set of :attr:`cyl_sets`."""
-        if self.cylinder is None:
-            return []
-        rows = int(self.ring_rows.max()) + 1 if self.ring_rows.size else 0
-        return [rows * int(np.prod(np.add(b, 2))) * self.cylinder.words for b in self.cyl_bins]
-
-
-@dataclass(frozen=True)
 class SampledSets:
     """Result of :func:`sample_sets`.
 
@@ -269,170 +207,56 @@ def _symmetry(chain: KinematicChain, grid: TaskGrid, phys: JointLimits) -> _Symm
     return _Symmetry(normal_ok, normal_ok and full, normal_ok and not full)
 
 
-def _rotate(chain: KinematicChain, P: FloatArray, angle: FloatArray) -> FloatArray:
-    """Rotate world points P (..., 3) about the base axis by ``angle`` (broadcast) [rad]."""
-    axis = chain.base_axis
-    if axis is None:  # pragma: no cover - callers check
-        raise ValueError("no base axis")
-    ax, ay, az = axis
-    v = P - chain.base_point
-    x, y, z = v[..., 0], v[..., 1], v[..., 2]
-    d = (ax * x + ay * y + az * z) * (1 - np.cos(angle))
-    c, s = np.cos(angle), np.sin(angle)
-    out = np.empty((*np.broadcast_shapes(x.shape, np.shape(angle)), 3))
-    out[..., 0] = x * c + (ay * z - az * y) * s + ax * d
-    out[..., 1] = y * c + (az * x - ax * z) * s + ay * d
-    out[..., 2] = z * c + (ax * y - ay * x) * s + az * d
-    return out + chain.base_point
+TASKS_PER_WORKER = 4
+"""On Dask, a run's chunks go out in groups, each OR-reduced on its worker
+(:func:`ftpin.workspace.sampling.group_marks`): one table per group travels instead of one
+per chunk. At least this many groups per worker, and groups of at most
+:data:`GROUP_CHUNKS` chunks, keep the workers evenly loaded to the end of a round.
+In-process every chunk is its own task. OR is order-free: the tables are the same either
+way."""
 
-
-def _radial_key(p: SamplingProblem, P: FloatArray) -> NDArray[np.int64]:
-    """Cells of (distance from the base axis[, height along it]) of world points P (N, 3)."""
-    chain = p.chain
-    axis = chain.base_axis
-    if axis is None:  # pragma: no cover - callers check
-        raise ValueError("no base axis")
-    v = P - chain.base_point
-    along = v @ axis
-    rho = np.linalg.norm(v - along[:, None] * axis, axis=1)
-    h = p.radial_step
-    ir = np.minimum((rho / h).astype(np.int64), p.radial_shape[0] - 1)
-    if len(p.radial_shape) == 1:
-        return ir
-    iz = np.clip(
-        np.floor(along / h).astype(np.int64) + p.radial_shape[1] // 2, 0, p.radial_shape[1] - 1
-    )
-    return ir * p.radial_shape[1] + iz
-
-
-def _sample(
-    p: SamplingProblem, lim: JointLimits, rng: np.random.Generator, count: int, rotations: int
-) -> tuple[FloatArray, FloatArray, float]:
-    """Points (count R, 3) and configurations; FK once, then R random base angles each."""
-    Q = rng.uniform(lim.lo, lim.hi, size=(count, p.chain.n))
-    t0 = time.perf_counter()
-    if rotations == 1:
-        return p.chain.positions(Q, single_trig=True), Q, time.perf_counter() - t0
-    P0 = p.chain.positions(Q, skip_base=True, single_trig=True)
-    fk = time.perf_counter() - t0
-    q0 = rng.uniform(lim.lower[0], lim.upper[0], size=(rotations, count, 1))
-    pts = _rotate(p.chain, P0[None], q0[..., 0])
-    QQ = np.broadcast_to(Q, (rotations, *Q.shape)).copy()
-    QQ[..., 0] = q0[..., 0]
-    return pts.reshape(-1, 3), QQ.reshape(-1, Q.shape[1]), fk
-
-
-def chunk_marks(
-    p: SamplingProblem, task: tuple[str, np.random.SeedSequence, int]
-) -> tuple[list[Any], float, float]:
-    """One chunk: packed marks of ``count`` samples.
-
-    Kinds: ``"w"`` (samples of A, hit grid of W); ``"frame"`` (samples of Φ with the base
-    joint at 0, per set containing the base joint: marks of (grid cell, bins of the other
-    joints)); ``"reach"`` (samples of Φ, per other set: marks of (cell of W or radial cell,
-    lock bin)).
-    """
-    kind, seq, count = task
-    rng = np.random.default_rng(seq)
-    out: list[Any] = []
-    if kind == "w":
-        pts, _, fk = _sample(p, p.art, rng, count, p.base_rotations)
-        t0 = time.perf_counter()
-        idx = p.hits_grid.index(pts)
-        hit = np.zeros(p.hits_grid.size, dtype=bool)
-        hit[idx[idx >= 0]] = True
-        return [np.packbits(hit)], fk, time.perf_counter() - t0
-    if kind == "frame":
-        Q = _base_at_zero(p, rng, count)
-        t0 = time.perf_counter()
-        pts = p.chain.positions(Q, skip_base=True, single_trig=True)
-        fk = time.perf_counter() - t0
-        t0 = time.perf_counter()
-        idx = p.hits_grid.index(pts)
-        for joints, bins in zip(p.frame_sets, p.frame_bins, strict=True):
-            key, ok = lock_keys(p.art, joints[1:], bins, idx, Q)
-            marks = np.zeros(p.hits_grid.size * int(np.prod(np.add(bins, 2))), dtype=bool)
-            marks[key[ok]] = True
-            out.append(np.packbits(marks))
-        return out, fk, time.perf_counter() - t0
-    if kind == "cylinder":
-        return _cylinder_marks(p, rng, count)
-    pts, QQ, fk = _sample(p, p.phys, rng, count, p.base_rotations)
-    t0 = time.perf_counter()
-    if p.radial_shape:
-        base = _radial_key(p, pts)
-        cells = int(np.prod(p.radial_shape))
-    else:
-        idx = p.grid.index(pts)
-        base = np.where(idx >= 0, p.rows[np.maximum(idx, 0)], -1)
-        cells = int(p.rows.max()) + 1 if p.rows.size else 0
-    for joints, bins in zip(p.sets, p.bins, strict=True):
-        key, ok = lock_keys(p.art, joints, bins, base, QQ)
-        marks = np.zeros(cells * int(np.prod(np.add(bins, 2))), dtype=bool)
-        marks[key[ok]] = True
-        out.append(np.packbits(marks))
-    return out, fk, time.perf_counter() - t0
-
-
-def _base_at_zero(p: SamplingProblem, rng: np.random.Generator, count: int) -> FloatArray:
-    """Samples of Φ with the base joint and the joints that cannot move the tool at 0."""
-    cols = [k for k in range(1, p.chain.n) if not p.chain.inert[k]]
-    Q = np.zeros((count, p.chain.n), order="F")  # columns contiguous: FK and keys read them
-    Q[:, cols] = rng.uniform(p.phys.lo[cols], p.phys.hi[cols], size=(count, len(cols)))
-    return Q
-
-
-def _cylinder_marks(
-    p: SamplingProblem, rng: np.random.Generator, count: int
-) -> tuple[list[Any], float, float]:
-    """A ``"cylinder"`` chunk: samples of Φ with the base joint at 0 (and the joints that
-    cannot move the tool at 0); per set, the words and bits of (ring row, lock bins, azimuth
-    bin) (:func:`ftpin.workspace.cylinder.pack_bits`)."""
-    cyl = p.cylinder
-    if cyl is None:  # pragma: no cover - callers check
-        raise ValueError("no cylinder")
-    Q = _base_at_zero(p, rng, count)
-    t0 = time.perf_counter()
-    pts = p.chain.positions(Q, skip_base=True, single_trig=True)
-    fk = time.perf_counter() - t0
-    t0 = time.perf_counter()
-    out: list[Any] = []
-    ring, az = cyl.keys(pts)
-    row = np.where(ring >= 0, p.ring_rows[np.maximum(ring, 0)], -1)
-    for joints, bins in zip(p.cyl_sets, p.cyl_bins, strict=True):
-        key, ok = lock_keys(p.art, joints, bins, row, Q)
-        out.append(pack_bits(key[ok] * cyl.azimuths + az[ok]))
-    return out, fk, time.perf_counter() - t0
+GROUP_CHUNKS = 8
+"""At most this many chunks in a group (about 0.5 s of work for the Panda: the idle tail of
+a round on one worker is at most about one group)."""
 
 
 def _run(
-    func: Callable[[SamplingProblem, Any], Any],
     shared: SamplingProblem,
-    tasks: Sequence[Any],
-    reduce: Callable[[int, Any], None],
+    runs: Sequence[tuple[Sequence[ChunkTask], Callable[[Any], None], Callable[[], None] | None]],
     *,
     progress: bool | None,
     desc: str,
     execution: Execution | None = None,
 ) -> None:
-    """Run ``func(shared, task)`` for every task and hand each result to ``reduce``, in task
-    order, here or on Dask workers (:mod:`ftpin.execution`).
+    """Mark the chunks of every (tasks, reduce, done) run: each group's OR-ed marks go to its
+    run's ``reduce``, and ``done()`` (if given) is called once its run's last group is
+    reduced, while later runs' groups still compute on the workers. Here or on Dask workers
+    (:mod:`ftpin.execution`).
 
-    The tasks stream through :meth:`~ftpin.execution.Execution.imap`: ``shared`` is shipped
-    once per run, and no more than its window of mark tables (2 x workers + 1; one at a time
+    The groups (:data:`TASKS_PER_WORKER` per run) stream through
+    :meth:`~ftpin.execution.Execution.imap` in run order: ``shared`` is shipped once per
+    call, and no more than its window of mark tables (2 x workers + 1; one at a time
     in-process) exist at once, each reduced as soon as the ones before it are.
     """
     ex = execution if execution is not None else resolve_execution()
-    total = sum(int(t[-1]) for t in tasks)
+    groups: list[tuple[GroupTask, Callable[[Any], None], Callable[[], None] | None]] = []
+    for tasks, reduce, done in runs:
+        per = len(tasks)
+        if ex.client is not None:
+            per = max(TASKS_PER_WORKER * max(ex.n_workers, 1), math.ceil(per / GROUP_CHUNKS))
+        mine = group_tasks(tasks, per)
+        groups += [(g, reduce, done if k == len(mine) - 1 else None) for k, g in enumerate(mine)]
+    total = sum(int(t[-1]) for tasks, _, _ in runs for t in tasks)
     with progress_bar(total, desc=desc, progress=progress, unit="sample") as bar:
-        for k, res in enumerate(ex.imap(func, tasks, shared=shared)):
-            reduce(k, res)
-            bar.update(int(tasks[k][-1]))
+        items = ex.imap(group_marks, [g for g, _, _ in groups], shared=shared)
+        for (group, reduce, done), res in zip(groups, items, strict=True):
+            reduce(res)
+            bar.update(sum(c for _, c in group[1]))
+            if done is not None:
+                done()
 
 
-def _chunks(
-    kind: str, seed: np.random.SeedSequence, total: int, chunk: int
-) -> list[tuple[str, Any, int]]:
+def _chunks(kind: str, seed: np.random.SeedSequence, total: int, chunk: int) -> list[ChunkTask]:
     n = max(1, math.ceil(total / chunk))
     seqs = seed.spawn(n)
     sizes = [chunk] * (n - 1) + [total - chunk * (n - 1)]
@@ -456,8 +280,8 @@ def _cylinder_tolerant(
     (:meth:`Cylinder.sweep`), then each cell's centre bit.
     """
     cyl = p.cylinder
-    if cyl is None:  # pragma: no cover - callers check
-        raise ValueError("no cylinder")
+    if cyl is None:
+        raise FtpinError("cylinder tables of a problem without a cylinder")
     req = required_bins(p.art, p.phys, joints, bins)
     n_rows = int(p.ring_rows.max()) + 1 if p.ring_rows.size else 0
     T = table.reshape(n_rows, req.size, cyl.words)
@@ -466,7 +290,7 @@ def _cylinder_tolerant(
     for a in range(0, n_rows, block):
         swept = cyl.sweep(T[a : a + block][:, req], p.phys.lower[0], p.phys.upper[0])
         ok_rows[a : a + block] = np.bitwise_and.reduce(swept, axis=1)
-    ring, az = cyl.keys(_world(p, cells))
+    ring, az = cyl.keys(p.world(cells))
     row = np.where(ring >= 0, p.ring_rows[np.maximum(ring, 0)], -1)
     return (row >= 0) & Cylinder.bit(ok_rows, np.maximum(row, 0), az)
 
@@ -480,22 +304,15 @@ def _lookup_angles(p: SamplingProblem, cells: NDArray[np.int64]) -> FloatArray:
     return np.linspace(p.art.lower[0], p.art.upper[0], m)
 
 
-def _world(p: SamplingProblem, cells: NDArray[np.int64]) -> FloatArray:
-    """World points of cell centres (the task's missing axis at the base point's value)."""
-    out = np.tile(p.chain.base_point, (cells.size, 1))
-    out[:, list(p.grid.axes)] = p.grid.centres(cells)
-    return out
-
-
 def _frame_tolerant(
     p: SamplingProblem, marks: BoolArray, required: BoolArray, cells: NDArray[np.int64]
 ) -> BoolArray:
     """Cells (of ``cells``) in Rot(θ0) S_F(θ_rest) for every test angle θ0 and every bin."""
     table: BoolArray = np.all(marks.reshape(p.hits_grid.size, -1) | ~required, axis=1)
-    centres = _world(p, cells)
+    centres = p.world(cells)
     ok = np.ones(cells.size, dtype=bool)
     for th in _lookup_angles(p, cells):
-        idx = p.hits_grid.index(_rotate(p.chain, centres, -th))
+        idx = p.hits_grid.index(p.chain.rotate_about_base(centres, -th))
         ok &= (idx >= 0) & table[np.maximum(idx, 0)]
     return ok
 
@@ -508,7 +325,7 @@ def _reach_tolerant(
         table: BoolArray = np.all(
             marks.reshape(int(np.prod(p.radial_shape)), -1) | ~required, axis=1
         )
-        return np.asarray(table[_radial_key(p, _world(p, cells))], dtype=bool)
+        return np.asarray(table[p.radial_key(p.world(cells))], dtype=bool)
     return np.asarray(np.all(marks.reshape(cells.size, -1) | ~required, axis=1), dtype=bool)
 
 
@@ -582,7 +399,7 @@ def sample_sets(
     if cyl_sets and chain.base_axis is not None:
         radius = ball + grid.resolution
         cyl = Cylinder.around(chain.base_point, chain.base_axis, radius, fine, grid.dim)
-        ring_rows = cyl.rows(_world(problem, w_cells))
+        ring_rows = cyl.rows(problem.world(w_cells))
     problem = SamplingProblem(
         chain,
         grid,
@@ -603,31 +420,33 @@ def sample_sets(
         ring_rows,
     )
     frame_sizes, reach_sizes = _checked_table_sizes(problem, w_cells.size, len(all_sets))
-    tolerant: dict[tuple[int, ...], BoolArray] = {}
-    half: dict[tuple[int, ...], BoolArray] = {}
     counts = {"w": n_w, "frame": 0, "reach": 0, "cylinder": 0}
-    passes: list[
-        tuple[str, np.random.SeedSequence, tuple[tuple[int, ...], ...], list[int], int, float]
-    ] = []
+    states: list[_Pass] = []
+
+    def add(kind: str, seq: Any, sets: Any, sizes: list[int], r: int, n0: float) -> None:
+        acc = WordMarks(sizes) if kind == "cylinder" else PackedMarks(sizes)
+        finish = _finisher(problem, kind, sets, w_cells, bins_of)
+        seqs = iter(seq.spawn(MAX_DOUBLINGS + 1))
+        states.append(_Pass(kind, seqs, acc, r, math.ceil(_count(n0) / r), finish))
+
     if frame_sets:
         fine_w = w_cells.size * sub**grid.dim
         worst = worst_bins(art, phys, [s[1:] for s in frame_sets], problem.frame_bins)
-        passes.append(("frame", s_frame, frame_sets, frame_sizes, 1, hits * fine_w * worst))
+        add("frame", s_frame, frame_sets, frame_sizes, 1, hits * fine_w * worst)
     if reach_sets:
         cells = int(np.prod(radial)) if radial else w_cells.size
         worst = worst_bins(art, phys, list(reach_sets), problem.bins)
-        passes.append(("reach", s_reach, reach_sets, reach_sizes, rot, hits * cells * worst))
+        add("reach", s_reach, reach_sets, reach_sizes, rot, hits * cells * worst)
     if cyl_sets:
         worst = worst_bins(art, phys, list(cyl_sets), problem.cyl_bins)
         n0 = hits * (int(ring_rows.max()) + 1) * worst
-        passes.append(("cylinder", s_cyl, cyl_sets, problem.cylinder_words(), 1, n0))
-    for kind, seq, sets, sizes, r, n0 in passes:
-        finish = _finisher(problem, kind, sets, w_cells, bins_of)
-        res = _converge(problem, kind, seq, sizes, r, n0, chunk, finish, progress, execution)
-        tolerant.update(res[0])
-        half.update(res[1])
-        counts[kind] = res[2]
-        fk, other = fk + res[3], other + res[4]
+        add("cylinder", s_cyl, cyl_sets, problem.cylinder_words(), 1, n0)
+    _converge(problem, states, chunk, progress, execution)
+    results = [ps.result() for ps in states]
+    tolerant: CellSets = {k: v for res in results for k, v in res[0].items()}
+    half: CellSets = {k: v for res in results for k, v in res[1].items()}
+    for ps, res in zip(states, results, strict=True):
+        counts[ps.kind], fk, other = res[2], fk + res[3], other + res[4]
     return SampledSets(w, tolerant, half, counts, single, fk, other, sym.names())
 
 
@@ -649,18 +468,16 @@ def _sample_w(
         math.pi * ball**2 if grid.dim == 2 else 4 / 3 * math.pi * ball**3
     ) / hits_grid.cell_measure
     n_w = _count(hits * ball_cells)
-    acc = PackedMarks([hits_grid.size], math.ceil(n_w / rot / chunk))
+    acc = PackedMarks([hits_grid.size])
     _run(
-        chunk_marks,
         problem,
-        _chunks("w", seq, math.ceil(n_w / rot), chunk),
-        acc,
+        [(_chunks("w", seq, math.ceil(n_w / rot), chunk), acc, None)],
         progress=progress,
         desc="W",
         execution=execution,
     )
     w_fine = acc.unpacked()[0]
-    idx = hits_grid.index(_world(problem, np.arange(grid.size)))
+    idx = hits_grid.index(problem.world(np.arange(grid.size)))
     w = (idx >= 0) & w_fine[np.maximum(idx, 0)]
     return w, n_w, acc.fk, acc.other
 
@@ -744,49 +561,86 @@ def _settled(cur: dict[tuple[int, ...], BoolArray], prev: dict[tuple[int, ...], 
     return True
 
 
+@dataclass
+class _Pass:
+    """One pass's state across its doubling rounds (:func:`_converge`)."""
+
+    kind: str
+    seqs: Iterator[np.random.SeedSequence]
+    acc: PackedMarks | WordMarks
+    rotations: int
+    n: int  # FK samples of the next round
+    finish: Callable[[list[Any]], CellSets]
+    total: int = 0
+    prev: CellSets | None = None
+    cur: CellSets | None = None
+    rounds: int = 0
+    done: bool = False
+    t_other: float = 0.0
+
+    def next_round(self, chunk: int) -> list[ChunkTask]:
+        """The chunks of the next round, or none when the pass is done."""
+        if self.done or self.rounds > MAX_DOUBLINGS:
+            self.done = True
+            return []
+        if self.prev is not None and (
+            self.rotations * (self.total + self.n) > ftpin_limits.MAX_WORKSPACE_SAMPLES
+        ):
+            self.done = True  # over the sample bound: keep what we have (ftw_half shows it)
+            return []
+        _count(self.rotations * (self.total + self.n))
+        self.rounds += 1
+        return _chunks(self.kind, next(self.seqs), self.n, chunk)
+
+    def settle(self) -> None:
+        """After a round: the tolerant cells now; done when the doubling added few."""
+        self.total += self.n
+        t0 = time.perf_counter()
+        cur = self.finish(self.acc.unpacked())
+        self.t_other += time.perf_counter() - t0
+        if self.prev is not None and _settled(cur, self.prev):
+            self.done = True
+        else:
+            self.prev, self.n = cur, self.total
+        self.cur = cur
+
+    def result(
+        self,
+    ) -> tuple[
+        dict[tuple[int, ...], BoolArray], dict[tuple[int, ...], BoolArray], int, float, float
+    ]:
+        """Tolerant cells at the end and at half the samples, samples, FK and other [s]."""
+        cur = self.cur if self.cur is not None else {}
+        half = self.prev if self.prev is not None and self.prev is not cur else cur
+        acc = self.acc
+        return cur, half, self.total * self.rotations, acc.fk, acc.other + self.t_other
+
+
 def _converge(
     problem: SamplingProblem,
-    kind: str,
-    seq: np.random.SeedSequence,
-    sizes: list[int],
-    rotations: int,
-    first: float,
+    passes: Sequence[_Pass],
     chunk: int,
-    finish: Callable[[list[Any]], dict[tuple[int, ...], BoolArray]],
     progress: bool | None,
     execution: Execution | None = None,
-) -> tuple[dict[tuple[int, ...], BoolArray], dict[tuple[int, ...], BoolArray], int, float, float]:
-    """Draw samples for one pass in rounds that double the total until the result settles.
+) -> None:
+    """Draw samples for the passes in rounds that double each pass's total until its
+    result settles (:data:`CONVERGED`, at most :data:`MAX_DOUBLINGS`).
 
-    Returns the tolerant cells per set at the end and at half the samples, the effective
-    samples, and the FK and other times.
+    The passes' rounds run together (one stream of chunks per round over every pass not yet
+    settled): on Dask one pass's chunks fill the workers while another's last ones run, and
+    a pass's tolerant cells are computed here while the next pass's chunks run there. A
+    pass's result depends only on its own chunks: the same as run alone.
     """
-    acc: PackedMarks | WordMarks
-    acc = WordMarks(sizes) if kind == "cylinder" else PackedMarks(sizes, 0)
-    total = 0
-    n = math.ceil(_count(first) / rotations)
-    prev: dict[tuple[int, ...], BoolArray] | None = None
-    seqs = iter(seq.spawn(MAX_DOUBLINGS + 1))
-    t_other = 0.0
-    for _ in range(MAX_DOUBLINGS + 1):
-        if prev is not None and rotations * (total + n) > ftpin_limits.MAX_WORKSPACE_SAMPLES:
-            break  # over the sample bound: keep what we have (ftw_half shows the convergence)
-        _count(rotations * (total + n))
+    while True:
+        runs = [(ps, ps.next_round(chunk)) for ps in passes]
+        runs = [(ps, tasks) for ps, tasks in runs if tasks]
+        if not runs:
+            return
+        desc = "+".join(ps.kind for ps, _ in runs)
         _run(
-            chunk_marks,
             problem,
-            _chunks(kind, next(seqs), n, chunk),
-            acc,
+            [(tasks, ps.acc, ps.settle) for ps, tasks in runs],
             progress=progress,
-            desc=kind,
+            desc=desc,
             execution=execution,
         )
-        total += n
-        t0 = time.perf_counter()
-        cur = finish(acc.unpacked())
-        t_other += time.perf_counter() - t0
-        if prev is not None and _settled(cur, prev):
-            return cur, prev, total * rotations, acc.fk, acc.other + t_other
-        prev = cur
-        n = total
-    return cur, prev if prev is not None else cur, total * rotations, acc.fk, acc.other + t_other

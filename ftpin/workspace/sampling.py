@@ -1,0 +1,302 @@
+"""The sampling problem of the general workspace method and its chunks.
+
+docs/theory.md §7.3. A :class:`SamplingProblem` holds everything a chunk of joint-space
+samples needs (it is shipped once to every Dask worker); :func:`chunk_marks` draws one chunk
+from its own ``numpy.random.SeedSequence`` and marks its tables; :func:`group_marks` runs
+several chunks of one kind and ORs their marks where it runs, so a Dask worker returns one
+table per group instead of one per chunk. OR is associative and commutative: the tables do
+not depend on how the chunks are grouped, nor on where the groups run.
+"""
+
+from __future__ import annotations
+
+import time
+from collections.abc import Sequence
+from dataclasses import dataclass, field
+from itertools import pairwise
+from typing import Any
+
+import numpy as np
+from numpy.typing import NDArray
+
+from ftpin.errors import FtpinError
+from ftpin.workspace.chain import KinematicChain
+from ftpin.workspace.cylinder import Cylinder, pack_bits
+from ftpin.workspace.grid import TaskGrid
+from ftpin.workspace.limits import JointLimits
+from ftpin.workspace.marks import compact_words, lock_keys, or_packed, or_words
+
+__all__ = [
+    "KINDS",
+    "ChunkResult",
+    "ChunkTask",
+    "GroupTask",
+    "SamplingProblem",
+    "chunk_marks",
+    "group_marks",
+    "group_tasks",
+]
+
+FloatArray = NDArray[np.float64]
+BoolArray = NDArray[np.bool_]
+
+KINDS = ("w", "frame", "reach", "cylinder")
+"""The chunk kinds of :func:`chunk_marks`, one per pass of docs/theory.md §7.3."""
+
+ChunkTask = tuple[str, np.random.SeedSequence, int]
+"""One chunk: (kind, its random stream, samples)."""
+
+GroupTask = tuple[str, tuple[tuple[np.random.SeedSequence, int], ...]]
+"""Chunks of one kind run one after the other and OR-ed: (kind, ((stream, samples), ...))."""
+
+ChunkResult = tuple[list[Any], float, float]
+"""Marks per table, time in forward kinematics [s], time in keys and marking [s]."""
+
+
+@dataclass(frozen=True)
+class SamplingProblem:
+    """Everything a chunk needs (picklable, shipped once per worker).
+
+    Attributes:
+        chain: The arm's kinematics.
+        grid: The task-space grid.
+        art: Artificial limits A.
+        phys: Physical limits Φ.
+        sets: Failure sets marked by (cell, lock bins) ("reach" chunks).
+        bins: Lock-angle bins of each of :attr:`sets`, per joint of the set.
+        frame_sets: Failure sets containing the base joint, found by rotation ("frame").
+        frame_bins: Lock-angle bins of the joints of each frame set after the base joint.
+        rows: Flat grid id -> row in the W table (-1 outside W).
+        radial_shape: Cells of (distance from the base axis[, height]) when the reach sets
+            are symmetric about the base axis; empty otherwise.
+        radial_step: Edge of those cells [m] (a fraction of the grid's resolution).
+        fine: Grid of the hit tables of W and of the sets found by rotation, nested in
+            :attr:`grid` (``SUBCELLS`` of :mod:`ftpin.workspace.sampled` cells per cell
+            edge); a cell of :attr:`grid` belongs to a set when the fine cell of its centre
+            does.
+        base_rotations: Base angles per FK sample (1: no reuse).
+        cylinder: Rings and azimuth bins about the base axis of the ``"cylinder"`` chunks
+            (a limited base joint), else ``None``.
+        cyl_sets: Failure sets marked by (ring, lock bins, azimuth) ("cylinder" chunks).
+        cyl_bins: Lock-angle bins of each of :attr:`cyl_sets`, per joint of the set.
+        ring_rows: Ring id -> row of the cylinder tables (-1: no cell of W has its centre
+            in that ring).
+    """
+
+    chain: KinematicChain
+    grid: TaskGrid
+    art: JointLimits
+    phys: JointLimits
+    sets: tuple[tuple[int, ...], ...] = ()
+    bins: tuple[tuple[int, ...], ...] = ()
+    frame_sets: tuple[tuple[int, ...], ...] = ()
+    frame_bins: tuple[tuple[int, ...], ...] = ()
+    rows: NDArray[np.int64] = field(default_factory=lambda: np.empty(0, dtype=np.int64))
+    radial_shape: tuple[int, ...] = ()
+    radial_step: float = 0.0
+    base_rotations: int = 1
+    fine: TaskGrid | None = None
+    cylinder: Cylinder | None = None
+    cyl_sets: tuple[tuple[int, ...], ...] = ()
+    cyl_bins: tuple[tuple[int, ...], ...] = ()
+    ring_rows: NDArray[np.int64] = field(default_factory=lambda: np.empty(0, dtype=np.int64))
+
+    @property
+    def hits_grid(self) -> TaskGrid:
+        """The grid W and the rotated sets are sampled on (finer than :attr:`grid`)."""
+        return self.fine if self.fine is not None else self.grid
+
+    def table_sizes(self) -> tuple[list[int], list[int]]:
+        """Entries of the mark tables of the frame sets and of the reach sets."""
+        cells = int(np.prod(self.radial_shape)) if self.radial_shape else int(self.rows.max()) + 1
+        frame = [self.hits_grid.size * int(np.prod(np.add(b, 2))) for b in self.frame_bins]
+        reach = [cells * int(np.prod(np.add(b, 2))) for b in self.bins]
+        return frame, reach
+
+    def cylinder_words(self) -> list[int]:
+        """``uint64`` words of the cylinder tables, per set of :attr:`cyl_sets`."""
+        if self.cylinder is None:
+            return []
+        rows = int(self.ring_rows.max()) + 1 if self.ring_rows.size else 0
+        return [rows * int(np.prod(np.add(b, 2))) * self.cylinder.words for b in self.cyl_bins]
+
+    def world(self, cells: NDArray[np.int64]) -> FloatArray:
+        """World points (N, 3) [m] of the centres of grid ``cells`` (the task's missing axis
+        at the base point's value)."""
+        out = np.tile(self.chain.base_point, (cells.size, 1))
+        out[:, list(self.grid.axes)] = self.grid.centres(cells)
+        return out
+
+    def radial_key(self, P: FloatArray) -> NDArray[np.int64]:
+        """Radial cells (distance from the base axis[, height along it]) of world points P
+        (N, 3) [m], on :attr:`radial_shape` cells of edge :attr:`radial_step`."""
+        chain = self.chain
+        axis = chain.base_axis
+        if axis is None or not self.radial_shape:
+            raise FtpinError("radial cells need a revolute base joint and a radial_shape")
+        v = P - chain.base_point
+        along = v @ axis
+        rho = np.linalg.norm(v - along[:, None] * axis, axis=1)
+        h = self.radial_step
+        ir = np.minimum((rho / h).astype(np.int64), self.radial_shape[0] - 1)
+        if len(self.radial_shape) == 1:
+            return ir
+        nz = self.radial_shape[1]
+        iz = np.clip(np.floor(along / h).astype(np.int64) + nz // 2, 0, nz - 1)
+        return ir * nz + iz
+
+
+def _sample(
+    p: SamplingProblem, lim: JointLimits, rng: np.random.Generator, count: int, rotations: int
+) -> tuple[FloatArray, FloatArray, float]:
+    """Points (count R, 3) and configurations; FK once, then R random base angles each."""
+    Q = rng.uniform(lim.lo, lim.hi, size=(count, p.chain.n))
+    t0 = time.perf_counter()
+    if rotations == 1:
+        return p.chain.positions(Q, single_trig=True), Q, time.perf_counter() - t0
+    P0 = p.chain.positions(Q, skip_base=True, single_trig=True)
+    fk = time.perf_counter() - t0
+    q0 = rng.uniform(lim.lower[0], lim.upper[0], size=(rotations, count, 1))
+    pts = p.chain.rotate_about_base(P0[None], q0[..., 0])
+    QQ = np.broadcast_to(Q, (rotations, *Q.shape)).copy()
+    QQ[..., 0] = q0[..., 0]
+    return pts.reshape(-1, 3), QQ.reshape(-1, Q.shape[1]), fk
+
+
+def chunk_marks(p: SamplingProblem, task: ChunkTask) -> ChunkResult:
+    """One chunk: the marks of ``count`` samples, per table.
+
+    Kinds (:data:`KINDS`): ``"w"`` (samples of A, packed hit grid of W); ``"frame"``
+    (samples of Φ with the base joint at 0, per set containing the base joint: packed marks
+    of (grid cell, bins of the other joints)); ``"reach"`` (samples of Φ, per other set:
+    packed marks of (cell of W or radial cell, lock bins)); ``"cylinder"`` (samples of Φ with
+    the base joint at 0, per set: (word ids, bits) of (ring row, lock bins, azimuth bin)).
+
+    Raises:
+        FtpinError: An unknown kind.
+    """
+    kind, seq, count = task
+    if kind not in KINDS:
+        raise FtpinError(f"unknown chunk kind {kind!r}; valid: {', '.join(KINDS)}")
+    rng = np.random.default_rng(seq)
+    out: list[Any] = []
+    if kind == "w":
+        pts, _, fk = _sample(p, p.art, rng, count, p.base_rotations)
+        t0 = time.perf_counter()
+        idx = p.hits_grid.index(pts)
+        hit = np.zeros(p.hits_grid.size, dtype=bool)
+        hit[idx[idx >= 0]] = True
+        return [np.packbits(hit)], fk, time.perf_counter() - t0
+    if kind == "frame":
+        Q = _base_at_zero(p, rng, count)
+        t0 = time.perf_counter()
+        pts = p.chain.positions(Q, skip_base=True, single_trig=True)
+        fk = time.perf_counter() - t0
+        t0 = time.perf_counter()
+        idx = p.hits_grid.index(pts)
+        for joints, bins in zip(p.frame_sets, p.frame_bins, strict=True):
+            key, ok = lock_keys(p.art, joints[1:], bins, idx, Q)
+            marks = np.zeros(p.hits_grid.size * int(np.prod(np.add(bins, 2))), dtype=bool)
+            marks[key[ok]] = True
+            out.append(np.packbits(marks))
+        return out, fk, time.perf_counter() - t0
+    if kind == "cylinder":
+        return _cylinder_marks(p, rng, count)
+    pts, QQ, fk = _sample(p, p.phys, rng, count, p.base_rotations)
+    t0 = time.perf_counter()
+    if p.radial_shape:
+        base = p.radial_key(pts)
+        cells = int(np.prod(p.radial_shape))
+    else:
+        idx = p.grid.index(pts)
+        base = np.where(idx >= 0, p.rows[np.maximum(idx, 0)], -1)
+        cells = int(p.rows.max()) + 1 if p.rows.size else 0
+    for joints, bins in zip(p.sets, p.bins, strict=True):
+        key, ok = lock_keys(p.art, joints, bins, base, QQ)
+        marks = np.zeros(cells * int(np.prod(np.add(bins, 2))), dtype=bool)
+        marks[key[ok]] = True
+        out.append(np.packbits(marks))
+    return out, fk, time.perf_counter() - t0
+
+
+def _base_at_zero(p: SamplingProblem, rng: np.random.Generator, count: int) -> FloatArray:
+    """Samples of Φ with the base joint and the joints that cannot move the tool at 0."""
+    cols = [k for k in range(1, p.chain.n) if not p.chain.inert[k]]
+    Q = np.zeros((count, p.chain.n), order="F")  # columns contiguous: FK and keys read them
+    Q[:, cols] = rng.uniform(p.phys.lo[cols], p.phys.hi[cols], size=(count, len(cols)))
+    return Q
+
+
+def _cylinder_marks(p: SamplingProblem, rng: np.random.Generator, count: int) -> ChunkResult:
+    """A ``"cylinder"`` chunk: samples of Φ with the base joint at 0 (and the joints that
+    cannot move the tool at 0); per set, the words and bits of (ring row, lock bins, azimuth
+    bin) (:func:`ftpin.workspace.cylinder.pack_bits`)."""
+    cyl = p.cylinder
+    if cyl is None:
+        raise FtpinError("a cylinder chunk of a problem without cylinder tables")
+    Q = _base_at_zero(p, rng, count)
+    t0 = time.perf_counter()
+    pts = p.chain.positions(Q, skip_base=True, single_trig=True)
+    fk = time.perf_counter() - t0
+    t0 = time.perf_counter()
+    out: list[Any] = []
+    ring, az = cyl.keys(pts)
+    row = np.where(ring >= 0, p.ring_rows[np.maximum(ring, 0)], -1)
+    for joints, bins in zip(p.cyl_sets, p.cyl_bins, strict=True):
+        key, ok = lock_keys(p.art, joints, bins, row, Q)
+        out.append(pack_bits(key[ok] * cyl.azimuths + az[ok]))
+    return out, fk, time.perf_counter() - t0
+
+
+def group_marks(p: SamplingProblem, task: GroupTask) -> ChunkResult:
+    """Several chunks of one kind (:func:`chunk_marks`), their marks OR-ed here.
+
+    Packed tables (``"w"``, ``"frame"``, ``"reach"``) are OR-ed in place. Cylinder chunks give
+    (word ids, bits) pairs; two or more are OR-ed into dense ``uint64`` tables
+    (:meth:`SamplingProblem.cylinder_words` words each) and returned as pairs or as the dense
+    table, whichever is smaller (:func:`ftpin.workspace.marks.compact_words`). The result
+    equals the OR of the chunks' marks, whatever the grouping.
+    """
+    kind, chunks = task
+    if not chunks:
+        raise FtpinError("a group of no chunks")
+    first = chunk_marks(p, (kind, *chunks[0]))
+    if len(chunks) == 1:
+        return first
+    marks, fk, other = first
+    t0 = time.perf_counter()
+    dense = kind == "cylinder"
+    if dense:
+        tables = [np.zeros(s, dtype=np.uint64) for s in p.cylinder_words()]
+        or_words(tables, marks)
+        marks = tables
+    other += time.perf_counter() - t0
+    for seq, count in chunks[1:]:
+        part, f, o = chunk_marks(p, (kind, seq, count))
+        t0 = time.perf_counter()
+        if dense:
+            or_words(marks, part)
+        else:
+            or_packed(marks, part)
+        fk, other = fk + f, other + o + time.perf_counter() - t0
+    if dense:
+        t0 = time.perf_counter()
+        marks = [compact_words(t) for t in marks]
+        other += time.perf_counter() - t0
+    return marks, fk, other
+
+
+def group_tasks(tasks: Sequence[ChunkTask], groups: int) -> list[GroupTask]:
+    """``tasks`` (of one kind) in ``groups`` runs of consecutive chunks of near-equal size
+    (at most ``len(tasks)`` groups, at least one)."""
+    if not tasks:
+        return []
+    g = max(1, min(int(groups), len(tasks)))
+    bounds = np.linspace(0, len(tasks), g + 1).round().astype(int)
+    out: list[GroupTask] = []
+    for a, b in pairwise(bounds.tolist()):
+        kinds = {t[0] for t in tasks[a:b]}
+        if len(kinds) != 1:
+            raise FtpinError(f"a group mixes chunk kinds {sorted(kinds)}")
+        out.append((tasks[a][0], tuple((t[1], t[2]) for t in tasks[a:b])))
+    return out

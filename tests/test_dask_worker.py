@@ -1,0 +1,70 @@
+"""The worker set-up of the local Dask clusters ftpin starts (ftpin/dask_worker.py).
+
+Read back from the worker processes themselves: their SIGINT disposition, and whether a
+SIGINT sent to a worker's PID leaves it running, also for a worker that the nanny restarted
+after it was killed.
+"""
+
+from __future__ import annotations
+
+import os
+import signal
+import sys
+import threading
+import time
+
+import pytest
+
+pytestmark = pytest.mark.skipif(sys.platform == "win32", reason="POSIX signals")
+
+
+def _disposition() -> tuple[int, str]:
+    import os as _os
+    import signal as _signal
+
+    return _os.getpid(), str(_signal.getsignal(_signal.SIGINT))
+
+
+def _pids(client) -> dict[str, tuple[int, str]]:  # type: ignore[no-untyped-def]
+    return dict(client.run(_disposition))
+
+
+def test_started_and_restarted_workers_ignore_sigint() -> None:
+    pytest.importorskip("distributed")
+    from ftpin.execution import resolve_execution
+
+    ignored = str(signal.SIG_IGN)
+    with resolve_execution(workers=2) as ex:
+        client = ex.client
+        before = _pids(client)
+        assert len(before) == 2 and all(d == ignored for _, d in before.values()), before
+        victim = sorted(before.values())[0][0]
+        os.kill(victim, signal.SIGKILL)  # the nanny restarts it
+        deadline = time.monotonic() + 60
+        after = before
+        while time.monotonic() < deadline:
+            time.sleep(0.5)
+            try:
+                after = _pids(client)
+            except Exception:  # a worker in the middle of its restart
+                continue
+            if len(after) == 2 and victim not in {p for p, _ in after.values()}:
+                break
+        new = [p for p, _ in after.values() if p not in {q for q, _ in before.values()}]
+        assert len(new) == 1, (before, after)
+        assert all(d == ignored for _, d in after.values()), after
+        os.kill(new[0], signal.SIGINT)  # what a terminal's Ctrl-C does to it
+        time.sleep(1.0)
+        again = _pids(client)
+        assert new[0] in {p for p, _ in again.values()} and len(again) == 2
+
+
+def test_setup_off_the_main_thread_changes_nothing() -> None:
+    pytest.importorskip("distributed")
+    from ftpin.dask_worker import IgnoreInterrupts
+
+    before = signal.getsignal(signal.SIGINT)
+    t = threading.Thread(target=IgnoreInterrupts().setup, args=(None,))
+    t.start()
+    t.join()
+    assert signal.getsignal(signal.SIGINT) is before

@@ -1,0 +1,162 @@
+"""Chunks and groups of chunks of the general workspace method (ftpin.workspace.sampling).
+
+A group of chunks OR-ed where it runs must give the union of its chunks' marks, whatever the
+grouping (checked against the chunks' marks unpacked to booleans), and the compact form of
+a word table must decode to the table (docs/theory.md §7.3).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+import ftpin
+from ftpin.errors import FtpinError
+from ftpin.workspace import failure_tolerant_workspace, sampled
+from ftpin.workspace.marks import compact_words, or_words
+from ftpin.workspace.sampling import KINDS, chunk_marks, group_marks, group_tasks
+
+
+def _bits(table: np.ndarray) -> np.ndarray:
+    """The set bits of a ``uint64`` table as booleans (bit k of word w is key 64 w + k)."""
+    return np.unpackbits(table.astype("<u8").view(np.uint8), bitorder="little").astype(bool)
+
+
+def _pairs_bits(words: np.ndarray, bits: np.ndarray, size: int) -> np.ndarray:
+    """Booleans of (word ids, bits) pairs, one key at a time (no OR of words)."""
+    out = np.zeros(64 * size, dtype=bool)
+    for w, b in zip(words.tolist(), bits.tolist(), strict=True):
+        for k in range(64):
+            if (int(b) >> k) & 1:
+                out[64 * int(w) + k] = True
+    return out
+
+
+@pytest.fixture(scope="module")
+def recorded(panda: ftpin.Arm) -> dict:
+    """The problem and the chunks of a real Panda run at 25 cm, per kind (first round)."""
+    seen: dict = {}
+    real = sampled._run
+
+    def spy(shared, runs, **kw):  # type: ignore[no-untyped-def]
+        for tasks, _, _ in runs:
+            seen.setdefault(tasks[0][0], (shared, list(tasks)))
+        return real(shared, runs, **kw)
+
+    mp = pytest.MonkeyPatch()
+    mp.setattr(sampled, "_run", spy)
+    try:
+        failure_tolerant_workspace(panda, resolution=0.25, method="sampled", progress=False)
+    finally:
+        mp.undo()
+    return seen
+
+
+def test_a_panda_run_has_the_w_frame_and_cylinder_kinds(recorded: dict) -> None:
+    assert {"w", "frame", "cylinder"} <= set(recorded) <= set(KINDS)
+
+
+@pytest.mark.parametrize("kind", ["w", "frame"])
+def test_packed_group_is_the_union_of_its_chunks(recorded: dict, kind: str) -> None:
+    problem, tasks = recorded[kind]
+    tasks = tasks[:3] if len(tasks) >= 3 else tasks
+    parts = [chunk_marks(problem, t)[0] for t in tasks]
+    (group,) = group_tasks(tasks, 1)
+    marks, fk, other = group_marks(problem, group)
+    assert fk > 0 and other > 0
+    for k, table in enumerate(marks):
+        union = np.zeros(8 * table.size, dtype=bool)
+        for p in parts:
+            union |= np.unpackbits(p[k]).astype(bool)
+        np.testing.assert_array_equal(np.unpackbits(table).astype(bool), union)
+
+
+def test_cylinder_group_is_the_union_of_its_chunks_in_any_grouping(recorded: dict) -> None:
+    problem, tasks = recorded["cylinder"]
+    tasks = [("cylinder", s, 3000) for s in np.random.SeedSequence(7).spawn(5)]
+    sizes = problem.cylinder_words()
+    union = [np.zeros(64 * s, dtype=bool) for s in sizes]
+    for t in tasks:
+        for k, (words, bits) in enumerate(chunk_marks(problem, t)[0]):
+            assert np.unique(words).size == words.size  # one pair per word
+            union[k] |= _pairs_bits(words, bits, sizes[k])
+    assert any(u.any() for u in union)
+    for n_groups in (1, 2, 5):
+        tables = [np.zeros(s, dtype=np.uint64) for s in sizes]
+        for g in group_tasks(tasks, n_groups):
+            or_words(tables, group_marks(problem, g)[0])
+        for k, t in enumerate(tables):
+            np.testing.assert_array_equal(_bits(t), union[k])
+
+
+def test_compact_words_decodes_to_the_table_and_is_the_smaller_form() -> None:
+    rng = np.random.default_rng(3)
+    for fill in (0.0, 0.01, 0.3, 0.9):
+        table = np.where(rng.random(1000) < fill, rng.integers(1, 2**63, 1000), 0).astype(np.uint64)
+        part = compact_words(table)
+        back = [np.zeros(table.size, dtype=np.uint64)]
+        or_words(back, [part])
+        np.testing.assert_array_equal(back[0], table)
+        nnz = int(np.count_nonzero(table))
+        nbytes = part.nbytes if isinstance(part, np.ndarray) else part[0].nbytes + part[1].nbytes
+        assert nbytes == min(16 * nnz, 8 * table.size)
+
+
+def test_group_tasks_splits_in_order_into_near_equal_runs() -> None:
+    seqs = np.random.SeedSequence(0).spawn(10)
+    tasks = [("frame", s, 100 + i) for i, s in enumerate(seqs)]
+    for g in (1, 3, 4, 10, 25):
+        groups = group_tasks(tasks, g)
+        assert len(groups) == min(g, 10)
+        flat = [(k, s, c) for k, chunks in groups for s, c in chunks]
+        assert flat == tasks
+        lens = [len(c) for _, c in groups]
+        assert max(lens) - min(lens) <= 1
+    assert group_tasks([], 4) == []
+
+
+def test_bad_groups_and_kinds_are_refused(recorded: dict) -> None:
+    problem, _ = recorded["w"]
+    s = np.random.SeedSequence(1)
+    with pytest.raises(FtpinError, match="mixes chunk kinds"):
+        group_tasks([("w", s, 10), ("frame", s, 10)], 1)
+    with pytest.raises(FtpinError, match="unknown chunk kind 'x'; valid: w, frame"):
+        chunk_marks(problem, ("x", s, 10))
+    with pytest.raises(FtpinError, match="no chunks"):
+        group_marks(problem, ("w", ()))
+
+
+def test_groups_of_many_chunks_on_two_workers_give_the_same_sets(panda: ftpin.Arm) -> None:
+    """Small chunks, so the Dask groups hold several (OR-ed and compacted on the workers):
+    W, the tolerant sets and the half-sample sets equal the in-process ones bit for bit."""
+    pytest.importorskip("distributed")
+    from ftpin.execution import resolve_execution
+    from ftpin.workspace.chain import KinematicChain
+    from ftpin.workspace.limits import physical_limits
+
+    chain = KinematicChain.from_arm(panda)
+    phys = physical_limits(panda)
+    grid = failure_tolerant_workspace(panda, resolution=0.25, progress=False).grid
+    kw = dict(failures=1, seed=5, chunk=4000, progress=False)
+    here = sampled.sample_sets(chain, grid, phys, phys, **kw)
+    sizes: list[int] = []
+    real = sampled.group_tasks
+
+    def spy(tasks, groups):  # type: ignore[no-untyped-def]
+        out = real(tasks, groups)
+        sizes.extend(len(c) for _, c in out)
+        return out
+
+    mp = pytest.MonkeyPatch()
+    mp.setattr(sampled, "group_tasks", spy)
+    try:
+        with resolve_execution(workers=2) as ex:
+            there = sampled.sample_sets(chain, grid, phys, phys, execution=ex, **kw)
+    finally:
+        mp.undo()
+    assert max(sizes) > 1 and "cylinder" in here.symmetry
+    np.testing.assert_array_equal(here.w, there.w)
+    assert here.samples == there.samples
+    for k in here.tolerant:
+        np.testing.assert_array_equal(here.tolerant[k], there.tolerant[k])
+        np.testing.assert_array_equal(here.tolerant_half[k], there.tolerant_half[k])
