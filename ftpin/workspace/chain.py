@@ -14,6 +14,8 @@ axis is fixed in the world (a locked base joint only rotates the post-failure wo
 
 from __future__ import annotations
 
+import math
+from collections.abc import Iterator, Sequence
 from dataclasses import dataclass
 from typing import Any
 
@@ -193,6 +195,25 @@ class KinematicChain:
         out[..., 1] = y * c + (az * x - ax * z) * s + ay * d
         out[..., 2] = z * c + (ax * y - ay * x) * s + az * d
         return out + self.base_point
+
+    def rotated_about_base(self, P: FloatArray, angles: Sequence[float]) -> Iterator[FloatArray]:
+        """World points P (N, 3) [m] rotated about :attr:`base_axis` by each of ``angles``
+        [rad], one (N, 3) array per angle: P' = b + (a·v) a + cos θ (v − (a·v) a) +
+        sin θ (a × v) with v = P − b, the three parts computed once.
+
+        Raises:
+            FtpinError: The first joint is not revolute (no base axis).
+        """
+        axis = self.base_axis
+        if axis is None:
+            raise FtpinError("the first joint is prismatic: there is no base axis to rotate about")
+        v = np.asarray(P, dtype=float) - self.base_point
+        fixed = (v @ axis)[:, None] * axis
+        normal = v - fixed
+        fixed += self.base_point
+        across = np.cross(axis, v)
+        for th in angles:
+            yield fixed + math.cos(th) * normal + math.sin(th) * across
 
 
 def _snap(c: float) -> float:

@@ -121,6 +121,11 @@ class PackedMarks:
         self.fk += res[1]
         self.other += res[2] + time.perf_counter() - t0
 
+    @property
+    def nbytes(self) -> int:
+        """Bytes of the tables [B] (a group's result is at most this large)."""
+        return sum(a.nbytes for a in self.packed)
+
     def unpacked(self) -> list[BoolArray]:
         """The tables as booleans."""
         return [
@@ -143,6 +148,11 @@ class WordMarks:
         or_words(self.tables, res[0])
         self.fk += res[1]
         self.other += res[2] + time.perf_counter() - t0
+
+    @property
+    def nbytes(self) -> int:
+        """Bytes of the dense tables [B] (a group's compacted result is at most this large)."""
+        return sum(t.nbytes for t in self.tables)
 
     def unpacked(self) -> list[Any]:
         """The tables (words)."""

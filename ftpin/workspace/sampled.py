@@ -36,8 +36,10 @@ size, whether chunks run in-process or on Dask workers.
 from __future__ import annotations
 
 import math
+import threading
 import time
 from collections.abc import Callable, Iterator, Sequence
+from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass
 from itertools import combinations
 from typing import Any
@@ -72,6 +74,7 @@ __all__ = [
     "RADIAL_REFINE",
     "SUBCELLS",
     "TASKS_PER_WORKER",
+    "WINDOW_BYTES",
     "SampledSets",
     "centred_subgrid",
     "failure_sets",
@@ -207,7 +210,7 @@ def _symmetry(chain: KinematicChain, grid: TaskGrid, phys: JointLimits) -> _Symm
     return _Symmetry(normal_ok, normal_ok and full, normal_ok and not full)
 
 
-TASKS_PER_WORKER = 4
+TASKS_PER_WORKER = 8
 """On Dask, a run's chunks go out in groups, each OR-reduced on its worker
 (:func:`ftpin.workspace.sampling.group_marks`): one table per group travels instead of one
 per chunk. At least this many groups per worker, and groups of at most
@@ -220,13 +223,20 @@ GROUP_CHUNKS = 8
 a round on one worker is at most about one group)."""
 
 
+WINDOW_BYTES = 256 * 2**20
+"""On Dask, the groups of one call go out at once up to this many bytes of results [B]
+(counted at the size of a run's tables): the workers keep working while this process ORs or
+computes a pass's tolerant cells, and the results in flight stay bounded."""
+
+
 def _run(
     shared: SamplingProblem,
-    runs: Sequence[tuple[Sequence[ChunkTask], Callable[[Any], None], Callable[[], None] | None]],
+    runs: Sequence[tuple[Sequence[ChunkTask], PackedMarks | WordMarks, Callable[[], None] | None]],
     *,
     progress: bool | None,
     desc: str,
     execution: Execution | None = None,
+    stop: threading.Event | None = None,
 ) -> None:
     """Mark the chunks of every (tasks, reduce, done) run: each group's OR-ed marks go to its
     run's ``reduce``, and ``done()`` (if given) is called once its run's last group is
@@ -235,11 +245,12 @@ def _run(
 
     The groups (:data:`TASKS_PER_WORKER` per run) stream through
     :meth:`~ftpin.execution.Execution.imap` in run order: ``shared`` is shipped once per
-    call, and no more than its window of mark tables (2 x workers + 1; one at a time
-    in-process) exist at once, each reduced as soon as the ones before it are.
+    call, and no more than its window of mark tables (:data:`WINDOW_BYTES`, at least
+    2 x workers + 1; one at a time in-process) exist at once, each reduced as soon as the
+    ones before it are.
     """
     ex = execution if execution is not None else resolve_execution()
-    groups: list[tuple[GroupTask, Callable[[Any], None], Callable[[], None] | None]] = []
+    groups: list[tuple[GroupTask, PackedMarks | WordMarks, Callable[[], None] | None]] = []
     for tasks, reduce, done in runs:
         per = len(tasks)
         if ex.client is not None:
@@ -247,9 +258,15 @@ def _run(
         mine = group_tasks(tasks, per)
         groups += [(g, reduce, done if k == len(mine) - 1 else None) for k, g in enumerate(mine)]
     total = sum(int(t[-1]) for tasks, _, _ in runs for t in tasks)
+    largest = max((acc.nbytes for _, acc, _ in runs), default=0)
+    window = max(ex.default_window(), min(len(groups), WINDOW_BYTES // max(largest, 1)))
+    if ex.client is None:
+        window = 1  # in-process: one chunk at a time, when its result is wanted
     with progress_bar(total, desc=desc, progress=progress, unit="sample") as bar:
-        items = ex.imap(group_marks, [g for g, _, _ in groups], shared=shared)
+        items = ex.imap(group_marks, [g for g, _, _ in groups], shared=shared, window=window)
         for (group, reduce, done), res in zip(groups, items, strict=True):
+            if stop is not None and stop.is_set():
+                raise _Stopped  # leaving the loop cancels what is outstanding
             reduce(res)
             bar.update(sum(c for _, c in group[1]))
             if done is not None:
@@ -307,14 +324,28 @@ def _lookup_angles(p: SamplingProblem, cells: NDArray[np.int64]) -> FloatArray:
 def _frame_tolerant(
     p: SamplingProblem, marks: BoolArray, required: BoolArray, cells: NDArray[np.int64]
 ) -> BoolArray:
-    """Cells (of ``cells``) in Rot(θ0) S_F(θ_rest) for every test angle θ0 and every bin."""
+    """Cells (of ``cells``) in Rot(θ0) S_F(θ_rest) for every test angle θ0 and every bin.
+
+    A cell out for one angle stays out (an AND), so each angle rotates only the cells still in.
+    """
     table: BoolArray = np.all(marks.reshape(p.hits_grid.size, -1) | ~required, axis=1)
-    centres = p.world(cells)
     ok = np.ones(cells.size, dtype=bool)
-    for th in _lookup_angles(p, cells):
-        idx = p.hits_grid.index(p.chain.rotate_about_base(centres, -th))
-        ok &= (idx >= 0) & table[np.maximum(idx, 0)]
+    alive = np.arange(cells.size)
+    angles = _lookup_angles(p, cells)
+    centres = p.world(cells)
+    while alive.size and angles.size:
+        block, angles = angles[:FRAME_BLOCK], angles[FRAME_BLOCK:]
+        keep = np.ones(alive.size, dtype=bool)
+        for pts in p.chain.rotated_about_base(centres[alive], block.tolist()):
+            idx = p.hits_grid.index(pts)
+            keep &= (idx >= 0) & table[np.maximum(idx, 0)]
+        ok[alive[~keep]] = False
+        alive = alive[keep]
     return ok
+
+
+FRAME_BLOCK = 16
+"""Lookup angles between two prunings of the cells still tolerant (:func:`_frame_tolerant`)."""
 
 
 def _reach_tolerant(
@@ -626,21 +657,51 @@ def _converge(
     """Draw samples for the passes in rounds that double each pass's total until its
     result settles (:data:`CONVERGED`, at most :data:`MAX_DOUBLINGS`).
 
-    The passes' rounds run together (one stream of chunks per round over every pass not yet
-    settled): on Dask one pass's chunks fill the workers while another's last ones run, and
-    a pass's tolerant cells are computed here while the next pass's chunks run there. A
-    pass's result depends only on its own chunks: the same as run alone.
+    On Dask each pass drives its own stream of chunks from a thread of this process, so one
+    pass's next round starts as soon as its own last one is reduced and its tolerant cells
+    computed, while the other passes' chunks keep the workers busy. In-process the passes'
+    rounds run together in one loop. A pass's result depends only on its own chunks: the
+    same either way, and the same as run alone.
     """
+    ex = execution if execution is not None else resolve_execution()
+    if ex.client is None or len(passes) < 2:
+        _rounds(problem, passes, chunk, progress, ex, None)
+        return
+    stop = threading.Event()
+    with ThreadPoolExecutor(len(passes), thread_name_prefix="ftpin-pass") as pool:
+        futures = [pool.submit(_rounds, problem, [ps], chunk, progress, ex, stop) for ps in passes]
+        try:
+            for f in futures:
+                f.result()
+        except BaseException:  # an error or Ctrl-C here: the other passes stop too
+            stop.set()
+            raise
+
+
+class _Stopped(Exception):
+    """Raised in a pass's thread when another pass failed or the run was interrupted."""
+
+
+def _rounds(
+    problem: SamplingProblem,
+    passes: Sequence[_Pass],
+    chunk: int,
+    progress: bool | None,
+    execution: Execution,
+    stop: threading.Event | None,
+) -> None:
+    """The rounds of ``passes``, together: one stream of chunks per round over every pass
+    not yet settled; a pass settles once its own last group is reduced."""
     while True:
         runs = [(ps, ps.next_round(chunk)) for ps in passes]
         runs = [(ps, tasks) for ps, tasks in runs if tasks]
         if not runs:
             return
-        desc = "+".join(ps.kind for ps, _ in runs)
         _run(
             problem,
             [(tasks, ps.acc, ps.settle) for ps, tasks in runs],
             progress=progress,
-            desc=desc,
+            desc="+".join(ps.kind for ps, _ in runs),
             execution=execution,
+            stop=stop,
         )

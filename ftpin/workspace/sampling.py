@@ -147,9 +147,15 @@ class SamplingProblem:
 
 
 def _sample(
-    p: SamplingProblem, lim: JointLimits, rng: np.random.Generator, count: int, rotations: int
-) -> tuple[FloatArray, FloatArray, float]:
-    """Points (count R, 3) and configurations; FK once, then R random base angles each."""
+    p: SamplingProblem,
+    lim: JointLimits,
+    rng: np.random.Generator,
+    count: int,
+    rotations: int,
+    configurations: bool = True,
+) -> tuple[FloatArray, FloatArray | None, float]:
+    """Points (count R, 3) and (unless ``configurations`` is false) their configurations;
+    FK once, then R random base angles each."""
     Q = rng.uniform(lim.lo, lim.hi, size=(count, p.chain.n))
     t0 = time.perf_counter()
     if rotations == 1:
@@ -157,10 +163,12 @@ def _sample(
     P0 = p.chain.positions(Q, skip_base=True, single_trig=True)
     fk = time.perf_counter() - t0
     q0 = rng.uniform(lim.lower[0], lim.upper[0], size=(rotations, count, 1))
-    pts = p.chain.rotate_about_base(P0[None], q0[..., 0])
+    pts = p.chain.rotate_about_base(P0[None], q0[..., 0]).reshape(-1, 3)
+    if not configurations:
+        return pts, None, fk
     QQ = np.broadcast_to(Q, (rotations, *Q.shape)).copy()
     QQ[..., 0] = q0[..., 0]
-    return pts.reshape(-1, 3), QQ.reshape(-1, Q.shape[1]), fk
+    return pts, QQ.reshape(-1, Q.shape[1]), fk
 
 
 def chunk_marks(p: SamplingProblem, task: ChunkTask) -> ChunkResult:
@@ -181,7 +189,7 @@ def chunk_marks(p: SamplingProblem, task: ChunkTask) -> ChunkResult:
     rng = np.random.default_rng(seq)
     out: list[Any] = []
     if kind == "w":
-        pts, _, fk = _sample(p, p.art, rng, count, p.base_rotations)
+        pts, _, fk = _sample(p, p.art, rng, count, p.base_rotations, configurations=False)
         t0 = time.perf_counter()
         idx = p.hits_grid.index(pts)
         hit = np.zeros(p.hits_grid.size, dtype=bool)
@@ -203,6 +211,8 @@ def chunk_marks(p: SamplingProblem, task: ChunkTask) -> ChunkResult:
     if kind == "cylinder":
         return _cylinder_marks(p, rng, count)
     pts, QQ, fk = _sample(p, p.phys, rng, count, p.base_rotations)
+    if QQ is None:
+        raise FtpinError("reach chunks need the configurations of their samples")
     t0 = time.perf_counter()
     if p.radial_shape:
         base = p.radial_key(pts)
