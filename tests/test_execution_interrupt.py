@@ -36,10 +36,9 @@ def _workers_started(pid: int, n: int, timeout: float) -> bool:
     return False
 
 
-def test_ctrl_c_on_the_process_group_stops_cleanly(tmp_path: Path) -> None:
-    png = tmp_path / "h.png"
-    argv = [sys.executable, "-m", "ftpin", "analyze", "planar3r", "--samples", "50000000"]
-    argv += ["--workers", "2", "--no-progress", "--histogram", str(png)]
+def _interrupted(argv: list[str], tmp_path: Path, wait: float | None = None) -> None:
+    """Run ``argv`` as a terminal's foreground job, Ctrl-C it once its two workers work (and
+    ``wait`` more seconds), and check the one-line exit 130."""
     env = dict(os.environ, PYTHONPATH=str(Path(__file__).resolve().parents[1]))
     proc = subprocess.Popen(
         argv,
@@ -53,6 +52,8 @@ def test_ctrl_c_on_the_process_group_stops_cleanly(tmp_path: Path) -> None:
     )
     try:
         assert _workers_started(proc.pid, 2, timeout=60), "the workers did not start working"
+        if wait:
+            time.sleep(wait)
         os.killpg(proc.pid, signal.SIGINT)  # what Ctrl-C in a terminal does
         out, err = proc.communicate(timeout=60)
     finally:
@@ -61,4 +62,22 @@ def test_ctrl_c_on_the_process_group_stops_cleanly(tmp_path: Path) -> None:
     assert proc.returncode == 130, err
     assert "Traceback" not in err and "KeyboardInterrupt" not in err, err
     assert err.strip().splitlines() == ["ftpin: interrupted"], err
-    assert out == "" and not png.exists()
+    assert out == ""
+
+
+def test_ctrl_c_on_the_process_group_stops_cleanly(tmp_path: Path) -> None:
+    png = tmp_path / "h.png"
+    argv = [sys.executable, "-m", "ftpin", "analyze", "planar3r", "--samples", "50000000"]
+    argv += ["--workers", "2", "--no-progress", "--histogram", str(png)]
+    _interrupted(argv, tmp_path)
+    assert not png.exists()
+
+
+def test_ctrl_c_while_two_workspace_passes_stream_from_threads(tmp_path: Path) -> None:
+    # the Panda's frame and cylinder passes each drive their own stream from a thread: one
+    # Ctrl-C stops both, cancels their chunks while the client is open, writes nothing
+    npz = tmp_path / "ftw.npz"
+    argv = [sys.executable, "-m", "ftpin", "workspace", "panda", "--resolution", "0.05"]
+    argv += ["--workers", "2", "--no-progress", "--npz", str(npz)]
+    _interrupted(argv, tmp_path, wait=3.0)
+    assert not npz.exists()

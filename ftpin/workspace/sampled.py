@@ -264,13 +264,18 @@ def _run(
         window = 1  # in-process: one chunk at a time, when its result is wanted
     with progress_bar(total, desc=desc, progress=progress, unit="sample") as bar:
         items = ex.imap(group_marks, [g for g, _, _ in groups], shared=shared, window=window)
-        for (group, reduce, done), res in zip(groups, items, strict=True):
-            if stop is not None and stop.is_set():
-                raise _Stopped  # leaving the loop cancels what is outstanding
-            reduce(res)
-            bar.update(sum(c for _, c in group[1]))
-            if done is not None:
-                done()
+        try:
+            for (group, reduce, done), res in zip(groups, items, strict=True):
+                if stop is not None and stop.is_set():
+                    raise _Stopped
+                reduce(res)
+                bar.update(sum(c for _, c in group[1]))
+                if done is not None:
+                    done()
+        finally:  # cancel what is outstanding now, while the client is open
+            close = getattr(items, "close", None)
+            if close is not None:
+                close()
 
 
 def _chunks(kind: str, seed: np.random.SeedSequence, total: int, chunk: int) -> list[ChunkTask]:
