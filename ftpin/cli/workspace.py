@@ -148,12 +148,7 @@ def run(args: argparse.Namespace) -> int:
             completion.plot(args.png, force=args.force)
         else:
             ftw.plot(args.png, force=args.force)
-    text = json.dumps(data, indent=2, allow_nan=False)
-    if args.output:
-        write_text_atomic(args.output, text + "\n", force=args.force)
-    if args.json:
-        sys.stdout.write(text + "\n")
-    else:
+    if not _write_json(args, data):
         print(ftw.summary())
         if completion is not None:
             print(
@@ -164,6 +159,22 @@ def run(args: argparse.Namespace) -> int:
             if path:
                 print(f"wrote {path}")
     return 0
+
+
+def _write_json(args: argparse.Namespace, data: dict[str, Any]) -> bool:
+    """Write ``data`` as indented strict JSON to ``--output`` (atomic, ``--force`` to
+    overwrite) and print it with ``--json``.
+
+    Returns:
+        Whether the JSON was printed (else the caller prints its summary).
+    """
+    text = json.dumps(data, indent=2, allow_nan=False)
+    if args.output:
+        write_text_atomic(args.output, text + "\n", force=args.force)
+    if args.json:
+        sys.stdout.write(text + "\n")
+        return True
+    return False
 
 
 def _optimize(arm: Arm, args: argparse.Namespace) -> int:
@@ -198,12 +209,7 @@ def _optimize(arm: Arm, args: argparse.Namespace) -> int:
             res = optimal_limits(arm, progress=report, **search)
     data = res.to_dict()
     data["robot"] = arm.name
-    text = json.dumps(data, indent=2, allow_nan=False)
-    if args.output:
-        write_text_atomic(args.output, text + "\n", force=args.force)
-    if args.json:
-        sys.stdout.write(text + "\n")
-    else:
+    if not _write_json(args, data):
         task = Task.parse(args.task) if args.task else default_task(arm)
         u = f"m^{len(task.rows)}"
         print(f"{arm.name}: optimal artificial limits {res.limits.describe()}")
