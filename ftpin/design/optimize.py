@@ -30,7 +30,7 @@ from numpy.typing import NDArray
 from ftpin.checks import check_int
 from ftpin.design import constructions as _con
 from ftpin.design.existence import check_mnf
-from ftpin.design.realize import Design, design_arm, task_for
+from ftpin.design.realize import Design, design_arm, matrix_design, task_for
 from ftpin.errors import DesignError
 from ftpin.execution import best_starts, resolve_execution
 from ftpin.indices import failure_sets, worst_case, worst_case_bound
@@ -413,20 +413,7 @@ def optimize_design(
         + (" (attained: equally fault tolerant)" if res.gap <= 1e-6 else f", gap {res.gap:.3g}")
     )
     if not realise:
-        return Design(
-            name="optimize",
-            m=res.m,
-            n=res.n,
-            f=res.f,
-            task=T,
-            task_jacobian=res.jacobian,
-            jacobian=None,
-            value=res.value,
-            bound=res.bound,
-            table=None,
-            q_nominal=None,
-            reason=reason,
-        )
+        return matrix_design("optimize", T, res.jacobian, f, reason=reason)
     return design_arm(
         res.jacobian,
         T,

@@ -44,6 +44,7 @@ __all__ = [
     "Design",
     "design_arm",
     "equal_ft_design",
+    "matrix_design",
     "measure_urdf",
     "task_for",
 ]
@@ -175,6 +176,42 @@ def _value(J: FloatArray, f: int) -> float:
     return float(worst_case(J, f).value)
 
 
+def matrix_design(
+    name: str,
+    task: Task,
+    J: FloatArray,
+    f: int,
+    *,
+    exists: EqualFTExistence | None = None,
+    reason: str = "",
+    notes: tuple[str, ...] = (),
+    tubes: LinkTubes | None = None,
+) -> Design:
+    """The design of the checked m x n task Jacobian ``J`` not (yet) realised as an arm:
+    ``value`` its worst-case relative manipulability over f failures, ``bound`` the
+    equal-design bound sqrt(C(r, f) / C(n, f)) (docs/theory.md §4), no table.
+    """
+    m, n = J.shape
+    return Design(
+        name=name,
+        m=m,
+        n=n,
+        f=f,
+        task=task,
+        task_jacobian=J,
+        jacobian=None,
+        value=_value(J, f),
+        bound=worst_case_bound(n, m, f),
+        table=None,
+        q_nominal=None,
+        exists=exists,
+        reason=reason,
+        realized=False,
+        notes=notes,
+        tubes=LinkTubes() if tubes is None else tubes,
+    )
+
+
 def design_arm(
     J: ArrayLike,
     task: str | Task,
@@ -201,33 +238,21 @@ def design_arm(
         DesignError: A bad or singular J, or f outside 1..n - m (f > n - m leaves fewer
             joints than task dimensions).
     """
-    made_of = LinkTubes() if tubes is None else tubes
     T = Task.parse(task)
     J0 = check_design(J, T)
-    m, n, f = check_mnf(J0.shape[0], J0.shape[1], f)
-    value = _value(J0, f)
-    bound = worst_case_bound(n, m, f)
+    _, _, f = check_mnf(J0.shape[0], J0.shape[1], f)
     real = realize_jacobian(
         J0, T, joint_types=joint_types, moments=moments, seed=seed, restarts=restarts
     )
-    notes = [f"realisation: {real.message}"]
-    unrealised = Design(
-        name=name,
-        m=m,
-        n=n,
-        f=f,
-        task=T,
-        task_jacobian=J0,
-        jacobian=None,
-        value=value,
-        bound=bound,
-        table=None,
-        q_nominal=None,
+    unrealised = matrix_design(
+        name,
+        T,
+        J0,
+        f,
         exists=exists,
         reason=reason,
-        realized=False,
-        notes=tuple(notes),
-        tubes=made_of,
+        notes=(f"realisation: {real.message}",),
+        tubes=tubes,
     )
     if not real.found:
         return unrealised
@@ -329,21 +354,7 @@ def equal_ft_design(
     n, f = ex.n, ex.f
     J0 = _con.task_jacobian_from_null_space(N)
     if not realise:
-        return Design(
-            name="equal-ft",
-            m=m,
-            n=n,
-            f=f,
-            task=T,
-            task_jacobian=J0,
-            jacobian=None,
-            value=_value(J0, f),
-            bound=worst_case_bound(n, m, f),
-            table=None,
-            q_nominal=None,
-            exists=ex,
-            reason=ex.reason,
-        )
+        return matrix_design("equal-ft", T, J0, f, exists=ex, reason=ex.reason)
     pre: list[str] = []
     if T.name == "planar" and n <= 20 and not planar_sign_vectors(N):
         pre.append(
