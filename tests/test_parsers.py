@@ -14,7 +14,15 @@ import yaml
 
 import ftpin.limits as limits
 from ftpin.errors import DesignError
-from ftpin.io.parsers import check_lines, csv_rows, load_json, load_npy, load_yaml, number_cell
+from ftpin.io.parsers import (
+    check_lines,
+    csv_rows,
+    load_json,
+    load_npy,
+    load_yaml,
+    number_cell,
+    unwrap_member,
+)
 from ftpin.io.tables import read_table
 from ftpin.limits import MAX_NESTING_DEPTH, MAX_NUMBER_CHARS, LimitError
 
@@ -240,3 +248,24 @@ def test_yaml_small_aliases_are_fine(monkeypatch):
     monkeypatch.setattr(limits, "MAX_DOCUMENT_VALUES", 500)
     with pytest.raises(LimitError, match="more than 500 values"):
         load_yaml(_alias_bomb(2), "ok.yaml", DesignError)
+
+
+def test_unwrap_member_takes_the_key_or_passes_a_list_through():
+    rows = [[1.0, 2.0]]
+    assert unwrap_member({"rows": rows}, "rows", "the rows", "f.json", DesignError) is rows
+    assert unwrap_member(rows, "rows", "the rows", "f.json", DesignError) is rows
+
+
+def test_unwrap_member_names_the_keys_found_on_one_line():
+    with pytest.raises(DesignError) as e:
+        unwrap_member({"a": 1, "b\nc": 2}, "rows", "the rows", "f.json", DesignError)
+    assert str(e.value) == (
+        "f.json: a JSON object must hold the rows under 'rows' (found keys: a, b c)"
+    )
+    with pytest.raises(DesignError, match=r"\(found keys: none\)"):
+        unwrap_member({}, "rows", "the rows", "f.json", DesignError)
+    many = {f"key{i:03d}": i for i in range(100)}
+    with pytest.raises(DesignError) as e:
+        unwrap_member(many, "rows", "the rows", "f.json", DesignError)
+    listed = ", ".join(many)
+    assert f"({len(listed)} characters))" in str(e.value)

@@ -183,6 +183,15 @@ def test_table_file_errors(tmp_path: Path) -> None:
     np.testing.assert_allclose(t.forward_kinematics()[:3, 3], [-0.5, 0, 0], atol=1e-15)
 
 
+def test_read_jacobian_json_object_without_the_key(tmp_path: Path) -> None:
+    p = _w(tmp_path / "j.json", json.dumps({"J": [[1.0, 0.0]]}))
+    with pytest.raises(DesignError) as e:
+        read_jacobian(p)
+    assert (
+        str(e.value) == f"{p}: a JSON object must hold the matrix under 'jacobian' (found keys: J)"
+    )
+
+
 def test_read_jacobian_formats(tmp_path: Path) -> None:
     J = np.arange(12.0).reshape(2, 6) / 7
     a = read_jacobian(_w(tmp_path / "a.json", json.dumps(J.tolist())))

@@ -16,7 +16,7 @@ lines, numbers and JSON nesting are bounded as in :mod:`ftpin.io.parsers`.
 from __future__ import annotations
 
 import os
-from collections.abc import Mapping, Sequence
+from collections.abc import Sequence
 from typing import Any
 
 import numpy as np
@@ -24,7 +24,7 @@ from numpy.typing import NDArray
 
 from ftpin.errors import ConfigurationError
 from ftpin.io.files import as_path, one_line, read_bytes, read_text
-from ftpin.io.parsers import check_lines, load_json, load_npy, number_cell
+from ftpin.io.parsers import check_lines, load_json, load_npy, number_cell, unwrap_member
 
 __all__ = ["CONFIGURATION_SUFFIXES", "configuration_from_degrees", "read_configurations"]
 
@@ -112,13 +112,7 @@ def _from_text(text: str, source: str, n: int) -> tuple[NDArray[np.float64], lis
 
 def _from_json(data: Any, source: str, n: int) -> NDArray[np.float64]:
     """The ``(N, n)`` array of a JSON list of rows (or ``{"configurations": rows}``)."""
-    if isinstance(data, Mapping):
-        if "configurations" not in data:
-            raise ConfigurationError(
-                f"{source}: a JSON object must hold the rows under 'configurations' "
-                f"(found keys: {one_line(', '.join(map(str, data)), 80) or 'none'})"
-            )
-        data = data["configurations"]
+    data = unwrap_member(data, "configurations", "the rows", source, ConfigurationError)
     if not isinstance(data, list) or not all(isinstance(r, list) for r in data):
         raise ConfigurationError(
             f"{source}: the configurations are a list of rows, each a list of {n} numbers"

@@ -23,7 +23,7 @@ import csv
 import io
 import json
 import re
-from collections.abc import Callable, Iterator
+from collections.abc import Callable, Iterator, Mapping
 from typing import Any
 
 import numpy as np
@@ -35,7 +35,15 @@ from ftpin.errors import FtpinError
 from ftpin.io.files import one_line
 from ftpin.limits import LimitError, limit_error
 
-__all__ = ["check_lines", "csv_rows", "load_json", "load_npy", "load_yaml", "number_cell"]
+__all__ = [
+    "check_lines",
+    "csv_rows",
+    "load_json",
+    "load_npy",
+    "load_yaml",
+    "number_cell",
+    "unwrap_member",
+]
 
 ErrorFactory = Callable[[str], FtpinError]
 
@@ -107,6 +115,23 @@ def load_json(text: str, source: str, error: ErrorFactory) -> Any:
         raise error(f"{source}:{exc.lineno}: not valid JSON ({exc.msg})") from None
     except RecursionError:  # the depth scan makes this unreachable; kept as a guard
         raise _depth_error(source, depth) from None
+
+
+def unwrap_member(data: Any, key: str, what: str, source: str, error: ErrorFactory) -> Any:
+    """``data[key]`` when parsed JSON ``data`` is an object, else ``data`` itself: the files
+    that hold a bare list may also wrap it as ``{key: ...}``.
+
+    Raises:
+        FtpinError: (from ``error``) An object without ``key``, naming the keys it has.
+    """
+    if not isinstance(data, Mapping):
+        return data
+    if key not in data:
+        raise error(
+            f"{source}: a JSON object must hold {what} under {key!r} "
+            f"(found keys: {one_line(', '.join(map(str, data)), 80) or 'none'})"
+        )
+    return data[key]
 
 
 def load_yaml(text: str, source: str, error: ErrorFactory) -> Any:

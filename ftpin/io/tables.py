@@ -45,7 +45,15 @@ import ftpin.limits as limits
 from ftpin.dh import CONVENTIONS, DHTable
 from ftpin.errors import DesignError, FtpinError
 from ftpin.io.files import as_path, read_bytes, read_text, write_text_atomic
-from ftpin.io.parsers import check_lines, csv_rows, load_json, load_npy, load_yaml, number_cell
+from ftpin.io.parsers import (
+    check_lines,
+    csv_rows,
+    load_json,
+    load_npy,
+    load_yaml,
+    number_cell,
+    unwrap_member,
+)
 from ftpin.limits import limit_error
 
 __all__ = [
@@ -457,14 +465,7 @@ def read_jacobian(path: str | os.PathLike[str]) -> FloatArray:
         )
     elif suffix == ".json":
         data = load_json(read_text(p, "Jacobian", "MAX_JACOBIAN_FILE_BYTES"), source, DesignError)
-        if isinstance(data, Mapping):
-            if "jacobian" not in data:
-                raise DesignError(
-                    f"{p}: a JSON object must hold the matrix under 'jacobian' "
-                    f"(found keys: {', '.join(map(str, data)) or 'none'})"
-                )
-            data = data["jacobian"]
-        J = _matrix(data, source)
+        J = _matrix(unwrap_member(data, "jacobian", "the matrix", source, DesignError), source)
     else:
         text = read_text(p, "Jacobian", "MAX_JACOBIAN_FILE_BYTES")
         rows = [
