@@ -280,17 +280,9 @@ class QuantileSketch:
         )
 
     def _state(self) -> tuple[Any, ...]:
-        return (
-            self.relative_error,
-            self._pos.sparse(),
-            self._neg.sparse(),
-            self.zeros,
-            self.nan,
-            self.posinf,
-            self.neginf,
-            self._min,
-            self._max,
-        )
+        """The pickled state: the relative error, both stores (sparse), the other scalars."""
+        alpha, *rest = self._scalars()
+        return (alpha, self._pos.sparse(), self._neg.sparse(), *rest)
 
     def __eq__(self, other: object) -> bool:
         """The same relative error, the same counts in every bucket, the same extremes."""
