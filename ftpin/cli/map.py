@@ -52,20 +52,14 @@ def register(sub: argparse._SubParsersAction) -> None:  # type: ignore[type-arg]
         metavar="G",
         help="grid points per joint (one number, or two for X and Y; default 181)",
     )
-    p.add_argument(
-        "--x-range",
-        nargs=2,
-        type=options.finite_float(),
-        metavar=("LO", "HI"),
-        help="range of X in degrees (metres for prismatic); default its limits",
-    )
-    p.add_argument(
-        "--y-range",
-        nargs=2,
-        type=options.finite_float(),
-        metavar=("LO", "HI"),
-        help="range of Y in degrees (metres for prismatic); default its limits",
-    )
+    for axis in ("x", "y"):
+        p.add_argument(
+            f"--{axis}-range",
+            nargs=2,
+            type=options.finite_float(),
+            metavar=("LO", "HI"),
+            help=f"range of {axis.upper()} in degrees (metres for prismatic); default its limits",
+        )
     p.add_argument(
         "--png", type=options.nonempty("a file name"), metavar="FILE", help="write the plot as PNG"
     )
