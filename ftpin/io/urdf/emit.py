@@ -201,33 +201,14 @@ def _check_inertia(name: str, mass: float, inertia: FloatArray) -> None:
 # ---------------------------------------------------------------------- emission
 def _visual_xml(tpl: _Templates, p: Primitive) -> str:
     xyz, rpy = _origin(np.array(p.pose))
+    placed = {"name": p.name, "xyz": xyz, "rpy": rpy, "material": p.material}
     if p.shape == "cylinder":
         return tpl.fill(
-            "visual_cylinder.xml",
-            name=p.name,
-            xyz=xyz,
-            rpy=rpy,
-            radius=_num(p.size[0]),
-            length=_num(p.size[1]),
-            material=p.material,
+            "visual_cylinder.xml", radius=_num(p.size[0]), length=_num(p.size[1]), **placed
         )
     if p.shape == "box":
-        return tpl.fill(
-            "visual_box.xml",
-            name=p.name,
-            xyz=xyz,
-            rpy=rpy,
-            size=_vec(np.array(p.size)),
-            material=p.material,
-        )
-    return tpl.fill(
-        "visual_sphere.xml",
-        name=p.name,
-        xyz=xyz,
-        rpy=rpy,
-        radius=_num(p.size[0]),
-        material=p.material,
-    )
+        return tpl.fill("visual_box.xml", size=_vec(np.array(p.size)), **placed)
+    return tpl.fill("visual_sphere.xml", radius=_num(p.size[0]), **placed)
 
 
 def _inertial_xml(
