@@ -1,6 +1,6 @@
-"""The workspace layer of a view (ftpin/viz/workspace.py) and its file (ftpin/workspace/stored.py):
-the cubes and points in the scene are the cells of the .npz (centres recomputed here from the
-raw grid), the wedges span the artificial limits, and bad files are refused by name."""
+"""The workspace layer of a view (ftpin/viz/workspace.py): the cubes and points in the scene
+are the cells of the .npz (centres recomputed here from the raw grid) and the wedges span the
+artificial limits. Reading the file itself: tests/test_workspace_stored.py."""
 
 from __future__ import annotations
 
@@ -15,7 +15,7 @@ import ftpin
 from ftpin.cli.main import main
 from ftpin.limits import LimitError
 from ftpin.viz import FailureScene, draw_workspace, find_chromium, screenshot_html
-from ftpin.workspace import WorkspaceFileError, failure_tolerant_workspace, load_workspace
+from ftpin.workspace import failure_tolerant_workspace, load_workspace
 
 LIMITS = {"joint1": (-0.38, 0.38), "joint2": (-1.8, 1.35), "joint3": (-1.83, -1.16)}
 
@@ -135,36 +135,6 @@ def test_wedges_span_the_artificial_limits(planar, npz):
             angles.min() - 1e-9 <= ang + k * 2 * math.pi <= angles.max() + 1e-9 for k in (-1, 0, 1)
         )
         assert inside == (lo <= q[i] <= hi), name
-
-
-def _write(path: Path, **arrays: object) -> Path:
-    np.savez(path, **arrays)
-    return path
-
-
-def test_bad_files_are_refused_naming_the_file_and_key(planar, npz, tmp_path):
-    good = dict(np.load(npz))
-    cases = {
-        "w": {**good, "w": good["w"].astype(float)},
-        "ftw": {**good, "ftw": good["ftw"][:-1]},
-        "resolution": {**good, "resolution": np.array(-0.1)},
-        "axes": {**good, "axes": np.array(["vx", "wz"])},
-        "origin": {k: v for k, v in good.items() if k != "origin"},
-    }
-    for key, arrays in cases.items():
-        path = _write(tmp_path / f"bad_{key}.npz", **arrays)
-        with pytest.raises(WorkspaceFileError, match=f"key '{key}'") as err:
-            load_workspace(path)
-        assert err.value.key == key and "bad_" in str(err.value)
-    pickled = _write(tmp_path / "pickled.npz", **{**good, "joint_names": np.array([{}], object)})
-    with pytest.raises(WorkspaceFileError, match="pickles are never loaded"):
-        load_workspace(pickled)
-    junk = tmp_path / "junk.npz"
-    junk.write_bytes(b"PK\x03\x04" + bytes(range(256)) * 4)
-    with pytest.raises(WorkspaceFileError, match=r"junk\.npz"):
-        load_workspace(junk)
-    with pytest.raises(WorkspaceFileError, match="joint_names"):
-        load_workspace(npz).check_arm(ftpin.Arm.from_example("panda"))
 
 
 def test_too_many_cells_to_draw_is_refused(planar, npz, monkeypatch):

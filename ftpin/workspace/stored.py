@@ -201,6 +201,8 @@ def _read_arrays(data: bytes, fail: Any) -> dict[str, np.ndarray]:
                 )
             with archive.open(info) as fh:
                 out[key] = np.lib.format.read_array(fh, allow_pickle=False)
+        except (WorkspaceFileError, ftpin_limits.LimitError):
+            raise  # already says what is wrong (both are ValueErrors: not re-wrapped below)
         except (ValueError, OSError, EOFError, zipfile.BadZipFile, RuntimeError) as exc:
             raise fail(f"not a readable .npy array ({str(exc)[:200]})", key) from None
     return out
