@@ -1,4 +1,5 @@
-"""Shared fixtures: the dissertation's figures (copied into tests/data) and the Panda."""
+"""Shared fixtures: the dissertation's figures (copied into tests/data), the Panda, and the
+primitive-geometry chain of the viz tests."""
 
 from __future__ import annotations
 
@@ -6,6 +7,7 @@ import json
 from pathlib import Path
 
 import pytest
+from viz_helpers import chain_urdf
 
 import ftpin
 
@@ -23,3 +25,9 @@ def dissertation() -> dict:
 def panda() -> ftpin.Arm:
     """The Franka Panda from example-robot-data, one per test module."""
     return ftpin.Arm.from_example("panda")
+
+
+@pytest.fixture(scope="module")
+def chain() -> ftpin.Arm:
+    """The 8R primitive-geometry chain of tests/viz_helpers.py (tip frame ``tool``)."""
+    return ftpin.Arm.from_urdf(chain_urdf(), tip="tool")

@@ -20,11 +20,6 @@ from ftpin.errors import DynamicsUnavailableError, FtpinError
 from ftpin.viz import FailureScene, free_swing, self_motion
 
 
-@pytest.fixture(scope="module")
-def chain() -> Arm:
-    return Arm.from_urdf(chain_urdf(), tip="tool")
-
-
 def test_self_motion_holds_tool_and_locked_joints(chain: Arm) -> None:
     q = generic_q(8)
     scene = FailureScene(chain, q, locked=["joint6"])  # 7 working joints, r = 1

@@ -31,11 +31,6 @@ from ftpin.viz import FailureScene, VizWarning, free_swing
 from ftpin.viz import geometry as geo
 
 
-@pytest.fixture(scope="module")
-def chain() -> Arm:
-    return Arm.from_urdf(chain_urdf(), tip="tool")
-
-
 # ------------------------------------------------------------------------ scene tree
 def test_scene_tree_holds_arm_markers_ellipsoids_and_animation(chain: Arm) -> None:
     q = generic_q(8)
@@ -274,64 +269,30 @@ def test_cli_html(
     assert "--force" in capsys.readouterr().err
     assert main([*args, "--force"]) == 0
     capsys.readouterr()
-    assert (
-        main(
-            [
-                "view",
-                str(urdf),
-                "--tip",
-                "tool",
-                "--lock",
-                "nope",
-                "--html",
-                str(tmp_path / "x.html"),
-            ]
-        )
-        == 2
-    )
-    err = capsys.readouterr().err
-    assert "nope" in err and "joint1" in err and "Traceback" not in err
-    assert (
-        main(
-            [
-                "view",
-                str(urdf),
-                "--tip",
-                "tool",
-                "--worst",
-                "1",
-                "--lock",
-                "joint1",
-                "--html",
-                str(tmp_path / "y.html"),
-            ]
-        )
-        == 2
-    )
-    assert (
-        main(["view", str(urdf), "--tip", "tool", "--html", str(tmp_path / "no" / "z.html")]) == 2
-    )
-    assert "does not exist" in capsys.readouterr().err
-    assert (
-        main(
-            [
-                "view",
-                str(urdf),
-                "--tip",
-                "tool",
-                "--worst",
-                "2",
-                "--q-deg",
-                *["20"] * 8,
-                "--html",
-                str(tmp_path / "w.html"),
-                "--panel",
-                "none",
-            ]
-        )
-        == 0
-    )
+    worst = ["--worst", "2", "--q-deg", *["20"] * 8, "--panel", "none"]
+    assert main([*args[:4], *worst, "--html", str(tmp_path / "w.html")]) == 0
     assert "worst 2-joint failure" in capsys.readouterr().out
+
+
+@pytest.mark.parametrize(
+    ("extra", "html", "fragments"),
+    [
+        (["--lock", "nope"], "x.html", ("nope", "joint1")),
+        (["--worst", "1", "--lock", "joint1"], "y.html", ()),
+        ([], "no/z.html", ("does not exist",)),
+    ],
+)
+def test_cli_view_refusals_exit_2(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str], extra: list[str], html: str, fragments
+) -> None:
+    from ftpin.cli.main import main
+
+    urdf = write_chain(tmp_path)
+    argv = ["view", str(urdf), "--tip", "tool", *extra, "--html", str(tmp_path / html)]
+    assert main(argv) == 2
+    err = capsys.readouterr().err
+    assert all(f in err for f in fragments) and "Traceback" not in err, err
+    assert not (tmp_path / html).exists()
 
 
 def test_acceleration_ellipsoids_match_aba(chain: Arm) -> None:
