@@ -9,7 +9,7 @@ import pytest
 from ftpin.cli.main import main
 from ftpin.robots import planar_3r_urdf
 
-__all__ = ["DESIGN_KEYS", "run", "run_json", "write_planar_3r"]
+__all__ = ["DESIGN_KEYS", "PLANAR_AT_TOOL", "run", "run_json", "write_planar_3r"]
 
 DESIGN_KEYS = {
     "exists",
@@ -26,6 +26,9 @@ DESIGN_KEYS = {
     "srdf",
 }
 """The ``--json`` keys every design command prints."""
+
+PLANAR_AT_TOOL = ("--tip", "tool", "--task", "vx,vy")
+"""``--tip tool --task vx,vy``: the test arms' tool frame and the planar position task."""
 
 
 def run(capsys: pytest.CaptureFixture[str], *argv: object) -> tuple[int, str, str]:

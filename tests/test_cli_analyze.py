@@ -11,7 +11,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from cli_helpers import run, write_planar_3r
+from cli_helpers import PLANAR_AT_TOOL, run, write_planar_3r
 
 import ftpin
 from ftpin.robots import planar_3r_urdf
@@ -142,10 +142,7 @@ def test_analyze_samples_json(urdf, capsys):
         capsys,
         "analyze",
         urdf,
-        "--tip",
-        "tool",
-        "--task",
-        "vx,vy",
+        *PLANAR_AT_TOOL,
         "--samples",
         "300",
         "--failures",
@@ -171,10 +168,7 @@ def test_analyze_q_file_and_histogram(urdf, tmp_path, capsys):
         capsys,
         "analyze",
         urdf,
-        "--tip",
-        "tool",
-        "--task",
-        "vx,vy",
+        *PLANAR_AT_TOOL,
         "--q-file",
         qf,
         "--failures",
@@ -191,10 +185,7 @@ def test_analyze_q_file_and_histogram(urdf, tmp_path, capsys):
         capsys,
         "analyze",
         urdf,
-        "--tip",
-        "tool",
-        "--task",
-        "vx,vy",
+        *PLANAR_AT_TOOL,
         "--q-file",
         tmp_path / "q.npy",
         "--json",
@@ -214,7 +205,7 @@ def test_analyze_q_file_and_histogram(urdf, tmp_path, capsys):
 def test_analyze_q_file_bad(urdf, tmp_path, capsys, content, message):
     qf = tmp_path / "q.txt"
     qf.write_text(content)
-    code, _, err = run(capsys, "analyze", urdf, "--tip", "tool", "--task", "vx,vy", "--q-file", qf)
+    code, _, err = run(capsys, "analyze", urdf, *PLANAR_AT_TOOL, "--q-file", qf)
     assert code == 2 and message in err and "Traceback" not in err
 
 
@@ -228,7 +219,7 @@ def test_analyze_samples_bad(urdf, tmp_path, capsys):
         (("--q-file", tmp_path / "missing.txt"), "no such file"),
         (("--samples", "10", "--histogram", tmp_path / "h.jpg"), ".png or .svg"),
     ):
-        code, _, err = run(capsys, "analyze", urdf, "--tip", "tool", "--task", "vx,vy", *argv)
+        code, _, err = run(capsys, "analyze", urdf, *PLANAR_AT_TOOL, *argv)
         assert code == 2, (argv, err)
         assert message in err and "Traceback" not in err
 
@@ -245,10 +236,7 @@ def test_interrupted_sample_leaves_no_histogram(urdf, tmp_path, capsys, monkeypa
         capsys,
         "analyze",
         urdf,
-        "--tip",
-        "tool",
-        "--task",
-        "vx,vy",
+        *PLANAR_AT_TOOL,
         "--samples",
         "50",
         "--histogram",
@@ -280,12 +268,10 @@ def test_singular_reference_names_the_configuration_options(capsys, tmp_path):
         '<joint name="joint3" value="0"/></group_state></robot>'
     )
     # stretched out, the planar 3R's J (6.10) has rank 1 for (vx, vy): singular
-    code, out, err = run(capsys, "analyze", urdf, "--tip", "tool", "--task", "vx,vy", "--json")
+    code, out, err = run(capsys, "analyze", urdf, *PLANAR_AT_TOOL, "--json")
     assert code == 0 and json.loads(out)["singular"] is True
     assert "singular" in err and "--q " in err and "--q-deg" in err
-    code, _, err = run(
-        capsys, "analyze", urdf, "--tip", "tool", "--task", "vx,vy", "--q-deg", "0", "30", "-60"
-    )
+    code, _, err = run(capsys, "analyze", urdf, *PLANAR_AT_TOOL, "--q-deg", "0", "30", "-60")
     assert code == 0 and "hint" not in err
 
 
@@ -295,9 +281,7 @@ def test_q_file_must_be_a_regular_file(urdf, tmp_path, capsys):
     fifo = tmp_path / "q.fifo"
     os.mkfifo(fifo)  # reading it would block forever
     for path in (fifo, "/dev/zero", tmp_path):
-        code, out, err = run(
-            capsys, "analyze", urdf, "--tip", "tool", "--task", "vx,vy", "--q-file", path
-        )
+        code, out, err = run(capsys, "analyze", urdf, *PLANAR_AT_TOOL, "--q-file", path)
         assert code == 2 and out == "" and "give a regular file" in err, (path, err)
 
 
@@ -313,7 +297,7 @@ def test_placeholder_inertia_is_said(tmp_path, capsys):
     designed = tmp_path / "arm6.urdf"
     assert main(["design", "equal-ft", "--m", "3", "--kind", "position", "-o", str(designed)]) == 0
     capsys.readouterr()
-    argv = ["analyze", str(light), "--tip", "tool", "--task", "vx,vy", "--q-deg", "0", "30", "-60"]
+    argv = ["analyze", str(light), *PLANAR_AT_TOOL, "--q-deg", "0", "30", "-60"]
     code, _, err = run(capsys, *argv)
     assert code == 0 and "look like placeholders" in err and "joint1" in err
     code, _, err = run(capsys, *argv, "--no-dynamics")

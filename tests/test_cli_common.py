@@ -13,7 +13,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 from _robots import random_arm_urdf
-from cli_helpers import run
+from cli_helpers import PLANAR_AT_TOOL, run
 
 from ftpin import Arm
 from ftpin.cli.common import add_design_args, add_restarts_arg, add_seed_arg
@@ -36,10 +36,7 @@ def test_q_deg_converts_revolute_joints_only(capsys, rpr):
         capsys,
         "analyze",
         rpr,
-        "--tip",
-        "tool",
-        "--task",
-        "vx,vy",
+        *PLANAR_AT_TOOL,
         "--q-deg",
         "30",
         "0.2",
@@ -54,10 +51,7 @@ def test_q_deg_converts_revolute_joints_only(capsys, rpr):
         capsys,
         "analyze",
         rpr,
-        "--tip",
-        "tool",
-        "--task",
-        "vx,vy",
+        *PLANAR_AT_TOOL,
         "--q",
         str(math.pi / 6),
         "0.2",

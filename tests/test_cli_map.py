@@ -9,7 +9,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from cli_helpers import run, write_planar_3r
+from cli_helpers import PLANAR_AT_TOOL, run, write_planar_3r
 
 
 @pytest.fixture()
@@ -17,7 +17,7 @@ def urdf(tmp_path: Path) -> Path:
     return write_planar_3r(tmp_path)
 
 
-BASE = ("--tip", "tool", "--task", "vx,vy", "--joints", "joint2", "joint3")
+BASE = (*PLANAR_AT_TOOL, "--joints", "joint2", "joint3")
 
 
 def test_map_writes_png_svg_npz_with_closed_form_values(urdf, tmp_path, capsys):
@@ -116,7 +116,7 @@ def test_map_never_overwrites_unasked(urdf, tmp_path, capsys):
 def test_map_bad_input_exits_2(urdf, tmp_path, capsys, change, message):
     opts = {"--joints": ["joint2", "joint3"], "--index": ["manipulability"], "--grid": ["5"]}
     opts.update(change)
-    argv = ["map", urdf, "--tip", "tool", "--task", "vx,vy", "--png", tmp_path / "x.png"]
+    argv = ["map", urdf, *PLANAR_AT_TOOL, "--png", tmp_path / "x.png"]
     for k, v in opts.items():
         argv += [k, *v]
     code, _, err = run(capsys, *argv)
@@ -166,10 +166,7 @@ def test_map_prints_prismatic_joints_in_metres(tmp_path, capsys):
         capsys,
         "map",
         p,
-        "--tip",
-        "tool",
-        "--task",
-        "vx,vy",
+        *PLANAR_AT_TOOL,
         "--joints",
         "j1",
         "j2",

@@ -10,7 +10,7 @@ import math
 import re
 
 import pytest
-from cli_helpers import run, write_planar_3r
+from cli_helpers import PLANAR_AT_TOOL, run, write_planar_3r
 
 Q_DEG = ("0", "30", "-60")
 
@@ -33,10 +33,7 @@ def test_html_view_prints_the_closed_form_index(capsys, tmp_path, joint):
         capsys,
         "view",
         urdf,
-        "--tip",
-        "tool",
-        "--task",
-        "vx,vy",
+        *PLANAR_AT_TOOL,
         "--q-deg",
         *Q_DEG,
         "--lock",
@@ -59,10 +56,7 @@ def test_worst_picks_the_fault_intolerant_joint(capsys, tmp_path):
         capsys,
         "view",
         urdf,
-        "--tip",
-        "tool",
-        "--task",
-        "vx,vy",
+        *PLANAR_AT_TOOL,
         "--q-deg",
         *Q_DEG,
         "--worst",
