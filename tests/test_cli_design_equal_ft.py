@@ -59,36 +59,8 @@ def test_equal_ft_m6_clebsch_mixed_arm(tmp_path, capsys):
     )
     assert d["exists"] is True and d["n"] == 16 and d["realized"] is True
     assert np.allclose(measure_urdf(out, "spatial", 2), sqrt(45 / 120), atol=1e-6)
-    d = run_json(
-        capsys,
-        [
-            "design",
-            "equal-ft",
-            "--m",
-            "6",
-            "--restarts",
-            "1",
-            "--joint-types",
-            "revolute",
-            "--json",
-        ],
-    )
+    revolute = ["design", "equal-ft", "--m", "6", "--restarts", "1", "--joint-types", "revolute"]
+    d = run_json(capsys, [*revolute, "--json"])
     assert d["exists"] is True and d["realized"] is False and d["urdf"] is None
-    assert (
-        main(
-            [
-                "design",
-                "equal-ft",
-                "--m",
-                "6",
-                "--restarts",
-                "1",
-                "--joint-types",
-                "revolute",
-                "-o",
-                str(tmp_path / "r.urdf"),
-            ]
-        )
-        == 2
-    )
+    assert main([*revolute, "-o", str(tmp_path / "r.urdf")]) == 2
     assert "not realised" in capsys.readouterr().err

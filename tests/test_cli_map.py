@@ -18,6 +18,7 @@ def urdf(tmp_path: Path) -> Path:
 
 
 BASE = (*PLANAR_AT_TOOL, "--joints", "joint2", "joint3")
+MANIPULABILITY_5 = (*BASE, "--grid", "5", "--index", "manipulability")
 
 
 def test_map_writes_png_svg_npz_with_closed_form_values(urdf, tmp_path, capsys):
@@ -80,20 +81,14 @@ def test_map_surface_and_ranges(urdf, tmp_path, capsys):
 def test_map_never_overwrites_unasked(urdf, tmp_path, capsys):
     png = tmp_path / "m.png"
     png.write_bytes(b"mine")
-    code, _, err = run(
-        capsys, "map", urdf, *BASE, "--grid", "5", "--index", "manipulability", "--png", png
-    )
+    code, _, err = run(capsys, "map", urdf, *MANIPULABILITY_5, "--png", png)
     assert code == 2 and "--force" in err and "Traceback" not in err
     assert png.read_bytes() == b"mine"
     code, _, err = run(
         capsys,
         "map",
         urdf,
-        *BASE,
-        "--grid",
-        "5",
-        "--index",
-        "manipulability",
+        *MANIPULABILITY_5,
         "--png",
         png,
         "--force",
@@ -142,11 +137,7 @@ def test_interrupt_leaves_no_partial_file(urdf, tmp_path, capsys, monkeypatch):
         capsys,
         "map",
         urdf,
-        *BASE,
-        "--grid",
-        "5",
-        "--index",
-        "manipulability",
+        *MANIPULABILITY_5,
         "--png",
         png,
         "--npz",
