@@ -9,14 +9,13 @@ from __future__ import annotations
 import re
 import struct
 import sys
-import warnings
 from pathlib import Path
 
 import numpy as np
 import pytest
 
 sys.path.insert(0, str(Path(__file__).parent))
-from viz_helpers import chain_urdf, generic_q, write_chain
+from viz_helpers import chain_urdf, drawn_with_warnings, visual_count, write_chain
 
 from ftpin.arm import Arm
 from ftpin.io.urdf.mesh_data import (
@@ -27,7 +26,6 @@ from ftpin.io.urdf.mesh_data import (
     own_package_roots,
     read_mesh_file,
 )
-from ftpin.viz import FailureScene, VizWarning
 
 _TRI = struct.pack("<12fH", 0, 0, 1, 0, 0, 0, 0.1, 0, 0, 0, 0.1, 0, 0)
 
@@ -59,20 +57,15 @@ def test_absolute_mesh_beside_the_package_is_left_out_with_a_warning(
     urdf.write_text(chain_urdf(mesh=uri))
     arm = Arm.from_urdf(urdf, tip="tool")
     assert pkg.parent.resolve() in [p.resolve() for p in arm.package_dirs]  # ws is a root
-    with warnings.catch_warnings(record=True) as caught:
-        warnings.simplefilter("always")
-        scene = FailureScene(arm, generic_q(8), animate=False)
-    messages = [str(w.message) for w in caught if issubclass(w.category, VizWarning)]
+    scene, messages = drawn_with_warnings(arm)
     assert any("secret.stl" in m and "own package" in m for m in messages), messages
-    assert len([p for p in scene.object_paths() if "/visual" in p]) == 9  # base + 8 links
+    assert visual_count(scene) == 9  # base + 8 links
 
     # control: the same URDF naming a mesh inside its own package draws it
     urdf.write_text(chain_urdf(mesh=str(inside) if form == "absolute" else inside.as_uri()))
-    with warnings.catch_warnings(record=True) as caught:
-        warnings.simplefilter("always")
-        scene = FailureScene(Arm.from_urdf(urdf, tip="tool"), generic_q(8), animate=False)
-    assert not [w for w in caught if issubclass(w.category, VizWarning)]
-    assert len([p for p in scene.object_paths() if "/visual" in p]) == 10
+    scene, messages = drawn_with_warnings(Arm.from_urdf(urdf, tip="tool"))
+    assert not messages
+    assert visual_count(scene) == 10
 
 
 def test_own_package_roots_are_the_urdf_folder_and_its_package(tmp_path: Path) -> None:
@@ -181,19 +174,13 @@ def test_oversized_mesh_is_left_out_before_it_is_read(tmp_path: Path) -> None:
     with big.open("wb") as fh:  # sparse: costs no disk
         fh.truncate(MAX_MESH_BYTES + 1)
     arm = Arm.from_urdf(write_chain(tmp_path, mesh="big.stl"), tip="tool")
-    with warnings.catch_warnings(record=True) as caught:
-        warnings.simplefilter("always")
-        scene = FailureScene(arm, generic_q(8), animate=False)
-    messages = [str(w.message) for w in caught if issubclass(w.category, VizWarning)]
+    scene, messages = drawn_with_warnings(arm)
     assert any("big.stl" in m and "MAX_MESH_BYTES" in m for m in messages), messages
-    assert len([p for p in scene.object_paths() if "/visual" in p]) == 9
+    assert visual_count(scene) == 9
     # control: one byte under the limit it reaches the reader (which finds no triangles)
     with big.open("r+b") as fh:
         fh.truncate(MAX_MESH_BYTES)
-    with warnings.catch_warnings(record=True) as caught:
-        warnings.simplefilter("always")
-        FailureScene(arm, generic_q(8), animate=False)
-    messages = [str(w.message) for w in caught if issubclass(w.category, VizWarning)]
+    _, messages = drawn_with_warnings(arm)
     assert not any("MAX_MESH_BYTES" in m for m in messages)
 
 

@@ -9,7 +9,6 @@ from __future__ import annotations
 
 import re
 import sys
-import warnings
 from pathlib import Path
 
 import numpy as np
@@ -17,7 +16,15 @@ import pinocchio as pin
 import pytest
 
 sys.path.insert(0, str(Path(__file__).parent))
-from viz_helpers import chain_urdf, full_q, generic_q, independent_tool, write_chain
+from viz_helpers import (
+    chain_urdf,
+    drawn_with_warnings,
+    full_q,
+    generic_q,
+    independent_tool,
+    visual_count,
+    write_chain,
+)
 
 from ftpin.arm import Arm
 from ftpin.errors import (
@@ -27,7 +34,7 @@ from ftpin.errors import (
     OutputExistsError,
     UnknownJointError,
 )
-from ftpin.viz import FailureScene, VizWarning, free_swing
+from ftpin.viz import FailureScene, free_swing
 from ftpin.viz import geometry as geo
 
 
@@ -189,14 +196,10 @@ def test_escaping_mesh_is_left_out_with_warning(tmp_path: Path) -> None:
     robot.mkdir()
     path = write_chain(robot, mesh="../secret.stl")
     arm = Arm.from_urdf(path, tip="tool")
-    with warnings.catch_warnings(record=True) as caught:
-        warnings.simplefilter("always")
-        scene = FailureScene(arm, generic_q(8), animate=False)
-    assert any(
-        issubclass(w.category, VizWarning) and "secret.stl" in str(w.message) for w in caught
-    )
+    scene, messages = drawn_with_warnings(arm)
+    assert any("secret.stl" in m for m in messages)
     assert not any("secret" in str(c.get("object", "")) for c in scene.commands)
-    assert len([p for p in scene.object_paths() if "/visual" in p]) == 9  # the rest is drawn
+    assert visual_count(scene) == 9  # the rest is drawn
 
 
 def test_escaping_mesh_in_a_namespaced_urdf_is_left_out(tmp_path: Path) -> None:
@@ -209,24 +212,18 @@ def test_escaping_mesh_in_a_namespaced_urdf_is_left_out(tmp_path: Path) -> None:
     )
     (robot / "chain.urdf").write_text(xml)
     arm = Arm.from_urdf(robot / "chain.urdf", tip="tool")
-    with warnings.catch_warnings(record=True) as caught:
-        warnings.simplefilter("always")
-        scene = FailureScene(arm, generic_q(8), animate=False)
-    messages = [str(w.message) for w in caught if issubclass(w.category, VizWarning)]
+    scene, messages = drawn_with_warnings(arm)
     assert any("secret.stl" in m for m in messages)
     assert not any("secret" in str(c.get("object", "")) for c in scene.commands)
-    assert len([p for p in scene.object_paths() if "/visual" in p]) == 9
+    assert visual_count(scene) == 9
 
 
 def test_unreadable_mesh_is_left_out_and_the_rest_drawn(tmp_path: Path) -> None:
     (tmp_path / "broken.stl").write_bytes(b"not a mesh")
     arm = Arm.from_urdf(write_chain(tmp_path, mesh="broken.stl"), tip="tool")
-    with warnings.catch_warnings(record=True) as caught:
-        warnings.simplefilter("always")
-        scene = FailureScene(arm, generic_q(8), animate=False)
-    messages = [str(w.message) for w in caught if issubclass(w.category, VizWarning)]
+    scene, messages = drawn_with_warnings(arm)
     assert any("broken.stl" in m and "could not be read" in m for m in messages), messages
-    assert len([p for p in scene.object_paths() if "/visual" in p]) == 9  # base + 8 links
+    assert visual_count(scene) == 9  # base + 8 links
 
 
 def test_mesh_inside_folder_is_drawn(tmp_path: Path) -> None:
@@ -236,7 +233,7 @@ def test_mesh_inside_folder_is_drawn(tmp_path: Path) -> None:
     (tmp_path / "part.stl").write_bytes(b"\0" * 80 + struct.pack("<I", 1) + tri)
     path = write_chain(tmp_path, mesh="part.stl")
     scene = FailureScene(Arm.from_urdf(path, tip="tool"), generic_q(8), animate=False)
-    assert len([p for p in scene.object_paths() if "/visual" in p]) == 10
+    assert visual_count(scene) == 10
 
 
 # ------------------------------------------------------------------------ CLI

@@ -1,8 +1,10 @@
 """Helpers of the viz tests (imported by hand): a small primitive-geometry arm written as a
-URDF, a generic configuration, and an independent Pinocchio model of an arm."""
+URDF, a generic configuration, an independent Pinocchio model of an arm, and a scene drawn
+with its warnings recorded."""
 
 from __future__ import annotations
 
+import warnings
 from collections.abc import Sequence
 from pathlib import Path
 from typing import TYPE_CHECKING
@@ -10,10 +12,20 @@ from typing import TYPE_CHECKING
 import numpy as np
 import pinocchio as pin
 
+from ftpin.viz import FailureScene, VizWarning
+
 if TYPE_CHECKING:  # pragma: no cover
     from ftpin.arm import Arm
 
-__all__ = ["chain_urdf", "full_q", "generic_q", "independent_tool", "write_chain"]
+__all__ = [
+    "chain_urdf",
+    "drawn_with_warnings",
+    "full_q",
+    "generic_q",
+    "independent_tool",
+    "visual_count",
+    "write_chain",
+]
 
 _AXES = {"z": "0 0 1", "y": "0 1 0", "x": "1 0 0"}
 
@@ -94,3 +106,17 @@ def full_q(model: pin.Model, arm: Arm, q: np.ndarray) -> np.ndarray:
     for k, name in enumerate(arm.joint_names):
         out[model.joints[model.getJointId(name)].idx_q] = q[k]
     return out
+
+
+def drawn_with_warnings(arm: Arm) -> tuple[FailureScene, list[str]]:
+    """The scene of ``arm`` at :func:`generic_q` (no animation) and the messages of the
+    :class:`~ftpin.viz.VizWarning` s given while it was drawn."""
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        scene = FailureScene(arm, generic_q(arm.n), animate=False)
+    return scene, [str(w.message) for w in caught if issubclass(w.category, VizWarning)]
+
+
+def visual_count(scene: FailureScene) -> int:
+    """How many visual objects the scene holds (the chain: its base box and 8 links)."""
+    return len([p for p in scene.object_paths() if "/visual" in p])
