@@ -197,18 +197,18 @@ def test_bad_inertial(inertial: str, fragment: str) -> None:
     expect(text, fragment, element="link 'l2'", needle='<link name="l2"')
 
 
-def test_safety_controller_and_calibration_numbers() -> None:
-    text = doc(*chain3(j2=joint("j2", "l1", "l2", body=LIMIT + "<safety_controller/>")))
-    expect(text, "<safety_controller> has no k_velocity", element="joint 'j2'")
-    assert pinocchio_rejects(text)
-    text = doc(*chain3(j2=joint("j2", "l1", "l2", body=LIMIT + '<calibration rising="x"/>')))
-    expect(text, "<calibration> rising='x' is not a number", element="joint 'j2'")
-    assert pinocchio_rejects(text)
-    text = doc(*chain3(j2=joint("j2", "l1", "l2", body=LIMIT + "<dynamics/>")))
-    expect(text, "<dynamics> has neither damping nor friction", element="joint 'j2'")
-    assert pinocchio_rejects(text)
-    text = doc(*chain3(j2=joint("j2", "l1", "l2", body=LIMIT + '<dynamics damping="x"/>')))
-    expect(text, "<dynamics> damping='x' is not a number", element="joint 'j2'")
+@pytest.mark.parametrize(
+    ("body", "fragment"),
+    [
+        ("<safety_controller/>", "<safety_controller> has no k_velocity"),
+        ('<calibration rising="x"/>', "<calibration> rising='x' is not a number"),
+        ("<dynamics/>", "<dynamics> has neither damping nor friction"),
+        ('<dynamics damping="x"/>', "<dynamics> damping='x' is not a number"),
+    ],
+)
+def test_safety_controller_and_calibration_numbers(body: str, fragment: str) -> None:
+    text = doc(*chain3(j2=joint("j2", "l1", "l2", body=LIMIT + body)))
+    expect(text, fragment, element="joint 'j2'")
     assert pinocchio_rejects(text)
 
 
