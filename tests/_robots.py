@@ -15,6 +15,18 @@ __all__ = [
 ]
 
 
+def _box_link(name: str, m: float, edges: tuple[float, float, float], com: np.ndarray) -> str:
+    """A link of mass ``m`` [kg]: a solid box of the given edges [m] centred at ``com`` [m],
+    I = m/12 diag(b^2 + c^2, a^2 + c^2, a^2 + b^2)."""
+    a, b, c = edges
+    ixx, iyy, izz = m * (b * b + c * c) / 12, m * (a * a + c * c) / 12, m * (a * a + b * b) / 12
+    return (
+        f'<link name="{name}"><inertial><origin xyz="{com[0]} {com[1]} {com[2]}"/>'
+        f'<mass value="{m}"/><inertia ixx="{ixx}" iyy="{iyy}" izz="{izz}" ixy="0" ixz="0" '
+        f'iyz="0"/></inertial></link>'
+    )
+
+
 def random_arm_urdf(n: int, seed: int = 0, prismatic: tuple[int, ...] = ()) -> str:
     """A random serial arm: random joint origins and axes, random (physical) link inertias."""
     rng = np.random.default_rng(seed)
@@ -36,13 +48,7 @@ def random_arm_urdf(n: int, seed: int = 0, prismatic: tuple[int, ...] = ()) -> s
         m = rng.uniform(0.5, 3.0)
         p = rng.uniform(0.01, 0.05, 3)  # principal moments sum pairwise > third: use a box
         a, b, c = p
-        ixx, iyy, izz = m * (b * b + c * c) / 12, m * (a * a + c * c) / 12, m * (a * a + b * b) / 12
-        com = rng.uniform(-0.1, 0.1, 3)
-        parts.append(
-            f'<link name="l{k}"><inertial><origin xyz="{com[0]} {com[1]} {com[2]}"/>'
-            f'<mass value="{m}"/><inertia ixx="{ixx}" iyy="{iyy}" izz="{izz}" ixy="0" ixz="0" '
-            f'iyz="0"/></inertial></link>'
-        )
+        parts.append(_box_link(f"l{k}", m, (a, b, c), rng.uniform(-0.1, 0.1, 3)))
         parent = f"l{k}"
     parts.append(
         f'<joint name="tool_joint" type="fixed"><parent link="{parent}"/>'
@@ -60,13 +66,7 @@ def random_mixed_urdf(seed: int, n: int = 7) -> str:
     for k in range(n):
         m = rng.uniform(0.5, 5.0)
         a, b, c = rng.uniform(0.05, 0.4, 3)
-        ixx, iyy, izz = m * (b * b + c * c) / 12, m * (a * a + c * c) / 12, m * (a * a + b * b) / 12
-        com = rng.uniform(-0.1, 0.1, 3)
-        parts.append(
-            f'<link name="l{k}"><inertial><origin xyz="{com[0]} {com[1]} {com[2]}"/>'
-            f'<mass value="{m}"/><inertia ixx="{ixx}" ixy="0" ixz="0" iyy="{iyy}" iyz="0" '
-            f'izz="{izz}"/></inertial></link>\n'
-        )
+        parts.append(_box_link(f"l{k}", m, (a, b, c), rng.uniform(-0.1, 0.1, 3)) + "\n")
         axis = rng.standard_normal(3)
         axis /= np.linalg.norm(axis)
         xyz = rng.uniform(-0.3, 0.3, 3) if k else np.zeros(3)
