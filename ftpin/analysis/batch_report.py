@@ -13,7 +13,7 @@ from ftpin.analysis.report import (
     FAILURE_FIELDS,
     FailureResult,
     Report,
-    WorstCaseMap,
+    ReportShape,
     WorstCaseResult,
     failure_dict,
     find_failure,
@@ -21,7 +21,6 @@ from ftpin.analysis.report import (
     report_dict,
 )
 from ftpin.analysis.statistics import SampleStatistics, batch_statistics
-from ftpin.analysis.units import IndexUnits
 
 __all__ = ["BatchFailureResult", "BatchReport", "BatchWorstCase"]
 
@@ -123,7 +122,7 @@ class BatchWorstCase:
 
 
 @dataclass(frozen=True)
-class BatchReport:
+class BatchReport(ReportShape):
     """Fault-tolerance indices of an arm at N configurations (see :class:`Report`).
 
     Every per-configuration field of :class:`Report` is here with a leading axis of length N;
@@ -169,22 +168,8 @@ class BatchReport:
     tolerances: Mapping[str, float] = field(default_factory=dict)
     joint_types: tuple[str, ...] = ()
 
-    def __post_init__(self) -> None:
-        if not isinstance(self.worst_case, WorstCaseMap):
-            object.__setattr__(self, "worst_case", WorstCaseMap(self.worst_case))
-
     def __len__(self) -> int:
         return int(self.q.shape[0])
-
-    @property
-    def redundancy(self) -> int:
-        """r = n - m."""
-        return self.n - self.m
-
-    @property
-    def units(self) -> IndexUnits:
-        """The unit of every quantity (as :attr:`Report.units`)."""
-        return IndexUnits.of(self.task_rows, self.joint_types or ("revolute",) * self.n)
 
     def failure(self, locked: Sequence[str] = (), free: Sequence[str] = ()) -> BatchFailureResult:
         """The result for a scenario among :attr:`failures` (order-insensitive).

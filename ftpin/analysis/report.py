@@ -18,6 +18,7 @@ __all__ = [
     "FailureResult",
     "NotAnalysedError",
     "Report",
+    "ReportShape",
     "ScenarioNotAnalysedError",
     "WorstCaseMap",
     "WorstCaseResult",
@@ -236,8 +237,36 @@ class WorstCaseResult:
         }
 
 
+class ReportShape:
+    """What :class:`Report` and :class:`~ftpin.analysis.batch_report.BatchReport` derive
+    alike from their fields: the redundancy, the units, and the worst cases held as a
+    :class:`WorstCaseMap` (a mixin of the two frozen dataclasses; it holds no fields).
+    """
+
+    m: int
+    n: int
+    task_rows: tuple[str, ...]
+    joint_types: tuple[str, ...]
+    worst_case: Mapping[int, Any]
+
+    def __post_init__(self) -> None:
+        if not isinstance(self.worst_case, WorstCaseMap):
+            object.__setattr__(self, "worst_case", WorstCaseMap(self.worst_case))
+
+    @property
+    def redundancy(self) -> int:
+        """r = n - m."""
+        return self.n - self.m
+
+    @property
+    def units(self) -> IndexUnits:
+        """The unit of every quantity, from the task rows and joint types (ftpin.analysis.units;
+        no joint types means all revolute)."""
+        return IndexUnits.of(self.task_rows, self.joint_types or ("revolute",) * self.n)
+
+
 @dataclass(frozen=True)
-class Report:
+class Report(ReportShape):
     """Fault-tolerance indices of an arm at one configuration.
 
     Attributes:
@@ -285,20 +314,6 @@ class Report:
     dynamics_unavailable: str | None = None
     tolerances: Mapping[str, float] = field(default_factory=dict)
     joint_types: tuple[str, ...] = ()
-
-    def __post_init__(self) -> None:
-        if not isinstance(self.worst_case, WorstCaseMap):
-            object.__setattr__(self, "worst_case", WorstCaseMap(self.worst_case))
-
-    @property
-    def redundancy(self) -> int:
-        """r = n - m."""
-        return self.n - self.m
-
-    @property
-    def units(self) -> IndexUnits:
-        """The unit of every quantity, from the task rows and joint types (ftpin.analysis.units)."""
-        return IndexUnits.of(self.task_rows, self.joint_types or ("revolute",) * self.n)
 
     def failure(
         self, locked: tuple[str, ...] | list[str] = (), free: tuple[str, ...] | list[str] = ()
