@@ -20,7 +20,8 @@ the 5 cm time; beyond FK <= 2 x the bare loop over the same samples.
 Run:  python3 benchmarks/bench_workspace.py            (5 cm and 2.5 cm; several minutes)
       python3 benchmarks/bench_workspace.py --quick    (10 cm and 5 cm)
       python3 benchmarks/bench_workspace.py --json     (also the rows as JSON)
-      python3 benchmarks/bench_workspace.py --dask 0.05  (in-process vs 1 and 2 Dask workers)
+      python3 benchmarks/bench_workspace.py --dask 0.05 --repeat 3
+          (in-process vs 1 and 2 Dask workers, three times: medians)
 """
 
 from __future__ import annotations
@@ -101,26 +102,39 @@ def load() -> str:
     return " ".join(f"{x:.2f}" for x in os.getloadavg())
 
 
-def dask_comparison(h: float, as_json: bool) -> int:
-    """In-process vs LocalCluster(1) vs LocalCluster(2), interleaved in that order."""
+def dask_comparison(h: float, as_json: bool, repeat: int = 1) -> int:
+    """In-process vs LocalCluster(1) vs LocalCluster(2), interleaved in that order, ``repeat``
+    times: the medians, their spread, and the ratios of the medians and of each repetition."""
     print(f"load average at start: {load()} ({os.cpu_count()} cores)", flush=True)
-    runs = {w: child("panda", h, "auto", w) for w in (0, 1, 2)}
-    base, one, two = runs[0], runs[1], runs[2]
-    for w, r in runs.items():
-        where = "in-process" if w == 0 else f"LocalCluster, {w} worker(s)"
-        same = r["digest"] == base["digest"]
+    reps: list[dict[int, dict]] = []
+    for k in range(repeat):
+        runs = {w: child("panda", h, "auto", w) for w in (0, 1, 2)}
+        base = runs[0]
+        ref = reps[0][0]["digest"] if reps else base["digest"]  # the first in-process run
+        for w, r in runs.items():
+            where = "in-process" if w == 0 else f"LocalCluster, {w} worker(s)"
+            same = r["digest"] == ref
+            print(
+                f"[{k + 1}/{repeat}] {where:28s} {r['wall_s']:8.1f} s  FTW {r['ftw']:.4f} m^3  "
+                f"W {r['w']:.4f} m^3  same sets: {same}",
+                flush=True,
+            )
+        one, two = runs[1]["wall_s"], runs[2]["wall_s"]
         print(
-            f"{where:28s} {r['wall_s']:8.1f} s  FTW {r['ftw']:.4f} m^3  W {r['w']:.4f} m^3  "
-            f"same sets: {same}",
+            f"[{k + 1}/{repeat}] overhead of 1 worker {100 * (one / base['wall_s'] - 1):+.1f} %, "
+            f"speed-up of 2 workers over 1 {one / two:.2f}x  (load {load()})",
             flush=True,
         )
-    print(
-        f"overhead of 1 worker over in-process: {100 * (one['wall_s'] / base['wall_s'] - 1):+.1f} %"
-    )
-    print(f"speed-up of 2 workers over 1: {one['wall_s'] / two['wall_s']:.2f}x")
+        reps.append(runs)
+    med = {w: float(np.median([r[w]["wall_s"] for r in reps])) for w in (0, 1, 2)}
+    for w in (0, 1, 2):
+        xs = [r[w]["wall_s"] for r in reps]
+        print(f"median {w} worker(s): {med[w]:.1f} s (range {min(xs):.1f}-{max(xs):.1f})")
+    print(f"overhead of 1 worker over in-process (medians): {100 * (med[1] / med[0] - 1):+.1f} %")
+    print(f"speed-up of 2 workers over 1 (medians): {med[1] / med[2]:.2f}x")
     print(f"load average at end: {load()}")
     if as_json:
-        print(json.dumps({str(w): r for w, r in runs.items()}, indent=2))
+        print(json.dumps([{str(w): r for w, r in runs.items()} for runs in reps], indent=2))
     return 0
 
 
@@ -135,9 +149,18 @@ def main() -> int:
         help="only compare the Panda at cells of H m in-process, on a LocalCluster of 1 and "
         "of 2 workers (wall time including the cluster's start; same sets?)",
     )
+    ap.add_argument(
+        "--repeat",
+        type=int,
+        default=1,
+        metavar="K",
+        help="with --dask: repeat the three runs K times and report medians (default 1)",
+    )
     args = ap.parse_args()
+    if args.repeat < 1 or args.repeat > 10:
+        ap.error("--repeat takes 1 to 10")
     if args.dask:
-        return dask_comparison(args.dask, args.json)
+        return dask_comparison(args.dask, args.json, args.repeat)
     sizes = (0.10, 0.05) if args.quick else (0.05, 0.025)
     print(f"load average at start: {load()} ({os.cpu_count()} cores)", flush=True)
     bare = bare_fk_per_sample("panda")

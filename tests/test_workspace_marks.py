@@ -9,6 +9,7 @@ import math
 
 import numpy as np
 import pytest
+from word_bits import pairs_bits, table_bits
 
 from ftpin.workspace.limits import JointLimits
 from ftpin.workspace.marks import (
@@ -115,47 +116,41 @@ def test_worst_bins_is_the_largest_bin_count_per_share():
     assert worst_bins(ART, PHYS, sets, bins) == pytest.approx(expected, rel=1e-14)
 
 
-def test_packed_marks_or_the_chunks_and_snapshot_the_first_half():
+def test_packed_marks_or_the_chunks():
     rng = np.random.default_rng(11)
     sizes, chunks = [13, 64, 5], 5
     parts = [[rng.random(s) < 0.2 for s in sizes] for _ in range(chunks)]
-    acc = PackedMarks(sizes, chunks)
-    for i, tables in enumerate(parts):
-        acc(i, ([np.packbits(t) for t in tables], 0.5, 0.25))
+    acc = PackedMarks(sizes)
+    assert acc.nbytes == sum((s + 7) // 8 for s in sizes)
+    for tables in parts:
+        acc(([np.packbits(t) for t in tables], 0.5, 0.25))
     for t, (got, s) in enumerate(zip(acc.unpacked(), sizes, strict=True)):
         want = np.logical_or.reduce([p[t] for p in parts])
         assert got.shape == (s,) and got.dtype == bool
         np.testing.assert_array_equal(got, want)
-        half = np.logical_or.reduce([p[t] for p in parts[: (chunks - 1) // 2 + 1]])
-        np.testing.assert_array_equal(acc.half[t], half)
     assert acc.fk == pytest.approx(chunks * 0.5)
     assert acc.other >= chunks * 0.25
 
 
-def _dense(words: np.ndarray, bits: np.ndarray, size: int) -> np.ndarray:
-    """(size * 64,) booleans of a (word ids, uint64 bitmasks) chunk: bit j of word w is 64 w + j."""
-    out = np.zeros(size * 64, dtype=bool)
-    for w, mask in zip(words.tolist(), bits.tolist(), strict=True):
-        for j in range(64):
-            if (mask >> j) & 1:
-                out[64 * w + j] = True
-    return out
-
-
-def test_word_marks_or_the_chunks_bit_by_bit():
+def test_word_marks_or_pairs_and_dense_tables_bit_by_bit():
     rng = np.random.default_rng(5)
     sizes = [6, 3]
     acc = WordMarks(sizes)
+    assert acc.nbytes == 8 * sum(sizes)
     dense: list[list[np.ndarray]] = [[], []]
     for i in range(4):
-        marks = []
+        marks: list = []
         for t, s in enumerate(sizes):
             words = rng.choice(s, size=rng.integers(1, s + 1), replace=False)
             bits = rng.integers(0, 2**63, size=words.size, dtype=np.uint64) | np.uint64(1 << 63)
-            marks.append((words, bits))
-            dense[t].append(_dense(words, bits, s))
-        acc(i, (marks, 0.0, 0.0))
+            dense[t].append(pairs_bits(words, bits, s))
+            if i % 2:  # every other chunk as a dense table (a group's compacted result)
+                table = np.zeros(s, dtype=np.uint64)
+                table[words] = bits
+                marks.append(table)
+            else:
+                marks.append((words, bits))
+        acc((marks, 0.0, 0.0))
     for t, (table, s) in enumerate(zip(acc.unpacked(), sizes, strict=True)):
         assert table.dtype == np.uint64 and table.shape == (s,)
-        got = np.array([(int(table[w]) >> j) & 1 for w in range(s) for j in range(64)], bool)
-        np.testing.assert_array_equal(got, np.logical_or.reduce(dense[t]))
+        np.testing.assert_array_equal(table_bits(table), np.logical_or.reduce(dense[t]))

@@ -9,27 +9,13 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+from word_bits import pairs_bits, table_bits
 
 import ftpin
 from ftpin.errors import FtpinError
 from ftpin.workspace import failure_tolerant_workspace, sampled
 from ftpin.workspace.marks import compact_words, or_words
 from ftpin.workspace.sampling import KINDS, chunk_marks, group_marks, group_tasks
-
-
-def _bits(table: np.ndarray) -> np.ndarray:
-    """The set bits of a ``uint64`` table as booleans (bit k of word w is key 64 w + k)."""
-    return np.unpackbits(table.astype("<u8").view(np.uint8), bitorder="little").astype(bool)
-
-
-def _pairs_bits(words: np.ndarray, bits: np.ndarray, size: int) -> np.ndarray:
-    """Booleans of (word ids, bits) pairs, one key at a time (no OR of words)."""
-    out = np.zeros(64 * size, dtype=bool)
-    for w, b in zip(words.tolist(), bits.tolist(), strict=True):
-        for k in range(64):
-            if (int(b) >> k) & 1:
-                out[64 * int(w) + k] = True
-    return out
 
 
 @pytest.fixture(scope="module")
@@ -79,14 +65,14 @@ def test_cylinder_group_is_the_union_of_its_chunks_in_any_grouping(recorded: dic
     for t in tasks:
         for k, (words, bits) in enumerate(chunk_marks(problem, t)[0]):
             assert np.unique(words).size == words.size  # one pair per word
-            union[k] |= _pairs_bits(words, bits, sizes[k])
+            union[k] |= pairs_bits(words, bits, sizes[k])
     assert any(u.any() for u in union)
     for n_groups in (1, 2, 5):
         tables = [np.zeros(s, dtype=np.uint64) for s in sizes]
         for g in group_tasks(tasks, n_groups):
             or_words(tables, group_marks(problem, g)[0])
         for k, t in enumerate(tables):
-            np.testing.assert_array_equal(_bits(t), union[k])
+            np.testing.assert_array_equal(table_bits(t), union[k])
 
 
 def test_compact_words_decodes_to_the_table_and_is_the_smaller_form() -> None:
