@@ -41,6 +41,34 @@ def test_base_rotation_reproduces_the_base_joint() -> None:
     np.testing.assert_allclose(rotated, chain.positions(Q), atol=1e-12)
 
 
+def test_both_base_rotations_reproduce_pinocchio_with_the_base_joint_moved() -> None:
+    # the tool point with q0 = 0, rotated by theta about the base axis, is Pinocchio's tool
+    # point with q0 = theta (rotate_about_base broadcasts angles, rotated_about_base yields)
+    arm = ftpin.Arm.from_example("panda")
+    chain = KinematicChain.from_arm(arm)
+    Q = arm.sample(12, seed=8)
+    Q[:, 0] = 0.0
+    P0 = chain.positions(Q)
+    angles = [-2.5, -0.3, 0.0, 1.1, 2.9]
+    for th, pts in zip(angles, chain.rotated_about_base(P0, angles), strict=True):
+        moved = Q.copy()
+        moved[:, 0] = th
+        ref = np.array([arm.tip_placement(q).translation for q in moved])
+        np.testing.assert_allclose(pts, ref, atol=1e-12)
+        np.testing.assert_allclose(chain.rotate_about_base(P0, np.full(12, th)), ref, atol=1e-12)
+
+
+def test_rotations_need_a_revolute_base_joint() -> None:
+    from ftpin.errors import FtpinError
+
+    arm = ftpin.Arm.from_urdf(random_arm_urdf(3, seed=2, prismatic=(0,)))
+    chain = KinematicChain.from_arm(arm)
+    with pytest.raises(FtpinError, match="no base axis"):
+        chain.rotate_about_base(np.zeros((1, 3)), 0.5)
+    with pytest.raises(FtpinError, match="no base axis"):
+        next(chain.rotated_about_base(np.zeros((1, 3)), [0.5]))
+
+
 def test_inert_joint_is_the_one_through_the_tool_point() -> None:
     # the Panda's joint 7 turns about the flange axis, which passes through panda_hand_tcp
     arm = ftpin.Arm.from_example("panda")

@@ -28,9 +28,10 @@ ring, lock bins and azimuth bin, swept over Φ_0). Forward-kinematics samples of
 are reused for :data:`BASE_ROTATIONS` random base angles. Joints that never move the tool
 point are not sampled and impose no constraint.
 
-Heavy loops are chunks ``(shared, task) -> small result`` reduced in task order, with one
-``numpy.random.SeedSequence`` per chunk, so the result depends only on the seed and the chunk
-size, whether chunks run in-process or on Dask workers.
+Heavy loops are chunks of samples, each with its own ``numpy.random.SeedSequence``
+(:mod:`ftpin.workspace.sampling`); on Dask, groups of chunks are OR-ed on the workers. OR is
+order-free, so the result depends only on the seed and the chunk size, whether chunks run
+in-process or on Dask workers, and however they are grouped.
 """
 
 from __future__ import annotations
@@ -392,7 +393,7 @@ def sample_sets(
         progress: Progress bar (None: on a terminal).
         execution: Where the chunks run (:func:`ftpin.execution.resolve_execution`); default
             this process. The result does not depend on it: every chunk draws from its own
-            ``SeedSequence`` child and the marks are OR-reduced in chunk order.
+            ``SeedSequence`` child and the marks are OR-ed (order-free).
         cylinder: Use the cylindrical tables when the base joint allows them (limited
             range, axis normal to the task); ``False``: the grid-cell tables (the two check
             each other in the tests).
