@@ -68,3 +68,26 @@ def test_setup_off_the_main_thread_changes_nothing() -> None:
     t.start()
     t.join()
     assert signal.getsignal(signal.SIGINT) is before
+
+
+def test_a_cluster_whose_workers_cannot_be_set_up_is_closed_and_named(monkeypatch) -> None:
+    distributed = pytest.importorskip("distributed")
+    from ftpin.execution import ExecutionError, resolve_execution
+
+    def refuse(self, plugin, name=None, **kw):  # type: ignore[no-untyped-def]
+        raise RuntimeError("no plugins here")
+
+    monkeypatch.setattr(distributed.Client, "register_plugin", refuse)
+    closed: list[int] = []
+    close = distributed.LocalCluster.close
+
+    def counted_close(self, *a, **k):  # type: ignore[no-untyped-def]
+        closed.append(1)
+        return close(self, *a, **k)
+
+    monkeypatch.setattr(distributed.LocalCluster, "close", counted_close)
+    with pytest.raises(
+        ExecutionError, match="could not set up the local Dask workers: RuntimeError: no plugins"
+    ):
+        resolve_execution(workers=1).client  # noqa: B018 - starting it is the point
+    assert closed, "the cluster that could not be set up was left running"

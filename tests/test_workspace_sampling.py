@@ -110,6 +110,25 @@ def test_bad_groups_and_kinds_are_refused(recorded: dict) -> None:
         chunk_marks(problem, ("x", s, 10))
     with pytest.raises(FtpinError, match="no chunks"):
         group_marks(problem, ("w", ()))
+    # the W pass's problem has no cylinder and no radial cells
+    with pytest.raises(FtpinError, match="without cylinder tables"):
+        chunk_marks(problem, ("cylinder", s, 10))
+    with pytest.raises(FtpinError, match="radial cells need"):
+        problem.radial_key(np.zeros((1, 3)))
+
+
+def test_new_marks_have_the_sizes_of_the_chunks_tables(recorded: dict) -> None:
+    # the empty tables of each kind take a chunk of that kind unchanged (same sizes)
+    for kind, (problem, tasks) in recorded.items():
+        acc = problem.new_marks(kind)
+        part = chunk_marks(problem, tasks[0])
+        acc(part)
+        assert len(acc.tables) == len(part[0])
+        if kind == "cylinder":
+            assert [t.size for t in acc.tables] == problem.cylinder_words()
+        else:
+            for got, want in zip(acc.tables, part[0], strict=True):
+                np.testing.assert_array_equal(got, want)  # 0 | x == x
 
 
 def test_groups_of_many_chunks_on_two_workers_give_the_same_sets(panda: ftpin.Arm) -> None:

@@ -105,54 +105,58 @@ def compact_words(table: WordArray) -> WordMarksPart:
     return table
 
 
-class PackedMarks:
-    """OR-reduction of packed mark tables (of chunks or of groups of chunks)."""
+class _Reduction:
+    """What both OR-reductions share: the tables, the times, the bytes."""
 
-    def __init__(self, sizes: Sequence[int]) -> None:
-        self.packed = [np.zeros((s + 7) // 8, dtype=np.uint8) for s in sizes]
-        self.sizes = list(sizes)
+    def __init__(self, tables: list[Any]) -> None:
+        self.tables = tables
         self.fk = 0.0
         self.other = 0.0
 
+    def merge(self, part: Sequence[Any]) -> None:  # pragma: no cover - the subclasses say
+        raise NotImplementedError
+
     def __call__(self, res: tuple[list[Any], float, float]) -> None:
-        """Reduce a result ``res``: (packed marks per table, FK [s], other [s])."""
+        """Reduce a result ``res``: (marks per table, FK [s], other [s])."""
         t0 = time.perf_counter()
-        or_packed(self.packed, res[0])
+        self.merge(res[0])
         self.fk += res[1]
         self.other += res[2] + time.perf_counter() - t0
 
     @property
     def nbytes(self) -> int:
         """Bytes of the tables [B] (a group's result is at most this large)."""
-        return sum(a.nbytes for a in self.packed)
+        return sum(int(t.nbytes) for t in self.tables)
+
+
+class PackedMarks(_Reduction):
+    """OR-reduction of packed mark tables (of chunks or of groups of chunks)."""
+
+    def __init__(self, sizes: Sequence[int]) -> None:
+        super().__init__([np.zeros((s + 7) // 8, dtype=np.uint8) for s in sizes])
+        self.sizes = list(sizes)
+
+    def merge(self, part: Sequence[NDArray[np.uint8]]) -> None:
+        """OR packed tables into these (:func:`or_packed`)."""
+        or_packed(self.tables, part)
 
     def unpacked(self) -> list[BoolArray]:
         """The tables as booleans."""
         return [
             np.unpackbits(a, count=s).astype(bool)
-            for a, s in zip(self.packed, self.sizes, strict=True)
+            for a, s in zip(self.tables, self.sizes, strict=True)
         ]
 
 
-class WordMarks:
+class WordMarks(_Reduction):
     """OR-reduction of word marks into ``uint64`` tables (cylinder chunks or groups)."""
 
     def __init__(self, sizes: Sequence[int]) -> None:
-        self.tables = [np.zeros(s, dtype=np.uint64) for s in sizes]
-        self.fk = 0.0
-        self.other = 0.0
+        super().__init__([np.zeros(s, dtype=np.uint64) for s in sizes])
 
-    def __call__(self, res: tuple[list[Any], float, float]) -> None:
-        """Reduce a result ``res``: (word marks per table (:func:`or_words`), FK [s], other [s])."""
-        t0 = time.perf_counter()
-        or_words(self.tables, res[0])
-        self.fk += res[1]
-        self.other += res[2] + time.perf_counter() - t0
-
-    @property
-    def nbytes(self) -> int:
-        """Bytes of the dense tables [B] (a group's compacted result is at most this large)."""
-        return sum(t.nbytes for t in self.tables)
+    def merge(self, part: Sequence[WordMarksPart]) -> None:
+        """OR word marks (pairs or dense tables) into these (:func:`or_words`)."""
+        or_words(self.tables, part)
 
     def unpacked(self) -> list[Any]:
         """The tables (words)."""

@@ -251,18 +251,18 @@ def _run(
     ones before it are.
     """
     ex = execution if execution is not None else resolve_execution()
+    dask = ex.client is not None
+    workers = ex.n_workers if dask else 1
     groups: list[tuple[GroupTask, PackedMarks | WordMarks, Callable[[], None] | None]] = []
     for tasks, reduce, done in runs:
-        per = len(tasks)
-        if ex.client is not None:
-            per = max(TASKS_PER_WORKER * max(ex.n_workers, 1), math.ceil(per / GROUP_CHUNKS))
-        mine = group_tasks(tasks, per)
+        per = max(TASKS_PER_WORKER * workers, math.ceil(len(tasks) / GROUP_CHUNKS))
+        mine = group_tasks(tasks, per if dask else len(tasks))
         groups += [(g, reduce, done if k == len(mine) - 1 else None) for k, g in enumerate(mine)]
     total = sum(int(t[-1]) for tasks, _, _ in runs for t in tasks)
     largest = max((acc.nbytes for _, acc, _ in runs), default=0)
-    window = max(ex.default_window(), min(len(groups), WINDOW_BYTES // max(largest, 1)))
-    if ex.client is None:
-        window = 1  # in-process: one chunk at a time, when its result is wanted
+    window = 1  # in-process: one chunk at a time, when its result is wanted
+    if dask:
+        window = max(ex.default_window(), min(len(groups), WINDOW_BYTES // max(largest, 1)))
     with progress_bar(total, desc=desc, progress=progress, unit="sample") as bar:
         items = ex.imap(group_marks, [g for g, _, _ in groups], shared=shared, window=window)
         try:
@@ -295,9 +295,10 @@ def _cylinder_tolerant(
     table: NDArray[np.uint64],
     joints: tuple[int, ...],
     bins: tuple[int, ...],
-    cells: NDArray[np.int64],
+    centres: FloatArray,
 ) -> BoolArray:
-    """Cells (of ``cells``) that every required lock bin reaches by a base angle in Φ_0.
+    """Cells (of the world ``centres`` (N, 3) [m]) that every required lock bin reaches by a
+    base angle in Φ_0.
 
     Per ring: AND over the required bins of the azimuths swept from the marked ones
     (:meth:`Cylinder.sweep`), then each cell's centre bit.
@@ -313,12 +314,12 @@ def _cylinder_tolerant(
     for a in range(0, n_rows, block):
         swept = cyl.sweep(T[a : a + block][:, req], p.phys.lower[0], p.phys.upper[0])
         ok_rows[a : a + block] = np.bitwise_and.reduce(swept, axis=1)
-    ring, az = cyl.keys(p.world(cells))
+    ring, az = cyl.keys(centres)
     row = np.where(ring >= 0, p.ring_rows[np.maximum(ring, 0)], -1)
     return (row >= 0) & Cylinder.bit(ok_rows, np.maximum(row, 0), az)
 
 
-def _lookup_angles(p: SamplingProblem, cells: NDArray[np.int64]) -> FloatArray:
+def _lookup_angles(p: SamplingProblem) -> FloatArray:
     """Base lock angles to test: A_0 at steps moving the farthest cell by at most h / 2."""
     h = p.grid.resolution
     span = p.art.upper[0] - p.art.lower[0]
@@ -328,17 +329,17 @@ def _lookup_angles(p: SamplingProblem, cells: NDArray[np.int64]) -> FloatArray:
 
 
 def _frame_tolerant(
-    p: SamplingProblem, marks: BoolArray, required: BoolArray, cells: NDArray[np.int64]
+    p: SamplingProblem, marks: BoolArray, required: BoolArray, centres: FloatArray
 ) -> BoolArray:
-    """Cells (of ``cells``) in Rot(θ0) S_F(θ_rest) for every test angle θ0 and every bin.
+    """Cells (of the world ``centres`` (N, 3) [m]) in Rot(θ0) S_F(θ_rest) for every test
+    angle θ0 and every bin.
 
     A cell out for one angle stays out (an AND), so each angle rotates only the cells still in.
     """
     table: BoolArray = np.all(marks.reshape(p.hits_grid.size, -1) | ~required, axis=1)
-    ok = np.ones(cells.size, dtype=bool)
-    alive = np.arange(cells.size)
-    angles = _lookup_angles(p, cells)
-    centres = p.world(cells)
+    ok = np.ones(len(centres), dtype=bool)
+    alive = np.arange(len(centres))
+    angles = _lookup_angles(p)
     while alive.size and angles.size:
         block, angles = angles[:FRAME_BLOCK], angles[FRAME_BLOCK:]
         keep = np.ones(alive.size, dtype=bool)
@@ -355,15 +356,16 @@ FRAME_BLOCK = 16
 
 
 def _reach_tolerant(
-    p: SamplingProblem, marks: BoolArray, required: BoolArray, cells: NDArray[np.int64]
+    p: SamplingProblem, marks: BoolArray, required: BoolArray, centres: FloatArray
 ) -> BoolArray:
-    """Cells (of ``cells``, the cells of W) whose lock bins are all marked."""
+    """Cells of W (their world ``centres`` (N, 3) [m], in table-row order) whose lock bins
+    are all marked."""
     if p.radial_shape:
         table: BoolArray = np.all(
             marks.reshape(int(np.prod(p.radial_shape)), -1) | ~required, axis=1
         )
-        return np.asarray(table[p.radial_key(p.world(cells))], dtype=bool)
-    return np.asarray(np.all(marks.reshape(cells.size, -1) | ~required, axis=1), dtype=bool)
+        return np.asarray(table[p.radial_key(centres)], dtype=bool)
+    return np.asarray(np.all(marks.reshape(len(centres), -1) | ~required, axis=1), dtype=bool)
 
 
 def sample_sets(
@@ -456,12 +458,12 @@ def sample_sets(
         tuple(bins_of(s) for s in cyl_sets),
         ring_rows,
     )
-    frame_sizes, reach_sizes = _checked_table_sizes(problem, w_cells.size, len(all_sets))
+    _check_table_sizes(problem, w_cells.size, len(all_sets))
     counts = {"w": n_w, "frame": 0, "reach": 0, "cylinder": 0}
     states: list[_Pass] = []
 
-    def add(kind: str, seq: Any, sets: Any, sizes: list[int], r: int, n0: float) -> None:
-        acc = WordMarks(sizes) if kind == "cylinder" else PackedMarks(sizes)
+    def add(kind: str, seq: Any, sets: Any, r: int, n0: float) -> None:
+        acc = problem.new_marks(kind)
         finish = _finisher(problem, kind, sets, w_cells, bins_of)
         seqs = iter(seq.spawn(MAX_DOUBLINGS + 1))
         states.append(_Pass(kind, seqs, acc, r, math.ceil(_count(n0) / r), finish))
@@ -469,15 +471,15 @@ def sample_sets(
     if frame_sets:
         fine_w = w_cells.size * sub**grid.dim
         worst = worst_bins(art, phys, [s[1:] for s in frame_sets], problem.frame_bins)
-        add("frame", s_frame, frame_sets, frame_sizes, 1, hits * fine_w * worst)
+        add("frame", s_frame, frame_sets, 1, hits * fine_w * worst)
     if reach_sets:
         cells = int(np.prod(radial)) if radial else w_cells.size
         worst = worst_bins(art, phys, list(reach_sets), problem.bins)
-        add("reach", s_reach, reach_sets, reach_sizes, rot, hits * cells * worst)
+        add("reach", s_reach, reach_sets, rot, hits * cells * worst)
     if cyl_sets:
         worst = worst_bins(art, phys, list(cyl_sets), problem.cyl_bins)
         n0 = hits * (int(ring_rows.max()) + 1) * worst
-        add("cylinder", s_cyl, cyl_sets, problem.cylinder_words(), 1, n0)
+        add("cylinder", s_cyl, cyl_sets, 1, n0)
     _converge(problem, states, chunk, progress, execution)
     results = [ps.result() for ps in states]
     tolerant: CellSets = {k: v for res in results for k, v in res[0].items()}
@@ -505,7 +507,7 @@ def _sample_w(
         math.pi * ball**2 if grid.dim == 2 else 4 / 3 * math.pi * ball**3
     ) / hits_grid.cell_measure
     n_w = _count(hits * ball_cells)
-    acc = PackedMarks([hits_grid.size])
+    acc = problem.new_marks("w")
     _run(
         problem,
         [(_chunks("w", seq, math.ceil(n_w / rot), chunk), acc, None)],
@@ -528,6 +530,7 @@ def _finisher(
 ) -> Callable[[list[Any]], dict[tuple[int, ...], BoolArray]]:
     """Turn one pass's mark tables into the tolerant cells of each failure set."""
     size = problem.grid.size
+    centres = problem.world(w_cells)  # once per pass, not once per set and round
 
     def finish(marks: list[Any]) -> dict[tuple[int, ...], BoolArray]:
         out = {}
@@ -535,22 +538,20 @@ def _finisher(
             full = np.zeros(size, dtype=bool)
             if kind == "frame":
                 req = required_bins(problem.art, problem.phys, s[1:], bins_of(s[1:]))
-                full[w_cells] = _frame_tolerant(problem, m, req, w_cells)
+                full[w_cells] = _frame_tolerant(problem, m, req, centres)
             elif kind == "cylinder":
-                full[w_cells] = _cylinder_tolerant(problem, m, s, bins_of(s), w_cells)
+                full[w_cells] = _cylinder_tolerant(problem, m, s, bins_of(s), centres)
             else:
                 req = required_bins(problem.art, problem.phys, s, bins_of(s))
-                full[w_cells] = _reach_tolerant(problem, m, req, w_cells)
+                full[w_cells] = _reach_tolerant(problem, m, req, centres)
             out[s] = full
         return out
 
     return finish
 
 
-def _checked_table_sizes(
-    problem: SamplingProblem, w_cells: int, n_sets: int
-) -> tuple[list[int], list[int]]:
-    """The mark-table sizes [bits] of ``problem``, refused over ``MAX_WORKSPACE_BYTES``."""
+def _check_table_sizes(problem: SamplingProblem, w_cells: int, n_sets: int) -> None:
+    """Refuse mark tables of ``problem`` over ``MAX_WORKSPACE_BYTES`` (before any sampling)."""
     frame_sizes, reach_sizes = problem.table_sizes()
     need = sum(frame_sizes + reach_sizes) // 8 + 8 * sum(problem.cylinder_words())
     if need > ftpin_limits.MAX_WORKSPACE_BYTES:
@@ -563,7 +564,6 @@ def _checked_table_sizes(
             unit="B",
             hint="use a coarser resolution or fewer failures",
         )
-    return list(frame_sizes), list(reach_sizes)
 
 
 def _count(n: float) -> int:
@@ -648,7 +648,7 @@ class _Pass:
     ]:
         """Tolerant cells at the end and at half the samples, samples, FK and other [s]."""
         cur = self.cur if self.cur is not None else {}
-        half = self.prev if self.prev is not None and self.prev is not cur else cur
+        half = self.prev if self.prev is not None else cur
         acc = self.acc
         return cur, half, self.total * self.rotations, acc.fk, acc.other + self.t_other
 

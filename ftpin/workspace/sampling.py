@@ -24,7 +24,7 @@ from ftpin.workspace.chain import KinematicChain
 from ftpin.workspace.cylinder import Cylinder, pack_bits
 from ftpin.workspace.grid import TaskGrid
 from ftpin.workspace.limits import JointLimits
-from ftpin.workspace.marks import compact_words, lock_keys, or_packed, or_words
+from ftpin.workspace.marks import PackedMarks, WordMarks, compact_words, lock_keys
 
 __all__ = [
     "KINDS",
@@ -120,6 +120,16 @@ class SamplingProblem:
         rows = int(self.ring_rows.max()) + 1 if self.ring_rows.size else 0
         return [rows * int(np.prod(np.add(b, 2))) * self.cylinder.words for b in self.cyl_bins]
 
+    def new_marks(self, kind: str) -> PackedMarks | WordMarks:
+        """Empty mark tables of the chunks of ``kind`` (:data:`KINDS`): the hit grid of W,
+        the frame or reach sets' packed tables, or the cylinder sets' words."""
+        if kind == "cylinder":
+            return WordMarks(self.cylinder_words())
+        if kind == "w":
+            return PackedMarks([self.hits_grid.size])
+        frame, reach = self.table_sizes()
+        return PackedMarks(frame if kind == "frame" else reach)
+
     def world(self, cells: NDArray[np.int64]) -> FloatArray:
         """World points (N, 3) [m] of the centres of grid ``cells`` (the task's missing axis
         at the base point's value)."""
@@ -147,28 +157,27 @@ class SamplingProblem:
 
 
 def _sample(
-    p: SamplingProblem,
-    lim: JointLimits,
-    rng: np.random.Generator,
-    count: int,
-    rotations: int,
-    configurations: bool = True,
-) -> tuple[FloatArray, FloatArray | None, float]:
-    """Points (count R, 3) and (unless ``configurations`` is false) their configurations;
-    FK once, then R random base angles each."""
+    p: SamplingProblem, lim: JointLimits, rng: np.random.Generator, count: int, rotations: int
+) -> tuple[FloatArray, FloatArray, FloatArray | None, float]:
+    """Points (count R, 3), the configurations Q (count, n), the R random base angles of
+    each (R, count) (``None`` for R = 1) and the FK time [s]: FK once, then R rotations."""
     Q = rng.uniform(lim.lo, lim.hi, size=(count, p.chain.n))
     t0 = time.perf_counter()
     if rotations == 1:
-        return p.chain.positions(Q, single_trig=True), Q, time.perf_counter() - t0
+        return p.chain.positions(Q, single_trig=True), Q, None, time.perf_counter() - t0
     P0 = p.chain.positions(Q, skip_base=True, single_trig=True)
     fk = time.perf_counter() - t0
-    q0 = rng.uniform(lim.lower[0], lim.upper[0], size=(rotations, count, 1))
-    pts = p.chain.rotate_about_base(P0[None], q0[..., 0]).reshape(-1, 3)
-    if not configurations:
-        return pts, None, fk
-    QQ = np.broadcast_to(Q, (rotations, *Q.shape)).copy()
-    QQ[..., 0] = q0[..., 0]
-    return pts, QQ.reshape(-1, Q.shape[1]), fk
+    q0 = rng.uniform(lim.lower[0], lim.upper[0], size=(rotations, count, 1))[..., 0]
+    return p.chain.rotate_about_base(P0[None], q0).reshape(-1, 3), Q, q0, fk
+
+
+def _rotated_configurations(Q: FloatArray, q0: FloatArray | None) -> FloatArray:
+    """The configurations of :func:`_sample`'s points: Q with each of its base angles."""
+    if q0 is None:
+        return Q
+    QQ = np.broadcast_to(Q, (q0.shape[0], *Q.shape)).copy()
+    QQ[..., 0] = q0
+    return QQ.reshape(-1, Q.shape[1])
 
 
 def chunk_marks(p: SamplingProblem, task: ChunkTask) -> ChunkResult:
@@ -189,7 +198,7 @@ def chunk_marks(p: SamplingProblem, task: ChunkTask) -> ChunkResult:
     rng = np.random.default_rng(seq)
     out: list[Any] = []
     if kind == "w":
-        pts, _, fk = _sample(p, p.art, rng, count, p.base_rotations, configurations=False)
+        pts, _, _, fk = _sample(p, p.art, rng, count, p.base_rotations)
         t0 = time.perf_counter()
         idx = p.hits_grid.index(pts)
         hit = np.zeros(p.hits_grid.size, dtype=bool)
@@ -210,9 +219,8 @@ def chunk_marks(p: SamplingProblem, task: ChunkTask) -> ChunkResult:
         return out, fk, time.perf_counter() - t0
     if kind == "cylinder":
         return _cylinder_marks(p, rng, count)
-    pts, QQ, fk = _sample(p, p.phys, rng, count, p.base_rotations)
-    if QQ is None:
-        raise FtpinError("reach chunks need the configurations of their samples")
+    pts, Q, q0, fk = _sample(p, p.phys, rng, count, p.base_rotations)
+    QQ = _rotated_configurations(Q, q0)
     t0 = time.perf_counter()
     if p.radial_shape:
         base = p.radial_key(pts)
@@ -261,39 +269,24 @@ def _cylinder_marks(p: SamplingProblem, rng: np.random.Generator, count: int) ->
 def group_marks(p: SamplingProblem, task: GroupTask) -> ChunkResult:
     """Several chunks of one kind (:func:`chunk_marks`), their marks OR-ed here.
 
-    Packed tables (``"w"``, ``"frame"``, ``"reach"``) are OR-ed in place. Cylinder chunks give
-    (word ids, bits) pairs; two or more are OR-ed into dense ``uint64`` tables
-    (:meth:`SamplingProblem.cylinder_words` words each) and returned as pairs or as the dense
-    table, whichever is smaller (:func:`ftpin.workspace.marks.compact_words`). The result
-    equals the OR of the chunks' marks, whatever the grouping.
+    A group of one chunk returns the chunk's marks. Otherwise the marks are OR-ed into
+    :meth:`SamplingProblem.new_marks`; cylinder tables are then returned as pairs or as the
+    dense words, whichever is smaller (:func:`ftpin.workspace.marks.compact_words`). The
+    result equals the OR of the chunks' marks, whatever the grouping.
     """
     kind, chunks = task
     if not chunks:
         raise FtpinError("a group of no chunks")
-    first = chunk_marks(p, (kind, *chunks[0]))
     if len(chunks) == 1:
-        return first
-    marks, fk, other = first
+        return chunk_marks(p, (kind, *chunks[0]))
+    acc = p.new_marks(kind)
+    for seq, count in chunks:
+        acc(chunk_marks(p, (kind, seq, count)))
+    if isinstance(acc, PackedMarks):
+        return acc.tables, acc.fk, acc.other
     t0 = time.perf_counter()
-    dense = kind == "cylinder"
-    if dense:
-        tables = [np.zeros(s, dtype=np.uint64) for s in p.cylinder_words()]
-        or_words(tables, marks)
-        marks = tables
-    other += time.perf_counter() - t0
-    for seq, count in chunks[1:]:
-        part, f, o = chunk_marks(p, (kind, seq, count))
-        t0 = time.perf_counter()
-        if dense:
-            or_words(marks, part)
-        else:
-            or_packed(marks, part)
-        fk, other = fk + f, other + o + time.perf_counter() - t0
-    if dense:
-        t0 = time.perf_counter()
-        marks = [compact_words(t) for t in marks]
-        other += time.perf_counter() - t0
-    return marks, fk, other
+    marks = [compact_words(t) for t in acc.tables]
+    return marks, acc.fk, acc.other + time.perf_counter() - t0
 
 
 def group_tasks(tasks: Sequence[ChunkTask], groups: int) -> list[GroupTask]:
