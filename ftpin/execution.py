@@ -31,7 +31,8 @@ import signal
 import socket
 import threading
 import weakref
-from collections.abc import Callable, Iterator, Sequence
+from collections.abc import Callable, Iterable, Iterator, Sequence, Sized
+from itertools import chain, islice, repeat
 from typing import Any, TypeVar
 
 import numpy as np
@@ -305,7 +306,7 @@ class Execution:
     def imap(
         self,
         func: Callable[[S, T], R],
-        tasks: Sequence[T],
+        tasks: Iterable[T],
         *,
         shared: S = None,  # type: ignore[assignment]
         window: int | None = None,
@@ -323,10 +324,18 @@ class Execution:
         the number of tasks. A lost worker's tasks rerun elsewhere, as in :meth:`map`.
         Leaving the loop early (``break``, an error, Ctrl-C) cancels what is outstanding.
 
+        ``tasks`` may be a lazy iterator: a task is drawn from it only when the window has
+        room (in-process: when the caller asks for its result), so a caller can decide from
+        the results so far whether to draw more, and cancel (by leaving the loop) the ones
+        drawn ahead on Dask.
+
         Args:
-            func, tasks, shared, progress, show_progress, weights, unit: As :meth:`map`.
+            func, shared, progress, show_progress, unit: As :meth:`map`.
+            tasks: A sequence of tasks, or an iterator of them (then without ``weights``,
+                and a progress bar without a total).
             window: Results held at most (>= 1); default :meth:`default_window`. In-process
                 the tasks run one at a time, when the caller asks for the next result.
+            weights: As :meth:`map`; only with a sequence of tasks.
 
         Yields:
             ``func(shared, tasks[0])``, ``func(shared, tasks[1])``, ...
@@ -334,96 +343,123 @@ class Execution:
         Raises:
             KeyboardInterrupt: Ctrl-C; the outstanding futures are cancelled first.
             ExecutionError: A bad ``window`` or ``weights``; a task lost its worker too often.
-            LimitError: More than :data:`ftpin.limits.MAX_TASKS` tasks on Dask.
+            LimitError: More than :data:`ftpin.limits.MAX_TASKS` tasks on Dask (for an
+                iterator: when the task over the bound is drawn, before it is submitted).
             Exception: Whatever ``func`` raised (with its type), on the first failed task.
         """
-        tasks = list(tasks)
-        if self.client is not None and len(tasks) > MAX_TASKS:
-            raise limit_error("number of chunks", len(tasks), "MAX_TASKS", hint="use larger chunks")
-        w = [1] * len(tasks) if weights is None else [int(x) for x in weights]
-        if len(w) != len(tasks):
-            raise ExecutionError(f"{len(w)} weights for {len(tasks)} tasks")
+        total: int | None = None
+        if isinstance(tasks, Sized):
+            tasks = list(tasks)
+            if self.client is not None and len(tasks) > MAX_TASKS:
+                raise limit_error(
+                    "number of chunks", len(tasks), "MAX_TASKS", hint="use larger chunks"
+                )
+            w = [1] * len(tasks) if weights is None else [int(x) for x in weights]
+            if len(w) != len(tasks):
+                raise ExecutionError(f"{len(w)} weights for {len(tasks)} tasks")
+            total, pairs = sum(w), zip(tasks, w, strict=True)
+        elif weights is not None:
+            raise ExecutionError("weights need a sequence of tasks, not an iterator")
+        else:
+            pairs = zip(tasks, repeat(1))
         if window is None:
             window = self.default_window()
         if isinstance(window, bool) or not isinstance(window, (int, np.integer)) or window < 1:
             raise ExecutionError(f"window must be an integer >= 1; got {window!r}")
-        return self._imap(func, tasks, shared, int(window), w, progress, show_progress, unit)
+        return self._imap(func, pairs, total, shared, int(window), progress, show_progress, unit)
 
     def _imap(
         self,
         func: Callable[[S, T], R],
-        tasks: list[T],
+        pairs: Iterator[tuple[T, int]],
+        total: int | None,
         shared: S,
         window: int,
-        w: list[int],
         progress: str | None,
         show_progress: bool | None,
         unit: str,
     ) -> Iterator[R]:
         show = False if progress is None else show_progress
-        with progress_bar(sum(w), desc=progress or "", progress=show, unit=unit) as bar:
+        with progress_bar(total, desc=progress or "", progress=show, unit=unit) as bar:
             if self.client is None:
-                for t, wt in zip(tasks, w, strict=True):
+                for t, wt in pairs:
                     yield func(shared, t)
                     bar.update(wt)
-            elif tasks:
-                yield from self._imap_dask(func, tasks, shared, window, w, bar)
+            else:
+                yield from self._imap_dask(func, pairs, shared, window, bar)
 
     def _imap_dask(
         self,
         func: Callable[[S, T], R],
-        tasks: list[T],
+        pairs: Iterator[tuple[T, int]],
         shared: S,
         window: int,
-        w: list[int],
         bar: Any,
     ) -> Iterator[R]:
+        first = next(pairs, None)
+        if first is None:
+            return
+        pairs = chain([first], pairs)
         dd = _distributed()
         client = self.client
         pending: dict[str, tuple[int, Any]] = {}  # key -> (task index, future)
         ready: dict[int, Any] = {}  # the reorder buffer: finished, waiting for an earlier one
+        weight: dict[int, int] = {}  # bar weight of each task submitted and not yet yielded
         ref: Any = None
         sent = 0
-        try:
-            ref = client.scatter(shared, broadcast=True, hash=False)
-            done = dd.as_completed(loop=client.loop, with_results=True)
+        with _Interrupts() as interrupts:
+            try:
+                ref = client.scatter(shared, broadcast=True, hash=False)
+                done = dd.as_completed(loop=client.loop, with_results=True)
 
-            def refill() -> None:
-                nonlocal sent
-                k = min(window - len(pending) - len(ready), len(tasks) - sent)
-                if k > 0:
-                    futs = client.map(func, [ref] * k, tasks[sent : sent + k], pure=False)
-                    for j, f in enumerate(futs):
+                def refill() -> None:
+                    nonlocal sent
+                    room = window - len(pending) - len(ready)
+                    batch = list(islice(pairs, max(room, 0)))
+                    if not batch:
+                        return
+                    if sent + len(batch) > MAX_TASKS:
+                        raise limit_error(
+                            "number of chunks",
+                            sent + len(batch),
+                            "MAX_TASKS",
+                            hint="use larger chunks",
+                        )
+                    futs = client.map(func, [ref] * len(batch), [t for t, _ in batch], pure=False)
+                    for j, (f, (_, wt)) in enumerate(zip(futs, batch, strict=True)):
                         pending[f.key] = (sent + j, f)
+                        weight[sent + j] = wt
                         done.add(f)
-                    sent += k
+                    sent += len(batch)
 
-            refill()
-            nxt = 0
-            for fut, value in done:
-                i, _ = pending.pop(fut.key)
-                fut.release()
-                ready[i] = value
-                while nxt in ready:
-                    out = ready.pop(nxt)
-                    bar.update(w[nxt])
-                    nxt += 1
-                    refill()
-                    yield out
                 refill()
-        except dd.KilledWorker as exc:
-            raise ExecutionError(
-                f"a chunk was on Dask workers that died too often "
-                f"(distributed.scheduler.allowed-failures): {exc}",
-                address=self.address,
-            ) from None
-        finally:  # on success a no-op; on Ctrl-C, an error or an early exit: nothing queued
-            left = [f for _, f in pending.values()]
-            if left:
-                client.cancel(left)
-            for f in [*left, ref]:
-                if f is not None:
-                    f.release()
+                nxt = 0
+                for fut, value in done:
+                    interrupts.check()
+                    i, _ = pending.pop(fut.key)
+                    fut.release()
+                    ready[i] = value
+                    while nxt in ready:
+                        out = ready.pop(nxt)
+                        bar.update(weight.pop(nxt))
+                        nxt += 1
+                        refill()
+                        yield out
+                    refill()
+                interrupts.check()
+            except dd.KilledWorker as exc:
+                raise ExecutionError(
+                    f"a chunk was on Dask workers that died too often "
+                    f"(distributed.scheduler.allowed-failures): {exc}",
+                    address=self.address,
+                ) from None
+            finally:  # on success a no-op; on Ctrl-C, an error or an early exit: nothing queued
+                left = [f for _, f in pending.values()]
+                if left:
+                    client.cancel(left)
+                for f in [*left, ref]:
+                    if f is not None:
+                        f.release()
 
     def map(
         self,
@@ -644,6 +680,42 @@ class _SigintIgnored:
     def __exit__(self, *exc: object) -> None:
         if self._saved is not None:
             signal.signal(signal.SIGINT, self._saved)
+
+
+class _Interrupts:
+    """Ctrl-C while Dask results are awaited in the main thread: raised as usual and also
+    remembered, so that one landing in a finaliser (Python prints and drops an exception
+    raised in ``__del__``, such as a released Dask future's) still stops the stream at its
+    next result. Only Python's default SIGINT handler is replaced, and only in the main
+    thread; elsewhere :meth:`check` never raises.
+    """
+
+    def __init__(self) -> None:
+        self.seen = False
+        self._saved: Any = None
+        self._handler = self._handle  # one bound method, to recognise it when restoring
+
+    def __enter__(self) -> _Interrupts:
+        if (
+            threading.current_thread() is threading.main_thread()
+            and signal.getsignal(signal.SIGINT) is signal.default_int_handler
+        ):
+            self._saved = signal.signal(signal.SIGINT, self._handler)
+        return self
+
+    def _handle(self, signum: int, frame: Any) -> None:
+        self.seen = True
+        raise KeyboardInterrupt
+
+    def check(self) -> None:
+        """Raise :class:`KeyboardInterrupt` if Ctrl-C was pressed since :meth:`__enter__`."""
+        if self.seen:
+            raise KeyboardInterrupt
+
+    def __exit__(self, *exc: object) -> None:
+        if self._saved is not None and signal.getsignal(signal.SIGINT) == self._handler:
+            signal.signal(signal.SIGINT, self._saved)
+        self._saved = None
 
 
 def _check_reachable(address: str) -> None:

@@ -16,12 +16,12 @@ __all__ = ["progress_bar"]
 
 
 def progress_bar(
-    total: int, *, desc: str, progress: bool | None = None, unit: str = "config"
+    total: int | None, *, desc: str, progress: bool | None = None, unit: str = "config"
 ) -> Any:
     """A tqdm bar on stderr that appears only after 1 s and only on a terminal.
 
     Args:
-        total: Number of items.
+        total: Number of items (``None``: not known ahead).
         desc: Label.
         progress: ``False`` disables it; ``None`` (default) shows it when stderr is a tty;
             ``True`` shows it even when stderr is not a tty.

@@ -531,6 +531,46 @@ def test_imap_in_process_is_a_lazy_loop() -> None:
             ex.imap(_identity, range(3), window=bad)  # type: ignore[arg-type]
 
 
+def test_imap_draws_an_iterator_of_tasks_only_as_the_window_allows(cluster) -> None:
+    """A lazy iterator of tasks: in-process one task is drawn per result asked for; on Dask
+    at most the window ahead of the results taken; results in task order either way."""
+    drawn: list[int] = []
+
+    def tasks(n: int):  # type: ignore[no-untyped-def]
+        for i in range(n):
+            drawn.append(i)
+            yield (i, 0.0)
+
+    here = resolve_execution().imap(_timed, tasks(6))
+    assert drawn == []
+    assert next(here)[0] == 0 and drawn == [0]
+    assert [r[0] for r in here] == [1, 2, 3, 4, 5]
+    lc, client = cluster
+    lc.scale(2)
+    client.wait_for_workers(2, timeout=60)
+    drawn.clear()
+    there = resolve_execution(client=client).imap(_timed, tasks(12), window=3)
+    assert next(there)[0] == 0
+    assert len(drawn) <= 3 + 1  # the window, and one refilled as the first result left
+    assert [r[0] for r in there] == list(range(1, 12)) and drawn == list(range(12))
+    with pytest.raises(ExecutionError, match="weights need a sequence of tasks"):
+        resolve_execution().imap(_identity, iter(range(3)), weights=[1, 1, 1])
+
+
+def test_imap_refuses_an_iterator_past_max_tasks_before_submitting_it(
+    cluster, monkeypatch
+) -> None:
+    import ftpin.execution as execution
+
+    _, client = cluster
+    monkeypatch.setattr(execution, "MAX_TASKS", 4)
+    got: list[int] = []
+    with pytest.raises(LimitError, match="MAX_TASKS"):
+        for r in resolve_execution(client=client).imap(_timed, ((i, 0.0) for i in range(9))):
+            got.append(r[0])
+    assert got == list(range(len(got))) and len(got) <= 4
+
+
 def test_imap_scatters_once_and_keeps_order(cluster, panda: ftpin.Arm, monkeypatch) -> None:
     lc, client = cluster
     lc.scale(2)
@@ -652,9 +692,9 @@ def test_cli_samples_forced_to_sketches(cluster, capsys, monkeypatch) -> None:
 
 
 def test_workspace_ships_its_problem_once_per_pass(cluster, monkeypatch) -> None:
-    """The sampled workspace streams its chunks through Execution.imap: one scatter of the
-    sampling problem per pass over the chunks (not one per group of 2 x workers chunks), and
-    the same marks as in-process."""
+    """The sampled workspace streams its chunks through Execution.imap: one stream and one
+    scatter of the sampling problem per pass, all its rounds in it (not one per round or per
+    group of chunks), and the same marks as in-process."""
     lc, client = cluster
     lc.scale(2)
     client.wait_for_workers(2, timeout=60)
@@ -671,15 +711,23 @@ def test_workspace_ships_its_problem_once_per_pass(cluster, monkeypatch) -> None
         return scatter(*a, **k)
 
     def counted_imap(self, func, tasks, **k):  # type: ignore[no-untyped-def]
-        passes.append(len(tasks))
-        return imap(self, func, tasks, **k)
+        passes.append(0)
+        me = len(passes) - 1
+
+        def tap():  # type: ignore[no-untyped-def]
+            for t in tasks:
+                passes[me] += 1
+                yield t
+
+        return imap(self, func, tap(), **k)
 
     monkeypatch.setattr(client, "scatter", counted_scatter)
     monkeypatch.setattr(Execution, "imap", counted_imap)
     there = ftpin.workspace.failure_tolerant_workspace(arm, limits, client=client, **kw)
     np.testing.assert_array_equal(there.ftw, here.ftw)
     assert passes and len(scatters) == len(passes)
-    assert max(passes) > 2 * 2 + 1  # more chunks than a window: several groups before
+    assert len(passes) <= 4  # one stream per pass (W and at most frame, reach, cylinder)
+    assert max(passes) > 2 * 2 + 1  # more groups than a window: they streamed through it
 
 
 def test_lazy_execution_checks_now_and_starts_on_first_use(monkeypatch) -> None:

@@ -81,3 +81,22 @@ def test_ctrl_c_while_two_workspace_passes_stream_from_threads(tmp_path: Path) -
     argv += ["--workers", "2", "--no-progress", "--npz", str(npz)]
     _interrupted(argv, tmp_path, wait=3.0)
     assert not npz.exists()
+
+
+@pytest.mark.filterwarnings("ignore::pytest.PytestUnraisableExceptionWarning")  # the drop itself
+def test_a_ctrl_c_dropped_in_a_finaliser_still_stops_the_wait() -> None:
+    """Python prints and drops an exception raised in ``__del__`` (a Dask future releases
+    itself there): the interrupt is remembered, and the stream raises it at its next step."""
+    from ftpin.execution import _Interrupts
+
+    class Finalised:
+        def __del__(self) -> None:
+            signal.raise_signal(signal.SIGINT)  # the handler's KeyboardInterrupt is dropped
+
+    before = signal.getsignal(signal.SIGINT)
+    with _Interrupts() as interrupts:
+        interrupts.check()  # nothing yet
+        Finalised()  # collected at once: the interrupt lands in __del__
+        with pytest.raises(KeyboardInterrupt):
+            interrupts.check()
+    assert signal.getsignal(signal.SIGINT) is before  # the default handler is back

@@ -14,23 +14,32 @@ from word_bits import pairs_bits, table_bits
 import ftpin
 from ftpin.errors import FtpinError
 from ftpin.workspace import failure_tolerant_workspace, sampled
-from ftpin.workspace.marks import compact_words, or_words
-from ftpin.workspace.sampling import KINDS, chunk_marks, group_marks, group_tasks
+from ftpin.workspace.marks import MaskedWords, compact_words, or_words
+from ftpin.workspace.sampling import (
+    KINDS,
+    chunk_marks,
+    group_marks,
+    group_tasks,
+    uniform_columns,
+)
 
 
 @pytest.fixture(scope="module")
 def recorded(panda: ftpin.Arm) -> dict:
     """The problem and the chunks of a real Panda run at 25 cm, per kind (first round)."""
     seen: dict = {}
-    real = sampled._run
+    real = sampled._stream
 
-    def spy(shared, runs, **kw):  # type: ignore[no-untyped-def]
-        for tasks, _, _ in runs:
-            seen.setdefault(tasks[0][0], (shared, list(tasks)))
-        return real(shared, runs, **kw)
+    def spy(shared, rounds, *a, **kw):  # type: ignore[no-untyped-def]
+        def tap():  # type: ignore[no-untyped-def]
+            for tasks in rounds:
+                seen.setdefault(tasks[0][0], (shared, list(tasks)))
+                yield tasks
+
+        return real(shared, tap(), *a, **kw)
 
     mp = pytest.MonkeyPatch()
-    mp.setattr(sampled, "_run", spy)
+    mp.setattr(sampled, "_stream", spy)
     try:
         failure_tolerant_workspace(panda, resolution=0.25, method="sampled", progress=False)
     finally:
@@ -75,17 +84,53 @@ def test_cylinder_group_is_the_union_of_its_chunks_in_any_grouping(recorded: dic
             np.testing.assert_array_equal(table_bits(t), union[k])
 
 
-def test_compact_words_decodes_to_the_table_and_is_the_smaller_form() -> None:
+def test_compact_words_decodes_to_the_table_and_is_the_smallest_form() -> None:
     rng = np.random.default_rng(3)
-    for fill in (0.0, 0.01, 0.3, 0.9):
+    forms = set()
+    for fill in (0.0, 0.005, 0.3, 0.9, 1.0):
         table = np.where(rng.random(1000) < fill, rng.integers(1, 2**63, 1000), 0).astype(np.uint64)
         part = compact_words(table)
         back = [np.zeros(table.size, dtype=np.uint64)]
         or_words(back, [part])
         np.testing.assert_array_equal(back[0], table)
         nnz = int(np.count_nonzero(table))
-        nbytes = part.nbytes if isinstance(part, np.ndarray) else part[0].nbytes + part[1].nbytes
-        assert nbytes == min(16 * nnz, 8 * table.size)
+        if isinstance(part, np.ndarray):
+            nbytes, form = part.nbytes, "dense"
+        elif isinstance(part, MaskedWords):
+            nbytes, form = part.nbytes, "masked"
+            np.testing.assert_array_equal(part.nonzero(), table != 0)
+        else:
+            nbytes, form = part[0].nbytes + part[1].nbytes, "pairs"
+        forms.add(form)
+        # pairs 16 B a nonzero word, masked 1 bit a word + 8 B a nonzero one, dense 8 B a word
+        assert nbytes == min(16 * nnz, 1000 // 8 + 8 * nnz, 8 * table.size)
+    assert forms == {"pairs", "masked", "dense"}
+
+
+def test_masked_words_or_into_a_table_keeps_its_other_bits() -> None:
+    table = np.array([1, 0, 4, 0, 0, 0, 0, 0, 8], dtype=np.uint64)
+    part = np.array([2, 0, 1, 0, 0, 0, 0, 0, 0], dtype=np.uint64)
+    masked = MaskedWords(np.packbits(part != 0), part[part != 0], part.size)
+    or_words([table], [masked])
+    np.testing.assert_array_equal(table, [3, 0, 5, 0, 0, 0, 0, 0, 8])
+
+
+def test_uniform_columns_is_numpys_uniform_bit_for_bit() -> None:
+    lo = np.array([-2.9, -1.76, 0.0, -0.07])
+    hi = np.array([2.9, 1.76, 0.0, 3.75])  # a zero-width column too
+    a, b = np.random.default_rng(11), np.random.default_rng(11)
+    want = a.uniform(lo, hi, size=(5000, 4))
+    got = uniform_columns(b, lo, hi, 5000)
+    assert got.flags.f_contiguous
+    np.testing.assert_array_equal(got, want)
+    assert a.random() == b.random()  # the generators advanced alike
+    # into chosen columns of a wider array, the others untouched
+    Q = np.full((300, 6), 7.0, order="F")
+    uniform_columns(np.random.default_rng(2), lo, hi, 300, out=Q, columns=[1, 2, 4, 5])
+    np.testing.assert_array_equal(
+        Q[:, [1, 2, 4, 5]], np.random.default_rng(2).uniform(lo, hi, size=(300, 4))
+    )
+    np.testing.assert_array_equal(Q[:, [0, 3]], 7.0)
 
 
 def test_group_tasks_splits_in_order_into_near_equal_runs() -> None:
@@ -165,3 +210,43 @@ def test_groups_of_many_chunks_on_two_workers_give_the_same_sets(panda: ftpin.Ar
     for k in here.tolerant:
         np.testing.assert_array_equal(here.tolerant[k], there.tolerant[k])
         np.testing.assert_array_equal(here.tolerant_half[k], there.tolerant_half[k])
+
+
+@pytest.mark.parametrize("workers", [0, 2])
+def test_a_stream_holds_exactly_the_rounds_settled(recorded: dict, workers: int) -> None:
+    """Rounds drawn ahead on Dask (while a round settles) never reach the marks once the
+    pass stops: the marks equal those of the first round's chunks, as in-process, where
+    nothing is drawn ahead."""
+    from ftpin.execution import resolve_execution
+
+    if workers:
+        pytest.importorskip("distributed")
+    problem, _ = recorded["frame"]
+    rounds = [
+        [("frame", s, 2000) for s in seq.spawn(4)] for seq in np.random.SeedSequence(9).spawn(3)
+    ]
+    drawn: list[int] = []
+    settled: list[int] = []
+
+    def plan():  # type: ignore[no-untyped-def]
+        for k, r in enumerate(rounds):
+            drawn.append(k)
+            yield r
+
+    def settle() -> bool:
+        settled.append(len(drawn))
+        return True  # stop after the first round
+
+    want = problem.new_marks("frame")
+    for t in rounds[0]:
+        want(chunk_marks(problem, t))
+    with resolve_execution(workers=workers or None) as ex:
+        acc = problem.new_marks("frame")
+        sampled._stream(problem, plan(), acc, settle, progress=False, desc="t", execution=ex)
+    for got, ref in zip(acc.tables, want.tables, strict=True):
+        np.testing.assert_array_equal(got, ref)
+    assert len(settled) == 1
+    if workers:
+        assert settled[0] >= 2  # the second round was drawn before the first settled
+    else:
+        assert drawn == [0]

@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import time
 from collections.abc import Sequence
+from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
@@ -20,6 +21,7 @@ from numpy.typing import NDArray
 from ftpin.workspace.limits import JointLimits
 
 __all__ = [
+    "MaskedWords",
     "PackedMarks",
     "WordMarks",
     "WordMarksPart",
@@ -35,8 +37,35 @@ __all__ = [
 FloatArray = NDArray[np.float64]
 BoolArray = NDArray[np.bool_]
 WordArray = NDArray[np.uint64]
-WordMarksPart = WordArray | tuple[NDArray[np.int64], WordArray]
-"""One table's word marks: (word ids, bits) pairs or a dense ``uint64`` table."""
+
+
+@dataclass(frozen=True)
+class MaskedWords:
+    """A ``uint64`` table's nonzero words: which words (one bit each) and their values.
+
+    Attributes:
+        mask: The packed (``numpy.packbits``) bits of ``table != 0``, ``ceil(size / 8)`` B.
+        values: The nonzero words, in table order [8 B each].
+        size: The table's words.
+    """
+
+    mask: NDArray[np.uint8]
+    values: WordArray
+    size: int
+
+    @property
+    def nbytes(self) -> int:
+        """Bytes of the two arrays [B]."""
+        return int(self.mask.nbytes + self.values.nbytes)
+
+    def nonzero(self) -> BoolArray:
+        """(size,) booleans: the words that are nonzero."""
+        return np.unpackbits(self.mask, count=self.size).view(bool)
+
+
+WordMarksPart = WordArray | tuple[NDArray[np.int64], WordArray] | MaskedWords
+"""One table's word marks: (word ids, bits) pairs, :class:`MaskedWords` or a dense
+``uint64`` table."""
 
 
 def lock_keys(
@@ -87,21 +116,34 @@ def or_packed(acc: list[NDArray[np.uint8]], part: Sequence[NDArray[np.uint8]]) -
 
 def or_words(tables: list[WordArray], part: Sequence[WordMarksPart]) -> None:
     """OR word marks ``part`` into the ``uint64`` ``tables`` (in place): each item is a
-    (word ids, bits) pair with unique word ids, or a dense table of the same size."""
+    (word ids, bits) pair with unique word ids, a :class:`MaskedWords` or a dense table of
+    the same size."""
     for table, item in zip(tables, part, strict=True):
         if isinstance(item, np.ndarray):
             table |= item
+        elif isinstance(item, MaskedWords):
+            table[item.nonzero()] |= item.values
         else:
             words, bits = item
             table[words] |= bits  # unique word ids: no update is lost
 
 
 def compact_words(table: WordArray) -> WordMarksPart:
-    """A ``uint64`` table as the smaller of (its nonzero word ids, their bits) [16 B a word]
-    and the dense table itself [8 B a word]; :func:`or_words` takes either."""
-    words = np.flatnonzero(table)
-    if 2 * words.size < table.size:
+    """A ``uint64`` table in its smallest form, for :func:`or_words`.
+
+    With k nonzero words of W: (word ids, bits) pairs take 16 k B, :class:`MaskedWords`
+    W / 8 + 8 k B, the dense table 8 W B. The pairs win below k = W / 64, the dense table
+    only when (nearly) every word is nonzero.
+    """
+    nz = table != 0
+    k = int(np.count_nonzero(nz))
+    size = int(table.size)
+    pairs, masked, dense = 16 * k, (size + 7) // 8 + 8 * k, 8 * size
+    if pairs <= min(masked, dense):
+        words = np.flatnonzero(nz)
         return words.astype(np.int64), table[words]
+    if masked < dense:
+        return MaskedWords(np.packbits(nz), table[nz], size)
     return table
 
 

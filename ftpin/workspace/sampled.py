@@ -39,7 +39,8 @@ from __future__ import annotations
 import math
 import threading
 import time
-from collections.abc import Callable, Iterator, Sequence
+from collections import deque
+from collections.abc import Callable, Iterable, Iterator, Sequence
 from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass
 from itertools import combinations
@@ -74,8 +75,6 @@ __all__ = [
     "PAIR_BINS",
     "RADIAL_REFINE",
     "SUBCELLS",
-    "TASKS_PER_WORKER",
-    "WINDOW_BYTES",
     "SampledSets",
     "centred_subgrid",
     "failure_sets",
@@ -211,68 +210,67 @@ def _symmetry(chain: KinematicChain, grid: TaskGrid, phys: JointLimits) -> _Symm
     return _Symmetry(normal_ok, normal_ok and full, normal_ok and not full)
 
 
-TASKS_PER_WORKER = 8
-"""On Dask, a run's chunks go out in groups, each OR-reduced on its worker
+GROUP_CHUNKS = 16
+"""On Dask, a round's chunks go out in groups of at most this many consecutive chunks
+(at least one group per worker), each OR-reduced on its worker
 (:func:`ftpin.workspace.sampling.group_marks`): one table per group travels instead of one
-per chunk. At least this many groups per worker, and groups of at most
-:data:`GROUP_CHUNKS` chunks, keep the workers evenly loaded to the end of a round.
-In-process every chunk is its own task. OR is order-free: the tables are the same either
-way."""
-
-GROUP_CHUNKS = 8
-"""At most this many chunks in a group (about 0.5 s of work for the Panda: the idle tail of
-a round on one worker is at most about one group)."""
+per chunk. A group is up to about 0.8 s of work for the Panda, the most a worker computes
+ahead of a pass's decision to stop (:func:`_stream`); the next round's groups keep the
+workers busy to the end of a round. Groups of 16 measured 4 % faster than groups of 8 on
+two workers (fewer tasks and bytes for this process to handle), 32 no faster still
+(docs/scaling.md). In-process every chunk is its own task. OR is order-free: the tables
+are the same either way."""
 
 
-WINDOW_BYTES = 256 * 2**20
-"""On Dask, the groups of one call go out at once up to this many bytes of results [B]
-(counted at the size of a run's tables): the workers keep working while this process ORs or
-computes a pass's tolerant cells, and the results in flight stay bounded."""
-
-
-def _run(
+def _stream(
     shared: SamplingProblem,
-    runs: Sequence[tuple[Sequence[ChunkTask], PackedMarks | WordMarks, Callable[[], None] | None]],
+    rounds: Iterable[Sequence[ChunkTask]],
+    acc: PackedMarks | WordMarks,
+    settle: Callable[[], bool] | None = None,
     *,
     progress: bool | None,
     desc: str,
     execution: Execution | None = None,
     stop: threading.Event | None = None,
 ) -> None:
-    """Mark the chunks of every (tasks, reduce, done) run: each group's OR-ed marks go to its
-    run's ``reduce``, and ``done()`` (if given) is called once its run's last group is
-    reduced, while later runs' groups still compute on the workers. Here or on Dask workers
-    (:mod:`ftpin.execution`).
+    """OR the marks of the chunks of ``rounds``, round after round, into ``acc``; after each
+    round's last group, ``settle()`` (if given) says whether to stop.
 
-    The groups (:data:`TASKS_PER_WORKER` per run) stream through
-    :meth:`~ftpin.execution.Execution.imap` in run order: ``shared`` is shipped once per
-    call, and no more than its window of mark tables (:data:`WINDOW_BYTES`, at least
-    2 x workers + 1; one at a time in-process) exist at once, each reduced as soon as the
-    ones before it are.
+    One stream (:meth:`~ftpin.execution.Execution.imap`, ``shared`` shipped once) carries
+    every round. A round is drawn from ``rounds`` only when the stream has room for its
+    first group: in-process (one chunk at a time, when its marks are wanted) after the
+    previous round has settled; on Dask already while the previous round's last groups
+    compute and ``settle()`` runs, so the workers do not wait at the end of a round (at
+    most :meth:`~ftpin.execution.Execution.default_window` groups are out at once). When
+    ``settle()`` says stop, the groups drawn ahead are cancelled and their marks never
+    reach ``acc``: ``acc`` holds exactly the rounds settled, wherever the chunks ran.
     """
     ex = execution if execution is not None else resolve_execution()
     dask = ex.client is not None
     workers = ex.n_workers if dask else 1
-    groups: list[tuple[GroupTask, PackedMarks | WordMarks, Callable[[], None] | None]] = []
-    for tasks, reduce, done in runs:
-        per = max(TASKS_PER_WORKER * workers, math.ceil(len(tasks) / GROUP_CHUNKS))
-        mine = group_tasks(tasks, per if dask else len(tasks))
-        groups += [(g, reduce, done if k == len(mine) - 1 else None) for k, g in enumerate(mine)]
-    total = sum(int(t[-1]) for tasks, _, _ in runs for t in tasks)
-    largest = max((acc.nbytes for _, acc, _ in runs), default=0)
-    window = 1  # in-process: one chunk at a time, when its result is wanted
-    if dask:
-        window = max(ex.default_window(), min(len(groups), WINDOW_BYTES // max(largest, 1)))
-    with progress_bar(total, desc=desc, progress=progress, unit="sample") as bar:
-        items = ex.imap(group_marks, [g for g, _, _ in groups], shared=shared, window=window)
+    ends: deque[tuple[int, bool]] = deque()  # per group drawn: its samples, last of its round
+    with progress_bar(0, desc=desc, progress=progress, unit="sample") as bar:
+
+        def groups() -> Iterator[GroupTask]:
+            for tasks in rounds:
+                per = max(workers, math.ceil(len(tasks) / GROUP_CHUNKS))
+                mine = group_tasks(tasks, per if dask else len(tasks))
+                bar.total += sum(int(t[-1]) for t in tasks)
+                bar.refresh()
+                for k, g in enumerate(mine):
+                    ends.append((sum(c for _, c in g[1]), k == len(mine) - 1))
+                    yield g
+
+        items = ex.imap(group_marks, groups(), shared=shared, window=ex.default_window())
         try:
-            for (group, reduce, done), res in zip(groups, items, strict=True):
+            for res in items:
                 if stop is not None and stop.is_set():
                     raise _Stopped
-                reduce(res)
-                bar.update(sum(c for _, c in group[1]))
-                if done is not None:
-                    done()
+                samples, last = ends.popleft()
+                acc(res)
+                bar.update(samples)
+                if last and settle is not None and settle():
+                    break
         finally:  # cancel what is outstanding now, while the client is open
             close = getattr(items, "close", None)
             if close is not None:
@@ -508,13 +506,8 @@ def _sample_w(
     ) / hits_grid.cell_measure
     n_w = _count(hits * ball_cells)
     acc = problem.new_marks("w")
-    _run(
-        problem,
-        [(_chunks("w", seq, math.ceil(n_w / rot), chunk), acc, None)],
-        progress=progress,
-        desc="W",
-        execution=execution,
-    )
+    tasks = _chunks("w", seq, math.ceil(n_w / rot), chunk)
+    _stream(problem, [tasks], acc, progress=progress, desc="W", execution=execution)
     w_fine = acc.unpacked()[0]
     idx = hits_grid.index(problem.world(np.arange(grid.size)))
     w = (idx >= 0) & w_fine[np.maximum(idx, 0)]
@@ -606,40 +599,44 @@ class _Pass:
     seqs: Iterator[np.random.SeedSequence]
     acc: PackedMarks | WordMarks
     rotations: int
-    n: int  # FK samples of the next round
+    n: int  # FK samples of the round being marked (of the first round until one settles)
     finish: Callable[[list[Any]], CellSets]
     total: int = 0
     prev: CellSets | None = None
     cur: CellSets | None = None
-    rounds: int = 0
-    done: bool = False
     t_other: float = 0.0
 
-    def next_round(self, chunk: int) -> list[ChunkTask]:
-        """The chunks of the next round, or none when the pass is done."""
-        if self.done or self.rounds > MAX_DOUBLINGS:
-            self.done = True
-            return []
-        if self.prev is not None and (
-            self.rotations * (self.total + self.n) > ftpin_limits.MAX_WORKSPACE_SAMPLES
-        ):
-            self.done = True  # over the sample bound: keep what we have (ftw_half shows it)
-            return []
-        _count(self.rotations * (self.total + self.n))
-        self.rounds += 1
-        return _chunks(self.kind, next(self.seqs), self.n, chunk)
+    def plan(self, chunk: int) -> Iterator[list[ChunkTask]]:
+        """The chunks of every round the pass may need, in order: the first count, then
+        each round doubles the total, for at most :data:`MAX_DOUBLINGS` doublings and
+        while within ``ftpin.limits.MAX_WORKSPACE_SAMPLES`` (past it the pass keeps what it
+        has; the FTW at half the samples shows it). Lazy: a round is drawn only when the
+        stream needs it.
 
-    def settle(self) -> None:
-        """After a round: the tolerant cells now; done when the doubling added few."""
+        Raises:
+            LimitError: The first round is over ``MAX_WORKSPACE_SAMPLES``.
+        """
+        n, total = self.n, 0
+        for r in range(MAX_DOUBLINGS + 1):
+            if r and self.rotations * (total + n) > ftpin_limits.MAX_WORKSPACE_SAMPLES:
+                return
+            _count(self.rotations * (total + n))
+            yield _chunks(self.kind, next(self.seqs), n, chunk)
+            total += n
+            n = total
+
+    def settle(self) -> bool:
+        """After a round: the tolerant cells now; whether the doubling added few enough
+        (:data:`CONVERGED`) to stop."""
         self.total += self.n
         t0 = time.perf_counter()
         cur = self.finish(self.acc.unpacked())
         self.t_other += time.perf_counter() - t0
-        if self.prev is not None and _settled(cur, self.prev):
-            self.done = True
-        else:
+        done = self.prev is not None and _settled(cur, self.prev)
+        if not done:
             self.prev, self.n = cur, self.total
         self.cur = cur
+        return done
 
     def result(
         self,
@@ -663,19 +660,22 @@ def _converge(
     """Draw samples for the passes in rounds that double each pass's total until its
     result settles (:data:`CONVERGED`, at most :data:`MAX_DOUBLINGS`).
 
-    On Dask each pass drives its own stream of chunks from a thread of this process, so one
-    pass's next round starts as soon as its own last one is reduced and its tolerant cells
-    computed, while the other passes' chunks keep the workers busy. In-process the passes'
-    rounds run together in one loop. A pass's result depends only on its own chunks: the
+    Each pass is one stream of rounds (:func:`_stream`). In-process the passes run one after
+    the other. On Dask each pass drives its stream from a thread of this process, so the
+    passes' chunks share the workers, and a pass's next round is already computing while
+    its last one settles. A pass's result depends only on its own chunks and rounds: the
     same either way, and the same as run alone.
     """
     ex = execution if execution is not None else resolve_execution()
     if ex.client is None or len(passes) < 2:
-        _rounds(problem, passes, chunk, progress, ex, None)
+        for ps in passes:
+            _pass_stream(problem, ps, chunk, progress, ex, None)
         return
     stop = threading.Event()
     with ThreadPoolExecutor(len(passes), thread_name_prefix="ftpin-pass") as pool:
-        futures = [pool.submit(_rounds, problem, [ps], chunk, progress, ex, stop) for ps in passes]
+        futures = [
+            pool.submit(_pass_stream, problem, ps, chunk, progress, ex, stop) for ps in passes
+        ]
         try:
             for f in futures:
                 f.result()
@@ -688,26 +688,22 @@ class _Stopped(Exception):
     """Raised in a pass's thread when another pass failed or the run was interrupted."""
 
 
-def _rounds(
+def _pass_stream(
     problem: SamplingProblem,
-    passes: Sequence[_Pass],
+    ps: _Pass,
     chunk: int,
     progress: bool | None,
     execution: Execution,
     stop: threading.Event | None,
 ) -> None:
-    """The rounds of ``passes``, together: one stream of chunks per round over every pass
-    not yet settled; a pass settles once its own last group is reduced."""
-    while True:
-        runs = [(ps, ps.next_round(chunk)) for ps in passes]
-        runs = [(ps, tasks) for ps, tasks in runs if tasks]
-        if not runs:
-            return
-        _run(
-            problem,
-            [(tasks, ps.acc, ps.settle) for ps, tasks in runs],
-            progress=progress,
-            desc="+".join(ps.kind for ps, _ in runs),
-            execution=execution,
-            stop=stop,
-        )
+    """The rounds of one pass, until it settles (:meth:`_Pass.settle`)."""
+    _stream(
+        problem,
+        ps.plan(chunk),
+        ps.acc,
+        ps.settle,
+        progress=progress,
+        desc=ps.kind,
+        execution=execution,
+        stop=stop,
+    )

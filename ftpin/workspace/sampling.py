@@ -35,6 +35,7 @@ __all__ = [
     "chunk_marks",
     "group_marks",
     "group_tasks",
+    "uniform_columns",
 ]
 
 FloatArray = NDArray[np.float64]
@@ -156,12 +157,46 @@ class SamplingProblem:
         return ir * nz + iz
 
 
+def uniform_columns(
+    rng: np.random.Generator,
+    lo: FloatArray,
+    hi: FloatArray,
+    count: int,
+    out: FloatArray | None = None,
+    columns: Sequence[int] | None = None,
+) -> FloatArray:
+    """``rng.uniform(lo, hi, size=(count, k))``, bit for bit, written column by column.
+
+    numpy draws ``lo + (hi - lo) * u`` with ``u = rng.random()`` in C order; broadcasting
+    ``lo`` and ``hi`` per element makes ``uniform`` about three times slower than
+    ``random``. Here the same ``u`` are scaled one column at a time.
+
+    Args:
+        rng: The generator (advanced by count x k doubles, as ``uniform`` would be).
+        lo, hi: (k,) bounds.
+        count: Rows.
+        out: Array to write into; default a new Fortran-order (count, k) array, so each
+            joint's column is contiguous for the kinematics and the keys.
+        columns: The k columns of ``out`` that receive the draws; default 0..k-1.
+    """
+    lo = np.asarray(lo, dtype=float)
+    span = np.asarray(hi, dtype=float) - lo
+    u = rng.random((count, lo.size))
+    if out is None:
+        out = np.empty((count, lo.size), order="F")
+    cols = range(lo.size) if columns is None else columns
+    for j, c in enumerate(cols):
+        np.multiply(u[:, j], span[j], out=out[:, c])
+        out[:, c] += lo[j]
+    return out
+
+
 def _sample(
     p: SamplingProblem, lim: JointLimits, rng: np.random.Generator, count: int, rotations: int
 ) -> tuple[FloatArray, FloatArray, FloatArray | None, float]:
     """Points (count R, 3), the configurations Q (count, n), the R random base angles of
     each (R, count) (``None`` for R = 1) and the FK time [s]: FK once, then R rotations."""
-    Q = rng.uniform(lim.lo, lim.hi, size=(count, p.chain.n))
+    Q = uniform_columns(rng, lim.lo, lim.hi, count)
     t0 = time.perf_counter()
     if rotations == 1:
         return p.chain.positions(Q, single_trig=True), Q, None, time.perf_counter() - t0
@@ -241,8 +276,7 @@ def _base_at_zero(p: SamplingProblem, rng: np.random.Generator, count: int) -> F
     """Samples of Φ with the base joint and the joints that cannot move the tool at 0."""
     cols = [k for k in range(1, p.chain.n) if not p.chain.inert[k]]
     Q = np.zeros((count, p.chain.n), order="F")  # columns contiguous: FK and keys read them
-    Q[:, cols] = rng.uniform(p.phys.lo[cols], p.phys.hi[cols], size=(count, len(cols)))
-    return Q
+    return uniform_columns(rng, p.phys.lo[cols], p.phys.hi[cols], count, out=Q, columns=cols)
 
 
 def _cylinder_marks(p: SamplingProblem, rng: np.random.Generator, count: int) -> ChunkResult:
@@ -270,9 +304,9 @@ def group_marks(p: SamplingProblem, task: GroupTask) -> ChunkResult:
     """Several chunks of one kind (:func:`chunk_marks`), their marks OR-ed here.
 
     A group of one chunk returns the chunk's marks. Otherwise the marks are OR-ed into
-    :meth:`SamplingProblem.new_marks`; cylinder tables are then returned as pairs or as the
-    dense words, whichever is smaller (:func:`ftpin.workspace.marks.compact_words`). The
-    result equals the OR of the chunks' marks, whatever the grouping.
+    :meth:`SamplingProblem.new_marks`; cylinder tables are then returned in their smallest
+    form (pairs, masked words or dense words: :func:`ftpin.workspace.marks.compact_words`).
+    The result equals the OR of the chunks' marks, whatever the grouping.
     """
     kind, chunks = task
     if not chunks:
