@@ -557,9 +557,7 @@ def test_imap_draws_an_iterator_of_tasks_only_as_the_window_allows(cluster) -> N
         resolve_execution().imap(_identity, iter(range(3)), weights=[1, 1, 1])
 
 
-def test_imap_refuses_an_iterator_past_max_tasks_before_submitting_it(
-    cluster, monkeypatch
-) -> None:
+def test_imap_refuses_an_iterator_past_max_tasks_before_submitting_it(cluster, monkeypatch) -> None:
     import ftpin.execution as execution
 
     _, client = cluster
