@@ -1,14 +1,22 @@
-"""ftpin.viz.html: the packed commands decode to what went in; the page fetches nothing."""
+"""ftpin.viz.html: the packed commands decode to what went in; the page fetches nothing;
+a Chromium that hangs (after its screenshot, or before) is stopped (a stand-in executable).
+"""
 
 from __future__ import annotations
 
 import base64
 import gzip
 import struct
+import sys
+import time
+from pathlib import Path
 
+import psutil
+import pytest
 import umsgpack
 
-from ftpin.viz.html import CONTENT_SECURITY_POLICY, pack_commands, static_html
+from ftpin.errors import FtpinError
+from ftpin.viz.html import CONTENT_SECURITY_POLICY, pack_commands, screenshot_html, static_html
 
 
 def _unpack(s: str) -> list[dict]:
@@ -48,3 +56,46 @@ def test_static_page_has_the_policy_escapes_the_title_and_frames_the_box():
     assert (
         "http://" not in page.split("<script>")[0] and "https://" not in page.split("<script>")[0]
     )
+
+
+def _fake_chromium(tmp_path: Path, body: str) -> Path:
+    """An executable standing in for Chromium: ``body`` runs with ``shot`` (the
+    ``--screenshot=`` path) and ``pid_file`` defined."""
+    exe = tmp_path / "fake-chromium"
+    exe.write_text(
+        f"#!{sys.executable}\n"
+        "import os, sys, time\n"
+        "shot = next(a.split('=', 1)[1] for a in sys.argv if a.startswith('--screenshot='))\n"
+        f"pid_file = {str(tmp_path / 'pid')!r}\n"
+        "open(pid_file, 'w').write(str(os.getpid()))\n" + body
+    )
+    exe.chmod(0o755)
+    return exe
+
+
+_PNG = b"\x89PNG\r\n\x1a\n" + b"\x00" * 20 + b"\x00\x00\x00\x00IEND\xaeB`\x82"
+
+
+def test_a_chromium_that_hangs_after_its_screenshot_is_stopped_and_the_png_kept(
+    tmp_path: Path,
+) -> None:
+    exe = _fake_chromium(tmp_path, f"open(shot, 'wb').write({_PNG!r})\ntime.sleep(300)\n")
+    page = tmp_path / "p.html"
+    page.write_text("<html></html>")
+    t0 = time.monotonic()
+    out = screenshot_html(page, tmp_path / "s.png", chromium=str(exe), timeout=60)
+    assert time.monotonic() - t0 < 30  # the grace after the screenshot, not the timeout
+    assert out.read_bytes() == _PNG
+    pid = int((tmp_path / "pid").read_text())
+    assert not psutil.pid_exists(pid) or psutil.Process(pid).status() == psutil.STATUS_ZOMBIE
+
+
+def test_a_chromium_that_writes_nothing_times_out_and_is_stopped(tmp_path: Path) -> None:
+    exe = _fake_chromium(tmp_path, "print('stuck', file=sys.stderr, flush=True)\ntime.sleep(300)\n")
+    page = tmp_path / "p.html"
+    page.write_text("<html></html>")
+    with pytest.raises(FtpinError, match=r"did not finish within 1 s; its last output:\nstuck"):
+        screenshot_html(page, tmp_path / "s.png", chromium=str(exe), timeout=1)
+    assert not (tmp_path / "s.png").exists()
+    pid = int((tmp_path / "pid").read_text())
+    assert not psutil.pid_exists(pid) or psutil.Process(pid).status() == psutil.STATUS_ZOMBIE

@@ -399,21 +399,71 @@ def screenshot_html(
             f"--screenshot={shot}",
             src.as_uri(),
         ]
-        try:
-            proc = subprocess.run(cmd, capture_output=True, timeout=timeout, check=False)
-        except subprocess.TimeoutExpired as exc:
-            tail = (exc.stderr or b"").decode("utf-8", "replace").strip().splitlines()[-8:]
+        log = Path(profile) / "chromium.log"
+        with log.open("wb") as err:
+            proc = subprocess.Popen(
+                cmd, stdout=subprocess.DEVNULL, stderr=err, start_new_session=True
+            )
+            try:
+                finished = _wait_for_screenshot(proc, shot, timeout)
+            finally:
+                _kill_group(proc)
+        stderr = log.read_bytes().decode("utf-8", "replace")
+        if not finished:
+            tail = stderr.strip().splitlines()[-8:]
             raise FtpinError(
                 f"Chromium did not finish within {timeout:g} s"
                 + ("; its last output:\n" + "\n".join(tail) if tail else "")
-            ) from None
+            )
         if console is not None:
-            for line in proc.stderr.decode("utf-8", "replace").splitlines():
+            for line in stderr.splitlines():
                 if ":CONSOLE" in line or "Content Security Policy" in line:
                     console.append(line)
         if not shot.is_file():  # an old file at png_path is not mistaken for a new screenshot
             raise FtpinError(
-                f"Chromium wrote no screenshot (exit {proc.returncode}): "
-                f"{proc.stderr.decode('utf-8', 'replace')[-800:]}"
+                f"Chromium wrote no screenshot (exit {proc.returncode}): {stderr[-800:]}"
             )
         return write_bytes_atomic(out, shot.read_bytes(), force=force)
+
+
+_PNG_END = b"\x00\x00\x00\x00IEND\xaeB`\x82"
+"""The last 12 bytes of every PNG file (the empty IEND chunk and its CRC)."""
+
+CHROMIUM_EXIT_GRACE = 5.0
+"""Seconds Chromium may take to exit after it has written a whole screenshot [s]."""
+
+
+def _wait_for_screenshot(proc: Any, shot: Path, timeout: float) -> bool:
+    """Wait until Chromium exits or its screenshot is a whole PNG, at most ``timeout`` [s].
+
+    Headless Chromium sometimes hangs after it has written the screenshot; a whole PNG
+    (ending in its IEND chunk) is then taken and the browser stopped.
+    """
+    import subprocess
+    import time
+
+    deadline = time.monotonic() + timeout
+    while time.monotonic() < deadline:
+        if proc.poll() is not None:
+            return True
+        if shot.is_file() and shot.read_bytes()[-len(_PNG_END) :] == _PNG_END:
+            try:
+                proc.wait(timeout=CHROMIUM_EXIT_GRACE)
+            except subprocess.TimeoutExpired:
+                pass  # it hung after writing: the screenshot is whole
+            return True
+        time.sleep(0.05)
+    return False
+
+
+def _kill_group(proc: Any) -> None:
+    """Stop Chromium and the processes it started (its own session), if still running."""
+    import os
+    import signal
+
+    if proc.poll() is None:
+        try:
+            os.killpg(proc.pid, signal.SIGKILL)
+        except (AttributeError, ProcessLookupError, PermissionError):
+            proc.kill()
+    proc.wait()
