@@ -242,11 +242,55 @@ def test_a_stream_holds_exactly_the_rounds_settled(recorded: dict, workers: int)
         want(chunk_marks(problem, t))
     with resolve_execution(workers=workers or None) as ex:
         acc = problem.new_marks("frame")
-        sampled._stream(problem, plan(), acc, settle, progress=False, desc="t", execution=ex)
+        bar = sampled._Progress(_Bar())
+        sampled._stream(problem, plan(), acc, settle, progress=bar, execution=ex)
     for got, ref in zip(acc.tables, want.tables, strict=True):
         np.testing.assert_array_equal(got, ref)
     assert len(settled) == 1
+    assert bar.bar.n == 4 * 2000  # the bar counts the samples reduced, not those drawn ahead
     if workers:
         assert settled[0] >= 2  # the second round was drawn before the first settled
+        assert bar.bar.total > bar.bar.n
     else:
-        assert drawn == [0]
+        assert drawn == [0] and bar.bar.total == bar.bar.n
+
+
+class _Bar:
+    """A stand-in progress bar: what the workspace reports to it."""
+
+    def __init__(self, total: int = 0, **kw: object) -> None:
+        self.total, self.n, self.closed = total, 0, False
+
+    def update(self, k: int) -> None:
+        self.n += k
+
+    def refresh(self) -> None:
+        pass
+
+    def __enter__(self) -> _Bar:
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        self.closed = True
+
+
+@pytest.mark.parametrize("workers", [0, 2])
+def test_one_progress_bar_over_every_pass(panda: ftpin.Arm, workers: int, monkeypatch) -> None:
+    """One bar per run, in-process and on Dask (where the passes run at once): it ends at
+    the forward-kinematics samples of every pass, as the result counts them."""
+    if workers:
+        pytest.importorskip("distributed")
+    bars: list[_Bar] = []
+
+    def bar(total: int, **kw: object) -> _Bar:
+        bars.append(_Bar(total))
+        return bars[-1]
+
+    monkeypatch.setattr(sampled, "progress_bar", bar)
+    r = failure_tolerant_workspace(
+        panda, resolution=0.25, method="sampled", progress=True, workers=workers or None
+    )
+    assert len(bars) == 1 and bars[0].closed
+    s, rot = r.samples, 4  # the W pass's FK samples serve 4 base angles (docs/theory.md §7.3)
+    fk = -(-s["w"] // rot) + s["frame"] + s["cylinder"] + s.get("reach", 0) // rot
+    assert bars[0].n == fk and bars[0].total == fk

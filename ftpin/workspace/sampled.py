@@ -222,14 +222,39 @@ two workers (fewer tasks and bytes for this process to handle), 32 no faster sti
 are the same either way."""
 
 
+class _Progress:
+    """The one progress bar of a run, over the samples of every pass: its total grows as
+    rounds are drawn, and the passes' threads update it under a lock."""
+
+    def __init__(self, bar: Any) -> None:
+        self.bar = bar
+        self._lock = threading.Lock()
+
+    def drawn(self, samples: int) -> None:
+        """A round of ``samples`` was drawn."""
+        with self._lock:
+            self.bar.total += samples
+            self.bar.refresh()
+
+    def reduced(self, samples: int) -> None:
+        """A group of ``samples`` was reduced."""
+        with self._lock:
+            self.bar.update(samples)
+
+    def end(self) -> None:
+        """The run is over: rounds drawn ahead and cancelled leave the total."""
+        with self._lock:
+            self.bar.total = self.bar.n
+            self.bar.refresh()
+
+
 def _stream(
     shared: SamplingProblem,
     rounds: Iterable[Sequence[ChunkTask]],
     acc: PackedMarks | WordMarks,
     settle: Callable[[], bool] | None = None,
     *,
-    progress: bool | None,
-    desc: str,
+    progress: _Progress,
     execution: Execution | None = None,
     stop: threading.Event | None = None,
 ) -> None:
@@ -249,32 +274,30 @@ def _stream(
     dask = ex.client is not None
     workers = ex.n_workers if dask else 1
     ends: deque[tuple[int, bool]] = deque()  # per group drawn: its samples, last of its round
-    with progress_bar(0, desc=desc, progress=progress, unit="sample") as bar:
 
-        def groups() -> Iterator[GroupTask]:
-            for tasks in rounds:
-                per = max(workers, math.ceil(len(tasks) / GROUP_CHUNKS))
-                mine = group_tasks(tasks, per if dask else len(tasks))
-                bar.total += sum(int(t[-1]) for t in tasks)
-                bar.refresh()
-                for k, g in enumerate(mine):
-                    ends.append((sum(c for _, c in g[1]), k == len(mine) - 1))
-                    yield g
+    def groups() -> Iterator[GroupTask]:
+        for tasks in rounds:
+            per = max(workers, math.ceil(len(tasks) / GROUP_CHUNKS))
+            mine = group_tasks(tasks, per if dask else len(tasks))
+            progress.drawn(sum(int(t[-1]) for t in tasks))
+            for k, g in enumerate(mine):
+                ends.append((sum(c for _, c in g[1]), k == len(mine) - 1))
+                yield g
 
-        items = ex.imap(group_marks, groups(), shared=shared, window=ex.default_window())
-        try:
-            for res in items:
-                if stop is not None and stop.is_set():
-                    raise _Stopped
-                samples, last = ends.popleft()
-                acc(res)
-                bar.update(samples)
-                if last and settle is not None and settle():
-                    break
-        finally:  # cancel what is outstanding now, while the client is open
-            close = getattr(items, "close", None)
-            if close is not None:
-                close()
+    items = ex.imap(group_marks, groups(), shared=shared, window=ex.default_window())
+    try:
+        for res in items:
+            if stop is not None and stop.is_set():
+                raise _Stopped
+            samples, last = ends.popleft()
+            acc(res)
+            progress.reduced(samples)
+            if last and settle is not None and settle():
+                break
+    finally:  # cancel what is outstanding now, while the client is open
+        close = getattr(items, "close", None)
+        if close is not None:
+            close()
 
 
 def _chunks(kind: str, seed: np.random.SeedSequence, total: int, chunk: int) -> list[ChunkTask]:
@@ -424,8 +447,61 @@ def sample_sets(
     s_w, s_frame, s_reach, s_cyl = np.random.SeedSequence(seed).spawn(4)
     ball = reach_bound(chain, phys) + grid.resolution
     problem = SamplingProblem(chain, grid, art, phys, base_rotations=rot, fine=hits_grid)
-    w, n_w, fk, other = _sample_w(problem, ball, hits, s_w, chunk, progress, execution)
-    w_cells = np.flatnonzero(w)
+    with progress_bar(0, desc="workspace", progress=progress, unit="sample") as bar:
+        run_bar = _Progress(bar)
+        w, n_w, fk, other = _sample_w(problem, ball, hits, s_w, chunk, run_bar, execution)
+        w_cells = np.flatnonzero(w)
+        problem = _pass_problem(
+            problem, w_cells, sym, (reach_sets, frame_sets, cyl_sets), bins_of, ball, fine
+        )
+        radial, ring_rows = problem.radial_shape, problem.ring_rows
+        _check_table_sizes(problem, w_cells.size, len(all_sets))
+        counts = {"w": n_w, "frame": 0, "reach": 0, "cylinder": 0}
+        states: list[_Pass] = []
+
+        def add(kind: str, seq: Any, sets: Any, r: int, n0: float) -> None:
+            acc = problem.new_marks(kind)
+            finish = _finisher(problem, kind, sets, w_cells, bins_of)
+            seqs = iter(seq.spawn(MAX_DOUBLINGS + 1))
+            states.append(_Pass(kind, seqs, acc, r, math.ceil(_count(n0) / r), finish))
+
+        if frame_sets:
+            fine_w = w_cells.size * sub**grid.dim
+            worst = worst_bins(art, phys, [s[1:] for s in frame_sets], problem.frame_bins)
+            add("frame", s_frame, frame_sets, 1, hits * fine_w * worst)
+        if reach_sets:
+            cells = int(np.prod(radial)) if radial else w_cells.size
+            worst = worst_bins(art, phys, list(reach_sets), problem.bins)
+            add("reach", s_reach, reach_sets, rot, hits * cells * worst)
+        if cyl_sets:
+            worst = worst_bins(art, phys, list(cyl_sets), problem.cyl_bins)
+            n0 = hits * (int(ring_rows.max()) + 1) * worst
+            add("cylinder", s_cyl, cyl_sets, 1, n0)
+        _converge(problem, states, chunk, run_bar, execution)
+        run_bar.end()
+        results = [ps.result() for ps in states]
+        tolerant: CellSets = {k: v for res in results for k, v in res[0].items()}
+        half: CellSets = {k: v for res in results for k, v in res[1].items()}
+        for ps, res in zip(states, results, strict=True):
+            counts[ps.kind], fk, other = res[2], fk + res[3], other + res[4]
+        return SampledSets(w, tolerant, half, counts, single, fk, other, sym.names())
+
+
+def _pass_problem(
+    w_problem: SamplingProblem,
+    w_cells: NDArray[np.intp],
+    sym: _Symmetry,
+    sets: tuple[tuple[tuple[int, ...], ...], ...],
+    bins_of: Callable[[tuple[int, ...]], tuple[int, ...]],
+    ball: float,
+    fine: float,
+) -> SamplingProblem:
+    """The problem of the post-failure passes, once W (``w_cells``) is known: W's table
+    rows, the radial cells (a base joint on the full circle) or the cylinder and its rings
+    (a limited one), and the (reach, frame, cylinder) ``sets`` with their lock bins."""
+    p = w_problem
+    grid, chain = p.grid, p.chain
+    reach_sets, frame_sets, cyl_sets = sets
     rows = np.full(grid.size, -1, dtype=np.int64)
     rows[w_cells] = np.arange(w_cells.size)
     radial: tuple[int, ...] = ()
@@ -436,12 +512,12 @@ def sample_sets(
     if cyl_sets and chain.base_axis is not None:
         radius = ball + grid.resolution
         cyl = Cylinder.around(chain.base_point, chain.base_axis, radius, fine, grid.dim)
-        ring_rows = cyl.rows(problem.world(w_cells))
-    problem = SamplingProblem(
+        ring_rows = cyl.rows(p.world(w_cells))
+    return SamplingProblem(
         chain,
         grid,
-        art,
-        phys,
+        p.art,
+        p.phys,
         reach_sets,
         tuple(bins_of(s) for s in reach_sets),
         frame_sets,
@@ -449,42 +525,13 @@ def sample_sets(
         rows,
         radial,
         fine,
-        rot,
-        hits_grid,
+        p.base_rotations,
+        p.hits_grid,
         cyl,
         cyl_sets,
         tuple(bins_of(s) for s in cyl_sets),
         ring_rows,
     )
-    _check_table_sizes(problem, w_cells.size, len(all_sets))
-    counts = {"w": n_w, "frame": 0, "reach": 0, "cylinder": 0}
-    states: list[_Pass] = []
-
-    def add(kind: str, seq: Any, sets: Any, r: int, n0: float) -> None:
-        acc = problem.new_marks(kind)
-        finish = _finisher(problem, kind, sets, w_cells, bins_of)
-        seqs = iter(seq.spawn(MAX_DOUBLINGS + 1))
-        states.append(_Pass(kind, seqs, acc, r, math.ceil(_count(n0) / r), finish))
-
-    if frame_sets:
-        fine_w = w_cells.size * sub**grid.dim
-        worst = worst_bins(art, phys, [s[1:] for s in frame_sets], problem.frame_bins)
-        add("frame", s_frame, frame_sets, 1, hits * fine_w * worst)
-    if reach_sets:
-        cells = int(np.prod(radial)) if radial else w_cells.size
-        worst = worst_bins(art, phys, list(reach_sets), problem.bins)
-        add("reach", s_reach, reach_sets, rot, hits * cells * worst)
-    if cyl_sets:
-        worst = worst_bins(art, phys, list(cyl_sets), problem.cyl_bins)
-        n0 = hits * (int(ring_rows.max()) + 1) * worst
-        add("cylinder", s_cyl, cyl_sets, 1, n0)
-    _converge(problem, states, chunk, progress, execution)
-    results = [ps.result() for ps in states]
-    tolerant: CellSets = {k: v for res in results for k, v in res[0].items()}
-    half: CellSets = {k: v for res in results for k, v in res[1].items()}
-    for ps, res in zip(states, results, strict=True):
-        counts[ps.kind], fk, other = res[2], fk + res[3], other + res[4]
-    return SampledSets(w, tolerant, half, counts, single, fk, other, sym.names())
 
 
 def _sample_w(
@@ -493,7 +540,7 @@ def _sample_w(
     hits: float,
     seq: np.random.SeedSequence,
     chunk: int,
-    progress: bool | None,
+    progress: _Progress,
     execution: Execution | None,
 ) -> tuple[BoolArray, int, float, float]:
     """Pass 1: W on the fine hit grid (``hits`` samples of A per fine cell of the reach ball).
@@ -507,7 +554,7 @@ def _sample_w(
     n_w = _count(hits * ball_cells)
     acc = problem.new_marks("w")
     tasks = _chunks("w", seq, math.ceil(n_w / rot), chunk)
-    _stream(problem, [tasks], acc, progress=progress, desc="W", execution=execution)
+    _stream(problem, [tasks], acc, progress=progress, execution=execution)
     w_fine = acc.unpacked()[0]
     idx = hits_grid.index(problem.world(np.arange(grid.size)))
     w = (idx >= 0) & w_fine[np.maximum(idx, 0)]
@@ -654,7 +701,7 @@ def _converge(
     problem: SamplingProblem,
     passes: Sequence[_Pass],
     chunk: int,
-    progress: bool | None,
+    progress: _Progress,
     execution: Execution | None = None,
 ) -> None:
     """Draw samples for the passes in rounds that double each pass's total until its
@@ -692,7 +739,7 @@ def _pass_stream(
     problem: SamplingProblem,
     ps: _Pass,
     chunk: int,
-    progress: bool | None,
+    progress: _Progress,
     execution: Execution,
     stop: threading.Event | None,
 ) -> None:
@@ -703,7 +750,6 @@ def _pass_stream(
         ps.acc,
         ps.settle,
         progress=progress,
-        desc=ps.kind,
         execution=execution,
         stop=stop,
     )
