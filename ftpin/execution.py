@@ -713,7 +713,11 @@ class _Interrupts:
             raise KeyboardInterrupt
 
     def __exit__(self, *exc: object) -> None:
-        if self._saved is not None and signal.getsignal(signal.SIGINT) == self._handler:
+        if (
+            self._saved is not None
+            and threading.current_thread() is threading.main_thread()  # (a generator may
+            and signal.getsignal(signal.SIGINT) == self._handler  # be closed elsewhere)
+        ):
             signal.signal(signal.SIGINT, self._saved)
         self._saved = None
 
