@@ -683,43 +683,56 @@ class _SigintIgnored:
 
 
 class _Interrupts:
-    """Ctrl-C while Dask results are awaited in the main thread: raised as usual and also
-    remembered, so that one landing in a finaliser (Python prints and drops an exception
-    raised in ``__del__``, such as a released Dask future's) still stops the stream at its
-    next result. Only Python's default SIGINT handler is replaced, and only in the main
-    thread; elsewhere :meth:`check` never raises.
+    """Ctrl-C while Dask results are awaited: raised as usual and also counted, so that one
+    landing in a finaliser (Python prints and drops an exception raised in ``__del__``, such
+    as a released Dask future's) still stops a stream at its next result.
+
+    One handler for the process, installed from the main thread while at least one stream
+    is open (streams may close in any order: generators) and only in place of Python's
+    default one; the handler that was there comes back when the last stream closes. A
+    stream in another thread sees the count too, but installs nothing.
     """
 
-    def __init__(self) -> None:
-        self.seen = False
-        self._saved: Any = None
-        self._handler = self._handle  # one bound method, to recognise it when restoring
+    _lock = threading.Lock()
+    _open = 0  # streams that installed (or share) the handler
+    _saved: Any = None
+    _count = 0  # Ctrl-Cs the handler has seen
 
     def __enter__(self) -> _Interrupts:
-        if (
-            threading.current_thread() is threading.main_thread()
-            and signal.getsignal(signal.SIGINT) is signal.default_int_handler
-        ):
-            self._saved = signal.signal(signal.SIGINT, self._handler)
+        cls = type(self)
+        self._seen = cls._count
+        self._shares = False
+        if threading.current_thread() is threading.main_thread():
+            with cls._lock:
+                current = signal.getsignal(signal.SIGINT)
+                if current is signal.default_int_handler:  # (also if it was put back)
+                    cls._saved = signal.signal(signal.SIGINT, _Interrupts._handle)
+                    current = _Interrupts._handle
+                if current is _Interrupts._handle:
+                    cls._open += 1
+                    self._shares = True
         return self
 
-    def _handle(self, signum: int, frame: Any) -> None:
-        self.seen = True
+    @staticmethod
+    def _handle(signum: int, frame: Any) -> None:
+        _Interrupts._count += 1
         raise KeyboardInterrupt
 
     def check(self) -> None:
         """Raise :class:`KeyboardInterrupt` if Ctrl-C was pressed since :meth:`__enter__`."""
-        if self.seen:
+        if type(self)._count != self._seen:
             raise KeyboardInterrupt
 
     def __exit__(self, *exc: object) -> None:
-        if (
-            self._saved is not None
-            and threading.current_thread() is threading.main_thread()  # (a generator may
-            and signal.getsignal(signal.SIGINT) == self._handler  # be closed elsewhere)
-        ):
-            signal.signal(signal.SIGINT, self._saved)
-        self._saved = None
+        cls = type(self)
+        if not self._shares or threading.current_thread() is not threading.main_thread():
+            return  # (a generator closed in another thread leaves the handler, which raises)
+        self._shares = False
+        with cls._lock:
+            cls._open -= 1
+            if cls._open == 0 and signal.getsignal(signal.SIGINT) is _Interrupts._handle:
+                signal.signal(signal.SIGINT, cls._saved)
+                cls._saved = None
 
 
 def _check_reachable(address: str) -> None:

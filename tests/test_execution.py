@@ -308,7 +308,7 @@ def _scheduler_tasks(dask_scheduler) -> int:  # Dask passes its Scheduler by thi
     return len(dask_scheduler.tasks)
 
 
-def test_ctrl_c_cancels_the_futures(cluster) -> None:
+def test_ctrl_c_cancels_the_futures(cluster, default_sigint) -> None:
     _, client = cluster
     ex = resolve_execution(client=client)
     before = client.run_on_scheduler(_scheduler_tasks)

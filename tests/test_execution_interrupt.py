@@ -84,7 +84,7 @@ def test_ctrl_c_while_two_workspace_passes_stream_from_threads(tmp_path: Path) -
 
 
 @pytest.mark.filterwarnings("ignore::pytest.PytestUnraisableExceptionWarning")  # the drop itself
-def test_a_ctrl_c_dropped_in_a_finaliser_still_stops_the_wait() -> None:
+def test_a_ctrl_c_dropped_in_a_finaliser_still_stops_the_wait(default_sigint) -> None:
     """Python prints and drops an exception raised in ``__del__`` (a Dask future releases
     itself there): the interrupt is remembered, and the stream raises it at its next step."""
     from ftpin.execution import _Interrupts
@@ -100,3 +100,25 @@ def test_a_ctrl_c_dropped_in_a_finaliser_still_stops_the_wait() -> None:
         with pytest.raises(KeyboardInterrupt):
             interrupts.check()
     assert signal.getsignal(signal.SIGINT) is before  # the default handler is back
+
+
+def test_streams_closed_in_any_order_give_the_default_handler_back(default_sigint) -> None:
+    """Streams are generators: they may close in any order. The handler goes back once the
+    last one closes, and a Ctrl-C seen while both were open stops both."""
+    from ftpin.execution import _Interrupts
+
+    before = signal.getsignal(signal.SIGINT)
+    a, b = _Interrupts(), _Interrupts()
+    a.__enter__()
+    b.__enter__()
+    with pytest.raises(KeyboardInterrupt):
+        signal.raise_signal(signal.SIGINT)
+    for s in (a, b):
+        with pytest.raises(KeyboardInterrupt):
+            s.check()
+    a.__exit__()  # the first one opened closes first
+    assert signal.getsignal(signal.SIGINT) is not before  # b is still open
+    b.__exit__()
+    assert signal.getsignal(signal.SIGINT) is before
+    with _Interrupts() as c:  # a new stream starts from no interrupt
+        c.check()
