@@ -106,9 +106,14 @@ def spawn_seeds(seed: int | None, n: int) -> list[np.random.SeedSequence]:
     """
     if isinstance(n, bool) or not isinstance(n, (int, np.integer)) or n < 0:
         raise ExecutionError(f"number of random streams must be an integer >= 0; got {n!r}")
-    if n > MAX_TASKS:
-        raise limit_error("number of chunks", int(n), "MAX_TASKS", hint="use larger chunks")
+    _check_task_count(int(n))
     return np.random.SeedSequence(draw_seed(seed)).spawn(int(n))
+
+
+def _check_task_count(n: int) -> None:
+    """Refuse ``n`` chunks over :data:`ftpin.limits.MAX_TASKS` (a LimitError)."""
+    if n > MAX_TASKS:
+        raise limit_error("number of chunks", n, "MAX_TASKS", hint="use larger chunks")
 
 
 # --------------------------------------------------------------------------- limits
@@ -350,10 +355,8 @@ class Execution:
         total: int | None = None
         if isinstance(tasks, Sized):
             tasks = list(tasks)
-            if self.client is not None and len(tasks) > MAX_TASKS:
-                raise limit_error(
-                    "number of chunks", len(tasks), "MAX_TASKS", hint="use larger chunks"
-                )
+            if self.client is not None:
+                _check_task_count(len(tasks))
             w = [1] * len(tasks) if weights is None else [int(x) for x in weights]
             if len(w) != len(tasks):
                 raise ExecutionError(f"{len(w)} weights for {len(tasks)} tasks")
@@ -418,13 +421,7 @@ class Execution:
                     batch = list(islice(pairs, max(room, 0)))
                     if not batch:
                         return
-                    if sent + len(batch) > MAX_TASKS:
-                        raise limit_error(
-                            "number of chunks",
-                            sent + len(batch),
-                            "MAX_TASKS",
-                            hint="use larger chunks",
-                        )
+                    _check_task_count(sent + len(batch))
                     futs = client.map(func, [ref] * len(batch), [t for t, _ in batch], pure=False)
                     for j, (f, (_, wt)) in enumerate(zip(futs, batch, strict=True)):
                         pending[f.key] = (sent + j, f)

@@ -174,6 +174,13 @@ class KinematicChain:
             v = _placed(self.rotations[k], self.translations[k], v)
         return np.stack([np.broadcast_to(np.asarray(c, dtype=float), (N,)) for c in v], axis=1)
 
+    def _rotation_axis(self) -> FloatArray:
+        """:attr:`base_axis`, or an FtpinError when the first joint is not revolute."""
+        axis = self.base_axis
+        if axis is None:
+            raise FtpinError("the first joint is prismatic: there is no base axis to rotate about")
+        return axis
+
     def rotate_about_base(self, P: FloatArray, angle: FloatArray | float) -> FloatArray:
         """World points P (..., 3) [m] rotated about :attr:`base_axis` by ``angle`` [rad]
         (broadcast against P's leading shape): Rodrigues' formula about the axis through
@@ -182,9 +189,7 @@ class KinematicChain:
         Raises:
             FtpinError: The first joint is not revolute (no base axis).
         """
-        axis = self.base_axis
-        if axis is None:
-            raise FtpinError("the first joint is prismatic: there is no base axis to rotate about")
+        axis = self._rotation_axis()
         ax, ay, az = axis
         v = np.asarray(P, dtype=float) - self.base_point
         x, y, z = v[..., 0], v[..., 1], v[..., 2]
@@ -204,9 +209,7 @@ class KinematicChain:
         Raises:
             FtpinError: The first joint is not revolute (no base axis).
         """
-        axis = self.base_axis
-        if axis is None:
-            raise FtpinError("the first joint is prismatic: there is no base axis to rotate about")
+        axis = self._rotation_axis()
         v = np.asarray(P, dtype=float) - self.base_point
         fixed = (v @ axis)[:, None] * axis
         normal = v - fixed
