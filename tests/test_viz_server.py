@@ -179,6 +179,21 @@ def test_server_stops_when_its_parent_is_killed(tmp_path: Path) -> None:
             os.kill(server_pid, signal.SIGKILL)
 
 
+def test_server_whose_parent_died_first_does_not_start() -> None:
+    # the parent can die between starting the server and the server's first look at it;
+    # the server is told its parent's pid, so it does not mistake its adopter for it
+    from ftpin.viz.server import server_command
+
+    gone = subprocess.Popen([sys.executable, "-c", "pass"])
+    gone.wait()
+    command = server_command()
+    assert command[-2:] == ["--parent-pid", str(os.getpid())]
+    command[-1] = str(gone.pid)  # a process that is not the server's parent (it has ended)
+    run = subprocess.run(command, capture_output=True, text=True, timeout=60)
+    assert run.returncode == 0, run.stderr
+    assert "web_url=" not in run.stdout  # it never served
+
+
 def test_live_page_policy_blocks_external_loads(tmp_path: Path) -> None:
     """The live page's Content-Security-Policy refuses a load from elsewhere (in Chromium)."""
     from ftpin.viz import find_chromium, screenshot_html

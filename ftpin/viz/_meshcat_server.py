@@ -18,8 +18,8 @@ read the scene.
 The ``/ftpin/`` page carries a Content-Security-Policy header (:data:`LIVE_PAGE_POLICY`)
 that allows requests to this server only, so a mesh or texture that names an outside address
 is not fetched. Prints ``zmq_url=...`` and ``web_url=...`` on stdout, then serves until
-terminated, or until the process that started it is gone (checked every second), so that a
-parent killed without a chance to stop it leaves no orphaned server behind.
+terminated, or until the process that started it (``--parent-pid``) is gone (checked every
+second), so that a parent killed without a chance to stop it leaves no orphaned server behind.
 """
 
 from __future__ import annotations
@@ -174,7 +174,12 @@ def _bridge_class() -> Any:
 
 
 def main(argv: list[str] | None = None) -> int:
-    """Start the bridge on 127.0.0.1, print its URLs, serve until SIGTERM/SIGINT."""
+    """Start the bridge on 127.0.0.1, print its URLs, serve until SIGTERM/SIGINT.
+
+    ``--parent-pid PID`` names the process that started this one: the server stops when it
+    is no longer this process's parent, and does not start when it is not its parent to
+    begin with (it died first). Without it, the parent at start-up is taken.
+    """
     import argparse
 
     import tornado.ioloop
@@ -182,7 +187,13 @@ def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(prog="ftpin.viz._meshcat_server")
     parser.add_argument("--zmq-port", type=int, default=None)
     parser.add_argument("--web-port", type=int, default=None)
+    parser.add_argument("--parent-pid", type=int, default=None)
     args = parser.parse_args(argv)
+    # the parent is known before anything else runs: read later, a parent killed while this
+    # process started would already have been replaced by whoever adopted us
+    parent = os.getppid() if args.parent_pid is None else args.parent_pid
+    if os.getppid() != parent:  # whoever started us is gone already
+        return 0
     bridge_cls = _bridge_class()
     zmq_url = f"tcp://{HOST}:{args.zmq_port}" if args.zmq_port else None
     bridge = bridge_cls(zmq_url=zmq_url, host=HOST, port=args.web_port)
@@ -194,7 +205,6 @@ def main(argv: list[str] | None = None) -> int:
 
     signal.signal(signal.SIGTERM, stop)
     signal.signal(signal.SIGINT, stop)
-    parent = os.getppid()
 
     def stop_if_orphaned() -> None:
         if os.getppid() != parent:  # re-parented: whoever started us is gone

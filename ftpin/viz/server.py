@@ -112,7 +112,8 @@ def server_command() -> list[str]:
     folder and does not put the working directory on the import path; ``CODE`` sets
     ``sys.path`` (``sys`` is built in, so nothing is imported from a path before that) to the
     folder holding ftpin, then the absolute entries of this interpreter's ``sys.path`` that
-    are not the working directory, and runs ``ftpin.viz._meshcat_server`` as ``__main__``.
+    are not the working directory, and runs ``ftpin.viz._meshcat_server`` as ``__main__``
+    with ``--parent-pid`` this process's id (the server stops when this process is gone).
     """
     root = Path(__file__).resolve().parents[2]
     cwd = Path.cwd().resolve()
@@ -132,7 +133,7 @@ def server_command() -> list[str]:
         f"{SERVER_MODULE!r}\nimport sys\nsys.path[:] = {path!r}\nimport runpy\n"
         f"runpy.run_module({SERVER_MODULE!r}, run_name='__main__', alter_sys=True)\n"
     )
-    return [sys.executable, "-I", "-u", "-c", code]
+    return [sys.executable, "-I", "-u", "-c", code, "--parent-pid", str(os.getpid())]
 
 
 class LocalMeshcatServer:
