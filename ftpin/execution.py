@@ -580,10 +580,12 @@ def _start_local_cluster(dd: Any, n: int) -> tuple[Any, Any]:
             f"`if __name__ == '__main__':` guard)"
         ) from None
     client = dd.Client(cluster, set_as_default=False)
-    from ftpin.dask_worker import IgnoreInterrupts  # imports Dask: only with a local cluster
+    # imports Dask: only with a local cluster
+    from ftpin.dask_worker import IgnoreInterrupts, QuietClosedScheduler
 
     try:
-        client.register_plugin(IgnoreInterrupts(), name=IgnoreInterrupts.name)
+        for plugin in (IgnoreInterrupts(), QuietClosedScheduler()):
+            client.register_plugin(plugin, name=plugin.name)
     except Exception as exc:
         _close_quietly(client, cluster)
         raise ExecutionError(
@@ -627,6 +629,8 @@ def _local_cluster(dd: Any, n: int) -> Any:
     pressed during those one or two seconds is lost (press it again once the run has
     started). A worker that Dask restarts later (after a lost worker) ignores it too: the
     :class:`ftpin.dask_worker.IgnoreInterrupts` plugin is set up in every worker that joins.
+    :class:`ftpin.dask_worker.QuietClosedScheduler` keeps Dask's harmless "failed heartbeat"
+    traceback, which a worker may print while the cluster closes, off the user's terminal.
     """
     import dask
 

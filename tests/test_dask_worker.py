@@ -91,3 +91,52 @@ def test_a_cluster_whose_workers_cannot_be_set_up_is_closed_and_named(monkeypatc
     ):
         resolve_execution(workers=1).client  # noqa: B018 - starting it is the point
     assert closed, "the cluster that could not be set up was left running"
+
+
+def _log_in_worker(message: str, closed: bool) -> None:
+    """Log ``message`` as Dask's worker logs its heartbeat error, with a closed connection
+    (or another OSError) as the exception."""
+    import logging
+
+    from distributed.comm.core import CommClosedError
+
+    try:
+        raise CommClosedError("in <TCP (closed)>: Stream is closed") if closed else TimeoutError()
+    except OSError:
+        logging.getLogger("distributed.worker").exception(message)
+
+
+def test_closed_scheduler_filter_drops_only_the_closed_heartbeat() -> None:
+    pytest.importorskip("distributed")
+    import logging
+
+    from distributed.comm.core import CommClosedError
+
+    from ftpin.dask_worker import HEARTBEAT_FAILED, ClosedSchedulerFilter
+
+    def record(message: str, exc: BaseException | None) -> logging.LogRecord:
+        info = (type(exc), exc, None) if exc is not None else None
+        return logging.LogRecord("distributed.worker", logging.ERROR, "", 0, message, (), info)
+
+    keep = ClosedSchedulerFilter().filter
+    closed = CommClosedError("Stream is closed")
+    assert not keep(record(HEARTBEAT_FAILED + ".", closed))
+    assert keep(record(HEARTBEAT_FAILED + ".", TimeoutError()))  # another cause: kept
+    assert keep(record(HEARTBEAT_FAILED + ".", None))
+    assert keep(record("Compute Failed", closed))  # another message: kept
+
+
+def test_local_workers_do_not_print_the_closed_heartbeat_error(capfd) -> None:
+    # the workers write to the stderr they inherited from this process (captured by capfd)
+    pytest.importorskip("distributed")
+    from ftpin.dask_worker import HEARTBEAT_FAILED
+    from ftpin.execution import resolve_execution
+
+    with resolve_execution(workers=1) as ex:
+        ex.client.run(_log_in_worker, HEARTBEAT_FAILED + ".", True)
+        ex.client.run(_log_in_worker, HEARTBEAT_FAILED + " (timeout).", False)
+        ex.client.run(_log_in_worker, "another worker error", True)
+        time.sleep(0.5)  # the workers' stderr is not this process's
+    err = capfd.readouterr().err
+    assert HEARTBEAT_FAILED + " (timeout)." in err and "another worker error" in err, err
+    assert HEARTBEAT_FAILED + ".\n" not in err, err
