@@ -588,7 +588,12 @@ def test_imap_scatters_once_and_keeps_order(cluster, panda: ftpin.Arm, monkeypat
     got = list(ex.imap(_jacobian_chunk, tasks, shared=_Counted(panda, "imap"), window=3))
     assert len(calls) == 1  # one scatter for 14 tasks, not one per group
     assert [r[:2] for r in got] == [r[:2] for r in reference]  # bit for bit, task order
-    assert {r[3] for r in got} == {1}  # each worker unpickled the shared object once
+    # each worker unpickled the shared object once, not once per task; under load Dask's
+    # broadcast may copy it to a worker a second time (its peer-to-peer copy is retried
+    # when a comm times out), so twice is allowed; shipped with every task, the count of a
+    # worker would reach its number of tasks (at least 7 of the 14 on one of the two)
+    unpickled = {pid: max(r[3] for r in got if r[2] == pid) for pid in {r[2] for r in got}}
+    assert all(1 <= c <= 2 for c in unpickled.values()), unpickled
     # completion out of order (the first tasks sleep longest): still yielded in task order
     pauses = [0.6, 0.0, 0.2, 0.0, 0.1, 0.0, 0.0, 0.0]
     out = list(ex.imap(_timed, list(enumerate(pauses)), window=4))
