@@ -147,3 +147,56 @@ def test_non_finite_matrices_are_refused_naming_the_row():
     H[2, 0, 0] = np.inf
     with pytest.raises(DynamicsUnavailableError, match="row 2 has NaN or infinite"):
         BatchIndices(J, H)
+
+
+@pytest.mark.parametrize("eps", [1e-3, 1e-5])
+def test_tiny_but_full_rank_reduced_matrices_are_not_snapped_to_zero(eps):
+    """J = R [eps I_3, 0, I_3] (R a rotation), H = diag(1..7): without the joints S = (4, 5, 6)
+    the reduced matrices are R [eps diag(1, 1/2, 1/3), 0], of full rank (sigma_min / sigma_max
+    = 1/3, far above SINGULAR_RTOL), so in closed form w(J_A) = eps^3 (4.3) and
+    w(J_A (H_AA)^-1) = w(J_A (H^-1)_AA) = w((J H^-1)[:, A]) = eps^3 / 6 (4.19), although
+    rho_S = eps^3 / (1 + eps^2)^(3/2) is below the batched formulas' round-off floor (1e-7).
+    The free-swinging set is therefore not fault-intolerant (a Baxter wrist swinging free,
+    orientation task, had a relative free index of 2.8e-8 and was reported 0 in a batch)."""
+    R = np.linalg.qr(np.random.default_rng(4).normal(size=(3, 3)))[0]
+    J = R @ np.hstack([eps * np.eye(3), np.zeros((3, 1)), np.eye(3)])
+    H = np.diag(np.arange(1.0, 8.0))
+    Js, Hs = np.stack([J, J]), np.stack([H, H])
+    bi = BatchIndices(Js, Hs)
+    S = [(4, 5, 6)]
+    np.testing.assert_allclose(bi.reduced(S)[:, 0], eps**3, rtol=1e-9)
+    np.testing.assert_allclose(bi.dynamic_free(S)[:, 0], eps**3 / 6, rtol=1e-9)
+    np.testing.assert_allclose(bi.dynamic_locked(S)[:, 0], eps**3 / 6, rtol=1e-9)
+    np.testing.assert_allclose(bi.dynamic_locked(S, published=True)[:, 0], eps**3 / 6, rtol=1e-9)
+    assert (bi.relative(S) == 0).all()  # rho_S <= INTOLERANT_TOL: reported as 0
+    # the single-configuration functions agree
+    assert float(ix.dynamic_free(J, H, S[0])) == pytest.approx(eps**3 / 6, rel=1e-9)
+
+
+def test_structurally_rank_deficient_sets_are_exactly_zero_as_in_indices():
+    """Columns 0, 1, 2 of J lie in one plane: without the joints 3, 4, 5 the reduced matrices
+    have rank 2 < m = 3 at every configuration, so its locked indices are exactly 0 (the
+    rank rule of ftpin.indices; free-swinging ones are not: H^-1 couples every column);
+    every index of every set of three agrees with ftpin.indices (solve, SVD) to 1e-9."""
+    rng = np.random.default_rng(8)
+    N = 6
+    J = rng.normal(size=(N, 3, 6))
+    J[:, 2, :3] = J[:, 0, :3] + 2 * J[:, 1, :3]  # row 2 = row 0 + 2 row 1 on columns 0..2
+    A = rng.normal(size=(N, 6, 6))
+    H = A @ np.swapaxes(A, 1, 2) + 6 * np.eye(6)
+    bi = BatchIndices(J, H)
+    sets = ix.failure_sets(6, 3)
+    k = [tuple(s) for s in sets.tolist()].index((3, 4, 5))
+    for got, fn, zero in (
+        (bi.reduced(sets), lambda s: ix.reduced_manipulability(J, s), True),
+        (bi.dynamic_free(sets), lambda s: ix.dynamic_free(J, H, s), False),
+        (bi.dynamic_locked(sets), lambda s: ix.dynamic_locked(J, H, s), True),
+        (
+            bi.dynamic_locked(sets, published=True),
+            lambda s: ix.dynamic_locked_published(J, H, s),
+            True,
+        ),
+    ):
+        ref = np.stack([fn(tuple(int(j) for j in s)) for s in sets], axis=1)
+        assert (got[:, k] == 0).all() == zero and (ref[:, k] == 0).all() == zero
+        np.testing.assert_allclose(got, ref, rtol=1e-9, atol=0)

@@ -36,8 +36,10 @@ among every index asked for (docs/theory.md §2, §3):
   dynamic index as 0 when the reduced matrix is numerically rank deficient
   (sigma_min <= rtol sigma_max); to reproduce that rule, entries close to fault
   intolerance -- rho_S <= 1e-4 for locked sets, rho_F(J H^-1) <= 1e-5 for free-swinging
-  ones -- are recomputed the same way. Below round-off (|n_i| <= 1e-12, projector minors
-  <= 1e-7) an entry is exactly 0. Relative manipulabilities at or below ``tol``
+  ones -- are recomputed the same way, down to 0: below the batched formulas' round-off
+  (|n_i| <= 1e-12, projector minors <= 1e-7) their value is noise, while a reduced matrix
+  there can still be of full rank with a tiny wedge (a Baxter wrist swinging free, task
+  orientation: d^u_F / d = 2.8e-8, not 0). Relative manipulabilities at or below ``tol``
   (:data:`ftpin.indices.INTOLERANT_TOL`) are 0, as in :mod:`ftpin.indices`.
 
 Everything agrees with :mod:`ftpin.indices` at each configuration to about 1e-10 relative
@@ -71,10 +73,11 @@ HARD_CONDITION: float = 1e3
 
 _H_HARD_CONDITION = 1e8
 _DYN_HARD_CONDITION = 1e4  # cond(J) above which dynamic indices use the reference
-_GREY_HI = 1e-4  # locked sets: rho in (floor, this] -> reference functions (rank rule)
-_GREY_HI_FREE = 1e-5  # free sets: rho_F(J H^-1) in (floor, this] -> reference functions
+_GREY_HI = 1e-4  # locked sets: rho in [0, this] -> reference functions (rank rule)
+_GREY_HI_FREE = 1e-5  # free sets: rho_F(J H^-1) in [0, this] -> reference functions
 _GREY_LO = 1e-7  # round-off floor of sqrt(det P[S, S]) when P = I - Z^T Z (cancellation)
 _GREY_LO_EXACT = 1e-12  # floor of |n_i| and |(H n)_i| / |H n| (no cancellation)
+_PIVOT_MARGIN = 1e-3  # QR pivot ratio below this x rtol: rank deficient without an SVD
 
 
 def _sets_array(sets: Iterable[Sequence[int]] | NDArray[np.intp]) -> NDArray[np.intp]:
@@ -251,10 +254,11 @@ class BatchIndices:
         """Entries close to fault intolerance, recomputed by the reference functions.
 
         There the single-configuration functions decide 0 by the rank of the reduced matrix
-        (sigma_min <= rtol sigma_max), which the batched formulas do not see.
+        (sigma_min <= rtol sigma_max), which the batched formulas do not see; below their
+        round-off floor too, where a full-rank reduced matrix has a tiny but exact wedge.
         """
         with np.errstate(invalid="ignore"):
-            return (raw > self._floor(f)) & (raw <= hi) & ~self.singular[:, None]
+            return (raw <= hi) & ~self.singular[:, None]
 
     def _cut(self, raw: FloatArray, f: int) -> FloatArray:
         """The raw relative index with round-off (below the floor) and nan set to 0."""
@@ -358,9 +362,18 @@ class BatchIndices:
             return np.zeros(mats.shape[0])
         if not np.all(np.isfinite(mats)):  # pragma: no cover - singular rows are excluded
             mats = np.nan_to_num(mats)
-        sv = np.linalg.svd(mats, compute_uv=False)
-        w = np.prod(sv, axis=-1)
-        return np.where(sv[..., -1] <= self.rtol * sv[..., 0], 0.0, w)
+        # sigma_min <= min |R_ii| and max |R_ii| <= sigma_max for M^T = Q R: pivots whose
+        # ratio is far below rtol prove the rank rule's 0 (structural zeros, cheaply); the
+        # rest take the SVD, as ftpin.indices
+        R = np.linalg.qr(np.swapaxes(mats, -1, -2), mode="r")
+        piv = np.abs(np.diagonal(R, axis1=-2, axis2=-1))
+        out = np.zeros(mats.shape[0])
+        svd = ~(piv.min(axis=-1) <= _PIVOT_MARGIN * self.rtol * piv.max(axis=-1))
+        if np.any(svd):
+            sv = np.linalg.svd(mats[svd], compute_uv=False)
+            w = np.prod(sv, axis=-1)
+            out[svd] = np.where(sv[..., -1] <= self.rtol * sv[..., 0], 0.0, w)
+        return out
 
     # ------------------------------------------------------------------ dynamics
     def _dynamics(self) -> None:
@@ -490,7 +503,7 @@ class BatchIndices:
         raw = np.nan_to_num(raw)
         out = np.where(raw > floor, raw, 0.0) * self.dynamic_manipulability[:, None]
         out[self.singular] = 0.0
-        grey = (raw > floor) & (raw <= _GREY_HI_FREE) & ~self.singular[:, None]
+        grey = (raw <= _GREY_HI_FREE) & ~self.singular[:, None]  # down to 0: see _grey
         self._patch(out, S, grey, self.hard_dyn, "free")
         return out
 
