@@ -13,8 +13,9 @@ Tolerances (both can be overridden per call):
   manipulabilities as ``nan`` (undefined, docs/theory.md §2), never as numbers made of round-off.
 * :data:`INTOLERANT_TOL` -- a relative manipulability at most ``INTOLERANT_TOL`` is reported
   as exactly 0 (the failure is fault-intolerant). The relative manipulabilities are computed
-  from an orthonormal null-space basis (Householder QR), so their absolute round-off is about
-  ``1e-8`` at worst; ``1e-6`` leaves a wide margin.
+  from an orthonormal null-space basis (Householder QR) as w(N[S, :]) (4.33), so their
+  absolute round-off is about ``eps cond(J)`` (``2e-8`` at worst); ``1e-6`` leaves a wide
+  margin.
 """
 
 from __future__ import annotations
@@ -337,19 +338,23 @@ def failure_sets(n: int, f: int) -> NDArray[np.intp]:
     return _failure_sets_cached(int(n), int(f))
 
 
-def _rho_from_projector(P: FloatArray, sets: NDArray[np.intp], tol: float) -> FloatArray:
-    """rho_S = sqrt(det(P_N[S, S])) (4.34) for every row S of ``sets``; shape (..., C)."""
-    f = sets.shape[1]
-    if f == 1:
-        r2 = P[..., sets[:, 0], sets[:, 0]]
-    elif f == 2:
-        i, j = sets[:, 0], sets[:, 1]
-        r2 = P[..., i, i] * P[..., j, j] - P[..., i, j] ** 2
+def _rho_from_basis(N: FloatArray, sets: NDArray[np.intp], tol: float) -> FloatArray:
+    """rho_S = w(N[S, :]) (4.33) for every row S of ``sets``; shape (..., C); ``nan`` where N is.
+
+    From the rows of the orthonormal basis, not from det(P_N[S, S]) (4.34): the minor of the
+    projector has an absolute round-off of about eps, so its square root loses half of the
+    digits of a small rho (relative error eps / rho^2, 1e-4 at rho = 1e-6), while the singular
+    values of N[S, :] keep an absolute error of about eps (relative eps / rho).
+    """
+    bad = ~np.all(np.isfinite(N), axis=(-2, -1))
+    Nz = np.where(bad[..., None, None], 0.0, N) if np.any(bad) else N
+    rows = Nz[..., sets, :]  # (..., C, f, r)
+    if sets.shape[1] == 1:
+        rho = np.linalg.norm(rows[..., 0, :], axis=-1)
     else:
-        sub = P[..., sets[:, :, None], sets[:, None, :]]
-        r2 = np.linalg.det(sub)
-    rho = np.sqrt(np.clip(r2, 0.0, 1.0))
-    return np.where(rho <= tol, 0.0, rho)
+        rho = np.prod(np.linalg.svd(rows, compute_uv=False), axis=-1)
+    rho = np.where(rho <= tol, 0.0, np.minimum(rho, 1.0))
+    return np.where(bad[..., None], np.nan, rho)
 
 
 def relative_manipulabilities(
@@ -357,8 +362,9 @@ def relative_manipulabilities(
 ) -> FloatArray:
     """Relative manipulability rho_S (4.4) for every set S of f locked joints.
 
-    rho_S = w(J with columns S removed) / w(J), computed as sqrt(det(P_N[S, S])) (4.34) from
-    the null-space projector, never as a ratio of determinants. rho_S = 0 for f > r.
+    rho_S = w(J with columns S removed) / w(J), computed as w(N[S, :]) (4.33) from the
+    orthonormal null-space basis, never as a ratio of determinants (equal to
+    sqrt(det(P_N[S, S])) (4.34), whose round-off is larger). rho_S = 0 for f > r.
 
     Args:
         J: Jacobian(s), shape ``(..., m, n)``.
@@ -375,7 +381,7 @@ def relative_manipulabilities(
     if f > n - m:
         out = np.zeros((*A.shape[:-2], len(sets)))
         return np.where(is_singular(A, rtol)[..., None], np.nan, out)
-    return _rho_from_projector(null_projector(A, rtol), sets, tol)
+    return _rho_from_basis(null_space(A, rtol), sets, tol)
 
 
 def relative_manipulability(
@@ -387,8 +393,9 @@ def relative_manipulability(
 ) -> FloatArray:
     """Relative manipulability rho_S = w_S / w (4.4) for one set S of locked joints.
 
-    Computed as sqrt(det(P_N[S, S])) (4.34); for r = 1 this is |n_i| of the unit null vector
-    (4.30). Invariant under J -> A J for invertible A and under column sign flips.
+    Computed as w(N[S, :]) (4.33) = sqrt(det(P_N[S, S])) (4.34); for r = 1 this is |n_i| of
+    the unit null vector (4.30). Invariant under J -> A J for invertible A and under column
+    sign flips.
 
     Returns:
         Shape ``(...)``, in [0, 1]; 0 when the failure is fault-intolerant, ``nan`` where J is
@@ -402,7 +409,7 @@ def relative_manipulability(
     if len(S) > n - m:
         return np.where(is_singular(A, rtol), np.nan, 0.0)
     sets = np.array([S], dtype=np.intp)
-    return _rho_from_projector(null_projector(A, rtol), sets, tol)[..., 0]
+    return _rho_from_basis(null_space(A, rtol), sets, tol)[..., 0]
 
 
 def reduced_manipulability(

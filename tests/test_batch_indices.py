@@ -200,3 +200,27 @@ def test_structurally_rank_deficient_sets_are_exactly_zero_as_in_indices():
         ref = np.stack([fn(tuple(int(j) for j in s)) for s in sets], axis=1)
         assert (got[:, k] == 0).all() == zero and (ref[:, k] == 0).all() == zero
         np.testing.assert_allclose(got, ref, rtol=1e-9, atol=0)
+
+
+@pytest.mark.parametrize("delta", [1e-4, 3e-5])
+def test_small_relative_manipulability_keeps_its_digits_in_a_batch(delta):
+    """The closed forms of tests/test_indices.py: J = [[1, 1, 2, 1, -1, 3],
+    [0, 3, -1, delta, 2, 1]][:, :n] without every column but 0 and 3 leaves
+    J_A = [[1, 1], [0, delta]], so rho_S = delta / w(J) (4.3)-(4.4), w(J)^2 the sum of the
+    squared 2 x 2 minors (Cauchy-Binet). The batch's projector minors (4.34) keep only half of
+    the digits of such a rho; w(N[S, :]) (4.33) keeps them, as ftpin.indices."""
+    from itertools import combinations
+    from math import sqrt
+
+    full = np.array([[1, 1, 2, 1, -1, 3], [0, 3, -1, delta, 2, 1]])
+    for n in (4, 5, 6):
+        J = full[:, :n]
+        w2 = sum(np.linalg.det(J[:, list(c)]) ** 2 for c in combinations(range(n), 2))
+        S = tuple(i for i in range(n) if i not in (0, 3))
+        sets = ix.failure_sets(n, len(S))
+        k = [tuple(s) for s in sets.tolist()].index(S)
+        rho = BatchIndices(np.stack([J, 3.0 * J])).relative(sets)  # rho is scale-free
+        np.testing.assert_allclose(rho[:, k], delta / sqrt(w2), rtol=1e-9)
+        np.testing.assert_allclose(
+            rho, ix.relative_manipulabilities(np.stack([J, J]), len(S)), rtol=1e-9, atol=1e-13
+        )

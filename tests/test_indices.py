@@ -211,3 +211,24 @@ def test_bad_input():
         ix.dynamic_manipulability(J, np.eye(2))
     with pytest.raises(FailureSetError, match="both locked and free"):
         ix.dynamic_mixed(np.eye(2, 4), np.eye(4), [1], [1])
+
+
+@pytest.mark.parametrize("delta", [1e-4, 3e-5])
+def test_small_relative_manipulability_keeps_its_digits(delta):
+    """Closed forms near fault intolerance. Locking every column but 0 and 3 of
+    J = [[1, 1, 2, 1, -1, 3], [0, 3, -1, delta, 2, 1]][:, :n] leaves J_A = [[1, 1], [0, delta]],
+    so rho_S = delta / w(J) (4.3)-(4.4) with w(J)^2 the sum of the squared 2 x 2 minors
+    (Cauchy-Binet), none of them small but det J_A. docs/theory.md §2 promises about eight
+    correct digits: a square root of det(P_N[S, S]) (4.34) keeps only half of them there
+    (its round-off is eps / rho^2 relative), w(N[S, :]) (4.33) keeps them."""
+    full = np.array([[1, 1, 2, 1, -1, 3], [0, 3, -1, delta, 2, 1]])
+    for n in (4, 5, 6):
+        J = full[:, :n]
+        w2 = sum(np.linalg.det(J[:, list(c)]) ** 2 for c in combinations(range(n), 2))
+        exact = delta / sqrt(w2)
+        S = tuple(i for i in range(n) if i not in (0, 3))
+        f = len(S)
+        assert float(ix.relative_manipulability(J, S)) == pytest.approx(exact, rel=1e-9)
+        k = list(combinations(range(n), f)).index(S)
+        assert ix.relative_manipulabilities(J, f)[k] == pytest.approx(exact, rel=1e-9)
+        assert ix.worst_case(J, f).all_values[k] == pytest.approx(exact, rel=1e-9)

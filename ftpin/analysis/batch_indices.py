@@ -26,6 +26,9 @@ among every index asked for (docs/theory.md §2, §3):
     for minors of H^-1);
     other locked sets w(J_A X), X = (H_AA)^-1 by a Schur downdate of H^-1, from the QR
     factorisation of (J_A X)^T (not its Gram matrix, whose Cholesky squares cond(J_A X)).
+  Relative manipulabilities at or below 1e-4 (other than the r = 1 null vector's) are
+  recomputed as w(N[S, :]) (4.33) from the Householder null space, as :mod:`ftpin.indices`
+  does: the square root of a projector minor keeps only half of a small rho's digits.
 
 * Reference computations where the batched formulas cannot decide. Rows with cond(J) above
   :data:`HARD_CONDITION` (or ``0.5 / rtol``), or with an inertia of condition above 1e8,
@@ -276,8 +279,25 @@ class BatchIndices:
         if S.shape[1] > self.r:
             return np.where(self.singular[:, None], np.nan, np.zeros((self.N, len(S))))
         rho = self._raw_relative(S)
+        if not (S.shape[1] == 1 and self.null_vector is not None):
+            self._patch_relative(rho, S)
         with np.errstate(invalid="ignore"):
             return np.where(rho <= self.tol, 0.0, rho)
+
+    def _patch_relative(self, rho: FloatArray, S: NDArray[np.intp]) -> None:
+        """Recompute, in place, the entries of rho within ``_GREY_HI`` of 0 as
+        :func:`ftpin.indices.relative_manipulabilities` does: w(N[S, :]) (4.33) from the
+        Householder null-space basis. The projector minors (4.34) have an absolute round-off
+        of about eps, so their square root keeps only half of the digits of a small rho."""
+        grey = self._grey(rho, S.shape[1])
+        if not np.any(grey):
+            return
+        rows, sets = np.nonzero(grey)
+        keep = np.unique(rows)
+        N = ix.null_space(self.J[keep], self.rtol)[np.searchsorted(keep, rows)]  # (E, n, r)
+        sub = N[np.arange(len(rows))[:, None], S[sets], :]  # (E, f, r): rows S of N
+        with np.errstate(invalid="ignore"):
+            rho[rows, sets] = np.minimum(np.prod(np.linalg.svd(sub, compute_uv=False), -1), 1.0)
 
     def reduced(self, sets: Iterable[Sequence[int]] | NDArray[np.intp]) -> FloatArray:
         """Reduced manipulability w_S = rho_S w (4.3, 4.4), ``(N, len(sets))``; 0 if singular.
