@@ -224,3 +224,19 @@ def test_small_relative_manipulability_keeps_its_digits_in_a_batch(delta):
         np.testing.assert_allclose(
             rho, ix.relative_manipulabilities(np.stack([J, J]), len(S)), rtol=1e-9, atol=1e-13
         )
+
+
+@pytest.mark.parametrize("n", [4, 5, 6])
+def test_small_free_swinging_index_keeps_its_digits_in_a_batch(n):
+    """H = diag(1..n) and J of the test above with delta = 1e-4: with the joints S swinging
+    free, (J H^-1)[:, A] = [[1, 1/4], [0, delta/4]], so d^u_S = delta / 4 (4.19) in closed form,
+    with rho_S(J H^-1) = 1.1e-5 to 1.2e-5, just above where the batch used to take the
+    reference functions (1e-5): its projector minors had lost 4e-8 of it."""
+    delta = 1e-4
+    J = np.array([[1, 1, 2, 1, -1, 3], [0, 3, -1, delta, 2, 1]])[:, :n]
+    H = np.diag(np.arange(1.0, n + 1))
+    S = tuple(i for i in range(n) if i not in (0, 3))
+    sets = ix.failure_sets(n, len(S))
+    k = [tuple(s) for s in sets.tolist()].index(S)
+    got = BatchIndices(np.stack([J, J]), np.stack([H, H])).dynamic_free(sets)
+    np.testing.assert_allclose(got[:, k], delta / 4, rtol=1e-9)

@@ -38,8 +38,9 @@ among every index asked for (docs/theory.md §2, §3):
   failure sets. The single-configuration functions report a reduced manipulability or a
   dynamic index as 0 when the reduced matrix is numerically rank deficient
   (sigma_min <= rtol sigma_max); to reproduce that rule, entries close to fault
-  intolerance -- rho_S <= 1e-4 for locked sets, rho_F(J H^-1) <= 1e-5 for free-swinging
-  ones -- are recomputed the same way, down to 0: below the batched formulas' round-off
+  intolerance -- rho_S <= 1e-4 for locked sets, rho_F(J H^-1) <= 1e-4 for free-swinging
+  ones (their projector minors keep only half of the digits of such a rho) -- are
+  recomputed the same way, down to 0: below the batched formulas' round-off
   (|n_i| <= 1e-12, projector minors <= 1e-7) their value is noise, while a reduced matrix
   there can still be of full rank with a tiny wedge (a Baxter wrist swinging free, task
   orientation: d^u_F / d = 2.8e-8, not 0). Relative manipulabilities at or below ``tol``
@@ -77,7 +78,7 @@ HARD_CONDITION: float = 1e3
 _H_HARD_CONDITION = 1e8
 _DYN_HARD_CONDITION = 1e4  # cond(J) above which dynamic indices use the reference
 _GREY_HI = 1e-4  # locked sets: rho in [0, this] -> reference functions (rank rule)
-_GREY_HI_FREE = 1e-5  # free sets: rho_F(J H^-1) in [0, this] -> reference functions
+_GREY_HI_FREE = 1e-4  # free sets: rho_F(J H^-1) in [0, this] -> reference functions
 _GREY_LO = 1e-7  # round-off floor of sqrt(det P[S, S]) when P = I - Z^T Z (cancellation)
 _GREY_LO_EXACT = 1e-12  # floor of |n_i| and |(H n)_i| / |H n| (no cancellation)
 _PIVOT_MARGIN = 1e-3  # QR pivot ratio below this x rtol: rank deficient without an SVD
@@ -493,7 +494,7 @@ class BatchIndices:
         """Free-swinging index d^u_F = w((J H^-1)[:, A]) (4.19), ``(N, len(sets))``.
 
         Computed as d rho_F(J H^-1) from null(J H^-1) = H null(J) (4.20); 0 for |F| > r, on
-        singular rows and below round-off. Entries with rho_F(J H^-1) <= 1e-5 come from
+        singular rows and below round-off. Entries with rho_F(J H^-1) <= 1e-4 come from
         :func:`ftpin.indices.dynamic_free` (its rank rule decides which are 0).
         """
         self._require_h()
