@@ -128,6 +128,34 @@ def test_dynamic_indices_agree_with_aba(which, panda, rand7):
     )
 
 
+@pytest.mark.parametrize("L,F", [((2, 5), (0, 4)), ((1,), (2, 6))])
+def test_mixed_scenario_agrees_with_aba_on_the_locked_model(rand7, L, F):
+    """Locked L and free-swinging F (the prismatic joint 2 among them): ABA on Pinocchio's
+    reduced model with L locked, zero torque on F and a unit torque on each active joint gives
+    the task accelerations J_R qdd_R, whose w is the mixed index (docs/theory.md §3)."""
+    q = rand7.sample(1, seed=12)[0]
+    names = rand7.joint_names
+    rep = ftpin.analyze(
+        rand7, q, task="position", locked=[names[i] for i in L], free=[names[i] for i in F]
+    )
+    red = rand7.locked([names[i] for i in L], q)
+    R = [i for i in range(rand7.n) if i not in L]
+    model = _zero_gravity(red.model)
+    data = model.createData()
+    qp = red.to_pinocchio(q[R])
+    JR = red.jacobian(q[R], task="position")
+    cols = []
+    for k, i in enumerate(R):
+        if i in F:
+            continue
+        tau = np.zeros(model.nv)
+        tau[red.velocity_columns[k]] = 1.0
+        cols.append(JR @ pin.aba(model, data, qp, np.zeros(model.nv), tau)[red.velocity_columns])
+    expected = np.prod(np.linalg.svd(np.array(cols).T, compute_uv=False))
+    assert rep.scenario is not None
+    assert rep.scenario.dynamic_mixed == pytest.approx(expected, rel=1e-9)
+
+
 def test_report_worst_case_is_brute_force_and_bound(rand7):
     q = rand7.sample(1, seed=9)[0]
     rep = ftpin.analyze(rand7, q, task="position", failures=3)
