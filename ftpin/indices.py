@@ -511,6 +511,40 @@ def dynamic_manipulability(J: ArrayLike, H: ArrayLike, rtol: float = SINGULAR_RT
     return _wedge(M, rtol)
 
 
+def _failure_matrices(
+    A: FloatArray, Hs: FloatArray, L: Sequence[int], F: Sequence[int], published: bool
+) -> tuple[FloatArray, list[int], list[int]] | None:
+    """The kinematic matrix K of a failure and the joint system X comes from (docs/theory.md §3).
+
+    Every dynamic index of §3 is w(K X) with X symmetric positive definite, so
+    rank(K X) = rank(K):
+
+    * K = J_A - J_F G, G = rows F of (H_CC)^-1 H_CA, where C is the set of joints eliminated
+      from the equation of motion: C = F for the physical forms (the locked joints are
+      deleted first, (4.7)), C = L u F for the published ones ((H^-1)_{R,A} (4.23)). K has
+      the units of J_A (G maps joint rates to joint rates) and is J_A itself when no joint
+      swings free.
+    * X = ((H_SS)^-1)_AA with the joint system S = A for locked joints (X = (H_AA)^-1), S = R
+      = A u F for the physical forms with free joints, S = all joints for the published ones.
+
+    Returns ``(K, S, A)`` (S and A as column lists), or ``None`` when fewer than m joints work.
+    """
+    n, m = A.shape[-1], A.shape[-2]
+    act = list(_complement(n, L, F))
+    if len(act) < m:
+        return None
+    if not F:
+        K = A[..., :, act]
+        system = list(range(n)) if published else act
+        return K, system, act
+    C = sorted(set(L) | set(F)) if published else list(F)
+    G = np.linalg.solve(Hs[..., C, :][..., :, C], Hs[..., C, :][..., :, act])
+    rows = [C.index(j) for j in F]
+    K = A[..., :, act] - A[..., :, list(F)] @ G[..., rows, :]
+    system = list(range(n)) if published else list(_complement(n, L))
+    return K, system, act
+
+
 def _dyn(
     J: ArrayLike,
     H: ArrayLike,
@@ -519,23 +553,42 @@ def _dyn(
     published: bool,
     rtol: float,
 ) -> FloatArray:
+    """w(K X) (docs/theory.md §3): 0 where K is rank deficient (sigma_min(K) <= rtol
+    sigma_max(K), the rule of the kinematic indices), else w(K) w(V^T X) with K = U Sigma V^T.
+
+    The rank is decided on K, not on K X: X carries the scale and the conditioning of the
+    inertia (cond(K X) can exceed 1 / rtol where K is far from rank deficient). The product
+    form keeps the digits too: w(K) and w(V^T X) carry relative errors of about eps cond(K)
+    and eps cond(X), where the SVD of K X would lose eps cond(K) cond(X).
+    """
     A, Hs = _prepare(J, H)
-    n = A.shape[-1]
+    n, m = A.shape[-1], A.shape[-2]
     L = _joint_set(locked, n, "locked")
     F = _joint_set(free, n, "free")
     check_disjoint(L, F)
-    R = list(_complement(n, L))  # joints that move: active and free-swinging
-    act = [R.index(j) for j in _complement(n, L, F)]
-    if not act:
-        return np.zeros(A.shape[:-2])
-    JR = A[..., :, R]
-    if published:
-        Hinv = np.linalg.inv(Hs)
-        M = JR @ Hinv[..., R, :][..., :, [R[k] for k in act]]
-    else:
-        HRR = Hs[..., R, :][..., :, R]
-        M = np.swapaxes(np.linalg.solve(HRR, np.swapaxes(JR, -1, -2)), -1, -2)[..., :, act]
-    return _wedge(M, rtol)
+    made = _failure_matrices(A, Hs, L, F, published)
+    if made is None:
+        return np.zeros(np.broadcast_shapes(A.shape[:-2], Hs.shape[:-2]))
+    K, system, act = made
+    if not np.all(np.isfinite(K)):
+        raise DynamicsUnavailableError(
+            "the free-swinging joints' inertia coupling overflows float64: the arm's masses "
+            "or inertias are out of range for its dynamic indices; check the URDF's <inertial>"
+        )
+    _, s, Vt = np.linalg.svd(K, full_matrices=False)  # K = U diag(s) Vt, Vt: (..., m, a)
+    pos = [system.index(j) for j in act]
+    V = np.zeros((*Vt.shape[:-2], len(system), m))
+    V[..., pos, :] = np.swapaxes(Vt, -1, -2)
+    HS = Hs[..., system, :][..., :, system]
+    XV = np.linalg.solve(HS, V)[..., pos, :]  # X V, (..., a, m): full column rank
+    with np.errstate(over="ignore", under="ignore"):
+        w = np.prod(s, axis=-1) * np.prod(np.linalg.svd(XV, compute_uv=False), axis=-1)
+    if not np.all(np.isfinite(w)):
+        raise DynamicsUnavailableError(
+            "an index overflows float64 (its value is above 1.8e308): the arm's masses, "
+            "inertias or lengths are out of range for it; check the URDF"
+        )
+    return np.where(s[..., -1] <= rtol * s[..., 0], 0.0, w)
 
 
 def dynamic_locked(
