@@ -77,10 +77,11 @@ HARD_CONDITION: float = 1e3
 
 _H_HARD_CONDITION = 1e8
 _DYN_HARD_CONDITION = 1e4  # cond(J) above which dynamic indices use the reference
-_GREY_HI = 1e-4  # locked sets: rho in [0, this] -> reference functions (rank rule)
-_GREY_HI_FREE = 1e-4  # free sets: rho_F(J H^-1) in [0, this] -> reference functions
+_GREY_HI = 3e-3  # locked sets: rho in [0, this] -> reference functions (digits, rank rule)
+_GREY_HI_FREE = 3e-3  # free sets: rho_F(J H^-1) in [0, this] -> reference functions
 _GREY_LO = 1e-7  # round-off floor of sqrt(det P[S, S]) when P = I - Z^T Z (cancellation)
 _GREY_LO_EXACT = 1e-12  # floor of |n_i| and |(H n)_i| / |H n| (no cancellation)
+_CANCEL = 1e-4  # r = 1 free sets: |(H n)_i| at most this x sum_j |H_ij n_j| -> reference
 _PIVOT_MARGIN = 1e-3  # QR pivot ratio below this x rtol: rank deficient without an SVD
 
 
@@ -257,12 +258,16 @@ class BatchIndices:
     def _grey(self, raw: FloatArray, f: int, hi: float = _GREY_HI) -> NDArray[np.bool_]:
         """Entries close to fault intolerance, recomputed by the reference functions.
 
-        There the single-configuration functions decide 0 by the rank of the reduced matrix
-        (sigma_min <= rtol sigma_max), which the batched formulas do not see; below their
-        round-off floor too, where a full-rank reduced matrix has a tiny but exact wedge.
+        There the single-configuration functions decide 0 by the rank of the reduced
+        Jacobian J_A (sigma_min <= rtol sigma_max), which the batched formulas do not see;
+        below their round-off floor too, where a full-rank J_A has a tiny but exact wedge.
+        Elsewhere J_A is of full rank: sigma_i(J_A) <= sigma_i(J) (columns removed) and
+        w(J_A) = rho w(J) give cond(J_A) <= cond(J) / rho, below 0.1 / rtol when rho is
+        above 10 rtol cond(J) (so the threshold is ``max(hi, 10 rtol cond(J))`` per row).
         """
+        thr = np.maximum(hi, 10.0 * self.rtol * self.condition_number)[:, None]
         with np.errstate(invalid="ignore"):
-            return (raw <= hi) & ~self.singular[:, None]
+            return ~(raw > thr) & ~self.singular[:, None]
 
     def _cut(self, raw: FloatArray, f: int) -> FloatArray:
         """The raw relative index with round-off (below the floor) and nan set to 0."""
@@ -333,68 +338,60 @@ class BatchIndices:
         if np.any(take):
             out[take] = self._reference_stacked(kind, take, S)
 
+    def _kinematic_matrix(self, rows: NDArray[np.intp], s: Sequence[int], free: bool) -> FloatArray:
+        """K of docs/theory.md §3 on ``rows`` for the failed joints ``s``: J_A when they are
+        locked, J_A - J_F (H_FF)^-1 H_FA when they swing free (as :mod:`ftpin.indices`)."""
+        F = [int(j) for j in s]
+        A = [j for j in range(self.n) if j not in F]
+        J = self.J[rows]
+        JA = J[:, :, A]
+        if not free:
+            return JA
+        H = self._require_h()
+        if len(F) == 1:  # G = H_FA / H_FF, a row
+            h = H[rows, F[0], :]
+            g = h[:, A] / h[:, F[0], None]
+            return JA - J[:, :, F[0], None] * g[:, None, :]
+        HF = H[rows][:, F, :]
+        G = np.linalg.solve(HF[:, :, F], HF[:, :, A])
+        return JA - J[:, :, F] @ G
+
     def _reference_stacked(
         self, kind: str, take: NDArray[np.bool_], S: NDArray[np.intp]
     ) -> FloatArray:
         """What :func:`ftpin.indices.dynamic_locked` (``kind="locked"``),
         ``dynamic_locked_published`` (``"published"``), ``dynamic_free`` (``"free"``) or
-        ``reduced_manipulability`` (``"reduced"``)
-        compute -- solve, SVD, the rank rule -- for the entries ``take`` ``(N, C)``, in one
-        stacked SVD; returns the values in the order of ``out[take]``."""
-        n, m = self.n, self.m
-        rows_any = take.any(axis=1)
-        J = self.J[rows_any]
-        H = Hinv = Mfree = None
-        if kind != "reduced":
-            if self.H is None:  # pragma: no cover - dynamic kinds only
-                raise AssertionError("internal: no inertia")
-            H = self.H[rows_any]
-            H = 0.5 * (H + np.swapaxes(H, -1, -2))
-            if kind == "published":
-                Hinv = np.linalg.inv(H)
-            elif kind == "free":
-                Mfree = np.swapaxes(np.linalg.solve(H, np.swapaxes(J, -1, -2)), -1, -2)
-        sub = take[rows_any]  # (k, C)
-        mats = np.empty((int(sub.sum()), m, n - S.shape[1]))
-        where = np.nonzero(sub)  # row-major: the order of out[take]
-        for c, s in enumerate(S):
-            sel = sub[:, c]
-            if not np.any(sel):
-                continue
-            gone = {int(j) for j in s}
-            keep = [j for j in range(n) if j not in gone]
-            if kind == "reduced":
-                M = J[sel][:, :, keep]
-            elif Mfree is not None:  # free
-                M = Mfree[sel][:, :, keep]
-            elif Hinv is not None:  # published
-                M = J[sel][:, :, keep] @ Hinv[sel][:, keep, :][:, :, keep]
-            elif H is not None:  # locked (H is set for every dynamic kind)
-                Hs = H[sel]
-                M = np.swapaxes(
-                    np.linalg.solve(
-                        Hs[:, keep, :][:, :, keep], np.swapaxes(J[sel][:, :, keep], -1, -2)
-                    ),
-                    -1,
-                    -2,
-                )
-            mats[where[1] == c] = M
-        if mats.shape[-1] < m:
-            return np.zeros(mats.shape[0])
-        if not np.all(np.isfinite(mats)):  # pragma: no cover - singular rows are excluded
-            mats = np.nan_to_num(mats)
-        # sigma_min <= min |R_ii| and max |R_ii| <= sigma_max for M^T = Q R: pivots whose
-        # ratio is far below rtol prove the rank rule's 0 (structural zeros, cheaply); the
-        # rest take the SVD, as ftpin.indices
-        R = np.linalg.qr(np.swapaxes(mats, -1, -2), mode="r")
-        piv = np.abs(np.diagonal(R, axis1=-2, axis2=-1))
-        out = np.zeros(mats.shape[0])
-        svd = ~(piv.min(axis=-1) <= _PIVOT_MARGIN * self.rtol * piv.max(axis=-1))
-        if np.any(svd):
-            sv = np.linalg.svd(mats[svd], compute_uv=False)
-            w = np.prod(sv, axis=-1)
-            out[svd] = np.where(sv[..., -1] <= self.rtol * sv[..., 0], 0.0, w)
-        return out
+        ``reduced_manipulability`` (``"reduced"``) compute -- the same functions, called once
+        per failure set on the rows where ``take`` ``(N, C)`` asks for that set; returns the
+        values in the order of ``out[take]``.
+
+        Their rank rule is on K (:meth:`_kinematic_matrix`): where the pivots of the QR
+        factorisation K^T = Q R have a ratio far below rtol, sigma_min(K) <= min |R_ii| and
+        max |R_ii| <= sigma_max(K) prove the 0 without the functions (structural zeros)."""
+        fns = {
+            "reduced": lambda J, H, s: ix.reduced_manipulability(J, s, rtol=self.rtol),
+            "locked": lambda J, H, s: ix.dynamic_locked(J, H, s, rtol=self.rtol),
+            "published": lambda J, H, s: ix.dynamic_locked_published(J, H, s, rtol=self.rtol),
+            "free": lambda J, H, s: ix.dynamic_free(J, H, s, rtol=self.rtol),
+        }
+        fn = fns[kind]
+        rows, cols = np.nonzero(take)  # row-major: the order of out[take]
+        vals = np.zeros(len(rows))
+        if self.n - S.shape[1] < self.m:
+            return vals
+        for c in np.unique(cols):
+            at = np.nonzero(cols == c)[0]
+            r = rows[at]
+            s = tuple(int(j) for j in S[c])
+            with np.errstate(over="ignore", invalid="ignore", divide="ignore"):
+                K = self._kinematic_matrix(r, s, kind == "free")
+                R = np.linalg.qr(np.swapaxes(np.nan_to_num(K), 1, 2), mode="r")
+            piv = np.abs(np.diagonal(R, axis1=1, axis2=2))
+            live = ~(piv.min(axis=1) <= _PIVOT_MARGIN * self.rtol * piv.max(axis=1))
+            if np.any(live):
+                H = None if self.H is None else self.H[r[live]]
+                vals[at[live]] = fn(self.J[r[live]], H, s)
+        return vals
 
     # ------------------------------------------------------------------ dynamics
     def _dynamics(self) -> None:
@@ -493,19 +490,27 @@ class BatchIndices:
     def dynamic_free(self, sets: Iterable[Sequence[int]] | NDArray[np.intp]) -> FloatArray:
         """Free-swinging index d^u_F = w((J H^-1)[:, A]) (4.19), ``(N, len(sets))``.
 
-        Computed as d rho_F(J H^-1) from null(J H^-1) = H null(J) (4.20); 0 for |F| > r, on
-        singular rows and below round-off. Entries with rho_F(J H^-1) <= 1e-4 come from
-        :func:`ftpin.indices.dynamic_free` (its rank rule decides which are 0).
+        Computed as d rho_F(J H^-1) from null(J H^-1) = H null(J) (4.20); 0 for |F| > r and on
+        singular rows. Entries whose kinematic matrix K = J_A - J_F (H_FF)^-1 H_FA
+        (docs/theory.md §3) is not proven of full rank, and entries whose batched value has
+        lost digits (a projector minor with rho_F(J H^-1) <= 3e-3; for r = 1, a component
+        (H n)_i that cancels to 1e-3 of sum_j |H_ij n_j|), come from
+        :func:`ftpin.indices.dynamic_free`.
         """
-        self._require_h()
+        H = self._require_h()
         S = _sets_array(sets)
         f = S.shape[1]
         if f == 0:
             return np.repeat(self.dynamic_manipulability[:, None], len(S), axis=1)
         if f > self.r:
             return np.zeros((self.N, len(S)))
-        if f == 1 and self._dyn_projector is None:
+        nv = self.null_vector
+        if f == 1 and self._dyn_projector is None and nv is not None:
             raw = np.abs(self._free_unit[:, S[:, 0]])
+            with np.errstate(invalid="ignore", divide="ignore"):
+                Hn = np.abs(np.einsum("nij,nj->ni", H, nv))
+                scale = np.einsum("nij,nj->ni", np.abs(H), np.abs(nv))
+                digits = ~(Hn[:, S[:, 0]] > _CANCEL * scale[:, S[:, 0]])
             floor = _GREY_LO_EXACT
         else:
             P = self._dyn_projector
@@ -521,11 +526,47 @@ class BatchIndices:
             with np.errstate(invalid="ignore"):
                 raw = np.sqrt(np.clip(r2, 0.0, 1.0))
             floor = _GREY_LO_EXACT if f == 1 else _GREY_LO
+            digits = ~(np.nan_to_num(raw) > _GREY_HI_FREE)
         raw = np.nan_to_num(raw)
         out = np.where(raw > floor, raw, 0.0) * self.dynamic_manipulability[:, None]
         out[self.singular] = 0.0
-        grey = (raw <= _GREY_HI_FREE) & ~self.singular[:, None]  # down to 0: see _grey
+        grey = digits & ~self.singular[:, None]
+        need = ~grey & ~self.singular[:, None] & ~self.hard_dyn[:, None]
+        grey |= need & ~self._free_rank_proven(S, need)
         self._patch(out, S, grey, self.hard_dyn, "free")
+        return out
+
+    def _free_rank_proven(self, S: NDArray[np.intp], need: NDArray[np.bool_]) -> NDArray[np.bool_]:
+        """Free-swinging sets whose kinematic matrix K = J_A - J_F (H_FF)^-1 H_FA
+        (docs/theory.md §3) is proven of full rank by the rule of :mod:`ftpin.indices`
+        (sigma_min(K) > rtol sigma_max(K)), ``(N, len(S))``, decided where ``need`` asks.
+
+        The batched value d rho_F(J H^-1) does not see that rule. The extreme eigenvalues of
+        K K^T (:func:`~ftpin.analysis.batch_linalg.extreme_eigenvalues_bl`, absolute error
+        about eps lambda_max) prove it where lambda_min > (10 rtol)^2 lambda_max: a margin
+        of 10 in sigma_min / sigma_max, far above that error.
+        """
+        m = self.m
+        rows, cols = np.nonzero(need)
+        out = np.zeros(need.shape, dtype=bool)
+        if len(rows) == 0:
+            return out
+        Gt = np.empty((m, m, len(rows)))
+        with np.errstate(over="ignore", invalid="ignore", divide="ignore"):
+            for c in np.unique(cols):
+                at = np.nonzero(cols == c)[0]
+                K = self._kinematic_matrix(rows[at], S[c], True)
+                Gt[:, :, at] = np.moveaxis(K @ np.swapaxes(K, 1, 2), 0, -1)
+            # first cond(K)^2 <= lambda_max^m / det <= tr^m / det (det from a Cholesky
+            # factor, relative error ~ eps cond(K)^2 <= 2 % where it proves); the rest
+            # from the extreme eigenvalues
+            det = np.prod(np.diagonal(cholesky_bl(Gt), axis1=0, axis2=1), axis=-1) ** 2
+            tr = np.einsum("iin->n", Gt)
+            ok = tr**m < (0.1 / self.rtol) ** 2 * det
+            if not np.all(ok):
+                lmin, lmax, done = extreme_eigenvalues_bl(Gt[:, :, ~ok])
+                ok[~ok] = done & (lmin > (10.0 * self.rtol) ** 2 * lmax) & (lmax > 0)
+            out[rows, cols] = ok
         return out
 
     def dynamic_locked(
@@ -572,7 +613,11 @@ class BatchIndices:
                     X = X - Hinv[:, A][:, :, s_l] @ np.linalg.solve(
                         Hinv[:, s_l][:, :, s_l], Hinv[:, s_l][:, :, A]
                     )
-                val = wedge(self.J[:, :, A] @ X, self.rtol)
+                # w(J_A X) = w(J_A) w(Q^T X), J_A^T = Q R: the rank is that of J_A (decided
+                # by rho, :meth:`_grey`), and neither factor loses eps cond(J_A) cond(X)
+                Qa, Ra = np.linalg.qr(np.swapaxes(self.J[:, :, A], 1, 2))
+                wA = np.prod(np.abs(np.diagonal(Ra, axis1=1, axis2=2)), axis=1)
+                val = wA * wedge(np.swapaxes(X @ Qa, 1, 2), 0.0)
                 out[:, c] = np.where(wS[:, c] > 0, val, 0.0)
         out[self.singular] = 0.0
         kind = "published" if published else "locked"
