@@ -360,7 +360,8 @@ def main() -> int:
         if e["ftpin_value"] == 0.0:
             note = (
                 f" (ftpin reports 0 where the value is {e['exact']:.3g}: the rank rule of "
-                "ftpin.indices, sigma_min <= rtol sigma_max of the reduced matrix)"
+                "ftpin.indices, sigma_min <= rtol sigma_max of the failure's kinematic matrix "
+                "K, docs/theory.md §3)"
             )
         print(
             f"    worst {key} entry vs 40-digit arithmetic: ftpin {e['ftpin']:.1e}, "

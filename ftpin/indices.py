@@ -11,6 +11,10 @@ Tolerances (both can be overridden per call):
   smallest singular value is at most ``SINGULAR_RTOL`` times its largest. Its manipulability
   is then reported as exactly 0, its condition number as ``inf`` and its relative
   manipulabilities as ``nan`` (undefined, docs/theory.md §2), never as numbers made of round-off.
+  A dynamic index w(K X) (docs/theory.md §3) is exactly 0 when its kinematic matrix K (J
+  without the locked columns; J_A - J_F H_FF^-1 H_FA with free-swinging joints) is singular
+  by this rule, and never because of the singular values of K X: rank(K X) = rank(K), and X
+  (an inverse inertia) spreads the singular values of K X over many orders of magnitude.
 * :data:`INTOLERANT_TOL` -- a relative manipulability at most ``INTOLERANT_TOL`` is reported
   as exactly 0 (the failure is fault-intolerant). The relative manipulabilities are computed
   from an orthonormal null-space basis (Householder QR) as w(N[S, :]) (4.33), so their
@@ -599,6 +603,10 @@ def dynamic_locked(
     H_AA is H with the locked rows and columns deleted: the inertia of the model with L
     locked, which is what the equation of motion (4.7) H_AA qdd_A + b_A = tau_A gives
     (docs/theory.md §3 and §8). For the dissertation's formula use :func:`dynamic_locked_published`.
+
+    Exactly 0 when J_A is singular by ``rtol`` (sigma_min(J_A) <= rtol sigma_max(J_A), the rule
+    of :func:`reduced_manipulability`; rank(J_A (H_AA)^-1) = rank(J_A)), otherwise
+    w(J_A) w(V^T (H_AA)^-1) with J_A = U Sigma V^T, however small (docs/theory.md §3).
     """
     return _dyn(
         J, H, [locked] if isinstance(locked, (int, np.integer)) else locked, (), False, rtol
@@ -611,7 +619,8 @@ def dynamic_locked_published(
     """the dissertation's locked-joint dynamic index w(J_A (H^-1)_AA) (4.10), (6.5), (6.20).
 
     Kept to reproduce the dissertation's figures; it does not follow from (4.7): see
-    :func:`dynamic_locked` and docs/theory.md §3.
+    :func:`dynamic_locked` and docs/theory.md §3. Its rank rule is that of :func:`dynamic_locked`
+    (on J_A).
     """
     return _dyn(J, H, [locked] if isinstance(locked, (int, np.integer)) else locked, (), True, rtol)
 
@@ -621,7 +630,9 @@ def dynamic_free(
 ) -> FloatArray:
     """Dynamic index with the joints F swinging free (zero torque): w((J H^-1)[:, A]) (4.19).
 
-    For r = 1 it equals w(J) |(H n_J)_i| / det H with the unit null vector (4.20).
+    For r = 1 it equals w(J) |(H n_J)_i| / det H with the unit null vector (4.20). Equal to
+    w(K (H^-1)_AA) with K = J_A - J_F (H_FF)^-1 H_FA, and exactly 0 when K is singular by
+    ``rtol`` (docs/theory.md §3, rank rule).
     """
     return _dyn(J, H, (), [free] if isinstance(free, (int, np.integer)) else free, False, rtol)
 
@@ -633,7 +644,10 @@ def dynamic_mixed(
     free: Iterable[int],
     rtol: float = SINGULAR_RTOL,
 ) -> FloatArray:
-    """Mixed failure, physical form: w(J_R (H_RR)^-1 [:, A]) with R = A u F (docs/theory.md §3)."""
+    """Mixed failure, physical form: w(J_R (H_RR)^-1 [:, A]) with R = A u F (docs/theory.md §3).
+
+    Exactly 0 when K = J_A - J_F (H_FF)^-1 H_FA is singular by ``rtol`` (the rank rule of §3).
+    """
     return _dyn(J, H, locked, free, False, rtol)
 
 
@@ -644,7 +658,11 @@ def dynamic_mixed_published(
     free: Iterable[int],
     rtol: float = SINGULAR_RTOL,
 ) -> FloatArray:
-    """Mixed failure, the dissertation's form (4.23): w(J_R (H^-1)_{R,A}) with R = A u F."""
+    """Mixed failure, the dissertation's form (4.23): w(J_R (H^-1)_{R,A}) with R = A u F.
+
+    Exactly 0 when K = J_A - J_F G is singular by ``rtol``, G the rows F of (H_CC)^-1 H_CA with
+    C = L u F (docs/theory.md §3, rank rule).
+    """
     return _dyn(J, H, locked, free, True, rtol)
 
 

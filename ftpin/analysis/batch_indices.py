@@ -24,30 +24,49 @@ among every index asked for (docs/theory.md §2, §3):
     d^l_L = w_L / det(H_AA), det(H_AA) = det H det((H^-1)_LL) (physical, docs/theory.md
     §3 and §8), and the dissertation's published w_L det(H_LL) / det H (Jacobi's identity
     for minors of H^-1);
-    other locked sets w(J_A X), X = (H_AA)^-1 by a Schur downdate of H^-1, from the QR
-    factorisation of (J_A X)^T (not its Gram matrix, whose Cholesky squares cond(J_A X)).
-  Relative manipulabilities at or below 1e-4 (other than the r = 1 null vector's) are
+    other locked sets w(J_A) w(Q^T X), J_A^T = Q R, X = (H_AA)^-1 by a Schur downdate of
+    H^-1 (published: X = (H^-1)_AA), as in docs/theory.md §3 (the wedge of J_A X itself
+    would lose eps cond(J_A) cond(X)).
+  Relative manipulabilities at or below 3e-3 (other than the r = 1 null vector's) are
   recomputed as w(N[S, :]) (4.33) from the Householder null space, as :mod:`ftpin.indices`
-  does: the square root of a projector minor keeps only half of a small rho's digits.
+  does: a projector minor has an absolute round-off of about eps, so its square root keeps a
+  relative error of about eps / (2 rho^2), 1e-11 at rho = 3e-3 (and 9e-9 at 1e-4, where
+  this threshold was before).
 
-* Reference computations where the batched formulas cannot decide. Rows with cond(J) above
-  :data:`HARD_CONDITION` (or ``0.5 / rtol``), or with an inertia of condition above 1e8,
-  take singular values (and the singularity decision sigma_min <= rtol sigma_max,
-  :data:`ftpin.indices.SINGULAR_RTOL`), the null space (Householder QR) and their dynamic
-  indices from the same computations as :mod:`ftpin.indices`, stacked over the rows and
-  failure sets. The single-configuration functions report a reduced manipulability or a
-  dynamic index as 0 when the reduced matrix is numerically rank deficient
-  (sigma_min <= rtol sigma_max); to reproduce that rule, entries close to fault
-  intolerance -- rho_S <= 1e-4 for locked sets, rho_F(J H^-1) <= 1e-4 for free-swinging
-  ones (their projector minors keep only half of the digits of such a rho) -- are
-  recomputed the same way, down to 0: below the batched formulas' round-off
-  (|n_i| <= 1e-12, projector minors <= 1e-7) their value is noise, while a reduced matrix
-  there can still be of full rank with a tiny wedge (a Baxter wrist swinging free, task
-  orientation: d^u_F / d = 2.8e-8, not 0). Relative manipulabilities at or below ``tol``
-  (:data:`ftpin.indices.INTOLERANT_TOL`) are 0, as in :mod:`ftpin.indices`.
+* The rank rule (docs/theory.md §3): the single-configuration functions report a reduced
+  manipulability or a dynamic index as 0 when its kinematic matrix K is numerically rank
+  deficient (sigma_min(K) <= rtol sigma_max(K); K = J_A for locked sets,
+  J_A - J_F (H_FF)^-1 H_FA for free-swinging ones), which the batched formulas do not see.
+  The batch proves K of full rank where it keeps its own value: for locked sets by
+  rho_S > max(3e-3, 10 rtol cond(J)) (then cond(J_A) <= cond(J) / rho_S < 0.1 / rtol);
+  for free-swinging sets by the extreme eigenvalues of K K^T (lambda_min >
+  (10 rtol)^2 lambda_max, or the cheaper tr(K K^T)^m < (0.1 / rtol)^2 det(K K^T)). Every
+  other entry is recomputed by the function of :mod:`ftpin.indices` itself (once per
+  failure set, stacked over the rows), after a QR factorisation of K^T whose pivots prove
+  structural zeros without it: free-swinging entries with rho_F(J H^-1) <= 3e-3 (their
+  projector minors lose digits there) or, for r = 1, with a component (H n)_i that cancels
+  to 1e-4 of sum_j |H_ij n_j|; locked entries with rho_S below the bound above; and every
+  entry down to 0, since below the batched formulas' round-off (|n_i| <= 1e-12, projector
+  minors <= 1e-7) a full-rank K can still have a tiny wedge (a Baxter wrist swinging free,
+  task orientation: d^u_F / d = 2.8e-8, not 0). Relative manipulabilities at or below
+  ``tol`` (:data:`ftpin.indices.INTOLERANT_TOL`) are 0, as in :mod:`ftpin.indices`.
 
-Everything agrees with :mod:`ftpin.indices` at each configuration to about 1e-10 relative
-(tested on Panda and random URDFs, including near-singular configurations).
+* Reference rows. Rows with cond(J) above :data:`HARD_CONDITION` (or ``0.5 / rtol``), or
+  with an inertia of condition above 1e8, take singular values (and the singularity
+  decision sigma_min <= rtol sigma_max, :data:`ftpin.indices.SINGULAR_RTOL`), the null
+  space (Householder QR) and their dynamic indices from :mod:`ftpin.indices`.
+
+Precision. Given the same J and H, every index agrees with :mod:`ftpin.indices` to 1e-10
+relative, with the same zeros: measured worst 1.4e-11 (SO-101, tasks planar, position,
+vx,vy, orientation, wz,vx, 300 random configurations each, f <= 2; Panda spatial,
+position, orientation; ``tests/test_dynamic_rank.py``, ``tests/test_batch_indices.py``).
+What is left is the round-off of each side, about eps cond(K) for the entries near fault
+intolerance (those are computed by the same functions on both sides). ``ftpin.analyze`` on
+a batch and at one configuration can differ more, because Pinocchio's batched and single
+fills of J and H differ by round-off (1e-16 absolute), which an index with a badly
+conditioned K amplifies: up to 1.1e-8 relative on SO-101 (task planar, shoulder_pan and
+wrist_roll locked, w_S = 1.4e-15 with cond(J_A) = 8.7e7, just inside the rank rule), the
+sensitivity of that index to its input, not a difference of the formulas.
 """
 
 from __future__ import annotations
@@ -308,8 +327,8 @@ class BatchIndices:
     def reduced(self, sets: Iterable[Sequence[int]] | NDArray[np.intp]) -> FloatArray:
         """Reduced manipulability w_S = rho_S w (4.3, 4.4), ``(N, len(sets))``; 0 if singular.
 
-        Entries with rho_S within ~1e-4 of fault intolerance (and rows with ill-conditioned J)
-        come from :func:`ftpin.indices.reduced_manipulability`.
+        Entries with rho_S at or below max(3e-3, 10 rtol cond(J)) (and rows with
+        ill-conditioned J) come from :func:`ftpin.indices.reduced_manipulability`.
         """
         S = _sets_array(sets)
         f = S.shape[1]
@@ -576,8 +595,9 @@ class BatchIndices:
 
         Physical (default): d^l_L = w(J_A (H_AA)^-1) (docs/theory.md §3 and §8);
         ``published=True``: the dissertation's w(J_A (H^-1)_AA) (4.10). 0 where J_A has fewer
-        than m columns, on singular rows and below round-off; entries with rho_L <= 1e-4 come
-        from :mod:`ftpin.indices`.
+        than m columns and on singular rows. Entries with rho_L at or below
+        max(3e-3, 10 rtol cond(J)) come from :mod:`ftpin.indices` (where J_A may be rank
+        deficient by its rule, docs/theory.md §3, or the batched value has lost digits).
         """
         H = self._require_h()
         S = _sets_array(sets)
