@@ -570,12 +570,16 @@ class BatchIndices:
         out = np.zeros(need.shape, dtype=bool)
         if len(rows) == 0:
             return out
-        Gt = np.empty((m, m, len(rows)))
+        H, J = self._require_h(), self.J
+        F = S[cols]  # (E, f)
         with np.errstate(over="ignore", invalid="ignore", divide="ignore"):
-            for c in np.unique(cols):
-                at = np.nonzero(cols == c)[0]
-                K = self._kinematic_matrix(rows[at], S[c], True)
-                Gt[:, :, at] = np.moveaxis(K @ np.swapaxes(K, 1, 2), 0, -1)
+            # K with a zero column at each free joint: J - J_F (H_FF)^-1 H_F,: (column j of F
+            # is J_j - J_j = 0), so K K^T is that of J_A - J_F (H_FF)^-1 H_FA, for all at once
+            HF = H[rows[:, None], F, :]  # (E, f, n)
+            G = np.linalg.solve(H[rows[:, None, None], F[:, :, None], F[:, None, :]], HF)
+            JF = np.swapaxes(J[rows[:, None], :, F], 1, 2)  # (E, m, f)
+            K = J[rows] - JF @ G
+            Gt = np.ascontiguousarray(np.moveaxis(K @ np.swapaxes(K, 1, 2), 0, -1))
             # first cond(K)^2 <= lambda_max^m / det <= tr^m / det (det from a Cholesky
             # factor, relative error ~ eps cond(K)^2 <= 2 % where it proves); the rest
             # from the extreme eigenvalues
