@@ -220,7 +220,8 @@ def test_so101_every_form_against_exact_arithmetic(so101, task, locked, free):
     for q in np.vstack([so101.q_ref, so101.sample(3, seed=1)]):
         J, H = so101.jacobian(q, task), so101.inertia(q)
         for published in (False, True):
-            got = float(ix._dyn(J, H, locked, free, published, ix.SINGULAR_RTOL))
+            fn = ix.dynamic_mixed_published if published else ix.dynamic_mixed
+            got = float(fn(J, H, locked, free))
             assert got == pytest.approx(exact_index(J, H, locked, free, published), rel=1e-8)
 
 

@@ -448,8 +448,9 @@ class BatchIndices:
         self._Hinv: FloatArray | None = None
         self.inertia_inverse_diagonal = np.einsum("kin,kin->ni", Linv_t, Linv_t)
         # The kinematic quantities of every row are exact enough for the dynamic formulas
-        # (SVD/QR on the hard rows); the reference is needed where its rank rule could
-        # snap a reduced J_A H_AA^-1 of cond ~ cond(J) cond(H) to 0 (docs/theory.md §2).
+        # (SVD/QR on the hard rows); the dynamic formulas themselves (Cholesky factors of H,
+        # projectors of H N) lose digits with cond(J) above 1e4 or cond(H) above 1e8, and
+        # divide by det H: those rows take ftpin.indices for every dynamic index.
         self.hard_dyn = (
             (self.condition_number > _DYN_HARD_CONDITION)
             | ((dg.max(axis=1) / dg.min(axis=1)) ** 2 > _H_HARD_CONDITION)
