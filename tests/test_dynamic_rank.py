@@ -252,3 +252,26 @@ def test_so101_batch_agrees_with_the_single_functions(so101, task):
         for got, ref in pairs:
             np.testing.assert_array_equal(got == 0, ref == 0)
             np.testing.assert_allclose(got, ref, rtol=1e-10, atol=0)
+
+
+def test_locked_dynamic_zero_exactly_where_the_reduced_manipulability_is(so101):
+    """The rank rule is the kinematic one: for locked sets d^l_L = 0 and w(J_A (H^-1)_AA) = 0
+    exactly where w_L = w(J_A) = 0 (4.3) by SINGULAR_RTOL, on SO-101 configurations where
+    both happen (task planar: the base and wrist roll joints are nearly parallel to z), and
+    in the batch too. Before, 41 of these 4500 physical entries were nonzero with w_L = 0 and 863
+    were 0 with w_L > 0."""
+    Q = so101.sample(300, seed=7)
+    J, H = so101.jacobian(Q, "planar"), so101.inertia(Q)
+    bi = BatchIndices(J, H)
+    zeros = 0
+    for f in (1, 2):
+        sets = ix.failure_sets(so101.n, f)
+        for k, s in enumerate(sets):
+            S = tuple(int(j) for j in s)
+            w0 = ix.reduced_manipulability(J, S) == 0
+            zeros += int(w0.sum())
+            np.testing.assert_array_equal(ix.dynamic_locked(J, H, S) == 0, w0)
+            np.testing.assert_array_equal(ix.dynamic_locked_published(J, H, S) == 0, w0)
+            np.testing.assert_array_equal(bi.dynamic_locked(sets)[:, k] == 0, w0)
+            np.testing.assert_array_equal(bi.reduced(sets)[:, k] == 0, w0)
+    assert 0 < zeros < 4500
