@@ -11,10 +11,15 @@ Tolerances (both can be overridden per call):
   smallest singular value is at most ``SINGULAR_RTOL`` times its largest. Its manipulability
   is then reported as exactly 0, its condition number as ``inf`` and its relative
   manipulabilities as ``nan`` (undefined, docs/theory.md §2), never as numbers made of round-off.
+  A dynamic index w(K X) (docs/theory.md §3) is exactly 0 when its kinematic matrix K (J
+  without the locked columns; J_A - J_F H_FF^-1 H_FA with free-swinging joints) is singular
+  by this rule, and never because of the singular values of K X: rank(K X) = rank(K), and X
+  (an inverse inertia) spreads the singular values of K X over many orders of magnitude.
 * :data:`INTOLERANT_TOL` -- a relative manipulability at most ``INTOLERANT_TOL`` is reported
   as exactly 0 (the failure is fault-intolerant). The relative manipulabilities are computed
-  from an orthonormal null-space basis (Householder QR), so their absolute round-off is about
-  ``1e-8`` at worst; ``1e-6`` leaves a wide margin.
+  from an orthonormal null-space basis (Householder QR) as w(N[S, :]) (4.33), so their
+  absolute round-off is about ``eps cond(J)`` (``2e-8`` at worst); ``1e-6`` leaves a wide
+  margin.
 """
 
 from __future__ import annotations
@@ -337,19 +342,23 @@ def failure_sets(n: int, f: int) -> NDArray[np.intp]:
     return _failure_sets_cached(int(n), int(f))
 
 
-def _rho_from_projector(P: FloatArray, sets: NDArray[np.intp], tol: float) -> FloatArray:
-    """rho_S = sqrt(det(P_N[S, S])) (4.34) for every row S of ``sets``; shape (..., C)."""
-    f = sets.shape[1]
-    if f == 1:
-        r2 = P[..., sets[:, 0], sets[:, 0]]
-    elif f == 2:
-        i, j = sets[:, 0], sets[:, 1]
-        r2 = P[..., i, i] * P[..., j, j] - P[..., i, j] ** 2
+def _rho_from_basis(N: FloatArray, sets: NDArray[np.intp], tol: float) -> FloatArray:
+    """rho_S = w(N[S, :]) (4.33) for every row S of ``sets``; shape (..., C); ``nan`` where N is.
+
+    From the rows of the orthonormal basis, not from det(P_N[S, S]) (4.34): the minor of the
+    projector has an absolute round-off of about eps, so its square root loses half of the
+    digits of a small rho (relative error eps / rho^2, 1e-4 at rho = 1e-6), while the singular
+    values of N[S, :] keep an absolute error of about eps (relative eps / rho).
+    """
+    bad = ~np.all(np.isfinite(N), axis=(-2, -1))
+    Nz = np.where(bad[..., None, None], 0.0, N) if np.any(bad) else N
+    rows = Nz[..., sets, :]  # (..., C, f, r)
+    if sets.shape[1] == 1:
+        rho = np.linalg.norm(rows[..., 0, :], axis=-1)
     else:
-        sub = P[..., sets[:, :, None], sets[:, None, :]]
-        r2 = np.linalg.det(sub)
-    rho = np.sqrt(np.clip(r2, 0.0, 1.0))
-    return np.where(rho <= tol, 0.0, rho)
+        rho = np.prod(np.linalg.svd(rows, compute_uv=False), axis=-1)
+    rho = np.where(rho <= tol, 0.0, np.minimum(rho, 1.0))
+    return np.where(bad[..., None], np.nan, rho)
 
 
 def relative_manipulabilities(
@@ -357,8 +366,9 @@ def relative_manipulabilities(
 ) -> FloatArray:
     """Relative manipulability rho_S (4.4) for every set S of f locked joints.
 
-    rho_S = w(J with columns S removed) / w(J), computed as sqrt(det(P_N[S, S])) (4.34) from
-    the null-space projector, never as a ratio of determinants. rho_S = 0 for f > r.
+    rho_S = w(J with columns S removed) / w(J), computed as w(N[S, :]) (4.33) from the
+    orthonormal null-space basis, never as a ratio of determinants (equal to
+    sqrt(det(P_N[S, S])) (4.34), whose round-off is larger). rho_S = 0 for f > r.
 
     Args:
         J: Jacobian(s), shape ``(..., m, n)``.
@@ -375,7 +385,7 @@ def relative_manipulabilities(
     if f > n - m:
         out = np.zeros((*A.shape[:-2], len(sets)))
         return np.where(is_singular(A, rtol)[..., None], np.nan, out)
-    return _rho_from_projector(null_projector(A, rtol), sets, tol)
+    return _rho_from_basis(null_space(A, rtol), sets, tol)
 
 
 def relative_manipulability(
@@ -387,8 +397,9 @@ def relative_manipulability(
 ) -> FloatArray:
     """Relative manipulability rho_S = w_S / w (4.4) for one set S of locked joints.
 
-    Computed as sqrt(det(P_N[S, S])) (4.34); for r = 1 this is |n_i| of the unit null vector
-    (4.30). Invariant under J -> A J for invertible A and under column sign flips.
+    Computed as w(N[S, :]) (4.33) = sqrt(det(P_N[S, S])) (4.34); for r = 1 this is |n_i| of
+    the unit null vector (4.30). Invariant under J -> A J for invertible A and under column
+    sign flips.
 
     Returns:
         Shape ``(...)``, in [0, 1]; 0 when the failure is fault-intolerant, ``nan`` where J is
@@ -402,7 +413,7 @@ def relative_manipulability(
     if len(S) > n - m:
         return np.where(is_singular(A, rtol), np.nan, 0.0)
     sets = np.array([S], dtype=np.intp)
-    return _rho_from_projector(null_projector(A, rtol), sets, tol)[..., 0]
+    return _rho_from_basis(null_space(A, rtol), sets, tol)[..., 0]
 
 
 def reduced_manipulability(
@@ -504,6 +515,40 @@ def dynamic_manipulability(J: ArrayLike, H: ArrayLike, rtol: float = SINGULAR_RT
     return _wedge(M, rtol)
 
 
+def _failure_matrices(
+    A: FloatArray, Hs: FloatArray, L: Sequence[int], F: Sequence[int], published: bool
+) -> tuple[FloatArray, list[int], list[int]] | None:
+    """The kinematic matrix K of a failure and the joint system X comes from (docs/theory.md §3).
+
+    Every dynamic index of §3 is w(K X) with X symmetric positive definite, so
+    rank(K X) = rank(K):
+
+    * K = J_A - J_F G, G = rows F of (H_CC)^-1 H_CA, where C is the set of joints eliminated
+      from the equation of motion: C = F for the physical forms (the locked joints are
+      deleted first, (4.7)), C = L u F for the published ones ((H^-1)_{R,A} (4.23)). K has
+      the units of J_A (G maps joint rates to joint rates) and is J_A itself when no joint
+      swings free.
+    * X = ((H_SS)^-1)_AA with the joint system S = A for locked joints (X = (H_AA)^-1), S = R
+      = A u F for the physical forms with free joints, S = all joints for the published ones.
+
+    Returns ``(K, S, A)`` (S and A as column lists), or ``None`` when fewer than m joints work.
+    """
+    n, m = A.shape[-1], A.shape[-2]
+    act = list(_complement(n, L, F))
+    if len(act) < m:
+        return None
+    if not F:
+        K = A[..., :, act]
+        system = list(range(n)) if published else act
+        return K, system, act
+    C = sorted(set(L) | set(F)) if published else list(F)
+    G = np.linalg.solve(Hs[..., C, :][..., :, C], Hs[..., C, :][..., :, act])
+    rows = [C.index(j) for j in F]
+    K = A[..., :, act] - A[..., :, list(F)] @ G[..., rows, :]
+    system = list(range(n)) if published else list(_complement(n, L))
+    return K, system, act
+
+
 def _dyn(
     J: ArrayLike,
     H: ArrayLike,
@@ -512,23 +557,42 @@ def _dyn(
     published: bool,
     rtol: float,
 ) -> FloatArray:
+    """w(K X) (docs/theory.md §3): 0 where K is rank deficient (sigma_min(K) <= rtol
+    sigma_max(K), the rule of the kinematic indices), else w(K) w(V^T X) with K = U Sigma V^T.
+
+    The rank is decided on K, not on K X: X carries the scale and the conditioning of the
+    inertia (cond(K X) can exceed 1 / rtol where K is far from rank deficient). The product
+    form keeps the digits too: w(K) and w(V^T X) carry relative errors of about eps cond(K)
+    and eps cond(X), where the SVD of K X would lose eps cond(K) cond(X).
+    """
     A, Hs = _prepare(J, H)
-    n = A.shape[-1]
+    n, m = A.shape[-1], A.shape[-2]
     L = _joint_set(locked, n, "locked")
     F = _joint_set(free, n, "free")
     check_disjoint(L, F)
-    R = list(_complement(n, L))  # joints that move: active and free-swinging
-    act = [R.index(j) for j in _complement(n, L, F)]
-    if not act:
-        return np.zeros(A.shape[:-2])
-    JR = A[..., :, R]
-    if published:
-        Hinv = np.linalg.inv(Hs)
-        M = JR @ Hinv[..., R, :][..., :, [R[k] for k in act]]
-    else:
-        HRR = Hs[..., R, :][..., :, R]
-        M = np.swapaxes(np.linalg.solve(HRR, np.swapaxes(JR, -1, -2)), -1, -2)[..., :, act]
-    return _wedge(M, rtol)
+    made = _failure_matrices(A, Hs, L, F, published)
+    if made is None:
+        return np.zeros(np.broadcast_shapes(A.shape[:-2], Hs.shape[:-2]))
+    K, system, act = made
+    if not np.all(np.isfinite(K)):
+        raise DynamicsUnavailableError(
+            "the free-swinging joints' inertia coupling overflows float64: the arm's masses "
+            "or inertias are out of range for its dynamic indices; check the URDF's <inertial>"
+        )
+    _, s, Vt = np.linalg.svd(K, full_matrices=False)  # K = U diag(s) Vt, Vt: (..., m, a)
+    pos = [system.index(j) for j in act]
+    V = np.zeros((*Vt.shape[:-2], len(system), m))
+    V[..., pos, :] = np.swapaxes(Vt, -1, -2)
+    HS = Hs[..., system, :][..., :, system]
+    XV = np.linalg.solve(HS, V)[..., pos, :]  # X V, (..., a, m): full column rank
+    with np.errstate(over="ignore", under="ignore"):
+        w = np.prod(s, axis=-1) * np.prod(np.linalg.svd(XV, compute_uv=False), axis=-1)
+    if not np.all(np.isfinite(w)):
+        raise DynamicsUnavailableError(
+            "an index overflows float64 (its value is above 1.8e308): the arm's masses, "
+            "inertias or lengths are out of range for it; check the URDF"
+        )
+    return np.where(s[..., -1] <= rtol * s[..., 0], 0.0, w)
 
 
 def dynamic_locked(
@@ -539,6 +603,10 @@ def dynamic_locked(
     H_AA is H with the locked rows and columns deleted: the inertia of the model with L
     locked, which is what the equation of motion (4.7) H_AA qdd_A + b_A = tau_A gives
     (docs/theory.md §3 and §8). For the dissertation's formula use :func:`dynamic_locked_published`.
+
+    Exactly 0 when J_A is singular by ``rtol`` (sigma_min(J_A) <= rtol sigma_max(J_A), the rule
+    of :func:`reduced_manipulability`; rank(J_A (H_AA)^-1) = rank(J_A)), otherwise
+    w(J_A) w(V^T (H_AA)^-1) with J_A = U Sigma V^T, however small (docs/theory.md §3).
     """
     return _dyn(
         J, H, [locked] if isinstance(locked, (int, np.integer)) else locked, (), False, rtol
@@ -551,7 +619,8 @@ def dynamic_locked_published(
     """the dissertation's locked-joint dynamic index w(J_A (H^-1)_AA) (4.10), (6.5), (6.20).
 
     Kept to reproduce the dissertation's figures; it does not follow from (4.7): see
-    :func:`dynamic_locked` and docs/theory.md §3.
+    :func:`dynamic_locked` and docs/theory.md §3. Its rank rule is that of :func:`dynamic_locked`
+    (on J_A).
     """
     return _dyn(J, H, [locked] if isinstance(locked, (int, np.integer)) else locked, (), True, rtol)
 
@@ -561,7 +630,9 @@ def dynamic_free(
 ) -> FloatArray:
     """Dynamic index with the joints F swinging free (zero torque): w((J H^-1)[:, A]) (4.19).
 
-    For r = 1 it equals w(J) |(H n_J)_i| / det H with the unit null vector (4.20).
+    For r = 1 it equals w(J) |(H n_J)_i| / det H with the unit null vector (4.20). Equal to
+    w(K (H^-1)_AA) with K = J_A - J_F (H_FF)^-1 H_FA, and exactly 0 when K is singular by
+    ``rtol`` (docs/theory.md §3, rank rule).
     """
     return _dyn(J, H, (), [free] if isinstance(free, (int, np.integer)) else free, False, rtol)
 
@@ -573,7 +644,10 @@ def dynamic_mixed(
     free: Iterable[int],
     rtol: float = SINGULAR_RTOL,
 ) -> FloatArray:
-    """Mixed failure, physical form: w(J_R (H_RR)^-1 [:, A]) with R = A u F (docs/theory.md §3)."""
+    """Mixed failure, physical form: w(J_R (H_RR)^-1 [:, A]) with R = A u F (docs/theory.md §3).
+
+    Exactly 0 when K = J_A - J_F (H_FF)^-1 H_FA is singular by ``rtol`` (the rank rule of §3).
+    """
     return _dyn(J, H, locked, free, False, rtol)
 
 
@@ -584,7 +658,11 @@ def dynamic_mixed_published(
     free: Iterable[int],
     rtol: float = SINGULAR_RTOL,
 ) -> FloatArray:
-    """Mixed failure, the dissertation's form (4.23): w(J_R (H^-1)_{R,A}) with R = A u F."""
+    """Mixed failure, the dissertation's form (4.23): w(J_R (H^-1)_{R,A}) with R = A u F.
+
+    Exactly 0 when K = J_A - J_F G is singular by ``rtol``, G the rows F of (H_CC)^-1 H_CA with
+    C = L u F (docs/theory.md §3, rank rule).
+    """
     return _dyn(J, H, locked, free, True, rtol)
 
 
