@@ -338,21 +338,42 @@ def failure_sets(n: int, f: int) -> NDArray[np.intp]:
     return _failure_sets_cached(int(n), int(f))
 
 
+_RHO_REFINE = 1e-2
+"""rho_S at or below which :func:`_rho_from_basis` takes w(N[S, :]) from a QR [-]."""
+
+
 def _rho_from_basis(N: FloatArray, sets: NDArray[np.intp], tol: float) -> FloatArray:
     """rho_S = w(N[S, :]) (4.33) for every row S of ``sets``; shape (..., C); ``nan`` where N is.
 
-    From the rows of the orthonormal basis, not from det(P_N[S, S]) (4.34): the minor of the
-    projector has an absolute round-off of about eps, so its square root loses half of the
-    digits of a small rho (relative error eps / rho^2, 1e-4 at rho = 1e-6), while the singular
-    values of N[S, :] keep an absolute error of about eps (relative eps / rho).
+    For f = 1 the norm of row i of the orthonormal basis. For f >= 2 first the square root
+    of the Gram determinant det(N[S, :] N[S, :]^T) = det(P_N[S, S]) (4.34), cheap (closed form
+    for f = 2), whose absolute round-off of about eps in rho^2 leaves a relative error of
+    eps / (2 rho^2): 1e-12 at rho = 1e-2, but 1e-4 at rho = 1e-6. Entries at or below
+    ``_RHO_REFINE`` are therefore recomputed as |det R| from a Householder QR of
+    N[S, :]^T (= w(N[S, :]), the product of its singular values), whose error stays about
+    eps in rho (relative eps / rho), as that of the singular values does.
     """
     bad = ~np.all(np.isfinite(N), axis=(-2, -1))
     Nz = np.where(bad[..., None, None], 0.0, N) if np.any(bad) else N
-    rows = Nz[..., sets, :]  # (..., C, f, r)
-    if sets.shape[1] == 1:
-        rho = np.linalg.norm(rows[..., 0, :], axis=-1)
+    f = sets.shape[1]
+    if f == 1:
+        rho = np.linalg.norm(Nz[..., sets[:, 0], :], axis=-1)
     else:
-        rho = np.prod(np.linalg.svd(rows, compute_uv=False), axis=-1)
+        P = Nz @ np.swapaxes(Nz, -1, -2)
+        if f == 2:
+            i, j = sets[:, 0], sets[:, 1]
+            gram = P[..., i, i] * P[..., j, j] - P[..., i, j] ** 2
+        else:
+            gram = np.linalg.det(P[..., sets[:, :, None], sets[:, None, :]])
+        rho = np.sqrt(np.clip(gram, 0.0, 1.0))
+        small = rho <= _RHO_REFINE
+        if np.any(small):
+            flat_N = Nz.reshape(-1, *Nz.shape[-2:])
+            flat_rho = rho.reshape(-1, rho.shape[-1])  # a view: written in place
+            k, c = np.nonzero(small.reshape(flat_rho.shape))
+            sub = flat_N[k[:, None], sets[c], :]  # (E, f, r): rows S of N
+            R = np.linalg.qr(np.swapaxes(sub, -1, -2), mode="r")  # (E, f, f)
+            flat_rho[k, c] = np.abs(np.prod(np.diagonal(R, axis1=-2, axis2=-1), axis=-1))
     rho = np.where(rho <= tol, 0.0, np.minimum(rho, 1.0))
     return np.where(bad[..., None], np.nan, rho)
 

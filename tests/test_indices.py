@@ -232,3 +232,22 @@ def test_small_relative_manipulability_keeps_its_digits(delta):
         k = list(combinations(range(n), f)).index(S)
         assert ix.relative_manipulabilities(J, f)[k] == pytest.approx(exact, rel=1e-9)
         assert ix.worst_case(J, f).all_values[k] == pytest.approx(exact, rel=1e-9)
+
+
+@pytest.mark.parametrize("f", [2, 3, 4])
+def test_relative_manipulabilities_equal_the_wedge_of_the_basis_rows(f):
+    """Every rho_S, whichever way it is computed (Gram determinant above 1e-2, QR below),
+    equals the product of the singular values of N[S, :] (4.33), an SVD of each row block
+    taken here, to 1e-11 relative or 1e-15 absolute (both stable ways err by about eps in
+    rho); random 2 x 7 Jacobians, a third of them with columns 2..6
+    nearly parallel, so that locking joints 0 and 1 (and more) leaves a tiny rho."""
+    rng = np.random.default_rng(11)
+    J = rng.standard_normal((400, 2, 7))
+    v, c = rng.standard_normal((134, 2, 1)), rng.standard_normal((134, 1, 5))
+    J[::3, :, 2:] = v * c + 1e-5 * rng.standard_normal((134, 2, 5))  # rank 1 but for 1e-5
+    rho = ix.relative_manipulabilities(J, f, tol=0.0)
+    N = ix.null_space(J)
+    sets = ix.failure_sets(7, f)
+    want = np.prod(np.linalg.svd(N[:, sets, :], compute_uv=False), axis=-1)
+    assert np.any(want < 1e-2) and np.any(want > 1e-2)  # both paths are exercised
+    np.testing.assert_allclose(rho, want, rtol=1e-11, atol=1e-15)
