@@ -311,9 +311,10 @@ class BatchIndices:
 
     def _patch_relative(self, rho: FloatArray, S: NDArray[np.intp]) -> None:
         """Recompute, in place, the entries of rho within ``_GREY_HI`` of 0 as
-        :func:`ftpin.indices.relative_manipulabilities` does: w(N[S, :]) (4.33) from the
-        Householder null-space basis. The projector minors (4.34) have an absolute round-off
-        of about eps, so their square root keeps only half of the digits of a small rho."""
+        :func:`ftpin.indices.relative_manipulabilities` does: w(N[S, :]) (4.33) = |det R| of a
+        Householder QR of N[S, :]^T, from the Householder null-space basis. The projector
+        minors (4.34) have an absolute round-off of about eps, so their square root keeps
+        only half of the digits of a small rho."""
         grey = self._grey(rho, S.shape[1])
         if not np.any(grey):
             return
@@ -321,8 +322,10 @@ class BatchIndices:
         keep = np.unique(rows)
         N = ix.null_space(self.J[keep], self.rtol)[np.searchsorted(keep, rows)]  # (E, n, r)
         sub = N[np.arange(len(rows))[:, None], S[sets], :]  # (E, f, r): rows S of N
+        R = np.linalg.qr(np.swapaxes(sub, -1, -2), mode="r")  # w(N[S, :]) = |det R|
         with np.errstate(invalid="ignore"):
-            rho[rows, sets] = np.minimum(np.prod(np.linalg.svd(sub, compute_uv=False), -1), 1.0)
+            wedge = np.abs(np.prod(np.diagonal(R, axis1=-2, axis2=-1), axis=-1))
+            rho[rows, sets] = np.minimum(wedge, 1.0)
 
     def reduced(self, sets: Iterable[Sequence[int]] | NDArray[np.intp]) -> FloatArray:
         """Reduced manipulability w_S = rho_S w (4.3, 4.4), ``(N, len(sets))``; 0 if singular.
