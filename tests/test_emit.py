@@ -336,3 +336,31 @@ def test_cli_dh_refuses_a_table_over_the_row_limit(tmp_path: Path, capsys) -> No
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 1 and "5000, over the limit of 100" in err[0] and "MAX_URDF_JOINTS" in err[0]
     assert not out.exists() and not out.with_suffix(".srdf").exists()
+
+
+@pytest.mark.parametrize(
+    ("table", "kwargs"),
+    [
+        (DHTable.standard(alpha=[0, 0], a=[1e300, 1], theta=[0, 0], d=[0, 0]), {}),
+        (DHTable.standard(alpha=[0], a=[1], theta=[0], d=[1e200], joint_types="P"), {}),
+        (DHTable.standard(alpha=[0, 0], a=[1, 1], theta=[0, 0], d=[0, 0]), {"link_radius": 1e200}),
+    ],
+)
+def test_from_dh_refuses_an_arm_whose_inertia_overflows(table: DHTable, kwargs: dict) -> None:
+    # a link of 1e300 m (or a rod of radius 1e200 m) has a mass of over 1.8e308 kg: float64
+    # overflows (it used to escape as numpy's LinAlgError or Python's OverflowError)
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")  # and no numpy overflow warnings on the way
+        with pytest.raises(DesignError, match=r"overflows float64.*too large"):
+            from_dh(table, **kwargs)
+
+
+def test_cli_dh_with_an_overflowing_length_is_one_error_line(tmp_path: Path, capsys) -> None:  # type: ignore[no-untyped-def]
+    from ftpin.cli.main import main
+
+    csv = tmp_path / "huge.csv"
+    csv.write_text("alpha,a,theta,d\n0,1e300,0,0\n0,1,0,0\n")
+    assert main(["dh", str(csv), "-o", str(tmp_path / "huge.urdf")]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and err[0].startswith("ftpin: error: base_link:"), err
+    assert not (tmp_path / "huge.urdf").exists()

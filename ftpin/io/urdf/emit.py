@@ -190,6 +190,11 @@ def _origin(T: FloatArray) -> tuple[str, str]:
 
 
 def _check_inertia(name: str, mass: float, inertia: FloatArray) -> None:
+    if not (math.isfinite(mass) and np.all(np.isfinite(inertia))):
+        raise DesignError(
+            f"{name}: computed mass or inertia overflows float64 (mass {mass} kg); the "
+            f"table's lengths, the density or the link radius are too large for an arm"
+        )
     ev = np.linalg.eigvalsh(inertia)
     if not (mass > 0 and ev[0] > 0 and ev[0] + ev[1] >= ev[2] * (1 - 1e-12)):
         raise DesignError(
@@ -214,7 +219,10 @@ def _visual_xml(tpl: _Templates, p: Primitive) -> str:
 def _inertial_xml(
     tpl: _Templates, name: str, prims: list[Primitive], density: float, mass: float | None
 ) -> str:
-    m, com, inertia = mass_properties(prims, density, mass)
+    try:
+        m, com, inertia = mass_properties(prims, density, mass)
+    except OverflowError:  # math.pi * r**2 * length of a huge primitive
+        m, com, inertia = math.inf, np.full(3, math.nan), np.full((3, 3), math.nan)
     _check_inertia(name, m, inertia)
     return tpl.fill(
         "inertial.xml",
@@ -336,7 +344,9 @@ def from_dh(
         )
     )
     materials = "".join(tpl.fill("material.xml", name=k, rgba=v) for k, v in _MATERIALS.items())
-    mass_note = tubes.describe(table)
+    with np.errstate(over="ignore", invalid="ignore"):  # an overflow is refused by the links
+        mass_note = tubes.describe(table)
+        links = "".join(_iter_links(tpl, table, tubes)).rstrip("\n")
     if table.mass is not None:
         mass_note += "; each link scaled to the table's mass"
     comment = (
@@ -349,7 +359,7 @@ def from_dh(
         name=robot,
         comment=comment,
         materials=materials.rstrip("\n"),
-        links="".join(_iter_links(tpl, table, tubes)).rstrip("\n"),
+        links=links,
         joints="".join(joints).rstrip("\n"),
     )
 
