@@ -301,3 +301,31 @@ def test_row_limit_refused_before_work(tmp_path) -> None:  # type: ignore[no-unt
     # at the limit a table is fine
     t = DHTable.standard(alpha=[0] * MAX_URDF_JOINTS, a=[0.01] * MAX_URDF_JOINTS, theta=0, d=0)
     assert t.n == MAX_URDF_JOINTS
+
+
+@pytest.mark.parametrize(
+    ("name", "match"),
+    [
+        (5, "robot name must be a string; got 5 of type int"),
+        (None, "robot name must be a string"),
+        ("a\x00b", "no control characters"),  # XML 1.0 cannot hold U+0000
+        ("line\nbreak", "no control characters"),
+        ("\ud800", "no control characters"),  # a lone surrogate: not encodable as UTF-8
+        ("x" * 1001, "1001 characters, over the limit of 1000"),
+    ],
+)
+def test_robot_name_must_be_text_an_xml_attribute_can_hold(name: object, match: str) -> None:
+    # the name goes into <robot name="..."> of the URDF and SRDF; a name that is not a string
+    # used to escape emission as a TypeError, and a control character made a URDF that no XML
+    # parser reads back
+    with pytest.raises(FtpinError, match=match):
+        DHTable.standard(alpha=[0], a=[1], theta=[0], d=[0], name=name)  # type: ignore[arg-type]
+
+
+def test_robot_name_at_the_length_limit_round_trips_through_the_urdf() -> None:
+    from ftpin.arm import Arm
+    from ftpin.io.urdf.emit import from_dh
+
+    name = "r" * 1000  # ftpin.limits.MAX_NAME_CHARS: the URDF reader's bound
+    t = DHTable.standard(alpha=[0, 0], a=[1, 1], theta=[0, 0], d=[0, 0], name=name)
+    assert Arm.from_urdf(from_dh(t)).name == name

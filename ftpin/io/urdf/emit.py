@@ -43,7 +43,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from ftpin.checks import positive_float
-from ftpin.dh import DHTable
+from ftpin.dh import DHTable, check_robot_name
 from ftpin.errors import DesignError, FtpinError
 from ftpin.io.files import check_writable, write_text_atomic
 from ftpin.io.urdf.links import (
@@ -263,10 +263,7 @@ def _iter_links(tpl: _Templates, table: DHTable, tubes: LinkTubes) -> Iterator[s
 
 def _robot_name(table: DHTable, name: str | None) -> str:
     """``name`` (default ``table.name``), checked to be usable as an XML attribute value."""
-    robot = table.name if name is None else str(name)
-    if not robot or any(c in robot for c in "<>&\"'"):
-        raise DesignError(f"robot name {robot!r} must be non-empty and contain none of < > & \" '")
-    return robot
+    return check_robot_name(table.name if name is None else name)
 
 
 def from_dh(
