@@ -159,6 +159,14 @@ def test_optimize_ctrl_c_closes_the_bar_and_writes_nothing(tmp_path, capsys, mon
         (["--task", "planar"], "not positional"),
         (["--resolution", "0"], "positive"),
         (["--failure-probability", "1.5"], r"\[0, 1\]"),
+        # these escaped as tracebacks: numpy's SeedSequence refused -1, and a cell edge of
+        # 1e308 m overflowed the cell count (1e9 m gave an area of 1e18 m^2 for a 3 m arm)
+        (["--method", "sampled", "--seed", "-1"], r"--seed: must be an integer in 0\.\."),
+        (["--seed", str(2**64)], "MAX_SEED"),
+        (["--resolution", "1e308"], "coarser than the diameter of the arm's reach"),
+        (["--resolution", "1e9"], "coarser than the diameter of the arm's reach"),
+        # the second value silently replaced the first
+        (["--failure-probability", "joint1=0.5,joint1=0.2"], "names joint 'joint1' twice"),
     ],
 )
 def test_cli_bad_input_exits_2_with_one_line(

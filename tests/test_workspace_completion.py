@@ -68,3 +68,13 @@ def test_probabilities_outside_the_unit_interval_are_refused(bad: object) -> Non
 def test_probability_of_an_unknown_joint_is_refused() -> None:
     with pytest.raises(ProbabilityError, match="not an arm joint"):
         failure_probabilities(("a", "b"), {"c": 0.1})
+
+
+def test_bad_probability_containers_and_workspace() -> None:
+    names = ("joint1", "joint2", "joint3")
+    with pytest.raises(ProbabilityError, match="one number, one per joint"):
+        failure_probabilities(names, True)  # type: ignore[arg-type]  # was a TypeError
+    with pytest.raises(ProbabilityError, match="one number, one per joint"):
+        failure_probabilities(names, None)  # type: ignore[arg-type]
+    with pytest.raises(ftpin.FtpinError, match="needs a FailureTolerantWorkspace"):
+        completion_probability(None, 0.1)  # type: ignore[arg-type]  # was an AttributeError

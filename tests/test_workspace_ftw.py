@@ -12,8 +12,9 @@ import pytest
 import ftpin
 from ftpin.dh import DHTable
 from ftpin.errors import FailureSetError, FtpinError
+from ftpin.execution import ExecutionError
 from ftpin.io.urdf import from_dh
-from ftpin.workspace import failure_tolerant_workspace, load_workspace
+from ftpin.workspace import ResolutionError, failure_tolerant_workspace, load_workspace
 from ftpin.workspace.sampled import SUBCELLS
 
 PLANAR_LIMITS = {"joint1": (-0.38, 0.38), "joint2": (-1.8, 1.35), "joint3": (-1.83, -1.16)}
@@ -138,3 +139,37 @@ def test_bad_failures_and_method(planar: ftpin.Arm) -> None:
         failure_tolerant_workspace(planar, failures=3)
     with pytest.raises(FtpinError, match="auto, exact, sampled"):
         failure_tolerant_workspace(planar, method="magic")
+
+
+@pytest.mark.parametrize(
+    ("kwargs", "error", "match"),
+    [
+        ({"seed": -1}, ExecutionError, "non-negative integer"),  # was numpy's ValueError
+        ({"seed": 1.5}, ExecutionError, "non-negative integer"),  # was numpy's TypeError
+        ({"seed": "x"}, ExecutionError, "non-negative integer"),
+        ({"hits": math.nan}, FtpinError, "hits"),  # was a ValueError converting NaN
+        ({"hits": 0}, FtpinError, "hits"),  # was accepted: no samples at all
+        ({"hits": -1}, FtpinError, "hits"),
+        ({"resolution": 1e308}, ResolutionError, "coarser than the diameter"),  # OverflowError
+        ({"resolution": 7.0}, ResolutionError, r"2 x 3 m"),  # one cell would hold all of W
+        ({"resolution": True}, ResolutionError, "number of metres"),  # was a 1 m grid
+    ],
+)
+def test_bad_seed_hits_and_resolution(
+    planar: ftpin.Arm, kwargs: dict, error: type[Exception], match: str
+) -> None:
+    with pytest.raises(error, match=match):
+        failure_tolerant_workspace(planar, **{"resolution": 0.3, "method": "sampled", **kwargs})
+
+
+def test_the_coarsest_resolution_accepted_is_the_reach_diameter(planar: ftpin.Arm) -> None:
+    # the planar 3R reaches 3 m: a 6 m cell is accepted, and W is the cells around the base
+    ftw = failure_tolerant_workspace(planar, resolution=6.0, progress=False)
+    assert ftw.grid.resolution == 6.0 and ftw.w.any()
+
+
+@pytest.mark.parametrize("arm", ["planar3r", None, 5])
+def test_the_arm_must_be_an_arm(arm: object) -> None:
+    # a robot name or None used to escape as AttributeError ('str' has no 'default_task')
+    with pytest.raises(FtpinError, match=r"the arm must be an ftpin\.Arm"):
+        failure_tolerant_workspace(arm, resolution=0.3)  # type: ignore[arg-type]

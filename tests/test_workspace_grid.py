@@ -107,3 +107,20 @@ def test_resolution_over_the_memory_bound_says_what_it_costs() -> None:
     with pytest.raises(LimitError, match="MAX_WORKSPACE_CELLS") as info:
         failure_tolerant_workspace(panda, resolution=0.005)
     assert "GiB" in str(info.value)
+
+
+@pytest.mark.parametrize(
+    ("args", "match"),
+    [
+        (((0, 1), np.zeros(3), 1e308, 1e-300), "over 1e308 cells"),  # was an OverflowError
+        (((0, 1), np.zeros(3), math.nan, 0.1), "radius must be a positive finite"),
+        (((0, 1), np.zeros(3), -1.0, 0.1), "radius must be a positive finite"),
+        (((0, 5), np.zeros(3), 1.0, 0.1), "distinct axes"),  # was an IndexError
+        (((0, 0), np.zeros(3), 1.0, 0.1), "distinct axes"),
+        (((0, 1), [math.nan, 0, 0], 1.0, 0.1), "3 finite numbers"),  # was a grid at NaN
+        (((0, 1), [0.0], 1.0, 0.1), "3 finite numbers"),  # was an IndexError
+    ],
+)
+def test_around_refuses_bad_arguments(args: tuple, match: str) -> None:
+    with pytest.raises(ftpin.FtpinError, match=match):
+        TaskGrid.around(*args)

@@ -79,3 +79,12 @@ def test_limits_text(arm: ftpin.Arm) -> None:
     for bad in ("joint1", "joint1=a:b", "joint1=1:2,joint1=3:4", ""):
         with pytest.raises(LimitsError):
             parse_limits(bad, arm)
+
+
+def test_limits_of_the_wrong_type_are_refused() -> None:
+    arm = ftpin.Arm.from_example("planar3r")
+    # the text form passed where a mapping goes used to escape as dict()'s ValueError
+    with pytest.raises(LimitsError, match="parse_limits reads the text form"):
+        artificial_limits(arm, "joint1=-90:90")  # type: ignore[arg-type]
+    with pytest.raises(LimitsError, match="must be a string"):  # was an AttributeError
+        parse_limits(5, arm)  # type: ignore[arg-type]

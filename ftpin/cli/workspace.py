@@ -12,6 +12,7 @@ import time
 from typing import Any
 
 from ftpin import Arm, FtpinError, Task
+from ftpin.cli.common import add_seed_arg
 from ftpin.cli.execution_args import add_execution_args, execution_from_args, uses_dask
 from ftpin.io import check_writable, write_text_atomic
 from ftpin.progress import progress_bar
@@ -57,7 +58,7 @@ def register(sub: argparse._SubParsersAction) -> None:  # type: ignore[type-arg]
     p.add_argument("--failures", type=int, default=1, choices=(1, 2), help="f (default 1)")
     p.add_argument("--resolution", type=float, metavar="M", help="cell edge [m]")
     p.add_argument("--method", choices=METHODS, default="auto", help="workspace method")
-    p.add_argument("--seed", type=int, default=0, help="random seed (default 0)")
+    add_seed_arg(p, help="random seed (default 0)")
     p.add_argument(
         "--failure-probability",
         metavar="P",
@@ -98,6 +99,10 @@ def _probability(text: str) -> Any:
     out: dict[str, Any] = {}
     for item in (s.strip() for s in text.split(",") if s.strip()):
         name, _, value = item.partition("=")
+        if name.strip() in out:
+            raise FtpinError(
+                f"--failure-probability names joint {name.strip()!r} twice; give each joint once"
+            )
         out[name.strip()] = value.strip()
     return out
 

@@ -59,7 +59,15 @@ def failure_probabilities(
         return out
     if isinstance(p, (str, int, float, np.floating, np.integer)) and not isinstance(p, bool):
         return np.full(n, _prob(p, "every joint"))
-    vals = list(p)  # type: ignore[arg-type]
+    try:
+        if isinstance(p, bool):
+            raise TypeError("bool")
+        vals = list(p)  # type: ignore[arg-type]
+    except TypeError:
+        raise ProbabilityError(
+            f"failure probabilities must be one number, one per joint, or {{joint: p}}; got "
+            f"{p!r:.80} of type {type(p).__name__}"
+        ) from None
     if len(vals) != n:
         raise ProbabilityError(
             f"{len(vals)} failure probabilities for {n} joints ({', '.join(joint_names)})"
@@ -182,7 +190,16 @@ def completion_probability(
     Args:
         ftw: A failure-tolerant workspace (its f bounds the failures tolerated).
         p: Failure probability of every joint, one per joint, or ``{joint: p}`` (others 0).
+
+    Raises:
+        FtpinError: ``ftw`` is not a :class:`FailureTolerantWorkspace`.
+        ProbabilityError: Bad probabilities (see :func:`failure_probabilities`).
     """
+    if not isinstance(ftw, FailureTolerantWorkspace):
+        raise FtpinError(
+            f"completion_probability needs a FailureTolerantWorkspace (from "
+            f"failure_tolerant_workspace); got {ftw!r:.80} of type {type(ftw).__name__}"
+        )
     names = ftw.artificial.joint_names
     pv = failure_probabilities(names, p)
     w = ftw.w

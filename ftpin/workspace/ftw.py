@@ -10,6 +10,7 @@ angles. :func:`failure_tolerant_workspace` computes it with the exact planar met
 from __future__ import annotations
 
 import io
+import math
 import os
 import time
 from collections.abc import Mapping
@@ -21,12 +22,19 @@ import numpy as np
 from numpy.typing import NDArray
 
 from ftpin.arm import Arm
+from ftpin.checks import is_real
 from ftpin.errors import FailureSetError, FtpinError
-from ftpin.execution import resolve_execution
+from ftpin.execution import draw_seed, resolve_execution
 from ftpin.io.files import check_writable, write_bytes_atomic
 from ftpin.tasks import Task
 from ftpin.workspace.chain import KinematicChain
-from ftpin.workspace.grid import POSITION_ROWS, TaskGrid, check_resolution, position_axes
+from ftpin.workspace.grid import (
+    POSITION_ROWS,
+    ResolutionError,
+    TaskGrid,
+    check_resolution,
+    position_axes,
+)
 from ftpin.workspace.limits import JointLimits, artificial_limits, physical_limits
 from ftpin.workspace.planar import Planar3R, PlanarArmError
 from ftpin.workspace.sampled import reach_bound, sample_sets
@@ -342,23 +350,31 @@ def failure_tolerant_workspace(
 
     Raises:
         TaskError: A task that is not positional.
+        FtpinError: ``arm`` is not an :class:`Arm`; ``hits`` is not a number > 0.
+        ExecutionError: ``seed`` is not a non-negative integer (or None).
         LimitsError: Bad artificial limits.
-        ResolutionError: resolution <= 0.
+        ResolutionError: resolution <= 0, or over the diameter of the arm's reach.
         LimitError: A grid or table over the bounds of :mod:`ftpin.limits`.
         FailureSetError: f not 1 or 2.
         PlanarArmError: ``method="exact"`` on an arm it does not cover.
     """
     t_start = time.perf_counter()
+    _check_options(arm, failures, method, hits, seed)
     t = default_task(arm) if task is None else Task.parse(task)
     axes = position_axes(t)
-    _check_options(failures, method)
     # bad options fail here; the cluster starts only if the sampled method uses it
     with resolve_execution(client, workers, scheduler, lazy=True) as ex:
         phys = physical_limits(arm)
         art = artificial_limits(arm, limits)
         h = check_resolution(resolution) if resolution is not None else default_resolution(arm, t)
         chain = KinematicChain.from_arm(arm)
-        grid = TaskGrid.around(axes, chain.base_point, reach_bound(chain, phys) + h, h)
+        reach = reach_bound(chain, phys)
+        if h > 2 * reach:  # one cell would hold all of W: its measure would be h^d
+            raise ResolutionError(
+                f"resolution {h:g} m is coarser than the diameter of the arm's reach "
+                f"(2 x {reach:.3g} m); use a finer resolution"
+            )
+        grid = TaskGrid.around(axes, chain.base_point, reach + h, h)
         planar = _planar_method(arm, axes, phys, method)
         note = _degenerate_note(int(np.count_nonzero(~chain.inert)), failures, len(axes))
         names = arm.joint_names
@@ -416,8 +432,20 @@ def failure_tolerant_workspace(
         )
 
 
-def _check_options(failures: object, method: object) -> None:
-    """Refuse a failure count other than 1 or 2, or an unknown method."""
+def _check_options(
+    arm: object, failures: object, method: object, hits: object, seed: int | None
+) -> None:
+    """Refuse an arm that is not an :class:`Arm`, a failure count other than 1 or 2, an
+    unknown method, a mean sample count that is not a positive number, or a bad seed."""
+    if not isinstance(arm, Arm):
+        raise FtpinError(
+            f"the arm must be an ftpin.Arm; got {arm!r:.80} of type {type(arm).__name__} "
+            "(build one with ftpin.Arm.load(name_or_urdf))"
+        )
+    if not (is_real(hits) and math.isfinite(float(hits)) and float(hits) > 0):  # type: ignore[arg-type]
+        raise FtpinError(f"hits (mean samples per cell) must be a number > 0; got {hits!r}")
+    if seed is not None:
+        draw_seed(seed)
     if (
         isinstance(failures, bool)
         or not isinstance(failures, (int, np.integer))

@@ -82,12 +82,38 @@ class TaskGrid:
 
         Raises:
             ResolutionError: ``resolution`` is not a positive finite number.
+            FtpinError: ``axes`` are not distinct axes 0..2, ``centre`` is not 3 finite
+                numbers, or ``radius`` is not a positive finite number.
             LimitError: The grid would have more than ``ftpin.limits.MAX_WORKSPACE_CELLS``.
         """
         h = check_resolution(resolution)
-        c = np.asarray(centre, dtype=float)[list(axes)]
-        cells = math.ceil(2 * radius / h) + 2
-        total = cells ** len(axes)
+        ax = list(axes)
+        if not ax or len(set(ax)) != len(ax) or any(a not in (0, 1, 2) for a in ax):
+            raise FtpinError(f"grid axes must be distinct axes 0 (x), 1 (y), 2 (z); got {axes!r}")
+        try:
+            centre_w = np.asarray(centre, dtype=float)
+        except (TypeError, ValueError):
+            centre_w = np.full(0, math.nan)
+        if centre_w.shape != (3,) or not np.all(np.isfinite(centre_w)):
+            raise FtpinError(f"the grid centre must be 3 finite numbers [m]; got {centre!r}")
+        real = isinstance(radius, (int, float, np.integer, np.floating))
+        if not (real and 0 < radius < math.inf):
+            raise FtpinError(
+                f"the grid radius must be a positive finite length [m]; got {radius!r}"
+            )
+        c = centre_w[ax]
+        span = 2 * (radius / h)  # finite unless h is tiny next to the radius
+        if not math.isfinite(span):
+            raise ftpin_limits.limit_error(
+                f"a {h:g} m grid over the arm's reach (radius {radius:.3g} m) has over 1e308 "
+                f"cells; the cell count",
+                "over 1e308",
+                "MAX_WORKSPACE_CELLS",
+                hint="use a coarser --resolution",
+            )
+        twice = 2 * radius  # the original formula where it is finite (same cells as before)
+        cells = math.ceil(twice / h if math.isfinite(twice) else span) + 2
+        total = cells ** len(ax)
         if total > ftpin_limits.MAX_WORKSPACE_CELLS:
             mem = total * BYTES_PER_CELL / 2**30
             raise ftpin_limits.limit_error(
@@ -165,6 +191,8 @@ def check_resolution(resolution: float) -> float:
         ResolutionError: Not a number, not finite, or <= 0.
     """
     try:
+        if isinstance(resolution, (bool, str, bytes)):
+            raise TypeError("not a number")
         h = float(resolution)
     except (TypeError, ValueError):
         raise ResolutionError(

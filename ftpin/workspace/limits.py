@@ -158,8 +158,13 @@ def artificial_limits(
         items = dict(
             zip(limits.joint_names, zip(limits.lower, limits.upper, strict=True), strict=True)
         )
-    else:
+    elif isinstance(limits, Mapping):
         items = dict(limits)
+    else:
+        raise LimitsError(
+            f"limits must be a JointLimits or a mapping {{joint name: (lower, upper)}}; got "
+            f"{limits!r:.80} of type {type(limits).__name__} (parse_limits reads the text form)"
+        )
     values: dict[int, tuple[float, float]] = {}
     for name, rng in items.items():
         if name not in arm.joint_names:
@@ -214,6 +219,11 @@ def parse_limits(text: str, arm: Arm, *, degrees: bool = True) -> dict[str, tupl
     Raises:
         LimitsError: Malformed text, repeated joint, or a value that is not a number.
     """
+    if not isinstance(text, str):
+        raise LimitsError(
+            f"limits text must be a string NAME=LO:HI,...; got {text!r:.80} of type "
+            f"{type(text).__name__}"
+        )
     out: dict[str, tuple[float, float]] = {}
     for item in (s.strip() for s in text.split(",")):
         if not item:
