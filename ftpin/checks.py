@@ -16,7 +16,14 @@ from numpy.typing import NDArray
 from ftpin import limits
 from ftpin.errors import DesignError, FtpinError
 
-__all__ = ["check_int", "float_array", "is_real", "permutation_and_signs", "positive_float"]
+__all__ = [
+    "check_int",
+    "check_robot_name",
+    "float_array",
+    "is_real",
+    "permutation_and_signs",
+    "positive_float",
+]
 
 
 def float_array(
@@ -138,3 +145,29 @@ def _shown(v: int) -> str:
     if abs(v) < 10**30:
         return str(v)
     return f"an integer of about {int(abs(v).bit_length() * 0.30103) + 1} digits"
+
+
+def check_robot_name(name: object) -> str:
+    """``name`` checked to be usable as a robot name in the emitted URDF and SRDF.
+
+    Raises:
+        DesignError: Not a string, empty, or holding one of ``< > & " '`` or a character XML
+            cannot hold (a control character, a lone surrogate, U+FFFE or U+FFFF).
+        LimitError: Longer than :data:`ftpin.limits.MAX_NAME_CHARS` (the URDF reader's bound).
+    """
+    if not isinstance(name, str):
+        raise DesignError(
+            f"robot name must be a string; got {name!r} of type {type(name).__name__}"
+        )
+    if len(name) > limits.MAX_NAME_CHARS:
+        raise limits.limit_error(
+            "the robot name's length", len(name), "MAX_NAME_CHARS", unit="characters"
+        )
+    bad = [c for c in name if ord(c) < 32 or ord(c) == 127 or 0xD800 <= ord(c) < 0xE000]
+    bad += [c for c in name if c in "<>&\"'\ufffe\uffff"]
+    if not name or bad:
+        raise DesignError(
+            f"robot name {name!r} must be non-empty and contain none of < > & \" ' and no "
+            f"control characters"
+        )
+    return name

@@ -41,9 +41,9 @@ from typing import Any, Literal
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from ftpin.checks import float_array
+from ftpin.checks import check_robot_name, float_array
 from ftpin.errors import ConfigurationError, DesignError
-from ftpin.limits import MAX_NAME_CHARS, MAX_URDF_JOINTS, limit_error
+from ftpin.limits import MAX_URDF_JOINTS, limit_error
 
 __all__ = [
     "CONVENTIONS",
@@ -51,7 +51,6 @@ __all__ = [
     "JOINT_TYPES",
     "Convention",
     "DHTable",
-    "check_robot_name",
     "rot_x",
     "rot_z",
     "trans_x",
@@ -69,30 +68,6 @@ JOINT_TYPES: tuple[str, ...] = ("R", "P")
 
 DEFAULT_PRISMATIC_LIMIT: float = 1.0
 """Default prismatic travel [m]: limits are ±max(1, 2|q_nominal|) when none are given."""
-
-
-def check_robot_name(name: object) -> str:
-    """``name`` checked to be usable as a robot name in the emitted URDF and SRDF.
-
-    Raises:
-        DesignError: Not a string, empty, longer than :data:`ftpin.limits.MAX_NAME_CHARS`
-            (the URDF reader's bound), or holding one of ``< > & " '`` or a character XML
-            cannot hold (a control character, a lone surrogate, U+FFFE or U+FFFF).
-    """
-    if not isinstance(name, str):
-        raise DesignError(
-            f"robot name must be a string; got {name!r} of type {type(name).__name__}"
-        )
-    if len(name) > MAX_NAME_CHARS:
-        raise limit_error("the robot name's length", len(name), "MAX_NAME_CHARS", unit="characters")
-    bad = [c for c in name if ord(c) < 32 or ord(c) == 127 or 0xD800 <= ord(c) < 0xE000]
-    bad += [c for c in name if c in "<>&\"'\ufffe\uffff"]
-    if not name or bad:
-        raise DesignError(
-            f"robot name {name!r} must be non-empty and contain none of < > & \" ' and no "
-            f"control characters"
-        )
-    return name
 
 
 def rot_x(angle: float) -> FloatArray:

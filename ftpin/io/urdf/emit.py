@@ -42,8 +42,8 @@ from typing import TYPE_CHECKING
 import numpy as np
 from numpy.typing import NDArray
 
-from ftpin.checks import positive_float
-from ftpin.dh import DHTable, check_robot_name
+from ftpin.checks import check_robot_name, positive_float
+from ftpin.dh import DHTable
 from ftpin.errors import DesignError, FtpinError
 from ftpin.io.files import check_writable, write_text_atomic
 from ftpin.io.urdf.links import (
