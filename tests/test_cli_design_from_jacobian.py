@@ -47,3 +47,37 @@ def test_wrist_jacobian_file_to_urdf(capsys, tmp_path):
     before = table.read_text()
     code, _, err = run(capsys, "design", "from-jacobian", jf, "--kind", "orientation", "-o", out)
     assert code == 2 and "exists" in err and table.read_text() == before
+
+
+def _files(folder):
+    return sorted(p.name for p in folder.iterdir())
+
+
+def test_outputs_are_checked_before_anything_is_written(capsys, tmp_path):
+    # each of these wrote the URDF and SRDF (or the table), then failed on the next output
+    jf = tmp_path / "J.json"
+    jf.write_text(json.dumps({"jacobian": J_WRIST}))
+    cases = [
+        (["-o", tmp_path / "a.csv", "--save-table", tmp_path / "a.csv"], "a.csv is named twice"),
+        (["-o", tmp_path / "b.urdf", "--save-table", tmp_path / "b.urdf"], "unknown DH table"),
+        (["-o", tmp_path / "c.urdf", "--save-table", tmp_path / "c.srdf"], "unknown DH table"),
+        (["-o", tmp_path / "e.srdf"], "must not end in .srdf"),
+    ]
+    for extra, match in cases:
+        code, _, err = run(capsys, "design", "from-jacobian", jf, "--kind", "orientation", *extra)
+        assert code == 2 and match in err and len(err.strip().splitlines()) == 1, (extra, err)
+        assert _files(tmp_path) == ["J.json"], extra
+
+
+def test_the_input_file_is_never_the_output(capsys, tmp_path):
+    # with --force, -o J.json replaced the design Jacobian by the URDF it was read into
+    jf = tmp_path / "J.json"
+    text = json.dumps({"jacobian": J_WRIST})
+    jf.write_text(text)
+    (tmp_path / "link.json").symlink_to(jf)
+    for target in (jf, tmp_path / "link.json"):
+        for opt in ("-o", "--save-table"):
+            argv = ["design", "from-jacobian", jf, "--kind", "orientation", opt, target]
+            code, _, err = run(capsys, *argv, "--force")
+            assert code == 2 and "is the input file" in err, (target, opt, err)
+    assert jf.read_text() == text

@@ -46,3 +46,13 @@ def test_dh_text_says_nothing_was_written(capsys, tmp_path):
     code, text, _ = run(capsys, "dh", csv)
     assert code == 0 and "nothing written" in text
     assert sorted(p.name for p in tmp_path.iterdir()) == ["r2.csv"]
+
+
+def test_dh_does_not_overwrite_its_table(capsys, tmp_path):
+    # -o TABLE --force wrote the URDF over the table it had just read
+    table = tmp_path / "arm.csv"
+    table.write_text("alpha,a,theta,d\n0,1,0,0\n0,1,0,0\n")
+    code, _, err = run(capsys, "dh", table, "-o", table, "--force")
+    assert code == 2 and "is the input file" in err
+    assert table.read_text().startswith("alpha,a,theta,d")
+    assert not (tmp_path / "arm.srdf").exists()

@@ -86,3 +86,14 @@ def test_refusals_write_nothing(capsys, tmp_path):
     html.write_text("keep")
     code, _, err = run(capsys, *base, "--lock", "joint1")
     assert code == 2 and "exists" in err and html.read_text() == "keep"
+
+
+def test_html_is_never_written_over_the_urdf(capsys, tmp_path):
+    # --html ARM.urdf --force replaced the arm's URDF by the page drawn from it
+    urdf = write_planar_3r(tmp_path)
+    before = urdf.read_text()
+    code, _, err = run(
+        capsys, "view", urdf, *PLANAR_AT_TOOL, "--no-animation", "--html", urdf, "--force"
+    )
+    assert code == 2 and "is the input file" in err
+    assert urdf.read_text() == before

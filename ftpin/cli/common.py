@@ -14,6 +14,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import os
 import sys
 from collections.abc import Iterable, Mapping
 from pathlib import Path
@@ -21,7 +22,15 @@ from typing import Any
 
 import numpy as np
 
-from ftpin import BUILTIN_ROBOTS, EXAMPLE_ROBOTS, Arm, ConfigurationError, DHTable, indices
+from ftpin import (
+    BUILTIN_ROBOTS,
+    EXAMPLE_ROBOTS,
+    Arm,
+    ConfigurationError,
+    DHTable,
+    FtpinError,
+    indices,
+)
 from ftpin.cli import options
 from ftpin.design import Design
 from ftpin.io import check_writable, configuration_from_degrees
@@ -38,6 +47,7 @@ __all__ = [
     "add_scenario_args",
     "add_seed_arg",
     "add_table_args",
+    "check_distinct_outputs",
     "check_failure_sets",
     "check_outputs",
     "configuration_from_args",
@@ -296,15 +306,58 @@ def add_table_args(p: argparse.ArgumentParser) -> None:
     )
 
 
-def check_outputs(args: argparse.Namespace, *more: str | None) -> None:
-    """Refuse existing output files (``-o`` and its ``.srdf``, and ``more``) before any work."""
+def check_outputs(
+    args: argparse.Namespace, *more: str | None, inputs: Iterable[str | None] = ()
+) -> None:
+    """Refuse bad output files (``-o`` and its ``.srdf``, and ``more``) before any work.
+
+    Refused: an existing file (without ``--force``), a ``-o`` ending in ``.srdf``, two outputs
+    naming one file, and an output naming one of the command's ``inputs`` (even with
+    ``--force``: the run would destroy what it reads).
+
+    Raises:
+        OutputExistsError: An output exists and ``--force`` is not given.
+        FtpinError: Any other refused output (see :func:`check_distinct_outputs`).
+    """
     paths: list[Path] = []
     if getattr(args, "output", None) is not None:
         out = Path(args.output)
+        if out.suffix.lower() == ".srdf":
+            raise FtpinError(
+                f"-o {out}: the URDF path must not end in .srdf (the SRDF is written next to it "
+                f"as <stem>.srdf)"
+            )
         paths += [out, out.with_suffix(".srdf")]
     paths += [Path(m) for m in more if m]
+    check_distinct_outputs(paths, inputs)
     for path in paths:
         check_writable(path, force=args.force)
+
+
+def check_distinct_outputs(
+    outputs: Iterable[str | Path | None], inputs: Iterable[str | Path | None] = ()
+) -> None:
+    """Refuse two outputs that name one file, and an output that names an input file.
+
+    Files are compared by their real path (symbolic links and ``..`` resolved).
+
+    Raises:
+        FtpinError: Names the file and what it is named as.
+    """
+    seen: dict[str, Path] = {}
+    for path in (Path(p) for p in outputs if p):
+        real = os.path.realpath(path)
+        if real in seen:
+            same = f"{path} is named twice" if seen[real] == path else f"{seen[real]} and {path}"
+            raise FtpinError(f"output files must differ: {same} (one file)")
+        seen[real] = path
+    for source in (Path(p) for p in inputs if p):
+        real = os.path.realpath(source)
+        if real in seen and source.is_file():
+            raise FtpinError(
+                f"output file {seen[real]} is the input file {source}; write to another file "
+                f"(even --force does not overwrite the file a command reads)"
+            )
 
 
 def _written(urdf: Path | None, srdf: Path | None) -> dict[str, str | None]:

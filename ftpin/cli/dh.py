@@ -42,6 +42,6 @@ def register(sub: argparse._SubParsersAction) -> None:  # type: ignore[type-arg]
 
 def run(args: argparse.Namespace) -> int:
     """Run ``ftpin dh``."""
-    check_outputs(args)
+    check_outputs(args, inputs=(args.table,))
     table = read_table(args.table, normalize_lengths=args.normalize_lengths)
     return emit_table(table, args)

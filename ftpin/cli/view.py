@@ -12,6 +12,7 @@ from ftpin.cli import options
 from ftpin.cli.common import (
     add_robot_args,
     add_scenario_args,
+    check_distinct_outputs,
     check_failure_sets,
     configuration_from_args,
     load_arm,
@@ -124,6 +125,7 @@ def run(args: argparse.Namespace) -> int:
             "--worst picks the locked joints itself; do not combine it with --lock or --free"
         )
     if args.html:
+        check_distinct_outputs([args.html], [args.robot, args.srdf, args.workspace])
         check_writable(args.html, force=args.force)  # fail before any expensive work
     if args.workspace_tolerant and not args.workspace:
         raise FtpinError("--workspace-tolerant needs --workspace FTW.npz")

@@ -3,8 +3,10 @@
 from __future__ import annotations
 
 import argparse
+from pathlib import Path
 from typing import Any
 
+from ftpin import FtpinError
 from ftpin.cli import options
 from ftpin.cli.common import (
     TABLE_JSON_KEYS,
@@ -14,7 +16,7 @@ from ftpin.cli.common import (
     emit_table,
 )
 from ftpin.design import KINDS, LINE_TOL, synthesize
-from ftpin.io import read_jacobian, write_table
+from ftpin.io import TABLE_SUFFIXES, read_jacobian, write_table
 
 __all__ = ["register", "run"]
 
@@ -90,10 +92,16 @@ def register(dsub: argparse._SubParsersAction) -> None:  # type: ignore[type-arg
 def run(args: argparse.Namespace) -> int:
     """Run ``ftpin design from-jacobian``."""
     J = read_jacobian(args.jacobian)
-    # refuse existing outputs before any work, so a refused run writes nothing
-    check_outputs(args, args.save_table)
     complement: Any = args.complement
-    if complement is not None and complement.strip().lower() not in ("wrist", "unit"):
+    named = complement is not None and complement.strip().lower() not in ("wrist", "unit")
+    # refuse bad outputs before any work, so a refused run writes nothing
+    if args.save_table and Path(args.save_table).suffix.lower() not in TABLE_SUFFIXES:
+        raise FtpinError(
+            f"--save-table {args.save_table}: unknown DH table format "
+            f"{Path(args.save_table).suffix or '(no suffix)'!r}; use {', '.join(TABLE_SUFFIXES)}"
+        )
+    check_outputs(args, args.save_table, inputs=(args.jacobian, complement if named else None))
+    if named:
         complement = read_jacobian(complement)
     s = synthesize(
         J,
