@@ -312,12 +312,14 @@ class Arm:
 
     @classmethod
     def load(cls, robot: str | os.PathLike[str], tip: str | None = None, **kwargs: object) -> Arm:
-        """An example name, a URDF path or a URDF string, whichever ``robot`` is."""
-        if (
-            isinstance(robot, str)
-            and robot.strip().lower() in known_robots()
-            and not Path(robot).exists()
-        ):
+        """An example name, a URDF path or a URDF string, whichever ``robot`` is; ``kwargs``
+        go to :meth:`from_example` or :meth:`from_urdf` (an FtpinError names a wrong one)."""
+        named = isinstance(robot, str) and robot.strip().lower() in known_robots()
+        example = named and not Path(str(robot)).exists()
+        valid = ("reference",) if example else ("srdf", "reference", "package_dirs", "name")
+        if wrong := sorted(set(kwargs) - set(valid)):
+            raise FtpinError(f"Arm.load({robot!r:.60}) takes tip, {', '.join(valid)}; not {wrong}")
+        if example:
             return cls.from_example(robot, tip, **kwargs)  # type: ignore[arg-type]
         if isinstance(robot, str) and not looks_like_xml(robot) and not Path(robot).exists():
             looks_like_path = os.sep in robot or "." in Path(robot).name

@@ -327,3 +327,14 @@ def test_a_reference_the_robot_does_not_have_is_refused():
         ftpin.Arm.from_example("panda", reference="nope")
     with pytest.raises(ftpin.FtpinError, match=r"no group_state 'nope' in \(no SRDF\)"):
         ftpin.Arm.from_example("ur5", reference="nope")
+
+
+def test_load_refuses_keywords_its_constructor_does_not_take(tmp_path) -> None:
+    # Arm.load passed them on: Arm.from_example() got an unexpected keyword argument 'srdf'
+    with pytest.raises(ftpin.FtpinError, match=r"takes tip, reference; not \['srdf'\]"):
+        ftpin.Arm.load("planar3r", srdf="arm.srdf")
+    urdf = tmp_path / "arm.urdf"
+    urdf.write_text(planar_3r_urdf())
+    with pytest.raises(ftpin.FtpinError, match=r"srdf, reference, package_dirs, name; not"):
+        ftpin.Arm.load(str(urdf), bogus=1)
+    assert ftpin.Arm.load(str(urdf), "tool", name="mine").name == "mine"
