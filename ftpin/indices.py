@@ -28,6 +28,7 @@ from math import comb, sqrt
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from ftpin.checks import float_array
 from ftpin.errors import (
     ConfigurationError,
     DynamicsUnavailableError,
@@ -77,7 +78,7 @@ FloatArray = NDArray[np.float64]
 
 # --------------------------------------------------------------------------- helpers
 def _as_stack(J: ArrayLike, name: str = "J") -> FloatArray:
-    A = np.asarray(J, dtype=float)
+    A = float_array(J, name, error=MatrixError)
     if A.ndim < 2:
         raise MatrixError(f"{name} must have shape (..., m, n); got shape {A.shape}")
     if A.shape[-1] == 0 or A.shape[-2] == 0:

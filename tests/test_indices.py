@@ -211,3 +211,12 @@ def test_bad_input():
         ix.dynamic_manipulability(J, np.eye(2))
     with pytest.raises(FailureSetError, match="both locked and free"):
         ix.dynamic_mixed(np.eye(2, 4), np.eye(4), [1], [1])
+
+
+@pytest.mark.parametrize("J", [[["a", "b"]], [[1.0, 2.0], [3.0]]])
+def test_a_matrix_that_is_not_numbers_is_a_matrix_error(J: object) -> None:
+    # strings and ragged rows escaped as numpy's ValueError
+    with pytest.raises(MatrixError, match="must be numbers"):
+        ix.manipulability(J)  # type: ignore[arg-type]
+    with pytest.raises(MatrixError, match="must be numbers"):
+        ix.relative_manipulability(J, [0])  # type: ignore[arg-type]
