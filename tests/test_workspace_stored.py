@@ -185,3 +185,10 @@ def test_a_pickled_member_is_refused_once_not_rewrapped(npz, tmp_path):
         f"workspace file {path} (key 'joint_names'): holds Python objects "
         "(pickles are never loaded)"
     )
+
+
+@pytest.mark.parametrize("path", [None, 5, b"ftw.npz"])
+def test_load_workspace_refuses_a_path_that_is_not_one(path: object) -> None:
+    # None and 5 escaped as os.fspath's TypeError
+    with pytest.raises(WorkspaceFileError, match=r"workspace path must be a str or os\.PathLike"):
+        load_workspace(path)  # type: ignore[arg-type]

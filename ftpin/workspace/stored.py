@@ -22,7 +22,7 @@ from numpy.typing import NDArray
 from ftpin import limits as ftpin_limits
 from ftpin.arm import Arm
 from ftpin.errors import FtpinError
-from ftpin.io.files import read_bytes, shown_path
+from ftpin.io.files import as_path, read_bytes, shown_path
 from ftpin.workspace.grid import POSITION_ROWS, TaskGrid
 
 __all__ = ["StoredWorkspace", "WorkspaceFileError", "load_workspace"]
@@ -107,7 +107,9 @@ def load_workspace(path: str | os.PathLike[str]) -> StoredWorkspace:
             file and the key).
         LimitError: The file or an array over the bounds of :mod:`ftpin.limits`.
     """
-    shown = shown_path(path)
+    shown = shown_path(
+        as_path(path, "workspace", error=lambda m: WorkspaceFileError(m, repr(path), ""))
+    )
 
     def fail(message: str, key: str = "") -> WorkspaceFileError:
         where = f"{shown} (key {key!r})" if key else shown
