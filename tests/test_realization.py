@@ -97,3 +97,14 @@ def test_restarts_bound_is_checked_before_the_search():
             realization_tradeoff(J0, "vx,vy,vz,wx,wy", restarts=restarts)
     with pytest.raises(DesignError, match=r"restarts must be an integer >= 1; got 1000000000\.0"):
         realize_jacobian(J0, "vx,vy,vz,wx,wy", restarts=1e9)  # type: ignore[arg-type]
+
+
+def test_line_residuals_refuse_nan_and_wrong_joint_types() -> None:
+    J = np.vstack([np.zeros((3, 2)), np.eye(3)[:, :2]])  # two revolute lines through 0
+    np.testing.assert_array_equal(line_residuals(J), [0.0, 0.0])
+    with pytest.raises(DesignError, match="non-finite"):  # was a residual of NaN
+        line_residuals(np.where(J == 1, np.nan, J))
+    # "R" for two columns left the second residual as np.empty's uninitialised memory
+    for types in ("R", "RRR", "RX", 5):
+        with pytest.raises(DesignError, match="2 letters R or P"):
+            line_residuals(J, types)  # type: ignore[arg-type]

@@ -7,6 +7,7 @@ import math
 from itertools import combinations
 
 import numpy as np
+import pytest
 from dh_tables import deg_diff, pin_jacobian, quiet_synthesis, random_table
 
 from ftpin.design.symmetry import (
@@ -20,6 +21,7 @@ from ftpin.design.symmetry import (
     structure_signature,
 )
 from ftpin.dh import DHTable
+from ftpin.errors import DesignError
 from ftpin.indices import relative_manipulabilities
 from ftpin.io.urdf.emit import from_dh
 
@@ -166,3 +168,20 @@ def test_permute_joints_of_a_planar_arm_singular_in_space() -> None:
         np.testing.assert_allclose(
             pin_jacobian(from_dh(p), p.q_nominal), t.jacobian()[:, order], atol=1e-9
         )
+
+
+def test_the_table_functions_refuse_what_is_not_a_table() -> None:
+    # a Jacobian or None passed for the table escaped as AttributeError ('no attribute n')
+    J = np.eye(6)
+    for call in (
+        lambda: flip_joint(None, 0),  # type: ignore[arg-type]
+        lambda: flip_joints(J, [0]),  # type: ignore[arg-type]
+        lambda: permute_joints(J, [1, 0]),  # type: ignore[arg-type]
+        lambda: apply_symmetry(J, [1, 0]),  # type: ignore[arg-type]
+        lambda: structure_signature(J),  # type: ignore[arg-type]
+    ):
+        with pytest.raises(DesignError, match="expected a DHTable"):
+            call()
+    table = DHTable.standard(alpha=[0, 0], a=[1, 1], theta=[0, 0], d=[0, 0])
+    with pytest.raises(DesignError, match="decimals must be an integer"):
+        structure_signature(table, decimals=1.5)  # type: ignore[arg-type]

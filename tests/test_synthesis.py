@@ -603,3 +603,12 @@ def test_joint_limit_refused_before_synthesis() -> None:
     J = np.vstack([np.cross(np.random.default_rng(0).standard_normal((n, 3)), z.T).T, z])
     with pytest.raises(LimitError, match=rf"number of columns \(joints\) is {n}, over the limit"):
         synthesize(J)
+
+
+def test_complete_jacobian_refuses_nan_and_wrong_joint_types() -> None:
+    A = np.array([[1.0, 0.0], [0.0, 1.0], [0.0, 0.0]])
+    with pytest.raises(DesignError, match="non-finite"):  # was a (6, 2) of NaN
+        complete_jacobian(np.where(A == 1, np.nan, A), "position")
+    with pytest.raises(DesignError, match="2 letters R or P"):  # 'P' then nothing was used
+        complete_jacobian(A, "position", joint_types="P")
+    np.testing.assert_array_equal(complete_jacobian(A, "position", joint_types="pp")[3:], 0)

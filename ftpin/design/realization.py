@@ -73,12 +73,20 @@ def line_residuals(J: ArrayLike, joint_types: str | None = None) -> FloatArray:
     """Per-column violation of the joint-line conditions of a 6 x n spatial Jacobian.
 
     Revolute: max(| |z|^2 - 1 |, |m . z|); prismatic: max(|z_ang|, | |v|^2 - 1 |).
+
+    Raises:
+        DesignError: Not a finite 6 x n matrix, or ``joint_types`` not n letters R/P.
     """
     A = float_array(J, "spatial Jacobian")
     if A.ndim != 2 or A.shape[0] != 6:
         raise DesignError(f"a spatial Jacobian has 6 rows; got shape {A.shape}")
+    if not np.all(np.isfinite(A)):
+        raise DesignError("the spatial Jacobian has non-finite entries (NaN or inf)")
     n = A.shape[1]
     types = "R" * n if joint_types is None else joint_types
+    if not isinstance(types, str) or len(types) != n or set(types.upper()) - {"R", "P"}:
+        raise DesignError(f"joint_types must be {n} letters R or P; got {joint_types!r}")
+    types = types.upper()
     out = np.empty(n)
     for j, t in enumerate(types):
         v, w = A[:3, j], A[3:, j]

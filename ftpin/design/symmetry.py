@@ -88,6 +88,16 @@ def permute_columns(J: ArrayLike, order: Sequence[int]) -> FloatArray:
     return A[:, _order(order, A.shape[1])].copy()
 
 
+def _table(table: object) -> DHTable:
+    """``table``, checked to be a :class:`DHTable`."""
+    if not isinstance(table, DHTable):
+        raise DesignError(
+            f"expected a DHTable (the arm's DH table); got {table!r:.80} of type "
+            f"{type(table).__name__}"
+        )
+    return table
+
+
 def flip_joint(table: DHTable, joint: int) -> DHTable:
     """The same manipulator with joint ``joint``'s axis reversed (its Jacobian column negated).
 
@@ -97,7 +107,7 @@ def flip_joint(table: DHTable, joint: int) -> DHTable:
     become (-upper_j, -lower_j), so q_j -> -q_j. ``jacobian(q)`` of the result equals the
     original's with column j negated, at q with q_j negated.
     """
-    n = table.n
+    n = _table(table).n
     j = _joint(joint, n)
     al = list(table.alpha)
     base, tool = table.base_matrix, table.tool_matrix
@@ -148,7 +158,7 @@ def permute_joints(table: DHTable, order: Sequence[int], **synthesis: Any) -> DH
     tool point at the origin; ``name``, ``origin`` and ``convention`` are honoured). Same
     fault tolerance (rho_S of the new arm = rho of the permuted set of the old one).
     """
-    order_ = _order(order, table.n)
+    order_ = _order(order, _table(table).n)
     J = table.jacobian()[:, order_]
     types = "".join(table.joint_types[k] for k in order_)
     synthesis.setdefault("name", table.name)
@@ -213,6 +223,9 @@ def structure_signature(
     equal signatures describe the same links up to reversed joint axes; use it to group the
     members of a column-symmetry family (e.g. the dissertation's Tables 5.6 and 5.8).
     """
+    _table(table)
+    if isinstance(decimals, bool) or not isinstance(decimals, (int, np.integer)):
+        raise DesignError(f"decimals must be an integer; got {decimals!r}")
     eps = 10.0**-decimals
     rows = []
     for i in range(table.n):

@@ -299,6 +299,10 @@ def complete_jacobian(
 
     Returns:
         (6, n) spatial Jacobian (rows vx vy vz wx wy wz).
+
+    Raises:
+        DesignError: Not a finite matrix of the kind's rows, ``joint_types`` not n letters
+            R/P, or a bad complement.
     """
     A = float_array(J, "design Jacobian")
     k = _kind(kind)
@@ -307,10 +311,15 @@ def complete_jacobian(
             f"a {k} design Jacobian has {len(KINDS[k])} rows (one column per joint); "
             f"got shape {A.shape}"
         )
+    if not np.all(np.isfinite(A)):
+        raise DesignError("the design Jacobian has non-finite entries (NaN or inf)")
     if k == "spatial":
         return A.copy()
     n = A.shape[1]
     types = "R" * n if joint_types is None else joint_types
+    if not isinstance(types, str) or len(types) != n or set(types.upper()) - {"R", "P"}:
+        raise DesignError(f"joint_types must be {n} letters R or P; got {joint_types!r}")
+    types = types.upper()
     out = np.zeros((6, n))
     if isinstance(complement, str):
         mode = complement.strip().lower()
