@@ -11,6 +11,7 @@ import pytest
 
 import ftpin
 from ftpin.design import flip_columns, structure_family
+from ftpin.errors import DesignError
 from ftpin.limits import MAX_RANKED_ARMS, LimitError
 from ftpin.workspace import failure_tolerant_workspace, family_arms, rank_by_workspace
 
@@ -168,3 +169,13 @@ def test_optimal_limits_ranking_on_two_workers_searches_in_process_there(arms):
     here = rank_by_workspace(urdfs, "optimal", **kw)
     there = rank_by_workspace(urdfs, "optimal", workers=2, progress=False, **kw)
     assert there == here and here[0].measure > 0
+
+
+def test_family_arms_refuses_a_family_that_is_not_one_and_a_nan_jacobian(design) -> None:
+    with pytest.raises(DesignError, match="family must be a FamilyResult"):
+        family_arms(design, None)  # type: ignore[arg-type]  # was an AttributeError
+    family = structure_family(design)
+    bad = np.array(design, dtype=float)
+    bad[0, 0] = np.nan
+    with pytest.raises(DesignError, match="non-finite"):  # named the Jacobian, not dh_from_lines
+        family_arms(bad, family)

@@ -19,6 +19,7 @@ import numpy as np
 from numpy.typing import ArrayLike
 
 from ftpin.arm import Arm
+from ftpin.checks import float_array
 from ftpin.design import FamilyResult, dh_from_lines, permute_columns
 from ftpin.dh import DHTable
 from ftpin.errors import DesignError, FailureSetError, FtpinError
@@ -103,10 +104,18 @@ def family_arms(J: ArrayLike, family: FamilyResult, *, name: str = "structure") 
         name: Robot names are ``f"{name}{g + 1}"``.
 
     Raises:
-        DesignError: ``J`` does not have the family's number of columns.
+        DesignError: ``family`` is not a FamilyResult; ``J`` is not finite or does not have
+            the family's number of columns.
         LimitError: More groups than :data:`ftpin.limits.MAX_RANKED_ARMS`.
     """
-    A = np.asarray(J, dtype=float)
+    if not isinstance(family, FamilyResult):
+        raise DesignError(
+            f"family must be a FamilyResult (from ftpin.design.structure_family); got "
+            f"{family!r:.80} of type {type(family).__name__}"
+        )
+    A = float_array(J, "the design Jacobian")
+    if not np.all(np.isfinite(A)):
+        raise DesignError("the design Jacobian has non-finite entries (NaN or inf)")
     if A.ndim != 2 or A.shape != (6, family.n):
         raise DesignError(
             f"the family has {family.n} joints, so J must be 6 x {family.n}; got shape {A.shape}"
