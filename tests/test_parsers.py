@@ -269,3 +269,23 @@ def test_unwrap_member_names_the_keys_found_on_one_line():
         unwrap_member(many, "rows", "the rows", "f.json", DesignError)
     listed = ", ".join(many)
     assert f"({len(listed)} characters))" in str(e.value)
+
+
+@pytest.mark.parametrize(
+    "text", ['{"a": 1, "a": 2}', '{"rows": [{"alpha": 0, "alpha": 90}]}', '[{"x": 1, "x": 1}]']
+)
+def test_json_key_twice_is_refused(text: str) -> None:
+    # Python's json keeps the last value silently: {"alpha": 0, "alpha": 90} was alpha = 90
+    assert json.loads(text)  # what the standard library accepts
+    with pytest.raises(DesignError, match="appears twice in one JSON object"):
+        load_json(text, "t.json", DesignError)
+    assert load_json('{"a": 1, "b": {"a": 2}}', "t.json", DesignError) == {"a": 1, "b": {"a": 2}}
+
+
+@pytest.mark.parametrize("text", ["a: 1\na: 2\n", "rows:\n- {alpha: 0, alpha: 90}\n"])
+def test_yaml_key_twice_is_refused_and_merge_keys_still_override(text: str) -> None:
+    assert yaml.safe_load(text)  # PyYAML keeps the last value silently
+    with pytest.raises(DesignError, match=r"t.yaml:\d+: .*appears twice in one mapping"):
+        load_yaml(text, "t.yaml", DesignError)
+    merged = "t: &t {a: 1, b: 2}\nu: {<<: *t, a: 3}\n"  # a merge key's values may be overridden
+    assert load_yaml(merged, "t.yaml", DesignError)["u"] == {"a": 3, "b": 2}

@@ -93,7 +93,8 @@ def load_json(text: str, source: str, error: ErrorFactory) -> Any:
     Raises:
         LimitError: Nested deeper than ``MAX_NESTING_DEPTH`` or a number longer than
             ``MAX_NUMBER_CHARS``.
-        FtpinError: (from ``error``) Not valid JSON, naming the line.
+        FtpinError: (from ``error``) Not valid JSON, naming the line, or an object with a
+            key twice (Python's ``json`` keeps the last silently).
     """
     depth = _json_depth(text)
     if depth > limits.MAX_NESTING_DEPTH:
@@ -109,8 +110,20 @@ def load_json(text: str, source: str, error: ErrorFactory) -> Any:
             raise _number_error(source, s)
         return float(s)
 
+    def unique_keys(pairs: list[tuple[str, Any]]) -> dict[str, Any]:
+        seen: dict[str, Any] = {}
+        for key, value in pairs:
+            if key in seen:
+                raise error(
+                    f"{source}: key {key!r} appears twice in one JSON object; give each key once"
+                )
+            seen[key] = value
+        return seen
+
     try:
-        return json.loads(text, parse_int=parse_int, parse_float=parse_float)
+        return json.loads(
+            text, parse_int=parse_int, parse_float=parse_float, object_pairs_hook=unique_keys
+        )
     except json.JSONDecodeError as exc:
         raise error(f"{source}:{exc.lineno}: not valid JSON ({exc.msg})") from None
     except RecursionError:  # the depth scan makes this unreachable; kept as a guard
@@ -134,6 +147,23 @@ def unwrap_member(data: Any, key: str, what: str, source: str, error: ErrorFacto
     return data[key]
 
 
+class _UniqueKeyLoader(yaml.SafeLoader):
+    """PyYAML's safe loader, refusing a mapping that holds a scalar key twice."""
+
+    def construct_mapping(self, node: yaml.MappingNode, deep: bool = False) -> dict[Any, Any]:
+        seen: set[Any] = set()
+        for key_node, _ in node.value:
+            if not isinstance(key_node, yaml.ScalarNode) or key_node.tag.endswith(":merge"):
+                continue
+            key = self.construct_object(key_node, deep=deep)  # type: ignore[no-untyped-call]
+            if key in seen:
+                raise yaml.constructor.ConstructorError(
+                    None, None, f"key {key!r} appears twice in one mapping", key_node.start_mark
+                )
+            seen.add(key)
+        return super().construct_mapping(node, deep)  # type: ignore[no-any-return]
+
+
 def load_yaml(text: str, source: str, error: ErrorFactory) -> Any:
     """Parse YAML text (safe loader), bounded in nesting depth and number length.
 
@@ -143,7 +173,8 @@ def load_yaml(text: str, source: str, error: ErrorFactory) -> Any:
     Raises:
         LimitError: Nested deeper than ``MAX_NESTING_DEPTH`` or a number longer than
             ``MAX_NUMBER_CHARS``.
-        FtpinError: (from ``error``) Not valid YAML, naming the line.
+        FtpinError: (from ``error``) Not valid YAML, naming the line, or a mapping with a
+            key twice (PyYAML keeps the last silently).
     """
     resolver = yaml.resolver.Resolver()
     try:
@@ -164,7 +195,7 @@ def load_yaml(text: str, source: str, error: ErrorFactory) -> Any:
             ):
                 mark = event.start_mark
                 raise _number_error(source, event.value, mark.line + 1 if mark else None)
-        data = yaml.safe_load(text)
+        data = yaml.load(text, Loader=_UniqueKeyLoader)  # a SafeLoader: no Python tags
     except yaml.YAMLError as exc:
         mark = getattr(exc, "problem_mark", None)
         where = f":{mark.line + 1}" if mark is not None else ""
