@@ -305,3 +305,41 @@ def test_placeholder_inertia_is_said(tmp_path, capsys):
     for robot in ("panda", "planar3r", str(designed)):
         code, _, err = run(capsys, "analyze", robot)
         assert code == 0 and "placeholder" not in err, (robot, err)
+
+
+def test_options_that_would_be_ignored_are_refused(urdf, tmp_path, capsys):
+    # each of these ran and ignored the option without a word
+    for argv, message in (
+        (("--seed", "3"), "--seed needs --samples N"),
+        (("--q-file", tmp_path / "q.txt", "--seed", "3"), "--seed needs --samples N"),
+        (("--samples", "10", "--hist-index", "manipulability"), "needs --histogram FILE"),
+        (("--hist-index", "manipulability"), "needs --histogram FILE"),
+    ):
+        code, _, err = run(capsys, "analyze", urdf, *PLANAR_AT_TOOL, *argv)
+        assert code == 2 and message in err and len(err.strip().splitlines()) == 1, (argv, err)
+
+
+def test_a_bad_hist_index_is_refused_before_the_run(urdf, tmp_path, capsys, monkeypatch):
+    # it was refused by plot_histogram, after all N configurations had been analysed
+    import ftpin.cli.analyze as cli_analyze
+
+    def no_run(*args, **kwargs):
+        raise AssertionError("the statistics ran")
+
+    monkeypatch.setattr(cli_analyze, "sample_statistics", no_run)
+    hist = tmp_path / "h.png"
+    for index, dynamics in (
+        ("nope", ()),
+        ("worst_relative:2", ()),  # the planar task leaves r = 1: f = 1 only
+        ("min_dynamic_free:1", ("--no-dynamics",)),
+    ):
+        argv = ("--samples", "1000", "--histogram", hist, "--hist-index", index, *dynamics)
+        code, _, err = run(capsys, "analyze", urdf, *PLANAR_AT_TOOL, *argv)
+        assert code == 2 and "is not a summary index of this run" in err, (index, err)
+        assert "worst_relative:1" in err and not hist.exists()
+    monkeypatch.undo()
+    code, out, err = run(
+        capsys, "analyze", urdf, *PLANAR_AT_TOOL, "--samples", "50", "--no-progress",
+        "--histogram", hist, "--hist-index", "min_dynamic_free:1", "--json",
+    )  # fmt: skip
+    assert code == 0 and json.loads(out)["seed"] == 0 and hist.is_file(), err

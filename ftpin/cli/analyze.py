@@ -12,10 +12,11 @@ from ftpin import (
     FtpinError,
     FtpinWarning,
     Report,
+    Task,
     analyze,
     sample_statistics,
 )
-from ftpin.analysis import image_format, plot_histogram, statistics_of
+from ftpin.analysis import default_failures, image_format, plot_histogram, statistics_of
 from ftpin.cli import options
 from ftpin.cli.common import (
     add_robot_args,
@@ -70,7 +71,7 @@ def register(sub: argparse._SubParsersAction) -> None:  # type: ignore[type-arg]
         help="statistics over N uniform random configurations within the limits",
     )
     b.add_argument(
-        "--seed", type=options.seed(), default=0, help="random seed for --samples (default 0)"
+        "--seed", type=options.seed(), default=None, help="random seed for --samples (default 0)"
     )
     b.add_argument(
         "--q-file",
@@ -100,6 +101,10 @@ def register(sub: argparse._SubParsersAction) -> None:  # type: ignore[type-arg]
 
 def run(args: argparse.Namespace) -> int:
     """Run ``ftpin analyze``."""
+    if getattr(args, "seed", None) is not None and getattr(args, "samples", None) is None:
+        raise FtpinError("--seed needs --samples N (it seeds the random configurations)")
+    if getattr(args, "hist_index", None) and not getattr(args, "histogram", None):
+        raise FtpinError("--hist-index needs --histogram FILE (it picks the histogram's index)")
     if getattr(args, "samples", None) is not None or getattr(args, "q_file", None):
         return _run_many(args)
     if getattr(args, "histogram", None):
@@ -167,6 +172,23 @@ _SMALLER_TASKS = (("position", 3), ("orientation", 3), ("vx,vy", 2), ("vx", 1))
 """Tasks the r = 0 hint suggests, with their dimension m."""
 
 
+def _check_hist_index(arm: Arm, args: argparse.Namespace) -> None:
+    """Refuse a ``--hist-index`` that is not a summary index of this run."""
+    task = Task.parse(args.task or arm.default_task)
+    f_max = args.failures or default_failures(arm.n, len(task.rows))
+    ks = range(1, f_max + 1)
+    names = ["manipulability", "min_singular_value", "condition_number"]
+    names += [f"worst_relative:{k}" for k in ks]
+    if not args.no_dynamics:
+        names += ["dynamic_manipulability"]
+        names += [f"min_dynamic_{kind}:{k}" for kind in ("locked", "free") for k in ks]
+    if args.hist_index not in names:
+        raise FtpinError(
+            f"--hist-index {args.hist_index!r} is not a summary index of this run; valid: "
+            f"{', '.join(names)}"
+        )
+
+
 def _run_many(args: argparse.Namespace) -> int:
     if args.samples is not None and args.q_file:
         raise FtpinError("give either --samples N or --q-file FILE, not both")
@@ -187,6 +209,8 @@ def _run_many(args: argparse.Namespace) -> int:
         check_outputs(args, args.histogram)
     arm = load_arm(args)
     check_failure_sets(arm, args.failures)
+    if args.hist_index:
+        _check_hist_index(arm, args)  # before the run, not after it
     progress = False if args.no_progress else None
     kw = dict(
         task=args.task or arm.default_task,
@@ -201,7 +225,8 @@ def _run_many(args: argparse.Namespace) -> int:
             raise ConfigurationError(f"--q-file {exc}") from None
         stats = statistics_of(arm, Q, **kw)  # type: ignore[arg-type]
     else:
-        stats = sample_statistics(arm, args.samples, seed=args.seed, **kw, **where)  # type: ignore[arg-type]
+        seed = 0 if args.seed is None else args.seed
+        stats = sample_statistics(arm, args.samples, seed=seed, **kw, **where)  # type: ignore[arg-type]
     if args.histogram:
         index = args.hist_index or f"worst_relative:{stats.failures}"
         plot_histogram(stats, index, args.histogram, force=args.force)
