@@ -7,6 +7,7 @@ from __future__ import annotations
 
 import argparse
 
+from ftpin import FtpinError
 from ftpin.cli import options
 from ftpin.cli.common import DESIGN_JSON_KEYS, add_output_args, check_outputs, emit_design
 from ftpin.design import wrist_design
@@ -26,13 +27,13 @@ def register(dsub: argparse._SubParsersAction) -> None:  # type: ignore[type-arg
     p.add_argument(
         "--alpha",
         type=options.finite_float(),
-        default=120.0,
+        default=None,
         help="twist alpha [deg] (default 120)",
     )
     p.add_argument(
         "--beta",
         type=options.finite_float(),
-        default=120.0,
+        default=None,
         help="rotation beta [deg] (default 120)",
     )
     p.add_argument(
@@ -53,8 +54,16 @@ def register(dsub: argparse._SubParsersAction) -> None:  # type: ignore[type-arg
 
 def run(args: argparse.Namespace) -> int:
     """Run ``ftpin design wrist``."""
+    given = [o for o, v in (("--alpha", args.alpha), ("--beta", args.beta)) if v is not None]
+    if given and (args.isotropic or args.joints == 6):
+        fixed = "--isotropic" if args.isotropic else "--joints 6"
+        raise FtpinError(f"{' and '.join(given)} cannot be combined with {fixed}, which fixes them")
+    if args.isotropic and args.joints == 6:
+        raise FtpinError("--isotropic picks the angles of the 4-joint wrist; not with --joints 6")
     check_outputs(args)
+    alpha = 120.0 if args.alpha is None else args.alpha
+    beta = 120.0 if args.beta is None else args.beta
     design, extra = wrist_design(
-        args.alpha, args.beta, degrees=True, joints=args.joints, isotropic=args.isotropic
+        alpha, beta, degrees=True, joints=args.joints, isotropic=args.isotropic
     )
     return emit_design(design, args, extra)
