@@ -8,7 +8,8 @@ from __future__ import annotations
 from math import sqrt
 
 import numpy as np
-from cli_helpers import DESIGN_KEYS, run_json
+import pytest
+from cli_helpers import DESIGN_KEYS, run, run_json
 
 from ftpin.cli.main import main
 from ftpin.design import measure_urdf
@@ -64,3 +65,21 @@ def test_equal_ft_m6_clebsch_mixed_arm(tmp_path, capsys):
     assert d["exists"] is True and d["realized"] is False and d["urdf"] is None
     assert main([*revolute, "-o", str(tmp_path / "r.urdf")]) == 2
     assert "not realised" in capsys.readouterr().err
+
+
+@pytest.mark.parametrize(
+    ("argv", "message"),
+    [
+        # no 2 x n design exists for f = 2, so the kind was never looked at and the answer
+        # was for m = 2 while the kind asked for 3 task rows
+        (["--m", "2", "--kind", "orientation"], "task 'orientation' has 3 rows (wx, wy, wz)"),
+        (["--m", "2", "--task", "vx,vy,vz"], "has 3 rows (vx, vy, vz) but --m is 2"),
+        (["--m", "2", "--task", "vx,vy", "--kind", "planar"], "either --task or --kind"),
+        (["--m", "2", "--kind", "elbow"], "unknown kind 'elbow'"),
+    ],
+)
+def test_a_task_that_contradicts_m_is_refused_even_when_no_design_exists(
+    capsys, argv, message
+) -> None:
+    code, _, err = run(capsys, "design", "equal-ft", *argv)
+    assert code == 2 and message in err and len(err.strip().splitlines()) == 1, err

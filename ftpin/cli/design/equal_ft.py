@@ -5,7 +5,7 @@ from __future__ import annotations
 import argparse
 from typing import Any
 
-from ftpin import DesignError
+from ftpin import DesignError, Task
 from ftpin.cli import options
 from ftpin.cli.common import (
     DESIGN_JSON_KEYS,
@@ -68,6 +68,16 @@ def run(args: argparse.Namespace) -> int:
     """Run ``ftpin design equal-ft``."""
     check_outputs(args)
     m, n, f = args.m, args.n, args.failures
+    if args.task is not None and args.kind is not None:
+        raise DesignError("give either --task or --kind, not both")
+    kinds = ("position", "orientation", "spatial", "planar")
+    if args.kind is not None and args.kind.strip().lower() not in kinds:
+        raise DesignError(f"unknown kind {args.kind!r}; valid kinds: {', '.join(kinds)}")
+    if args.task is not None or args.kind is not None:  # also when no design exists
+        t = Task.parse(args.task if args.task is not None else args.kind.strip().lower())
+        if len(t.rows) != m:
+            rows = ", ".join(t.rows)
+            raise DesignError(f"task {t.name!r} has {len(t.rows)} rows ({rows}) but --m is {m}")
     if n is None:
         summary = equal_ft_summary(m, f)
         if not summary.exists:
