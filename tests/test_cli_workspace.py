@@ -167,6 +167,10 @@ def test_optimize_ctrl_c_closes_the_bar_and_writes_nothing(tmp_path, capsys, mon
         (["--resolution", "1e9"], "coarser than the diameter of the arm's reach"),
         # the second value silently replaced the first
         (["--failure-probability", "joint1=0.5,joint1=0.2"], "names joint 'joint1' twice"),
+        # ignored without a word: the search options without 'optimize', an empty --limits
+        (["--starts", "5"], "'ftpin workspace optimize ROBOT'"),
+        (["--polish", "1"], "'ftpin workspace optimize ROBOT'"),
+        (["--limits", ""], "--limits: empty"),
     ],
 )
 def test_cli_bad_input_exits_2_with_one_line(

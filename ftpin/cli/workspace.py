@@ -65,8 +65,8 @@ def register(sub: argparse._SubParsersAction) -> None:  # type: ignore[type-arg]
         help="per-joint failure probability: one number, or joint=p,... (others 0); maps "
         "the probability of task completion (the PNG shows it)",
     )
-    p.add_argument("--starts", type=int, default=200, help="optimize: random starts")
-    p.add_argument("--polish", type=int, default=3, help="optimize: starts polished")
+    p.add_argument("--starts", type=int, default=None, help="optimize: random starts (default 200)")
+    p.add_argument("--polish", type=int, default=None, help="optimize: starts polished (default 3)")
     p.add_argument("--png", metavar="FILE", help="write the plot as PNG")
     p.add_argument("--npz", metavar="FILE", help="write the grids as .npz")
     p.add_argument("-o", "--output", metavar="FILE", help="write the JSON to FILE")
@@ -118,6 +118,10 @@ def run(args: argparse.Namespace) -> int:
     kwargs: dict[str, Any] = {}
     if args.srdf:
         kwargs["srdf"] = args.srdf
+    if not optimize and (args.starts is not None or args.polish is not None):
+        raise FtpinError("--starts and --polish set the search of 'ftpin workspace optimize ROBOT'")
+    if args.limits is not None and not args.limits.strip():
+        raise FtpinError('--limits: empty; give NAME=LO:HI,... (e.g. "joint1=-90:90")')
     arm = Arm.load(args.robot2 if optimize else args.robot, args.tip, **kwargs)
     if optimize:
         return _optimize(arm, args)
@@ -185,6 +189,8 @@ def _write_json(args: argparse.Namespace, data: dict[str, Any]) -> bool:
 def _optimize(arm: Arm, args: argparse.Namespace) -> int:
     if args.limits or args.failure_probability or args.png or args.npz:
         raise FtpinError("optimize takes no --limits, --failure-probability, --png or --npz")
+    args.starts = 200 if args.starts is None else args.starts
+    args.polish = 3 if args.polish is None else args.polish
     where = execution_from_args(args)
     search: dict[str, Any] = {
         "task": args.task,
