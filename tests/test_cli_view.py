@@ -97,3 +97,12 @@ def test_html_is_never_written_over_the_urdf(capsys, tmp_path):
     )
     assert code == 2 and "is the input file" in err
     assert urdf.read_text() == before
+
+
+def test_swing_time_without_an_animation_is_refused(capsys, tmp_path):
+    # --no-animation drops the free swing, so --swing-time was ignored
+    page = tmp_path / "v.html"
+    code, _, err = run(
+        capsys, "view", "planar3r", "--no-animation", "--swing-time", "1", "--html", page
+    )
+    assert code == 2 and "not with --no-animation" in err and not page.exists()

@@ -73,7 +73,7 @@ def register(sub: argparse._SubParsersAction) -> None:  # type: ignore[type-arg]
     p.add_argument(
         "--swing-time",
         type=options.positive_float("MAX_SWING_TIME", unit="s"),
-        default=2.0,
+        default=None,
         metavar="S",
         help="simulated time of the free-swinging joints [s] (default 2)",
     )
@@ -120,6 +120,8 @@ def run(args: argparse.Namespace) -> int:
         open_url,
     )
 
+    if args.swing_time is not None and args.no_animation:
+        raise FtpinError("--swing-time sets the animation; not with --no-animation")
     if args.worst is not None and (args.lock or args.free):
         raise FailureSetError(
             "--worst picks the locked joints itself; do not combine it with --lock or --free"
@@ -142,7 +144,7 @@ def run(args: argparse.Namespace) -> int:
         "rotational": args.rotational,
         "dynamic": args.dynamic,
         "animate": not args.no_animation,
-        "swing_duration": args.swing_time,
+        "swing_duration": 2.0 if args.swing_time is None else args.swing_time,
     }
     if args.worst is not None:
         scene = FailureScene.worst_failure(arm, q, args.worst, **options)
