@@ -612,3 +612,13 @@ def test_complete_jacobian_refuses_nan_and_wrong_joint_types() -> None:
     with pytest.raises(DesignError, match="2 letters R or P"):  # 'P' then nothing was used
         complete_jacobian(A, "position", joint_types="P")
     np.testing.assert_array_equal(complete_jacobian(A, "position", joint_types="pp")[3:], 0)
+
+
+def test_a_complement_of_a_spatial_design_is_refused() -> None:
+    # complete_jacobian returned the 6 x n design and dropped the complement without a word
+    # (ftpin design from-jacobian J.json --complement wrist)
+    J = np.vstack([np.zeros((3, 2)), np.eye(3)[:, :2]])
+    np.testing.assert_array_equal(complete_jacobian(J, "spatial"), J)
+    for complement in ("wrist", "unit", np.ones((3, 2))):
+        with pytest.raises(DesignError, match=r"a spatial .* design is complete"):
+            complete_jacobian(J, "spatial", complement=complement)

@@ -314,6 +314,11 @@ def complete_jacobian(
     if not np.all(np.isfinite(A)):
         raise DesignError("the design Jacobian has non-finite entries (NaN or inf)")
     if k == "spatial":
+        if complement is not None:
+            raise DesignError(
+                "a spatial (6 x n) design is complete: a complement completes a 3 x n "
+                "position or orientation design (kind='position' or 'orientation')"
+            )
         return A.copy()
     n = A.shape[1]
     types = "R" * n if joint_types is None else joint_types
