@@ -173,3 +173,13 @@ def test_the_arm_must_be_an_arm(arm: object) -> None:
     # a robot name or None used to escape as AttributeError ('str' has no 'default_task')
     with pytest.raises(FtpinError, match=r"the arm must be an ftpin\.Arm"):
         failure_tolerant_workspace(arm, resolution=0.3)  # type: ignore[arg-type]
+
+
+def test_an_arm_whose_reach_overflows_is_refused() -> None:
+    # a link of 1e200 m: the reach bound is inf, which reached TaskGrid.around
+    from ftpin.robots import planar_3r_urdf
+
+    urdf = planar_3r_urdf().replace('<origin xyz="1.0 0 0"/>', '<origin xyz="1e200 0 0"/>', 1)
+    arm = ftpin.Arm.from_urdf(urdf, tip="tool")
+    with pytest.raises(FtpinError, match="reach of 'planar3r' overflows float64"):
+        failure_tolerant_workspace(arm, resolution=0.5, task="vx,vy")

@@ -124,3 +124,13 @@ def test_resolution_over_the_memory_bound_says_what_it_costs() -> None:
 def test_around_refuses_bad_arguments(args: tuple, match: str) -> None:
     with pytest.raises(ftpin.FtpinError, match=match):
         TaskGrid.around(*args)
+
+
+def test_a_grid_of_over_1e308_cells_is_refused_with_its_size() -> None:
+    # a 1e300 m reach (a prismatic joint with limits of 1e300 m): the cell count, a Python int
+    # of 901 digits, overflowed float64 in the message (OverflowError)
+    with pytest.raises(LimitError, match=r"has about 1e901 cells \(about 1e89\d GiB\)"):
+        TaskGrid.around((0, 1, 2), np.zeros(3), 1e300, 0.5)
+    with pytest.raises(LimitError, match="has 36000024000004 cells") as exc:
+        TaskGrid.around((0, 1), np.zeros(3), 3.0, 1e-6)  # (2 x 3 m / 1 um + 2)^2
+    assert exc.value.value == 36000024000004  # small counts stay exact integers

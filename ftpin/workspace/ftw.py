@@ -367,8 +367,14 @@ def failure_tolerant_workspace(
         phys = physical_limits(arm)
         art = artificial_limits(arm, limits)
         h = check_resolution(resolution) if resolution is not None else default_resolution(arm, t)
-        chain = KinematicChain.from_arm(arm)
-        reach = reach_bound(chain, phys)
+        with np.errstate(over="ignore", invalid="ignore"):  # an overflow is refused below
+            chain = KinematicChain.from_arm(arm)
+            reach = reach_bound(chain, phys)
+        if not np.isfinite(reach):
+            raise FtpinError(
+                f"the reach of {arm.name!r} overflows float64 (its links or prismatic limits "
+                f"are too long for a workspace grid)"
+            )
         if h > 2 * reach:  # one cell would hold all of W: its measure would be h^d
             raise ResolutionError(
                 f"resolution {h:g} m is coarser than the diameter of the arm's reach "

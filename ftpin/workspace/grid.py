@@ -115,11 +115,17 @@ class TaskGrid:
         cells = math.ceil(twice / h if math.isfinite(twice) else span) + 2
         total = cells ** len(ax)
         if total > ftpin_limits.MAX_WORKSPACE_CELLS:
-            mem = total * BYTES_PER_CELL / 2**30
+            big = total > 10**30  # printed as a power of ten (a float64 overflows past 1e308)
+            shown = f"about 1e{len(str(total)) - 1}" if big else str(total)
+            mem = (
+                f"about 1e{len(str(total * BYTES_PER_CELL // 2**30)) - 1}"
+                if big
+                else (f"about {total * BYTES_PER_CELL / 2**30:.1f}")
+            )
             raise ftpin_limits.limit_error(
-                f"a {h:g} m grid over the arm's reach (radius {radius:.3g} m) has {total} cells "
-                f"(about {mem:.1f} GiB); the cell count",
-                total,
+                f"a {h:g} m grid over the arm's reach (radius {radius:.3g} m) has {shown} cells "
+                f"({mem} GiB); the cell count",
+                shown if big else total,
                 "MAX_WORKSPACE_CELLS",
                 hint="use a coarser --resolution",
             )
