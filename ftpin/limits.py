@@ -185,6 +185,7 @@ MAX_ANIMATION_FRAMES = 7200  # frames of one animation part (swing time x frame 
 MAX_SWING_STEPS = 1_000_000  # RK4 steps of one free swing (frames x substeps)
 MAX_SELF_MOTION_STEPS = 10_000  # integration steps (= frames) of a self-motion, each way
 MAX_MESH_BYTES = 50_000_000  # [B] one mesh file a view reads and embeds (Panda's largest: 1.7 MB)
+MAX_SCREENSHOT_PIXELS = 16_384  # [px] screenshot width or height (16,384 x 16,384 RGBA is 1 GiB)
 
 # --- workspace: grid cells, lock angles, samples ---------------------------------------------
 

@@ -6,6 +6,7 @@ from __future__ import annotations
 
 import base64
 import gzip
+import math
 import struct
 import sys
 import time
@@ -99,3 +100,35 @@ def test_a_chromium_that_writes_nothing_times_out_and_is_stopped(tmp_path: Path)
     assert not (tmp_path / "s.png").exists()
     pid = int((tmp_path / "pid").read_text())
     assert not psutil.pid_exists(pid) or psutil.Process(pid).status() == psutil.STATUS_ZOMBIE
+
+
+@pytest.mark.parametrize(
+    ("kwargs", "match"),
+    [
+        ({"width": 0}, "width must be a positive integer"),  # Chromium was started anyway
+        ({"height": 2.5}, "height must be a positive integer"),
+        ({"width": 10**6}, "MAX_SCREENSHOT_PIXELS"),
+        ({"budget_ms": -1}, "budget_ms must be an integer >= 0"),
+        ({"timeout": math.nan}, "timeout must be a positive number"),
+        ({"timeout": 0}, "timeout must be a positive number"),
+    ],
+)
+def test_screenshot_refuses_bad_sizes_and_times_before_chromium_runs(
+    tmp_path: Path, kwargs: dict, match: str
+) -> None:
+    exe = _fake_chromium(tmp_path, "raise SystemExit('started')\n")
+    page = tmp_path / "p.html"
+    page.write_text("<html></html>")
+    with pytest.raises(FtpinError, match=match):
+        screenshot_html(page, tmp_path / "s.png", chromium=str(exe), **kwargs)
+    assert not (tmp_path / "pid").exists() and not (tmp_path / "s.png").exists()
+
+
+def test_screenshot_of_a_missing_page_is_refused(tmp_path: Path) -> None:
+    # Chromium rendered an error page for it and the message blamed Chromium
+    exe = _fake_chromium(tmp_path, "raise SystemExit('started')\n")
+    with pytest.raises(FtpinError, match="not a file"):
+        screenshot_html(tmp_path / "missing.html", tmp_path / "s.png", chromium=str(exe))
+    with pytest.raises(FtpinError, match="not a file"):
+        screenshot_html(tmp_path, tmp_path / "s.png", chromium=str(exe))  # a folder
+    assert not (tmp_path / "pid").exists()

@@ -22,8 +22,10 @@ import numpy as np
 import umsgpack
 from numpy.typing import ArrayLike
 
+from ftpin import limits
+from ftpin.checks import is_real
 from ftpin.errors import FtpinError
-from ftpin.io.files import check_writable, write_bytes_atomic
+from ftpin.io.files import as_path, check_writable, write_bytes_atomic
 from ftpin.viz.framing import FRAME_PROPERTY
 
 __all__ = [
@@ -361,11 +363,24 @@ def screenshot_html(
 
     Raises:
         OutputExistsError: ``png_path`` exists and ``force`` is false.
-        FtpinError: No Chromium found, or it failed to write the screenshot.
+        FtpinError: ``html_path`` is not a file; a size that is not an integer in
+            1..:data:`ftpin.limits.MAX_SCREENSHOT_PIXELS`, a negative budget or a timeout that
+            is not a positive number; no Chromium found, or it failed to write the screenshot.
     """
     import subprocess
     import tempfile
 
+    for what, px in (("width", width), ("height", height)):
+        if isinstance(px, bool) or not isinstance(px, (int, np.integer)) or px < 1:
+            raise FtpinError(f"screenshot {what} must be a positive integer [px]; got {px!r}")
+        if px > limits.MAX_SCREENSHOT_PIXELS:
+            raise limits.limit_error(f"the screenshot {what}", px, "MAX_SCREENSHOT_PIXELS")
+    if isinstance(budget_ms, bool) or not isinstance(budget_ms, (int, np.integer)) or budget_ms < 0:
+        raise FtpinError(f"budget_ms must be an integer >= 0 [ms]; got {budget_ms!r}")
+    if not (is_real(timeout) and 0 < float(timeout) < float("inf")):
+        raise FtpinError(f"timeout must be a positive number of seconds; got {timeout!r}")
+    if not as_path(html_path, "HTML page").is_file():
+        raise FtpinError(f"cannot screenshot {html_path}: not a file (give an HTML file)")
     exe = chromium or find_chromium()
     if exe is None:
         raise FtpinError(
