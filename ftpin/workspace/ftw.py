@@ -367,20 +367,7 @@ def failure_tolerant_workspace(
         phys = physical_limits(arm)
         art = artificial_limits(arm, limits)
         h = check_resolution(resolution) if resolution is not None else default_resolution(arm, t)
-        with np.errstate(over="ignore", invalid="ignore"):  # an overflow is refused below
-            chain = KinematicChain.from_arm(arm)
-            reach = reach_bound(chain, phys)
-        if not np.isfinite(reach):
-            raise FtpinError(
-                f"the reach of {arm.name!r} overflows float64 (its links or prismatic limits "
-                f"are too long for a workspace grid)"
-            )
-        if h > 2 * reach:  # one cell would hold all of W: its measure would be h^d
-            raise ResolutionError(
-                f"resolution {h:g} m is coarser than the diameter of the arm's reach "
-                f"(2 x {reach:.3g} m); use a finer resolution"
-            )
-        grid = TaskGrid.around(axes, chain.base_point, reach + h, h)
+        chain, grid = _chain_and_grid(arm, phys, axes, h)
         planar = _planar_method(arm, axes, phys, method)
         note = _degenerate_note(int(np.count_nonzero(~chain.inert)), failures, len(axes))
         names = arm.joint_names
@@ -436,6 +423,32 @@ def failure_tolerant_workspace(
             tuple(float(v) for v in arm.tip_placement(arm.q_ref).translation),  # type: ignore[arg-type]
             set_s,
         )
+
+
+def _chain_and_grid(
+    arm: Arm, phys: JointLimits, axes: Any, h: float
+) -> tuple[KinematicChain, TaskGrid]:
+    """The arm's kinematic chain and the task grid of cell edge ``h`` over its reach.
+
+    Raises:
+        FtpinError: The reach overflows float64.
+        ResolutionError: ``h`` is over the diameter of the reach.
+    """
+    with np.errstate(over="ignore", invalid="ignore"):  # an overflow is refused below
+        chain = KinematicChain.from_arm(arm)
+        reach = reach_bound(chain, phys)
+    if not np.isfinite(reach):
+        raise FtpinError(
+            f"the reach of {arm.name!r} overflows float64 (its links or prismatic limits "
+            f"are too long for a workspace grid)"
+        )
+    if h > 2 * reach:  # one cell would hold all of W: its measure would be h^d
+        raise ResolutionError(
+            f"resolution {h:g} m is coarser than the diameter of the arm's reach "
+            f"(2 x {reach:.3g} m); use a finer resolution"
+        )
+    grid = TaskGrid.around(axes, chain.base_point, reach + h, h)
+    return chain, grid
 
 
 def _check_options(
