@@ -132,3 +132,28 @@ def test_screenshot_of_a_missing_page_is_refused(tmp_path: Path) -> None:
     with pytest.raises(FtpinError, match="not a file"):
         screenshot_html(tmp_path, tmp_path / "s.png", chromium=str(exe))  # a folder
     assert not (tmp_path / "pid").exists()
+
+
+@pytest.mark.parametrize(
+    ("kwargs", "match"),
+    [
+        ({"commands": "x"}, "commands must be a list"),  # a page of nothing was written
+        ({"commands": None}, "commands must be a list"),  # was a TypeError
+        ({"height": "1px; } </style><script>alert(1)</script>"}, "CSS length"),  # into <style>
+        ({"camera_target": [0.0, 0.0]}, "camera_target must be 3 finite"),  # was a ValueError
+        ({"camera_target": [math.nan, 0, 0]}, "camera_target must be 3 finite"),  # JS 'nan'
+        ({"frame_box": ([[math.nan, 0, 0]], [0, 0, 1])}, "frame corners"),
+        ({"frame_box": ([[0, 0, 0]], [0, 1])}, "frame direction"),
+        ({"frame_box": ("ab", [0, 0, 1])}, "frame corners"),
+    ],
+)
+def test_static_html_refuses_bad_arguments(kwargs: dict, match: str) -> None:
+    args = {"commands": [], **kwargs}
+    with pytest.raises(FtpinError, match=match):
+        static_html(args.pop("commands"), **args)
+
+
+def test_static_html_accepts_the_lengths_and_points_it_documents() -> None:
+    box = ([0, 0, 0], [0, 0, 1])
+    page = static_html([], height="520px", camera_target=(1, 2, 3), frame_box=box)
+    assert "height: 520px;" in page and "viewer.controls.target.set(1.0, 3.0, -2.0)" in page

@@ -167,3 +167,21 @@ def test_animation_frames_and_frame_rate_have_limits(chain: Arm) -> None:
         free_swing(chain, generic_q(8), ["joint2"], duration=50.0, fps=100.0, substeps=1000)
     with pytest.raises(LimitError, match="MAX_SELF_MOTION_STEPS"):
         self_motion(chain, generic_q(8), ["joint2"], steps=10**9)
+
+
+@pytest.mark.parametrize("arm", [None, "planar3r"])
+def test_motion_functions_refuse_what_is_not_an_arm(arm: object) -> None:
+    # None escaped as AttributeError ('no attribute require_dynamics' / 'check_configuration')
+    q = np.zeros(3)
+    with pytest.raises(FtpinError, match=r"the arm must be an ftpin\.Arm"):
+        free_swing(arm, q, [0])  # type: ignore[arg-type]
+    with pytest.raises(FtpinError, match=r"the arm must be an ftpin\.Arm"):
+        self_motion(arm, q, task="vx,vy")  # type: ignore[arg-type]
+
+
+@pytest.mark.parametrize("rtol", [float("nan"), -1.0, 1.0, "1e-8"])
+def test_self_motion_refuses_a_bad_rank_tolerance(rtol: object) -> None:
+    # NaN compared false with every singular value: the rank came out 0 without a word
+    arm = Arm.from_example("planar3r")
+    with pytest.raises(FtpinError, match=r"rtol must be a real number in \[0, 1\)"):
+        self_motion(arm, [0.1, 0.5, -0.4], task="vx,vy", rtol=rtol)  # type: ignore[arg-type]

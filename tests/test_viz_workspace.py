@@ -203,3 +203,12 @@ def test_the_live_viewer_receives_the_workspace(planar, npz):
     paths = [c["path"] for c in server.sent if c["type"] == "set_object"]
     assert "/meshcat/ftpin/workspace/ftw" in paths and "/meshcat/ftpin/workspace/w" in paths
     assert sum("/limits_" in p for p in paths) == 3
+
+
+def test_draw_workspace_refuses_arguments_of_the_wrong_type(planar: ftpin.Arm, npz: Path) -> None:
+    # None for the scene escaped as AttributeError ('no attribute check_arm')
+    scene = FailureScene(planar, [0.1, 0.5, -0.4], animate=False)
+    with pytest.raises(ftpin.FtpinError, match="needs a FailureScene and a StoredWorkspace"):
+        draw_workspace(None, load_workspace(npz))  # type: ignore[arg-type]
+    with pytest.raises(ftpin.FtpinError, match="got FailureScene and str"):
+        draw_workspace(scene, str(npz))  # type: ignore[arg-type]

@@ -13,6 +13,7 @@ from __future__ import annotations
 
 import base64
 import html as _html
+import re
 from collections.abc import Sequence
 from functools import lru_cache
 from pathlib import Path
@@ -117,6 +118,15 @@ def packed_viewer_javascript() -> str:
     return base64.b64encode(packed).decode("ascii")
 
 
+def _is_real_vector(value: object) -> bool:
+    """A sequence or array of real numbers (what ``numpy.asarray(value, float)`` takes)."""
+    try:
+        np.asarray(value, dtype=float)
+    except (TypeError, ValueError):
+        return False
+    return not isinstance(value, (str, bytes))
+
+
 def camera_target_js(target: Sequence[float] | None) -> str:
     """JavaScript pointing the viewer's orbit controls at a world point [m] (Z up)."""
     if target is None:
@@ -217,9 +227,20 @@ def framing_js(corners: ArrayLike, direction: ArrayLike) -> str:
     panel, or right of it, whichever is larger); the projection centre is moved to the
     middle of that part (``setViewOffset``), so orbiting keeps the arm there. Runs again
     when the window is resized.
+
+    Raises:
+        FtpinError: ``corners`` not (k, 3) finite numbers with k >= 1, or ``direction`` not 3
+            finite numbers (a NaN would be the undefined name ``nan`` in the page's script).
     """
-    box = [[float(v) for v in c] for c in np.asarray(corners, dtype=float).reshape(-1, 3)]
-    d = [float(v) for v in np.asarray(direction, dtype=float).reshape(3)]
+    c_ok = _is_real_vector(corners) and np.asarray(corners, dtype=float).size % 3 == 0
+    C = np.asarray(corners, dtype=float).reshape(-1, 3) if c_ok else np.full((0, 3), 0.0)
+    if C.shape[0] == 0 or not np.all(np.isfinite(C)):
+        raise FtpinError(f"frame corners must be (k, 3) finite numbers [m]; got {corners!r:.80}")
+    D = np.asarray(direction, dtype=float) if _is_real_vector(direction) else np.full(0, 0.0)
+    if D.shape != (3,) or not np.all(np.isfinite(D)):
+        raise FtpinError(f"frame direction must be 3 finite numbers; got {direction!r:.80}")
+    box = [[float(v) for v in c] for c in C]
+    d = [float(v) for v in D]
     return (
         f"var ftpinBox = {box!r}, ftpinDir = {d!r};\n"
         "ftpinFrame(ftpinBox, ftpinDir);\n"
@@ -270,7 +291,20 @@ def static_html(
 
     Returns:
         The page; it makes no network request (enforced by :data:`CONTENT_SECURITY_POLICY`).
+
+    Raises:
+        FtpinError: ``commands`` not a list of dicts, ``height`` not a CSS length (it is
+            written into the page's style), or a ``camera_target`` that is not 3 finite
+            numbers.
     """
+    if not isinstance(commands, list) or not all(isinstance(c, dict) for c in commands):
+        raise FtpinError(f"commands must be a list of MeshCat command dicts; got {commands!r:.80}")
+    if not isinstance(height, str) or not re.fullmatch(r"\d+(\.\d+)?(px|vh|%|em|rem)", height):
+        raise FtpinError(f"height must be a CSS length such as '100vh' or '520px'; got {height!r}")
+    if camera_target is not None:
+        target = np.asarray(camera_target, dtype=float) if _is_real_vector(camera_target) else None
+        if target is None or target.shape != (3,) or not np.all(np.isfinite(target)):
+            raise FtpinError(f"camera_target must be 3 finite numbers [m]; got {camera_target!r}")
     panel = f'<div id="ftpin-panel">{panel_html}</div>' if panel_html else ""
     framing = "" if frame_box is None else framing_js(*frame_box)
     return f"""<!DOCTYPE html>

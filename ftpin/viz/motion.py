@@ -21,6 +21,7 @@ import numpy as np
 import pinocchio as pin
 from numpy.typing import ArrayLike, NDArray
 
+from ftpin.analysis.request import check_arm
 from ftpin.errors import ConfigurationError, FailureSetError
 from ftpin.indices import SINGULAR_RTOL
 from ftpin.limits import (
@@ -244,8 +245,12 @@ def self_motion(
 
     Raises:
         UnknownJointError: A fixed joint that is not an arm joint.
-        ConfigurationError: Bad ``q``, ``length``, ``steps`` or ``direction``.
+        FtpinError: ``arm`` is not an :class:`~ftpin.arm.Arm`.
+        ConfigurationError: Bad ``q``, ``length``, ``steps``, ``direction`` or ``rtol``.
     """
+    check_arm(arm)
+    if not (isinstance(rtol, (int, float, np.floating)) and 0 <= rtol < 1):
+        raise ConfigurationError(f"rtol must be a real number in [0, 1); got {rtol!r}")
     q0 = np.array(arm.check_configuration(q), dtype=float)
     if q0.ndim != 1:
         raise ConfigurationError("self_motion takes one configuration of shape (n,)")
@@ -397,8 +402,9 @@ def free_swing(
         DynamicsUnavailableError: The arm has no physical mass/inertia.
         UnknownJointError, FailureSetError: Bad joint names.
         ConfigurationError: Bad numbers.
+        FtpinError: ``arm`` is not an :class:`~ftpin.arm.Arm`.
     """
-    arm.require_dynamics()
+    check_arm(arm).require_dynamics()
     q0 = np.array(arm.check_configuration(q), dtype=float)
     if q0.ndim != 1:
         raise ConfigurationError("free_swing takes one configuration of shape (n,)")

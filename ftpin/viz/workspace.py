@@ -24,6 +24,7 @@ import pinocchio as pin
 from numpy.typing import NDArray
 
 from ftpin import limits as ftpin_limits
+from ftpin.errors import FtpinError
 from ftpin.viz import geometry as geo
 from ftpin.viz.scene import ROOT, FailureScene
 from ftpin.workspace import StoredWorkspace
@@ -113,7 +114,14 @@ def draw_workspace(
     Raises:
         WorkspaceFileError: The workspace is for an arm with other joints.
         LimitError: More cells than :data:`ftpin.limits.MAX_VIEW_CELLS` to draw.
+        FtpinError: ``scene`` or ``workspace`` of the wrong type.
     """
+    if not isinstance(scene, FailureScene) or not isinstance(workspace, StoredWorkspace):
+        raise FtpinError(
+            f"draw_workspace needs a FailureScene and a StoredWorkspace (from "
+            f"ftpin.workspace.load_workspace); got {type(scene).__name__} and "
+            f"{type(workspace).__name__}"
+        )
     workspace.check_arm(scene.arm)
     c = colours or WorkspaceColours()
     worst = workspace.worst_failure
