@@ -340,3 +340,19 @@ def test_joints_of_the_wrong_type(r3):
             configuration_map(r3, "manipulability", bad, grid=3)  # type: ignore[arg-type]
     m = configuration_map(r3, "manipulability", np.array([1, 2]), grid=3, task="vx,vy")
     assert m.joints == ("joint2", "joint3")
+
+
+@pytest.mark.parametrize(
+    ("index", "match"),
+    [
+        ("min_relative:", r"after ':' must be an integer in 1\.\.2"),  # was min_relative:1
+        ("worst_relative: ", r"after ':' must be an integer in 1\.\.2"),
+        ("manipulability:", "takes no ':' argument"),  # was manipulability
+        ("worst_relative:3", r"must be in 1\.\.2 for an arm of 3 joints"),
+    ],
+)
+def test_an_index_with_an_empty_or_bad_argument_is_refused(index: str, match: str) -> None:
+    arm = Arm.from_urdf(planar_3r_urdf(), tip="tool")
+    with pytest.raises(ftpin.FtpinError, match=match):
+        parse_map_index(index, arm)
+    assert parse_map_index("min_relative", arm).f == 1

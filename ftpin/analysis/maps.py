@@ -199,21 +199,21 @@ def parse_map_index(name: str, arm: Arm) -> MapIndex:
     if not isinstance(name, str) or not name.strip():
         raise _unknown_index(str(name))
     text = name.strip()
-    base, _, arg = text.partition(":")
+    base, colon, arg = text.partition(":")
     base = base.strip().lower()
     if base in _PLAIN:
-        if arg:
+        if colon:
             raise FtpinError(f"index {base!r} takes no ':' argument; got {name!r}")
         return MapIndex(text, base, (), 0, base == "dynamic_manipulability", _LABELS[base])
     if base in _WORST:
         f = 1
-        if arg:
+        if colon:  # 'min_relative:' with nothing after the ':' is not min_relative:1
             try:
                 f = int(arg)
             except ValueError:
                 raise FtpinError(
                     f"index {name!r}: the number of failures after ':' must be an "
-                    f"integer in 1..{arm.n}"
+                    f"integer in 1..{arm.n - 1}"
                 ) from None
         if not 1 <= f <= arm.n - 1:
             raise FtpinError(
