@@ -38,13 +38,20 @@ from ftpin.held_joints import (
     apply_mimic,
     apply_values,
     arm_values,
+    check_state_values,
     middle_configuration,
     mimic_rules,
     reduce_model,
     warn_outside_limits,
 )
 from ftpin.indices import check_joint_set
-from ftpin.io.srdf import find_srdf_for, read_design_task, read_end_effectors, read_group_states
+from ftpin.io.srdf import (
+    find_srdf_for,
+    read_design_task,
+    read_end_effectors,
+    read_group_state_values,
+    read_group_states,
+)
 from ftpin.io.urdf.check import UrdfInfo, check_dynamics, looks_like_xml, read_urdf
 from ftpin.io.urdf.meshes import safe_package_dirs_for
 from ftpin.limits import MAX_SAMPLE_VALUES, limit_error
@@ -223,6 +230,7 @@ class Arm:
         design_task: str | None = None
         if srdf_path is not None:
             states = read_group_states(srdf_path)
+            check_state_values(info, read_group_state_values(srdf_path), srdf_path)
             end_effectors = _srdf_end_effectors(srdf_path)
             design_task = read_design_task(srdf_path)
         if reference is not None and reference not in states:

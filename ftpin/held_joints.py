@@ -22,6 +22,7 @@ __all__ = [
     "apply_mimic",
     "apply_values",
     "arm_values",
+    "check_state_values",
     "joint_value",
     "middle_configuration",
     "mimic_rules",
@@ -79,6 +80,30 @@ def apply_values(full: pin.Model, q: FloatArray, values: Mapping[str, float]) ->
             q[jm.idx_q] = val
         elif jm.nq == 2:
             q[jm.idx_q], q[jm.idx_q + 1] = np.cos(val), np.sin(val)
+
+
+def check_state_values(
+    info: UrdfInfo, states: Mapping[str, Mapping[str, Sequence[float]]], source: object
+) -> None:
+    """Refuse a group_state giving a 1-DOF URDF joint other than one value.
+
+    ``states`` is :func:`ftpin.io.srdf.read_group_state_values`'s answer; the 1-DOF reading
+    (:func:`ftpin.io.srdf.read_group_states`) leaves such an entry out, so the joint would sit
+    at the middle of its limits without a word.
+
+    Raises:
+        FtpinError: Names the file, the group_state, the joint and its values.
+    """
+    for state, joints in states.items():
+        for jname, values in joints.items():
+            uj = info.joints.get(jname)
+            if uj is not None and uj.type in ("revolute", "continuous", "prismatic"):
+                if len(values) != 1:
+                    shown = " ".join(f"{v:g}" for v in values)
+                    raise FtpinError(
+                        f"{source}: group_state {state!r}: joint {jname!r} is a {uj.type} joint "
+                        f"(one value) but is given {len(values)} ({shown!r}); give one value"
+                    )
 
 
 def warn_outside_limits(info: UrdfInfo, values: Mapping[str, float], where: str) -> None:

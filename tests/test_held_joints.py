@@ -141,3 +141,17 @@ def test_middle_configuration_and_values_by_name():
     assert joint_value(full, q, "joint3") == pytest.approx(2.5)  # stored as cos, sin
     jm = full.joints[full.getJointId("joint3")]
     assert q[jm.idx_q] == pytest.approx(math.cos(2.5)) and jm.nq == 2
+
+
+def test_a_one_dof_joint_given_two_values_in_a_group_state_is_refused(tmp_path) -> None:
+    # read_group_states leaves multi-value entries out (they are for floating joints), so
+    # value="0 1" on a revolute joint put it at the middle of its limits without a word
+    urdf = tmp_path / "arm.urdf"
+    urdf.write_text(ftpin.robots.planar_3r_urdf())
+    srdf = tmp_path / "arm.srdf"
+    state = "<group_state name='s' group='arm'><joint name='joint2' value='{}'/></group_state>"
+    srdf.write_text(f"<robot name='planar3r'>{state.format('0 1')}</robot>")
+    with pytest.raises(ftpin.FtpinError, match=r"joint 'joint2' is a revolute joint .* given 2"):
+        ftpin.Arm.from_urdf(urdf, reference="s")
+    srdf.write_text(f"<robot name='planar3r'>{state.format('0.25')}</robot>")
+    assert ftpin.Arm.from_urdf(urdf, reference="s").q_ref[1] == 0.25
