@@ -13,6 +13,7 @@ from ftpin.analysis.statistics import (
     DEFAULT_QUANTILES,
     IndexStatistics,
     StatisticsAccumulator,
+    batch_statistics,
     check_quantiles,
     image_format,
     plot_histogram,
@@ -125,3 +126,14 @@ def test_quantile_levels_of_the_wrong_type(r3):
     for bad in (5, ["a"], [0.5, float("nan")], None):
         with pytest.raises(FtpinError, match="quantile levels"):
             sample_statistics(r3, 10, task="vx,vy", quantiles=bad)  # type: ignore[arg-type]
+
+
+def test_statistics_functions_refuse_arguments_of_the_wrong_type(tmp_path) -> None:
+    # each escaped as AttributeError or os.fspath's TypeError
+    with pytest.raises(FtpinError, match="batch_statistics needs a BatchReport"):
+        batch_statistics(None)  # type: ignore[arg-type]
+    with pytest.raises(FtpinError, match="plot_histogram needs a SampleStatistics"):
+        plot_histogram(None, "manipulability", tmp_path / "h.png")  # type: ignore[arg-type]
+    with pytest.raises(FtpinError, match=r"image path must be a str or os\.PathLike"):
+        image_format(None)  # type: ignore[arg-type]
+    assert not (tmp_path / "h.png").exists()

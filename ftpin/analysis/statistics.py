@@ -47,7 +47,7 @@ from ftpin.analysis.report import jsonable
 from ftpin.analysis.sketch import QuantileSketch
 from ftpin.analysis.units import IndexUnits
 from ftpin.errors import ConfigurationError, FtpinError
-from ftpin.io.files import check_writable, write_bytes_atomic
+from ftpin.io.files import as_path, check_writable, write_bytes_atomic
 
 __all__ = [
     "DEFAULT_QUANTILES",
@@ -599,7 +599,16 @@ def check_quantiles(quantiles: Iterable[float]) -> tuple[float, ...]:
 def batch_statistics(
     batch: BatchLike, quantiles: Sequence[float] = DEFAULT_QUANTILES
 ) -> SampleStatistics:
-    """Sample statistics of an in-memory :class:`~ftpin.analysis.BatchReport`."""
+    """Sample statistics of an in-memory :class:`~ftpin.analysis.BatchReport`.
+
+    Raises:
+        FtpinError: ``batch`` is not a batch report; bad quantile levels.
+    """
+    if not all(hasattr(batch, a) for a in ("robot", "worst_case", "failures", "singular")):
+        raise FtpinError(
+            f"batch_statistics needs a BatchReport (ftpin.analyze of an (N, n) batch); got "
+            f"{batch!r:.80} of type {type(batch).__name__}"
+        )
     acc = StatisticsAccumulator()
     acc.add(batch)
     return acc.result(check_quantiles(quantiles), None)
@@ -620,10 +629,15 @@ def plot_histogram(
     (an interrupted run leaves no partial file) and never overwrites one unless ``force``.
 
     Raises:
-        FtpinError: Unknown index (lists the available ones), bad ``bins``, or a path that
-            is not .png/.svg.
+        FtpinError: ``stats`` not a SampleStatistics, unknown index (lists the available ones),
+            bad ``bins``, or a path that is not .png/.svg.
         OutputExistsError: The file exists and ``force`` is false.
     """
+    if not isinstance(stats, SampleStatistics):
+        raise FtpinError(
+            f"plot_histogram needs a SampleStatistics (from sample_statistics); got "
+            f"{stats!r:.80} of type {type(stats).__name__}"
+        )
     if index not in stats.indices:
         raise FtpinError(
             f"no summary index {index!r} in these statistics; available: {', '.join(stats.indices)}"
@@ -661,9 +675,9 @@ def image_format(path: str | os.PathLike[str]) -> str:
     """The image format of an output path: ``"png"`` or ``"svg"`` from its extension.
 
     Raises:
-        FtpinError: The path ends in neither ``.png`` nor ``.svg``.
+        FtpinError: The path is not a path, or ends in neither ``.png`` nor ``.svg``.
     """
-    ext = os.path.splitext(os.fspath(path))[1].lower()
+    ext = os.path.splitext(as_path(path, "image"))[1].lower()
     if ext not in (".png", ".svg"):
         raise FtpinError(f"image file {os.fspath(path)!r} must end in .png or .svg")
     return ext[1:]
