@@ -296,3 +296,14 @@ def test_sanitize_keeps_only_the_kinds_asked_for(layout: dict[str, Path]) -> Non
     for bad in ("visual", ("visual", "inertial")):
         with pytest.raises(FtpinError, match="kinds"):
             sanitize_mesh_paths(xml, urdf_dir=None, kinds=bad)
+
+
+def test_a_mesh_that_is_a_folder_or_a_fifo_is_not_called_missing(layout: dict[str, Path]) -> None:
+    # both were reported as "no such file"
+    (layout["pkg"] / "meshes" / "folder.stl").mkdir()
+    os.mkfifo(layout["pkg"] / "meshes" / "pipe.stl")
+    for name in ("folder.stl", "pipe.stl"):
+        result = check(f"package://pkg/meshes/{name}", layout)
+        assert result.status == "missing" and "not a regular file" in (result.refused_reason or "")
+    result = check("package://pkg/meshes/none.stl", layout)
+    assert "no such file" in (result.refused_reason or "")

@@ -103,7 +103,8 @@ def resolve_inside(uri: str, candidate: Path, roots: Iterable[Path], what: str) 
             "inside their package or the URDF's folder",
         )
     if not real.is_file():
-        return _refuse(uri, "missing", f"mesh {uri!r}: no such file {real}")
+        kind = "not a regular file" if real.exists() else "no such file"  # a folder, a FIFO
+        return _refuse(uri, "missing", f"mesh {uri!r}: {kind} {real}")
     return MeshResolution(uri=uri, path=real, status="ok")
 
 
