@@ -45,6 +45,7 @@ from ftpin.held_joints import (
     warn_outside_limits,
 )
 from ftpin.indices import check_joint_set
+from ftpin.io.files import as_path
 from ftpin.io.srdf import (
     find_srdf_for,
     read_design_task,
@@ -53,7 +54,7 @@ from ftpin.io.srdf import (
     read_group_states,
 )
 from ftpin.io.urdf.check import UrdfInfo, check_dynamics, looks_like_xml, read_urdf
-from ftpin.io.urdf.meshes import safe_package_dirs_for
+from ftpin.io.urdf.meshes import package_dir_list, safe_package_dirs_for
 from ftpin.limits import MAX_SAMPLE_VALUES, limit_error
 from ftpin.robots import BuiltinRobot, example_robot, known_robots
 from ftpin.tasks import Task
@@ -197,8 +198,7 @@ class Arm:
                 Default: the first of ``nominal``, ``default``, ``home``, ``ready`` that exists,
                 else the middle of the joint limits.
             package_dirs: Folders for ``package://`` mesh URIs (viewer only). Default: the
-                parent of the ROS package (folder with a ``package.xml``) holding the URDF,
-                and the URDF's folder.
+                URDF's ROS package's parent (a folder with ``package.xml``), the URDF's folder.
             name: Robot name; default the URDF's ``<robot name>``.
 
         Raises:
@@ -222,7 +222,7 @@ class Arm:
             raise UrdfError(
                 f"Pinocchio could not build a model: {exc}", source=str(path or "<string>")
             ) from None
-        srdf_path: Path | None = Path(srdf) if srdf is not None else None
+        srdf_path: Path | None = as_path(srdf, "SRDF") if srdf is not None else None
         if srdf_path is None and path is not None:
             srdf_path = find_srdf_for(path)
         states: dict[str, dict[str, float]] = {}
@@ -245,7 +245,7 @@ class Arm:
                 tip = _default_tip(full, info)
         if not full.existFrame(tip):
             raise UnknownFrameError(tip, _frame_names(full))
-        dirs = [Path(p) for p in package_dirs] if package_dirs else []
+        dirs = package_dir_list(package_dirs)
         if path is not None and not dirs:
             # ROS layout: package://pkg/... resolves in the package (a folder with a
             # package.xml) that holds the URDF; else next to the URDF

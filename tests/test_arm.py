@@ -338,3 +338,21 @@ def test_load_refuses_keywords_its_constructor_does_not_take(tmp_path) -> None:
     with pytest.raises(ftpin.FtpinError, match=r"srdf, reference, package_dirs, name; not"):
         ftpin.Arm.load(str(urdf), bogus=1)
     assert ftpin.Arm.load(str(urdf), "tool", name="mine").name == "mine"
+
+
+def test_from_urdf_refuses_package_dirs_and_srdf_of_the_wrong_type(tmp_path) -> None:
+    # a string was iterated as one folder per character; None items, an int and srdf=5
+    # escaped as TypeError
+    urdf = tmp_path / "arm.urdf"
+    urdf.write_text(planar_3r_urdf())
+    for bad, match in (
+        (str(tmp_path), "package_dirs must be a list of folders"),
+        (5, "package_dirs must be a list of folders"),
+        ([None], "package_dirs items must be folder paths"),
+    ):
+        with pytest.raises(ftpin.FtpinError, match=match):
+            ftpin.Arm.from_urdf(urdf, package_dirs=bad)  # type: ignore[arg-type]
+    with pytest.raises(ftpin.FtpinError, match=r"SRDF path must be a str or os\.PathLike"):
+        ftpin.Arm.from_urdf(urdf, srdf=5)  # type: ignore[arg-type]
+    arm = ftpin.Arm.from_urdf(urdf, package_dirs=(tmp_path,))
+    assert arm.package_dirs[0] == tmp_path

@@ -35,6 +35,7 @@ __all__ = [
     "allowed_roots",
     "check_mesh",
     "check_meshes",
+    "package_dir_list",
     "resolve_inside",
     "resolve_mesh",
     "safe_package_dirs_for",
@@ -241,6 +242,26 @@ def check_meshes(
         if uri not in out:
             out[uri] = check_mesh(uri, urdf_dir=urdf_dir, package_dirs=package_dirs)
     return out
+
+
+def package_dir_list(value: object) -> list[Path]:
+    """``package_dirs`` as given to :meth:`ftpin.Arm.from_urdf`, checked: a list of folders.
+
+    Raises:
+        FtpinError: A single string or path (it would be iterated character by character), not
+            a sequence, or an item that is not a ``str`` or ``os.PathLike``.
+    """
+    if value is None:
+        return []
+    if isinstance(value, (str, bytes, os.PathLike)) or not isinstance(value, (list, tuple)):
+        raise FtpinError(
+            f"package_dirs must be a list of folders, e.g. [{value!r:.60}]; got "
+            f"{type(value).__name__}"
+        )
+    bad = [p for p in value if isinstance(p, bytes) or not isinstance(p, (str, os.PathLike))]
+    if bad:
+        raise FtpinError(f"package_dirs items must be folder paths (str); got {bad[0]!r:.60}")
+    return [Path(p) for p in value]
 
 
 def safe_package_dirs_for(
