@@ -38,15 +38,23 @@ from ftpin.held_joints import (
     apply_mimic,
     apply_values,
     arm_values,
+    check_state_values,
     middle_configuration,
     mimic_rules,
     reduce_model,
     warn_outside_limits,
 )
 from ftpin.indices import check_joint_set
-from ftpin.io.srdf import find_srdf_for, read_design_task, read_end_effectors, read_group_states
+from ftpin.io.files import as_path
+from ftpin.io.srdf import (
+    find_srdf_for,
+    read_design_task,
+    read_end_effectors,
+    read_group_state_values,
+    read_group_states,
+)
 from ftpin.io.urdf.check import UrdfInfo, check_dynamics, looks_like_xml, read_urdf
-from ftpin.io.urdf.meshes import safe_package_dirs_for
+from ftpin.io.urdf.meshes import package_dir_list, safe_package_dirs_for
 from ftpin.limits import MAX_SAMPLE_VALUES, limit_error
 from ftpin.robots import BuiltinRobot, example_robot, known_robots
 from ftpin.tasks import Task
@@ -190,8 +198,7 @@ class Arm:
                 Default: the first of ``nominal``, ``default``, ``home``, ``ready`` that exists,
                 else the middle of the joint limits.
             package_dirs: Folders for ``package://`` mesh URIs (viewer only). Default: the
-                parent of the ROS package (folder with a ``package.xml``) holding the URDF,
-                and the URDF's folder.
+                URDF's ROS package's parent (a folder with ``package.xml``), the URDF's folder.
             name: Robot name; default the URDF's ``<robot name>``.
 
         Raises:
@@ -215,7 +222,7 @@ class Arm:
             raise UrdfError(
                 f"Pinocchio could not build a model: {exc}", source=str(path or "<string>")
             ) from None
-        srdf_path: Path | None = Path(srdf) if srdf is not None else None
+        srdf_path: Path | None = as_path(srdf, "SRDF") if srdf is not None else None
         if srdf_path is None and path is not None:
             srdf_path = find_srdf_for(path)
         states: dict[str, dict[str, float]] = {}
@@ -223,6 +230,7 @@ class Arm:
         design_task: str | None = None
         if srdf_path is not None:
             states = read_group_states(srdf_path)
+            check_state_values(info, read_group_state_values(srdf_path), srdf_path)
             end_effectors = _srdf_end_effectors(srdf_path)
             design_task = read_design_task(srdf_path)
         if reference is not None and reference not in states:
@@ -237,7 +245,7 @@ class Arm:
                 tip = _default_tip(full, info)
         if not full.existFrame(tip):
             raise UnknownFrameError(tip, _frame_names(full))
-        dirs = [Path(p) for p in package_dirs] if package_dirs else []
+        dirs = package_dir_list(package_dirs)
         if path is not None and not dirs:
             # ROS layout: package://pkg/... resolves in the package (a folder with a
             # package.xml) that holds the URDF; else next to the URDF
@@ -312,12 +320,14 @@ class Arm:
 
     @classmethod
     def load(cls, robot: str | os.PathLike[str], tip: str | None = None, **kwargs: object) -> Arm:
-        """An example name, a URDF path or a URDF string, whichever ``robot`` is."""
-        if (
-            isinstance(robot, str)
-            and robot.strip().lower() in known_robots()
-            and not Path(robot).exists()
-        ):
+        """An example name, a URDF path or a URDF string, whichever ``robot`` is; ``kwargs``
+        go to :meth:`from_example` or :meth:`from_urdf` (an FtpinError names a wrong one)."""
+        named = isinstance(robot, str) and robot.strip().lower() in known_robots()
+        example = named and not Path(str(robot)).exists()
+        valid = ("reference",) if example else ("srdf", "reference", "package_dirs", "name")
+        if wrong := sorted(set(kwargs) - set(valid)):
+            raise FtpinError(f"Arm.load({robot!r:.60}) takes tip, {', '.join(valid)}; not {wrong}")
+        if example:
             return cls.from_example(robot, tip, **kwargs)  # type: ignore[arg-type]
         if isinstance(robot, str) and not looks_like_xml(robot) and not Path(robot).exists():
             looks_like_path = os.sep in robot or "." in Path(robot).name

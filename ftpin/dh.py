@@ -41,7 +41,7 @@ from typing import Any, Literal
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from ftpin.checks import float_array
+from ftpin.checks import check_robot_name, float_array
 from ftpin.errors import ConfigurationError, DesignError
 from ftpin.limits import MAX_URDF_JOINTS, limit_error
 
@@ -230,11 +230,7 @@ class DHTable:
             set_(self, "mass", masses)
         set_(self, "base", _transform(self.base if len(self.base) else None, "base"))
         set_(self, "tool", _transform(self.tool if len(self.tool) else None, "tool"))
-        name = str(self.name)
-        if not name or any(c in name for c in "<>&\"'"):
-            raise DesignError(
-                f"robot name {name!r} must be non-empty and contain none of < > & \" '"
-            )
+        check_robot_name(self.name)
         # limits and nominal configuration
         qn = self._raw_nominal()
         lower = list(self.lower) if len(self.lower) else [math.nan] * n

@@ -6,6 +6,7 @@ from __future__ import annotations
 
 import base64
 import gzip
+import math
 import struct
 import sys
 import time
@@ -99,3 +100,60 @@ def test_a_chromium_that_writes_nothing_times_out_and_is_stopped(tmp_path: Path)
     assert not (tmp_path / "s.png").exists()
     pid = int((tmp_path / "pid").read_text())
     assert not psutil.pid_exists(pid) or psutil.Process(pid).status() == psutil.STATUS_ZOMBIE
+
+
+@pytest.mark.parametrize(
+    ("kwargs", "match"),
+    [
+        ({"width": 0}, "width must be a positive integer"),  # Chromium was started anyway
+        ({"height": 2.5}, "height must be a positive integer"),
+        ({"width": 10**6}, "MAX_SCREENSHOT_PIXELS"),
+        ({"budget_ms": -1}, "budget_ms must be an integer >= 0"),
+        ({"timeout": math.nan}, "timeout must be a positive number"),
+        ({"timeout": 0}, "timeout must be a positive number"),
+    ],
+)
+def test_screenshot_refuses_bad_sizes_and_times_before_chromium_runs(
+    tmp_path: Path, kwargs: dict, match: str
+) -> None:
+    exe = _fake_chromium(tmp_path, "raise SystemExit('started')\n")
+    page = tmp_path / "p.html"
+    page.write_text("<html></html>")
+    with pytest.raises(FtpinError, match=match):
+        screenshot_html(page, tmp_path / "s.png", chromium=str(exe), **kwargs)
+    assert not (tmp_path / "pid").exists() and not (tmp_path / "s.png").exists()
+
+
+def test_screenshot_of_a_missing_page_is_refused(tmp_path: Path) -> None:
+    # Chromium rendered an error page for it and the message blamed Chromium
+    exe = _fake_chromium(tmp_path, "raise SystemExit('started')\n")
+    with pytest.raises(FtpinError, match="not a file"):
+        screenshot_html(tmp_path / "missing.html", tmp_path / "s.png", chromium=str(exe))
+    with pytest.raises(FtpinError, match="not a file"):
+        screenshot_html(tmp_path, tmp_path / "s.png", chromium=str(exe))  # a folder
+    assert not (tmp_path / "pid").exists()
+
+
+@pytest.mark.parametrize(
+    ("kwargs", "match"),
+    [
+        ({"commands": "x"}, "commands must be a list"),  # a page of nothing was written
+        ({"commands": None}, "commands must be a list"),  # was a TypeError
+        ({"height": "1px; } </style><script>alert(1)</script>"}, "CSS length"),  # into <style>
+        ({"camera_target": [0.0, 0.0]}, "camera_target must be 3 finite"),  # was a ValueError
+        ({"camera_target": [math.nan, 0, 0]}, "camera_target must be 3 finite"),  # JS 'nan'
+        ({"frame_box": ([[math.nan, 0, 0]], [0, 0, 1])}, "frame corners"),
+        ({"frame_box": ([[0, 0, 0]], [0, 1])}, "frame direction"),
+        ({"frame_box": ("ab", [0, 0, 1])}, "frame corners"),
+    ],
+)
+def test_static_html_refuses_bad_arguments(kwargs: dict, match: str) -> None:
+    args = {"commands": [], **kwargs}
+    with pytest.raises(FtpinError, match=match):
+        static_html(args.pop("commands"), **args)
+
+
+def test_static_html_accepts_the_lengths_and_points_it_documents() -> None:
+    box = ([0, 0, 0], [0, 0, 1])
+    page = static_html([], height="520px", camera_target=(1, 2, 3), frame_box=box)
+    assert "height: 520px;" in page and "viewer.controls.target.set(1.0, 3.0, -2.0)" in page

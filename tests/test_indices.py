@@ -251,3 +251,12 @@ def test_relative_manipulabilities_equal_the_wedge_of_the_basis_rows(f):
     want = np.prod(np.linalg.svd(N[:, sets, :], compute_uv=False), axis=-1)
     assert np.any(want < 1e-2) and np.any(want > 1e-2)  # both paths are exercised
     np.testing.assert_allclose(rho, want, rtol=1e-11, atol=1e-15)
+
+
+@pytest.mark.parametrize("J", [[["a", "b"]], [[1.0, 2.0], [3.0]]])
+def test_a_matrix_that_is_not_numbers_is_a_matrix_error(J: object) -> None:
+    # strings and ragged rows escaped as numpy's ValueError
+    with pytest.raises(MatrixError, match="must be numbers"):
+        ix.manipulability(J)  # type: ignore[arg-type]
+    with pytest.raises(MatrixError, match="must be numbers"):
+        ix.relative_manipulability(J, [0])  # type: ignore[arg-type]

@@ -12,6 +12,7 @@ from ftpin.cli import options
 from ftpin.cli.common import (
     add_robot_args,
     add_scenario_args,
+    check_distinct_outputs,
     check_failure_sets,
     configuration_from_args,
     load_arm,
@@ -72,7 +73,7 @@ def register(sub: argparse._SubParsersAction) -> None:  # type: ignore[type-arg]
     p.add_argument(
         "--swing-time",
         type=options.positive_float("MAX_SWING_TIME", unit="s"),
-        default=2.0,
+        default=None,
         metavar="S",
         help="simulated time of the free-swinging joints [s] (default 2)",
     )
@@ -119,11 +120,14 @@ def run(args: argparse.Namespace) -> int:
         open_url,
     )
 
+    if args.swing_time is not None and args.no_animation:
+        raise FtpinError("--swing-time sets the animation; not with --no-animation")
     if args.worst is not None and (args.lock or args.free):
         raise FailureSetError(
             "--worst picks the locked joints itself; do not combine it with --lock or --free"
         )
     if args.html:
+        check_distinct_outputs([args.html], [args.robot, args.srdf, args.workspace])
         check_writable(args.html, force=args.force)  # fail before any expensive work
     if args.workspace_tolerant and not args.workspace:
         raise FtpinError("--workspace-tolerant needs --workspace FTW.npz")
@@ -140,7 +144,7 @@ def run(args: argparse.Namespace) -> int:
         "rotational": args.rotational,
         "dynamic": args.dynamic,
         "animate": not args.no_animation,
-        "swing_duration": args.swing_time,
+        "swing_duration": 2.0 if args.swing_time is None else args.swing_time,
     }
     if args.worst is not None:
         scene = FailureScene.worst_failure(arm, q, args.worst, **options)

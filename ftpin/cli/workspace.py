@@ -12,6 +12,7 @@ import time
 from typing import Any
 
 from ftpin import Arm, FtpinError, Task
+from ftpin.cli.common import add_seed_arg
 from ftpin.cli.execution_args import add_execution_args, execution_from_args, uses_dask
 from ftpin.io import check_writable, write_text_atomic
 from ftpin.progress import progress_bar
@@ -57,15 +58,15 @@ def register(sub: argparse._SubParsersAction) -> None:  # type: ignore[type-arg]
     p.add_argument("--failures", type=int, default=1, choices=(1, 2), help="f (default 1)")
     p.add_argument("--resolution", type=float, metavar="M", help="cell edge [m]")
     p.add_argument("--method", choices=METHODS, default="auto", help="workspace method")
-    p.add_argument("--seed", type=int, default=0, help="random seed (default 0)")
+    add_seed_arg(p, help="random seed (default 0)")
     p.add_argument(
         "--failure-probability",
         metavar="P",
         help="per-joint failure probability: one number, or joint=p,... (others 0); maps "
         "the probability of task completion (the PNG shows it)",
     )
-    p.add_argument("--starts", type=int, default=200, help="optimize: random starts")
-    p.add_argument("--polish", type=int, default=3, help="optimize: starts polished")
+    p.add_argument("--starts", type=int, default=None, help="optimize: random starts (default 200)")
+    p.add_argument("--polish", type=int, default=None, help="optimize: starts polished (default 3)")
     p.add_argument("--png", metavar="FILE", help="write the plot as PNG")
     p.add_argument("--npz", metavar="FILE", help="write the grids as .npz")
     p.add_argument("-o", "--output", metavar="FILE", help="write the JSON to FILE")
@@ -98,6 +99,10 @@ def _probability(text: str) -> Any:
     out: dict[str, Any] = {}
     for item in (s.strip() for s in text.split(",") if s.strip()):
         name, _, value = item.partition("=")
+        if name.strip() in out:
+            raise FtpinError(
+                f"--failure-probability names joint {name.strip()!r} twice; give each joint once"
+            )
         out[name.strip()] = value.strip()
     return out
 
@@ -113,6 +118,10 @@ def run(args: argparse.Namespace) -> int:
     kwargs: dict[str, Any] = {}
     if args.srdf:
         kwargs["srdf"] = args.srdf
+    if not optimize and (args.starts is not None or args.polish is not None):
+        raise FtpinError("--starts and --polish set the search of 'ftpin workspace optimize ROBOT'")
+    if args.limits is not None and not args.limits.strip():
+        raise FtpinError('--limits: empty; give NAME=LO:HI,... (e.g. "joint1=-90:90")')
     arm = Arm.load(args.robot2 if optimize else args.robot, args.tip, **kwargs)
     if optimize:
         return _optimize(arm, args)
@@ -180,6 +189,8 @@ def _write_json(args: argparse.Namespace, data: dict[str, Any]) -> bool:
 def _optimize(arm: Arm, args: argparse.Namespace) -> int:
     if args.limits or args.failure_probability or args.png or args.npz:
         raise FtpinError("optimize takes no --limits, --failure-probability, --png or --npz")
+    args.starts = 200 if args.starts is None else args.starts
+    args.polish = 3 if args.polish is None else args.polish
     where = execution_from_args(args)
     search: dict[str, Any] = {
         "task": args.task,

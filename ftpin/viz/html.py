@@ -13,6 +13,7 @@ from __future__ import annotations
 
 import base64
 import html as _html
+import re
 from collections.abc import Sequence
 from functools import lru_cache
 from pathlib import Path
@@ -22,8 +23,10 @@ import numpy as np
 import umsgpack
 from numpy.typing import ArrayLike
 
+from ftpin import limits
+from ftpin.checks import is_real
 from ftpin.errors import FtpinError
-from ftpin.io.files import check_writable, write_bytes_atomic
+from ftpin.io.files import as_path, check_writable, write_bytes_atomic
 from ftpin.viz.framing import FRAME_PROPERTY
 
 __all__ = [
@@ -113,6 +116,15 @@ def packed_viewer_javascript() -> str:
 
     packed = gzip.compress(viewer_javascript().encode("utf-8"), compresslevel=9, mtime=0)
     return base64.b64encode(packed).decode("ascii")
+
+
+def _is_real_vector(value: object) -> bool:
+    """A sequence or array of real numbers (what ``numpy.asarray(value, float)`` takes)."""
+    try:
+        np.asarray(value, dtype=float)
+    except (TypeError, ValueError):
+        return False
+    return not isinstance(value, (str, bytes))
 
 
 def camera_target_js(target: Sequence[float] | None) -> str:
@@ -215,9 +227,20 @@ def framing_js(corners: ArrayLike, direction: ArrayLike) -> str:
     panel, or right of it, whichever is larger); the projection centre is moved to the
     middle of that part (``setViewOffset``), so orbiting keeps the arm there. Runs again
     when the window is resized.
+
+    Raises:
+        FtpinError: ``corners`` not (k, 3) finite numbers with k >= 1, or ``direction`` not 3
+            finite numbers (a NaN would be the undefined name ``nan`` in the page's script).
     """
-    box = [[float(v) for v in c] for c in np.asarray(corners, dtype=float).reshape(-1, 3)]
-    d = [float(v) for v in np.asarray(direction, dtype=float).reshape(3)]
+    c_ok = _is_real_vector(corners) and np.asarray(corners, dtype=float).size % 3 == 0
+    C = np.asarray(corners, dtype=float).reshape(-1, 3) if c_ok else np.full((0, 3), 0.0)
+    if C.shape[0] == 0 or not np.all(np.isfinite(C)):
+        raise FtpinError(f"frame corners must be (k, 3) finite numbers [m]; got {corners!r:.80}")
+    D = np.asarray(direction, dtype=float) if _is_real_vector(direction) else np.full(0, 0.0)
+    if D.shape != (3,) or not np.all(np.isfinite(D)):
+        raise FtpinError(f"frame direction must be 3 finite numbers; got {direction!r:.80}")
+    box = [[float(v) for v in c] for c in C]
+    d = [float(v) for v in D]
     return (
         f"var ftpinBox = {box!r}, ftpinDir = {d!r};\n"
         "ftpinFrame(ftpinBox, ftpinDir);\n"
@@ -268,7 +291,20 @@ def static_html(
 
     Returns:
         The page; it makes no network request (enforced by :data:`CONTENT_SECURITY_POLICY`).
+
+    Raises:
+        FtpinError: ``commands`` not a list of dicts, ``height`` not a CSS length (it is
+            written into the page's style), or a ``camera_target`` that is not 3 finite
+            numbers.
     """
+    if not isinstance(commands, list) or not all(isinstance(c, dict) for c in commands):
+        raise FtpinError(f"commands must be a list of MeshCat command dicts; got {commands!r:.80}")
+    if not isinstance(height, str) or not re.fullmatch(r"\d+(\.\d+)?(px|vh|%|em|rem)", height):
+        raise FtpinError(f"height must be a CSS length such as '100vh' or '520px'; got {height!r}")
+    if camera_target is not None:
+        target = np.asarray(camera_target, dtype=float) if _is_real_vector(camera_target) else None
+        if target is None or target.shape != (3,) or not np.all(np.isfinite(target)):
+            raise FtpinError(f"camera_target must be 3 finite numbers [m]; got {camera_target!r}")
     panel = f'<div id="ftpin-panel">{panel_html}</div>' if panel_html else ""
     framing = "" if frame_box is None else framing_js(*frame_box)
     return f"""<!DOCTYPE html>
@@ -361,11 +397,24 @@ def screenshot_html(
 
     Raises:
         OutputExistsError: ``png_path`` exists and ``force`` is false.
-        FtpinError: No Chromium found, or it failed to write the screenshot.
+        FtpinError: ``html_path`` is not a file; a size that is not an integer in
+            1..:data:`ftpin.limits.MAX_SCREENSHOT_PIXELS`, a negative budget or a timeout that
+            is not a positive number; no Chromium found, or it failed to write the screenshot.
     """
     import subprocess
     import tempfile
 
+    for what, px in (("width", width), ("height", height)):
+        if isinstance(px, bool) or not isinstance(px, (int, np.integer)) or px < 1:
+            raise FtpinError(f"screenshot {what} must be a positive integer [px]; got {px!r}")
+        if px > limits.MAX_SCREENSHOT_PIXELS:
+            raise limits.limit_error(f"the screenshot {what}", px, "MAX_SCREENSHOT_PIXELS")
+    if isinstance(budget_ms, bool) or not isinstance(budget_ms, (int, np.integer)) or budget_ms < 0:
+        raise FtpinError(f"budget_ms must be an integer >= 0 [ms]; got {budget_ms!r}")
+    if not (is_real(timeout) and 0 < float(timeout) < float("inf")):
+        raise FtpinError(f"timeout must be a positive number of seconds; got {timeout!r}")
+    if not as_path(html_path, "HTML page").is_file():
+        raise FtpinError(f"cannot screenshot {html_path}: not a file (give an HTML file)")
     exe = chromium or find_chromium()
     if exe is None:
         raise FtpinError(
