@@ -35,21 +35,24 @@ among every index asked for (docs/theory.md §2, §3):
 
 * The rank rule (docs/theory.md §3): the single-configuration functions report a reduced
   manipulability or a dynamic index as 0 when its kinematic matrix K is numerically rank
-  deficient (sigma_min(K) <= rtol sigma_max(K); K = J_A for locked sets,
-  J_A - J_F (H_FF)^-1 H_FA for free-swinging ones), which the batched formulas do not see.
-  The batch proves K of full rank where it keeps its own value: for locked sets by
-  rho_S > max(3e-3, 10 rtol cond(J)) (then cond(J_A) <= cond(J) / rho_S < 0.1 / rtol);
-  for free-swinging sets by the extreme eigenvalues of K K^T (lambda_min >
-  (10 rtol)^2 lambda_max, or the cheaper tr(K K^T)^m < (0.1 / rtol)^2 det(K K^T)). Every
-  other entry is recomputed by the function of :mod:`ftpin.indices` itself (once per
-  failure set, stacked over the rows), after a QR factorisation of K^T whose pivots prove
-  structural zeros without it: free-swinging entries with rho_F(J H^-1) <= 3e-3 (their
-  projector minors lose digits there) or, for r = 1, with a component (H n)_i that cancels
-  to 1e-4 of sum_j |H_ij n_j|; locked entries with rho_S below the bound above; and every
-  entry down to 0, since below the batched formulas' round-off (|n_i| <= 1e-12, projector
-  minors <= 1e-7) a full-rank K can still have a tiny wedge (a Baxter wrist swinging free,
-  task orientation: d^u_F / d = 2.8e-8, not 0). Relative manipulabilities at or below
-  ``tol`` (:data:`ftpin.indices.INTOLERANT_TOL`) are 0, as in :mod:`ftpin.indices`.
+  deficient (sigma_min(K) <= rtol sigma_max(K); K = J_A for locked sets, J_A - J_F (H_FF)^-1
+  H_FA for free-swinging ones), which the batched formulas do not see. The batch proves K of
+  full rank where it keeps its own value: for locked sets by rho_S > max(3e-3, 10 rtol
+  cond(J)) (then cond(J_A) <= cond(J) / rho_S < 0.1 / rtol); for free-swinging sets by the
+  extreme eigenvalues of K K^T (lambda_min > (10 rtol)^2 lambda_max, or the cheaper tr(K
+  K^T)^m < (m-1)^(m-1) (0.1 / rtol)^2 det(K K^T)); for r = 1 and one free joint (K square)
+  first from the batched |det K| = w |(H n)_i| / H_ii and ||K||_F without forming K, which
+  also proves the structural zeros (||K n_A|| = ||J n - J_i (H n)_i / H_ii|| tiny,
+  :meth:`BatchIndices._free_square_bounds`). Every other entry is recomputed by the function
+  of :mod:`ftpin.indices` itself (once per failure set, stacked over the rows), after a QR
+  factorisation of K^T whose pivots prove structural zeros without it: free-swinging entries
+  with rho_F(J H^-1) <= 3e-3 (their projector minors lose digits there) or, for r = 1, with
+  a component (H n)_i that cancels to 1e-4 of sum_j |H_ij n_j|; locked entries with rho_S
+  below the bound above; and every entry down to 0, since below the batched formulas'
+  round-off (|n_i| <= 1e-12, projector minors <= 1e-7) a full-rank K can still have a tiny
+  wedge (a Baxter wrist swinging free, task orientation: d^u_F / d = 2.8e-8, not 0).
+  Relative manipulabilities at or below ``tol`` (:data:`ftpin.indices.INTOLERANT_TOL`) are
+  0, as in :mod:`ftpin.indices`.
 
 * Reference rows. Rows with cond(J) above :data:`HARD_CONDITION` (or ``0.5 / rtol``), or
   with an inertia of condition above 1e8, take singular values (and the singularity
@@ -102,6 +105,16 @@ _GREY_LO = 1e-7  # round-off floor of sqrt(det P[S, S]) when P = I - Z^T Z (canc
 _GREY_LO_EXACT = 1e-12  # floor of |n_i| and |(H n)_i| / |H n| (no cancellation)
 _CANCEL = 1e-4  # r = 1 free sets: |(H n)_i| at most this x sum_j |H_ij n_j| -> reference
 _PIVOT_MARGIN = 1e-3  # QR pivot ratio below this x rtol: rank deficient without an SVD
+
+
+def _amgm(m: int) -> float:
+    """(m-1)^((m-1)/2): for a square m x m matrix K, sigma_min / sigma_max >=
+    |det K| (m-1)^((m-1)/2) / ||K||_F^m.
+
+    sigma_min = |det K| / prod_{j<m} sigma_j, and by the inequality of the arithmetic and
+    geometric means prod_{j<m} sigma_j^2 <= (||K||_F^2 / (m-1))^(m-1); sigma_max <= ||K||_F.
+    """
+    return float(max(m - 1, 1)) ** ((m - 1) / 2)
 
 
 def _sets_array(sets: Iterable[Sequence[int]] | NDArray[np.intp]) -> NDArray[np.intp]:
@@ -528,7 +541,8 @@ class BatchIndices:
         if f > self.r:
             return np.zeros((self.N, len(S)))
         nv = self.null_vector
-        if f == 1 and self._dyn_projector is None and nv is not None:
+        square = f == 1 and self._dyn_projector is None and nv is not None
+        if square and nv is not None:
             raw = np.abs(self._free_unit[:, S[:, 0]])
             with np.errstate(invalid="ignore", divide="ignore"):
                 Hn = np.abs(np.einsum("nij,nj->ni", H, nv))
@@ -555,9 +569,68 @@ class BatchIndices:
         out[self.singular] = 0.0
         grey = digits & ~self.singular[:, None]
         need = ~grey & ~self.singular[:, None] & ~self.hard_dyn[:, None]
+        if square:  # K square: bounds from |det K| and ||K||_F, no K built
+            full, zero = self._free_square_bounds(S[:, 0], Hn, scale)
+            zero &= ~self.singular[:, None] & ~self.hard_dyn[:, None]
+            out[zero] = 0.0
+            grey &= ~zero
+            need &= ~full
         grey |= need & ~self._free_rank_proven(S, need)
         self._patch(out, S, grey, self.hard_dyn, "free")
         return out
+
+    def _free_square_bounds(
+        self, F: NDArray[np.intp], Hn: FloatArray, scale: FloatArray
+    ) -> tuple[NDArray[np.bool_], NDArray[np.bool_]]:
+        """For r = 1 and one free joint i (K = J_A - J_i H_iA / H_ii square, m x m): the
+        entries ``(N, len(F))`` whose K is proven of full rank, and those proven rank
+        deficient, by the rule of :mod:`ftpin.indices` (sigma_min(K) > rtol sigma_max(K)),
+        without building K (docs/theory.md §3, rank rule).
+
+        With the unit null vector n of J, K n_A = J n - J_i (H n)_i / H_ii for any n, and
+        d^u_F = |det K| det((H^-1)_AA) = |det K| H_ii / det H (Jacobi) gives
+        |det K| = w |(H n)_i| / H_ii. ||K||_F^2 = ||J||_F^2 - 2 g . (J^T J)[:, i] +
+        ||J_i||^2 ||g||^2 with g = H_i,: / H_ii (the K with a zero column i). Then
+
+        * full rank where |det K| (m-1)^((m-1)/2) > 20 rtol ||K||_F^m: sigma_min / sigma_max
+          >= that bound (:func:`_amgm`; a margin of 2 over the cheap test of
+          :meth:`_free_rank_proven`, for the relative error of the batched |det K|, at most
+          about 1e-3 where (H n)_i does not cancel);
+        * rank deficient where sigma_min <= ||K n_A|| / ||n_A|| is at most
+          1e-3 rtol ||K||_F / sqrt(m) <= 1e-3 rtol sigma_max (a structural zero, such as a
+          last joint about the tool axis), with every round-off allowed for (of J n,
+          (H n)_i, ||K||_F^2, and of the K that :mod:`ftpin.indices` forms).
+        """
+        H, J, m = self._require_h(), self.J, self.m
+        nv = self.null_vector
+        if nv is None:  # pragma: no cover - called for r = 1 only
+            raise AssertionError("internal: no null vector")
+        c = 64.0 * np.finfo(float).eps
+        with np.errstate(over="ignore", invalid="ignore", divide="ignore"):
+            hd = np.diagonal(H, axis1=1, axis2=2)[:, F]  # (N, C)
+            g = H[:, F, :] / hd[:, :, None]  # (N, C, n): rows i of H over H_ii
+            JtJ = np.einsum("nki,nkj->nij", J[:, :, F], J)  # (N, C, n): (J^T J)[i, :]
+            col2 = JtJ[np.arange(self.N)[:, None], np.arange(len(F))[None, :], F[None, :]]
+            tr = np.einsum("nij,nij->n", J, J)[:, None]  # ||J||_F^2
+            g2 = np.einsum("nci,nci->nc", g, g)
+            kf2 = tr - 2.0 * np.einsum("nci,nci->nc", g, JtJ) + col2 * g2
+            err = c * (tr + 2.0 * np.einsum("nci,nci->nc", np.abs(g), np.abs(JtJ)) + col2 * g2)
+            kf_hi = np.sqrt(kf2 + err)
+            kf_lo = np.sqrt(np.maximum(kf2 - err, 0.0))
+            det = self.manipulability[:, None] * Hn[:, F] / hd
+            full = det * _amgm(m) > 20.0 * self.rtol * kf_hi**m
+            # sigma_min(K) from K n_A, with round-off of J n, (H n)_i and of K itself
+            jnorm = np.sqrt(tr)
+            cnorm = np.sqrt(col2)
+            Jn = np.sqrt(np.einsum("ni,ni->n", *(2 * [np.einsum("nij,nj->ni", J, nv)])))
+            kn = (Jn[:, None] + c * jnorm) + cnorm * (Hn[:, F] + c * scale[:, F]) / hd
+            nn = np.einsum("ni,ni->n", nv, nv)[:, None] - nv[:, F] ** 2
+            na = np.sqrt(np.maximum(nn - c, 0.0))
+            e = c * (jnorm + cnorm * np.sqrt(g2))  # ||K_fl - K|| in ftpin.indices
+            smin_hi = kn / na + 2.0 * e
+            smax_lo = kf_lo / np.sqrt(m) - 2.0 * e
+            zero = (na > 0.1) & (smax_lo > 0) & (smin_hi <= _PIVOT_MARGIN * self.rtol * smax_lo)
+        return full & np.isfinite(det), zero
 
     def _free_rank_proven(self, S: NDArray[np.intp], need: NDArray[np.bool_]) -> NDArray[np.bool_]:
         """Free-swinging sets whose kinematic matrix K = J_A - J_F (H_FF)^-1 H_FA
@@ -584,12 +657,12 @@ class BatchIndices:
             JF = np.swapaxes(J[rows[:, None], :, F], 1, 2)  # (E, m, f)
             K = J[rows] - JF @ G
             Gt = np.ascontiguousarray(np.moveaxis(K @ np.swapaxes(K, 1, 2), 0, -1))
-            # first cond(K)^2 <= lambda_max^m / det <= tr^m / det (det from a Cholesky
+            # first cond(K)^2 <= tr^m / ((m-1)^(m-1) det) (:func:`_amgm`; det from a Cholesky
             # factor, relative error ~ eps cond(K)^2 <= 2 % where it proves); the rest
             # from the extreme eigenvalues
             det = np.prod(np.diagonal(cholesky_bl(Gt), axis1=0, axis2=1), axis=-1) ** 2
             tr = np.einsum("iin->n", Gt)
-            ok = tr**m < (0.1 / self.rtol) ** 2 * det
+            ok = tr**m < (0.1 / self.rtol) ** 2 * _amgm(m) ** 2 * det
             if not np.all(ok):
                 lmin, lmax, done = extreme_eigenvalues_bl(Gt[:, :, ~ok])
                 ok[~ok] = done & (lmin > (10.0 * self.rtol) ** 2 * lmax) & (lmax > 0)
