@@ -240,3 +240,51 @@ def test_small_free_swinging_index_keeps_its_digits_in_a_batch(n):
     k = [tuple(s) for s in sets.tolist()].index(S)
     got = BatchIndices(np.stack([J, J]), np.stack([H, H])).dynamic_free(sets)
     np.testing.assert_allclose(got[:, k], delta / 4, rtol=1e-9)
+
+
+@pytest.mark.parametrize("m", [3, 6])
+def test_square_free_swinging_rank_decided_as_in_indices_across_the_threshold(m):
+    """r = 1, one free joint i: K = J_A - J_i H_iA / H_ii is m x m. J is built from a K with
+    chosen singular values (sigma_min / sigma_max from 0 through rtol = 1e-8 to 1e-4), so
+    the batch's bounds on |det K| and ||K n_A|| are tried on both sides of the rank rule:
+    its zeros are exactly those of ftpin.indices.dynamic_free (SVD of K) and its values
+    agree to 1e-9."""
+    rng = np.random.default_rng(31 + m)
+    n, i = m + 1, m // 2
+    A = [k for k in range(n) if k != i]
+    ratios = [0.0, 1e-14, 1e-12, 1e-10, 5e-9, 1e-8, 2e-8, 5e-8, 1e-7, 2e-7, 1e-6, 1e-4]
+    Js, Hs = [], []
+    for ratio, spread in [(r, sp) for r in ratios for sp in (0.0, 0.5, 1.0)]:
+        B = rng.normal(size=(n, n))
+        H = B @ B.T + n * np.eye(n)
+        U, _ = np.linalg.qr(rng.normal(size=(m, m)))
+        V, _ = np.linalg.qr(rng.normal(size=(m, m)))
+        s = np.r_[np.ones(m - 1), ratio]  # spectra with sigma_min / sigma_max = ratio
+        if ratio > 0 and spread == 0.5:
+            s = np.geomspace(1.0, ratio, m)
+        elif ratio > 0 and spread == 1.0:  # det K = 1
+            s = np.r_[ratio**-0.5, np.ones(m - 2), ratio**0.5]
+        K = (U * s) @ V.T
+        J = np.zeros((m, n))
+        J[:, i] = rng.normal(size=m)
+        J[:, A] = K + np.outer(J[:, i], H[i, A] / H[i, i])
+        Js.append(J)
+        Hs.append(H)
+    J, H = np.stack(Js), np.stack(Hs)
+    ref = ix.dynamic_free(J, H, i)
+    got = BatchIndices(J, H).dynamic_free([(i,)])[:, 0]
+    np.testing.assert_array_equal(got == 0, ref == 0)
+    assert (ref == 0).sum() >= 15 and (ref > 0).sum() >= 15  # both sides are tried
+    np.testing.assert_allclose(got, ref, rtol=1e-9, atol=0)
+
+
+def test_structural_zero_of_a_free_last_joint_about_the_tool_axis(panda):
+    """Panda, spatial task: the last joint turns about the flange axis and carries almost no
+    inertia coupling, (H n)_7 is round-off at every configuration, K = J_A - J_7 H_7A / H_77
+    is rank deficient: its free-swinging index is exactly 0 in the batch, as in
+    ftpin.indices (which decides it by an SVD of K)."""
+    Q = panda.sample(200, seed=3)
+    J, H = panda.jacobian(Q), panda.inertia(Q)
+    ref = ix.dynamic_free(J, H, 6)
+    assert (ref == 0).all()
+    assert (BatchIndices(J, H).dynamic_free([(6,)])[:, 0] == 0).all()
