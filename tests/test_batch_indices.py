@@ -288,3 +288,23 @@ def test_structural_zero_of_a_free_last_joint_about_the_tool_axis(panda):
     ref = ix.dynamic_free(J, H, 6)
     assert (ref == 0).all()
     assert (BatchIndices(J, H).dynamic_free([(6,)])[:, 0] == 0).all()
+
+
+def test_small_single_locked_joint_indices_agree_to_1e10_when_r_is_1(panda):
+    """r = 1 (Panda, spatial): one locked joint with rho = |n_i| below 3e-3 keeps the batched
+    value down to 3e-6 cond(J) (no cancellation in |n_i|); reduced manipulability and both
+    locked dynamic indices agree with ftpin.indices (SVD of J_A) to 1e-10 there."""
+    Q = panda.sample(3000, seed=21)
+    J, H = panda.jacobian(Q), panda.inertia(Q)
+    bi = BatchIndices(J, H)
+    sets = ix.failure_sets(7, 1)
+    small = np.abs(bi.null_vector) < 3e-3
+    assert small.sum() > 200  # the entries whose path changed
+    for got, fn in (
+        (bi.reduced(sets), lambda i: ix.reduced_manipulability(J, i)),
+        (bi.dynamic_locked(sets), lambda i: ix.dynamic_locked(J, H, i)),
+        (bi.dynamic_locked(sets, published=True), lambda i: ix.dynamic_locked_published(J, H, i)),
+    ):
+        ref = np.stack([fn(i) for i in range(7)], axis=1)
+        np.testing.assert_allclose(got[small], ref[small], rtol=1e-10, atol=0)
+        np.testing.assert_allclose(got, ref, rtol=1e-10, atol=0)

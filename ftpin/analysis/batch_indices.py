@@ -101,6 +101,7 @@ _H_HARD_CONDITION = 1e8
 _DYN_HARD_CONDITION = 1e4  # cond(J) above which dynamic indices use the reference
 _GREY_HI = 3e-3  # locked sets: rho in [0, this] -> reference functions (digits, rank rule)
 _GREY_HI_FREE = 3e-3  # free sets: rho_F(J H^-1) in [0, this] -> reference functions
+_GREY_EXACT_PER_COND = 3e-6  # r = 1, one locked joint: rho <= this x cond(J) -> reference
 _GREY_LO = 1e-7  # round-off floor of sqrt(det P[S, S]) when P = I - Z^T Z (cancellation)
 _GREY_LO_EXACT = 1e-12  # floor of |n_i| and |(H n)_i| / |H n| (no cancellation)
 _CANCEL = 1e-4  # r = 1 free sets: |(H n)_i| at most this x sum_j |H_ij n_j| -> reference
@@ -296,8 +297,21 @@ class BatchIndices:
         Elsewhere J_A is of full rank: sigma_i(J_A) <= sigma_i(J) (columns removed) and
         w(J_A) = rho w(J) give cond(J_A) <= cond(J) / rho, below 0.1 / rtol when rho is
         above 10 rtol cond(J) (so the threshold is ``max(hi, 10 rtol cond(J))`` per row).
+
+        For r = 1 and one locked joint, rho = |n_i| from the batched unit null vector has no
+        cancellation: ``hi`` (which bounds the digits lost by projector minors) is replaced
+        by :data:`_GREY_EXACT_PER_COND` cond(J) on the rows that are not hard. Above it the
+        reference functions themselves (an SVD of J_A, relative error about
+        eps cond(J_A) <= eps cond(J) / rho <= 7e-11) and the batch agree to 1e-10, the
+        bound that ``hi`` = 3e-3 gives at cond(J) = 1e3 (measured worst 2.3e-11, Panda,
+        spatial task, 10 000 configurations).
         """
-        thr = np.maximum(hi, 10.0 * self.rtol * self.condition_number)[:, None]
+        cond = self.condition_number
+        if f == 1 and self.null_vector is not None:
+            hi_row = np.where(self.hard, hi, np.minimum(hi, _GREY_EXACT_PER_COND * cond))
+        else:
+            hi_row = np.full(self.N, hi)
+        thr = np.maximum(hi_row, 10.0 * self.rtol * cond)[:, None]
         with np.errstate(invalid="ignore"):
             return ~(raw > thr) & ~self.singular[:, None]
 
