@@ -621,14 +621,17 @@ class BatchIndices:
             raise AssertionError("internal: no null vector")
         c = 64.0 * np.finfo(float).eps
         with np.errstate(over="ignore", invalid="ignore", divide="ignore"):
-            hd = np.diagonal(H, axis1=1, axis2=2)[:, F]  # (N, C)
-            g = H[:, F, :] / hd[:, :, None]  # (N, C, n): rows i of H over H_ii
-            JtJ = np.einsum("nki,nkj->nij", J[:, :, F], J)  # (N, C, n): (J^T J)[i, :]
-            col2 = JtJ[np.arange(self.N)[:, None], np.arange(len(F))[None, :], F[None, :]]
-            tr = np.einsum("nij,nij->n", J, J)[:, None]  # ||J||_F^2
-            g2 = np.einsum("nci,nci->nc", g, g)
-            kf2 = tr - 2.0 * np.einsum("nci,nci->nc", g, JtJ) + col2 * g2
-            err = c * (tr + 2.0 * np.einsum("nci,nci->nc", np.abs(g), np.abs(JtJ)) + col2 * g2)
+            JtJ_all = np.swapaxes(J, 1, 2) @ J  # (N, n, n)
+            col2_all = np.diagonal(JtJ_all, axis1=1, axis2=2)  # ||J_i||^2
+            tr = col2_all.sum(axis=1)[:, None]  # ||J||_F^2
+            hd_all = np.diagonal(H, axis1=1, axis2=2)
+            g_all = H / hd_all[:, :, None]  # rows i of H over H_ii
+            gj = (g_all * JtJ_all).sum(axis=2)  # g . (J^T J)[:, i]
+            gj_abs = (np.abs(g_all) * np.abs(JtJ_all)).sum(axis=2)
+            g2_all = (g_all * g_all).sum(axis=2)
+            hd, col2, g2 = hd_all[:, F], col2_all[:, F], g2_all[:, F]
+            kf2 = tr - 2.0 * gj[:, F] + col2 * g2
+            err = c * (tr + 2.0 * gj_abs[:, F] + col2 * g2)
             kf_hi = np.sqrt(kf2 + err)
             kf_lo = np.sqrt(np.maximum(kf2 - err, 0.0))
             det = self.manipulability[:, None] * Hn[:, F] / hd
@@ -636,7 +639,7 @@ class BatchIndices:
             # sigma_min(K) from K n_A, with round-off of J n, (H n)_i and of K itself
             jnorm = np.sqrt(tr)
             cnorm = np.sqrt(col2)
-            Jn = np.sqrt(np.einsum("ni,ni->n", *(2 * [np.einsum("nij,nj->ni", J, nv)])))
+            Jn = np.linalg.norm(np.einsum("nij,nj->ni", J, nv), axis=1)
             kn = (Jn[:, None] + c * jnorm) + cnorm * (Hn[:, F] + c * scale[:, F]) / hd
             nn = np.einsum("ni,ni->n", nv, nv)[:, None] - nv[:, F] ** 2
             na = np.sqrt(np.maximum(nn - c, 0.0))
