@@ -416,7 +416,9 @@ class BatchIndices:
 
         Their rank rule is on K (:meth:`_kinematic_matrix`): where the pivots of the QR
         factorisation K^T = Q R have a ratio far below rtol, sigma_min(K) <= min |R_ii| and
-        max |R_ii| <= sigma_max(K) prove the 0 without the functions (structural zeros)."""
+        max |R_ii| <= sigma_max(K) prove the 0 without the functions (structural zeros).
+        Free-swinging entries with r = 1 skip that QR: :meth:`_free_square_bounds` has
+        proven their structural zeros already, and nearly all that are left are nonzero."""
         fns = {
             "reduced": lambda J, H, s: ix.reduced_manipulability(J, s, rtol=self.rtol),
             "locked": lambda J, H, s: ix.dynamic_locked(J, H, s, rtol=self.rtol),
@@ -432,11 +434,15 @@ class BatchIndices:
             at = np.nonzero(cols == c)[0]
             r = rows[at]
             s = tuple(int(j) for j in S[c])
-            with np.errstate(over="ignore", invalid="ignore", divide="ignore"):
-                K = self._kinematic_matrix(r, s, kind == "free")
-                R = np.linalg.qr(np.swapaxes(np.nan_to_num(K), 1, 2), mode="r")
-            piv = np.abs(np.diagonal(R, axis1=1, axis2=2))
-            live = ~(piv.min(axis=1) <= _PIVOT_MARGIN * self.rtol * piv.max(axis=1))
+            if kind == "free" and self.null_vector is not None:
+                # r = 1: the structural zeros were proven by _free_square_bounds
+                live = np.ones(len(r), dtype=bool)
+            else:
+                with np.errstate(over="ignore", invalid="ignore", divide="ignore"):
+                    K = self._kinematic_matrix(r, s, kind == "free")
+                    R = np.linalg.qr(np.swapaxes(np.nan_to_num(K), 1, 2), mode="r")
+                piv = np.abs(np.diagonal(R, axis1=1, axis2=2))
+                live = ~(piv.min(axis=1) <= _PIVOT_MARGIN * self.rtol * piv.max(axis=1))
             if np.any(live):
                 H = None if self.H is None else self.H[r[live]]
                 vals[at[live]] = fn(self.J[r[live]], H, s)
