@@ -631,13 +631,12 @@ class BatchIndices:
             col2_all = np.diagonal(JtJ_all, axis1=1, axis2=2)  # ||J_i||^2
             tr = col2_all.sum(axis=1)[:, None]  # ||J||_F^2
             hd_all = np.diagonal(H, axis1=1, axis2=2)
-            g_all = H / hd_all[:, :, None]  # rows i of H over H_ii
-            gj = (g_all * JtJ_all).sum(axis=2)  # g . (J^T J)[:, i]
-            gj_abs = (np.abs(g_all) * np.abs(JtJ_all)).sum(axis=2)
-            g2_all = (g_all * g_all).sum(axis=2)
+            gj = np.einsum("nij,nij->ni", H, JtJ_all) / hd_all  # g . (J^T J)[:, i]
+            g2_all = np.einsum("nij,nij->ni", H, H) / hd_all**2  # ||g||^2
             hd, col2, g2 = hd_all[:, F], col2_all[:, F], g2_all[:, F]
             kf2 = tr - 2.0 * gj[:, F] + col2 * g2
-            err = c * (tr + 2.0 * gj_abs[:, F] + col2 * g2)
+            # round-off of the three terms: sum_k |g_k| |J_k . J_i| <= ||g|| ||J_i|| ||J||_F
+            err = c * (np.sqrt(tr) + np.sqrt(col2 * g2)) ** 2
             kf_hi = np.sqrt(kf2 + err)
             kf_lo = np.sqrt(np.maximum(kf2 - err, 0.0))
             det = self.manipulability[:, None] * Hn[:, F] / hd
