@@ -35,21 +35,24 @@ among every index asked for (docs/theory.md §2, §3):
 
 * The rank rule (docs/theory.md §3): the single-configuration functions report a reduced
   manipulability or a dynamic index as 0 when its kinematic matrix K is numerically rank
-  deficient (sigma_min(K) <= rtol sigma_max(K); K = J_A for locked sets,
-  J_A - J_F (H_FF)^-1 H_FA for free-swinging ones), which the batched formulas do not see.
-  The batch proves K of full rank where it keeps its own value: for locked sets by
-  rho_S > max(3e-3, 10 rtol cond(J)) (then cond(J_A) <= cond(J) / rho_S < 0.1 / rtol);
-  for free-swinging sets by the extreme eigenvalues of K K^T (lambda_min >
-  (10 rtol)^2 lambda_max, or the cheaper tr(K K^T)^m < (0.1 / rtol)^2 det(K K^T)). Every
-  other entry is recomputed by the function of :mod:`ftpin.indices` itself (once per
-  failure set, stacked over the rows), after a QR factorisation of K^T whose pivots prove
-  structural zeros without it: free-swinging entries with rho_F(J H^-1) <= 3e-3 (their
-  projector minors lose digits there) or, for r = 1, with a component (H n)_i that cancels
-  to 1e-4 of sum_j |H_ij n_j|; locked entries with rho_S below the bound above; and every
-  entry down to 0, since below the batched formulas' round-off (|n_i| <= 1e-12, projector
-  minors <= 1e-7) a full-rank K can still have a tiny wedge (a Baxter wrist swinging free,
-  task orientation: d^u_F / d = 2.8e-8, not 0). Relative manipulabilities at or below
-  ``tol`` (:data:`ftpin.indices.INTOLERANT_TOL`) are 0, as in :mod:`ftpin.indices`.
+  deficient (sigma_min(K) <= rtol sigma_max(K); K = J_A for locked sets, J_A - J_F (H_FF)^-1
+  H_FA for free-swinging ones), which the batched formulas do not see. The batch proves K of
+  full rank where it keeps its own value: for locked sets by rho_S > max(3e-3, 10 rtol
+  cond(J)) (then cond(J_A) <= cond(J) / rho_S < 0.1 / rtol); for free-swinging sets by the
+  extreme eigenvalues of K K^T (lambda_min > (10 rtol)^2 lambda_max, or the cheaper tr(K
+  K^T)^m < (m-1)^(m-1) (0.1 / rtol)^2 det(K K^T)); for r = 1 and one free joint (K square)
+  first from the batched |det K| = w |(H n)_i| / H_ii and ||K||_F without forming K, which
+  also proves the structural zeros (||K n_A|| = ||J n - J_i (H n)_i / H_ii|| tiny,
+  :meth:`BatchIndices._free_square_bounds`). Every other entry is recomputed by the function
+  of :mod:`ftpin.indices` itself (once per failure set, stacked over the rows), after a QR
+  factorisation of K^T whose pivots prove structural zeros without it: free-swinging entries
+  with rho_F(J H^-1) <= 3e-3 (their projector minors lose digits there) or, for r = 1, with
+  a component (H n)_i that cancels to 1e-4 of sum_j |H_ij n_j|; locked entries with rho_S
+  below the bound above; and every entry down to 0, since below the batched formulas'
+  round-off (|n_i| <= 1e-12, projector minors <= 1e-7) a full-rank K can still have a tiny
+  wedge (a Baxter wrist swinging free, task orientation: d^u_F / d = 2.8e-8, not 0).
+  Relative manipulabilities at or below ``tol`` (:data:`ftpin.indices.INTOLERANT_TOL`) are
+  0, as in :mod:`ftpin.indices`.
 
 * Reference rows. Rows with cond(J) above :data:`HARD_CONDITION` (or ``0.5 / rtol``), or
   with an inertia of condition above 1e8, take singular values (and the singularity
@@ -98,10 +101,21 @@ _H_HARD_CONDITION = 1e8
 _DYN_HARD_CONDITION = 1e4  # cond(J) above which dynamic indices use the reference
 _GREY_HI = 3e-3  # locked sets: rho in [0, this] -> reference functions (digits, rank rule)
 _GREY_HI_FREE = 3e-3  # free sets: rho_F(J H^-1) in [0, this] -> reference functions
+_GREY_EXACT_PER_COND = 3e-6  # r = 1, one locked joint: rho <= this x cond(J) -> reference
 _GREY_LO = 1e-7  # round-off floor of sqrt(det P[S, S]) when P = I - Z^T Z (cancellation)
 _GREY_LO_EXACT = 1e-12  # floor of |n_i| and |(H n)_i| / |H n| (no cancellation)
 _CANCEL = 1e-4  # r = 1 free sets: |(H n)_i| at most this x sum_j |H_ij n_j| -> reference
 _PIVOT_MARGIN = 1e-3  # QR pivot ratio below this x rtol: rank deficient without an SVD
+
+
+def _amgm(m: int) -> float:
+    """(m-1)^((m-1)/2): for a square m x m matrix K, sigma_min / sigma_max >=
+    |det K| (m-1)^((m-1)/2) / ||K||_F^m.
+
+    sigma_min = |det K| / prod_{j<m} sigma_j, and by the inequality of the arithmetic and
+    geometric means prod_{j<m} sigma_j^2 <= (||K||_F^2 / (m-1))^(m-1); sigma_max <= ||K||_F.
+    """
+    return float(max(m - 1, 1)) ** ((m - 1) / 2)
 
 
 def _sets_array(sets: Iterable[Sequence[int]] | NDArray[np.intp]) -> NDArray[np.intp]:
@@ -283,8 +297,21 @@ class BatchIndices:
         Elsewhere J_A is of full rank: sigma_i(J_A) <= sigma_i(J) (columns removed) and
         w(J_A) = rho w(J) give cond(J_A) <= cond(J) / rho, below 0.1 / rtol when rho is
         above 10 rtol cond(J) (so the threshold is ``max(hi, 10 rtol cond(J))`` per row).
+
+        For r = 1 and one locked joint, rho = |n_i| from the batched unit null vector has no
+        cancellation: ``hi`` (which bounds the digits lost by projector minors) is replaced
+        by :data:`_GREY_EXACT_PER_COND` cond(J) on the rows that are not hard. Above it the
+        reference functions themselves (an SVD of J_A, relative error about
+        eps cond(J_A) <= eps cond(J) / rho <= 7e-11) and the batch agree to 1e-10, the
+        bound that ``hi`` = 3e-3 gives at cond(J) = 1e3 (measured worst 2.3e-11, Panda,
+        spatial task, 10 000 configurations).
         """
-        thr = np.maximum(hi, 10.0 * self.rtol * self.condition_number)[:, None]
+        cond = self.condition_number
+        if f == 1 and self.null_vector is not None:
+            hi_row = np.where(self.hard, hi, np.minimum(hi, _GREY_EXACT_PER_COND * cond))
+        else:
+            hi_row = np.full(self.N, hi)
+        thr = np.maximum(hi_row, 10.0 * self.rtol * cond)[:, None]
         with np.errstate(invalid="ignore"):
             return ~(raw > thr) & ~self.singular[:, None]
 
@@ -389,7 +416,9 @@ class BatchIndices:
 
         Their rank rule is on K (:meth:`_kinematic_matrix`): where the pivots of the QR
         factorisation K^T = Q R have a ratio far below rtol, sigma_min(K) <= min |R_ii| and
-        max |R_ii| <= sigma_max(K) prove the 0 without the functions (structural zeros)."""
+        max |R_ii| <= sigma_max(K) prove the 0 without the functions (structural zeros).
+        Free-swinging entries with r = 1 skip that QR: :meth:`_free_square_bounds` has
+        proven their structural zeros already, and nearly all that are left are nonzero."""
         fns = {
             "reduced": lambda J, H, s: ix.reduced_manipulability(J, s, rtol=self.rtol),
             "locked": lambda J, H, s: ix.dynamic_locked(J, H, s, rtol=self.rtol),
@@ -405,11 +434,15 @@ class BatchIndices:
             at = np.nonzero(cols == c)[0]
             r = rows[at]
             s = tuple(int(j) for j in S[c])
-            with np.errstate(over="ignore", invalid="ignore", divide="ignore"):
-                K = self._kinematic_matrix(r, s, kind == "free")
-                R = np.linalg.qr(np.swapaxes(np.nan_to_num(K), 1, 2), mode="r")
-            piv = np.abs(np.diagonal(R, axis1=1, axis2=2))
-            live = ~(piv.min(axis=1) <= _PIVOT_MARGIN * self.rtol * piv.max(axis=1))
+            if kind == "free" and self.null_vector is not None:
+                # r = 1: the structural zeros were proven by _free_square_bounds
+                live = np.ones(len(r), dtype=bool)
+            else:
+                with np.errstate(over="ignore", invalid="ignore", divide="ignore"):
+                    K = self._kinematic_matrix(r, s, kind == "free")
+                    R = np.linalg.qr(np.swapaxes(np.nan_to_num(K), 1, 2), mode="r")
+                piv = np.abs(np.diagonal(R, axis1=1, axis2=2))
+                live = ~(piv.min(axis=1) <= _PIVOT_MARGIN * self.rtol * piv.max(axis=1))
             if np.any(live):
                 H = None if self.H is None else self.H[r[live]]
                 vals[at[live]] = fn(self.J[r[live]], H, s)
@@ -528,7 +561,8 @@ class BatchIndices:
         if f > self.r:
             return np.zeros((self.N, len(S)))
         nv = self.null_vector
-        if f == 1 and self._dyn_projector is None and nv is not None:
+        square = f == 1 and self._dyn_projector is None and nv is not None
+        if square and nv is not None:
             raw = np.abs(self._free_unit[:, S[:, 0]])
             with np.errstate(invalid="ignore", divide="ignore"):
                 Hn = np.abs(np.einsum("nij,nj->ni", H, nv))
@@ -555,9 +589,70 @@ class BatchIndices:
         out[self.singular] = 0.0
         grey = digits & ~self.singular[:, None]
         need = ~grey & ~self.singular[:, None] & ~self.hard_dyn[:, None]
+        if square:  # K square: bounds from |det K| and ||K||_F, no K built
+            full, zero = self._free_square_bounds(S[:, 0], Hn, scale)
+            zero &= ~self.singular[:, None] & ~self.hard_dyn[:, None]
+            out[zero] = 0.0
+            grey &= ~zero
+            need &= ~full
         grey |= need & ~self._free_rank_proven(S, need)
         self._patch(out, S, grey, self.hard_dyn, "free")
         return out
+
+    def _free_square_bounds(
+        self, F: NDArray[np.intp], Hn: FloatArray, scale: FloatArray
+    ) -> tuple[NDArray[np.bool_], NDArray[np.bool_]]:
+        """For r = 1 and one free joint i (K = J_A - J_i H_iA / H_ii square, m x m): the
+        entries ``(N, len(F))`` whose K is proven of full rank, and those proven rank
+        deficient, by the rule of :mod:`ftpin.indices` (sigma_min(K) > rtol sigma_max(K)),
+        without building K (docs/theory.md §3, rank rule).
+
+        With the unit null vector n of J, K n_A = J n - J_i (H n)_i / H_ii for any n, and
+        d^u_F = |det K| det((H^-1)_AA) = |det K| H_ii / det H (Jacobi) gives
+        |det K| = w |(H n)_i| / H_ii. ||K||_F^2 = ||J||_F^2 - 2 g . (J^T J)[:, i] +
+        ||J_i||^2 ||g||^2 with g = H_i,: / H_ii (the K with a zero column i). Then
+
+        * full rank where |det K| (m-1)^((m-1)/2) > 20 rtol ||K||_F^m: sigma_min / sigma_max
+          >= that bound (:func:`_amgm`; a margin of 2 over the cheap test of
+          :meth:`_free_rank_proven`, for the relative error of the batched |det K|, at most
+          about 1e-3 where (H n)_i does not cancel);
+        * rank deficient where sigma_min <= ||K n_A|| / ||n_A|| is at most
+          1e-3 rtol ||K||_F / sqrt(m) <= 1e-3 rtol sigma_max (a structural zero, such as a
+          last joint about the tool axis), with every round-off allowed for (of J n,
+          (H n)_i, ||K||_F^2, and of the K that :mod:`ftpin.indices` forms).
+        """
+        H, J, m = self._require_h(), self.J, self.m
+        nv = self.null_vector
+        if nv is None:  # pragma: no cover - called for r = 1 only
+            raise AssertionError("internal: no null vector")
+        c = 64.0 * np.finfo(float).eps
+        with np.errstate(over="ignore", invalid="ignore", divide="ignore"):
+            JtJ_all = np.swapaxes(J, 1, 2) @ J  # (N, n, n)
+            col2_all = np.diagonal(JtJ_all, axis1=1, axis2=2)  # ||J_i||^2
+            tr = col2_all.sum(axis=1)[:, None]  # ||J||_F^2
+            hd_all = np.diagonal(H, axis1=1, axis2=2)
+            gj = np.einsum("nij,nij->ni", H, JtJ_all) / hd_all  # g . (J^T J)[:, i]
+            g2_all = np.einsum("nij,nij->ni", H, H) / hd_all**2  # ||g||^2
+            hd, col2, g2 = hd_all[:, F], col2_all[:, F], g2_all[:, F]
+            kf2 = tr - 2.0 * gj[:, F] + col2 * g2
+            # round-off of the three terms: sum_k |g_k| |J_k . J_i| <= ||g|| ||J_i|| ||J||_F
+            err = c * (np.sqrt(tr) + np.sqrt(col2 * g2)) ** 2
+            kf_hi = np.sqrt(kf2 + err)
+            kf_lo = np.sqrt(np.maximum(kf2 - err, 0.0))
+            det = self.manipulability[:, None] * Hn[:, F] / hd
+            full = det * _amgm(m) > 20.0 * self.rtol * kf_hi**m
+            # sigma_min(K) from K n_A, with round-off of J n, (H n)_i and of K itself
+            jnorm = np.sqrt(tr)
+            cnorm = np.sqrt(col2)
+            Jn = np.linalg.norm(np.einsum("nij,nj->ni", J, nv), axis=1)
+            kn = (Jn[:, None] + c * jnorm) + cnorm * (Hn[:, F] + c * scale[:, F]) / hd
+            nn = np.einsum("ni,ni->n", nv, nv)[:, None] - nv[:, F] ** 2
+            na = np.sqrt(np.maximum(nn - c, 0.0))
+            e = c * (jnorm + cnorm * np.sqrt(g2))  # ||K_fl - K|| in ftpin.indices
+            smin_hi = kn / na + 2.0 * e
+            smax_lo = kf_lo / np.sqrt(m) - 2.0 * e
+            zero = (na > 0.1) & (smax_lo > 0) & (smin_hi <= _PIVOT_MARGIN * self.rtol * smax_lo)
+        return full & np.isfinite(det), zero
 
     def _free_rank_proven(self, S: NDArray[np.intp], need: NDArray[np.bool_]) -> NDArray[np.bool_]:
         """Free-swinging sets whose kinematic matrix K = J_A - J_F (H_FF)^-1 H_FA
@@ -584,12 +679,12 @@ class BatchIndices:
             JF = np.swapaxes(J[rows[:, None], :, F], 1, 2)  # (E, m, f)
             K = J[rows] - JF @ G
             Gt = np.ascontiguousarray(np.moveaxis(K @ np.swapaxes(K, 1, 2), 0, -1))
-            # first cond(K)^2 <= lambda_max^m / det <= tr^m / det (det from a Cholesky
+            # first cond(K)^2 <= tr^m / ((m-1)^(m-1) det) (:func:`_amgm`; det from a Cholesky
             # factor, relative error ~ eps cond(K)^2 <= 2 % where it proves); the rest
             # from the extreme eigenvalues
             det = np.prod(np.diagonal(cholesky_bl(Gt), axis1=0, axis2=1), axis=-1) ** 2
             tr = np.einsum("iin->n", Gt)
-            ok = tr**m < (0.1 / self.rtol) ** 2 * det
+            ok = tr**m < (0.1 / self.rtol) ** 2 * _amgm(m) ** 2 * det
             if not np.all(ok):
                 lmin, lmax, done = extreme_eigenvalues_bl(Gt[:, :, ~ok])
                 ok[~ok] = done & (lmin > (10.0 * self.rtol) ** 2 * lmax) & (lmax > 0)
