@@ -349,10 +349,7 @@ class BatchIndices:
         keep = np.unique(rows)
         N = ix.null_space(self.J[keep], self.rtol)[np.searchsorted(keep, rows)]  # (E, n, r)
         sub = N[np.arange(len(rows))[:, None], S[sets], :]  # (E, f, r): rows S of N
-        R = np.linalg.qr(np.swapaxes(sub, -1, -2), mode="r")  # w(N[S, :]) = |det R|
-        with np.errstate(invalid="ignore"):
-            wedge = np.abs(np.prod(np.diagonal(R, axis1=-2, axis2=-1), axis=-1))
-            rho[rows, sets] = np.minimum(wedge, 1.0)
+        rho[rows, sets] = np.minimum(wedge(sub, 0.0), 1.0)  # QR of N[S, :]^T: prod |R_ii|
 
     def reduced(self, sets: Iterable[Sequence[int]] | NDArray[np.intp]) -> FloatArray:
         """Reduced manipulability w_S = rho_S w (4.3, 4.4), ``(N, len(sets))``; 0 if singular.
