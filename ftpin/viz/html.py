@@ -21,10 +21,10 @@ from typing import Any
 
 import numpy as np
 import umsgpack
-from numpy.typing import ArrayLike
+from numpy.typing import ArrayLike, NDArray
 
 from ftpin import limits
-from ftpin.checks import is_real
+from ftpin.checks import float_array, is_real
 from ftpin.errors import FtpinError
 from ftpin.io.files import as_path, check_writable, write_bytes_atomic
 from ftpin.viz.framing import FRAME_PROPERTY
@@ -118,13 +118,15 @@ def packed_viewer_javascript() -> str:
     return base64.b64encode(packed).decode("ascii")
 
 
-def _is_real_vector(value: object) -> bool:
-    """A sequence or array of real numbers (what ``numpy.asarray(value, float)`` takes)."""
+def _floats(value: object) -> NDArray[np.float64]:
+    """``value`` as a float array (:func:`ftpin.checks.float_array`'s rule), empty where it is
+    not numbers, so that the caller's shape check refuses it with its own message."""
+    if isinstance(value, (str, bytes)):
+        return np.zeros(0)
     try:
-        np.asarray(value, dtype=float)
-    except (TypeError, ValueError):
-        return False
-    return not isinstance(value, (str, bytes))
+        return float_array(value, "value", error=FtpinError)
+    except FtpinError:
+        return np.zeros(0)
 
 
 def camera_target_js(target: Sequence[float] | None) -> str:
@@ -232,11 +234,11 @@ def framing_js(corners: ArrayLike, direction: ArrayLike) -> str:
         FtpinError: ``corners`` not (k, 3) finite numbers with k >= 1, or ``direction`` not 3
             finite numbers (a NaN would be the undefined name ``nan`` in the page's script).
     """
-    c_ok = _is_real_vector(corners) and np.asarray(corners, dtype=float).size % 3 == 0
-    C = np.asarray(corners, dtype=float).reshape(-1, 3) if c_ok else np.full((0, 3), 0.0)
+    C = _floats(corners)
+    C = C.reshape(-1, 3) if C.size % 3 == 0 else np.zeros((0, 3))
     if C.shape[0] == 0 or not np.all(np.isfinite(C)):
         raise FtpinError(f"frame corners must be (k, 3) finite numbers [m]; got {corners!r:.80}")
-    D = np.asarray(direction, dtype=float) if _is_real_vector(direction) else np.full(0, 0.0)
+    D = _floats(direction)
     if D.shape != (3,) or not np.all(np.isfinite(D)):
         raise FtpinError(f"frame direction must be 3 finite numbers; got {direction!r:.80}")
     box = [[float(v) for v in c] for c in C]
@@ -302,8 +304,8 @@ def static_html(
     if not isinstance(height, str) or not re.fullmatch(r"\d+(\.\d+)?(px|vh|%|em|rem)", height):
         raise FtpinError(f"height must be a CSS length such as '100vh' or '520px'; got {height!r}")
     if camera_target is not None:
-        target = np.asarray(camera_target, dtype=float) if _is_real_vector(camera_target) else None
-        if target is None or target.shape != (3,) or not np.all(np.isfinite(target)):
+        target = _floats(camera_target)
+        if target.shape != (3,) or not np.all(np.isfinite(target)):
             raise FtpinError(f"camera_target must be 3 finite numbers [m]; got {camera_target!r}")
     panel = f'<div id="ftpin-panel">{panel_html}</div>' if panel_html else ""
     framing = "" if frame_box is None else framing_js(*frame_box)
