@@ -1,25 +1,25 @@
-"""Kinematic and dynamic fault-tolerance indices, in pure numpy.
+"""Kinematic and dynamic fault-tolerance indices of Jacobians and inertias.
 
 Every function takes stacks of matrices: ``J`` has shape ``(..., m, n)`` (m task rows,
 n joints) and ``H`` shape ``(..., n, n)``; the leading axes broadcast and are kept in the
-result. Joints are 0-based column indices. Equation numbers refer to the dissertation
-and to ``docs/theory.md``.
+result. Joints are 0-based column indices. Equation numbers refer to the dissertation and to
+``docs/theory.md``. Every value comes from the one compiled kernel (:mod:`ftpin.kernel`) that
+``ftpin.analyze`` runs, so these functions and an analysis give the same numbers.
 
-Tolerances (both can be overridden per call):
+Two decisions, each taken in one place with one tolerance (both can be overridden per call):
 
-* :data:`SINGULAR_RTOL` -- a matrix of full row rank m is treated as *singular* when its
-  smallest singular value is at most ``SINGULAR_RTOL`` times its largest. Its manipulability
-  is then reported as exactly 0, its condition number as ``inf`` and its relative
-  manipulabilities as ``nan`` (undefined, docs/theory.md §2), never as numbers made of round-off.
-  A dynamic index w(K X) (docs/theory.md §3) is exactly 0 when its kinematic matrix K (J
-  without the locked columns; J_A - J_F H_FF^-1 H_FA with free-swinging joints) is singular
-  by this rule, and never because of the singular values of K X: rank(K X) = rank(K), and X
-  (an inverse inertia) spreads the singular values of K X over many orders of magnitude.
-* :data:`INTOLERANT_TOL` -- a relative manipulability at most ``INTOLERANT_TOL`` is reported
-  as exactly 0 (the failure is fault-intolerant). The relative manipulabilities are computed
-  from an orthonormal null-space basis (Householder QR) as w(N[S, :]) (4.33), so their
-  absolute round-off is about ``eps cond(J)`` (``2e-8`` at worst); ``1e-6`` leaves a wide
-  margin.
+* :data:`SINGULAR_RTOL` -- J is *singular* when its smallest singular value is at most
+  ``SINGULAR_RTOL`` times its largest (or n < m). Its manipulability is then exactly 0, its
+  condition number ``inf``, its relative indices ``nan`` (undefined, docs/theory.md §2) and
+  every other index 0: never numbers made of round-off.
+* :data:`INTOLERANT_TOL` -- a failure is *fault-intolerant* when its relative index is at
+  most ``INTOLERANT_TOL``; then every index of that failure is exactly 0. The relative index
+  is unit-free and comes from orthonormal null-space bases only (docs/theory.md §3): rho_L =
+  w(N[L, :]) (4.33) for locked joints L, rho^u_F = d^u_F / d = w(Ñ[F, :]) with Ñ an
+  orthonormal basis of null(J H^-1) = H null(J) for free-swinging joints F (4.19), and
+  rho_L rho^u_F of the system with L locked for a mixed failure. Its absolute round-off is
+  about ``eps cond(J)`` (below 2e-8 for any J that is not singular), so ``1e-6`` separates
+  a fault-intolerant failure from a tolerant one with a wide margin.
 """
 
 from __future__ import annotations
@@ -33,10 +33,10 @@ from math import comb, sqrt
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from ftpin import kernel
 from ftpin.checks import float_array
 from ftpin.errors import (
     ConfigurationError,
-    DynamicsUnavailableError,
     FailureSetError,
     MatrixError,
 )
@@ -76,40 +76,14 @@ SINGULAR_RTOL: float = 1e-8
 """Relative rank tolerance: singular when sigma_min <= SINGULAR_RTOL * sigma_max."""
 
 INTOLERANT_TOL: float = 1e-6
-"""Relative manipulabilities at or below this are reported as exactly 0 (fault-intolerant)."""
+"""A failure whose relative index is at or below this is fault-intolerant: every index of it
+is exactly 0."""
 
 FloatArray = NDArray[np.float64]
+Failure = tuple[tuple[int, ...], tuple[int, ...]]
 
 
-# --------------------------------------------------------------------------- helpers
-def _as_stack(J: ArrayLike, name: str = "J") -> FloatArray:
-    A = float_array(J, name, error=MatrixError)
-    if A.ndim < 2:
-        raise MatrixError(f"{name} must have shape (..., m, n); got shape {A.shape}")
-    if A.shape[-1] == 0 or A.shape[-2] == 0:
-        raise MatrixError(f"{name} must have at least one row and one column; got {A.shape}")
-    if not np.all(np.isfinite(A)):
-        raise MatrixError(f"{name} contains NaN or infinite entries")
-    return A
-
-
-def _as_inertia(H: ArrayLike, n: int) -> FloatArray:
-    A = np.asarray(H, dtype=float)
-    if A.ndim < 2 or A.shape[-2:] != (n, n):
-        raise MatrixError(f"H must have shape (..., {n}, {n}) to match J; got {A.shape}")
-    if not np.all(np.isfinite(A)):
-        raise DynamicsUnavailableError("inertia matrix H contains NaN or infinite entries")
-    A = 0.5 * (A + np.swapaxes(A, -1, -2))
-    try:
-        np.linalg.cholesky(A)
-    except np.linalg.LinAlgError:
-        raise DynamicsUnavailableError(
-            "inertia matrix H is not positive definite: some link has zero or negative mass "
-            "or a non-physical inertia tensor; dynamic indices are undefined"
-        ) from None
-    return A
-
-
+# --------------------------------------------------------------------------- checks
 def _label(j: int, names: Sequence[str] | None) -> str:
     return names[j] if names is not None and 0 <= j < len(names) else str(j)
 
@@ -200,44 +174,79 @@ def _complement(n: int, *sets: Sequence[int]) -> tuple[int, ...]:
     return tuple(i for i in range(n) if i not in removed)
 
 
-def _wedge(M: FloatArray, rtol: float) -> FloatArray:
-    """w(M) = sqrt(det(M M^T)) for (..., m, k); 0 if k < m or M is numerically rank deficient."""
-    m, k = M.shape[-2:]
-    if k < m:
-        return np.zeros(M.shape[:-2])
-    if not np.all(np.isfinite(M)):
-        raise DynamicsUnavailableError(
-            "J H^-1 overflows float64 (NaN or infinite entries): the arm's masses or inertias "
-            "are too small or too large for its dynamic indices; check the URDF's <inertial>"
-        )
-    s = np.linalg.svd(M, compute_uv=False)
-    with np.errstate(over="ignore"):
-        w = np.prod(s, axis=-1)
-    if np.any(np.isinf(w)):
-        raise DynamicsUnavailableError(
-            "an index overflows float64 (its value is above 1.8e308): the arm's masses, "
-            "inertias or lengths are out of range for it; check the URDF"
-        )
-    return np.where(s[..., -1] <= rtol * s[..., 0], 0.0, w)
+# --------------------------------------------------------------------------- the kernel
+def _as_stack(J: ArrayLike) -> FloatArray:
+    A = float_array(J, "J", error=MatrixError)
+    if A.ndim < 2:
+        raise MatrixError(f"J must have shape (..., m, n); got shape {A.shape}")
+    if A.shape[-1] == 0 or A.shape[-2] == 0:
+        raise MatrixError(f"J must have at least one row and one column; got {A.shape}")
+    return A
+
+
+def _run(
+    J: ArrayLike,
+    H: ArrayLike | None,
+    failures: Sequence[Failure],
+    rtol: float,
+    tol: float,
+    **want: bool,
+) -> tuple[kernel.KernelResult, tuple[int, ...]]:
+    """The kernel on a stack (leading axes of J and H broadcast), and the leading shape."""
+    A = _as_stack(J)
+    m, n = A.shape[-2:]
+    lead = A.shape[:-2]
+    Hs = None
+    if H is not None:
+        Hs = float_array(H, "H", error=MatrixError)
+        if Hs.ndim < 2 or Hs.shape[-2:] != (n, n):
+            raise MatrixError(f"H must have shape (..., {n}, {n}) to match J; got {Hs.shape}")
+        lead = np.broadcast_shapes(lead, Hs.shape[:-2])
+        Hs = np.broadcast_to(0.5 * (Hs + np.swapaxes(Hs, -1, -2)), (*lead, n, n))
+        Hs = Hs.reshape(-1, n, n)
+    Js = np.broadcast_to(A, (*lead, m, n)).reshape(-1, m, n)
+    res = kernel.evaluate(Js, Hs, failures, rtol=rtol, tol=tol, shape=lead, **want)
+    return res, lead
+
+
+def _one(
+    J: ArrayLike,
+    H: ArrayLike | None,
+    locked: Iterable[int] | int,
+    free: Iterable[int] | int,
+    field: str,
+    rtol: float,
+    tol: float,
+) -> FloatArray:
+    """One field of the kernel's result for one failure, shape of the leading axes."""
+    n = _as_stack(J).shape[-1]
+    L, F = _joint_set(locked, n, "locked"), _joint_set(free, n, "free")
+    check_disjoint(L, F)
+    res, lead = _run(J, H, [(L, F)], rtol, tol)
+    return np.asarray(getattr(res, field)[:, 0].reshape(lead))
+
+
+@lru_cache(maxsize=64)
+def _locked_sets(n: int, f: int) -> tuple[Failure, ...]:
+    return tuple((tuple(int(j) for j in s), ()) for s in failure_sets(n, f))
 
 
 # --------------------------------------------------------------------------- kinematic
 def singular_values(J: ArrayLike) -> FloatArray:
-    """Singular values of J, descending, shape ``(..., min(m, n))``."""
-    return np.asarray(np.linalg.svd(_as_stack(J), compute_uv=False), dtype=float)
+    """Singular values of J, descending, shape ``(..., min(m, n))`` (one-sided Jacobi)."""
+    res, lead = _run(J, None, (), SINGULAR_RTOL, INTOLERANT_TOL, singular_values=True)
+    sv = res.singular_values
+    return np.asarray(sv).reshape(*lead, -1)
+
+
+def _summary(J: ArrayLike, field: str, rtol: float) -> NDArray[np.generic]:
+    res, lead = _run(J, None, (), rtol, INTOLERANT_TOL)
+    return np.asarray(getattr(res, field).reshape(lead))
 
 
 def is_singular(J: ArrayLike, rtol: float = SINGULAR_RTOL) -> NDArray[np.bool_]:
-    """Whether J has numerically lost full row rank m.
-
-    True when n < m, or when sigma_min <= rtol * sigma_max.
-    """
-    A = _as_stack(J)
-    m, n = A.shape[-2:]
-    if n < m:
-        return np.ones(A.shape[:-2], dtype=bool)
-    s = np.linalg.svd(A, compute_uv=False)
-    return np.asarray(s[..., -1] <= rtol * s[..., 0])
+    """Whether J has numerically lost full row rank m: n < m, or sigma_min <= rtol sigma_max."""
+    return np.asarray(_summary(J, "singular", rtol), dtype=bool)
 
 
 def manipulability(J: ArrayLike, rtol: float = SINGULAR_RTOL) -> FloatArray:
@@ -250,48 +259,28 @@ def manipulability(J: ArrayLike, rtol: float = SINGULAR_RTOL) -> FloatArray:
     Returns:
         Shape ``(...)``.
     """
-    return _wedge(_as_stack(J), rtol)
+    return np.asarray(_summary(J, "manipulability", rtol), dtype=float)
 
 
 def min_singular_value(J: ArrayLike, rtol: float = SINGULAR_RTOL) -> FloatArray:
     """Smallest of the m singular values of J; exactly 0 where J is singular (docs/theory.md §2)."""
-    A = _as_stack(J)
-    m, n = A.shape[-2:]
-    if n < m:
-        return np.zeros(A.shape[:-2])
-    s = np.linalg.svd(A, compute_uv=False)
-    return np.where(s[..., -1] <= rtol * s[..., 0], 0.0, s[..., -1])
+    return np.asarray(_summary(J, "min_singular_value", rtol), dtype=float)
 
 
 def condition_number(J: ArrayLike, rtol: float = SINGULAR_RTOL) -> FloatArray:
     """Condition number sigma_max / sigma_min (6.7); ``inf`` where J is singular."""
-    A = _as_stack(J)
-    m, n = A.shape[-2:]
-    if n < m:
-        return np.full(A.shape[:-2], np.inf)
-    s = np.linalg.svd(A, compute_uv=False)
-    sing = s[..., -1] <= rtol * s[..., 0]
-    with np.errstate(divide="ignore", invalid="ignore"):
-        c = s[..., 0] / s[..., -1]
-    return np.where(sing, np.inf, c)
+    return np.asarray(_summary(J, "condition_number", rtol), dtype=float)
 
 
 def null_space(J: ArrayLike, rtol: float = SINGULAR_RTOL) -> FloatArray:
     """Orthonormal basis N of null(J), shape ``(..., n, r)`` with r = n - m (docs/theory.md §1).
 
-    Computed from a complete Householder QR of J^T, so N^T N = I to machine precision.
-    Where J is singular (rank < m) the basis is undefined and filled with ``nan``.
+    The last r columns of Q of a Householder QR of J^T, so N^T N = I to machine precision;
+    ``nan`` where J is singular (rank < m), shape ``(..., n, 0)`` when n <= m.
     """
-    A = _as_stack(J)
-    m, n = A.shape[-2:]
-    if n < m:
-        return np.full((*A.shape[:-2], n, 0), np.nan)
-    Q, _ = np.linalg.qr(np.swapaxes(A, -1, -2), mode="complete")
-    N = Q[..., :, m:]
-    sing = is_singular(A, rtol)
-    if np.any(sing):
-        N = np.where(sing[..., None, None], np.nan, N)
-    return N
+    res, lead = _run(J, None, (), rtol, INTOLERANT_TOL, null_space=True)
+    N = np.asarray(res.null_space)
+    return N.reshape(*lead, *N.shape[1:])
 
 
 def null_projector(J: ArrayLike, rtol: float = SINGULAR_RTOL) -> FloatArray:
@@ -343,54 +332,14 @@ def failure_sets(n: int, f: int) -> NDArray[np.intp]:
     return _failure_sets_cached(int(n), int(f))
 
 
-_RHO_REFINE = 1e-2
-"""rho_S at or below which :func:`_rho_from_basis` takes w(N[S, :]) from a QR [-]."""
-
-
-def _rho_from_basis(N: FloatArray, sets: NDArray[np.intp], tol: float) -> FloatArray:
-    """rho_S = w(N[S, :]) (4.33) for every row S of ``sets``; shape (..., C); ``nan`` where N is.
-
-    For f = 1 the norm of row i of the orthonormal basis. For f >= 2 first the square root
-    of the Gram determinant det(N[S, :] N[S, :]^T) = det(P_N[S, S]) (4.34), cheap (closed form
-    for f = 2), whose absolute round-off of about eps in rho^2 leaves a relative error of
-    eps / (2 rho^2): 1e-12 at rho = 1e-2, but 1e-4 at rho = 1e-6. Entries at or below
-    ``_RHO_REFINE`` are therefore recomputed as |det R| from a Householder QR of
-    N[S, :]^T (= w(N[S, :]), the product of its singular values), whose error stays about
-    eps in rho (relative eps / rho), as that of the singular values does.
-    """
-    bad = ~np.all(np.isfinite(N), axis=(-2, -1))
-    Nz = np.where(bad[..., None, None], 0.0, N) if np.any(bad) else N
-    f = sets.shape[1]
-    if f == 1:
-        rho = np.linalg.norm(Nz[..., sets[:, 0], :], axis=-1)
-    else:
-        P = Nz @ np.swapaxes(Nz, -1, -2)
-        if f == 2:
-            i, j = sets[:, 0], sets[:, 1]
-            gram = P[..., i, i] * P[..., j, j] - P[..., i, j] ** 2
-        else:
-            gram = np.linalg.det(P[..., sets[:, :, None], sets[:, None, :]])
-        rho = np.sqrt(np.clip(gram, 0.0, 1.0))
-        small = rho <= _RHO_REFINE
-        if np.any(small):
-            flat_N = Nz.reshape(-1, *Nz.shape[-2:])
-            flat_rho = rho.reshape(-1, rho.shape[-1])  # a view: written in place
-            k, c = np.nonzero(small.reshape(flat_rho.shape))
-            sub = flat_N[k[:, None], sets[c], :]  # (E, f, r): rows S of N
-            R = np.linalg.qr(np.swapaxes(sub, -1, -2), mode="r")  # (E, f, f)
-            flat_rho[k, c] = np.abs(np.prod(np.diagonal(R, axis1=-2, axis2=-1), axis=-1))
-    rho = np.where(rho <= tol, 0.0, np.minimum(rho, 1.0))
-    return np.where(bad[..., None], np.nan, rho)
-
-
 def relative_manipulabilities(
     J: ArrayLike, f: int, *, rtol: float = SINGULAR_RTOL, tol: float = INTOLERANT_TOL
 ) -> FloatArray:
     """Relative manipulability rho_S (4.4) for every set S of f locked joints.
 
     rho_S = w(J with columns S removed) / w(J), computed as w(N[S, :]) (4.33) from the
-    orthonormal null-space basis, never as a ratio of determinants (equal to
-    sqrt(det(P_N[S, S])) (4.34), whose round-off is larger). rho_S = 0 for f > r.
+    orthonormal null-space basis (a QR of N[S, :]^T), never as a ratio of determinants.
+    rho_S = 0 for f > r.
 
     Args:
         J: Jacobian(s), shape ``(..., m, n)``.
@@ -401,13 +350,10 @@ def relative_manipulabilities(
     Returns:
         Shape ``(..., C(n, f))``, ordered as :func:`failure_sets` ``(n, f)``. Unit-free.
     """
-    A = _as_stack(J)
-    m, n = A.shape[-2:]
-    sets = failure_sets(n, f)
-    if f > n - m:
-        out = np.zeros((*A.shape[:-2], len(sets)))
-        return np.where(is_singular(A, rtol)[..., None], np.nan, out)
-    return _rho_from_basis(null_space(A, rtol), sets, tol)
+    n = _as_stack(J).shape[-1]
+    check_failure_count(f, n)
+    res, lead = _run(J, None, _locked_sets(n, int(f)), rtol, tol)
+    return np.asarray(res.relative.reshape(*lead, -1))
 
 
 def relative_manipulability(
@@ -419,40 +365,31 @@ def relative_manipulability(
 ) -> FloatArray:
     """Relative manipulability rho_S = w_S / w (4.4) for one set S of locked joints.
 
-    Computed as w(N[S, :]) (4.33) = sqrt(det(P_N[S, S])) (4.34); for r = 1 this is |n_i| of
-    the unit null vector (4.30). Invariant under J -> A J for invertible A and under column
-    sign flips.
+    Computed as w(N[S, :]) (4.33) (= sqrt(det(P_N[S, S])) (4.34)); for r = 1 this is |n_i|
+    of the unit null vector (4.30). Invariant under J -> A J for invertible A and under
+    column sign flips.
 
     Returns:
         Shape ``(...)``, in [0, 1]; 0 when the failure is fault-intolerant, ``nan`` where J is
         singular.
     """
-    A = _as_stack(J)
-    m, n = A.shape[-2:]
-    S = _joint_set(failed, n)
-    if not S:
-        return np.where(is_singular(A, rtol), np.nan, 1.0)
-    if len(S) > n - m:
-        return np.where(is_singular(A, rtol), np.nan, 0.0)
-    sets = np.array([S], dtype=np.intp)
-    return _rho_from_basis(null_space(A, rtol), sets, tol)[..., 0]
+    return _one(J, None, failed, (), "relative", rtol, tol)
 
 
 def reduced_manipulability(
-    J: ArrayLike, failed: Iterable[int] | int, *, rtol: float = SINGULAR_RTOL
+    J: ArrayLike,
+    failed: Iterable[int] | int,
+    *,
+    rtol: float = SINGULAR_RTOL,
+    tol: float = INTOLERANT_TOL,
 ) -> FloatArray:
-    """Reduced manipulability w_S = w(J with the columns S removed) (4.3).
+    """Reduced manipulability w_S = w(J with the columns S removed) (4.3) = rho_S w (4.4).
 
     Returns:
-        Shape ``(...)``, in the units of J; 0 when fewer than m columns remain or the
-        reduced Jacobian is singular relative to its own largest singular value.
+        Shape ``(...)``, in the units of J; exactly 0 when the failure is fault-intolerant
+        (rho_S <= ``tol``, fewer than m columns left) or J is singular.
     """
-    A = _as_stack(J)
-    n = A.shape[-1]
-    keep = _complement(n, _joint_set(failed, n))
-    if not keep:
-        return np.zeros(A.shape[:-2])
-    return _wedge(A[..., :, list(keep)], rtol)
+    return _one(J, None, failed, (), "reduced", rtol, tol)
 
 
 def worst_case_bound(n: int, m: int, f: int) -> float:
@@ -489,6 +426,14 @@ class WorstCase:
     all_values: FloatArray
     sets: NDArray[np.intp]
 
+    @classmethod
+    def of(cls, rho: FloatArray, sets: NDArray[np.intp], bound: float) -> WorstCase:
+        """The worst case of the values ``rho`` ``(..., C)`` of the ``sets`` ``(C, f)``."""
+        k = np.argmin(np.where(np.isnan(rho), np.inf, rho), axis=-1)
+        value = np.take_along_axis(rho, k[..., None], axis=-1)[..., 0]
+        joints = np.where(np.isnan(value)[..., None], -1, sets[k])
+        return cls(int(sets.shape[1]), value, joints, bound, rho, sets)
+
     def attaining(self, atol: float = 1e-9) -> list[tuple[int, ...]]:
         """Every set within ``atol`` of the worst value (single configuration only)."""
         if np.ndim(self.value) != 0:
@@ -506,157 +451,77 @@ def worst_case(
     A = _as_stack(J)
     m, n = A.shape[-2:]
     rho = relative_manipulabilities(A, f, rtol=rtol, tol=tol)
-    sets = failure_sets(n, f)
-    sing = np.isnan(rho[..., 0])
-    k = np.argmin(np.where(np.isnan(rho), np.inf, rho), axis=-1)
-    value = np.take_along_axis(rho, k[..., None], axis=-1)[..., 0]
-    joints = np.where(sing[..., None], -1, sets[k])
-    return WorstCase(
-        f=f, value=value, joints=joints, bound=worst_case_bound(n, m, f), all_values=rho, sets=sets
-    )
+    return WorstCase.of(rho, failure_sets(n, f), worst_case_bound(n, m, f))
 
 
 # --------------------------------------------------------------------------- dynamic
-def _prepare(J: ArrayLike, H: ArrayLike) -> tuple[FloatArray, FloatArray]:
-    A = _as_stack(J)
-    return A, _as_inertia(H, A.shape[-1])
-
-
 def dynamic_manipulability(J: ArrayLike, H: ArrayLike, rtol: float = SINGULAR_RTOL) -> FloatArray:
     """Dynamic manipulability d = w(J H^-1) (4.8) = w(J) w(N^T H) / det H (4.9).
 
     Args:
         J: Jacobian(s), ``(..., m, n)``.
         H: Joint-space inertia, ``(..., n, n)``, symmetric positive definite [kg m^2, kg].
+        rtol: Rank tolerance; 0 where J is singular.
 
     Raises:
-        DynamicsUnavailableError: H is not positive definite.
+        DynamicsUnavailableError: H is not finite or not positive definite.
     """
-    A, Hs = _prepare(J, H)
-    M = np.swapaxes(np.linalg.solve(Hs, np.swapaxes(A, -1, -2)), -1, -2)  # J H^-1
-    return _wedge(M, rtol)
-
-
-def _failure_matrices(
-    A: FloatArray, Hs: FloatArray, L: Sequence[int], F: Sequence[int], published: bool
-) -> tuple[FloatArray, list[int], list[int]] | None:
-    """The kinematic matrix K of a failure and the joint system X comes from (docs/theory.md §3).
-
-    Every dynamic index of §3 is w(K X) with X symmetric positive definite, so
-    rank(K X) = rank(K):
-
-    * K = J_A - J_F G, G = rows F of (H_CC)^-1 H_CA, where C is the set of joints eliminated
-      from the equation of motion: C = F for the physical forms (the locked joints are
-      deleted first, (4.7)), C = L u F for the published ones ((H^-1)_{R,A} (4.23)). K has
-      the units of J_A (G maps joint rates to joint rates) and is J_A itself when no joint
-      swings free.
-    * X = ((H_SS)^-1)_AA with the joint system S = A for locked joints (X = (H_AA)^-1), S = R
-      = A u F for the physical forms with free joints, S = all joints for the published ones.
-
-    Returns ``(K, S, A)`` (S and A as column lists), or ``None`` when fewer than m joints work.
-    """
-    n, m = A.shape[-1], A.shape[-2]
-    act = list(_complement(n, L, F))
-    if len(act) < m:
-        return None
-    if not F:
-        K = A[..., :, act]
-        system = list(range(n)) if published else act
-        return K, system, act
-    C = sorted(set(L) | set(F)) if published else list(F)
-    G = np.linalg.solve(Hs[..., C, :][..., :, C], Hs[..., C, :][..., :, act])
-    rows = [C.index(j) for j in F]
-    K = A[..., :, act] - A[..., :, list(F)] @ G[..., rows, :]
-    system = list(range(n)) if published else list(_complement(n, L))
-    return K, system, act
-
-
-def _dyn(
-    J: ArrayLike,
-    H: ArrayLike,
-    locked: Iterable[int],
-    free: Iterable[int],
-    published: bool,
-    rtol: float,
-) -> FloatArray:
-    """w(K X) (docs/theory.md §3): 0 where K is rank deficient (sigma_min(K) <= rtol
-    sigma_max(K), the rule of the kinematic indices), else w(K) w(V^T X) with K = U Sigma V^T.
-
-    The rank is decided on K, not on K X: X carries the scale and the conditioning of the
-    inertia (cond(K X) can exceed 1 / rtol where K is far from rank deficient). The product
-    form keeps the digits too: w(K) and w(V^T X) carry relative errors of about eps cond(K)
-    and eps cond(X), where the SVD of K X would lose eps cond(K) cond(X).
-    """
-    A, Hs = _prepare(J, H)
-    n, m = A.shape[-1], A.shape[-2]
-    L = _joint_set(locked, n, "locked")
-    F = _joint_set(free, n, "free")
-    check_disjoint(L, F)
-    made = _failure_matrices(A, Hs, L, F, published)
-    if made is None:
-        return np.zeros(np.broadcast_shapes(A.shape[:-2], Hs.shape[:-2]))
-    K, system, act = made
-    if not np.all(np.isfinite(K)):
-        raise DynamicsUnavailableError(
-            "the free-swinging joints' inertia coupling overflows float64: the arm's masses "
-            "or inertias are out of range for its dynamic indices; check the URDF's <inertial>"
-        )
-    _, s, Vt = np.linalg.svd(K, full_matrices=False)  # K = U diag(s) Vt, Vt: (..., m, a)
-    pos = [system.index(j) for j in act]
-    V = np.zeros((*Vt.shape[:-2], len(system), m))
-    V[..., pos, :] = np.swapaxes(Vt, -1, -2)
-    HS = Hs[..., system, :][..., :, system]
-    XV = np.linalg.solve(HS, V)[..., pos, :]  # X V, (..., a, m): full column rank
-    with np.errstate(over="ignore", under="ignore"):
-        w = np.prod(s, axis=-1) * np.prod(np.linalg.svd(XV, compute_uv=False), axis=-1)
-    if not np.all(np.isfinite(w)):
-        raise DynamicsUnavailableError(
-            "an index overflows float64 (its value is above 1.8e308): the arm's masses, "
-            "inertias or lengths are out of range for it; check the URDF"
-        )
-    return np.where(s[..., -1] <= rtol * s[..., 0], 0.0, w)
+    res, lead = _run(J, H, (), rtol, INTOLERANT_TOL)
+    return np.asarray(res.dynamic_manipulability.reshape(lead))
 
 
 def dynamic_locked(
-    J: ArrayLike, H: ArrayLike, locked: Iterable[int] | int, rtol: float = SINGULAR_RTOL
+    J: ArrayLike,
+    H: ArrayLike,
+    locked: Iterable[int] | int,
+    rtol: float = SINGULAR_RTOL,
+    *,
+    tol: float = INTOLERANT_TOL,
 ) -> FloatArray:
     """Dynamic index with the joints L locked, physical form d^l_L = w(J_A (H_AA)^-1).
 
     H_AA is H with the locked rows and columns deleted: the inertia of the model with L
     locked, which is what the equation of motion (4.7) H_AA qdd_A + b_A = tau_A gives
-    (docs/theory.md §3 and §8). For the dissertation's formula use :func:`dynamic_locked_published`.
-
-    Exactly 0 when J_A is singular by ``rtol`` (sigma_min(J_A) <= rtol sigma_max(J_A), the rule
-    of :func:`reduced_manipulability`; rank(J_A (H_AA)^-1) = rank(J_A)), otherwise
-    w(J_A) w(V^T (H_AA)^-1) with J_A = U Sigma V^T, however small (docs/theory.md §3).
+    (docs/theory.md §3 and §8). Computed as w_L w(N_A^T H_AA) / det H_AA with N_A an
+    orthonormal basis of null(J_A) and det H_AA = det H det((H^-1)_LL); exactly 0 where the
+    failure is fault-intolerant (rho_L <= ``tol``). For the dissertation's formula use
+    :func:`dynamic_locked_published`.
     """
-    return _dyn(
-        J, H, [locked] if isinstance(locked, (int, np.integer)) else locked, (), False, rtol
-    )
+    return _one(J, H, locked, (), "dynamic", rtol, tol)
 
 
 def dynamic_locked_published(
-    J: ArrayLike, H: ArrayLike, locked: Iterable[int] | int, rtol: float = SINGULAR_RTOL
+    J: ArrayLike,
+    H: ArrayLike,
+    locked: Iterable[int] | int,
+    rtol: float = SINGULAR_RTOL,
+    *,
+    tol: float = INTOLERANT_TOL,
 ) -> FloatArray:
-    """the dissertation's locked-joint dynamic index w(J_A (H^-1)_AA) (4.10), (6.5), (6.20).
+    """The dissertation's locked-joint dynamic index w(J_A (H^-1)_AA) (4.10), (6.5), (6.20).
 
     Kept to reproduce the dissertation's figures; it does not follow from (4.7): see
-    :func:`dynamic_locked` and docs/theory.md §3. Its rank rule is that of :func:`dynamic_locked`
-    (on J_A).
+    :func:`dynamic_locked` and docs/theory.md §3. (H^-1)_AA is the inverse of the Schur
+    complement S = H_AA - H_AL H_LL^-1 H_LA; 0 where the failure is fault-intolerant.
     """
-    return _dyn(J, H, [locked] if isinstance(locked, (int, np.integer)) else locked, (), True, rtol)
+    return _one(J, H, locked, (), "published", rtol, tol)
 
 
 def dynamic_free(
-    J: ArrayLike, H: ArrayLike, free: Iterable[int] | int, rtol: float = SINGULAR_RTOL
+    J: ArrayLike,
+    H: ArrayLike,
+    free: Iterable[int] | int,
+    rtol: float = SINGULAR_RTOL,
+    *,
+    tol: float = INTOLERANT_TOL,
 ) -> FloatArray:
     """Dynamic index with the joints F swinging free (zero torque): w((J H^-1)[:, A]) (4.19).
 
-    For r = 1 it equals w(J) |(H n_J)_i| / det H with the unit null vector (4.20). Equal to
-    w(K (H^-1)_AA) with K = J_A - J_F (H_FF)^-1 H_FA, and exactly 0 when K is singular by
-    ``rtol`` (docs/theory.md §3, rank rule).
+    Equal to d rho^u_F with rho^u_F = w(Ñ[F, :]), Ñ an orthonormal basis of null(J H^-1) =
+    H null(J); for r = 1, w(J) |(H n)_i| / det H with the unit null vector (4.20). Exactly 0
+    where the failure is fault-intolerant (rho^u_F <= ``tol``, docs/theory.md §3).
     """
-    return _dyn(J, H, (), [free] if isinstance(free, (int, np.integer)) else free, False, rtol)
+    return _one(J, H, (), free, "dynamic", rtol, tol)
 
 
 def dynamic_mixed(
@@ -665,12 +530,14 @@ def dynamic_mixed(
     locked: Iterable[int],
     free: Iterable[int],
     rtol: float = SINGULAR_RTOL,
+    *,
+    tol: float = INTOLERANT_TOL,
 ) -> FloatArray:
     """Mixed failure, physical form: w(J_R (H_RR)^-1 [:, A]) with R = A u F (docs/theory.md §3).
 
-    Exactly 0 when K = J_A - J_F (H_FF)^-1 H_FA is singular by ``rtol`` (the rank rule of §3).
+    d^l_L rho^u_F of the system with L locked; exactly 0 where rho_L rho^u_F <= ``tol``.
     """
-    return _dyn(J, H, locked, free, False, rtol)
+    return _one(J, H, locked, free, "dynamic", rtol, tol)
 
 
 def dynamic_mixed_published(
@@ -679,13 +546,14 @@ def dynamic_mixed_published(
     locked: Iterable[int],
     free: Iterable[int],
     rtol: float = SINGULAR_RTOL,
+    *,
+    tol: float = INTOLERANT_TOL,
 ) -> FloatArray:
     """Mixed failure, the dissertation's form (4.23): w(J_R (H^-1)_{R,A}) with R = A u F.
 
-    Exactly 0 when K = J_A - J_F G is singular by ``rtol``, G the rows F of (H_CC)^-1 H_CA with
-    C = L u F (docs/theory.md §3, rank rule).
+    0 where the failure is fault-intolerant by the physical relative index (docs/theory.md §3).
     """
-    return _dyn(J, H, locked, free, True, rtol)
+    return _one(J, H, locked, free, "published", rtol, tol)
 
 
 def relative_dynamic_index(
@@ -696,13 +564,15 @@ def relative_dynamic_index(
     *,
     published: bool = False,
     rtol: float = SINGULAR_RTOL,
+    tol: float = INTOLERANT_TOL,
 ) -> FloatArray:
     """Relative dynamic index d_S / d: the failure's dynamic index over the intact one
-    (docs/theory.md §3).
-
-    Unit-free; ``nan`` where J is singular (d = 0).
-    """
-    d = dynamic_manipulability(J, H, rtol)
-    dS = _dyn(J, H, locked, free, published, rtol)
+    (docs/theory.md §3). Unit-free; ``nan`` where J is singular (d = 0)."""
+    n = _as_stack(J).shape[-1]
+    L, F = _joint_set(locked, n, "locked"), _joint_set(free, n, "free")
+    check_disjoint(L, F)
+    res, lead = _run(J, H, [(L, F)], rtol, tol)
+    d = res.dynamic_manipulability
+    dS = (res.published if published else res.dynamic)[:, 0]
     with np.errstate(divide="ignore", invalid="ignore"):
-        return np.where(d > 0, dS / np.where(d > 0, d, 1.0), np.nan)
+        return np.asarray(np.where(d > 0, dS / np.where(d > 0, d, 1.0), np.nan).reshape(lead))

@@ -1,0 +1,684 @@
+"""The index kernel: every fault-tolerance index of a stack of Jacobians and inertias, compiled.
+
+One routine answers one configuration and a million (docs/theory.md §2, §3): for each J
+(m x n) and H (n x n) of a stack it computes, in one pass compiled by numba,
+
+* a Householder QR of Jᵀ with column pivoting, Jᵀ P = Q R: w = prod |R_ii| (4.1), the
+  orthonormal null-space basis N = the last r = n - m columns of Q, and the singular values of
+  R by one-sided Jacobi rotations (relative accuracy; sixteen configurations rotate side by
+  side, each exactly as alone);
+* the singularity decision sigma_min <= rtol sigma_max (the one rank decision);
+* with H: its Cholesky factor, d = w(J) w(Nᵀ H) / det H (4.9) from a QR of H N, whose Q
+  spans null(J H⁻¹) (4.19);
+* for every failure (L locked, F free, A the joints that work, R = A u F) the unit-free
+  relative index rho = rho_L rho^u_F from orthonormal bases only: rho_L = w(N[L, :]) (4.33)
+  from a QR of N[L, :]ᵀ, whose complement C spans null(N[L, :]), so that N_R = N[R, :] C is an
+  orthonormal basis of null(J_R); rho^u_F = w(Ñ[F, :]) with Ñ an orthonormal basis of
+  H_RR N_R = null(J_R H_RR⁻¹). The failure is fault-intolerant when rho <= tol (the one
+  tolerance decision): then every index of it is exactly 0. Otherwise w_L = rho_L w (4.4),
+  d^l = w_L w(N_Rᵀ H_RR) / det H_RR with det H_RR = det H det((H⁻¹)_LL), the free-swinging
+  and mixed index d^l rho^u_F, and the dissertation's forms with the Schur complement
+  H_RR - H_RL H_LL⁻¹ H_LR (det = det H / det H_LL) in place of H_RR (docs/theory.md §3).
+
+H is scaled by a power of two (exact) and determinants are kept as mantissa and exponent, so
+no index over- or underflows in between. numba is imported, and the kernel compiled (or
+loaded from numba's cache), on first use.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass
+from functools import lru_cache
+from typing import Any
+
+import numpy as np
+from numpy.typing import NDArray
+
+from ftpin.errors import DynamicsUnavailableError, MatrixError
+
+__all__ = ["BLOCK", "KernelResult", "evaluate"]
+
+FloatArray = NDArray[np.float64]
+
+BLOCK: int = 16
+"""Configurations whose Jacobi rotations run side by side (their results do not depend on it)."""
+
+_SWEEPS = 60  # Jacobi sweeps at most (5 to 8 are needed; a sweep without a rotation ends it)
+_ORTH = 1e-15  # rows p, q count as orthogonal when |x_p . x_q| <= _ORTH |x_p| |x_q|
+_POW2 = np.ldexp(1.0, np.arange(-1000, 1001))  # 2^e for |e| <= 1000, exact
+
+
+# --------------------------------------------------------------------------- compiled parts
+# Plain Python here; :func:`_compiled` jit-compiles them (numba, nopython) on first use.
+def _house(A: Any, p: int, q: int, tau: Any, pivot: bool) -> None:
+    """In-place Householder QR of A[:p, :q] (p >= q), reflectors below the diagonal (LAPACK's
+    dgeqrf layout, v_0 = 1); with ``pivot`` the largest remaining column is taken first."""
+    for k in range(q):
+        if pivot:
+            best, big = k, -1.0
+            for j in range(k, q):
+                s = 0.0
+                for i in range(k, p):
+                    s += A[i, j] * A[i, j]
+                if s > big:
+                    best, big = j, s
+            for i in range(p):
+                A[i, k], A[i, best] = A[i, best], A[i, k]
+        alpha = A[k, k]
+        xn = 0.0
+        for i in range(k + 1, p):
+            xn += A[i, k] * A[i, k]
+        if xn == 0.0:
+            tau[k] = 0.0
+            continue
+        beta = -math.copysign(math.sqrt(alpha * alpha + xn), alpha)
+        t = (beta - alpha) / beta
+        tau[k] = t
+        sc = 1.0 / (alpha - beta)
+        for i in range(k + 1, p):
+            A[i, k] *= sc
+        A[k, k] = beta
+        for j in range(k + 1, q):
+            s = A[k, j]
+            for i in range(k + 1, p):
+                s += A[i, k] * A[i, j]
+            s *= t
+            A[k, j] -= s
+            for i in range(k + 1, p):
+                A[i, j] -= s * A[i, k]
+
+
+def _q_columns(A: Any, p: int, q: int, tau: Any, c0: int, c1: int, out: Any) -> None:
+    """out[:p, :c1 - c0] = columns c0..c1-1 of Q = H_0 ... H_{q-1} (the reflectors of _house)."""
+    for c in range(c1 - c0):
+        for i in range(p):
+            out[i, c] = 0.0
+        out[c0 + c, c] = 1.0
+        for k in range(q - 1, -1, -1):
+            t = tau[k]
+            if t == 0.0:
+                continue
+            s = out[k, c]
+            for i in range(k + 1, p):
+                s += A[i, k] * out[i, c]
+            s *= t
+            out[k, c] -= s
+            for i in range(k + 1, p):
+                out[i, c] -= s * A[i, k]
+
+
+def _mul(mant: float, expo: int, x: float) -> tuple[float, int]:
+    """(mant 2^expo) x, renormalised by a power of two when it leaves [1e-100, 1e100]: the
+    rounding of a plain product, without its overflow or underflow."""
+    v = mant * x
+    if 1e-100 < abs(v) < 1e100 or v == 0.0:
+        return v, expo
+    f, e = math.frexp(v)
+    return f, expo + int(e)
+
+
+def _ldexp(v: float, e: int) -> float:
+    """v 2^e, as math.ldexp (one rounding, where the result is subnormal), by a table."""
+    if e == 0:
+        return v
+    if -1000 <= e <= 1000:
+        return v * _POW2[e + 1000]
+    return math.ldexp(v, e)
+
+
+def _wedge(A: Any, p: int, q: int, tau: Any) -> tuple[float, int]:
+    """w(A[:p, :q]ᵀ) = prod |R_ii| of a QR of A (p >= q), (mantissa, exponent); A overwritten."""
+    _house(A, p, q, tau, False)
+    mant, expo = 1.0, 0
+    for i in range(q):
+        mant, expo = _mul(mant, expo, abs(A[i, i]))
+    return mant, expo
+
+
+def _rows_wedge(Q: Any, rows: Any, nr: int, cols: int, W: Any, tau: Any) -> float:
+    """min(1, w(Q[rows[:nr], :cols])), nr <= cols: a row norm, or a QR of the rows' transpose."""
+    if nr == 1:
+        s = 0.0
+        for j in range(cols):
+            s += Q[rows[0], j] * Q[rows[0], j]
+        return min(math.sqrt(s), 1.0)
+    for j in range(cols):
+        for i in range(nr):
+            W[j, i] = Q[rows[i], j]
+    mant, expo = _wedge(W, cols, nr, tau)
+    return min(_ldexp(mant, expo), 1.0)
+
+
+def _sub_times(M: Any, rows: Any, nr: int, B: Any, cols: int, out: Any) -> None:
+    """out[:nr, :cols] = M[rows, rows] @ B[:nr, :cols]."""
+    for i in range(nr):
+        for j in range(cols):
+            t = 0.0
+            for q in range(nr):
+                t += M[rows[i], rows[q]] * B[q, j]
+            out[i, j] = t
+
+
+def _factor(Jk: Any, m: int, n: int, A: Any, tau: Any, X: Any, nrm: Any, b: int, Nk: Any) -> float:
+    """QR of Jᵀ with pivoting (of J if n < m): R into lane b of X (its squared row norms into
+    nrm), the null-space basis into Nk; returns w = prod |R_ii|, or -1 if J is not finite."""
+    tall = n >= m
+    p, k = (n, m) if tall else (m, n)
+    finite = True
+    for i in range(p):
+        for j in range(k):
+            v = Jk[j, i] if tall else Jk[i, j]
+            finite = finite and math.isfinite(v)
+            A[i, j] = v
+    if not finite:
+        for i in range(k):
+            nrm[i, b] = 0.0
+            for j in range(k):
+                X[i, j, b] = 0.0
+        return -1.0
+    _house(A, p, k, tau, True)
+    mant, expo = 1.0, 0
+    for i in range(k):
+        mant, expo = _mul(mant, expo, abs(A[i, i]))
+        s = 0.0
+        for j in range(k):
+            v = A[i, j] if j >= i else 0.0
+            X[i, j, b] = v
+            s += v * v
+        nrm[i, b] = s
+    if tall and n > m:
+        _q_columns(A, p, k, tau, k, p, Nk)
+    return _ldexp(mant, expo)
+
+
+def _jacobi(X: Any, nrm: Any, k: int, lanes: int, cs: Any, sn: Any, c: Any) -> None:
+    """One-sided Jacobi: rotate the rows X[:, :, b] of each lane b < lanes until they are
+    orthogonal; their norms are then the singular values. A lane rotates exactly as it would
+    alone (a skipped pair is the identity), so the lanes change no result; written without
+    branches so that the lanes run in SIMD registers."""
+    for _ in range(_SWEEPS):
+        turned = 0
+        for p in range(k - 1):
+            for q in range(p + 1, k):
+                for b in range(lanes):
+                    c[b] = 0.0
+                for j in range(k):
+                    for b in range(lanes):
+                        c[b] += X[p, j, b] * X[q, j, b]
+                rotations = 0
+                for b in range(lanes):
+                    a = nrm[p, b]
+                    bb = nrm[q, b]
+                    cc = c[b]
+                    keep = abs(cc) > _ORTH * math.sqrt(a * bb)
+                    zeta = (bb - a) / (2.0 * (cc if keep else 1.0))
+                    t = math.copysign(1.0, zeta) / (abs(zeta) + math.sqrt(1.0 + zeta * zeta))
+                    t = t if keep else 0.0
+                    rotations += 1 if keep else 0
+                    co = 1.0 / math.sqrt(1.0 + t * t)
+                    cs[b] = co
+                    sn[b] = co * t
+                    nrm[p, b] = a - t * cc
+                    nrm[q, b] = bb + t * cc
+                if rotations == 0:
+                    continue
+                turned += rotations
+                for j in range(k):
+                    for b in range(lanes):
+                        x = X[p, j, b]
+                        y = X[q, j, b]
+                        X[p, j, b] = cs[b] * x - sn[b] * y
+                        X[q, j, b] = sn[b] * x + cs[b] * y
+        if turned == 0:
+            return
+
+
+def _inertia(Hk: Any, n: int, Hs: Any, L: Any, Li: Any) -> tuple[int, int, float, int]:
+    """H scaled by 2^-he (max diagonal in [0.5, 1)) into Hs, its Cholesky factor L and L^-1;
+    returns (status, he, det Hs as mantissa and exponent), status 2 not finite, 3 not PD."""
+    hmax = 0.0
+    for i in range(n):
+        for j in range(n):
+            if not math.isfinite(Hk[i, j]):
+                return 2, 0, 1.0, 0
+        hmax = max(hmax, abs(Hk[i, i]))
+    he = int(math.frexp(hmax)[1]) if hmax > 0.0 else 0
+    two = math.ldexp(1.0, -he)  # a power of two: the products are exact
+    for i in range(n):
+        for j in range(n):
+            Hs[i, j] = Hk[i, j] * two
+    dm, de = 1.0, 0
+    for j in range(n):
+        d = Hs[j, j]
+        for q in range(j):
+            d -= L[j, q] * L[j, q]
+        if not d > 0.0:
+            return 3, 0, 1.0, 0
+        d = math.sqrt(d)
+        L[j, j] = d
+        dm, de = _mul(dm, de, d)
+        dm, de = _mul(dm, de, d)
+        for i in range(j + 1, n):
+            t = Hs[i, j]
+            for q in range(j):
+                t -= L[i, q] * L[j, q]
+            L[i, j] = t / d
+    for j in range(n):
+        for i in range(j):
+            Li[i, j] = 0.0
+        Li[j, j] = 1.0 / L[j, j]
+        for i in range(j + 1, n):
+            t = 0.0
+            for q in range(j, i):
+                t -= L[i, q] * Li[q, j]
+            Li[i, j] = t / L[i, i]
+    return 0, he, dm, de
+
+
+def _locked_basis(
+    Nk: Any, r: int, lock: Any, fl: int, rest: Any, nr: int, W: Any, T: Any, tau: Any, NR: Any
+) -> float:
+    """rho_L = w(N[L, :]) (4.33) from a QR of N[L, :]ᵀ, and NR = N[R, :] C, C the rest of its Q
+    (an orthonormal basis of null(J_R), r - fl columns)."""
+    for j in range(r):
+        for i in range(fl):
+            W[j, i] = Nk[lock[i], j]
+    _house(W, r, fl, tau, False)
+    rho = 1.0
+    for i in range(fl):
+        rho *= abs(W[i, i])
+    rr = r - fl
+    if rr > 0 and rho > 0.0:
+        _q_columns(W, r, fl, tau, fl, r, T)
+        for i in range(nr):
+            for j in range(rr):
+                t = 0.0
+                for q in range(r):
+                    t += Nk[rest[i], q] * T[q, j]
+                NR[i, j] = t
+    return min(rho, 1.0)
+
+
+def _schur(
+    Hs: Any, lock: Any, fl: int, rest: Any, nr: int, W: Any, V: Any, S: Any, full: bool
+) -> tuple[float, int]:
+    """det H_LL (mantissa, exponent) from its Cholesky factor; with ``full`` also the Schur
+    complement S = H_RR - H_RL H_LL^-1 H_LR = ((H⁻¹)_RR)⁻¹."""
+    lm, lx = 1.0, 0
+    for j in range(fl):
+        d = Hs[lock[j], lock[j]]
+        for q in range(j):
+            d -= W[j, q] * W[j, q]
+        d = math.sqrt(d)
+        W[j, j] = d
+        lm, lx = _mul(lm, lx, d)
+        lm, lx = _mul(lm, lx, d)
+        for i in range(j + 1, fl):
+            t = Hs[lock[i], lock[j]]
+            for q in range(j):
+                t -= W[i, q] * W[j, q]
+            W[i, j] = t / d
+    if full:
+        for c in range(nr):
+            for i in range(fl):
+                t = Hs[lock[i], rest[c]]
+                for q in range(i):
+                    t -= W[i, q] * V[q, c]
+                V[i, c] = t / W[i, i]
+        for i in range(nr):
+            for j in range(i + 1):
+                t = Hs[rest[i], rest[j]]
+                for q in range(fl):
+                    t -= V[q, i] * V[q, j]
+                S[i, j] = t
+                S[j, i] = t
+    return lm, lx
+
+
+def _evaluate(
+    J: Any,
+    H: Any,
+    lock: Any,
+    nlock: Any,
+    free_pos: Any,
+    nfree: Any,
+    rest: Any,
+    nrest: Any,
+    rtol: float,
+    tol: float,
+    summary: Any,
+    fail: Any,
+    sv: Any,
+    null: Any,
+    status: Any,
+) -> None:
+    """Every index of every configuration (formulas: the module docstring).
+
+    Args:
+        J: (N, m, n). H: (N, n, n), or (0, n, n) without dynamics.
+        lock, nlock: per failure, its locked columns and their number.
+        free_pos, nfree: per failure, the positions of its free joints within ``rest``.
+        rest, nrest: per failure, the columns R that are not locked, ascending.
+        summary: out (N, 5): w, sigma_min, cond, singular (0/1), d.
+        fail: out (N, K, 4): rho, w_L, dynamic index, the dissertation's form of it.
+        sv: out (N, min(m, n)) singular values, descending, or (0, k) for none.
+        null: out (N, n, r) null-space basis, or (0, n, r) for none.
+        status: out (N,): 0, or 1 J not finite, 2 H not finite, 3 H not positive definite,
+            4 an index overflows float64.
+    """
+    N, m, n = J.shape
+    K = lock.shape[0]
+    dyn = H.shape[0] > 0
+    k = min(m, n)
+    r = max(n - m, 0)
+    r1 = max(r, 1)
+    big = max(n, m) + 1
+    A, W, T, S = (
+        np.empty((big, big)),
+        np.empty((big, big)),
+        np.empty((big, big)),
+        np.empty((big, big)),
+    )
+    tau = np.empty(big)
+    sing = np.empty(k)
+    Nb = np.empty((BLOCK, n, r1))
+    wR = np.empty(BLOCK)
+    X = np.zeros((k, k, BLOCK))
+    nrm = np.zeros((k, BLOCK))
+    cs, sn, cc = np.empty(BLOCK), np.empty(BLOCK), np.empty(BLOCK)
+    Hs, L, Li = np.empty((n, n)), np.empty((n, n)), np.empty((n, n))
+    Nt, NR, KR, QR = np.empty((n, r1)), np.empty((n, r1)), np.empty((n, r1)), np.empty((n, r1))
+    rows, lk, rs = np.empty(n, np.int64), np.empty(n, np.int64), np.empty(n, np.int64)
+    every = np.arange(n)
+    for k0 in range(0, N, BLOCK):
+        lanes = min(BLOCK, N - k0)
+        for b in range(lanes):
+            wR[b] = _factor(J[k0 + b], m, n, A, tau, X, nrm, b, Nb[b])
+        _jacobi(X, nrm, k, lanes, cs, sn, cc)
+        for b in range(lanes):
+            g = k0 + b
+            if wR[b] < 0.0:
+                status[g] = 1
+                continue
+            smax, smin = 0.0, math.inf
+            for i in range(k):
+                s = 0.0
+                for j in range(k):
+                    s += X[i, j, b] * X[i, j, b]
+                s = math.sqrt(s)
+                sing[i] = s
+                smax, smin = max(smax, s), min(smin, s)
+            singular = n < m or smax == 0.0 or smin <= rtol * smax
+            if sv.shape[0] > 0:  # descending, by insertion (k is small)
+                for i in range(k):
+                    v, j = sing[i], i - 1
+                    while j >= 0 and sv[g, j] < v:
+                        sv[g, j + 1] = sv[g, j]
+                        j -= 1
+                    sv[g, j + 1] = v
+            if null.shape[0] > 0:
+                for i in range(n):
+                    for j in range(r):
+                        null[g, i, j] = math.nan if singular else Nb[b, i, j]
+            w = 0.0 if singular else wR[b]
+            summary[g, 0] = w
+            summary[g, 1] = 0.0 if singular else smin
+            summary[g, 2] = math.inf if singular else smax / smin
+            summary[g, 3] = 1.0 if singular else 0.0
+            summary[g, 4] = 0.0
+            for f in range(K):
+                fail[g, f, 0] = math.nan if singular else 0.0
+                fail[g, f, 1] = fail[g, f, 2] = fail[g, f, 3] = 0.0
+            he, dm, de, km, ke = 0, 1.0, 0, 1.0, 0
+            if dyn:
+                st, he, dm, de = _inertia(H[g], n, Hs, L, Li)
+                if st != 0:
+                    status[g] = st
+                    continue
+            if singular:
+                continue
+            Nk = Nb[b]
+            if dyn:  # d = w(J) w(Nᵀ H) / det H (4.9); Q of H N spans null(J H⁻¹)
+                if r > 0:
+                    _sub_times(Hs, every, n, Nk, r, T)
+                    km, ke = _wedge(T, n, r, tau)
+                    _q_columns(T, n, r, tau, 0, r, Nt)
+                d = _ldexp(w * km / dm, ke - de - he * m)
+                summary[g, 4] = d
+                if not math.isfinite(d):
+                    status[g] = 4
+                    continue
+            for f in range(K):
+                fl, ff, nr = nlock[f], nfree[f], nrest[f]
+                if fl + ff > r:
+                    continue  # fewer working joints than task rows
+                for i in range(fl):
+                    lk[i] = lock[f, i]
+                for i in range(ff):
+                    rows[i] = free_pos[f, i]
+                for i in range(nr):
+                    rs[i] = rest[f, i]
+                rr = r - fl
+                rho_l = 1.0
+                if fl > 0:
+                    rho_l = _locked_basis(Nk, r, lk, fl, rs, nr, W, T, tau, NR)
+                if rho_l <= tol or (ff > 0 and not dyn):
+                    continue  # fault-intolerant (rho <= rho_l), or free joints without H
+                wl = rho_l * w
+                if not dyn:
+                    fail[g, f, 0], fail[g, f, 1] = rho_l, wl
+                    continue
+                # physical: the reduced system (J_R, H_RR); det H_RR = det H det((H⁻¹)_LL)
+                hm, hx, xm, xe = dm, de, km, ke
+                if fl > 0:
+                    for i in range(n):
+                        for j in range(fl):
+                            W[i, j] = Li[i, lk[j]]
+                    gm, gx = _wedge(W, n, fl, tau)
+                    hm, hx = _mul(dm, de, gm)
+                    hm, hx = _mul(hm, hx, gm)
+                    hx += 2 * gx
+                    xm, xe = 1.0, 0
+                    if rr > 0:
+                        _sub_times(Hs, rs, nr, NR, rr, KR)
+                        xm, xe = _wedge(KR, nr, rr, tau)
+                        if ff > 0:
+                            _q_columns(KR, nr, rr, tau, 0, rr, QR)
+                dl = _ldexp(wl * xm / hm, xe - hx - he * m)
+                rho = rho_l
+                if ff > 0:
+                    if fl == 0:
+                        rho_u = _rows_wedge(Nt, rows, ff, rr, W, tau)
+                    else:
+                        rho_u = _rows_wedge(QR, rows, ff, rr, W, tau)
+                    rho = rho_l * rho_u
+                    if rho <= tol:
+                        continue
+                    dl *= rho_u
+                # the dissertation's: S = ((H⁻¹)_RR)⁻¹ for H_RR, det S = det H / det H_LL
+                dp = dl
+                if fl > 0:
+                    lm, lx = _schur(Hs, lk, fl, rs, nr, W, A, S, rr > 0)
+                    sm, sx = 1.0, 0
+                    if rr > 0:
+                        _sub_times(S, every, nr, NR, rr, KR)
+                        sm, sx = _wedge(KR, nr, rr, tau)
+                    dp = _ldexp(wl * sm * lm / dm, sx + lx - de - he * m)
+                    if ff > 0:
+                        _q_columns(KR, nr, rr, tau, 0, rr, QR)
+                        dp *= _rows_wedge(QR, rows, ff, rr, W, tau)
+                fail[g, f, 0] = rho
+                fail[g, f, 1] = wl if ff == 0 else 0.0
+                fail[g, f, 2] = dl
+                fail[g, f, 3] = dp
+                if not (math.isfinite(dl) and math.isfinite(dp)):
+                    status[g] = 4
+
+
+_HELPERS = (
+    "_house",
+    "_q_columns",
+    "_mul",
+    "_ldexp",
+    "_wedge",
+    "_rows_wedge",
+    "_sub_times",
+    "_factor",
+    "_jacobi",
+    "_inertia",
+    "_locked_basis",
+    "_schur",
+)
+_COMPILED: dict[str, Callable[..., Any]] = {}
+
+
+def _compiled() -> Callable[..., Any]:
+    """The compiled kernel: numba is imported and the routines jit-compiled on first use (or
+    loaded from numba's on-disk cache); one specialisation for float64 and int64 arrays."""
+    if not _COMPILED:
+        import numba
+
+        jit = numba.njit(cache=True, error_model="numpy", nogil=True)
+        g = globals()
+        for name in _HELPERS:
+            g[name] = jit(g[name])
+        _COMPILED["evaluate"] = jit(g["_evaluate"])
+    return _COMPILED["evaluate"]
+
+
+# --------------------------------------------------------------------------- Python side
+@dataclass(frozen=True)
+class KernelResult:
+    """The kernel's output for a stack of N configurations and K failures.
+
+    Attributes:
+        manipulability, min_singular_value, condition_number: (N,); 0, 0, inf where singular.
+        singular: (N,) bool: sigma_min <= rtol sigma_max (or n < m).
+        dynamic_manipulability: (N,) d (4.8); 0 where singular or without H.
+        relative: (N, K) rho of each failure (``nan`` where singular, 0 if fault-intolerant).
+        reduced: (N, K) w_L = rho_L w (locked-only failures; 0 otherwise).
+        dynamic: (N, K) physical dynamic index of each failure (0 without H).
+        published: (N, K) the dissertation's form of it.
+        singular_values: (N, min(m, n)) descending, or ``None``.
+        null_space: (N, n, r), ``nan`` where singular, or ``None``.
+    """
+
+    manipulability: FloatArray
+    min_singular_value: FloatArray
+    condition_number: FloatArray
+    singular: NDArray[np.bool_]
+    dynamic_manipulability: FloatArray
+    relative: FloatArray
+    reduced: FloatArray
+    dynamic: FloatArray
+    published: FloatArray
+    singular_values: FloatArray | None = None
+    null_space: FloatArray | None = None
+
+
+@lru_cache(maxsize=64)
+def _failure_tables(
+    n: int, failures: tuple[tuple[tuple[int, ...], tuple[int, ...]], ...]
+) -> tuple[NDArray[np.int64], ...]:
+    """The failures as the kernel's index tables (locked columns, free positions within the
+    working-or-free columns R, R itself), each padded with -1."""
+    K = len(failures)
+    width = max([1] + [len(L) + len(F) for L, F in failures])
+    lock = np.full((K, width), -1, np.int64)
+    free_pos = np.full((K, width), -1, np.int64)
+    rest = np.full((K, n), -1, np.int64)
+    nlock, nfree, nrest = (np.zeros(K, np.int64) for _ in range(3))
+    for c, (Ls, Fs) in enumerate(failures):
+        R = [j for j in range(n) if j not in set(Ls)]
+        lock[c, : len(Ls)] = sorted(Ls)
+        free_pos[c, : len(Fs)] = [R.index(j) for j in sorted(Fs)]
+        rest[c, : len(R)] = R
+        nlock[c], nfree[c], nrest[c] = len(Ls), len(Fs), len(R)
+    return lock, nlock, free_pos, nfree, rest, nrest
+
+
+def _row(k: int, shape: tuple[int, ...]) -> str:
+    if len(shape) <= 1:
+        return f" of configuration row {k}" if shape and shape[0] > 1 else ""
+    return f" at index {tuple(int(i) for i in np.unravel_index(k, shape))}"
+
+
+def evaluate(
+    J: FloatArray,
+    H: FloatArray | None,
+    failures: Sequence[tuple[Sequence[int], Sequence[int]]],
+    *,
+    rtol: float,
+    tol: float,
+    singular_values: bool = False,
+    null_space: bool = False,
+    shape: tuple[int, ...] | None = None,
+) -> KernelResult:
+    """Run the kernel on a stack.
+
+    Args:
+        J: Jacobians (N, m, n), float64.
+        H: Symmetric inertias (N, n, n), or ``None`` (no dynamic indices).
+        failures: (locked columns, free columns) of each failure; disjoint, checked by the caller.
+        rtol: Rank tolerance (:data:`ftpin.indices.SINGULAR_RTOL`).
+        tol: Fault-intolerance tolerance (:data:`ftpin.indices.INTOLERANT_TOL`).
+        singular_values, null_space: Also return these.
+        shape: The caller's leading shape of the N rows, to name a bad row in a message.
+
+    Raises:
+        MatrixError: A J has NaN or infinite entries (names the row).
+        DynamicsUnavailableError: An H is not finite or not positive definite (names the
+            row), or an index overflows float64.
+    """
+    J = np.ascontiguousarray(J, dtype=np.float64)
+    N, m, n = J.shape
+    Hc = np.zeros((0, n, n)) if H is None else np.ascontiguousarray(H, dtype=np.float64)
+    r = max(n - m, 0)
+    K = len(failures)
+    summary = np.empty((N, 5))
+    fail = np.empty((N, K, 4))
+    sv = np.empty((N if singular_values else 0, min(m, n)))
+    null = np.empty((N if null_space else 0, n, r))
+    status = np.zeros(N, np.int8)
+    if N:
+        tables = _failure_tables(n, tuple((tuple(L), tuple(F)) for L, F in failures))
+        _compiled()(J, Hc, *tables, float(rtol), float(tol), summary, fail, sv, null, status)
+    bad = np.flatnonzero(status)
+    if bad.size:
+        k = int(bad[0])
+        where = _row(k, shape if shape is not None else (N,))
+        code = int(status[k])
+        if code == 1:
+            raise MatrixError(
+                f"the Jacobian{where} has NaN or infinite entries: a length of the URDF is "
+                "too large for float64 arithmetic"
+            )
+        if code == 2:
+            raise DynamicsUnavailableError(
+                f"the inertia matrix H{where} has NaN or infinite entries: a mass or inertia "
+                "of the URDF is too large for float64 arithmetic"
+            )
+        if code == 3:
+            raise DynamicsUnavailableError(
+                f"the inertia matrix H{where} is not positive definite: some link has zero or "
+                "negative mass or a non-physical inertia tensor; dynamic indices are undefined"
+            )
+        raise DynamicsUnavailableError(
+            f"an index{where} overflows float64 (its value is above 1.8e308): the arm's "
+            "masses, inertias or lengths are out of range for it; check the URDF"
+        )
+    return KernelResult(
+        manipulability=summary[:, 0],
+        min_singular_value=summary[:, 1],
+        condition_number=summary[:, 2],
+        singular=summary[:, 3] > 0,
+        dynamic_manipulability=summary[:, 4],
+        relative=fail[:, :, 0],
+        reduced=fail[:, :, 1],
+        dynamic=fail[:, :, 2],
+        published=fail[:, :, 3],
+        singular_values=sv if singular_values else None,
+        null_space=null if null_space else None,
+    )
