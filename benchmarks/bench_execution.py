@@ -36,10 +36,9 @@ import numpy as np
 
 import ftpin
 from ftpin.analysis import sample_statistics
-from ftpin.analysis import stats as stats_module
-from ftpin.analysis.batch import DEFAULT_CHUNK
-from ftpin.analysis.statistics import StatisticsAccumulator
-from ftpin.analysis.stats import TASK_CONFIGURATIONS, IndexStatistics
+from ftpin.analysis import statistics as stats_module
+from ftpin.analysis.request import DEFAULT_CHUNK
+from ftpin.analysis.statistics import TASK_CONFIGURATIONS, IndexStatistics, StatisticsAccumulator
 from ftpin.execution import resolve_execution
 
 

@@ -366,7 +366,7 @@ def _evaluate(
         sv: out (N, min(m, n)) singular values, descending, or (0, k) for none.
         null: out (N, n, r) null-space basis, or (0, n, r) for none.
         status: out (N,): 0, or 1 J not finite, 2 H not finite, 3 H not positive definite,
-            4 an index overflows float64.
+            4 an index overflows float64, 5 J too large for float64.
     """
     N, m, n = J.shape
     K = lock.shape[0]
@@ -410,6 +410,9 @@ def _evaluate(
                 s = math.sqrt(s)
                 sing[i] = s
                 smax, smin = max(smax, s), min(smin, s)
+            if not (math.isfinite(smax) and math.isfinite(wR[b])):
+                status[g] = 5  # J too large for float64 (its Gram entries overflow)
+                continue
             singular = n < m or smax == 0.0 or smin <= rtol * smax
             if sv.shape[0] > 0:  # descending, by insertion (k is small)
                 for i in range(k):
@@ -650,10 +653,11 @@ def evaluate(
         k = int(bad[0])
         where = _row(k, shape if shape is not None else (N,))
         code = int(status[k])
-        if code == 1:
+        if code in (1, 5):
+            what = "has NaN or infinite entries" if code == 1 else "overflows float64"
             raise MatrixError(
-                f"the Jacobian{where} has NaN or infinite entries: a length of the URDF is "
-                "too large for float64 arithmetic"
+                f"the Jacobian{where} {what}: a length of the URDF is too large for float64 "
+                "arithmetic"
             )
         if code == 2:
             raise DynamicsUnavailableError(

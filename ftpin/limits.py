@@ -125,7 +125,7 @@ and free-swinging at every configuration; a single-configuration report holds tw
 objects per set) [sets]."""
 
 MAX_BATCH_MB: int = 2_000
-"""Memory a :class:`~ftpin.analysis.BatchReport` may keep, estimated before work starts from
+"""Memory a batch :class:`~ftpin.analysis.Report` may keep, estimated before work starts from
 its arrays per configuration (q, J, H and about seven numbers per failure set) [MB]; larger
 batches stream with ``iter_analyze`` or ``sample_statistics``."""
 

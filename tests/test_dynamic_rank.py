@@ -1,9 +1,11 @@
-"""The rank rule of the dynamic indices (docs/theory.md §3): a dynamic index is 0 when its
-kinematic matrix K (J_A, or J_A - J_F (H_FF)^-1 H_FA with free-swinging joints) is rank
-deficient by SINGULAR_RTOL, never because J H^-1 mixes the scales of the inertia into it.
+"""One decision per failure (docs/theory.md §3): a failure is fault-intolerant exactly when its
+unit-free relative index (rho_L, d^u_F / d, rho_L rho^u_F) is at most INTOLERANT_TOL, and then
+every index of it is 0; otherwise every index is its value however the inertia scales it
+(never 0 because J H^-1 mixes the scales of the inertia into it).
 
-Independent sources: closed forms, exact rational arithmetic (fractions.Fraction) on the
-float64 J and H, and Pinocchio's reduced model (buildReducedModel + crba) for H_AA.
+Independent sources: closed forms, exact rational arithmetic (fractions.Fraction) and 40-digit
+arithmetic (mpmath) on the float64 J and H, and Pinocchio's reduced model (buildReducedModel +
+crba) for H_AA.
 """
 
 from __future__ import annotations
@@ -14,10 +16,10 @@ from math import sqrt
 
 import numpy as np
 import pytest
+from _reference_indices import exact as exact40
 
 import ftpin
 from ftpin import indices as ix
-from ftpin.analysis import BatchIndices
 from ftpin.arm import Arm, FtpinWarning
 
 Matrix = list[list[Fraction]]
@@ -114,8 +116,8 @@ def test_full_rank_kinematic_matrix_with_a_badly_scaled_inertia(b, c, d):
       X = diag(1 - c^2, E)^-1: SX / ((1 - c^2) E); published: SX / ((1 - c^2 - d^2) E);
     * joint 2 free, 3 working: its definition evaluated exactly.
 
-    Every K has cond(K) ~ 1e3, far from rank deficient, while J_A X has cond ~ 1e9 (SX and
-    1 / E): the rule on J_A X (before) reported all of them as 0."""
+    Every relative index is far above INTOLERANT_TOL, while J_A X has cond ~ 1e9 (SX and
+    1 / E): a rank rule on J_A X (two rounds ago) reported all of them as 0."""
     J, H = _closed(0.0, b, c, d)
     g = 1 - c * c - d * d
     locked, pub_locked = SX / E, SX / (g * E)
@@ -128,23 +130,17 @@ def test_full_rank_kinematic_matrix_with_a_badly_scaled_inertia(b, c, d):
         (ix.dynamic_free(J, H, 2), exact_index(J, H, free=(2,))),
     ):
         assert float(got) == pytest.approx(want, rel=1e-9)
-    # the batch agrees (same J and H, two rows)
-    bi = BatchIndices(np.stack([J, J]), np.stack([H, H]))
-    np.testing.assert_allclose(bi.dynamic_locked([(2, 3)])[:, 0], locked, rtol=1e-9)
-    np.testing.assert_allclose(
-        bi.dynamic_locked([(2, 3)], published=True)[:, 0], pub_locked, rtol=1e-9
-    )
-    np.testing.assert_allclose(bi.dynamic_mixed([3], [2]), mixed, rtol=1e-9)
-    np.testing.assert_allclose(
-        bi.dynamic_free([(2,)])[:, 0], exact_index(J, H, free=(2,)), rtol=1e-9
-    )
+    # stacked (two rows): the same
+    Js, Hs = np.stack([J, J]), np.stack([H, H])
+    np.testing.assert_allclose(ix.dynamic_locked(Js, Hs, [2, 3]), locked, rtol=1e-9)
+    np.testing.assert_allclose(ix.dynamic_mixed_published(Js, Hs, [3], [2]), pub_mixed, rtol=1e-9)
 
 
 def test_rank_deficient_kinematic_matrix_gives_exactly_zero():
     """a c = SX: K = [[0, 0], [-b c, 1]] has rank 1, so the free-swinging joint 2 (joint 3
-    locked) leaves the task direction x without any acceleration: the index is exactly 0,
-    by the rule, in the single functions and in the batch. Locking the same joints keeps
-    J_A = diag(SX, 1) of full rank: SX / E."""
+    locked) leaves the task direction x without any acceleration: its relative index is 0 (in
+    exact arithmetic; round-off in float64) and every index exactly 0. Locking the same joints
+    keeps J_A = diag(SX, 1) of full rank: SX / E."""
     c = 0.5
     J, H = _closed(SX / c, 1.0, c, 0.1)
     assert float(ix.dynamic_mixed(J, H, [3], [2])) == 0.0
@@ -152,8 +148,7 @@ def test_rank_deficient_kinematic_matrix_gives_exactly_zero():
     assert float(ix.dynamic_locked(J, H, [2, 3])) == pytest.approx(SX / E, rel=1e-9)
     J3, H3 = J[:, :3], H[:3, :3]  # joint 3 removed from the arm: joint 2 free alone
     assert float(ix.dynamic_free(J3, H3, 2)) == 0.0
-    bi = BatchIndices(np.stack([J3, J3]), np.stack([H3, H3]))
-    assert (bi.dynamic_free([(2,)]) == 0.0).all()
+    assert (ix.dynamic_free(np.stack([J3, J3]), np.stack([H3, H3]), 2) == 0.0).all()
 
 
 # --------------------------------------------------------------------------- SO-101
@@ -164,16 +159,16 @@ def so101() -> Arm:
 
 def test_so101_locked_base_joint_is_not_snapped_to_zero(so101):
     """SO-101 at its reference configuration, task planar (vx vy wz), shoulder_pan locked:
-    rho = 1.28e-6 > INTOLERANT_TOL (kinematically tolerant) and J_A has
-    sigma_min / sigma_max = 3e-7 > SINGULAR_RTOL, so J_A (H_AA)^-1 has rank 3 = m
-    (H_AA is positive definite). Before, the rule on J_A (H_AA)^-1 itself (its
-    sigma_min / sigma_max = 4.7e-9, light wrist links) reported d^l = 0: dynamically
-    intolerant. The value against exact arithmetic on the same float J and H, and against
-    H_AA of Pinocchio's reduced model (buildReducedModel + crba)."""
+    rho = 1.28e-6 > INTOLERANT_TOL, so the failure is tolerant and d^l is its value,
+    299.749 (a rank rule on J_A (H_AA)^-1 itself, whose sigma_min / sigma_max is 4.7e-9 with
+    the light wrist links, reported 0 two rounds ago). The value against exact arithmetic on
+    the same float J and H, and against H_AA of Pinocchio's reduced model (buildReducedModel +
+    crba); rho against 40 digits."""
     q = so101.q_ref
     J, H = so101.jacobian(q, "planar"), so101.inertia(q)
     rho = float(ix.relative_manipulability(J, 0))
     assert ix.INTOLERANT_TOL < rho < 2e-6
+    assert rho == pytest.approx(exact40(J, H, (0,), (), "relative"), rel=1e-8)
     exact = exact_index(J, H, locked=(0,))
     assert exact == pytest.approx(299.749136, rel=1e-6)
     assert float(ix.dynamic_locked(J, H, 0)) == pytest.approx(exact, rel=1e-8)
@@ -216,62 +211,77 @@ def test_so101_locked_base_joint_is_not_snapped_to_zero(so101):
 def test_so101_every_form_against_exact_arithmetic(so101, task, locked, free):
     """Every form at a few SO-101 configurations, physical and published, against their
     definitions evaluated exactly: relative error within 1e-8 (the measured worst is 3e-9,
-    about eps cond(K) with cond(K) up to 3e6 for these light wrist links)."""
+    about eps cond(K) with cond(K) up to 3e6 for these light wrist links), or exactly 0 where
+    the failure's relative index (40 digits) is at most INTOLERANT_TOL."""
     for q in np.vstack([so101.q_ref, so101.sample(3, seed=1)]):
         J, H = so101.jacobian(q, task), so101.inertia(q)
+        intolerant = exact40(J, H, locked, free, "relative") <= ix.INTOLERANT_TOL
         for published in (False, True):
             fn = ix.dynamic_mixed_published if published else ix.dynamic_mixed
             got = float(fn(J, H, locked, free))
-            assert got == pytest.approx(exact_index(J, H, locked, free, published), rel=1e-8)
+            want = 0.0 if intolerant else exact_index(J, H, locked, free, published)
+            assert got == pytest.approx(want, rel=1e-8)
 
 
-@pytest.mark.parametrize("task", ["planar", "position", "vx,vy", "orientation"])
-def test_so101_batch_agrees_with_the_single_functions(so101, task):
-    """On the same J and H, every index of the batch agrees with ftpin.indices to 1e-10
-    relative (the claim of ftpin.analysis.batch_indices; measured worst 1.4e-11), with the
-    same zeros."""
-    Q = np.vstack([so101.q_ref, so101.sample(150, seed=3)])
-    J, H = so101.jacobian(Q, task), so101.inertia(Q)
-    bi = BatchIndices(J, H)
-    for f in range(1, min(2, bi.r) + 1):
-        sets = ix.failure_sets(so101.n, f)
-
-        def each(fn, sets=sets):
-            return np.stack([fn(tuple(int(j) for j in s)) for s in sets], axis=1)
-
-        pairs = [
-            (bi.relative(sets), ix.relative_manipulabilities(J, f)),
-            (bi.reduced(sets), each(lambda s: ix.reduced_manipulability(J, s))),
-            (bi.dynamic_locked(sets), each(lambda s: ix.dynamic_locked(J, H, s))),
-            (
-                bi.dynamic_locked(sets, published=True),
-                each(lambda s: ix.dynamic_locked_published(J, H, s)),
-            ),
-            (bi.dynamic_free(sets), each(lambda s: ix.dynamic_free(J, H, s))),
-        ]
-        for got, ref in pairs:
-            np.testing.assert_array_equal(got == 0, ref == 0)
-            np.testing.assert_allclose(got, ref, rtol=1e-10, atol=0)
-
-
-def test_locked_dynamic_zero_exactly_where_the_reduced_manipulability_is(so101):
-    """The rank rule is the kinematic one: for locked sets d^l_L = 0 and w(J_A (H^-1)_AA) = 0
-    exactly where w_L = w(J_A) = 0 (4.3) by SINGULAR_RTOL, on SO-101 configurations where
-    both happen (task planar: the base and wrist roll joints are nearly parallel to z), and
-    in the batch too. Before, 41 of these 4500 physical entries were nonzero with w_L = 0 and 863
-    were 0 with w_L > 0."""
+def test_every_index_is_zero_exactly_where_the_relative_index_is(so101):
+    """One decision per failure: at SO-101 configurations, task planar (the base and wrist
+    roll joints are nearly parallel to z, so both sides of the tolerance occur), every locked
+    set has rho = 0, w_L = 0, d^l = 0 and the published form 0 together, and every free set
+    d^u = 0 with its relative index d^u / d; where they are 0 the relative index of the
+    definitions (40 digits, at the ones closest to the tolerance) is at most INTOLERANT_TOL."""
     Q = so101.sample(300, seed=7)
-    J, H = so101.jacobian(Q, "planar"), so101.inertia(Q)
-    bi = BatchIndices(J, H)
+    rep = ftpin.analyze(so101, Q, task="planar", failures=2)
     zeros = 0
-    for f in (1, 2):
-        sets = ix.failure_sets(so101.n, f)
-        for k, s in enumerate(sets):
-            S = tuple(int(j) for j in s)
-            w0 = ix.reduced_manipulability(J, S) == 0
-            zeros += int(w0.sum())
-            np.testing.assert_array_equal(ix.dynamic_locked(J, H, S) == 0, w0)
-            np.testing.assert_array_equal(ix.dynamic_locked_published(J, H, S) == 0, w0)
-            np.testing.assert_array_equal(bi.dynamic_locked(sets)[:, k] == 0, w0)
-            np.testing.assert_array_equal(bi.reduced(sets)[:, k] == 0, w0)
-    assert 0 < zeros < 4500
+    for fr in rep.failures:
+        z = fr.fault_intolerant
+        zeros += int(z.sum())
+        fields = (
+            [fr.relative_manipulability, fr.reduced_manipulability, fr.dynamic_locked,
+             fr.dynamic_locked_published]
+            if not fr.free
+            else [fr.dynamic_free, fr.relative_dynamic, fr.relative_index]
+        )  # fmt: skip
+        for v in fields:
+            np.testing.assert_array_equal(v == 0, z)
+    assert 0 < zeros < len(rep.failures) * 300
+    names = so101.joint_names
+    entries = []  # (rho, configuration, locked columns) of every locked failure
+    for fr in rep.failures:
+        if not fr.free:
+            L = tuple(names.index(j) for j in fr.locked)
+            entries += [(float(v), k, L) for k, v in enumerate(fr.relative_manipulability)]
+    tolerant = sorted(e for e in entries if e[0] > 0)[:4]  # the closest to the tolerance
+    for rho, k, L in tolerant:
+        x = exact40(rep.jacobian[k], rep.inertia[k], L, (), "relative")
+        assert x > ix.INTOLERANT_TOL and rho == pytest.approx(x, rel=1e-8)
+    for _, k, L in [e for e in entries if e[0] == 0][:: max(1, zeros // 8)]:
+        assert exact40(rep.jacobian[k], rep.inertia[k], L, (), "relative") <= ix.INTOLERANT_TOL
+
+
+def test_xarm7_reference_posture_one_decision_per_failure():
+    """Issue 22 item 3, xArm7 at its reference posture (spatial task): joint 6 locked has the
+    relative manipulability 1.5085e-7 (40 digits), at most INTOLERANT_TOL, so every index of
+    that failure is 0 (its locked dynamic index was reported 1.36 next to rho = 0, by a second
+    rule); joints 2 and 4 (rho 4.38e-6 and 2.57e-6) are tolerant, with every index against 40
+    digits. The text and the JSON state the tolerance."""
+    arm = Arm.from_example("xarm7")
+    rep = ftpin.analyze(arm)
+    J, H = rep.jacobian, rep.inertia
+    j6 = rep.failure(locked=["joint6"])
+    assert exact40(J, H, (5,), (), "relative") == pytest.approx(1.5085e-7, rel=1e-4)
+    assert j6.fault_intolerant is True
+    for v in (j6.relative_manipulability, j6.reduced_manipulability, j6.dynamic_locked,
+              j6.dynamic_locked_published, j6.relative_dynamic):  # fmt: skip
+        assert v == 0.0
+    for i, rho in ((1, 4.382e-6), (3, 2.567e-6)):
+        fr = rep.failure(locked=[f"joint{i + 1}"])
+        assert fr.fault_intolerant is False
+        assert exact40(J, H, (i,), (), "relative") == pytest.approx(rho, rel=1e-3)
+        for field, kind in (("relative_manipulability", "relative"), ("reduced_manipulability",
+                            "reduced"), ("dynamic_locked", "dynamic"),
+                            ("dynamic_locked_published", "published")):  # fmt: skip
+            assert getattr(fr, field) == pytest.approx(exact40(J, H, (i,), (), kind), rel=1e-8)
+    assert "relative index <= 1e-06" in str(rep)
+    d = rep.to_dict()
+    assert d["tolerances"]["intolerant_tol"] == 1e-6
+    assert d["failures"][5]["locked"] == ["joint6"] and d["failures"][5]["relative_index"] == 0

@@ -1,10 +1,13 @@
-"""Analysis of an arm: :func:`analyze` and its :class:`Report` (one configuration) or
-:class:`BatchReport` (many), configuration maps and sample statistics."""
+"""Analysis of an arm: :func:`analyze` and its :class:`Report` (one configuration or a batch),
+configuration maps and sample statistics."""
 
-from ftpin.analysis.analyze import SingularReferenceWarning, analyze
-from ftpin.analysis.batch import analyze_batch, iter_analyze
-from ftpin.analysis.batch_indices import BatchIndices
-from ftpin.analysis.batch_report import BatchFailureResult, BatchReport, BatchWorstCase
+from ftpin.analysis.analyze import analyze, iter_analyze
+from ftpin.analysis.errors import (
+    NotAnalysedError,
+    ScenarioNotAnalysedError,
+    SingularReferenceWarning,
+    SketchError,
+)
 from ftpin.analysis.maps import (
     MAP_INDICES,
     ConfigurationMap,
@@ -15,7 +18,7 @@ from ftpin.analysis.maps import (
 from ftpin.analysis.matrices import fill_matrices
 from ftpin.analysis.report import FailureResult, Report, WorstCaseResult
 from ftpin.analysis.request import AnalysisRequest, default_failures
-from ftpin.analysis.stats import (
+from ftpin.analysis.statistics import (
     IndexStatistics,
     SampleStatistics,
     batch_statistics,
@@ -28,20 +31,18 @@ from ftpin.analysis.stats import (
 __all__ = [
     "MAP_INDICES",
     "AnalysisRequest",
-    "BatchFailureResult",
-    "BatchIndices",
-    "BatchReport",
-    "BatchWorstCase",
     "ConfigurationMap",
     "FailureResult",
     "IndexStatistics",
     "MapIndex",
+    "NotAnalysedError",
     "Report",
     "SampleStatistics",
+    "ScenarioNotAnalysedError",
     "SingularReferenceWarning",
+    "SketchError",
     "WorstCaseResult",
     "analyze",
-    "analyze_batch",
     "batch_statistics",
     "configuration_map",
     "default_failures",

@@ -1,59 +1,125 @@
-"""``ftpin.analyze``: every fault-tolerance index of an arm at a configuration."""
+"""``ftpin.analyze``: every fault-tolerance index of an arm at one configuration or many.
+
+One configuration is a batch of one: its J and H are filled by the same Pinocchio calls
+(:func:`~ftpin.analysis.matrices.fill_matrices`) and its indices come from the same compiled
+kernel (:mod:`ftpin.kernel`) as those of a million, so ``analyze(arm, Q)[k]`` and
+``analyze(arm, Q[k])`` are the same numbers. The configurations run in chunks of
+:data:`~ftpin.analysis.request.DEFAULT_CHUNK` (a progress bar counts them);
+:func:`iter_analyze` yields one report per chunk for unbounded N.
+"""
 
 from __future__ import annotations
 
 import warnings
-from collections.abc import Callable, Iterable, Sequence
+from collections.abc import Iterable, Iterator, Sequence
+from dataclasses import replace
+from typing import Any, overload
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from ftpin import indices as ix
-from ftpin.analysis.batch import run_batch
+from ftpin import kernel
+from ftpin.analysis.errors import SingularReferenceWarning
+from ftpin.analysis.matrices import fill_matrices
 from ftpin.analysis.report import FailureResult, Report, WorstCaseResult
-from ftpin.analysis.request import AnalysisRequest
+from ftpin.analysis.request import DEFAULT_CHUNK, AnalysisRequest, BoundRequest, check_chunk
 from ftpin.arm import Arm
-from ftpin.errors import FtpinWarning
+from ftpin.errors import ConfigurationError
+from ftpin.limits import MAX_BATCH_MB, limit_error
+from ftpin.progress import progress_bar
 from ftpin.tasks import Task
 
-__all__ = ["SingularReferenceWarning", "analyze"]
+__all__ = ["analyze", "analyze_chunk", "iter_analyze"]
 
 FloatArray = NDArray[np.float64]
+TaskLike = str | Sequence[str] | Task
 
 
-class SingularReferenceWarning(FtpinWarning):
-    """The arm's reference configuration (used because no configuration was given) is
-    singular for the task: the relative indices there are undefined.
-
-    Attributes:
-        robot: The arm's name.
-        task: The task's name.
-        reference_source: Where the reference configuration came from.
-    """
-
-    def __init__(self, robot: str, task: str, reference_source: str) -> None:
-        self.robot = robot
-        self.task = task
-        self.reference_source = reference_source
-        super().__init__(
-            f"the reference configuration of {robot!r} ({reference_source}) is singular "
-            f"for task {task}; pass another configuration"
-        )
+def _request(request: AnalysisRequest | None, **keywords: Any) -> AnalysisRequest:
+    return AnalysisRequest.given(request, **keywords)
 
 
+@overload
 def analyze(
     arm: Arm,
-    q: ArrayLike | None = None,
+    q: None = None,
     *,
-    task: str | Sequence[str] | Task | None = None,
+    request: AnalysisRequest | None = None,
+    task: TaskLike | None = None,
     failures: int | None = None,
     locked: Iterable[str | int] = (),
     free: Iterable[str | int] = (),
     dynamics: bool | None = None,
-    rtol: float = ix.SINGULAR_RTOL,
-    tol: float = ix.INTOLERANT_TOL,
-) -> Report:
-    """Analyse the fault tolerance of ``arm`` at ``q``.
+    rtol: float | None = None,
+    tol: float | None = None,
+    chunk: int = DEFAULT_CHUNK,
+    progress: bool | None = None,
+) -> Report[float]: ...
+@overload
+def analyze(
+    arm: Arm,
+    q: Sequence[float],
+    *,
+    request: AnalysisRequest | None = None,
+    task: TaskLike | None = None,
+    failures: int | None = None,
+    locked: Iterable[str | int] = (),
+    free: Iterable[str | int] = (),
+    dynamics: bool | None = None,
+    rtol: float | None = None,
+    tol: float | None = None,
+    chunk: int = DEFAULT_CHUNK,
+    progress: bool | None = None,
+) -> Report[float]: ...
+@overload
+def analyze(
+    arm: Arm,
+    q: Sequence[Sequence[float]],
+    *,
+    request: AnalysisRequest | None = None,
+    task: TaskLike | None = None,
+    failures: int | None = None,
+    locked: Iterable[str | int] = (),
+    free: Iterable[str | int] = (),
+    dynamics: bool | None = None,
+    rtol: float | None = None,
+    tol: float | None = None,
+    chunk: int = DEFAULT_CHUNK,
+    progress: bool | None = None,
+) -> Report[FloatArray]: ...
+@overload
+def analyze(
+    arm: Arm,
+    q: ArrayLike,
+    *,
+    request: AnalysisRequest | None = None,
+    task: TaskLike | None = None,
+    failures: int | None = None,
+    locked: Iterable[str | int] = (),
+    free: Iterable[str | int] = (),
+    dynamics: bool | None = None,
+    rtol: float | None = None,
+    tol: float | None = None,
+    chunk: int = DEFAULT_CHUNK,
+    progress: bool | None = None,
+) -> Report[Any]: ...
+def analyze(
+    arm: Arm,
+    q: ArrayLike | None = None,
+    *,
+    request: AnalysisRequest | None = None,
+    task: TaskLike | None = None,
+    failures: int | None = None,
+    locked: Iterable[str | int] = (),
+    free: Iterable[str | int] = (),
+    dynamics: bool | None = None,
+    rtol: float | None = None,
+    tol: float | None = None,
+    chunk: int = DEFAULT_CHUNK,
+    progress: bool | None = None,
+) -> Report[Any]:
+    """Analyse the fault tolerance of ``arm`` at ``q`` (one configuration or a batch).
 
     Computes manipulability, sigma_min, condition number and dynamic manipulability, the
     reduced and relative manipulability and the locked-joint dynamic indices (physical and
@@ -63,179 +129,219 @@ def analyze(
 
     Args:
         arm: The arm.
-        q: Configuration ``(n,)`` [rad | m]; default ``arm.q_ref``.
-        task: Task rows (``spatial``, ``position``, ``orientation``, ``planar``, ``"vx,vy"``);
-            default ``arm.default_task`` (the design's task for arms ftpin emitted, the
-            robot's own for built-in examples, else ``spatial``).
-        failures: Largest failure-set size f; default min(2, r) (at least 1).
-        locked: Joints of the named scenario that are locked.
-        free: Joints of the named scenario that swing free.
-        dynamics: Compute dynamic indices; default: when the arm has physical inertia.
-            ``True`` on an arm without it raises :class:`DynamicsUnavailableError`.
-        rtol: Rank tolerance, see :data:`ftpin.indices.SINGULAR_RTOL`.
-        tol: Fault-intolerance tolerance, see :data:`ftpin.indices.INTOLERANT_TOL`.
+        q: Configuration ``(n,)`` [rad | m], or a batch ``(N, n)``; default ``arm.q_ref``.
+        request: The settings as one :class:`AnalysisRequest` (or give them as keywords:
+            ``task``, ``failures``, ``locked``, ``free``, ``dynamics``, ``rtol``, ``tol``, as
+            its attributes).
+        chunk: Configurations per chunk of a batch.
+        progress: Progress bar of a batch: ``None`` on a terminal after 1 s, ``False`` never.
 
     Returns:
-        A :class:`Report`.
+        A :class:`Report` of shape ``()`` for one configuration, ``(N,)`` for a batch.
 
     Raises:
-        ConfigurationError: ``q`` of the wrong shape or non-finite.
+        ConfigurationError: ``q`` of the wrong shape, N = 0, or NaN/inf (names the row).
         TaskError: Unknown task row.
         FailureSetError: f out of range, or a joint both locked and free.
         UnknownJointError: ``locked``/``free`` name a joint that is not an arm joint.
+        DynamicsUnavailableError: Dynamic indices asked for on an arm without inertia.
+        LimitError: A batch report over :data:`ftpin.limits.MAX_BATCH_MB`.
+        FtpinError: Both ``request`` and keywords.
     """
-    req = AnalysisRequest.of(
-        arm,
-        task=task,
-        failures=failures,
-        locked=locked,
-        free=free,
-        dynamics=dynamics,
-        rtol=rtol,
-        tol=tol,
-    )
-    if q is not None and np.ndim(q) == 2:
-        return run_batch(arm, q, req)  # type: ignore[return-value]
-    t, f, L, F = req.task, req.failures, req.locked, req.free
-    rtol, tol, dynamics = req.rtol, req.tol, req.dynamics
-    n, m = arm.n, t.m
+    req = _request(
+        request, task=task, failures=failures, locked=locked, free=free, dynamics=dynamics,
+        rtol=rtol, tol=tol,
+    ).bind(arm)  # fmt: skip
+    step = check_chunk(chunk)
     Q = np.array(arm.q_ref) if q is None else arm.check_configuration(q)
-    J = arm.jacobian(Q, t, warn_limits=False)  # checked (and warned about) above
-    H = arm.inertia(Q, warn_limits=False) if dynamics else None
-    singular = bool(ix.is_singular(J, rtol))
-    if singular and q is None:
-        warnings.warn(
-            SingularReferenceWarning(arm.name, t.name, arm.reference_source), stacklevel=2
+    if Q.ndim == 1:
+        one = analyze_chunk(arm, Q[None, :], req)[0]
+        if one.singular and q is None:
+            warnings.warn(
+                SingularReferenceWarning(arm.name, req.task.name, arm.reference_source),
+                stacklevel=2,
+            )
+        return one
+    A = _batch(arm, Q)
+    N = A.shape[0]
+    mb = N * req.bytes_per_configuration() / 1e6
+    if mb > MAX_BATCH_MB:
+        raise limit_error(
+            f"the batch report of {N:,} configurations",
+            f"about {mb:,.0f}",
+            "MAX_BATCH_MB",
+            unit="MB",
+            hint="stream it with iter_analyze, summarise it with sample_statistics or "
+            "statistics_of (bounded memory), or analyse fewer configurations",
         )
-    at = _Point(J, H, arm.joint_names, singular, req)
-    results: list[FailureResult] = []
-    worst: dict[int, WorstCaseResult] = {}
-    for k in range(1, f + 1):
-        wc = ix.worst_case(J, k, rtol=rtol, tol=tol)
-        sets = [tuple(int(i) for i in S) for S in wc.sets]
-        results += [at.locked(S, float(rho)) for S, rho in zip(sets, wc.all_values, strict=True)]
-        if H is not None:
-            results += [at.free(S) for S in sets]
-        worst[k] = at.worst(wc)
+    parts = list(_chunks(arm, A, req, step, progress))
+    return parts[0] if len(parts) == 1 else _concatenate(parts)
+
+
+def iter_analyze(
+    arm: Arm,
+    Q: ArrayLike,
+    *,
+    request: AnalysisRequest | None = None,
+    task: TaskLike | None = None,
+    failures: int | None = None,
+    locked: Iterable[str | int] = (),
+    free: Iterable[str | int] = (),
+    dynamics: bool | None = None,
+    rtol: float | None = None,
+    tol: float | None = None,
+    chunk: int = DEFAULT_CHUNK,
+    progress: bool | None = None,
+) -> Iterator[Report[FloatArray]]:
+    """Analyse a batch ``Q`` ``(N, n)`` chunk by chunk, yielding one :class:`Report` per chunk.
+
+    Memory stays O(chunk) whatever N is. Settings as :func:`analyze`; the request and the
+    configurations are checked here, before the first report is asked for.
+    """
+    req = _request(
+        request, task=task, failures=failures, locked=locked, free=free, dynamics=dynamics,
+        rtol=rtol, tol=tol,
+    ).bind(arm)  # fmt: skip
+    return _chunks(arm, _batch(arm, arm.check_configuration(Q)), req, check_chunk(chunk), progress)
+
+
+def _batch(arm: Arm, A: FloatArray) -> FloatArray:
+    if A.ndim != 2:
+        raise ConfigurationError(f"a batch of configurations has shape (N, {arm.n}); got {A.shape}")
+    if A.shape[0] == 0:
+        raise ConfigurationError(
+            f"the batch of configurations is empty (N = 0); give N >= 1 rows of {arm.n} "
+            "joint values"
+        )
+    return A
+
+
+def _chunks(
+    arm: Arm, A: FloatArray, req: BoundRequest, step: int, progress: bool | None
+) -> Iterator[Report[FloatArray]]:
+    N = A.shape[0]
+    with progress_bar(N, desc=f"analyze {arm.name}", progress=progress) as bar:
+        for start in range(0, N, step):
+            part = A[start : start + step]
+            yield analyze_chunk(arm, part, req)
+            bar.update(part.shape[0])
+
+
+def analyze_chunk(arm: Arm, Q: FloatArray, req: BoundRequest) -> Report[FloatArray]:
+    """The report of the checked configurations ``Q`` ``(N, n)`` for a bound request: J and H
+    from Pinocchio, every index from the kernel."""
+    J, H = fill_matrices(arm, Q, req.task, dynamics=req.dynamics)
+    res = kernel.evaluate(J, H, req.kernel_failures, rtol=req.rtol, tol=req.tol)
+    names, n, m = arm.joint_names, arm.n, req.task.m
+    d = res.dynamic_manipulability if req.dynamics else None
+    with np.errstate(divide="ignore", invalid="ignore"):
+        relative_dynamic = (
+            None if d is None else np.where(d[:, None] > 0, res.dynamic / d[:, None], np.nan)
+        )
+    intolerant = (res.relative == 0.0) & ~res.singular[:, None]
+
+    def result(c: int, L: Sequence[int], F: Sequence[int]) -> FailureResult[FloatArray]:
+        def col(a: FloatArray | None) -> FloatArray | None:
+            return None if a is None else a[:, c]
+
+        dyn = res.dynamic if req.dynamics else None
+        pub = res.published if req.dynamics else None
+        Ln, Fn = tuple(names[i] for i in L), tuple(names[i] for i in F)
+        kinds: dict[str, Any] = {"relative_index": res.relative[:, c]}
+        if not F:
+            kinds.update(
+                reduced_manipulability=res.reduced[:, c],
+                relative_manipulability=res.relative[:, c],
+                dynamic_locked=col(dyn),
+                dynamic_locked_published=col(pub),
+            )
+        elif not L:
+            kinds["dynamic_free"] = col(dyn)
+        else:
+            kinds.update(dynamic_mixed=col(dyn), dynamic_mixed_published=col(pub))
+        return FailureResult(
+            Ln, Fn, fault_intolerant=intolerant[:, c], relative_dynamic=col(relative_dynamic),
+            **kinds,
+        )  # fmt: skip
+
+    failures = req.kernel_failures
+    count = len(failures) - (1 if req.has_scenario else 0)
+    worst: dict[int, WorstCaseResult[FloatArray]] = {}
+    for k in range(1, req.failures + 1):
+        cols = [c for c in range(count) if len(failures[c][0]) == k]
+        rho = res.relative[:, cols]
+        wc = ix.WorstCase.of(rho, ix.failure_sets(n, k), ix.worst_case_bound(n, m, k))
+        worst[k] = WorstCaseResult(k, wc.value, wc.joints, wc.bound, names, rho, wc.sets)
+    scenario = None
+    if req.has_scenario:
+        scenario = result(count, req.locked, req.free)
+        scenario = FailureResult(  # the joints in the order named
+            tuple(names[i] for i in req.locked),
+            tuple(names[i] for i in req.free),
+            **{k: v for k, v in vars(scenario).items() if k not in ("locked", "free")},
+        )
     return Report(
         robot=arm.name,
         tip=arm.tip,
-        task=t.name,
-        task_rows=t.rows,
-        joints=arm.joint_names,
+        task=req.task.name,
+        task_rows=req.task.rows,
+        joints=names,
         q=Q,
         m=m,
         n=n,
         jacobian=J,
         inertia=H,
-        manipulability=float(ix.manipulability(J, rtol)),
-        min_singular_value=float(ix.min_singular_value(J, rtol)),
-        condition_number=float(ix.condition_number(J, rtol)),
-        dynamic_manipulability=at.d,
-        singular=singular,
-        failures=tuple(results),
+        manipulability=res.manipulability,
+        min_singular_value=res.min_singular_value,
+        condition_number=res.condition_number,
+        dynamic_manipulability=d,
+        singular=res.singular,
+        failures=tuple(result(c, *failures[c]) for c in range(count)),
         worst_case=worst,
-        scenario=at.scenario(L, F) if req.has_scenario else None,
-        dynamics_unavailable=None if dynamics else (arm.dynamics_problem or "not requested"),
+        scenario=scenario,
+        dynamics_unavailable=None if req.dynamics else (arm.dynamics_problem or "not requested"),
         tolerances=req.tolerances,
         joint_types=arm.joint_types,
     )
 
 
-class _Point:
-    """The indices of one configuration: J, H and the request, one failure set at a time."""
+def _concatenate(parts: list[Report[FloatArray]]) -> Report[FloatArray]:
+    """One report of the chunks' reports, in order."""
 
-    def __init__(
-        self,
-        J: FloatArray,
-        H: FloatArray | None,
-        names: tuple[str, ...],
-        singular: bool,
-        req: AnalysisRequest,
-    ) -> None:
-        self.J, self.H, self.names, self.singular = J, H, names, singular
-        self.rtol, self.tol = req.rtol, req.tol
-        self.d = self.dyn(ix.dynamic_manipulability)
+    def cat(values: list[Any]) -> Any:
+        return None if values[0] is None else np.concatenate(values)
 
-    def dyn(self, fn: Callable[..., object], *a: object) -> float | None:
-        """A dynamic index ``fn(J, H, *a)``, or ``None`` without H."""
-        if self.H is None:
-            return None
-        return float(fn(self.J, self.H, *a, rtol=self.rtol))  # type: ignore[arg-type]
+    def fr(items: list[FailureResult[FloatArray]]) -> FailureResult[FloatArray]:
+        first = items[0]
+        kw = {
+            k: cat([vars(x)[k] for x in items]) for k in vars(first) if k not in ("locked", "free")
+        }
+        return FailureResult(first.locked, first.free, **kw)
 
-    def rel_dyn(self, value: float | None) -> float | None:
-        """value / d (``nan`` where d = 0, ``None`` without dynamics)."""
-        if value is None or self.d is None:
-            return None
-        return float("nan") if self.d == 0.0 else value / self.d
-
-    def _intolerant(self, value: float | None) -> bool | None:
-        return None if self.singular else value == 0.0
-
-    def _names(self, S: Sequence[int]) -> tuple[str, ...]:
-        return tuple(self.names[i] for i in S)
-
-    def locked(self, S: tuple[int, ...], rho: float) -> FailureResult:
-        """The result of locking the joints ``S`` (rho_S given)."""
-        dl = self.dyn(ix.dynamic_locked, S)
-        red = 0.0 if self.singular else float(ix.reduced_manipulability(self.J, S, rtol=self.rtol))
-        return FailureResult(
-            locked=self._names(S),
-            reduced_manipulability=red,
-            relative_manipulability=rho,
-            fault_intolerant=self._intolerant(rho),
-            dynamic_locked=dl,
-            dynamic_locked_published=self.dyn(ix.dynamic_locked_published, S),
-            relative_dynamic=self.rel_dyn(dl),
+    first = parts[0]
+    worst = {
+        f: WorstCaseResult(
+            f,
+            cat([p.worst_case[f].relative_manipulability for p in parts]),
+            cat([p.worst_case[f].joint_indices for p in parts]),
+            wc.bound,
+            wc.joint_names,
+            cat([p.worst_case[f].all_values for p in parts]),
+            wc.sets,
         )
-
-    def free(self, S: tuple[int, ...]) -> FailureResult:
-        """The result of the joints ``S`` swinging free (needs H)."""
-        du = self.dyn(ix.dynamic_free, S)
-        return FailureResult(
-            locked=(),
-            free=self._names(S),
-            dynamic_free=du,
-            fault_intolerant=self._intolerant(du),
-            relative_dynamic=self.rel_dyn(du),
+        for f, wc in first.worst_case.items()
+    }
+    arrays = {
+        k: cat([vars(p)[k] for p in parts])
+        for k in (
+            "q", "jacobian", "inertia", "manipulability", "min_singular_value",
+            "condition_number", "dynamic_manipulability", "singular",
         )
-
-    def worst(self, wc: ix.WorstCase) -> WorstCaseResult:
-        """The worst case of one failure-set size."""
-        sing = self.singular
-        return WorstCaseResult(
-            f=wc.f,
-            joints=() if sing else self._names([int(i) for i in np.atleast_1d(wc.joints)]),
-            relative_manipulability=float(wc.value),
-            bound=wc.bound,
-            attaining=() if sing else tuple(self._names(s) for s in wc.attaining()),
-        )
-
-    def scenario(self, L: tuple[int, ...], F: tuple[int, ...]) -> FailureResult:
-        """The named scenario: ``L`` locked, ``F`` free-swinging."""
-        J, H, rtol = self.J, self.H, self.rtol
-        if not F:
-            rho = float(ix.relative_manipulability(J, L, rtol=rtol, tol=self.tol))
-            dl = self.dyn(ix.dynamic_locked, L)
-            return FailureResult(
-                locked=self._names(L),
-                reduced_manipulability=float(ix.reduced_manipulability(J, L, rtol=rtol)),
-                relative_manipulability=rho,
-                fault_intolerant=self._intolerant(rho),
-                dynamic_locked=dl,
-                dynamic_locked_published=self.dyn(ix.dynamic_locked_published, L),
-                relative_dynamic=self.rel_dyn(dl),
-            )
-        if H is None:
-            return FailureResult(locked=self._names(L), free=self._names(F))
-        if not L:
-            return self.free(F)
-        dm = self.dyn(ix.dynamic_mixed, L, F)
-        return FailureResult(
-            locked=self._names(L),
-            free=self._names(F),
-            dynamic_mixed=dm,
-            dynamic_mixed_published=self.dyn(ix.dynamic_mixed_published, L, F),
-            fault_intolerant=self._intolerant(dm),
-            relative_dynamic=self.rel_dyn(dm),
-        )
+    }  # fmt: skip
+    return replace(
+        first,
+        **arrays,
+        failures=tuple(fr([p.failures[c] for p in parts]) for c in range(len(first.failures))),
+        worst_case=worst,
+        scenario=None if first.scenario is None else fr([p.scenario for p in parts]),  # type: ignore[misc]
+    )

@@ -32,7 +32,7 @@ import io
 import math
 import os
 import textwrap
-from collections.abc import Callable, Sequence
+from collections.abc import Sequence
 from dataclasses import dataclass
 from typing import Any
 
@@ -40,9 +40,9 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from ftpin import indices as ix
-from ftpin.analysis.batch_indices import BatchIndices
+from ftpin import kernel
 from ftpin.analysis.matrices import fill_matrices
-from ftpin.analysis.request import DEFAULT_CHUNK, check_arm, check_chunk, check_tolerance
+from ftpin.analysis.request import DEFAULT_CHUNK, AnalysisRequest, check_arm, check_chunk
 from ftpin.arm import Arm
 from ftpin.errors import ConfigurationError, FtpinError
 from ftpin.execution import resolve_execution
@@ -151,42 +151,34 @@ class MapIndex:
     dynamic: bool
     label: str
 
-    def evaluate(self, bi: BatchIndices) -> FloatArray:
-        """The index for every row of a :class:`BatchIndices`, ``(N,)``."""
+    def failures(self, n: int) -> list[tuple[tuple[int, ...], tuple[int, ...]]]:
+        """The (locked, free) failures the kernel computes for this index on an n-joint arm."""
+        if self.kind in _WORST:
+            sets = [tuple(int(j) for j in s) for s in ix.failure_sets(n, self.f)]
+            return [((), s) if self.kind.endswith("free") else (s, ()) for s in sets]
+        if self.kind in _NAMED:
+            free = self.kind.endswith("dynamic_free")
+            return [((), self.joints) if free else (self.joints, ())]
+        return []
+
+    def evaluate(self, res: kernel.KernelResult) -> FloatArray:
+        """The index at every configuration of a kernel result, ``(N,)``."""
         k = self.kind
-        if k == "manipulability":
-            return bi.manipulability
-        if k == "min_singular_value":
-            return bi.min_singular_value
-        if k == "condition_number":
-            return bi.condition_number
-        if k == "dynamic_manipulability":
-            return bi.dynamic_manipulability
+        if k in _PLAIN:
+            return np.asarray(getattr(res, k), dtype=float)
+        field = "relative" if k in ("min_relative", "worst_relative", "relative") else "dynamic"
+        if k in ("min_reduced", "reduced"):
+            field = "reduced"
+        elif k.endswith("published"):
+            field = "published"
+        v = getattr(res, field)
         if k in _WORST:
-            sets = ix.failure_sets(bi.n, self.f)
-            if k in ("min_relative", "worst_relative"):
-                vals = bi.relative(sets)
-            elif k == "min_reduced":
-                vals = bi.reduced(sets)
-            elif k == "min_dynamic_locked":
-                vals = bi.dynamic_locked(sets)
-            else:
-                vals = bi.dynamic_free(sets)
-            return np.min(vals, axis=1)  # nan stays nan (singular rows)
-        S = [list(self.joints)]
-        if k == "relative":
-            return bi.relative(S)[:, 0]
-        if k == "reduced":
-            return bi.reduced(S)[:, 0]
-        fn: Callable[[], FloatArray]
-        if k.endswith("dynamic_locked"):
-            fn = lambda: bi.dynamic_locked(S)[:, 0]  # noqa: E731
-        elif k.endswith("dynamic_locked_published"):
-            fn = lambda: bi.dynamic_locked(S, published=True)[:, 0]  # noqa: E731
-        else:
-            fn = lambda: bi.dynamic_free(S)[:, 0]  # noqa: E731
-        v = fn()
-        return bi.relative_dynamic(v) if k.startswith("relative_") else v
+            return np.asarray(np.min(v, axis=1), dtype=float)  # nan stays nan (singular rows)
+        if k.startswith("relative_"):
+            d = res.dynamic_manipulability
+            with np.errstate(divide="ignore", invalid="ignore"):
+                return np.where(d > 0, v[:, 0] / np.where(d > 0, d, 1.0), np.nan)
+        return np.asarray(v[:, 0], dtype=float)
 
 
 def parse_map_index(name: str, arm: Arm) -> MapIndex:
@@ -456,9 +448,10 @@ def configuration_map(
     x_range: tuple[float, float] | None = None,
     y_range: tuple[float, float] | None = None,
     q: ArrayLike | None = None,
+    request: AnalysisRequest | None = None,
     task: str | Sequence[str] | Task | None = None,
-    rtol: float = ix.SINGULAR_RTOL,
-    tol: float = ix.INTOLERANT_TOL,
+    rtol: float | None = None,
+    tol: float | None = None,
     chunk: int = DEFAULT_CHUNK,
     progress: bool | None = None,
     client: Any = None,
@@ -475,8 +468,10 @@ def configuration_map(
         x_range, y_range: Ranges [rad | m] of the two joints; default their limits
             (``[-pi, pi]`` for unlimited joints). Both ends are grid points.
         q: Configuration of the other joints (n values); default ``arm.q_ref``.
+        request: The task and tolerances as an :class:`~ftpin.analysis.AnalysisRequest`, or:
         task: Task rows; default ``arm.default_task``.
         rtol, tol: Tolerances (:data:`ftpin.indices.SINGULAR_RTOL`, ``INTOLERANT_TOL``).
+            The index names the failures (and whether dynamics are needed).
         chunk: Configurations per chunk.
         progress: Progress bar (``None``: on a terminal, after 1 s).
         client, workers, scheduler: Where the chunks of grid points run: a Dask client, a
@@ -502,8 +497,8 @@ def configuration_map(
     cx, cy = arm.joint_indices(js)  # UnknownJointError lists the arm's joints
     gx, gy = _grid_sizes(grid)
     step = check_chunk(chunk)
-    rtol, tol = check_tolerance(rtol, "rtol"), check_tolerance(tol, "tol")
-    t = Task.parse(task if task is not None else arm.default_task)
+    req = AnalysisRequest.given(request, task=task, rtol=rtol, tol=tol)
+    t = Task.parse(req.task if req.task is not None else arm.default_task)
     if spec.dynamic:
         arm.require_dynamics()
     q0 = np.array(
@@ -538,7 +533,7 @@ def configuration_map(
     yr = rng_of(cy, y_range, "y_range")
     xs = np.linspace(xr[0], xr[1], gx)
     ys = np.linspace(yr[0], yr[1], gy)
-    job = _MapJob(arm, spec, t, q0, cx, cy, xs, ys, rtol, tol)
+    job = _MapJob(arm, spec, t, q0, cx, cy, xs, ys, req.rtol, req.tol)
     spans = [(s, min(s + step, gx * gy)) for s in range(0, gx * gy, step)]
     with resolve_execution(client, workers, scheduler) as ex:
         parts = ex.map(
@@ -592,5 +587,6 @@ def _map_chunk(job: _MapJob, span: tuple[int, int]) -> FloatArray:
     Q[:, job.cx] = job.xs[k % job.xs.size]
     Q[:, job.cy] = job.ys[k // job.xs.size]
     J, H = fill_matrices(job.arm, Q, job.task, dynamics=job.spec.dynamic)
-    bi = BatchIndices(J, H, rtol=job.rtol, tol=job.tol)
-    return np.asarray(job.spec.evaluate(bi), dtype=float)
+    failures = job.spec.failures(job.arm.n)
+    res = kernel.evaluate(J, H, failures, rtol=job.rtol, tol=job.tol)
+    return job.spec.evaluate(res)

@@ -1,115 +1,72 @@
-"""The result of an analysis: :class:`Report` and its parts, with JSON and text output."""
+"""The result of an analysis: :class:`Report`, for one configuration or a batch of them.
+
+A report has a batch shape: ``()`` for one configuration, ``(N,)`` for N. Every value field
+is a float (shape ``()``) or an array of the batch shape, ``report[k]`` is the report of
+configuration ``k`` (shape ``()``), and the same holds for its parts (:class:`FailureResult`,
+:class:`WorstCaseResult`). ``str(report)`` is the readable text (the table of one
+configuration, the sample statistics of a batch), :meth:`Report.summary` a short form, and
+:meth:`Report.to_dict` the JSON.
+"""
 
 from __future__ import annotations
 
 import math
 from collections.abc import Iterable, Iterator, Mapping
-from dataclasses import dataclass, field
-from typing import Any, Protocol, TypeVar
+from dataclasses import dataclass, field, fields, replace
+from typing import TYPE_CHECKING, Any, Generic, TypeVar
 
 import numpy as np
 from numpy.typing import NDArray
 
+from ftpin.analysis.errors import NotAnalysedError, ScenarioNotAnalysedError
 from ftpin.analysis.units import IndexUnits
-from ftpin.errors import FtpinKeyError
+from ftpin.errors import FtpinError
 
-__all__ = [
-    "FAILURE_FIELDS",
-    "FailureResult",
-    "NotAnalysedError",
-    "Report",
-    "ReportShape",
-    "ScenarioNotAnalysedError",
-    "WorstCaseMap",
-    "WorstCaseResult",
-    "failure_dict",
-    "find_failure",
-    "jsonable",
-    "report_dict",
-]
+if TYPE_CHECKING:  # pragma: no cover
+    from ftpin.analysis.statistics import SampleStatistics
 
+__all__ = ["FailureResult", "Report", "WorstCaseMap", "WorstCaseResult", "find_failure", "jsonable"]
 
 V = TypeVar("V")
+"""A value of a report: ``float`` for one configuration, an array of the batch shape for many."""
+T = TypeVar("T")
+FloatArray = NDArray[np.float64]
+Flag = bool | NDArray[np.bool_]
 
 
-class NotAnalysedError(FtpinKeyError):
-    """A result was asked for that the analysis did not compute (e.g. ``worst_case[99]``).
-
-    A ``KeyError`` too, so ``except KeyError`` keeps working.
-    """
-
-
-class ScenarioNotAnalysedError(NotAnalysedError):
-    """:meth:`Report.failure` was asked for a scenario that is not among its results.
-
-    Attributes:
-        locked, free: The scenario asked for.
-    """
-
-    def __init__(
-        self,
-        locked: Iterable[str],
-        free: Iterable[str],
-        failures: Iterable[Any],
-        scenario: Any | None,
-    ) -> None:
-        self.locked = tuple(locked)
-        self.free = tuple(free)
-        sizes = sorted({len(fr.locked) + len(fr.free) for fr in failures})
-        known = f"failure sets of size {', '.join(map(str, sizes))}" if sizes else "no failures"
-        if scenario is not None:
-            known += f" and the scenario locked={list(scenario.locked)} free={list(scenario.free)}"
-        super().__init__(
-            f"scenario locked={list(self.locked)} free={list(self.free)} was not analysed; "
-            f"the report holds {known} (joint names must be the arm's; raise failures= or "
-            "name the scenario with locked=/free= in the analysis)"
-        )
+def jsonable(x: Any) -> Any:
+    """Convert numpy values to JSON-ready Python; ``nan``/``inf`` become ``None``."""
+    if isinstance(x, np.ndarray):
+        return [jsonable(v) for v in x.tolist()] if x.ndim else jsonable(x.item())
+    if isinstance(x, (np.floating, float)):
+        v = float(x)
+        return v if math.isfinite(v) else None
+    if isinstance(x, np.integer):
+        return int(x)
+    if isinstance(x, np.bool_):
+        return bool(x)
+    if isinstance(x, Mapping):
+        return {str(k): jsonable(v) for k, v in x.items()}
+    if isinstance(x, (list, tuple)):
+        return [jsonable(v) for v in x]
+    return x
 
 
-class _Scenario(Protocol):
-    """A result that names its locked and free joints."""
-
-    @property
-    def locked(self) -> tuple[str, ...]: ...
-    @property
-    def free(self) -> tuple[str, ...]: ...
-
-
-R = TypeVar("R", bound=_Scenario)
+def _at(v: Any, k: int) -> Any:
+    """Entry k of a batch value as a Python scalar (``None`` stays ``None``)."""
+    if v is None:
+        return None
+    x = v[k]
+    return bool(x) if isinstance(x, np.bool_) else float(x)
 
 
-def find_failure(
-    failures: Iterable[R], scenario: R | None, locked: Iterable[str], free: Iterable[str]
-) -> R:
-    """The result among ``failures`` (then ``scenario``) whose joints are ``locked``/``free``.
-
-    The order of the names does not matter. What :meth:`Report.failure` and
-    :meth:`~ftpin.analysis.batch_report.BatchReport.failure` look up.
-
-    Args:
-        failures: Results with ``locked`` and ``free`` joint names.
-        scenario: The named scenario's result, or ``None``.
-        locked, free: The scenario asked for (joint names).
-
-    Raises:
-        ScenarioNotAnalysedError: No result has these joints (a ``KeyError`` too).
-    """
-    failures = tuple(failures)
-    locked, free = tuple(locked), tuple(free)
-    key = (frozenset(locked), frozenset(free))
-    for fr in (*failures, *(() if scenario is None else (scenario,))):
-        if (frozenset(fr.locked), frozenset(fr.free)) == key:
-            return fr
-    raise ScenarioNotAnalysedError(locked, free, failures, scenario)
-
-
-class WorstCaseMap(Mapping[int, V]):
+class WorstCaseMap(Mapping[int, T]):
     """Read-only mapping f -> worst case whose missing keys raise :class:`NotAnalysedError`."""
 
-    def __init__(self, items: Mapping[int, V]) -> None:
+    def __init__(self, items: Mapping[int, T]) -> None:
         self._items = dict(items)
 
-    def __getitem__(self, f: int) -> V:
+    def __getitem__(self, f: int) -> T:
         try:
             return self._items[f]
         except (KeyError, TypeError):
@@ -128,146 +85,165 @@ class WorstCaseMap(Mapping[int, V]):
         return repr(self._items)
 
 
-def jsonable(x: Any) -> Any:
-    """Convert numpy values to JSON-ready Python; ``nan``/``inf`` become ``None``."""
-    if isinstance(x, np.ndarray):
-        return [jsonable(v) for v in x.tolist()] if x.ndim else jsonable(x.item())
-    if isinstance(x, (np.floating, float)):
-        v = float(x)
-        return v if math.isfinite(v) else None
-    if isinstance(x, (np.integer,)):
-        return int(x)
-    if isinstance(x, (np.bool_,)):
-        return bool(x)
-    if isinstance(x, Mapping):
-        return {str(k): jsonable(v) for k, v in x.items()}
-    if isinstance(x, (list, tuple)):
-        return [jsonable(v) for v in x]
-    return x
-
-
 @dataclass(frozen=True)
-class FailureResult:
-    """Indices of one failure scenario.
+class FailureResult(Generic[V]):
+    """Indices of one failure scenario: floats for one configuration, arrays for a batch.
 
-    Fields that do not apply to the scenario are ``None`` (e.g. kinematic indices when some
-    joint swings free, dynamic indices when the arm has no inertia).
+    Fields that do not apply to the scenario are ``None`` (kinematic indices when some joint
+    swings free, dynamic indices without inertia). A fault-intolerant failure has every index
+    exactly 0 (docs/theory.md §3).
 
     Attributes:
         locked: Joints held at zero velocity (brake).
         free: Joints that swing free (zero torque).
         reduced_manipulability: w_S (4.3), units of J; locked-only scenarios.
         relative_manipulability: rho_S = w_S / w (4.4); locked-only scenarios.
-        fault_intolerant: rho_S == 0 (within :data:`ftpin.indices.INTOLERANT_TOL`), or the
-            dynamic index is 0 for scenarios with free joints.
+        fault_intolerant: Whether :attr:`relative_index` is 0 (at most
+            :data:`ftpin.indices.INTOLERANT_TOL`); ``None`` (False in a batch) where J is
+            singular.
         dynamic_locked: w(J_A (H_AA)^-1), physical (docs/theory.md §3 and §8); locked-only.
         dynamic_locked_published: w(J_A (H^-1)_AA), the dissertation's (4.10); locked-only.
         dynamic_free: w((J H^-1)[:, A]) (4.19); free-only.
         dynamic_mixed: w(J_R (H_RR)^-1 [:, A]); locked and free.
         dynamic_mixed_published: w(J_R (H^-1)_{R,A}) (4.23); locked and free.
         relative_dynamic: The scenario's (physical) dynamic index over d = w(J H^-1).
+        relative_index: The unit-free index that decides fault intolerance, in [0, 1]:
+            rho_L locked, rho^u_F = d^u_F / d free-swinging, rho_L rho^u_F mixed
+            (docs/theory.md §3); ``nan`` where J is singular.
     """
 
     locked: tuple[str, ...]
     free: tuple[str, ...] = ()
-    reduced_manipulability: float | None = None
-    relative_manipulability: float | None = None
-    fault_intolerant: bool | None = None
-    dynamic_locked: float | None = None
-    dynamic_locked_published: float | None = None
-    dynamic_free: float | None = None
-    dynamic_mixed: float | None = None
-    dynamic_mixed_published: float | None = None
-    relative_dynamic: float | None = None
+    reduced_manipulability: V | None = None
+    relative_manipulability: V | None = None
+    fault_intolerant: Flag | None = None
+    dynamic_locked: V | None = None
+    dynamic_locked_published: V | None = None
+    dynamic_free: V | None = None
+    dynamic_mixed: V | None = None
+    dynamic_mixed_published: V | None = None
+    relative_dynamic: V | None = None
+    relative_index: V | None = None
+
+    def __getitem__(self, k: int) -> FailureResult[float]:
+        """The result at configuration ``k`` of a batch."""
+        values = {f.name: _at(getattr(self, f.name), k) for f in fields(self)[2:]}
+        if values["relative_index"] is not None and math.isnan(values["relative_index"]):
+            values["fault_intolerant"] = None  # singular: neither tolerant nor intolerant
+        return FailureResult(self.locked, self.free, **values)
 
     def to_dict(self) -> dict[str, Any]:
         """JSON-ready dict with only the fields that apply to the scenario."""
-        return failure_dict(self)
-
-
-FAILURE_FIELDS: tuple[str, ...] = (
-    "reduced_manipulability",
-    "relative_manipulability",
-    "fault_intolerant",
-    "dynamic_locked",
-    "dynamic_locked_published",
-    "dynamic_free",
-    "dynamic_mixed",
-    "dynamic_mixed_published",
-    "relative_dynamic",
-)
-"""The index fields of a failure scenario, in report order (:class:`FailureResult`)."""
-
-
-def failure_dict(result: Any) -> dict[str, Any]:
-    """JSON-ready ``{locked, free, <fields that apply>}`` of a (batched) failure result."""
-    out: dict[str, Any] = {"locked": list(result.locked), "free": list(result.free)}
-    for name in FAILURE_FIELDS:
-        v = getattr(result, name)
-        if v is not None:
-            out[name] = jsonable(v)
-    return out
+        out: dict[str, Any] = {"locked": list(self.locked), "free": list(self.free)}
+        for f in fields(self)[2:]:
+            v = getattr(self, f.name)
+            if v is not None:
+                out[f.name] = jsonable(v)
+        return out
 
 
 @dataclass(frozen=True)
-class WorstCaseResult:
-    """Worst f-joint locked failure.
+class WorstCaseResult(Generic[V]):
+    """The worst f-joint locked failure, at one configuration or at each of a batch.
 
     Attributes:
         f: Number of failed joints.
-        joints: The set attaining the minimum (first in joint order on ties).
-        relative_manipulability: min over all C(n, f) sets of rho_S.
+        relative_manipulability: min over all C(n, f) sets of rho_S (``nan`` where J is
+            singular).
+        joint_indices: Columns of the set attaining it, ``(*shape, f)`` (first in joint order
+            on ties; ``-1`` where J is singular).
         bound: sqrt(C(r, f) / C(n, f)) (4.37).
-        attaining: Every set within 1e-9 of the minimum.
+        joint_names: The arm's joints (what :attr:`joint_indices` index).
+        all_values: rho_S of every set, ``(*shape, C(n, f))``, ordered as :attr:`sets`.
+        sets: The sets, ``(C(n, f), f)``.
     """
 
     f: int
-    joints: tuple[str, ...]
-    relative_manipulability: float
+    relative_manipulability: V
+    joint_indices: NDArray[np.intp]
     bound: float
-    attaining: tuple[tuple[str, ...], ...] = ()
+    joint_names: tuple[str, ...]
+    all_values: FloatArray
+    sets: NDArray[np.intp]
+
+    def _names(self, idx: NDArray[np.intp]) -> tuple[str, ...]:
+        return () if np.any(idx < 0) else tuple(self.joint_names[int(i)] for i in idx)
+
+    @property
+    def joints(self) -> Any:
+        """The worst set's joint names: a tuple for one configuration, a tuple of them (one per
+        configuration) for a batch; empty where J is singular."""
+        idx = self.joint_indices
+        if idx.ndim == 1:
+            return self._names(idx)
+        return tuple(self._names(row) for row in idx)
+
+    @property
+    def attaining(self) -> Any:
+        """Every set within 1e-9 of the minimum (names), per configuration for a batch."""
+
+        def one(v: float, values: FloatArray) -> tuple[tuple[str, ...], ...]:
+            if math.isnan(v):
+                return ()
+            return tuple(self._names(self.sets[c]) for c in np.nonzero(values <= v + 1e-9)[0])
+
+        if self.all_values.ndim == 1:
+            return one(float(self.relative_manipulability), self.all_values)  # type: ignore[arg-type]
+        rho = np.asarray(self.relative_manipulability)
+        return tuple(one(float(v), a) for v, a in zip(rho, self.all_values, strict=True))
+
+    def __getitem__(self, k: int) -> WorstCaseResult[float]:
+        """The worst case at configuration ``k`` of a batch."""
+        rho = np.asarray(self.relative_manipulability)
+        return replace(  # type: ignore[return-value]
+            self,
+            relative_manipulability=float(rho[k]),
+            joint_indices=self.joint_indices[k],
+            all_values=self.all_values[k],
+        )
 
     def to_dict(self) -> dict[str, Any]:
-        """JSON-ready dict."""
-        return {
-            "joints": list(self.joints),
+        """JSON-ready dict: joints and the sets attaining the minimum for one configuration,
+        the joint indices per configuration for a batch."""
+        head: dict[str, Any]
+        if self.joint_indices.ndim == 1:
+            head = {"joints": list(self.joints)}
+        else:
+            head = {"joint_indices": jsonable(self.joint_indices)}
+        out = {
+            **head,
             "relative_manipulability": jsonable(self.relative_manipulability),
             "bound": jsonable(self.bound),
-            "attaining": [list(s) for s in self.attaining],
         }
+        if self.joint_indices.ndim == 1:
+            out["attaining"] = [list(s) for s in self.attaining]
+        return out
 
 
-class ReportShape:
-    """What :class:`Report` and :class:`~ftpin.analysis.batch_report.BatchReport` derive
-    alike from their fields: the redundancy, the units, and the worst cases held as a
-    :class:`WorstCaseMap` (a mixin of the two frozen dataclasses; it holds no fields).
+def find_failure(
+    failures: Iterable[FailureResult[Any]],
+    scenario: FailureResult[Any] | None,
+    locked: Iterable[str],
+    free: Iterable[str],
+) -> FailureResult[Any]:
+    """The result among ``failures`` (then ``scenario``) whose joints are ``locked``/``free``,
+    the order of the names aside.
+
+    Raises:
+        ScenarioNotAnalysedError: No result has these joints (a ``KeyError`` too).
     """
-
-    m: int
-    n: int
-    task_rows: tuple[str, ...]
-    joint_types: tuple[str, ...]
-    worst_case: Mapping[int, Any]
-
-    def __post_init__(self) -> None:
-        if not isinstance(self.worst_case, WorstCaseMap):
-            object.__setattr__(self, "worst_case", WorstCaseMap(self.worst_case))
-
-    @property
-    def redundancy(self) -> int:
-        """r = n - m."""
-        return self.n - self.m
-
-    @property
-    def units(self) -> IndexUnits:
-        """The unit of every quantity, from the task rows and joint types (ftpin.analysis.units;
-        no joint types means all revolute)."""
-        return IndexUnits.of(self.task_rows, self.joint_types or ("revolute",) * self.n)
+    failures = tuple(failures)
+    locked, free = tuple(locked), tuple(free)
+    key = (frozenset(locked), frozenset(free))
+    for fr in (*failures, *(() if scenario is None else (scenario,))):
+        if (frozenset(fr.locked), frozenset(fr.free)) == key:
+            return fr
+    raise ScenarioNotAnalysedError(locked, free, failures, scenario)
 
 
 @dataclass(frozen=True)
-class Report(ReportShape):
-    """Fault-tolerance indices of an arm at one configuration.
+class Report(Generic[V]):
+    """Fault-tolerance indices of an arm at one configuration (shape ``()``) or a batch.
 
     Attributes:
         robot: Robot name.
@@ -275,16 +251,16 @@ class Report(ReportShape):
         task: Task name (e.g. ``"spatial"``, ``"vx,vy"``).
         task_rows: Row names of the task.
         joints: Arm joint names (columns of J).
-        q: Configuration [rad | m].
+        q: Configuration(s) ``(*shape, n)`` [rad | m].
         m, n: Task dimension and number of joints.
-        jacobian: J, ``(m, n)``.
-        inertia: H, ``(n, n)``, or ``None`` without dynamics.
+        jacobian: J, ``(*shape, m, n)``.
+        inertia: H, ``(*shape, n, n)``, or ``None`` without dynamics.
         manipulability: w (4.1); 0 when singular.
         min_singular_value: sigma_min; 0 when singular.
         condition_number: sigma_max / sigma_min (6.7); ``inf`` when singular.
         dynamic_manipulability: d = w(J H^-1) (4.8), or ``None`` without dynamics.
         singular: Whether J has lost rank (sigma_min <= rtol sigma_max).
-        failures: Every locked set of size 1..f and every free-swinging set of size 1..f.
+        failures: Every locked set of size 1..f, then every free-swinging one, size by size.
         worst_case: Keyed by f.
         scenario: The named ``locked``/``free`` scenario, if one was asked for.
         dynamics_unavailable: Why dynamic indices are missing, or ``None``.
@@ -298,51 +274,140 @@ class Report(ReportShape):
     task: str
     task_rows: tuple[str, ...]
     joints: tuple[str, ...]
-    q: NDArray[np.float64]
+    q: FloatArray
     m: int
     n: int
-    jacobian: NDArray[np.float64]
-    inertia: NDArray[np.float64] | None
-    manipulability: float
-    min_singular_value: float
-    condition_number: float
-    dynamic_manipulability: float | None
-    singular: bool
-    failures: tuple[FailureResult, ...]
-    worst_case: Mapping[int, WorstCaseResult]
-    scenario: FailureResult | None = None
+    jacobian: FloatArray
+    inertia: FloatArray | None
+    manipulability: V
+    min_singular_value: V
+    condition_number: V
+    dynamic_manipulability: V | None
+    singular: Flag
+    failures: tuple[FailureResult[V], ...]
+    worst_case: Mapping[int, WorstCaseResult[V]]
+    scenario: FailureResult[V] | None = None
     dynamics_unavailable: str | None = None
     tolerances: Mapping[str, float] = field(default_factory=dict)
     joint_types: tuple[str, ...] = ()
 
-    def failure(
-        self, locked: tuple[str, ...] | list[str] = (), free: tuple[str, ...] | list[str] = ()
-    ) -> FailureResult:
-        """The result for a given scenario among :attr:`failures` (order-insensitive).
+    def __post_init__(self) -> None:
+        if not isinstance(self.worst_case, WorstCaseMap):
+            object.__setattr__(self, "worst_case", WorstCaseMap(self.worst_case))
+
+    @property
+    def shape(self) -> tuple[int, ...]:
+        """The batch shape: ``()`` for one configuration, ``(N,)`` for N."""
+        return tuple(np.shape(self.q)[:-1])
+
+    @property
+    def redundancy(self) -> int:
+        """r = n - m."""
+        return self.n - self.m
+
+    @property
+    def units(self) -> IndexUnits:
+        """The unit of every quantity (:mod:`ftpin.analysis.units`)."""
+        return IndexUnits.of(self.task_rows, self.joint_types or ("revolute",) * self.n)
+
+    def __len__(self) -> int:
+        if not self.shape:
+            raise TypeError("a report of one configuration has no length (its shape is ())")
+        return self.shape[0]
+
+    def __getitem__(self, k: int) -> Report[float]:
+        """The report of configuration ``k`` (shape ``()``)."""
+        N = len(self)
+        if isinstance(k, bool) or not isinstance(k, (int, np.integer)) or not -N <= k < N:
+            raise IndexError(f"configuration index {k!r} out of range for a batch of {N}")
+        k = int(k) % N
+        return Report(
+            robot=self.robot,
+            tip=self.tip,
+            task=self.task,
+            task_rows=self.task_rows,
+            joints=self.joints,
+            q=self.q[k].copy(),
+            m=self.m,
+            n=self.n,
+            jacobian=self.jacobian[k].copy(),
+            inertia=None if self.inertia is None else self.inertia[k].copy(),
+            manipulability=_at(self.manipulability, k),
+            min_singular_value=_at(self.min_singular_value, k),
+            condition_number=_at(self.condition_number, k),
+            dynamic_manipulability=_at(self.dynamic_manipulability, k),
+            singular=bool(np.asarray(self.singular)[k]),
+            failures=tuple(fr[k] for fr in self.failures),
+            worst_case={f: wc[k] for f, wc in self.worst_case.items()},
+            scenario=None if self.scenario is None else self.scenario[k],
+            dynamics_unavailable=self.dynamics_unavailable,
+            tolerances=self.tolerances,
+            joint_types=self.joint_types,
+        )
+
+    def failure(self, locked: Iterable[str] = (), free: Iterable[str] = ()) -> FailureResult[V]:
+        """The result for a scenario among :attr:`failures` (order-insensitive).
 
         Raises:
             ScenarioNotAnalysedError: Scenario not analysed (a ``KeyError`` too).
         """
         return find_failure(self.failures, self.scenario, locked, free)
 
-    def to_dict(self) -> dict[str, Any]:
-        """JSON-ready dict; the keys documented in the README (``nan``/``inf`` -> ``null``)."""
-        return report_dict(
-            self,
-            {
-                "jacobian": jsonable(self.jacobian),
-                "inertia": jsonable(self.inertia) if self.inertia is not None else None,
-            },
-        )
+    def statistics(self) -> SampleStatistics:
+        """Sample statistics of a batch (:func:`ftpin.analysis.statistics.batch_statistics`)."""
+        from ftpin.analysis.statistics import batch_statistics
 
-    def to_text(self) -> str:
-        """A readable table (what ``ftpin analyze`` prints)."""
-        return _format(self)
+        return batch_statistics(self)
+
+    def to_dict(self) -> dict[str, Any]:
+        """JSON-ready dict; the keys documented in the README (``nan``/``inf`` -> ``null``). A
+        batch has ``count`` and no ``jacobian`` and ``inertia``; its values are lists."""
+        one = not self.shape
+        return {
+            "robot": self.robot,
+            "tip": self.tip,
+            "task": self.task,
+            "task_rows": list(self.task_rows),
+            "joints": list(self.joints),
+            **({} if one else {"count": len(self)}),
+            "q": jsonable(self.q),
+            "m": self.m,
+            "n": self.n,
+            **(
+                {"jacobian": jsonable(self.jacobian), "inertia": jsonable(self.inertia)}
+                if one
+                else {}
+            ),
+            "manipulability": jsonable(self.manipulability),
+            "min_singular_value": jsonable(self.min_singular_value),
+            "condition_number": jsonable(self.condition_number),
+            "dynamic_manipulability": jsonable(self.dynamic_manipulability),
+            "singular": jsonable(self.singular),
+            "failures": [fr.to_dict() for fr in self.failures],
+            "worst_case": {str(f): wc.to_dict() for f, wc in self.worst_case.items()},
+            "scenario": None if self.scenario is None else self.scenario.to_dict(),
+            "dynamics_unavailable": self.dynamics_unavailable,
+            "tolerances": dict(self.tolerances),
+            "joint_types": list(self.joint_types or ("revolute",) * self.n),
+            "units": self.units.to_dict(),
+        }
+
+    def summary(self) -> str:
+        """A short form: the intact arm's indices and the worst cases (one configuration), or
+        the sample statistics table (a batch)."""
+        if self.shape:
+            return str(self.statistics())
+        return "\n".join(_head(self) + _worst_lines(self))
 
     def __str__(self) -> str:
-        return self.to_text()
+        """The readable table of one configuration (what ``ftpin analyze`` prints), or the
+        sample statistics of a batch."""
+        if self.shape:
+            return self.summary()
+        return "\n".join(_head(self) + _single_lines(self) + _worst_lines(self) + _scenario(self))
 
 
+# --------------------------------------------------------------------------- text
 def _num(x: float | None, digits: int = 6) -> str:
     if x is None:
         return "-"
@@ -353,42 +418,7 @@ def _num(x: float | None, digits: int = 6) -> str:
     return f"{x:.{digits}g}"
 
 
-def report_dict(
-    r: Any, extra: Mapping[str, Any], before: Mapping[str, Any] | None = None
-) -> dict[str, Any]:
-    """The JSON dict of a :class:`Report` or :class:`~ftpin.analysis.BatchReport` (values per
-    configuration for a batch): ``before`` goes after the joints, ``extra`` after ``n``."""
-    return {
-        "robot": r.robot,
-        "tip": r.tip,
-        "task": r.task,
-        "task_rows": list(r.task_rows),
-        "joints": list(r.joints),
-        **(before or {}),
-        "q": jsonable(r.q),
-        "m": r.m,
-        "n": r.n,
-        **extra,
-        "manipulability": jsonable(r.manipulability),
-        "min_singular_value": jsonable(r.min_singular_value),
-        "condition_number": jsonable(r.condition_number),
-        "dynamic_manipulability": jsonable(r.dynamic_manipulability),
-        "singular": jsonable(r.singular),
-        "failures": [fr.to_dict() for fr in r.failures],
-        "worst_case": {str(f): wc.to_dict() for f, wc in r.worst_case.items()},
-        "scenario": r.scenario.to_dict() if r.scenario is not None else None,
-        "dynamics_unavailable": r.dynamics_unavailable,
-        "tolerances": dict(r.tolerances),
-        "joint_types": list(r.joint_types or ("revolute",) * r.n),
-        "units": r.units.to_dict(),
-    }
-
-
-def _unit(u: str) -> str:
-    return f"[{u}]"
-
-
-def _q_line(r: Report, units: IndexUnits) -> str:
+def _q_line(r: Report[Any], units: IndexUnits) -> str:
     """The configuration: revolute joints in degrees, prismatic ones in metres."""
     linear = [u == "m" for u in units.q]
     values = [
@@ -399,30 +429,7 @@ def _q_line(r: Report, units: IndexUnits) -> str:
     return f"{label}: " + "  ".join(values)
 
 
-_SCENARIO_UNITS = {
-    "reduced_manipulability": "manipulability",
-    "relative_manipulability": "relative",
-    "relative_dynamic": "relative",
-}
-
-
-def _scenario_lines(r: Report, units: IndexUnits) -> list[str]:
-    s = r.scenario
-    if s is None:
-        return []
-    lines = ["", f"scenario: locked [{', '.join(s.locked)}]  free [{', '.join(s.free)}]"]
-    for k, v in s.to_dict().items():
-        if k in ("locked", "free"):
-            continue
-        if isinstance(v, bool):
-            lines.append(f"  {k:<26} {v}")
-            continue
-        u = getattr(units, _SCENARIO_UNITS.get(k, "dynamic"))
-        lines.append(f"  {k:<26} {_num(v)} {_unit(u)}")
-    return lines
-
-
-def _format(r: Report) -> str:
+def _head(r: Report[Any]) -> list[str]:
     u = r.units
     lines = [
         f"robot {r.robot}   tool frame {r.tip}   task {r.task} ({' '.join(r.task_rows)})",
@@ -434,50 +441,98 @@ def _format(r: Report) -> str:
         lines.append(
             "SINGULAR configuration: J has lost rank; relative manipulabilities are undefined."
         )
-    d_unit = _unit(u.dynamic) if r.dynamic_manipulability is not None else ""
+    d_unit = f"[{u.dynamic}]" if r.dynamic_manipulability is not None else ""
     lines += [
-        f"manipulability w            {_num(r.manipulability)} {_unit(u.manipulability)}",
-        f"min singular value          {_num(r.min_singular_value)} {_unit(u.min_singular_value)}",
-        f"condition number            {_num(r.condition_number)} {_unit(u.condition_number)}",
+        f"manipulability w            {_num(r.manipulability)} [{u.manipulability}]",
+        f"min singular value          {_num(r.min_singular_value)} [{u.min_singular_value}]",
+        f"condition number            {_num(r.condition_number)} [{u.condition_number}]",
         f"dynamic manipulability d    {_num(r.dynamic_manipulability)} {d_unit}".rstrip(),
     ]
     if r.dynamics_unavailable:
         lines.append(f"(dynamic indices unavailable: {r.dynamics_unavailable})")
+    return lines
+
+
+def _single_lines(r: Report[Any]) -> list[str]:
     singles = [fr for fr in r.failures if len(fr.locked) == 1 and not fr.free]
+    if not singles:
+        return []
+    u = r.units
     frees = {fr.free[0]: fr for fr in r.failures if len(fr.free) == 1 and not fr.locked}
-    if singles:
-        lines += [
-            "",
-            "single joint failures (! = fault-intolerant: rho = 0)",
-            f"  {'joint':<22} {'rho locked':>11} {'d locked':>11} {'d published':>11} "
-            f"{'d free':>11}",
-            f"  {'':<22} {_unit(u.relative):>11} "
-            + " ".join(
-                f"{_unit(u.dynamic) if r.dynamic_manipulability is not None else '':>11}"
-                for _ in range(3)
-            ),
-        ]
-        for fr in singles:
-            j = fr.locked[0]
-            fz = frees.get(j)
-            mark = "!" if fr.fault_intolerant else " "
-            free_mark = "!" if fz is not None and fz.fault_intolerant else " "
-            lines.append(
-                f"{mark} {j:<22} {_num(fr.relative_manipulability):>11} "
-                f"{_num(fr.dynamic_locked):>11} {_num(fr.dynamic_locked_published):>11} "
-                f"{_num(fz.dynamic_free if fz else None):>11}{free_mark}"
-            )
-    if r.worst_case:
-        lines += [
-            "",
-            "worst case over all locked sets of size f",
-            f"  {'f':>2} {'rho min':>10} {'bound':>10}  joints   (rho, bound {_unit(u.relative)})",
-        ]
-        for f, wc in r.worst_case.items():
-            mark = "!" if wc.relative_manipulability == 0 else " "
-            lines.append(
-                f"{mark} {f:>2} {_num(wc.relative_manipulability):>10} "
-                f"{_num(wc.bound):>10}  {', '.join(wc.joints)}"
-            )
-    lines += _scenario_lines(r, u)
-    return "\n".join(lines)
+    tol = r.tolerances.get("intolerant_tol")
+    rule = f" <= {tol:g}" if tol is not None else " = 0"
+    dyn = f"[{u.dynamic}]" if r.dynamic_manipulability is not None else ""
+    lines = [
+        "",
+        f"single joint failures (! = fault-intolerant: relative index{rule}, then every "
+        "index 0; the index is rho locked, d free / d free-swinging)",
+        f"  {'joint':<22} {'rho locked':>11} {'d locked':>11} {'d published':>11} {'d free':>11}",
+        f"  {'':<22} {'[' + u.relative + ']':>11} " + " ".join(f"{dyn:>11}" for _ in range(3)),
+    ]
+    for fr in singles:
+        j = fr.locked[0]
+        fz = frees.get(j)
+        mark = "!" if fr.fault_intolerant else " "
+        free_mark = "!" if fz is not None and fz.fault_intolerant else " "
+        lines.append(
+            f"{mark} {j:<22} {_num(fr.relative_manipulability):>11} "
+            f"{_num(fr.dynamic_locked):>11} {_num(fr.dynamic_locked_published):>11} "
+            f"{_num(fz.dynamic_free if fz else None):>11}{free_mark}"
+        )
+    return lines
+
+
+def _worst_lines(r: Report[Any]) -> list[str]:
+    if not r.worst_case:
+        return []
+    lines = [
+        "",
+        "worst case over all locked sets of size f",
+        f"  {'f':>2} {'rho min':>10} {'bound':>10}  joints   (rho, bound [{r.units.relative}])",
+    ]
+    for f, wc in r.worst_case.items():
+        mark = "!" if wc.relative_manipulability == 0 else " "
+        lines.append(
+            f"{mark} {f:>2} {_num(wc.relative_manipulability):>10} "
+            f"{_num(wc.bound):>10}  {', '.join(wc.joints)}"
+        )
+    return lines
+
+
+_SCENARIO_UNITS = {
+    "reduced_manipulability": "manipulability",
+    "relative_manipulability": "relative",
+    "relative_dynamic": "relative",
+    "relative_index": "relative",
+}
+
+
+def _scenario(r: Report[Any]) -> list[str]:
+    s = r.scenario
+    if s is None:
+        return []
+    units = r.units
+    lines = ["", f"scenario: locked [{', '.join(s.locked)}]  free [{', '.join(s.free)}]"]
+    for k, v in s.to_dict().items():
+        if k in ("locked", "free"):
+            continue
+        if isinstance(v, bool):
+            lines.append(f"  {k:<26} {v}")
+            continue
+        u = getattr(units, _SCENARIO_UNITS.get(k, "dynamic"))
+        lines.append(f"  {k:<26} {_num(v)} [{u}]")
+    return lines
+
+
+def check_report(report: object, *, batch: bool | None = None) -> Report[Any]:
+    """``report``, checked to be a :class:`Report` (of a batch, or of one configuration).
+
+    Raises:
+        FtpinError: Not a report, or not of the shape asked for.
+    """
+    if not isinstance(report, Report):
+        raise FtpinError(f"expected an ftpin.analysis.Report; got {type(report).__name__}")
+    if batch is not None and bool(report.shape) != batch:
+        what = "a batch (ftpin.analyze of an (N, n) array)" if batch else "one configuration"
+        raise FtpinError(f"expected the report of {what}; got one of shape {report.shape}")
+    return report

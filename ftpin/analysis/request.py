@@ -1,16 +1,19 @@
-"""What an analysis is asked to compute: :class:`AnalysisRequest`, checked once.
+"""What an analysis is asked to compute, as one frozen value: :class:`AnalysisRequest`.
 
-``ftpin.analyze``, the batched analysis, the sample statistics and the viewer take the same
-settings -- task rows, the largest failure-set size f, a named scenario of locked and
-free-swinging joints, whether to compute dynamic indices, and the two tolerances. They are
-checked here, once, against the arm, and travel as one frozen value.
+``ftpin.analyze``, :func:`~ftpin.analysis.iter_analyze`, the sample statistics and the
+configuration maps take ``request=AnalysisRequest(...)`` or the same settings as keywords
+(not both). The request checks its own values when it is made; :meth:`AnalysisRequest.bind`
+checks it once against the arm and gives the :class:`BoundRequest` that the inner code
+receives and never checks again.
 """
 
 from __future__ import annotations
 
 import math
-from collections.abc import Iterable, Sequence
+from collections.abc import Sequence
 from dataclasses import dataclass
+from functools import cached_property
+from typing import Any
 
 import numpy as np
 
@@ -22,14 +25,14 @@ from ftpin.tasks import Task
 __all__ = [
     "DEFAULT_CHUNK",
     "AnalysisRequest",
+    "BoundRequest",
     "check_arm",
     "check_chunk",
-    "check_tolerance",
     "default_failures",
 ]
 
 DEFAULT_CHUNK: int = 4096
-"""Configurations per chunk: the working memory of the batched math is O(chunk n^2)."""
+"""Configurations per chunk (what a progress bar counts and a Dask task holds at least)."""
 
 
 def check_arm(arm: object) -> Arm:
@@ -62,12 +65,7 @@ def check_chunk(chunk: object) -> int:
     return int(chunk)
 
 
-def check_tolerance(value: object, name: str) -> float:
-    """A relative tolerance, checked to be a real number in [0, 1).
-
-    Raises:
-        FtpinError: Not a finite real number in [0, 1) (names the tolerance).
-    """
+def _tolerance(value: object, name: str) -> float:
     if isinstance(value, bool) or not isinstance(value, (int, float, np.integer, np.floating)):
         raise FtpinError(f"{name} must be a real number in [0, 1); got {value!r}")
     v = float(value)
@@ -76,115 +74,133 @@ def check_tolerance(value: object, name: str) -> float:
     return v
 
 
+def _joints(value: object, what: str) -> tuple[str | int, ...]:
+    if isinstance(value, (str, int, np.integer)):
+        return (value.item() if isinstance(value, np.integer) else value,)
+    try:
+        return tuple(value)  # type: ignore[call-overload]
+    except TypeError:
+        raise FailureSetError(
+            f"{what} must be joint names or column indices; got {value!r}"
+        ) from None
+
+
 @dataclass(frozen=True)
 class AnalysisRequest:
-    """The settings of one analysis, checked against its arm.
-
-    Build it with :meth:`of`; every analysis entry point takes the loose keyword arguments
-    and builds one.
+    """The settings of an analysis; each is checked when the request is made.
 
     Attributes:
-        task: Task rows.
-        failures: Largest failure-set size f (1..n).
-        locked: Column indices of the named scenario's locked joints, in the order named.
-        free: Column indices of its free-swinging joints, in the order named.
-        dynamics: Whether dynamic indices are computed.
-        rtol: Rank tolerance (:data:`ftpin.indices.SINGULAR_RTOL`).
-        tol: Fault-intolerance tolerance (:data:`ftpin.indices.INTOLERANT_TOL`).
+        task: Task rows (``spatial``, ``position``, ``"vx,vy"``, ...); ``None``: the arm's
+            default task.
+        failures: Largest failure-set size f; ``None``: min(2, r), at least 1.
+        locked: Joints (names or columns) of a named scenario that are locked.
+        free: Joints of the named scenario that swing free.
+        dynamics: Compute dynamic indices; ``None``: when the arm has physical inertia.
+        rtol: Rank tolerance in [0, 1) (:data:`ftpin.indices.SINGULAR_RTOL`).
+        tol: Fault-intolerance tolerance in [0, 1) (:data:`ftpin.indices.INTOLERANT_TOL`).
+
+    Raises:
+        TaskError: Unknown task row.
+        FailureSetError: ``failures`` not a positive integer, or joints that are not names
+            or columns.
+        FtpinError: ``dynamics`` not a bool or ``None``, a tolerance outside [0, 1).
     """
 
-    task: Task
-    failures: int
-    locked: tuple[int, ...] = ()
-    free: tuple[int, ...] = ()
-    dynamics: bool = False
+    task: str | Sequence[str] | Task | None = None
+    failures: int | None = None
+    locked: Sequence[str | int] | str | int = ()
+    free: Sequence[str | int] | str | int = ()
+    dynamics: bool | None = None
     rtol: float = ix.SINGULAR_RTOL
     tol: float = ix.INTOLERANT_TOL
 
-    @classmethod
-    def of(
-        cls,
-        arm: Arm,
-        *,
-        task: str | Sequence[str] | Task | None = None,
-        failures: int | None = None,
-        locked: Iterable[str | int] = (),
-        free: Iterable[str | int] = (),
-        dynamics: bool | None = None,
-        rtol: float = ix.SINGULAR_RTOL,
-        tol: float = ix.INTOLERANT_TOL,
-    ) -> AnalysisRequest:
-        """Check the settings of an analysis of ``arm``.
+    def __post_init__(self) -> None:
+        set_ = object.__setattr__
+        if self.task is not None and not isinstance(self.task, Task):
+            set_(self, "task", Task.parse(self.task))
+        f = self.failures
+        if f is not None:
+            if isinstance(f, bool) or not isinstance(f, (int, np.integer)) or f < 1:
+                raise FailureSetError(f"failures must be a positive integer; got {f!r}")
+            set_(self, "failures", int(f))
+        set_(self, "locked", _joints(self.locked, "locked"))
+        set_(self, "free", _joints(self.free, "free"))
+        if self.dynamics is not None:
+            if not isinstance(self.dynamics, (bool, np.bool_)):
+                raise FtpinError(f"dynamics must be True, False or None; got {self.dynamics!r}")
+            set_(self, "dynamics", bool(self.dynamics))
+        set_(self, "rtol", _tolerance(self.rtol, "rtol"))
+        set_(self, "tol", _tolerance(self.tol, "tol"))
 
-        Args:
-            arm: The arm.
-            task: Task rows; default ``arm.default_task``.
-            failures: Largest failure-set size f; default min(2, r) (at least 1).
-            locked: Joints of the named scenario that are locked (names or columns).
-            free: Joints of the named scenario that swing free.
-            dynamics: Compute dynamic indices; default: when the arm has physical inertia.
-            rtol: Rank tolerance in [0, 1).
-            tol: Fault-intolerance tolerance in [0, 1).
+    @classmethod
+    def given(cls, request: AnalysisRequest | None, **keywords: Any) -> AnalysisRequest:
+        """``request``, or a request of the keywords that are not ``None`` (not both).
 
         Raises:
-            TaskError: Unknown task row, or a task that is not a name or rows.
+            FtpinError: Both a request and keywords, or a request that is not one.
+        """
+        named = {k: v for k, v in keywords.items() if v is not None and v != ()}
+        if request is None:
+            return cls(**named)
+        if not isinstance(request, AnalysisRequest):
+            raise FtpinError(f"request must be an AnalysisRequest; got {request!r:.80}")
+        if named:
+            raise FtpinError(
+                f"give request= or the settings {', '.join(sorted(named))} as keywords, not both"
+            )
+        return request
+
+    def bind(self, arm: Arm) -> BoundRequest:
+        """The request checked against ``arm`` (once; the inner code receives the result).
+
+        Raises:
+            FtpinError: ``arm`` is not an :class:`~ftpin.arm.Arm`.
             FailureSetError: f out of range, a joint both locked and free or named twice,
                 every joint failed, or free joints with ``dynamics=False``.
             UnknownJointError: ``locked``/``free`` name a joint that is not an arm joint.
             DynamicsUnavailableError: Dynamic indices asked for (``dynamics=True`` or free
                 joints) on an arm without physical inertia.
-            FtpinError: A tolerance that is not a real number in [0, 1).
             LimitError: More failure sets than :data:`ftpin.limits.MAX_FAILURE_SETS`.
-            FtpinError: ``arm`` is not an :class:`~ftpin.arm.Arm`.
         """
         check_arm(arm)
-        t = Task.parse(arm.default_task if task is None else task)
+        t = Task.parse(arm.default_task if self.task is None else self.task)
         n = arm.n
-        f = default_failures(n, t.m) if failures is None else ix.check_failure_count(failures, n)
+        f = default_failures(n, t.m) if self.failures is None else self.failures
         ix.count_failure_sets(n, f)
-        L = arm.joint_indices(locked)
-        F = arm.joint_indices(free)
+        L = tuple(arm.joint_indices(self.locked))
+        F = tuple(arm.joint_indices(self.free))
         ix.check_disjoint(L, F, arm.joint_names)
         if len(L) + len(F) >= n and (L or F):
             raise FailureSetError(f"the scenario fails all {n} joints; at least one must work")
-        if dynamics is None:
-            dyn = arm.has_dynamics
-        elif not isinstance(dynamics, (bool, np.bool_)):
-            raise FtpinError(f"dynamics must be True, False or None; got {dynamics!r}")
-        else:
-            dyn = bool(dynamics)
-            if dyn:
-                arm.require_dynamics()
-        if F and not dyn:
-            # a free-swinging failure only has dynamic indices: asking for one asks for dynamics
+        dyn = arm.has_dynamics if self.dynamics is None else self.dynamics
+        if dyn or F:
             arm.require_dynamics()
+        if F and not dyn:
             raise FailureSetError(
                 "free-swinging joints have only dynamic indices; do not switch "
                 "dynamics off for a scenario with free joints"
             )
-        return cls(
-            task=t,
-            failures=f,
-            locked=tuple(L),
-            free=tuple(F),
-            dynamics=bool(dyn),
-            rtol=check_tolerance(rtol, "rtol"),
-            tol=check_tolerance(tol, "tol"),
-        )
+        return BoundRequest(t, f, L, F, bool(dyn), self.rtol, self.tol, arm.n)
 
-    def failure_sets(self, n: int) -> int:
-        """Failure sets analysed per configuration of an n-joint arm: sum of C(n, k), k <= f."""
-        return sum(math.comb(n, k) for k in range(1, self.failures + 1))
 
-    def bytes_per_configuration(self, n: int) -> int:
-        """Estimated memory a batch report keeps per configuration [bytes]: q, J, H, the
-        summary indices, and about seven numbers per failure set (rho, w_S, three locked
-        and two free-swinging dynamic values), eight bytes each."""
-        per_set = 7 if self.dynamics else 2
-        m = self.task.m
-        return 8 * (
-            n + m * n + (n * n if self.dynamics else 0) + 6 + per_set * self.failure_sets(n)
-        )
+@dataclass(frozen=True)
+class BoundRequest:
+    """An :class:`AnalysisRequest` checked against an arm of ``n`` joints: every setting
+    resolved (the task, f, the scenario's joints as columns in the order named, dynamics).
+
+    Attributes:
+        task, failures, locked, free, dynamics, rtol, tol: As :class:`AnalysisRequest`.
+        n: The arm's number of joints.
+    """
+
+    task: Task
+    failures: int
+    locked: tuple[int, ...]
+    free: tuple[int, ...]
+    dynamics: bool
+    rtol: float
+    tol: float
+    n: int
 
     @property
     def has_scenario(self) -> bool:
@@ -195,3 +211,23 @@ class AnalysisRequest:
     def tolerances(self) -> dict[str, float]:
         """The tolerances as reported: ``{"singular_rtol": rtol, "intolerant_tol": tol}``."""
         return {"singular_rtol": self.rtol, "intolerant_tol": self.tol}
+
+    @cached_property
+    def kernel_failures(self) -> tuple[tuple[tuple[int, ...], tuple[int, ...]], ...]:
+        """(locked, free) columns of every failure the kernel computes, in report order: per
+        size k = 1..f the locked sets, then (with dynamics) the free ones; the scenario last."""
+        out: list[tuple[tuple[int, ...], tuple[int, ...]]] = []
+        for k in range(1, self.failures + 1):
+            sets = [tuple(int(j) for j in s) for s in ix.failure_sets(self.n, k)]
+            out += [(s, ()) for s in sets]
+            if self.dynamics:
+                out += [((), s) for s in sets]
+        if self.has_scenario:
+            out.append((tuple(sorted(self.locked)), tuple(sorted(self.free))))
+        return tuple(out)
+
+    def bytes_per_configuration(self) -> int:
+        """Estimated memory a batch report keeps per configuration [bytes]: q, J, H, the
+        summary indices, and four numbers per failure (eight bytes each)."""
+        m, n = self.task.m, self.n
+        return 8 * (n + m * n + (n * n if self.dynamics else 0) + 6 + 4 * len(self.kernel_failures))

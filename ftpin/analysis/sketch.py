@@ -1,6 +1,6 @@
 """A mergeable quantile sketch with a relative-error guarantee (DDSketch).
 
-The sample statistics of :mod:`ftpin.analysis.stats` keep every value when they fit
+The sample statistics of :mod:`ftpin.analysis.statistics` keep every value when they fit
 :data:`ftpin.limits.MAX_STATISTICS_MB` (exact quantiles). Above that they keep, per summary
 index, a :class:`QuantileSketch`: the log-bucket histogram of DDSketch (Masson, Rim & Lee,
 "DDSketch: a fast and fully-mergeable quantile sketch with relative-error guarantees",
@@ -34,19 +34,15 @@ from typing import Any
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from ftpin.errors import FtpinError
+from ftpin.analysis.errors import SketchError
 
-__all__ = ["DEFAULT_RELATIVE_ERROR", "QuantileSketch", "SketchError"]
+__all__ = ["DEFAULT_RELATIVE_ERROR", "QuantileSketch"]
 
 DEFAULT_RELATIVE_ERROR: float = 1e-3
 """Relative accuracy alpha of the quantile sketches of the sample statistics [1]."""
 
 _ALPHA_RANGE = (1e-6, 0.5)
 IntArray = NDArray[np.int64]
-
-
-class SketchError(FtpinError, ValueError):
-    """A bad relative accuracy, or merging sketches of different accuracies."""
 
 
 class _Store:

@@ -1,21 +1,23 @@
-"""Sample statistics of the fault-tolerance indices: the values, their accumulation, plots.
+"""Sample statistics of the fault-tolerance indices over many configurations.
 
-Over N configurations (random within the joint limits, or given), the distribution of each
-summary index -- minimum, quantiles, mean -- and the fraction of configurations where some
-single (double, ...) locked or free-swinging failure is fault-intolerant, plus a histogram
-plot. :mod:`ftpin.analysis.stats` streams the configurations in chunks through
-:func:`ftpin.analysis.batch.iter_analyze`, so the working memory is O(chunk). What is kept
-per summary index is either
+Over N configurations (random within the joint limits, :func:`sample_statistics`, or given,
+:func:`statistics_of`), the distribution of each summary index -- minimum, quantiles, mean --
+and the fraction of configurations where some single (double, ...) locked or free-swinging
+failure is fault-intolerant, plus a histogram plot. The configurations are analysed in chunks
+(:func:`~ftpin.analysis.analyze.analyze_chunk`), so the working memory is O(chunk); the chunks
+of :func:`sample_statistics` run through :meth:`ftpin.execution.Execution.imap`, in this
+process or on Dask workers, each returning a small :class:`StatisticsAccumulator` that is
+merged in chunk order as it arrives. What is kept per summary index is either
 
 * every value (one float64 per configuration and summary index: about 10 values, 80 MB for
   10^6 configurations), so that the quantiles are exact (numpy's linear interpolation) and
   the mean and standard deviation are numpy's over all values; or
-* (``relative_error`` alpha given, the default of :func:`~ftpin.analysis.stats.sample_statistics`
-  above :data:`ftpin.limits.MAX_STATISTICS_MB`) a :class:`~ftpin.analysis.sketch.QuantileSketch`
-  and the :class:`Moments` of each batch: every reported quantile is then within relative
+* (``relative_error`` alpha, the default of :func:`sample_statistics` above
+  :data:`ftpin.limits.MAX_STATISTICS_MB`) a :class:`~ftpin.analysis.sketch.QuantileSketch`
+  and the :class:`Moments` of each chunk: every reported quantile is then within relative
   alpha of the value whose rank is the requested one (``floor(q (N - 1))``, numpy's
   ``method="lower"``), min, max and the counts are exact, and the mean and standard deviation
-  come from per-batch sums merged in batch order (Chan, Golub & LeVeque 1979), so they equal
+  come from per-chunk sums merged in chunk order (Chan, Golub & LeVeque 1979), so they equal
   the exact ones to rounding. The memory is then bounded by the range of the values, not N.
 
 Summary indices (one value per configuration):
@@ -38,20 +40,28 @@ import io
 import os
 from collections.abc import Iterable, Mapping, Sequence
 from dataclasses import dataclass, field
-from typing import Any, Protocol
+from typing import Any
 
 import numpy as np
-from numpy.typing import NDArray
+from numpy.typing import ArrayLike, NDArray
 
-from ftpin.analysis.report import jsonable
-from ftpin.analysis.sketch import QuantileSketch
+from ftpin import limits
+from ftpin.analysis.analyze import analyze_chunk
+from ftpin.analysis.report import Report, check_report, jsonable
+from ftpin.analysis.request import DEFAULT_CHUNK, AnalysisRequest, BoundRequest, check_chunk
+from ftpin.analysis.sketch import DEFAULT_RELATIVE_ERROR, QuantileSketch
 from ftpin.analysis.units import IndexUnits
+from ftpin.arm import Arm, check_seed
 from ftpin.errors import ConfigurationError, FtpinError
+from ftpin.execution import resolve_execution
 from ftpin.io.files import as_path, check_writable, write_bytes_atomic
+from ftpin.limits import limit_error
+from ftpin.progress import progress_bar
+from ftpin.tasks import Task
 
 __all__ = [
     "DEFAULT_QUANTILES",
-    "BatchLike",
+    "TASK_CONFIGURATIONS",
     "IndexStatistics",
     "Moments",
     "SampleStatistics",
@@ -61,58 +71,14 @@ __all__ = [
     "check_quantiles",
     "image_format",
     "plot_histogram",
+    "sample_statistics",
+    "statistics_of",
 ]
 
 FloatArray = NDArray[np.float64]
 
 DEFAULT_QUANTILES: tuple[float, ...] = (0.01, 0.05, 0.25, 0.5, 0.75, 0.95, 0.99)
 """Quantiles reported by default (besides min, max and mean)."""
-
-
-class _WorstLike(Protocol):
-    @property
-    def relative_manipulability(self) -> FloatArray: ...
-    @property
-    def bound(self) -> float: ...
-
-
-class _FailureLike(Protocol):
-    @property
-    def locked(self) -> tuple[str, ...]: ...
-    @property
-    def free(self) -> tuple[str, ...]: ...
-    @property
-    def dynamic_locked(self) -> FloatArray | None: ...
-    @property
-    def dynamic_free(self) -> FloatArray | None: ...
-
-
-class BatchLike(Protocol):
-    """What the statistics read of a batch report (:class:`~ftpin.analysis.BatchReport`)."""
-
-    @property
-    def robot(self) -> str: ...
-    @property
-    def task(self) -> str: ...
-    @property
-    def joints(self) -> tuple[str, ...]: ...
-    @property
-    def singular(self) -> NDArray[np.bool_]: ...
-    @property
-    def manipulability(self) -> FloatArray: ...
-    @property
-    def min_singular_value(self) -> FloatArray: ...
-    @property
-    def condition_number(self) -> FloatArray: ...
-    @property
-    def dynamic_manipulability(self) -> FloatArray | None: ...
-    @property
-    def failures(self) -> Sequence[_FailureLike]: ...
-    @property
-    def worst_case(self) -> Mapping[int, _WorstLike]: ...
-    @property
-    def units(self) -> IndexUnits: ...
-    def __len__(self) -> int: ...
 
 
 @dataclass(frozen=True)
@@ -315,7 +281,7 @@ class SampleStatistics:
             else {"sketch": {"relative_error": self.relative_error}},
         }
 
-    def to_text(self) -> str:
+    def __str__(self) -> str:
         """A readable table."""
         src = f"seed {self.seed}" if self.seed is not None else "given configurations"
         lines = [
@@ -351,9 +317,6 @@ class SampleStatistics:
             )
         return "\n".join(lines)
 
-    def __str__(self) -> str:
-        return self.to_text()
-
     def histogram(
         self, index: str, path: str | os.PathLike[str], *, bins: int = 50, force: bool = False
     ) -> None:
@@ -371,7 +334,7 @@ def _fmt(x: float) -> str:
 class StatisticsAccumulator:
     """Per-configuration summary values of a stream of batch reports.
 
-    :meth:`add` each :class:`~ftpin.analysis.BatchReport` (or chunk of one), or
+    :meth:`add` the :class:`~ftpin.analysis.Report` of each batch (or chunk), or
     :meth:`merge` another accumulator, then :meth:`result`. Only the summary values are kept
     (one float64 per configuration and summary index) -- or, with ``relative_error``, one
     :class:`~ftpin.analysis.sketch.QuantileSketch` per summary index and the
@@ -400,7 +363,7 @@ class StatisticsAccumulator:
         self.singular = 0
         self.meta: StatisticsMeta | None = None
 
-    def add(self, b: BatchLike) -> None:
+    def add(self, b: Report[Any]) -> None:
         """Accumulate the summary values of one batch."""
         if self.meta is None:
             self.meta = StatisticsMeta.of(b)
@@ -557,7 +520,7 @@ class StatisticsMeta:
     units: IndexUnits
 
     @classmethod
-    def of(cls, b: BatchLike) -> StatisticsMeta:
+    def of(cls, b: Report[Any]) -> StatisticsMeta:
         """The meta data of one batch report."""
         return cls(
             robot=b.robot,
@@ -597,21 +560,238 @@ def check_quantiles(quantiles: Iterable[float]) -> tuple[float, ...]:
 
 
 def batch_statistics(
-    batch: BatchLike, quantiles: Sequence[float] = DEFAULT_QUANTILES
+    batch: Report[Any], quantiles: Sequence[float] = DEFAULT_QUANTILES
 ) -> SampleStatistics:
-    """Sample statistics of an in-memory :class:`~ftpin.analysis.BatchReport`.
+    """Sample statistics of the :class:`~ftpin.analysis.Report` of a batch.
 
     Raises:
-        FtpinError: ``batch`` is not a batch report; bad quantile levels.
+        FtpinError: ``batch`` is not the report of a batch; bad quantile levels.
     """
-    if not all(hasattr(batch, a) for a in ("robot", "worst_case", "failures", "singular")):
-        raise FtpinError(
-            f"batch_statistics needs a BatchReport (ftpin.analyze of an (N, n) batch); got "
-            f"{batch!r:.80} of type {type(batch).__name__}"
-        )
+    check_report(batch, batch=True)
     acc = StatisticsAccumulator()
     acc.add(batch)
     return acc.result(check_quantiles(quantiles), None)
+
+
+# --------------------------------------------------------------------------- drivers
+def _values_mb(count: int, req: BoundRequest) -> tuple[int, float]:
+    """Summary values per configuration, and the MB that keeping them all for ``count``
+    configurations takes."""
+    f = req.failures
+    per = 3 + f + ((1 + 2 * f) if req.dynamics else 0)  # summary indices per configuration
+    return per, count * per * 8 / 1e6
+
+
+def _check_memory(count: int, req: BoundRequest, *, hint: str) -> None:
+    """The summary values kept for ``count`` configurations fit :data:`MAX_STATISTICS_MB`."""
+    per, mb = _values_mb(count, req)
+    if mb > limits.MAX_STATISTICS_MB:
+        raise limit_error(
+            f"the statistics of {count:,} configurations ({per} summary values each)",
+            f"about {mb:,.0f}",
+            "MAX_STATISTICS_MB",
+            unit="MB",
+            hint=hint,
+        )
+
+
+def _relative_error(count: int, req: BoundRequest, exact: bool | None) -> float | None:
+    """``None`` (exact quantiles) or the sketches' relative error, for ``exact_quantiles``."""
+    if exact is not None and not isinstance(exact, bool):
+        raise ConfigurationError(f"exact_quantiles must be True, False or None; got {exact!r}")
+    if exact:
+        _check_memory(
+            count,
+            req,
+            hint="exact quantiles keep every value: use fewer samples, or leave "
+            "exact_quantiles unset for quantile sketches",
+        )
+    if count > limits.MAX_CONFIGURATIONS:
+        raise limit_error(
+            "the number of samples",
+            count,
+            "MAX_CONFIGURATIONS",
+            unit="configurations",
+            hint="run several smaller runs with different seeds",
+        )
+    if exact is None:
+        exact = _values_mb(count, req)[1] <= limits.MAX_STATISTICS_MB
+    return None if exact else DEFAULT_RELATIVE_ERROR
+
+
+def statistics_of(
+    arm: Arm,
+    Q: ArrayLike,
+    *,
+    request: AnalysisRequest | None = None,
+    task: str | Sequence[str] | Task | None = None,
+    failures: int | None = None,
+    dynamics: bool | None = None,
+    rtol: float | None = None,
+    tol: float | None = None,
+    chunk: int = DEFAULT_CHUNK,
+    progress: bool | None = None,
+    quantiles: Sequence[float] = DEFAULT_QUANTILES,
+) -> SampleStatistics:
+    """Sample statistics over given configurations ``Q`` ``(N, n)``, analysed in chunks.
+
+    Settings as :func:`ftpin.analyze` (``request=`` or keywords).
+
+    Raises:
+        ConfigurationError: Q is empty, of the wrong shape, or has a NaN row (named).
+    """
+    qs = check_quantiles(quantiles)
+    req = AnalysisRequest.given(
+        request, task=task, failures=failures, dynamics=dynamics, rtol=rtol, tol=tol
+    ).bind(arm)
+    rows = int(np.shape(Q)[0]) if np.ndim(Q) == 2 else 1
+    _check_memory(rows, req, hint="the quantiles are exact, so every value is kept: use fewer")
+    A = arm.check_configuration(Q)
+    if A.ndim != 2 or A.shape[0] == 0:
+        raise ConfigurationError(
+            f"statistics need N >= 1 configurations of shape (N, {arm.n}); got {A.shape}"
+        )
+    step = check_chunk(chunk)
+    acc = StatisticsAccumulator()
+    with progress_bar(A.shape[0], desc=f"analyze {arm.name}", progress=progress) as bar:
+        for start in range(0, A.shape[0], step):
+            acc.add(analyze_chunk(arm, A[start : start + step], req))
+            bar.update(min(step, A.shape[0] - start))
+    return acc.result(qs, None)
+
+
+def sample_statistics(
+    arm: Arm,
+    count: int,
+    *,
+    seed: int | None = 0,
+    request: AnalysisRequest | None = None,
+    task: str | Sequence[str] | Task | None = None,
+    failures: int | None = None,
+    dynamics: bool | None = None,
+    rtol: float | None = None,
+    tol: float | None = None,
+    chunk: int = DEFAULT_CHUNK,
+    progress: bool | None = None,
+    quantiles: Sequence[float] = DEFAULT_QUANTILES,
+    client: Any = None,
+    workers: int | None = None,
+    scheduler: str | None = None,
+    exact_quantiles: bool | None = None,
+) -> SampleStatistics:
+    """Sample statistics over ``count`` uniform random configurations within the limits.
+
+    The configurations are the rows of ``arm.sample(count, seed=seed)`` (same random stream),
+    drawn chunk by chunk, so memory does not grow with the configurations themselves. Chunk
+    ``k`` draws its rows itself, from the generator of ``seed`` advanced past the rows before
+    it (``PCG64.advance``), so the chunks can run anywhere (see :mod:`ftpin.execution`) and
+    the numbers are the same, bit for bit, in this process or on any number of Dask workers.
+
+    In this process every chunk is one task. On Dask, up to :data:`TASK_CONFIGURATIONS`
+    consecutive chunks form one task (fewer when that leaves under four tasks per worker),
+    so the scheduler's cost per task is paid less often; each chunk is still analysed and
+    reduced on its own, so the grouping changes no number.
+
+    Args:
+        arm: The arm.
+        count: N >= 1.
+        seed: Random seed (``None``: fresh entropy, whose seed is drawn and reported in
+            :attr:`SampleStatistics.seed`, so the sample can be redrawn).
+        request, task, failures, dynamics, rtol, tol: As :func:`ftpin.analyze`.
+        chunk: Configurations per chunk.
+        progress: Progress bar (``None``: on a terminal, after 1 s).
+        quantiles: Quantile levels in [0, 1].
+        client, workers, scheduler: Where the chunks run: a Dask client, a local cluster of
+            this many worker processes, or a scheduler address (``tcp://HOST:PORT``); default
+            this process (see :func:`ftpin.execution.resolve_execution`).
+        exact_quantiles: ``None`` (default): exact quantiles while every value fits
+            :data:`ftpin.limits.MAX_STATISTICS_MB` (one float64 per configuration and summary
+            index), quantile sketches above; ``True``: exact (refused above that bound);
+            ``False``: sketches. A sketch's quantile is within relative
+            :data:`~ftpin.analysis.sketch.DEFAULT_RELATIVE_ERROR` (0.001) of the value of
+            rank ``floor(q (N - 1))``; min, max, counts and fractions stay exact, and mean
+            and std come from per-chunk moments merged in chunk order (equal to the exact
+            ones to rounding; they depend on ``chunk``, the quantiles do not). Either way the
+            numbers do not depend on where the chunks run.
+
+    Raises:
+        ConfigurationError: ``count`` is not a positive integer, or ``seed`` not a
+            non-negative integer.
+        LimitError: ``count`` over :data:`ftpin.limits.MAX_CONFIGURATIONS`, exact quantiles
+            asked for over :data:`ftpin.limits.MAX_STATISTICS_MB`, or ``workers`` over the
+            machine's bound.
+        ExecutionError: Bad ``workers``/``scheduler``, an unreachable scheduler.
+    """
+    if isinstance(count, bool) or not isinstance(count, (int, np.integer)) or count <= 0:
+        raise ConfigurationError(f"number of samples must be a positive integer; got {count!r}")
+    step = check_chunk(chunk)
+    qs = check_quantiles(quantiles)
+    req = AnalysisRequest.given(
+        request, task=task, failures=failures, dynamics=dynamics, rtol=rtol, tol=tol
+    ).bind(arm)
+    alpha = _relative_error(int(count), req, exact_quantiles)
+    if seed is None:  # fresh entropy, but say which: "given configurations" would be wrong
+        seed = int(np.random.SeedSequence().entropy)  # type: ignore[arg-type]
+    job = _SampleJob(arm, check_seed(seed), req, alpha, step)
+    acc = StatisticsAccumulator(alpha)
+    with resolve_execution(client, workers, scheduler) as ex:
+        per_task = step * _chunks_per_task(int(count), step, ex.client is not None, ex.n_workers)
+        spans = [(s, min(per_task, int(count) - s)) for s in range(0, int(count), per_task)]
+        parts = ex.imap(
+            _sample_chunk,
+            spans,
+            shared=job,
+            progress=f"sample {arm.name}",
+            show_progress=progress,
+            weights=[c for _, c in spans],
+            unit="config",
+        )
+        for part in parts:  # chunk order: the same reduction wherever the chunks ran
+            acc.merge(part)
+    return acc.result(qs, seed)
+
+
+TASK_CONFIGURATIONS: int = 65_536
+"""Configurations per Dask task of :func:`sample_statistics` at most (whole chunks): about
+0.4 s of work for the Panda at f = 2, against a scheduler cost of a few ms per task
+(docs/scaling.md) [configurations]."""
+
+
+def _chunks_per_task(count: int, chunk: int, dask: bool, workers: int) -> int:
+    """Chunks per task: 1 in-process; on Dask up to TASK_CONFIGURATIONS, but at least four
+    tasks per worker when there are enough chunks."""
+    if not dask:
+        return 1
+    chunks = -(-count // chunk)
+    return max(1, min(TASK_CONFIGURATIONS // chunk, -(-chunks // (4 * max(workers, 1)))))
+
+
+@dataclass(frozen=True)
+class _SampleJob:
+    """What every chunk of :func:`sample_statistics` shares (shipped once per worker)."""
+
+    arm: Arm
+    seed: int
+    request: BoundRequest
+    relative_error: float | None = None  # None: keep the values (exact quantiles)
+    chunk: int = DEFAULT_CHUNK  # configurations analysed and reduced at a time
+
+
+def _sample_chunk(job: _SampleJob, span: tuple[int, int]) -> StatisticsAccumulator:
+    """The summary values of rows ``start .. start + count`` of ``arm.sample(N, seed)``, in
+    chunks of ``job.chunk`` rows (``start`` is a multiple of it).
+
+    ``arm.sample`` draws one double (one PCG64 step) per entry, row by row, so advancing the
+    generator by ``start * n`` steps gives the same rows as drawing them in sequence.
+    """
+    start, count = span
+    bits = np.random.PCG64(job.seed)  # what np.random.default_rng(seed) wraps
+    bits.advance(start * job.arm.n)
+    Q = job.arm.sample(count, rng=np.random.Generator(bits))
+    acc = StatisticsAccumulator(job.relative_error)
+    for s in range(0, count, job.chunk):
+        acc.add(analyze_chunk(job.arm, Q[s : s + job.chunk], job.request))
+    return acc
 
 
 # --------------------------------------------------------------------------- plot

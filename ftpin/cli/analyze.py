@@ -125,7 +125,7 @@ def run(args: argparse.Namespace) -> int:
         free=args.free,
         dynamics=False if args.no_dynamics else None,
     )
-    status = print_result(args, report.to_dict(), report.to_text())
+    status = print_result(args, report.to_dict(), str(report))
     for hint in _hints(report, given_q=q is not None):
         print(f"ftpin: hint: {hint}", file=sys.stderr)
     return status
@@ -230,5 +230,5 @@ def _run_many(args: argparse.Namespace) -> int:
     if args.histogram:
         index = args.hist_index or f"worst_relative:{stats.failures}"
         plot_histogram(stats, index, args.histogram, force=args.force)
-    text = stats.to_text() + (f"\nwrote {args.histogram}" if args.histogram else "")
+    text = str(stats) + (f"\nwrote {args.histogram}" if args.histogram else "")
     return print_result(args, stats.to_dict(), text)

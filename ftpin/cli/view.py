@@ -150,7 +150,7 @@ def run(args: argparse.Namespace) -> int:
         scene = FailureScene.worst_failure(arm, q, args.worst, **options)
     else:
         scene = FailureScene(arm, q, locked=args.lock, free=args.free, **options)
-    print(scene.summary.to_text())
+    print(scene.summary)
     if stored is not None:
         cells = draw_workspace(scene, stored, tolerant=args.workspace_tolerant)
         unit = f"m^{stored.grid.dim}"

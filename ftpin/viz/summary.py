@@ -146,7 +146,7 @@ class SceneSummary:
         out.extend(self.notes)
         return out
 
-    def to_text(self) -> str:
+    def __str__(self) -> str:
         """The panel as plain text."""
         return "\n".join(self.lines())
 
