@@ -34,9 +34,9 @@ import time
 from itertools import combinations
 
 import numpy as np
+from ftpin.analysis.batch import DEFAULT_CHUNK, BatchReport
 
 import ftpin
-from ftpin.analysis.batch import DEFAULT_CHUNK, BatchReport
 from ftpin.arm import Arm
 
 

@@ -27,6 +27,7 @@ Run:  python3 benchmarks/bench_execution.py                  (N = 10^6; a few mi
 from __future__ import annotations
 
 import argparse
+import importlib
 import json
 import os
 import pickle
@@ -36,10 +37,12 @@ import numpy as np
 
 import ftpin
 from ftpin.analysis import sample_statistics
-from ftpin.analysis import statistics as stats_module
+from ftpin.analysis.analyze import TASK_CONFIGURATIONS
 from ftpin.analysis.request import DEFAULT_CHUNK
-from ftpin.analysis.statistics import TASK_CONFIGURATIONS, IndexStatistics, StatisticsAccumulator
+from ftpin.analysis.statistics import IndexStatistics, StatisticsAccumulator
 from ftpin.execution import resolve_execution
+
+stats_module = importlib.import_module("ftpin.analysis.analyze")  # the package's is a function
 
 
 def _noop(shared: object, task: int) -> int:

@@ -14,7 +14,7 @@ import pytest
 from _robots import planar_3r_closed_form
 
 import ftpin
-from ftpin.analysis import BatchReport, Report, SingularReferenceWarning
+from ftpin.analysis import Report, SingularReferenceWarning
 from ftpin.arm import Arm
 
 
@@ -83,9 +83,9 @@ def test_named_scenarios(r3):
 def test_a_batch_of_configurations_gives_a_batch_report(r3):
     Q = np.radians([[0, 30, -60], [20, 70, 45]])
     b = ftpin.analyze(r3, Q)
-    assert isinstance(b, BatchReport) and len(b) == 2
+    assert isinstance(b, Report) and b.shape == (2,) and len(b) == 2
     one = ftpin.analyze(r3, Q[1])
-    assert isinstance(one, Report)
+    assert isinstance(one, Report) and one.shape == ()
     assert b[1].manipulability == pytest.approx(one.manipulability, rel=1e-12)
 
 

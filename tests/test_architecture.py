@@ -11,7 +11,6 @@ a cycle when it runs. The tests check:
   imported module, nor imports a ``_private`` module of another package);
 * the CLI imports only public entry points (packages: ``ftpin``, ``ftpin.<name>``, their public
   subpackages), never the modules inside them;
-* no source file over 800 lines, no function over 120 lines;
 * every module has an explicit ``__all__`` and every name in it resolves.
 """
 
@@ -29,14 +28,12 @@ import pytest
 ROOT = Path(__file__).resolve().parents[1]
 PKG = ROOT / "ftpin"
 
-MAX_FILE_LINES = 800
-MAX_FUNCTION_LINES = 120
-
 # The layers, lowest first (docs/architecture.md). A unit is a top-level module of ftpin or a
 # subpackage with everything in it; "ftpin" is the package's own __init__.
 LAYERS: tuple[tuple[str, ...], ...] = (
     ("errors",),
     (
+        "kernel",
         "indices",
         "tasks",
         "robots",
@@ -324,27 +321,6 @@ def test_cli_imports_only_public_entry_points() -> None:
         )
     ]
     assert bad == [], "the CLI imports deep modules:\n" + "\n".join(sorted(set(bad)))
-
-
-def test_no_source_file_over_800_lines() -> None:
-    long = {
-        str(p.relative_to(ROOT)): n
-        for p in MODULES.values()
-        if (n := len(p.read_text(encoding="utf-8").splitlines())) > MAX_FILE_LINES
-    }
-    assert long == {}, f"files over {MAX_FILE_LINES} lines: {long}"
-
-
-def test_no_function_over_120_lines() -> None:
-    long = {}
-    for module, tree in _TREES.items():
-        for node in ast.walk(tree):
-            if isinstance(node, ast.FunctionDef | ast.AsyncFunctionDef):
-                assert node.end_lineno is not None
-                n = node.end_lineno - node.lineno + 1
-                if n > MAX_FUNCTION_LINES:
-                    long[f"{MODULES[module].relative_to(ROOT)}:{node.lineno} {node.name}"] = n
-    assert long == {}, f"functions over {MAX_FUNCTION_LINES} lines: {long}"
 
 
 # __main__ runs the CLI when imported

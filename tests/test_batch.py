@@ -1,8 +1,9 @@
-"""Batched analysis: the same numbers as the single-configuration analysis, much faster.
+"""Batched analysis: one configuration is a batch of one, so ``analyze(arm, Q)[k]`` and
+``analyze(arm, Q[k])`` are the same numbers and the same decisions.
 
-Independent sources: ftpin.analyze at each configuration (SVD / Householder QR based
-ftpin.indices), Arm.jacobian / Arm.inertia (Pinocchio computeFrameJacobian / crba LOCAL),
-identities (4.36), and the dissertation's planar 3R figures.
+Independent sources: Arm.jacobian / Arm.inertia (Pinocchio computeFrameJacobian / crba),
+Pinocchio's reduced model, identities (4.36), the second method of
+tests/_reference_indices.py, and the dissertation's planar 3R figures.
 """
 
 from __future__ import annotations
@@ -13,11 +14,12 @@ import warnings
 import numpy as np
 import pytest
 from _compare import assert_same
+from _reference_indices import reference
 from _robots import random_mixed_urdf
 
 import ftpin
 from ftpin import indices as ix
-from ftpin.analysis import BatchReport, analyze_batch
+from ftpin.analysis import Report, iter_analyze
 from ftpin.arm import Arm, FtpinWarning
 from ftpin.errors import ConfigurationError, FailureSetError, FtpinError, UnknownJointError
 from ftpin.robots import planar_3r_urdf
@@ -60,7 +62,7 @@ def near_singular_rows(arm: Arm, task: str, count: int, seed: int = 0) -> np.nda
     return np.vstack(out)
 
 
-def _reports(arm: Arm, Q: np.ndarray, task: str, failures: int) -> tuple[BatchReport, list]:
+def _reports(arm: Arm, Q: np.ndarray, task: str, failures: int) -> tuple[Report, list]:
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", FtpinWarning)
         batch = ftpin.analyze(arm, Q, task=task, failures=failures)
@@ -69,23 +71,46 @@ def _reports(arm: Arm, Q: np.ndarray, task: str, failures: int) -> tuple[BatchRe
 
 
 # --------------------------------------------------------------------------- agreement
-@pytest.mark.parametrize("task,failures", [("spatial", 2), ("position", 2)])
-def test_panda_batch_equals_single_configuration_reports(panda, task, failures):
-    Q = np.vstack([panda.sample(12, seed=5), near_singular_rows(panda, task, 4)])
-    batch, singles = _reports(panda, Q, task, failures)
-    assert isinstance(batch, BatchReport) and len(batch) == len(Q)
-    assert batch.worst_case[2].relative_manipulability.shape == (len(Q),)
+@pytest.mark.parametrize("robot", ["panda", "so101", "xarm7", "ur5", "baxter_left"])
+def test_batch_rows_are_the_single_configuration_reports(robot):
+    """2000 configurations each (random, and pushed toward singularities), f <= 2, dynamics
+    on: every number of ``analyze(arm, Q)[k]`` equals that of ``analyze(arm, Q[k])`` to
+    1e-14 relative (they are the same computation: measured 0, bit for bit), with the same
+    decisions (singular, fault-intolerant)."""
+    arm = Arm.from_example(robot)
+    task = arm.default_task
+    Q = np.vstack([arm.sample(1985, seed=5), near_singular_rows(arm, task, 10)])
+    batch, singles = _reports(arm, Q, task, 2)
+    assert batch.shape == (2000,) and batch.worst_case[1].relative_manipulability.shape == (2000,)
     for k, rep in enumerate(singles):
-        b = batch[k].to_dict()
-        r = rep.to_dict()
-        assert_same(b, r, f"row {k}")
+        assert_same(batch[k].to_dict(), rep.to_dict(), f"row {k}", rtol=1e-14)
+
+
+@pytest.mark.parametrize("task,failures", [("spatial", 2), ("position", 2)])
+def test_panda_batch_against_the_second_method(panda, task, failures):
+    """The batch report's numbers against the definitions (tests/_reference_indices.py) on
+    Pinocchio's own J and H: agreement to 1e-9 where the failure is tolerant, 0 where its
+    relative index is at most the tolerance."""
+    Q = np.vstack([panda.sample(30, seed=5), near_singular_rows(panda, task, 4)])
+    batch = ftpin.analyze(panda, Q, task=task, failures=failures)
+    J, H = panda.jacobian(Q, task), panda.inertia(Q)
+    np.testing.assert_allclose(batch.jacobian, J, rtol=0, atol=1e-12)
+    names = panda.joint_names
+    for fr in batch.failures:
+        L = [names.index(j) for j in fr.locked]
+        F = [names.index(j) for j in fr.free]
+        ref = reference(J, H, L, F)
+        tolerant = ~np.asarray(fr.fault_intolerant) & ~batch.singular
+        value = fr.dynamic_free if F else fr.dynamic_locked
+        np.testing.assert_allclose(value[tolerant], ref["dynamic"][tolerant], rtol=1e-9)
+        assert (ref["relative"][np.asarray(fr.fault_intolerant)] <= 1e-6 * (1 + 1e-6)).all()
 
 
 def test_random_urdf_batch_equals_single_configuration_reports(rand_arm):
     Q = np.vstack([rand_arm.sample(10, seed=1), near_singular_rows(rand_arm, "spatial", 4, 2)])
     batch, singles = _reports(rand_arm, Q, "spatial", 2)
     for k, rep in enumerate(singles):
-        assert_same(batch[k].to_dict(), rep.to_dict(), f"row {k}")
+        assert_same(batch[k].to_dict(), rep.to_dict(), f"row {k}", rtol=1e-14)
 
 
 def test_exactly_singular_rows_are_reported_singular(r3):
@@ -166,9 +191,9 @@ def test_mixed_and_named_scenarios(panda):
 
 def test_chunks_give_the_same_report(rand_arm):
     Q = rand_arm.sample(50, seed=8)
-    a = analyze_batch(rand_arm, Q, failures=2, chunk=7, progress=False)
-    b = analyze_batch(rand_arm, Q, failures=2, chunk=4096, progress=False)
-    assert_same(a.to_dict(), b.to_dict(), rtol=1e-13)
+    a = ftpin.analyze(rand_arm, Q, failures=2, chunk=7, progress=False)
+    b = ftpin.analyze(rand_arm, Q, failures=2, chunk=4096, progress=False)
+    assert_same(a.to_dict(), b.to_dict(), rtol=0)
 
 
 # --------------------------------------------------------------------------- bad input
@@ -179,7 +204,7 @@ def test_bad_input(panda):
     with pytest.raises(ConfigurationError, match="row 2"):
         ftpin.analyze(panda, bad)
     with pytest.raises(ConfigurationError, match="N = 0"):
-        analyze_batch(panda, np.zeros((0, 7)))
+        ftpin.analyze(panda, np.zeros((0, 7)))
     with pytest.raises(ConfigurationError, match="7 joints"):
         ftpin.analyze(panda, np.zeros((3, 5)))
     with pytest.raises(ConfigurationError, match="positive integer"):
@@ -189,7 +214,7 @@ def test_bad_input(panda):
     with pytest.raises(FailureSetError):
         ftpin.analyze(panda, Q, failures=9)
     with pytest.raises(ConfigurationError, match="chunk"):
-        analyze_batch(panda, Q, chunk=0)
+        ftpin.analyze(panda, Q, chunk=0)
     b = ftpin.analyze(panda, Q, failures=1)
     with pytest.raises(IndexError):
         b[4]
@@ -208,21 +233,18 @@ def test_redundancy_negative_zero_and_two(r3, task):
 
 
 def test_streaming_chunks(rand_arm):
-    from ftpin.analysis import iter_analyze
-
     Q = rand_arm.sample(20, seed=2)
     parts = list(iter_analyze(rand_arm, Q, failures=1, chunk=6, progress=False))
     assert [len(p) for p in parts] == [6, 6, 6, 2]
-    whole = analyze_batch(rand_arm, Q, failures=1)
-    np.testing.assert_allclose(
-        np.concatenate([p.manipulability for p in parts]), whole.manipulability, rtol=1e-13
+    whole = ftpin.analyze(rand_arm, Q, failures=1)
+    np.testing.assert_array_equal(
+        np.concatenate([p.manipulability for p in parts]), whole.manipulability
     )
 
 
 @pytest.mark.parametrize("task,failures", [("position", 3), ("orientation", 4)])
 def test_three_and_four_failures_general_paths(task, failures):
-    """r = 4: projector minors by det for f >= 3, Schur-downdated (H_AA)^-1 for locked sets
-    leaving a non-square J_A, K = H N projector for free sets."""
+    """r = 4, f = 3 and 4: QRs of N[S, :]^T for f >= 3, non-square reduced systems."""
     arm = Arm.from_urdf(random_mixed_urdf(5), tip="tool")
     batch, singles = _reports(arm, arm.sample(4, seed=2), task, failures)
     for k, rep in enumerate(singles):
@@ -230,8 +252,6 @@ def test_three_and_four_failures_general_paths(task, failures):
 
 
 def test_streaming_checks_its_input_before_the_first_chunk(rand_arm):
-    from ftpin.analysis import iter_analyze
-
     Q = rand_arm.sample(4, seed=0)
     Q[2, 1] = np.nan
     with pytest.raises(ConfigurationError, match="row 2"):

@@ -225,12 +225,14 @@ def test_analyze_samples_bad(urdf, tmp_path, capsys):
 
 
 def test_interrupted_sample_leaves_no_histogram(urdf, tmp_path, capsys, monkeypatch):
-    import ftpin.analysis.stats as stats
+    import sys
+
+    stats = sys.modules["ftpin.analysis.analyze"]  # (the package's analyze is the function)
 
     def boom(*a, **k):
         raise KeyboardInterrupt
 
-    monkeypatch.setattr(stats, "iter_batch", boom)
+    monkeypatch.setattr(stats, "analyze_chunk", boom)
     hist = tmp_path / "h.png"
     code, _, _err = run(
         capsys,

@@ -12,8 +12,7 @@ from _robots import random_arm_urdf
 
 import ftpin
 from ftpin import indices as ix
-from ftpin.analysis import AnalysisRequest, analyze_batch, configuration_map
-from ftpin.analysis.stats import sample_statistics, statistics_of
+from ftpin.analysis import AnalysisRequest, configuration_map, sample_statistics, statistics_of
 from ftpin.arm import Arm
 from ftpin.limits import (
     MAX_BATCH_MB,
@@ -43,12 +42,13 @@ def test_failure_sets(arm30):
     e = quick(lambda: ftpin.analyze(arm30, failures=15))
     assert e.limit == "MAX_FAILURE_SETS" and e.bound == MAX_FAILURE_SETS
     assert f"{total:,}" in str(e) and "failures=15" in str(e)
-    assert AnalysisRequest.of(arm30, failures=5).failure_sets(30) == 174_436  # allowed
-    quick(lambda: AnalysisRequest.of(arm30, failures=6, task="position"))  # 768,211 sets
+    assert len(AnalysisRequest(failures=5).bind(arm30).kernel_failures) == 2 * 174_436  # allowed
+    quick(lambda: AnalysisRequest(failures=6, task="position").bind(arm30))  # 768,211 sets
     e2 = quick(lambda: ix.failure_sets(30, 15))  # the same check, the same message
     assert str(e2) == str(e) and e2.limit == "MAX_FAILURE_SETS"
     assert ix.failure_sets(30, 2).shape == (435, 2)  # below the bound: fine
-    assert AnalysisRequest.of(arm30, failures=3).failure_sets(30) == 30 + 435 + 4060
+    req = AnalysisRequest(failures=3, dynamics=False).bind(arm30)
+    assert len(req.kernel_failures) == 30 + 435 + 4060
 
 
 def test_configurations(panda):
@@ -62,10 +62,10 @@ def test_configurations(panda):
     e = quick(lambda: sample_statistics(panda, 10**12))
     assert e.limit == "MAX_CONFIGURATIONS" and "1000000000000 configurations" in str(e)
     # a batch report that would keep more than MAX_BATCH_MB: refused before any filling
-    req = AnalysisRequest.of(panda, failures=2)
-    rows = int(MAX_BATCH_MB * 1e6 / req.bytes_per_configuration(7)) + 1
+    req = AnalysisRequest(failures=2).bind(panda)
+    rows = int(MAX_BATCH_MB * 1e6 / req.bytes_per_configuration()) + 1
     Q = np.broadcast_to(panda.q_ref, (rows, 7))
-    e = quick(lambda: analyze_batch(panda, Q, failures=2))
+    e = quick(lambda: ftpin.analyze(panda, Q, failures=2))
     assert e.limit == "MAX_BATCH_MB" and "iter_analyze" in str(e)
     big = np.broadcast_to(panda.q_ref, (10**8, 7))
     quick(lambda: statistics_of(panda, big))

@@ -192,7 +192,7 @@ def test_plots_leave_the_backend_and_pyplot_alone(r3, tmp_path):
     import matplotlib
     import matplotlib.pyplot as plt
 
-    from ftpin.analysis.stats import plot_histogram, sample_statistics
+    from ftpin.analysis import plot_histogram, sample_statistics
 
     m = configuration_map(r3, "manipulability", ["joint2", "joint3"], grid=5, progress=False)
     st = sample_statistics(r3, 20, seed=1, task="vx,vy", failures=1, progress=False)

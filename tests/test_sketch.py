@@ -13,7 +13,8 @@ import pickle
 import numpy as np
 import pytest
 
-from ftpin.analysis.sketch import DEFAULT_RELATIVE_ERROR, QuantileSketch, SketchError
+from ftpin.analysis.errors import SketchError
+from ftpin.analysis.sketch import DEFAULT_RELATIVE_ERROR, QuantileSketch
 from ftpin.analysis.statistics import Moments
 from ftpin.errors import FtpinError
 

@@ -1,14 +1,20 @@
-"""Statistics values, accumulation and plots (ftpin.analysis.statistics) against numpy."""
+"""Sample statistics (ftpin.analysis.statistics): values, accumulation and plots against numpy;
+streaming in chunks gives the in-memory numbers; the fractions of fault-intolerant
+configurations match the dissertation's planar 3R facts (6.15), (6.19), (6.25)."""
 
 from __future__ import annotations
 
 import json
+import math
 import pickle
+import time
+import warnings
 
 import numpy as np
 import pytest
 
 import ftpin
+from ftpin.analysis import sample_statistics, statistics_of
 from ftpin.analysis.statistics import (
     DEFAULT_QUANTILES,
     IndexStatistics,
@@ -18,9 +24,8 @@ from ftpin.analysis.statistics import (
     image_format,
     plot_histogram,
 )
-from ftpin.analysis.stats import sample_statistics
-from ftpin.arm import Arm
-from ftpin.errors import FtpinError, OutputExistsError
+from ftpin.arm import Arm, FtpinWarning
+from ftpin.errors import ConfigurationError, FtpinError, OutputExistsError
 from ftpin.robots import planar_3r_urdf
 
 
@@ -119,7 +124,7 @@ def test_summary_indices_carry_their_units(r3):
     assert st.units["manipulability"] == u.manipulability == "m^2"
     assert st.units["dynamic_manipulability"] == st.units["min_dynamic_free:1"] == u.dynamic
     assert st.units["worst_relative:1"] == "1" and set(st.units) == set(st.values)
-    assert "[kg^-2 m^-2]" in st.to_text() and st.to_dict()["units"] == dict(st.units)
+    assert "[kg^-2 m^-2]" in str(st) and st.to_dict()["units"] == dict(st.units)
 
 
 def test_quantile_levels_of_the_wrong_type(r3):
@@ -130,10 +135,161 @@ def test_quantile_levels_of_the_wrong_type(r3):
 
 def test_statistics_functions_refuse_arguments_of_the_wrong_type(tmp_path) -> None:
     # each escaped as AttributeError or os.fspath's TypeError
-    with pytest.raises(FtpinError, match="batch_statistics needs a BatchReport"):
+    with pytest.raises(FtpinError, match=r"expected an ftpin\.analysis\.Report"):
         batch_statistics(None)  # type: ignore[arg-type]
     with pytest.raises(FtpinError, match="plot_histogram needs a SampleStatistics"):
         plot_histogram(None, "manipulability", tmp_path / "h.png")  # type: ignore[arg-type]
     with pytest.raises(FtpinError, match=r"image path must be a str or os\.PathLike"):
         image_format(None)  # type: ignore[arg-type]
     assert not (tmp_path / "h.png").exists()
+
+
+def test_fractions_from_the_dissertations_facts(r3):
+    Q = np.radians(
+        [
+            [0, 30, -60],  # (6.15): locked joint 3 fault intolerant; (6.18): s2 != 0, free ok
+            [0, 0, 60],  # (6.25): free joint 3 fault intolerant, locked ok (6.24)
+            [0, 45, 20],  # neither
+            [10, 0, 100],  # theta2 = 0: free joint 3 intolerant (6.19)
+            [0, 0, 0],  # singular (stretched)
+        ]
+    )
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", FtpinWarning)
+        st = statistics_of(r3, Q, task="vx,vy", failures=1)
+    assert st.count == 5
+    assert st.fraction_singular == pytest.approx(1 / 5)
+    assert st.fraction_intolerant[1] == pytest.approx(1 / 4)
+    assert st.fraction_free_intolerant[1] == pytest.approx(2 / 4)
+    wr = st.indices["worst_relative:1"]
+    assert wr.count == 4  # undefined at the singular configuration
+    assert wr.min == 0.0
+    assert wr.max <= st.bounds[1] + 1e-12
+    assert st.bounds[1] == pytest.approx(1 / math.sqrt(3))  # (4.37), n = 3, r = 1
+
+
+def test_streamed_equals_in_memory(r3):
+    st = sample_statistics(r3, 300, seed=4, task="vx,vy", failures=2, chunk=37, progress=False)
+    batch = ftpin.analyze(r3, r3.sample(300, seed=4), task="vx,vy", failures=2)
+    mem = batch_statistics(batch)
+    assert st.to_dict() | {"seed": None} == mem.to_dict()
+    # the distribution against numpy on the raw per-configuration values
+    w = batch.manipulability
+    s = st.indices["manipulability"]
+    assert s.min == w.min() and s.max == w.max() and s.mean == pytest.approx(w.mean())
+    for p in DEFAULT_QUANTILES:
+        assert s.quantiles[p] == pytest.approx(np.quantile(w, p))
+    json.dumps(st.to_dict(), allow_nan=False)
+    assert "worst_relative:1" in str(st)
+
+
+def test_fresh_entropy_reports_its_seed(r3):
+    """seed=None draws a seed and reports it (the text said "given configurations")."""
+    st = sample_statistics(r3, 40, seed=None, task="vx,vy", failures=1, progress=False)
+    assert isinstance(st.seed, int) and "given configurations" not in str(st)
+    again = sample_statistics(r3, 40, seed=st.seed, task="vx,vy", failures=1, progress=False)
+    assert again.to_dict() == st.to_dict()
+    batch = ftpin.analyze(r3, r3.sample(40, seed=st.seed), task="vx,vy", failures=1)
+    assert batch_statistics(batch).to_dict() == st.to_dict() | {"seed": None}
+
+
+def test_panda_worst_case_distribution_below_the_bound():
+    panda = Arm.from_example("panda")
+    st = sample_statistics(panda, 400, seed=0, failures=2, progress=False)
+    assert st.indices["worst_relative:1"].max <= st.bounds[1]
+    assert st.bounds[2] == 0.0 and st.fraction_intolerant[2] == 1.0  # f = 2 > r = 1
+    assert len(st.values["condition_number"]) == 400
+
+
+def test_bad_input(r3):
+    for bad in (0, -5, 2.5, True):
+        with pytest.raises(ConfigurationError, match="positive integer"):
+            sample_statistics(r3, bad, task="vx,vy")  # type: ignore[arg-type]
+    with pytest.raises(FtpinError, match=r"\[0, 1\]"):
+        sample_statistics(r3, 10, task="vx,vy", quantiles=(0.5, 1.5))
+    Q = r3.sample(5, seed=0)
+    Q[3, 1] = np.inf
+    with pytest.raises(ConfigurationError, match="row 3"):
+        statistics_of(r3, Q, task="vx,vy")
+    with pytest.raises(ConfigurationError, match="N = 0"):
+        statistics_of(r3, np.zeros((0, 3)), task="vx,vy")
+
+
+# --------------------------------------------------------------------------- quantile sketches
+def test_sketched_statistics_against_the_exact_values():
+    """Above MAX_STATISTICS_MB the chunks return sketches: counts, min, max, fractions exact;
+    every quantile within relative 0.001 of numpy's order statistic of the same values; mean
+    and std equal to rounding (per-chunk moments merged in order)."""
+    panda = Arm.from_example("panda")
+    kw = dict(seed=3, failures=2, chunk=700, progress=False)
+    exact = sample_statistics(panda, 3000, **kw)
+    sk = sample_statistics(panda, 3000, exact_quantiles=False, **kw)
+    assert exact.relative_error is None and exact.to_dict()["quantiles"] == "exact"
+    assert sk.relative_error == 1e-3 and sk.to_dict()["quantiles"] == {
+        "sketch": {"relative_error": 1e-3}
+    }
+    assert sk.values == {} and sk.sketches.keys() == exact.values.keys()
+    assert (sk.fraction_singular, sk.fraction_intolerant) == (
+        exact.fraction_singular,
+        exact.fraction_intolerant,
+    )
+    assert sk.fraction_free_intolerant == exact.fraction_free_intolerant
+    assert sk.indices.keys() == exact.indices.keys() and sk.units == exact.units
+    for name, e in exact.indices.items():
+        s = sk.indices[name]
+        v = exact.values[name]
+        v = v[np.isfinite(v)]
+        assert (s.count, s.min, s.max) == (e.count, e.min, e.max), name
+        assert s.mean == pytest.approx(e.mean, rel=1e-12, abs=1e-300), name
+        assert s.std == pytest.approx(e.std, rel=1e-9, abs=1e-300), name
+        for p, x in s.quantiles.items():
+            ref = float(np.quantile(v, p, method="lower"))
+            assert abs(x - ref) <= 1e-3 * abs(ref) * (1 + 1e-12), (name, p, x, ref)
+    assert "quantiles from a sketch" in str(sk)
+    assert "quantiles from a sketch" not in str(exact)
+    json.dumps(sk.to_dict(), allow_nan=False)
+    # a sketched index plots from its buckets
+    import tempfile
+    from pathlib import Path
+
+    with tempfile.TemporaryDirectory() as d:
+        sk.histogram("manipulability", Path(d) / "h.png")
+        assert (Path(d) / "h.png").read_bytes()[:4] == b"\x89PNG"
+
+
+def test_sketch_is_chosen_above_the_memory_bound(r3, monkeypatch):
+    from ftpin import limits
+
+    kw = dict(seed=1, task="vx,vy", failures=1, progress=False)
+    assert sample_statistics(r3, 2000, **kw).relative_error is None  # fits: exact
+    # 2000 configurations x 7 summary values x 8 B = 0.112 MB
+    monkeypatch.setattr(limits, "MAX_STATISTICS_MB", 0.1)
+    auto = sample_statistics(r3, 2000, **kw)
+    assert auto.relative_error == 1e-3 and auto.values == {}
+    assert auto.to_dict() == sample_statistics(r3, 2000, exact_quantiles=False, **kw).to_dict()
+    with pytest.raises(limits.LimitError, match="MAX_STATISTICS_MB") as e:
+        sample_statistics(r3, 2000, exact_quantiles=True, **kw)
+    assert "exact_quantiles" in str(e.value)
+    assert sample_statistics(r3, 1000, **kw).relative_error is None  # 0.056 MB: exact
+    with pytest.raises(ConfigurationError, match="exact_quantiles must be"):
+        sample_statistics(r3, 10, exact_quantiles="yes", **kw)  # type: ignore[arg-type]
+
+
+def test_sketched_numbers_do_not_depend_on_the_chunking_but_the_moments_rounding(r3):
+    kw = dict(seed=6, task="vx,vy", failures=1, progress=False, exact_quantiles=False)
+    a = sample_statistics(r3, 5000, chunk=333, **kw)
+    b = sample_statistics(r3, 5000, chunk=4096, **kw)
+    for name, s in a.indices.items():
+        t = b.indices[name]
+        assert (s.count, s.min, s.max, s.quantiles) == (t.count, t.min, t.max, t.quantiles)
+        assert a.sketches[name] == b.sketches[name]  # the same integer counts
+        assert s.mean == pytest.approx(t.mean, rel=1e-13)
+
+
+def test_more_than_max_configurations_is_refused(r3):
+    from ftpin.limits import MAX_CONFIGURATIONS, LimitError
+
+    t0 = time.perf_counter()
+    with pytest.raises(LimitError, match="MAX_CONFIGURATIONS"):
+        sample_statistics(r3, MAX_CONFIGURATIONS + 1, task="vx,vy")
+    assert time.perf_counter() - t0 < 2

@@ -124,7 +124,7 @@ def test_prismatic_joints_are_metres_in_the_report():
     arm = Arm.from_urdf(xml, tip="tool")
     q = np.array([0.3, 0.2, -0.4, 1.0])
     rep = ftpin.analyze(arm, q, task="position")
-    text = rep.to_text()
+    text = str(rep)
     assert "q [deg; m for prismatic]:" in text
     assert "j2=0.2 m" in text and f"j1={math.degrees(0.3):.4g} " in text
     assert "j2=11.46" not in text  # 0.2 m is not 11.46 degrees

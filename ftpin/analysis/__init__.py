@@ -1,7 +1,7 @@
 """Analysis of an arm: :func:`analyze` and its :class:`Report` (one configuration or a batch),
 configuration maps and sample statistics."""
 
-from ftpin.analysis.analyze import analyze, iter_analyze
+from ftpin.analysis.analyze import analyze, iter_analyze, sample_statistics, statistics_of
 from ftpin.analysis.errors import (
     NotAnalysedError,
     ScenarioNotAnalysedError,
@@ -24,8 +24,6 @@ from ftpin.analysis.statistics import (
     batch_statistics,
     image_format,
     plot_histogram,
-    sample_statistics,
-    statistics_of,
 )
 
 __all__ = [

@@ -13,43 +13,30 @@ from __future__ import annotations
 import math
 from collections.abc import Iterable, Iterator, Mapping
 from dataclasses import dataclass, field, fields, replace
-from typing import TYPE_CHECKING, Any, Generic, TypeVar
+from typing import Any, Generic, TypeVar
 
 import numpy as np
 from numpy.typing import NDArray
 
 from ftpin.analysis.errors import NotAnalysedError, ScenarioNotAnalysedError
+from ftpin.analysis.statistics import SampleStatistics, batch_statistics, jsonable
 from ftpin.analysis.units import IndexUnits
 from ftpin.errors import FtpinError
 
-if TYPE_CHECKING:  # pragma: no cover
-    from ftpin.analysis.statistics import SampleStatistics
-
-__all__ = ["FailureResult", "Report", "WorstCaseMap", "WorstCaseResult", "find_failure", "jsonable"]
+__all__ = [
+    "FailureResult",
+    "Report",
+    "WorstCaseMap",
+    "WorstCaseResult",
+    "check_report",
+    "find_failure",
+]
 
 V = TypeVar("V")
 """A value of a report: ``float`` for one configuration, an array of the batch shape for many."""
 T = TypeVar("T")
 FloatArray = NDArray[np.float64]
 Flag = bool | NDArray[np.bool_]
-
-
-def jsonable(x: Any) -> Any:
-    """Convert numpy values to JSON-ready Python; ``nan``/``inf`` become ``None``."""
-    if isinstance(x, np.ndarray):
-        return [jsonable(v) for v in x.tolist()] if x.ndim else jsonable(x.item())
-    if isinstance(x, (np.floating, float)):
-        v = float(x)
-        return v if math.isfinite(v) else None
-    if isinstance(x, np.integer):
-        return int(x)
-    if isinstance(x, np.bool_):
-        return bool(x)
-    if isinstance(x, Mapping):
-        return {str(k): jsonable(v) for k, v in x.items()}
-    if isinstance(x, (list, tuple)):
-        return [jsonable(v) for v in x]
-    return x
 
 
 def _at(v: Any, k: int) -> Any:
@@ -355,8 +342,6 @@ class Report(Generic[V]):
 
     def statistics(self) -> SampleStatistics:
         """Sample statistics of a batch (:func:`ftpin.analysis.statistics.batch_statistics`)."""
-        from ftpin.analysis.statistics import batch_statistics
-
         return batch_statistics(self)
 
     def to_dict(self) -> dict[str, Any]:

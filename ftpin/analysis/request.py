@@ -120,9 +120,9 @@ class AnalysisRequest:
             set_(self, "task", Task.parse(self.task))
         f = self.failures
         if f is not None:
-            if isinstance(f, bool) or not isinstance(f, (int, np.integer)) or f < 1:
-                raise FailureSetError(f"failures must be a positive integer; got {f!r}")
-            set_(self, "failures", int(f))
+            if isinstance(f, bool) or not isinstance(f, (int, np.integer)):
+                raise FailureSetError(f"failures must be an integer in 1..n (n joints); got {f!r}")
+            set_(self, "failures", int(f))  # its range is the arm's: checked by bind
         set_(self, "locked", _joints(self.locked, "locked"))
         set_(self, "free", _joints(self.free, "free"))
         if self.dynamics is not None:

@@ -37,31 +37,22 @@ non-singular configurations). A condition number of ``inf`` is left out of its d
 from __future__ import annotations
 
 import io
+import math
 import os
 from collections.abc import Iterable, Mapping, Sequence
 from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
-from numpy.typing import ArrayLike, NDArray
+from numpy.typing import NDArray
 
-from ftpin import limits
-from ftpin.analysis.analyze import analyze_chunk
-from ftpin.analysis.report import Report, check_report, jsonable
-from ftpin.analysis.request import DEFAULT_CHUNK, AnalysisRequest, BoundRequest, check_chunk
-from ftpin.analysis.sketch import DEFAULT_RELATIVE_ERROR, QuantileSketch
+from ftpin.analysis.sketch import QuantileSketch
 from ftpin.analysis.units import IndexUnits
-from ftpin.arm import Arm, check_seed
 from ftpin.errors import ConfigurationError, FtpinError
-from ftpin.execution import resolve_execution
 from ftpin.io.files import as_path, check_writable, write_bytes_atomic
-from ftpin.limits import limit_error
-from ftpin.progress import progress_bar
-from ftpin.tasks import Task
 
 __all__ = [
     "DEFAULT_QUANTILES",
-    "TASK_CONFIGURATIONS",
     "IndexStatistics",
     "Moments",
     "SampleStatistics",
@@ -71,14 +62,30 @@ __all__ = [
     "check_quantiles",
     "image_format",
     "plot_histogram",
-    "sample_statistics",
-    "statistics_of",
 ]
 
 FloatArray = NDArray[np.float64]
 
 DEFAULT_QUANTILES: tuple[float, ...] = (0.01, 0.05, 0.25, 0.5, 0.75, 0.95, 0.99)
 """Quantiles reported by default (besides min, max and mean)."""
+
+
+def jsonable(x: Any) -> Any:
+    """Convert numpy values to JSON-ready Python; ``nan``/``inf`` become ``None``."""
+    if isinstance(x, np.ndarray):
+        return [jsonable(v) for v in x.tolist()] if x.ndim else jsonable(x.item())
+    if isinstance(x, (np.floating, float)):
+        v = float(x)
+        return v if math.isfinite(v) else None
+    if isinstance(x, np.integer):
+        return int(x)
+    if isinstance(x, np.bool_):
+        return bool(x)
+    if isinstance(x, Mapping):
+        return {str(k): jsonable(v) for k, v in x.items()}
+    if isinstance(x, (list, tuple)):
+        return [jsonable(v) for v in x]
+    return x
 
 
 @dataclass(frozen=True)
@@ -363,7 +370,7 @@ class StatisticsAccumulator:
         self.singular = 0
         self.meta: StatisticsMeta | None = None
 
-    def add(self, b: Report[Any]) -> None:
+    def add(self, b: Any) -> None:
         """Accumulate the summary values of one batch."""
         if self.meta is None:
             self.meta = StatisticsMeta.of(b)
@@ -520,7 +527,7 @@ class StatisticsMeta:
     units: IndexUnits
 
     @classmethod
-    def of(cls, b: Report[Any]) -> StatisticsMeta:
+    def of(cls, b: Any) -> StatisticsMeta:
         """The meta data of one batch report."""
         return cls(
             robot=b.robot,
@@ -560,238 +567,21 @@ def check_quantiles(quantiles: Iterable[float]) -> tuple[float, ...]:
 
 
 def batch_statistics(
-    batch: Report[Any], quantiles: Sequence[float] = DEFAULT_QUANTILES
+    batch: Any, quantiles: Sequence[float] = DEFAULT_QUANTILES
 ) -> SampleStatistics:
     """Sample statistics of the :class:`~ftpin.analysis.Report` of a batch.
 
     Raises:
         FtpinError: ``batch`` is not the report of a batch; bad quantile levels.
     """
-    check_report(batch, batch=True)
+    if not getattr(batch, "shape", ()) or not hasattr(batch, "worst_case"):
+        raise FtpinError(
+            "batch_statistics needs the report of a batch (ftpin.analyze of an (N, n) array); "
+            f"got {batch!r:.80} of type {type(batch).__name__}"
+        )
     acc = StatisticsAccumulator()
     acc.add(batch)
     return acc.result(check_quantiles(quantiles), None)
-
-
-# --------------------------------------------------------------------------- drivers
-def _values_mb(count: int, req: BoundRequest) -> tuple[int, float]:
-    """Summary values per configuration, and the MB that keeping them all for ``count``
-    configurations takes."""
-    f = req.failures
-    per = 3 + f + ((1 + 2 * f) if req.dynamics else 0)  # summary indices per configuration
-    return per, count * per * 8 / 1e6
-
-
-def _check_memory(count: int, req: BoundRequest, *, hint: str) -> None:
-    """The summary values kept for ``count`` configurations fit :data:`MAX_STATISTICS_MB`."""
-    per, mb = _values_mb(count, req)
-    if mb > limits.MAX_STATISTICS_MB:
-        raise limit_error(
-            f"the statistics of {count:,} configurations ({per} summary values each)",
-            f"about {mb:,.0f}",
-            "MAX_STATISTICS_MB",
-            unit="MB",
-            hint=hint,
-        )
-
-
-def _relative_error(count: int, req: BoundRequest, exact: bool | None) -> float | None:
-    """``None`` (exact quantiles) or the sketches' relative error, for ``exact_quantiles``."""
-    if exact is not None and not isinstance(exact, bool):
-        raise ConfigurationError(f"exact_quantiles must be True, False or None; got {exact!r}")
-    if exact:
-        _check_memory(
-            count,
-            req,
-            hint="exact quantiles keep every value: use fewer samples, or leave "
-            "exact_quantiles unset for quantile sketches",
-        )
-    if count > limits.MAX_CONFIGURATIONS:
-        raise limit_error(
-            "the number of samples",
-            count,
-            "MAX_CONFIGURATIONS",
-            unit="configurations",
-            hint="run several smaller runs with different seeds",
-        )
-    if exact is None:
-        exact = _values_mb(count, req)[1] <= limits.MAX_STATISTICS_MB
-    return None if exact else DEFAULT_RELATIVE_ERROR
-
-
-def statistics_of(
-    arm: Arm,
-    Q: ArrayLike,
-    *,
-    request: AnalysisRequest | None = None,
-    task: str | Sequence[str] | Task | None = None,
-    failures: int | None = None,
-    dynamics: bool | None = None,
-    rtol: float | None = None,
-    tol: float | None = None,
-    chunk: int = DEFAULT_CHUNK,
-    progress: bool | None = None,
-    quantiles: Sequence[float] = DEFAULT_QUANTILES,
-) -> SampleStatistics:
-    """Sample statistics over given configurations ``Q`` ``(N, n)``, analysed in chunks.
-
-    Settings as :func:`ftpin.analyze` (``request=`` or keywords).
-
-    Raises:
-        ConfigurationError: Q is empty, of the wrong shape, or has a NaN row (named).
-    """
-    qs = check_quantiles(quantiles)
-    req = AnalysisRequest.given(
-        request, task=task, failures=failures, dynamics=dynamics, rtol=rtol, tol=tol
-    ).bind(arm)
-    rows = int(np.shape(Q)[0]) if np.ndim(Q) == 2 else 1
-    _check_memory(rows, req, hint="the quantiles are exact, so every value is kept: use fewer")
-    A = arm.check_configuration(Q)
-    if A.ndim != 2 or A.shape[0] == 0:
-        raise ConfigurationError(
-            f"statistics need N >= 1 configurations of shape (N, {arm.n}); got {A.shape}"
-        )
-    step = check_chunk(chunk)
-    acc = StatisticsAccumulator()
-    with progress_bar(A.shape[0], desc=f"analyze {arm.name}", progress=progress) as bar:
-        for start in range(0, A.shape[0], step):
-            acc.add(analyze_chunk(arm, A[start : start + step], req))
-            bar.update(min(step, A.shape[0] - start))
-    return acc.result(qs, None)
-
-
-def sample_statistics(
-    arm: Arm,
-    count: int,
-    *,
-    seed: int | None = 0,
-    request: AnalysisRequest | None = None,
-    task: str | Sequence[str] | Task | None = None,
-    failures: int | None = None,
-    dynamics: bool | None = None,
-    rtol: float | None = None,
-    tol: float | None = None,
-    chunk: int = DEFAULT_CHUNK,
-    progress: bool | None = None,
-    quantiles: Sequence[float] = DEFAULT_QUANTILES,
-    client: Any = None,
-    workers: int | None = None,
-    scheduler: str | None = None,
-    exact_quantiles: bool | None = None,
-) -> SampleStatistics:
-    """Sample statistics over ``count`` uniform random configurations within the limits.
-
-    The configurations are the rows of ``arm.sample(count, seed=seed)`` (same random stream),
-    drawn chunk by chunk, so memory does not grow with the configurations themselves. Chunk
-    ``k`` draws its rows itself, from the generator of ``seed`` advanced past the rows before
-    it (``PCG64.advance``), so the chunks can run anywhere (see :mod:`ftpin.execution`) and
-    the numbers are the same, bit for bit, in this process or on any number of Dask workers.
-
-    In this process every chunk is one task. On Dask, up to :data:`TASK_CONFIGURATIONS`
-    consecutive chunks form one task (fewer when that leaves under four tasks per worker),
-    so the scheduler's cost per task is paid less often; each chunk is still analysed and
-    reduced on its own, so the grouping changes no number.
-
-    Args:
-        arm: The arm.
-        count: N >= 1.
-        seed: Random seed (``None``: fresh entropy, whose seed is drawn and reported in
-            :attr:`SampleStatistics.seed`, so the sample can be redrawn).
-        request, task, failures, dynamics, rtol, tol: As :func:`ftpin.analyze`.
-        chunk: Configurations per chunk.
-        progress: Progress bar (``None``: on a terminal, after 1 s).
-        quantiles: Quantile levels in [0, 1].
-        client, workers, scheduler: Where the chunks run: a Dask client, a local cluster of
-            this many worker processes, or a scheduler address (``tcp://HOST:PORT``); default
-            this process (see :func:`ftpin.execution.resolve_execution`).
-        exact_quantiles: ``None`` (default): exact quantiles while every value fits
-            :data:`ftpin.limits.MAX_STATISTICS_MB` (one float64 per configuration and summary
-            index), quantile sketches above; ``True``: exact (refused above that bound);
-            ``False``: sketches. A sketch's quantile is within relative
-            :data:`~ftpin.analysis.sketch.DEFAULT_RELATIVE_ERROR` (0.001) of the value of
-            rank ``floor(q (N - 1))``; min, max, counts and fractions stay exact, and mean
-            and std come from per-chunk moments merged in chunk order (equal to the exact
-            ones to rounding; they depend on ``chunk``, the quantiles do not). Either way the
-            numbers do not depend on where the chunks run.
-
-    Raises:
-        ConfigurationError: ``count`` is not a positive integer, or ``seed`` not a
-            non-negative integer.
-        LimitError: ``count`` over :data:`ftpin.limits.MAX_CONFIGURATIONS`, exact quantiles
-            asked for over :data:`ftpin.limits.MAX_STATISTICS_MB`, or ``workers`` over the
-            machine's bound.
-        ExecutionError: Bad ``workers``/``scheduler``, an unreachable scheduler.
-    """
-    if isinstance(count, bool) or not isinstance(count, (int, np.integer)) or count <= 0:
-        raise ConfigurationError(f"number of samples must be a positive integer; got {count!r}")
-    step = check_chunk(chunk)
-    qs = check_quantiles(quantiles)
-    req = AnalysisRequest.given(
-        request, task=task, failures=failures, dynamics=dynamics, rtol=rtol, tol=tol
-    ).bind(arm)
-    alpha = _relative_error(int(count), req, exact_quantiles)
-    if seed is None:  # fresh entropy, but say which: "given configurations" would be wrong
-        seed = int(np.random.SeedSequence().entropy)  # type: ignore[arg-type]
-    job = _SampleJob(arm, check_seed(seed), req, alpha, step)
-    acc = StatisticsAccumulator(alpha)
-    with resolve_execution(client, workers, scheduler) as ex:
-        per_task = step * _chunks_per_task(int(count), step, ex.client is not None, ex.n_workers)
-        spans = [(s, min(per_task, int(count) - s)) for s in range(0, int(count), per_task)]
-        parts = ex.imap(
-            _sample_chunk,
-            spans,
-            shared=job,
-            progress=f"sample {arm.name}",
-            show_progress=progress,
-            weights=[c for _, c in spans],
-            unit="config",
-        )
-        for part in parts:  # chunk order: the same reduction wherever the chunks ran
-            acc.merge(part)
-    return acc.result(qs, seed)
-
-
-TASK_CONFIGURATIONS: int = 65_536
-"""Configurations per Dask task of :func:`sample_statistics` at most (whole chunks): about
-0.4 s of work for the Panda at f = 2, against a scheduler cost of a few ms per task
-(docs/scaling.md) [configurations]."""
-
-
-def _chunks_per_task(count: int, chunk: int, dask: bool, workers: int) -> int:
-    """Chunks per task: 1 in-process; on Dask up to TASK_CONFIGURATIONS, but at least four
-    tasks per worker when there are enough chunks."""
-    if not dask:
-        return 1
-    chunks = -(-count // chunk)
-    return max(1, min(TASK_CONFIGURATIONS // chunk, -(-chunks // (4 * max(workers, 1)))))
-
-
-@dataclass(frozen=True)
-class _SampleJob:
-    """What every chunk of :func:`sample_statistics` shares (shipped once per worker)."""
-
-    arm: Arm
-    seed: int
-    request: BoundRequest
-    relative_error: float | None = None  # None: keep the values (exact quantiles)
-    chunk: int = DEFAULT_CHUNK  # configurations analysed and reduced at a time
-
-
-def _sample_chunk(job: _SampleJob, span: tuple[int, int]) -> StatisticsAccumulator:
-    """The summary values of rows ``start .. start + count`` of ``arm.sample(N, seed)``, in
-    chunks of ``job.chunk`` rows (``start`` is a multiple of it).
-
-    ``arm.sample`` draws one double (one PCG64 step) per entry, row by row, so advancing the
-    generator by ``start * n`` steps gives the same rows as drawing them in sequence.
-    """
-    start, count = span
-    bits = np.random.PCG64(job.seed)  # what np.random.default_rng(seed) wraps
-    bits.advance(start * job.arm.n)
-    Q = job.arm.sample(count, rng=np.random.Generator(bits))
-    acc = StatisticsAccumulator(job.relative_error)
-    for s in range(0, count, job.chunk):
-        acc.add(analyze_chunk(job.arm, Q[s : s + job.chunk], job.request))
-    return acc
 
 
 # --------------------------------------------------------------------------- plot
