@@ -1,10 +1,11 @@
-"""Benchmark of ftpin's batched analysis (issue 6).
+"""Benchmark of ftpin's batched analysis (issues 6 and 23).
 
 On the same random configurations of an arm (default: Panda, 7 joints, spatial task), in one
 run:
 
 (a) a bare loop calling Pinocchio for J (computeFrameJacobian, LOCAL_WORLD_ALIGNED) and H
-    (crba) only, storing them into preallocated arrays -- the floor any Python tool pays;
+    (crba) only, storing them into preallocated arrays -- the floor any Python tool pays
+    (the baseline of the ratios: full analysis <= 2.5 x, kinematic indices <= 1.2 x);
 (b) ftpin's batched analysis, ``ftpin.analyze(arm, Q, failures=2)``: every locked set of size
     1 and 2 (relative and reduced manipulability, worst case and bound), sigma_min, condition
     number, dynamic manipulability, the locked (physical and published) and free-swinging
@@ -14,9 +15,10 @@ run:
     the reduced Jacobian (and of J H^-1 for the dynamic indices), on a subset;
 
 prints per-configuration times and the ratios, checks that (b) and (c) give the same numbers,
-and measures time and peak memory of streaming 10^6 configurations through
-``ftpin.analysis.stats.sample_statistics`` in chunks (in a child process, so that its peak
-RSS is its own).
+measures time and peak memory of streaming 10^6 configurations through
+``ftpin.sample_statistics`` in chunks (in a child process, so that its peak RSS is its own),
+and the compiled kernel's start-up cost: the first analysis of a fresh process with numba's
+cache warm (import of numba and loading the compiled code) and cold (compilation).
 
 Run:  python3 benchmarks/bench_batch.py            (N = 20000, 10^6 streamed; ~1-2 min)
       python3 benchmarks/bench_batch.py --quick    (a few seconds)
@@ -34,9 +36,10 @@ import time
 from itertools import combinations
 
 import numpy as np
-from ftpin.analysis.batch import DEFAULT_CHUNK, BatchReport
 
 import ftpin
+from ftpin.analysis import Report
+from ftpin.analysis.request import DEFAULT_CHUNK
 from ftpin.arm import Arm
 
 
@@ -118,7 +121,7 @@ def obvious(arm: Arm, P: np.ndarray, rows: list[int]) -> dict[str, np.ndarray]:
     return {k: np.array(v) for k, v in out.items()}
 
 
-def from_batch(b: BatchReport, k: int) -> dict[str, np.ndarray]:
+def from_batch(b: Report, k: int) -> dict[str, np.ndarray]:
     n = b.n
     get = {}
     get["w"] = b.manipulability[:k]
@@ -214,7 +217,7 @@ def exact_value(key: str, at: tuple[int, ...], J: np.ndarray, H: np.ndarray) -> 
 
 def stream(robot: str, count: int, chunk: int) -> dict[str, float]:
     arm = Arm.load(robot)
-    from ftpin.analysis.stats import sample_statistics
+    from ftpin import sample_statistics
 
     sample_statistics(arm, 1000, seed=1, failures=2, chunk=chunk, progress=False)  # warm-up
     rss0 = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024
@@ -231,6 +234,24 @@ def stream(robot: str, count: int, chunk: int) -> dict[str, float]:
         "kept_mb": sum(v.nbytes for v in st.values.values()) / 1e6,
         "worst1_median": st.indices["worst_relative:1"].quantiles[0.5],
     }
+
+
+def first_call(robot: str, cold: bool) -> float:
+    """Seconds of ``import ftpin`` + the first ``ftpin.analyze`` of a fresh process, with
+    numba's cache as it is (warm) or in an empty folder (cold: the kernel is compiled)."""
+    code = (
+        "import time; t = time.perf_counter(); import ftpin; "
+        f"ftpin.analyze(ftpin.Arm.load({robot!r})); print(time.perf_counter() - t)"
+    )
+    env = dict(os.environ)
+    if cold:
+        import tempfile
+
+        env["NUMBA_CACHE_DIR"] = tempfile.mkdtemp(prefix="ftpin-numba-")
+    res = subprocess.run(
+        [sys.executable, "-c", code], capture_output=True, text=True, check=True, env=env
+    )
+    return float(res.stdout.strip().splitlines()[-1])
 
 
 def main() -> int:
@@ -316,6 +337,9 @@ def main() -> int:
     }
     ok = all(v <= 1e-6 for v in diffs.values())
     figures["identical_numbers"] = ok
+    figures["first_call_s"] = {"warm": first_call(args.robot, False)}
+    if not args.quick:
+        figures["first_call_s"]["cold"] = first_call(args.robot, True)
     if args.stream > 0:
         cmd = [
             sys.executable,
@@ -340,11 +364,11 @@ def main() -> int:
     print(f"    bare Pinocchio loop, J only        {us(ta_j, N):8.2f} us/config")
     print(
         f"(b) ftpin full analysis (f <= 2, dyn)  {us(tb, N):8.2f} us/config   "
-        f"= {tb / ta:.2f} x (a)   [target <= 3]"
+        f"= {tb / ta:.2f} x (a)   [target <= 2.5]"
     )
     print(
         f"    ftpin kinematic indices alone      {us(tk, N):8.2f} us/config   "
-        f"= {tk / ta:.2f} x (a)   [target <= 1.5]"
+        f"= {tk / ta:.2f} x (a)   [target <= 1.2]"
     )
     print(
         f"(c) obvious per-configuration code     {us(tc, k):8.2f} us/config   "
@@ -359,14 +383,19 @@ def main() -> int:
         note = ""
         if e["ftpin_value"] == 0.0:
             note = (
-                f" (ftpin reports 0 where the value is {e['exact']:.3g}: the rank rule of "
-                "ftpin.indices, sigma_min <= rtol sigma_max of the failure's kinematic matrix "
-                "K, docs/theory.md §3)"
+                f" (ftpin reports 0 where the value is {e['exact']:.3g}: the failure's "
+                "relative index is at most INTOLERANT_TOL, so it is fault-intolerant, "
+                "docs/theory.md §3)"
             )
         print(
             f"    worst {key} entry vs 40-digit arithmetic: ftpin {e['ftpin']:.1e}, "
             f"obvious code {e['obvious']:.1e}{note}"
         )
+    fc = figures["first_call_s"]
+    print(
+        "first analysis of a fresh process (import + numba): "
+        + ", ".join(f"{k} cache {v:.2f} s" for k, v in fc.items())
+    )
     if "stream" in figures:
         s = figures["stream"]
         print(

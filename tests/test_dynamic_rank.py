@@ -281,7 +281,7 @@ def test_xarm7_reference_posture_one_decision_per_failure():
                             "reduced"), ("dynamic_locked", "dynamic"),
                             ("dynamic_locked_published", "published")):  # fmt: skip
             assert getattr(fr, field) == pytest.approx(exact40(J, H, (i,), (), kind), rel=1e-8)
-    assert "relative index <= 1e-06" in str(rep)
+    assert "relative index <= 1e-06; all its indices 0" in str(rep)
     d = rep.to_dict()
     assert d["tolerances"]["intolerant_tol"] == 1e-6
     assert d["failures"][5]["locked"] == ["joint6"] and d["failures"][5]["relative_index"] == 0

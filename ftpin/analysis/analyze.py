@@ -446,7 +446,7 @@ def statistics_of(
     _check_memory(rows, req, hint="the quantiles are exact, so every value is kept: use fewer")
     A = check_batch(arm, arm.check_configuration(Q))
     step = check_chunk(chunk)
-    acc = StatisticsAccumulator()
+    acc = StatisticsAccumulator(capacity=A.shape[0])
     with progress_bar(A.shape[0], desc=f"analyze {arm.name}", progress=progress) as bar:
         for start in range(0, A.shape[0], step):
             acc.add(analyze_chunk(arm, A[start : start + step], req))
@@ -527,7 +527,7 @@ def sample_statistics(
     if seed is None:  # fresh entropy, but say which: "given configurations" would be wrong
         seed = int(np.random.SeedSequence().entropy)  # type: ignore[arg-type]
     job = _SampleJob(arm, check_seed(seed), req, alpha, step)
-    acc = StatisticsAccumulator(alpha)
+    acc = StatisticsAccumulator(alpha, capacity=int(count))
     with resolve_execution(client, workers, scheduler) as ex:
         per_task = step * _chunks_per_task(int(count), step, ex.client is not None, ex.n_workers)
         spans = [(s, min(per_task, int(count) - s)) for s in range(0, int(count), per_task)]
@@ -582,7 +582,7 @@ def _sample_chunk(job: _SampleJob, span: tuple[int, int]) -> StatisticsAccumulat
     bits = np.random.PCG64(job.seed)  # what np.random.default_rng(seed) wraps
     bits.advance(start * job.arm.n)
     Q = job.arm.sample(count, rng=np.random.Generator(bits))
-    acc = StatisticsAccumulator(job.relative_error)
+    acc = StatisticsAccumulator(job.relative_error, capacity=count)
     for s in range(0, count, job.chunk):
         acc.add(analyze_chunk(job.arm, Q[s : s + job.chunk], job.request))
     return acc

@@ -449,8 +449,7 @@ def _single_lines(r: Report[Any]) -> list[str]:
     dyn = f"[{u.dynamic}]" if r.dynamic_manipulability is not None else ""
     lines = [
         "",
-        f"single joint failures (! = fault-intolerant: relative index{rule}, then every "
-        "index 0; the index is rho locked, d free / d free-swinging)",
+        f"single joint failures (! = fault-intolerant: relative index{rule}; all its indices 0)",
         f"  {'joint':<22} {'rho locked':>11} {'d locked':>11} {'d published':>11} {'d free':>11}",
         f"  {'':<22} {'[' + u.relative + ']':>11} " + " ".join(f"{dyn:>11}" for _ in range(3)),
     ]

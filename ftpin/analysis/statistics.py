@@ -338,6 +338,35 @@ def _fmt(x: float) -> str:
 
 
 # --------------------------------------------------------------------------- accumulation
+class _Column:
+    """The values of one summary index in order: one float64 array, grown by doubling (one
+    block of memory, which a long run's many small chunks would fragment)."""
+
+    __slots__ = ("data", "size")
+
+    def __init__(self, capacity: int = 0) -> None:
+        self.data: FloatArray = np.empty(max(int(capacity), 0))
+        self.size = 0
+
+    def extend(self, a: FloatArray) -> None:
+        need = self.size + a.size
+        if need > self.data.size:
+            grown = np.empty(max(need, 2 * self.data.size))
+            grown[: self.size] = self.data[: self.size]
+            self.data = grown
+        self.data[self.size : need] = a
+        self.size = need
+
+    def view(self) -> FloatArray:
+        return self.data[: self.size]
+
+    def __getstate__(self) -> FloatArray:
+        return self.view()
+
+    def __setstate__(self, values: FloatArray) -> None:
+        self.data, self.size = values, values.size
+
+
 class StatisticsAccumulator:
     """Per-configuration summary values of a stream of batch reports.
 
@@ -355,13 +384,16 @@ class StatisticsAccumulator:
         relative_error: ``None`` (default): keep every value, exact quantiles. A number
             alpha: keep quantile sketches of that relative error instead (memory bounded by
             the range of the values, not their number).
+        capacity: The number of configurations expected (the kept values are allocated for
+            it once); more are accepted.
     """
 
-    def __init__(self, relative_error: float | None = None) -> None:
+    def __init__(self, relative_error: float | None = None, capacity: int = 0) -> None:
         if relative_error is not None:
             QuantileSketch(relative_error)  # checks it
         self.relative_error = relative_error
-        self.parts: dict[str, list[FloatArray]] = {}
+        self.capacity = capacity
+        self.parts: dict[str, _Column] = {}
         self.sketches: dict[str, QuantileSketch] = {}
         self.moments: dict[str, list[Moments]] = {}  # per batch, in batch order
         self.intolerant: dict[int, int] = {}
@@ -412,7 +444,9 @@ class StatisticsAccumulator:
     def _put(self, name: str, v: FloatArray) -> None:
         a = np.asarray(v, dtype=float)
         if self.relative_error is None:
-            self.parts.setdefault(name, []).append(a.copy())
+            if name not in self.parts:
+                self.parts[name] = _Column(self.capacity)
+            self.parts[name].extend(a)
             return
         if name not in self.sketches:
             self.sketches[name] = QuantileSketch(self.relative_error)
@@ -439,7 +473,9 @@ class StatisticsAccumulator:
         if self.meta is None:
             self.meta = other.meta
         for k, v in other.parts.items():
-            self.parts.setdefault(k, []).extend(v)
+            if k not in self.parts:
+                self.parts[k] = _Column(self.capacity)
+            self.parts[k].extend(v.view())
         for k, sk in other.sketches.items():
             if k not in self.sketches:
                 self.sketches[k] = QuantileSketch(sk.relative_error)
@@ -459,7 +495,7 @@ class StatisticsAccumulator:
         b = self.meta
         if b is None:  # pragma: no cover - callers check N >= 1
             raise ConfigurationError("no configurations")
-        values = {k: np.concatenate(v) for k, v in self.parts.items()}
+        values = {k: col.view() for k, col in self.parts.items()}
         if self.relative_error is None:
             indices = {k: IndexStatistics.of(k, v, quantiles) for k, v in values.items()}
         else:
@@ -579,7 +615,7 @@ def batch_statistics(
             "batch_statistics needs the report of a batch (ftpin.analyze of an (N, n) array); "
             f"got {batch!r:.80} of type {type(batch).__name__}"
         )
-    acc = StatisticsAccumulator()
+    acc = StatisticsAccumulator(capacity=len(batch))
     acc.add(batch)
     return acc.result(check_quantiles(quantiles), None)
 
