@@ -1,12 +1,13 @@
 """The arm under analysis: one object owning the Pinocchio model, its data and the tool frame.
 
-An :class:`Arm` is built from a URDF (file or string) or an example-robot-data name. Its
-joints are the actuated, non-mimic joints on the path from the root to the tool frame; every
-other joint (fingers, other branches, mimic joints) is held at its reference value -- a mimic
-joint at multiplier * leader + offset of its leader's (URDF ``<mimic>``) -- so
-:attr:`Arm.model` is a Pinocchio model of the arm alone. A *configuration* in ftpin is one
-value per arm joint, in :attr:`Arm.joint_names` order: an angle [rad] for revolute and
-continuous joints, a displacement [m] for prismatic ones.
+An :class:`Arm` is built from a URDF (file, string or ``.urdf.xacro``) or an example-robot-data
+name (:mod:`ftpin.arm_description` reads it). Its joints are the actuated, non-mimic joints on
+the path from the root to the tool frame that are not held; every other joint (fingers, other
+branches, held joints) is held at its reference value, and a mimic joint (URDF ``<mimic>``)
+follows its leader -- held with it, or coupled to it in the model when the leader is an arm
+joint (:mod:`ftpin.mimic`) -- so :attr:`Arm.model` is a Pinocchio model of the arm alone. A
+*configuration* in ftpin is one value per arm joint, in :attr:`Arm.joint_names` order: an
+angle [rad] for revolute and continuous joints, a displacement [m] for prismatic ones.
 """
 
 from __future__ import annotations
@@ -18,84 +19,33 @@ import warnings
 from collections.abc import Iterable, Mapping, Sequence
 from pathlib import Path
 from types import MappingProxyType
+from typing import Any
 
 import numpy as np
 import pinocchio as pin
 from numpy.typing import ArrayLike, NDArray
 
+from ftpin.arm_description import ArmDescription, describe_arm, frame_id
 from ftpin.errors import (
     ConfigurationError,
     DynamicsUnavailableError,
     FailureSetError,
     FtpinError,
     FtpinWarning,
-    UnknownFrameError,
     UnknownJointError,
     UnknownRobotError,
-    UrdfError,
 )
-from ftpin.held_joints import (
-    apply_mimic,
-    apply_values,
-    arm_values,
-    check_state_values,
-    middle_configuration,
-    mimic_rules,
-    reduce_model,
-    warn_outside_limits,
-)
+from ftpin.held_joints import apply_mimic, apply_values, reduce_model
 from ftpin.indices import check_joint_set
-from ftpin.io.files import as_path
-from ftpin.io.srdf import (
-    find_srdf_for,
-    read_design_task,
-    read_end_effectors,
-    read_group_state_values,
-    read_group_states,
-)
-from ftpin.io.urdf.check import UrdfInfo, check_dynamics, looks_like_xml, read_urdf
-from ftpin.io.urdf.meshes import package_dir_list, safe_package_dirs_for
+from ftpin.io.urdf.check import looks_like_xml
 from ftpin.limits import MAX_SAMPLE_VALUES, limit_error
+from ftpin.mimic import couple, followers_of
 from ftpin.robots import BuiltinRobot, example_robot, known_robots
 from ftpin.tasks import Task
 
 __all__ = ["Arm", "check_seed"]
 
 FloatArray = NDArray[np.float64]
-
-_ARM_JOINT_TYPES = ("revolute", "continuous", "prismatic")
-_REFERENCE_NAMES = ("nominal", "default", "home", "ready")
-
-
-def _frame_names(model: pin.Model) -> list[str]:
-    return list(dict.fromkeys(f.name for f in model.frames))
-
-
-_FRAME_PREFERENCE = (
-    pin.FrameType.BODY,
-    pin.FrameType.OP_FRAME,
-    pin.FrameType.FIXED_JOINT,
-    pin.FrameType.JOINT,
-    pin.FrameType.SENSOR,
-)
-
-
-def _frame_id(model: pin.Model, name: str) -> int:
-    """Index of the frame called ``name``; a body frame wins over a joint frame of that name.
-
-    ``Model.getFrameId`` raises when several frames share a name (a link and its joint) and
-    returns ``nframes`` for a missing one, which crashes Jacobian routines: never pass a name
-    through it unchecked.
-    """
-    matches = [(k, f.type) for k, f in enumerate(model.frames) if f.name == name]
-    if not matches:
-        raise UnknownFrameError(name, _frame_names(model))
-    matches.sort(
-        key=lambda kt: (
-            _FRAME_PREFERENCE.index(kt[1]) if kt[1] in _FRAME_PREFERENCE else len(_FRAME_PREFERENCE)
-        )
-    )
-    return int(matches[0][0])
 
 
 class Arm:
@@ -121,58 +71,47 @@ class Arm:
             written by ftpin, else ``"spatial"``.
     """
 
-    def __init__(
-        self,
-        *,
-        name: str,
-        model: pin.Model,
-        full_model: pin.Model,
-        q_full_ref: FloatArray,
-        joint_names: Sequence[str],
-        tip: str,
-        q_ref: FloatArray,
-        urdf_xml: str,
-        urdf_path: Path | None,
-        package_dirs: Sequence[Path],
-        info: UrdfInfo,
-        reference_source: str,
-        dynamics_problem: str | None,
-        default_task: str = "spatial",
-    ) -> None:
-        self.name = name
-        self.model = model
-        self.data = model.createData()
-        self.full_model = full_model
-        self.q_full_ref = q_full_ref
-        self.joint_names: tuple[str, ...] = tuple(joint_names)
-        self.tip = tip
-        self.tip_id = _frame_id(model, tip)
-        self.urdf_xml = urdf_xml
-        self.urdf_path = urdf_path
-        self.package_dirs: tuple[Path, ...] = tuple(package_dirs)
-        self.info = info
-        self.reference_source = reference_source
-        self._dynamics_problem = dynamics_problem
+    def __init__(self, description: ArmDescription) -> None:
+        d = description
+        self.name = d.name
+        self._plain_model = d.plain_model
+        self.mimics = d.mimics
+        self.model = couple(d.plain_model, d.mimics)
+        self.data = self.model.createData()
+        self.full_model = d.full_model
+        self.q_full_ref = d.q_full_ref
+        self.joint_names: tuple[str, ...] = tuple(d.joint_names)
+        self.tip = d.tip
+        self.tip_source = d.tip_source
+        self.held: dict[str, float] = dict(d.held)
+        self.tip_id = frame_id(self.model, d.tip)
+        self.urdf_xml = d.urdf_xml
+        self.urdf_path = d.urdf_path
+        self.package_dirs: tuple[Path, ...] = tuple(d.package_dirs)
+        self.info = d.info
+        self.reference_source = d.reference_source
+        self._dynamics_problem = d.dynamics_problem
+        model = self.model
         jids = [int(model.getJointId(j)) for j in self.joint_names]
         self._idx_q = np.array([model.joints[j].idx_q for j in jids], dtype=np.intp)
         self._nq_joint = np.array([model.joints[j].nq for j in jids], dtype=np.intp)
         self._idx_v = np.array([model.joints[j].idx_v for j in jids], dtype=np.intp)
-        kinds = [info.joints[j].type for j in self.joint_names]
-        self.joint_types: tuple[str, ...] = tuple(kinds)
-        lower = np.full(self.n, -np.inf)
-        upper = np.full(self.n, np.inf)
-        for k, j in enumerate(self.joint_names):
-            uj = info.joints[j]
-            if uj.type != "continuous":
-                if uj.lower is not None:
-                    lower[k] = uj.lower
-                if uj.upper is not None:
-                    upper[k] = uj.upper
-        self.lower: FloatArray = lower
-        self.upper: FloatArray = upper
-        self.q_ref: FloatArray = np.asarray(q_ref, dtype=float).copy()
+        joints = [d.info.joints[j] for j in self.joint_names]
+        self.joint_types: tuple[str, ...] = tuple(j.type for j in joints)
+        bounded = [j.type != "continuous" for j in joints]
+        lo = [
+            j.lower if b and j.lower is not None else -np.inf
+            for b, j in zip(bounded, joints, strict=False)
+        ]
+        hi = [
+            j.upper if b and j.upper is not None else np.inf
+            for b, j in zip(bounded, joints, strict=False)
+        ]
+        self.lower: FloatArray = np.array(lo, dtype=float)
+        self.upper: FloatArray = np.array(hi, dtype=float)
+        self.q_ref: FloatArray = np.asarray(d.q_ref, dtype=float).copy()
         self.q_ref.setflags(write=False)
-        self.default_task: str = default_task
+        self.default_task: str = d.default_task
 
     # ------------------------------------------------------------------ construction
     @classmethod
@@ -185,92 +124,68 @@ class Arm:
         reference: str | None = None,
         package_dirs: Sequence[str | os.PathLike[str]] | None = None,
         name: str | None = None,
+        hold: Mapping[str, float | None] | Iterable[str] | None = None,
+        xacro_args: Mapping[str, str] | None = None,
     ) -> Arm:
-        """Build the arm from a URDF file or a URDF XML string.
+        """Build the arm from a URDF file, a ``.urdf.xacro`` file or a URDF XML string.
 
         Args:
-            urdf: Path to a ``.urdf`` file, or the XML text itself.
+            urdf: Path to a ``.urdf`` or ``.xacro`` file, or the URDF text itself.
             tip: Tool frame. Default: the SRDF ``end_effector`` when there is one, else the
-                last frame of the longest chain (most actuated joints from the root).
+                end of the longest chain without finger or gripper joints
+                (:func:`ftpin.serial_chain.default_tip`); :attr:`tip_source` says which.
             srdf: SRDF with ``group_state`` reference postures. Default: ``<stem>.srdf`` next
                 to the URDF or in ``../srdf/`` (example-robot-data layout).
             reference: Name of the ``group_state`` to use as reference configuration.
                 Default: the first of ``nominal``, ``default``, ``home``, ``ready`` that exists,
                 else the middle of the joint limits.
-            package_dirs: Folders for ``package://`` mesh URIs (viewer only). Default: the
-                URDF's ROS package's parent (a folder with ``package.xml``), the URDF's folder.
+            package_dirs: Folders holding ROS packages, for ``package://`` mesh URIs and
+                xacro's ``$(find pkg)``. Default: the parent of the ROS package holding the
+                file (a folder with ``package.xml``), and the file's folder.
             name: Robot name; default the URDF's ``<robot name>``.
+            hold: Joints taken out of the arm and held still: a mapping joint -> value
+                [rad | m] (``None``: its value in the reference posture), or a list of
+                names. Their mimic joints follow them.
+            xacro_args: Values of a xacro file's ``$(arg NAME)`` arguments.
 
         Raises:
-            UrdfError: Unreadable or malformed URDF/SRDF (names the element and line).
+            UrdfError: Unreadable or malformed URDF/xacro/SRDF (names the element and line).
             UnknownFrameError: ``tip`` is not a frame of the model (lists the frames).
+            ConfigurationError: A joint to hold that is not a joint of the URDF, or a value
+                outside its limits (lists what is valid).
             FtpinError: An argument of the wrong type (e.g. ``tip=5``).
         """
-        _check_optional_str(tip, "tip (a frame name)")
-        _check_optional_str(reference, "reference (an SRDF group_state name)")
-        _check_optional_str(name, "name")
-        xml, info = read_urdf(urdf)
-        for message in info.warnings:
-            warnings.warn(message, FtpinWarning, stacklevel=2)
-        path: Path | None = None
-        is_xml = isinstance(urdf, bytes) or (isinstance(urdf, str) and looks_like_xml(urdf))
-        if not is_xml:
-            path = Path(urdf).resolve()
-        try:
-            full = pin.buildModelFromXML(xml)
-        except Exception as exc:  # pinocchio's message is generic; ours ran first
-            raise UrdfError(
-                f"Pinocchio could not build a model: {exc}", source=str(path or "<string>")
-            ) from None
-        srdf_path: Path | None = as_path(srdf, "SRDF") if srdf is not None else None
-        if srdf_path is None and path is not None:
-            srdf_path = find_srdf_for(path)
-        states: dict[str, dict[str, float]] = {}
-        end_effectors: list[str] = []
-        design_task: str | None = None
-        if srdf_path is not None:
-            states = read_group_states(srdf_path)
-            check_state_values(info, read_group_state_values(srdf_path), srdf_path)
-            end_effectors = _srdf_end_effectors(srdf_path)
-            design_task = read_design_task(srdf_path)
-        if reference is not None and reference not in states:
-            raise FtpinError(
-                f"no group_state {reference!r} in "
-                f"{srdf_path if srdf_path else '(no SRDF)'}; available: "
-                f"{', '.join(states) or '(none)'}"
+        for value, what in (
+            (tip, "tip (a frame name)"),
+            (reference, "reference (an SRDF group_state name)"),
+            (name, "name"),
+        ):
+            _check_optional_str(value, what)
+        return cls(
+            describe_arm(
+                urdf,
+                tip,
+                srdf=srdf,
+                reference=reference,
+                package_dirs=package_dirs,
+                name=name,
+                hold=hold,
+                xacro_args=xacro_args,
             )
-        if tip is None:
-            tip = next((e for e in end_effectors if full.existFrame(e)), None)
-            if tip is None:
-                tip = _default_tip(full, info)
-        if not full.existFrame(tip):
-            raise UnknownFrameError(tip, _frame_names(full))
-        dirs = package_dir_list(package_dirs)
-        if path is not None and not dirs:
-            # ROS layout: package://pkg/... resolves in the package (a folder with a
-            # package.xml) that holds the URDF; else next to the URDF
-            dirs = [*safe_package_dirs_for(path), path.parent]
-        arm = cls._build(
-            full,
-            info,
-            xml,
-            path,
-            tip,
-            states,
-            reference,
-            dirs,
-            name or info.name or "robot",
         )
-        if design_task is not None:
-            arm.default_task = design_task
-        return arm
 
     @classmethod
     def from_example(
-        cls, name: str, tip: str | None = None, *, reference: str | None = None
+        cls,
+        name: str,
+        tip: str | None = None,
+        *,
+        reference: str | None = None,
+        hold: Mapping[str, float | None] | Iterable[str] | None = None,
     ) -> Arm:
         """Build an arm known by name: one shipped by example-robot-data, or one ftpin builds
-        itself such as the dissertation's ``planar3r`` (see ``ftpin robots``).
+        itself such as the dissertation's ``planar3r`` (see ``ftpin robots``); ``hold`` as in
+        :meth:`from_urdf`.
 
         Raises:
             UnknownRobotError: Unknown name (lists the known ones).
@@ -282,6 +197,8 @@ class Arm:
         _check_optional_str(tip, "tip (a frame name)")
         _check_optional_str(reference, "reference (an SRDF group_state name)")
         robot = example_robot(name)
+        own = reference is None and robot.q_ref_deg is not None
+        posture = np.radians(robot.q_ref_deg) if own and robot.q_ref_deg is not None else None
         if isinstance(robot, BuiltinRobot):
             if reference is not None:
                 raise FtpinError(
@@ -289,22 +206,18 @@ class Arm:
                     "without an SRDF; its one reference posture is ftpin's "
                     f"{tuple(robot.q_ref_deg)} deg (pass a configuration instead)"
                 )
-            arm = cls.from_urdf(robot.build(), tip=tip or robot.tip, name=robot.name)
-            arm = arm.with_reference(np.radians(robot.q_ref_deg), "ftpin's reference posture")
-            arm.default_task = robot.task
-            return arm
-        arm = cls.from_urdf(
-            robot.urdf_path,
-            tip=tip or robot.tip,
-            srdf=robot.srdf_path,
-            reference=reference or robot.reference,
-            package_dirs=[robot.package_dir],
-            name=robot.name,
+            source: Any = robot.build()
+            kwargs: dict[str, Any] = {}
+        else:
+            source = robot.urdf_path
+            kwargs = {"srdf": robot.srdf_path, "package_dirs": [robot.package_dir]}
+            kwargs["reference"] = reference or robot.reference
+        d = describe_arm(
+            source, tip or robot.tip, name=robot.name, hold=hold, posture=posture, **kwargs
         )
-        if reference is None and robot.q_ref_deg is not None:
-            arm = arm.with_reference(np.radians(robot.q_ref_deg), "ftpin's reference posture")
-        arm.default_task = robot.task
-        return arm
+        if tip is None:
+            d = dataclasses.replace(d, tip_source="ftpin's choice for this robot")
+        return cls(dataclasses.replace(d, default_task=robot.task))
 
     def with_reference(self, q: ArrayLike, source: str = "given") -> Arm:
         """The same arm with another reference configuration ``q`` (shape ``(n,)``)."""
@@ -320,11 +233,16 @@ class Arm:
 
     @classmethod
     def load(cls, robot: str | os.PathLike[str], tip: str | None = None, **kwargs: object) -> Arm:
-        """An example name, a URDF path or a URDF string, whichever ``robot`` is; ``kwargs``
-        go to :meth:`from_example` or :meth:`from_urdf` (an FtpinError names a wrong one)."""
+        """An example name, a URDF or xacro path or a URDF string, whichever ``robot`` is;
+        ``kwargs`` go to :meth:`from_example` or :meth:`from_urdf` (an FtpinError names a wrong
+        one)."""
         named = isinstance(robot, str) and robot.strip().lower() in known_robots()
         example = named and not Path(str(robot)).exists()
-        valid = ("reference",) if example else ("srdf", "reference", "package_dirs", "name")
+        valid = (
+            ("reference", "hold")
+            if example
+            else ("srdf", "reference", "package_dirs", "name", "hold", "xacro_args")
+        )
         if wrong := sorted(set(kwargs) - set(valid)):
             raise FtpinError(f"Arm.load({robot!r:.60}) takes tip, {', '.join(valid)}; not {wrong}")
         if example:
@@ -333,94 +251,7 @@ class Arm:
             looks_like_path = os.sep in robot or "." in Path(robot).name
             if not looks_like_path:
                 raise UnknownRobotError(robot, known_robots())
-        if str(robot).endswith(".xacro"):
-            raise UrdfError(
-                "xacro files are not URDF; expand it first (`xacro file.urdf.xacro > file.urdf`)",
-                source=str(robot),
-            )
         return cls.from_urdf(robot, tip, **kwargs)  # type: ignore[arg-type]
-
-    @classmethod
-    def _build(
-        cls,
-        full: pin.Model,
-        info: UrdfInfo,
-        xml: str,
-        path: Path | None,
-        tip: str,
-        states: Mapping[str, Mapping[str, float]],
-        reference: str | None,
-        package_dirs: Sequence[Path],
-        name: str,
-    ) -> Arm:
-        fid = _frame_id(full, tip)
-        chain: list[int] = []
-        j = int(full.frames[fid].parentJoint)
-        while j > 0:
-            chain.append(j)
-            j = int(full.parents[j])
-        chain.reverse()
-        arm_joints: list[str] = []
-        for jid in chain:
-            jname = full.names[jid]
-            uj = info.joints.get(jname)
-            if uj is None:
-                raise UrdfError(
-                    f"joint {jname!r} of the Pinocchio model is not in the URDF",
-                    source=str(path or "<string>"),
-                )
-            if uj.mimic is not None:
-                continue
-            if uj.type not in _ARM_JOINT_TYPES:
-                raise FtpinError(
-                    f"joint {jname!r} on the chain to {tip!r} is of type {uj.type!r}; ftpin "
-                    f"analyses fixed-base arms whose joints are {', '.join(_ARM_JOINT_TYPES)}"
-                )
-            arm_joints.append(jname)
-        if not arm_joints:
-            raise FtpinError(
-                f"no actuated joint between the root and frame {tip!r}; choose another tool frame"
-            )
-
-        # Reference configuration of the full model.
-        q_full = middle_configuration(full, info)
-        source = "middle of the joint limits"
-        state_name = reference or next((s for s in _REFERENCE_NAMES if s in states), None)
-        if state_name is not None:
-            values = states[state_name]
-            warn_outside_limits(info, values, f"SRDF group_state {state_name!r}")
-            apply_values(full, q_full, values)
-            missing = [j for j in arm_joints if j not in values]
-            source = f"SRDF group_state {state_name!r}"
-            if missing:
-                source += f" (joints {', '.join(missing)} at the middle of their limits)"
-        if any(j.mimic is not None for j in info.joints.values()):
-            apply_mimic(full, q_full, info, mimic_rules(xml), arm_joints)
-
-        lock_ids = [jid for jid in range(1, full.njoints) if full.names[jid] not in arm_joints]
-        model = reduce_model(full, lock_ids, q_full) if lock_ids else full.copy()
-        names_left = [model.names[i] for i in range(1, model.njoints)]
-        if names_left != arm_joints:  # pragma: no cover - defensive, pinocchio keeps order
-            raise FtpinError(f"internal: reduced model joints {names_left} != arm {arm_joints}")
-
-        # Dynamics: the links that move with the arm must have physical inertia.
-        problem = _dynamics_problem(model, info, arm_joints)
-        q_ref = arm_values(full, q_full, arm_joints)
-        return cls(
-            name=name,
-            model=model,
-            full_model=full,
-            q_full_ref=q_full,
-            joint_names=arm_joints,
-            tip=tip,
-            q_ref=q_ref,
-            urdf_xml=xml,
-            urdf_path=path,
-            package_dirs=package_dirs,
-            info=info,
-            reference_source=source,
-            dynamics_problem=problem,
-        )
 
     # ------------------------------------------------------------------ properties
     @property
@@ -667,7 +498,8 @@ class Arm:
 
     # ------------------------------------------------------------------ failures
     def locked(self, joints: Iterable[str | int], q: ArrayLike | None = None) -> Arm:
-        """The arm with ``joints`` locked at their values in ``q`` (``pin.buildReducedModel``).
+        """The arm with ``joints`` locked at their values in ``q`` (``pin.buildReducedModel``);
+        the mimic joints of a locked joint lock with it.
 
         Args:
             joints: Arm joints to lock (names or column indices).
@@ -682,36 +514,46 @@ class Arm:
         Q = self.q_ref if q is None else self.check_configuration(q, warn_limits=False)
         if Q.ndim != 1:
             raise ConfigurationError("locked() takes one configuration of shape (n,)")
-        qp = self.to_pinocchio(Q)
-        ids = [int(self.model.getJointId(self.joint_names[i])) for i in idx]
-        model = reduce_model(self.model, ids, qp)
-        keep = [self.joint_names[i] for i in range(self.n) if i not in idx]
-        q_ref = np.array([Q[i] for i in range(self.n) if i not in idx])
-        locked_names = ", ".join(self.joint_names[i] for i in idx)
-        arm = Arm(
-            name=f"{self.name} ({locked_names} locked)",
-            model=model,
-            full_model=self.full_model,
-            q_full_ref=self.q_full_ref,
-            joint_names=keep,
-            tip=self.tip,
-            q_ref=q_ref,
-            urdf_xml=self.urdf_xml,
-            urdf_path=self.urdf_path,
-            package_dirs=self.package_dirs,
-            info=self.info,
-            reference_source=self.reference_source,
+        plain = self._plain_model
+        qp = pin.neutral(plain)
+        apply_values(plain, qp, dict(zip(self.joint_names, Q, strict=True)))
+        apply_mimic(plain, qp, self.mimics)
+        names = [self.joint_names[i] for i in idx]
+        gone = followers_of({m.follower: m for m in self.mimics}, names)
+        ids = [int(plain.getJointId(j)) for j in [*names, *(m.follower for m in gone)]]
+        keep = [i for i in range(self.n) if i not in idx]
+        d = dataclasses.replace(
+            self._description(),
+            name=f"{self.name} ({', '.join(names)} locked)",
+            plain_model=reduce_model(plain, ids, qp),
+            mimics=tuple(m for m in self.mimics if m not in gone),
+            joint_names=tuple(self.joint_names[i] for i in keep),
+            q_ref=np.array([Q[i] for i in keep]),
+            default_task="spatial",
+        )
+        return Arm(d)
+
+    def _description(self) -> ArmDescription:
+        """The :class:`ArmDescription` this arm would be built from again."""
+        return ArmDescription(
+            **{
+                f.name: getattr(self, f.name, None)
+                for f in dataclasses.fields(ArmDescription)
+                if f.name not in ("plain_model", "dynamics_problem")
+            },
+            plain_model=self._plain_model,
             dynamics_problem=self._dynamics_problem,
         )
-        return arm
 
     # ------------------------------------------------------------------ pickling
     def __getstate__(self) -> dict[str, object]:
         """Pickled state, so an arm ships to Dask workers: the attributes without
-        :attr:`data` (rebuilt from the model), with the read-only mappings of :attr:`info` as
-        plain dicts (a ``mappingproxy`` does not pickle). Pinocchio models pickle exactly."""
+        :attr:`data` and :attr:`model` (rebuilt from the uncoupled model: Pinocchio 4.1 pickles
+        a model with mimic joints into one that crashes), with the read-only mappings of
+        :attr:`info` as plain dicts (a ``mappingproxy`` does not pickle). Pinocchio models
+        pickle exactly."""
         state = dict(self.__dict__)
-        del state["data"]
+        del state["data"], state["model"]
         info = self.info
         proxies: dict[str, object] = {
             f.name: dict(getattr(info, f.name))
@@ -723,13 +565,15 @@ class Arm:
         return state
 
     def __setstate__(self, state: dict[str, object]) -> None:
-        """Restore :meth:`__getstate__`'s state: read-only mappings back, fresh data."""
+        """Restore :meth:`__getstate__`'s state: read-only mappings back, the model coupled
+        again, fresh data."""
         state = dict(state)
         names: tuple[str, ...] = state.pop("_info_proxies")  # type: ignore[assignment]
-        info: UrdfInfo = state["info"]  # type: ignore[assignment]
+        info: Any = state["info"]
         back: dict[str, object] = {k: MappingProxyType(getattr(info, k)) for k in names}
-        state["info"] = dataclasses.replace(info, **back)  # type: ignore[arg-type]
+        state["info"] = dataclasses.replace(info, **back)
         self.__dict__.update(state)
+        self.model = couple(self._plain_model, self.mimics)
         self.data = self.model.createData()
 
 
@@ -750,51 +594,3 @@ def check_seed(seed: object) -> int:
     if int(seed) < 0:
         raise ConfigurationError(f"a random seed must be a non-negative integer; got {int(seed)}")
     return int(seed)
-
-
-def _srdf_end_effectors(path: Path) -> list[str]:
-    return [e.parent_link for e in read_end_effectors(path)]
-
-
-def _default_tip(full: pin.Model, info: UrdfInfo) -> str:
-    """Last frame of the longest chain: the leaf body frame with most actuated joints above."""
-    best: tuple[int, int] | None = None
-    best_name = ""
-    for k, fr in enumerate(full.frames):
-        if fr.type != pin.FrameType.BODY:
-            continue
-        depth = 0
-        j = int(fr.parentJoint)
-        while j > 0:
-            uj = info.joints.get(full.names[j])
-            if uj is not None and uj.mimic is None:
-                depth += 1
-            j = int(full.parents[j])
-        key = (depth, k)
-        if best is None or key > best:
-            best, best_name = key, fr.name
-    if best is None:
-        raise FtpinError("the model has no link frames")
-    return best_name
-
-
-def _dynamics_problem(model: pin.Model, info: UrdfInfo, joints: Sequence[str]) -> str | None:
-    """Why the arm's inertia is not physical, or None."""
-    moving: list[str] = []
-    for fr in model.frames:
-        if fr.type == pin.FrameType.BODY and fr.parentJoint > 0:
-            moving.append(fr.name)
-    try:
-        check_dynamics(info, [m for m in moving if m in info.links], joints=joints)
-    except DynamicsUnavailableError as exc:
-        return str(exc)
-    H = pin.crba(model, model.createData(), pin.neutral(model))
-    H = np.triu(H) + np.triu(H, 1).T
-    try:
-        np.linalg.cholesky(H)
-    except np.linalg.LinAlgError:
-        return (
-            "the joint-space inertia matrix is singular: some joint moves no mass "
-            "(links without <inertial>)"
-        )
-    return None

@@ -1,31 +1,36 @@
 """The joints an :class:`~ftpin.arm.Arm` holds still, and the values it holds them at.
 
-An arm's joints are the actuated, non-mimic joints on the chain to its tool frame; every
-other joint of the URDF is held at a reference value -- from an SRDF ``group_state``, else the
-middle of its limits, and for a mimic joint multiplier * leader + offset of its leader's
-(URDF ``<mimic>``) -- and removed from the model (``pin.buildReducedModel``).
+An arm's joints are the actuated, non-mimic joints on the chain to its tool frame that are
+not held (:mod:`ftpin.serial_chain`); every other joint of the URDF is held at a reference
+value -- one given to hold it (:func:`check_hold`), else from an SRDF ``group_state``, else
+the middle of its limits, and for a follower of a held joint multiplier * leader + offset
+(:mod:`ftpin.mimic`) -- and removed from the model (``pin.buildReducedModel``). Followers of
+arm joints are not held: :func:`ftpin.mimic.couple` models them.
 """
 
 from __future__ import annotations
 
+import math
 import warnings
-from collections.abc import Mapping, Sequence
+from collections.abc import Iterable, Mapping, Sequence
 
 import numpy as np
 import pinocchio as pin
 from numpy.typing import NDArray
 
-from ftpin.errors import FtpinError, FtpinWarning
-from ftpin.io.urdf.check import UrdfInfo, parse_xml_safely, xml_children
+from ftpin.errors import ConfigurationError, FtpinError, FtpinWarning, short_list
+from ftpin.io.urdf.check import UrdfInfo, UrdfJoint
+from ftpin.mimic import MimicJoint
+from ftpin.serial_chain import ARM_JOINT_TYPES
 
 __all__ = [
     "apply_mimic",
     "apply_values",
     "arm_values",
+    "check_hold",
     "check_state_values",
     "joint_value",
     "middle_configuration",
-    "mimic_rules",
     "reduce_model",
     "warn_outside_limits",
 ]
@@ -35,22 +40,28 @@ FloatArray = NDArray[np.float64]
 
 def reduce_model(model: pin.Model, joint_ids: Sequence[int], q: FloatArray) -> pin.Model:
     """``pin.buildReducedModel``: the joints ``joint_ids`` held at ``q`` (ids checked, as plain
-    ints, and a readable error)."""
+    ints, and a readable error).
+
+    Pinocchio refuses to reduce a model in which a joint's frame shares its name with a link;
+    such frames (and such joints, when they are locked) are renamed ``"<name> (joint)"``
+    first.
+    """
     ids = [int(i) for i in joint_ids]
     bad = [i for i in ids if not 0 < i < model.njoints]
     if bad:  # pinocchio would silently ignore them
         raise FtpinError(f"internal: joint ids {bad} out of range 1..{model.njoints - 1}")
+    names = [f.name for f in model.frames]
+    if len(set(names)) < len(names):  # rename the joint frames that share a link's name
+        model = model.copy()
+        for k, frame in enumerate(model.frames):
+            if frame.type != pin.FrameType.BODY and names.count(frame.name) > 1:
+                if frame.type == pin.FrameType.JOINT and frame.parentJoint in ids:
+                    model.names[frame.parentJoint] = f"{frame.name} (joint)"
+                frame.name = f"{frame.name} (joint)"
+                model.frames[k] = frame
     try:
         return pin.buildReducedModel(model, ids, q)
     except ValueError as exc:
-        clash = [
-            model.names[i] for i in ids if sum(f.name == model.names[i] for f in model.frames) > 1
-        ]
-        if clash:
-            raise FtpinError(
-                f"cannot lock joint(s) {', '.join(clash)}: each shares its name with a link, "
-                "which Pinocchio's reduced models do not support; rename the joint in the URDF"
-            ) from None
         raise FtpinError(f"Pinocchio could not lock joints {ids}: {exc}") from None
 
 
@@ -124,23 +135,6 @@ def warn_outside_limits(info: UrdfInfo, values: Mapping[str, float], where: str)
         )
 
 
-def mimic_rules(xml: str) -> dict[str, tuple[str, float, float]]:
-    """Mimic joint -> (leader, multiplier, offset) from the URDF's ``<mimic>`` elements.
-
-    The URDF was checked already (numbers are finite decimals); the URDF defaults are
-    multiplier 1 and offset 0.
-    """
-    rules: dict[str, tuple[str, float, float]] = {}
-    for joint in xml_children(parse_xml_safely(xml), "joint"):
-        for mimic in xml_children(joint, "mimic"):
-            rules[str(joint.get("name", "")).strip()] = (
-                str(mimic.get("joint", "")).strip(),
-                float(mimic.get("multiplier", "1")),
-                float(mimic.get("offset", "0")),
-            )
-    return rules
-
-
 def joint_value(full: pin.Model, q: FloatArray, jname: str) -> float:
     """The value [rad | m] of joint ``jname`` in a configuration ``q`` of ``full``."""
     jm = full.joints[int(full.getJointId(jname))]
@@ -148,57 +142,73 @@ def joint_value(full: pin.Model, q: FloatArray, jname: str) -> float:
     return float(np.arctan2(q[i + 1], q[i])) if jm.nq == 2 else float(q[i])
 
 
-def apply_mimic(
-    full: pin.Model,
-    q: FloatArray,
+def apply_mimic(full: pin.Model, q: FloatArray, mimics: Iterable[MimicJoint]) -> None:
+    """Set each mimic joint to multiplier * leader + offset in a configuration ``q`` of
+    ``full`` (in place; leaders are resolved, so the order does not matter)."""
+    for m in mimics:
+        if full.existJointName(m.follower) and full.existJointName(m.leader):
+            apply_values(full, q, {m.follower: m.value(joint_value(full, q, m.leader))})
+
+
+def check_hold(
     info: UrdfInfo,
-    rules: Mapping[str, tuple[str, float, float]],
-    arm_joints: Sequence[str],
-) -> None:
-    """Set each held mimic joint to multiplier * leader + offset (URDF ``<mimic>``), leaders
-    first (a mimic of a mimic follows the resolved value).
+    hold: Mapping[str, float | None] | Iterable[str] | None,
+    mimics: Mapping[str, MimicJoint],
+) -> dict[str, float | None]:
+    """The joints to hold and their values [rad | m] (``None``: the reference posture's).
 
-    ``info`` comes from the URDF checker, which refuses mimic cycles with the one message for
-    that rule.
+    ``hold`` is a mapping joint -> value or ``None``, or an iterable of joint names.
 
-    Warns:
-        FtpinWarning: A mimic joint whose leader is an arm joint: it is held at the value for
-            the reference configuration (the coupling is not modelled as the arm moves).
+    Raises:
+        ConfigurationError: Not a moving joint of the URDF, or a mimic joint (lists the
+            joints that can be held), or a value that is not a finite number or is outside
+            the joint's URDF limits (names them).
     """
-    done: set[str] = set()
-    coupled: list[str] = []
-
-    def resolve(jname: str, path: tuple[str, ...]) -> None:
-        if jname in done or jname not in rules:
-            return
-        if jname in path:  # a cycle: the URDF checker (io.urdf.tree.check_mimics) refuses it
-            return
-        leader, mult, offset = rules[jname]
-        resolve(leader, (*path, jname))
-        done.add(jname)
-        if not (full.existJointName(jname) and full.existJointName(leader)):
-            return
-        value = mult * joint_value(full, q, leader) + offset
-        apply_values(full, q, {jname: value})
-        if leader in arm_joints:
-            coupled.append(f"{jname} (mimics {leader})")
-
-    for jname in rules:
-        resolve(jname, ())
-    if coupled:
-        warnings.warn(
-            f"mimic joint(s) {', '.join(coupled)} follow an arm joint; ftpin holds them at "
-            "their value for the reference configuration (the coupling is not modelled)",
-            FtpinWarning,
-            stacklevel=4,
+    if hold is None:
+        return {}
+    if isinstance(hold, str) or not isinstance(hold, (Mapping, Iterable)):
+        raise ConfigurationError(
+            f"hold is a mapping joint -> value [rad | m] (or None), or a list of joint names; "
+            f"got {hold!r:.80}"
         )
+    items = dict(hold) if isinstance(hold, Mapping) else dict.fromkeys(hold)
+    movable = [j.name for j in info.joints.values() if j.type in ARM_JOINT_TYPES]
+    out: dict[str, float | None] = {}
+    for name, value in items.items():
+        joint = info.joints.get(name) if isinstance(name, str) else None
+        movable_joint = joint is not None and joint.is_actuated and joint.type in ARM_JOINT_TYPES
+        why = "" if movable_joint else "is not a revolute, continuous or prismatic joint of"
+        if isinstance(name, str) and name in mimics:
+            why = f"mimics {mimics[name].leader!r} (hold that joint and it follows) in"
+        if why or joint is None:
+            raise ConfigurationError(
+                f"cannot hold {name!r:.80}: it {why} robot {info.name!r}; the joints that can "
+                f"be held are: {short_list([j for j in movable if j not in mimics]) or '(none)'}"
+            )
+        out[name] = None if value is None else _held_value(joint, value)
+    return out
+
+
+def _held_value(joint: UrdfJoint, value: object) -> float:
+    unit = "m" if joint.type == "prismatic" else "rad"
+    try:
+        v = float(value)  # type: ignore[arg-type]
+    except (TypeError, ValueError):
+        v = math.nan
+    if isinstance(value, bool) or not math.isfinite(v):
+        raise ConfigurationError(
+            f"hold value of joint {joint.name!r} must be a finite number [{unit}]; got {value!r}"
+        )
+    lo, hi = joint.lower, joint.upper
+    if joint.type != "continuous" and lo is not None and hi is not None:
+        if not lo - 1e-9 <= v <= hi + 1e-9:
+            raise ConfigurationError(
+                f"hold value {v:g} {unit} of joint {joint.name!r} is outside its URDF limits "
+                f"[{lo:g}, {hi:g}] {unit}; give a value within them"
+            )
+    return v
 
 
 def arm_values(full: pin.Model, q_full: FloatArray, names: Sequence[str]) -> FloatArray:
     """The values [rad | m] of the joints ``names`` in a configuration of ``full``."""
-    out = np.empty(len(names))
-    for k, jname in enumerate(names):
-        jm = full.joints[int(full.getJointId(jname))]
-        i = jm.idx_q
-        out[k] = np.arctan2(q_full[i + 1], q_full[i]) if jm.nq == 2 else q_full[i]
-    return out
+    return np.array([joint_value(full, q_full, name) for name in names], dtype=float)

@@ -88,8 +88,9 @@ limit of 131 072, past which it raises ``_csv.Error``."""
 
 # --- arms and URDF size (io, arm) ------------------------------------------------------------
 
-MAX_URDF_JOINTS: int = 100
+MAX_URDF_JOINTS: int = 128
 """Moving (non-fixed) joints per URDF, hence per arm; checked before Pinocchio sees the URDF.
+The largest URDF in example-robot-data, TIAGo dual with its two hands, has 101.
 
 Measured on the 2-core, 23 GB development machine (a serial chain of revolute joints, peak
 memory of the process): ``pinocchio.buildModelFromXML`` + ``createData`` takes 1.0 s and
@@ -224,6 +225,28 @@ machine [workers per core]; for more, start a cluster and pass its scheduler."""
 
 MAX_TASKS: int = 100_000
 """Chunks of one map on Dask (the scheduler spends about 1 ms on each) [chunks]."""
+
+# --- xacro (io.xacro): what expanding one .xacro file may read and do ------------------------
+# Every file it reads is bounded by MAX_URDF_BYTES, and so is the URDF it expands to.
+
+MAX_XACRO_FILES: int = 500
+"""Files one xacro expansion reads (the file, its includes and YAML files) [files]; a ROS arm
+description reads 5 to 30."""
+
+MAX_XACRO_INCLUDE_DEPTH: int = 32
+"""Nesting of ``<xacro:include>`` (an include of an include ...) [levels]."""
+
+MAX_XACRO_MACRO_CALLS: int = 100_000
+"""Macro instantiations of one expansion [calls]; a macro calling two others, 17 deep, makes
+131,072 (the expansion doubles at each level)."""
+
+MAX_XACRO_SECONDS: float = 30.0
+"""Time one xacro expansion may take [s] (checked at each macro call and expression); a ROS
+arm description takes well under a second."""
+
+MAX_XACRO_VALUE_SIZE: int = 1_000_000
+"""Elements of a string or list one xacro expression builds, and bytes of an integer
+[elements]; checked before the value is built."""
 
 #: Every limit above, and the error: computed, so that a new constant cannot be left out.
 __all__ = [

@@ -164,11 +164,17 @@ class _UniqueKeyLoader(yaml.SafeLoader):
         return super().construct_mapping(node, deep)  # type: ignore[no-any-return]
 
 
-def load_yaml(text: str, source: str, error: ErrorFactory) -> Any:
+def load_yaml(
+    text: str,
+    source: str,
+    error: ErrorFactory,
+    tags: Mapping[str, Callable[[str], Any]] | None = None,
+) -> Any:
     """Parse YAML text (safe loader), bounded in nesting depth and number length.
 
     The event stream is scanned first (PyYAML's parser is iterative, its composer recursive),
-    so a deep document is refused before it is composed.
+    so a deep document is refused before it is composed. ``tags`` maps local tags (e.g.
+    ``"!degrees"``) to a function of the scalar's text.
 
     Raises:
         LimitError: Nested deeper than ``MAX_NESTING_DEPTH`` or a number longer than
@@ -195,7 +201,12 @@ def load_yaml(text: str, source: str, error: ErrorFactory) -> Any:
             ):
                 mark = event.start_mark
                 raise _number_error(source, event.value, mark.line + 1 if mark else None)
-        data = yaml.load(text, Loader=_UniqueKeyLoader)  # a SafeLoader: no Python tags
+        loader: Any = _UniqueKeyLoader
+        if tags:
+            loader = type("_TaggedLoader", (_UniqueKeyLoader,), {})
+            for tag, make in tags.items():
+                loader.add_constructor(tag, lambda ld, node, f=make: f(ld.construct_scalar(node)))
+        data = yaml.load(text, Loader=loader)  # a SafeLoader: no Python tags
     except yaml.YAMLError as exc:
         mark = getattr(exc, "problem_mark", None)
         where = f":{mark.line + 1}" if mark is not None else ""

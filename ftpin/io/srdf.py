@@ -250,7 +250,7 @@ def find_srdf_for(urdf_path: str | os.PathLike[str]) -> Path | None:
 
     Looks for ``<stem>.srdf`` next to the URDF (how ftpin writes designed arms), then for
     ``../srdf/<stem>.srdf`` (the example-robot-data layout ``robots/X/urdf/<stem>.urdf`` and
-    ``robots/X/srdf/<stem>.srdf``).
+    ``robots/X/srdf/<stem>.srdf``). The stem of ``arm.urdf.xacro`` is ``arm``.
 
     Args:
         urdf_path: Path of the URDF file.
@@ -259,8 +259,9 @@ def find_srdf_for(urdf_path: str | os.PathLike[str]) -> Path | None:
         The SRDF path, or ``None`` when neither file exists.
     """
     path = as_path(urdf_path, "URDF", error=lambda m: UrdfError(m, source=repr(urdf_path)[:80]))
-    stem = path.stem
-    for candidate in (path.with_suffix(".srdf"), path.parent.parent / "srdf" / f"{stem}.srdf"):
+    stem = path.name.removesuffix(".xacro").removesuffix(".urdf")
+    stem = stem if stem != path.name else path.stem
+    for candidate in (path.parent / f"{stem}.srdf", path.parent.parent / "srdf" / f"{stem}.srdf"):
         if candidate.is_file():
             return candidate
     return None

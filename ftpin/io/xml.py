@@ -25,6 +25,7 @@ __all__ = [
     "NAME_ATTRIBUTES",
     "Element",
     "XmlContext",
+    "check_no_dtd",
     "decode_utf8",
     "first_child",
     "looks_like_xml",
@@ -133,14 +134,7 @@ def parse_xml_safely(text: str, source: str = "<string>", what: str = "URDF") ->
         ) from exc
     if not data.strip():
         raise UrdfError(f"empty document; a {what} is an XML document", source=source)
-    declaration = _DTD_DECLARATION.search(text)
-    if declaration is not None:  # refused before libxml2 sees it: no entity is ever expanded
-        raise UrdfError(
-            f"{declaration.group(0)} declaration found; DTDs and entity declarations are not "
-            f"allowed in a {what} (remove the <!DOCTYPE ...> block)",
-            source=source,
-            line=text.count("\n", 0, declaration.start()) + 1,
-        )
+    check_no_dtd(text, source, what)  # before libxml2 sees it: no entity is ever expanded
     try:
         tree = etree.fromstring(data, parser=parser).getroottree()
     except etree.XMLSyntaxError as exc:
@@ -173,6 +167,22 @@ def parse_xml_safely(text: str, source: str = "<string>", what: str = "URDF") ->
                     line=el.sourceline,
                 )
     return root
+
+
+def check_no_dtd(text: str, source: str, what: str) -> None:
+    """Refuse a document that declares a DOCTYPE or an entity (the only way to declare one).
+
+    Raises:
+        UrdfError: Names the declaration's line.
+    """
+    declaration = _DTD_DECLARATION.search(text)
+    if declaration is not None:
+        raise UrdfError(
+            f"{declaration.group(0)} declaration found; DTDs and entity declarations are not "
+            f"allowed in a {what} (remove the <!DOCTYPE ...> block)",
+            source=source,
+            line=text.count("\n", 0, declaration.start()) + 1,
+        )
 
 
 def tag_name(el: Element) -> str:
