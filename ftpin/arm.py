@@ -477,8 +477,9 @@ class Arm:
         P = self._pin_batch(np.atleast_2d(Q))
         out = np.empty((P.shape[0], self.n, self.n))
         cols = self._idx_v
-        for k in range(P.shape[0]):
-            M = np.reshape(pin.crba(self.model, self.data, P[k]), (self.model.nv,) * 2)
+        world = pin.Convention.WORLD  # Pinocchio 4.1's default crba is wrong on reused data
+        for k in range(P.shape[0]):  # for a model with mimic joints; the WORLD one is not
+            M = np.reshape(pin.crba(self.model, self.data, P[k], world), (self.model.nv,) * 2)
             M = np.triu(M) + np.triu(M, 1).T
             out[k] = M[np.ix_(cols, cols)]
         return out[0] if single else out

@@ -236,9 +236,10 @@ description reads 5 to 30."""
 MAX_XACRO_INCLUDE_DEPTH: int = 32
 """Nesting of ``<xacro:include>`` (an include of an include ...) [levels]."""
 
-MAX_XACRO_MACRO_CALLS: int = 100_000
-"""Macro instantiations of one expansion [calls]; a macro calling two others, 17 deep, makes
-131,072 (the expansion doubles at each level)."""
+MAX_XACRO_MACRO_CALLS: int = 20_000
+"""Macro instantiations of one expansion [calls]: a ROS arm description makes tens to a few
+thousand; a macro calling another twice, 15 levels deep, makes 32,767 (the expansion doubles
+at each level) and is refused after about 5 s."""
 
 MAX_XACRO_SECONDS: float = 30.0
 """Time one xacro expansion may take [s] (checked at each macro call and expression); a ROS

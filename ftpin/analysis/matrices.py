@@ -29,7 +29,7 @@ def _fast_fill_ok(arm: Arm) -> bool:
         for seed in (1, 2):
             q = arm.to_pinocchio_batch(arm.sample(1, seed=seed))[0]
             J1 = np.array(pin.computeFrameJacobian(arm.model, data, q, arm.tip_id, ref))
-            H1 = np.array(pin.crba(arm.model, data, q))
+            H1 = np.array(pin.crba(arm.model, arm.model.createData(), q))  # fresh: see Arm.inertia
             H2 = np.array(pin.crba(arm.model, data, q, pin.Convention.WORLD))
             J2 = np.array(pin.getFrameJacobian(arm.model, data, arm.tip_id, ref))
             if not (np.all(np.isfinite(H1)) and np.all(np.isfinite(J1))):

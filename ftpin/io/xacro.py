@@ -187,7 +187,8 @@ class _Session:
         self.subst = importlib.import_module("xacro.substitution_args")
         self.file = file
         self.package_dirs = package_dirs
-        self.roots = [file.parent, *(Path(os.path.realpath(p)) for p in package_dirs)]
+        roots = [file.parent, *(Path(os.path.realpath(p)) for p in package_dirs)]
+        self.roots = list(dict.fromkeys(roots))
         self.files = 0
         self.calls = 0
         self.start = time.monotonic()
@@ -230,7 +231,7 @@ class _Session:
     def tick(self) -> None:
         if time.monotonic() - self.start > limits.MAX_XACRO_SECONDS:
             raise limits.limit_error(
-                "the time of this xacro expansion",
+                f"the time to expand {self.file.name}",
                 f"over {limits.MAX_XACRO_SECONDS:g}",
                 "MAX_XACRO_SECONDS",
                 unit="s",
@@ -250,16 +251,20 @@ class _Session:
                 f"{shown} is outside the folders xacro may read ("
                 + ", ".join(map(str, self.roots))
                 + "); pass the package holding it with --package-dir / package_dirs",
-                source=self.where(),
+                source=self.where(skip=name),
             )
         if not real.exists():  # an OSError: xacro reports it, and skips an optional include
             raise FileNotFoundError(2, "No such file or directory", shown)
         self.files += 1
         if self.files > limits.MAX_XACRO_FILES:
-            raise limits.limit_error("the number of files read", self.files, "MAX_XACRO_FILES")
+            raise limits.limit_error(
+                f"the number of files {self.file.name} reads", self.files, "MAX_XACRO_FILES"
+            )
         depth = len(self.xacro.filestack or ())
         if depth > limits.MAX_XACRO_INCLUDE_DEPTH:
-            raise limits.limit_error("the include depth", depth, "MAX_XACRO_INCLUDE_DEPTH")
+            raise limits.limit_error(
+                f"the include depth of {self.file.name}", depth, "MAX_XACRO_INCLUDE_DEPTH"
+            )
         text = read_text(
             real, "xacro", "MAX_URDF_BYTES", error=lambda m: UrdfError(m, source=shown)
         )
@@ -289,7 +294,9 @@ class _Session:
                 self.calls += 1
                 if self.calls > limits.MAX_XACRO_MACRO_CALLS:
                     raise limits.limit_error(
-                        "the number of macro calls", self.calls, "MAX_XACRO_MACRO_CALLS"
+                        f"the number of macro calls of {self.file.name}",
+                        self.calls,
+                        "MAX_XACRO_MACRO_CALLS",
                     )
                 self.tick()
             return original(node, macros, symbols)
@@ -332,9 +339,12 @@ class _Session:
         functions = dict(self.functions) | {id(v): v for v in names.values() if callable(v)}
         return str(evaluate(expr, names, functions))
 
-    def where(self) -> str:
-        stack = self.xacro.filestack or [str(self.file)]
-        return shown_path(stack[-1] or str(self.file))
+    def where(self, skip: str | None = None) -> str:
+        """The file being expanded (the including one, while ``skip`` is being opened)."""
+        stack = [f for f in (self.xacro.filestack or ()) if f] or [str(self.file)]
+        if skip is not None and len(stack) > 1 and stack[-1] == skip:
+            stack.pop()
+        return shown_path(stack[-1])
 
     def error(self, exc: BaseException) -> FtpinError:
         """One ftpin error for whatever the expansion raised."""
@@ -349,12 +359,15 @@ class _Session:
             text = "macros or elements are nested too deeply (a macro that calls itself?)"
         elif type(exc).__name__ == "ExpatError":
             text = f"not well-formed XML: {exc}"
-        else:
-            text = str(exc) or type(exc).__name__
+        else:  # xacro repeats a wrapped message after "<class '...'>: "
+            text = _CLASS.sub("", str(exc) or type(exc).__name__)
+            text = _REPEAT.sub(r"\1", text)
         return UrdfError(f"xacro: {one_line(text)}", source=self.where())
 
 
 _MISSING = object()
+_CLASS = re.compile(r"<class '[\w.]+'>: ")
+_REPEAT = re.compile(r"^(.{12,}?) \1")
 
 
 def _unit(session: _Session, factor: float) -> Callable[[str], float]:

@@ -439,10 +439,18 @@ def free_swing(
     frames = int(np.floor(duration * fps + 1e-9))
 
     def acc(th: FloatArray, v: FloatArray) -> FloatArray:
-        return np.asarray(pin.aba(model, data, held.to_pinocchio(th), v, -damping * v))
+        qp = held.to_pinocchio(th)
+        if held.mimics:  # Pinocchio 4.1's aba and energies refuse mimic joints
+            b = pin.nonLinearEffects(model, data, qp, v)
+            return np.linalg.solve(held.inertia(th, warn_limits=False), -damping * v - b)
+        return np.asarray(pin.aba(model, data, qp, v, -damping * v))
 
     def energy(th: FloatArray, v: FloatArray) -> float:
         qp = held.to_pinocchio(th)
+        if held.mimics:
+            com = pin.centerOfMass(model, data, qp)
+            kinetic = 0.5 * v @ held.inertia(th, warn_limits=False) @ v
+            return float(kinetic - data.mass[0] * model.gravity.linear @ com)
         return float(
             pin.computeKineticEnergy(model, data, qp, v)
             + pin.computePotentialEnergy(model, data, qp)
