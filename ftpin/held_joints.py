@@ -178,6 +178,7 @@ def check_hold(
         joint = info.joints.get(name) if isinstance(name, str) else None
         movable_joint = joint is not None and joint.is_actuated and joint.type in ARM_JOINT_TYPES
         why = "" if movable_joint else "is not a revolute, continuous or prismatic joint of"
+        why = why if joint is not None else "is not a joint of"
         if isinstance(name, str) and name in mimics:
             why = f"mimics {mimics[name].leader!r} (hold that joint and it follows) in"
         if why or joint is None:

@@ -57,10 +57,7 @@ TOOL_WORDS: tuple[tuple[str, ...], ...] = (
 )
 """Words of a tool-frame name, most preferred first (rule 3 of :func:`default_tip`)."""
 
-DEFAULT_TIP_RULE = (
-    "the end of the longest chain without finger or gripper joints (ftpin's default; --tip "
-    "FRAME or tip= chooses another)"
-)
+DEFAULT_TIP_RULE = "ftpin's default: the end of the longest chain without finger or gripper joints"
 """How the default tool frame was chosen, as :attr:`ftpin.Arm.tip_source` says it."""
 
 _WORD = re.compile(r"[A-Z]+(?![a-z])|[A-Z]?[a-z]+")
@@ -137,5 +134,4 @@ def default_tip(info: UrdfInfo, held: Collection[str] = ()) -> tuple[str, str]:
     group = [k for k in cands if state[k][0] == best and state[k][3] == chains[0]]
     tip = min(group, key=lambda k: (_tool_rank(k), -state[k][1], group.index(k)))
     more = f"; the first of {len(chains)} such chains" if len(chains) > 1 else ""
-    source = DEFAULT_TIP_RULE.replace("joints (", f"joints, {best} arm joints{more} (", 1)
-    return tip, source
+    return tip, f"{DEFAULT_TIP_RULE}, {best} arm joints{more}"

@@ -359,11 +359,13 @@ def test_a_reference_the_robot_does_not_have_is_refused():
 
 def test_load_refuses_keywords_its_constructor_does_not_take(tmp_path) -> None:
     # Arm.load passed them on: Arm.from_example() got an unexpected keyword argument 'srdf'
-    with pytest.raises(ftpin.FtpinError, match=r"takes tip, reference; not \['srdf'\]"):
+    with pytest.raises(ftpin.FtpinError, match=r"takes tip, reference, hold; not \['srdf'\]"):
         ftpin.Arm.load("planar3r", srdf="arm.srdf")
     urdf = tmp_path / "arm.urdf"
     urdf.write_text(planar_3r_urdf())
-    with pytest.raises(ftpin.FtpinError, match=r"srdf, reference, package_dirs, name; not"):
+    with pytest.raises(
+        ftpin.FtpinError, match=r"srdf, reference, package_dirs, name, hold, xacro_args; not"
+    ):
         ftpin.Arm.load(str(urdf), bogus=1)
     assert ftpin.Arm.load(str(urdf), "tool", name="mine").name == "mine"
 

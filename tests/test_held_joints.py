@@ -13,7 +13,8 @@ import pytest
 import ftpin
 import ftpin.robots
 from ftpin.errors import UrdfError
-from ftpin.held_joints import apply_values, joint_value, middle_configuration, mimic_rules
+from ftpin.held_joints import apply_values, joint_value, middle_configuration
+from ftpin.mimic import mimic_rules
 from ftpin.io.urdf.check import read_urdf
 from ftpin.robots import planar_3r_urdf
 
@@ -101,10 +102,25 @@ def test_mimic_cycles_and_coupled_mimics():
     )
     with pytest.raises(UrdfError, match=r"cycle \(finger1 -> finger2 -> finger1\)"):
         ftpin.Arm.from_urdf(cyc, tip="tool")
+    # a finger that mimics arm joint 3 is not held: it moves with joint 3 (ftpin.mimic), so
+    # the inertia is the coupled one, T^T H T, from Pinocchio's model without the coupling
     coupled = _fingers_urdf('<mimic joint="joint3" multiplier="0.5"/>')
-    with pytest.warns(ftpin.FtpinWarning, match=r"finger2 \(mimics joint3\)"):
-        arm = ftpin.Arm.from_urdf(coupled, tip="tool")
-    assert _held_value(arm, "finger2") == pytest.approx(0.0)  # 0.5 * joint3 (0 at the middle)
+    arm = ftpin.Arm.from_urdf(coupled, tip="tool")
+    assert [m.follower for m in arm.mimics] == ["finger2"] and arm.n == 3
+    q = np.radians([10, 40, -30])
+    full = pin.buildModelFromXML(coupled)
+    qf = pin.neutral(full)
+    f1 = _held_value(arm, "finger1")
+    for name, v in [*zip(arm.joint_names, q, strict=True), ("finger1", f1), ("finger2", q[2] / 2)]:
+        qf[full.joints[full.getJointId(name)].idx_q] = v
+    T = np.zeros((full.nv, 3))
+    for c, name in enumerate(arm.joint_names):
+        T[full.joints[full.getJointId(name)].idx_v, c] = 1.0
+    T[full.joints[full.getJointId("finger2")].idx_v, 2] = 0.5
+    H = pin.crba(full, full.createData(), qf)
+    H = np.triu(H) + np.triu(H, 1).T
+    np.testing.assert_allclose(arm.inertia(q), T.T @ H @ T, rtol=1e-12, atol=1e-12)
+    np.testing.assert_allclose(arm.inertia(q), arm.inertia(q), rtol=0, atol=0)  # repeatable
 
 
 def test_srdf_state_outside_the_limits_warns(tmp_path):

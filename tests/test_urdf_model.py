@@ -45,7 +45,6 @@ def test_tree_navigation() -> None:
     assert info.leaves() == ("tool", "f1", "f2")
     assert set(info.subtree_links("a")) == {"a", "b", "tool", "f1", "f2"}
     # tool and f1 both have 2 actuated joints; tool's chain is longer (3 joints).
-    assert info.longest_chain_tip() == "tool"
     assert info.joints["j2"].type == "continuous"
     with pytest.raises(UnknownFrameError, match="unknown frame 'nope'"):
         info.chain("nope")
@@ -53,7 +52,7 @@ def test_tree_navigation() -> None:
 
 def test_single_link_robot() -> None:
     info = check_urdf(doc(link("only")))
-    assert info.root == "only" and info.longest_chain_tip() == "only" and info.joints == {}
+    assert info.root == "only" and info.joints == {}
 
 
 def test_values_are_read_as_written() -> None:

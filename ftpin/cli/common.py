@@ -1,8 +1,9 @@
 """Argument and output helpers shared by the ftpin subcommands.
 
-Input: :func:`add_robot_args` / :func:`load_arm` / :func:`configuration_from_args` (the arm
-and its configuration). Output: :func:`add_output_args` (``-o/--output``, ``--force``,
-``--json``, the one set of output options of every command that writes an arm),
+Input: :func:`add_robot_args` / :func:`add_arm_source_args` / :func:`load_arm` /
+:func:`configuration_from_args` (the arm and its configuration). Output:
+:func:`add_output_args` (``-o/--output``, ``--force``, ``--json``, the one set of output
+options of every command that writes an arm),
 :func:`check_outputs` (refuse existing files before any work), :func:`emit_design` and
 :func:`emit_table` (write and print), :func:`print_result` and :func:`print_json`.
 
@@ -40,6 +41,7 @@ __all__ = [
     "DESIGN_JSON_KEYS",
     "TABLE_JSON_KEYS",
     "TASK_CHOICES",
+    "add_arm_source_args",
     "add_design_args",
     "add_output_args",
     "add_restarts_arg",
@@ -79,8 +81,8 @@ def add_robot_args(p: argparse.ArgumentParser) -> None:
     p.add_argument(
         "--tip",
         type=options.nonempty("a frame name"),
-        help="tool frame (default: the SRDF end effector, else the last "
-        "frame of the longest chain)",
+        help="tool frame (default: the SRDF end effector, else the end of the longest chain "
+        "without finger or gripper joints)",
     )
     p.add_argument(
         "--srdf",
@@ -114,17 +116,72 @@ def add_robot_args(p: argparse.ArgumentParser) -> None:
         help="spatial, position, orientation, planar, or "
         "a comma list of vx,vy,vz,wx,wy,wz (default: the design's task, else spatial)",
     )
+    add_arm_source_args(p)
 
 
-def load_arm(args: argparse.Namespace) -> Arm:
-    """The arm named by ``args.robot`` with the --tip/--srdf/--reference options.
+def add_arm_source_args(p: argparse.ArgumentParser) -> None:
+    """``--hold``, ``--package-dir`` and ``--xacro-arg``: how the arm is read from its files."""
+    p.add_argument(
+        "--hold",
+        action="append",
+        default=[],
+        type=options.nonempty("JOINT or JOINT=VALUE"),
+        metavar="JOINT[=VALUE]",
+        help="take JOINT out of the arm and hold it at VALUE [rad | m; or e.g. 30deg] "
+        "(default: its value in the reference posture); repeatable",
+    )
+    p.add_argument(
+        "--package-dir",
+        action="append",
+        default=[],
+        type=options.nonempty("a folder"),
+        metavar="DIR",
+        help="folder holding ROS packages, for package:// meshes and xacro's $(find PKG) "
+        "(default: the parent of the package holding the file, and its folder); repeatable",
+    )
+    p.add_argument(
+        "--xacro-arg",
+        action="append",
+        default=[],
+        type=options.nonempty("NAME=VALUE"),
+        metavar="NAME=VALUE",
+        help="value of a .xacro file's $(arg NAME); repeatable",
+    )
+
+
+def _held(items: list[str]) -> dict[str, float | None]:
+    """``--hold`` values: joint -> value [rad | m] or None; ``30deg`` is in degrees."""
+    out: dict[str, float | None] = {}
+    for item in items:
+        name, eq, text = (part.strip() for part in item.partition("="))
+        value: float | None = None
+        if eq:
+            number = text[:-3] if text.endswith("deg") else text
+            try:
+                value = float(number)
+            except ValueError:
+                raise options.CommandLineError(
+                    f"--hold {item}: {text!r} is not a number (JOINT=VALUE in rad or m, or "
+                    "JOINT=30deg)",
+                    prog="ftpin",
+                ) from None
+            value = float(np.radians(value)) if text.endswith("deg") else value
+        out[name] = value
+    return out
+
+
+def load_arm(args: argparse.Namespace, robot: str | None = None) -> Arm:
+    """The arm named by ``robot`` (default ``args.robot``) with the --tip, --srdf,
+    --reference, --hold, --package-dir and --xacro-arg options; says on stderr which tool
+    frame and joints ftpin chose when --tip did not say.
 
     Raises:
-        CommandLineError: --srdf with a named arm (it has its own SRDF), or --reference with
-            an arm built into ftpin (it has no SRDF).
+        CommandLineError: --srdf, --package-dir or --xacro-arg with a named arm (it has its
+            own files), or --reference with an arm built into ftpin (it has no SRDF).
     """
-    name = str(args.robot).strip().lower()
-    named = not Path(args.robot).exists()
+    robot = str(args.robot if robot is None else robot)
+    name = robot.strip().lower()
+    named = not Path(robot).exists() and name in (*BUILTIN_ROBOTS, *EXAMPLE_ROBOTS)
     if named and name in BUILTIN_ROBOTS and getattr(args, "reference", None):
         raise options.CommandLineError(
             f"--reference {args.reference}: {name} is built into ftpin and has no SRDF "
@@ -132,19 +189,39 @@ def load_arm(args: argparse.Namespace) -> Arm:
             f"example-robot-data arms",
             prog="ftpin",
         )
-    if named and name in (*BUILTIN_ROBOTS, *EXAMPLE_ROBOTS) and getattr(args, "srdf", None):
-        own = "has no SRDF" if name in BUILTIN_ROBOTS else "comes with its own SRDF"
-        raise options.CommandLineError(
-            f"--srdf {args.srdf}: {name} is a named arm and {own}; --srdf applies to a URDF "
-            f"file (pass the URDF's path instead of the name)",
-            prog="ftpin",
-        )
+    for flag in ("srdf", "package_dir", "xacro_arg"):
+        if named and getattr(args, flag, None):
+            own = "has no files" if name in BUILTIN_ROBOTS else "comes with its own files"
+            raise options.CommandLineError(
+                f"--{flag.replace('_', '-')}: {name} is a named arm and {own}; it applies to "
+                "a URDF or xacro file (pass the file's path instead of the name)",
+                prog="ftpin",
+            )
     kwargs: dict[str, Any] = {}
-    if getattr(args, "srdf", None):
-        kwargs["srdf"] = args.srdf
-    if getattr(args, "reference", None):
-        kwargs["reference"] = args.reference
-    return Arm.load(args.robot, args.tip, **kwargs)
+    for key, flag in (
+        ("srdf", "srdf"),
+        ("reference", "reference"),
+        ("package_dirs", "package_dir"),
+    ):
+        if getattr(args, flag, None):
+            kwargs[key] = args.package_dir if flag == "package_dir" else getattr(args, flag)
+    if getattr(args, "hold", None):
+        kwargs["hold"] = _held(args.hold)
+    if getattr(args, "xacro_arg", None):
+        pairs = [a.partition("=") for a in args.xacro_arg]
+        if bad := [a for a, (_, eq, _) in zip(args.xacro_arg, pairs, strict=True) if not eq]:
+            raise options.CommandLineError(f"--xacro-arg {bad[0]}: give NAME=VALUE", prog="ftpin")
+        kwargs["xacro_args"] = {k.strip(): v for k, _, v in pairs}
+    arm = Arm.load(robot, getattr(args, "tip", None), **kwargs)
+    if not getattr(args, "tip", None) and not named:
+        held = "".join(f"; held: {k}={v:.6g}" for k, v in arm.held.items())
+        print(
+            f"ftpin: note: tool frame {arm.tip} ({arm.tip_source}; --tip FRAME chooses "
+            f"another); arm joints "
+            f"{', '.join(arm.joint_names)} (--hold JOINT[=VALUE] takes one out){held}",
+            file=sys.stderr,
+        )
+    return arm
 
 
 def _floats(values: list[str], flag: str) -> np.ndarray:

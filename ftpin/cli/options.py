@@ -60,7 +60,8 @@ class Parser(argparse.ArgumentParser):
                 self.error(f"argument {arg[:-3]}: '--' is not a value")
         ns, rest = super().parse_known_args(args, namespace)
         for action in self._actions:
-            if action.nargs is None and action.type is not None and action.option_strings:
+            repeatable = isinstance(action, argparse._AppendAction)
+            if action.nargs is None and action.type and action.option_strings and not repeatable:
                 if isinstance(getattr(ns, action.dest, None), list):
                     self.error(f"argument {action.option_strings[-1]}: expected one value")
         return ns, rest

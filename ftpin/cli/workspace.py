@@ -12,7 +12,7 @@ import time
 from typing import Any
 
 from ftpin import Arm, FtpinError, Task
-from ftpin.cli.common import add_seed_arg
+from ftpin.cli.common import add_arm_source_args, add_seed_arg, load_arm
 from ftpin.cli.execution_args import add_execution_args, execution_from_args, uses_dask
 from ftpin.io import check_writable, write_text_atomic
 from ftpin.progress import progress_bar
@@ -44,6 +44,7 @@ def register(sub: argparse._SubParsersAction) -> None:  # type: ignore[type-arg]
     p.add_argument("robot2", nargs="?", metavar="ROBOT", help="the arm, after 'optimize'")
     p.add_argument("--tip", help="tool frame (default: the arm's)")
     p.add_argument("--srdf", help="SRDF with reference postures (default: next to the URDF)")
+    add_arm_source_args(p)
     p.add_argument(
         "--task",
         help="positional rows: vx,vy (area) or position (volume); default the arm's task "
@@ -115,14 +116,11 @@ def run(args: argparse.Namespace) -> int:
     if args.resolution is not None and not (math.isfinite(args.resolution) and args.resolution > 0):
         raise FtpinError(f"--resolution must be a positive length in metres; got {args.resolution}")
     _outputs(args)
-    kwargs: dict[str, Any] = {}
-    if args.srdf:
-        kwargs["srdf"] = args.srdf
     if not optimize and (args.starts is not None or args.polish is not None):
         raise FtpinError("--starts and --polish set the search of 'ftpin workspace optimize ROBOT'")
     if args.limits is not None and not args.limits.strip():
         raise FtpinError('--limits: empty; give NAME=LO:HI,... (e.g. "joint1=-90:90")')
-    arm = Arm.load(args.robot2 if optimize else args.robot, args.tip, **kwargs)
+    arm = load_arm(args, args.robot2 if optimize else args.robot)
     if optimize:
         return _optimize(arm, args)
     limits = parse_limits(args.limits, arm) if args.limits else None

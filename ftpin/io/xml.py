@@ -240,8 +240,8 @@ def parse_number(
         raise ctx.fail(f"{attr}={text!r} is not finite; {attr} must be {what}", element, line)
     if "${" in text or "$(" in text:
         raise ctx.fail(
-            f"{attr}={text!r} is an unexpanded xacro expression; run xacro to produce a URDF "
-            f"({attr} must be {what})",
+            f"{attr}={text!r} is an unexpanded xacro expression; give ftpin the .xacro file "
+            f"itself, or run xacro to produce a URDF ({attr} must be {what})",
             element,
             line,
         )

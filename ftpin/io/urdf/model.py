@@ -192,21 +192,6 @@ class UrdfInfo:
         parents = {j.parent for j in self.joints.values()}
         return tuple(name for name in self.links if name not in parents)
 
-    def longest_chain_tip(self) -> str:
-        """The leaf link whose chain has the most actuated joints.
-
-        Ties are broken by the total number of joints on the chain, then by document order
-        (first wins). A URDF with a single link returns that link.
-        """
-        best = self.root
-        best_key = (-1, -1)
-        for leaf in self.leaves():
-            chain = self.chain(leaf)
-            key = (sum(self.joints[n].is_actuated for n in chain), len(chain))
-            if key > best_key:
-                best, best_key = leaf, key
-        return best
-
     def subtree_links(self, link: str) -> tuple[str, ...]:
         """``link`` and every link below it, depth first."""
         self._check_link(link)
