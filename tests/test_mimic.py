@@ -179,7 +179,9 @@ def test_couplings_pinocchio_cannot_model_are_refused() -> None:
     xml = seven_joint_urdf().replace(
         '<joint name="wrist_pitch" type="revolute">', '<joint name="wrist_pitch" type="continuous">'
     )
-    with pytest.raises(ftpin.FtpinError, match=r"'wrist_pitch' follows arm joint 'elbow'.*differ in size"):
+    with pytest.raises(
+        ftpin.FtpinError, match=r"'wrist_pitch' follows arm joint 'elbow'.*differ in size"
+    ):
         ftpin.Arm.from_urdf(xml, tip="tool")
     before = seven_joint_urdf(mimic='<mimic joint="elbow" multiplier="2"/>', follower="shoulder")
     with pytest.raises(ftpin.FtpinError, match=r"'shoulder' comes before 'elbow'"):
