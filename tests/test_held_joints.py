@@ -14,8 +14,8 @@ import ftpin
 import ftpin.robots
 from ftpin.errors import UrdfError
 from ftpin.held_joints import apply_values, joint_value, middle_configuration
-from ftpin.mimic import mimic_rules
 from ftpin.io.urdf.check import read_urdf
+from ftpin.mimic import mimic_rules
 from ftpin.robots import planar_3r_urdf
 
 
