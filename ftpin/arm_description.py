@@ -2,7 +2,8 @@
 
 :func:`describe_arm` reads a URDF (file, text, or ``.urdf.xacro`` expanded by
 :mod:`ftpin.io.xacro`) and its SRDF, chooses the tool frame (given, else the SRDF end
-effector, else :func:`ftpin.serial_chain.default_tip`), the arm joints (the moving, non-mimic,
+effector that ends the longest arm and lies beyond no gripper joint, else
+:func:`ftpin.serial_chain.default_tip`), the arm joints (the moving, non-mimic,
 not held joints on its chain), the reference posture (given, else an SRDF ``group_state``,
 else the middle of the joint limits), holds every other joint there (:mod:`ftpin.held_joints`)
 and couples the followers of arm joints to their leaders (:mod:`ftpin.mimic`).
@@ -50,7 +51,7 @@ from ftpin.io.urdf.check import UrdfInfo, check_dynamics, check_urdf, looks_like
 from ftpin.io.urdf.meshes import package_dir_list, safe_package_dirs_for
 from ftpin.io.xacro import is_xacro, read_xacro
 from ftpin.mimic import MimicJoint, couple, mimic_joints
-from ftpin.serial_chain import ARM_JOINT_TYPES, arm_joints, default_tip
+from ftpin.serial_chain import ARM_JOINT_TYPES, arm_joints, default_tip, is_gripper_joint
 
 __all__ = ["ArmDescription", "describe_arm", "dynamics_problem", "frame_id", "frame_names"]
 
@@ -183,7 +184,9 @@ def describe_arm(
     held = check_hold(info, hold, mimics)
     if tip is not None:
         tip_source = "given"
-    elif ends := [e for e in ends if e in info.links]:  # the one that ends the longest arm
+    elif ends := [  # the SRDF end effector that ends the longest arm, not beyond a gripper
+        e for e in ends if e in info.links and not _beyond_gripper(info, e)
+    ]:
         tip = max(ends, key=lambda e: (len(arm_joints(info, e, held)), -ends.index(e)))
         tip_source = "the SRDF's end effector" + (" (of the longest arm)" if len(ends) > 1 else "")
     else:
@@ -223,6 +226,11 @@ def describe_arm(
         dynamics_problem=dynamics_problem(plain, info, joints, coupled),
         default_task=task or "spatial",
     )
+
+
+def _beyond_gripper(info: UrdfInfo, link: str) -> bool:
+    """Whether a moving joint of ``link``'s chain is a gripper joint."""
+    return any(is_gripper_joint(j) for j in info.chain(link) if info.joints[j].type != "fixed")
 
 
 def _chain_joints(full: pin.Model, info: UrdfInfo, tip: str, *, source: str) -> list[str]:
