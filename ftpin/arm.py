@@ -198,7 +198,9 @@ class Arm:
         _check_optional_str(reference, "reference (an SRDF group_state name)")
         robot = example_robot(name)
         own = reference is None and robot.q_ref_deg is not None
-        posture = np.radians(robot.q_ref_deg) if own and robot.q_ref_deg is not None else None
+        posture = None
+        if own and robot.q_ref_deg is not None:
+            posture = [float(np.radians(v)) for v in robot.q_ref_deg]
         if isinstance(robot, BuiltinRobot):
             if reference is not None:
                 raise FtpinError(
@@ -536,12 +538,13 @@ class Arm:
 
     def _description(self) -> ArmDescription:
         """The :class:`ArmDescription` this arm would be built from again."""
+        same: dict[str, Any] = {
+            f.name: getattr(self, f.name)
+            for f in dataclasses.fields(ArmDescription)
+            if f.name not in ("plain_model", "dynamics_problem")
+        }
         return ArmDescription(
-            **{
-                f.name: getattr(self, f.name, None)
-                for f in dataclasses.fields(ArmDescription)
-                if f.name not in ("plain_model", "dynamics_problem")
-            },
+            **same,
             plain_model=self._plain_model,
             dynamics_problem=self._dynamics_problem,
         )

@@ -48,7 +48,7 @@ LAYERS: tuple[tuple[str, ...], ...] = (
         "progress",
     ),
     ("io",),
-    ("arm", "held_joints"),
+    ("arm", "arm_description", "held_joints", "mimic", "serial_chain"),
     ("design", "analysis", "workspace"),
     ("viz",),
     ("ftpin",),

@@ -39,6 +39,7 @@ from ftpin.io.urdf import DEFAULT_DENSITY, from_dh, srdf_from_dh, write_document
 
 __all__ = [
     "DESIGN_JSON_KEYS",
+    "NOTES",
     "TABLE_JSON_KEYS",
     "TASK_CHOICES",
     "add_arm_source_args",
@@ -173,7 +174,7 @@ def _held(items: list[str]) -> dict[str, float | None]:
 def load_arm(args: argparse.Namespace, robot: str | None = None) -> Arm:
     """The arm named by ``robot`` (default ``args.robot``) with the --tip, --srdf,
     --reference, --hold, --package-dir and --xacro-arg options; says on stderr which tool
-    frame and joints ftpin chose when --tip did not say.
+    frame and joints ftpin chose when --tip did not say (a line of :data:`NOTES`).
 
     Raises:
         CommandLineError: --srdf, --package-dir or --xacro-arg with a named arm (it has its
@@ -215,13 +216,17 @@ def load_arm(args: argparse.Namespace, robot: str | None = None) -> Arm:
     arm = Arm.load(robot, getattr(args, "tip", None), **kwargs)
     if not getattr(args, "tip", None) and not named:
         held = "".join(f"; held: {k}={v:.6g}" for k, v in arm.held.items())
-        print(
+        NOTES.append(
             f"ftpin: note: tool frame {arm.tip} ({arm.tip_source}; --tip FRAME chooses "
             f"another); arm joints "
-            f"{', '.join(arm.joint_names)} (--hold JOINT[=VALUE] takes one out){held}",
-            file=sys.stderr,
+            f"{', '.join(arm.joint_names)} (--hold JOINT[=VALUE] takes one out){held}"
         )
     return arm
+
+
+NOTES: list[str] = []
+"""Lines :func:`ftpin.cli.main.main` prints on stderr after a command that succeeded (what
+ftpin chose for the user); a refused command prints its one error line only."""
 
 
 def _floats(values: list[str], flag: str) -> np.ndarray:

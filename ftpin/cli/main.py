@@ -25,6 +25,7 @@ from collections.abc import Sequence
 from typing import TextIO
 
 from ftpin import FtpinError, FtpinWarning, __version__
+from ftpin.cli.common import NOTES
 from ftpin.cli.options import Parser
 
 __all__ = ["COMMANDS", "build_parser", "main"]
@@ -63,6 +64,7 @@ def build_parser() -> argparse.ArgumentParser:
 def main(argv: Sequence[str] | None = None) -> int:
     """Run the ``ftpin`` command; returns the exit status (0 ok, 2 bad input)."""
     parser = build_parser()
+    NOTES.clear()
     args_list = list(sys.argv[1:] if argv is None else argv)
     if not args_list:
         parser.print_help(sys.stderr)
@@ -120,6 +122,9 @@ def _run(args: argparse.Namespace) -> int:
         return 2
     except BrokenPipeError:
         return 0
+    if not status:
+        for note in NOTES:  # what ftpin chose, said once the command has succeeded
+            print(note, file=sys.stderr)
     return int(status or 0)
 
 

@@ -95,9 +95,9 @@ def read_xacro(
         LimitError: Over a limit of :mod:`ftpin.limits` (files, depth, macro calls, time,
             sizes).
     """
+    source = shown_path(path)
+    read_text(path, "xacro", "MAX_URDF_BYTES", error=lambda m: UrdfError(m, source=source))
     file = Path(os.fspath(path)).resolve()
-    source = shown_path(file)
-    read_text(file, "xacro", "MAX_URDF_BYTES", error=lambda m: UrdfError(m, source=source))
     mappings = _check_args(args, source)
     xacro = _xacro_module(source)
     session = _Session(xacro, file, [Path(p) for p in package_dirs])

@@ -15,7 +15,7 @@ from __future__ import annotations
 import math
 from collections.abc import Iterable, Sequence
 from dataclasses import dataclass
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 import pinocchio as pin
@@ -369,6 +369,30 @@ def held_model(arm: Arm, q: ArrayLike, free: Iterable[str | int]) -> pin.Model:
     return _held_arm(arm, np.asarray(q, dtype=float), joint_set(arm, free)).model.copy()
 
 
+def _acceleration(held: Arm, data: Any, th: FloatArray, v: FloatArray, tau: FloatArray) -> Any:
+    """Joint accelerations of ``held`` at (th, v) under torques ``tau`` (``pin.aba``; Pinocchio
+    4.1's aba refuses mimic joints, so a coupled arm solves H qdd = tau - b instead)."""
+    qp = held.to_pinocchio(th)
+    if held.mimics:
+        b = pin.nonLinearEffects(held.model, data, qp, v)
+        return np.linalg.solve(held.inertia(th, warn_limits=False), tau - b)
+    return np.asarray(pin.aba(held.model, data, qp, v, tau))
+
+
+def _energy(held: Arm, data: Any, th: FloatArray, v: FloatArray) -> float:
+    """Kinetic plus potential energy [J] of ``held`` at (th, v) (for a coupled arm, which
+    Pinocchio 4.1's energy functions refuse, 1/2 vᵀ H v - m g · c)."""
+    qp = held.to_pinocchio(th)
+    model = held.model
+    if held.mimics:
+        com = pin.centerOfMass(model, data, qp)
+        kinetic = 0.5 * v @ held.inertia(th, warn_limits=False) @ v
+        return float(kinetic - data.mass[0] * model.gravity.linear @ com)
+    return float(
+        pin.computeKineticEnergy(model, data, qp, v) + pin.computePotentialEnergy(model, data, qp)
+    )
+
+
 def free_swing(
     arm: Arm,
     q: ArrayLike,
@@ -439,22 +463,10 @@ def free_swing(
     frames = int(np.floor(duration * fps + 1e-9))
 
     def acc(th: FloatArray, v: FloatArray) -> FloatArray:
-        qp = held.to_pinocchio(th)
-        if held.mimics:  # Pinocchio 4.1's aba and energies refuse mimic joints
-            b = pin.nonLinearEffects(model, data, qp, v)
-            return np.linalg.solve(held.inertia(th, warn_limits=False), -damping * v - b)
-        return np.asarray(pin.aba(model, data, qp, v, -damping * v))
+        return _acceleration(held, data, th, v, -damping * v)
 
     def energy(th: FloatArray, v: FloatArray) -> float:
-        qp = held.to_pinocchio(th)
-        if held.mimics:
-            com = pin.centerOfMass(model, data, qp)
-            kinetic = 0.5 * v @ held.inertia(th, warn_limits=False) @ v
-            return float(kinetic - data.mass[0] * model.gravity.linear @ com)
-        return float(
-            pin.computeKineticEnergy(model, data, qp, v)
-            + pin.computePotentialEnergy(model, data, qp)
-        )
+        return _energy(held, data, th, v)
 
     Qs = [q0.copy()]
     Vs = [vel.copy()]
