@@ -13,7 +13,7 @@ from __future__ import annotations
 import importlib
 from typing import Any
 
-from ftpin import indices
+from ftpin import indices, physics
 from ftpin.analysis import (
     BatchReport,
     ConfigurationMap,
@@ -43,6 +43,7 @@ from ftpin.errors import (
     UnknownRobotError,
     UrdfError,
 )
+from ftpin.physics.errors import ActuatorLimitError, PhysicsError
 from ftpin.robots import BUILTIN_ROBOTS, EXAMPLE_ROBOTS
 from ftpin.tasks import Task
 
@@ -51,6 +52,7 @@ __version__ = "0.1.0"
 __all__ = [
     "BUILTIN_ROBOTS",
     "EXAMPLE_ROBOTS",
+    "ActuatorLimitError",
     "Arm",
     "BatchReport",
     "ConfigurationError",
@@ -64,6 +66,7 @@ __all__ = [
     "FtpinWarning",
     "MatrixError",
     "OutputExistsError",
+    "PhysicsError",
     "Report",
     "SampleStatistics",
     "Task",
@@ -79,6 +82,7 @@ __all__ = [
     "design",
     "indices",
     "iter_analyze",
+    "physics",
     "sample_statistics",
     "urdf",
     "viz",

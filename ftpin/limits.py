@@ -146,6 +146,20 @@ MAX_SEED: int = 2**64 - 1
 """Largest random seed [1]; a seed is an integer 0..2**64 - 1 (numpy's generators take
 non-negative integers only)."""
 
+# --- physics: batches, free fall ------------------------------------------------------------
+
+MAX_PHYSICS_VALUES: int = 20_000_000
+"""Numbers in the largest array of one batched call of :mod:`ftpin.physics`: configurations x
+joints (holding torques), x joints² (arrest: the inertia matrices), x 6 x max(joints, locked
+sets) (velocity jumps); 160 MB as float64 [values]. 10^5 configurations of a 7-joint arm
+need 7e5 numbers for their holding torques."""
+
+MAX_FALL_TIME: float = 60.0
+"""Horizon of a free fall (``ftpin.physics.free_fall``) [s]."""
+
+MAX_FALL_STEPS: int = 1_000_000
+"""RK4 steps of one free fall (horizon / step, twice: at h and h/2 for the error) [steps]."""
+
 # --- design: optimiser restarts, sizes, families ---------------------------------------------
 
 MAX_RESTARTS: int = 1_000

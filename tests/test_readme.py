@@ -154,7 +154,7 @@ def test_local_links_exist() -> None:
     assert missing == []
 
 
-def test_theory_has_the_eight_sections_in_order() -> None:
+def test_theory_has_the_nine_sections_in_order() -> None:
     text = (ROOT / "docs" / "theory.md").read_text(encoding="utf-8")
     heads = re.findall(r"^## (§\d) (.+)$", text, re.M)
     assert heads == [
@@ -166,6 +166,7 @@ def test_theory_has_the_eight_sections_in_order() -> None:
         ("§6", "Fault-tolerant wrists"),
         ("§7", "Global fault tolerance"),
         ("§8", "Corrections to the dissertation"),
+        ("§9", "The physics of a failure"),
     ]
 
 
