@@ -11,7 +11,7 @@ import math
 import numpy as np
 import pinocchio as pin
 import pytest
-from _robots import planar_3r_closed_form
+from _robots import planar_3r_closed_form, random_mixed_urdf
 from scipy.integrate import solve_ivp
 from scipy.special import ellipk, ellipkinc
 
@@ -224,3 +224,35 @@ def test_bad_fall_scenarios(two) -> None:
         with pytest.raises(error) as info:
             call()
         assert "\n" not in str(info.value)
+
+
+def test_continuous_and_prismatic_joints_under_a_tilted_gravity() -> None:
+    """A random 7-joint arm with a continuous (nq = 2) and a prismatic joint, gravity along a
+    random direction: initial accelerations from ABA on Pinocchio's own model of the URDF,
+    and the energy the fall conserves (angles carried through cos, sin)."""
+    xml = random_mixed_urdf(3)
+    arm = ftpin.Arm.from_urdf(xml, tip="tool")
+    assert arm.joint_types[2] == "continuous" and arm.joint_types[4] == "prismatic"
+    gravity = np.array([3.0, -4.0, -8.0])
+    model = pin.buildModelFromXML(xml)
+    model.gravity = pin.Motion(gravity, np.zeros(3))
+    data = model.createData()
+    q = np.array([0.3, -0.5, -3.0, 0.8, 0.1, -1.0, 0.6])  # joint 3 swings through +-pi
+    qp = np.r_[q[:2], np.cos(q[2]), np.sin(q[2]), q[3:]]
+    z = np.zeros(7)
+    tau = pin.rnea(model, data, qp, z, z).copy()
+    free = [2, 5]
+    tau[free] = 0.0
+    fall = physics.free_fall(arm, q, free, gravity, distance=math.inf, horizon=0.3)
+    np.testing.assert_allclose(fall.qdd, pin.aba(model, data, qp, z, tau), rtol=1e-9, atol=1e-9)
+    hold = physics.holding_torques(arm, q, gravity=gravity, effort=np.ones(7))
+    np.testing.assert_allclose(hold.torque, pin.rnea(model, data, qp, z, z), rtol=1e-10, atol=1e-10)
+    energy = []
+    for qk, vk in zip(fall.q, fall.v, strict=True):
+        qk_p = np.r_[qk[:2], np.cos(qk[2]), np.sin(qk[2]), qk[3:]]
+        T = pin.computeKineticEnergy(model, data, qk_p, vk)
+        V = pin.computePotentialEnergy(model, data, qk_p)
+        energy.append(T + V - tau @ (qk - q))  # the continuous joint carries no torque
+    assert fall.stop == "horizon" and np.abs(fall.v).max() > 0.5
+    assert fall.q[:, 2].max() > 3.0 and fall.q[:, 2].min() < -3.1  # through the seam
+    assert np.ptp(energy) < 1e-8
