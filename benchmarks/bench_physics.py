@@ -82,7 +82,7 @@ def main() -> None:
         assert diff == 0.0, f"holding torques differ from the baseline by {diff}"
     n_small = min(args.samples, 10_000)
     t_arrest, _ = timed(lambda: physics.arrest(arm, Q[:n_small], [1]))
-    t_jump, _ = timed(lambda: physics.velocity_jump(arm, Q[:n_small], np.ones_like(Q[:n_small]), 1))
+    t_jump, _ = timed(lambda: physics.velocity_jump(arm, Q[:n_small], np.ones_like(Q[:n_small])))
     N = args.samples
     print(f"{arm.name}, {arm.n} joints, N = {N:,} configurations, {args.repeat} repeats")
     print(f"(a) loop over computeGeneralizedGravity: {spread(base)} s")

@@ -185,8 +185,9 @@ def test_velocity_jump_is_the_lost_tool_velocity_from_pinocchio(panda) -> None:
     rng = np.random.default_rng(6)
     Q = panda.sample(5, seed=6)
     V = rng.normal(size=(5, 7))
-    jump = physics.velocity_jump(panda, Q, V, 2)
-    assert jump.sets == tuple(combinations(range(7), 2)) and jump.jump.shape == (5, 21, 6)
+    jump = physics.velocity_jump(panda, Q, V, failures=2)
+    pairs = tuple(combinations(range(7), 2))
+    assert jump.sets == tuple((k,) for k in range(7)) + pairs and jump.jump.shape == (5, 28, 6)
     model, data = panda.model, panda.model.createData()
     ref = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
 
@@ -201,7 +202,7 @@ def test_velocity_jump_is_the_lost_tool_velocity_from_pinocchio(panda) -> None:
             after[list(S)] = 0.0
             lost = before - tool_velocity(Q[k], after)
             np.testing.assert_allclose(jump.jump[k, i], lost, atol=1e-12)
-        sizes = [np.linalg.norm(jump.jump[k, i, :3]) for i in range(21)]
+        sizes = [np.linalg.norm(jump.jump[k, i, :3]) for i in range(28)]
         assert jump.worst()[k] == int(np.argmax(sizes))
         assert jump.size("angular")[k, 3] == pytest.approx(np.linalg.norm(jump.jump[k, 3, 3:]))
 
@@ -223,6 +224,9 @@ def test_velocity_jump_linear_part_by_finite_differences() -> None:
     # a single set, by name, and one configuration
     one = physics.velocity_jump(arm, q, qdot, "joint2")
     np.testing.assert_array_equal(one.jump[0], jump.jump[0])
+    assert physics.velocity_jump(arm, q, qdot, 1).sets == ((1,),)  # an index is a joint
+    assert physics.velocity_jump(arm, q, qdot, [0, 2]).sets == ((0, 2),)
+    assert physics.velocity_jump(arm, q, qdot).sets == ((0,), (1,), (2,))
 
 
 # --------------------------------------------------------------------------- bad input
@@ -301,15 +305,16 @@ def test_bad_joint_sets_and_configurations(panda) -> None:
         (lambda: arrest(panda, q, [1], locked=[1]), ftpin.FailureSetError),
         (lambda: arrest(panda, q, [9]), ftpin.UnknownJointError),
         (lambda: arrest(panda, q, [1, 1]), ftpin.FailureSetError),
-        (lambda: jump(panda, q, [1.0] * 6, 1), ftpin.ConfigurationError),
-        (lambda: jump(panda, q, [np.nan] * 7, 1), ftpin.ConfigurationError),
-        (lambda: jump(panda, q, [ones], 1), ftpin.ConfigurationError),
-        (lambda: jump(panda, q, ones, 0), ftpin.FailureSetError),
-        (lambda: jump(panda, q, ones, 8), ftpin.FailureSetError),
+        (lambda: jump(panda, q, [1.0] * 6), ftpin.ConfigurationError),
+        (lambda: jump(panda, q, [np.nan] * 7), ftpin.ConfigurationError),
+        (lambda: jump(panda, q, [ones]), ftpin.ConfigurationError),
+        (lambda: jump(panda, q, ones, failures=0), ftpin.FailureSetError),
+        (lambda: jump(panda, q, ones, failures=8), ftpin.FailureSetError),
+        (lambda: jump(panda, q, ones, 7), ftpin.UnknownJointError),
         (lambda: jump(panda, q, ones, []), ftpin.FailureSetError),
         (lambda: jump(panda, q, ones, [[]]), ftpin.FailureSetError),
         (lambda: jump(panda, q, ones, [[1], 2]), ftpin.FailureSetError),
-        (lambda: jump(panda, q, ones, 1).size("total"), ftpin.FailureSetError),
+        (lambda: jump(panda, q, ones).size("total"), ftpin.FailureSetError),
     ]
     for call, error in cases:
         with pytest.raises(error) as info:
@@ -319,7 +324,7 @@ def test_bad_joint_sets_and_configurations(panda) -> None:
 
 def test_rates_of_the_wrong_length_say_what_is_valid(panda) -> None:
     with pytest.raises(ftpin.ConfigurationError) as info:
-        physics.velocity_jump(panda, panda.q_ref, [1.0, 2.0], 1)
+        physics.velocity_jump(panda, panda.q_ref, [1.0, 2.0])
     text = str(info.value)
     assert "(7,)" in text and "(2,)" in text and "panda_joint1" in text
 
@@ -330,7 +335,7 @@ def test_an_arm_without_inertia_is_refused_for_dynamics_only() -> None:
         physics.holding_torques(arm, [0, 0, 0])
     with pytest.raises(ftpin.DynamicsUnavailableError):
         physics.arrest(arm, [0, 0, 0], [0])
-    assert physics.velocity_jump(arm, [0, 0, 0], [1, 1, 1], 1).jump.shape == (3, 6)
+    assert physics.velocity_jump(arm, [0, 0, 0], [1, 1, 1]).jump.shape == (3, 6)
 
 
 def test_batches_are_bounded_before_work(panda, monkeypatch) -> None:
@@ -344,6 +349,6 @@ def test_batches_are_bounded_before_work(panda, monkeypatch) -> None:
     with pytest.raises(ftpin.limits.LimitError, match="MAX_PHYSICS_VALUES"):
         physics.arrest(panda, Q[:3], [1])  # 3 x 7 x 7 inertias
     with pytest.raises(ftpin.limits.LimitError, match="MAX_PHYSICS_VALUES"):
-        physics.velocity_jump(panda, Q[:1], Q[:1], 2)  # C(7, 2) x 6 jumps
-    assert comb(7, 2) * 6 > 100 > 7 * 6
-    physics.velocity_jump(panda, Q[:2], Q[:2], 1)
+        physics.velocity_jump(panda, Q[:1], Q[:1], failures=2)  # (7 + 21) x 6 jumps
+    assert (comb(7, 1) + comb(7, 2)) * 6 > 100 > 7 * 6
+    physics.velocity_jump(panda, Q[:2], Q[:2])

@@ -56,7 +56,9 @@ class VelocityJump:
         return tuple(self.joint_names[k] for k in self.sets[i])
 
 
-def velocity_jump(arm: Arm, q: ArrayLike, qdot: ArrayLike, locked: object = 1) -> VelocityJump:
+def velocity_jump(
+    arm: Arm, q: ArrayLike, qdot: ArrayLike, locked: object = None, *, failures: int = 1
+) -> VelocityJump:
     """The tool velocity jump Δẋ = J_L(q) q̇_L [m/s, rad/s] when the brakes of each set L
     engage at joint rates ``qdot`` (docs/theory.md §9.4), batched over configurations.
 
@@ -64,16 +66,18 @@ def velocity_jump(arm: Arm, q: ArrayLike, qdot: ArrayLike, locked: object = 1) -
         arm: The arm.
         q: Configuration ``(n,)`` or batch ``(N, n)`` [rad | m] (e.g. a trajectory).
         qdot: Joint rates at the lock, the shape of ``q`` [rad/s | m/s].
-        locked: The locked sets, as :func:`locked_sets` reads them: a count f (every set of
-            f joints), one set (a name, or a list of names or indices), or a list of sets.
+        locked: The locked sets: one set (a joint name or index, or a list of them) or a
+            list of sets; default every set of 1 to ``failures`` joints.
+        failures: Largest size f of the sets when ``locked`` is not given (as in
+            :func:`ftpin.analyze`).
 
     Raises:
         ConfigurationError: Bad ``q``, or ``qdot`` not of its shape or not finite.
-        UnknownJointError, FailureSetError: Bad ``locked``.
+        UnknownJointError, FailureSetError: Bad ``locked`` or ``failures``.
         LimitError: Over ``MAX_FAILURE_SETS`` or ``MAX_PHYSICS_VALUES``.
     """
     check_arm(arm, dynamics=False)
-    sets = locked_sets(arm, locked)
+    sets = locked_sets(arm, locked, failures)
     Q, single = configurations(arm, q, 6 * max(arm.n, len(sets)))
     V = float_array(qdot, "the joint rates qdot", error=ConfigurationError)
     if V.shape != np.shape(q) or not np.all(np.isfinite(V)):
@@ -88,30 +92,32 @@ def velocity_jump(arm: Arm, q: ArrayLike, qdot: ArrayLike, locked: object = 1) -
     return VelocityJump(sets, jump[0] if single else jump, arm.joint_names)
 
 
-def locked_sets(arm: Arm, locked: object) -> tuple[tuple[int, ...], ...]:
-    """The locked sets of ``locked``: an int f, every set of f joints (1..n); a name, or a list
-    of names or column indices, one set; a list of such lists, several sets.
+def locked_sets(arm: Arm, locked: object = None, failures: int = 1) -> tuple[tuple[int, ...], ...]:
+    """The locked sets: ``locked`` as one set (a joint name or column index, or a list of
+    them) or a list of such lists; when ``locked`` is None, every set of 1 to ``failures``
+    joints (sum of C(n, k) sets).
 
     Raises:
-        UnknownJointError, FailureSetError: A bad joint, an empty set, f out of range.
+        UnknownJointError, FailureSetError: A bad joint, an empty set, f out of 1..n.
         LimitError: More than ``MAX_FAILURE_SETS`` sets.
     """
-    if isinstance(locked, (int, np.integer)) and not isinstance(locked, bool):
+    if locked is None:
         f = check_int(
-            locked, "the number of locked joints f", 1, maximum=arm.n, error=FailureSetError
+            failures, "failures (the largest locked set)", 1, maximum=arm.n, error=FailureSetError
         )
-        if comb(arm.n, f) > MAX_FAILURE_SETS:
-            raise limit_error(f"C({arm.n}, {f}) locked sets", comb(arm.n, f), "MAX_FAILURE_SETS")
-        return tuple(combinations(range(arm.n), f))
-    if isinstance(locked, str) or not isinstance(locked, Iterable):
+        count = sum(comb(arm.n, k) for k in range(1, f + 1))
+        if count > MAX_FAILURE_SETS:
+            raise limit_error(f"the locked sets of 1 to {f} joints", count, "MAX_FAILURE_SETS")
+        return tuple(S for k in range(1, f + 1) for S in combinations(range(arm.n), k))
+    if isinstance(locked, (str, int, np.integer)) or not isinstance(locked, Iterable):
         items: list[object] = [locked]
     else:
         items = list(locked)
     nested = [isinstance(s, Iterable) and not isinstance(s, str) for s in items]
     if not items or (any(nested) and not all(nested)):
         raise FailureSetError(
-            "locked is a count f, one set (a joint name, or a list of names or indices) or a "
-            f"list of such sets; got {locked!r:.80}"
+            "locked is one set (a joint name or index, or a list of them) or a list of such "
+            f"sets; got {locked!r:.80}"
         )
     if len(items) > MAX_FAILURE_SETS:
         raise limit_error("the locked sets", len(items), "MAX_FAILURE_SETS")
