@@ -78,9 +78,7 @@ def test_panda_holding_torques_are_rnea_of_the_full_model_with_its_fingers(panda
         no_fingers.inertias[full.getJointId(j)] = pin.Inertia.Zero()
     expected, lighter = [], []
     for q in Q:
-        qf = panda.q_full_ref.copy()
-        for k, j in enumerate(panda.joint_names):
-            qf[full.joints[full.getJointId(j)].idx_q] = q[k]
+        qf = full_configuration(panda, q)
         zero = np.zeros(full.nv)
         expected.append(pin.rnea(full, data, qf, zero, zero)[cols])
         lighter.append(pin.rnea(no_fingers, no_fingers.createData(), qf, zero, zero)[cols])
@@ -88,6 +86,33 @@ def test_panda_holding_torques_are_rnea_of_the_full_model_with_its_fingers(panda
     assert np.max(np.abs(h.torque - np.array(lighter))) > 0.1  # the fingers weigh 2 x 15 g
     # the effort limits are the URDF's (Pinocchio's own reading of it)
     np.testing.assert_array_equal(h.effort, full.effortLimit[cols])
+
+
+def full_configuration(arm: ftpin.Arm, q: np.ndarray) -> np.ndarray:
+    """The full URDF model's configuration: the held joints at the arm's held values, the
+    arm joints at ``q`` (continuous joints as cos, sin)."""
+    full, qf = arm.full_model, arm.q_full_ref.copy()
+    for k, j in enumerate(arm.joint_names):
+        jm = full.joints[full.getJointId(j)]
+        qf[jm.idx_q : jm.idx_q + jm.nq] = (np.cos(q[k]), np.sin(q[k])) if jm.nq == 2 else q[k]
+    return qf
+
+
+@pytest.mark.parametrize("name", ftpin.robots.known_robots())
+def test_holding_torques_of_every_known_arm_are_rnea_of_its_whole_urdf(name) -> None:
+    """Held joints included: Baxter's left arm holds 12 other joints of its URDF still, the
+    Panda its two fingers, the Z1 and the SO-101 their grippers."""
+    arm = ftpin.Arm.from_example(name)
+    Q = arm.sample(4, seed=2)
+    h = physics.holding_torques(arm, Q)
+    full = arm.full_model
+    data = full.createData()
+    cols = [full.joints[full.getJointId(j)].idx_v for j in arm.joint_names]
+    z = np.zeros(full.nv)
+    for q, tau in zip(Q, h.torque, strict=True):
+        np.testing.assert_allclose(
+            tau, pin.rnea(full, data, full_configuration(arm, q), z, z)[cols], atol=1e-10
+        )
 
 
 def test_margins_limits_and_locked_joints() -> None:
