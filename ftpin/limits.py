@@ -158,7 +158,8 @@ MAX_FALL_TIME: float = 60.0
 """Horizon of a free fall (``ftpin.physics.free_fall``) [s]."""
 
 MAX_FALL_STEPS: int = 1_000_000
-"""RK4 steps of one free fall (horizon / step, twice: at h and h/2 for the error) [steps]."""
+"""RK4 steps of one free fall: horizon / h at the step h, twice as many at h/2 (the error
+estimate), 3 horizon / h in all [steps]."""
 
 # --- design: optimiser restarts, sizes, families ---------------------------------------------
 

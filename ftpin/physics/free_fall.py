@@ -147,7 +147,7 @@ def _step_count(distance: float, horizon: float, step: float) -> int:
     steps = math.ceil(horizon / step - 1e-9)
     if 3 * steps > MAX_FALL_STEPS:
         raise limit_error(
-            "the fall's RK4 steps (horizon / step, at h and h/2)",
+            "the fall's RK4 steps (3 horizon / step: at h and at h/2)",
             f"{3 * steps:,}",
             "MAX_FALL_STEPS",
             hint="give a longer step or a shorter horizon",
