@@ -49,7 +49,7 @@ LAYERS: tuple[tuple[str, ...], ...] = (
     ),
     ("io",),
     ("arm", "arm_description", "held_joints", "mimic", "serial_chain"),
-    ("design", "analysis", "workspace"),
+    ("design", "analysis", "workspace", "physics"),
     ("viz",),
     ("ftpin",),
     ("cli",),
