@@ -74,7 +74,7 @@ class GravityModel:
         """H(q) from CRBA [kg m² | kg] for ``P`` ``(N, nq)`` -> ``(N, n, n)``, symmetric."""
         out = np.empty((P.shape[0], self.model.nv, self.model.nv))
         for k in range(P.shape[0]):
-            out[k] = pin.crba(self.model, self.data, P[k])
+            out[k] = pin.crba(self.model, self.data, P[k], pin.Convention.WORLD)  # Arm.inertia
         out = np.triu(out) + np.swapaxes(np.triu(out, 1), 1, 2)
         return out[:, self._cols][:, :, self._cols]
 
