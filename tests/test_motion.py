@@ -146,11 +146,15 @@ def test_free_swing_needs_dynamics() -> None:
     assert "no free-swinging simulation" in scene.summary.swing
 
 
-def test_free_swing_of_an_arm_whose_joint_is_named_like_a_link_says_why() -> None:
-    xml = chain_urdf(axes=("z", "y", "y")).replace('joint name="joint2"', 'joint name="link2"')
-    arm = Arm.from_urdf(xml, tip="tool")
-    with pytest.raises(FtpinError, match=r"link2.*shares its name with a link"):
-        free_swing(arm, arm.q_ref, ["joint3"], duration=0.1)
+def test_free_swing_of_an_arm_whose_joint_is_named_like_a_link() -> None:
+    # such a joint (so100's "gripper") was refused by Pinocchio's reduced models; its frame
+    # is renamed for them now, and the arm swings as the same arm with another joint name
+    xml = chain_urdf(axes=("z", "y", "y"))
+    clash = Arm.from_urdf(xml.replace('joint name="joint2"', 'joint name="link2"'), tip="tool")
+    same = Arm.from_urdf(xml, tip="tool")
+    a = free_swing(clash, clash.q_ref, ["joint3"], duration=0.1)
+    b = free_swing(same, same.q_ref, ["joint3"], duration=0.1)
+    np.testing.assert_array_equal(a.q, b.q)
 
 
 def test_animation_frames_and_frame_rate_have_limits(chain: Arm) -> None:
