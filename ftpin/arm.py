@@ -55,7 +55,8 @@ class Arm:
 
     Attributes:
         name: Robot name (URDF ``<robot name>``, or the example name).
-        model: Pinocchio model of the arm joints only (others held at reference).
+        model: Pinocchio model of the arm joints only (others held at reference; followers of
+            arm joints as Pinocchio mimic joints, with no configuration of their own).
         data: Pinocchio data for :attr:`model`.
         full_model: Pinocchio model of the whole URDF.
         joint_names: The arm's joints, root to tip.
@@ -67,6 +68,10 @@ class Arm:
         package_dirs: Folders that ``package://`` mesh URIs resolve against.
         info: The checked URDF structure.
         reference_source: Where :attr:`q_ref` came from (e.g. ``"SRDF group_state 'default'"``).
+        tip_source: How :attr:`tip` was chosen (given, the SRDF's end effector, ftpin's rule).
+        mimics: The mimic joints that follow arm joints, coupled in :attr:`model`
+            (:class:`ftpin.mimic.MimicJoint`).
+        held: The joints held by request (``hold=``) -> the value [rad | m] they are held at.
         default_task: The task analysed by default: the design's task recorded in an SRDF
             written by ftpin, else ``"spatial"``.
     """
