@@ -43,6 +43,7 @@ from ftpin.errors import (
     UnknownRobotError,
     UrdfError,
 )
+from ftpin.motion.errors import PlanningError, TrajectoryError
 from ftpin.robots import BUILTIN_ROBOTS, EXAMPLE_ROBOTS
 from ftpin.tasks import Task
 
@@ -64,10 +65,12 @@ __all__ = [
     "FtpinWarning",
     "MatrixError",
     "OutputExistsError",
+    "PlanningError",
     "Report",
     "SampleStatistics",
     "Task",
     "TaskError",
+    "TrajectoryError",
     "UnknownFrameError",
     "UnknownJointError",
     "UnknownRobotError",
@@ -79,6 +82,7 @@ __all__ = [
     "design",
     "indices",
     "iter_analyze",
+    "motion",
     "sample_statistics",
     "urdf",
     "viz",
@@ -89,6 +93,7 @@ __all__ = [
 # which analysis alone does not need.
 _LAZY = {
     "design": "ftpin.design",
+    "motion": "ftpin.motion",
     "urdf": "ftpin.io.urdf",
     "viz": "ftpin.viz",
     "workspace": "ftpin.workspace",

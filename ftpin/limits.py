@@ -216,6 +216,25 @@ MAX_RANKED_ARMS = 10_000
 is a full workspace computation (about 0.5 s for a planar 3R at 10 cm cells), so 10,000 are
 hours of work in one process."""
 
+# --- motion: trajectories, tool paths, checks ------------------------------------------------
+
+MAX_TRAJECTORY_SAMPLES = 100_000
+"""Samples of one joint trajectory or tool path [samples] (a 1 kHz trajectory of 100 s); a
+check tracks the rest of the path from every instant, so its work grows with the square."""
+
+MAX_TRAJECTORY_DURATION = 86_400.0
+"""Duration t_last - t_first of one trajectory or tool path [s] (a day)."""
+
+MAX_TRAJECTORY_FILE_BYTES = 64 * 1024 * 1024
+"""Bytes of one trajectory or tool-path file (.csv, .npy, .npz) [B]: 100,000 samples of 30
+joints as text."""
+
+MAX_CHECK_STEPS = 20_000_000
+"""Path samples one trajectory check tracks: failure sets x instants x the samples after each
+instant [samples]. One tracked sample costs about 30-60 µs (a few Newton steps through
+Pinocchio), so the bound is 10-20 minutes on one core; check fewer instants (``instants=``)
+or a shorter trajectory."""
+
 # --- execution: workers, chunks -------------------------------------------------------------
 
 MAX_WORKERS_PER_CORE: int = 4

@@ -49,7 +49,7 @@ LAYERS: tuple[tuple[str, ...], ...] = (
     ),
     ("io",),
     ("arm", "held_joints"),
-    ("design", "analysis", "workspace"),
+    ("design", "analysis", "workspace", "motion"),
     ("viz",),
     ("ftpin",),
     ("cli",),
