@@ -116,7 +116,7 @@ def test_bad_npy_and_suffix(planar, tmp_path):
     with pytest.raises(TrajectoryError, match=r"\(S, 4\): the time"):
         read_trajectory(tmp_path / "a.npy", planar)
     (tmp_path / "a.txt").write_text("t,joint1\n")
-    with pytest.raises(TrajectoryError, match="unknown trajectory format '.txt'"):
+    with pytest.raises(TrajectoryError, match=r"unknown trajectory format '\.txt'"):
         read_trajectory(tmp_path / "a.txt", planar)
     with pytest.raises(TrajectoryError, match="not found"):
         read_trajectory(tmp_path / "missing.csv", planar)

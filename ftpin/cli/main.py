@@ -37,6 +37,7 @@ COMMANDS: tuple[str, ...] = (
     "ftpin.cli.view",
     "ftpin.cli.map",
     "ftpin.cli.workspace",
+    "ftpin.cli.trajectory",
 )
 """Modules that define a subcommand, in the order ``ftpin --help`` lists them."""
 

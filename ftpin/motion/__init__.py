@@ -2,21 +2,33 @@
 motion of a redundant arm does (docs/theory.md §9).
 
 * :class:`Trajectory`, :func:`read_trajectory`: joint trajectories ``t,<joint names>``;
-* :class:`ToolPath`, :func:`read_path`: the tool path a trajectory traces, or one of points.
+* :class:`ToolPath`, :func:`read_path`: the tool path a trajectory traces, or one of points;
+* :func:`check_trajectory` -> :class:`TrajectoryCheck`: survivable, not survivable or undecided
+  for every failure set and instant, on the execution layer;
+* :class:`Tracker`, :class:`Continuation`: tracking a path with some joints locked.
 """
 
 from __future__ import annotations
 
+from ftpin.motion.continuation import TRACKING_TOL, Continuation, Tracker
 from ftpin.motion.errors import PlanningError, TrajectoryError
 from ftpin.motion.path import ToolPath, read_path
+from ftpin.motion.survival import STATUSES, TrajectoryCheck, check_trajectory, select_instants
 from ftpin.motion.trajectory import TRAJECTORY_SUFFIXES, Trajectory, read_trajectory
 
 __all__ = [
+    "STATUSES",
+    "TRACKING_TOL",
     "TRAJECTORY_SUFFIXES",
+    "Continuation",
     "PlanningError",
     "ToolPath",
+    "Tracker",
     "Trajectory",
+    "TrajectoryCheck",
     "TrajectoryError",
+    "check_trajectory",
     "read_path",
     "read_trajectory",
+    "select_instants",
 ]
