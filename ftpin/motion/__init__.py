@@ -5,22 +5,27 @@ motion of a redundant arm does (docs/theory.md §9).
 * :class:`ToolPath`, :func:`read_path`: the tool path a trajectory traces, or one of points;
 * :func:`check_trajectory` -> :class:`TrajectoryCheck`: survivable, not survivable or undecided
   for every failure set and instant, on the execution layer;
-* :class:`Tracker`, :class:`Continuation`: tracking a path with some joints locked.
+* :class:`Tracker`, :class:`Continuation`: tracking a path with some joints locked;
+* :func:`measure_gradient`, :func:`measure_values`: the worst-case relative manipulability and
+  post-failure sigma_min, with analytic gradients (one place for the planner and the pink task).
 """
 
 from __future__ import annotations
 
 from ftpin.motion.continuation import TRACKING_TOL, Continuation, Tracker
 from ftpin.motion.errors import PlanningError, TrajectoryError
+from ftpin.motion.measures import MEASURES, Measure, measure_gradient, measure_values
 from ftpin.motion.path import ToolPath, read_path
 from ftpin.motion.survival import STATUSES, TrajectoryCheck, check_trajectory, select_instants
 from ftpin.motion.trajectory import TRAJECTORY_SUFFIXES, Trajectory, read_trajectory
 
 __all__ = [
+    "MEASURES",
     "STATUSES",
     "TRACKING_TOL",
     "TRAJECTORY_SUFFIXES",
     "Continuation",
+    "Measure",
     "PlanningError",
     "ToolPath",
     "Tracker",
@@ -28,6 +33,8 @@ __all__ = [
     "TrajectoryCheck",
     "TrajectoryError",
     "check_trajectory",
+    "measure_gradient",
+    "measure_values",
     "read_path",
     "read_trajectory",
     "select_instants",
