@@ -10,8 +10,16 @@ from ftpin import Arm, FtpinError
 from ftpin.cli import options
 from ftpin.cli.common import TASK_CHOICES, check_distinct_outputs, print_result
 from ftpin.cli.execution_args import add_execution_args, execution_from_args
-from ftpin.io import check_writable
-from ftpin.motion import check_trajectory, read_trajectory
+from ftpin.io import check_writable, configuration_from_degrees, read_configurations
+from ftpin.motion import (
+    MEASURES,
+    ToolPath,
+    TrajectoryError,
+    check_trajectory,
+    plan_trajectory,
+    read_path,
+    read_trajectory,
+)
 
 __all__ = ["register"]
 
@@ -72,6 +80,45 @@ def register(sub: argparse._SubParsersAction) -> None:  # type: ignore[type-arg]
     c.add_argument("--no-progress", action="store_true", help="no progress bar")
     add_execution_args(c)
     c.set_defaults(func=run_check)
+    p = tsub.add_parser(
+        "plan",
+        help="a motion along a tool path that maximises the worst-case fault tolerance",
+        description="Track a tool path (CSV t,x,y[,z] [s, m], or a joint trajectory t,<joint "
+        "names> whose tool path is taken with --task) and spend the redundancy on the "
+        "worst-case fault tolerance (null-space gradient); compare with the pseudo-inverse "
+        "motion from the same start. Writes the planned trajectory as the CSV `check` reads.",
+    )
+    _arm_args(p)
+    p.add_argument("--path", required=True, metavar="PATH", help="the tool path (.csv)")
+    g = p.add_mutually_exclusive_group()
+    g.add_argument(
+        "--start-deg",
+        nargs="+",
+        metavar="Q",
+        type=options.finite_float(),
+        help="start configuration, degrees (metres for prismatic joints); default the "
+        "trajectory's first sample, else the arm's reference",
+    )
+    g.add_argument("--start", metavar="FILE", help="start configuration file (one row, rad | m)")
+    p.add_argument("--measure", choices=MEASURES, default="relative", help="default relative")
+    p.add_argument("--failures", type=int, default=1, choices=(1, 2), help="f (default 1)")
+    p.add_argument(
+        "--rate",
+        type=options.positive_float(),
+        default=1.0,
+        metavar="RAD_S",
+        help="largest null-space joint rate [rad/s] (default 1)",
+    )
+    p.add_argument(
+        "--instants",
+        type=options.count("MAX_TRAJECTORY_SAMPLES"),
+        default=50,
+        metavar="N",
+        help="instants at which both motions are checked (default 50)",
+    )
+    p.add_argument("-o", "--output", required=True, metavar="TRAJ.csv", help="planned trajectory")
+    add_execution_args(p)
+    p.set_defaults(func=run_plan)
 
 
 def _load(args: argparse.Namespace) -> Arm:
@@ -102,3 +149,57 @@ def run_check(args: argparse.Namespace) -> int:
         res.plot(args.png, force=args.force)
     text = res.summary() + (f"\nwrote {args.png}" if args.png else "")
     return print_result(args, res.to_dict(), text)
+
+
+def _path_and_start(arm: Arm, args: argparse.Namespace) -> tuple[ToolPath, Any]:
+    """The tool path of ``--path`` (points, or a trajectory traced with ``--task``) and the
+    start of ``--start`` / ``--start-deg``, else the trajectory's first sample (or ``None``)."""
+    with open(args.path, encoding="utf-8", errors="replace") as fh:
+        head = fh.readline(1000).strip().split(",")
+    start = None
+    if len(head) > 1 and head[1].strip() in arm.joint_names:
+        traj = read_trajectory(args.path, arm)
+        path = ToolPath.traced(arm, traj, args.task or arm.default_task)
+        start = traj.q[0]
+    else:
+        if args.task:
+            raise TrajectoryError(
+                "a path of points has its task in its header (t,x,y[,z]); --task applies to a "
+                "joint trajectory given as --path",
+                source=args.path,
+            )
+        path = read_path(args.path)
+    if args.start_deg:
+        start = configuration_from_degrees(args.start_deg, arm.joint_types)
+    elif args.start:
+        rows = read_configurations(args.start, arm.n)
+        if rows.shape[0] != 1:
+            raise FtpinError(f"--start {args.start}: {rows.shape[0]} configurations; give one")
+        start = rows[0]
+    return path, start
+
+
+def run_plan(args: argparse.Namespace) -> int:
+    """Run ``ftpin trajectory plan``."""
+    if not args.output.lower().endswith(".csv"):
+        raise FtpinError(f"-o {args.output!r} must end in .csv (the trajectory `check` reads)")
+    check_distinct_outputs([args.output], [args.path, args.start])
+    check_writable(args.output, force=args.force)
+    arm = _load(args)
+    try:
+        path, start = _path_and_start(arm, args)
+    except OSError as exc:
+        raise TrajectoryError(f"cannot read it ({exc.strerror or exc})", source=args.path) from None
+    res = plan_trajectory(
+        arm,
+        path,
+        start,
+        measure=args.measure,
+        failures=args.failures,
+        rate=args.rate,
+        instants=args.instants,
+        **execution_from_args(args),
+    )
+    res.trajectory.save(args.output, force=args.force)
+    data = {**res.to_dict(), "output": args.output}
+    return print_result(args, data, res.summary() + f"\nwrote {args.output}")

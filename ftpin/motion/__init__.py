@@ -7,7 +7,9 @@ motion of a redundant arm does (docs/theory.md §9).
   for every failure set and instant, on the execution layer;
 * :class:`Tracker`, :class:`Continuation`: tracking a path with some joints locked;
 * :func:`measure_gradient`, :func:`measure_values`: the worst-case relative manipulability and
-  post-failure sigma_min, with analytic gradients (one place for the planner and the pink task).
+  post-failure sigma_min, with analytic gradients (one place for the planner and the pink task);
+* :func:`plan_trajectory` -> :class:`PlannedMotion`: a motion along a tool path that maximises
+  the worst case by a null-space gradient, compared with the pseudo-inverse motion.
 """
 
 from __future__ import annotations
@@ -16,6 +18,7 @@ from ftpin.motion.continuation import TRACKING_TOL, Continuation, Tracker
 from ftpin.motion.errors import PlanningError, TrajectoryError
 from ftpin.motion.measures import MEASURES, Measure, measure_gradient, measure_values
 from ftpin.motion.path import ToolPath, read_path
+from ftpin.motion.planner import MotionSummary, PlannedMotion, plan_trajectory
 from ftpin.motion.survival import STATUSES, TrajectoryCheck, check_trajectory, select_instants
 from ftpin.motion.trajectory import TRAJECTORY_SUFFIXES, Trajectory, read_trajectory
 
@@ -26,6 +29,8 @@ __all__ = [
     "TRAJECTORY_SUFFIXES",
     "Continuation",
     "Measure",
+    "MotionSummary",
+    "PlannedMotion",
     "PlanningError",
     "ToolPath",
     "Tracker",
@@ -35,6 +40,7 @@ __all__ = [
     "check_trajectory",
     "measure_gradient",
     "measure_values",
+    "plan_trajectory",
     "read_path",
     "read_trajectory",
     "select_instants",

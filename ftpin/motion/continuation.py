@@ -57,8 +57,9 @@ MIN_SUBSTEP = 2.0**-12
 SINGULAR_STOP = 1e-6
 """The free joints' Jacobian counts as singular where sigma_min <= SINGULAR_STOP sigma_max."""
 
-NullStep = Callable[[FloatArray, FloatArray, BoolArray], FloatArray]
-"""``(q, J_task, free) -> dq``: a joint step taken before each sample (the planner's)."""
+NullStep = Callable[[FloatArray, FloatArray, BoolArray, int], FloatArray]
+"""``(q, J_task, free, k) -> dq``: a joint step taken at sample k before going on to k + 1
+(the planner's null-space step)."""
 
 
 @dataclass(frozen=True)
@@ -216,7 +217,7 @@ class Tracker:
         for k in range(start, end):
             if null_step is not None:
                 _, J = self.residual(q, k, 0.0)
-                q = q + null_step(q, J, free)
+                q = q + null_step(q, J, free, k)
             q, err, why = self._interval(q, k, free, unique)
             if why:
                 reason, detail = self._diagnose(why, q, k, free)

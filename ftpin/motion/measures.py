@@ -27,6 +27,7 @@ The planner and :class:`ftpin.pink.FaultToleranceTask` both use :func:`measure_g
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from dataclasses import dataclass
 from itertools import combinations
 
@@ -175,7 +176,7 @@ def _sigma(J: FloatArray, D: FloatArray, sets: NDArray[np.intp]) -> tuple[FloatA
 
 
 def measure_gradient(
-    J6: FloatArray, rows: tuple[int, ...] | list[int], measure: str, failures: int = 1
+    J6: FloatArray, rows: Sequence[int] | NDArray[np.intp], measure: str, failures: int = 1
 ) -> Measure:
     """The measure and the gradient of its smooth minimum at one configuration.
 
