@@ -50,7 +50,7 @@ LAYERS: tuple[tuple[str, ...], ...] = (
     ("io",),
     ("arm", "held_joints"),
     ("design", "analysis", "workspace", "motion"),
-    ("viz",),
+    ("viz", "pink"),
     ("ftpin",),
     ("cli",),
     ("__main__",),
