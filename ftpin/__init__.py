@@ -13,7 +13,7 @@ from __future__ import annotations
 import importlib
 from typing import Any
 
-from ftpin import indices
+from ftpin import indices, physics
 from ftpin.analysis import (
     BatchReport,
     ConfigurationMap,
@@ -44,6 +44,7 @@ from ftpin.errors import (
     UrdfError,
 )
 from ftpin.motion.errors import PlanningError, TrajectoryError
+from ftpin.physics.errors import ActuatorLimitError, PhysicsError
 from ftpin.robots import BUILTIN_ROBOTS, EXAMPLE_ROBOTS
 from ftpin.tasks import Task
 
@@ -52,6 +53,7 @@ __version__ = "0.1.0"
 __all__ = [
     "BUILTIN_ROBOTS",
     "EXAMPLE_ROBOTS",
+    "ActuatorLimitError",
     "Arm",
     "BatchReport",
     "ConfigurationError",
@@ -65,6 +67,7 @@ __all__ = [
     "FtpinWarning",
     "MatrixError",
     "OutputExistsError",
+    "PhysicsError",
     "PlanningError",
     "Report",
     "SampleStatistics",
@@ -83,6 +86,7 @@ __all__ = [
     "indices",
     "iter_analyze",
     "motion",
+    "physics",
     "sample_statistics",
     "urdf",
     "viz",

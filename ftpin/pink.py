@@ -4,7 +4,7 @@ pink (``pip install "ftpin[ik]"``: pin-pink and the QP solver daqp) solves each 
 over the configuration displacement dq; a task adds 1/2 ||J_e dq + gain e||^2 with its error e
 and Jacobian J_e. Like pink's ``ManipulabilityTask``, this task asks the measure to grow:
 e = -rate and J_e = grad m_p, the gradient of the smooth worst case of
-:func:`ftpin.motion.measure_gradient` (docs/theory.md §9.3), so the QP trades
+:func:`ftpin.motion.measure_gradient` (docs/theory.md §10.3), so the QP trades
 ``J_e dq = gain x rate`` against the other tasks. In one line::
 
     tasks = [FrameTask("panda_hand_tcp", position_cost=1.0, orientation_cost=1.0),

@@ -49,7 +49,7 @@ LAYERS: tuple[tuple[str, ...], ...] = (
     ),
     ("io",),
     ("arm", "held_joints"),
-    ("design", "analysis", "workspace", "motion"),
+    ("design", "analysis", "workspace", "physics", "motion"),
     ("viz", "pink"),
     ("ftpin",),
     ("cli",),

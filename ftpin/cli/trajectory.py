@@ -1,5 +1,5 @@
 """``ftpin trajectory check|plan``: does a motion survive a joint locking at any instant, and
-which motion makes it survive (docs/theory.md §9)."""
+which motion makes it survive (docs/theory.md §10)."""
 
 from __future__ import annotations
 

@@ -1,5 +1,5 @@
 """Failure-tolerant motion: does a motion survive a joint locking at any instant, and which
-motion of a redundant arm does (docs/theory.md §9).
+motion of a redundant arm does (docs/theory.md §10).
 
 * :class:`Trajectory`, :func:`read_trajectory`: joint trajectories ``t,<joint names>``;
 * :class:`ToolPath`, :func:`read_path`: the tool path a trajectory traces, or one of points;

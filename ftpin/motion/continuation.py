@@ -1,6 +1,6 @@
 """Tracking a tool path with some joints locked: the continuation of a motion after a failure.
 
-docs/theory.md §9.2. From a configuration on the path at sample i, the free joints follow the
+docs/theory.md §10.2. From a configuration on the path at sample i, the free joints follow the
 path sample by sample: Newton's method on the task error e (:mod:`ftpin.motion.path`) with the
 minimum-norm step dq_A = J_A^+ e (J_A: the task Jacobian's free columns; Gauss-Newton
 (J_A^T J_A)^-1 J_A^T e when fewer free joints than task rows remain). A step that does not

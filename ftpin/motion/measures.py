@@ -1,6 +1,6 @@
 """The fault-tolerance measures a motion maximises, and their gradients in joint space.
 
-docs/theory.md §9.3. Two measures of a configuration, each a worst case over the failure sets
+docs/theory.md §10.3. Two measures of a configuration, each a worst case over the failure sets
 S of f locked joints:
 
 * ``"relative"``: the worst-case relative manipulability min_S rho_S (ftpin's index, §2),

@@ -1,7 +1,7 @@
 """Tool paths: the task targets a motion has to meet, sample by sample.
 
 A :class:`ToolPath` holds the tool's world position and orientation at each sample time and the
-task rows that count (docs/theory.md §9.1). It is either the path a joint trajectory traces
+task rows that count (docs/theory.md §10.1). It is either the path a joint trajectory traces
 (:meth:`ToolPath.traced`) or a path of points read from a CSV file ``t,x,y[,z]`` [s, m]
 (:func:`read_path`; the rows are then the coordinates given). Between two samples the target
 moves on the straight segment and on the rotation geodesic between them.

@@ -1,6 +1,6 @@
 """Plan a motion that survives: :func:`plan_trajectory`.
 
-docs/theory.md §9.4. The joints follow the tool path sample by sample (the tracker of
+docs/theory.md §10.4. The joints follow the tool path sample by sample (the tracker of
 :mod:`ftpin.motion.continuation`: minimum-norm Newton steps, error at most the tolerance at
 every sample, within the joint limits) and spend the redundancy on the fault-tolerance
 measure: before each sample they move in the null space of the task Jacobian along

@@ -1,6 +1,6 @@
 """Does a motion survive a joint locking at any instant? :func:`check_trajectory`.
 
-docs/theory.md §9.2. For every failure set F (1..f joints) and instant t_i, F locks at
+docs/theory.md §10.2. For every failure set F (1..f joints) and instant t_i, F locks at
 q_F(t_i) and the other joints, starting from q(t_i), try to track the rest of the tool path
 (samples after i) within their limits (:class:`ftpin.motion.continuation.Tracker`). Each entry
 is
@@ -371,7 +371,7 @@ def check_trajectory(
     progress: bool | None = None,
 ) -> TrajectoryCheck:
     """Whether the motion ``Q`` at times ``t`` survives every set of 1..f locked joints at
-    every instant (module docstring; docs/theory.md §9.2).
+    every instant (module docstring; docs/theory.md §10.2).
 
     Args:
         arm: The arm.
