@@ -13,7 +13,8 @@ null-space step before each sample (:mod:`ftpin.motion.planner`).
 When the free joints have no redundancy (no more of them than task rows, of full column rank)
 the continuation is unique, so the tracker's failure to follow it -- a joint limit it must
 pass, a singularity it reaches, a path it leaves -- proves that no continuation exists (up to
-the resolution of the smallest substep).
+the resolution of the smallest substep). A sample is first tried from the predictor
+q_k + (q_k - q_{k-1}); when Newton's method does not converge from it the steps above follow.
 """
 
 from __future__ import annotations
@@ -176,7 +177,7 @@ class Tracker:
         for _ in range(NEWTON_ITERATIONS):
             e, J = self.residual(q, k, s)
             err = float(np.max(np.abs(e)))
-            if err <= 1e-3 * self.tol:
+            if err <= 0.01 * self.tol:
                 return q, err, ""
             step, why = self._step(q, e, J, free, unique)
             if step is None:
@@ -218,6 +219,15 @@ class Tracker:
             if null_step is not None:
                 _, J = self.residual(q, k, 0.0)
                 q = q + null_step(q, J, free, k)
+            elif len(out) > 1:  # predictor: the last step again, if Newton converges from it
+                guess = 2.0 * q - out[-2]
+                if np.all((guess >= self.lower) & (guess <= self.upper)):
+                    new, err, why = self.newton(guess, k, 1.0, free, unique)
+                    if not why and float(np.max(np.abs(new - q))) <= MAX_JOINT_STEP:
+                        worst = max(worst, err)
+                        out.append(new)
+                        q = new
+                        continue
             q, err, why = self._interval(q, k, free, unique)
             if why:
                 reason, detail = self._diagnose(why, q, k, free)
