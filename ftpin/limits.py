@@ -244,11 +244,12 @@ MAX_TRAJECTORY_FILE_BYTES = 64 * 1024 * 1024
 """Bytes of one trajectory or tool-path file (.csv, .npy, .npz) [B]: 100,000 samples of 30
 joints as text."""
 
-MAX_CHECK_STEPS = 20_000_000
+MAX_CHECK_STEPS = 2_000_000
 """Path samples one trajectory check tracks: failure sets x instants x the samples after each
-instant [samples]. One tracked sample costs about 30-60 µs (a few Newton steps through
-Pinocchio), so the bound is 10-20 minutes on one core; check fewer instants (``instants=``)
-or a shorter trajectory."""
+instant [samples]. One tracked sample of the Panda is two to four Newton steps, each a
+Pinocchio Jacobian and a small solve from Python: 1.2 ms were measured on the shared 2-core
+development machine under a load average of 12 (idle not measured), so the bound is tens of
+minutes there; check fewer instants (``instants=``) or a shorter trajectory."""
 
 # --- execution: workers, chunks -------------------------------------------------------------
 
