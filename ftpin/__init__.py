@@ -13,7 +13,7 @@ from __future__ import annotations
 import importlib
 from typing import Any
 
-from ftpin import indices
+from ftpin import indices, physics
 from ftpin.analysis import (
     AnalysisRequest,
     ConfigurationMap,
@@ -47,6 +47,8 @@ from ftpin.errors import (
     UnknownRobotError,
     UrdfError,
 )
+from ftpin.motion.errors import PlanningError, TrajectoryError
+from ftpin.physics.errors import ActuatorLimitError, PhysicsError
 from ftpin.robots import BUILTIN_ROBOTS, EXAMPLE_ROBOTS
 from ftpin.tasks import Task
 
@@ -55,6 +57,7 @@ __version__ = "0.1.0"
 __all__ = [
     "BUILTIN_ROBOTS",
     "EXAMPLE_ROBOTS",
+    "ActuatorLimitError",
     "AnalysisRequest",
     "Arm",
     "ConfigurationError",
@@ -69,6 +72,8 @@ __all__ = [
     "MatrixError",
     "NotAnalysedError",
     "OutputExistsError",
+    "PhysicsError",
+    "PlanningError",
     "Report",
     "SampleStatistics",
     "ScenarioNotAnalysedError",
@@ -76,6 +81,7 @@ __all__ = [
     "SketchError",
     "Task",
     "TaskError",
+    "TrajectoryError",
     "UnknownFrameError",
     "UnknownJointError",
     "UnknownRobotError",
@@ -87,6 +93,8 @@ __all__ = [
     "design",
     "indices",
     "iter_analyze",
+    "motion",
+    "physics",
     "sample_statistics",
     "urdf",
     "viz",
@@ -97,6 +105,7 @@ __all__ = [
 # which analysis alone does not need.
 _LAZY = {
     "design": "ftpin.design",
+    "motion": "ftpin.motion",
     "urdf": "ftpin.io.urdf",
     "viz": "ftpin.viz",
     "workspace": "ftpin.workspace",

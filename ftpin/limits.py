@@ -88,8 +88,9 @@ limit of 131 072, past which it raises ``_csv.Error``."""
 
 # --- arms and URDF size (io, arm) ------------------------------------------------------------
 
-MAX_URDF_JOINTS: int = 100
+MAX_URDF_JOINTS: int = 128
 """Moving (non-fixed) joints per URDF, hence per arm; checked before Pinocchio sees the URDF.
+The largest URDF in example-robot-data, TIAGo dual with its two hands, has 101.
 
 Measured on the 2-core, 23 GB development machine (a serial chain of revolute joints, peak
 memory of the process): ``pinocchio.buildModelFromXML`` + ``createData`` takes 1.0 s and
@@ -145,6 +146,21 @@ runs with different seeds."""
 MAX_SEED: int = 2**64 - 1
 """Largest random seed [1]; a seed is an integer 0..2**64 - 1 (numpy's generators take
 non-negative integers only)."""
+
+# --- physics: batches, free fall ------------------------------------------------------------
+
+MAX_PHYSICS_VALUES: int = 20_000_000
+"""Numbers in the largest array of one batched call of :mod:`ftpin.physics`: configurations x
+joints (holding torques), x joints² (arrest: the inertia matrices), x 6 x max(joints, locked
+sets) (velocity jumps); 160 MB as float64 [values]. 10^5 configurations of a 7-joint arm
+need 7e5 numbers for their holding torques."""
+
+MAX_FALL_TIME: float = 60.0
+"""Horizon of a free fall (``ftpin.physics.free_fall``) [s]."""
+
+MAX_FALL_STEPS: int = 1_000_000
+"""RK4 steps of one free fall: horizon / h at the step h, twice as many at h/2 (the error
+estimate), 3 horizon / h in all [steps]."""
 
 # --- design: optimiser restarts, sizes, families ---------------------------------------------
 
@@ -216,6 +232,26 @@ MAX_RANKED_ARMS = 10_000
 is a full workspace computation (about 0.5 s for a planar 3R at 10 cm cells), so 10,000 are
 hours of work in one process."""
 
+# --- motion: trajectories, tool paths, checks ------------------------------------------------
+
+MAX_TRAJECTORY_SAMPLES = 100_000
+"""Samples of one joint trajectory or tool path [samples] (a 1 kHz trajectory of 100 s); a
+check tracks the rest of the path from every instant, so its work grows with the square."""
+
+MAX_TRAJECTORY_DURATION = 86_400.0
+"""Duration t_last - t_first of one trajectory or tool path [s] (a day)."""
+
+MAX_TRAJECTORY_FILE_BYTES = 64 * 1024 * 1024
+"""Bytes of one trajectory or tool-path file (.csv, .npy, .npz) [B]: 100,000 samples of 30
+joints as text."""
+
+MAX_CHECK_STEPS = 2_000_000
+"""Path samples one trajectory check tracks: failure sets x instants x the samples after each
+instant [samples]. One tracked sample of the Panda is two to four Newton steps, each a
+Pinocchio Jacobian and a small solve from Python: 1.2 ms were measured on the shared 2-core
+development machine under a load average of 12 (idle not measured), so the bound is tens of
+minutes there; check fewer instants (``instants=``) or a shorter trajectory."""
+
 # --- execution: workers, chunks -------------------------------------------------------------
 
 MAX_WORKERS_PER_CORE: int = 4
@@ -224,6 +260,29 @@ machine [workers per core]; for more, start a cluster and pass its scheduler."""
 
 MAX_TASKS: int = 100_000
 """Chunks of one map on Dask (the scheduler spends about 1 ms on each) [chunks]."""
+
+# --- xacro (io.xacro): what expanding one .xacro file may read and do ------------------------
+# Every file it reads is bounded by MAX_URDF_BYTES, and so is the URDF it expands to.
+
+MAX_XACRO_FILES: int = 500
+"""Files one xacro expansion reads (the file, its includes and YAML files) [files]; a ROS arm
+description reads 5 to 30."""
+
+MAX_XACRO_INCLUDE_DEPTH: int = 32
+"""Nesting of ``<xacro:include>`` (an include of an include ...) [levels]."""
+
+MAX_XACRO_MACRO_CALLS: int = 20_000
+"""Macro instantiations of one expansion [calls]: a ROS arm description makes tens to a few
+thousand; a macro calling another twice, 15 levels deep, makes 32,767 (the expansion doubles
+at each level) and is refused after about 5 s."""
+
+MAX_XACRO_SECONDS: float = 30.0
+"""Time one xacro expansion may take [s] (checked at each macro call and expression); a ROS
+arm description takes well under a second."""
+
+MAX_XACRO_VALUE_SIZE: int = 1_000_000
+"""Elements of a string or list one xacro expression builds, and bytes of an integer
+[elements]; checked before the value is built."""
 
 #: Every limit above, and the error: computed, so that a new constant cannot be left out.
 __all__ = [
