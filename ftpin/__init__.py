@@ -33,12 +33,15 @@ from ftpin.analysis import (
 from ftpin.arm import Arm
 from ftpin.dh import DHTable
 from ftpin.errors import (
+    CommandLineError,
     ConfigurationError,
     DesignError,
     DynamicsUnavailableError,
     FailureSetError,
     FtpinError,
+    FtpinKeyError,
     FtpinWarning,
+    LimitError,
     MatrixError,
     OutputExistsError,
     TaskError,
@@ -47,6 +50,8 @@ from ftpin.errors import (
     UnknownRobotError,
     UrdfError,
 )
+from ftpin.execution import ExecutionError
+from ftpin.io.expressions import ExpressionError
 from ftpin.motion.errors import PlanningError, TrajectoryError
 from ftpin.physics.errors import ActuatorLimitError, PhysicsError
 from ftpin.robots import BUILTIN_ROBOTS, EXAMPLE_ROBOTS
@@ -60,23 +65,35 @@ __all__ = [
     "ActuatorLimitError",
     "AnalysisRequest",
     "Arm",
+    "CommandLineError",
     "ConfigurationError",
     "ConfigurationMap",
     "DHTable",
     "DesignError",
     "DynamicsUnavailableError",
+    "ExecutionError",
+    "ExpressionError",
     "FailureResult",
     "FailureSetError",
     "FtpinError",
+    "FtpinKeyError",
     "FtpinWarning",
+    "LimitError",
+    "LimitsError",
+    "LineProjectionWarning",
     "MatrixError",
     "NotAnalysedError",
     "OutputExistsError",
     "PhysicsError",
+    "PlanarArmError",
     "PlanningError",
+    "ProbabilityError",
     "Report",
+    "ResolutionError",
     "SampleStatistics",
     "ScenarioNotAnalysedError",
+    "ServerError",
+    "SingularDesignWarning",
     "SingularReferenceWarning",
     "SketchError",
     "Task",
@@ -86,6 +103,8 @@ __all__ = [
     "UnknownJointError",
     "UnknownRobotError",
     "UrdfError",
+    "VizWarning",
+    "WorkspaceFileError",
     "WorstCaseResult",
     "__version__",
     "analyze",
@@ -112,7 +131,25 @@ _LAZY = {
 }
 
 
+# Errors of the units loaded on first use, exported here without loading them at import.
+_LAZY_ERRORS = {
+    "ServerError": "ftpin.viz.errors",
+    "VizWarning": "ftpin.viz.errors",
+    "LineProjectionWarning": "ftpin.design.synthesis",
+    "SingularDesignWarning": "ftpin.design.synthesis",
+    "LimitsError": "ftpin.workspace.limits",
+    "ResolutionError": "ftpin.workspace.grid",
+    "ProbabilityError": "ftpin.workspace.completion",
+    "WorkspaceFileError": "ftpin.workspace.stored",
+    "PlanarArmError": "ftpin.workspace.planar",
+}
+
+
 def __getattr__(name: str) -> Any:
+    if name in _LAZY_ERRORS:
+        value = getattr(importlib.import_module(_LAZY_ERRORS[name]), name)
+        globals()[name] = value
+        return value
     if name in _LAZY:
         module = importlib.import_module(_LAZY[name])
         globals()[name] = module

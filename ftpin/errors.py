@@ -10,6 +10,7 @@ from __future__ import annotations
 from collections.abc import Iterable
 
 __all__ = [
+    "CommandLineError",
     "ConfigurationError",
     "DesignError",
     "DynamicsUnavailableError",
@@ -17,6 +18,7 @@ __all__ = [
     "FtpinError",
     "FtpinKeyError",
     "FtpinWarning",
+    "LimitError",
     "MatrixError",
     "OutputExistsError",
     "TaskError",
@@ -170,3 +172,31 @@ class OutputExistsError(FtpinError, FileExistsError):
 
     def __str__(self) -> str:
         return str(self.args[0])
+
+
+class LimitError(FtpinError, ValueError):
+    """An input exceeds one of the documented bounds in ftpin.limits.
+
+    Attributes:
+        limit: the name of the constant in ftpin.limits.
+        value: what the input asked for.
+        bound: the bound.
+    """
+
+    def __init__(self, message: str, *, limit: str, value: object, bound: object) -> None:
+        super().__init__(message)
+        self.limit = limit
+        self.value = value
+        self.bound = bound
+
+
+class CommandLineError(FtpinError, ValueError):
+    """A command line that does not parse: unknown option, missing argument or bad value.
+
+    Attributes:
+        prog: The (sub)command whose arguments are at fault, e.g. ``"ftpin analyze"``.
+    """
+
+    def __init__(self, message: str, *, prog: str) -> None:
+        super().__init__(message)
+        self.prog = prog

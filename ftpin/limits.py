@@ -7,23 +7,7 @@ names the limit, what the input would cost, and how to raise it where raising ma
 
 from __future__ import annotations
 
-from ftpin.errors import FtpinError
-
-
-class LimitError(FtpinError, ValueError):
-    """An input exceeds one of the documented bounds in :mod:`ftpin.limits`.
-
-    Attributes:
-        limit: the name of the constant in :mod:`ftpin.limits`.
-        value: what the input asked for.
-        bound: the bound.
-    """
-
-    def __init__(self, message: str, *, limit: str, value: object, bound: object) -> None:
-        super().__init__(message)
-        self.limit = limit
-        self.value = value
-        self.bound = bound
+from ftpin.errors import LimitError
 
 
 def limit_error(

@@ -104,3 +104,49 @@ def test_short_list_names_the_first_and_counts_the_rest():
     assert short_list(names, 25) == ", ".join(names)
     assert short_list(iter(["a", "b"]), 1) == "a, ... (1 more)"
     assert short_list([]) == ""
+
+
+def _error_classes() -> dict[str, type]:
+    """Every public exception and warning class defined in a module of ftpin, by qualified name
+    (a ``_private`` one is a signal inside its module that never reaches a caller)."""
+    import importlib
+    import pkgutil
+
+    found: dict[str, type] = {}
+    names = [m.name for m in pkgutil.walk_packages(ftpin.__path__, prefix="ftpin.")]
+    for name in ["ftpin", *names]:
+        if name == "ftpin.__main__":
+            continue
+        module = importlib.import_module(name)
+        for _, c in inspect.getmembers(module, inspect.isclass):
+            if c.__module__ == name and issubclass(c, BaseException) and c.__name__[0] != "_":
+                found[f"{name}.{c.__name__}"] = c
+    return found
+
+
+def test_every_error_class_is_exported_from_ftpin_and_derives_from_the_root():
+    """Every exception class defined anywhere in ftpin derives from FtpinError (every warning
+    from FtpinWarning) and is ftpin.<its name>, listed in ftpin.__all__."""
+    classes = _error_classes()
+    assert len(classes) >= 30
+    for where, c in classes.items():
+        root = errors.FtpinWarning if issubclass(c, Warning) else errors.FtpinError
+        assert issubclass(c, root), f"{where} does not derive from {root.__name__}"
+        assert c.__name__ in ftpin.__all__, f"{where} is not in ftpin.__all__"
+        assert getattr(ftpin, c.__name__) is c, f"ftpin.{c.__name__} is not {where}"
+    assert ftpin.LimitError is ftpin.limits.LimitError
+    assert issubclass(ftpin.ExecutionError, RuntimeError)
+
+
+@pytest.mark.xfail(strict=True, reason="ftpin.workspace renames its LimitsError (issue 23)")
+def test_no_two_error_classes_have_near_identical_names():
+    """No two error class names one letter apart (LimitError and LimitsError were two)."""
+
+    def one_apart(a: str, b: str) -> bool:
+        if len(a) > len(b):
+            a, b = b, a
+        return len(b) == len(a) + 1 and any(b[:i] + b[i + 1 :] == a for i in range(len(b)))
+
+    names = sorted({c.__name__ for c in _error_classes().values()})
+    close = [(a, b) for i, a in enumerate(names) for b in names[i + 1 :] if one_apart(a, b)]
+    assert close == []

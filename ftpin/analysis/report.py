@@ -12,7 +12,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Iterable, Iterator, Mapping
-from dataclasses import dataclass, field, fields, replace
+from dataclasses import dataclass, field, fields
 from typing import Any, Generic, TypeVar
 
 import numpy as np
@@ -182,11 +182,14 @@ class WorstCaseResult(Generic[V]):
     def __getitem__(self, k: int) -> WorstCaseResult[float]:
         """The worst case at configuration ``k`` of a batch."""
         rho = np.asarray(self.relative_manipulability)
-        return replace(  # type: ignore[return-value]
-            self,
-            relative_manipulability=float(rho[k]),
-            joint_indices=self.joint_indices[k],
-            all_values=self.all_values[k],
+        return WorstCaseResult(
+            self.f,
+            float(rho[k]),
+            self.joint_indices[k],
+            self.bound,
+            self.joint_names,
+            self.all_values[k],
+            self.sets,
         )
 
     def to_dict(self) -> dict[str, Any]:

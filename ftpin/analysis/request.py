@@ -78,7 +78,7 @@ def _joints(value: object, what: str) -> tuple[str | int, ...]:
     if isinstance(value, (str, int, np.integer)):
         return (value.item() if isinstance(value, np.integer) else value,)
     try:
-        return tuple(value)  # type: ignore[call-overload]
+        return tuple(value)  # type: ignore[call-overload, arg-type]
     except TypeError:
         raise FailureSetError(
             f"{what} must be joint names or column indices; got {value!r}"

@@ -17,7 +17,7 @@ from collections.abc import Callable, Sequence
 from typing import NoReturn
 
 from ftpin import limits
-from ftpin.errors import FtpinError
+from ftpin.errors import CommandLineError
 
 __all__ = [
     "CommandLineError",
@@ -29,18 +29,6 @@ __all__ = [
     "positive_float",
     "seed",
 ]
-
-
-class CommandLineError(FtpinError, ValueError):
-    """A command line that does not parse: unknown option, missing argument or bad value.
-
-    Attributes:
-        prog: The (sub)command whose arguments are at fault, e.g. ``"ftpin analyze"``.
-    """
-
-    def __init__(self, message: str, *, prog: str) -> None:
-        super().__init__(message)
-        self.prog = prog
 
 
 class Parser(argparse.ArgumentParser):

@@ -16,13 +16,13 @@
 from __future__ import annotations
 
 from ftpin.viz.browser import has_display, open_url
+from ftpin.viz.errors import ServerError, VizWarning
 from ftpin.viz.geometry import Palette
 from ftpin.viz.html import RecordingWindow, find_chromium, screenshot_html, static_html
 from ftpin.viz.motion import FreeSwing, SelfMotion, free_swing, held_model, self_motion
 from ftpin.viz.scene import FailureScene
-from ftpin.viz.server import LocalMeshcatServer, ServerError, listening_addresses
+from ftpin.viz.server import LocalMeshcatServer, listening_addresses
 from ftpin.viz.summary import SceneSummary
-from ftpin.viz.visuals import VizWarning
 from ftpin.viz.workspace import WorkspaceColours, draw_workspace
 
 __all__ = [

@@ -48,6 +48,7 @@ from ftpin.tasks import Task
 from ftpin.viz import geometry as geo
 from ftpin.viz.browser import has_display, in_jupyter, open_url
 from ftpin.viz.ellipsoids import ELLIPSOID_SIZE, EllipsoidPair, acceleration_pair, velocity_pair
+from ftpin.viz.errors import VizWarning
 from ftpin.viz.framing import Framing, camera_commands, default_direction, floor_grid, frame_points
 from ftpin.viz.html import RecordingWindow, static_html
 from ftpin.viz.motion import FreeSwing, SelfMotion, free_swing, self_motion
@@ -58,7 +59,7 @@ from ftpin.viz.request import (
     joint_list,
 )
 from ftpin.viz.summary import SceneSummary
-from ftpin.viz.visuals import VizWarning, dae_object, load_visuals, rgb_int, visual_object
+from ftpin.viz.visuals import dae_object, load_visuals, rgb_int, visual_object
 
 if TYPE_CHECKING:  # pragma: no cover
     from ftpin.arm import Arm

@@ -29,18 +29,14 @@ from typing import Any
 import umsgpack
 
 from ftpin.errors import FtpinError
+from ftpin.viz.errors import ServerError
 
 __all__ = [
     "SERVER_MODULE",
     "LocalMeshcatServer",
-    "ServerError",
     "listening_addresses",
     "server_command",
 ]
-
-
-class ServerError(FtpinError, RuntimeError):
-    """The live viewer's server could not be started or reached."""
 
 
 def _socket_inodes(pid: int) -> set[str]:

@@ -22,7 +22,6 @@ import numpy as np
 from numpy.typing import NDArray
 
 from ftpin.dh import trans_z
-from ftpin.errors import FtpinWarning
 from ftpin.io.urdf.mesh_data import (
     MESH_KINDS,
     compact_collada,
@@ -34,13 +33,9 @@ from ftpin.viz import geometry as geo
 if TYPE_CHECKING:  # pragma: no cover
     from ftpin.arm import Arm
 
-__all__ = ["ArmVisuals", "Visual", "VizWarning", "load_visuals", "rgb_int", "visual_object"]
+__all__ = ["ArmVisuals", "Visual", "load_visuals", "rgb_int", "visual_object"]
 
 FloatArray = NDArray[np.float64]
-
-
-class VizWarning(FtpinWarning):
-    """Something of the arm could not be drawn (a refused or unreadable mesh)."""
 
 
 def _floats(values: Iterable[Any]) -> list[float]:
