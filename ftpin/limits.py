@@ -110,8 +110,8 @@ and free-swinging at every configuration; a single-configuration report holds tw
 objects per set) [sets]."""
 
 MAX_BATCH_MB: int = 2_000
-"""Memory a batch :class:`~ftpin.analysis.Report` may keep, estimated before work starts from
-its arrays per configuration (q, J, H and about seven numbers per failure set) [MB]; larger
+"""Memory the :class:`~ftpin.analysis.Report` of a batch may keep, estimated before work
+starts from its arrays per configuration (q, J, H and four numbers per failure) [MB]; larger
 batches stream with ``iter_analyze`` or ``sample_statistics``."""
 
 MAX_STATISTICS_MB: int = 2_000

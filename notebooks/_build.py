@@ -1100,7 +1100,7 @@ NB03: list[Cell] = [
         """
         Q = panda.sample(20_000, seed=0)
         batch = ftpin.analyze(panda, Q, task="spatial", failures=1)
-        print(batch.statistics().to_text())
+        print(batch.statistics())
         wc = batch.worst_case[1]
         rho = wc.all_values                                   # (20000, 7): rho_i per sample
         ok = ~np.isnan(wc.relative_manipulability)
@@ -1238,7 +1238,7 @@ NB03: list[Cell] = [
         with warnings.catch_warnings():
             warnings.simplefilter("ignore")                   # DAE meshes cannot be recoloured
             scene = FailureScene.worst_failure(panda, q_view, 1, task="spatial")
-        print(scene.summary.to_text())
+        print(scene.summary)
         html = scene.to_html()
         scene.show(mode="inline")
         """
@@ -1592,7 +1592,7 @@ NB04: list[Cell] = [
         with warnings.catch_warnings():
             warnings.simplefilter("ignore")
             scene3 = FailureScene(arms["position"], arms["position"].q_ref, locked=["joint2", "joint5"], task="position")
-        print(scene3.summary.to_text())
+        print(scene3.summary)
         scene3.show(mode="inline")
         """
     ),
@@ -1656,7 +1656,7 @@ NB04: list[Cell] = [
         with warnings.catch_warnings():
             warnings.simplefilter("ignore")
             scene10 = FailureScene(arm10, arm10.q_ref, locked=["joint3", "joint8"], task=d10.task)
-        print(scene10.summary.to_text())
+        print(scene10.summary)
         scene10.show(mode="inline")
         """
     ),
@@ -2337,7 +2337,7 @@ NB06: list[Cell] = [
         with warnings.catch_warnings():
             warnings.simplefilter("ignore")
             scene = FailureScene.worst_failure(arm_c, arm_c.q_ref, 2, task="position")
-        print(scene.summary.to_text())
+        print(scene.summary)
         scene.show(mode="inline")
         """
     ),
