@@ -169,11 +169,6 @@ def _joint_set(S: Iterable[int] | int, n: int, what: str = "failed") -> tuple[in
     return tuple(sorted(check_joint_set(S, n, what)))
 
 
-def _complement(n: int, *sets: Sequence[int]) -> tuple[int, ...]:
-    removed = set().union(*map(set, sets))
-    return tuple(i for i in range(n) if i not in removed)
-
-
 # --------------------------------------------------------------------------- the kernel
 def _as_stack(J: ArrayLike) -> FloatArray:
     A = float_array(J, "J", error=MatrixError)

@@ -235,7 +235,29 @@ def _jacobi(X: Any, nrm: Any, k: int, lanes: int, cs: Any, sn: Any, c: Any) -> N
             return
 
 
-def _inertia(Hk: Any, n: int, Hs: Any, L: Any, Li: Any) -> tuple[int, int, float, int]:
+def _cholesky(M: Any, idx: Any, k: int, L: Any) -> tuple[bool, float, int]:
+    """L = the Cholesky factor of M[idx[:k], idx[:k]] (lower); returns (positive definite,
+    its determinant as mantissa and exponent)."""
+    dm, de = 1.0, 0
+    for j in range(k):
+        d = M[idx[j], idx[j]]
+        for q in range(j):
+            d -= L[j, q] * L[j, q]
+        if not d > 0.0:
+            return False, 1.0, 0
+        d = math.sqrt(d)
+        L[j, j] = d
+        dm, de = _mul(dm, de, d)
+        dm, de = _mul(dm, de, d)
+        for i in range(j + 1, k):
+            t = M[idx[i], idx[j]]
+            for q in range(j):
+                t -= L[i, q] * L[j, q]
+            L[i, j] = t / d
+    return True, dm, de
+
+
+def _inertia(Hk: Any, n: int, Hs: Any, L: Any, Li: Any, every: Any) -> tuple[int, int, float, int]:
     """H scaled by 2^-he (max diagonal in [0.5, 1)) into Hs, its Cholesky factor L and L^-1;
     returns (status, he, det Hs as mantissa and exponent), status 2 not finite, 3 not PD."""
     hmax = 0.0
@@ -249,22 +271,9 @@ def _inertia(Hk: Any, n: int, Hs: Any, L: Any, Li: Any) -> tuple[int, int, float
     for i in range(n):
         for j in range(n):
             Hs[i, j] = Hk[i, j] * two
-    dm, de = 1.0, 0
-    for j in range(n):
-        d = Hs[j, j]
-        for q in range(j):
-            d -= L[j, q] * L[j, q]
-        if not d > 0.0:
-            return 3, 0, 1.0, 0
-        d = math.sqrt(d)
-        L[j, j] = d
-        dm, de = _mul(dm, de, d)
-        dm, de = _mul(dm, de, d)
-        for i in range(j + 1, n):
-            t = Hs[i, j]
-            for q in range(j):
-                t -= L[i, q] * L[j, q]
-            L[i, j] = t / d
+    ok, dm, de = _cholesky(Hs, every, n, L)
+    if not ok:
+        return 3, 0, 1.0, 0
     for j in range(n):
         for i in range(j):
             Li[i, j] = 0.0
@@ -306,20 +315,7 @@ def _schur(
 ) -> tuple[float, int]:
     """det H_LL (mantissa, exponent) from its Cholesky factor; with ``full`` also the Schur
     complement S = H_RR - H_RL H_LL^-1 H_LR = ((H⁻¹)_RR)⁻¹."""
-    lm, lx = 1.0, 0
-    for j in range(fl):
-        d = Hs[lock[j], lock[j]]
-        for q in range(j):
-            d -= W[j, q] * W[j, q]
-        d = math.sqrt(d)
-        W[j, j] = d
-        lm, lx = _mul(lm, lx, d)
-        lm, lx = _mul(lm, lx, d)
-        for i in range(j + 1, fl):
-            t = Hs[lock[i], lock[j]]
-            for q in range(j):
-                t -= W[i, q] * W[j, q]
-            W[i, j] = t / d
+    _, lm, lx = _cholesky(Hs, lock, fl, W)  # a principal block of H: positive definite
     if full:
         for c in range(nr):
             for i in range(fl):
@@ -340,12 +336,7 @@ def _schur(
 def _evaluate(
     J: Any,
     H: Any,
-    lock: Any,
-    nlock: Any,
-    free_pos: Any,
-    nfree: Any,
-    rest: Any,
-    nrest: Any,
+    table: Any,
     rtol: float,
     tol: float,
     summary: Any,
@@ -358,9 +349,9 @@ def _evaluate(
 
     Args:
         J: (N, m, n). H: (N, n, n), or (0, n, n) without dynamics.
-        lock, nlock: per failure, its locked columns and their number.
-        free_pos, nfree: per failure, the positions of its free joints within ``rest``.
-        rest, nrest: per failure, the columns R that are not locked, ascending.
+        table: per failure, the numbers of its locked joints, free joints and joints R that
+            are not locked, then its locked columns, the positions of its free joints in R
+            and R itself (ascending), each padded with -1 (:func:`_failure_table`).
         summary: out (N, 5): w, sigma_min, cond, singular (0/1), d.
         fail: out (N, K, 4): rho, w_L, dynamic index, the dissertation's form of it.
         sv: out (N, min(m, n)) singular values, descending, or (0, k) for none.
@@ -369,7 +360,8 @@ def _evaluate(
             4 an index overflows float64, 5 J too large for float64.
     """
     N, m, n = J.shape
-    K = lock.shape[0]
+    K = table.shape[0]
+    width = (table.shape[1] - 3 - n) // 2
     dyn = H.shape[0] > 0
     k = min(m, n)
     r = max(n - m, 0)
@@ -436,7 +428,7 @@ def _evaluate(
                 fail[g, f, 1] = fail[g, f, 2] = fail[g, f, 3] = 0.0
             he, dm, de, km, ke = 0, 1.0, 0, 1.0, 0
             if dyn:
-                st, he, dm, de = _inertia(H[g], n, Hs, L, Li)
+                st, he, dm, de = _inertia(H[g], n, Hs, L, Li, every)
                 if st != 0:
                     status[g] = st
                     continue
@@ -454,15 +446,15 @@ def _evaluate(
                     status[g] = 4
                     continue
             for f in range(K):
-                fl, ff, nr = nlock[f], nfree[f], nrest[f]
+                fl, ff, nr = table[f, 0], table[f, 1], table[f, 2]
                 if fl + ff > r:
                     continue  # fewer working joints than task rows
                 for i in range(fl):
-                    lk[i] = lock[f, i]
+                    lk[i] = table[f, 3 + i]
                 for i in range(ff):
-                    rows[i] = free_pos[f, i]
+                    rows[i] = table[f, 3 + width + i]
                 for i in range(nr):
-                    rs[i] = rest[f, i]
+                    rs[i] = table[f, 3 + 2 * width + i]
                 rr = r - fl
                 rho_l = 1.0
                 if fl > 0:
@@ -528,6 +520,7 @@ _HELPERS = (
     "_wedge",
     "_rows_wedge",
     "_sub_times",
+    "_cholesky",
     "_factor",
     "_jacobi",
     "_inertia",
@@ -582,24 +575,35 @@ class KernelResult:
 
 
 @lru_cache(maxsize=64)
-def _failure_tables(
+def _failure_table(
     n: int, failures: tuple[tuple[tuple[int, ...], tuple[int, ...]], ...]
-) -> tuple[NDArray[np.int64], ...]:
-    """The failures as the kernel's index tables (locked columns, free positions within the
-    working-or-free columns R, R itself), each padded with -1."""
-    K = len(failures)
+) -> NDArray[np.int64]:
+    """The failures as the kernel's index table (see :func:`_evaluate`)."""
     width = max([1] + [len(L) + len(F) for L, F in failures])
-    lock = np.full((K, width), -1, np.int64)
-    free_pos = np.full((K, width), -1, np.int64)
-    rest = np.full((K, n), -1, np.int64)
-    nlock, nfree, nrest = (np.zeros(K, np.int64) for _ in range(3))
+    table = np.full((len(failures), 3 + 2 * width + n), -1, np.int64)
     for c, (Ls, Fs) in enumerate(failures):
         R = [j for j in range(n) if j not in set(Ls)]
-        lock[c, : len(Ls)] = sorted(Ls)
-        free_pos[c, : len(Fs)] = [R.index(j) for j in sorted(Fs)]
-        rest[c, : len(R)] = R
-        nlock[c], nfree[c], nrest[c] = len(Ls), len(Fs), len(R)
-    return lock, nlock, free_pos, nfree, rest, nrest
+        table[c, :3] = len(Ls), len(Fs), len(R)
+        table[c, 3 : 3 + len(Ls)] = sorted(Ls)
+        table[c, 3 + width : 3 + width + len(Fs)] = [R.index(j) for j in sorted(Fs)]
+        table[c, 3 + 2 * width : 3 + 2 * width + len(R)] = R
+    return table
+
+
+_STATUS: dict[int, tuple[type[Exception], str]] = {
+    1: (MatrixError, "the Jacobian{where} has NaN or infinite entries: a length of the URDF is "
+        "too large for float64 arithmetic"),
+    5: (MatrixError, "the Jacobian{where} overflows float64: a length of the URDF is too large "
+        "for float64 arithmetic"),
+    2: (DynamicsUnavailableError, "the inertia matrix H{where} has NaN or infinite entries: a "
+        "mass or inertia of the URDF is too large for float64 arithmetic"),
+    3: (DynamicsUnavailableError, "the inertia matrix H{where} is not positive definite: some "
+        "link has zero or negative mass or a non-physical inertia tensor; dynamic indices are "
+        "undefined"),
+    4: (DynamicsUnavailableError, "an index{where} overflows float64 (its value is above "
+        "1.8e308): the arm's masses, inertias or lengths are out of range for it; check the URDF"),
+}  # fmt: skip
+"""The kernel's status codes: the error each raises and its message."""
 
 
 def _row(k: int, shape: tuple[int, ...]) -> str:
@@ -646,33 +650,14 @@ def evaluate(
     null = np.empty((N if null_space else 0, n, r))
     status = np.zeros(N, np.int8)
     if N:
-        tables = _failure_tables(n, tuple((tuple(L), tuple(F)) for L, F in failures))
-        _compiled()(J, Hc, *tables, float(rtol), float(tol), summary, fail, sv, null, status)
+        table = _failure_table(n, tuple((tuple(L), tuple(F)) for L, F in failures))
+        _compiled()(J, Hc, table, float(rtol), float(tol), summary, fail, sv, null, status)
     bad = np.flatnonzero(status)
     if bad.size:
         k = int(bad[0])
         where = _row(k, shape if shape is not None else (N,))
-        code = int(status[k])
-        if code in (1, 5):
-            what = "has NaN or infinite entries" if code == 1 else "overflows float64"
-            raise MatrixError(
-                f"the Jacobian{where} {what}: a length of the URDF is too large for float64 "
-                "arithmetic"
-            )
-        if code == 2:
-            raise DynamicsUnavailableError(
-                f"the inertia matrix H{where} has NaN or infinite entries: a mass or inertia "
-                "of the URDF is too large for float64 arithmetic"
-            )
-        if code == 3:
-            raise DynamicsUnavailableError(
-                f"the inertia matrix H{where} is not positive definite: some link has zero or "
-                "negative mass or a non-physical inertia tensor; dynamic indices are undefined"
-            )
-        raise DynamicsUnavailableError(
-            f"an index{where} overflows float64 (its value is above 1.8e308): the arm's "
-            "masses, inertias or lengths are out of range for it; check the URDF"
-        )
+        error, text = _STATUS[int(status[k])]
+        raise error(text.format(where=where))
     return KernelResult(
         manipulability=summary[:, 0],
         min_singular_value=summary[:, 1],

@@ -12,9 +12,9 @@ kernel (:mod:`ftpin.kernel`) as those of a million, so ``analyze(arm, Q)[k]`` an
 from __future__ import annotations
 
 import warnings
-from collections.abc import Iterable, Iterator, Sequence
-from dataclasses import dataclass, replace
-from typing import Any, overload
+from collections.abc import Callable, Iterable, Iterator, Sequence
+from dataclasses import dataclass, fields
+from typing import Any, TypeVar, overload
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -50,6 +50,7 @@ __all__ = [
 ]
 
 FloatArray = NDArray[np.float64]
+T = TypeVar("T")
 TaskLike = str | Sequence[str] | Task
 
 
@@ -191,8 +192,9 @@ def analyze(
             hint="stream it with iter_analyze, summarise it with sample_statistics or "
             "statistics_of (bounded memory), or analyse fewer configurations",
         )
-    parts = list(_chunks(arm, A, req, step, progress))
-    return parts[0] if len(parts) == 1 else _concatenate(parts)
+    parts = list(_chunks(arm, A, req, step, progress, _evaluate))
+    J, H, res = (_concatenate([p[i] for p in parts]) for i in range(3))
+    return _report(arm, req, A, J, H, res)
 
 
 def iter_analyze(
@@ -219,9 +221,8 @@ def iter_analyze(
         request, task=task, failures=failures, locked=locked, free=free, dynamics=dynamics,
         rtol=rtol, tol=tol,
     ).bind(arm)  # fmt: skip
-    return _chunks(
-        arm, check_batch(arm, arm.check_configuration(Q)), req, check_chunk(chunk), progress
-    )
+    A = check_batch(arm, arm.check_configuration(Q))
+    return _chunks(arm, A, req, check_chunk(chunk), progress, analyze_chunk)
 
 
 def check_batch(arm: Arm, A: FloatArray) -> FloatArray:
@@ -241,21 +242,53 @@ def check_batch(arm: Arm, A: FloatArray) -> FloatArray:
 
 
 def _chunks(
-    arm: Arm, A: FloatArray, req: BoundRequest, step: int, progress: bool | None
-) -> Iterator[Report[FloatArray]]:
-    N = A.shape[0]
-    with progress_bar(N, desc=f"analyze {arm.name}", progress=progress) as bar:
-        for start in range(0, N, step):
+    arm: Arm,
+    A: FloatArray,
+    req: BoundRequest,
+    step: int,
+    progress: bool | None,
+    each: Callable[[Arm, FloatArray, BoundRequest], T],
+) -> Iterator[T]:
+    """``each`` of every chunk of ``step`` configurations, under one progress bar."""
+    with progress_bar(A.shape[0], desc=f"analyze {arm.name}", progress=progress) as bar:
+        for start in range(0, A.shape[0], step):
             part = A[start : start + step]
-            yield analyze_chunk(arm, part, req)
+            yield each(arm, part, req)
             bar.update(part.shape[0])
 
 
-def analyze_chunk(arm: Arm, Q: FloatArray, req: BoundRequest) -> Report[FloatArray]:
-    """The report of the checked configurations ``Q`` ``(N, n)`` for a bound request: J and H
-    from Pinocchio, every index from the kernel."""
+def _evaluate(
+    arm: Arm, Q: FloatArray, req: BoundRequest
+) -> tuple[FloatArray, FloatArray | None, kernel.KernelResult]:
+    """J and H of the configurations from Pinocchio, and every index from the kernel."""
     J, H = fill_matrices(arm, Q, req.task, dynamics=req.dynamics)
-    res = kernel.evaluate(J, H, req.kernel_failures, rtol=req.rtol, tol=req.tol)
+    return J, H, kernel.evaluate(J, H, req.kernel_failures, rtol=req.rtol, tol=req.tol)
+
+
+def _concatenate(parts: list[Any]) -> Any:
+    """The chunks' arrays (or kernel results, field by field) in one, in order."""
+    if parts[0] is None or len(parts) == 1:
+        return parts[0]
+    if isinstance(parts[0], kernel.KernelResult):
+        return kernel.KernelResult(
+            *(_concatenate([getattr(p, f.name) for p in parts]) for f in fields(parts[0]))
+        )
+    return np.concatenate(parts)
+
+
+def analyze_chunk(arm: Arm, Q: FloatArray, req: BoundRequest) -> Report[FloatArray]:
+    """The report of the checked configurations ``Q`` ``(N, n)`` for a bound request."""
+    return _report(arm, req, Q, *_evaluate(arm, Q, req))
+
+
+def _report(
+    arm: Arm,
+    req: BoundRequest,
+    Q: FloatArray,
+    J: FloatArray,
+    H: FloatArray | None,
+    res: kernel.KernelResult,
+) -> Report[FloatArray]:
     names, n, m = arm.joint_names, arm.n, req.task.m
     d = res.dynamic_manipulability if req.dynamics else None
     with np.errstate(divide="ignore", invalid="ignore"):
@@ -326,48 +359,6 @@ def analyze_chunk(arm: Arm, Q: FloatArray, req: BoundRequest) -> Report[FloatArr
         dynamics_unavailable=None if req.dynamics else (arm.dynamics_problem or "not requested"),
         tolerances=req.tolerances,
         joint_types=arm.joint_types,
-    )
-
-
-def _concatenate(parts: list[Report[FloatArray]]) -> Report[FloatArray]:
-    """One report of the chunks' reports, in order."""
-
-    def cat(values: list[Any]) -> Any:
-        return None if values[0] is None else np.concatenate(values)
-
-    def fr(items: list[FailureResult[FloatArray]]) -> FailureResult[FloatArray]:
-        first = items[0]
-        kw = {
-            k: cat([vars(x)[k] for x in items]) for k in vars(first) if k not in ("locked", "free")
-        }
-        return FailureResult(first.locked, first.free, **kw)
-
-    first = parts[0]
-    worst = {
-        f: WorstCaseResult(
-            f,
-            cat([p.worst_case[f].relative_manipulability for p in parts]),
-            cat([p.worst_case[f].joint_indices for p in parts]),
-            wc.bound,
-            wc.joint_names,
-            cat([p.worst_case[f].all_values for p in parts]),
-            wc.sets,
-        )
-        for f, wc in first.worst_case.items()
-    }
-    arrays = {
-        k: cat([vars(p)[k] for p in parts])
-        for k in (
-            "q", "jacobian", "inertia", "manipulability", "min_singular_value",
-            "condition_number", "dynamic_manipulability", "singular",
-        )
-    }  # fmt: skip
-    return replace(
-        first,
-        **arrays,
-        failures=tuple(fr([p.failures[c] for p in parts]) for c in range(len(first.failures))),
-        worst_case=worst,
-        scenario=None if first.scenario is None else fr([p.scenario for p in parts]),  # type: ignore[misc]
     )
 
 

@@ -21,14 +21,12 @@ from numpy.typing import NDArray
 from ftpin.analysis.errors import NotAnalysedError, ScenarioNotAnalysedError
 from ftpin.analysis.statistics import SampleStatistics, batch_statistics, jsonable
 from ftpin.analysis.units import IndexUnits
-from ftpin.errors import FtpinError
 
 __all__ = [
     "FailureResult",
     "Report",
     "WorstCaseMap",
     "WorstCaseResult",
-    "check_report",
     "find_failure",
 ]
 
@@ -509,17 +507,3 @@ def _scenario(r: Report[Any]) -> list[str]:
         u = getattr(units, _SCENARIO_UNITS.get(k, "dynamic"))
         lines.append(f"  {k:<26} {_num(v)} [{u}]")
     return lines
-
-
-def check_report(report: object, *, batch: bool | None = None) -> Report[Any]:
-    """``report``, checked to be a :class:`Report` (of a batch, or of one configuration).
-
-    Raises:
-        FtpinError: Not a report, or not of the shape asked for.
-    """
-    if not isinstance(report, Report):
-        raise FtpinError(f"expected an ftpin.analysis.Report; got {type(report).__name__}")
-    if batch is not None and bool(report.shape) != batch:
-        what = "a batch (ftpin.analyze of an (N, n) array)" if batch else "one configuration"
-        raise FtpinError(f"expected the report of {what}; got one of shape {report.shape}")
-    return report
