@@ -117,6 +117,8 @@ def test_request_or_keywords_not_both(panda):
     assert a.to_dict() == b.to_dict()
     with pytest.raises(FtpinError, match="give request= or the settings failures, task"):
         ftpin.analyze(panda, q, request=req, task="spatial", failures=1)
+    with pytest.raises(FtpinError, match="unknown setting.* taks; the settings of an analysis"):
+        ftpin.analyze(panda, q, taks="spatial")  # type: ignore[call-overload]
     with pytest.raises(FtpinError, match="request must be an AnalysisRequest"):
         ftpin.analyze(panda, q, request={"task": "spatial"})  # type: ignore[arg-type]
     st = ftpin.sample_statistics(panda, 50, request=AnalysisRequest(failures=1), progress=False)

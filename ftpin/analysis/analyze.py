@@ -12,9 +12,9 @@ kernel (:mod:`ftpin.kernel`) as those of a million, so ``analyze(arm, Q)[k]`` an
 from __future__ import annotations
 
 import warnings
-from collections.abc import Callable, Iterable, Iterator, Sequence
+from collections.abc import Callable, Iterator, Sequence
 from dataclasses import dataclass, fields
-from typing import Any, TypeVar, overload
+from typing import TYPE_CHECKING, Any, TypeVar, overload
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -24,7 +24,13 @@ from ftpin import kernel, limits
 from ftpin.analysis.errors import SingularReferenceWarning
 from ftpin.analysis.matrices import fill_matrices
 from ftpin.analysis.report import FailureResult, Report, WorstCaseResult
-from ftpin.analysis.request import DEFAULT_CHUNK, AnalysisRequest, BoundRequest, check_chunk
+from ftpin.analysis.request import (
+    DEFAULT_CHUNK,
+    AnalysisRequest,
+    BoundRequest,
+    Settings,
+    check_chunk,
+)
 from ftpin.analysis.sketch import DEFAULT_RELATIVE_ERROR
 from ftpin.analysis.statistics import (
     DEFAULT_QUANTILES,
@@ -37,7 +43,6 @@ from ftpin.errors import ConfigurationError
 from ftpin.execution import resolve_execution
 from ftpin.limits import MAX_BATCH_MB, limit_error
 from ftpin.progress import progress_bar
-from ftpin.tasks import Task
 
 __all__ = [
     "TASK_CONFIGURATIONS",
@@ -49,46 +54,22 @@ __all__ = [
     "statistics_of",
 ]
 
+if TYPE_CHECKING:  # pragma: no cover
+    from typing_extensions import Unpack
+
 FloatArray = NDArray[np.float64]
 T = TypeVar("T")
-TaskLike = str | Sequence[str] | Task
-
-
-def _request(request: AnalysisRequest | None, **keywords: Any) -> AnalysisRequest:
-    return AnalysisRequest.given(request, **keywords)
 
 
 @overload
 def analyze(
     arm: Arm,
-    q: None = None,
+    q: Sequence[float] | None = None,
     *,
     request: AnalysisRequest | None = None,
-    task: TaskLike | None = None,
-    failures: int | None = None,
-    locked: Iterable[str | int] = (),
-    free: Iterable[str | int] = (),
-    dynamics: bool | None = None,
-    rtol: float | None = None,
-    tol: float | None = None,
     chunk: int = DEFAULT_CHUNK,
     progress: bool | None = None,
-) -> Report[float]: ...
-@overload
-def analyze(
-    arm: Arm,
-    q: Sequence[float],
-    *,
-    request: AnalysisRequest | None = None,
-    task: TaskLike | None = None,
-    failures: int | None = None,
-    locked: Iterable[str | int] = (),
-    free: Iterable[str | int] = (),
-    dynamics: bool | None = None,
-    rtol: float | None = None,
-    tol: float | None = None,
-    chunk: int = DEFAULT_CHUNK,
-    progress: bool | None = None,
+    **settings: Unpack[Settings],
 ) -> Report[float]: ...
 @overload
 def analyze(
@@ -96,15 +77,9 @@ def analyze(
     q: Sequence[Sequence[float]],
     *,
     request: AnalysisRequest | None = None,
-    task: TaskLike | None = None,
-    failures: int | None = None,
-    locked: Iterable[str | int] = (),
-    free: Iterable[str | int] = (),
-    dynamics: bool | None = None,
-    rtol: float | None = None,
-    tol: float | None = None,
     chunk: int = DEFAULT_CHUNK,
     progress: bool | None = None,
+    **settings: Unpack[Settings],
 ) -> Report[FloatArray]: ...
 @overload
 def analyze(
@@ -112,31 +87,14 @@ def analyze(
     q: ArrayLike,
     *,
     request: AnalysisRequest | None = None,
-    task: TaskLike | None = None,
-    failures: int | None = None,
-    locked: Iterable[str | int] = (),
-    free: Iterable[str | int] = (),
-    dynamics: bool | None = None,
-    rtol: float | None = None,
-    tol: float | None = None,
     chunk: int = DEFAULT_CHUNK,
     progress: bool | None = None,
+    **settings: Unpack[Settings],
 ) -> Report[Any]: ...
 def analyze(
-    arm: Arm,
-    q: ArrayLike | None = None,
-    *,
-    request: AnalysisRequest | None = None,
-    task: TaskLike | None = None,
-    failures: int | None = None,
-    locked: Iterable[str | int] = (),
-    free: Iterable[str | int] = (),
-    dynamics: bool | None = None,
-    rtol: float | None = None,
-    tol: float | None = None,
-    chunk: int = DEFAULT_CHUNK,
-    progress: bool | None = None,
-) -> Report[Any]:
+    arm: Arm, q: ArrayLike | None = None, *, request: AnalysisRequest | None = None,
+    chunk: int = DEFAULT_CHUNK, progress: bool | None = None, **settings: Unpack[Settings],
+) -> Report[Any]:  # fmt: skip
     """Analyse the fault tolerance of ``arm`` at ``q`` (one configuration or a batch).
 
     Computes manipulability, sigma_min, condition number and dynamic manipulability, the
@@ -148,9 +106,9 @@ def analyze(
     Args:
         arm: The arm.
         q: Configuration ``(n,)`` [rad | m], or a batch ``(N, n)``; default ``arm.q_ref``.
-        request: The settings as one :class:`AnalysisRequest` (or give them as keywords:
-            ``task``, ``failures``, ``locked``, ``free``, ``dynamics``, ``rtol``, ``tol``, as
-            its attributes).
+        request: The settings as one :class:`AnalysisRequest`, or:
+        settings: The same as keywords (``task``, ``failures``, ``locked``, ``free``,
+            ``dynamics``, ``rtol``, ``tol``: the attributes of :class:`AnalysisRequest`).
         chunk: Configurations per chunk of a batch.
         progress: Progress bar of a batch: ``None`` on a terminal after 1 s, ``False`` never.
 
@@ -166,10 +124,7 @@ def analyze(
         LimitError: A batch report over :data:`ftpin.limits.MAX_BATCH_MB`.
         FtpinError: Both ``request`` and keywords.
     """
-    req = _request(
-        request, task=task, failures=failures, locked=locked, free=free, dynamics=dynamics,
-        rtol=rtol, tol=tol,
-    ).bind(arm)  # fmt: skip
+    req = AnalysisRequest.given(request, settings).bind(arm)
     step = check_chunk(chunk)
     Q = np.array(arm.q_ref) if q is None else arm.check_configuration(q)
     if Q.ndim == 1:
@@ -202,25 +157,16 @@ def iter_analyze(
     Q: ArrayLike,
     *,
     request: AnalysisRequest | None = None,
-    task: TaskLike | None = None,
-    failures: int | None = None,
-    locked: Iterable[str | int] = (),
-    free: Iterable[str | int] = (),
-    dynamics: bool | None = None,
-    rtol: float | None = None,
-    tol: float | None = None,
     chunk: int = DEFAULT_CHUNK,
     progress: bool | None = None,
+    **settings: Unpack[Settings],
 ) -> Iterator[Report[FloatArray]]:
     """Analyse a batch ``Q`` ``(N, n)`` chunk by chunk, yielding one :class:`Report` per chunk.
 
     Memory stays O(chunk) whatever N is. Settings as :func:`analyze`; the request and the
     configurations are checked here, before the first report is asked for.
     """
-    req = _request(
-        request, task=task, failures=failures, locked=locked, free=free, dynamics=dynamics,
-        rtol=rtol, tol=tol,
-    ).bind(arm)  # fmt: skip
+    req = AnalysisRequest.given(request, settings).bind(arm)
     A = check_batch(arm, arm.check_configuration(Q))
     return _chunks(arm, A, req, check_chunk(chunk), progress, analyze_chunk)
 
@@ -413,14 +359,10 @@ def statistics_of(
     Q: ArrayLike,
     *,
     request: AnalysisRequest | None = None,
-    task: str | Sequence[str] | Task | None = None,
-    failures: int | None = None,
-    dynamics: bool | None = None,
-    rtol: float | None = None,
-    tol: float | None = None,
     chunk: int = DEFAULT_CHUNK,
     progress: bool | None = None,
     quantiles: Sequence[float] = DEFAULT_QUANTILES,
+    **settings: Unpack[Settings],
 ) -> SampleStatistics:
     """Sample statistics over given configurations ``Q`` ``(N, n)``, analysed in chunks.
 
@@ -430,9 +372,7 @@ def statistics_of(
         ConfigurationError: Q is empty, of the wrong shape, or has a NaN row (named).
     """
     qs = check_quantiles(quantiles)
-    req = AnalysisRequest.given(
-        request, task=task, failures=failures, dynamics=dynamics, rtol=rtol, tol=tol
-    ).bind(arm)
+    req = AnalysisRequest.given(request, settings).bind(arm)
     rows = int(np.shape(Q)[0]) if np.ndim(Q) == 2 else 1
     _check_memory(rows, req, hint="the quantiles are exact, so every value is kept: use fewer")
     A = check_batch(arm, arm.check_configuration(Q))
@@ -451,11 +391,6 @@ def sample_statistics(
     *,
     seed: int | None = 0,
     request: AnalysisRequest | None = None,
-    task: str | Sequence[str] | Task | None = None,
-    failures: int | None = None,
-    dynamics: bool | None = None,
-    rtol: float | None = None,
-    tol: float | None = None,
     chunk: int = DEFAULT_CHUNK,
     progress: bool | None = None,
     quantiles: Sequence[float] = DEFAULT_QUANTILES,
@@ -463,6 +398,7 @@ def sample_statistics(
     workers: int | None = None,
     scheduler: str | None = None,
     exact_quantiles: bool | None = None,
+    **settings: Unpack[Settings],
 ) -> SampleStatistics:
     """Sample statistics over ``count`` uniform random configurations within the limits.
 
@@ -482,7 +418,7 @@ def sample_statistics(
         count: N >= 1.
         seed: Random seed (``None``: fresh entropy, whose seed is drawn and reported in
             :attr:`SampleStatistics.seed`, so the sample can be redrawn).
-        request, task, failures, dynamics, rtol, tol: As :func:`ftpin.analyze`.
+        request, settings: As :func:`ftpin.analyze`.
         chunk: Configurations per chunk.
         progress: Progress bar (``None``: on a terminal, after 1 s).
         quantiles: Quantile levels in [0, 1].
@@ -511,9 +447,7 @@ def sample_statistics(
         raise ConfigurationError(f"number of samples must be a positive integer; got {count!r}")
     step = check_chunk(chunk)
     qs = check_quantiles(quantiles)
-    req = AnalysisRequest.given(
-        request, task=task, failures=failures, dynamics=dynamics, rtol=rtol, tol=tol
-    ).bind(arm)
+    req = AnalysisRequest.given(request, settings).bind(arm)
     alpha = _relative_error(int(count), req, exact_quantiles)
     if seed is None:  # fresh entropy, but say which: "given configurations" would be wrong
         seed = int(np.random.SeedSequence().entropy)  # type: ignore[arg-type]

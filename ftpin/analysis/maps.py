@@ -497,7 +497,7 @@ def configuration_map(
     cx, cy = arm.joint_indices(js)  # UnknownJointError lists the arm's joints
     gx, gy = _grid_sizes(grid)
     step = check_chunk(chunk)
-    req = AnalysisRequest.given(request, task=task, rtol=rtol, tol=tol)
+    req = AnalysisRequest.given(request, {"task": task, "rtol": rtol, "tol": tol})
     t = Task.parse(req.task if req.task is not None else arm.default_task)
     if spec.dynamic:
         arm.require_dynamics()

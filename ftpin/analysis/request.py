@@ -13,7 +13,7 @@ import math
 from collections.abc import Sequence
 from dataclasses import dataclass
 from functools import cached_property
-from typing import Any
+from typing import TypedDict
 
 import numpy as np
 
@@ -26,6 +26,7 @@ __all__ = [
     "DEFAULT_CHUNK",
     "AnalysisRequest",
     "BoundRequest",
+    "Settings",
     "check_arm",
     "check_chunk",
     "default_failures",
@@ -85,6 +86,19 @@ def _joints(value: object, what: str) -> tuple[str | int, ...]:
         ) from None
 
 
+class Settings(TypedDict, total=False):
+    """The settings of an analysis given as keywords: the attributes of
+    :class:`AnalysisRequest` (``ftpin.analyze(arm, q, task="position", failures=2)``)."""
+
+    task: str | Sequence[str] | Task | None
+    failures: int | None
+    locked: Sequence[str | int] | str | int
+    free: Sequence[str | int] | str | int
+    dynamics: bool | None
+    rtol: float | None
+    tol: float | None
+
+
 @dataclass(frozen=True)
 class AnalysisRequest:
     """The settings of an analysis; each is checked when the request is made.
@@ -133,15 +147,22 @@ class AnalysisRequest:
         set_(self, "tol", _tolerance(self.tol, "tol"))
 
     @classmethod
-    def given(cls, request: AnalysisRequest | None, **keywords: Any) -> AnalysisRequest:
-        """``request``, or a request of the keywords that are not ``None`` (not both).
+    def given(cls, request: AnalysisRequest | None, settings: Settings) -> AnalysisRequest:
+        """``request``, or the request of the keyword ``settings`` (not both).
 
         Raises:
-            FtpinError: Both a request and keywords, or a request that is not one.
+            FtpinError: Both a request and settings, a request that is not one, or a keyword
+                that is not a setting (names the valid ones).
         """
-        named = {k: v for k, v in keywords.items() if v is not None and v != ()}
+        unknown = sorted(set(settings) - set(Settings.__annotations__))
+        if unknown:
+            raise FtpinError(
+                f"unknown setting(s) {', '.join(unknown)}; the settings of an analysis are "
+                f"{', '.join(Settings.__annotations__)}"
+            )
+        named = {k: v for k, v in settings.items() if v is not None and v != ()}
         if request is None:
-            return cls(**named)
+            return cls(**named)  # type: ignore[arg-type]
         if not isinstance(request, AnalysisRequest):
             raise FtpinError(f"request must be an AnalysisRequest; got {request!r:.80}")
         if named:
