@@ -135,7 +135,7 @@ def test_quantile_levels_of_the_wrong_type(r3):
 
 def test_statistics_functions_refuse_arguments_of_the_wrong_type(tmp_path) -> None:
     # each escaped as AttributeError or os.fspath's TypeError
-    with pytest.raises(FtpinError, match=r"expected an ftpin\.analysis\.Report"):
+    with pytest.raises(FtpinError, match="batch_statistics needs the report of a batch"):
         batch_statistics(None)  # type: ignore[arg-type]
     with pytest.raises(FtpinError, match="plot_histogram needs a SampleStatistics"):
         plot_histogram(None, "manipulability", tmp_path / "h.png")  # type: ignore[arg-type]
