@@ -81,13 +81,18 @@ def _house(A: Any, p: int, q: int, tau: Any, pivot: bool) -> None:
             A[i, k] *= sc
         A[k, k] = beta
         for j in range(k + 1, q):
-            s = A[k, j]
-            for i in range(k + 1, p):
-                s += A[i, k] * A[i, j]
-            s *= t
-            A[k, j] -= s
-            for i in range(k + 1, p):
-                A[i, j] -= s * A[i, k]
+            _reflect(A, k, p, t, A, j)
+
+
+def _reflect(A: Any, k: int, p: int, t: float, B: Any, j: int) -> None:
+    """Column j of B (rows k..p-1) times the reflector I - t v vᵀ, v = (1, A[k+1:p, k])."""
+    s = B[k, j]
+    for i in range(k + 1, p):
+        s += A[i, k] * B[i, j]
+    s *= t
+    B[k, j] -= s
+    for i in range(k + 1, p):
+        B[i, j] -= s * A[i, k]
 
 
 def _q_columns(A: Any, p: int, q: int, tau: Any, c0: int, c1: int, out: Any) -> None:
@@ -97,16 +102,8 @@ def _q_columns(A: Any, p: int, q: int, tau: Any, c0: int, c1: int, out: Any) -> 
             out[i, c] = 0.0
         out[c0 + c, c] = 1.0
         for k in range(q - 1, -1, -1):
-            t = tau[k]
-            if t == 0.0:
-                continue
-            s = out[k, c]
-            for i in range(k + 1, p):
-                s += A[i, k] * out[i, c]
-            s *= t
-            out[k, c] -= s
-            for i in range(k + 1, p):
-                out[i, c] -= s * A[i, k]
+            if tau[k] != 0.0:
+                _reflect(A, k, p, tau[k], out, c)
 
 
 def _mul(mant: float, expo: int, x: float) -> tuple[float, int]:
@@ -513,6 +510,7 @@ def _evaluate(
 
 
 _HELPERS = (
+    "_reflect",
     "_house",
     "_q_columns",
     "_mul",
