@@ -215,16 +215,29 @@ def exact_value(key: str, at: tuple[int, ...], J: np.ndarray, H: np.ndarray) -> 
     return None
 
 
+def peak_rss_mb() -> float:
+    """This process's peak resident memory [MB]: VmHWM of /proc/self/status (getrusage's
+    ru_maxrss would count the parent's memory at the fork, on Linux it survives exec)."""
+    try:
+        with open("/proc/self/status", encoding="ascii") as f:
+            for line in f:
+                if line.startswith("VmHWM:"):
+                    return int(line.split()[1]) / 1024
+    except OSError:
+        pass
+    return resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024
+
+
 def stream(robot: str, count: int, chunk: int) -> dict[str, float]:
     arm = Arm.load(robot)
     from ftpin import sample_statistics
 
     sample_statistics(arm, 1000, seed=1, failures=2, chunk=chunk, progress=False)  # warm-up
-    rss0 = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024
+    rss0 = peak_rss_mb()
     t0 = time.perf_counter()
     st = sample_statistics(arm, count, seed=0, failures=2, chunk=chunk, progress=False)
     dt = time.perf_counter() - t0
-    rss1 = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024
+    rss1 = peak_rss_mb()
     return {
         "count": count,
         "seconds": dt,
