@@ -185,7 +185,8 @@ def _run(
     failures: Sequence[Failure],
     rtol: float,
     tol: float,
-    **want: bool,
+    singular_values: bool = False,
+    null_space: bool = False,
 ) -> tuple[kernel.KernelResult, tuple[int, ...]]:
     """The kernel on a stack (leading axes of J and H broadcast), and the leading shape."""
     A = _as_stack(J)
@@ -200,7 +201,10 @@ def _run(
         Hs = np.broadcast_to(0.5 * (Hs + np.swapaxes(Hs, -1, -2)), (*lead, n, n))
         Hs = Hs.reshape(-1, n, n)
     Js = np.broadcast_to(A, (*lead, m, n)).reshape(-1, m, n)
-    res = kernel.evaluate(Js, Hs, failures, rtol=rtol, tol=tol, shape=lead, **want)
+    res = kernel.evaluate(
+        Js, Hs, failures, rtol=rtol, tol=tol, shape=lead,
+        singular_values=singular_values, null_space=null_space,
+    )  # fmt: skip
     return res, lead
 
 

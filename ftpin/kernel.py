@@ -548,28 +548,66 @@ class KernelResult:
     """The kernel's output for a stack of N configurations and K failures.
 
     Attributes:
-        manipulability, min_singular_value, condition_number: (N,); 0, 0, inf where singular.
-        singular: (N,) bool: sigma_min <= rtol sigma_max (or n < m).
-        dynamic_manipulability: (N,) d (4.8); 0 where singular or without H.
-        relative: (N, K) rho of each failure (``nan`` where singular, 0 if fault-intolerant).
-        reduced: (N, K) w_L = rho_L w (locked-only failures; 0 otherwise).
-        dynamic: (N, K) physical dynamic index of each failure (0 without H).
-        published: (N, K) the dissertation's form of it.
+        summary: (N, 5): w, sigma_min, cond, singular (1.0 or 0.0), d, as the properties.
+        fail: (N, K, 4): rho, w_L, the dynamic index and its published form, as the properties.
         singular_values: (N, min(m, n)) descending, or ``None``.
         null_space: (N, n, r), ``nan`` where singular, or ``None``.
     """
 
-    manipulability: FloatArray
-    min_singular_value: FloatArray
-    condition_number: FloatArray
-    singular: NDArray[np.bool_]
-    dynamic_manipulability: FloatArray
-    relative: FloatArray
-    reduced: FloatArray
-    dynamic: FloatArray
-    published: FloatArray
+    summary: FloatArray
+    fail: FloatArray
     singular_values: FloatArray | None = None
     null_space: FloatArray | None = None
+
+    @classmethod
+    def allocate(cls, N: int, K: int) -> KernelResult:
+        """Room for the results of N configurations and K failures (:func:`evaluate` ``out``)."""
+        return cls(np.empty((N, 5)), np.empty((N, K, 4)))
+
+    @property
+    def manipulability(self) -> FloatArray:
+        """(N,) w (4.1); 0 where singular."""
+        return self.summary[:, 0]
+
+    @property
+    def min_singular_value(self) -> FloatArray:
+        """(N,) sigma_min; 0 where singular."""
+        return self.summary[:, 1]
+
+    @property
+    def condition_number(self) -> FloatArray:
+        """(N,) sigma_max / sigma_min (6.7); inf where singular."""
+        return self.summary[:, 2]
+
+    @property
+    def singular(self) -> NDArray[np.bool_]:
+        """(N,) sigma_min <= rtol sigma_max (or n < m)."""
+        return self.summary[:, 3] > 0
+
+    @property
+    def dynamic_manipulability(self) -> FloatArray:
+        """(N,) d (4.8); 0 where singular or without H."""
+        return self.summary[:, 4]
+
+    @property
+    def relative(self) -> FloatArray:
+        """(N, K) the relative index of each failure (nan where singular, 0 if intolerant)."""
+        return self.fail[:, :, 0]
+
+    @property
+    def reduced(self) -> FloatArray:
+        """(N, K) w_L = rho_L w (locked-only failures; 0 otherwise)."""
+        return self.fail[:, :, 1]
+
+    @property
+    def dynamic(self) -> FloatArray:
+        """(N, K) the physical dynamic index of each failure (0 without H)."""
+        return self.fail[:, :, 2]
+
+    @property
+    def published(self) -> FloatArray:
+        """(N, K) the dissertation's form of it."""
+        return self.fail[:, :, 3]
 
 
 @lru_cache(maxsize=64)
@@ -620,6 +658,7 @@ def evaluate(
     singular_values: bool = False,
     null_space: bool = False,
     shape: tuple[int, ...] | None = None,
+    out: KernelResult | None = None,
 ) -> KernelResult:
     """Run the kernel on a stack.
 
@@ -631,6 +670,7 @@ def evaluate(
         tol: Fault-intolerance tolerance (:data:`ftpin.indices.INTOLERANT_TOL`).
         singular_values, null_space: Also return these.
         shape: The caller's leading shape of the N rows, to name a bad row in a message.
+        out: Where to write the summary and the failures (:meth:`KernelResult.allocate`).
 
     Raises:
         MatrixError: A J has NaN or infinite entries (names the row).
@@ -642,14 +682,13 @@ def evaluate(
     Hc = np.zeros((0, n, n)) if H is None else np.ascontiguousarray(H, dtype=np.float64)
     r = max(n - m, 0)
     K = len(failures)
-    summary = np.empty((N, 5))
-    fail = np.empty((N, K, 4))
+    res = KernelResult.allocate(N, K) if out is None else out
     sv = np.empty((N if singular_values else 0, min(m, n)))
     null = np.empty((N if null_space else 0, n, r))
     status = np.zeros(N, np.int8)
     if N:
         table = _failure_table(n, tuple((tuple(L), tuple(F)) for L, F in failures))
-        _compiled()(J, Hc, table, float(rtol), float(tol), summary, fail, sv, null, status)
+        _compiled()(J, Hc, table, float(rtol), float(tol), res.summary, res.fail, sv, null, status)
     bad = np.flatnonzero(status)
     if bad.size:
         k = int(bad[0])
@@ -657,15 +696,8 @@ def evaluate(
         error, text = _STATUS[int(status[k])]
         raise error(text.format(where=where))
     return KernelResult(
-        manipulability=summary[:, 0],
-        min_singular_value=summary[:, 1],
-        condition_number=summary[:, 2],
-        singular=summary[:, 3] > 0,
-        dynamic_manipulability=summary[:, 4],
-        relative=fail[:, :, 0],
-        reduced=fail[:, :, 1],
-        dynamic=fail[:, :, 2],
-        published=fail[:, :, 3],
-        singular_values=sv if singular_values else None,
-        null_space=null if null_space else None,
+        res.summary,
+        res.fail,
+        sv if singular_values else None,
+        null if null_space else None,
     )

@@ -12,9 +12,9 @@ kernel (:mod:`ftpin.kernel`) as those of a million, so ``analyze(arm, Q)[k]`` an
 from __future__ import annotations
 
 import warnings
-from collections.abc import Callable, Iterator, Sequence
-from dataclasses import dataclass, fields
-from typing import TYPE_CHECKING, Any, TypeVar, overload
+from collections.abc import Iterator, Sequence
+from dataclasses import dataclass
+from typing import TYPE_CHECKING, Any, overload
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -58,7 +58,6 @@ if TYPE_CHECKING:  # pragma: no cover
     from typing_extensions import Unpack
 
 FloatArray = NDArray[np.float64]
-T = TypeVar("T")
 
 
 @overload
@@ -147,8 +146,13 @@ def analyze(
             hint="stream it with iter_analyze, summarise it with sample_statistics or "
             "statistics_of (bounded memory), or analyse fewer configurations",
         )
-    parts = list(_chunks(arm, A, req, step, progress, _evaluate))
-    J, H, res = (_concatenate([p[i] for p in parts]) for i in range(3))
+    N, m, n = A.shape[0], req.task.m, arm.n
+    J, H = np.empty((N, m, n)), np.empty((N, n, n)) if req.dynamics else None
+    res = kernel.KernelResult.allocate(N, len(req.kernel_failures))
+    for k, part in _chunks(arm, A, step, progress):  # each chunk into its rows k:e
+        e = k + part.shape[0]
+        into = kernel.KernelResult(res.summary[k:e], res.fail[k:e])
+        _evaluate(arm, part, req, J[k:e], None if H is None else H[k:e], into)
     return _report(arm, req, A, J, H, res)
 
 
@@ -168,7 +172,9 @@ def iter_analyze(
     """
     req = AnalysisRequest.given(request, settings).bind(arm)
     A = check_batch(arm, arm.check_configuration(Q))
-    return _chunks(arm, A, req, check_chunk(chunk), progress, analyze_chunk)
+    return (
+        analyze_chunk(arm, part, req) for _, part in _chunks(arm, A, check_chunk(chunk), progress)
+    )
 
 
 def check_batch(arm: Arm, A: FloatArray) -> FloatArray:
@@ -188,38 +194,29 @@ def check_batch(arm: Arm, A: FloatArray) -> FloatArray:
 
 
 def _chunks(
-    arm: Arm,
-    A: FloatArray,
-    req: BoundRequest,
-    step: int,
-    progress: bool | None,
-    each: Callable[[Arm, FloatArray, BoundRequest], T],
-) -> Iterator[T]:
-    """``each`` of every chunk of ``step`` configurations, under one progress bar."""
+    arm: Arm, A: FloatArray, step: int, progress: bool | None
+) -> Iterator[tuple[int, FloatArray]]:
+    """(first row, rows) of every chunk of ``step`` configurations, under one progress bar."""
     with progress_bar(A.shape[0], desc=f"analyze {arm.name}", progress=progress) as bar:
         for start in range(0, A.shape[0], step):
             part = A[start : start + step]
-            yield each(arm, part, req)
+            yield start, part
             bar.update(part.shape[0])
 
 
 def _evaluate(
-    arm: Arm, Q: FloatArray, req: BoundRequest
+    arm: Arm,
+    Q: FloatArray,
+    req: BoundRequest,
+    J_out: FloatArray | None = None,
+    H_out: FloatArray | None = None,
+    out: kernel.KernelResult | None = None,
 ) -> tuple[FloatArray, FloatArray | None, kernel.KernelResult]:
-    """J and H of the configurations from Pinocchio, and every index from the kernel."""
-    J, H = fill_matrices(arm, Q, req.task, dynamics=req.dynamics)
-    return J, H, kernel.evaluate(J, H, req.kernel_failures, rtol=req.rtol, tol=req.tol)
-
-
-def _concatenate(parts: list[Any]) -> Any:
-    """The chunks' arrays (or kernel results, field by field) in one, in order."""
-    if parts[0] is None or len(parts) == 1:
-        return parts[0]
-    if isinstance(parts[0], kernel.KernelResult):
-        return kernel.KernelResult(
-            *(_concatenate([getattr(p, f.name) for p in parts]) for f in fields(parts[0]))
-        )
-    return np.concatenate(parts)
+    """J and H of the configurations from Pinocchio, and every index from the kernel (written
+    into the ``*_out`` and ``out`` arrays where given)."""
+    J, H = fill_matrices(arm, Q, req.task, dynamics=req.dynamics, J_out=J_out, H_out=H_out)
+    res = kernel.evaluate(J, H, req.kernel_failures, rtol=req.rtol, tol=req.tol, out=out)
+    return J, H, res
 
 
 def analyze_chunk(arm: Arm, Q: FloatArray, req: BoundRequest) -> Report[FloatArray]:
