@@ -450,11 +450,13 @@ def _evaluate(
                     lk[i] = table[f, 3 + i]
                 for i in range(ff):
                     rows[i] = table[f, 3 + width + i]
-                for i in range(nr):
-                    rs[i] = table[f, 3 + 2 * width + i]
                 rr = r - fl
+                for i in range(nr if rr > 0 else 0):  # R is needed where J_R has a null space
+                    rs[i] = table[f, 3 + 2 * width + i]
                 rho_l = 1.0
-                if fl > 0:
+                if fl == 1 and rr == 0:  # r = 1: |n_i| of the unit null vector (4.30)
+                    rho_l = min(abs(Nk[lk[0], 0]), 1.0)
+                elif fl > 0:
                     rho_l = _locked_basis(Nk, r, lk, fl, rs, nr, W, T, tau, NR)
                 if rho_l <= tol or (ff > 0 and not dyn):
                     continue  # fault-intolerant (rho <= rho_l), or free joints without H
@@ -464,7 +466,12 @@ def _evaluate(
                     continue
                 # physical: the reduced system (J_R, H_RR); det H_RR = det H det((H⁻¹)_LL)
                 hm, hx, xm, xe = dm, de, km, ke
-                if fl > 0:
+                if fl == 1:  # (H⁻¹)_ii = |column i of L⁻¹|², rows i.. (L⁻¹ is lower triangular)
+                    t = 0.0
+                    for i in range(lk[0], n):
+                        t += Li[i, lk[0]] * Li[i, lk[0]]
+                    hm, hx = _mul(dm, de, t)
+                elif fl > 1:
                     for i in range(n):
                         for j in range(fl):
                             W[i, j] = Li[i, lk[j]]
@@ -472,6 +479,7 @@ def _evaluate(
                     hm, hx = _mul(dm, de, gm)
                     hm, hx = _mul(hm, hx, gm)
                     hx += 2 * gx
+                if fl > 0:
                     xm, xe = 1.0, 0
                     if rr > 0:
                         _sub_times(Hs, rs, nr, NR, rr, KR)
@@ -492,7 +500,10 @@ def _evaluate(
                 # the dissertation's: S = ((H⁻¹)_RR)⁻¹ for H_RR, det S = det H / det H_LL
                 dp = dl
                 if fl > 0:
-                    lm, lx = _schur(Hs, lk, fl, rs, nr, W, A, S, rr > 0)
+                    if fl == 1 and rr == 0:  # det H_LL = H_ii
+                        lm, lx = Hs[lk[0], lk[0]], 0
+                    else:
+                        lm, lx = _schur(Hs, lk, fl, rs, nr, W, A, S, rr > 0)
                     sm, sx = 1.0, 0
                     if rr > 0:
                         _sub_times(S, every, nr, NR, rr, KR)
