@@ -428,7 +428,7 @@ class WorstCase:
     @classmethod
     def of(cls, rho: FloatArray, sets: NDArray[np.intp], bound: float) -> WorstCase:
         """The worst case of the values ``rho`` ``(..., C)`` of the ``sets`` ``(C, f)``."""
-        k = np.argmin(np.where(np.isnan(rho), np.inf, rho), axis=-1)
+        k = np.argmin(rho, axis=-1)  # a singular J has every rho nan: index 0, value nan
         value = np.take_along_axis(rho, k[..., None], axis=-1)[..., 0]
         joints = np.where(np.isnan(value)[..., None], -1, sets[k])
         return cls(int(sets.shape[1]), value, joints, bound, rho, sets)

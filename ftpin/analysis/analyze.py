@@ -11,6 +11,7 @@ kernel (:mod:`ftpin.kernel`) as those of a million, so ``analyze(arm, Q)[k]`` an
 
 from __future__ import annotations
 
+import math
 import warnings
 from collections.abc import Iterator, Sequence
 from dataclasses import dataclass
@@ -268,8 +269,8 @@ def _report(
     count = len(failures) - (1 if req.has_scenario else 0)
     worst: dict[int, WorstCaseResult[FloatArray]] = {}
     for k in range(1, req.failures + 1):
-        cols = [c for c in range(count) if len(failures[c][0]) == k]
-        rho = res.relative[:, cols]
+        first = next(c for c in range(count) if len(failures[c][0]) == k)  # the locked sets
+        rho = res.relative[:, first : first + math.comb(n, k)]  # of size k, in a row
         wc = ix.WorstCase.of(rho, ix.failure_sets(n, k), ix.worst_case_bound(n, m, k))
         worst[k] = WorstCaseResult(k, wc.value, wc.joints, wc.bound, names, rho, wc.sets)
     scenario = None
