@@ -296,7 +296,7 @@ def test_row_limit_refused_before_work(tmp_path) -> None:  # type: ignore[no-unt
     # the 5000-row table that once made `ftpin dh` write a URDF that crashes Pinocchio
     csv = tmp_path / "long.csv"
     csv.write_text("alpha,a,theta,d\n" + "0,0.1,0,0\n" * 5000)
-    with pytest.raises(LimitError, match="5000, over the limit of 100"):
+    with pytest.raises(LimitError, match=f"5000, over the limit of {MAX_URDF_JOINTS}"):
         read_table(csv)
     # at the limit a table is fine
     t = DHTable.standard(alpha=[0] * MAX_URDF_JOINTS, a=[0.01] * MAX_URDF_JOINTS, theta=0, d=0)
