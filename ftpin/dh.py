@@ -35,7 +35,7 @@ from __future__ import annotations
 import dataclasses
 import math
 from collections.abc import Sequence
-from dataclasses import dataclass
+from dataclasses import InitVar, dataclass
 from typing import Any, Literal
 
 import numpy as np
@@ -107,9 +107,22 @@ def _check_rows(n: int) -> None:
         )
 
 
-def _floats(
-    values: ArrayLike | None, n: int, what: str, allow_nan: bool = False
-) -> tuple[float, ...]:
+def _convention(value: object) -> str:
+    conv = str(value).strip().lower()
+    if conv not in CONVENTIONS:
+        raise DesignError(f"unknown DH convention {value!r}; valid: {', '.join(CONVENTIONS)}")
+    return conv
+
+
+def _absent(value: object) -> bool:
+    """None or an empty sequence: a column or transform that was not given."""
+    try:
+        return value is None or len(value) == 0  # type: ignore[arg-type]
+    except TypeError:
+        return False
+
+
+def _column(values: object, n: int, what: str, allow_nan: bool = False) -> FloatArray:
     arr = float_array(values, f"DH column {what!r}")
     if arr.ndim == 0:
         arr = np.full(n, float(arr))
@@ -123,14 +136,11 @@ def _floats(
             f"DH column {what!r}: row {bad[0] + 1} is {arr[bad[0]]}; "
             f"every value must be a finite number"
         )
-    return tuple(float(x) for x in arr)
+    return arr
 
 
-def _transform(T: ArrayLike | None, what: str) -> tuple[tuple[float, ...], ...]:
-    if T is None:
-        M = np.eye(4)
-    else:
-        M = float_array(T, f"DH {what} transform")
+def _transform(T: object, what: str) -> FloatArray:
+    M = np.eye(4) if _absent(T) else float_array(T, f"DH {what} transform")
     if M.shape != (4, 4):
         raise DesignError(
             f"DH {what} transform has shape {M.shape}; expected a 4x4 homogeneous matrix"
@@ -147,15 +157,20 @@ def _transform(T: ArrayLike | None, what: str) -> tuple[tuple[float, ...], ...]:
             f"DH {what} transform is not a rigid motion: its 3x3 block must be "
             f"a rotation (orthonormal, det +1) and its last row 0 0 0 1"
         )
-    return tuple(tuple(float(x) for x in row) for row in M)
+    return M
+
+
+def _rows(M: FloatArray) -> tuple[tuple[float, ...], ...]:
+    return tuple(tuple(row) for row in M.tolist())
 
 
 @dataclass(frozen=True)
 class DHTable:
     """A Denavit-Hartenberg table of a serial arm (see the module docstring for formulas).
 
-    Build one with :meth:`standard` or :meth:`modified`; the constructor takes the same
-    fields already converted (tuples, radians).
+    Build one with :meth:`standard` or :meth:`modified`. The constructor takes the same
+    values with the convention first; it checks and converts them once (to tuples of floats,
+    radians), so every field below holds checked values.
 
     Attributes:
         convention: ``"standard"`` or ``"modified"``.
@@ -163,7 +178,7 @@ class DHTable:
         a: Link lengths [m], >= 0 (modified: a_{i-1} in row i).
         theta: Joint angles [rad] at the nominal configuration (constant for P joints).
         d: Joint offsets along the axis [m] at the nominal configuration (constant for R).
-        joint_types: One letter per joint, ``R`` or ``P``.
+        joint_types: One letter per joint, ``R`` or ``P`` (given empty: all revolute).
         offset: q = theta - offset (R, [rad]) or q = d - offset (P, [m]).
         mass: Link masses [kg] (link i moves with joint i), or None for "from geometry".
         lower: Lower joint limits in q [rad or m].
@@ -171,6 +186,8 @@ class DHTable:
         base: Pose of frame 0 in the world (design) frame, 4x4 row tuples.
         tool: Pose of the tool frame in frame n, 4x4 row tuples.
         name: Robot name used when the table is emitted.
+        degrees: (init only) the given angles are in degrees (see :meth:`standard`).
+        normalize_lengths: (init only) rewrite rows with a < 0 (see :meth:`standard`).
     """
 
     convention: str
@@ -178,7 +195,7 @@ class DHTable:
     a: tuple[float, ...]
     theta: tuple[float, ...]
     d: tuple[float, ...]
-    joint_types: str
+    joint_types: str = ""
     offset: tuple[float, ...] = ()
     mass: tuple[float, ...] | None = None
     lower: tuple[float, ...] = ()
@@ -186,31 +203,45 @@ class DHTable:
     base: tuple[tuple[float, ...], ...] = ()
     tool: tuple[tuple[float, ...], ...] = ()
     name: str = "ftpin_arm"
+    degrees: InitVar[bool] = False
+    normalize_lengths: InitVar[bool] = False
 
-    # ------------------------------------------------------------------ construction
-    def __post_init__(self) -> None:
-        conv = str(self.convention).strip().lower()
-        if conv not in CONVENTIONS:
-            raise DesignError(
-                f"unknown DH convention {self.convention!r}; valid: {', '.join(CONVENTIONS)}"
-            )
-        set_ = object.__setattr__
-        set_(self, "convention", conv)
-        types = str(self.joint_types).strip().upper()
+    def __post_init__(self, degrees: bool, normalize_lengths: bool) -> None:
+        conv = _convention(self.convention)
+        alpha = np.atleast_1d(float_array(self.alpha, "DH column 'alpha'"))
+        if alpha.ndim != 1:
+            raise DesignError(f"DH column 'alpha' must be 1-D, got shape {alpha.shape}")
+        given = self.joint_types
+        types = str(given).strip().upper() if given else "R" * len(alpha)
         n = len(types)
+        _check_rows(n)
         if n == 0:
             raise DesignError("a DH table needs at least one joint (joint_types is empty)")
-        _check_rows(n)
+        if len(alpha) != n:
+            raise DesignError(
+                f"joint_types {given!r} names {n} joints but the table has {len(alpha)} rows"
+            )
         for i, t in enumerate(types):
             if t not in JOINT_TYPES:
                 raise DesignError(
                     f"joint {i + 1}: unknown joint type {t!r}; valid: R (revolute), P (prismatic)"
                 )
-        set_(self, "joint_types", types)
-        for col in ("alpha", "a", "theta", "d"):
-            set_(self, col, _floats(getattr(self, col), n, col))
-        set_(self, "offset", _floats(self.offset if len(self.offset) else 0.0, n, "offset"))
-        for i, a in enumerate(self.a):
+        rev = np.array([t == "R" for t in types])
+        cols = {k: _column(getattr(self, k), n, k) for k in ("alpha", "a", "theta", "d")}
+        off = _column(0.0 if _absent(self.offset) else self.offset, n, "offset")
+        lo, hi = (
+            _column(np.nan if _absent(v) else v, n, k, allow_nan=True)
+            for k, v in (("lower", self.lower), ("upper", self.upper))
+        )
+        if degrees:
+            k = math.pi / 180.0
+            cols["alpha"], cols["theta"] = cols["alpha"] * k, cols["theta"] * k
+            off, lo, hi = (np.where(rev, v * k, v) for v in (off, lo, hi))
+        mass = None if self.mass is None else _column(self.mass, n, "mass")
+        base, tool = _transform(self.base, "base"), _transform(self.tool, "tool")
+        if normalize_lengths:
+            cols, off, base, tool = _normalize_lengths(conv, types, cols, off, base, tool)
+        for i, a in enumerate(cols["a"]):
             if a < 0:
                 raise DesignError(
                     f"row {i + 1}: link length a = {a} < 0; the {conv} DH convention measures "
@@ -219,111 +250,34 @@ class DHTable:
                     f"equivalent table (a -> -a, alpha -> -alpha, theta_i += 180 deg, "
                     f"theta_(i+1) -= 180 deg)"
                 )
-        if self.mass is not None:
-            masses = _floats(self.mass, n, "mass")
-            for i, m in enumerate(masses):
-                if m <= 0:
-                    raise DesignError(
-                        f"link{i + 1}: mass {m} kg is not positive; give a "
-                        f"positive mass or no mass column (masses from geometry)"
-                    )
-            set_(self, "mass", masses)
-        set_(self, "base", _transform(self.base if len(self.base) else None, "base"))
-        set_(self, "tool", _transform(self.tool if len(self.tool) else None, "tool"))
-        check_robot_name(self.name)
-        # limits and nominal configuration
-        qn = self._raw_nominal()
-        lower = list(self.lower) if len(self.lower) else [math.nan] * n
-        upper = list(self.upper) if len(self.upper) else [math.nan] * n
-        if len(lower) != n or len(upper) != n:
-            raise DesignError(
-                f"joint limits need {n} values each (lower: {len(lower)}, upper: {len(upper)})"
-            )
-        lower = list(_floats(lower, n, "lower", allow_nan=True))
-        upper = list(_floats(upper, n, "upper", allow_nan=True))
-        for i in range(n):
-            lo, hi = float(lower[i]), float(upper[i])
-            if types[i] == "R":
-                default = math.pi
-            else:
-                default = max(DEFAULT_PRISMATIC_LIMIT, 2.0 * abs(qn[i]))
-            lo = -default if math.isnan(lo) else lo
-            hi = default if math.isnan(hi) else hi
-            if lo >= hi:
+        for i, m in enumerate([] if mass is None else mass):
+            if m <= 0:
                 raise DesignError(
-                    f"joint{i + 1}: lower limit {lo} >= upper limit {hi}; need lower < upper"
+                    f"link{i + 1}: mass {m} kg is not positive; give a "
+                    f"positive mass or no mass column (masses from geometry)"
                 )
-            lower[i], upper[i] = lo, hi
-        set_(self, "lower", tuple(lower))
-        set_(self, "upper", tuple(upper))
+        check_robot_name(self.name)
+        qn = np.where(rev, cols["theta"] - off, cols["d"] - off)
+        default = np.where(rev, math.pi, np.maximum(DEFAULT_PRISMATIC_LIMIT, 2.0 * np.abs(qn)))
+        lo, hi = np.where(np.isnan(lo), -default, lo), np.where(np.isnan(hi), default, hi)
+        for i in np.flatnonzero(lo >= hi)[:1]:
+            raise DesignError(
+                f"joint{i + 1}: lower limit {lo[i]} >= upper limit {hi[i]}; need lower < upper"
+            )
+        values = {**cols, "offset": off, "lower": lo, "upper": hi}
+        for key, arr in values.items():
+            object.__setattr__(self, key, tuple(arr.tolist()))
+        object.__setattr__(self, "convention", conv)
+        object.__setattr__(self, "joint_types", types)
+        object.__setattr__(self, "mass", None if mass is None else tuple(mass.tolist()))
+        object.__setattr__(self, "base", _rows(base))
+        object.__setattr__(self, "tool", _rows(tool))
         self.q_nominal  # noqa: B018 -- raises when the nominal configuration is off limits
 
     @classmethod
-    def _build(
-        cls,
-        convention: str,
-        *,
-        alpha: ArrayLike,
-        a: ArrayLike,
-        theta: ArrayLike,
-        d: ArrayLike,
-        joint_types: str | None,
-        offset: ArrayLike | None,
-        mass: ArrayLike | None,
-        lower: ArrayLike | None,
-        upper: ArrayLike | None,
-        base: ArrayLike | None,
-        tool: ArrayLike | None,
-        name: str,
-        degrees: bool,
-        normalize_lengths: bool,
-    ) -> DHTable:
-        al = np.atleast_1d(float_array(alpha, "DH column 'alpha'"))
-        n = al.shape[0] if al.ndim == 1 else 0
-        if al.ndim != 1:
-            raise DesignError(f"DH column 'alpha' must be 1-D, got shape {al.shape}")
-        _check_rows(n)
-        types = "R" * n if joint_types is None else str(joint_types).upper()
-        if len(types) != n:
-            raise DesignError(
-                f"joint_types {joint_types!r} names {len(types)} joints but the table has {n} rows"
-            )
-        cols = {
-            k: np.array(_floats(v, n, k))
-            for k, v in (("alpha", al), ("a", a), ("theta", theta), ("d", d))
-        }
-        off = np.array(_floats(0.0 if offset is None else offset, n, "offset"))
-        lo = None if lower is None else np.array(_floats(lower, n, "lower", allow_nan=True))
-        hi = None if upper is None else np.array(_floats(upper, n, "upper", allow_nan=True))
-        if degrees:
-            k = math.pi / 180.0
-            cols["alpha"] = cols["alpha"] * k
-            cols["theta"] = cols["theta"] * k
-            rev = np.array([t == "R" for t in types])
-            off = np.where(rev, off * k, off)
-            lo = None if lo is None else np.where(rev, lo * k, lo)
-            hi = None if hi is None else np.where(rev, hi * k, hi)
-        tool_m = None if tool is None else float_array(tool, "DH tool transform")
-        base_m = None if base is None else float_array(base, "DH base transform")
-        if normalize_lengths:
-            cols, off, base_m, tool_m = _normalize_lengths(
-                convention, types, cols, off, base_m, tool_m
-            )
-        return cls(
-            convention=convention,
-            alpha=tuple(cols["alpha"]),
-            a=tuple(cols["a"]),
-            theta=tuple(cols["theta"]),
-            d=tuple(cols["d"]),
-            joint_types=types,
-            offset=tuple(off),
-            mass=None if mass is None else _floats(mass, n, "mass"),
-            lower=() if lo is None else tuple(lo),
-            upper=() if hi is None else tuple(hi),
-            base=_transform(base_m, "base"),
-            tool=_transform(tool_m, "tool"),
-            name=name,
-        )
+    def _named(cls, convention: str, given: dict[str, Any]) -> DHTable:
+        """The table of a named constructor's keywords (``given``: its ``locals()``)."""
+        return cls(convention, **{k: v for k, v in given.items() if k != "cls"})
 
     @classmethod
     def standard(
@@ -367,23 +321,7 @@ class DHTable:
             DesignError: On wrong lengths, non-finite values, unknown joint types, a < 0,
                 non-positive masses or lower >= upper.
         """
-        return cls._build(
-            "standard",
-            alpha=alpha,
-            a=a,
-            theta=theta,
-            d=d,
-            joint_types=joint_types,
-            offset=offset,
-            mass=mass,
-            lower=lower,
-            upper=upper,
-            base=base,
-            tool=tool,
-            name=name,
-            degrees=degrees,
-            normalize_lengths=normalize_lengths,
-        )
+        return cls._named("standard", locals())
 
     @classmethod
     def modified(
@@ -409,23 +347,7 @@ class DHTable:
 
         Arguments as for :meth:`standard`.
         """
-        return cls._build(
-            "modified",
-            alpha=alpha,
-            a=a,
-            theta=theta,
-            d=d,
-            joint_types=joint_types,
-            offset=offset,
-            mass=mass,
-            lower=lower,
-            upper=upper,
-            base=base,
-            tool=tool,
-            name=name,
-            degrees=degrees,
-            normalize_lengths=normalize_lengths,
-        )
+        return cls._named("modified", locals())
 
     def replace(self, **changes: Any) -> DHTable:
         """A copy with some fields changed (validated again)."""
@@ -436,11 +358,6 @@ class DHTable:
     def n(self) -> int:
         """Number of joints."""
         return len(self.joint_types)
-
-    @property
-    def kind(self) -> str:
-        """The convention's name (alias of :attr:`convention`)."""
-        return self.convention
 
     @property
     def revolute(self) -> NDArray[np.bool_]:
@@ -579,11 +496,7 @@ class DHTable:
         into the tool. modified -> standard: the first row's Rx(alpha_0) Tx(a_0) moves into
         the base, row i takes alpha, a of modified row i+1, row n has alpha = a = 0.
         """
-        conv = str(convention).strip().lower()
-        if conv not in CONVENTIONS:
-            raise DesignError(
-                f"unknown DH convention {convention!r}; valid: {', '.join(CONVENTIONS)}"
-            )
+        conv = _convention(convention)
         if conv == self.convention:
             return self
         al, a = list(self.alpha), list(self.a)
@@ -600,8 +513,8 @@ class DHTable:
             convention=conv,
             alpha=tuple(new_al),
             a=tuple(new_a),
-            base=_transform(base, "base"),
-            tool=_transform(tool, "tool"),
+            base=_rows(base),
+            tool=_rows(tool),
         )
 
     def rows(self, *, degrees: bool = False) -> list[dict[str, Any]]:
@@ -629,62 +542,33 @@ class DHTable:
         return out
 
     def __str__(self) -> str:
-        if self.convention == "standard":
-            title = (
-                "standard DH (A_i = Rz(theta_i) Tz(d_i) Tx(a_i) Rx(alpha_i)), "
-                f"{self.n} joints {self.joint_types}"
-            )
-            heads = ["i", "type", "alpha_i[deg]", "a_i[m]", "theta_i[deg]", "d_i[m]"]
-        else:
-            title = (
-                "modified DH (A_i = Rx(alpha_i-1) Tx(a_i-1) Rz(theta_i) Tz(d_i)), "
-                f"{self.n} joints {self.joint_types}"
-            )
-            heads = ["i", "type", "alpha_i-1[deg]", "a_i-1[m]", "theta_i[deg]", "d_i[m]"]
-        heads += ["offset", "q_nominal", "lower", "upper"]
-        if self.mass is not None:
-            heads.append("mass[kg]")
+        std = self.convention == "standard"
+        sub = "i" if std else "i-1"
+        form = "Rz(theta_i) Tz(d_i) Tx(a_i) Rx(alpha_i)" if std else "Rx(alpha_i-1) Tx(a_i-1) "
+        form += "" if std else "Rz(theta_i) Tz(d_i)"
+        heads = ["i", "type", f"alpha_{sub}[deg]", f"a_{sub}[m]", "theta_i[deg]", "d_i[m]"]
+        heads += ["offset", "q_nominal", "lower", "upper"] + ["mass[kg]"] * (self.mass is not None)
         qn = self.q_nominal
         lines = []
         for i, t in enumerate(self.joint_types):
             kr = 180.0 / math.pi if t == "R" else 1.0
-            cells = [
-                str(i + 1),
-                t,
-                f"{math.degrees(self.alpha[i]):.4f}",
-                f"{self.a[i]:.4f}",
-                f"{math.degrees(self.theta[i]):.4f}",
-                f"{self.d[i]:.4f}",
-                f"{self.offset[i] * kr:.4f}",
-                f"{qn[i] * kr:.4f}",
-                f"{self.lower[i] * kr:.4f}",
-                f"{self.upper[i] * kr:.4f}",
-            ]
-            if self.mass is not None:
-                cells.append(f"{self.mass[i]:.4g}")
-            lines.append(cells)
+            values = [math.degrees(self.alpha[i]), self.a[i], math.degrees(self.theta[i])]
+            values += [self.d[i], self.offset[i] * kr, qn[i] * kr]
+            values += [self.lower[i] * kr, self.upper[i] * kr]
+            cells = [str(i + 1), t, *(f"{v:.4f}" for v in values)]
+            lines.append(cells + ([] if self.mass is None else [f"{self.mass[i]:.4g}"]))
         widths = [max(len(h), *(len(r[j]) for r in lines)) for j, h in enumerate(heads)]
         fmt = "  ".join(f"{{:>{w}}}" for w in widths)
         out = [
-            f"{self.name}: {title}",
+            f"{self.name}: {self.convention} DH (A_i = {form}), {self.n} joints {self.joint_types}",
             "(offset, q_nominal and limits: deg for R, m for P)",
             fmt.format(*heads),
+            *(fmt.format(*r) for r in lines),
         ]
-        out += [fmt.format(*r) for r in lines]
-        if not np.allclose(self.base_matrix, np.eye(4), atol=1e-12):
-            out.append(
-                "base = "
-                + np.array2string(self.base_matrix, precision=4, suppress_small=True).replace(
-                    "\n", ""
-                )
-            )
-        if not np.allclose(self.tool_matrix, np.eye(4), atol=1e-12):
-            out.append(
-                "tool = "
-                + np.array2string(self.tool_matrix, precision=4, suppress_small=True).replace(
-                    "\n", ""
-                )
-            )
+        for what, M in (("base", self.base_matrix), ("tool", self.tool_matrix)):
+            if not np.allclose(M, np.eye(4), atol=1e-12):
+                text = np.array2string(M, precision=4, suppress_small=True).replace("\n", "")
+                out.append(f"{what} = {text}")
         return "\n".join(out)
 
     @staticmethod
@@ -714,20 +598,14 @@ class DHTable:
         def cat(attr: str) -> tuple[float, ...]:
             return tuple(x for t in tables for x in getattr(t, attr))
 
-        masses = None
-        if all(t.mass is not None for t in tables):
-            masses = cat("mass")
+        columns: dict[str, Any] = {
+            k: cat(k) for k in ("alpha", "a", "theta", "d", "offset", "lower", "upper")
+        }
         return DHTable(
-            convention=tables[0].convention,
-            alpha=cat("alpha"),
-            a=cat("a"),
-            theta=cat("theta"),
-            d=cat("d"),
+            tables[0].convention,
+            **columns,
             joint_types="".join(t.joint_types for t in tables),
-            offset=cat("offset"),
-            mass=masses,
-            lower=cat("lower"),
-            upper=cat("upper"),
+            mass=cat("mass") if all(t.mass is not None for t in tables) else None,
             base=tables[0].base,
             tool=tables[-1].tool,
             name=name or tables[0].name,
@@ -739,8 +617,8 @@ def _normalize_lengths(
     types: str,
     cols: dict[str, FloatArray],
     off: FloatArray,
-    base: FloatArray | None,
-    tool: FloatArray | None,
+    base: FloatArray,
+    tool: FloatArray,
 ) -> tuple[dict[str, FloatArray], FloatArray, FloatArray, FloatArray]:
     """Rewrite rows with a < 0 into the equivalent rows with a >= 0.
 
@@ -751,10 +629,7 @@ def _normalize_lengths(
     rotation is added to theta and, for a revolute joint, to its offset, so q is unchanged.
     """
     al, a, th = cols["alpha"].copy(), cols["a"].copy(), cols["theta"].copy()
-    off = off.copy()
-    base_m = np.eye(4) if base is None else np.asarray(base, dtype=float).copy()
-    tool_m = np.eye(4) if tool is None else np.asarray(tool, dtype=float).copy()
-    n = len(types)
+    off, base_m, tool_m, n = off.copy(), base.copy(), tool.copy(), len(types)
 
     def add_theta(i: int, angle: float) -> None:
         if types[i] == "R":
