@@ -51,6 +51,7 @@ __all__ = [
     "JOINT_TYPES",
     "Convention",
     "DHTable",
+    "check_joint_types",
     "rot_x",
     "rot_z",
     "trans_x",
@@ -105,6 +106,26 @@ def _check_rows(n: int) -> None:
             "MAX_URDF_JOINTS",
             hint="Pinocchio's model of an arm grows with the cube of its joint count",
         )
+
+
+def check_joint_types(value: object, n: int) -> str:
+    """``value`` as n joint-type letters, upper case: ``R`` revolute, ``P`` prismatic.
+
+    Raises:
+        DesignError: Not a string of n letters R or P.
+    """
+    valid = f"{n} letter{'s' * (n != 1)} R or P"
+    if not isinstance(value, str):
+        raise DesignError(f"joint_types must be {valid}; got {value!r:.80}")
+    types = value.strip().upper()
+    if len(types) != n:
+        raise DesignError(
+            f"joint_types {value!r:.80} has {len(types)} letters for {n} columns; give {valid}"
+        )
+    for i, t in enumerate(types):
+        if t not in JOINT_TYPES:
+            raise DesignError(f"joint {i + 1}: unknown joint type {t!r}; give {valid}")
+    return types
 
 
 def _convention(value: object) -> str:
@@ -212,8 +233,7 @@ class DHTable:
         if alpha.ndim != 1:
             raise DesignError(f"DH column 'alpha' must be 1-D, got shape {alpha.shape}")
         given = self.joint_types
-        types = str(given).strip().upper() if given else "R" * len(alpha)
-        n = len(types)
+        n = len(given.strip()) if isinstance(given, str) and given else len(alpha)
         _check_rows(n)
         if n == 0:
             raise DesignError("a DH table needs at least one joint (joint_types is empty)")
@@ -221,11 +241,7 @@ class DHTable:
             raise DesignError(
                 f"joint_types {given!r} names {n} joints but the table has {len(alpha)} rows"
             )
-        for i, t in enumerate(types):
-            if t not in JOINT_TYPES:
-                raise DesignError(
-                    f"joint {i + 1}: unknown joint type {t!r}; valid: R (revolute), P (prismatic)"
-                )
+        types = check_joint_types(given or "R" * n, n)
         rev = np.array([t == "R" for t in types])
         cols = {k: _column(getattr(self, k), n, k) for k in ("alpha", "a", "theta", "d")}
         off = _column(0.0 if _absent(self.offset) else self.offset, n, "offset")

@@ -13,7 +13,7 @@ import warnings
 import numpy as np
 import pinocchio as pin
 
-from ftpin.design.synthesis import LineProjectionWarning, Synthesis, synthesize
+from ftpin.design import LineProjectionWarning, Synthesis, synthesize
 from ftpin.dh import DHTable
 
 __all__ = [

@@ -439,7 +439,7 @@ def test_cli_samples_on_workers_and_scheduler_match_in_process(cluster, capsys) 
 
 
 def test_optimize_starts_same_on_workers(cluster) -> None:
-    from ftpin.design.optimize import optimize_null_space
+    from ftpin.design import optimize_null_space
 
     _, client = cluster
     here = optimize_null_space(3, 5, 1, seed=2, restarts=3)
@@ -459,7 +459,7 @@ def test_optimize_starts_same_on_workers(cluster) -> None:
 
 
 def test_optimize_winner_same_on_2_workers_when_starts_tie_to_rounding(cluster) -> None:
-    from ftpin.design.optimize import START_TIE_RTOL, best_start, optimize_null_space
+    from ftpin.design.worst_case import START_TIE_RTOL, best_start, optimize_null_space
 
     lc, client = cluster
     lc.scale(2)

@@ -11,9 +11,8 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from ftpin.design import equal_ft_design, synthesize
 from ftpin.design.family import jacobian_variant, line_tables, structure_family, structure_of
-from ftpin.design.realize import equal_ft_design
-from ftpin.design.synthesis import synthesize
 from ftpin.design.wrist import six_joint_wrist
 from ftpin.errors import DesignError
 from ftpin.limits import MAX_FAMILY_GROUPS, MAX_FAMILY_SAMPLES, LimitError

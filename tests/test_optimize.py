@@ -10,8 +10,8 @@ import numpy as np
 import pytest
 
 from ftpin.design import constructions as con
-from ftpin.design.optimize import optimize_design, optimize_null_space, softmin_objective
-from ftpin.design.realize import measure_urdf
+from ftpin.design import measure_urdf, optimize_design, optimize_null_space
+from ftpin.design.worst_case import softmin_objective
 from ftpin.errors import DesignError
 from ftpin.indices import failure_sets, worst_case, worst_case_bound
 from ftpin.limits import LimitError
@@ -91,7 +91,7 @@ def test_bad_input(m, n, f, kw, needle):
 
 
 def test_design_refuses_a_bad_task_before_searching(monkeypatch: pytest.MonkeyPatch) -> None:
-    import ftpin.design.optimize as opt
+    import ftpin.design.worst_case as opt
 
     def no_search(*args: object, **kwargs: object) -> None:
         raise AssertionError("the search ran before the task was checked")

@@ -7,12 +7,8 @@ import numpy as np
 import pytest
 
 from ftpin.design import constructions as con
-from ftpin.design.realization import (
-    LINE_RESIDUAL_TOL,
-    line_residuals,
-    realization_tradeoff,
-    realize_jacobian,
-)
+from ftpin.design import line_residuals, realize_jacobian
+from ftpin.design.realization import LINE_RESIDUAL_TOL, realization_tradeoff
 from ftpin.errors import DesignError
 from ftpin.indices import null_projector
 from ftpin.limits import MAX_RESTARTS, LimitError

@@ -9,12 +9,7 @@ import pinocchio as pin
 import pytest
 
 from ftpin.design import constructions as con
-from ftpin.design.realization import line_residuals, realize_jacobian
-from ftpin.design.realize import (
-    design_arm,
-    equal_ft_design,
-    measure_urdf,
-)
+from ftpin.design import design_arm, equal_ft_design, line_residuals, measure_urdf, realize_jacobian
 from ftpin.errors import DesignError, OutputExistsError
 from ftpin.indices import relative_manipulabilities
 from ftpin.io.urdf.emit import from_dh

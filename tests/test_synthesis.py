@@ -21,11 +21,7 @@ from dh_tables import (
 )
 from scipy.optimize import minimize
 
-from ftpin.design.symmetry import (
-    flip_columns,
-    permute_columns,
-)
-from ftpin.design.synthesis import (
+from ftpin.design import (
     LineProjectionWarning,
     SingularDesignWarning,
     complete_jacobian,
@@ -33,6 +29,10 @@ from ftpin.design.synthesis import (
     dh_from_lines,
     nearest_line,
     synthesize,
+)
+from ftpin.design.symmetry import (
+    flip_columns,
+    permute_columns,
 )
 from ftpin.dh import DHTable
 from ftpin.errors import DesignError

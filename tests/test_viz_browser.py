@@ -194,7 +194,7 @@ def test_panda_seen_from_above_shows_the_floor(tmp_path: Path) -> None:
 
 
 def test_designed_arm_stands_on_the_floor_at_its_lowest_point(tmp_path: Path) -> None:
-    from ftpin.design.realize import equal_ft_design
+    from ftpin.design import equal_ft_design
     from ftpin.io.urdf.emit import write
 
     design = equal_ft_design(5)  # ftpin design equal-ft --m 5: 10 joints

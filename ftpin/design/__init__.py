@@ -11,6 +11,9 @@ from ftpin.design.constructions import (
     pentagon_null_space,
     seidel_matrix,
 )
+from ftpin.design.design import Design, measure_urdf, task_for
+from ftpin.design.equal_ft import equal_ft_design
+from ftpin.design.errors import LineProjectionWarning, SingularDesignWarning
 from ftpin.design.existence import (
     EqualFTExistence,
     equal_ft_existence,
@@ -18,9 +21,8 @@ from ftpin.design.existence import (
     existence_table,
 )
 from ftpin.design.family import FamilyResult, StructureGroup, structure_family
-from ftpin.design.optimize import OptimizeResult, optimize_design, optimize_null_space
-from ftpin.design.realization import Realization, line_residuals, realize_jacobian
-from ftpin.design.realize import Design, design_arm, equal_ft_design, measure_urdf
+from ftpin.design.lines import line_residuals, nearest_line
+from ftpin.design.realization import Realization, design_arm, realize_jacobian
 from ftpin.design.symmetry import (
     apply_symmetry,
     flip_columns,
@@ -34,15 +36,13 @@ from ftpin.design.symmetry import (
 from ftpin.design.synthesis import (
     KINDS,
     LINE_TOL,
-    LineProjectionWarning,
-    SingularDesignWarning,
     Synthesis,
     complete_jacobian,
     dh_from_jacobian,
     dh_from_lines,
-    nearest_line,
     synthesize,
 )
+from ftpin.design.worst_case import OptimizeResult, optimize_design, optimize_null_space
 from ftpin.design.wrist import (
     WRIST_MAX_MANIPULABILITY,
     WristSVD,
@@ -102,6 +102,7 @@ __all__ = [
     "structure_family",
     "structure_signature",
     "synthesize",
+    "task_for",
     "wrist_design",
     "wrist_dh",
     "wrist_jacobian",

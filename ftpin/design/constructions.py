@@ -38,6 +38,7 @@ __all__ = [
     "EIGEN_TOL",
     "clebsch_graph",
     "conference_matrix",
+    "equal_ft_null_space",
     "etf_null_space",
     "family_member",
     "harmonic_null_space",
@@ -50,7 +51,6 @@ __all__ = [
     "seidel_from_graph",
     "seidel_matrix",
     "seidel_spectrum",
-    "simplex_null_space",
     "task_jacobian_from_null_space",
     "triangular_graph",
 ]
@@ -263,10 +263,6 @@ def null_space_from_seidel(S: ArrayLike, r: int) -> FloatArray:
     return np.ascontiguousarray(V[:, sel])
 
 
-def _simplex_seidel(n: int) -> IntArray:
-    return -(np.ones((n, n), dtype=np.int64) - np.eye(n, dtype=np.int64))
-
-
 def has_seidel_construction(m: int, n: int) -> str | None:
     """Name of the construction ftpin uses for an ETF of n vectors in R^m, or ``None``.
 
@@ -302,27 +298,22 @@ def seidel_matrix(m: int, n: int) -> IntArray:
             and :func:`ftpin.design.existence.equal_ft_existence` for whether one exists).
     """
     name = has_seidel_construction(m, n)
-    r = n - m
     if name is None:
         raise DesignError(
             f"ftpin has no Seidel-matrix construction for m = {m}, n = {n}; see "
             "ftpin.design.equal_ft_existence(m, n) for whether an equiangular tight frame exists"
         )
-    if name == "row-of-ones":
-        S = -_simplex_seidel(n)
-    elif name == "simplex":
-        S = _simplex_seidel(n)
-    elif name == "pentagon":
-        S = np.round(_pentagon_seidel()).astype(np.int64)
-    elif name == "paley":
-        S = paley_conference_matrix(n - 1)
-    elif name == "clebsch":
-        S = seidel_from_graph(clebsch_graph())
-    else:
-        S = seidel_from_graph(triangular_graph(8))
-    lam_r = -sqrt(m * (n - 1) / r)
-    spec = dict(seidel_spectrum(S))
-    if not any(abs(lam - lam_r) < 1e-6 and mult == r for lam, mult in spec.items()):
+    ones = np.ones((n, n), dtype=np.int64) - np.eye(n, dtype=np.int64)  # J - I
+    S = {
+        "row-of-ones": lambda: ones,
+        "simplex": lambda: -ones,
+        "pentagon": lambda: np.round(_pentagon_seidel()).astype(np.int64),
+        "paley": lambda: paley_conference_matrix(n - 1),
+        "clebsch": lambda: seidel_from_graph(clebsch_graph()),
+        "triangular-T8": lambda: seidel_from_graph(triangular_graph(8)),
+    }[name]()
+    lam_r, r = -sqrt(m * (n - 1) / (n - m)), n - m
+    if not any(abs(lam - lam_r) < 1e-6 and mult == r for lam, mult in seidel_spectrum(S)):
         S = -S
     return S
 
@@ -355,13 +346,6 @@ def _pentagon_seidel() -> FloatArray:
     S = (P - (r / n) * np.eye(n)) / b
     np.fill_diagonal(S, 0.0)
     return S
-
-
-def simplex_null_space(n: int) -> FloatArray:
-    """The unit null vector (1, ..., 1)/sqrt(n) as an (n, 1) matrix (r = 1, rho_i = 1/sqrt n)."""
-    if n < 2:
-        raise DesignError(f"the simplex needs n >= 2 joints; got {n}")
-    return np.full((n, 1), 1.0 / sqrt(n))
 
 
 def harmonic_null_space(n: int, r: int) -> FloatArray:
@@ -402,6 +386,12 @@ def etf_null_space(m: int, n: int) -> FloatArray:
     if has_seidel_construction(m, n) == "pentagon":
         return pentagon_null_space()
     return null_space_from_seidel(seidel_matrix(m, n), n - m)
+
+
+def equal_ft_null_space(m: int, n: int, f: int) -> FloatArray:
+    """The null space of ftpin's equally fault-tolerant m x n design for f failures: a
+    harmonic frame for f = 1 (:func:`harmonic_null_space`), else :func:`etf_null_space`."""
+    return harmonic_null_space(n, n - m) if f == 1 else etf_null_space(m, n)
 
 
 def orthonormal_complement(N: ArrayLike) -> FloatArray:

@@ -40,6 +40,7 @@ from numpy.typing import NDArray
 
 from ftpin.checks import check_int
 from ftpin.design import constructions as _con
+from ftpin.design.result import Result
 from ftpin.errors import DesignError
 from ftpin.indices import relative_manipulabilities, worst_case_bound
 
@@ -122,7 +123,7 @@ def _odd_int(x: float) -> bool:
 
 # --------------------------------------------------------------------------- results
 @dataclass(frozen=True)
-class EqualFTExistence:
+class EqualFTExistence(Result):
     """Whether an m x n Jacobian equally fault tolerant to f failures exists, and why.
 
     Attributes:
@@ -166,29 +167,6 @@ class EqualFTExistence:
     check_error: float | None = None
     search: str | None = None
 
-    def to_dict(self) -> dict[str, Any]:
-        """JSON-ready dictionary (keys as the attributes)."""
-        return {
-            "m": self.m,
-            "n": self.n,
-            "f": self.f,
-            "r": self.r,
-            "exists": self.exists,
-            "status": self.status,
-            "reason": self.reason,
-            "steps": list(self.steps),
-            "candidates": list(self.candidates),
-            "integer_candidates": list(self.integer_candidates),
-            "q": self.q,
-            "construction": self.construction,
-            "bound": self.bound,
-            "seidel_eigenvalues": None
-            if self.seidel_eigenvalues is None
-            else list(self.seidel_eigenvalues),
-            "check_error": self.check_error,
-            "search": self.search,
-        }
-
     def text(self) -> str:
         """Readable multi-line summary."""
         head = {
@@ -213,12 +191,13 @@ class EqualFTExistence:
 
 
 @dataclass(frozen=True)
-class EqualFTSummary:
+class EqualFTSummary(Result):
     """Equal fault tolerance for a task dimension m over every number of joints n.
 
     Attributes:
         m: Task dimension.
         f: Number of failures.
+        exists: Whether some n works.
         n_exists: Every n for which an equal design exists (None: unbounded, all n > m + f - 1).
         n_open: Every n left open.
         reason: One-paragraph answer.
@@ -229,52 +208,28 @@ class EqualFTSummary:
 
     m: int
     f: int
+    exists: bool = field(init=False)
     n_exists: tuple[int, ...] | None
     n_open: tuple[int, ...]
     reason: str
     candidates: tuple[int, ...]
     integer_candidates: tuple[int, ...]
-    entries: tuple[EqualFTExistence, ...] = field(default=())
+    entries: tuple[EqualFTExistence, ...] = ()
 
-    @property
-    def exists(self) -> bool:
-        """Whether some n works."""
-        return self.n_exists is None or bool(self.n_exists)
-
-    def to_dict(self) -> dict[str, Any]:
-        """JSON-ready dictionary."""
-        return {
-            "m": self.m,
-            "f": self.f,
-            "exists": self.exists,
-            "n_exists": None if self.n_exists is None else list(self.n_exists),
-            "n_open": list(self.n_open),
-            "reason": self.reason,
-            "candidates": list(self.candidates),
-            "integer_candidates": list(self.integer_candidates),
-            "entries": [e.to_dict() for e in self.entries],
-        }
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "exists", self.n_exists is None or bool(self.n_exists))
 
     def text(self) -> str:
         """Readable summary."""
-        lines = [self.reason]
-        for e in self.entries:
-            lines.append("")
-            lines.append(e.text())
-        return "\n".join(lines)
+        return "\n\n".join([self.reason, *(e.text() for e in self.entries)])
 
     def __str__(self) -> str:
         return self.text()
 
 
 # --------------------------------------------------------------------------- core decision
-def _verify(m: int, n: int, f: int, construction: str) -> float:
-    r = n - m
-    if construction == "harmonic":
-        N = _con.harmonic_null_space(n, r)
-    else:
-        N = _con.etf_null_space(m, n)
-    J = _con.task_jacobian_from_null_space(N)
+def _verify(m: int, n: int, f: int) -> float:
+    J = _con.task_jacobian_from_null_space(_con.equal_ft_null_space(m, n, f))
     err = 0.0
     for k in range(1, f + 1):
         rho = relative_manipulabilities(J, k)
@@ -328,7 +283,7 @@ def equal_ft_existence(
         verdict = _decide_two(m, n, steps)
     exists = {"exists": True, "none": False, "open": None}[verdict.status]
     construction = verdict.construction
-    err = _verify(m, n, f, construction) if (exists and verify and construction) else None
+    err = _verify(m, n, f) if (exists and verify and construction) else None
     searched: str | None = None
     q = verdict.q
     if f == 2 and m >= 2 and q is not None and _is_int(q) and n <= search_max_n:
@@ -539,35 +494,19 @@ def equal_ft_summary(m: int, f: int = 2) -> EqualFTSummary:
     f = check_int(f, "number of failures f", 1)
     cands = candidate_redundancies(m)
     ints = tuple(c for c in cands if _is_int(seidel_eigenvalue_sum(m, c)))
+    known: dict[str, Any] = {"m": m, "f": f, "n_open": (), "candidates": cands}
+    known["integer_candidates"] = ints
     if f == 1 or m == 1:
-        return EqualFTSummary(
-            m=m,
-            f=f,
-            n_exists=None,
-            n_open=(),
-            candidates=cands,
-            integer_candidates=ints,
-            reason=(
-                f"m = {m}, f = {f}: an equal design exists for every n >= m + f "
-                + ("(harmonic frames)." if f == 1 else "(the row of ones).")
-            ),
-            entries=(equal_ft_existence(m, m + f, f),),
-        )
+        how = "(harmonic frames)." if f == 1 else "(the row of ones)."
+        reason = f"m = {m}, f = {f}: an equal design exists for every n >= m + f {how}"
+        entry = equal_ft_existence(m, m + f, f)
+        return EqualFTSummary(**known, n_exists=None, reason=reason, entries=(entry,))
     if f >= 3:
         e = equal_ft_existence(m, m + f, f, verify=False)
-        return EqualFTSummary(
-            m=m,
-            f=f,
-            n_exists=(),
-            n_open=(),
-            candidates=cands,
-            integer_candidates=ints,
-            reason=e.reason,
-            entries=(e,),
-        )
+        return EqualFTSummary(**known, n_exists=(), reason=e.reason, entries=(e,))
     entries = [equal_ft_existence(m, m + r, 2) for r in ints if r >= 2]
     n_ex = tuple(e.n for e in entries if e.status == "exists")
-    n_open = tuple(e.n for e in entries if e.status == "open")
+    known["n_open"] = tuple(e.n for e in entries if e.status == "open")
     parts = [
         f"m = {m}, f = 2: r must divide m^2 (m - 1) = {m * m * (m - 1)} (5.7): candidates r = "
         f"{', '.join(map(str, cands))}; q (5.6) is an integer only for r = "
@@ -575,22 +514,12 @@ def equal_ft_summary(m: int, f: int = 2) -> EqualFTSummary:
         + (" (r = 1 cannot tolerate two failures)" if 1 in ints else "")
         + "."
     ]
-    for e in entries:
-        parts.append(f"r = {e.r} (n = {e.n}): {e.reason}")
+    parts += [f"r = {e.r} (n = {e.n}): {e.reason}" for e in entries]
     if n_ex:
         parts.append(f"Equal designs exist for n = {', '.join(map(str, n_ex))}.")
-    elif not n_open:
+    elif not known["n_open"]:
         parts.append(f"No {m} x n Jacobian is equally fault tolerant to two failures, for any n.")
-    return EqualFTSummary(
-        m=m,
-        f=f,
-        n_exists=n_ex,
-        n_open=n_open,
-        reason=" ".join(parts),
-        candidates=cands,
-        integer_candidates=ints,
-        entries=tuple(entries),
-    )
+    return EqualFTSummary(**known, n_exists=n_ex, reason=" ".join(parts), entries=tuple(entries))
 
 
 def existence_table(

@@ -33,7 +33,9 @@ from typing import Any
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from ftpin.checks import check_int, float_array, permutation_and_signs
+from ftpin.checks import check_int, permutation_and_signs
+from ftpin.design.lines import design_matrix
+from ftpin.design.result import Result
 from ftpin.errors import DesignError
 from ftpin.limits import MAX_FAMILY_ENTRIES, MAX_FAMILY_PERMUTATIONS, limit_error
 
@@ -56,32 +58,27 @@ PARALLEL_TOL: float = 1e-9
 
 
 def _lines(J: ArrayLike, tol: float = 1e-6) -> tuple[FloatArray, FloatArray]:
-    A = float_array(J, "the Jacobian")
-    if A.ndim != 2 or A.shape[0] != 6:
-        raise DesignError(
-            f"the structure family needs the 6 x n spatial Jacobian of joint lines; got shape "
-            f"{A.shape} (complete a 3 x n design first, e.g. with ftpin.design.realize)"
-        )
-    if not np.all(np.isfinite(A)):
-        raise DesignError("the Jacobian has non-finite entries")
-    n = A.shape[1]
-    if n < 2:
-        raise DesignError(f"a structure family needs at least 2 joints; got {n}")
+    """(moments, unit axes) of a 6 x n Jacobian of revolute joint lines, n >= 2."""
+    hint = (
+        " (the structure family needs the 6 x n spatial Jacobian of joint lines; complete a "
+        "3 x n design first, e.g. with ftpin.design.complete_jacobian)"
+    )
+    A = design_matrix(J, "the Jacobian", 6, hint)
+    if A.shape[1] < 2:
+        raise DesignError(f"a structure family needs at least 2 joints; got {A.shape[1]}")
     m, z = A[:3], A[3:]
-    zn = np.linalg.norm(z, axis=0)
-    for j in range(n):
+    zn, mz = np.linalg.norm(z, axis=0), (m * z).sum(axis=0)
+    for j in np.flatnonzero((zn < tol) | (np.abs(zn - 1) > tol) | (np.abs(mz) > tol))[:1]:
         if zn[j] < tol:
             raise DesignError(
                 f"column {j + 1} is a prismatic joint (zero angular part); the structure family "
                 "handles revolute joint lines only"
             )
-        if abs(zn[j] - 1) > tol or abs(float(m[:, j] @ z[:, j])) > tol:
-            raise DesignError(
-                f"column {j + 1} is not a revolute joint line (|z| = {zn[j]:.6g}, "
-                f"m.z = {float(m[:, j] @ z[:, j]):.3g}; need |z| = 1 and m.z = 0 within {tol:g})"
-            )
-    z = z / zn
-    return m, z
+        raise DesignError(
+            f"column {j + 1} is not a revolute joint line (|z| = {zn[j]:.6g}, "
+            f"m.z = {mz[j]:.3g}; need |z| = 1 and m.z = 0 within {tol:g})"
+        )
+    return m, z / zn
 
 
 def line_tables(J: ArrayLike) -> tuple[FloatArray, FloatArray, FloatArray]:
@@ -117,9 +114,7 @@ def structure_of(J: ArrayLike, perm: Sequence[int] | None = None) -> FloatArray:
     """
     twist, dist, tool = line_tables(J)
     n = twist.shape[0]
-    p = np.arange(n) if perm is None else np.asarray(perm)
-    if sorted(p.tolist()) != list(range(n)):
-        raise DesignError(f"perm must be a permutation of 0..{n - 1}; got {list(p)}")
+    p = np.arange(n) if perm is None else permutation_and_signs(perm, None, n)[0]
     out = np.zeros((n, 2))
     out[:-1, 0] = twist[p[:-1], p[1:]]
     out[:-1, 1] = dist[p[:-1], p[1:]]
@@ -131,11 +126,8 @@ def jacobian_variant(
     J: ArrayLike, perm: Sequence[int], signs: Sequence[int] | None = None
 ) -> FloatArray:
     """J[:, perm] with column k multiplied by signs[k]: same fault tolerance, another arm."""
-    A = float_array(J, "the Jacobian")
-    if A.ndim != 2:
-        raise DesignError(f"a Jacobian is 2-D (rows x joints); got shape {A.shape}")
-    n = A.shape[1]
-    p, s = permutation_and_signs(perm, signs, n)
+    A = design_matrix(J, "the Jacobian")
+    p, s = permutation_and_signs(perm, signs, A.shape[1])
     return A[:, p] * s[None, :]
 
 
@@ -167,7 +159,7 @@ class StructureGroup:
 
 
 @dataclass(frozen=True)
-class FamilyResult:
+class FamilyResult(Result):
     """Column permutations and sign flips of a design, grouped into structures.
 
     Attributes:
@@ -175,40 +167,25 @@ class FamilyResult:
         variants: n! 2^n column permutations with sign flips.
         permutations: n!.
         structures: Number of distinct structures among the examined permutations.
-        groups: The structures, most frequent first, at most ``limit`` of them.
         decimals: Rounding used to compare parameters (degrees and metres).
         method: ``"enumerated"`` (every permutation) or ``"sampled"`` (``examined`` distinct
             permutations drawn uniformly with ``seed``; counts are among those).
         examined: Distinct permutations examined (n! when enumerated).
         seed: The random seed of a sampled family (None when enumerated).
         limit: The bound on ``groups`` (None: every structure found).
+        groups: The structures, most frequent first, at most ``limit`` of them.
     """
 
     n: int
     variants: int
     permutations: int
     structures: int
-    groups: tuple[StructureGroup, ...]
     decimals: int
-    method: str = "enumerated"
-    examined: int = 0
-    seed: int | None = None
-    limit: int | None = None
-
-    def to_dict(self) -> dict[str, Any]:
-        """JSON-ready dictionary."""
-        return {
-            "n": self.n,
-            "variants": self.variants,
-            "permutations": self.permutations,
-            "structures": self.structures,
-            "decimals": self.decimals,
-            "method": self.method,
-            "examined": self.examined,
-            "seed": self.seed,
-            "limit": self.limit,
-            "groups": [g.to_dict() for g in self.groups],
-        }
+    method: str
+    examined: int
+    seed: int | None
+    limit: int | None
+    groups: tuple[StructureGroup, ...]
 
     def _summary(self) -> str:
         if self.method == "enumerated":
@@ -366,43 +343,17 @@ def structure_family(
         keys.append(np.round(k, decimals) + 0.0)  # + 0.0 turns -0.0 into 0.0
     allp, allk = np.concatenate(perms), np.concatenate(keys)
     _, first, counts = np.unique(_rows_as_void(allk), return_index=True, return_counts=True)
-    order = np.lexsort((first, -counts))  # most frequent first, then the first seen
-    return _result(n, allp, allk, first, counts, order, decimals, kind, seed, limit)
-
-
-def _result(
-    n: int,
-    perms: NDArray[np.intp],
-    keys: FloatArray,
-    first: NDArray[np.intp],
-    counts: NDArray[np.intp],
-    order: NDArray[np.intp],
-    decimals: int,
-    method: str,
-    seed: int,
-    limit: int | None,
-) -> FamilyResult:
-    shown = order if limit is None else order[:limit]
-    flips = 2**n
-    rows = keys[first[shown]]
+    shown = np.lexsort((first, -counts))[:limit]  # most frequent first, then the first seen
+    rows = allk[first[shown]]
     links = np.zeros((len(shown), n, 2))
     links[:, :-1, 0] = rows[:, : n - 1]
     links[:, :-1, 1] = rows[:, n - 1 : 2 * (n - 1)]
     links[:, -1, 1] = rows[:, -1]
-    reps = perms[first[shown]].tolist()
     groups = [
-        StructureGroup(links=L, permutations=c, variants=c * flips, representative=tuple(r))
-        for L, c, r in zip(links, counts[shown].tolist(), reps, strict=True)
+        StructureGroup(links=L, permutations=c, variants=c * 2**n, representative=tuple(r))
+        for L, c, r in zip(links, counts[shown].tolist(), allp[first[shown]].tolist(), strict=True)
     ]
-    return FamilyResult(
-        n=n,
-        variants=factorial(n) * flips,
-        permutations=factorial(n),
-        structures=len(counts),
-        groups=tuple(groups),
-        decimals=decimals,
-        method=method,
-        examined=len(perms),
-        seed=seed if method == "sampled" else None,
-        limit=limit,
-    )
+    seed_used = seed if kind == "sampled" else None
+    total = factorial(n)
+    facts = (n, total * 2**n, total, len(counts), decimals, kind, len(allp), seed_used, limit)
+    return FamilyResult(*facts, tuple(groups))

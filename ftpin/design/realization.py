@@ -1,4 +1,4 @@
-"""The realisation of an abstract task Jacobian: valid joint lines with the same null space.
+"""The realisation of an abstract task Jacobian: joint lines with its null space, and the arm.
 
 Fault tolerance depends only on null(J) (docs/theory.md §2), so an abstract m x n design J0 may be
 replaced by A J0 for any invertible m x m A. To be a manipulator, the task rows must be
@@ -18,6 +18,10 @@ rows of a spatial Jacobian whose columns are joint lines (docs/theory.md §5): a
   and A is well conditioned. The search is deterministic given ``seed``; when it finds
   nothing it says so (``found=False``) with the best residual reached.
 
+:func:`design_arm` turns the realised lines into a standard DH table
+(:func:`ftpin.design.synthesis.table_from_lines`) and packages it as a
+:class:`~ftpin.design.design.Design`.
+
 Counting (m = 6, all revolute): A has 36 entries, rigid motions and a length scale leave
 lines valid (7 dimensions), and each column adds 2 equations, so a generic 6 x n null space
 is realisable only for 2n <= 29 (n <= 14). The Clebsch design (6, 16) needs 32 > 29: the
@@ -36,17 +40,23 @@ the length unit).
 
 from __future__ import annotations
 
+import dataclasses
 from dataclasses import dataclass
 from math import sqrt
-from typing import Any
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from ftpin.checks import check_int, float_array
-from ftpin.design.synthesis import perpendicular
+from ftpin.checks import check_int
+from ftpin.design.design import Design, matrix_design
+from ftpin.design.existence import EqualFTExistence, check_mnf
+from ftpin.design.lines import design_matrix, line_residuals, perpendicular
+from ftpin.design.result import Result
+from ftpin.design.synthesis import table_from_lines
+from ftpin.dh import check_joint_types
 from ftpin.errors import DesignError
-from ftpin.indices import SINGULAR_RTOL
+from ftpin.indices import SINGULAR_RTOL, null_projector, worst_case
+from ftpin.io.urdf.links import LinkTubes
 from ftpin.tasks import Task
 
 __all__ = [
@@ -54,9 +64,8 @@ __all__ = [
     "LINE_RESIDUAL_TOL",
     "Realization",
     "check_design",
-    "line_residuals",
+    "design_arm",
     "realization_tradeoff",
-    "realize",
     "realize_jacobian",
 ]
 
@@ -69,36 +78,8 @@ COND_LIMIT: float = 1e8
 """Largest accepted condition number of the left factor A."""
 
 
-def line_residuals(J: ArrayLike, joint_types: str | None = None) -> FloatArray:
-    """Per-column violation of the joint-line conditions of a 6 x n spatial Jacobian.
-
-    Revolute: max(| |z|^2 - 1 |, |m . z|); prismatic: max(|z_ang|, | |v|^2 - 1 |).
-
-    Raises:
-        DesignError: Not a finite 6 x n matrix, or ``joint_types`` not n letters R/P.
-    """
-    A = float_array(J, "spatial Jacobian")
-    if A.ndim != 2 or A.shape[0] != 6:
-        raise DesignError(f"a spatial Jacobian has 6 rows; got shape {A.shape}")
-    if not np.all(np.isfinite(A)):
-        raise DesignError("the spatial Jacobian has non-finite entries (NaN or inf)")
-    n = A.shape[1]
-    types = "R" * n if joint_types is None else joint_types
-    if not isinstance(types, str) or len(types) != n or set(types.upper()) - {"R", "P"}:
-        raise DesignError(f"joint_types must be {n} letters R or P; got {joint_types!r}")
-    types = types.upper()
-    out = np.empty(n)
-    for j, t in enumerate(types):
-        v, w = A[:3, j], A[3:, j]
-        if t == "P":
-            out[j] = max(float(np.max(np.abs(w))), abs(float(v @ v) - 1))
-        else:
-            out[j] = max(abs(float(w @ w) - 1), abs(float(v @ w)))
-    return out
-
-
 @dataclass(frozen=True)
-class Realization:
+class Realization(Result):
     """A spatial Jacobian of joint lines whose task rows have a given null space.
 
     Attributes:
@@ -130,21 +111,6 @@ class Realization:
         """(m, n) the task rows of :attr:`jacobian`."""
         return self.jacobian[list(self.task.indices)]
 
-    def to_dict(self) -> dict[str, Any]:
-        """JSON-ready dictionary."""
-        return {
-            "found": self.found,
-            "jacobian": self.jacobian.tolist(),
-            "task": list(self.task.rows),
-            "left_factor": self.left_factor.tolist(),
-            "joint_types": self.joint_types,
-            "residual": self.residual,
-            "condition": self.condition,
-            "method": self.method,
-            "attempts": self.attempts,
-            "message": self.message,
-        }
-
 
 def check_design(J0: ArrayLike, task: Task) -> FloatArray:
     """The design J0 as a float (m, n) array for ``task``, refused when it cannot be realised.
@@ -154,9 +120,7 @@ def check_design(J0: ArrayLike, task: Task) -> FloatArray:
             non-finite entries, or it is singular (rank < m, tolerance
             :data:`ftpin.indices.SINGULAR_RTOL` x sigma_max).
     """
-    A = float_array(J0, "the design Jacobian")
-    if A.ndim != 2:
-        raise DesignError(f"the design Jacobian must be a 2-D m x n matrix; got shape {A.shape}")
+    A = design_matrix(J0, "the design Jacobian")
     m, n = A.shape
     if m != task.m:
         raise DesignError(
@@ -164,8 +128,6 @@ def check_design(J0: ArrayLike, task: Task) -> FloatArray:
         )
     if n <= m:
         raise DesignError(f"the design needs more joints than task rows; got {m} x {n}")
-    if not np.all(np.isfinite(A)):
-        raise DesignError("the design Jacobian has non-finite entries")
     s = np.linalg.svd(A, compute_uv=False)
     if s[-1] <= SINGULAR_RTOL * s[0]:
         raise DesignError(
@@ -175,11 +137,21 @@ def check_design(J0: ArrayLike, task: Task) -> FloatArray:
     return A
 
 
-def _joint_types(joint_types: str | None, n: int) -> str:
-    types = "R" * n if joint_types is None else str(joint_types).strip().upper()
-    if len(types) != n or any(t not in "RP" for t in types):
-        raise DesignError(f"joint_types must be {n} letters R or P; got {joint_types!r}")
-    return types
+def _split(T: Task) -> tuple[list[int], list[int]]:
+    """The task rows of the spatial Jacobian and the free rows (the others)."""
+    return list(T.indices), [i for i in range(6) if i not in T.indices]
+
+
+def _lines(
+    x: FloatArray, J0: FloatArray, task_idx: list[int], free_idx: list[int]
+) -> tuple[FloatArray, FloatArray]:
+    """(L, A) of the unknowns x = (A, free rows): L[task rows] = A J0, L[free rows] = F."""
+    m, n = J0.shape
+    A = x[: m * m].reshape(m, m)
+    L = np.empty((6, n))
+    L[task_idx] = A @ J0
+    L[free_idx] = x[m * m :].reshape(len(free_idx), n)
+    return L, A
 
 
 def _residual_vector(
@@ -191,22 +163,15 @@ def _residual_vector(
     reg: float,
     x0: FloatArray,
 ) -> FloatArray:
-    m, n = J0.shape
-    A = x[: m * m].reshape(m, m)
-    F = x[m * m :].reshape(len(free_idx), n)
-    L = np.empty((6, n))
-    L[task_idx] = A @ J0
-    L[free_idx] = F
+    L, _ = _lines(x, J0, task_idx, free_idx)
     v, w = L[:3], L[3:]
-    res = []
     isP = np.array([t == "P" for t in types])
     isR = ~isP
+    res = []
     if isR.any():
-        res.append((w[:, isR] ** 2).sum(axis=0) - 1.0)
-        res.append((v[:, isR] * w[:, isR]).sum(axis=0))
+        res += [(w[:, isR] ** 2).sum(axis=0) - 1.0, (v[:, isR] * w[:, isR]).sum(axis=0)]
     if isP.any():
-        res.append(w[:, isP].ravel())
-        res.append((v[:, isP] ** 2).sum(axis=0) - 1.0)
+        res += [w[:, isP].ravel(), (v[:, isP] ** 2).sum(axis=0) - 1.0]
     if reg > 0:
         res.append(reg * (x - x0))
     return np.concatenate(res)
@@ -277,39 +242,38 @@ def _closed_form(A0: FloatArray, T: Task, types: str, moments: str) -> Realizati
     return None
 
 
+_TOLS = {"method": "trf", "xtol": 1e-15, "ftol": 1e-15, "gtol": 1e-15}
+"""scipy ``least_squares`` options of the realisation searches."""
+
+
 def _least_squares(A0: FloatArray, T: Task, types: str, seed: int, restarts: int) -> Realization:
     """Nonlinear least squares on A and the free rows from ``restarts`` seeded starts."""
     from scipy.optimize import least_squares  # scipy loads slowly; only this search needs it
 
     m, n = A0.shape
-    task_idx = list(T.indices)
-    free_idx = [i for i in range(6) if i not in task_idx]
+    task_idx, free_idx = _split(T)
     rng = np.random.default_rng(seed)
-    best: tuple[float, FloatArray, FloatArray] | None = None
-    attempts = 0
+    best: tuple[float, FloatArray, FloatArray] = (np.inf, np.empty(0), np.empty(0))
     rms = sqrt(float(np.mean((A0**2).sum(axis=0))))
-    tols = {"method": "trf", "xtol": 1e-15, "ftol": 1e-15, "gtol": 1e-15, "max_nfev": 2000}
-    for _ in range(restarts):
+    args = (A0, task_idx, free_idx, types)
+    attempts = 0
+    while attempts < restarts:
         attempts += 1
         Q, _r = np.linalg.qr(rng.standard_normal((m, m)))
         A_init = Q / rms * rng.uniform(0.5, 1.0)
         F_init = rng.standard_normal((len(free_idx), n)) * 0.5
         x0 = np.concatenate([A_init.ravel(), F_init.ravel()])
-        args = (A0, task_idx, free_idx, types)
-        sol = least_squares(_residual_vector, x0, args=(*args, 1e-3, x0), **tols)
-        sol = least_squares(_residual_vector, sol.x, args=(*args, 0.0, sol.x), **tols)
-        A = sol.x[: m * m].reshape(m, m)
-        L = np.empty((6, n))
-        L[task_idx] = A @ A0
-        L[free_idx] = sol.x[m * m :].reshape(len(free_idx), n)
+        sol = least_squares(_residual_vector, x0, args=(*args, 1e-3, x0), max_nfev=2000, **_TOLS)
+        x = least_squares(
+            _residual_vector, sol.x, args=(*args, 0.0, sol.x), max_nfev=2000, **_TOLS
+        ).x
+        L, A = _lines(x, A0, task_idx, free_idx)
         res = float(np.max(line_residuals(L, types)))
         score = res if float(np.linalg.cond(A)) <= COND_LIMIT else np.inf
-        if best is None or score < best[0]:
+        if not best[1].size or score < best[0]:
             best = (score, L, A)
         if score <= LINE_RESIDUAL_TOL:
             break
-    if best is None:  # pragma: no cover - restarts >= 1 is checked by the caller
-        raise DesignError("the realisation search needs at least one start")
     note = f"least squares on A ({m} x {m}) and {len(free_idx)} free row(s), seed {seed}"
     return _judged(best[1], best[2], T, types, "least-squares", attempts, note)
 
@@ -345,15 +309,26 @@ def realize_jacobian(
     """
     T = Task.parse(task)
     A0 = check_design(J0, T)
-    types = _joint_types(joint_types, A0.shape[1])
+    return _realize(A0, T, *_search(A0.shape[1], joint_types, moments, seed, restarts))
+
+
+def _search(
+    n: int, joint_types: str | None, moments: str, seed: int, restarts: int
+) -> tuple[str, str, int, int]:
+    """The checked search options of a design of n joints: (types, moments, seed, restarts)."""
+    types = check_joint_types(joint_types or "R" * n, n)
     if moments not in ("unit", "zero"):
         raise DesignError(f"unknown moments {moments!r}; valid: unit, zero")
     restarts = check_int(restarts, "restarts", 1, limit="MAX_RESTARTS", unit="starts")
-    seed = check_int(seed, "seed", 0)
+    return types, moments, check_int(seed, "seed", 0), restarts
+
+
+def _realize(
+    A0: FloatArray, T: Task, types: str, moments: str, seed: int, restarts: int
+) -> Realization:
+    """:func:`realize_jacobian` of checked arguments."""
     closed = _closed_form(A0, T, types, moments)
-    if closed is not None:
-        return closed
-    return _least_squares(A0, T, types, seed, restarts)
+    return closed if closed is not None else _least_squares(A0, T, types, seed, restarts)
 
 
 def realization_tradeoff(
@@ -384,37 +359,79 @@ def realization_tradeoff(
     T = Task.parse(task)
     A0 = check_design(J0, T)
     m, n = A0.shape
-    types = _joint_types(joint_types, n)
-    restarts = check_int(restarts, "restarts", 1, limit="MAX_RESTARTS", unit="starts")
-    task_idx = list(T.indices)
-    free_idx = [i for i in range(6) if i not in task_idx]
-    k = m * m
+    types, _, seed, restarts = _search(n, joint_types, "unit", seed, restarts)
+    task_idx, free_idx = _split(T)
 
     def fun(x: FloatArray, w: float) -> FloatArray:
         base = _residual_vector(x, A0, task_idx, free_idx, types, 0.0, x)
-        s = np.linalg.svd(x[:k].reshape(m, m), compute_uv=False)
+        s = np.linalg.svd(x[: m * m].reshape(m, m), compute_uv=False)
         return np.concatenate([base, w * np.log(s / np.exp(np.mean(np.log(s))))])
 
-    rng = np.random.default_rng(check_int(seed, "seed", 0))
+    rng = np.random.default_rng(seed)
     rms = sqrt(float(np.mean((A0**2).sum(axis=0))))
     best: dict[float, tuple[float, float]] = {}
     for _ in range(restarts):
         Q, _r = np.linalg.qr(rng.standard_normal((m, m)))
         x = np.concatenate([(Q / rms).ravel(), 0.5 * rng.standard_normal(len(free_idx) * n)])
         for w in weights:
-            x = least_squares(
-                fun, x, args=(w,), method="trf", xtol=1e-15, ftol=1e-15, gtol=1e-15, max_nfev=3000
-            ).x
-            L = np.empty((6, n))
-            L[task_idx] = x[:k].reshape(m, m) @ A0
-            L[free_idx] = x[k:].reshape(len(free_idx), n)
-            res = float(np.max(line_residuals(L, types)))
-            cond = float(np.linalg.cond(x[:k].reshape(m, m)))
+            x = least_squares(fun, x, args=(w,), max_nfev=3000, **_TOLS).x
+            L, A = _lines(x, A0, task_idx, free_idx)
+            res, cond = float(np.max(line_residuals(L, types))), float(np.linalg.cond(A))
             if w not in best or res < best[w][0]:
                 best[w] = (res, cond)
     return tuple((w, *best[w]) for w in weights)
 
 
-realize = realize_jacobian
-"""Alias of :func:`realize_jacobian` (prefer that name: a package-level ``realize`` would
-shadow the module ``ftpin.design.realize``)."""
+def design_arm(
+    J: ArrayLike,
+    task: str | Task,
+    f: int,
+    *,
+    name: str,
+    reason: str = "",
+    exists: EqualFTExistence | None = None,
+    joint_types: str | None = None,
+    moments: str = "unit",
+    seed: int = 0,
+    restarts: int = 20,
+    robot_name: str = "ftpin_arm",
+    tubes: LinkTubes | None = None,
+) -> Design:
+    """Realise an abstract m x n design as an arm (lines -> standard DH) and package it.
+
+    The task rows of the realised spatial Jacobian have the null space of J (checked to
+    1e-9); when no realisation is found the Design has ``table=None`` and says why.
+    ``tubes`` (default :class:`~ftpin.io.urdf.links.LinkTubes`) is what the emitted links
+    are made of.
+
+    Raises:
+        DesignError: A bad or singular J, or f outside 1..n - m (f > n - m leaves fewer
+            joints than task dimensions).
+    """
+    T = Task.parse(task)
+    J0 = check_design(J, T)
+    _, _, f = check_mnf(J0.shape[0], J0.shape[1], f)
+    real = _realize(J0, T, *_search(J0.shape[1], joint_types, moments, seed, restarts))
+    note = (f"realisation: {real.message}",)
+    unrealised = matrix_design(
+        name, T, J0, f, exists=exists, reason=reason, notes=note, tubes=tubes
+    )
+    if not real.found:
+        return unrealised
+    P0 = null_projector(J0)
+    P1 = null_projector(real.task_jacobian)
+    if float(np.max(np.abs(P0 - P1))) > 1e-9:  # pragma: no cover - guarded by construction
+        raise DesignError("internal: the realised task rows lost the design's null space")
+    table = table_from_lines(real.jacobian, real.joint_types, name=robot_name)
+    q_nom = table.q_nominal
+    if float(np.max(np.abs(table.jacobian(q_nom) - real.jacobian))) > 1e-9:  # pragma: no cover
+        raise DesignError("internal: the DH table does not reproduce the realised lines")
+    return dataclasses.replace(
+        unrealised,
+        task_jacobian=real.task_jacobian,
+        jacobian=real.jacobian,
+        value=float(worst_case(real.task_jacobian, f).value),
+        table=table,
+        q_nominal=q_nom,
+        realized=True,
+    )

@@ -28,7 +28,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from ftpin.checks import float_array
+from ftpin.design.lines import design_matrix
 from ftpin.design.synthesis import dh_from_jacobian, table_from_lines
 from ftpin.dh import DHTable, rot_x
 from ftpin.errors import DesignError
@@ -72,9 +72,7 @@ def _joint(j: int, n: int) -> int:
 
 def flip_columns(J: ArrayLike, columns: Iterable[int]) -> FloatArray:
     """J with the given (0-based) columns negated."""
-    A = float_array(J, "the Jacobian").copy()
-    if A.ndim != 2:
-        raise DesignError(f"a Jacobian is 2-D, got shape {A.shape}")
+    A = design_matrix(J, "the Jacobian")
     for j in columns:
         A[:, _joint(j, A.shape[1])] *= -1.0
     return A
@@ -82,10 +80,8 @@ def flip_columns(J: ArrayLike, columns: Iterable[int]) -> FloatArray:
 
 def permute_columns(J: ArrayLike, order: Sequence[int]) -> FloatArray:
     """J with columns reordered: new column k is old column ``order[k]``."""
-    A = float_array(J, "the Jacobian")
-    if A.ndim != 2:
-        raise DesignError(f"a Jacobian is 2-D, got shape {A.shape}")
-    return A[:, _order(order, A.shape[1])].copy()
+    A = design_matrix(J, "the Jacobian")
+    return A[:, _order(order, A.shape[1])]
 
 
 def _table(table: object) -> DHTable:

@@ -1,12 +1,10 @@
-"""From a Jacobian to a manipulator: joint lines, their projection, and standard DH synthesis.
+"""From a Jacobian to a manipulator: the completion of 3 x n designs and standard DH synthesis.
 
-A spatial Jacobian column (rows vx vy vz wx wy wz, tool point as origin, world axes) of a
-revolute joint is the Plücker line of the joint axis, (m_i; z_i) with |z_i| = 1 and
-m_i = p_i x z_i, so m_i . z_i = 0 (docs/theory.md §5); a prismatic joint's column is
-(z_i; 0). A 3 x n positional or orientational design fixes one block and is completed column
-by column (docs/theory.md §5, dissertation (5.10)/(5.11)). Consecutive axis lines then give
-the standard DH table (common normals, with the parallel and intersecting special cases),
-and the table's base transform places frame 0 so that the table's Jacobian at the nominal
+The columns of a spatial Jacobian are joint lines (:mod:`ftpin.design.lines`,
+docs/theory.md §5). A 3 x n positional or orientational design fixes one block and is
+completed column by column (dissertation (5.10)/(5.11)). Consecutive axis lines then give the
+standard DH table (common normals, with the parallel and intersecting special cases), and
+the table's base transform places frame 0 so that the table's Jacobian at the nominal
 configuration *is* the given one, in the frame it was written in.
 
 Tolerances:
@@ -26,13 +24,16 @@ from __future__ import annotations
 import math
 import warnings
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from ftpin.checks import check_int, float_array
-from ftpin.dh import DHTable
-from ftpin.errors import DesignError, FtpinWarning
+from ftpin.design.errors import LineProjectionWarning, SingularDesignWarning
+from ftpin.design.lines import design_matrix, joint_lines, perpendicular
+from ftpin.dh import CONVENTIONS, DHTable, check_joint_types
+from ftpin.errors import DesignError
 from ftpin.indices import SINGULAR_RTOL
 from ftpin.tasks import task_rows
 
@@ -41,14 +42,10 @@ __all__ = [
     "GEOMETRY_TOL",
     "KINDS",
     "LINE_TOL",
-    "LineProjectionWarning",
-    "SingularDesignWarning",
     "Synthesis",
     "complete_jacobian",
     "dh_from_jacobian",
     "dh_from_lines",
-    "nearest_line",
-    "perpendicular",
     "synthesize",
     "table_from_lines",
 ]
@@ -68,14 +65,6 @@ KINDS: dict[str, tuple[int, ...]] = {
     kind: task_rows(kind) for kind in ("spatial", "position", "orientation")
 }
 """Design kinds and the rows of the spatial Jacobian the design fixes (:mod:`ftpin.tasks`)."""
-
-
-class LineProjectionWarning(FtpinWarning):
-    """Input columns were not exact joint lines and were replaced by the nearest lines."""
-
-
-class SingularDesignWarning(FtpinWarning):
-    """The design Jacobian is rank deficient (emitted anyway because it was asked)."""
 
 
 @dataclass(frozen=True, eq=False)
@@ -110,162 +99,8 @@ class Synthesis:
         return float(np.max(self.projection)) if self.projection.size else 0.0
 
 
-# ---------------------------------------------------------------------- lines
 def _unit(v: FloatArray) -> FloatArray:
     return v / np.linalg.norm(v)
-
-
-def perpendicular(v: FloatArray) -> FloatArray:
-    """A deterministic unit vector perpendicular to v: v x e_k, e_k least aligned with v
-    (e_z when |v| < 1e-12, where every direction is perpendicular).
-
-    Args:
-        v: (3,) any vector.
-    """
-    if np.linalg.norm(v) < 1e-12:
-        return np.array([0.0, 0.0, 1.0])
-    k = int(np.argmin(np.abs(v)))
-    e = np.zeros(3)
-    e[k] = 1.0
-    return _unit(np.cross(v, e))
-
-
-def nearest_line(moment: ArrayLike, axis: ArrayLike) -> tuple[FloatArray, FloatArray, float]:
-    """The Plücker line (m', z') nearest to (m, z): |z'| = 1, m' . z' = 0.
-
-    Minimises |m' - m|^2 + |z' - z|^2. For fixed z' the best m' is m - (m . z') z', leaving
-    min over unit z' of z'^T (m m^T) z' - 2 z . z'; its stationary points are
-    z' = (m m^T + mu I)^-1 z with mu >= 0 solving |z'| = 1 (the secular equation, solved
-    by bisection to machine precision).
-
-    Args:
-        moment: (3,) m [m].
-        axis: (3,) z [-].
-
-    Returns:
-        (m', z', distance).
-
-    Raises:
-        DesignError: z = 0 and m = 0 (no direction to project to).
-    """
-    m = float_array(moment, "moment")
-    z = float_array(axis, "axis")
-    if m.shape != (3,) or z.shape != (3,):
-        raise DesignError(f"a line's moment and axis are 3-vectors; got {m.shape}, {z.shape}")
-    if not (np.all(np.isfinite(m)) and np.all(np.isfinite(z))):
-        raise DesignError("a line's moment and axis must be finite")
-    if np.linalg.norm(z) == 0.0:
-        raise DesignError("a zero axis has no nearest joint line")
-    mm = float(m @ m)
-    if mm == 0.0:
-        zp = _unit(z)
-        return np.zeros(3), zp, float(np.linalg.norm(zp - z))
-    mh = m / math.sqrt(mm)
-    b_m = float(z @ mh)
-    b_perp = z - b_m * mh
-    bp = float(np.linalg.norm(b_perp))
-
-    def norm2(mu: float) -> float:
-        return (bp / mu) ** 2 + (b_m / (mm + mu)) ** 2 if mu > 0 else math.inf
-
-    if bp < 1e-300:
-        # z parallel to m: z' must leave the m direction; pick the perpendicular closest.
-        zp = perpendicular(m)
-        mp = m - (m @ zp) * zp
-        return mp, zp, float(math.sqrt(np.sum((mp - m) ** 2) + np.sum((zp - z) ** 2)))
-    lo, hi = 0.0, max(1.0, bp + abs(b_m))
-    while norm2(hi) > 1.0:
-        hi *= 2.0
-    for _ in range(200):
-        mid = 0.5 * (lo + hi)
-        if mid in (lo, hi):
-            break
-        if norm2(mid) > 1.0:
-            lo = mid
-        else:
-            hi = mid
-    mu = hi
-    zp = b_perp / mu + (b_m / (mm + mu)) * mh
-    zp = _unit(zp)
-    mp = m - (m @ zp) * zp
-    dist = float(math.sqrt(np.sum((mp - m) ** 2) + np.sum((zp - z) ** 2)))
-    return mp, zp, dist
-
-
-def _classify(col: FloatArray, tol: float, j: int, forced: str | None) -> str:
-    v, w = col[:3], col[3:]
-    nw, nv = float(np.linalg.norm(w)), float(np.linalg.norm(v))
-    if forced is not None:
-        return forced
-    if nw > 0.5:  # an angular part: revolute (its size is checked by the projection)
-        return "R"
-    if nw <= tol and nv > 0.5:
-        return "P"
-    raise DesignError(
-        f"Jacobian column {j + 1} = {np.array2string(col, precision=4)} is not a joint line: "
-        f"a revolute column is (m; z) with |z| = 1 and m . z = 0, a prismatic one (z; 0) with "
-        f"|z| = 1 (|angular part| = {nw:.4g}, |linear part| = {nv:.4g})"
-    )
-
-
-def _project_columns(
-    J: FloatArray, types: str, tol: float, kind: str = "spatial"
-) -> tuple[FloatArray, FloatArray]:
-    """Replace every column by a valid joint line; returns (lines, distances).
-
-    ``kind="spatial"``: the nearest line (:func:`nearest_line`). For a completed 3 x n design
-    the design block is changed as little as the line condition needs and the completion
-    absorbs the rest: ``"orientation"`` normalises the axis z and removes the axis component
-    from the moment; ``"position"`` keeps the moment and makes the axis a unit vector
-    perpendicular to it.
-    """
-    out = np.empty_like(J)
-    dist = np.zeros(J.shape[1])
-    for j, t in enumerate(types):
-        col = J[:, j]
-        if t == "R":
-            if np.linalg.norm(col[3:]) == 0.0:
-                raise DesignError(
-                    f"Jacobian column {j + 1}: revolute joint with a zero axis "
-                    f"(angular part 0); a revolute column needs |z| = 1"
-                )
-            m, z = col[:3], col[3:]
-            if kind == "orientation":
-                nz = float(np.linalg.norm(z))
-                zp = z.copy() if abs(nz - 1.0) <= 4e-16 else z / nz  # the design, kept
-                mp = m - (m @ zp) * zp
-            elif kind == "position":
-                mp = m.copy()
-                mm = float(m @ m)
-                zr = z - (z @ m) / mm * m if mm > 0 else z
-                if np.linalg.norm(zr) <= 1e-12 * max(1.0, float(np.linalg.norm(z))):
-                    raise DesignError(
-                        f"column {j + 1}: the completing axis is parallel to the design's "
-                        f"linear velocity; a revolute axis must be perpendicular to it"
-                    )
-                zp = _unit(zr)
-            else:
-                mp, zp, _ = nearest_line(m, z)
-            out[:3, j], out[3:, j] = mp, zp
-        else:
-            if np.linalg.norm(col[:3]) == 0.0:
-                raise DesignError(
-                    f"Jacobian column {j + 1}: prismatic joint with a zero "
-                    f"direction; a prismatic column is (z; 0) with |z| = 1"
-                )
-            zp = _unit(col[:3])
-            out[:3, j], out[3:, j] = zp, 0.0
-        dd = float(np.linalg.norm(out[:, j] - col))
-        dist[j] = dd
-        if dd > tol:
-            what = "|z| = 1 and m . z = 0" if t == "R" else "unit direction and zero angular part"
-            raise DesignError(
-                f"Jacobian column {j + 1} ({'revolute' if t == 'R' else 'prismatic'}) is "
-                f"{dd:.3g} away from the nearest joint line ({what}); at most tol = {tol:g} "
-                f"is accepted (|z| = {np.linalg.norm(col[3:] if t == 'R' else col[:3]):.6g}, "
-                f"m . z = {float(col[:3] @ col[3:]):.3g})"
-            )
-    return out, dist
 
 
 # ---------------------------------------------------------------------- completion
@@ -304,73 +139,10 @@ def complete_jacobian(
         DesignError: Not a finite matrix of the kind's rows, ``joint_types`` not n letters
             R/P, or a bad complement.
     """
-    A = float_array(J, "design Jacobian")
     k = _kind(kind)
-    if A.ndim != 2 or A.shape[0] != len(KINDS[k]):
-        raise DesignError(
-            f"a {k} design Jacobian has {len(KINDS[k])} rows (one column per joint); "
-            f"got shape {A.shape}"
-        )
-    if not np.all(np.isfinite(A)):
-        raise DesignError("the design Jacobian has non-finite entries (NaN or inf)")
-    if k == "spatial":
-        if complement is not None:
-            raise DesignError(
-                "a spatial (6 x n) design is complete: a complement completes a 3 x n "
-                "position or orientation design (kind='position' or 'orientation')"
-            )
-        return A.copy()
-    n = A.shape[1]
-    types = "R" * n if joint_types is None else joint_types
-    if not isinstance(types, str) or len(types) != n or set(types.upper()) - {"R", "P"}:
-        raise DesignError(f"joint_types must be {n} letters R or P; got {joint_types!r}")
-    types = types.upper()
-    out = np.zeros((6, n))
-    if isinstance(complement, str):
-        mode = complement.strip().lower()
-        valid = ("wrist", "unit") if k == "orientation" else ("unit",)
-        if mode not in valid:
-            raise DesignError(
-                f"unknown complement {complement!r} for a {k} design; valid: "
-                f"{', '.join(valid)} or a 3 x n array"
-            )
-        complement = None
-    else:
-        mode = "wrist" if k == "orientation" else "unit"
-    C = None
-    if complement is not None:
-        C = float_array(complement, "complement")
-        if C.shape != (3, n):
-            raise DesignError(
-                f"complement has shape {C.shape}; a 3 x {n} design needs a (3, {n}) complement"
-            )
-        if not np.all(np.isfinite(C)):
-            raise DesignError("complement has non-finite values")
-    if k == "orientation":
-        if "P" in types:
-            raise DesignError(
-                "an orientational design has only revolute joints (a prismatic "
-                "joint does not rotate the tool); drop joint_types or use 'R'"
-            )
-        out[3:] = A
-        if C is not None:
-            out[:3] = C
-        elif mode == "unit":
-            for j in range(n):
-                z = A[:, j]
-                out[:3, j] = perpendicular(z) if np.linalg.norm(z) > 0 else 0.0
-        return out
-    out[:3] = A
-    for j, t in enumerate(types):
-        if t == "P":
-            out[3:, j] = 0.0
-            continue
-        if C is not None:
-            out[3:, j] = C[:, j]
-            continue
-        v = A[:, j]
-        out[3:, j] = perpendicular(v)
-    return out
+    A = design_matrix(J, f"a {k} design Jacobian", len(KINDS[k]))
+    types = check_joint_types(joint_types or "R" * A.shape[1], A.shape[1])
+    return _complete(A, k, *_completion(k, complement, types, A.shape[1]), types)
 
 
 def _kind(kind: str) -> str:
@@ -378,6 +150,59 @@ def _kind(kind: str) -> str:
     if k not in KINDS:
         raise DesignError(f"unknown design kind {kind!r}; valid: {', '.join(KINDS)}")
     return k
+
+
+def _completion(
+    k: str, complement: ArrayLike | str | None, types: str, n: int
+) -> tuple[str, FloatArray | None]:
+    """The checked completion of a ``k`` design of n joints: (mode, explicit (3, n) block)."""
+    if k == "spatial":
+        if complement is not None:
+            raise DesignError(
+                "a spatial (6 x n) design is complete: a complement completes a 3 x n "
+                "position or orientation design (kind='position' or 'orientation')"
+            )
+        return "spatial", None
+    if k == "orientation" and "P" in types:
+        raise DesignError(
+            "an orientational design has only revolute joints (a prismatic "
+            "joint does not rotate the tool); drop joint_types or use 'R'"
+        )
+    if not isinstance(complement, str):
+        mode = "wrist" if k == "orientation" else "unit"
+        if complement is None:
+            return mode, None
+        C = float_array(complement, "complement")
+        if C.shape != (3, n):
+            raise DesignError(
+                f"complement has shape {C.shape}; a 3 x {n} design needs a (3, {n}) complement"
+            )
+        if not np.all(np.isfinite(C)):
+            raise DesignError("complement has non-finite values")
+        return mode, C
+    mode = complement.strip().lower()
+    valid = ("wrist", "unit") if k == "orientation" else ("unit",)
+    if mode not in valid:
+        raise DesignError(
+            f"unknown complement {complement!r} for a {k} design; valid: "
+            f"{', '.join(valid)} or a 3 x n array"
+        )
+    return mode, None
+
+
+def _complete(A: FloatArray, k: str, mode: str, C: FloatArray | None, types: str) -> FloatArray:
+    """The 6 x n completion of a checked ``k`` design (see :func:`complete_jacobian`)."""
+    if k == "spatial":
+        return A.copy()
+    out = np.zeros((6, A.shape[1]))
+    design, other = (slice(3, 6), slice(0, 3)) if k == "orientation" else (slice(0, 3), slice(3, 6))
+    out[design] = A
+    for j, t in enumerate(types):
+        if C is not None:
+            out[other, j] = 0.0 if t == "P" else C[:, j]
+        elif t == "R" and mode == "unit" and (k == "position" or np.linalg.norm(A[:, j]) > 0):
+            out[other, j] = perpendicular(A[:, j])
+    return out
 
 
 # ---------------------------------------------------------------------- DH from lines
@@ -425,10 +250,14 @@ def table_from_lines(
         name: Robot name of the table.
 
     Revolute lines pass through the foot of the tool point z x m, prismatic ones through a
-    neighbour's point (:func:`_anchors`); the table follows from :func:`dh_from_lines`.
+    neighbour's point (:func:`_anchors`); the table follows as in :func:`dh_from_lines`.
     """
+    return _line_table(lines, types, _origin(origin), name)
+
+
+def _line_table(lines: FloatArray, types: str, origin: str, name: str) -> DHTable:
     axes = np.where(np.array([t == "R" for t in types])[None, :], lines[3:], lines[:3])
-    return dh_from_lines(axes, _anchors(axes, lines[:3], types), types, origin=origin, name=name)
+    return _dh_table(axes, _anchors(axes, lines[:3], types), types, np.zeros(3), origin, name)
 
 
 def dh_from_lines(
@@ -466,22 +295,32 @@ def dh_from_lines(
     Returns:
         A standard :class:`DHTable`; its ``theta``/``d`` are the nominal joint values.
     """
-    Z = float_array(axes, "axes")
-    P = float_array(points, "points")
+    Z = design_matrix(axes, "axes", 3)
+    P = design_matrix(points, "points", 3)
     tp = float_array(tool_point, "tool_point")
-    if Z.ndim != 2 or Z.shape[0] != 3 or Z.shape[1] == 0 or P.shape != Z.shape:
+    if Z.shape[1] == 0 or P.shape != Z.shape:
         raise DesignError(
             f"axes and points must both have shape (3, n), n >= 1; got {Z.shape}, {P.shape}"
         )
-    if tp.shape != (3,):
-        raise DesignError(f"tool_point must be a 3-vector; got shape {tp.shape}")
-    if not (np.all(np.isfinite(Z)) and np.all(np.isfinite(P)) and np.all(np.isfinite(tp))):
-        raise DesignError("axes, points and tool_point must be finite")
+    if tp.shape != (3,) or not np.all(np.isfinite(tp)):
+        raise DesignError(f"tool_point must be a finite 3-vector; got {tp!r:.80}")
     zero = np.flatnonzero(np.linalg.norm(Z, axis=0) == 0.0)
     if zero.size:
         raise DesignError(f"joint {zero[0] + 1} has a zero axis; every axis needs a direction")
+    types = check_joint_types(joint_types, Z.shape[1])
+    return _dh_table(Z, P, types, tp, _origin(origin), name)
+
+
+def _origin(origin: str) -> str:
     if origin not in ("tool", "base"):
         raise DesignError(f"unknown origin {origin!r}; valid: tool, base")
+    return origin
+
+
+def _dh_table(
+    Z: FloatArray, P: FloatArray, joint_types: str, tp: FloatArray, origin: str, name: str
+) -> DHTable:
+    """:func:`dh_from_lines` of checked lines (3 x n nonzero axes Z through points P)."""
     n = Z.shape[1]
     z = [_unit(Z[:, i]) for i in range(n)]
     z.append(z[-1])  # z_n = z_{n-1} (alpha_n = 0)
@@ -554,54 +393,6 @@ def dh_from_lines(
 
 
 # ---------------------------------------------------------------------- entry points
-def _design_input(
-    J: ArrayLike, k: str, tol: float, joint_types: str | None
-) -> tuple[FloatArray, str | None]:
-    """The design as an (m, n) float copy and the joint-type letters, checked for
-    :func:`synthesize`."""
-    rows = KINDS[k]
-    A = float_array(J, "design Jacobian").astype(float)  # a copy: J stays the caller's
-    if A.ndim != 2 or A.shape[0] != len(rows):
-        raise DesignError(
-            f"a {k} design Jacobian has {len(rows)} rows (one column per joint); "
-            f"got shape {A.shape}"
-            + (
-                "; for a 3 x n design pass kind='position' or kind='orientation'"
-                if A.ndim == 2 and A.shape[0] == 3
-                else ""
-            )
-        )
-    m, n = A.shape
-    if n == 0:
-        raise DesignError("the design Jacobian has no columns (joints)")
-    check_int(n, "the design Jacobian's number of columns (joints)", 1, limit="MAX_URDF_JOINTS")
-    if not np.all(np.isfinite(A)):
-        i, j = np.argwhere(~np.isfinite(A))[0]
-        raise DesignError(
-            f"design Jacobian entry ({i + 1}, {j + 1}) is {A[i, j]}; all entries must be finite"
-        )
-    if n < m:
-        raise DesignError(
-            f"the design has {n} joints but the {k} task has {m} rows; a "
-            f"manipulator needs at least as many joints as task rows"
-        )
-    if isinstance(tol, bool) or not isinstance(tol, (int, float, np.number)):
-        raise DesignError(f"tol must be a finite number >= 0, got {tol!r}")
-    if not (tol >= 0 and math.isfinite(tol)):
-        raise DesignError(f"tol must be a finite number >= 0, got {tol}")
-    types_in = None
-    if joint_types is not None:
-        types_in = str(joint_types).strip().upper()
-        if len(types_in) != n:
-            raise DesignError(
-                f"joint_types {joint_types!r} has {len(types_in)} letters for {n} columns"
-            )
-        for i, t in enumerate(types_in):
-            if t not in "RP":
-                raise DesignError(f"joint {i + 1}: unknown joint type {t!r}; valid: R, P")
-    return A, types_in
-
-
 def synthesize(
     J: ArrayLike,
     *,
@@ -618,9 +409,9 @@ def synthesize(
 
     Columns of the completed 6 x n Jacobian are read as joint lines (docs/theory.md §5): revolute
     (m; z) with |z| = 1 and m . z = 0, prismatic (z; 0). Columns off a line by at most
-    ``tol`` (Euclidean, see :func:`nearest_line`) are replaced by the nearest line, with a
-    :class:`LineProjectionWarning` when the distance exceeds :data:`EXACT_TOL`. The DH table
-    follows from the lines (:func:`dh_from_lines`).
+    ``tol`` (Euclidean, see :func:`ftpin.design.lines.nearest_line`) are replaced by the
+    nearest line, with a :class:`LineProjectionWarning` when the distance exceeds
+    :data:`EXACT_TOL`. The DH table follows from the lines (:func:`dh_from_lines`).
 
     Args:
         J: (6, n) spatial or (3, n) positional / orientational design Jacobian.
@@ -640,23 +431,29 @@ def synthesize(
             line within tol, a singular design (unless allowed), unknown kind/joint type or
             convention.
     """
-    k = _kind(kind)
+    k, origin = _kind(kind), _origin(origin)
     rows = KINDS[k]
-    if convention not in ("standard", "modified"):
+    if convention not in CONVENTIONS:
         raise DesignError(f"unknown DH convention {convention!r}; valid: standard, modified")
-    if origin not in ("tool", "base"):
-        raise DesignError(f"unknown origin {origin!r}; valid: tool, base")
-    A, types_in = _design_input(J, k, tol, joint_types)
+    hint = "; for a 3 x n design pass kind='position' or kind='orientation'"
+    A = design_matrix(J, f"a {k} design Jacobian", len(rows), hint)
     m, n = A.shape
-    full = complete_jacobian(A, k, complement=complement, joint_types=types_in)
-    if k == "spatial":
-        types = "".join(
-            _classify(full[:, j], tol, j, None if types_in is None else types_in[j])
-            for j in range(n)
+    if n == 0:
+        raise DesignError("the design Jacobian has no columns (joints)")
+    check_int(n, "the design Jacobian's number of columns (joints)", 1, limit="MAX_URDF_JOINTS")
+    if n < m:
+        raise DesignError(
+            f"the design has {n} joints but the {k} task has {m} rows; a "
+            f"manipulator needs at least as many joints as task rows"
         )
-    else:
-        types = "R" * n if types_in is None else types_in
-    lines, dist = _project_columns(full, types, tol, k)
+    if isinstance(tol, bool) or not isinstance(tol, (int, float, np.number)):
+        raise DesignError(f"tol must be a finite number >= 0, got {tol!r}")
+    if not (tol >= 0 and math.isfinite(tol)):
+        raise DesignError(f"tol must be a finite number >= 0, got {tol}")
+    given = None if joint_types is None else check_joint_types(str(joint_types), n)
+    mode, C = _completion(k, complement, given or "R" * n, n)
+    full = _complete(A, k, mode, C, given or "R" * n)
+    types, lines, dist = joint_lines(full, given, tol, k)
     s = np.linalg.svd(lines[list(rows)], compute_uv=False)
     rank = int(np.sum(s > SINGULAR_RTOL * s[0])) if s.size and s[0] > 0 else 0
     singular = rank < m
@@ -680,53 +477,20 @@ def synthesize(
             LineProjectionWarning,
             stacklevel=2,
         )
-    table = table_from_lines(lines, types, origin=origin, name=name)
-    if convention != "standard":
-        table = table.to_convention(convention)
+    table = _line_table(lines, types, origin, name).to_convention(convention)
     q_nominal = table.q_nominal
     for arr in (q_nominal, lines, dist):
         arr.flags.writeable = False
-    return Synthesis(
-        table=table,
-        q_nominal=q_nominal,
-        jacobian=lines,
-        kind=k,
-        task_rows=rows,
-        joint_types=types,
-        projection=dist,
-        rank=rank,
-        singular=singular,
-    )
+    return Synthesis(table, q_nominal, lines, k, rows, types, dist, rank, singular)
 
 
-def dh_from_jacobian(
-    J: ArrayLike,
-    *,
-    kind: str = "spatial",
-    complement: ArrayLike | str | None = None,
-    tol: float = LINE_TOL,
-    joint_types: str | None = None,
-    allow_singular: bool = False,
-    origin: str = "tool",
-    name: str = "ftpin_arm",
-    convention: str = "standard",
-) -> tuple[DHTable, FloatArray]:
+def dh_from_jacobian(J: ArrayLike, **options: Any) -> tuple[DHTable, FloatArray]:
     """Standard DH table and nominal joint values of a design Jacobian.
 
     ``table.jacobian(q_nominal)`` equals the (completed, projected) design Jacobian; emitted
     with :func:`ftpin.io.urdf.emit.from_dh`, Pinocchio's ``LOCAL_WORLD_ALIGNED`` tool Jacobian
-    at ``q_nominal`` equals it too. See :func:`synthesize` for the arguments and the
-    checks; this returns ``(synthesis.table, synthesis.q_nominal)``.
+    at ``q_nominal`` equals it too. ``options`` and the checks are those of
+    :func:`synthesize`; this returns ``(synthesis.table, synthesis.q_nominal)``.
     """
-    s = synthesize(
-        J,
-        kind=kind,
-        complement=complement,
-        tol=tol,
-        joint_types=joint_types,
-        allow_singular=allow_singular,
-        origin=origin,
-        name=name,
-        convention=convention,
-    )
+    s = synthesize(J, **options)
     return s.table, s.q_nominal.copy()

@@ -25,6 +25,7 @@ failures: the six diagonals of the icosahedron.
 
 from __future__ import annotations
 
+import dataclasses
 from dataclasses import dataclass
 from math import atan, cos, pi, radians, sin, sqrt
 from typing import Any
@@ -33,10 +34,10 @@ import numpy as np
 from numpy.typing import NDArray
 
 from ftpin.checks import float_array
-from ftpin.design.realize import Design
+from ftpin.design.design import Design, matrix_design
 from ftpin.dh import DHTable
 from ftpin.errors import DesignError
-from ftpin.indices import singular_values, worst_case, worst_case_bound
+from ftpin.indices import singular_values
 from ftpin.io.urdf.links import LinkTubes
 from ftpin.tasks import Task
 
@@ -104,7 +105,11 @@ def wrist_jacobian(alpha: float, beta: float, *, degrees: bool = False) -> Float
     Raises:
         DesignError: alpha or beta is a multiple of 180 deg (the Jacobian is singular).
     """
-    a, b = _angles(alpha, beta, degrees)
+    return _jacobian(*_angles(alpha, beta, degrees))
+
+
+def _jacobian(a: float, b: float) -> FloatArray:
+    """(7.11) at checked angles [rad]."""
     sa, ca, s2, c2 = sin(a), cos(a), sin(b / 2) ** 2, cos(b / 2) ** 2
     return np.array(
         [
@@ -141,7 +146,11 @@ def wrist_svd(alpha: float, beta: float, *, degrees: bool = False) -> WristSVD:
     Raises:
         DesignError: alpha or beta singular (see :func:`wrist_jacobian`).
     """
-    a, b = _angles(alpha, beta, degrees)
+    return _svd(*_angles(alpha, beta, degrees))
+
+
+def _svd(a: float, b: float) -> WristSVD:
+    """(7.12)-(7.15) at checked angles [rad]."""
     ha, hb = a / 2, b / 2
     U = np.array(
         [
@@ -223,6 +232,11 @@ def spherical_dh(axes: FloatArray, *, name: str = "ftpin_wrist") -> DHTable:
         raise DesignError("wrist axes must be unit vectors (the columns of an orientational J)")
     if np.linalg.norm(Z[:, 0] - [0, 0, 1]) > 1e-9:
         raise DesignError("the first wrist axis must be e_z = (0, 0, 1) (dissertation (7.6))")
+    return _spherical_table(Z, name)
+
+
+def _spherical_table(Z: FloatArray, name: str) -> DHTable:
+    """:func:`spherical_dh` of checked unit axes, the first e_z."""
     n = Z.shape[1]
     alpha, theta = [], []
     x_prev = np.array([1.0, 0.0, 0.0])
@@ -253,7 +267,7 @@ def wrist_dh(alpha: float, beta: float, *, degrees: bool = False) -> DHTable:
     Raises:
         DesignError: alpha or beta singular.
     """
-    return spherical_dh(wrist_jacobian(alpha, beta, degrees=degrees), name="ftpin_wrist4")
+    return _spherical_table(wrist_jacobian(alpha, beta, degrees=degrees), "ftpin_wrist4")
 
 
 def wrist_design(
@@ -265,7 +279,7 @@ def wrist_design(
     isotropic: bool = False,
     tubes: LinkTubes | None = None,
 ) -> tuple[Design, dict[str, Any]]:
-    """The wrist as a :class:`ftpin.design.realize.Design` plus its closed-form figures.
+    """The wrist as a :class:`ftpin.design.design.Design` plus its closed-form figures.
 
     Args:
         alpha, beta: Wrist angles (degrees by default) for ``joints=4``.
@@ -285,25 +299,19 @@ def wrist_design(
     if joints not in (4, 6):
         raise DesignError(f"a wrist has 4 or 6 joints here; got {joints}")
     if joints == 6:
-        Z = six_joint_wrist()
-        table = spherical_dh(Z, name="ftpin_wrist6")
-        f = 2
+        Z, f = six_joint_wrist(), 2
         extra: dict[str, Any] = {"wrist": "(7.19)"}
+        table = _spherical_table(Z, "ftpin_wrist6")
         reason = (
             "6-joint orientational Jacobian (7.19): the icosahedron's six diagonals, "
             "isotropic and equally fault tolerant to two failures"
         )
     else:
-        if isotropic:
-            a, b = isotropic_wrist_angles()
-            deg = False
-        else:
-            a, b, deg = alpha, beta, degrees
-        Z = wrist_jacobian(a, b, degrees=deg)
-        svd = wrist_svd(a, b, degrees=deg)
-        table = wrist_dh(a, b, degrees=deg)
-        ad, bd = (a, b) if deg else (np.degrees(a), np.degrees(b))
-        f = 1
+        a, b = isotropic_wrist_angles() if isotropic else _angles(alpha, beta, degrees)
+        Z, svd, f = _jacobian(a, b), _svd(a, b), 1
+        table = _spherical_table(Z, "ftpin_wrist4")
+        given = degrees and not isotropic  # the angles as given [deg]
+        ad, bd = (float(alpha), float(beta)) if given else (np.degrees(a), np.degrees(b))
         extra = {
             "alpha_deg": float(ad),
             "beta_deg": float(bd),
@@ -316,26 +324,14 @@ def wrist_design(
             f"(max 8 sqrt(3)/9 = {WRIST_MAX_MANIPULABILITY:.6f} at isotropy)"
         )
     n = Z.shape[1]
-    full = np.vstack([np.zeros((3, n)), Z])
     extra |= {
         "singular_values": singular_values(Z).tolist(),
         "manipulability": float(np.prod(singular_values(Z))),
         "max_manipulability_3x4": WRIST_MAX_MANIPULABILITY,
     }
-    design = Design(
-        name="wrist",
-        m=3,
-        n=n,
-        f=f,
-        task=Task.parse("orientation"),
-        task_jacobian=Z,
-        jacobian=full,
-        value=float(worst_case(Z, f).value),
-        bound=worst_case_bound(n, 3, f),
-        table=table,
-        q_nominal=table.q_nominal,
-        reason=reason,
-        realized=True,
-        tubes=LinkTubes() if tubes is None else tubes,
-    )
-    return design, extra
+    design = matrix_design("wrist", Task.parse("orientation"), Z, f, reason=reason, tubes=tubes)
+    full = np.vstack([np.zeros((3, n)), Z])
+    q = table.q_nominal
+    return dataclasses.replace(
+        design, jacobian=full, table=table, q_nominal=q, realized=True
+    ), extra

@@ -20,7 +20,7 @@ Deterministic given ``seed``.
 from __future__ import annotations
 
 from collections.abc import Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from math import comb
 from typing import Any
 
@@ -29,8 +29,10 @@ from numpy.typing import NDArray
 
 from ftpin.checks import check_int
 from ftpin.design import constructions as _con
+from ftpin.design.design import Design, matrix_design, task_for
 from ftpin.design.existence import check_mnf
-from ftpin.design.realize import Design, design_arm, matrix_design, task_for
+from ftpin.design.realization import design_arm
+from ftpin.design.result import Result
 from ftpin.errors import DesignError
 from ftpin.execution import best_starts, resolve_execution
 from ftpin.indices import failure_sets, worst_case, worst_case_bound
@@ -119,7 +121,7 @@ def best_start(values: Sequence[float], rtol: float = START_TIE_RTOL) -> int:
 
 
 @dataclass(frozen=True)
-class OptimizeResult:
+class OptimizeResult(Result):
     """Result of :func:`optimize_null_space`.
 
     Attributes:
@@ -128,12 +130,12 @@ class OptimizeResult:
         f: Failures.
         value: Best worst-case relative manipulability found.
         bound: sqrt(C(r, f)/C(n, f)) (4.37).
+        gap: bound - value (0 when an equal design was found).
         null_space: (n, r) orthonormal basis of the best null space.
         jacobian: (m, n) a Jacobian with that null space (sqrt(n/m) U^T).
         start_values: Worst case reached from each start.
-        seed: The seed used.
         best_start: Index of the winning start (:func:`best_start`).
-        gap: bound - value (0 when an equal design was found).
+        seed: The seed used.
     """
 
     m: int
@@ -141,32 +143,15 @@ class OptimizeResult:
     f: int
     value: float
     bound: float
+    gap: float = field(init=False)
     null_space: FloatArray
     jacobian: FloatArray
     start_values: tuple[float, ...]
+    best_start: int
     seed: int
-    best_start: int = 0
 
-    @property
-    def gap(self) -> float:
-        """bound - value."""
-        return self.bound - self.value
-
-    def to_dict(self) -> dict[str, Any]:
-        """JSON-ready dictionary."""
-        return {
-            "m": self.m,
-            "n": self.n,
-            "f": self.f,
-            "value": self.value,
-            "bound": self.bound,
-            "gap": self.gap,
-            "null_space": self.null_space.tolist(),
-            "jacobian": self.jacobian.tolist(),
-            "start_values": list(self.start_values),
-            "best_start": self.best_start,
-            "seed": self.seed,
-        }
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "gap", self.bound - self.value)
 
 
 def _polish(X: FloatArray, sets: NDArray[np.intp], maxiter: int) -> FloatArray:
@@ -334,33 +319,25 @@ def optimize_null_space(
         polish_iter, "polish_iter", 1, limit="MAX_POLISH_ITERATIONS", unit="iterations"
     )
     seed = check_int(seed, "seed", 0)
-    r = n - m
+    with resolve_execution(client, workers, scheduler) as ex:
+        return _optimize(m, n, f, seed, restarts, polish_iter, ex)
+
+
+def _optimize(
+    m: int, n: int, f: int, seed: int, restarts: int, polish_iter: int, ex: Any
+) -> OptimizeResult:
+    """:func:`optimize_null_space` of checked arguments, its starts mapped by ``ex``."""
     sets = failure_sets(n, f)
     bound = worst_case_bound(n, m, f)
     rng = np.random.default_rng(seed)
-    starts = [rng.standard_normal((n, r)) for _ in range(int(restarts))]  # the same draws
-    job = _StartJob(n, r, sets, bound, polish_iter)
-    with resolve_execution(client, workers, scheduler) as ex:
-        found = ex.map(
-            _optimize_start, starts, shared=job, progress=f"optimize {m}x{n}", unit="start"
-        )
+    starts = [rng.standard_normal((n, n - m)) for _ in range(restarts)]  # the same draws
+    job = _StartJob(n, n - m, sets, bound, polish_iter)
+    found = ex.map(_optimize_start, starts, shared=job, progress=f"optimize {m}x{n}", unit="start")
     values = [float(val) for val, _ in found]
     win = best_start(values)  # ties within rounding: the earliest start, wherever they ran
-    best_N = found[win][1]
-    J = _con.task_jacobian_from_null_space(best_N)
+    J = _con.task_jacobian_from_null_space(found[win][1])
     value = float(worst_case(J, f).value)
-    return OptimizeResult(
-        m=m,
-        n=n,
-        f=f,
-        value=value,
-        bound=bound,
-        null_space=best_N,
-        jacobian=J,
-        start_values=tuple(values),
-        seed=int(seed),
-        best_start=win,
-    )
+    return OptimizeResult(m, n, f, value, bound, found[win][1], J, tuple(values), win, seed)
 
 
 def optimize_design(
@@ -383,7 +360,7 @@ def optimize_design(
 
     Args:
         m, n, f: As :func:`optimize_null_space` (m <= 6 for an arm).
-        task: Task rows (default :data:`ftpin.design.realize.DEFAULT_TASKS`), or ``kind``.
+        task: Task rows (default :data:`ftpin.design.design.DEFAULT_TASKS`), or ``kind``.
         seed: Seed of the optimisation and of the realisation search.
         restarts: Optimisation starts.
         realise: Build the arm (DH table).
@@ -403,10 +380,10 @@ def optimize_design(
     m, n, f = check_design_size(m, n, f)
     restarts = check_int(restarts, "restarts", 1, limit="MAX_RESTARTS", unit="starts")
     check_int(realise_restarts, "realise_restarts", 1, limit="MAX_RESTARTS", unit="starts")
+    seed = check_int(seed, "seed", 0)
     T = task_for(m, task, kind)  # refuse a bad task before the search, not after it
-    res = optimize_null_space(
-        m, n, f, seed=seed, restarts=restarts, client=client, workers=workers, scheduler=scheduler
-    )
+    with resolve_execution(client, workers, scheduler) as ex:
+        res = _optimize(m, n, f, seed, restarts, 300, ex)
     reason = (
         f"worst-case optimisation over the Grassmannian ({restarts} start(s), seed {seed}): "
         f"min rho = {res.value:.6f}, bound sqrt(C({n - m},{f})/C({n},{f})) = {res.bound:.6f}"
