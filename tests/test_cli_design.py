@@ -1,4 +1,4 @@
-"""The ``ftpin design`` group (ftpin/cli/design/__init__.py): bad input in every subcommand."""
+"""The ``ftpin design`` group (ftpin/cli/design.py): bad input in every subcommand."""
 
 from __future__ import annotations
 

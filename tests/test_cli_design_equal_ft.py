@@ -1,4 +1,4 @@
-"""``ftpin design equal-ft`` (ftpin/cli/design/equal_ft.py): output keys, files, bad input.
+"""``ftpin design equal-ft`` (ftpin/cli/design.py): output keys, files, bad input.
 
 Values are measured on the emitted URDF in Pinocchio against the bounds sqrt(C(r,f)/C(n,f)).
 """
@@ -73,8 +73,8 @@ def test_equal_ft_m6_clebsch_mixed_arm(tmp_path, capsys):
         # no 2 x n design exists for f = 2, so the kind was never looked at and the answer
         # was for m = 2 while the kind asked for 3 task rows
         (["--m", "2", "--kind", "orientation"], "task 'orientation' has 3 rows (wx, wy, wz)"),
-        (["--m", "2", "--task", "vx,vy,vz"], "has 3 rows (vx, vy, vz) but --m is 2"),
-        (["--m", "2", "--task", "vx,vy", "--kind", "planar"], "either --task or --kind"),
+        (["--m", "2", "--task", "vx,vy,vz"], "has 3 rows (vx, vy, vz) but m = 2"),
+        (["--m", "2", "--task", "vx,vy", "--kind", "planar"], "either a task or a kind"),
         (["--m", "2", "--kind", "elbow"], "unknown kind 'elbow'"),
     ],
 )

@@ -1,4 +1,4 @@
-"""``ftpin design family`` (ftpin/cli/design/family.py): counts of permutations and flips."""
+"""``ftpin design family`` (ftpin/cli/design.py): counts of permutations and flips."""
 
 from __future__ import annotations
 

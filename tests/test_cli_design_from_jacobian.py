@@ -1,4 +1,4 @@
-"""``ftpin design from-jacobian`` (ftpin/cli/design/from_jacobian.py): file in, arm out.
+"""``ftpin design from-jacobian`` (ftpin/cli/design.py): file in, arm out.
 
 The dissertation's optimal 4-joint wrist Jacobian (7.16) goes in as a JSON file; the emitted
 URDF, loaded back in Pinocchio, must have that Jacobian at its nominal configuration and every

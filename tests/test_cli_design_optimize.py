@@ -1,4 +1,4 @@
-"""``ftpin design optimize`` (ftpin/cli/design/optimize.py): the value within its bound."""
+"""``ftpin design optimize`` (ftpin/cli/design.py): the value within its bound."""
 
 from __future__ import annotations
 

@@ -1,4 +1,4 @@
-"""``ftpin design wrist`` (ftpin/cli/design/wrist.py): the wrist (7.11) measured in Pinocchio."""
+"""``ftpin design wrist`` (ftpin/cli/design.py): the wrist (7.11) measured in Pinocchio."""
 
 from __future__ import annotations
 

@@ -33,7 +33,7 @@ COMMANDS: tuple[str, ...] = (
     "ftpin.cli.analyze",
     "ftpin.cli.robots",
     "ftpin.cli.dh",
-    "ftpin.cli.design",  # the design group: ftpin/cli/design/
+    "ftpin.cli.design",
     "ftpin.cli.view",
     "ftpin.cli.map",
     "ftpin.cli.workspace",

@@ -13,7 +13,7 @@ from ftpin.design.constructions import (
 )
 from ftpin.design.design import Design, measure_urdf, task_for
 from ftpin.design.equal_ft import equal_ft_design
-from ftpin.design.errors import LineProjectionWarning, SingularDesignWarning
+from ftpin.design.errors import LineProjectionWarning, NoEqualDesignError, SingularDesignWarning
 from ftpin.design.existence import (
     EqualFTExistence,
     equal_ft_existence,
@@ -65,6 +65,7 @@ __all__ = [
     "EqualFTExistence",
     "FamilyResult",
     "LineProjectionWarning",
+    "NoEqualDesignError",
     "OptimizeResult",
     "Realization",
     "SingularDesignWarning",

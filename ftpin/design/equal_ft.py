@@ -18,6 +18,7 @@ from numpy.typing import NDArray
 from ftpin.checks import check_int
 from ftpin.design import constructions as _con
 from ftpin.design.design import Design, matrix_design, task_for
+from ftpin.design.errors import NoEqualDesignError
 from ftpin.design.existence import (
     EqualFTExistence,
     equal_ft_existence,
@@ -25,7 +26,6 @@ from ftpin.design.existence import (
     planar_sign_vectors,
 )
 from ftpin.design.realization import design_arm
-from ftpin.errors import DesignError
 from ftpin.io.urdf.links import LinkTubes
 from ftpin.tasks import Task
 
@@ -71,8 +71,9 @@ def equal_ft_design(
     (prismatic rates [m/s] against revolute rates [rad/s]); the design holds in metres.
 
     Raises:
-        DesignError: Bad m, n or f, an unknown kind, or no equal design exists (the message
-            carries the reason and points to ``ftpin design optimize``).
+        NoEqualDesignError: No equal design exists (the message carries the reason and points
+            to ``ftpin design optimize``; ``answer`` holds the existence answer).
+        DesignError: Bad m, n or f, or an unknown kind.
         ftpin.limits.LimitError: n or restarts over their bounds in :mod:`ftpin.limits`.
     """
     m = check_int(m, "task dimension m", 1, maximum=6)
@@ -113,23 +114,25 @@ def _existing(m: int, n: int | None, f: int) -> EqualFTExistence:
     """The existence answer for (m, n, f) (n: the smallest that exists when None).
 
     Raises:
-        DesignError: No equal design exists (the message points to ``ftpin design optimize``).
+        NoEqualDesignError: No equal design exists (the message points to
+            ``ftpin design optimize``; ``answer`` holds the existence answer).
         ftpin.limits.LimitError: n over :data:`ftpin.limits.MAX_DESIGN_JOINTS`.
     """
     hint = "Use 'ftpin design optimize' for the best worst case."
     if n is None:
         summary = equal_ft_summary(m, f)
         if summary.n_exists == ():
-            raise DesignError(
+            raise NoEqualDesignError(
                 f"no {m} x n Jacobian is equally fault tolerant to {f} failures, for any n: "
-                f"{summary.reason} {hint}"
+                f"{summary.reason} {hint}",
+                summary,
             )
         n = m + f if summary.n_exists is None else summary.n_exists[0]
     n = check_int(n, "number of joints n", 1, limit="MAX_DESIGN_JOINTS", unit="joints")
     ex = equal_ft_existence(m, n, f)
     if not ex.exists:
-        raise DesignError(
-            f"no equally fault-tolerant {m} x {n} design for f = {f}: {ex.reason} {hint}"
+        raise NoEqualDesignError(
+            f"no equally fault-tolerant {m} x {n} design for f = {f}: {ex.reason} {hint}", ex
         )
     return ex
 
