@@ -1666,7 +1666,7 @@ NB04: list[Cell] = [
         question, answered here by construction for (3, 6) and (5, 10).) For m = 6 the Clebsch
         graph gives an abstract 6 × 16 Jacobian with every two-failure index
         √(45/120) ≈ 0.6124; whether a chain of 16 revolute joints can realise it is open (a
-        count of equations against unknowns in `ftpin.design.realize` explains why it is hard).
+        count of equations against unknowns in `ftpin.design.realization` explains why it is hard).
 
         ## Summary
 

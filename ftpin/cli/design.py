@@ -484,7 +484,7 @@ def _rank(J: Any, family: FamilyResult, args: argparse.Namespace, kw: dict[str, 
         }
         print_json(out)
         return 0
-    print(family.text(limit=0).splitlines()[0])
+    print(family.summary())
     unit = "m^2" if len(position_axes(args.task)) == 2 else "m^3"
     print(
         f"ranked {len(ranking)} of the {family.structures} structures by FTW "

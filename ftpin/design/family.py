@@ -187,7 +187,8 @@ class FamilyResult(Result):
     limit: int | None
     groups: tuple[StructureGroup, ...]
 
-    def _summary(self) -> str:
+    def summary(self) -> str:
+        """One line: how many variants and permutations form how many structures."""
         if self.method == "enumerated":
             return (
                 f"{self.variants} variants ({self.permutations} column permutations x "
@@ -203,7 +204,7 @@ class FamilyResult(Result):
 
     def text(self, limit: int = 10) -> str:
         """Readable summary (the ``limit`` most frequent structures)."""
-        lines = [self._summary()]
+        lines = [self.summary()]
         for g in self.groups[:limit]:
             al = " ".join(f"{x:7.2f}" for x in g.links[:-1, 0])
             aa = " ".join(f"{x:7.4f}" for x in g.links[:, 1])

@@ -198,48 +198,33 @@ def _judged(
             f"{LINE_RESIDUAL_TOL:g}), condition of A {cond:.3g}, after {attempts} "
             "start(s); " + note
         )
-    return Realization(
-        found=ok,
-        jacobian=L,
-        task=T,
-        left_factor=A,
-        joint_types=types,
-        residual=res,
-        condition=cond,
-        method=method,
-        attempts=attempts,
-        message=msg,
-    )
+    return Realization(ok, L, T, A, types, res, cond, method, attempts, msg)  # field order
 
 
 def _closed_form(A0: FloatArray, T: Task, types: str, moments: str) -> Realization | None:
     """Position tasks and equal-norm orientation tasks of revolute joints, in closed form."""
-    n = A0.shape[1]
-    task_idx = list(T.indices)
-    sorted_idx = sorted(task_idx)
-    if sorted_idx == [0, 1, 2] and "P" not in types:
-        rms = sqrt(float(np.mean((A0**2).sum(axis=0))))
-        A = np.eye(3) / rms
-        L = np.zeros((6, n))
-        L[task_idx] = A @ A0
-        for j in range(n):
-            L[3:, j] = perpendicular(L[:3, j])
-        note = "position task: moments = A J0 (rms 1 m), axes perpendicular unit vectors"
-        return _judged(L, A, T, types, "closed-form", 1, note)
+    task_idx, rows, n = list(T.indices), sorted(T.indices), A0.shape[1]
     norms = np.linalg.norm(A0, axis=0)
-    if sorted_idx == [3, 4, 5] and "P" not in types and np.ptp(norms) <= 1e-12 * norms.max():
+    if "P" in types or rows not in ([0, 1, 2], [3, 4, 5]):
+        return None
+    if rows == [0, 1, 2]:
+        A = np.eye(3) / sqrt(float(np.mean((A0**2).sum(axis=0))))
+        note = "position task: moments = A J0 (rms 1 m), axes perpendicular unit vectors"
+    elif np.ptp(norms) <= 1e-12 * norms.max():
         A = np.eye(3) / norms.mean()
-        L = np.zeros((6, n))
-        L[task_idx] = A @ A0
-        if moments == "unit":
-            for j in range(n):
-                L[:3, j] = perpendicular(L[3:, j])
         note = (
             f"orientation task with equal column norms: axes = "
             f"J0 / |J0_i|, moments {'unit, perpendicular' if moments == 'unit' else '0'}"
         )
-        return _judged(L, A, T, types, "closed-form", 1, note)
-    return None
+    else:
+        return None
+    L = np.zeros((6, n))
+    L[task_idx] = A @ A0
+    given, other = (slice(0, 3), slice(3, 6)) if rows == [0, 1, 2] else (slice(3, 6), slice(0, 3))
+    if rows == [0, 1, 2] or moments == "unit":
+        for j in range(n):
+            L[other, j] = perpendicular(L[given, j])
+    return _judged(L, A, T, types, "closed-form", 1, note)
 
 
 _TOLS = {"method": "trf", "xtol": 1e-15, "ftol": 1e-15, "gtol": 1e-15}

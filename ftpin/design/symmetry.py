@@ -119,20 +119,12 @@ def flip_joint(table: DHTable, joint: int) -> DHTable:
             al[j + 1] = _wrap(al[j + 1] + math.pi)
         else:
             tool = rot_x(math.pi) @ tool
-    theta, d, off = list(table.theta), list(table.d), list(table.offset)
+    negated = {k: list(getattr(table, k)) for k in ("theta", "d", "offset")}
+    for column in negated.values():
+        column[j] = -column[j]
     lower, upper = list(table.lower), list(table.upper)
-    theta[j], d[j], off[j] = -theta[j], -d[j], -off[j]
     lower[j], upper[j] = -table.upper[j], -table.lower[j]
-    return table.replace(
-        alpha=tuple(al),
-        theta=tuple(theta),
-        d=tuple(d),
-        offset=tuple(off),
-        lower=tuple(lower),
-        upper=tuple(upper),
-        base=tuple(tuple(float(x) for x in r) for r in base),
-        tool=tuple(tuple(float(x) for x in r) for r in tool),
-    )
+    return table.replace(alpha=al, lower=lower, upper=upper, base=base, tool=tool, **negated)
 
 
 def flip_joints(table: DHTable, joints: Iterable[int]) -> DHTable:
