@@ -48,6 +48,7 @@ __all__ = [
     "orthonormal_complement",
     "paley_conference_matrix",
     "pentagon_null_space",
+    "seidel_eigenvalues",
     "seidel_from_graph",
     "seidel_matrix",
     "seidel_spectrum",
@@ -263,6 +264,13 @@ def null_space_from_seidel(S: ArrayLike, r: int) -> FloatArray:
     return np.ascontiguousarray(V[:, sel])
 
 
+def seidel_eigenvalues(m: int, n: int) -> tuple[float, float]:
+    """The eigenvalues of the Seidel matrix of an equally fault-tolerant m x n design:
+    sqrt(r (n-1)/m) of multiplicity m and -sqrt(m (n-1)/r) of multiplicity r = n - m."""
+    r = n - m
+    return sqrt(r * (n - 1) / m), -sqrt(m * (n - 1) / r)
+
+
 def has_seidel_construction(m: int, n: int) -> str | None:
     """Name of the construction ftpin uses for an ETF of n vectors in R^m, or ``None``.
 
@@ -312,7 +320,7 @@ def seidel_matrix(m: int, n: int) -> IntArray:
         "clebsch": lambda: seidel_from_graph(clebsch_graph()),
         "triangular-T8": lambda: seidel_from_graph(triangular_graph(8)),
     }[name]()
-    lam_r, r = -sqrt(m * (n - 1) / (n - m)), n - m
+    lam_r, r = seidel_eigenvalues(m, n)[1], n - m
     if not any(abs(lam - lam_r) < 1e-6 and mult == r for lam, mult in seidel_spectrum(S)):
         S = -S
     return S

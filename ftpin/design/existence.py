@@ -241,15 +241,9 @@ SEARCH_MAX_N: int = 20
 """Largest order for which :func:`equal_ft_existence` runs the exhaustive Seidel search."""
 
 
-@dataclass(frozen=True)
-class _Verdict:
-    """What the reasoning concluded, before verification and the exhaustive search."""
-
-    status: str  # "exists", "none" or "open"
-    reason: str
-    construction: str | None = None
-    q: float | None = None
-    eig: tuple[float, float] | None = None
+_Verdict = tuple[str, str, "str | None"]
+"""What the reasoning concluded: (status ``"exists"``, ``"none"`` or ``"open"``, reason,
+construction)."""
 
 
 def equal_ft_existence(
@@ -278,21 +272,20 @@ def equal_ft_existence(
     m, n, f = check_mnf(m, n, f)
     steps: list[str] = []
     if f == 1 or m == 1 or f >= 3:
-        verdict = _decide_simple(m, n, f, steps)
+        status, reason, construction = _decide_simple(m, n, f, steps)
     else:
-        verdict = _decide_two(m, n, steps)
-    exists = {"exists": True, "none": False, "open": None}[verdict.status]
-    construction = verdict.construction
+        status, reason, construction = _decide_two(m, n, steps)
+    exists = {"exists": True, "none": False, "open": None}[status]
     err = _verify(m, n, f) if (exists and verify and construction) else None
     searched: str | None = None
-    q = verdict.q
+    q = None if f == 1 else seidel_eigenvalue_sum(m, n - m)
     if f == 2 and m >= 2 and q is not None and _is_int(q) and n <= search_max_n:
         found = seidel_search(n, round(q)) is not None
         searched = "found" if found else "none"
         if exists is not None and found != exists:  # pragma: no cover - would be a bug
             raise DesignError(
                 f"internal inconsistency for (m, n) = ({m}, {n}): theory says "
-                f"{verdict.status}, exhaustive search says {searched}"
+                f"{status}, exhaustive search says {searched}"
             )
         steps.append(
             "Check: exhaustive search over Seidel matrices of order "
@@ -305,15 +298,15 @@ def equal_ft_existence(
         f=f,
         r=n - m,
         exists=exists,
-        status=verdict.status,
-        reason=verdict.reason,
+        status=status,
+        reason=reason,
         steps=tuple(steps),
         candidates=cands,
         integer_candidates=tuple(c for c in cands if _is_int(seidel_eigenvalue_sum(m, c))),
         q=q,
         construction=construction,
         bound=worst_case_bound(n, m, f),
-        seidel_eigenvalues=verdict.eig,
+        seidel_eigenvalues=None if f == 1 else _con.seidel_eigenvalues(m, n),
         check_error=err,
         search=searched,
     )
@@ -329,26 +322,16 @@ def _decide_simple(m: int, n: int, f: int, steps: list[str]) -> _Verdict:
         )
         steps.append("A real harmonic frame (cosine/sine columns) has it for every n > m.")
         bound = worst_case_bound(n, m, f)
-        return _Verdict(
-            "exists",
-            f"Exists for every n > m: a harmonic-frame null space gives "
-            f"every rho_i = sqrt(r/n) = {bound:.6f}.",
-            "harmonic",
-        )
+        how = f"a harmonic-frame null space gives every rho_i = sqrt(r/n) = {bound:.6f}"
+        return "exists", f"Exists for every n > m: {how}.", "harmonic"
     if m == 1:
         steps.append("m = 1: J = (1, ..., 1); P_N = I - (1/n) 1 1^T.")
         steps.append(
             "Every f x f principal minor is det(I - (1/n) 1 1^T) = 1 - f/n = "
             "C(n-1, f)/C(n, f): equal tolerance to every f <= n - 1."
         )
-        return _Verdict(
-            "exists",
-            "Exists: the row of ones (m = 1) is equally fault tolerant to "
-            "every number of failures.",
-            "row-of-ones",
-            q=seidel_eigenvalue_sum(1, r),
-            eig=(float(n - 1), -1.0),
-        )
+        how = "the row of ones (m = 1) is equally fault tolerant to every number of failures"
+        return "exists", f"Exists: {how}.", "row-of-ones"
     steps.append(
         f"By Theorem 4 (dissertation ch. 5) equal tolerance to f = {f} implies equal "
         "tolerance to 2 and 3 failures, so P_N = a I + b S (5.3)."
@@ -361,21 +344,15 @@ def _decide_simple(m: int, n: int, f: int, steps: list[str]) -> _Verdict:
         "+-(J - I) has eigenvalue multiplicities 1 and n - 1, so r = 1 (< f) or m = 1; "
         f"here m = {m}."
     )
-    return _Verdict(
-        "none",
-        f"no design: no m >= 2 design is equally fault tolerant to {f} >= 3 "
-        "failures (only m = 1 is).",
-        q=seidel_eigenvalue_sum(m, r),
-        eig=(sqrt(r * (n - 1) / m), -sqrt(m * (n - 1) / r)),
-    )
+    why = f"no m >= 2 design is equally fault tolerant to {f} >= 3 failures (only m = 1 is)"
+    return "none", f"no design: {why}.", None
 
 
 def _decide_two(m: int, n: int, steps: list[str]) -> _Verdict:
     """f = 2, m >= 2, r >= 2: the integer test, parity, conference matrices or odd
     eigenvalues, Gerzon's bound, and the constructions ftpin has."""
     r = n - m
-    lam_m, lam_r = sqrt(r * (n - 1) / m), -sqrt(m * (n - 1) / r)
-    eig = (lam_m, lam_r)
+    lam_m, lam_r = _con.seidel_eigenvalues(m, n)
     q = seidel_eigenvalue_sum(m, r)
     steps.append(
         "Equal tolerance to two failures <=> P_N = a I + b S (5.3), a = r/n, "
@@ -391,7 +368,7 @@ def _decide_two(m: int, n: int, steps: list[str]) -> _Verdict:
             + (f"r = {r} does not divide it." if mm1 % r else "q is not an integer.")
         )
         reason = f"no design: the dissertation's integer test (5.5)-(5.7) fails (q = {q:.4g})."
-        return _Verdict("none", reason, q=q, eig=eig)
+        return "none", reason, None
     qi = round(q)
     steps.append(f"The dissertation's integer test (5.5)-(5.7) passes: q = {qi}.")
     if (qi - n) % 2 != 0:
@@ -403,11 +380,11 @@ def _decide_two(m: int, n: int, steps: list[str]) -> _Verdict:
             f"no design: q = {qi} has the wrong parity for n = {n} (S^2 = q S + "
             "(n-1) I cannot hold for a +-1 matrix)."
         )
-        return _Verdict("none", reason, q=q, eig=eig)
+        return "none", reason, None
     steps.append(f"Parity: q = {qi} has the parity of n = {n}.")
     refused = _spectrum_refusal(m, n, lam_m, lam_r, steps)
     if refused is not None:
-        return _Verdict("none", refused, q=q, eig=eig)
+        return "none", refused, None
     g_m, g_r = m * (m + 1) // 2, r * (r + 1) // 2
     if n > g_m or n > g_r:
         dim, g = (m, g_m) if n > g_m else (r, g_r)
@@ -416,19 +393,19 @@ def _decide_two(m: int, n: int, steps: list[str]) -> _Verdict:
             f"{g} < n = {n}."
         )
         reason = f"no design: {_GERZON} (n <= {g} for lines in R^{dim}) is violated."
-        return _Verdict("none", reason, q=q, eig=eig)
+        return "none", reason, None
     steps.append(f"{_GERZON}: n = {n} <= m(m+1)/2 = {g_m} and <= r(r+1)/2 = {g_r}.")
     construction = _con.has_seidel_construction(m, n)
     if construction is not None:
         what = _CONSTRUCTIONS.get(construction, construction).format(n=n, p=n - 1)
         steps.append(f"Construction: {what}; ftpin builds it and checks every rho_S.")
-        return _Verdict("exists", f"Exists: {what}.", construction, q=q, eig=eig)
+        return "exists", f"Exists: {what}.", construction
     steps.append("All necessary conditions pass and ftpin has no construction for this case.")
     reason = (
         "Open: the necessary conditions pass; ftpin neither constructs nor "
         "excludes an equiangular tight frame here."
     )
-    return _Verdict("open", reason, q=q, eig=eig)
+    return "open", reason, None
 
 
 _CONSTRUCTIONS = {
