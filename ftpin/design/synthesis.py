@@ -375,18 +375,11 @@ def _dh_table(
         d.append(float((oi - op) @ zp))
         a.append(max(float((oi - op) @ xi), 0.0))
         alpha.append(math.atan2(float(np.cross(zp, zi) @ xi), float(zp @ zi)))
-    base = np.eye(4)
-    base[:3, 0], base[:3, 2] = X[0], z[0]
-    base[:3, 1] = np.cross(z[0], X[0])
-    base[:3, 3] = origins[0]
-    if origin == "base":
-        base[:3, 3] = 0.0
-    # tool orientation: keep the design frame's axes for the tool frame
-    Tn = np.eye(4)
-    Tn[:3, 0], Tn[:3, 2] = X[n], z[n]
-    Tn[:3, 1] = np.cross(z[n], X[n])
-    tool = np.eye(4)
-    tool[:3, :3] = Tn[:3, :3].T
+    base, tool = np.eye(4), np.eye(4)
+    base[:3, :3] = np.column_stack([X[0], np.cross(z[0], X[0]), z[0]])
+    base[:3, 3] = 0.0 if origin == "base" else origins[0]
+    # tool orientation: keep the design frame's axes for the tool frame (frame n transposed)
+    tool[:3, :3] = np.array([X[n], np.cross(z[n], X[n]), z[n]])
     return DHTable.standard(
         alpha=alpha, a=a, theta=theta, d=d, joint_types=joint_types, base=base, tool=tool, name=name
     )
