@@ -146,6 +146,21 @@ MAX_SEED: int = 2**64 - 1
 """Largest random seed [1]; a seed is an integer 0..2**64 - 1 (numpy's generators take
 non-negative integers only)."""
 
+# --- physics: batches, free fall ------------------------------------------------------------
+
+MAX_PHYSICS_VALUES: int = 20_000_000
+"""Numbers in the largest array of one batched call of :mod:`ftpin.physics`: configurations x
+joints (holding torques), x joints² (arrest: the inertia matrices), x 6 x max(joints, locked
+sets) (velocity jumps); 160 MB as float64 [values]. 10^5 configurations of a 7-joint arm
+need 7e5 numbers for their holding torques."""
+
+MAX_FALL_TIME: float = 60.0
+"""Horizon of a free fall (``ftpin.physics.free_fall``) [s]."""
+
+MAX_FALL_STEPS: int = 1_000_000
+"""RK4 steps of one free fall: horizon / h at the step h, twice as many at h/2 (the error
+estimate), 3 horizon / h in all [steps]."""
+
 # --- design: optimiser restarts, sizes, families ---------------------------------------------
 
 MAX_RESTARTS: int = 1_000
@@ -215,6 +230,26 @@ MAX_RANKED_ARMS = 10_000
 """Arms (structures of a family) one ranking by workspace computes the FTW of [arms]: each
 is a full workspace computation (about 0.5 s for a planar 3R at 10 cm cells), so 10,000 are
 hours of work in one process."""
+
+# --- motion: trajectories, tool paths, checks ------------------------------------------------
+
+MAX_TRAJECTORY_SAMPLES = 100_000
+"""Samples of one joint trajectory or tool path [samples] (a 1 kHz trajectory of 100 s); a
+check tracks the rest of the path from every instant, so its work grows with the square."""
+
+MAX_TRAJECTORY_DURATION = 86_400.0
+"""Duration t_last - t_first of one trajectory or tool path [s] (a day)."""
+
+MAX_TRAJECTORY_FILE_BYTES = 64 * 1024 * 1024
+"""Bytes of one trajectory or tool-path file (.csv, .npy, .npz) [B]: 100,000 samples of 30
+joints as text."""
+
+MAX_CHECK_STEPS = 2_000_000
+"""Path samples one trajectory check tracks: failure sets x instants x the samples after each
+instant [samples]. One tracked sample of the Panda is two to four Newton steps, each a
+Pinocchio Jacobian and a small solve from Python: 1.2 ms were measured on the shared 2-core
+development machine under a load average of 12 (idle not measured), so the bound is tens of
+minutes there; check fewer instants (``instants=``) or a shorter trajectory."""
 
 # --- execution: workers, chunks -------------------------------------------------------------
 
