@@ -83,3 +83,15 @@ def test_a_task_that_contradicts_m_is_refused_even_when_no_design_exists(
 ) -> None:
     code, _, err = run(capsys, "design", "equal-ft", *argv)
     assert code == 2 and message in err and len(err.strip().splitlines()) == 1, err
+
+
+def test_existence_is_answered_beyond_m_6_but_no_arm_is_built(capsys) -> None:
+    # an arm has at most 6 task rows, but "why is there no equal 8 x n design" has an answer:
+    # r must divide m^2 (m - 1) = 8^2 * 7 = 448 (5.7); where a design exists ((7, 28), the
+    # triangular graph T(8)) the m bound refuses to build it
+    d = run_json(capsys, ["design", "equal-ft", "--m", "8", "--json"])
+    assert d["exists"] is False and d["m"] == 8 and "= 448 (5.7)" in d["reason"]
+    d = run_json(capsys, ["design", "equal-ft", "--m", "7", "--n", "9", "--json"])
+    assert d["exists"] is False and d["existence"]["r"] == 2
+    code, _, err = run(capsys, "design", "equal-ft", "--m", "7")
+    assert code == 2 and "task dimension m must be an integer 1..6; got 7" in err

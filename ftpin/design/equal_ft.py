@@ -51,7 +51,7 @@ def equal_ft_design(
     """The equally fault-tolerant design for (m, n, f), realised as an arm where possible.
 
     Args:
-        m: Task dimension, 1..6.
+        m: Task dimension, 1..6 (for any m >= 1 a missing design raises its reason).
         n: Joints; default the smallest n for which an equal design exists.
         f: Failures (1 or 2; only m = 1 is equally fault tolerant to 3 or more).
         task: Task rows (default :data:`DEFAULT_TASKS`); or ``kind`` (``position``,
@@ -76,10 +76,11 @@ def equal_ft_design(
         DesignError: Bad m, n or f, or an unknown kind.
         ftpin.limits.LimitError: n or restarts over their bounds in :mod:`ftpin.limits`.
     """
-    m = check_int(m, "task dimension m", 1, maximum=6)
-    T = task_for(m, task, kind)
+    m = check_int(m, "task dimension m", 1)
+    given = None if task is None and kind is None else task_for(m, task, kind)
     check_int(restarts, "restarts", 1, limit="MAX_RESTARTS", unit="starts")
-    ex = _existing(m, n, f)
+    ex = _existing(m, n, f)  # why there is none, for any m
+    T = given or task_for(check_int(m, "task dimension m", 1, maximum=6), None, None)
     n, f = ex.n, ex.f
     N = _con.equal_ft_null_space(m, n, f)
     J0 = _con.task_jacobian_from_null_space(N)
