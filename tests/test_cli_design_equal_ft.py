@@ -1,4 +1,4 @@
-"""``ftpin design equal-ft`` (ftpin/cli/design/equal_ft.py): output keys, files, bad input.
+"""``ftpin design equal-ft`` (ftpin/cli/design.py): output keys, files, bad input.
 
 Values are measured on the emitted URDF in Pinocchio against the bounds sqrt(C(r,f)/C(n,f)).
 """
@@ -73,8 +73,8 @@ def test_equal_ft_m6_clebsch_mixed_arm(tmp_path, capsys):
         # no 2 x n design exists for f = 2, so the kind was never looked at and the answer
         # was for m = 2 while the kind asked for 3 task rows
         (["--m", "2", "--kind", "orientation"], "task 'orientation' has 3 rows (wx, wy, wz)"),
-        (["--m", "2", "--task", "vx,vy,vz"], "has 3 rows (vx, vy, vz) but --m is 2"),
-        (["--m", "2", "--task", "vx,vy", "--kind", "planar"], "either --task or --kind"),
+        (["--m", "2", "--task", "vx,vy,vz"], "has 3 rows (vx, vy, vz) but m = 2"),
+        (["--m", "2", "--task", "vx,vy", "--kind", "planar"], "either a task or a kind"),
         (["--m", "2", "--kind", "elbow"], "unknown kind 'elbow'"),
     ],
 )
@@ -83,3 +83,15 @@ def test_a_task_that_contradicts_m_is_refused_even_when_no_design_exists(
 ) -> None:
     code, _, err = run(capsys, "design", "equal-ft", *argv)
     assert code == 2 and message in err and len(err.strip().splitlines()) == 1, err
+
+
+def test_existence_is_answered_beyond_m_6_but_no_arm_is_built(capsys) -> None:
+    # an arm has at most 6 task rows, but "why is there no equal 8 x n design" has an answer:
+    # r must divide m^2 (m - 1) = 8^2 * 7 = 448 (5.7); where a design exists ((7, 28), the
+    # triangular graph T(8)) the m bound refuses to build it
+    d = run_json(capsys, ["design", "equal-ft", "--m", "8", "--json"])
+    assert d["exists"] is False and d["m"] == 8 and "= 448 (5.7)" in d["reason"]
+    d = run_json(capsys, ["design", "equal-ft", "--m", "7", "--n", "9", "--json"])
+    assert d["exists"] is False and d["existence"]["r"] == 2
+    code, _, err = run(capsys, "design", "equal-ft", "--m", "7")
+    assert code == 2 and "task dimension m must be an integer 1..6; got 7" in err
