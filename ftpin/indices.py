@@ -180,7 +180,7 @@ def _as_stack(J: ArrayLike) -> FloatArray:
 
 
 def _run(
-    J: ArrayLike,
+    A: FloatArray,
     H: ArrayLike | None,
     failures: Sequence[Failure],
     rtol: float,
@@ -188,8 +188,8 @@ def _run(
     singular_values: bool = False,
     null_space: bool = False,
 ) -> tuple[kernel.KernelResult, tuple[int, ...]]:
-    """The kernel on a stack (leading axes of J and H broadcast), and the leading shape."""
-    A = _as_stack(J)
+    """The kernel on a checked stack A of J (leading axes of J and H broadcast), and the leading
+    shape."""
     m, n = A.shape[-2:]
     lead = A.shape[:-2]
     Hs = None
@@ -218,10 +218,11 @@ def _one(
     tol: float,
 ) -> FloatArray:
     """One field of the kernel's result for one failure, shape of the leading axes."""
-    n = _as_stack(J).shape[-1]
+    A = _as_stack(J)
+    n = A.shape[-1]
     L, F = _joint_set(locked, n, "locked"), _joint_set(free, n, "free")
     check_disjoint(L, F)
-    res, lead = _run(J, H, [(L, F)], rtol, tol)
+    res, lead = _run(A, H, [(L, F)], rtol, tol)
     return np.asarray(getattr(res, field)[:, 0].reshape(lead))
 
 
@@ -233,13 +234,13 @@ def _locked_sets(n: int, f: int) -> tuple[Failure, ...]:
 # --------------------------------------------------------------------------- kinematic
 def singular_values(J: ArrayLike) -> FloatArray:
     """Singular values of J, descending, shape ``(..., min(m, n))`` (one-sided Jacobi)."""
-    res, lead = _run(J, None, (), SINGULAR_RTOL, INTOLERANT_TOL, singular_values=True)
+    res, lead = _run(_as_stack(J), None, (), SINGULAR_RTOL, INTOLERANT_TOL, singular_values=True)
     sv = res.singular_values
     return np.asarray(sv).reshape(*lead, -1)
 
 
 def _summary(J: ArrayLike, field: str, rtol: float) -> NDArray[np.generic]:
-    res, lead = _run(J, None, (), rtol, INTOLERANT_TOL)
+    res, lead = _run(_as_stack(J), None, (), rtol, INTOLERANT_TOL)
     return np.asarray(getattr(res, field).reshape(lead))
 
 
@@ -277,7 +278,7 @@ def null_space(J: ArrayLike, rtol: float = SINGULAR_RTOL) -> FloatArray:
     The last r columns of Q of a Householder QR of J^T, so N^T N = I to machine precision;
     ``nan`` where J is singular (rank < m), shape ``(..., n, 0)`` when n <= m.
     """
-    res, lead = _run(J, None, (), rtol, INTOLERANT_TOL, null_space=True)
+    res, lead = _run(_as_stack(J), None, (), rtol, INTOLERANT_TOL, null_space=True)
     N = np.asarray(res.null_space)
     return N.reshape(*lead, *N.shape[1:])
 
@@ -349,9 +350,12 @@ def relative_manipulabilities(
     Returns:
         Shape ``(..., C(n, f))``, ordered as :func:`failure_sets` ``(n, f)``. Unit-free.
     """
-    n = _as_stack(J).shape[-1]
-    check_failure_count(f, n)
-    res, lead = _run(J, None, _locked_sets(n, int(f)), rtol, tol)
+    return _relatives(_as_stack(J), f, rtol, tol)
+
+
+def _relatives(A: FloatArray, f: int, rtol: float, tol: float) -> FloatArray:
+    check_failure_count(f, A.shape[-1])
+    res, lead = _run(A, None, _locked_sets(A.shape[-1], int(f)), rtol, tol)
     return np.asarray(res.relative.reshape(*lead, -1))
 
 
@@ -449,7 +453,7 @@ def worst_case(
     """Worst-case relative manipulability over every set of f locked joints (docs/theory.md §2)."""
     A = _as_stack(J)
     m, n = A.shape[-2:]
-    rho = relative_manipulabilities(A, f, rtol=rtol, tol=tol)
+    rho = _relatives(A, f, rtol, tol)
     return WorstCase.of(rho, failure_sets(n, f), worst_case_bound(n, m, f))
 
 
@@ -465,7 +469,7 @@ def dynamic_manipulability(J: ArrayLike, H: ArrayLike, rtol: float = SINGULAR_RT
     Raises:
         DynamicsUnavailableError: H is not finite or not positive definite.
     """
-    res, lead = _run(J, H, (), rtol, INTOLERANT_TOL)
+    res, lead = _run(_as_stack(J), H, (), rtol, INTOLERANT_TOL)
     return np.asarray(res.dynamic_manipulability.reshape(lead))
 
 
@@ -567,10 +571,10 @@ def relative_dynamic_index(
 ) -> FloatArray:
     """Relative dynamic index d_S / d: the failure's dynamic index over the intact one
     (docs/theory.md §3). Unit-free; ``nan`` where J is singular (d = 0)."""
-    n = _as_stack(J).shape[-1]
-    L, F = _joint_set(locked, n, "locked"), _joint_set(free, n, "free")
+    A = _as_stack(J)
+    L, F = _joint_set(locked, A.shape[-1], "locked"), _joint_set(free, A.shape[-1], "free")
     check_disjoint(L, F)
-    res, lead = _run(J, H, [(L, F)], rtol, tol)
+    res, lead = _run(A, H, [(L, F)], rtol, tol)
     d = res.dynamic_manipulability
     dS = (res.published if published else res.dynamic)[:, 0]
     with np.errstate(divide="ignore", invalid="ignore"):
