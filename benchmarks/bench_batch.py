@@ -234,13 +234,17 @@ def stream(robot: str, count: int, chunk: int) -> dict[str, float]:
 
     sample_statistics(arm, 1000, seed=1, failures=2, chunk=chunk, progress=False)  # warm-up
     rss0 = peak_rss_mb()
+    c0 = time.process_time()
     t0 = time.perf_counter()
     st = sample_statistics(arm, count, seed=0, failures=2, chunk=chunk, progress=False)
     dt = time.perf_counter() - t0
+    cpu = time.process_time() - c0
     rss1 = peak_rss_mb()
     return {
         "count": count,
         "seconds": dt,
+        "cpu_seconds": cpu,
+        "load_average": os.getloadavg()[0],
         "us_per_config": dt / count * 1e6,
         "peak_rss_mb": rss1,
         "rss_before_mb": rss0,
@@ -413,7 +417,8 @@ def main() -> int:
         s = figures["stream"]
         print(
             f"streaming {s['count']:,} configurations in chunks of {args.chunk}: "
-            f"{s['seconds']:.1f} s ({s['us_per_config']:.2f} us/config), peak RSS "
+            f"{s['seconds']:.1f} s ({s['us_per_config']:.2f} us/config; {s['cpu_seconds']:.1f} s "
+            f"of CPU, load average {s['load_average']:.1f}), peak RSS "
             f"{s['peak_rss_mb']:.0f} MB (before: {s['rss_before_mb']:.0f} MB; summary values "
             f"kept: {s['kept_mb']:.0f} MB)"
         )

@@ -433,9 +433,9 @@ class StatisticsAccumulator:
                     if len(fr.free) == f and not fr.locked and fr.dynamic_free is not None
                 ]
                 if dl:
-                    self._put(f"min_dynamic_locked:{f}", np.min(np.stack(dl, axis=1), axis=1))
+                    self._put(f"min_dynamic_locked:{f}", _minimum(dl))
                 if du:
-                    mdu = np.min(np.stack(du, axis=1), axis=1)
+                    mdu = _minimum(du)
                     self._put(f"min_dynamic_free:{f}", mdu)
                     self.free_intolerant[f] = self.free_intolerant.get(f, 0) + int(
                         np.sum(ok & (mdu == 0.0))
@@ -528,6 +528,14 @@ class StatisticsAccumulator:
             relative_error=self.relative_error,
             sketches=dict(self.sketches),
         )
+
+
+def _minimum(values: list[FloatArray]) -> FloatArray:
+    """The elementwise minimum of equal-shaped arrays (nan propagates, as np.min's)."""
+    out = np.array(values[0], dtype=float)
+    for v in values[1:]:
+        np.minimum(out, v, out=out)
+    return out
 
 
 def _fold(parts: Sequence[Moments]) -> Moments:
