@@ -419,7 +419,7 @@ def relative_manipulability(
 ) -> FloatArray:
     """Relative manipulability rho_S = w_S / w (4.4) for one set S of locked joints.
 
-    Computed as w(N[S, :]) (4.33) = sqrt(det(P_N[S, S])) (4.34); for r = 1 this is |n_i| of
+    Computed as w(N[S, :]) (4.33) = sqrt(det(P_N[S, S])) (4.34); for r = 1 this is ``|n_i|`` of
     the unit null vector (4.30). Invariant under J -> A J for invertible A and under column
     sign flips.
 
@@ -652,7 +652,7 @@ def dynamic_free(
 ) -> FloatArray:
     """Dynamic index with the joints F swinging free (zero torque): w((J H^-1)[:, A]) (4.19).
 
-    For r = 1 it equals w(J) |(H n_J)_i| / det H with the unit null vector (4.20). Equal to
+    For r = 1 it equals ``w(J) |(H n_J)_i| / det H`` with the unit null vector (4.20). Equal to
     w(K (H^-1)_AA) with K = J_A - J_F (H_FF)^-1 H_FA, and exactly 0 when K is singular by
     ``rtol`` (docs/theory.md §3, rank rule).
     """

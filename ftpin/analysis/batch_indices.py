@@ -323,7 +323,7 @@ class BatchIndices:
     def relative(self, sets: Iterable[Sequence[int]] | NDArray[np.intp]) -> FloatArray:
         """rho_S (4.4, 4.34) for every set of locked joints, ``(N, len(sets))``.
 
-        0 for |S| > r, ``nan`` on singular rows, 0 where rho_S <= tol.
+        0 for ``|S| > r``, ``nan`` on singular rows, 0 where rho_S <= tol.
         """
         S = _sets_array(sets)
         if S.shape[1] == 0:
@@ -543,11 +543,11 @@ class BatchIndices:
     def dynamic_free(self, sets: Iterable[Sequence[int]] | NDArray[np.intp]) -> FloatArray:
         """Free-swinging index d^u_F = w((J H^-1)[:, A]) (4.19), ``(N, len(sets))``.
 
-        Computed as d rho_F(J H^-1) from null(J H^-1) = H null(J) (4.20); 0 for |F| > r and on
+        Computed as d rho_F(J H^-1) from null(J H^-1) = H null(J) (4.20); 0 for ``|F| > r`` and on
         singular rows. Entries whose kinematic matrix K = J_A - J_F (H_FF)^-1 H_FA
         (docs/theory.md §3) is not proven of full rank, and entries whose batched value has
         lost digits (a projector minor with rho_F(J H^-1) <= 3e-3; for r = 1, a component
-        (H n)_i that cancels to 1e-3 of sum_j |H_ij n_j|), come from
+        (H n)_i that cancels to 1e-3 of ``sum_j |H_ij n_j|``), come from
         :func:`ftpin.indices.dynamic_free`.
         """
         H = self._require_h()

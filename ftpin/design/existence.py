@@ -143,7 +143,7 @@ class EqualFTExistence:
         bound: The value every rho_S takes in an equal design, sqrt(C(r, f)/C(n, f)) (4.37).
         seidel_eigenvalues: (eigenvalue of multiplicity m, eigenvalue of multiplicity r) of
             the Seidel matrix a design would need (f >= 2), else None.
-        check_error: For ``exists``: max |rho_S - bound| over all sets of the constructed
+        check_error: For ``exists``: max ``|rho_S - bound|`` over all sets of the constructed
             design (the construction was run), else None.
         search: Result of the exhaustive Seidel search (:func:`seidel_search`) run as a
             second method for f = 2: ``"found"``, ``"none"``, or None when not run.

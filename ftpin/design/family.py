@@ -144,7 +144,7 @@ class StructureGroup:
     """One distinct structure.
 
     Attributes:
-        links: (n, 2) folded |alpha_i| [deg] and a_i [m] per link (last: tool distance).
+        links: (n, 2) folded ``|alpha_i|`` [deg] and a_i [m] per link (last: tool distance).
         permutations: Number of column permutations with this structure.
         variants: Permutations times the 2^n sign flips.
         representative: The first such permutation (lexicographic).

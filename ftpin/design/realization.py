@@ -72,7 +72,7 @@ COND_LIMIT: float = 1e8
 def line_residuals(J: ArrayLike, joint_types: str | None = None) -> FloatArray:
     """Per-column violation of the joint-line conditions of a 6 x n spatial Jacobian.
 
-    Revolute: max(| |z|^2 - 1 |, |m . z|); prismatic: max(|z_ang|, | |v|^2 - 1 |).
+    Revolute: ``max(| |z|^2 - 1 |, |m . z|)``; prismatic: ``max(|z_ang|, | |v|^2 - 1 |)``.
 
     Raises:
         DesignError: Not a finite 6 x n matrix, or ``joint_types`` not n letters R/P.

@@ -131,11 +131,11 @@ def perpendicular(v: FloatArray) -> FloatArray:
 
 
 def nearest_line(moment: ArrayLike, axis: ArrayLike) -> tuple[FloatArray, FloatArray, float]:
-    """The Plücker line (m', z') nearest to (m, z): |z'| = 1, m' . z' = 0.
+    """The Plücker line (m', z') nearest to (m, z): ``|z'| = 1``, ``m' . z' = 0``.
 
-    Minimises |m' - m|^2 + |z' - z|^2. For fixed z' the best m' is m - (m . z') z', leaving
+    Minimises ``|m' - m|^2 + |z' - z|^2``. For fixed z' the best m' is m - (m . z') z', leaving
     min over unit z' of z'^T (m m^T) z' - 2 z . z'; its stationary points are
-    z' = (m m^T + mu I)^-1 z with mu >= 0 solving |z'| = 1 (the secular equation, solved
+    z' = (m m^T + mu I)^-1 z with mu >= 0 solving ``|z'| = 1`` (the secular equation, solved
     by bisection to machine precision).
 
     Args:
@@ -283,10 +283,10 @@ def complete_jacobian(
     * ``kind="orientation"`` (design = axes z_i): the moments m_i complete it. Default
       ``complement=None`` or ``"wrist"``: m_i = 0, every axis through the tool point (a
       spherical wrist, as dissertation Tables 7.1/7.2); ``"unit"``: unit moments
-      m_i = z_i x e_k / |z_i x e_k|, e_k the coordinate axis least aligned with z_i (axes
+      ``m_i = z_i x e_k / |z_i x e_k|``, e_k the coordinate axis least aligned with z_i (axes
       at 1 m from the tool point).
     * ``kind="position"`` (design = moments m_i = linear velocities): the axes complete it.
-      Default: z_i = m_i x e_k / |m_i x e_k| (unit, perpendicular to m_i), e_k least
+      Default: ``z_i = m_i x e_k / |m_i x e_k|`` (unit, perpendicular to m_i), e_k least
       aligned with m_i. Prismatic joints (``joint_types``) take z_i = m_i, angular part 0.
     * ``complement`` as a (3, n) array gives the other block explicitly; it is checked
       (columns must make valid lines) by the caller's projection.
@@ -444,7 +444,7 @@ def dh_from_lines(
 
     Frames (standard DH): z_{i-1} = axis i; O_i (i < n) is the foot on axis i+1 of the
     common normal of axes i and i+1 and x_i points from axis i to axis i+1 along it
-    (a_i >= 0). Special cases: intersecting axes, x_i = z_{i-1} x z_i / |.|; parallel axes,
+    (a_i >= 0). Special cases: intersecting axes, ``x_i = z_{i-1} x z_i / |.|``; parallel axes,
     the normal through O_{i-1} (d_i = 0); coincident axes, x_i = x_{i-1}. The last frame's
     origin is the tool point with x_n from axis n to it (a_n its distance from axis n),
     alpha_n = 0. Frame 0 sits on axis 1 at the foot of normal 1 with x_0 = x_1
@@ -617,7 +617,7 @@ def synthesize(
     """Standard DH table realising a design Jacobian at its nominal configuration.
 
     Columns of the completed 6 x n Jacobian are read as joint lines (docs/theory.md §5): revolute
-    (m; z) with |z| = 1 and m . z = 0, prismatic (z; 0). Columns off a line by at most
+    (m; z) with ``|z| = 1`` and m . z = 0, prismatic (z; 0). Columns off a line by at most
     ``tol`` (Euclidean, see :func:`nearest_line`) are replaced by the nearest line, with a
     :class:`LineProjectionWarning` when the distance exceeds :data:`EXACT_TOL`. The DH table
     follows from the lines (:func:`dh_from_lines`).

@@ -124,8 +124,8 @@ class WristSVD:
         sigma: (3,) (7.14) in the dissertation's order and signs (may be unordered / negative).
         V: (4, 4) the orthogonal Hadamard matrix (7.15); its last column (1,1,1,1)/2 spans
             the null space.
-        singular_values: (3,) |sigma| sorted descending (a regular SVD's values).
-        manipulability: w = |2 sin(alpha/2) sin(alpha) sin(beta)|.
+        singular_values: (3,) ``|sigma|`` sorted descending (a regular SVD's values).
+        manipulability: ``w = |2 sin(alpha/2) sin(alpha) sin(beta)|``.
     """
 
     U: FloatArray
@@ -162,7 +162,7 @@ def wrist_svd(alpha: float, beta: float, *, degrees: bool = False) -> WristSVD:
 
 
 def wrist_manipulability(alpha: float, beta: float, *, degrees: bool = False) -> float:
-    """w = |2 sin(alpha/2) sin(alpha) sin(beta)| of :func:`wrist_jacobian` (the dissertation,
+    """``w = |2 sin(alpha/2) sin(alpha) sin(beta)|`` of :func:`wrist_jacobian` (the dissertation,
     sec. 7.2)."""
     return wrist_svd(alpha, beta, degrees=degrees).manipulability
 
@@ -180,7 +180,7 @@ def six_joint_wrist(phase: float = 0.0) -> FloatArray:
 
     Columns: e_z and (2/sqrt5 cos phi_k, 2/sqrt5 sin phi_k, -1/sqrt5), phi_k = phase - 144 deg k
     (k = 0..4): one direction of each of the six diagonals of an icosahedron, pairwise at
-    |cos| = 1/sqrt 5. J J^T = 2 I, every rho_i = 1/sqrt 2, every rho_ij = 1/sqrt 5.
+    ``|cos| = 1/sqrt 5``. J J^T = 2 I, every rho_i = 1/sqrt 2, every rho_ij = 1/sqrt 5.
 
     Args:
         phase: Azimuth of column 2 [rad]; the dissertation's (7.19) is phase = atan2(0.0788, -0.891)
@@ -248,7 +248,7 @@ def wrist_dh(alpha: float, beta: float, *, degrees: bool = False) -> DHTable:
 
     Its Jacobian at the nominal configuration is exactly (7.11) (angular rows; the linear
     rows are 0, every axis passes through the tool point). For alpha = beta = 120 deg,
-    |alpha_i| = (120, 128.68, 120) deg as in Table 7.1.
+    ``|alpha_i|`` = (120, 128.68, 120) deg as in Table 7.1.
 
     Raises:
         DesignError: alpha or beta singular.

@@ -187,7 +187,7 @@ class Planar3R:
         """Points (M, 2) in W = x(A) (see the module docstring).
 
         For a point at distance r from joint 1, only elbow angles with
-        | |c(θ2)| − l3 | ≤ r ≤ |c(θ2)| + l3 can reach it: cos θ2 lies in an interval, so θ2 in
+        ``| |c(θ2)| − l3 | ≤ r ≤ |c(θ2)| + l3`` can reach it: cos θ2 lies in an interval, so θ2 in
         two mirror intervals, each scanned at :data:`SCAN` angles (plus the ends of A_2).
         ``resolution`` is unused (the scan adapts to each point).
         """
