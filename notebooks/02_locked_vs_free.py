@@ -34,12 +34,12 @@ import math
 import matplotlib.pyplot as plt
 import numpy as np
 import pinocchio as pin
+from planar import draw_arm, ellipse, planar_urdf
 
 import ftpin
 from ftpin import indices as ix
-from ftpin.analysis.maps import configuration_map
+from ftpin.analysis import configuration_map
 
-# %matplotlib inline
 np.set_printoptions(precision=4, suppress=True)
 
 
@@ -59,33 +59,11 @@ np.set_printoptions(precision=4, suppress=True)
 # At rest (b = 0 here: zero velocity, and gravity along −z does no work on a horizontal
 # planar arm), unit joint torques produce tool accelerations ẍ = J H⁻¹ τ. Yoshikawa's
 # **dynamic manipulability** d = w(J H⁻¹) (4.8) measures that acceleration ellipse;
-# Theorem 2 writes it as d = w(J) w(Nᵀ H) / det H (4.9).
+# Theorem 2 writes it as d = w(J) w(Nᵀ H) / det H (4.9). For this task d has the unit
+# 1/(kg²·m²) (docs/theory.md §1, Units). The arm is notebook 1's, from `notebooks/planar.py`.
+
 
 # %%
-def planar_urdf(lengths=(1.0, 1.0, 1.0), mass=10.0):
-    """URDF of a planar nR arm: links along x, joints about z, uniform thin rods."""
-    parts = [f'<robot name="planar{len(lengths)}r">', '<link name="base_link"/>']
-    parent, x = "base_link", 0.0
-    for k, length in enumerate(lengths, start=1):
-        rod = mass * length**2 / 12.0  # I = m l^2 / 12 about the rod's centre
-        parts.append(
-            f'<joint name="joint{k}" type="revolute"><parent link="{parent}"/>'
-            f'<child link="link{k}"/><origin xyz="{x} 0 0"/><axis xyz="0 0 1"/>'
-            '<limit lower="-3.1416" upper="3.1416" effort="100" velocity="2"/></joint>'
-        )
-        parts.append(
-            f'<link name="link{k}"><inertial><origin xyz="{length / 2} 0 0"/>'
-            f'<mass value="{mass}"/><inertia ixx="1e-9" iyy="{rod}" izz="{rod}" '
-            'ixy="0" ixz="0" iyz="0"/></inertial></link>'
-        )
-        parent, x = f"link{k}", length
-    parts.append(
-        f'<joint name="tool_joint" type="fixed"><parent link="{parent}"/>'
-        f'<child link="tool"/><origin xyz="{x} 0 0"/></joint><link name="tool"/></robot>'
-    )
-    return "\n".join(parts)
-
-
 arm = ftpin.Arm.from_urdf(planar_urdf(), tip="tool")
 print(arm, arm.joint_names)
 
@@ -103,6 +81,7 @@ print(arm, arm.joint_names)
 # 50/3 + 10c₃, which is also what its (6.22) and Pinocchio's CRBA give.) At (6.21),
 # θ = (0°, 0°, 60°), it is (6.22): H = (5/6)[[96, 47, 10], [47, 26, 7], [10, 7, 4]].
 
+
 # %%
 def H_closed_form(t2, t3):
     c2, c3, c23 = np.cos(t2), np.cos(t3), np.cos(t2 + t3)
@@ -115,7 +94,7 @@ def H_closed_form(t2, t3):
     return np.array([[h11, h12, h13], [h12, h22, h23], [h13, h23, h33]])
 
 
-def detH_closed_form(t2, t3):     # (6.17)
+def detH_closed_form(t2, t3):  # (6.17)
     c2, c3, c23 = np.cos(t2), np.cos(t3), np.cos(t2 + t3)
     return 250 * (112 / 27 - 3 * c2**2 - 7 / 3 * c3**2 - 4 / 3 * c23**2 + 3 * c2 * c3 * c23)
 
@@ -124,8 +103,14 @@ q621 = np.radians([0.0, 0.0, 60.0])
 H = arm.inertia(q621)
 H622 = 5 / 6 * np.array([[96.0, 47, 10], [47, 26, 7], [10, 7, 4]])
 print(H)
-print("max |H - (6.22)| =", np.abs(H - H622).max(), "   det H =", np.linalg.det(H),
-      "  (6.17):", detH_closed_form(q621[1], q621[2]))
+print(
+    "max |H - (6.22)| =",
+    np.abs(H - H622).max(),
+    "   det H =",
+    np.linalg.det(H),
+    "  (6.17):",
+    detH_closed_form(q621[1], q621[2]),
+)
 
 # %% [markdown]
 # ## 2.3 Free joint 3 is fatal, locked joint 3 is not (6.21)–(6.25)
@@ -150,8 +135,14 @@ s3 = math.sqrt(3.0)
 J = arm.jacobian(q621, task="vx,vy")
 n624 = s3 / 2 * np.array([1.0, -2.0, 1.0])
 print("J (6.23):\n", J)
-print("J n_J =", J @ n624, "   H n_J =", H @ n624, " (6.25): 5 sqrt3 (1, 1/6, 0) =",
-      5 * s3 * np.array([1, 1 / 6, 0]))
+print(
+    "J n_J =",
+    J @ n624,
+    "   H n_J =",
+    H @ n624,
+    " (6.25): 5 sqrt3 (1, 1/6, 0) =",
+    5 * s3 * np.array([1, 1 / 6, 0]),
+)
 
 report = ftpin.analyze(arm, q621, task="vx,vy", failures=1)
 print(report)
@@ -162,44 +153,19 @@ print(report)
 # pushed through the equations of motion. With joint 3 locked the ellipse keeps its two
 # dimensions; with joint 3 free it collapses to a segment.
 
-# %%
-def joint_points(arm, q):
-    """World positions of the joints and of the tool (x, y), from Pinocchio."""
-    pin.framesForwardKinematics(arm.model, arm.data, arm.to_pinocchio(q))
-    pts = [arm.data.oMi[arm.model.getJointId(j)].translation[:2] for j in arm.joint_names]
-    pts.append(arm.data.oMf[arm.tip_id].translation[:2])
-    return np.array(pts)
-
-
-def ellipse(M, centre, scale=1.0, n=200):
-    """Image of the unit circle under the 2 x k map M (k >= 2): the ellipse M M^T."""
-    U, s, _ = np.linalg.svd(M)
-    t = np.linspace(0, 2 * np.pi, n)
-    s = np.pad(s, (0, 2 - len(s)))
-    return centre + scale * (U @ (s[:, None] * np.vstack([np.cos(t), np.sin(t)]))).T
-
-
-def draw_arm(ax, arm, q, failed=(), colour="k", label=None):
-    P = joint_points(arm, q)
-    ax.plot(P[:, 0], P[:, 1], "-", color=colour, lw=3, label=label)
-    for k, p in enumerate(P[:-1]):
-        bad = k in failed
-        ax.plot(*p, "o", ms=10, mfc="tab:red" if bad else "w", mec=colour, mew=2)
-    ax.plot(*P[-1], "s", color=colour, ms=6)
-    ax.set_aspect("equal")
-    return P
-
 
 # %%
 Hinv = np.linalg.inv(H)
-M_full = J @ Hinv                                    # all joints active
-M_free3 = (J @ Hinv)[:, :2]                          # tau_3 = 0
-M_lock3 = J[:, :2] @ np.linalg.inv(H[:2, :2])        # (4.7): H_AA qdd_A = tau_A
+M_full = J @ Hinv  # all joints active
+M_free3 = (J @ Hinv)[:, :2]  # tau_3 = 0
+M_lock3 = J[:, :2] @ np.linalg.inv(H[:2, :2])  # (4.7): H_AA qdd_A = tau_A
 
 fig, axes = plt.subplots(1, 3, figsize=(14, 4.2), sharex=True, sharey=True)
-cases = [(M_full, (), f"intact: d = {ix.dynamic_manipulability(J, H):.5f}"),
-         (M_lock3, (2,), f"joint 3 locked: d = {ix.dynamic_locked(J, H, 2):.5f}"),
-         (M_free3, (2,), f"joint 3 free: d = {ix.dynamic_free(J, H, 2):.2g}")]
+cases = [
+    (M_full, (), f"intact: d = {ix.dynamic_manipulability(J, H):.5f}"),
+    (M_lock3, (2,), f"joint 3 locked: d = {ix.dynamic_locked(J, H, 2):.5f}"),
+    (M_free3, (2,), f"joint 3 free: d = {ix.dynamic_free(J, H, 2):.2g}"),
+]
 for ax, (M, failed, title) in zip(axes, cases, strict=True):
     P = draw_arm(ax, arm, q621, failed)
     E = ellipse(M, P[-1], scale=20.0)
@@ -233,20 +199,29 @@ plt.show()
 #
 # so published / physical = h_LL (H⁻¹)_LL ≥ 1 (Cauchy–Schwarz in the inner product of the
 # SPD matrix H): **for a single locked joint the published formula always overstates the
-# locked arm's dynamic dexterity**. At (6.21) with
-# joint 3 locked: published 0.011765 (the dissertation's (6.20)), physical 0.004345. ftpin reports
+# locked arm's dynamic dexterity**. At (6.21) with joint 3 locked: published 0.011765
+# (the dissertation's (6.20)), physical 0.004345 [1/(kg²·m²)]. ftpin reports
 # the physical one as `dynamic_locked` and keeps the published one as
 # `dynamic_locked_published` so the dissertation's figures can still be reproduced.
 
 # %%
 f3 = report.failure(locked=["joint3"])
+d_pub3, d_phys3 = f3.dynamic_locked_published, f3.dynamic_locked
+assert d_pub3 is not None and d_phys3 is not None  # None only for an arm without inertia
 detJA = abs(np.linalg.det(J[:, :2]))
-print("published  w(J_A (H^-1)_AA) =", f3.dynamic_locked_published,
-      "  closed form |det J_A| h33 / det H =", detJA * H[2, 2] / np.linalg.det(H))
-print("physical   w(J_A (H_AA)^-1) =", f3.dynamic_locked,
-      "  closed form |det J_A| / det H_AA =", detJA / np.linalg.det(H[:2, :2]))
-print("ratio =", f3.dynamic_locked_published / f3.dynamic_locked,
-      " = h33 (H^-1)_33 =", H[2, 2] * Hinv[2, 2])
+print(
+    "published  w(J_A (H^-1)_AA) =",
+    d_pub3,
+    "  closed form |det J_A| h33 / det H =",
+    detJA * H[2, 2] / np.linalg.det(H),
+)
+print(
+    "physical   w(J_A (H_AA)^-1) =",
+    d_phys3,
+    "  closed form |det J_A| / det H_AA =",
+    detJA / np.linalg.det(H[:2, :2]),
+)
+print("ratio =", d_pub3 / d_phys3, " = h33 (H^-1)_33 =", H[2, 2] * Hinv[2, 2])
 
 # %% [markdown]
 # ## 2.5 Which one do the dynamics obey? Ask the simulator
@@ -269,10 +244,12 @@ locked_arm = arm.locked(["joint3"], q621)
 mdl, dat = locked_arm.model, locked_arm.model.createData()
 q_red = locked_arm.to_pinocchio(locked_arm.q_ref)
 v0 = np.zeros(mdl.nv)
-J_A = locked_arm.jacobian(locked_arm.q_ref, "vx,vy")            # = J[:, :2]
+J_A = locked_arm.jacobian(locked_arm.q_ref, "vx,vy")  # = J[:, :2]
+
 
 def tool_acc_locked(tau):
     return J_A @ pin.aba(mdl, dat, q_red, v0, np.asarray(tau, float))
+
 
 # (a) the acceleration map of the locked arm, column by column from aba
 M_aba = np.column_stack([tool_acc_locked(e) for e in np.eye(2)])
@@ -284,8 +261,15 @@ print("  published index :", f3.dynamic_locked_published)
 # and what (H^-1)_AA is: aba on the FULL model with tau_3 = 0 (joint 3 free), active rows
 full_dat = arm.model.createData()
 q_full, v_full = arm.to_pinocchio(q621), np.zeros(arm.model.nv)
-qdd_free = np.column_stack([pin.aba(arm.model, full_dat, q_full, v_full, np.r_[e, 0.0]) for e in np.eye(2)])
-print("aba, full model, tau_3 = 0: qdd_A per unit tau_A =\n", qdd_free[:2], "\n(H^-1)_AA =\n", Hinv[:2, :2])
+qdd_free = np.column_stack(
+    [pin.aba(arm.model, full_dat, q_full, v_full, np.r_[e, 0.0]) for e in np.eye(2)]
+)
+print(
+    "aba, full model, tau_3 = 0: qdd_A per unit tau_A =\n",
+    qdd_free[:2],
+    "\n(H^-1)_AA =\n",
+    Hinv[:2, :2],
+)
 print("  ... and joint 3 does move: qdd_3 per unit tau_A =", qdd_free[2])
 
 t = np.linspace(0, 2 * np.pi, 73)
@@ -293,38 +277,45 @@ taus = np.column_stack([np.cos(t), np.sin(t)])
 acc = np.array([tool_acc_locked(tau) for tau in taus])
 M_pub = J[:, :2] @ Hinv[:2, :2]
 fig, ax = plt.subplots(figsize=(6, 5))
-for M, style, label in [(M_lock3, "-", "physical  J_A (H_AA)^-1"), (M_pub, "--", "published J_A (H^-1)_AA")]:
+for M, style, label in [
+    (M_lock3, "-", "physical  J_A (H_AA)^-1"),
+    (M_pub, "--", "published J_A (H^-1)_AA"),
+]:
     E = ellipse(M, np.zeros(2))
     ax.plot(E[:, 0], E[:, 1], style, lw=2, label=f"{label}: area/pi = {abs(np.linalg.det(M)):.6f}")
 ax.plot(acc[:, 0], acc[:, 1], "k.", label="aba, reduced model (joint 3 locked)")
 ax.set_aspect("equal")
 ax.grid(alpha=0.3)
 ax.legend(fontsize=8, loc="lower left")
-ax.set_title("Tool accelerations [m/s^2] for unit torques on joints 1, 2", fontsize=10)
+ax.set_xlabel(r"$\ddot x$ [m/s$^2$]")
+ax.set_ylabel(r"$\ddot y$ [m/s$^2$]")
+ax.set_title("Tool accelerations for unit torques [N m] on joints 1, 2", fontsize=10)
 plt.show()
 
 # %%
 # (b) the full 3-joint model with a stiff brake on joint 3, integrated with aba
 full, fdat = arm.model, arm.model.createData()
-tau_A = np.array([1.0, -0.5])                                   # constant torque [N m]
+tau_A = np.array([1.0, -0.5])  # constant torque [N m]
 acc_true = tool_acc_locked(tau_A)
 
+
 def simulate_brake(K, T=0.05, dt=2e-5):
-    D = 2.0 * math.sqrt(K * H[2, 2])                             # about critically damped
+    D = 2.0 * math.sqrt(K * H[2, 2])  # about critically damped
     q, v = q621.copy(), np.zeros(3)
     vt = []
     for _ in range(round(T / dt)):
         tau = np.array([tau_A[0], tau_A[1], -K * (q[2] - q621[2]) - D * v[2]])
         a = pin.aba(full, fdat, arm.to_pinocchio(q), v, tau)
-        v = v + dt * a                                            # semi-implicit Euler
+        v = v + dt * a  # semi-implicit Euler
         q = q + dt * v
         vt.append(arm.jacobian(q, "vx,vy") @ v)
     return np.array(vt), dt
 
+
 brakes = {}
 for K in (1e2, 1e4, 1e6):
     vt, dt = simulate_brake(K)
-    brakes[K] = vt[-1] / (len(vt) * dt)                            # mean tool acceleration
+    brakes[K] = vt[-1] / (len(vt) * dt)  # mean tool acceleration
     print(f"brake K = {K:8.0e} N m/rad: mean tool acceleration over 50 ms = {brakes[K]}")
 print("reduced model (locked) aba  :", acc_true)
 print("published model J_A (H^-1)_AA tau_A:", M_pub @ tau_A)
@@ -342,8 +333,8 @@ print("joint 3 free (tau_3 = 0)    :", M_free3 @ tau_A)
 #
 # ## 2.6 Maps over (θ₂, θ₃): Figures 6.6–6.9
 #
-# The dissertation draws the joint-3 indices over (θ₂, θ₃) (θ₁ plays no role). With r = 1 and the
-# canonical null vector (6.12), (4.20) gives the free index (the dissertation's (6.19); its
+# The dissertation draws the joint-3 indices over (θ₂, θ₃) (θ₁ plays no role). With r = 1 and
+# the canonical null vector (6.12), (4.20) gives the free index (the dissertation's (6.19); its
 # preceding sentence says "locked", but the superscript u and the formula are the free
 # case)
 #
@@ -352,31 +343,50 @@ print("joint 3 free (tau_3 = 0)    :", M_free3 @ tau_A)
 # and the published locked index (6.20) d^l_3 = |s₂ + s₂₃| / (25 (…)) = h₃₃ |n₃| / det H.
 # The physical one is |n₃| / det H_AA with H_AA the upper-left 2 × 2 block of (6.16).
 
+
 # %%
 def planar_map(index):
-    return configuration_map(arm, index, ["joint2", "joint3"], grid=121, x_range=(-math.pi, math.pi),
-                             y_range=(-math.pi, math.pi), q=np.zeros(3), task="vx,vy", progress=False)
+    return configuration_map(
+        arm,
+        index,
+        ["joint2", "joint3"],
+        grid=121,
+        x_range=(-math.pi, math.pi),
+        y_range=(-math.pi, math.pi),
+        q=np.zeros(3),
+        task="vx,vy",
+        progress=False,
+    )
 
 
-m_free = planar_map("dynamic_free:joint3")                          # Fig. 6.6 / 6.7
-d_free, d_pub, d_phys = (m_free.values, planar_map("dynamic_locked_published:joint3").values,
-                         planar_map("dynamic_locked:joint3").values)   # Fig. 6.8 / 6.9, physical
+m_free = planar_map("dynamic_free:joint3")  # Fig. 6.6 / 6.7
+d_free, d_pub, d_phys = (
+    m_free.values,
+    planar_map("dynamic_locked_published:joint3").values,
+    planar_map("dynamic_locked:joint3").values,
+)  # Fig. 6.8 / 6.9, physical
 deg = np.degrees(m_free.x)
-T2, T3 = np.meshgrid(m_free.x, m_free.y)                            # values[i, j] at (x[j], y[i])
+T2, T3 = np.meshgrid(m_free.x, m_free.y)  # values[i, j] at (x[j], y[i])
 
 fig = plt.figure(figsize=(15, 9))
-panels = [(d_free, "Fig. 6.6/6.7  joint 3 free  d^u_3"),
-          (d_pub, "Fig. 6.8/6.9  joint 3 locked, published (6.20)"),
-          (d_phys, "joint 3 locked, physical  w(J_A (H_AA)^-1)")]
+panels = [
+    (d_free, "Fig. 6.6/6.7  joint 3 free  d^u_3"),
+    (d_pub, "Fig. 6.8/6.9  joint 3 locked, published (6.20)"),
+    (d_phys, "joint 3 locked, physical  w(J_A (H_AA)^-1)"),
+]
+d_unit = r"$d$ [1/(kg$^2$ m$^2$)]"
 for k, (Z, title) in enumerate(panels):
-    ax = fig.add_subplot(2, 3, k + 1, projection="3d")
-    ax.plot_surface(np.degrees(T2), np.degrees(T3), Z, cmap="viridis", rstride=3, cstride=3, lw=0)
-    ax.set_title(title, fontsize=9)
+    ax3 = fig.add_subplot(2, 3, k + 1, projection="3d")
+    ax3.plot_surface(np.degrees(T2), np.degrees(T3), Z, cmap="viridis", rstride=3, cstride=3, lw=0)
+    ax3.set_title(title, fontsize=9)
+    ax3.set_xlabel(r"$\theta_2$ [deg]")
+    ax3.set_ylabel(r"$\theta_3$ [deg]")
+    ax3.set_zlabel(d_unit)
     ax2 = fig.add_subplot(2, 3, k + 4)
     cs = ax2.contourf(deg, deg, Z, levels=20, cmap="viridis")
-    fig.colorbar(cs, ax=ax2)
-    ax2.set_xlabel("theta2 [deg]")
-    ax2.set_ylabel("theta3 [deg]")
+    fig.colorbar(cs, ax=ax2, label=d_unit)
+    ax2.set_xlabel(r"$\theta_2$ [deg]")
+    ax2.set_ylabel(r"$\theta_3$ [deg]")
 plt.tight_layout()
 plt.show()
 
@@ -392,11 +402,11 @@ plt.show()
 ratio = d_pub / np.where(d_phys > 0, d_phys, np.nan)
 fig, ax = plt.subplots(figsize=(6, 4.5))
 cs = ax.contourf(deg, deg, ratio, levels=20, cmap="magma")
-fig.colorbar(cs, ax=ax, label="published / physical")
+fig.colorbar(cs, ax=ax, label="published / physical [1]")
 ax.plot(0, 60, "c*", ms=14, label="(6.21)")
 ax.legend()
-ax.set_xlabel("theta2 [deg]")
-ax.set_ylabel("theta3 [deg]")
+ax.set_xlabel(r"$\theta_2$ [deg]")
+ax.set_ylabel(r"$\theta_3$ [deg]")
 ax.set_title("How much (4.10) overstates the locked-joint index", fontsize=10)
 plt.show()
 print("ratio range over the grid:", np.nanmin(ratio), "to", np.nanmax(ratio))
@@ -413,29 +423,33 @@ print("ratio range over the grid:", np.nanmin(ratio), "to", np.nanmax(ratio))
 #   physical formula.
 #
 # ### Checks
-# The final cell asserts (6.22), (6.17), (6.25), the two locked-joint values 0.011765 and
+# The cell below asserts (6.22), (6.17), (6.25), the two locked-joint values 0.011765 and
 # 0.004345, the simulations, and the maps against (6.19), (6.20) and (6.16) on the grid.
 
 # %%
 # --- (6.22), (6.17): CRBA against the dissertation's closed-form inertia
 assert np.allclose(H, H622, atol=1e-9)
 assert math.isclose(np.linalg.det(H), detH_closed_form(0.0, math.radians(60)), rel_tol=1e-9)
-Qc = np.stack([np.zeros(T2.size), T2.ravel(), T3.ravel()], axis=1)[::37]     # CRBA vs (6.16)
-assert np.allclose(arm.inertia(Qc), np.moveaxis(H_closed_form(Qc[:, 1], Qc[:, 2]), (0, 1), (-2, -1)), atol=1e-9)
+Qc = np.stack([np.zeros(T2.size), T2.ravel(), T3.ravel()], axis=1)[::37]  # CRBA vs (6.16)
+assert np.allclose(
+    arm.inertia(Qc), np.moveaxis(H_closed_form(Qc[:, 1], Qc[:, 2]), (0, 1), (-2, -1)), atol=1e-9
+)
 # --- (6.23)-(6.25): free joint 3 fatal, locked joint 3 fine (rho_3 = 1/sqrt 6)
 assert np.allclose(J, 0.5 * np.array([[-s3, -s3, -s3], [5, 3, 1]]), atol=1e-12)
 assert np.allclose(H @ n624, 5 * s3 * np.array([1, 1 / 6, 0]), atol=1e-9)
 assert report.failure(free=["joint3"]).dynamic_free == 0.0
 assert report.failure(free=["joint3"]).fault_intolerant
-assert math.isclose(report.failure(locked=["joint3"]).relative_manipulability, 1 / math.sqrt(6), rel_tol=1e-9)
-# --- the two locked-joint formulas: published 0.011765 (6.20), physical 0.004345 (docs/theory.md §3)
-assert round(f3.dynamic_locked_published, 6) == 0.011765
-assert round(f3.dynamic_locked, 6) == 0.004345
-assert math.isclose(f3.dynamic_locked_published, (s3 / 2) * (10 / 3) / np.linalg.det(H622), rel_tol=1e-9)
-assert math.isclose(f3.dynamic_locked, (s3 / 2) / np.linalg.det(H622[:2, :2]), rel_tol=1e-9)
+assert f3.relative_manipulability is not None
+assert math.isclose(f3.relative_manipulability, 1 / math.sqrt(6), rel_tol=1e-9)
+# --- the two locked-joint formulas: published 0.011765 (6.20), physical 0.004345
+#     (docs/theory.md §3)
+assert round(d_pub3, 6) == 0.011765
+assert round(d_phys3, 6) == 0.004345
+assert math.isclose(d_pub3, (s3 / 2) * (10 / 3) / np.linalg.det(H622), rel_tol=1e-9)
+assert math.isclose(d_phys3, (s3 / 2) / np.linalg.det(H622[:2, :2]), rel_tol=1e-9)
 # --- simulation (a): aba on the reduced model gives the physical index, not the published one
-assert math.isclose(d_aba, f3.dynamic_locked, rel_tol=1e-9)
-assert abs(d_aba - f3.dynamic_locked_published) > 1e-3
+assert math.isclose(d_aba, d_phys3, rel_tol=1e-9)
+assert abs(d_aba - d_pub3) > 1e-3
 assert np.allclose(qdd_free[:2], Hinv[:2, :2], atol=1e-9) and np.abs(qdd_free[2]).max() > 1e-3
 # --- simulation (b): a stiffer brake converges to the reduced model's acceleration
 err = {K: np.linalg.norm(a - acc_true) / np.linalg.norm(acc_true) for K, a in brakes.items()}
@@ -445,9 +459,72 @@ assert np.linalg.norm(brakes[1e6] - M_pub @ tau_A) > 10 * np.linalg.norm(brakes[
 c2, c3, c23 = np.cos(T2), np.cos(T3), np.cos(T2 + T3)
 X = 112 / 9 - 9 * c2**2 - 7 * c3**2 - 4 * c23**2 + 9 * c2 * c3 * c23
 assert np.allclose(d_free, np.abs(np.sin(T2)) / (50 * X), atol=1e-9)
+aligned = np.abs(np.sin(m_free.x)) < 1e-12  # columns theta2 = 0, +-180 deg: a free joint 3 fatal
+assert aligned.sum() == 3 and np.all(d_free[:, aligned] == 0.0) and np.all(d_free[:, ~aligned] > 0)
 assert np.allclose(d_pub, np.abs(np.sin(T2) + np.sin(T2 + T3)) / (25 * X), atol=1e-9)
 Hcf = H_closed_form(T2, T3)
 detHAA = Hcf[0, 0] * Hcf[1, 1] - Hcf[0, 1] ** 2
 assert np.allclose(d_phys, np.abs(np.sin(T2) + np.sin(T2 + T3)) / detHAA, atol=1e-9)
 assert np.nanmin(ratio) >= 1.0 - 1e-9
 print("notebook 2: all checks passed")
+
+# %% [markdown]
+# ## Exercises
+#
+# Solutions in the collapsed cell below, each checked against a closed form or a
+# simulation.
+#
+# 1. **Free joint 1.** At (6.21), what is the free-swinging index of joint 1,
+#    d^u₁ = |(H n_J)₁| / det H (4.20)? Compare it with the intact d.
+# 2. **Lock joint 1 instead.** At (6.21), compute the physical and the published
+#    locked-joint indices of joint 1 from the scalar forms of §2.4 (|det J_A| / det H_AA and
+#    |det J_A| h₁₁ / det H) and their ratio h₁₁ (H⁻¹)₁₁. Confirm the physical one with `aba`
+#    on the reduced model.
+# 3. **Heavier links.** Double the mass of every link (20 kg rods). By what factor do d and
+#    the locked and free indices change, and what happens to ρ? Reason from d = w(J H⁻¹)
+#    first.
+
+# %% [markdown]
+# ### Solutions
+
+# %% tags=["hide-cell"] jupyter={"source_hidden": true, "outputs_hidden": true}
+# 1. (H n_J)_1 = 5 sqrt(3) (6.25), so d^u_1 = 5 sqrt(3) / det H
+du1 = report.failure(free=["joint1"]).dynamic_free
+assert du1 is not None
+print("d^u_1 =", du1, " 5 sqrt3 / det H =", 5 * s3 / detH_closed_form(0.0, math.radians(60)))
+assert math.isclose(du1, 5 * s3 / detH_closed_form(0.0, math.radians(60)), rel_tol=1e-9)
+
+# 2. locking joint 1 leaves columns 2, 3: physical |det J_A| / det H_AA, published
+#    |det J_A| h11 / det H; aba on the reduced model measures the physical one
+f1 = report.failure(locked=["joint1"])
+detJA1, HAA1 = abs(np.linalg.det(J[:, 1:])), H[1:, 1:]
+print("physical", f1.dynamic_locked, " published", f1.dynamic_locked_published)
+assert f1.dynamic_locked is not None and f1.dynamic_locked_published is not None
+assert math.isclose(f1.dynamic_locked, detJA1 / np.linalg.det(HAA1), rel_tol=1e-9)
+assert math.isclose(f1.dynamic_locked_published, detJA1 * H[0, 0] / np.linalg.det(H), rel_tol=1e-9)
+assert math.isclose(
+    f1.dynamic_locked_published / f1.dynamic_locked, H[0, 0] * Hinv[0, 0], rel_tol=1e-9
+)
+lock1 = arm.locked(["joint1"], q621)
+m1, d1 = lock1.model, lock1.model.createData()
+q1, v1 = lock1.to_pinocchio(lock1.q_ref), np.zeros(lock1.model.nv)
+J1 = lock1.jacobian(lock1.q_ref, "vx,vy")
+M1 = np.column_stack([J1 @ pin.aba(m1, d1, q1, v1, e) for e in np.eye(2)])
+assert math.isclose(abs(np.linalg.det(M1)), f1.dynamic_locked, rel_tol=1e-9)
+
+# 3. H doubles, so J H^-1 halves: w of a 2-row matrix scales by (1/2)^2 = 1/4; rho is kinematic
+heavy = ftpin.Arm.from_urdf(planar_urdf(mass=20.0), tip="tool")
+rep_heavy = ftpin.analyze(heavy, q621, task="vx,vy", failures=1)
+print("d:", report.dynamic_manipulability, "->", rep_heavy.dynamic_manipulability)
+pairs = [
+    (report.dynamic_manipulability, rep_heavy.dynamic_manipulability),
+    (f1.dynamic_locked, rep_heavy.failure(locked=["joint1"]).dynamic_locked),
+    (du1, rep_heavy.failure(free=["joint1"]).dynamic_free),
+]
+for light, heavy_value in pairs:
+    assert light is not None and heavy_value is not None
+    assert math.isclose(heavy_value, light / 4, rel_tol=1e-9)
+rho1_light = f1.relative_manipulability
+rho1_heavy = rep_heavy.failure(locked=["joint1"]).relative_manipulability
+assert rho1_light is not None and rho1_heavy is not None
+assert math.isclose(rho1_heavy, rho1_light, rel_tol=1e-12)

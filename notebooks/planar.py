@@ -1,0 +1,127 @@
+"""The planar nR arm of the tutorials: its URDF, its joint positions, its drawing, and the
+velocity or acceleration ellipse a 2 x k map draws.
+
+The tutorials import this module from their own folder (``from planar import ...``); it is
+not part of ftpin. The arm is the dissertation's chapter-6 example when called with the
+defaults: three unit links along x, joints about z, each link a uniform thin rod of 10 kg
+(I = m l² / 12 about its centre), tool frame ``tool`` at the tip.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+
+import numpy as np
+import pinocchio as pin
+from matplotlib.axes import Axes
+from numpy.typing import ArrayLike, NDArray
+
+import ftpin
+
+__all__ = ["draw_arm", "ellipse", "joint_points", "planar_urdf"]
+
+
+def planar_urdf(lengths: Sequence[float] = (1.0, 1.0, 1.0), mass: float = 10.0) -> str:
+    """URDF text of a planar nR arm: links along x, joints about z, uniform thin rods.
+
+    Args:
+        lengths: Link lengths l₁ … lₙ [m].
+        mass: Mass of every link [kg].
+
+    Returns:
+        The URDF, with joints ``joint1`` … ``jointN`` and the tool frame ``tool``.
+    """
+    parts = [f'<robot name="planar{len(lengths)}r">', '<link name="base_link"/>']
+    parent, x = "base_link", 0.0
+    for k, length in enumerate(lengths, start=1):
+        rod = mass * length**2 / 12.0  # I = m l^2 / 12 about the rod's centre [kg m^2]
+        parts.append(
+            f'<joint name="joint{k}" type="revolute"><parent link="{parent}"/>'
+            f'<child link="link{k}"/><origin xyz="{x} 0 0"/><axis xyz="0 0 1"/>'
+            '<limit lower="-3.1416" upper="3.1416" effort="100" velocity="2"/></joint>'
+        )
+        parts.append(
+            f'<link name="link{k}"><inertial><origin xyz="{length / 2} 0 0"/>'
+            f'<mass value="{mass}"/><inertia ixx="1e-9" iyy="{rod}" izz="{rod}" '
+            'ixy="0" ixz="0" iyz="0"/></inertial></link>'
+        )
+        parent, x = f"link{k}", length
+    parts.append(
+        f'<joint name="tool_joint" type="fixed"><parent link="{parent}"/>'
+        f'<child link="tool"/><origin xyz="{x} 0 0"/></joint><link name="tool"/></robot>'
+    )
+    return "\n".join(parts)
+
+
+def joint_points(arm: ftpin.Arm, q: ArrayLike) -> NDArray[np.float64]:
+    """World (x, y) positions of the joints and then of the tool [m], from Pinocchio.
+
+    Args:
+        arm: A planar arm.
+        q: One value per arm joint [rad].
+
+    Returns:
+        An (n + 1, 2) array: joint 1 … joint n, then the tool point.
+    """
+    pin.framesForwardKinematics(arm.model, arm.data, arm.to_pinocchio(q))
+    pts = [arm.data.oMi[arm.model.getJointId(j)].translation[:2] for j in arm.joint_names]
+    pts.append(arm.data.oMf[arm.tip_id].translation[:2])
+    return np.array(pts)
+
+
+def ellipse(
+    M: ArrayLike, centre: ArrayLike, scale: float = 1.0, n: int = 200
+) -> NDArray[np.float64]:
+    """Image of the unit circle under the 2 × k map M (k ≥ 1), scaled and moved to centre.
+
+    The boundary of {M u : ‖u‖ ≤ 1}, the ellipse with semi-axes the singular values of M
+    along the left singular vectors; a rank-1 M gives a segment (docs/theory.md §2).
+
+    Args:
+        M: A 2 × k matrix, e.g. a Jacobian [m/rad] or J H⁻¹.
+        centre: Where to draw it, (x, y) [m].
+        scale: Drawing scale [m per unit of M's output].
+        n: Points on the curve.
+
+    Returns:
+        An (n, 2) array of points.
+    """
+    U, s, _ = np.linalg.svd(np.asarray(M, dtype=float))
+    t = np.linspace(0, 2 * np.pi, n)
+    s = np.pad(s, (0, 2 - len(s)))
+    circle = s[:, None] * np.vstack([np.cos(t), np.sin(t)])
+    return np.asarray(centre, dtype=float) + scale * (U @ circle).T
+
+
+def draw_arm(
+    ax: Axes,
+    arm: ftpin.Arm,
+    q: ArrayLike,
+    failed: Sequence[int] = (),
+    colour: str = "k",
+    label: str | None = None,
+) -> NDArray[np.float64]:
+    """Draw a planar arm at q: links as lines, joints as circles (failed ones red), the tool
+    as a square, with equal axes labelled in metres.
+
+    Args:
+        ax: The axes to draw on.
+        arm: A planar arm.
+        q: One value per arm joint [rad].
+        failed: 0-based indices of the joints to mark as failed.
+        colour: Colour of the links.
+        label: Legend label of the links.
+
+    Returns:
+        The points drawn, as :func:`joint_points` returns them [m].
+    """
+    P = joint_points(arm, q)
+    ax.plot(P[:, 0], P[:, 1], "-", color=colour, lw=3, label=label)
+    for k, p in enumerate(P[:-1]):
+        face = "tab:red" if k in failed else "w"
+        ax.plot(*p, "o", ms=10, mfc=face, mec=colour, mew=2)
+    ax.plot(*P[-1], "s", color=colour, ms=6)
+    ax.set_aspect("equal")
+    ax.set_xlabel("x [m]")
+    ax.set_ylabel("y [m]")
+    return P
