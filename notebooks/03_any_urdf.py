@@ -37,10 +37,9 @@ import numpy as np
 
 import ftpin
 from ftpin import indices as ix
-from ftpin.analysis.maps import configuration_map
+from ftpin.analysis import configuration_map
 from ftpin.viz import FailureScene
 
-# %matplotlib inline
 np.set_printoptions(precision=4, suppress=True)
 print("example-robot-data arms known to ftpin:", ", ".join(ftpin.EXAMPLE_ROBOTS))
 
@@ -54,8 +53,8 @@ print("example-robot-data arms known to ftpin:", ", ".join(ftpin.EXAMPLE_ROBOTS)
 # `ftpin.Arm.from_urdf(path, tip="my_tool_frame")`.
 #
 # The spatial Jacobian has rows (vx, vy, vz, wx, wy, wz) in world axes with the tool point
-# as origin (Pinocchio `LOCAL_WORLD_ALIGNED`, docs/theory.md §1). Never trust a Jacobian you have not
-# checked: its linear rows must be the derivative of the tool position, which central
+# as origin (Pinocchio `LOCAL_WORLD_ALIGNED`, docs/theory.md §1). Never trust a Jacobian you
+# have not checked: its linear rows must be the derivative of the tool position, which central
 # differences of Pinocchio's forward kinematics give independently.
 
 # %%
@@ -66,10 +65,13 @@ q0 = np.array(panda.q_ref)
 J0 = panda.jacobian(q0, "spatial")
 
 h = 1e-6
-fd = np.column_stack([
-    (panda.tip_placement(q0 + h * e).translation - panda.tip_placement(q0 - h * e).translation) / (2 * h)
-    for e in np.eye(panda.n)
-])
+fd = np.column_stack(
+    [
+        (panda.tip_placement(q0 + h * e).translation - panda.tip_placement(q0 - h * e).translation)
+        / (2 * h)
+        for e in np.eye(panda.n)
+    ]
+)
 print("max |J_linear - finite differences| =", np.abs(J0[:3] - fd).max())
 
 # %% [markdown]
@@ -103,9 +105,10 @@ print("unit null vector n^ =", nhat, "  -> rho_i = |n^_i| (4.30)")
 # `report.failure(...)` picks one scenario:
 
 # %%
-for i in range(panda.n):
-    print(f"{panda.joint_names[i]:13s} rank(J without column) = {np.linalg.matrix_rank(np.delete(J0, i, 1), tol=1e-9)}"
-          f"   rho = {rep.failure(locked=[panda.joint_names[i]]).relative_manipulability:.4f}")
+for i, name in enumerate(panda.joint_names):
+    rank_i = np.linalg.matrix_rank(np.delete(J0, i, 1), tol=1e-9)
+    rho_i = rep.failure(locked=[name]).relative_manipulability
+    print(f"{name:13s} rank(J without column) = {rank_i}   rho = {rho_i:.4f}")
 print(rep.failure(free=["panda_joint7"]))
 
 # %% [markdown]
@@ -138,14 +141,20 @@ print("w(J_A H_red^-1) =", d_red, " report:", rep.failure(locked=["panda_joint5"
 # %%
 Q = panda.sample(20_000, seed=0)
 batch = ftpin.analyze(panda, Q, task="spatial", failures=1)
+assert isinstance(batch, ftpin.BatchReport)  # a batch of configurations: a batch report
 print(batch.statistics().to_text())
 wc = batch.worst_case[1]
-rho = wc.all_values                                   # (20000, 7): rho_i per sample
+rho = wc.all_values  # (20000, 7): rho_i per sample
 ok = ~np.isnan(wc.relative_manipulability)
 d_free = np.stack([batch.failure(free=[j]).dynamic_free for j in panda.joint_names], axis=-1)
 d_lock = np.stack([batch.failure(locked=[j]).dynamic_locked for j in panda.joint_names], axis=-1)
 worst_counts = np.bincount(wc.joint_indices[ok, 0], minlength=7)
 print("worst joint to lose, share of samples:", np.round(worst_counts / ok.sum(), 3))
+median_worst = float(np.median(wc.relative_manipulability[ok]))
+share = median_worst / wc.bound
+print(f"median worst single-failure rho {median_worst:.4f} = {share:.1%} of the bound")
+free_over_locked = np.median(d_free / d_lock, axis=0)  # per joint, over the samples
+print("median of d_free / d_locked per joint:", np.round(free_over_locked, 4))
 
 # %%
 labels = [f"j{i + 1}" for i in range(7)]
@@ -154,35 +163,47 @@ axes[0].boxplot([rho[ok, i] for i in range(7)], showfliers=False)
 axes[0].set_xticks(range(1, 8), labels)
 axes[0].axhline(wc.bound, color="tab:red", ls="--", label="optimum 1/sqrt(7) (4.37)")
 axes[0].set_title("rho_i when joint i locks, over the joint range", fontsize=10)
+axes[0].set_xlabel("locked joint i")
+axes[0].set_ylabel(r"$\rho_i$ [1]")
 axes[0].legend(fontsize=8)
 axes[1].bar(labels, worst_counts / ok.sum(), color="tab:orange")
 axes[1].set_title("how often joint i is the worst one to lose", fontsize=10)
+axes[1].set_xlabel("joint i")
+axes[1].set_ylabel("share of the samples [1]")
 axes[2].hist(wc.relative_manipulability[ok], bins=60, color="tab:blue")
 axes[2].axvline(wc.bound, color="tab:red", ls="--")
 axes[2].set_yscale("log")
 axes[2].set_title("worst single-failure rho over the samples", fontsize=10)
+axes[2].set_xlabel(r"$\min_i \rho_i$ [1]")
+axes[2].set_ylabel("samples")
 plt.tight_layout()
 plt.show()
 
 fig, ax = plt.subplots(figsize=(8, 3.8))
 pos = np.arange(7)
 ax.bar(pos - 0.2, np.median(d_lock, 0), 0.4, label="locked (physical)")
-ax.bar(pos + 0.2, np.median(d_free, 0) + 1e-3, 0.4, label="free-swinging")
+ax.bar(pos + 0.2, np.median(d_free, 0) + 1e-3, 0.4, label="free-swinging (+1e-3, for the log axis)")
 ax.set_yscale("log")
 ax.set_xticks(pos, labels)
-ax.set_ylabel("median dynamic index")
+ax.set_xlabel("failed joint")
+ax.set_ylabel(r"median $d$ [1/(kg$^6$ m$^9$)]")
 ax.legend()
-ax.set_title("Panda: locked vs free-swinging single failures (median over the samples)", fontsize=10)
+ax.set_title(
+    "Panda: locked vs free-swinging single failures (median over the samples)", fontsize=10
+)
 plt.show()
 
 # %% [markdown]
 # The Panda is far from optimally fault tolerant: the median of its worst single-failure
-# ρ is a few percent of the bound 1/√7 ≈ 0.378, and joint 4 (the elbow) is the worst one
-# to lose in most of the workspace. The geometry says why: the axes of joints 1–3 nearly
-# meet at the shoulder and those of 5–7 nearly at the wrist, so the elbow is almost the
-# only joint that changes the shoulder–wrist distance; the small link offsets of the
-# Panda are all that keep ρ₄ above zero. A free-swinging failure is much worse than a locked
-# one for the wrist joints, and a free joint 7 is always fatal.
+# ρ is about 0.03, under a tenth of the bound 1/√7 ≈ 0.378, and joint 4 (the elbow) is the
+# worst one to lose in most of the workspace (about two samples in three). The geometry
+# says why: the axes of joints 1–3 nearly meet at the shoulder and those of 5–7 nearly at
+# the wrist, so the elbow is almost the only joint that changes the shoulder–wrist
+# distance; the small link offsets of the Panda are all that keep ρ₄ above zero. A
+# free-swinging failure is much worse than a locked one for the wrist joints (the median
+# ratio of the two indices is below a quarter for joints 5–7, about 1 for joints 1–2),
+# and a free joint 7 is always fatal. (The d of the task `spatial` has the unit
+# 1/(kg⁶·m⁹), docs/theory.md §1.)
 #
 # ## 3.4 A map over two joints
 #
@@ -194,10 +215,19 @@ plt.show()
 
 # %%
 k_view = int(np.argsort(wc.relative_manipulability)[len(Q) // 2])
-q_view = Q[k_view]                                    # a typical posture: median worst case
-pmaps = {idx: configuration_map(panda, idx, ["panda_joint4", "panda_joint6"], grid=81, q=q_view,
-                                task="spatial", progress=False)
-         for idx in ["min_relative"] + [f"relative:{j}" for j in panda.joint_names]}
+q_view = Q[k_view]  # a typical posture: median worst case
+pmaps = {
+    idx: configuration_map(
+        panda,
+        idx,
+        ["panda_joint4", "panda_joint6"],
+        grid=81,
+        q=q_view,
+        task="spatial",
+        progress=False,
+    )
+    for idx in ["min_relative"] + [f"relative:{j}" for j in panda.joint_names]
+}
 g4, g6 = pmaps["min_relative"].x, pmaps["min_relative"].y
 Z = pmaps["min_relative"].values
 rho_grid = np.stack([pmaps[f"relative:{j}"].values for j in panda.joint_names])
@@ -205,8 +235,10 @@ worst_grid = np.argmin(rho_grid, axis=0)
 
 fig, axes = plt.subplots(1, 2, figsize=(13, 4.5))
 cs = axes[0].contourf(np.degrees(g4), np.degrees(g6), Z, levels=20, cmap="viridis")
-fig.colorbar(cs, ax=axes[0], label="min_i rho_i")
-cs = axes[1].contourf(np.degrees(g4), np.degrees(g6), worst_grid + 1, levels=np.arange(0.5, 8.5), cmap="tab10")
+fig.colorbar(cs, ax=axes[0], label=r"$\min_i \rho_i$ [1]")
+cs = axes[1].contourf(
+    np.degrees(g4), np.degrees(g6), worst_grid + 1, levels=np.arange(0.5, 8.5), cmap="tab10"
+)
 fig.colorbar(cs, ax=axes[1], ticks=range(1, 8), label="worst joint")
 for ax in axes:
     ax.plot(np.degrees(q_view[3]), np.degrees(q_view[5]), "w*", ms=14)
@@ -234,13 +266,15 @@ ur5 = ftpin.Arm.from_example("ur5")
 rep5 = ftpin.analyze(ur5, task="position", failures=3)
 print(rep5)
 batch5 = ftpin.analyze(ur5, ur5.sample(20_000, seed=1), task="position", failures=3, dynamics=False)
+assert isinstance(batch5, ftpin.BatchReport)
 wc5 = batch5.worst_case
 fig, ax = plt.subplots(figsize=(8, 3.8))
 for f, w in wc5.items():
     v = w.relative_manipulability[~np.isnan(w.relative_manipulability)]
     ax.hist(v, bins=60, histtype="step", lw=2, label=f"f = {f}: bound {w.bound:.3f}")
 ax.set_yscale("log")
-ax.set_xlabel("worst-case rho over the samples")
+ax.set_xlabel(r"worst-case $\rho_S$ over the samples [1]")
+ax.set_ylabel("samples")
 ax.legend()
 ax.set_title("UR5, position task: worst f-joint locked failure", fontsize=10)
 plt.show()
@@ -260,7 +294,7 @@ plt.show()
 
 # %%
 with warnings.catch_warnings():
-    warnings.simplefilter("ignore")                   # DAE meshes cannot be recoloured
+    warnings.simplefilter("ignore")  # DAE meshes cannot be recoloured
     scene = FailureScene.worst_failure(panda, q_view, 1, task="spatial")
 print(scene.summary.to_text())
 html = scene.to_html()
@@ -274,7 +308,7 @@ scene.show(mode="inline")
 #   fatal everywhere.
 # * The reduced Pinocchio model (`arm.locked`) reproduces the reduced Jacobian and H_AA.
 # * Statistics over the joint range show how far an arm is from the optimum of (4.37);
-#   the Panda's median worst case is a few percent of it.
+#   the Panda's median worst case is under a tenth of it.
 # * The task matters: a UR5 is redundant (r = 3) for positioning.
 #
 # ### Checks
@@ -287,39 +321,126 @@ intolerant = [j for j in panda.joint_names if rep.failure(locked=[j]).fault_into
 assert intolerant == ["panda_joint2", "panda_joint4", "panda_joint6"]
 ranks = [np.linalg.matrix_rank(np.delete(J0, i, 1), tol=1e-9) for i in range(7)]
 assert ranks == [6, 5, 6, 5, 6, 5, 6]
-# --- rho = w(J_S) / w(J) by determinants (4.4), from fresh Pinocchio Jacobians, agrees with the batch
+# --- a free joint 7 is fatal at the reference posture and a free joint 6 nearly so
+assert rep.failure(free=["panda_joint7"]).dynamic_free == 0.0
+d6 = rep.failure(free=["panda_joint6"]).dynamic_free
+assert d6 is not None and 0.0 < d6 < 1e-3 * rep.dynamic_manipulability
+# --- rho = w(J_S) / w(J) by determinants (4.4), from fresh Pinocchio Jacobians, agrees with
+#     the batch
 k = np.arange(0, len(Q), 997)
 Jk = panda.jacobian(Q[k], "spatial")
 assert np.allclose(Jk, batch.jacobian[k], atol=1e-12)
 wJ = np.sqrt(np.linalg.det(Jk @ np.swapaxes(Jk, -1, -2)))
 for i in range(7):
     Ji = np.delete(Jk, i, axis=2)
-    assert np.allclose(np.sqrt(np.abs(np.linalg.det(Ji @ np.swapaxes(Ji, -1, -2)))) / wJ, rho[k, i], atol=1e-6)
+    assert np.allclose(
+        np.sqrt(np.abs(np.linalg.det(Ji @ np.swapaxes(Ji, -1, -2)))) / wJ, rho[k, i], atol=1e-6
+    )
 # --- identity (4.36) and bound (4.37) on every sample
 assert np.allclose(np.sum(rho[ok] ** 2, axis=-1), 1.0, atol=1e-9)
 assert math.isclose(wc.bound, 1 / math.sqrt(7))
 assert np.all(wc.relative_manipulability[ok] <= wc.bound + 1e-12)
-# --- the map: min over the per-joint maps; a 3 x 3 map centred on q_view agrees with the batch there
+# --- the prose of 3.3: joint 4 the worst in most samples, the median worst case under a
+#     tenth of the bound, a free wrist joint much worse than a locked one
+assert int(np.argmax(worst_counts)) == 3 and worst_counts[3] / ok.sum() > 0.5
+assert median_worst < 0.1 * wc.bound
+assert np.all(free_over_locked[4:] < 0.25) and np.all(np.abs(free_over_locked[:2] - 1) < 0.2)
+# --- 3.4: at the reference posture the map over joints 4 and 6 is identically 0 (joint 2)
+at_ref = configuration_map(
+    panda,
+    "min_relative",
+    ["panda_joint4", "panda_joint6"],
+    grid=9,
+    q=q0,
+    task="spatial",
+    progress=False,
+)
+assert np.all(at_ref.values[~np.isnan(at_ref.values)] == 0.0)
+# --- the map: min over the per-joint maps; a 3 x 3 map centred on q_view agrees with the
+#     batch there
 assert np.allclose(rho_grid.min(axis=0), Z, atol=1e-12)
-tiny = configuration_map(panda, "min_relative", ["panda_joint4", "panda_joint6"], grid=3, q=q_view,
-                         x_range=(q_view[3] - 0.1, q_view[3] + 0.1), y_range=(q_view[5] - 0.1, q_view[5] + 0.1),
-                         task="spatial", progress=False)
-assert math.isclose(tiny.values[1, 1], wc.relative_manipulability[k_view], rel_tol=1e-9, abs_tol=1e-12)
+tiny = configuration_map(
+    panda,
+    "min_relative",
+    ["panda_joint4", "panda_joint6"],
+    grid=3,
+    q=q_view,
+    x_range=(q_view[3] - 0.1, q_view[3] + 0.1),
+    y_range=(q_view[5] - 0.1, q_view[5] + 0.1),
+    task="spatial",
+    progress=False,
+)
+assert math.isclose(
+    tiny.values[1, 1], wc.relative_manipulability[k_view], rel_tol=1e-9, abs_tol=1e-12
+)
 assert np.all(rep.worst_case[2].relative_manipulability == 0.0) and rep.worst_case[2].bound == 0.0
 # --- reduced Pinocchio model == J without the column, and H_AA; the physical locked index
-assert np.allclose(J_red, J0[:, keep], atol=1e-12) and np.allclose(H_red, H0[np.ix_(keep, keep)], atol=1e-9)
-assert math.isclose(d_red, rep.failure(locked=["panda_joint5"]).dynamic_locked, rel_tol=1e-9)
+assert np.allclose(J_red, J0[:, keep], atol=1e-12) and np.allclose(
+    H_red, H0[np.ix_(keep, keep)], atol=1e-9
+)
+d_locked5 = rep.failure(locked=["panda_joint5"]).dynamic_locked
+assert d_locked5 is not None and math.isclose(d_red, d_locked5, rel_tol=1e-9)
 # --- a free last joint is fatal for the spatial task at every sample
 assert np.all(d_free[:, 6] == 0.0) and np.all(d_lock[ok, 6] > 0.0)
 # --- UR5, position task: rho = 1 for the joint whose axis holds the tool point; (4.36), (4.37)
-assert math.isclose(rep5.failure(locked=["wrist_3_joint"]).relative_manipulability, 1.0, rel_tol=1e-9)
+rho_w3 = rep5.failure(locked=["wrist_3_joint"]).relative_manipulability
+assert rho_w3 is not None and math.isclose(rho_w3, 1.0, rel_tol=1e-9)
 ok5 = ~batch5.singular
-for f in (1, 2, 3):                                         # (4.36): sum = C(3, f)
+for f in (1, 2, 3):  # (4.36): sum = C(3, f)
     assert np.allclose(np.sum(wc5[f].all_values[ok5] ** 2, -1), math.comb(3, f), atol=1e-8)
     assert np.all(wc5[f].relative_manipulability[ok5] <= wc5[f].bound + 1e-12)
-assert math.isclose(wc5[2].bound, 1 / math.sqrt(5)) and math.isclose(wc5[3].bound, math.sqrt(1 / 20))
+assert math.isclose(wc5[2].bound, 1 / math.sqrt(5)) and math.isclose(
+    wc5[3].bound, math.sqrt(1 / 20)
+)
 # --- the view: self-contained HTML of the worst failure at q_view
 worst_name = panda.joint_names[int(wc.joint_indices[k_view, 0])]
 assert scene.locked == (worst_name,)
 assert "<script src=" not in html and len(html) > 10_000
 print("notebook 3: all checks passed")
+
+# %% [markdown]
+# ## Exercises
+#
+# Solutions in the collapsed cell below, each checked by a second computation.
+#
+# 1. **The UR5 and the full pose.** Which single locked joints of the UR5 are fatal for the
+#    task `spatial` at its reference posture? Say why before you compute it, then confirm
+#    with the rank of J without each column.
+# 2. **The Panda positioning a point.** With the task `position` (m = 3) the Panda has
+#    r = 4. What is the bound (4.37) for two locked joints, and what is Σ_{|S|=2} ρ_S² at the
+#    reference posture? Compute every ρ_S a second way, from determinants (4.4).
+# 3. **Free joint 7, position only.** Is a free-swinging joint 7 still fatal when only the
+#    tool point's position matters? Compute d^u₇ with `ftpin.analyze` and directly from
+#    (4.19), w((J H⁻¹)[:, A]).
+
+# %% [markdown]
+# ### Solutions
+
+# %% tags=["hide-cell"] jupyter={"source_hidden": true, "outputs_hidden": true}
+# 1. r = 6 - 6 = 0: no redundancy, so every locked joint loses a task direction
+rep5_pose = ftpin.analyze(ur5, task="spatial", failures=1)
+J5 = ur5.jacobian(ur5.q_ref, "spatial")
+fatal = [j for j in ur5.joint_names if rep5_pose.failure(locked=[j]).fault_intolerant]
+print("fatal locked joints, task spatial:", fatal)
+assert fatal == list(ur5.joint_names)
+assert all(np.linalg.matrix_rank(np.delete(J5, i, 1), tol=1e-9) == 5 for i in range(6))
+
+# 2. bound sqrt(C(4, 2) / C(7, 2)) = sqrt(6/21); the 21 rho_S^2 sum to C(4, 2) = 6
+Jp = panda.jacobian(q0, "position")
+rho_pairs = ix.relative_manipulabilities(Jp, 2)
+w_p = math.sqrt(np.linalg.det(Jp @ Jp.T))
+by_det = [
+    math.sqrt(max(np.linalg.det(np.delete(Jp, S, 1) @ np.delete(Jp, S, 1).T), 0.0)) / w_p
+    for S in ix.failure_sets(7, 2)
+]
+print("bound:", ix.worst_case_bound(7, 3, 2), " sum rho_S^2:", np.sum(rho_pairs**2))
+assert math.isclose(ix.worst_case_bound(7, 3, 2), math.sqrt(6 / 21), rel_tol=1e-12)
+assert np.allclose(rho_pairs, by_det, atol=1e-6)  # ftpin reports rho <= 1e-6 as exactly 0
+assert math.isclose(float(np.sum(rho_pairs**2)), 6.0, rel_tol=1e-9)
+
+# 3. not fatal: w of the six active columns of J H^-1 (3 x 6) is positive
+d7 = ftpin.analyze(panda, task="position", failures=1).failure(free=["panda_joint7"]).dynamic_free
+M7 = (Jp @ np.linalg.inv(panda.inertia(q0)))[:, :6]
+print("d^u_7, position task:", d7, " w((J H^-1)[:, A]) =", math.sqrt(np.linalg.det(M7 @ M7.T)))
+assert d7 is not None and d7 > 0.0
+assert math.isclose(d7, math.sqrt(np.linalg.det(M7 @ M7.T)), rel_tol=1e-6)
