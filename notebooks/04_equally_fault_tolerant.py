@@ -41,18 +41,19 @@ import numpy as np
 import ftpin
 from ftpin import indices as ix
 from ftpin.design import (
+    clebsch_graph,
     equal_ft_design,
     equal_ft_existence,
     equal_ft_summary,
     existence_table,
+    paley_conference_matrix,
+    seidel_matrix,
     synthesize,
 )
-from ftpin.design.constructions import paley_conference_matrix
 from ftpin.viz import FailureScene
 
-# %matplotlib inline
 np.set_printoptions(precision=4, suppress=True)
-workdir = Path(tempfile.mkdtemp(prefix="ftpin_nb04_"))   # emitted URDFs go here
+workdir = Path(tempfile.mkdtemp(prefix="ftpin_nb04_"))  # emitted URDFs go here
 
 
 # %% [markdown]
@@ -78,6 +79,7 @@ workdir = Path(tempfile.mkdtemp(prefix="ftpin_nb04_"))   # emitted URDFs go here
 # r = 4 the dissertation prints q = √5/2; (5.5) and (5.6) both give √10/2 ≈ 1.58. Either way it is
 # not an integer, so the conclusion stands.)
 
+
 # %%
 def integer_test_5_7(m):
     # (5.7): r | m^2 (m - 1); (5.6): q integer; r = 1 cannot tolerate two failures
@@ -88,8 +90,10 @@ def integer_test_5_7(m):
 
 for m in range(2, 7):
     cands, ints, q = integer_test_5_7(m)
-    print(f"m = {m}: r | {m * m * (m - 1):3d} -> r in {cands};  integer q for r in {ints} "
-          f"(q = {[round(q[r], 3) for r in ints]})")
+    print(
+        f"m = {m}: r | {m * m * (m - 1):3d} -> r in {cands};  integer q for r in {ints} "
+        f"(q = {[round(q[r], 3) for r in ints]})"
+    )
 
 # %% [markdown]
 # The integer test is **necessary, not sufficient**. P_N = aI + bS is a projector exactly when
@@ -104,17 +108,18 @@ for m in range(2, 7):
 # * otherwise the two eigenvalues of S must be odd integers (Lemmens–Seidel), and there are
 #   at most m(m + 1)/2 equiangular lines in ℝᵐ (Gerzon).
 #
-# The dissertation combined the integer test with attempts to construct N, and concluded that no
-# design exists for m = 4, 5 or 6. For m = 4 that is right; for m = 5 it is wrong (n = 10
-# exists, §4.4 below) and for m = 6 an abstract 6 × 16 Jacobian exists (the Clebsch graph), whose
-# realisation as a revolute chain is an open question. The smallest case can be settled
+# The dissertation combined the integer test with attempts to construct N, and concluded that
+# no design exists for m = 4, 5 or 6. For m = 4 that is right; for m = 5 it is wrong (n = 10
+# exists, §4.4 below) and for m = 6 a 6 × 16 Jacobian exists (the Clebsch graph), realised in
+# §4.5 as an arm with 12 revolute and 4 prismatic joints (whether 16 revolute joints can
+# realise it is open: docs/theory.md §8.4). The smallest case can be settled
 # by brute force: no Seidel matrix of order 4 squares to 3I, so no 2 × 4 Jacobian is
 # equally fault tolerant to two failures (the dissertation's m = 2 result).
 
 # %%
 pairs = list(combinations(range(4), 2))
 squares = 0
-for signs in product((-1, 1), repeat=len(pairs)):       # all 64 Seidel matrices of order 4
+for signs in product((-1, 1), repeat=len(pairs)):  # all 64 Seidel matrices of order 4
     S = np.zeros((4, 4))
     for (i, j), s in zip(pairs, signs, strict=True):
         S[i, j] = S[j, i] = s
@@ -126,8 +131,10 @@ status = {(e.m, e.n): e.status for e in table}
 for m in range(2, 7):
     found = [n for n in range(m + 2, 21) if status.get((m, n)) == "exists"]
     opened = [n for n in range(m + 2, 21) if status.get((m, n)) == "open"]
-    print(f"m = {m}: equally fault tolerant to 2 failures for n in {found or 'none'}"
-          + (f", open: {opened}" if opened else ""))
+    print(
+        f"m = {m}: equally fault tolerant to 2 failures for n in {found or 'none'}"
+        + (f", open: {opened}" if opened else "")
+    )
 print()
 print(equal_ft_existence(5, 10, 2))
 
@@ -138,16 +145,25 @@ for (m, n), st in status.items():
     if 2 <= n <= 20:
         grid[m - 2, n - 2] = code_of[st]
 fig, ax = plt.subplots(figsize=(11, 3.2))
-ax.imshow(grid, cmap=plt.matplotlib.colors.ListedColormap(["#dddddd", "#f6c85f", "#2a9d8f"]),
-          vmin=-0.5, vmax=2.5, aspect="auto", extent=(1.5, 20.5, 6.5, 1.5))
+ax.imshow(
+    grid,
+    cmap=plt.matplotlib.colors.ListedColormap(["#dddddd", "#f6c85f", "#2a9d8f"]),
+    vmin=-0.5,
+    vmax=2.5,
+    aspect="auto",
+    extent=(1.5, 20.5, 6.5, 1.5),
+)
 for (m, n), st in status.items():
     if st == "exists":
         ax.text(n, m, "✓", ha="center", va="center", color="w", fontsize=12)
 ax.set_xlabel("joints n")
 ax.set_ylabel("task dimension m")
 ax.set_xticks(range(2, 21))
-ax.set_title("An m x n Jacobian equally fault tolerant to two failures: exists (green), open (amber), none (grey)",
-             fontsize=10)
+ax.set_title(
+    "An m x n Jacobian equally fault tolerant to two failures:\n"
+    "exists (green), open (amber), none (grey)",
+    fontsize=10,
+)
 plt.show()
 
 # %% [markdown]
@@ -165,8 +181,16 @@ plt.show()
 r5 = math.sqrt(5.0)
 c1, c2 = math.sqrt((5 + r5) / 20), math.sqrt((5 - r5) / 20)
 u, v, t = (r5 - 1) / (2 * math.sqrt(10)), (r5 + 1) / (2 * math.sqrt(10)), 1 / math.sqrt(10)
-N58 = np.array([[0, 0, 1 / math.sqrt(2)], [0, math.sqrt(2 / 5), t], [-c1, u, t],
-                [-c2, -v, t], [c2, -v, t], [c1, u, t]])
+N58 = np.array(
+    [
+        [0, 0, 1 / math.sqrt(2)],
+        [0, math.sqrt(2 / 5), t],
+        [-c1, u, t],
+        [-c2, -v, t],
+        [c2, -v, t],
+        [c1, u, t],
+    ]
+)
 print("N^T N = I:", np.allclose(N58.T @ N58, np.eye(3)))
 P = N58 @ N58.T
 print("P_N (5.3):\n", P)
@@ -179,7 +203,9 @@ fig = plt.figure(figsize=(5, 5))
 ax = fig.add_subplot(projection="3d")
 uu, vv = np.meshgrid(np.linspace(0, 2 * np.pi, 40), np.linspace(0, np.pi, 20))
 R = 1 / math.sqrt(2)
-ax.plot_wireframe(R * np.cos(uu) * np.sin(vv), R * np.sin(uu) * np.sin(vv), R * np.cos(vv), lw=0.3, color="0.7")
+ax.plot_wireframe(
+    R * np.cos(uu) * np.sin(vv), R * np.sin(uu) * np.sin(vv), R * np.cos(vv), lw=0.3, color="0.7"
+)
 ax.scatter(*N58.T, s=60, color="tab:red")
 for k, p in enumerate(N58):
     ax.text(*(1.12 * p), str(k + 1))
@@ -199,23 +225,36 @@ plt.show()
 # lines (by < 10⁻⁴), it reproduces the |α| and a columns of **Table 5.1**:
 
 # %%
-J510 = np.array([
-    [1, -0.4472, -0.4472, -0.4472, -0.4472, -0.4472],
-    [0, 0.0788, 0.4600, -0.8231, 0.8717, -0.5873],
-    [0, -0.8910, 0.7671, -0.3502, -0.2005, 0.6746],
-    [0, 0.1735, 0.7171, 0.8787, 0.8898, 0.7956],
-    [0, 0.9848, 0.6970, -0.4774, 0.4564, -0.6058],
-    [1, 0, 0, 0, 0, 0]])
-table51 = {"alpha": [90, -35.8, 72.7, 55.7, 64.4, 0],          # the dissertation's Table 5.1
-           "a": [0.7175, 0.1875, 1.5783, 1.9165, 1.7179, 1.0000]}
+J510 = np.array(
+    [
+        [1, -0.4472, -0.4472, -0.4472, -0.4472, -0.4472],
+        [0, 0.0788, 0.4600, -0.8231, 0.8717, -0.5873],
+        [0, -0.8910, 0.7671, -0.3502, -0.2005, 0.6746],
+        [0, 0.1735, 0.7171, 0.8787, 0.8898, 0.7956],
+        [0, 0.9848, 0.6970, -0.4774, 0.4564, -0.6058],
+        [1, 0, 0, 0, 0, 0],
+    ]
+)
+table51 = {
+    "alpha": [90, -35.8, 72.7, 55.7, 64.4, 0],  # the dissertation's Table 5.1
+    "a": [0.7175, 0.1875, 1.5783, 1.9165, 1.7179, 1.0000],
+}
 with warnings.catch_warnings():
-    warnings.simplefilter("ignore")                            # "projected onto lines"
+    warnings.simplefilter("ignore")  # "projected onto lines"
     syn510 = synthesize(J510, kind="spatial")
 print(syn510.table)
 print("largest projection of a rounded column onto a line:", syn510.max_projection)
-print("|alpha| ftpin:", np.round(np.abs(np.degrees(syn510.table.alpha)), 2), " dissertation:", np.abs(table51["alpha"]))
+print(
+    "|alpha| ftpin:",
+    np.round(np.abs(np.degrees(syn510.table.alpha)), 2),
+    " dissertation:",
+    np.abs(table51["alpha"]),
+)
 print("a      ftpin:", np.round(syn510.table.a, 4), " dissertation:", table51["a"])
-print("rho_ij of the positional rows of (5.10):", np.unique(np.round(ix.relative_manipulabilities(J510[:3], 2), 4)))
+print(
+    "rho_ij of the positional rows of (5.10):",
+    np.unique(np.round(ix.relative_manipulabilities(J510[:3], 2), 4)),
+)
 
 
 # %% [markdown]
@@ -234,10 +273,11 @@ print("rho_ij of the positional rows of (5.10):", np.unique(np.round(ix.relative
 # `ftpin.Arm.from_urdf` and computing Pinocchio's Jacobian closes the loop: the numbers
 # below are measured on the URDF, not on the design matrix.
 
+
 # %%
 def emit_and_measure(design, filename):
     urdf, _srdf = design.write(workdir / filename)
-    arm = ftpin.Arm.from_urdf(urdf)                 # picks up <stem>.srdf: q_ref = nominal
+    arm = ftpin.Arm.from_urdf(urdf)  # picks up <stem>.srdf: q_ref = nominal
     J = arm.jacobian(arm.q_ref, task=design.task)
     return arm, J
 
@@ -248,8 +288,11 @@ for kind in ("position", "orientation"):
     arms[kind], jacs[kind] = emit_and_measure(designs[kind], f"equal_ft_3x6_{kind}.urdf")
     rho_1 = ix.relative_manipulabilities(jacs[kind], 1)
     rho_2 = ix.relative_manipulabilities(jacs[kind], 2)
-    print(f"{kind:11s}: URDF in Pinocchio at q_nominal ({arms[kind].reference_source}): "
-          f"rho_i in [{rho_1.min():.6f}, {rho_1.max():.6f}], rho_ij in [{rho_2.min():.6f}, {rho_2.max():.6f}]")
+    print(
+        f"{kind:11s}: URDF in Pinocchio at q_nominal ({arms[kind].reference_source}): "
+        f"rho_i in [{rho_1.min():.6f}, {rho_1.max():.6f}], "
+        f"rho_ij in [{rho_2.min():.6f}, {rho_2.max():.6f}]"
+    )
 print()
 print(designs["position"].table)
 
@@ -262,7 +305,9 @@ print(designs["position"].table)
 # %%
 with warnings.catch_warnings():
     warnings.simplefilter("ignore")
-    scene3 = FailureScene(arms["position"], arms["position"].q_ref, locked=["joint2", "joint5"], task="position")
+    scene3 = FailureScene(
+        arms["position"], arms["position"].q_ref, locked=["joint2", "joint5"], task="position"
+    )
 print(scene3.summary.to_text())
 scene3.show(mode="inline")
 
@@ -283,28 +328,45 @@ scene3.show(mode="inline")
 
 # %%
 S10 = paley_conference_matrix(9).astype(float)
-print("S symmetric, zero diagonal, +-1 elsewhere:", np.allclose(S10, S10.T), np.all(np.diag(S10) == 0),
-      np.all(np.abs(S10[~np.eye(10, dtype=bool)]) == 1))
+print(
+    "S symmetric, zero diagonal, +-1 elsewhere:",
+    np.allclose(S10, S10.T),
+    np.all(np.diag(S10) == 0),
+    np.all(np.abs(S10[~np.eye(10, dtype=bool)]) == 1),
+)
 print("S^2 = 9 I:", np.allclose(S10 @ S10, 9 * np.eye(10)))
 for sign in (+1, -1):
     P10 = np.eye(10) / 2 + sign * S10 / 6
-    print(f"P = I/2 {'+' if sign > 0 else '-'} S/6: idempotent {np.allclose(P10 @ P10, P10)}, rank {np.linalg.matrix_rank(P10)}")
+    print(
+        f"P = I/2 {'+' if sign > 0 else '-'} S/6: idempotent {np.allclose(P10 @ P10, P10)}, "
+        f"rank {np.linalg.matrix_rank(P10)}"
+    )
 
 d10 = equal_ft_design(5)
 print(d10.text().split("\n")[0], "|", d10.notes[0])
 arm10, J10 = emit_and_measure(d10, "equal_ft_5x10.urdf")
 rho10 = ix.relative_manipulabilities(J10, 2)
-print(f"URDF in Pinocchio, task {d10.task.name}: all {rho10.size} two-failure indices in "
-      f"[{rho10.min():.8f}, {rho10.max():.8f}];  sqrt(10/45) = {math.sqrt(10 / 45):.8f}")
-print("single failures:", np.unique(np.round(ix.relative_manipulabilities(J10, 1), 8)), " 1/sqrt2 =", 1 / math.sqrt(2))
+print(
+    f"URDF in Pinocchio, task {d10.task.name}: all {rho10.size} two-failure indices in "
+    f"[{rho10.min():.8f}, {rho10.max():.8f}];  sqrt(10/45) = {math.sqrt(10 / 45):.8f}"
+)
+print(
+    "single failures:",
+    np.unique(np.round(ix.relative_manipulabilities(J10, 1), 8)),
+    " 1/sqrt2 =",
+    1 / math.sqrt(2),
+)
 print(d10.table)
 
 # the SRDF written next to the URDF records the design's task and nominal posture: the arm
 # knows both (the CLI's `ftpin analyze equal_ft_5x10.urdf` uses them by default)
 print("arm10.default_task =", arm10.default_task, "| q_ref from", arm10.reference_source)
 rep10 = ftpin.analyze(arm10, task=arm10.default_task, failures=2)
-print(f"analyze(arm10): task {rep10.task}, worst two-failure rho {rep10.worst_case[2].relative_manipulability:.6f}"
-      f" (bound {rep10.worst_case[2].bound:.6f})")
+print(
+    f"analyze(arm10): task {rep10.task}, "
+    f"worst two-failure rho {rep10.worst_case[2].relative_manipulability:.6f}"
+    f" (bound {rep10.worst_case[2].bound:.6f})"
+)
 
 # %%
 fig, ax = plt.subplots(figsize=(6, 5))
@@ -312,9 +374,11 @@ M = np.full((10, 10), np.nan)
 for (i, j), val in zip(ix.failure_sets(10, 2), rho10, strict=True):
     M[i, j] = M[j, i] = val
 im = ax.imshow(M, vmin=0.40, vmax=0.50, cmap="viridis")
-fig.colorbar(im, label="rho_ij measured on the URDF")
-ax.set_xticks(range(10), range(1, 11))
-ax.set_yticks(range(10), range(1, 11))
+fig.colorbar(im, label=r"$\rho_{ij}$ measured on the URDF [1]")
+ax.set_xticks(range(10), [str(k) for k in range(1, 11)])
+ax.set_yticks(range(10), [str(k) for k in range(1, 11)])
+ax.set_xlabel("failed joint i")
+ax.set_ylabel("failed joint j")
 ax.set_title("10-joint arm: every pair of failures leaves sqrt(10/45)", fontsize=10)
 plt.show()
 
@@ -325,11 +389,38 @@ print(scene10.summary.to_text())
 scene10.show(mode="inline")
 
 # %% [markdown]
+# ## 4.5 Six task dimensions: 16 joints, 4 of them prismatic
+#
 # (The table above is about *Jacobians*; that a Jacobian is also an arm is a separate
-# question, answered here by construction for (3, 6) and (5, 10).) For m = 6 the Clebsch
-# graph gives an abstract 6 × 16 Jacobian with every two-failure index
-# √(45/120) ≈ 0.6124; whether a chain of 16 revolute joints can realise it is open (a
-# count of equations against unknowns in `ftpin.design.realize` explains why it is hard).
+# question, answered by construction for (3, 6) and (5, 10) above.) For m = 6 the Seidel
+# matrix of the Clebsch graph has the two eigenvalues 5 (six times) and −3 (ten times), so
+# P_N = (5I − S)/8 is a rank-10 projector with a = 10/16, |b| = 1/8, and every two-failure
+# index is √(a² − b²) = √(3/8) = √(C(10, 2)/C(16, 2)) ≈ 0.6124, the bound. A chain of 16
+# *revolute* joints realising it was not found (a count of equations against unknowns
+# explains why it is hard: docs/theory.md §8.4, numerical evidence, not a proof), but 12
+# revolute and 4 prismatic joints (along four linearly dependent frame vectors, moved to
+# the base) realise it exactly. `equal_ft_design(6)` tries the revolute chain first, then
+# the mixed one; one start of each keeps this cell short. Its indices hold with the
+# prismatic rates in m/s: they depend on the length unit (docs/theory.md §1, Units).
+
+# %%
+with warnings.catch_warnings():
+    warnings.simplefilter("ignore")
+    d16 = equal_ft_design(6, restarts=1)
+print(d16.text().split("\n")[0])
+for note in d16.notes:
+    print(" -", note[:160])
+arm16, J16 = emit_and_measure(d16, "equal_ft_6x16.urdf")
+kinds16 = [arm16.model.joints[arm16.model.getJointId(j)].shortname() for j in arm16.joint_names]
+prismatic16 = sum(k.startswith("JointModelP") for k in kinds16)
+rho16 = ix.relative_manipulabilities(J16, 2)
+print(
+    f"URDF in Pinocchio: {arm16.n} joints, {prismatic16} prismatic; all {rho16.size} "
+    f"two-failure indices in [{rho16.min():.8f}, {rho16.max():.8f}]; "
+    f"sqrt(45/120) = {math.sqrt(45 / 120):.8f}"
+)
+
+# %% [markdown]
 #
 # ## Summary
 #
@@ -337,8 +428,9 @@ scene10.show(mode="inline")
 #   Seidel matrix S: an equiangular tight frame. The dissertation's integer test (5.6)–(5.7) is a
 #   necessary condition only.
 # * m = 3, n = 6 (the icosahedron's diagonals) and m = 5, n = 10 (Paley's conference
-#   matrix) exist and are realised as arms; m = 2 and m = 4 have none; no arm is equally
-#   fault tolerant to three or more failures.
+#   matrix) exist and are realised as revolute arms, m = 6, n = 16 (the Clebsch graph) as
+#   an arm with 4 prismatic joints; m = 2 and m = 4 have none; no arm is equally fault
+#   tolerant to three or more failures.
 # * ftpin's designs go through DH tables and URDF and are re-measured in Pinocchio.
 #
 # ### Checks
@@ -349,10 +441,10 @@ for m in range(2, 7):
     cands, ints, _ = integer_test_5_7(m)
     summ = equal_ft_summary(m, 2)
     assert tuple(cands) == summ.candidates and tuple(ints) == summ.integer_candidates, m
-a24, b24 = 4 / 6, -(1 / 6) * math.sqrt(4 * 2 / 5)                 # m = 2, r = 4 in (5.3)
+a24, b24 = 4 / 6, -(1 / 6) * math.sqrt(4 * 2 / 5)  # m = 2, r = 4 in (5.3)
 assert math.isclose(integer_test_5_7(2)[2][4], (1 - 2 * a24) / b24)  # (5.6) == (5.5)
-assert math.isclose(integer_test_5_7(2)[2][4], math.sqrt(10) / 2)    # not the printed sqrt(5)/2
-assert squares == 0                                            # no conference matrix of order 4
+assert math.isclose(integer_test_5_7(2)[2][4], math.sqrt(10) / 2)  # not the printed sqrt(5)/2
+assert squares == 0  # no conference matrix of order 4
 assert [n for n in range(4, 21) if status.get((2, n)) == "exists"] == []
 assert [n for n in range(6, 21) if status.get((4, n)) == "exists"] == []
 assert status[(3, 6)] == "exists" and status[(5, 10)] == "exists"
@@ -378,7 +470,55 @@ assert math.isclose(math.sqrt(10 / 45), 0.4714, abs_tol=5e-5)
 assert d10.task.rows == ("vx", "vy", "vz", "wx", "wy")
 assert rep10.task_rows == d10.task.rows
 assert math.isclose(rep10.worst_case[2].relative_manipulability, math.sqrt(10 / 45), abs_tol=1e-6)
+# --- the (6, 16) design: 12 revolute + 4 prismatic joints, all 120 indices sqrt(45/120)
+assert status[(6, 16)] == "exists"
+assert arm16.n == 16 and prismatic16 == 4 and d16.task.rows == ("vx", "vy", "vz", "wx", "wy", "wz")
+assert rho16.shape == (120,) and np.allclose(rho16, math.sqrt(45 / 120), atol=1e-6)
 # --- the views are self-contained pages naming the locked joints
 for scene, locked in ((scene3, ("joint2", "joint5")), (scene10, ("joint3", "joint8"))):
     assert scene.locked == locked and "<script src=" not in scene.to_html()
 print("notebook 4: all checks passed")
+
+# %% [markdown]
+# ## Exercises
+#
+# Solutions in the collapsed cell below, each checked against a closed form.
+#
+# 1. **One failure of the 16-joint arm.** Equal fault tolerance to two failures implies it
+#    for one (Theorem 4). Predict every ρᵢ of the (6, 16) design from pᵢᵢ = r/n, then read
+#    them off the URDF of §4.5.
+# 2. **The icosahedron's Seidel matrix.** From the null space (5.8) of §4.2, form
+#    S = (P_N − aI)/|b| with a = 1/2, |b| = 1/(2√5). Show that S is a symmetric ±1 matrix
+#    with zero diagonal and S² = 5I: a conference matrix of order 6.
+# 3. **The Clebsch numbers.** Compute the eigenvalues of the Seidel matrix of the Clebsch
+#    graph, S = 𝟙𝟙ᵀ − I − 2A with A = `ftpin.design.clebsch_graph()` (ftpin's
+#    `seidel_matrix(6, 16)`), and, from P_N = (5I − S)/8, the two-failure index √(a² − b²).
+#    Which bound does it attain?
+
+# %% [markdown]
+# ### Solutions
+
+# %% tags=["hide-cell"] jupyter={"source_hidden": true, "outputs_hidden": true}
+# 1. p_ii = r/n = 10/16, so every rho_i = sqrt(10/16) = 0.7906
+rho16_1 = ix.relative_manipulabilities(J16, 1)
+print("rho_i on the URDF:", np.unique(np.round(rho16_1, 8)), " sqrt(10/16) =", math.sqrt(10 / 16))
+assert np.allclose(rho16_1, math.sqrt(10 / 16), atol=1e-6)
+assert math.isclose(ix.worst_case_bound(16, 6, 1), math.sqrt(10 / 16), rel_tol=1e-12)
+
+# 2. S = (P - I/2) 2 sqrt(5): +-1 off the diagonal, 0 on it, S^2 = (n - 1) I = 5 I
+S6 = (N58 @ N58.T - np.eye(6) / 2) * 2 * r5
+print("S =\n", np.round(S6, 12))
+assert np.allclose(np.abs(S6[~np.eye(6, dtype=bool)]), 1.0) and np.allclose(np.diag(S6), 0.0)
+assert np.allclose(S6, S6.T) and np.allclose(S6 @ S6, 5 * np.eye(6))
+
+# 3. eigenvalues 5 (x6) and -3 (x10); a = 10/16, |b| = 1/8: sqrt(a^2 - b^2) = sqrt(3/8)
+A16 = clebsch_graph()
+S16 = (np.ones((16, 16)) - np.eye(16) - 2 * A16).astype(float)
+eig = np.sort(np.linalg.eigvalsh(S16))
+assert np.allclose(eig, np.sort(np.linalg.eigvalsh(seidel_matrix(6, 16).astype(float))))
+a16, b16 = 10 / 16, 1 / 8
+print("eigenvalues:", np.round(eig, 10), " rho_ij =", math.sqrt(a16**2 - b16**2))
+assert np.allclose(eig[:10], -3.0) and np.allclose(eig[10:], 5.0)
+P16 = (5 * np.eye(16) - S16) / 8
+assert np.allclose(P16 @ P16, P16) and round(np.trace(P16)) == 10
+assert math.isclose(math.sqrt(a16**2 - b16**2), ix.worst_case_bound(16, 6, 2), rel_tol=1e-12)
