@@ -20,12 +20,17 @@
 # * W = x(A), the pre-failure workspace;
 # * W_k(theta) = x(q_k = theta, other joints anywhere in Phi): joint k locked at theta;
 # * FTW = W intersected with W_k(theta) for every joint k and every theta in A_k.
+#
+# The pictures are written into a temporary folder and shown here; the notebook writes
+# nothing beside itself.
 
 # %%
 import math
+import tempfile
+from pathlib import Path
 
 import numpy as np
-import matplotlib.pyplot as plt
+from IPython.display import Image, display
 
 import ftpin
 from ftpin.workspace import (
@@ -33,6 +38,7 @@ from ftpin.workspace import (
     failure_tolerant_workspace,
 )
 
+workdir = Path(tempfile.mkdtemp(prefix="ftpin_nb07_"))  # the PNGs go here
 arm = ftpin.Arm.from_example("planar3r")  # unit links, full-circle joints
 full = failure_tolerant_workspace(arm, resolution=0.05)
 print(full.summary())
@@ -46,16 +52,27 @@ print(full.summary())
 # ## Optimal artificial limits
 #
 # `ftpin workspace optimize planar3r` (or `ftpin.workspace.optimal_limits`) searches
-# the limits that maximise the FTW: random multi-start, then a Nelder-Mead polish. For
-# the equal-link 3R it finds symmetric limits of about +-16 deg, +-109 deg and +-113 deg.
-# The search takes minutes; here we evaluate its result and compare it with random
-# limits.
+# the limits that maximise the FTW: random multi-start, then a Nelder-Mead polish
+# (docs/theory.md §7.6). The search takes minutes.
+
+# %% [markdown]
+# **TODO (issue 26, part 2).** This section will run a small `optimal_limits` search live
+# and compare its optimum with the one published for this arm (Bader & Maciejewski, 2020),
+# once docs/theory.md §7.6 states the corrected optimum. Until then it quotes no optimal
+# limits and no optimal FTW: the limits used below are the published ones, as an example
+# of good limits, and nothing below depends on their being optimal.
 
 # %%
-best = {"joint1": (-0.2867, 0.2867), "joint2": (-1.9053, 1.9089), "joint3": (-1.9667, 1.9657)}
-opt = failure_tolerant_workspace(arm, best, resolution=0.04)
-print(opt.summary())
-opt.plot("ftw_planar3r.png", force=True)
+deg = math.radians
+limits = {
+    "joint1": (-deg(18.2074), deg(18.2074)),
+    "joint2": (-deg(111.3415), deg(111.3415)),
+    "joint3": (-deg(111.3415), deg(111.3415)),
+}
+good = failure_tolerant_workspace(arm, limits, resolution=0.04)
+print(good.summary())
+good.plot(workdir / "ftw_planar3r.png")
+display(Image(filename=workdir / "ftw_planar3r.png"))
 
 rng = np.random.default_rng(0)
 random_areas = []
@@ -64,12 +81,12 @@ for _ in range(20):
     for j in arm.joint_names:
         a, b = np.sort(rng.uniform(-math.pi, math.pi, 2))
         lim[j] = (a, b)
-    random_areas.append(failure_tolerant_workspace(arm, lim, resolution=0.08, w_area=False).ftw_measure)
-print("random limits: best %.3f m^2, median %.3f m^2" % (max(random_areas), np.median(random_areas)))
+    random_areas.append(
+        failure_tolerant_workspace(arm, lim, resolution=0.08, w_area=False).ftw_measure
+    )
+print(f"random limits: best {max(random_areas):.3f} m^2, median {np.median(random_areas):.3f} m^2")
 
 # %% [markdown]
-# ![FTW](ftw_planar3r.png)
-#
 # ## Two methods that check each other
 #
 # The planar 3R has closed forms (each W_k(theta) is an annulus); any other arm uses
@@ -78,11 +95,13 @@ print("random limits: best %.3f m^2, median %.3f m^2" % (max(random_areas), np.m
 # part of the boundary band that shrinks with the cell size.
 
 # %%
-coarse = failure_tolerant_workspace(arm, best, resolution=0.08, method="sampled")
-fine = failure_tolerant_workspace(arm, best, resolution=0.04, method="sampled")
-exact = opt
-print("exact %.3f, sampled 8 cm %.3f, 4 cm %.3f m^2" % (
-    exact.ftw_measure, coarse.ftw_measure, fine.ftw_measure))
+coarse = failure_tolerant_workspace(arm, limits, resolution=0.08, method="sampled")
+fine = failure_tolerant_workspace(arm, limits, resolution=0.04, method="sampled")
+exact = good
+print(
+    f"exact {exact.ftw_measure:.3f}, sampled 8 cm {coarse.ftw_measure:.3f} "
+    f"(band {coarse.band:.3f}), 4 cm {fine.ftw_measure:.3f} (band {fine.band:.3f}) m^2"
+)
 
 # %% [markdown]
 # ## The Panda
@@ -91,11 +110,25 @@ print("exact %.3f, sampled 8 cm %.3f, 4 cm %.3f m^2" % (
 # the Panda turns about the flange axis, which passes through the tool point, so its
 # failure costs nothing; a locked base joint only rotates the rest of the workspace,
 # which the method exploits.
+#
+# On cells of 15 cm the general method reports an FTW of about 0.2 m³, but every one of
+# those cells lies on the FTW's boundary: the number *is* the boundary band, the
+# over-estimate described above, not a volume the arm is sure to reach. On 10 cm cells
+# it shrinks to less than half, again all boundary; on 5 cm cells it is empty
+# (docs/workspace_benchmark.md). The Panda with its physical limits has **no**
+# failure-tolerant workspace: some lock of joint 4, the elbow (notebook 3's worst joint),
+# cuts off every point.
 
 # %%
 panda = ftpin.Arm.from_example("panda")
-pw = failure_tolerant_workspace(panda, resolution=0.15)
-print(pw.summary())
+pw = {r: failure_tolerant_workspace(panda, resolution=r) for r in (0.15, 0.10)}
+print(pw[0.15].summary())
+for r, ws in pw.items():
+    interior = np.count_nonzero(ws.ftw & ~ws.grid.boundary(ws.ftw))
+    print(
+        f"{r:.2f} m cells: FTW {ws.ftw_measure:.4f} m^3, band {ws.band:.4f} m^3, "
+        f"interior cells {interior}"
+    )
 
 # %% [markdown]
 # ## Probability of task completion
@@ -106,21 +139,27 @@ print(pw.summary())
 # p_k prod_{j != k}(1 - p_j).
 
 # %%
-cm = completion_probability(opt, 0.05)
-cm.plot("completion_planar3r.png", force=True)
-print("P over W: mean %.4f, min %.4f" % (cm.mean, cm.minimum))
-
-# %% [markdown]
-# ![completion](completion_planar3r.png)
+cm = completion_probability(good, 0.05)
+cm.plot(workdir / "completion_planar3r.png")
+display(Image(filename=workdir / "completion_planar3r.png"))
+print(f"P over W: mean {cm.mean:.4f}, min {cm.minimum:.4f}")
 
 # %%
 # the numbers this notebook teaches
 assert full.ftw_measure == 0.0 and full.w_measure > 27
-assert opt.ftw_measure > 3.3 and 0.3 < opt.share < 0.4
-assert opt.ftw_measure > max(random_areas)
+assert good.ftw_measure > max(random_areas) and 0.3 < good.share < 0.4
+# the sampled method over-estimates by at most its boundary band, less on finer cells
+for ws in (coarse, fine):
+    assert exact.ftw_measure - exact.band <= ws.ftw_measure <= exact.ftw_measure + ws.band
 assert abs(fine.ftw_measure - exact.ftw_measure) <= abs(coarse.ftw_measure - exact.ftw_measure)
 assert abs(fine.ftw_measure - exact.ftw_measure) < 0.03 * exact.ftw_measure
-assert pw.method == "sampled" and 0 < pw.share < 1
+# the Panda: what the sampled method reports is boundary band only, shrinking with the cells
+for ws in pw.values():
+    assert ws.method == "sampled" and ws.ftw_measure == ws.band
+    assert not np.any(ws.ftw & ~ws.grid.boundary(ws.ftw))  # no interior cell
+    assert ws.tolerant_measure(("panda_joint4",)) == ws.ftw_measure  # the elbow decides
+assert pw[0.10].ftw_measure < 0.5 * pw[0.15].ftw_measure
+# completion: P = 0.95^3 where no failure is tolerated, + 3 p (1-p)^2 on the FTW
 assert abs(cm.minimum - 0.95**3) < 1e-12
-assert abs(cm.probability[opt.ftw].min() - (0.95**3 + 3 * 0.05 * 0.95**2)) < 1e-12
+assert abs(cm.probability[good.ftw].min() - (0.95**3 + 3 * 0.05 * 0.95**2)) < 1e-12
 print("notebook 7: all checks passed")
