@@ -1,62 +1,99 @@
-"""The tutorial notebooks are committed clean and in sync with their builder.
+"""The tutorials' sources are clean, lintable text with the structure the site relies on.
 
-Structural checks only (the notebooks' own final cells assert the numbers they teach, and
-``pytest --nbmake notebooks`` executes them): no outputs or execution counts in git, a final
-cell that asserts, no reads of ``../shared`` or ``tests/data``, and each ``.ipynb`` equal to what
-``notebooks/_build.py`` writes, so that an edit made in only one of the two places fails here.
+Structural checks only (the tutorials' own cells assert the numbers they teach, and
+``tests/test_docs.py`` executes every one while building the site): one jupytext
+percent-format ``.py`` source per tutorial and no ``.ipynb`` in git (so no outputs can be
+committed), a checks cell and, in 01–06, an exercises section whose hidden solutions assert,
+the shared helpers imported from ``notebooks/planar.py`` rather than copied, no reads of
+``../shared`` or ``tests/data`` and no overwriting of files.
 """
 
 from __future__ import annotations
 
-import importlib.util
-import json
+import re
+import subprocess
 from pathlib import Path
 
+import jupytext
 import pytest
 from _references import PRIVATE_REFERENCE, private_references
 
-NOTEBOOKS = Path(__file__).resolve().parent.parent / "notebooks"
-PATHS = sorted(NOTEBOOKS.glob("[0-9][0-9]_*.ipynb"))
+ROOT = Path(__file__).resolve().parent.parent
+NOTEBOOKS = ROOT / "notebooks"
+PATHS = sorted(NOTEBOOKS.glob("[0-9][0-9]_*.py"))
+WITH_EXERCISES = [p for p in PATHS if p.name[:2] <= "06"]
+HELPERS = ("planar_urdf", "joint_points", "ellipse", "draw_arm")
 
 
-def _load(path: Path) -> dict:
-    return json.loads(path.read_text(encoding="utf-8"))
+def _cells(path: Path) -> list[tuple[str, str, dict]]:
+    """(cell type, source, metadata) of each cell of a percent-format source."""
+    nb = jupytext.read(path, fmt="py:percent")
+    return [(c.cell_type, c.source, dict(c.metadata)) for c in nb.cells]
 
 
-def test_there_are_notebooks() -> None:
-    assert len(PATHS) >= 2, f"expected the tutorial notebooks in {NOTEBOOKS}"
+def _asserts(source: str) -> int:
+    return len(re.findall(r"^\s*assert\b", source, re.M))
+
+
+def test_there_are_tutorials() -> None:
+    assert len(PATHS) >= 7, f"expected the tutorial sources in {NOTEBOOKS}"
+    assert [p.name[:2] for p in PATHS] == [f"{k:02d}" for k in range(1, len(PATHS) + 1)]
+
+
+def test_no_notebook_files_in_git() -> None:
+    listed = subprocess.run(
+        ["git", "ls-files", "notebooks"], cwd=ROOT, capture_output=True, text=True, check=True
+    ).stdout.split()
+    assert listed, "git lists no file under notebooks/"
+    binary = [f for f in listed if f.endswith((".ipynb", ".png"))]
+    assert binary == [], "commit tutorial sources (.py), never notebooks or their outputs"
 
 
 @pytest.mark.parametrize("path", PATHS, ids=lambda p: p.name)
-def test_outputs_stripped(path: Path) -> None:
-    nb = _load(path)
-    for k, cell in enumerate(nb["cells"]):
-        if cell["cell_type"] == "code":
-            assert cell.get("outputs") == [], f"{path.name} cell {k} has outputs"
-            assert cell.get("execution_count") is None, f"{path.name} cell {k} has a count"
+def test_source_is_a_percent_notebook_with_a_checks_cell(path: Path) -> None:
+    cells = _cells(path)
+    kinds = [kind for kind, _, _ in cells]
+    assert kinds[0] == "markdown" and cells[0][1].startswith("# "), "a title cell first"
+    assert kinds.count("code") >= 4 and kinds.count("markdown") >= 4
+    code = [src for kind, src, _ in cells if kind == "code"]
+    checks = [src for src in code if "all checks passed" in src]
+    assert len(checks) == 1 and _asserts(checks[0]) >= 3, "one checks cell that asserts"
+    assert _asserts(code[-1]) >= 3, f"{path.name}: the last code cell must assert"
+
+
+@pytest.mark.parametrize("path", WITH_EXERCISES, ids=lambda p: p.name)
+def test_exercises_end_the_tutorial_with_hidden_asserted_solutions(path: Path) -> None:
+    cells = _cells(path)
+    heads = [i for i, (kind, src, _) in enumerate(cells) if src.startswith("## Exercises")]
+    assert len(heads) == 1, f"{path.name}: one '## Exercises' section"
+    k = heads[0]
+    questions = re.findall(r"^\d+\. \*\*", cells[k][1], re.M)
+    assert len(questions) >= 2, f"{path.name}: at least two exercises"
+    assert cells[k + 1][1].startswith("### Solutions")
+    rest = cells[k + 2 :]
+    assert rest and all(kind == "code" for kind, _, _ in rest), "solutions end the tutorial"
+    for _, _, meta in rest:
+        assert "hide-cell" in meta.get("tags", []), "solutions are collapsed on the site"
+        assert meta.get("jupyter", {}).get("source_hidden") is True, "... and in Jupyter"
+    assert sum(_asserts(src) for _, src, _ in rest) >= len(questions), "every answer asserted"
 
 
 @pytest.mark.parametrize("path", PATHS, ids=lambda p: p.name)
-def test_final_cell_asserts_and_no_shared_reads(path: Path) -> None:
-    nb = _load(path)
-    code = ["".join(c["source"]) for c in nb["cells"] if c["cell_type"] == "code"]
-    assert code, f"{path.name} has no code"
-    assert code[-1].count("assert ") >= 3, f"{path.name}: the last code cell must assert"
-    text = "\n".join(code)
+def test_helpers_are_imported_and_nothing_is_overwritten(path: Path) -> None:
+    text = path.read_text(encoding="utf-8")
+    copies = [h for h in HELPERS if re.search(rf"^def {h}\(", text, re.M)]
+    assert copies == [], f"{path.name} defines {copies}: import them from notebooks/planar.py"
+    assert "force=True" not in text, f"{path.name} overwrites files"
     for forbidden in ("../shared", "/work/shared", "tests/data", "dissertation_figures.json"):
         assert forbidden not in text, f"{path.name} reads {forbidden!r}"
 
 
-def test_notebooks_match_builder(tmp_path: Path) -> None:
-    pytest.importorskip("nbformat")
-    spec = importlib.util.spec_from_file_location("_nb_build", NOTEBOOKS / "_build.py")
-    assert spec is not None and spec.loader is not None
-    builder = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(builder)
-    written = builder.build(out_dir=tmp_path)
-    assert sorted(p.name for p in written) == sorted(p.name for p in PATHS)
-    for p in written:
-        assert _load(p) == _load(NOTEBOOKS / p.name), f"{p.name} differs from _build.py"
+def test_helpers_module_defines_the_helpers() -> None:
+    text = (NOTEBOOKS / "planar.py").read_text(encoding="utf-8")
+    for h in HELPERS:
+        assert re.search(rf"^def {h}\(", text, re.M), h
+    users = [p.name for p in PATHS if re.search(r"^from planar import", p.read_text(), re.M)]
+    assert {"01_measures.py", "02_locked_vs_free.py"} <= set(users)
 
 
 def test_private_reference_pattern() -> None:
@@ -67,7 +104,7 @@ def test_private_reference_pattern() -> None:
 
 
 @pytest.mark.parametrize(
-    "path", [*PATHS, NOTEBOOKS / "README.md", NOTEBOOKS / "_build.py"], ids=lambda p: p.name
+    "path", [*PATHS, NOTEBOOKS / "README.md", NOTEBOOKS / "planar.py"], ids=lambda p: p.name
 )
 def test_no_private_references(path: Path) -> None:
     hits = private_references(path)
