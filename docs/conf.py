@@ -97,8 +97,10 @@ NAMESPACES = (
     "ftpin.design",
     "ftpin.io",
     "ftpin.io.urdf",
-    "ftpin.viz",
     "ftpin.workspace",
+    "ftpin.physics",
+    "ftpin.motion",
+    "ftpin.viz",
 )
 
 

@@ -12,29 +12,38 @@ from __future__ import annotations
 
 import importlib
 import os
+import pkgutil
 import posixpath
 import re
 import subprocess
 import sys
 from pathlib import Path
+from types import ModuleType
 
 import jupytext
 from _references import private_references
 from sphinx.util.inventory import InventoryFile
 
+import ftpin
+
 ROOT = Path(__file__).resolve().parent.parent
 TUTORIALS = sorted((ROOT / "notebooks").glob("[0-9][0-9]_*.py"))
-# The public namespaces: ftpin.__all__ and the public subpackages' __all__ (docs/api/).
-NAMESPACES = (
-    "ftpin",
-    "ftpin.indices",
-    "ftpin.analysis",
-    "ftpin.design",
-    "ftpin.io",
-    "ftpin.io.urdf",
-    "ftpin.viz",
-    "ftpin.workspace",
-)
+
+
+def public_namespaces() -> set[str]:
+    """ftpin, the modules ftpin.__all__ names (ftpin.indices, ftpin.urdf = ftpin.io.urdf, ...)
+    and every subpackage but the command line's."""
+    found = {"ftpin"}
+    for name in ftpin.__all__:
+        obj = getattr(ftpin, name)
+        if isinstance(obj, ModuleType):
+            found.add(obj.__name__)
+    for info in pkgutil.walk_packages(ftpin.__path__, prefix="ftpin."):
+        if info.ispkg and not info.name.startswith("ftpin.cli"):
+            found.add(info.name)
+    return found
+
+
 BUILD_TIMEOUT = 3000  # [s]: the tutorials take a few minutes on two busy cores
 
 FIGURE_CALL = re.compile(r"\bplt\.show\(\)|\bdisplay\(Image\(")
@@ -123,7 +132,9 @@ def test_site_builds_and_shows_every_tutorial_and_public_name(tmp_path: Path) ->
     documented = {
         name for kind, entries in inventory.items() if kind.startswith("py:") for name in entries
     }
-    for namespace in NAMESPACES:
+    namespaces = public_namespaces()
+    assert {"ftpin.analysis", "ftpin.io.urdf", "ftpin.indices"} <= namespaces
+    for namespace in sorted(namespaces):
         assert (out / "docs" / "api" / f"{namespace}.html").is_file(), namespace
         names = importlib.import_module(namespace).__all__
         missing = [n for n in names if f"{namespace}.{n}" not in documented]

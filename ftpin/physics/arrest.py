@@ -65,8 +65,8 @@ def arrest(
     torques within their effort limits, at rest at ``q`` (docs/theory.md §9.3), batched.
 
     With R the unlocked joints and A = R \\ F the healthy ones, at rest
-    q̈_f = Σ_{j∈A} (H_RR⁻¹)_fj τ_j − (H_RR⁻¹ g_R)_f, so over |τ_j| <= τ_max,j it fills
-    [c_f − r_f, c_f + r_f] with c_f = −(H_RR⁻¹ g_R)_f and r_f = Σ_{j∈A} |(H_RR⁻¹)_fj| τ_max,j.
+    q̈_f = Σ_{j∈A} (H_RR⁻¹)_fj τ_j − (H_RR⁻¹ g_R)_f, so over ``|τ_j| <= τ_max,j`` it fills
+    [c_f − r_f, c_f + r_f] with c_f = −(H_RR⁻¹ g_R)_f and ``r_f = Σ_{j∈A} |(H_RR⁻¹)_fj| τ_max,j``.
 
     Args:
         arm: The arm (with physical inertia).

@@ -41,7 +41,7 @@ class FreeFall:
         distance: The distance [m] the tool point's fall is timed to.
         time: When the tool point is first ``distance`` from its start [s]; ``None`` when
             the fall stopped first (see :attr:`stop`).
-        time_error: Estimated error of :attr:`time` [s], 16/15 |t_h − t_(h/2)|; ``inf`` when
+        time_error: Estimated error of :attr:`time` [s], ``16/15 |t_h − t_(h/2)|``; ``inf`` when
             the run at h/2 did not reach the distance; ``nan`` without a time.
         stop: Why the integration ended: ``"distance"``, ``"horizon"`` or
             ``"joint limit of <joint>"`` (a joint left its limits: the model stops there).

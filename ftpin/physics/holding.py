@@ -42,19 +42,19 @@ class Holding:
 
     @property
     def margin(self) -> FloatArray:
-        """τ_max − |τ| per joint [N m | N], the shape of :attr:`torque`; negative when over the
+        """``τ_max − |τ|`` per joint [N m | N], the shape of :attr:`torque`; negative when over the
         limit. A locked joint's entry compares its brake torque with the joint's URDF effort
         limit (a brake's own rating is not in a URDF)."""
         return self.effort - np.abs(self.torque)
 
     @property
     def within(self) -> NDArray[np.bool_]:
-        """|τ| <= τ_max per joint, the shape of :attr:`torque`."""
+        """``|τ| <= τ_max`` per joint, the shape of :attr:`torque`."""
         return self.margin >= 0
 
     @property
     def holding_margin(self) -> FloatArray:
-        """μ = min over the healthy joints of 1 − |τ_j| / τ_max,j [1], ``()`` or ``(N,)``:
+        """μ = min over the healthy joints of ``1 − |τ_j| / τ_max,j`` [1], ``()`` or ``(N,)``:
         >= 0 exactly when the healthy joints hold the arm within their limits."""
         cols = list(self.healthy)
         return np.min(1.0 - np.abs(self.torque[..., cols]) / self.effort[cols], axis=-1)
