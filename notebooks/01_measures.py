@@ -38,11 +38,10 @@ import math
 
 import matplotlib.pyplot as plt
 import numpy as np
-from planar import draw_arm, ellipse, planar_urdf
+from planar import draw_arm, draw_theta23_surface, ellipse, planar_urdf, theta23_map
 
 import ftpin
 from ftpin import indices as ix
-from ftpin.analysis import configuration_map
 
 np.set_printoptions(precision=4, suppress=True)
 
@@ -210,26 +209,13 @@ print("N N^T == I - J^+ J:", np.allclose(N @ N.T, P), "  diag P_N =", np.diag(P)
 # (θ₂, θ₃). `ftpin.configuration_map(arm, index, joints, ...)` evaluates any
 # index on a grid over two joints with the others fixed (batched Pinocchio calls and
 # batched index math); `ftpin map` does the same from the command line and saves the
-# plot and the raw grid. A 121 × 121 grid over (θ₂, θ₃), θ₁ = 0:
+# plot and the raw grid. A 121 × 121 grid over (θ₂, θ₃), θ₁ = 0 (`theta23_map` of
+# `notebooks/planar.py` makes that call):
 
 
 # %%
-def planar_map(index, q_fixed=(0.0, 0.0, 0.0)):
-    return configuration_map(
-        arm,
-        index,
-        ["joint2", "joint3"],
-        grid=121,
-        x_range=(-math.pi, math.pi),
-        y_range=(-math.pi, math.pi),
-        q=np.array(q_fixed),
-        task="vx,vy",
-        progress=False,
-    )
-
-
 maps = {
-    name: planar_map(name)
+    name: theta23_map(arm, name)
     for name in (
         "min_reduced",
         "min_relative",
@@ -306,12 +292,7 @@ surfaces = [
     (w_map, "Fig. 6.12  manipulability", r"$w$ [m$^2$]"),
 ]
 for k, (Z, title, unit) in enumerate(surfaces):
-    ax3 = fig.add_subplot(1, 2, k + 1, projection="3d")
-    ax3.plot_surface(np.degrees(T2), np.degrees(T3), Z, cmap="viridis", rstride=3, cstride=3, lw=0)
-    ax3.set_title(title, fontsize=10)
-    ax3.set_xlabel(r"$\theta_2$ [deg]")
-    ax3.set_ylabel(r"$\theta_3$ [deg]")
-    ax3.set_zlabel(unit)
+    draw_theta23_surface(fig.add_subplot(1, 2, k + 1, projection="3d"), T2, T3, Z, title, unit)
 plt.show()
 
 fig, ax = plt.subplots(figsize=(5.5, 4.5))
@@ -431,9 +412,8 @@ assert np.all(rho_each[2][on3 & (np.abs(T3) > 1.0) & ok] == 0.0)
 assert int((~ok).sum()) == 9 and np.all(on2[~ok] & on3[~ok])
 assert np.all(w_map[~ok] == 0.0) and np.all(w_map[ok] > 0.0)
 # --- theta1 plays no role (6.12)
-assert np.allclose(
-    planar_map("min_relative", (1.234, 0.0, 0.0)).values, rho_min_map, equal_nan=True, atol=1e-9
-)
+turned = theta23_map(arm, "min_relative", (1.234, 0.0, 0.0)).values  # theta1 = 1.234 rad
+assert np.allclose(turned, rho_min_map, equal_nan=True, atol=1e-9)
 # --- section 6.4.4: condition number sqrt(3) -> 1 after locking joint 3; rho_3 = 1/sqrt(3)
 assert math.isclose(ix.condition_number(Jc), s3, rel_tol=1e-12)
 assert math.isclose(ix.condition_number(Jc[:, :2]), 1.0, rel_tol=1e-12)

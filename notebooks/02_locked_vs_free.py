@@ -34,11 +34,10 @@ import math
 import matplotlib.pyplot as plt
 import numpy as np
 import pinocchio as pin
-from planar import draw_arm, ellipse, planar_urdf
+from planar import draw_arm, draw_theta23_surface, ellipse, planar_urdf, theta23_map
 
 import ftpin
 from ftpin import indices as ix
-from ftpin.analysis import configuration_map
 
 np.set_printoptions(precision=4, suppress=True)
 
@@ -345,25 +344,11 @@ print("joint 3 free (tau_3 = 0)    :", M_free3 @ tau_A)
 
 
 # %%
-def planar_map(index):
-    return configuration_map(
-        arm,
-        index,
-        ["joint2", "joint3"],
-        grid=121,
-        x_range=(-math.pi, math.pi),
-        y_range=(-math.pi, math.pi),
-        q=np.zeros(3),
-        task="vx,vy",
-        progress=False,
-    )
-
-
-m_free = planar_map("dynamic_free:joint3")  # Fig. 6.6 / 6.7
+m_free = theta23_map(arm, "dynamic_free:joint3")  # Fig. 6.6 / 6.7
 d_free, d_pub, d_phys = (
     m_free.values,
-    planar_map("dynamic_locked_published:joint3").values,
-    planar_map("dynamic_locked:joint3").values,
+    theta23_map(arm, "dynamic_locked_published:joint3").values,
+    theta23_map(arm, "dynamic_locked:joint3").values,
 )  # Fig. 6.8 / 6.9, physical
 deg = np.degrees(m_free.x)
 T2, T3 = np.meshgrid(m_free.x, m_free.y)  # values[i, j] at (x[j], y[i])
@@ -376,12 +361,7 @@ panels = [
 ]
 d_unit = r"$d$ [1/(kg$^2$ m$^2$)]"
 for k, (Z, title) in enumerate(panels):
-    ax3 = fig.add_subplot(2, 3, k + 1, projection="3d")
-    ax3.plot_surface(np.degrees(T2), np.degrees(T3), Z, cmap="viridis", rstride=3, cstride=3, lw=0)
-    ax3.set_title(title, fontsize=9)
-    ax3.set_xlabel(r"$\theta_2$ [deg]")
-    ax3.set_ylabel(r"$\theta_3$ [deg]")
-    ax3.set_zlabel(d_unit)
+    draw_theta23_surface(fig.add_subplot(2, 3, k + 1, projection="3d"), T2, T3, Z, title, d_unit)
     ax2 = fig.add_subplot(2, 3, k + 4)
     cs = ax2.contourf(deg, deg, Z, levels=20, cmap="viridis")
     fig.colorbar(cs, ax=ax2, label=d_unit)

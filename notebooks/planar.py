@@ -1,5 +1,5 @@
-"""The planar nR arm of the tutorials: its URDF, its joint positions, its drawing, and the
-velocity or acceleration ellipse a 2 x k map draws.
+"""The planar nR arm of the tutorials: its URDF, its joint positions, its drawing, the
+velocity or acceleration ellipse a 2 x k map draws, and a map over (θ₂, θ₃).
 
 The tutorials import this module from their own folder (``from planar import ...``); it is
 not part of ftpin. The arm is the dissertation's chapter-6 example when called with the
@@ -10,15 +10,25 @@ defaults: three unit links along x, joints about z, each link a uniform thin rod
 from __future__ import annotations
 
 from collections.abc import Sequence
+from typing import cast
 
 import numpy as np
 import pinocchio as pin
 from matplotlib.axes import Axes
+from mpl_toolkits.mplot3d import Axes3D
 from numpy.typing import ArrayLike, NDArray
 
 import ftpin
+from ftpin.analysis import ConfigurationMap, configuration_map
 
-__all__ = ["draw_arm", "ellipse", "joint_points", "planar_urdf"]
+__all__ = [
+    "draw_arm",
+    "draw_theta23_surface",
+    "ellipse",
+    "joint_points",
+    "planar_urdf",
+    "theta23_map",
+]
 
 
 def planar_urdf(lengths: Sequence[float] = (1.0, 1.0, 1.0), mass: float = 10.0) -> str:
@@ -125,3 +135,51 @@ def draw_arm(
     ax.set_xlabel("x [m]")
     ax.set_ylabel("y [m]")
     return P
+
+
+def theta23_map(
+    arm: ftpin.Arm, index: str, q: Sequence[float] = (0.0, 0.0, 0.0), grid: int = 121
+) -> ConfigurationMap:
+    """An index of the planar 3R's task ``vx,vy`` over (θ₂, θ₃) ∈ [−π, π]², θ₁ from q.
+
+    Args:
+        arm: The planar 3R.
+        index: A map index of :func:`ftpin.configuration_map` (``"min_relative"``, ...).
+        q: The configuration the map starts from; joints 2 and 3 vary [rad].
+        grid: Points per axis.
+
+    Returns:
+        The map: ``values[i, j]`` at (θ₂, θ₃) = (``x[j]``, ``y[i]``).
+    """
+    return configuration_map(
+        arm,
+        index,
+        ["joint2", "joint3"],
+        grid=grid,
+        x_range=(-np.pi, np.pi),
+        y_range=(-np.pi, np.pi),
+        q=np.asarray(q, dtype=float),
+        task="vx,vy",
+        progress=False,
+    )
+
+
+def draw_theta23_surface(
+    ax: Axes, T2: ArrayLike, T3: ArrayLike, Z: ArrayLike, title: str, unit: str
+) -> None:
+    """Draw a map over (θ₂, θ₃) as a surface on 3-D axes, the angles in degrees.
+
+    Args:
+        ax: Axes made with ``projection="3d"``.
+        T2: θ₂ at every grid point [rad] (``np.meshgrid(map.x, map.y)``).
+        T3: θ₃ at every grid point [rad].
+        Z: The values at the grid points.
+        title: The axes' title.
+        unit: The vertical axis' label, with its unit.
+    """
+    ax3 = cast(Axes3D, ax)
+    ax3.plot_surface(np.degrees(T2), np.degrees(T3), Z, cmap="viridis", rstride=3, cstride=3, lw=0)
+    ax3.set_title(title, fontsize=9)
+    ax3.set_xlabel(r"$\theta_2$ [deg]")
+    ax3.set_ylabel(r"$\theta_3$ [deg]")
+    ax3.set_zlabel(unit)
