@@ -368,9 +368,9 @@ def relative_manipulability(
 ) -> FloatArray:
     """Relative manipulability rho_S = w_S / w (4.4) for one set S of locked joints.
 
-    Computed as w(N[S, :]) (4.33) (= sqrt(det(P_N[S, S])) (4.34)); for r = 1 this is |n_i|
-    of the unit null vector (4.30). Invariant under J -> A J for invertible A and under
-    column sign flips.
+    Computed as w(N[S, :]) (4.33) (= sqrt(det(P_N[S, S])) (4.34)); for r = 1 this is
+    ``|n_i|`` of the unit null vector (4.30). Invariant under J -> A J for invertible A and
+    under column sign flips.
 
     Returns:
         Shape ``(...)``, in [0, 1]; 0 when the failure is fault-intolerant, ``nan`` where J is
@@ -521,8 +521,8 @@ def dynamic_free(
     """Dynamic index with the joints F swinging free (zero torque): w((J H^-1)[:, A]) (4.19).
 
     Equal to d rho^u_F with rho^u_F = w(Ñ[F, :]), Ñ an orthonormal basis of null(J H^-1) =
-    H null(J); for r = 1, w(J) |(H n)_i| / det H with the unit null vector (4.20). Exactly 0
-    where the failure is fault-intolerant (rho^u_F <= ``tol``, docs/theory.md §3).
+    H null(J); for r = 1, ``w(J) |(H n)_i| / det H`` with the unit null vector (4.20).
+    Exactly 0 where the failure is fault-intolerant (rho^u_F <= ``tol``, docs/theory.md §3).
     """
     return _one(J, H, (), free, "dynamic", rtol, tol)
 

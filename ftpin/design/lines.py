@@ -53,7 +53,7 @@ def design_matrix(value: object, what: str, rows: int | None = None, hint: str =
 def line_residuals(J: ArrayLike, joint_types: str | None = None) -> FloatArray:
     """Per-column violation of the joint-line conditions of a 6 x n spatial Jacobian.
 
-    Revolute: max(| |z|^2 - 1 |, |m . z|); prismatic: max(|z_ang|, | |v|^2 - 1 |).
+    Revolute: ``max(| |z|^2 - 1 |, |m . z|)``; prismatic: ``max(|z_ang|, | |v|^2 - 1 |)``.
 
     Raises:
         DesignError: Not a finite 6 x n matrix, or ``joint_types`` not n letters R/P.
@@ -83,11 +83,11 @@ def perpendicular(v: FloatArray) -> FloatArray:
 
 
 def nearest_line(moment: ArrayLike, axis: ArrayLike) -> tuple[FloatArray, FloatArray, float]:
-    """The Plücker line (m', z') nearest to (m, z): |z'| = 1, m' . z' = 0.
+    """The Plücker line (m', z') nearest to (m, z): ``|z'| = 1``, ``m' . z' = 0``.
 
-    Minimises |m' - m|^2 + |z' - z|^2. For fixed z' the best m' is m - (m . z') z', leaving
+    Minimises ``|m' - m|^2 + |z' - z|^2``. For fixed z' the best m' is m - (m . z') z', leaving
     min over unit z' of z'^T (m m^T) z' - 2 z . z'; its stationary points are
-    z' = (m m^T + mu I)^-1 z with mu >= 0 solving |z'| = 1 (the secular equation, solved
+    z' = (m m^T + mu I)^-1 z with mu >= 0 solving ``|z'| = 1`` (the secular equation, solved
     by bisection to machine precision).
 
     Args:
