@@ -112,7 +112,7 @@ def draw_workspace(
         Cells drawn: ``{"w": ..., "ftw": ..., "tolerant": ...}``.
 
     Raises:
-        WorkspaceFileError: The workspace is for an arm with other joints.
+        ftpin.WorkspaceFileError: The workspace is for an arm with other joints.
         LimitError: More cells than :data:`ftpin.limits.MAX_VIEW_CELLS` to draw.
         FtpinError: ``scene`` or ``workspace`` of the wrong type.
     """
