@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import math
 import warnings
+from dataclasses import fields
 
 import numpy as np
 import pytest
@@ -71,19 +72,51 @@ def _reports(arm: Arm, Q: np.ndarray, task: str, failures: int) -> tuple[Report,
 
 
 # --------------------------------------------------------------------------- agreement
+def assert_rows_are(batch, singles) -> None:  # type: ignore[no-untyped-def]
+    """Every number and decision of ``batch[k]`` is that of ``singles[k]``, exactly."""
+
+    def same(values, column, what):  # type: ignore[no-untyped-def]
+        if column is None:
+            assert all(v is None for v in values), what
+            return
+        got = np.array([np.nan if v is None else v for v in values], dtype=float)
+        want = np.asarray(column, dtype=float)
+        if "fault_intolerant" in what:  # None (singular) in a report of one, False in a batch
+            got = np.nan_to_num(got, nan=0.0)
+        np.testing.assert_array_equal(got, want, err_msg=what)
+
+    for name in ("q", "jacobian", "inertia"):
+        np.testing.assert_array_equal(np.stack([getattr(s, name) for s in singles]),
+                                      getattr(batch, name))  # fmt: skip
+    for name in ("manipulability", "min_singular_value", "condition_number",
+                 "dynamic_manipulability", "singular"):  # fmt: skip
+        same([getattr(s, name) for s in singles], getattr(batch, name), name)
+    for c, fr in enumerate(batch.failures):
+        assert all((s.failures[c].locked, s.failures[c].free) == (fr.locked, fr.free)
+                   for s in singles)  # fmt: skip
+        for field in fields(fr)[2:]:
+            same([getattr(s.failures[c], field.name) for s in singles],
+                 getattr(fr, field.name), f"{fr.locked} {fr.free} {field.name}")  # fmt: skip
+    for f, wc in batch.worst_case.items():
+        same([s.worst_case[f].relative_manipulability for s in singles],
+             wc.relative_manipulability, f"worst case {f}")  # fmt: skip
+        assert [s.worst_case[f].joints for s in singles] == list(wc.joints)
+
+
 @pytest.mark.parametrize("robot", ["panda", "so101", "xarm7", "ur5", "baxter_left"])
 def test_batch_rows_are_the_single_configuration_reports(robot):
     """2000 configurations each (random, and pushed toward singularities), f <= 2, dynamics
-    on: every number of ``analyze(arm, Q)[k]`` equals that of ``analyze(arm, Q[k])`` to
-    1e-14 relative (they are the same computation: measured 0, bit for bit), with the same
-    decisions (singular, fault-intolerant)."""
+    on: every number of ``analyze(arm, Q)[k]`` equals that of ``analyze(arm, Q[k])`` (the
+    requirement is 1e-14 relative; they are the same computation, so equal bit for bit), with
+    the same decisions (singular, fault-intolerant)."""
     arm = Arm.from_example(robot)
     task = arm.default_task
     Q = np.vstack([arm.sample(1985, seed=5), near_singular_rows(arm, task, 10)])
     batch, singles = _reports(arm, Q, task, 2)
     assert batch.shape == (2000,) and batch.worst_case[1].relative_manipulability.shape == (2000,)
-    for k, rep in enumerate(singles):
-        assert_same(batch[k].to_dict(), rep.to_dict(), f"row {k}", rtol=1e-14)
+    assert_rows_are(batch, singles)
+    for k in (0, 1999):
+        assert_same(batch[k].to_dict(), singles[k].to_dict(), f"row {k}", rtol=0)
 
 
 @pytest.mark.parametrize("task,failures", [("spatial", 2), ("position", 2)])
@@ -109,8 +142,7 @@ def test_panda_batch_against_the_second_method(panda, task, failures):
 def test_random_urdf_batch_equals_single_configuration_reports(rand_arm):
     Q = np.vstack([rand_arm.sample(10, seed=1), near_singular_rows(rand_arm, "spatial", 4, 2)])
     batch, singles = _reports(rand_arm, Q, "spatial", 2)
-    for k, rep in enumerate(singles):
-        assert_same(batch[k].to_dict(), rep.to_dict(), f"row {k}", rtol=1e-14)
+    assert_rows_are(batch, singles)
 
 
 def test_exactly_singular_rows_are_reported_singular(r3):
