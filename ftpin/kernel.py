@@ -342,7 +342,8 @@ def _evaluate(
     null: Any,
     status: Any,
 ) -> None:
-    """Every index of every configuration (formulas: the module docstring).
+    """Every index of every configuration (formulas: the module docstring). One function on
+    purpose: a call with the many work arrays per failure costs more than its arithmetic.
 
     Args:
         J: (N, m, n). H: (N, n, n), or (0, n, n) without dynamics.

@@ -273,14 +273,7 @@ def _report(
         rho = res.relative[:, first : first + math.comb(n, k)]  # of size k, in a row
         wc = ix.WorstCase.of(rho, ix.failure_sets(n, k), ix.worst_case_bound(n, m, k))
         worst[k] = WorstCaseResult(k, wc.value, wc.joints, wc.bound, names, rho, wc.sets)
-    scenario = None
-    if req.has_scenario:
-        scenario = result(count, req.locked, req.free)
-        scenario = FailureResult(  # the joints in the order named
-            tuple(names[i] for i in req.locked),
-            tuple(names[i] for i in req.free),
-            **{k: v for k, v in vars(scenario).items() if k not in ("locked", "free")},
-        )
+    scenario = result(count, req.locked, req.free) if req.has_scenario else None  # as named
     return Report(
         robot=arm.name,
         tip=arm.tip,
