@@ -42,7 +42,6 @@ LAYERS: tuple[tuple[str, ...], ...] = (
         "robots",
         "dh",
         "checks",
-        "dask_worker",
         "execution",
         "limits",
         "progress",

@@ -7,6 +7,7 @@ share one module-scoped LocalCluster on 127.0.0.1 (1 worker, then scaled to 2).
 
 from __future__ import annotations
 
+import dataclasses
 import json
 import os
 import pickle
@@ -15,22 +16,25 @@ import socket
 import sys
 import threading
 import time
+import warnings
 
 import numpy as np
 import pytest
 from _robots import random_arm_urdf
 
 import ftpin
-from ftpin.errors import FtpinError
+from ftpin.errors import FtpinError, FtpinWarning
 from ftpin.execution import (
     CONNECT_TIMEOUT,
     Execution,
     ExecutionError,
+    Job,
     max_workers,
     resolve_execution,
     spawn_seeds,
 )
 from ftpin.limits import LimitError
+from ftpin.progress import Progress, ProgressMeter
 
 # --------------------------------------------------------------------------- chunk functions
 # Module level, so Dask pickles them by reference; the workers import this module (a spawned
@@ -210,12 +214,13 @@ def test_in_process_map_is_a_loop(panda: ftpin.Arm) -> None:
     assert ex.kind == "in-process" and ex.client is None and ex.n_workers == 1
     tasks = [(50, s, 0.0) for s in spawn_seeds(3, 4)]
     shared = _Counted(panda, "loop")
-    got = ex.map(_jacobian_chunk, tasks, shared=shared, progress="test")
+    seen: list[Progress] = []
+    meter = ProgressMeter(seen.append, unit="config")
+    got = ex.map(_jacobian_chunk, tasks, shared=shared, weight=lambda t: t[0], progress=meter)
     assert got == [_jacobian_chunk(shared, t) for t in tasks]
+    assert [p.done for p in seen] == [0, 50, 100, 150, 200] and seen[-1].total == 200
     with pytest.raises(FtpinError, match="chunk 3 is bad"):
         ex.map(_raises, range(5))
-    with pytest.raises(ExecutionError, match="2 weights for 3 tasks"):
-        ex.map(_sleepy, [(0, 0), (1, 0), (2, 0)], weights=[1, 2])
 
 
 # --------------------------------------------------------------------------- on a cluster
@@ -276,10 +281,14 @@ def _kill_a_worker_mid_run(cluster, panda: ftpin.Arm, seed: int, run) -> tuple[l
         time.sleep(0.05)
     victim = sorted(pids.values())[0]
     assert th.is_alive()  # mid-run
-    os.kill(victim, signal.SIGKILL)
-    th.join(120)
+    with warnings.catch_warnings(record=True) as said:
+        warnings.simplefilter("always")
+        os.kill(victim, signal.SIGKILL)
+        th.join(120)
     assert not th.is_alive() and not errors, errors
     assert [r[:2] for r in got] == [r[:2] for r in undisturbed]
+    lost = [w for w in said if "left the cluster" in str(w.message)]
+    assert len(lost) == 1 and issubclass(lost[0].category, FtpinWarning), said
     return got, victim
 
 
@@ -512,64 +521,74 @@ def test_workspace_same_on_workers(cluster) -> None:
     assert abs(a["ftw"] - b["ftw"]) <= 0.1 * b["ftw"] and b["ftw"] > 0
 
 
-# --------------------------------------------------------------------------- streaming map
-def test_imap_in_process_is_a_lazy_loop() -> None:
-    ex = resolve_execution()
-    assert ex.default_window() == 1
-    seen: list[int] = []
+# --------------------------------------------------------------------------- jobs in rounds
+class _Rounds:
+    """Rounds of ``(i, pause)`` tasks, drawn lazily (``drawn`` counts the rounds taken), and
+    the reduction that records the results and stops after round ``stop``."""
 
-    def record(shared: None, t: int) -> int:
-        seen.append(t)
-        return 10 * t
+    def __init__(self, sizes: list[int], pause: float, stop: int | None = None) -> None:
+        self.sizes, self.pause, self.stop = sizes, pause, stop
+        self.drawn = 0
+        self.got: list[int] = []
+        self.settled = 0
 
-    it = ex.imap(record, range(5))
-    assert seen == []  # nothing runs before the first result is asked for
-    assert next(it) == 0 and seen == [0]
-    assert list(it) == [10, 20, 30, 40] and seen == [0, 1, 2, 3, 4]
-    for bad in (0, -1, 1.5, True):
-        with pytest.raises(ExecutionError, match="window must be an integer >= 1"):
-            ex.imap(_identity, range(3), window=bad)  # type: ignore[arg-type]
+    def rounds(self):  # type: ignore[no-untyped-def]
+        start = 0
+        for n in self.sizes:
+            self.drawn += 1
+            yield [(start + i, self.pause) for i in range(n)]
+            start += n
+
+    def after_round(self) -> bool:
+        self.settled += 1
+        return self.settled == self.stop
+
+    def job(self, func=None) -> Job:  # type: ignore[no-untyped-def]
+        return Job(func or _sleepy, self.rounds(), None, self.got.append, self.after_round)
 
 
-def test_imap_draws_an_iterator_of_tasks_only_as_the_window_allows(cluster) -> None:
-    """A lazy iterator of tasks: in-process one task is drawn per result asked for; on Dask
-    at most the window ahead of the results taken; results in task order either way."""
-    drawn: list[int] = []
+def test_job_in_process_draws_a_round_after_the_last_one_settled() -> None:
+    r = _Rounds([3, 2, 4, 5], 0.0, stop=2)
+    seen: list[Progress] = []
+    assert resolve_execution().run(r.job(), progress=ProgressMeter(seen.append)) == [None]
+    assert r.got == [0, 1, 2, 3, 4]  # the rounds settled, in task order, nothing after
+    assert r.drawn == 2 and r.settled == 2  # the third round was never drawn
+    # the progress: 3 known at once, 2 more when the second round was drawn
+    assert [p.total for p in seen] == [3, 3, 3, 3, 5, 5, 5]
+    assert [p.done for p in seen] == [0, 1, 2, 3, 3, 4, 5]
+    fractions = [p.fraction for p in seen]
+    assert fractions == sorted(fractions) and fractions[-1] == 1.0  # 3/3 = 1 stays 1
 
-    def tasks(n: int):  # type: ignore[no-untyped-def]
-        for i in range(n):
-            drawn.append(i)
-            yield (i, 0.0)
 
-    here = resolve_execution().imap(_timed, tasks(6))
-    assert drawn == []
-    assert next(here)[0] == 0 and drawn == [0]
-    assert [r[0] for r in here] == [1, 2, 3, 4, 5]
+def test_jobs_on_dask_draw_rounds_as_the_window_allows_and_stop_cancels(cluster) -> None:
     lc, client = cluster
     lc.scale(2)
     client.wait_for_workers(2, timeout=60)
-    drawn.clear()
-    there = resolve_execution(client=client).imap(_timed, tasks(12), window=3)
-    assert next(there)[0] == 0
-    assert len(drawn) <= 3 + 1  # the window, and one refilled as the first result left
-    assert [r[0] for r in there] == list(range(1, 12)) and drawn == list(range(12))
-    with pytest.raises(ExecutionError, match="weights need a sequence of tasks"):
-        resolve_execution().imap(_identity, iter(range(3)), weights=[1, 1, 1])
+    ex = resolve_execution(client=client)
+    before = client.run_on_scheduler(_scheduler_tasks)
+    a, b = _Rounds([4, 4, 4, 4, 4], 0.05, stop=2), _Rounds([3, 6], 0.0)
+    assert ex.run(a.job(), b.job()) == [None, None]
+    assert a.got == list(range(8)) and a.settled == 2  # its later rounds never reduced
+    assert a.drawn <= 4  # drawn ahead by at most the window (5 tasks), then cancelled
+    assert b.got == list(range(9)) and b.drawn == 2
+    deadline = time.monotonic() + 5
+    while client.run_on_scheduler(_scheduler_tasks) > before and time.monotonic() < deadline:
+        time.sleep(0.05)
+    assert client.run_on_scheduler(_scheduler_tasks) <= before  # nothing left queued
 
 
-def test_imap_refuses_an_iterator_past_max_tasks_before_submitting_it(cluster, monkeypatch) -> None:
-    import ftpin.execution as execution
+def test_task_limit_of_a_lazy_job_before_its_round_is_submitted(cluster, monkeypatch) -> None:
+    import ftpin.execution.repeatability as repeatability
 
     _, client = cluster
-    monkeypatch.setattr(execution, "MAX_TASKS", 4)
-    got: list[int] = []
+    monkeypatch.setattr(repeatability, "MAX_TASKS", 4)
+    r = _Rounds([3, 3], 0.0)
     with pytest.raises(LimitError, match="MAX_TASKS"):
-        for r in resolve_execution(client=client).imap(_timed, ((i, 0.0) for i in range(9))):
-            got.append(r[0])
-    assert got == list(range(len(got))) and len(got) <= 4
+        resolve_execution(client=client).run(r.job())
+    assert r.got == list(range(len(r.got))) and len(r.got) <= 3
 
 
-def test_imap_scatters_once_and_keeps_order(cluster, panda: ftpin.Arm, monkeypatch) -> None:
+def test_map_scatters_once_and_keeps_order(cluster, panda: ftpin.Arm, monkeypatch) -> None:
     lc, client = cluster
     lc.scale(2)
     client.wait_for_workers(2, timeout=60)
@@ -585,8 +604,9 @@ def test_imap_scatters_once_and_keeps_order(cluster, panda: ftpin.Arm, monkeypat
     monkeypatch.setattr(client, "scatter", counted)
     tasks = [(300, s, 0.0) for s in spawn_seeds(77, 14)]
     reference = resolve_execution().map(_jacobian_chunk, tasks, shared=_Counted(panda, "r"))
-    got = list(ex.imap(_jacobian_chunk, tasks, shared=_Counted(panda, "imap"), window=3))
-    assert len(calls) == 1  # one scatter for 14 tasks, not one per group
+    got: list = []
+    ex.run(Job(_jacobian_chunk, [tasks[:6], tasks[6:]], _Counted(panda, "job"), got.append))
+    assert len(calls) == 1  # one scatter for 14 tasks in two rounds, not one per task
     assert [r[:2] for r in got] == [r[:2] for r in reference]  # bit for bit, task order
     # each worker unpickled the shared object once, not once per task; under load Dask's
     # broadcast may copy it to a worker a second time (its peer-to-peer copy is retried
@@ -594,53 +614,52 @@ def test_imap_scatters_once_and_keeps_order(cluster, panda: ftpin.Arm, monkeypat
     # worker would reach its number of tasks (at least 7 of the 14 on one of the two)
     unpickled = {pid: max(r[3] for r in got if r[2] == pid) for pid in {r[2] for r in got}}
     assert all(1 <= c <= 2 for c in unpickled.values()), unpickled
-    # completion out of order (the first tasks sleep longest): still yielded in task order
+    # completion out of order (the first tasks sleep longest): still in task order
     pauses = [0.6, 0.0, 0.2, 0.0, 0.1, 0.0, 0.0, 0.0]
-    out = list(ex.imap(_timed, list(enumerate(pauses)), window=4))
+    out = ex.map(_timed, list(enumerate(pauses)))
     assert [r[0] for r in out] == list(range(len(pauses)))
     assert sum(r[2] < out[0][2] for r in out[1:]) >= 2  # later tasks did finish first
 
 
-def test_imap_holds_at_most_window_results(cluster) -> None:
-    """Task 0 is slow and the rest instant: with window 3, tasks 1 and 2 finish and wait in
-    the reorder buffer, so no task from 3 on may start before task 0 has ended."""
+def test_a_job_holds_at_most_window_results(cluster) -> None:
+    """Task 0 is slow and the rest instant: with a window of 5 (2 workers), tasks 1 to 4
+    finish and wait in the reorder buffer, so no task from 5 on may start before task 0
+    has ended."""
     lc, client = cluster
     lc.scale(2)
     client.wait_for_workers(2, timeout=60)
     ex = resolve_execution(client=client)
-    tasks = [(0, 1.0)] + [(i, 0.0) for i in range(1, 10)]
-    out = list(ex.imap(_timed, tasks, window=3))
-    assert [r[0] for r in out] == list(range(10))
+    tasks = [(0, 1.0)] + [(i, 0.0) for i in range(1, 12)]
+    out: list = []
+    ex.run(Job(_timed, [tasks[:6], tasks[6:]], None, out.append))  # 2 rounds: a lazy job
+    assert [r[0] for r in out] == list(range(12))
     end0 = out[0][2]
-    assert all(r[1] >= end0 - 0.01 for r in out[3:]), [(r[0], r[1] - end0) for r in out]
-    # and without the bound (map: everything submitted) they do not wait
-    free = ex.map(_timed, tasks)
-    assert sum(r[1] < free[0][2] for r in free[1:]) > 2
+    assert all(r[1] >= end0 - 0.01 for r in out[5:]), [(r[0], r[1] - end0) for r in out]
 
 
-def test_imap_cancels_on_error_and_early_exit(cluster) -> None:
+def test_an_error_cancels_what_is_outstanding(cluster) -> None:
     _, client = cluster
     ex = resolve_execution(client=client)
     before = client.run_on_scheduler(_scheduler_tasks)
     with pytest.raises(FtpinError, match="chunk 3 is bad"):
-        list(ex.imap(_raises, range(20), window=4))
-    it = ex.imap(_sleepy, [(i, 0.3) for i in range(20)], window=4)
-    assert next(it) == 0
-    it.close()  # the caller stops early: what is outstanding is cancelled
+        ex.map(_raises, range(20))
+    with pytest.raises(ZeroDivisionError):  # the reduction's own error, same type
+        ex.run(Job(_sleepy, [[(i, 0.3) for i in range(20)]], None, lambda r: 1 / 0))
     deadline = time.monotonic() + 5
     while client.run_on_scheduler(_scheduler_tasks) > before and time.monotonic() < deadline:
         time.sleep(0.05)
     assert client.run_on_scheduler(_scheduler_tasks) <= before  # nothing left queued
 
 
-def test_imap_survives_a_lost_worker(cluster, panda: ftpin.Arm) -> None:
+def test_a_job_survives_a_lost_worker_and_says_so(cluster, panda: ftpin.Arm) -> None:
     _, client = cluster
-    _kill_a_worker_mid_run(
-        cluster,
-        panda,
-        12,
-        lambda ex, tasks, shared: ex.imap(_jacobian_chunk, tasks, shared=shared, window=3),
-    )
+
+    def run(ex, tasks, shared):  # type: ignore[no-untyped-def]
+        got: list = []
+        ex.run(Job(_jacobian_chunk, [tasks[:5], tasks[5:]], shared, got.append))
+        return got
+
+    _kill_a_worker_mid_run(cluster, panda, 12, run)
     client.wait_for_workers(2, timeout=60)
 
 
@@ -694,10 +713,10 @@ def test_cli_samples_forced_to_sketches(cluster, capsys, monkeypatch) -> None:
     assert code == 0 and "quantiles from a sketch" in text
 
 
-def test_workspace_ships_its_problem_once_per_pass(cluster, monkeypatch) -> None:
-    """The sampled workspace streams its chunks through Execution.imap: one stream and one
-    scatter of the sampling problem per pass, all its rounds in it (not one per round or per
-    group of chunks), and the same marks as in-process."""
+def test_workspace_ships_its_problem_once_per_run(cluster, monkeypatch) -> None:
+    """The sampled workspace runs its chunks as jobs: W, then every post-failure pass at
+    once on the same workers, each pass all its rounds; one scatter of the sampling problem
+    per run (not one per round or per group of chunks), and the same marks as in-process."""
     lc, client = cluster
     lc.scale(2)
     client.wait_for_workers(2, timeout=60)
@@ -706,31 +725,32 @@ def test_workspace_ships_its_problem_once_per_pass(cluster, monkeypatch) -> None
     kw = dict(task="vx,vy", resolution=0.1, hits=100.0, progress=False, method="sampled")
     here = ftpin.workspace.failure_tolerant_workspace(arm, limits, **kw)
     scatters: list[int] = []
-    passes: list[int] = []  # tasks per imap call
-    scatter, imap = client.scatter, Execution.imap
+    groups: list[list[int]] = []  # per run: tasks drawn per job
+    scatter, run = client.scatter, Execution.run
 
     def counted_scatter(*a, **k):  # type: ignore[no-untyped-def]
         scatters.append(1)
         return scatter(*a, **k)
 
-    def counted_imap(self, func, tasks, **k):  # type: ignore[no-untyped-def]
-        passes.append(0)
-        me = len(passes) - 1
+    def counted_run(self, *jobs, **k):  # type: ignore[no-untyped-def]
+        groups.append([0] * len(jobs))
+        me = len(groups) - 1
 
-        def tap():  # type: ignore[no-untyped-def]
-            for t in tasks:
-                passes[me] += 1
-                yield t
+        def tap(j, rounds):  # type: ignore[no-untyped-def]
+            for r in rounds:
+                groups[me][j] += len(r)
+                yield r
 
-        return imap(self, func, tap(), **k)
+        jobs = [dataclasses.replace(job, rounds=tap(j, job.rounds)) for j, job in enumerate(jobs)]
+        return run(self, *jobs, **k)
 
     monkeypatch.setattr(client, "scatter", counted_scatter)
-    monkeypatch.setattr(Execution, "imap", counted_imap)
+    monkeypatch.setattr(Execution, "run", counted_run)
     there = ftpin.workspace.failure_tolerant_workspace(arm, limits, client=client, **kw)
     np.testing.assert_array_equal(there.ftw, here.ftw)
-    assert passes and len(scatters) == len(passes)
-    assert len(passes) <= 4  # one stream per pass (W and at most frame, reach, cylinder)
-    assert max(passes) > 2 * 2 + 1  # more groups than a window: they streamed through it
+    assert len(groups) == 2 and len(scatters) == 2  # W; then the passes together
+    assert len(groups[1]) >= 2  # at least two passes shared the workers
+    assert max(max(g) for g in groups) > 2 * 2 + 1  # more groups than a window: streamed
 
 
 def test_lazy_execution_checks_now_and_starts_on_first_use(monkeypatch) -> None:
@@ -751,7 +771,7 @@ def test_lazy_execution_checks_now_and_starts_on_first_use(monkeypatch) -> None:
     ex.close()  # nothing to close
     ex = resolve_execution(workers=2, lazy=True)
     with pytest.raises(ExecutionError, match="could not start a local Dask cluster"):
-        ex.imap(_identity, range(3))  # the first use starts it
+        ex.map(_identity, range(3))  # the first use starts it
     assert started == [1] and not ex.started  # not silently in-process afterwards
     with pytest.raises(ExecutionError, match="could not start"):
         ex.map(_identity, range(3))
@@ -798,13 +818,13 @@ def test_sample_statistics_group_chunks_into_tasks_on_dask(cluster, monkeypatch)
         time.sleep(0.05)
     r3 = ftpin.Arm.from_example("planar3r")
     tasks: list[int] = []
-    imap = Execution.imap
+    run = Execution.run
 
-    def counted(self, func, ts, **k):  # type: ignore[no-untyped-def]
-        tasks.append(len(ts))
-        return imap(self, func, ts, **k)
+    def counted(self, job, **k):  # type: ignore[no-untyped-def]
+        tasks.append(len(job.rounds[0]))
+        return run(self, job, **k)
 
-    monkeypatch.setattr(Execution, "imap", counted)
+    monkeypatch.setattr(Execution, "run", counted)
     kw = dict(seed=2, task="vx,vy", failures=1, chunk=64, progress=False)
     for exact in (True, False):
         here = sample_statistics(r3, 64 * 64 + 5, exact_quantiles=exact, **kw)

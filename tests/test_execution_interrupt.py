@@ -1,4 +1,4 @@
-"""Ctrl-C in a terminal during a run on a local Dask cluster (ftpin/execution.py).
+"""Ctrl-C in a terminal during a run on a local Dask cluster (ftpin/execution/jobs.py).
 
 A terminal sends SIGINT to the whole foreground process group: the ftpin process and the
 worker processes of the local cluster it started. Only ftpin should act on it (cancel the
@@ -73,8 +73,8 @@ def test_ctrl_c_on_the_process_group_stops_cleanly(tmp_path: Path) -> None:
     assert not png.exists()
 
 
-def test_ctrl_c_while_two_workspace_passes_stream_from_threads(tmp_path: Path) -> None:
-    # the Panda's frame and cylinder passes each drive their own stream from a thread: one
+def test_ctrl_c_while_two_workspace_passes_share_the_workers(tmp_path: Path) -> None:
+    # the Panda's frame and cylinder passes run as two jobs of one loop on the workers: one
     # Ctrl-C stops both, cancels their chunks while the client is open, writes nothing
     npz = tmp_path / "ftw.npz"
     argv = [sys.executable, "-m", "ftpin", "workspace", "panda", "--resolution", "0.05"]
@@ -87,7 +87,7 @@ def test_ctrl_c_while_two_workspace_passes_stream_from_threads(tmp_path: Path) -
 def test_a_ctrl_c_dropped_in_a_finaliser_still_stops_the_wait(default_sigint) -> None:
     """Python prints and drops an exception raised in ``__del__`` (a Dask future releases
     itself there): the interrupt is remembered, and the stream raises it at its next step."""
-    from ftpin.execution import _Interrupts
+    from ftpin.execution.jobs import _Interrupts
 
     class Finalised:
         def __del__(self) -> None:
@@ -105,7 +105,7 @@ def test_a_ctrl_c_dropped_in_a_finaliser_still_stops_the_wait(default_sigint) ->
 def test_streams_closed_in_any_order_give_the_default_handler_back(default_sigint) -> None:
     """Streams are generators: they may close in any order. The handler goes back once the
     last one closes, and a Ctrl-C seen while both were open stops both."""
-    from ftpin.execution import _Interrupts
+    from ftpin.execution.jobs import _Interrupts
 
     before = signal.getsignal(signal.SIGINT)
     a, b = _Interrupts(), _Interrupts()

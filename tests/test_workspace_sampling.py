@@ -7,12 +7,15 @@ a word table must decode to the table (docs/theory.md §7.3).
 
 from __future__ import annotations
 
+import itertools
+
 import numpy as np
 import pytest
 from word_bits import pairs_bits, table_bits
 
 import ftpin
 from ftpin.errors import FtpinError
+from ftpin.progress import Progress, ProgressMeter
 from ftpin.workspace import failure_tolerant_workspace, sampled
 from ftpin.workspace.marks import MaskedWords, compact_words, or_words
 from ftpin.workspace.sampling import (
@@ -28,7 +31,7 @@ from ftpin.workspace.sampling import (
 def recorded(panda: ftpin.Arm) -> dict:
     """The problem and the chunks of a real Panda run at 25 cm, per kind (first round)."""
     seen: dict = {}
-    real = sampled._stream
+    real = sampled._groups_job
 
     def spy(shared, rounds, *a, **kw):  # type: ignore[no-untyped-def]
         def tap():  # type: ignore[no-untyped-def]
@@ -39,7 +42,7 @@ def recorded(panda: ftpin.Arm) -> dict:
         return real(shared, tap(), *a, **kw)
 
     mp = pytest.MonkeyPatch()
-    mp.setattr(sampled, "_stream", spy)
+    mp.setattr(sampled, "_groups_job", spy)
     try:
         failure_tolerant_workspace(panda, resolution=0.25, method="sampled", progress=False)
     finally:
@@ -240,57 +243,42 @@ def test_a_stream_holds_exactly_the_rounds_settled(recorded: dict, workers: int)
     want = problem.new_marks("frame")
     for t in rounds[0]:
         want(chunk_marks(problem, t))
+    seen: list[Progress] = []
     with resolve_execution(workers=workers or None) as ex:
         acc = problem.new_marks("frame")
-        bar = sampled._Progress(_Bar())
-        sampled._stream(problem, plan(), acc, settle, progress=bar, execution=ex)
+        job = sampled._groups_job(problem, plan(), acc, ex, settle)
+        ex.run(job, progress=ProgressMeter(seen.append, unit="sample"))
     for got, ref in zip(acc.tables, want.tables, strict=True):
         np.testing.assert_array_equal(got, ref)
     assert len(settled) == 1
-    assert bar.bar.n == 4 * 2000  # the bar counts the samples reduced, not those drawn ahead
     if workers:
         assert settled[0] >= 2  # the second round was drawn before the first settled
-        assert bar.bar.total > bar.bar.n
+        assert seen[-1].total > seen[-1].done  # drawn ahead, then cancelled
     else:
-        assert drawn == [0] and bar.bar.total == bar.bar.n
-
-
-class _Bar:
-    """A stand-in progress bar: what the workspace reports to it."""
-
-    def __init__(self, total: int = 0, **kw: object) -> None:
-        self.total, self.n, self.closed = total, 0, False
-
-    def update(self, k: int) -> None:
-        self.n += k
-
-    def refresh(self) -> None:
-        pass
-
-    def __enter__(self) -> _Bar:
-        return self
-
-    def __exit__(self, *exc: object) -> None:
-        self.closed = True
+        assert drawn == [0] and seen[-1].total == seen[-1].done
+    assert seen[-1].done == 4 * 2000  # the samples reduced, not those drawn ahead
 
 
 @pytest.mark.parametrize("workers", [0, 2])
-def test_one_progress_bar_over_every_pass(panda: ftpin.Arm, workers: int, monkeypatch) -> None:
-    """One bar per run, in-process and on Dask (where the passes run at once): it ends at
-    the forward-kinematics samples of every pass, as the result counts them."""
+def test_one_monotone_progress_over_every_pass(panda: ftpin.Arm, workers: int) -> None:
+    """One progress per run, in-process and on Dask (where the passes run at once): its
+    share done never goes back while rounds are added, its estimate of the time left is
+    elapsed x left / done, and it ends at the forward-kinematics samples of every pass, as
+    the result counts them."""
     if workers:
         pytest.importorskip("distributed")
-    bars: list[_Bar] = []
-
-    def bar(total: int, **kw: object) -> _Bar:
-        bars.append(_Bar(total))
-        return bars[-1]
-
-    monkeypatch.setattr(sampled, "progress_bar", bar)
+    seen: list[Progress] = []
     r = failure_tolerant_workspace(
-        panda, resolution=0.25, method="sampled", progress=True, workers=workers or None
+        panda, resolution=0.25, method="sampled", progress=seen.append, workers=workers or None
     )
-    assert len(bars) == 1 and bars[0].closed
     s, rot = r.samples, 4  # the W pass's FK samples serve 4 base angles (docs/theory.md §7.3)
     fk = -(-s["w"] // rot) + s["frame"] + s["cylinder"] + s.get("reach", 0) // rot
-    assert bars[0].n == fk and bars[0].total == fk
+    assert seen[-1].done == fk and seen[-1].total == fk and seen[-1].fraction == 1.0
+    assert len({p.total for p in seen}) > 2  # rounds were added as the run went on
+    fractions = [p.fraction for p in seen]
+    assert all(b >= a for a, b in itertools.pairwise(fractions))
+    stalled = [p.done / p.total < q.fraction for q, p in itertools.pairwise(seen)]
+    assert any(stalled), "the share never had to stall"
+    for p in seen:
+        if p.done and p.eta is not None:
+            assert p.eta == pytest.approx(p.elapsed * (p.total - p.done) / p.done, rel=1e-12)

@@ -28,7 +28,7 @@ from ftpin.analysis.request import DEFAULT_CHUNK, AnalysisRequest, check_chunk
 from ftpin.arm import Arm
 from ftpin.errors import ConfigurationError
 from ftpin.limits import MAX_BATCH_MB, limit_error
-from ftpin.progress import progress_bar
+from ftpin.progress import progress_meter
 from ftpin.tasks import Task
 
 __all__ = [
@@ -253,11 +253,11 @@ def _iterate(
     arm: Arm, A: FloatArray, request: AnalysisRequest, step: int, progress: bool | None
 ) -> Iterator[BatchReport]:
     N = A.shape[0]
-    with progress_bar(N, desc=f"analyze {arm.name}", progress=progress) as bar:
+    with progress_meter(progress, f"analyze {arm.name}", total=N, unit="config") as meter:
         for start in range(0, N, step):
             part = A[start : start + step]
             yield _build_report(arm, request, _chunk_blocks(arm, part, request))
-            bar.update(part.shape[0])
+            meter.advance(part.shape[0])
 
 
 def run_batch(
@@ -286,7 +286,7 @@ def run_batch(
     # several chunks: J and H are filled straight into the batch's arrays, not copied there
     J_all = np.empty((N, request.task.m, arm.n)) if step < N else None
     H_all = np.empty((N, arm.n, arm.n)) if step < N and request.dynamics else None
-    with progress_bar(N, desc=f"analyze {arm.name}", progress=progress) as bar:
+    with progress_meter(progress, f"analyze {arm.name}", total=N, unit="config") as meter:
         for start in range(0, N, step):
             part = A[start : start + step]
             stop = start + part.shape[0]
@@ -305,7 +305,7 @@ def run_batch(
                 for k, v in blocks.items():
                     if k not in ("J", "H") and acc[k].flags.writeable:
                         acc[k][start:stop] = v
-            bar.update(part.shape[0])
+            meter.advance(part.shape[0])
     if acc is None:  # pragma: no cover - N >= 1 is checked
         raise ConfigurationError("empty batch")
     return _build_report(arm, request, acc)

@@ -48,6 +48,7 @@ from ftpin.errors import ConfigurationError, FtpinError
 from ftpin.execution import resolve_execution
 from ftpin.io.files import check_writable, write_bytes_atomic
 from ftpin.limits import MAX_MAP_GRID_POINTS, limit_error
+from ftpin.progress import progress_meter
 from ftpin.tasks import Task
 
 __all__ = [
@@ -541,15 +542,10 @@ def configuration_map(
     job = _MapJob(arm, spec, t, q0, cx, cy, xs, ys, rtol, tol)
     spans = [(s, min(s + step, gx * gy)) for s in range(0, gx * gy, step)]
     with resolve_execution(client, workers, scheduler) as ex:
-        parts = ex.map(
-            _map_chunk,
-            spans,
-            shared=job,
-            progress=f"map {spec.name}",
-            show_progress=progress,
-            weights=[e - s for s, e in spans],
-            unit="config",
-        )
+        with progress_meter(progress, f"map {spec.name}", unit="config") as meter:
+            parts = ex.map(
+                _map_chunk, spans, shared=job, weight=lambda sp: sp[1] - sp[0], progress=meter
+            )
     out = np.concatenate(parts)
     angular = tuple(arm.joint_types[c] != "prismatic" for c in (cx, cy))
     return ConfigurationMap(

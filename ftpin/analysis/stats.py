@@ -43,8 +43,9 @@ from ftpin.analysis.statistics import (
 )
 from ftpin.arm import Arm, check_seed
 from ftpin.errors import ConfigurationError
-from ftpin.execution import resolve_execution
+from ftpin.execution import Job, resolve_execution
 from ftpin.limits import limit_error
+from ftpin.progress import progress_meter
 from ftpin.tasks import Task
 
 __all__ = [
@@ -212,17 +213,10 @@ def sample_statistics(
     with resolve_execution(client, workers, scheduler) as ex:
         per_task = step * _chunks_per_task(int(count), step, ex.client is not None, ex.n_workers)
         spans = [(s, min(per_task, int(count) - s)) for s in range(0, int(count), per_task)]
-        parts = ex.imap(
-            _sample_chunk,
-            spans,
-            shared=job,
-            progress=f"sample {arm.name}",
-            show_progress=progress,
-            weights=[c for _, c in spans],
-            unit="config",
-        )
-        for part in parts:  # chunk order: the same reduction wherever the chunks ran
-            acc.merge(part)
+        with progress_meter(progress, f"sample {arm.name}", unit="config") as meter:
+            # merged in chunk order: the same reduction wherever the chunks ran
+            chunks = Job(_sample_chunk, [spans], job, acc.merge, weight=lambda span: span[1])
+            ex.run(chunks, progress=meter)
     return acc.result(qs, seed)
 
 

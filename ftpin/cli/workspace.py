@@ -15,7 +15,7 @@ from ftpin import Arm, FtpinError, Task
 from ftpin.cli.common import add_seed_arg
 from ftpin.cli.execution_args import add_execution_args, execution_from_args, uses_dask
 from ftpin.io import check_writable, write_text_atomic
-from ftpin.progress import progress_bar
+from ftpin.progress import progress_meter
 from ftpin.workspace import (
     METHODS,
     completion_probability,
@@ -206,15 +206,12 @@ def _optimize(arm: Arm, args: argparse.Namespace) -> int:
     if uses_dask(args):  # the execution layer's bars over the starts and the polishes
         res = optimal_limits(arm, show_progress=show, **search)
     else:
-        with progress_bar(args.starts, desc="random starts", progress=show, unit="start") as bar:
+        with progress_meter(show, "random starts", total=args.starts, unit="start") as meter:
 
             def report(evaluations: int, best: float) -> None:
                 """One step per random start; the polish shows as evaluations and best FTW."""
-                if evaluations <= args.starts:
-                    bar.update(1)
-                bar.set_postfix_str(
-                    f"best FTW {best:.4g}, {evaluations} evaluations", refresh=False
-                )
+                note = f"best FTW {best:.4g}, {evaluations} evaluations"
+                meter.advance(1 if evaluations <= args.starts else 0, note=note)
 
             # Ctrl-C leaves through this block: the bar closes and nothing is written
             res = optimal_limits(arm, progress=report, **search)

@@ -36,6 +36,7 @@ from ftpin.execution import best_starts, resolve_execution
 from ftpin.indices import failure_sets, worst_case, worst_case_bound
 from ftpin.io.urdf.links import LinkTubes
 from ftpin.limits import MAX_DESIGN_FAILURE_SETS, limit_error
+from ftpin.progress import progress_meter
 from ftpin.tasks import Task
 
 __all__ = [
@@ -341,9 +342,8 @@ def optimize_null_space(
     starts = [rng.standard_normal((n, r)) for _ in range(int(restarts))]  # the same draws
     job = _StartJob(n, r, sets, bound, polish_iter)
     with resolve_execution(client, workers, scheduler) as ex:
-        found = ex.map(
-            _optimize_start, starts, shared=job, progress=f"optimize {m}x{n}", unit="start"
-        )
+        with progress_meter(None, f"optimize {m}x{n}", unit="start") as meter:
+            found = ex.map(_optimize_start, starts, shared=job, progress=meter)
     values = [float(val) for val, _ in found]
     win = best_start(values)  # ties within rounding: the earliest start, wherever they ran
     best_N = found[win][1]

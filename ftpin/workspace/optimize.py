@@ -24,6 +24,7 @@ from ftpin.arm import Arm
 from ftpin.errors import FailureSetError, FtpinError
 from ftpin.execution import best_starts, resolve_execution, spawn_seeds
 from ftpin.limits import MAX_TASKS, limit_error
+from ftpin.progress import progress_meter
 from ftpin.tasks import Task
 from ftpin.workspace.ftw import METHODS, default_task, failure_tolerant_workspace
 from ftpin.workspace.grid import check_resolution, position_axes
@@ -317,28 +318,16 @@ def optimal_limits(
     with resolve_execution(client, workers, scheduler) as ex:
         here = ex.client is None
         shared = replace(search, report=report) if here else search
-        start_values = ex.map(
-            _start_task,
-            list(X),
-            shared=shared,
-            progress="random starts",
-            show_progress=show_progress,
-            unit="start",
-        )
+        with progress_meter(show_progress, "random starts", unit="start") as meter:
+            start_values = ex.map(_start_task, list(X), shared=shared, progress=meter)
         if not here:
             for v in start_values:
                 report(v)
         chosen = sorted(
             best_starts(start_values, int(polish), rtol=START_TIE_RTOL)
         )  # polished in start order
-        polished = ex.map(
-            _polish_task,
-            [X[i] for i in chosen],
-            shared=shared,
-            progress="polish",
-            show_progress=show_progress,
-            unit="start",
-        )
+        with progress_meter(show_progress, "polish", unit="start") as meter:
+            polished = ex.map(_polish_task, [X[i] for i in chosen], shared=shared, progress=meter)
         if not here:
             for _v, _x, trace in polished:
                 for v in trace:

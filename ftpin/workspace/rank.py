@@ -26,6 +26,7 @@ from ftpin.errors import DesignError, FailureSetError, FtpinError
 from ftpin.execution import draw_seed, resolve_execution
 from ftpin.io.urdf import from_dh
 from ftpin.limits import MAX_RANKED_ARMS, limit_error
+from ftpin.progress import progress_meter
 from ftpin.tasks import Task
 from ftpin.workspace.ftw import failure_tolerant_workspace
 from ftpin.workspace.grid import check_resolution, position_axes
@@ -250,14 +251,8 @@ def rank_by_workspace(
     settings = _Settings(limits, t, int(failures), h, int(starts), draw_seed(seed))
     items = [(i, a) for i, a in enumerate(arms)]
     with resolve_execution(client, workers, scheduler) as ex:
-        rows = ex.map(
-            _rank_one,
-            items,
-            shared=settings,
-            progress="ranking by workspace",
-            show_progress=progress,
-            unit="arm",
-        )
+        with progress_meter(progress, "ranking by workspace", unit="arm") as meter:
+            rows = ex.map(_rank_one, items, shared=settings, progress=meter)
     rows.sort(key=lambda r: (-r[2], r[1], r[0]))
     return [
         RankedArm(k + 1, name, ftw, share, lim, index, w)

@@ -37,11 +37,8 @@ in-process or on Dask workers, and however they are grouped.
 from __future__ import annotations
 
 import math
-import threading
 import time
-from collections import deque
 from collections.abc import Callable, Iterable, Iterator, Sequence
-from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass
 from itertools import combinations
 from typing import Any
@@ -51,8 +48,8 @@ from numpy.typing import NDArray
 
 from ftpin import limits as ftpin_limits
 from ftpin.errors import FtpinError
-from ftpin.execution import Execution, resolve_execution
-from ftpin.progress import progress_bar
+from ftpin.execution import Execution, Job, resolve_execution
+from ftpin.progress import ProgressCallback, ProgressMeter, progress_meter
 from ftpin.workspace.chain import KinematicChain
 from ftpin.workspace.cylinder import Cylinder
 from ftpin.workspace.grid import TaskGrid
@@ -215,89 +212,41 @@ GROUP_CHUNKS = 16
 (at least one group per worker), each OR-reduced on its worker
 (:func:`ftpin.workspace.sampling.group_marks`): one table per group travels instead of one
 per chunk. A group is up to about 0.8 s of work for the Panda, the most a worker computes
-ahead of a pass's decision to stop (:func:`_stream`); the next round's groups keep the
+ahead of a pass's decision to stop (:func:`_groups_job`); the next round's groups keep the
 workers busy to the end of a round. Groups of 16 measured 4 % faster than groups of 8 on
 two workers (fewer tasks and bytes for this process to handle), 32 no faster still
 (docs/scaling.md). In-process every chunk is its own task. OR is order-free: the tables
 are the same either way."""
 
 
-class _Progress:
-    """The one progress bar of a run, over the samples of every pass: its total grows as
-    rounds are drawn, and the passes' threads update it under a lock."""
-
-    def __init__(self, bar: Any) -> None:
-        self.bar = bar
-        self._lock = threading.Lock()
-
-    def drawn(self, samples: int) -> None:
-        """A round of ``samples`` was drawn."""
-        with self._lock:
-            self.bar.total += samples
-            self.bar.refresh()
-
-    def reduced(self, samples: int) -> None:
-        """A group of ``samples`` was reduced."""
-        with self._lock:
-            self.bar.update(samples)
-
-    def end(self) -> None:
-        """The run is over: rounds drawn ahead and cancelled leave the total."""
-        with self._lock:
-            self.bar.total = self.bar.n
-            self.bar.refresh()
-
-
-def _stream(
-    shared: SamplingProblem,
+def _groups_job(
+    problem: SamplingProblem,
     rounds: Iterable[Sequence[ChunkTask]],
     acc: PackedMarks | WordMarks,
+    ex: Execution,
     settle: Callable[[], bool] | None = None,
-    *,
-    progress: _Progress,
-    execution: Execution | None = None,
-    stop: threading.Event | None = None,
-) -> None:
-    """OR the marks of the chunks of ``rounds``, round after round, into ``acc``; after each
-    round's last group, ``settle()`` (if given) says whether to stop.
+) -> Job[SamplingProblem, GroupTask, Any]:
+    """The chunks of ``rounds`` as one job whose marks are OR-ed into ``acc``, round after
+    round; after each round ``settle()`` (if given) says whether to stop.
 
-    One stream (:meth:`~ftpin.execution.Execution.imap`, ``shared`` shipped once) carries
-    every round. A round is drawn from ``rounds`` only when the stream has room for its
-    first group: in-process (one chunk at a time, when its marks are wanted) after the
-    previous round has settled; on Dask already while the previous round's last groups
-    compute and ``settle()`` runs, so the workers do not wait at the end of a round (at
-    most :meth:`~ftpin.execution.Execution.default_window` groups are out at once). When
-    ``settle()`` says stop, the groups drawn ahead are cancelled and their marks never
-    reach ``acc``: ``acc`` holds exactly the rounds settled, wherever the chunks ran.
+    In-process every chunk is its own task; on Dask a round's chunks go out in groups
+    (:data:`GROUP_CHUNKS`). The execution layer draws a round only when it has room for it
+    (in-process after the previous round has settled; on Dask while the previous round's
+    last groups compute), and a stop cancels the groups drawn ahead: ``acc`` holds exactly
+    the rounds settled, wherever the chunks ran.
     """
-    ex = execution if execution is not None else resolve_execution()
     dask = ex.client is not None
     workers = ex.n_workers if dask else 1
-    ends: deque[tuple[int, bool]] = deque()  # per group drawn: its samples, last of its round
 
-    def groups() -> Iterator[GroupTask]:
+    def groups() -> Iterator[list[GroupTask]]:
         for tasks in rounds:
             per = max(workers, math.ceil(len(tasks) / GROUP_CHUNKS))
-            mine = group_tasks(tasks, per if dask else len(tasks))
-            progress.drawn(sum(int(t[-1]) for t in tasks))
-            for k, g in enumerate(mine):
-                ends.append((sum(c for _, c in g[1]), k == len(mine) - 1))
-                yield g
+            yield group_tasks(tasks, per if dask else len(tasks))
 
-    items = ex.imap(group_marks, groups(), shared=shared, window=ex.default_window())
-    try:
-        for res in items:
-            if stop is not None and stop.is_set():
-                raise _Stopped
-            samples, last = ends.popleft()
-            acc(res)
-            progress.reduced(samples)
-            if last and settle is not None and settle():
-                break
-    finally:  # cancel what is outstanding now, while the client is open
-        close = getattr(items, "close", None)
-        if close is not None:
-            close()
+    def samples(g: GroupTask) -> float:
+        return float(sum(c for _, c in g[1]))
+
+    return Job(group_marks, groups(), problem, acc, settle, samples)
 
 
 def _chunks(kind: str, seed: np.random.SeedSequence, total: int, chunk: int) -> list[ChunkTask]:
@@ -399,7 +348,7 @@ def sample_sets(
     hits: float = 20.0,
     seed: int | None = 0,
     chunk: int = DEFAULT_CHUNK,
-    progress: bool | None = None,
+    progress: bool | ProgressCallback | None = None,
     execution: Execution | None = None,
     cylinder: bool = True,
 ) -> SampledSets:
@@ -413,7 +362,8 @@ def sample_sets(
         hits: Mean samples per cell (and per lock bin) each pass draws.
         seed: Random seed.
         chunk: Samples per chunk.
-        progress: Progress bar (None: on a terminal).
+        progress: A :data:`ftpin.progress.ProgressCallback`, or the bar (``None``: on a
+            terminal, ``True`` always, ``False`` never); over the samples of every pass.
         execution: Where the chunks run (:func:`ftpin.execution.resolve_execution`); default
             this process. The result does not depend on it: every chunk draws from its own
             ``SeedSequence`` child and the marks are OR-ed (order-free).
@@ -447,9 +397,9 @@ def sample_sets(
     s_w, s_frame, s_reach, s_cyl = np.random.SeedSequence(seed).spawn(4)
     ball = reach_bound(chain, phys) + grid.resolution
     problem = SamplingProblem(chain, grid, art, phys, base_rotations=rot, fine=hits_grid)
-    with progress_bar(0, desc="workspace", progress=progress, unit="sample") as bar:
-        run_bar = _Progress(bar)
-        w, n_w, fk, other = _sample_w(problem, ball, hits, s_w, chunk, run_bar, execution)
+    ex = execution if execution is not None else resolve_execution()
+    with progress_meter(progress, "workspace", unit="sample") as meter:
+        w, n_w, fk, other = _sample_w(problem, ball, hits, s_w, chunk, meter, ex)
         w_cells = np.flatnonzero(w)
         problem = _pass_problem(
             problem, w_cells, sym, (reach_sets, frame_sets, cyl_sets), bins_of, ball, fine
@@ -477,8 +427,10 @@ def sample_sets(
             worst = worst_bins(art, phys, list(cyl_sets), problem.cyl_bins)
             n0 = hits * (int(ring_rows.max()) + 1) * worst
             add("cylinder", s_cyl, cyl_sets, 1, n0)
-        _converge(problem, states, chunk, run_bar, execution)
-        run_bar.end()
+        ex.run(  # the passes share the workers on Dask; here they run one after the other
+            *(_groups_job(problem, ps.plan(chunk), ps.acc, ex, ps.settle) for ps in states),
+            progress=meter,
+        )
         results = [ps.result() for ps in states]
         tolerant: CellSets = {k: v for res in results for k, v in res[0].items()}
         half: CellSets = {k: v for res in results for k, v in res[1].items()}
@@ -540,8 +492,8 @@ def _sample_w(
     hits: float,
     seq: np.random.SeedSequence,
     chunk: int,
-    progress: _Progress,
-    execution: Execution | None,
+    progress: ProgressMeter,
+    ex: Execution,
 ) -> tuple[BoolArray, int, float, float]:
     """Pass 1: W on the fine hit grid (``hits`` samples of A per fine cell of the reach ball).
 
@@ -554,7 +506,7 @@ def _sample_w(
     n_w = _count(hits * ball_cells)
     acc = problem.new_marks("w")
     tasks = _chunks("w", seq, math.ceil(n_w / rot), chunk)
-    _stream(problem, [tasks], acc, progress=progress, execution=execution)
+    ex.run(_groups_job(problem, [tasks], acc, ex), progress=progress)
     w_fine = acc.unpacked()[0]
     idx = hits_grid.index(problem.world(np.arange(grid.size)))
     w = (idx >= 0) & w_fine[np.maximum(idx, 0)]
@@ -640,7 +592,7 @@ def _settled(cur: dict[tuple[int, ...], BoolArray], prev: dict[tuple[int, ...], 
 
 @dataclass
 class _Pass:
-    """One pass's state across its doubling rounds (:func:`_converge`)."""
+    """One pass's state across its doubling rounds."""
 
     kind: str
     seqs: Iterator[np.random.SeedSequence]
@@ -695,61 +647,3 @@ class _Pass:
         half = self.prev if self.prev is not None else cur
         acc = self.acc
         return cur, half, self.total * self.rotations, acc.fk, acc.other + self.t_other
-
-
-def _converge(
-    problem: SamplingProblem,
-    passes: Sequence[_Pass],
-    chunk: int,
-    progress: _Progress,
-    execution: Execution | None = None,
-) -> None:
-    """Draw samples for the passes in rounds that double each pass's total until its
-    result settles (:data:`CONVERGED`, at most :data:`MAX_DOUBLINGS`).
-
-    Each pass is one stream of rounds (:func:`_stream`). In-process the passes run one after
-    the other. On Dask each pass drives its stream from a thread of this process, so the
-    passes' chunks share the workers, and a pass's next round is already computing while
-    its last one settles. A pass's result depends only on its own chunks and rounds: the
-    same either way, and the same as run alone.
-    """
-    ex = execution if execution is not None else resolve_execution()
-    if ex.client is None or len(passes) < 2:
-        for ps in passes:
-            _pass_stream(problem, ps, chunk, progress, ex, None)
-        return
-    stop = threading.Event()
-    with ThreadPoolExecutor(len(passes), thread_name_prefix="ftpin-pass") as pool:
-        futures = [
-            pool.submit(_pass_stream, problem, ps, chunk, progress, ex, stop) for ps in passes
-        ]
-        try:
-            for f in futures:
-                f.result()
-        except BaseException:  # an error or Ctrl-C here: the other passes stop too
-            stop.set()
-            raise
-
-
-class _Stopped(Exception):
-    """Raised in a pass's thread when another pass failed or the run was interrupted."""
-
-
-def _pass_stream(
-    problem: SamplingProblem,
-    ps: _Pass,
-    chunk: int,
-    progress: _Progress,
-    execution: Execution,
-    stop: threading.Event | None,
-) -> None:
-    """The rounds of one pass, until it settles (:meth:`_Pass.settle`)."""
-    _stream(
-        problem,
-        ps.plan(chunk),
-        ps.acc,
-        ps.settle,
-        progress=progress,
-        execution=execution,
-        stop=stop,
-    )

@@ -1,4 +1,4 @@
-"""The worker set-up of the local Dask clusters ftpin starts (ftpin/dask_worker.py).
+"""The worker set-up of the local Dask clusters ftpin starts (ftpin/execution/plugins.py).
 
 Read back from the worker processes themselves: their SIGINT disposition, and whether a
 SIGINT sent to a worker's PID leaves it running, also for a worker that the nanny restarted
@@ -61,7 +61,7 @@ def test_started_and_restarted_workers_ignore_sigint() -> None:
 
 def test_setup_off_the_main_thread_changes_nothing() -> None:
     pytest.importorskip("distributed")
-    from ftpin.dask_worker import IgnoreInterrupts
+    from ftpin.execution.plugins import IgnoreInterrupts
 
     before = signal.getsignal(signal.SIGINT)
     t = threading.Thread(target=IgnoreInterrupts().setup, args=(None,))
@@ -112,7 +112,7 @@ def test_closed_scheduler_filter_drops_only_the_closed_heartbeat() -> None:
 
     from distributed.comm.core import CommClosedError
 
-    from ftpin.dask_worker import HEARTBEAT_FAILED, ClosedSchedulerFilter
+    from ftpin.execution.plugins import HEARTBEAT_FAILED, ClosedSchedulerFilter
 
     def record(message: str, exc: BaseException | None) -> logging.LogRecord:
         info = (type(exc), exc, None) if exc is not None else None
@@ -129,8 +129,8 @@ def test_closed_scheduler_filter_drops_only_the_closed_heartbeat() -> None:
 def test_local_workers_do_not_print_the_closed_heartbeat_error(capfd) -> None:
     # the workers write to the stderr they inherited from this process (captured by capfd)
     pytest.importorskip("distributed")
-    from ftpin.dask_worker import HEARTBEAT_FAILED
     from ftpin.execution import resolve_execution
+    from ftpin.execution.plugins import HEARTBEAT_FAILED
 
     with resolve_execution(workers=1) as ex:
         ex.client.run(_log_in_worker, HEARTBEAT_FAILED + ".", True)

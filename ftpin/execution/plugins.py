@@ -1,0 +1,151 @@
+"""What ftpin sets up in Dask worker processes: in a local cluster it starts, the handling of
+Ctrl-C and of a closed scheduler; in a user's cluster, the allocator settings of a fast
+worker.
+
+Imported only when :mod:`ftpin.execution` uses Dask (it imports Dask), never by a plain
+``import ftpin``.
+"""
+
+from __future__ import annotations
+
+import ctypes
+import ctypes.util
+import logging
+import os
+import signal
+import threading
+from typing import Any
+
+from distributed.comm.core import CommClosedError
+from distributed.diagnostics.plugin import WorkerPlugin
+
+__all__ = [
+    "HEARTBEAT_FAILED",
+    "MMAP_THRESHOLD",
+    "TRIM_THRESHOLD",
+    "ClosedSchedulerFilter",
+    "IgnoreInterrupts",
+    "QuietClosedScheduler",
+    "SteadyMalloc",
+]
+
+HEARTBEAT_FAILED = "Failed to communicate with scheduler during heartbeat"
+"""The start of the error Dask's worker logs when a heartbeat finds the scheduler gone."""
+
+
+class IgnoreInterrupts(WorkerPlugin):  # type: ignore[misc]
+    """A worker plugin that ignores SIGINT in the worker process.
+
+    A terminal's Ctrl-C reaches its whole foreground process group, the local cluster's
+    workers too; only the ftpin process should act on it (cancel the futures, close the
+    cluster). The workers started with the cluster inherit an ignored SIGINT; a plugin is
+    also set up in every worker that joins later, such as one the nanny restarts after a
+    lost worker, which would otherwise print a KeyboardInterrupt traceback.
+    """
+
+    name = "ftpin-ignore-interrupts"
+
+    def setup(self, worker: Any) -> None:
+        """Ignore SIGINT (signal handlers can be set from the main thread only, where a
+        worker process runs its event loop)."""
+        if threading.current_thread() is threading.main_thread():
+            signal.signal(signal.SIGINT, signal.SIG_IGN)
+
+
+class ClosedSchedulerFilter(logging.Filter):
+    """Drops the worker's "failed heartbeat" error when the scheduler closed the connection.
+
+    A local cluster's scheduler runs in the ftpin process. When ftpin closes the cluster (at
+    the end of a run, or after Ctrl-C), a worker whose heartbeat was already on its way
+    finds the connection closed and logs an error with a traceback, a known race in Dask
+    (dask/distributed issues 7105 and 7891), although nothing went wrong. Only that record is
+    dropped: the heartbeat error for any other cause (a timeout, say) is kept, as is
+    everything else the worker logs.
+    """
+
+    def filter(self, record: logging.LogRecord) -> bool:
+        """False for the heartbeat error caused by a closed connection, else True."""
+        if not record.getMessage().startswith(HEARTBEAT_FAILED) or not record.exc_info:
+            return True
+        return not isinstance(record.exc_info[1], CommClosedError)
+
+
+class QuietClosedScheduler(WorkerPlugin):  # type: ignore[misc]
+    """A worker plugin that adds :class:`ClosedSchedulerFilter` to the worker's logger.
+
+    ftpin sets it up only in the workers of a local cluster it starts, whose scheduler lives
+    and ends with the ftpin process; a worker of a user's own cluster logs as Dask does.
+    """
+
+    name = "ftpin-quiet-closed-scheduler"
+
+    def setup(self, worker: Any) -> None:
+        """Add the filter to ``distributed.worker`` (once, however often it is set up).
+
+        It stays until the worker process ends: the race happens while the worker closes,
+        after the plugins' teardown.
+        """
+        log = logging.getLogger("distributed.worker")
+        if not any(isinstance(f, ClosedSchedulerFilter) for f in log.filters):
+            log.addFilter(ClosedSchedulerFilter())
+
+
+MMAP_THRESHOLD: int = 32 * 1024 * 1024
+"""Allocations above this many bytes are mapped from the OS afresh (glibc's largest
+dynamic mmap threshold on 64-bit systems) [B]."""
+
+TRIM_THRESHOLD: int = 2 * MMAP_THRESHOLD
+"""Free memory at the top of the heap kept for reuse, at most (twice the mmap threshold,
+as glibc's dynamic rule sets it) [B]."""
+
+_M_TRIM_THRESHOLD, _M_MMAP_THRESHOLD = -1, -3  # glibc's mallopt parameters (malloc.h)
+_GLIBC_THRESHOLD = 128 * 1024  # glibc's initial mmap and trim thresholds [B]
+
+
+def _mallopt(param: int, value: int) -> bool:
+    """glibc's ``mallopt(param, value)``; ``False`` without glibc."""
+    name = ctypes.util.find_library("c")
+    try:
+        libc = ctypes.CDLL(name or "libc.so.6")
+        return bool(libc.mallopt(ctypes.c_int(param), ctypes.c_int(value)))
+    except (OSError, AttributeError):
+        return False
+
+
+class SteadyMalloc(WorkerPlugin):  # type: ignore[misc]
+    """A worker plugin that gives a worker started by a Dask nanny the allocator of a plain
+    process.
+
+    A nanny starts its worker with ``MALLOC_TRIM_THRESHOLD_=65536``
+    (``distributed.nanny.pre-spawn-environ``). Setting any malloc threshold turns glibc's
+    dynamic mmap threshold off, so every allocation over 128 kB -- each numpy temporary of a
+    chunk -- is mapped from the OS and unmapped when freed, its pages faulted in afresh each
+    time: the batched analysis then runs about twice as slow per chunk (docs/scaling.md).
+    The variable acts when the process starts, so a worker that runs can only be changed by
+    ``mallopt``: :meth:`setup` sets the mmap threshold to :data:`MMAP_THRESHOLD` and the
+    trim threshold to :data:`TRIM_THRESHOLD`, the values glibc's dynamic rule reaches; a
+    worker whose environment sets no threshold is left as it is. :meth:`teardown` (when
+    ftpin's client leaves) puts the nanny's values back.
+    """
+
+    name = "ftpin-steady-malloc"
+
+    @staticmethod
+    def _nanny_set() -> bool:
+        return any(k in os.environ for k in ("MALLOC_TRIM_THRESHOLD_", "MALLOC_MMAP_THRESHOLD_"))
+
+    def setup(self, worker: Any) -> None:
+        """Raise the two thresholds (a no-op without glibc or without a nanny's setting)."""
+        if self._nanny_set():
+            _mallopt(_M_MMAP_THRESHOLD, MMAP_THRESHOLD)
+            _mallopt(_M_TRIM_THRESHOLD, TRIM_THRESHOLD)
+
+    def teardown(self, worker: Any) -> None:
+        """The thresholds of the worker's environment again (glibc's 128 kB where unset)."""
+        if self._nanny_set():
+            for param, var in (
+                (_M_MMAP_THRESHOLD, "MALLOC_MMAP_THRESHOLD_"),
+                (_M_TRIM_THRESHOLD, "MALLOC_TRIM_THRESHOLD_"),
+            ):
+                value = os.environ.get(var, "")
+                _mallopt(param, int(value) if value.isdigit() else _GLIBC_THRESHOLD)
