@@ -18,7 +18,15 @@ driver (exact quantiles: the quantiles over N values; sketches: merging one task
 The first in-process run of a round is also the reference of the bit-for-bit check, so
 N = 10^7 (the issue's N) takes one in-process run, one on 1 worker and one on 2 per round.
 
+With ``--user-cluster`` it measures instead a cluster started by hand, as a user does
+(``dask scheduler``; ``dask worker ADDRESS --nworkers 2 --nthreads 1``, with Dask's nanny),
+against ``--workers 2`` (ftpin's LocalCluster) in the same run: the sample statistics and
+the sampled Panda FTW, interleaved, on the user's cluster as ftpin sets it up
+(:class:`ftpin.execution.plugins.SteadyMalloc`) and with that plugin taken away (the
+workers as the nanny made them, the 5x slower case of issue 22).
+
 Run:  python3 benchmarks/bench_execution.py                  (N = 10^6; a few minutes)
+      python3 benchmarks/bench_execution.py --user-cluster --samples 1000000 --resolution 0.1
       python3 benchmarks/bench_execution.py --samples 10000000 --repeat 1   (about 5 min idle)
       python3 benchmarks/bench_execution.py --quick            (N = 50 000, seconds)
       --quantiles exact|sketch   force exact quantiles or sketches (default: ftpin's choice)
@@ -27,10 +35,16 @@ Run:  python3 benchmarks/bench_execution.py                  (N = 10^6; a few mi
 from __future__ import annotations
 
 import argparse
+import contextlib
 import json
 import os
 import pickle
+import socket
+import statistics
+import subprocess
+import sys
 import time
+from collections.abc import Iterator
 
 import numpy as np
 
@@ -148,6 +162,114 @@ def print_projection(m: dict, n_samples: int) -> None:
     print(f"(tasks: {r['chunks']} on 1 worker, {project(m, n_samples, 256)['chunks']} on 256)")
 
 
+def _cells(ftw) -> tuple[bytes, bytes]:  # type: ignore[no-untyped-def]
+    """What must be the same wherever the chunks ran: W and the FTW, cell by cell."""
+    return np.asarray(ftw.w).tobytes(), np.asarray(ftw.ftw).tobytes()
+
+
+@contextlib.contextmanager
+def _user_cluster(workers: int) -> Iterator[str]:
+    """A scheduler and ``workers`` nanny-started worker processes (one thread each) on
+    127.0.0.1, started as a user would; killed at the end. Yields the address."""
+    import psutil
+
+    with socket.socket() as sock:
+        sock.bind(("127.0.0.1", 0))
+        port = sock.getsockname()[1]
+    address = f"tcp://127.0.0.1:{port}"
+    dask = [sys.executable, "-m", "dask"]
+    quiet = dict(stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    one_thread = ["--nthreads", "1", "--host", "127.0.0.1", "--no-dashboard"]
+    procs = [
+        subprocess.Popen(
+            [*dask, "scheduler", "--host", "127.0.0.1", "--port", str(port), "--no-dashboard"],
+            **quiet,  # type: ignore[arg-type]
+        )
+    ]
+    try:
+        time.sleep(2.0)
+        procs.append(
+            subprocess.Popen(
+                [*dask, "worker", address, "--nworkers", str(workers), *one_thread],
+                **quiet,  # type: ignore[arg-type]
+            )
+        )
+        yield address
+    finally:
+        family = []
+        for p in procs:
+            with contextlib.suppress(psutil.NoSuchProcess):
+                family += [psutil.Process(p.pid), *psutil.Process(p.pid).children(recursive=True)]
+        for q in family:
+            with contextlib.suppress(psutil.NoSuchProcess):
+                q.kill()
+        psutil.wait_procs(family, timeout=30)
+
+
+def bench_user_cluster(args: argparse.Namespace) -> None:
+    """``--user-cluster``: a hand-started cluster against ``--workers 2`` (module doc)."""
+    from ftpin.execution.plugins import SteadyMalloc
+    from ftpin.workspace import failure_tolerant_workspace
+
+    arm = ftpin.Arm.from_example("panda")
+    n, h = (50_000, 0.25) if args.quick else (args.samples, args.resolution)
+    kw = dict(seed=0, failures=2, progress=False)
+    work = {
+        f"statistics N={n:,}": lambda ex: sample_statistics(arm, n, client=ex, **kw).to_dict(),
+        f"FTW at {h:g} m": lambda ex: _cells(
+            failure_tolerant_workspace(
+                arm, resolution=h, method="sampled", progress=False, client=ex
+            )
+        ),
+    }
+    places = ("--workers 2", "user cluster (ftpin)", "user cluster (nanny's malloc)")
+    times: dict[tuple[str, str], list[float]] = {(w, p): [] for w in work for p in places}
+    answers: dict[str, list] = {w: [] for w in work}
+    print(f"Panda, 2 workers of 1 thread; {os.cpu_count()} cores, load {os.getloadavg()[0]:.2f}")
+    with _user_cluster(2) as address, resolve_execution(workers=2) as local:
+
+        @contextlib.contextmanager
+        def place(name: str) -> Iterator[object]:
+            if name == places[0]:
+                yield local
+                return
+            with resolve_execution(scheduler=address) as ex:
+                ex.client.wait_for_workers(2, timeout=60)
+                if name == places[2]:
+                    ex.client.unregister_worker_plugin(SteadyMalloc.name)
+                yield ex
+
+        for name in places:  # warm-up: imports and caches in every worker
+            with place(name) as ex:
+                sample_statistics(arm, 8192, client=ex, **kw)
+        for r in range(args.repeat):
+            for w, run in work.items():
+                for name in places:
+                    with place(name) as ex:
+                        t0 = time.perf_counter()
+                        answers[w].append(run(ex))
+                        times[w, name].append(time.perf_counter() - t0)
+                    print(f"round {r + 1}, {w}, {name}: {times[w, name][-1]:.2f} s", flush=True)
+    print(f"\nmedian of {args.repeat} interleaved rounds [s] (min-max), ratio to --workers 2:")
+    out = {}
+    for w in work:
+        same = all(a == answers[w][0] for a in answers[w])
+        base = statistics.median(times[w, places[0]])
+        for name in places:
+            t = times[w, name]
+            ratio = statistics.median(t) / base
+            print(
+                f"  {w:24} {name:31} {statistics.median(t):7.2f} ({min(t):.2f}-{max(t):.2f})"
+                f"  {ratio:5.2f}x"
+            )
+            out[f"{w} | {name}"] = dict(times=t, ratio=ratio)
+        print(f"  {w:24} same numbers in every run: {same}")
+    print(f"load average at the end {os.getloadavg()[0]:.2f}")
+    if args.json:
+        with open(args.json, "w", encoding="utf-8") as fh:
+            json.dump(out, fh, indent=1)
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--samples", type=int, default=1_000_000)
@@ -164,7 +286,12 @@ def main() -> None:
     ap.add_argument("--json", metavar="FILE", help="also write the numbers as JSON")
     ap.add_argument("--project", metavar="FILE", help="only print the projection of a --json")
     ap.add_argument("--project-samples", type=int, default=10_000_000)
+    ap.add_argument("--user-cluster", action="store_true", help="a hand-started cluster")
+    ap.add_argument("--resolution", type=float, default=0.1, help="FTW cell [m]")
     args = ap.parse_args()
+    if args.user_cluster:
+        bench_user_cluster(args)
+        return
     if args.project:
         with open(args.project, encoding="utf-8") as fh:
             print_projection(json.load(fh), args.project_samples)

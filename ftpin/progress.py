@@ -39,19 +39,19 @@ class Progress:
 
     Attributes:
         done: Work done so far [``unit``].
-        total: Work known so far (it may grow), or ``None`` when not known [``unit``].
-        fraction: Share done in [0, 1], never decreasing within a run (the running maximum
-            of ``done / total``), or ``None`` without a total [1].
+        total: Work known so far; it may grow as the run goes on [``unit``].
+        fraction: Share done in [0, 1], never decreasing within a run: the running maximum
+            of ``done / total`` [1].
         elapsed: Time since the run started [s].
-        eta: Estimated time left for the work known, ``elapsed (total - done) / done``, or
-            ``None`` before anything is done or without a total [s].
+        eta: Estimated time left for the work known, ``elapsed (total - done) / done``;
+            ``None`` before anything is done [s].
         unit: What the work is counted in (``"config"``, ``"sample"``, ``"start"``, ...).
         note: What the run says about itself so far (e.g. the best value of a search).
     """
 
     done: float
-    total: float | None
-    fraction: float | None
+    total: float
+    fraction: float
     elapsed: float
     eta: float | None
     unit: str = "chunk"
@@ -63,12 +63,18 @@ ProgressCallback = Callable[[Progress], None]
 called with a :class:`Progress` after each step of the run (from the calling thread)."""
 
 
+def _work(value: float) -> float:
+    if not value >= 0:
+        raise FtpinError(f"work must be a number >= 0; got {value!r}")
+    return float(value)
+
+
 class ProgressMeter:
     """Counts a run's work and reports it to a callback as :class:`Progress` values.
 
     Args:
         callback: Receives every report; ``None`` counts silently.
-        total: Work known at the start (``None``: not known; :meth:`add` makes it known).
+        total: Work known at the start (:meth:`add` adds more).
         unit: What the work is counted in.
         clock: Seconds of a monotonic clock (for tests).
     """
@@ -76,56 +82,41 @@ class ProgressMeter:
     def __init__(
         self,
         callback: ProgressCallback | None,
-        total: float | None = None,
+        total: float = 0,
         *,
         unit: str = "chunk",
         clock: Callable[[], float] = time.monotonic,
     ) -> None:
-        if total is not None and not total >= 0:
-            raise FtpinError(f"progress total must be >= 0 or None; got {total!r}")
         self.callback = callback
         self.unit = unit
         self._clock = clock
         self._start = clock()
-        self._done = 0.0
-        self._total = None if total is None else float(total)
-        self._fraction = 0.0
+        self._done, self._total, self._fraction = 0.0, _work(total), 0.0
         self._note = ""
 
     def add(self, work: float) -> None:
         """``work`` more is known (a round drawn): the total grows, the fraction stalls."""
-        if not work >= 0:
-            raise FtpinError(f"added work must be >= 0; got {work!r}")
-        self._total = (self._total or 0.0) + float(work)
+        self._total += _work(work)
         self._report()
 
     def advance(self, work: float = 1, *, note: str | None = None) -> None:
         """``work`` more is done; ``note`` (if given) replaces what the run says about itself."""
-        if not work >= 0:
-            raise FtpinError(f"work done must be >= 0; got {work!r}")
-        self._done += float(work)
-        if note is not None:
-            self._note = note
+        self._done += _work(work)
+        self._note = self._note if note is None else note
         self._report()
 
     def finish(self) -> None:
         """The run is over: work added and then not needed (a round drawn ahead and
         cancelled) leaves the total, and a last report says 100 %."""
-        if self._total is not None:
-            self._total = self._done
-            self._fraction = 1.0
+        self._total, self._fraction = self._done, 1.0
         self._report()
 
     def snapshot(self) -> Progress:
         """The progress now."""
-        elapsed = self._clock() - self._start
-        total, done = self._total, self._done
-        if total is None:
-            return Progress(done, None, None, elapsed, None, self.unit, self._note)
+        elapsed, done, total = self._clock() - self._start, self._done, self._total
         if total > 0:
             self._fraction = max(self._fraction, min(done / total, 1.0))
-        left = max(total - done, 0.0)
-        eta = elapsed * left / done if done > 0 else None
+        eta = elapsed * max(total - done, 0.0) / done if done > 0 else None
         return Progress(done, total, self._fraction, elapsed, eta, self.unit, self._note)
 
     def _report(self) -> None:
@@ -146,46 +137,20 @@ class ProgressBar:
 
     def __init__(self, label: str, *, show: bool | None = None) -> None:
         disable = (not sys.stderr.isatty()) if show is None else not show
-        fmt = "{desc}: {percentage:3.0f}%|{bar}|{postfix}"
+        fmt = "{desc}: {percentage:3.0f}%|{bar}|{postfix}"  # tqdm writes to stderr
         self.bar = tqdm(
-            total=100,
-            desc=label,
-            bar_format=fmt,
-            delay=1.0,
-            disable=disable,
-            file=sys.stderr,
-            leave=False,
+            total=100, desc=label, bar_format=fmt, delay=1.0, disable=disable, leave=False
         )
-        self._unknown = False
-
-    @property
-    def shown(self) -> bool:
-        """Whether the bar draws at all (it may still wait for its first second)."""
-        return not self.bar.disable
 
     def __call__(self, p: Progress) -> None:
         """Draw ``p``: the share done, the counts, the time so far and left."""
         if self.bar.disable:
             return
-        count = tqdm.format_sizeof(p.done)
-        if p.total is not None:
-            count += f"/{tqdm.format_sizeof(p.total)}"
-        text = f"{count} {p.unit}, {tqdm.format_interval(p.elapsed)}"
-        if p.eta is not None:
-            text += f", ~{tqdm.format_interval(p.eta)} left"
-        if p.note:
-            text += f"; {p.note}"
-        self.bar.set_postfix_str(text, refresh=False)
-        if p.fraction is None:
-            if not self._unknown:  # no total: a counter, without a percentage
-                self._unknown = True
-                self.bar.bar_format = "{desc}{postfix}"
-            self.bar.update(0)
-            self.bar.refresh()
-            return
-        step = 100 * p.fraction - self.bar.n
-        if step > 0:
-            self.bar.update(step)
+        size, time_of = tqdm.format_sizeof, tqdm.format_interval
+        text = f"{size(p.done)}/{size(p.total)} {p.unit}, {time_of(p.elapsed)}"
+        text += "" if p.eta is None else f", ~{time_of(p.eta)} left"
+        self.bar.set_postfix_str(text + (f"; {p.note}" if p.note else ""), refresh=False)
+        self.bar.update(max(100 * p.fraction - self.bar.n, 0))
 
     def close(self) -> None:
         """Take the bar off the terminal."""
@@ -203,10 +168,11 @@ def progress_meter(
     progress: bool | ProgressCallback | None,
     label: str,
     *,
-    total: float | None = None,
+    total: float = 0,
     unit: str = "chunk",
 ) -> Iterator[ProgressMeter]:
-    """The meter of one run, from what a caller passed as ``progress=``.
+    """The meter of one run, from what a caller passed as ``progress=``; it reports 100 % when
+    the block ends without an error.
 
     Args:
         progress: A :data:`ProgressCallback`; or the terminal bar (:class:`ProgressBar`,
@@ -219,16 +185,14 @@ def progress_meter(
     Raises:
         FtpinError: ``progress`` is neither a bool, ``None`` nor callable.
     """
-    if progress is None or isinstance(progress, bool):
-        with ProgressBar(label, show=progress) as bar:
-            meter = ProgressMeter(bar if bar.shown else None, total, unit=unit)
-            yield meter
-            meter.finish()
-    elif callable(progress):
-        meter = ProgressMeter(progress, total, unit=unit)
-        yield meter
-        meter.finish()
-    else:
+    if progress is not None and not isinstance(progress, bool) and not callable(progress):
         raise FtpinError(
             f"progress must be True, False, None or a callable taking a Progress; got {progress!r}"
         )
+    with contextlib.ExitStack() as stack:
+        if progress is None or isinstance(progress, bool):
+            bar = stack.enter_context(ProgressBar(label, show=progress))
+            progress = None if bar.bar.disable else bar
+        meter = ProgressMeter(progress, total, unit=unit)
+        yield meter
+        meter.finish()

@@ -102,23 +102,22 @@ def test_a_ctrl_c_dropped_in_a_finaliser_still_stops_the_wait(default_sigint) ->
     assert signal.getsignal(signal.SIGINT) is before  # the default handler is back
 
 
-def test_streams_closed_in_any_order_give_the_default_handler_back(default_sigint) -> None:
-    """Streams are generators: they may close in any order. The handler goes back once the
-    last one closes, and a Ctrl-C seen while both were open stops both."""
+def test_a_loop_inside_a_loop_keeps_the_outer_handler(default_sigint) -> None:
+    """The outer loop installs the handler and puts the default one back when it ends; an
+    inner loop installs nothing, and a Ctrl-C seen while both run stops both."""
     from ftpin.execution.jobs import _Interrupts
 
     before = signal.getsignal(signal.SIGINT)
-    a, b = _Interrupts(), _Interrupts()
-    a.__enter__()
-    b.__enter__()
-    with pytest.raises(KeyboardInterrupt):
-        signal.raise_signal(signal.SIGINT)
-    for s in (a, b):
-        with pytest.raises(KeyboardInterrupt):
-            s.check()
-    a.__exit__()  # the first one opened closes first
-    assert signal.getsignal(signal.SIGINT) is not before  # b is still open
-    b.__exit__()
+    with _Interrupts() as outer:
+        installed = signal.getsignal(signal.SIGINT)
+        assert installed is not before
+        with _Interrupts() as inner:
+            with pytest.raises(KeyboardInterrupt):
+                signal.raise_signal(signal.SIGINT)
+            for loop in (inner, outer):
+                with pytest.raises(KeyboardInterrupt):
+                    loop.check()
+        assert signal.getsignal(signal.SIGINT) is installed  # the outer loop still runs
     assert signal.getsignal(signal.SIGINT) is before
-    with _Interrupts() as c:  # a new stream starts from no interrupt
-        c.check()
+    with _Interrupts() as fresh:  # a new loop starts from no interrupt
+        fresh.check()

@@ -49,22 +49,22 @@ def test_the_share_done_never_goes_back_when_work_is_added() -> None:
     assert (seen[-1].done, seen[-1].total, seen[-1].fraction) == (7, 7, 1.0)
 
 
-def test_without_a_total_there_is_no_share_and_no_estimate() -> None:
+def test_without_a_total_yet_the_share_is_zero_and_nothing_is_estimated() -> None:
     seen: list[Progress] = []
     meter = ProgressMeter(seen.append)
+    meter.advance(0)
+    assert (seen[-1].total, seen[-1].fraction, seen[-1].eta) == (0, 0, None)
+    meter.add(5)
     meter.advance(3)
-    assert (seen[-1].total, seen[-1].fraction, seen[-1].eta) == (None, None, None)
-    meter.add(5)  # known from now on
-    assert seen[-1].total == 5 and seen[-1].fraction == pytest.approx(0.6)
+    assert seen[-1].fraction == pytest.approx(0.6)
 
 
 @pytest.mark.parametrize("bad", [-1, float("nan")])
 def test_negative_work_is_refused(bad: float) -> None:
     meter = ProgressMeter(None)
-    with pytest.raises(FtpinError, match="must be >= 0"):
-        meter.advance(bad)
-    with pytest.raises(FtpinError, match="must be >= 0"):
-        meter.add(bad)
+    for step in (meter.advance, meter.add, lambda w: ProgressMeter(None, w)):
+        with pytest.raises(FtpinError, match="work must be a number >= 0"):
+            step(bad)
 
 
 def test_progress_meter_takes_a_callback_or_the_bar() -> None:
@@ -94,5 +94,5 @@ def test_the_bar_draws_the_share_counts_and_time_left(monkeypatch) -> None:
     assert "sample r3:  25%" in text and "|, 2.50k/10.0k config, " in text
     assert "01:05" in text and "~03:15 left" in text and "best 3.5" in text
     with ProgressBar("x") as off:  # not a terminal
-        assert not off.shown
+        assert off.bar.disable
         off(Progress(1, 2, 0.5, 1.0, 1.0))

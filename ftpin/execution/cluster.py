@@ -11,6 +11,7 @@ that every worker imports ftpin. On a user's cluster ftpin installs
 
 from __future__ import annotations
 
+import functools
 import importlib
 import inspect
 import logging
@@ -102,18 +103,18 @@ def _probe_function() -> Callable[[], str]:
     return probe
 
 
-def _close_quietly(client: Any, cluster: Any, undo: list[Callable[[], None]]) -> None:
-    for step in undo:  # best effort at shutdown
+def _close_quietly(
+    client: Any, cluster: Any, undo: list[Callable[[], None]], after: list[Callable[[], None]]
+) -> None:
+    """Undo what was set up in the workers, close what this process opened, then restore
+    what was changed here (best effort: this runs at shutdown too)."""
+    close = [getattr(thing, "close", None) for thing in (client, cluster)]
+    for step in [*undo, *close, *after]:
         try:
-            step()
+            if step is not None:
+                step()
         except Exception:  # pragma: no cover
             pass
-    for thing in (client, cluster):
-        if thing is not None:
-            try:
-                thing.close()
-            except Exception:  # pragma: no cover
-                pass
 
 
 class Execution:
@@ -148,7 +149,8 @@ class Execution:
         self._address: str | None = None
         self._owns = owns
         self._start = start  # deferred: () -> (client, cluster), then the workers are checked
-        self._undo: list[Callable[[], None]] = []
+        self._undo: list[Callable[[], None]] = []  # before closing: in the workers
+        self._after: list[Callable[[], None]] = []  # after closing: in this process
         self._finalizer: Any = None
         if client is not None:
             self._adopt(client, cluster)
@@ -157,7 +159,8 @@ class Execution:
         self._client, self._cluster = client, cluster
         self._address = str(client.scheduler.address)
         closes = (client, cluster) if self._owns else (None, None)
-        self._finalizer = weakref.finalize(self, _close_quietly, *closes, self._undo)  # type: ignore[call-arg]
+        args = (*closes, self._undo, self._after)
+        self._finalizer = weakref.finalize(self, _close_quietly, *args)
 
     @property
     def client(self) -> Any:
@@ -349,7 +352,7 @@ def _start_local_cluster(dd: Any, n: int) -> tuple[Any, Any]:
         for plugin in (IgnoreInterrupts(), QuietClosedScheduler()):
             client.register_plugin(plugin, name=plugin.name)
     except Exception as exc:
-        _close_quietly(client, cluster, [])
+        _close_quietly(client, cluster, [], [])
         raise ExecutionError(
             f"could not set up the local Dask workers: {type(exc).__name__}: {exc}"
         ) from None
@@ -507,10 +510,11 @@ def _install_steady_malloc(ex: Execution) -> None:
 
 
 def _quiet_client_logs(ex: Execution) -> None:
-    """Keep Dask's client-side warnings (e.g. "Couldn't gather keys, rescheduling" when a
-    worker is lost) off the terminal while ftpin's own connection is open, as a local
-    cluster's ``silence_logs`` does: ftpin says what happened in one line of its own."""
-    log = logging.getLogger("distributed")
-    level = log.level
-    log.setLevel(logging.ERROR)
-    ex._undo.append(lambda: log.setLevel(level))
+    """Keep Dask's client-side logs (e.g. "Couldn't gather keys, rescheduling" when a worker
+    is lost, or the reconnection tracebacks of a scheduler that died) off the terminal
+    while ftpin's own connection is open and while it closes: ftpin says what happened in
+    one line of its own (an :class:`ExecutionError` or a warning)."""
+    for name in ("distributed", "distributed.client"):  # Dask's config sets both levels
+        log = logging.getLogger(name)
+        ex._after.append(functools.partial(log.setLevel, log.level))
+        log.setLevel(logging.CRITICAL)

@@ -183,13 +183,13 @@ class _DaskLoop:
         self.workers = _WorkerWatch(client, self.address)
 
     def run(self) -> None:
-        self.done = self.dd.as_completed(loop=self.client.loop, with_results=True)
+        self.arrivals = self.dd.as_completed(loop=self.client.loop, with_results=True)
         with _Interrupts() as interrupts:
             try:
                 self.ship()
                 for s in self.streams:
                     self.refill(s)
-                for fut, value in self.done:
+                for fut, value in self.arrivals:
                     interrupts.check()
                     self.arrived(fut, value)
                     self.workers.poll()
@@ -232,7 +232,7 @@ class _DaskLoop:
         futs = self.client.map(s.job.func, [ref] * len(tasks), tasks, pure=False)
         for f, (i, t) in zip(futs, batch, strict=True):
             self.pending[f.key] = (s, i, t, f)
-        self.done.update(futs)
+        self.arrivals.update(futs)
 
     def arrived(self, fut: Any, value: Any) -> None:
         entry = self.pending.pop(fut.key, None)
@@ -337,49 +337,30 @@ class _Interrupts:
     landing in a finaliser (Python prints and drops an exception raised in ``__del__``, such
     as a released Dask future's) still stops the loop at its next result.
 
-    One handler for the process, installed from the main thread while at least one loop
-    runs (loops may nest or end in any order) and only in place of Python's default one; the
-    handler that was there comes back when the last loop ends. A loop in another thread sees
-    the count too, but installs nothing.
+    The handler replaces Python's default one (from the main thread only) while a loop runs;
+    the default comes back when that loop ends. A loop inside it, or in another thread,
+    installs nothing and sees the same count.
     """
 
-    _lock = threading.Lock()
-    _open = 0  # loops that installed (or share) the handler
-    _saved: Any = None
-    _count = 0  # Ctrl-Cs the handler has seen
+    count = 0  # Ctrl-Cs the handler has seen
 
     def __enter__(self) -> _Interrupts:
-        cls = type(self)
-        self._seen = cls._count
-        self._shares = False
-        if threading.current_thread() is threading.main_thread():
-            with cls._lock:
-                current = signal.getsignal(signal.SIGINT)
-                if current is signal.default_int_handler:  # (also if it was put back)
-                    cls._saved = signal.signal(signal.SIGINT, _Interrupts._handle)
-                    current = _Interrupts._handle
-                if current is _Interrupts._handle:
-                    cls._open += 1
-                    self._shares = True
+        self.seen, self.saved = _Interrupts.count, None
+        main = threading.current_thread() is threading.main_thread()
+        if main and signal.getsignal(signal.SIGINT) is signal.default_int_handler:
+            self.saved = signal.signal(signal.SIGINT, _Interrupts._handle)
         return self
 
     @staticmethod
     def _handle(signum: int, frame: Any) -> None:
-        _Interrupts._count += 1
+        _Interrupts.count += 1
         raise KeyboardInterrupt
 
     def check(self) -> None:
         """Raise :class:`KeyboardInterrupt` if Ctrl-C was pressed since :meth:`__enter__`."""
-        if type(self)._count != self._seen:
+        if _Interrupts.count != self.seen:
             raise KeyboardInterrupt
 
     def __exit__(self, *exc: object) -> None:
-        cls = type(self)
-        if not self._shares or threading.current_thread() is not threading.main_thread():
-            return
-        self._shares = False
-        with cls._lock:
-            cls._open -= 1
-            if cls._open == 0 and signal.getsignal(signal.SIGINT) is _Interrupts._handle:
-                signal.signal(signal.SIGINT, cls._saved)
-                cls._saved = None
+        if self.saved is not None:
+            signal.signal(signal.SIGINT, self.saved)
