@@ -39,6 +39,7 @@ import contextlib
 import json
 import os
 import pickle
+import signal
 import socket
 import statistics
 import subprocess
@@ -171,14 +172,12 @@ def _cells(ftw) -> tuple[bytes, bytes]:  # type: ignore[no-untyped-def]
 def _user_cluster(workers: int) -> Iterator[str]:
     """A scheduler and ``workers`` nanny-started worker processes (one thread each) on
     127.0.0.1, started as a user would; killed at the end. Yields the address."""
-    import psutil
-
     with socket.socket() as sock:
         sock.bind(("127.0.0.1", 0))
         port = sock.getsockname()[1]
     address = f"tcp://127.0.0.1:{port}"
     dask = [sys.executable, "-m", "dask"]
-    quiet = dict(stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    quiet = dict(stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, start_new_session=True)
     one_thread = ["--nthreads", "1", "--host", "127.0.0.1", "--no-dashboard"]
     procs = [
         subprocess.Popen(
@@ -195,15 +194,10 @@ def _user_cluster(workers: int) -> Iterator[str]:
             )
         )
         yield address
-    finally:
-        family = []
+    finally:  # each process is a session of its own: its group holds the nanny's workers
         for p in procs:
-            with contextlib.suppress(psutil.NoSuchProcess):
-                family += [psutil.Process(p.pid), *psutil.Process(p.pid).children(recursive=True)]
-        for q in family:
-            with contextlib.suppress(psutil.NoSuchProcess):
-                q.kill()
-        psutil.wait_procs(family, timeout=30)
+            os.killpg(p.pid, signal.SIGKILL)
+            p.wait()
 
 
 def bench_user_cluster(args: argparse.Namespace) -> None:

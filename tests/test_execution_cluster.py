@@ -55,6 +55,7 @@ def _user_cluster(workers: int, *, nanny: bool = True) -> Iterator[_Cluster]:
     # the workers import this checkout's ftpin, and this module (for its functions)
     env = dict(os.environ, PYTHONPATH=os.pathsep.join([str(ROOT), str(ROOT / "tests")]))
     quiet = {"stdout": subprocess.DEVNULL, "stderr": subprocess.DEVNULL, "env": env}
+    quiet["start_new_session"] = True  # a process group to kill, with the nanny's workers
     dask = [sys.executable, "-m", "dask"]
     sched = subprocess.Popen(
         [*dask, "scheduler", "--host", "127.0.0.1", "--port", str(port), "--no-dashboard"],
@@ -81,18 +82,10 @@ def _user_cluster(workers: int, *, nanny: bool = True) -> Iterator[_Cluster]:
 
 
 def _kill_all(procs: list[subprocess.Popen]) -> None:
-    """Kill ``procs`` and every process they started (a nanny's worker), by PID."""
-    import psutil
-
-    family: list[psutil.Process] = []
+    """Kill ``procs`` and what they started (a nanny's worker): each is its own session."""
     for p in procs:
-        with contextlib.suppress(psutil.NoSuchProcess):
-            family += [psutil.Process(p.pid), *psutil.Process(p.pid).children(recursive=True)]
-    for q in family:
-        with contextlib.suppress(psutil.NoSuchProcess):
-            q.kill()
-    psutil.wait_procs(family, timeout=30)
-    for p in procs:
+        with contextlib.suppress(ProcessLookupError):
+            os.killpg(p.pid, signal.SIGKILL)
         p.wait(30)
 
 
