@@ -48,7 +48,7 @@ LAYERS: tuple[tuple[str, ...], ...] = (
     ),
     ("io",),
     ("arm", "held_joints"),
-    ("design", "analysis", "workspace"),
+    ("design", "analysis", "workspace", "physics"),
     ("viz",),
     ("ftpin",),
     ("cli",),
