@@ -43,6 +43,7 @@ from ftpin.errors import (
     UnknownRobotError,
     UrdfError,
 )
+from ftpin.motion.errors import PlanningError, TrajectoryError
 from ftpin.physics.errors import ActuatorLimitError, PhysicsError
 from ftpin.robots import BUILTIN_ROBOTS, EXAMPLE_ROBOTS
 from ftpin.tasks import Task
@@ -67,10 +68,12 @@ __all__ = [
     "MatrixError",
     "OutputExistsError",
     "PhysicsError",
+    "PlanningError",
     "Report",
     "SampleStatistics",
     "Task",
     "TaskError",
+    "TrajectoryError",
     "UnknownFrameError",
     "UnknownJointError",
     "UnknownRobotError",
@@ -82,6 +85,7 @@ __all__ = [
     "design",
     "indices",
     "iter_analyze",
+    "motion",
     "physics",
     "sample_statistics",
     "urdf",
@@ -93,6 +97,7 @@ __all__ = [
 # which analysis alone does not need.
 _LAZY = {
     "design": "ftpin.design",
+    "motion": "ftpin.motion",
     "urdf": "ftpin.io.urdf",
     "viz": "ftpin.viz",
     "workspace": "ftpin.workspace",
