@@ -42,6 +42,7 @@ from ftpin.limits import MAX_CHECK_STEPS, limit_error
 from ftpin.motion.continuation import TRACKING_TOL, Tracker
 from ftpin.motion.path import ToolPath
 from ftpin.motion.trajectory import Trajectory
+from ftpin.progress import progress_meter
 from ftpin.tasks import Task
 from ftpin.workspace.chain import KinematicChain
 from ftpin.workspace.grid import POSITION_ROWS
@@ -428,15 +429,8 @@ def check_trajectory(
             for g in range(groups)
             if chosen[g::groups].size
         ]
-        parts = ex.map(
-            _chunk,
-            tasks,
-            shared=p,
-            progress="trajectory check",
-            show_progress=progress,
-            weights=[len(i) for _, i in tasks],
-            unit="entry",
-        )
+        with progress_meter(progress, "trajectory check", unit="entry") as meter:
+            parts = ex.map(_chunk, tasks, shared=p, weight=lambda t: len(t[1]), progress=meter)
     status = np.empty((len(p.sets), len(chosen)), dtype=np.int8)
     err = np.empty(status.shape)
     dev = np.empty(status.shape)
