@@ -240,23 +240,24 @@ def bench_user_cluster(args: argparse.Namespace) -> None:
             for w, run in work.items():
                 for name in places:
                     with place(name) as ex:
-                        t0 = time.perf_counter()
+                        t0, c0 = time.perf_counter(), _workers_cpu(ex)
                         answers[w].append(run(ex))
-                        times[w, name].append(time.perf_counter() - t0)
-                    print(f"round {r + 1}, {w}, {name}: {times[w, name][-1]:.2f} s", flush=True)
-    print(f"\nmedian of {args.repeat} interleaved rounds [s] (min-max), ratio to --workers 2:")
+                        wall, cpu = time.perf_counter() - t0, _workers_cpu(ex) - c0
+                    times[w, name].append((wall, cpu))
+                    print(f"round {r + 1}, {w}, {name}: {wall:.2f} s, workers' CPU {cpu:.2f} s")
+    print(f"\n{args.repeat} interleaved rounds: median (min-max) [s], ratio of medians to")
+    print("--workers 2; the workers' CPU time is the cost per core, robust to a shared machine")
     out = {}
     for w in work:
         same = all(a == answers[w][0] for a in answers[w])
-        base = statistics.median(times[w, places[0]])
+        base = [statistics.median(x) for x in zip(*times[w, places[0]], strict=True)]
         for name in places:
-            t = times[w, name]
-            ratio = statistics.median(t) / base
-            print(
-                f"  {w:24} {name:31} {statistics.median(t):7.2f} ({min(t):.2f}-{max(t):.2f})"
-                f"  {ratio:5.2f}x"
-            )
-            out[f"{w} | {name}"] = dict(times=t, ratio=ratio)
+            cols = []
+            for k, t in enumerate(zip(*times[w, name], strict=True)):
+                m = statistics.median(t)
+                cols.append(f"{m:7.2f} ({min(t):.2f}-{max(t):.2f}) {m / base[k]:5.2f}x")
+            print(f"  {w:24} {name:30} wall {cols[0]}   CPU {cols[1]}")
+            out[f"{w} | {name}"] = times[w, name]
         print(f"  {w:24} same numbers in every run: {same}")
     print(f"load average at the end {os.getloadavg()[0]:.2f}")
     if args.json:

@@ -360,17 +360,20 @@ def _start_local_cluster(dd: Any, n: int) -> tuple[Any, Any]:
 
 
 def _connect(dd: Any, address: str) -> tuple[Any, Any]:
-    _check_reachable(address)
+    """A client of the scheduler at ``address``. A plain TCP connection to its port first, so
+    that a refused connection is reported at once, not after Dask's retries."""
+    host, _, port = address.split("://", 1)[-1].rpartition(":")
     try:
-        c = dd.Client(address, timeout=CONNECT_TIMEOUT, set_as_default=False)
+        with socket.create_connection((host.strip("[]"), int(port)), timeout=CONNECT_TIMEOUT):
+            pass
+        return dd.Client(address, timeout=CONNECT_TIMEOUT, set_as_default=False), None
     except (OSError, TimeoutError) as exc:
         raise ExecutionError(
             f"cannot reach the Dask scheduler at {address} within {CONNECT_TIMEOUT:g} s "
-            f"({type(exc).__name__}: {exc}); check the address and that a scheduler runs "
-            f"there (`dask scheduler`)",
+            f"({type(exc).__name__}: {exc or 'timed out'}); check the address and that a "
+            f"scheduler runs there (`dask scheduler`)",
             address=address,
         ) from None
-    return c, None
 
 
 def _local_cluster(dd: Any, n: int) -> Any:
@@ -446,24 +449,6 @@ class _SigintIgnored:
     def __exit__(self, *exc: object) -> None:
         if self._saved is not None:
             signal.signal(signal.SIGINT, self._saved)
-
-
-def _check_reachable(address: str) -> None:
-    """A plain TCP connection to the scheduler's port first: a refused connection is reported
-    at once, not after Dask's retries for :data:`CONNECT_TIMEOUT` seconds."""
-    hostport = address.split("://", 1)[-1]
-    host, _, port = hostport.rpartition(":")
-    host = host.strip("[]")
-    try:
-        with socket.create_connection((host, int(port)), timeout=CONNECT_TIMEOUT):
-            pass
-    except OSError as exc:
-        raise ExecutionError(
-            f"cannot reach the Dask scheduler at {address} "
-            f"({type(exc).__name__}: {exc or 'timed out'}); check the address and that a "
-            f"scheduler runs there (`dask scheduler`)",
-            address=address,
-        ) from None
 
 
 def _check_workers_ready(ex: Execution) -> None:

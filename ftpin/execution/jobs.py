@@ -10,8 +10,9 @@ order, so a reduction never depends on where, or in which order, the chunks ran.
 On Dask, this is the one place that handles what can go wrong while the chunks run:
 
 * Ctrl-C cancels every outstanding future and raises :class:`KeyboardInterrupt`;
-* a worker that leaves is reported (a :class:`~ftpin.errors.FtpinWarning`); Dask reruns its
-  chunks elsewhere, and a chunk's result depends only on ``(shared, task)``;
+* a worker that left during the run is reported at its end (a
+  :class:`~ftpin.errors.FtpinWarning`); Dask reran its chunks elsewhere, and a chunk's
+  result depends only on ``(shared, task)``;
 * when the last worker goes, the shared objects it held go with it: the loop waits up to
   :data:`WORKER_WAIT` for a worker, ships them again and resubmits what was outstanding, or
   raises :class:`~ftpin.execution.errors.ExecutionError`;
@@ -24,7 +25,6 @@ from __future__ import annotations
 import importlib
 import signal
 import threading
-import time
 import warnings
 from collections import deque
 from collections.abc import Callable, Iterable, Iterator, Sequence
@@ -36,7 +36,7 @@ from ftpin.execution.errors import ExecutionError
 from ftpin.execution.repeatability import check_task_count
 from ftpin.progress import ProgressMeter
 
-__all__ = ["MAX_RECOVERIES", "WORKER_POLL", "WORKER_WAIT", "Job", "run_jobs"]
+__all__ = ["MAX_RECOVERIES", "WORKER_WAIT", "Job", "run_jobs"]
 
 S = TypeVar("S")
 T = TypeVar("T")
@@ -49,9 +49,6 @@ after a cluster lost its last worker mid-run [s]."""
 MAX_RECOVERIES: int = 3
 """Times one run ships its shared objects again after the cluster lost them (its last
 worker) before it gives up [1]."""
-
-WORKER_POLL: float = 1.0
-"""Seconds between two looks at the cluster's workers while results arrive [s]."""
 
 
 @dataclass(frozen=True)
@@ -180,7 +177,7 @@ class _DaskLoop:
         self.pending: dict[str, tuple[_Stream, int, Any, Any]] = {}  # key: stream, i, task, fut
         self.refs: dict[int, Any] = {}  # id(shared) -> its future on the workers
         self.recoveries = 0
-        self.workers = _WorkerWatch(client, self.address)
+        self.workers = set(client.nthreads())
 
     def run(self) -> None:
         self.arrivals = self.dd.as_completed(loop=self.client.loop, with_results=True)
@@ -192,11 +189,10 @@ class _DaskLoop:
                 for fut, value in self.arrivals:
                     interrupts.check()
                     self.arrived(fut, value)
-                    self.workers.poll()
                     if not self.pending:
                         break
                 interrupts.check()
-                self.workers.poll(force=True)
+                _say_who_left(self.client, self.address, self.workers)
             except self.dd.KilledWorker as exc:
                 raise ExecutionError(
                     f"a chunk was on Dask workers that died too often "
@@ -277,7 +273,7 @@ class _DaskLoop:
                 f"written. Start workers (`dask worker {self.address}`) and run again",
                 address=self.address,
             ) from None
-        self.workers.poll(force=True)
+        self.workers = _say_who_left(self.client, self.address, self.workers)
         old = list(self.pending.values())
         self.pending.clear()
         self.cancel([e[3] for e in old], release=True)
@@ -298,38 +294,22 @@ class _DaskLoop:
                 f.release()
 
 
-class _WorkerWatch:
-    """Says (a warning) when a worker leaves the cluster during a run."""
-
-    def __init__(self, client: Any, address: str) -> None:
-        self.client = client
-        self.address = address
-        self.known = self._now() or set()
-        self.last = time.monotonic()
-
-    def _now(self) -> set[str] | None:
-        try:
-            return set(self.client.nthreads())
-        except Exception:  # a client closing: nothing to say
-            return None
-
-    def poll(self, *, force: bool = False) -> None:
-        """Look at the workers (at most every :data:`WORKER_POLL` s unless ``force``)."""
-        if not force and time.monotonic() - self.last < WORKER_POLL:
-            return
-        self.last = time.monotonic()
-        now = self._now()
-        if now is None:
-            return
-        for w in sorted(self.known - now):
-            warnings.warn(
-                f"Dask worker {w} left the cluster at {self.address} during the run; its "
-                f"unfinished chunks ran again on the workers left or joined, with the same "
-                f"numbers (a chunk's result depends only on the chunk)",
-                FtpinWarning,
-                stacklevel=2,
-            )
-        self.known = now
+def _say_who_left(client: Any, address: str, before: set[str]) -> set[str]:
+    """Warn about every worker of ``before`` that is no longer in the cluster; the workers
+    now (``before`` if the client cannot tell)."""
+    try:
+        now = set(client.nthreads())
+    except Exception:  # a client closing: nothing to say
+        return before
+    for w in sorted(before - now):
+        warnings.warn(
+            f"Dask worker {w} left the cluster at {address} during the run; its unfinished "
+            f"chunks ran again on the workers left or joined, with the same numbers (a "
+            f"chunk's result depends only on the chunk)",
+            FtpinWarning,
+            stacklevel=4,
+        )
+    return now
 
 
 class _Interrupts:
