@@ -22,7 +22,7 @@ With ``--user-cluster`` it measures instead a cluster started by hand, as a user
 (``dask scheduler``; ``dask worker ADDRESS --nworkers 2 --nthreads 1``, with Dask's nanny),
 against ``--workers 2`` (ftpin's LocalCluster) in the same run: the sample statistics and
 the sampled Panda FTW, interleaved, on the user's cluster as ftpin sets it up
-(:class:`ftpin.execution.plugins.SteadyMalloc`) and with that plugin taken away (the
+(:class:`ftpin.execution.plugins.FastWorker`) and with that plugin taken away (the
 workers as the nanny made them, the 5x slower case of issue 22).
 
 Run:  python3 benchmarks/bench_execution.py                  (N = 10^6; a few minutes)
@@ -202,7 +202,7 @@ def _user_cluster(workers: int) -> Iterator[str]:
 
 def bench_user_cluster(args: argparse.Namespace) -> None:
     """``--user-cluster``: a hand-started cluster against ``--workers 2`` (module doc)."""
-    from ftpin.execution.plugins import SteadyMalloc
+    from ftpin.execution.plugins import FastWorker
     from ftpin.workspace import failure_tolerant_workspace
 
     arm = ftpin.Arm.from_example("panda")
@@ -216,7 +216,7 @@ def bench_user_cluster(args: argparse.Namespace) -> None:
             )
         ),
     }
-    places = ("--workers 2", "user cluster (ftpin)", "user cluster (nanny's malloc)")
+    places = ("--workers 2", "user cluster (ftpin)", "user cluster (as Dask set it)")
     times: dict[tuple[str, str], list[float]] = {(w, p): [] for w in work for p in places}
     answers: dict[str, list] = {w: [] for w in work}
     print(f"Panda, 2 workers of 1 thread; {os.cpu_count()} cores, load {os.getloadavg()[0]:.2f}")
@@ -230,7 +230,7 @@ def bench_user_cluster(args: argparse.Namespace) -> None:
             with resolve_execution(scheduler=address) as ex:
                 ex.client.wait_for_workers(2, timeout=60)
                 if name == places[2]:
-                    ex.client.unregister_worker_plugin(SteadyMalloc.name)
+                    ex.client.unregister_worker_plugin(FastWorker.name)
                 yield ex
 
         for name in places:  # warm-up: imports and caches in every worker

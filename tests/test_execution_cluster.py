@@ -157,7 +157,7 @@ def test_losing_the_last_worker_mid_run_is_one_line_and_writes_nothing(
     assert code == 2 and out == "", err
     assert err.count("\n") == 1 and err.startswith("ftpin: error:"), err
     assert f"the Dask cluster at {c.address} lost its last worker" in err
-    assert "none joined within 2 s" in err and "nothing was written" in err
+    assert "none joined within 2 s" in err and "the run stopped without a result" in err
     assert done - killed[0] < 2.0 + 10  # the wait, then the error
     assert not png.exists()
 
@@ -200,9 +200,17 @@ class _MallInfo2(ctypes.Structure):
     ]
 
 
-def _mapped_by_a_temporary() -> tuple[int, str | None]:
-    """Bytes glibc maps afresh for an 8 MB numpy temporary (``mallinfo2().hblkhd``), and the
-    process's ``MALLOC_TRIM_THRESHOLD_``."""
+def _worker_state(dask_worker) -> tuple[int, str | None, float, float]:  # type: ignore[no-untyped-def]
+    """On a worker: the bytes glibc maps afresh for an 8 MB numpy temporary
+    (``mallinfo2().hblkhd``), its ``MALLOC_TRIM_THRESHOLD_``, its profiler's and its tick's
+    intervals [ms] (Dask passes the worker by that argument's name)."""
+    pc = dask_worker.periodic_callbacks
+    trim = os.environ.get("MALLOC_TRIM_THRESHOLD_")
+    return _mapped_by_a_temporary(), trim, pc["profile"].callback_time, pc["tick"].callback_time
+
+
+def _mapped_by_a_temporary() -> int:
+    """Bytes glibc maps afresh for an 8 MB numpy temporary, after one has been freed."""
     import numpy as np
 
     libc = ctypes.CDLL("libc.so.6")
@@ -212,20 +220,24 @@ def _mapped_by_a_temporary() -> tuple[int, str | None]:
     a = np.ones(1 << 20)
     during = libc.mallinfo2().hblkhd
     del a
-    return int(during - before), os.environ.get("MALLOC_TRIM_THRESHOLD_")
+    return int(during - before)
 
 
-def test_ftpin_gives_a_nanny_worker_the_allocator_of_a_plain_process() -> None:
+def test_ftpin_makes_a_nanny_worker_as_fast_as_its_own_while_connected() -> None:
+    from ftpin.execution.plugins import QUIET
+
     mb8 = 8 * 2**20
     with _user_cluster(1) as c, distributed.Client(c.address, timeout=30) as mine:
-        ((mapped, trim),) = mine.run(_mapped_by_a_temporary).values()
-        assert trim == "65536" and mapped >= mb8  # Dask's nanny: every temporary mapped
+        ((mapped, trim, profile, tick),) = mine.run(_worker_state).values()
+        # Dask's nanny: every temporary mapped; the profiler every 10 ms, the tick every 20
+        assert trim == "65536" and mapped >= mb8 and (profile, tick) == (10, 20)
         with resolve_execution(scheduler=c.address):
-            ((mapped, _),) = mine.run(_mapped_by_a_temporary).values()
-            assert mapped == 0  # from the heap, as in a process without the variable
-            mine.restart()  # a worker that joins later gets it too
-            ((mapped, _),) = mine.run(_mapped_by_a_temporary).values()
-            assert mapped == 0
-        ((mapped, _),) = mine.run(_mapped_by_a_temporary).values()
-        assert mapped >= mb8  # ftpin left: the nanny's setting is back
-    assert _mapped_by_a_temporary()[0] == 0  # nor does this process (started by no nanny)
+            for _ in range(2):  # and a worker that joins later (after the restart) too
+                ((mapped, _, profile, tick),) = mine.run(_worker_state).values()
+                assert mapped == 0  # from the heap, as in a process without the variable
+                assert profile >= 3.6e6 and tick == 1000 * QUIET["tick"][1]
+                mine.restart()
+        # ftpin left: the worker is as Dask made it again
+        ((mapped, _, profile, tick),) = mine.run(_worker_state).values()
+        assert mapped >= mb8 and (profile, tick) == (10, 20)
+    assert _mapped_by_a_temporary() == 0  # nor does this process (started by no nanny)

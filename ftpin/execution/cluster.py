@@ -6,7 +6,7 @@ cluster ftpin starts, or a user's cluster (a scheduler address or a client).
 :func:`ftpin.execution.jobs.run_jobs`. Connecting waits at most :data:`CONNECT_TIMEOUT` for
 the scheduler and :data:`~ftpin.execution.jobs.WORKER_WAIT` for a first worker, then checks
 that every worker imports ftpin. On a user's cluster ftpin installs
-:class:`ftpin.execution.plugins.SteadyMalloc` in the workers for as long as it is connected.
+:class:`ftpin.execution.plugins.FastWorker` in the workers for as long as it is connected.
 """
 
 from __future__ import annotations
@@ -172,7 +172,7 @@ class Execution:
             try:
                 _check_workers_ready(self)
                 if self.kind in ("scheduler", "client"):
-                    _install_steady_malloc(self)
+                    _install_fast_worker(self)
                 if self.kind == "scheduler":
                     _quiet_client_logs(self)
             except BaseException:
@@ -396,9 +396,10 @@ def _local_cluster(dd: Any, n: int) -> Any:
     the worker processes inherit that and never see a terminal's Ctrl-C. The price: a Ctrl-C
     pressed during those one or two seconds is lost (press it again once the run has
     started). A worker that Dask restarts later (after a lost worker) ignores it too: the
-    :class:`ftpin.dask_worker.IgnoreInterrupts` plugin is set up in every worker that joins.
-    :class:`ftpin.dask_worker.QuietClosedScheduler` keeps Dask's harmless "failed heartbeat"
-    traceback, which a worker may print while the cluster closes, off the user's terminal.
+    :class:`ftpin.execution.plugins.IgnoreInterrupts` plugin is set up in every worker that
+    joins. :class:`ftpin.execution.plugins.QuietClosedScheduler` keeps Dask's harmless
+    "failed heartbeat" traceback, which a worker may print while the cluster closes, off the
+    user's terminal.
     """
     import dask
 
@@ -406,15 +407,14 @@ def _local_cluster(dd: Any, n: int) -> Any:
     names = [*dask.config.get(key), "PYTHONHASHSEED"]
     saved = {k: os.environ.get(k) for k in names}
     try:
-        quiet = {
+        from ftpin.execution.plugins import QUIET  # imports Dask
+
+        quiet: dict[str, Any] = {
             f"{key}.MALLOC_TRIM_THRESHOLD_": None,
             # the statistical profiler takes the GIL from the chunk every 10 ms
             "distributed.worker.profile.enabled": False,
-            # event-loop callbacks that wake every 20 / 100 / 500 ms in the workers and the
-            # scheduler: idle, they cost 25 ms/s per worker and 50 ms/s in this process
-            "distributed.admin.tick.interval": "1s",
-            "distributed.worker.memory.monitor-interval": "1s",
-            "distributed.admin.system-monitor.interval": "5s",
+            # the event-loop callbacks, in the workers and in the scheduler (this process)
+            **{setting: f"{seconds:g}s" for setting, seconds in QUIET.values()},
         }
         with dask.config.set(quiet), _SigintIgnored():
             return dd.LocalCluster(
@@ -476,13 +476,13 @@ def _check_workers_ready(ex: Execution) -> None:
             )
 
 
-def _install_steady_malloc(ex: Execution) -> None:
-    """Set :class:`ftpin.execution.plugins.SteadyMalloc` up in every worker of a user's
+def _install_fast_worker(ex: Execution) -> None:
+    """Set :class:`ftpin.execution.plugins.FastWorker` up in every worker of a user's
     cluster (also those that join later); closing ``ex`` takes it away again."""
-    from ftpin.execution.plugins import SteadyMalloc  # imports Dask
+    from ftpin.execution.plugins import FastWorker  # imports Dask
 
     client = ex.client
-    plugin = SteadyMalloc()
+    plugin = FastWorker()
     client.register_plugin(plugin, name=plugin.name)
 
     def remove() -> None:

@@ -254,14 +254,15 @@ class _DaskLoop:
         self.recoveries += 1
         if self.client.status != "running":
             raise ExecutionError(
-                f"lost the connection to the Dask scheduler at {self.address}; nothing was written",
+                f"lost the connection to the Dask scheduler at {self.address}; the run stopped "
+                f"without a result",
                 address=self.address,
             )
         if self.recoveries > MAX_RECOVERIES:
             raise ExecutionError(
                 f"the Dask cluster at {self.address} lost its workers {self.recoveries} "
                 f"times during the run (at most ftpin.execution.MAX_RECOVERIES = "
-                f"{MAX_RECOVERIES}); nothing was written",
+                f"{MAX_RECOVERIES}); the run stopped without a result",
                 address=self.address,
             )
         try:
@@ -269,8 +270,8 @@ class _DaskLoop:
         except (TimeoutError, OSError):
             raise ExecutionError(
                 f"the Dask cluster at {self.address} lost its last worker and none joined "
-                f"within {WORKER_WAIT:g} s (ftpin.execution.WORKER_WAIT); nothing was "
-                f"written. Start workers (`dask worker {self.address}`) and run again",
+                f"within {WORKER_WAIT:g} s (ftpin.execution.WORKER_WAIT); the run stopped "
+                f"without a result. Start workers (`dask worker {self.address}`) and run again",
                 address=self.address,
             ) from None
         self.workers = _say_who_left(self.client, self.address, self.workers)

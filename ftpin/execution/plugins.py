@@ -1,6 +1,6 @@
 """What ftpin sets up in Dask worker processes: in a local cluster it starts, the handling of
-Ctrl-C and of a closed scheduler; in a user's cluster, the allocator settings of a fast
-worker.
+Ctrl-C and of a closed scheduler; in a user's cluster, the allocator and event-loop settings
+of those local workers (:class:`FastWorker`).
 
 Imported only when :mod:`ftpin.execution` uses Dask (it imports Dask), never by a plain
 ``import ftpin``.
@@ -22,11 +22,12 @@ from distributed.diagnostics.plugin import WorkerPlugin
 __all__ = [
     "HEARTBEAT_FAILED",
     "MMAP_THRESHOLD",
+    "QUIET",
     "TRIM_THRESHOLD",
     "ClosedSchedulerFilter",
+    "FastWorker",
     "IgnoreInterrupts",
     "QuietClosedScheduler",
-    "SteadyMalloc",
 ]
 
 HEARTBEAT_FAILED = "Failed to communicate with scheduler during heartbeat"
@@ -112,36 +113,63 @@ def _mallopt(param: int, value: int) -> bool:
         return False
 
 
-class SteadyMalloc(WorkerPlugin):  # type: ignore[misc]
-    """A worker plugin that gives a worker started by a Dask nanny the allocator of a plain
-    process.
+QUIET: dict[str, tuple[str, float]] = {
+    "tick": ("distributed.admin.tick.interval", 1.0),
+    "memory_monitor": ("distributed.worker.memory.monitor-interval", 1.0),
+    "monitor": ("distributed.admin.system-monitor.interval", 5.0),
+}
+"""The event-loop callbacks ftpin's workers run less often than Dask's 20 ms, 100 ms and
+500 ms: per callback of a worker, its Dask setting and its interval [s]. Idle, a worker then
+takes about 4 ms of CPU per second instead of 34; one over its memory limit is still
+stopped within a second."""
 
-    A nanny starts its worker with ``MALLOC_TRIM_THRESHOLD_=65536``
-    (``distributed.nanny.pre-spawn-environ``). Setting any malloc threshold turns glibc's
-    dynamic mmap threshold off, so every allocation over 128 kB -- each numpy temporary of a
-    chunk -- is mapped from the OS and unmapped when freed, its pages faulted in afresh each
-    time: the batched analysis then runs about twice as slow per chunk (docs/scaling.md).
-    The variable acts when the process starts, so a worker that runs can only be changed by
-    ``mallopt``: :meth:`setup` sets the mmap threshold to :data:`MMAP_THRESHOLD` and the
-    trim threshold to :data:`TRIM_THRESHOLD`, the values glibc's dynamic rule reaches; a
-    worker whose environment sets no threshold is left as it is. :meth:`teardown` (when
-    ftpin's client leaves) puts the nanny's values back.
+_PROFILER_OFF = 3_600_000.0  # [ms]: the profiler's sampling, so rare that it is off
+
+
+class FastWorker(WorkerPlugin):  # type: ignore[misc]
+    """A worker plugin that makes a worker of a user's cluster as fast per core as the
+    workers of the local clusters ftpin starts, for as long as ftpin is connected.
+
+    * **The allocator.** A nanny starts its worker with ``MALLOC_TRIM_THRESHOLD_=65536``
+      (``distributed.nanny.pre-spawn-environ``). Setting any malloc threshold turns glibc's
+      dynamic mmap threshold off, so every allocation over 128 kB -- each numpy temporary
+      of a chunk -- is mapped from the OS and unmapped when freed, its pages faulted in
+      afresh each time (the sampled workspace ran 1.8x the CPU per chunk, docs/scaling.md).
+      The variable acts when the process starts, so a running worker can only be changed by
+      ``mallopt``: the mmap threshold becomes :data:`MMAP_THRESHOLD` and the trim threshold
+      :data:`TRIM_THRESHOLD`, the values glibc's dynamic rule reaches. A worker whose
+      environment sets no threshold keeps its allocator.
+    * **The event loop.** The statistical profiler (the dashboard's "Profile" page, which
+      takes the chunk's lock every 10 ms) samples once an hour, and the callbacks of
+      :data:`QUIET` run at their slower intervals.
+
+    :meth:`teardown` (when ftpin's client leaves) puts everything back.
     """
 
-    name = "ftpin-steady-malloc"
+    name = "ftpin-fast-worker"
 
     @staticmethod
     def _nanny_set() -> bool:
         return any(k in os.environ for k in ("MALLOC_TRIM_THRESHOLD_", "MALLOC_MMAP_THRESHOLD_"))
 
     def setup(self, worker: Any) -> None:
-        """Raise the two thresholds (a no-op without glibc or without a nanny's setting)."""
+        """Raise the two thresholds, stop the profiler, slow the callbacks down."""
         if self._nanny_set():
             _mallopt(_M_MMAP_THRESHOLD, MMAP_THRESHOLD)
             _mallopt(_M_TRIM_THRESHOLD, TRIM_THRESHOLD)
+        # intervals, not stop(): a worker that joins sets its plugins up before it starts
+        # its callbacks
+        pc = worker.periodic_callbacks
+        quiet = {k: 1000 * seconds for k, (_, seconds) in QUIET.items()} | {
+            "profile": _PROFILER_OFF
+        }
+        self.intervals = {k: pc[k].callback_time for k in quiet if k in pc}
+        for k in self.intervals:
+            pc[k].callback_time = quiet[k]
 
     def teardown(self, worker: Any) -> None:
-        """The thresholds of the worker's environment again (glibc's 128 kB where unset)."""
+        """The worker as it was: the thresholds of its environment (glibc's 128 kB where
+        unset) and its intervals."""
         if self._nanny_set():
             for param, var in (
                 (_M_MMAP_THRESHOLD, "MALLOC_MMAP_THRESHOLD_"),
@@ -149,3 +177,5 @@ class SteadyMalloc(WorkerPlugin):  # type: ignore[misc]
             ):
                 value = os.environ.get(var, "")
                 _mallopt(param, int(value) if value.isdigit() else _GLIBC_THRESHOLD)
+        for k, ms in getattr(self, "intervals", {}).items():
+            worker.periodic_callbacks[k].callback_time = ms
