@@ -117,9 +117,9 @@ def _cli(capsys, *argv: str) -> tuple[int, str, str]:  # type: ignore[no-untyped
 
 # --------------------------------------------------------------------------- no workers
 def test_a_scheduler_without_workers_is_one_line_after_a_bounded_wait(capsys, monkeypatch) -> None:
-    import ftpin.execution.cluster as cluster
+    import ftpin.execution.jobs as jobs
 
-    monkeypatch.setattr(cluster, "WORKER_WAIT", 2.0)
+    monkeypatch.setattr(jobs, "WORKER_WAIT", 2.0)
     with _user_cluster(0) as c:
         t0 = time.monotonic()
         code, out, err = _cli(

@@ -26,8 +26,9 @@ from typing import Any, TypeVar
 
 import numpy as np
 
+import ftpin.execution.jobs as jobs
 from ftpin.execution.errors import ExecutionError
-from ftpin.execution.jobs import WORKER_WAIT, Job, run_jobs
+from ftpin.execution.jobs import Job, run_jobs
 from ftpin.limits import MAX_WORKERS_PER_CORE, LimitError
 from ftpin.progress import ProgressMeter
 
@@ -457,11 +458,11 @@ def _check_workers_ready(ex: Execution) -> None:
     worker failed and how."""
     client, address = ex.client, ex.address
     try:
-        client.wait_for_workers(1, timeout=WORKER_WAIT)
+        client.wait_for_workers(1, timeout=jobs.WORKER_WAIT)
     except TimeoutError:
         raise ExecutionError(
             f"the Dask cluster at {address} has no workers (none joined within "
-            f"{WORKER_WAIT:g} s, ftpin.execution.WORKER_WAIT); start some "
+            f"{jobs.WORKER_WAIT:g} s, ftpin.execution.WORKER_WAIT); start some "
             f"(`dask worker {address}`)",
             address=address,
         ) from None
