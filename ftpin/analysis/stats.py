@@ -4,7 +4,7 @@ The configurations are streamed in chunks through :func:`ftpin.analysis.batch.it
 so the working memory is O(chunk); the statistics themselves (:class:`SampleStatistics`,
 its summary indices, histograms) are defined in :mod:`ftpin.analysis.statistics`, whose
 public names this module also offers. The chunks of :func:`sample_statistics` run through
-:meth:`ftpin.execution.Execution.imap`, in this process or on Dask workers; each returns a
+:meth:`ftpin.execution.Execution.run` (one job), in this process or on Dask workers; each returns a
 small :class:`~ftpin.analysis.statistics.StatisticsAccumulator`, merged in chunk order as it
 arrives (a bounded number of chunk results exist at a time).
 
