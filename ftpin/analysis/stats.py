@@ -3,9 +3,9 @@
 The configurations are streamed in chunks through :func:`ftpin.analysis.batch.iter_batch`,
 so the working memory is O(chunk); the statistics themselves (:class:`SampleStatistics`,
 its summary indices, histograms) are defined in :mod:`ftpin.analysis.statistics`, whose
-public names this module also offers. The chunks of :func:`sample_statistics` run through
-:meth:`ftpin.execution.Execution.run` (one job), in this process or on Dask workers; each returns a
-small :class:`~ftpin.analysis.statistics.StatisticsAccumulator`, merged in chunk order as it
+public names this module also offers. The chunks of :func:`sample_statistics` run as one
+:class:`ftpin.execution.Job`, in this process or on Dask workers; each returns a small
+:class:`~ftpin.analysis.statistics.StatisticsAccumulator`, merged in chunk order as it
 arrives (a bounded number of chunk results exist at a time).
 
 Quantiles are exact (every value kept) while the kept values fit
