@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import contextlib
 import json
 import math
 from pathlib import Path
@@ -10,6 +11,7 @@ import numpy as np
 import pytest
 
 from ftpin.cli.main import main
+from ftpin.progress import Progress
 
 
 def test_workspace_json_png_npz(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
@@ -53,39 +55,45 @@ def test_workspace_completion_map(tmp_path: Path, capsys: pytest.CaptureFixture[
     assert png.exists()
 
 
-class _Bar:
-    """A progress bar that records its steps (and can raise Ctrl-C after some)."""
+class _Progress:
+    """Stands in for the CLI's bar (``progress_meter``): records what the meter reports (and
+    can raise Ctrl-C once some starts are done), and whether the block was left."""
 
-    def __init__(self, total: int, interrupt_after: int | None = None, **kwargs: object):
-        self.total, self.steps, self.closed, self.kwargs = total, 0, False, kwargs
+    def __init__(self, interrupt_after: int | None = None) -> None:
+        self.seen: list[Progress] = []
+        self.labels: list[tuple[str, dict]] = []
+        self.left = False
         self.interrupt_after = interrupt_after
 
-    def __enter__(self) -> _Bar:
-        return self
-
-    def __exit__(self, *exc: object) -> None:
-        self.closed = True
-
-    def update(self, n: int = 1) -> None:
-        self.steps += n
-        if self.interrupt_after is not None and self.steps >= self.interrupt_after:
+    def __call__(self, p: Progress) -> None:
+        self.seen.append(p)
+        if self.interrupt_after is not None and p.done >= self.interrupt_after:
             raise KeyboardInterrupt
 
-    def set_postfix_str(self, text: str, refresh: bool = True) -> None:
-        self.postfix = text
+    def install(self, monkeypatch: pytest.MonkeyPatch) -> None:
+        import ftpin.cli.workspace as cli_workspace
+
+        real = cli_workspace.progress_meter
+
+        @contextlib.contextmanager
+        def meter(show, label, **kw):  # type: ignore[no-untyped-def]
+            self.labels.append((label, kw))
+            try:
+                with real(self, label, **kw) as m:
+                    yield m
+            finally:
+                self.left = True
+
+        monkeypatch.setattr(cli_workspace, "progress_meter", meter)
 
 
 def test_workspace_optimize_writes_limits(
     tmp_path: Path, capsys: pytest.CaptureFixture[str], monkeypatch: pytest.MonkeyPatch
 ) -> None:
-    """Also: one progress bar over the random starts, a step each (the polish shows as the
+    """Also: one progress over the random starts, a step each (the polish shows as the
     count of evaluations)."""
-    import ftpin.cli.workspace as cli_workspace
-
-    bars: list[_Bar] = []
-    monkeypatch.setattr(
-        cli_workspace, "progress_bar", lambda total, **kw: bars.append(_Bar(total)) or bars[-1]
-    )
+    bar = _Progress()
+    bar.install(monkeypatch)
     out = tmp_path / "limits.json"
     status = main(
         [
@@ -99,8 +107,10 @@ def test_workspace_optimize_writes_limits(
     assert data["ftw"] >= data["random_starts_best"] - 0.1**2 * 4  # polish at a finer grid
     assert data["full_circle_ftw"] == 0.0
     assert set(data["artificial_limits"]) == {"joint1", "joint2", "joint3"}
-    assert len(bars) == 1 and bars[0].total == 6 and bars[0].steps == 6 and bars[0].closed
-    assert f"{data['evaluations'] - 2} evaluations" in bars[0].postfix  # starts + polish
+    assert len(bar.labels) == 1 and bar.left
+    assert [p.done for p in bar.seen if p.done > 0][:6] == [1, 2, 3, 4, 5, 6]
+    assert bar.seen[-1].done == bar.seen[-1].total == 6 and bar.seen[-1].fraction == 1.0
+    assert f"{data['evaluations'] - 2} evaluations" in bar.seen[-1].note  # starts + polish
 
 
 def test_workspace_on_two_local_workers_gives_the_same_json(tmp_path, capsys):
@@ -133,19 +143,14 @@ def test_workspace_on_two_local_workers_gives_the_same_json(tmp_path, capsys):
 
 def test_optimize_ctrl_c_closes_the_bar_and_writes_nothing(tmp_path, capsys, monkeypatch):
     """Ctrl-C during the random starts closes the bar, exits 130 and writes nothing."""
-    import ftpin.cli.workspace as cli_workspace
-
-    bars: list[_Bar] = []
-    monkeypatch.setattr(
-        cli_workspace,
-        "progress_bar",
-        lambda total, **kw: bars.append(_Bar(total, 3, **kw)) or bars[-1],
-    )
+    bar = _Progress(interrupt_after=3)
+    bar.install(monkeypatch)
     out = tmp_path / "limits.json"
     argv = ["workspace", "optimize", "planar3r", "--resolution", "0.1", "--starts", "50"]
     assert main([*argv, "-o", str(out)]) == 130
-    assert len(bars) == 1 and bars[0].total == 50 and bars[0].kwargs["unit"] == "start"
-    assert bars[0].steps == 3 and bars[0].closed and not out.exists()
+    assert bar.labels == [("random starts", {"total": 50, "unit": "start"})]
+    assert bar.seen[-1].done == 3 and bar.seen[-1].total == 50 and bar.left
+    assert not out.exists()
     assert "interrupted" in capsys.readouterr().err
 
 
