@@ -146,8 +146,9 @@ print(batch.statistics())
 wc = batch.worst_case[1]
 rho = wc.all_values  # (20000, 7): rho_i per sample
 ok = ~np.isnan(wc.relative_manipulability)
-d_free = np.stack([batch.failure(free=[j]).dynamic_free for j in panda.joint_names], axis=-1)
-d_lock = np.stack([batch.failure(locked=[j]).dynamic_locked for j in panda.joint_names], axis=-1)
+names = panda.joint_names
+d_free = np.stack([np.asarray(batch.failure(free=[j]).dynamic_free) for j in names], axis=-1)
+d_lock = np.stack([np.asarray(batch.failure(locked=[j]).dynamic_locked) for j in names], axis=-1)
 worst_counts = np.bincount(wc.joint_indices[ok, 0], minlength=7)
 print("worst joint to lose, share of samples:", np.round(worst_counts / ok.sum(), 3))
 median_worst = float(np.median(wc.relative_manipulability[ok]))
@@ -324,7 +325,8 @@ assert ranks == [6, 5, 6, 5, 6, 5, 6]
 # --- a free joint 7 is fatal at the reference posture and a free joint 6 nearly so
 assert rep.failure(free=["panda_joint7"]).dynamic_free == 0.0
 d6 = rep.failure(free=["panda_joint6"]).dynamic_free
-assert d6 is not None and 0.0 < d6 < 1e-3 * rep.dynamic_manipulability
+d = rep.dynamic_manipulability
+assert d6 is not None and d is not None and 0.0 < d6 < 1e-3 * d
 # --- rho = w(J_S) / w(J) by determinants (4.4), from fresh Pinocchio Jacobians, agrees with
 #     the batch
 k = np.arange(0, len(Q), 997)

@@ -39,7 +39,6 @@ LAYERS: tuple[tuple[str, ...], ...] = (
         "robots",
         "dh",
         "checks",
-        "dask_worker",
         "execution",
         "limits",
         "progress",

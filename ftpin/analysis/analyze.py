@@ -41,9 +41,9 @@ from ftpin.analysis.statistics import (
 )
 from ftpin.arm import Arm, check_seed
 from ftpin.errors import ConfigurationError
-from ftpin.execution import resolve_execution
+from ftpin.execution import Job, resolve_execution
 from ftpin.limits import MAX_BATCH_MB, limit_error
-from ftpin.progress import progress_bar
+from ftpin.progress import ProgressCallback, progress_meter
 
 __all__ = [
     "TASK_CONFIGURATIONS",
@@ -59,6 +59,7 @@ if TYPE_CHECKING:  # pragma: no cover
     from typing_extensions import Unpack
 
 FloatArray = NDArray[np.float64]
+Progress = bool | ProgressCallback | None
 
 
 @overload
@@ -68,7 +69,7 @@ def analyze(
     *,
     request: AnalysisRequest | None = None,
     chunk: int = DEFAULT_CHUNK,
-    progress: bool | None = None,
+    progress: Progress = None,
     **settings: Unpack[Settings],
 ) -> Report[float]: ...
 @overload
@@ -78,7 +79,7 @@ def analyze(
     *,
     request: AnalysisRequest | None = None,
     chunk: int = DEFAULT_CHUNK,
-    progress: bool | None = None,
+    progress: Progress = None,
     **settings: Unpack[Settings],
 ) -> Report[FloatArray]: ...
 @overload
@@ -88,12 +89,12 @@ def analyze(
     *,
     request: AnalysisRequest | None = None,
     chunk: int = DEFAULT_CHUNK,
-    progress: bool | None = None,
+    progress: Progress = None,
     **settings: Unpack[Settings],
 ) -> Report[Any]: ...
 def analyze(
     arm: Arm, q: ArrayLike | None = None, *, request: AnalysisRequest | None = None,
-    chunk: int = DEFAULT_CHUNK, progress: bool | None = None, **settings: Unpack[Settings],
+    chunk: int = DEFAULT_CHUNK, progress: Progress = None, **settings: Unpack[Settings],
 ) -> Report[Any]:  # fmt: skip
     """Analyse the fault tolerance of ``arm`` at ``q`` (one configuration or a batch).
 
@@ -163,7 +164,7 @@ def iter_analyze(
     *,
     request: AnalysisRequest | None = None,
     chunk: int = DEFAULT_CHUNK,
-    progress: bool | None = None,
+    progress: Progress = None,
     **settings: Unpack[Settings],
 ) -> Iterator[Report[FloatArray]]:
     """Analyse a batch ``Q`` ``(N, n)`` chunk by chunk, yielding one :class:`Report` per chunk.
@@ -195,14 +196,14 @@ def check_batch(arm: Arm, A: FloatArray) -> FloatArray:
 
 
 def _chunks(
-    arm: Arm, A: FloatArray, step: int, progress: bool | None
+    arm: Arm, A: FloatArray, step: int, progress: Progress
 ) -> Iterator[tuple[int, FloatArray]]:
-    """(first row, rows) of every chunk of ``step`` configurations, under one progress bar."""
-    with progress_bar(A.shape[0], desc=f"analyze {arm.name}", progress=progress) as bar:
+    """(first row, rows) of every chunk of ``step`` configurations, under one progress meter."""
+    with progress_meter(progress, f"analyze {arm.name}", total=A.shape[0], unit="config") as meter:
         for start in range(0, A.shape[0], step):
             part = A[start : start + step]
             yield start, part
-            bar.update(part.shape[0])
+            meter.advance(part.shape[0])
 
 
 def _evaluate(
@@ -351,7 +352,7 @@ def statistics_of(
     *,
     request: AnalysisRequest | None = None,
     chunk: int = DEFAULT_CHUNK,
-    progress: bool | None = None,
+    progress: Progress = None,
     quantiles: Sequence[float] = DEFAULT_QUANTILES,
     **settings: Unpack[Settings],
 ) -> SampleStatistics:
@@ -369,10 +370,8 @@ def statistics_of(
     A = check_batch(arm, arm.check_configuration(Q))
     step = check_chunk(chunk)
     acc = StatisticsAccumulator(capacity=A.shape[0])
-    with progress_bar(A.shape[0], desc=f"analyze {arm.name}", progress=progress) as bar:
-        for start in range(0, A.shape[0], step):
-            acc.add(analyze_chunk(arm, A[start : start + step], req))
-            bar.update(min(step, A.shape[0] - start))
+    for _, part in _chunks(arm, A, step, progress):
+        acc.add(analyze_chunk(arm, part, req))
     return acc.result(qs, None)
 
 
@@ -383,7 +382,7 @@ def sample_statistics(
     seed: int | None = 0,
     request: AnalysisRequest | None = None,
     chunk: int = DEFAULT_CHUNK,
-    progress: bool | None = None,
+    progress: Progress = None,
     quantiles: Sequence[float] = DEFAULT_QUANTILES,
     client: Any = None,
     workers: int | None = None,
@@ -447,17 +446,10 @@ def sample_statistics(
     with resolve_execution(client, workers, scheduler) as ex:
         per_task = step * _chunks_per_task(int(count), step, ex.client is not None, ex.n_workers)
         spans = [(s, min(per_task, int(count) - s)) for s in range(0, int(count), per_task)]
-        parts = ex.imap(
-            _sample_chunk,
-            spans,
-            shared=job,
-            progress=f"sample {arm.name}",
-            show_progress=progress,
-            weights=[c for _, c in spans],
-            unit="config",
-        )
-        for part in parts:  # chunk order: the same reduction wherever the chunks ran
-            acc.merge(part)
+        with progress_meter(progress, f"sample {arm.name}", unit="config") as meter:
+            # merged in chunk order: the same reduction wherever the chunks ran
+            chunks = Job(_sample_chunk, [spans], job, acc.merge, weight=lambda span: span[1])
+            ex.run(chunks, progress=meter)
     return acc.result(qs, seed)
 
 

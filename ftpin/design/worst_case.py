@@ -38,6 +38,7 @@ from ftpin.execution import best_starts, resolve_execution
 from ftpin.indices import failure_sets, worst_case, worst_case_bound
 from ftpin.io.urdf.links import LinkTubes
 from ftpin.limits import MAX_DESIGN_FAILURE_SETS, limit_error
+from ftpin.progress import progress_meter
 from ftpin.tasks import Task
 
 __all__ = [
@@ -332,7 +333,8 @@ def _optimize(
     rng = np.random.default_rng(seed)
     starts = [rng.standard_normal((n, n - m)) for _ in range(restarts)]  # the same draws
     job = _StartJob(n, n - m, sets, bound, polish_iter)
-    found = ex.map(_optimize_start, starts, shared=job, progress=f"optimize {m}x{n}", unit="start")
+    with progress_meter(None, f"optimize {m}x{n}", unit="start") as meter:
+        found = ex.map(_optimize_start, starts, shared=job, progress=meter)
     values = [float(val) for val, _ in found]
     win = best_start(values)  # ties within rounding: the earliest start, wherever they ran
     J = _con.task_jacobian_from_null_space(found[win][1])
