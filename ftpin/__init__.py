@@ -51,7 +51,6 @@ from ftpin.errors import (
     UrdfError,
 )
 from ftpin.execution import ExecutionError
-from ftpin.io.expressions import ExpressionError
 from ftpin.motion.errors import PlanningError, TrajectoryError
 from ftpin.physics.errors import ActuatorLimitError, PhysicsError
 from ftpin.robots import BUILTIN_ROBOTS, EXAMPLE_ROBOTS
@@ -72,7 +71,6 @@ __all__ = [
     "DesignError",
     "DynamicsUnavailableError",
     "ExecutionError",
-    "ExpressionError",
     "FailureResult",
     "FailureSetError",
     "FtpinError",

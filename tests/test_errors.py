@@ -124,10 +124,17 @@ def _error_classes() -> dict[str, type]:
     return found
 
 
+# Raised and caught inside one reader, never by a caller: the xacro reader turns every
+# ExpressionError into a UrdfError naming the file (tests/test_xacro.py).
+INTERNAL = {"ftpin.io.expressions.ExpressionError"}
+
+
 def test_every_error_class_is_exported_from_ftpin_and_derives_from_the_root():
     """Every exception class defined anywhere in ftpin derives from FtpinError (every warning
-    from FtpinWarning) and is ftpin.<its name>, listed in ftpin.__all__."""
-    classes = _error_classes()
+    from FtpinWarning) and is ftpin.<its name>, listed in ftpin.__all__ (but the one signal
+    the xacro reader keeps to itself)."""
+    classes = {k: c for k, c in _error_classes().items() if k not in INTERNAL}
+    assert INTERNAL <= set(_error_classes())
     assert len(classes) >= 30
     for where, c in classes.items():
         root = errors.FtpinWarning if issubclass(c, Warning) else errors.FtpinError

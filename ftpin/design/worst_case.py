@@ -312,7 +312,7 @@ def optimize_null_space(
         ftpin.limits.LimitError: n, C(n, f), restarts or polish_iter over their limits in
             :mod:`ftpin.limits` (checked before any work), or ``workers`` over the
             machine's bound.
-        ExecutionError: Bad ``workers``/``scheduler``, an unreachable scheduler.
+        ftpin.ExecutionError: Bad ``workers``/``scheduler``, an unreachable scheduler.
     """
     m, n, f = check_design_size(m, n, f)
     restarts = check_int(restarts, "restarts", 1, limit="MAX_RESTARTS", unit="starts")
@@ -375,7 +375,7 @@ def optimize_design(
 
     Raises:
         DesignError: As :func:`optimize_null_space`, or a bad task.
-        ExecutionError: As :func:`optimize_null_space`.
+        ftpin.ExecutionError: As :func:`optimize_null_space`.
         ftpin.limits.LimitError: n, C(n, f) or the restarts over their limits (checked
             before any work).
     """

@@ -33,14 +33,13 @@ from collections.abc import Callable, Mapping
 from typing import Any
 
 import ftpin.limits as limits
-from ftpin.errors import FtpinError
 
 __all__ = ["STRING_METHODS", "XACRO_HELPERS", "ExpressionError", "evaluate", "safe_functions"]
 
 
-class ExpressionError(FtpinError, ValueError):
-    """An expression ftpin does not evaluate (the xacro reader turns it into a
-    :class:`ftpin.errors.UrdfError` naming the file)."""
+class ExpressionError(ValueError):
+    """An expression ftpin does not evaluate (not an ftpin error yet: the xacro reader turns it
+    into a :class:`ftpin.errors.UrdfError` naming the file)."""
 
 
 STRING_METHODS = frozenset(

@@ -351,7 +351,7 @@ def failure_tolerant_workspace(
     Raises:
         TaskError: A task that is not positional.
         FtpinError: ``arm`` is not an :class:`Arm`; ``hits`` is not a number > 0.
-        ExecutionError: ``seed`` is not a non-negative integer (or None).
+        ftpin.ExecutionError: ``seed`` is not a non-negative integer (or None).
         LimitsError: Bad artificial limits.
         ResolutionError: resolution <= 0, or over the diameter of the arm's reach.
         LimitError: A grid or table over the bounds of :mod:`ftpin.limits`.

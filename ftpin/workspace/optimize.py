@@ -295,7 +295,7 @@ def optimal_limits(
         TaskError, FailureSetError, ResolutionError: A task that is not positional, f not 1
             or 2, a resolution <= 0 (before any work).
         LimitError: More starts than :data:`ftpin.limits.MAX_TASKS`.
-        ExecutionError: A bad seed or bad ``client``/``workers``/``scheduler``.
+        ftpin.ExecutionError: A bad seed or bad ``client``/``workers``/``scheduler``.
     """
     t, h, h_coarse = _check_search(arm, task, failures, resolution, coarse, starts, polish, method)
     t0 = time.perf_counter()

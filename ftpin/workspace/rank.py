@@ -230,7 +230,7 @@ def rank_by_workspace(
         TaskError, FailureSetError, ResolutionError: A task that is not positional, f not 1
             or 2, a resolution <= 0 (before any work).
         LimitError: More than :data:`ftpin.limits.MAX_RANKED_ARMS` arms (before any work).
-        ExecutionError: Bad ``client``/``workers``/``scheduler`` or ``seed``.
+        ftpin.ExecutionError: Bad ``client``/``workers``/``scheduler`` or ``seed``.
     """
     if not arms:
         raise FtpinError("rank_by_workspace needs at least one arm")
