@@ -328,13 +328,14 @@ def test_published_ur5_dh_matches_example_robot_data_urdf() -> None:
 
 def test_cli_dh_refuses_a_table_over_the_row_limit(tmp_path: Path, capsys) -> None:  # type: ignore[no-untyped-def]
     from ftpin.cli.main import main
+    from ftpin.limits import MAX_URDF_JOINTS
 
     csv = tmp_path / "long.csv"
     csv.write_text("alpha,a,theta,d\n" + "0,0.1,0,0\n" * 5000)
     out = tmp_path / "long.urdf"
     assert main(["dh", str(csv), "-o", str(out)]) == 2
     err = capsys.readouterr().err.strip().splitlines()
-    assert len(err) == 1 and "5000, over the limit of 100" in err[0] and "MAX_URDF_JOINTS" in err[0]
+    assert len(err) == 1 and f"5000, over the limit of {MAX_URDF_JOINTS}" in err[0] and "MAX_URDF_JOINTS" in err[0]
     assert not out.exists() and not out.with_suffix(".srdf").exists()
 
 
