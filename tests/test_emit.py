@@ -335,7 +335,11 @@ def test_cli_dh_refuses_a_table_over_the_row_limit(tmp_path: Path, capsys) -> No
     out = tmp_path / "long.urdf"
     assert main(["dh", str(csv), "-o", str(out)]) == 2
     err = capsys.readouterr().err.strip().splitlines()
-    assert len(err) == 1 and f"5000, over the limit of {MAX_URDF_JOINTS}" in err[0] and "MAX_URDF_JOINTS" in err[0]
+    assert (
+        len(err) == 1
+        and f"5000, over the limit of {MAX_URDF_JOINTS}" in err[0]
+        and "MAX_URDF_JOINTS" in err[0]
+    )
     assert not out.exists() and not out.with_suffix(".srdf").exists()
 
 
