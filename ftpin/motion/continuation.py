@@ -15,11 +15,16 @@ the continuation is unique, so the tracker's failure to follow it -- a joint lim
 pass, a singularity it reaches, a path it leaves -- proves that no continuation exists (up to
 the resolution of the smallest substep). A sample is first tried from the predictor
 q_k + (q_k - q_{k-1}); when Newton's method does not converge from it the steps above follow.
+
+:meth:`Tracker.track_many` tracks many continuations at once (the check's failure sets and
+instants): each pass advances every row by one sample, Pinocchio evaluates the tool's placement
+and Jacobian row by row, and numpy solves all the rows' Newton steps as one stack. No row's
+arithmetic involves another's, so a continuation is the same whichever rows share its batch.
 """
 
 from __future__ import annotations
 
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 
 import numpy as np
@@ -58,6 +63,11 @@ MIN_SUBSTEP = 2.0**-12
 SINGULAR_STOP = 1e-6
 """The free joints' Jacobian counts as singular where sigma_min <= SINGULAR_STOP sigma_max."""
 
+_WORLD = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
+_NO_CONVERGENCE, _SINGULAR, _LIMIT = 1, 2, 3
+_WHY = ("", "no convergence", "singular", "joint limit")
+"""Why a Newton step or solve failed, by code (0: it did not)."""
+
 NullStep = Callable[[FloatArray, FloatArray, BoolArray, int], FloatArray]
 """``(q, J_task, free, k) -> dq``: a joint step taken at sample k before going on to k + 1
 (the planner's null-space step)."""
@@ -86,6 +96,21 @@ class Continuation:
     detail: str
 
 
+def _solve(A: FloatArray, b: FloatArray) -> tuple[FloatArray, BoolArray]:
+    """x with A[c] x[c] = b[c] for a stack ``A`` (C, k, k), ``b`` (C, k), and which A[c] are
+    singular (their x[c] = 0); LAPACK solves each matrix alone, so x[c] depends on A[c] only."""
+    try:
+        return np.linalg.solve(A, b[:, :, None])[:, :, 0], np.zeros(b.shape[0], dtype=bool)
+    except np.linalg.LinAlgError:
+        x, bad = np.zeros_like(b), np.zeros(b.shape[0], dtype=bool)
+        for c in range(b.shape[0]):
+            try:
+                x[c] = np.linalg.solve(A[c], b[c])
+            except np.linalg.LinAlgError:
+                bad[c] = True
+        return x, bad
+
+
 class Tracker:
     """The kinematics of one arm for tracking a tool path: its Pinocchio model and data, the
     tool frame, the task rows and the joint limits (a state object; not thread-safe).
@@ -111,83 +136,126 @@ class Tracker:
         self.lower, self.upper = arm.lower, arm.upper
 
     # ------------------------------------------------------------------ kinematics
+    def _pinocchio(self, Q: FloatArray) -> FloatArray:
+        """Pinocchio configurations ``(C, nq)`` of ftpin configurations ``(C, n)``."""
+        out = np.zeros((Q.shape[0], self.model.nq))
+        plain = ~self.circle
+        out[:, self.idx_q[plain]] = Q[:, plain]
+        out[:, self.idx_q[self.circle]] = np.cos(Q[:, self.circle])
+        out[:, self.idx_q[self.circle] + 1] = np.sin(Q[:, self.circle])
+        return out
+
     def jacobian6(self, q: FloatArray) -> FloatArray:
         """The spatial (6, n) world-aligned tool Jacobian at ``q``; also updates the tool's
         placement in :attr:`data`."""
-        qp = np.zeros(self.model.nq)
-        plain = ~self.circle
-        qp[self.idx_q[plain]] = q[plain]
-        qp[self.idx_q[self.circle]] = np.cos(q[self.circle])
-        qp[self.idx_q[self.circle] + 1] = np.sin(q[self.circle])
-        J = pin.computeFrameJacobian(
-            self.model, self.data, qp, self.arm.tip_id, pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
-        )
+        qp = self._pinocchio(np.asarray(q, dtype=float)[None])[0]
+        J = pin.computeFrameJacobian(self.model, self.data, qp, self.arm.tip_id, _WORLD)
         return np.reshape(J, (6, -1))[:, self.cols]
 
-    def residual(self, q: FloatArray, k: int, s: float) -> tuple[FloatArray, FloatArray]:
-        """Task error e (m,) against the target ``s`` of the way from sample ``k`` to ``k + 1``,
-        and the task Jacobian (m, n), at ``q``."""
-        J = self.jacobian6(q)
-        M = self.data.oMf[self.arm.tip_id]
-        p, R = self.path.target(k, s)
-        e6 = np.empty(6)
-        e6[:3] = p - M.translation
-        e6[3:] = pin.log3(R @ M.rotation.T) if self.turns else 0.0
-        return e6[self.rows], J[self.rows]
+    def residuals(
+        self, X: FloatArray, K: NDArray[np.intp], S: FloatArray
+    ) -> tuple[FloatArray, FloatArray]:
+        """Task errors e ``(C, m)`` against the targets ``S[c]`` of the way from samples
+        ``K[c]`` to ``K[c] + 1``, and task Jacobians ``(C, m, n)``, at configurations
+        ``X`` ``(C, n)`` (Pinocchio row by row)."""
+        E6 = np.zeros((X.shape[0], 6))
+        J6 = np.empty((X.shape[0], 6, self.model.nv))
+        tip = self.arm.tip_id
+        for c, qp in enumerate(self._pinocchio(X)):
+            J6[c] = pin.computeFrameJacobian(self.model, self.data, qp, tip, _WORLD)
+            M = self.data.oMf[tip]
+            p, R = self.path.target(int(K[c]), float(S[c]))
+            E6[c, :3] = p - M.translation
+            if self.turns:
+                E6[c, 3:] = pin.log3(R @ M.rotation.T)
+        return E6[:, self.rows], J6[:, self.rows][:, :, self.cols]
 
-    # ------------------------------------------------------------------ Newton
-    def _step(
-        self, q: FloatArray, e: FloatArray, J: FloatArray, free: BoolArray, unique: bool
-    ) -> tuple[FloatArray | None, str]:
-        """The minimum-norm Newton step of the free joints, the joints that would leave their
-        limits held at them (a redundant arm); ``None`` and the reason when there is none."""
-        active = free.copy()
-        dq = np.zeros_like(q)
-        r = e.copy()
-        while True:
-            A = J[:, active]
-            try:
-                if A.shape[1] >= A.shape[0]:
-                    d = A.T @ np.linalg.solve(A @ A.T, r)
-                else:
-                    d = np.linalg.solve(A.T @ A, A.T @ r)
-            except np.linalg.LinAlgError:
-                return None, "singular"
-            step = dq.copy()
-            step[active] = d
-            new = q + step
-            over = active & ((new < self.lower) | (new > self.upper))
-            if not np.any(over):
-                return step, ""
-            if unique:
-                return None, "joint limit"
-            held = np.clip(new, self.lower, self.upper) - q
-            dq[over] = held[over]
-            r = r - J[:, over] @ held[over]
-            active &= ~over
-            if np.count_nonzero(active) < J.shape[0]:
-                return None, "joint limit"
+    # ------------------------------------------------------------------ Newton, batched
+    def _steps(
+        self, X: FloatArray, E: FloatArray, J: FloatArray, free: BoolArray, unique: BoolArray
+    ) -> tuple[FloatArray, NDArray[np.int8]]:
+        """Minimum-norm Newton steps ``(C, n)`` of the free joints, the joints that would
+        leave their limits held at them (a redundant arm), and why a row has none (code)."""
+        m, n = J.shape[1:]
+        active, held, r = free.copy(), np.zeros_like(X), E.copy()
+        out, why = np.zeros_like(X), np.zeros(X.shape[0], dtype=np.int8)
+        todo = np.arange(X.shape[0])
+        while todo.size:
+            a = active[todo]
+            A = J[todo] * a[:, None, :]  # the held and locked columns zero
+            At = np.swapaxes(A, 1, 2)
+            wide = np.count_nonzero(a, axis=1) >= m
+            d, bad = np.zeros((todo.size, n)), np.zeros(todo.size, dtype=bool)
+            if np.any(wide):  # J_A^T (J_A J_A^T)^-1 r
+                y, bad[wide] = _solve(A[wide] @ At[wide], r[todo[wide]])
+                d[wide] = (At[wide] @ y[:, :, None])[:, :, 0]
+            if not np.all(wide):  # (J_A^T J_A)^-1 J_A^T r, the zero columns' block I
+                G = At[~wide] @ A[~wide] + np.eye(n) * ~a[~wide, None, :]
+                d[~wide], bad[~wide] = _solve(G, (At[~wide] @ r[todo[~wide], :, None])[:, :, 0])
+            step = np.where(a, d, held[todo])
+            new = X[todo] + step
+            over = a & ((new < self.lower) | (new > self.upper))
+            hit = np.any(over, axis=1)
+            why[todo[bad]] = _SINGULAR
+            why[todo[~bad & hit & unique[todo]]] = _LIMIT
+            fine = ~bad & ~hit
+            out[todo[fine]] = step[fine]
+            go = ~bad & hit & ~unique[todo]
+            t, ov = todo[go], over[go]
+            lift = (np.clip(new[go], self.lower, self.upper) - X[t]) * ov
+            held[t] += lift
+            r[t] -= (J[t] @ lift[:, :, None])[:, :, 0]
+            active[t] &= ~ov
+            few = np.count_nonzero(active[t], axis=1) < m
+            why[t[few]] = _LIMIT
+            todo = t[~few]
+        return out, why
 
-    def newton(
-        self, q: FloatArray, k: int, s: float, free: BoolArray, unique: bool
-    ) -> tuple[FloatArray, float, str]:
-        """Newton's method from ``q`` to the target ``s`` past sample ``k``: the configuration,
-        its task error and ``""``, or the last iterate, its error and why it failed."""
-        err = np.inf
+    def _newton(
+        self, X: FloatArray, K: NDArray[np.intp], S: FloatArray, free: BoolArray, unique: BoolArray
+    ) -> tuple[FloatArray, FloatArray, NDArray[np.int8]]:
+        """Newton's method from ``X`` ``(C, n)`` to the targets ``S`` past samples ``K``: the
+        iterates, their task errors and codes (0: converged; else why the row stopped)."""
+        X = X.copy()
+        err, why = np.full(X.shape[0], np.inf), np.zeros(X.shape[0], dtype=np.int8)
+        act = np.arange(X.shape[0])
         for _ in range(NEWTON_ITERATIONS):
-            e, J = self.residual(q, k, s)
-            err = float(np.max(np.abs(e)))
-            if err <= 0.01 * self.tol:
-                return q, err, ""
-            step, why = self._step(q, e, J, free, unique)
-            if step is None:
-                return q, err, why
-            if float(np.max(np.abs(step))) > MAX_JOINT_STEP:
-                return q, err, "no convergence"
-            q = q + step
-        e, _ = self.residual(q, k, s)
-        err = float(np.max(np.abs(e)))
-        return q, err, "" if err <= self.tol else "no convergence"
+            E, J = self.residuals(X[act], K[act], S[act])
+            err[act] = np.max(np.abs(E), axis=1)
+            go = err[act] > 0.01 * self.tol
+            act, E, J = act[go], E[go], J[go]
+            if not act.size:
+                return X, err, why
+            step, w = self._steps(X[act], E, J, free[act], unique[act])
+            w[(w == 0) & (np.max(np.abs(step), axis=1) > MAX_JOINT_STEP)] = _NO_CONVERGENCE
+            why[act] = w
+            X[act[w == 0]] += step[w == 0]
+            act = act[w == 0]
+        E, _ = self.residuals(X[act], K[act], S[act])
+        err[act] = np.max(np.abs(E), axis=1)
+        why[act] = np.where(err[act] <= self.tol, 0, _NO_CONVERGENCE)
+        return X, err, why
+
+    def _intervals(
+        self, X: FloatArray, K: NDArray[np.intp], free: BoolArray, unique: BoolArray
+    ) -> tuple[FloatArray, FloatArray, NDArray[np.int8]]:
+        """From ``X`` (near samples ``K``) to samples ``K + 1``, bringing a row's target nearer
+        on a failure and stepping out again on a success."""
+        X, s, h = X.copy(), np.zeros(K.shape), np.ones(K.shape)
+        err, why = np.zeros(K.shape), np.zeros(K.shape, dtype=np.int8)
+        todo = np.arange(K.size)
+        while todo.size:
+            h[todo] = np.minimum(h[todo], 1.0 - s[todo])
+            new, err[todo], why[todo] = self._newton(
+                X[todo], K[todo], s[todo] + h[todo], free[todo], unique[todo]
+            )
+            ok = why[todo] == 0
+            i, j = todo[ok], todo[~ok]
+            X[i], s[i], h[i] = new[ok], s[i] + h[i], 2.0 * h[i]
+            h[j] *= 0.5
+            todo = np.concatenate([i[s[i] < 1.0], j[h[j] >= MIN_SUBSTEP]])
+            todo.sort()
+        return X, err, why
 
     # ------------------------------------------------------------------ tracking
     def track(
@@ -209,51 +277,79 @@ class Tracker:
             stop: The last sample to reach.
             null_step: A joint step added before each sample (the planner's null-space step).
         """
-        end = self.path.samples - 1 if stop is None else stop
-        free = np.asarray(free, dtype=bool)
-        unique = self.non_redundant(q0, free)
-        out = [np.asarray(q0, dtype=float)]
-        q = out[0]
-        worst = 0.0
-        for k in range(start, end):
-            if null_step is not None:
-                _, J = self.residual(q, k, 0.0)
-                q = q + null_step(q, J, free, k)
-            elif len(out) > 1:  # predictor: the last step again, if Newton converges from it
-                guess = 2.0 * q - out[-2]
-                if np.all((guess >= self.lower) & (guess <= self.upper)):
-                    new, err, why = self.newton(guess, k, 1.0, free, unique)
-                    if not why and float(np.max(np.abs(new - q))) <= MAX_JOINT_STEP:
-                        worst = max(worst, err)
-                        out.append(new)
-                        q = new
-                        continue
-            q, err, why = self._interval(q, k, free, unique)
-            if why:
-                reason, detail = self._diagnose(why, q, k, free)
-                return Continuation(start, np.array(out), False, worst, reason, detail)
-            worst = max(worst, err)
-            out.append(q)
-        return Continuation(start, np.array(out), True, worst, "", "")
+        q = np.asarray(q0, dtype=float)[None]
+        f = np.asarray(free, dtype=bool)[None]
+        return self.track_many(q, [start], f, stop=stop, null_step=null_step)[0]
 
-    def _interval(
-        self, q: FloatArray, k: int, free: BoolArray, unique: bool
-    ) -> tuple[FloatArray, float, str]:
-        """From ``q`` (near sample ``k``) to sample ``k + 1``, bringing the target nearer on a
-        failure and stepping out again on a success."""
-        s, h = 0.0, 1.0
-        why = ""
-        err = 0.0
-        while s < 1.0:
-            h = min(h, 1.0 - s)
-            new, err, why = self.newton(q, k, s + h, free, unique)
-            if not why:
-                q, s, h = new, s + h, 2.0 * h
-                continue
-            h *= 0.5
-            if h < MIN_SUBSTEP:
-                return q, err, why
-        return q, err, ""
+    def track_many(
+        self,
+        Q0: FloatArray,
+        starts: Sequence[int] | NDArray[np.intp],
+        free: BoolArray,
+        *,
+        stop: int | None = None,
+        null_step: NullStep | None = None,
+    ) -> list[Continuation]:
+        """:meth:`track` for many starts at once, each row its own: row c follows the path
+        from ``Q0[c]`` at sample ``starts[c]`` moving the joints ``free[c]``.
+
+        Every pass advances each row still tracking by one sample (the predictor, then the
+        substeps, both batched over the rows); a row's arithmetic does not depend on the
+        others, so its continuation is the same whichever rows it is tracked with.
+
+        Args:
+            Q0: Configurations ``(C, n)`` [rad | m].
+            starts: The samples they are at ``(C,)``.
+            free: The joints that move ``(C, n)``.
+            stop, null_step: As :meth:`track`.
+        """
+        q = np.array(Q0, dtype=float, ndmin=2)
+        k = np.array(starts, dtype=np.intp)
+        free = np.broadcast_to(np.asarray(free, dtype=bool), q.shape)
+        end = self.path.samples - 1 if stop is None else stop
+        unique = np.array([self.non_redundant(a, b) for a, b in zip(q, free, strict=True)])
+        prev = np.full_like(q, np.nan)  # no predictor before the first step
+        worst, why = np.zeros(k.size), np.zeros(k.size, dtype=np.int8)
+        out: list[list[FloatArray]] = [[row.copy()] for row in q]
+        live = np.flatnonzero(k < end)
+        while live.size:
+            if null_step is not None:
+                _, J = self.residuals(q[live], k[live], np.zeros(live.size))
+                for j, c in enumerate(live):
+                    q[c] = q[c] + null_step(q[c], J[j], free[c], int(k[c]))
+            new, err = q[live].copy(), np.zeros(live.size)
+            ok = np.zeros(live.size, dtype=bool)
+            guess = 2.0 * q[live] - prev[live]  # the last step again
+            p = np.flatnonzero(np.all((guess >= self.lower) & (guess <= self.upper), axis=1))
+            if null_step is None and p.size:
+                c = live[p]
+                x, e, w = self._newton(guess[p], k[c], np.ones(p.size), free[c], unique[c])
+                good = (w == 0) & (np.max(np.abs(x - q[c]), axis=1) <= MAX_JOINT_STEP)
+                new[p[good]], err[p[good]], ok[p[good]] = x[good], e[good], True
+            rest = np.flatnonzero(~ok)
+            if rest.size:
+                c = live[rest]
+                new[rest], err[rest], why[c] = self._intervals(q[c], k[c], free[c], unique[c])
+                ok[rest] = why[c] == 0
+            q[live[~ok]] = new[~ok]  # where a row stopped
+            c = live[ok]
+            prev[c], q[c] = q[c], new[ok]
+            worst[c] = np.maximum(worst[c], err[ok])
+            for j in c:
+                out[j].append(q[j].copy())
+            k[c] += 1
+            live = c[k[c] < end]
+        result = []
+        for c in range(k.size):
+            reason, detail = ("", "")
+            if why[c]:
+                reason, detail = self._diagnose(_WHY[why[c]], q[c], int(k[c]), free[c])
+            result.append(
+                Continuation(
+                    int(starts[c]), np.array(out[c]), not why[c], float(worst[c]), reason, detail
+                )
+            )
+        return result
 
     def non_redundant(self, q: FloatArray, free: BoolArray) -> bool:
         """Whether the free joints' task Jacobian at ``q`` has no redundancy: no more columns

@@ -329,31 +329,38 @@ def _outside(p: _Problem, tracker: Tracker, F: tuple[int, ...], i: int) -> str:
     return ""
 
 
-def _entry(
-    p: _Problem, tracker: Tracker, F: tuple[int, ...], i: int
-) -> tuple[int, float, float, str]:
-    """(status, max error, deviation, reason) of set ``F`` locked at instant ``i``."""
-    if i == p.path.samples - 1:
-        return SURVIVABLE, 0.0, 0.0, ""
-    why = _outside(p, tracker, F, i)
-    if why:
-        return NOT_SURVIVABLE, math.nan, math.nan, why
-    free = np.ones(p.arm.n, dtype=bool)
-    free[list(F)] = False
-    c = tracker.track(p.trajectory.q[i], i, free)
-    if c.tracked:
-        dev = float(np.max(np.abs(c.q - p.trajectory.q[i:])))
-        return SURVIVABLE, c.max_error, dev, ""
-    if tracker.non_redundant(p.trajectory.q[i], free):
-        return NOT_SURVIVABLE, math.nan, math.nan, f"the unique continuation reaches {c.detail}"
-    return UNDECIDED, math.nan, math.nan, f"{c.reason}: {c.detail}"
-
-
-def _chunk(p: _Problem, task: tuple[int, tuple[int, ...]]) -> list[tuple[int, float, float, str]]:
-    """The entries of one failure set at some instants (what a worker runs)."""
-    s, instants = task
+def _chunk(
+    p: _Problem, entries: tuple[tuple[int, int], ...]
+) -> list[tuple[int, float, float, str]]:
+    """(status, max error, deviation, reason) of each (failure set, instant) entry: the
+    proofs first, then the tracker on the others, all at once (what a worker runs)."""
     tracker = Tracker(p.arm, p.path, p.tol)
-    return [_entry(p, tracker, p.sets[s], i) for i in instants]
+    out: list[tuple[int, float, float, str]] = []
+    rows: list[int] = []
+    for j, (s, i) in enumerate(entries):
+        why = "" if i == p.path.samples - 1 else _outside(p, tracker, p.sets[s], i)
+        out.append((NOT_SURVIVABLE, math.nan, math.nan, why) if why else (SURVIVABLE, 0.0, 0.0, ""))
+        if not why and i < p.path.samples - 1:
+            rows.append(j)
+    free = np.ones((len(rows), p.arm.n), dtype=bool)
+    for r, j in enumerate(rows):
+        free[r, list(p.sets[entries[j][0]])] = False
+    starts = [entries[j][1] for j in rows]
+    Q = p.trajectory.q
+    for r, (j, c) in enumerate(zip(rows, tracker.track_many(Q[starts], starts, free), strict=True)):
+        i = starts[r]
+        if c.tracked:
+            out[j] = (SURVIVABLE, c.max_error, float(np.max(np.abs(c.q - Q[i:]))), "")
+        elif tracker.non_redundant(Q[i], free[r]):
+            out[j] = (
+                NOT_SURVIVABLE,
+                math.nan,
+                math.nan,
+                f"the unique continuation reaches {c.detail}",
+            )
+        else:
+            out[j] = (UNDECIDED, math.nan, math.nan, f"{c.reason}: {c.detail}")
+    return out
 
 
 def check_trajectory(
@@ -419,14 +426,13 @@ def check_trajectory(
         )
     with resolve_execution(client, workers, scheduler, lazy=True) as ex:
         p = _problem(arm, traj, tk, int(failures), float(tol))
-        # in-process one chunk per set; on Dask about four per worker and set, each taking
-        # every g-th instant (early instants track longer paths: interleaving balances them)
-        groups = 1 if ex.kind == "in-process" else max(1, min(len(chosen), 4 * ex.n_workers))
+        # the entries of every set at every g-th instant: early instants track longer paths,
+        # so interleaving balances the chunks; two per worker (one in-process chunk of
+        # entries; the batch only speeds a row up, it never changes its result)
+        groups = min(len(chosen), 2 * ex.n_workers)
         tasks = [
-            (s, tuple(int(i) for i in chosen[g::groups]))
-            for s in range(len(p.sets))
+            tuple((s, int(i)) for i in chosen[g::groups] for s in range(len(p.sets)))
             for g in range(groups)
-            if chosen[g::groups].size
         ]
         parts = ex.map(
             _chunk,
@@ -434,7 +440,7 @@ def check_trajectory(
             shared=p,
             progress="trajectory check",
             show_progress=progress,
-            weights=[len(i) for _, i in tasks],
+            weights=[len(t) for t in tasks],
             unit="entry",
         )
     status = np.empty((len(p.sets), len(chosen)), dtype=np.int8)
@@ -442,8 +448,8 @@ def check_trajectory(
     dev = np.empty(status.shape)
     why = [[""] * len(chosen) for _ in p.sets]
     pos = {int(i): j for j, i in enumerate(chosen)}
-    for (s, inst), res in zip(tasks, parts, strict=True):
-        for i, (c, e, d, r) in zip(inst, res, strict=True):
+    for entries, res in zip(tasks, parts, strict=True):
+        for (s, i), (c, e, d, r) in zip(entries, res, strict=True):
             j = pos[i]
             status[s, j], err[s, j], dev[s, j], why[s][j] = c, e, d, r
     names = tuple(tuple(arm.joint_names[j] for j in s) for s in p.sets)
