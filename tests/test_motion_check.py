@@ -103,6 +103,35 @@ def test_planar_3r_tracker_alone_agrees_with_the_annuli(r3):
             assert np.all(c.q[:, k] == Q[i, k])  # the locked joint never moves
 
 
+@pytest.mark.parametrize("name", ["r3", "panda"])
+def test_a_continuation_does_not_depend_on_the_rows_tracked_with_it(name, r3):
+    # the check tracks many (set, instant) rows at once and splits them into chunks by the
+    # worker count: each row must come out bitwise the same as when tracked alone
+    if name == "r3":
+        arm, (t, Q), task = r3, _motion(32), "vx,vy"
+    else:
+        arm, task = ftpin.Arm.from_example("panda"), "position"
+        t = np.linspace(0.0, 1.0, 40)
+        Q = arm.q_ref + np.sin(np.pi * t[:, None] * np.arange(1, 8) / 3) * 0.6
+        Q = np.clip(Q, arm.lower + 0.01, arm.upper - 0.01)
+    tracker = Tracker(arm, ToolPath.traced(arm, Trajectory.of(arm, Q, t), task))
+    rows = [(k, i) for k in range(arm.n) for i in (0, 5, 13, 22)]
+    free = np.ones((len(rows), arm.n), dtype=bool)
+    for r, (k, _) in enumerate(rows):
+        free[r, k] = False
+    starts = [i for _, i in rows]
+    together = tracker.track_many(Q[starts], starts, free, reference=Q)
+    alone = [
+        tracker.track_many(Q[[i]], [i], free[[r]], reference=Q)[0] for r, i in enumerate(starts)
+    ]
+    assert {c.tracked for c in together} == {True, False}  # both kinds of rows compared
+    for a, b in zip(together, alone, strict=True):
+        assert np.array_equal(a.q, b.q) and a.tracked == b.tracked and a.detail == b.detail
+        assert (a.max_error, a.deviation) == (b.max_error, b.deviation)
+        if a.tracked:  # the deviation is that of the configurations kept
+            assert a.deviation == np.max(np.abs(a.q - Q[a.start :]))
+
+
 def test_2r_locked_joint_follows_the_unique_continuation(r2):
     # only joint 2 moves: locking joint 1 leaves the same motion (deviation 0); locking
     # joint 2 leaves joint 1, which keeps |p| fixed while the path changes it: never survivable

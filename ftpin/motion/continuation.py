@@ -80,9 +80,12 @@ class Continuation:
     Attributes:
         start: The sample it starts at.
         q: Configurations at samples ``start .. start + len(q) - 1``, shape ``(K, n)``
-            [rad | m]; the last one is where it stopped when not :attr:`tracked`.
+            [rad | m]; the last one is where it stopped when not :attr:`tracked` (only that
+            one, ``(1, n)``, when tracked without keeping the motion).
         tracked: Whether it reached the path's last sample.
         max_error: Largest task error at the samples it reached [m | rad].
+        deviation: Largest change of a joint from a reference motion at the samples it
+            reached [rad | m] (NaN without a reference).
         reason: Why it stopped: ``""`` (tracked), ``"joint limit"``, ``"singular"``, ``"off the
             path"`` (fewer free joints than task rows) or ``"no convergence"``.
         detail: One line on where and why it stopped.
@@ -92,6 +95,7 @@ class Continuation:
     q: FloatArray
     tracked: bool
     max_error: float
+    deviation: float
     reason: str
     detail: str
 
@@ -156,19 +160,20 @@ class Tracker:
         self, X: FloatArray, K: NDArray[np.intp], S: FloatArray
     ) -> tuple[FloatArray, FloatArray]:
         """Task errors e ``(C, m)`` against the targets ``S[c]`` of the way from samples
-        ``K[c]`` to ``K[c] + 1``, and task Jacobians ``(C, m, n)``, at configurations
-        ``X`` ``(C, n)`` (Pinocchio row by row)."""
+        ``K[c]`` to ``K[c] + 1`` (:meth:`ToolPath.target`), and task Jacobians ``(C, m, n)``,
+        at configurations ``X`` ``(C, n)`` (Pinocchio row by row)."""
         E6 = np.zeros((X.shape[0], 6))
         J6 = np.empty((X.shape[0], 6, self.model.nv))
-        tip = self.arm.tip_id
+        tip, frames = self.arm.tip_id, self.data.oMf
         for c, qp in enumerate(self._pinocchio(X)):
             J6[c] = pin.computeFrameJacobian(self.model, self.data, qp, tip, _WORLD)
-            M = self.data.oMf[tip]
-            p, R = self.path.target(int(K[c]), float(S[c]))
-            E6[c, :3] = p - M.translation
+            M = frames[tip]
+            E6[c, :3] = M.translation
             if self.turns:
-                E6[c, 3:] = pin.log3(R @ M.rotation.T)
-        return E6[:, self.rows], J6[:, self.rows][:, :, self.cols]
+                E6[c, 3:] = pin.log3(self.path.target(int(K[c]), float(S[c]))[1] @ M.rotation.T)
+        P, s = self.path.positions, S[:, None]
+        E6[:, :3] = (1.0 - s) * P[K] + s * P[np.minimum(K + 1, len(P) - 1)] - E6[:, :3]
+        return E6[:, self.rows], J6[:, self.rows[:, None], self.cols]
 
     # ------------------------------------------------------------------ Newton, batched
     def _steps(
@@ -177,38 +182,42 @@ class Tracker:
         """Minimum-norm Newton steps ``(C, n)`` of the free joints, the joints that would
         leave their limits held at them (a redundant arm), and why a row has none (code)."""
         m, n = J.shape[1:]
-        active, held, r = free.copy(), np.zeros_like(X), E.copy()
         out, why = np.zeros_like(X), np.zeros(X.shape[0], dtype=np.int8)
-        todo = np.arange(X.shape[0])
-        while todo.size:
-            a = active[todo]
-            A = J[todo] * a[:, None, :]  # the held and locked columns zero
+        rows, a, held, r = np.arange(X.shape[0]), free, np.zeros_like(X), E
+        while rows.size:  # X, J, unique, a (the active joints), held, r of these rows
+            A = J * a[:, None, :]  # the held and locked columns zero
             At = np.swapaxes(A, 1, 2)
-            wide = np.count_nonzero(a, axis=1) >= m
-            d, bad = np.zeros((todo.size, n)), np.zeros(todo.size, dtype=bool)
-            if np.any(wide):  # J_A^T (J_A J_A^T)^-1 r
-                y, bad[wide] = _solve(A[wide] @ At[wide], r[todo[wide]])
-                d[wide] = (At[wide] @ y[:, :, None])[:, :, 0]
-            if not np.all(wide):  # (J_A^T J_A)^-1 J_A^T r, the zero columns' block I
+            wide = a.sum(1) >= m
+            if wide.all():  # J_A^T (J_A J_A^T)^-1 r
+                y, bad = _solve(A @ At, r)
+                d = (At @ y[:, :, None])[:, :, 0]
+            else:
+                d, bad = np.zeros_like(X), np.zeros(rows.size, dtype=bool)
+                if wide.any():
+                    y, bad[wide] = _solve(A[wide] @ At[wide], r[wide])
+                    d[wide] = (At[wide] @ y[:, :, None])[:, :, 0]
+                # (J_A^T J_A)^-1 J_A^T r, the block of the zero columns I
                 G = At[~wide] @ A[~wide] + np.eye(n) * ~a[~wide, None, :]
-                d[~wide], bad[~wide] = _solve(G, (At[~wide] @ r[todo[~wide], :, None])[:, :, 0])
-            step = np.where(a, d, held[todo])
-            new = X[todo] + step
+                d[~wide], bad[~wide] = _solve(G, (At[~wide] @ r[~wide, :, None])[:, :, 0])
+            step = np.where(a, d, held)
+            new = X + step
             over = a & ((new < self.lower) | (new > self.upper))
-            hit = np.any(over, axis=1)
-            why[todo[bad]] = _SINGULAR
-            why[todo[~bad & hit & unique[todo]]] = _LIMIT
+            hit = over.any(1)
             fine = ~bad & ~hit
-            out[todo[fine]] = step[fine]
-            go = ~bad & hit & ~unique[todo]
-            t, ov = todo[go], over[go]
-            lift = (np.clip(new[go], self.lower, self.upper) - X[t]) * ov
-            held[t] += lift
-            r[t] -= (J[t] @ lift[:, :, None])[:, :, 0]
-            active[t] &= ~ov
-            few = np.count_nonzero(active[t], axis=1) < m
-            why[t[few]] = _LIMIT
-            todo = t[~few]
+            out[rows[fine]] = step[fine]
+            if fine.all():
+                break
+            why[rows[bad]] = _SINGULAR
+            why[rows[~bad & hit & unique]] = _LIMIT
+            go = ~bad & hit & ~unique
+            lift = (np.clip(new[go], self.lower, self.upper) - X[go]) * over[go]
+            a, held = a[go] & ~over[go], held[go] + lift
+            r = r[go] - (J[go] @ lift[:, :, None])[:, :, 0]
+            rows, X, J, unique = rows[go], X[go], J[go], unique[go]
+            few = a.sum(1) < m
+            why[rows[few]] = _LIMIT
+            keep = ~few
+            rows, X, J, unique, a, held, r = (v[keep] for v in (rows, X, J, unique, a, held, r))
         return out, why
 
     def _newton(
@@ -221,18 +230,18 @@ class Tracker:
         act = np.arange(X.shape[0])
         for _ in range(NEWTON_ITERATIONS):
             E, J = self.residuals(X[act], K[act], S[act])
-            err[act] = np.max(np.abs(E), axis=1)
+            err[act] = np.abs(E).max(1)
             go = err[act] > 0.01 * self.tol
             act, E, J = act[go], E[go], J[go]
             if not act.size:
                 return X, err, why
             step, w = self._steps(X[act], E, J, free[act], unique[act])
-            w[(w == 0) & (np.max(np.abs(step), axis=1) > MAX_JOINT_STEP)] = _NO_CONVERGENCE
+            w[(w == 0) & (np.abs(step).max(1) > MAX_JOINT_STEP)] = _NO_CONVERGENCE
             why[act] = w
             X[act[w == 0]] += step[w == 0]
             act = act[w == 0]
         E, _ = self.residuals(X[act], K[act], S[act])
-        err[act] = np.max(np.abs(E), axis=1)
+        err[act] = np.abs(E).max(1)
         why[act] = np.where(err[act] <= self.tol, 0, _NO_CONVERGENCE)
         return X, err, why
 
@@ -289,6 +298,8 @@ class Tracker:
         *,
         stop: int | None = None,
         null_step: NullStep | None = None,
+        reference: FloatArray | None = None,
+        keep: bool = True,
     ) -> list[Continuation]:
         """:meth:`track` for many starts at once, each row its own: row c follows the path
         from ``Q0[c]`` at sample ``starts[c]`` moving the joints ``free[c]``.
@@ -302,6 +313,8 @@ class Tracker:
             starts: The samples they are at ``(C,)``.
             free: The joints that move ``(C, n)``.
             stop, null_step: As :meth:`track`.
+            reference: A motion ``(S, n)`` the deviations are measured from (the planned one).
+            keep: Keep every configuration reached (else only the last: memory O(C n)).
         """
         q = np.array(Q0, dtype=float, ndmin=2)
         k = np.array(starts, dtype=np.intp)
@@ -310,6 +323,7 @@ class Tracker:
         unique = np.array([self.non_redundant(a, b) for a, b in zip(q, free, strict=True)])
         prev = np.full_like(q, np.nan)  # no predictor before the first step
         worst, why = np.zeros(k.size), np.zeros(k.size, dtype=np.int8)
+        dev = np.full(k.size, np.nan) if reference is None else np.abs(q - reference[k]).max(1)
         out: list[list[FloatArray]] = [[row.copy()] for row in q]
         live = np.flatnonzero(k < end)
         while live.size:
@@ -335,18 +349,21 @@ class Tracker:
             c = live[ok]
             prev[c], q[c] = q[c], new[ok]
             worst[c] = np.maximum(worst[c], err[ok])
-            for j in c:
-                out[j].append(q[j].copy())
             k[c] += 1
+            if reference is not None:
+                dev[c] = np.maximum(dev[c], np.abs(q[c] - reference[k[c]]).max(1))
+            for j in c if keep else ():
+                out[j].append(q[j].copy())
             live = c[k[c] < end]
         result = []
         for c in range(k.size):
             reason, detail = ("", "")
             if why[c]:
                 reason, detail = self._diagnose(_WHY[why[c]], q[c], int(k[c]), free[c])
+            path = np.array(out[c] if keep else q[c : c + 1])
             result.append(
                 Continuation(
-                    int(starts[c]), np.array(out[c]), not why[c], float(worst[c]), reason, detail
+                    int(starts[c]), path, not why[c], float(worst[c]), float(dev[c]), reason, detail
                 )
             )
         return result

@@ -347,10 +347,11 @@ def _chunk(
         free[r, list(p.sets[entries[j][0]])] = False
     starts = [entries[j][1] for j in rows]
     Q = p.trajectory.q
-    for r, (j, c) in enumerate(zip(rows, tracker.track_many(Q[starts], starts, free), strict=True)):
+    cont = tracker.track_many(Q[starts], starts, free, reference=Q, keep=False)
+    for r, (j, c) in enumerate(zip(rows, cont, strict=True)):
         i = starts[r]
         if c.tracked:
-            out[j] = (SURVIVABLE, c.max_error, float(np.max(np.abs(c.q - Q[i:]))), "")
+            out[j] = (SURVIVABLE, c.max_error, c.deviation, "")
         elif tracker.non_redundant(Q[i], free[r]):
             out[j] = (
                 NOT_SURVIVABLE,
@@ -426,10 +427,10 @@ def check_trajectory(
         )
     with resolve_execution(client, workers, scheduler, lazy=True) as ex:
         p = _problem(arm, traj, tk, int(failures), float(tol))
-        # the entries of every set at every g-th instant: early instants track longer paths,
-        # so interleaving balances the chunks; two per worker (one in-process chunk of
-        # entries; the batch only speeds a row up, it never changes its result)
-        groups = min(len(chosen), 2 * ex.n_workers)
+        # one chunk per worker, of the entries of every set at every g-th instant (early
+        # instants track longer paths: interleaving balances the chunks); a batch only speeds
+        # its rows up, never changes their results (Tracker.track_many)
+        groups = min(len(chosen), ex.n_workers)
         tasks = [
             tuple((s, int(i)) for i in chosen[g::groups] for s in range(len(p.sets)))
             for g in range(groups)
