@@ -2,13 +2,19 @@
 
 (a) ``ftpin.motion.check_trajectory`` on the Panda, position task, a 500-sample trajectory,
     every single locked joint at 100 instants: in this process, and on a LocalCluster of 2
-    worker processes (started once, outside the timing); the results must be identical; the
-    speed-up is (in-process) / (2 workers), both medians of ``--repeat`` interleaved rounds.
+    worker processes (started once and warmed up by one run, outside the timing); the results
+    must be identical. Each round times both, interleaved: the wall time, and the CPU time of
+    this process and of each worker (``time.process_time`` on the workers, before and after).
+    Two speed-ups per round: the wall ratio, and the CPU ratio (in-process CPU) / (this
+    process's CPU + the busiest worker's CPU), the wall ratio of a machine where every process
+    has a core of its own.
 (b) ``ftpin.pink.FaultToleranceTask.evaluate`` (the measure and its gradient, f = 1) on the
     full Panda model: the median, 10th and 90th percentiles of 2000 calls, per measure.
 
-The load average before and after is printed: the machine is shared, so a ratio measured
-under load is a ratio of two equally loaded runs, not of idle ones.
+The machine is shared: the load average before and after is printed, and the CPU share this
+session gets with one busy process and with two (Linux's autogroup scheduler shares the CPU
+between sessions first, so two processes of one session may get no more CPU than one: then
+no wall speed-up is possible, whatever the work split).
 
 Run:  python3 benchmarks/bench_motion.py            (a few minutes)
       python3 benchmarks/bench_motion.py --quick    (100 samples, 20 instants, no Dask)
@@ -17,8 +23,11 @@ Run:  python3 benchmarks/bench_motion.py            (a few minutes)
 from __future__ import annotations
 
 import argparse
+import multiprocessing
 import os
 import time
+from pathlib import Path
+from typing import Any
 
 import numpy as np
 
@@ -35,27 +44,64 @@ def trajectory(arm: ftpin.Arm, samples: int) -> tuple[np.ndarray, np.ndarray]:
     return np.linspace(0.0, 5.0, samples), np.clip(Q, arm.lower + 0.01, arm.upper - 0.01)
 
 
+def _spin(seconds: float, out: Any) -> None:
+    t0 = time.perf_counter()
+    c0 = time.process_time()
+    while time.perf_counter() - t0 < seconds:
+        pass
+    out.put(time.process_time() - c0)
+
+
+def cpu_share(seconds: float = 2.0) -> None:
+    """The CPU one and two busy processes of this session get in ``seconds`` of wall time."""
+    ctx = multiprocessing.get_context("spawn")
+    for n in (1, 2):
+        q = ctx.Queue()
+        procs = [ctx.Process(target=_spin, args=(seconds, q)) for _ in range(n)]
+        for p in procs:
+            p.start()
+        for p in procs:
+            p.join()
+        got = [q.get() for _ in procs]
+        print(
+            f"  {n} busy process(es) for {seconds:g} s: {sum(got):.2f} s of CPU in all "
+            f"({', '.join(f'{g:.2f}' for g in got)} each)"
+        )
+
+
 def bench_check(arm: ftpin.Arm, samples: int, instants: int, repeat: int, dask: bool) -> None:
     t, Q = trajectory(arm, samples)
-    times: dict[str, list[float]] = {"in-process": [], "2 workers": []}
+    rows: list[dict[str, float]] = []
     ref = None
     ex = resolve_execution(workers=2) if dask else None
+
+    def run(client: Any) -> tuple[Any, float, float]:
+        c0, t0 = time.process_time(), time.perf_counter()
+        res = check_trajectory(
+            arm, Q, t, task="position", instants=instants, client=client, progress=False
+        )
+        return res, time.perf_counter() - t0, time.process_time() - c0
+
     try:
+        if ex is not None:
+            run(ex)  # warm-up: the workers' first chunk unpickles the arm and fills caches
         for _ in range(repeat):
-            t0 = time.perf_counter()
-            here = check_trajectory(arm, Q, t, task="position", instants=instants, progress=False)
-            times["in-process"].append(time.perf_counter() - t0)
+            here, wall, cpu = run(None)
+            row = {"wall": wall, "cpu": cpu}
             ref = here if ref is None else ref
             if ex is not None:
-                t0 = time.perf_counter()
-                there = check_trajectory(
-                    arm, Q, t, task="position", instants=instants, client=ex, progress=False
-                )
-                times["2 workers"].append(time.perf_counter() - t0)
-                same = np.array_equal(there.status, here.status) and np.array_equal(
-                    there.max_error, here.max_error, equal_nan=True
+                w0 = ex.client.run(time.process_time)
+                there, row["dask wall"], row["driver cpu"] = run(ex)
+                w1 = ex.client.run(time.process_time)
+                row["worker cpu"] = max(w1[k] - w0[k] for k in w0)
+                row["workers cpu"] = sum(w1[k] - w0[k] for k in w0)
+                same = (
+                    np.array_equal(there.status, here.status)
+                    and np.array_equal(there.max_error, here.max_error, equal_nan=True)
+                    and np.array_equal(there.deviation, here.deviation, equal_nan=True)
                 )
                 print(f"  identical results on 2 workers: {same}")
+            rows.append(row)
     finally:
         if ex is not None:
             ex.close()
@@ -65,17 +111,25 @@ def bench_check(arm: ftpin.Arm, samples: int, instants: int, repeat: int, dask: 
         f"check: Panda, position, {samples} samples, 7 single failures x {instants} instants: "
         f"{counts[0]} survivable, {counts[1]} not, {counts[2]} undecided"
     )
-    for k, v in times.items():
-        if v:
-            print(
-                f"  {k}: median {np.median(v):.2f} s "
-                f"(min {min(v):.2f}, max {max(v):.2f}, n={len(v)})"
-            )
-    if times["2 workers"]:
-        ratios = np.array(times["in-process"]) / np.array(times["2 workers"])
+
+    def line(label: str, v: list[float], unit: str = "s") -> None:
         print(
-            f"  speed-up on 2 workers: median {np.median(ratios):.2f}x "
-            f"(rounds: {', '.join(f'{r:.2f}' for r in ratios)})"
+            f"  {label}: median {np.median(v):.2f} {unit} "
+            f"(min {min(v):.2f}, max {max(v):.2f}, n={len(v)})"
+        )
+
+    line("in-process wall", [r["wall"] for r in rows])
+    line("in-process CPU", [r["cpu"] for r in rows])
+    if ex is not None:
+        line("2 workers wall", [r["dask wall"] for r in rows])
+        line("2 workers CPU, this process", [r["driver cpu"] for r in rows])
+        line("2 workers CPU, the busiest worker", [r["worker cpu"] for r in rows])
+        line("2 workers CPU, both workers", [r["workers cpu"] for r in rows])
+        line("speed-up on 2 workers, wall", [r["wall"] / r["dask wall"] for r in rows], "x")
+        line(
+            "speed-up on 2 workers, CPU (a core each)",
+            [r["cpu"] / (r["driver cpu"] + r["worker cpu"]) for r in rows],
+            "x",
         )
 
 
@@ -108,6 +162,9 @@ def main() -> None:
     ap.add_argument("--repeat", type=int, default=3)
     a = ap.parse_args()
     print(f"load average before: {os.getloadavg()}")
+    group = Path("/proc/self/autogroup")
+    print(f"CPU share of this session ({group.read_text().strip() if group.exists() else '-'}):")
+    cpu_share()
     arm = ftpin.Arm.from_example("panda")
     if a.quick:
         bench_check(arm, 100, 20, 1, dask=False)

@@ -109,3 +109,31 @@ def test_singular_jacobian_gives_zero_and_no_gradient(panda):
         assert M.value == 0.0 and M.smooth == 0.0 and not np.any(M.gradient)
     with pytest.raises(ftpin.FtpinError, match="unknown measure 'size'"):
         measure_gradient(J6, range(6), "size", 1)
+
+
+@pytest.mark.parametrize("measure", ["relative", "sigma"])
+def test_at_an_intolerant_posture_the_gradient_is_a_one_sided_ascent(measure, panda):
+    # the reference posture is planar (q1 = q3 = q5 = 0): joints 2, 4, 6 are parallel and
+    # fault-intolerant for the spatial task, so the worst case is 0 and not differentiable;
+    # the gradient returned is c d, the worst case growing as c t along t d
+    q = panda.q_ref
+    J6 = panda.jacobian(q)
+    M = measure_gradient(J6, range(6), measure, 1)
+    zero = np.flatnonzero(measure_values(J6, measure, 1) == 0.0)  # ftpin.indices' tolerances
+    assert zero.tolist() == [1, 3, 5] and np.flatnonzero(M.values == 0.0).tolist() == [1, 3, 5]
+    c = np.linalg.norm(M.gradient)
+    d = M.gradient / c
+    assert M.value == 0.0 and c > 0.02
+
+    def worst(x):
+        return measure_values(panda.jacobian(x), measure, 1).min()
+
+    for h in (1e-3, 1e-4):  # one-sided differences: rho_S ~ c t, both ways along d
+        assert worst(q + h * d) / h == pytest.approx(c, rel=1e-3)
+        assert worst(q - h * d) / h == pytest.approx(c, rel=1e-3)
+    # no better direction among random ones, by one-sided differences
+    u = np.random.default_rng(3).normal(size=(2000, 7))
+    u /= np.linalg.norm(u, axis=1, keepdims=True)
+    h = 1e-4
+    best = max(worst(q + h * e) / h for e in u)
+    assert best <= 1.001 * c

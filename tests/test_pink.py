@@ -52,31 +52,41 @@ def test_jacobian_is_the_derivative_of_the_smooth_measure(model, measure, task):
         assert ft.compute_error(conf).tolist() == [-0.1]
 
 
+def _solve(model, start, measure="relative", with_ft=True, steps=150):
+    """(measure before, after, tool drift [m]) of pink.solve_ik holding the tool from start."""
+    conf = _configuration(model, start)
+    ee = FrameTask(TIP, position_cost=1.0, orientation_cost=1.0)
+    ee.set_target(conf.get_transform_frame_to_world(TIP))
+    post = PostureTask(cost=1e-3)
+    post.set_target(conf.q)
+    ft = FaultToleranceTask(TIP, failures=1, measure=measure, rate=0.01, cost=0.1)
+    tasks = [ee, post, ft] if with_ft else [ee, post]
+    before = ft.measure(conf)
+    for _ in range(steps):
+        v = pink.solve_ik(conf, tasks, dt=0.01, solver="daqp")
+        conf.integrate_inplace(v, 0.01)
+    err = np.linalg.norm(
+        conf.get_transform_frame_to_world(TIP).translation
+        - ee.transform_target_to_world.translation
+    )
+    return before, ft.measure(conf), float(err)
+
+
 def test_solve_ik_with_a_frame_task_raises_the_fault_tolerance(model):
     start = np.array([0.3, -0.4, 0.2, -2.0, 0.1, 1.8, 0.5])
-
-    def run(with_ft: bool) -> tuple[float, float, float]:
-        conf = _configuration(model, start)
-        ee = FrameTask(TIP, position_cost=1.0, orientation_cost=1.0)
-        ee.set_target(conf.get_transform_frame_to_world(TIP))
-        post = PostureTask(cost=1e-3)
-        post.set_target(conf.q)
-        ft = FaultToleranceTask(TIP, failures=1, measure="relative", rate=0.01, cost=0.1)
-        tasks = [ee, post, ft] if with_ft else [ee, post]
-        before = ft.measure(conf)
-        for _ in range(150):
-            v = pink.solve_ik(conf, tasks, dt=0.01, solver="daqp")
-            conf.integrate_inplace(v, 0.01)
-        err = np.linalg.norm(
-            conf.get_transform_frame_to_world(TIP).translation
-            - ee.transform_target_to_world.translation
-        )
-        return before, ft.measure(conf), float(err)
-
-    before, after, err = run(True)
-    _, plain, _ = run(False)
+    before, after, err = _solve(model, start)
+    _, plain, _ = _solve(model, start, with_ft=False)
     assert after > before + 0.04 and after > plain + 0.04  # 0.006 -> 0.063 measured
     assert err < 1e-3  # the frame task holds the tool while the arm moves in its null space
+
+
+@pytest.mark.parametrize("measure", ["relative", "sigma"])
+def test_the_task_leaves_a_fault_intolerant_posture(model, measure):
+    # at the Panda's planar reference posture three joints are fault-intolerant (measure 0,
+    # not differentiable): the one-sided ascent direction moves the arm off it
+    start = ftpin.Arm.from_example("panda").q_ref
+    before, after, err = _solve(model, start, measure, steps=50)
+    assert before == 0.0 and after > 0.01 and err < 1e-3
 
 
 def test_bad_frame_and_failures(model):

@@ -103,10 +103,11 @@ class Continuation:
 def _solve(A: FloatArray, b: FloatArray) -> tuple[FloatArray, BoolArray]:
     """x with A[c] x[c] = b[c] for a stack ``A`` (C, k, k), ``b`` (C, k), and which A[c] are
     singular (their x[c] = 0); LAPACK solves each matrix alone, so x[c] depends on A[c] only."""
+    bad = np.zeros(b.shape[0], dtype=bool)
     try:
-        return np.linalg.solve(A, b[:, :, None])[:, :, 0], np.zeros(b.shape[0], dtype=bool)
+        return np.linalg.solve(A, b[:, :, None])[:, :, 0].astype(float, copy=False), bad
     except np.linalg.LinAlgError:
-        x, bad = np.zeros_like(b), np.zeros(b.shape[0], dtype=bool)
+        x = np.zeros_like(b)
         for c in range(b.shape[0]):
             try:
                 x[c] = np.linalg.solve(A[c], b[c])
@@ -317,7 +318,8 @@ class Tracker:
             keep: Keep every configuration reached (else only the last: memory O(C n)).
         """
         q = np.array(Q0, dtype=float, ndmin=2)
-        k = np.array(starts, dtype=np.intp)
+        first = np.array(starts, dtype=np.intp)
+        k = first.copy()
         free = np.broadcast_to(np.asarray(free, dtype=bool), q.shape)
         end = self.path.samples - 1 if stop is None else stop
         unique = np.array([self.non_redundant(a, b) for a, b in zip(q, free, strict=True)])
@@ -329,8 +331,8 @@ class Tracker:
         while live.size:
             if null_step is not None:
                 _, J = self.residuals(q[live], k[live], np.zeros(live.size))
-                for j, c in enumerate(live):
-                    q[c] = q[c] + null_step(q[c], J[j], free[c], int(k[c]))
+                for j, row in enumerate(live):
+                    q[row] = q[row] + null_step(q[row], J[j], free[row], int(k[row]))
             new, err = q[live].copy(), np.zeros(live.size)
             ok = np.zeros(live.size, dtype=bool)
             guess = 2.0 * q[live] - prev[live]  # the last step again
@@ -356,14 +358,15 @@ class Tracker:
                 out[j].append(q[j].copy())
             live = c[k[c] < end]
         result = []
-        for c in range(k.size):
+        for r in range(k.size):
             reason, detail = ("", "")
-            if why[c]:
-                reason, detail = self._diagnose(_WHY[why[c]], q[c], int(k[c]), free[c])
-            path = np.array(out[c] if keep else q[c : c + 1])
+            if why[r]:
+                reason, detail = self._diagnose(_WHY[why[r]], q[r], int(k[r]), free[r])
+            path = np.array(out[r] if keep else q[r : r + 1])
+            tracked = not why[r]
             result.append(
                 Continuation(
-                    int(starts[c]), path, not why[c], float(worst[c]), float(dev[c]), reason, detail
+                    int(first[r]), path, tracked, float(worst[r]), float(dev[r]), reason, detail
                 )
             )
         return result

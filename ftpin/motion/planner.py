@@ -158,8 +158,6 @@ def _null_stepper(
 
     def step(q: FloatArray, J: FloatArray, free: NDArray[np.bool_], k: int) -> FloatArray:
         M = measure_gradient(tracker.jacobian6(q), rows, measure, failures)
-        if M.smooth <= 0.0:
-            return np.zeros_like(q)
         Jf = J[:, free]
         g = M.gradient[free]
         d = g - Jf.T @ np.linalg.solve(Jf @ Jf.T, Jf @ g)  # P_N g of the free joints
