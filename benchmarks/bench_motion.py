@@ -7,7 +7,9 @@
     this process and of each worker (``time.process_time`` on the workers, before and after).
     Two speed-ups per round: the wall ratio, and the CPU ratio (in-process CPU) / (this
     process's CPU + the busiest worker's CPU), the wall ratio of a machine where every process
-    has a core of its own.
+    has a core of its own; and that ratio again without the CPU the processes spend idle
+    (measured once, per second of wall time) over the Dask run's wall time, which the load
+    stretches several times.
 (b) ``ftpin.pink.FaultToleranceTask.evaluate`` (the measure and its gradient, f = 1) on the
     full Panda model: the median, 10th and 90th percentiles of 2000 calls, per measure.
 
@@ -69,6 +71,14 @@ def cpu_share(seconds: float = 2.0) -> None:
         )
 
 
+def _idle_rates(ex: Any, seconds: float = 5.0) -> tuple[float, float]:
+    """CPU per second of wall time of this process and of the busiest worker, idle."""
+    w0, c0, t0 = ex.client.run(time.process_time), time.process_time(), time.perf_counter()
+    time.sleep(seconds)
+    w1, c1, t1 = ex.client.run(time.process_time), time.process_time(), time.perf_counter()
+    return (c1 - c0) / (t1 - t0), max(w1[k] - w0[k] for k in w0) / (t1 - t0)
+
+
 def bench_check(arm: ftpin.Arm, samples: int, instants: int, repeat: int, dask: bool) -> None:
     t, Q = trajectory(arm, samples)
     rows: list[dict[str, float]] = []
@@ -85,6 +95,11 @@ def bench_check(arm: ftpin.Arm, samples: int, instants: int, repeat: int, dask: 
     try:
         if ex is not None:
             run(ex)  # warm-up: the workers' first chunk unpickles the arm and fills caches
+            idle = _idle_rates(ex)
+            print(
+                f"  idle CPU per second of wall time: this process {1e3 * idle[0]:.1f} ms, "
+                f"a worker {1e3 * idle[1]:.1f} ms (heartbeats, monitors)"
+            )
         for _ in range(repeat):
             here, wall, cpu = run(None)
             row = {"wall": wall, "cpu": cpu}
@@ -95,6 +110,9 @@ def bench_check(arm: ftpin.Arm, samples: int, instants: int, repeat: int, dask: 
                 w1 = ex.client.run(time.process_time)
                 row["worker cpu"] = max(w1[k] - w0[k] for k in w0)
                 row["workers cpu"] = sum(w1[k] - w0[k] for k in w0)
+                row["busy"] = (
+                    row["driver cpu"] + row["worker cpu"] - (idle[0] + idle[1]) * row["dask wall"]
+                )
                 same = (
                     np.array_equal(there.status, here.status)
                     and np.array_equal(there.max_error, here.max_error, equal_nan=True)
@@ -129,6 +147,11 @@ def bench_check(arm: ftpin.Arm, samples: int, instants: int, repeat: int, dask: 
         line(
             "speed-up on 2 workers, CPU (a core each)",
             [r["cpu"] / (r["driver cpu"] + r["worker cpu"]) for r in rows],
+            "x",
+        )
+        line(
+            "the same without the idle CPU that the stretched wall time adds",
+            [r["cpu"] / r["busy"] for r in rows],
             "x",
         )
 

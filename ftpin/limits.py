@@ -246,10 +246,10 @@ joints as text."""
 
 MAX_CHECK_STEPS = 2_000_000
 """Path samples one trajectory check tracks: failure sets x instants x the samples after each
-instant [samples]. One tracked sample of the Panda is two to four Newton steps, each a
-Pinocchio Jacobian and a small solve from Python: 1.2 ms were measured on the shared 2-core
-development machine under a load average of 12 (idle not measured), so the bound is tens of
-minutes there; check fewer instants (``instants=``) or a shorter trajectory."""
+instant [samples]. One tracked sample of the Panda is two or three Pinocchio Jacobians and a
+share of the batched Newton steps: about 15 us of CPU (benchmarks/bench_motion.py: 175,000
+samples in 2.2-3.5 s of CPU on the shared 2-core development machine), so the bound is about
+half a minute of CPU there; check fewer instants (``instants=``) or a shorter trajectory."""
 
 # --- execution: workers, chunks -------------------------------------------------------------
 

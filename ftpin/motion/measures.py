@@ -173,9 +173,9 @@ def _relative(J: FloatArray, D: FloatArray, sets: NDArray[np.intp]) -> _Derivati
             grads = np.where(rho[:, None] > 0.0, -G / rho[:, None], 0.0)
         # where rho_i = ||P_N e_i|| = 0: rho_i(q + t d) = t ||B_i d|| + O(t^2), column k of
         # B_i being P_N D_k^T J^+T e_i
-        zero = np.flatnonzero(rho == 0.0)
-        slopes = np.einsum("jl,kml,cm->cjk", P, D, Jp[i[zero]])
-        return rho, grads, dict(zip(zero.tolist(), slopes, strict=True))
+        zero = np.flatnonzero(rho == 0.0).tolist()
+        slopes = np.einsum("jl,kml,cm->cjk", P, D, Jp[i[zero]]) if zero else []
+        return rho, grads, dict(zip(zero, slopes, strict=True))
     G = np.einsum("im,kmj,jl->kil", Jp, D, P)  # J^+ D_k P_N, (n, n, n)
     dP = -(G + np.swapaxes(G, 1, 2))
     PS = P[sets[:, :, None], sets[:, None, :]]  # (C, f, f)
