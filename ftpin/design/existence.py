@@ -40,6 +40,7 @@ from numpy.typing import NDArray
 
 from ftpin.checks import check_int
 from ftpin.design import constructions as _con
+from ftpin.design.result import Result
 from ftpin.errors import DesignError
 from ftpin.indices import relative_manipulabilities, worst_case_bound
 
@@ -122,7 +123,7 @@ def _odd_int(x: float) -> bool:
 
 # --------------------------------------------------------------------------- results
 @dataclass(frozen=True)
-class EqualFTExistence:
+class EqualFTExistence(Result):
     """Whether an m x n Jacobian equally fault tolerant to f failures exists, and why.
 
     Attributes:
@@ -166,29 +167,6 @@ class EqualFTExistence:
     check_error: float | None = None
     search: str | None = None
 
-    def to_dict(self) -> dict[str, Any]:
-        """JSON-ready dictionary (keys as the attributes)."""
-        return {
-            "m": self.m,
-            "n": self.n,
-            "f": self.f,
-            "r": self.r,
-            "exists": self.exists,
-            "status": self.status,
-            "reason": self.reason,
-            "steps": list(self.steps),
-            "candidates": list(self.candidates),
-            "integer_candidates": list(self.integer_candidates),
-            "q": self.q,
-            "construction": self.construction,
-            "bound": self.bound,
-            "seidel_eigenvalues": None
-            if self.seidel_eigenvalues is None
-            else list(self.seidel_eigenvalues),
-            "check_error": self.check_error,
-            "search": self.search,
-        }
-
     def text(self) -> str:
         """Readable multi-line summary."""
         head = {
@@ -213,12 +191,13 @@ class EqualFTExistence:
 
 
 @dataclass(frozen=True)
-class EqualFTSummary:
+class EqualFTSummary(Result):
     """Equal fault tolerance for a task dimension m over every number of joints n.
 
     Attributes:
         m: Task dimension.
         f: Number of failures.
+        exists: Whether some n works.
         n_exists: Every n for which an equal design exists (None: unbounded, all n > m + f - 1).
         n_open: Every n left open.
         reason: One-paragraph answer.
@@ -229,52 +208,28 @@ class EqualFTSummary:
 
     m: int
     f: int
+    exists: bool = field(init=False)
     n_exists: tuple[int, ...] | None
     n_open: tuple[int, ...]
     reason: str
     candidates: tuple[int, ...]
     integer_candidates: tuple[int, ...]
-    entries: tuple[EqualFTExistence, ...] = field(default=())
+    entries: tuple[EqualFTExistence, ...] = ()
 
-    @property
-    def exists(self) -> bool:
-        """Whether some n works."""
-        return self.n_exists is None or bool(self.n_exists)
-
-    def to_dict(self) -> dict[str, Any]:
-        """JSON-ready dictionary."""
-        return {
-            "m": self.m,
-            "f": self.f,
-            "exists": self.exists,
-            "n_exists": None if self.n_exists is None else list(self.n_exists),
-            "n_open": list(self.n_open),
-            "reason": self.reason,
-            "candidates": list(self.candidates),
-            "integer_candidates": list(self.integer_candidates),
-            "entries": [e.to_dict() for e in self.entries],
-        }
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "exists", self.n_exists is None or bool(self.n_exists))
 
     def text(self) -> str:
         """Readable summary."""
-        lines = [self.reason]
-        for e in self.entries:
-            lines.append("")
-            lines.append(e.text())
-        return "\n".join(lines)
+        return "\n\n".join([self.reason, *(e.text() for e in self.entries)])
 
     def __str__(self) -> str:
         return self.text()
 
 
 # --------------------------------------------------------------------------- core decision
-def _verify(m: int, n: int, f: int, construction: str) -> float:
-    r = n - m
-    if construction == "harmonic":
-        N = _con.harmonic_null_space(n, r)
-    else:
-        N = _con.etf_null_space(m, n)
-    J = _con.task_jacobian_from_null_space(N)
+def _verify(m: int, n: int, f: int) -> float:
+    J = _con.task_jacobian_from_null_space(_con.equal_ft_null_space(m, n, f))
     err = 0.0
     for k in range(1, f + 1):
         rho = relative_manipulabilities(J, k)
@@ -286,15 +241,9 @@ SEARCH_MAX_N: int = 20
 """Largest order for which :func:`equal_ft_existence` runs the exhaustive Seidel search."""
 
 
-@dataclass(frozen=True)
-class _Verdict:
-    """What the reasoning concluded, before verification and the exhaustive search."""
-
-    status: str  # "exists", "none" or "open"
-    reason: str
-    construction: str | None = None
-    q: float | None = None
-    eig: tuple[float, float] | None = None
+_Verdict = tuple[str, str, "str | None"]
+"""What the reasoning concluded: (status ``"exists"``, ``"none"`` or ``"open"``, reason,
+construction)."""
 
 
 def equal_ft_existence(
@@ -323,21 +272,20 @@ def equal_ft_existence(
     m, n, f = check_mnf(m, n, f)
     steps: list[str] = []
     if f == 1 or m == 1 or f >= 3:
-        verdict = _decide_simple(m, n, f, steps)
+        status, reason, construction = _decide_simple(m, n, f, steps)
     else:
-        verdict = _decide_two(m, n, steps)
-    exists = {"exists": True, "none": False, "open": None}[verdict.status]
-    construction = verdict.construction
-    err = _verify(m, n, f, construction) if (exists and verify and construction) else None
+        status, reason, construction = _decide_two(m, n, steps)
+    exists = {"exists": True, "none": False, "open": None}[status]
+    err = _verify(m, n, f) if (exists and verify and construction) else None
     searched: str | None = None
-    q = verdict.q
+    q = None if f == 1 else seidel_eigenvalue_sum(m, n - m)
     if f == 2 and m >= 2 and q is not None and _is_int(q) and n <= search_max_n:
         found = seidel_search(n, round(q)) is not None
         searched = "found" if found else "none"
         if exists is not None and found != exists:  # pragma: no cover - would be a bug
             raise DesignError(
                 f"internal inconsistency for (m, n) = ({m}, {n}): theory says "
-                f"{verdict.status}, exhaustive search says {searched}"
+                f"{status}, exhaustive search says {searched}"
             )
         steps.append(
             "Check: exhaustive search over Seidel matrices of order "
@@ -350,15 +298,15 @@ def equal_ft_existence(
         f=f,
         r=n - m,
         exists=exists,
-        status=verdict.status,
-        reason=verdict.reason,
+        status=status,
+        reason=reason,
         steps=tuple(steps),
         candidates=cands,
         integer_candidates=tuple(c for c in cands if _is_int(seidel_eigenvalue_sum(m, c))),
         q=q,
         construction=construction,
         bound=worst_case_bound(n, m, f),
-        seidel_eigenvalues=verdict.eig,
+        seidel_eigenvalues=None if f == 1 else _con.seidel_eigenvalues(m, n),
         check_error=err,
         search=searched,
     )
@@ -374,26 +322,16 @@ def _decide_simple(m: int, n: int, f: int, steps: list[str]) -> _Verdict:
         )
         steps.append("A real harmonic frame (cosine/sine columns) has it for every n > m.")
         bound = worst_case_bound(n, m, f)
-        return _Verdict(
-            "exists",
-            f"Exists for every n > m: a harmonic-frame null space gives "
-            f"every rho_i = sqrt(r/n) = {bound:.6f}.",
-            "harmonic",
-        )
+        how = f"a harmonic-frame null space gives every rho_i = sqrt(r/n) = {bound:.6f}"
+        return "exists", f"Exists for every n > m: {how}.", "harmonic"
     if m == 1:
         steps.append("m = 1: J = (1, ..., 1); P_N = I - (1/n) 1 1^T.")
         steps.append(
             "Every f x f principal minor is det(I - (1/n) 1 1^T) = 1 - f/n = "
             "C(n-1, f)/C(n, f): equal tolerance to every f <= n - 1."
         )
-        return _Verdict(
-            "exists",
-            "Exists: the row of ones (m = 1) is equally fault tolerant to "
-            "every number of failures.",
-            "row-of-ones",
-            q=seidel_eigenvalue_sum(1, r),
-            eig=(float(n - 1), -1.0),
-        )
+        how = "the row of ones (m = 1) is equally fault tolerant to every number of failures"
+        return "exists", f"Exists: {how}.", "row-of-ones"
     steps.append(
         f"By Theorem 4 (dissertation ch. 5) equal tolerance to f = {f} implies equal "
         "tolerance to 2 and 3 failures, so P_N = a I + b S (5.3)."
@@ -406,21 +344,15 @@ def _decide_simple(m: int, n: int, f: int, steps: list[str]) -> _Verdict:
         "+-(J - I) has eigenvalue multiplicities 1 and n - 1, so r = 1 (< f) or m = 1; "
         f"here m = {m}."
     )
-    return _Verdict(
-        "none",
-        f"no design: no m >= 2 design is equally fault tolerant to {f} >= 3 "
-        "failures (only m = 1 is).",
-        q=seidel_eigenvalue_sum(m, r),
-        eig=(sqrt(r * (n - 1) / m), -sqrt(m * (n - 1) / r)),
-    )
+    why = f"no m >= 2 design is equally fault tolerant to {f} >= 3 failures (only m = 1 is)"
+    return "none", f"no design: {why}.", None
 
 
 def _decide_two(m: int, n: int, steps: list[str]) -> _Verdict:
     """f = 2, m >= 2, r >= 2: the integer test, parity, conference matrices or odd
     eigenvalues, Gerzon's bound, and the constructions ftpin has."""
     r = n - m
-    lam_m, lam_r = sqrt(r * (n - 1) / m), -sqrt(m * (n - 1) / r)
-    eig = (lam_m, lam_r)
+    lam_m, lam_r = _con.seidel_eigenvalues(m, n)
     q = seidel_eigenvalue_sum(m, r)
     steps.append(
         "Equal tolerance to two failures <=> P_N = a I + b S (5.3), a = r/n, "
@@ -436,7 +368,7 @@ def _decide_two(m: int, n: int, steps: list[str]) -> _Verdict:
             + (f"r = {r} does not divide it." if mm1 % r else "q is not an integer.")
         )
         reason = f"no design: the dissertation's integer test (5.5)-(5.7) fails (q = {q:.4g})."
-        return _Verdict("none", reason, q=q, eig=eig)
+        return "none", reason, None
     qi = round(q)
     steps.append(f"The dissertation's integer test (5.5)-(5.7) passes: q = {qi}.")
     if (qi - n) % 2 != 0:
@@ -448,11 +380,11 @@ def _decide_two(m: int, n: int, steps: list[str]) -> _Verdict:
             f"no design: q = {qi} has the wrong parity for n = {n} (S^2 = q S + "
             "(n-1) I cannot hold for a +-1 matrix)."
         )
-        return _Verdict("none", reason, q=q, eig=eig)
+        return "none", reason, None
     steps.append(f"Parity: q = {qi} has the parity of n = {n}.")
     refused = _spectrum_refusal(m, n, lam_m, lam_r, steps)
     if refused is not None:
-        return _Verdict("none", refused, q=q, eig=eig)
+        return "none", refused, None
     g_m, g_r = m * (m + 1) // 2, r * (r + 1) // 2
     if n > g_m or n > g_r:
         dim, g = (m, g_m) if n > g_m else (r, g_r)
@@ -461,19 +393,19 @@ def _decide_two(m: int, n: int, steps: list[str]) -> _Verdict:
             f"{g} < n = {n}."
         )
         reason = f"no design: {_GERZON} (n <= {g} for lines in R^{dim}) is violated."
-        return _Verdict("none", reason, q=q, eig=eig)
+        return "none", reason, None
     steps.append(f"{_GERZON}: n = {n} <= m(m+1)/2 = {g_m} and <= r(r+1)/2 = {g_r}.")
     construction = _con.has_seidel_construction(m, n)
     if construction is not None:
         what = _CONSTRUCTIONS.get(construction, construction).format(n=n, p=n - 1)
         steps.append(f"Construction: {what}; ftpin builds it and checks every rho_S.")
-        return _Verdict("exists", f"Exists: {what}.", construction, q=q, eig=eig)
+        return "exists", f"Exists: {what}.", construction
     steps.append("All necessary conditions pass and ftpin has no construction for this case.")
     reason = (
         "Open: the necessary conditions pass; ftpin neither constructs nor "
         "excludes an equiangular tight frame here."
     )
-    return _Verdict("open", reason, q=q, eig=eig)
+    return "open", reason, None
 
 
 _CONSTRUCTIONS = {
@@ -539,35 +471,19 @@ def equal_ft_summary(m: int, f: int = 2) -> EqualFTSummary:
     f = check_int(f, "number of failures f", 1)
     cands = candidate_redundancies(m)
     ints = tuple(c for c in cands if _is_int(seidel_eigenvalue_sum(m, c)))
+    known: dict[str, Any] = {"m": m, "f": f, "n_open": (), "candidates": cands}
+    known["integer_candidates"] = ints
     if f == 1 or m == 1:
-        return EqualFTSummary(
-            m=m,
-            f=f,
-            n_exists=None,
-            n_open=(),
-            candidates=cands,
-            integer_candidates=ints,
-            reason=(
-                f"m = {m}, f = {f}: an equal design exists for every n >= m + f "
-                + ("(harmonic frames)." if f == 1 else "(the row of ones).")
-            ),
-            entries=(equal_ft_existence(m, m + f, f),),
-        )
+        how = "(harmonic frames)." if f == 1 else "(the row of ones)."
+        reason = f"m = {m}, f = {f}: an equal design exists for every n >= m + f {how}"
+        entry = equal_ft_existence(m, m + f, f)
+        return EqualFTSummary(**known, n_exists=None, reason=reason, entries=(entry,))
     if f >= 3:
         e = equal_ft_existence(m, m + f, f, verify=False)
-        return EqualFTSummary(
-            m=m,
-            f=f,
-            n_exists=(),
-            n_open=(),
-            candidates=cands,
-            integer_candidates=ints,
-            reason=e.reason,
-            entries=(e,),
-        )
+        return EqualFTSummary(**known, n_exists=(), reason=e.reason, entries=(e,))
     entries = [equal_ft_existence(m, m + r, 2) for r in ints if r >= 2]
     n_ex = tuple(e.n for e in entries if e.status == "exists")
-    n_open = tuple(e.n for e in entries if e.status == "open")
+    known["n_open"] = tuple(e.n for e in entries if e.status == "open")
     parts = [
         f"m = {m}, f = 2: r must divide m^2 (m - 1) = {m * m * (m - 1)} (5.7): candidates r = "
         f"{', '.join(map(str, cands))}; q (5.6) is an integer only for r = "
@@ -575,22 +491,12 @@ def equal_ft_summary(m: int, f: int = 2) -> EqualFTSummary:
         + (" (r = 1 cannot tolerate two failures)" if 1 in ints else "")
         + "."
     ]
-    for e in entries:
-        parts.append(f"r = {e.r} (n = {e.n}): {e.reason}")
+    parts += [f"r = {e.r} (n = {e.n}): {e.reason}" for e in entries]
     if n_ex:
         parts.append(f"Equal designs exist for n = {', '.join(map(str, n_ex))}.")
-    elif not n_open:
+    elif not known["n_open"]:
         parts.append(f"No {m} x n Jacobian is equally fault tolerant to two failures, for any n.")
-    return EqualFTSummary(
-        m=m,
-        f=f,
-        n_exists=n_ex,
-        n_open=n_open,
-        reason=" ".join(parts),
-        candidates=cands,
-        integer_candidates=ints,
-        entries=tuple(entries),
-    )
+    return EqualFTSummary(**known, n_exists=n_ex, reason=" ".join(parts), entries=tuple(entries))
 
 
 def existence_table(
