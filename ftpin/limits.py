@@ -252,6 +252,11 @@ share of the batched Newton steps: about 15 us of CPU (benchmarks/bench_motion.p
 samples in 2.2-3.5 s of CPU on the shared 2-core development machine), so the bound is about
 half a minute of CPU there; check fewer instants (``instants=``) or a shorter trajectory."""
 
+MAX_LOCK_TESTS = 2_000_000
+"""(Task point, lock angle) pairs one safe-lock-angles run tests: points x (the lock angles of
+every joint + those of every pair for f = 2) [pairs]. Each is a few batched Newton steps from
+sampled starts, tens of microseconds of CPU, so the bound is about a minute."""
+
 # --- execution: workers, chunks -------------------------------------------------------------
 
 MAX_WORKERS_PER_CORE: int = 4

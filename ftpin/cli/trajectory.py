@@ -4,13 +4,19 @@ which motion makes it survive (docs/theory.md §10)."""
 from __future__ import annotations
 
 import argparse
+import json
 from typing import Any
 
 from ftpin import Arm, FtpinError
 from ftpin.cli import options
 from ftpin.cli.common import TASK_CHOICES, check_distinct_outputs, print_result
 from ftpin.cli.execution_args import add_execution_args, execution_from_args
-from ftpin.io import check_writable, configuration_from_degrees, read_configurations
+from ftpin.io import (
+    check_writable,
+    configuration_from_degrees,
+    read_configurations,
+    write_text_atomic,
+)
 from ftpin.motion import (
     MEASURES,
     ToolPath,
@@ -19,9 +25,11 @@ from ftpin.motion import (
     plan_trajectory,
     read_path,
     read_trajectory,
+    safe_lock_angles,
+    task_points,
 )
 
-__all__ = ["register"]
+__all__ = ["register", "run_safe_lock_angles"]
 
 
 def _arm_args(p: argparse.ArgumentParser) -> None:
@@ -203,3 +211,37 @@ def run_plan(args: argparse.Namespace) -> int:
     res.trajectory.save(args.output, force=args.force)
     data = {**res.to_dict(), "output": args.output}
     return print_result(args, data, res.summary() + f"\nwrote {args.output}")
+
+
+_NOT_WITH_LOCK_ANGLES = {
+    "limits": "--limits",
+    "failure_probability": "--failure-probability",
+    "npz": "--npz",
+    "starts": "--starts",
+    "polish": "--polish",
+    "workers": "--workers",
+    "scheduler": "--scheduler",
+}
+
+
+def run_safe_lock_angles(arm: Arm, args: argparse.Namespace) -> int:
+    """Run ``ftpin workspace ROBOT --safe-lock-angles POINTS`` (the workspace command's flag:
+    its ``--task``, ``--failures``, ``--resolution`` (a box's spacing), ``--seed``, ``--png``,
+    ``--json``, ``-o`` and ``--force``)."""
+    given = [flag for key, flag in _NOT_WITH_LOCK_ANGLES.items() if getattr(args, key, None)]
+    if args.method != "auto":
+        given.append("--method")
+    if given:
+        raise FtpinError(f"--safe-lock-angles takes no {', '.join(given)}")
+    check_distinct_outputs([args.png, args.output], [args.safe_lock_angles])
+    points = task_points(arm, args.safe_lock_angles, task=args.task, resolution=args.resolution)
+    res = safe_lock_angles(arm, points, failures=args.failures, seed=args.seed or 0)
+    data = res.to_dict()
+    if args.output:
+        write_text_atomic(
+            args.output, json.dumps(data, indent=2, allow_nan=False) + "\n", force=args.force
+        )
+    if args.png:
+        res.plot(args.png, force=args.force)
+    wrote = "".join(f"\nwrote {f}" for f in (args.png, args.output) if f)
+    return print_result(args, data, res.summary() + wrote)

@@ -14,6 +14,7 @@ from typing import Any
 from ftpin import Arm, FtpinError, Task
 from ftpin.cli.common import add_arm_source_args, add_seed_arg, load_arm
 from ftpin.cli.execution_args import add_execution_args, execution_from_args, uses_dask
+from ftpin.cli.trajectory import run_safe_lock_angles
 from ftpin.io import check_writable, write_text_atomic
 from ftpin.progress import progress_bar
 from ftpin.workspace import (
@@ -68,6 +69,13 @@ def register(sub: argparse._SubParsersAction) -> None:  # type: ignore[type-arg]
     )
     p.add_argument("--starts", type=int, default=None, help="optimize: random starts (default 200)")
     p.add_argument("--polish", type=int, default=None, help="optimize: starts polished (default 3)")
+    p.add_argument(
+        "--safe-lock-angles",
+        metavar="POINTS",
+        help="instead of the FTW: the lock angles of each joint (and pair, --failures 2) that "
+        "keep every task point reachable; POINTS is a box x0:x1,y0:y1[,z0:z1] [m] (spacing "
+        "--resolution), a joint trajectory or tool path (.csv, .npy, .npz), or a workspace .npz",
+    )
     p.add_argument("--png", metavar="FILE", help="write the plot as PNG")
     p.add_argument("--npz", metavar="FILE", help="write the grids as .npz")
     p.add_argument("-o", "--output", metavar="FILE", help="write the JSON to FILE")
@@ -121,6 +129,8 @@ def run(args: argparse.Namespace) -> int:
     if args.limits is not None and not args.limits.strip():
         raise FtpinError('--limits: empty; give NAME=LO:HI,... (e.g. "joint1=-90:90")')
     arm = load_arm(args, args.robot2 if optimize else args.robot)
+    if args.safe_lock_angles is not None and not optimize:
+        return run_safe_lock_angles(arm, args)
     if optimize:
         return _optimize(arm, args)
     limits = parse_limits(args.limits, arm) if args.limits else None

@@ -9,16 +9,21 @@ motion of a redundant arm does (docs/theory.md §10).
 * :func:`measure_gradient`, :func:`measure_values`: the worst-case relative manipulability and
   post-failure sigma_min, with analytic gradients (one place for the planner and the pink task);
 * :func:`plan_trajectory` -> :class:`PlannedMotion`: a motion along a tool path that maximises
-  the worst case by a null-space gradient, compared with the pseudo-inverse motion.
+  the worst case by a null-space gradient, compared with the pseudo-inverse motion;
+* :func:`safe_lock_angles` -> :class:`SafeLockAngles`: the lock angles of each joint (and
+  pair) that keep every task point (:func:`task_points`) reachable; :class:`ReachProof`: what
+  proves a point out of reach after a lock.
 """
 
 from __future__ import annotations
 
 from ftpin.motion.continuation import TRACKING_TOL, Continuation, Tracker
 from ftpin.motion.errors import PlanningError, TrajectoryError
+from ftpin.motion.lock_angles import SafeLockAngles, safe_lock_angles, task_points
 from ftpin.motion.measures import MEASURES, Measure, measure_gradient, measure_values
 from ftpin.motion.path import ToolPath, read_path
 from ftpin.motion.planner import MotionSummary, PlannedMotion, plan_trajectory
+from ftpin.motion.reach import ReachProof
 from ftpin.motion.survival import STATUSES, TrajectoryCheck, check_trajectory, select_instants
 from ftpin.motion.trajectory import TRAJECTORY_SUFFIXES, Trajectory, read_trajectory
 
@@ -32,6 +37,8 @@ __all__ = [
     "MotionSummary",
     "PlannedMotion",
     "PlanningError",
+    "ReachProof",
+    "SafeLockAngles",
     "ToolPath",
     "Tracker",
     "Trajectory",
@@ -43,5 +50,7 @@ __all__ = [
     "plan_trajectory",
     "read_path",
     "read_trajectory",
+    "safe_lock_angles",
     "select_instants",
+    "task_points",
 ]

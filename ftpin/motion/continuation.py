@@ -221,7 +221,7 @@ class Tracker:
             rows, X, J, unique, a, held, r = (v[keep] for v in (rows, X, J, unique, a, held, r))
         return out, why
 
-    def _newton(
+    def newton(
         self, X: FloatArray, K: NDArray[np.intp], S: FloatArray, free: BoolArray, unique: BoolArray
     ) -> tuple[FloatArray, FloatArray, NDArray[np.int8]]:
         """Newton's method from ``X`` ``(C, n)`` to the targets ``S`` past samples ``K``: the
@@ -256,7 +256,7 @@ class Tracker:
         todo = np.arange(K.size)
         while todo.size:
             h[todo] = np.minimum(h[todo], 1.0 - s[todo])
-            new, err[todo], why[todo] = self._newton(
+            new, err[todo], why[todo] = self.newton(
                 X[todo], K[todo], s[todo] + h[todo], free[todo], unique[todo]
             )
             ok = why[todo] == 0
@@ -339,7 +339,7 @@ class Tracker:
             p = np.flatnonzero(np.all((guess >= self.lower) & (guess <= self.upper), axis=1))
             if null_step is None and p.size:
                 c = live[p]
-                x, e, w = self._newton(guess[p], k[c], np.ones(p.size), free[c], unique[c])
+                x, e, w = self.newton(guess[p], k[c], np.ones(p.size), free[c], unique[c])
                 good = (w == 0) & (np.max(np.abs(x - q[c]), axis=1) <= MAX_JOINT_STEP)
                 new[p[good]], err[p[good]], ok[p[good]] = x[good], e[good], True
             rest = np.flatnonzero(~ok)

@@ -41,13 +41,9 @@ from ftpin.io.files import check_writable, write_bytes_atomic
 from ftpin.limits import MAX_CHECK_STEPS, limit_error
 from ftpin.motion.continuation import TRACKING_TOL, Tracker
 from ftpin.motion.path import ToolPath
+from ftpin.motion.reach import ReachProof
 from ftpin.motion.trajectory import Trajectory
 from ftpin.tasks import Task
-from ftpin.workspace.chain import KinematicChain
-from ftpin.workspace.grid import POSITION_ROWS
-from ftpin.workspace.limits import JointLimits, physical_limits
-from ftpin.workspace.planar import Planar3R, PlanarArmError
-from ftpin.workspace.sampled import reach_bound
 
 __all__ = [
     "NOT_SURVIVABLE",
@@ -276,57 +272,19 @@ class _Problem:
     path: ToolPath
     sets: tuple[tuple[int, ...], ...]
     tol: float
-    planar: Planar3R | None
-    reach: tuple[float, ...]
-    physical: JointLimits
+    proof: ReachProof
 
 
 def _problem(arm: Arm, trajectory: Trajectory, task: Task, failures: int, tol: float) -> _Problem:
     path = ToolPath.traced(arm, trajectory, task)
     sets = tuple(s for f in range(1, failures + 1) for s in combinations(range(arm.n), f))
-    phys = physical_limits(arm)
-    axes = tuple(POSITION_ROWS.index(r) for r in task.rows if r in POSITION_ROWS)
-    planar = None
-    if len(axes) == 2 == len(task.rows):
-        try:
-            planar = Planar3R.from_arm(arm, axes, phys)
-        except PlanarArmError:
-            planar = None
-    try:
-        chain = KinematicChain.from_arm(arm)
-        reach = tuple(reach_bound(chain, phys, j) for j in range(arm.n))
-    except FtpinError:  # not a serial chain of one-axis joints: no reach proof
-        reach = ()
-    return _Problem(arm, trajectory, path, sets, tol, planar, reach, phys)
+    return _Problem(arm, trajectory, path, sets, tol, ReachProof.of(arm, task))
 
 
 def _outside(p: _Problem, tracker: Tracker, F: tuple[int, ...], i: int) -> str:
     """Why a later path point is outside W_F(q_F(t_i)) by more than the tolerance, or ``""``."""
-    q = p.trajectory.q[i]
-    pts = p.path.positions[i + 1 :]
-    rows = [POSITION_ROWS.index(r) for r in p.path.task.rows if r in POSITION_ROWS]
-    if not rows or pts.shape[0] == 0:
-        return ""
-    d = p.tol
-    if p.planar is not None and len(F) == 1:
-        k = F[0]
-        lim = p.physical.replace({k: (q[k], q[k])})
-        xy = pts[:, rows]
-        out = np.ones(xy.shape[0], dtype=bool)
-        for shift in ((0, 0), (d, 0), (-d, 0), (0, d), (0, -d)):  # a tol-neighbourhood outside
-            out &= ~p.planar.tolerant(xy + np.array(shift), k, lim)
-        if np.any(out):
-            j = int(np.flatnonzero(out)[0]) + i + 1
-            return f"sample {j} is outside the post-failure workspace (exact annulus)"
-    first = min(set(range(p.arm.n)) - set(F))
-    if p.reach and first > 0:
-        tracker.jacobian6(q)
-        origin = tracker.data.oMi[first + 1].translation[rows]
-        far = np.linalg.norm(pts[:, rows] - origin, axis=1) > p.reach[first] + d
-        if np.any(far):
-            j = int(np.flatnonzero(far)[0]) + i + 1
-            return f"sample {j} is beyond the reach of the joints from {p.arm.joint_names[first]}"
-    return ""
+    out, how = p.proof.outside(tracker, F, p.trajectory.q[i], p.path.positions[i + 1 :], p.tol)
+    return f"sample {int(np.argmax(out)) + i + 1} is {how}" if how else ""
 
 
 def _chunk(
