@@ -50,9 +50,15 @@ from ftpin.workspace.stored import load_workspace
 __all__ = [
     "LOCK_STEP",
     "NEAREST",
+    "NOT_REACHED",
+    "OUT_OF_REACH",
     "PAIR_STEP",
+    "REACHED",
     "ROUNDS",
+    "SAFE",
     "SAMPLES",
+    "UNDECIDED",
+    "UNSAFE",
     "SafeLockAngles",
     "safe_lock_angles",
     "task_points",
@@ -77,7 +83,9 @@ NEAREST = 2
 """Samples nearest to a point that Newton's method starts from."""
 
 REACHED, OUT_OF_REACH, NOT_REACHED = 0, 1, 2
+"""The codes of a (lock angle, task point) pair."""
 SAFE, UNSAFE, UNDECIDED = 0, 1, 2
+"""The codes of a lock angle."""
 _STATUS = ("safe", "unsafe", "undecided")
 
 
