@@ -6,7 +6,8 @@ every sample, within the joint limits) and spend the redundancy on the fault-tol
 measure: before each sample they move in the null space of the task Jacobian along
 P_N grad m_p (:func:`ftpin.motion.measures.measure_gradient`), by at most ``rate`` x the
 sample interval per joint (and at most :data:`MAX_NULL_STEP`), halving the step until the
-smooth measure m_p grows (a backtracking line search). The baseline is the same tracker
+smooth measure m_p grows by at least half of what its gradient predicts (a backtracking line
+search with Armijo's condition, :data:`ARMIJO`). The baseline is the same tracker
 without the null-space step: the pseudo-inverse (minimum-norm) motion from the same start.
 Both are then checked (:func:`ftpin.motion.check_trajectory`) and compared.
 """
@@ -30,12 +31,24 @@ from ftpin.motion.path import ToolPath
 from ftpin.motion.survival import SURVIVABLE, TrajectoryCheck, check_trajectory
 from ftpin.motion.trajectory import LIMIT_SLACK, Trajectory
 
-__all__ = ["CHECK_INSTANTS", "MAX_NULL_STEP", "MotionSummary", "PlannedMotion", "plan_trajectory"]
+__all__ = [
+    "ARMIJO",
+    "CHECK_INSTANTS",
+    "MAX_NULL_STEP",
+    "MotionSummary",
+    "PlannedMotion",
+    "plan_trajectory",
+]
 
 FloatArray = NDArray[np.float64]
 
 MAX_NULL_STEP = 0.1
 """Largest null-space change of one joint before a sample [rad | m]."""
+
+ARMIJO = 0.5
+"""A null-space step is taken when the smooth measure grows by at least this share of the
+growth its gradient predicts (Armijo's condition): on a quadratic model, no step then passes
+the maximum along its direction, so the motion does not zigzag about a maximum."""
 
 CHECK_INSTANTS = 50
 """Instants at which :func:`plan_trajectory` checks both motions by default."""
@@ -174,9 +187,10 @@ def _null_stepper(
                 np.where(full < 0, (tracker.lower - q) / full, np.inf),
             )
         t = min(t, float(np.min(room)))
-        for _ in range(8):
+        slope = float(M.gradient @ full)  # d m_p / dt along full: |P_N g|^2 of the free joints
+        for _ in range(8):  # Armijo: half the predicted growth, so no step passes the maximum
             new = measure_gradient(tracker.jacobian6(q + t * full), rows, measure, failures)
-            if new.smooth > M.smooth:
+            if new.smooth > M.smooth + ARMIJO * t * slope:
                 return t * full
             t *= 0.5
         return np.zeros_like(q)
