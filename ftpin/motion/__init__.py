@@ -19,10 +19,11 @@ from __future__ import annotations
 
 from ftpin.motion.continuation import TRACKING_TOL, Continuation, Tracker
 from ftpin.motion.errors import PlanningError, TrajectoryError
-from ftpin.motion.lock_angles import SafeLockAngles, safe_lock_angles, task_points
+from ftpin.motion.lock_angles import SafeLockAngles, safe_lock_angles
 from ftpin.motion.measures import MEASURES, Measure, measure_gradient, measure_values
 from ftpin.motion.path import ToolPath, read_path
 from ftpin.motion.planner import MotionSummary, PlannedMotion, plan_trajectory
+from ftpin.motion.points import task_points
 from ftpin.motion.reach import ReachProof
 from ftpin.motion.survival import STATUSES, TrajectoryCheck, check_trajectory, select_instants
 from ftpin.motion.trajectory import TRAJECTORY_SUFFIXES, Trajectory, read_trajectory
