@@ -249,7 +249,7 @@ MAX_CHECK_STEPS = 2_000_000
 """Path samples one trajectory check tracks: failure sets x instants x the samples after each
 instant [samples]. One tracked sample of the Panda is two or three Pinocchio Jacobians and a
 share of the batched Newton steps: about 15 us of CPU (benchmarks/bench_motion.py: 175,000
-samples in 2.2-3.5 s of CPU on the shared 2-core development machine), so the bound is about
+samples in 2.0-3.5 s of CPU on the shared 2-core development machine), so the bound is about
 half a minute of CPU there; check fewer instants (``instants=``) or a shorter trajectory."""
 
 MAX_LOCK_TESTS = 2_000_000
