@@ -129,6 +129,11 @@ def test_points_from_files_and_boxes(r3, tmp_path):
         safe_lock_angles(r3, box.positions, task="vx,wz")
     with pytest.raises(LimitError, match="MAX_LOCK_TESTS"):
         safe_lock_angles(r3, np.zeros((20_000, 3)), failures=2)
+    for bad, word in (({"step": 0.0}, "step"), ({"step": True}, "step"), ({"tol": -1}, "tol")):
+        with pytest.raises(ftpin.FtpinError, match=word):
+            safe_lock_angles(r3, box, **bad)
+    with pytest.raises(ftpin.FtpinError, match="seed"):
+        safe_lock_angles(r3, box, seed=-1)
 
 
 def test_cli_table_json_png_workspace_file_and_one_line_errors(capsys, tmp_path):

@@ -34,6 +34,7 @@ from numpy.typing import ArrayLike, NDArray
 from scipy.spatial import cKDTree
 
 from ftpin.arm import Arm
+from ftpin.checks import is_real
 from ftpin.errors import FailureSetError, FtpinError
 from ftpin.io.files import check_writable, write_bytes_atomic
 from ftpin.limits import MAX_LOCK_TESTS, limit_error
@@ -289,6 +290,7 @@ def _reach_set(
     free = np.ones(n, dtype=bool)
     free[list(F)] = False
     lo, hi = proof.physical.lo, proof.physical.hi
+    tried = np.zeros((L, nbrs.shape[1], N), dtype=bool)
     base = np.zeros(n)
     for lk in np.flatnonzero(candidate):
         q = base.copy()
@@ -317,23 +319,21 @@ def _reach_set(
         if starts:
             lk_, x_ = np.concatenate(ls), np.concatenate(xs)
             found += accept(lk_, x_, _solve(tr, np.concatenate(starts), x_, free))
-        while True:  # from a neighbouring lock angle's solution
-            nb = nbrs[:, :, None] >= 0
+        while True:  # from a neighbouring lock angle's solution, each neighbour tried once
             lk_, d_, x_ = np.nonzero(
                 (code == NOT_REACHED)[:, None, :]
                 & candidate[:, None, None]
-                & nb
+                & (nbrs[:, :, None] >= 0)
                 & (code[np.maximum(nbrs, 0)] == REACHED)
+                & ~tried
             )
             if not lk_.size:
                 break
+            tried[lk_, d_, x_] = True
             X = sol[nbrs[lk_, d_], x_]
             X[:, list(F)] = theta[lk_]
             X = np.clip(X, lo, hi)
-            got = accept(lk_, x_, _solve(tr, X, x_, free))
-            found += got
-            if not got:
-                break
+            found += accept(lk_, x_, _solve(tr, X, x_, free))
         if not found:
             break
     return code, sol
@@ -374,10 +374,12 @@ def safe_lock_angles(
             f"failures must be 1 or 2 and below the {arm.n} joints (joints that lock); "
             f"got {failures!r}"
         )
-    if not (isinstance(step, (int, float)) and 0 < step <= math.pi / 2):
+    if not (is_real(step) and 0 < float(step) <= math.pi / 2):
         raise FtpinError(f"step must be a lock-angle step in (0, pi/2] rad; got {step!r}")
-    if not (isinstance(tol, (int, float)) and 0 < tol < math.inf):
+    if not (is_real(tol) and 0 < float(tol) < math.inf):
         raise FtpinError(f"tol must be a positive distance [m]; got {tol!r}")
+    if isinstance(seed, bool) or not isinstance(seed, (int, np.integer)) or seed < 0:
+        raise FtpinError(f"seed must be an integer >= 0; got {seed!r}")
     path = as_task_points(arm, points, task)
     chain = KinematicChain.from_arm(arm)
     proof = ReachProof.of(arm, path.task)
