@@ -43,6 +43,7 @@ from ftpin.motion.continuation import TRACKING_TOL, Tracker
 from ftpin.motion.path import ToolPath
 from ftpin.motion.reach import ReachProof
 from ftpin.motion.trajectory import Trajectory
+from ftpin.progress import progress_meter
 from ftpin.tasks import Task
 
 __all__ = [
@@ -393,15 +394,8 @@ def check_trajectory(
             tuple((s, int(i)) for i in chosen[g::groups] for s in range(len(p.sets)))
             for g in range(groups)
         ]
-        parts = ex.map(
-            _chunk,
-            tasks,
-            shared=p,
-            progress="trajectory check",
-            show_progress=progress,
-            weights=[len(t) for t in tasks],
-            unit="entry",
-        )
+        with progress_meter(progress, "trajectory check", unit="entry") as meter:
+            parts = ex.map(_chunk, tasks, shared=p, weight=len, progress=meter)
     status = np.empty((len(p.sets), len(chosen)), dtype=np.int8)
     err = np.empty(status.shape)
     dev = np.empty(status.shape)
