@@ -231,6 +231,8 @@ def run_safe_lock_angles(arm: Arm, args: argparse.Namespace) -> int:
     given = [flag for key, flag in _NOT_WITH_LOCK_ANGLES.items() if getattr(args, key, None)]
     if args.method != "auto":
         given.append("--method")
+    if args.robot2 is not None:  # ftpin workspace optimize ROBOT
+        given.append("optimize")
     if given:
         raise FtpinError(f"--safe-lock-angles takes no {', '.join(given)}")
     check_distinct_outputs([args.png, args.output], [args.safe_lock_angles])

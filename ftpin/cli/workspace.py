@@ -129,7 +129,7 @@ def run(args: argparse.Namespace) -> int:
     if args.limits is not None and not args.limits.strip():
         raise FtpinError('--limits: empty; give NAME=LO:HI,... (e.g. "joint1=-90:90")')
     arm = load_arm(args, args.robot2 if optimize else args.robot)
-    if args.safe_lock_angles is not None and not optimize:
+    if args.safe_lock_angles is not None:
         return run_safe_lock_angles(arm, args)
     if optimize:
         return _optimize(arm, args)
