@@ -164,7 +164,10 @@ def test_cli_table_json_png_workspace_file_and_one_line_errors(capsys, tmp_path)
         (["--safe-lock-angles", tmp_path / "none.csv"], "not found"),
         (["--safe-lock-angles", "0:1,0:1", "--limits", "joint1=-1:1"], "takes no --limits"),
         (["--safe-lock-angles", "0:1,0:1", "--png", tmp_path / "sla.png"], "exists"),
-        (["--safe-lock-angles", "0:1,0:1", "--starts", "3"], "takes no --starts"),
     ):
         code, out, err = run(capsys, "workspace", "planar3r", *args)
         assert code == 2 and out == "" and word in err and err.count("\n") == 1, (args, err)
+    code, out, err = run(
+        capsys, "workspace", "optimize", "planar3r", "--safe-lock-angles", "0:1,0:1"
+    )
+    assert code == 2 and "takes no optimize" in err and err.count("\n") == 1
