@@ -41,14 +41,10 @@ from ftpin.io.files import check_writable, write_bytes_atomic
 from ftpin.limits import MAX_CHECK_STEPS, limit_error
 from ftpin.motion.continuation import TRACKING_TOL, Tracker
 from ftpin.motion.path import ToolPath
+from ftpin.motion.reach import ReachProof
 from ftpin.motion.trajectory import Trajectory
 from ftpin.progress import progress_meter
 from ftpin.tasks import Task
-from ftpin.workspace.chain import KinematicChain
-from ftpin.workspace.grid import POSITION_ROWS
-from ftpin.workspace.limits import JointLimits, physical_limits
-from ftpin.workspace.planar import Planar3R, PlanarArmError
-from ftpin.workspace.sampled import reach_bound
 
 __all__ = [
     "NOT_SURVIVABLE",
@@ -277,84 +273,54 @@ class _Problem:
     path: ToolPath
     sets: tuple[tuple[int, ...], ...]
     tol: float
-    planar: Planar3R | None
-    reach: tuple[float, ...]
-    physical: JointLimits
+    proof: ReachProof
 
 
 def _problem(arm: Arm, trajectory: Trajectory, task: Task, failures: int, tol: float) -> _Problem:
     path = ToolPath.traced(arm, trajectory, task)
     sets = tuple(s for f in range(1, failures + 1) for s in combinations(range(arm.n), f))
-    phys = physical_limits(arm)
-    axes = tuple(POSITION_ROWS.index(r) for r in task.rows if r in POSITION_ROWS)
-    planar = None
-    if len(axes) == 2 == len(task.rows):
-        try:
-            planar = Planar3R.from_arm(arm, axes, phys)
-        except PlanarArmError:
-            planar = None
-    try:
-        chain = KinematicChain.from_arm(arm)
-        reach = tuple(reach_bound(chain, phys, j) for j in range(arm.n))
-    except FtpinError:  # not a serial chain of one-axis joints: no reach proof
-        reach = ()
-    return _Problem(arm, trajectory, path, sets, tol, planar, reach, phys)
+    return _Problem(arm, trajectory, path, sets, tol, ReachProof.of(arm, task))
 
 
 def _outside(p: _Problem, tracker: Tracker, F: tuple[int, ...], i: int) -> str:
     """Why a later path point is outside W_F(q_F(t_i)) by more than the tolerance, or ``""``."""
-    q = p.trajectory.q[i]
-    pts = p.path.positions[i + 1 :]
-    rows = [POSITION_ROWS.index(r) for r in p.path.task.rows if r in POSITION_ROWS]
-    if not rows or pts.shape[0] == 0:
-        return ""
-    d = p.tol
-    if p.planar is not None and len(F) == 1:
-        k = F[0]
-        lim = p.physical.replace({k: (q[k], q[k])})
-        xy = pts[:, rows]
-        out = np.ones(xy.shape[0], dtype=bool)
-        for shift in ((0, 0), (d, 0), (-d, 0), (0, d), (0, -d)):  # a tol-neighbourhood outside
-            out &= ~p.planar.tolerant(xy + np.array(shift), k, lim)
-        if np.any(out):
-            j = int(np.flatnonzero(out)[0]) + i + 1
-            return f"sample {j} is outside the post-failure workspace (exact annulus)"
-    first = min(set(range(p.arm.n)) - set(F))
-    if p.reach and first > 0:
-        tracker.jacobian6(q)
-        origin = tracker.data.oMi[first + 1].translation[rows]
-        far = np.linalg.norm(pts[:, rows] - origin, axis=1) > p.reach[first] + d
-        if np.any(far):
-            j = int(np.flatnonzero(far)[0]) + i + 1
-            return f"sample {j} is beyond the reach of the joints from {p.arm.joint_names[first]}"
-    return ""
+    out, how = p.proof.outside(tracker, F, p.trajectory.q[i], p.path.positions[i + 1 :], p.tol)
+    return f"sample {int(np.argmax(out)) + i + 1} is {how}" if how else ""
 
 
-def _entry(
-    p: _Problem, tracker: Tracker, F: tuple[int, ...], i: int
-) -> tuple[int, float, float, str]:
-    """(status, max error, deviation, reason) of set ``F`` locked at instant ``i``."""
-    if i == p.path.samples - 1:
-        return SURVIVABLE, 0.0, 0.0, ""
-    why = _outside(p, tracker, F, i)
-    if why:
-        return NOT_SURVIVABLE, math.nan, math.nan, why
-    free = np.ones(p.arm.n, dtype=bool)
-    free[list(F)] = False
-    c = tracker.track(p.trajectory.q[i], i, free)
-    if c.tracked:
-        dev = float(np.max(np.abs(c.q - p.trajectory.q[i:])))
-        return SURVIVABLE, c.max_error, dev, ""
-    if tracker.non_redundant(p.trajectory.q[i], free):
-        return NOT_SURVIVABLE, math.nan, math.nan, f"the unique continuation reaches {c.detail}"
-    return UNDECIDED, math.nan, math.nan, f"{c.reason}: {c.detail}"
-
-
-def _chunk(p: _Problem, task: tuple[int, tuple[int, ...]]) -> list[tuple[int, float, float, str]]:
-    """The entries of one failure set at some instants (what a worker runs)."""
-    s, instants = task
+def _chunk(
+    p: _Problem, entries: tuple[tuple[int, int], ...]
+) -> list[tuple[int, float, float, str]]:
+    """(status, max error, deviation, reason) of each (failure set, instant) entry: the
+    proofs first, then the tracker on the others, all at once (what a worker runs)."""
     tracker = Tracker(p.arm, p.path, p.tol)
-    return [_entry(p, tracker, p.sets[s], i) for i in instants]
+    out: list[tuple[int, float, float, str]] = []
+    rows: list[int] = []
+    for j, (s, i) in enumerate(entries):
+        why = "" if i == p.path.samples - 1 else _outside(p, tracker, p.sets[s], i)
+        out.append((NOT_SURVIVABLE, math.nan, math.nan, why) if why else (SURVIVABLE, 0.0, 0.0, ""))
+        if not why and i < p.path.samples - 1:
+            rows.append(j)
+    free = np.ones((len(rows), p.arm.n), dtype=bool)
+    for r, j in enumerate(rows):
+        free[r, list(p.sets[entries[j][0]])] = False
+    starts = [entries[j][1] for j in rows]
+    Q = p.trajectory.q
+    cont = tracker.track_many(Q[starts], starts, free, reference=Q, keep=False)
+    for r, (j, c) in enumerate(zip(rows, cont, strict=True)):
+        i = starts[r]
+        if c.tracked:
+            out[j] = (SURVIVABLE, c.max_error, c.deviation, "")
+        elif tracker.non_redundant(Q[i], free[r]):
+            out[j] = (
+                NOT_SURVIVABLE,
+                math.nan,
+                math.nan,
+                f"the unique continuation reaches {c.detail}",
+            )
+        else:
+            out[j] = (UNDECIDED, math.nan, math.nan, f"{c.reason}: {c.detail}")
+    return out
 
 
 def check_trajectory(
@@ -420,24 +386,23 @@ def check_trajectory(
         )
     with resolve_execution(client, workers, scheduler, lazy=True) as ex:
         p = _problem(arm, traj, tk, int(failures), float(tol))
-        # in-process one chunk per set; on Dask about four per worker and set, each taking
-        # every g-th instant (early instants track longer paths: interleaving balances them)
-        groups = 1 if ex.kind == "in-process" else max(1, min(len(chosen), 4 * ex.n_workers))
+        # one chunk per worker, of the entries of every set at every g-th instant (early
+        # instants track longer paths: interleaving balances the chunks); a batch only speeds
+        # its rows up, never changes their results (Tracker.track_many)
+        groups = min(len(chosen), ex.n_workers)
         tasks = [
-            (s, tuple(int(i) for i in chosen[g::groups]))
-            for s in range(len(p.sets))
+            tuple((s, int(i)) for i in chosen[g::groups] for s in range(len(p.sets)))
             for g in range(groups)
-            if chosen[g::groups].size
         ]
         with progress_meter(progress, "trajectory check", unit="entry") as meter:
-            parts = ex.map(_chunk, tasks, shared=p, weight=lambda t: len(t[1]), progress=meter)
+            parts = ex.map(_chunk, tasks, shared=p, weight=len, progress=meter)
     status = np.empty((len(p.sets), len(chosen)), dtype=np.int8)
     err = np.empty(status.shape)
     dev = np.empty(status.shape)
     why = [[""] * len(chosen) for _ in p.sets]
     pos = {int(i): j for j, i in enumerate(chosen)}
-    for (s, inst), res in zip(tasks, parts, strict=True):
-        for i, (c, e, d, r) in zip(inst, res, strict=True):
+    for entries, res in zip(tasks, parts, strict=True):
+        for (s, i), (c, e, d, r) in zip(entries, res, strict=True):
             j = pos[i]
             status[s, j], err[s, j], dev[s, j], why[s][j] = c, e, d, r
     names = tuple(tuple(arm.joint_names[j] for j in s) for s in p.sets)
