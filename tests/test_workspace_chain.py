@@ -83,7 +83,7 @@ def test_inert_joint_is_the_one_through_the_tool_point() -> None:
 @pytest.mark.parametrize("name", ["panda", "ur5"])
 def test_single_precision_trig_stays_within_its_stated_error(name: str) -> None:
     from ftpin.workspace.chain import SINGLE_TRIG_ERROR
-    from ftpin.workspace.limits import physical_limits
+    from ftpin.workspace.joint_limits import physical_limits
     from ftpin.workspace.sampled import reach_bound
 
     arm = ftpin.Arm.from_example(name)

@@ -17,7 +17,7 @@ from ftpin.workspace import failure_tolerant_workspace
 from ftpin.workspace.chain import KinematicChain
 from ftpin.workspace.cylinder import Cylinder, pack_bits
 from ftpin.workspace.grid import TaskGrid
-from ftpin.workspace.limits import artificial_limits, physical_limits
+from ftpin.workspace.joint_limits import artificial_limits, physical_limits
 from ftpin.workspace.sampled import reach_bound, sample_sets
 
 LINKS = (0.5, 0.4, 0.2)  # shoulder -> elbow -> wrist -> tool [m]

@@ -51,6 +51,11 @@ def test_ftw_is_w_intersected_with_every_tolerant_set(planar: ftpin.Arm) -> None
     assert d["share_of_w"] == pytest.approx(d["ftw"] / d["w"]) and 0 < d["share_of_w"] < 1
     assert d["worst_failure"] == ["joint2"]  # the smallest single-failure set
     assert min(d["tolerant"].values()) == d["tolerant"]["joint2"]
+    text = r.summary()  # the sets printed are intersected with W, and the text says so
+    assert "each intersected with W" in text
+    for k in r.tolerant:
+        shown = f"tolerant to {k[0]} locked: {r.tolerant_measure(k):.4g} m^2"
+        assert shown in text and r.tolerant_measure(k) <= r.w_measure
 
 
 def test_two_failures_on_a_spatial_arm(spatial: ftpin.Arm) -> None:

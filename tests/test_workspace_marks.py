@@ -11,7 +11,7 @@ import numpy as np
 import pytest
 from word_bits import pairs_bits, table_bits
 
-from ftpin.workspace.limits import JointLimits
+from ftpin.workspace.joint_limits import JointLimits
 from ftpin.workspace.marks import (
     PackedMarks,
     WordMarks,

@@ -182,7 +182,7 @@ def test_groups_of_many_chunks_on_two_workers_give_the_same_sets(panda: ftpin.Ar
     pytest.importorskip("distributed")
     from ftpin.execution import resolve_execution
     from ftpin.workspace.chain import KinematicChain
-    from ftpin.workspace.limits import physical_limits
+    from ftpin.workspace.joint_limits import physical_limits
 
     chain = KinematicChain.from_arm(panda)
     phys = physical_limits(panda)

@@ -18,9 +18,15 @@ from __future__ import annotations
 from ftpin.workspace.chain import KinematicChain
 from ftpin.workspace.completion import (
     CompletionMap,
-    ProbabilityError,
     completion_probability,
     failure_probabilities,
+)
+from ftpin.workspace.errors import (
+    JointRangeError,
+    PlanarArmError,
+    ProbabilityError,
+    ResolutionError,
+    WorkspaceFileError,
 )
 from ftpin.workspace.ftw import (
     METHODS,
@@ -29,18 +35,17 @@ from ftpin.workspace.ftw import (
     default_task,
     failure_tolerant_workspace,
 )
-from ftpin.workspace.grid import POSITION_ROWS, ResolutionError, TaskGrid, position_axes
-from ftpin.workspace.limits import (
+from ftpin.workspace.grid import POSITION_ROWS, TaskGrid, position_axes
+from ftpin.workspace.joint_limits import (
     JointLimits,
-    LimitsError,
     artificial_limits,
     parse_limits,
     physical_limits,
 )
 from ftpin.workspace.optimize import OptimalLimits, optimal_limits
-from ftpin.workspace.planar import Planar3R, PlanarArmError
+from ftpin.workspace.planar import Planar3R
 from ftpin.workspace.rank import FamilyArm, RankedArm, family_arms, rank_by_workspace
-from ftpin.workspace.stored import StoredWorkspace, WorkspaceFileError, load_workspace
+from ftpin.workspace.stored import StoredWorkspace, load_workspace
 
 __all__ = [
     "METHODS",
@@ -49,8 +54,8 @@ __all__ = [
     "FailureTolerantWorkspace",
     "FamilyArm",
     "JointLimits",
+    "JointRangeError",
     "KinematicChain",
-    "LimitsError",
     "OptimalLimits",
     "Planar3R",
     "PlanarArmError",

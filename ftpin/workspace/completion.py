@@ -26,16 +26,13 @@ from numpy.typing import NDArray
 
 from ftpin.errors import FtpinError
 from ftpin.io.files import check_writable, write_bytes_atomic
+from ftpin.workspace.errors import ProbabilityError
 from ftpin.workspace.ftw import FailureTolerantWorkspace
 from ftpin.workspace.grid import POSITION_ROWS, TaskGrid
 
-__all__ = ["CompletionMap", "ProbabilityError", "completion_probability", "failure_probabilities"]
+__all__ = ["CompletionMap", "completion_probability", "failure_probabilities"]
 
 FloatArray = NDArray[np.float64]
-
-
-class ProbabilityError(FtpinError, ValueError):
-    """A failure probability is not a number in [0, 1], or names a joint the arm lacks."""
 
 
 def failure_probabilities(

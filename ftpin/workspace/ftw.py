@@ -28,15 +28,10 @@ from ftpin.execution import draw_seed, resolve_execution
 from ftpin.io.files import check_writable, write_bytes_atomic
 from ftpin.tasks import Task
 from ftpin.workspace.chain import KinematicChain
-from ftpin.workspace.grid import (
-    POSITION_ROWS,
-    ResolutionError,
-    TaskGrid,
-    check_resolution,
-    position_axes,
-)
-from ftpin.workspace.limits import JointLimits, artificial_limits, physical_limits
-from ftpin.workspace.planar import Planar3R, PlanarArmError
+from ftpin.workspace.errors import PlanarArmError, ResolutionError
+from ftpin.workspace.grid import POSITION_ROWS, TaskGrid, check_resolution, position_axes
+from ftpin.workspace.joint_limits import JointLimits, artificial_limits, physical_limits
+from ftpin.workspace.planar import Planar3R
 from ftpin.workspace.sampled import reach_bound, sample_sets
 
 __all__ = [
@@ -190,9 +185,14 @@ class FailureTolerantWorkspace:
             f"W {self.measure_name} {self.w_measure:.4g} {u}; FTW {self.ftw_measure:.4g} {u} "
             f"({100 * self.share:.1f} % of W; boundary band {self.band:.3g} {u})",
         ]
-        for k in sorted(self.tolerant, key=lambda k: (len(k), k)):
-            if len(k) == 1:
-                lines.append(f"  tolerant to {k[0]} locked: {self.tolerant_measure(k):.4g} {u}")
+        singles = sorted(k for k in self.tolerant if len(k) == 1)
+        if singles:
+            lines.append(
+                "tolerant sets, each intersected with W (the points of W still reached "
+                "wherever that joint locks in its artificial range):"
+            )
+        for k in singles:
+            lines.append(f"  tolerant to {k[0]} locked: {self.tolerant_measure(k):.4g} {u}")
         if self.note:
             lines.append(self.note)
         lines.append(f"time {self.seconds:.2f} s")
@@ -352,7 +352,7 @@ def failure_tolerant_workspace(
         TaskError: A task that is not positional.
         FtpinError: ``arm`` is not an :class:`Arm`; ``hits`` is not a number > 0.
         ExecutionError: ``seed`` is not a non-negative integer (or None).
-        LimitsError: Bad artificial limits.
+        JointRangeError: Bad artificial limits.
         ResolutionError: resolution <= 0, or over the diameter of the arm's reach.
         LimitError: A grid or table over the bounds of :mod:`ftpin.limits`.
         FailureSetError: f not 1 or 2.
@@ -364,8 +364,9 @@ def failure_tolerant_workspace(
     axes = position_axes(t)
     # bad options fail here; the cluster starts only if the sampled method uses it
     with resolve_execution(client, workers, scheduler, lazy=True) as ex:
-        phys = physical_limits(arm)
-        art = artificial_limits(arm, limits)
+        given_phys, given_art = physical_limits(arm), artificial_limits(arm, limits)
+        art = given_art.one_turn()  # what the methods compute with (docs/theory.md §7.1)
+        phys = given_phys.containing(art)
         h = check_resolution(resolution) if resolution is not None else default_resolution(arm, t)
         chain, grid = _chain_and_grid(arm, phys, axes, h)
         planar = _planar_method(arm, axes, phys, method)
@@ -409,8 +410,8 @@ def failure_tolerant_workspace(
             grid,
             used,
             failures,
-            art,
-            phys,
+            given_art,
+            given_phys,
             w,
             tolerant,
             ftw,

@@ -18,8 +18,9 @@ from numpy.typing import ArrayLike, NDArray
 from ftpin import limits as ftpin_limits
 from ftpin.errors import FtpinError, TaskError
 from ftpin.tasks import Task
+from ftpin.workspace.errors import ResolutionError
 
-__all__ = ["POSITION_ROWS", "ResolutionError", "TaskGrid", "check_resolution", "position_axes"]
+__all__ = ["POSITION_ROWS", "TaskGrid", "check_resolution", "position_axes"]
 
 BYTES_PER_CELL = 13
 """Bytes the dense per-cell arrays of a workspace computation take [B/cell] (hit grids,
@@ -29,10 +30,6 @@ FloatArray = NDArray[np.float64]
 
 POSITION_ROWS = ("vx", "vy", "vz")
 """The task rows a workspace can be computed for (the tool point's x, y, z)."""
-
-
-class ResolutionError(FtpinError, ValueError):
-    """A grid resolution is not a positive number."""
 
 
 def position_axes(task: str | Sequence[str] | Task) -> tuple[int, ...]:

@@ -18,7 +18,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
-from ftpin.workspace.limits import JointLimits
+from ftpin.workspace.joint_limits import JointLimits
 
 __all__ = [
     "MaskedWords",

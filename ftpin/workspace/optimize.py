@@ -27,7 +27,7 @@ from ftpin.limits import MAX_TASKS, limit_error
 from ftpin.tasks import Task
 from ftpin.workspace.ftw import METHODS, default_task, failure_tolerant_workspace
 from ftpin.workspace.grid import check_resolution, position_axes
-from ftpin.workspace.limits import JointLimits, physical_limits
+from ftpin.workspace.joint_limits import JointLimits, physical_limits
 
 __all__ = [
     "START_TIE_RTOL",
@@ -300,7 +300,7 @@ def optimal_limits(
     t0 = time.perf_counter()
     children = spawn_seeds(seed, int(starts))
     drawn = int(children[0].entropy)  # type: ignore[arg-type]
-    phys = physical_limits(arm)
+    phys = physical_limits(arm).one_turn()
     free = _free_centres(arm, phys, t)
     dim = arm.n + sum(free)
     X = np.array([np.random.default_rng(c).uniform(0.0, 1.0, dim) for c in children])

@@ -27,14 +27,13 @@ import numpy as np
 from numpy.typing import NDArray
 
 from ftpin.arm import Arm
-from ftpin.errors import FtpinError
 from ftpin.workspace.chain import KinematicChain
+from ftpin.workspace.errors import PlanarArmError
 from ftpin.workspace.grid import TaskGrid
-from ftpin.workspace.limits import JointLimits
+from ftpin.workspace.joint_limits import JointLimits
 
 __all__ = [
     "Planar3R",
-    "PlanarArmError",
     "interval_cos_range",
 ]
 
@@ -46,10 +45,6 @@ _AXIS_TOL = 1e-9
 SCAN = 640
 """Elbow angles scanned per point and per mirror interval in the test of W."""
 _TWO_PI = 2.0 * math.pi
-
-
-class PlanarArmError(FtpinError, ValueError):
-    """The exact planar method was asked for an arm it does not cover."""
 
 
 def interval_cos_range(a: float, b: float, phi: FloatArray) -> tuple[FloatArray, FloatArray]:

@@ -56,7 +56,7 @@ from ftpin.progress import progress_bar
 from ftpin.workspace.chain import KinematicChain
 from ftpin.workspace.cylinder import Cylinder
 from ftpin.workspace.grid import TaskGrid
-from ftpin.workspace.limits import JointLimits
+from ftpin.workspace.joint_limits import JointLimits
 from ftpin.workspace.marks import PackedMarks, WordMarks, required_bins, worst_bins
 from ftpin.workspace.sampling import (
     ChunkTask,

@@ -23,7 +23,7 @@ from ftpin.errors import FtpinError
 from ftpin.workspace.chain import KinematicChain
 from ftpin.workspace.cylinder import Cylinder, pack_bits
 from ftpin.workspace.grid import TaskGrid
-from ftpin.workspace.limits import JointLimits
+from ftpin.workspace.joint_limits import JointLimits
 from ftpin.workspace.marks import PackedMarks, WordMarks, compact_words, lock_keys
 
 __all__ = [

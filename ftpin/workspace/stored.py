@@ -21,31 +21,17 @@ from numpy.typing import NDArray
 
 from ftpin import limits as ftpin_limits
 from ftpin.arm import Arm
-from ftpin.errors import FtpinError
 from ftpin.io.files import as_path, read_bytes, shown_path
+from ftpin.workspace.errors import WorkspaceFileError
 from ftpin.workspace.grid import POSITION_ROWS, TaskGrid
 
-__all__ = ["StoredWorkspace", "WorkspaceFileError", "load_workspace"]
+__all__ = ["StoredWorkspace", "load_workspace"]
 
 BoolArray = NDArray[np.bool_]
 FloatArray = NDArray[np.float64]
 
 _MAX_MEMBERS = 16 + ftpin_limits.MAX_URDF_JOINTS * (ftpin_limits.MAX_URDF_JOINTS + 1) // 2
 """Arrays of one file: the fixed keys and a tolerant set per failure set of f <= 2."""
-
-
-class WorkspaceFileError(FtpinError, ValueError):
-    """A workspace ``.npz`` file that is unreadable, malformed, or for another arm.
-
-    Attributes:
-        path: The file (as shown in the message).
-        key: The array at fault (empty when the whole file is).
-    """
-
-    def __init__(self, message: str, path: str = "", key: str = "") -> None:
-        super().__init__(message)
-        self.path = path
-        self.key = key
 
 
 @dataclass(frozen=True)

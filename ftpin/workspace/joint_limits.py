@@ -1,8 +1,10 @@
 """Joint ranges of the workspace definitions: physical limits Φ_i and artificial limits A_i.
 
 docs/theory.md §7.1: each joint i has physical limits Φ_i (the URDF's; continuous
-joints and revolute joints spanning 2π: the full circle) and artificial limits A_i ⊆ Φ_i that
-the controller keeps before any failure.
+joints and revolute joints spanning 2π, within :data:`FULL_CIRCLE_TOL`: the full circle) and
+artificial limits A_i ⊆ Φ_i that the controller keeps before any failure. On a full-circle
+joint any range is valid (a sub-range of the circle, also across ±180°), and one of 2π or
+more is the full circle.
 """
 
 from __future__ import annotations
@@ -15,12 +17,11 @@ import numpy as np
 from numpy.typing import NDArray
 
 from ftpin.arm import Arm
-from ftpin.errors import FtpinError
+from ftpin.workspace.errors import JointRangeError
 
 __all__ = [
     "FULL_CIRCLE_TOL",
     "JointLimits",
-    "LimitsError",
     "artificial_limits",
     "parse_limits",
     "physical_limits",
@@ -28,25 +29,25 @@ __all__ = [
 
 FloatArray = NDArray[np.float64]
 
-FULL_CIRCLE_TOL = 1e-6
-"""A revolute range counts as the full circle when it spans at least 2π minus this [rad]."""
+_TURN = 2 * math.pi
 
+FULL_CIRCLE_TOL = 1e-4
+"""A revolute range is the full circle when it spans at least 2π minus this [rad] (0.0057°).
 
-class LimitsError(FtpinError, ValueError):
-    """Artificial joint limits are malformed, empty, reversed or outside the physical ones.
+A URDF's ±3.14159 (5.3e-6 rad short of ±π) is a full circle; a gap this small moves the tool
+by at most 1e-4 m per metre of reach, far below any workspace cell. A range of 2π or more is
+the full circle as well (more than a turn reaches nothing new)."""
 
-    Attributes:
-        joint: The joint at fault (empty when the whole specification is).
-    """
-
-    def __init__(self, message: str, joint: str = "") -> None:
-        super().__init__(message)
-        self.joint = joint
+_BOUND_TOL = 1e-9
+"""Slack of the test that an artificial range lies inside a limited physical one [rad | m]."""
 
 
 @dataclass(frozen=True)
 class JointLimits:
-    """A closed range per arm joint.
+    """A closed range per arm joint, as given (a UR joint's URDF range is ±2π).
+
+    The workspace methods compute with :meth:`one_turn` and :meth:`containing`: a
+    full-circle range (:attr:`full_circle`) as the turn [lower, lower + 2π].
 
     Attributes:
         joint_names: The arm's joints, root to tip.
@@ -77,8 +78,8 @@ class JointLimits:
 
     @property
     def full_circle(self) -> NDArray[np.bool_]:
-        """Angular joints whose range is the whole circle (n,)."""
-        return np.array(self.angular) & (self.span >= 2 * math.pi - FULL_CIRCLE_TOL)
+        """Angular joints whose range is the whole circle (n,) (:data:`FULL_CIRCLE_TOL`)."""
+        return np.array(self.angular) & (self.span >= _TURN - FULL_CIRCLE_TOL)
 
     def to_dict(self) -> dict[str, list[float]]:
         """``{joint: [lower, upper]}`` [rad | m], for JSON."""
@@ -88,15 +89,14 @@ class JointLimits:
         }
 
     def describe(self) -> str:
-        """One line, angles in degrees."""
+        """One line, angles in degrees; a full-circle joint as ``full circle`` and its range."""
         parts = []
-        for j, lo, hi, ang in zip(
-            self.joint_names, self.lower, self.upper, self.angular, strict=True
-        ):
-            if ang:
-                parts.append(f"{j}={math.degrees(lo):.4g}:{math.degrees(hi):.4g} deg")
-            else:
+        for k, (j, lo, hi) in enumerate(zip(self.joint_names, self.lower, self.upper, strict=True)):
+            if not self.angular[k]:
                 parts.append(f"{j}={lo:.4g}:{hi:.4g} m")
+                continue
+            text = f"{math.degrees(lo):.4g}:{math.degrees(hi):.4g} deg"
+            parts.append(f"{j}=full circle ({text})" if self.full_circle[k] else f"{j}={text}")
         return ", ".join(parts)
 
     def replace(self, values: Mapping[int, tuple[float, float]]) -> JointLimits:
@@ -106,26 +106,54 @@ class JointLimits:
             lo[k], hi[k] = float(a), float(b)
         return JointLimits(self.joint_names, tuple(lo), tuple(hi), self.angular)
 
+    def one_turn(self) -> JointLimits:
+        """The ranges the workspace methods compute with: a full-circle range as the turn
+        [lower, lower + 2π], the others as they are."""
+        turns = {
+            int(k): (self.lower[k], self.lower[k] + _TURN) for k in np.flatnonzero(self.full_circle)
+        }
+        return self.replace(turns)
+
+    def containing(self, art: JointLimits) -> JointLimits:
+        """These (physical) limits as one turn placed to contain ``art`` (already
+        :meth:`one_turn`).
+
+        A full-circle Φ_k is the turn [c − π, c + π] about the centre c of A_k (A_k itself
+        when it is the full circle), so that A_k ⊆ Φ_k holds as numbers and ranges across
+        ±180° need no wrapping; the other joints are unchanged.
+        """
+        turns = {}
+        for k in np.flatnonzero(self.full_circle):
+            a, b = art.lower[k], art.upper[k]
+            if b - a < _TURN - FULL_CIRCLE_TOL:
+                c = 0.5 * (a + b)
+                a, b = c - math.pi, c + math.pi
+            turns[int(k)] = (a, b)
+        return self.replace(turns)
+
 
 def physical_limits(arm: Arm) -> JointLimits:
     """The URDF limits Φ of the arm's joints; continuous joints get [-π, π] (the full circle).
 
+    A revolute range of 2π or more, or less by at most :data:`FULL_CIRCLE_TOL`, is the full
+    circle (:attr:`JointLimits.full_circle`); the range is kept as the URDF gives it.
+
     Raises:
-        LimitsError: A prismatic joint without limits (its workspace is unbounded).
+        JointRangeError: A prismatic joint without limits (its workspace is unbounded).
     """
     lo, hi = [], []
-    for k, (name, kind) in enumerate(zip(arm.joint_names, arm.joint_types, strict=True)):
-        a, b = float(arm.lower[k]), float(arm.upper[k])
+    for name, kind, a, b in zip(
+        arm.joint_names, arm.joint_types, arm.lower, arm.upper, strict=True
+    ):
+        a, b = float(a), float(b)
         if kind == "continuous" or (kind == "revolute" and not (np.isfinite(a) and np.isfinite(b))):
             a, b = -math.pi, math.pi
         elif not (np.isfinite(a) and np.isfinite(b)):
-            raise LimitsError(
+            raise JointRangeError(
                 f"prismatic joint {name!r} has no limits: its workspace is unbounded; "
                 "give the joint <limit lower=... upper=...> in the URDF",
                 name,
             )
-        if kind != "prismatic" and b - a > 2 * math.pi:
-            b = a + 2 * math.pi  # more than a turn reaches nothing new
         lo.append(a)
         hi.append(b)
     angular = tuple(t != "prismatic" for t in arm.joint_types)
@@ -143,15 +171,17 @@ def artificial_limits(
             :class:`JointLimits`; ``None``: A = Φ.
 
     Raises:
-        LimitsError: Unknown or non-arm joint, non-finite, empty (lower == upper) or reversed
-            range, or a range outside the physical limits (names the joint and both ranges).
+        JointRangeError: Unknown or non-arm joint, non-finite, empty (lower == upper) or reversed
+            range, or a range outside limited physical limits (names the joint and both
+            ranges). On a full-circle joint any range is valid (a range of 2π or more is
+            the full circle).
     """
     phys = physical_limits(arm)
     if limits is None:
         return phys
     if isinstance(limits, JointLimits):
         if limits.joint_names != arm.joint_names:
-            raise LimitsError(
+            raise JointRangeError(
                 f"limits are for joints {', '.join(limits.joint_names)}, but the arm's joints "
                 f"are {', '.join(arm.joint_names)}"
             )
@@ -161,7 +191,7 @@ def artificial_limits(
     elif isinstance(limits, Mapping):
         items = dict(limits)
     else:
-        raise LimitsError(
+        raise JointRangeError(
             f"limits must be a JointLimits or a mapping {{joint name: (lower, upper)}}; got "
             f"{limits!r:.80} of type {type(limits).__name__} (parse_limits reads the text form)"
         )
@@ -173,7 +203,7 @@ def artificial_limits(
                 if name in arm.info.joints
                 else ""
             )
-            raise LimitsError(
+            raise JointRangeError(
                 f"artificial limits name {name!r}{note}; the arm's joints are "
                 f"{', '.join(arm.joint_names)}",
                 str(name),
@@ -182,30 +212,45 @@ def artificial_limits(
         try:
             a, b = (float(v) for v in rng)
         except (TypeError, ValueError):
-            raise LimitsError(
+            raise JointRangeError(
                 f"limits of {name!r} must be two numbers; got {rng!r}", name
             ) from None
         unit = "rad" if phys.angular[k] else "m"
         if not (math.isfinite(a) and math.isfinite(b)):
-            raise LimitsError(f"limits of {name!r} must be finite; got {a}, {b}", name)
+            raise JointRangeError(f"limits of {name!r} must be finite; got {a}, {b}", name)
         if b < a:
-            raise LimitsError(
+            raise JointRangeError(
                 f"limits of {name!r} are reversed: lower {a:.6g} > upper {b:.6g} {unit}", name
             )
         if b == a:
-            raise LimitsError(
+            raise JointRangeError(
                 f"limits of {name!r} are empty (lower = upper = {a:.6g} {unit}); give a range", name
             )
-        plo, phi = phys.lower[k], phys.upper[k]
-        tol = 1e-9
-        if a < plo - tol or b > phi + tol:
-            raise LimitsError(
-                f"artificial limits of {name!r} [{a:.6g}, {b:.6g}] {unit} are outside its "
-                f"physical limits [{plo:.6g}, {phi:.6g}] {unit}",
-                name,
-            )
-        values[k] = (max(a, plo), min(b, phi))
+        if not phys.full_circle[k]:  # on a full circle any range is valid
+            _check_inside(name, a, b, phys.lower[k], phys.upper[k], unit)
+            a, b = max(a, phys.lower[k]), min(b, phys.upper[k])
+        values[k] = (a, b)
     return phys.replace(values)
+
+
+def _check_inside(name: str, a: float, b: float, lo: float, hi: float, unit: str) -> None:
+    """Refuse [a, b] outside the limited physical range [lo, hi] (printed with the digits
+    that tell them apart)."""
+    if a >= lo - _BOUND_TOL and b <= hi + _BOUND_TOL:
+        return
+    for digits in (6, 9, 12, 17):  # the end that is outside reads differently
+
+        def fmt(x: float, d: int = digits) -> str:
+            return f"{x:.{d}g}"
+
+        if (a >= lo or fmt(a) != fmt(lo)) and (b <= hi or fmt(b) != fmt(hi)):
+            break
+    given, phys = f"[{fmt(a)}, {fmt(b)}]", f"[{fmt(lo)}, {fmt(hi)}]"
+    raise JointRangeError(
+        f"artificial limits of {name!r} {given} {unit} are outside its physical limits "
+        f"{phys} {unit}",
+        name,
+    )
 
 
 def parse_limits(text: str, arm: Arm, *, degrees: bool = True) -> dict[str, tuple[float, float]]:
@@ -217,10 +262,10 @@ def parse_limits(text: str, arm: Arm, *, degrees: bool = True) -> dict[str, tupl
         degrees: LO and HI of angular joints are in degrees (prismatic ones always in metres).
 
     Raises:
-        LimitsError: Malformed text, repeated joint, or a value that is not a number.
+        JointRangeError: Malformed text, repeated joint, or a value that is not a number.
     """
     if not isinstance(text, str):
-        raise LimitsError(
+        raise JointRangeError(
             f"limits text must be a string NAME=LO:HI,...; got {text!r:.80} of type "
             f"{type(text).__name__}"
         )
@@ -231,18 +276,20 @@ def parse_limits(text: str, arm: Arm, *, degrees: bool = True) -> dict[str, tupl
         name, eq, rng = item.partition("=")
         lo_s, colon, hi_s = rng.partition(":")
         if not eq or not colon or not name.strip():
-            raise LimitsError(f"limits item {item!r} is not NAME=LO:HI (e.g. joint1=-90:90)")
+            raise JointRangeError(f"limits item {item!r} is not NAME=LO:HI (e.g. joint1=-90:90)")
         name = name.strip()
         if name in out:
-            raise LimitsError(f"joint {name!r} is given twice in the limits", name)
+            raise JointRangeError(f"joint {name!r} is given twice in the limits", name)
         try:
             a, b = float(lo_s), float(hi_s)
         except ValueError:
-            raise LimitsError(f"limits item {item!r}: LO and HI must be numbers", name) from None
+            raise JointRangeError(
+                f"limits item {item!r}: LO and HI must be numbers", name
+            ) from None
         if degrees and name in arm.joint_names:
             if arm.joint_types[arm.joint_names.index(name)] != "prismatic":
                 a, b = math.radians(a), math.radians(b)
         out[name] = (a, b)
     if not out:
-        raise LimitsError(f"no limits in {text!r}; write NAME=LO:HI,... (e.g. joint1=-90:90)")
+        raise JointRangeError(f"no limits in {text!r}; write NAME=LO:HI,... (e.g. joint1=-90:90)")
     return out
