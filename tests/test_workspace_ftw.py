@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import itertools
 import math
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -14,7 +15,15 @@ from ftpin.dh import DHTable
 from ftpin.errors import FailureSetError, FtpinError
 from ftpin.execution import ExecutionError
 from ftpin.io.urdf import from_dh
-from ftpin.workspace import ResolutionError, failure_tolerant_workspace, load_workspace
+from ftpin.workspace import (
+    FailureTolerantWorkspace,
+    JointLimits,
+    ResolutionError,
+    TaskGrid,
+    failure_tolerant_workspace,
+    load_workspace,
+)
+from ftpin.workspace.ftw import percent
 from ftpin.workspace.sampled import SUBCELLS
 
 PLANAR_LIMITS = {"joint1": (-0.38, 0.38), "joint2": (-1.8, 1.35), "joint3": (-1.83, -1.16)}
@@ -188,3 +197,38 @@ def test_an_arm_whose_reach_overflows_is_refused() -> None:
     arm = ftpin.Arm.from_urdf(urdf, tip="tool")
     with pytest.raises(FtpinError, match="reach of 'planar3r' overflows float64"):
         failure_tolerant_workspace(arm, resolution=0.5, task="vx,vy")
+
+
+def _one_cell_ftw() -> FailureTolerantWorkspace:
+    """A 3-D result whose FTW is one cell high in W, where three fixed z-slices miss it."""
+    g = TaskGrid((0, 1, 2), (0.0, 0.0, 0.0), 0.1, (12, 12, 12))
+    w = np.zeros(g.shape, dtype=bool)
+    w[2:10, 2:10, 1:11] = True
+    ftw = np.zeros(g.shape, dtype=bool)
+    ftw[5, 6, 9] = True  # the old slices were the lowest, the middle and 3/4 up: 1, 6, 8
+    lim = JointLimits(("j1",), (-1.0,), (1.0,), (True,))
+    flat = {("j1",): (w & ~ftw).reshape(-1) | ftw.reshape(-1)}
+    return FailureTolerantWorkspace(
+        "toy", ("vx", "vy", "vz"), g, "sampled", 1, lim, lim, w.reshape(-1), flat,
+        ftw.reshape(-1),
+    )  # fmt: skip
+
+
+def test_a_3d_plot_shows_every_ftw_cell(tmp_path: Path) -> None:
+    """The 3-D PNG draws projections, so the FTW's one cell shows in the FTW colour (the
+    slices of before showed none of it)."""
+    import matplotlib.image
+
+    r = _one_cell_ftw()
+    r.plot(tmp_path / "ftw.png")
+    img = matplotlib.image.imread(tmp_path / "ftw.png")[..., :3]
+    green = np.all(np.abs(img - np.array([0x2E, 0x8B, 0x57]) / 255) < 0.02, axis=-1)
+    assert green.sum() > 3 * 100  # about 25 x 25 pixels in each of the three projections
+
+
+def test_a_small_share_is_not_rounded_to_zero() -> None:
+    assert percent(0.0016) == "0.16 %" and percent(0.327) == "33 %" and percent(0.0) == "0 %"
+    assert percent(1e-6) == "< 0.01 %" and percent(1.0) == "100 %"
+    r = _one_cell_ftw()
+    assert r.share == pytest.approx(1 / 640)
+    assert "(0.16 % of W;" in r.summary()

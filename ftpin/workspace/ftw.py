@@ -40,6 +40,7 @@ __all__ = [
     "default_resolution",
     "default_task",
     "failure_tolerant_workspace",
+    "percent",
 ]
 
 BoolArray = NDArray[np.bool_]
@@ -183,7 +184,7 @@ class FailureTolerantWorkspace:
             f"f = {self.failures}, {self.method} method, {self.grid.resolution:g} m cells",
             f"artificial limits: {self.artificial.describe()}",
             f"W {self.measure_name} {self.w_measure:.4g} {u}; FTW {self.ftw_measure:.4g} {u} "
-            f"({100 * self.share:.1f} % of W; boundary band {self.band:.3g} {u})",
+            f"({percent(self.share)} of W; boundary band {self.band:.3g} {u})",
         ]
         singles = sorted(k for k in self.tolerant if len(k) == 1)
         if singles:
@@ -225,8 +226,9 @@ class FailureTolerantWorkspace:
         write_bytes_atomic(path, buf.getvalue(), force=force)
 
     def plot(self, path: str | os.PathLike[str], *, force: bool = False) -> None:
-        """PNG: 2-D, W, the FTW and the boundary of the worst single failure's tolerant set;
-        3-D, three horizontal slices of the same."""
+        """PNG of W, the FTW and the boundary of the worst single failure's tolerant set: the
+        plane of a 2-D task; for a 3-D task their projections along z, y and x (a column is
+        drawn when any of its cells is in the set, so no cell is hidden)."""
         check_writable(path, force=force)
         import matplotlib
 
@@ -235,61 +237,58 @@ class FailureTolerantWorkspace:
 
         worst = self.worst_failure
         g = self.grid
-        if g.dim == 2:
-            fig, ax = plt.subplots(figsize=(6.4, 6.0))
-            _panel(
-                ax,
-                g,
-                self.w.reshape(g.shape),
-                self.ftw.reshape(g.shape),
-                self.tolerant[worst].reshape(g.shape),
-                worst[0],
-            )
-            ax.set_title(
-                f"{self.robot}: FTW {self.ftw_measure:.3g} {self.unit} "
-                f"({100 * self.share:.0f} % of W)"
-            )
-        else:
-            w3, f3, t3 = (a.reshape(g.shape) for a in (self.w, self.ftw, self.tolerant[worst]))
-            zs = np.flatnonzero(w3.any(axis=(0, 1)))
-            levels = [zs[0], zs[len(zs) // 2], zs[-1] - (zs[-1] - zs[0]) // 4] if zs.size else [0]
-            fig, axes = plt.subplots(1, len(levels), figsize=(5 * len(levels), 5))
-            for ax, iz in zip(np.atleast_1d(axes), levels, strict=True):
-                _panel(ax, g, w3[:, :, iz], f3[:, :, iz], t3[:, :, iz], worst[0])
-                ax.set_title(f"z = {g.coordinates(2)[iz]:.2f} m")
-            fig.suptitle(
-                f"{self.robot}: FTW {self.ftw_measure:.3g} {self.unit} "
-                f"({100 * self.share:.0f} % of W)"
-            )
+        sets = [a.reshape(g.shape) for a in (self.w, self.ftw, self.tolerant[worst])]
+        views = [((0, 1), "")] if g.dim == 2 else [((0, 1), 2), ((0, 2), 1), ((1, 2), 0)]
+        fig, axes = plt.subplots(1, len(views), figsize=(5.6 * len(views), 5.6), squeeze=False)
+        for ax, (plane, along) in zip(axes[0], views, strict=True):
+            shown = sets if along == "" else [m.any(axis=int(along)) for m in sets]
+            _panel(ax, g, plane, *shown, worst[0])
+            if along != "":
+                ax.set_title(f"projection along {POSITION_ROWS[g.axes[int(along)]][1]}")
+        fig.suptitle(
+            f"{self.robot}: FTW {self.ftw_measure:.3g} {self.unit} "
+            f"({percent(self.share)} of W), {g.resolution:g} m cells"
+        )
         buf = io.BytesIO()
         fig.savefig(buf, format="png", dpi=110, bbox_inches="tight")
         plt.close(fig)
         write_bytes_atomic(path, buf.getvalue(), force=force)
 
 
-def _panel(ax: Any, g: TaskGrid, w: BoolArray, ftw: BoolArray, tol: BoolArray, worst: str) -> None:
-    x, y = g.coordinates(0), g.coordinates(1)
-    img = np.zeros(w.shape)
-    img[w] = 1
-    img[ftw] = 2
+def percent(share: float) -> str:
+    """A share [1] as a percentage that shows a nonzero share as nonzero (0.16 %, 33 %)."""
+    p = 100.0 * share
+    if p == 0.0 or p >= 10.0:
+        return f"{p:.0f} %"
+    return "< 0.01 %" if p < 0.01 else f"{p:.2g} %"
+
+
+def _panel(
+    ax: Any,
+    g: TaskGrid,
+    plane: tuple[int, int],
+    w: BoolArray,
+    ftw: BoolArray,
+    tol: BoolArray,
+    worst: str,
+) -> None:
+    """W, the FTW and the tolerant set's boundary on the task axes ``plane`` of the grid."""
     from matplotlib.colors import ListedColormap
 
+    (x, y), h = (g.coordinates(a) for a in plane), g.resolution
+    img = np.where(ftw, 2, np.where(w, 1, 0))
     cmap = ListedColormap(["white", "#c8d7e6", "#2e8b57"])
-    ext = (
-        x[0] - g.resolution / 2,
-        x[-1] + g.resolution / 2,
-        y[0] - g.resolution / 2,
-        y[-1] + g.resolution / 2,
-    )
+    ext = (x[0] - h / 2, x[-1] + h / 2, y[0] - h / 2, y[-1] + h / 2)
     ax.imshow(img.T, origin="lower", extent=ext, cmap=cmap, vmin=0, vmax=2, interpolation="nearest")
     if tol.any() and not tol.all():
         ax.contour(x, y, tol.T.astype(float), levels=[0.5], colors="crimson", linewidths=1.0)
     ax.plot([], [], color="#c8d7e6", lw=6, label="W")
     ax.plot([], [], color="#2e8b57", lw=6, label="FTW")
-    ax.plot([], [], color="crimson", lw=1, label=f"tolerant to {worst} locked")
+    empty = "" if tol.any() else ": empty"
+    ax.plot([], [], color="crimson", lw=1, label=f"tolerant to {worst} locked (∩ W){empty}")
     ax.set_aspect("equal")
-    ax.set_xlabel(f"{POSITION_ROWS[g.axes[0]][1]} [m]")
-    ax.set_ylabel(f"{POSITION_ROWS[g.axes[1]][1]} [m]")
+    for set_label, a in ((ax.set_xlabel, plane[0]), (ax.set_ylabel, plane[1])):
+        set_label(f"{POSITION_ROWS[g.axes[a]][1]}, world frame [m]")
     ax.legend(loc="upper right", fontsize=8)
 
 
