@@ -14,8 +14,13 @@ from ftpin.errors import FtpinError
 from ftpin.execution import best_starts
 from ftpin.limits import MAX_TASKS
 from ftpin.robots import planar_3r_urdf
-from ftpin.workspace import failure_tolerant_workspace, optimal_limits, physical_limits
-from ftpin.workspace.optimize import START_TIE_RTOL, limits_from_parameters
+from ftpin.workspace import Planar3R, failure_tolerant_workspace, optimal_limits, physical_limits
+from ftpin.workspace.optimize import QUADRATURE, START_TIE_RTOL, limits_from_parameters
+from tests._planar_exact import ftw_pixels
+
+LITERATURE = [math.radians(v) for v in (18.2074, 111.3415, 111.3415)]
+"""Bader & Maciejewski's equal-link optimum, ±18.2074°, ±111.3415°, ±111.3415° (the values of
+public code that computes the same FTW)."""
 
 
 @pytest.fixture(scope="module")
@@ -55,11 +60,13 @@ def test_a_short_search_beats_full_circle_limits_and_reevaluates(planar: ftpin.A
     assert res.full_circle_measure == 0.0
     assert res.measure > 0.3 and res.method == "exact" and res.starts == 6
     again = failure_tolerant_workspace(planar, res.limits, resolution=0.2, progress=False)
-    assert again.ftw_measure == res.measure and again.w_measure == res.w_measure
+    assert again.w_measure == res.w_measure
+    arm_ = Planar3R.from_arm(planar, (0, 1), physical_limits(planar))
+    assert res.measure == arm_.ftw_area(res.limits, *QUADRATURE["final"])
     assert len(res.start_measures) == 6
     # the progress callback sees every evaluation in order, with a running best
     assert [n for n, _ in calls] == list(range(1, len(calls) + 1))
-    assert res.evaluations == len(calls) + 2
+    assert res.evaluations == len(calls) + 2  # the final evaluations of 1 polished start, A = Φ
     best = [b for _, b in calls]
     assert best == sorted(best) and best[-1] >= max(res.start_measures)
     phys = physical_limits(planar)
@@ -87,10 +94,8 @@ def test_each_start_draws_from_its_own_seed_sequence_child(planar: ftpin.Arm) ->
     for i, child in enumerate(children):
         x = np.random.default_rng(child).uniform(0.0, 1.0, 3 + 2)
         lim = limits_from_parameters(phys, x, free)
-        alone = failure_tolerant_workspace(
-            planar, lim, resolution=0.3, progress=False, w_area=False
-        )
-        assert res.start_measures[i] == alone.ftw_measure
+        alone = Planar3R.from_arm(planar, (0, 1), phys).ftw_area(lim, *QUADRATURE["start"])
+        assert res.start_measures[i] == alone
     fewer = optimal_limits(planar, resolution=0.2, coarse=0.3, starts=2, polish=1, seed=3)
     assert fewer.start_measures == res.start_measures[:2]
 
@@ -157,3 +162,19 @@ def test_bad_input_fails_before_any_work(planar: ftpin.Arm) -> None:
     with pytest.raises(ExecutionError, match="cannot reach"):
         optimal_limits(planar, scheduler=f"tcp://127.0.0.1:{port}")
     assert time.monotonic() - t0 < CONNECT_TIMEOUT + 5
+
+
+def test_the_search_reaches_the_literature_optimum(planar: ftpin.Arm) -> None:
+    """The equal-link 3R's optimum by a short search is within 0.2 % of the literature's
+    limits, both evaluated by the independent pixel computation of the tests (5 mm pixels);
+    the reported area agrees with that evaluation within its stated error (the grid's 3.58
+    of before flattered the search's winner: its limits are worth 3.550)."""
+    res = optimal_limits(planar, resolution=0.04, starts=10, polish=1, seed=0)
+    found = list(zip(res.limits.lower, res.limits.upper, strict=True))
+    lit = [(-v, v) for v in LITERATURE]
+    h = 0.005
+    ours, best = (ftw_pixels((1.0, 1.0, 1.0), lim, h)[1] for lim in (found, lit))
+    assert 3.556 < best < 3.566  # 3.5615 at 5 mm (3.561 in the literature's figures)
+    assert ours >= (1 - 0.002) * best
+    assert abs(res.measure - ours) <= res.error + 2 * h * 0.05  # + the pixels' own error
+    assert 0 < res.error < 2e-3 and "polar quadrature" in res.evaluation

@@ -238,13 +238,15 @@ class FailureTolerantWorkspace:
         worst = self.worst_failure
         g = self.grid
         sets = [a.reshape(g.shape) for a in (self.w, self.ftw, self.tolerant[worst])]
-        views = [((0, 1), "")] if g.dim == 2 else [((0, 1), 2), ((0, 2), 1), ((1, 2), 0)]
+        views: list[tuple[tuple[int, int], int | None]] = (
+            [((0, 1), None)] if g.dim == 2 else [((0, 1), 2), ((0, 2), 1), ((1, 2), 0)]
+        )
         fig, axes = plt.subplots(1, len(views), figsize=(5.6 * len(views), 5.6), squeeze=False)
         for ax, (plane, along) in zip(axes[0], views, strict=True):
-            shown = sets if along == "" else [m.any(axis=int(along)) for m in sets]
-            _panel(ax, g, plane, *shown, worst[0])
-            if along != "":
-                ax.set_title(f"projection along {POSITION_ROWS[g.axes[int(along)]][1]}")
+            shown = sets if along is None else [np.any(m, axis=along) for m in sets]
+            _panel(ax, g, plane, shown[0], shown[1], shown[2], worst[0])
+            if along is not None:
+                ax.set_title(f"projection along {POSITION_ROWS[g.axes[along]][1]}")
         fig.suptitle(
             f"{self.robot}: FTW {self.ftw_measure:.3g} {self.unit} "
             f"({percent(self.share)} of W), {g.resolution:g} m cells"

@@ -5,13 +5,21 @@ width inside the physical range (a base joint on the full circle about the task'
 rotates every set, so its centre is fixed at 0). The FTW measure is piecewise constant on a
 grid and its gradient jumps where the FTW's boundary changes (Bader & Maciejewski 2020), so
 the search is derivative-free: random multi-start at a coarse resolution, then a Nelder-Mead
-polish of the best starts at the requested resolution. The starts, the polishes and the
-final evaluations are tasks of :mod:`ftpin.execution` (in this process or on Dask workers),
-with one random stream per start, so the result does not depend on where they run.
+polish of the best starts at the requested resolution. A grid flatters the winner of a search
+(the search picks limits whose cells happen to count high), so every polished candidate is
+evaluated again, finer, and the best by that evaluation wins; its area or volume is reported
+with an error bound. For a planar 3R (the exact method) every evaluation is the polar
+quadrature :meth:`~ftpin.workspace.Planar3R.ftw_area`, smooth in the limits, and the final one
+is made at two step sizes (their difference is the error reported); otherwise the candidates
+are evaluated on a grid of half the resolution, whose boundary band bounds the error. The
+starts, the polishes and the final evaluations are tasks of :mod:`ftpin.execution` (in this
+process or on Dask workers), with one random stream per start, so the result does not depend
+on where they run.
 """
 
 from __future__ import annotations
 
+import math
 import time
 from collections.abc import Callable
 from dataclasses import dataclass, replace
@@ -25,9 +33,11 @@ from ftpin.errors import FailureSetError, FtpinError
 from ftpin.execution import best_starts, resolve_execution, spawn_seeds
 from ftpin.limits import MAX_TASKS, limit_error
 from ftpin.tasks import Task
-from ftpin.workspace.ftw import METHODS, default_task, failure_tolerant_workspace
+from ftpin.workspace.errors import PlanarArmError
+from ftpin.workspace.ftw import METHODS, default_task, failure_tolerant_workspace, percent
 from ftpin.workspace.grid import check_resolution, position_axes
 from ftpin.workspace.joint_limits import JointLimits, physical_limits
+from ftpin.workspace.planar import Planar3R
 
 __all__ = [
     "START_TIE_RTOL",
@@ -39,6 +49,13 @@ __all__ = [
 FloatArray = NDArray[np.float64]
 
 _MIN_WIDTH = 1e-3  # narrowest artificial range the search considers [rad | m]
+
+QUADRATURE = {"start": (150, 512, 128), "polish": (300, 1024, 256), "final": (1200, 4096, 256)}
+"""Steps (radii, azimuths, elbow angles) of :meth:`Planar3R.ftw_area` at each stage of the
+search of a planar 3R. The error stated for the final area is its change from a quadrature
+with a quarter of the radii and azimuths: 6e-4 to 1.1e-3 m^2 on three limit sets of the
+equal-link 3R, whose final areas agree with an independent evaluation on 2.5 mm pixels to
+1.2e-4 m^2 (docs/theory.md §7.6)."""
 
 START_TIE_RTOL: float = 1e-9
 """Relative tolerance within which two starts' FTW measures tie [1]: the first start, in
@@ -52,9 +69,14 @@ class OptimalLimits:
 
     Attributes:
         limits: The best artificial limits found.
-        measure: FTW area [m^2] or volume [m^3] with them, at :attr:`resolution`.
-        w_measure: W's measure with them.
-        resolution: Cell edge of the final evaluation [m].
+        measure: FTW area [m^2] or volume [m^3] with them, evaluated again after the search
+            (see :attr:`evaluation`).
+        error: Bound on the error of :attr:`measure` [m^2 | m^3] (see :attr:`evaluation`).
+        evaluation: How :attr:`measure` and :attr:`error` were computed.
+        search_measure: The FTW measure the search saw for these limits (at
+            :attr:`resolution`; a grid flatters the winner of a search).
+        w_measure: W's measure with them, at :attr:`resolution`.
+        resolution: Cell edge of the polish [m].
         method: Workspace method used.
         starts: Random starts evaluated.
         start_measures: FTW measure of every random start (coarse resolution): what random
@@ -66,6 +88,9 @@ class OptimalLimits:
 
     limits: JointLimits
     measure: float
+    error: float
+    evaluation: str
+    search_measure: float
     w_measure: float
     resolution: float
     method: str
@@ -80,6 +105,9 @@ class OptimalLimits:
         return {
             "artificial_limits": self.limits.to_dict(),
             "ftw": self.measure,
+            "ftw_error": self.error,
+            "ftw_evaluation": self.evaluation,
+            "ftw_in_search": self.search_measure,
             "w": self.w_measure,
             "share_of_w": self.measure / self.w_measure if self.w_measure > 0 else 0.0,
             "resolution": self.resolution,
@@ -93,6 +121,18 @@ class OptimalLimits:
             "evaluations": self.evaluations,
             "seconds": self.seconds,
         }
+
+    def summary(self, unit: str = "") -> str:
+        """Two lines for the terminal: the limits, the FTW with its error bound."""
+        share = self.measure / self.w_measure if self.w_measure > 0 else 0.0
+        best = max(self.start_measures, default=0.0)
+        return (
+            f"optimal artificial limits {self.limits.describe()}\n"
+            f"FTW {self.measure:.4g} ± {self.error:.2g} {unit} ({percent(share)} of W; "
+            f"{self.evaluation}); the search saw {self.search_measure:.4g} at "
+            f"{self.resolution:g} m; best random start {best:.4g}, full-circle limits "
+            f"{self.full_circle_measure:.4g}"
+        )
 
 
 def _free_centres(arm: Arm, phys: JointLimits, task: Task) -> list[bool]:
@@ -142,76 +182,100 @@ class _Search:
     seed: int
     coarse: float
     resolution: float
+    planar: Planar3R | None = None
     report: Callable[[float], None] | None = None
 
 
-def _measure(s: _Search, x: FloatArray, h: float) -> float:
-    """FTW measure of the limits of parameters ``x`` at cell edge ``h``, in this process."""
-    r = failure_tolerant_workspace(
+def _measure(s: _Search, x: FloatArray, stage: str) -> float:
+    """FTW measure of the limits of parameters ``x`` at a ``stage`` of the search (``start``:
+    the coarse resolution, ``polish``: the resolution), in this process."""
+    lim = limits_from_parameters(s.phys, x, list(s.free))
+    if s.planar is not None:
+        return s.planar.ftw_area(lim, *QUADRATURE[stage])
+    h = s.coarse if stage == "start" else s.resolution
+    return _grid(s, lim, h, w_area=False).ftw_measure
+
+
+def _grid(s: _Search, lim: JointLimits | None, h: float, *, w_area: bool) -> Any:
+    """The FTW of ``lim`` (None: A = Φ) on a grid of cell edge ``h``, in this process."""
+    return failure_tolerant_workspace(
         s.arm,
-        limits_from_parameters(s.phys, x, list(s.free)),
+        lim,
         task=s.task,
         failures=s.failures,
         resolution=h,
         method=s.method,
         seed=s.seed,
         progress=False,
-        w_area=False,
+        w_area=w_area,
     )
-    return r.ftw_measure
 
 
 def _start_task(s: _Search, x: FloatArray) -> float:
     """One random start: the FTW measure of its limits at the coarse resolution."""
-    value = _measure(s, x, s.coarse)
+    value = _measure(s, x, "start")
     if s.report is not None:
         s.report(value)
     return value
 
 
+POLISH = (("start", 0.08, 1e-3, 1e-4), ("polish", 0.02, 1e-5, 1e-5), ("polish", 0.005, 1e-5, 1e-5))
+"""The polish of a start: Nelder-Mead (adaptive) rounds of (stage of the measure, simplex
+step, xatol, fatol), each from the best point of the one before, at most 40 evaluations per
+parameter each: coarse first, then restarts with smaller simplices at the resolution
+(one Nelder-Mead run stalls: on the equal-link 3R a restart gains 0.2 %)."""
+
+
 def _polish_task(s: _Search, x0: FloatArray) -> tuple[float, FloatArray, tuple[float, ...]]:
-    """Nelder-Mead from ``x0`` at the final resolution: (best FTW, its parameters, the FTW of
-    every evaluation in order)."""
-    trace: list[float] = []
-
-    def objective(x: FloatArray) -> float:
-        value = _measure(s, np.clip(x, 0.0, 1.0), s.resolution)
-        trace.append(value)
-        if s.report is not None:
-            s.report(value)
-        return -value
-
+    """Nelder-Mead rounds (:data:`POLISH`) from ``x0``: (best FTW at the resolution, its
+    parameters, the FTW of every evaluation in order)."""
     from scipy.optimize import minimize  # scipy loads slowly (0.5 s); only the search needs it
 
-    dim = x0.size
-    res = minimize(
-        objective,
-        x0,
-        method="Nelder-Mead",
-        options={
-            "maxfev": 60 * dim,
-            "xatol": 1e-3,
-            "fatol": 1e-4,
-            "initial_simplex": _simplex(x0),
-        },
-    )
-    return -float(res.fun), np.clip(res.x, 0.0, 1.0), tuple(trace)
+    trace: list[float] = []
+    x, best = np.asarray(x0, dtype=float), -math.inf
+    for stage, step, xatol, fatol in POLISH:
+
+        def objective(v: FloatArray, stage: str = stage) -> float:
+            value = _measure(s, np.clip(v, 0.0, 1.0), stage)
+            trace.append(value)
+            if s.report is not None:
+                s.report(value)
+            return -value
+
+        res = minimize(
+            objective,
+            x,
+            method="Nelder-Mead",
+            options={
+                "maxfev": 40 * x.size,
+                "xatol": xatol,
+                "fatol": fatol,
+                "adaptive": True,
+                "initial_simplex": _simplex(x, step),
+            },
+        )
+        x = np.clip(res.x, 0.0, 1.0)
+        best = -float(res.fun)
+    return best, x, tuple(trace)
 
 
-def _final_task(s: _Search, x: FloatArray | None) -> tuple[float, float, str]:
-    """(FTW, W, method) at the final resolution: of the limits of ``x``, or of A = Φ (None)."""
-    r = failure_tolerant_workspace(
-        s.arm,
-        None if x is None else limits_from_parameters(s.phys, x, list(s.free)),
-        task=s.task,
-        failures=s.failures,
-        resolution=s.resolution,
-        method=s.method,
-        seed=s.seed,
-        progress=False,
-        w_area=x is not None,
-    )
-    return r.ftw_measure, r.w_measure, r.method
+def _final_task(s: _Search, x: FloatArray | None) -> tuple[float, float, str, float, str]:
+    """A candidate evaluated again, finer than the search: (FTW, its error bound, how, W at
+    the resolution, method); ``None``: A = Φ at the resolution (error 0 by convention)."""
+    if x is None:
+        r = _grid(s, None, s.resolution, w_area=False)
+        return r.ftw_measure, 0.0, "", r.w_measure, r.method
+    lim = limits_from_parameters(s.phys, x, list(s.free))
+    r = _grid(s, lim, s.resolution, w_area=True)
+    if s.planar is not None:
+        radii, azimuths, scan = QUADRATURE["final"]
+        fine = s.planar.ftw_area(lim, radii, azimuths, scan)
+        coarse = s.planar.ftw_area(lim, radii // 4, azimuths // 4, scan)
+        how = f"polar quadrature of {radii} x {azimuths} cells; error: its change from 1/4"
+        return fine, abs(fine - coarse), how, r.w_measure, r.method
+    fine_r = _grid(s, lim, s.resolution / 2, w_area=False)
+    how = f"{fine_r.method} method at {s.resolution / 2:g} m cells; error: its boundary band"
+    return fine_r.ftw_measure, fine_r.band, how, r.w_measure, r.method
 
 
 def _check_search(
@@ -313,7 +377,8 @@ def optimal_limits(
         if progress is not None:
             progress(count[0], best[0])
 
-    search = _Search(arm, phys, tuple(free), t, int(failures), method, drawn, h_coarse, h)
+    planar = _planar(arm, t, phys, method, int(failures))
+    search = _Search(arm, phys, tuple(free), t, int(failures), method, drawn, h_coarse, h, planar)
     with resolve_execution(client, workers, scheduler) as ex:
         here = ex.client is None
         shared = replace(search, report=report) if here else search
@@ -343,28 +408,43 @@ def optimal_limits(
             for _v, _x, trace in polished:
                 for v in trace:
                     report(v)
-        win = best_starts([p[0] for p in polished], 1, rtol=START_TIE_RTOL)[0]
-        x_best = polished[win][1]
-        (ftw, w, used), (full, _w, _m) = ex.map(_final_task, [x_best, None], shared=search)
+        finals = ex.map(_final_task, [p[1] for p in polished] + [None], shared=search)
+        win = best_starts([f[0] for f in finals[:-1]], 1, rtol=START_TIE_RTOL)[0]
+    (ftw, err, how, w, used), full = finals[win], finals[-1][0]
     return OptimalLimits(
-        limits_from_parameters(phys, x_best, free),
+        limits_from_parameters(phys, polished[win][1], free),
         ftw,
+        err,
+        how,
+        polished[win][0],
         w,
         h,
         used,
         int(starts),
         tuple(start_values),
         full,
-        count[0] + 2,
+        count[0] + len(finals),
         time.perf_counter() - t0,
     )
 
 
-def _simplex(x0: FloatArray) -> FloatArray:
-    """A Nelder-Mead start simplex of steps 0.08 (kept inside the unit box)."""
+def _planar(arm: Arm, task: Task, phys: JointLimits, method: str, failures: int) -> Planar3R | None:
+    """The planar 3R of the exact method, when it applies to the search (f = 1)."""
+    if method == "sampled" or failures != 1:
+        return None
+    try:
+        return Planar3R.from_arm(arm, position_axes(task), phys)
+    except PlanarArmError:
+        if method == "exact":
+            raise
+        return None
+
+
+def _simplex(x0: FloatArray, step: float) -> FloatArray:
+    """A Nelder-Mead start simplex of the given steps (kept inside the unit box)."""
     pts = [x0]
     for i in range(x0.size):
         e = x0.copy()
-        e[i] = e[i] + 0.08 if e[i] < 0.9 else e[i] - 0.08
+        e[i] = e[i] + step if e[i] < 1.0 - step else e[i] - step
         pts.append(e)
     return np.array(pts)

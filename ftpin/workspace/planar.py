@@ -13,7 +13,8 @@ Their intersections over θ ∈ A_k follow from the extremes of |p − l1 e^{iθ
 an interval, in closed form. Membership of W = x(A) is decided per point: for each θ2, θ1
 and θ3 follow from a circle intersection (two branches), and p ∈ W when one branch has
 θ1 ∈ A_1 and θ3 ∈ A_3 for some θ2 ∈ A_2 (a scan of the θ2 that can reach the point's
-distance, :data:`SCAN` angles per mirror interval, plus the ends of A_2). Membership is
+distance, :data:`SCAN` angles per mirror interval, plus the ends of A_2, with the margins
+into the ranges interpolated between consecutive angles). Membership is
 evaluated at cell centres, so areas are midpoint sums whose error shrinks with the
 resolution (the tests compare two resolutions).
 """
@@ -42,8 +43,11 @@ BoolArray = NDArray[np.bool_]
 
 _AXIS_TOL = 1e-9
 
-SCAN = 640
-"""Elbow angles scanned per point and per mirror interval in the test of W."""
+SCAN = 64
+"""Elbow angles scanned per point and per mirror interval in the test of W; between two
+consecutive angles the margins of θ1, θ2 and θ3 into their ranges are interpolated linearly,
+so a point whose valid elbow angles fall between two of them is found (64 and 640 give the
+same cells on the tests' limit sets)."""
 _TWO_PI = 2.0 * math.pi
 
 
@@ -56,9 +60,46 @@ def interval_cos_range(a: float, b: float, phi: FloatArray) -> tuple[FloatArray,
     return lo, hi
 
 
+def _margin(x: FloatArray, a: float, b: float) -> FloatArray:
+    """Signed circular distance [rad] of x into [a, b] (>= 0 inside, < 0 outside)."""
+    y = np.mod(x - a, _TWO_PI)
+    w = b - a
+    return np.where(y <= w, np.minimum(y, w - y), -np.minimum(y - w, _TWO_PI - y))
+
+
+def _linear_feasible(g0: FloatArray, g1: FloatArray) -> BoolArray:
+    """Whether margins (k, M, S) that run linearly from g0 to g1 along each of S segments
+    are all >= 0 at one point of some segment (per row M)."""
+    slope = g1 - g0
+    with np.errstate(divide="ignore", invalid="ignore"):
+        t = -g0 / slope
+    lower = np.max(np.where(slope > 0, t, np.where((slope == 0) & (g0 < 0), 2.0, 0.0)), axis=0)
+    upper = np.min(np.where(slope < 0, t, 1.0), axis=0)
+    return np.asarray(np.any(np.maximum(lower, 0.0) <= np.minimum(upper, 1.0), axis=1))
+
+
 def _in_interval(x: FloatArray, a: float, b: float) -> BoolArray:
     """x ∈ [a, b] modulo 2π."""
     return np.mod(np.asarray(x) - a, _TWO_PI) <= (b - a) + 1e-12
+
+
+def _paint(
+    start: FloatArray, end: FloatArray, row: NDArray[np.intp], rows: int, bins: int
+) -> BoolArray:
+    """(rows, bins) azimuth bins whose centres lie in an arc [start, end] [rad] of their row."""
+    d = _TWO_PI / bins
+    s = np.ceil(start / d - 0.5).astype(np.int64)
+    length = np.floor(end / d - 0.5).astype(np.int64) - s + 1
+    full = length >= bins
+    s, length, row = np.mod(s, bins), np.clip(length, 0, bins), row
+    keep = (length > 0) & ~full
+    width = 2 * bins + 1
+    diff = np.bincount(row[keep] * width + s[keep], minlength=rows * width)
+    diff -= np.bincount(row[keep] * width + s[keep] + length[keep], minlength=rows * width)
+    cs = np.cumsum(diff.reshape(rows, width), axis=1)
+    out = (cs[:, :bins] + cs[:, bins : 2 * bins]) > 0
+    out[np.unique(row[full])] = True
+    return np.asarray(out, dtype=bool)
 
 
 @dataclass(frozen=True)
@@ -164,17 +205,20 @@ class Planar3R:
             d_min = np.sqrt(np.maximum(r**2 + l1**2 - 2 * r * l1 * hi, 0.0))
             d_max = np.sqrt(np.maximum(r**2 + l1**2 - 2 * r * l1 * lo, 0.0))
             return (d_min >= abs(l2 - l3)) & (d_max <= l2 + l3)
+        inner, outer = self.annulus(k, lim)
+        return (r >= inner) & (r <= outer)
+
+    def annulus(self, k: int, lim: JointLimits) -> tuple[float, float]:
+        """Inner and outer radius [m] of ⋂_{θ ∈ A_k} W_k(θ) about joint 1, k = 1 or 2."""
+        l1, l2, l3 = self.lengths
+        lo, hi = interval_cos_range(*self.angle_ranges(lim)[k], np.zeros(1))
         if k == 1:
-            lo, hi = interval_cos_range(a, b, np.zeros(1))
             c_min = math.sqrt(max(l1**2 + l2**2 + 2 * l1 * l2 * float(lo[0]), 0.0))
             c_max = math.sqrt(max(l1**2 + l2**2 + 2 * l1 * l2 * float(hi[0]), 0.0))
-            inner = max(abs(c_min - l3), abs(c_max - l3))
-            return (r >= inner) & (r <= c_min + l3)
-        lo, hi = interval_cos_range(a, b, np.zeros(1))
+            return max(abs(c_min - l3), abs(c_max - l3)), c_min + l3
         L_min = math.sqrt(max(l2**2 + l3**2 + 2 * l2 * l3 * float(lo[0]), 0.0))
         L_max = math.sqrt(max(l2**2 + l3**2 + 2 * l2 * l3 * float(hi[0]), 0.0))
-        inner = max(abs(l1 - L_min), abs(l1 - L_max))
-        return (r >= inner) & (r <= l1 + L_min)
+        return max(abs(l1 - L_min), abs(l1 - L_max)), l1 + L_min
 
     def in_workspace(
         self, points: FloatArray, lim: JointLimits, resolution: float, chunk: int = 4_000
@@ -183,8 +227,10 @@ class Planar3R:
 
         For a point at distance r from joint 1, only elbow angles with
         | |c(θ2)| − l3 | ≤ r ≤ |c(θ2)| + l3 can reach it: cos θ2 lies in an interval, so θ2 in
-        two mirror intervals, each scanned at :data:`SCAN` angles (plus the ends of A_2).
-        ``resolution`` is unused (the scan adapts to each point).
+        two mirror intervals, each scanned at :data:`SCAN` angles (plus the ends of A_2); a
+        point is in W when the margins of θ2 (also of its reach), θ1 and θ3 into their
+        ranges are all >= 0 at a scanned angle or, interpolated linearly, between two
+        consecutive ones. ``resolution`` is unused (the scan adapts to each point).
         """
         (a1, b1), (a2, b2), (a3, b3) = self.angle_ranges(lim)
         l1, l2, l3 = self.lengths
@@ -205,17 +251,82 @@ class Planar3R:
             c = l1 + l2 * np.exp(1j * t2)
             rho = np.abs(c)
             cos_al = (r[:, None] ** 2 + rho**2 - l3**2) / (2 * r[:, None] * rho)
-            ok = (np.abs(cos_al) <= 1.0 + 1e-12) & _in_interval(t2, a2, b2)
             al = np.arccos(np.clip(cos_al, -1.0, 1.0))
+            m2 = np.minimum(1.0 - np.abs(cos_al), _margin(t2, a2, b2))
             hit = np.zeros(P.shape[0], dtype=bool)
             for sign in (1.0, -1.0):
                 u_arg = np.angle(p)[:, None] + sign * al
                 t1 = u_arg - np.angle(c)
                 t3 = np.angle(p[:, None] - rho * np.exp(1j * u_arg)) - t1 - t2
-                good = ok & _in_interval(t1, a1, b1) & _in_interval(t3, a3, b3)
-                hit |= good.any(axis=1)
+                m = np.stack([m2, _margin(t1, a1, b1), _margin(t3, a3, b3)])
+                hit |= np.all(m >= 0, axis=0).any(axis=1)
+                for run in (slice(0, SCAN), slice(SCAN, 2 * SCAN)):  # θ2 ascending, mirrored
+                    hit |= _linear_feasible(m[:, :, run][..., :-1], m[:, :, run][..., 1:])
             out[s : s + chunk] = hit
         return out
+
+    def ftw_area(
+        self, lim: JointLimits, radii: int = 600, azimuths: int = 2048, scan: int = 1024
+    ) -> float:
+        """The FTW's area [m^2] (f = 1) by quadrature on a polar grid about joint 1.
+
+        The rings span the radii that the annuli ⋂ W_2(θ) and ⋂ W_3(θ) leave (closed form),
+        in ``radii`` steps; ⋂ W_1(θ) is tested at the centres of ``azimuths`` polar cells per
+        ring (area r Δr Δφ each); W at radius r is S(r) ⊕ A_1, S(r) the azimuths reached with
+        θ1 = 0 (the two circle-intersection branches over a scan of ``scan`` angles of A_2,
+        consecutive valid angles joined into arcs), swept by A_1. The area is then a
+        piecewise smooth function of the limits (a grid's cell count is piecewise constant):
+        an optimiser's objective. Its error shrinks with the steps (the tests compare it
+        with an independent pixel evaluation).
+        """
+        (in1, out1), (in2, out2) = self.annulus(1, lim), self.annulus(2, lim)
+        r_lo, r_hi = max(in1, in2), min(out1, out2, sum(self.lengths))
+        if r_hi <= r_lo:
+            return 0.0
+        dr, dphi = (r_hi - r_lo) / radii, 2 * math.pi / azimuths  # rings between the annuli
+        r = r_lo + (np.arange(radii) + 0.5) * dr
+        u = np.exp(1j * (np.arange(azimuths) + 0.5) * dphi)
+        pts = (r[:, None] * u[None, :]).reshape(-1)
+        pts = np.stack([pts.real + self.origin[0], pts.imag + self.origin[1]], axis=1)
+        tol = self.tolerant(pts, 0, lim).reshape(radii, azimuths)
+        rows = np.flatnonzero(tol.any(axis=1))
+        if rows.size == 0:
+            return 0.0
+        w = self._w_rings(r[rows], lim, azimuths, scan)
+        return float(np.sum(r[rows] * np.count_nonzero(w & tol[rows], axis=1)) * dr * dphi)
+
+    def _w_rings(self, r: FloatArray, lim: JointLimits, bins: int, scan: int) -> BoolArray:
+        """(len(r), bins) azimuth bins of W at the radii ``r`` (see :meth:`ftw_area`)."""
+        (a1, b1), (a2, b2), (a3, b3) = self.angle_ranges(lim)
+        l1, l2, l3 = self.lengths
+        t2 = np.linspace(a2, b2, scan)
+        c = l1 + l2 * np.exp(1j * t2)
+        rho, arg_c = np.abs(c), np.angle(c)
+        cos_b = (r[:, None] ** 2 + rho**2 - l3**2) / (2 * r[:, None] * np.maximum(rho, 1e-12))
+        beta = np.arccos(np.clip(cos_b, -1.0, 1.0))
+        reach = 1.0 - np.abs(cos_b)  # >= 0: the circles |q| = r and |q - c| = l3 meet
+        rows = np.broadcast_to(np.arange(r.size)[:, None], beta.shape)
+        arcs: list[tuple[FloatArray, FloatArray, NDArray[np.intp]]] = []
+        for sign in (1.0, -1.0):
+            phi = arg_c + sign * beta  # azimuth of the point at radius r with θ1 = 0
+            x = np.mod(np.angle(r[:, None] * np.exp(1j * phi) - c) - t2 - a3, _TWO_PI)
+            inside3 = np.minimum(x, b3 - a3 - x)  # >= 0: θ3 in A_3 (distance to its ends)
+            outside3 = -np.minimum(x - (b3 - a3), _TWO_PI - x)
+            margin = np.minimum(reach, np.where(inside3 >= 0, inside3, outside3))
+            ok = margin >= 0
+            d = np.angle(np.exp(1j * (phi[:, 1:] - phi[:, :-1])))  # to the next angle
+            m0, m1 = margin[:, :-1], margin[:, 1:]
+            # the arc between consecutive angles inside, or to where the margin crosses 0
+            f = np.where(ok[:, :-1] & ok[:, 1:], 1.0, m0 / np.where(m0 != m1, m0 - m1, 1.0))
+            f = np.where(ok[:, :-1] | ok[:, 1:], np.clip(f, 0.0, 1.0), 0.0)
+            lead = np.where(ok[:, :-1], phi[:, :-1], phi[:, 1:])
+            span = np.where(ok[:, :-1], f * d, -(1.0 - f) * d)
+            use = ok[:, :-1] | ok[:, 1:]
+            arcs.append((phi[ok], phi[ok], rows[ok]))
+            lo, hi = lead + np.minimum(span, 0.0), lead + np.maximum(span, 0.0)
+            arcs.append((lo[use], hi[use], rows[:, :-1][use]))
+        start, end, row = (np.concatenate(v) for v in zip(*arcs, strict=True))
+        return _paint(start + a1, end + b1, row, r.size, bins)
 
     def sets(
         self, grid: TaskGrid, art: JointLimits, failures: int, *, full_w: bool = True
