@@ -232,3 +232,19 @@ def test_a_small_share_is_not_rounded_to_zero() -> None:
     r = _one_cell_ftw()
     assert r.share == pytest.approx(1 / 640)
     assert "(0.16 % of W;" in r.summary()
+
+
+def test_a_sampled_ftw_made_of_band_cells_is_said_to_be_maybe_empty(planar: ftpin.Arm) -> None:
+    """Full-circle limits leave the equal-link 3R no FTW (docs/theory.md §7.2: joint 2 locked
+    at 0 and at π leaves disjoint sets); the sampled method's cells there are all boundary
+    cells, and the text and the JSON say that the set may be empty."""
+    exact = failure_tolerant_workspace(planar, resolution=0.1, progress=False)
+    assert exact.ftw_measure == 0.0 and not exact.empty_within_band
+    r = failure_tolerant_workspace(planar, resolution=0.1, method="sampled", progress=False)
+    assert not np.any(r.ftw & ~r.grid.boundary(r.ftw))  # every cell of it is a band cell
+    if r.ftw.any():
+        assert r.empty_within_band and r.to_dict()["empty_within_band"] is True
+        assert "empty within the boundary band" in r.summary()
+    inside = failure_tolerant_workspace(planar, PLANAR_LIMITS, resolution=0.05, method="sampled",
+                                        progress=False)  # fmt: skip
+    assert inside.ftw_measure > 0 and not inside.empty_within_band

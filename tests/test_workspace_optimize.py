@@ -15,7 +15,7 @@ from ftpin.execution import best_starts
 from ftpin.limits import MAX_TASKS
 from ftpin.robots import planar_3r_urdf
 from ftpin.workspace import Planar3R, failure_tolerant_workspace, optimal_limits, physical_limits
-from ftpin.workspace.optimize import QUADRATURE, START_TIE_RTOL, limits_from_parameters
+from ftpin.workspace.optimize import START_TIE_RTOL, limits_from_parameters, quadrature
 from tests._planar_exact import ftw_pixels
 
 LITERATURE = [math.radians(v) for v in (18.2074, 111.3415, 111.3415)]
@@ -62,7 +62,7 @@ def test_a_short_search_beats_full_circle_limits_and_reevaluates(planar: ftpin.A
     again = failure_tolerant_workspace(planar, res.limits, resolution=0.2, progress=False)
     assert again.w_measure == res.w_measure
     arm_ = Planar3R.from_arm(planar, (0, 1), physical_limits(planar))
-    assert res.measure == arm_.ftw_area(res.limits, *QUADRATURE["final"])
+    assert res.measure == arm_.ftw_area(res.limits, *quadrature(3.0, 0.2 / 4))
     assert len(res.start_measures) == 6
     # the progress callback sees every evaluation in order, with a running best
     assert [n for n, _ in calls] == list(range(1, len(calls) + 1))
@@ -94,7 +94,7 @@ def test_each_start_draws_from_its_own_seed_sequence_child(planar: ftpin.Arm) ->
     for i, child in enumerate(children):
         x = np.random.default_rng(child).uniform(0.0, 1.0, 3 + 2)
         lim = limits_from_parameters(phys, x, free)
-        alone = Planar3R.from_arm(planar, (0, 1), phys).ftw_area(lim, *QUADRATURE["start"])
+        alone = Planar3R.from_arm(planar, (0, 1), phys).ftw_area(lim, *quadrature(3.0, 0.3))
         assert res.start_measures[i] == alone
     fewer = optimal_limits(planar, resolution=0.2, coarse=0.3, starts=2, polish=1, seed=3)
     assert fewer.start_measures == res.start_measures[:2]

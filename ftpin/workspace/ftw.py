@@ -132,6 +132,15 @@ class FailureTolerantWorkspace:
         """
         return float(np.count_nonzero(self.grid.boundary(self.ftw))) * self.grid.cell_measure
 
+    @property
+    def empty_within_band(self) -> bool:
+        """The sampled method's FTW has cells, all of them boundary cells: the set may be
+        empty (the method over-approximates by up to the boundary band, docs/theory.md §7.3;
+        the planar 3R with full-circle limits, whose FTW is empty, shows 0.03-0.24 m^2)."""
+        if self.method != "sampled" or not self.ftw.any():
+            return False
+        return not bool(np.any(self.ftw & ~self.grid.boundary(self.ftw)))
+
     def tolerant_measure(self, joints: tuple[str, ...]) -> float:
         """Measure of W ∩ ⋂_θ W_F(θ) for the failure set ``joints``."""
         return float(np.count_nonzero(self.tolerant[joints])) * self.grid.cell_measure
@@ -156,6 +165,7 @@ class FailureTolerantWorkspace:
             "ftw": self.ftw_measure,
             "share_of_w": self.share,
             "boundary_band": self.band,
+            "empty_within_band": self.empty_within_band,
             "tolerant": {
                 ",".join(k): self.tolerant_measure(k) for k in sorted(self.tolerant, key=len)
             },
@@ -186,6 +196,11 @@ class FailureTolerantWorkspace:
             f"W {self.measure_name} {self.w_measure:.4g} {u}; FTW {self.ftw_measure:.4g} {u} "
             f"({percent(self.share)} of W; boundary band {self.band:.3g} {u})",
         ]
+        if self.empty_within_band:
+            lines.append(
+                "empty within the boundary band: every FTW cell is a boundary cell, so the "
+                "FTW may be empty (the sampled method over-approximates by up to the band)"
+            )
         singles = sorted(k for k in self.tolerant if len(k) == 1)
         if singles:
             lines.append(

@@ -40,22 +40,30 @@ from ftpin.workspace.joint_limits import JointLimits, physical_limits
 from ftpin.workspace.planar import Planar3R
 
 __all__ = [
+    "POLISH",
     "START_TIE_RTOL",
     "OptimalLimits",
     "limits_from_parameters",
     "optimal_limits",
+    "quadrature",
 ]
 
 FloatArray = NDArray[np.float64]
 
 _MIN_WIDTH = 1e-3  # narrowest artificial range the search considers [rad | m]
 
-QUADRATURE = {"start": (150, 512, 128), "polish": (300, 1024, 256), "final": (1200, 4096, 256)}
-"""Steps (radii, azimuths, elbow angles) of :meth:`Planar3R.ftw_area` at each stage of the
-search of a planar 3R. The error stated for the final area is its change from a quadrature
-with a quarter of the radii and azimuths: 6e-4 to 1.1e-3 m^2 on three limit sets of the
-equal-link 3R, whose final areas agree with an independent evaluation on 2.5 mm pixels to
-1.2e-4 m^2 (docs/theory.md §7.6)."""
+
+def quadrature(reach: float, h: float) -> tuple[int, int, int]:
+    """Steps (radii, azimuths, elbow angles) of :meth:`Planar3R.ftw_area` worth a grid of
+    cell edge ``h`` [m] over a reach of ``reach`` [m]: rings and arcs of about h/2 (the
+    azimuths a multiple of 64). The search evaluates its starts at the coarse resolution,
+    its polish at the resolution and the winners at a quarter of it, and states as the error
+    of the winner's area its change from the polish's quadrature: 6e-4 to 1.1e-3 m^2 at
+    4 cm on three limit sets of the equal-link 3R, whose final areas agree with an
+    independent evaluation on 2.5 mm pixels to 1.2e-4 m^2 (docs/theory.md §7.6)."""
+    radii = max(8, math.ceil(2 * reach / h))
+    return radii, 64 * max(1, math.ceil(4 * math.pi * reach / h / 64)), 256
+
 
 START_TIE_RTOL: float = 1e-9
 """Relative tolerance within which two starts' FTW measures tie [1]: the first start, in
@@ -190,9 +198,9 @@ def _measure(s: _Search, x: FloatArray, stage: str) -> float:
     """FTW measure of the limits of parameters ``x`` at a ``stage`` of the search (``start``:
     the coarse resolution, ``polish``: the resolution), in this process."""
     lim = limits_from_parameters(s.phys, x, list(s.free))
-    if s.planar is not None:
-        return s.planar.ftw_area(lim, *QUADRATURE[stage])
     h = s.coarse if stage == "start" else s.resolution
+    if s.planar is not None:
+        return s.planar.ftw_area(lim, *quadrature(sum(s.planar.lengths), h))
     return _grid(s, lim, h, w_area=False).ftw_measure
 
 
@@ -268,9 +276,10 @@ def _final_task(s: _Search, x: FloatArray | None) -> tuple[float, float, str, fl
     lim = limits_from_parameters(s.phys, x, list(s.free))
     r = _grid(s, lim, s.resolution, w_area=True)
     if s.planar is not None:
-        radii, azimuths, scan = QUADRATURE["final"]
+        reach = sum(s.planar.lengths)
+        radii, azimuths, scan = quadrature(reach, s.resolution / 4)
         fine = s.planar.ftw_area(lim, radii, azimuths, scan)
-        coarse = s.planar.ftw_area(lim, radii // 4, azimuths // 4, scan)
+        coarse = s.planar.ftw_area(lim, *quadrature(reach, s.resolution))
         how = f"polar quadrature of {radii} x {azimuths} cells; error: its change from 1/4"
         return fine, abs(fine - coarse), how, r.w_measure, r.method
     fine_r = _grid(s, lim, s.resolution / 2, w_area=False)

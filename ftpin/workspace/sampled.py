@@ -56,6 +56,7 @@ from ftpin.progress import progress_bar
 from ftpin.workspace.chain import KinematicChain
 from ftpin.workspace.cylinder import Cylinder
 from ftpin.workspace.grid import TaskGrid
+from ftpin.workspace.inverse_kinematics import missed_cells
 from ftpin.workspace.joint_limits import JointLimits
 from ftpin.workspace.marks import PackedMarks, WordMarks, required_bins, worst_bins
 from ftpin.workspace.sampling import (
@@ -556,9 +557,14 @@ def _sample_w(
     tasks = _chunks("w", seq, math.ceil(n_w / rot), chunk)
     _stream(problem, [tasks], acc, progress=progress, execution=execution)
     w_fine = acc.unpacked()[0]
-    idx = hits_grid.index(problem.world(np.arange(grid.size)))
+    centres = problem.world(np.arange(grid.size))
+    idx = hits_grid.index(centres)
     w = (idx >= 0) & w_fine[np.maximum(idx, 0)]
-    return w, n_w, acc.fk, acc.other
+    t0 = time.perf_counter()  # the cells the samples missed (docs/theory.md §7.3)
+    w |= missed_cells(
+        problem.chain, grid, problem.art, w, centres, hits_grid.resolution / 2, seq.spawn(1)[0]
+    )
+    return w, n_w, acc.fk, acc.other + time.perf_counter() - t0
 
 
 def _finisher(
