@@ -241,10 +241,9 @@ def test_a_sampled_ftw_made_of_band_cells_is_said_to_be_maybe_empty(planar: ftpi
     exact = failure_tolerant_workspace(planar, resolution=0.1, progress=False)
     assert exact.ftw_measure == 0.0 and not exact.empty_within_band
     r = failure_tolerant_workspace(planar, resolution=0.1, method="sampled", progress=False)
-    assert not np.any(r.ftw & ~r.grid.boundary(r.ftw))  # every cell of it is a band cell
-    if r.ftw.any():
-        assert r.empty_within_band and r.to_dict()["empty_within_band"] is True
-        assert "empty within the boundary band" in r.summary()
+    assert r.ftw.any() and not np.any(r.ftw & ~r.grid.boundary(r.ftw))  # all band cells
+    assert r.empty_within_band and r.to_dict()["empty_within_band"] is True
+    assert "empty within the boundary band" in r.summary()
     inside = failure_tolerant_workspace(planar, PLANAR_LIMITS, resolution=0.05, method="sampled",
                                         progress=False)  # fmt: skip
     assert inside.ftw_measure > 0 and not inside.empty_within_band
