@@ -99,3 +99,27 @@ def test_f2_sampled_matches_dimension_rule(planar: ftpin.Arm) -> None:
         planar, LIMITS, failures=2, method="sampled", resolution=0.08, progress=False
     )
     assert res.ftw_measure == 0.0 and "zero area" in res.note
+
+
+@pytest.mark.parametrize(
+    "limits",
+    [
+        {"joint1": (-21.9, 21.9), "joint2": (-103.0, 77.4), "joint3": (-105.0, -66.4)},  # docs §7.3
+        {"joint1": (-90.0, 90.0), "joint2": (20.0, 100.0), "joint3": (20.0, 100.0)},  # README
+    ],
+)
+def test_sampled_w_is_within_one_percent_of_the_exact_w(planar: ftpin.Arm, limits) -> None:
+    """Uniform samples missed cells reached only near every limit (W 1.3 % low whatever the
+    seed); the cells next to W are now tested by inverse kinematics, so at 2 cm the sampled W
+    is within 1 % of the exact one (whose cells an independent evaluation reproduces,
+    tests/test_workspace_planar.py) and misses almost none of its cells. The FTW stays within
+    the exact FTW's boundary band."""
+    lim = {k: (math.radians(a), math.radians(b)) for k, (a, b) in limits.items()}
+    exact = failure_tolerant_workspace(planar, lim, resolution=0.02, progress=False)
+    sampled = failure_tolerant_workspace(
+        planar, lim, resolution=0.02, method="sampled", progress=False
+    )
+    assert exact.method == "exact" and sampled.method == "sampled"
+    assert sampled.w_measure == pytest.approx(exact.w_measure, rel=0.01)
+    assert np.count_nonzero(exact.w & ~sampled.w) <= 0.001 * np.count_nonzero(exact.w)
+    assert abs(sampled.ftw_measure - exact.ftw_measure) <= exact.band
