@@ -13,7 +13,7 @@ from __future__ import annotations
 import importlib
 from typing import Any
 
-from ftpin import indices
+from ftpin import indices, physics
 from ftpin.analysis import (
     BatchReport,
     ConfigurationMap,
@@ -43,6 +43,8 @@ from ftpin.errors import (
     UnknownRobotError,
     UrdfError,
 )
+from ftpin.motion.errors import PlanningError, TrajectoryError
+from ftpin.physics.errors import ActuatorLimitError, PhysicsError
 from ftpin.robots import BUILTIN_ROBOTS, EXAMPLE_ROBOTS
 from ftpin.tasks import Task
 
@@ -51,6 +53,7 @@ __version__ = "0.1.0"
 __all__ = [
     "BUILTIN_ROBOTS",
     "EXAMPLE_ROBOTS",
+    "ActuatorLimitError",
     "Arm",
     "BatchReport",
     "ConfigurationError",
@@ -64,10 +67,13 @@ __all__ = [
     "FtpinWarning",
     "MatrixError",
     "OutputExistsError",
+    "PhysicsError",
+    "PlanningError",
     "Report",
     "SampleStatistics",
     "Task",
     "TaskError",
+    "TrajectoryError",
     "UnknownFrameError",
     "UnknownJointError",
     "UnknownRobotError",
@@ -79,6 +85,8 @@ __all__ = [
     "design",
     "indices",
     "iter_analyze",
+    "motion",
+    "physics",
     "sample_statistics",
     "urdf",
     "viz",
@@ -89,6 +97,7 @@ __all__ = [
 # which analysis alone does not need.
 _LAZY = {
     "design": "ftpin.design",
+    "motion": "ftpin.motion",
     "urdf": "ftpin.io.urdf",
     "viz": "ftpin.viz",
     "workspace": "ftpin.workspace",
