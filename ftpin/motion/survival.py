@@ -43,10 +43,14 @@ from ftpin.motion.continuation import TRACKING_TOL, Tracker
 from ftpin.motion.path import ToolPath
 from ftpin.motion.trajectory import Trajectory
 from ftpin.tasks import Task
-from ftpin.workspace.chain import KinematicChain
-from ftpin.workspace.grid import POSITION_ROWS
-from ftpin.workspace.limits import JointLimits, physical_limits
-from ftpin.workspace.planar import Planar3R, PlanarArmError
+from ftpin.workspace import (
+    POSITION_ROWS,
+    JointLimits,
+    KinematicChain,
+    Planar3R,
+    PlanarArmError,
+    physical_limits,
+)
 from ftpin.workspace.sampled import reach_bound
 
 __all__ = [
