@@ -11,15 +11,12 @@ import numpy as np
 import pytest
 from word_bits import pairs_bits, table_bits
 
+import ftpin
+from ftpin.workspace.chain import KinematicChain
+from ftpin.workspace.grid import TaskGrid
 from ftpin.workspace.joint_limits import JointLimits
-from ftpin.workspace.marks import (
-    PackedMarks,
-    WordMarks,
-    lock_keys,
-    required_bins,
-    sample_share,
-    worst_bins,
-)
+from ftpin.workspace.marks import PackedMarks, WordMarks, lock_keys, required_bins, worst_bins
+from ftpin.workspace.sampling import MIXTURE, SamplingProblem, failure_columns, lock_share
 
 NAMES = ("joint1", "joint2", "joint3")
 PHYS = JointLimits(NAMES, (-math.pi, -2.0, -math.pi), (math.pi, 2.0, math.pi), (True,) * 3)
@@ -96,24 +93,37 @@ def test_required_bins_drop_only_outer_bins_beyond_the_physical_limits():
     np.testing.assert_array_equal(grid, [False, True, True, True, True, True, False])
 
 
-def test_sample_share_closed_form_and_monte_carlo():
-    share = sample_share(ART, PHYS, (0, 1))
-    assert share == pytest.approx((1.5 / (2 * math.pi)) * (2.0 / 4.0), rel=1e-15)
-    assert sample_share(ART, PHYS, ()) == 1.0
-    rng = np.random.default_rng(3)
+def test_lock_share_closed_form_and_monte_carlo():
+    """The failure passes draw joint k from its lock range R_k (A_k and its widest outer bin)
+    with probability MIXTURE, else from Φ_k: the share of draws with q_F ∈ A_F in closed
+    form against the draws themselves."""
+    arm = ftpin.Arm.from_example("planar3r")
+    chain = KinematicChain.from_arm(arm)
+    grid = TaskGrid.around((0, 1), chain.base_point, 3.1, 0.1)
+    p = SamplingProblem(chain, grid, ART, PHYS, sets=((0,), (0, 1)), bins=((5,), (4, 6)))
+    lo, hi = p.lock_ranges()
+    d0, d1 = 1.5 / 4, 2.0 / 6  # the widest bins of joints 0 and 1 (the pair's)
+    np.testing.assert_allclose(lo, [-1.0 - d0, -0.5 - d1, -math.pi])
+    np.testing.assert_allclose(hi, [0.5 + d0, 1.5 + d1, math.pi])
+    share = lock_share(p, (0, 1))
+    s0 = MIXTURE * 1.5 / (1.5 + 2 * d0) + (1 - MIXTURE) * 1.5 / (2 * math.pi)
+    s1 = MIXTURE * 2.0 / (2.0 + 2 * d1) + (1 - MIXTURE) * 2.0 / 4.0
+    assert share == pytest.approx(s0 * s1, rel=1e-14)
     N = 200_000
-    q0 = rng.uniform(PHYS.lower[0], PHYS.upper[0], N)
-    q1 = rng.uniform(PHYS.lower[1], PHYS.upper[1], N)
-    hit = (q0 >= ART.lower[0]) & (q0 <= ART.upper[0]) & (q1 >= ART.lower[1]) & (q1 <= ART.upper[1])
+    Q = failure_columns(p, np.random.default_rng(3), N)
+    assert np.all(Q >= PHYS.lo) and np.all(Q <= PHYS.hi)
+    hit = np.all((Q[:, :2] >= ART.lo[:2]) & (Q[:, :2] <= ART.hi[:2]), axis=1)
     assert abs(hit.mean() - share) < 4 * math.sqrt(share * (1 - share) / N)
+    outside = (Q[:, 0] < lo[0]) | (Q[:, 0] > hi[0])  # only the Φ draws land outside R_0
+    expect = (1 - MIXTURE) * (1 - (hi[0] - lo[0]) / (2 * math.pi))
+    assert abs(outside.mean() - expect) < 4 * math.sqrt(expect / N)
 
 
 def test_worst_bins_is_the_largest_bin_count_per_share():
     sets, bins = [(0,), (0, 2)], [(4,), (3, 5)]
-    s0 = 1.5 / (2 * math.pi)
-    s02 = s0 * (2.0 + math.pi) / (2 * math.pi)
-    expected = max((4 + 2) / s0, (3 + 2) * (5 + 2) / s02)
-    assert worst_bins(ART, PHYS, sets, bins) == pytest.approx(expected, rel=1e-14)
+    share = {(0,): 0.25, (0, 2): 0.1}
+    expected = max((4 + 2) / 0.25, (3 + 2) * (5 + 2) / 0.1)
+    assert worst_bins(sets, bins, share.__getitem__) == pytest.approx(expected, rel=1e-14)
 
 
 def test_packed_marks_or_the_chunks():

@@ -220,13 +220,7 @@ def _optimize(arm: Arm, args: argparse.Namespace) -> int:
     data["robot"] = arm.name
     if not _write_json(args, data):
         task = Task.parse(args.task) if args.task else default_task(arm)
-        u = f"m^{len(task.rows)}"
-        print(f"{arm.name}: optimal artificial limits {res.limits.describe()}")
-        print(
-            f"FTW {res.measure:.4g} {u} ({100 * data['share_of_w']:.1f} % of W) at "
-            f"{res.resolution:g} m; best random start {data['random_starts_best']:.4g}, "
-            f"full-circle limits {res.full_circle_measure:.4g}"
-        )
+        print(f"{arm.name}: {res.summary(f'm^{len(task.rows)}')}")
         if args.output:
             print(f"wrote {args.output}")
     return 0

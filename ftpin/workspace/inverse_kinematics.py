@@ -28,11 +28,13 @@ BoolArray = NDArray[np.bool_]
 IK_STARTS = 4
 """Random configurations of A from which each unhit cell next to W is sought."""
 
-IK_STEPS = 40
-"""Damped least-squares steps per start."""
+IK_STEPS = 30
+"""Damped least-squares steps per start (a reachable centre takes a few; on the planar 3R
+at 2 cm 25 and 40 steps find the same cells)."""
 
 _ROUNDS = 16  # at most this many rings of cells grown from W
-_DELTA = 1e-6  # finite-difference step of the Jacobian [rad | m]
+_TRIES = 3  # a cell is sought from at most this many sets of random starts
+_DELTA = 1e-4  # finite-difference step of the Jacobian [rad | m] (float32 trig: ~1e-7)
 
 
 def missed_cells(
@@ -57,14 +59,14 @@ def missed_cells(
         seed: The random stream of the starts.
     """
     found = np.zeros(grid.size, dtype=bool)
+    tries = np.where(w, _TRIES, 0)
     rng = np.random.default_rng(seed)
     for _ in range(_ROUNDS):
-        cand = np.flatnonzero(_next_to(grid, w | found) & ~w & ~found)
+        cand = np.flatnonzero(_next_to(grid, w | found) & ~found & (tries < _TRIES))
         if cand.size == 0:
             break
+        tries[cand] += 1
         hit = _reached(chain, grid, art, centres[cand], tolerance, rng)
-        if not hit.any():
-            break
         found[cand[hit]] = True
     return found
 
@@ -98,7 +100,7 @@ def _reached(
     hit = np.zeros(M * IK_STARTS, dtype=bool)
     live = np.arange(M * IK_STARTS)
     for _ in range(IK_STEPS + 1):
-        P = chain.positions(Q[live])[:, axes]
+        P = chain.positions(Q[live], single_trig=True)[:, axes]
         e = goal[live] - P
         ok = np.all(np.abs(e) < tolerance, axis=1)
         hit[live[ok]] = True
@@ -109,7 +111,7 @@ def _reached(
         for j in range(n):
             dq = Q_live.copy()
             dq[:, j] += _DELTA
-            J[:, :, j] = (chain.positions(dq)[:, axes] - P) / _DELTA
+            J[:, :, j] = (chain.positions(dq, single_trig=True)[:, axes] - P) / _DELTA
         JJt = J @ np.swapaxes(J, 1, 2) + damping * np.eye(len(axes))
         step = np.einsum("mdn,md->mn", J, np.linalg.solve(JJt, e[..., None])[..., 0])
         Q_new = Q_live + step

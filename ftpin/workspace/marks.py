@@ -11,7 +11,7 @@ of :mod:`ftpin.workspace.cylinder`).
 from __future__ import annotations
 
 import time
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from typing import Any
 
@@ -30,7 +30,6 @@ __all__ = [
     "or_packed",
     "or_words",
     "required_bins",
-    "sample_share",
     "worst_bins",
 ]
 
@@ -206,21 +205,12 @@ class WordMarks(_Reduction):
 
 
 def worst_bins(
-    art: JointLimits,
-    phys: JointLimits,
     joint_sets: Sequence[tuple[int, ...]],
     bins: Sequence[tuple[int, ...]],
+    share: Callable[[tuple[int, ...]], float],
 ) -> float:
-    """The largest lock-bin count per unit of sampling share over ``joint_sets``."""
+    """The largest lock-bin count per unit of sampling share over ``joint_sets`` (``share``:
+    the probability that a sample has q_F ∈ A_F)."""
     return max(
-        int(np.prod(np.add(b, 2))) / sample_share(art, phys, js)
-        for js, b in zip(joint_sets, bins, strict=True)
+        int(np.prod(np.add(b, 2))) / share(js) for js, b in zip(joint_sets, bins, strict=True)
     )
-
-
-def sample_share(art: JointLimits, phys: JointLimits, joints: tuple[int, ...]) -> float:
-    """Probability that a sample of Φ has q_F ∈ A_F."""
-    out = 1.0
-    for k in joints:
-        out *= (art.upper[k] - art.lower[k]) / (phys.upper[k] - phys.lower[k])
-    return out

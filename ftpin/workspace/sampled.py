@@ -65,6 +65,7 @@ from ftpin.workspace.sampling import (
     SamplingProblem,
     group_marks,
     group_tasks,
+    lock_share,
 )
 
 __all__ = [
@@ -466,16 +467,19 @@ def sample_sets(
             seqs = iter(seq.spawn(MAX_DOUBLINGS + 1))
             states.append(_Pass(kind, seqs, acc, r, math.ceil(_count(n0) / r), finish))
 
+        def share(joints: tuple[int, ...]) -> float:
+            return lock_share(problem, joints)
+
         if frame_sets:
             fine_w = w_cells.size * sub**grid.dim
-            worst = worst_bins(art, phys, [s[1:] for s in frame_sets], problem.frame_bins)
+            worst = worst_bins([s[1:] for s in frame_sets], problem.frame_bins, share)
             add("frame", s_frame, frame_sets, 1, hits * fine_w * worst)
         if reach_sets:
             cells = int(np.prod(radial)) if radial else w_cells.size
-            worst = worst_bins(art, phys, list(reach_sets), problem.bins)
+            worst = worst_bins(list(reach_sets), problem.bins, share)
             add("reach", s_reach, reach_sets, rot, hits * cells * worst)
         if cyl_sets:
-            worst = worst_bins(art, phys, list(cyl_sets), problem.cyl_bins)
+            worst = worst_bins(list(cyl_sets), problem.cyl_bins, share)
             n0 = hits * (int(ring_rows.max()) + 1) * worst
             add("cylinder", s_cyl, cyl_sets, 1, n0)
         _converge(problem, states, chunk, run_bar, execution)

@@ -28,13 +28,16 @@ from ftpin.workspace.marks import PackedMarks, WordMarks, compact_words, lock_ke
 
 __all__ = [
     "KINDS",
+    "MIXTURE",
     "ChunkResult",
     "ChunkTask",
     "GroupTask",
     "SamplingProblem",
     "chunk_marks",
+    "failure_columns",
     "group_marks",
     "group_tasks",
+    "lock_share",
     "uniform_columns",
 ]
 
@@ -131,6 +134,26 @@ class SamplingProblem:
         frame, reach = self.table_sizes()
         return PackedMarks(frame if kind == "frame" else reach)
 
+    def lock_ranges(self) -> tuple[FloatArray, FloatArray]:
+        """(lower, upper) (n,) [rad | m] of the range R_k that holds the lock bins of joint k
+        (A_k and one bin of its widest set beyond each end, cut at Φ_k); Φ_k for a joint in
+        no failure set."""
+        lo, hi = self.phys.lo.copy(), self.phys.hi.copy()
+        width: dict[int, float] = {}
+        all_sets = zip(
+            (*self.sets, *self.cyl_sets, *(f[1:] for f in self.frame_sets)),
+            (*self.bins, *self.cyl_bins, *self.frame_bins),
+            strict=True,
+        )
+        for joints, bins in all_sets:
+            for k, b in zip(joints, bins, strict=True):
+                d = (self.art.upper[k] - self.art.lower[k]) / b
+                width[k] = max(width.get(k, 0.0), d)
+        for k, d in width.items():
+            lo[k] = max(lo[k], self.art.lower[k] - d)
+            hi[k] = min(hi[k], self.art.upper[k] + d)
+        return lo, hi
+
     def world(self, cells: NDArray[np.int64]) -> FloatArray:
         """World points (N, 3) [m] of the centres of grid ``cells`` (the task's missing axis
         at the base point's value)."""
@@ -191,12 +214,65 @@ def uniform_columns(
     return out
 
 
+MIXTURE = 0.5
+"""Share of a failure pass's draws of joint k taken from its lock range R_k
+(:meth:`SamplingProblem.lock_ranges`) rather than from Φ_k, when R_k is narrower: a sample
+counts for the failure of joint k only when q_k is in R_k, so with narrow artificial limits
+uniform draws of Φ_k were mostly wasted (a Panda evaluation with random limits took 10 to
+40 times as long as with A = Φ). Every value of Φ_k keeps a density of at least
+(1 - MIXTURE) / span(Φ_k), so the healthy joints still range over Φ."""
+
+
+def failure_columns(
+    p: SamplingProblem,
+    rng: np.random.Generator,
+    count: int,
+    out: FloatArray | None = None,
+    columns: Sequence[int] | None = None,
+) -> FloatArray:
+    """Draws of Φ for the failure passes (``columns``: the joints drawn, default all).
+
+    Uniform on Φ (:func:`uniform_columns`, the same draws as before) when every lock range
+    is Φ; otherwise each joint whose lock range R_k is narrower than Φ_k is drawn from R_k
+    with probability :data:`MIXTURE`, else from Φ_k (one more uniform draw per value).
+    """
+    cols = list(range(p.chain.n)) if columns is None else list(columns)
+    lo, hi = p.lock_ranges()
+    plo, phi = p.phys.lo[cols], p.phys.hi[cols]
+    narrow = (lo[cols] > plo + 1e-12) | (hi[cols] < phi - 1e-12)
+    if not narrow.any():
+        return uniform_columns(rng, plo, phi, count, out=out, columns=columns)
+    u = rng.random((count, len(cols)))
+    pick = (rng.random((count, len(cols))) < MIXTURE) & narrow
+    if out is None:
+        out = np.empty((count, len(cols)), order="F")
+    for j, c in enumerate(cols if columns is not None else range(len(cols))):
+        a = np.where(pick[:, j], lo[cols[j]], plo[j])
+        out[:, c] = a + (np.where(pick[:, j], hi[cols[j]], phi[j]) - a) * u[:, j]
+    return out
+
+
+def lock_share(p: SamplingProblem, joints: Sequence[int]) -> float:
+    """Probability that a draw of :func:`failure_columns` has q_F ∈ A_F."""
+    lo, hi = p.lock_ranges()
+    out = 1.0
+    for k in joints:
+        a = p.art.upper[k] - p.art.lower[k]
+        uniform = a / (p.phys.upper[k] - p.phys.lower[k])
+        narrow = lo[k] > p.phys.lower[k] + 1e-12 or hi[k] < p.phys.upper[k] - 1e-12
+        out *= MIXTURE * a / (hi[k] - lo[k]) + (1 - MIXTURE) * uniform if narrow else uniform
+    return out
+
+
 def _sample(
-    p: SamplingProblem, lim: JointLimits, rng: np.random.Generator, count: int, rotations: int
+    p: SamplingProblem, failure: bool, rng: np.random.Generator, count: int, rotations: int
 ) -> tuple[FloatArray, FloatArray, FloatArray | None, float]:
     """Points (count R, 3), the configurations Q (count, n), the R random base angles of
-    each (R, count) (``None`` for R = 1) and the FK time [s]: FK once, then R rotations."""
-    Q = uniform_columns(rng, lim.lo, lim.hi, count)
+    each (R, count) (``None`` for R = 1) and the FK time [s]: FK once, then R rotations.
+    Draws of A (the W pass, uniform) or, for a ``failure`` pass, of Φ
+    (:func:`failure_columns`)."""
+    lim = p.phys if failure else p.art
+    Q = failure_columns(p, rng, count) if failure else uniform_columns(rng, lim.lo, lim.hi, count)
     t0 = time.perf_counter()
     if rotations == 1:
         return p.chain.positions(Q, single_trig=True), Q, None, time.perf_counter() - t0
@@ -233,7 +309,7 @@ def chunk_marks(p: SamplingProblem, task: ChunkTask) -> ChunkResult:
     rng = np.random.default_rng(seq)
     out: list[Any] = []
     if kind == "w":
-        pts, _, _, fk = _sample(p, p.art, rng, count, p.base_rotations)
+        pts, _, _, fk = _sample(p, False, rng, count, p.base_rotations)
         t0 = time.perf_counter()
         idx = p.hits_grid.index(pts)
         hit = np.zeros(p.hits_grid.size, dtype=bool)
@@ -254,7 +330,7 @@ def chunk_marks(p: SamplingProblem, task: ChunkTask) -> ChunkResult:
         return out, fk, time.perf_counter() - t0
     if kind == "cylinder":
         return _cylinder_marks(p, rng, count)
-    pts, Q, q0, fk = _sample(p, p.phys, rng, count, p.base_rotations)
+    pts, Q, q0, fk = _sample(p, True, rng, count, p.base_rotations)
     QQ = _rotated_configurations(Q, q0)
     t0 = time.perf_counter()
     if p.radial_shape:
@@ -276,7 +352,7 @@ def _base_at_zero(p: SamplingProblem, rng: np.random.Generator, count: int) -> F
     """Samples of Φ with the base joint and the joints that cannot move the tool at 0."""
     cols = [k for k in range(1, p.chain.n) if not p.chain.inert[k]]
     Q = np.zeros((count, p.chain.n), order="F")  # columns contiguous: FK and keys read them
-    return uniform_columns(rng, p.phys.lo[cols], p.phys.hi[cols], count, out=Q, columns=cols)
+    return failure_columns(p, rng, count, out=Q, columns=cols)
 
 
 def _cylinder_marks(p: SamplingProblem, rng: np.random.Generator, count: int) -> ChunkResult:
