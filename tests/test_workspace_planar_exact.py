@@ -44,7 +44,7 @@ def test_the_literature_optimum_is_worth_3_561() -> None:
     _, ftw, _ = ftw_pixels((1.0, 1.0, 1.0), lim, 0.01)
     assert 3.559 < ftw < 3.564
     from ftpin.workspace import Planar3R, artificial_limits, physical_limits
-    from ftpin.workspace.optimize import quadrature
+    from ftpin.workspace.optimum import quadrature
 
     planar = Planar3R.from_arm(arm, (0, 1), physical_limits(arm))
     art = artificial_limits(arm, dict(zip(arm.joint_names, lim, strict=True)))

@@ -42,7 +42,7 @@ from ftpin.workspace.joint_limits import (
     parse_limits,
     physical_limits,
 )
-from ftpin.workspace.optimize import OptimalLimits, optimal_limits
+from ftpin.workspace.optimum import OptimalLimits, optimal_limits
 from ftpin.workspace.planar import Planar3R
 from ftpin.workspace.rank import FamilyArm, RankedArm, family_arms, rank_by_workspace
 from ftpin.workspace.stored import StoredWorkspace, load_workspace

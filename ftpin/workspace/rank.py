@@ -30,7 +30,7 @@ from ftpin.tasks import Task
 from ftpin.workspace.ftw import failure_tolerant_workspace
 from ftpin.workspace.grid import check_resolution, position_axes
 from ftpin.workspace.joint_limits import JointLimits
-from ftpin.workspace.optimize import optimal_limits
+from ftpin.workspace.optimum import optimal_limits
 
 __all__ = ["FamilyArm", "RankedArm", "family_arms", "rank_by_workspace"]
 

@@ -1,4 +1,4 @@
-"""Optimal artificial limits (ftpin/workspace/optimize.py): the parametrisation in closed
+"""Optimal artificial limits (ftpin/workspace/optimum.py): the parametrisation in closed
 form, a short search whose result is re-evaluated on its own, per-start random streams, the
 tie rule, and the same result on a 2-worker local Dask cluster."""
 
@@ -15,7 +15,7 @@ from ftpin.execution import best_starts
 from ftpin.limits import MAX_TASKS
 from ftpin.robots import planar_3r_urdf
 from ftpin.workspace import Planar3R, failure_tolerant_workspace, optimal_limits, physical_limits
-from ftpin.workspace.optimize import START_TIE_RTOL, limits_from_parameters, quadrature
+from ftpin.workspace.optimum import START_TIE_RTOL, limits_from_parameters, quadrature
 from tests._planar_exact import ftw_pixels
 
 LITERATURE = [math.radians(v) for v in (18.2074, 111.3415, 111.3415)]
