@@ -153,7 +153,7 @@ def test_optimize_ctrl_c_closes_the_bar_and_writes_nothing(tmp_path, capsys, mon
 @pytest.mark.parametrize(
     ("argv", "match"),
     [
-        (["--limits", "joint1=-200:0"], "outside its physical limits"),
+        (["--limits", "joint1=10:-10"], "reversed"),  # -200:0 is valid on a full circle
         (["--limits", "joint2=50:10"], "reversed"),
         (["--limits", "elbow=0:10"], "the arm's joints"),
         (["--task", "planar"], "not positional"),

@@ -92,7 +92,12 @@ def test_ranked_measures_agree_with_the_sampled_method(arms, ranking):
         )
         assert s.method == "sampled"
         assert abs(s.ftw_measure - r.measure) <= max(s.band, 2 * H * H)
-        assert s.w_measure == pytest.approx(r.w_measure, rel=0.05)
+        # the sampled W counts a cell when W comes within h / 8 of its centre: above the
+        # exact W by at most W's boundary band, and not below it by more than 1 %
+        e = failure_tolerant_workspace(arm, LIMITS, task="vx,vy", resolution=H, progress=False)
+        band = np.count_nonzero(e.grid.boundary(e.w)) * H * H
+        assert e.w_measure == r.w_measure
+        assert -0.01 * e.w_measure <= s.w_measure - e.w_measure <= band
 
 
 def test_mirror_images_have_equal_ftw(design, arms, ranking):
@@ -156,7 +161,8 @@ def test_optimal_limits_are_each_structures_own_search(arms):
         direct = failure_tolerant_workspace(
             arm, own.limits, task="vx,vy", resolution=0.2, progress=False
         )
-        assert r.measure == direct.ftw_measure == own.measure
+        assert r.measure == direct.ftw_measure  # the grid's, as for given limits
+        assert abs(own.measure - direct.ftw_measure) <= direct.band  # the polar quadrature's
     assert got[0].measure > 0 and got[0].measure >= got[1].measure
 
 
