@@ -2,11 +2,12 @@
 
 docs/theory.md §7.3. Uniform samples of A under-sample W where few configurations reach:
 on a planar 3R at 2 cm, 83 interior cells that are reached only with every joint 0.4-2.4°
-inside its limits were never hit with any random stream tried (W 1.3 % low). The W pass therefore tests
-every unhit cell next to W by damped least squares from random configurations of A, each
-step clipped to A (a full-circle joint wraps): a cell joins W when a configuration of A puts
-the tool point in the fine cell about its centre, the W pass's own test, so a cell is never
-added that W lacks. Cells found join W and their neighbours are tested in turn.
+inside its limits were never hit with any random stream tried (W 1.3 % low). The W pass
+therefore tests every unhit cell next to W by damped least squares from random
+configurations of A, each step clipped to A (a full-circle joint wraps): a cell joins W
+when a configuration of A puts the tool point in the fine cell about its centre, the W
+pass's own test, so a cell is never added that W lacks. Cells found join W and their
+neighbours are tested in turn.
 """
 
 from __future__ import annotations
