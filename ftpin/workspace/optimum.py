@@ -10,8 +10,9 @@ polish of the best starts at the requested resolution. A grid flatters the winne
 evaluated again, finer, and the best by that evaluation wins; its area or volume is reported
 with an error bound. For a planar 3R (the exact method) every evaluation is the polar
 quadrature :meth:`~ftpin.workspace.Planar3R.ftw_area`, smooth in the limits, and the final one
-is made at two step sizes (their difference is the error reported); otherwise the candidates
-are evaluated on a grid of half the resolution, whose boundary band bounds the error. The
+has steps four times finer than the polish's (its change from the polish's value is the error
+stated); otherwise the candidates are evaluated on a grid of half the resolution, whose
+boundary band bounds the error. The
 starts, the polishes and the final evaluations are tasks of :mod:`ftpin.execution` (in this
 process or on Dask workers), with one random stream per start, so the result does not depend
 on where they run.
@@ -58,9 +59,10 @@ def quadrature(reach: float, h: float) -> tuple[int, int, int]:
     cell edge ``h`` [m] over a reach of ``reach`` [m]: rings and arcs of about h/2 (the
     azimuths a multiple of 64). The search evaluates its starts at the coarse resolution,
     its polish at the resolution and the winners at a quarter of it, and states as the error
-    of the winner's area its change from the polish's quadrature: 6e-4 to 1.1e-3 m^2 at
-    4 cm on three limit sets of the equal-link 3R, whose final areas agree with an
-    independent evaluation on 2.5 mm pixels to 1.2e-4 m^2 (docs/theory.md §7.6)."""
+    of the winner's area its change from the polish's quadrature. At 4 cm on three limit
+    sets of the equal-link 3R that is 6e-4, 1.1e-3 and 2.3e-3 m^2, while the final areas
+    differ from an independent evaluation on 2.5 mm pixels by 6e-5, 5e-5 and 9.7e-4 m^2
+    (docs/theory.md §7.6)."""
     radii = max(8, math.ceil(2 * reach / h))
     return radii, 64 * max(1, math.ceil(4 * math.pi * reach / h / 64)), 256
 
