@@ -56,8 +56,9 @@ def test_workspace_completion_map(tmp_path: Path, capsys: pytest.CaptureFixture[
 
 
 class _Progress:
-    """Stands in for the CLI's bar (``progress_meter``): records what the meter reports (and
-    can raise Ctrl-C once some starts are done), and whether the block was left."""
+    """Stands in for the search's bar (``progress_meter`` of ftpin.workspace.optimum): records
+    what the meter reports (and can raise Ctrl-C once some evaluations are done), and whether
+    the block was left."""
 
     def __init__(self, interrupt_after: int | None = None) -> None:
         self.seen: list[Progress] = []
@@ -71,9 +72,9 @@ class _Progress:
             raise KeyboardInterrupt
 
     def install(self, monkeypatch: pytest.MonkeyPatch) -> None:
-        import ftpin.cli.workspace as cli_workspace
+        import ftpin.workspace.optimum as optimum
 
-        real = cli_workspace.progress_meter
+        real = optimum.progress_meter
 
         @contextlib.contextmanager
         def meter(show, label, **kw):  # type: ignore[no-untyped-def]
@@ -84,14 +85,14 @@ class _Progress:
             finally:
                 self.left = True
 
-        monkeypatch.setattr(cli_workspace, "progress_meter", meter)
+        monkeypatch.setattr(optimum, "progress_meter", meter)
 
 
 def test_workspace_optimize_writes_limits(
     tmp_path: Path, capsys: pytest.CaptureFixture[str], monkeypatch: pytest.MonkeyPatch
 ) -> None:
-    """Also: one progress over the random starts, a step each (the polish shows as the
-    count of evaluations)."""
+    """Also: one progress over every evaluation of the search, never backwards, with the
+    best FTW so far and the time left, at 100 % when it ends."""
     bar = _Progress()
     bar.install(monkeypatch)
     out = tmp_path / "limits.json"
@@ -105,12 +106,14 @@ def test_workspace_optimize_writes_limits(
     data = json.loads(out.read_text())
     assert data == json.loads(capsys.readouterr().out)
     assert data["ftw"] >= data["random_starts_best"] - 0.1**2 * 4  # polish at a finer grid
-    assert data["full_circle_ftw"] == 0.0
+    assert data["full_circle_ftw"] == 0.0 and 0 < data["ftw_error"] < 0.05 * data["ftw"]
     assert set(data["artificial_limits"]) == {"joint1", "joint2", "joint3"}
-    assert len(bar.labels) == 1 and bar.left
-    assert [p.done for p in bar.seen if p.done > 0][:6] == [1, 2, 3, 4, 5, 6]
-    assert bar.seen[-1].done == bar.seen[-1].total == 6 and bar.seen[-1].fraction == 1.0
-    assert f"{data['evaluations'] - 2} evaluations" in bar.seen[-1].note  # starts + polish
+    assert bar.labels == [("workspace optimum", {"unit": "evaluation"})] and bar.left
+    assert sorted({p.done for p in bar.seen if p.done > 0})[:6] == [1, 2, 3, 4, 5, 6]  # starts
+    fractions = [p.fraction for p in bar.seen if p.fraction is not None]
+    assert fractions == sorted(fractions) and fractions[-1] == 1.0
+    assert bar.seen[-1].done == bar.seen[-1].total >= data["evaluations"]
+    assert any(p.eta is not None for p in bar.seen) and "best FTW" in bar.seen[-1].note
 
 
 def test_workspace_on_two_local_workers_gives_the_same_json(tmp_path, capsys):
@@ -148,8 +151,8 @@ def test_optimize_ctrl_c_closes_the_bar_and_writes_nothing(tmp_path, capsys, mon
     out = tmp_path / "limits.json"
     argv = ["workspace", "optimize", "planar3r", "--resolution", "0.1", "--starts", "50"]
     assert main([*argv, "-o", str(out)]) == 130
-    assert bar.labels == [("random starts", {"total": 50, "unit": "start"})]
-    assert bar.seen[-1].done == 3 and bar.seen[-1].total == 50 and bar.left
+    assert bar.labels == [("workspace optimum", {"unit": "evaluation"})]
+    assert bar.seen[-1].done == 3 and bar.seen[-1].total > 50 and bar.left
     assert not out.exists()
     assert "interrupted" in capsys.readouterr().err
 

@@ -247,3 +247,17 @@ def test_a_sampled_ftw_made_of_band_cells_is_said_to_be_maybe_empty(planar: ftpi
     inside = failure_tolerant_workspace(planar, PLANAR_LIMITS, resolution=0.05, method="sampled",
                                         progress=False)  # fmt: skip
     assert inside.ftw_measure > 0 and not inside.empty_within_band
+
+
+def test_progress_never_goes_back_when_rounds_are_added(planar: ftpin.Arm) -> None:
+    """The sampled method adds rounds of samples while it runs (its total grows): the share
+    reported never decreases (it went 45 % -> 37 % on the bar), and the run ends at 100 %."""
+    seen: list = []
+    failure_tolerant_workspace(
+        planar, PLANAR_LIMITS, resolution=0.1, method="sampled", progress=seen.append
+    )
+    totals = [p.total for p in seen]
+    assert len(set(totals)) > 2  # rounds were added as the run went
+    fractions = [p.fraction for p in seen if p.fraction is not None]
+    assert fractions == sorted(fractions) and fractions[-1] == 1.0
+    assert seen[-1].unit == "sample" and seen[-1].done == seen[-1].total

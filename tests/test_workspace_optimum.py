@@ -13,9 +13,15 @@ import ftpin
 from ftpin.errors import FtpinError
 from ftpin.execution import best_starts
 from ftpin.limits import MAX_TASKS
+from ftpin.progress import Progress
 from ftpin.robots import planar_3r_urdf
 from ftpin.workspace import Planar3R, failure_tolerant_workspace, optimal_limits, physical_limits
-from ftpin.workspace.optimum import START_TIE_RTOL, limits_from_parameters, quadrature
+from ftpin.workspace.optimum import (
+    START_TIE_RTOL,
+    limits_from_parameters,
+    polish_budget,
+    quadrature,
+)
 from tests._planar_exact import ftw_pixels
 
 LITERATURE = [math.radians(v) for v in (18.2074, 111.3415, 111.3415)]
@@ -47,7 +53,7 @@ def test_a_short_search_beats_full_circle_limits_and_reevaluates(planar: ftpin.A
     """The equal-link 3R: full-circle limits give an empty FTW (docs/theory.md §7.2); the
     search finds limits with a positive FTW, and the FTW of those limits computed again on
     their own is the reported measure."""
-    calls: list[tuple[int, float]] = []
+    calls: list[Progress] = []
     res = optimal_limits(
         planar,
         resolution=0.2,
@@ -55,7 +61,7 @@ def test_a_short_search_beats_full_circle_limits_and_reevaluates(planar: ftpin.A
         starts=6,
         polish=1,
         seed=1,
-        progress=lambda n, best: calls.append((n, best)),
+        progress=calls.append,
     )
     assert res.full_circle_measure == 0.0
     assert res.measure > 0.3 and res.method == "exact" and res.starts == 6
@@ -65,10 +71,17 @@ def test_a_short_search_beats_full_circle_limits_and_reevaluates(planar: ftpin.A
     assert res.measure == arm_.ftw_area(res.limits, *quadrature(3.0, 0.2 / 4))
     assert len(res.start_measures) == 6
     # the progress callback sees every evaluation in order, with a running best
-    assert [n for n, _ in calls] == list(range(1, len(calls) + 1))
-    assert res.evaluations == len(calls) + 2  # the final evaluations of 1 polished start, A = Φ
-    best = [b for _, b in calls]
-    assert best == sorted(best) and best[-1] >= max(res.start_measures)
+    # one count of evaluations over the whole search: never backwards, an estimate of the time
+    # left, the best FTW so far as its note, and 100 % at the end
+    fractions = [p.fraction for p in calls]
+    assert fractions == sorted(fractions) and calls[-1].fraction == 1.0
+    assert calls[-1].done == calls[-1].total and calls[-1].unit == "evaluation"
+    assert any(p.eta is not None and p.eta > 0 for p in calls[:-1])
+    best = [float(p.note.split()[-1]) for p in calls if p.note.startswith("best FTW")]
+    assert best == sorted(best) and best[-1] >= max(res.start_measures) * (1 - 1e-3)
+    # the starts, the polish (what it did not need is counted when it ends), the finals
+    assert calls[-1].done == 6 + polish_budget(5) + 2
+    assert res.evaluations <= calls[-1].done
     phys = physical_limits(planar)
     assert np.all(res.limits.lo >= phys.lo - 1e-12) and np.all(res.limits.hi <= phys.hi + 1e-12)
     # the base joint on the full circle only rotates the sets: its range stays centred on 0
@@ -121,15 +134,16 @@ def test_same_limits_and_ftw_on_a_two_worker_local_cluster(planar: ftpin.Arm) ->
     callback sees the same evaluations."""
     pytest.importorskip("distributed")
     kw = {"resolution": 0.2, "coarse": 0.3, "starts": 6, "polish": 2, "seed": 1}
-    calls: dict[str, list[tuple[int, float]]] = {"here": [], "there": []}
-    here = optimal_limits(planar, progress=lambda n, b: calls["here"].append((n, b)), **kw)
-    there = optimal_limits(
-        planar, progress=lambda n, b: calls["there"].append((n, b)), workers=2, **kw
-    )
+    calls: dict[str, list[Progress]] = {"here": [], "there": []}
+    here = optimal_limits(planar, progress=calls["here"].append, **kw)
+    there = optimal_limits(planar, progress=calls["there"].append, workers=2, **kw)
     assert there.limits == here.limits and there.measure == here.measure > 0
     assert there.start_measures == here.start_measures
     assert (there.w_measure, there.full_circle_measure) == (here.w_measure, 0.0)
-    assert there.evaluations == here.evaluations and calls["there"] == calls["here"]
+    assert there.evaluations == here.evaluations
+    for got in calls.values():  # the same total of work, counted per task on Dask
+        assert [p.fraction for p in got] == sorted(p.fraction for p in got)
+        assert got[-1].done == got[-1].total == 6 + 2 * polish_budget(5) + 3
 
 
 def test_bad_input_fails_before_any_work(planar: ftpin.Arm) -> None:
@@ -153,7 +167,7 @@ def test_bad_input_fails_before_any_work(planar: ftpin.Arm) -> None:
         ({"workers": 2, "scheduler": "tcp://127.0.0.1:1"}, "at most one"),
     ):
         with pytest.raises(FtpinError, match=match):
-            optimal_limits(planar, progress=lambda n, b: pytest.fail("work started"), **kwargs)
+            optimal_limits(planar, progress=lambda p: pytest.fail("work started"), **kwargs)
     pytest.importorskip("distributed")
     with socket.socket(socket.AF_INET, socket.SOCK_STREAM) as s:
         s.bind(("127.0.0.1", 0))

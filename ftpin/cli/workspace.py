@@ -13,9 +13,8 @@ from typing import Any
 
 from ftpin import Arm, FtpinError, Task
 from ftpin.cli.common import add_arm_source_args, add_seed_arg, load_arm
-from ftpin.cli.execution_args import add_execution_args, execution_from_args, uses_dask
+from ftpin.cli.execution_args import add_execution_args, execution_from_args
 from ftpin.io import check_writable, write_text_atomic
-from ftpin.progress import progress_meter
 from ftpin.workspace import (
     METHODS,
     completion_probability,
@@ -200,19 +199,9 @@ def _optimize(arm: Arm, args: argparse.Namespace) -> int:
         "method": args.method,
         **where,
     }
-    show = False if args.no_progress else None
-    if uses_dask(args):  # the execution layer's bars over the starts and the polishes
-        res = optimal_limits(arm, show_progress=show, **search)
-    else:
-        with progress_meter(show, "random starts", total=args.starts, unit="start") as meter:
-
-            def report(evaluations: int, best: float) -> None:
-                """One step per random start; the polish shows as evaluations and best FTW."""
-                note = f"best FTW {best:.4g}, {evaluations} evaluations"
-                meter.advance(1 if evaluations <= args.starts else 0, note=note)
-
-            # Ctrl-C leaves through this block: the bar closes and nothing is written
-            res = optimal_limits(arm, progress=report, **search)
+    # one bar over every evaluation of the search, with the best FTW and the time left; Ctrl-C
+    # leaves through optimal_limits (the bar closes and nothing is written)
+    res = optimal_limits(arm, progress=False if args.no_progress else None, **search)
     data = res.to_dict()
     data["robot"] = arm.name
     if not _write_json(args, data):

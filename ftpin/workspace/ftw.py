@@ -26,6 +26,7 @@ from ftpin.checks import is_real
 from ftpin.errors import FailureSetError, FtpinError
 from ftpin.execution import draw_seed, resolve_execution
 from ftpin.io.files import check_writable, write_bytes_atomic
+from ftpin.progress import ProgressCallback
 from ftpin.tasks import Task
 from ftpin.workspace.chain import KinematicChain
 from ftpin.workspace.errors import PlanarArmError, ResolutionError
@@ -340,7 +341,7 @@ def failure_tolerant_workspace(
     client: Any = None,
     workers: int | None = None,
     scheduler: str | None = None,
-    progress: bool | None = None,
+    progress: bool | ProgressCallback | None = None,
     w_area: bool = True,
 ) -> FailureTolerantWorkspace:
     """The failure-tolerant workspace of ``arm`` (docs/theory.md §7.1).
@@ -360,7 +361,9 @@ def failure_tolerant_workspace(
             local cluster of this many worker processes, or a scheduler address
             (``tcp://HOST:PORT``); default this process (:func:`ftpin.execution.resolve_execution`).
             The result is the same wherever they run.
-        progress: Progress bar (None: on a terminal).
+        progress: A :data:`ftpin.progress.ProgressCallback` (reports over the sampled
+            method's samples, never backwards as rounds are added, with the time left), or the
+            bar (None: on a terminal, True always, False never).
         w_area: ``False``: the exact method tests W only where the FTW can be (for
             optimisers; W's measure is then not W's).
 

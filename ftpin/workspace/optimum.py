@@ -33,7 +33,7 @@ from ftpin.arm import Arm
 from ftpin.errors import FailureSetError, FtpinError
 from ftpin.execution import best_starts, resolve_execution, spawn_seeds
 from ftpin.limits import MAX_TASKS, limit_error
-from ftpin.progress import progress_meter
+from ftpin.progress import ProgressCallback, progress_meter
 from ftpin.tasks import Task
 from ftpin.workspace.errors import PlanarArmError
 from ftpin.workspace.ftw import METHODS, default_task, failure_tolerant_workspace, percent
@@ -47,6 +47,7 @@ __all__ = [
     "OptimalLimits",
     "limits_from_parameters",
     "optimal_limits",
+    "polish_budget",
     "quadrature",
 ]
 
@@ -258,7 +259,7 @@ def _polish_task(s: _Search, x0: FloatArray) -> tuple[float, FloatArray, tuple[f
             x,
             method="Nelder-Mead",
             options={
-                "maxfev": 40 * x.size,
+                "maxfev": polish_budget(x.size) // len(POLISH),
                 "xatol": xatol,
                 "fatol": fatol,
                 "adaptive": True,
@@ -330,11 +331,10 @@ def optimal_limits(
     polish: int = 3,
     seed: int | None = 0,
     method: str = "auto",
-    progress: Callable[[int, float], None] | None = None,
+    progress: bool | ProgressCallback | None = False,
     client: Any = None,
     workers: int | None = None,
     scheduler: str | None = None,
-    show_progress: bool | None = False,
 ) -> OptimalLimits:
     """Artificial limits maximising the FTW (see the module docstring).
 
@@ -356,14 +356,15 @@ def optimal_limits(
         polish: Best starts polished with Nelder-Mead (>= 1).
         seed: Random seed of the starts (and the sampled method); ``None``: one drawn.
         method: Workspace method (see :func:`ftpin.workspace.failure_tolerant_workspace`).
-        progress: Called as ``progress(evaluations, best)`` after each start and polish
-            evaluation, in start order (in this process as they run; with Dask when each
-            stage's results arrive).
+        progress: A :data:`ftpin.progress.ProgressCallback`, or the terminal bar (``None``:
+            on a terminal, ``True`` always, ``False`` never): one count of evaluations over
+            the whole search, with the best FTW so far as its note and an estimate of the
+            time left. Each polish counts :func:`polish_budget` evaluations (the ones it did
+            not need are counted when it ends). In this process every evaluation is counted
+            as it ends; with Dask each task when it arrives.
         client, workers, scheduler: Where the tasks run (a Dask client, a local cluster of
             this many worker processes, a scheduler address; default this process), as in
             :func:`ftpin.execution.resolve_execution`.
-        show_progress: Progress bars over the starts and the polished starts (None: on a
-            terminal; default none).
 
     Raises:
         FtpinError: starts or polish < 1, an unknown method.
@@ -380,35 +381,39 @@ def optimal_limits(
     free = _free_centres(arm, phys, t)
     dim = arm.n + sum(free)
     X = np.array([np.random.default_rng(c).uniform(0.0, 1.0, dim) for c in children])
-    count = [0]
     best = [0.0]
-
-    def report(value: float) -> None:
-        count[0] += 1
-        best[0] = max(best[0], value)
-        if progress is not None:
-            progress(count[0], best[0])
-
+    budget = polish_budget(dim)
     planar = _planar(arm, t, phys, method, int(failures))
     search = _Search(arm, phys, tuple(free), t, int(failures), method, drawn, h_coarse, h, planar)
-    with resolve_execution(client, workers, scheduler) as ex:
+    n_polish = min(int(polish), int(starts))
+    with (
+        resolve_execution(client, workers, scheduler) as ex,
+        progress_meter(progress, "workspace optimum", unit="evaluation") as meter,
+    ):
         here = ex.client is None
+
+        def report(value: float) -> None:  # one evaluation done (in this process)
+            best[0] = max(best[0], value)
+            meter.advance(1, note=f"best FTW {best[0]:.4g}")
+
+        if here:  # every evaluation is counted by report as it ends
+            meter.add(int(starts) + n_polish * budget)
         shared = replace(search, report=report) if here else search
-        with progress_meter(show_progress, "random starts", unit="start") as meter:
-            start_values = ex.map(_start_task, list(X), shared=shared, progress=meter)
-        if not here:
-            for v in start_values:
-                report(v)
-        chosen = sorted(
-            best_starts(start_values, int(polish), rtol=START_TIE_RTOL)
-        )  # polished in start order
-        with progress_meter(show_progress, "polish", unit="start") as meter:
-            polished = ex.map(_polish_task, [X[i] for i in chosen], shared=shared, progress=meter)
-        if not here:
-            for _v, _x, trace in polished:
-                for v in trace:
-                    report(v)
-        finals = ex.map(_final_task, [p[1] for p in polished] + [None], shared=search)
+        per_task = (lambda _t: 0.0) if here else None
+        start_values = ex.map(_start_task, list(X), shared=shared, weight=per_task, progress=meter)
+        chosen = sorted(best_starts(start_values, n_polish, rtol=START_TIE_RTOL))  # start order
+        polished = ex.map(
+            _polish_task,
+            [X[i] for i in chosen],
+            shared=shared,
+            weight=per_task if here else (lambda _t: float(budget)),
+            progress=meter,
+        )
+        if here:  # the evaluations the polishes did not need
+            meter.advance(sum(budget - len(p[2]) for p in polished))
+        finals = ex.map(
+            _final_task, [p[1] for p in polished] + [None], shared=search, progress=meter
+        )
         win = best_starts([f[0] for f in finals[:-1]], 1, rtol=START_TIE_RTOL)[0]
     (ftw, err, how, w, used), full = finals[win], finals[-1][0]
     return OptimalLimits(
@@ -423,9 +428,14 @@ def optimal_limits(
         int(starts),
         tuple(start_values),
         full,
-        count[0] + len(finals),
+        len(start_values) + sum(len(p[2]) for p in polished) + len(finals),
         time.perf_counter() - t0,
     )
+
+
+def polish_budget(dim: int) -> int:
+    """Evaluations one polish of ``dim`` parameters makes at most (:data:`POLISH`)."""
+    return len(POLISH) * 40 * dim
 
 
 def _planar(arm: Arm, task: Task, phys: JointLimits, method: str, failures: int) -> Planar3R | None:
