@@ -13,10 +13,10 @@ from word_bits import pairs_bits, table_bits
 
 import ftpin
 from ftpin.workspace.chain import KinematicChain
+from ftpin.workspace.chunks import MIXTURE, SamplingProblem, failure_columns, lock_share
 from ftpin.workspace.grid import TaskGrid
 from ftpin.workspace.joint_limits import JointLimits
 from ftpin.workspace.marks import PackedMarks, WordMarks, lock_keys, required_bins, worst_bins
-from ftpin.workspace.sampling import MIXTURE, SamplingProblem, failure_columns, lock_share
 
 NAMES = ("joint1", "joint2", "joint3")
 PHYS = JointLimits(NAMES, (-math.pi, -2.0, -math.pi), (math.pi, 2.0, math.pi), (True,) * 3)

@@ -29,7 +29,7 @@ are reused for :data:`BASE_ROTATIONS` random base angles. Joints that never move
 point are not sampled and impose no constraint.
 
 Heavy loops are chunks of samples, each with its own ``numpy.random.SeedSequence``
-(:mod:`ftpin.workspace.sampling`); on Dask, groups of chunks are OR-ed on the workers. OR is
+(:mod:`ftpin.workspace.chunks`); on Dask, groups of chunks are OR-ed on the workers. OR is
 order-free, so the result depends only on the seed and the chunk size, whether chunks run
 in-process or on Dask workers, and however they are grouped.
 """
@@ -51,12 +51,7 @@ from ftpin.errors import FtpinError
 from ftpin.execution import Execution, Job, resolve_execution
 from ftpin.progress import ProgressCallback, ProgressMeter, progress_meter
 from ftpin.workspace.chain import KinematicChain
-from ftpin.workspace.cylinder import Cylinder
-from ftpin.workspace.grid import TaskGrid
-from ftpin.workspace.inverse_kinematics import missed_cells
-from ftpin.workspace.joint_limits import JointLimits
-from ftpin.workspace.marks import PackedMarks, WordMarks, required_bins, worst_bins
-from ftpin.workspace.sampling import (
+from ftpin.workspace.chunks import (
     ChunkTask,
     GroupTask,
     SamplingProblem,
@@ -64,6 +59,11 @@ from ftpin.workspace.sampling import (
     group_tasks,
     lock_share,
 )
+from ftpin.workspace.cylinder import Cylinder
+from ftpin.workspace.grid import TaskGrid
+from ftpin.workspace.inverse_kinematics import missed_cells
+from ftpin.workspace.joint_limits import JointLimits
+from ftpin.workspace.marks import PackedMarks, WordMarks, required_bins, worst_bins
 
 __all__ = [
     "BASE_ROTATIONS",
@@ -212,7 +212,7 @@ def _symmetry(chain: KinematicChain, grid: TaskGrid, phys: JointLimits) -> _Symm
 GROUP_CHUNKS = 16
 """On Dask, a round's chunks go out in groups of at most this many consecutive chunks
 (at least one group per worker), each OR-reduced on its worker
-(:func:`ftpin.workspace.sampling.group_marks`): one table per group travels instead of one
+(:func:`ftpin.workspace.chunks.group_marks`): one table per group travels instead of one
 per chunk. A group is up to about 0.8 s of work for the Panda, the most a worker computes
 ahead of a pass's decision to stop (:func:`_groups_job`); the next round's groups keep the
 workers busy to the end of a round. Groups of 16 measured 4 % faster than groups of 8 on

@@ -1,4 +1,4 @@
-"""Chunks and groups of chunks of the general workspace method (ftpin.workspace.sampling).
+"""Chunks and groups of chunks of the general workspace method (ftpin.workspace.chunks).
 
 A group of chunks OR-ed where it runs must give the union of its chunks' marks, whatever the
 grouping (checked against the chunks' marks unpacked to booleans), and the compact form of
@@ -17,14 +17,14 @@ import ftpin
 from ftpin.errors import FtpinError
 from ftpin.progress import Progress, ProgressMeter
 from ftpin.workspace import failure_tolerant_workspace, sampled
-from ftpin.workspace.marks import MaskedWords, compact_words, or_words
-from ftpin.workspace.sampling import (
+from ftpin.workspace.chunks import (
     KINDS,
     chunk_marks,
     group_marks,
     group_tasks,
     uniform_columns,
 )
+from ftpin.workspace.marks import MaskedWords, compact_words, or_words
 
 
 @pytest.fixture(scope="module")
