@@ -26,10 +26,14 @@ from ftpin.arm import Arm
 from ftpin.errors import FtpinError
 from ftpin.motion.continuation import Tracker
 from ftpin.tasks import Task
-from ftpin.workspace.chain import KinematicChain
-from ftpin.workspace.grid import POSITION_ROWS
-from ftpin.workspace.limits import JointLimits, physical_limits
-from ftpin.workspace.planar import Planar3R, PlanarArmError
+from ftpin.workspace import (
+    POSITION_ROWS,
+    JointLimits,
+    KinematicChain,
+    Planar3R,
+    PlanarArmError,
+    physical_limits,
+)
 from ftpin.workspace.sampled import reach_bound
 
 __all__ = ["ReachProof"]

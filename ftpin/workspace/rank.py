@@ -30,8 +30,8 @@ from ftpin.progress import progress_meter
 from ftpin.tasks import Task
 from ftpin.workspace.ftw import failure_tolerant_workspace
 from ftpin.workspace.grid import check_resolution, position_axes
-from ftpin.workspace.limits import JointLimits
-from ftpin.workspace.optimize import optimal_limits
+from ftpin.workspace.joint_limits import JointLimits
+from ftpin.workspace.optimum import optimal_limits
 
 __all__ = ["FamilyArm", "RankedArm", "family_arms", "rank_by_workspace"]
 

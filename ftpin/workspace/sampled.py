@@ -29,7 +29,7 @@ are reused for :data:`BASE_ROTATIONS` random base angles. Joints that never move
 point are not sampled and impose no constraint.
 
 Heavy loops are chunks of samples, each with its own ``numpy.random.SeedSequence``
-(:mod:`ftpin.workspace.sampling`); on Dask, groups of chunks are OR-ed on the workers. OR is
+(:mod:`ftpin.workspace.chunks`); on Dask, groups of chunks are OR-ed on the workers. OR is
 order-free, so the result depends only on the seed and the chunk size, whether chunks run
 in-process or on Dask workers, and however they are grouped.
 """
@@ -51,17 +51,19 @@ from ftpin.errors import FtpinError
 from ftpin.execution import Execution, Job, resolve_execution
 from ftpin.progress import ProgressCallback, ProgressMeter, progress_meter
 from ftpin.workspace.chain import KinematicChain
-from ftpin.workspace.cylinder import Cylinder
-from ftpin.workspace.grid import TaskGrid
-from ftpin.workspace.limits import JointLimits
-from ftpin.workspace.marks import PackedMarks, WordMarks, required_bins, worst_bins
-from ftpin.workspace.sampling import (
+from ftpin.workspace.chunks import (
     ChunkTask,
     GroupTask,
     SamplingProblem,
     group_marks,
     group_tasks,
+    lock_share,
 )
+from ftpin.workspace.cylinder import Cylinder
+from ftpin.workspace.grid import TaskGrid
+from ftpin.workspace.inverse_kinematics import missed_cells
+from ftpin.workspace.joint_limits import JointLimits
+from ftpin.workspace.marks import PackedMarks, WordMarks, required_bins, worst_bins
 
 __all__ = [
     "BASE_ROTATIONS",
@@ -210,7 +212,7 @@ def _symmetry(chain: KinematicChain, grid: TaskGrid, phys: JointLimits) -> _Symm
 GROUP_CHUNKS = 16
 """On Dask, a round's chunks go out in groups of at most this many consecutive chunks
 (at least one group per worker), each OR-reduced on its worker
-(:func:`ftpin.workspace.sampling.group_marks`): one table per group travels instead of one
+(:func:`ftpin.workspace.chunks.group_marks`): one table per group travels instead of one
 per chunk. A group is up to about 0.8 s of work for the Panda, the most a worker computes
 ahead of a pass's decision to stop (:func:`_groups_job`); the next round's groups keep the
 workers busy to the end of a round. Groups of 16 measured 4 % faster than groups of 8 on
@@ -415,16 +417,19 @@ def sample_sets(
             seqs = iter(seq.spawn(MAX_DOUBLINGS + 1))
             states.append(_Pass(kind, seqs, acc, r, math.ceil(_count(n0) / r), finish))
 
+        def share(joints: tuple[int, ...]) -> float:
+            return lock_share(problem, joints)
+
         if frame_sets:
             fine_w = w_cells.size * sub**grid.dim
-            worst = worst_bins(art, phys, [s[1:] for s in frame_sets], problem.frame_bins)
+            worst = worst_bins([s[1:] for s in frame_sets], problem.frame_bins, share)
             add("frame", s_frame, frame_sets, 1, hits * fine_w * worst)
         if reach_sets:
             cells = int(np.prod(radial)) if radial else w_cells.size
-            worst = worst_bins(art, phys, list(reach_sets), problem.bins)
+            worst = worst_bins(list(reach_sets), problem.bins, share)
             add("reach", s_reach, reach_sets, rot, hits * cells * worst)
         if cyl_sets:
-            worst = worst_bins(art, phys, list(cyl_sets), problem.cyl_bins)
+            worst = worst_bins(list(cyl_sets), problem.cyl_bins, share)
             n0 = hits * (int(ring_rows.max()) + 1) * worst
             add("cylinder", s_cyl, cyl_sets, 1, n0)
         ex.run(  # the passes share the workers on Dask; here they run one after the other
@@ -508,9 +513,14 @@ def _sample_w(
     tasks = _chunks("w", seq, math.ceil(n_w / rot), chunk)
     ex.run(_groups_job(problem, [tasks], acc, ex), progress=progress)
     w_fine = acc.unpacked()[0]
-    idx = hits_grid.index(problem.world(np.arange(grid.size)))
+    centres = problem.world(np.arange(grid.size))
+    idx = hits_grid.index(centres)
     w = (idx >= 0) & w_fine[np.maximum(idx, 0)]
-    return w, n_w, acc.fk, acc.other
+    t0 = time.perf_counter()  # the cells the samples missed (docs/theory.md §7.3)
+    w |= missed_cells(
+        problem.chain, grid, problem.art, w, centres, hits_grid.resolution / 2, seq.spawn(1)[0]
+    )
+    return w, n_w, acc.fk, acc.other + time.perf_counter() - t0
 
 
 def _finisher(
