@@ -76,8 +76,8 @@ __all__ = [
     "FtpinError",
     "FtpinKeyError",
     "FtpinWarning",
+    "JointRangeError",
     "LimitError",
-    "LimitsError",
     "LineProjectionWarning",
     "MatrixError",
     "NoEqualDesignError",
@@ -137,11 +137,11 @@ _LAZY_ERRORS = {
     "LineProjectionWarning": "ftpin.design.errors",
     "NoEqualDesignError": "ftpin.design.errors",
     "SingularDesignWarning": "ftpin.design.errors",
-    "LimitsError": "ftpin.workspace.limits",
-    "ResolutionError": "ftpin.workspace.grid",
-    "ProbabilityError": "ftpin.workspace.completion",
-    "WorkspaceFileError": "ftpin.workspace.stored",
-    "PlanarArmError": "ftpin.workspace.planar",
+    "JointRangeError": "ftpin.workspace.errors",
+    "ResolutionError": "ftpin.workspace.errors",
+    "ProbabilityError": "ftpin.workspace.errors",
+    "WorkspaceFileError": "ftpin.workspace.errors",
+    "PlanarArmError": "ftpin.workspace.errors",
 }
 
 

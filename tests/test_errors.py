@@ -145,7 +145,6 @@ def test_every_error_class_is_exported_from_ftpin_and_derives_from_the_root():
     assert issubclass(ftpin.ExecutionError, RuntimeError)
 
 
-@pytest.mark.xfail(strict=True, reason="ftpin.workspace renames its LimitsError (issue 23)")
 def test_no_two_error_classes_have_near_identical_names():
     """No two error class names one letter apart (LimitError and LimitsError were two)."""
 

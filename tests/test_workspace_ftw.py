@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import itertools
 import math
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -14,7 +15,15 @@ from ftpin.dh import DHTable
 from ftpin.errors import FailureSetError, FtpinError
 from ftpin.execution import ExecutionError
 from ftpin.io.urdf import from_dh
-from ftpin.workspace import ResolutionError, failure_tolerant_workspace, load_workspace
+from ftpin.workspace import (
+    FailureTolerantWorkspace,
+    JointLimits,
+    ResolutionError,
+    TaskGrid,
+    failure_tolerant_workspace,
+    load_workspace,
+)
+from ftpin.workspace.ftw import percent
 from ftpin.workspace.sampled import SUBCELLS
 
 PLANAR_LIMITS = {"joint1": (-0.38, 0.38), "joint2": (-1.8, 1.35), "joint3": (-1.83, -1.16)}
@@ -51,6 +60,11 @@ def test_ftw_is_w_intersected_with_every_tolerant_set(planar: ftpin.Arm) -> None
     assert d["share_of_w"] == pytest.approx(d["ftw"] / d["w"]) and 0 < d["share_of_w"] < 1
     assert d["worst_failure"] == ["joint2"]  # the smallest single-failure set
     assert min(d["tolerant"].values()) == d["tolerant"]["joint2"]
+    text = r.summary()  # the sets printed are intersected with W, and the text says so
+    assert "each intersected with W" in text
+    for k in r.tolerant:
+        shown = f"tolerant to {k[0]} locked: {r.tolerant_measure(k):.4g} m^2"
+        assert shown in text and r.tolerant_measure(k) <= r.w_measure
 
 
 def test_two_failures_on_a_spatial_arm(spatial: ftpin.Arm) -> None:
@@ -183,3 +197,67 @@ def test_an_arm_whose_reach_overflows_is_refused() -> None:
     arm = ftpin.Arm.from_urdf(urdf, tip="tool")
     with pytest.raises(FtpinError, match="reach of 'planar3r' overflows float64"):
         failure_tolerant_workspace(arm, resolution=0.5, task="vx,vy")
+
+
+def _one_cell_ftw() -> FailureTolerantWorkspace:
+    """A 3-D result whose FTW is one cell high in W, where three fixed z-slices miss it."""
+    g = TaskGrid((0, 1, 2), (0.0, 0.0, 0.0), 0.1, (12, 12, 12))
+    w = np.zeros(g.shape, dtype=bool)
+    w[2:10, 2:10, 1:11] = True
+    ftw = np.zeros(g.shape, dtype=bool)
+    ftw[5, 6, 9] = True  # the old slices were the lowest, the middle and 3/4 up: 1, 6, 8
+    lim = JointLimits(("j1",), (-1.0,), (1.0,), (True,))
+    flat = {("j1",): (w & ~ftw).reshape(-1) | ftw.reshape(-1)}
+    return FailureTolerantWorkspace(
+        "toy", ("vx", "vy", "vz"), g, "sampled", 1, lim, lim, w.reshape(-1), flat,
+        ftw.reshape(-1),
+    )  # fmt: skip
+
+
+def test_a_3d_plot_shows_every_ftw_cell(tmp_path: Path) -> None:
+    """The 3-D PNG draws projections, so the FTW's one cell shows in the FTW colour (the
+    slices of before showed none of it)."""
+    import matplotlib.image
+
+    r = _one_cell_ftw()
+    r.plot(tmp_path / "ftw.png")
+    img = matplotlib.image.imread(tmp_path / "ftw.png")[..., :3]
+    green = np.all(np.abs(img - np.array([0x2E, 0x8B, 0x57]) / 255) < 0.02, axis=-1)
+    assert green.sum() > 3 * 100  # about 25 x 25 pixels in each of the three projections
+
+
+def test_a_small_share_is_not_rounded_to_zero() -> None:
+    assert percent(0.0016) == "0.16 %" and percent(0.327) == "33 %" and percent(0.0) == "0 %"
+    assert percent(1e-6) == "< 0.01 %" and percent(1.0) == "100 %"
+    r = _one_cell_ftw()
+    assert r.share == pytest.approx(1 / 640)
+    assert "(0.16 % of W;" in r.summary()
+
+
+def test_a_sampled_ftw_made_of_band_cells_is_said_to_be_maybe_empty(planar: ftpin.Arm) -> None:
+    """Full-circle limits leave the equal-link 3R no FTW (docs/theory.md §7.2: joint 2 locked
+    at 0 and at π leaves disjoint sets); the sampled method's cells there are all boundary
+    cells, and the text and the JSON say that the set may be empty."""
+    exact = failure_tolerant_workspace(planar, resolution=0.1, progress=False)
+    assert exact.ftw_measure == 0.0 and not exact.empty_within_band
+    r = failure_tolerant_workspace(planar, resolution=0.1, method="sampled", progress=False)
+    assert r.ftw.any() and not np.any(r.ftw & ~r.grid.boundary(r.ftw))  # all band cells
+    assert r.empty_within_band and r.to_dict()["empty_within_band"] is True
+    assert "empty within the boundary band" in r.summary()
+    inside = failure_tolerant_workspace(planar, PLANAR_LIMITS, resolution=0.05, method="sampled",
+                                        progress=False)  # fmt: skip
+    assert inside.ftw_measure > 0 and not inside.empty_within_band
+
+
+def test_progress_never_goes_back_when_rounds_are_added(planar: ftpin.Arm) -> None:
+    """The sampled method adds rounds of samples while it runs (its total grows): the share
+    reported never decreases (it went 45 % -> 37 % on the bar), and the run ends at 100 %."""
+    seen: list = []
+    failure_tolerant_workspace(
+        planar, PLANAR_LIMITS, resolution=0.1, method="sampled", progress=seen.append
+    )
+    totals = [p.total for p in seen]
+    assert len(set(totals)) > 2  # rounds were added as the run went
+    fractions = [p.fraction for p in seen if p.fraction is not None]
+    assert fractions == sorted(fractions) and fractions[-1] == 1.0
+    assert seen[-1].unit == "sample" and seen[-1].done == seen[-1].total

@@ -13,9 +13,9 @@ from typing import Any
 
 from ftpin import Arm, FtpinError, Task
 from ftpin.cli.common import add_arm_source_args, add_seed_arg, load_arm
-from ftpin.cli.execution_args import add_execution_args, execution_from_args, uses_dask
+from ftpin.cli.execution_args import add_execution_args, execution_from_args
+from ftpin.cli.trajectory import run_safe_lock_angles
 from ftpin.io import check_writable, write_text_atomic
-from ftpin.progress import progress_meter
 from ftpin.workspace import (
     METHODS,
     completion_probability,
@@ -68,6 +68,13 @@ def register(sub: argparse._SubParsersAction) -> None:  # type: ignore[type-arg]
     )
     p.add_argument("--starts", type=int, default=None, help="optimize: random starts (default 200)")
     p.add_argument("--polish", type=int, default=None, help="optimize: starts polished (default 3)")
+    p.add_argument(
+        "--safe-lock-angles",
+        metavar="POINTS",
+        help="instead of the FTW: the lock angles of each joint (and pair, --failures 2) that "
+        "keep every task point reachable; POINTS is a box x0:x1,y0:y1[,z0:z1] [m] (spacing "
+        "--resolution), a joint trajectory or tool path (.csv, .npy, .npz), or a workspace .npz",
+    )
     p.add_argument("--png", metavar="FILE", help="write the plot as PNG")
     p.add_argument("--npz", metavar="FILE", help="write the grids as .npz")
     p.add_argument("-o", "--output", metavar="FILE", help="write the JSON to FILE")
@@ -121,6 +128,8 @@ def run(args: argparse.Namespace) -> int:
     if args.limits is not None and not args.limits.strip():
         raise FtpinError('--limits: empty; give NAME=LO:HI,... (e.g. "joint1=-90:90")')
     arm = load_arm(args, args.robot2 if optimize else args.robot)
+    if args.safe_lock_angles is not None:
+        return run_safe_lock_angles(arm, args)
     if optimize:
         return _optimize(arm, args)
     limits = parse_limits(args.limits, arm) if args.limits else None
@@ -200,30 +209,14 @@ def _optimize(arm: Arm, args: argparse.Namespace) -> int:
         "method": args.method,
         **where,
     }
-    show = False if args.no_progress else None
-    if uses_dask(args):  # the execution layer's bars over the starts and the polishes
-        res = optimal_limits(arm, show_progress=show, **search)
-    else:
-        with progress_meter(show, "random starts", total=args.starts, unit="start") as meter:
-
-            def report(evaluations: int, best: float) -> None:
-                """One step per random start; the polish shows as evaluations and best FTW."""
-                note = f"best FTW {best:.4g}, {evaluations} evaluations"
-                meter.advance(1 if evaluations <= args.starts else 0, note=note)
-
-            # Ctrl-C leaves through this block: the bar closes and nothing is written
-            res = optimal_limits(arm, progress=report, **search)
+    # one bar over every evaluation of the search, with the best FTW and the time left; Ctrl-C
+    # leaves through optimal_limits (the bar closes and nothing is written)
+    res = optimal_limits(arm, progress=False if args.no_progress else None, **search)
     data = res.to_dict()
     data["robot"] = arm.name
     if not _write_json(args, data):
         task = Task.parse(args.task) if args.task else default_task(arm)
-        u = f"m^{len(task.rows)}"
-        print(f"{arm.name}: optimal artificial limits {res.limits.describe()}")
-        print(
-            f"FTW {res.measure:.4g} {u} ({100 * data['share_of_w']:.1f} % of W) at "
-            f"{res.resolution:g} m; best random start {data['random_starts_best']:.4g}, "
-            f"full-circle limits {res.full_circle_measure:.4g}"
-        )
+        print(f"{arm.name}: {res.summary(f'm^{len(task.rows)}')}")
         if args.output:
             print(f"wrote {args.output}")
     return 0

@@ -26,17 +26,13 @@ from ftpin.checks import is_real
 from ftpin.errors import FailureSetError, FtpinError
 from ftpin.execution import draw_seed, resolve_execution
 from ftpin.io.files import check_writable, write_bytes_atomic
+from ftpin.progress import ProgressCallback
 from ftpin.tasks import Task
 from ftpin.workspace.chain import KinematicChain
-from ftpin.workspace.grid import (
-    POSITION_ROWS,
-    ResolutionError,
-    TaskGrid,
-    check_resolution,
-    position_axes,
-)
-from ftpin.workspace.limits import JointLimits, artificial_limits, physical_limits
-from ftpin.workspace.planar import Planar3R, PlanarArmError
+from ftpin.workspace.errors import PlanarArmError, ResolutionError
+from ftpin.workspace.grid import POSITION_ROWS, TaskGrid, check_resolution, position_axes
+from ftpin.workspace.joint_limits import JointLimits, artificial_limits, physical_limits
+from ftpin.workspace.planar import Planar3R
 from ftpin.workspace.sampled import reach_bound, sample_sets
 
 __all__ = [
@@ -45,6 +41,7 @@ __all__ = [
     "default_resolution",
     "default_task",
     "failure_tolerant_workspace",
+    "percent",
 ]
 
 BoolArray = NDArray[np.bool_]
@@ -136,6 +133,15 @@ class FailureTolerantWorkspace:
         """
         return float(np.count_nonzero(self.grid.boundary(self.ftw))) * self.grid.cell_measure
 
+    @property
+    def empty_within_band(self) -> bool:
+        """The sampled method's FTW has cells, all of them boundary cells: the set may be
+        empty (the method over-approximates by up to the boundary band, docs/theory.md §7.3;
+        the planar 3R with full-circle limits, whose FTW is empty, shows 0.03-0.24 m^2)."""
+        if self.method != "sampled" or not self.ftw.any():
+            return False
+        return not bool(np.any(self.ftw & ~self.grid.boundary(self.ftw)))
+
     def tolerant_measure(self, joints: tuple[str, ...]) -> float:
         """Measure of W ∩ ⋂_θ W_F(θ) for the failure set ``joints``."""
         return float(np.count_nonzero(self.tolerant[joints])) * self.grid.cell_measure
@@ -160,6 +166,7 @@ class FailureTolerantWorkspace:
             "ftw": self.ftw_measure,
             "share_of_w": self.share,
             "boundary_band": self.band,
+            "empty_within_band": self.empty_within_band,
             "tolerant": {
                 ",".join(k): self.tolerant_measure(k) for k in sorted(self.tolerant, key=len)
             },
@@ -188,11 +195,21 @@ class FailureTolerantWorkspace:
             f"f = {self.failures}, {self.method} method, {self.grid.resolution:g} m cells",
             f"artificial limits: {self.artificial.describe()}",
             f"W {self.measure_name} {self.w_measure:.4g} {u}; FTW {self.ftw_measure:.4g} {u} "
-            f"({100 * self.share:.1f} % of W; boundary band {self.band:.3g} {u})",
+            f"({percent(self.share)} of W; boundary band {self.band:.3g} {u})",
         ]
-        for k in sorted(self.tolerant, key=lambda k: (len(k), k)):
-            if len(k) == 1:
-                lines.append(f"  tolerant to {k[0]} locked: {self.tolerant_measure(k):.4g} {u}")
+        if self.empty_within_band:
+            lines.append(
+                "empty within the boundary band: every FTW cell is a boundary cell, so the "
+                "FTW may be empty (the sampled method over-approximates by up to the band)"
+            )
+        singles = sorted(k for k in self.tolerant if len(k) == 1)
+        if singles:
+            lines.append(
+                "tolerant sets, each intersected with W (the points of W still reached "
+                "wherever that joint locks in its artificial range):"
+            )
+        for k in singles:
+            lines.append(f"  tolerant to {k[0]} locked: {self.tolerant_measure(k):.4g} {u}")
         if self.note:
             lines.append(self.note)
         lines.append(f"time {self.seconds:.2f} s")
@@ -225,8 +242,9 @@ class FailureTolerantWorkspace:
         write_bytes_atomic(path, buf.getvalue(), force=force)
 
     def plot(self, path: str | os.PathLike[str], *, force: bool = False) -> None:
-        """PNG: 2-D, W, the FTW and the boundary of the worst single failure's tolerant set;
-        3-D, three horizontal slices of the same."""
+        """PNG of W, the FTW and the boundary of the worst single failure's tolerant set: the
+        plane of a 2-D task; for a 3-D task their projections along z, y and x (a column is
+        drawn when any of its cells is in the set, so no cell is hidden)."""
         check_writable(path, force=force)
         import matplotlib
 
@@ -235,61 +253,60 @@ class FailureTolerantWorkspace:
 
         worst = self.worst_failure
         g = self.grid
-        if g.dim == 2:
-            fig, ax = plt.subplots(figsize=(6.4, 6.0))
-            _panel(
-                ax,
-                g,
-                self.w.reshape(g.shape),
-                self.ftw.reshape(g.shape),
-                self.tolerant[worst].reshape(g.shape),
-                worst[0],
-            )
-            ax.set_title(
-                f"{self.robot}: FTW {self.ftw_measure:.3g} {self.unit} "
-                f"({100 * self.share:.0f} % of W)"
-            )
-        else:
-            w3, f3, t3 = (a.reshape(g.shape) for a in (self.w, self.ftw, self.tolerant[worst]))
-            zs = np.flatnonzero(w3.any(axis=(0, 1)))
-            levels = [zs[0], zs[len(zs) // 2], zs[-1] - (zs[-1] - zs[0]) // 4] if zs.size else [0]
-            fig, axes = plt.subplots(1, len(levels), figsize=(5 * len(levels), 5))
-            for ax, iz in zip(np.atleast_1d(axes), levels, strict=True):
-                _panel(ax, g, w3[:, :, iz], f3[:, :, iz], t3[:, :, iz], worst[0])
-                ax.set_title(f"z = {g.coordinates(2)[iz]:.2f} m")
-            fig.suptitle(
-                f"{self.robot}: FTW {self.ftw_measure:.3g} {self.unit} "
-                f"({100 * self.share:.0f} % of W)"
-            )
+        sets = [a.reshape(g.shape) for a in (self.w, self.ftw, self.tolerant[worst])]
+        views: list[tuple[tuple[int, int], int | None]] = (
+            [((0, 1), None)] if g.dim == 2 else [((0, 1), 2), ((0, 2), 1), ((1, 2), 0)]
+        )
+        fig, axes = plt.subplots(1, len(views), figsize=(5.6 * len(views), 5.6), squeeze=False)
+        for ax, (plane, along) in zip(axes[0], views, strict=True):
+            shown = sets if along is None else [np.any(m, axis=along) for m in sets]
+            _panel(ax, g, plane, shown[0], shown[1], shown[2], worst[0])
+            if along is not None:
+                ax.set_title(f"projection along {POSITION_ROWS[g.axes[along]][1]}")
+        fig.suptitle(
+            f"{self.robot}: FTW {self.ftw_measure:.3g} {self.unit} "
+            f"({percent(self.share)} of W), {g.resolution:g} m cells"
+        )
         buf = io.BytesIO()
         fig.savefig(buf, format="png", dpi=110, bbox_inches="tight")
         plt.close(fig)
         write_bytes_atomic(path, buf.getvalue(), force=force)
 
 
-def _panel(ax: Any, g: TaskGrid, w: BoolArray, ftw: BoolArray, tol: BoolArray, worst: str) -> None:
-    x, y = g.coordinates(0), g.coordinates(1)
-    img = np.zeros(w.shape)
-    img[w] = 1
-    img[ftw] = 2
+def percent(share: float) -> str:
+    """A share [1] as a percentage that shows a nonzero share as nonzero (0.16 %, 33 %)."""
+    p = 100.0 * share
+    if p == 0.0 or p >= 10.0:
+        return f"{p:.0f} %"
+    return "< 0.01 %" if p < 0.01 else f"{p:.2g} %"
+
+
+def _panel(
+    ax: Any,
+    g: TaskGrid,
+    plane: tuple[int, int],
+    w: BoolArray,
+    ftw: BoolArray,
+    tol: BoolArray,
+    worst: str,
+) -> None:
+    """W, the FTW and the tolerant set's boundary on the task axes ``plane`` of the grid."""
     from matplotlib.colors import ListedColormap
 
+    (x, y), h = (g.coordinates(a) for a in plane), g.resolution
+    img = np.where(ftw, 2, np.where(w, 1, 0))
     cmap = ListedColormap(["white", "#c8d7e6", "#2e8b57"])
-    ext = (
-        x[0] - g.resolution / 2,
-        x[-1] + g.resolution / 2,
-        y[0] - g.resolution / 2,
-        y[-1] + g.resolution / 2,
-    )
+    ext = (x[0] - h / 2, x[-1] + h / 2, y[0] - h / 2, y[-1] + h / 2)
     ax.imshow(img.T, origin="lower", extent=ext, cmap=cmap, vmin=0, vmax=2, interpolation="nearest")
     if tol.any() and not tol.all():
         ax.contour(x, y, tol.T.astype(float), levels=[0.5], colors="crimson", linewidths=1.0)
     ax.plot([], [], color="#c8d7e6", lw=6, label="W")
     ax.plot([], [], color="#2e8b57", lw=6, label="FTW")
-    ax.plot([], [], color="crimson", lw=1, label=f"tolerant to {worst} locked")
+    empty = "" if tol.any() else ": empty"
+    ax.plot([], [], color="crimson", lw=1, label=f"tolerant to {worst} locked (∩ W){empty}")
     ax.set_aspect("equal")
-    ax.set_xlabel(f"{POSITION_ROWS[g.axes[0]][1]} [m]")
-    ax.set_ylabel(f"{POSITION_ROWS[g.axes[1]][1]} [m]")
+    for set_label, a in ((ax.set_xlabel, plane[0]), (ax.set_ylabel, plane[1])):
+        set_label(f"{POSITION_ROWS[g.axes[a]][1]}, world frame [m]")
     ax.legend(loc="upper right", fontsize=8)
 
 
@@ -324,7 +341,7 @@ def failure_tolerant_workspace(
     client: Any = None,
     workers: int | None = None,
     scheduler: str | None = None,
-    progress: bool | None = None,
+    progress: bool | ProgressCallback | None = None,
     w_area: bool = True,
 ) -> FailureTolerantWorkspace:
     """The failure-tolerant workspace of ``arm`` (docs/theory.md §7.1).
@@ -344,7 +361,9 @@ def failure_tolerant_workspace(
             local cluster of this many worker processes, or a scheduler address
             (``tcp://HOST:PORT``); default this process (:func:`ftpin.execution.resolve_execution`).
             The result is the same wherever they run.
-        progress: Progress bar (None: on a terminal).
+        progress: A :data:`ftpin.progress.ProgressCallback` (reports over the sampled
+            method's samples, never backwards as rounds are added, with the time left), or the
+            bar (None: on a terminal, True always, False never).
         w_area: ``False``: the exact method tests W only where the FTW can be (for
             optimisers; W's measure is then not W's).
 
@@ -352,7 +371,7 @@ def failure_tolerant_workspace(
         TaskError: A task that is not positional.
         FtpinError: ``arm`` is not an :class:`Arm`; ``hits`` is not a number > 0.
         ftpin.ExecutionError: ``seed`` is not a non-negative integer (or None).
-        LimitsError: Bad artificial limits.
+        JointRangeError: Bad artificial limits.
         ResolutionError: resolution <= 0, or over the diameter of the arm's reach.
         LimitError: A grid or table over the bounds of :mod:`ftpin.limits`.
         FailureSetError: f not 1 or 2.
@@ -364,8 +383,9 @@ def failure_tolerant_workspace(
     axes = position_axes(t)
     # bad options fail here; the cluster starts only if the sampled method uses it
     with resolve_execution(client, workers, scheduler, lazy=True) as ex:
-        phys = physical_limits(arm)
-        art = artificial_limits(arm, limits)
+        given_phys, given_art = physical_limits(arm), artificial_limits(arm, limits)
+        art = given_art.one_turn()  # what the methods compute with (docs/theory.md §7.1)
+        phys = given_phys.containing(art)
         h = check_resolution(resolution) if resolution is not None else default_resolution(arm, t)
         chain, grid = _chain_and_grid(arm, phys, axes, h)
         planar = _planar_method(arm, axes, phys, method)
@@ -409,8 +429,8 @@ def failure_tolerant_workspace(
             grid,
             used,
             failures,
-            art,
-            phys,
+            given_art,
+            given_phys,
             w,
             tolerant,
             ftw,
