@@ -141,13 +141,14 @@ print("w(J_A H_red^-1) =", d_red, " report:", rep.failure(locked=["panda_joint5"
 # %%
 Q = panda.sample(20_000, seed=0)
 batch = ftpin.analyze(panda, Q, task="spatial", failures=1)
-assert isinstance(batch, ftpin.BatchReport)  # a batch of configurations: a batch report
-print(batch.statistics().to_text())
+assert batch.shape == (len(Q),)  # a batch of configurations: a report of shape (N,)
+print(batch.statistics())
 wc = batch.worst_case[1]
 rho = wc.all_values  # (20000, 7): rho_i per sample
 ok = ~np.isnan(wc.relative_manipulability)
-d_free = np.stack([batch.failure(free=[j]).dynamic_free for j in panda.joint_names], axis=-1)
-d_lock = np.stack([batch.failure(locked=[j]).dynamic_locked for j in panda.joint_names], axis=-1)
+names = panda.joint_names
+d_free = np.stack([np.asarray(batch.failure(free=[j]).dynamic_free) for j in names], axis=-1)
+d_lock = np.stack([np.asarray(batch.failure(locked=[j]).dynamic_locked) for j in names], axis=-1)
 worst_counts = np.bincount(wc.joint_indices[ok, 0], minlength=7)
 print("worst joint to lose, share of samples:", np.round(worst_counts / ok.sum(), 3))
 median_worst = float(np.median(wc.relative_manipulability[ok]))
@@ -266,7 +267,7 @@ ur5 = ftpin.Arm.from_example("ur5")
 rep5 = ftpin.analyze(ur5, task="position", failures=3)
 print(rep5)
 batch5 = ftpin.analyze(ur5, ur5.sample(20_000, seed=1), task="position", failures=3, dynamics=False)
-assert isinstance(batch5, ftpin.BatchReport)
+assert batch5.shape == (20_000,)
 wc5 = batch5.worst_case
 fig, ax = plt.subplots(figsize=(8, 3.8))
 for f, w in wc5.items():
@@ -296,7 +297,7 @@ plt.show()
 with warnings.catch_warnings():
     warnings.simplefilter("ignore")  # DAE meshes cannot be recoloured
     scene = FailureScene.worst_failure(panda, q_view, 1, task="spatial")
-print(scene.summary.to_text())
+print(scene.summary)
 html = scene.to_html()
 scene.show(mode="inline")
 
@@ -324,7 +325,8 @@ assert ranks == [6, 5, 6, 5, 6, 5, 6]
 # --- a free joint 7 is fatal at the reference posture and a free joint 6 nearly so
 assert rep.failure(free=["panda_joint7"]).dynamic_free == 0.0
 d6 = rep.failure(free=["panda_joint6"]).dynamic_free
-assert d6 is not None and 0.0 < d6 < 1e-3 * rep.dynamic_manipulability
+d = rep.dynamic_manipulability
+assert d6 is not None and d is not None and 0.0 < d6 < 1e-3 * d
 # --- rho = w(J_S) / w(J) by determinants (4.4), from fresh Pinocchio Jacobians, agrees with
 #     the batch
 k = np.arange(0, len(Q), 997)

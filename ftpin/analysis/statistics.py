@@ -1,21 +1,23 @@
-"""Sample statistics of the fault-tolerance indices: the values, their accumulation, plots.
+"""Sample statistics of the fault-tolerance indices over many configurations.
 
-Over N configurations (random within the joint limits, or given), the distribution of each
-summary index -- minimum, quantiles, mean -- and the fraction of configurations where some
-single (double, ...) locked or free-swinging failure is fault-intolerant, plus a histogram
-plot. :mod:`ftpin.analysis.stats` streams the configurations in chunks through
-:func:`ftpin.analysis.batch.iter_analyze`, so the working memory is O(chunk). What is kept
-per summary index is either
+Over N configurations (random within the joint limits, :func:`sample_statistics`, or given,
+:func:`statistics_of`), the distribution of each summary index -- minimum, quantiles, mean --
+and the fraction of configurations where some single (double, ...) locked or free-swinging
+failure is fault-intolerant, plus a histogram plot. The configurations are analysed in chunks
+(:func:`~ftpin.analysis.analyze.analyze_chunk`), so the working memory is O(chunk); the chunks
+of :func:`sample_statistics` run through :meth:`ftpin.execution.Execution.imap`, in this
+process or on Dask workers, each returning a small :class:`StatisticsAccumulator` that is
+merged in chunk order as it arrives. What is kept per summary index is either
 
 * every value (one float64 per configuration and summary index: about 10 values, 80 MB for
   10^6 configurations), so that the quantiles are exact (numpy's linear interpolation) and
   the mean and standard deviation are numpy's over all values; or
-* (``relative_error`` alpha given, the default of :func:`~ftpin.analysis.stats.sample_statistics`
-  above :data:`ftpin.limits.MAX_STATISTICS_MB`) a :class:`~ftpin.analysis.sketch.QuantileSketch`
-  and the :class:`Moments` of each batch: every reported quantile is then within relative
+* (``relative_error`` alpha, the default of :func:`sample_statistics` above
+  :data:`ftpin.limits.MAX_STATISTICS_MB`) a :class:`~ftpin.analysis.sketch.QuantileSketch`
+  and the :class:`Moments` of each chunk: every reported quantile is then within relative
   alpha of the value whose rank is the requested one (``floor(q (N - 1))``, numpy's
   ``method="lower"``), min, max and the counts are exact, and the mean and standard deviation
-  come from per-batch sums merged in batch order (Chan, Golub & LeVeque 1979), so they equal
+  come from per-chunk sums merged in chunk order (Chan, Golub & LeVeque 1979), so they equal
   the exact ones to rounding. The memory is then bounded by the range of the values, not N.
 
 Summary indices (one value per configuration):
@@ -35,15 +37,15 @@ non-singular configurations). A condition number of ``inf`` is left out of its d
 from __future__ import annotations
 
 import io
+import math
 import os
 from collections.abc import Iterable, Mapping, Sequence
 from dataclasses import dataclass, field
-from typing import Any, Protocol
+from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
 
-from ftpin.analysis.report import jsonable
 from ftpin.analysis.sketch import QuantileSketch
 from ftpin.analysis.units import IndexUnits
 from ftpin.errors import ConfigurationError, FtpinError
@@ -51,7 +53,6 @@ from ftpin.io.files import as_path, check_writable, write_bytes_atomic
 
 __all__ = [
     "DEFAULT_QUANTILES",
-    "BatchLike",
     "IndexStatistics",
     "Moments",
     "SampleStatistics",
@@ -69,50 +70,22 @@ DEFAULT_QUANTILES: tuple[float, ...] = (0.01, 0.05, 0.25, 0.5, 0.75, 0.95, 0.99)
 """Quantiles reported by default (besides min, max and mean)."""
 
 
-class _WorstLike(Protocol):
-    @property
-    def relative_manipulability(self) -> FloatArray: ...
-    @property
-    def bound(self) -> float: ...
-
-
-class _FailureLike(Protocol):
-    @property
-    def locked(self) -> tuple[str, ...]: ...
-    @property
-    def free(self) -> tuple[str, ...]: ...
-    @property
-    def dynamic_locked(self) -> FloatArray | None: ...
-    @property
-    def dynamic_free(self) -> FloatArray | None: ...
-
-
-class BatchLike(Protocol):
-    """What the statistics read of a batch report (:class:`~ftpin.analysis.BatchReport`)."""
-
-    @property
-    def robot(self) -> str: ...
-    @property
-    def task(self) -> str: ...
-    @property
-    def joints(self) -> tuple[str, ...]: ...
-    @property
-    def singular(self) -> NDArray[np.bool_]: ...
-    @property
-    def manipulability(self) -> FloatArray: ...
-    @property
-    def min_singular_value(self) -> FloatArray: ...
-    @property
-    def condition_number(self) -> FloatArray: ...
-    @property
-    def dynamic_manipulability(self) -> FloatArray | None: ...
-    @property
-    def failures(self) -> Sequence[_FailureLike]: ...
-    @property
-    def worst_case(self) -> Mapping[int, _WorstLike]: ...
-    @property
-    def units(self) -> IndexUnits: ...
-    def __len__(self) -> int: ...
+def jsonable(x: Any) -> Any:
+    """Convert numpy values to JSON-ready Python; ``nan``/``inf`` become ``None``."""
+    if isinstance(x, np.ndarray):
+        return [jsonable(v) for v in x.tolist()] if x.ndim else jsonable(x.item())
+    if isinstance(x, (np.floating, float)):
+        v = float(x)
+        return v if math.isfinite(v) else None
+    if isinstance(x, np.integer):
+        return int(x)
+    if isinstance(x, np.bool_):
+        return bool(x)
+    if isinstance(x, Mapping):
+        return {str(k): jsonable(v) for k, v in x.items()}
+    if isinstance(x, (list, tuple)):
+        return [jsonable(v) for v in x]
+    return x
 
 
 @dataclass(frozen=True)
@@ -315,7 +288,7 @@ class SampleStatistics:
             else {"sketch": {"relative_error": self.relative_error}},
         }
 
-    def to_text(self) -> str:
+    def __str__(self) -> str:
         """A readable table."""
         src = f"seed {self.seed}" if self.seed is not None else "given configurations"
         lines = [
@@ -351,9 +324,6 @@ class SampleStatistics:
             )
         return "\n".join(lines)
 
-    def __str__(self) -> str:
-        return self.to_text()
-
     def histogram(
         self, index: str, path: str | os.PathLike[str], *, bins: int = 50, force: bool = False
     ) -> None:
@@ -368,10 +338,39 @@ def _fmt(x: float) -> str:
 
 
 # --------------------------------------------------------------------------- accumulation
+class _Column:
+    """The values of one summary index in order: one float64 array, grown by doubling (one
+    block of memory, which a long run's many small chunks would fragment)."""
+
+    __slots__ = ("data", "size")
+
+    def __init__(self, capacity: int = 0) -> None:
+        self.data: FloatArray = np.empty(max(int(capacity), 0))
+        self.size = 0
+
+    def extend(self, a: FloatArray) -> None:
+        need = self.size + a.size
+        if need > self.data.size:
+            grown = np.empty(max(need, 2 * self.data.size))
+            grown[: self.size] = self.data[: self.size]
+            self.data = grown
+        self.data[self.size : need] = a
+        self.size = need
+
+    def view(self) -> FloatArray:
+        return self.data[: self.size]
+
+    def __getstate__(self) -> FloatArray:
+        return self.view()
+
+    def __setstate__(self, values: FloatArray) -> None:
+        self.data, self.size = values, values.size
+
+
 class StatisticsAccumulator:
     """Per-configuration summary values of a stream of batch reports.
 
-    :meth:`add` each :class:`~ftpin.analysis.BatchReport` (or chunk of one), or
+    :meth:`add` the :class:`~ftpin.analysis.Report` of each batch (or chunk), or
     :meth:`merge` another accumulator, then :meth:`result`. Only the summary values are kept
     (one float64 per configuration and summary index) -- or, with ``relative_error``, one
     :class:`~ftpin.analysis.sketch.QuantileSketch` per summary index and the
@@ -385,13 +384,16 @@ class StatisticsAccumulator:
         relative_error: ``None`` (default): keep every value, exact quantiles. A number
             alpha: keep quantile sketches of that relative error instead (memory bounded by
             the range of the values, not their number).
+        capacity: The number of configurations expected (the kept values are allocated for
+            it once); more are accepted.
     """
 
-    def __init__(self, relative_error: float | None = None) -> None:
+    def __init__(self, relative_error: float | None = None, capacity: int = 0) -> None:
         if relative_error is not None:
             QuantileSketch(relative_error)  # checks it
         self.relative_error = relative_error
-        self.parts: dict[str, list[FloatArray]] = {}
+        self.capacity = capacity
+        self.parts: dict[str, _Column] = {}
         self.sketches: dict[str, QuantileSketch] = {}
         self.moments: dict[str, list[Moments]] = {}  # per batch, in batch order
         self.intolerant: dict[int, int] = {}
@@ -400,7 +402,7 @@ class StatisticsAccumulator:
         self.singular = 0
         self.meta: StatisticsMeta | None = None
 
-    def add(self, b: BatchLike) -> None:
+    def add(self, b: Any) -> None:
         """Accumulate the summary values of one batch."""
         if self.meta is None:
             self.meta = StatisticsMeta.of(b)
@@ -431,9 +433,9 @@ class StatisticsAccumulator:
                     if len(fr.free) == f and not fr.locked and fr.dynamic_free is not None
                 ]
                 if dl:
-                    self._put(f"min_dynamic_locked:{f}", np.min(np.stack(dl, axis=1), axis=1))
+                    self._put(f"min_dynamic_locked:{f}", _minimum(dl))
                 if du:
-                    mdu = np.min(np.stack(du, axis=1), axis=1)
+                    mdu = _minimum(du)
                     self._put(f"min_dynamic_free:{f}", mdu)
                     self.free_intolerant[f] = self.free_intolerant.get(f, 0) + int(
                         np.sum(ok & (mdu == 0.0))
@@ -442,7 +444,9 @@ class StatisticsAccumulator:
     def _put(self, name: str, v: FloatArray) -> None:
         a = np.asarray(v, dtype=float)
         if self.relative_error is None:
-            self.parts.setdefault(name, []).append(a.copy())
+            if name not in self.parts:
+                self.parts[name] = _Column(self.capacity)
+            self.parts[name].extend(a)
             return
         if name not in self.sketches:
             self.sketches[name] = QuantileSketch(self.relative_error)
@@ -469,7 +473,9 @@ class StatisticsAccumulator:
         if self.meta is None:
             self.meta = other.meta
         for k, v in other.parts.items():
-            self.parts.setdefault(k, []).extend(v)
+            if k not in self.parts:
+                self.parts[k] = _Column(self.capacity)
+            self.parts[k].extend(v.view())
         for k, sk in other.sketches.items():
             if k not in self.sketches:
                 self.sketches[k] = QuantileSketch(sk.relative_error)
@@ -489,7 +495,7 @@ class StatisticsAccumulator:
         b = self.meta
         if b is None:  # pragma: no cover - callers check N >= 1
             raise ConfigurationError("no configurations")
-        values = {k: np.concatenate(v) for k, v in self.parts.items()}
+        values = {k: col.view() for k, col in self.parts.items()}
         if self.relative_error is None:
             indices = {k: IndexStatistics.of(k, v, quantiles) for k, v in values.items()}
         else:
@@ -522,6 +528,14 @@ class StatisticsAccumulator:
             relative_error=self.relative_error,
             sketches=dict(self.sketches),
         )
+
+
+def _minimum(values: list[FloatArray]) -> FloatArray:
+    """The elementwise minimum of equal-shaped arrays (nan propagates, as np.min's)."""
+    out = np.array(values[0], dtype=float)
+    for v in values[1:]:
+        np.minimum(out, v, out=out)
+    return out
 
 
 def _fold(parts: Sequence[Moments]) -> Moments:
@@ -557,7 +571,7 @@ class StatisticsMeta:
     units: IndexUnits
 
     @classmethod
-    def of(cls, b: BatchLike) -> StatisticsMeta:
+    def of(cls, b: Any) -> StatisticsMeta:
         """The meta data of one batch report."""
         return cls(
             robot=b.robot,
@@ -597,19 +611,19 @@ def check_quantiles(quantiles: Iterable[float]) -> tuple[float, ...]:
 
 
 def batch_statistics(
-    batch: BatchLike, quantiles: Sequence[float] = DEFAULT_QUANTILES
+    batch: Any, quantiles: Sequence[float] = DEFAULT_QUANTILES
 ) -> SampleStatistics:
-    """Sample statistics of an in-memory :class:`~ftpin.analysis.BatchReport`.
+    """Sample statistics of the :class:`~ftpin.analysis.Report` of a batch.
 
     Raises:
-        FtpinError: ``batch`` is not a batch report; bad quantile levels.
+        FtpinError: ``batch`` is not the report of a batch; bad quantile levels.
     """
-    if not all(hasattr(batch, a) for a in ("robot", "worst_case", "failures", "singular")):
+    if not getattr(batch, "shape", ()) or not hasattr(batch, "worst_case"):
         raise FtpinError(
-            f"batch_statistics needs a BatchReport (ftpin.analyze of an (N, n) batch); got "
-            f"{batch!r:.80} of type {type(batch).__name__}"
+            "batch_statistics needs the report of a batch (ftpin.analyze of an (N, n) array); "
+            f"got {batch!r:.80} of type {type(batch).__name__}"
         )
-    acc = StatisticsAccumulator()
+    acc = StatisticsAccumulator(capacity=len(batch))
     acc.add(batch)
     return acc.result(check_quantiles(quantiles), None)
 
