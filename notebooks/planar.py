@@ -22,6 +22,7 @@ import ftpin
 from ftpin.analysis import ConfigurationMap, configuration_map
 
 __all__ = [
+    "brute_force_ftw",
     "draw_arm",
     "draw_theta23_surface",
     "ellipse",
@@ -183,3 +184,65 @@ def draw_theta23_surface(
     ax3.set_xlabel(r"$\theta_2$ [deg]")
     ax3.set_ylabel(r"$\theta_3$ [deg]")
     ax3.set_zlabel(unit)
+
+
+def _inside(x: NDArray[np.float64], a: float, b: float) -> NDArray[np.bool_]:
+    """x ∈ [a, b] on the circle (angles [rad], b − a ≤ 2π)."""
+    return np.asarray(np.mod(x - a, 2 * np.pi) <= (b - a) + 1e-12)
+
+
+def brute_force_ftw(
+    lengths: Sequence[float],
+    limits: Sequence[tuple[float, float]],
+    h: float,
+    step: float = 1e-3,
+) -> tuple[float, NDArray[np.float64]]:
+    """The planar 3R's FTW area on square pixels of edge h, by brute force.
+
+    A check made without ftpin (docs/theory.md §7.1–§7.2 define the sets): θ1 is the direction
+    of link 1, θ2, θ3 relative, every physical range the full circle. A pixel centre p is
+    tolerant to joint k when it lies in the post-failure annulus of every lock angle of a scan
+    of A_k at ``step`` (W_1(θ): |l2 − l3| ≤ |p − l1 e^{iθ}| ≤ l2 + l3; W_2(θ), W_3(θ): rings
+    about joint 1 of radii ||c| − l3| … |c| + l3, c = l1 + l2 e^{iθ}, and |l1 − L| … l1 + L,
+    L = |l2 + l3 e^{iθ}|). It is in W when, for some θ1 of a scan of A_1 at ``step``, the
+    remaining 2R's inverse kinematics (either elbow) gives θ2 ∈ A_2 and θ3 ∈ A_3 (tested on
+    the tolerant pixels only). A point whose valid θ1 lie between two scanned ones is
+    missed: the FTW is a lower bound that grows towards the pixels' value as ``step`` shrinks.
+
+    Args:
+        lengths: l1, l2, l3 [m].
+        limits: The artificial limits (a_k, b_k) of θ1, θ2, θ3 [rad].
+        h: Pixel edge [m].
+        step: Largest step of the angle scans [rad].
+
+    Returns:
+        (FTW area [m²], the FTW's pixel centres as an (N, 2) array [m]).
+    """
+    l1, l2, l3 = lengths
+    (a2, b2), (a3, b3) = limits[1:]
+    scan = [np.linspace(a, b, max(2, int(np.ceil((b - a) / step)) + 1)) for a, b in limits]
+    n = int(np.ceil((l1 + l2 + l3) / h)) + 1
+    c = (np.arange(-n, n) + 0.5) * h
+    p = (c[:, None] + 1j * c[None, :]).reshape(-1)
+    r = np.abs(p)
+    tol = np.ones(p.size, dtype=bool)
+    for th in scan[0]:  # joint 1 locked at th: the 2R's annulus about the elbow e^{i th}
+        d = np.abs(p - l1 * np.exp(1j * th))
+        tol &= (d >= abs(l2 - l3)) & (d <= l2 + l3)
+    cc = np.abs(l1 + l2 * np.exp(1j * scan[1]))  # joint 2 locked: rings about joint 1
+    LL = np.abs(l2 + l3 * np.exp(1j * scan[2]))  # joint 3 locked
+    tol &= (r >= np.max(np.abs(cc - l3))) & (r <= np.min(cc + l3))
+    tol &= (r >= np.max(np.abs(l1 - LL))) & (r <= l1 + np.min(LL))
+    ftw = np.zeros(p.size, dtype=bool)
+    rot = np.exp(-1j * scan[0])
+    todo = np.flatnonzero(tol)
+    for s in range(0, todo.size, 2000):
+        q = p[todo[s : s + 2000]][:, None] * rot[None, :] - l1  # the 2R's target, link 1 at θ1
+        cos3 = (np.abs(q) ** 2 - l2**2 - l3**2) / (2 * l2 * l3)
+        ok = np.abs(cos3) <= 1
+        for sign in (1.0, -1.0):
+            t3 = sign * np.arccos(np.clip(cos3, -1, 1))
+            t2 = np.angle(q) - np.arctan2(l3 * np.sin(t3), l2 + l3 * np.cos(t3))
+            hit = ok & _inside(t2, a2, b2) & _inside(t3, a3, b3)
+            ftw[todo[s : s + 2000]] |= hit.any(axis=1)
+    return float(ftw.sum() * h * h), np.column_stack([p[ftw].real, p[ftw].imag])
