@@ -100,6 +100,7 @@ NAMESPACES = (
     "ftpin.workspace",
     "ftpin.physics",
     "ftpin.motion",
+    "ftpin.pink",
     "ftpin.viz",
 )
 

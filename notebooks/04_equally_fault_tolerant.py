@@ -53,7 +53,8 @@ from ftpin.design import (
 from ftpin.viz import FailureScene
 
 np.set_printoptions(precision=4, suppress=True)
-workdir = Path(tempfile.mkdtemp(prefix="ftpin_nb04_"))  # emitted URDFs go here
+tmp = tempfile.TemporaryDirectory(prefix="ftpin_nb04_")  # deleted when the kernel ends
+workdir = Path(tmp.name)  # emitted URDFs go here
 
 
 # %% [markdown]
@@ -522,3 +523,4 @@ assert np.allclose(eig[:10], -3.0) and np.allclose(eig[10:], 5.0)
 P16 = (5 * np.eye(16) - S16) / 8
 assert np.allclose(P16 @ P16, P16) and round(np.trace(P16)) == 10
 assert math.isclose(math.sqrt(a16**2 - b16**2), ix.worst_case_bound(16, 6, 2), rel_tol=1e-12)
+tmp.cleanup()

@@ -52,7 +52,8 @@ from ftpin.design import (
 from ftpin.viz import FailureScene
 
 np.set_printoptions(precision=4, suppress=True)
-workdir = Path(tempfile.mkdtemp(prefix="ftpin_nb05_"))
+tmp = tempfile.TemporaryDirectory(prefix="ftpin_nb05_")  # deleted when the kernel ends
+workdir = Path(tmp.name)
 
 
 # %% [markdown]
@@ -403,3 +404,4 @@ print("sigma:", ix.singular_values(J_iso), " rho_i:", ix.relative_manipulabiliti
 assert np.allclose(ix.singular_values(J_iso), 2 / s3, atol=1e-12)
 assert math.isclose(ix.manipulability(J_iso), (2 / s3) ** 3, rel_tol=1e-12)
 assert np.allclose(ix.relative_manipulabilities(J_iso, 1), 0.5, atol=1e-12)
+tmp.cleanup()

@@ -53,7 +53,8 @@ from ftpin.design import (
 from ftpin.viz import FailureScene
 
 np.set_printoptions(precision=4, suppress=True)
-workdir = Path(tempfile.mkdtemp(prefix="ftpin_nb06_"))
+tmp = tempfile.TemporaryDirectory(prefix="ftpin_nb06_")  # deleted when the kernel ends
+workdir = Path(tmp.name)
 m, n, f = 3, 5, 2
 print(equal_ft_existence(m, n, f).reason)
 print("bound (4.37): sqrt(C(2,2)/C(5,2)) =", ix.worst_case_bound(n, m, f))
@@ -394,3 +395,4 @@ small = {s: mean_worst(family[best][1], dQ * s / 15.0) for s in (1.0, 0.1)}
 print({s: round(v, 6) for s, v in small.items()}, " optimum:", round(s36, 6))
 assert abs(small[0.1] - s36) < abs(small[1.0] - s36) < 0.03
 assert abs(small[0.1] - s36) < 0.003
+tmp.cleanup()

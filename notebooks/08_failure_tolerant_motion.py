@@ -82,7 +82,8 @@ from ftpin.motion import (
 from ftpin.motion.survival import NOT_SURVIVABLE, SURVIVABLE
 from ftpin.viz import RecordingWindow, static_html
 
-workdir = Path(tempfile.mkdtemp(prefix="ftpin_nb08_"))  # the MeshCat page goes here
+tmp = tempfile.TemporaryDirectory(prefix="ftpin_nb08_")  # deleted when the kernel ends
+workdir = Path(tmp.name)  # the MeshCat page goes here
 arm = ftpin.Arm.from_example("planar3r")  # unit links, full-circle joints, task vx,vy
 S = 60
 s = np.linspace(0.0, 1.0, S)
@@ -368,3 +369,4 @@ checked = [int(i) for i, st in status if st == SURVIVABLE and i < S - 1]
 print(f"joint 1 may lock at {len(closed)} of {S - 1} instants: samples {closed}")
 assert closed == checked and len(closed) > 0
 assert all(annulus_margin(Qb, i, 0) > 0 for i in closed)
+tmp.cleanup()

@@ -355,4 +355,6 @@ print(
     f"P(seam finished) = {expected_p:.6f}; ftpin on the seam's cells: "
     f"{cmap_p.probability[cells].min():.6f} .. {cmap_p.probability[cells].max():.6f}"
 )
+assert np.all(cells >= 0) and ws.ftw[cells].all()  # every seam point is in the FTW
 assert np.allclose(cmap_p.probability[cells], expected_p, atol=1e-12)
+assert math.isclose(cmap_p.minimum, (1 - p) ** 3, abs_tol=1e-12)  # W outside every tolerant set

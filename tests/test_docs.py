@@ -41,6 +41,7 @@ def public_namespaces() -> set[str]:
     for info in pkgutil.walk_packages(ftpin.__path__, prefix="ftpin."):
         if info.ispkg and not info.name.startswith("ftpin.cli"):
             found.add(info.name)
+    found.add("ftpin.pink")  # the optional IK task: a module of its own, not in ftpin.__all__
     return found
 
 
@@ -103,6 +104,9 @@ def test_site_builds_and_shows_every_tutorial_and_public_name(tmp_path: Path) ->
     before = _snapshot("notebooks", "docs")
     env = {k: v for k, v in os.environ.items() if k != "MPLBACKEND"}  # the kernels draw inline
     env["PYTHONPATH"] = os.pathsep.join([str(ROOT), *filter(None, [env.get("PYTHONPATH")])])
+    temp = tmp_path / "temp"  # the kernels' temporary folders: the tutorials must delete theirs
+    temp.mkdir()
+    env["TMPDIR"] = str(temp)
     cmd = [sys.executable, "-m", "sphinx", "-W", "--keep-going", "-q", "-b", "html"]
     r = subprocess.run(
         [*cmd, "-c", "docs", ".", str(out)],
@@ -123,8 +127,10 @@ def test_site_builds_and_shows_every_tutorial_and_public_name(tmp_path: Path) ->
         assert want >= 2 and png_images(page) == want, (src.name, png_images(page), want)
         assert "all checks passed" in page, f"{src.name}: the checks cell's output is missing"
         assert "Traceback" not in page and 'class="output error' not in page, src.name
-        if src.name[:2] <= "06":
+        if "## Exercises" in src.read_text(encoding="utf-8"):
             assert re.search(r"<details[^>]*hide", page), f"{src.name}: solutions not collapsed"
+    left = sorted(p.name for p in temp.iterdir() if p.name.startswith("ftpin_nb"))
+    assert left == [], f"the tutorials left their temporary folders {left}"
 
     # every public name has an entry in the API reference
     with (out / "objects.inv").open("rb") as f:
@@ -133,7 +139,7 @@ def test_site_builds_and_shows_every_tutorial_and_public_name(tmp_path: Path) ->
         name for kind, entries in inventory.items() if kind.startswith("py:") for name in entries
     }
     namespaces = public_namespaces()
-    assert {"ftpin.analysis", "ftpin.io.urdf", "ftpin.indices"} <= namespaces
+    assert {"ftpin.analysis", "ftpin.io.urdf", "ftpin.indices", "ftpin.pink"} <= namespaces
     for namespace in sorted(namespaces):
         assert (out / "docs" / "api" / f"{namespace}.html").is_file(), namespace
         names = importlib.import_module(namespace).__all__

@@ -3,9 +3,10 @@
 Structural checks only (the tutorials' own cells assert the numbers they teach, and
 ``tests/test_docs.py`` executes every one while building the site): one jupytext
 percent-format ``.py`` source per tutorial and no ``.ipynb`` in git (so no outputs can be
-committed), a checks cell and, in 01–06, an exercises section whose hidden solutions assert,
+committed), a checks cell and an exercises section whose hidden solutions assert,
 the shared helpers imported from ``notebooks/planar.py`` rather than copied, no reads of
-``../shared`` or ``tests/data`` and no overwriting of files.
+``../shared`` or ``tests/data``, no overwriting of files and only temporary folders that
+are deleted.
 """
 
 from __future__ import annotations
@@ -21,7 +22,7 @@ from _references import PRIVATE_REFERENCE, private_references
 ROOT = Path(__file__).resolve().parent.parent
 NOTEBOOKS = ROOT / "notebooks"
 PATHS = sorted(NOTEBOOKS.glob("[0-9][0-9]_*.py"))
-WITH_EXERCISES = [p for p in PATHS if p.name[:2] <= "06"]
+WITH_EXERCISES = PATHS  # every tutorial ends with exercises
 HELPERS = ("planar_urdf", "joint_points", "ellipse", "draw_arm")
 
 
@@ -36,8 +37,17 @@ def _asserts(source: str) -> int:
 
 
 def test_there_are_tutorials() -> None:
-    assert len(PATHS) >= 7, f"expected the tutorial sources in {NOTEBOOKS}"
-    assert [p.name[:2] for p in PATHS] == [f"{k:02d}" for k in range(1, len(PATHS) + 1)]
+    """Numbered 01, 02, ... without repeats (a number may be missing while its tutorial is
+    being written), each listed in the tutorials' README; the site's toctree takes every
+    ``NN_*.py`` by a glob."""
+    assert len(PATHS) >= 9, f"expected the tutorial sources in {NOTEBOOKS}"
+    numbers = [int(p.name[:2]) for p in PATHS]
+    assert numbers[0] == 1 and len(set(numbers)) == len(numbers), numbers
+    readme = (NOTEBOOKS / "README.md").read_text(encoding="utf-8")
+    unlisted = [p.name for p in PATHS if f"`{p.name}`" not in readme]
+    assert unlisted == [], f"notebooks/README.md does not list {unlisted}"
+    index = (ROOT / "docs" / "index.md").read_text(encoding="utf-8")
+    assert "/notebooks/[0-9][0-9]_*" in index
 
 
 def test_no_notebook_files_in_git() -> None:
@@ -84,6 +94,7 @@ def test_helpers_are_imported_and_nothing_is_overwritten(path: Path) -> None:
     copies = [h for h in HELPERS if re.search(rf"^def {h}\(", text, re.M)]
     assert copies == [], f"{path.name} defines {copies}: import them from notebooks/planar.py"
     assert "force=True" not in text, f"{path.name} overwrites files"
+    assert "mkdtemp" not in text, f"{path.name}: use tempfile.TemporaryDirectory (cleaned)"
     for forbidden in ("../shared", "/work/shared", "tests/data", "dissertation_figures.json"):
         assert forbidden not in text, f"{path.name} reads {forbidden!r}"
 
