@@ -40,11 +40,12 @@ import tempfile
 import time
 from pathlib import Path
 
+import matplotlib
 import matplotlib.pyplot as plt
 import numpy as np
 from IPython.display import Image, display
 from matplotlib.patches import Circle, Wedge
-from planar import brute_force_ftw
+from planar import brute_force_ftw, draw_ranking
 
 import ftpin
 from ftpin import indices as ix
@@ -61,6 +62,16 @@ tmp = tempfile.TemporaryDirectory(prefix="ftpin_nb07_")  # deleted when the note
 workdir = Path(tmp.name)
 arm = ftpin.Arm.from_example("planar3r")  # unit links along x, joints about z, full circle
 deg = math.radians
+
+
+def png(result, name):
+    """``result.plot``'s PNG in the temporary folder, its path returned. ftpin draws its PNGs
+    with matplotlib's file backend: the notebook's own backend is restored afterwards."""
+    backend = matplotlib.get_backend()
+    result.plot(workdir / name)
+    plt.switch_backend(backend)
+    return workdir / name
+
 
 # %% [markdown]
 # ## 7.1 The sets
@@ -186,8 +197,7 @@ print(
     f"{max(opt.start_measures):.3f} m^2; full-circle limits {opt.full_circle_measure:.3f} m^2"
 )
 
-lit.plot(workdir / "ftw_optimum.png")
-display(Image(filename=workdir / "ftw_optimum.png"))
+display(Image(filename=png(lit, "ftw_optimum.png")))
 
 # %% [markdown]
 # The picture shows W (light), the FTW (green) and the border of the set tolerant to the
@@ -294,20 +304,14 @@ for r, s in zip(ranking, sampled_rank, strict=True):
 print("single-failure rho at the design posture, every member:", rho_nominal[0].round(4))
 
 fig, ax = plt.subplots(figsize=(7, 3.4))
-names = [f"{r.name}\n{members[r.index].permutation}" for r in ranking]
-ax.bar(names, [r.measure for r in ranking], color="tab:green", label="exact method")
-ax.errorbar(
-    names,
+draw_ranking(
+    ax,
+    [f"{r.name}\n{members[r.index].permutation}" for r in ranking],
+    [r.measure for r in ranking],
     [s.ftw_measure for s in sampled_rank],
-    yerr=[s.band for s in sampled_rank],
-    fmt="ko",
-    capsize=4,
-    label="sampled method ± its band",
+    [s.band for s in sampled_rank],
+    "six arms with the same local fault tolerance, limits ±60°",
 )
-ax.set_ylabel("FTW area [m²]")
-ax.set_xlabel("structure (joint order)")
-ax.set_title("six arms with the same local fault tolerance, limits ±60°", fontsize=10)
-ax.legend(fontsize=8)
 plt.tight_layout()
 plt.show()
 
@@ -329,8 +333,7 @@ plt.show()
 
 # %%
 cm = completion_probability(lit, 0.05)
-cm.plot(workdir / "completion_planar3r.png")
-display(Image(filename=workdir / "completion_planar3r.png"))
+display(Image(filename=png(cm, "completion_planar3r.png")))
 print(f"P over W: mean {cm.mean:.4f}, min {cm.minimum:.4f}")
 
 # %% [markdown]

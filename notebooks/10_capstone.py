@@ -39,7 +39,7 @@ import math
 import matplotlib.pyplot as plt
 import numpy as np
 from matplotlib.colors import ListedColormap
-from planar import draw_arm, joint_points
+from planar import draw_arm, draw_ranking, joint_points
 
 import ftpin
 from ftpin import indices as ix
@@ -129,20 +129,14 @@ for r in ranking:
     )
 
 fig, ax = plt.subplots(figsize=(7.5, 3.4))
-labels = [str(members[r.index].permutation) for r in ranking]
-ax.bar(labels, [r.measure for r in ranking], color="tab:green", label="optimal limits, exact")
-ax.errorbar(
-    labels,
+draw_ranking(
+    ax,
+    [str(members[r.index].permutation) for r in ranking],
+    [r.measure for r in ranking],
     [checks[r.index].ftw_measure for r in ranking],
-    yerr=[checks[r.index].band for r in ranking],
-    fmt="ko",
-    capsize=4,
-    label="sampled method ± its band",
+    [checks[r.index].band for r in ranking],
+    "one local fault tolerance, six failure-tolerant workspaces (optimal limits each)",
 )
-ax.set_xlabel("joint order of the structure")
-ax.set_ylabel("FTW area [m²]")
-ax.set_title("one local fault tolerance, six failure-tolerant workspaces", fontsize=10)
-ax.legend(fontsize=8)
 plt.tight_layout()
 plt.show()
 

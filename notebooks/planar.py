@@ -24,6 +24,7 @@ from ftpin.analysis import ConfigurationMap, configuration_map
 __all__ = [
     "brute_force_ftw",
     "draw_arm",
+    "draw_ranking",
     "draw_theta23_surface",
     "ellipse",
     "joint_points",
@@ -246,3 +247,30 @@ def brute_force_ftw(
             hit = ok & _inside(t2, a2, b2) & _inside(t3, a3, b3)
             ftw[todo[s : s + 2000]] |= hit.any(axis=1)
     return float(ftw.sum() * h * h), np.column_stack([p[ftw].real, p[ftw].imag])
+
+
+def draw_ranking(
+    ax: Axes,
+    labels: Sequence[str],
+    exact: Sequence[float],
+    sampled: Sequence[float],
+    bands: Sequence[float],
+    title: str,
+) -> None:
+    """Bars of the exact FTW areas of ranked arms, with the sampled method's areas and their
+    boundary bands as error bars, axes labelled with units.
+
+    Args:
+        ax: The axes to draw on.
+        labels: One label per arm, in rank order.
+        exact: Their FTW areas by the exact method [m²].
+        sampled: Their FTW areas by the sampled method [m²].
+        bands: The sampled method's boundary bands [m²].
+        title: The axes' title.
+    """
+    ax.bar(labels, exact, color="tab:green", label="exact method")
+    ax.errorbar(labels, sampled, yerr=bands, fmt="ko", capsize=4, label="sampled method ± its band")
+    ax.set_xlabel("structure (joint order)")
+    ax.set_ylabel("FTW area [m²]")
+    ax.set_title(title, fontsize=10)
+    ax.legend(fontsize=8)
