@@ -256,3 +256,42 @@ def test_continuous_and_prismatic_joints_under_a_tilted_gravity() -> None:
     assert fall.stop == "horizon" and np.abs(fall.v).max() > 0.5
     assert fall.q[:, 2].max() > 3.0 and fall.q[:, 2].min() < -3.1  # through the seam
     assert np.ptp(energy) < 1e-8
+
+
+def test_a_fall_of_an_arm_with_a_mimic_joint_against_the_uncoupled_model() -> None:
+    """The mimic arm of test_mimic (its follower wrist_pitch = -elbow + 0.1, coupled in the
+    model, which Pinocchio's aba refuses): the fall against the model built without the
+    coupling, whose constrained equations (T v the full velocity, Tᵀ H T q'' = τ − Tᵀ b) are
+    integrated by scipy's DOP853."""
+    from test_mimic import _T, Q, _full, seven_joint_urdf
+
+    arm = ftpin.Arm.from_urdf(seven_joint_urdf(), tip="tool")
+    plain = pin.buildModelFromXML(seven_joint_urdf())
+    data, T, tool = plain.createData(), _T(), plain.getFrameId("tool")
+    free = [2]  # elbow, the leader: it carries the follower
+    tau = T.T @ pin.computeGeneralizedGravity(plain, data, _full(Q))
+    tau[free] = 0.0
+
+    def rhs(_t: float, y: np.ndarray) -> np.ndarray:
+        q, v = y[:6], y[6:]
+        H = pin.crba(plain, data, _full(q))
+        H = np.triu(H) + np.triu(H, 1).T
+        b = pin.nonLinearEffects(plain, data, _full(q), T @ v)
+        return np.concatenate([v, np.linalg.solve(T.T @ H @ T, tau - T.T @ b)])
+
+    def position(q: np.ndarray) -> np.ndarray:
+        pin.framesForwardKinematics(plain, data, _full(q))
+        return data.oMf[tool].translation.copy()
+
+    p0, d = position(Q), 0.05
+
+    def moved(_t: float, y: np.ndarray) -> float:
+        return float(np.linalg.norm(position(y[:6]) - p0)) - d
+
+    moved.terminal = True  # type: ignore[attr-defined]
+    fall = physics.free_fall(arm, Q, free, distance=d)
+    np.testing.assert_allclose(fall.qdd, rhs(0.0, np.r_[Q, np.zeros(6)])[6:], rtol=1e-10)
+    ref = solve_ivp(rhs, (0, 1), np.r_[Q, np.zeros(6)], "DOP853", events=moved, rtol=1e-12,
+                    atol=1e-12)  # fmt: skip
+    assert fall.stop == "distance" and fall.time == pytest.approx(ref.t_events[0][0], abs=1e-9)
+    assert abs(fall.qdd[2]) > 1.0  # the leader falls

@@ -80,10 +80,16 @@ class GravityModel:
 
     def acceleration(self, qp: FloatArray, v: FloatArray, tau: FloatArray) -> FloatArray:
         """q̈ = ABA(q, q̇, τ) [rad/s² | m/s²] at one Pinocchio configuration, in arm joint
-        order (``v``, ``tau`` in arm joint order too)."""
+        order (``v``, ``tau`` in arm joint order too). Pinocchio 4.1's ``aba`` refuses mimic
+        joints: an arm with followers coupled to its joints solves H(q) q̈ = τ − b(q, q̇)
+        (CRBA and ``nonLinearEffects``, which take the coupling into account) instead."""
         vp, tp = np.zeros(self.model.nv), np.zeros(self.model.nv)
         vp[self._cols], tp[self._cols] = v, tau
-        return np.asarray(pin.aba(self.model, self.data, qp, vp, tp))[self._cols]
+        if not self.arm.mimics:
+            return np.asarray(pin.aba(self.model, self.data, qp, vp, tp))[self._cols]
+        H = pin.crba(self.model, self.data, qp, pin.Convention.WORLD)  # as Arm.inertia
+        b = pin.nonLinearEffects(self.model, self.data, qp, vp)
+        return np.linalg.solve(np.triu(H) + np.triu(H, 1).T, tp - b)[self._cols]
 
     def integrate(self, qp: FloatArray, dv: FloatArray) -> FloatArray:
         """``pin.integrate``: the configuration ``qp`` moved by ``dv`` (arm joint order)."""
