@@ -158,6 +158,16 @@ def _sub_times(M: Any, rows: Any, nr: int, B: Any, cols: int, out: Any) -> None:
             out[i, j] = t
 
 
+def _unscale(M: Any, rows: Any, nr: int, cols: int, e: Any) -> None:
+    """M[i, :cols] /= e[rows[i]] for i < nr: the torque scales E⁻¹ applied to a product H X
+    (no-op without scales, ``e`` of length 0)."""
+    if e.shape[0] == 0:
+        return
+    for i in range(nr):
+        for j in range(cols):
+            M[i, j] /= e[rows[i]]
+
+
 def _factor(Jk: Any, m: int, n: int, A: Any, tau: Any, X: Any, nrm: Any, b: int, Nk: Any) -> float:
     """QR of Jᵀ with pivoting (of J if n < m): R into lane b of X (its squared row norms into
     nrm), the null-space basis into Nk; returns w = prod |R_ii|, or -1 if J is not finite."""
@@ -341,6 +351,9 @@ def _evaluate(
     sv: Any,
     null: Any,
     status: Any,
+    escale: Any,
+    edet: Any,
+    eexp: Any,
 ) -> None:
     """Every index of every configuration (formulas: the module docstring). One function on
     purpose: a call with the many work arrays per failure costs more than its arithmetic.
@@ -356,6 +369,10 @@ def _evaluate(
         null: out (N, n, r) null-space basis, or (0, n, r) for none.
         status: out (N,): 0, or 1 J not finite, 2 H not finite, 3 H not positive definite,
             4 an index overflows float64, 5 J too large for float64.
+        escale: (n,) torque scales e (every dynamic index is then w(J_R H_RR⁻¹ E_R)...,
+            docs/theory.md §3 *Limit-weighted indices*), or (0,) for none.
+        edet, eexp: (K + 1,) det E_R of each failure as mantissa and exponent, the last
+            det E (ignored without scales).
     """
     N, m, n = J.shape
     K = table.shape[0]
@@ -436,8 +453,12 @@ def _evaluate(
             if dyn:  # d = w(J) w(Nᵀ H) / det H (4.9); Q of H N spans null(J H⁻¹)
                 if r > 0:
                     _sub_times(Hs, every, n, Nk, r, T)
+                    _unscale(T, every, n, r, escale)
                     km, ke = _wedge(T, n, r, tau)
                     _q_columns(T, n, r, tau, 0, r, Nt)
+                if escale.shape[0] > 0:  # w(J H⁻¹ E) = w(J) w(Nᵀ H E⁻¹) det E / det H
+                    km, ke = _mul(km, ke, edet[K])
+                    ke += eexp[K]
                 d = _ldexp(w * km / dm, ke - de - he * m)
                 summary[g, 4] = d
                 if not math.isfinite(d):
@@ -484,9 +505,13 @@ def _evaluate(
                     xm, xe = 1.0, 0
                     if rr > 0:
                         _sub_times(Hs, rs, nr, NR, rr, KR)
+                        _unscale(KR, rs, nr, rr, escale)
                         xm, xe = _wedge(KR, nr, rr, tau)
                         if ff > 0:
                             _q_columns(KR, nr, rr, tau, 0, rr, QR)
+                    if escale.shape[0] > 0:  # det E_R
+                        xm, xe = _mul(xm, xe, edet[f])
+                        xe += eexp[f]
                 dl = _ldexp(wl * xm / hm, xe - hx - he * m)
                 rho = rho_l
                 if ff > 0:
@@ -508,7 +533,11 @@ def _evaluate(
                     sm, sx = 1.0, 0
                     if rr > 0:
                         _sub_times(S, every, nr, NR, rr, KR)
+                        _unscale(KR, rs, nr, rr, escale)
                         sm, sx = _wedge(KR, nr, rr, tau)
+                    if escale.shape[0] > 0:
+                        sm, sx = _mul(sm, sx, edet[f])
+                        sx += eexp[f]
                     dp = _ldexp(wl * sm * lm / dm, sx + lx - de - he * m)
                     if ff > 0:
                         _q_columns(KR, nr, rr, tau, 0, rr, QR)
@@ -530,6 +559,7 @@ _HELPERS = (
     "_wedge",
     "_rows_wedge",
     "_sub_times",
+    "_unscale",
     "_cholesky",
     "_factor",
     "_jacobi",
@@ -638,6 +668,22 @@ def _failure_table(
     return table
 
 
+@lru_cache(maxsize=64)
+def _scale_determinants(
+    e: tuple[float, ...], failures: tuple[tuple[tuple[int, ...], tuple[int, ...]], ...]
+) -> tuple[FloatArray, NDArray[np.int64]]:
+    """det E_R = prod of the scales e_j over the unlocked joints R of each failure, then over
+    every joint, as mantissa and exponent (empty without scales)."""
+    if not e:
+        return np.empty(0), np.empty(0, np.int64)
+    mant, expo = np.frexp(np.array(e))
+    total_m, total_x = float(np.prod(mant)), int(expo.sum())
+    locked = [list(L) for L, _ in failures] + [[]]
+    dm = np.array([total_m / float(np.prod(mant[L])) for L in locked])
+    dx = np.array([total_x - int(expo[L].sum()) for L in locked], np.int64)
+    return dm, dx
+
+
 _STATUS: dict[int, tuple[type[Exception], str]] = {
     1: (MatrixError, "the Jacobian{where} has NaN or infinite entries: a length of the URDF is "
         "too large for float64 arithmetic"),
@@ -671,8 +717,16 @@ def evaluate(
     null_space: bool = False,
     shape: tuple[int, ...] | None = None,
     out: KernelResult | None = None,
+    rate_scale: FloatArray | None = None,
+    torque_scale: FloatArray | None = None,
 ) -> KernelResult:
     """Run the kernel on a stack.
+
+    The limit-weighted indices (docs/theory.md §3, *Limit-weighted indices*) are the kernel's
+    indices of a change of joint coordinates: with rates scaled by U = diag(``rate_scale``)
+    the kinematic indices are those of J U (the stack is analysed as J U, U H U), and with
+    torques scaled by E = diag(``torque_scale``) every dynamic index is w(J_R H_RR⁻¹ E_R)...
+    (the kernel's torque scales are U E, so that U leaves the dynamic indices as they are).
 
     Args:
         J: Jacobians (N, m, n), float64.
@@ -683,6 +737,8 @@ def evaluate(
         singular_values, null_space: Also return these.
         shape: The caller's leading shape of the N rows, to name a bad row in a message.
         out: Where to write the summary and the failures (:meth:`KernelResult.allocate`).
+        rate_scale: (n,) positive joint-rate scales, e.g. the velocity limits [rad/s | m/s].
+        torque_scale: (n,) positive torque scales, e.g. the effort limits [N m | N].
 
     Raises:
         MatrixError: A J has NaN or infinite entries (names the row).
@@ -691,7 +747,17 @@ def evaluate(
     """
     J = np.ascontiguousarray(J, dtype=np.float64)
     N, m, n = J.shape
+    e = np.empty(0)
+    if rate_scale is not None:  # q = U q': J' = J U, H' = U H U, torques U tau
+        u = np.asarray(rate_scale, dtype=np.float64)
+        J = J * u
+        H = None if H is None else H * u[:, None] * u
+        e = u
+    if torque_scale is not None:
+        e = np.asarray(torque_scale, dtype=np.float64) * (e if e.size else 1.0)
     Hc = np.zeros((0, n, n)) if H is None else np.ascontiguousarray(H, dtype=np.float64)
+    if H is None:
+        e = np.empty(0)
     r = max(n - m, 0)
     K = len(failures)
     res = KernelResult.allocate(N, K) if out is None else out
@@ -699,8 +765,13 @@ def evaluate(
     null = np.empty((N if null_space else 0, n, r))
     status = np.zeros(N, np.int8)
     if N:
-        table = _failure_table(n, tuple((tuple(L), tuple(F)) for L, F in failures))
-        _compiled()(J, Hc, table, float(rtol), float(tol), res.summary, res.fail, sv, null, status)
+        keyed = tuple((tuple(L), tuple(F)) for L, F in failures)
+        table = _failure_table(n, keyed)
+        edet, eexp = _scale_determinants(tuple(e.tolist()), keyed)
+        _compiled()(
+            J, Hc, table, float(rtol), float(tol), res.summary, res.fail, sv, null, status,
+            e, edet, eexp,
+        )  # fmt: skip
     bad = np.flatnonzero(status)
     if bad.size:
         k = int(bad[0])

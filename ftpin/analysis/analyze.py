@@ -109,7 +109,10 @@ def analyze(
         q: Configuration ``(n,)`` [rad | m], or a batch ``(N, n)``; default ``arm.q_ref``.
         request: The settings as one :class:`AnalysisRequest`, or:
         settings: The same as keywords (``task``, ``failures``, ``locked``, ``free``,
-            ``dynamics``, ``rtol``, ``tol``: the attributes of :class:`AnalysisRequest`).
+            ``dynamics``, ``rtol``, ``tol``, ``weighted``: the attributes of
+            :class:`AnalysisRequest`; ``weighted="effort"`` gives the dynamic indices of
+            J H⁻¹ T, T = diag(τ_max), ``"velocity"`` the kinematic ones of J diag(q̇_max),
+            docs/theory.md §3 *Limit-weighted indices*).
         chunk: Configurations per chunk of a batch.
         progress: Progress bar of a batch: ``None`` on a terminal after 1 s, ``False`` never.
 
@@ -122,6 +125,8 @@ def analyze(
         FailureSetError: f out of range, or a joint both locked and free.
         UnknownJointError: ``locked``/``free`` name a joint that is not an arm joint.
         DynamicsUnavailableError: Dynamic indices asked for on an arm without inertia.
+        ActuatorLimitError: ``weighted`` on an arm whose URDF lacks those limits or states
+            them as zero or negative (names the joints).
         LimitError: A batch report over :data:`ftpin.limits.MAX_BATCH_MB`.
         FtpinError: Both ``request`` and keywords.
     """
@@ -217,7 +222,9 @@ def _evaluate(
     """J and H of the configurations from Pinocchio, and every index from the kernel (written
     into the ``*_out`` and ``out`` arrays where given)."""
     J, H = fill_matrices(arm, Q, req.task, dynamics=req.dynamics, J_out=J_out, H_out=H_out)
-    res = kernel.evaluate(J, H, req.kernel_failures, rtol=req.rtol, tol=req.tol, out=out)
+    res = kernel.evaluate(
+        J, H, req.kernel_failures, rtol=req.rtol, tol=req.tol, out=out, **req.scales
+    )
     return J, H, res
 
 
@@ -297,6 +304,8 @@ def _report(
         dynamics_unavailable=None if req.dynamics else (arm.dynamics_problem or "not requested"),
         tolerances=req.tolerances,
         joint_types=arm.joint_types,
+        weighted=req.weighted,
+        limits=req.limits,
     )
 
 

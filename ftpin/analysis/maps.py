@@ -42,12 +42,20 @@ from numpy.typing import ArrayLike, NDArray
 from ftpin import indices as ix
 from ftpin import kernel
 from ftpin.analysis.matrices import fill_matrices
-from ftpin.analysis.request import DEFAULT_CHUNK, AnalysisRequest, check_arm, check_chunk
+from ftpin.analysis.request import (
+    DEFAULT_CHUNK,
+    AnalysisRequest,
+    Scales,
+    check_arm,
+    check_chunk,
+    limit_scales,
+)
 from ftpin.arm import Arm
 from ftpin.errors import ConfigurationError, FtpinError
 from ftpin.execution import resolve_execution
 from ftpin.io.files import check_writable, write_bytes_atomic
 from ftpin.limits import MAX_MAP_GRID_POINTS, limit_error
+from ftpin.physics import actuator_limits
 from ftpin.progress import ProgressCallback, progress_meter
 from ftpin.tasks import Task
 
@@ -453,6 +461,7 @@ def configuration_map(
     task: str | Sequence[str] | Task | None = None,
     rtol: float | None = None,
     tol: float | None = None,
+    weighted: str | None = None,
     chunk: int = DEFAULT_CHUNK,
     progress: bool | ProgressCallback | None = None,
     client: Any = None,
@@ -473,6 +482,9 @@ def configuration_map(
         task: Task rows; default ``arm.default_task``.
         rtol, tol: Tolerances (:data:`ftpin.indices.SINGULAR_RTOL`, ``INTOLERANT_TOL``).
             The index names the failures (and whether dynamics are needed).
+        weighted: ``"effort"`` for a dynamic index of J H⁻¹ T, T = diag(τ_max), or
+            ``"velocity"`` for a kinematic index of J diag(q̇_max) (docs/theory.md §3,
+            *Limit-weighted indices*); ``None`` unweighted.
         chunk: Configurations per chunk.
         progress: Progress bar (``None``: on a terminal, after 1 s).
         client, workers, scheduler: Where the chunks of grid points run: a Dask client, a
@@ -487,6 +499,8 @@ def configuration_map(
         ConfigurationError: ``chunk`` is not a positive integer.
         UnknownJointError: A grid joint is not an arm joint (lists them).
         DynamicsUnavailableError: A dynamic index on an arm without physical inertia.
+        ActuatorLimitError: ``weighted`` on an arm whose URDF lacks those limits (names the
+            joints).
     """
     check_arm(arm)
     spec = parse_map_index(index, arm)
@@ -498,8 +512,17 @@ def configuration_map(
     cx, cy = arm.joint_indices(js)  # UnknownJointError lists the arm's joints
     gx, gy = _grid_sizes(grid)
     step = check_chunk(chunk)
-    req = AnalysisRequest.given(request, {"task": task, "rtol": rtol, "tol": tol})
+    req = AnalysisRequest.given(
+        request, {"task": task, "rtol": rtol, "tol": tol, "weighted": weighted}
+    )
     t = Task.parse(req.task if req.task is not None else arm.default_task)
+    if req.weighted is not None and (req.weighted == "effort") != spec.dynamic:
+        kind, other = ("torques", "dynamic") if req.weighted == "effort" else ("rates", "kinematic")
+        raise FtpinError(
+            f"weighted={req.weighted!r} scales the joint {kind}: it changes only the {other} "
+            f"indices, and {spec.name!r} is not one"
+        )
+    scales = limit_scales(req.weighted, actuator_limits(arm, req.weighted) if req.weighted else ())
     if spec.dynamic:
         arm.require_dynamics()
     q0 = np.array(
@@ -534,7 +557,7 @@ def configuration_map(
     yr = rng_of(cy, y_range, "y_range")
     xs = np.linspace(xr[0], xr[1], gx)
     ys = np.linspace(yr[0], yr[1], gy)
-    job = _MapJob(arm, spec, t, q0, cx, cy, xs, ys, req.rtol, req.tol)
+    job = _MapJob(arm, spec, t, q0, cx, cy, xs, ys, req.rtol, req.tol, scales)
     spans = [(s, min(s + step, gx * gy)) for s in range(0, gx * gy, step)]
     with resolve_execution(client, workers, scheduler) as ex:
         with progress_meter(progress, f"map {spec.name}", unit="config") as meter:
@@ -547,7 +570,7 @@ def configuration_map(
         robot=arm.name,
         task=t.name,
         index=spec.name,
-        label=spec.label,
+        label=spec.label + (f" ({req.weighted}-weighted)" if req.weighted else ""),
         joints=(arm.joint_names[cx], arm.joint_names[cy]),
         columns=(cx, cy),
         x=xs,
@@ -572,6 +595,7 @@ class _MapJob:
     ys: FloatArray
     rtol: float
     tol: float
+    scales: Scales
 
 
 def _map_chunk(job: _MapJob, span: tuple[int, int]) -> FloatArray:
@@ -584,5 +608,5 @@ def _map_chunk(job: _MapJob, span: tuple[int, int]) -> FloatArray:
     Q[:, job.cy] = job.ys[k // job.xs.size]
     J, H = fill_matrices(job.arm, Q, job.task, dynamics=job.spec.dynamic)
     failures = job.spec.failures(job.arm.n)
-    res = kernel.evaluate(J, H, failures, rtol=job.rtol, tol=job.tol)
+    res = kernel.evaluate(J, H, failures, rtol=job.rtol, tol=job.tol, **job.scales)
     return job.spec.evaluate(res)

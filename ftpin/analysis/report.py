@@ -255,6 +255,10 @@ class Report(Generic[V]):
         tolerances: The rank and fault-intolerance tolerances used.
         joint_types: Type of each joint (``revolute``, ``continuous``, ``prismatic``);
             empty means all revolute. Gives the units (:attr:`units`).
+        weighted: ``"effort"`` (the dynamic indices are those of J H⁻¹ T, T = diag(τ_max)),
+            ``"velocity"`` (the kinematic ones those of J diag(q̇_max)) or ``None``
+            (docs/theory.md §3, *Limit-weighted indices*).
+        limits: The weighting's limits, one per joint [N m | N] or [rad/s | m/s].
     """
 
     robot: str
@@ -278,6 +282,8 @@ class Report(Generic[V]):
     dynamics_unavailable: str | None = None
     tolerances: Mapping[str, float] = field(default_factory=dict)
     joint_types: tuple[str, ...] = ()
+    weighted: str | None = None
+    limits: tuple[float, ...] = ()
 
     def __post_init__(self) -> None:
         if not isinstance(self.worst_case, WorstCaseMap):
@@ -296,7 +302,8 @@ class Report(Generic[V]):
     @property
     def units(self) -> IndexUnits:
         """The unit of every quantity (:mod:`ftpin.analysis.units`)."""
-        return IndexUnits.of(self.task_rows, self.joint_types or ("revolute",) * self.n)
+        types = self.joint_types or ("revolute",) * self.n
+        return IndexUnits.of(self.task_rows, types, self.weighted)
 
     def __len__(self) -> int:
         if not self.shape:
@@ -331,6 +338,8 @@ class Report(Generic[V]):
             dynamics_unavailable=self.dynamics_unavailable,
             tolerances=self.tolerances,
             joint_types=self.joint_types,
+            weighted=self.weighted,
+            limits=self.limits,
         )
 
     def failure(self, locked: Iterable[str] = (), free: Iterable[str] = ()) -> FailureResult[V]:
@@ -376,6 +385,8 @@ class Report(Generic[V]):
             "tolerances": dict(self.tolerances),
             "joint_types": list(self.joint_types or ("revolute",) * self.n),
             "units": self.units.to_dict(),
+            "weighted": self.weighted,
+            "limits": list(self.limits) if self.weighted else None,
         }
 
     def summary(self) -> str:
@@ -436,6 +447,12 @@ def _head(r: Report[Any]) -> list[str]:
     ]
     if r.dynamics_unavailable:
         lines.append(f"(dynamic indices unavailable: {r.dynamics_unavailable})")
+    if r.weighted:
+        kind = "joint torques" if r.weighted == "effort" else "joint rates"
+        lines.append(
+            f"(limit-weighted: {kind} scaled by the URDF's {r.weighted} limits "
+            f"{', '.join(f'{v:g}' for v in r.limits)}; docs/theory.md §3)"
+        )
     return lines
 
 

@@ -16,24 +16,58 @@ from functools import cached_property
 from typing import TypedDict
 
 import numpy as np
+from numpy.typing import ArrayLike, NDArray
 
 from ftpin import indices as ix
 from ftpin.arm import Arm
 from ftpin.errors import ConfigurationError, FailureSetError, FtpinError
+from ftpin.physics import actuator_limits
 from ftpin.tasks import Task
 
 __all__ = [
     "DEFAULT_CHUNK",
+    "WEIGHTINGS",
     "AnalysisRequest",
     "BoundRequest",
+    "Scales",
     "Settings",
     "check_arm",
     "check_chunk",
     "default_failures",
+    "limit_scales",
 ]
+
+FloatArray = NDArray[np.float64]
 
 DEFAULT_CHUNK: int = 4096
 """Configurations per chunk (what a progress bar counts and a Dask task holds at least)."""
+
+
+WEIGHTINGS: dict[str, str] = {
+    "effort": "dynamic indices with the joint torques scaled by the effort limits, "
+    "w(J H^-1 T), T = diag(tau_max)",
+    "velocity": "kinematic indices with the joint rates scaled by the velocity limits, "
+    "w(J V), V = diag(qdot_max)",
+}
+"""The limit weightings of the indices (docs/theory.md §3, *Limit-weighted indices*), with
+what each scales."""
+
+
+class Scales(TypedDict, total=False):
+    """The keywords :func:`ftpin.kernel.evaluate` takes for a weighting."""
+
+    rate_scale: FloatArray
+    torque_scale: FloatArray
+
+
+def limit_scales(weighted: str | None, limits: ArrayLike) -> Scales:
+    """The kernel's joint scales of a weighting (:func:`ftpin.kernel.evaluate`'s
+    ``torque_scale`` for ``"effort"``, ``rate_scale`` for ``"velocity"``), empty for none."""
+    if weighted is None:
+        return {}
+    if weighted == "effort":
+        return {"torque_scale": np.array(limits, dtype=float)}
+    return {"rate_scale": np.array(limits, dtype=float)}
 
 
 def check_arm(arm: object) -> Arm:
@@ -97,6 +131,7 @@ class Settings(TypedDict, total=False):
     dynamics: bool | None
     rtol: float | None
     tol: float | None
+    weighted: str | None
 
 
 @dataclass(frozen=True)
@@ -112,12 +147,16 @@ class AnalysisRequest:
         dynamics: Compute dynamic indices; ``None``: when the arm has physical inertia.
         rtol: Rank tolerance in [0, 1) (:data:`ftpin.indices.SINGULAR_RTOL`).
         tol: Fault-intolerance tolerance in [0, 1) (:data:`ftpin.indices.INTOLERANT_TOL`).
+        weighted: ``"effort"``, ``"velocity"`` or ``None`` (``"none"``): the limit-weighted
+            indices (:data:`WEIGHTINGS`; docs/theory.md §3, *Limit-weighted indices*) from the
+            URDF's effort or velocity limits.
 
     Raises:
         TaskError: Unknown task row.
         FailureSetError: ``failures`` not a positive integer, or joints that are not names
             or columns.
-        FtpinError: ``dynamics`` not a bool or ``None``, a tolerance outside [0, 1).
+        FtpinError: ``dynamics`` not a bool or ``None``, a tolerance outside [0, 1), an
+            unknown weighting.
     """
 
     task: str | Sequence[str] | Task | None = None
@@ -127,6 +166,7 @@ class AnalysisRequest:
     dynamics: bool | None = None
     rtol: float = ix.SINGULAR_RTOL
     tol: float = ix.INTOLERANT_TOL
+    weighted: str | None = None
 
     def __post_init__(self) -> None:
         set_ = object.__setattr__
@@ -145,6 +185,13 @@ class AnalysisRequest:
             set_(self, "dynamics", bool(self.dynamics))
         set_(self, "rtol", _tolerance(self.rtol, "rtol"))
         set_(self, "tol", _tolerance(self.tol, "tol"))
+        if self.weighted is not None and self.weighted not in WEIGHTINGS:
+            if self.weighted != "none":
+                raise FtpinError(
+                    f"weighted must be {', '.join(map(repr, WEIGHTINGS))} or None; got "
+                    f"{self.weighted!r:.80}"
+                )
+            set_(self, "weighted", None)
 
     @classmethod
     def given(cls, request: AnalysisRequest | None, settings: Settings) -> AnalysisRequest:
@@ -182,6 +229,8 @@ class AnalysisRequest:
             DynamicsUnavailableError: Dynamic indices asked for (``dynamics=True`` or free
                 joints) on an arm without physical inertia.
             LimitError: More failure sets than :data:`ftpin.limits.MAX_FAILURE_SETS`.
+            ActuatorLimitError: A weighting whose limits the URDF lacks or states as zero
+                or negative (names the joints).
         """
         check_arm(arm)
         t = Task.parse(arm.default_task if self.task is None else self.task)
@@ -201,7 +250,15 @@ class AnalysisRequest:
                 "free-swinging joints have only dynamic indices; do not switch "
                 "dynamics off for a scenario with free joints"
             )
-        return BoundRequest(t, f, L, F, bool(dyn), self.rtol, self.tol, arm.n)
+        if self.weighted == "effort" and self.dynamics is False:
+            raise FtpinError(
+                "the effort weighting scales the joint torques of the dynamic indices: it "
+                "needs them (not dynamics=False or --no-dynamics)"
+            )
+        limits = () if self.weighted is None else tuple(actuator_limits(arm, self.weighted))
+        return BoundRequest(
+            t, f, L, F, bool(dyn), self.rtol, self.tol, arm.n, self.weighted, limits
+        )
 
 
 @dataclass(frozen=True)
@@ -210,8 +267,11 @@ class BoundRequest:
     resolved (the task, f, the scenario's joints as columns in the order named, dynamics).
 
     Attributes:
-        task, failures, locked, free, dynamics, rtol, tol: As :class:`AnalysisRequest`.
+        task, failures, locked, free, dynamics, rtol, tol, weighted: As
+            :class:`AnalysisRequest`.
         n: The arm's number of joints.
+        limits: The weighting's limits, one per joint (effort [N m | N] or velocity
+            [rad/s | m/s]); empty without a weighting.
     """
 
     task: Task
@@ -222,11 +282,18 @@ class BoundRequest:
     rtol: float
     tol: float
     n: int
+    weighted: str | None = None
+    limits: tuple[float, ...] = ()
 
     @property
     def has_scenario(self) -> bool:
         """Whether a named scenario (some locked or free joint) is asked for."""
         return bool(self.locked or self.free)
+
+    @property
+    def scales(self) -> Scales:
+        """The kernel's joint scales of the weighting (:func:`limit_scales`)."""
+        return limit_scales(self.weighted, self.limits)
 
     @property
     def tolerances(self) -> dict[str, float]:

@@ -239,6 +239,8 @@ class SampleStatistics:
             relative error alpha of the quantile sketches they come from.
         sketches: Summary index name -> its :class:`~ftpin.analysis.sketch.QuantileSketch`
             (for plots), when the quantiles come from sketches.
+        weighted: The limit weighting of the indices (``"effort"``, ``"velocity"``) or
+            ``None`` (docs/theory.md §3).
     """
 
     robot: str
@@ -256,6 +258,7 @@ class SampleStatistics:
     units: Mapping[str, str] = field(default_factory=dict)
     relative_error: float | None = None
     sketches: Mapping[str, QuantileSketch] = field(default_factory=dict)
+    weighted: str | None = None
 
     @property
     def quantile_method(self) -> str:
@@ -286,6 +289,7 @@ class SampleStatistics:
             "quantiles": "exact"
             if self.relative_error is None
             else {"sketch": {"relative_error": self.relative_error}},
+            "weighted": self.weighted,
         }
 
     def __str__(self) -> str:
@@ -295,6 +299,10 @@ class SampleStatistics:
             f"robot {self.robot}   task {self.task}   {self.count} configurations ({src})",
             f"singular configurations: {100 * self.fraction_singular:.3g} %",
         ]
+        if self.weighted:
+            lines.append(
+                f"indices limit-weighted by the {self.weighted} limits (docs/theory.md §3)"
+            )
         for f, fr in self.fraction_intolerant.items():
             line = f"some {f}-joint locked failure fault-intolerant: {100 * fr:.3g} %"
             if self.fraction_free_intolerant is not None:
@@ -527,6 +535,7 @@ class StatisticsAccumulator:
             units={k: _summary_unit(k, b.units) for k in indices},
             relative_error=self.relative_error,
             sketches=dict(self.sketches),
+            weighted=b.weighted,
         )
 
 
@@ -561,6 +570,7 @@ class StatisticsMeta:
         dynamic: Whether the dynamic indices were computed.
         bounds: f -> the bound sqrt(C(r, f) / C(n, f)) (4.37), for f = 1..F.
         units: The units of the indices.
+        weighted: The limit weighting of the indices, or ``None``.
     """
 
     robot: str
@@ -569,6 +579,7 @@ class StatisticsMeta:
     dynamic: bool
     bounds: Mapping[int, float]
     units: IndexUnits
+    weighted: str | None = None
 
     @classmethod
     def of(cls, b: Any) -> StatisticsMeta:
@@ -580,6 +591,7 @@ class StatisticsMeta:
             dynamic=b.dynamic_manipulability is not None,
             bounds={f: float(wc.bound) for f, wc in b.worst_case.items()},
             units=b.units,
+            weighted=b.weighted,
         )
 
 

@@ -24,6 +24,11 @@ m, and L = metre:
   (4.10) and its physical form, free-swinging (4.19), mixed (4.23)) -- each a w of m columns
   of such a matrix -- has the unit kg^-m m^(p - 2m + k) under the same condition on k.
 * Relative indices (rho_S (4.4), d_S / d) are ratios of like quantities: dimensionless.
+* Limit-weighted indices (docs/theory.md §3): the velocity limits [rad/s | m/s] turn the
+  entries of J diag(qdot_max) into task velocities, L^a_i s^-1, and the effort limits
+  [N m | N] those of J H^-1 diag(tau_max) into task accelerations, L^a_i s^-2, whatever the
+  joint type: w and w_S are then in m^p s^-m, the dynamic indices in m^p s^-2m, and neither
+  is ever ``mixed``.
 
 Unit strings: ``"1"`` for dimensionless, else products such as ``"m^3"``, ``"kg^-2 m^-2"``.
 """
@@ -47,9 +52,11 @@ def joint_unit(joint_type: str) -> str:
     return "m" if joint_type == "prismatic" else "rad"
 
 
-def power_unit(kg: int, m: int) -> str:
-    """``kg^kg m^m`` as a unit string (``"1"`` when both are 0; exponent 1 is not written)."""
-    parts = [base if e == 1 else f"{base}^{e}" for base, e in (("kg", kg), ("m", m)) if e != 0]
+def power_unit(kg: int, m: int, s: int = 0) -> str:
+    """``kg^kg m^m s^s`` as a unit string (``"1"`` when all are 0; exponent 1 is not
+    written)."""
+    bases = (("kg", kg), ("m", m), ("s", s))
+    parts = [base if e == 1 else f"{base}^{e}" for base, e in bases if e != 0]
     return " ".join(parts) or "1"
 
 
@@ -74,9 +81,12 @@ class IndexUnits:
     relative: str = "1"
 
     @classmethod
-    def of(cls, task_rows: Sequence[str], joint_types: Sequence[str]) -> IndexUnits:
+    def of(
+        cls, task_rows: Sequence[str], joint_types: Sequence[str], weighted: str | None = None
+    ) -> IndexUnits:
         """Units for a task's rows and the arm's joint types (``revolute``, ``continuous``,
-        ``prismatic``)."""
+        ``prismatic``), with the indices limit-weighted by ``"effort"`` or ``"velocity"``
+        (module docstring)."""
         m = len(task_rows)
         p = sum(r in _LINEAR_ROWS for r in task_rows)
         prismatic = sum(t == "prismatic" for t in joint_types)
@@ -93,6 +103,13 @@ class IndexUnits:
             smin, cond = power_unit(0, entry), "1"
         else:
             smin = cond = MIXED
+        if weighted == "effort":
+            d = power_unit(0, p, -2 * m)
+        elif weighted == "velocity":
+            w = power_unit(0, p, -m)
+            alike = p in (0, m)
+            smin = power_unit(0, 1 if p == m else 0, -1) if alike else MIXED
+            cond = "1" if alike else MIXED
         return cls(
             q=tuple(joint_unit(t) for t in joint_types),
             manipulability=w,

@@ -21,6 +21,7 @@ from ftpin.cli import options
 from ftpin.cli.common import (
     add_robot_args,
     add_scenario_args,
+    add_weighted_arg,
     check_failure_sets,
     check_outputs,
     configuration_from_args,
@@ -58,6 +59,7 @@ def register(sub: argparse._SubParsersAction) -> None:  # type: ignore[type-arg]
         free_help="joints of a named scenario that swing free",
     )
     p.add_argument("--no-dynamics", action="store_true", help="skip the dynamic indices")
+    add_weighted_arg(p)
     p.add_argument("--json", action="store_true", help="print the report as JSON")
     b = p.add_argument_group("many configurations (sample statistics)")
     b.add_argument(
@@ -124,6 +126,7 @@ def run(args: argparse.Namespace) -> int:
         locked=args.lock,
         free=args.free,
         dynamics=False if args.no_dynamics else None,
+        weighted=args.weighted,
     )
     status = print_result(args, report.to_dict(), str(report))
     for hint in _hints(report, given_q=q is not None):
@@ -216,6 +219,7 @@ def _run_many(args: argparse.Namespace) -> int:
         task=args.task or arm.default_task,
         failures=args.failures,
         dynamics=False if args.no_dynamics else None,
+        weighted=args.weighted,
         progress=progress,
     )
     if args.q_file:

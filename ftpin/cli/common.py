@@ -50,6 +50,7 @@ __all__ = [
     "add_scenario_args",
     "add_seed_arg",
     "add_table_args",
+    "add_weighted_arg",
     "check_distinct_outputs",
     "check_failure_sets",
     "check_outputs",
@@ -263,6 +264,18 @@ def add_scenario_args(p: argparse.ArgumentParser, *, locked_help: str, free_help
             metavar="JOINT",
             help=text,
         )
+
+
+def add_weighted_arg(p: argparse.ArgumentParser) -> None:
+    """Add ``--weighted effort|velocity|none`` (the limit-weighted indices; default none)."""
+    p.add_argument(
+        "--weighted",
+        choices=("effort", "velocity", "none"),
+        default="none",
+        help="limit-weighted indices: effort scales the joint torques of the dynamic indices "
+        "by the URDF's effort limits (J H^-1 T), velocity the joint rates of the kinematic "
+        "ones by its velocity limits (J diag(qdot_max)); docs/theory.md §3 (default none)",
+    )
 
 
 def check_failure_sets(arm: Arm, failures: int | None) -> None:

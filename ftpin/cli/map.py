@@ -11,7 +11,7 @@ import numpy as np
 from ftpin import FtpinError, configuration_map
 from ftpin.analysis import MAP_INDICES, parse_map_index
 from ftpin.cli import options
-from ftpin.cli.common import add_robot_args, configuration_from_args, load_arm
+from ftpin.cli.common import add_robot_args, add_weighted_arg, configuration_from_args, load_arm
 from ftpin.cli.execution_args import add_execution_args, execution_from_args
 from ftpin.io import check_writable
 
@@ -76,6 +76,7 @@ def register(sub: argparse._SubParsersAction) -> None:  # type: ignore[type-arg]
         metavar="FILE",
         help="write the raw grid (x, y, values) as .npz",
     )
+    add_weighted_arg(p)
     p.add_argument("--surface", action="store_true", help="3-D mesh plot instead of contours")
     p.add_argument("--force", action="store_true", help="overwrite existing output files")
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
@@ -124,6 +125,7 @@ def run(args: argparse.Namespace) -> int:
         x_range=_range(arm, cols[0], args.x_range),
         y_range=_range(arm, cols[1], args.y_range),
         task=args.task or arm.default_task,
+        weighted=args.weighted,
         progress=False if args.no_progress else None,
         **where,
     )
