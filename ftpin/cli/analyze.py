@@ -29,6 +29,13 @@ from ftpin.cli.common import (
     print_result,
 )
 from ftpin.cli.execution_args import add_execution_args, execution_from_args, uses_dask
+from ftpin.cli.failure_physics import (
+    add_gravity_arg,
+    add_rates_arg,
+    gravity_from_args,
+    physics_section,
+    rates_from_args,
+)
 from ftpin.io import read_configurations
 from ftpin.io.urdf import placeholder_inertia
 
@@ -60,6 +67,8 @@ def register(sub: argparse._SubParsersAction) -> None:  # type: ignore[type-arg]
     )
     p.add_argument("--no-dynamics", action="store_true", help="skip the dynamic indices")
     add_weighted_arg(p)
+    add_gravity_arg(p, "holding torques and margins of each failure, and the arrest of free joints")
+    add_rates_arg(p)
     p.add_argument("--json", action="store_true", help="print the report as JSON")
     b = p.add_argument_group("many configurations (sample statistics)")
     b.add_argument(
@@ -116,6 +125,9 @@ def run(args: argparse.Namespace) -> int:
     arm = load_arm(args)
     check_failure_sets(arm, args.failures)
     q = configuration_from_args(arm, args)
+    gravity, rates = gravity_from_args(args), rates_from_args(arm, args)
+    if gravity is not None:
+        arm.require_dynamics()
     if arm.has_dynamics and not args.no_dynamics:
         _warn_placeholder_inertia(arm)
     report = analyze(
@@ -128,7 +140,8 @@ def run(args: argparse.Namespace) -> int:
         dynamics=False if args.no_dynamics else None,
         weighted=args.weighted,
     )
-    status = print_result(args, report.to_dict(), str(report))
+    data, lines = physics_section(arm, report, gravity, rates)
+    status = print_result(args, report.to_dict() | data, "\n".join([str(report), *lines]))
     for hint in _hints(report, given_q=q is not None):
         print(f"ftpin: hint: {hint}", file=sys.stderr)
     return status
@@ -195,9 +208,9 @@ def _check_hist_index(arm: Arm, args: argparse.Namespace) -> None:
 def _run_many(args: argparse.Namespace) -> int:
     if args.samples is not None and args.q_file:
         raise FtpinError("give either --samples N or --q-file FILE, not both")
-    if args.q or args.q_deg or args.lock or args.free:
+    if args.q or args.q_deg or args.lock or args.free or args.gravity is not None or args.rates:
         raise FtpinError(
-            "--q/--q-deg/--lock/--free name one configuration or scenario; they "
+            "--q/--q-deg/--lock/--free/--gravity/--rates name one configuration or scenario; they "
             "cannot be combined with --samples/--q-file"
         )
     if args.samples is not None and args.samples <= 0:

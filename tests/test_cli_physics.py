@@ -1,0 +1,158 @@
+"""``ftpin analyze --gravity / --rates`` (docs/theory.md §9): the holding torques, margins and
+arrest of each failure, and the tool velocity jump of each locked set.
+
+Independent sources: the closed forms of the planar 3R of uniform rods (holding torques
+m g l (2.5 c1 + 1.5 c12 + 0.5 c123), ...; the tool velocity of joint j's rate, the tool's
+position relative to joint j turned by 90°), Pinocchio's RNEA and frame Jacobian called
+directly on the Panda, and a brute force over the vertices of the torque box for the arrest
+interval.
+"""
+
+from __future__ import annotations
+
+from itertools import product
+from pathlib import Path
+
+import numpy as np
+import pinocchio as pin
+import pytest
+from cli_helpers import run, run_json, write_planar_3r
+
+import ftpin
+
+G = 9.81
+Q3 = (0.3, -1.1, 0.7)  # [rad]
+
+
+def planar_holding(q: tuple[float, ...], m: float = 10.0, length: float = 1.0) -> np.ndarray:
+    """g(q) of three uniform rods of mass m, length l, under gravity -y (in the plane)."""
+    c1, c12, c123 = np.cos(q[0]), np.cos(q[0] + q[1]), np.cos(sum(q))
+    return m * G * length * np.array([2.5 * c1 + 1.5 * c12 + 0.5 * c123, 1.5 * c12 + 0.5 * c123,
+                                      0.5 * c123])  # fmt: skip
+
+
+def planar_points(q: tuple[float, ...]) -> np.ndarray:
+    """Joint 1, 2, 3 and the tool in the plane [m] (links of 1 m)."""
+    a = np.cumsum(q)
+    pts = [np.zeros(2)]
+    for k in range(3):
+        pts.append(pts[-1] + np.array([np.cos(a[k]), np.sin(a[k])]))
+    return np.array(pts)
+
+
+def test_holding_torques_and_margins_of_the_planar_3r_closed_form(capsys, tmp_path: Path) -> None:
+    p = write_planar_3r(tmp_path)
+    q = [str(v) for v in Q3]
+    out = run_json(capsys, ["analyze", str(p), "--tip", "tool", "--task", "vx,vy", "--q", *q,
+                            "-f", "1", "--gravity", "0,-9.81,0", "--json"])  # fmt: skip
+    g = out["gravity"]
+    tau = planar_holding(Q3)
+    np.testing.assert_allclose(g["torque"], tau, rtol=1e-12, atol=1e-12)
+    np.testing.assert_allclose(g["margin"], 100 - np.abs(tau), rtol=1e-12)
+    rows = {(tuple(r["locked"]), tuple(r["free"])): r for r in g["failures"]}
+    mu = 1 - np.abs(tau) / 100
+    assert rows[((), ())]["holding_margin"] == pytest.approx(mu.min(), rel=1e-12)
+    for k in range(3):
+        r = rows[((f"joint{k + 1}",), ())]
+        assert r["holding_margin"] == pytest.approx(np.delete(mu, k).min(), rel=1e-12)
+        assert r["holds"] == bool(np.delete(mu, k).min() >= 0)
+    assert rows[((), ())]["holds"] is bool(mu.min() >= 0) is False  # joint 1 cannot hold
+
+
+def test_arrest_interval_is_the_torque_box_brute_force(capsys, tmp_path: Path) -> None:
+    """q̈_F = (H⁻¹ (τ − g))_F at rest with τ_F = 0: the extremes over the box |τ_j| <= 100 of
+    the healthy joints are at its vertices."""
+    p = write_planar_3r(tmp_path)
+    q = [str(v) for v in Q3]
+    out = run_json(capsys, ["analyze", str(p), "--tip", "tool", "--task", "vx,vy", "--q", *q,
+                            "-f", "1", "--gravity", "0,-9.81,0", "--json"])  # fmt: skip
+    arm = ftpin.Arm.from_urdf(p.read_text(), tip="tool")
+    H = pin.crba(arm.model, arm.model.createData(), np.array(Q3))
+    H = np.triu(H) + np.triu(H, 1).T
+    tau_g = planar_holding(Q3)
+    for r in out["gravity"]["failures"]:
+        if len(r["free"]) != 1:
+            continue
+        f = int(r["free"][0][-1]) - 1
+        healthy = [j for j in range(3) if j != f]
+        acc = []
+        for signs in product((-1.0, 1.0), repeat=2):
+            tau = np.zeros(3)
+            tau[healthy] = 100 * np.array(signs)
+            acc.append(np.linalg.solve(H, tau - tau_g)[f])
+        assert r["lower"][0] == pytest.approx(min(acc), rel=1e-10)
+        assert r["upper"][0] == pytest.approx(max(acc), rel=1e-10)
+        assert r["arrestable"][0] == (min(acc) < 0 < max(acc))
+
+
+def test_velocity_jump_of_the_planar_3r_closed_form(capsys, tmp_path: Path) -> None:
+    p = write_planar_3r(tmp_path)
+    q, qd = [str(v) for v in Q3], np.array([0.4, -1.5, 2.0])
+    out = run_json(capsys, ["analyze", str(p), "--tip", "tool", "--task", "vx,vy", "--q", *q,
+                            "-f", "2", "--rates", *map(str, qd), "--json"])  # fmt: skip
+    pts = planar_points(Q3)
+    col = [np.array([-(pts[3] - pts[j])[1], (pts[3] - pts[j])[0]]) for j in range(3)]
+    sizes = {}
+    for r in out["velocity_jump"]["sets"]:
+        S = [int(j[-1]) - 1 for j in r["locked"]]
+        v = sum(col[j] * qd[j] for j in S)
+        np.testing.assert_allclose(r["jump"][:2], v, atol=1e-12)
+        np.testing.assert_allclose(r["jump"][2:5], 0, atol=1e-12)
+        assert r["jump"][5] == pytest.approx(qd[S].sum(), abs=1e-12)
+        sizes[tuple(r["locked"])] = np.linalg.norm(v)
+    assert len(sizes) == 3 + 3
+    assert tuple(out["velocity_jump"]["worst_linear"]) == max(sizes, key=sizes.get)
+
+
+def test_panda_against_rnea_and_the_frame_jacobian(capsys, panda) -> None:
+    q = panda.sample(1, seed=8)[0]
+    qd = np.linspace(-1, 1, 7)
+    out = run_json(capsys, ["analyze", "panda", "--q", *map(str, q), "-f", "1", "--gravity",
+                            "--rates", *map(str, qd), "--json"])  # fmt: skip
+    model = panda.model.copy()
+    data = model.createData()
+    P = panda.to_pinocchio(q)
+    tau = pin.rnea(model, data, P, np.zeros(model.nv), np.zeros(model.nv))
+    cols = panda.velocity_columns
+    np.testing.assert_allclose(out["gravity"]["torque"], tau[cols], rtol=1e-10, atol=1e-10)
+    assert out["gravity"]["vector"] == [0, 0, -9.81]
+    J = pin.computeFrameJacobian(model, data, P, panda.tip_id, pin.LOCAL_WORLD_ALIGNED)[:, cols]
+    for r in out["velocity_jump"]["sets"]:
+        (j,) = panda.joint_indices(r["locked"])
+        np.testing.assert_allclose(r["jump"], J[:, j] * qd[j], atol=1e-12)
+
+
+def test_text_output_names_each_failure(capsys, tmp_path: Path) -> None:
+    p = write_planar_3r(tmp_path)
+    code, out, _ = run(capsys, "analyze", p, "--tip", "tool", "--task", "vx,vy", "--q", *Q3,
+                       "-f", "1", "--gravity", "0,-9.81,0", "--rates", 1, 1, 1)  # fmt: skip
+    assert code == 0
+    assert "holding torque" in out and "locked joint2" in out and "free joint3" in out
+    assert "tool velocity jump" in out and "worst:" in out
+
+
+@pytest.mark.parametrize(
+    ("argv", "words"),
+    [
+        (["--gravity", "0,0,nan"], ["gravity", "3 finite numbers"]),
+        (["--gravity", "0,-9.81"], ["gravity", "3 finite numbers"]),
+        (["--gravity", "a,b,c"], ["gravity", "3 finite numbers"]),
+        (["--rates", "1", "2"], ["--rates", "joint1, joint2, joint3", "got 2"]),
+        (["--rates", "1", "x", "2"], ["--rates", "not all numbers"]),
+        (["--rates", "1", "inf", "2"], ["--rates", "finite"]),
+        (["--samples", "10", "--gravity"], ["--gravity", "one configuration"]),
+        (["--samples", "10", "--rates", "1", "1", "1"], ["--rates", "one configuration"]),
+    ],
+)
+def test_bad_gravity_and_rates_are_one_line_exit_2(capsys, tmp_path: Path, argv, words) -> None:
+    p = write_planar_3r(tmp_path)
+    code, out, err = run(capsys, "analyze", p, "--tip", "tool", "--task", "vx,vy", *argv)
+    assert code == 2 and out == "" and len(err.strip().splitlines()) == 1, err
+    for w in words:
+        assert w in err, (w, err)
+
+
+def test_gravity_needs_inertia(capsys, tmp_path: Path) -> None:
+    p = write_planar_3r(tmp_path, with_inertia=False)
+    code, _, err = run(capsys, "analyze", p, "--tip", "tool", "--task", "vx,vy", "--gravity")
+    assert code == 2 and len(err.strip().splitlines()) == 1 and "inertia" in err, err
