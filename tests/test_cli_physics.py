@@ -156,3 +156,62 @@ def test_gravity_needs_inertia(capsys, tmp_path: Path) -> None:
     p = write_planar_3r(tmp_path, with_inertia=False)
     code, _, err = run(capsys, "analyze", p, "--tip", "tool", "--task", "vx,vy", "--gravity")
     assert code == 2 and len(err.strip().splitlines()) == 1 and "inertia" in err, err
+
+
+# --------------------------------------------------------------------------- maps
+def test_map_of_holding_margin_and_torque_is_the_closed_form(capsys, tmp_path: Path) -> None:
+    p = write_planar_3r(tmp_path)
+    npz = tmp_path / "h.npz"
+    code, out, err = run(capsys, "map", p, "--tip", "tool", "--task", "vx,vy", "--joints",
+                         "joint1", "joint2", "--index", "holding_margin:joint1", "--grid", "5",
+                         "4", "--gravity", "0,-9.81,0", "--npz", npz, "--q", *Q3)  # fmt: skip
+    assert code == 0, err
+    assert "holding margin under gravity, joint1" in out
+    d = np.load(npz)
+    for i, y in enumerate(d["y"]):
+        for j, x in enumerate(d["x"]):
+            tau = planar_holding((x, y, Q3[2]))
+            want = np.min(1 - np.abs(tau[1:]) / 100)  # joint1's brake holds its share
+            assert d["values"][i, j] == pytest.approx(want, rel=1e-12, abs=1e-14)
+    arm = ftpin.Arm.from_urdf(p.read_text(), tip="tool")
+    cmap = ftpin.configuration_map(arm, "holding_torque:joint2", ["joint2", "joint3"], grid=3,
+                                   q=Q3, gravity=(0, -9.81, 0))  # fmt: skip
+    for i, y in enumerate(cmap.y):
+        for j, x in enumerate(cmap.x):
+            want = planar_holding((Q3[0], x, y))[1]
+            assert cmap.values[i, j] == pytest.approx(want, rel=1e-12, abs=1e-12)
+    # gravity along the joint axes: nothing to hold, the margin is 1 everywhere
+    flat = ftpin.configuration_map(arm, "holding_margin", ["joint2", "joint3"], grid=3, q=Q3)
+    np.testing.assert_allclose(flat.values, 1.0, atol=1e-12)
+
+
+def test_map_of_arrest_margin_is_the_torque_box_brute_force(tmp_path: Path) -> None:
+    arm = ftpin.Arm.from_urdf(write_planar_3r(tmp_path).read_text(), tip="tool")
+    cmap = ftpin.configuration_map(arm, "arrest_margin:joint3", ["joint1", "joint2"], grid=3,
+                                   q=Q3, gravity=(0, -9.81, 0))  # fmt: skip
+    data = arm.model.createData()
+    for i, y in enumerate(cmap.y):
+        for j, x in enumerate(cmap.x):
+            q = np.array([x, y, Q3[2]])
+            H = pin.crba(arm.model, data, q)
+            H = np.triu(H) + np.triu(H, 1).T
+            acc = [np.linalg.solve(H, np.array([a, b, 0.0]) - planar_holding(tuple(q)))[2]
+                   for a, b in product((-100.0, 100.0), repeat=2)]  # fmt: skip
+            assert cmap.values[i, j] == pytest.approx(min(-min(acc), max(acc)), rel=1e-10)
+
+
+def test_map_physics_refusals(capsys, tmp_path: Path) -> None:
+    p = write_planar_3r(tmp_path)
+    arm = ftpin.Arm.from_urdf(p.read_text(), tip="tool")
+    with pytest.raises(ftpin.FtpinError, match="gravity changes only the physics indices"):
+        ftpin.configuration_map(arm, "manipulability", ["joint1", "joint2"], gravity=(0, 0, -1))
+    with pytest.raises(ftpin.PhysicsError, match="3 finite numbers"):
+        ftpin.configuration_map(arm, "holding_margin", ["joint1", "joint2"], gravity=(0, 0, np.nan))
+    with pytest.raises(ftpin.FtpinError, match="names one joint"):
+        ftpin.configuration_map(arm, "holding_torque:joint1+joint2", ["joint1", "joint2"])
+    with pytest.raises(ftpin.FtpinError, match="not to 'holding_margin'"):
+        ftpin.configuration_map(arm, "holding_margin", ["joint1", "joint2"], weighted="effort")
+    npz = tmp_path / "m.npz"
+    argv = ["--joints", "joint1", "joint2", "--index", "holding_margin", "--npz", npz]
+    code, _, err = run(capsys, "map", p, "--tip", "tool", "--gravity", "0,nan,0", *argv)
+    assert code == 2 and len(err.strip().splitlines()) == 1 and not npz.exists(), err

@@ -23,6 +23,13 @@ Index names (``J`` is an arm joint name, or several joined by ``+``; ``f`` defau
 ``dynamic_free:J``                     w((J H^-1)[:, A]) (4.19), (6.19) (Figure 6.6)
 ``relative_dynamic_locked:J``          dynamic_locked / d (also ``_published``, ``_free``)
 ``min_dynamic_locked[:f]``             min over f-joint sets of dynamic_locked (also ``_free``)
+``holding_margin[:J]``                 under gravity (``gravity``), min over the healthy joints
+                                       (J locked) of 1 - |tau_j| / tau_max_j [1] (docs/theory.md
+                                       §9.1): < 0 where they cannot hold the arm
+``holding_torque:J``                   the holding torque g_J(q) of one joint [N m | N]
+``arrest_margin:J``                    J free-swinging: min over them of min(-lower, upper), the
+                                       smaller acceleration the healthy joints can give a free
+                                       joint [rad/s^2 | m/s^2] (§9.3): > 0 where arrestable
 ===================================== ===========================================================
 """
 
@@ -55,7 +62,7 @@ from ftpin.errors import ConfigurationError, FtpinError
 from ftpin.execution import resolve_execution
 from ftpin.io.files import check_writable, write_bytes_atomic
 from ftpin.limits import MAX_MAP_GRID_POINTS, limit_error
-from ftpin.physics import actuator_limits
+from ftpin.physics import actuator_limits, arrest, check_gravity, holding_torques
 from ftpin.progress import ProgressCallback, progress_meter
 from ftpin.tasks import Task
 
@@ -88,6 +95,9 @@ MAP_INDICES: tuple[str, ...] = (
     "relative_dynamic_free:JOINT[+...]",
     "min_dynamic_locked[:f]",
     "min_dynamic_free[:f]",
+    "holding_margin[:JOINT+...]",
+    "holding_torque:JOINT",
+    "arrest_margin:JOINT[+...]",
 )
 """The index names :func:`configuration_map` understands."""
 
@@ -109,6 +119,7 @@ _NAMED = (
     "relative_dynamic_locked_published",
     "relative_dynamic_free",
 )
+_PHYSICS = ("holding_margin", "holding_torque", "arrest_margin")  # under gravity, §9
 
 _LABELS = {
     "manipulability": "manipulability w",
@@ -130,6 +141,9 @@ _LABELS = {
         "relative dynamic index, locked (the dissertation's formula)"
     ),
     "relative_dynamic_free": "relative dynamic index, free-swinging",
+    "holding_margin": "holding margin under gravity",
+    "holding_torque": "holding torque under gravity",
+    "arrest_margin": "arrest margin under gravity",
 }
 
 
@@ -189,6 +203,18 @@ class MapIndex:
                 return np.where(d > 0, v[:, 0] / np.where(d > 0, d, 1.0), np.nan)
         return np.asarray(v[:, 0], dtype=float)
 
+    def physics(self, arm: Arm, Q: FloatArray, gravity: FloatArray) -> FloatArray:
+        """A physics index (``holding_margin``, ``holding_torque``, ``arrest_margin``) at the
+        configurations ``Q`` ``(N, n)`` under ``gravity`` [m/s²], ``(N,)``."""
+        if self.kind == "arrest_margin":
+            a = arrest(arm, Q, list(self.joints), (), gravity)
+            return np.asarray(np.min(np.minimum(-a.lower, a.upper), axis=-1), dtype=float)
+        locked = self.joints if self.kind == "holding_margin" else ()
+        h = holding_torques(arm, Q, locked, gravity)
+        if self.kind == "holding_torque":
+            return np.asarray(h.torque[:, self.joints[0]], dtype=float)
+        return np.asarray(h.holding_margin, dtype=float)
+
 
 def parse_map_index(name: str, arm: Arm) -> MapIndex:
     """Parse an index name (see :data:`MAP_INDICES`) for ``arm``.
@@ -223,7 +249,11 @@ def parse_map_index(name: str, arm: Arm) -> MapIndex:
             )
         label = f"{_LABELS[base]}, {f} failure{'s' if f > 1 else ''}"
         return MapIndex(text, base, (), f, base.startswith("min_dynamic"), label)
-    if base in _NAMED:
+    if base == "holding_margin" and not arg.strip():
+        if colon:
+            raise FtpinError(f"index {name!r}: name the locked joint(s) after ':', or drop it")
+        return MapIndex(text, base, (), 0, True, _LABELS[base])
+    if base in _NAMED or base in _PHYSICS:
         if not arg.strip():
             raise FtpinError(
                 f"index {base!r} needs the failed joint(s): {base}:JOINT "
@@ -233,8 +263,11 @@ def parse_map_index(name: str, arm: Arm) -> MapIndex:
         cols = arm.joint_indices(names)  # UnknownJointError lists the arm's joints
         if len(cols) >= arm.n:
             raise FtpinError(f"index {name!r} fails all {arm.n} joints; at least one must work")
+        if base == "holding_torque" and len(cols) != 1:
+            raise FtpinError(f"index {name!r} names one joint; got {len(cols)}")
         label = f"{_LABELS[base]}, {'+'.join(names)}"
-        return MapIndex(text, base, tuple(sorted(cols)), len(cols), "dynamic" in base, label)
+        dynamic = "dynamic" in base or base in _PHYSICS
+        return MapIndex(text, base, tuple(sorted(cols)), len(cols), dynamic, label)
     raise _unknown_index(name)
 
 
@@ -462,6 +495,7 @@ def configuration_map(
     rtol: float | None = None,
     tol: float | None = None,
     weighted: str | None = None,
+    gravity: ArrayLike | None = None,
     chunk: int = DEFAULT_CHUNK,
     progress: bool | ProgressCallback | None = None,
     client: Any = None,
@@ -485,6 +519,9 @@ def configuration_map(
         weighted: ``"effort"`` for a dynamic index of J H⁻¹ T, T = diag(τ_max), or
             ``"velocity"`` for a kinematic index of J diag(q̇_max) (docs/theory.md §3,
             *Limit-weighted indices*); ``None`` unweighted.
+        gravity: Gravity [m/s²] in the URDF world frame of the physics indices
+            (``holding_margin``, ``holding_torque``, ``arrest_margin``); ``None`` is
+            (0, 0, −9.81).
         chunk: Configurations per chunk.
         progress: Progress bar (``None``: on a terminal, after 1 s).
         client, workers, scheduler: Where the chunks of grid points run: a Dask client, a
@@ -500,7 +537,8 @@ def configuration_map(
         UnknownJointError: A grid joint is not an arm joint (lists them).
         DynamicsUnavailableError: A dynamic index on an arm without physical inertia.
         ActuatorLimitError: ``weighted`` on an arm whose URDF lacks those limits (names the
-            joints).
+            joints), or a physics index on one without effort limits.
+        PhysicsError: ``gravity`` not 3 finite numbers.
     """
     check_arm(arm)
     spec = parse_map_index(index, arm)
@@ -516,6 +554,17 @@ def configuration_map(
         request, {"task": task, "rtol": rtol, "tol": tol, "weighted": weighted}
     )
     t = Task.parse(req.task if req.task is not None else arm.default_task)
+    physics = spec.kind in _PHYSICS
+    g = check_gravity(gravity)
+    if physics:
+        actuator_limits(arm, "effort")  # before the grid runs
+    elif gravity is not None:
+        raise FtpinError(
+            f"gravity changes only the physics indices ({', '.join(_PHYSICS)}); "
+            f"{spec.name!r} is not one"
+        )
+    if physics and req.weighted is not None:
+        raise FtpinError(f"weighted applies to the indices of J and H, not to {spec.name!r}")
     if req.weighted is not None and (req.weighted == "effort") != spec.dynamic:
         kind, other = ("torques", "dynamic") if req.weighted == "effort" else ("rates", "kinematic")
         raise FtpinError(
@@ -557,7 +606,7 @@ def configuration_map(
     yr = rng_of(cy, y_range, "y_range")
     xs = np.linspace(xr[0], xr[1], gx)
     ys = np.linspace(yr[0], yr[1], gy)
-    job = _MapJob(arm, spec, t, q0, cx, cy, xs, ys, req.rtol, req.tol, scales)
+    job = _MapJob(arm, spec, t, q0, cx, cy, xs, ys, req.rtol, req.tol, scales, g)
     spans = [(s, min(s + step, gx * gy)) for s in range(0, gx * gy, step)]
     with resolve_execution(client, workers, scheduler) as ex:
         with progress_meter(progress, f"map {spec.name}", unit="config") as meter:
@@ -596,6 +645,7 @@ class _MapJob:
     rtol: float
     tol: float
     scales: Scales
+    gravity: FloatArray
 
 
 def _map_chunk(job: _MapJob, span: tuple[int, int]) -> FloatArray:
@@ -606,6 +656,8 @@ def _map_chunk(job: _MapJob, span: tuple[int, int]) -> FloatArray:
     Q = np.repeat(job.q0[None, :], k.size, axis=0)
     Q[:, job.cx] = job.xs[k % job.xs.size]
     Q[:, job.cy] = job.ys[k // job.xs.size]
+    if job.spec.kind in _PHYSICS:
+        return job.spec.physics(job.arm, Q, job.gravity)
     J, H = fill_matrices(job.arm, Q, job.task, dynamics=job.spec.dynamic)
     failures = job.spec.failures(job.arm.n)
     res = kernel.evaluate(J, H, failures, rtol=job.rtol, tol=job.tol, **job.scales)

@@ -13,6 +13,7 @@ from ftpin.analysis import MAP_INDICES, parse_map_index
 from ftpin.cli import options
 from ftpin.cli.common import add_robot_args, add_weighted_arg, configuration_from_args, load_arm
 from ftpin.cli.execution_args import add_execution_args, execution_from_args
+from ftpin.cli.failure_physics import add_gravity_arg, gravity_from_args
 from ftpin.io import check_writable
 
 __all__ = ["register", "run"]
@@ -77,6 +78,7 @@ def register(sub: argparse._SubParsersAction) -> None:  # type: ignore[type-arg]
         help="write the raw grid (x, y, values) as .npz",
     )
     add_weighted_arg(p)
+    add_gravity_arg(p, "the physics indices (holding_margin, holding_torque, arrest_margin)")
     p.add_argument("--surface", action="store_true", help="3-D mesh plot instead of contours")
     p.add_argument("--force", action="store_true", help="overwrite existing output files")
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
@@ -114,6 +116,7 @@ def run(args: argparse.Namespace) -> int:
             check_writable(path, force=args.force)  # before any computation
     arm = load_arm(args)
     q = configuration_from_args(arm, args)
+    gravity = gravity_from_args(args)
     parse_map_index(args.index, arm)  # bad names fail before the joints are looked at
     cols = arm.joint_indices(args.joints)
     cmap = configuration_map(
@@ -126,6 +129,7 @@ def run(args: argparse.Namespace) -> int:
         y_range=_range(arm, cols[1], args.y_range),
         task=args.task or arm.default_task,
         weighted=args.weighted,
+        gravity=gravity,
         progress=False if args.no_progress else None,
         **where,
     )
