@@ -215,3 +215,52 @@ def test_map_physics_refusals(capsys, tmp_path: Path) -> None:
     argv = ["--joints", "joint1", "joint2", "--index", "holding_margin", "--npz", npz]
     code, _, err = run(capsys, "map", p, "--tip", "tool", "--gravity", "0,nan,0", *argv)
     assert code == 2 and len(err.strip().splitlines()) == 1 and not npz.exists(), err
+
+
+# --------------------------------------------------------------------------- trajectories
+def _quadratic(t: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """q(t) = a + b t + c t² and its exact rate b + 2 c t [rad, rad/s]."""
+    a, b, c = np.array([0.2, -0.9, 0.6]), np.array([0.3, 0.1, -0.4]), np.array([-0.2, 0.25, 0.3])
+    return a + np.outer(t, b) + np.outer(t**2, c), b + 2 * np.outer(t, c)
+
+
+def test_trajectory_rates_are_exact_for_a_quadratic_motion_on_uneven_times() -> None:
+    arm = ftpin.Arm.from_example("planar3r")
+    t = np.array([0.0, 0.1, 0.35, 0.4, 0.8, 1.3, 1.35, 2.0])
+    Q, V = _quadratic(t)
+    traj = ftpin.motion.Trajectory.of(arm, Q, t)
+    np.testing.assert_allclose(traj.rates, V, atol=1e-12)
+    two = ftpin.motion.Trajectory.of(arm, Q[:2], t[:2])  # first order: the chord
+    np.testing.assert_allclose(two.rates, np.tile((Q[1] - Q[0]) / t[1], (2, 1)), atol=1e-12)
+
+
+def test_trajectory_check_jump_is_the_closed_form_at_every_instant(capsys, tmp_path) -> None:
+    arm = ftpin.Arm.from_example("planar3r")
+    t = np.linspace(0.0, 1.0, 12) ** 1.5  # uneven
+    Q, V = _quadratic(t)
+    path = tmp_path / "tr.csv"
+    ftpin.motion.Trajectory.of(arm, Q, t).save(path)
+    out = run_json(capsys, ["trajectory", "check", "planar3r", str(path), "--jump", "--json",
+                            "--instants", "6"])  # fmt: skip
+    inst = out["instants"]
+    jumps = out["velocity_jump"]
+    best = (-1.0, None, None)
+    for r in jumps["sets"]:
+        (j,) = [int(x[-1]) - 1 for x in r["locked"]]
+        want = []
+        for k in inst:
+            pts = planar_points(tuple(Q[k]))
+            d = pts[3] - pts[j]
+            want.append(np.hypot(d[0], d[1]) * abs(V[k, j]))
+        np.testing.assert_allclose(r["linear"], want, rtol=1e-10)
+        np.testing.assert_allclose(r["angular"], np.abs(V[inst, j]), rtol=1e-10)
+        assert r["worst_linear_instant"] == inst[int(np.argmax(want))]
+        if max(want) > best[0]:
+            best = (max(want), r["locked"], inst[int(np.argmax(want))])
+    assert jumps["worst"] == {
+        "locked": best[1],
+        "instant": best[2],
+        "linear": pytest.approx(best[0]),
+    }
+    code, text, _ = run(capsys, "trajectory", "check", "planar3r", path, "--jump", "--instants", 4)
+    assert code == 0 and "tool velocity jump" in text and "worst: joint" in text

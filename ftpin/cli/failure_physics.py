@@ -1,7 +1,8 @@
 """The physics of a failure on the command line (docs/theory.md §9): ``--gravity`` and
-``--rates`` of ``ftpin analyze`` -- the holding torques and margins and the arrest of free
-joints under gravity, and the tool velocity jump of each locked set at the instant of
-locking, for the failures of a report."""
+``--rates`` of ``ftpin analyze`` (the holding torques and margins and the arrest of free
+joints under gravity, the tool velocity jump of each locked set at the instant of locking,
+for the failures of a report) and ``--jump`` of ``ftpin trajectory check`` (that jump at
+each instant of a motion)."""
 
 from __future__ import annotations
 
@@ -13,6 +14,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from ftpin import Arm, ConfigurationError, Report
+from ftpin.motion import Trajectory, TrajectoryCheck
 from ftpin.physics import arrest, check_gravity, holding_torques, velocity_jump
 
 __all__ = [
@@ -21,6 +23,7 @@ __all__ = [
     "gravity_from_args",
     "physics_section",
     "rates_from_args",
+    "trajectory_jumps",
 ]
 
 FloatArray = NDArray[np.float64]
@@ -183,3 +186,39 @@ def _jumps(
     ]
     data = {"rates": v.tolist(), "sets": rows}
     return data | {"worst_linear": list(sets[wl]), "worst_angular": list(sets[wa])}, lines
+
+
+def trajectory_jumps(
+    arm: Arm, traj: Trajectory, check: TrajectoryCheck
+) -> tuple[dict[str, Any], list[str]]:
+    """The tool velocity jump of each failure set of a trajectory check at each of its
+    instants, with the joint rates of :attr:`~ftpin.motion.Trajectory.rates` (finite
+    differences), and the instant of the largest jump of each set."""
+    k = check.instants
+    jump = velocity_jump(arm, traj.q[k], traj.rates[k], [list(s) for s in check.failure_sets])
+    lin, ang = jump.size("linear"), jump.size("angular")  # (I, F)
+    lines = [
+        "",
+        "tool velocity jump J_L qdot_L at the instant of locking, rates by central differences "
+        "of the samples (docs/theory.md §9.4)",
+        f"  {'locked':<32}{'max |dv| [m/s]':>15}{'at t [s]':>10}{'max |dw| [rad/s]':>18}"
+        f"{'at t [s]':>10}",
+    ]
+    rows = []
+    for i, s in enumerate(check.failure_sets):
+        a, b = int(np.argmax(lin[:, i])), int(np.argmax(ang[:, i]))
+        lines.append(
+            f"  {check.key(s):<32}{lin[a, i]:>15.4g}{check.times[a]:>10.4g}{ang[b, i]:>18.4g}"
+            f"{check.times[b]:>10.4g}"
+        )
+        rows.append(
+            {"locked": list(s), "linear": lin[:, i].tolist(), "angular": ang[:, i].tolist()}
+            | {"worst_linear_instant": int(k[a]), "worst_angular_instant": int(k[b])}
+        )
+    w = np.unravel_index(int(np.argmax(lin)), lin.shape)
+    worst = {"locked": list(check.failure_sets[w[1]]), "instant": int(k[w[0]])}
+    lines.append(
+        f"  worst: {check.key(check.failure_sets[w[1]])} at t = {check.times[w[0]]:.4g} s "
+        f"(sample {int(k[w[0]])}): |dv| = {lin[w]:.4g} m/s"
+    )
+    return {"velocity_jump": {"sets": rows, "worst": worst | {"linear": float(lin[w])}}}, lines

@@ -11,6 +11,7 @@ from ftpin import Arm, FtpinError
 from ftpin.cli import options
 from ftpin.cli.common import TASK_CHOICES, check_distinct_outputs, print_result
 from ftpin.cli.execution_args import add_execution_args, execution_from_args
+from ftpin.cli.failure_physics import trajectory_jumps
 from ftpin.io import (
     check_writable,
     configuration_from_degrees,
@@ -84,6 +85,12 @@ def register(sub: argparse._SubParsersAction) -> None:  # type: ignore[type-arg]
         metavar="TOL",
         help="largest tracking error at a sample [m | rad] (default 1e-6)",
     )
+    c.add_argument(
+        "--jump",
+        action="store_true",
+        help="also the tool velocity jump of each set at each instant (joint rates by central "
+        "differences of the samples) and the worst instant (docs/theory.md §9.4)",
+    )
     c.add_argument("--png", metavar="FILE", help="write the heat map (sets x instants) as PNG")
     c.add_argument("--no-progress", action="store_true", help="no progress bar")
     add_execution_args(c)
@@ -155,8 +162,9 @@ def run_check(args: argparse.Namespace) -> int:
     )
     if args.png:
         res.plot(args.png, force=args.force)
-    text = res.summary() + (f"\nwrote {args.png}" if args.png else "")
-    return print_result(args, res.to_dict(), text)
+    data, lines = trajectory_jumps(arm, traj, res) if args.jump else ({}, [])
+    text = "\n".join([res.summary(), *lines]) + (f"\nwrote {args.png}" if args.png else "")
+    return print_result(args, res.to_dict() | data, text)
 
 
 def _path_and_start(arm: Arm, args: argparse.Namespace) -> tuple[ToolPath, Any]:

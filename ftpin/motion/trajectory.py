@@ -142,6 +142,14 @@ class Trajectory:
         """t_last - t_first [s]."""
         return float(self.t[-1] - self.t[0])
 
+    @property
+    def rates(self) -> FloatArray:
+        """Joint rates q̇ at the samples, ``(S, n)`` [rad/s | m/s], by finite differences:
+        second-order central differences on the (possibly uneven) times inside, second-order
+        one-sided ones at the ends (``numpy.gradient``, ``edge_order=2``; first order for
+        two samples). Exact for motions quadratic in time."""
+        return np.gradient(self.q, self.t, axis=0, edge_order=2 if self.samples > 2 else 1)
+
     def to_csv(self) -> str:
         """The trajectory as the CSV :func:`read_trajectory` reads (17 significant digits: the
         float64 values round-trip exactly)."""
