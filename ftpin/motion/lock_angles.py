@@ -31,7 +31,6 @@ from typing import Any
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
-from scipy.spatial import cKDTree
 
 from ftpin.arm import Arm
 from ftpin.checks import is_real
@@ -283,6 +282,8 @@ def _reach_set(
 ) -> tuple[NDArray[np.int8], FloatArray]:
     """The (L, N) codes of the lock angles ``theta`` (L, |F|) of set F (module docstring) and
     the (L, N, n) configurations that reach; angles not ``candidate`` are left not reached."""
+    from scipy.spatial import cKDTree  # scipy loads slowly (0.7 s); only this search needs it
+
     P, n, rows = tr.path.positions, tr.arm.n, list(proof.rows)
     L, N = theta.shape[0], P.shape[0]
     code = np.full((L, N), NOT_REACHED, dtype=np.int8)
