@@ -264,3 +264,47 @@ def test_trajectory_check_jump_is_the_closed_form_at_every_instant(capsys, tmp_p
     }
     code, text, _ = run(capsys, "trajectory", "check", "planar3r", path, "--jump", "--instants", 4)
     assert code == 0 and "tool velocity jump" in text and "worst: joint" in text
+
+
+# --------------------------------------------------------------------------- views
+def test_view_gravity_animates_the_free_fall_and_shows_the_holding_torques(tmp_path) -> None:
+    """From rest the free fall is q(t) = q0 + q̈0 t²/2 + O(t⁴) (the jerk is 0 at rest: at
+    30 fps the t⁴ term is 0.9 % of the first frame, at 240 fps 1.4e-4 of it), with
+    q̈0 = H⁻¹ (τ − g) = −H⁻¹[:, F] g_F when the healthy joints keep τ = g: the first frame
+    against that, with H from Pinocchio's CRBA and g from the closed form."""
+    from ftpin.viz import FailureScene
+
+    arm = ftpin.Arm.from_urdf(write_planar_3r(tmp_path).read_text(), tip="tool")
+    q0 = np.array(Q3)
+    scene = FailureScene(arm, q0, locked=["joint1"], free=["joint3"], task="vx,vy",
+                         gravity=(0, -9.81, 0), swing_duration=0.1, fps=240)  # fmt: skip
+    H = pin.crba(arm.model, arm.model.createData(), q0)
+    H = np.triu(H) + np.triu(H, 1).T
+    g = planar_holding(Q3)
+    R = [1, 2]  # joint1 braked: the arm of joints 2, 3
+    qdd = np.zeros(3)
+    qdd[R] = -np.linalg.solve(H[np.ix_(R, R)], np.array([0.0, g[2]]))
+    k = round(scene.swing_start * scene.fps) + 1
+    t = 1 / scene.fps
+    np.testing.assert_allclose(scene.animation_q[k] - q0, 0.5 * qdd * t**2, rtol=3e-4, atol=1e-15)
+    assert scene.animation_q[k][0] == q0[0]  # the brake holds joint 1
+    text = str(scene.summary)
+    assert "free fall under gravity (0, -9.81, 0)" in text
+    for name, tau in zip(arm.joint_names, g, strict=True):
+        assert f"{name} {tau:.3g}/100" in text
+    mu = np.min(1 - np.abs(g[1:]) / 100)
+    assert f"mu = min over the healthy joints of 1 - |tau|/tau_max = {mu:.3g}" in text
+
+
+def test_cli_view_gravity(capsys, tmp_path) -> None:
+    p = write_planar_3r(tmp_path)
+    out = tmp_path / "v.html"
+    code, text, err = run(capsys, "view", p, "--tip", "tool", "--task", "vx,vy", "--free",
+                          "joint3", "--gravity", "0,-9.81,0", "--swing-time", "0.3", "--q", *Q3,
+                          "--html", out)  # fmt: skip
+    assert code == 0 and out.is_file(), err
+    assert "free fall under gravity" in text and "holding margin mu" in text
+    code, _, err = run(capsys, "view", p, "--tip", "tool", "--free", "joint3", "--gravity",
+                       "0,inf,0", "--html", tmp_path / "w.html")  # fmt: skip
+    assert code == 2 and len(err.strip().splitlines()) == 1 and "gravity" in err
+    assert not (tmp_path / "w.html").exists()

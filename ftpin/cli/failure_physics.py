@@ -13,9 +13,8 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
-from ftpin import Arm, ConfigurationError, Report
+from ftpin import Arm, ConfigurationError, Report, physics
 from ftpin.motion import Trajectory, TrajectoryCheck
-from ftpin.physics import arrest, check_gravity, holding_torques, velocity_jump
 
 __all__ = [
     "add_gravity_arg",
@@ -64,13 +63,13 @@ def gravity_from_args(args: argparse.Namespace) -> FloatArray | None:
     if text is None:
         return None
     if not text.strip():
-        return check_gravity(None)
+        return physics.check_gravity(None)
     parts = text.replace(",", " ").split()
     try:
         values = [float(v) for v in parts[:4]]
     except ValueError:
         values = [float("nan")]
-    return check_gravity(values if len(parts) == 3 else values + [0.0] * 3)
+    return physics.check_gravity(values if len(parts) == 3 else values + [0.0] * 3)
 
 
 def rates_from_args(arm: Arm, args: argparse.Namespace) -> FloatArray | None:
@@ -124,7 +123,7 @@ def _gravity(
 ) -> tuple[dict[str, Any], list[str]]:
     """Holding torques per joint, the holding margin of each locked failure and the arrest
     interval of each failure with free joints."""
-    h = holding_torques(arm, q, gravity=g)
+    h = physics.holding_torques(arm, q, gravity=g)
     units = ["N" if t == "prismatic" else "N m" for t in arm.joint_types]
     lines = [
         "",
@@ -151,7 +150,7 @@ def _gravity(
             row |= {"holding_margin": mu, "holds": ok}
             lines.append(f"  {_name(locked, free):<40}mu {mu:>10.4g}  {'holds' if ok else 'falls'}")
         else:
-            a = arrest(arm, q, list(free), list(locked), g)
+            a = physics.arrest(arm, q, list(free), list(locked), g)
             row |= {"lower": a.lower.tolist(), "upper": a.upper.tolist()}
             row["arrestable"] = a.arrestable.tolist()
             bad = [name for name, ok in zip(free, a.arrestable, strict=True) if not ok]
@@ -172,7 +171,7 @@ def _jumps(
     lines = ["", "tool velocity jump J_L qdot_L at the instant of locking (docs/theory.md §9.4)"]
     if not sets:
         return {"rates": v.tolist(), "sets": []}, [*lines, "  (no locked set)"]
-    jump = velocity_jump(arm, q, v, [list(s) for s in sets])
+    jump = physics.velocity_jump(arm, q, v, [list(s) for s in sets])
     lin, ang = jump.size("linear"), jump.size("angular")
     lines.append(f"  {'locked':<40}{'|dv| [m/s]':>12}{'|dw| [rad/s]':>14}")
     for i, s in enumerate(sets):
@@ -195,7 +194,8 @@ def trajectory_jumps(
     instants, with the joint rates of :attr:`~ftpin.motion.Trajectory.rates` (finite
     differences), and the instant of the largest jump of each set."""
     k = check.instants
-    jump = velocity_jump(arm, traj.q[k], traj.rates[k], [list(s) for s in check.failure_sets])
+    sets = [list(s) for s in check.failure_sets]
+    jump = physics.velocity_jump(arm, traj.q[k], traj.rates[k], sets)
     lin, ang = jump.size("linear"), jump.size("angular")  # (I, F)
     lines = [
         "",

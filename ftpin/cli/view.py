@@ -17,6 +17,7 @@ from ftpin.cli.common import (
     configuration_from_args,
     load_arm,
 )
+from ftpin.cli.failure_physics import add_gravity_arg, gravity_from_args
 from ftpin.io import check_writable
 from ftpin.workspace import load_workspace
 
@@ -76,6 +77,12 @@ def register(sub: argparse._SubParsersAction) -> None:  # type: ignore[type-arg]
         default=None,
         metavar="S",
         help="simulated time of the free-swinging joints [s] (default 2)",
+    )
+    add_gravity_arg(
+        p,
+        "animate the free fall of the free-swinging joints (the healthy joints keeping their "
+        "holding torques, the locked ones braked) and show each joint's holding torque and "
+        "margin in the panel,",
     )
     p.add_argument(
         "--panel",
@@ -145,6 +152,7 @@ def run(args: argparse.Namespace) -> int:
         "dynamic": args.dynamic,
         "animate": not args.no_animation,
         "swing_duration": 2.0 if args.swing_time is None else args.swing_time,
+        "gravity": gravity_from_args(args),
     }
     if args.worst is not None:
         scene = FailureScene.worst_failure(arm, q, args.worst, **options)

@@ -11,6 +11,7 @@ from numpy.typing import ArrayLike, NDArray
 
 from ftpin.analysis import Report, analyze
 from ftpin.errors import ConfigurationError, DynamicsUnavailableError, FtpinError
+from ftpin.physics import check_gravity
 from ftpin.tasks import Task
 from ftpin.viz.motion import check_frames
 
@@ -79,7 +80,7 @@ def camera_direction_option(value: ArrayLike | None) -> FloatArray | None:
 SCENE_OPTIONS: tuple[str, ...] = tuple(
     (
         "rotational dynamic animate self_motion_length swing_duration fps palette title "
-        "recolour autoplay arm_opacity marker_scale camera_direction"
+        "recolour autoplay arm_opacity marker_scale camera_direction gravity"
     ).split()
 )
 """The drawing options of :meth:`ftpin.viz.FailureScene.from_report`."""
@@ -106,3 +107,5 @@ def check_scene_options(**options: Any) -> None:
             raise ConfigurationError(f"{name} must be positive; got {val}")
     check_frames(float(duration), float(fps), what="swing time")
     camera_direction_option(options.get("camera_direction"))
+    if options.get("gravity") is not None:
+        check_gravity(options["gravity"])

@@ -25,6 +25,7 @@ packed into one self-contained HTML file (:meth:`FailureScene.save_html`).
 from __future__ import annotations
 
 import itertools
+import math
 import os
 import re
 import warnings
@@ -44,6 +45,7 @@ from ftpin.analysis import FailureResult, Report, analyze
 from ftpin.dh import trans_x
 from ftpin.errors import ConfigurationError, DynamicsUnavailableError, FtpinError
 from ftpin.io.files import check_writable, write_text_atomic
+from ftpin.physics import FreeFall, check_gravity, free_fall, holding_torques
 from ftpin.tasks import Task
 from ftpin.viz import geometry as geo
 from ftpin.viz.browser import has_display, in_jupyter, open_url
@@ -262,8 +264,11 @@ class FailureScene:
         arm_opacity: float = 1.0,
         marker_scale: float = 1.0,
         camera_direction: ArrayLike | None = None,
+        gravity: ArrayLike | None = None,
     ) -> None:
         self.arm = arm
+        self.gravity = None if gravity is None else check_gravity(gravity)
+        self.free_fall: FreeFall | None = None
         self.report = report
         self.scenario = scenario
         self.recolour = bool(recolour)
@@ -550,6 +555,8 @@ class FailureScene:
         if self.free_idx:
             if not self.arm.has_dynamics:
                 swing_text = f"no free-swinging simulation: {self.arm.dynamics_problem}"
+            elif self.gravity is not None:
+                swing_text = self._fall(frames, duration)
             else:
                 fs = free_swing(self.arm, self.q, self.free_idx, duration=duration, fps=self.fps)
                 self.free_swing = fs
@@ -566,6 +573,42 @@ class FailureScene:
         if len(frames) > 1:
             self.animation_q = np.array(frames)
         return sm_text, swing_text
+
+    def _fall(self, frames: list[FloatArray], duration: float) -> str:
+        """The free fall under :attr:`gravity` (``ftpin.physics.free_fall``: the healthy joints
+        keep their holding torques, the locked ones their brakes), its frames appended."""
+        substeps = 40
+        h = 1 / (self.fps * substeps)
+        L, F = self.locked_idx, self.free_idx
+        fall = free_fall(self.arm, self.q, F, self.gravity, locked=L, distance=math.inf,
+                         horizon=duration, step=h)  # fmt: skip
+        self.free_fall = fall
+        self.swing_start = t0 = len(frames) / self.fps
+        shown = fall.q[::substeps]
+        frames.extend(shown)
+        g = ", ".join(f"{v:g}" for v in self.gravity)  # type: ignore[union-attr]
+        text = (
+            f"{t0:.1f}-{t0 + (len(shown) - 1) / self.fps:.1f} s free fall under gravity ({g}) "
+            f"m/s^2: {', '.join(self.free)} swinging freely, the healthy joints keeping their "
+            "holding torques (Pinocchio ABA, RK4)"
+        )
+        return text + (f"; stopped at the {fall.stop}" if fall.stop != "horizon" else "")
+
+    def _holding_lines(self) -> tuple[str, ...]:
+        """Holding torque and margin per joint under :attr:`gravity` (docs/theory.md §9.1)."""
+        if self.gravity is None or not self.arm.has_dynamics:
+            return ()
+        h = holding_torques(self.arm, self.q, self.locked_idx, self.gravity)
+        parts = [
+            f"{name} {h.torque[k]:.3g}/{h.effort[k]:.3g}" + (" (brake)" if k in h.locked else "")
+            for k, name in enumerate(self.arm.joint_names)
+        ]
+        verdict = "hold" if h.holds else "cannot hold"
+        return (
+            "holding torque / effort limit per joint [N m | N]: " + ", ".join(parts),
+            f"holding margin mu = min over the healthy joints of 1 - |tau|/tau_max = "
+            f"{float(h.holding_margin):.3g}: they {verdict} the arm at rest",
+        )
 
     def _animate(self) -> None:
         if len(self.animation_q) < 2:
@@ -634,6 +677,7 @@ class FailureScene:
             notes=tuple(notes),
             prismatic=kinds,
             floor=self.framing.floor,
+            physics=self._holding_lines(),
         )
 
     # ------------------------------------------------------------------ output

@@ -50,6 +50,8 @@ class SceneSummary:
         notes: Other remarks (meshes left out, dynamics unavailable, ...).
         prismatic: Per joint, whether it is prismatic (its q is shown in m, not deg).
         floor: Height of the floor grid [m] (world z), e.g. a designed arm's lowest point.
+        physics: Lines on the failure under gravity (holding torques and margins per joint,
+            docs/theory.md §9), empty without gravity.
     """
 
     robot: str
@@ -76,6 +78,7 @@ class SceneSummary:
     notes: tuple[str, ...] = field(default_factory=tuple)
     prismatic: tuple[bool, ...] = ()
     floor: float = 0.0
+    physics: tuple[str, ...] = ()
 
     @property
     def title(self) -> str:
@@ -138,6 +141,7 @@ class SceneSummary:
         out.append("animation: " + self.self_motion)
         if self.swing:
             out.append("then: " + self.swing)
+        out.extend(self.physics)
         if self.floor != 0.0:
             out.append(
                 f"floor drawn at the arm's lowest point, z = {self.floor:.3g} m (the design "
