@@ -11,6 +11,10 @@ run:
     number, dynamic manipulability, the locked (physical and published) and free-swinging
     dynamic indices of every set of size 1 and 2; and the kinematic indices alone
     (``dynamics=False``);
+(b') the limit-weighted analyses, ``weighted="effort"`` (dynamic indices of J H^-1 T) and
+    ``weighted="velocity"`` (kinematic indices of J diag(qdot_max)), against (b): the CPU
+    time of each over that of (b) in the same round, the order rotated every round, median
+    and 10-90 % range over the rounds (issue 25: <= 1.10 x);
 (c) the obvious user code: per configuration, per failure set, ``np.linalg.svd``/``det`` of
     the reduced Jacobian (and of J H^-1 for the dynamic indices), on a subset;
 
@@ -215,6 +219,22 @@ def exact_value(key: str, at: tuple[int, ...], J: np.ndarray, H: np.ndarray) -> 
     return None
 
 
+def weighted_ratios(arm: Arm, Q: np.ndarray, rounds: int) -> dict[str, list[float]]:
+    """CPU time of the weighted analyses over the unweighted one, per round (the three in a
+    rotated order each round): {weighting: [10 %, median, 90 %]}."""
+    kinds: list[str | None] = [None, "effort", "velocity"]
+    ratios: dict[str, list[float]] = {"effort": [], "velocity": []}
+    for r in range(rounds):
+        cpu: dict[str | None, float] = {}
+        for w in kinds[r % 3 :] + kinds[: r % 3]:
+            c0 = time.process_time()
+            ftpin.analyze(arm, Q, failures=2, weighted=w)
+            cpu[w] = time.process_time() - c0
+        for w, v in ratios.items():
+            v.append(cpu[w] / cpu[None])
+    return {w: [float(x) for x in np.percentile(v, [10, 50, 90])] for w, v in ratios.items()}
+
+
 def peak_rss_mb() -> float:
     """This process's peak resident memory [MB]: VmHWM of /proc/self/status (getrusage's
     ru_maxrss would count the parent's memory at the fork, on Linux it survives exec)."""
@@ -349,6 +369,7 @@ def main() -> int:
         "ratio_kinematic_over_bare": tk / ta,
         "ratio_kinematic_over_bare_J": tk / ta_j,
         "speedup_over_obvious": us(tc, k) / us(tb, N),
+        "weighted_over_full_cpu_p10_median_p90": weighted_ratios(arm, Q, 3 * args.repeat),
         "max_difference": diffs,
         "error_vs_40_digits_at_worst_entry": arbiter,
     }
@@ -387,6 +408,11 @@ def main() -> int:
         f"    ftpin kinematic indices alone      {us(tk, N):8.2f} us/config   "
         f"= {tk / ta:.2f} x (a)   [target <= 1.2]"
     )
+    for name, (lo, mid, hi) in figures["weighted_over_full_cpu_p10_median_p90"].items():
+        print(
+            f"(b') ftpin {name + '-weighted':<17}   CPU = {mid:.3f} x (b) (10-90 %: {lo:.3f}-"
+            f"{hi:.3f})   [target <= 1.10]"
+        )
     print(
         f"(c) obvious per-configuration code     {us(tc, k):8.2f} us/config   "
         f"= {us(tc, k) / us(tb, N):.0f} x slower than (b)   [target >= 50]"
