@@ -36,7 +36,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
-from ftpin.errors import DynamicsUnavailableError, MatrixError
+from ftpin.errors import ConfigurationError, DynamicsUnavailableError, MatrixError
 
 __all__ = ["BLOCK", "KernelResult", "evaluate"]
 
@@ -684,6 +684,17 @@ def _scale_determinants(
     return dm, dx
 
 
+def _scale(values: Any, n: int, name: str) -> FloatArray:
+    """Joint scales checked: n finite positive numbers."""
+    v = np.asarray(values, dtype=np.float64)
+    if v.shape != (n,) or not np.all(np.isfinite(v) & (v > 0)):
+        raise ConfigurationError(
+            f"{name} must be {n} finite positive numbers, one per joint; got "
+            f"{np.array2string(v.ravel(), precision=4, threshold=10)} (shape {v.shape})"
+        )
+    return v
+
+
 _STATUS: dict[int, tuple[type[Exception], str]] = {
     1: (MatrixError, "the Jacobian{where} has NaN or infinite entries: a length of the URDF is "
         "too large for float64 arithmetic"),
@@ -749,12 +760,12 @@ def evaluate(
     N, m, n = J.shape
     e = np.empty(0)
     if rate_scale is not None:  # q = U q': J' = J U, H' = U H U, torques U tau
-        u = np.asarray(rate_scale, dtype=np.float64)
+        u = _scale(rate_scale, n, "rate_scale")
         J = J * u
         H = None if H is None else H * u[:, None] * u
         e = u
     if torque_scale is not None:
-        e = np.asarray(torque_scale, dtype=np.float64) * (e if e.size else 1.0)
+        e = _scale(torque_scale, n, "torque_scale") * (e if e.size else 1.0)
     Hc = np.zeros((0, n, n)) if H is None else np.ascontiguousarray(H, dtype=np.float64)
     if H is None:
         e = np.empty(0)

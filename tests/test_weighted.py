@@ -326,3 +326,13 @@ def test_cli_weighted_refusals_are_one_line_exit_2(capsys, tmp_path) -> None:
     code, _, err = run(capsys, "map", z, "--tip", "tool", "--weighted", "effort", *argv)
     assert code == 2 and "changes only the dynamic indices" in err, err
     assert not npz.exists()
+
+
+def test_kernel_refuses_bad_scales(panda) -> None:
+    Q = panda.sample(2, seed=1)
+    J, H = panda.jacobian(Q), panda.inertia(Q)
+    for bad in (np.ones(6), np.array([1, 1, 1, 0, 1, 1, 1.0]), np.full(7, np.nan), -np.ones(7)):
+        for key in ("rate_scale", "torque_scale"):
+            with pytest.raises(ftpin.ConfigurationError, match=f"{key} must be 7 finite positive"):
+                kernel.evaluate(J, H, [((0,), ())], rtol=SINGULAR_RTOL, tol=INTOLERANT_TOL,
+                                **{key: bad})  # fmt: skip
