@@ -66,10 +66,14 @@ def gravity_from_args(args: argparse.Namespace) -> FloatArray | None:
         return physics.check_gravity(None)
     parts = text.replace(",", " ").split()
     try:
-        values = [float(v) for v in parts[:4]]
-    except ValueError:
-        values = [float("nan")]
-    return physics.check_gravity(values if len(parts) == 3 else values + [0.0] * 3)
+        if len(parts) != 3:
+            raise ValueError
+        return physics.check_gravity([float(v) for v in parts])
+    except (ValueError, physics.PhysicsError):
+        raise physics.PhysicsError(
+            f"--gravity takes 3 finite numbers X,Y,Z [m/s^2] in the URDF world frame (or "
+            f"nothing: 0,0,-9.81); got {text!r:.80}"
+        ) from None
 
 
 def rates_from_args(arm: Arm, args: argparse.Namespace) -> FloatArray | None:
