@@ -25,13 +25,16 @@ from ftpin.analysis.statistics import (
     image_format,
     plot_histogram,
 )
+from ftpin.analysis.units import INDEX_NAMES, IndexUnits, index_words, labelled
 
 __all__ = [
+    "INDEX_NAMES",
     "MAP_INDICES",
     "AnalysisRequest",
     "ConfigurationMap",
     "FailureResult",
     "IndexStatistics",
+    "IndexUnits",
     "MapIndex",
     "NotAnalysedError",
     "Report",
@@ -46,7 +49,9 @@ __all__ = [
     "default_failures",
     "fill_matrices",
     "image_format",
+    "index_words",
     "iter_analyze",
+    "labelled",
     "parse_map_index",
     "plot_histogram",
     "sample_statistics",

@@ -43,6 +43,7 @@ from ftpin import indices as ix
 from ftpin import kernel
 from ftpin.analysis.matrices import fill_matrices
 from ftpin.analysis.request import DEFAULT_CHUNK, AnalysisRequest, check_arm, check_chunk
+from ftpin.analysis.units import IndexUnits, index_words, labelled
 from ftpin.arm import Arm
 from ftpin.errors import ConfigurationError, FtpinError
 from ftpin.execution import resolve_execution
@@ -102,27 +103,9 @@ _NAMED = (
     "relative_dynamic_free",
 )
 
-_LABELS = {
-    "manipulability": "manipulability w",
-    "min_singular_value": "minimum singular value",
-    "condition_number": "condition number",
-    "dynamic_manipulability": "dynamic manipulability d",
-    "min_relative": "minimum relative manipulability",
-    "worst_relative": "minimum relative manipulability",
-    "min_reduced": "minimum reduced manipulability",
-    "min_dynamic_locked": "minimum locked dynamic index",
-    "min_dynamic_free": "minimum free-swinging dynamic index",
-    "relative": "relative manipulability",
-    "reduced": "reduced manipulability",
-    "dynamic_locked": "dynamic index, locked",
-    "dynamic_locked_published": "dynamic index, locked (the dissertation's formula)",
-    "dynamic_free": "dynamic index, free-swinging",
-    "relative_dynamic_locked": "relative dynamic index, locked",
-    "relative_dynamic_locked_published": (
-        "relative dynamic index, locked (the dissertation's formula)"
-    ),
-    "relative_dynamic_free": "relative dynamic index, free-swinging",
-}
+CLIP_QUANTILE = 0.95
+"""A condition-number map's colour scale stops at this quantile of its finite values (cond -> inf
+near singularities); the plot says so (:attr:`ConfigurationMap.clip_note`)."""
 
 
 def _unknown_index(name: str) -> FtpinError:
@@ -142,7 +125,7 @@ class MapIndex:
         joints: Column indices of the named failure set (``relative:J`` kinds), else ``()``.
         f: Failure-set size of the ``min_*`` kinds, else ``len(joints)``.
         dynamic: Whether it needs the inertia matrix.
-        label: Human-readable label for plots.
+        label: Its words (:func:`ftpin.analysis.units.index_words`), for plots.
     """
 
     name: str
@@ -197,7 +180,7 @@ def parse_map_index(name: str, arm: Arm) -> MapIndex:
     if base in _PLAIN:
         if colon:
             raise FtpinError(f"index {base!r} takes no ':' argument; got {name!r}")
-        return MapIndex(text, base, (), 0, base == "dynamic_manipulability", _LABELS[base])
+        return MapIndex(text, base, (), 0, base == "dynamic_manipulability", index_words(base))
     if base in _WORST:
         f = 1
         if colon:  # 'min_relative:' with nothing after the ':' is not min_relative:1
@@ -213,7 +196,7 @@ def parse_map_index(name: str, arm: Arm) -> MapIndex:
                 f"index {name!r}: the number of failures must be in "
                 f"1..{arm.n - 1} for an arm of {arm.n} joints"
             )
-        label = f"{_LABELS[base]}, {f} failure{'s' if f > 1 else ''}"
+        label = index_words(f"{base}:{f}")
         return MapIndex(text, base, (), f, base.startswith("min_dynamic"), label)
     if base in _NAMED:
         if not arg.strip():
@@ -225,7 +208,7 @@ def parse_map_index(name: str, arm: Arm) -> MapIndex:
         cols = arm.joint_indices(names)  # UnknownJointError lists the arm's joints
         if len(cols) >= arm.n:
             raise FtpinError(f"index {name!r} fails all {arm.n} joints; at least one must work")
-        label = f"{_LABELS[base]}, {'+'.join(names)}"
+        label = index_words(f"{base}:{'+'.join(names)}")
         return MapIndex(text, base, tuple(sorted(cols)), len(cols), "dynamic" in base, label)
     raise _unknown_index(name)
 
@@ -236,7 +219,8 @@ class ConfigurationMap:
 
     Attributes:
         robot, task: The arm and task.
-        index: The index name; ``label`` its readable form.
+        index: The index name; ``label`` its words, ``unit`` the unit of its values
+            (:mod:`ftpin.analysis.units`).
         joints: Names of the two grid joints (x, then y).
         columns: Their column indices.
         x, y: Grid values of the two joints [rad | m], shapes ``(gx,)`` and ``(gy,)``.
@@ -244,6 +228,8 @@ class ConfigurationMap:
             ``nan`` where undefined (e.g. relative indices at singular configurations).
         q_fixed: The configuration of the other joints (and the grid joints' reference).
         angular: Whether each grid joint is angular (plots use degrees then).
+        q_units: The unit of each joint value, ``"rad"`` or ``"m"`` (of ``x``, ``y`` and
+            ``q_fixed``).
     """
 
     robot: str
@@ -257,6 +243,8 @@ class ConfigurationMap:
     values: FloatArray
     q_fixed: FloatArray
     angular: tuple[bool, bool]
+    unit: str
+    q_units: tuple[str, ...]
 
     def value_at(self, x: float, y: float) -> float:
         """The value at the grid point nearest to ``(x, y)`` [rad | m]."""
@@ -265,8 +253,14 @@ class ConfigurationMap:
         return float(self.values[i, j])
 
     def save_npz(self, path: str | os.PathLike[str], *, force: bool = False) -> None:
-        """Save the raw grid (x, y, values, joints, index, ..., and ``note``: :attr:`degenerate`
-        or ``""``) as ``.npz``, atomically."""
+        """Save the raw grid as ``.npz``, atomically.
+
+        Keys: ``x``, ``y`` (the grid joints' values), ``values`` (``(gy, gx)``, unclipped),
+        ``q_fixed``; ``x_unit``, ``y_unit``, ``values_unit``, ``q_fixed_unit`` (one per joint)
+        their units (``"rad"``, ``"m"``, ``"1"``, ``"kg^-2 m^-2"``, ``"mixed"``); ``label``
+        the index in words; ``index``, ``joints``, ``columns``, ``robot``, ``task``; ``note``
+        (:attr:`degenerate` or ``""``).
+        """
         if os.path.splitext(os.fspath(path))[1].lower() != ".npz":
             raise FtpinError(f"raw-grid file {os.fspath(path)!r} must end in .npz")
         check_writable(path, force=force)
@@ -283,6 +277,11 @@ class ConfigurationMap:
             robot=np.array(self.robot),
             task=np.array(self.task),
             note=np.array(self.degenerate or ""),
+            label=np.array(self.label),
+            values_unit=np.array(self.unit),
+            x_unit=np.array(self.q_units[self.columns[0]]),
+            y_unit=np.array(self.q_units[self.columns[1]]),
+            q_fixed_unit=np.array(self.q_units),
         )
         write_bytes_atomic(path, buf.getvalue(), force=force)
 
@@ -307,13 +306,36 @@ class ConfigurationMap:
             return f"{self.label} is identically 0 on this grid{where}"
         return f"{self.label} is constant ({hi:.6g}) on this grid{where}"
 
+    @property
+    def clip(self) -> float | None:
+        """The top of the plots' colour scale when values above it are drawn at it, else
+        ``None``: a condition-number map's :data:`CLIP_QUANTILE` quantile (cond -> inf near
+        singularities), when its largest finite value is above it. The raw grid is unclipped."""
+        finite = self.values[np.isfinite(self.values)]
+        if not self.index.startswith("condition_number") or not finite.size:
+            return None
+        top = float(np.quantile(finite, CLIP_QUANTILE))
+        return top if float(finite.max()) > top else None
+
+    @property
+    def clip_note(self) -> str | None:
+        """What :attr:`clip` does, in words (on the plot and in ``ftpin map``'s text), or
+        ``None``."""
+        top = self.clip
+        if top is None:
+            return None
+        high = float(np.max(self.values[np.isfinite(self.values)]))
+        pct = f"{100 * CLIP_QUANTILE:g}th percentile"
+        return f"colour scale clipped at {top:.4g}, the {pct}; max {high:.4g}"
+
     def figure(self, *, surface: bool = False) -> Any:
         """A matplotlib figure (contour plot, or a 3-D mesh with ``surface=True``), with a
         colorbar.
 
-        Angular joints are shown in degrees. Undefined values (nan) are left blank; a
-        condition-number map is drawn with values above its 95th percentile clipped to it,
-        since cond -> inf near singularities (the raw grid keeps them). A map without
+        Angular joints are shown in degrees; the colour bar names the index with its unit.
+        Undefined values (nan) are left blank; a condition-number map is drawn with values
+        above its 95th percentile at it (:attr:`clip`), since cond -> inf near singularities,
+        and says so on its colour bar and title (the raw grid keeps them). A map without
         variation (:attr:`degenerate`) says so in a text on the figure.
 
         The figure is a plain :class:`matplotlib.figure.Figure`, not managed by pyplot: the
@@ -329,9 +351,9 @@ class ConfigurationMap:
         X, Y = np.meshgrid(xs, ys)
         V = np.where(np.isfinite(self.values), self.values, np.nan)
         finite = V[np.isfinite(V)]
-        if finite.size and self.index.startswith("condition_number"):
-            vmax = float(np.quantile(finite, 0.95))  # cond -> inf near singularities
-            V = np.where(V > vmax, vmax, V)
+        top, clipped = self.clip, self.clip_note
+        if top is not None:
+            V = np.where(V > top, top, V)
         xl = f"{self.joints[0]} [{'deg' if self.angular[0] else 'm'}]"
         yl = f"{self.joints[1]} [{'deg' if self.angular[1] else 'm'}]"
         lo, hi = (float(np.nanmin(V)), float(np.nanmax(V))) if finite.size else (0.0, 1.0)
@@ -370,7 +392,7 @@ class ConfigurationMap:
         fig.colorbar(
             ScalarMappable(norm=norm, cmap="viridis"),
             ax=ax,
-            label=self.label,
+            label=labelled(self.label, self.unit) + (f"\n{clipped}" if clipped else ""),
             shrink=0.7 if surface else 1.0,
             pad=0.1 if surface else 0.05,
         )
@@ -388,7 +410,8 @@ class ConfigurationMap:
             )
         ax.set_xlabel(xl)
         ax.set_ylabel(yl)
-        ax.set_title(f"{self.robot}: {self.label}\n(task {self.task})", fontsize=10)
+        how = f"task {self.task}" + (f"; {clipped}" if clipped else "")
+        ax.set_title(f"{self.robot}: {self.label}\n({how})", fontsize=10)
         return fig
 
     def plot(
@@ -543,6 +566,7 @@ def configuration_map(
             )
     out = np.concatenate(parts)
     angular = tuple(arm.joint_types[c] != "prismatic" for c in (cx, cy))
+    units = IndexUnits.of(t.rows, arm.joint_types)
     return ConfigurationMap(
         robot=arm.name,
         task=t.name,
@@ -555,6 +579,8 @@ def configuration_map(
         values=out.reshape(gy, gx),
         q_fixed=q0,
         angular=(bool(angular[0]), bool(angular[1])),
+        unit=units.of_index(spec.kind),
+        q_units=units.q,
     )
 
 

@@ -47,7 +47,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from ftpin.analysis.sketch import QuantileSketch
-from ftpin.analysis.units import IndexUnits
+from ftpin.analysis.units import IndexUnits, index_words, labelled
 from ftpin.errors import ConfigurationError, FtpinError
 from ftpin.io.files import as_path, check_writable, write_bytes_atomic
 
@@ -230,6 +230,11 @@ class SampleStatistics:
             :data:`ftpin.indices.INTOLERANT_TOL`).
         fraction_free_intolerant: f -> the same for free-swinging failures (d^u_F = 0), or
             ``None`` without dynamics.
+        intolerant_by_set: f -> the failure set (joint names) -> the fraction of
+            non-singular configurations where that locked failure is fault-intolerant (the
+            per-joint breakdown of ``fraction_intolerant``; the sets' shares overlap).
+        free_intolerant_by_set: The same for free-swinging failures (empty without
+            dynamics).
         indices: Summary index name -> :class:`IndexStatistics`.
         values: Summary index name -> the per-configuration values ``(N,)`` (for plots);
             empty when the quantiles come from sketches.
@@ -254,6 +259,10 @@ class SampleStatistics:
     values: Mapping[str, FloatArray]
     bounds: Mapping[int, float]
     units: Mapping[str, str] = field(default_factory=dict)
+    intolerant_by_set: Mapping[int, Mapping[tuple[str, ...], float]] = field(default_factory=dict)
+    free_intolerant_by_set: Mapping[int, Mapping[tuple[str, ...], float]] = field(
+        default_factory=dict
+    )
     relative_error: float | None = None
     sketches: Mapping[str, QuantileSketch] = field(default_factory=dict)
 
@@ -280,6 +289,10 @@ class SampleStatistics:
             "fraction_free_intolerant": None
             if self.fraction_free_intolerant is None
             else {str(k): jsonable(v) for k, v in self.fraction_free_intolerant.items()},
+            "intolerant_by_set": _by_set_json(self.intolerant_by_set),
+            "free_intolerant_by_set": _by_set_json(self.free_intolerant_by_set)
+            if self.fraction_free_intolerant is not None
+            else None,
             "bounds": {str(k): jsonable(v) for k, v in self.bounds.items()},
             "indices": {k: s.to_dict() for k, s in self.indices.items()},
             "units": dict(self.units),
@@ -296,9 +309,13 @@ class SampleStatistics:
             f"singular configurations: {100 * self.fraction_singular:.3g} %",
         ]
         for f, fr in self.fraction_intolerant.items():
-            line = f"some {f}-joint locked failure fault-intolerant: {100 * fr:.3g} %"
+            line = f"some {f}-joint locked failure fault-intolerant: " + _share(
+                fr, self.intolerant_by_set.get(f, {})
+            )
             if self.fraction_free_intolerant is not None:
-                line += f"   free-swinging: {100 * self.fraction_free_intolerant[f]:.3g} %"
+                line += "   free-swinging: " + _share(
+                    self.fraction_free_intolerant[f], self.free_intolerant_by_set.get(f, {})
+                )
             lines.append(line)
         qs = next(iter(self.indices.values())).quantiles if self.indices else {}
         head = (
@@ -335,6 +352,30 @@ def _fmt(x: float) -> str:
     if not np.isfinite(x):
         return "-" if np.isnan(x) else "inf"
     return f"{x:.4g}"
+
+
+_SHOWN_SETS = 4
+"""The statistics text names at most this many failure sets per share (the JSON all)."""
+
+
+def _share(total: float, by_set: Mapping[tuple[str, ...], float]) -> str:
+    """``"100 % (panda_joint7: 100 %, others 0 %)"``: a share over all failures and the sets'
+    shares, largest first (no breakdown when it is 0)."""
+    text = f"{100 * total:.3g} %"
+    if not total > 0 or not by_set:
+        return text
+    ranked = sorted(by_set.items(), key=lambda kv: -kv[1])
+    shown = [kv for kv in ranked[:_SHOWN_SETS] if kv[1] > 0]
+    rest = [v for _, v in ranked[len(shown) :]]
+    parts = [f"{'+'.join(k)}: {100 * v:.3g} %" for k, v in shown]
+    if rest:
+        top = max(rest)
+        parts.append(f"others {'0' if top == 0 else f'<= {100 * top:.3g}'} %")
+    return f"{text} ({', '.join(parts)})"
+
+
+def _by_set_json(by_set: Mapping[int, Mapping[tuple[str, ...], float]]) -> dict[str, Any]:
+    return {str(f): {"+".join(k): jsonable(v) for k, v in d.items()} for f, d in by_set.items()}
 
 
 # --------------------------------------------------------------------------- accumulation
@@ -398,6 +439,7 @@ class StatisticsAccumulator:
         self.moments: dict[str, list[Moments]] = {}  # per batch, in batch order
         self.intolerant: dict[int, int] = {}
         self.free_intolerant: dict[int, int] = {}
+        self.by_set: dict[tuple[bool, tuple[str, ...]], int] = {}  # (free?, joints) -> count
         self.count = 0
         self.singular = 0
         self.meta: StatisticsMeta | None = None
@@ -440,6 +482,13 @@ class StatisticsAccumulator:
                     self.free_intolerant[f] = self.free_intolerant.get(f, 0) + int(
                         np.sum(ok & (mdu == 0.0))
                     )
+        for fr in b.failures:
+            if fr.fault_intolerant is None or bool(fr.locked) == bool(fr.free):
+                continue  # mixed failures have no share of their own
+            if fr.free and b.dynamic_manipulability is None:
+                continue
+            key = (bool(fr.free), fr.free or fr.locked)
+            self.by_set[key] = self.by_set.get(key, 0) + int(np.sum(ok & fr.fault_intolerant))
 
     def _put(self, name: str, v: FloatArray) -> None:
         a = np.asarray(v, dtype=float)
@@ -487,6 +536,8 @@ class StatisticsAccumulator:
         ):
             for f, c in theirs.items():
                 mine[f] = mine.get(f, 0) + c
+        for key, c in other.by_set.items():
+            self.by_set[key] = self.by_set.get(key, 0) + c
         self.count += other.count
         self.singular += other.singular
 
@@ -524,10 +575,21 @@ class StatisticsAccumulator:
             indices=indices,
             values=values,
             bounds=dict(b.bounds),
-            units={k: _summary_unit(k, b.units) for k in indices},
+            units={k: b.units.of_index(k) for k in indices},
+            intolerant_by_set=self._shares(False, nonsing),
+            free_intolerant_by_set=self._shares(True, nonsing) if b.dynamic else {},
             relative_error=self.relative_error,
             sketches=dict(self.sketches),
         )
+
+    def _shares(self, free: bool, nonsing: int) -> dict[int, dict[tuple[str, ...], float]]:
+        """f -> set -> the share of the non-singular configurations where it is intolerant."""
+        out: dict[int, dict[tuple[str, ...], float]] = {}
+        for (is_free, joints), c in self.by_set.items():
+            if is_free == free:
+                share = c / nonsing if nonsing else float("nan")
+                out.setdefault(len(joints), {})[joints] = share
+        return out
 
 
 def _minimum(values: list[FloatArray]) -> FloatArray:
@@ -581,15 +643,6 @@ class StatisticsMeta:
             bounds={f: float(wc.bound) for f, wc in b.worst_case.items()},
             units=b.units,
         )
-
-
-def _summary_unit(name: str, u: IndexUnits) -> str:
-    base = name.split(":")[0]
-    if base == "worst_relative":
-        return u.relative
-    if base in ("dynamic_manipulability", "min_dynamic_locked", "min_dynamic_free"):
-        return u.dynamic
-    return str(getattr(u, base))
 
 
 def check_quantiles(quantiles: Iterable[float]) -> tuple[float, ...]:
@@ -677,8 +730,9 @@ def plot_histogram(
         if b is not None:
             ax.axvline(b, color="k", ls="--", lw=1, label=f"bound (4.37) = {b:.3g}")
             ax.legend()
-    ax.set_xlabel(index)
-    ax.set_ylabel("configurations")
+    unit = stats.units.get(index)
+    ax.set_xlabel(labelled(index_words(index), unit) if unit else index_words(index))
+    ax.set_ylabel("number of configurations")
     ax.set_title(f"{stats.robot}, task {stats.task}, N = {stats.count}")
     buf = io.BytesIO()
     fig.savefig(buf, format=fmt, dpi=120, bbox_inches="tight")

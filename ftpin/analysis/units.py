@@ -26,20 +26,82 @@ m, and L = metre:
 * Relative indices (rho_S (4.4), d_S / d) are ratios of like quantities: dimensionless.
 
 Unit strings: ``"1"`` for dimensionless, else products such as ``"m^3"``, ``"kg^-2 m^-2"``.
+
+:data:`INDEX_NAMES` is the one table of index names -> words and unit: the map labels and
+``.npz`` entries, the histogram axes and the statistics tables read it (a new index adds a row).
 """
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
+from types import MappingProxyType
 from typing import Any
 
-__all__ = ["MIXED", "IndexUnits", "joint_unit", "power_unit"]
+__all__ = [
+    "INDEX_NAMES",
+    "MIXED",
+    "IndexUnits",
+    "index_words",
+    "joint_unit",
+    "labelled",
+    "power_unit",
+]
 
 MIXED = "mixed"
 """The unit of a quantity whose value depends on the length unit (joints of both types)."""
 
 _LINEAR_ROWS = ("vx", "vy", "vz")
+
+INDEX_NAMES: Mapping[str, tuple[str, str]] = MappingProxyType(
+    {
+        "manipulability": ("manipulability w", "manipulability"),
+        "min_singular_value": ("minimum singular value", "min_singular_value"),
+        "condition_number": ("condition number", "condition_number"),
+        "dynamic_manipulability": ("dynamic manipulability d", "dynamic"),
+        "min_relative": ("minimum relative manipulability", "relative"),
+        "worst_relative": ("worst relative manipulability", "relative"),
+        "min_reduced": ("minimum reduced manipulability", "manipulability"),
+        "min_dynamic_locked": ("minimum locked dynamic index", "dynamic"),
+        "min_dynamic_free": ("minimum free-swinging dynamic index", "dynamic"),
+        "relative": ("relative manipulability", "relative"),
+        "reduced": ("reduced manipulability", "manipulability"),
+        "dynamic_locked": ("dynamic index, locked", "dynamic"),
+        "dynamic_locked_published": (
+            "dynamic index, locked (the dissertation's formula)",
+            "dynamic",
+        ),
+        "dynamic_free": ("dynamic index, free-swinging", "dynamic"),
+        "relative_dynamic_locked": ("relative dynamic index, locked", "relative"),
+        "relative_dynamic_locked_published": (
+            "relative dynamic index, locked (the dissertation's formula)",
+            "relative",
+        ),
+        "relative_dynamic_free": ("relative dynamic index, free-swinging", "relative"),
+    }
+)
+"""Index name (before any ``:``) -> (its words, the :class:`IndexUnits` field of its unit)."""
+
+
+def index_words(name: str) -> str:
+    """The words for an index name ``KIND[:ARG]`` of :data:`INDEX_NAMES`: ``"worst_relative:2"``
+    -> ``"worst relative manipulability, 2 failures"``, ``"dynamic_free:j3"`` -> ``"dynamic
+    index, free-swinging, j3"``.
+
+    Raises:
+        KeyError: ``KIND`` is not in :data:`INDEX_NAMES`.
+    """
+    kind, _, arg = name.partition(":")
+    words = INDEX_NAMES[kind.strip().lower()][0]
+    arg = arg.strip()
+    if arg.isdigit():
+        return f"{words}, {int(arg)} failure{'' if int(arg) == 1 else 's'}"
+    return f"{words}, {arg}" if arg else words
+
+
+def labelled(words: str, unit: str) -> str:
+    """An axis label: ``"condition number [1]"``, ``"... [mixed units]"`` (:data:`MIXED`)."""
+    return f"{words} [{'mixed units' if unit == MIXED else unit}]"
 
 
 def joint_unit(joint_type: str) -> str:
@@ -100,6 +162,14 @@ class IndexUnits:
             condition_number=cond,
             dynamic=d,
         )
+
+    def of_index(self, name: str) -> str:
+        """The unit of an index name ``KIND[:ARG]`` of :data:`INDEX_NAMES`.
+
+        Raises:
+            KeyError: ``KIND`` is not in :data:`INDEX_NAMES`.
+        """
+        return str(getattr(self, INDEX_NAMES[name.partition(":")[0].strip().lower()][1]))
 
     def to_dict(self) -> dict[str, Any]:
         """JSON-ready dict: ``{"q": [...], "manipulability": "m^3", ...}``."""

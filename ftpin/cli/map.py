@@ -9,7 +9,7 @@ import os
 import numpy as np
 
 from ftpin import FtpinError, configuration_map
-from ftpin.analysis import MAP_INDICES, parse_map_index
+from ftpin.analysis import MAP_INDICES, labelled, parse_map_index
 from ftpin.cli import options
 from ftpin.cli.common import add_robot_args, configuration_from_args, load_arm
 from ftpin.cli.execution_args import add_execution_args, execution_from_args
@@ -137,8 +137,8 @@ def run(args: argparse.Namespace) -> int:
     finite = np.isfinite(v)
     gy, gx = v.shape
     print(
-        f"{cmap.robot}: {cmap.label} over {cmap.joints[0]} x {cmap.joints[1]} "
-        f"({gx} x {gy} grid, task {cmap.task})"
+        f"{cmap.robot}: {labelled(cmap.label, cmap.unit)} over {cmap.joints[0]} x "
+        f"{cmap.joints[1]} ({gx} x {gy} grid, task {cmap.task})"
     )
     if finite.any():
         i, j = np.unravel_index(np.nanargmin(np.where(finite, v, np.nan)), v.shape)
@@ -158,6 +158,8 @@ def run(args: argparse.Namespace) -> int:
         print(f"{undefined} grid point(s) undefined or infinite (singular configurations)")
     if cmap.degenerate:
         print(f"note: {cmap.degenerate}")
+    if cmap.clip_note and (args.png or svg):
+        print(f"plot: {cmap.clip_note} (the values above it are drawn at it)")
     for path in outputs:
         print(f"wrote {path}")
     return 0

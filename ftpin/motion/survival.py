@@ -224,6 +224,7 @@ class TrajectoryCheck:
         ax.set_yticks(np.arange(len(self.failure_sets)) + 0.5)
         ax.set_yticklabels([self.key(s) for s in self.failure_sets])
         ax.set_xlabel("tool path progress at the instant of the failure [%]")
+        ax.set_ylabel("locked joint(s)")
         ax.set_title(f"{self.robot}: is the rest of the path reachable after the lock?")
         ax.legend(
             handles=[Patch(color=c, label=s) for c, s in zip(colours, STATUSES, strict=True)],
