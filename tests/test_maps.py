@@ -286,7 +286,7 @@ def test_identically_zero_map_says_so(tmp_path):
     for surface in (False, True):
         fig = m.figure(surface=surface)
         assert "identically 0" in _texts(fig)
-        bars = [ax for ax in fig.axes if ax.get_ylabel() == m.label]
+        bars = [ax for ax in fig.axes if ax.get_ylabel() == f"{m.label} [1]"]
         assert len(bars) == 1, "a colorbar labelled with the index"
     m.save_npz(tmp_path / "m.npz")
     with np.load(tmp_path / "m.npz") as z:
@@ -320,7 +320,7 @@ def test_surface_plot_names_the_index_on_its_colorbar_not_on_a_crowded_z_axis(r3
     assert ax3d.get_zlabel() == ""
     bar = next(ax for ax in fig.axes if ax is not ax3d)
     label = bar.yaxis.label.get_window_extent(renderer)
-    assert bar.get_ylabel() == m.label
+    assert bar.get_ylabel() == f"{m.label} [1]"
     for tick in bar.yaxis.get_ticklabels():
         if tick.get_text():
             assert not tick.get_window_extent(renderer).overlaps(label)
