@@ -206,3 +206,33 @@ def test_map_says_when_it_is_identically_zero(tmp_path, capsys):
         assert np.allclose(z["values"], 0.0, atol=1e-12)
         note = str(z["note"])
     assert note and f"note: {note}" in out and "identically 0" in note
+
+
+def test_map_says_where_the_plot_is_clipped(urdf, tmp_path, capsys):
+    """The 95th percentile and the maximum of the condition number computed from the planar
+    3R's closed-form Jacobian (6.10) by numpy's SVD are the numbers the text states."""
+    png, npz = tmp_path / "c.png", tmp_path / "c.npz"
+    args = ("map", urdf, *BASE, "--grid", "31", "--index", "condition_number")
+    code, out, err = run(capsys, *args, "--png", png, "--npz", npz)
+    assert code == 0, err
+    with np.load(npz) as z:
+        T2, T3 = np.meshgrid(z["x"], z["y"])
+    a1, a12 = T2 * 0, T2  # theta1 = 0
+    a123 = T2 + T3
+    J = np.stack(
+        [
+            np.stack([-np.sin(a1) - np.sin(a12) - np.sin(a123), -np.sin(a12) - np.sin(a123),
+                      -np.sin(a123)], axis=-1),
+            np.stack([np.cos(a1) + np.cos(a12) + np.cos(a123), np.cos(a12) + np.cos(a123),
+                      np.cos(a123)], axis=-1),
+        ],
+        axis=-2,
+    )  # fmt: skip
+    s = np.linalg.svd(J, compute_uv=False)
+    ok = s[..., 1] > 1e-9 * s[..., 0]
+    cond = s[..., 0][ok] / s[..., 1][ok]
+    top, high = np.quantile(cond, 0.95), cond.max()
+    assert out.splitlines()[0].startswith("planar3r: condition number [1] over joint2 x joint3")
+    assert f"plot: colour scale clipped at {top:.4g}, the 95th percentile; max {high:.4g}" in out
+    code, out, err = run(capsys, *args, "--npz", tmp_path / "only.npz")
+    assert code == 0 and "clipped" not in out  # no plot, nothing clipped

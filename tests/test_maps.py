@@ -8,6 +8,7 @@ configurations; and the fact that theta1 plays no role (sec. 6.4.1).
 
 from __future__ import annotations
 
+import re
 import warnings
 
 import numpy as np
@@ -356,3 +357,61 @@ def test_an_index_with_an_empty_or_bad_argument_is_refused(index: str, match: st
     with pytest.raises(ftpin.FtpinError, match=match):
         parse_map_index(index, arm)
     assert parse_map_index("min_relative", arm).f == 1
+
+
+# ------------------------------------------------------------------ what the plots say
+def _closed_form_condition_number(t2: np.ndarray, t3: np.ndarray) -> np.ndarray:
+    """sigma_max / sigma_min of (6.10) by numpy's SVD; inf where sigma_min <= 1e-9 sigma_max."""
+    s = np.linalg.svd(closed_form(t2, t3)["J"], compute_uv=False)
+    with np.errstate(divide="ignore"):
+        return np.where(s[..., 1] > 1e-9 * s[..., 0], s[..., 0] / s[..., 1], np.inf)
+
+
+def test_condition_number_map_says_where_its_colour_scale_is_clipped(r3):
+    """The 95th percentile and the maximum of the closed-form condition numbers on the grid
+    are the top of the colour scale and the numbers the colour bar and the title state."""
+    m = configuration_map(r3, "condition_number", ["joint2", "joint3"], grid=61, task="vx,vy")
+    T2, T3 = np.meshgrid(m.x, m.y)
+    cond = _closed_form_condition_number(T2, T3)
+    finite = cond[np.isfinite(cond)]
+    assert finite.size == 61 * 61 - 9  # theta2, theta3 in {0, +-180 deg}: singular
+    top, high = np.quantile(finite, 0.95), finite.max()
+    assert high > 7 * top  # the clipping hides most of the range: it must be said
+    assert m.clip == pytest.approx(top, rel=1e-9)
+    note = f"colour scale clipped at {top:.4g}, the 95th percentile; max {high:.4g}"
+    assert m.clip_note == note
+    for surface in (False, True):
+        fig = m.figure(surface=surface)
+        (bar,) = [ax for ax in fig.axes if ax.get_label() == "<colorbar>"]
+        assert bar.get_ylabel() == f"condition number [1]\n{note}"
+        assert bar.get_ylim()[1] == pytest.approx(top, rel=1e-9)
+        assert note in fig.axes[0].get_title()
+    plain = configuration_map(r3, "manipulability", ["joint2", "joint3"], grid=9, task="vx,vy")
+    assert plain.clip is None and plain.clip_note is None
+    fig = plain.figure()
+    assert "clipped" not in fig.axes[0].get_title() + fig.axes[1].get_ylabel()
+
+
+def test_npz_holds_the_units_and_words(r3, tmp_path):
+    """The joints' units from the URDF's joint types (one prismatic), the values' unit by hand:
+    a relative index is a ratio [1]; the planar 3R's free-swinging index is w of two columns
+    of J H^-1, J [m] over H [kg m^2]: [kg^-2 m^-2]."""
+    from _robots import random_arm_urdf
+
+    arm = Arm.from_urdf(random_arm_urdf(4, seed=2, prismatic=(1,)), tip="tool")
+    urdf_types = re.findall(r'<joint name="j\d" type="(\w+)"', random_arm_urdf(4, 2, (1,)))
+    assert urdf_types == ["revolute", "prismatic", "revolute", "revolute"]
+    j0, j1, j3 = arm.joint_names[0], arm.joint_names[1], arm.joint_names[3]
+    m = configuration_map(arm, f"relative:{j3}", [j1, j0], grid=3, task="position")
+    m.save_npz(tmp_path / "m.npz")
+    with np.load(tmp_path / "m.npz") as z:
+        assert str(z["x_unit"]) == "m" and str(z["y_unit"]) == "rad"
+        assert list(z["q_fixed_unit"]) == ["rad", "m", "rad", "rad"]
+        assert str(z["values_unit"]) == "1"
+        assert str(z["label"]) == f"relative manipulability, {j3}"
+    m = configuration_map(r3, "dynamic_free:joint3", ["joint2", "joint3"], grid=3, task="vx,vy")
+    m.save_npz(tmp_path / "r.npz")
+    with np.load(tmp_path / "r.npz") as z:
+        assert str(z["values_unit"]) == "kg^-2 m^-2"
+        assert str(z["label"]) == "dynamic index, free-swinging, joint3"
+        assert [str(z[k]) for k in ("x_unit", "y_unit")] == ["rad", "rad"]
