@@ -9,6 +9,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from _robots import planar_3r_closed_form
 from cli_helpers import PLANAR_AT_TOOL, run, write_planar_3r
 
 
@@ -210,24 +211,15 @@ def test_map_says_when_it_is_identically_zero(tmp_path, capsys):
 
 def test_map_says_where_the_plot_is_clipped(urdf, tmp_path, capsys):
     """The 95th percentile and the maximum of the condition number computed from the planar
-    3R's closed-form Jacobian (6.10) by numpy's SVD are the numbers the text states."""
+    3R's Jacobian by hand (tests/_robots.py) and numpy's SVD are the numbers the text states."""
     png, npz = tmp_path / "c.png", tmp_path / "c.npz"
     args = ("map", urdf, *BASE, "--grid", "31", "--index", "condition_number")
     code, out, err = run(capsys, *args, "--png", png, "--npz", npz)
     assert code == 0, err
     with np.load(npz) as z:
         T2, T3 = np.meshgrid(z["x"], z["y"])
-    a1, a12 = T2 * 0, T2  # theta1 = 0
-    a123 = T2 + T3
-    J = np.stack(
-        [
-            np.stack([-np.sin(a1) - np.sin(a12) - np.sin(a123), -np.sin(a12) - np.sin(a123),
-                      -np.sin(a123)], axis=-1),
-            np.stack([np.cos(a1) + np.cos(a12) + np.cos(a123), np.cos(a12) + np.cos(a123),
-                      np.cos(a123)], axis=-1),
-        ],
-        axis=-2,
-    )  # fmt: skip
+    pairs = zip(T2.flat, T3.flat, strict=True)
+    J = np.array([planar_3r_closed_form(np.array([0.0, a, b]))[1] for a, b in pairs])
     s = np.linalg.svd(J, compute_uv=False)
     ok = s[..., 1] > 1e-9 * s[..., 0]
     cond = s[..., 0][ok] / s[..., 1][ok]

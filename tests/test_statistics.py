@@ -161,6 +161,13 @@ def test_fractions_from_the_dissertations_facts(r3):
     assert st.fraction_singular == pytest.approx(1 / 5)
     assert st.fraction_intolerant[1] == pytest.approx(1 / 4)
     assert st.fraction_free_intolerant[1] == pytest.approx(2 / 4)
+    # the breakdown per joint: all from joint 3, locked at the first, free at the 2nd and 4th
+    assert st.intolerant_by_set == {1: {("joint1",): 0.0, ("joint2",): 0.0, ("joint3",): 0.25}}
+    assert st.free_intolerant_by_set == {1: {("joint1",): 0, ("joint2",): 0, ("joint3",): 0.5}}
+    assert str(st).splitlines()[2:4] == [
+        "some 1-joint locked failure fault-intolerant: 25 % (joint3: 25 %, others 0 %)",
+        "some 1-joint free-swinging failure fault-intolerant: 50 % (joint3: 50 %, others 0 %)",
+    ]
     wr = st.indices["worst_relative:1"]
     assert wr.count == 4  # undefined at the singular configuration
     assert wr.min == 0.0
@@ -293,3 +300,56 @@ def test_more_than_max_configurations_is_refused(r3):
     with pytest.raises(LimitError, match="MAX_CONFIGURATIONS"):
         sample_statistics(r3, MAX_CONFIGURATIONS + 1, task="vx,vy")
     assert time.perf_counter() - t0 < 2
+
+
+def test_panda_intolerant_shares_per_joint_against_one_analysis_per_configuration():
+    """The Panda's free-swinging joint 7 (its axis through the tool point) is intolerant at
+    every configuration: the share over all failures is 100 %, and the breakdown says it is
+    joint 7's. Counted again with ftpin.analyze per configuration, failure by failure."""
+    arm = ftpin.Arm.from_example("panda")
+    Q = arm.sample(40, seed=11)
+    st = statistics_of(arm, Q, failures=2, chunk=16, progress=False)
+    sets = {1: [(j,) for j in arm.joint_names]}
+    sets[2] = [(a, b) for i, a in enumerate(arm.joint_names) for b in arm.joint_names[i + 1 :]]
+    counts: dict[tuple[bool, tuple[str, ...]], int] = {}
+    any_free = np.zeros((len(Q), 3), dtype=bool)
+    any_locked = np.zeros((len(Q), 3), dtype=bool)
+    nonsingular = 0
+    for k, q in enumerate(Q):
+        rep = ftpin.analyze(arm, q, failures=2)
+        if rep.singular:
+            continue
+        nonsingular += 1
+        for f, group in sets.items():
+            for s in group:
+                for free in (False, True):
+                    fr = rep.failure(free=s) if free else rep.failure(locked=s)
+                    if fr.fault_intolerant:
+                        counts[free, s] = counts.get((free, s), 0) + 1
+                        (any_free if free else any_locked)[k, f] = True
+    assert nonsingular == len(Q)
+    for f, group in sets.items():
+        for s in group:
+            assert st.intolerant_by_set[f][s] == counts.get((False, s), 0) / nonsingular
+            assert st.free_intolerant_by_set[f][s] == counts.get((True, s), 0) / nonsingular
+        assert st.fraction_free_intolerant[f] == np.mean(any_free[:, f])
+        assert st.fraction_intolerant[f] == np.mean(any_locked[:, f])
+    assert st.free_intolerant_by_set[1][("panda_joint7",)] == 1.0
+    assert st.fraction_free_intolerant[1] == 1.0
+    d = st.to_dict()
+    assert d["free_intolerant_by_set"]["1"]["panda_joint7"] == 1.0
+    assert len(d["intolerant_by_set"]["2"]) == 21 and json.dumps(d, allow_nan=False)
+    text = str(st).splitlines()
+    assert [counts.get((True, (j,)), 0) for j in arm.joint_names] == [0] * 6 + [40]
+    assert (
+        "some 1-joint free-swinging failure fault-intolerant: 100 % (panda_joint7: 100 %, "
+        "others 0 %)"
+    ) in text
+    # 5 working joints cannot span 6 task directions: every pair is intolerant, both ways
+    assert all(counts[free, s] == 40 for s in sets[2] for free in (False, True))
+    for kind in ("locked", "free-swinging"):
+        assert f"some 2-joint {kind} failure fault-intolerant: 100 % (each of the 21 sets)" in text
+    sketched = sample_statistics(arm, 40, seed=11, failures=1, chunk=7, exact_quantiles=False)
+    exact = sample_statistics(arm, 40, seed=11, failures=1, chunk=40)
+    assert sketched.free_intolerant_by_set == exact.free_intolerant_by_set  # merged by chunk
+    assert sketched.intolerant_by_set == exact.intolerant_by_set

@@ -309,14 +309,15 @@ class SampleStatistics:
             f"singular configurations: {100 * self.fraction_singular:.3g} %",
         ]
         for f, fr in self.fraction_intolerant.items():
-            line = f"some {f}-joint locked failure fault-intolerant: " + _share(
-                fr, self.intolerant_by_set.get(f, {})
-            )
+            shares = [("locked", fr, self.intolerant_by_set)]
             if self.fraction_free_intolerant is not None:
-                line += "   free-swinging: " + _share(
-                    self.fraction_free_intolerant[f], self.free_intolerant_by_set.get(f, {})
+                shares.append(
+                    ("free-swinging", self.fraction_free_intolerant[f], self.free_intolerant_by_set)
                 )
-            lines.append(line)
+            lines += [
+                f"some {f}-joint {kind} failure fault-intolerant: {_share(v, by.get(f, {}))}"
+                for kind, v, by in shares
+            ]
         qs = next(iter(self.indices.values())).quantiles if self.indices else {}
         head = (
             f"{'index':<26} {'min':>10} "
@@ -364,6 +365,8 @@ def _share(total: float, by_set: Mapping[tuple[str, ...], float]) -> str:
     text = f"{100 * total:.3g} %"
     if not total > 0 or not by_set:
         return text
+    if len(set(by_set.values())) == 1:
+        return f"{text} (each of the {len(by_set)} sets)"
     ranked = sorted(by_set.items(), key=lambda kv: -kv[1])
     shown = [kv for kv in ranked[:_SHOWN_SETS] if kv[1] > 0]
     rest = [v for _, v in ranked[len(shown) :]]
