@@ -345,3 +345,26 @@ def test_a_bad_hist_index_is_refused_before_the_run(urdf, tmp_path, capsys, monk
         "--histogram", hist, "--hist-index", "min_dynamic_free:1", "--json",
     )  # fmt: skip
     assert code == 0 and json.loads(out)["seed"] == 0 and hist.is_file(), err
+
+
+def test_samples_text_and_json_break_the_shares_down_per_joint(capsys):
+    """The Panda's free-swinging share, 100 %, is joint 7's (its axis passes through the tool
+    point): the text and the JSON name it, with the numbers of the API's run of the same seed
+    (tests/test_statistics.py counts them again configuration by configuration)."""
+    argv = ("analyze", "panda", "--samples", "30", "--seed", "4", "--no-progress")
+    code, out, err = run(capsys, *argv)
+    assert code == 0, err
+    code, js, err = run(capsys, *argv, "--json")
+    assert code == 0, err
+    d = json.loads(js)
+    st = ftpin.sample_statistics(ftpin.Arm.from_example("panda"), 30, seed=4, progress=False)
+    by_set = st.free_intolerant_by_set[1]
+    assert d["free_intolerant_by_set"]["1"] == {"+".join(s): v for s, v in by_set.items()}
+    assert d["intolerant_by_set"]["1"] == {
+        "+".join(s): v for s, v in st.intolerant_by_set[1].items()
+    }
+    assert d["free_intolerant_by_set"]["1"]["panda_joint7"] == 1.0
+    line = next(ln for ln in out.splitlines() if "1-joint free-swinging" in ln)
+    assert line.startswith(
+        "some 1-joint free-swinging failure fault-intolerant: 100 % (panda_joint7: 100 %, "
+    )
