@@ -348,7 +348,10 @@ def test_panda_intolerant_shares_per_joint_against_one_analysis_per_configuratio
     # 5 working joints cannot span 6 task directions: every pair is intolerant, both ways
     assert all(counts[free, s] == 40 for s in sets[2] for free in (False, True))
     for kind in ("locked", "free-swinging"):
-        assert f"some 2-joint {kind} failure fault-intolerant: 100 % (each of the 21 sets)" in text
+        assert (
+            f"some 2-joint {kind} failure fault-intolerant: 100 % (each of the 21 sets: 100 %)"
+            in text
+        )
     sketched = sample_statistics(arm, 40, seed=11, failures=1, chunk=7, exact_quantiles=False)
     exact = sample_statistics(arm, 40, seed=11, failures=1, chunk=40)
     assert sketched.free_intolerant_by_set == exact.free_intolerant_by_set  # merged by chunk

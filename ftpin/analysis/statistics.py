@@ -366,7 +366,7 @@ def _share(total: float, by_set: Mapping[tuple[str, ...], float]) -> str:
     if not total > 0 or not by_set:
         return text
     if len(set(by_set.values())) == 1:
-        return f"{text} (each of the {len(by_set)} sets)"
+        return f"{text} (each of the {len(by_set)} sets: {100 * next(iter(by_set.values())):.3g} %)"
     ranked = sorted(by_set.items(), key=lambda kv: -kv[1])
     shown = [kv for kv in ranked[:_SHOWN_SETS] if kv[1] > 0]
     rest = [v for _, v in ranked[len(shown) :]]
