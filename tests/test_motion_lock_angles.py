@@ -171,3 +171,31 @@ def test_cli_table_json_png_workspace_file_and_one_line_errors(capsys, tmp_path)
         capsys, "workspace", "optimize", "planar3r", "--safe-lock-angles", "0:1,0:1"
     )
     assert code == 2 and "takes no optimize" in err and err.count("\n") == 1
+
+
+def test_prismatic_lock_values_are_shown_in_metres_where_the_closed_form_puts_them(tmp_path):
+    """A slider (0..1 m along x) carrying a unit 2R: locked at s, the 2R reaches the disc of
+    radius 2 about (s, 0), so the points are all reachable exactly for s > 2.4 - sqrt(4 - 0.3^2)."""
+    import matplotlib.image
+
+    urdf = planar_3r_urdf().replace('type="revolute"', 'type="continuous"')
+    urdf = urdf.replace(
+        '<joint name="joint1" type="continuous"><parent link="base_link"/><child link="link1"/>'
+        '<origin xyz="0.0 0 0"/><axis xyz="0 0 1"/>'
+        '<limit lower="-3.141592653589793" upper="3.141592653589793"',
+        '<joint name="joint1" type="prismatic"><parent link="base_link"/><child link="link1"/>'
+        '<origin xyz="0.0 0 0"/><axis xyz="1 0 0"/><limit lower="0" upper="1"',
+    ).replace(
+        '<origin xyz="1.0 0 0"/><axis xyz="0 0 1"/>', '<origin xyz="0 0 0"/><axis xyz="0 0 1"/>', 1
+    )
+    arm = ftpin.Arm.from_urdf(urdf, tip="tool")
+    assert arm.joint_types[0] == "prismatic"
+    res = safe_lock_angles(arm, [[2.2, 0.0, 0.0], [2.4, 0.3, 0.0]], task="vx,vy")
+    (first, last), *rest = res.intervals(0)
+    s = res.angles[0][:, 0]
+    assert not rest and last == pytest.approx(1.0)
+    assert 2.4 - math.sqrt(4 - 0.09) <= first <= 2.4 - math.sqrt(4 - 0.09) + (s[1] - s[0]) + 1e-9
+    line = next(x for x in res.summary().splitlines() if x.strip().startswith("joint1:"))
+    assert f"{first:.4g}:{last:.4g} m" in line, line  # metres, not degrees of a length
+    res.plot(tmp_path / "locks.png")
+    assert matplotlib.image.imread(tmp_path / "locks.png").ndim == 3

@@ -101,6 +101,8 @@ class SafeLockAngles:
         status: Per set, ``(L,)``: 0 safe, 1 unsafe, 2 undecided.
         configurations: Per set, ``(L, N, n)`` the configuration that reaches each point
             (the set at its lock angle), NaN where none was found [rad | m].
+        prismatic: The prismatic joints among the sets' joints (their lock values are shown
+            in [m], the revolute ones' in [deg]).
     """
 
     robot: str
@@ -113,6 +115,15 @@ class SafeLockAngles:
     reach: tuple[NDArray[np.int8], ...]
     status: tuple[NDArray[np.int8], ...]
     configurations: tuple[FloatArray, ...]
+    prismatic: frozenset[str] = frozenset()
+
+    def _shown(self, joint: str, value: FloatArray | float) -> FloatArray:
+        """A lock value as shown: [deg] for a revolute joint, [m] for a prismatic one."""
+        v = np.asarray(value, dtype=float)
+        return v if joint in self.prismatic else np.degrees(v)
+
+    def _unit(self, joint: str) -> str:
+        return "m" if joint in self.prismatic else "deg"
 
     def share(self, i: int) -> FloatArray:
         """Share of the points reached at each lock angle of set ``i``, ``(L,)``."""
@@ -159,7 +170,8 @@ class SafeLockAngles:
         }
 
     def summary(self) -> str:
-        """A table: per joint the safe lock angles [deg], then the pairs' counts."""
+        """A table: per joint the safe lock angles [deg] (prismatic: [m]), then the pairs'
+        counts."""
         lines = [
             f"{self.robot}: safe lock angles for {self.points.shape[0]} task points "
             f"({self.task.name}), f = {self.failures}"
@@ -168,10 +180,13 @@ class SafeLockAngles:
             c = [int(np.sum(self.status[i] == k)) for k in range(3)]
             counts = f"{c[0]} safe, {c[1]} unsafe, {c[2]} undecided of {len(self.status[i])}"
             if len(F) == 1:
+                fmt = ".4g" if F[0] in self.prismatic else ".1f"
                 runs = ", ".join(
-                    f"{math.degrees(a):.1f}:{math.degrees(b):.1f}" for a, b in self.intervals(i)
+                    f"{self._shown(F[0], a):{fmt}}:{self._shown(F[0], b):{fmt}}"
+                    for a, b in self.intervals(i)
                 )
-                lines.append(f"  {F[0]}: safe {runs or 'nowhere'} deg ({counts})")
+                unit = self._unit(F[0])
+                lines.append(f"  {F[0]}: safe {runs or 'nowhere'} {unit} ({counts})")
             else:
                 lines.append(f"  {'+'.join(F)}: {counts} angle pairs")
         return "\n".join(lines)
@@ -180,15 +195,14 @@ class SafeLockAngles:
         """PNG: per joint, the share of points reached against the lock angle, the safe
         angles shaded; per pair, a map of the safe angle pairs."""
         check_writable(path, force=force)
-        import matplotlib
-
-        matplotlib.use("Agg")
-        import matplotlib.pyplot as plt
+        from matplotlib.figure import Figure  # not pyplot: the caller's backend stays
 
         idx = list(range(len(self.failure_sets)))
-        fig, axes = plt.subplots(len(idx), 1, figsize=(7.0, 2.2 * len(idx)), squeeze=False)
+        fig = Figure(figsize=(7.0, 2.2 * len(idx)))
+        axes = fig.subplots(len(idx), 1, squeeze=False)
         for ax, i in zip(axes[:, 0], idx, strict=True):
-            F, a = self.failure_sets[i], np.degrees(self.angles[i])
+            F = self.failure_sets[i]
+            a = np.stack([self._shown(j, self.angles[i][:, c]) for c, j in enumerate(F)], 1)
             if len(F) == 1:
                 ax.plot(a[:, 0], 100 * self.share(i), color="k", lw=1)
                 ax.fill_between(
@@ -201,7 +215,7 @@ class SafeLockAngles:
                     step="mid",
                     label="safe",
                 )
-                ax.set_xlabel(f"lock angle of {F[0]} [deg]")
+                ax.set_xlabel(f"lock value of {F[0]} [{self._unit(F[0])}]")
                 ax.set_ylabel("points reached [%]")
                 ax.set_ylim(0, 105)
                 ax.legend(loc="lower right")
@@ -213,14 +227,13 @@ class SafeLockAngles:
                     s=8,
                     marker="s",
                 )
-                ax.set_xlabel(f"lock angle of {F[0]} [deg]")
-                ax.set_ylabel(f"{F[1]} [deg]")
+                ax.set_xlabel(f"lock value of {F[0]} [{self._unit(F[0])}]")
+                ax.set_ylabel(f"lock value of {F[1]} [{self._unit(F[1])}]")
                 ax.set_title("green safe, red unsafe, grey undecided", fontsize=8)
         fig.suptitle(f"{self.robot}: lock angles that keep every task point reachable")
         fig.tight_layout()
         buf = io.BytesIO()
         fig.savefig(buf, format="png", dpi=100)
-        plt.close(fig)
         write_bytes_atomic(path, buf.getvalue(), force=force)
 
 
@@ -436,4 +449,7 @@ def safe_lock_angles(
         tuple(reach),
         tuple(status),
         tuple(found),
+        frozenset(
+            n for n, t in zip(arm.joint_names, arm.joint_types, strict=True) if t == "prismatic"
+        ),
     )

@@ -203,15 +203,13 @@ class TrajectoryCheck:
         """PNG heat map: failure sets x instants, three colours, the instants placed at the
         tool path's progress."""
         check_writable(path, force=force)
-        import matplotlib
-
-        matplotlib.use("Agg")
-        import matplotlib.pyplot as plt
         from matplotlib.colors import ListedColormap
+        from matplotlib.figure import Figure  # not pyplot: the caller's backend stays
         from matplotlib.patches import Patch
 
         colours = ("#2ca02c", "#d62728", "#bbbbbb")
-        fig, ax = plt.subplots(figsize=(8.0, 1.2 + 0.3 * len(self.failure_sets)))
+        fig = Figure(figsize=(8.0, 1.2 + 0.3 * len(self.failure_sets)))
+        ax = fig.subplots()
         edges = _edges(100 * self.progress)
         ax.pcolormesh(
             edges,
@@ -234,7 +232,6 @@ class TrajectoryCheck:
         )
         buf = io.BytesIO()
         fig.savefig(buf, format="png", dpi=110, bbox_inches="tight")
-        plt.close(fig)
         write_bytes_atomic(path, buf.getvalue(), force=force)
 
 
