@@ -180,6 +180,7 @@ def test_map_of_holding_margin_and_torque_is_the_closed_form(capsys, tmp_path: P
         for j, x in enumerate(cmap.x):
             want = planar_holding((Q3[0], x, y))[1]
             assert cmap.values[i, j] == pytest.approx(want, rel=1e-12, abs=1e-12)
+    assert cmap.unit == "N m" and d["values_unit"] == "1"
     # gravity along the joint axes: nothing to hold, the margin is 1 everywhere
     flat = ftpin.configuration_map(arm, "holding_margin", ["joint2", "joint3"], grid=3, q=Q3)
     np.testing.assert_allclose(flat.values, 1.0, atol=1e-12)
@@ -198,6 +199,7 @@ def test_map_of_arrest_margin_is_the_torque_box_brute_force(tmp_path: Path) -> N
             acc = [np.linalg.solve(H, np.array([a, b, 0.0]) - planar_holding(tuple(q)))[2]
                    for a, b in product((-100.0, 100.0), repeat=2)]  # fmt: skip
             assert cmap.values[i, j] == pytest.approx(min(-min(acc), max(acc)), rel=1e-10)
+    assert cmap.unit == "rad/s^2"
 
 
 def test_map_physics_refusals(capsys, tmp_path: Path) -> None:

@@ -57,6 +57,7 @@ from ftpin.analysis.request import (
     check_chunk,
     limit_scales,
 )
+from ftpin.analysis.units import MIXED, IndexUnits, index_words, labelled
 from ftpin.arm import Arm
 from ftpin.errors import ConfigurationError, FtpinError
 from ftpin.execution import resolve_execution
@@ -119,32 +120,15 @@ _NAMED = (
     "relative_dynamic_locked_published",
     "relative_dynamic_free",
 )
-_PHYSICS = ("holding_margin", "holding_torque", "arrest_margin")  # under gravity, §9
-
-_LABELS = {
-    "manipulability": "manipulability w",
-    "min_singular_value": "minimum singular value",
-    "condition_number": "condition number",
-    "dynamic_manipulability": "dynamic manipulability d",
-    "min_relative": "minimum relative manipulability",
-    "worst_relative": "minimum relative manipulability",
-    "min_reduced": "minimum reduced manipulability",
-    "min_dynamic_locked": "minimum locked dynamic index",
-    "min_dynamic_free": "minimum free-swinging dynamic index",
-    "relative": "relative manipulability",
-    "reduced": "reduced manipulability",
-    "dynamic_locked": "dynamic index, locked",
-    "dynamic_locked_published": "dynamic index, locked (the dissertation's formula)",
-    "dynamic_free": "dynamic index, free-swinging",
-    "relative_dynamic_locked": "relative dynamic index, locked",
-    "relative_dynamic_locked_published": (
-        "relative dynamic index, locked (the dissertation's formula)"
-    ),
-    "relative_dynamic_free": "relative dynamic index, free-swinging",
+_PHYSICS = {  # under gravity (docs/theory.md §9): their words
     "holding_margin": "holding margin under gravity",
     "holding_torque": "holding torque under gravity",
     "arrest_margin": "arrest margin under gravity",
 }
+
+CLIP_QUANTILE = 0.95
+"""A condition-number map's colour scale stops at this quantile of its finite values (cond -> inf
+near singularities); the plot says so (:attr:`ConfigurationMap.clip_note`)."""
 
 
 def _unknown_index(name: str) -> FtpinError:
@@ -164,7 +148,7 @@ class MapIndex:
         joints: Column indices of the named failure set (``relative:J`` kinds), else ``()``.
         f: Failure-set size of the ``min_*`` kinds, else ``len(joints)``.
         dynamic: Whether it needs the inertia matrix.
-        label: Human-readable label for plots.
+        label: Its words (:func:`ftpin.analysis.units.index_words`), for plots.
     """
 
     name: str
@@ -203,6 +187,16 @@ class MapIndex:
                 return np.where(d > 0, v[:, 0] / np.where(d > 0, d, 1.0), np.nan)
         return np.asarray(v[:, 0], dtype=float)
 
+    def physics_unit(self, arm: Arm) -> str:
+        """The unit of a physics index: ``"1"`` (margin), ``"N m"``/``"N"`` (torque),
+        ``"rad/s^2"``/``"m/s^2"`` (arrest margin; ``"mixed"`` over both joint types)."""
+        if self.kind == "holding_margin":
+            return "1"
+        prismatic = {arm.joint_types[j] == "prismatic" for j in self.joints}
+        if self.kind == "holding_torque":
+            return "N" if prismatic == {True} else "N m"
+        return MIXED if len(prismatic) > 1 else "m/s^2" if prismatic == {True} else "rad/s^2"
+
     def physics(self, arm: Arm, Q: FloatArray, gravity: FloatArray) -> FloatArray:
         """A physics index (``holding_margin``, ``holding_torque``, ``arrest_margin``) at the
         configurations ``Q`` ``(N, n)`` under ``gravity`` [m/s²], ``(N,)``."""
@@ -231,7 +225,7 @@ def parse_map_index(name: str, arm: Arm) -> MapIndex:
     if base in _PLAIN:
         if colon:
             raise FtpinError(f"index {base!r} takes no ':' argument; got {name!r}")
-        return MapIndex(text, base, (), 0, base == "dynamic_manipulability", _LABELS[base])
+        return MapIndex(text, base, (), 0, base == "dynamic_manipulability", index_words(base))
     if base in _WORST:
         f = 1
         if colon:  # 'min_relative:' with nothing after the ':' is not min_relative:1
@@ -247,12 +241,12 @@ def parse_map_index(name: str, arm: Arm) -> MapIndex:
                 f"index {name!r}: the number of failures must be in "
                 f"1..{arm.n - 1} for an arm of {arm.n} joints"
             )
-        label = f"{_LABELS[base]}, {f} failure{'s' if f > 1 else ''}"
+        label = index_words(f"{base}:{f}")
         return MapIndex(text, base, (), f, base.startswith("min_dynamic"), label)
     if base == "holding_margin" and not arg.strip():
         if colon:
             raise FtpinError(f"index {name!r}: name the locked joint(s) after ':', or drop it")
-        return MapIndex(text, base, (), 0, True, _LABELS[base])
+        return MapIndex(text, base, (), 0, True, _PHYSICS[base])
     if base in _NAMED or base in _PHYSICS:
         if not arg.strip():
             raise FtpinError(
@@ -265,7 +259,10 @@ def parse_map_index(name: str, arm: Arm) -> MapIndex:
             raise FtpinError(f"index {name!r} fails all {arm.n} joints; at least one must work")
         if base == "holding_torque" and len(cols) != 1:
             raise FtpinError(f"index {name!r} names one joint; got {len(cols)}")
-        label = f"{_LABELS[base]}, {'+'.join(names)}"
+        if base in _PHYSICS:
+            label = f"{_PHYSICS[base]}, {'+'.join(names)}"
+        else:
+            label = index_words(f"{base}:{'+'.join(names)}")
         dynamic = "dynamic" in base or base in _PHYSICS
         return MapIndex(text, base, tuple(sorted(cols)), len(cols), dynamic, label)
     raise _unknown_index(name)
@@ -277,7 +274,8 @@ class ConfigurationMap:
 
     Attributes:
         robot, task: The arm and task.
-        index: The index name; ``label`` its readable form.
+        index: The index name; ``label`` its words, ``unit`` the unit of its values
+            (:mod:`ftpin.analysis.units`).
         joints: Names of the two grid joints (x, then y).
         columns: Their column indices.
         x, y: Grid values of the two joints [rad | m], shapes ``(gx,)`` and ``(gy,)``.
@@ -285,6 +283,8 @@ class ConfigurationMap:
             ``nan`` where undefined (e.g. relative indices at singular configurations).
         q_fixed: The configuration of the other joints (and the grid joints' reference).
         angular: Whether each grid joint is angular (plots use degrees then).
+        q_units: The unit of each joint value, ``"rad"`` or ``"m"`` (of ``x``, ``y`` and
+            ``q_fixed``).
     """
 
     robot: str
@@ -298,6 +298,8 @@ class ConfigurationMap:
     values: FloatArray
     q_fixed: FloatArray
     angular: tuple[bool, bool]
+    unit: str
+    q_units: tuple[str, ...]
 
     def value_at(self, x: float, y: float) -> float:
         """The value at the grid point nearest to ``(x, y)`` [rad | m]."""
@@ -306,8 +308,14 @@ class ConfigurationMap:
         return float(self.values[i, j])
 
     def save_npz(self, path: str | os.PathLike[str], *, force: bool = False) -> None:
-        """Save the raw grid (x, y, values, joints, index, ..., and ``note``: :attr:`degenerate`
-        or ``""``) as ``.npz``, atomically."""
+        """Save the raw grid as ``.npz``, atomically.
+
+        Keys: ``x``, ``y`` (the grid joints' values), ``values`` (``(gy, gx)``, unclipped),
+        ``q_fixed``; ``x_unit``, ``y_unit``, ``values_unit``, ``q_fixed_unit`` (one per joint)
+        their units (``"rad"``, ``"m"``, ``"1"``, ``"kg^-2 m^-2"``, ``"mixed"``); ``label``
+        the index in words; ``index``, ``joints``, ``columns``, ``robot``, ``task``; ``note``
+        (:attr:`degenerate` or ``""``).
+        """
         if os.path.splitext(os.fspath(path))[1].lower() != ".npz":
             raise FtpinError(f"raw-grid file {os.fspath(path)!r} must end in .npz")
         check_writable(path, force=force)
@@ -324,6 +332,11 @@ class ConfigurationMap:
             robot=np.array(self.robot),
             task=np.array(self.task),
             note=np.array(self.degenerate or ""),
+            label=np.array(self.label),
+            values_unit=np.array(self.unit),
+            x_unit=np.array(self.q_units[self.columns[0]]),
+            y_unit=np.array(self.q_units[self.columns[1]]),
+            q_fixed_unit=np.array(self.q_units),
         )
         write_bytes_atomic(path, buf.getvalue(), force=force)
 
@@ -348,13 +361,36 @@ class ConfigurationMap:
             return f"{self.label} is identically 0 on this grid{where}"
         return f"{self.label} is constant ({hi:.6g}) on this grid{where}"
 
+    @property
+    def clip(self) -> float | None:
+        """The top of the plots' colour scale when values above it are drawn at it, else
+        ``None``: a condition-number map's :data:`CLIP_QUANTILE` quantile (cond -> inf near
+        singularities), when its largest finite value is above it. The raw grid is unclipped."""
+        finite = self.values[np.isfinite(self.values)]
+        if not self.index.startswith("condition_number") or not finite.size:
+            return None
+        top = float(np.quantile(finite, CLIP_QUANTILE))
+        return top if float(finite.max()) > top else None
+
+    @property
+    def clip_note(self) -> str | None:
+        """What :attr:`clip` does, in words (on the plot and in ``ftpin map``'s text), or
+        ``None``."""
+        top = self.clip
+        if top is None:
+            return None
+        high = float(np.max(self.values[np.isfinite(self.values)]))
+        pct = f"{100 * CLIP_QUANTILE:g}th percentile"
+        return f"colour scale clipped at {top:.4g}, the {pct}; max {high:.4g}"
+
     def figure(self, *, surface: bool = False) -> Any:
         """A matplotlib figure (contour plot, or a 3-D mesh with ``surface=True``), with a
         colorbar.
 
-        Angular joints are shown in degrees. Undefined values (nan) are left blank; a
-        condition-number map is drawn with values above its 95th percentile clipped to it,
-        since cond -> inf near singularities (the raw grid keeps them). A map without
+        Angular joints are shown in degrees; the colour bar names the index with its unit.
+        Undefined values (nan) are left blank; a condition-number map is drawn with values
+        above its 95th percentile at it (:attr:`clip`), since cond -> inf near singularities,
+        and says so on its colour bar and title (the raw grid keeps them). A map without
         variation (:attr:`degenerate`) says so in a text on the figure.
 
         The figure is a plain :class:`matplotlib.figure.Figure`, not managed by pyplot: the
@@ -370,9 +406,9 @@ class ConfigurationMap:
         X, Y = np.meshgrid(xs, ys)
         V = np.where(np.isfinite(self.values), self.values, np.nan)
         finite = V[np.isfinite(V)]
-        if finite.size and self.index.startswith("condition_number"):
-            vmax = float(np.quantile(finite, 0.95))  # cond -> inf near singularities
-            V = np.where(V > vmax, vmax, V)
+        top, clipped = self.clip, self.clip_note
+        if top is not None:
+            V = np.where(V > top, top, V)
         xl = f"{self.joints[0]} [{'deg' if self.angular[0] else 'm'}]"
         yl = f"{self.joints[1]} [{'deg' if self.angular[1] else 'm'}]"
         lo, hi = (float(np.nanmin(V)), float(np.nanmax(V))) if finite.size else (0.0, 1.0)
@@ -411,7 +447,7 @@ class ConfigurationMap:
         fig.colorbar(
             ScalarMappable(norm=norm, cmap="viridis"),
             ax=ax,
-            label=self.label,
+            label=labelled(self.label, self.unit) + (f"\n{clipped}" if clipped else ""),
             shrink=0.7 if surface else 1.0,
             pad=0.1 if surface else 0.05,
         )
@@ -429,7 +465,8 @@ class ConfigurationMap:
             )
         ax.set_xlabel(xl)
         ax.set_ylabel(yl)
-        ax.set_title(f"{self.robot}: {self.label}\n(task {self.task})", fontsize=10)
+        how = f"task {self.task}" + (f"; {clipped}" if clipped else "")
+        ax.set_title(f"{self.robot}: {self.label}\n({how})", fontsize=10)
         return fig
 
     def plot(
@@ -615,6 +652,7 @@ def configuration_map(
             )
     out = np.concatenate(parts)
     angular = tuple(arm.joint_types[c] != "prismatic" for c in (cx, cy))
+    units = IndexUnits.of(t.rows, arm.joint_types, req.weighted)
     return ConfigurationMap(
         robot=arm.name,
         task=t.name,
@@ -627,6 +665,8 @@ def configuration_map(
         values=out.reshape(gy, gx),
         q_fixed=q0,
         angular=(bool(angular[0]), bool(angular[1])),
+        unit=spec.physics_unit(arm) if physics else units.of_index(spec.kind),
+        q_units=units.q,
     )
 
 

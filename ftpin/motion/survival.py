@@ -203,15 +203,13 @@ class TrajectoryCheck:
         """PNG heat map: failure sets x instants, three colours, the instants placed at the
         tool path's progress."""
         check_writable(path, force=force)
-        import matplotlib
-
-        matplotlib.use("Agg")
-        import matplotlib.pyplot as plt
         from matplotlib.colors import ListedColormap
+        from matplotlib.figure import Figure  # not pyplot: the caller's backend stays
         from matplotlib.patches import Patch
 
         colours = ("#2ca02c", "#d62728", "#bbbbbb")
-        fig, ax = plt.subplots(figsize=(8.0, 1.2 + 0.3 * len(self.failure_sets)))
+        fig = Figure(figsize=(8.0, 1.2 + 0.3 * len(self.failure_sets)))
+        ax = fig.subplots()
         edges = _edges(100 * self.progress)
         ax.pcolormesh(
             edges,
@@ -224,6 +222,7 @@ class TrajectoryCheck:
         ax.set_yticks(np.arange(len(self.failure_sets)) + 0.5)
         ax.set_yticklabels([self.key(s) for s in self.failure_sets])
         ax.set_xlabel("tool path progress at the instant of the failure [%]")
+        ax.set_ylabel("locked joint(s)")
         ax.set_title(f"{self.robot}: is the rest of the path reachable after the lock?")
         ax.legend(
             handles=[Patch(color=c, label=s) for c, s in zip(colours, STATUSES, strict=True)],
@@ -233,7 +232,6 @@ class TrajectoryCheck:
         )
         buf = io.BytesIO()
         fig.savefig(buf, format="png", dpi=110, bbox_inches="tight")
-        plt.close(fig)
         write_bytes_atomic(path, buf.getvalue(), force=force)
 
 
