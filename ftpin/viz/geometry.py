@@ -13,6 +13,7 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from ftpin.dh import trans_x, trans_z
 from ftpin.errors import FtpinError
 
 __all__ = [
@@ -128,6 +129,32 @@ def frame_from_z(axis: ArrayLike, origin: ArrayLike = (0.0, 0.0, 0.0)) -> FloatA
     return T
 
 
+def _circle(radius: float, z: float, segments: int) -> FloatArray:
+    """``segments`` points of the circle of ``radius`` around +Z at height ``z``, ``(k, 3)``."""
+    t = np.linspace(0.0, 2 * np.pi, segments, endpoint=False)
+    return np.stack([radius * np.cos(t), radius * np.sin(t), np.full_like(t, z)], axis=1)
+
+
+def _fan(centre: ArrayLike, ring: FloatArray, *, flip: bool = False) -> TriMesh:
+    """Triangles from ``centre`` to every edge of the closed polygon ``ring`` ``(k, 3)``,
+    counter-clockwise about +Z (clockwise with ``flip``)."""
+    idx = np.arange(len(ring))
+    f = np.stack([np.zeros_like(idx), 1 + idx, 1 + (idx + 1) % len(ring)], axis=1)
+    return TriMesh(np.vstack([centre, ring]), (f[:, [0, 2, 1]] if flip else f).astype(np.intp))
+
+
+def _quads(
+    rows: int, cols: int, closed: bool, order: tuple[int, ...] = (0, 1, 2, 0, 2, 3)
+) -> NDArray[np.intp]:
+    """Two triangles per cell of a ``rows x cols`` vertex grid stored row by row, its columns
+    closed (and its rows too if ``closed``): the cell's corners (i, j), (i+1, j), (i+1, j+1),
+    (i, j+1) taken in ``order``."""
+    i = np.arange(rows if closed else rows - 1)[:, None]
+    j, i2 = np.arange(cols), (i + 1) % rows
+    corners = [i * cols + j, i2 * cols + j, i2 * cols + (j + 1) % cols, i * cols + (j + 1) % cols]
+    return np.stack([corners[k] for k in order], axis=-1).reshape(-1, 3).astype(np.intp)
+
+
 def torus(
     major: float,
     minor: float,
@@ -150,74 +177,38 @@ def torus(
     U, W = np.meshgrid(u, w, indexing="ij")
     r = major + minor * np.cos(W)
     verts = np.stack([r * np.cos(U), r * np.sin(U), minor * np.sin(W)], axis=-1).reshape(-1, 3)
-    faces = []
-    last = n_u if closed else n_u - 1
-    for i in range(last):
-        i2 = (i + 1) % n_u
-        for j in range(tube_segments):
-            j2 = (j + 1) % tube_segments
-            a, b = i * tube_segments + j, i2 * tube_segments + j
-            c, d = i2 * tube_segments + j2, i * tube_segments + j2
-            faces += [[a, b, c], [a, c, d]]
-    mesh = TriMesh(verts, np.array(faces, dtype=np.intp))
+    mesh = TriMesh(verts, _quads(n_u, tube_segments, closed))
     if closed:
         return mesh
     # cap both ends of the tube with a fan so the arc looks solid
-    caps = []
-    for i, sign in ((0, -1), (n_u - 1, 1)):
-        centre = np.array([[major * np.cos(u[i]), major * np.sin(u[i]), 0.0]])
-        ring = verts[i * tube_segments : (i + 1) * tube_segments]
-        idx = np.arange(tube_segments)
-        f = np.stack([np.zeros_like(idx), 1 + idx, 1 + (idx + 1) % tube_segments], axis=1)
-        if sign < 0:
-            f = f[:, [0, 2, 1]]
-        caps.append(TriMesh(np.vstack([centre, ring]), f.astype(np.intp)))
+    caps = [
+        _fan(
+            [[major * np.cos(u[i]), major * np.sin(u[i]), 0.0]],
+            verts[i * tube_segments : (i + 1) * tube_segments],
+            flip=i == 0,
+        )
+        for i in (0, n_u - 1)
+    ]
     return merge(mesh, *caps)
-
-
-def _disc(radius: float, z: float, segments: int, up: bool) -> TriMesh:
-    t = np.linspace(0.0, 2 * np.pi, segments, endpoint=False)
-    ring = np.stack([radius * np.cos(t), radius * np.sin(t), np.full_like(t, z)], axis=1)
-    verts = np.vstack([[0.0, 0.0, z], ring])
-    idx = np.arange(segments)
-    f = np.stack([np.zeros_like(idx), 1 + idx, 1 + (idx + 1) % segments], axis=1)
-    if not up:
-        f = f[:, [0, 2, 1]]
-    return TriMesh(verts, f.astype(np.intp))
 
 
 def cylinder(radius: float, length: float, *, segments: int = 32, centred: bool = True) -> TriMesh:
     """A closed cylinder along +Z (centred on the origin, or from z = 0 to ``length``)."""
     z0 = -length / 2 if centred else 0.0
     z1 = z0 + length
-    t = np.linspace(0.0, 2 * np.pi, segments, endpoint=False)
-    c, s = radius * np.cos(t), radius * np.sin(t)
-    verts = np.vstack(
-        [np.stack([c, s, np.full_like(t, z0)], 1), np.stack([c, s, np.full_like(t, z1)], 1)]
-    )
-    idx = np.arange(segments)
-    nxt = (idx + 1) % segments
-    side = np.vstack(
-        [
-            np.stack([idx, nxt, segments + nxt], 1),
-            np.stack([idx, segments + nxt, segments + idx], 1),
-        ]
-    )
+    bottom, top = _circle(radius, z0, segments), _circle(radius, z1, segments)
+    side = _quads(2, segments, False, (0, 3, 2, 0, 2, 1))
     return merge(
-        TriMesh(verts, side.astype(np.intp)),
-        _disc(radius, z0, segments, False),
-        _disc(radius, z1, segments, True),
+        TriMesh(np.vstack([bottom, top]), np.vstack([side[0::2], side[1::2]])),
+        _fan([0.0, 0.0, z0], bottom, flip=True),
+        _fan([0.0, 0.0, z1], top),
     )
 
 
 def cone(radius: float, height: float, *, segments: int = 32) -> TriMesh:
     """A solid cone along +Z: base disc at z = 0, apex at z = ``height``."""
-    t = np.linspace(0.0, 2 * np.pi, segments, endpoint=False)
-    ring = np.stack([radius * np.cos(t), radius * np.sin(t), np.zeros_like(t)], axis=1)
-    verts = np.vstack([[0.0, 0.0, height], ring])
-    idx = np.arange(segments)
-    f = np.stack([np.zeros_like(idx), 1 + idx, 1 + (idx + 1) % segments], axis=1)
-    return merge(TriMesh(verts, f.astype(np.intp)), _disc(radius, 0.0, segments, False))
+    ring = _circle(radius, 0.0, segments)
+    return merge(_fan([0.0, 0.0, height], ring), _fan([0.0, 0.0, 0.0], ring, flip=True))
 
 
 def box(lengths: ArrayLike) -> TriMesh:
@@ -246,26 +237,11 @@ def box(lengths: ArrayLike) -> TriMesh:
 def capsule(radius: float, length: float, *, segments: int = 24, rings: int = 8) -> TriMesh:
     """A capsule along +Z: a cylinder of ``length`` capped by hemispheres of ``radius``."""
     parts = [cylinder(radius, length, segments=segments)]
-    for sign in (-1.0, 1.0):
-        phi = np.linspace(0.0, np.pi / 2, rings)
-        t = np.linspace(0.0, 2 * np.pi, segments, endpoint=False)
-        P, Tt = np.meshgrid(phi, t, indexing="ij")
-        v = np.stack(
-            [
-                radius * np.cos(P) * np.cos(Tt),
-                radius * np.cos(P) * np.sin(Tt),
-                sign * (length / 2 + radius * np.sin(P)),
-            ],
-            -1,
-        ).reshape(-1, 3)
-        f = []
-        for i in range(rings - 1):
-            for j in range(segments):
-                j2 = (j + 1) % segments
-                a, b = i * segments + j, i * segments + j2
-                c, d = (i + 1) * segments + j2, (i + 1) * segments + j
-                f += [[a, b, c], [a, c, d]] if sign > 0 else [[a, c, b], [a, d, c]]
-        parts.append(TriMesh(v, np.array(f, dtype=np.intp)))
+    phi = np.linspace(0.0, np.pi / 2, rings)
+    for sign, order in ((-1.0, (0, 2, 3, 0, 1, 2)), (1.0, (0, 3, 2, 0, 2, 1))):
+        ring = np.vstack([_circle(radius * np.cos(p), 0.0, segments) for p in phi])
+        ring[:, 2] = np.repeat(sign * (length / 2 + radius * np.sin(phi)), segments)
+        parts.append(TriMesh(ring, _quads(rings, segments, False, order)))
     return merge(*parts)
 
 
@@ -274,7 +250,7 @@ def arrow(length: float, radius: float) -> TriMesh:
     head = min(0.35 * length, 4.0 * radius)
     shaft = cylinder(radius, length - head, centred=False)
     tip = cone(2.2 * radius, head)
-    return merge(shaft, transform(tip, _translation(0.0, 0.0, length - head)))
+    return merge(shaft, transform(tip, trans_z(length - head)))
 
 
 def swing_arrow(radius: float, tube: float) -> TriMesh:
@@ -299,17 +275,11 @@ def padlock(size: float) -> TriMesh:
     legs = [
         transform(
             cylinder(0.06 * size, 0.12 * size, centred=False),
-            _translation(sx * 0.25 * size, 0.0, 0.15 * size),
+            trans_x(sx * 0.25 * size) @ trans_z(0.15 * size),
         )
         for sx in (-1, 1)
     ]
     return merge(body, transform(shackle, Rx), *legs)
-
-
-def _translation(x: float, y: float, z: float) -> FloatArray:
-    T = np.eye(4)
-    T[:3, 3] = (x, y, z)
-    return T
 
 
 def ellipsoid_axes(M: ArrayLike, *, floor: float = 0.0) -> tuple[FloatArray, FloatArray]:

@@ -12,8 +12,10 @@ outside even if a mesh referred to an external resource.
 from __future__ import annotations
 
 import base64
+import gzip
 import html as _html
 import re
+import struct
 from collections.abc import Sequence
 from functools import lru_cache
 from pathlib import Path
@@ -109,24 +111,36 @@ def viewer_javascript() -> str:
     return js.replace("</script", "<\\/script")
 
 
+def _packed(data: bytes) -> str:
+    """``data`` gzip-compressed (reproducibly: no time stamp) and base64-encoded."""
+    return base64.b64encode(gzip.compress(data, compresslevel=9, mtime=0)).decode("ascii")
+
+
 @lru_cache(maxsize=1)
 def packed_viewer_javascript() -> str:
     """:func:`viewer_javascript`, gzip-compressed and base64-encoded (about a third)."""
-    import gzip
-
-    packed = gzip.compress(viewer_javascript().encode("utf-8"), compresslevel=9, mtime=0)
-    return base64.b64encode(packed).decode("ascii")
+    return _packed(viewer_javascript().encode("utf-8"))
 
 
-def _floats(value: object) -> NDArray[np.float64]:
-    """``value`` as a float array (:func:`ftpin.checks.float_array`'s rule), empty where it is
-    not numbers, so that the caller's shape check refuses it with its own message."""
-    if isinstance(value, (str, bytes)):
-        return np.zeros(0)
-    try:
-        return float_array(value, "value", error=FtpinError)
-    except FtpinError:
-        return np.zeros(0)
+def _finite(value: object, message: str, *, rows: bool = False) -> NDArray[np.float64]:
+    """``value`` as 3 finite numbers, or with ``rows`` as ``(k, 3)`` with k >= 1, by
+    :func:`ftpin.checks.float_array`'s rule (a NaN would be the undefined name ``nan`` in the
+    page's script).
+
+    Raises:
+        FtpinError: ``message``, when it is not.
+    """
+    A = np.zeros(0)
+    if not isinstance(value, (str, bytes)):
+        try:
+            A = float_array(value, "value", error=FtpinError)
+        except FtpinError:
+            pass
+    if rows:
+        A = A.reshape(-1, 3) if A.size % 3 == 0 else np.zeros((0, 3))
+    if not ((A.shape[0] > 0) if rows else A.shape == (3,)) or not np.all(np.isfinite(A)):
+        raise FtpinError(message)
+    return A
 
 
 def camera_target_js(target: Sequence[float] | None) -> str:
@@ -234,13 +248,10 @@ def framing_js(corners: ArrayLike, direction: ArrayLike) -> str:
         FtpinError: ``corners`` not (k, 3) finite numbers with k >= 1, or ``direction`` not 3
             finite numbers (a NaN would be the undefined name ``nan`` in the page's script).
     """
-    C = _floats(corners)
-    C = C.reshape(-1, 3) if C.size % 3 == 0 else np.zeros((0, 3))
-    if C.shape[0] == 0 or not np.all(np.isfinite(C)):
-        raise FtpinError(f"frame corners must be (k, 3) finite numbers [m]; got {corners!r:.80}")
-    D = _floats(direction)
-    if D.shape != (3,) or not np.all(np.isfinite(D)):
-        raise FtpinError(f"frame direction must be 3 finite numbers; got {direction!r:.80}")
+    C = _finite(
+        corners, f"frame corners must be (k, 3) finite numbers [m]; got {corners!r:.80}", rows=True
+    )
+    D = _finite(direction, f"frame direction must be 3 finite numbers; got {direction!r:.80}")
     box = [[float(v) for v in c] for c in C]
     d = [float(v) for v in D]
     return (
@@ -256,15 +267,8 @@ def pack_commands(commands: Sequence[dict[str, Any]]) -> str:
     Each record is a 4-byte big-endian length and one msgpack-encoded command. Mesh files
     (Collada is verbose XML) compress about five-fold, which keeps a Panda page under 5 MB.
     """
-    import gzip
-    import struct
-
-    parts = []
-    for c in commands:
-        blob = umsgpack.packb(c)
-        parts += [struct.pack(">I", len(blob)), blob]
-    packed = gzip.compress(b"".join(parts), compresslevel=9, mtime=0)
-    return base64.b64encode(packed).decode("ascii")
+    blobs = [umsgpack.packb(c) for c in commands]
+    return _packed(b"".join(struct.pack(">I", len(b)) + b for b in blobs))
 
 
 def static_html(
@@ -304,9 +308,7 @@ def static_html(
     if not isinstance(height, str) or not re.fullmatch(r"\d+(\.\d+)?(px|vh|%|em|rem)", height):
         raise FtpinError(f"height must be a CSS length such as '100vh' or '520px'; got {height!r}")
     if camera_target is not None:
-        target = _floats(camera_target)
-        if target.shape != (3,) or not np.all(np.isfinite(target)):
-            raise FtpinError(f"camera_target must be 3 finite numbers [m]; got {camera_target!r}")
+        _finite(camera_target, f"camera_target must be 3 finite numbers [m]; got {camera_target!r}")
     panel = f'<div id="ftpin-panel">{panel_html}</div>' if panel_html else ""
     framing = "" if frame_box is None else framing_js(*frame_box)
     return f"""<!DOCTYPE html>
@@ -429,21 +431,7 @@ def screenshot_html(
         shot = Path(profile) / "screenshot.png"
         cmd = [
             exe,
-            "--headless",
-            "--no-sandbox",
-            "--disable-gpu",
-            "--disable-quic",
-            "--no-first-run",
-            "--disable-background-networking",
-            "--disable-component-update",
-            "--disable-sync",
-            "--disable-extensions",
-            "--use-gl=angle",
-            "--use-angle=swiftshader",
-            "--enable-unsafe-swiftshader",
-            "--hide-scrollbars",
-            "--enable-logging=stderr",
-            "--v=0",
+            *CHROMIUM_FLAGS,
             f"--user-data-dir={profile}",
             f"--window-size={int(width)},{int(height)}",
             f"--virtual-time-budget={int(budget_ms)}",
@@ -476,6 +464,16 @@ def screenshot_html(
             )
         return write_bytes_atomic(out, shot.read_bytes(), force=force)
 
+
+CHROMIUM_FLAGS = tuple(
+    (
+        "--headless --no-sandbox --disable-gpu --disable-quic --no-first-run "
+        "--disable-background-networking --disable-component-update --disable-sync "
+        "--disable-extensions --use-gl=angle --use-angle=swiftshader "
+        "--enable-unsafe-swiftshader --hide-scrollbars --enable-logging=stderr --v=0"
+    ).split()
+)
+"""Headless Chromium's switches for a screenshot: software WebGL, no network of its own."""
 
 _PNG_END = b"\x00\x00\x00\x00IEND\xaeB`\x82"
 """The last 12 bytes of every PNG file (the empty IEND chunk and its CRC)."""
