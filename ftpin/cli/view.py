@@ -177,17 +177,10 @@ def run(args: argparse.Namespace) -> int:
     server: LocalMeshcatServer | None = None
     try:
         try:
-            server = LocalMeshcatServer()
-            scene.send_to(server)
+            server = scene.show(mode="live", open_browser=args.open)
         except ServerError as exc:
             raise ServerError(f"{exc}; use --html FILE for a view that needs no server") from None
-        print(
-            f"ftpin: live view of {scene.title} at {server.web_url} (listening on 127.0.0.1 only)",
-            flush=True,
-        )
-        if args.open:
-            open_url(server.web_url)
-        elif not has_display():
+        if not args.open and not has_display():
             port = server.web_url.rsplit(":", 1)[1].split("/")[0]
             print(
                 f"ftpin: no display here: open {server.web_url} in a browser on this "

@@ -296,7 +296,6 @@ class FailureScene:
         self.visuals = list(loaded.visuals)
         self._visual_roots = (loaded.roots, loaded.limit)
         self.problems: list[str] = list(loaded.problems)
-        self._joint_nodes: dict[int, str] = {}
         self.animation_q: FloatArray = np.array([self.q])
         sm_text, swing_text = "none (animate=False)", ""
         if animate:
@@ -368,11 +367,15 @@ class FailureScene:
         pts = np.concatenate([self._points(qk) for qk in [*frames[::step], frames[-1]]])
         return frame_points(pts, self.camera_direction())
 
+    def _chain(self) -> list[FloatArray]:
+        """The joint origins and the tool at q [m], base to tool."""
+        oMi = self._joint_placements(self.q)
+        return [T[:3, 3] for T in oMi[1:]] + [self._tool(self.q)[:3, 3]]
+
     def _characteristic_length(self) -> float:
         """Size of the arm [m]: its joint-to-tool path length, capped by 1.5 times the largest
         side of its bounding box at q (a folded arm's path overstates its size)."""
-        oMi = self._joint_placements(self.q)
-        path = [T[:3, 3] for T in oMi[1:]] + [self._tool(self.q)[:3, 3]]
+        path = self._chain()
         length = float(sum(np.linalg.norm(b - a) for a, b in itertools.pairwise(path)))
         span = float(np.max(np.ptp(self._points(self.q), axis=0)))
         return float(np.clip(max(min(length, 1.5 * span), span), 0.2, 20.0))
@@ -386,8 +389,7 @@ class FailureScene:
         """Unit vector from the camera target towards the camera (world axes)."""
         if self._camera_direction is not None:
             return self._camera_direction
-        oMi = self._joint_placements(self.q)
-        return default_direction([T[:3, 3] for T in oMi[1:]] + [self._tool(self.q)[:3, 3]])
+        return default_direction(self._chain())
 
     def joint_path(self, joint_id: int) -> str:
         """MeshCat path of the node that carries Pinocchio joint ``joint_id``'s frame (0: the
@@ -395,24 +397,15 @@ class FailureScene:
         return f"{ROOT}/arm/{self._joint_node(int(joint_id))}"
 
     def _joint_node(self, jid: int) -> str:
-        if jid not in self._joint_nodes:
-            name = "base" if jid == 0 else f"j{jid:02d}_{_node(self.arm.model.names[jid])}"
-            self._joint_nodes[jid] = name
-        return self._joint_nodes[jid]
+        return "base" if jid == 0 else f"j{jid:02d}_{_node(self.arm.model.names[jid])}"
 
     def _set_mesh(
-        self,
-        path: tuple[str, ...],
-        mesh: geo.TriMesh,
-        colour: int,
-        opacity: float = 1.0,
-        T: ArrayLike | None = None,
+        self, path: tuple[str, ...], mesh: geo.TriMesh, colour: int, T: FloatArray
     ) -> None:
-        mat = mg.MeshPhongMaterial(color=colour, transparent=opacity < 1.0, opacity=opacity)
+        mat = mg.MeshPhongMaterial(color=colour, transparent=False, opacity=1.0)
         node = self._v(*path)
         node.set_object(mg.TriangularMeshGeometry(mesh.vertices, mesh.faces), mat)
-        if T is not None:
-            node.set_transform(np.asarray(T, dtype=float))
+        node.set_transform(np.asarray(T, dtype=float))
 
     # ------------------------------------------------------------------ 1. the arm
     def _draw_arm(self) -> None:
@@ -470,16 +463,16 @@ class FailureScene:
             frame = geo.frame_from_z(self._joint_axis_local(jid))
             base = ("arm", self._joint_node(jid), "marker")
             if i in self.locked_idx:
-                self._set_mesh((*base, "locked_ring"), geo.torus(R, tube), p.locked, T=frame)
+                self._set_mesh((*base, "locked_ring"), geo.torus(R, tube), p.locked, frame)
                 T = frame @ trans_x(1.9 * R)
-                self._set_mesh((*base, "locked_padlock"), geo.padlock(0.9 * R), p.locked, T=T)
+                self._set_mesh((*base, "locked_padlock"), geo.padlock(0.9 * R), p.locked, T)
             elif i in self.free_idx:
-                self._set_mesh((*base, "free_ring"), geo.torus(R, 0.5 * tube), p.free, T=frame)
+                self._set_mesh((*base, "free_ring"), geo.torus(R, 0.5 * tube), p.free, frame)
                 arrow = geo.swing_arrow(1.35 * R, tube)
-                self._set_mesh((*base, "free_arrow"), arrow, p.free, T=frame)
+                self._set_mesh((*base, "free_arrow"), arrow, p.free, frame)
             else:
                 ring = geo.torus(0.9 * R, 0.35 * tube)
-                self._set_mesh((*base, "working_ring"), ring, p.working, T=frame)
+                self._set_mesh((*base, "working_ring"), ring, p.working, frame)
         self._v("tool").set_object(
             mg.Sphere(0.012 * self._reach), mg.MeshPhongMaterial(color=p.tool)
         )
@@ -738,7 +731,10 @@ class FailureScene:
         except BaseException:
             server.stop()
             raise
-        print(f"ftpin: live view of {self.title} at {server.web_url} (listening on 127.0.0.1 only)")
+        print(
+            f"ftpin: live view of {self.title} at {server.web_url} (listening on 127.0.0.1 only)",
+            flush=True,
+        )
         if open_browser:
             open_url(server.web_url)
         return server

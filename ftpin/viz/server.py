@@ -17,6 +17,8 @@ imported by the server.
 from __future__ import annotations
 
 import atexit
+import contextlib
+import ipaddress
 import os
 import subprocess
 import sys
@@ -41,31 +43,19 @@ __all__ = [
 
 def _socket_inodes(pid: int) -> set[str]:
     inodes: set[str] = set()
-    fd_dir = Path(f"/proc/{pid}/fd")
-    try:
-        entries = list(fd_dir.iterdir())
-    except OSError:
-        return inodes
-    for fd in entries:
-        try:
+    for fd in Path(f"/proc/{pid}/fd").glob("*"):  # an unreadable folder yields nothing
+        with contextlib.suppress(OSError):
             target = os.readlink(fd)
-        except OSError:
-            continue
-        if target.startswith("socket:["):
-            inodes.add(target[8:-1])
+            if target.startswith("socket:["):
+                inodes.add(target[8:-1])
     return inodes
 
 
-def _decode_address(hex_addr: str, v6: bool) -> str:
-    if not v6:
-        raw = bytes.fromhex(hex_addr)
-        return ".".join(str(b) for b in raw[::-1])
+def _decode_address(hex_addr: str) -> str:
+    """An address of ``/proc/net/tcp{,6}``: one (IPv4) or four (IPv6) little-endian 32-bit
+    words in hex."""
     raw = bytes.fromhex(hex_addr)
-    # /proc stores IPv6 as four little-endian 32-bit words
-    words = [raw[i : i + 4][::-1] for i in range(0, 16, 4)]
-    import ipaddress
-
-    return str(ipaddress.IPv6Address(b"".join(words)))
+    return str(ipaddress.ip_address(b"".join(raw[i : i + 4][::-1] for i in range(0, len(raw), 4))))
 
 
 def listening_addresses(pid: int) -> list[tuple[str, int]]:
@@ -81,7 +71,7 @@ def listening_addresses(pid: int) -> list[tuple[str, int]]:
         raise FtpinError("listening_addresses needs Linux /proc/net/tcp")
     inodes = _socket_inodes(pid)
     out: list[tuple[str, int]] = []
-    for table, v6 in (("/proc/net/tcp", False), ("/proc/net/tcp6", True)):
+    for table in ("/proc/net/tcp", "/proc/net/tcp6"):
         try:
             lines = Path(table).read_text().splitlines()[1:]
         except OSError:
@@ -93,7 +83,7 @@ def listening_addresses(pid: int) -> list[tuple[str, int]]:
             if parts[9] not in inodes:
                 continue
             addr, port = parts[1].rsplit(":", 1)
-            out.append((_decode_address(addr, v6), int(port, 16)))
+            out.append((_decode_address(addr), int(port, 16)))
     return sorted(set(out))
 
 
@@ -196,11 +186,9 @@ class LocalMeshcatServer:
                 proc.kill()
                 proc.wait(5.0)
             err = ""  # the process is gone: its stderr reads to the end without blocking
-            if proc.stderr is not None:
-                try:
-                    err = proc.stderr.read().decode("utf-8", "replace")[-2000:]
-                except (OSError, ValueError):
-                    err = ""
+            assert proc.stderr is not None  # a pipe: Popen above
+            with contextlib.suppress(OSError, ValueError):
+                err = proc.stderr.read().decode("utf-8", "replace")[-2000:]
             self.stop()
             what = (
                 f"did not start within {timeout:g} s"
@@ -208,12 +196,8 @@ class LocalMeshcatServer:
                 else f"exited with code {code} before it was ready"
             )
             raise ServerError(f"the MeshCat server {what}" + (f":\n{err}" if err else ""))
-        for text in lines:
-            key, value = text.split("=", 1)
-            if key == "zmq_url":
-                self.zmq_url = value
-            else:
-                self.web_url = value
+        urls = dict(text.split("=", 1) for text in lines)
+        self.zmq_url, self.web_url = urls["zmq_url"], urls["web_url"]
         # keep reading the server's output so a full pipe can never block it; the last
         # lines of stderr are kept for error messages
         for stream in (proc.stdout, proc.stderr):
@@ -273,10 +257,7 @@ class LocalMeshcatServer:
         for stream in (proc.stdout, proc.stderr):
             if stream is not None:
                 stream.close()
-        try:
-            atexit.unregister(self.stop)
-        except Exception:  # pragma: no cover
-            pass
+        atexit.unregister(self.stop)
 
     def __enter__(self) -> LocalMeshcatServer:
         return self

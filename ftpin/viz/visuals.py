@@ -12,7 +12,7 @@ from __future__ import annotations
 
 import uuid
 from collections.abc import Iterable, Sequence
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from io import BytesIO
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
@@ -55,7 +55,6 @@ class Visual:
         path: The mesh file (checked), or ``None`` for primitives.
         scale: Mesh scale per axis.
         rgba: The URDF colour, 0..1.
-        has_material: Whether the URDF gave a material.
         aabb: Corners ``(min, max)`` of its bounding box in its own frame [m].
     """
 
@@ -67,7 +66,6 @@ class Visual:
     path: Path | None
     scale: tuple[float, float, float]
     rgba: tuple[float, float, float, float]
-    has_material: bool
     aabb: tuple[tuple[float, float, float], tuple[float, float, float]] = (
         (0.0, 0.0, 0.0),
         (0.0, 0.0, 0.0),
@@ -98,7 +96,7 @@ class ArmVisuals:
     visuals: tuple[Visual, ...]
     problems: tuple[str, ...]
     roots: tuple[Path, ...] = ()
-    limit: tuple[Path, ...] = field(default_factory=tuple)
+    limit: tuple[Path, ...] = ()
 
 
 def _record(obj: Any, problems: list[str]) -> Visual | None:
@@ -132,21 +130,20 @@ def _record(obj: Any, problems: list[str]) -> Visual | None:
         path=path,
         scale=tuple(_floats(obj.meshScale)),  # type: ignore[arg-type]
         rgba=tuple(_floats(obj.meshColor)),  # type: ignore[arg-type]
-        has_material=bool(obj.overrideMaterial),
-        aabb=_local_box(g, np.asarray(obj.meshScale, dtype=float)),
+        aabb=_local_box(g),
     )
 
 
-def _local_box(g: Any, scale: FloatArray) -> tuple[Any, Any]:
+def _local_box(g: Any) -> tuple[Any, Any]:
     """The geometry's bounding box in its own frame (hpp-fcl's local AABB) [m]."""
     try:
         g.computeLocalAABB()
-        lo, hi = np.asarray(g.aabb_local.min_), np.asarray(g.aabb_local.max_)
+        box = np.array([g.aabb_local.min_, g.aabb_local.max_], dtype=float)
     except Exception:  # a geometry without a box: a point at its origin
-        return (0.0, 0.0, 0.0), (0.0, 0.0, 0.0)
-    if not (np.all(np.isfinite(lo)) and np.all(np.isfinite(hi))):
-        return (0.0, 0.0, 0.0), (0.0, 0.0, 0.0)
-    return tuple(_floats(lo)), tuple(_floats(hi))
+        box = np.zeros((2, 3))
+    if not np.all(np.isfinite(box)):
+        box = np.zeros((2, 3))
+    return tuple(_floats(box[0])), tuple(_floats(box[1]))
 
 
 def load_visuals(arm: Arm) -> ArmVisuals:
