@@ -136,15 +136,7 @@ class FailureScene:
         locked, free = joint_list(locked), joint_list(free)
         check_scene_options(**options)
         report = analyse_scenario(arm, q, locked, free, task, bool(options.get("dynamic", False)))
-        self._build(
-            arm,
-            report,
-            report.scenario,
-            _sorted(arm.joint_indices(locked)),
-            _sorted(arm.joint_indices(free)),
-            worst,
-            **options,
-        )
+        self._build(arm, report, report.scenario, locked, free, worst, **options)
 
     # ------------------------------------------------------------------ construction
     @classmethod
@@ -204,8 +196,7 @@ class FailureScene:
             w = report.worst_case[worst]
             wc = (worst, tuple(w.joints), float(w.relative_manipulability), float(w.bound))
         self = cls.__new__(cls)
-        L = _sorted(arm.joint_indices(chosen.locked)) if chosen is not None else ()
-        F = _sorted(arm.joint_indices(chosen.free)) if chosen is not None else ()
+        L, F = (chosen.locked, chosen.free) if chosen is not None else ((), ())
         self._build(arm, report, chosen, L, F, wc, **options)
         return self
 
@@ -245,8 +236,8 @@ class FailureScene:
         arm: Arm,
         report: Report,
         scenario: FailureResult | None,
-        locked_idx: tuple[int, ...],
-        free_idx: tuple[int, ...],
+        locked: Sequence[str | int],
+        free: Sequence[str | int],
         worst: tuple[int, tuple[str, ...], float, float] | None,
         *,
         rotational: bool = False,
@@ -273,8 +264,8 @@ class FailureScene:
         self._camera_direction = camera_direction_option(camera_direction)
         self.palette = palette or geo.Palette()
         self.q: FloatArray = np.array(report.q, dtype=float)
-        self.locked_idx = locked_idx
-        self.free_idx = free_idx
+        self.locked_idx = tuple(sorted(int(i) for i in arm.joint_indices(locked)))
+        self.free_idx = tuple(sorted(int(i) for i in arm.joint_indices(free)))
         self.task = Task.parse(report.task)
         self.rotational = bool(rotational)
         self.dynamic = bool(dynamic)
@@ -752,7 +743,3 @@ class FailureScene:
 
     def __repr__(self) -> str:
         return f"FailureScene({self.title!r}, {len(self.commands)} commands)"
-
-
-def _sorted(idx: Iterable[int]) -> tuple[int, ...]:
-    return tuple(sorted(int(i) for i in idx))
