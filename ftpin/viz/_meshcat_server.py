@@ -30,7 +30,7 @@ import signal
 import sys
 from typing import Any
 
-from ftpin.viz.html import FRAME_FUNCTION_JS, LIVE_FRAMING_JS, PAGE_CSS
+from ftpin.viz.html import FRAME_FUNCTION_JS, LIVE_FRAMING_JS, viewer_page
 
 __all__ = ["ALLOWED_HOST_NAMES", "HOST", "LIVE_PAGE_POLICY", "host_allowed", "main"]
 
@@ -59,19 +59,10 @@ LIVE_PAGE_POLICY = (
 )
 """Content-Security-Policy of the live page: this server, inline code and data/blob URLs."""
 
-_PAGE = (
-    """<!DOCTYPE html>
-<html lang="en"><head><meta charset="utf-8"><title>ftpin view</title>
-<style>
-#meshcat-pane { width: 100vw; height: 100vh; overflow: hidden; }
-"""
-    + PAGE_CSS
-    + """
-</style></head>
-<body><div id="meshcat-pane"></div><div id="ftpin-panel"></div>
-<script src="/static/main.min.js"></script>
-<script>
-"""
+_PAGE = viewer_page(
+    "ftpin view",
+    '<div id="ftpin-panel"></div>\n<script src="/static/main.min.js"></script>',
+    "<script>\n"
     + FRAME_FUNCTION_JS
     + """
 var viewer = new MeshCat.Viewer(document.getElementById("meshcat-pane"));
@@ -95,8 +86,7 @@ function ftpinPoll() {
   }).catch(() => {});
 }
 ftpinPoll(); setInterval(ftpinPoll, 1000);
-</script></body></html>
-"""
+</script>""",
 )
 
 
@@ -185,8 +175,6 @@ def main(argv: list[str] | None = None) -> int:
     import tornado.ioloop
 
     parser = argparse.ArgumentParser(prog="ftpin.viz._meshcat_server")
-    parser.add_argument("--zmq-port", type=int, default=None)
-    parser.add_argument("--web-port", type=int, default=None)
     parser.add_argument("--parent-pid", type=int, default=None)
     args = parser.parse_args(argv)
     # the parent is known before anything else runs: read later, a parent killed while this
@@ -195,8 +183,7 @@ def main(argv: list[str] | None = None) -> int:
     if os.getppid() != parent:  # whoever started us is gone already
         return 0
     bridge_cls = _bridge_class()
-    zmq_url = f"tcp://{HOST}:{args.zmq_port}" if args.zmq_port else None
-    bridge = bridge_cls(zmq_url=zmq_url, host=HOST, port=args.web_port)
+    bridge = bridge_cls(zmq_url=None, host=HOST, port=None)
     print(f"zmq_url={bridge.zmq_url}", flush=True)
     print(f"web_url=http://{HOST}:{bridge.fileserver_port}/ftpin/", flush=True)
 

@@ -45,6 +45,7 @@ __all__ = [
     "screenshot_html",
     "static_html",
     "viewer_javascript",
+    "viewer_page",
 ]
 
 CONTENT_SECURITY_POLICY = (
@@ -311,22 +312,11 @@ def static_html(
         _finite(camera_target, f"camera_target must be 3 finite numbers [m]; got {camera_target!r}")
     panel = f'<div id="ftpin-panel">{panel_html}</div>' if panel_html else ""
     framing = "" if frame_box is None else framing_js(*frame_box)
-    return f"""<!DOCTYPE html>
-<html lang="en">
-<head>
-<meta charset="utf-8">
-<meta http-equiv="Content-Security-Policy" content="{CONTENT_SECURITY_POLICY}">
-<meta name="generator" content="ftpin">
-<title>{_html.escape(title)}</title>
-<style>
-#meshcat-pane {{ width: 100vw; height: {height}; overflow: hidden; }}
-{PAGE_CSS}
-</style>
-</head>
-<body>
-<div id="meshcat-pane"></div>
-{panel}
-<script>
+    meta = (
+        f'<meta http-equiv="Content-Security-Policy" content="{CONTENT_SECURITY_POLICY}">\n'
+        '<meta name="generator" content="ftpin">\n'
+    )
+    script = f"""<script>
 var viewer = null;
 var ftpinViewer = "{packed_viewer_javascript()}";
 var ftpinPacked = "{pack_commands(commands)}";
@@ -355,7 +345,30 @@ var ftpinPacked = "{pack_commands(commands)}";
   {framing}
   window.ftpinReady = true;
 }})();
-</script>
+</script>"""
+    return viewer_page(title, panel, script, meta=meta, height=height)
+
+
+def viewer_page(
+    title: str, body: str, script: str, *, meta: str = "", height: str = "100vh"
+) -> str:
+    """The page skeleton of a view (the static export and the live page): MeshCat's pane of
+    CSS ``height`` and :data:`PAGE_CSS`, then ``body`` and ``script`` (trusted HTML), with
+    ``meta`` (trusted HTML lines) in the head before the title (escaped)."""
+    return f"""<!DOCTYPE html>
+<html lang="en">
+<head>
+<meta charset="utf-8">
+{meta}<title>{_html.escape(title)}</title>
+<style>
+#meshcat-pane {{ width: 100vw; height: {height}; overflow: hidden; }}
+{PAGE_CSS}
+</style>
+</head>
+<body>
+<div id="meshcat-pane"></div>
+{body}
+{script}
 </body>
 </html>
 """
