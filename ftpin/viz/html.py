@@ -44,7 +44,6 @@ __all__ = [
     "packed_viewer_javascript",
     "screenshot_html",
     "static_html",
-    "viewer_javascript",
     "viewer_page",
 ]
 
@@ -95,9 +94,15 @@ class RecordingWindow:
         """Nothing to close."""
 
 
+def _packed(data: bytes) -> str:
+    """``data`` gzip-compressed (reproducibly: no time stamp) and base64-encoded."""
+    return base64.b64encode(gzip.compress(data, compresslevel=9, mtime=0)).decode("ascii")
+
+
 @lru_cache(maxsize=1)
-def viewer_javascript() -> str:
-    """MeshCat's bundled viewer (``meshcat/viewer/dist/main.min.js``) as text.
+def packed_viewer_javascript() -> str:
+    """MeshCat's bundled viewer (``meshcat/viewer/dist/main.min.js``), gzip-compressed and
+    base64-encoded (about a third of its size).
 
     Raises:
         FtpinError: The installed meshcat package has no viewer bundle.
@@ -107,20 +112,7 @@ def viewer_javascript() -> str:
     path = Path(meshcat.__file__).parent / "viewer" / "dist" / "main.min.js"
     if not path.is_file():
         raise FtpinError(f"meshcat's viewer bundle is missing ({path}); reinstall meshcat")
-    js = path.read_text(encoding="utf-8")
-    # a literal "</script" inside the bundle would end the inline <script> element early
-    return js.replace("</script", "<\\/script")
-
-
-def _packed(data: bytes) -> str:
-    """``data`` gzip-compressed (reproducibly: no time stamp) and base64-encoded."""
-    return base64.b64encode(gzip.compress(data, compresslevel=9, mtime=0)).decode("ascii")
-
-
-@lru_cache(maxsize=1)
-def packed_viewer_javascript() -> str:
-    """:func:`viewer_javascript`, gzip-compressed and base64-encoded (about a third)."""
-    return _packed(viewer_javascript().encode("utf-8"))
+    return _packed(path.read_bytes())
 
 
 def _finite(value: object, message: str, *, rows: bool = False) -> NDArray[np.float64]:

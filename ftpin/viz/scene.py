@@ -46,7 +46,7 @@ from ftpin.errors import ConfigurationError, DynamicsUnavailableError, FtpinErro
 from ftpin.io.files import check_writable, write_text_atomic
 from ftpin.tasks import Task
 from ftpin.viz import geometry as geo
-from ftpin.viz.browser import has_display, in_jupyter, open_url
+from ftpin.viz.browser import in_jupyter, open_url
 from ftpin.viz.ellipsoids import ELLIPSOID_SIZE, EllipsoidPair, acceleration_pair, velocity_pair
 from ftpin.viz.errors import VizWarning
 from ftpin.viz.framing import Framing, camera_commands, default_direction, floor_grid, frame_points
@@ -65,15 +65,7 @@ if TYPE_CHECKING:  # pragma: no cover
     from ftpin.arm import Arm
     from ftpin.viz.server import LocalMeshcatServer
 
-__all__ = [
-    "PARTS",
-    "ROOT",
-    "FailureScene",
-    "SceneSummary",
-    "VizWarning",
-    "has_display",
-    "open_url",
-]
+__all__ = ["PARTS", "ROOT", "FailureScene"]
 
 FloatArray = NDArray[np.float64]
 
