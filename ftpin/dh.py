@@ -36,6 +36,7 @@ import dataclasses
 import math
 from collections.abc import Sequence
 from dataclasses import InitVar, dataclass
+from itertools import accumulate
 from typing import Any, Literal
 
 import numpy as np
@@ -291,29 +292,7 @@ class DHTable:
         self.q_nominal  # noqa: B018 -- raises when the nominal configuration is off limits
 
     @classmethod
-    def _named(cls, convention: str, given: dict[str, Any]) -> DHTable:
-        """The table of a named constructor's keywords (``given``: its ``locals()``)."""
-        return cls(convention, **{k: v for k, v in given.items() if k != "cls"})
-
-    @classmethod
-    def standard(
-        cls,
-        *,
-        alpha: ArrayLike,
-        a: ArrayLike,
-        theta: ArrayLike,
-        d: ArrayLike,
-        joint_types: str | None = None,
-        offset: ArrayLike | None = None,
-        mass: ArrayLike | None = None,
-        lower: ArrayLike | None = None,
-        upper: ArrayLike | None = None,
-        base: ArrayLike | None = None,
-        tool: ArrayLike | None = None,
-        name: str = "ftpin_arm",
-        degrees: bool = False,
-        normalize_lengths: bool = False,
-    ) -> DHTable:
+    def standard(cls, **columns: Any) -> DHTable:
         """A table in the standard convention, A_i = Rz(theta_i) Tz(d_i) Tx(a_i) Rx(alpha_i).
 
         Args:
@@ -333,37 +312,22 @@ class DHTable:
             normalize_lengths: Rewrite rows with a < 0 as the equivalent table with a >= 0
                 (a -> -a, alpha -> -alpha, theta_i += pi, theta_{i+1} -= pi or tool rotated).
 
+        Every argument is a keyword (the fields of :class:`DHTable` but the convention).
+
         Raises:
             DesignError: On wrong lengths, non-finite values, unknown joint types, a < 0,
                 non-positive masses or lower >= upper.
         """
-        return cls._named("standard", locals())
+        return cls("standard", **columns)
 
     @classmethod
-    def modified(
-        cls,
-        *,
-        alpha: ArrayLike,
-        a: ArrayLike,
-        theta: ArrayLike,
-        d: ArrayLike,
-        joint_types: str | None = None,
-        offset: ArrayLike | None = None,
-        mass: ArrayLike | None = None,
-        lower: ArrayLike | None = None,
-        upper: ArrayLike | None = None,
-        base: ArrayLike | None = None,
-        tool: ArrayLike | None = None,
-        name: str = "ftpin_arm",
-        degrees: bool = False,
-        normalize_lengths: bool = False,
-    ) -> DHTable:
+    def modified(cls, **columns: Any) -> DHTable:
         """A table in the modified (Craig) convention, A_i = Rx(alpha_{i-1}) Tx(a_{i-1})
         Rz(theta_i) Tz(d_i); row i holds alpha_{i-1} and a_{i-1}.
 
         Arguments as for :meth:`standard`.
         """
-        return cls._named("modified", locals())
+        return cls("modified", **columns)
 
     def replace(self, **changes: Any) -> DHTable:
         """A copy with some fields changed (validated again)."""
@@ -455,29 +419,21 @@ class DHTable:
                 out[i] = rot_x(self.alpha[i]) @ trans_x(self.a[i]) @ rot_z(th) @ trans_z(dd)
         return out
 
+    def _frames(self, q: ArrayLike | None) -> list[FloatArray]:
+        """World poses of frames 0..n: base · A_1 ··· A_i for i = 0..n."""
+        return list(accumulate(self.row_transforms(q), np.matmul, initial=self.base_matrix))
+
     def joint_frames(self, q: ArrayLike | None = None) -> FloatArray:
         """(n, 4, 4) world poses of the frames whose z axis is joint i's axis.
 
         Standard: frame i-1 (base · A_1 ··· A_{i-1}); modified: frame i (base · A_1 ··· A_i).
         """
-        A = self.row_transforms(q)
-        T = self.base_matrix
-        out = np.empty((self.n, 4, 4))
-        for i in range(self.n):
-            if self.convention == "standard":
-                out[i] = T
-                T = T @ A[i]
-            else:
-                T = T @ A[i]
-                out[i] = T
-        return out
+        frames = self._frames(q)
+        return np.array(frames[:-1] if self.convention == "standard" else frames[1:])
 
     def forward_kinematics(self, q: ArrayLike | None = None) -> FloatArray:
         """(4, 4) world pose of the tool: base · A_1 ··· A_n · tool."""
-        T = self.base_matrix
-        for A in self.row_transforms(q):
-            T = T @ A
-        return T @ self.tool_matrix
+        return self._frames(q)[-1] @ self.tool_matrix
 
     def jacobian(self, q: ArrayLike | None = None) -> FloatArray:
         """(6, n) geometric Jacobian at the tool point, world axes (rows vx vy vz wx wy wz).
@@ -492,16 +448,10 @@ class DHTable:
         if q is not None and np.ndim(q) == 2:
             return np.stack([self.jacobian(row) for row in np.asarray(q, dtype=float)])
         frames = self.joint_frames(q)
-        p = self.forward_kinematics(q)[:3, 3]
-        J = np.zeros((6, self.n))
-        for i, t in enumerate(self.joint_types):
-            z = frames[i, :3, 2]
-            if t == "R":
-                J[:3, i] = np.cross(z, p - frames[i, :3, 3])
-                J[3:, i] = z
-            else:
-                J[:3, i] = z
-        return J
+        z, o = frames[:, :3, 2], frames[:, :3, 3]
+        moment = np.cross(z, self.forward_kinematics(q)[:3, 3] - o)
+        rev = self.revolute[:, None]
+        return np.vstack([np.where(rev, moment, z).T, np.where(rev, z, 0.0).T])
 
     # ------------------------------------------------------------------ conversion
     def to_convention(self, convention: str) -> DHTable:

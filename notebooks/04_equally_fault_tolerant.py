@@ -343,7 +343,7 @@ for sign in (+1, -1):
     )
 
 d10 = equal_ft_design(5)
-print(d10.text().split("\n")[0], "|", d10.notes[0])
+print(str(d10).split("\n")[0], "|", d10.notes[0])
 arm10, J10 = emit_and_measure(d10, "equal_ft_5x10.urdf")
 rho10 = ix.relative_manipulabilities(J10, 2)
 print(
@@ -407,7 +407,7 @@ scene10.show(mode="inline")
 with warnings.catch_warnings():
     warnings.simplefilter("ignore")
     d16 = equal_ft_design(6, restarts=1)
-print(d16.text().split("\n")[0])
+print(str(d16).split("\n")[0])
 for note in d16.notes:
     print(" -", note[:160])
 arm16, J16 = emit_and_measure(d16, "equal_ft_6x16.urdf")

@@ -151,7 +151,7 @@ with warnings.catch_warnings():
     warnings.simplefilter("ignore")
     design = optimize_design(m, n, f, kind="position", seed=0)
 assert design.table is not None  # realised as an arm (a DH table), not a matrix only
-print(design.text())
+print(design)
 urdf, srdf = design.write(workdir / "optimal_3x5.urdf")
 arm = ftpin.Arm.from_urdf(urdf)
 J_arm = arm.jacobian(arm.q_ref, "position")
@@ -173,8 +173,8 @@ print(f"measured on the URDF in Pinocchio: worst two-failure rho = {rho_arm.min(
 
 # %%
 J6 = design.table.jacobian()  # (6, 5) lines of the nominal design
-fam = structure_family(J6)
-print(fam.text(limit=2))
+fam = structure_family(J6, limit=2)
+print(fam)
 family = []
 with warnings.catch_warnings():
     warnings.simplefilter("ignore")

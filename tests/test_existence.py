@@ -131,7 +131,7 @@ def test_to_dict_and_text():
     e = equal_ft_existence(5, 10)
     d = json.loads(json.dumps(e.to_dict()))
     assert d["exists"] is True and d["m"] == 5 and d["candidates"]
-    assert "EXISTS" in e.text()
+    assert "EXISTS" in str(e)
     assert "NOT" in str(equal_ft_existence(4, 8))
     json.dumps(equal_ft_summary(4).to_dict())
 

@@ -80,7 +80,7 @@ def test_counts_and_symmetric_wrist():
     _twist, dist, tool = line_tables(W)
     assert np.allclose(dist, 0) and np.allclose(tool, 0)
     json.dumps(fam.to_dict())
-    assert "distinct structures" in fam.text()
+    assert "distinct structures" in str(fam)
 
 
 def test_n8_is_fast():
@@ -156,7 +156,7 @@ def test_ten_joints_are_sampled_reproducibly_and_limit_bounds_the_output():
     assert a.structures <= 3000
     for g in a.groups:  # each group's links are its representative's structure
         np.testing.assert_allclose(g.links, structure_of(J, g.representative), atol=1e-6)
-    assert "sampled 3000 of the 10! = 3628800 column permutations (seed 7" in a.text()
+    assert "sampled 3000 of the 10! = 3628800 column permutations (seed 7" in str(a)
     d = structure_family(J)  # auto: too many to enumerate, so sampled with the defaults
     assert d.method == "sampled" and d.examined == 100_000 and len(d.groups) == 1000
     assert len(json.dumps(d.to_dict())) < 1_000_000

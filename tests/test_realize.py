@@ -143,7 +143,7 @@ def test_design_states_and_emits_the_tubes_of_its_links(tmp_path):
         "wall": 0.002,
         "motor_mass": 0.3,
     }
-    assert "links: tubes of density 7850 kg/m^3, outer radius 0.02 m, wall 0.002 m" in d.text()
+    assert "links: tubes of density 7850 kg/m^3, outer radius 0.02 m, wall 0.002 m" in str(d)
     urdf, _ = d.write(tmp_path / "steel.urdf")
     text = urdf.read_text()
     assert "density 7850 kg/m^3" in text

@@ -470,7 +470,7 @@ def emit_design(
     data["srdf"] = None if srdf is None else str(srdf)
     data |= _written(urdf, srdf)
     data |= dict(extra or {})
-    text = design.text() + (f"\n{_wrote((urdf, srdf))}" if urdf is not None else "")
+    text = str(design) + (f"\n{_wrote((urdf, srdf))}" if urdf is not None else "")
     return print_result(args, data, text)
 
 

@@ -222,7 +222,7 @@ def _equal_ft(args: argparse.Namespace) -> int:
         data |= {"n": answer["n"], "f": args.failures}
         data |= dict.fromkeys(("task", "jacobian", "value", "bound", "q_nominal", "urdf", "srdf"))
         data |= {"bound": answer.get("bound"), "existence": answer}
-        return print_result(args, data, none.answer.text())
+        return print_result(args, data, str(none.answer))
     return emit_design(design, args)
 
 
@@ -437,7 +437,7 @@ def _family(args: argparse.Namespace) -> int:
     if args.json:
         print_json(family.to_dict())
     else:
-        print(family.text(limit=args.limit))
+        print(family)
     return 0
 
 

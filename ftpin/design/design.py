@@ -129,8 +129,8 @@ class Design:
             "links": None if self.table is None else self.tubes.to_dict(self.table),
         }
 
-    def text(self) -> str:
-        """Readable summary."""
+    def __str__(self) -> str:
+        """Readable summary: the design, its value, reasons and notes, the table and links."""
         lines = [
             f"{self.name} design: m = {self.m} ({', '.join(self.task.rows)}), n = {self.n}, "
             f"f = {self.f}",
@@ -141,9 +141,6 @@ class Design:
         if self.table is None:
             return "\n".join([*lines, "not realised as an arm (no DH table / URDF)"])
         return "\n".join([*lines, str(self.table), self.tubes.describe(self.table)])
-
-    def __str__(self) -> str:
-        return self.text()
 
 
 def matrix_design(

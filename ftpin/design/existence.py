@@ -167,8 +167,8 @@ class EqualFTExistence(Result):
     check_error: float | None = None
     search: str | None = None
 
-    def text(self) -> str:
-        """Readable multi-line summary."""
+    def __str__(self) -> str:
+        """Readable multi-line answer: the verdict and its numbered steps."""
         head = {
             "exists": "EXISTS",
             "none": "does NOT exist",
@@ -185,9 +185,6 @@ class EqualFTExistence(Result):
                 f"{self.f})) = {self.bound:.6f}"
             )
         return "\n".join(lines)
-
-    def __str__(self) -> str:
-        return self.text()
 
 
 @dataclass(frozen=True)
@@ -219,12 +216,9 @@ class EqualFTSummary(Result):
     def __post_init__(self) -> None:
         object.__setattr__(self, "exists", self.n_exists is None or bool(self.n_exists))
 
-    def text(self) -> str:
-        """Readable summary."""
-        return "\n\n".join([self.reason, *(e.text() for e in self.entries)])
-
     def __str__(self) -> str:
-        return self.text()
+        """Readable summary: the reason, then every examined answer."""
+        return "\n\n".join([self.reason, *map(str, self.entries)])
 
 
 # --------------------------------------------------------------------------- core decision

@@ -202,22 +202,18 @@ class FamilyResult(Result):
             "within the sample."
         )
 
-    def text(self, limit: int = 10) -> str:
-        """Readable summary (the ``limit`` most frequent structures)."""
+    def __str__(self) -> str:
+        """The :meth:`summary` line, then every structure held (the most frequent first)."""
         lines = [self.summary()]
-        for g in self.groups[:limit]:
+        for g in self.groups:
             al = " ".join(f"{x:7.2f}" for x in g.links[:-1, 0])
             aa = " ".join(f"{x:7.4f}" for x in g.links[:, 1])
             lines.append(f"  x{g.permutations:<6d} e.g. perm {list(g.representative)}")
             lines.append(f"           |alpha| [deg] {al}")
             lines.append(f"           a [m]         {aa}")
-        more = self.structures - min(limit, len(self.groups))
-        if more > 0:
-            lines.append(f"  ... {more} more")
+        if self.structures > len(self.groups):
+            lines.append(f"  ... {self.structures - len(self.groups)} more")
         return "\n".join(lines)
-
-    def __str__(self) -> str:
-        return self.text()
 
 
 CHUNK: int = 65_536
