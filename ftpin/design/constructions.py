@@ -76,69 +76,30 @@ def is_prime_power(q: int) -> tuple[int, int] | None:
     return (p, k) if rest == 1 else None
 
 
-def _poly_mod(a: list[int], mod: list[int], p: int) -> list[int]:
-    """Remainder of polynomial a by monic ``mod`` over GF(p); coefficients low degree first."""
-    a = [c % p for c in a]
-    d = len(mod) - 1
-    while len(a) - 1 >= d and any(a):
-        while a and a[-1] == 0:
-            a.pop()
-        if len(a) - 1 < d:
-            break
-        c, shift = a[-1], len(a) - 1 - d
-        for i, mc in enumerate(mod):
-            a[shift + i] = (a[shift + i] - c * mc) % p
-    while a and a[-1] == 0:
-        a.pop()
-    return a
-
-
-def _irreducible(p: int, k: int) -> list[int]:
-    """The first monic irreducible polynomial of degree k over GF(p) (lexicographic)."""
-    if k == 1:
-        return [0, 1]
-    for low in product(range(p), repeat=k):
-        f = [*low, 1]
-        if f[0] == 0:
-            continue
-        reducible = False
-        for deg in range(1, k // 2 + 1):
-            for g_low in product(range(p), repeat=deg):
-                if not _poly_mod(f, [*g_low, 1], p):
-                    reducible = True
-                    break
-            if reducible:
-                break
-        if not reducible:
-            return f
-    raise DesignError(f"no irreducible polynomial of degree {k} over GF({p})")  # pragma: no cover
-
-
 @lru_cache(maxsize=16)
 def _gf_tables(q: int) -> tuple[IntArray, IntArray]:
-    """Addition and multiplication tables of GF(q); element i = polynomial of its base-p digits."""
+    """Addition and multiplication tables of GF(q) = GF(p)[x] / (f); element i = polynomial of
+    its base-p digits (lowest degree first), f the first monic polynomial of degree k
+    (lexicographic in its lower coefficients) for which the tables have no zero divisor, i.e.
+    the first irreducible one."""
     pk = is_prime_power(q)
     if pk is None:
         raise DesignError(f"GF({q}) does not exist: {q} is not a prime power")
     p, k = pk
-    mod = _irreducible(p, k)
-    digits = [[(i // p**j) % p for j in range(k)] for i in range(q)]
-
-    def index(coeffs: list[int]) -> int:
-        coeffs = [*coeffs, *([0] * k)][:k]
-        return sum((c % p) * p**j for j, c in enumerate(coeffs))
-
-    add = np.empty((q, q), dtype=np.int64)
-    mul = np.empty((q, q), dtype=np.int64)
-    for i in range(q):
-        for j in range(q):
-            add[i, j] = index([a + b for a, b in zip(digits[i], digits[j], strict=True)])
-            prod_c = [0] * (2 * k - 1)
-            for a_i, a in enumerate(digits[i]):
-                for b_i, b in enumerate(digits[j]):
-                    prod_c[a_i + b_i] += a * b
-            mul[i, j] = index(_poly_mod(prod_c, mod, p))
-    return add, mul
+    digits = (np.arange(q)[:, None] // p ** np.arange(k)) % p  # (q, k)
+    weight = p ** np.arange(k)
+    add = ((digits[:, None, :] + digits[None, :, :]) % p) @ weight
+    product_ = np.zeros((q, q, 2 * k - 1), dtype=np.int64)
+    for i, j in product(range(k), repeat=2):
+        product_[:, :, i + j] += digits[:, None, i] * digits[None, :, j]
+    for low in product(range(p), repeat=k):  # f = x^k + low(x): x^k = -low(x)
+        c = product_.copy()
+        for deg in range(2 * k - 2, k - 1, -1):
+            c[:, :, deg - k : deg] = (c[:, :, deg - k : deg] - c[:, :, deg, None] * low) % p
+        mul = (c[:, :, :k] % p) @ weight
+        if np.all(mul[1:, 1:] != 0):
+            return add, mul
+    raise DesignError(f"no irreducible polynomial of degree {k} over GF({p})")  # pragma: no cover
 
 
 def paley_conference_matrix(q: int) -> IntArray:
