@@ -416,13 +416,9 @@ def _family(args: argparse.Namespace) -> int:
     else:
         J = read_jacobian(path)
     if args.kind in ("position", "orientation"):
-        if J.shape[0] != 3:
-            raise DesignError(f"--kind {args.kind} needs a 3 x n design; got {J.shape}")
         J = complete_jacobian(J, args.kind, complement="unit")
     elif J.shape[0] == 3:
         raise DesignError("a 3 x n design needs --kind position or --kind orientation")
-    if args.decimals < 0 or args.decimals > 12:
-        raise DesignError(f"--decimals must be 0..12; got {args.decimals}")
     rank_options = _rank_options(args)  # bad ranking options fail before any work
     family = structure_family(
         J,

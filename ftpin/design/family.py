@@ -112,14 +112,28 @@ def structure_of(J: ArrayLike, perm: Sequence[int] | None = None) -> FloatArray:
 
     Row n-1 is (0, distance of the last axis from the tool point).
     """
-    twist, dist, tool = line_tables(J)
-    n = twist.shape[0]
+    tables = line_tables(J)
+    n = len(tables[2])
     p = np.arange(n) if perm is None else permutation_and_signs(perm, None, n)[0]
-    out = np.zeros((n, 2))
-    out[:-1, 0] = twist[p[:-1], p[1:]]
-    out[:-1, 1] = dist[p[:-1], p[1:]]
-    out[-1, 1] = tool[p[-1]]
-    return out
+    return _links(_keys(tables, p[None, :]))[0]
+
+
+def _keys(tables: tuple[FloatArray, FloatArray, FloatArray], P: NDArray[np.intp]) -> FloatArray:
+    """(K, 2n - 1) structures of the K permutations P (rows): the n - 1 twists, the n - 1
+    distances of consecutive axes, and the last axis' tool distance."""
+    twist, dist, tool = tables
+    a, b = P[:, :-1], P[:, 1:]
+    return np.concatenate([twist[a, b], dist[a, b], tool[P[:, -1]][:, None]], axis=1)
+
+
+def _links(keys: FloatArray) -> FloatArray:
+    """(K, n, 2) the structures of :func:`_keys` as (|alpha_i|, a_i) per link (last: (0, tool
+    distance))."""
+    n = (keys.shape[1] + 1) // 2
+    links = np.zeros((len(keys), n, 2))
+    links[:, :-1, 0], links[:, :-1, 1] = keys[:, : n - 1], keys[:, n - 1 : -1]
+    links[:, -1, 1] = keys[:, -1]
+    return links
 
 
 def jacobian_variant(
@@ -226,12 +240,6 @@ DEFAULT_FAMILY_LIMIT: int = 1_000
 """Structures a family returns unless asked for another number (or None: all)."""
 
 
-def _rows_as_void(A: NDArray[Any]) -> NDArray[Any]:
-    """Each row of a C-contiguous 2-D array as one opaque item (for 1-D unique/sort)."""
-    A = np.ascontiguousarray(A)
-    return A.view(np.dtype((np.void, A.dtype.itemsize * A.shape[1]))).ravel()
-
-
 def _enumerated_chunks(n: int) -> Iterator[NDArray[np.intp]]:
     """All n! permutations in lexicographic order, :data:`CHUNK` at a time."""
     it = permutations(range(n))
@@ -251,7 +259,7 @@ def _sampled(n: int, samples: int, seed: int) -> NDArray[np.intp]:
         k = samples - len(P)
         draw = rng.permuted(np.tile(np.arange(n, dtype=np.intp), (k, 1)), axis=1)
         P = np.concatenate([P, draw])
-        _, keep = np.unique(_rows_as_void(P), return_index=True)
+        _, keep = np.unique(P, axis=0, return_index=True)
         P = P[np.sort(keep)]  # drop repeats, keep the order of drawing
     return P[np.lexsort(P.T[::-1])]
 
@@ -328,24 +336,16 @@ def structure_family(
     if limit is not None:
         limit = check_int(limit, "limit", 1, limit="MAX_FAMILY_GROUPS", unit="structures")
     seed = check_int(seed, "seed", 0)
-    twist, dist, tool = line_tables(J)
-    n = twist.shape[0]
+    tables = line_tables(J)
+    n = len(tables[2])
     check_int(n, "the structure family's number of joints", 2, limit="MAX_FAMILY_JOINTS")
     kind, chunks = _family_method(n, method, samples, seed)
-    perms, keys = [], []
-    for P in chunks:  # permutations in lexicographic order
-        a, b = P[:, :-1], P[:, 1:]
-        k = np.concatenate([twist[a, b], dist[a, b], tool[P[:, -1]][:, None]], axis=1)
-        perms.append(P)
-        keys.append(np.round(k, decimals) + 0.0)  # + 0.0 turns -0.0 into 0.0
+    perms = list(chunks)  # permutations in lexicographic order
+    keys = [np.round(_keys(tables, P), decimals) + 0.0 for P in perms]  # + 0.0: -0.0 -> 0.0
     allp, allk = np.concatenate(perms), np.concatenate(keys)
-    _, first, counts = np.unique(_rows_as_void(allk), return_index=True, return_counts=True)
+    _, first, counts = np.unique(allk, axis=0, return_index=True, return_counts=True)
     shown = np.lexsort((first, -counts))[:limit]  # most frequent first, then the first seen
-    rows = allk[first[shown]]
-    links = np.zeros((len(shown), n, 2))
-    links[:, :-1, 0] = rows[:, : n - 1]
-    links[:, :-1, 1] = rows[:, n - 1 : 2 * (n - 1)]
-    links[:, -1, 1] = rows[:, -1]
+    links = _links(allk[first[shown]])
     groups = [
         StructureGroup(links=L, permutations=c, variants=c * 2**n, representative=tuple(r))
         for L, c, r in zip(links, counts[shown].tolist(), allp[first[shown]].tolist(), strict=True)

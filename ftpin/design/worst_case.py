@@ -45,7 +45,6 @@ __all__ = [
     "START_TIE_RTOL",
     "OptimizeResult",
     "best_start",
-    "check_design_size",
     "optimize_design",
     "optimize_null_space",
     "softmin_objective",
@@ -216,13 +215,18 @@ def _worst(N: FloatArray, sets: NDArray[np.intp]) -> float:
     return float(np.sqrt(max(float(np.min(g)), 0.0)))
 
 
-def check_design_size(m: object, n: object, f: object) -> tuple[int, int, int]:
-    """(m, n, f) as :func:`ftpin.design.existence.check_mnf`, within the design limits.
+def _request(
+    m: object, n: object, f: object, restarts: object, seed: object
+) -> tuple[int, int, int, int, int]:
+    """(m, n, f) as :func:`ftpin.design.existence.check_mnf`, within the design limits, and the
+    optimiser's starts and seed.
 
     Raises:
-        DesignError: As :func:`~ftpin.design.existence.check_mnf`.
-        ftpin.limits.LimitError: n over :data:`ftpin.limits.MAX_DESIGN_JOINTS`, or more than
-            :data:`ftpin.limits.MAX_DESIGN_FAILURE_SETS` failure sets C(n, f).
+        DesignError: As :func:`~ftpin.design.existence.check_mnf`, restarts < 1 or a seed that
+            is not an integer >= 0.
+        ftpin.limits.LimitError: n over :data:`ftpin.limits.MAX_DESIGN_JOINTS`, more than
+            :data:`ftpin.limits.MAX_DESIGN_FAILURE_SETS` failure sets C(n, f), or restarts
+            over :data:`ftpin.limits.MAX_RESTARTS`.
     """
     m, n, f = check_mnf(m, n, f)
     check_int(n, "number of joints n", 1, limit="MAX_DESIGN_JOINTS", unit="joints")
@@ -235,7 +239,8 @@ def check_design_size(m: object, n: object, f: object) -> tuple[int, int, int]:
             unit="sets",
             hint="use fewer joints or failures",
         )
-    return m, n, f
+    restarts = check_int(restarts, "restarts", 1, limit="MAX_RESTARTS", unit="starts")
+    return m, n, f, restarts, check_int(seed, "seed", 0)
 
 
 @dataclass(frozen=True)
@@ -314,12 +319,10 @@ def optimize_null_space(
             machine's bound.
         ftpin.ExecutionError: Bad ``workers``/``scheduler``, an unreachable scheduler.
     """
-    m, n, f = check_design_size(m, n, f)
-    restarts = check_int(restarts, "restarts", 1, limit="MAX_RESTARTS", unit="starts")
+    m, n, f, restarts, seed = _request(m, n, f, restarts, seed)
     polish_iter = check_int(
         polish_iter, "polish_iter", 1, limit="MAX_POLISH_ITERATIONS", unit="iterations"
     )
-    seed = check_int(seed, "seed", 0)
     with resolve_execution(client, workers, scheduler) as ex:
         return _optimize(m, n, f, seed, restarts, polish_iter, ex)
 
@@ -379,10 +382,8 @@ def optimize_design(
         ftpin.limits.LimitError: n, C(n, f) or the restarts over their limits (checked
             before any work).
     """
-    m, n, f = check_design_size(m, n, f)
-    restarts = check_int(restarts, "restarts", 1, limit="MAX_RESTARTS", unit="starts")
+    m, n, f, restarts, seed = _request(m, n, f, restarts, seed)
     check_int(realise_restarts, "realise_restarts", 1, limit="MAX_RESTARTS", unit="starts")
-    seed = check_int(seed, "seed", 0)
     T = task_for(m, task, kind)  # refuse a bad task before the search, not after it
     with resolve_execution(client, workers, scheduler) as ex:
         res = _optimize(m, n, f, seed, restarts, 300, ex)
