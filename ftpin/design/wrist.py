@@ -65,17 +65,20 @@ SINGULAR_ANGLE_TOL: float = 1e-9
 """alpha or beta within this [rad] of a multiple of pi is refused as singular."""
 
 
+def _number(value: object, what: str) -> float:
+    """``value`` as a finite float."""
+    try:
+        x = float(value)  # type: ignore[arg-type]
+    except (TypeError, ValueError):
+        raise DesignError(f"{what} must be a number; got {value!r}") from None
+    if not np.isfinite(x):
+        raise DesignError(f"{what} must be finite; got {value!r}")
+    return x
+
+
 def _angles(alpha: float, beta: float, degrees: bool) -> tuple[float, float]:
-    vals = []
-    for name, v in (("alpha", alpha), ("beta", beta)):
-        try:
-            x = float(v)
-        except (TypeError, ValueError):
-            raise DesignError(f"wrist {name} must be a number; got {v!r}") from None
-        if not np.isfinite(x):
-            raise DesignError(f"wrist {name} must be finite; got {v!r}")
-        vals.append(radians(x) if degrees else x)
-    a, b = vals
+    a, b = (_number(v, f"wrist {k}") for k, v in (("alpha", alpha), ("beta", beta)))
+    a, b = (radians(a), radians(b)) if degrees else (a, b)
     unit = "deg" if degrees else "rad"
     for name, x, why in (
         ("alpha", a, {0: "J1 = J2 and J3 = J4 = -J1: rank 1", 1: "J1 = -J2 and J3 = -J4: rank 2"}),
@@ -198,12 +201,7 @@ def six_joint_wrist(phase: float = 0.0) -> FloatArray:
     Raises:
         DesignError: phase is not a finite number.
     """
-    try:
-        phase = float(phase)
-    except (TypeError, ValueError):
-        raise DesignError(f"phase must be a number [rad]; got {phase!r}") from None
-    if not np.isfinite(phase):
-        raise DesignError(f"phase must be finite; got {phase}")
+    phase = _number(phase, "phase")
     cols = [np.array([0.0, 0.0, 1.0])]
     for k in range(5):
         phi = phase - 4.0 * pi * k / 5.0
@@ -301,7 +299,6 @@ def wrist_design(
     if joints == 6:
         Z, f = six_joint_wrist(), 2
         extra: dict[str, Any] = {"wrist": "(7.19)"}
-        table = _spherical_table(Z, "ftpin_wrist6")
         reason = (
             "6-joint orientational Jacobian (7.19): the icosahedron's six diagonals, "
             "isotropic and equally fault tolerant to two failures"
@@ -309,7 +306,6 @@ def wrist_design(
     else:
         a, b = isotropic_wrist_angles() if isotropic else _angles(alpha, beta, degrees)
         Z, svd, f = _jacobian(a, b), _svd(a, b), 1
-        table = _spherical_table(Z, "ftpin_wrist4")
         given = degrees and not isotropic  # the angles as given [deg]
         ad, bd = (float(alpha), float(beta)) if given else (np.degrees(a), np.degrees(b))
         extra = {
@@ -323,15 +319,13 @@ def wrist_design(
             f" unit axes summing to zero, every rho_i = 1/2; w = {svd.manipulability:.6f} "
             f"(max 8 sqrt(3)/9 = {WRIST_MAX_MANIPULABILITY:.6f} at isotropy)"
         )
-    n = Z.shape[1]
     extra |= {
         "singular_values": singular_values(Z).tolist(),
         "manipulability": float(np.prod(singular_values(Z))),
         "max_manipulability_3x4": WRIST_MAX_MANIPULABILITY,
     }
+    table = _spherical_table(Z, f"ftpin_wrist{Z.shape[1]}")
     design = matrix_design("wrist", Task.parse("orientation"), Z, f, reason=reason, tubes=tubes)
-    full = np.vstack([np.zeros((3, n)), Z])
-    q = table.q_nominal
-    return dataclasses.replace(
-        design, jacobian=full, table=table, q_nominal=q, realized=True
-    ), extra
+    full = np.vstack([np.zeros_like(Z), Z])
+    arm = {"jacobian": full, "table": table, "q_nominal": table.q_nominal, "realized": True}
+    return dataclasses.replace(design, **arm), extra
