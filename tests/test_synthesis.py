@@ -324,7 +324,7 @@ def test_bad_shapes() -> None:
         synthesize(np.eye(3), kind="orientation", complement=np.zeros((3, 2)))
     with pytest.raises(DesignError, match="unknown complement 'wrist' for a position design"):
         synthesize(np.eye(3), kind="position", complement="wrist")
-    with pytest.raises(DesignError, match="no columns"):
+    with pytest.raises(DesignError, match=r"number of columns \(joints\) must be an integer >= 1"):
         synthesize(np.zeros((6, 0)))
 
 
@@ -333,7 +333,7 @@ def test_non_numeric_and_misshapen_input_names_the_argument() -> None:
     cases = [
         (lambda: synthesize([["a"] * 6] * 6), "design Jacobian must be numbers"),
         (lambda: synthesize([[1.0, 2.0], [3.0]]), "design Jacobian must be numbers"),
-        (lambda: synthesize(_good(), tol="0.1"), "tol must be a finite number"),
+        (lambda: synthesize(_good(), tol="0.1"), "tol must be a non-negative finite number"),
         (lambda: complete_jacobian(np.zeros(3), "position"), r"3 rows .*got shape \(3,\)"),
         (lambda: complete_jacobian(np.zeros((6, 4)), "position"), r"got shape \(6, 4\)"),
         (lambda: nearest_line([1.0, 2.0], [0, 0, 1]), "moment and axis are 3-vectors"),

@@ -29,7 +29,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from ftpin.checks import check_int, float_array
+from ftpin.checks import check_int, float_array, positive_float
 from ftpin.design.errors import LineProjectionWarning, SingularDesignWarning
 from ftpin.design.lines import design_matrix, joint_lines, perpendicular
 from ftpin.dh import CONVENTIONS, DHTable, check_joint_types
@@ -139,17 +139,26 @@ def complete_jacobian(
         DesignError: Not a finite matrix of the kind's rows, ``joint_types`` not n letters
             R/P, or a bad complement.
     """
-    k = _kind(kind)
-    A = design_matrix(J, f"a {k} design Jacobian", len(KINDS[k]))
-    types = check_joint_types(joint_types or "R" * A.shape[1], A.shape[1])
-    return _complete(A, k, *_completion(k, complement, types, A.shape[1]), types)
+    return _completed(J, kind, complement, joint_types)[2]
 
 
-def _kind(kind: str) -> str:
+def _completed(
+    J: ArrayLike,
+    kind: str,
+    complement: ArrayLike | str | None,
+    joint_types: str | None,
+    hint: str = "",
+) -> tuple[str, str | None, FloatArray]:
+    """(kind, the checked joint types or None, the 6 x n completion) of a design (see
+    :func:`complete_jacobian`); ``hint`` joins the message of a matrix with the wrong rows."""
     k = str(kind).strip().lower()
     if k not in KINDS:
         raise DesignError(f"unknown design kind {kind!r}; valid: {', '.join(KINDS)}")
-    return k
+    A = design_matrix(J, f"a {k} design Jacobian", len(KINDS[k]), hint)
+    n = A.shape[1]
+    given = None if joint_types is None else check_joint_types(str(joint_types), n)
+    types = given or "R" * n
+    return k, given, _complete(A, k, *_completion(k, complement, types, n), types)
 
 
 def _completion(
@@ -424,28 +433,19 @@ def synthesize(
             line within tol, a singular design (unless allowed), unknown kind/joint type or
             convention.
     """
-    k, origin = _kind(kind), _origin(origin)
-    rows = KINDS[k]
+    origin = _origin(origin)
     if convention not in CONVENTIONS:
         raise DesignError(f"unknown DH convention {convention!r}; valid: standard, modified")
     hint = "; for a 3 x n design pass kind='position' or kind='orientation'"
-    A = design_matrix(J, f"a {k} design Jacobian", len(rows), hint)
-    m, n = A.shape
-    if n == 0:
-        raise DesignError("the design Jacobian has no columns (joints)")
+    k, given, full = _completed(J, kind, complement, joint_types, hint)
+    rows, (m, n) = KINDS[k], (len(KINDS[k]), full.shape[1])
     check_int(n, "the design Jacobian's number of columns (joints)", 1, limit="MAX_URDF_JOINTS")
     if n < m:
         raise DesignError(
             f"the design has {n} joints but the {k} task has {m} rows; a "
             f"manipulator needs at least as many joints as task rows"
         )
-    if isinstance(tol, bool) or not isinstance(tol, (int, float, np.number)):
-        raise DesignError(f"tol must be a finite number >= 0, got {tol!r}")
-    if not (tol >= 0 and math.isfinite(tol)):
-        raise DesignError(f"tol must be a finite number >= 0, got {tol}")
-    given = None if joint_types is None else check_joint_types(str(joint_types), n)
-    mode, C = _completion(k, complement, given or "R" * n, n)
-    full = _complete(A, k, mode, C, given or "R" * n)
+    tol = positive_float(tol, "tol", zero=True)
     types, lines, dist = joint_lines(full, given, tol, k)
     s = np.linalg.svd(lines[list(rows)], compute_uv=False)
     rank = int(np.sum(s > SINGULAR_RTOL * s[0])) if s.size and s[0] > 0 else 0
