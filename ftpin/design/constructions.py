@@ -378,17 +378,17 @@ def orthonormal_complement(N: ArrayLike) -> FloatArray:
     return np.ascontiguousarray(Q[:, A.shape[1] :])
 
 
-def task_jacobian_from_null_space(N: ArrayLike, *, unit_columns: bool = True) -> FloatArray:
-    """An m x n Jacobian J with null(J) = span(N): J = c U^T, U = :func:`orthonormal_complement`.
+def task_jacobian_from_null_space(N: ArrayLike) -> FloatArray:
+    """An m x n Jacobian J with null(J) = span(N): J = sqrt(n/m) U^T, U =
+    :func:`orthonormal_complement`.
 
-    With ``unit_columns`` (default) c = sqrt(n/m), so that the columns of J have unit norm
-    when the rows of N have equal norms (every equally fault-tolerant design): they are then
-    directly the unit axes of an orientational design (dissertation (5.9) -> (5.10)/(5.11)).
+    The scale sqrt(n/m) gives the columns of J unit norm when the rows of N have equal norms
+    (every equally fault-tolerant design): they are then directly the unit axes of an
+    orientational design (dissertation (5.9) -> (5.10)/(5.11)).
     """
     U = orthonormal_complement(N)
     n, m = U.shape
-    c = sqrt(n / m) if unit_columns else 1.0
-    return c * U.T
+    return sqrt(n / m) * U.T
 
 
 def family_member(

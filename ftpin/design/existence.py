@@ -497,13 +497,8 @@ def existence_table(
     ms: range | tuple[int, ...] = range(2, 7), n_max: int = 20, fs: tuple[int, ...] = (1, 2, 3)
 ) -> tuple[EqualFTExistence, ...]:
     """Every (m, n, f) with m in ``ms``, m < n <= n_max and f in ``fs`` with f <= n - m."""
-    out = []
-    for m in ms:
-        for n in range(m + 1, n_max + 1):
-            for f in fs:
-                if f <= n - m:
-                    out.append(equal_ft_existence(m, n, f))
-    return tuple(out)
+    pairs = ((m, n) for m in ms for n in range(m + 1, n_max + 1))
+    return tuple(equal_ft_existence(m, n, f) for m, n in pairs for f in fs if f <= n - m)
 
 
 # --------------------------------------------------------------------------- exhaustive search

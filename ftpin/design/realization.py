@@ -312,8 +312,7 @@ def _realize(
     A0: FloatArray, T: Task, types: str, moments: str, seed: int, restarts: int
 ) -> Realization:
     """:func:`realize_jacobian` of checked arguments."""
-    closed = _closed_form(A0, T, types, moments)
-    return closed if closed is not None else _least_squares(A0, T, types, seed, restarts)
+    return _closed_form(A0, T, types, moments) or _least_squares(A0, T, types, seed, restarts)
 
 
 def realization_tradeoff(

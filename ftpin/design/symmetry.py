@@ -28,6 +28,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from ftpin.checks import check_int
 from ftpin.design.lines import design_matrix
 from ftpin.design.synthesis import dh_from_jacobian, table_from_lines
 from ftpin.dh import DHTable, rot_x
@@ -65,9 +66,7 @@ def _order(order: Sequence[int], n: int) -> list[int]:
 
 
 def _joint(j: int, n: int) -> int:
-    if not isinstance(j, (int, np.integer)) or isinstance(j, bool) or not 0 <= j < n:
-        raise DesignError(f"joint index {j!r} is not one of 0..{n - 1} (0-based)")
-    return int(j)
+    return check_int(j, "joint index (0-based)", 0, maximum=n - 1)
 
 
 def flip_columns(J: ArrayLike, columns: Iterable[int]) -> FloatArray:
