@@ -184,15 +184,12 @@ def _polish(X: FloatArray, sets: NDArray[np.intp], maxiter: int) -> FloatArray:
         return (Xc.T @ Xc - np.eye(r))[np.triu_indices(r)]
 
     def norm_jac(x: FloatArray) -> FloatArray:
-        Xc = x[:-1].reshape(n, r)
-        iu = np.triu_indices(r)
-        out = np.zeros((len(iu[0]), n * r + 1))
-        for k, (a, b) in enumerate(zip(*iu, strict=True)):
-            d = np.zeros((n, r))
-            d[:, a] += Xc[:, b]
-            d[:, b] += Xc[:, a]
-            out[k, :-1] = d.ravel()
-        return out
+        """d (X^T X)_ab / dX: X[:, b] in column a plus X[:, a] in column b, per a <= b."""
+        Xt, (a, b) = x[:-1].reshape(n, r).T, np.triu_indices(r)
+        d, k = np.zeros((len(a), n, r)), np.arange(len(a))
+        d[k, :, a] += Xt[b]
+        d[k, :, b] += Xt[a]
+        return np.concatenate([d.reshape(len(a), -1), np.zeros((len(a), 1))], axis=1)
 
     res = minimize(
         lambda x: -x[-1],
