@@ -602,21 +602,16 @@ def _normalize_lengths(
             off[i] += angle
         th[i] += angle
 
-    for i in range(n):
-        if a[i] >= 0:
-            continue
+    for i in np.flatnonzero(a < 0):
         a[i], al[i] = -a[i], -al[i]
-        if convention == "standard":
-            add_theta(i, math.pi)
-            if i + 1 < n:
-                add_theta(i + 1, -math.pi)
-            else:
-                tool_m = rot_z(-math.pi) @ tool_m
+        before = i if convention == "standard" else i - 1  # the z rotations around the row
+        if before < 0:
+            base_m = base_m @ rot_z(math.pi)
         else:
-            if i == 0:
-                base_m = base_m @ rot_z(math.pi)
-            else:
-                add_theta(i - 1, math.pi)
-            add_theta(i, -math.pi)
+            add_theta(before, math.pi)
+        if before + 1 < n:
+            add_theta(before + 1, -math.pi)
+        else:
+            tool_m = rot_z(-math.pi) @ tool_m
     cols = {**cols, "alpha": al, "a": a, "theta": th}
     return cols, off, base_m, tool_m
