@@ -24,9 +24,9 @@ the link parameters j+1..k-1 is immediate from this.
 
 from __future__ import annotations
 
-from collections.abc import Iterator, Sequence
+from collections.abc import Sequence
 from dataclasses import dataclass
-from itertools import islice, permutations
+from itertools import chain, permutations
 from math import factorial
 from typing import Any
 
@@ -240,14 +240,11 @@ DEFAULT_FAMILY_LIMIT: int = 1_000
 """Structures a family returns unless asked for another number (or None: all)."""
 
 
-def _enumerated_chunks(n: int) -> Iterator[NDArray[np.intp]]:
-    """All n! permutations in lexicographic order, :data:`CHUNK` at a time."""
-    it = permutations(range(n))
-    while True:
-        block = np.array(list(islice(it, CHUNK)), dtype=np.intp)
-        if not len(block):
-            return
-        yield block
+def _rows_as_void(A: NDArray[Any]) -> NDArray[Any]:
+    """Each row of a C-contiguous 2-D array as one opaque item: a 1-D unique or sort over
+    them is a few times faster than ``np.unique(axis=0)``."""
+    A = np.ascontiguousarray(A)
+    return A.view(np.dtype((np.void, A.dtype.itemsize * A.shape[1]))).ravel()
 
 
 def _sampled(n: int, samples: int, seed: int) -> NDArray[np.intp]:
@@ -259,15 +256,16 @@ def _sampled(n: int, samples: int, seed: int) -> NDArray[np.intp]:
         k = samples - len(P)
         draw = rng.permuted(np.tile(np.arange(n, dtype=np.intp), (k, 1)), axis=1)
         P = np.concatenate([P, draw])
-        _, keep = np.unique(P, axis=0, return_index=True)
+        _, keep = np.unique(_rows_as_void(P), return_index=True)
         P = P[np.sort(keep)]  # drop repeats, keep the order of drawing
     return P[np.lexsort(P.T[::-1])]
 
 
 def _family_method(
     n: int, method: str, samples: int | None, seed: int
-) -> tuple[str, Iterator[NDArray[np.intp]]]:
-    """(method, chunks of permutations) for a family of n joints."""
+) -> tuple[str, NDArray[np.intp]]:
+    """(method, the permutations in lexicographic order, one per row) for a family of n
+    joints."""
     if method not in ("auto", "enumerate", "sample"):
         raise DesignError(f"unknown family method {method!r}; valid: auto, enumerate, sample")
     total = factorial(n)
@@ -290,9 +288,9 @@ def _family_method(
                 hint=f"sample at most {MAX_FAMILY_ENTRIES // n} permutations",
             )
         if k < total:
-            P = _sampled(n, k, seed)
-            return "sampled", (P[i : i + CHUNK] for i in range(0, len(P), CHUNK))
-    return "enumerated", _enumerated_chunks(n)
+            return "sampled", _sampled(n, k, seed)
+    every = chain.from_iterable(permutations(range(n)))
+    return "enumerated", np.fromiter(every, dtype=np.intp, count=total * n).reshape(total, n)
 
 
 def structure_family(
@@ -339,11 +337,10 @@ def structure_family(
     tables = line_tables(J)
     n = len(tables[2])
     check_int(n, "the structure family's number of joints", 2, limit="MAX_FAMILY_JOINTS")
-    kind, chunks = _family_method(n, method, samples, seed)
-    perms = list(chunks)  # permutations in lexicographic order
-    keys = [np.round(_keys(tables, P), decimals) + 0.0 for P in perms]  # + 0.0: -0.0 -> 0.0
-    allp, allk = np.concatenate(perms), np.concatenate(keys)
-    _, first, counts = np.unique(allk, axis=0, return_index=True, return_counts=True)
+    kind, allp = _family_method(n, method, samples, seed)
+    chunks = (allp[i : i + CHUNK] for i in range(0, len(allp), CHUNK))
+    allk = np.concatenate([np.round(_keys(tables, P), decimals) + 0.0 for P in chunks])
+    _, first, counts = np.unique(_rows_as_void(allk), return_index=True, return_counts=True)
     shown = np.lexsort((first, -counts))[:limit]  # most frequent first, then the first seen
     links = _links(allk[first[shown]])
     groups = [
