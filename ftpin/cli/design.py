@@ -62,8 +62,7 @@ def register(sub: Subparsers) -> None:
         help="design optimally fault-tolerant arms",
         description="Design optimally fault-tolerant arms and emit them as URDF.",
     )
-    dsub = p.add_subparsers(dest="design_command", metavar="DESIGN_COMMAND")
-    dsub.required = True
+    dsub = p.add_subparsers(dest="design_command", metavar="DESIGN_COMMAND", required=True)
     parsers = (_from_jacobian_parser, _equal_ft_parser, _wrist_parser, _optimize_parser)
     for add in (*parsers, _family_parser):
         add(dsub)
@@ -94,7 +93,6 @@ def _from_jacobian_parser(dsub: Subparsers) -> None:
     p.add_argument(
         "--complement",
         type=options.nonempty("wrist, unit or a Jacobian file"),
-        default=None,
         metavar="MODE|FILE",
         help="completion of a 3 x n design: 'wrist' (orientation default: axes "
         "through the tool point), 'unit' (unit moments / default unit axes), or a "
@@ -103,7 +101,6 @@ def _from_jacobian_parser(dsub: Subparsers) -> None:
     p.add_argument(
         "--joint-types",
         type=options.nonempty("joint types, one letter R/P per joint"),
-        default=None,
         metavar="RP..",
         help="joint types, one letter per column (default: detected)",
     )
@@ -128,7 +125,6 @@ def _from_jacobian_parser(dsub: Subparsers) -> None:
     p.add_argument(
         "--save-table",
         type=options.nonempty("a file name"),
-        default=None,
         metavar="FILE",
         help="also write the DH table (.csv, .json, .yaml)",
     )
@@ -239,7 +235,6 @@ def _wrist_parser(dsub: Subparsers) -> None:
         p.add_argument(
             f"--{angle}",
             type=options.finite_float(),
-            default=None,
             help=f"{what} [deg] (default 120)",
         )
     p.add_argument(
@@ -334,7 +329,6 @@ def _family_parser(dsub: Subparsers) -> None:
     p.add_argument(
         "--kind",
         choices=("spatial", "position", "orientation"),
-        default=None,
         help="what the rows of a 3 x n design are (completed with the default "
         "complement of 'ftpin design from-jacobian')",
     )
@@ -360,7 +354,6 @@ def _family_parser(dsub: Subparsers) -> None:
     p.add_argument(
         "--samples",
         type=options.count("MAX_FAMILY_SAMPLES", unit="permutations"),
-        default=None,
         help="permutations to sample when sampling (default: the API's default)",
     )
     add_seed_arg(
@@ -376,7 +369,6 @@ def _family_parser(dsub: Subparsers) -> None:
     g.add_argument(
         "--rank",
         choices=("workspace",),
-        default=None,
         help="rank the structures by FTW area (2-D task) or volume (3-D task)",
     )
     g.add_argument(

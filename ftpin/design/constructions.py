@@ -124,14 +124,10 @@ def paley_conference_matrix(q: int) -> IntArray:
         raise DesignError(f"a symmetric Paley conference matrix needs q = 1 (mod 4); got q = {q}")
     add, mul = _gf_tables(q)
     squares = {int(mul[x, x]) for x in range(1, q)}
-    neg = np.array([int(np.nonzero(add[x] == 0)[0][0]) for x in range(q)])
+    neg = np.argmax(add == 0, axis=1)  # neg[y] = -y
     chi = np.array([0] + [1 if x in squares else -1 for x in range(1, q)], dtype=np.int64)
-    diff = add[:, neg]  # diff[x, y] = x + (-y)
-    C = np.zeros((q + 1, q + 1), dtype=np.int64)
-    C[0, 1:] = 1
-    C[1:, 0] = 1
-    C[1:, 1:] = chi[diff]
-    return C
+    ones = np.ones((1, q), dtype=np.int64)
+    return np.block([[np.zeros((1, 1), dtype=np.int64), ones], [ones.T, chi[add[:, neg]]]])
 
 
 def conference_matrix(n: int) -> IntArray:
