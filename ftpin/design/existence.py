@@ -536,24 +536,20 @@ def seidel_search(n: int, q: int, *, max_nodes: int = 2_000_000) -> IntArray | N
         if (u - need) % 2 or not 0 <= (u - need) // 2 <= u:
             return np.zeros((0, u), dtype=np.int64)
         minus = (u - need) // 2
-        if u == 0:
-            return np.zeros((1, 0), dtype=np.int64)
-        hist = S[1:i, i + 1 :].T if i > 1 else np.zeros((u, 0), dtype=np.int64)
+        hist = S[1:i, i + 1 :].T  # (u, i - 1): the earlier rows' entries of each later vertex
         groups: dict[bytes, list[int]] = {}
         for idx in range(u):
             groups.setdefault(hist[idx].tobytes(), []).append(idx)
         glist = list(groups.values())
-        sizes = [len(g) for g in glist]
         rows = []
-        for counts in product(*(range(s + 1) for s in sizes)):
+        for counts in product(*(range(len(g) + 1) for g in glist)):
             if sum(counts) != minus:
                 continue
             row = np.ones(u, dtype=np.int64)
             for g, c in zip(glist, counts, strict=True):
-                if c:
-                    row[g[len(g) - c :]] = -1
+                row[g[len(g) - c :]] = -1
             rows.append(row)
-        return np.array(rows, dtype=np.int64).reshape(-1, u)
+        return np.array(rows, dtype=np.int64).reshape(len(rows), u)
 
     def dfs(i: int) -> bool:
         nonlocal nodes
