@@ -494,7 +494,7 @@ def _rank(J: Any, family: FamilyResult, args: argparse.Namespace, kw: dict[str, 
 
 def _ranked_dict(r: RankedArm, arm: FamilyArm, family: FamilyResult) -> dict[str, Any]:
     """One ranked structure for JSON (rad, m, m^2 or m^3)."""
-    g = family.groups[arm.group]
+    g, ranked = family.groups[arm.group], r.to_dict()
     return {
         "rank": r.rank,
         "group": arm.group,
@@ -504,8 +504,5 @@ def _ranked_dict(r: RankedArm, arm: FamilyArm, family: FamilyResult) -> dict[str
         "dh": arm.table.rows(),
         "base": [list(r) for r in arm.table.base],
         "tool": [list(r) for r in arm.table.tool],
-        "ftw": r.measure,
-        "w": r.w_measure,
-        "share_of_w": r.share,
-        "artificial_limits": r.limits.to_dict(),
+        **{k: ranked[k] for k in ("ftw", "w", "share_of_w", "artificial_limits")},
     }

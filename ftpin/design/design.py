@@ -101,8 +101,8 @@ class Design:
                 f"the {self.name} design ({self.m} x {self.n}) was not realised as an arm, so "
                 "there is no URDF to write: " + (self.notes[-1] if self.notes else self.reason)
             )
-        made_of = self.tubes if tubes is None else tubes
-        urdf, srdf = write(self.table, path, force=force, task=self.task, **made_of.emit_options())
+        made_of = (tubes or self.tubes).emit_options()
+        urdf, srdf = write(self.table, path, force=force, task=self.task, **made_of)
         if srdf is None:  # pragma: no cover - write(srdf=True) always returns one
             raise DesignError("the SRDF was not written")
         return urdf, srdf

@@ -181,13 +181,11 @@ def _completion(
         mode = "wrist" if k == "orientation" else "unit"
         if complement is None:
             return mode, None
-        C = float_array(complement, "complement")
-        if C.shape != (3, n):
+        C = design_matrix(complement, "complement", 3)
+        if C.shape[1] != n:
             raise DesignError(
                 f"complement has shape {C.shape}; a 3 x {n} design needs a (3, {n}) complement"
             )
-        if not np.all(np.isfinite(C)):
-            raise DesignError("complement has non-finite values")
         return mode, C
     mode = complement.strip().lower()
     valid = ("wrist", "unit") if k == "orientation" else ("unit",)
