@@ -602,7 +602,7 @@ def _normalize_lengths(
             off[i] += angle
         th[i] += angle
 
-    for i in np.flatnonzero(a < 0):
+    for i in np.flatnonzero(a < 0).tolist():
         a[i], al[i] = -a[i], -al[i]
         before = i if convention == "standard" else i - 1  # the z rotations around the row
         if before < 0:

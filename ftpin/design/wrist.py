@@ -327,5 +327,5 @@ def wrist_design(
     table = _spherical_table(Z, f"ftpin_wrist{Z.shape[1]}")
     design = matrix_design("wrist", Task.parse("orientation"), Z, f, reason=reason, tubes=tubes)
     full = np.vstack([np.zeros_like(Z), Z])
-    arm = {"jacobian": full, "table": table, "q_nominal": table.q_nominal, "realized": True}
-    return dataclasses.replace(design, **arm), extra
+    arm: dict[str, Any] = {"jacobian": full, "table": table, "q_nominal": table.q_nominal}
+    return dataclasses.replace(design, **arm, realized=True), extra
