@@ -474,14 +474,7 @@ class DHTable:
             new_al, new_a = [*al[1:], 0.0], [*a[1:], 0.0]
             base = self.base_matrix @ rot_x(al[0]) @ trans_x(a[0])
             tool = self.tool_matrix
-        return dataclasses.replace(
-            self,
-            convention=conv,
-            alpha=tuple(new_al),
-            a=tuple(new_a),
-            base=_rows(base),
-            tool=_rows(tool),
-        )
+        return self.replace(convention=conv, alpha=new_al, a=new_a, base=base, tool=tool)
 
     def rows(self, *, degrees: bool = False) -> list[dict[str, Any]]:
         """One dict per joint: alpha, a, theta, d, type, offset, lower, upper (and mass).
