@@ -155,7 +155,8 @@ def _completed(
     if k not in KINDS:
         raise DesignError(f"unknown design kind {kind!r}; valid: {', '.join(KINDS)}")
     A = design_matrix(J, f"a {k} design Jacobian", len(KINDS[k]), hint)
-    n = A.shape[1]
+    joints = "the design Jacobian's number of columns (joints)"  # bounded as a URDF's joints
+    n = check_int(A.shape[1], joints, 1, limit="MAX_URDF_JOINTS")
     given = None if joint_types is None else check_joint_types(str(joint_types), n)
     types = given or "R" * n
     return k, given, _complete(A, k, *_completion(k, complement, types, n), types)
@@ -437,7 +438,6 @@ def synthesize(
     hint = "; for a 3 x n design pass kind='position' or kind='orientation'"
     k, given, full = _completed(J, kind, complement, joint_types, hint)
     rows, (m, n) = KINDS[k], (len(KINDS[k]), full.shape[1])
-    check_int(n, "the design Jacobian's number of columns (joints)", 1, limit="MAX_URDF_JOINTS")
     if n < m:
         raise DesignError(
             f"the design has {n} joints but the {k} task has {m} rows; a "
