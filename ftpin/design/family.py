@@ -24,9 +24,9 @@ the link parameters j+1..k-1 is immediate from this.
 
 from __future__ import annotations
 
-from collections.abc import Iterator, Sequence
+from collections.abc import Sequence
 from dataclasses import dataclass
-from itertools import islice, permutations
+from itertools import chain, permutations
 from math import factorial
 from typing import Any
 
@@ -112,14 +112,28 @@ def structure_of(J: ArrayLike, perm: Sequence[int] | None = None) -> FloatArray:
 
     Row n-1 is (0, distance of the last axis from the tool point).
     """
-    twist, dist, tool = line_tables(J)
-    n = twist.shape[0]
+    tables = line_tables(J)
+    n = len(tables[2])
     p = np.arange(n) if perm is None else permutation_and_signs(perm, None, n)[0]
-    out = np.zeros((n, 2))
-    out[:-1, 0] = twist[p[:-1], p[1:]]
-    out[:-1, 1] = dist[p[:-1], p[1:]]
-    out[-1, 1] = tool[p[-1]]
-    return out
+    return _links(_keys(tables, p[None, :]))[0]
+
+
+def _keys(tables: tuple[FloatArray, FloatArray, FloatArray], P: NDArray[np.intp]) -> FloatArray:
+    """(K, 2n - 1) structures of the K permutations P (rows): the n - 1 twists, the n - 1
+    distances of consecutive axes, and the last axis' tool distance."""
+    twist, dist, tool = tables
+    a, b = P[:, :-1], P[:, 1:]
+    return np.concatenate([twist[a, b], dist[a, b], tool[P[:, -1]][:, None]], axis=1)
+
+
+def _links(keys: FloatArray) -> FloatArray:
+    """(K, n, 2) the structures of :func:`_keys` as (|alpha_i|, a_i) per link (last: (0, tool
+    distance))."""
+    n = (keys.shape[1] + 1) // 2
+    links = np.zeros((len(keys), n, 2))
+    links[:, :-1, 0], links[:, :-1, 1] = keys[:, : n - 1], keys[:, n - 1 : -1]
+    links[:, -1, 1] = keys[:, -1]
+    return links
 
 
 def jacobian_variant(
@@ -202,22 +216,18 @@ class FamilyResult(Result):
             "within the sample."
         )
 
-    def text(self, limit: int = 10) -> str:
-        """Readable summary (the ``limit`` most frequent structures)."""
+    def __str__(self) -> str:
+        """The :meth:`summary` line, then every structure held (the most frequent first)."""
         lines = [self.summary()]
-        for g in self.groups[:limit]:
+        for g in self.groups:
             al = " ".join(f"{x:7.2f}" for x in g.links[:-1, 0])
             aa = " ".join(f"{x:7.4f}" for x in g.links[:, 1])
             lines.append(f"  x{g.permutations:<6d} e.g. perm {list(g.representative)}")
             lines.append(f"           |alpha| [deg] {al}")
             lines.append(f"           a [m]         {aa}")
-        more = self.structures - min(limit, len(self.groups))
-        if more > 0:
-            lines.append(f"  ... {more} more")
+        if self.structures > len(self.groups):
+            lines.append(f"  ... {self.structures - len(self.groups)} more")
         return "\n".join(lines)
-
-    def __str__(self) -> str:
-        return self.text()
 
 
 CHUNK: int = 65_536
@@ -231,19 +241,10 @@ DEFAULT_FAMILY_LIMIT: int = 1_000
 
 
 def _rows_as_void(A: NDArray[Any]) -> NDArray[Any]:
-    """Each row of a C-contiguous 2-D array as one opaque item (for 1-D unique/sort)."""
+    """Each row of a C-contiguous 2-D array as one opaque item: a 1-D unique or sort over
+    them is a few times faster than ``np.unique(axis=0)``."""
     A = np.ascontiguousarray(A)
     return A.view(np.dtype((np.void, A.dtype.itemsize * A.shape[1]))).ravel()
-
-
-def _enumerated_chunks(n: int) -> Iterator[NDArray[np.intp]]:
-    """All n! permutations in lexicographic order, :data:`CHUNK` at a time."""
-    it = permutations(range(n))
-    while True:
-        block = np.array(list(islice(it, CHUNK)), dtype=np.intp)
-        if not len(block):
-            return
-        yield block
 
 
 def _sampled(n: int, samples: int, seed: int) -> NDArray[np.intp]:
@@ -262,8 +263,9 @@ def _sampled(n: int, samples: int, seed: int) -> NDArray[np.intp]:
 
 def _family_method(
     n: int, method: str, samples: int | None, seed: int
-) -> tuple[str, Iterator[NDArray[np.intp]]]:
-    """(method, chunks of permutations) for a family of n joints."""
+) -> tuple[str, NDArray[np.intp]]:
+    """(method, the permutations in lexicographic order, one per row) for a family of n
+    joints."""
     if method not in ("auto", "enumerate", "sample"):
         raise DesignError(f"unknown family method {method!r}; valid: auto, enumerate, sample")
     total = factorial(n)
@@ -286,9 +288,9 @@ def _family_method(
                 hint=f"sample at most {MAX_FAMILY_ENTRIES // n} permutations",
             )
         if k < total:
-            P = _sampled(n, k, seed)
-            return "sampled", (P[i : i + CHUNK] for i in range(0, len(P), CHUNK))
-    return "enumerated", _enumerated_chunks(n)
+            return "sampled", _sampled(n, k, seed)
+    every = chain.from_iterable(permutations(range(n)))
+    return "enumerated", np.fromiter(every, dtype=np.intp, count=total * n).reshape(total, n)
 
 
 def structure_family(
@@ -332,24 +334,15 @@ def structure_family(
     if limit is not None:
         limit = check_int(limit, "limit", 1, limit="MAX_FAMILY_GROUPS", unit="structures")
     seed = check_int(seed, "seed", 0)
-    twist, dist, tool = line_tables(J)
-    n = twist.shape[0]
+    tables = line_tables(J)
+    n = len(tables[2])
     check_int(n, "the structure family's number of joints", 2, limit="MAX_FAMILY_JOINTS")
-    kind, chunks = _family_method(n, method, samples, seed)
-    perms, keys = [], []
-    for P in chunks:  # permutations in lexicographic order
-        a, b = P[:, :-1], P[:, 1:]
-        k = np.concatenate([twist[a, b], dist[a, b], tool[P[:, -1]][:, None]], axis=1)
-        perms.append(P)
-        keys.append(np.round(k, decimals) + 0.0)  # + 0.0 turns -0.0 into 0.0
-    allp, allk = np.concatenate(perms), np.concatenate(keys)
+    kind, allp = _family_method(n, method, samples, seed)
+    chunks = (allp[i : i + CHUNK] for i in range(0, len(allp), CHUNK))
+    allk = np.concatenate([np.round(_keys(tables, P), decimals) + 0.0 for P in chunks])
     _, first, counts = np.unique(_rows_as_void(allk), return_index=True, return_counts=True)
     shown = np.lexsort((first, -counts))[:limit]  # most frequent first, then the first seen
-    rows = allk[first[shown]]
-    links = np.zeros((len(shown), n, 2))
-    links[:, :-1, 0] = rows[:, : n - 1]
-    links[:, :-1, 1] = rows[:, n - 1 : 2 * (n - 1)]
-    links[:, -1, 1] = rows[:, -1]
+    links = _links(allk[first[shown]])
     groups = [
         StructureGroup(links=L, permutations=c, variants=c * 2**n, representative=tuple(r))
         for L, c, r in zip(links, counts[shown].tolist(), allp[first[shown]].tolist(), strict=True)
