@@ -9,6 +9,7 @@ subclass of :class:`~ftpin.errors.FtpinError`.
 from __future__ import annotations
 
 import math
+import reprlib
 
 import numpy as np
 from numpy.typing import NDArray
@@ -130,13 +131,20 @@ def permutation_and_signs(
     Raises:
         error: ``perm`` is not a permutation of 0..n-1, or ``signs`` not n values of +-1.
     """
-    p = np.asarray(perm)
-    if p.shape != (n,) or sorted(p.tolist()) != list(range(n)):
-        raise error(f"perm must be a permutation of 0..{n - 1}; got {list(perm)}")  # type: ignore[call-overload]
-    s = np.ones(n) if signs is None else np.asarray(signs, dtype=float)
+    p = np.asarray(perm, dtype=object)
+    try:
+        ok = p.shape == (n,) and sorted(p.tolist()) == list(range(n))
+    except TypeError:  # entries that do not compare with integers
+        ok = False
+    if not ok:
+        raise error(f"perm must be a permutation of 0..{n - 1}; got {reprlib.repr(perm)}")
+    try:
+        s = np.ones(n) if signs is None else np.asarray(signs, dtype=float)
+    except (TypeError, ValueError):
+        s = np.zeros(0)
     if s.shape != (n,) or not np.all(np.abs(s) == 1):
-        raise error(f"signs must be {n} values, each +1 or -1; got {signs}")
-    return p, s
+        raise error(f"signs must be {n} values, each +1 or -1; got {reprlib.repr(signs)}")
+    return p.astype(int), s
 
 
 def _shown(v: int) -> str:

@@ -52,10 +52,10 @@ def test_permutation_and_signs_accepts_a_permutation_and_names_what_is_wrong():
     np.testing.assert_array_equal(p, [2, 0, 1])
     np.testing.assert_array_equal(s, [1.0, 1.0, 1.0])  # None: no flips
     np.testing.assert_array_equal(permutation_and_signs([0, 1], [-1, 1], 2)[1], [-1.0, 1.0])
-    for perm in ([0, 0, 1], [0, 1], [1, 2, 3], [[0, 1, 2]]):
+    for perm in ([0, 0, 1], [0, 1], [1, 2, 3], [[0, 1, 2]], 5, None, [0, "a", 2]):
         with pytest.raises(DesignError, match=r"perm must be a permutation of 0\.\.2"):
             permutation_and_signs(perm, None, 3)
-    for signs in ([1, 1], [1, 2, 1], [1, 0, -1]):
+    for signs in ([1, 1], [1, 2, 1], [1, 0, -1], "xyz", [1, "a", 1], {1: 2}):
         with pytest.raises(DesignError, match="signs must be 3 values, each"):
             permutation_and_signs([0, 1, 2], signs, 3)
     with pytest.raises(ConfigurationError, match="perm must be"):
