@@ -16,7 +16,7 @@ import copy
 import dataclasses
 import os
 import warnings
-from collections.abc import Iterable, Mapping, Sequence
+from collections.abc import Callable, Iterable, Mapping, Sequence
 from pathlib import Path
 from types import MappingProxyType
 from typing import Any
@@ -37,7 +37,7 @@ from ftpin.errors import (
 )
 from ftpin.held_joints import apply_mimic, apply_values, reduce_model
 from ftpin.indices import check_joint_set
-from ftpin.io.urdf.check import looks_like_xml
+from ftpin.io.urdf.check import UrdfJoint, looks_like_xml
 from ftpin.limits import MAX_SAMPLE_VALUES, limit_error
 from ftpin.mimic import couple, followers_of
 from ftpin.robots import BuiltinRobot, example_robot, known_robots
@@ -103,17 +103,12 @@ class Arm:
         self._idx_v = np.array([model.joints[j].idx_v for j in jids], dtype=np.intp)
         joints = [d.info.joints[j] for j in self.joint_names]
         self.joint_types: tuple[str, ...] = tuple(j.type for j in joints)
-        bounded = [j.type != "continuous" for j in joints]
-        lo = [
-            j.lower if b and j.lower is not None else -np.inf
-            for b, j in zip(bounded, joints, strict=False)
-        ]
-        hi = [
-            j.upper if b and j.upper is not None else np.inf
-            for b, j in zip(bounded, joints, strict=False)
-        ]
-        self.lower: FloatArray = np.array(lo, dtype=float)
-        self.upper: FloatArray = np.array(hi, dtype=float)
+
+        def limit(j: UrdfJoint, value: float | None, inf: float) -> float:
+            return inf if j.type == "continuous" or value is None else value
+
+        self.lower: FloatArray = np.array([limit(j, j.lower, -np.inf) for j in joints])
+        self.upper: FloatArray = np.array([limit(j, j.upper, np.inf) for j in joints])
         self.q_ref: FloatArray = np.asarray(d.q_ref, dtype=float).copy()
         self.q_ref.setflags(write=False)
         self.default_task: str = d.default_task
@@ -160,12 +155,6 @@ class Arm:
                 outside its limits (lists what is valid).
             FtpinError: An argument of the wrong type (e.g. ``tip=5``).
         """
-        for value, what in (
-            (tip, "tip (a frame name)"),
-            (reference, "reference (an SRDF group_state name)"),
-            (name, "name"),
-        ):
-            _check_optional_str(value, what)
         return cls(
             describe_arm(
                 urdf,
@@ -199,8 +188,6 @@ class Arm:
         """
         if not isinstance(name, str):
             raise UnknownRobotError(str(name), known_robots())
-        _check_optional_str(tip, "tip (a frame name)")
-        _check_optional_str(reference, "reference (an SRDF group_state name)")
         robot = example_robot(name)
         own = reference is None and robot.q_ref_deg is not None
         posture = None
@@ -228,9 +215,7 @@ class Arm:
 
     def with_reference(self, q: ArrayLike, source: str = "given") -> Arm:
         """The same arm with another reference configuration ``q`` (shape ``(n,)``)."""
-        Q = self.check_configuration(q)
-        if Q.ndim != 1:
-            raise ConfigurationError("a reference configuration has shape (n,)")
+        Q = self._one_configuration(q, "a reference", warn_limits=True)
         arm = copy.copy(self)
         arm.data = self.model.createData()
         arm.q_ref = Q.copy()
@@ -351,22 +336,19 @@ class Arm:
                 )
         return Q
 
+    def _one_configuration(self, q: ArrayLike, what: str, warn_limits: bool = False) -> FloatArray:
+        """:meth:`check_configuration` of one configuration, shape ``(n,)`` (``what`` takes it)."""
+        Q = self.check_configuration(q, warn_limits=warn_limits)
+        if Q.ndim != 1:
+            raise ConfigurationError(f"{what} takes one configuration of shape (n,)")
+        return Q
+
     def to_pinocchio(self, q: ArrayLike) -> FloatArray:
         """Pinocchio configuration of :attr:`model` for an ftpin configuration.
 
         Continuous joints become (cos, sin); others are copied. Shape ``(nq,)``.
         """
-        Q = self.check_configuration(q, warn_limits=False)
-        if Q.ndim != 1:
-            raise ConfigurationError("to_pinocchio takes one configuration of shape (n,)")
-        out = np.zeros(self.model.nq)
-        for k in range(self.n):
-            i = self._idx_q[k]
-            if self._nq_joint[k] == 2:
-                out[i], out[i + 1] = np.cos(Q[k]), np.sin(Q[k])
-            else:
-                out[i] = Q[k]
-        return out
+        return self._pin_batch(self._one_configuration(q, "to_pinocchio")[None])[0]
 
     def from_pinocchio(self, qpin: ArrayLike) -> FloatArray:
         """ftpin configuration for a Pinocchio configuration of :attr:`model`."""
@@ -375,10 +357,9 @@ class Arm:
             raise ConfigurationError(
                 f"Pinocchio configuration must have shape ({self.model.nq},); got {qp.shape}"
             )
-        out = np.empty(self.n)
-        for k in range(self.n):
-            i = self._idx_q[k]
-            out[k] = np.arctan2(qp[i + 1], qp[i]) if self._nq_joint[k] == 2 else qp[i]
+        out = qp[self._idx_q]
+        cont = self._idx_q[self._nq_joint == 2]
+        out[self._nq_joint == 2] = np.arctan2(qp[cont + 1], qp[cont])
         return out
 
     def sample(
@@ -459,16 +440,29 @@ class Arm:
             ``(m, n)`` or ``(N, m, n)``.
         """
         rows = list(Task.parse(task).indices)
-        Q = self.check_configuration(q, warn_limits=warn_limits)
-        single = Q.ndim == 1
-        P = self._pin_batch(np.atleast_2d(Q))
-        out = np.empty((P.shape[0], len(rows), self.n))
         ref = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
-        cols = self._idx_v
+
+        def J(qp: FloatArray) -> FloatArray:
+            J6 = pin.computeFrameJacobian(self.model, self.data, qp, self.tip_id, ref)
+            return np.reshape(J6, (6, -1))[rows][:, self._idx_v]  # (6,) for a 1-joint model
+
+        return self._each(q, warn_limits, (len(rows), self.n), J)
+
+    def _each(
+        self,
+        q: ArrayLike,
+        warn_limits: bool,
+        shape: tuple[int, ...],
+        compute: Callable[[FloatArray], FloatArray],
+    ) -> FloatArray:
+        """``compute`` of each Pinocchio configuration of checked ``q`` (``(n,)`` or
+        ``(N, n)``), stacked: ``shape`` or ``(N, *shape)``."""
+        Q = self.check_configuration(q, warn_limits=warn_limits)
+        P = self._pin_batch(np.atleast_2d(Q))
+        out = np.empty((P.shape[0], *shape))
         for k in range(P.shape[0]):
-            J6 = pin.computeFrameJacobian(self.model, self.data, P[k], self.tip_id, ref)
-            out[k] = np.reshape(J6, (6, -1))[rows][:, cols]  # (6,) for a 1-joint model
-        return out[0] if single else out
+            out[k] = compute(P[k])
+        return out[0] if Q.ndim == 1 else out
 
     def inertia(self, q: ArrayLike, *, warn_limits: bool = True) -> FloatArray:
         """Joint-space inertia matrix H(q) from CRBA, shape ``(n, n)`` or ``(N, n, n)``.
@@ -479,17 +473,15 @@ class Arm:
             DynamicsUnavailableError: The moving links have no physical mass/inertia.
         """
         self.require_dynamics()
-        Q = self.check_configuration(q, warn_limits=warn_limits)
-        single = Q.ndim == 1
-        P = self._pin_batch(np.atleast_2d(Q))
-        out = np.empty((P.shape[0], self.n, self.n))
-        cols = self._idx_v
+        cols = np.ix_(self._idx_v, self._idx_v)
         world = pin.Convention.WORLD  # Pinocchio 4.1's default crba is wrong on reused data
-        for k in range(P.shape[0]):  # for a model with mimic joints; the WORLD one is not
-            M = np.reshape(pin.crba(self.model, self.data, P[k], world), (self.model.nv,) * 2)
-            M = np.triu(M) + np.triu(M, 1).T
-            out[k] = M[np.ix_(cols, cols)]
-        return out[0] if single else out
+        # for a model with mimic joints; the WORLD one is not
+
+        def H(qp: FloatArray) -> FloatArray:
+            M = np.reshape(pin.crba(self.model, self.data, qp, world), (self.model.nv,) * 2)
+            return (np.triu(M) + np.triu(M, 1).T)[cols]
+
+        return self._each(q, warn_limits, (self.n, self.n), H)
 
     def require_dynamics(self) -> None:
         """Raise :class:`DynamicsUnavailableError` when the arm has no physical inertia."""
@@ -519,9 +511,7 @@ class Arm:
         idx = self.joint_indices(joints)
         if len(idx) >= self.n:
             raise FailureSetError(f"cannot lock all {self.n} joints of {self.name!r}")
-        Q = self.q_ref if q is None else self.check_configuration(q, warn_limits=False)
-        if Q.ndim != 1:
-            raise ConfigurationError("locked() takes one configuration of shape (n,)")
+        Q = self.q_ref if q is None else self._one_configuration(q, "locked()")
         plain = self._plain_model
         qp = pin.neutral(plain)
         apply_values(plain, qp, dict(zip(self.joint_names, Q, strict=True)))
@@ -587,11 +577,6 @@ class Arm:
 
 
 # ---------------------------------------------------------------------- helpers
-def _check_optional_str(value: object, what: str) -> None:
-    if value is not None and not isinstance(value, str):
-        raise FtpinError(f"{what} must be a string; got {value!r} of type {type(value).__name__}")
-
-
 def check_seed(seed: object) -> int:
     """A random seed, checked to be a non-negative integer (what numpy accepts).
 

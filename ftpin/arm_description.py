@@ -142,6 +142,15 @@ def describe_arm(
         ConfigurationError: A joint to hold that is not a joint, or a value outside its limits.
         FtpinError: Any other impossible request (names it).
     """
+    for value, what in (
+        (tip, "tip (a frame name)"),
+        (reference, "reference (an SRDF group_state name)"),
+        (name, "name"),
+    ):
+        if value is not None and not isinstance(value, str):
+            raise FtpinError(
+                f"{what} must be a string; got {value!r} of type {type(value).__name__}"
+            )
     dirs = package_dir_list(package_dirs)
     path: Path | None = None
     if not (isinstance(urdf, bytes) or (isinstance(urdf, str) and looks_like_xml(urdf))):

@@ -15,20 +15,17 @@ import os
 from dataclasses import dataclass
 from pathlib import Path
 
-import ftpin.limits as limits
 from ftpin.errors import TaskError, UrdfError
-from ftpin.io.files import as_path, read_bytes, shown_path
+from ftpin.io.files import as_path
 from ftpin.io.xml import (
     Element,
     XmlContext,
-    decode_utf8,
-    looks_like_xml,
     parse_number,
     parse_xml_safely,
+    read_document,
     tag_name,
     xml_children,
 )
-from ftpin.limits import limit_error
 from ftpin.tasks import Task
 
 __all__ = [
@@ -69,28 +66,7 @@ def read_srdf_root(srdf: str | os.PathLike[str]) -> tuple[Element, str]:
             DOCTYPE, or a root element other than ``<robot>``.
         LimitError: The document is over :data:`ftpin.limits.MAX_SRDF_BYTES`.
     """
-    if isinstance(srdf, str) and looks_like_xml(srdf):
-        text, source = srdf, "<string>"
-        if len(text) > limits.MAX_SRDF_BYTES:
-            raise limit_error(
-                "SRDF <string>",
-                len(text),
-                "MAX_SRDF_BYTES",
-                unit="characters",
-                hint="raise ftpin.limits.MAX_SRDF_BYTES to read larger SRDFs",
-            )
-    elif isinstance(srdf, (str, os.PathLike)):
-        path = Path(srdf)
-        source = shown_path(path)
-        data = read_bytes(
-            path, "SRDF", "MAX_SRDF_BYTES", error=lambda m: UrdfError(m, source=source)
-        )
-        text = decode_utf8(data, source)
-    else:
-        raise UrdfError(
-            f"expected an SRDF path or XML string, got {type(srdf).__name__}",
-            source=repr(srdf)[:80],
-        )
+    text, source = read_document(srdf, "SRDF")
     root = parse_xml_safely(text, source, "SRDF")
     if tag_name(root) != "robot":
         raise UrdfError(

@@ -14,12 +14,14 @@ surrounding spaces, at most :data:`ftpin.limits.MAX_NUMBER_CHARS` characters.
 from __future__ import annotations
 
 import math
+import os
 import re
 from typing import Any
 
 import ftpin.limits as limits
 from ftpin.errors import UrdfError
-from ftpin.io.files import one_line
+from ftpin.io.files import one_line, read_bytes, shown_path
+from ftpin.limits import limit_error
 
 __all__ = [
     "NAME_ATTRIBUTES",
@@ -27,10 +29,12 @@ __all__ = [
     "XmlContext",
     "check_no_dtd",
     "decode_utf8",
+    "document_text",
     "first_child",
     "looks_like_xml",
     "parse_number",
     "parse_xml_safely",
+    "read_document",
     "tag_name",
     "xml_children",
 ]
@@ -46,6 +50,7 @@ NAME_ATTRIBUTES: tuple[str, ...] = ("name", "link", "joint", "parent_link", "gro
 _DECIMAL = re.compile(r"[+-]?(?:\d+(?:\.\d*)?|\.\d+)(?:[eE][+-]?\d+)?")
 _DTD_DECLARATION = re.compile(r"<!(?:DOCTYPE|ENTITY)", re.IGNORECASE)
 _NON_FINITE = re.compile(r"[+-]?(?:nan|inf|infinity)", re.IGNORECASE)
+_DOCUMENTS = {"URDF": ("a URDF", "MAX_URDF_BYTES"), "SRDF": ("an SRDF", "MAX_SRDF_BYTES")}
 
 
 class XmlContext:
@@ -91,6 +96,56 @@ def decode_utf8(data: bytes, source: str) -> str:
             source=source,
             line=line,
         ) from exc
+
+
+def document_text(doc: str | bytes, source: str, what: str) -> str:
+    """A URDF or SRDF (``what``) given as text or UTF-8 bytes, as text within its size limit.
+
+    Raises:
+        UrdfError: Neither ``str`` nor ``bytes``, or bytes that are not UTF-8.
+        LimitError: More characters than ``ftpin.limits.MAX_URDF_BYTES`` / ``MAX_SRDF_BYTES``.
+    """
+    if isinstance(doc, bytes):
+        doc = decode_utf8(doc, source)
+    if not isinstance(doc, str):
+        raise UrdfError(
+            f"expected {what} text (str or bytes), got {type(doc).__name__}", source=source
+        )
+    limit = _DOCUMENTS[what][1]
+    if len(doc) > getattr(limits, limit):
+        raise limit_error(
+            f"{what} {source}",
+            len(doc),
+            limit,
+            unit="characters",
+            hint=f"raise ftpin.limits.{limit} to read larger {what}s",
+        )
+    return doc
+
+
+def read_document(doc: object, what: str) -> tuple[str, str]:
+    """``(text, source)`` of a URDF or SRDF (``what``) given as a path, XML text or bytes.
+
+    A ``str`` is XML when :func:`looks_like_xml`, else a path, like any ``os.PathLike``; a
+    file is read only if it is a regular file within its size limit
+    (:func:`ftpin.io.files.read_bytes`).
+
+    Raises:
+        UrdfError: Not a path, text or bytes; a missing, non-regular or unreadable file; not
+            UTF-8.
+        LimitError: Over ``ftpin.limits.MAX_URDF_BYTES`` / ``MAX_SRDF_BYTES``.
+    """
+    if isinstance(doc, bytes) or (isinstance(doc, str) and looks_like_xml(doc)):
+        source = "<bytes>" if isinstance(doc, bytes) else "<string>"
+        return document_text(doc, source, what), source
+    if not isinstance(doc, (str, os.PathLike)):
+        raise UrdfError(
+            f"expected {_DOCUMENTS[what][0]} path or XML string, got {type(doc).__name__}",
+            source=repr(doc)[:80],
+        )
+    source = shown_path(doc)
+    data = read_bytes(doc, what, _DOCUMENTS[what][1], error=lambda m: UrdfError(m, source=source))
+    return decode_utf8(data, source), source
 
 
 def parse_xml_safely(text: str, source: str = "<string>", what: str = "URDF") -> Element:

@@ -47,13 +47,10 @@ Panda's and UR's dummy links are written that way). A zero rotational inertia wi
 from __future__ import annotations
 
 import os
-from pathlib import Path
 from types import MappingProxyType
 from typing import TypeVar
 
 import ftpin.limits as limits
-from ftpin.errors import UrdfError
-from ftpin.io.files import read_bytes, shown_path
 from ftpin.io.urdf.dynamics import INERTIA_RTOL, check_dynamics
 from ftpin.io.urdf.elements import check_material, parse_joint, parse_link
 from ftpin.io.urdf.model import (
@@ -69,9 +66,10 @@ from ftpin.io.urdf.tree import check_mimics, check_tree
 from ftpin.io.xml import (
     Element,
     XmlContext,
-    decode_utf8,
+    document_text,
     looks_like_xml,
     parse_xml_safely,
+    read_document,
     tag_name,
     xml_children,
 )
@@ -101,7 +99,7 @@ __all__ = [
 _URDF_VERSIONS = ("1.0", "1.1", "1.2")
 
 _Named = TypeVar("_Named", UrdfLink, UrdfJoint)
-"""A link or a joint: what :func:`_add_unique` files under its name."""
+"""A link or a joint: what :func:`_unique` files under its name."""
 
 
 def read_urdf(urdf: str | bytes | os.PathLike[str]) -> tuple[str, UrdfInfo]:
@@ -124,20 +122,7 @@ def read_urdf(urdf: str | bytes | os.PathLike[str]) -> tuple[str, UrdfInfo]:
         LimitError: The file, or the number of links or joints, is over its limit in
             :mod:`ftpin.limits`.
     """
-    if isinstance(urdf, str) and looks_like_xml(urdf):
-        return urdf, check_urdf(urdf)
-    if isinstance(urdf, bytes):
-        text = decode_utf8(urdf, "<bytes>")
-        return text, check_urdf(text, source="<bytes>")
-    if not isinstance(urdf, (str, os.PathLike)):
-        raise UrdfError(
-            f"expected a URDF path or XML string, got {type(urdf).__name__}",
-            source=repr(urdf)[:80],
-        )
-    path = Path(urdf)
-    source = shown_path(path)
-    data = read_bytes(path, "URDF", "MAX_URDF_BYTES", error=lambda m: UrdfError(m, source=source))
-    text = decode_utf8(data, source)
+    text, source = read_document(urdf, "URDF")
     return text, check_urdf(text, source=source)
 
 
@@ -158,24 +143,13 @@ def check_urdf(xml: str | bytes, source: str = "<string>") -> UrdfInfo:
             :data:`ftpin.limits.MAX_URDF_JOINTS`.
     """
     ctx = XmlContext(source)
-    if isinstance(xml, bytes):
-        xml = decode_utf8(xml, source)
-    if not isinstance(xml, str):
-        raise ctx.fail(f"expected URDF text (str or bytes), got {type(xml).__name__}")
-    if len(xml) > limits.MAX_URDF_BYTES:
-        raise limit_error(
-            f"URDF {source}",
-            len(xml),
-            "MAX_URDF_BYTES",
-            unit="characters",
-            hint="raise ftpin.limits.MAX_URDF_BYTES to read larger URDFs",
-        )
+    xml = document_text(xml, source, "URDF")
     root = parse_xml_safely(xml, source, "URDF")
     robot_name = _check_robot(ctx, root)
     _check_size(source, root)
     _check_materials(ctx, root)
     links, problems, problem_links = _parse_links(ctx, root)
-    joints = _parse_joints(ctx, root)
+    joints = _unique(ctx, [parse_joint(ctx, el) for el in xml_children(root, "joint")], "joint")
     root_link = check_tree(ctx, links, joints, root.sourceline)
     check_mimics(ctx, joints)
     return UrdfInfo(
@@ -213,28 +187,33 @@ def _check_robot(ctx: XmlContext, root: Element) -> str:
     return str(robot_name)
 
 
+_SIZES = (
+    (
+        "moving joints",
+        "joint",
+        "MAX_URDF_JOINTS",
+        "memory grows about with the cube of the joint count",
+    ),
+    ("links", "link", "MAX_URDF_LINKS", "time and memory grow quickly with the model size"),
+)
+
+
 def _check_size(source: str, root: Element) -> None:
     """Refuse more links or moving joints than the limits, before any element is checked."""
-    moving = sum(
-        1 for el in xml_children(root, "joint") if (el.get("type") or "") in ACTUATED_JOINT_TYPES
-    )
-    if moving > limits.MAX_URDF_JOINTS:
-        raise limit_error(
-            f"the number of moving joints in URDF {source}",
-            moving,
-            "MAX_URDF_JOINTS",
-            hint="Pinocchio's memory grows about with the cube of the joint count; raise "
-            "ftpin.limits.MAX_URDF_JOINTS only for a model known to build",
-        )
-    n_links = len(xml_children(root, "link"))
-    if n_links > limits.MAX_URDF_LINKS:
-        raise limit_error(
-            f"the number of links in URDF {source}",
-            n_links,
-            "MAX_URDF_LINKS",
-            hint="Pinocchio's time and memory grow quickly with the model size; raise "
-            "ftpin.limits.MAX_URDF_LINKS only for a model known to build",
-        )
+    for what, tag, limit, why in _SIZES:
+        found = [
+            el
+            for el in xml_children(root, tag)
+            if tag == "link" or el.get("type") in ACTUATED_JOINT_TYPES
+        ]
+        if len(found) > getattr(limits, limit):
+            raise limit_error(
+                f"the number of {what} in URDF {source}",
+                len(found),
+                limit,
+                hint=f"Pinocchio's {why}; raise ftpin.limits.{limit} only for a model known "
+                "to build",
+            )
 
 
 def _check_materials(ctx: XmlContext, root: Element) -> None:
@@ -255,39 +234,27 @@ def _check_materials(ctx: XmlContext, root: Element) -> None:
 def _parse_links(
     ctx: XmlContext, root: Element
 ) -> tuple[dict[str, UrdfLink], list[str], list[str]]:
-    """The links by name, the dynamics problems and the link of each problem."""
-    links: dict[str, UrdfLink] = {}
-    problems: list[str] = []
-    problem_links: list[str] = []
-    for el in xml_children(root, "link"):
-        link, problem = parse_link(ctx, el)
-        _add_unique(ctx, links, link, "link")
-        if problem is not None:
-            problems.append(problem)
-            problem_links.append(link.name)
+    """The links by name (names unique), the dynamics problems and the link of each problem."""
+    parsed = [parse_link(ctx, el) for el in xml_children(root, "link")]
+    links = _unique(ctx, [link for link, _ in parsed], "link")
     if not links:
         raise ctx.fail(
             "no <link> elements; a URDF needs at least one link", "robot", root.sourceline
         )
-    return links, problems, problem_links
+    problems = [(link.name, problem) for link, problem in parsed if problem is not None]
+    return links, [p for _, p in problems], [name for name, _ in problems]
 
 
-def _add_unique(ctx: XmlContext, known: dict[str, _Named], item: _Named, kind: str) -> None:
-    """Add ``item`` (a link or joint) under its name, refusing a name defined before."""
-    if item.name in known:
-        first = known[item.name].line
-        raise ctx.fail(
-            f"duplicate {kind} name (first defined on line {first}); {kind} names must be unique",
-            f"{kind} {item.name!r}",
-            item.line,
-        )
-    known[item.name] = item
-
-
-def _parse_joints(ctx: XmlContext, root: Element) -> dict[str, UrdfJoint]:
-    """The joints by name (names unique)."""
-    joints: dict[str, UrdfJoint] = {}
-    for el in xml_children(root, "joint"):
-        joint = parse_joint(ctx, el)
-        _add_unique(ctx, joints, joint, "joint")
-    return joints
+def _unique(ctx: XmlContext, items: list[_Named], kind: str) -> dict[str, _Named]:
+    """``items`` (links or joints) by name, refusing a name defined before."""
+    known: dict[str, _Named] = {}
+    for item in items:
+        if item.name in known:
+            raise ctx.fail(
+                f"duplicate {kind} name (first defined on line {known[item.name].line}); "
+                f"{kind} names must be unique",
+                f"{kind} {item.name!r}",
+                item.line,
+            )
+        known[item.name] = item
+    return known
