@@ -20,12 +20,11 @@ from viz_helpers import chain_urdf, drawn_with_warnings, visual_count, write_cha
 from ftpin.arm import Arm
 from ftpin.io.urdf.mesh_data import (
     compact_collada,
-    confine_absolute_meshes,
     drop_oversized_meshes,
     drop_unreadable_meshes,
-    own_package_roots,
     read_mesh_file,
 )
+from ftpin.io.urdf.meshes import own_package_roots, sanitize_mesh_paths
 
 _TRI = struct.pack("<12fH", 0, 0, 1, 0, 0, 0, 0.1, 0, 0, 0, 0.1, 0, 0)
 
@@ -76,14 +75,16 @@ def test_own_package_roots_are_the_urdf_folder_and_its_package(tmp_path: Path) -
     assert own_package_roots(None, [pkg.parent]) == []
 
 
-def test_confine_keeps_relative_and_package_meshes(tmp_path: Path) -> None:
+def test_package_meshes_are_confined_to_their_package_not_to_the_urdfs(tmp_path: Path) -> None:
     pkg, _, outside = _workspace(tmp_path)
-    xml = chain_urdf(mesh="package://other/secret.stl")  # package:// is checked elsewhere
-    out, problems = confine_absolute_meshes(xml, urdf_dir=pkg / "urdf", package_dirs=[pkg])
-    assert problems == [] and "package://other/secret.stl" in out
-    xml = chain_urdf(mesh=str(outside))
-    out, problems = confine_absolute_meshes(xml, urdf_dir=None, package_dirs=[])
-    assert len(problems) == 1 and str(outside) in problems[0]
+    xml = chain_urdf(mesh="package://other/secret.stl")  # another package, named as such
+    out, refused = sanitize_mesh_paths(xml, urdf_dir=pkg / "urdf", package_dirs=[pkg.parent])
+    assert refused == () and str(outside.resolve()) in out
+    xml = chain_urdf(mesh=str(outside))  # the same file named by its absolute path
+    out, refused = sanitize_mesh_paths(xml, urdf_dir=pkg / "urdf", package_dirs=[pkg.parent])
+    assert len(refused) == 1 and "own package" in (refused[0].refused_reason or "")
+    out, refused = sanitize_mesh_paths(xml, urdf_dir=None, package_dirs=[])
+    assert len(refused) == 1 and str(outside) in (refused[0].refused_reason or "")
     assert "secret.stl" not in out and out.count("<cylinder") == 8
 
 

@@ -4,12 +4,10 @@ A viewer that exports a self-contained page carries every mesh file it draws awa
 so it reads only files that stay where the URDF says its robot lives:
 
 * meshes are first resolved with :func:`ftpin.io.urdf.meshes.sanitize_mesh_paths`
-  (``package://`` inside the named package, relative paths inside the URDF's folder, other
-  schemes refused);
-* an absolute path or ``file://`` URI must in addition lie inside the URDF's own package (the
-  nearest folder above the URDF holding a ``package.xml``), inside a package folder given as
-  such, or inside the URDF's folder -- not merely somewhere below a package's parent folder
-  (:func:`own_package_roots`, :func:`confine_absolute_meshes`);
+  (``package://`` inside the named package, relative paths inside the URDF's folder, an
+  absolute path or ``file://`` URI inside the URDF's own package or folder -- not merely
+  somewhere below a package's parent folder (:func:`ftpin.io.urdf.meshes.own_package_roots`)
+  -- other schemes refused);
 * a mesh file over :data:`ftpin.limits.MAX_MESH_BYTES` is left out before any reader sees it
   (:func:`drop_oversized_meshes`), and one Pinocchio (assimp) cannot read is left out too
   (:func:`drop_unreadable_meshes`);
@@ -29,13 +27,19 @@ import re
 from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any
-from urllib.parse import unquote, urlsplit
 
 import pinocchio as pin
 
-from ftpin.io.urdf.check import parse_xml_safely, xml_children
-from ftpin.io.urdf.meshes import allowed_roots, resolve_inside, sanitize_mesh_paths
+from ftpin.io.urdf.check import parse_xml_safely
+from ftpin.io.urdf.meshes import (
+    _inside,
+    _real,
+    allowed_roots,
+    drop_meshes,
+    own_package_roots,
+    resolve_inside,
+    sanitize_mesh_paths,
+)
 from ftpin.limits import MAX_MESH_BYTES, limit_error
 
 __all__ = [
@@ -45,7 +49,6 @@ __all__ = [
     "MeshFile",
     "VisualGeometry",
     "compact_collada",
-    "confine_absolute_meshes",
     "dae_resources",
     "drop_oversized_meshes",
     "drop_unreadable_meshes",
@@ -199,94 +202,8 @@ def _drop_visuals(xml: str, problem: Callable[[str], str | None]) -> tuple[str, 
     from lxml import etree
 
     root = parse_xml_safely(xml)
-    problems: list[str] = []
-    for link in xml_children(root, "link"):
-        for holder in xml_children(link, "visual"):
-            for mesh in _meshes(holder):
-                message = problem(mesh.get("filename") or "")
-                if message is not None:
-                    problems.append(message)
-                    link.remove(holder)
-                    break
+    problems = drop_meshes(root, ("visual",), lambda mesh: problem(mesh.get("filename") or ""))
     return etree.tostring(root, encoding="unicode"), list(dict.fromkeys(problems))
-
-
-def _meshes(holder: Any) -> list[Any]:
-    return [m for g in xml_children(holder, "geometry") for m in xml_children(g, "mesh")]
-
-
-def _real(path: Path) -> Path:
-    return Path(os.path.realpath(path))
-
-
-def own_package_roots(urdf_dir: Path | None, package_dirs: Sequence[Path]) -> list[Path]:
-    """The folders an absolute or ``file://`` mesh path may lie in, symlinks resolved.
-
-    These are: the URDF's folder; the URDF's own package, the nearest folder at or above
-    the URDF's folder holding a ``package.xml``; and every package dir that is itself a
-    package (holds a ``package.xml``). A package dir that merely holds packages (a ROS
-    ``share`` folder) is not one: its other packages are not the URDF's.
-    """
-    roots: list[Path] = []
-    if urdf_dir is not None:
-        here = _real(Path(urdf_dir))
-        roots.append(here)
-        package = next((p for p in (here, *here.parents) if (p / "package.xml").is_file()), None)
-        if package is not None:
-            roots.append(package)
-    for d in package_dirs:
-        real = _real(Path(d))
-        if (real / "package.xml").is_file() and real not in roots:
-            roots.append(real)
-    return roots
-
-
-def _absolute_target(uri: str) -> Path | None:
-    """The local path an absolute or ``file://`` URI names, else ``None``."""
-    text = uri.strip()
-    try:
-        parts = urlsplit(text)
-    except ValueError:
-        return None
-    if parts.scheme.lower() == "file" and parts.netloc in ("", "localhost"):
-        path = Path(unquote(parts.path))
-        return path if path.is_absolute() else None
-    if not parts.scheme and Path(text).is_absolute():
-        return Path(text)
-    return None
-
-
-def _inside(path: Path, root: Path) -> bool:
-    return path == root or root in path.parents
-
-
-def confine_absolute_meshes(
-    xml: str, *, urdf_dir: Path | None, package_dirs: Sequence[Path] = ()
-) -> tuple[str, list[str]]:
-    """Remove the ``<visual>`` elements whose absolute / ``file://`` mesh leaves its package.
-
-    Args:
-        xml: The URDF document.
-        urdf_dir: Folder of the URDF file, or ``None`` for a URDF given as a string.
-        package_dirs: Folders holding packages.
-
-    Returns:
-        ``(new_xml, problems)``: one message per refused mesh, naming it and the folders it
-        may lie in (:func:`own_package_roots`).
-    """
-    roots = own_package_roots(urdf_dir, package_dirs)
-
-    def outside(uri: str) -> str | None:
-        target = _absolute_target(uri)
-        if target is None or any(_inside(_real(target), r) for r in roots):
-            return None
-        shown = ", ".join(str(r) for r in roots) or "(none: the URDF has no folder)"
-        return (
-            f"mesh left out: {uri!r} lies outside the URDF's own package and folder "
-            f"({shown}); a mesh must lie inside its own package or the URDF's folder"
-        )
-
-    return _drop_visuals(xml, outside)
 
 
 @dataclass(frozen=True)
@@ -329,11 +246,10 @@ def load_visual_geometry(
         The :class:`VisualGeometry`; a mesh that is refused, missing or unreadable is left
         out and named in ``problems``.
     """
-    xml, problems = confine_absolute_meshes(xml, urdf_dir=urdf_dir, package_dirs=package_dirs)
     xml, refused = sanitize_mesh_paths(
         xml, urdf_dir=urdf_dir, package_dirs=package_dirs, source=source, kinds=("visual",)
     )
-    problems += list(dict.fromkeys(f"mesh left out: {r.refused_reason}" for r in refused))
+    problems = list(dict.fromkeys(f"mesh left out: {r.refused_reason}" for r in refused))
     xml, oversized = drop_oversized_meshes(xml)
     problems += oversized
     roots = tuple(own_package_roots(urdf_dir, package_dirs))

@@ -6,7 +6,9 @@ the file it names lies inside an allowed root, after following symlinks:
 
 * ``package://pkg/rel`` -> ``D/pkg/rel`` for each package dir ``D`` (or ``D/rel`` when ``D`` is
   itself the folder named ``pkg``); the file must stay inside that package root ``D/pkg``;
-* ``file:///abs`` and ``/abs`` -> must lie inside the URDF's folder tree or a package dir;
+* ``file:///abs`` and ``/abs`` -> must lie inside the URDF's own folders
+  (:func:`own_package_roots`: its folder, the package holding it, a package dir that is itself
+  a package), not merely somewhere below a package dir holding other packages;
 * a relative path -> ``urdf_dir/rel``, which must stay inside the URDF's folder tree;
 * any other scheme (``http``, ``https``, ``ftp``, ``data``, ...) is refused.
 
@@ -21,20 +23,23 @@ check where a path leads) and warn with the refused list.
 from __future__ import annotations
 
 import os
-from collections.abc import Iterable, Sequence
+from collections.abc import Callable, Iterable, Sequence
 from dataclasses import dataclass
 from pathlib import Path
+from typing import TypeVar
 from urllib.parse import unquote, urlsplit
 
 from ftpin.errors import FtpinError, UrdfError
 from ftpin.io.files import one_line
-from ftpin.io.xml import parse_xml_safely, xml_children
+from ftpin.io.xml import Element, parse_xml_safely, xml_children
 
 __all__ = [
     "MeshResolution",
     "allowed_roots",
     "check_mesh",
     "check_meshes",
+    "drop_meshes",
+    "own_package_roots",
     "package_dir_list",
     "resolve_inside",
     "resolve_mesh",
@@ -68,6 +73,8 @@ class MeshResolution:
 
 
 _MAX_URI_CHARS = 4096
+_OWN = "the URDF's own package and folder"
+T = TypeVar("T")
 
 
 def _refuse(uri: str, status: str, reason: str) -> MeshResolution:
@@ -88,6 +95,28 @@ def allowed_roots(urdf_dir: Path | None, package_dirs: Sequence[Path]) -> list[P
     roots = [_real(Path(p)) for p in package_dirs]
     if urdf_dir is not None:
         roots.insert(0, _real(Path(urdf_dir)))
+    return roots
+
+
+def own_package_roots(urdf_dir: Path | None, package_dirs: Sequence[Path]) -> list[Path]:
+    """The folders an absolute or ``file://`` mesh path may lie in, symlinks resolved.
+
+    These are: the URDF's folder; the URDF's own package, the nearest folder at or above
+    the URDF's folder holding a ``package.xml``; and every package dir that is itself a
+    package (holds a ``package.xml``). A package dir that merely holds packages (a ROS
+    ``share`` folder) is not one: its other packages are not the URDF's.
+    """
+    roots: list[Path] = []
+    if urdf_dir is not None:
+        here = _real(Path(urdf_dir))
+        roots.append(here)
+        package = next((p for p in (here, *here.parents) if (p / "package.xml").is_file()), None)
+        if package is not None:
+            roots.append(package)
+    for d in package_dirs:
+        real = _real(Path(d))
+        if (real / "package.xml").is_file() and real not in roots:
+            roots.append(real)
     return roots
 
 
@@ -176,7 +205,7 @@ def check_mesh(
         shown = ", ".join(str(p) for p in package_dirs)
         return _refuse(uri, "missing", f"mesh {uri!r}: package {package!r} not found in {shown}")
 
-    roots = allowed_roots(urdf_dir, package_dirs)
+    roots = own_package_roots(urdf_dir, package_dirs)
     if scheme == "file":
         if parts.netloc not in ("", "localhost"):
             return _refuse(
@@ -187,7 +216,7 @@ def check_mesh(
             return _refuse(
                 uri, "unsupported", f"mesh {uri!r}: a file:// URI needs an absolute path"
             )
-        return resolve_inside(uri, path, roots, "the URDF's folder and the package dirs")
+        return resolve_inside(uri, path, roots, _OWN)
     if scheme:
         return _refuse(
             uri,
@@ -197,7 +226,7 @@ def check_mesh(
         )
     path = Path(text)
     if path.is_absolute():
-        return resolve_inside(uri, path, roots, "the URDF's folder and the package dirs")
+        return resolve_inside(uri, path, roots, _OWN)
     if urdf_dir is None:
         return _refuse(
             uri,
@@ -328,27 +357,38 @@ def sanitize_mesh_paths(
     if unknown or isinstance(kinds, str):
         raise FtpinError(f"kinds must be a sequence of 'visual' and/or 'collision'; got {kinds!r}")
     root = parse_xml_safely(xml, source, "URDF")
-    cache: dict[str, MeshResolution] = {}
-    refused: list[MeshResolution] = []
+    other = [k for k in ("visual", "collision") if k not in kinds]
     for link in xml_children(root, "link"):
-        for kind in ("visual", "collision"):
-            for holder in xml_children(link, kind):
-                if kind not in kinds:
+        for holder in [h for k in other for h in xml_children(link, k)]:
+            link.remove(holder)
+    cache: dict[str, MeshResolution] = {}
+
+    def refused(mesh: Element) -> MeshResolution | None:
+        uri = mesh.get("filename") or ""
+        if uri not in cache:
+            cache[uri] = check_mesh(uri, urdf_dir=urdf_dir, package_dirs=package_dirs)
+        if cache[uri].path is None:
+            return cache[uri]
+        mesh.set("filename", str(cache[uri].path))
+        return None
+
+    found = drop_meshes(root, kinds, refused)
+    return etree.tostring(root, encoding="unicode"), tuple(found)
+
+
+def drop_meshes(
+    root: Element, kinds: Sequence[str], problem: Callable[[Element], T | None]
+) -> list[T]:
+    """Remove each ``<visual>``/``<collision>`` (of ``kinds``) of ``root``'s links that has a
+    ``<mesh>`` element for which ``problem`` says something; return what it said, in order."""
+    found: list[T] = []
+    for link in xml_children(root, "link"):
+        for holder in [h for k in kinds for h in xml_children(link, k)]:
+            for mesh in [
+                m for g in xml_children(holder, "geometry") for m in xml_children(g, "mesh")
+            ]:
+                if (said := problem(mesh)) is not None:
+                    found.append(said)
                     link.remove(holder)
-                    continue
-                meshes = [
-                    m for g in xml_children(holder, "geometry") for m in xml_children(g, "mesh")
-                ]
-                for mesh in meshes:
-                    uri = mesh.get("filename") or ""
-                    if uri not in cache:
-                        cache[uri] = check_mesh(uri, urdf_dir=urdf_dir, package_dirs=package_dirs)
-                    result = cache[uri]
-                    if result.path is not None:
-                        mesh.set("filename", str(result.path))
-                    else:
-                        refused.append(result)
-                        link.remove(holder)
-                        break
-    text = etree.tostring(root, encoding="unicode")
-    return text, tuple(refused)
+                    break
+    return found
