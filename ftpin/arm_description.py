@@ -191,7 +191,7 @@ def describe_arm(
             f"no group_state {reference!r} in {srdf_path if srdf_path else '(no SRDF)'}; "
             f"available: {', '.join(states) or '(none)'}"
         )
-    mimics = mimic_joints(xml, info)
+    mimics = mimic_joints(info)
     held = check_hold(info, hold, mimics)
     if tip is not None:
         tip_source = "given"

@@ -23,9 +23,9 @@ from dataclasses import dataclass
 import pinocchio as pin
 
 from ftpin.errors import FtpinError
-from ftpin.io.urdf.check import UrdfInfo, parse_xml_safely, xml_children
+from ftpin.io.urdf.check import UrdfInfo
 
-__all__ = ["MimicJoint", "couple", "followers_of", "mimic_joints", "mimic_rules"]
+__all__ = ["MimicJoint", "couple", "followers_of", "mimic_joints"]
 
 
 @dataclass(frozen=True)
@@ -49,40 +49,21 @@ class MimicJoint:
         return self.multiplier * leader_value + self.offset
 
 
-def mimic_rules(xml: str) -> dict[str, tuple[str, float, float]]:
-    """Mimic joint -> (leader, multiplier, offset) as written in the URDF's ``<mimic>`` elements.
-
-    The URDF was checked already (numbers are finite decimals); the URDF defaults are
-    multiplier 1 and offset 0.
-    """
-    rules: dict[str, tuple[str, float, float]] = {}
-    for joint in xml_children(parse_xml_safely(xml), "joint"):
-        for mimic in xml_children(joint, "mimic"):
-            rules[str(joint.get("name", "")).strip()] = (
-                str(mimic.get("joint", "")).strip(),
-                float(mimic.get("multiplier", "1")),
-                float(mimic.get("offset", "0")),
-            )
-    return rules
-
-
-def mimic_joints(xml: str, info: UrdfInfo) -> dict[str, MimicJoint]:
+def mimic_joints(info: UrdfInfo) -> dict[str, MimicJoint]:
     """The moving mimic joints of a checked URDF, each resolved to a leader that mimics nothing.
 
     A chain ``c -> b -> a`` (``c`` mimics ``b``, which mimics ``a``) gives ``c`` the leader ``a``,
     multiplier ``m_c m_b`` and offset ``m_c o_b + o_c``. Fixed joints with a ``<mimic>`` do not
     move and are left out. The URDF checker refused mimic cycles.
     """
-    rules = mimic_rules(xml)
     out: dict[str, MimicJoint] = {}
-    for follower in rules:
-        if info.joints[follower].type == "fixed":
+    for joint in info.joints.values():
+        if joint.mimic is None or joint.type == "fixed":
             continue
-        leader, mult, off = rules[follower]
-        while leader in rules:  # ends: no cycles
-            up, m2, o2 = rules[leader]
-            leader, mult, off = up, mult * m2, mult * o2 + off
-        out[follower] = MimicJoint(follower, leader, mult, off)
+        leader, mult, off = joint.mimic, joint.mimic_multiplier, joint.mimic_offset
+        while (up := info.joints[leader]).mimic is not None:  # ends: no cycles
+            leader, mult, off = up.mimic, mult * up.mimic_multiplier, mult * up.mimic_offset + off
+        out[joint.name] = MimicJoint(joint.name, leader, mult, off)
     return out
 
 

@@ -279,9 +279,7 @@ def example_robot(name: str) -> ExampleRobot | BuiltinRobot:
     Raises:
         UnknownRobotError: ``name`` is not a known robot (lists the known ones).
     """
-    key = name.strip().lower()
-    if key in EXAMPLE_ROBOTS:
-        return EXAMPLE_ROBOTS[key]
-    if key in BUILTIN_ROBOTS:
-        return BUILTIN_ROBOTS[key]
-    raise UnknownRobotError(name, known_robots())
+    robot = {**EXAMPLE_ROBOTS, **BUILTIN_ROBOTS}.get(name.strip().lower())
+    if robot is None:
+        raise UnknownRobotError(name, known_robots())
+    return robot

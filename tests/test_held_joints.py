@@ -14,8 +14,8 @@ import ftpin
 import ftpin.robots
 from ftpin.errors import UrdfError
 from ftpin.held_joints import apply_values, joint_value, middle_configuration
-from ftpin.io.urdf.check import read_urdf
-from ftpin.mimic import mimic_rules
+from ftpin.io.urdf.check import check_urdf, read_urdf
+from ftpin.mimic import MimicJoint, mimic_joints
 from ftpin.robots import planar_3r_urdf
 
 
@@ -137,11 +137,11 @@ def test_srdf_state_outside_the_limits_warns(tmp_path):
 
 
 def test_mimic_rules_take_the_urdf_defaults():
-    rules = mimic_rules(_fingers_urdf())
-    assert rules == {"finger2": ("finger1", -2.0, 0.01)}
-    plain = mimic_rules(_fingers_urdf('<mimic joint="finger1"/>'))
-    assert plain == {"finger2": ("finger1", 1.0, 0.0)}  # URDF: multiplier 1, offset 0
-    assert mimic_rules(planar_3r_urdf()) == {}
+    rules = mimic_joints(check_urdf(_fingers_urdf()))
+    assert rules == {"finger2": MimicJoint("finger2", "finger1", -2.0, 0.01)}
+    plain = mimic_joints(check_urdf(_fingers_urdf('<mimic joint="finger1"/>')))
+    assert plain == {"finger2": MimicJoint("finger2", "finger1", 1.0, 0.0)}  # URDF defaults
+    assert mimic_joints(check_urdf(planar_3r_urdf())) == {}
 
 
 def test_middle_configuration_and_values_by_name():

@@ -198,14 +198,10 @@ def load_arm(args: argparse.Namespace, robot: str | None = None) -> Arm:
                 "a URDF or xacro file (pass the file's path instead of the name)",
                 prog="ftpin",
             )
-    kwargs: dict[str, Any] = {}
-    for key, flag in (
-        ("srdf", "srdf"),
-        ("reference", "reference"),
-        ("package_dirs", "package_dir"),
-    ):
-        if getattr(args, flag, None):
-            kwargs[key] = args.package_dir if flag == "package_dir" else getattr(args, flag)
+    flags = {"srdf": "srdf", "reference": "reference", "package_dirs": "package_dir"}
+    kwargs: dict[str, Any] = {
+        k: getattr(args, f) for k, f in flags.items() if getattr(args, f, None)
+    }
     if getattr(args, "hold", None):
         kwargs["hold"] = _held(args.hold)
     if getattr(args, "xacro_arg", None):

@@ -100,15 +100,13 @@ def load_json(text: str, source: str, error: ErrorFactory) -> Any:
     if depth > limits.MAX_NESTING_DEPTH:
         raise _depth_error(source, depth)
 
-    def parse_int(s: str) -> int:
-        if len(s) > limits.MAX_NUMBER_CHARS:
-            raise _number_error(source, s)
-        return int(s)
+    def bounded(convert: Callable[[str], Any]) -> Callable[[str], Any]:
+        def parse(s: str) -> Any:
+            if len(s) > limits.MAX_NUMBER_CHARS:
+                raise _number_error(source, s)
+            return convert(s)
 
-    def parse_float(s: str) -> float:
-        if len(s) > limits.MAX_NUMBER_CHARS:
-            raise _number_error(source, s)
-        return float(s)
+        return parse
 
     def unique_keys(pairs: list[tuple[str, Any]]) -> dict[str, Any]:
         seen: dict[str, Any] = {}
@@ -122,7 +120,7 @@ def load_json(text: str, source: str, error: ErrorFactory) -> Any:
 
     try:
         return json.loads(
-            text, parse_int=parse_int, parse_float=parse_float, object_pairs_hook=unique_keys
+            text, parse_int=bounded(int), parse_float=bounded(float), object_pairs_hook=unique_keys
         )
     except json.JSONDecodeError as exc:
         raise error(f"{source}:{exc.lineno}: not valid JSON ({exc.msg})") from None

@@ -58,7 +58,6 @@ from ftpin.limits import limit_error
 
 __all__ = [
     "JACOBIAN_SUFFIXES",
-    "MAX_FILE_BYTES",
     "TABLE_SUFFIXES",
     "read_jacobian",
     "read_table",
@@ -75,10 +74,6 @@ TABLE_SUFFIXES: tuple[str, ...] = (".csv", ".json", ".yaml", ".yml")
 
 JACOBIAN_SUFFIXES: tuple[str, ...] = (".json", ".npy", ".csv")
 """File suffixes :func:`read_jacobian` understands."""
-
-MAX_FILE_BYTES: int = limits.MAX_TABLE_FILE_BYTES
-"""The default of :data:`ftpin.limits.MAX_TABLE_FILE_BYTES` (kept for existing callers; the
-limits in :mod:`ftpin.limits` are the ones enforced)."""
 
 _COLUMNS = ("alpha", "a", "theta", "d", "type", "offset", "mass", "lower", "upper", "convention")
 _ANGLE_COLUMNS = ("alpha", "theta", "offset", "lower", "upper")
@@ -160,10 +155,7 @@ def _build(
     types = ""
     for i, r in enumerate(rows):
         t = str(r.get("type") or "R").strip().upper()
-        if t in ("REVOLUTE",):
-            t = "R"
-        elif t in ("PRISMATIC",):
-            t = "P"
+        t = {"REVOLUTE": "R", "PRISMATIC": "P"}.get(t, t)
         if t not in ("R", "P"):
             raise DesignError(
                 f"{source}: row {i + 1}: unknown joint type {r.get('type')!r}; "
@@ -195,12 +187,8 @@ def _build(
             f"for none (then masses come from the geometry)"
         )
     kwargs: dict[str, Any] = dict(
-        alpha=vals["alpha"],
-        a=vals["a"],
-        theta=vals["theta"],
-        d=vals["d"],
+        **vals,
         joint_types=types,
-        offset=vals["offset"],
         mass=None if masses[0] is None else masses,
         lower=[math.nan if x is None else x for x in lower],
         upper=[math.nan if x is None else x for x in upper],
@@ -211,9 +199,9 @@ def _build(
     if name:
         kwargs["name"] = name
     try:
-        if convention == "modified":
-            return DHTable.modified(**kwargs)
-        return DHTable.standard(**kwargs)
+        return (
+            DHTable.modified(**kwargs) if convention == "modified" else DHTable.standard(**kwargs)
+        )
     except DesignError as exc:
         raise DesignError(f"{source}: {exc}") from None
 
@@ -252,8 +240,10 @@ def table_from_dict(
     conv = _convention(
         [str(data.get("convention") or "")] + [str(r.get("convention") or "") for r in rows], source
     )
-    base = _matrix44(data["base"], f"{source}: base") if data.get("base") is not None else None
-    tool = _matrix44(data["tool"], f"{source}: tool") if data.get("tool") is not None else None
+    base, tool = (
+        _matrix44(data[k], f"{source}: {k}") if data.get(k) is not None else None
+        for k in ("base", "tool")
+    )
     return _build(
         [dict(r) for r in rows],
         degrees_for={c: degrees for c in _ANGLE_COLUMNS},
@@ -343,15 +333,9 @@ def _parse_csv(text: str, source: str, normalize_lengths: bool) -> DHTable:
     conv = _convention(
         [meta.get("convention", "")] + [r.get("convention", "") for r in rows], source
     )
-    base = (
-        _matrix44(meta["base"].replace(",", " ").split(), f"{source}: # base")
-        if "base" in meta
-        else None
-    )
-    tool = (
-        _matrix44(meta["tool"].replace(",", " ").split(), f"{source}: # tool")
-        if "tool" in meta
-        else None
+    base, tool = (
+        _matrix44(meta[k].replace(",", " ").split(), f"{source}: # {k}") if k in meta else None
+        for k in ("base", "tool")
     )
     return _build(
         rows,
@@ -395,13 +379,7 @@ def read_table(path: str | os.PathLike[str], *, normalize_lengths: bool = False)
         FtpinError: Missing/unreadable file or unknown suffix.
         DesignError: Malformed content (names the row and column at fault).
     """
-    p = as_path(path, "DH table")
-    suffix = p.suffix.lower()
-    if suffix not in TABLE_SUFFIXES:
-        raise FtpinError(
-            f"{p}: unknown DH table format {suffix or '(no suffix)'!r}; use "
-            f"{', '.join(TABLE_SUFFIXES)}"
-        )
+    p, suffix = _path_and_suffix(path, "DH table", TABLE_SUFFIXES)
     text = read_text(p, "DH table", "MAX_TABLE_FILE_BYTES")
     if suffix == ".csv":
         return _parse_csv(text, str(p), normalize_lengths)
@@ -423,19 +401,13 @@ def write_table(
         DesignError: ``table`` is not a :class:`DHTable`.
     """
     _check_table(table)
-    p = as_path(path, "DH table")
-    suffix = p.suffix.lower()
+    p, suffix = _path_and_suffix(path, "DH table", TABLE_SUFFIXES)
     if suffix == ".csv":
         text = table_to_csv(table)
     elif suffix == ".json":
         text = json.dumps(table_to_dict(table, angle_unit=angle_unit), indent=1) + "\n"
-    elif suffix in (".yaml", ".yml"):
-        text = yaml.safe_dump(table_to_dict(table, angle_unit=angle_unit), sort_keys=False)
     else:
-        raise FtpinError(
-            f"{p}: unknown DH table format {suffix or '(no suffix)'!r}; use "
-            f"{', '.join(TABLE_SUFFIXES)}"
-        )
+        text = yaml.safe_dump(table_to_dict(table, angle_unit=angle_unit), sort_keys=False)
     return write_text_atomic(p, text, force=force)
 
 
@@ -451,13 +423,7 @@ def read_jacobian(path: str | os.PathLike[str]) -> FloatArray:
         DesignError: Not a 2-D numeric matrix (ragged rows, text cells, ...) or an entry
             that is NaN or infinite (JSON ``NaN``/``Infinity``, csv ``nan``/``inf``).
     """
-    p = as_path(path, "Jacobian")
-    suffix = p.suffix.lower()
-    if suffix not in JACOBIAN_SUFFIXES:
-        raise FtpinError(
-            f"{p}: unknown Jacobian format {suffix or '(no suffix)'!r}; use "
-            f"{', '.join(JACOBIAN_SUFFIXES)}"
-        )
+    p, suffix = _path_and_suffix(path, "Jacobian", JACOBIAN_SUFFIXES)
     source = str(p)
     if suffix == ".npy":
         J = load_npy(
@@ -489,6 +455,19 @@ def read_jacobian(path: str | os.PathLike[str]) -> FloatArray:
             f"{p}: entry ({i + 1}, {j + 1}) is {J[i, j]}; a Jacobian's entries must be finite"
         )
     return J
+
+
+def _path_and_suffix(
+    path: str | os.PathLike[str], what: str, suffixes: Sequence[str]
+) -> tuple[Path, str]:
+    """``path`` and its lower-case suffix, refusing a suffix not in ``suffixes``."""
+    p = as_path(path, what)
+    suffix = p.suffix.lower()
+    if suffix not in suffixes:
+        raise FtpinError(
+            f"{p}: unknown {what} format {suffix or '(no suffix)'!r}; use {', '.join(suffixes)}"
+        )
+    return p, suffix
 
 
 def _row_error(p: Path, k: int, cells: list[str]) -> Callable[[str], DesignError]:

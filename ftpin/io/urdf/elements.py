@@ -388,7 +388,7 @@ def parse_joint(ctx: XmlContext, el: Element) -> UrdfJoint:
         for attr in ("rising", "falling", "reference_position"):
             attr_number(ctx, calibration, attr, element, default=0.0)
     mimic_el = first_child(el, "mimic")
-    mimic = None
+    mimic, rule = None, (1.0, 0.0)
     if mimic_el is not None:
         mimic = (mimic_el.get("joint") or "").strip() or None
         if mimic is None:
@@ -397,8 +397,10 @@ def parse_joint(ctx: XmlContext, el: Element) -> UrdfJoint:
                 element,
                 mimic_el.sourceline,
             )
-        for attr in ("multiplier", "offset"):
-            attr_number(ctx, mimic_el, attr, element, default=0.0)
+        rule = tuple(  # type: ignore[assignment]
+            attr_number(ctx, mimic_el, attr, element, default=default)
+            for attr, default in (("multiplier", 1.0), ("offset", 0.0))
+        )
     return UrdfJoint(
         name=name,
         type=jtype,
@@ -412,5 +414,7 @@ def parse_joint(ctx: XmlContext, el: Element) -> UrdfJoint:
         effort=effort,
         velocity=velocity,
         mimic=mimic,
+        mimic_multiplier=rule[0],
+        mimic_offset=rule[1],
         line=line,
     )

@@ -66,6 +66,8 @@ class UrdfJoint:
         effort: Effort limit [N m or N]; ``None`` without ``<limit>``.
         velocity: Velocity limit [rad/s or m/s]; ``None`` without ``<limit>``.
         mimic: Name of the joint this joint mimics, or ``None``.
+        mimic_multiplier: Its ``<mimic multiplier>`` [1, or m/rad, rad/m] (URDF default 1).
+        mimic_offset: Its ``<mimic offset>`` [rad | m] (URDF default 0).
         line: 1-based line of the ``<joint>`` element, when known.
     """
 
@@ -81,6 +83,8 @@ class UrdfJoint:
     effort: float | None = None
     velocity: float | None = None
     mimic: str | None = None
+    mimic_multiplier: float = 1.0
+    mimic_offset: float = 0.0
     line: int | None = None
 
     @property
