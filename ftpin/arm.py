@@ -18,7 +18,6 @@ import os
 import warnings
 from collections.abc import Callable, Iterable, Mapping, Sequence
 from pathlib import Path
-from types import MappingProxyType
 from typing import Any
 
 import numpy as np
@@ -548,29 +547,13 @@ class Arm:
     def __getstate__(self) -> dict[str, object]:
         """Pickled state, so an arm ships to Dask workers: the attributes without
         :attr:`data` and :attr:`model` (rebuilt from the uncoupled model: Pinocchio 4.1 pickles
-        a model with mimic joints into one that crashes), with the read-only mappings of
-        :attr:`info` as plain dicts (a ``mappingproxy`` does not pickle). Pinocchio models
-        pickle exactly."""
+        a model with mimic joints into one that crashes). Pinocchio models pickle exactly."""
         state = dict(self.__dict__)
         del state["data"], state["model"]
-        info = self.info
-        proxies: dict[str, object] = {
-            f.name: dict(getattr(info, f.name))
-            for f in dataclasses.fields(info)
-            if isinstance(getattr(info, f.name), MappingProxyType)
-        }
-        state["info"] = dataclasses.replace(info, **proxies)  # type: ignore[arg-type]
-        state["_info_proxies"] = tuple(proxies)
         return state
 
     def __setstate__(self, state: dict[str, object]) -> None:
-        """Restore :meth:`__getstate__`'s state: read-only mappings back, the model coupled
-        again, fresh data."""
-        state = dict(state)
-        names: tuple[str, ...] = state.pop("_info_proxies")  # type: ignore[assignment]
-        info: Any = state["info"]
-        back: dict[str, object] = {k: MappingProxyType(getattr(info, k)) for k in names}
-        state["info"] = dataclasses.replace(info, **back)
+        """Restore :meth:`__getstate__`'s state: the model coupled again, fresh data."""
         self.__dict__.update(state)
         self.model = couple(self._plain_model, self.mimics)
         self.data = self.model.createData()

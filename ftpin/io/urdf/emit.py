@@ -46,6 +46,7 @@ from ftpin.checks import check_robot_name, positive_float
 from ftpin.dh import DHTable
 from ftpin.errors import DesignError, FtpinError
 from ftpin.io.files import check_writable, write_text_atomic
+from ftpin.io.urdf.elements import INERTIA_KEYS
 from ftpin.io.urdf.links import (
     DEFAULT_DENSITY,
     DEFAULT_MOTOR_MASS,
@@ -224,17 +225,8 @@ def _inertial_xml(
     except OverflowError:  # math.pi * r**2 * length of a huge primitive
         m, com, inertia = math.inf, np.full(3, math.nan), np.full((3, 3), math.nan)
     _check_inertia(name, m, inertia)
-    return tpl.fill(
-        "inertial.xml",
-        xyz=_vec(com),
-        mass=_num(m),
-        ixx=_num(inertia[0, 0]),
-        ixy=_num(inertia[0, 1]),
-        ixz=_num(inertia[0, 2]),
-        iyy=_num(inertia[1, 1]),
-        iyz=_num(inertia[1, 2]),
-        izz=_num(inertia[2, 2]),
-    )
+    upper = dict(zip(INERTIA_KEYS, map(_num, inertia[np.triu_indices(3)]), strict=True))
+    return tpl.fill("inertial.xml", xyz=_vec(com), mass=_num(m), **upper)
 
 
 def _visuals(tpl: _Templates, prims: list[Primitive]) -> str:
@@ -259,11 +251,6 @@ def _iter_links(tpl: _Templates, table: DHTable, tubes: LinkTubes) -> Iterator[s
             inertial=_inertial_xml(tpl, f"link{i + 1}", prims, density, mass),
         )
     yield tpl.fill("link.xml", name="tool", visuals=_visuals(tpl, tool), inertial="")
-
-
-def _robot_name(table: DHTable, name: str | None) -> str:
-    """``name`` (default ``table.name``), checked to be usable as an XML attribute value."""
-    return check_robot_name(table.name if name is None else name)
 
 
 def from_dh(
@@ -307,7 +294,7 @@ def from_dh(
     positive_float(effort, "effort")
     positive_float(velocity, "velocity")
     tubes = LinkTubes(density, link_radius, wall, motor_mass)
-    robot = _robot_name(table, name)
+    robot = check_robot_name(table.name if name is None else name)
     tpl = _Templates(templates_dir(templates))
     origins, tool_origin, _ = urdf_origins(table)
     lower, upper = table.limits()
@@ -379,7 +366,7 @@ def srdf_from_dh(
             so that :class:`ftpin.Arm` (and ``ftpin analyze``) analyse that task by default.
             SRDF readers ignore the element.
     """
-    robot = _robot_name(table, name)
+    robot = check_robot_name(table.name if name is None else name)
     tpl = _Templates(templates_dir(templates))
     task_element = ""
     if task is not None:
@@ -425,16 +412,11 @@ def write(
         OutputExistsError: A file exists and ``force`` is false.
         FtpinError: The folder is missing or not writable.
     """
-    urdf_path, srdf_path = _output_paths(path, srdf=srdf, force=force)
-    name = kwargs.get("name")
-    templates = kwargs.get("templates")
+    _output_paths(path, srdf=srdf, force=force)  # before any work
     urdf_xml = from_dh(table, **kwargs)  # type: ignore[arg-type]
-    srdf_xml = (
-        srdf_from_dh(table, name=name, templates=templates, task=task)  # type: ignore[arg-type]
-        if srdf_path is not None
-        else None
-    )
-    return write_documents(urdf_path, urdf_xml, srdf_xml, force=force)
+    names = {k: kwargs.get(k) for k in ("name", "templates")}
+    srdf_xml = srdf_from_dh(table, task=task, **names) if srdf else None  # type: ignore[arg-type]
+    return write_documents(path, urdf_xml, srdf_xml, force=force)
 
 
 def _output_paths(

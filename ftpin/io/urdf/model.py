@@ -9,6 +9,7 @@ from __future__ import annotations
 
 from collections.abc import Mapping
 from dataclasses import dataclass, field
+from types import MappingProxyType
 
 from ftpin.errors import UnknownFrameError
 
@@ -143,6 +144,16 @@ class UrdfInfo:
     dynamics_problems: tuple[str, ...] = ()
     warnings: tuple[str, ...] = ()
     problem_links: tuple[str, ...] = field(default=(), repr=False, compare=False)
+
+    def __getstate__(self) -> dict[str, object]:
+        """Pickled state: the read-only mappings as plain dicts (a ``mappingproxy`` does not
+        pickle)."""
+        return {k: dict(v) if isinstance(v, MappingProxyType) else v for k, v in vars(self).items()}
+
+    def __setstate__(self, state: dict[str, object]) -> None:
+        """Restore :meth:`__getstate__`'s state, the mappings read-only again."""
+        for k, v in state.items():
+            object.__setattr__(self, k, MappingProxyType(v) if isinstance(v, dict) else v)
 
     # --- tree navigation -------------------------------------------------------------------
     def _check_link(self, link: str) -> None:
