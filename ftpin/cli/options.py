@@ -109,18 +109,12 @@ def count(limit: str, *, minimum: int = 1, unit: str = "", hint: str = "") -> Ca
             )
         return value
 
-    parse.__name__ = "integer"
     return parse
 
 
 def integer() -> Callable[[str], int]:
     """An option type: an integer (``1e3`` accepted); its range is checked where it is used."""
-
-    def parse(text: str) -> int:
-        return _integer(text)
-
-    parse.__name__ = "integer"
-    return parse
+    return _integer
 
 
 def seed() -> Callable[[str], int]:
@@ -130,12 +124,7 @@ def seed() -> Callable[[str], int]:
 
 def finite_float() -> Callable[[str], float]:
     """An option type: a finite number."""
-
-    def parse(text: str) -> float:
-        return _number(text)
-
-    parse.__name__ = "number"
-    return parse
+    return _number
 
 
 def positive_float(
@@ -153,7 +142,6 @@ def positive_float(
             )
         return value
 
-    parse.__name__ = "number"
     return parse
 
 
@@ -165,5 +153,4 @@ def nonempty(what: str) -> Callable[[str], str]:
             raise argparse.ArgumentTypeError(f"empty; give {what}")
         return text
 
-    parse.__name__ = "text"
     return parse

@@ -279,37 +279,33 @@ def parse_number(
         UrdfError: Not a decimal number (names xacro leftovers and surrounding spaces), not
             finite, or longer than :data:`ftpin.limits.MAX_NUMBER_CHARS` characters.
     """
+
+    def fail(why: str) -> UrdfError:
+        return ctx.fail(why, element, line)
+
     if len(text) > limits.MAX_NUMBER_CHARS:
-        raise ctx.fail(
+        raise fail(
             f"{attr}={one_line(text, 40)!r} is not a number of at most "
             f"{limits.MAX_NUMBER_CHARS} characters (ftpin.limits.MAX_NUMBER_CHARS): it has "
-            f"{len(text)}; {attr} must be {what}",
-            element,
-            line,
+            f"{len(text)}; {attr} must be {what}"
         )
     if _DECIMAL.fullmatch(text):
         value = float(text)
         if math.isfinite(value):
             return value
     if _NON_FINITE.fullmatch(text.strip()) or _DECIMAL.fullmatch(text):
-        raise ctx.fail(f"{attr}={text!r} is not finite; {attr} must be {what}", element, line)
+        raise fail(f"{attr}={text!r} is not finite; {attr} must be {what}")
     if "${" in text or "$(" in text:
-        raise ctx.fail(
+        raise fail(
             f"{attr}={text!r} is an unexpanded xacro expression; give ftpin the .xacro file "
-            f"itself, or run xacro to produce a URDF ({attr} must be {what})",
-            element,
-            line,
+            f"itself, or run xacro to produce a URDF ({attr} must be {what})"
         )
     if _DECIMAL.fullmatch(text.strip()):
-        raise ctx.fail(
+        raise fail(
             f"{attr}={text!r} has spaces around the number; write it without them "
-            f"({attr} must be {what})",
-            element,
-            line,
+            f"({attr} must be {what})"
         )
-    raise ctx.fail(
+    raise fail(
         f"{attr}={one_line(text, 60)!r} is not a number; {attr} must be {what} "
-        "(decimal, e.g. 0.5 or 1e-3)",
-        element,
-        line,
+        "(decimal, e.g. 0.5 or 1e-3)"
     )
