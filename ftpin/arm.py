@@ -197,7 +197,9 @@ class Arm:
                 raise FtpinError(
                     f"no reference {reference!r} for {robot.name!r}: it is built by ftpin, "
                     "without an SRDF; its one reference posture is ftpin's "
-                    f"{tuple(robot.q_ref_deg)} deg (pass a configuration instead)"
+                    f"{tuple(robot.q_ref_deg)} deg (pass a configuration instead); a reference "
+                    "(--reference) applies to URDF files with an SRDF and to the "
+                    "example-robot-data arms"
                 )
             source: Any = robot.build()
             kwargs: dict[str, Any] = {}

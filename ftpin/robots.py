@@ -83,32 +83,17 @@ EXAMPLE_ROBOTS: dict[str, ExampleRobot] = {
             "default",
             "Franka Emika Panda, 7 revolute joints (fingers held)",
         ),
-        ExampleRobot(
-            "ur3",
-            "ur_description/urdf/ur3_robot.urdf",
-            None,
-            "tool0",
-            None,
-            "Universal Robots UR3, 6 revolute joints",
-            (0, -60, 90, -120, -90, 0),
-        ),
-        ExampleRobot(
-            "ur5",
-            "ur_description/urdf/ur5_robot.urdf",
-            None,
-            "tool0",
-            None,
-            "Universal Robots UR5, 6 revolute joints",
-            (0, -60, 90, -120, -90, 0),
-        ),
-        ExampleRobot(
-            "ur10",
-            "ur_description/urdf/ur10_robot.urdf",
-            None,
-            "tool0",
-            None,
-            "Universal Robots UR10, 6 revolute joints",
-            (0, -60, 90, -120, -90, 0),
+        *(
+            ExampleRobot(
+                f"ur{size}",
+                f"ur_description/urdf/ur{size}_robot.urdf",
+                None,
+                "tool0",
+                None,
+                f"Universal Robots UR{size}, 6 revolute joints",
+                (0, -60, 90, -120, -90, 0),
+            )
+            for size in (3, 5, 10)
         ),
         ExampleRobot(
             "xarm7",

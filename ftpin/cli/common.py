@@ -178,18 +178,13 @@ def load_arm(args: argparse.Namespace, robot: str | None = None) -> Arm:
 
     Raises:
         CommandLineError: --srdf, --package-dir or --xacro-arg with a named arm (it has its
-            own files), or --reference with an arm built into ftpin (it has no SRDF).
+            own files).
+        FtpinError: --reference with an arm built into ftpin (it has no SRDF), or anything
+            :meth:`ftpin.Arm.load` refuses.
     """
     robot = str(args.robot if robot is None else robot)
     name = robot.strip().lower()
     named = not Path(robot).exists() and name in (*BUILTIN_ROBOTS, *EXAMPLE_ROBOTS)
-    if named and name in BUILTIN_ROBOTS and getattr(args, "reference", None):
-        raise options.CommandLineError(
-            f"--reference {args.reference}: {name} is built into ftpin and has no SRDF "
-            f"group_states; --reference applies to URDF files with an SRDF and to the "
-            f"example-robot-data arms",
-            prog="ftpin",
-        )
     for flag in ("srdf", "package_dir", "xacro_arg"):
         if named and getattr(args, flag, None):
             own = "has no files" if name in BUILTIN_ROBOTS else "comes with its own files"

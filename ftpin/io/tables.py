@@ -94,6 +94,8 @@ def _number(value: Any, where: str) -> float:
 
 
 def _matrix44(value: Any, where: str) -> FloatArray:
+    if isinstance(value, str):  # a csv comment: 16 numbers
+        value = value.replace(",", " ").split()
     try:
         M = np.array(value, dtype=float)
     except (TypeError, ValueError):
@@ -127,15 +129,22 @@ def _convention(values: Sequence[str], source: str, default: str = "standard") -
 
 def _build(
     rows: list[dict[str, Any]],
+    meta: Mapping[str, Any],
     *,
     degrees_for: dict[str, bool],
-    convention: str,
-    name: str | None,
-    base: FloatArray | None,
-    tool: FloatArray | None,
     source: str,
     normalize_lengths: bool,
+    where: str = "",
 ) -> DHTable:
+    """The table of ``rows`` (column -> cell) and ``meta`` (``convention``, ``name``, ``base``,
+    ``tool``; ``where`` prefixes their names in messages)."""
+    cells = [meta.get("convention")] + [r.get("convention") for r in rows]
+    convention = _convention([str(c or "") for c in cells], source)
+    base, tool = (
+        _matrix44(meta[k], f"{source}: {where}{k}") if meta.get(k) is not None else None
+        for k in ("base", "tool")
+    )
+    name = meta.get("name")
     if not rows:
         raise DesignError(f"{source}: the DH table has no rows")
     n = len(rows)
@@ -237,20 +246,10 @@ def table_from_dict(
                 f"{source}: row {i + 1}: unknown column {unknown[0]!r}; valid: "
                 f"{', '.join(_COLUMNS)}"
             )
-    conv = _convention(
-        [str(data.get("convention") or "")] + [str(r.get("convention") or "") for r in rows], source
-    )
-    base, tool = (
-        _matrix44(data[k], f"{source}: {k}") if data.get(k) is not None else None
-        for k in ("base", "tool")
-    )
     return _build(
         [dict(r) for r in rows],
+        data,
         degrees_for={c: degrees for c in _ANGLE_COLUMNS},
-        convention=conv,
-        name=data.get("name"),
-        base=base,
-        tool=tool,
         source=source,
         normalize_lengths=normalize_lengths,
     )
@@ -330,22 +329,13 @@ def _parse_csv(text: str, source: str, normalize_lengths: bool) -> DHTable:
                 f"{source}: data row {k + 1} has {len(values)} cells, the header {len(columns)}"
             )
         rows.append({c: v.strip() for c, v in zip(columns, values, strict=True)})
-    conv = _convention(
-        [meta.get("convention", "")] + [r.get("convention", "") for r in rows], source
-    )
-    base, tool = (
-        _matrix44(meta[k].replace(",", " ").split(), f"{source}: # {k}") if k in meta else None
-        for k in ("base", "tool")
-    )
     return _build(
         rows,
+        meta,
         degrees_for=degrees_for,
-        convention=conv,
-        name=meta.get("name"),
-        base=base,
-        tool=tool,
         source=source,
         normalize_lengths=normalize_lengths,
+        where="# ",
     )
 
 

@@ -103,14 +103,9 @@ def check_dynamics(
     for name, given in (("links", links), ("joints", joints)):
         if isinstance(given, str):
             raise UrdfError(f"{name} must be a list of names, not the string {given[:80]!r}")
-    if links is None:
-        wanted = set(info.links)
-    else:
-        wanted = set()
-        for name in links:
-            if name not in info.links:
-                raise UnknownFrameError(name, info.links)
-            wanted.add(name)
+    wanted = list(info.links if links is None else links)  # links may be an iterator
+    if unknown := [name for name in wanted if name not in info.links]:
+        raise UnknownFrameError(unknown[0], info.links)
     for name, problem in zip(info.problem_links, info.dynamics_problems, strict=True):
         if name in wanted:
             raise DynamicsUnavailableError(
