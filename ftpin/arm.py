@@ -36,7 +36,8 @@ from ftpin.errors import (
 )
 from ftpin.held_joints import apply_mimic, apply_values, reduce_model
 from ftpin.indices import check_joint_set
-from ftpin.io.urdf.check import UrdfJoint, looks_like_xml
+from ftpin.io.urdf.model import UrdfJoint
+from ftpin.io.xml import looks_like_xml
 from ftpin.limits import MAX_SAMPLE_VALUES, limit_error
 from ftpin.mimic import couple, followers_of
 from ftpin.robots import BuiltinRobot, example_robot, known_robots

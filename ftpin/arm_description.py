@@ -47,9 +47,12 @@ from ftpin.io.srdf import (
     read_group_state_values,
     read_group_states,
 )
-from ftpin.io.urdf.check import UrdfInfo, check_dynamics, check_urdf, looks_like_xml, read_urdf
+from ftpin.io.urdf.check import check_urdf, read_urdf
+from ftpin.io.urdf.dynamics import check_dynamics
 from ftpin.io.urdf.meshes import package_dir_list, safe_package_dirs_for
+from ftpin.io.urdf.model import UrdfInfo
 from ftpin.io.xacro import is_xacro, read_xacro
+from ftpin.io.xml import looks_like_xml
 from ftpin.mimic import MimicJoint, couple, mimic_joints
 from ftpin.serial_chain import ARM_JOINT_TYPES, arm_joints, default_tip, is_gripper_joint
 

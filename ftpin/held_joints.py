@@ -19,7 +19,7 @@ import pinocchio as pin
 from numpy.typing import NDArray
 
 from ftpin.errors import ConfigurationError, FtpinError, FtpinWarning, short_list
-from ftpin.io.urdf.check import UrdfInfo, UrdfJoint
+from ftpin.io.urdf.model import UrdfInfo, UrdfJoint
 from ftpin.mimic import MimicJoint
 from ftpin.serial_chain import ARM_JOINT_TYPES
 

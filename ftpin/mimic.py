@@ -23,7 +23,7 @@ from dataclasses import dataclass
 import pinocchio as pin
 
 from ftpin.errors import FtpinError
-from ftpin.io.urdf.check import UrdfInfo
+from ftpin.io.urdf.model import UrdfInfo
 
 __all__ = ["MimicJoint", "couple", "followers_of", "mimic_joints"]
 

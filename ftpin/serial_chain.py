@@ -26,7 +26,7 @@ import re
 from collections.abc import Collection
 
 from ftpin.errors import FtpinError
-from ftpin.io.urdf.check import UrdfInfo
+from ftpin.io.urdf.model import UrdfInfo
 
 __all__ = [
     "ARM_JOINT_TYPES",

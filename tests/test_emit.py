@@ -24,7 +24,8 @@ from ftpin.dh import DHTable
 from ftpin.errors import DesignError, FtpinError, OutputExistsError
 from ftpin.indices import relative_manipulabilities
 from ftpin.io.tables import read_table
-from ftpin.io.urdf.check import check_dynamics, check_urdf
+from ftpin.io.urdf.check import check_urdf
+from ftpin.io.urdf.dynamics import check_dynamics
 from ftpin.io.urdf.emit import from_dh, matrix_to_rpy, srdf_from_dh, write
 
 

@@ -27,7 +27,8 @@ from helpers_urdf import (
 import ftpin
 import ftpin.limits as limits
 from ftpin.errors import UrdfError
-from ftpin.io.urdf.check import check_urdf, looks_like_xml, read_urdf
+from ftpin.io.urdf.check import check_urdf, read_urdf
+from ftpin.io.xml import looks_like_xml
 from ftpin.limits import MAX_NUMBER_CHARS, MAX_URDF_JOINTS, MAX_URDF_LINKS, LimitError
 
 # ------------------------------------------------------------------------------ files

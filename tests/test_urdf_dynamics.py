@@ -15,7 +15,8 @@ from ftpin.errors import (
     UnknownJointError,
     UrdfError,
 )
-from ftpin.io.urdf.check import check_dynamics, check_urdf
+from ftpin.io.urdf.check import check_urdf
+from ftpin.io.urdf.dynamics import check_dynamics
 
 # ------------------------------------------------------------------------------ dynamics
 

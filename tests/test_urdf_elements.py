@@ -7,7 +7,8 @@ import pinocchio as pin
 import pytest
 from helpers_urdf import INERTIA_1, LIMIT, chain3, doc, expect, joint, line_of, pinocchio_rejects
 
-from ftpin.io.urdf.check import JOINT_TYPES, check_urdf
+from ftpin.io.urdf.check import check_urdf
+from ftpin.io.urdf.model import JOINT_TYPES
 
 # ------------------------------------------------------------------------------ joints
 

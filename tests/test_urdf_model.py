@@ -6,7 +6,8 @@ import pytest
 from helpers_urdf import LIMIT, chain3, doc, joint, link
 
 from ftpin.errors import UnknownFrameError
-from ftpin.io.urdf.check import UrdfInfo, check_urdf
+from ftpin.io.urdf.check import check_urdf
+from ftpin.io.urdf.model import UrdfInfo
 
 # ------------------------------------------------------------------------------ structure
 

@@ -51,23 +51,13 @@ from types import MappingProxyType
 from typing import TypeVar
 
 import ftpin.limits as limits
-from ftpin.io.urdf.dynamics import INERTIA_RTOL, check_dynamics
 from ftpin.io.urdf.elements import check_material, parse_joint, parse_link
-from ftpin.io.urdf.model import (
-    ACTUATED_JOINT_TYPES,
-    AXIS_JOINT_TYPES,
-    JOINT_TYPES,
-    LIMITED_JOINT_TYPES,
-    UrdfInfo,
-    UrdfJoint,
-    UrdfLink,
-)
+from ftpin.io.urdf.model import ACTUATED_JOINT_TYPES, UrdfInfo, UrdfJoint, UrdfLink
 from ftpin.io.urdf.tree import check_mimics, check_tree
 from ftpin.io.xml import (
     Element,
     XmlContext,
     document_text,
-    looks_like_xml,
     parse_xml_safely,
     read_document,
     tag_name,
@@ -75,26 +65,7 @@ from ftpin.io.xml import (
 )
 from ftpin.limits import limit_error
 
-# The URDF value types, joint-type sets and check_dynamics are re-exported here (their home is
-# model.py / dynamics.py) so that `from ftpin.io.urdf.check import UrdfInfo` keeps working;
-# parse_xml_safely, looks_like_xml and xml_children live in ftpin.io.xml and are re-exported
-# because ftpin.viz.scene imports them from here.
-__all__ = [
-    "ACTUATED_JOINT_TYPES",
-    "AXIS_JOINT_TYPES",
-    "INERTIA_RTOL",
-    "JOINT_TYPES",
-    "LIMITED_JOINT_TYPES",
-    "UrdfInfo",
-    "UrdfJoint",
-    "UrdfLink",
-    "check_dynamics",
-    "check_urdf",
-    "looks_like_xml",
-    "parse_xml_safely",
-    "read_urdf",
-    "xml_children",
-]
+__all__ = ["check_urdf", "read_urdf"]
 
 _URDF_VERSIONS = ("1.0", "1.1", "1.2")
 

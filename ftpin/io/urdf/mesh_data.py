@@ -30,16 +30,16 @@ from pathlib import Path
 
 import pinocchio as pin
 
-from ftpin.io.urdf.check import parse_xml_safely
 from ftpin.io.urdf.meshes import (
-    _inside,
-    _real,
     allowed_roots,
     drop_meshes,
+    is_inside,
     own_package_roots,
+    real_path,
     resolve_inside,
     sanitize_mesh_paths,
 )
+from ftpin.io.xml import parse_xml_safely
 from ftpin.limits import MAX_MESH_BYTES, limit_error
 
 __all__ = [
@@ -311,9 +311,9 @@ def read_mesh_file(path: Path, roots: Sequence[Path], limit: Sequence[Path] = ()
     data = path.read_bytes()
     if kind != "dae":
         return MeshFile(path, kind, data)
-    real = _real(path)
+    real = real_path(path)
     own = next((p for p in real.parents if (p / "package.xml").is_file()), None)
-    trusted = own is not None and any(_inside(own, r) for r in limit)
+    trusted = own is not None and any(is_inside(own, r) for r in limit)
     tex_roots = [*roots, *([own] if trusted and own is not None else [])]
     text = data.decode("utf-8", errors="replace")
     return MeshFile(path, kind, data, dae_resources(path, text, tex_roots))

@@ -39,8 +39,10 @@ __all__ = [
     "check_mesh",
     "check_meshes",
     "drop_meshes",
+    "is_inside",
     "own_package_roots",
     "package_dir_list",
+    "real_path",
     "resolve_inside",
     "resolve_mesh",
     "safe_package_dirs_for",
@@ -81,20 +83,22 @@ def _refuse(uri: str, status: str, reason: str) -> MeshResolution:
     return MeshResolution(uri=uri, path=None, status=status, refused_reason=reason)
 
 
-def _real(path: Path) -> Path:
+def real_path(path: Path) -> Path:
+    """``path`` with every symbolic link followed."""
     return Path(os.path.realpath(path))
 
 
-def _inside(path: Path, root: Path) -> bool:
+def is_inside(path: Path, root: Path) -> bool:
+    """Whether ``path`` is ``root`` or lies below it (both resolved)."""
     return path == root or root in path.parents
 
 
 def allowed_roots(urdf_dir: Path | None, package_dirs: Sequence[Path]) -> list[Path]:
     """The folders a mesh may lie in: the URDF's folder (first) and the package folders,
     symlinks resolved."""
-    roots = [_real(Path(p)) for p in package_dirs]
+    roots = [real_path(Path(p)) for p in package_dirs]
     if urdf_dir is not None:
-        roots.insert(0, _real(Path(urdf_dir)))
+        roots.insert(0, real_path(Path(urdf_dir)))
     return roots
 
 
@@ -108,13 +112,13 @@ def own_package_roots(urdf_dir: Path | None, package_dirs: Sequence[Path]) -> li
     """
     roots: list[Path] = []
     if urdf_dir is not None:
-        here = _real(Path(urdf_dir))
+        here = real_path(Path(urdf_dir))
         roots.append(here)
         package = next((p for p in (here, *here.parents) if (p / "package.xml").is_file()), None)
         if package is not None:
             roots.append(package)
     for d in package_dirs:
-        real = _real(Path(d))
+        real = real_path(Path(d))
         if (real / "package.xml").is_file() and real not in roots:
             roots.append(real)
     return roots
@@ -123,8 +127,8 @@ def own_package_roots(urdf_dir: Path | None, package_dirs: Sequence[Path]) -> li
 def resolve_inside(uri: str, candidate: Path, roots: Iterable[Path], what: str) -> MeshResolution:
     """Follow symlinks in ``candidate``; accept if inside one of ``roots`` and a file."""
     roots = list(roots)
-    real = _real(candidate)
-    if not any(_inside(real, root) for root in roots):
+    real = real_path(candidate)
+    if not any(is_inside(real, root) for root in roots):
         shown = ", ".join(str(r) for r in roots) or "(none)"
         return _refuse(
             uri,
@@ -194,7 +198,7 @@ def check_mesh(
                 if not package_root.is_dir():
                     continue
                 result = resolve_inside(
-                    uri, package_root / rel, [_real(package_root)], f"package {package!r}"
+                    uri, package_root / rel, [real_path(package_root)], f"package {package!r}"
                 )
                 if result.ok:
                     return result
@@ -234,7 +238,9 @@ def check_mesh(
             f"mesh {uri!r} is a relative path but the URDF has no folder (it was given as a "
             "string); use package:// or pass the URDF as a file",
         )
-    return resolve_inside(uri, Path(urdf_dir) / path, [_real(Path(urdf_dir))], "the URDF's folder")
+    return resolve_inside(
+        uri, Path(urdf_dir) / path, [real_path(Path(urdf_dir))], "the URDF's folder"
+    )
 
 
 def resolve_mesh(uri: str, *, urdf_dir: Path | None, package_dirs: Sequence[Path] = ()) -> Path:
@@ -309,7 +315,7 @@ def safe_package_dirs_for(
     Returns:
         The package dirs, nearest first, without duplicates (possibly empty).
     """
-    folder = _real(Path(urdf_path)).parent
+    folder = real_path(Path(urdf_path)).parent
     found: list[Path] = []
     for level, candidate in enumerate((folder, *folder.parents)):
         if level >= max_levels:
