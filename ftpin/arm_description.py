@@ -158,18 +158,17 @@ def describe_arm(
     path: Path | None = None
     if not (isinstance(urdf, bytes) or (isinstance(urdf, str) and looks_like_xml(urdf))):
         path = as_path(urdf, "URDF", error=lambda m: UrdfError(m, source=shown_path(str(urdf))))
-        if not is_xacro(path):
-            xml, info = read_urdf(path)  # checks the path before it is resolved
+    xacro = path is not None and is_xacro(path)
+    if not xacro:
+        xml, info = read_urdf(urdf if path is None else path)  # checks the path, unresolved
+        if xacro_args:
+            raise FtpinError("xacro_args apply to a .xacro file; this robot is a URDF")
+    if path is not None:
         path = path.resolve()
-        if not dirs:  # ROS layout: the package (a folder with package.xml) holding the file
-            dirs = [*safe_package_dirs_for(path), path.parent]
-    if path is not None and is_xacro(path):
+        dirs = dirs or [*safe_package_dirs_for(path), path.parent]  # ROS: the package's parent
+    if xacro and path is not None:
         xml = read_xacro(path, package_dirs=dirs, args=xacro_args)
         info = check_urdf(xml, source=shown_path(path))
-    elif xacro_args:
-        raise FtpinError("xacro_args apply to a .xacro file; this robot is a URDF")
-    elif path is None:
-        xml, info = read_urdf(urdf)
     for message in info.warnings:
         warnings.warn(message, FtpinWarning, stacklevel=3)
     try:

@@ -176,19 +176,17 @@ def check_hold(
     out: dict[str, float | None] = {}
     for name, value in items.items():
         joint = info.joints.get(name) if isinstance(name, str) else None
-        if joint is None:
-            why = "is not a joint of"
-        elif name in mimics:
+        movable_joint = joint is not None and joint.is_actuated and joint.type in ARM_JOINT_TYPES
+        why = "" if movable_joint else "is not a revolute, continuous or prismatic joint of"
+        why = why if joint is not None else "is not a joint of"
+        if isinstance(name, str) and name in mimics:
             why = f"mimics {mimics[name].leader!r} (hold that joint and it follows) in"
-        elif not joint.is_actuated or joint.type not in ARM_JOINT_TYPES:
-            why = "is not a revolute, continuous or prismatic joint of"
-        else:
-            out[name] = None if value is None else _held_value(joint, value)
-            continue
-        raise ConfigurationError(
-            f"cannot hold {name!r:.80}: it {why} robot {info.name!r}; the joints that can "
-            f"be held are: {short_list([j for j in movable if j not in mimics]) or '(none)'}"
-        )
+        if why or joint is None:
+            raise ConfigurationError(
+                f"cannot hold {name!r:.80}: it {why} robot {info.name!r}; the joints that can "
+                f"be held are: {short_list([j for j in movable if j not in mimics]) or '(none)'}"
+            )
+        out[name] = None if value is None else _held_value(joint, value)
     return out
 
 
