@@ -241,10 +241,11 @@ class Arm:
             raise FtpinError(f"Arm.load({robot!r:.60}) takes tip, {', '.join(valid)}; not {wrong}")
         if example:
             return cls.from_example(robot, tip, **kwargs)  # type: ignore[arg-type]
-        if isinstance(robot, str) and not looks_like_xml(robot) and not Path(robot).exists():
-            looks_like_path = os.sep in robot or "." in Path(robot).name
-            if not looks_like_path:
-                raise UnknownRobotError(robot, known_robots())
+        path_like = isinstance(robot, str) and (os.sep in robot or "." in Path(robot).name)
+        if isinstance(robot, str) and not (
+            path_like or looks_like_xml(robot) or Path(robot).exists()
+        ):
+            raise UnknownRobotError(robot, known_robots())
         return cls.from_urdf(robot, tip, **kwargs)  # type: ignore[arg-type]
 
     # ------------------------------------------------------------------ properties

@@ -58,18 +58,14 @@ def read_configurations(path: str | os.PathLike[str], n: int) -> NDArray[np.floa
     suffix = p.suffix.lower()
     lines: list[int] = []
     if suffix == ".npy":
-        Q = load_npy(
-            read_bytes(p, "configurations", _LIMIT, error=ConfigurationError),
-            source,
-            ConfigurationError,
-            "a configuration array",
-        )
-    elif suffix == ".json":
-        text = read_text(p, "configurations", _LIMIT, error=ConfigurationError)
-        Q = _from_json(load_json(text, source, ConfigurationError), source, n)
+        data = read_bytes(p, "configurations", _LIMIT, error=ConfigurationError)
+        Q = load_npy(data, source, ConfigurationError, "a configuration array")
     else:
         text = read_text(p, "configurations", _LIMIT, error=ConfigurationError)
-        Q, lines = _from_text(text, source, n)
+        if suffix == ".json":
+            Q = _from_json(load_json(text, source, ConfigurationError), source, n)
+        else:
+            Q, lines = _from_text(text, source, n)
     if Q.ndim != 2 or Q.shape[1] != n:
         raise ConfigurationError(f"{source}: array of shape {Q.shape}; need (N, {n})")
     if Q.shape[0] == 0:

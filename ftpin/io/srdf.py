@@ -118,8 +118,7 @@ def read_group_state_values(
                     element,
                     joint.sourceline,
                 )
-            raw = joint.get("value")
-            parts = (raw or "").split()
+            parts = (joint.get("value") or "").split()
             if not parts:
                 raise ctx.fail(
                     f'joint {joint_name!r} has no value; it needs value="<finite number>"',

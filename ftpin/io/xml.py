@@ -256,10 +256,7 @@ def xml_children(el: Element, tag: str) -> list[Element]:
 
 def first_child(el: Element, tag: str) -> Element | None:
     """The first child element of ``el`` named ``tag``, or ``None``."""
-    for c in el:
-        if isinstance(c.tag, str) and tag_name(c) == tag:
-            return c
-    return None
+    return next(iter(xml_children(el, tag)), None)
 
 
 def parse_number(
