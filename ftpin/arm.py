@@ -189,9 +189,8 @@ class Arm:
         if not isinstance(name, str):
             raise UnknownRobotError(str(name), known_robots())
         robot = example_robot(name)
-        own = reference is None and robot.q_ref_deg is not None
         posture = None
-        if own and robot.q_ref_deg is not None:
+        if reference is None and robot.q_ref_deg is not None:  # the robot's own posture
             posture = [float(np.radians(v)) for v in robot.q_ref_deg]
         if isinstance(robot, BuiltinRobot):
             if reference is not None:

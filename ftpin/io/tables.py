@@ -301,10 +301,7 @@ def _parse_csv(text: str, source: str, normalize_lengths: bool) -> DHTable:
     columns: list[str] = []
     degrees_for: dict[str, bool] = {}
     for h in header:
-        base_name, unit = h, None
-        for suffix in ("_rad", "_deg"):
-            if h.endswith(suffix):
-                base_name, unit = h[: -len(suffix)], suffix[1:]
+        base_name, unit = (h[:-4], h[-3:]) if h.endswith(("_rad", "_deg")) else (h, None)
         if base_name not in _COLUMNS:
             raise DesignError(
                 f"{source}: unknown column {h!r}; valid: {', '.join(_COLUMNS)} "

@@ -179,8 +179,7 @@ class UrdfInfo:
 
     def children(self, link: str) -> tuple[str, ...]:
         """The child links of ``link``, in document order of their joints."""
-        self._check_link(link)
-        return tuple(j.child for j in self.joints.values() if j.parent == link)
+        return tuple(self.joints[j].child for j in self.child_joints(link))
 
     def chain(self, tip_link: str) -> tuple[str, ...]:
         """Joint names on the path from the root link to ``tip_link``, root first.
