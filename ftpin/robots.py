@@ -264,7 +264,8 @@ def example_robot(name: str) -> ExampleRobot | BuiltinRobot:
     Raises:
         UnknownRobotError: ``name`` is not a known robot (lists the known ones).
     """
-    robot = {**EXAMPLE_ROBOTS, **BUILTIN_ROBOTS}.get(name.strip().lower())
+    known: dict[str, ExampleRobot | BuiltinRobot] = {**EXAMPLE_ROBOTS, **BUILTIN_ROBOTS}
+    robot = known.get(name.strip().lower())
     if robot is None:
         raise UnknownRobotError(name, known_robots())
     return robot

@@ -336,7 +336,7 @@ def _joint_prims(table: DHTable, i: int, r: float, w: float, motor: float) -> li
 
 
 def link_primitives(
-    table: DHTable, *, link_radius: float | None = None, tubes: LinkTubes | None = None
+    table: DHTable, *, tubes: LinkTubes
 ) -> tuple[list[Primitive], list[list[Primitive]], list[Primitive]]:
     """Visual and inertial primitives of base_link, link1..n and tool.
 
@@ -346,8 +346,7 @@ def link_primitives(
     distinguishable), a tube along the axis offset from z = -d_i to 0 (a hollow box slider of length
     max(|d_i|, 4 r) for a prismatic joint) and a tube from the origin to the next joint (the
     common normal, or the tool point for the last link). The base has a pedestal under
-    joint 1. r and the wall come from ``tubes`` (default :class:`LinkTubes`);
-    ``link_radius`` overrides r.
+    joint 1. r and the wall come from ``tubes``.
 
     Returns:
         (base primitives, per-link primitives, tool primitives).
@@ -355,9 +354,6 @@ def link_primitives(
     Raises:
         DesignError: A radius or wall that is not a positive length, or wall > radius.
     """
-    tubes = LinkTubes() if tubes is None else tubes
-    if link_radius is not None:
-        tubes = LinkTubes(tubes.density, link_radius, tubes.wall, tubes.motor_mass)
     r, w = tubes.dimensions(table)
     _, _, outgoing = urdf_origins(table)
     eye = np.eye(3)
