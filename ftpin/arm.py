@@ -237,7 +237,17 @@ class Arm:
             else ("srdf", "reference", "package_dirs", "name", "hold", "xacro_args")
         )
         if wrong := sorted(set(kwargs) - set(valid)):
-            raise FtpinError(f"Arm.load({robot!r:.60}) takes tip, {', '.join(valid)}; not {wrong}")
+            why = ""
+            if example:
+                builtin = isinstance(example_robot(str(robot)), BuiltinRobot)
+                why = (
+                    f" ({robot} is a named arm and {'has no' if builtin else 'comes with its own'} "
+                    "files; srdf, package_dirs and xacro_args (--srdf, --package-dir, "
+                    "--xacro-arg) apply to a URDF or xacro file: pass the file's path instead)"
+                )
+            raise FtpinError(
+                f"Arm.load({robot!r:.60}) takes tip, {', '.join(valid)}; not {wrong}{why}"
+            )
         if example:
             return cls.from_example(robot, tip, **kwargs)  # type: ignore[arg-type]
         path_like = isinstance(robot, str) and (os.sep in robot or "." in Path(robot).name)

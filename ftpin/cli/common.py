@@ -177,22 +177,14 @@ def load_arm(args: argparse.Namespace, robot: str | None = None) -> Arm:
     frame and joints ftpin chose when --tip did not say (a line of :data:`NOTES`).
 
     Raises:
-        CommandLineError: --srdf, --package-dir or --xacro-arg with a named arm (it has its
-            own files).
-        FtpinError: --reference with an arm built into ftpin (it has no SRDF), or anything
-            :meth:`ftpin.Arm.load` refuses.
+        CommandLineError: A --xacro-arg that is not NAME=VALUE.
+        FtpinError: What :meth:`ftpin.Arm.load` refuses: --srdf, --package-dir or
+            --xacro-arg with a named arm (it has its own files), --reference with an arm built
+            into ftpin (it has no SRDF).
     """
     robot = str(args.robot if robot is None else robot)
     name = robot.strip().lower()
     named = not Path(robot).exists() and name in (*BUILTIN_ROBOTS, *EXAMPLE_ROBOTS)
-    for flag in ("srdf", "package_dir", "xacro_arg"):
-        if named and getattr(args, flag, None):
-            own = "has no files" if name in BUILTIN_ROBOTS else "comes with its own files"
-            raise options.CommandLineError(
-                f"--{flag.replace('_', '-')}: {name} is a named arm and {own}; it applies to "
-                "a URDF or xacro file (pass the file's path instead of the name)",
-                prog="ftpin",
-            )
     flags = {"srdf": "srdf", "reference": "reference", "package_dirs": "package_dir"}
     kwargs: dict[str, Any] = {
         k: getattr(args, f) for k, f in flags.items() if getattr(args, f, None)

@@ -147,14 +147,7 @@ def _build(
     name = meta.get("name")
     if not rows:
         raise DesignError(f"{source}: the DH table has no rows")
-    n = len(rows)
-    if n > limits.MAX_URDF_JOINTS:
-        raise limit_error(
-            f"the number of rows (joints) of the DH table {source}",
-            n,
-            "MAX_URDF_JOINTS",
-            hint="an arm of more joints cannot be built (its URDF would be refused)",
-        )
+    n = _joint_count(len(rows), f"rows (joints) of the DH table {source}")
     for needed in ("alpha", "a", "theta", "d"):
         missing = [i + 1 for i, r in enumerate(rows) if r.get(needed) in (None, "")]
         if missing:
@@ -428,13 +421,7 @@ def read_jacobian(path: str | os.PathLike[str]) -> FloatArray:
         J = _matrix(rows, source)
     if J.ndim != 2 or J.size == 0:
         raise DesignError(f"{p}: a Jacobian is a non-empty 2-D matrix, got shape {J.shape}")
-    if J.shape[1] > limits.MAX_URDF_JOINTS:
-        raise limit_error(
-            f"the number of columns (joints) of the Jacobian {p}",
-            J.shape[1],
-            "MAX_URDF_JOINTS",
-            hint="an arm of more joints cannot be built (its URDF would be refused)",
-        )
+    _joint_count(J.shape[1], f"columns (joints) of the Jacobian {p}")
     bad = np.argwhere(~np.isfinite(J))
     if bad.size:
         i, j = bad[0]
@@ -442,6 +429,18 @@ def read_jacobian(path: str | os.PathLike[str]) -> FloatArray:
             f"{p}: entry ({i + 1}, {j + 1}) is {J[i, j]}; a Jacobian's entries must be finite"
         )
     return J
+
+
+def _joint_count(n: int, what: str) -> int:
+    """``n``, refused over :data:`ftpin.limits.MAX_URDF_JOINTS` (``what``: the number of ...)."""
+    if n > limits.MAX_URDF_JOINTS:
+        raise limit_error(
+            f"the number of {what}",
+            n,
+            "MAX_URDF_JOINTS",
+            hint="an arm of more joints cannot be built (its URDF would be refused)",
+        )
+    return n
 
 
 def _path_and_suffix(
