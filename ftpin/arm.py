@@ -250,11 +250,9 @@ class Arm:
             )
         if example:
             return cls.from_example(robot, tip, **kwargs)  # type: ignore[arg-type]
-        path_like = isinstance(robot, str) and (os.sep in robot or "." in Path(robot).name)
-        if isinstance(robot, str) and not (
-            path_like or looks_like_xml(robot) or Path(robot).exists()
-        ):
-            raise UnknownRobotError(robot, known_robots())
+        if isinstance(robot, str) and not looks_like_xml(robot) and not Path(robot).exists():
+            if not (os.sep in robot or "." in Path(robot).name):  # not even a path
+                raise UnknownRobotError(robot, known_robots())
         return cls.from_urdf(robot, tip, **kwargs)  # type: ignore[arg-type]
 
     # ------------------------------------------------------------------ properties

@@ -191,19 +191,11 @@ def parse_xml_safely(text: str, source: str = "<string>", what: str = "URDF") ->
         raise UrdfError(f"empty document; a {what} is an XML document", source=source)
     check_no_dtd(text, source, what)  # before libxml2 sees it: no entity is ever expanded
     try:
-        tree = etree.fromstring(data, parser=parser).getroottree()
+        root = etree.fromstring(data, parser=parser)  # no DOCTYPE: check_no_dtd ran
     except etree.XMLSyntaxError as exc:
         line = exc.lineno if isinstance(exc.lineno, int) and exc.lineno > 0 else None
         msg = one_line(exc.msg or str(exc))
         raise UrdfError(f"not well-formed XML: {msg}", source=source, line=line) from None
-    if tree.docinfo.doctype or tree.docinfo.internalDTD is not None:
-        raise UrdfError(
-            f"the document has a DOCTYPE declaration; DTDs and entity declarations are not "
-            f"allowed in a {what} (remove the <!DOCTYPE ...> block)",
-            source=source,
-            line=1,
-        )
-    root = tree.getroot()
     max_name = limits.MAX_NAME_CHARS
     for el in root.iter():
         if not isinstance(el.tag, str):  # an entity reference left unexpanded
