@@ -316,13 +316,8 @@ def safe_package_dirs_for(
         The package dirs, nearest first, without duplicates (possibly empty).
     """
     folder = real_path(Path(urdf_path)).parent
-    found: list[Path] = []
-    for level, candidate in enumerate((folder, *folder.parents)):
-        if level >= max_levels:
-            break
-        if (candidate / "package.xml").is_file() and candidate.parent not in found:
-            found.append(candidate.parent)
-    return tuple(found)
+    up = (folder, *folder.parents)[:max_levels]
+    return tuple(dict.fromkeys(p.parent for p in up if (p / "package.xml").is_file()))
 
 
 def sanitize_mesh_paths(
