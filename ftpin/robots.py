@@ -83,32 +83,17 @@ EXAMPLE_ROBOTS: dict[str, ExampleRobot] = {
             "default",
             "Franka Emika Panda, 7 revolute joints (fingers held)",
         ),
-        ExampleRobot(
-            "ur3",
-            "ur_description/urdf/ur3_robot.urdf",
-            None,
-            "tool0",
-            None,
-            "Universal Robots UR3, 6 revolute joints",
-            (0, -60, 90, -120, -90, 0),
-        ),
-        ExampleRobot(
-            "ur5",
-            "ur_description/urdf/ur5_robot.urdf",
-            None,
-            "tool0",
-            None,
-            "Universal Robots UR5, 6 revolute joints",
-            (0, -60, 90, -120, -90, 0),
-        ),
-        ExampleRobot(
-            "ur10",
-            "ur_description/urdf/ur10_robot.urdf",
-            None,
-            "tool0",
-            None,
-            "Universal Robots UR10, 6 revolute joints",
-            (0, -60, 90, -120, -90, 0),
+        *(
+            ExampleRobot(
+                f"ur{size}",
+                f"ur_description/urdf/ur{size}_robot.urdf",
+                None,
+                "tool0",
+                None,
+                f"Universal Robots UR{size}, 6 revolute joints",
+                (0, -60, 90, -120, -90, 0),
+            )
+            for size in (3, 5, 10)
         ),
         ExampleRobot(
             "xarm7",
@@ -279,9 +264,8 @@ def example_robot(name: str) -> ExampleRobot | BuiltinRobot:
     Raises:
         UnknownRobotError: ``name`` is not a known robot (lists the known ones).
     """
-    key = name.strip().lower()
-    if key in EXAMPLE_ROBOTS:
-        return EXAMPLE_ROBOTS[key]
-    if key in BUILTIN_ROBOTS:
-        return BUILTIN_ROBOTS[key]
-    raise UnknownRobotError(name, known_robots())
+    known: dict[str, ExampleRobot | BuiltinRobot] = {**EXAMPLE_ROBOTS, **BUILTIN_ROBOTS}
+    robot = known.get(name.strip().lower())
+    if robot is None:
+        raise UnknownRobotError(name, known_robots())
+    return robot

@@ -9,6 +9,7 @@ from __future__ import annotations
 
 from collections.abc import Mapping
 from dataclasses import dataclass, field
+from types import MappingProxyType
 
 from ftpin.errors import UnknownFrameError
 
@@ -66,6 +67,8 @@ class UrdfJoint:
         effort: Effort limit [N m or N]; ``None`` without ``<limit>``.
         velocity: Velocity limit [rad/s or m/s]; ``None`` without ``<limit>``.
         mimic: Name of the joint this joint mimics, or ``None``.
+        mimic_multiplier: Its ``<mimic multiplier>`` [1, or m/rad, rad/m] (URDF default 1).
+        mimic_offset: Its ``<mimic offset>`` [rad | m] (URDF default 0).
         line: 1-based line of the ``<joint>`` element, when known.
     """
 
@@ -81,6 +84,8 @@ class UrdfJoint:
     effort: float | None = None
     velocity: float | None = None
     mimic: str | None = None
+    mimic_multiplier: float = 1.0
+    mimic_offset: float = 0.0
     line: int | None = None
 
     @property
@@ -140,6 +145,16 @@ class UrdfInfo:
     warnings: tuple[str, ...] = ()
     problem_links: tuple[str, ...] = field(default=(), repr=False, compare=False)
 
+    def __getstate__(self) -> dict[str, object]:
+        """Pickled state: the read-only mappings as plain dicts (a ``mappingproxy`` does not
+        pickle)."""
+        return {k: dict(v) if isinstance(v, MappingProxyType) else v for k, v in vars(self).items()}
+
+    def __setstate__(self, state: dict[str, object]) -> None:
+        """Restore :meth:`__getstate__`'s state, the mappings read-only again."""
+        for k, v in state.items():
+            object.__setattr__(self, k, MappingProxyType(v) if isinstance(v, dict) else v)
+
     # --- tree navigation -------------------------------------------------------------------
     def _check_link(self, link: str) -> None:
         if link not in self.links:
@@ -164,8 +179,7 @@ class UrdfInfo:
 
     def children(self, link: str) -> tuple[str, ...]:
         """The child links of ``link``, in document order of their joints."""
-        self._check_link(link)
-        return tuple(j.child for j in self.joints.values() if j.parent == link)
+        return tuple(self.joints[j].child for j in self.child_joints(link))
 
     def chain(self, tip_link: str) -> tuple[str, ...]:
         """Joint names on the path from the root link to ``tip_link``, root first.
