@@ -14,12 +14,14 @@ surrounding spaces, at most :data:`ftpin.limits.MAX_NUMBER_CHARS` characters.
 from __future__ import annotations
 
 import math
+import os
 import re
 from typing import Any
 
 import ftpin.limits as limits
 from ftpin.errors import UrdfError
-from ftpin.io.files import one_line
+from ftpin.io.files import one_line, read_bytes, shown_path
+from ftpin.limits import limit_error
 
 __all__ = [
     "NAME_ATTRIBUTES",
@@ -27,10 +29,12 @@ __all__ = [
     "XmlContext",
     "check_no_dtd",
     "decode_utf8",
+    "document_text",
     "first_child",
     "looks_like_xml",
     "parse_number",
     "parse_xml_safely",
+    "read_document",
     "tag_name",
     "xml_children",
 ]
@@ -46,6 +50,7 @@ NAME_ATTRIBUTES: tuple[str, ...] = ("name", "link", "joint", "parent_link", "gro
 _DECIMAL = re.compile(r"[+-]?(?:\d+(?:\.\d*)?|\.\d+)(?:[eE][+-]?\d+)?")
 _DTD_DECLARATION = re.compile(r"<!(?:DOCTYPE|ENTITY)", re.IGNORECASE)
 _NON_FINITE = re.compile(r"[+-]?(?:nan|inf|infinity)", re.IGNORECASE)
+_DOCUMENTS = {"URDF": ("a URDF", "MAX_URDF_BYTES"), "SRDF": ("an SRDF", "MAX_SRDF_BYTES")}
 
 
 class XmlContext:
@@ -93,6 +98,56 @@ def decode_utf8(data: bytes, source: str) -> str:
         ) from exc
 
 
+def document_text(doc: str | bytes, source: str, what: str) -> str:
+    """A URDF or SRDF (``what``) given as text or UTF-8 bytes, as text within its size limit.
+
+    Raises:
+        UrdfError: Neither ``str`` nor ``bytes``, or bytes that are not UTF-8.
+        LimitError: More characters than ``ftpin.limits.MAX_URDF_BYTES`` / ``MAX_SRDF_BYTES``.
+    """
+    if isinstance(doc, bytes):
+        doc = decode_utf8(doc, source)
+    if not isinstance(doc, str):
+        raise UrdfError(
+            f"expected {what} text (str or bytes), got {type(doc).__name__}", source=source
+        )
+    limit = _DOCUMENTS[what][1]
+    if len(doc) > getattr(limits, limit):
+        raise limit_error(
+            f"{what} {source}",
+            len(doc),
+            limit,
+            unit="characters",
+            hint=f"raise ftpin.limits.{limit} to read larger {what}s",
+        )
+    return doc
+
+
+def read_document(doc: object, what: str) -> tuple[str, str]:
+    """``(text, source)`` of a URDF or SRDF (``what``) given as a path, XML text or bytes.
+
+    A ``str`` is XML when :func:`looks_like_xml`, else a path, like any ``os.PathLike``; a
+    file is read only if it is a regular file within its size limit
+    (:func:`ftpin.io.files.read_bytes`).
+
+    Raises:
+        UrdfError: Not a path, text or bytes; a missing, non-regular or unreadable file; not
+            UTF-8.
+        LimitError: Over ``ftpin.limits.MAX_URDF_BYTES`` / ``MAX_SRDF_BYTES``.
+    """
+    if isinstance(doc, bytes) or (isinstance(doc, str) and looks_like_xml(doc)):
+        source = "<bytes>" if isinstance(doc, bytes) else "<string>"
+        return document_text(doc, source, what), source
+    if not isinstance(doc, (str, os.PathLike)):
+        raise UrdfError(
+            f"expected {_DOCUMENTS[what][0]} path or XML string, got {type(doc).__name__}",
+            source=repr(doc)[:80],
+        )
+    source = shown_path(doc)
+    data = read_bytes(doc, what, _DOCUMENTS[what][1], error=lambda m: UrdfError(m, source=source))
+    return decode_utf8(data, source), source
+
+
 def parse_xml_safely(text: str, source: str = "<string>", what: str = "URDF") -> Element:
     """Parse XML text with no entity expansion, no DTD, no network; return the root element.
 
@@ -136,19 +191,11 @@ def parse_xml_safely(text: str, source: str = "<string>", what: str = "URDF") ->
         raise UrdfError(f"empty document; a {what} is an XML document", source=source)
     check_no_dtd(text, source, what)  # before libxml2 sees it: no entity is ever expanded
     try:
-        tree = etree.fromstring(data, parser=parser).getroottree()
+        root = etree.fromstring(data, parser=parser)  # no DOCTYPE: check_no_dtd ran
     except etree.XMLSyntaxError as exc:
         line = exc.lineno if isinstance(exc.lineno, int) and exc.lineno > 0 else None
         msg = one_line(exc.msg or str(exc))
         raise UrdfError(f"not well-formed XML: {msg}", source=source, line=line) from None
-    if tree.docinfo.doctype or tree.docinfo.internalDTD is not None:
-        raise UrdfError(
-            f"the document has a DOCTYPE declaration; DTDs and entity declarations are not "
-            f"allowed in a {what} (remove the <!DOCTYPE ...> block)",
-            source=source,
-            line=1,
-        )
-    root = tree.getroot()
     max_name = limits.MAX_NAME_CHARS
     for el in root.iter():
         if not isinstance(el.tag, str):  # an entity reference left unexpanded
@@ -201,10 +248,7 @@ def xml_children(el: Element, tag: str) -> list[Element]:
 
 def first_child(el: Element, tag: str) -> Element | None:
     """The first child element of ``el`` named ``tag``, or ``None``."""
-    for c in el:
-        if isinstance(c.tag, str) and tag_name(c) == tag:
-            return c
-    return None
+    return next(iter(xml_children(el, tag)), None)
 
 
 def parse_number(
@@ -224,37 +268,33 @@ def parse_number(
         UrdfError: Not a decimal number (names xacro leftovers and surrounding spaces), not
             finite, or longer than :data:`ftpin.limits.MAX_NUMBER_CHARS` characters.
     """
+
+    def fail(why: str) -> UrdfError:
+        return ctx.fail(why, element, line)
+
     if len(text) > limits.MAX_NUMBER_CHARS:
-        raise ctx.fail(
+        raise fail(
             f"{attr}={one_line(text, 40)!r} is not a number of at most "
             f"{limits.MAX_NUMBER_CHARS} characters (ftpin.limits.MAX_NUMBER_CHARS): it has "
-            f"{len(text)}; {attr} must be {what}",
-            element,
-            line,
+            f"{len(text)}; {attr} must be {what}"
         )
     if _DECIMAL.fullmatch(text):
         value = float(text)
         if math.isfinite(value):
             return value
     if _NON_FINITE.fullmatch(text.strip()) or _DECIMAL.fullmatch(text):
-        raise ctx.fail(f"{attr}={text!r} is not finite; {attr} must be {what}", element, line)
+        raise fail(f"{attr}={text!r} is not finite; {attr} must be {what}")
     if "${" in text or "$(" in text:
-        raise ctx.fail(
+        raise fail(
             f"{attr}={text!r} is an unexpanded xacro expression; give ftpin the .xacro file "
-            f"itself, or run xacro to produce a URDF ({attr} must be {what})",
-            element,
-            line,
+            f"itself, or run xacro to produce a URDF ({attr} must be {what})"
         )
     if _DECIMAL.fullmatch(text.strip()):
-        raise ctx.fail(
+        raise fail(
             f"{attr}={text!r} has spaces around the number; write it without them "
-            f"({attr} must be {what})",
-            element,
-            line,
+            f"({attr} must be {what})"
         )
-    raise ctx.fail(
+    raise fail(
         f"{attr}={one_line(text, 60)!r} is not a number; {attr} must be {what} "
-        "(decimal, e.g. 0.5 or 1e-3)",
-        element,
-        line,
+        "(decimal, e.g. 0.5 or 1e-3)"
     )
