@@ -23,6 +23,13 @@ Index names (``J`` is an arm joint name, or several joined by ``+``; ``f`` defau
 ``dynamic_free:J``                     w((J H^-1)[:, A]) (4.19), (6.19) (Figure 6.6)
 ``relative_dynamic_locked:J``          dynamic_locked / d (also ``_published``, ``_free``)
 ``min_dynamic_locked[:f]``             min over f-joint sets of dynamic_locked (also ``_free``)
+``holding_margin[:J]``                 under gravity (``gravity``), min over the healthy joints
+                                       (J locked) of 1 - |tau_j| / tau_max_j [1] (docs/theory.md
+                                       §9.1): < 0 where they cannot hold the arm
+``holding_torque:J``                   the holding torque g_J(q) of one joint [N m | N]
+``arrest_margin:J``                    J free-swinging: min over them of min(-lower, upper), the
+                                       smaller acceleration the healthy joints can give a free
+                                       joint [rad/s^2 | m/s^2] (§9.3): > 0 where arrestable
 ===================================== ===========================================================
 """
 
@@ -42,13 +49,21 @@ from numpy.typing import ArrayLike, NDArray
 from ftpin import indices as ix
 from ftpin import kernel
 from ftpin.analysis.matrices import fill_matrices
-from ftpin.analysis.request import DEFAULT_CHUNK, AnalysisRequest, check_arm, check_chunk
-from ftpin.analysis.units import IndexUnits, index_words, labelled
+from ftpin.analysis.request import (
+    DEFAULT_CHUNK,
+    AnalysisRequest,
+    Scales,
+    check_arm,
+    check_chunk,
+    limit_scales,
+)
+from ftpin.analysis.units import MIXED, IndexUnits, index_words, labelled
 from ftpin.arm import Arm
 from ftpin.errors import ConfigurationError, FtpinError
 from ftpin.execution import resolve_execution
 from ftpin.io.files import check_writable, write_bytes_atomic
 from ftpin.limits import MAX_MAP_GRID_POINTS, limit_error
+from ftpin.physics import actuator_limits, arrest, check_gravity, holding_torques
 from ftpin.progress import ProgressCallback, progress_meter
 from ftpin.tasks import Task
 
@@ -81,6 +96,9 @@ MAP_INDICES: tuple[str, ...] = (
     "relative_dynamic_free:JOINT[+...]",
     "min_dynamic_locked[:f]",
     "min_dynamic_free[:f]",
+    "holding_margin[:JOINT+...]",
+    "holding_torque:JOINT",
+    "arrest_margin:JOINT[+...]",
 )
 """The index names :func:`configuration_map` understands."""
 
@@ -102,6 +120,11 @@ _NAMED = (
     "relative_dynamic_locked_published",
     "relative_dynamic_free",
 )
+_PHYSICS = {  # under gravity (docs/theory.md §9): their words
+    "holding_margin": "holding margin under gravity",
+    "holding_torque": "holding torque under gravity",
+    "arrest_margin": "arrest margin under gravity",
+}
 
 CLIP_QUANTILE = 0.95
 """A condition-number map's colour scale stops at this quantile of its finite values (cond -> inf
@@ -164,6 +187,28 @@ class MapIndex:
                 return np.where(d > 0, v[:, 0] / np.where(d > 0, d, 1.0), np.nan)
         return np.asarray(v[:, 0], dtype=float)
 
+    def physics_unit(self, arm: Arm) -> str:
+        """The unit of a physics index: ``"1"`` (margin), ``"N m"``/``"N"`` (torque),
+        ``"rad/s^2"``/``"m/s^2"`` (arrest margin; ``"mixed"`` over both joint types)."""
+        if self.kind == "holding_margin":
+            return "1"
+        prismatic = {arm.joint_types[j] == "prismatic" for j in self.joints}
+        if self.kind == "holding_torque":
+            return "N" if prismatic == {True} else "N m"
+        return MIXED if len(prismatic) > 1 else "m/s^2" if prismatic == {True} else "rad/s^2"
+
+    def physics(self, arm: Arm, Q: FloatArray, gravity: FloatArray) -> FloatArray:
+        """A physics index (``holding_margin``, ``holding_torque``, ``arrest_margin``) at the
+        configurations ``Q`` ``(N, n)`` under ``gravity`` [m/s²], ``(N,)``."""
+        if self.kind == "arrest_margin":
+            a = arrest(arm, Q, list(self.joints), (), gravity)
+            return np.asarray(np.min(np.minimum(-a.lower, a.upper), axis=-1), dtype=float)
+        locked = self.joints if self.kind == "holding_margin" else ()
+        h = holding_torques(arm, Q, locked, gravity)
+        if self.kind == "holding_torque":
+            return np.asarray(h.torque[:, self.joints[0]], dtype=float)
+        return np.asarray(h.holding_margin, dtype=float)
+
 
 def parse_map_index(name: str, arm: Arm) -> MapIndex:
     """Parse an index name (see :data:`MAP_INDICES`) for ``arm``.
@@ -198,7 +243,11 @@ def parse_map_index(name: str, arm: Arm) -> MapIndex:
             )
         label = index_words(f"{base}:{f}")
         return MapIndex(text, base, (), f, base.startswith("min_dynamic"), label)
-    if base in _NAMED:
+    if base == "holding_margin" and not arg.strip():
+        if colon:
+            raise FtpinError(f"index {name!r}: name the locked joint(s) after ':', or drop it")
+        return MapIndex(text, base, (), 0, True, _PHYSICS[base])
+    if base in _NAMED or base in _PHYSICS:
         if not arg.strip():
             raise FtpinError(
                 f"index {base!r} needs the failed joint(s): {base}:JOINT "
@@ -208,8 +257,14 @@ def parse_map_index(name: str, arm: Arm) -> MapIndex:
         cols = arm.joint_indices(names)  # UnknownJointError lists the arm's joints
         if len(cols) >= arm.n:
             raise FtpinError(f"index {name!r} fails all {arm.n} joints; at least one must work")
-        label = index_words(f"{base}:{'+'.join(names)}")
-        return MapIndex(text, base, tuple(sorted(cols)), len(cols), "dynamic" in base, label)
+        if base == "holding_torque" and len(cols) != 1:
+            raise FtpinError(f"index {name!r} names one joint; got {len(cols)}")
+        if base in _PHYSICS:
+            label = f"{_PHYSICS[base]}, {'+'.join(names)}"
+        else:
+            label = index_words(f"{base}:{'+'.join(names)}")
+        dynamic = "dynamic" in base or base in _PHYSICS
+        return MapIndex(text, base, tuple(sorted(cols)), len(cols), dynamic, label)
     raise _unknown_index(name)
 
 
@@ -476,6 +531,8 @@ def configuration_map(
     task: str | Sequence[str] | Task | None = None,
     rtol: float | None = None,
     tol: float | None = None,
+    weighted: str | None = None,
+    gravity: ArrayLike | None = None,
     chunk: int = DEFAULT_CHUNK,
     progress: bool | ProgressCallback | None = None,
     client: Any = None,
@@ -496,6 +553,12 @@ def configuration_map(
         task: Task rows; default ``arm.default_task``.
         rtol, tol: Tolerances (:data:`ftpin.indices.SINGULAR_RTOL`, ``INTOLERANT_TOL``).
             The index names the failures (and whether dynamics are needed).
+        weighted: ``"effort"`` for a dynamic index of J H⁻¹ T, T = diag(τ_max), or
+            ``"velocity"`` for a kinematic index of J diag(q̇_max) (docs/theory.md §3,
+            *Limit-weighted indices*); ``None`` unweighted.
+        gravity: Gravity [m/s²] in the URDF world frame of the physics indices
+            (``holding_margin``, ``holding_torque``, ``arrest_margin``); ``None`` is
+            (0, 0, −9.81).
         chunk: Configurations per chunk.
         progress: Progress bar (``None``: on a terminal, after 1 s).
         client, workers, scheduler: Where the chunks of grid points run: a Dask client, a
@@ -510,6 +573,9 @@ def configuration_map(
         ConfigurationError: ``chunk`` is not a positive integer.
         UnknownJointError: A grid joint is not an arm joint (lists them).
         DynamicsUnavailableError: A dynamic index on an arm without physical inertia.
+        ActuatorLimitError: ``weighted`` on an arm whose URDF lacks those limits (names the
+            joints), or a physics index on one without effort limits.
+        PhysicsError: ``gravity`` not 3 finite numbers.
     """
     check_arm(arm)
     spec = parse_map_index(index, arm)
@@ -521,8 +587,28 @@ def configuration_map(
     cx, cy = arm.joint_indices(js)  # UnknownJointError lists the arm's joints
     gx, gy = _grid_sizes(grid)
     step = check_chunk(chunk)
-    req = AnalysisRequest.given(request, {"task": task, "rtol": rtol, "tol": tol})
+    req = AnalysisRequest.given(
+        request, {"task": task, "rtol": rtol, "tol": tol, "weighted": weighted}
+    )
     t = Task.parse(req.task if req.task is not None else arm.default_task)
+    physics = spec.kind in _PHYSICS
+    g = check_gravity(gravity)
+    if physics:
+        actuator_limits(arm, "effort")  # before the grid runs
+    elif gravity is not None:
+        raise FtpinError(
+            f"gravity changes only the physics indices ({', '.join(_PHYSICS)}); "
+            f"{spec.name!r} is not one"
+        )
+    if physics and req.weighted is not None:
+        raise FtpinError(f"weighted applies to the indices of J and H, not to {spec.name!r}")
+    if req.weighted is not None and (req.weighted == "effort") != spec.dynamic:
+        kind, other = ("torques", "dynamic") if req.weighted == "effort" else ("rates", "kinematic")
+        raise FtpinError(
+            f"weighted={req.weighted!r} scales the joint {kind}: it changes only the {other} "
+            f"indices, and {spec.name!r} is not one"
+        )
+    scales = limit_scales(req.weighted, actuator_limits(arm, req.weighted) if req.weighted else ())
     if spec.dynamic:
         arm.require_dynamics()
     q0 = np.array(
@@ -557,7 +643,7 @@ def configuration_map(
     yr = rng_of(cy, y_range, "y_range")
     xs = np.linspace(xr[0], xr[1], gx)
     ys = np.linspace(yr[0], yr[1], gy)
-    job = _MapJob(arm, spec, t, q0, cx, cy, xs, ys, req.rtol, req.tol)
+    job = _MapJob(arm, spec, t, q0, cx, cy, xs, ys, req.rtol, req.tol, scales, g)
     spans = [(s, min(s + step, gx * gy)) for s in range(0, gx * gy, step)]
     with resolve_execution(client, workers, scheduler) as ex:
         with progress_meter(progress, f"map {spec.name}", unit="config") as meter:
@@ -566,12 +652,12 @@ def configuration_map(
             )
     out = np.concatenate(parts)
     angular = tuple(arm.joint_types[c] != "prismatic" for c in (cx, cy))
-    units = IndexUnits.of(t.rows, arm.joint_types)
+    units = IndexUnits.of(t.rows, arm.joint_types, req.weighted)
     return ConfigurationMap(
         robot=arm.name,
         task=t.name,
         index=spec.name,
-        label=spec.label,
+        label=spec.label + (f" ({req.weighted}-weighted)" if req.weighted else ""),
         joints=(arm.joint_names[cx], arm.joint_names[cy]),
         columns=(cx, cy),
         x=xs,
@@ -579,7 +665,7 @@ def configuration_map(
         values=out.reshape(gy, gx),
         q_fixed=q0,
         angular=(bool(angular[0]), bool(angular[1])),
-        unit=units.of_index(spec.kind),
+        unit=spec.physics_unit(arm) if physics else units.of_index(spec.kind),
         q_units=units.q,
     )
 
@@ -598,6 +684,8 @@ class _MapJob:
     ys: FloatArray
     rtol: float
     tol: float
+    scales: Scales
+    gravity: FloatArray
 
 
 def _map_chunk(job: _MapJob, span: tuple[int, int]) -> FloatArray:
@@ -608,7 +696,9 @@ def _map_chunk(job: _MapJob, span: tuple[int, int]) -> FloatArray:
     Q = np.repeat(job.q0[None, :], k.size, axis=0)
     Q[:, job.cx] = job.xs[k % job.xs.size]
     Q[:, job.cy] = job.ys[k // job.xs.size]
+    if job.spec.kind in _PHYSICS:
+        return job.spec.physics(job.arm, Q, job.gravity)
     J, H = fill_matrices(job.arm, Q, job.task, dynamics=job.spec.dynamic)
     failures = job.spec.failures(job.arm.n)
-    res = kernel.evaluate(J, H, failures, rtol=job.rtol, tol=job.tol)
+    res = kernel.evaluate(J, H, failures, rtol=job.rtol, tol=job.tol, **job.scales)
     return job.spec.evaluate(res)

@@ -244,6 +244,8 @@ class SampleStatistics:
             relative error alpha of the quantile sketches they come from.
         sketches: Summary index name -> its :class:`~ftpin.analysis.sketch.QuantileSketch`
             (for plots), when the quantiles come from sketches.
+        weighted: The limit weighting of the indices (``"effort"``, ``"velocity"``) or
+            ``None`` (docs/theory.md §3).
     """
 
     robot: str
@@ -265,6 +267,7 @@ class SampleStatistics:
     )
     relative_error: float | None = None
     sketches: Mapping[str, QuantileSketch] = field(default_factory=dict)
+    weighted: str | None = None
 
     @property
     def quantile_method(self) -> str:
@@ -299,6 +302,7 @@ class SampleStatistics:
             "quantiles": "exact"
             if self.relative_error is None
             else {"sketch": {"relative_error": self.relative_error}},
+            "weighted": self.weighted,
         }
 
     def __str__(self) -> str:
@@ -308,6 +312,10 @@ class SampleStatistics:
             f"robot {self.robot}   task {self.task}   {self.count} configurations ({src})",
             f"singular configurations: {100 * self.fraction_singular:.3g} %",
         ]
+        if self.weighted:
+            lines.append(
+                f"indices limit-weighted by the {self.weighted} limits (docs/theory.md §3)"
+            )
         for f, fr in self.fraction_intolerant.items():
             shares = [("locked", fr, self.intolerant_by_set)]
             if self.fraction_free_intolerant is not None:
@@ -583,6 +591,7 @@ class StatisticsAccumulator:
             free_intolerant_by_set=self._shares(True, nonsing) if b.dynamic else {},
             relative_error=self.relative_error,
             sketches=dict(self.sketches),
+            weighted=b.weighted,
         )
 
     def _shares(self, free: bool, nonsing: int) -> dict[int, dict[tuple[str, ...], float]]:
@@ -626,6 +635,7 @@ class StatisticsMeta:
         dynamic: Whether the dynamic indices were computed.
         bounds: f -> the bound sqrt(C(r, f) / C(n, f)) (4.37), for f = 1..F.
         units: The units of the indices.
+        weighted: The limit weighting of the indices, or ``None``.
     """
 
     robot: str
@@ -634,6 +644,7 @@ class StatisticsMeta:
     dynamic: bool
     bounds: Mapping[int, float]
     units: IndexUnits
+    weighted: str | None = None
 
     @classmethod
     def of(cls, b: Any) -> StatisticsMeta:
@@ -645,6 +656,7 @@ class StatisticsMeta:
             dynamic=b.dynamic_manipulability is not None,
             bounds={f: float(wc.bound) for f, wc in b.worst_case.items()},
             units=b.units,
+            weighted=b.weighted,
         )
 
 
