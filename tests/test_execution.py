@@ -240,7 +240,9 @@ def test_same_numbers_in_process_and_on_1_and_2_workers(cluster, panda: ftpin.Ar
     assert ex.n_workers == 2
     two = ex.map(_jacobian_chunk, tasks, shared=_Counted(panda, "two"))
     assert [r[:2] for r in two] == [r[:2] for r in reference]
-    assert {r[3] for r in two} == {1}
+    # once per worker, not once per task (12 tasks); a task that starts on a worker before the
+    # broadcast copy is registered there fetches one more copy (seen on a loaded machine)
+    assert max(r[3] for r in two) <= 2 < len(tasks) // 2
     assert len({r[2] for r in one} | {r[2] for r in two}) >= 2  # both workers were used
 
     # task order whatever the completion order: the first tasks finish last

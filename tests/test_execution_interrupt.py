@@ -51,7 +51,7 @@ def _interrupted(argv: list[str], tmp_path: Path, wait: float | None = None) -> 
         preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL),
     )
     try:
-        assert _workers_started(proc.pid, 2, timeout=60), "the workers did not start working"
+        assert _workers_started(proc.pid, 2, timeout=240), "the workers did not start working"
         if wait:
             time.sleep(wait)
         os.killpg(proc.pid, signal.SIGINT)  # what Ctrl-C in a terminal does

@@ -117,7 +117,7 @@ def test_two_turn_ranges_are_the_urdf_range_and_the_full_circle(robot: str) -> N
     arm = ftpin.Arm.from_example(robot)
     phys = physical_limits(arm)
     urdf = _urdf_limits(arm)
-    assert list(zip(phys.lower, phys.upper, strict=True)) == pytest.approx(urdf)
+    np.testing.assert_allclose(np.column_stack([phys.lower, phys.upper]), np.array(urdf))
     assert phys.full_circle.all()
     assert "shoulder_pan_joint=full circle (-360:360 deg)" in phys.describe()
     assert phys.to_dict()["shoulder_pan_joint"] == pytest.approx(list(urdf[0]))
