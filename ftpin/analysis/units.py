@@ -24,22 +24,89 @@ m, and L = metre:
   (4.10) and its physical form, free-swinging (4.19), mixed (4.23)) -- each a w of m columns
   of such a matrix -- has the unit kg^-m m^(p - 2m + k) under the same condition on k.
 * Relative indices (rho_S (4.4), d_S / d) are ratios of like quantities: dimensionless.
+* Limit-weighted indices (docs/theory.md §3): the velocity limits [rad/s | m/s] turn the
+  entries of J diag(qdot_max) into task velocities, L^a_i s^-1, and the effort limits
+  [N m | N] those of J H^-1 diag(tau_max) into task accelerations, L^a_i s^-2, whatever the
+  joint type: w and w_S are then in m^p s^-m, the dynamic indices in m^p s^-2m, and neither
+  is ever ``mixed``.
 
 Unit strings: ``"1"`` for dimensionless, else products such as ``"m^3"``, ``"kg^-2 m^-2"``.
+
+:data:`INDEX_NAMES` is the one table of index names -> words and unit: the map labels and
+``.npz`` entries, the histogram axes and the statistics tables read it (a new index adds a row).
 """
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
+from types import MappingProxyType
 from typing import Any
 
-__all__ = ["MIXED", "IndexUnits", "joint_unit", "power_unit"]
+__all__ = [
+    "INDEX_NAMES",
+    "MIXED",
+    "IndexUnits",
+    "index_words",
+    "joint_unit",
+    "labelled",
+    "power_unit",
+]
 
 MIXED = "mixed"
 """The unit of a quantity whose value depends on the length unit (joints of both types)."""
 
 _LINEAR_ROWS = ("vx", "vy", "vz")
+
+INDEX_NAMES: Mapping[str, tuple[str, str]] = MappingProxyType(
+    {
+        "manipulability": ("manipulability w", "manipulability"),
+        "min_singular_value": ("minimum singular value", "min_singular_value"),
+        "condition_number": ("condition number", "condition_number"),
+        "dynamic_manipulability": ("dynamic manipulability d", "dynamic"),
+        "min_relative": ("minimum relative manipulability", "relative"),
+        "worst_relative": ("worst relative manipulability", "relative"),
+        "min_reduced": ("minimum reduced manipulability", "manipulability"),
+        "min_dynamic_locked": ("minimum locked dynamic index", "dynamic"),
+        "min_dynamic_free": ("minimum free-swinging dynamic index", "dynamic"),
+        "relative": ("relative manipulability", "relative"),
+        "reduced": ("reduced manipulability", "manipulability"),
+        "dynamic_locked": ("dynamic index, locked", "dynamic"),
+        "dynamic_locked_published": (
+            "dynamic index, locked (the dissertation's formula)",
+            "dynamic",
+        ),
+        "dynamic_free": ("dynamic index, free-swinging", "dynamic"),
+        "relative_dynamic_locked": ("relative dynamic index, locked", "relative"),
+        "relative_dynamic_locked_published": (
+            "relative dynamic index, locked (the dissertation's formula)",
+            "relative",
+        ),
+        "relative_dynamic_free": ("relative dynamic index, free-swinging", "relative"),
+    }
+)
+"""Index name (before any ``:``) -> (its words, the :class:`IndexUnits` field of its unit)."""
+
+
+def index_words(name: str) -> str:
+    """The words for an index name ``KIND[:ARG]`` of :data:`INDEX_NAMES`: ``"worst_relative:2"``
+    -> ``"worst relative manipulability, 2 failures"``, ``"dynamic_free:j3"`` -> ``"dynamic
+    index, free-swinging, j3"``.
+
+    Raises:
+        KeyError: ``KIND`` is not in :data:`INDEX_NAMES`.
+    """
+    kind, _, arg = name.partition(":")
+    words = INDEX_NAMES[kind.strip().lower()][0]
+    arg = arg.strip()
+    if arg.isdigit():
+        return f"{words}, {int(arg)} failure{'' if int(arg) == 1 else 's'}"
+    return f"{words}, {arg}" if arg else words
+
+
+def labelled(words: str, unit: str) -> str:
+    """An axis label: ``"condition number [1]"``, ``"... [mixed units]"`` (:data:`MIXED`)."""
+    return f"{words} [{'mixed units' if unit == MIXED else unit}]"
 
 
 def joint_unit(joint_type: str) -> str:
@@ -47,9 +114,11 @@ def joint_unit(joint_type: str) -> str:
     return "m" if joint_type == "prismatic" else "rad"
 
 
-def power_unit(kg: int, m: int) -> str:
-    """``kg^kg m^m`` as a unit string (``"1"`` when both are 0; exponent 1 is not written)."""
-    parts = [base if e == 1 else f"{base}^{e}" for base, e in (("kg", kg), ("m", m)) if e != 0]
+def power_unit(kg: int, m: int, s: int = 0) -> str:
+    """``kg^kg m^m s^s`` as a unit string (``"1"`` when all are 0; exponent 1 is not
+    written)."""
+    bases = (("kg", kg), ("m", m), ("s", s))
+    parts = [base if e == 1 else f"{base}^{e}" for base, e in bases if e != 0]
     return " ".join(parts) or "1"
 
 
@@ -74,9 +143,12 @@ class IndexUnits:
     relative: str = "1"
 
     @classmethod
-    def of(cls, task_rows: Sequence[str], joint_types: Sequence[str]) -> IndexUnits:
+    def of(
+        cls, task_rows: Sequence[str], joint_types: Sequence[str], weighted: str | None = None
+    ) -> IndexUnits:
         """Units for a task's rows and the arm's joint types (``revolute``, ``continuous``,
-        ``prismatic``)."""
+        ``prismatic``), with the indices limit-weighted by ``"effort"`` or ``"velocity"``
+        (module docstring)."""
         m = len(task_rows)
         p = sum(r in _LINEAR_ROWS for r in task_rows)
         prismatic = sum(t == "prismatic" for t in joint_types)
@@ -93,6 +165,13 @@ class IndexUnits:
             smin, cond = power_unit(0, entry), "1"
         else:
             smin = cond = MIXED
+        if weighted == "effort":
+            d = power_unit(0, p, -2 * m)
+        elif weighted == "velocity":
+            w = power_unit(0, p, -m)
+            alike = p in (0, m)
+            smin = power_unit(0, 1 if p == m else 0, -1) if alike else MIXED
+            cond = "1" if alike else MIXED
         return cls(
             q=tuple(joint_unit(t) for t in joint_types),
             manipulability=w,
@@ -100,6 +179,14 @@ class IndexUnits:
             condition_number=cond,
             dynamic=d,
         )
+
+    def of_index(self, name: str) -> str:
+        """The unit of an index name ``KIND[:ARG]`` of :data:`INDEX_NAMES`.
+
+        Raises:
+            KeyError: ``KIND`` is not in :data:`INDEX_NAMES`.
+        """
+        return str(getattr(self, INDEX_NAMES[name.partition(":")[0].strip().lower()][1]))
 
     def to_dict(self) -> dict[str, Any]:
         """JSON-ready dict: ``{"q": [...], "manipulability": "m^3", ...}``."""

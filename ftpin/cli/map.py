@@ -9,10 +9,11 @@ import os
 import numpy as np
 
 from ftpin import FtpinError, configuration_map
-from ftpin.analysis import MAP_INDICES, parse_map_index
+from ftpin.analysis import MAP_INDICES, labelled, parse_map_index
 from ftpin.cli import options
-from ftpin.cli.common import add_robot_args, configuration_from_args, load_arm
+from ftpin.cli.common import add_robot_args, add_weighted_arg, configuration_from_args, load_arm
 from ftpin.cli.execution_args import add_execution_args, execution_from_args
+from ftpin.cli.failure_physics import add_gravity_arg, gravity_from_args
 from ftpin.io import check_writable
 
 __all__ = ["register", "run"]
@@ -76,6 +77,8 @@ def register(sub: argparse._SubParsersAction) -> None:  # type: ignore[type-arg]
         metavar="FILE",
         help="write the raw grid (x, y, values) as .npz",
     )
+    add_weighted_arg(p)
+    add_gravity_arg(p, "the physics indices (holding_margin, holding_torque, arrest_margin)")
     p.add_argument("--surface", action="store_true", help="3-D mesh plot instead of contours")
     p.add_argument("--force", action="store_true", help="overwrite existing output files")
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
@@ -113,6 +116,7 @@ def run(args: argparse.Namespace) -> int:
             check_writable(path, force=args.force)  # before any computation
     arm = load_arm(args)
     q = configuration_from_args(arm, args)
+    gravity = gravity_from_args(args)
     parse_map_index(args.index, arm)  # bad names fail before the joints are looked at
     cols = arm.joint_indices(args.joints)
     cmap = configuration_map(
@@ -124,6 +128,8 @@ def run(args: argparse.Namespace) -> int:
         x_range=_range(arm, cols[0], args.x_range),
         y_range=_range(arm, cols[1], args.y_range),
         task=args.task or arm.default_task,
+        weighted=args.weighted,
+        gravity=gravity,
         progress=False if args.no_progress else None,
         **where,
     )
@@ -137,8 +143,8 @@ def run(args: argparse.Namespace) -> int:
     finite = np.isfinite(v)
     gy, gx = v.shape
     print(
-        f"{cmap.robot}: {cmap.label} over {cmap.joints[0]} x {cmap.joints[1]} "
-        f"({gx} x {gy} grid, task {cmap.task})"
+        f"{cmap.robot}: {labelled(cmap.label, cmap.unit)} over {cmap.joints[0]} x "
+        f"{cmap.joints[1]} ({gx} x {gy} grid, task {cmap.task})"
     )
     if finite.any():
         i, j = np.unravel_index(np.nanargmin(np.where(finite, v, np.nan)), v.shape)
@@ -158,6 +164,8 @@ def run(args: argparse.Namespace) -> int:
         print(f"{undefined} grid point(s) undefined or infinite (singular configurations)")
     if cmap.degenerate:
         print(f"note: {cmap.degenerate}")
+    if cmap.clip_note and (args.png or svg):
+        print(f"plot: {cmap.clip_note} (the values above it are drawn at it)")
     for path in outputs:
         print(f"wrote {path}")
     return 0

@@ -167,8 +167,8 @@ class EqualFTExistence(Result):
     check_error: float | None = None
     search: str | None = None
 
-    def text(self) -> str:
-        """Readable multi-line summary."""
+    def __str__(self) -> str:
+        """Readable multi-line answer: the verdict and its numbered steps."""
         head = {
             "exists": "EXISTS",
             "none": "does NOT exist",
@@ -185,9 +185,6 @@ class EqualFTExistence(Result):
                 f"{self.f})) = {self.bound:.6f}"
             )
         return "\n".join(lines)
-
-    def __str__(self) -> str:
-        return self.text()
 
 
 @dataclass(frozen=True)
@@ -219,12 +216,9 @@ class EqualFTSummary(Result):
     def __post_init__(self) -> None:
         object.__setattr__(self, "exists", self.n_exists is None or bool(self.n_exists))
 
-    def text(self) -> str:
-        """Readable summary."""
-        return "\n\n".join([self.reason, *(e.text() for e in self.entries)])
-
     def __str__(self) -> str:
-        return self.text()
+        """Readable summary: the reason, then every examined answer."""
+        return "\n\n".join([self.reason, *map(str, self.entries)])
 
 
 # --------------------------------------------------------------------------- core decision
@@ -503,13 +497,8 @@ def existence_table(
     ms: range | tuple[int, ...] = range(2, 7), n_max: int = 20, fs: tuple[int, ...] = (1, 2, 3)
 ) -> tuple[EqualFTExistence, ...]:
     """Every (m, n, f) with m in ``ms``, m < n <= n_max and f in ``fs`` with f <= n - m."""
-    out = []
-    for m in ms:
-        for n in range(m + 1, n_max + 1):
-            for f in fs:
-                if f <= n - m:
-                    out.append(equal_ft_existence(m, n, f))
-    return tuple(out)
+    pairs = ((m, n) for m in ms for n in range(m + 1, n_max + 1))
+    return tuple(equal_ft_existence(m, n, f) for m, n in pairs for f in fs if f <= n - m)
 
 
 # --------------------------------------------------------------------------- exhaustive search
@@ -547,24 +536,20 @@ def seidel_search(n: int, q: int, *, max_nodes: int = 2_000_000) -> IntArray | N
         if (u - need) % 2 or not 0 <= (u - need) // 2 <= u:
             return np.zeros((0, u), dtype=np.int64)
         minus = (u - need) // 2
-        if u == 0:
-            return np.zeros((1, 0), dtype=np.int64)
-        hist = S[1:i, i + 1 :].T if i > 1 else np.zeros((u, 0), dtype=np.int64)
+        hist = S[1:i, i + 1 :].T  # (u, i - 1): the earlier rows' entries of each later vertex
         groups: dict[bytes, list[int]] = {}
         for idx in range(u):
             groups.setdefault(hist[idx].tobytes(), []).append(idx)
         glist = list(groups.values())
-        sizes = [len(g) for g in glist]
         rows = []
-        for counts in product(*(range(s + 1) for s in sizes)):
+        for counts in product(*(range(len(g) + 1) for g in glist)):
             if sum(counts) != minus:
                 continue
             row = np.ones(u, dtype=np.int64)
             for g, c in zip(glist, counts, strict=True):
-                if c:
-                    row[g[len(g) - c :]] = -1
+                row[g[len(g) - c :]] = -1
             rows.append(row)
-        return np.array(rows, dtype=np.int64).reshape(-1, u)
+        return np.array(rows, dtype=np.int64).reshape(len(rows), u)
 
     def dfs(i: int) -> bool:
         nonlocal nodes
