@@ -248,3 +248,31 @@ def test_cli_check_json_png_and_one_line_errors(capsys, tmp_path):
     assert code == 2 and "MAX_TRAJECTORY_SAMPLES" in err and err.count("\n") == 1
     code, _, err = run(capsys, "trajectory", "check", "planar3r", traj, "--png", tmp_path / "h.jpg")
     assert code == 2 and "must end in .png" in err
+
+
+def test_cli_check_holds_a_joint_like_a_urdf_with_that_joint_fixed(capsys, tmp_path):
+    """``--hold joint1=0.3`` (the arm files' options, as on every command) gives what the same
+    URDF with joint1 made a fixed joint rotated by 0.3 rad gives."""
+    urdf = planar_3r_urdf().replace('type="revolute"', 'type="continuous"')
+    (tmp_path / "arm3.urdf").write_text(urdf)
+    head = '<joint name="joint1" type="continuous">'
+    i = urdf.index(head)
+    j = urdf.index("</joint>", i) + len("</joint>")
+    fixed = (
+        '<joint name="joint1" type="fixed"><parent link="base_link"/><child link="link1"/>'
+        '<origin xyz="0.0 0 0" rpy="0 0 0.3"/></joint>'
+    )
+    arm2 = ftpin.Arm.from_urdf(urdf[:i] + fixed + urdf[j:], tip="tool")
+    assert arm2.joint_names == ("joint2", "joint3")
+    s = np.linspace(0.0, 1.0, 12)
+    Q = np.column_stack([0.5 + 0.8 * s, -1.0 + 1.5 * s])
+    traj = _write(tmp_path / "tr.csv", arm2, 2.0 * s, Q)
+    expected = check_trajectory(arm2, Q, 2.0 * s)
+    code, out, err = run(
+        capsys, "trajectory", "check", tmp_path / "arm3.urdf", traj, "--tip", "tool",
+        "--hold", "joint1=0.3", "--json",
+    )  # fmt: skip
+    assert code == 0, err
+    data = json.loads(out)
+    assert data["failure_sets"] == ["joint2", "joint3"]
+    assert data["status"] == expected.to_dict()["status"]

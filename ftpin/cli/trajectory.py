@@ -9,7 +9,13 @@ from typing import Any
 
 from ftpin import Arm, FtpinError
 from ftpin.cli import options
-from ftpin.cli.common import TASK_CHOICES, check_distinct_outputs, print_result
+from ftpin.cli.common import (
+    TASK_CHOICES,
+    add_arm_source_args,
+    check_distinct_outputs,
+    load_arm,
+    print_result,
+)
 from ftpin.cli.execution_args import add_execution_args, execution_from_args
 from ftpin.cli.failure_physics import trajectory_jumps
 from ftpin.io import (
@@ -47,6 +53,7 @@ def _arm_args(p: argparse.ArgumentParser) -> None:
         type=options.nonempty(TASK_CHOICES),
         help=f"task rows of the tool path ({TASK_CHOICES}; default the arm's task)",
     )
+    add_arm_source_args(p)
     p.add_argument("--json", action="store_true", help="print JSON instead of text")
     p.add_argument("--force", action="store_true", help="overwrite existing output files")
 
@@ -136,11 +143,6 @@ def register(sub: argparse._SubParsersAction) -> None:  # type: ignore[type-arg]
     p.set_defaults(func=run_plan)
 
 
-def _load(args: argparse.Namespace) -> Arm:
-    kwargs: dict[str, Any] = {"srdf": args.srdf} if args.srdf else {}
-    return Arm.load(args.robot, args.tip, **kwargs)
-
-
 def run_check(args: argparse.Namespace) -> int:
     """Run ``ftpin trajectory check``."""
     if args.png:
@@ -148,7 +150,7 @@ def run_check(args: argparse.Namespace) -> int:
             raise FtpinError(f"--png {args.png!r} must end in .png")
         check_distinct_outputs([args.png], [args.trajectory])
         check_writable(args.png, force=args.force)
-    arm = _load(args)
+    arm = load_arm(args)
     traj = read_trajectory(args.trajectory, arm)
     res = check_trajectory(
         arm,
@@ -201,7 +203,7 @@ def run_plan(args: argparse.Namespace) -> int:
         raise FtpinError(f"-o {args.output!r} must end in .csv (the trajectory `check` reads)")
     check_distinct_outputs([args.output], [args.path, args.start])
     check_writable(args.output, force=args.force)
-    arm = _load(args)
+    arm = load_arm(args)
     try:
         path, start = _path_and_start(arm, args)
     except OSError as exc:
