@@ -49,7 +49,7 @@ r = failure_tolerant_workspace(
 wall = time.perf_counter() - t0
 s = r.samples
 rot = 4 if "rotation" in r.symmetry else 1
-fk_calls = (s.get("w", 0) + s.get("reach", 0)) // rot + s.get("frame", 0) + s.get("cylinder", 0)
+fk_calls = (s.get("w", 0) + s.get("cells", 0)) // rot + s.get("frame", 0) + s.get("cylinder", 0)
 print(json.dumps({
     "robot": sys.argv[1], "resolution": r.grid.resolution, "method": r.method,
     "wall_s": wall, "fk_s": r.fk_seconds, "set_s": r.set_seconds,

@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 
 import ftpin
-from ftpin.workspace.chain import KinematicChain, rotation_about
+from ftpin.workspace.chain import KinematicChain
 from tests._robots import random_arm_urdf
 
 
@@ -29,6 +29,13 @@ def test_positions_with_prismatic_and_unaligned_axes() -> None:
     np.testing.assert_allclose(chain.positions(Q), ref, atol=1e-12)
 
 
+def _rodrigues(axis: np.ndarray, angle: np.ndarray) -> np.ndarray:
+    """Rotation matrices (N, 3, 3) about a unit axis: I + sin(a) K + (1 - cos(a)) K^2."""
+    K = np.array([[0.0, -axis[2], axis[1]], [axis[2], 0.0, -axis[0]], [-axis[1], axis[0], 0.0]])
+    a = np.asarray(angle)[:, None, None]
+    return np.eye(3) + np.sin(a) * K + (1.0 - np.cos(a)) * (K @ K)
+
+
 def test_base_rotation_reproduces_the_base_joint() -> None:
     # x(q) = c + Rot(axis, q0) (x(0, q_rest) - c): a base joint only rotates the rest
     arm = ftpin.Arm.from_example("panda")
@@ -36,21 +43,22 @@ def test_base_rotation_reproduces_the_base_joint() -> None:
     assert chain.base_axis is not None
     Q = arm.sample(25, seed=4)
     P0 = chain.positions(Q, skip_base=True) - chain.base_point
-    R = rotation_about(chain.base_axis, Q[:, 0])
+    R = _rodrigues(chain.base_axis, Q[:, 0])
     rotated = chain.base_point + np.einsum("nij,nj->ni", R, P0)
     np.testing.assert_allclose(rotated, chain.positions(Q), atol=1e-12)
 
 
-def test_both_base_rotations_reproduce_pinocchio_with_the_base_joint_moved() -> None:
+def test_base_rotation_reproduces_pinocchio_with_the_base_joint_moved() -> None:
     # the tool point with q0 = 0, rotated by theta about the base axis, is Pinocchio's tool
-    # point with q0 = theta (rotate_about_base broadcasts angles, rotated_about_base yields)
+    # point with q0 = theta (rotate_about_base broadcasts angles)
     arm = ftpin.Arm.from_example("panda")
     chain = KinematicChain.from_arm(arm)
     Q = arm.sample(12, seed=8)
     Q[:, 0] = 0.0
     P0 = chain.positions(Q)
     angles = [-2.5, -0.3, 0.0, 1.1, 2.9]
-    for th, pts in zip(angles, chain.rotated_about_base(P0, angles), strict=True):
+    every = chain.rotate_about_base(P0[None], np.array(angles)[:, None])
+    for th, pts in zip(angles, every, strict=True):
         moved = Q.copy()
         moved[:, 0] = th
         ref = np.array([arm.tip_placement(q).translation for q in moved])
@@ -65,8 +73,6 @@ def test_rotations_need_a_revolute_base_joint() -> None:
     chain = KinematicChain.from_arm(arm)
     with pytest.raises(FtpinError, match="no base axis"):
         chain.rotate_about_base(np.zeros((1, 3)), 0.5)
-    with pytest.raises(FtpinError, match="no base axis"):
-        next(chain.rotated_about_base(np.zeros((1, 3)), [0.5]))
 
 
 def test_inert_joint_is_the_one_through_the_tool_point() -> None:

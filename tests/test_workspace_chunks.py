@@ -1,8 +1,7 @@
 """Chunks and groups of chunks of the general workspace method (ftpin.workspace.chunks).
 
 A group of chunks OR-ed where it runs must give the union of its chunks' marks, whatever the
-grouping (checked against the chunks' marks unpacked to booleans), and the compact form of
-a word table must decode to the table (docs/theory.md §7.3).
+grouping (checked against the chunks' marks read bit by bit) (docs/theory.md §7.3).
 """
 
 from __future__ import annotations
@@ -24,7 +23,7 @@ from ftpin.workspace.chunks import (
     group_tasks,
     uniform_columns,
 )
-from ftpin.workspace.marks import MaskedWords, compact_words, or_words
+from ftpin.workspace.marks import Marks
 
 
 @pytest.fixture(scope="module")
@@ -54,68 +53,33 @@ def test_a_panda_run_has_the_w_frame_and_cylinder_kinds(recorded: dict) -> None:
     assert {"w", "frame", "cylinder"} <= set(recorded) <= set(KINDS)
 
 
-@pytest.mark.parametrize("kind", ["w", "frame"])
-def test_packed_group_is_the_union_of_its_chunks(recorded: dict, kind: str) -> None:
+def _bits(part, size: int) -> np.ndarray:
+    """(size,) booleans of a table part (dense words or (word, bits) pairs), bit by bit."""
+    if isinstance(part, tuple):
+        assert np.unique(part[0]).size == part[0].size  # one pair per word
+        return pairs_bits(part[0], part[1], -(-size // 64))[:size]
+    return table_bits(part)[:size]
+
+
+@pytest.mark.parametrize("kind", ["w", "frame", "cylinder"])
+def test_a_group_is_the_union_of_its_chunks_in_any_grouping(recorded: dict, kind: str) -> None:
     problem, tasks = recorded[kind]
-    tasks = tasks[:3] if len(tasks) >= 3 else tasks
-    parts = [chunk_marks(problem, t)[0] for t in tasks]
-    (group,) = group_tasks(tasks, 1)
-    marks, fk, other = group_marks(problem, group)
-    assert fk > 0 and other > 0
-    for k, table in enumerate(marks):
-        union = np.zeros(8 * table.size, dtype=bool)
-        for p in parts:
-            union |= np.unpackbits(p[k]).astype(bool)
-        np.testing.assert_array_equal(np.unpackbits(table).astype(bool), union)
-
-
-def test_cylinder_group_is_the_union_of_its_chunks_in_any_grouping(recorded: dict) -> None:
-    problem, tasks = recorded["cylinder"]
-    tasks = [("cylinder", s, 3000) for s in np.random.SeedSequence(7).spawn(5)]
-    sizes = problem.cylinder_words()
-    union = [np.zeros(64 * s, dtype=bool) for s in sizes]
+    tasks = [(kind, s, 3000) for s in np.random.SeedSequence(7).spawn(5)]
+    sizes = problem.sizes(kind)
+    union = [np.zeros(s, dtype=bool) for s in sizes]
     for t in tasks:
-        for k, (words, bits) in enumerate(chunk_marks(problem, t)[0]):
-            assert np.unique(words).size == words.size  # one pair per word
-            union[k] |= pairs_bits(words, bits, sizes[k])
-    assert any(u.any() for u in union)
+        for k, part in enumerate(chunk_marks(problem, t)[0]):
+            union[k] |= _bits(part, sizes[k])
+    assert all(u.any() for u in union)
     for n_groups in (1, 2, 5):
-        tables = [np.zeros(s, dtype=np.uint64) for s in sizes]
+        got = [np.zeros(s, dtype=bool) for s in sizes]
         for g in group_tasks(tasks, n_groups):
-            or_words(tables, group_marks(problem, g)[0])
-        for k, t in enumerate(tables):
-            np.testing.assert_array_equal(table_bits(t), union[k])
-
-
-def test_compact_words_decodes_to_the_table_and_is_the_smallest_form() -> None:
-    rng = np.random.default_rng(3)
-    forms = set()
-    for fill in (0.0, 0.005, 0.3, 0.9, 1.0):
-        table = np.where(rng.random(1000) < fill, rng.integers(1, 2**63, 1000), 0).astype(np.uint64)
-        part = compact_words(table)
-        back = [np.zeros(table.size, dtype=np.uint64)]
-        or_words(back, [part])
-        np.testing.assert_array_equal(back[0], table)
-        nnz = int(np.count_nonzero(table))
-        if isinstance(part, np.ndarray):
-            nbytes, form = part.nbytes, "dense"
-        elif isinstance(part, MaskedWords):
-            nbytes, form = part.nbytes, "masked"
-            np.testing.assert_array_equal(part.nonzero(), table != 0)
-        else:
-            nbytes, form = part[0].nbytes + part[1].nbytes, "pairs"
-        forms.add(form)
-        # pairs 16 B a nonzero word, masked 1 bit a word + 8 B a nonzero one, dense 8 B a word
-        assert nbytes == min(16 * nnz, 1000 // 8 + 8 * nnz, 8 * table.size)
-    assert forms == {"pairs", "masked", "dense"}
-
-
-def test_masked_words_or_into_a_table_keeps_its_other_bits() -> None:
-    table = np.array([1, 0, 4, 0, 0, 0, 0, 0, 8], dtype=np.uint64)
-    part = np.array([2, 0, 1, 0, 0, 0, 0, 0, 0], dtype=np.uint64)
-    masked = MaskedWords(np.packbits(part != 0), part[part != 0], part.size)
-    or_words([table], [masked])
-    np.testing.assert_array_equal(table, [3, 0, 5, 0, 0, 0, 0, 0, 8])
+            marks, fk, other = group_marks(problem, g)
+            assert fk > 0 and other > 0
+            for k, part in enumerate(marks):
+                got[k] |= _bits(part, sizes[k])
+        for k in range(len(sizes)):
+            np.testing.assert_array_equal(got[k], union[k])
 
 
 def test_uniform_columns_is_numpys_uniform_bit_for_bit() -> None:
@@ -154,29 +118,25 @@ def test_bad_groups_and_kinds_are_refused(recorded: dict) -> None:
     s = np.random.SeedSequence(1)
     with pytest.raises(FtpinError, match="mixes chunk kinds"):
         group_tasks([("w", s, 10), ("frame", s, 10)], 1)
-    with pytest.raises(FtpinError, match="unknown chunk kind 'x'; valid: w, frame"):
+    with pytest.raises(FtpinError, match="unknown chunk kind 'x'; valid: w, frame, cylinder"):
         chunk_marks(problem, ("x", s, 10))
     with pytest.raises(FtpinError, match="no chunks"):
         group_marks(problem, ("w", ()))
-    # the W pass's problem has no cylinder and no radial cells
+    # the W pass's problem has no cylinder
     with pytest.raises(FtpinError, match="without cylinder tables"):
         chunk_marks(problem, ("cylinder", s, 10))
-    with pytest.raises(FtpinError, match="radial cells need"):
-        problem.radial_key(np.zeros((1, 3)))
 
 
-def test_new_marks_have_the_sizes_of_the_chunks_tables(recorded: dict) -> None:
+def test_empty_marks_have_the_sizes_of_the_chunks_tables(recorded: dict) -> None:
     # the empty tables of each kind take a chunk of that kind unchanged (same sizes)
     for kind, (problem, tasks) in recorded.items():
-        acc = problem.new_marks(kind)
+        sizes = problem.sizes(kind)
+        acc = Marks(sizes)
         part = chunk_marks(problem, tasks[0])
         acc(part)
         assert len(acc.tables) == len(part[0])
-        if kind == "cylinder":
-            assert [t.size for t in acc.tables] == problem.cylinder_words()
-        else:
-            for got, want in zip(acc.tables, part[0], strict=True):
-                np.testing.assert_array_equal(got, want)  # 0 | x == x
+        for got, want, size in zip(acc.tables, part[0], sizes, strict=True):
+            np.testing.assert_array_equal(_bits(got, size), _bits(want, size))  # 0 | x == x
 
 
 def test_groups_of_many_chunks_on_two_workers_give_the_same_sets(panda: ftpin.Arm) -> None:
@@ -240,12 +200,12 @@ def test_a_stream_holds_exactly_the_rounds_settled(recorded: dict, workers: int)
         settled.append(len(drawn))
         return True  # stop after the first round
 
-    want = problem.new_marks("frame")
+    want = Marks(problem.sizes("frame"))
     for t in rounds[0]:
         want(chunk_marks(problem, t))
     seen: list[Progress] = []
     with resolve_execution(workers=workers or None) as ex:
-        acc = problem.new_marks("frame")
+        acc = Marks(problem.sizes("frame"))
         job = sampled._groups_job(problem, plan(), acc, ex, settle)
         ex.run(job, progress=ProgressMeter(seen.append, unit="sample"))
     for got, ref in zip(acc.tables, want.tables, strict=True):
@@ -272,7 +232,7 @@ def test_one_monotone_progress_over_every_pass(panda: ftpin.Arm, workers: int) -
         panda, resolution=0.25, method="sampled", progress=seen.append, workers=workers or None
     )
     s, rot = r.samples, 4  # the W pass's FK samples serve 4 base angles (docs/theory.md §7.3)
-    fk = -(-s["w"] // rot) + s["frame"] + s["cylinder"] + s.get("reach", 0) // rot
+    fk = -(-s["w"] // rot) + s["frame"] + s["cylinder"] + s.get("cells", 0) // rot
     assert seen[-1].done == fk and seen[-1].total == fk and seen[-1].fraction == 1.0
     assert len({p.total for p in seen}) > 2  # rounds were added as the run went on
     fractions = [p.fraction for p in seen]

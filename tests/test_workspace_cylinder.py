@@ -15,9 +15,10 @@ import pytest
 import ftpin
 from ftpin.workspace import failure_tolerant_workspace
 from ftpin.workspace.chain import KinematicChain
-from ftpin.workspace.cylinder import Cylinder, pack_bits
+from ftpin.workspace.cylinder import Cylinder
 from ftpin.workspace.grid import TaskGrid
 from ftpin.workspace.joint_limits import artificial_limits, physical_limits
+from ftpin.workspace.marks import pack_bits
 from ftpin.workspace.sampled import reach_bound, sample_sets
 
 LINKS = (0.5, 0.4, 0.2)  # shoulder -> elbow -> wrist -> tool [m]
@@ -78,11 +79,15 @@ def test_keys_and_packed_bits() -> None:
         <= cyl.bin_width / 2 + 1e-9
     )
     keys = rng.integers(0, 64 * 40, 3000)
-    words, bits = pack_bits(keys)
-    table = np.zeros(40, dtype=np.uint64)
-    table[words] |= bits
-    got = np.flatnonzero(np.unpackbits(table.view(np.uint8), bitorder="little"))
-    np.testing.assert_array_equal(got, np.unique(keys))
+    for size in (64 * 40, 64 * 40 * 100):  # dense words, then (word, bits) pairs
+        part = pack_bits(keys, size)
+        table = np.zeros(-(-size // 64), dtype=np.uint64)
+        if isinstance(part, tuple):
+            table[part[0]] |= part[1]
+        else:
+            table |= part
+        got = np.flatnonzero(np.unpackbits(table.view(np.uint8), bitorder="little"))
+        np.testing.assert_array_equal(got, np.unique(keys))
 
 
 def _reachable_2r(p: np.ndarray, l1: float, l2: float) -> list[tuple[np.ndarray, np.ndarray]]:
@@ -179,18 +184,19 @@ def test_cylinder_tables_agree_with_closed_form_within_the_band(spatial4r: dict)
         # bins each widen the sets by up to about a cell), with cells missed by sampling only
         # on the exact set's boundary (docs/theory.md §7.3: under-sampling near boundaries).
         # Joint 2's set here is thin (every cell a boundary cell): a few of them go unhit, a
-        # number that depends on the random seed (2, 4, 6 of its 37 for seeds 0, 1, 2)
+        # number that depends on the random seed (with the corner rule 8 of its 34 for seed 0:
+        # a centre of the set is kept only when every cell about it is marked)
         assert not np.any(got & ~exact & ~grid.boundary(got))
         missed = exact & ~got
         assert not np.any(missed & ~grid.boundary(exact))
-        assert np.count_nonzero(missed) <= 0.2 * np.count_nonzero(grid.boundary(exact))
+        assert np.count_nonzero(missed) <= 0.25 * np.count_nonzero(grid.boundary(exact))
 
 
 def test_cylinder_tables_agree_with_grid_cell_tables(spatial4r: dict) -> None:
-    # the grid-cell tables count cells that meet a set, the cylinder its centre's ring: the
-    # cylinder's sets lie inside the grid-cell ones up to the band
+    # both tables test each centre by the corner rule, the grid-cell ones on the cells about
+    # it, the cylinder on the rings and azimuth bins about it: they agree up to the band
     grid, cyl, cells = spatial4r["grid"], spatial4r["cyl"], spatial4r["cells"]
-    assert "cylinder" not in cells.symmetry and cells.samples["cylinder"] == 0
+    assert "cylinder" not in cells.symmetry and cells.samples.get("cylinder", 0) == 0
     np.testing.assert_array_equal(cyl.w, cells.w)
     for k in (1, 2, 3):
         a, b = cyl.tolerant[(k,)], cells.tolerant[(k,)]

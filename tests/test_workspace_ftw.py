@@ -92,10 +92,11 @@ def test_w_is_the_cells_whose_centre_the_artificial_box_reaches(
     which: str, planar: ftpin.Arm, spatial: ftpin.Arm
 ) -> None:
     """Brute force with Pinocchio's forward kinematics (not ftpin's chain): a cell belongs to
-    W when the fine cell about its centre (edge h / SUBCELLS) is reached (docs/theory.md
-    §7.3). So a cell that a configuration of A reaches but W leaves out is a boundary cell,
-    touching W, whose central fine cell no configuration reaches; and every cell of W has its
-    central fine cell reached by a dense brute-force sample, up to the few it misses."""
+    W when each of the 2^d fine cells (edge h / SUBCELLS) that meet at its centre is reached
+    (the corner rule, docs/theory.md §7.3: its centre is in W). So a cell whose fine cells at
+    the centre a dense brute-force sample all reaches is in W, up to a few under-sampled
+    ones next to W; and every cell of W has them reached by the brute force, up to the few
+    it misses."""
     arm, limits, task = (
         (planar, PLANAR_LIMITS, "vx,vy")
         if which == "planar"
@@ -111,20 +112,22 @@ def test_w_is_the_cells_whose_centre_the_artificial_box_reaches(
     g = r.grid
     idx = g.index(P)
     assert np.all(idx >= 0)
-    # the fine cell (edge h / sub) about each cell centre, hit by the brute force
+    # the 2^d fine cells (edge h / sub) meeting at each cell centre, hit by the brute force
     sub = SUBCELLS[g.dim]
     offset = (P[:, list(g.axes)] - np.array(g.origin)) / g.resolution
-    ijk = np.floor(offset).astype(np.int64)
-    central = np.all(np.abs(offset - ijk - 0.5) < 0.5 / sub, axis=1)
-    centre_hit = np.zeros(g.size, dtype=bool)
-    centre_hit[idx[central]] = True
-    missed = np.unique(idx[~r.w[idx]])
+    d = offset - np.floor(offset) - 0.5  # from the centre of the point's cell, in cells
+    central = np.all(np.abs(d) < 1.0 / sub, axis=1)
+    quadrant = (d[central] > 0).astype(np.int64) @ (1 << np.arange(g.dim))
+    hit = np.zeros((g.size, 2**g.dim), dtype=bool)
+    hit[idx[central], quadrant] = True
+    centre_hit = hit.all(axis=1)
+    missed = np.unique(idx[~r.w[idx] & centre_hit[idx]])
     grown = np.zeros(g.shape, dtype=bool)  # W and the cells that touch it (faces, corners)
     for shift in itertools.product((-1, 0, 1), repeat=g.dim):
         grown |= np.roll(r.w.reshape(g.shape), shift, axis=tuple(range(g.dim)))
     assert np.all(grown.reshape(-1)[missed]), "a missed cell does not touch W"
     # left out of W, yet its centre is reached: an under-sampled cell (a few at most)
-    assert np.count_nonzero(centre_hit[missed]) <= 0.02 * np.count_nonzero(r.w)
+    assert missed.size <= 0.02 * np.count_nonzero(r.w)
     # in W, yet the brute force never reached its centre's fine cell: finite-sample misses
     assert np.count_nonzero(r.w & ~centre_hit) <= 0.05 * np.count_nonzero(r.w)
 
@@ -236,11 +239,14 @@ def test_a_small_share_is_not_rounded_to_zero() -> None:
 
 def test_a_sampled_ftw_made_of_band_cells_is_said_to_be_maybe_empty(planar: ftpin.Arm) -> None:
     """Full-circle limits leave the equal-link 3R no FTW (docs/theory.md §7.2: joint 2 locked
-    at 0 and at π leaves disjoint sets); the sampled method's cells there are all boundary
-    cells, and the text and the JSON say that the set may be empty."""
+    at 0 and at π leaves disjoint sets): the sampled method finds none either. A sampled FTW
+    made only of boundary cells (one cell) is said, in the text and the JSON, to be possibly
+    empty."""
     exact = failure_tolerant_workspace(planar, resolution=0.1, progress=False)
     assert exact.ftw_measure == 0.0 and not exact.empty_within_band
-    r = failure_tolerant_workspace(planar, resolution=0.1, method="sampled", progress=False)
+    none = failure_tolerant_workspace(planar, resolution=0.1, method="sampled", progress=False)
+    assert none.ftw_measure == 0.0 and not none.empty_within_band
+    r = _one_cell_ftw()
     assert r.ftw.any() and not np.any(r.ftw & ~r.grid.boundary(r.ftw))  # all band cells
     assert r.empty_within_band and r.to_dict()["empty_within_band"] is True
     assert "empty within the boundary band" in r.summary()

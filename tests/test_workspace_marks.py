@@ -1,7 +1,7 @@
 """The mark tables of the sampled workspace method (ftpin/workspace/marks.py, docs/theory.md
 §7.3): lock keys against a per-sample search over the bin edges, the required bins and the
 sampling share in closed form (and the share by Monte Carlo), and the two OR-reductions
-against ``np.logical_or`` of their unpacked parts."""
+against ``np.logical_or`` of their parts read bit by bit."""
 
 from __future__ import annotations
 
@@ -13,14 +13,27 @@ from word_bits import pairs_bits, table_bits
 
 import ftpin
 from ftpin.workspace.chain import KinematicChain
-from ftpin.workspace.chunks import MIXTURE, SamplingProblem, failure_columns, lock_share
+from ftpin.workspace.chunks import (
+    MIXTURE,
+    LockSet,
+    SamplingProblem,
+    failure_columns,
+    lock_share,
+)
 from ftpin.workspace.grid import TaskGrid
 from ftpin.workspace.joint_limits import JointLimits
-from ftpin.workspace.marks import PackedMarks, WordMarks, lock_keys, required_bins, worst_bins
+from ftpin.workspace.marks import Lattice, Marks, lock_keys, pack_bits, required_bins
 
 NAMES = ("joint1", "joint2", "joint3")
 PHYS = JointLimits(NAMES, (-math.pi, -2.0, -math.pi), (math.pi, 2.0, math.pi), (True,) * 3)
 ART = JointLimits(NAMES, (-1.0, -0.5, -math.pi), (0.5, 1.5, 2.0), (True,) * 3)
+
+
+def _lattices(joints: tuple[int, ...], bins: tuple[int, ...]) -> list[Lattice]:
+    """The bins of A_k and one beyond each end, per joint."""
+    return [
+        Lattice.around(ART.lower[k], ART.upper[k], b) for k, b in zip(joints, bins, strict=True)
+    ]
 
 
 def _brute_key(q_row: np.ndarray, cell: int, joints: tuple[int, ...], bins: tuple[int, ...]):
@@ -54,7 +67,7 @@ def test_lock_keys_match_a_per_sample_search(joints, bins):
         [rng.uniform(lo - 0.6, hi + 0.6, N) for lo, hi in zip(ART.lower, ART.upper, strict=True)]
     )
     base = rng.integers(-1, 9, N).astype(np.int64)  # -1: the sample's point is off the grid
-    key, ok = lock_keys(ART, joints, bins, base, Q)
+    key, ok = lock_keys(_lattices(joints, bins), joints, base, Q)
     expected = [_brute_key(Q[i], int(base[i]), joints, bins) for i in range(N)]
     np.testing.assert_array_equal(ok, [e is not None for e in expected])
     assert 0 < ok.sum() < N
@@ -72,7 +85,7 @@ def test_lock_keys_put_the_limits_in_the_inner_bins():
     q = np.append(q, [a - step - eps, z + step + eps])
     Q = np.zeros((q.size, 3))
     Q[:, 0] = q
-    key, ok = lock_keys(ART, (0,), (b,), np.full(q.size, 2, dtype=np.int64), Q)
+    key, ok = lock_keys(_lattices((0,), (b,)), (0,), np.full(q.size, 2, dtype=np.int64), Q)
     np.testing.assert_array_equal(ok, [True] * 5 + [False] * 2)
     np.testing.assert_array_equal(key[:5], 2 * (b + 2) + np.array([1, b, 0, b + 1, 2]))
 
@@ -80,16 +93,24 @@ def test_lock_keys_put_the_limits_in_the_inner_bins():
 def test_required_bins_drop_only_outer_bins_beyond_the_physical_limits():
     # joint 2's artificial lower limit is its physical one: its bin 0 lies beyond Φ
     joints, bins = (0, 2), (3, 2)
-    req = required_bins(ART, PHYS, joints, bins)
+
+    def required(art: JointLimits, joints: tuple[int, ...], bins: tuple[int, ...]) -> np.ndarray:
+        lat = [
+            Lattice.around(art.lower[k], art.upper[k], b) for k, b in zip(joints, bins, strict=True)
+        ]
+        ranges = [(art.lower[k], art.upper[k], PHYS.lower[k], PHYS.upper[k]) for k in joints]
+        return required_bins(lat, ranges)
+
+    req = required(ART, joints, bins)
     assert req.shape == ((3 + 2) * (2 + 2),)
     grid = req.reshape(5, 4)
     for i in range(5):
         for j in range(4):
             assert grid[i, j] == (j != 0), (i, j)
     inside = JointLimits(NAMES, (-1.0, -1.0, -1.0), (1.0, 1.0, 1.0), (True,) * 3)
-    assert required_bins(inside, PHYS, (0, 1), (2, 3)).all()
+    assert required(inside, (0, 1), (2, 3)).all()
     flush = JointLimits(NAMES, PHYS.lower, PHYS.upper, (True,) * 3)
-    grid = required_bins(flush, PHYS, (0,), (5,))
+    grid = required(flush, (0,), (5,))
     np.testing.assert_array_equal(grid, [False, True, True, True, True, True, False])
 
 
@@ -100,7 +121,11 @@ def test_lock_share_closed_form_and_monte_carlo():
     arm = ftpin.Arm.from_example("planar3r")
     chain = KinematicChain.from_arm(arm)
     grid = TaskGrid.around((0, 1), chain.base_point, 3.1, 0.1)
-    p = SamplingProblem(chain, grid, ART, PHYS, sets=((0,), (0, 1)), bins=((5,), (4, 6)))
+    sets = (
+        LockSet("cells", (0,), tuple(_lattices((0,), (5,)))),
+        LockSet("cells", (0, 1), tuple(_lattices((0, 1), (4, 6)))),
+    )
+    p = SamplingProblem(chain, grid, grid, ART, PHYS, sets=sets)
     lo, hi = p.lock_ranges()
     d0, d1 = 1.5 / 4, 2.0 / 6  # the widest bins of joints 0 and 1 (the pair's)
     np.testing.assert_allclose(lo, [-1.0 - d0, -0.5 - d1, -math.pi])
@@ -119,48 +144,41 @@ def test_lock_share_closed_form_and_monte_carlo():
     assert abs(outside.mean() - expect) < 4 * math.sqrt(expect / N)
 
 
-def test_worst_bins_is_the_largest_bin_count_per_share():
-    sets, bins = [(0,), (0, 2)], [(4,), (3, 5)]
-    share = {(0,): 0.25, (0, 2): 0.1}
-    expected = max((4 + 2) / 0.25, (3 + 2) * (5 + 2) / 0.1)
-    assert worst_bins(sets, bins, share.__getitem__) == pytest.approx(expected, rel=1e-14)
+def _bits(part, size: int) -> np.ndarray:
+    """(size,) booleans of a table part (dense words or (word, bits) pairs), bit by bit."""
+    if isinstance(part, tuple):
+        return pairs_bits(part[0], part[1], -(-size // 64))[:size]
+    return table_bits(part)[:size]
 
 
-def test_packed_marks_or_the_chunks():
+def test_pack_bits_is_the_keys_in_the_smaller_form():
+    rng = np.random.default_rng(4)
+    for size, n in ((200, 50), (64 * 1000, 30), (64 * 1000, 0)):
+        keys = rng.integers(0, size, n)
+        part = pack_bits(keys, size)
+        assert isinstance(part, tuple) == (size > 32 * n)  # pairs when the table is large
+        want = np.zeros(size, dtype=bool)
+        want[keys] = True
+        np.testing.assert_array_equal(_bits(part, size), want)
+
+
+def test_marks_or_pairs_and_dense_parts_bit_by_bit():
     rng = np.random.default_rng(11)
-    sizes, chunks = [13, 64, 5], 5
-    parts = [[rng.random(s) < 0.2 for s in sizes] for _ in range(chunks)]
-    acc = PackedMarks(sizes)
-    assert acc.nbytes == sum((s + 7) // 8 for s in sizes)
-    for tables in parts:
-        acc(([np.packbits(t) for t in tables], 0.5, 0.25))
-    for t, (got, s) in enumerate(zip(acc.unpacked(), sizes, strict=True)):
-        want = np.logical_or.reduce([p[t] for p in parts])
-        assert got.shape == (s,) and got.dtype == bool
-        np.testing.assert_array_equal(got, want)
+    sizes, chunks = [13, 64 * 300, 5], 6
+    keys = [[rng.integers(0, s, rng.integers(1, 20)) for s in sizes] for _ in range(chunks)]
+    acc = Marks(sizes)
+    for i, ks in enumerate(keys):
+        parts = [pack_bits(k, s) for k, s in zip(ks, sizes, strict=True)]
+        if i % 2:  # every other part as a group's result: OR-ed there and compacted
+            group = Marks(sizes)
+            group((parts, 0.0, 0.0))
+            parts = group.compact()
+            assert isinstance(parts[1], tuple) and isinstance(parts[2], np.ndarray)
+        acc((parts, 0.5, 0.25))
+    for t, s in enumerate(sizes):
+        want = np.zeros(s, dtype=bool)
+        for ks in keys:
+            want[ks[t]] = True
+        np.testing.assert_array_equal(_bits(acc.tables[t], s), want)
     assert acc.fk == pytest.approx(chunks * 0.5)
     assert acc.other >= chunks * 0.25
-
-
-def test_word_marks_or_pairs_and_dense_tables_bit_by_bit():
-    rng = np.random.default_rng(5)
-    sizes = [6, 3]
-    acc = WordMarks(sizes)
-    assert acc.nbytes == 8 * sum(sizes)
-    dense: list[list[np.ndarray]] = [[], []]
-    for i in range(4):
-        marks: list = []
-        for t, s in enumerate(sizes):
-            words = rng.choice(s, size=rng.integers(1, s + 1), replace=False)
-            bits = rng.integers(0, 2**63, size=words.size, dtype=np.uint64) | np.uint64(1 << 63)
-            dense[t].append(pairs_bits(words, bits, s))
-            if i % 2:  # every other chunk as a dense table (a group's compacted result)
-                table = np.zeros(s, dtype=np.uint64)
-                table[words] = bits
-                marks.append(table)
-            else:
-                marks.append((words, bits))
-        acc((marks, 0.0, 0.0))
-    for t, (table, s) in enumerate(zip(acc.unpacked(), sizes, strict=True)):
-        assert table.dtype == np.uint64 and table.shape == (s,)
-        np.testing.assert_array_equal(table_bits(table), np.logical_or.reduce(dense[t]))

@@ -92,12 +92,15 @@ def test_ranked_measures_agree_with_the_sampled_method(arms, ranking):
         )
         assert s.method == "sampled"
         assert abs(s.ftw_measure - r.measure) <= max(s.band, 2 * H * H)
-        # the sampled W counts a cell when W comes within h / 8 of its centre: above the
-        # exact W by at most W's boundary band, and not below it by more than 1 %
+        # the sampled W counts a cell when its centre is in W (the corner rule of
+        # docs/theory.md §7.3), up to centres within about a millimetre of W's boundary (13
+        # of structure 4's 447 cells at 10 cm lie that close, at corners of A): within W's
+        # boundary band of the exact W, and only boundary cells differ
         e = failure_tolerant_workspace(arm, LIMITS, task="vx,vy", resolution=H, progress=False)
-        band = np.count_nonzero(e.grid.boundary(e.w)) * H * H
+        edge = e.grid.boundary(e.w)
         assert e.w_measure == r.w_measure
-        assert -0.01 * e.w_measure <= s.w_measure - e.w_measure <= band
+        assert abs(s.w_measure - e.w_measure) <= np.count_nonzero(edge) * H * H
+        assert not np.any((s.w ^ e.w) & ~edge & ~e.grid.boundary(s.w))
 
 
 def test_mirror_images_have_equal_ftw(design, arms, ranking):

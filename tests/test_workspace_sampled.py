@@ -45,8 +45,8 @@ def runs(planar: ftpin.Arm) -> dict[str, object]:
         out[f"sampled{h}"] = failure_tolerant_workspace(
             planar, LIMITS, resolution=h, method="sampled", progress=False
         )
-    # the exact areas change by < 0.3 % from 4 cm to 2 cm cells (midpoint sums)
-    out["exact"] = failure_tolerant_workspace(planar, LIMITS, resolution=0.04, progress=False)
+        out[f"exact{h}"] = failure_tolerant_workspace(planar, LIMITS, resolution=h, progress=False)
+    out["exact"] = out["exact0.02"]
     return out
 
 
@@ -60,11 +60,11 @@ def test_sampled_agrees_with_exact_to_one_percent(runs: dict) -> None:
 
 
 def test_sampled_error_shrinks_with_the_cell_and_stays_in_the_band(runs: dict) -> None:
-    ex = runs["exact"]
-    a, b = runs["sampled0.04"], runs["sampled0.02"]
-    assert abs(b.ftw_measure - ex.ftw_measure) < abs(a.ftw_measure - ex.ftw_measure)
-    for sa in (a, b):
-        assert abs(sa.ftw_measure - ex.ftw_measure) <= sa.band
+    # each against the exact cells of its own grid
+    err = {h: runs[f"sampled{h}"].ftw_measure - runs[f"exact{h}"].ftw_measure for h in (0.04, 0.02)}
+    assert abs(err[0.02]) < abs(err[0.04])
+    for h in (0.04, 0.02):
+        assert abs(err[h]) <= runs[f"sampled{h}"].band
 
 
 def test_sampling_has_converged_in_the_number_of_samples(runs: dict) -> None:
@@ -91,7 +91,7 @@ def test_prismatic_arm_against_closed_form_areas() -> None:
     got = res.tolerant_measure(("slide",))
     tol = res.tolerant[("slide",)]
     band = res.grid.cell_measure * res.grid.boundary(tol).sum()
-    assert got - band <= lens <= got  # cells meeting the lens: an over-approximation
+    assert abs(got - lens) <= band  # the cells whose centre is in the lens (the corner rule)
 
 
 def test_f2_sampled_matches_dimension_rule(planar: ftpin.Arm) -> None:

@@ -7,15 +7,16 @@ joint motions, which numpy evaluates for a whole batch at once. :class:`Kinemati
 those constants from :attr:`ftpin.Arm.model` (joint placements, motion subspaces, the tool
 frame's placement), so it is exactly Pinocchio's kinematics; the tests compare the two.
 
-It also records the structure the workspace methods exploit (docs/theory.md §7.4):
+A mimic joint of the arm (:attr:`ftpin.Arm.mimics`) is a joint of the chain driven by its
+leader's column: q_follower = multiplier · q_leader + offset.
+
+It also records the structure the workspace methods exploit (docs/theory.md §7.3):
 joints that never move the tool point (their axis passes through it) and a first joint whose
 axis is fixed in the world (a locked base joint only rotates the post-failure workspace).
 """
 
 from __future__ import annotations
 
-import math
-from collections.abc import Iterator, Sequence
 from dataclasses import dataclass
 from typing import Any
 
@@ -26,7 +27,7 @@ from numpy.typing import NDArray
 from ftpin.arm import Arm
 from ftpin.errors import FtpinError
 
-__all__ = ["INERT_TOL", "SINGLE_TRIG_ERROR", "KinematicChain", "rotation_about"]
+__all__ = ["INERT_TOL", "SINGLE_TRIG_ERROR", "KinematicChain", "reach_bound"]
 
 FloatArray = NDArray[np.float64]
 
@@ -39,36 +40,27 @@ INERT_TOL = 1e-9
 [m/rad or m/m] at every probe configuration (its axis passes through the tool point)."""
 
 
-def rotation_about(axis: FloatArray, angle: FloatArray) -> FloatArray:
-    """Rotation matrices about a unit ``axis`` (3,) by ``angle`` (N,) [rad] -> (N, 3, 3).
-
-    Rodrigues: R = I + sin(a) K + (1 - cos(a)) K^2, K the cross-product matrix of the axis.
-    """
-    K = _cross(axis)
-    a = np.asarray(angle, dtype=float)[:, None, None]
-    return np.eye(3) + np.sin(a) * K + (1.0 - np.cos(a)) * (K @ K)
-
-
-def _cross(a: FloatArray) -> FloatArray:
-    return np.array([[0.0, -a[2], a[1]], [a[2], 0.0, -a[0]], [-a[1], a[0], 0.0]])
-
-
 @dataclass(frozen=True)
 class KinematicChain:
     """The arm's serial chain as constants for batched forward kinematics.
 
-    Joint j moves its child by ``placement_j * motion_j(q_j)``: a rotation about (revolute,
-    continuous) or a translation along (prismatic) the unit axis of its motion subspace.
+    Chain joint j (a Pinocchio joint of :attr:`ftpin.Arm.model`: an arm joint or a mimic
+    joint) moves its child by ``placement_j * motion_j(q)`` with q = ``scale_j *
+    Q[:, column_j] + shift_j``: a rotation about (revolute, continuous) or a translation
+    along (prismatic) the unit axis of its motion subspace.
 
     Attributes:
-        rotations: (n, 3, 3) rotation of each joint placement in its parent joint's frame.
-        translations: (n, 3) translation of each joint placement [m].
-        axes: (n, 3) unit joint axes in the joint's own frame.
-        prismatic: (n,) True for prismatic joints.
+        rotations: (m, 3, 3) rotation of each joint placement in its parent joint's frame.
+        translations: (m, 3) translation of each joint placement [m].
+        axes: (m, 3) unit joint axes in the joint's own frame.
+        prismatic: (m,) True for prismatic chain joints.
+        column: (m,) the arm joint (column of a configuration) driving each chain joint.
+        scale: (m,) its multiplier (1 for an arm joint, the mimic multiplier for a follower).
+        shift: (m,) its offset [rad | m].
         tip: (3,) tool point in the last joint's frame [m].
-        inert: (n,) True for joints that never move the tool point (see :data:`INERT_TOL`).
-        base_axis: World axis of the first joint when it is revolute (its axis is fixed in the
-            world), else ``None``.
+        inert: (n,) True for arm joints that never move the tool point (:data:`INERT_TOL`).
+        base_axis: World axis of the first joint when it is revolute and drives no other
+            chain joint (its axis is fixed in the world), else ``None``.
         base_point: A point on that axis [m] (world).
     """
 
@@ -76,6 +68,9 @@ class KinematicChain:
     translations: FloatArray
     axes: FloatArray
     prismatic: NDArray[np.bool_]
+    column: NDArray[np.intp]
+    scale: FloatArray
+    shift: FloatArray
     tip: FloatArray
     inert: NDArray[np.bool_]
     base_axis: FloatArray | None
@@ -83,8 +78,13 @@ class KinematicChain:
 
     @property
     def n(self) -> int:
-        """Number of joints."""
-        return int(self.axes.shape[0])
+        """Number of arm joints (columns of a configuration)."""
+        return int(self.inert.shape[0])
+
+    @property
+    def mimic(self) -> bool:
+        """Whether some chain joint is a mimic joint."""
+        return len(self.column) != self.n
 
     @classmethod
     def from_arm(cls, arm: Arm) -> KinematicChain:
@@ -94,53 +94,53 @@ class KinematicChain:
             FtpinError: A joint has more than one degree of freedom, or the model is not a
                 serial chain ending at the tool frame.
         """
-        model = arm.model
-        n = arm.n
-        if model.njoints - 1 != n or any(int(model.parents[j]) != j - 1 for j in range(1, n + 1)):
+        model, names = arm.model, arm.joint_names
+        m = model.njoints - 1
+        if any(int(model.parents[j]) != j - 1 for j in range(1, m + 1)):
             raise FtpinError(
                 f"arm {arm.name!r}: the workspace methods need a serial chain of the arm's "
                 "joints (each joint's parent is the previous one)"
             )
+        mimics = {f.follower: f for f in arm.mimics}
         data = model.createData()
         pin.forwardKinematics(model, data, pin.neutral(model))
-        rot = np.empty((n, 3, 3))
-        tra = np.empty((n, 3))
-        axes = np.empty((n, 3))
-        pris = np.zeros(n, dtype=bool)
-        for k in range(n):
-            jid = k + 1
-            if model.joints[jid].nv != 1:
+        rot, tra, axes = np.empty((m, 3, 3)), np.empty((m, 3)), np.empty((m, 3))
+        pris, col, scale, shift = np.zeros(m, dtype=bool), [], np.ones(m), np.zeros(m)
+        for j in range(m):
+            name = model.names[j + 1]
+            f = mimics.get(name)
+            if f is None and model.joints[j + 1].nv != 1:
                 raise FtpinError(
-                    f"joint {arm.joint_names[k]!r} has {model.joints[jid].nv} degrees of freedom; "
-                    "the workspace methods handle one-axis joints (revolute, continuous, prismatic)"
+                    f"joint {name!r} has {model.joints[j + 1].nv} degrees of freedom; the "
+                    "workspace methods handle one-axis joints (revolute, continuous, prismatic)"
                 )
-            M = model.jointPlacements[jid]
-            rot[k] = M.rotation
-            tra[k] = M.translation
-            S = np.asarray(data.joints[jid].S, dtype=float).reshape(6)
-            lin, ang = S[:3], S[3:]
-            if np.linalg.norm(ang) > 0.5:
-                axes[k] = ang / np.linalg.norm(ang)
-            else:
-                axes[k] = lin / np.linalg.norm(lin)
-                pris[k] = True
-        frame = model.frames[arm.tip_id]
-        if int(frame.parentJoint) != n:
-            raise FtpinError(
-                f"tool frame {arm.tip!r} is not attached to the last arm joint "
-                f"{arm.joint_names[-1]!r}"
-            )
-        tip = np.asarray(frame.placement.translation, dtype=float).copy()
-        base_axis = None if pris[0] else rot[0] @ axes[0]
-        chain = cls(rot, tra, axes, pris, tip, np.zeros(n, dtype=bool), base_axis, tra[0].copy())
-        inert = chain._inert_joints(arm)
-        return cls(rot, tra, axes, pris, tip, inert, base_axis, tra[0].copy())
+            col.append(names.index(f.leader if f is not None else name))
+            if f is not None:
+                scale[j], shift[j] = f.multiplier, f.offset
+            M = model.jointPlacements[j + 1]
+            rot[j], tra[j] = M.rotation, M.translation
+            S = np.asarray(data.joints[j + 1].S, dtype=float).reshape(6) / scale[j]
+            pris[j] = bool(np.linalg.norm(S[3:]) < 0.5)
+            axes[j] = S[:3] if pris[j] else S[3:]
+        if int(model.frames[arm.tip_id].parentJoint) != m:
+            raise FtpinError(f"tool frame {arm.tip!r} is not attached to the last arm joint")
+        column = np.array(col, dtype=np.intp)
+        own = not pris[0] and np.count_nonzero(column == 0) == 1
+        tip = np.asarray(model.frames[arm.tip_id].placement.translation, dtype=float).copy()
+        J = arm.jacobian(arm.sample(16, rng=np.random.default_rng(12345)), task="position")
+        inert = np.all(np.linalg.norm(J, axis=1) < INERT_TOL, axis=0)
+        base = rot[0] @ axes[0] if own else None
+        return cls(rot, tra, axes, pris, column, scale, shift, tip, inert, base, tra[0].copy())
 
-    def _inert_joints(self, arm: Arm) -> NDArray[np.bool_]:
-        rng = np.random.default_rng(12345)
-        Q = arm.sample(16, rng=rng)
-        J = arm.jacobian(Q, task="position", warn_limits=False)
-        return np.all(np.linalg.norm(J, axis=1) < INERT_TOL, axis=0)
+    def lever(self, phys: Any, k: int) -> float:
+        """A bound on the tool's motion per unit of arm joint ``k`` [m/rad | 1] within the
+        ranges ``phys`` (a :class:`~ftpin.workspace.JointLimits`): the reach from each chain
+        joint it drives (:func:`reach_bound`; 1 for a prismatic one), times its multiplier."""
+        rows = np.flatnonzero(self.column == k)
+        return sum(
+            abs(self.scale[j]) * (1.0 if self.prismatic[j] else reach_bound(self, phys, j))
+            for j in rows.tolist()
+        )
 
     def positions(
         self, Q: FloatArray, *, skip_base: bool = False, single_trig: bool = False
@@ -148,38 +148,37 @@ class KinematicChain:
         """Tool positions (N, 3) [m] in the world frame for configurations Q (N, n).
 
         Args:
-            Q: Configurations [rad | m], one column per joint.
+            Q: Configurations [rad | m], one column per arm joint.
             skip_base: Treat the first joint as held at 0 (its motion is applied afterwards
-                by rotating the points about :attr:`base_axis`).
+                by :meth:`rotate_about_base`).
             single_trig: Evaluate cos and sin in float32 (about 7 times faster than float64;
                 a relative error below 1e-7 per joint, so the points move by less than
                 :data:`SINGLE_TRIG_ERROR` per metre of reach). The workspace methods use
                 it: their cells are millimetres or more.
         """
         Q = np.asarray(Q, dtype=float)
-        N = Q.shape[0]
-        # from the tool back to the root: v <- t_k + R_k motion_k(q_k) v, on the three
+        # from the tool back to the root: v <- t_j + R_j motion_j(q_j) v, on the three
         # coordinate arrays (elementwise numpy is several times faster than stacked matmul);
-        # terms with zero coefficients are skipped, and v stays three scalars while no
-        # sampled joint has moved it (e.g. a tool point on the last joint's axis)
-        v: list[Any] = [float(c) for c in self.tip]
-        for k in range(self.n - 1, -1, -1):
-            q = Q[:, k]
-            if skip_base and k == 0:
-                pass
-            elif self.prismatic[k]:
-                v = [_add(v[i], _scaled(float(self.axes[k][i]), q)) for i in range(3)]
-            else:
-                v = _rotated(self.axes[k], v, q.astype(np.float32) if single_trig else q)
-            v = _placed(self.rotations[k], self.translations[k], v)
-        return np.stack([np.broadcast_to(np.asarray(c, dtype=float), (N,)) for c in v], axis=1)
-
-    def _rotation_axis(self) -> FloatArray:
-        """:attr:`base_axis`, or an FtpinError when the first joint is not revolute."""
-        axis = self.base_axis
-        if axis is None:
-            raise FtpinError("the first joint is prismatic: there is no base axis to rotate about")
-        return axis
+        # zero terms are None and skipped, and v stays three scalars while no sampled joint
+        # has moved it (e.g. a tool point on the last joint's axis)
+        v: list[Any] = [_term(c, 1.0) for c in self.tip]
+        for j in range(len(self.column) - 1, -1, -1):
+            if not (skip_base and j == 0):
+                q = Q[:, self.column[j]]
+                if self.scale[j] != 1.0 or self.shift[j] != 0.0:
+                    q = self.scale[j] * q + self.shift[j]
+                if self.prismatic[j]:
+                    v = [_sum(v[i], _term(self.axes[j][i], q)) for i in range(3)]
+                else:
+                    v = _rotated(self.axes[j], v, q.astype(np.float32) if single_trig else q)
+            R, t = self.rotations[j], self.translations[j]
+            v = [
+                _sum(*(_term(R[i, c], v[c]) for c in range(3)), _term(t[i], 1.0)) for i in range(3)
+            ]
+        out = np.zeros((Q.shape[0], 3))
+        for i in range(3):
+            out[:, i] = 0.0 if v[i] is None else v[i]
+        return out
 
     def rotate_about_base(self, P: FloatArray, angle: FloatArray | float) -> FloatArray:
         """World points P (..., 3) [m] rotated about :attr:`base_axis` by ``angle`` [rad]
@@ -189,72 +188,51 @@ class KinematicChain:
         Raises:
             FtpinError: The first joint is not revolute (no base axis).
         """
-        axis = self._rotation_axis()
-        ax, ay, az = axis
+        if self.base_axis is None:
+            raise FtpinError("the first joint is prismatic: there is no base axis to rotate about")
+        ax, ay, az = self.base_axis
         v = np.asarray(P, dtype=float) - self.base_point
         x, y, z = v[..., 0], v[..., 1], v[..., 2]
-        d = (ax * x + ay * y + az * z) * (1 - np.cos(angle))
         c, s = np.cos(angle), np.sin(angle)
+        d = (ax * x + ay * y + az * z) * (1 - c)
         out = np.empty((*np.broadcast_shapes(x.shape, np.shape(angle)), 3))
         out[..., 0] = x * c + (ay * z - az * y) * s + ax * d
         out[..., 1] = y * c + (az * x - ax * z) * s + ay * d
         out[..., 2] = z * c + (ax * y - ay * x) * s + az * d
         return out + self.base_point
 
-    def rotated_about_base(self, P: FloatArray, angles: Sequence[float]) -> Iterator[FloatArray]:
-        """World points P (N, 3) [m] rotated about :attr:`base_axis` by each of ``angles``
-        [rad], one (N, 3) array per angle: P' = b + (a·v) a + cos θ (v − (a·v) a) +
-        sin θ (a × v) with v = P − b, the three parts computed once.
 
-        Raises:
-            FtpinError: The first joint is not revolute (no base axis).
-        """
-        axis = self._rotation_axis()
-        v = np.asarray(P, dtype=float) - self.base_point
-        fixed = (v @ axis)[:, None] * axis
-        normal = v - fixed
-        fixed += self.base_point
-        across = np.cross(axis, v)
-        for th in angles:
-            yield fixed + math.cos(th) * normal + math.sin(th) * across
+def reach_bound(chain: KinematicChain, phys: Any, start: int = 0) -> float:
+    """A bound [m] on the distance from chain joint ``start``'s origin (the arm's joint
+    ``start`` when it has no mimic joints) to the tool point within the ranges ``phys`` (a
+    :class:`~ftpin.workspace.JointLimits`): the lengths of the placements after it, the tool
+    offset and the largest travel of the prismatic joints from ``start`` on."""
+    r = float(np.sum(np.linalg.norm(chain.translations[start + 1 :], axis=1)))
+    for j in np.flatnonzero(chain.prismatic[start:]) + start:
+        k = chain.column[j]
+        ends = chain.scale[j] * np.array([phys.lower[k], phys.upper[k]]) + chain.shift[j]
+        r += float(np.max(np.abs(ends)))
+    return r + float(np.linalg.norm(chain.tip))
 
 
-def _snap(c: float) -> float:
-    """0, 1 or -1 when ``c`` is within 1e-15 of them (placements from URDF rpy), else c."""
+def _term(c: float, x: Any) -> Any:
+    """c x without multiplying by 0 or ±1 (placements from URDF rpy are within 1e-15 of
+    them); None (an exact zero) for c = 0 or x None."""
+    c = float(c)
     for r in (0.0, 1.0, -1.0):
-        if abs(c - r) <= 1e-15:
-            return r
-    return c
-
-
-def _scaled(c: float, x: Any) -> Any:
-    """c x, without a multiplication for c in {0, 1, -1} (None for 0)."""
-    c = _snap(c)
-    if c == 0.0:
+        c = r if abs(c - r) <= 1e-15 else c
+    if c == 0.0 or x is None:
         return None
     return x if c == 1.0 else (-x if c == -1.0 else c * x)
 
 
-def _add(a: Any, b: Any) -> Any:
-    """a + b where None stands for an exact zero."""
-    if a is None:
-        return b
-    return a if b is None else a + b
-
-
-def _lin(coefs: Any, v: list[Any], const: float = 0.0) -> Any:
-    """sum_i coefs[i] v[i] + const, skipping zero terms (0.0 when nothing is left)."""
+def _sum(*terms: Any) -> Any:
+    """The sum of the terms that are not None (None when all are)."""
     out = None
-    for c, x in zip(coefs, v, strict=True):
-        out = _add(out, _scaled(float(c), x))
-    if _snap(const) != 0.0:
-        out = _add(out, float(const))
-    return 0.0 if out is None else out
-
-
-def _placed(R: FloatArray, t: FloatArray, v: list[Any]) -> list[Any]:
-    """R v + t on coordinate arrays (or scalars)."""
-    return [_lin(R[i], v, float(t[i])) for i in range(3)]
+    for t in terms:
+        if t is not None:
+            out = t if out is None else out + t
+    return out
 
 
 def _rotated(a: FloatArray, v: list[Any], q: Any) -> list[Any]:
@@ -263,24 +241,23 @@ def _rotated(a: FloatArray, v: list[Any], q: Any) -> list[Any]:
     A coordinate axis leaves its own component alone and turns the other two in the plane;
     a constant v on the axis (e.g. a tool point on the last joint's axis) is not moved.
     """
-    scalar = all(np.ndim(x) == 0 for x in v)
-    if scalar and np.linalg.norm(np.cross(a, np.array(v, dtype=float))) <= 1e-15:
-        return v
+    if all(np.ndim(x) == 0 for x in v):
+        w = np.array([0.0 if x is None else float(x) for x in v])
+        if np.linalg.norm(np.cross(a, w)) <= 1e-15:
+            return v
     c = np.cos(q).astype(np.float64, copy=False)
     s = np.sin(q).astype(np.float64, copy=False)
-    axis = [_snap(float(x)) for x in a]
-    nz = [i for i in range(3) if axis[i] != 0.0]
-    if len(nz) == 1:
+    nz = [i for i in range(3) if _term(a[i], 1.0) is not None]
+    if len(nz) == 1:  # about ±e_k: rotation about -e_k is rotation about e_k by -q
         k = nz[0]
         i, j = (k + 1) % 3, (k + 2) % 3
-        sign = axis[k]  # rotation about -e_k is rotation about e_k by -q
-        vi, vj = v[i], v[j]
+        sign = 1.0 if a[k] > 0 else -1.0
         out = list(v)
-        out[i] = _add(_mul(vi, c), _neg(_mul(vj, s), sign > 0))
-        out[j] = _add(_mul(vj, c), _neg(_mul(vi, s), sign < 0))
+        out[i] = _sum(_mul(v[i], c), _term(-sign, _mul(v[j], s)))
+        out[j] = _sum(_mul(v[j], c), _term(sign, _mul(v[i], s)))
         return out
-    ax, ay, az = (float(x) for x in a)
-    x, y, z = (np.asarray(t, dtype=float) for t in v)
+    ax, ay, az = (float(t) for t in a)
+    x, y, z = (0.0 if t is None else np.asarray(t, dtype=float) for t in v)
     d = (ax * x + ay * y + az * z) * (1.0 - c)
     return [
         x * c + (ay * z - az * y) * s + ax * d,
@@ -290,13 +267,4 @@ def _rotated(a: FloatArray, v: list[Any], q: Any) -> list[Any]:
 
 
 def _mul(x: Any, c: Any) -> Any:
-    """x c, None when x is an exact scalar zero."""
-    if np.ndim(x) == 0 and float(x) == 0.0:
-        return None
-    return x * c
-
-
-def _neg(x: Any, negate: bool) -> Any:
-    if x is None:
-        return None
-    return -x if negate else x
+    return None if x is None else x * c

@@ -28,7 +28,7 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import NDArray
 
-__all__ = ["WORD_BITS", "Cylinder", "pack_bits"]
+__all__ = ["WORD_BITS", "Cylinder"]
 
 FloatArray = NDArray[np.float64]
 IntArray = NDArray[np.int64]
@@ -36,24 +36,6 @@ WordArray = NDArray[np.uint64]
 
 WORD_BITS = 64
 """Azimuth bins per ``uint64`` word."""
-
-
-def pack_bits(keys: IntArray) -> tuple[IntArray, WordArray]:
-    """Word ids and OR-ed bits of bit ``keys`` (bit k is bit k % 64 of word k // 64).
-
-    The pairs are unique by word and sorted, so ``table[words] |= bits`` sets them all.
-    """
-    k = np.asarray(keys, dtype=np.int64)
-    if k.size and int(k.max()) < 2**32:  # sorting 32-bit keys is about 3 times faster
-        k = np.sort(k.astype(np.uint32)).astype(np.int64)
-    else:
-        k = np.sort(k)
-    words = k >> 6
-    bits = np.left_shift(np.uint64(1), (k & 63).astype(np.uint64))
-    if k.size == 0:
-        return words, bits
-    start = np.flatnonzero(np.r_[True, words[1:] != words[:-1]])
-    return words[start], np.bitwise_or.reduceat(bits, start)
 
 
 @dataclass(frozen=True)
@@ -79,10 +61,17 @@ class Cylinder:
 
     @classmethod
     def around(
-        cls, point: FloatArray, axis: FloatArray, radius: float, step: float, dim: int
+        cls,
+        point: FloatArray,
+        axis: FloatArray,
+        radius: float,
+        step: float,
+        dim: int,
+        full: bool = False,
     ) -> Cylinder:
         """Rings covering the ball of ``radius`` [m] about ``point``, azimuth arcs <= ``step``
-        at that radius."""
+        at that radius; one azimuth bin for a ``full``-circle base joint (every set is then
+        symmetric about the axis: a ring is in it or not)."""
         a = np.asarray(axis, dtype=float) / np.linalg.norm(axis)
         e = np.eye(3)[int(np.argmin(np.abs(a)))]
         u = e - (e @ a) * a
@@ -90,7 +79,8 @@ class Cylinder:
         nr = math.ceil(radius / step) + 1
         shape = (nr,) if dim == 2 else (nr, 2 * nr)
         words = max(1, math.ceil(2 * math.pi * radius / step / WORD_BITS))
-        return cls(np.asarray(point, dtype=float), a, u, float(step), shape, words * WORD_BITS)
+        az = 1 if full else words * WORD_BITS
+        return cls(np.asarray(point, dtype=float), a, u, float(step), shape, az)
 
     @property
     def rings(self) -> int:
@@ -99,35 +89,62 @@ class Cylinder:
 
     @property
     def words(self) -> int:
-        """``uint64`` words of one ring's azimuth bitmask."""
-        return self.azimuths // WORD_BITS
+        """``uint64`` words of one ring's azimuth bitmask (1 for a single azimuth bin)."""
+        return max(1, self.azimuths // WORD_BITS)
 
     @property
     def bin_width(self) -> float:
         """Angle of one azimuth bin [rad]."""
         return 2 * math.pi / self.azimuths
 
-    def keys(self, P: FloatArray) -> tuple[IntArray, IntArray]:
-        """Ring ids (-1 outside the table) and azimuth bins of world points P (N, 3)."""
+    def _coords(self, P: FloatArray) -> tuple[FloatArray, FloatArray, FloatArray]:
+        """ρ, z and φ of world points P (N, 3) [m, m, rad] (φ in float32 precision: several
+        times faster, an error ~1e-7 rad far below a bin)."""
         v = [P[:, i] - self.point[i] for i in range(3)]
         z, x, y = (_dot(e, v) for e in (self.axis, self.u, np.cross(self.axis, self.u)))
-        rho = np.sqrt(x * x + y * y)  # u, axis x u and the axis are orthonormal
-        ir = (rho * (1.0 / self.step)).astype(np.int64)  # rho >= 0: truncation is floor
+        if self.azimuths == 1:
+            phi = np.zeros_like(z)
+        else:
+            phi = np.arctan2(y.astype(np.float32), x.astype(np.float32)).astype(np.float64)
+        return np.sqrt(x * x + y * y), z, phi  # u, axis x u and the axis are orthonormal
+
+    def _ring(self, ir: IntArray, iz: IntArray | None) -> IntArray:
+        """Ring ids of (ρ, z) cell indices (-1 outside the table)."""
         ok = ir < self.shape[0]
-        ring = ir
-        if len(self.shape) == 2:
-            iz = np.floor(z * (1.0 / self.step)).astype(np.int64) + self.shape[1] // 2
-            ok &= (iz >= 0) & (iz < self.shape[1])
-            ring = ir * self.shape[1] + iz
-        # float32 atan2 (several times faster than float64; error ~1e-7 rad << a bin)
-        phi = np.arctan2(y.astype(np.float32), x.astype(np.float32)).astype(np.float64)
+        if iz is None:
+            return np.where(ok, ir, -1)
+        iz = iz + self.shape[1] // 2
+        ok &= (iz >= 0) & (iz < self.shape[1])
+        return np.where(ok, ir * self.shape[1] + iz, -1)
+
+    def keys(self, P: FloatArray) -> tuple[IntArray, IntArray]:
+        """Ring ids (-1 outside the table) and azimuth bins of world points P (N, 3)."""
+        rho, z, phi = self._coords(P)
+        iz = None if len(self.shape) == 1 else np.floor(z / self.step).astype(np.int64)
+        ring = self._ring((rho * (1.0 / self.step)).astype(np.int64), iz)
         az = np.floor(phi * (1.0 / self.bin_width)).astype(np.int64) % self.azimuths
-        return np.where(ok, ring, -1), az
+        return ring, az
+
+    def corners(self, P: FloatArray) -> tuple[IntArray, IntArray]:
+        """The rings (N, 2 or 4) about the (ρ[, z]) ring corner nearest to each world point
+        (N, 3) and the azimuth bin edge nearest to it (N,): the corner rule of
+        :meth:`ftpin.workspace.TaskGrid.corner_cells` in cylindrical coordinates (the ring
+        inside ρ = 0 is the first ring, mirrored)."""
+        rho, z, phi = self._coords(P)
+        cr = np.rint(rho / self.step).astype(np.int64)
+        rings = [np.maximum(cr - 1, 0), cr]
+        if len(self.shape) == 2:
+            cz = np.rint(z / self.step).astype(np.int64)
+            out = [self._ring(r, dz) for r in rings for dz in (cz - 1, cz)]
+        else:
+            out = [self._ring(r, None) for r in rings]
+        edge = np.rint(phi / self.bin_width).astype(np.int64) % self.azimuths
+        return np.stack(out, axis=1), edge
 
     def rows(self, points: FloatArray) -> IntArray:
-        """Ring id -> table row, numbering the rings of world ``points`` (N, 3); -1 for the
-        other rings."""
-        ring = self.keys(points)[0]
+        """Ring id -> table row, numbering the rings about the corners of world ``points``
+        (N, 3) (:meth:`corners`); -1 for the other rings."""
+        ring = self.corners(points)[0]
         used = np.unique(ring[ring >= 0])
         rows = np.full(self.rings, -1, dtype=np.int64)
         rows[used] = np.arange(used.size)
@@ -155,11 +172,11 @@ class Cylinder:
         span = 1
         while span < length:
             step = min(span, length - span)
-            acc |= self._roll(acc, step)
+            acc |= self.roll(acc, step)
             span += step
-        return self._roll(acc, d_lo % self.azimuths)
+        return self.roll(acc, d_lo % self.azimuths)
 
-    def _roll(self, m: WordArray, s: int) -> WordArray:
+    def roll(self, m: WordArray, s: int) -> WordArray:
         """Cyclic shift of the bitmasks by ``s`` bins (bin i moves to bin i + s)."""
         q, t = divmod(s, WORD_BITS)
         r = np.roll(m, q, axis=-1) if q else m

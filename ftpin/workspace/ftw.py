@@ -24,7 +24,7 @@ from numpy.typing import NDArray
 from ftpin.arm import Arm
 from ftpin.checks import is_real
 from ftpin.errors import FailureSetError, FtpinError
-from ftpin.execution import draw_seed, resolve_execution
+from ftpin.execution import Execution, draw_seed, resolve_execution
 from ftpin.io.files import check_writable, write_bytes_atomic
 from ftpin.progress import ProgressCallback
 from ftpin.tasks import Task
@@ -33,7 +33,8 @@ from ftpin.workspace.errors import PlanarArmError, ResolutionError
 from ftpin.workspace.grid import POSITION_ROWS, TaskGrid, check_resolution, position_axes
 from ftpin.workspace.joint_limits import JointLimits, artificial_limits, physical_limits
 from ftpin.workspace.planar import Planar3R
-from ftpin.workspace.sampled import reach_bound, sample_sets
+from ftpin.workspace.sampled import failure_tables, reach_bound, sample_sets
+from ftpin.workspace.tables import FailureTables
 
 __all__ = [
     "METHODS",
@@ -42,6 +43,7 @@ __all__ = [
     "default_task",
     "failure_tolerant_workspace",
     "percent",
+    "workspace_tables",
 ]
 
 BoolArray = NDArray[np.bool_]
@@ -343,6 +345,7 @@ def failure_tolerant_workspace(
     scheduler: str | None = None,
     progress: bool | ProgressCallback | None = None,
     w_area: bool = True,
+    tables: FailureTables | None = None,
 ) -> FailureTolerantWorkspace:
     """The failure-tolerant workspace of ``arm`` (docs/theory.md §7.1).
 
@@ -366,6 +369,9 @@ def failure_tolerant_workspace(
             bar (None: on a terminal, True always, False never).
         w_area: ``False``: the exact method tests W only where the FTW can be (for
             optimisers; W's measure is then not W's).
+        tables: The sampled method's failure tables of every A
+            (:func:`ftpin.workspace.sampled.failure_tables`, for optimisers): only W is
+            sampled, and completed only where the FTW can be.
 
     Raises:
         TaskError: A task that is not positional.
@@ -384,7 +390,8 @@ def failure_tolerant_workspace(
     # bad options fail here; the cluster starts only if the sampled method uses it
     with resolve_execution(client, workers, scheduler, lazy=True) as ex:
         given_phys, given_art = physical_limits(arm), artificial_limits(arm, limits)
-        art = given_art.one_turn()  # what the methods compute with (docs/theory.md §7.1)
+        # what the methods compute with (docs/theory.md §7.1)
+        art = given_art.one_turn().centred(given_phys.full_circle)
         phys = given_phys.containing(art)
         h = check_resolution(resolution) if resolution is not None else default_resolution(arm, t)
         chain, grid = _chain_and_grid(arm, phys, axes, h)
@@ -410,6 +417,7 @@ def failure_tolerant_workspace(
                 seed=seed,
                 progress=progress,
                 execution=ex,
+                tables=tables,
             )
             w, tol_idx, used = res.w, dict(res.tolerant), "sampled"
             half = dict(res.tolerant_half)
@@ -443,6 +451,26 @@ def failure_tolerant_workspace(
             tuple(float(v) for v in arm.tip_placement(arm.q_ref).translation),  # type: ignore[arg-type]
             set_s,
         )
+
+
+def workspace_tables(
+    arm: Arm,
+    task: str | Task | None,
+    failures: int,
+    resolution: float,
+    *,
+    seed: int | None = 0,
+    execution: Execution | None = None,
+) -> FailureTables:
+    """The sampled method's failure tables of ``arm`` for every artificial limits A on the
+    grid of :func:`failure_tolerant_workspace` at ``resolution`` [m]
+    (:func:`ftpin.workspace.sampled.failure_tables`; its ``tables``, for optimisers)."""
+    t = default_task(arm) if task is None else Task.parse(task)
+    phys = physical_limits(arm).one_turn()
+    chain, grid = _chain_and_grid(arm, phys, position_axes(t), check_resolution(resolution))
+    return failure_tables(
+        chain, grid, phys, failures=failures, seed=seed, progress=False, execution=execution
+    )
 
 
 def _chain_and_grid(

@@ -8,6 +8,7 @@ measure h^d (docs/theory.md §7.3).
 
 from __future__ import annotations
 
+import itertools
 import math
 from collections.abc import Sequence
 from dataclasses import dataclass
@@ -152,6 +153,34 @@ class TaskGrid:
         inside = np.all((ijk >= 0) & (ijk < shape), axis=1)
         flat = np.ravel_multi_index(tuple(np.where(inside, ijk.T, 0)), self.shape)
         return np.where(inside, flat, -1)
+
+    def corner_cells(self, points: FloatArray) -> NDArray[np.int64]:
+        """Flat ids (N, 2^d) of the cells around the cell corner nearest to each world point
+        (N, 3); -1 for cells outside the grid.
+
+        A point is in a set when every one of these cells meets the set (the *corner rule*,
+        docs/theory.md §7.3): exact for a set bounded by a plane near the corner (the cell on
+        the far side of the plane meets the set only if the corner is in it), where "the
+        cell of the point meets the set" widens the set by up to a cell.
+        """
+        c = np.rint((points[:, list(self.axes)] - np.array(self.origin)) / self.resolution)
+        out = []
+        for e in itertools.product((1, 0), repeat=self.dim):
+            ijk = c.astype(np.int64) - np.array(e)
+            inside = np.all((ijk >= 0) & (ijk < np.array(self.shape)), axis=1)
+            flat = np.ravel_multi_index(tuple(np.where(inside, ijk.T, 0)), self.shape)
+            out.append(np.where(inside, flat, -1))
+        return np.stack(out, axis=1)
+
+    def subgrid(self, sub: int) -> TaskGrid:
+        """The grid ``sub`` times finer whose cell corners include every cell centre of this
+        one (shifted by half a fine cell for an odd ``sub``, with one more cell per axis), so
+        that the corner rule of :meth:`corner_cells` tests the centres themselves."""
+        h = self.resolution / sub
+        if sub % 2 == 0:
+            return TaskGrid(self.axes, self.origin, h, tuple(n * sub for n in self.shape))
+        origin = tuple(o - 0.5 * h for o in self.origin)
+        return TaskGrid(self.axes, origin, h, tuple(n * sub + 1 for n in self.shape))
 
     def centres(self, flat: ArrayLike | None = None) -> FloatArray:
         """Task coordinates (M, d) [m] of cell centres (all cells, or the given flat ids)."""

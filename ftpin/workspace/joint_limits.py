@@ -114,6 +114,16 @@ class JointLimits:
         }
         return self.replace(turns)
 
+    def centred(self, turns: NDArray[np.bool_]) -> JointLimits:
+        """A copy with the ranges of the ``turns`` joints (full-circle ones) shifted by whole
+        turns so that their centre lies in [-π, π): the same poses, so one arc written two
+        ways (170:190°, -190:-170°) computes the same numbers."""
+        c = 0.5 * (self.lo + self.hi)
+        k = np.floor((c + math.pi) / _TURN)
+        shift = {int(j): (self.lower[j] - k[j] * _TURN, self.upper[j] - k[j] * _TURN)
+                 for j in np.flatnonzero(turns & (k != 0))}  # fmt: skip
+        return self.replace(shift)
+
     def containing(self, art: JointLimits) -> JointLimits:
         """These (physical) limits as one turn placed to contain ``art`` (already
         :meth:`one_turn`).

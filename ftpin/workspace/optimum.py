@@ -36,13 +36,22 @@ from ftpin.limits import MAX_TASKS, limit_error
 from ftpin.progress import ProgressCallback, progress_meter
 from ftpin.tasks import Task
 from ftpin.workspace.errors import PlanarArmError
-from ftpin.workspace.ftw import METHODS, default_task, failure_tolerant_workspace, percent
+from ftpin.workspace.ftw import (
+    METHODS,
+    default_task,
+    failure_tolerant_workspace,
+    percent,
+    workspace_tables,
+)
 from ftpin.workspace.grid import check_resolution, position_axes
 from ftpin.workspace.joint_limits import JointLimits, physical_limits
 from ftpin.workspace.planar import Planar3R
+from ftpin.workspace.tables import FailureTables
 
 __all__ = [
     "POLISH",
+    "SAMPLED_EVALUATIONS",
+    "SAMPLED_POLISH",
     "START_TIE_RTOL",
     "OptimalLimits",
     "limits_from_parameters",
@@ -196,6 +205,8 @@ class _Search:
     resolution: float
     planar: Planar3R | None = None
     report: Callable[[float], None] | None = None
+    tables: dict[float, FailureTables] | None = None
+    rounds: tuple[tuple[str, float, float, float], ...] = ()
 
 
 def _measure(s: _Search, x: FloatArray, stage: str) -> float:
@@ -205,11 +216,15 @@ def _measure(s: _Search, x: FloatArray, stage: str) -> float:
     h = s.coarse if stage == "start" else s.resolution
     if s.planar is not None:
         return s.planar.ftw_area(lim, *quadrature(sum(s.planar.lengths), h))
-    return _grid(s, lim, h, w_area=False).ftw_measure
+    tables = s.tables.get(h) if s.tables else None
+    return _grid(s, lim, h, w_area=False, tables=tables).ftw_measure
 
 
-def _grid(s: _Search, lim: JointLimits | None, h: float, *, w_area: bool) -> Any:
-    """The FTW of ``lim`` (None: A = Φ) on a grid of cell edge ``h``, in this process."""
+def _grid(
+    s: _Search, lim: JointLimits | None, h: float, *, w_area: bool, tables: Any = None
+) -> Any:
+    """The FTW of ``lim`` (None: A = Φ) on a grid of cell edge ``h``, in this process (with
+    the failure ``tables`` of every A, :func:`ftpin.workspace.sampled.failure_tables`)."""
     return failure_tolerant_workspace(
         s.arm,
         lim,
@@ -220,6 +235,7 @@ def _grid(s: _Search, lim: JointLimits | None, h: float, *, w_area: bool) -> Any
         seed=s.seed,
         progress=False,
         w_area=w_area,
+        tables=tables,
     )
 
 
@@ -237,6 +253,15 @@ step, xatol, fatol), each from the best point of the one before, at most 40 eval
 parameter each: coarse first, then restarts with smaller simplices at the resolution
 (one Nelder-Mead run stalls: on the equal-link 3R a restart gains 0.2 %)."""
 
+SAMPLED_POLISH = (("start", 0.08, 1e-3, 1e-3), ("polish", 0.02, 1e-3, 1e-3))
+"""The polish of an arm of the sampled method (coarse to fine, at most
+:data:`SAMPLED_EVALUATIONS` evaluations per parameter each): its measure is a count of
+cells, flat below a cell's change, so the fine restarts of :data:`POLISH` gain nothing."""
+
+SAMPLED_EVALUATIONS = 4
+"""Evaluations per parameter of each round of :data:`SAMPLED_POLISH` (the exact planar
+method's rounds make 40)."""
+
 
 def _polish_task(s: _Search, x0: FloatArray) -> tuple[float, FloatArray, tuple[float, ...]]:
     """Nelder-Mead rounds (:data:`POLISH`) from ``x0``: (best FTW at the resolution, its
@@ -245,7 +270,7 @@ def _polish_task(s: _Search, x0: FloatArray) -> tuple[float, FloatArray, tuple[f
 
     trace: list[float] = []
     x, best = np.asarray(x0, dtype=float), -math.inf
-    for stage, step, xatol, fatol in POLISH:
+    for stage, step, xatol, fatol in s.rounds:
 
         def objective(v: FloatArray, stage: str = stage) -> float:
             value = _measure(s, np.clip(v, 0.0, 1.0), stage)
@@ -259,7 +284,7 @@ def _polish_task(s: _Search, x0: FloatArray) -> tuple[float, FloatArray, tuple[f
             x,
             method="Nelder-Mead",
             options={
-                "maxfev": polish_budget(x.size) // len(POLISH),
+                "maxfev": polish_budget(x.size, sampled=s.planar is None) // len(s.rounds),
                 "xatol": xatol,
                 "fatol": fatol,
                 "adaptive": True,
@@ -286,9 +311,8 @@ def _final_task(s: _Search, x: FloatArray | None) -> tuple[float, float, str, fl
         coarse = s.planar.ftw_area(lim, *quadrature(reach, s.resolution))
         how = f"polar quadrature of {radii} x {azimuths} cells; error: its change from 1/4"
         return fine, abs(fine - coarse), how, r.w_measure, r.method
-    fine_r = _grid(s, lim, s.resolution / 2, w_area=False)
-    how = f"{fine_r.method} method at {s.resolution / 2:g} m cells; error: its boundary band"
-    return fine_r.ftw_measure, fine_r.band, how, r.w_measure, r.method
+    how = f"{r.method} method at {s.resolution:g} m cells; error: its boundary band"
+    return r.ftw_measure, r.band, how, r.w_measure, r.method
 
 
 def _check_search(
@@ -382,15 +406,24 @@ def optimal_limits(
     dim = arm.n + sum(free)
     X = np.array([np.random.default_rng(c).uniform(0.0, 1.0, dim) for c in children])
     best = [0.0]
-    budget = polish_budget(dim)
     planar = _planar(arm, t, phys, method, int(failures))
-    search = _Search(arm, phys, tuple(free), t, int(failures), method, drawn, h_coarse, h, planar)
+    budget = polish_budget(dim, sampled=planar is None)
+    rounds = POLISH if planar is not None else SAMPLED_POLISH
+    search = _Search(
+        arm, phys, tuple(free), t, int(failures), method, drawn, h_coarse, h, planar, rounds=rounds
+    )
     n_polish = min(int(polish), int(starts))
     with (
         resolve_execution(client, workers, scheduler) as ex,
         progress_meter(progress, "workspace optimum", unit="evaluation") as meter,
     ):
         here = ex.client is None
+        if planar is None:  # the failure passes once per resolution, for every A
+            tables = {
+                r: workspace_tables(arm, t, int(failures), r, seed=drawn, execution=ex)
+                for r in sorted({h_coarse, h})
+            }
+            search = replace(search, tables=tables)
 
         def report(value: float) -> None:  # one evaluation done (in this process)
             best[0] = max(best[0], value)
@@ -433,8 +466,11 @@ def optimal_limits(
     )
 
 
-def polish_budget(dim: int) -> int:
-    """Evaluations one polish of ``dim`` parameters makes at most (:data:`POLISH`)."""
+def polish_budget(dim: int, *, sampled: bool = False) -> int:
+    """Evaluations one polish of ``dim`` parameters makes at most (:data:`POLISH`, or
+    :data:`SAMPLED_POLISH` for an arm of the ``sampled`` method)."""
+    if sampled:
+        return len(SAMPLED_POLISH) * SAMPLED_EVALUATIONS * dim
     return len(POLISH) * 40 * dim
 
 

@@ -1,32 +1,27 @@
 """The general workspace method: task-space cells hit by joint-space samples.
 
-Works for any arm (revolute, continuous and prismatic joints, any n, any positional task).
-docs/theory.md §7.3 states the method and its error:
+Works for any arm (revolute, continuous, prismatic and mimic joints, any n, any positional
+task). docs/theory.md §7.3 states the method and its error:
 
-* Pass 1 (W): uniform samples of the artificial box A = A_1 × … × A_n; a cell belongs to W
-  when a sample's tool point falls in it.
-* Pass 2 (post-failure sets): uniform samples of the physical box Φ. For a failure set F
-  (|F| = 1 or 2 locked joints) the lock angles θ_F ∈ A_F are cut into bins of width
-  Δθ_k ≤ h / L_k (L_k bounds the distance from joint k's axis to the tool point, so a lock
-  angle moving within a bin moves W_F(θ) by at most about one cell). A sample q with
-  q_F ∈ A_F marks the pair (cell of x(q), bin of q_F): x(q) ∈ W_F(θ) for θ = q_F. A cell of W
-  is *tolerant* to F when every bin of A_F is marked, i.e. the cell meets W_F(θ) for lock
-  angles in every bin; the FTW is W ∩ the cells tolerant to every set.
+* The W pass: uniform samples of the artificial box A = A_1 × … × A_n mark the fine cells
+  they hit; a cell is in W when the fine cells about its centre are all hit (the corner
+  rule), the cells the samples miss being sought by inverse kinematics.
+* The failure passes: samples of the physical box Φ mark, per failure set F (|F| = 1 or 2
+  locked joints), the pairs (key of x(q), bins of the lock angles q_F); a cell of W is
+  *tolerant* to F when its centre passes the corner rule for every bin of A_F
+  (:mod:`ftpin.workspace.tables`); the FTW is W ∩ the cells tolerant to every set.
 
 Each sample belongs to every set F at once (it carries a value of every joint), so one pass
-serves all failure sets. The marks only accumulate, so the estimate grows monotonically with
-the number of samples towards its limit at this resolution; that limit over-approximates
-the true FTW by a boundary band of about one cell. Both are reported.
+serves all failure sets. Marks only accumulate, so the estimate grows monotonically with the
+number of samples; the rounds double the samples until the sets settle.
 
 Structure exploited (the base joint: revolute, first, axis fixed in the world and normal to
 the task plane or a 3-D task): a locked base joint only rotates the rest of the arm's
-workspace ("frame" pass: the set with the base at 0, then rotated look-ups); with the base
-healthy on the full circle the other sets are symmetric about its axis ("radial" tables of
-distance[, height]); with the base healthy on a limited range they are swept by it
-("cylinder" tables, :mod:`ftpin.workspace.cylinder`: samples with the base at 0, keyed by
-ring, lock bins and azimuth bin, swept over Φ_0). Forward-kinematics samples of the W pass
-are reused for :data:`BASE_ROTATIONS` random base angles. Joints that never move the tool
-point are not sampled and impose no constraint.
+workspace ("frame" tables: the set with the base at 0, then rotated look-ups); with the base
+healthy the other sets are swept by it ("cylinder" tables of rings about its axis and, for a
+limited base, azimuth bins, :mod:`ftpin.workspace.cylinder`). Forward-kinematics samples of
+the passes that sample the base are reused for :data:`BASE_ROTATIONS` random base angles.
+Joints that never move the tool point are not sampled and impose no constraint.
 
 Heavy loops are chunks of samples, each with its own ``numpy.random.SeedSequence``
 (:mod:`ftpin.workspace.chunks`); on Dask, groups of chunks are OR-ed on the workers. OR is
@@ -38,8 +33,8 @@ from __future__ import annotations
 
 import math
 import time
-from collections.abc import Callable, Iterable, Iterator, Sequence
-from dataclasses import dataclass
+from collections.abc import Callable, Iterator, Sequence
+from dataclasses import dataclass, replace
 from itertools import combinations
 from typing import Any
 
@@ -47,13 +42,13 @@ import numpy as np
 from numpy.typing import NDArray
 
 from ftpin import limits as ftpin_limits
-from ftpin.errors import FtpinError
 from ftpin.execution import Execution, Job, resolve_execution
 from ftpin.progress import ProgressCallback, ProgressMeter, progress_meter
-from ftpin.workspace.chain import KinematicChain
+from ftpin.workspace.chain import KinematicChain, reach_bound
 from ftpin.workspace.chunks import (
     ChunkTask,
     GroupTask,
+    LockSet,
     SamplingProblem,
     group_marks,
     group_tasks,
@@ -61,9 +56,10 @@ from ftpin.workspace.chunks import (
 )
 from ftpin.workspace.cylinder import Cylinder
 from ftpin.workspace.grid import TaskGrid
-from ftpin.workspace.inverse_kinematics import missed_cells
+from ftpin.workspace.inverse_kinematics import fill_missed
 from ftpin.workspace.joint_limits import JointLimits
-from ftpin.workspace.marks import PackedMarks, WordMarks, required_bins, worst_bins
+from ftpin.workspace.marks import Lattice, Marks, popcount, unpack
+from ftpin.workspace.tables import FailureTables, tolerant_cells
 
 __all__ = [
     "BASE_ROTATIONS",
@@ -75,14 +71,13 @@ __all__ = [
     "RADIAL_REFINE",
     "SUBCELLS",
     "SampledSets",
-    "centred_subgrid",
     "failure_sets",
+    "failure_tables",
     "lock_bins",
     "reach_bound",
     "sample_sets",
 ]
 
-FloatArray = NDArray[np.float64]
 BoolArray = NDArray[np.bool_]
 CellSets = dict[tuple[int, ...], BoolArray]
 """Per failure set (joint indices), a (size,) boolean mask of grid cells."""
@@ -94,69 +89,54 @@ BASE_ROTATIONS = 4
 """Random base-joint angles applied to each forward-kinematics sample (see the module doc)."""
 
 RADIAL_REFINE = {2: 8, 3: 2}
-"""Radial cells of sets symmetric about the base axis are this many times finer than the
-grid, for 2-D and 3-D tasks (the tables are small: one or two dimensions)."""
+"""Rings about the base axis are this many times finer than the grid, for 2-D and 3-D
+tasks."""
 
 SUBCELLS = {2: 4, 3: 2}
-"""Hit tables of W and of the sets found by rotation have this many cells per grid-cell
-edge, for 2-D and 3-D tasks (a grid cell belongs to them when its centre's fine cell does)."""
+"""W's hits and the sets with the base locked are marked on fine cells this many times
+finer than the grid, for 2-D and 3-D tasks."""
 
 PAIR_BINS = 48
 """At most this many lock-angle bins per joint for a pair of locked joints (f = 2)."""
 
+GROUP_CHUNKS = 16
+"""On Dask, a round's chunks go out in groups of at most this many consecutive chunks
+(at least one group per worker), each OR-reduced on its worker
+(:func:`ftpin.workspace.chunks.group_marks`): one table per group travels instead of one
+per chunk. A group is up to about 0.8 s of work for the Panda, the most a worker computes
+ahead of a pass's decision to stop; the next round's groups keep the workers busy to the end
+of a round. Groups of 16 measured 4 % faster than groups of 8 on two workers, 32 no faster
+still (docs/scaling.md). In-process every chunk is its own task. OR is order-free: the
+tables are the same either way."""
 
-def reach_bound(chain: KinematicChain, phys: JointLimits, start: int = 0) -> float:
-    """A bound [m] on the distance from joint ``start``'s origin to the tool point.
+CONVERGED = 0.01
+"""The sampling of a pass stops when doubling its samples adds at most this share to the
+cells tolerant to each of its failure sets (to the marks of each table, for tables of
+every A) (or after :data:`MAX_DOUBLINGS`)."""
 
-    Sum of the lengths of the placements after it, the tool offset and the largest travel of
-    the prismatic joints from ``start`` on.
-    """
-    r = float(np.sum(np.linalg.norm(chain.translations[start + 1 :], axis=1)))
-    r += float(np.linalg.norm(chain.tip))
-    for k in range(start, chain.n):
-        if chain.prismatic[k]:
-            r += max(abs(phys.lower[k]), abs(phys.upper[k]))
-    return r
+MAX_DOUBLINGS = 6
+"""At most this many doublings of a pass's first sample count (a budget: the result reports
+the FTW at half the samples, so an unsettled pass shows; 5 leaves 17 % of a thin tolerant
+set of the spatial 4R of tests/test_workspace_cylinder.py unhit at 15 cm)."""
 
 
 def lock_bins(
-    chain: KinematicChain, phys: JointLimits, art: JointLimits, resolution: float, cap: int
+    chain: KinematicChain, phys: JointLimits, lim: JointLimits, resolution: float, cap: int
 ) -> tuple[int, ...]:
-    """Lock-angle bins per joint: span(A_k) L_k / h, at least 1, at most ``cap``.
-
-    L_k is :func:`reach_bound` from joint k (for a prismatic joint the bin width is h itself).
-    """
+    """Lock-angle bins per joint over the ranges ``lim``: span L_k / h, at least 1, at most
+    ``cap``; L_k is the tool's motion per unit of q_k (:meth:`KinematicChain.lever`), so a
+    lock angle moving within a bin moves W_k(θ) by at most about one cell."""
     out = []
     for k in range(chain.n):
-        span = art.upper[k] - art.lower[k]
-        lever = 1.0 if chain.prismatic[k] else max(reach_bound(chain, phys, k), resolution)
-        out.append(int(min(cap, max(1, math.ceil(span * lever / resolution)))))
+        lever = max(chain.lever(phys, k), resolution)
+        out.append(int(min(cap, max(1, math.ceil(lim.span[k] * lever / resolution)))))
     return tuple(out)
-
-
-def centred_subgrid(grid: TaskGrid, sub: int) -> TaskGrid:
-    """The grid ``sub`` times finer than ``grid`` with a fine cell centred on every cell centre
-    of ``grid``: a cell of ``grid`` then belongs to a set sampled on it when the fine cell about
-    its centre does (docs/theory.md §7.3).
-
-    For an even ``sub`` the fine grid is shifted by half a fine cell (one more fine cell per
-    axis); without the shift a coarse centre would lie on a corner of fine cells and the fine
-    cell taken for it would sit off-centre, shifting every set by h / (2 sub) per axis.
-    """
-    h = grid.resolution / sub
-    if sub % 2 == 1:
-        return TaskGrid(grid.axes, grid.origin, h, tuple(n * sub for n in grid.shape))
-    origin = tuple(o - 0.5 * h for o in grid.origin)
-    return TaskGrid(grid.axes, origin, h, tuple(n * sub + 1 for n in grid.shape))
 
 
 def failure_sets(chain: KinematicChain, failures: int) -> list[tuple[int, ...]]:
     """Failure sets of 1..``failures`` joints among those that move the tool point."""
     active = [k for k in range(chain.n) if not chain.inert[k]]
-    out: list[tuple[int, ...]] = []
-    for f in range(1, failures + 1):
-        out += list(combinations(active, f))
-    return out
+    return [s for f in range(1, failures + 1) for s in combinations(active, f)]
 
 
 @dataclass(frozen=True)
@@ -165,11 +145,10 @@ class SampledSets:
 
     Attributes:
         w: (size,) cells of W.
-        tolerant: Per failure set F, (size,) cells of W that meet W_F(θ) for every lock
-            angle θ ∈ A_F (at the lock-angle resolution).
+        tolerant: Per failure set F, (size,) cells of W tolerant to it (W ∩ ⋂_θ W_F(θ)).
         tolerant_half: The same with the first half of the samples of each pass.
-        samples: Effective joint-space samples per pass (``w``, ``frame``, ``reach``).
-        lock_bins: Lock-angle bins (or rotation look-ups) per failing joint.
+        samples: Effective joint-space samples per pass (``w``, ``frame``, ``cylinder``,
+            ``cells``).
         fk_seconds: Time in forward kinematics [s].
         other_seconds: Time in cell look-up, marking and reductions [s].
         symmetry: What the base joint gave: ``"rotation"`` (a locked base joint rotates its
@@ -178,166 +157,86 @@ class SampledSets:
     """
 
     w: BoolArray
-    tolerant: dict[tuple[int, ...], BoolArray]
-    tolerant_half: dict[tuple[int, ...], BoolArray]
+    tolerant: CellSets
+    tolerant_half: CellSets
     samples: dict[str, int]
-    lock_bins: tuple[int, ...]
     fk_seconds: float
     other_seconds: float
     symmetry: tuple[str, ...]
 
 
-@dataclass(frozen=True)
-class _Symmetry:
-    """How the base joint is exploited: lookups by rotation, radial keys."""
-
-    rotate: bool  # a locked base joint only rotates its post-failure set
-    radial: bool  # base joint healthy on the full circle: the other sets are symmetric
-    cylinder: bool  # base joint healthy on a limited range: the other sets are swept by it
-
-    def names(self) -> tuple[str, ...]:
-        on = (("rotation", self.rotate), ("radial", self.radial), ("cylinder", self.cylinder))
-        return tuple(n for n, used in on if used)
-
-
-def _symmetry(chain: KinematicChain, grid: TaskGrid, phys: JointLimits) -> _Symmetry:
+def _symmetry(
+    chain: KinematicChain, grid: TaskGrid, phys: JointLimits, cylinder: bool
+) -> tuple[str, ...]:
+    """What the base joint allows (see :attr:`SampledSets.symmetry`)."""
     axis = chain.base_axis
     if axis is None or chain.inert[0]:
-        return _Symmetry(False, False, False)
-    normal_ok = grid.dim == 3 or all(abs(axis[a]) < 1e-12 for a in grid.axes)
-    full = bool(phys.full_circle[0])
-    return _Symmetry(normal_ok, normal_ok and full, normal_ok and not full)
+        return ()
+    if not (grid.dim == 3 or all(abs(axis[a]) < 1e-12 for a in grid.axes)):
+        return ()
+    if phys.full_circle[0]:
+        return ("rotation", "radial")
+    return ("rotation", "cylinder") if cylinder else ("rotation",)
 
 
-GROUP_CHUNKS = 16
-"""On Dask, a round's chunks go out in groups of at most this many consecutive chunks
-(at least one group per worker), each OR-reduced on its worker
-(:func:`ftpin.workspace.chunks.group_marks`): one table per group travels instead of one
-per chunk. A group is up to about 0.8 s of work for the Panda, the most a worker computes
-ahead of a pass's decision to stop (:func:`_groups_job`); the next round's groups keep the
-workers busy to the end of a round. Groups of 16 measured 4 % faster than groups of 8 on
-two workers (fewer tasks and bytes for this process to handle), 32 no faster still
-(docs/scaling.md). In-process every chunk is its own task. OR is order-free: the tables
-are the same either way."""
+def _problem(
+    chain: KinematicChain,
+    grid: TaskGrid,
+    art: JointLimits,
+    phys: JointLimits,
+    failures: int,
+    symmetry: tuple[str, ...],
+    support: BoolArray | None,
+    over_phys: bool = False,
+) -> SamplingProblem:
+    """The sampling problem: the fine grid, every failure set with its kind and lattices
+    (over A, one bin beyond each end; ``over_phys``: over Φ, for tables of every A) and
+    the rows of the cells and rings about the centres of the ``support`` cells (``None``:
+    the W pass's problem, without them)."""
+    h, dim = grid.resolution, grid.dim
+    sub = (
+        SUBCELLS[dim] if grid.size * SUBCELLS[dim] ** dim <= ftpin_limits.MAX_WORKSPACE_CELLS else 1
+    )
+    lim = phys if over_phys else art
+    caps = {1: ftpin_limits.MAX_LOCK_BINS, 2: PAIR_BINS}
+    bins = {f: lock_bins(chain, phys, lim, h, cap) for f, cap in caps.items()}
+    sets = []
+    for s in failure_sets(chain, failures):
+        kind = "cells"
+        if "rotation" in symmetry and s[0] == 0:
+            kind = "frame"
+        elif "radial" in symmetry or ("cylinder" in symmetry and len(s) == 1):
+            kind = "cylinder"
+        lat = []
+        for k in s[1:] if kind == "frame" else s:
+            b = bins[len(s)][k]
+            lo, hi = lim.lower[k], lim.upper[k]
+            wrap = over_phys and bool(phys.full_circle[k])
+            lat.append(
+                Lattice(lo, (hi - lo) / b, b, wrap) if over_phys else Lattice.around(lo, hi, b)
+            )
+        sets.append(LockSet(kind, s, tuple(lat)))
+    rot = BASE_ROTATIONS if "rotation" in symmetry else 1
+    p = SamplingProblem(chain, grid, grid.subgrid(sub), art, phys, rot, tuple(sets))
+    if support is None:
+        return p
+    centres = p.world(np.flatnonzero(support))
+    out = replace(p, cell_rows=_rows(grid.subgrid(1).corner_cells(centres), grid.subgrid(1).size))
+    if p.of("cylinder") and chain.base_axis is not None:
+        radius = reach_bound(chain, phys) + 2 * h
+        step = h / RADIAL_REFINE[dim]
+        full = "radial" in symmetry
+        cyl = Cylinder.around(chain.base_point, chain.base_axis, radius, step, dim, full)
+        out = replace(out, cylinder=cyl, ring_rows=cyl.rows(centres))
+    return out
 
 
-def _groups_job(
-    problem: SamplingProblem,
-    rounds: Iterable[Sequence[ChunkTask]],
-    acc: PackedMarks | WordMarks,
-    ex: Execution,
-    settle: Callable[[], bool] | None = None,
-) -> Job[SamplingProblem, GroupTask, Any]:
-    """The chunks of ``rounds`` as one job whose marks are OR-ed into ``acc``, round after
-    round; after each round ``settle()`` (if given) says whether to stop.
-
-    In-process every chunk is its own task; on Dask a round's chunks go out in groups
-    (:data:`GROUP_CHUNKS`). The execution layer draws a round only when it has room for it
-    (in-process after the previous round has settled; on Dask while the previous round's
-    last groups compute), and a stop cancels the groups drawn ahead: ``acc`` holds exactly
-    the rounds settled, wherever the chunks ran.
-    """
-    dask = ex.client is not None
-    workers = ex.n_workers if dask else 1
-
-    def groups() -> Iterator[list[GroupTask]]:
-        for tasks in rounds:
-            per = max(workers, math.ceil(len(tasks) / GROUP_CHUNKS))
-            yield group_tasks(tasks, per if dask else len(tasks))
-
-    def samples(g: GroupTask) -> float:
-        return float(sum(c for _, c in g[1]))
-
-    return Job(group_marks, groups(), problem, acc, settle, samples)
-
-
-def _chunks(kind: str, seed: np.random.SeedSequence, total: int, chunk: int) -> list[ChunkTask]:
-    n = max(1, math.ceil(total / chunk))
-    seqs = seed.spawn(n)
-    sizes = [chunk] * (n - 1) + [total - chunk * (n - 1)]
-    return [(kind, q, c) for q, c in zip(seqs, sizes, strict=True)]
-
-
-CYLINDER_BLOCK = 1 << 22
-"""``uint64`` words of the cylinder tables swept at once (32 MB of temporaries)."""
-
-
-def _cylinder_tolerant(
-    p: SamplingProblem,
-    table: NDArray[np.uint64],
-    joints: tuple[int, ...],
-    bins: tuple[int, ...],
-    centres: FloatArray,
-) -> BoolArray:
-    """Cells (of the world ``centres`` (N, 3) [m]) that every required lock bin reaches by a
-    base angle in Φ_0.
-
-    Per ring: AND over the required bins of the azimuths swept from the marked ones
-    (:meth:`Cylinder.sweep`), then each cell's centre bit.
-    """
-    cyl = p.cylinder
-    if cyl is None:
-        raise FtpinError("cylinder tables of a problem without a cylinder")
-    req = required_bins(p.art, p.phys, joints, bins)
-    n_rows = int(p.ring_rows.max()) + 1 if p.ring_rows.size else 0
-    T = table.reshape(n_rows, req.size, cyl.words)
-    ok_rows = np.zeros((n_rows, cyl.words), dtype=np.uint64)
-    block = max(1, CYLINDER_BLOCK // (req.size * cyl.words))
-    for a in range(0, n_rows, block):
-        swept = cyl.sweep(T[a : a + block][:, req], p.phys.lower[0], p.phys.upper[0])
-        ok_rows[a : a + block] = np.bitwise_and.reduce(swept, axis=1)
-    ring, az = cyl.keys(centres)
-    row = np.where(ring >= 0, p.ring_rows[np.maximum(ring, 0)], -1)
-    return (row >= 0) & Cylinder.bit(ok_rows, np.maximum(row, 0), az)
-
-
-def _lookup_angles(p: SamplingProblem) -> FloatArray:
-    """Base lock angles to test: A_0 at steps moving the farthest cell by at most h / 2."""
-    h = p.grid.resolution
-    span = p.art.upper[0] - p.art.lower[0]
-    rho = reach_bound(p.chain, p.phys, 0)
-    m = int(min(ftpin_limits.MAX_LOCK_BINS * 4, max(2, math.ceil(span * rho / (0.5 * h)) + 1)))
-    return np.linspace(p.art.lower[0], p.art.upper[0], m)
-
-
-def _frame_tolerant(
-    p: SamplingProblem, marks: BoolArray, required: BoolArray, centres: FloatArray
-) -> BoolArray:
-    """Cells (of the world ``centres`` (N, 3) [m]) in Rot(θ0) S_F(θ_rest) for every test
-    angle θ0 and every bin.
-
-    A cell out for one angle stays out (an AND), so each angle rotates only the cells still in.
-    """
-    table: BoolArray = np.all(marks.reshape(p.hits_grid.size, -1) | ~required, axis=1)
-    ok = np.ones(len(centres), dtype=bool)
-    alive = np.arange(len(centres))
-    angles = _lookup_angles(p)
-    while alive.size and angles.size:
-        block, angles = angles[:FRAME_BLOCK], angles[FRAME_BLOCK:]
-        keep = np.ones(alive.size, dtype=bool)
-        for pts in p.chain.rotated_about_base(centres[alive], block.tolist()):
-            idx = p.hits_grid.index(pts)
-            keep &= (idx >= 0) & table[np.maximum(idx, 0)]
-        ok[alive[~keep]] = False
-        alive = alive[keep]
-    return ok
-
-
-FRAME_BLOCK = 16
-"""Lookup angles between two prunings of the cells still tolerant (:func:`_frame_tolerant`)."""
-
-
-def _reach_tolerant(
-    p: SamplingProblem, marks: BoolArray, required: BoolArray, centres: FloatArray
-) -> BoolArray:
-    """Cells of W (their world ``centres`` (N, 3) [m], in table-row order) whose lock bins
-    are all marked."""
-    if p.radial_shape:
-        table: BoolArray = np.all(
-            marks.reshape(int(np.prod(p.radial_shape)), -1) | ~required, axis=1
-        )
-        return np.asarray(table[p.radial_key(centres)], dtype=bool)
-    return np.asarray(np.all(marks.reshape(len(centres), -1) | ~required, axis=1), dtype=bool)
+def _rows(keys: NDArray[np.int64], size: int) -> NDArray[np.int64]:
+    """Key id -> table row, numbering the keys used (-1 for the others)."""
+    used = np.unique(keys[keys >= 0])
+    rows = np.full(size, -1, dtype=np.int64)
+    rows[used] = np.arange(used.size)
+    return rows
 
 
 def sample_sets(
@@ -353,6 +252,7 @@ def sample_sets(
     progress: bool | ProgressCallback | None = None,
     execution: Execution | None = None,
     cylinder: bool = True,
+    tables: FailureTables | None = None,
 ) -> SampledSets:
     """Run the general method (see the module docstring).
 
@@ -372,195 +272,189 @@ def sample_sets(
         cylinder: Use the cylindrical tables when the base joint allows them (limited
             range, axis normal to the task); ``False``: the grid-cell tables (the two check
             each other in the tests).
+        tables: Failure tables of every A (:func:`failure_tables`) to use instead of the
+            failure passes; W is then completed by inverse kinematics only where the FTW
+            can be, and the half-sample sets are the final ones.
 
     Raises:
         LimitError: The mark tables would need more than ftpin.limits.MAX_WORKSPACE_BYTES,
             or the samples more than ftpin.limits.MAX_WORKSPACE_SAMPLES.
     """
-    sym = _symmetry(chain, grid, phys)
-    if not cylinder:
-        sym = _Symmetry(sym.rotate, sym.radial, False)
-    rot = BASE_ROTATIONS if sym.rotate else 1
-    all_sets = failure_sets(chain, failures)
-    fine = grid.resolution / RADIAL_REFINE[grid.dim]
-    single = lock_bins(chain, phys, art, grid.resolution, ftpin_limits.MAX_LOCK_BINS)
-    pair = lock_bins(chain, phys, art, grid.resolution, PAIR_BINS)
-    sub = SUBCELLS[grid.dim]
-    if grid.size * sub**grid.dim > ftpin_limits.MAX_WORKSPACE_CELLS:
-        sub = 1
-    hits_grid = centred_subgrid(grid, sub)
-
-    def bins_of(joints: tuple[int, ...]) -> tuple[int, ...]:
-        return tuple((single if len(joints) == 1 else pair)[k] for k in joints)
-
-    frame_sets = tuple(s for s in all_sets if sym.rotate and s[0] == 0)
-    cyl_sets = tuple(s for s in all_sets if sym.cylinder and len(s) == 1 and s[0] != 0)
-    reach_sets = tuple(s for s in all_sets if s not in frame_sets and s not in cyl_sets)
-    s_w, s_frame, s_reach, s_cyl = np.random.SeedSequence(seed).spawn(4)
-    ball = reach_bound(chain, phys) + grid.resolution
-    problem = SamplingProblem(chain, grid, art, phys, base_rotations=rot, fine=hits_grid)
+    sym = _symmetry(chain, grid, phys, cylinder)
+    s_w, s_fail = np.random.SeedSequence(seed).spawn(2)
     ex = execution if execution is not None else resolve_execution()
     with progress_meter(progress, "workspace", unit="sample") as meter:
-        w, n_w, fk, other = _sample_w(problem, ball, hits, s_w, chunk, meter, ex)
-        w_cells = np.flatnonzero(w)
-        problem = _pass_problem(
-            problem, w_cells, sym, (reach_sets, frame_sets, cyl_sets), bins_of, ball, fine
-        )
-        radial, ring_rows = problem.radial_shape, problem.ring_rows
-        _check_table_sizes(problem, w_cells.size, len(all_sets))
-        counts = {"w": n_w, "frame": 0, "reach": 0, "cylinder": 0}
-        states: list[_Pass] = []
+        ball = _ball(chain, grid, phys)
+        if tables is not None:
+            p = replace(tables.problem, art=art)
+            where = np.ones(grid.size, dtype=bool)
+            for v in tables.tolerant(art, ball).values():
+                where &= v
+            if not where.any():  # early rejection: no cell can be in the FTW
+                none = {s.joints: where for s in p.sets}
+                return SampledSets(where, none, none, dict(tables.samples), 0.0, 0.0, sym)
+            w, n_w, fk, other = _sample_w(p, ball, where, hits, s_w, chunk, meter, ex)
+            tol = {k: v & w for k, v in tables.tolerant(art, where & w).items()}
+            samples = {"w": n_w, **tables.samples}
+            return SampledSets(w, tol, tol, samples, fk, other, sym)
+        p = _problem(chain, grid, art, phys, failures, sym, None)
+        w, n_w, fk, other = _sample_w(p, ball, ball, hits, s_w, chunk, meter, ex)
+        p = _problem(chain, grid, art, phys, failures, sym, w)
 
-        def add(kind: str, seq: Any, sets: Any, r: int, n0: float) -> None:
-            acc = problem.new_marks(kind)
-            finish = _finisher(problem, kind, sets, w_cells, bins_of)
-            seqs = iter(seq.spawn(MAX_DOUBLINGS + 1))
-            states.append(_Pass(kind, seqs, acc, r, math.ceil(_count(n0) / r), finish))
+        def measure(sets: list[LockSet], marks: list[Any]) -> dict[Any, Any]:
+            return tolerant_cells(p, zip(sets, marks, strict=True), art, w)
 
-        def share(joints: tuple[int, ...]) -> float:
-            return lock_share(problem, joints)
-
-        if frame_sets:
-            fine_w = w_cells.size * sub**grid.dim
-            worst = worst_bins([s[1:] for s in frame_sets], problem.frame_bins, share)
-            add("frame", s_frame, frame_sets, 1, hits * fine_w * worst)
-        if reach_sets:
-            cells = int(np.prod(radial)) if radial else w_cells.size
-            worst = worst_bins(list(reach_sets), problem.bins, share)
-            add("reach", s_reach, reach_sets, rot, hits * cells * worst)
-        if cyl_sets:
-            worst = worst_bins(list(cyl_sets), problem.cyl_bins, share)
-            n0 = hits * (int(ring_rows.max()) + 1) * worst
-            add("cylinder", s_cyl, cyl_sets, 1, n0)
-        ex.run(  # the passes share the workers on Dask; here they run one after the other
-            *(_groups_job(problem, ps.plan(chunk), ps.acc, ex, ps.settle) for ps in states),
-            progress=meter,
-        )
-        results = [ps.result() for ps in states]
-        tolerant: CellSets = {k: v for res in results for k, v in res[0].items()}
-        half: CellSets = {k: v for res in results for k, v in res[1].items()}
-        for ps, res in zip(states, results, strict=True):
-            counts[ps.kind], fk, other = res[2], fk + res[3], other + res[4]
-        return SampledSets(w, tolerant, half, counts, single, fk, other, sym.names())
+        t, half = _failure_passes(p, measure, hits, s_fail, chunk, meter, ex)
+        tol = {k: v & w for k, v in t.tolerant(art, w).items()}
+        samples = {"w": n_w, **t.samples}
+        return SampledSets(w, tol, half, samples, fk + t.fk_seconds, other + t.other_seconds, sym)
 
 
-def _pass_problem(
-    w_problem: SamplingProblem,
-    w_cells: NDArray[np.intp],
-    sym: _Symmetry,
-    sets: tuple[tuple[tuple[int, ...], ...], ...],
-    bins_of: Callable[[tuple[int, ...]], tuple[int, ...]],
-    ball: float,
-    fine: float,
-) -> SamplingProblem:
-    """The problem of the post-failure passes, once W (``w_cells``) is known: W's table
-    rows, the radial cells (a base joint on the full circle) or the cylinder and its rings
-    (a limited one), and the (reach, frame, cylinder) ``sets`` with their lock bins."""
-    p = w_problem
-    grid, chain = p.grid, p.chain
-    reach_sets, frame_sets, cyl_sets = sets
-    rows = np.full(grid.size, -1, dtype=np.int64)
-    rows[w_cells] = np.arange(w_cells.size)
-    radial: tuple[int, ...] = ()
-    if sym.radial:
-        nr = math.ceil(ball / fine) + 1
-        radial = (nr,) if grid.dim == 2 else (nr, 2 * nr)
-    cyl, ring_rows = None, np.empty(0, dtype=np.int64)
-    if cyl_sets and chain.base_axis is not None:
-        radius = ball + grid.resolution
-        cyl = Cylinder.around(chain.base_point, chain.base_axis, radius, fine, grid.dim)
-        ring_rows = cyl.rows(p.world(w_cells))
-    return SamplingProblem(
-        chain,
-        grid,
-        p.art,
-        p.phys,
-        reach_sets,
-        tuple(bins_of(s) for s in reach_sets),
-        frame_sets,
-        tuple(bins_of(s[1:]) for s in frame_sets),
-        rows,
-        radial,
-        fine,
-        p.base_rotations,
-        p.hits_grid,
-        cyl,
-        cyl_sets,
-        tuple(bins_of(s) for s in cyl_sets),
-        ring_rows,
-    )
+def failure_tables(
+    chain: KinematicChain,
+    grid: TaskGrid,
+    phys: JointLimits,
+    *,
+    failures: int,
+    hits: float = 20.0,
+    seed: int | None = 0,
+    chunk: int = DEFAULT_CHUNK,
+    progress: bool | ProgressCallback | None = None,
+    execution: Execution | None = None,
+) -> FailureTables:
+    """The failure passes' tables for every artificial limits A ⊆ Φ: lock bins over Φ
+    (wrapping on full-circle joints), keys about every cell within reach, samples of Φ;
+    each pass doubles its samples until its tables' marks grow by at most
+    :data:`CONVERGED`. :meth:`FailureTables.tolerant` then gives the tolerant cells of any
+    A with its ends on the lattices (the optimiser's, docs/theory.md §7.6) in a fraction of
+    a run's time; :func:`sample_sets` takes them as ``tables``.
+
+    Raises:
+        LimitError: As :func:`sample_sets`.
+    """
+    sym = _symmetry(chain, grid, phys, True)
+    ex = execution if execution is not None else resolve_execution()
+    with progress_meter(progress, "workspace tables", unit="sample") as meter:
+        ball = _ball(chain, grid, phys)
+        p = _problem(chain, grid, phys, phys, failures, sym, ball, over_phys=True)
+
+        def measure(sets: list[LockSet], marks: list[Any]) -> dict[Any, Any]:
+            return {s.joints: popcount(m) for s, m in zip(sets, marks, strict=True)}
+
+        seq = np.random.SeedSequence(seed).spawn(2)[1]
+        return _failure_passes(p, measure, hits, seq, chunk, meter, ex)[0]
+
+
+def _ball(chain: KinematicChain, grid: TaskGrid, phys: JointLimits) -> BoolArray:
+    """The cells whose centre lies within the arm's reach (plus a cell) of the base point."""
+    c = np.array([chain.base_point[a] for a in grid.axes])
+    r = reach_bound(chain, phys) + grid.resolution
+    return np.asarray(np.linalg.norm(grid.centres() - c, axis=1) <= r)
 
 
 def _sample_w(
-    problem: SamplingProblem,
-    ball: float,
+    p: SamplingProblem,
+    ball: BoolArray,
+    where: BoolArray,
     hits: float,
     seq: np.random.SeedSequence,
     chunk: int,
-    progress: ProgressMeter,
+    meter: ProgressMeter,
     ex: Execution,
 ) -> tuple[BoolArray, int, float, float]:
-    """Pass 1: W on the fine hit grid (``hits`` samples of A per fine cell of the reach ball).
-
-    Returns the cells of W, the effective samples and the FK and other times [s].
-    """
-    grid, hits_grid, rot = problem.grid, problem.hits_grid, problem.base_rotations
-    ball_cells = (
-        math.pi * ball**2 if grid.dim == 2 else 4 / 3 * math.pi * ball**3
-    ) / hits_grid.cell_measure
-    n_w = _count(hits * ball_cells)
-    acc = problem.new_marks("w")
-    tasks = _chunks("w", seq, math.ceil(n_w / rot), chunk)
-    ex.run(_groups_job(problem, [tasks], acc, ex), progress=progress)
-    w_fine = acc.unpacked()[0]
-    centres = problem.world(np.arange(grid.size))
-    idx = hits_grid.index(centres)
-    w = (idx >= 0) & w_fine[np.maximum(idx, 0)]
-    t0 = time.perf_counter()  # the cells the samples missed (docs/theory.md §7.3)
-    w |= missed_cells(
-        problem.chain, grid, problem.art, w, centres, hits_grid.resolution / 2, seq.spawn(1)[0]
-    )
+    """The W pass: ``hits`` samples of A per fine cell of the reach ball, the fine cells
+    the samples miss sought by inverse kinematics about the cells of ``where``; W by the
+    corner rule. Returns W, the effective samples and the FK and other times [s]."""
+    n_w = _count(hits * np.count_nonzero(ball) * (p.fine.size / p.grid.size))
+    acc = Marks(p.sizes("w"))
+    tasks = _chunks("w", seq, math.ceil(n_w / p.rotations), chunk)
+    ex.run(_groups_job(p, [tasks], acc, ex), progress=meter)
+    t0 = time.perf_counter()
+    fine_hits = fill_missed(p, unpack(acc.tables[0], p.fine.size), where, seq.spawn(1)[0])
+    keys = p.fine.corner_cells(p.world(np.arange(p.grid.size)))
+    w = np.all((keys >= 0) & fine_hits[np.maximum(keys, 0)], axis=1)
     return w, n_w, acc.fk, acc.other + time.perf_counter() - t0
 
 
-def _finisher(
+def _failure_passes(
+    p: SamplingProblem,
+    measure: Callable[[list[LockSet], list[Any]], dict[Any, Any]],
+    hits: float,
+    seed: np.random.SeedSequence,
+    chunk: int,
+    meter: ProgressMeter,
+    ex: Execution,
+) -> tuple[FailureTables, dict[Any, Any]]:
+    """Every failure pass of ``p`` in doubling rounds (on Dask at once), each until
+    ``measure`` (of its sets and tables) settles (:data:`CONVERGED`): the tables, and the
+    measure of the round before the last (at half the samples)."""
+    _check_table_sizes(p)
+    passes = []
+    for kind, seq in zip(("frame", "cylinder", "cells"), seed.spawn(3), strict=True):
+        sets = p.of(kind)
+        if sets:
+            worst = max(s.bins / lock_share(p, s.binned) for s in sets)
+            keys = p.keys(kind) // (p.cylinder.azimuths if kind == "cylinder" and p.cylinder else 1)
+            rot = p.rotations if kind == "cells" else 1
+            first = math.ceil(_count(hits * max(keys, 1) * worst) / rot)
+            seqs = iter(seq.spawn(MAX_DOUBLINGS + 1))
+            passes.append(_Pass(kind, sets, seqs, Marks(p.sizes(kind)), rot, first, measure))
+    ex.run(
+        *(_groups_job(p, ps.plan(chunk), ps.acc, ex, ps.settle) for ps in passes), progress=meter
+    )
+    tables = {s.joints: t for ps in passes for s, t in zip(ps.sets, ps.acc.tables, strict=True)}
+    out = FailureTables(
+        p,
+        tuple(tables[s.joints] for s in p.sets),
+        {ps.kind: ps.total * ps.rotations for ps in passes},
+        sum(ps.acc.fk for ps in passes),
+        sum(ps.acc.other + ps.t_other for ps in passes),
+    )
+    return out, {k: v for ps in passes for k, v in (ps.prev or ps.cur or {}).items()}
+
+
+def _groups_job(
     problem: SamplingProblem,
-    kind: str,
-    sets: tuple[tuple[int, ...], ...],
-    w_cells: NDArray[np.intp],
-    bins_of: Callable[[tuple[int, ...]], tuple[int, ...]],
-) -> Callable[[list[Any]], dict[tuple[int, ...], BoolArray]]:
-    """Turn one pass's mark tables into the tolerant cells of each failure set."""
-    size = problem.grid.size
-    centres = problem.world(w_cells)  # once per pass, not once per set and round
+    rounds: Iterator[Sequence[ChunkTask]] | list[list[ChunkTask]],
+    acc: Marks,
+    ex: Execution,
+    settle: Callable[[], bool] | None = None,
+) -> Job[SamplingProblem, GroupTask, Any]:
+    """The chunks of ``rounds`` as one job whose marks are OR-ed into ``acc``, round after
+    round; after each round ``settle()`` (if given) says whether to stop.
 
-    def finish(marks: list[Any]) -> dict[tuple[int, ...], BoolArray]:
-        out = {}
-        for s, m in zip(sets, marks, strict=True):
-            full = np.zeros(size, dtype=bool)
-            if kind == "frame":
-                req = required_bins(problem.art, problem.phys, s[1:], bins_of(s[1:]))
-                full[w_cells] = _frame_tolerant(problem, m, req, centres)
-            elif kind == "cylinder":
-                full[w_cells] = _cylinder_tolerant(problem, m, s, bins_of(s), centres)
-            else:
-                req = required_bins(problem.art, problem.phys, s, bins_of(s))
-                full[w_cells] = _reach_tolerant(problem, m, req, centres)
-            out[s] = full
-        return out
+    In-process every chunk is its own task; on Dask a round's chunks go out in groups
+    (:data:`GROUP_CHUNKS`). The execution layer draws a round only when it has room for it
+    (in-process after the previous round has settled; on Dask while the previous round's
+    last groups compute), and a stop cancels the groups drawn ahead: ``acc`` holds exactly
+    the rounds settled, wherever the chunks ran.
+    """
+    dask = ex.client is not None
 
-    return finish
+    def groups() -> Iterator[list[GroupTask]]:
+        for tasks in rounds:
+            per = max(ex.n_workers, math.ceil(len(tasks) / GROUP_CHUNKS)) if dask else len(tasks)
+            yield group_tasks(tasks, per)
+
+    def samples(g: GroupTask) -> float:
+        return float(sum(c for _, c in g[1]))
+
+    return Job(group_marks, groups(), problem, acc, settle, samples)
 
 
-def _check_table_sizes(problem: SamplingProblem, w_cells: int, n_sets: int) -> None:
-    """Refuse mark tables of ``problem`` over ``MAX_WORKSPACE_BYTES`` (before any sampling)."""
-    frame_sizes, reach_sizes = problem.table_sizes()
-    need = sum(frame_sizes + reach_sizes) // 8 + 8 * sum(problem.cylinder_words())
+def _chunks(kind: str, seed: np.random.SeedSequence, total: int, chunk: int) -> list[ChunkTask]:
+    n = max(1, math.ceil(total / chunk))
+    sizes = [chunk] * (n - 1) + [total - chunk * (n - 1)]
+    return [(kind, q, c) for q, c in zip(seed.spawn(n), sizes, strict=True)]
+
+
+def _check_table_sizes(p: SamplingProblem) -> None:
+    """Refuse mark tables of ``p`` over ``MAX_WORKSPACE_BYTES`` (before any sampling)."""
+    need = sum(sum(p.sizes(k)) for k in ("frame", "cylinder", "cells")) // 8
     if need > ftpin_limits.MAX_WORKSPACE_BYTES:
-        h = problem.grid.resolution
         raise ftpin_limits.limit_error(
-            f"the lock-angle tables at {h:g} m ({w_cells} cells of W, "
-            f"{n_sets} failure sets) need {need / 2**30:.2f} GiB; their size",
+            f"the lock-angle tables at {p.grid.resolution:g} m ({len(p.sets)} failure sets) "
+            f"need {need / 2**30:.2f} GiB; their size",
             need,
             "MAX_WORKSPACE_BYTES",
             unit="B",
@@ -580,24 +474,11 @@ def _count(n: float) -> int:
     return max(c, 1)
 
 
-CONVERGED = 0.01
-"""The sampling of a pass stops when doubling its samples adds at most this share to the
-cells tolerant to each of its failure sets (or after :data:`MAX_DOUBLINGS`). Near the
-boundaries the sets keep growing by about 0.5-1.5 % per doubling (pairs of a rarely hit key
-and lock bin), far inside the resolution error (docs/theory.md §7.3)."""
-
-MAX_DOUBLINGS = 6
-"""At most this many doublings of a pass's first sample count (a budget: the result reports
-the FTW at half the samples, so an unsettled pass shows; 5 leaves 17 % of a thin tolerant
-set of the spatial 4R of tests/test_workspace_cylinder.py unhit at 15 cm)."""
-
-
-def _settled(cur: dict[tuple[int, ...], BoolArray], prev: dict[tuple[int, ...], BoolArray]) -> bool:
-    """Whether the last doubling added few enough cells to every set (:data:`CONVERGED`)."""
-    for k, a in cur.items():
-        if np.count_nonzero(a & ~prev[k]) > CONVERGED * np.count_nonzero(a):
-            return False
-    return True
+def _grown(cur: Any, prev: Any) -> float:
+    """What a doubling added, as a share of the set (boolean cells) or of the count."""
+    if isinstance(cur, np.ndarray):
+        return int(np.count_nonzero(cur & ~prev)) / max(int(np.count_nonzero(cur)), 1)
+    return float(cur - prev) / max(float(cur), 1.0)
 
 
 @dataclass
@@ -605,22 +486,22 @@ class _Pass:
     """One pass's state across its doubling rounds."""
 
     kind: str
+    sets: list[LockSet]
     seqs: Iterator[np.random.SeedSequence]
-    acc: PackedMarks | WordMarks
+    acc: Marks
     rotations: int
     n: int  # FK samples of the round being marked (of the first round until one settles)
-    finish: Callable[[list[Any]], CellSets]
+    measure: Callable[[list[LockSet], list[Any]], dict[Any, Any]]
     total: int = 0
-    prev: CellSets | None = None
-    cur: CellSets | None = None
+    prev: dict[Any, Any] | None = None
+    cur: dict[Any, Any] | None = None
     t_other: float = 0.0
 
     def plan(self, chunk: int) -> Iterator[list[ChunkTask]]:
         """The chunks of every round the pass may need, in order: the first count, then
         each round doubles the total, for at most :data:`MAX_DOUBLINGS` doublings and
         while within ``ftpin.limits.MAX_WORKSPACE_SAMPLES`` (past it the pass keeps what it
-        has; the FTW at half the samples shows it). Lazy: a round is drawn only when the
-        stream needs it.
+        has). Lazy: a round is drawn only when the stream needs it.
 
         Raises:
             LimitError: The first round is over ``MAX_WORKSPACE_SAMPLES``.
@@ -635,25 +516,16 @@ class _Pass:
             n = total
 
     def settle(self) -> bool:
-        """After a round: the tolerant cells now; whether the doubling added few enough
+        """After a round: the measure now; whether the doubling added few enough
         (:data:`CONVERGED`) to stop."""
         self.total += self.n
         t0 = time.perf_counter()
-        cur = self.finish(self.acc.unpacked())
+        cur = self.measure(self.sets, self.acc.tables)
         self.t_other += time.perf_counter() - t0
-        done = self.prev is not None and _settled(cur, self.prev)
+        done = self.prev is not None and all(
+            _grown(v, self.prev[k]) <= CONVERGED for k, v in cur.items()
+        )
         if not done:
             self.prev, self.n = cur, self.total
         self.cur = cur
         return done
-
-    def result(
-        self,
-    ) -> tuple[
-        dict[tuple[int, ...], BoolArray], dict[tuple[int, ...], BoolArray], int, float, float
-    ]:
-        """Tolerant cells at the end and at half the samples, samples, FK and other [s]."""
-        cur = self.cur if self.cur is not None else {}
-        half = self.prev if self.prev is not None else cur
-        acc = self.acc
-        return cur, half, self.total * self.rotations, acc.fk, acc.other + self.t_other
