@@ -36,6 +36,7 @@ from __future__ import annotations
 
 import argparse
 import contextlib
+import importlib
 import json
 import os
 import pickle
@@ -51,11 +52,12 @@ import numpy as np
 
 import ftpin
 from ftpin.analysis import sample_statistics
-from ftpin.analysis import stats as stats_module
-from ftpin.analysis.batch import DEFAULT_CHUNK
-from ftpin.analysis.statistics import StatisticsAccumulator
-from ftpin.analysis.stats import TASK_CONFIGURATIONS, IndexStatistics
+from ftpin.analysis.analyze import TASK_CONFIGURATIONS
+from ftpin.analysis.request import DEFAULT_CHUNK
+from ftpin.analysis.statistics import IndexStatistics, StatisticsAccumulator
 from ftpin.execution import resolve_execution
+
+stats_module = importlib.import_module("ftpin.analysis.analyze")  # the package's is a function
 
 
 def _noop(shared: object, task: int) -> int:

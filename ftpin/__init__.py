@@ -15,11 +15,15 @@ from typing import Any
 
 from ftpin import indices, physics
 from ftpin.analysis import (
-    BatchReport,
+    AnalysisRequest,
     ConfigurationMap,
     FailureResult,
+    NotAnalysedError,
     Report,
     SampleStatistics,
+    ScenarioNotAnalysedError,
+    SingularReferenceWarning,
+    SketchError,
     WorstCaseResult,
     analyze,
     configuration_map,
@@ -29,12 +33,15 @@ from ftpin.analysis import (
 from ftpin.arm import Arm
 from ftpin.dh import DHTable
 from ftpin.errors import (
+    CommandLineError,
     ConfigurationError,
     DesignError,
     DynamicsUnavailableError,
     FailureSetError,
     FtpinError,
+    FtpinKeyError,
     FtpinWarning,
+    LimitError,
     MatrixError,
     OutputExistsError,
     TaskError,
@@ -43,6 +50,7 @@ from ftpin.errors import (
     UnknownRobotError,
     UrdfError,
 )
+from ftpin.execution import ExecutionError
 from ftpin.motion.errors import PlanningError, TrajectoryError
 from ftpin.physics.errors import ActuatorLimitError, PhysicsError
 from ftpin.robots import BUILTIN_ROBOTS, EXAMPLE_ROBOTS
@@ -54,23 +62,39 @@ __all__ = [
     "BUILTIN_ROBOTS",
     "EXAMPLE_ROBOTS",
     "ActuatorLimitError",
+    "AnalysisRequest",
     "Arm",
-    "BatchReport",
+    "CommandLineError",
     "ConfigurationError",
     "ConfigurationMap",
     "DHTable",
     "DesignError",
     "DynamicsUnavailableError",
+    "ExecutionError",
     "FailureResult",
     "FailureSetError",
     "FtpinError",
+    "FtpinKeyError",
     "FtpinWarning",
+    "JointRangeError",
+    "LimitError",
+    "LineProjectionWarning",
     "MatrixError",
+    "NoEqualDesignError",
+    "NotAnalysedError",
     "OutputExistsError",
     "PhysicsError",
+    "PlanarArmError",
     "PlanningError",
+    "ProbabilityError",
     "Report",
+    "ResolutionError",
     "SampleStatistics",
+    "ScenarioNotAnalysedError",
+    "ServerError",
+    "SingularDesignWarning",
+    "SingularReferenceWarning",
+    "SketchError",
     "Task",
     "TaskError",
     "TrajectoryError",
@@ -78,6 +102,8 @@ __all__ = [
     "UnknownJointError",
     "UnknownRobotError",
     "UrdfError",
+    "VizWarning",
+    "WorkspaceFileError",
     "WorstCaseResult",
     "__version__",
     "analyze",
@@ -104,7 +130,26 @@ _LAZY = {
 }
 
 
+# Errors of the units loaded on first use, exported here without loading them at import.
+_LAZY_ERRORS = {
+    "ServerError": "ftpin.viz.errors",
+    "VizWarning": "ftpin.viz.errors",
+    "LineProjectionWarning": "ftpin.design.errors",
+    "NoEqualDesignError": "ftpin.design.errors",
+    "SingularDesignWarning": "ftpin.design.errors",
+    "JointRangeError": "ftpin.workspace.errors",
+    "ResolutionError": "ftpin.workspace.errors",
+    "ProbabilityError": "ftpin.workspace.errors",
+    "WorkspaceFileError": "ftpin.workspace.errors",
+    "PlanarArmError": "ftpin.workspace.errors",
+}
+
+
 def __getattr__(name: str) -> Any:
+    if name in _LAZY_ERRORS:
+        value = getattr(importlib.import_module(_LAZY_ERRORS[name]), name)
+        globals()[name] = value
+        return value
     if name in _LAZY:
         module = importlib.import_module(_LAZY[name])
         globals()[name] = module

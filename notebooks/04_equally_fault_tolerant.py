@@ -308,7 +308,7 @@ with warnings.catch_warnings():
     scene3 = FailureScene(
         arms["position"], arms["position"].q_ref, locked=["joint2", "joint5"], task="position"
     )
-print(scene3.summary.to_text())
+print(scene3.summary)
 scene3.show(mode="inline")
 
 # %% [markdown]
@@ -385,7 +385,7 @@ plt.show()
 with warnings.catch_warnings():
     warnings.simplefilter("ignore")
     scene10 = FailureScene(arm10, arm10.q_ref, locked=["joint3", "joint8"], task=d10.task)
-print(scene10.summary.to_text())
+print(scene10.summary)
 scene10.show(mode="inline")
 
 # %% [markdown]

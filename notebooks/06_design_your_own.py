@@ -281,7 +281,7 @@ print(rep_c)
 with warnings.catch_warnings():
     warnings.simplefilter("ignore")
     scene = FailureScene.worst_failure(arm_c, arm_c.q_ref, 2, task="position")
-print(scene.summary.to_text())
+print(scene.summary)
 scene.show(mode="inline")
 
 # %% [markdown]

@@ -9,6 +9,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from _robots import planar_3r_closed_form
 from cli_helpers import PLANAR_AT_TOOL, run, write_planar_3r
 
 
@@ -206,3 +207,24 @@ def test_map_says_when_it_is_identically_zero(tmp_path, capsys):
         assert np.allclose(z["values"], 0.0, atol=1e-12)
         note = str(z["note"])
     assert note and f"note: {note}" in out and "identically 0" in note
+
+
+def test_map_says_where_the_plot_is_clipped(urdf, tmp_path, capsys):
+    """The 95th percentile and the maximum of the condition number computed from the planar
+    3R's Jacobian by hand (tests/_robots.py) and numpy's SVD are the numbers the text states."""
+    png, npz = tmp_path / "c.png", tmp_path / "c.npz"
+    args = ("map", urdf, *BASE, "--grid", "31", "--index", "condition_number")
+    code, out, err = run(capsys, *args, "--png", png, "--npz", npz)
+    assert code == 0, err
+    with np.load(npz) as z:
+        T2, T3 = np.meshgrid(z["x"], z["y"])
+    pairs = zip(T2.flat, T3.flat, strict=True)
+    J = np.array([planar_3r_closed_form(np.array([0.0, a, b]))[1] for a, b in pairs])
+    s = np.linalg.svd(J, compute_uv=False)
+    ok = s[..., 1] > 1e-9 * s[..., 0]
+    cond = s[..., 0][ok] / s[..., 1][ok]
+    top, high = np.quantile(cond, 0.95), cond.max()
+    assert out.splitlines()[0].startswith("planar3r: condition number [1] over joint2 x joint3")
+    assert f"plot: colour scale clipped at {top:.4g}, the 95th percentile; max {high:.4g}" in out
+    code, out, err = run(capsys, *args, "--npz", tmp_path / "only.npz")
+    assert code == 0 and "clipped" not in out  # no plot, nothing clipped

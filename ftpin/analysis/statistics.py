@@ -1,21 +1,23 @@
-"""Sample statistics of the fault-tolerance indices: the values, their accumulation, plots.
+"""Sample statistics of the fault-tolerance indices over many configurations.
 
-Over N configurations (random within the joint limits, or given), the distribution of each
-summary index -- minimum, quantiles, mean -- and the fraction of configurations where some
-single (double, ...) locked or free-swinging failure is fault-intolerant, plus a histogram
-plot. :mod:`ftpin.analysis.stats` streams the configurations in chunks through
-:func:`ftpin.analysis.batch.iter_analyze`, so the working memory is O(chunk). What is kept
-per summary index is either
+Over N configurations (random within the joint limits, :func:`sample_statistics`, or given,
+:func:`statistics_of`), the distribution of each summary index -- minimum, quantiles, mean --
+and the fraction of configurations where some single (double, ...) locked or free-swinging
+failure is fault-intolerant, plus a histogram plot. The configurations are analysed in chunks
+(:func:`~ftpin.analysis.analyze.analyze_chunk`), so the working memory is O(chunk); the chunks
+of :func:`sample_statistics` run through :meth:`ftpin.execution.Execution.imap`, in this
+process or on Dask workers, each returning a small :class:`StatisticsAccumulator` that is
+merged in chunk order as it arrives. What is kept per summary index is either
 
 * every value (one float64 per configuration and summary index: about 10 values, 80 MB for
   10^6 configurations), so that the quantiles are exact (numpy's linear interpolation) and
   the mean and standard deviation are numpy's over all values; or
-* (``relative_error`` alpha given, the default of :func:`~ftpin.analysis.stats.sample_statistics`
-  above :data:`ftpin.limits.MAX_STATISTICS_MB`) a :class:`~ftpin.analysis.sketch.QuantileSketch`
-  and the :class:`Moments` of each batch: every reported quantile is then within relative
+* (``relative_error`` alpha, the default of :func:`sample_statistics` above
+  :data:`ftpin.limits.MAX_STATISTICS_MB`) a :class:`~ftpin.analysis.sketch.QuantileSketch`
+  and the :class:`Moments` of each chunk: every reported quantile is then within relative
   alpha of the value whose rank is the requested one (``floor(q (N - 1))``, numpy's
   ``method="lower"``), min, max and the counts are exact, and the mean and standard deviation
-  come from per-batch sums merged in batch order (Chan, Golub & LeVeque 1979), so they equal
+  come from per-chunk sums merged in chunk order (Chan, Golub & LeVeque 1979), so they equal
   the exact ones to rounding. The memory is then bounded by the range of the values, not N.
 
 Summary indices (one value per configuration):
@@ -35,23 +37,22 @@ non-singular configurations). A condition number of ``inf`` is left out of its d
 from __future__ import annotations
 
 import io
+import math
 import os
 from collections.abc import Iterable, Mapping, Sequence
 from dataclasses import dataclass, field
-from typing import Any, Protocol
+from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
 
-from ftpin.analysis.report import jsonable
 from ftpin.analysis.sketch import QuantileSketch
-from ftpin.analysis.units import IndexUnits
+from ftpin.analysis.units import IndexUnits, index_words, labelled
 from ftpin.errors import ConfigurationError, FtpinError
 from ftpin.io.files import as_path, check_writable, write_bytes_atomic
 
 __all__ = [
     "DEFAULT_QUANTILES",
-    "BatchLike",
     "IndexStatistics",
     "Moments",
     "SampleStatistics",
@@ -69,50 +70,22 @@ DEFAULT_QUANTILES: tuple[float, ...] = (0.01, 0.05, 0.25, 0.5, 0.75, 0.95, 0.99)
 """Quantiles reported by default (besides min, max and mean)."""
 
 
-class _WorstLike(Protocol):
-    @property
-    def relative_manipulability(self) -> FloatArray: ...
-    @property
-    def bound(self) -> float: ...
-
-
-class _FailureLike(Protocol):
-    @property
-    def locked(self) -> tuple[str, ...]: ...
-    @property
-    def free(self) -> tuple[str, ...]: ...
-    @property
-    def dynamic_locked(self) -> FloatArray | None: ...
-    @property
-    def dynamic_free(self) -> FloatArray | None: ...
-
-
-class BatchLike(Protocol):
-    """What the statistics read of a batch report (:class:`~ftpin.analysis.BatchReport`)."""
-
-    @property
-    def robot(self) -> str: ...
-    @property
-    def task(self) -> str: ...
-    @property
-    def joints(self) -> tuple[str, ...]: ...
-    @property
-    def singular(self) -> NDArray[np.bool_]: ...
-    @property
-    def manipulability(self) -> FloatArray: ...
-    @property
-    def min_singular_value(self) -> FloatArray: ...
-    @property
-    def condition_number(self) -> FloatArray: ...
-    @property
-    def dynamic_manipulability(self) -> FloatArray | None: ...
-    @property
-    def failures(self) -> Sequence[_FailureLike]: ...
-    @property
-    def worst_case(self) -> Mapping[int, _WorstLike]: ...
-    @property
-    def units(self) -> IndexUnits: ...
-    def __len__(self) -> int: ...
+def jsonable(x: Any) -> Any:
+    """Convert numpy values to JSON-ready Python; ``nan``/``inf`` become ``None``."""
+    if isinstance(x, np.ndarray):
+        return [jsonable(v) for v in x.tolist()] if x.ndim else jsonable(x.item())
+    if isinstance(x, (np.floating, float)):
+        v = float(x)
+        return v if math.isfinite(v) else None
+    if isinstance(x, np.integer):
+        return int(x)
+    if isinstance(x, np.bool_):
+        return bool(x)
+    if isinstance(x, Mapping):
+        return {str(k): jsonable(v) for k, v in x.items()}
+    if isinstance(x, (list, tuple)):
+        return [jsonable(v) for v in x]
+    return x
 
 
 @dataclass(frozen=True)
@@ -257,6 +230,11 @@ class SampleStatistics:
             :data:`ftpin.indices.INTOLERANT_TOL`).
         fraction_free_intolerant: f -> the same for free-swinging failures (d^u_F = 0), or
             ``None`` without dynamics.
+        intolerant_by_set: f -> the failure set (joint names) -> the fraction of
+            non-singular configurations where that locked failure is fault-intolerant (the
+            per-joint breakdown of ``fraction_intolerant``; the sets' shares overlap).
+        free_intolerant_by_set: The same for free-swinging failures (empty without
+            dynamics).
         indices: Summary index name -> :class:`IndexStatistics`.
         values: Summary index name -> the per-configuration values ``(N,)`` (for plots);
             empty when the quantiles come from sketches.
@@ -281,6 +259,10 @@ class SampleStatistics:
     values: Mapping[str, FloatArray]
     bounds: Mapping[int, float]
     units: Mapping[str, str] = field(default_factory=dict)
+    intolerant_by_set: Mapping[int, Mapping[tuple[str, ...], float]] = field(default_factory=dict)
+    free_intolerant_by_set: Mapping[int, Mapping[tuple[str, ...], float]] = field(
+        default_factory=dict
+    )
     relative_error: float | None = None
     sketches: Mapping[str, QuantileSketch] = field(default_factory=dict)
 
@@ -307,6 +289,10 @@ class SampleStatistics:
             "fraction_free_intolerant": None
             if self.fraction_free_intolerant is None
             else {str(k): jsonable(v) for k, v in self.fraction_free_intolerant.items()},
+            "intolerant_by_set": _by_set_json(self.intolerant_by_set),
+            "free_intolerant_by_set": _by_set_json(self.free_intolerant_by_set)
+            if self.fraction_free_intolerant is not None
+            else None,
             "bounds": {str(k): jsonable(v) for k, v in self.bounds.items()},
             "indices": {k: s.to_dict() for k, s in self.indices.items()},
             "units": dict(self.units),
@@ -315,7 +301,7 @@ class SampleStatistics:
             else {"sketch": {"relative_error": self.relative_error}},
         }
 
-    def to_text(self) -> str:
+    def __str__(self) -> str:
         """A readable table."""
         src = f"seed {self.seed}" if self.seed is not None else "given configurations"
         lines = [
@@ -323,10 +309,15 @@ class SampleStatistics:
             f"singular configurations: {100 * self.fraction_singular:.3g} %",
         ]
         for f, fr in self.fraction_intolerant.items():
-            line = f"some {f}-joint locked failure fault-intolerant: {100 * fr:.3g} %"
+            shares = [("locked", fr, self.intolerant_by_set)]
             if self.fraction_free_intolerant is not None:
-                line += f"   free-swinging: {100 * self.fraction_free_intolerant[f]:.3g} %"
-            lines.append(line)
+                shares.append(
+                    ("free-swinging", self.fraction_free_intolerant[f], self.free_intolerant_by_set)
+                )
+            lines += [
+                f"some {f}-joint {kind} failure fault-intolerant: {_share(v, by.get(f, {}))}"
+                for kind, v, by in shares
+            ]
         qs = next(iter(self.indices.values())).quantiles if self.indices else {}
         head = (
             f"{'index':<26} {'min':>10} "
@@ -351,9 +342,6 @@ class SampleStatistics:
             )
         return "\n".join(lines)
 
-    def __str__(self) -> str:
-        return self.to_text()
-
     def histogram(
         self, index: str, path: str | os.PathLike[str], *, bins: int = 50, force: bool = False
     ) -> None:
@@ -367,11 +355,66 @@ def _fmt(x: float) -> str:
     return f"{x:.4g}"
 
 
+_SHOWN_SETS = 4
+"""The statistics text names at most this many failure sets per share (the JSON all)."""
+
+
+def _share(total: float, by_set: Mapping[tuple[str, ...], float]) -> str:
+    """``"100 % (panda_joint7: 100 %, others 0 %)"``: a share over all failures and the sets'
+    shares, largest first (no breakdown when it is 0)."""
+    text = f"{100 * total:.3g} %"
+    if not total > 0 or not by_set:
+        return text
+    if len(set(by_set.values())) == 1:
+        return f"{text} (each of the {len(by_set)} sets: {100 * next(iter(by_set.values())):.3g} %)"
+    ranked = sorted(by_set.items(), key=lambda kv: -kv[1])
+    shown = [kv for kv in ranked[:_SHOWN_SETS] if kv[1] > 0]
+    rest = [v for _, v in ranked[len(shown) :]]
+    parts = [f"{'+'.join(k)}: {100 * v:.3g} %" for k, v in shown]
+    if rest:
+        top = max(rest)
+        parts.append(f"others {'0' if top == 0 else f'<= {100 * top:.3g}'} %")
+    return f"{text} ({', '.join(parts)})"
+
+
+def _by_set_json(by_set: Mapping[int, Mapping[tuple[str, ...], float]]) -> dict[str, Any]:
+    return {str(f): {"+".join(k): jsonable(v) for k, v in d.items()} for f, d in by_set.items()}
+
+
 # --------------------------------------------------------------------------- accumulation
+class _Column:
+    """The values of one summary index in order: one float64 array, grown by doubling (one
+    block of memory, which a long run's many small chunks would fragment)."""
+
+    __slots__ = ("data", "size")
+
+    def __init__(self, capacity: int = 0) -> None:
+        self.data: FloatArray = np.empty(max(int(capacity), 0))
+        self.size = 0
+
+    def extend(self, a: FloatArray) -> None:
+        need = self.size + a.size
+        if need > self.data.size:
+            grown = np.empty(max(need, 2 * self.data.size))
+            grown[: self.size] = self.data[: self.size]
+            self.data = grown
+        self.data[self.size : need] = a
+        self.size = need
+
+    def view(self) -> FloatArray:
+        return self.data[: self.size]
+
+    def __getstate__(self) -> FloatArray:
+        return self.view()
+
+    def __setstate__(self, values: FloatArray) -> None:
+        self.data, self.size = values, values.size
+
+
 class StatisticsAccumulator:
     """Per-configuration summary values of a stream of batch reports.
 
-    :meth:`add` each :class:`~ftpin.analysis.BatchReport` (or chunk of one), or
+    :meth:`add` the :class:`~ftpin.analysis.Report` of each batch (or chunk), or
     :meth:`merge` another accumulator, then :meth:`result`. Only the summary values are kept
     (one float64 per configuration and summary index) -- or, with ``relative_error``, one
     :class:`~ftpin.analysis.sketch.QuantileSketch` per summary index and the
@@ -385,22 +428,26 @@ class StatisticsAccumulator:
         relative_error: ``None`` (default): keep every value, exact quantiles. A number
             alpha: keep quantile sketches of that relative error instead (memory bounded by
             the range of the values, not their number).
+        capacity: The number of configurations expected (the kept values are allocated for
+            it once); more are accepted.
     """
 
-    def __init__(self, relative_error: float | None = None) -> None:
+    def __init__(self, relative_error: float | None = None, capacity: int = 0) -> None:
         if relative_error is not None:
             QuantileSketch(relative_error)  # checks it
         self.relative_error = relative_error
-        self.parts: dict[str, list[FloatArray]] = {}
+        self.capacity = capacity
+        self.parts: dict[str, _Column] = {}
         self.sketches: dict[str, QuantileSketch] = {}
         self.moments: dict[str, list[Moments]] = {}  # per batch, in batch order
         self.intolerant: dict[int, int] = {}
         self.free_intolerant: dict[int, int] = {}
+        self.by_set: dict[tuple[bool, tuple[str, ...]], int] = {}  # (free?, joints) -> count
         self.count = 0
         self.singular = 0
         self.meta: StatisticsMeta | None = None
 
-    def add(self, b: BatchLike) -> None:
+    def add(self, b: Any) -> None:
         """Accumulate the summary values of one batch."""
         if self.meta is None:
             self.meta = StatisticsMeta.of(b)
@@ -431,18 +478,27 @@ class StatisticsAccumulator:
                     if len(fr.free) == f and not fr.locked and fr.dynamic_free is not None
                 ]
                 if dl:
-                    self._put(f"min_dynamic_locked:{f}", np.min(np.stack(dl, axis=1), axis=1))
+                    self._put(f"min_dynamic_locked:{f}", _minimum(dl))
                 if du:
-                    mdu = np.min(np.stack(du, axis=1), axis=1)
+                    mdu = _minimum(du)
                     self._put(f"min_dynamic_free:{f}", mdu)
                     self.free_intolerant[f] = self.free_intolerant.get(f, 0) + int(
                         np.sum(ok & (mdu == 0.0))
                     )
+        for fr in b.failures:
+            if fr.fault_intolerant is None or bool(fr.locked) == bool(fr.free):
+                continue  # mixed failures have no share of their own
+            if fr.free and b.dynamic_manipulability is None:
+                continue
+            key = (bool(fr.free), fr.free or fr.locked)
+            self.by_set[key] = self.by_set.get(key, 0) + int(np.sum(ok & fr.fault_intolerant))
 
     def _put(self, name: str, v: FloatArray) -> None:
         a = np.asarray(v, dtype=float)
         if self.relative_error is None:
-            self.parts.setdefault(name, []).append(a.copy())
+            if name not in self.parts:
+                self.parts[name] = _Column(self.capacity)
+            self.parts[name].extend(a)
             return
         if name not in self.sketches:
             self.sketches[name] = QuantileSketch(self.relative_error)
@@ -469,7 +525,9 @@ class StatisticsAccumulator:
         if self.meta is None:
             self.meta = other.meta
         for k, v in other.parts.items():
-            self.parts.setdefault(k, []).extend(v)
+            if k not in self.parts:
+                self.parts[k] = _Column(self.capacity)
+            self.parts[k].extend(v.view())
         for k, sk in other.sketches.items():
             if k not in self.sketches:
                 self.sketches[k] = QuantileSketch(sk.relative_error)
@@ -481,6 +539,8 @@ class StatisticsAccumulator:
         ):
             for f, c in theirs.items():
                 mine[f] = mine.get(f, 0) + c
+        for key, c in other.by_set.items():
+            self.by_set[key] = self.by_set.get(key, 0) + c
         self.count += other.count
         self.singular += other.singular
 
@@ -489,7 +549,7 @@ class StatisticsAccumulator:
         b = self.meta
         if b is None:  # pragma: no cover - callers check N >= 1
             raise ConfigurationError("no configurations")
-        values = {k: np.concatenate(v) for k, v in self.parts.items()}
+        values = {k: col.view() for k, col in self.parts.items()}
         if self.relative_error is None:
             indices = {k: IndexStatistics.of(k, v, quantiles) for k, v in values.items()}
         else:
@@ -518,10 +578,29 @@ class StatisticsAccumulator:
             indices=indices,
             values=values,
             bounds=dict(b.bounds),
-            units={k: _summary_unit(k, b.units) for k in indices},
+            units={k: b.units.of_index(k) for k in indices},
+            intolerant_by_set=self._shares(False, nonsing),
+            free_intolerant_by_set=self._shares(True, nonsing) if b.dynamic else {},
             relative_error=self.relative_error,
             sketches=dict(self.sketches),
         )
+
+    def _shares(self, free: bool, nonsing: int) -> dict[int, dict[tuple[str, ...], float]]:
+        """f -> set -> the share of the non-singular configurations where it is intolerant."""
+        out: dict[int, dict[tuple[str, ...], float]] = {}
+        for (is_free, joints), c in self.by_set.items():
+            if is_free == free:
+                share = c / nonsing if nonsing else float("nan")
+                out.setdefault(len(joints), {})[joints] = share
+        return out
+
+
+def _minimum(values: list[FloatArray]) -> FloatArray:
+    """The elementwise minimum of equal-shaped arrays (nan propagates, as np.min's)."""
+    out = np.array(values[0], dtype=float)
+    for v in values[1:]:
+        np.minimum(out, v, out=out)
+    return out
 
 
 def _fold(parts: Sequence[Moments]) -> Moments:
@@ -557,7 +636,7 @@ class StatisticsMeta:
     units: IndexUnits
 
     @classmethod
-    def of(cls, b: BatchLike) -> StatisticsMeta:
+    def of(cls, b: Any) -> StatisticsMeta:
         """The meta data of one batch report."""
         return cls(
             robot=b.robot,
@@ -567,15 +646,6 @@ class StatisticsMeta:
             bounds={f: float(wc.bound) for f, wc in b.worst_case.items()},
             units=b.units,
         )
-
-
-def _summary_unit(name: str, u: IndexUnits) -> str:
-    base = name.split(":")[0]
-    if base == "worst_relative":
-        return u.relative
-    if base in ("dynamic_manipulability", "min_dynamic_locked", "min_dynamic_free"):
-        return u.dynamic
-    return str(getattr(u, base))
 
 
 def check_quantiles(quantiles: Iterable[float]) -> tuple[float, ...]:
@@ -597,19 +667,19 @@ def check_quantiles(quantiles: Iterable[float]) -> tuple[float, ...]:
 
 
 def batch_statistics(
-    batch: BatchLike, quantiles: Sequence[float] = DEFAULT_QUANTILES
+    batch: Any, quantiles: Sequence[float] = DEFAULT_QUANTILES
 ) -> SampleStatistics:
-    """Sample statistics of an in-memory :class:`~ftpin.analysis.BatchReport`.
+    """Sample statistics of the :class:`~ftpin.analysis.Report` of a batch.
 
     Raises:
-        FtpinError: ``batch`` is not a batch report; bad quantile levels.
+        FtpinError: ``batch`` is not the report of a batch; bad quantile levels.
     """
-    if not all(hasattr(batch, a) for a in ("robot", "worst_case", "failures", "singular")):
+    if not getattr(batch, "shape", ()) or not hasattr(batch, "worst_case"):
         raise FtpinError(
-            f"batch_statistics needs a BatchReport (ftpin.analyze of an (N, n) batch); got "
-            f"{batch!r:.80} of type {type(batch).__name__}"
+            "batch_statistics needs the report of a batch (ftpin.analyze of an (N, n) array); "
+            f"got {batch!r:.80} of type {type(batch).__name__}"
         )
-    acc = StatisticsAccumulator()
+    acc = StatisticsAccumulator(capacity=len(batch))
     acc.add(batch)
     return acc.result(check_quantiles(quantiles), None)
 
@@ -663,8 +733,9 @@ def plot_histogram(
         if b is not None:
             ax.axvline(b, color="k", ls="--", lw=1, label=f"bound (4.37) = {b:.3g}")
             ax.legend()
-    ax.set_xlabel(index)
-    ax.set_ylabel("configurations")
+    unit = stats.units.get(index)
+    ax.set_xlabel(labelled(index_words(index), unit) if unit else index_words(index))
+    ax.set_ylabel("number of configurations")
     ax.set_title(f"{stats.robot}, task {stats.task}, N = {stats.count}")
     buf = io.BytesIO()
     fig.savefig(buf, format=fmt, dpi=120, bbox_inches="tight")
