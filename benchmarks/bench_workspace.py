@@ -22,6 +22,8 @@ Run:  python3 benchmarks/bench_workspace.py            (5 cm and 2.5 cm; several
       python3 benchmarks/bench_workspace.py --json     (also the rows as JSON)
       python3 benchmarks/bench_workspace.py --dask 0.05 --repeat 3
           (in-process vs 1 and 2 Dask workers, three times: medians)
+      python3 benchmarks/bench_workspace.py --optimum panda 0.1 2
+          (optimal_limits with its defaults on 2 Dask workers: wall time, FTW ± error)
 """
 
 from __future__ import annotations
@@ -138,6 +140,45 @@ def dask_comparison(h: float, as_json: bool, repeat: int = 1) -> int:
     return 0
 
 
+OPTIMUM = r"""
+import json, sys, time
+import ftpin
+from ftpin.workspace import optimal_limits
+arm = ftpin.Arm.from_example(sys.argv[1])
+workers = int(sys.argv[3]) or None
+r = optimal_limits(arm, resolution=float(sys.argv[2]), workers=workers, progress=True)
+print(json.dumps(r.to_dict()))
+"""
+
+
+def optimum(robot: str, h: float, workers: int) -> int:
+    """``optimal_limits`` with its defaults (200 starts, 3 polished) on ``workers`` Dask
+    workers: the wall time with the load around it, the optimum's FTW with its error."""
+    env = dict(os.environ)
+    root = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+    env["PYTHONPATH"] = root + os.pathsep + env.get("PYTHONPATH", "")
+    print(f"load average at start: {load()} ({os.cpu_count()} cores)", flush=True)
+    t0 = time.perf_counter()
+    out = subprocess.run(
+        [sys.executable, "-c", OPTIMUM, robot, str(h), str(workers)],
+        stdout=subprocess.PIPE,
+        text=True,
+        env=env,
+    )
+    wall = time.perf_counter() - t0
+    if out.returncode != 0:
+        raise RuntimeError(f"the optimum of {robot} at {h} m failed")
+    r = json.loads(out.stdout.strip().splitlines()[-1])
+    print(
+        f"{robot} optimum at {h:g} m on {workers} worker(s): {wall:.0f} s wall "
+        f"({r['evaluations']} evaluations); FTW {r['ftw']:.4g} ± {r['ftw_error']:.2g} "
+        f"({r['ftw_evaluation']}); the search saw {r['ftw_in_search']:.4g}; "
+        f"limits {r['artificial_limits']}"
+    )
+    print(f"load average at end: {load()}")
+    return 0
+
+
 def main() -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("--quick", action="store_true")
@@ -156,7 +197,15 @@ def main() -> int:
         metavar="K",
         help="with --dask: repeat the three runs K times and report medians (default 1)",
     )
+    ap.add_argument(
+        "--optimum",
+        nargs=3,
+        metavar=("ROBOT", "H", "WORKERS"),
+        help="only time optimal_limits of ROBOT at cells of H m on WORKERS Dask workers",
+    )
     args = ap.parse_args()
+    if args.optimum:
+        return optimum(args.optimum[0], float(args.optimum[1]), int(args.optimum[2]))
     if args.repeat < 1 or args.repeat > 10:
         ap.error("--repeat takes 1 to 10")
     if args.dask:

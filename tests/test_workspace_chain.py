@@ -101,3 +101,29 @@ def test_single_precision_trig_stays_within_its_stated_error(name: str) -> None:
     assert got.dtype == np.float64
     assert err <= SINGLE_TRIG_ERROR * reach_bound(chain, physical_limits(arm))
     assert err > 1e-12  # float32 really was used (the float64 path agrees to 1e-12)
+
+
+def test_a_mimic_arm_is_the_plain_model_with_the_follower_set_by_hand() -> None:
+    """The follower of a mimic coupling moves with its leader (q = m q_leader + o): the
+    chain's tool points are those of Pinocchio's model built without the coupling, the
+    follower set by hand, and the workspace runs on the six arm joints."""
+    import pinocchio as pin
+
+    from ftpin.workspace import failure_tolerant_workspace
+    from tests.test_mimic import MULT, OFFSET, seven_joint_urdf
+
+    arm = ftpin.Arm.from_urdf(seven_joint_urdf(), tip="tool")
+    chain = KinematicChain.from_arm(arm)
+    assert chain.n == 6 and chain.mimic
+    plain = pin.buildModelFromXML(seven_joint_urdf())
+    data, tool = plain.createData(), plain.getFrameId("tool")
+    Q = arm.sample(40, seed=2)
+    ref = []
+    for q in Q:
+        full = np.insert(q, 3, MULT * q[2] + OFFSET)  # wrist_pitch follows the elbow
+        pin.framesForwardKinematics(plain, data, full)
+        ref.append(data.oMf[tool].translation.copy())
+    np.testing.assert_allclose(chain.positions(Q), ref, atol=1e-12)
+    r = failure_tolerant_workspace(arm, resolution=0.3, progress=False)
+    assert r.method == "sampled" and r.w_measure > 0
+    assert all("wrist_pitch" not in k for k in r.tolerant)

@@ -192,3 +192,18 @@ def test_the_search_reaches_the_literature_optimum(planar: ftpin.Arm) -> None:
     assert ours >= (1 - 0.002) * best
     assert abs(res.measure - ours) <= res.error + 2 * h * 0.05  # + the pixels' own error
     assert 0 < res.error < 2e-3 and "polar quadrature" in res.evaluation
+
+
+def test_a_sampled_search_reads_the_tables_and_reports_the_full_method(planar) -> None:
+    """A sampled arm's search evaluates its limits on failure tables sampled once
+    (docs/theory.md §7.6); the winner is evaluated again by the full sampled method, whose
+    FTW and band are reported, and the exact planar method agrees within that band."""
+    res = optimal_limits(planar, method="sampled", resolution=0.2, starts=4, polish=1)
+    assert res.method == "sampled" and "boundary band" in res.evaluation
+    full = failure_tolerant_workspace(
+        planar, res.limits, resolution=0.2, method="sampled", progress=False
+    )
+    assert res.measure == full.ftw_measure > 0 and res.error == full.band
+    exact = failure_tolerant_workspace(planar, res.limits, resolution=0.2, progress=False)
+    assert exact.method == "exact" and abs(exact.ftw_measure - res.measure) <= res.error
+    assert res.evaluations <= 4 + polish_budget(5, sampled=True) + 2
