@@ -200,8 +200,9 @@ def test_cylinder_tables_agree_with_grid_cell_tables(spatial4r: dict) -> None:
     np.testing.assert_array_equal(cyl.w, cells.w)
     for k in (1, 2, 3):
         a, b = cyl.tolerant[(k,)], cells.tolerant[(k,)]
-        assert np.count_nonzero(a & ~b) <= np.count_nonzero(grid.boundary(b))
-        assert abs(int(a.sum()) - int(b.sum())) <= int(grid.boundary(b).sum())
+        edge = grid.boundary(a) | grid.boundary(b)
+        assert not np.any((a ^ b) & ~edge)  # they differ only on their boundaries
+        assert abs(int(a.sum()) - int(b.sum())) <= int(edge.sum())
 
 
 def test_panda_elbow_lock_leaves_nothing() -> None:

@@ -128,8 +128,12 @@ def test_w_is_the_cells_whose_centre_the_artificial_box_reaches(
     assert np.all(grown.reshape(-1)[missed]), "a missed cell does not touch W"
     # left out of W, yet its centre is reached: an under-sampled cell (a few at most)
     assert missed.size <= 0.02 * np.count_nonzero(r.w)
-    # in W, yet the brute force never reached its centre's fine cell: finite-sample misses
-    assert np.count_nonzero(r.w & ~centre_hit) <= 0.05 * np.count_nonzero(r.w)
+    # in W, yet the brute force never reached all its centre's fine cells: finite-sample
+    # misses of fine cells that meet W in a sliver (the method draws many more samples and
+    # seeks them by inverse kinematics), so only on W's boundary
+    unseen = r.w & ~centre_hit
+    assert not np.any(unseen & ~r.grid.boundary(r.w))
+    assert np.count_nonzero(unseen) <= 0.1 * np.count_nonzero(r.w)
 
 
 def test_save_npz_keeps_the_grids_and_reads_back(planar: ftpin.Arm, tmp_path) -> None:
