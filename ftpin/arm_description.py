@@ -47,9 +47,12 @@ from ftpin.io.srdf import (
     read_group_state_values,
     read_group_states,
 )
-from ftpin.io.urdf.check import UrdfInfo, check_dynamics, check_urdf, looks_like_xml, read_urdf
+from ftpin.io.urdf.check import check_urdf, read_urdf
+from ftpin.io.urdf.dynamics import check_dynamics
 from ftpin.io.urdf.meshes import package_dir_list, safe_package_dirs_for
+from ftpin.io.urdf.model import UrdfInfo
 from ftpin.io.xacro import is_xacro, read_xacro
+from ftpin.io.xml import looks_like_xml
 from ftpin.mimic import MimicJoint, couple, mimic_joints
 from ftpin.serial_chain import ARM_JOINT_TYPES, arm_joints, default_tip, is_gripper_joint
 
@@ -142,22 +145,30 @@ def describe_arm(
         ConfigurationError: A joint to hold that is not a joint, or a value outside its limits.
         FtpinError: Any other impossible request (names it).
     """
+    for value, what in (
+        (tip, "tip (a frame name)"),
+        (reference, "reference (an SRDF group_state name)"),
+        (name, "name"),
+    ):
+        if value is not None and not isinstance(value, str):
+            raise FtpinError(
+                f"{what} must be a string; got {value!r} of type {type(value).__name__}"
+            )
     dirs = package_dir_list(package_dirs)
     path: Path | None = None
     if not (isinstance(urdf, bytes) or (isinstance(urdf, str) and looks_like_xml(urdf))):
         path = as_path(urdf, "URDF", error=lambda m: UrdfError(m, source=shown_path(str(urdf))))
-        if not is_xacro(path):
-            xml, info = read_urdf(path)  # checks the path before it is resolved
+    xacro = path is not None and is_xacro(path)
+    if not xacro:
+        xml, info = read_urdf(urdf if path is None else path)  # checks the path, unresolved
+        if xacro_args:
+            raise FtpinError("xacro_args apply to a .xacro file; this robot is a URDF")
+    if path is not None:
         path = path.resolve()
-        if not dirs:  # ROS layout: the package (a folder with package.xml) holding the file
-            dirs = [*safe_package_dirs_for(path), path.parent]
-    if path is not None and is_xacro(path):
+        dirs = dirs or [*safe_package_dirs_for(path), path.parent]  # ROS: the package's parent
+    if xacro and path is not None:
         xml = read_xacro(path, package_dirs=dirs, args=xacro_args)
         info = check_urdf(xml, source=shown_path(path))
-    elif xacro_args:
-        raise FtpinError("xacro_args apply to a .xacro file; this robot is a URDF")
-    elif path is None:
-        xml, info = read_urdf(urdf)
     for message in info.warnings:
         warnings.warn(message, FtpinWarning, stacklevel=3)
     try:
@@ -182,7 +193,7 @@ def describe_arm(
             f"no group_state {reference!r} in {srdf_path if srdf_path else '(no SRDF)'}; "
             f"available: {', '.join(states) or '(none)'}"
         )
-    mimics = mimic_joints(xml, info)
+    mimics = mimic_joints(info)
     held = check_hold(info, hold, mimics)
     if tip is not None:
         tip_source = "given"

@@ -177,35 +177,18 @@ def load_arm(args: argparse.Namespace, robot: str | None = None) -> Arm:
     frame and joints ftpin chose when --tip did not say (a line of :data:`NOTES`).
 
     Raises:
-        CommandLineError: --srdf, --package-dir or --xacro-arg with a named arm (it has its
-            own files), or --reference with an arm built into ftpin (it has no SRDF).
+        CommandLineError: A --xacro-arg that is not NAME=VALUE.
+        FtpinError: What :meth:`ftpin.Arm.load` refuses: --srdf, --package-dir or
+            --xacro-arg with a named arm (it has its own files), --reference with an arm built
+            into ftpin (it has no SRDF).
     """
     robot = str(args.robot if robot is None else robot)
     name = robot.strip().lower()
     named = not Path(robot).exists() and name in (*BUILTIN_ROBOTS, *EXAMPLE_ROBOTS)
-    if named and name in BUILTIN_ROBOTS and getattr(args, "reference", None):
-        raise options.CommandLineError(
-            f"--reference {args.reference}: {name} is built into ftpin and has no SRDF "
-            f"group_states; --reference applies to URDF files with an SRDF and to the "
-            f"example-robot-data arms",
-            prog="ftpin",
-        )
-    for flag in ("srdf", "package_dir", "xacro_arg"):
-        if named and getattr(args, flag, None):
-            own = "has no files" if name in BUILTIN_ROBOTS else "comes with its own files"
-            raise options.CommandLineError(
-                f"--{flag.replace('_', '-')}: {name} is a named arm and {own}; it applies to "
-                "a URDF or xacro file (pass the file's path instead of the name)",
-                prog="ftpin",
-            )
-    kwargs: dict[str, Any] = {}
-    for key, flag in (
-        ("srdf", "srdf"),
-        ("reference", "reference"),
-        ("package_dirs", "package_dir"),
-    ):
-        if getattr(args, flag, None):
-            kwargs[key] = args.package_dir if flag == "package_dir" else getattr(args, flag)
+    flags = {"srdf": "srdf", "reference": "reference", "package_dirs": "package_dir"}
+    kwargs: dict[str, Any] = {
+        k: getattr(args, f) for k, f in flags.items() if getattr(args, f, None)
+    }
     if getattr(args, "hold", None):
         kwargs["hold"] = _held(args.hold)
     if getattr(args, "xacro_arg", None):
@@ -470,7 +453,7 @@ def emit_design(
     data["srdf"] = None if srdf is None else str(srdf)
     data |= _written(urdf, srdf)
     data |= dict(extra or {})
-    text = design.text() + (f"\n{_wrote((urdf, srdf))}" if urdf is not None else "")
+    text = str(design) + (f"\n{_wrote((urdf, srdf))}" if urdf is not None else "")
     return print_result(args, data, text)
 
 

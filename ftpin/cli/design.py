@@ -62,8 +62,7 @@ def register(sub: Subparsers) -> None:
         help="design optimally fault-tolerant arms",
         description="Design optimally fault-tolerant arms and emit them as URDF.",
     )
-    dsub = p.add_subparsers(dest="design_command", metavar="DESIGN_COMMAND")
-    dsub.required = True
+    dsub = p.add_subparsers(dest="design_command", metavar="DESIGN_COMMAND", required=True)
     parsers = (_from_jacobian_parser, _equal_ft_parser, _wrist_parser, _optimize_parser)
     for add in (*parsers, _family_parser):
         add(dsub)
@@ -94,7 +93,6 @@ def _from_jacobian_parser(dsub: Subparsers) -> None:
     p.add_argument(
         "--complement",
         type=options.nonempty("wrist, unit or a Jacobian file"),
-        default=None,
         metavar="MODE|FILE",
         help="completion of a 3 x n design: 'wrist' (orientation default: axes "
         "through the tool point), 'unit' (unit moments / default unit axes), or a "
@@ -103,7 +101,6 @@ def _from_jacobian_parser(dsub: Subparsers) -> None:
     p.add_argument(
         "--joint-types",
         type=options.nonempty("joint types, one letter R/P per joint"),
-        default=None,
         metavar="RP..",
         help="joint types, one letter per column (default: detected)",
     )
@@ -128,7 +125,6 @@ def _from_jacobian_parser(dsub: Subparsers) -> None:
     p.add_argument(
         "--save-table",
         type=options.nonempty("a file name"),
-        default=None,
         metavar="FILE",
         help="also write the DH table (.csv, .json, .yaml)",
     )
@@ -222,7 +218,7 @@ def _equal_ft(args: argparse.Namespace) -> int:
         data |= {"n": answer["n"], "f": args.failures}
         data |= dict.fromkeys(("task", "jacobian", "value", "bound", "q_nominal", "urdf", "srdf"))
         data |= {"bound": answer.get("bound"), "existence": answer}
-        return print_result(args, data, none.answer.text())
+        return print_result(args, data, str(none.answer))
     return emit_design(design, args)
 
 
@@ -239,7 +235,6 @@ def _wrist_parser(dsub: Subparsers) -> None:
         p.add_argument(
             f"--{angle}",
             type=options.finite_float(),
-            default=None,
             help=f"{what} [deg] (default 120)",
         )
     p.add_argument(
@@ -334,7 +329,6 @@ def _family_parser(dsub: Subparsers) -> None:
     p.add_argument(
         "--kind",
         choices=("spatial", "position", "orientation"),
-        default=None,
         help="what the rows of a 3 x n design are (completed with the default "
         "complement of 'ftpin design from-jacobian')",
     )
@@ -360,7 +354,6 @@ def _family_parser(dsub: Subparsers) -> None:
     p.add_argument(
         "--samples",
         type=options.count("MAX_FAMILY_SAMPLES", unit="permutations"),
-        default=None,
         help="permutations to sample when sampling (default: the API's default)",
     )
     add_seed_arg(
@@ -376,7 +369,6 @@ def _family_parser(dsub: Subparsers) -> None:
     g.add_argument(
         "--rank",
         choices=("workspace",),
-        default=None,
         help="rank the structures by FTW area (2-D task) or volume (3-D task)",
     )
     g.add_argument(
@@ -416,13 +408,9 @@ def _family(args: argparse.Namespace) -> int:
     else:
         J = read_jacobian(path)
     if args.kind in ("position", "orientation"):
-        if J.shape[0] != 3:
-            raise DesignError(f"--kind {args.kind} needs a 3 x n design; got {J.shape}")
         J = complete_jacobian(J, args.kind, complement="unit")
     elif J.shape[0] == 3:
         raise DesignError("a 3 x n design needs --kind position or --kind orientation")
-    if args.decimals < 0 or args.decimals > 12:
-        raise DesignError(f"--decimals must be 0..12; got {args.decimals}")
     rank_options = _rank_options(args)  # bad ranking options fail before any work
     family = structure_family(
         J,
@@ -437,7 +425,7 @@ def _family(args: argparse.Namespace) -> int:
     if args.json:
         print_json(family.to_dict())
     else:
-        print(family.text(limit=args.limit))
+        print(family)
     return 0
 
 
@@ -506,7 +494,7 @@ def _rank(J: Any, family: FamilyResult, args: argparse.Namespace, kw: dict[str, 
 
 def _ranked_dict(r: RankedArm, arm: FamilyArm, family: FamilyResult) -> dict[str, Any]:
     """One ranked structure for JSON (rad, m, m^2 or m^3)."""
-    g = family.groups[arm.group]
+    g, ranked = family.groups[arm.group], r.to_dict()
     return {
         "rank": r.rank,
         "group": arm.group,
@@ -516,8 +504,5 @@ def _ranked_dict(r: RankedArm, arm: FamilyArm, family: FamilyResult) -> dict[str
         "dh": arm.table.rows(),
         "base": [list(r) for r in arm.table.base],
         "tool": [list(r) for r in arm.table.tool],
-        "ftw": r.measure,
-        "w": r.w_measure,
-        "share_of_w": r.share,
-        "artificial_limits": r.limits.to_dict(),
+        **{k: ranked[k] for k in ("ftw", "w", "share_of_w", "artificial_limits")},
     }

@@ -101,8 +101,8 @@ class Design:
                 f"the {self.name} design ({self.m} x {self.n}) was not realised as an arm, so "
                 "there is no URDF to write: " + (self.notes[-1] if self.notes else self.reason)
             )
-        made_of = self.tubes if tubes is None else tubes
-        urdf, srdf = write(self.table, path, force=force, task=self.task, **made_of.emit_options())
+        made_of = (tubes or self.tubes).emit_options()
+        urdf, srdf = write(self.table, path, force=force, task=self.task, **made_of)
         if srdf is None:  # pragma: no cover - write(srdf=True) always returns one
             raise DesignError("the SRDF was not written")
         return urdf, srdf
@@ -129,8 +129,8 @@ class Design:
             "links": None if self.table is None else self.tubes.to_dict(self.table),
         }
 
-    def text(self) -> str:
-        """Readable summary."""
+    def __str__(self) -> str:
+        """Readable summary: the design, its value, reasons and notes, the table and links."""
         lines = [
             f"{self.name} design: m = {self.m} ({', '.join(self.task.rows)}), n = {self.n}, "
             f"f = {self.f}",
@@ -141,9 +141,6 @@ class Design:
         if self.table is None:
             return "\n".join([*lines, "not realised as an arm (no DH table / URDF)"])
         return "\n".join([*lines, str(self.table), self.tubes.describe(self.table)])
-
-    def __str__(self) -> str:
-        return self.text()
 
 
 def matrix_design(
