@@ -25,8 +25,8 @@
 # 3. search the optimal artificial limits (`optimal_limits`) and check the result against
 #    the literature's optimum (±18.2074°, ±111.3415°, ±111.3415°, FTW 3.561 m²) and against
 #    a brute-force evaluation written here without ftpin;
-# 4. read the error of the general (sampled) method, and see why the Panda's coarse "FTW"
-#    is boundary band, not volume;
+# 4. read the error of the general (sampled) method against its boundary band, and see that
+#    the Panda has no FTW at all;
 # 5. say what two failures do to a planar 3R, rank the structures of a design family by
 #    their workspace (the global criterion notebook 6 could not see), and turn an FTW into a
 #    probability of completing a task.
@@ -210,9 +210,9 @@ display(Image(filename=png(lit, "ftw_optimum.png")))
 # ## 7.3 Two methods that check each other
 #
 # The planar 3R has closed forms; any other arm uses the general method: task-space cells
-# hit by joint-space samples, lock angles cut into bins. Its tables count every cell that
-# *meets* a set, an over-estimate by part of the boundary band that shrinks with the cell
-# size (docs/theory.md §7.3).
+# hit by joint-space samples, lock angles cut into bins. A cell counts when its centre is in
+# the set, up to the lock bins: an error of either sign within the band of boundary cells,
+# which shrinks with the cell size (docs/theory.md §7.3).
 
 # %%
 coarse = failure_tolerant_workspace(arm, lit_limits, resolution=0.08, method="sampled")
@@ -242,11 +242,10 @@ print(two.summary())
 # Panda turns about the flange axis, which passes through the tool point, so its failure
 # costs nothing; a locked base joint only rotates the rest of the workspace.
 #
-# On cells of 15 cm the general method reports an FTW of about 0.2 m³, but every one of those
-# cells lies on the FTW's boundary: the number *is* the boundary band, the over-estimate of
-# §7.3, not a volume the arm is sure to reach. On 10 cm cells it shrinks to less than half,
-# again all boundary; on 5 cm cells it is empty (docs/workspace_benchmark.md). The Panda with
-# its physical limits has **no** failure-tolerant workspace: locked folded, the elbow
+# The Panda with its physical limits has **no** failure-tolerant workspace, and the general
+# method finds no FTW cell even on coarse cells of 15 cm and 10 cm (a method that counted
+# every cell *meeting* a set used to report about 0.2 m³ at 15 cm, all of it boundary band,
+# not volume): the set tolerant to the elbow, joint 4, is empty. Locked folded, the elbow
 # (joint 4, notebook 3's worst joint) keeps the tool within 0.43 m of the shoulder, locked
 # stretched at least 0.49 m away, and no point is reachable in both (docs/theory.md §7.3).
 
@@ -344,8 +343,8 @@ print(f"P over W: mean {cm.mean:.4f}, min {cm.minimum:.4f}")
 # * Full-circle joints leave the equal-link 3R no FTW; artificial limits buy one. The optimum
 #   (±18.2°, ±111.3°, ±111.3°) keeps 3.56 m², about a third of W; a search of a few seconds
 #   of CPU finds it within a degree.
-# * The sampled method over-estimates by at most its boundary band: read an FTW with its
-#   band, and an FTW that is all band (the Panda's) as empty.
+# * The sampled method's error lies within its boundary band: read an FTW with its band. The
+#   Panda has no FTW: some lock of its elbow cuts off every point.
 # * Two failures need at least four joints in the plane; a design family is ranked by its
 #   workspace, which local indices cannot see.
 #
@@ -371,7 +370,7 @@ assert 0.3 < lit.share < 0.35 and cpu < 60
 # the brute-force FTW lies in the annulus of joints 2 and 3
 r_pts = np.hypot(lit_pts[:, 0], lit_pts[:, 1])
 assert r_pts.min() >= 1 - 0.01 and r_pts.max() <= 1 + 2 * math.cos(deg(111.3415 / 2)) + 0.01
-# 7.3: the sampled method over-estimates by at most its band, less on finer cells
+# 7.3: the sampled method within the band of the exact one, closer on finer cells
 for ws in (coarse, fine):
     assert lit.ftw_measure - lit.band <= ws.ftw_measure <= lit.ftw_measure + ws.band
 assert abs(fine.ftw_measure - lit.ftw_measure) <= abs(coarse.ftw_measure - lit.ftw_measure)
@@ -380,12 +379,12 @@ assert abs(fine.ftw_measure - lit.ftw_measure) < 0.03 * lit.ftw_measure
 assert two.ftw_measure == 0.0
 for k in arm.joint_names:
     assert two.tolerant_measure((k,)) == lit.tolerant_measure((k,))
-# 7.5: the Panda's coarse FTW is boundary band only, shrinking with the cells
+# 7.5: the Panda has no FTW cell, not even on coarse cells: the elbow's tolerant set is empty
 for ws in pw.values():
-    assert ws.method == "sampled" and ws.ftw_measure == ws.band
-    assert not np.any(ws.ftw & ~ws.grid.boundary(ws.ftw))  # no interior cell
-    assert ws.tolerant_measure(("panda_joint4",)) == ws.ftw_measure  # the elbow decides
-assert pw[0.10].ftw_measure < 0.5 * pw[0.15].ftw_measure
+    assert ws.method == "sampled" and ws.w_measure > 3.0
+    assert ws.ftw_measure == 0.0 and not np.any(ws.ftw)
+    assert ws.tolerant_measure(("panda_joint4",)) == 0.0  # the elbow decides
+    assert ws.tolerant_measure(("panda_joint7",)) == ws.w_measure  # its axis holds the tool
 # 7.6: one local fault tolerance, six workspaces (two empty, two nearly), each exact area
 #      within the sampled method's band
 assert len(members) == 6 and all(np.allclose(r, rho_nominal[0], atol=1e-9) for r in rho_nominal)
