@@ -139,6 +139,10 @@ joints (holding torques), x joints² (arrest: the inertia matrices), x 6 x max(j
 sets) (velocity jumps); 160 MB as float64 [values]. 10^5 configurations of a 7-joint arm
 need 7e5 numbers for their holding torques."""
 
+MAX_HOLDING_SAMPLES: int = 10_000_000
+"""Configurations one holding workspace samples (``ftpin.physics.holding_workspace``)
+[samples]: a cell id and a holding margin each (16 B), 160 MB at the limit."""
+
 MAX_FALL_TIME: float = 60.0
 """Horizon of a free fall (``ftpin.physics.free_fall``) [s]."""
 

@@ -1,5 +1,5 @@
 """The physics of a failure under gravity (docs/theory.md §9): the torques that hold the arm
-(:func:`holding_torques`), its free fall when joints swing freely (:func:`free_fall`),
+(:func:`holding_torques`) and where it holds (:func:`holding_workspace`), its free fall when joints swing freely (:func:`free_fall`),
 whether the healthy joints can arrest a free joint (:func:`arrest`), and the tool velocity
 jump when brakes stop moving joints (:func:`velocity_jump`)."""
 
@@ -9,6 +9,7 @@ from ftpin.physics.errors import ActuatorLimitError, PhysicsError
 from ftpin.physics.free_fall import FreeFall, free_fall
 from ftpin.physics.gravity import STANDARD_GRAVITY, GravityModel, check_gravity
 from ftpin.physics.holding import Holding, holding_torques
+from ftpin.physics.holding_workspace import HoldingWorkspace, holding_workspace
 from ftpin.physics.velocity_jump import JUMP_PARTS, VelocityJump, locked_sets, velocity_jump
 
 __all__ = [
@@ -21,6 +22,7 @@ __all__ = [
     "FreeFall",
     "GravityModel",
     "Holding",
+    "HoldingWorkspace",
     "PhysicsError",
     "VelocityJump",
     "actuator_limits",
@@ -28,6 +30,7 @@ __all__ = [
     "check_gravity",
     "free_fall",
     "holding_torques",
+    "holding_workspace",
     "locked_sets",
     "velocity_jump",
 ]
