@@ -264,7 +264,7 @@ def _locks(arm: Arm, locked: object) -> tuple[tuple[int, ...], list[float]]:
         except (TypeError, ValueError):
             v = math.nan
         lo, hi = phys.lower[k], phys.upper[k]
-        if not (math.isfinite(v) and (phys.full_circle[k] or lo <= v <= hi)):
+        if not (math.isfinite(v) and (arm.joint_types[k] == "continuous" or lo <= v <= hi)):
             raise ConfigurationError(
                 f"the lock value of joint {name!r} must be a finite number within its limits "
                 f"[{lo:.6g}, {hi:.6g}]; got {given[name] if given else v!r}"
