@@ -23,7 +23,7 @@ def rod_torques(q: np.ndarray, lengths: tuple[float, ...], mass: float) -> np.nd
     for configurations ``(..., 3)`` (the m g l cos sums)."""
     phi = np.cumsum(q, axis=-1)
     L = np.asarray(lengths)
-    x = np.concatenate([np.zeros(q.shape[:-1] + (1,)), np.cumsum(L * np.cos(phi), -1)], -1)
+    x = np.concatenate([np.zeros((*q.shape[:-1], 1)), np.cumsum(L * np.cos(phi), -1)], -1)
     c = x[..., :-1] + 0.5 * L * np.cos(phi)
     return np.stack([mass * G * np.sum(c[..., i:] - x[..., i : i + 1], -1) for i in range(3)], -1)
 

@@ -1,5 +1,6 @@
 """The physics of a failure under gravity (docs/theory.md §9): the torques that hold the arm
-(:func:`holding_torques`) and where it holds (:func:`holding_workspace`), its free fall when joints swing freely (:func:`free_fall`),
+(:func:`holding_torques`) and where in the post-failure workspace it can be held
+(:func:`holding_workspace`), its free fall when joints swing freely (:func:`free_fall`),
 whether the healthy joints can arrest a free joint (:func:`arrest`), and the tool velocity
 jump when brakes stop moving joints (:func:`velocity_jump`)."""
 

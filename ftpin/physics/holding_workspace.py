@@ -19,7 +19,6 @@ from ftpin.checks import check_int
 from ftpin.errors import ConfigurationError
 from ftpin.execution import draw_seed
 from ftpin.io.files import check_writable, write_bytes_atomic
-from ftpin.limits import MAX_HOLDING_SAMPLES
 from ftpin.physics.actuators import actuator_limits
 from ftpin.physics.gravity import check_gravity
 from ftpin.physics.holding import holding_torques
@@ -110,7 +109,9 @@ class HoldingWorkspace:
 
     def summary(self) -> str:
         """Two lines: W_F's size and the share of it that can be held."""
-        locks = ", ".join(f"{j} = {v:.4g}" for j, v in zip(self.locked, self.lock_values))
+        locks = ", ".join(
+            f"{j} = {v:.4g}" for j, v in zip(self.locked, self.lock_values, strict=True)
+        )
         h, m = self.grid.resolution, self.grid.cell_measure
         return (
             f"{self.robot}, locked {locks or 'none'}: post-failure workspace of "
@@ -178,7 +179,7 @@ class HoldingWorkspace:
             if along is not None:
                 ax.set_title(f"maximum along {POSITION_ROWS[g.axes[along]][1]}")
         fig.colorbar(mesh, ax=axes[0].tolist(), label="best holding margin μ [1] (>= 0: held)")
-        fig.suptitle(self.summary().replace("\n", "\n"), fontsize=9)
+        fig.suptitle(self.summary(), fontsize=9)
         buf = io.BytesIO()
         fig.savefig(buf, format="png", dpi=110, bbox_inches="tight")
         plt.close(fig)
@@ -251,23 +252,23 @@ def holding_workspace(
 
 
 def _locks(arm: Arm, locked: object) -> tuple[tuple[int, ...], list[float]]:
-    """The locked columns and their checked lock values."""
-    given = dict(locked) if isinstance(locked, Mapping) else None
-    L = joint_set(arm, list(given) if given is not None else locked, "locked")
+    """The locked columns and their checked lock values (default the reference's)."""
+    pairs = list(locked.items()) if isinstance(locked, Mapping) else None
+    L = joint_set(arm, [j for j, _ in pairs] if pairs is not None else locked, "locked")
+    given = {arm.joint_index(j): v for j, v in pairs} if pairs is not None else {}
     phys = physical_limits(arm)
     values = []
     for k in L:
-        name = arm.joint_names[k]
-        v = arm.q_ref[k] if given is None else given.get(name, given.get(k))  # type: ignore[call-overload]
+        raw = given.get(k, arm.q_ref[k])
         try:
-            v = float(v)
+            v = float(raw)
         except (TypeError, ValueError):
             v = math.nan
         lo, hi = phys.lower[k], phys.upper[k]
         if not (math.isfinite(v) and (arm.joint_types[k] == "continuous" or lo <= v <= hi)):
             raise ConfigurationError(
-                f"the lock value of joint {name!r} must be a finite number within its limits "
-                f"[{lo:.6g}, {hi:.6g}]; got {given[name] if given else v!r}"
+                f"the lock value of joint {arm.joint_names[k]!r} must be a finite number "
+                f"within its limits [{lo:.6g}, {hi:.6g}]; got {raw!r:.40}"
             )
         values.append(v)
     return L, values
