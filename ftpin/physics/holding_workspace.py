@@ -33,8 +33,8 @@ from ftpin.workspace import (
     physical_limits,
     position_axes,
 )
+from ftpin.workspace.chain import reach_bound
 from ftpin.workspace.grid import check_resolution
-from ftpin.workspace.sampled import reach_bound
 
 __all__ = ["HoldingWorkspace", "holding_workspace"]
 
