@@ -136,6 +136,8 @@ def test_result_forms(tmp_path) -> None:
     assert (tmp_path / "h.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
     with pytest.raises(ftpin.FtpinError, match="exists"):
         r.plot(tmp_path / "h.png")
+    with pytest.raises(ftpin.FtpinError, match=r"must end in \.npz"):
+        r.save_npz(tmp_path / "h.txt")
     same = physics.holding_workspace(
         arm, {"joint3": 1.0}, gravity=IN_PLANE, resolution=0.25, samples=5000
     )

@@ -16,7 +16,7 @@ from numpy.typing import ArrayLike, NDArray
 
 from ftpin.arm import Arm
 from ftpin.checks import check_int
-from ftpin.errors import ConfigurationError
+from ftpin.errors import ConfigurationError, FtpinError
 from ftpin.execution import draw_seed
 from ftpin.io.files import check_writable, write_bytes_atomic
 from ftpin.physics.actuators import actuator_limits
@@ -134,7 +134,7 @@ class HoldingWorkspace:
         """Write ``cells``, ``centres`` [m], ``best_margin`` [1], the grid (``origin`` [m],
         ``resolution`` [m], ``shape``, ``axes``), ``locked``, ``lock_values``, ``gravity``.
         Never overwrites a file unless ``force``."""
-        check_writable(path, force=force)
+        _check_file(path, ".npz", force=force)
         g = self.grid
         buf = io.BytesIO()
         np.savez_compressed(
@@ -156,7 +156,7 @@ class HoldingWorkspace:
     def plot(self, path: str | os.PathLike[str], *, force: bool = False) -> None:
         """PNG of the best holding margin per cell of W_F: the plane of a 2-D task; for a
         3-D task its maximum along z, y and x. Never overwrites a file unless ``force``."""
-        check_writable(path, force=force)
+        _check_file(path, ".png", force=force)
         import matplotlib
 
         matplotlib.use("Agg")
@@ -249,6 +249,13 @@ def holding_workspace(
     names = tuple(arm.joint_names[k] for k in L)
     gt = (float(g[0]), float(g[1]), float(g[2]))
     return HoldingWorkspace(arm.name, names, tuple(values), gt, grid, cells, best, n, seed)
+
+
+def _check_file(path: str | os.PathLike[str], ext: str, *, force: bool) -> None:
+    """Refuse a file name without ``ext``, or an existing file unless ``force``."""
+    if os.path.splitext(os.fspath(path))[1].lower() != ext:
+        raise FtpinError(f"file {os.fspath(path)!r} must end in {ext}")
+    check_writable(path, force=force)
 
 
 def _locks(arm: Arm, locked: object) -> tuple[tuple[int, ...], list[float]]:
