@@ -9,6 +9,7 @@ import json
 
 import numpy as np
 import pytest
+from cli_helpers import run
 
 import ftpin
 from ftpin import physics
@@ -166,3 +167,39 @@ def test_bad_input_is_one_line_naming_it(kwargs, error, match) -> None:
     with pytest.raises(error, match=match) as info:
         physics.holding_workspace(arm, args.pop("locked"), **args)
     assert "\n" not in str(info.value)
+
+
+# --------------------------------------------------------------------------- the CLI
+def test_cli_over_workspace_equals_the_api(capsys, tmp_path) -> None:
+    png, npz = tmp_path / "h.png", tmp_path / "h.npz"
+    argv = ["map", "planar3r", "--index", "holding_margin", "--over-workspace", "--gravity"]
+    code, out, err = run(
+        capsys, *argv, "0,-9.81,0", "--lock", "joint1=30deg", "--resolution", "0.2",
+        "--samples", "5000", "--seed", "4", "--png", png, "--npz", npz,
+    )  # fmt: skip
+    assert code == 0, err
+    api = physics.holding_workspace(
+        ftpin.Arm.load("planar3r"), {"joint1": np.radians(30)}, gravity=IN_PLANE,
+        resolution=0.2, samples=5000, seed=4,
+    )  # fmt: skip
+    assert api.summary() in out and png.exists()
+    with np.load(npz) as z:
+        np.testing.assert_array_equal(z["best_margin"], api.best)
+
+
+@pytest.mark.parametrize(
+    ("extra", "named"),
+    [
+        (["--lock", "elbow"], "elbow"),
+        (["--lock", "joint1=9"], "within its limits"),
+        (["--lock", "joint1=x"], "is not a number"),
+        (["--lock", "joint1", "--resolution", "-1"], "resolution"),
+        (["--lock", "joint1", "--samples", "100000000"], "MAX_HOLDING_SAMPLES"),
+        ([], "--lock"),
+    ],
+)
+def test_cli_bad_input_exits_2_in_one_line(capsys, tmp_path, extra, named) -> None:
+    argv = ["map", "planar3r", "--index", "holding_margin", "--over-workspace"]
+    code, _, err = run(capsys, *argv, *extra, "--png", tmp_path / "h.png")
+    assert code == 2 and named in err and err.count("\n") == 1
+    assert not (tmp_path / "h.png").exists()

@@ -57,6 +57,7 @@ __all__ = [
     "configuration_from_args",
     "emit_design",
     "emit_table",
+    "joint_values",
     "load_arm",
     "print_json",
     "print_result",
@@ -151,8 +152,9 @@ def add_arm_source_args(p: argparse.ArgumentParser) -> None:
     )
 
 
-def _held(items: list[str]) -> dict[str, float | None]:
-    """``--hold`` values: joint -> value [rad | m] or None; ``30deg`` is in degrees."""
+def joint_values(items: list[str], flag: str = "--hold") -> dict[str, float | None]:
+    """``JOINT[=VALUE]`` items of ``flag`` (``--hold``, ``--lock``): joint -> value [rad | m]
+    or None (no value given); ``30deg`` is in degrees."""
     out: dict[str, float | None] = {}
     for item in items:
         name, eq, text = (part.strip() for part in item.partition("="))
@@ -163,7 +165,7 @@ def _held(items: list[str]) -> dict[str, float | None]:
                 value = float(number)
             except ValueError:
                 raise options.CommandLineError(
-                    f"--hold {item}: {text!r} is not a number (JOINT=VALUE in rad or m, or "
+                    f"{flag} {item}: {text!r} is not a number (JOINT=VALUE in rad or m, or "
                     "JOINT=30deg)",
                     prog="ftpin",
                 ) from None
@@ -191,7 +193,7 @@ def load_arm(args: argparse.Namespace, robot: str | None = None) -> Arm:
         k: getattr(args, f) for k, f in flags.items() if getattr(args, f, None)
     }
     if getattr(args, "hold", None):
-        kwargs["hold"] = _held(args.hold)
+        kwargs["hold"] = joint_values(args.hold)
     if getattr(args, "xacro_arg", None):
         pairs = [a.partition("=") for a in args.xacro_arg]
         if bad := [a for a, (_, eq, _) in zip(args.xacro_arg, pairs, strict=True) if not eq]:

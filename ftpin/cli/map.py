@@ -11,10 +11,18 @@ import numpy as np
 from ftpin import FtpinError, configuration_map
 from ftpin.analysis import MAP_INDICES, labelled, parse_map_index
 from ftpin.cli import options
-from ftpin.cli.common import add_robot_args, add_weighted_arg, configuration_from_args, load_arm
+from ftpin.cli.common import (
+    add_robot_args,
+    add_seed_arg,
+    add_weighted_arg,
+    configuration_from_args,
+    joint_values,
+    load_arm,
+)
 from ftpin.cli.execution_args import add_execution_args, execution_from_args
 from ftpin.cli.failure_physics import add_gravity_arg, gravity_from_args
 from ftpin.io import check_writable
+from ftpin.physics import holding_workspace
 
 __all__ = ["register", "run"]
 
@@ -34,9 +42,8 @@ def register(sub: argparse._SubParsersAction) -> None:  # type: ignore[type-arg]
         "--joints",
         type=options.nonempty("a joint name"),
         nargs=2,
-        required=True,
         metavar=("X", "Y"),
-        help="the two grid joints (arm joint names)",
+        help="the two grid joints (arm joint names); required unless --over-workspace",
     )
     p.add_argument(
         "--index",
@@ -79,6 +86,32 @@ def register(sub: argparse._SubParsersAction) -> None:  # type: ignore[type-arg]
     )
     add_weighted_arg(p)
     add_gravity_arg(p, "the physics indices (holding_margin, holding_torque, arrest_margin)")
+    p.add_argument(
+        "--over-workspace",
+        action="store_true",
+        help="--index holding_margin over the post-failure workspace of the --lock joints: "
+        "the best margin per cell (docs/theory.md §9.5); --png, --npz",
+    )
+    p.add_argument(
+        "--lock",
+        action="append",
+        metavar="J[=VALUE]",
+        help="with --over-workspace: lock joint J at VALUE [rad | m; or e.g. 30deg] (default "
+        "its reference value); repeatable",
+    )
+    p.add_argument(
+        "--resolution",
+        type=options.finite_float(),
+        metavar="H",
+        help="with --over-workspace: cell edge [m] (default reach / 60, or / 30 in 3-D)",
+    )
+    p.add_argument(
+        "--samples",
+        type=options.integer(),
+        default=100_000,
+        help="with --over-workspace: configurations sampled (default 100000)",
+    )
+    add_seed_arg(p, help="with --over-workspace: random seed of the samples (default 0)")
     p.add_argument("--surface", action="store_true", help="3-D mesh plot instead of contours")
     p.add_argument("--force", action="store_true", help="overwrite existing output files")
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
@@ -114,6 +147,10 @@ def run(args: argparse.Namespace) -> int:
             raise FtpinError(f"{path!r} must end in {ext}")
         if path:
             check_writable(path, force=args.force)  # before any computation
+    if args.over_workspace:
+        return _over_workspace(args, svg)
+    if not args.joints:
+        raise FtpinError("give the two grid joints: --joints X Y (or --over-workspace)")
     arm = load_arm(args)
     q = configuration_from_args(arm, args)
     gravity = gravity_from_args(args)
@@ -168,4 +205,32 @@ def run(args: argparse.Namespace) -> int:
         print(f"plot: {cmap.clip_note} (the values above it are drawn at it)")
     for path in outputs:
         print(f"wrote {path}")
+    return 0
+
+
+def _over_workspace(args: argparse.Namespace, svg: str | None) -> int:
+    """``ftpin map --index holding_margin --over-workspace --lock J[=VALUE] ...``."""
+    if args.index != "holding_margin" or svg or args.joints or not args.lock:
+        raise FtpinError(
+            "--over-workspace maps --index holding_margin over the cells the --lock joints "
+            "leave; give --lock J[=VALUE], and --png and/or --npz (not --joints, --svg)"
+        )
+    arm = load_arm(args)
+    result = holding_workspace(
+        arm,
+        joint_values(args.lock, "--lock"),
+        gravity=gravity_from_args(args),
+        task=args.task,
+        resolution=args.resolution,
+        samples=args.samples,
+        seed=args.seed,
+    )
+    if args.npz:
+        result.save_npz(args.npz, force=args.force)
+    if args.png:
+        result.plot(args.png, force=args.force)
+    print(result.summary())
+    for path in (args.npz, args.png):
+        if path:
+            print(f"wrote {path}")
     return 0

@@ -207,7 +207,8 @@ def holding_workspace(
     Args:
         arm: The arm (with physical inertia).
         locked: Locked joints: names or column indices (locked at the reference
-            configuration ``arm.q_ref``), or a mapping name -> lock value [rad | m].
+            configuration ``arm.q_ref``), or a mapping name -> lock value [rad | m] (``None``:
+            the reference's).
         gravity: Gravity [m/s²] in the URDF world frame; ``None`` is (0, 0, −9.81).
         effort: Effort limits ``(n,)`` [N m | N]; default the URDF's.
         task: Positional task rows (e.g. ``"vx,vy"``); default the arm's.
@@ -266,7 +267,8 @@ def _locks(arm: Arm, locked: object) -> tuple[tuple[int, ...], list[float]]:
     phys = physical_limits(arm)
     values = []
     for k in L:
-        raw = given.get(k, arm.q_ref[k])
+        raw = given.get(k)
+        raw = arm.q_ref[k] if raw is None else raw
         try:
             v = float(raw)
         except (TypeError, ValueError):
