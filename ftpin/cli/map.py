@@ -8,7 +8,7 @@ import os
 
 import numpy as np
 
-from ftpin import FtpinError, configuration_map
+from ftpin import FtpinError, configuration_map, physics
 from ftpin.analysis import MAP_INDICES, labelled, parse_map_index
 from ftpin.cli import options
 from ftpin.cli.common import (
@@ -22,7 +22,6 @@ from ftpin.cli.common import (
 from ftpin.cli.execution_args import add_execution_args, execution_from_args
 from ftpin.cli.failure_physics import add_gravity_arg, gravity_from_args
 from ftpin.io import check_writable
-from ftpin.physics import holding_workspace
 
 __all__ = ["register", "run"]
 
@@ -216,7 +215,7 @@ def _over_workspace(args: argparse.Namespace, svg: str | None) -> int:
             "leave; give --lock J[=VALUE], and --png and/or --npz (not --joints, --svg)"
         )
     arm = load_arm(args)
-    result = holding_workspace(
+    result = physics.holding_workspace(
         arm,
         joint_values(args.lock, "--lock"),
         gravity=gravity_from_args(args),
