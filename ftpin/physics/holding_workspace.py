@@ -220,7 +220,7 @@ def holding_workspace(
         UnknownJointError, FailureSetError: Bad ``locked``.
         ConfigurationError: A lock value that is not finite or outside the joint's limits.
         PhysicsError, ActuatorLimitError: Bad ``gravity`` or effort limits.
-        ResolutionError, TaskError: Bad ``resolution`` or ``task``.
+        ftpin.ResolutionError, TaskError: Bad ``resolution`` or ``task``.
         LimitError: ``samples`` over ``MAX_HOLDING_SAMPLES``, or the grid over
             ``MAX_WORKSPACE_CELLS``.
     """
