@@ -117,7 +117,11 @@ def test_site_builds_and_shows_every_tutorial_and_public_name(tmp_path: Path) ->
         timeout=BUILD_TIMEOUT,
         check=False,
     )
-    warnings = [line for line in r.stderr.splitlines() if "WARNING" in line or "ERROR" in line]
+    warnings = [  # the kernels' own notice about their TCP transport is not the build's
+        line
+        for line in r.stderr.splitlines()
+        if ("WARNING" in line or "ERROR" in line) and "[IPKernelApp]" not in line
+    ]
     assert r.returncode == 0, "the docs build failed:\n" + "\n".join(warnings or [r.stderr[-4000:]])
 
     # every tutorial: executed, each figure shown, solutions collapsed, no error output

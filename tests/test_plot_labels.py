@@ -182,3 +182,32 @@ def test_trajectory_heat_map_and_lock_angle_plot_label_both_axes(saved, tmp_path
     for ax in saved[1].axes:
         for label in (ax.get_xlabel(), ax.get_ylabel()):
             assert re.fullmatch(r"[a-z][a-z0-9 ]+ \[(deg|%)\]", label), label
+
+
+def test_plots_leave_the_callers_matplotlib_backend_alone(tmp_path):
+    """ftpin's PNG writers draw on plain Figures: a caller's backend (a notebook's inline one)
+    is the same after them (they used to switch pyplot to Agg)."""
+    import matplotlib
+
+    from ftpin.physics import holding_workspace
+    from ftpin.workspace import completion_probability, failure_tolerant_workspace
+
+    before = matplotlib.get_backend()
+    matplotlib.use("svg")
+    try:
+        arm = ftpin.Arm.from_urdf(
+            planar_3r_urdf().replace('type="revolute"', 'type="continuous"'), tip="tool"
+        )
+        s = np.linspace(0.0, 1.0, 8)
+        Q = np.column_stack([1.2 * s, 0.5 + 1.1 * np.sin(3.0 * s), -1.3 + 1.7 * s])
+        check_trajectory(arm, Q, 2.0 * s, task="vx,vy").plot(tmp_path / "heat.png")
+        P = np.column_stack([1.5 + 0.3 * np.cos(s[:3]), 0.2 + s[:3], np.zeros(3)])
+        safe_lock_angles(arm, P, task="vx,vy", step=math.radians(30)).plot(tmp_path / "l.png")
+        ftw = failure_tolerant_workspace(arm, resolution=0.25)
+        ftw.plot(tmp_path / "ftw.png")
+        completion_probability(ftw, [0.2, 0.3, 0.5]).plot(tmp_path / "p.png")
+        holding_workspace(arm, ["joint1"], resolution=0.25, samples=2000).plot(tmp_path / "h.png")
+        assert matplotlib.get_backend() == "svg"
+        assert all((tmp_path / f).read_bytes()[:4] == b"\x89PNG" for f in ("ftw.png", "h.png"))
+    finally:
+        matplotlib.use(before)

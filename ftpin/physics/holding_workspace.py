@@ -157,17 +157,15 @@ class HoldingWorkspace:
         """PNG of the best holding margin per cell of W_F: the plane of a 2-D task; for a
         3-D task its maximum along z, y and x. Never overwrites a file unless ``force``."""
         _check_file(path, ".png", force=force)
-        import matplotlib
-
-        matplotlib.use("Agg")
-        import matplotlib.pyplot as plt
         from matplotlib.colors import TwoSlopeNorm
+        from matplotlib.figure import Figure  # not pyplot: the caller's backend stays
 
         g, dense = self.grid, self._dense()
         views = [((0, 1), None)] if g.dim == 2 else [((0, 1), 2), ((0, 2), 1), ((1, 2), 0)]
         lo, hi = (float(np.min(self.best)), float(np.max(self.best))) if self.cells.size else (0, 0)
         norm = TwoSlopeNorm(0.0, min(lo, -1e-6), max(hi, 1e-6))
-        fig, axes = plt.subplots(1, len(views), figsize=(5.6 * len(views), 5.0), squeeze=False)
+        fig = Figure(figsize=(5.6 * len(views), 5.0))
+        axes = fig.subplots(1, len(views), squeeze=False)
         for ax, (plane, along) in zip(axes[0], views, strict=True):
             with np.errstate(all="ignore"):
                 shown = dense if along is None else np.fmax.reduce(dense, axis=along)
@@ -182,7 +180,6 @@ class HoldingWorkspace:
         fig.suptitle(self.summary(), fontsize=9)
         buf = io.BytesIO()
         fig.savefig(buf, format="png", dpi=110, bbox_inches="tight")
-        plt.close(fig)
         write_bytes_atomic(path, buf.getvalue(), force=force)
 
 

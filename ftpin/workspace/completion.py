@@ -145,10 +145,7 @@ class CompletionMap:
     def plot(self, path: str | os.PathLike[str], *, force: bool = False) -> None:
         """PNG of P over W (3-D: the horizontal slice through the middle of W)."""
         check_writable(path, force=force)
-        import matplotlib
-
-        matplotlib.use("Agg")
-        import matplotlib.pyplot as plt
+        from matplotlib.figure import Figure  # not pyplot: the caller's backend stays
 
         g = self.grid
         P = self.probability.reshape(g.shape)
@@ -158,7 +155,8 @@ class CompletionMap:
             iz = int(zs[len(zs) // 2]) if zs.size else 0
             P = P[:, :, iz]
             title += f", z = {g.coordinates(2)[iz]:.2f} m"
-        fig, ax = plt.subplots(figsize=(6.4, 5.4))
+        fig = Figure(figsize=(6.4, 5.4))
+        ax = fig.subplots()
         x, y = g.coordinates(0), g.coordinates(1)
         h = g.resolution
         im = ax.imshow(
@@ -175,7 +173,6 @@ class CompletionMap:
         ax.set_title(title, fontsize=9)
         buf = io.BytesIO()
         fig.savefig(buf, format="png", dpi=110, bbox_inches="tight")
-        plt.close(fig)
         write_bytes_atomic(path, buf.getvalue(), force=force)
 
 

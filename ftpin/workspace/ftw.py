@@ -248,10 +248,7 @@ class FailureTolerantWorkspace:
         plane of a 2-D task; for a 3-D task their projections along z, y and x (a column is
         drawn when any of its cells is in the set, so no cell is hidden)."""
         check_writable(path, force=force)
-        import matplotlib
-
-        matplotlib.use("Agg")
-        import matplotlib.pyplot as plt
+        from matplotlib.figure import Figure  # not pyplot: the caller's backend stays
 
         worst = self.worst_failure
         g = self.grid
@@ -259,7 +256,8 @@ class FailureTolerantWorkspace:
         views: list[tuple[tuple[int, int], int | None]] = (
             [((0, 1), None)] if g.dim == 2 else [((0, 1), 2), ((0, 2), 1), ((1, 2), 0)]
         )
-        fig, axes = plt.subplots(1, len(views), figsize=(5.6 * len(views), 5.6), squeeze=False)
+        fig = Figure(figsize=(5.6 * len(views), 5.6))
+        axes = fig.subplots(1, len(views), squeeze=False)
         for ax, (plane, along) in zip(axes[0], views, strict=True):
             shown = sets if along is None else [np.any(m, axis=along) for m in sets]
             _panel(ax, g, plane, shown[0], shown[1], shown[2], worst[0])
@@ -271,7 +269,6 @@ class FailureTolerantWorkspace:
         )
         buf = io.BytesIO()
         fig.savefig(buf, format="png", dpi=110, bbox_inches="tight")
-        plt.close(fig)
         write_bytes_atomic(path, buf.getvalue(), force=force)
 
 
