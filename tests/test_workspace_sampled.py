@@ -106,6 +106,15 @@ def test_f2_sampled_matches_dimension_rule(planar: ftpin.Arm) -> None:
     [
         {"joint1": (-21.9, 21.9), "joint2": (-103.0, 77.4), "joint3": (-105.0, -66.4)},  # docs §7.3
         {"joint1": (-90.0, 90.0), "joint2": (20.0, 100.0), "joint3": (20.0, 100.0)},  # README
+        pytest.param(
+            {"joint1": (-40.0, 10.0), "joint2": (-60.0, 130.0), "joint3": (-150.0, 90.0)},
+            marks=pytest.mark.xfail(
+                strict=True,
+                reason="known defect: the sampled FTW is 1.842 m^2 against an exact 1.7196 "
+                "(+7 %, tests/_planar_exact.py agrees with the exact method) on this "
+                "asymmetric limit set; W is within 0.5 %",
+            ),
+        ),
     ],
 )
 def test_sampled_w_is_within_one_percent_of_the_exact_w(planar: ftpin.Arm, limits) -> None:
@@ -123,3 +132,4 @@ def test_sampled_w_is_within_one_percent_of_the_exact_w(planar: ftpin.Arm, limit
     assert sampled.w_measure == pytest.approx(exact.w_measure, rel=0.01)
     assert np.count_nonzero(exact.w & ~sampled.w) <= 0.001 * np.count_nonzero(exact.w)
     assert abs(sampled.ftw_measure - exact.ftw_measure) <= exact.band
+    assert sampled.ftw_measure == pytest.approx(exact.ftw_measure, rel=0.01)
