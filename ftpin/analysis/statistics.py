@@ -36,7 +36,6 @@ non-singular configurations). A condition number of ``inf`` is left out of its d
 
 from __future__ import annotations
 
-import io
 import math
 import os
 from collections.abc import Iterable, Mapping, Sequence
@@ -49,7 +48,7 @@ from numpy.typing import NDArray
 from ftpin.analysis.sketch import QuantileSketch
 from ftpin.analysis.units import IndexUnits, index_words, labelled
 from ftpin.errors import ConfigurationError, FtpinError
-from ftpin.io.files import as_path, check_writable, write_bytes_atomic
+from ftpin.io.files import as_path, check_writable, write_figure
 
 __all__ = [
     "DEFAULT_QUANTILES",
@@ -749,9 +748,7 @@ def plot_histogram(
     ax.set_xlabel(labelled(index_words(index), unit) if unit else index_words(index))
     ax.set_ylabel("number of configurations")
     ax.set_title(f"{stats.robot}, task {stats.task}, N = {stats.count}")
-    buf = io.BytesIO()
-    fig.savefig(buf, format=fmt, dpi=120, bbox_inches="tight")
-    write_bytes_atomic(path, buf.getvalue(), force=force)
+    write_figure(path, fig, dpi=120, fmt=fmt, force=force)
 
 
 def image_format(path: str | os.PathLike[str]) -> str:

@@ -3,11 +3,13 @@
 
 from __future__ import annotations
 
+import io
 import os
 import stat
 import tempfile
 from collections.abc import Callable
 from pathlib import Path
+from typing import Any
 
 import ftpin.limits as limits
 from ftpin.errors import FtpinError, OutputExistsError
@@ -21,6 +23,7 @@ __all__ = [
     "read_text",
     "shown_path",
     "write_bytes_atomic",
+    "write_figure",
     "write_text_atomic",
 ]
 
@@ -205,6 +208,27 @@ def write_bytes_atomic(path: str | os.PathLike[str], data: bytes, *, force: bool
             os.unlink(tmp)
         raise
     return p
+
+
+def write_figure(
+    path: str | os.PathLike[str],
+    fig: Any,
+    *,
+    dpi: int,
+    fmt: str = "png",
+    tight: bool = True,
+    force: bool = False,
+) -> Path:
+    """Render a matplotlib figure to ``path`` (``fmt``, ``dpi``; the bounding box fitted to
+    its contents when ``tight``) and write it with :func:`write_bytes_atomic`.
+
+    Raises:
+        OutputExistsError: ``path`` exists and ``force`` is false.
+        FtpinError: the folder is missing or not writable.
+    """
+    buf = io.BytesIO()
+    fig.savefig(buf, format=fmt, dpi=dpi, **({"bbox_inches": "tight"} if tight else {}))
+    return write_bytes_atomic(path, buf.getvalue(), force=force)
 
 
 def _mode_for(p: Path) -> int:

@@ -22,7 +22,6 @@ where θ_k and θ_l are (W_kl(θ_k, θ_l) ⊆ W_k(θ_k)); only those pairs are t
 
 from __future__ import annotations
 
-import io
 import math
 import os
 from dataclasses import dataclass
@@ -35,7 +34,7 @@ from numpy.typing import ArrayLike, NDArray
 from ftpin.arm import Arm
 from ftpin.checks import is_real
 from ftpin.errors import FailureSetError, FtpinError
-from ftpin.io.files import check_writable, write_bytes_atomic
+from ftpin.io.files import check_writable, write_figure
 from ftpin.limits import MAX_LOCK_TESTS, limit_error
 from ftpin.motion.continuation import TRACKING_TOL, Tracker
 from ftpin.motion.path import ToolPath
@@ -232,9 +231,7 @@ class SafeLockAngles:
                 ax.set_title("green safe, red unsafe, grey undecided", fontsize=8)
         fig.suptitle(f"{self.robot}: lock angles that keep every task point reachable")
         fig.tight_layout()
-        buf = io.BytesIO()
-        fig.savefig(buf, format="png", dpi=100)
-        write_bytes_atomic(path, buf.getvalue(), force=force)
+        write_figure(path, fig, dpi=100, tight=False, force=force)
 
 
 def _grid(arm: Arm, proof: ReachProof, k: int, step: float) -> FloatArray:

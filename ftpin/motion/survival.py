@@ -21,7 +21,6 @@ The entries are independent, so they run as chunks on the execution layer
 
 from __future__ import annotations
 
-import io
 import math
 import os
 import time
@@ -37,7 +36,7 @@ from ftpin.checks import is_real
 from ftpin.errors import FailureSetError, FtpinError
 from ftpin.execution import resolve_execution
 from ftpin.indices import count_failure_sets
-from ftpin.io.files import check_writable, write_bytes_atomic
+from ftpin.io.files import check_writable, write_figure
 from ftpin.limits import MAX_CHECK_STEPS, limit_error
 from ftpin.motion.continuation import TRACKING_TOL, Tracker
 from ftpin.motion.path import ToolPath
@@ -230,9 +229,7 @@ class TrajectoryCheck:
             bbox_to_anchor=(0.5, -0.35 - 0.02 * len(self.failure_sets)),
             ncol=3,
         )
-        buf = io.BytesIO()
-        fig.savefig(buf, format="png", dpi=110, bbox_inches="tight")
-        write_bytes_atomic(path, buf.getvalue(), force=force)
+        write_figure(path, fig, dpi=110, force=force)
 
 
 def _edges(x: FloatArray) -> FloatArray:

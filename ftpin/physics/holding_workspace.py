@@ -18,7 +18,7 @@ from ftpin.arm import Arm
 from ftpin.checks import check_int
 from ftpin.errors import ConfigurationError, FtpinError
 from ftpin.execution import draw_seed
-from ftpin.io.files import check_writable, write_bytes_atomic
+from ftpin.io.files import check_writable, write_bytes_atomic, write_figure
 from ftpin.physics.actuators import actuator_limits
 from ftpin.physics.gravity import check_gravity
 from ftpin.physics.holding import holding_torques
@@ -178,9 +178,7 @@ class HoldingWorkspace:
                 ax.set_title(f"maximum along {POSITION_ROWS[g.axes[along]][1]}")
         fig.colorbar(mesh, ax=axes[0].tolist(), label="best holding margin μ [1] (>= 0: held)")
         fig.suptitle(self.summary(), fontsize=9)
-        buf = io.BytesIO()
-        fig.savefig(buf, format="png", dpi=110, bbox_inches="tight")
-        write_bytes_atomic(path, buf.getvalue(), force=force)
+        write_figure(path, fig, dpi=110, force=force)
 
 
 def holding_workspace(

@@ -25,7 +25,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from ftpin.errors import FtpinError
-from ftpin.io.files import check_writable, write_bytes_atomic
+from ftpin.io.files import check_writable, write_bytes_atomic, write_figure
 from ftpin.workspace.errors import ProbabilityError
 from ftpin.workspace.ftw import FailureTolerantWorkspace
 from ftpin.workspace.grid import POSITION_ROWS, TaskGrid
@@ -171,9 +171,7 @@ class CompletionMap:
         ax.set_xlabel(f"{POSITION_ROWS[g.axes[0]][1]} [m]")
         ax.set_ylabel(f"{POSITION_ROWS[g.axes[1]][1]} [m]")
         ax.set_title(title, fontsize=9)
-        buf = io.BytesIO()
-        fig.savefig(buf, format="png", dpi=110, bbox_inches="tight")
-        write_bytes_atomic(path, buf.getvalue(), force=force)
+        write_figure(path, fig, dpi=110, force=force)
 
 
 def completion_probability(

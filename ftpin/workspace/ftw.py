@@ -25,7 +25,7 @@ from ftpin.arm import Arm
 from ftpin.checks import is_real
 from ftpin.errors import FailureSetError, FtpinError
 from ftpin.execution import Execution, draw_seed, resolve_execution
-from ftpin.io.files import check_writable, write_bytes_atomic
+from ftpin.io.files import check_writable, write_bytes_atomic, write_figure
 from ftpin.progress import ProgressCallback
 from ftpin.tasks import Task
 from ftpin.workspace.chain import KinematicChain
@@ -267,9 +267,7 @@ class FailureTolerantWorkspace:
             f"{self.robot}: FTW {self.ftw_measure:.3g} {self.unit} "
             f"({percent(self.share)} of W), {g.resolution:g} m cells"
         )
-        buf = io.BytesIO()
-        fig.savefig(buf, format="png", dpi=110, bbox_inches="tight")
-        write_bytes_atomic(path, buf.getvalue(), force=force)
+        write_figure(path, fig, dpi=110, force=force)
 
 
 def percent(share: float) -> str:
