@@ -114,9 +114,10 @@ def _frame(
     art: JointLimits,
     centres: FloatArray,
 ) -> BoolArray:
-    """Centres whose rotation by every test angle θ0 of A_0 passes the corner rule in the
-    fine cells of W_F(0) (for every required bin of the other joints). A cell out for one
-    angle stays out, so each block of angles rotates only the cells still in."""
+    """Centres x whose rotation by −θ0 passes the corner rule in the fine cells of W_F(0)
+    (for every required bin of the other joints) for every test angle θ0 of A_0:
+    W_F(θ0) = R(θ0) W_F(0), so x ∈ W_F(θ0) ⇔ R(−θ0) x ∈ W_F(0). A cell out for one angle
+    stays out, so each block of angles rotates only the cells still in."""
     fine = p.fine
     ok = np.asarray(unpack(table, fine.size * req.size).reshape(fine.size, req.size)[:, req].all(1))
     span = art.upper[0] - art.lower[0]
@@ -132,7 +133,7 @@ def _frame(
         if not alive.size:
             break
         block = angles[a : a + FRAME_BLOCK]
-        pts = p.chain.rotate_about_base(centres[alive][None], block[:, None]).reshape(-1, 3)
+        pts = p.chain.rotate_about_base(centres[alive][None], -block[:, None]).reshape(-1, 3)
         keys = fine.corner_cells(pts)
         good = np.all((keys >= 0) & ok[np.maximum(keys, 0)], axis=1)
         good = good.reshape(block.size, alive.size).all(axis=0)
