@@ -9,6 +9,7 @@ import pytest
 
 import ftpin
 from ftpin.workspace import failure_tolerant_workspace
+from tests._planar_exact import ftw_pixels
 
 # artificial limits of the unit planar 3R with a large FTW (a multi-start search's best)
 LIMITS = {
@@ -106,15 +107,8 @@ def test_f2_sampled_matches_dimension_rule(planar: ftpin.Arm) -> None:
     [
         {"joint1": (-21.9, 21.9), "joint2": (-103.0, 77.4), "joint3": (-105.0, -66.4)},  # docs §7.3
         {"joint1": (-90.0, 90.0), "joint2": (20.0, 100.0), "joint3": (20.0, 100.0)},  # README
-        pytest.param(
-            {"joint1": (-40.0, 10.0), "joint2": (-60.0, 130.0), "joint3": (-150.0, 90.0)},
-            marks=pytest.mark.xfail(
-                strict=True,
-                reason="known defect: the sampled FTW is 1.842 m^2 against an exact 1.7196 "
-                "(+7 %, tests/_planar_exact.py agrees with the exact method) on this "
-                "asymmetric limit set; W is within 0.5 %",
-            ),
-        ),
+        # asymmetric: the base-locked look-ups rotated the wrong way gave +7 % here
+        {"joint1": (-40.0, 10.0), "joint2": (-60.0, 130.0), "joint3": (-150.0, 90.0)},
     ],
 )
 def test_sampled_w_is_within_one_percent_of_the_exact_w(planar: ftpin.Arm, limits) -> None:
@@ -133,3 +127,69 @@ def test_sampled_w_is_within_one_percent_of_the_exact_w(planar: ftpin.Arm, limit
     assert np.count_nonzero(exact.w & ~sampled.w) <= 0.001 * np.count_nonzero(exact.w)
     assert abs(sampled.ftw_measure - exact.ftw_measure) <= exact.band
     assert sampled.ftw_measure == pytest.approx(exact.ftw_measure, rel=0.01)
+    for k, tol in exact.tolerant.items():  # each set differs only by some of its boundary
+        assert np.count_nonzero(tol ^ sampled.tolerant[k]) <= exact.grid.boundary(tol).sum()
+
+
+def random_limit_sets(n: int = 24, seed: int = 2026) -> list[tuple[str, list[tuple[float, float]]]]:
+    """``n`` limit sets [deg] of the planar 3R from a fixed generator, cycling through four
+    kinds: asymmetric, narrow, an end at ±180° (joints 1 and 3), across ±180° (joint 1)."""
+    rng = np.random.default_rng(seed)
+    kinds = ("asymmetric", "narrow", "end at 180", "across 180")
+    out = []
+    for i in range(n):
+        kind = kinds[i % 4]
+        narrow = kind == "narrow"
+        s1 = rng.uniform(5, 30) if narrow else rng.uniform(10, 100)
+        lo1 = rng.uniform(180 - s1, 180) if kind == "across 180" else rng.uniform(-180, 180 - s1)
+        if kind == "end at 180":
+            lo1 = -180.0 if rng.random() < 0.5 else 180 - s1
+        ranges = [(round(lo1, 1), round(lo1 + s1, 1))]
+        for k in (1, 2):
+            s = rng.uniform(20, 90) if narrow else rng.uniform(60, 240)
+            lo = rng.uniform(-180, 180 - s)
+            if kind == "end at 180" and k == 2:
+                lo = -180.0 if rng.random() < 0.5 else 180 - s
+            ranges.append((round(lo, 1), round(lo + s, 1)))
+        out.append((kind, ranges))
+    return out
+
+
+def _sweep_one(planar: ftpin.Arm, ranges: list[tuple[float, float]]) -> dict[str, float]:
+    """The sampled method at 2 cm against tests/_planar_exact.py (W on every pixel)."""
+    lim = [(math.radians(a), math.radians(b)) for a, b in ranges]
+    w, ftw, _ = ftw_pixels((1.0, 1.0, 1.0), lim, 0.02, whole_w=True)
+    r = failure_tolerant_workspace(
+        planar, dict(zip(planar.joint_names, lim, strict=True)), resolution=0.02,
+        method="sampled", progress=False,
+    )  # fmt: skip
+    return {"w": w, "ftw": ftw, "sampled_w": r.w_measure, "sampled_ftw": r.ftw_measure}
+
+
+SWEEP_SAMPLE = (2, 3)
+"""The sets of :func:`random_limit_sets` the suite runs (about 17 s of CPU each); the whole
+sweep runs with ``python -m tests.test_workspace_sampled``."""
+
+
+def _ftw_within(got: float, exact: float) -> bool:
+    """The FTW rule of the sweep: within 1 % of exact, or, for an FTW under 0.1 m^2,
+    within 2 cells at 2 cm (PLACEHOLDER)."""
+    return abs(got - exact) <= max(0.01 * exact, 2 * 0.02**2)
+
+
+@pytest.mark.parametrize("index", SWEEP_SAMPLE)
+def test_sampled_agrees_with_an_independent_evaluation_on_random_limits(
+    planar: ftpin.Arm, index: int
+) -> None:
+    kind, ranges = random_limit_sets()[index]
+    r = _sweep_one(planar, ranges)
+    assert r["sampled_w"] == pytest.approx(r["w"], rel=0.01)
+    assert _ftw_within(r["sampled_ftw"], r["ftw"]), (kind, ranges, r)
+
+
+if __name__ == "__main__":  # the whole sweep (several minutes)
+    arm = ftpin.Arm.from_example("planar3r")
+    for i, (kind, ranges) in enumerate(random_limit_sets()):
+        r = _sweep_one(arm, ranges)
+        ok = abs(r["sampled_w"] / r["w"] - 1) <= 0.01 and _ftw_within(r["sampled_ftw"], r["ftw"])
+        print(i, kind, ranges, {k: round(v, 4) for k, v in r.items()}, "ok" if ok else "FAIL")
