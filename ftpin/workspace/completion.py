@@ -157,14 +157,8 @@ class CompletionMap:
             title += f", z = {g.coordinates(2)[iz]:.2f} m"
         fig = Figure(figsize=(6.4, 5.4))
         ax = fig.subplots()
-        x, y = g.coordinates(0), g.coordinates(1)
-        h = g.resolution
         im = ax.imshow(
-            P.T,
-            origin="lower",
-            extent=(x[0] - h / 2, x[-1] + h / 2, y[0] - h / 2, y[-1] + h / 2),
-            cmap="viridis",
-            interpolation="nearest",
+            P.T, origin="lower", extent=g.extent(), cmap="viridis", interpolation="nearest"
         )
         fig.colorbar(im, ax=ax, label="P(task completed)")
         ax.set_aspect("equal")

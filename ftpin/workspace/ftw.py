@@ -39,6 +39,7 @@ from ftpin.workspace.tables import FailureTables
 __all__ = [
     "METHODS",
     "FailureTolerantWorkspace",
+    "check_failures",
     "default_resolution",
     "default_task",
     "failure_tolerant_workspace",
@@ -290,10 +291,10 @@ def _panel(
     """W, the FTW and the tolerant set's boundary on the task axes ``plane`` of the grid."""
     from matplotlib.colors import ListedColormap
 
-    (x, y), h = (g.coordinates(a) for a in plane), g.resolution
+    x, y = (g.coordinates(a) for a in plane)
     img = np.where(ftw, 2, np.where(w, 1, 0))
     cmap = ListedColormap(["white", "#c8d7e6", "#2e8b57"])
-    ext = (x[0] - h / 2, x[-1] + h / 2, y[0] - h / 2, y[-1] + h / 2)
+    ext = g.extent(plane)
     ax.imshow(img.T, origin="lower", extent=ext, cmap=cmap, vmin=0, vmax=2, interpolation="nearest")
     if tol.any() and not tol.all():
         ax.contour(x, y, tol.T.astype(float), levels=[0.5], colors="crimson", linewidths=1.0)
@@ -508,11 +509,19 @@ def _check_options(
         raise FtpinError(f"hits (mean samples per cell) must be a number > 0; got {hits!r}")
     if seed is not None:
         draw_seed(seed)
-    if (
-        isinstance(failures, bool)
-        or not isinstance(failures, (int, np.integer))
-        or failures not in (1, 2)
-    ):
+    check_failures(failures, method)
+
+
+def check_failures(failures: object, method: object = "auto") -> None:
+    """Refuse a failure count other than 1 or 2 and a workspace method not in
+    :data:`METHODS`.
+
+    Raises:
+        FailureSetError: ``failures`` is not the integer 1 or 2.
+        FtpinError: An unknown method.
+    """
+    integer = isinstance(failures, (int, np.integer)) and not isinstance(failures, bool)
+    if not integer or failures not in (1, 2):
         raise FailureSetError(f"failures must be 1 or 2 locked joints; got {failures!r}")
     if method not in METHODS:
         raise FtpinError(f"unknown workspace method {method!r}; use one of {', '.join(METHODS)}")

@@ -148,9 +148,11 @@ class TaskGrid:
     def index(self, points: FloatArray) -> NDArray[np.int64]:
         """Flat cell index of world points (N, 3); -1 for points outside the grid."""
         P = points[:, list(self.axes)]
-        ijk = np.floor((P - np.array(self.origin)) / self.resolution).astype(np.int64)
-        shape = np.array(self.shape)
-        inside = np.all((ijk >= 0) & (ijk < shape), axis=1)
+        return self._flat(np.floor((P - np.array(self.origin)) / self.resolution).astype(np.int64))
+
+    def _flat(self, ijk: NDArray[np.int64]) -> NDArray[np.int64]:
+        """Flat ids of cell coordinates (N, d); -1 outside the grid."""
+        inside = np.all((ijk >= 0) & (ijk < np.array(self.shape)), axis=1)
         flat = np.ravel_multi_index(tuple(np.where(inside, ijk.T, 0)), self.shape)
         return np.where(inside, flat, -1)
 
@@ -164,13 +166,8 @@ class TaskGrid:
         cell of the point meets the set" widens the set by up to a cell.
         """
         c = np.rint((points[:, list(self.axes)] - np.array(self.origin)) / self.resolution)
-        out = []
-        for e in itertools.product((1, 0), repeat=self.dim):
-            ijk = c.astype(np.int64) - np.array(e)
-            inside = np.all((ijk >= 0) & (ijk < np.array(self.shape)), axis=1)
-            flat = np.ravel_multi_index(tuple(np.where(inside, ijk.T, 0)), self.shape)
-            out.append(np.where(inside, flat, -1))
-        return np.stack(out, axis=1)
+        corners = itertools.product((1, 0), repeat=self.dim)
+        return np.stack([self._flat(c.astype(np.int64) - np.array(e)) for e in corners], axis=1)
 
     def subgrid(self, sub: int) -> TaskGrid:
         """The grid ``sub`` times finer whose cell corners include every cell centre of this
@@ -193,6 +190,12 @@ class TaskGrid:
         return np.asarray(
             self.origin[axis] + (np.arange(self.shape[axis]) + 0.5) * self.resolution, dtype=float
         )
+
+    def extent(self, plane: tuple[int, int] = (0, 1)) -> tuple[float, float, float, float]:
+        """(left, right, bottom, top) [m] of the cells on the task axes ``plane`` (an image's
+        extent)."""
+        (x, y), h = (self.coordinates(a) for a in plane), self.resolution
+        return (x[0] - h / 2, x[-1] + h / 2, y[0] - h / 2, y[-1] + h / 2)
 
     def boundary(self, mask: NDArray[np.bool_]) -> NDArray[np.bool_]:
         """Cells of ``mask`` (flat, (size,)) with a face neighbour outside it."""

@@ -30,14 +30,14 @@ import numpy as np
 from numpy.typing import NDArray
 
 from ftpin.arm import Arm
-from ftpin.errors import FailureSetError, FtpinError
+from ftpin.errors import FtpinError
 from ftpin.execution import best_starts, resolve_execution, spawn_seeds
 from ftpin.limits import MAX_TASKS, limit_error
 from ftpin.progress import ProgressCallback, progress_meter
 from ftpin.tasks import Task
 from ftpin.workspace.errors import PlanarArmError
 from ftpin.workspace.ftw import (
-    METHODS,
+    check_failures,
     default_task,
     failure_tolerant_workspace,
     percent,
@@ -333,10 +333,7 @@ def _check_search(
         raise FtpinError(f"starts and polish must be >= 1; got {starts}, {polish}")
     if starts > MAX_TASKS:
         raise limit_error("random starts", int(starts), "MAX_TASKS", hint="use fewer starts")
-    if isinstance(failures, bool) or failures not in (1, 2):
-        raise FailureSetError(f"failures must be 1 or 2 locked joints; got {failures!r}")
-    if method not in METHODS:
-        raise FtpinError(f"method must be one of {', '.join(METHODS)}; got {method!r}")
+    check_failures(failures, method)
     t = default_task(arm) if task is None else Task.parse(task)
     position_axes(t)  # a task that is not positional fails before any work
     h = check_resolution(resolution)

@@ -212,13 +212,10 @@ class Planar3R:
         """Inner and outer radius [m] of ⋂_{θ ∈ A_k} W_k(θ) about joint 1, k = 1 or 2."""
         l1, l2, l3 = self.lengths
         lo, hi = interval_cos_range(*self.angle_ranges(lim)[k], np.zeros(1))
-        if k == 1:
-            c_min = math.sqrt(max(l1**2 + l2**2 + 2 * l1 * l2 * float(lo[0]), 0.0))
-            c_max = math.sqrt(max(l1**2 + l2**2 + 2 * l1 * l2 * float(hi[0]), 0.0))
-            return max(abs(c_min - l3), abs(c_max - l3)), c_min + l3
-        L_min = math.sqrt(max(l2**2 + l3**2 + 2 * l2 * l3 * float(lo[0]), 0.0))
-        L_max = math.sqrt(max(l2**2 + l3**2 + 2 * l2 * l3 * float(hi[0]), 0.0))
-        return max(abs(l1 - L_min), abs(l1 - L_max)), l1 + L_min
+        # |a + b e^{iθ}| over A_k: c = l1 + l2 e^{iθ2} (k = 1), L = l2 + l3 e^{iθ3} (k = 2)
+        a, b, free = (l1, l2, l3) if k == 1 else (l2, l3, l1)
+        d = [math.sqrt(max(a**2 + b**2 + 2 * a * b * float(x[0]), 0.0)) for x in (lo, hi)]
+        return max(abs(d[0] - free), abs(d[1] - free)), d[0] + free
 
     def in_workspace(
         self, points: FloatArray, lim: JointLimits, resolution: float, chunk: int = 4_000
@@ -309,10 +306,8 @@ class Planar3R:
         arcs: list[tuple[FloatArray, FloatArray, NDArray[np.intp]]] = []
         for sign in (1.0, -1.0):
             phi = arg_c + sign * beta  # azimuth of the point at radius r with θ1 = 0
-            x = np.mod(np.angle(r[:, None] * np.exp(1j * phi) - c) - t2 - a3, _TWO_PI)
-            inside3 = np.minimum(x, b3 - a3 - x)  # >= 0: θ3 in A_3 (distance to its ends)
-            outside3 = -np.minimum(x - (b3 - a3), _TWO_PI - x)
-            margin = np.minimum(reach, np.where(inside3 >= 0, inside3, outside3))
+            t3 = np.angle(r[:, None] * np.exp(1j * phi) - c) - t2
+            margin = np.minimum(reach, _margin(t3, a3, b3))  # >= 0: θ3 in A_3
             ok = margin >= 0
             d = np.angle(np.exp(1j * (phi[:, 1:] - phi[:, :-1])))  # to the next angle
             m0, m1 = margin[:, :-1], margin[:, 1:]

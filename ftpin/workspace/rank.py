@@ -22,13 +22,13 @@ from ftpin.arm import Arm
 from ftpin.checks import float_array
 from ftpin.design import FamilyResult, dh_from_lines, permute_columns
 from ftpin.dh import DHTable
-from ftpin.errors import DesignError, FailureSetError, FtpinError
+from ftpin.errors import DesignError, FtpinError
 from ftpin.execution import draw_seed, resolve_execution
 from ftpin.io.urdf import from_dh
 from ftpin.limits import MAX_RANKED_ARMS, limit_error
 from ftpin.progress import progress_meter
 from ftpin.tasks import Task
-from ftpin.workspace.ftw import failure_tolerant_workspace
+from ftpin.workspace.ftw import check_failures, failure_tolerant_workspace
 from ftpin.workspace.grid import check_resolution, position_axes
 from ftpin.workspace.joint_limits import JointLimits
 from ftpin.workspace.optimum import optimal_limits
@@ -244,8 +244,7 @@ def rank_by_workspace(
     t = None if task is None else ",".join(Task.parse(task).rows)
     if t is not None:
         position_axes(t)  # a task that is not positional fails before any work
-    if isinstance(failures, bool) or failures not in (1, 2):
-        raise FailureSetError(f"failures must be 1 or 2 locked joints; got {failures!r}")
+    check_failures(failures)
     h = check_resolution(resolution)
     # one seed for every arm, drawn here (seed=None), so no worker draws its own
     settings = _Settings(limits, t, int(failures), h, int(starts), draw_seed(seed))
