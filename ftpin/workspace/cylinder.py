@@ -141,15 +141,6 @@ class Cylinder:
         edge = np.rint(phi / self.bin_width).astype(np.int64) % self.azimuths
         return np.stack(out, axis=1), edge
 
-    def rows(self, points: FloatArray) -> IntArray:
-        """Ring id -> table row, numbering the rings about the corners of world ``points``
-        (N, 3) (:meth:`corners`); -1 for the other rings."""
-        ring = self.corners(points)[0]
-        used = np.unique(ring[ring >= 0])
-        rows = np.full(self.rings, -1, dtype=np.int64)
-        rows[used] = np.arange(used.size)
-        return rows
-
     def sweep(self, masks: WordArray, lower: float, upper: float) -> WordArray:
         """Azimuths reached from the marked ones by base angles in [lower, upper] [rad].
 

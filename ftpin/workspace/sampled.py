@@ -227,7 +227,7 @@ def _problem(
         step = h / RADIAL_REFINE[dim]
         full = "radial" in symmetry
         cyl = Cylinder.around(chain.base_point, chain.base_axis, radius, step, dim, full)
-        out = replace(out, cylinder=cyl, ring_rows=cyl.rows(centres))
+        out = replace(out, cylinder=cyl, ring_rows=_rows(cyl.corners(centres)[0], cyl.rings))
     return out
 
 
