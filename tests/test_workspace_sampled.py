@@ -8,7 +8,8 @@ import numpy as np
 import pytest
 
 import ftpin
-from ftpin.workspace import failure_tolerant_workspace
+from ftpin.workspace import artificial_limits, failure_tolerant_workspace
+from ftpin.workspace.ftw import workspace_tables
 from tests._planar_exact import ftw_pixels
 
 # artificial limits of the unit planar 3R with a large FTW (a multi-start search's best)
@@ -129,6 +130,23 @@ def test_sampled_w_is_within_one_percent_of_the_exact_w(planar: ftpin.Arm, limit
     assert sampled.ftw_measure == pytest.approx(exact.ftw_measure, rel=0.01)
     for k, tol in exact.tolerant.items():  # each set differs only by some of its boundary
         assert np.count_nonzero(tol ^ sampled.tolerant[k]) <= exact.grid.boundary(tol).sum()
+
+
+def test_the_optimisers_tables_give_the_tolerant_sets_of_an_asymmetric_range(planar) -> None:
+    """The failure tables of every A (sampled once over Φ, docs/theory.md §7.6) give the set
+    tolerant to each joint of an asymmetric A within half the boundary cells of the exact sets
+    (the base-locked look-ups rotated the wrong way gave 1331 cells off for joint 1, of 255
+    boundary cells; now 13)."""
+    lim = {"joint1": (-40.0, 10.0), "joint2": (-60.0, 130.0), "joint3": (-150.0, 90.0)}
+    lim = {k: (math.radians(a), math.radians(b)) for k, (a, b) in lim.items()}
+    tables = workspace_tables(planar, None, 1, 0.05)
+    exact = failure_tolerant_workspace(planar, lim, resolution=0.05, progress=False)
+    got = tables.tolerant(artificial_limits(planar, lim), exact.w)
+    for k, name in enumerate(planar.joint_names):
+        tol = exact.tolerant[(name,)]
+        assert (
+            np.count_nonzero(tol ^ (got[(k,)] & exact.w)) <= 0.25 * exact.grid.boundary(tol).sum()
+        )
 
 
 def random_limit_sets(n: int = 24, seed: int = 2026) -> list[tuple[str, list[tuple[float, float]]]]:
