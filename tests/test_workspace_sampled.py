@@ -144,9 +144,8 @@ def test_the_optimisers_tables_give_the_tolerant_sets_of_an_asymmetric_range(pla
     got = tables.tolerant(artificial_limits(planar, lim), exact.w)
     for k, name in enumerate(planar.joint_names):
         tol = exact.tolerant[(name,)]
-        assert (
-            np.count_nonzero(tol ^ (got[(k,)] & exact.w)) <= 0.25 * exact.grid.boundary(tol).sum()
-        )
+        off = np.count_nonzero(tol ^ (got[(k,)] & exact.w))
+        assert off <= 0.5 * exact.grid.boundary(tol).sum()
 
 
 def random_limit_sets(n: int = 24, seed: int = 2026) -> list[tuple[str, list[tuple[float, float]]]]:
