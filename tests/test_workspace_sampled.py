@@ -180,18 +180,38 @@ def _sweep_one(planar: ftpin.Arm, ranges: list[tuple[float, float]]) -> dict[str
         planar, dict(zip(planar.joint_names, lim, strict=True)), resolution=0.02,
         method="sampled", progress=False,
     )  # fmt: skip
-    return {"w": w, "ftw": ftw, "sampled_w": r.w_measure, "sampled_ftw": r.ftw_measure}
+    return {
+        "w": w,
+        "ftw": ftw,
+        "sampled_w": r.w_measure,
+        "sampled_ftw": r.ftw_measure,
+        "band": r.band,
+        "empty_within_band": float(r.empty_within_band),
+    }
+
+
+TINY = 0.1
+"""An FTW under this [m^2] (250 cells at 2 cm) is tiny: 1 % of it is under 3 cells, fewer
+than the corner rule and the lock bins move either way on its boundary."""
+
+
+def _ftw_within(r: dict[str, float]) -> bool:
+    """The FTW rule of the sweep: within 1 % of exact; a tiny one (:data:`TINY`) within 10 %
+    of its boundary band; an empty one reported empty within the band (every cell it keeps
+    is a boundary cell: a ring of about a lock bin's width is kept where the set shrinks to a
+    curve, θ3 = ±180° or θ2 = ±180° with l1 = l2, docs/theory.md §7.3)."""
+    exact, got = r["ftw"], r["sampled_ftw"]
+    if exact >= TINY:
+        return abs(got - exact) <= 0.01 * exact
+    if exact > 0:
+        return abs(got - exact) <= max(0.01 * exact, 0.1 * r["band"])
+    return got == 0 or bool(r["empty_within_band"])
 
 
 SWEEP_SAMPLE = (2, 3)
-"""The sets of :func:`random_limit_sets` the suite runs (about 17 s of CPU each); the whole
-sweep runs with ``python -m tests.test_workspace_sampled``."""
-
-
-def _ftw_within(got: float, exact: float) -> bool:
-    """The FTW rule of the sweep: within 1 % of exact, or, for an FTW under 0.1 m^2,
-    within 2 cells at 2 cm (PLACEHOLDER)."""
-    return abs(got - exact) <= max(0.01 * exact, 2 * 0.02**2)
+"""The sets of :func:`random_limit_sets` the suite runs (an end at ±180° whose FTW is empty,
+a range across ±180°; about 17 s of CPU each); the whole sweep runs with
+``python -m tests.test_workspace_sampled``."""
 
 
 @pytest.mark.parametrize("index", SWEEP_SAMPLE)
@@ -201,12 +221,12 @@ def test_sampled_agrees_with_an_independent_evaluation_on_random_limits(
     kind, ranges = random_limit_sets()[index]
     r = _sweep_one(planar, ranges)
     assert r["sampled_w"] == pytest.approx(r["w"], rel=0.01)
-    assert _ftw_within(r["sampled_ftw"], r["ftw"]), (kind, ranges, r)
+    assert _ftw_within(r), (kind, ranges, r)
 
 
 if __name__ == "__main__":  # the whole sweep (several minutes)
     arm = ftpin.Arm.from_example("planar3r")
     for i, (kind, ranges) in enumerate(random_limit_sets()):
         r = _sweep_one(arm, ranges)
-        ok = abs(r["sampled_w"] / r["w"] - 1) <= 0.01 and _ftw_within(r["sampled_ftw"], r["ftw"])
+        ok = abs(r["sampled_w"] / r["w"] - 1) <= 0.01 and _ftw_within(r)
         print(i, kind, ranges, {k: round(v, 4) for k, v in r.items()}, "ok" if ok else "FAIL")
