@@ -173,9 +173,11 @@ def random_limit_sets(n: int = 24, seed: int = 2026) -> list[tuple[str, list[tup
 
 
 def _sweep_one(planar: ftpin.Arm, ranges: list[tuple[float, float]]) -> dict[str, float]:
-    """The sampled method at 2 cm against tests/_planar_exact.py (W on every pixel)."""
+    """The sampled method at 2 cm against tests/_planar_exact.py (W on every pixel, θ1
+    scanned every 0.002 rad: at its default 0.01 rad it misses 1.4 % of the W of the narrow
+    set 21, which ftpin's exact method and a 0.001 rad scan agree on)."""
     lim = [(math.radians(a), math.radians(b)) for a, b in ranges]
-    w, ftw, _ = ftw_pixels((1.0, 1.0, 1.0), lim, 0.02, whole_w=True)
+    w, ftw, _ = ftw_pixels((1.0, 1.0, 1.0), lim, 0.02, step=0.002, whole_w=True)
     r = failure_tolerant_workspace(
         planar, dict(zip(planar.joint_names, lim, strict=True)), resolution=0.02,
         method="sampled", progress=False,
@@ -208,9 +210,20 @@ def _ftw_within(r: dict[str, float]) -> bool:
     return got == 0 or bool(r["empty_within_band"])
 
 
-SWEEP_SAMPLE = (2, 3)
-"""The sets of :func:`random_limit_sets` the suite runs (an end at ±180° whose FTW is empty,
-a range across ±180°; about 17 s of CPU each); the whole sweep runs with
+SWEEP_SAMPLE = (
+    3,
+    pytest.param(
+        22,
+        marks=pytest.mark.xfail(
+            strict=True,
+            reason="known defect: the exact FTW is empty (joint 3 may lock at -180 deg, where "
+            "W_3 is a circle), the sampled one a ring of about a lock bin's width, 0.0692 m^2, "
+            "7 of its cells not boundary cells, so it is not reported empty within the band",
+        ),
+    ),
+)
+"""The sets of :func:`random_limit_sets` the suite runs (a range across ±180°; an end at
+±180° whose FTW is empty; about 20 s of CPU each); the whole sweep runs with
 ``python -m tests.test_workspace_sampled``."""
 
 
