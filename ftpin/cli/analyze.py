@@ -105,7 +105,6 @@ def register(sub: argparse._SubParsersAction) -> None:  # type: ignore[type-arg]
         help="summary index of the histogram (default worst_relative:F)",
     )
     b.add_argument("--force", action="store_true", help="overwrite an existing --histogram")
-    b.add_argument("--no-progress", action="store_true", help="no progress bar")
     add_execution_args(b)
     p.set_defaults(func=run)
 
@@ -217,7 +216,7 @@ def _run_many(args: argparse.Namespace) -> int:
         raise ConfigurationError(
             f"--samples must be a positive number of configurations; got {args.samples}"
         )
-    where = execution_from_args(args)
+    where = execution_from_args(args, progress=True)
     if args.q_file and uses_dask(args):
         raise FtpinError("--workers/--scheduler run --samples N on Dask, not --q-file")
     if args.histogram:
@@ -227,13 +226,12 @@ def _run_many(args: argparse.Namespace) -> int:
     check_failure_sets(arm, args.failures)
     if args.hist_index:
         _check_hist_index(arm, args)  # before the run, not after it
-    progress = False if args.no_progress else None
     kw = dict(
         task=args.task or arm.default_task,
         failures=args.failures,
         dynamics=False if args.no_dynamics else None,
         weighted=args.weighted,
-        progress=progress,
+        progress=where.pop("progress"),
     )
     if args.q_file:
         try:

@@ -5,7 +5,7 @@ Input: :func:`add_robot_args` / :func:`add_arm_source_args` / :func:`load_arm` /
 :func:`add_output_args` (``-o/--output``, ``--force``, ``--json``, the one set of output
 options of every command that writes an arm),
 :func:`check_outputs` (refuse existing files before any work), :func:`emit_design` and
-:func:`emit_table` (write and print), :func:`print_result` and :func:`print_json`.
+:func:`emit_table` (write and print), :func:`print_result` and :func:`wrote`.
 
 Every command that writes an arm prints, with ``--json``, the paths it wrote under
 ``urdf_path`` and ``srdf_path`` (``null`` when nothing was written).
@@ -17,7 +17,7 @@ import argparse
 import json
 import os
 import sys
-from collections.abc import Iterable, Mapping
+from collections.abc import Callable, Iterable, Mapping
 from pathlib import Path
 from typing import Any
 
@@ -34,8 +34,8 @@ from ftpin import (
 )
 from ftpin.cli import options
 from ftpin.design import Design
-from ftpin.io import check_writable, configuration_from_degrees
-from ftpin.io.urdf import DEFAULT_DENSITY, from_dh, srdf_from_dh, write_documents
+from ftpin.io import check_writable, configuration_from_degrees, write_text_atomic
+from ftpin.io.urdf import DEFAULT_DENSITY, from_dh, output_paths, srdf_from_dh, write_documents
 
 __all__ = [
     "DESIGN_JSON_KEYS",
@@ -51,7 +51,6 @@ __all__ = [
     "add_seed_arg",
     "add_table_args",
     "add_weighted_arg",
-    "check_distinct_outputs",
     "check_failure_sets",
     "check_outputs",
     "configuration_from_args",
@@ -59,8 +58,8 @@ __all__ = [
     "emit_table",
     "joint_values",
     "load_arm",
-    "print_json",
     "print_result",
+    "wrote",
 ]
 
 TASK_CHOICES = "spatial, position, orientation, planar, or task rows such as vx,vy,wz"
@@ -278,19 +277,28 @@ def check_failure_sets(arm: Arm, failures: int | None) -> None:
     indices.count_failure_sets(arm.n, failures)
 
 
-def print_json(obj: Any) -> None:
-    """Print ``obj`` as indented JSON (strict: no NaN)."""
-    json.dump(obj, sys.stdout, indent=2, allow_nan=False)
-    sys.stdout.write("\n")
+def print_result(args: argparse.Namespace, data: Any, text: str, *, save: str | None = None) -> int:
+    """Print ``data`` as JSON with ``--json``, else ``text``; returns exit status 0.
 
-
-def print_result(args: argparse.Namespace, data: Mapping[str, Any], text: str) -> int:
-    """Print ``data`` as JSON with ``--json``, else ``text``; returns exit status 0."""
+    Args:
+        args: The parsed options (``--json``, ``--force``).
+        data: The result as JSON (a dict or a list).
+        text: The result as text.
+        save: Also write the JSON to this file (atomic; ``--force`` to overwrite).
+    """
+    dump = json.dumps(data, indent=2, allow_nan=False) + "\n"  # strict: no NaN
+    if save:
+        write_text_atomic(save, dump, force=args.force)
     if getattr(args, "json", False):
-        print_json(dict(data))
+        sys.stdout.write(dump)
     else:
         print(text)
     return 0
+
+
+def wrote(*paths: str | os.PathLike[str] | None) -> str:
+    """``"\\nwrote PATH"`` for each path given (``None`` and ``""`` left out)."""
+    return "".join(f"\nwrote {p}" for p in paths if p)
 
 
 def add_design_args(
@@ -387,69 +395,58 @@ def add_table_args(p: argparse.ArgumentParser) -> None:
 
 
 def check_outputs(
-    args: argparse.Namespace, *more: str | None, inputs: Iterable[str | None] = ()
+    args: argparse.Namespace,
+    *more: str | None,
+    inputs: Iterable[str | None] = (),
+    endings: Mapping[str, tuple[str | None, str]] | None = None,
 ) -> None:
-    """Refuse bad output files (``-o`` and its ``.srdf``, and ``more``) before any work.
+    """Refuse bad output files before any work: ``-o`` and its ``.srdf`` (the arm of
+    :func:`add_output_args`, unless ``endings`` names ``-o``), ``more``, and the files of
+    ``endings`` (flag -> (path or None, the suffix it must end in)).
 
-    Refused: an existing file (without ``--force``), a ``-o`` ending in ``.srdf``, two outputs
-    naming one file, and an output naming one of the command's ``inputs`` (even with
-    ``--force``: the run would destroy what it reads).
+    Refused: a wrong suffix, an existing file (without ``--force``), a ``-o`` ending in
+    ``.srdf`` (:func:`ftpin.io.urdf.output_paths`), two outputs naming one file, and an output
+    naming one of the command's ``inputs`` (even with ``--force``: the run would destroy what
+    it reads). Files are compared by their real path (symbolic links and ``..`` resolved).
 
     Raises:
         OutputExistsError: An output exists and ``--force`` is not given.
-        FtpinError: Any other refused output (see :func:`check_distinct_outputs`).
+        FtpinError: Any other refused output (names the file and what it is named as).
     """
-    paths: list[Path] = []
-    if getattr(args, "output", None) is not None:
-        out = Path(args.output)
-        if out.suffix.lower() == ".srdf":
-            raise FtpinError(
-                f"-o {out}: the URDF path must not end in .srdf (the SRDF is written next to it "
-                f"as <stem>.srdf)"
-            )
-        paths += [out, out.with_suffix(".srdf")]
-    paths += [Path(m) for m in more if m]
-    check_distinct_outputs(paths, inputs)
-    for path in paths:
-        check_writable(path, force=args.force)
-
-
-def check_distinct_outputs(
-    outputs: Iterable[str | Path | None], inputs: Iterable[str | Path | None] = ()
-) -> None:
-    """Refuse two outputs that name one file, and an output that names an input file.
-
-    Files are compared by their real path (symbolic links and ``..`` resolved).
-
-    Raises:
-        FtpinError: Names the file and what it is named as.
-    """
+    ends = dict(endings or {})
+    for flag, (name, suffix) in ends.items():
+        if name and Path(name).suffix.lower() != suffix:
+            raise FtpinError(f"{flag} {name!r} must end in {suffix}")
+    urdf: list[Path] = []
+    if getattr(args, "output", None) is not None and "-o" not in ends:
+        urdf = [p for p in output_paths(args.output, srdf=True, force=args.force) if p]
+    paths = [Path(p) for p in (*more, *(p for p, _ in ends.values())) if p]
     seen: dict[str, Path] = {}
-    for path in (Path(p) for p in outputs if p):
+    for path in [*urdf, *paths]:
         real = os.path.realpath(path)
         if real in seen:
             same = f"{path} is named twice" if seen[real] == path else f"{seen[real]} and {path}"
             raise FtpinError(f"output files must differ: {same} (one file)")
         seen[real] = path
     for source in (Path(p) for p in inputs if p):
-        real = os.path.realpath(source)
-        if real in seen and source.is_file():
+        if os.path.realpath(source) in seen and source.is_file():
             raise FtpinError(
-                f"output file {seen[real]} is the input file {source}; write to another file "
-                f"(even --force does not overwrite the file a command reads)"
+                f"output file {seen[os.path.realpath(source)]} is the input file {source}; write "
+                f"to another file (even --force does not overwrite the file a command reads)"
             )
+    for path in paths:
+        check_writable(path, force=args.force)
 
 
-def _written(urdf: Path | None, srdf: Path | None) -> dict[str, str | None]:
-    return {
-        "urdf_path": None if urdf is None else str(urdf),
-        "srdf_path": None if srdf is None else str(srdf),
-    }
-
-
-def _wrote(paths: Iterable[Path | None]) -> str:
-    names = [str(p) for p in paths if p is not None]
-    return "wrote " + " and ".join(names)
+def _write_arm(
+    args: argparse.Namespace, write: Callable[[str], tuple[Path, Path | None]]
+) -> tuple[dict[str, str | None], str]:
+    """``write(-o)`` when ``-o`` asks: the paths written as ``urdf_path``/``srdf_path`` (or
+    ``null``) and the line saying so (empty when nothing was written)."""
+    if args.output is None:
+        return {"urdf_path": None, "srdf_path": None}, ""
+    urdf, srdf = write(args.output)
+    return {"urdf_path": str(urdf), "srdf_path": str(srdf)}, f"wrote {urdf} and {srdf}"
 
 
 def emit_design(
@@ -460,16 +457,10 @@ def emit_design(
     JSON: ``Design.to_dict()`` with ``urdf``/``srdf`` (the paths written, or ``null``), the
     same paths as ``urdf_path``/``srdf_path``, and ``extra``.
     """
-    urdf = srdf = None
-    if args.output is not None:
-        urdf, srdf = design.write(args.output, force=args.force)
-    data = design.to_dict()
-    data["urdf"] = None if urdf is None else str(urdf)
-    data["srdf"] = None if srdf is None else str(srdf)
-    data |= _written(urdf, srdf)
-    data |= dict(extra or {})
-    text = str(design) + (f"\n{_wrote((urdf, srdf))}" if urdf is not None else "")
-    return print_result(args, data, text)
+    paths, done = _write_arm(args, lambda out: design.write(out, force=args.force))
+    data = design.to_dict() | {"urdf": paths["urdf_path"], "srdf": paths["srdf_path"]}
+    data |= paths | dict(extra or {})
+    return print_result(args, data, str(design) + (f"\n{done}" if done else ""))
 
 
 def emit_table(
@@ -490,9 +481,9 @@ def emit_table(
         kwargs["name"] = args.name
     urdf_xml = from_dh(table, **kwargs)
     srdf_xml = srdf_from_dh(table, name=args.name or None, task=task)
-    urdf = srdf = None
-    if args.output is not None:
-        urdf, srdf = write_documents(args.output, urdf_xml, srdf_xml, force=args.force)
+    paths, done = _write_arm(
+        args, lambda out: write_documents(out, urdf_xml, srdf_xml, force=args.force)
+    )
     data: dict[str, Any] = {
         "convention": table.convention,
         "angle_unit": "rad",
@@ -505,12 +496,8 @@ def emit_table(
         "jacobian": table.jacobian().tolist(),
         "urdf": urdf_xml,
         "srdf": srdf_xml,
-        **_written(urdf, srdf),
+        **paths,
         **dict(extra or {}),
     }
-    tail = (
-        _wrote((urdf, srdf))
-        if urdf is not None
-        else "(nothing written; pass -o ARM.urdf to write the URDF and SRDF)"
-    )
+    tail = done or "(nothing written; pass -o ARM.urdf to write the URDF and SRDF)"
     return print_result(args, data, f"{table}\n{tail}")

@@ -24,7 +24,6 @@ from ftpin.cli.common import (
     check_outputs,
     emit_design,
     emit_table,
-    print_json,
     print_result,
 )
 from ftpin.cli.execution_args import add_execution_args, execution_from_args
@@ -395,7 +394,6 @@ def _family_parser(dsub: Subparsers) -> None:
         type=options.count("MAX_RESTARTS", unit="starts"),
         help="random starts of each structure's limits search (--limits optimal; default 20)",
     )
-    g.add_argument("--no-progress", action="store_true", help="no progress bar")
     add_execution_args(g)
     p.set_defaults(func=_family)
 
@@ -422,11 +420,7 @@ def _family(args: argparse.Namespace) -> int:
     )
     if rank_options is not None:
         return _rank(J, family, args, rank_options)
-    if args.json:
-        print_json(family.to_dict())
-    else:
-        print(family)
-    return 0
+    return print_result(args, family.to_dict(), str(family))
 
 
 def _rank_options(args: argparse.Namespace) -> dict[str, Any] | None:
@@ -447,8 +441,7 @@ def _rank_options(args: argparse.Namespace) -> dict[str, Any] | None:
         "resolution": args.resolution,
         "starts": args.starts,
         "seed": args.seed,
-        "progress": False if args.no_progress else None,
-        **execution_from_args(args),
+        **execution_from_args(args, progress=True),
     }
 
 
@@ -460,36 +453,33 @@ def _rank(J: Any, family: FamilyResult, args: argparse.Namespace, kw: dict[str, 
     if limits is None:
         limits = parse_limits(text, Arm.from_urdf(arms[0].urdf))
     ranking = rank_by_workspace([a.urdf for a in arms], limits, **kw)
-    if args.json:
-        out = family.to_dict()
-        out["ranking"] = [_ranked_dict(r, arms[r.index], family) for r in ranking]
-        out["ranked"] = {
-            "structures": len(ranking),
-            "task": args.task,
-            "failures": args.failures,
-            "resolution": args.resolution,
-            "limits": limits if isinstance(limits, str) else "given",
-        }
-        print_json(out)
-        return 0
-    print(family.summary())
+    out = family.to_dict()
+    out["ranking"] = [_ranked_dict(r, arms[r.index], family) for r in ranking]
+    out["ranked"] = {
+        "structures": len(ranking),
+        "task": args.task,
+        "failures": args.failures,
+        "resolution": args.resolution,
+        "limits": limits if isinstance(limits, str) else "given",
+    }
     unit = "m^2" if len(position_axes(args.task)) == 2 else "m^3"
-    print(
+    lines = [
+        family.summary(),
         f"ranked {len(ranking)} of the {family.structures} structures by FTW "
         f"(task {args.task}, f = {args.failures}, {args.resolution:g} m cells, "
-        f"{args.limits} limits):"
-    )
+        f"{args.limits} limits):",
+    ]
     for r in ranking:
         g = family.groups[arms[r.index].group]
         al = " ".join(f"{x:.4g}" for x in g.links[:-1, 0])
         aa = " ".join(f"{x:.4g}" for x in g.links[:, 1])
-        print(
+        lines.append(
             f"  {r.rank:3d}. FTW {r.measure:.4g} {unit} ({100 * r.share:.1f} % of W)  "
             f"perm {list(g.representative)}  |alpha| [deg] {al}  a [m] {aa}"
         )
         if limits == "optimal":
-            print(f"       limits {r.limits.describe()}")
-    return 0
+            lines.append(f"       limits {r.limits.describe()}")
+    return print_result(args, out, "\n".join(lines))
 
 
 def _ranked_dict(r: RankedArm, arm: FamilyArm, family: FamilyResult) -> dict[str, Any]:

@@ -17,8 +17,11 @@ from ftpin.execution import ExecutionError
 __all__ = ["add_execution_args", "execution_from_args", "uses_dask"]
 
 
-def add_execution_args(p: argparse.ArgumentParser | Any) -> None:
-    """Add ``--workers N`` and ``--scheduler ADDRESS`` to a parser (or an argument group)."""
+def add_execution_args(p: argparse.ArgumentParser | Any, *, progress: bool = True) -> None:
+    """Add ``--no-progress`` (with ``progress``), ``--workers N`` and ``--scheduler ADDRESS``
+    to a parser (or an argument group)."""
+    if progress:
+        p.add_argument("--no-progress", action="store_true", help="no progress bar")
     p.add_argument(
         "--workers",
         type=options.integer(),  # its range (1..cores x 4) is checked by resolve_execution
@@ -44,8 +47,10 @@ def uses_dask(args: argparse.Namespace) -> bool:
     )
 
 
-def execution_from_args(args: argparse.Namespace) -> dict[str, Any]:
-    """The keyword arguments ``workers=`` and ``scheduler=`` of the parsed options.
+def execution_from_args(args: argparse.Namespace, *, progress: bool = False) -> dict[str, Any]:
+    """The keyword arguments ``workers=`` and ``scheduler=`` of the parsed options, and
+    ``progress=`` (``False`` with ``--no-progress``, else ``None``: the default bar) with
+    ``progress``.
 
     Raises:
         ExecutionError: Both options given (the rest is checked where the sweep starts).
@@ -54,4 +59,5 @@ def execution_from_args(args: argparse.Namespace) -> dict[str, Any]:
     scheduler = getattr(args, "scheduler", None)
     if workers is not None and scheduler is not None:
         raise ExecutionError("give either --workers N or --scheduler ADDRESS, not both")
-    return {"workers": workers, "scheduler": scheduler}
+    where = {"workers": workers, "scheduler": scheduler}
+    return where | ({"progress": False if args.no_progress else None} if progress else {})

@@ -15,13 +15,14 @@ from ftpin.cli.common import (
     add_robot_args,
     add_seed_arg,
     add_weighted_arg,
+    check_outputs,
     configuration_from_args,
     joint_values,
     load_arm,
+    wrote,
 )
 from ftpin.cli.execution_args import add_execution_args, execution_from_args
 from ftpin.cli.failure_physics import add_gravity_arg, gravity_from_args
-from ftpin.io import check_writable
 
 __all__ = ["register", "run"]
 
@@ -113,7 +114,6 @@ def register(sub: argparse._SubParsersAction) -> None:  # type: ignore[type-arg]
     add_seed_arg(p, help="with --over-workspace: random seed of the samples (default 0)")
     p.add_argument("--surface", action="store_true", help="3-D mesh plot instead of contours")
     p.add_argument("--force", action="store_true", help="overwrite existing output files")
-    p.add_argument("--no-progress", action="store_true", help="no progress bar")
     add_execution_args(p)
     p.set_defaults(func=run)
 
@@ -133,19 +133,13 @@ def run(args: argparse.Namespace) -> int:
         if not args.png:
             raise FtpinError("--svg without a file name needs --png to name it after")
         svg = os.path.splitext(args.png)[0] + ".svg"
-    where = execution_from_args(args)
-    outputs = [p for p in (args.png, svg, args.npz) if p]
-    if not outputs:
+    where = execution_from_args(args, progress=True)
+    if not (args.png or svg or args.npz):
         raise FtpinError("nothing to write: give --png FILE, --svg FILE and/or --npz FILE")
-    if len(set(outputs)) != len(outputs):
-        raise FtpinError(f"output files must differ; got {outputs}")
     if len(args.grid) > 2:
         raise FtpinError(f"--grid takes one or two numbers; got {len(args.grid)}")
-    for path, ext in ((args.png, ".png"), (svg, ".svg"), (args.npz, ".npz")):
-        if path and os.path.splitext(path)[1].lower() != ext:
-            raise FtpinError(f"{path!r} must end in {ext}")
-        if path:
-            check_writable(path, force=args.force)  # before any computation
+    files = {"--png": (args.png, ".png"), "--svg": (svg, ".svg"), "--npz": (args.npz, ".npz")}
+    check_outputs(args, endings=files)  # before any computation
     if args.over_workspace:
         return _over_workspace(args, svg)
     if not args.joints:
@@ -166,7 +160,6 @@ def run(args: argparse.Namespace) -> int:
         task=args.task or arm.default_task,
         weighted=args.weighted,
         gravity=gravity,
-        progress=False if args.no_progress else None,
         **where,
     )
     if args.npz:
@@ -178,13 +171,11 @@ def run(args: argparse.Namespace) -> int:
     v = cmap.values
     finite = np.isfinite(v)
     gy, gx = v.shape
-    print(
+    lines = [
         f"{cmap.robot}: {labelled(cmap.label, cmap.unit)} over {cmap.joints[0]} x "
         f"{cmap.joints[1]} ({gx} x {gy} grid, task {cmap.task})"
-    )
+    ]
     if finite.any():
-        i, j = np.unravel_index(np.nanargmin(np.where(finite, v, np.nan)), v.shape)
-        k, l_ = np.unravel_index(np.nanargmax(np.where(finite, v, np.nan)), v.shape)
 
         def at(a: int, b: int) -> str:
             xs = [cmap.x[b], cmap.y[a]]
@@ -193,17 +184,17 @@ def run(args: argparse.Namespace) -> int:
                 for n, x, ang in zip(cmap.joints, xs, cmap.angular, strict=True)
             )
 
-        print(f"min {v[i, j]:.6g} at {at(int(i), int(j))}")
-        print(f"max {v[k, l_]:.6g} at {at(int(k), int(l_))}")
+        for word, pick in (("min", np.nanargmin), ("max", np.nanargmax)):
+            i, j = np.unravel_index(pick(np.where(finite, v, np.nan)), v.shape)
+            lines.append(f"{word} {v[i, j]:.6g} at {at(int(i), int(j))}")
     undefined = int((~finite).sum())
     if undefined:
-        print(f"{undefined} grid point(s) undefined or infinite (singular configurations)")
+        lines.append(f"{undefined} grid point(s) undefined or infinite (singular configurations)")
     if cmap.degenerate:
-        print(f"note: {cmap.degenerate}")
+        lines.append(f"note: {cmap.degenerate}")
     if cmap.clip_note and (args.png or svg):
-        print(f"plot: {cmap.clip_note} (the values above it are drawn at it)")
-    for path in outputs:
-        print(f"wrote {path}")
+        lines.append(f"plot: {cmap.clip_note} (the values above it are drawn at it)")
+    print("\n".join(lines) + wrote(args.png, svg, args.npz))
     return 0
 
 
@@ -228,8 +219,5 @@ def _over_workspace(args: argparse.Namespace, svg: str | None) -> int:
         result.save_npz(args.npz, force=args.force)
     if args.png:
         result.plot(args.png, force=args.force)
-    print(result.summary())
-    for path in (args.npz, args.png):
-        if path:
-            print(f"wrote {path}")
+    print(result.summary() + wrote(args.npz, args.png))
     return 0

@@ -3,9 +3,10 @@
 from __future__ import annotations
 
 import argparse
+from typing import Any
 
 from ftpin import BUILTIN_ROBOTS, EXAMPLE_ROBOTS
-from ftpin.cli.common import print_json
+from ftpin.cli.common import print_result
 
 __all__ = ["register", "run"]
 
@@ -23,31 +24,19 @@ def register(sub: argparse._SubParsersAction) -> None:  # type: ignore[type-arg]
 
 def run(args: argparse.Namespace) -> int:
     """Run ``ftpin robots``."""
-    rows: list[dict[str, str | bool]] = [
-        {
-            "name": r.name,
-            "tip": r.tip,
-            "description": r.description,
-            "urdf": str(r.urdf_path),
-            "installed": r.urdf_path.is_file(),
-        }
-        for r in EXAMPLE_ROBOTS.values()
+    known: list[tuple[Any, str, bool]] = [
+        (r, str(r.urdf_path), r.urdf_path.is_file()) for r in EXAMPLE_ROBOTS.values()
     ]
-    rows += [
-        {
-            "name": b.name,
-            "tip": b.tip,
-            "description": b.description,
-            "urdf": "(built in)",
-            "installed": True,
-        }
-        for b in BUILTIN_ROBOTS.values()
+    known += [(b, "(built in)", True) for b in BUILTIN_ROBOTS.values()]
+    rows = [
+        {"name": r.name, "tip": r.tip, "description": r.description}
+        | {"urdf": urdf, "installed": installed}
+        for r, urdf, installed in known
     ]
-    if args.json:
-        print_json(rows)
-        return 0
     width = max(len(str(r["name"])) for r in rows)
-    for r in rows:
-        flag = "" if r["installed"] else "  (not installed)"
-        print(f"{r['name']:<{width}}  {r['description']}  [tip {r['tip']}]{flag}")
-    return 0
+    text = "\n".join(
+        f"{r['name']:<{width}}  {r['description']}  [tip {r['tip']}]"
+        + ("" if r["installed"] else "  (not installed)")
+        for r in rows
+    )
+    return print_result(args, rows, text)

@@ -4,7 +4,6 @@ which motion makes it survive (docs/theory.md §10)."""
 from __future__ import annotations
 
 import argparse
-import json
 from typing import Any
 
 from ftpin import Arm, FtpinError
@@ -12,18 +11,14 @@ from ftpin.cli import options
 from ftpin.cli.common import (
     TASK_CHOICES,
     add_arm_source_args,
-    check_distinct_outputs,
+    check_outputs,
     load_arm,
     print_result,
+    wrote,
 )
 from ftpin.cli.execution_args import add_execution_args, execution_from_args
 from ftpin.cli.failure_physics import trajectory_jumps
-from ftpin.io import (
-    check_writable,
-    configuration_from_degrees,
-    read_configurations,
-    write_text_atomic,
-)
+from ftpin.io import configuration_from_degrees, read_configurations
 from ftpin.motion import (
     MEASURES,
     ToolPath,
@@ -99,7 +94,6 @@ def register(sub: argparse._SubParsersAction) -> None:  # type: ignore[type-arg]
         "differences of the samples) and the worst instant (docs/theory.md §9.4)",
     )
     c.add_argument("--png", metavar="FILE", help="write the heat map (sets x instants) as PNG")
-    c.add_argument("--no-progress", action="store_true", help="no progress bar")
     add_execution_args(c)
     c.set_defaults(func=run_check)
     p = tsub.add_parser(
@@ -139,17 +133,13 @@ def register(sub: argparse._SubParsersAction) -> None:  # type: ignore[type-arg]
         help="instants at which both motions are checked (default 50)",
     )
     p.add_argument("-o", "--output", required=True, metavar="TRAJ.csv", help="planned trajectory")
-    add_execution_args(p)
+    add_execution_args(p, progress=False)
     p.set_defaults(func=run_plan)
 
 
 def run_check(args: argparse.Namespace) -> int:
     """Run ``ftpin trajectory check``."""
-    if args.png:
-        if not args.png.lower().endswith(".png"):
-            raise FtpinError(f"--png {args.png!r} must end in .png")
-        check_distinct_outputs([args.png], [args.trajectory])
-        check_writable(args.png, force=args.force)
+    check_outputs(args, endings={"--png": (args.png, ".png")}, inputs=(args.trajectory,))
     arm = load_arm(args)
     traj = read_trajectory(args.trajectory, arm)
     res = check_trajectory(
@@ -159,13 +149,12 @@ def run_check(args: argparse.Namespace) -> int:
         failures=args.failures,
         instants=args.instants,
         tol=args.tol,
-        progress=False if args.no_progress else None,
-        **execution_from_args(args),
+        **execution_from_args(args, progress=True),
     )
     if args.png:
         res.plot(args.png, force=args.force)
     data, lines = trajectory_jumps(arm, traj, res) if args.jump else ({}, [])
-    text = "\n".join([res.summary(), *lines]) + (f"\nwrote {args.png}" if args.png else "")
+    text = "\n".join([res.summary(), *lines]) + wrote(args.png)
     return print_result(args, res.to_dict() | data, text)
 
 
@@ -199,10 +188,7 @@ def _path_and_start(arm: Arm, args: argparse.Namespace) -> tuple[ToolPath, Any]:
 
 def run_plan(args: argparse.Namespace) -> int:
     """Run ``ftpin trajectory plan``."""
-    if not args.output.lower().endswith(".csv"):
-        raise FtpinError(f"-o {args.output!r} must end in .csv (the trajectory `check` reads)")
-    check_distinct_outputs([args.output], [args.path, args.start])
-    check_writable(args.output, force=args.force)
+    check_outputs(args, endings={"-o": (args.output, ".csv")}, inputs=(args.path, args.start))
     arm = load_arm(args)
     try:
         path, start = _path_and_start(arm, args)
@@ -220,40 +206,34 @@ def run_plan(args: argparse.Namespace) -> int:
     )
     res.trajectory.save(args.output, force=args.force)
     data = {**res.to_dict(), "output": args.output}
-    return print_result(args, data, res.summary() + f"\nwrote {args.output}")
+    return print_result(args, data, res.summary() + wrote(args.output))
 
 
-_NOT_WITH_LOCK_ANGLES = {
-    "limits": "--limits",
-    "failure_probability": "--failure-probability",
-    "npz": "--npz",
-    "starts": "--starts",
-    "polish": "--polish",
-    "workers": "--workers",
-    "scheduler": "--scheduler",
-}
+_NOT_WITH_LOCK_ANGLES = (
+    "limits",
+    "failure_probability",
+    "npz",
+    "starts",
+    "polish",
+    "workers",
+    "scheduler",
+)
 
 
 def run_safe_lock_angles(arm: Arm, args: argparse.Namespace) -> int:
     """Run ``ftpin workspace ROBOT --safe-lock-angles POINTS`` (the workspace command's flag:
     its ``--task``, ``--failures``, ``--resolution`` (a box's spacing), ``--seed``, ``--png``,
     ``--json``, ``-o`` and ``--force``)."""
-    given = [flag for key, flag in _NOT_WITH_LOCK_ANGLES.items() if getattr(args, key, None)]
+    given = [f"--{k.replace('_', '-')}" for k in _NOT_WITH_LOCK_ANGLES if getattr(args, k)]
     if args.method != "auto":
         given.append("--method")
     if args.robot2 is not None:  # ftpin workspace optimize ROBOT
         given.append("optimize")
     if given:
         raise FtpinError(f"--safe-lock-angles takes no {', '.join(given)}")
-    check_distinct_outputs([args.png, args.output], [args.safe_lock_angles])
     points = task_points(arm, args.safe_lock_angles, task=args.task, resolution=args.resolution)
-    res = safe_lock_angles(arm, points, failures=args.failures, seed=args.seed or 0)
-    data = res.to_dict()
-    if args.output:
-        write_text_atomic(
-            args.output, json.dumps(data, indent=2, allow_nan=False) + "\n", force=args.force
-        )
+    res = safe_lock_angles(arm, points, failures=args.failures, seed=args.seed)
     if args.png:
         res.plot(args.png, force=args.force)
-    wrote = "".join(f"\nwrote {f}" for f in (args.png, args.output) if f)
-    return print_result(args, data, res.summary() + wrote)
+    text = res.summary() + wrote(args.png, args.output)
+    return print_result(args, res.to_dict(), text, save=args.output)

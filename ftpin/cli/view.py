@@ -12,13 +12,12 @@ from ftpin.cli import options
 from ftpin.cli.common import (
     add_robot_args,
     add_scenario_args,
-    check_distinct_outputs,
     check_failure_sets,
+    check_outputs,
     configuration_from_args,
     load_arm,
 )
 from ftpin.cli.failure_physics import add_gravity_arg, gravity_from_args
-from ftpin.io import check_writable
 from ftpin.workspace import load_workspace
 
 __all__ = ["register", "run"]
@@ -133,9 +132,7 @@ def run(args: argparse.Namespace) -> int:
         raise FailureSetError(
             "--worst picks the locked joints itself; do not combine it with --lock or --free"
         )
-    if args.html:
-        check_distinct_outputs([args.html], [args.robot, args.srdf, args.workspace])
-        check_writable(args.html, force=args.force)  # fail before any expensive work
+    check_outputs(args, args.html, inputs=(args.robot, args.srdf, args.workspace))
     if args.workspace_tolerant and not args.workspace:
         raise FtpinError("--workspace-tolerant needs --workspace FTW.npz")
     arm = load_arm(args)

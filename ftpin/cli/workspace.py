@@ -4,18 +4,21 @@ probability of task completion (docs/theory.md §7)."""
 from __future__ import annotations
 
 import argparse
-import json
 import math
-import os
-import sys
 import time
 from typing import Any
 
 from ftpin import Arm, FtpinError, Task
-from ftpin.cli.common import add_arm_source_args, add_seed_arg, load_arm
+from ftpin.cli.common import (
+    add_arm_source_args,
+    add_seed_arg,
+    check_outputs,
+    load_arm,
+    print_result,
+    wrote,
+)
 from ftpin.cli.execution_args import add_execution_args, execution_from_args
 from ftpin.cli.trajectory import run_safe_lock_angles
-from ftpin.io import check_writable, write_text_atomic
 from ftpin.workspace import (
     METHODS,
     completion_probability,
@@ -80,20 +83,8 @@ def register(sub: argparse._SubParsersAction) -> None:  # type: ignore[type-arg]
     p.add_argument("-o", "--output", metavar="FILE", help="write the JSON to FILE")
     p.add_argument("--json", action="store_true", help="print JSON instead of text")
     p.add_argument("--force", action="store_true", help="overwrite existing output files")
-    p.add_argument("--no-progress", action="store_true", help="no progress bar")
     add_execution_args(p)
     p.set_defaults(func=run)
-
-
-def _outputs(args: argparse.Namespace) -> None:
-    outs = [p for p in (args.png, args.npz, args.output) if p]
-    if len(set(outs)) != len(outs):
-        raise FtpinError(f"output files must differ; got {outs}")
-    for path, ext in ((args.png, ".png"), (args.npz, ".npz"), (args.output, ".json")):
-        if path and os.path.splitext(path)[1].lower() != ext:
-            raise FtpinError(f"{path!r} must end in {ext}")
-        if path:
-            check_writable(path, force=args.force)  # before any computation
 
 
 def _probability(text: str) -> Any:
@@ -122,7 +113,9 @@ def run(args: argparse.Namespace) -> int:
         raise FtpinError(f"unexpected argument {args.robot2!r} (did you mean 'optimize ROBOT'?)")
     if args.resolution is not None and not (math.isfinite(args.resolution) and args.resolution > 0):
         raise FtpinError(f"--resolution must be a positive length in metres; got {args.resolution}")
-    _outputs(args)
+    files = {"--png": (args.png, ".png"), "--npz": (args.npz, ".npz")}
+    files |= {"-o": (args.output, ".json")}
+    check_outputs(args, endings=files, inputs=(args.safe_lock_angles,))  # before any work
     if not optimize and (args.starts is not None or args.polish is not None):
         raise FtpinError("--starts and --polish set the search of 'ftpin workspace optimize ROBOT'")
     if args.limits is not None and not args.limits.strip():
@@ -145,8 +138,7 @@ def run(args: argparse.Namespace) -> int:
         resolution=args.resolution,
         method=args.method,
         seed=args.seed,
-        progress=False if args.no_progress else None,
-        **execution_from_args(args),
+        **execution_from_args(args, progress=True),
     )
     data = ftw.to_dict()
     completion = None
@@ -154,43 +146,18 @@ def run(args: argparse.Namespace) -> int:
         completion = completion_probability(ftw, prob)
         data["completion"] = completion.to_dict()
     data["seconds"] = time.perf_counter() - t0
+    result: Any = ftw if completion is None else completion  # what --npz and --png hold
     if args.npz:
-        if completion is not None:
-            completion.save_npz(args.npz, force=args.force)
-        else:
-            ftw.save_npz(args.npz, force=args.force)
+        result.save_npz(args.npz, force=args.force)
     if args.png:
-        if completion is not None:
-            completion.plot(args.png, force=args.force)
-        else:
-            ftw.plot(args.png, force=args.force)
-    if not _write_json(args, data):
-        print(ftw.summary())
-        if completion is not None:
-            print(
-                f"probability of task completion over W: mean {completion.mean:.4g}, "
-                f"min {completion.minimum:.4g}"
-            )
-        for path in (args.png, args.npz, args.output):
-            if path:
-                print(f"wrote {path}")
-    return 0
-
-
-def _write_json(args: argparse.Namespace, data: dict[str, Any]) -> bool:
-    """Write ``data`` as indented strict JSON to ``--output`` (atomic, ``--force`` to
-    overwrite) and print it with ``--json``.
-
-    Returns:
-        Whether the JSON was printed (else the caller prints its summary).
-    """
-    text = json.dumps(data, indent=2, allow_nan=False)
-    if args.output:
-        write_text_atomic(args.output, text + "\n", force=args.force)
-    if args.json:
-        sys.stdout.write(text + "\n")
-        return True
-    return False
+        result.plot(args.png, force=args.force)
+    text = ftw.summary()
+    if completion is not None:
+        text += (
+            f"\nprobability of task completion over W: mean {completion.mean:.4g}, "
+            f"min {completion.minimum:.4g}"
+        )
+    return print_result(args, data, text + wrote(args.png, args.npz, args.output), save=args.output)
 
 
 def _optimize(arm: Arm, args: argparse.Namespace) -> int:
@@ -198,7 +165,7 @@ def _optimize(arm: Arm, args: argparse.Namespace) -> int:
         raise FtpinError("optimize takes no --limits, --failure-probability, --png or --npz")
     args.starts = 200 if args.starts is None else args.starts
     args.polish = 3 if args.polish is None else args.polish
-    where = execution_from_args(args)
+    where = execution_from_args(args, progress=True)
     search: dict[str, Any] = {
         "task": args.task,
         "failures": args.failures,
@@ -211,12 +178,9 @@ def _optimize(arm: Arm, args: argparse.Namespace) -> int:
     }
     # one bar over every evaluation of the search, with the best FTW and the time left; Ctrl-C
     # leaves through optimal_limits (the bar closes and nothing is written)
-    res = optimal_limits(arm, progress=False if args.no_progress else None, **search)
+    res = optimal_limits(arm, **search)
     data = res.to_dict()
     data["robot"] = arm.name
-    if not _write_json(args, data):
-        task = Task.parse(args.task) if args.task else default_task(arm)
-        print(f"{arm.name}: {res.summary(f'm^{len(task.rows)}')}")
-        if args.output:
-            print(f"wrote {args.output}")
-    return 0
+    task = Task.parse(args.task) if args.task else default_task(arm)
+    text = f"{arm.name}: {res.summary(f'm^{len(task.rows)}')}" + wrote(args.output)
+    return print_result(args, data, text, save=args.output)

@@ -5,7 +5,14 @@ Also reachable as ``ftpin.urdf``: ``ftpin.urdf.from_dh(table)``, ``ftpin.urdf.wr
 
 from ftpin.io.urdf.check import check_urdf, read_urdf
 from ftpin.io.urdf.dynamics import check_dynamics
-from ftpin.io.urdf.emit import DEFAULT_DENSITY, from_dh, srdf_from_dh, write, write_documents
+from ftpin.io.urdf.emit import (
+    DEFAULT_DENSITY,
+    from_dh,
+    output_paths,
+    srdf_from_dh,
+    write,
+    write_documents,
+)
 from ftpin.io.urdf.inertia import PlaceholderBody, placeholder_inertia
 from ftpin.io.urdf.links import LinkTubes
 from ftpin.io.urdf.meshes import MeshResolution, check_mesh, resolve_mesh
@@ -23,6 +30,7 @@ __all__ = [
     "check_mesh",
     "check_urdf",
     "from_dh",
+    "output_paths",
     "placeholder_inertia",
     "read_urdf",
     "resolve_mesh",

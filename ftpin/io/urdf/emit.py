@@ -68,6 +68,7 @@ __all__ = [
     "TEMPLATE_FILES",
     "from_dh",
     "matrix_to_rpy",
+    "output_paths",
     "srdf_from_dh",
     "templates_dir",
     "write",
@@ -412,17 +413,22 @@ def write(
         OutputExistsError: A file exists and ``force`` is false.
         FtpinError: The folder is missing or not writable.
     """
-    _output_paths(path, srdf=srdf, force=force)  # before any work
+    output_paths(path, srdf=srdf, force=force)  # before any work
     urdf_xml = from_dh(table, **kwargs)  # type: ignore[arg-type]
     names = {k: kwargs.get(k) for k in ("name", "templates")}
     srdf_xml = srdf_from_dh(table, task=task, **names) if srdf else None  # type: ignore[arg-type]
     return write_documents(path, urdf_xml, srdf_xml, force=force)
 
 
-def _output_paths(
+def output_paths(
     path: str | os.PathLike[str], *, srdf: bool, force: bool
 ) -> tuple[Path, Path | None]:
-    """The URDF path and ``<stem>.srdf`` (when ``srdf``), both checked for writability."""
+    """The URDF path and ``<stem>.srdf`` (when ``srdf``), both checked for writability.
+
+    Raises:
+        OutputExistsError: A file exists and ``force`` is false.
+        FtpinError: ``path`` ends in .srdf, or the folder is missing or not writable.
+    """
     urdf_path = Path(path)
     if urdf_path.suffix.lower() == ".srdf":
         raise FtpinError(
@@ -456,7 +462,7 @@ def write_documents(
         OutputExistsError: A file exists and ``force`` is false.
         FtpinError: The folder is missing or not writable, or ``path`` ends in .srdf.
     """
-    urdf_path, srdf_path = _output_paths(path, srdf=srdf_xml is not None, force=force)
+    urdf_path, srdf_path = output_paths(path, srdf=srdf_xml is not None, force=force)
     write_text_atomic(urdf_path, urdf_xml, force=force)
     if srdf_path is not None and srdf_xml is not None:
         write_text_atomic(srdf_path, srdf_xml, force=force)
