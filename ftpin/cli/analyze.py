@@ -7,16 +7,16 @@ import sys
 import warnings
 
 from ftpin import (
+    AnalysisRequest,
     Arm,
     ConfigurationError,
     FtpinError,
     FtpinWarning,
     Report,
-    Task,
     analyze,
     sample_statistics,
 )
-from ftpin.analysis import default_failures, image_format, plot_histogram, statistics_of
+from ftpin.analysis import image_format, plot_histogram, statistics_of
 from ftpin.cli import options
 from ftpin.cli.common import (
     add_robot_args,
@@ -111,13 +111,13 @@ def register(sub: argparse._SubParsersAction) -> None:  # type: ignore[type-arg]
 
 def run(args: argparse.Namespace) -> int:
     """Run ``ftpin analyze``."""
-    if getattr(args, "seed", None) is not None and getattr(args, "samples", None) is None:
+    if args.seed is not None and args.samples is None:
         raise FtpinError("--seed needs --samples N (it seeds the random configurations)")
-    if getattr(args, "hist_index", None) and not getattr(args, "histogram", None):
+    if args.hist_index and not args.histogram:
         raise FtpinError("--hist-index needs --histogram FILE (it picks the histogram's index)")
-    if getattr(args, "samples", None) is not None or getattr(args, "q_file", None):
+    if args.samples is not None or args.q_file:
         return _run_many(args)
-    if getattr(args, "histogram", None):
+    if args.histogram:
         raise FtpinError("--histogram needs --samples N or --q-file FILE")
     if uses_dask(args):
         raise FtpinError("--workers/--scheduler need --samples N")
@@ -129,21 +129,21 @@ def run(args: argparse.Namespace) -> int:
         arm.require_dynamics()
     if arm.has_dynamics and not args.no_dynamics:
         _warn_placeholder_inertia(arm)
-    report = analyze(
-        arm,
-        q,
-        task=args.task or arm.default_task,
-        failures=args.failures,
-        locked=args.lock,
-        free=args.free,
-        dynamics=False if args.no_dynamics else None,
-        weighted=args.weighted,
-    )
+    report = analyze(arm, q, request=_request(args))
     data, lines = physics_section(arm, report, gravity, rates)
     status = print_result(args, report.to_dict() | data, "\n".join([str(report), *lines]))
     for hint in _hints(report, given_q=q is not None):
         print(f"ftpin: hint: {hint}", file=sys.stderr)
     return status
+
+
+def _request(args: argparse.Namespace) -> AnalysisRequest:
+    """The analysis of --task (default the arm's), --failures, --lock, --free, --no-dynamics
+    and --weighted."""
+    dynamics = False if args.no_dynamics else None
+    return AnalysisRequest(
+        args.task, args.failures, args.lock, args.free, dynamics, weighted=args.weighted
+    )
 
 
 def _warn_placeholder_inertia(arm: Arm) -> None:
@@ -187,11 +187,9 @@ _SMALLER_TASKS = (("position", 3), ("orientation", 3), ("vx,vy", 2), ("vx", 1))
 """Tasks the r = 0 hint suggests, with their dimension m."""
 
 
-def _check_hist_index(arm: Arm, args: argparse.Namespace) -> None:
-    """Refuse a ``--hist-index`` that is not a summary index of this run."""
-    task = Task.parse(args.task or arm.default_task)
-    f_max = args.failures or default_failures(arm.n, len(task.rows))
-    ks = range(1, f_max + 1)
+def _check_hist_index(failures: int, args: argparse.Namespace) -> None:
+    """Refuse a ``--hist-index`` that is not a summary index of this run (f = ``failures``)."""
+    ks = range(1, failures + 1)
     names = ["manipulability", "min_singular_value", "condition_number"]
     names += [f"worst_relative:{k}" for k in ks]
     if not args.no_dynamics:
@@ -212,10 +210,6 @@ def _run_many(args: argparse.Namespace) -> int:
             "--q/--q-deg/--lock/--free/--gravity/--rates name one configuration or scenario; they "
             "cannot be combined with --samples/--q-file"
         )
-    if args.samples is not None and args.samples <= 0:
-        raise ConfigurationError(
-            f"--samples must be a positive number of configurations; got {args.samples}"
-        )
     where = execution_from_args(args, progress=True)
     if args.q_file and uses_dask(args):
         raise FtpinError("--workers/--scheduler run --samples N on Dask, not --q-file")
@@ -223,25 +217,19 @@ def _run_many(args: argparse.Namespace) -> int:
         image_format(args.histogram)
         check_outputs(args, args.histogram)
     arm = load_arm(args)
-    check_failure_sets(arm, args.failures)
+    request = _request(args)
+    failures = request.bind(arm).failures  # checked (within its limit) before the run
     if args.hist_index:
-        _check_hist_index(arm, args)  # before the run, not after it
-    kw = dict(
-        task=args.task or arm.default_task,
-        failures=args.failures,
-        dynamics=False if args.no_dynamics else None,
-        weighted=args.weighted,
-        progress=where.pop("progress"),
-    )
+        _check_hist_index(failures, args)
     if args.q_file:
         try:
             Q = read_configurations(args.q_file, arm.n)
         except ConfigurationError as exc:
             raise ConfigurationError(f"--q-file {exc}") from None
-        stats = statistics_of(arm, Q, **kw)  # type: ignore[arg-type]
+        stats = statistics_of(arm, Q, request=request, progress=where["progress"])
     else:
         seed = 0 if args.seed is None else args.seed
-        stats = sample_statistics(arm, args.samples, seed=seed, **kw, **where)  # type: ignore[arg-type]
+        stats = sample_statistics(arm, args.samples, seed=seed, request=request, **where)
     if args.histogram:
         index = args.hist_index or f"worst_relative:{stats.failures}"
         plot_histogram(stats, index, args.histogram, force=args.force)

@@ -59,17 +59,12 @@ def gravity_from_args(args: argparse.Namespace) -> FloatArray | None:
     Raises:
         PhysicsError: Not three finite numbers X,Y,Z.
     """
-    text = getattr(args, "gravity", None)
+    text = args.gravity
     if text is None:
         return None
-    if not text.strip():
-        return physics.check_gravity(None)
-    parts = text.replace(",", " ").split()
-    try:
-        if len(parts) != 3:
-            raise ValueError
-        return physics.check_gravity([float(v) for v in parts])
-    except (ValueError, physics.PhysicsError):
+    try:  # no value: the default
+        return physics.check_gravity(text.replace(",", " ").split() or None)
+    except physics.PhysicsError:
         raise physics.PhysicsError(
             f"--gravity takes 3 finite numbers X,Y,Z [m/s^2] in the URDF world frame (or "
             f"nothing: 0,0,-9.81); got {text!r:.80}"

@@ -70,10 +70,6 @@ def main(argv: Sequence[str] | None = None) -> int:
     if not args_list:
         parser.print_help(sys.stderr)
         return 2
-    try:
-        args = parser.parse_args(args_list)
-    except FtpinError as exc:
-        return _fail(exc)
     shown: set[str] = set()
     python_show = warnings.showwarning
 
@@ -96,22 +92,19 @@ def main(argv: Sequence[str] | None = None) -> int:
     with warnings.catch_warnings():
         warnings.simplefilter("always", FtpinWarning)
         warnings.showwarning = show_warning
-        return _run(args)
+        return _run(parser, args_list)
 
 
-def _fail(exc: FtpinError) -> int:
-    text = " ".join(str(exc).split())  # one line, whatever the message holds
-    if len(text) > 1000:
-        text = text[:997] + "..."
-    print(f"ftpin: error: {text}", file=sys.stderr)
-    return 2
-
-
-def _run(args: argparse.Namespace) -> int:
+def _run(parser: argparse.ArgumentParser, argv: list[str]) -> int:
     try:
+        args = parser.parse_args(argv)
         status = args.func(args)
     except FtpinError as exc:
-        return _fail(exc)
+        text = " ".join(str(exc).split())  # one line, whatever the message holds
+        if len(text) > 1000:
+            text = text[:997] + "..."
+        print(f"ftpin: error: {text}", file=sys.stderr)
+        return 2
     except KeyboardInterrupt:
         print("ftpin: interrupted", file=sys.stderr)
         return 130
