@@ -476,11 +476,9 @@ def emit_table(
     ``q_nominal``, ``base``, ``tool``), ``task``, ``jacobian``, the documents' text as
     ``urdf``/``srdf``, the paths written as ``urdf_path``/``srdf_path``, and ``extra``.
     """
-    kwargs: dict[str, Any] = {"density": args.density, "link_radius": args.link_radius}
-    if args.name:
-        kwargs["name"] = args.name
-    urdf_xml = from_dh(table, **kwargs)
-    srdf_xml = srdf_from_dh(table, name=args.name or None, task=task)
+    name = args.name or None  # None: the table's
+    urdf_xml = from_dh(table, name=name, density=args.density, link_radius=args.link_radius)
+    srdf_xml = srdf_from_dh(table, name=name, task=task)
     paths, done = _write_arm(
         args, lambda out: write_documents(out, urdf_xml, srdf_xml, force=args.force)
     )

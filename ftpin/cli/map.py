@@ -3,12 +3,11 @@
 from __future__ import annotations
 
 import argparse
-import math
 import os
 
 import numpy as np
 
-from ftpin import FtpinError, configuration_map, physics
+from ftpin import Arm, FtpinError, configuration_map, physics
 from ftpin.analysis import MAP_INDICES, labelled, parse_map_index
 from ftpin.cli import options
 from ftpin.cli.common import (
@@ -23,6 +22,7 @@ from ftpin.cli.common import (
 )
 from ftpin.cli.execution_args import add_execution_args, execution_from_args
 from ftpin.cli.failure_physics import add_gravity_arg, gravity_from_args
+from ftpin.io import configuration_from_degrees
 
 __all__ = ["register", "run"]
 
@@ -118,12 +118,12 @@ def register(sub: argparse._SubParsersAction) -> None:  # type: ignore[type-arg]
     p.set_defaults(func=run)
 
 
-def _range(arm, col: int, given: list[float] | None):  # type: ignore[no-untyped-def]
+def _range(arm: Arm, col: int, given: list[float] | None) -> tuple[float, float] | None:
+    """``--x-range``/``--y-range`` of joint ``col`` [deg | m] in [rad | m]."""
     if given is None:
         return None
-    if arm.joint_types[col] == "prismatic":
-        return (given[0], given[1])
-    return (math.radians(given[0]), math.radians(given[1]))
+    lo, hi = configuration_from_degrees(given, [arm.joint_types[col]] * 2).tolist()
+    return (lo, hi)
 
 
 def run(args: argparse.Namespace) -> int:
