@@ -286,10 +286,11 @@ def print_result(args: argparse.Namespace, data: Any, text: str, *, save: str | 
         text: The result as text.
         save: Also write the JSON to this file (atomic; ``--force`` to overwrite).
     """
-    dump = json.dumps(data, indent=2, allow_nan=False) + "\n"  # strict: no NaN
+    as_json = getattr(args, "json", False)
+    dump = json.dumps(data, indent=2, allow_nan=False) + "\n" if save or as_json else ""
     if save:
         write_text_atomic(save, dump, force=args.force)
-    if getattr(args, "json", False):
+    if as_json:
         sys.stdout.write(dump)
     else:
         print(text)

@@ -12,7 +12,6 @@ from ftpin.cli import options
 from ftpin.cli.common import (
     add_robot_args,
     add_scenario_args,
-    check_failure_sets,
     check_outputs,
     configuration_from_args,
     load_arm,
@@ -140,11 +139,9 @@ def run(args: argparse.Namespace) -> int:
     if args.workspace:  # a bad file or another arm's fails before the scene is built
         stored = load_workspace(args.workspace)
         stored.check_arm(arm, args.workspace)
-    check_failure_sets(arm, args.worst)
     q = configuration_from_args(arm, args)
-    task = args.task or arm.default_task
     options: dict[str, Any] = {
-        "task": task,
+        "task": args.task or arm.default_task,
         "rotational": args.rotational,
         "dynamic": args.dynamic,
         "animate": not args.no_animation,

@@ -163,22 +163,13 @@ def run(args: argparse.Namespace) -> int:
 def _optimize(arm: Arm, args: argparse.Namespace) -> int:
     if args.limits or args.failure_probability or args.png or args.npz:
         raise FtpinError("optimize takes no --limits, --failure-probability, --png or --npz")
-    args.starts = 200 if args.starts is None else args.starts
-    args.polish = 3 if args.polish is None else args.polish
-    where = execution_from_args(args, progress=True)
-    search: dict[str, Any] = {
-        "task": args.task,
-        "failures": args.failures,
-        "resolution": args.resolution if args.resolution is not None else 0.02,
-        "starts": args.starts,
-        "polish": args.polish,
-        "seed": args.seed,
-        "method": args.method,
-        **where,
-    }
+    given = {"resolution": args.resolution, "starts": args.starts, "polish": args.polish}
+    search = {k: v for k, v in given.items() if v is not None}  # else optimal_limits' defaults
+    search |= {"task": args.task, "failures": args.failures, "seed": args.seed}
     # one bar over every evaluation of the search, with the best FTW and the time left; Ctrl-C
     # leaves through optimal_limits (the bar closes and nothing is written)
-    res = optimal_limits(arm, **search)
+    where = execution_from_args(args, progress=True)
+    res = optimal_limits(arm, **search, method=args.method, **where)
     data = res.to_dict()
     data["robot"] = arm.name
     task = Task.parse(args.task) if args.task else default_task(arm)
