@@ -253,18 +253,15 @@ def _wrist_parser(dsub: Subparsers) -> None:
 
 
 def _wrist(args: argparse.Namespace) -> int:
-    given = [o for o, v in (("--alpha", args.alpha), ("--beta", args.beta)) if v is not None]
-    if given and (args.isotropic or args.joints == 6):
+    angles = {k: v for k, v in (("alpha", args.alpha), ("beta", args.beta)) if v is not None}
+    if angles and (args.isotropic or args.joints == 6):
         fixed = "--isotropic" if args.isotropic else "--joints 6"
-        raise FtpinError(f"{' and '.join(given)} cannot be combined with {fixed}, which fixes them")
+        given = " and ".join(f"--{k}" for k in angles)
+        raise FtpinError(f"{given} cannot be combined with {fixed}, which fixes them")
     if args.isotropic and args.joints == 6:
         raise FtpinError("--isotropic picks the angles of the 4-joint wrist; not with --joints 6")
-    check_outputs(args)
-    alpha = 120.0 if args.alpha is None else args.alpha
-    beta = 120.0 if args.beta is None else args.beta
-    design, extra = wrist_design(
-        alpha, beta, degrees=True, joints=args.joints, isotropic=args.isotropic
-    )
+    check_outputs(args)  # the angles: wrist_design's defaults (120 deg) unless given
+    design, extra = wrist_design(**angles, joints=args.joints, isotropic=args.isotropic)
     return emit_design(design, args, extra)
 
 
