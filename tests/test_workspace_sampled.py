@@ -217,6 +217,14 @@ def _ftw_within(r: dict[str, float]) -> bool:
 SWEEP_SAMPLE = (
     3,
     pytest.param(
+        17,
+        marks=pytest.mark.xfail(
+            strict=True,
+            reason="known defect: the sampled FTW is 0.0124 m^2 against an exact 0.0292 (its "
+            "set tolerant to joint 2, locked in -142.4:-75.6 deg, misses 48 of 538 cells)",
+        ),
+    ),
+    pytest.param(
         22,
         marks=pytest.mark.xfail(
             strict=True,
@@ -226,9 +234,9 @@ SWEEP_SAMPLE = (
         ),
     ),
 )
-"""The sets of :func:`random_limit_sets` the suite runs (a range across ±180°; an end at
-±180° whose FTW is empty; about 20 s of CPU each); the whole sweep runs with
-``python -m tests.test_workspace_sampled``."""
+"""The sets of :func:`random_limit_sets` the suite runs (a range across ±180°; two known
+defects; 12-20 s of CPU each); the whole sweep runs with ``python -m
+tests.test_workspace_sampled`` (on 25 Dec 2026 it failed sets 16, 17 and 22 of 24)."""
 
 
 @pytest.mark.parametrize("index", SWEEP_SAMPLE)
