@@ -39,7 +39,7 @@ from ftpin.indices import check_joint_set
 from ftpin.io.urdf.model import UrdfJoint
 from ftpin.io.xml import looks_like_xml
 from ftpin.limits import MAX_SAMPLE_VALUES, limit_error
-from ftpin.mimic import couple, followers_of
+from ftpin.mimic import couple
 from ftpin.robots import BuiltinRobot, example_robot, known_robots
 from ftpin.tasks import Task
 
@@ -77,9 +77,8 @@ class Arm:
     """
 
     def __init__(self, description: ArmDescription) -> None:
-        d = description
+        self._description = d = description
         self.name = d.name
-        self._plain_model = d.plain_model
         self.mimics = d.mimics
         self.model = couple(d.plain_model, d.mimics)
         self.data = self.model.createData()
@@ -95,7 +94,6 @@ class Arm:
         self.package_dirs: tuple[Path, ...] = tuple(d.package_dirs)
         self.info = d.info
         self.reference_source = d.reference_source
-        self._dynamics_problem = d.dynamics_problem
         model = self.model
         jids = [int(model.getJointId(j)) for j in self.joint_names]
         self._idx_q = np.array([model.joints[j].idx_q for j in jids], dtype=np.intp)
@@ -186,8 +184,6 @@ class Arm:
             FtpinError: A ``reference`` the robot does not have (lists the valid ones), or an
                 argument of the wrong type (e.g. ``from_example(5)``).
         """
-        if not isinstance(name, str):
-            raise UnknownRobotError(str(name), known_robots())
         robot = example_robot(name)
         posture = None
         if reference is None and robot.q_ref_deg is not None:  # the robot's own posture
@@ -264,12 +260,12 @@ class Arm:
     @property
     def has_dynamics(self) -> bool:
         """Whether the moving links carry physical mass and inertia (dynamic indices defined)."""
-        return self._dynamics_problem is None
+        return self.dynamics_problem is None
 
     @property
     def dynamics_problem(self) -> str | None:
         """Why dynamic indices are unavailable, or ``None``."""
-        return self._dynamics_problem
+        return self._description.dynamics_problem
 
     def __repr__(self) -> str:
         return f"Arm({self.name!r}, n={self.n}, tip={self.tip!r})"
@@ -495,9 +491,9 @@ class Arm:
 
     def require_dynamics(self) -> None:
         """Raise :class:`DynamicsUnavailableError` when the arm has no physical inertia."""
-        if self._dynamics_problem is not None:
+        if self.dynamics_problem is not None:
             raise DynamicsUnavailableError(
-                f"dynamic indices are unavailable for {self.name!r}: {self._dynamics_problem}"
+                f"dynamic indices are unavailable for {self.name!r}: {self.dynamics_problem}"
             )
 
     def tip_placement(self, q: ArrayLike) -> pin.SE3:
@@ -522,16 +518,17 @@ class Arm:
         if len(idx) >= self.n:
             raise FailureSetError(f"cannot lock all {self.n} joints of {self.name!r}")
         Q = self.q_ref if q is None else self._one_configuration(q, "locked()")
-        plain = self._plain_model
+        plain = self._description.plain_model
         qp = pin.neutral(plain)
         apply_values(plain, qp, dict(zip(self.joint_names, Q, strict=True)))
         apply_mimic(plain, qp, self.mimics)
         names = [self.joint_names[i] for i in idx]
-        gone = followers_of({m.follower: m for m in self.mimics}, names)
+        gone = [m for m in self.mimics if m.leader in names]
         ids = [int(plain.getJointId(j)) for j in [*names, *(m.follower for m in gone)]]
         keep = [i for i in range(self.n) if i not in idx]
         d = dataclasses.replace(
-            self._description(),
+            self._description,
+            reference_source=self.reference_source,
             name=f"{self.name} ({', '.join(names)} locked)",
             plain_model=reduce_model(plain, ids, qp),
             mimics=tuple(m for m in self.mimics if m not in gone),
@@ -540,19 +537,6 @@ class Arm:
             default_task="spatial",
         )
         return Arm(d)
-
-    def _description(self) -> ArmDescription:
-        """The :class:`ArmDescription` this arm would be built from again."""
-        same: dict[str, Any] = {
-            f.name: getattr(self, f.name)
-            for f in dataclasses.fields(ArmDescription)
-            if f.name not in ("plain_model", "dynamics_problem")
-        }
-        return ArmDescription(
-            **same,
-            plain_model=self._plain_model,
-            dynamics_problem=self._dynamics_problem,
-        )
 
     # ------------------------------------------------------------------ pickling
     def __getstate__(self) -> dict[str, object]:
@@ -566,7 +550,7 @@ class Arm:
     def __setstate__(self, state: dict[str, object]) -> None:
         """Restore :meth:`__getstate__`'s state: the model coupled again, fresh data."""
         self.__dict__.update(state)
-        self.model = couple(self._plain_model, self.mimics)
+        self.model = couple(self._description.plain_model, self.mimics)
         self.data = self.model.createData()
 
 

@@ -31,7 +31,6 @@ from ftpin.errors import (
 from ftpin.held_joints import (
     apply_mimic,
     apply_values,
-    arm_values,
     check_hold,
     check_state_values,
     joint_value,
@@ -230,7 +229,7 @@ def describe_arm(
         tip=tip,
         tip_source=tip_source,
         held={k: joint_value(full, q_full, k) for k in held},
-        q_ref=arm_values(full, q_full, joints),
+        q_ref=np.array([joint_value(full, q_full, j) for j in joints]),
         urdf_xml=xml,
         urdf_path=path,
         package_dirs=tuple(dirs),

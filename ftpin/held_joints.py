@@ -26,7 +26,6 @@ from ftpin.serial_chain import ARM_JOINT_TYPES
 __all__ = [
     "apply_mimic",
     "apply_values",
-    "arm_values",
     "check_hold",
     "check_state_values",
     "joint_value",
@@ -208,8 +207,3 @@ def _held_value(joint: UrdfJoint, value: object) -> float:
                 f"[{lo:g}, {hi:g}] {unit}; give a value within them"
             )
     return v
-
-
-def arm_values(full: pin.Model, q_full: FloatArray, names: Sequence[str]) -> FloatArray:
-    """The values [rad | m] of the joints ``names`` in a configuration of ``full``."""
-    return np.array([joint_value(full, q_full, name) for name in names], dtype=float)

@@ -17,7 +17,7 @@ the uncoupled model and couples it again (:class:`ftpin.arm.Arm` does).
 
 from __future__ import annotations
 
-from collections.abc import Iterable, Mapping
+from collections.abc import Iterable
 from dataclasses import dataclass
 
 import pinocchio as pin
@@ -25,7 +25,7 @@ import pinocchio as pin
 from ftpin.errors import FtpinError
 from ftpin.io.urdf.model import UrdfInfo
 
-__all__ = ["MimicJoint", "couple", "followers_of", "mimic_joints"]
+__all__ = ["MimicJoint", "couple", "mimic_joints"]
 
 
 @dataclass(frozen=True)
@@ -96,9 +96,3 @@ def couple(model: pin.Model, mimics: Iterable[MimicJoint]) -> pin.Model:
             )
         out = pin.transformJointIntoMimic(out, ids[0], ids[1], m.multiplier, m.offset)
     return out
-
-
-def followers_of(mimics: Mapping[str, MimicJoint], leaders: Iterable[str]) -> list[MimicJoint]:
-    """The mimic joints whose leader is one of ``leaders``, in the order of ``mimics``."""
-    keep = set(leaders)
-    return [m for m in mimics.values() if m.leader in keep]

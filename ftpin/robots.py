@@ -265,7 +265,7 @@ def example_robot(name: str) -> ExampleRobot | BuiltinRobot:
         UnknownRobotError: ``name`` is not a known robot (lists the known ones).
     """
     known: dict[str, ExampleRobot | BuiltinRobot] = {**EXAMPLE_ROBOTS, **BUILTIN_ROBOTS}
-    robot = known.get(name.strip().lower())
+    robot = known.get(name.strip().lower()) if isinstance(name, str) else None
     if robot is None:
-        raise UnknownRobotError(name, known_robots())
+        raise UnknownRobotError(str(name), known_robots())
     return robot

@@ -26,10 +26,7 @@ from ftpin.errors import ConfigurationError
 from ftpin.io.files import as_path, one_line, read_bytes, read_text
 from ftpin.io.parsers import check_lines, load_json, load_npy, number_cell, unwrap_member
 
-__all__ = ["CONFIGURATION_SUFFIXES", "configuration_from_degrees", "read_configurations"]
-
-CONFIGURATION_SUFFIXES: tuple[str, ...] = (".npy", ".json", ".csv", ".txt")
-"""The suffixes named in messages; any suffix but ``.npy``/``.json`` is read as text."""
+__all__ = ["configuration_from_degrees", "read_configurations"]
 
 _LIMIT = "MAX_CONFIGURATIONS_FILE_BYTES"
 
@@ -113,7 +110,6 @@ def _from_json(data: Any, source: str, n: int) -> NDArray[np.float64]:
         raise ConfigurationError(
             f"{source}: the configurations are a list of rows, each a list of {n} numbers"
         )
-    out = np.empty((len(data), n))
     for k, row in enumerate(data):
         if len(row) != n:
             raise ConfigurationError(
@@ -125,8 +121,7 @@ def _from_json(data: Any, source: str, n: int) -> NDArray[np.float64]:
                     f"{source}: row {k} (0-based), value {j}: {one_line(repr(v), 40)} is not "
                     "a number"
                 )
-            out[k, j] = float(v)
-    return out
+    return np.array(data, dtype=float).reshape(-1, n)
 
 
 def configuration_from_degrees(

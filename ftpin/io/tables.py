@@ -380,7 +380,6 @@ def write_table(
         FtpinError: Unknown suffix, or the folder is missing / not writable.
         DesignError: ``table`` is not a :class:`DHTable`.
     """
-    _check_table(table)
     p, suffix = _path_and_suffix(path, "DH table", TABLE_SUFFIXES)
     if suffix == ".csv":
         text = table_to_csv(table)
@@ -471,10 +470,8 @@ def _matrix(data: Any, source: str) -> FloatArray:
             f"{source}: rows have different lengths ({sorted(lengths)}); a "
             f"Jacobian has one column per joint in every row"
         )
-    out = np.empty((len(data), lengths.pop()))
     for i, r in enumerate(data):
         for j, v in enumerate(r):
             if isinstance(v, bool) or not isinstance(v, (int, float)):
                 raise DesignError(f"{source}: entry ({i + 1}, {j + 1}) = {v!r} is not a number")
-            out[i, j] = float(v)
-    return out
+    return np.array(data, dtype=float)

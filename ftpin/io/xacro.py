@@ -49,6 +49,7 @@ from ftpin.errors import FtpinError, FtpinWarning, UrdfError
 from ftpin.io.expressions import XACRO_HELPERS, ExpressionError, evaluate, safe_functions
 from ftpin.io.files import one_line, read_text, shown_path
 from ftpin.io.parsers import load_yaml
+from ftpin.io.urdf.meshes import is_inside, package_folders, real_path
 from ftpin.io.xml import check_no_dtd
 
 __all__ = ["is_xacro", "read_xacro"]
@@ -187,7 +188,7 @@ class _Session:
         self.subst = importlib.import_module("xacro.substitution_args")
         self.file = file
         self.package_dirs = package_dirs
-        roots = [file.parent, *(Path(os.path.realpath(p)) for p in package_dirs)]
+        roots = [file.parent, *map(real_path, package_dirs)]
         self.roots = list(dict.fromkeys(roots))
         self.files = 0
         self.calls = 0
@@ -245,8 +246,8 @@ class _Session:
                 f"xacro may only read files; it asked to open {shown} as {mode!r}",
                 source=self.where(),
             )
-        real = Path(os.path.realpath(name))
-        if not any(real == r or r in real.parents for r in self.roots):
+        real = real_path(Path(name))
+        if not any(is_inside(real, r) for r in self.roots):
             raise UrdfError(
                 f"{shown} is outside the folders xacro may read ("
                 + ", ".join(map(str, self.roots))
@@ -305,12 +306,9 @@ class _Session:
 
     def find(self, package: str) -> str:
         """``$(find PKG)``: the folder PKG in a package dir."""
-        for base in self.package_dirs:
-            for candidate in (base / package, base):
-                if candidate.name == package and candidate.is_dir():
-                    real = Path(os.path.realpath(candidate))
-                    self.roots.append(real)
-                    return str(real)
+        if folders := package_folders(package, self.package_dirs):
+            self.roots.append(real_path(folders[0]))
+            return str(self.roots[-1])
         raise UrdfError(
             f"$(find {package}): no package {package!r} in the package dirs ("
             + (", ".join(map(str, self.package_dirs)) or "none")

@@ -335,6 +335,14 @@ def _parse_limit(
     return lower, upper, effort, velocity
 
 
+#: The optional children of ``<joint>`` checked for numbers: (required attributes, others).
+_JOINT_PARTS = {
+    "dynamics": ((), ("damping", "friction")),
+    "safety_controller": (("k_velocity",), ("soft_lower_limit", "soft_upper_limit", "k_position")),
+    "calibration": ((), ("rising", "falling", "reference_position")),
+}
+
+
 def parse_joint(ctx: XmlContext, el: Element) -> UrdfJoint:
     """Check one ``<joint>`` (type, links, origin, axis, limit, dynamics, mimic); return it.
 
@@ -367,26 +375,19 @@ def parse_joint(ctx: XmlContext, el: Element) -> UrdfJoint:
             axis_el.sourceline if axis_el is not None else line,
         )
     lower, upper, effort, velocity = _parse_limit(ctx, el, jtype, element)
-    dynamics = first_child(el, "dynamics")
-    if dynamics is not None:
-        if dynamics.get("damping") is None and dynamics.get("friction") is None:
+    for tag, (required, optional) in _JOINT_PARTS.items():
+        part = first_child(el, tag)
+        if part is None:
+            continue
+        if tag == "dynamics" and part.get("damping") is None and part.get("friction") is None:
             raise ctx.fail(
                 '<dynamics> has neither damping nor friction; give damping="..." and/or '
                 'friction="..." or remove it',
                 element,
-                dynamics.sourceline,
+                part.sourceline,
             )
-        for attr in ("damping", "friction"):
-            attr_number(ctx, dynamics, attr, element, default=0.0)
-    safety = first_child(el, "safety_controller")
-    if safety is not None:
-        required_number(ctx, safety, "k_velocity", element)
-        for attr in ("soft_lower_limit", "soft_upper_limit", "k_position"):
-            attr_number(ctx, safety, attr, element, default=0.0)
-    calibration = first_child(el, "calibration")
-    if calibration is not None:
-        for attr in ("rising", "falling", "reference_position"):
-            attr_number(ctx, calibration, attr, element, default=0.0)
+        for attr in (*required, *optional):
+            attr_number(ctx, part, attr, element, required=attr in required)
     mimic_el = first_child(el, "mimic")
     mimic, rule = None, (1.0, 0.0)
     if mimic_el is not None:

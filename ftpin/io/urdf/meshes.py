@@ -42,6 +42,7 @@ __all__ = [
     "is_inside",
     "own_package_roots",
     "package_dir_list",
+    "package_folders",
     "real_path",
     "resolve_inside",
     "resolve_mesh",
@@ -86,6 +87,14 @@ def _refuse(uri: str, status: str, reason: str) -> MeshResolution:
 def real_path(path: Path) -> Path:
     """``path`` with every symbolic link followed."""
     return Path(os.path.realpath(path))
+
+
+def package_folders(package: str, package_dirs: Iterable[str | os.PathLike[str]]) -> list[Path]:
+    """The folders of ROS package ``package`` in ``package_dirs``: ``D/package`` for each
+    package dir ``D``, or ``D`` itself when it is the folder named ``package`` (ROS
+    ``share/pkg``); those that exist, in order."""
+    candidates = [c for d in map(Path, package_dirs) for c in (d / package, d)]
+    return [c for c in candidates if c.name == package and c.is_dir()]
 
 
 def is_inside(path: Path, root: Path) -> bool:
@@ -190,20 +199,14 @@ def check_mesh(
                 f"mesh {uri!r}: no package dirs given to look up package {package!r}",
             )
         first: MeshResolution | None = None
-        for base in package_dirs:
-            package_roots = [base / package]
-            if base.name == package:  # D is the package folder itself (ROS share/pkg)
-                package_roots.append(base)
-            for package_root in package_roots:
-                if not package_root.is_dir():
-                    continue
-                result = resolve_inside(
-                    uri, package_root / rel, [real_path(package_root)], f"package {package!r}"
-                )
-                if result.ok:
-                    return result
-                if first is None or (first.status == "missing" and result.status == "unsafe"):
-                    first = result
+        for package_root in package_folders(package, package_dirs):
+            result = resolve_inside(
+                uri, package_root / rel, [real_path(package_root)], f"package {package!r}"
+            )
+            if result.ok:
+                return result
+            if first is None or (first.status == "missing" and result.status == "unsafe"):
+                first = result
         if first is not None:
             return first
         shown = ", ".join(str(p) for p in package_dirs)
