@@ -107,7 +107,7 @@ def check_state_values(
     for state, joints in states.items():
         for jname, values in joints.items():
             uj = info.joints.get(jname)
-            if uj is not None and uj.type in ("revolute", "continuous", "prismatic"):
+            if uj is not None and uj.type in ARM_JOINT_TYPES:
                 if len(values) != 1:
                     shown = " ".join(f"{v:g}" for v in values)
                     raise FtpinError(

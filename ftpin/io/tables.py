@@ -175,12 +175,10 @@ def _build(
             x *= k
         return x
 
-    vals: dict[str, list[float]] = {c: [] for c in ("alpha", "a", "theta", "d", "offset")}
-    for i in range(n):
-        for c in vals:
-            vals[c].append(col(c, i, 0.0) or 0.0)
-    lower = [col("lower", i) for i in range(n)]
-    upper = [col("upper", i) for i in range(n)]
+    zero = ("alpha", "a", "theta", "d", "offset")  # -0.0 read as 0.0; row by row
+    by_row = [{c: col(c, i, 0.0) or 0.0 for c in zero} for i in range(n)]
+    vals: dict[str, Any] = {c: [row[c] for row in by_row] for c in zero}
+    vals |= {c: [col(c, i, math.nan) for i in range(n)] for c in ("lower", "upper")}
     masses = [col("mass", i) for i in range(n)]
     if any(m is not None for m in masses) and any(m is None for m in masses):
         row = next(i + 1 for i, m in enumerate(masses) if m is None)
@@ -188,22 +186,11 @@ def _build(
             f"{source}: row {row} has no mass; give a mass for every link or "
             f"for none (then masses come from the geometry)"
         )
-    kwargs: dict[str, Any] = dict(
-        **vals,
-        joint_types=types,
-        mass=None if masses[0] is None else masses,
-        lower=[math.nan if x is None else x for x in lower],
-        upper=[math.nan if x is None else x for x in upper],
-        base=base,
-        tool=tool,
-        normalize_lengths=normalize_lengths,
-    )
+    vals |= {"mass": None if masses[0] is None else masses, "base": base, "tool": tool}
     if name:
-        kwargs["name"] = name
+        vals["name"] = name
     try:
-        return (
-            DHTable.modified(**kwargs) if convention == "modified" else DHTable.standard(**kwargs)
-        )
+        return DHTable(convention, **vals, joint_types=types, normalize_lengths=normalize_lengths)
     except DesignError as exc:
         raise DesignError(f"{source}: {exc}") from None
 

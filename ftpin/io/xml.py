@@ -16,6 +16,7 @@ from __future__ import annotations
 import math
 import os
 import re
+from dataclasses import dataclass, field
 from typing import Any
 
 import ftpin.limits as limits
@@ -53,6 +54,7 @@ _NON_FINITE = re.compile(r"[+-]?(?:nan|inf|infinity)", re.IGNORECASE)
 _DOCUMENTS = {"URDF": ("a URDF", "MAX_URDF_BYTES"), "SRDF": ("an SRDF", "MAX_SRDF_BYTES")}
 
 
+@dataclass
 class XmlContext:
     """Error and warning helper bound to one source document.
 
@@ -61,9 +63,8 @@ class XmlContext:
         warnings: Warnings collected so far, each ``"<element> (line N): <message>"``.
     """
 
-    def __init__(self, source: str) -> None:
-        self.source = source
-        self.warnings: list[str] = []
+    source: str
+    warnings: list[str] = field(default_factory=list)
 
     def warn(self, message: str, element: str, line: int | None) -> None:
         """Record a warning about ``element`` (at ``line``, when known)."""

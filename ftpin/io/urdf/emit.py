@@ -235,21 +235,12 @@ def _visuals(tpl: _Templates, prims: list[Primitive]) -> str:
 
 def _iter_links(tpl: _Templates, table: DHTable, tubes: LinkTubes) -> Iterator[str]:
     base, links, tool = link_primitives(table, tubes=tubes)
-    density = tubes.density
-    yield tpl.fill(
-        "link.xml",
-        name="base_link",
-        visuals=_visuals(tpl, base),
-        inertial=_inertial_xml(tpl, "base_link", base, density, None),
-    )
-    for i, prims in enumerate(links):
-        mass = table.mass[i] if table.mass is not None else None
-        yield tpl.fill(
-            "link.xml",
-            name=f"link{i + 1}",
-            visuals=_visuals(tpl, prims),
-            inertial=_inertial_xml(tpl, f"link{i + 1}", prims, density, mass),
-        )
+    masses = [None] * table.n if table.mass is None else table.mass
+    names = [f"link{i + 1}" for i in range(table.n)]
+    named = [("base_link", base, None), *zip(names, links, masses, strict=True)]
+    for name, prims, mass in named:
+        inertial = _inertial_xml(tpl, name, prims, tubes.density, mass)
+        yield tpl.fill("link.xml", name=name, visuals=_visuals(tpl, prims), inertial=inertial)
     yield tpl.fill("link.xml", name="tool", visuals=_visuals(tpl, tool), inertial="")
 
 
