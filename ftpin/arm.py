@@ -14,6 +14,7 @@ from __future__ import annotations
 
 import copy
 import dataclasses
+import inspect
 import os
 import warnings
 from collections.abc import Callable, Iterable, Mapping, Sequence
@@ -227,11 +228,8 @@ class Arm:
         one)."""
         named = isinstance(robot, str) and robot.strip().lower() in known_robots()
         example = named and not Path(str(robot)).exists()
-        valid = (
-            ("reference", "hold")
-            if example
-            else ("srdf", "reference", "package_dirs", "name", "hold", "xacro_args")
-        )
+        build: Callable[..., Arm] = cls.from_example if example else cls.from_urdf
+        valid = list(inspect.signature(build).parameters)[2:]  # after the robot and tip
         if wrong := sorted(set(kwargs) - set(valid)):
             why = ""
             if example:
@@ -244,12 +242,10 @@ class Arm:
             raise FtpinError(
                 f"Arm.load({robot!r:.60}) takes tip, {', '.join(valid)}; not {wrong}{why}"
             )
-        if example:
-            return cls.from_example(robot, tip, **kwargs)  # type: ignore[arg-type]
-        if isinstance(robot, str) and not looks_like_xml(robot) and not Path(robot).exists():
-            if not (os.sep in robot or "." in Path(robot).name):  # not even a path
-                raise UnknownRobotError(robot, known_robots())
-        return cls.from_urdf(robot, tip, **kwargs)  # type: ignore[arg-type]
+        if isinstance(robot, str) and not example and not looks_like_xml(robot):
+            if not (Path(robot).exists() or os.sep in robot or "." in Path(robot).name):
+                raise UnknownRobotError(robot, known_robots())  # not even a path
+        return build(robot, tip, **kwargs)
 
     # ------------------------------------------------------------------ properties
     @property

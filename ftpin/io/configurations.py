@@ -22,6 +22,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
+from ftpin.checks import check_int
 from ftpin.errors import ConfigurationError
 from ftpin.io.files import as_path, one_line, read_bytes, read_text
 from ftpin.io.parsers import check_lines, load_json, load_npy, number_cell, unwrap_member
@@ -49,9 +50,7 @@ def read_configurations(path: str | os.PathLike[str], n: int) -> NDArray[np.floa
     """
     p = as_path(path, "configurations", error=ConfigurationError)
     source = str(p)
-    if isinstance(n, bool) or not isinstance(n, (int, np.integer)) or n < 1:
-        raise ConfigurationError(f"{source}: the joint count n must be an integer >= 1, got {n!r}")
-    n = int(n)
+    n = check_int(n, f"{source}: the joint count n", 1, error=ConfigurationError)
     suffix = p.suffix.lower()
     lines: list[int] = []
     if suffix == ".npy":

@@ -168,8 +168,7 @@ def check_geometry(ctx: XmlContext, holder: Element, element: str) -> str | None
     if shape_tag == "box":
         vec3(ctx, shape, "size", element, (0.0, 0.0, 0.0))
     elif shape_tag == "mesh":
-        if shape.get("scale") is not None:
-            vec3(ctx, shape, "scale", element, (1.0, 1.0, 1.0))
+        vec3(ctx, shape, "scale", element, (1.0, 1.0, 1.0))  # when given
         filename = shape.get("filename", "")
         if not filename.strip():
             raise ctx.fail(
