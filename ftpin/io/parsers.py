@@ -316,13 +316,10 @@ def load_npy(
     """
     if len(data) < 10 or not data.startswith(_NPY_MAGIC):
         raise error(f"{source}: not a .npy file (no \\x93NUMPY magic string at the start)")
-    major = data[6]
-    if major == 1:
-        header_len = int.from_bytes(data[8:10], "little")
-    elif major in (2, 3) and len(data) >= 12:
-        header_len = int.from_bytes(data[8:12], "little")
-    else:
-        raise error(f"{source}: unsupported .npy format version {major}")
+    width = {1: 2, 2: 4, 3: 4}.get(data[6], 0)  # bytes of the header length, by version
+    if not width or len(data) < 8 + width:
+        raise error(f"{source}: unsupported .npy format version {data[6]}")
+    header_len = int.from_bytes(data[8 : 8 + width], "little")
     if header_len > limits.MAX_NPY_HEADER_BYTES:
         raise limit_error(
             f"the .npy header of {source}",

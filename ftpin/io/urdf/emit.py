@@ -186,8 +186,9 @@ def matrix_to_rpy(R: FloatArray) -> FloatArray:
     return np.array([roll, pitch, yaw])
 
 
-def _origin(T: FloatArray) -> tuple[str, str]:
-    return _vec(T[:3, 3]), _vec(matrix_to_rpy(T[:3, :3]))
+def _origin(T: FloatArray) -> dict[str, str]:
+    """The ``xyz`` and ``rpy`` template values of a 4x4 placement."""
+    return {"xyz": _vec(T[:3, 3]), "rpy": _vec(matrix_to_rpy(T[:3, :3]))}
 
 
 def _check_inertia(name: str, mass: float, inertia: FloatArray) -> None:
@@ -206,8 +207,7 @@ def _check_inertia(name: str, mass: float, inertia: FloatArray) -> None:
 
 # ---------------------------------------------------------------------- emission
 def _visual_xml(tpl: _Templates, p: Primitive) -> str:
-    xyz, rpy = _origin(np.array(p.pose))
-    placed = {"name": p.name, "xyz": xyz, "rpy": rpy, "material": p.material}
+    placed = {"name": p.name, "material": p.material, **_origin(np.array(p.pose))}
     if p.shape == "cylinder":
         return tpl.fill(
             "visual_cylinder.xml", radius=_num(p.size[0]), length=_num(p.size[1]), **placed
@@ -291,7 +291,6 @@ def from_dh(
     lower, upper = table.limits()
     joints = []
     for i, t in enumerate(table.joint_types):
-        xyz, rpy = _origin(origins[i])
         joints.append(
             tpl.fill(
                 "joint.xml",
@@ -299,25 +298,15 @@ def from_dh(
                 type="revolute" if t == "R" else "prismatic",
                 parent="base_link" if i == 0 else f"link{i}",
                 child=f"link{i + 1}",
-                xyz=xyz,
-                rpy=rpy,
                 lower=_num(lower[i]),
                 upper=_num(upper[i]),
                 effort=_num(effort),
                 velocity=_num(velocity),
+                **_origin(origins[i]),
             )
         )
-    xyz, rpy = _origin(tool_origin)
-    joints.append(
-        tpl.fill(
-            "joint_fixed.xml",
-            name="tool_joint",
-            parent=f"link{table.n}",
-            child="tool",
-            xyz=xyz,
-            rpy=rpy,
-        )
-    )
+    fixed = {"name": "tool_joint", "parent": f"link{table.n}", "child": "tool"}
+    joints.append(tpl.fill("joint_fixed.xml", **fixed, **_origin(tool_origin)))
     materials = "".join(tpl.fill("material.xml", name=k, rgba=v) for k, v in _MATERIALS.items())
     with np.errstate(over="ignore", invalid="ignore"):  # an overflow is refused by the links
         mass_note = tubes.describe(table)

@@ -212,28 +212,22 @@ def check_mesh(
         shown = ", ".join(str(p) for p in package_dirs)
         return _refuse(uri, "missing", f"mesh {uri!r}: package {package!r} not found in {shown}")
 
-    roots = own_package_roots(urdf_dir, package_dirs)
-    if scheme == "file":
-        if parts.netloc not in ("", "localhost"):
-            return _refuse(
-                uri, "unsupported", f"mesh {uri!r} is on host {parts.netloc!r}; only local files"
-            )
-        path = Path(unquote(parts.path))
-        if not path.is_absolute():
-            return _refuse(
-                uri, "unsupported", f"mesh {uri!r}: a file:// URI needs an absolute path"
-            )
-        return resolve_inside(uri, path, roots, _OWN)
-    if scheme:
+    if scheme not in ("", "file"):
         return _refuse(
             uri,
             "unsupported",
             f"mesh {uri!r} uses the {scheme}:// scheme; only package://, file:// and local "
             "paths are allowed",
         )
-    path = Path(text)
+    if scheme and parts.netloc not in ("", "localhost"):
+        return _refuse(
+            uri, "unsupported", f"mesh {uri!r} is on host {parts.netloc!r}; only local files"
+        )
+    path = Path(unquote(parts.path)) if scheme else Path(text)
+    if scheme and not path.is_absolute():
+        return _refuse(uri, "unsupported", f"mesh {uri!r}: a file:// URI needs an absolute path")
     if path.is_absolute():
-        return resolve_inside(uri, path, roots, _OWN)
+        return resolve_inside(uri, path, own_package_roots(urdf_dir, package_dirs), _OWN)
     if urdf_dir is None:
         return _refuse(
             uri,
