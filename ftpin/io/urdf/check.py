@@ -47,8 +47,9 @@ Panda's and UR's dummy links are written that way). A zero rotational inertia wi
 from __future__ import annotations
 
 import os
+from collections.abc import Iterable
 from types import MappingProxyType
-from typing import TypeVar
+from typing import NamedTuple, TypeVar
 
 import ftpin.limits as limits
 from ftpin.io.urdf.elements import check_material, parse_joint, parse_link
@@ -69,8 +70,14 @@ __all__ = ["check_urdf", "read_urdf"]
 
 _URDF_VERSIONS = ("1.0", "1.1", "1.2")
 
-_Named = TypeVar("_Named", UrdfLink, UrdfJoint)
-"""A link or a joint: what :func:`_unique` files under its name."""
+
+class _Material(NamedTuple):
+    name: str
+    line: int | None
+
+
+_Named = TypeVar("_Named", UrdfLink, UrdfJoint, _Material)
+"""A link, a joint or a material: what :func:`_unique` files under its name."""
 
 
 def read_urdf(urdf: str | bytes | os.PathLike[str]) -> tuple[str, UrdfInfo]:
@@ -188,18 +195,14 @@ def _check_size(source: str, root: Element) -> None:
 
 
 def _check_materials(ctx: XmlContext, root: Element) -> None:
-    """Check the top-level ``<material>`` elements: each valid, names unique."""
-    materials: dict[str, int | None] = {}
-    for material in xml_children(root, "material"):
-        name = check_material(ctx, material, "material", need_name=True)
-        if name in materials:
-            raise ctx.fail(
-                f"duplicate material name (first defined on line {materials[name]}); "
-                "material names must be unique",
-                f"material {name!r}",
-                material.sourceline,
-            )
-        materials[name] = material.sourceline
+    """Check the top-level ``<material>`` elements: each valid, names unique (each checked
+    before the next is read)."""
+    materials = xml_children(root, "material")
+    named = (
+        _Material(check_material(ctx, m, "material", need_name=True), m.sourceline)
+        for m in materials
+    )
+    _unique(ctx, named, "material")
 
 
 def _parse_links(
@@ -216,8 +219,8 @@ def _parse_links(
     return links, [p for _, p in problems], [name for name, _ in problems]
 
 
-def _unique(ctx: XmlContext, items: list[_Named], kind: str) -> dict[str, _Named]:
-    """``items`` (links or joints) by name, refusing a name defined before."""
+def _unique(ctx: XmlContext, items: Iterable[_Named], kind: str) -> dict[str, _Named]:
+    """``items`` (links, joints or materials) by name, refusing a name defined before."""
     known: dict[str, _Named] = {}
     for item in items:
         if item.name in known:
