@@ -24,6 +24,7 @@ __all__ = [
     "check_geometry",
     "check_material",
     "element_name",
+    "origin",
     "parse_joint",
     "parse_link",
     "required_number",
@@ -32,6 +33,7 @@ __all__ = [
 
 #: The attributes of ``<inertia>``, all required by urdfdom.
 INERTIA_KEYS = ("ixx", "ixy", "ixz", "iyy", "iyz", "izz")
+_ZERO: Vec3 = (0.0, 0.0, 0.0)
 
 
 def attr_number(
@@ -101,6 +103,11 @@ def vec3(ctx: XmlContext, el: Element | None, attr: str, element: str, default: 
     return (x, y, z)
 
 
+def origin(ctx: XmlContext, el: Element | None, element: str) -> tuple[Vec3, Vec3]:
+    """``(xyz, rpy)`` of an ``<origin>`` [m, rad], zeros where it or they are absent."""
+    return vec3(ctx, el, "xyz", element, _ZERO), vec3(ctx, el, "rpy", element, _ZERO)
+
+
 def element_name(ctx: XmlContext, el: Element, kind: str) -> str:
     """The ``name`` of a ``<link>``/``<joint>`` (``kind``).
 
@@ -166,7 +173,7 @@ def check_geometry(ctx: XmlContext, holder: Element, element: str) -> str | None
                 shape.sourceline,
             )
     if shape_tag == "box":
-        vec3(ctx, shape, "size", element, (0.0, 0.0, 0.0))
+        vec3(ctx, shape, "size", element, _ZERO)
     elif shape_tag == "mesh":
         vec3(ctx, shape, "scale", element, (1.0, 1.0, 1.0))  # when given
         filename = shape.get("filename", "")
@@ -218,9 +225,7 @@ def parse_link(ctx: XmlContext, el: Element) -> tuple[UrdfLink, str | None]:
     problem: str | None = None
     inertial = first_child(el, "inertial")
     if inertial is not None:
-        origin = first_child(inertial, "origin")
-        com = vec3(ctx, origin, "xyz", element, (0.0, 0.0, 0.0))
-        vec3(ctx, origin, "rpy", element, (0.0, 0.0, 0.0))
+        com, _ = origin(ctx, first_child(inertial, "origin"), element)
         mass_el = first_child(inertial, "mass")
         if mass_el is None:
             raise ctx.fail(
@@ -250,9 +255,8 @@ def parse_link(ctx: XmlContext, el: Element) -> tuple[UrdfLink, str | None]:
     visual_meshes: list[str] = []
     for kind in ("visual", "collision"):
         for holder in xml_children(el, kind):
-            for origin in xml_children(holder, "origin"):
-                vec3(ctx, origin, "xyz", element, (0.0, 0.0, 0.0))
-                vec3(ctx, origin, "rpy", element, (0.0, 0.0, 0.0))
+            for placement in xml_children(holder, "origin"):
+                origin(ctx, placement, element)
             filename = check_geometry(ctx, holder, element)
             if kind == "visual":
                 for material in xml_children(holder, "material"):
@@ -362,9 +366,7 @@ def parse_joint(ctx: XmlContext, el: Element) -> UrdfJoint:
         )
     parent = _link_ref(ctx, el, "parent", element)
     child = _link_ref(ctx, el, "child", element)
-    origin = first_child(el, "origin")
-    xyz = vec3(ctx, origin, "xyz", element, (0.0, 0.0, 0.0))
-    rpy = vec3(ctx, origin, "rpy", element, (0.0, 0.0, 0.0))
+    xyz, rpy = origin(ctx, first_child(el, "origin"), element)
     axis_el = first_child(el, "axis")
     axis = vec3(ctx, axis_el, "xyz", element, (1.0, 0.0, 0.0))
     if jtype in AXIS_JOINT_TYPES and not any(axis):

@@ -21,6 +21,7 @@ bad mesh.
 from __future__ import annotations
 
 import base64
+import functools
 import mimetypes
 import os
 import re
@@ -158,12 +159,10 @@ def drop_unreadable_meshes(xml: str) -> tuple[str, list[str]]:
     Returns:
         ``(new_xml, problems)``: one message per unreadable mesh file.
     """
-    loads: dict[str, bool] = {}
+    loads = functools.cache(loads_as_mesh)  # once per file
 
     def unreadable(path: str) -> str | None:
-        if path not in loads:
-            loads[path] = loads_as_mesh(path)
-        return None if loads[path] else f"mesh left out: {path} could not be read as a mesh"
+        return None if loads(path) else f"mesh left out: {path} could not be read as a mesh"
 
     return _drop_visuals(xml, unreadable)
 

@@ -22,6 +22,7 @@ check where a path leads) and warn with the refused list.
 
 from __future__ import annotations
 
+import functools
 import os
 from collections.abc import Callable, Iterable, Sequence
 from dataclasses import dataclass
@@ -359,15 +360,15 @@ def sanitize_mesh_paths(
     for link in xml_children(root, "link"):
         for holder in [h for k in other for h in xml_children(link, k)]:
             link.remove(holder)
-    cache: dict[str, MeshResolution] = {}
+    resolve = functools.cache(
+        lambda uri: check_mesh(uri, urdf_dir=urdf_dir, package_dirs=package_dirs)
+    )  # once per URI
 
     def refused(mesh: Element) -> MeshResolution | None:
-        uri = mesh.get("filename") or ""
-        if uri not in cache:
-            cache[uri] = check_mesh(uri, urdf_dir=urdf_dir, package_dirs=package_dirs)
-        if cache[uri].path is None:
-            return cache[uri]
-        mesh.set("filename", str(cache[uri].path))
+        result: MeshResolution = resolve(mesh.get("filename") or "")
+        if result.path is None:
+            return result
+        mesh.set("filename", str(result.path))
         return None
 
     found = drop_meshes(root, kinds, refused)
