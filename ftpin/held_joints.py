@@ -38,17 +38,14 @@ FloatArray = NDArray[np.float64]
 
 
 def reduce_model(model: pin.Model, joint_ids: Sequence[int], q: FloatArray) -> pin.Model:
-    """``pin.buildReducedModel``: the joints ``joint_ids`` held at ``q`` (ids checked, as plain
-    ints, and a readable error).
+    """``pin.buildReducedModel``: the joints ``joint_ids`` (ids of ``model``'s joints, as its
+    callers read them from it) held at ``q``, as plain ints, with a readable error.
 
     Pinocchio refuses to reduce a model in which a joint's frame shares its name with a link;
     such frames (and such joints, when they are locked) are renamed ``"<name> (joint)"``
     first.
     """
     ids = [int(i) for i in joint_ids]
-    bad = [i for i in ids if not 0 < i < model.njoints]
-    if bad:  # pinocchio would silently ignore them
-        raise FtpinError(f"internal: joint ids {bad} out of range 1..{model.njoints - 1}")
     names = [f.name for f in model.frames]
     if len(set(names)) < len(names):  # rename the joint frames that share a link's name
         model = model.copy()
