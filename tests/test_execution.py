@@ -105,16 +105,20 @@ def _heal_ftpin() -> None:
 # --------------------------------------------------------------------------- fixtures
 @pytest.fixture(scope="module")
 def cluster():
-    """One LocalCluster (1 worker process) and a client, shared by the cluster tests."""
+    """One LocalCluster (1 worker process) and a client, shared by the cluster tests; as
+    docs/scaling.md advises for a user's cluster, without Dask's active memory manager."""
     distributed = pytest.importorskip("distributed")
-    lc = distributed.LocalCluster(
-        n_workers=1,
-        threads_per_worker=1,
-        processes=True,
-        host="127.0.0.1",
-        dashboard_address="127.0.0.1:0",
-        silence_logs=50,
-    )
+    import dask
+
+    with dask.config.set({"distributed.scheduler.active-memory-manager.start": False}):
+        lc = distributed.LocalCluster(
+            n_workers=1,
+            threads_per_worker=1,
+            processes=True,
+            host="127.0.0.1",
+            dashboard_address="127.0.0.1:0",
+            silence_logs=50,
+        )
     client = distributed.Client(lc, set_as_default=False)
     yield lc, client
     client.close()
@@ -240,9 +244,7 @@ def test_same_numbers_in_process_and_on_1_and_2_workers(cluster, panda: ftpin.Ar
     assert ex.n_workers == 2
     two = ex.map(_jacobian_chunk, tasks, shared=_Counted(panda, "two"))
     assert [r[:2] for r in two] == [r[:2] for r in reference]
-    # once per worker, not once per task (12 tasks); a task that starts on a worker before the
-    # broadcast copy is registered there fetches one more copy (seen on a loaded machine)
-    assert max(r[3] for r in two) <= 2 < len(tasks) // 2
+    assert {r[3] for r in two} == {1}  # once per worker, not once per task (12 tasks)
     assert len({r[2] for r in one} | {r[2] for r in two}) >= 2  # both workers were used
 
     # task order whatever the completion order: the first tasks finish last
@@ -610,17 +612,31 @@ def test_map_scatters_once_and_keeps_order(cluster, panda: ftpin.Arm, monkeypatc
     ex.run(Job(_jacobian_chunk, [tasks[:6], tasks[6:]], _Counted(panda, "job"), got.append))
     assert len(calls) == 1  # one scatter for 14 tasks in two rounds, not one per task
     assert [r[:2] for r in got] == [r[:2] for r in reference]  # bit for bit, task order
-    # each worker unpickled the shared object once, not once per task; under load Dask's
-    # broadcast may copy it to a worker a second time (its peer-to-peer copy is retried
-    # when a comm times out), so twice is allowed; shipped with every task, the count of a
-    # worker would reach its number of tasks (at least 7 of the 14 on one of the two)
-    unpickled = {pid: max(r[3] for r in got if r[2] == pid) for pid in {r[2] for r in got}}
-    assert all(1 <= c <= 2 for c in unpickled.values()), unpickled
+    # each worker unpickled the shared object once, not once per task (shipped with every
+    # task, the count of a worker would reach its number of tasks: 7 of the 14 or more)
+    assert {r[3] for r in got} == {1}
     # completion out of order (the first tasks sleep longest): still in task order
     pauses = [0.6, 0.0, 0.2, 0.0, 0.1, 0.0, 0.0, 0.0]
     out = ex.map(_timed, list(enumerate(pauses)))
     assert [r[0] for r in out] == list(range(len(pauses)))
     assert sum(r[2] < out[0][2] for r in out[1:]) >= 2  # later tasks did finish first
+
+
+def test_a_local_cluster_keeps_one_copy_of_the_shared_object_per_worker(panda) -> None:
+    """Between two rounds no task waits for the shared object; Dask's active memory manager
+    (its ReduceReplicas policy, every 2 s) would then drop all copies but one, and the
+    second round's tasks would fetch and unpickle it again on the other worker."""
+    shared = _Counted(panda, "idle")
+
+    def rounds():  # type: ignore[no-untyped-def]
+        yield [(200, s, 0.05) for s in spawn_seeds(5, 6)]
+        time.sleep(2.5)  # the workers idle: a full interval of the memory manager
+        yield [(200, s, 0.1) for s in spawn_seeds(6, 8)]
+
+    with resolve_execution(workers=2) as ex:
+        got = ex.run(Job(_jacobian_chunk, rounds(), shared))[0]
+    assert got is not None and len({r[2] for r in got[6:]}) == 2  # both workers, round 2
+    assert {r[3] for r in got} == {1}
 
 
 def test_a_job_holds_at_most_window_results(cluster) -> None:

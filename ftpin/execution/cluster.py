@@ -389,7 +389,12 @@ def _local_cluster(dd: Any, n: int) -> Any:
     checks run less often (the tick monitor every 1 s instead of 20 ms, the memory monitor
     every 1 s instead of 100 ms, the system monitor every 5 s instead of 0.5 s): idle, a
     worker then takes 5 ms of CPU per second instead of 25, and the scheduler 7 instead of
-    50. A worker over its memory limit is still stopped, within a second.
+    50. A worker over its memory limit is still stopped, within a second. The active memory
+    manager is off: its ``ReduceReplicas`` policy (on by default, every 2 s) drops the
+    broadcast copy of a job's shared object from every worker but one whenever no task waits
+    for it there, e.g. between the scatter and the tasks' arrival, and the next task on that
+    worker fetches and unpickles it again (the incompatibility ``Client.scatter`` documents
+    for ``broadcast=True``).
 
     Ctrl-C: a terminal sends SIGINT to its whole foreground process group, the workers too.
     Only this process should act on it (cancel the futures, close the cluster); a worker
@@ -414,6 +419,8 @@ def _local_cluster(dd: Any, n: int) -> Any:
             f"{key}.MALLOC_TRIM_THRESHOLD_": None,
             # the statistical profiler takes the GIL from the chunk every 10 ms
             "distributed.worker.profile.enabled": False,
+            # ReduceReplicas would drop the broadcast copies of the shared objects
+            "distributed.scheduler.active-memory-manager.start": False,
             # the event-loop callbacks, in the workers and in the scheduler (this process)
             **{setting: f"{seconds:g}s" for setting, seconds in QUIET.values()},
         }
