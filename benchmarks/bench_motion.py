@@ -2,14 +2,17 @@
 
 (a) ``ftpin.motion.check_trajectory`` on the Panda, position task, a 500-sample trajectory,
     every single locked joint at 100 instants: in this process, and on a LocalCluster of 2
-    worker processes (started once and warmed up by one run, outside the timing); the results
-    must be identical. Each round times both, interleaved: the wall time, and the CPU time of
-    this process and of each worker (``time.process_time`` on the workers, before and after).
-    Two speed-ups per round: the wall ratio, and the CPU ratio (in-process CPU) / (this
-    process's CPU + the busiest worker's CPU), the wall ratio of a machine where every process
-    has a core of its own; and that ratio again without the CPU the processes spend idle
-    (measured once, per second of wall time) over the Dask run's wall time, which the load
-    stretches several times.
+    worker processes (started once and warmed up by one run outside the timing, as a user's
+    cluster that ran a check before: the workers have imported the motion modules; each run
+    ships its own arm, so the unpickling is timed); the results must be identical. Each
+    round times both, interleaved: the wall time, the CPU time of this process and of each
+    worker (``time.process_time`` there, before and after), and from Dask's task stream the
+    compute time of each chunk, each worker's idle time, the wait before the first chunk
+    and after the last, and how often a worker fetched the shared object again. Speed-ups
+    per round: the wall ratio, and the CPU ratio (in-process CPU) / (this process's CPU +
+    the busiest worker's CPU), the wall ratio of a machine where every process has a core
+    of its own. The in-process check is one chunk; on 2 workers it is two, each of the
+    entries of every other instant.
 (b) ``ftpin.pink.FaultToleranceTask.evaluate`` (the measure and its gradient, f = 1) on the
     full Panda model: the median, 10th and 90th percentiles of 2000 calls, per measure.
 
@@ -27,6 +30,7 @@ from __future__ import annotations
 import argparse
 import multiprocessing
 import os
+import pickle
 import time
 from pathlib import Path
 from typing import Any
@@ -71,18 +75,34 @@ def cpu_share(seconds: float = 2.0) -> None:
         )
 
 
-def _idle_rates(ex: Any, seconds: float = 5.0) -> tuple[float, float]:
-    """CPU per second of wall time of this process and of the busiest worker, idle."""
-    w0, c0, t0 = ex.client.run(time.process_time), time.process_time(), time.perf_counter()
-    time.sleep(seconds)
-    w1, c1, t1 = ex.client.run(time.process_time), time.process_time(), time.perf_counter()
-    return (c1 - c0) / (t1 - t0), max(w1[k] - w0[k] for k in w0) / (t1 - t0)
+def _tasks(stream: list[dict[str, Any]], t0: float, t1: float) -> dict[str, Any]:
+    """From Dask's task stream of one run (wall clock ``t0`` .. ``t1``): each chunk's compute
+    time and worker, the fetches of a dependency (a transfer: the shared object shipped
+    again), the wait before the first chunk starts and after the last one ends."""
+    spans = [(r["worker"], ss) for r in stream for ss in r["startstops"]]
+    compute = [(w, ss["start"], ss["stop"]) for w, ss in spans if ss["action"] == "compute"]
+    busy: dict[str, float] = {}
+    for w, a, b in compute:
+        busy[w] = busy.get(w, 0.0) + b - a
+    return {
+        "chunks": sorted(b - a for _, a, b in compute),
+        "idle": sorted(t1 - t0 - v for v in busy.values()),
+        "fetches": sum(ss["action"] == "transfer" for _, ss in spans),
+        "start": min(a for _, a, _ in compute) - t0,
+        "tail": t1 - max(b for _, _, b in compute),
+    }
 
 
 def bench_check(arm: ftpin.Arm, samples: int, instants: int, repeat: int, dask: bool) -> None:
     t, Q = trajectory(arm, samples)
-    rows: list[dict[str, float]] = []
-    ref = None
+    blob = pickle.dumps(arm)
+    c0 = time.process_time()
+    pickle.loads(blob)
+    print(
+        f"  the arm pickled: {len(blob) / 1e3:.0f} kB, unpickled in "
+        f"{1e3 * (time.process_time() - c0):.1f} ms (once per worker and run)"
+    )
+    rows: list[dict[str, Any]] = []
     ex = resolve_execution(workers=2) if dask else None
 
     def run(client: Any) -> tuple[Any, float, float]:
@@ -94,37 +114,31 @@ def bench_check(arm: ftpin.Arm, samples: int, instants: int, repeat: int, dask: 
 
     try:
         if ex is not None:
-            run(ex)  # warm-up: the workers' first chunk unpickles the arm and fills caches
-            idle = _idle_rates(ex)
-            print(
-                f"  idle CPU per second of wall time: this process {1e3 * idle[0]:.1f} ms, "
-                f"a worker {1e3 * idle[1]:.1f} ms (heartbeats, monitors)"
-            )
+            run(ex)  # warm-up: the workers import the chunk's modules and fill their caches
         for _ in range(repeat):
             here, wall, cpu = run(None)
-            row = {"wall": wall, "cpu": cpu}
-            ref = here if ref is None else ref
+            row: dict[str, Any] = {"wall": wall, "cpu": cpu, "load": os.getloadavg()[0]}
             if ex is not None:
+                from distributed import get_task_stream
+
                 w0 = ex.client.run(time.process_time)
-                there, row["dask wall"], row["driver cpu"] = run(ex)
+                with get_task_stream(client=ex.client) as ts:
+                    t0 = time.time()
+                    there, row["dask wall"], row["driver cpu"] = run(ex)
+                    t1 = time.time()
                 w1 = ex.client.run(time.process_time)
-                row["worker cpu"] = max(w1[k] - w0[k] for k in w0)
-                row["workers cpu"] = sum(w1[k] - w0[k] for k in w0)
-                row["busy"] = (
-                    row["driver cpu"] + row["worker cpu"] - (idle[0] + idle[1]) * row["dask wall"]
-                )
-                same = (
-                    np.array_equal(there.status, here.status)
-                    and np.array_equal(there.max_error, here.max_error, equal_nan=True)
-                    and np.array_equal(there.deviation, here.deviation, equal_nan=True)
+                row["worker cpu"] = sorted(w1[k] - w0[k] for k in w0)
+                row |= _tasks(ts.data, t0, t1)
+                same = all(
+                    np.array_equal(getattr(there, k), getattr(here, k), equal_nan=True)
+                    for k in ("status", "max_error", "deviation")
                 )
                 print(f"  identical results on 2 workers: {same}")
             rows.append(row)
     finally:
         if ex is not None:
             ex.close()
-    assert ref is not None
-    counts = np.bincount(ref.status.ravel(), minlength=3)
+    counts = np.bincount(here.status.ravel(), minlength=3)
     print(
         f"check: Panda, position, {samples} samples, 7 single failures x {instants} instants: "
         f"{counts[0]} survivable, {counts[1]} not, {counts[2]} undecided"
@@ -136,24 +150,32 @@ def bench_check(arm: ftpin.Arm, samples: int, instants: int, repeat: int, dask: 
             f"(min {min(v):.2f}, max {max(v):.2f}, n={len(v)})"
         )
 
+    line("load average (1 min)", [r["load"] for r in rows], "")
     line("in-process wall", [r["wall"] for r in rows])
     line("in-process CPU", [r["cpu"] for r in rows])
-    if ex is not None:
-        line("2 workers wall", [r["dask wall"] for r in rows])
-        line("2 workers CPU, this process", [r["driver cpu"] for r in rows])
-        line("2 workers CPU, the busiest worker", [r["worker cpu"] for r in rows])
-        line("2 workers CPU, both workers", [r["workers cpu"] for r in rows])
-        line("speed-up on 2 workers, wall", [r["wall"] / r["dask wall"] for r in rows], "x")
-        line(
-            "speed-up on 2 workers, CPU (a core each)",
-            [r["cpu"] / (r["driver cpu"] + r["worker cpu"]) for r in rows],
-            "x",
-        )
-        line(
-            "the same without the idle CPU that the stretched wall time adds",
-            [r["cpu"] / r["busy"] for r in rows],
-            "x",
-        )
+    line("in-process CPU share (CPU / wall)", [r["cpu"] / r["wall"] for r in rows], "")
+    if ex is None:
+        return
+    line("2 workers wall", [r["dask wall"] for r in rows])
+    line("2 workers CPU, this process (driver and scheduler)", [r["driver cpu"] for r in rows])
+    for k, name in enumerate(("the less busy worker", "the busiest worker")):
+        line(f"2 workers CPU, {name}", [r["worker cpu"][k] for r in rows])
+        line(f"2 workers compute of a chunk, {name}", [r["chunks"][k] for r in rows])
+        line(f"2 workers idle (wall - compute), {name}", [r["idle"][-1 - k] for r in rows])
+    line(
+        "2 workers CPU share ((driver + workers) / (2 wall))",
+        [(r["driver cpu"] + sum(r["worker cpu"])) / (2 * r["dask wall"]) for r in rows],
+        "",
+    )
+    line("wait before the first chunk starts (scatter, scheduling)", [r["start"] for r in rows])
+    line("wait after the last chunk ends (results back)", [r["tail"] for r in rows])
+    print(f"  shared object fetched again by a worker: {sum(r['fetches'] for r in rows)} times")
+    line("speed-up on 2 workers, wall", [r["wall"] / r["dask wall"] for r in rows], "x")
+    line(
+        "speed-up on 2 workers, CPU (a core each: in-process CPU / (driver + busiest worker))",
+        [r["cpu"] / (r["driver cpu"] + r["worker cpu"][-1]) for r in rows],
+        "x",
+    )
 
 
 def bench_pink(calls: int) -> None:
@@ -182,7 +204,7 @@ def bench_pink(calls: int) -> None:
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--quick", action="store_true")
-    ap.add_argument("--repeat", type=int, default=3)
+    ap.add_argument("--repeat", type=int, default=7)
     a = ap.parse_args()
     print(f"load average before: {os.getloadavg()}")
     group = Path("/proc/self/autogroup")

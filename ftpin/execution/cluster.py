@@ -11,6 +11,7 @@ that every worker imports ftpin. On a user's cluster ftpin installs
 
 from __future__ import annotations
 
+import contextlib
 import functools
 import importlib
 import inspect
@@ -21,22 +22,18 @@ import signal
 import socket
 import threading
 import weakref
-from collections.abc import Callable, Sequence
-from typing import Any, TypeVar
+from collections.abc import Callable, Iterator, Sequence
+from typing import Any
 
 import numpy as np
 
 import ftpin.execution.jobs as jobs
 from ftpin.execution.errors import ExecutionError
-from ftpin.execution.jobs import Job, run_jobs
+from ftpin.execution.jobs import Job, R, S, T, run_jobs
 from ftpin.limits import MAX_WORKERS_PER_CORE, LimitError
 from ftpin.progress import ProgressMeter
 
 __all__ = ["CONNECT_TIMEOUT", "Execution", "max_workers", "resolve_execution"]
-
-S = TypeVar("S")
-T = TypeVar("T")
-R = TypeVar("R")
 
 CONNECT_TIMEOUT: float = 5.0
 """Seconds to wait for a Dask scheduler before reporting it unreachable [s]."""
@@ -424,7 +421,7 @@ def _local_cluster(dd: Any, n: int) -> Any:
             # the event-loop callbacks, in the workers and in the scheduler (this process)
             **{setting: f"{seconds:g}s" for setting, seconds in QUIET.values()},
         }
-        with dask.config.set(quiet), _SigintIgnored():
+        with dask.config.set(quiet), _sigint_ignored():
             return dd.LocalCluster(
                 n_workers=n,
                 threads_per_worker=1,
@@ -441,22 +438,21 @@ def _local_cluster(dd: Any, n: int) -> Any:
                 os.environ[k] = v
 
 
-class _SigintIgnored:
+@contextlib.contextmanager
+def _sigint_ignored() -> Iterator[None]:
     """Ignore SIGINT in this process while local workers start; see :func:`_local_cluster`.
 
     The worker processes spawned meanwhile inherit the ignored signal (Python leaves a SIGINT
     that is ignored at start-up ignored), so a terminal's Ctrl-C never interrupts them. Off the
     main thread signal handlers cannot change, and nothing is done.
     """
-
-    def __enter__(self) -> None:
-        self._saved: Any = None
-        if threading.current_thread() is threading.main_thread():
-            self._saved = signal.signal(signal.SIGINT, signal.SIG_IGN)
-
-    def __exit__(self, *exc: object) -> None:
-        if self._saved is not None:
-            signal.signal(signal.SIGINT, self._saved)
+    main = threading.current_thread() is threading.main_thread()
+    saved = signal.signal(signal.SIGINT, signal.SIG_IGN) if main else None
+    try:
+        yield
+    finally:
+        if saved is not None:
+            signal.signal(signal.SIGINT, saved)
 
 
 def _check_workers_ready(ex: Execution) -> None:

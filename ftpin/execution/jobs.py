@@ -199,9 +199,8 @@ class _DaskLoop:
                     f"(distributed.scheduler.allowed-failures): {exc}",
                     address=self.address,
                 ) from None
-            finally:  # on success a no-op; on Ctrl-C, an error or a stop: nothing queued
-                self.cancel([e[3] for e in self.pending.values()], release=True)
-                self.cancel(list(self.refs.values()), release=True)
+            finally:  # on Ctrl-C, an error or a stop: nothing queued
+                self.forget()
 
     def ship(self) -> None:
         """Scatter every distinct shared object to every worker (once per run)."""
@@ -275,14 +274,19 @@ class _DaskLoop:
                 address=self.address,
             ) from None
         self.workers = _say_who_left(self.client, self.address, self.workers)
-        old = list(self.pending.values())
-        self.pending.clear()
-        self.cancel([e[3] for e in old], release=True)
-        self.cancel(list(self.refs.values()), release=True)
-        self.refs.clear()
+        old = self.forget()
         self.ship()
         for s in self.streams:
             self.submit(s, [(i, t) for st, i, t, _ in old if st is s])
+
+    def forget(self) -> list[tuple[_Stream, int, Any, Any]]:
+        """Cancel and release every outstanding future and the shared objects; what was
+        outstanding."""
+        old = list(self.pending.values())
+        self.pending.clear()
+        self.cancel([e[3] for e in old] + list(self.refs.values()), release=True)
+        self.refs.clear()
+        return old
 
     def cancel(self, futures: list[Any], *, release: bool = False) -> None:
         if futures and self.client.status == "running":
