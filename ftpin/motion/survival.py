@@ -382,8 +382,10 @@ def check_trajectory(
     with resolve_execution(client, workers, scheduler, lazy=True) as ex:
         p = _problem(arm, traj, tk, int(failures), float(tol))
         # one chunk per worker, of the entries of every set at every g-th instant (early
-        # instants track longer paths: interleaving balances the chunks); a batch only speeds
-        # its rows up, never changes their results (Tracker.track_many)
+        # instants track longer paths: interleaving balances the chunks' rows and batched
+        # steps, where contiguous runs of instants leave every substep of the hard samples
+        # to the first chunk); a batch only speeds its rows up, never changes their results
+        # (Tracker.track_many)
         groups = min(len(chosen), ex.n_workers)
         tasks = [
             tuple((s, int(i)) for i in chosen[g::groups] for s in range(len(p.sets)))
