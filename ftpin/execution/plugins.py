@@ -99,8 +99,11 @@ TRIM_THRESHOLD: int = 2 * MMAP_THRESHOLD
 """Free memory at the top of the heap kept for reuse, at most (twice the mmap threshold,
 as glibc's dynamic rule sets it) [B]."""
 
-_M_TRIM_THRESHOLD, _M_MMAP_THRESHOLD = -1, -3  # glibc's mallopt parameters (malloc.h)
 _GLIBC_THRESHOLD = 128 * 1024  # glibc's initial mmap and trim thresholds [B]
+_THRESHOLDS = (  # glibc's mallopt parameter (malloc.h), its variable, ftpin's value
+    (-3, "MALLOC_MMAP_THRESHOLD_", MMAP_THRESHOLD),
+    (-1, "MALLOC_TRIM_THRESHOLD_", TRIM_THRESHOLD),
+)
 
 
 def _mallopt(param: int, value: int) -> bool:
@@ -150,13 +153,12 @@ class FastWorker(WorkerPlugin):  # type: ignore[misc]
 
     @staticmethod
     def _nanny_set() -> bool:
-        return any(k in os.environ for k in ("MALLOC_TRIM_THRESHOLD_", "MALLOC_MMAP_THRESHOLD_"))
+        return any(var in os.environ for _, var, _ in _THRESHOLDS)
 
     def setup(self, worker: Any) -> None:
         """Raise the two thresholds, stop the profiler, slow the callbacks down."""
-        if self._nanny_set():
-            _mallopt(_M_MMAP_THRESHOLD, MMAP_THRESHOLD)
-            _mallopt(_M_TRIM_THRESHOLD, TRIM_THRESHOLD)
+        for param, _, value in _THRESHOLDS if self._nanny_set() else ():
+            _mallopt(param, value)
         # intervals, not stop(): a worker that joins sets its plugins up before it starts
         # its callbacks
         pc = worker.periodic_callbacks
@@ -170,12 +172,8 @@ class FastWorker(WorkerPlugin):  # type: ignore[misc]
     def teardown(self, worker: Any) -> None:
         """The worker as it was: the thresholds of its environment (glibc's 128 kB where
         unset) and its intervals."""
-        if self._nanny_set():
-            for param, var in (
-                (_M_MMAP_THRESHOLD, "MALLOC_MMAP_THRESHOLD_"),
-                (_M_TRIM_THRESHOLD, "MALLOC_TRIM_THRESHOLD_"),
-            ):
-                value = os.environ.get(var, "")
-                _mallopt(param, int(value) if value.isdigit() else _GLIBC_THRESHOLD)
+        for param, var, _ in _THRESHOLDS if self._nanny_set() else ():
+            value = os.environ.get(var, "")
+            _mallopt(param, int(value) if value.isdigit() else _GLIBC_THRESHOLD)
         for k, ms in getattr(self, "intervals", {}).items():
             worker.periodic_callbacks[k].callback_time = ms
