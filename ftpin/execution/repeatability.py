@@ -8,6 +8,7 @@ from collections.abc import Sequence
 
 import numpy as np
 
+from ftpin.checks import check_int
 from ftpin.execution.errors import ExecutionError
 from ftpin.limits import MAX_TASKS, limit_error
 
@@ -39,10 +40,9 @@ def spawn_seeds(seed: int | None, n: int) -> list[np.random.SeedSequence]:
         ExecutionError: A bad ``seed`` or ``n`` (a negative or non-integer count).
         LimitError: ``n`` over :data:`ftpin.limits.MAX_TASKS`.
     """
-    if isinstance(n, bool) or not isinstance(n, (int, np.integer)) or n < 0:
-        raise ExecutionError(f"number of random streams must be an integer >= 0; got {n!r}")
-    check_task_count(int(n))
-    return np.random.SeedSequence(draw_seed(seed)).spawn(int(n))
+    n = check_int(n, "number of random streams", 0, error=ExecutionError)
+    check_task_count(n)
+    return np.random.SeedSequence(draw_seed(seed)).spawn(n)
 
 
 def check_task_count(n: int) -> None:
