@@ -199,7 +199,7 @@ class _DaskLoop:
                     f"(distributed.scheduler.allowed-failures): {exc}",
                     address=self.address,
                 ) from None
-            finally:  # on Ctrl-C, an error or a stop: nothing queued
+            finally:  # the shared objects released; after Ctrl-C, an error or a stop, the rest
                 self.forget()
 
     def ship(self) -> None:
