@@ -99,7 +99,8 @@ def _poison_ftpin() -> None:
 
 
 def _heal_ftpin() -> None:
-    sys.modules["ftpin"] = sys.modules.pop("_ftpin_saved")
+    if "_ftpin_saved" in sys.modules:  # not on a worker that joined after the poisoning
+        sys.modules["ftpin"] = sys.modules.pop("_ftpin_saved")
 
 
 # --------------------------------------------------------------------------- fixtures
