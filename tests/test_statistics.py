@@ -356,3 +356,49 @@ def test_panda_intolerant_shares_per_joint_against_one_analysis_per_configuratio
     exact = sample_statistics(arm, 40, seed=11, failures=1, chunk=40)
     assert sketched.free_intolerant_by_set == exact.free_intolerant_by_set  # merged by chunk
     assert sketched.intolerant_by_set == exact.intolerant_by_set
+
+
+def test_float32_values_from_their_count_against_float64(r3, monkeypatch):
+    # from FLOAT32_FROM configurations the values are kept as float32: each equal to the
+    # float64 value rounded to float32, and every statistic within 2^-24 relative of the
+    # float64 one (numpy on the float64 values); counts and fractions identical
+    from ftpin.analysis import statistics as st
+
+    kw = dict(seed=4, task="vx,vy", failures=2, progress=False)
+    exact = sample_statistics(r3, 600, **kw)
+    monkeypatch.setattr(st, "FLOAT32_FROM", 600)
+    single = sample_statistics(r3, 600, **kw)
+    assert exact.float32 == () and exact.quantile_method == "exact"
+    assert single.float32 == tuple(single.values) and len(single.float32) == 10
+    assert single.to_dict()["quantiles"] == {
+        "float32": {"relative_error": 2.0**-24, "indices": list(single.values)}
+    }
+    assert "values kept as float32" in str(single) and "float32" not in str(exact)
+    assert (single.fraction_intolerant, single.fraction_free_intolerant) == (
+        exact.fraction_intolerant,
+        exact.fraction_free_intolerant,
+    )
+    for name, e in exact.indices.items():
+        v = exact.values[name]
+        np.testing.assert_array_equal(single.values[name], v.astype(np.float32))
+        s, f = single.indices[name], v[np.isfinite(v)]
+        assert s.count == e.count == f.size, name
+        pairs = [(s.min, f.min()), (s.max, f.max()), (s.mean, f.mean())]
+        pairs += [(s.quantiles[p], np.quantile(f, p)) for p in DEFAULT_QUANTILES]
+        for x, ref in pairs:
+            assert abs(x - ref) <= 2.0**-24 * abs(ref) * (1 + 1e-9), (name, x, ref)
+
+
+def test_float32_values_fall_back_to_float64_outside_its_range(monkeypatch):
+    from ftpin.analysis import statistics as st
+
+    monkeypatch.setattr(st, "FLOAT32_FROM", 4)
+    col = st._Column(4)
+    col.extend(np.array([0.0, 1.5, np.inf, np.nan]))
+    assert col.view().dtype == np.float32
+    col.extend(np.array([1e-40, 3.0]))  # below float32's normal range: float64 from here
+    assert col.view().dtype == np.float64 and col.view()[4] == 1e-40
+    np.testing.assert_array_equal(col.view(), [0.0, 1.5, np.inf, np.nan, 1e-40, 3.0])
+    big = st._Column(4)
+    big.extend(np.array([1e39]))  # above float32's largest: kept, not rounded to inf
+    assert big.view().dtype == np.float64 and big.view()[0] == 1e39

@@ -52,6 +52,8 @@ from ftpin.io.files import as_path, check_writable, write_figure
 
 __all__ = [
     "DEFAULT_QUANTILES",
+    "FLOAT32_ERROR",
+    "FLOAT32_FROM",
     "IndexStatistics",
     "Moments",
     "SampleStatistics",
@@ -67,6 +69,17 @@ FloatArray = NDArray[np.float64]
 
 DEFAULT_QUANTILES: tuple[float, ...] = (0.01, 0.05, 0.25, 0.5, 0.75, 0.95, 0.99)
 """Quantiles reported by default (besides min, max and mean)."""
+
+FLOAT32_FROM: int = 500_000
+"""Configurations from which the kept values are float32 [configurations]: each is then the
+value rounded to float32 (relative error at most 2^-24 = 6e-8, far below the sampling error
+of a quantile of 500 000 configurations, about 1e-3), half the memory of float64. An index
+with a non-zero value outside float32's normal range is kept in float64."""
+
+FLOAT32_ERROR: float = 2.0**-24
+"""Relative rounding error of a value kept as float32 [1]."""
+
+_F32 = np.finfo(np.float32)
 
 
 def jsonable(x: Any) -> Any:
@@ -113,20 +126,25 @@ class IndexStatistics:
     def of(
         cls, name: str, values: FloatArray, quantiles: Sequence[float] = DEFAULT_QUANTILES
     ) -> IndexStatistics:
-        """Statistics of the finite entries of ``values``."""
+        """Statistics of the finite entries of ``values`` (in float64; ``values`` is left as
+        it is, and at most one float64 copy of it is made)."""
         v = np.asarray(values, dtype=float)
-        v = v[np.isfinite(v)]
+        own = v is not values  # a copy of ours: the quantiles may reorder it
+        finite = np.isfinite(v)
+        if not finite.all():
+            v, own = v[finite], True
         if v.size == 0:
             nan = float("nan")
             return cls(name, 0, nan, nan, nan, nan, {float(p): nan for p in quantiles})
-        qs = np.quantile(v, list(quantiles)) if quantiles else np.array([])
+        low, high, mean, std = float(v.min()), float(v.max()), float(v.mean()), float(v.std())
+        qs = np.quantile(v, list(quantiles), overwrite_input=own) if quantiles else []
         return cls(
             name=name,
             count=int(v.size),
-            min=float(v.min()),
-            max=float(v.max()),
-            mean=float(v.mean()),
-            std=float(v.std()),
+            min=low,
+            max=high,
+            mean=mean,
+            std=std,
             quantiles={float(p): float(x) for p, x in zip(quantiles, qs, strict=True)},
         )
 
@@ -235,8 +253,9 @@ class SampleStatistics:
         free_intolerant_by_set: The same for free-swinging failures (empty without
             dynamics).
         indices: Summary index name -> :class:`IndexStatistics`.
-        values: Summary index name -> the per-configuration values ``(N,)`` (for plots);
-            empty when the quantiles come from sketches.
+        values: Summary index name -> the per-configuration values ``(N,)`` (for plots):
+            float64, or float32 from :data:`FLOAT32_FROM` configurations; empty when the
+            quantiles come from sketches.
         bounds: f -> the bound sqrt(C(r, f) / C(n, f)) (4.37) of ``worst_relative:f``.
         units: Summary index name -> its unit (:mod:`ftpin.analysis.units`).
         relative_error: ``None`` when the quantiles are exact (every value kept), else the
@@ -270,10 +289,21 @@ class SampleStatistics:
 
     @property
     def quantile_method(self) -> str:
-        """``"exact"``, or ``"sketch (relative error ALPHA)"``."""
-        if self.relative_error is None:
-            return "exact"
-        return f"sketch (relative error {self.relative_error:g})"
+        """``"exact"``, ``"exact of float32 values (relative error 6e-08)"`` or ``"sketch
+        (relative error ALPHA)"``."""
+        if self.relative_error is not None:
+            return f"sketch (relative error {self.relative_error:g})"
+        return (
+            f"exact of float32 values (relative error {FLOAT32_ERROR:.1g})"
+            if self.float32
+            else "exact"
+        )
+
+    @property
+    def float32(self) -> tuple[str, ...]:
+        """The summary indices whose values are kept as float32 (:data:`FLOAT32_FROM`): their
+        min, quantiles, max and mean are within relative :data:`FLOAT32_ERROR` of float64's."""
+        return tuple(k for k, v in self.values.items() if v.dtype == np.float32)
 
     def to_dict(self) -> dict[str, Any]:
         """JSON-ready dict (without the per-configuration values)."""
@@ -298,9 +328,11 @@ class SampleStatistics:
             "bounds": {str(k): jsonable(v) for k, v in self.bounds.items()},
             "indices": {k: s.to_dict() for k, s in self.indices.items()},
             "units": dict(self.units),
-            "quantiles": "exact"
-            if self.relative_error is None
-            else {"sketch": {"relative_error": self.relative_error}},
+            "quantiles": {"sketch": {"relative_error": self.relative_error}}
+            if self.relative_error is not None
+            else {"float32": {"relative_error": FLOAT32_ERROR, "indices": list(self.float32)}}
+            if self.float32
+            else "exact",
             "weighted": self.weighted,
         }
 
@@ -347,6 +379,11 @@ class SampleStatistics:
                 f"(quantiles from a sketch: each within relative {self.relative_error:g} of "
                 f"the value of its rank; min, max and counts exact)"
             )
+        elif self.float32:
+            lines.append(
+                f"(values kept as float32: min, quantiles, max and mean within relative "
+                f"{FLOAT32_ERROR:.1g} of float64's; counts exact)"
+            )
         return "\n".join(lines)
 
     def histogram(
@@ -390,31 +427,38 @@ def _by_set_json(by_set: Mapping[int, Mapping[tuple[str, ...], float]]) -> dict[
 
 # --------------------------------------------------------------------------- accumulation
 class _Column:
-    """The values of one summary index in order: one float64 array, grown by doubling (one
-    block of memory, which a long run's many small chunks would fragment)."""
+    """The values of one summary index in order: one array, grown by doubling (one block of
+    memory, which a long run's many small chunks would fragment), float64 or -- from
+    :data:`FLOAT32_FROM` configurations -- float32, until a value would leave float32's normal
+    range (then float64 from there on)."""
 
     __slots__ = ("data", "size")
 
     def __init__(self, capacity: int = 0) -> None:
-        self.data: FloatArray = np.empty(max(int(capacity), 0))
+        dtype = np.float32 if capacity >= FLOAT32_FROM else np.float64
+        self.data: NDArray[np.floating[Any]] = np.empty(max(int(capacity), 0), dtype)
         self.size = 0
 
     def extend(self, a: FloatArray) -> None:
+        if self.data.dtype == np.float32:
+            big = np.abs(a[np.isfinite(a) & (a != 0.0)])
+            if big.size and not _F32.tiny <= big.min() <= big.max() <= _F32.max:
+                self.data = self.data.astype(np.float64)
         need = self.size + a.size
         if need > self.data.size:
-            grown = np.empty(max(need, 2 * self.data.size))
+            grown = np.empty(max(need, 2 * self.data.size), self.data.dtype)
             grown[: self.size] = self.data[: self.size]
             self.data = grown
         self.data[self.size : need] = a
         self.size = need
 
-    def view(self) -> FloatArray:
+    def view(self) -> NDArray[np.floating[Any]]:
         return self.data[: self.size]
 
-    def __getstate__(self) -> FloatArray:
+    def __getstate__(self) -> NDArray[np.floating[Any]]:
         return self.view()
 
-    def __setstate__(self, values: FloatArray) -> None:
+    def __setstate__(self, values: NDArray[np.floating[Any]]) -> None:
         self.data, self.size = values, values.size
 
 
