@@ -57,11 +57,12 @@ from ftpin.analysis.request import (
     check_chunk,
     limit_scales,
 )
+from ftpin.analysis.statistics import image_format
 from ftpin.analysis.units import MIXED, IndexUnits, index_words, labelled
 from ftpin.arm import Arm
 from ftpin.errors import ConfigurationError, FtpinError
 from ftpin.execution import resolve_execution
-from ftpin.io.files import check_writable, write_bytes_atomic
+from ftpin.io.files import check_writable, write_bytes_atomic, write_figure
 from ftpin.limits import MAX_MAP_GRID_POINTS, limit_error
 from ftpin.physics import actuator_limits, arrest, check_gravity, holding_torques
 from ftpin.progress import ProgressCallback, progress_meter
@@ -476,13 +477,9 @@ class ConfigurationMap:
 
         Written atomically; never overwrites a file unless ``force``.
         """
-        ext = os.path.splitext(os.fspath(path))[1].lower()
-        if ext not in (".png", ".svg"):
-            raise FtpinError(f"image file {os.fspath(path)!r} must end in .png or .svg")
+        fmt = image_format(path)
         check_writable(path, force=force)
-        buf = io.BytesIO()
-        self.figure(surface=surface).savefig(buf, format=ext[1:], dpi=120, bbox_inches="tight")
-        write_bytes_atomic(path, buf.getvalue(), force=force)
+        write_figure(path, self.figure(surface=surface), dpi=120, fmt=fmt, force=force)
 
 
 def _wrap(text: str, width: int) -> str:

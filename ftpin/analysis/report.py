@@ -12,7 +12,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Iterable, Iterator, Mapping
-from dataclasses import dataclass, field, fields
+from dataclasses import dataclass, field, fields, replace
 from typing import Any, Generic, TypeVar
 
 import numpy as np
@@ -179,15 +179,12 @@ class WorstCaseResult(Generic[V]):
 
     def __getitem__(self, k: int) -> WorstCaseResult[float]:
         """The worst case at configuration ``k`` of a batch."""
-        rho = np.asarray(self.relative_manipulability)
-        return WorstCaseResult(
-            self.f,
-            float(rho[k]),
-            self.joint_indices[k],
-            self.bound,
-            self.joint_names,
-            self.all_values[k],
-            self.sets,
+        rho = float(np.asarray(self.relative_manipulability)[k])
+        return replace(  # type: ignore[return-value]
+            self,
+            relative_manipulability=rho,
+            joint_indices=self.joint_indices[k],
+            all_values=self.all_values[k],
         )
 
     def to_dict(self) -> dict[str, Any]:
@@ -316,15 +313,9 @@ class Report(Generic[V]):
         if isinstance(k, bool) or not isinstance(k, (int, np.integer)) or not -N <= k < N:
             raise IndexError(f"configuration index {k!r} out of range for a batch of {N}")
         k = int(k) % N
-        return Report(
-            robot=self.robot,
-            tip=self.tip,
-            task=self.task,
-            task_rows=self.task_rows,
-            joints=self.joints,
+        return replace(
+            self,
             q=self.q[k].copy(),
-            m=self.m,
-            n=self.n,
             jacobian=self.jacobian[k].copy(),
             inertia=None if self.inertia is None else self.inertia[k].copy(),
             manipulability=_at(self.manipulability, k),
@@ -335,11 +326,6 @@ class Report(Generic[V]):
             failures=tuple(fr[k] for fr in self.failures),
             worst_case={f: wc[k] for f, wc in self.worst_case.items()},
             scenario=None if self.scenario is None else self.scenario[k],
-            dynamics_unavailable=self.dynamics_unavailable,
-            tolerances=self.tolerances,
-            joint_types=self.joint_types,
-            weighted=self.weighted,
-            limits=self.limits,
         )
 
     def failure(self, locked: Iterable[str] = (), free: Iterable[str] = ()) -> FailureResult[V]:

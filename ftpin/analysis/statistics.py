@@ -9,9 +9,11 @@ of :func:`sample_statistics` run through :meth:`ftpin.execution.Execution.imap`,
 process or on Dask workers, each returning a small :class:`StatisticsAccumulator` that is
 merged in chunk order as it arrives. What is kept per summary index is either
 
-* every value (one float64 per configuration and summary index: about 10 values, 80 MB for
-  10^6 configurations), so that the quantiles are exact (numpy's linear interpolation) and
-  the mean and standard deviation are numpy's over all values; or
+* every value (one float64 per configuration and summary index, about 10 values; from
+  :data:`FLOAT32_FROM` configurations one float32, 40 MB for 10^6 configurations), so that
+  the quantiles are exact (numpy's linear interpolation; of the values rounded to float32,
+  within relative :data:`FLOAT32_ERROR` of float64's) and the mean and standard deviation
+  are numpy's over all values; or
 * (``relative_error`` alpha, the default of :func:`sample_statistics` above
   :data:`ftpin.limits.MAX_STATISTICS_MB`) a :class:`~ftpin.analysis.sketch.QuantileSketch`
   and the :class:`Moments` of each chunk: every reported quantile is then within relative
@@ -40,6 +42,7 @@ import math
 import os
 from collections.abc import Iterable, Mapping, Sequence
 from dataclasses import dataclass, field
+from functools import reduce
 from typing import Any
 
 import numpy as np
@@ -315,17 +318,13 @@ class SampleStatistics:
             "failures": self.failures,
             "seed": self.seed,
             "fraction_singular": jsonable(self.fraction_singular),
-            "fraction_intolerant": {
-                str(k): jsonable(v) for k, v in self.fraction_intolerant.items()
-            },
-            "fraction_free_intolerant": None
-            if self.fraction_free_intolerant is None
-            else {str(k): jsonable(v) for k, v in self.fraction_free_intolerant.items()},
+            "fraction_intolerant": jsonable(self.fraction_intolerant),
+            "fraction_free_intolerant": jsonable(self.fraction_free_intolerant),
             "intolerant_by_set": _by_set_json(self.intolerant_by_set),
             "free_intolerant_by_set": _by_set_json(self.free_intolerant_by_set)
             if self.fraction_free_intolerant is not None
             else None,
-            "bounds": {str(k): jsonable(v) for k, v in self.bounds.items()},
+            "bounds": jsonable(self.bounds),
             "indices": {k: s.to_dict() for k, s in self.indices.items()},
             "units": dict(self.units),
             "quantiles": {"sketch": {"relative_error": self.relative_error}}
@@ -529,9 +528,9 @@ class StatisticsAccumulator:
                     if len(fr.free) == f and not fr.locked and fr.dynamic_free is not None
                 ]
                 if dl:
-                    self._put(f"min_dynamic_locked:{f}", _minimum(dl))
+                    self._put(f"min_dynamic_locked:{f}", np.minimum.reduce(dl))
                 if du:
-                    mdu = _minimum(du)
+                    mdu = np.minimum.reduce(du)
                     self._put(f"min_dynamic_free:{f}", mdu)
                     self.free_intolerant[f] = self.free_intolerant.get(f, 0) + int(
                         np.sum(ok & (mdu == 0.0))
@@ -605,7 +604,9 @@ class StatisticsAccumulator:
             indices = {k: IndexStatistics.of(k, v, quantiles) for k, v in values.items()}
         else:
             indices = {
-                k: IndexStatistics.from_sketch(k, sk, _fold(self.moments[k]), quantiles)
+                k: IndexStatistics.from_sketch(
+                    k, sk, reduce(Moments.merged, self.moments[k], Moments()), quantiles
+                )
                 for k, sk in self.sketches.items()
             }
         nonsing = self.count - self.singular
@@ -645,22 +646,6 @@ class StatisticsAccumulator:
                 share = c / nonsing if nonsing else float("nan")
                 out.setdefault(len(joints), {})[joints] = share
         return out
-
-
-def _minimum(values: list[FloatArray]) -> FloatArray:
-    """The elementwise minimum of equal-shaped arrays (nan propagates, as np.min's)."""
-    out = np.array(values[0], dtype=float)
-    for v in values[1:]:
-        np.minimum(out, v, out=out)
-    return out
-
-
-def _fold(parts: Sequence[Moments]) -> Moments:
-    """The batches' moments merged one after the other, in batch order."""
-    m = Moments()
-    for p in parts:
-        m = m.merged(p)
-    return m
 
 
 def _method(relative_error: float | None) -> str:
