@@ -426,7 +426,8 @@ def sample_statistics(
             this process (see :func:`ftpin.execution.resolve_execution`).
         exact_quantiles: ``None`` (default): exact quantiles while every value fits
             :data:`ftpin.limits.MAX_STATISTICS_MB` (one float64 per configuration and summary
-            index), quantile sketches above; ``True``: exact (refused above that bound);
+            index; float32 from :data:`~ftpin.analysis.statistics.FLOAT32_FROM`
+            configurations), quantile sketches above; ``True``: exact (refused above that bound);
             ``False``: sketches. A sketch's quantile is within relative
             :data:`~ftpin.analysis.sketch.DEFAULT_RELATIVE_ERROR` (0.001) of the value of
             rank ``floor(q (N - 1))``; min, max, counts and fractions stay exact, and mean

@@ -466,7 +466,8 @@ class StatisticsAccumulator:
 
     :meth:`add` the :class:`~ftpin.analysis.Report` of each batch (or chunk), or
     :meth:`merge` another accumulator, then :meth:`result`. Only the summary values are kept
-    (one float64 per configuration and summary index) -- or, with ``relative_error``, one
+    (one float64 per configuration and summary index, float32 from :data:`FLOAT32_FROM`
+    configurations) -- or, with ``relative_error``, one
     :class:`~ftpin.analysis.sketch.QuantileSketch` per summary index and the
     :class:`Moments` of each batch (folded in batch order by :meth:`result`, so the mean and
     std depend on the batches, not on how batches were grouped into accumulators and merged)
