@@ -13,7 +13,7 @@ from __future__ import annotations
 import math
 from collections.abc import Iterable, Iterator, Mapping
 from dataclasses import dataclass, field, fields, replace
-from typing import Any, Generic, TypeVar
+from typing import Any, Generic, TypeVar, cast
 
 import numpy as np
 from numpy.typing import NDArray
@@ -180,8 +180,8 @@ class WorstCaseResult(Generic[V]):
     def __getitem__(self, k: int) -> WorstCaseResult[float]:
         """The worst case at configuration ``k`` of a batch."""
         rho = float(np.asarray(self.relative_manipulability)[k])
-        return replace(  # type: ignore[return-value]
-            self,
+        return replace(
+            cast("WorstCaseResult[Any]", self),
             relative_manipulability=rho,
             joint_indices=self.joint_indices[k],
             all_values=self.all_values[k],
@@ -314,7 +314,7 @@ class Report(Generic[V]):
             raise IndexError(f"configuration index {k!r} out of range for a batch of {N}")
         k = int(k) % N
         return replace(
-            self,
+            cast("Report[Any]", self),
             q=self.q[k].copy(),
             jacobian=self.jacobian[k].copy(),
             inertia=None if self.inertia is None else self.inertia[k].copy(),

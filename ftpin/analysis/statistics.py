@@ -69,6 +69,7 @@ __all__ = [
 ]
 
 FloatArray = NDArray[np.float64]
+Values = NDArray[np.floating[Any]]  # float64, or float32 (FLOAT32_FROM)
 
 DEFAULT_QUANTILES: tuple[float, ...] = (0.01, 0.05, 0.25, 0.5, 0.75, 0.95, 0.99)
 """Quantiles reported by default (besides min, max and mean)."""
@@ -127,7 +128,7 @@ class IndexStatistics:
 
     @classmethod
     def of(
-        cls, name: str, values: FloatArray, quantiles: Sequence[float] = DEFAULT_QUANTILES
+        cls, name: str, values: Values, quantiles: Sequence[float] = DEFAULT_QUANTILES
     ) -> IndexStatistics:
         """Statistics of the finite entries of ``values`` (in float64; ``values`` is left as
         it is, and at most one float64 copy of it is made)."""
@@ -140,7 +141,7 @@ class IndexStatistics:
             nan = float("nan")
             return cls(name, 0, nan, nan, nan, nan, {float(p): nan for p in quantiles})
         low, high, mean, std = float(v.min()), float(v.max()), float(v.mean()), float(v.std())
-        qs = np.quantile(v, list(quantiles), overwrite_input=own) if quantiles else []
+        qs: Any = np.quantile(v, list(quantiles), overwrite_input=own) if quantiles else []
         return cls(
             name=name,
             count=int(v.size),
@@ -279,7 +280,7 @@ class SampleStatistics:
     fraction_intolerant: Mapping[int, float]
     fraction_free_intolerant: Mapping[int, float] | None
     indices: Mapping[str, IndexStatistics]
-    values: Mapping[str, FloatArray]
+    values: Mapping[str, Values]
     bounds: Mapping[int, float]
     units: Mapping[str, str] = field(default_factory=dict)
     intolerant_by_set: Mapping[int, Mapping[tuple[str, ...], float]] = field(default_factory=dict)
@@ -435,10 +436,10 @@ class _Column:
 
     def __init__(self, capacity: int = 0) -> None:
         dtype = np.float32 if capacity >= FLOAT32_FROM else np.float64
-        self.data: NDArray[np.floating[Any]] = np.empty(max(int(capacity), 0), dtype)
+        self.data: Values = np.empty(max(int(capacity), 0), dtype)
         self.size = 0
 
-    def extend(self, a: FloatArray) -> None:
+    def extend(self, a: Values) -> None:
         if self.data.dtype == np.float32:
             big = np.abs(a[np.isfinite(a) & (a != 0.0)])
             if big.size and not _F32.tiny <= big.min() <= big.max() <= _F32.max:
@@ -451,13 +452,13 @@ class _Column:
         self.data[self.size : need] = a
         self.size = need
 
-    def view(self) -> NDArray[np.floating[Any]]:
+    def view(self) -> Values:
         return self.data[: self.size]
 
-    def __getstate__(self) -> NDArray[np.floating[Any]]:
+    def __getstate__(self) -> Values:
         return self.view()
 
-    def __setstate__(self, values: NDArray[np.floating[Any]]) -> None:
+    def __setstate__(self, values: Values) -> None:
         self.data, self.size = values, values.size
 
 
