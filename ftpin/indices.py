@@ -217,13 +217,18 @@ def _one(
     rtol: float,
     tol: float,
 ) -> FloatArray:
-    """One field of the kernel's result for one failure, shape of the leading axes."""
+    """One field of the kernel's result for one failure (``"relative_dynamic"``: over d, or
+    ``"relative_published"``), shape of the leading axes."""
     A = _as_stack(J)
     n = A.shape[-1]
     L, F = _joint_set(locked, n, "locked"), _joint_set(free, n, "free")
     check_disjoint(L, F)
     res, lead = _run(A, H, [(L, F)], rtol, tol)
-    return np.asarray(getattr(res, field)[:, 0].reshape(lead))
+    if not field.startswith("relative_"):
+        return np.asarray(getattr(res, field)[:, 0].reshape(lead))
+    d, dS = res.dynamic_manipulability, getattr(res, field.removeprefix("relative_"))[:, 0]
+    with np.errstate(divide="ignore", invalid="ignore"):
+        return np.asarray(np.where(d > 0, dS / np.where(d > 0, d, 1.0), np.nan).reshape(lead))
 
 
 @lru_cache(maxsize=64)
@@ -571,11 +576,5 @@ def relative_dynamic_index(
 ) -> FloatArray:
     """Relative dynamic index d_S / d: the failure's dynamic index over the intact one
     (docs/theory.md §3). Unit-free; ``nan`` where J is singular (d = 0)."""
-    A = _as_stack(J)
-    L, F = _joint_set(locked, A.shape[-1], "locked"), _joint_set(free, A.shape[-1], "free")
-    check_disjoint(L, F)
-    res, lead = _run(A, H, [(L, F)], rtol, tol)
-    d = res.dynamic_manipulability
-    dS = (res.published if published else res.dynamic)[:, 0]
-    with np.errstate(divide="ignore", invalid="ignore"):
-        return np.asarray(np.where(d > 0, dS / np.where(d > 0, d, 1.0), np.nan).reshape(lead))
+    field = "relative_published" if published else "relative_dynamic"
+    return _one(J, H, locked, free, field, rtol, tol)

@@ -148,24 +148,20 @@ def _rows_wedge(Q: Any, rows: Any, nr: int, cols: int, W: Any, tau: Any) -> floa
     return min(_ldexp(mant, expo), 1.0)
 
 
-def _sub_times(M: Any, rows: Any, nr: int, B: Any, cols: int, out: Any) -> None:
-    """out[:nr, :cols] = M[rows, rows] @ B[:nr, :cols]."""
+def _hwedge(
+    M: Any, rows: Any, nr: int, B: Any, cols: int, out: Any, e: Any, erows: Any, tau: Any
+) -> tuple[float, int]:
+    """w(outᵀ) (mantissa, exponent) of out[:nr, :cols] = M[rows, rows] @ B[:nr, :cols], row i
+    divided by e[erows[i]]: the torque scales E⁻¹ applied to a product H X (none when ``e``
+    has length 0); out is overwritten by the QR (:func:`_wedge`)."""
+    scaled = e.shape[0] > 0
     for i in range(nr):
         for j in range(cols):
             t = 0.0
             for q in range(nr):
                 t += M[rows[i], rows[q]] * B[q, j]
-            out[i, j] = t
-
-
-def _unscale(M: Any, rows: Any, nr: int, cols: int, e: Any) -> None:
-    """M[i, :cols] /= e[rows[i]] for i < nr: the torque scales E⁻¹ applied to a product H X
-    (no-op without scales, ``e`` of length 0)."""
-    if e.shape[0] == 0:
-        return
-    for i in range(nr):
-        for j in range(cols):
-            M[i, j] /= e[rows[i]]
+            out[i, j] = t / e[erows[i]] if scaled else t
+    return _wedge(out, nr, cols, tau)
 
 
 def _factor(Jk: Any, m: int, n: int, A: Any, tau: Any, X: Any, nrm: Any, b: int, Nk: Any) -> float:
@@ -452,9 +448,7 @@ def _evaluate(
             Nk = Nb[b]
             if dyn:  # d = w(J) w(Nᵀ H) / det H (4.9); Q of H N spans null(J H⁻¹)
                 if r > 0:
-                    _sub_times(Hs, every, n, Nk, r, T)
-                    _unscale(T, every, n, r, escale)
-                    km, ke = _wedge(T, n, r, tau)
+                    km, ke = _hwedge(Hs, every, n, Nk, r, T, escale, every, tau)
                     _q_columns(T, n, r, tau, 0, r, Nt)
                 if escale.shape[0] > 0:  # w(J H⁻¹ E) = w(J) w(Nᵀ H E⁻¹) det E / det H
                     km, ke = _mul(km, ke, edet[K])
@@ -504,9 +498,7 @@ def _evaluate(
                 if fl > 0:
                     xm, xe = 1.0, 0
                     if rr > 0:
-                        _sub_times(Hs, rs, nr, NR, rr, KR)
-                        _unscale(KR, rs, nr, rr, escale)
-                        xm, xe = _wedge(KR, nr, rr, tau)
+                        xm, xe = _hwedge(Hs, rs, nr, NR, rr, KR, escale, rs, tau)
                         if ff > 0:
                             _q_columns(KR, nr, rr, tau, 0, rr, QR)
                     if escale.shape[0] > 0:  # det E_R
@@ -532,9 +524,7 @@ def _evaluate(
                         lm, lx = _schur(Hs, lk, fl, rs, nr, W, A, S, rr > 0)
                     sm, sx = 1.0, 0
                     if rr > 0:
-                        _sub_times(S, every, nr, NR, rr, KR)
-                        _unscale(KR, rs, nr, rr, escale)
-                        sm, sx = _wedge(KR, nr, rr, tau)
+                        sm, sx = _hwedge(S, every, nr, NR, rr, KR, escale, rs, tau)
                     if escale.shape[0] > 0:
                         sm, sx = _mul(sm, sx, edet[f])
                         sx += eexp[f]
@@ -558,8 +548,7 @@ _HELPERS = (
     "_ldexp",
     "_wedge",
     "_rows_wedge",
-    "_sub_times",
-    "_unscale",
+    "_hwedge",
     "_cholesky",
     "_factor",
     "_jacobi",

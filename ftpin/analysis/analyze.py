@@ -310,18 +310,12 @@ def _report(
 
 
 # --------------------------------------------------------------------------- over samples
-def _values_mb(count: int, req: BoundRequest) -> tuple[int, float]:
-    """Summary values per configuration, and the MB that keeping them all for ``count``
-    configurations takes."""
-    f = req.failures
-    per = 3 + f + ((1 + 2 * f) if req.dynamics else 0)  # summary indices per configuration
-    return per, count * per * 8 / 1e6
-
-
-def _check_memory(count: int, req: BoundRequest, *, hint: str) -> None:
-    """The summary values kept for ``count`` configurations fit :data:`MAX_STATISTICS_MB`."""
-    per, mb = _values_mb(count, req)
-    if mb > limits.MAX_STATISTICS_MB:
+def _check_memory(count: int, req: BoundRequest, *, hint: str | None) -> bool:
+    """Whether the summary values kept for ``count`` configurations fit
+    :data:`MAX_STATISTICS_MB`; with a ``hint``, they are refused if not."""
+    per = 3 + req.failures + ((1 + 2 * req.failures) if req.dynamics else 0)  # per config
+    mb = count * per * 8 / 1e6
+    if mb > limits.MAX_STATISTICS_MB and hint:
         raise limit_error(
             f"the statistics of {count:,} configurations ({per} summary values each)",
             f"about {mb:,.0f}",
@@ -329,6 +323,7 @@ def _check_memory(count: int, req: BoundRequest, *, hint: str) -> None:
             unit="MB",
             hint=hint,
         )
+    return mb <= limits.MAX_STATISTICS_MB
 
 
 def _relative_error(count: int, req: BoundRequest, exact: bool | None) -> float | None:
@@ -351,7 +346,7 @@ def _relative_error(count: int, req: BoundRequest, exact: bool | None) -> float 
             hint="run several smaller runs with different seeds",
         )
     if exact is None:
-        exact = _values_mb(count, req)[1] <= limits.MAX_STATISTICS_MB
+        exact = _check_memory(count, req, hint=None)
     return None if exact else DEFAULT_RELATIVE_ERROR
 
 

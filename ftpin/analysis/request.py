@@ -65,9 +65,8 @@ def limit_scales(weighted: str | None, limits: ArrayLike) -> Scales:
     ``torque_scale`` for ``"effort"``, ``rate_scale`` for ``"velocity"``), empty for none."""
     if weighted is None:
         return {}
-    if weighted == "effort":
-        return {"torque_scale": np.array(limits, dtype=float)}
-    return {"rate_scale": np.array(limits, dtype=float)}
+    key = "torque_scale" if weighted == "effort" else "rate_scale"
+    return {key: np.array(limits, dtype=float)}  # type: ignore[misc]
 
 
 def check_arm(arm: object) -> Arm:

@@ -39,7 +39,7 @@ Unit strings: ``"1"`` for dimensionless, else products such as ``"m^3"``, ``"kg^
 from __future__ import annotations
 
 from collections.abc import Mapping, Sequence
-from dataclasses import dataclass
+from dataclasses import asdict, dataclass
 from types import MappingProxyType
 from typing import Any
 
@@ -190,11 +190,4 @@ class IndexUnits:
 
     def to_dict(self) -> dict[str, Any]:
         """JSON-ready dict: ``{"q": [...], "manipulability": "m^3", ...}``."""
-        return {
-            "q": list(self.q),
-            "manipulability": self.manipulability,
-            "min_singular_value": self.min_singular_value,
-            "condition_number": self.condition_number,
-            "dynamic": self.dynamic,
-            "relative": self.relative,
-        }
+        return {**asdict(self), "q": list(self.q)}
