@@ -275,11 +275,6 @@ class QuantileSketch:
             self._max,
         )
 
-    def _state(self) -> tuple[Any, ...]:
-        """The pickled state: the relative error, both stores (sparse), the other scalars."""
-        alpha, *rest = self._scalars()
-        return (alpha, self._pos.sparse(), self._neg.sparse(), *rest)
-
     def __eq__(self, other: object) -> bool:
         """The same relative error, the same counts in every bucket, the same extremes."""
         if not isinstance(other, QuantileSketch):
@@ -293,7 +288,9 @@ class QuantileSketch:
     __hash__ = None  # type: ignore[assignment]
 
     def __getstate__(self) -> tuple[Any, ...]:
-        return self._state()
+        """The pickled state: the relative error, both stores (sparse), the other scalars."""
+        alpha, *rest = self._scalars()
+        return (alpha, self._pos.sparse(), self._neg.sparse(), *rest)
 
     def __setstate__(self, state: tuple[Any, ...]) -> None:
         alpha, pos, neg, zeros, nan, posinf, neginf, lo, hi = state

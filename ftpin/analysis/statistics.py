@@ -40,6 +40,7 @@ from __future__ import annotations
 
 import math
 import os
+from collections import Counter
 from collections.abc import Iterable, Mapping, Sequence
 from dataclasses import dataclass, field
 from functools import reduce
@@ -492,9 +493,9 @@ class StatisticsAccumulator:
         self.parts: dict[str, _Column] = {}
         self.sketches: dict[str, QuantileSketch] = {}
         self.moments: dict[str, list[Moments]] = {}  # per batch, in batch order
-        self.intolerant: dict[int, int] = {}
-        self.free_intolerant: dict[int, int] = {}
-        self.by_set: dict[tuple[bool, tuple[str, ...]], int] = {}  # (free?, joints) -> count
+        self.intolerant: Counter[int] = Counter()
+        self.free_intolerant: Counter[int] = Counter()
+        self.by_set: Counter[tuple[bool, tuple[str, ...]]] = Counter()  # (free?, joints)
         self.count = 0
         self.singular = 0
         self.meta: StatisticsMeta | None = None
@@ -514,9 +515,7 @@ class StatisticsAccumulator:
             self._put("dynamic_manipulability", b.dynamic_manipulability)
         for f, wc in b.worst_case.items():
             self._put(f"worst_relative:{f}", wc.relative_manipulability)
-            self.intolerant[f] = self.intolerant.get(f, 0) + int(
-                np.sum(ok & (wc.relative_manipulability == 0.0))
-            )
+            self.intolerant[f] += int(np.sum(ok & (wc.relative_manipulability == 0.0)))
         if b.dynamic_manipulability is not None:
             for f in b.worst_case:
                 dl = [
@@ -534,16 +533,14 @@ class StatisticsAccumulator:
                 if du:
                     mdu = np.minimum.reduce(du)
                     self._put(f"min_dynamic_free:{f}", mdu)
-                    self.free_intolerant[f] = self.free_intolerant.get(f, 0) + int(
-                        np.sum(ok & (mdu == 0.0))
-                    )
+                    self.free_intolerant[f] += int(np.sum(ok & (mdu == 0.0)))
         for fr in b.failures:
             if fr.fault_intolerant is None or bool(fr.locked) == bool(fr.free):
                 continue  # mixed failures have no share of their own
             if fr.free and b.dynamic_manipulability is None:
                 continue
             key = (bool(fr.free), fr.free or fr.locked)
-            self.by_set[key] = self.by_set.get(key, 0) + int(np.sum(ok & fr.fault_intolerant))
+            self.by_set[key] += int(np.sum(ok & fr.fault_intolerant))
 
     def _put(self, name: str, v: FloatArray) -> None:
         a = np.asarray(v, dtype=float)
@@ -585,14 +582,9 @@ class StatisticsAccumulator:
                 self.sketches[k] = QuantileSketch(sk.relative_error)
             self.sketches[k].merge(sk)
             self.moments.setdefault(k, []).extend(other.moments[k])
-        for mine, theirs in (
-            (self.intolerant, other.intolerant),
-            (self.free_intolerant, other.free_intolerant),
-        ):
-            for f, c in theirs.items():
-                mine[f] = mine.get(f, 0) + c
-        for key, c in other.by_set.items():
-            self.by_set[key] = self.by_set.get(key, 0) + c
+        self.intolerant.update(other.intolerant)  # adds the counts
+        self.free_intolerant.update(other.free_intolerant)
+        self.by_set.update(other.by_set)
         self.count += other.count
         self.singular += other.singular
 
