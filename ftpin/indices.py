@@ -224,11 +224,8 @@ def _one(
     L, F = _joint_set(locked, n, "locked"), _joint_set(free, n, "free")
     check_disjoint(L, F)
     res, lead = _run(A, H, [(L, F)], rtol, tol)
-    if not field.startswith("relative_"):
-        return np.asarray(getattr(res, field)[:, 0].reshape(lead))
-    d, dS = res.dynamic_manipulability, getattr(res, field.removeprefix("relative_"))[:, 0]
-    with np.errstate(divide="ignore", invalid="ignore"):
-        return np.asarray(np.where(d > 0, dS / np.where(d > 0, d, 1.0), np.nan).reshape(lead))
+    v = getattr(res, field.removeprefix("relative_"))[:, 0]
+    return np.asarray((res.over_d(v) if field.startswith("relative_") else v).reshape(lead))
 
 
 @lru_cache(maxsize=64)

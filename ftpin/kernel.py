@@ -574,6 +574,11 @@ def _compiled() -> Callable[..., Any]:
 
 
 # --------------------------------------------------------------------------- Python side
+def _field(array: str, i: int, doc: str) -> Any:
+    """A read-only view of entry ``i`` of the last axis of ``array``, as a property."""
+    return property(lambda self: getattr(self, array)[..., i], doc=doc)
+
+
 @dataclass(frozen=True)
 class KernelResult:
     """The kernel's output for a stack of N configurations and K failures.
@@ -595,50 +600,26 @@ class KernelResult:
         """Room for the results of N configurations and K failures (:func:`evaluate` ``out``)."""
         return cls(np.empty((N, 5)), np.empty((N, K, 4)))
 
-    @property
-    def manipulability(self) -> FloatArray:
-        """(N,) w (4.1); 0 where singular."""
-        return self.summary[:, 0]
-
-    @property
-    def min_singular_value(self) -> FloatArray:
-        """(N,) sigma_min; 0 where singular."""
-        return self.summary[:, 1]
-
-    @property
-    def condition_number(self) -> FloatArray:
-        """(N,) sigma_max / sigma_min (6.7); inf where singular."""
-        return self.summary[:, 2]
+    manipulability = _field("summary", 0, "(N,) w (4.1); 0 where singular.")
+    min_singular_value = _field("summary", 1, "(N,) sigma_min; 0 where singular.")
+    condition_number = _field("summary", 2, "(N,) sigma_max / sigma_min (6.7); inf where singular.")
+    dynamic_manipulability = _field("summary", 4, "(N,) d (4.8); 0 where singular or without H.")
+    relative = _field("fail", 0, "(N, K) each failure's rho (nan: singular, 0: intolerant).")
+    reduced = _field("fail", 1, "(N, K) w_L = rho_L w (locked-only failures; 0 otherwise).")
+    dynamic = _field("fail", 2, "(N, K) the physical dynamic index of each failure (0 without H).")
+    published = _field("fail", 3, "(N, K) the dissertation's form of it.")
 
     @property
     def singular(self) -> NDArray[np.bool_]:
         """(N,) sigma_min <= rtol sigma_max (or n < m)."""
         return self.summary[:, 3] > 0
 
-    @property
-    def dynamic_manipulability(self) -> FloatArray:
-        """(N,) d (4.8); 0 where singular or without H."""
-        return self.summary[:, 4]
-
-    @property
-    def relative(self) -> FloatArray:
-        """(N, K) the relative index of each failure (nan where singular, 0 if intolerant)."""
-        return self.fail[:, :, 0]
-
-    @property
-    def reduced(self) -> FloatArray:
-        """(N, K) w_L = rho_L w (locked-only failures; 0 otherwise)."""
-        return self.fail[:, :, 1]
-
-    @property
-    def dynamic(self) -> FloatArray:
-        """(N, K) the physical dynamic index of each failure (0 without H)."""
-        return self.fail[:, :, 2]
-
-    @property
-    def published(self) -> FloatArray:
-        """(N, K) the dissertation's form of it."""
-        return self.fail[:, :, 3]
+    def over_d(self, v: FloatArray) -> FloatArray:
+        """``v`` (one row per configuration) over d: a relative dynamic index (``nan`` where
+        d = 0: J singular, or no H)."""
+        d = self.dynamic_manipulability.reshape(-1, *(1,) * (np.ndim(v) - 1))
+        with np.errstate(divide="ignore", invalid="ignore"):
+            return np.where(d > 0, v / d, np.nan)
 
 
 @lru_cache(maxsize=64)

@@ -243,10 +243,7 @@ def _report(
 ) -> Report[FloatArray]:
     names, n, m = arm.joint_names, arm.n, req.task.m
     d = res.dynamic_manipulability if req.dynamics else None
-    with np.errstate(divide="ignore", invalid="ignore"):
-        relative_dynamic = (
-            None if d is None else np.where(d[:, None] > 0, res.dynamic / d[:, None], np.nan)
-        )
+    relative_dynamic = None if d is None else res.over_d(res.dynamic)
     intolerant = (res.relative == 0.0) & ~res.singular[:, None]
 
     def result(c: int, L: Sequence[int], F: Sequence[int]) -> FailureResult[FloatArray]:

@@ -182,11 +182,7 @@ class MapIndex:
         v = getattr(res, field)
         if k in _WORST:
             return np.asarray(np.min(v, axis=1), dtype=float)  # nan stays nan (singular rows)
-        if k.startswith("relative_"):
-            d = res.dynamic_manipulability
-            with np.errstate(divide="ignore", invalid="ignore"):
-                return np.where(d > 0, v[:, 0] / np.where(d > 0, d, 1.0), np.nan)
-        return np.asarray(v[:, 0], dtype=float)
+        return res.over_d(v[:, 0]) if k.startswith("relative_") else np.asarray(v[:, 0], float)
 
     def physics_unit(self, arm: Arm) -> str:
         """The unit of a physics index: ``"1"`` (margin), ``"N m"``/``"N"`` (torque),
