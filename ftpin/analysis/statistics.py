@@ -77,9 +77,10 @@ DEFAULT_QUANTILES: tuple[float, ...] = (0.01, 0.05, 0.25, 0.5, 0.75, 0.95, 0.99)
 
 FLOAT32_FROM: int = 500_000
 """Configurations from which the kept values are float32 [configurations]: each is then the
-value rounded to float32 (relative error at most 2^-24 = 6e-8, far below the sampling error
-of a quantile of 500 000 configurations, about 1e-3), half the memory of float64. An index
-with a non-zero value outside float32's normal range is kept in float64."""
+value rounded to float32 (relative error at most 2^-24 = 6e-8), half the memory of float64.
+That is far below the sampling error of a quantile of N configurations, sqrt(q (1 - q) / N)
+/ f(x_q) with f the density, of order 1e-3 relative at N = 500 000. An index with a
+non-zero value outside float32's normal range is kept in float64."""
 
 FLOAT32_ERROR: float = 2.0**-24
 """Relative rounding error of a value kept as float32 [1]."""
