@@ -115,7 +115,12 @@ def check_int(
 
 
 def permutation_and_signs(
-    perm: object, signs: object, n: int, *, error: type[FtpinError] = DesignError
+    perm: object,
+    signs: object,
+    n: int,
+    *,
+    what: str = "perm",
+    error: type[FtpinError] = DesignError,
 ) -> tuple[NDArray[np.int_], NDArray[np.float64]]:
     """``perm`` and ``signs`` of a column permutation with sign flips of n joints, as arrays.
 
@@ -123,6 +128,7 @@ def permutation_and_signs(
         perm: A permutation of 0..n-1.
         signs: n values, each +1 or -1; ``None`` means all +1.
         n: Number of joints (columns of a Jacobian, rows of its null space).
+        what: The permutation's name, for the message.
         error: The :class:`~ftpin.errors.FtpinError` subclass to raise.
 
     Returns:
@@ -137,7 +143,7 @@ def permutation_and_signs(
     except TypeError:  # entries that do not compare with integers
         ok = False
     if not ok:
-        raise error(f"perm must be a permutation of 0..{n - 1}; got {reprlib.repr(perm)}")
+        raise error(f"{what} must be a permutation of 0..{n - 1}; got {reprlib.repr(perm)}")
     try:
         s = np.ones(n) if signs is None else np.asarray(signs, dtype=float)
     except (TypeError, ValueError):

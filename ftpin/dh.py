@@ -182,8 +182,9 @@ def _transform(T: object, what: str) -> FloatArray:
     return M
 
 
-def _rows(M: FloatArray) -> tuple[tuple[float, ...], ...]:
-    return tuple(tuple(row) for row in M.tolist())
+def _frozen(arr: FloatArray) -> tuple[Any, ...]:
+    """A column as a tuple of floats, a matrix as a tuple of such rows."""
+    return tuple(map(tuple, arr.tolist())) if arr.ndim == 2 else tuple(arr.tolist())
 
 
 @dataclass(frozen=True)
@@ -281,14 +282,11 @@ class DHTable:
             raise DesignError(
                 f"joint{i + 1}: lower limit {lo[i]} >= upper limit {hi[i]}; need lower < upper"
             )
-        values = {**cols, "offset": off, "lower": lo, "upper": hi}
-        for key, arr in values.items():
-            object.__setattr__(self, key, tuple(arr.tolist()))
+        values = {**cols, "offset": off, "lower": lo, "upper": hi, "base": base, "tool": tool}
+        for key, arr in {**values, "mass": mass}.items():
+            object.__setattr__(self, key, None if arr is None else _frozen(arr))
         object.__setattr__(self, "convention", conv)
         object.__setattr__(self, "joint_types", types)
-        object.__setattr__(self, "mass", None if mass is None else tuple(mass.tolist()))
-        object.__setattr__(self, "base", _rows(base))
-        object.__setattr__(self, "tool", _rows(tool))
         self.q_nominal  # noqa: B018 -- raises when the nominal configuration is off limits
 
     @classmethod
@@ -507,15 +505,13 @@ class DHTable:
         form += "" if std else "Rz(theta_i) Tz(d_i)"
         heads = ["i", "type", f"alpha_{sub}[deg]", f"a_{sub}[m]", "theta_i[deg]", "d_i[m]"]
         heads += ["offset", "q_nominal", "lower", "upper"] + ["mass[kg]"] * (self.mass is not None)
-        qn = self.q_nominal
         lines = []
-        for i, t in enumerate(self.joint_types):
-            kr = 180.0 / math.pi if t == "R" else 1.0
-            values = [math.degrees(self.alpha[i]), self.a[i], math.degrees(self.theta[i])]
-            values += [self.d[i], self.offset[i] * kr, qn[i] * kr]
-            values += [self.lower[i] * kr, self.upper[i] * kr]
-            cells = [str(i + 1), t, *(f"{v:.4f}" for v in values)]
-            lines.append(cells + ([] if self.mass is None else [f"{self.mass[i]:.4g}"]))
+        for i, (row, q) in enumerate(zip(self.rows(degrees=True), self.q_nominal, strict=True)):
+            kq = 180.0 / math.pi if row["type"] == "R" else 1.0
+            values = [row[k] for k in ("alpha", "a", "theta", "d", "offset")]
+            values += [q * kq, row["lower"], row["upper"]]
+            cells = [str(i + 1), row["type"], *(f"{v:.4f}" for v in values)]
+            lines.append(cells + ([f"{row['mass']:.4g}"] if "mass" in row else []))
         widths = [max(len(h), *(len(r[j]) for r in lines)) for j, h in enumerate(heads)]
         fmt = "  ".join(f"{{:>{w}}}" for w in widths)
         out = [
@@ -560,12 +556,10 @@ class DHTable:
         columns: dict[str, Any] = {
             k: cat(k) for k in ("alpha", "a", "theta", "d", "offset", "lower", "upper")
         }
-        return DHTable(
-            tables[0].convention,
+        return tables[0].replace(
             **columns,
             joint_types="".join(t.joint_types for t in tables),
             mass=cat("mass") if all(t.mass is not None for t in tables) else None,
-            base=tables[0].base,
             tool=tables[-1].tool,
             name=name or tables[0].name,
         )

@@ -31,7 +31,7 @@ from math import sqrt
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from ftpin.checks import permutation_and_signs
+from ftpin.checks import check_int, permutation_and_signs
 from ftpin.errors import DesignError
 
 __all__ = [
@@ -115,9 +115,7 @@ def paley_conference_matrix(q: int) -> IntArray:
     Raises:
         DesignError: q is not a prime power, or q != 1 (mod 4).
     """
-    if isinstance(q, bool) or not isinstance(q, (int, np.integer)):
-        raise DesignError(f"q must be an integer prime power; got {q!r}")
-    q = int(q)
+    q = check_int(q, "q (a prime power)", 1)
     if is_prime_power(q) is None:
         raise DesignError(f"Paley conference matrix needs a prime power q; {q} is not one")
     if q % 4 != 1:

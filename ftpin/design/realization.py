@@ -50,12 +50,12 @@ from numpy.typing import ArrayLike, NDArray
 from ftpin.checks import check_int
 from ftpin.design.design import Design, matrix_design
 from ftpin.design.existence import EqualFTExistence, check_mnf
-from ftpin.design.lines import design_matrix, line_residuals, perpendicular
+from ftpin.design.lines import design_matrix, line_residuals
 from ftpin.design.result import Result
-from ftpin.design.synthesis import table_from_lines
+from ftpin.design.synthesis import _complete, table_from_lines
 from ftpin.dh import check_joint_types
 from ftpin.errors import DesignError
-from ftpin.indices import SINGULAR_RTOL, null_projector, worst_case
+from ftpin.indices import SINGULAR_RTOL, is_singular, null_projector, worst_case
 from ftpin.io.urdf.links import LinkTubes
 from ftpin.tasks import Task
 
@@ -128,8 +128,7 @@ def check_design(J0: ArrayLike, task: Task) -> FloatArray:
         )
     if n <= m:
         raise DesignError(f"the design needs more joints than task rows; got {m} x {n}")
-    s = np.linalg.svd(A, compute_uv=False)
-    if s[-1] <= SINGULAR_RTOL * s[0]:
+    if is_singular(A):
         raise DesignError(
             f"the design Jacobian is singular (rank < m, tolerance {SINGULAR_RTOL:g} x "
             "sigma_max): nothing to realise"
@@ -220,10 +219,9 @@ def _closed_form(A0: FloatArray, T: Task, types: str, moments: str) -> Realizati
         return None
     L = np.zeros((6, n))
     L[task_idx] = A @ A0
-    given, other = (slice(0, 3), slice(3, 6)) if rows == [0, 1, 2] else (slice(3, 6), slice(0, 3))
-    if rows == [0, 1, 2] or moments == "unit":
-        for j in range(n):
-            L[other, j] = perpendicular(L[given, j])
+    kind = "position" if rows == [0, 1, 2] else "orientation"
+    mode = "unit" if kind == "position" or moments == "unit" else "wrist"
+    L = _complete(L[rows], kind, mode, None, types)  # the free block perpendicular, or 0
     return _judged(L, A, T, types, "closed-form", 1, note)
 
 

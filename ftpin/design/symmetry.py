@@ -28,12 +28,12 @@ from typing import Any
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from ftpin.checks import check_int
+from ftpin.checks import check_int, permutation_and_signs
 from ftpin.design.lines import design_matrix
 from ftpin.design.synthesis import dh_from_jacobian, table_from_lines
 from ftpin.dh import DHTable, rot_x
 from ftpin.errors import DesignError
-from ftpin.indices import SINGULAR_RTOL
+from ftpin.indices import is_singular
 
 __all__ = [
     "apply_symmetry",
@@ -56,13 +56,7 @@ def _wrap(angle: float) -> float:
 
 
 def _order(order: Sequence[int], n: int) -> list[int]:
-    try:
-        out = [int(k) for k in order]
-    except (TypeError, ValueError):
-        raise DesignError(f"a permutation is a sequence of joint indices, got {order!r}") from None
-    if sorted(out) != list(range(n)):
-        raise DesignError(f"{out} is not a permutation of the {n} joints 0..{n - 1} (0-based)")
-    return out
+    return permutation_and_signs(order, None, n, what="order")[0].tolist()
 
 
 def _joint(j: int, n: int) -> int:
@@ -106,18 +100,14 @@ def flip_joint(table: DHTable, joint: int) -> DHTable:
     j = _joint(joint, n)
     al = list(table.alpha)
     base, tool = table.base_matrix, table.tool_matrix
-    if table.convention == "standard":
-        if j > 0:
-            al[j - 1] = _wrap(al[j - 1] + math.pi)
-        else:
+    first = j - 1 if table.convention == "standard" else j  # the twists about joint j's axis
+    for i in (first, first + 1):
+        if i < 0:
             base = base @ rot_x(math.pi)
-        al[j] = _wrap(al[j] + math.pi)
-    else:
-        al[j] = _wrap(al[j] + math.pi)
-        if j + 1 < n:
-            al[j + 1] = _wrap(al[j + 1] + math.pi)
-        else:
+        elif i == n:
             tool = rot_x(math.pi) @ tool
+        else:
+            al[i] = _wrap(al[i] + math.pi)
     negated = {k: list(getattr(table, k)) for k in ("theta", "d", "offset")}
     for column in negated.values():
         column[j] = -column[j]
@@ -149,8 +139,7 @@ def permute_joints(table: DHTable, order: Sequence[int], **synthesis: Any) -> DH
     J = table.jacobian()[:, order_]
     types = "".join(table.joint_types[k] for k in order_)
     synthesis.setdefault("name", table.name)
-    s = np.linalg.svd(J, compute_uv=False)
-    if table.n >= 6 and s[5] > SINGULAR_RTOL * s[0]:
+    if not is_singular(J):  # rank 6 (a 6 x n Jacobian with n < 6 is singular)
         new, _ = dh_from_jacobian(J, joint_types=types, **synthesis)
     else:  # rank < 6: exact lines, no design rows to check
         new = table_from_lines(

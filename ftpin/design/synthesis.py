@@ -237,12 +237,8 @@ def _anchors(axes: FloatArray, moments: FloatArray, types: str) -> FloatArray:
         if t == "R":
             pts[:, j] = np.cross(axes[:, j], moments[:, j])  # foot of the tool point
     for j, t in enumerate(types):
-        if t == "P":
-            if j > 0:
-                pts[:, j] = pts[:, j - 1]
-            else:
-                nxt = [k for k in range(n) if types[k] == "R"]
-                pts[:, j] = pts[:, nxt[0]] if nxt else 0.0
+        if t == "P":  # joint 1: the first revolute line's point (all zero when there is none)
+            pts[:, j] = pts[:, j - 1 if j > 0 else types.find("R")]
     return pts
 
 
