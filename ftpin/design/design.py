@@ -18,6 +18,7 @@ from numpy.typing import NDArray
 
 from ftpin.arm import Arm
 from ftpin.design.existence import EqualFTExistence
+from ftpin.design.result import plain
 from ftpin.dh import DHTable
 from ftpin.errors import DesignError
 from ftpin.indices import relative_manipulabilities, worst_case, worst_case_bound
@@ -109,24 +110,16 @@ class Design:
 
     def to_dict(self) -> dict[str, Any]:
         """JSON-ready dictionary with the keys of the design commands' ``--json`` output."""
+        same = ("reason", "m", "n", "f", "task", "task_jacobian", "jacobian", "value", "bound")
+        table = self.table
         return {
             "design": self.name,
             "exists": None if self.exists is None else self.exists.exists,
-            "reason": self.reason,
-            "m": self.m,
-            "n": self.n,
-            "f": self.f,
-            "task": list(self.task.rows),
-            "task_jacobian": self.task_jacobian.tolist(),
-            "jacobian": None if self.jacobian is None else self.jacobian.tolist(),
-            "value": self.value,
-            "bound": self.bound,
-            "q_nominal": None if self.q_nominal is None else self.q_nominal.tolist(),
-            "realized": self.realized,
-            "dh": None if self.table is None else self.table.rows(),
+            **{k: plain(getattr(self, k)) for k in (*same, "q_nominal", "realized")},
+            "dh": None if table is None else table.rows(),
             "notes": list(self.notes),
-            "existence": None if self.exists is None else self.exists.to_dict(),
-            "links": None if self.table is None else self.tubes.to_dict(self.table),
+            "existence": plain(self.exists),
+            "links": None if table is None else self.tubes.to_dict(table),
         }
 
     def __str__(self) -> str:
