@@ -366,20 +366,16 @@ class DHTable:
         Raises:
             DesignError: A nominal value lies outside its joint's limits.
         """
-        q = self._raw_nominal()
-        for i, t in enumerate(self.joint_types):
-            lo, hi = self.lower[i], self.upper[i]
-            if t == "R" and not lo - 1e-12 <= q[i] <= hi + 1e-12:
-                k = math.ceil((lo - 1e-12 - q[i]) / (2 * math.pi))
-                q[i] = q[i] + 2 * math.pi * k
-            if not lo - 1e-12 <= q[i] <= hi + 1e-12:
-                unit = "rad" if t == "R" else "m"
-                raise DesignError(
-                    f"joint{i + 1}: nominal value {self._raw_nominal()[i]:.6g} "
-                    f"{unit} is outside its limits [{lo:.6g}, {hi:.6g}]"
-                )
-            q[i] = min(max(q[i], lo), hi)
-        return q
+        q, (lo, hi) = self._raw_nominal(), self.limits()
+        turn = self.revolute & ~((lo - 1e-12 <= q) & (q <= hi + 1e-12))
+        q[turn] += 2 * math.pi * np.ceil((lo[turn] - 1e-12 - q[turn]) / (2 * math.pi))
+        for i in np.flatnonzero(~((lo - 1e-12 <= q) & (q <= hi + 1e-12)))[:1]:
+            unit = "rad" if self.joint_types[i] == "R" else "m"
+            raise DesignError(
+                f"joint{i + 1}: nominal value {self._raw_nominal()[i]:.6g} "
+                f"{unit} is outside its limits [{lo[i]:.6g}, {hi[i]:.6g}]"
+            )
+        return np.clip(q, lo, hi)
 
     def limits(self) -> tuple[FloatArray, FloatArray]:
         """(lower, upper) joint limits, each (n,) [rad or m]."""

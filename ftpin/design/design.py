@@ -11,7 +11,7 @@ from __future__ import annotations
 import os
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any
+from typing import Any, cast
 
 import numpy as np
 from numpy.typing import NDArray
@@ -104,9 +104,7 @@ class Design:
             )
         made_of = (tubes or self.tubes).emit_options()
         urdf, srdf = write(self.table, path, force=force, task=self.task, **made_of)
-        if srdf is None:  # pragma: no cover - write(srdf=True) always returns one
-            raise DesignError("the SRDF was not written")
-        return urdf, srdf
+        return urdf, cast(Path, srdf)  # write(srdf=True) always returns its path
 
     def to_dict(self) -> dict[str, Any]:
         """JSON-ready dictionary with the keys of the design commands' ``--json`` output."""

@@ -195,13 +195,12 @@ def structure_signature(
 
     ``(convention, joint_types, rows)`` with, per row, a_i, alpha_i mod pi (a flip of joint i
     or i+1 shifts alpha_i by pi) and (theta_i, d_i) up to a common sign (a flip of joint i
-    negates both), rounded to ``decimals``. Base and tool are not part of it. Tables with
+    negates both), rounded to ``decimals`` (0..12). Base and tool are not part of it. Tables with
     equal signatures describe the same links up to reversed joint axes; use it to group the
     members of a column-symmetry family (e.g. the dissertation's Tables 5.6 and 5.8).
     """
     _table(table)
-    if isinstance(decimals, bool) or not isinstance(decimals, (int, np.integer)):
-        raise DesignError(f"decimals must be an integer; got {decimals!r}")
+    decimals = check_int(decimals, "decimals", 0, maximum=12)  # as the structure family's
     eps = 10.0**-decimals
     rows = []
     for i in range(table.n):

@@ -328,11 +328,8 @@ def _dh_table(
     n = Z.shape[1]
     z = [_unit(Z[:, i]) for i in range(n)]
     z.append(z[-1])  # z_n = z_{n-1} (alpha_n = 0)
-    origins: list[FloatArray] = [np.zeros(3)] * (n + 1)
-    xs: list[FloatArray | None] = [None] * (n + 1)
-    foot_on_prev: list[FloatArray | None] = [None] * (n + 1)
+    origins, xs, foot_on_prev = np.zeros((3, n + 1, 3))  # O_i, x_i, the foot of normal i on axis i
     # normals i = 1..n-1 between axis i (z[i-1], P[:, i-1]) and axis i+1 (z[i], P[:, i])
-    prev_origin = P[:, 0]
     for i in range(1, n):
         p1, z1, p2, z2 = P[:, i - 1], z[i - 1], P[:, i], z[i]
         feet = _foot_points(p1, z1, p2, z2)
@@ -346,18 +343,16 @@ def _dh_table(
                 f2 = f1 = 0.5 * (f1 + f2)
         else:
             # parallel: the normal through the previous origin (a point of axis i)
-            f1 = p1 + ((prev_origin - p1) @ z1) * z1
+            f1 = p1 + (((origins[i - 1] if i > 1 else p1) - p1) @ z1) * z1
             f2 = p2 + ((f1 - p2) @ z2) * z2
             r = f2 - f1
             r = r - (r @ z1) * z1
             if np.linalg.norm(r) > GEOMETRY_TOL:
                 x = _unit(r)
             else:  # coincident lines
-                prev_x = xs[i - 1]
-                x = prev_x if prev_x is not None else perpendicular(z1)
+                x = xs[i - 1] if i > 1 else perpendicular(z1)
                 f2 = f1
         origins[i], xs[i], foot_on_prev[i] = f2, x, f1
-        prev_origin = f2
     # tool frame
     pl, zl = P[:, n - 1], z[n - 1]
     foot = pl + ((tp - pl) @ zl) * zl
@@ -365,25 +360,23 @@ def _dh_table(
     if np.linalg.norm(r) > GEOMETRY_TOL:
         xs[n] = _unit(r - (r @ zl) * zl)
     else:
-        xs[n] = xs[n - 1] if n > 1 and xs[n - 1] is not None else perpendicular(zl)
+        xs[n] = xs[n - 1] if n > 1 else perpendicular(zl)
     origins[n], foot_on_prev[n] = tp, foot
     # frame 0 on axis 1 at the foot of normal 1, x_0 = x_1
-    xs[0] = xs[1]
-    origins[0] = foot_on_prev[1] if foot_on_prev[1] is not None else P[:, 0]
-    X = [x for x in xs if x is not None]
+    xs[0], origins[0] = xs[1], foot_on_prev[1]
     alpha, a, theta, d = [], [], [], []
     for i in range(1, n + 1):
-        zp, xp, op = z[i - 1], X[i - 1], origins[i - 1]
-        zi, xi, oi = z[i], X[i], origins[i]
+        zp, xp, op = z[i - 1], xs[i - 1], origins[i - 1]
+        zi, xi, oi = z[i], xs[i], origins[i]
         theta.append(math.atan2(float(np.cross(xp, xi) @ zp), float(xp @ xi)))
         d.append(float((oi - op) @ zp))
         a.append(max(float((oi - op) @ xi), 0.0))
         alpha.append(math.atan2(float(np.cross(zp, zi) @ xi), float(zp @ zi)))
     base, tool = np.eye(4), np.eye(4)
-    base[:3, :3] = np.column_stack([X[0], np.cross(z[0], X[0]), z[0]])
+    base[:3, :3] = np.column_stack([xs[0], np.cross(z[0], xs[0]), z[0]])
     base[:3, 3] = 0.0 if origin == "base" else origins[0]
     # tool orientation: keep the design frame's axes for the tool frame (frame n transposed)
-    tool[:3, :3] = np.array([X[n], np.cross(z[n], X[n]), z[n]])
+    tool[:3, :3] = np.array([xs[n], np.cross(z[n], xs[n]), z[n]])
     return DHTable.standard(
         alpha=alpha, a=a, theta=theta, d=d, joint_types=joint_types, base=base, tool=tool, name=name
     )
