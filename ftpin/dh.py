@@ -52,6 +52,7 @@ __all__ = [
     "JOINT_TYPES",
     "Convention",
     "DHTable",
+    "check_convention",
     "check_joint_types",
     "rot_x",
     "rot_z",
@@ -129,7 +130,12 @@ def check_joint_types(value: object, n: int) -> str:
     return types
 
 
-def _convention(value: object) -> str:
+def check_convention(value: object) -> str:
+    """``value`` as a DH convention name, lower case.
+
+    Raises:
+        DesignError: Not one of :data:`CONVENTIONS`.
+    """
     conv = str(value).strip().lower()
     if conv not in CONVENTIONS:
         raise DesignError(f"unknown DH convention {value!r}; valid: {', '.join(CONVENTIONS)}")
@@ -230,7 +236,7 @@ class DHTable:
     normalize_lengths: InitVar[bool] = False
 
     def __post_init__(self, degrees: bool, normalize_lengths: bool) -> None:
-        conv = _convention(self.convention)
+        conv = check_convention(self.convention)
         alpha = np.atleast_1d(float_array(self.alpha, "DH column 'alpha'"))
         if alpha.ndim != 1:
             raise DesignError(f"DH column 'alpha' must be 1-D, got shape {alpha.shape}")
@@ -456,7 +462,7 @@ class DHTable:
         into the tool. modified -> standard: the first row's Rx(alpha_0) Tx(a_0) moves into
         the base, row i takes alpha, a of modified row i+1, row n has alpha = a = 0.
         """
-        conv = _convention(convention)
+        conv = check_convention(convention)
         if conv == self.convention:
             return self
         al, a = list(self.alpha), list(self.a)

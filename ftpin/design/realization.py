@@ -52,7 +52,7 @@ from ftpin.design.design import Design, matrix_design
 from ftpin.design.existence import EqualFTExistence, check_mnf
 from ftpin.design.lines import design_matrix, line_residuals
 from ftpin.design.result import Result
-from ftpin.design.synthesis import _complete, table_from_lines
+from ftpin.design.synthesis import complete_design, table_from_lines
 from ftpin.dh import check_joint_types
 from ftpin.errors import DesignError
 from ftpin.indices import SINGULAR_RTOL, is_singular, null_projector, worst_case
@@ -221,7 +221,7 @@ def _closed_form(A0: FloatArray, T: Task, types: str, moments: str) -> Realizati
     L[task_idx] = A @ A0
     kind = "position" if rows == [0, 1, 2] else "orientation"
     mode = "unit" if kind == "position" or moments == "unit" else "wrist"
-    L = _complete(L[rows], kind, mode, None, types)  # the free block perpendicular, or 0
+    L = complete_design(L[rows], kind, mode, None, types)  # the free block perpendicular, or 0
     return _judged(L, A, T, types, "closed-form", 1, note)
 
 

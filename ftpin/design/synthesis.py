@@ -32,7 +32,7 @@ from numpy.typing import ArrayLike, NDArray
 from ftpin.checks import check_int, float_array, positive_float
 from ftpin.design.errors import LineProjectionWarning, SingularDesignWarning
 from ftpin.design.lines import design_matrix, joint_lines, perpendicular
-from ftpin.dh import CONVENTIONS, DHTable, check_joint_types
+from ftpin.dh import DHTable, check_convention, check_joint_types
 from ftpin.errors import DesignError
 from ftpin.indices import SINGULAR_RTOL
 from ftpin.tasks import task_rows
@@ -43,6 +43,7 @@ __all__ = [
     "KINDS",
     "LINE_TOL",
     "Synthesis",
+    "complete_design",
     "complete_jacobian",
     "dh_from_jacobian",
     "dh_from_lines",
@@ -159,7 +160,7 @@ def _completed(
     n = check_int(A.shape[1], joints, 1, limit="MAX_URDF_JOINTS")
     given = None if joint_types is None else check_joint_types(str(joint_types), n)
     types = given or "R" * n
-    return k, given, _complete(A, k, *_completion(k, complement, types, n), types)
+    return k, given, complete_design(A, k, *_completion(k, complement, types, n), types)
 
 
 def _completion(
@@ -198,8 +199,18 @@ def _completion(
     return mode, None
 
 
-def _complete(A: FloatArray, k: str, mode: str, C: FloatArray | None, types: str) -> FloatArray:
-    """The 6 x n completion of a checked ``k`` design (see :func:`complete_jacobian`)."""
+def complete_design(
+    A: FloatArray, k: str, mode: str, C: FloatArray | None, types: str
+) -> FloatArray:
+    """The 6 x n completion of a checked ``k`` design A (see :func:`complete_jacobian`).
+
+    Args:
+        A: (3, n) or (6, n) finite design rows, n >= 1.
+        k: ``"spatial"``, ``"position"`` or ``"orientation"``.
+        mode: ``"unit"`` (perpendicular unit vectors) or ``"wrist"`` (zero moments).
+        C: An explicit (3, n) other block, or None.
+        types: R/P per column.
+    """
     if k == "spatial":
         return A.copy()
     out = np.zeros((6, A.shape[1]))
@@ -422,8 +433,7 @@ def synthesize(
             convention.
     """
     origin = _origin(origin)
-    if convention not in CONVENTIONS:
-        raise DesignError(f"unknown DH convention {convention!r}; valid: standard, modified")
+    convention = check_convention(convention)
     hint = "; for a 3 x n design pass kind='position' or kind='orientation'"
     k, given, full = _completed(J, kind, complement, joint_types, hint)
     rows, (m, n) = KINDS[k], (len(KINDS[k]), full.shape[1])
