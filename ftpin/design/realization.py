@@ -112,19 +112,21 @@ class Realization(Result):
         return self.jacobian[list(self.task.indices)]
 
 
-def check_design(J0: ArrayLike, task: Task) -> FloatArray:
-    """The design J0 as a float (m, n) array for ``task``, refused when it cannot be realised.
+def check_design(J0: ArrayLike, task: str | Task) -> tuple[FloatArray, Task]:
+    """The design J0 as a float (m, n) array and the task it is for, refused when it cannot be
+    realised.
 
     Raises:
         DesignError: J0 is not 2-D, its rows do not match the task, n <= m, it has
             non-finite entries, or it is singular (rank < m, tolerance
             :data:`ftpin.indices.SINGULAR_RTOL` x sigma_max).
     """
+    T = Task.parse(task)
     A = design_matrix(J0, "the design Jacobian")
     m, n = A.shape
-    if m != task.m:
+    if m != T.m:
         raise DesignError(
-            f"the design has {m} rows but task {task.name!r} has {task.m} ({', '.join(task.rows)})"
+            f"the design has {m} rows but task {T.name!r} has {T.m} ({', '.join(T.rows)})"
         )
     if n <= m:
         raise DesignError(f"the design needs more joints than task rows; got {m} x {n}")
@@ -133,7 +135,7 @@ def check_design(J0: ArrayLike, task: Task) -> FloatArray:
             f"the design Jacobian is singular (rank < m, tolerance {SINGULAR_RTOL:g} x "
             "sigma_max): nothing to realise"
         )
-    return A
+    return A, T
 
 
 def _split(T: Task) -> tuple[list[int], list[int]]:
@@ -290,8 +292,7 @@ def realize_jacobian(
             or a seed that is not an integer >= 0.
         ftpin.limits.LimitError: restarts over :data:`ftpin.limits.MAX_RESTARTS`.
     """
-    T = Task.parse(task)
-    A0 = check_design(J0, T)
+    A0, T = check_design(J0, task)
     return _realize(A0, T, *_search(A0.shape[1], joint_types, moments, seed, restarts))
 
 
@@ -338,8 +339,7 @@ def realization_tradeoff(
     """
     from scipy.optimize import least_squares  # scipy loads slowly; only this search needs it
 
-    T = Task.parse(task)
-    A0 = check_design(J0, T)
+    A0, T = check_design(J0, task)
     m, n = A0.shape
     types, _, seed, restarts = _search(n, joint_types, "unit", seed, restarts)
     task_idx, free_idx = _split(T)
@@ -390,8 +390,7 @@ def design_arm(
         DesignError: A bad or singular J, or f outside 1..n - m (f > n - m leaves fewer
             joints than task dimensions).
     """
-    T = Task.parse(task)
-    J0 = check_design(J, T)
+    J0, T = check_design(J, task)
     _, _, f = check_mnf(J0.shape[0], J0.shape[1], f)
     real = _realize(J0, T, *_search(J0.shape[1], joint_types, moments, seed, restarts))
     note = (f"realisation: {real.message}",)
