@@ -585,22 +585,17 @@ def _normalize_lengths(
     """
     al, a, th = cols["alpha"].copy(), cols["a"].copy(), cols["theta"].copy()
     off, base_m, tool_m, n = off.copy(), base.copy(), tool.copy(), len(types)
-
-    def add_theta(i: int, angle: float) -> None:
-        if types[i] == "R":
-            off[i] += angle
-        th[i] += angle
-
     for i in np.flatnonzero(a < 0).tolist():
         a[i], al[i] = -a[i], -al[i]
         before = i if convention == "standard" else i - 1  # the z rotations around the row
-        if before < 0:
-            base_m = base_m @ rot_z(math.pi)
-        else:
-            add_theta(before, math.pi)
-        if before + 1 < n:
-            add_theta(before + 1, -math.pi)
-        else:
-            tool_m = rot_z(-math.pi) @ tool_m
+        for k, angle in ((before, math.pi), (before + 1, -math.pi)):
+            if k < 0:
+                base_m = base_m @ rot_z(angle)
+            elif k == n:
+                tool_m = rot_z(angle) @ tool_m
+            else:
+                th[k] += angle
+                if types[k] == "R":
+                    off[k] += angle
     cols = {**cols, "alpha": al, "a": a, "theta": th}
     return cols, off, base_m, tool_m
