@@ -9,9 +9,11 @@ of :func:`sample_statistics` run through :meth:`ftpin.execution.Execution.imap`,
 process or on Dask workers, each returning a small :class:`StatisticsAccumulator` that is
 merged in chunk order as it arrives. What is kept per summary index is either
 
-* every value (one float64 per configuration and summary index: about 10 values, 80 MB for
-  10^6 configurations), so that the quantiles are exact (numpy's linear interpolation) and
-  the mean and standard deviation are numpy's over all values; or
+* every value (one float64 per configuration and summary index, about 10 values; from
+  :data:`FLOAT32_FROM` configurations one float32, 40 MB for 10^6 configurations), so that
+  the quantiles are exact (numpy's linear interpolation; of the values rounded to float32,
+  within relative :data:`FLOAT32_ERROR` of float64's) and the mean and standard deviation
+  are numpy's over all values; or
 * (``relative_error`` alpha, the default of :func:`sample_statistics` above
   :data:`ftpin.limits.MAX_STATISTICS_MB`) a :class:`~ftpin.analysis.sketch.QuantileSketch`
   and the :class:`Moments` of each chunk: every reported quantile is then within relative
@@ -38,8 +40,10 @@ from __future__ import annotations
 
 import math
 import os
+from collections import Counter
 from collections.abc import Iterable, Mapping, Sequence
 from dataclasses import dataclass, field
+from functools import reduce
 from typing import Any
 
 import numpy as np
@@ -52,6 +56,8 @@ from ftpin.io.files import as_path, check_writable, write_figure
 
 __all__ = [
     "DEFAULT_QUANTILES",
+    "FLOAT32_ERROR",
+    "FLOAT32_FROM",
     "IndexStatistics",
     "Moments",
     "SampleStatistics",
@@ -64,9 +70,22 @@ __all__ = [
 ]
 
 FloatArray = NDArray[np.float64]
+Values = NDArray[np.floating[Any]]  # float64, or float32 (FLOAT32_FROM)
 
 DEFAULT_QUANTILES: tuple[float, ...] = (0.01, 0.05, 0.25, 0.5, 0.75, 0.95, 0.99)
 """Quantiles reported by default (besides min, max and mean)."""
+
+FLOAT32_FROM: int = 500_000
+"""Configurations from which the kept values are float32 [configurations]: each is then the
+value rounded to float32 (relative error at most 2^-24 = 6e-8), half the memory of float64.
+That is far below the sampling error of a quantile of N configurations, sqrt(q (1 - q) / N)
+/ f(x_q) with f the density, of order 1e-3 relative at N = 500 000. An index with a
+non-zero value outside float32's normal range is kept in float64."""
+
+FLOAT32_ERROR: float = 2.0**-24
+"""Relative rounding error of a value kept as float32 [1]."""
+
+_F32 = np.finfo(np.float32)
 
 
 def jsonable(x: Any) -> Any:
@@ -111,22 +130,27 @@ class IndexStatistics:
 
     @classmethod
     def of(
-        cls, name: str, values: FloatArray, quantiles: Sequence[float] = DEFAULT_QUANTILES
+        cls, name: str, values: Values, quantiles: Sequence[float] = DEFAULT_QUANTILES
     ) -> IndexStatistics:
-        """Statistics of the finite entries of ``values``."""
+        """Statistics of the finite entries of ``values`` (in float64; ``values`` is left as
+        it is, and at most one float64 copy of it is made)."""
         v = np.asarray(values, dtype=float)
-        v = v[np.isfinite(v)]
+        own = v is not values  # a copy of ours: the quantiles may reorder it
+        finite = np.isfinite(v)
+        if not finite.all():
+            v, own = v[finite], True
         if v.size == 0:
             nan = float("nan")
             return cls(name, 0, nan, nan, nan, nan, {float(p): nan for p in quantiles})
-        qs = np.quantile(v, list(quantiles)) if quantiles else np.array([])
+        low, high, mean, std = float(v.min()), float(v.max()), float(v.mean()), float(v.std())
+        qs: Any = np.quantile(v, list(quantiles), overwrite_input=own) if quantiles else []
         return cls(
             name=name,
             count=int(v.size),
-            min=float(v.min()),
-            max=float(v.max()),
-            mean=float(v.mean()),
-            std=float(v.std()),
+            min=low,
+            max=high,
+            mean=mean,
+            std=std,
             quantiles={float(p): float(x) for p, x in zip(quantiles, qs, strict=True)},
         )
 
@@ -235,8 +259,9 @@ class SampleStatistics:
         free_intolerant_by_set: The same for free-swinging failures (empty without
             dynamics).
         indices: Summary index name -> :class:`IndexStatistics`.
-        values: Summary index name -> the per-configuration values ``(N,)`` (for plots);
-            empty when the quantiles come from sketches.
+        values: Summary index name -> the per-configuration values ``(N,)`` (for plots):
+            float64, or float32 from :data:`FLOAT32_FROM` configurations; empty when the
+            quantiles come from sketches.
         bounds: f -> the bound sqrt(C(r, f) / C(n, f)) (4.37) of ``worst_relative:f``.
         units: Summary index name -> its unit (:mod:`ftpin.analysis.units`).
         relative_error: ``None`` when the quantiles are exact (every value kept), else the
@@ -257,7 +282,7 @@ class SampleStatistics:
     fraction_intolerant: Mapping[int, float]
     fraction_free_intolerant: Mapping[int, float] | None
     indices: Mapping[str, IndexStatistics]
-    values: Mapping[str, FloatArray]
+    values: Mapping[str, Values]
     bounds: Mapping[int, float]
     units: Mapping[str, str] = field(default_factory=dict)
     intolerant_by_set: Mapping[int, Mapping[tuple[str, ...], float]] = field(default_factory=dict)
@@ -270,10 +295,21 @@ class SampleStatistics:
 
     @property
     def quantile_method(self) -> str:
-        """``"exact"``, or ``"sketch (relative error ALPHA)"``."""
-        if self.relative_error is None:
-            return "exact"
-        return f"sketch (relative error {self.relative_error:g})"
+        """``"exact"``, ``"exact of float32 values (relative error 6e-08)"`` or ``"sketch
+        (relative error ALPHA)"``."""
+        if self.relative_error is not None:
+            return f"sketch (relative error {self.relative_error:g})"
+        return (
+            f"exact of float32 values (relative error {FLOAT32_ERROR:.1g})"
+            if self.float32
+            else "exact"
+        )
+
+    @property
+    def float32(self) -> tuple[str, ...]:
+        """The summary indices whose values are kept as float32 (:data:`FLOAT32_FROM`): their
+        min, quantiles, max and mean are within relative :data:`FLOAT32_ERROR` of float64's."""
+        return tuple(k for k, v in self.values.items() if v.dtype == np.float32)
 
     def to_dict(self) -> dict[str, Any]:
         """JSON-ready dict (without the per-configuration values)."""
@@ -285,22 +321,20 @@ class SampleStatistics:
             "failures": self.failures,
             "seed": self.seed,
             "fraction_singular": jsonable(self.fraction_singular),
-            "fraction_intolerant": {
-                str(k): jsonable(v) for k, v in self.fraction_intolerant.items()
-            },
-            "fraction_free_intolerant": None
-            if self.fraction_free_intolerant is None
-            else {str(k): jsonable(v) for k, v in self.fraction_free_intolerant.items()},
+            "fraction_intolerant": jsonable(self.fraction_intolerant),
+            "fraction_free_intolerant": jsonable(self.fraction_free_intolerant),
             "intolerant_by_set": _by_set_json(self.intolerant_by_set),
             "free_intolerant_by_set": _by_set_json(self.free_intolerant_by_set)
             if self.fraction_free_intolerant is not None
             else None,
-            "bounds": {str(k): jsonable(v) for k, v in self.bounds.items()},
+            "bounds": jsonable(self.bounds),
             "indices": {k: s.to_dict() for k, s in self.indices.items()},
             "units": dict(self.units),
-            "quantiles": "exact"
-            if self.relative_error is None
-            else {"sketch": {"relative_error": self.relative_error}},
+            "quantiles": {"sketch": {"relative_error": self.relative_error}}
+            if self.relative_error is not None
+            else {"float32": {"relative_error": FLOAT32_ERROR, "indices": list(self.float32)}}
+            if self.float32
+            else "exact",
             "weighted": self.weighted,
         }
 
@@ -347,6 +381,11 @@ class SampleStatistics:
                 f"(quantiles from a sketch: each within relative {self.relative_error:g} of "
                 f"the value of its rank; min, max and counts exact)"
             )
+        elif self.float32:
+            lines.append(
+                f"(values kept as float32: min, quantiles, max and mean within relative "
+                f"{FLOAT32_ERROR:.1g} of float64's; counts exact)"
+            )
         return "\n".join(lines)
 
     def histogram(
@@ -390,31 +429,38 @@ def _by_set_json(by_set: Mapping[int, Mapping[tuple[str, ...], float]]) -> dict[
 
 # --------------------------------------------------------------------------- accumulation
 class _Column:
-    """The values of one summary index in order: one float64 array, grown by doubling (one
-    block of memory, which a long run's many small chunks would fragment)."""
+    """The values of one summary index in order: one array, grown by doubling (one block of
+    memory, which a long run's many small chunks would fragment), float64 or -- from
+    :data:`FLOAT32_FROM` configurations -- float32, until a value would leave float32's normal
+    range (then float64 from there on)."""
 
     __slots__ = ("data", "size")
 
     def __init__(self, capacity: int = 0) -> None:
-        self.data: FloatArray = np.empty(max(int(capacity), 0))
+        dtype = np.float32 if capacity >= FLOAT32_FROM else np.float64
+        self.data: Values = np.empty(max(int(capacity), 0), dtype)
         self.size = 0
 
-    def extend(self, a: FloatArray) -> None:
+    def extend(self, a: Values) -> None:
+        if self.data.dtype == np.float32:
+            big = np.abs(a[np.isfinite(a) & (a != 0.0)])
+            if big.size and not _F32.tiny <= big.min() <= big.max() <= _F32.max:
+                self.data = self.data.astype(np.float64)
         need = self.size + a.size
         if need > self.data.size:
-            grown = np.empty(max(need, 2 * self.data.size))
+            grown = np.empty(max(need, 2 * self.data.size), self.data.dtype)
             grown[: self.size] = self.data[: self.size]
             self.data = grown
         self.data[self.size : need] = a
         self.size = need
 
-    def view(self) -> FloatArray:
+    def view(self) -> Values:
         return self.data[: self.size]
 
-    def __getstate__(self) -> FloatArray:
+    def __getstate__(self) -> Values:
         return self.view()
 
-    def __setstate__(self, values: FloatArray) -> None:
+    def __setstate__(self, values: Values) -> None:
         self.data, self.size = values, values.size
 
 
@@ -423,7 +469,8 @@ class StatisticsAccumulator:
 
     :meth:`add` the :class:`~ftpin.analysis.Report` of each batch (or chunk), or
     :meth:`merge` another accumulator, then :meth:`result`. Only the summary values are kept
-    (one float64 per configuration and summary index) -- or, with ``relative_error``, one
+    (one float64 per configuration and summary index, float32 from :data:`FLOAT32_FROM`
+    configurations) -- or, with ``relative_error``, one
     :class:`~ftpin.analysis.sketch.QuantileSketch` per summary index and the
     :class:`Moments` of each batch (folded in batch order by :meth:`result`, so the mean and
     std depend on the batches, not on how batches were grouped into accumulators and merged)
@@ -447,9 +494,9 @@ class StatisticsAccumulator:
         self.parts: dict[str, _Column] = {}
         self.sketches: dict[str, QuantileSketch] = {}
         self.moments: dict[str, list[Moments]] = {}  # per batch, in batch order
-        self.intolerant: dict[int, int] = {}
-        self.free_intolerant: dict[int, int] = {}
-        self.by_set: dict[tuple[bool, tuple[str, ...]], int] = {}  # (free?, joints) -> count
+        self.intolerant: Counter[int] = Counter()
+        self.free_intolerant: Counter[int] = Counter()
+        self.by_set: Counter[tuple[bool, tuple[str, ...]]] = Counter()  # (free?, joints)
         self.count = 0
         self.singular = 0
         self.meta: StatisticsMeta | None = None
@@ -469,9 +516,7 @@ class StatisticsAccumulator:
             self._put("dynamic_manipulability", b.dynamic_manipulability)
         for f, wc in b.worst_case.items():
             self._put(f"worst_relative:{f}", wc.relative_manipulability)
-            self.intolerant[f] = self.intolerant.get(f, 0) + int(
-                np.sum(ok & (wc.relative_manipulability == 0.0))
-            )
+            self.intolerant[f] += int(np.sum(ok & (wc.relative_manipulability == 0.0)))
         if b.dynamic_manipulability is not None:
             for f in b.worst_case:
                 dl = [
@@ -485,20 +530,18 @@ class StatisticsAccumulator:
                     if len(fr.free) == f and not fr.locked and fr.dynamic_free is not None
                 ]
                 if dl:
-                    self._put(f"min_dynamic_locked:{f}", _minimum(dl))
+                    self._put(f"min_dynamic_locked:{f}", np.minimum.reduce(dl))
                 if du:
-                    mdu = _minimum(du)
+                    mdu = np.minimum.reduce(du)
                     self._put(f"min_dynamic_free:{f}", mdu)
-                    self.free_intolerant[f] = self.free_intolerant.get(f, 0) + int(
-                        np.sum(ok & (mdu == 0.0))
-                    )
+                    self.free_intolerant[f] += int(np.sum(ok & (mdu == 0.0)))
         for fr in b.failures:
             if fr.fault_intolerant is None or bool(fr.locked) == bool(fr.free):
                 continue  # mixed failures have no share of their own
             if fr.free and b.dynamic_manipulability is None:
                 continue
             key = (bool(fr.free), fr.free or fr.locked)
-            self.by_set[key] = self.by_set.get(key, 0) + int(np.sum(ok & fr.fault_intolerant))
+            self.by_set[key] += int(np.sum(ok & fr.fault_intolerant))
 
     def _put(self, name: str, v: FloatArray) -> None:
         a = np.asarray(v, dtype=float)
@@ -540,14 +583,9 @@ class StatisticsAccumulator:
                 self.sketches[k] = QuantileSketch(sk.relative_error)
             self.sketches[k].merge(sk)
             self.moments.setdefault(k, []).extend(other.moments[k])
-        for mine, theirs in (
-            (self.intolerant, other.intolerant),
-            (self.free_intolerant, other.free_intolerant),
-        ):
-            for f, c in theirs.items():
-                mine[f] = mine.get(f, 0) + c
-        for key, c in other.by_set.items():
-            self.by_set[key] = self.by_set.get(key, 0) + c
+        self.intolerant.update(other.intolerant)  # adds the counts
+        self.free_intolerant.update(other.free_intolerant)
+        self.by_set.update(other.by_set)
         self.count += other.count
         self.singular += other.singular
 
@@ -561,7 +599,9 @@ class StatisticsAccumulator:
             indices = {k: IndexStatistics.of(k, v, quantiles) for k, v in values.items()}
         else:
             indices = {
-                k: IndexStatistics.from_sketch(k, sk, _fold(self.moments[k]), quantiles)
+                k: IndexStatistics.from_sketch(
+                    k, sk, reduce(Moments.merged, self.moments[k], Moments()), quantiles
+                )
                 for k, sk in self.sketches.items()
             }
         nonsing = self.count - self.singular
@@ -601,22 +641,6 @@ class StatisticsAccumulator:
                 share = c / nonsing if nonsing else float("nan")
                 out.setdefault(len(joints), {})[joints] = share
         return out
-
-
-def _minimum(values: list[FloatArray]) -> FloatArray:
-    """The elementwise minimum of equal-shaped arrays (nan propagates, as np.min's)."""
-    out = np.array(values[0], dtype=float)
-    for v in values[1:]:
-        np.minimum(out, v, out=out)
-    return out
-
-
-def _fold(parts: Sequence[Moments]) -> Moments:
-    """The batches' moments merged one after the other, in batch order."""
-    m = Moments()
-    for p in parts:
-        m = m.merged(p)
-    return m
 
 
 def _method(relative_error: float | None) -> str:
