@@ -24,6 +24,8 @@ from typing import Any
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from ftpin.viz.geometry import box_corners
+
 __all__ = [
     "FIELD_OF_VIEW",
     "FRAME_PROPERTY",
@@ -75,8 +77,7 @@ class Framing:
 
     def corners(self) -> FloatArray:
         """The 8 corners of the bounding box, ``(8, 3)`` [m]."""
-        lo, hi = np.asarray(self.lo), np.asarray(self.hi)
-        return np.array([[(lo, hi)[(k >> i) & 1][i] for i in range(3)] for k in range(8)])
+        return box_corners(self.lo, self.hi)
 
 
 def default_direction(points: ArrayLike) -> FloatArray:

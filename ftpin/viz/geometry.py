@@ -21,6 +21,7 @@ __all__ = [
     "TriMesh",
     "arrow",
     "box",
+    "box_corners",
     "capsule",
     "cone",
     "cylinder",
@@ -232,6 +233,13 @@ def box(lengths: ArrayLike) -> TriMesh:
         ]
     )
     return TriMesh(corners, faces.astype(np.intp))
+
+
+def box_corners(lo: ArrayLike, hi: ArrayLike) -> FloatArray:
+    """The 8 corners ``(8, 3)`` of the axis-aligned box from ``lo`` to ``hi`` [m], corner k
+    taking axis i from ``hi`` when bit i of k is set."""
+    lo, hi = np.asarray(lo, dtype=float), np.asarray(hi, dtype=float)
+    return np.array([[(lo, hi)[(k >> i) & 1][i] for i in range(3)] for k in range(8)])
 
 
 def capsule(radius: float, length: float, *, segments: int = 24, rings: int = 8) -> TriMesh:

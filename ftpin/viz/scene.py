@@ -61,7 +61,7 @@ from ftpin.viz.request import (
     joint_list,
 )
 from ftpin.viz.summary import SceneSummary
-from ftpin.viz.visuals import dae_object, load_visuals, rgb_int, visual_object
+from ftpin.viz.visuals import _floats, dae_object, load_visuals, rgb_int, visual_object
 
 if TYPE_CHECKING:  # pragma: no cover
     from ftpin.arm import Arm
@@ -82,10 +82,6 @@ _SAFE = re.compile(r"[^A-Za-z0-9_.-]+")
 
 def _node(name: str) -> str:
     return _SAFE.sub("_", name) or "_"
-
-
-def _floats(values: Iterable[Any]) -> list[float]:
-    return [float(v) for v in values]
 
 
 class FailureScene:
@@ -427,11 +423,11 @@ class FailureScene:
             node.set_transform(vis.placement)
 
     # ------------------------------------------------------------------ 2. markers
-    def _joint_axis_local(self, jid: int) -> FloatArray:
+    def _joint_frame(self, jid: int) -> FloatArray:
+        """A frame of Pinocchio joint ``jid`` whose +Z is its axis (in the joint's frame)."""
         pin.forwardKinematics(self.arm.model, self._data, self.arm.to_pinocchio(self.q))
         S = np.asarray(self._data.joints[jid].S).reshape(6, -1)[:, 0]
-        ang, lin = S[3:], S[:3]
-        return ang if np.linalg.norm(ang) > 1e-9 else lin
+        return geo.frame_from_z(S[3:] if np.linalg.norm(S[3:]) > 1e-9 else S[:3])
 
     def _draw_markers(self) -> None:
         p = self.palette
@@ -448,7 +444,7 @@ class FailureScene:
             )
             R = max(self.marker_radius, 1.5 * link_r * self._marker_scale)
             tube = 0.12 * R
-            frame = geo.frame_from_z(self._joint_axis_local(jid))
+            frame = self._joint_frame(jid)
             base = ("arm", self._joint_node(jid), "marker")
             if i in self.locked_idx:
                 self._set_mesh((*base, "locked_ring"), geo.torus(R, tube), p.locked, frame)

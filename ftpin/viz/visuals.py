@@ -73,8 +73,7 @@ class Visual:
 
     def corners(self) -> FloatArray:
         """The 8 corners of :attr:`aabb`, ``(8, 3)``, in the visual's own frame [m]."""
-        lo, hi = self.aabb
-        return np.array([[(lo, hi)[(k >> i) & 1][i] for i in range(3)] for k in range(8)])
+        return geo.box_corners(*self.aabb)
 
     @property
     def recolourable(self) -> bool:

@@ -20,13 +20,13 @@ from typing import Any
 
 import meshcat.geometry as mg
 import numpy as np
-import pinocchio as pin
 from numpy.typing import NDArray
 
 from ftpin import limits as ftpin_limits
+from ftpin.dh import trans_z
 from ftpin.errors import FtpinError
 from ftpin.viz import geometry as geo
-from ftpin.viz.scene import ROOT, FailureScene
+from ftpin.viz.scene import ROOT, FailureScene, _node
 from ftpin.workspace import StoredWorkspace
 
 __all__ = ["WorkspaceColours", "cell_cubes", "draw_workspace", "limit_wedge"]
@@ -161,23 +161,18 @@ def draw_workspace(
 
 def _draw_limits(scene: FailureScene, workspace: StoredWorkspace, colour: int) -> None:
     """A wedge (revolute) or bar (prismatic) per joint, on its parent link's node."""
-    arm = scene.arm
-    model = arm.model
-    data = model.createData()
-    pin.forwardKinematics(model, data, arm.to_pinocchio(scene.q))
+    arm, model = scene.arm, scene.arm.model
+    oMi = scene._joint_placements(scene.q)
     ids = [int(model.getJointId(name)) for name in arm.joint_names]
-    points = [data.oMi[j].translation.copy() for j in ids]
-    points.append(np.asarray(arm.tip_placement(scene.q).translation, dtype=float))
+    points = [oMi[j][:3, 3] for j in ids] + [scene._tool(scene.q)[:3, 3]]
     r = scene.marker_radius
     material = mg.MeshPhongMaterial(color=colour, transparent=True, opacity=0.55)
     for i, (name, jid) in enumerate(zip(arm.joint_names, ids, strict=True)):
-        S = np.asarray(data.joints[jid].S).reshape(6, -1)[:, 0]
-        revolute = np.linalg.norm(S[3:]) > 1e-9
-        F = geo.frame_from_z(S[3:] if revolute else S[:3])
+        F = scene._joint_frame(jid)
         lo, hi = workspace.lower[i], workspace.upper[i]
-        if revolute:
+        if arm.joint_types[i] != "prismatic":
             # the child's direction in the joint frame: to the next point off the axis
-            R, p = data.oMi[jid].rotation, data.oMi[jid].translation
+            R, p = oMi[jid][:3, :3], oMi[jid][:3, 3]
             phi = 0.0
             for nxt in points[i + 1 :]:
                 d = F[:3, :3].T @ (R.T @ (nxt - p))
@@ -186,19 +181,10 @@ def _draw_limits(scene: FailureScene, workspace: StoredWorkspace, colour: int) -
                     break
             mesh = limit_wedge(phi + lo, phi + hi, 1.3 * r, 2.2 * r)
         else:
-            mesh = geo.transform(geo.box((0.25 * r, 0.25 * r, hi - lo)), _along_z(0.5 * (lo + hi)))
+            mesh = geo.transform(geo.box((0.25 * r, 0.25 * r, hi - lo)), trans_z(0.5 * (lo + hi)))
         T = model.jointPlacements[jid].homogeneous @ F
         parent = int(model.parents[jid])
-        node = scene.visualizer[f"{scene.joint_path(parent)}/limits_{_safe(name)}"]
+        node = scene.visualizer[f"{scene.joint_path(parent)}/limits_{_node(name)}"]
         node.set_object(mg.TriangularMeshGeometry(mesh.vertices, mesh.faces), material)
         node.set_transform(T)
 
-
-def _along_z(z: float) -> FloatArray:
-    T = np.eye(4)
-    T[2, 3] = z
-    return T
-
-
-def _safe(name: str) -> str:
-    return "".join(ch if ch.isalnum() or ch == "_" else "_" for ch in name)
