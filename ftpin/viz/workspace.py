@@ -187,4 +187,3 @@ def _draw_limits(scene: FailureScene, workspace: StoredWorkspace, colour: int) -
         node = scene.visualizer[f"{scene.joint_path(parent)}/limits_{_node(name)}"]
         node.set_object(mg.TriangularMeshGeometry(mesh.vertices, mesh.faces), material)
         node.set_transform(T)
-
