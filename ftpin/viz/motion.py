@@ -32,6 +32,7 @@ from ftpin.limits import (
     MAX_SWING_TIME,
     limit_error,
 )
+from ftpin.physics import GravityModel
 from ftpin.tasks import Task
 
 if TYPE_CHECKING:  # pragma: no cover
@@ -369,16 +370,6 @@ def held_model(arm: Arm, q: ArrayLike, free: Iterable[str | int]) -> pin.Model:
     return _held_arm(arm, np.asarray(q, dtype=float), joint_set(arm, free)).model.copy()
 
 
-def _acceleration(held: Arm, data: Any, th: FloatArray, v: FloatArray, tau: FloatArray) -> Any:
-    """Joint accelerations of ``held`` at (th, v) under torques ``tau`` (``pin.aba``; Pinocchio
-    4.1's aba refuses mimic joints, so a coupled arm solves H qdd = tau - b instead)."""
-    qp = held.to_pinocchio(th)
-    if held.mimics:
-        b = pin.nonLinearEffects(held.model, data, qp, v)
-        return np.linalg.solve(held.inertia(th, warn_limits=False), tau - b)
-    return np.asarray(pin.aba(held.model, data, qp, v, tau))
-
-
 def _energy(held: Arm, data: Any, th: FloatArray, v: FloatArray) -> float:
     """Kinetic plus potential energy [J] of ``held`` at (th, v) (for a coupled arm, which
     Pinocchio 4.1's energy functions refuse, 1/2 vᵀ H v - m g · c)."""
@@ -452,8 +443,7 @@ def free_swing(
             hint="give fewer substeps or a shorter swing time",
         )
     held = _held_arm(arm, q0, F)  # its joints are F, in order
-    model = held.model
-    data = model.createData()
+    fall = GravityModel(held, held.model.gravity.linear)  # ABA, or H qdd = tau - b if coupled
     lo, hi = arm.lower[list(F)], arm.upper[list(F)]
     theta = q0[list(F)].copy()
     vel = np.zeros(len(F)) if v0 is None else np.asarray(v0, dtype=float).copy()
@@ -463,10 +453,10 @@ def free_swing(
     frames = int(np.floor(duration * fps + 1e-9))
 
     def acc(th: FloatArray, v: FloatArray) -> FloatArray:
-        return _acceleration(held, data, th, v, -damping * v)
+        return fall.acceleration(held.to_pinocchio(th), v, -damping * v)
 
     def energy(th: FloatArray, v: FloatArray) -> float:
-        return _energy(held, data, th, v)
+        return _energy(held, fall.data, th, v)
 
     Qs = [q0.copy()]
     Vs = [vel.copy()]

@@ -6,7 +6,7 @@ and answering only requests whose ``Host`` is this server), reads the URLs it pr
 ZMQ to it, and stops it with
 ``terminate()``/``kill()`` on :meth:`~LocalMeshcatServer.stop`, on leaving a ``with`` block,
 and at interpreter exit. :func:`listening_addresses` lists the TCP sockets a process listens
-on (from ``/proc``), which is how the tests check the binding.
+on (with psutil), which is how the tests check the binding.
 
 The subprocess runs isolated (``python -I``) with its import path set, before any import,
 to the folder holding ftpin and the absolute folders of this interpreter's own path, minus
@@ -18,7 +18,6 @@ from __future__ import annotations
 
 import atexit
 import contextlib
-import ipaddress
 import os
 import subprocess
 import sys
@@ -41,50 +40,24 @@ __all__ = [
 ]
 
 
-def _socket_inodes(pid: int) -> set[str]:
-    inodes: set[str] = set()
-    for fd in Path(f"/proc/{pid}/fd").glob("*"):  # an unreadable folder yields nothing
-        with contextlib.suppress(OSError):
-            target = os.readlink(fd)
-            if target.startswith("socket:["):
-                inodes.add(target[8:-1])
-    return inodes
-
-
-def _decode_address(hex_addr: str) -> str:
-    """An address of ``/proc/net/tcp{,6}``: one (IPv4) or four (IPv6) little-endian 32-bit
-    words in hex."""
-    raw = bytes.fromhex(hex_addr)
-    return str(ipaddress.ip_address(b"".join(raw[i : i + 4][::-1] for i in range(0, len(raw), 4))))
-
-
 def listening_addresses(pid: int) -> list[tuple[str, int]]:
-    """The (address, port) of every TCP socket in LISTEN state owned by process ``pid``.
+    """The (address, port) of every TCP socket in LISTEN state owned by process ``pid``
+    (``psutil``, which reads ``/proc`` on Linux).
 
-    Reads ``/proc/<pid>/fd`` and ``/proc/net/tcp{,6}`` (Linux). Addresses are dotted IPv4
-    or IPv6 text, e.g. ``("127.0.0.1", 7000)`` or ``("0.0.0.0", 7000)`` for all interfaces.
+    Addresses are dotted IPv4 or IPv6 text, e.g. ``("127.0.0.1", 7000)`` or
+    ``("0.0.0.0", 7000)`` for all interfaces.
 
     Raises:
-        FtpinError: ``/proc`` is not available (not Linux).
+        FtpinError: The process's sockets cannot be read (no such process, no permission,
+            or a system psutil does not support).
     """
-    if not Path("/proc/net/tcp").exists():
-        raise FtpinError("listening_addresses needs Linux /proc/net/tcp")
-    inodes = _socket_inodes(pid)
-    out: list[tuple[str, int]] = []
-    for table in ("/proc/net/tcp", "/proc/net/tcp6"):
-        try:
-            lines = Path(table).read_text().splitlines()[1:]
-        except OSError:
-            continue
-        for line in lines:
-            parts = line.split()
-            if len(parts) < 10 or parts[3] != "0A":  # 0A = TCP_LISTEN
-                continue
-            if parts[9] not in inodes:
-                continue
-            addr, port = parts[1].rsplit(":", 1)
-            out.append((_decode_address(addr), int(port, 16)))
-    return sorted(set(out))
+    import psutil
+
+    try:
+        sockets = psutil.Process(pid).net_connections(kind="tcp")
+    except (psutil.Error, NotImplementedError) as exc:
+        raise FtpinError(f"cannot list the sockets of process {pid}: {exc}") from None
+    return sorted({(s.laddr.ip, s.laddr.port) for s in sockets if s.status == psutil.CONN_LISTEN})
 
 
 SERVER_MODULE = "ftpin.viz._meshcat_server"
