@@ -19,7 +19,7 @@ from ftpin.viz.browser import has_display, open_url
 from ftpin.viz.errors import ServerError, VizWarning
 from ftpin.viz.geometry import Palette
 from ftpin.viz.html import RecordingWindow, find_chromium, screenshot_html, static_html
-from ftpin.viz.motion import FreeSwing, SelfMotion, free_swing, held_model, self_motion
+from ftpin.viz.motion import FreeSwing, SelfMotion, free_swing, self_motion
 from ftpin.viz.scene import FailureScene
 from ftpin.viz.server import LocalMeshcatServer, listening_addresses
 from ftpin.viz.summary import SceneSummary
@@ -40,7 +40,6 @@ __all__ = [
     "find_chromium",
     "free_swing",
     "has_display",
-    "held_model",
     "listening_addresses",
     "open_url",
     "screenshot_html",

@@ -44,7 +44,6 @@ __all__ = [
     "SelfMotion",
     "check_frames",
     "free_swing",
-    "held_model",
     "joint_set",
     "self_motion",
     "task_error",
@@ -219,7 +218,6 @@ def self_motion(
     length: float = 0.8,
     steps: int = 30,
     fps: float = 30.0,
-    direction: ArrayLike | None = None,
     rtol: float = SINGULAR_RTOL,
 ) -> SelfMotion:
     """Self-motion of the working joints, tool held on the task (null-space motion).
@@ -237,8 +235,6 @@ def self_motion(
         length: Joint-space path length per direction [rad | m].
         steps: Integration steps (= animation frames) per direction.
         fps: Animation frame rate [1/s].
-        direction: Joint-space direction ``(n,)`` to start along (projected on the null
-            space); default the first null-space basis vector.
         rtol: Rank tolerance relative to the largest singular value.
 
     Returns:
@@ -247,7 +243,7 @@ def self_motion(
     Raises:
         UnknownJointError: A fixed joint that is not an arm joint.
         FtpinError: ``arm`` is not an :class:`~ftpin.arm.Arm`.
-        ConfigurationError: Bad ``q``, ``length``, ``steps``, ``direction`` or ``rtol``.
+        ConfigurationError: Bad ``q``, ``length``, ``steps`` or ``rtol``.
     """
     check_arm(arm)
     if not (isinstance(rtol, (int, float, np.floating)) and 0 <= rtol < 1):
@@ -292,16 +288,7 @@ def self_motion(
             f"for the {len(rows)} task rows",
             0,
         )
-    if direction is None:
-        d0 = N[:, 0]
-    else:
-        dfull = np.asarray(direction, dtype=float)
-        if dfull.shape != (arm.n,) or not np.all(np.isfinite(dfull)):
-            raise ConfigurationError(f"direction must be {arm.n} finite numbers")
-        d0 = N @ (N.T @ dfull[active])
-        if np.linalg.norm(d0) < 1e-9:
-            raise ConfigurationError("direction has no component in the null space")
-        d0 = d0 / np.linalg.norm(d0)
+    d0 = N[:, 0]
     target = arm.tip_placement(q0)
     plus, reach_p, why_p = _leg(arm, q0, active, rows, target, d0, int(steps), length, rtol, rank)
     minus, reach_m, why_m = _leg(arm, q0, active, rows, target, -d0, int(steps), length, rtol, rank)
@@ -333,8 +320,8 @@ class FreeSwing:
         v: ``(N, len(free))`` velocities of the free joints [rad/s | m/s].
         times: ``(N,)`` frame times [s], from 0.
         free: Column indices of the free-swinging joints.
-        energy: ``(N,)`` kinetic plus potential energy [J] (constant without damping and
-            limit stops: a check of the integration).
+        energy: ``(N,)`` kinetic plus potential energy [J] (constant without limit
+            stops: a check of the integration).
         dt: Integration step [s].
         stops: Names of joints that reached a joint limit (stopped there, inelastic).
     """
@@ -351,23 +338,6 @@ class FreeSwing:
     def duration(self) -> float:
         """Length of the simulation [s]."""
         return float(self.times[-1]) if len(self.times) else 0.0
-
-
-def _held_arm(arm: Arm, q: FloatArray, free: Sequence[int]) -> Arm:
-    """The arm with every joint but ``free`` locked at ``q`` (:meth:`Arm.locked`)."""
-    held = [i for i in range(arm.n) if i not in free]
-    return arm.locked(held, q) if held else arm
-
-
-def held_model(arm: Arm, q: ArrayLike, free: Iterable[str | int]) -> pin.Model:
-    """Pinocchio model of the free joints only, every other arm joint locked at ``q``.
-
-    Raises:
-        UnknownJointError, FailureSetError: Bad joint names.
-        ConfigurationError: Bad ``q``.
-        FtpinError: Pinocchio cannot lock a held joint (e.g. it shares its name with a link).
-    """
-    return _held_arm(arm, np.asarray(q, dtype=float), joint_set(arm, free)).model.copy()
 
 
 def _energy(held: Arm, data: Any, th: FloatArray, v: FloatArray) -> float:
@@ -392,13 +362,11 @@ def free_swing(
     duration: float = 2.0,
     fps: float = 30.0,
     substeps: int = 40,
-    damping: float = 0.0,
-    v0: ArrayLike | None = None,
 ) -> FreeSwing:
     """Simulate the free-swinging joints under gravity with all other joints held.
 
     Equation of motion of the passive joints (others locked, zero torque at the passive
-    ones): H_FF(q) qdd_F + b_F(q, qd_F) = -c qd_F, solved by ``pin.aba`` on the model with the
+    ones): H_FF(q) qdd_F + b_F(q, qd_F) = 0, solved by ``pin.aba`` on the model with the
     held joints locked (docs/theory.md §3: the reduced model's inertia is H_FF) and integrated
     with RK4.
     A joint that reaches a limit stops there (inelastic stop).
@@ -410,8 +378,6 @@ def free_swing(
         duration: Simulated time [s].
         fps: Frame rate of the returned samples [1/s].
         substeps: RK4 steps per frame.
-        damping: Viscous damping c at the passive joints [N m s/rad], >= 0.
-        v0: Initial velocities of the free joints; default at rest.
 
     Raises:
         DynamicsUnavailableError: The arm has no physical mass/inertia.
@@ -429,12 +395,10 @@ def free_swing(
     for name, val in (("duration", duration), ("fps", fps)):
         if not (np.isfinite(val) and val > 0):
             raise ConfigurationError(f"{name} must be positive; got {val}")
-    check_frames(duration, fps, what="swing time")
-    if not (np.isfinite(damping) and damping >= 0):
-        raise ConfigurationError(f"damping must be >= 0; got {damping}")
+    frames = check_frames(duration, fps, what="swing time")
     if isinstance(substeps, bool) or int(substeps) != substeps or substeps < 1:
         raise ConfigurationError(f"substeps must be a positive integer; got {substeps}")
-    steps = math.floor(duration * fps + 1e-9) * int(substeps)
+    steps = frames * int(substeps)
     if steps > MAX_SWING_STEPS:
         raise limit_error(
             "the free swing's integration steps (frames x substeps)",
@@ -442,18 +406,16 @@ def free_swing(
             "MAX_SWING_STEPS",
             hint="give fewer substeps or a shorter swing time",
         )
-    held = _held_arm(arm, q0, F)  # its joints are F, in order
+    others = [i for i in range(arm.n) if i not in F]
+    held = arm.locked(others, q0) if others else arm  # its joints are F, in order
     fall = GravityModel(held, held.model.gravity.linear)  # ABA, or H qdd = tau - b if coupled
     lo, hi = arm.lower[list(F)], arm.upper[list(F)]
     theta = q0[list(F)].copy()
-    vel = np.zeros(len(F)) if v0 is None else np.asarray(v0, dtype=float).copy()
-    if vel.shape != (len(F),) or not np.all(np.isfinite(vel)):
-        raise ConfigurationError(f"v0 must be {len(F)} finite numbers")
+    vel = np.zeros(len(F))
     dt = 1.0 / (fps * int(substeps))
-    frames = int(np.floor(duration * fps + 1e-9))
 
     def acc(th: FloatArray, v: FloatArray) -> FloatArray:
-        return fall.acceleration(held.to_pinocchio(th), v, -damping * v)
+        return fall.acceleration(held.to_pinocchio(th), v, np.zeros(len(F)))
 
     def energy(th: FloatArray, v: FloatArray) -> float:
         return _energy(held, fall.data, th, v)
