@@ -41,11 +41,11 @@ from meshcat.animation import Animation
 from numpy.typing import ArrayLike, NDArray
 
 from ftpin import indices
-from ftpin.analysis import FailureResult, Report, analyze
+from ftpin.analysis import FailureResult, Report
 from ftpin.dh import trans_x
-from ftpin.errors import ConfigurationError, DynamicsUnavailableError, FtpinError
+from ftpin.errors import DynamicsUnavailableError, FtpinError
 from ftpin.io.files import check_writable, write_text_atomic
-from ftpin.physics import FreeFall, check_gravity, free_fall, holding_torques
+from ftpin.physics import FreeFall, free_fall, holding_torques
 from ftpin.tasks import Task
 from ftpin.viz import geometry as geo
 from ftpin.viz.browser import in_jupyter, open_url
@@ -55,10 +55,11 @@ from ftpin.viz.framing import Framing, camera_commands, default_direction, floor
 from ftpin.viz.html import RecordingWindow, static_html
 from ftpin.viz.motion import FreeSwing, SelfMotion, free_swing, self_motion
 from ftpin.viz.request import (
+    SceneOptions,
     analyse_scenario,
-    camera_direction_option,
     check_scene_options,
     joint_list,
+    one_analysis,
 )
 from ftpin.viz.summary import SceneSummary
 from ftpin.viz.visuals import _floats, dae_object, load_visuals, rgb_int, visual_object
@@ -82,6 +83,17 @@ _SAFE = re.compile(r"[^A-Za-z0-9_.-]+")
 
 def _node(name: str) -> str:
     return _SAFE.sub("_", name) or "_"
+
+
+def _worst_entry(report: Report, f: int) -> tuple[int, tuple[str, ...], float, float]:
+    """``(f, joints, rho, bound)`` of ``report``'s worst f-joint failure, for the panel."""
+    if f not in report.worst_case:
+        raise FtpinError(
+            f"the report has no worst {f}-joint failure; analysed sizes: "
+            f"{', '.join(str(k) for k in report.worst_case) or '(none)'}"
+        )
+    w = report.worst_case[f]
+    return (f, tuple(w.joints), float(w.relative_manipulability), float(w.bound))
 
 
 class FailureScene:
@@ -124,9 +136,9 @@ class FailureScene:
         **options: Any,
     ) -> None:
         locked, free = joint_list(locked), joint_list(free)
-        check_scene_options(**options)
-        report = analyse_scenario(arm, q, locked, free, task, bool(options.get("dynamic", False)))
-        self._build(arm, report, report.scenario, locked, free, worst, **options)
+        opts = check_scene_options(**options)
+        report = analyse_scenario(arm, q, locked, free, task, bool(opts.dynamic))
+        self._build(arm, report, report.scenario, locked, free, worst, opts)
 
     # ------------------------------------------------------------------ construction
     @classmethod
@@ -174,20 +186,12 @@ class FailureScene:
                 f"the report is of joints {', '.join(report.joints)}, not of arm "
                 f"{arm.name!r} ({', '.join(arm.joint_names)})"
             )
-        check_scene_options(**options)
+        opts = check_scene_options(**options)
         chosen = report.scenario if scenario is None else scenario
-        wc: tuple[int, tuple[str, ...], float, float] | None = None
-        if worst is not None:
-            if worst not in report.worst_case:
-                raise FtpinError(
-                    f"the report has no worst {worst}-joint failure; analysed sizes: "
-                    f"{', '.join(str(k) for k in report.worst_case) or '(none)'}"
-                )
-            w = report.worst_case[worst]
-            wc = (worst, tuple(w.joints), float(w.relative_manipulability), float(w.bound))
+        wc = None if worst is None else _worst_entry(report, worst)
         self = cls.__new__(cls)
         L, F = (chosen.locked, chosen.free) if chosen is not None else ((), ())
-        self._build(arm, report, chosen, L, F, wc, **options)
+        self._build(arm, report, chosen, L, F, wc, opts)
         return self
 
     @classmethod
@@ -207,19 +211,18 @@ class FailureScene:
             FailureSetError: f not in 1..n.
             FtpinError: The Jacobian is singular at q (no ranking).
         """
-        if q is not None and np.ndim(q) != 1:
-            raise ConfigurationError("FailureScene takes one configuration of shape (n,)")
-        check_scene_options(**options)
-        dyn = True if options.get("dynamic") else None
-        report = analyze(arm, q, task=task, failures=f, dynamics=dyn)
+        opts = check_scene_options(**options)
+        dyn = True if opts.dynamic else None
+        report = one_analysis(arm, q, task=task, failures=f, dynamics=dyn)
         wc = report.worst_case[int(f)]
         if report.singular or np.isnan(wc.relative_manipulability):
             raise FtpinError(
                 "the Jacobian is singular at this configuration: no failure "
                 "ranking (relative manipulability undefined, docs/theory.md §2)"
             )
-        scenario = report.failure(locked=tuple(wc.joints))
-        return cls.from_report(report, arm, scenario=scenario, worst=int(f), **options)
+        self, sc = cls.__new__(cls), report.failure(locked=tuple(wc.joints))
+        self._build(arm, report, sc, sc.locked, sc.free, _worst_entry(report, int(f)), opts)
+        return self
 
     def _build(
         self,
@@ -229,47 +232,24 @@ class FailureScene:
         locked: Sequence[str | int],
         free: Sequence[str | int],
         worst: tuple[int, tuple[str, ...], float, float] | None,
-        *,
-        rotational: bool = False,
-        dynamic: bool = False,
-        animate: bool = True,
-        self_motion_length: float = 0.8,
-        swing_duration: float = 2.0,
-        fps: float = 30.0,
-        palette: geo.Palette | None = None,
-        title: str | None = None,
-        recolour: bool = True,
-        autoplay: bool = True,
-        arm_opacity: float = 1.0,
-        marker_scale: float = 1.0,
-        camera_direction: ArrayLike | None = None,
-        gravity: ArrayLike | None = None,
+        options: SceneOptions,
     ) -> None:
-        self.arm = arm
-        self.gravity = None if gravity is None else check_gravity(gravity)
+        self.arm, self.report, self.scenario, self.options = arm, report, scenario, options
+        self.gravity = options.gravity
         self.free_fall: FreeFall | None = None
-        self.report = report
-        self.scenario = scenario
-        self.recolour = bool(recolour)
-        self.autoplay = bool(autoplay)
-        self.arm_opacity = float(arm_opacity)
-        self._marker_scale = float(marker_scale)
-        self._camera_direction = camera_direction_option(camera_direction)
-        self.palette = palette or geo.Palette()
+        self.palette = options.palette or geo.Palette()
         self.q: FloatArray = np.array(report.q, dtype=float)
         self.locked_idx = tuple(sorted(int(i) for i in arm.joint_indices(locked)))
         self.free_idx = tuple(sorted(int(i) for i in arm.joint_indices(free)))
         self.task = Task.parse(report.task)
-        self.rotational = bool(rotational)
-        self.dynamic = bool(dynamic)
-        if self.dynamic:
+        if options.dynamic:
             arm.require_dynamics()
             if report.inertia is None:
                 raise DynamicsUnavailableError(
                     "the report holds no inertia: analyse with dynamics=True to draw the "
                     "acceleration ellipsoid"
                 )
-        self.fps = float(fps)
+        self.fps = float(options.fps)
         self.window = RecordingWindow()
         self.visualizer = meshcat.Visualizer(window=self.window)
         self.self_motion: SelfMotion | None = None
@@ -282,8 +262,8 @@ class FailureScene:
         self.problems: list[str] = list(loaded.problems)
         self.animation_q: FloatArray = np.array([self.q])
         sm_text, swing_text = "none (animate=False)", ""
-        if animate:
-            sm_text, swing_text = self._motions(self_motion_length, swing_duration)
+        if options.animate:
+            sm_text, swing_text = self._motions(options.self_motion_length, options.swing_duration)
         self.framing = self._frame()
         self._reach = self._characteristic_length()
         self._draw_arm()
@@ -292,7 +272,7 @@ class FailureScene:
         self._draw_floor()
         self._animate()
         self.summary = self._summarise(worst, scales, sm_text, swing_text)
-        self.title = title or self.summary.title
+        self.title = options.title or self.summary.title
         for msg in self.problems:
             warnings.warn(msg, VizWarning, stacklevel=3)
 
@@ -367,12 +347,12 @@ class FailureScene:
     @property
     def marker_radius(self) -> float:
         """Radius of the joint rings [m]."""
-        return 0.07 * self._reach * self._marker_scale
+        return 0.07 * self._reach * self.options.marker_scale
 
     def camera_direction(self) -> FloatArray:
         """Unit vector from the camera target towards the camera (world axes)."""
-        if self._camera_direction is not None:
-            return self._camera_direction
+        if self.options.camera_direction is not None:
+            return self.options.camera_direction
         return default_direction(self._chain())
 
     def joint_path(self, joint_id: int) -> str:
@@ -410,12 +390,12 @@ class FailureScene:
                 node.set_transform(vis.placement)
                 continue
             colour = rgb_int(vis.rgba)
-            if self.recolour:  # failure colours must mean failure only: others go neutral
+            if self.options.recolour:  # failure colours must mean failure only: others go neutral
                 colour = self.palette.working
                 if vis.joint in failed_joint:
                     i = failed_joint[vis.joint]
                     colour = self.palette.locked if i in self.locked_idx else self.palette.free
-            opacity = vis.rgba[3] * self.arm_opacity
+            opacity = vis.rgba[3] * self.options.arm_opacity
             material = mg.MeshPhongMaterial(
                 color=colour, transparent=opacity < 1.0, opacity=opacity
             )
@@ -442,7 +422,7 @@ class FailureScene:
                 ),
                 default=0.0,
             )
-            R = max(self.marker_radius, 1.5 * link_r * self._marker_scale)
+            R = max(self.marker_radius, 1.5 * link_r * self.options.marker_scale)
             tube = 0.12 * R
             frame = self._joint_frame(jid)
             base = ("arm", self._joint_node(jid), "marker")
@@ -464,7 +444,7 @@ class FailureScene:
 
     # ------------------------------------------------------------------ 3. ellipsoids
     def _draw_ellipsoids(self) -> tuple[float, float | None]:
-        rows = slice(3, 6) if self.rotational else slice(0, 3)
+        rows = slice(3, 6) if self.options.rotational else slice(0, 3)
         J = self.arm.jacobian(self.q, "spatial")
         active = [i for i in range(self.arm.n) if i not in self.failed_idx]
         tool = self._tool(self.q)[:3, 3]
@@ -489,7 +469,7 @@ class FailureScene:
 
         vel = velocity_pair(J, rows, active, size)
         draw(vel, ("velocity_before", "velocity_after"), (p.velocity_before, p.velocity_after))
-        if not self.dynamic or self.report.inertia is None:
+        if not self.options.dynamic or self.report.inertia is None:
             return vel.scale, None
         H = np.asarray(self.report.inertia, dtype=float)
         acc = acceleration_pair(J, H, rows, self.locked_idx, active, 0.8 * size)
@@ -592,7 +572,7 @@ class FailureScene:
                 for jid in range(1, self.arm.model.njoints):
                     frame[ROOT]["arm"][self._joint_node(jid)].set_transform(oMi[jid])
                 frame[ROOT]["tool"].set_transform(self._tool(qk))
-        self.visualizer.set_animation(anim, play=self.autoplay, repetitions=10000)
+        self.visualizer.set_animation(anim, play=bool(self.options.autoplay), repetitions=10000)
 
     # ------------------------------------------------------------------ 6. summary
     def _summarise(
@@ -643,7 +623,7 @@ class FailureScene:
             relative_dynamic=d_rel,
             velocity_scale=scales[0],
             acceleration_scale=scales[1],
-            ellipsoid="rotational" if self.rotational else "translational",
+            ellipsoid="rotational" if self.options.rotational else "translational",
             self_motion=sm_text,
             swing=swing_text,
             notes=tuple(notes),
