@@ -92,14 +92,9 @@ class TriMesh:
 
 def merge(*meshes: TriMesh) -> TriMesh:
     """One mesh holding all the given meshes."""
-    verts: list[FloatArray] = []
-    faces: list[NDArray[np.intp]] = []
-    offset = 0
-    for m in meshes:
-        verts.append(m.vertices)
-        faces.append(m.faces + offset)
-        offset += len(m.vertices)
-    return TriMesh(np.vstack(verts), np.vstack(faces).astype(np.intp))
+    offsets = np.cumsum([0, *(len(m.vertices) for m in meshes)])
+    faces = np.vstack([m.faces + o for m, o in zip(meshes, offsets, strict=False)])
+    return TriMesh(np.vstack([m.vertices for m in meshes]), faces.astype(np.intp))
 
 
 def transform(mesh: TriMesh, T: ArrayLike) -> TriMesh:

@@ -373,9 +373,9 @@ class FailureScene:
 
     # ------------------------------------------------------------------ 1. the arm
     def _draw_arm(self) -> None:
-        failed_joint = {
-            self.arm.model.getJointId(self.arm.joint_names[i]): i for i in self.failed_idx
-        }
+        p, jid = self.palette, self.arm.model.getJointId
+        colours = [(i, p.locked) for i in self.locked_idx] + [(i, p.free) for i in self.free_idx]
+        failure_colour = {jid(self.arm.joint_names[i]): c for i, c in colours}
         roots, limit = self._visual_roots
         oMi = self._joint_placements(self.q)
         for jid in range(self.arm.model.njoints):
@@ -391,10 +391,7 @@ class FailureScene:
                 continue
             colour = rgb_int(vis.rgba)
             if self.options.recolour:  # failure colours must mean failure only: others go neutral
-                colour = self.palette.working
-                if vis.joint in failed_joint:
-                    i = failed_joint[vis.joint]
-                    colour = self.palette.locked if i in self.locked_idx else self.palette.free
+                colour = failure_colour.get(vis.joint, p.working)
             opacity = vis.rgba[3] * self.options.arm_opacity
             material = mg.MeshPhongMaterial(
                 color=colour, transparent=opacity < 1.0, opacity=opacity
