@@ -47,8 +47,9 @@ def analyse_scenario(
     are analysed as lost joints (locked), and the view draws them without the fall.
     """
     try:
-        return one_analysis(arm, q, task=task, failures=1, locked=locked, free=free,
-                            dynamics=dynamic or None)  # fmt: skip
+        return one_analysis(
+            arm, q, task=task, failures=1, locked=locked, free=free, dynamics=dynamic or None
+        )
     except DynamicsUnavailableError:
         if not free or dynamic:
             raise
