@@ -62,13 +62,13 @@ from ftpin.viz.request import (
     one_analysis,
 )
 from ftpin.viz.summary import SceneSummary
-from ftpin.viz.visuals import _floats, dae_object, load_visuals, rgb_int, visual_object
+from ftpin.viz.visuals import dae_object, load_visuals, rgb_int, visual_object
 
 if TYPE_CHECKING:  # pragma: no cover
     from ftpin.arm import Arm
     from ftpin.viz.server import LocalMeshcatServer
 
-__all__ = ["PARTS", "ROOT", "FailureScene"]
+__all__ = ["PARTS", "ROOT", "FailureScene", "node_name"]
 
 FloatArray = NDArray[np.float64]
 
@@ -81,7 +81,9 @@ PARTS: tuple[str, ...] = ("arm", "tool", "ellipsoids", "floor")
 _SAFE = re.compile(r"[^A-Za-z0-9_.-]+")
 
 
-def _node(name: str) -> str:
+def node_name(name: str) -> str:
+    """``name`` as a MeshCat node name: runs of other characters than letters, digits,
+    ``_``, ``.`` and ``-`` replaced by one ``_``."""
     return _SAFE.sub("_", name) or "_"
 
 
@@ -309,17 +311,19 @@ class FailureScene:
     def _v(self, *parts: str) -> Any:
         return self.visualizer["/".join((ROOT, *parts))]
 
-    def _joint_placements(self, q: FloatArray) -> list[FloatArray]:
+    def joint_placements(self, q: FloatArray) -> list[FloatArray]:
+        """World placements (4 x 4) of every joint of ``arm.model`` at ``q`` [m]."""
         pin.forwardKinematics(self.arm.model, self._data, self.arm.to_pinocchio(q))
         return [self._data.oMi[j].homogeneous.copy() for j in range(self.arm.model.njoints)]
 
-    def _tool(self, q: FloatArray) -> FloatArray:
+    def tool_placement(self, q: FloatArray) -> FloatArray:
+        """World placement (4 x 4) of the tool frame at ``q`` [m]."""
         return np.asarray(self.arm.tip_placement(q).homogeneous, dtype=float)
 
     def _points(self, q: FloatArray) -> FloatArray:
         """Joint origins, tool and the corners of every link's bounding box at q [m]."""
-        oMi = self._joint_placements(q)
-        pts = [T[:3, 3] for T in oMi] + [self._tool(q)[:3, 3]]
+        oMi = self.joint_placements(q)
+        pts = [T[:3, 3] for T in oMi] + [self.tool_placement(q)[:3, 3]]
         for vis in self.visuals:
             T = oMi[vis.joint] @ vis.placement
             pts.extend(T[:3, :3] @ c + T[:3, 3] for c in vis.corners())
@@ -333,8 +337,8 @@ class FailureScene:
 
     def _chain(self) -> list[FloatArray]:
         """The joint origins and the tool at q [m], base to tool."""
-        oMi = self._joint_placements(self.q)
-        return [T[:3, 3] for T in oMi[1:]] + [self._tool(self.q)[:3, 3]]
+        oMi = self.joint_placements(self.q)
+        return [T[:3, 3] for T in oMi[1:]] + [self.tool_placement(self.q)[:3, 3]]
 
     def _characteristic_length(self) -> float:
         """Size of the arm [m]: its joint-to-tool path length, capped by 1.5 times the largest
@@ -361,7 +365,7 @@ class FailureScene:
         return f"{ROOT}/arm/{self._joint_node(int(joint_id))}"
 
     def _joint_node(self, jid: int) -> str:
-        return "base" if jid == 0 else f"j{jid:02d}_{_node(self.arm.model.names[jid])}"
+        return "base" if jid == 0 else f"j{jid:02d}_{node_name(self.arm.model.names[jid])}"
 
     def _set_mesh(
         self, path: tuple[str, ...], mesh: geo.TriMesh, colour: int, T: FloatArray
@@ -377,11 +381,13 @@ class FailureScene:
         colours = [(i, p.locked) for i in self.locked_idx] + [(i, p.free) for i in self.free_idx]
         failure_colour = {jid(self.arm.joint_names[i]): c for i, c in colours}
         roots, limit = self._visual_roots
-        oMi = self._joint_placements(self.q)
+        oMi = self.joint_placements(self.q)
         for jid in range(self.arm.model.njoints):
             self._v("arm", self._joint_node(jid)).set_transform(oMi[jid])
         for k, vis in enumerate(self.visuals):
-            node = self._v("arm", self._joint_node(vis.joint), f"visual{k:02d}_{_node(vis.name)}")
+            node = self._v(
+                "arm", self._joint_node(vis.joint), f"visual{k:02d}_{node_name(vis.name)}"
+            )
             if vis.kind == "dae":
                 obj = dae_object(vis, roots, limit)
                 self.window.send_lowered(
@@ -400,8 +406,9 @@ class FailureScene:
             node.set_transform(vis.placement)
 
     # ------------------------------------------------------------------ 2. markers
-    def _joint_frame(self, jid: int) -> FloatArray:
-        """A frame of Pinocchio joint ``jid`` whose +Z is its axis (in the joint's frame)."""
+    def joint_frame(self, jid: int) -> FloatArray:
+        """A frame (4 x 4) whose +Z is the axis of Pinocchio joint ``jid``, in that joint's
+        frame."""
         pin.forwardKinematics(self.arm.model, self._data, self.arm.to_pinocchio(self.q))
         S = np.asarray(self._data.joints[jid].S).reshape(6, -1)[:, 0]
         return geo.frame_from_z(S[3:] if np.linalg.norm(S[3:]) > 1e-9 else S[:3])
@@ -421,7 +428,7 @@ class FailureScene:
             )
             R = max(self.marker_radius, 1.5 * link_r * self.options.marker_scale)
             tube = 0.12 * R
-            frame = self._joint_frame(jid)
+            frame = self.joint_frame(jid)
             base = ("arm", self._joint_node(jid), "marker")
             if i in self.locked_idx:
                 self._set_mesh((*base, "locked_ring"), geo.torus(R, tube), p.locked, frame)
@@ -437,14 +444,14 @@ class FailureScene:
         self._v("tool").set_object(
             mg.Sphere(0.012 * self._reach), mg.MeshPhongMaterial(color=p.tool)
         )
-        self._v("tool").set_transform(self._tool(self.q))
+        self._v("tool").set_transform(self.tool_placement(self.q))
 
     # ------------------------------------------------------------------ 3. ellipsoids
     def _draw_ellipsoids(self) -> tuple[float, float | None]:
         rows = slice(3, 6) if self.options.rotational else slice(0, 3)
         J = self.arm.jacobian(self.q, "spatial")
         active = [i for i in range(self.arm.n) if i not in self.failed_idx]
-        tool = self._tool(self.q)[:3, 3]
+        tool = self.tool_placement(self.q)[:3, 3]
         size = ELLIPSOID_SIZE * self._reach
         floor = 0.004 * self._reach
         p = self.palette
@@ -461,7 +468,7 @@ class FailureScene:
                     color=colour, transparent=True, opacity=opacity, depthWrite=False
                 )
                 node = self._v("ellipsoids", name)
-                node.set_object(mg.Ellipsoid(_floats(np.maximum(radii * pair.scale, floor))), mat)
+                node.set_object(mg.Ellipsoid(np.maximum(radii * pair.scale, floor).tolist()), mat)
                 node.set_transform(T)
 
         vel = velocity_pair(J, rows, active, size)
@@ -564,11 +571,11 @@ class FailureScene:
             return
         anim = Animation(default_framerate=self.fps)
         for k, qk in enumerate(self.animation_q):
-            oMi = self._joint_placements(qk)
+            oMi = self.joint_placements(qk)
             with anim.at_frame(self.visualizer, k) as frame:
                 for jid in range(1, self.arm.model.njoints):
                     frame[ROOT]["arm"][self._joint_node(jid)].set_transform(oMi[jid])
-                frame[ROOT]["tool"].set_transform(self._tool(qk))
+                frame[ROOT]["tool"].set_transform(self.tool_placement(qk))
         self.visualizer.set_animation(anim, play=bool(self.options.autoplay), repetitions=10000)
 
     # ------------------------------------------------------------------ 6. summary
@@ -608,7 +615,7 @@ class FailureScene:
             m=rep.m,
             n=rep.n,
             joint_names=tuple(rep.joints),
-            q=tuple(_floats(self.q)),
+            q=tuple(self.q.tolist()),
             locked=self.locked,
             free=self.free,
             manipulability=w,
@@ -672,7 +679,7 @@ class FailureScene:
             self.all_commands(hidden=hidden),
             title=self.title,
             panel_html=html,
-            camera_target=_floats(self.camera_target()),
+            camera_target=self.camera_target().tolist(),
             frame_box=(self.framing.corners(), self.framing.direction),
         )
 

@@ -26,7 +26,7 @@ from ftpin import limits as ftpin_limits
 from ftpin.dh import trans_z
 from ftpin.errors import FtpinError
 from ftpin.viz import geometry as geo
-from ftpin.viz.scene import ROOT, FailureScene, _node
+from ftpin.viz.scene import ROOT, FailureScene, node_name
 from ftpin.workspace import StoredWorkspace
 
 __all__ = ["WorkspaceColours", "cell_cubes", "draw_workspace", "limit_wedge"]
@@ -162,13 +162,13 @@ def draw_workspace(
 def _draw_limits(scene: FailureScene, workspace: StoredWorkspace, colour: int) -> None:
     """A wedge (revolute) or bar (prismatic) per joint, on its parent link's node."""
     arm, model = scene.arm, scene.arm.model
-    oMi = scene._joint_placements(scene.q)
+    oMi = scene.joint_placements(scene.q)
     ids = [int(model.getJointId(name)) for name in arm.joint_names]
-    points = [oMi[j][:3, 3] for j in ids] + [scene._tool(scene.q)[:3, 3]]
+    points = [oMi[j][:3, 3] for j in ids] + [scene.tool_placement(scene.q)[:3, 3]]
     r = scene.marker_radius
     material = mg.MeshPhongMaterial(color=colour, transparent=True, opacity=0.55)
     for i, (name, jid) in enumerate(zip(arm.joint_names, ids, strict=True)):
-        F = scene._joint_frame(jid)
+        F = scene.joint_frame(jid)
         lo, hi = workspace.lower[i], workspace.upper[i]
         if arm.joint_types[i] != "prismatic":
             # the child's direction in the joint frame: to the next point off the axis
@@ -184,6 +184,6 @@ def _draw_limits(scene: FailureScene, workspace: StoredWorkspace, colour: int) -
             mesh = geo.transform(geo.box((0.25 * r, 0.25 * r, hi - lo)), trans_z(0.5 * (lo + hi)))
         T = model.jointPlacements[jid].homogeneous @ F
         parent = int(model.parents[jid])
-        node = scene.visualizer[f"{scene.joint_path(parent)}/limits_{_node(name)}"]
+        node = scene.visualizer[f"{scene.joint_path(parent)}/limits_{node_name(name)}"]
         node.set_object(mg.TriangularMeshGeometry(mesh.vertices, mesh.faces), material)
         node.set_transform(T)
