@@ -21,6 +21,7 @@ __all__ = [
     "TriMesh",
     "arrow",
     "box",
+    "box_corners",
     "capsule",
     "cone",
     "cylinder",
@@ -91,14 +92,9 @@ class TriMesh:
 
 def merge(*meshes: TriMesh) -> TriMesh:
     """One mesh holding all the given meshes."""
-    verts: list[FloatArray] = []
-    faces: list[NDArray[np.intp]] = []
-    offset = 0
-    for m in meshes:
-        verts.append(m.vertices)
-        faces.append(m.faces + offset)
-        offset += len(m.vertices)
-    return TriMesh(np.vstack(verts), np.vstack(faces).astype(np.intp))
+    offsets = np.cumsum([0, *(len(m.vertices) for m in meshes)])
+    faces = np.vstack([m.faces + o for m, o in zip(meshes, offsets, strict=False)])
+    return TriMesh(np.vstack([m.vertices for m in meshes]), faces.astype(np.intp))
 
 
 def transform(mesh: TriMesh, T: ArrayLike) -> TriMesh:
@@ -232,6 +228,13 @@ def box(lengths: ArrayLike) -> TriMesh:
         ]
     )
     return TriMesh(corners, faces.astype(np.intp))
+
+
+def box_corners(lo: ArrayLike, hi: ArrayLike) -> FloatArray:
+    """The 8 corners ``(8, 3)`` of the axis-aligned box from ``lo`` to ``hi`` [m], corner k
+    taking axis i from ``hi`` when bit i of k is set."""
+    lo, hi = np.asarray(lo, dtype=float), np.asarray(hi, dtype=float)
+    return np.array([[(lo, hi)[(k >> i) & 1][i] for i in range(3)] for k in range(8)])
 
 
 def capsule(radius: float, length: float, *, segments: int = 24, rings: int = 8) -> TriMesh:
