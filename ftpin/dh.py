@@ -52,6 +52,7 @@ __all__ = [
     "JOINT_TYPES",
     "Convention",
     "DHTable",
+    "check_convention",
     "check_joint_types",
     "rot_x",
     "rot_z",
@@ -129,7 +130,12 @@ def check_joint_types(value: object, n: int) -> str:
     return types
 
 
-def _convention(value: object) -> str:
+def check_convention(value: object) -> str:
+    """``value`` as a DH convention name, lower case.
+
+    Raises:
+        DesignError: Not one of :data:`CONVENTIONS`.
+    """
     conv = str(value).strip().lower()
     if conv not in CONVENTIONS:
         raise DesignError(f"unknown DH convention {value!r}; valid: {', '.join(CONVENTIONS)}")
@@ -182,8 +188,9 @@ def _transform(T: object, what: str) -> FloatArray:
     return M
 
 
-def _rows(M: FloatArray) -> tuple[tuple[float, ...], ...]:
-    return tuple(tuple(row) for row in M.tolist())
+def _frozen(arr: FloatArray) -> tuple[Any, ...]:
+    """A column as a tuple of floats, a matrix as a tuple of such rows."""
+    return tuple(map(tuple, arr.tolist())) if arr.ndim == 2 else tuple(arr.tolist())
 
 
 @dataclass(frozen=True)
@@ -229,7 +236,7 @@ class DHTable:
     normalize_lengths: InitVar[bool] = False
 
     def __post_init__(self, degrees: bool, normalize_lengths: bool) -> None:
-        conv = _convention(self.convention)
+        conv = check_convention(self.convention)
         alpha = np.atleast_1d(float_array(self.alpha, "DH column 'alpha'"))
         if alpha.ndim != 1:
             raise DesignError(f"DH column 'alpha' must be 1-D, got shape {alpha.shape}")
@@ -281,14 +288,11 @@ class DHTable:
             raise DesignError(
                 f"joint{i + 1}: lower limit {lo[i]} >= upper limit {hi[i]}; need lower < upper"
             )
-        values = {**cols, "offset": off, "lower": lo, "upper": hi}
-        for key, arr in values.items():
-            object.__setattr__(self, key, tuple(arr.tolist()))
+        values = {**cols, "offset": off, "lower": lo, "upper": hi, "base": base, "tool": tool}
+        for key, arr in {**values, "mass": mass}.items():
+            object.__setattr__(self, key, None if arr is None else _frozen(arr))
         object.__setattr__(self, "convention", conv)
         object.__setattr__(self, "joint_types", types)
-        object.__setattr__(self, "mass", None if mass is None else tuple(mass.tolist()))
-        object.__setattr__(self, "base", _rows(base))
-        object.__setattr__(self, "tool", _rows(tool))
         self.q_nominal  # noqa: B018 -- raises when the nominal configuration is off limits
 
     @classmethod
@@ -368,20 +372,16 @@ class DHTable:
         Raises:
             DesignError: A nominal value lies outside its joint's limits.
         """
-        q = self._raw_nominal()
-        for i, t in enumerate(self.joint_types):
-            lo, hi = self.lower[i], self.upper[i]
-            if t == "R" and not lo - 1e-12 <= q[i] <= hi + 1e-12:
-                k = math.ceil((lo - 1e-12 - q[i]) / (2 * math.pi))
-                q[i] = q[i] + 2 * math.pi * k
-            if not lo - 1e-12 <= q[i] <= hi + 1e-12:
-                unit = "rad" if t == "R" else "m"
-                raise DesignError(
-                    f"joint{i + 1}: nominal value {self._raw_nominal()[i]:.6g} "
-                    f"{unit} is outside its limits [{lo:.6g}, {hi:.6g}]"
-                )
-            q[i] = min(max(q[i], lo), hi)
-        return q
+        q, (lo, hi) = self._raw_nominal(), self.limits()
+        turn = self.revolute & ~((lo - 1e-12 <= q) & (q <= hi + 1e-12))
+        q[turn] += 2 * math.pi * np.ceil((lo[turn] - 1e-12 - q[turn]) / (2 * math.pi))
+        for i in np.flatnonzero(~((lo - 1e-12 <= q) & (q <= hi + 1e-12)))[:1]:
+            unit = "rad" if self.joint_types[i] == "R" else "m"
+            raise DesignError(
+                f"joint{i + 1}: nominal value {self._raw_nominal()[i]:.6g} "
+                f"{unit} is outside its limits [{lo[i]:.6g}, {hi[i]:.6g}]"
+            )
+        return np.clip(q, lo, hi)
 
     def limits(self) -> tuple[FloatArray, FloatArray]:
         """(lower, upper) joint limits, each (n,) [rad or m]."""
@@ -462,7 +462,7 @@ class DHTable:
         into the tool. modified -> standard: the first row's Rx(alpha_0) Tx(a_0) moves into
         the base, row i takes alpha, a of modified row i+1, row n has alpha = a = 0.
         """
-        conv = _convention(convention)
+        conv = check_convention(convention)
         if conv == self.convention:
             return self
         al, a = list(self.alpha), list(self.a)
@@ -507,15 +507,13 @@ class DHTable:
         form += "" if std else "Rz(theta_i) Tz(d_i)"
         heads = ["i", "type", f"alpha_{sub}[deg]", f"a_{sub}[m]", "theta_i[deg]", "d_i[m]"]
         heads += ["offset", "q_nominal", "lower", "upper"] + ["mass[kg]"] * (self.mass is not None)
-        qn = self.q_nominal
         lines = []
-        for i, t in enumerate(self.joint_types):
-            kr = 180.0 / math.pi if t == "R" else 1.0
-            values = [math.degrees(self.alpha[i]), self.a[i], math.degrees(self.theta[i])]
-            values += [self.d[i], self.offset[i] * kr, qn[i] * kr]
-            values += [self.lower[i] * kr, self.upper[i] * kr]
-            cells = [str(i + 1), t, *(f"{v:.4f}" for v in values)]
-            lines.append(cells + ([] if self.mass is None else [f"{self.mass[i]:.4g}"]))
+        for i, (row, q) in enumerate(zip(self.rows(degrees=True), self.q_nominal, strict=True)):
+            kq = 180.0 / math.pi if row["type"] == "R" else 1.0
+            values = [row[k] for k in ("alpha", "a", "theta", "d", "offset")]
+            values += [q * kq, row["lower"], row["upper"]]
+            cells = [str(i + 1), row["type"], *(f"{v:.4f}" for v in values)]
+            lines.append(cells + ([f"{row['mass']:.4g}"] if "mass" in row else []))
         widths = [max(len(h), *(len(r[j]) for r in lines)) for j, h in enumerate(heads)]
         fmt = "  ".join(f"{{:>{w}}}" for w in widths)
         out = [
@@ -560,12 +558,10 @@ class DHTable:
         columns: dict[str, Any] = {
             k: cat(k) for k in ("alpha", "a", "theta", "d", "offset", "lower", "upper")
         }
-        return DHTable(
-            tables[0].convention,
+        return tables[0].replace(
             **columns,
             joint_types="".join(t.joint_types for t in tables),
             mass=cat("mass") if all(t.mass is not None for t in tables) else None,
-            base=tables[0].base,
             tool=tables[-1].tool,
             name=name or tables[0].name,
         )
@@ -589,22 +585,17 @@ def _normalize_lengths(
     """
     al, a, th = cols["alpha"].copy(), cols["a"].copy(), cols["theta"].copy()
     off, base_m, tool_m, n = off.copy(), base.copy(), tool.copy(), len(types)
-
-    def add_theta(i: int, angle: float) -> None:
-        if types[i] == "R":
-            off[i] += angle
-        th[i] += angle
-
     for i in np.flatnonzero(a < 0).tolist():
         a[i], al[i] = -a[i], -al[i]
         before = i if convention == "standard" else i - 1  # the z rotations around the row
-        if before < 0:
-            base_m = base_m @ rot_z(math.pi)
-        else:
-            add_theta(before, math.pi)
-        if before + 1 < n:
-            add_theta(before + 1, -math.pi)
-        else:
-            tool_m = rot_z(-math.pi) @ tool_m
+        for k, angle in ((before, math.pi), (before + 1, -math.pi)):
+            if k < 0:
+                base_m = base_m @ rot_z(angle)
+            elif k == n:
+                tool_m = rot_z(angle) @ tool_m
+            else:
+                th[k] += angle
+                if types[k] == "R":
+                    off[k] += angle
     cols = {**cols, "alpha": al, "a": a, "theta": th}
     return cols, off, base_m, tool_m

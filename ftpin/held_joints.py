@@ -26,7 +26,6 @@ from ftpin.serial_chain import ARM_JOINT_TYPES
 __all__ = [
     "apply_mimic",
     "apply_values",
-    "arm_values",
     "check_hold",
     "check_state_values",
     "joint_value",
@@ -39,17 +38,14 @@ FloatArray = NDArray[np.float64]
 
 
 def reduce_model(model: pin.Model, joint_ids: Sequence[int], q: FloatArray) -> pin.Model:
-    """``pin.buildReducedModel``: the joints ``joint_ids`` held at ``q`` (ids checked, as plain
-    ints, and a readable error).
+    """``pin.buildReducedModel``: the joints ``joint_ids`` (ids of ``model``'s joints, as its
+    callers read them from it) held at ``q``, as plain ints, with a readable error.
 
     Pinocchio refuses to reduce a model in which a joint's frame shares its name with a link;
     such frames (and such joints, when they are locked) are renamed ``"<name> (joint)"``
     first.
     """
     ids = [int(i) for i in joint_ids]
-    bad = [i for i in ids if not 0 < i < model.njoints]
-    if bad:  # pinocchio would silently ignore them
-        raise FtpinError(f"internal: joint ids {bad} out of range 1..{model.njoints - 1}")
     names = [f.name for f in model.frames]
     if len(set(names)) < len(names):  # rename the joint frames that share a link's name
         model = model.copy()
@@ -108,7 +104,7 @@ def check_state_values(
     for state, joints in states.items():
         for jname, values in joints.items():
             uj = info.joints.get(jname)
-            if uj is not None and uj.type in ("revolute", "continuous", "prismatic"):
+            if uj is not None and uj.type in ARM_JOINT_TYPES:
                 if len(values) != 1:
                     shown = " ".join(f"{v:g}" for v in values)
                     raise FtpinError(
@@ -208,8 +204,3 @@ def _held_value(joint: UrdfJoint, value: object) -> float:
                 f"[{lo:g}, {hi:g}] {unit}; give a value within them"
             )
     return v
-
-
-def arm_values(full: pin.Model, q_full: FloatArray, names: Sequence[str]) -> FloatArray:
-    """The values [rad | m] of the joints ``names`` in a configuration of ``full``."""
-    return np.array([joint_value(full, q_full, name) for name in names], dtype=float)

@@ -22,14 +22,12 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
+from ftpin.checks import check_int
 from ftpin.errors import ConfigurationError
 from ftpin.io.files import as_path, one_line, read_bytes, read_text
 from ftpin.io.parsers import check_lines, load_json, load_npy, number_cell, unwrap_member
 
-__all__ = ["CONFIGURATION_SUFFIXES", "configuration_from_degrees", "read_configurations"]
-
-CONFIGURATION_SUFFIXES: tuple[str, ...] = (".npy", ".json", ".csv", ".txt")
-"""The suffixes named in messages; any suffix but ``.npy``/``.json`` is read as text."""
+__all__ = ["configuration_from_degrees", "read_configurations"]
 
 _LIMIT = "MAX_CONFIGURATIONS_FILE_BYTES"
 
@@ -52,9 +50,7 @@ def read_configurations(path: str | os.PathLike[str], n: int) -> NDArray[np.floa
     """
     p = as_path(path, "configurations", error=ConfigurationError)
     source = str(p)
-    if isinstance(n, bool) or not isinstance(n, (int, np.integer)) or n < 1:
-        raise ConfigurationError(f"{source}: the joint count n must be an integer >= 1, got {n!r}")
-    n = int(n)
+    n = check_int(n, f"{source}: the joint count n", 1, error=ConfigurationError)
     suffix = p.suffix.lower()
     lines: list[int] = []
     if suffix == ".npy":
@@ -113,7 +109,6 @@ def _from_json(data: Any, source: str, n: int) -> NDArray[np.float64]:
         raise ConfigurationError(
             f"{source}: the configurations are a list of rows, each a list of {n} numbers"
         )
-    out = np.empty((len(data), n))
     for k, row in enumerate(data):
         if len(row) != n:
             raise ConfigurationError(
@@ -125,8 +120,7 @@ def _from_json(data: Any, source: str, n: int) -> NDArray[np.float64]:
                     f"{source}: row {k} (0-based), value {j}: {one_line(repr(v), 40)} is not "
                     "a number"
                 )
-            out[k, j] = float(v)
-    return out
+    return np.array(data, dtype=float).reshape(-1, n)
 
 
 def configuration_from_degrees(

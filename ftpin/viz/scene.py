@@ -41,11 +41,11 @@ from meshcat.animation import Animation
 from numpy.typing import ArrayLike, NDArray
 
 from ftpin import indices
-from ftpin.analysis import FailureResult, Report, analyze
+from ftpin.analysis import FailureResult, Report
 from ftpin.dh import trans_x
-from ftpin.errors import ConfigurationError, DynamicsUnavailableError, FtpinError
+from ftpin.errors import DynamicsUnavailableError, FtpinError
 from ftpin.io.files import check_writable, write_text_atomic
-from ftpin.physics import FreeFall, check_gravity, free_fall, holding_torques
+from ftpin.physics import FreeFall, free_fall, holding_torques
 from ftpin.tasks import Task
 from ftpin.viz import geometry as geo
 from ftpin.viz.browser import in_jupyter, open_url
@@ -55,10 +55,11 @@ from ftpin.viz.framing import Framing, camera_commands, default_direction, floor
 from ftpin.viz.html import RecordingWindow, static_html
 from ftpin.viz.motion import FreeSwing, SelfMotion, free_swing, self_motion
 from ftpin.viz.request import (
+    SceneOptions,
     analyse_scenario,
-    camera_direction_option,
     check_scene_options,
     joint_list,
+    one_analysis,
 )
 from ftpin.viz.summary import SceneSummary
 from ftpin.viz.visuals import dae_object, load_visuals, rgb_int, visual_object
@@ -67,7 +68,7 @@ if TYPE_CHECKING:  # pragma: no cover
     from ftpin.arm import Arm
     from ftpin.viz.server import LocalMeshcatServer
 
-__all__ = ["PARTS", "ROOT", "FailureScene"]
+__all__ = ["PARTS", "ROOT", "FailureScene", "node_name"]
 
 FloatArray = NDArray[np.float64]
 
@@ -80,12 +81,21 @@ PARTS: tuple[str, ...] = ("arm", "tool", "ellipsoids", "floor")
 _SAFE = re.compile(r"[^A-Za-z0-9_.-]+")
 
 
-def _node(name: str) -> str:
+def node_name(name: str) -> str:
+    """``name`` as a MeshCat node name: runs of other characters than letters, digits,
+    ``_``, ``.`` and ``-`` replaced by one ``_``."""
     return _SAFE.sub("_", name) or "_"
 
 
-def _floats(values: Iterable[Any]) -> list[float]:
-    return [float(v) for v in values]
+def _worst_entry(report: Report, f: int) -> tuple[int, tuple[str, ...], float, float]:
+    """``(f, joints, rho, bound)`` of ``report``'s worst f-joint failure, for the panel."""
+    if f not in report.worst_case:
+        raise FtpinError(
+            f"the report has no worst {f}-joint failure; analysed sizes: "
+            f"{', '.join(str(k) for k in report.worst_case) or '(none)'}"
+        )
+    w = report.worst_case[f]
+    return (f, tuple(w.joints), float(w.relative_manipulability), float(w.bound))
 
 
 class FailureScene:
@@ -128,9 +138,9 @@ class FailureScene:
         **options: Any,
     ) -> None:
         locked, free = joint_list(locked), joint_list(free)
-        check_scene_options(**options)
-        report = analyse_scenario(arm, q, locked, free, task, bool(options.get("dynamic", False)))
-        self._build(arm, report, report.scenario, locked, free, worst, **options)
+        opts = check_scene_options(**options)
+        report = analyse_scenario(arm, q, locked, free, task, bool(opts.dynamic))
+        self._build(arm, report, report.scenario, locked, free, worst, opts)
 
     # ------------------------------------------------------------------ construction
     @classmethod
@@ -178,20 +188,12 @@ class FailureScene:
                 f"the report is of joints {', '.join(report.joints)}, not of arm "
                 f"{arm.name!r} ({', '.join(arm.joint_names)})"
             )
-        check_scene_options(**options)
+        opts = check_scene_options(**options)
         chosen = report.scenario if scenario is None else scenario
-        wc: tuple[int, tuple[str, ...], float, float] | None = None
-        if worst is not None:
-            if worst not in report.worst_case:
-                raise FtpinError(
-                    f"the report has no worst {worst}-joint failure; analysed sizes: "
-                    f"{', '.join(str(k) for k in report.worst_case) or '(none)'}"
-                )
-            w = report.worst_case[worst]
-            wc = (worst, tuple(w.joints), float(w.relative_manipulability), float(w.bound))
+        wc = None if worst is None else _worst_entry(report, worst)
         self = cls.__new__(cls)
         L, F = (chosen.locked, chosen.free) if chosen is not None else ((), ())
-        self._build(arm, report, chosen, L, F, wc, **options)
+        self._build(arm, report, chosen, L, F, wc, opts)
         return self
 
     @classmethod
@@ -211,19 +213,18 @@ class FailureScene:
             FailureSetError: f not in 1..n.
             FtpinError: The Jacobian is singular at q (no ranking).
         """
-        if q is not None and np.ndim(q) != 1:
-            raise ConfigurationError("FailureScene takes one configuration of shape (n,)")
-        check_scene_options(**options)
-        dyn = True if options.get("dynamic") else None
-        report = analyze(arm, q, task=task, failures=f, dynamics=dyn)
+        opts = check_scene_options(**options)
+        dyn = True if opts.dynamic else None
+        report = one_analysis(arm, q, task=task, failures=f, dynamics=dyn)
         wc = report.worst_case[int(f)]
         if report.singular or np.isnan(wc.relative_manipulability):
             raise FtpinError(
                 "the Jacobian is singular at this configuration: no failure "
                 "ranking (relative manipulability undefined, docs/theory.md §2)"
             )
-        scenario = report.failure(locked=tuple(wc.joints))
-        return cls.from_report(report, arm, scenario=scenario, worst=int(f), **options)
+        self, sc = cls.__new__(cls), report.failure(locked=tuple(wc.joints))
+        self._build(arm, report, sc, sc.locked, sc.free, _worst_entry(report, int(f)), opts)
+        return self
 
     def _build(
         self,
@@ -233,47 +234,24 @@ class FailureScene:
         locked: Sequence[str | int],
         free: Sequence[str | int],
         worst: tuple[int, tuple[str, ...], float, float] | None,
-        *,
-        rotational: bool = False,
-        dynamic: bool = False,
-        animate: bool = True,
-        self_motion_length: float = 0.8,
-        swing_duration: float = 2.0,
-        fps: float = 30.0,
-        palette: geo.Palette | None = None,
-        title: str | None = None,
-        recolour: bool = True,
-        autoplay: bool = True,
-        arm_opacity: float = 1.0,
-        marker_scale: float = 1.0,
-        camera_direction: ArrayLike | None = None,
-        gravity: ArrayLike | None = None,
+        options: SceneOptions,
     ) -> None:
-        self.arm = arm
-        self.gravity = None if gravity is None else check_gravity(gravity)
+        self.arm, self.report, self.scenario, self.options = arm, report, scenario, options
+        self.gravity = options.gravity
         self.free_fall: FreeFall | None = None
-        self.report = report
-        self.scenario = scenario
-        self.recolour = bool(recolour)
-        self.autoplay = bool(autoplay)
-        self.arm_opacity = float(arm_opacity)
-        self._marker_scale = float(marker_scale)
-        self._camera_direction = camera_direction_option(camera_direction)
-        self.palette = palette or geo.Palette()
+        self.palette = options.palette or geo.Palette()
         self.q: FloatArray = np.array(report.q, dtype=float)
         self.locked_idx = tuple(sorted(int(i) for i in arm.joint_indices(locked)))
         self.free_idx = tuple(sorted(int(i) for i in arm.joint_indices(free)))
         self.task = Task.parse(report.task)
-        self.rotational = bool(rotational)
-        self.dynamic = bool(dynamic)
-        if self.dynamic:
+        if options.dynamic:
             arm.require_dynamics()
             if report.inertia is None:
                 raise DynamicsUnavailableError(
                     "the report holds no inertia: analyse with dynamics=True to draw the "
                     "acceleration ellipsoid"
                 )
-        self.fps = float(fps)
+        self.fps = float(options.fps)
         self.window = RecordingWindow()
         self.visualizer = meshcat.Visualizer(window=self.window)
         self.self_motion: SelfMotion | None = None
@@ -286,8 +264,8 @@ class FailureScene:
         self.problems: list[str] = list(loaded.problems)
         self.animation_q: FloatArray = np.array([self.q])
         sm_text, swing_text = "none (animate=False)", ""
-        if animate:
-            sm_text, swing_text = self._motions(self_motion_length, swing_duration)
+        if options.animate:
+            sm_text, swing_text = self._motions(options.self_motion_length, options.swing_duration)
         self.framing = self._frame()
         self._reach = self._characteristic_length()
         self._draw_arm()
@@ -296,7 +274,7 @@ class FailureScene:
         self._draw_floor()
         self._animate()
         self.summary = self._summarise(worst, scales, sm_text, swing_text)
-        self.title = title or self.summary.title
+        self.title = options.title or self.summary.title
         for msg in self.problems:
             warnings.warn(msg, VizWarning, stacklevel=3)
 
@@ -333,17 +311,19 @@ class FailureScene:
     def _v(self, *parts: str) -> Any:
         return self.visualizer["/".join((ROOT, *parts))]
 
-    def _joint_placements(self, q: FloatArray) -> list[FloatArray]:
+    def joint_placements(self, q: FloatArray) -> list[FloatArray]:
+        """World placements (4 x 4) of every joint of ``arm.model`` at ``q`` [m]."""
         pin.forwardKinematics(self.arm.model, self._data, self.arm.to_pinocchio(q))
         return [self._data.oMi[j].homogeneous.copy() for j in range(self.arm.model.njoints)]
 
-    def _tool(self, q: FloatArray) -> FloatArray:
+    def tool_placement(self, q: FloatArray) -> FloatArray:
+        """World placement (4 x 4) of the tool frame at ``q`` [m]."""
         return np.asarray(self.arm.tip_placement(q).homogeneous, dtype=float)
 
     def _points(self, q: FloatArray) -> FloatArray:
         """Joint origins, tool and the corners of every link's bounding box at q [m]."""
-        oMi = self._joint_placements(q)
-        pts = [T[:3, 3] for T in oMi] + [self._tool(q)[:3, 3]]
+        oMi = self.joint_placements(q)
+        pts = [T[:3, 3] for T in oMi] + [self.tool_placement(q)[:3, 3]]
         for vis in self.visuals:
             T = oMi[vis.joint] @ vis.placement
             pts.extend(T[:3, :3] @ c + T[:3, 3] for c in vis.corners())
@@ -357,8 +337,8 @@ class FailureScene:
 
     def _chain(self) -> list[FloatArray]:
         """The joint origins and the tool at q [m], base to tool."""
-        oMi = self._joint_placements(self.q)
-        return [T[:3, 3] for T in oMi[1:]] + [self._tool(self.q)[:3, 3]]
+        oMi = self.joint_placements(self.q)
+        return [T[:3, 3] for T in oMi[1:]] + [self.tool_placement(self.q)[:3, 3]]
 
     def _characteristic_length(self) -> float:
         """Size of the arm [m]: its joint-to-tool path length, capped by 1.5 times the largest
@@ -371,12 +351,12 @@ class FailureScene:
     @property
     def marker_radius(self) -> float:
         """Radius of the joint rings [m]."""
-        return 0.07 * self._reach * self._marker_scale
+        return 0.07 * self._reach * self.options.marker_scale
 
     def camera_direction(self) -> FloatArray:
         """Unit vector from the camera target towards the camera (world axes)."""
-        if self._camera_direction is not None:
-            return self._camera_direction
+        if self.options.camera_direction is not None:
+            return self.options.camera_direction
         return default_direction(self._chain())
 
     def joint_path(self, joint_id: int) -> str:
@@ -385,7 +365,7 @@ class FailureScene:
         return f"{ROOT}/arm/{self._joint_node(int(joint_id))}"
 
     def _joint_node(self, jid: int) -> str:
-        return "base" if jid == 0 else f"j{jid:02d}_{_node(self.arm.model.names[jid])}"
+        return "base" if jid == 0 else f"j{jid:02d}_{node_name(self.arm.model.names[jid])}"
 
     def _set_mesh(
         self, path: tuple[str, ...], mesh: geo.TriMesh, colour: int, T: FloatArray
@@ -397,15 +377,17 @@ class FailureScene:
 
     # ------------------------------------------------------------------ 1. the arm
     def _draw_arm(self) -> None:
-        failed_joint = {
-            self.arm.model.getJointId(self.arm.joint_names[i]): i for i in self.failed_idx
-        }
+        p, jid = self.palette, self.arm.model.getJointId
+        colours = [(i, p.locked) for i in self.locked_idx] + [(i, p.free) for i in self.free_idx]
+        failure_colour = {jid(self.arm.joint_names[i]): c for i, c in colours}
         roots, limit = self._visual_roots
-        oMi = self._joint_placements(self.q)
+        oMi = self.joint_placements(self.q)
         for jid in range(self.arm.model.njoints):
             self._v("arm", self._joint_node(jid)).set_transform(oMi[jid])
         for k, vis in enumerate(self.visuals):
-            node = self._v("arm", self._joint_node(vis.joint), f"visual{k:02d}_{_node(vis.name)}")
+            node = self._v(
+                "arm", self._joint_node(vis.joint), f"visual{k:02d}_{node_name(vis.name)}"
+            )
             if vis.kind == "dae":
                 obj = dae_object(vis, roots, limit)
                 self.window.send_lowered(
@@ -414,12 +396,9 @@ class FailureScene:
                 node.set_transform(vis.placement)
                 continue
             colour = rgb_int(vis.rgba)
-            if self.recolour:  # failure colours must mean failure only: others go neutral
-                colour = self.palette.working
-                if vis.joint in failed_joint:
-                    i = failed_joint[vis.joint]
-                    colour = self.palette.locked if i in self.locked_idx else self.palette.free
-            opacity = vis.rgba[3] * self.arm_opacity
+            if self.options.recolour:  # failure colours must mean failure only: others go neutral
+                colour = failure_colour.get(vis.joint, p.working)
+            opacity = vis.rgba[3] * self.options.arm_opacity
             material = mg.MeshPhongMaterial(
                 color=colour, transparent=opacity < 1.0, opacity=opacity
             )
@@ -427,11 +406,12 @@ class FailureScene:
             node.set_transform(vis.placement)
 
     # ------------------------------------------------------------------ 2. markers
-    def _joint_axis_local(self, jid: int) -> FloatArray:
+    def joint_frame(self, jid: int) -> FloatArray:
+        """A frame (4 x 4) whose +Z is the axis of Pinocchio joint ``jid``, in that joint's
+        frame."""
         pin.forwardKinematics(self.arm.model, self._data, self.arm.to_pinocchio(self.q))
         S = np.asarray(self._data.joints[jid].S).reshape(6, -1)[:, 0]
-        ang, lin = S[3:], S[:3]
-        return ang if np.linalg.norm(ang) > 1e-9 else lin
+        return geo.frame_from_z(S[3:] if np.linalg.norm(S[3:]) > 1e-9 else S[:3])
 
     def _draw_markers(self) -> None:
         p = self.palette
@@ -446,9 +426,9 @@ class FailureScene:
                 ),
                 default=0.0,
             )
-            R = max(self.marker_radius, 1.5 * link_r * self._marker_scale)
+            R = max(self.marker_radius, 1.5 * link_r * self.options.marker_scale)
             tube = 0.12 * R
-            frame = geo.frame_from_z(self._joint_axis_local(jid))
+            frame = self.joint_frame(jid)
             base = ("arm", self._joint_node(jid), "marker")
             if i in self.locked_idx:
                 self._set_mesh((*base, "locked_ring"), geo.torus(R, tube), p.locked, frame)
@@ -464,14 +444,14 @@ class FailureScene:
         self._v("tool").set_object(
             mg.Sphere(0.012 * self._reach), mg.MeshPhongMaterial(color=p.tool)
         )
-        self._v("tool").set_transform(self._tool(self.q))
+        self._v("tool").set_transform(self.tool_placement(self.q))
 
     # ------------------------------------------------------------------ 3. ellipsoids
     def _draw_ellipsoids(self) -> tuple[float, float | None]:
-        rows = slice(3, 6) if self.rotational else slice(0, 3)
+        rows = slice(3, 6) if self.options.rotational else slice(0, 3)
         J = self.arm.jacobian(self.q, "spatial")
         active = [i for i in range(self.arm.n) if i not in self.failed_idx]
-        tool = self._tool(self.q)[:3, 3]
+        tool = self.tool_placement(self.q)[:3, 3]
         size = ELLIPSOID_SIZE * self._reach
         floor = 0.004 * self._reach
         p = self.palette
@@ -488,12 +468,12 @@ class FailureScene:
                     color=colour, transparent=True, opacity=opacity, depthWrite=False
                 )
                 node = self._v("ellipsoids", name)
-                node.set_object(mg.Ellipsoid(_floats(np.maximum(radii * pair.scale, floor))), mat)
+                node.set_object(mg.Ellipsoid(np.maximum(radii * pair.scale, floor).tolist()), mat)
                 node.set_transform(T)
 
         vel = velocity_pair(J, rows, active, size)
         draw(vel, ("velocity_before", "velocity_after"), (p.velocity_before, p.velocity_after))
-        if not self.dynamic or self.report.inertia is None:
+        if not self.options.dynamic or self.report.inertia is None:
             return vel.scale, None
         H = np.asarray(self.report.inertia, dtype=float)
         acc = acceleration_pair(J, H, rows, self.locked_idx, active, 0.8 * size)
@@ -591,12 +571,12 @@ class FailureScene:
             return
         anim = Animation(default_framerate=self.fps)
         for k, qk in enumerate(self.animation_q):
-            oMi = self._joint_placements(qk)
+            oMi = self.joint_placements(qk)
             with anim.at_frame(self.visualizer, k) as frame:
                 for jid in range(1, self.arm.model.njoints):
                     frame[ROOT]["arm"][self._joint_node(jid)].set_transform(oMi[jid])
-                frame[ROOT]["tool"].set_transform(self._tool(qk))
-        self.visualizer.set_animation(anim, play=self.autoplay, repetitions=10000)
+                frame[ROOT]["tool"].set_transform(self.tool_placement(qk))
+        self.visualizer.set_animation(anim, play=bool(self.options.autoplay), repetitions=10000)
 
     # ------------------------------------------------------------------ 6. summary
     def _summarise(
@@ -635,7 +615,7 @@ class FailureScene:
             m=rep.m,
             n=rep.n,
             joint_names=tuple(rep.joints),
-            q=tuple(_floats(self.q)),
+            q=tuple(self.q.tolist()),
             locked=self.locked,
             free=self.free,
             manipulability=w,
@@ -647,7 +627,7 @@ class FailureScene:
             relative_dynamic=d_rel,
             velocity_scale=scales[0],
             acceleration_scale=scales[1],
-            ellipsoid="rotational" if self.rotational else "translational",
+            ellipsoid="rotational" if self.options.rotational else "translational",
             self_motion=sm_text,
             swing=swing_text,
             notes=tuple(notes),
@@ -699,7 +679,7 @@ class FailureScene:
             self.all_commands(hidden=hidden),
             title=self.title,
             panel_html=html,
-            camera_target=_floats(self.camera_target()),
+            camera_target=self.camera_target().tolist(),
             frame_box=(self.framing.corners(), self.framing.direction),
         )
 

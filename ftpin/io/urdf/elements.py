@@ -24,6 +24,7 @@ __all__ = [
     "check_geometry",
     "check_material",
     "element_name",
+    "origin",
     "parse_joint",
     "parse_link",
     "required_number",
@@ -32,6 +33,7 @@ __all__ = [
 
 #: The attributes of ``<inertia>``, all required by urdfdom.
 INERTIA_KEYS = ("ixx", "ixy", "ixz", "iyy", "iyz", "izz")
+_ZERO: Vec3 = (0.0, 0.0, 0.0)
 
 
 def attr_number(
@@ -101,6 +103,11 @@ def vec3(ctx: XmlContext, el: Element | None, attr: str, element: str, default: 
     return (x, y, z)
 
 
+def origin(ctx: XmlContext, el: Element | None, element: str) -> tuple[Vec3, Vec3]:
+    """``(xyz, rpy)`` of an ``<origin>`` [m, rad], zeros where it or they are absent."""
+    return vec3(ctx, el, "xyz", element, _ZERO), vec3(ctx, el, "rpy", element, _ZERO)
+
+
 def element_name(ctx: XmlContext, el: Element, kind: str) -> str:
     """The ``name`` of a ``<link>``/``<joint>`` (``kind``).
 
@@ -166,10 +173,9 @@ def check_geometry(ctx: XmlContext, holder: Element, element: str) -> str | None
                 shape.sourceline,
             )
     if shape_tag == "box":
-        vec3(ctx, shape, "size", element, (0.0, 0.0, 0.0))
+        vec3(ctx, shape, "size", element, _ZERO)
     elif shape_tag == "mesh":
-        if shape.get("scale") is not None:
-            vec3(ctx, shape, "scale", element, (1.0, 1.0, 1.0))
+        vec3(ctx, shape, "scale", element, (1.0, 1.0, 1.0))  # when given
         filename = shape.get("filename", "")
         if not filename.strip():
             raise ctx.fail(
@@ -219,9 +225,7 @@ def parse_link(ctx: XmlContext, el: Element) -> tuple[UrdfLink, str | None]:
     problem: str | None = None
     inertial = first_child(el, "inertial")
     if inertial is not None:
-        origin = first_child(inertial, "origin")
-        com = vec3(ctx, origin, "xyz", element, (0.0, 0.0, 0.0))
-        vec3(ctx, origin, "rpy", element, (0.0, 0.0, 0.0))
+        com, _ = origin(ctx, first_child(inertial, "origin"), element)
         mass_el = first_child(inertial, "mass")
         if mass_el is None:
             raise ctx.fail(
@@ -251,9 +255,8 @@ def parse_link(ctx: XmlContext, el: Element) -> tuple[UrdfLink, str | None]:
     visual_meshes: list[str] = []
     for kind in ("visual", "collision"):
         for holder in xml_children(el, kind):
-            for origin in xml_children(holder, "origin"):
-                vec3(ctx, origin, "xyz", element, (0.0, 0.0, 0.0))
-                vec3(ctx, origin, "rpy", element, (0.0, 0.0, 0.0))
+            for placement in xml_children(holder, "origin"):
+                origin(ctx, placement, element)
             filename = check_geometry(ctx, holder, element)
             if kind == "visual":
                 for material in xml_children(holder, "material"):
@@ -335,6 +338,14 @@ def _parse_limit(
     return lower, upper, effort, velocity
 
 
+#: The optional children of ``<joint>`` checked for numbers: (required attributes, others).
+_JOINT_PARTS = {
+    "dynamics": ((), ("damping", "friction")),
+    "safety_controller": (("k_velocity",), ("soft_lower_limit", "soft_upper_limit", "k_position")),
+    "calibration": ((), ("rising", "falling", "reference_position")),
+}
+
+
 def parse_joint(ctx: XmlContext, el: Element) -> UrdfJoint:
     """Check one ``<joint>`` (type, links, origin, axis, limit, dynamics, mimic); return it.
 
@@ -355,9 +366,7 @@ def parse_joint(ctx: XmlContext, el: Element) -> UrdfJoint:
         )
     parent = _link_ref(ctx, el, "parent", element)
     child = _link_ref(ctx, el, "child", element)
-    origin = first_child(el, "origin")
-    xyz = vec3(ctx, origin, "xyz", element, (0.0, 0.0, 0.0))
-    rpy = vec3(ctx, origin, "rpy", element, (0.0, 0.0, 0.0))
+    xyz, rpy = origin(ctx, first_child(el, "origin"), element)
     axis_el = first_child(el, "axis")
     axis = vec3(ctx, axis_el, "xyz", element, (1.0, 0.0, 0.0))
     if jtype in AXIS_JOINT_TYPES and not any(axis):
@@ -367,26 +376,19 @@ def parse_joint(ctx: XmlContext, el: Element) -> UrdfJoint:
             axis_el.sourceline if axis_el is not None else line,
         )
     lower, upper, effort, velocity = _parse_limit(ctx, el, jtype, element)
-    dynamics = first_child(el, "dynamics")
-    if dynamics is not None:
-        if dynamics.get("damping") is None and dynamics.get("friction") is None:
+    for tag, (required, optional) in _JOINT_PARTS.items():
+        part = first_child(el, tag)
+        if part is None:
+            continue
+        if tag == "dynamics" and part.get("damping") is None and part.get("friction") is None:
             raise ctx.fail(
                 '<dynamics> has neither damping nor friction; give damping="..." and/or '
                 'friction="..." or remove it',
                 element,
-                dynamics.sourceline,
+                part.sourceline,
             )
-        for attr in ("damping", "friction"):
-            attr_number(ctx, dynamics, attr, element, default=0.0)
-    safety = first_child(el, "safety_controller")
-    if safety is not None:
-        required_number(ctx, safety, "k_velocity", element)
-        for attr in ("soft_lower_limit", "soft_upper_limit", "k_position"):
-            attr_number(ctx, safety, attr, element, default=0.0)
-    calibration = first_child(el, "calibration")
-    if calibration is not None:
-        for attr in ("rising", "falling", "reference_position"):
-            attr_number(ctx, calibration, attr, element, default=0.0)
+        for attr in (*required, *optional):
+            attr_number(ctx, part, attr, element, required=attr in required)
     mimic_el = first_child(el, "mimic")
     mimic, rule = None, (1.0, 0.0)
     if mimic_el is not None:

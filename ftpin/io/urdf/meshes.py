@@ -22,6 +22,7 @@ check where a path leads) and warn with the refused list.
 
 from __future__ import annotations
 
+import functools
 import os
 from collections.abc import Callable, Iterable, Sequence
 from dataclasses import dataclass
@@ -42,6 +43,7 @@ __all__ = [
     "is_inside",
     "own_package_roots",
     "package_dir_list",
+    "package_folders",
     "real_path",
     "resolve_inside",
     "resolve_mesh",
@@ -86,6 +88,14 @@ def _refuse(uri: str, status: str, reason: str) -> MeshResolution:
 def real_path(path: Path) -> Path:
     """``path`` with every symbolic link followed."""
     return Path(os.path.realpath(path))
+
+
+def package_folders(package: str, package_dirs: Iterable[str | os.PathLike[str]]) -> list[Path]:
+    """The folders of ROS package ``package`` in ``package_dirs``: ``D/package`` for each
+    package dir ``D``, or ``D`` itself when it is the folder named ``package`` (ROS
+    ``share/pkg``); those that exist, in order."""
+    candidates = [c for d in map(Path, package_dirs) for c in (d / package, d)]
+    return [c for c in candidates if c.name == package and c.is_dir()]
 
 
 def is_inside(path: Path, root: Path) -> bool:
@@ -190,47 +200,35 @@ def check_mesh(
                 f"mesh {uri!r}: no package dirs given to look up package {package!r}",
             )
         first: MeshResolution | None = None
-        for base in package_dirs:
-            package_roots = [base / package]
-            if base.name == package:  # D is the package folder itself (ROS share/pkg)
-                package_roots.append(base)
-            for package_root in package_roots:
-                if not package_root.is_dir():
-                    continue
-                result = resolve_inside(
-                    uri, package_root / rel, [real_path(package_root)], f"package {package!r}"
-                )
-                if result.ok:
-                    return result
-                if first is None or (first.status == "missing" and result.status == "unsafe"):
-                    first = result
+        for package_root in package_folders(package, package_dirs):
+            result = resolve_inside(
+                uri, package_root / rel, [real_path(package_root)], f"package {package!r}"
+            )
+            if result.ok:
+                return result
+            if first is None or (first.status == "missing" and result.status == "unsafe"):
+                first = result
         if first is not None:
             return first
         shown = ", ".join(str(p) for p in package_dirs)
         return _refuse(uri, "missing", f"mesh {uri!r}: package {package!r} not found in {shown}")
 
-    roots = own_package_roots(urdf_dir, package_dirs)
-    if scheme == "file":
-        if parts.netloc not in ("", "localhost"):
-            return _refuse(
-                uri, "unsupported", f"mesh {uri!r} is on host {parts.netloc!r}; only local files"
-            )
-        path = Path(unquote(parts.path))
-        if not path.is_absolute():
-            return _refuse(
-                uri, "unsupported", f"mesh {uri!r}: a file:// URI needs an absolute path"
-            )
-        return resolve_inside(uri, path, roots, _OWN)
-    if scheme:
+    if scheme not in ("", "file"):
         return _refuse(
             uri,
             "unsupported",
             f"mesh {uri!r} uses the {scheme}:// scheme; only package://, file:// and local "
             "paths are allowed",
         )
-    path = Path(text)
+    if scheme and parts.netloc not in ("", "localhost"):
+        return _refuse(
+            uri, "unsupported", f"mesh {uri!r} is on host {parts.netloc!r}; only local files"
+        )
+    path = Path(unquote(parts.path)) if scheme else Path(text)
+    if scheme and not path.is_absolute():
+        return _refuse(uri, "unsupported", f"mesh {uri!r}: a file:// URI needs an absolute path")
     if path.is_absolute():
-        return resolve_inside(uri, path, roots, _OWN)
+        return resolve_inside(uri, path, own_package_roots(urdf_dir, package_dirs), _OWN)
     if urdf_dir is None:
         return _refuse(
             uri,
@@ -362,15 +360,15 @@ def sanitize_mesh_paths(
     for link in xml_children(root, "link"):
         for holder in [h for k in other for h in xml_children(link, k)]:
             link.remove(holder)
-    cache: dict[str, MeshResolution] = {}
+    resolve = functools.cache(
+        lambda uri: check_mesh(uri, urdf_dir=urdf_dir, package_dirs=package_dirs)
+    )  # once per URI
 
     def refused(mesh: Element) -> MeshResolution | None:
-        uri = mesh.get("filename") or ""
-        if uri not in cache:
-            cache[uri] = check_mesh(uri, urdf_dir=urdf_dir, package_dirs=package_dirs)
-        if cache[uri].path is None:
-            return cache[uri]
-        mesh.set("filename", str(cache[uri].path))
+        result: MeshResolution = resolve(mesh.get("filename") or "")
+        if result.path is None:
+            return result
+        mesh.set("filename", str(result.path))
         return None
 
     found = drop_meshes(root, kinds, refused)
