@@ -216,14 +216,10 @@ def _ftw_within(r: dict[str, float]) -> bool:
 
 SWEEP_SAMPLE = (
     3,
-    pytest.param(
-        17,
-        marks=pytest.mark.xfail(
-            strict=True,
-            reason="known defect: the sampled FTW is 0.0124 m^2 against an exact 0.0292 (its "
-            "set tolerant to joint 2, locked in -142.4:-75.6 deg, misses 48 of 538 cells)",
-        ),
-    ),
+    # narrow: the ring tables' first round, sized by the rings W's cells test (289) rather
+    # than the rings the samples land on (1232), left pairs of joint 2's tolerant set at a
+    # few hits each, and a doubling added < 1 %: FTW 0.0124 against 0.0292 m^2
+    17,
     pytest.param(
         22,
         marks=pytest.mark.xfail(

@@ -87,6 +87,15 @@ class Cylinder:
         """Number of rings."""
         return int(np.prod(self.shape))
 
+    def rings_within(self, radius: float) -> int:
+        """Rings whose centre lies within ``radius`` [m] of :attr:`point` (those a sample
+        of an arm of that reach can mark)."""
+        rho = (np.arange(self.shape[0]) + 0.5) * self.step
+        if len(self.shape) == 1:
+            return int(np.count_nonzero(rho <= radius))
+        z = (np.arange(self.shape[1]) - self.shape[1] // 2 + 0.5) * self.step
+        return int(np.count_nonzero(rho[:, None] ** 2 + z[None] ** 2 <= radius**2))
+
     @property
     def words(self) -> int:
         """``uint64`` words of one ring's azimuth bitmask (1 for a single azimuth bin)."""

@@ -394,7 +394,10 @@ def _failure_passes(
         sets = p.of(kind)
         if sets:
             worst = max(s.bins / lock_share(p, s.binned) for s in sets)
-            keys = p.keys(kind) // (p.cylinder.azimuths if kind == "cylinder" and p.cylinder else 1)
+            keys = p.keys(kind)
+            if kind == "cylinder" and p.cylinder:  # its samples land on every ring in reach
+                reach = reach_bound(p.chain, p.phys)
+                keys = max(keys // p.cylinder.azimuths, p.cylinder.rings_within(reach))
             rot = p.rotations if kind == "cells" else 1
             first = math.ceil(_count(hits * max(keys, 1) * worst) / rot)
             seqs = iter(seq.spawn(MAX_DOUBLINGS + 1))
