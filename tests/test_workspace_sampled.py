@@ -230,9 +230,9 @@ SWEEP_SAMPLE = (
         ),
     ),
 )
-"""The sets of :func:`random_limit_sets` the suite runs (a range across ±180°; two known
-defects; 12-20 s of CPU each); the whole sweep runs with ``python -m
-tests.test_workspace_sampled`` (on 25 Dec 2026 it failed sets 16, 17 and 22 of 24)."""
+"""The sets of :func:`random_limit_sets` the suite runs (a range across ±180°, a narrow set
+once 58 % low, a known defect; 12-20 s of CPU each); the whole sweep runs with ``python -m
+tests.test_workspace_sampled`` (on 25 Dec 2026 it fails sets 16 and 22 of 24)."""
 
 
 @pytest.mark.parametrize("index", SWEEP_SAMPLE)
