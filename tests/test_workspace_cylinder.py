@@ -247,3 +247,15 @@ def test_cylinder_tables_same_on_a_local_cluster() -> None:
     for k in here.tolerant:
         np.testing.assert_array_equal(here.tolerant[k], there.tolerant[k])
     assert any(v.any() for v in here.tolerant.values())
+
+
+def test_rings_within_a_radius_count_the_disc_or_the_half_disc() -> None:
+    # 2-D: rings of the segment [0, r]; 3-D: (ρ, z) rings of the half disc ρ >= 0 of radius
+    # r, area π r² / 2 (up to the rings its edge cuts, about its length π r + 2 r over step)
+    step, r = 0.01, 1.0
+    point, axis = np.zeros(3), np.array([0.0, 0.0, 1.0])
+    flat = Cylinder.around(point, axis, r + 0.2, step, 2, full=True)
+    assert flat.rings_within(r) == round(r / step)
+    solid = Cylinder.around(point, axis, r + 0.2, step, 3, full=True)
+    edge = (math.pi * r + 2 * r) / step
+    assert abs(solid.rings_within(r) - math.pi * r**2 / 2 / step**2) <= edge
