@@ -35,7 +35,6 @@ Index names (``J`` is an arm joint name, or several joined by ``+``; ``f`` defau
 
 from __future__ import annotations
 
-import io
 import math
 import os
 import textwrap
@@ -62,7 +61,7 @@ from ftpin.analysis.units import MIXED, IndexUnits, index_words, labelled
 from ftpin.arm import Arm
 from ftpin.errors import ConfigurationError, FtpinError
 from ftpin.execution import resolve_execution
-from ftpin.io.files import check_writable, write_bytes_atomic, write_figure
+from ftpin.io.files import check_writable, write_figure, write_npz
 from ftpin.limits import MAX_MAP_GRID_POINTS, limit_error
 from ftpin.physics import actuator_limits, arrest, check_gravity, holding_torques
 from ftpin.progress import ProgressCallback, progress_meter
@@ -316,26 +315,28 @@ class ConfigurationMap:
         if os.path.splitext(os.fspath(path))[1].lower() != ".npz":
             raise FtpinError(f"raw-grid file {os.fspath(path)!r} must end in .npz")
         check_writable(path, force=force)
-        buf = io.BytesIO()
-        np.savez(
-            buf,
-            x=self.x,
-            y=self.y,
-            values=self.values,
-            q_fixed=self.q_fixed,
-            joints=np.array(self.joints),
-            columns=np.array(self.columns),
-            index=np.array(self.index),
-            robot=np.array(self.robot),
-            task=np.array(self.task),
-            note=np.array(self.degenerate or ""),
-            label=np.array(self.label),
-            values_unit=np.array(self.unit),
-            x_unit=np.array(self.q_units[self.columns[0]]),
-            y_unit=np.array(self.q_units[self.columns[1]]),
-            q_fixed_unit=np.array(self.q_units),
+        write_npz(
+            path,
+            dict(
+                x=self.x,
+                y=self.y,
+                values=self.values,
+                q_fixed=self.q_fixed,
+                joints=np.array(self.joints),
+                columns=np.array(self.columns),
+                index=np.array(self.index),
+                robot=np.array(self.robot),
+                task=np.array(self.task),
+                note=np.array(self.degenerate or ""),
+                label=np.array(self.label),
+                values_unit=np.array(self.unit),
+                x_unit=np.array(self.q_units[self.columns[0]]),
+                y_unit=np.array(self.q_units[self.columns[1]]),
+                q_fixed_unit=np.array(self.q_units),
+            ),
+            force=force,
+            compressed=False,
         )
-        write_bytes_atomic(path, buf.getvalue(), force=force)
 
     @property
     def degenerate(self) -> str | None:

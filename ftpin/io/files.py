@@ -7,9 +7,11 @@ import io
 import os
 import stat
 import tempfile
-from collections.abc import Callable
+from collections.abc import Callable, Mapping
 from pathlib import Path
 from typing import Any
+
+import numpy as np
 
 import ftpin.limits as limits
 from ftpin.errors import FtpinError, OutputExistsError
@@ -24,6 +26,7 @@ __all__ = [
     "shown_path",
     "write_bytes_atomic",
     "write_figure",
+    "write_npz",
     "write_text_atomic",
 ]
 
@@ -228,6 +231,25 @@ def write_figure(
     """
     buf = io.BytesIO()
     fig.savefig(buf, format=fmt, dpi=dpi, **({"bbox_inches": "tight"} if tight else {}))
+    return write_bytes_atomic(path, buf.getvalue(), force=force)
+
+
+def write_npz(
+    path: str | os.PathLike[str],
+    arrays: Mapping[str, Any],
+    *,
+    compressed: bool = True,
+    force: bool = False,
+) -> Path:
+    """Write ``arrays`` as a numpy ``.npz`` archive (``np.savez_compressed``, or ``np.savez``
+    when not ``compressed``) with :func:`write_bytes_atomic`.
+
+    Raises:
+        OutputExistsError: ``path`` exists and ``force`` is false.
+        FtpinError: the folder is missing or not writable.
+    """
+    buf = io.BytesIO()
+    (np.savez_compressed if compressed else np.savez)(buf, **arrays)
     return write_bytes_atomic(path, buf.getvalue(), force=force)
 
 

@@ -4,7 +4,6 @@ and whether the healthy joints can hold the arm still there under gravity
 
 from __future__ import annotations
 
-import io
 import math
 import os
 from collections.abc import Mapping
@@ -18,7 +17,7 @@ from ftpin.arm import Arm
 from ftpin.checks import check_int
 from ftpin.errors import ConfigurationError, FtpinError
 from ftpin.execution import draw_seed
-from ftpin.io.files import check_writable, write_bytes_atomic, write_figure
+from ftpin.io.files import check_writable, write_figure, write_npz
 from ftpin.physics.actuators import actuator_limits
 from ftpin.physics.gravity import check_gravity
 from ftpin.physics.holding import holding_torques
@@ -136,22 +135,23 @@ class HoldingWorkspace:
         Never overwrites a file unless ``force``."""
         _check_file(path, ".npz", force=force)
         g = self.grid
-        buf = io.BytesIO()
-        np.savez_compressed(
-            buf,
-            robot=np.array(self.robot),
-            cells=self.cells,
-            centres=self.centres,
-            best_margin=self.best,
-            origin=np.array(g.origin),
-            resolution=np.array(g.resolution),
-            shape=np.array(g.shape),
-            axes=np.array([POSITION_ROWS[a] for a in g.axes]),
-            locked=np.array(self.locked),
-            lock_values=np.array(self.lock_values),
-            gravity=np.array(self.gravity),
+        write_npz(
+            path,
+            dict(
+                robot=np.array(self.robot),
+                cells=self.cells,
+                centres=self.centres,
+                best_margin=self.best,
+                origin=np.array(g.origin),
+                resolution=np.array(g.resolution),
+                shape=np.array(g.shape),
+                axes=np.array([POSITION_ROWS[a] for a in g.axes]),
+                locked=np.array(self.locked),
+                lock_values=np.array(self.lock_values),
+                gravity=np.array(self.gravity),
+            ),
+            force=force,
         )
-        write_bytes_atomic(path, buf.getvalue(), force=force)
 
     def plot(self, path: str | os.PathLike[str], *, force: bool = False) -> None:
         """PNG of the best holding margin per cell of W_F: the plane of a 2-D task; for a

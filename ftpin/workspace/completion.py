@@ -14,7 +14,6 @@ FTW when every set of up to f joints is tolerated, and P(x) ≥ Π_j (1 − p_j)
 
 from __future__ import annotations
 
-import io
 import math
 import os
 from collections.abc import Mapping, Sequence
@@ -25,7 +24,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from ftpin.errors import FtpinError
-from ftpin.io.files import check_writable, write_bytes_atomic, write_figure
+from ftpin.io.files import check_writable, write_figure, write_npz
 from ftpin.workspace.errors import ProbabilityError
 from ftpin.workspace.ftw import FailureTolerantWorkspace
 from ftpin.workspace.grid import POSITION_ROWS, TaskGrid
@@ -131,16 +130,17 @@ class CompletionMap:
     def save_npz(self, path: str | os.PathLike[str], *, force: bool = False) -> None:
         """Write ``probability`` (grid-shaped, NaN outside W) and the grid's geometry."""
         check_writable(path, force=force)
-        buf = io.BytesIO()
-        np.savez_compressed(
-            buf,
-            probability=self.probability.reshape(self.grid.shape),
-            origin=np.array(self.grid.origin),
-            resolution=np.array(self.grid.resolution),
-            axes=np.array([POSITION_ROWS[a] for a in self.grid.axes]),
-            p=self.p,
+        write_npz(
+            path,
+            dict(
+                probability=self.probability.reshape(self.grid.shape),
+                origin=np.array(self.grid.origin),
+                resolution=np.array(self.grid.resolution),
+                axes=np.array([POSITION_ROWS[a] for a in self.grid.axes]),
+                p=self.p,
+            ),
+            force=force,
         )
-        write_bytes_atomic(path, buf.getvalue(), force=force)
 
     def plot(self, path: str | os.PathLike[str], *, force: bool = False) -> None:
         """PNG of P over W (3-D: the horizontal slice through the middle of W)."""

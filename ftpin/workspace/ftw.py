@@ -9,7 +9,6 @@ angles. :func:`failure_tolerant_workspace` computes it with the exact planar met
 
 from __future__ import annotations
 
-import io
 import math
 import os
 import time
@@ -25,7 +24,7 @@ from ftpin.arm import Arm
 from ftpin.checks import is_real
 from ftpin.errors import FailureSetError, FtpinError
 from ftpin.execution import Execution, draw_seed, resolve_execution
-from ftpin.io.files import check_writable, write_bytes_atomic, write_figure
+from ftpin.io.files import check_writable, write_figure, write_npz
 from ftpin.progress import ProgressCallback
 from ftpin.tasks import Task
 from ftpin.workspace.chain import KinematicChain
@@ -240,9 +239,7 @@ class FailureTolerantWorkspace:
         }
         for k, v in self.tolerant.items():
             arrays["tolerant__" + "__".join(k)] = v.reshape(self.grid.shape)
-        buf = io.BytesIO()
-        np.savez_compressed(buf, **arrays)
-        write_bytes_atomic(path, buf.getvalue(), force=force)
+        write_npz(path, arrays, force=force)
 
     def plot(self, path: str | os.PathLike[str], *, force: bool = False) -> None:
         """PNG of W, the FTW and the boundary of the worst single failure's tolerant set: the
