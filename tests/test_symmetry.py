@@ -185,3 +185,11 @@ def test_the_table_functions_refuse_what_is_not_a_table() -> None:
     table = DHTable.standard(alpha=[0, 0], a=[1, 1], theta=[0, 0], d=[0, 0])
     with pytest.raises(DesignError, match="decimals must be an integer"):
         structure_signature(table, decimals=1.5)  # type: ignore[arg-type]
+
+
+@pytest.mark.parametrize("decimals", [13, -1, 2.5, 10**400])
+def test_structure_signature_refuses_a_bad_rounding(decimals: object) -> None:
+    # 10**400 made 10.0**-decimals raise OverflowError before the check existed
+    table = random_table(np.random.default_rng(0), 4)
+    with pytest.raises(DesignError, match=r"decimals must be an integer 0\.\.12"):
+        structure_signature(table, decimals=decimals)  # type: ignore[arg-type]
