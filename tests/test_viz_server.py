@@ -63,6 +63,18 @@ def test_listening_addresses_sees_all_interfaces_binding() -> None:
         s.close()
 
 
+def test_listening_addresses_of_a_finished_process_is_an_error() -> None:
+    done = subprocess.run(
+        [sys.executable, "-c", "import os; print(os.getpid())"],
+        check=True,
+        capture_output=True,
+        text=True,
+    )
+    pid = int(done.stdout)
+    with pytest.raises(FtpinError, match=f"cannot list the sockets of process {pid}"):
+        listening_addresses(pid)
+
+
 def test_live_server_binds_localhost_only_and_stops() -> None:
     arm = Arm.from_urdf(chain_urdf(), tip="tool")
     scene = FailureScene(arm, generic_q(8), locked=["joint2"], animate=False)

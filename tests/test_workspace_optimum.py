@@ -157,9 +157,10 @@ def test_bad_input_fails_before_any_work(planar: ftpin.Arm) -> None:
     for kwargs, match in (
         ({"task": "vx,wz"}, "not positional"),
         ({"failures": 3}, "1 or 2"),
+        ({"failures": 1.0}, "1 or 2"),
         ({"resolution": 0.0}, "positive"),
         ({"coarse": -1.0}, "positive"),
-        ({"method": "grid"}, "auto, exact, sampled"),
+        ({"method": "grid"}, "unknown workspace method 'grid'; use one of auto, exact, sampled"),
         ({"starts": 2.5}, "integer"),
         ({"starts": MAX_TASKS + 1}, "MAX_TASKS"),
         ({"seed": -1}, "seed"),

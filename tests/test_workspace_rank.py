@@ -142,6 +142,7 @@ def test_bad_input_fails_before_any_work():
     for kwargs, match in (
         ({"task": "vx,wz"}, "not positional"),
         ({"failures": 3}, "1 or 2"),
+        ({"failures": 1.0}, "1 or 2"),
         ({"resolution": 0.0}, "positive"),
     ):
         with pytest.raises(ftpin.FtpinError, match=match):
