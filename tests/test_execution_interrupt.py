@@ -25,12 +25,16 @@ def _workers_started(pid: int, n: int, timeout: float) -> bool:
     (4 s of CPU each: more than their imports), so the cluster has started."""
     deadline = time.monotonic() + timeout
     while time.monotonic() < deadline:
-        kids = [
-            p
-            for p in psutil.Process(pid).children(recursive=True)
-            if "spawn_main" in " ".join(p.cmdline())
-        ]
-        if len(kids) >= n and all(p.cpu_times().user > 4.0 for p in kids):
+        # user CPU [s] of each worker spawn; a child may exit (or be a zombie) between the
+        # listing and the reads, and is then not one of them
+        kids: list[float] = []
+        for p in psutil.Process(pid).children(recursive=True):
+            try:
+                if "spawn_main" in " ".join(p.cmdline()):
+                    kids.append(p.cpu_times().user)
+            except psutil.Error:
+                continue
+        if len(kids) >= n and all(cpu > 4.0 for cpu in kids):
             return True
         time.sleep(0.2)
     return False
